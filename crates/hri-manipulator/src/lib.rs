@@ -1,0 +1,322 @@
+//! Robot manipulator models for physical human-robot interaction.
+//!
+//! This crate is the *plant* of the paper: the rigid-body dynamics of a serial arm in joint space
+//! and their Cartesian form, eq. (1),
+//!
+//! ```text
+//! M(q) ẍ + C(q, q̇) ẋ + G(q) = τ + f_H,
+//! M = J⁻ᵀ M̄ J⁻¹,  C = J⁻ᵀ (C̄ − M̄ J⁻¹ J̇) J⁻¹,  G = J⁻ᵀ Ḡ,  τ̄ = Jᵀ τ.
+//! ```
+//!
+//! The controller crates never depend on this one: for them the robot is unknown. Only scenarios
+//! and tests use it, to simulate the true arm and to evaluate true Lyapunov functions.
+//!
+//! * [`Manipulator`] is the abstraction, generic over the number of joints `N` (the task space has
+//!   the same dimension, as in the paper: `J` is square).
+//! * [`TwoLinkArm`] is the planar two-link arm in the vertical plane of Section 4.
+//!
+//! # Example
+//!
+//! ```
+//! use hri_manipulator::{Elbow, Manipulator, TwoLinkArm, TwoLinkConfig};
+//! use nalgebra::Vector2;
+//!
+//! let arm = TwoLinkArm::new(TwoLinkConfig::paper())?;
+//! let q = arm.inverse_kinematics(&Vector2::new(1.1, 0.6), Elbow::Up)?;
+//! let x = arm.forward_kinematics(&q);
+//! assert!((x - Vector2::new(1.1, 0.6)).norm() < 1e-12);
+//! let cart = arm.cartesian_dynamics(&q, &Vector2::zeros())?;
+//! assert!(cart.inertia.symmetric_eigenvalues().min() > 0.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod two_link;
+
+pub use two_link::{Elbow, MassDistribution, TwoLinkArm, TwoLinkConfig};
+
+use nalgebra::{SMatrix, SVector};
+
+/// Default threshold on `|det J|` below which the Jacobian is treated as singular (m² for the
+/// planar two-link arm: `det J = L1 L2 sin q2`).
+pub const DEFAULT_SINGULARITY_TOL: f64 = 1e-6;
+
+/// Configuration errors: invalid physical parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// A field must be finite and strictly positive.
+    #[error("`{field}` must be finite and > 0, got {value}")]
+    NotPositive {
+        /// The offending field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A field must be finite and non-negative.
+    #[error("`{field}` must be finite and >= 0, got {value}")]
+    Negative {
+        /// The offending field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+}
+
+/// Kinematic faults. These are `Copy` so that they can be returned from a real-time loop.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum KinematicsError {
+    /// The Cartesian target lies outside the workspace (`|cos q2| > 1`).
+    #[error("target ({x}, {y}) m is unreachable: distance {distance} m outside [{min_reach}, {max_reach}] m")]
+    Unreachable {
+        /// Target x (m).
+        x: f64,
+        /// Target y (m).
+        y: f64,
+        /// Distance of the target from the base (m).
+        distance: f64,
+        /// Smallest reachable distance (m).
+        min_reach: f64,
+        /// Largest reachable distance (m).
+        max_reach: f64,
+    },
+    /// `|det J|` fell below the singularity threshold: `J⁻¹` of eq. (1) does not exist.
+    #[error("singular Jacobian: |det J| = {det_abs:e} below the threshold {tol:e}")]
+    Singular {
+        /// `|det J|` at the configuration.
+        det_abs: f64,
+        /// The threshold in force.
+        tol: f64,
+    },
+    /// A non-finite joint position or velocity was given.
+    #[error("non-finite joint state: component {index} = {value}")]
+    NonFinite {
+        /// Index in `[q; q̇]`.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// The Cartesian quantities of eq. (1) at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CartesianDynamics<const N: usize> {
+    /// `M = J⁻ᵀ M̄ J⁻¹` (kg).
+    pub inertia: SMatrix<f64, N, N>,
+    /// `C = J⁻ᵀ (C̄ − M̄ J⁻¹ J̇) J⁻¹` (kg/s).
+    pub coriolis: SMatrix<f64, N, N>,
+    /// `G = J⁻ᵀ Ḡ` (N).
+    pub gravity: SVector<f64, N>,
+    /// The Jacobian `J` at the state.
+    pub jacobian: SMatrix<f64, N, N>,
+    /// `J⁻¹`.
+    pub jacobian_inv: SMatrix<f64, N, N>,
+}
+
+/// A serial manipulator with `N` joints and an `N`-dimensional task space.
+///
+/// Implementors provide the joint-space model (`M̄`, `C̄` in Christoffel form, `Ḡ`) and the
+/// kinematics; the Cartesian form of eq. (1), forward dynamics and energies are provided methods.
+pub trait Manipulator<const N: usize> {
+    /// Joint-space inertia `M̄(q)` (symmetric positive definite).
+    fn joint_inertia(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N>;
+    /// Coriolis/centrifugal matrix `C̄(q, q̇)` in Christoffel form, so that `dM̄/dt − 2C̄` is
+    /// skew-symmetric (Property 1).
+    fn joint_coriolis(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N>;
+    /// Gravity torques `Ḡ(q) = ∂U/∂q`.
+    fn joint_gravity(&self, q: &SVector<f64, N>) -> SVector<f64, N>;
+    /// Potential energy `U(q)` (J), zero at the base height.
+    fn potential_energy(&self, q: &SVector<f64, N>) -> f64;
+    /// Forward kinematics `x(q)` of the end effector (m).
+    fn forward_kinematics(&self, q: &SVector<f64, N>) -> SVector<f64, N>;
+    /// Jacobian `J(q) = ∂x/∂q`.
+    fn jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N>;
+    /// Time derivative of the Jacobian `J̇(q, q̇)`.
+    fn jacobian_dot(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N>;
+    /// Threshold on `|det J|` below which the Jacobian is singular.
+    fn singularity_tol(&self) -> f64 {
+        DEFAULT_SINGULARITY_TOL
+    }
+
+    /// Kinetic energy `½ q̇ᵀ M̄ q̇` (J).
+    fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
+        0.5 * qd.dot(&(self.joint_inertia(q) * qd))
+    }
+
+    /// `J⁻¹`, or [`KinematicsError::Singular`] when `|det J|` is below [`Self::singularity_tol`].
+    fn jacobian_inverse(&self, q: &SVector<f64, N>) -> Result<SMatrix<f64, N, N>, KinematicsError> {
+        invert_checked(&self.jacobian(q), self.singularity_tol())
+    }
+
+    /// Cartesian velocity `ẋ = J q̇`.
+    fn cartesian_velocity(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        self.jacobian(q) * qd
+    }
+
+    /// Joint velocity `q̇ = J⁻¹ ẋ`.
+    fn joint_velocity(
+        &self,
+        q: &SVector<f64, N>,
+        xd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
+        Ok(self.jacobian_inverse(q)? * xd)
+    }
+
+    /// The Cartesian model of eq. (1): `M = J⁻ᵀM̄J⁻¹`, `C = J⁻ᵀ(C̄ − M̄J⁻¹J̇)J⁻¹`, `G = J⁻ᵀḠ`.
+    fn cartesian_dynamics(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<CartesianDynamics<N>, KinematicsError> {
+        let j = self.jacobian(q);
+        let j_inv = invert_checked(&j, self.singularity_tol())?;
+        let j_inv_t = j_inv.transpose();
+        let mb = self.joint_inertia(q);
+        let cb = self.joint_coriolis(q, qd);
+        let jd = self.jacobian_dot(q, qd);
+        Ok(CartesianDynamics {
+            inertia: j_inv_t * mb * j_inv,
+            coriolis: j_inv_t * (cb - mb * j_inv * jd) * j_inv,
+            gravity: j_inv_t * self.joint_gravity(q),
+            jacobian: j,
+            jacobian_inv: j_inv,
+        })
+    }
+
+    /// Joint accelerations from `M̄ q̈ + C̄ q̇ + Ḡ = Jᵀ(τ + f_ext)`, eq. (1) mapped to joint space
+    /// (`τ̄ = Jᵀτ`), for a Cartesian control force `τ` and an external Cartesian force `f_ext`
+    /// (the human's `f_H`).
+    fn forward_dynamics(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau_cartesian: &SVector<f64, N>,
+        f_ext: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
+        let j = self.jacobian(q);
+        self.forward_dynamics_joint(q, qd, &(j.transpose() * (tau_cartesian + f_ext)))
+    }
+
+    /// Joint accelerations from joint torques: `q̈ = M̄⁻¹(τ̄ − C̄ q̇ − Ḡ)`.
+    fn forward_dynamics_joint(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau_joint: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
+        let rhs = tau_joint - self.joint_coriolis(q, qd) * qd - self.joint_gravity(q);
+        solve_spd(self.joint_inertia(q), rhs)
+    }
+
+    /// Forward dynamics with an extra Cartesian inertia `M_add` rigidly attached at the end
+    /// effector, i.e. an external force `f = f_0 − M_add ẍ` (a human limb with mass, eq. (3)):
+    /// `(M̄ + JᵀM_add J) q̈ = Jᵀ(τ + f_0) − JᵀM_add J̇ q̇ − C̄ q̇ − Ḡ`.
+    fn forward_dynamics_with_added_mass(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau_cartesian: &SVector<f64, N>,
+        f_0: &SVector<f64, N>,
+        m_add: &SMatrix<f64, N, N>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
+        let j = self.jacobian(q);
+        let jt = j.transpose();
+        let jd = self.jacobian_dot(q, qd);
+        let m = self.joint_inertia(q) + jt * m_add * j;
+        let rhs = jt * (tau_cartesian + f_0)
+            - jt * (m_add * (jd * qd))
+            - self.joint_coriolis(q, qd) * qd
+            - self.joint_gravity(q);
+        solve_spd(m, rhs)
+    }
+}
+
+/// Determinant and inverse of a small square matrix by Gauss-Jordan elimination with partial
+/// pivoting, on the stack (nalgebra's `determinant` needs type-level bounds that a const generic
+/// `N` does not carry).
+pub fn determinant_and_inverse<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+) -> (f64, Option<SMatrix<f64, N, N>>) {
+    let mut m = *a;
+    let mut inv = SMatrix::<f64, N, N>::identity();
+    let mut det = 1.0;
+    for col in 0..N {
+        let mut piv = col;
+        for r in col + 1..N {
+            if m[(r, col)].abs() > m[(piv, col)].abs() {
+                piv = r;
+            }
+        }
+        let p = m[(piv, col)];
+        if p == 0.0 || !p.is_finite() {
+            return (if p.is_finite() { 0.0 } else { f64::NAN }, None);
+        }
+        if piv != col {
+            m.swap_rows(piv, col);
+            inv.swap_rows(piv, col);
+            det = -det;
+        }
+        det *= p;
+        let ip = 1.0 / p;
+        for c in 0..N {
+            m[(col, c)] *= ip;
+            inv[(col, c)] *= ip;
+        }
+        for r in 0..N {
+            if r != col {
+                let f = m[(r, col)];
+                if f != 0.0 {
+                    for c in 0..N {
+                        m[(r, c)] -= f * m[(col, c)];
+                        inv[(r, c)] -= f * inv[(col, c)];
+                    }
+                }
+            }
+        }
+    }
+    (det, Some(inv))
+}
+
+/// Invert a square matrix, failing with [`KinematicsError::Singular`] when `|det| < tol`.
+fn invert_checked<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    tol: f64,
+) -> Result<SMatrix<f64, N, N>, KinematicsError> {
+    let (det, inv) = determinant_and_inverse(a);
+    match inv {
+        Some(inv) if det.abs() >= tol => Ok(inv),
+        _ => Err(KinematicsError::Singular {
+            det_abs: det.abs(),
+            tol,
+        }),
+    }
+}
+
+fn solve_spd<const N: usize>(
+    m: SMatrix<f64, N, N>,
+    rhs: SVector<f64, N>,
+) -> Result<SVector<f64, N>, KinematicsError> {
+    match m.cholesky() {
+        Some(ch) => Ok(ch.solve(&rhs)),
+        None => Err(KinematicsError::Singular {
+            det_abs: determinant_and_inverse(&m).0.abs(),
+            tol: 0.0,
+        }),
+    }
+}
+
+pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::NotPositive { field, value })
+    }
+}
+
+pub(crate) fn check_non_negative(field: &'static str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::Negative { field, value })
+    }
+}

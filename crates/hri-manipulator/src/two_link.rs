@@ -1,0 +1,307 @@
+//! The planar two-link arm in the vertical plane (Section 4 of the paper).
+//!
+//! Conventions: the base is at the origin, `x` points right and `y` up, gravity acts along `−y`.
+//! `q1` is the angle of link 1 from the horizontal `x` axis, counter-clockwise positive; `q2` is
+//! the angle of link 2 relative to link 1, counter-clockwise positive. The end effector is at
+//! `x = L1 cos q1 + L2 cos(q1 + q2)`, `y = L1 sin q1 + L2 sin(q1 + q2)`.
+
+use crate::{
+    ConfigError, DEFAULT_SINGULARITY_TOL, KinematicsError, Manipulator, check_non_negative,
+    check_positive,
+};
+use nalgebra::{Matrix2, Vector2};
+use serde::{Deserialize, Serialize};
+
+/// How the mass of each link is distributed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MassDistribution {
+    /// A point mass at the distal end of each link, no rotational inertia: the textbook model
+    /// (Lewis, Dawson & Abdallah, the paper's ref. [23]) and the default.
+    #[default]
+    PointAtEnd,
+    /// A uniform rod: centre of mass at mid-length, inertia `m L² / 12` about it.
+    UniformRod,
+}
+
+/// Which inverse-kinematics branch to take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Elbow {
+    /// `q2 < 0`: the elbow lies above (counter-clockwise of) the line from the base to the tip.
+    #[default]
+    Up,
+    /// `q2 > 0`: the elbow lies below the base-to-tip line.
+    Down,
+}
+
+fn default_singularity_tol() -> f64 {
+    DEFAULT_SINGULARITY_TOL
+}
+
+/// What a user writes to describe a two-link arm (SI units, unit in the field name).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TwoLinkConfig {
+    /// Link lengths `[L1, L2]` (m).
+    pub link_lengths_m: [f64; 2],
+    /// Link masses `[m1, m2]` (kg).
+    pub link_masses_kg: [f64; 2],
+    /// Gravitational acceleration `g` (m/s²), acting along `−y`. Zero switches gravity off.
+    pub gravity_m_s2: f64,
+    /// Mass distribution of the links.
+    #[serde(default)]
+    pub mass_distribution: MassDistribution,
+    /// `|det J|` below this (m²) is a singular configuration.
+    #[serde(default = "default_singularity_tol")]
+    pub singularity_tol_m2: f64,
+}
+
+impl TwoLinkConfig {
+    /// The paper's arm (Section 4): `L1 = L2 = 1 m`, `m1 = m2 = 3 kg`, `g = 9.81 m/s²`, point
+    /// masses at the link ends.
+    pub fn paper() -> Self {
+        Self {
+            link_lengths_m: [1.0, 1.0],
+            link_masses_kg: [3.0, 3.0],
+            gravity_m_s2: 9.81,
+            mass_distribution: MassDistribution::PointAtEnd,
+            singularity_tol_m2: DEFAULT_SINGULARITY_TOL,
+        }
+    }
+}
+
+/// A validated planar two-link arm. Immutable; all methods are pure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwoLinkArm {
+    config: TwoLinkConfig,
+    l1: f64,
+    l2: f64,
+    m1: f64,
+    m2: f64,
+    /// Distance of each link's centre of mass from its proximal joint.
+    lc1: f64,
+    lc2: f64,
+    /// Rotational inertia of each link about its centre of mass.
+    i1: f64,
+    i2: f64,
+    g: f64,
+}
+
+impl TwoLinkArm {
+    /// Validate a configuration: lengths and masses finite and `> 0`, gravity finite and `≥ 0`,
+    /// singularity threshold finite and `> 0`.
+    pub fn new(config: TwoLinkConfig) -> Result<Self, ConfigError> {
+        check_positive("link_lengths_m[0]", config.link_lengths_m[0])?;
+        check_positive("link_lengths_m[1]", config.link_lengths_m[1])?;
+        check_positive("link_masses_kg[0]", config.link_masses_kg[0])?;
+        check_positive("link_masses_kg[1]", config.link_masses_kg[1])?;
+        check_non_negative("gravity_m_s2", config.gravity_m_s2)?;
+        check_positive("singularity_tol_m2", config.singularity_tol_m2)?;
+        let [l1, l2] = config.link_lengths_m;
+        let [m1, m2] = config.link_masses_kg;
+        let (lc1, lc2, i1, i2) = match config.mass_distribution {
+            MassDistribution::PointAtEnd => (l1, l2, 0.0, 0.0),
+            MassDistribution::UniformRod => {
+                (0.5 * l1, 0.5 * l2, m1 * l1 * l1 / 12.0, m2 * l2 * l2 / 12.0)
+            }
+        };
+        Ok(Self {
+            config,
+            l1,
+            l2,
+            m1,
+            m2,
+            lc1,
+            lc2,
+            i1,
+            i2,
+            g: config.gravity_m_s2,
+        })
+    }
+
+    /// The configuration this arm was built from.
+    pub fn config(&self) -> &TwoLinkConfig {
+        &self.config
+    }
+
+    /// Inverse kinematics on the chosen elbow branch: the joint angles that put the tip at `x`.
+    ///
+    /// Fails with [`KinematicsError::Unreachable`] when `|x|` lies outside `[|L1 − L2|, L1 + L2]`
+    /// and with [`KinematicsError::NonFinite`] on a non-finite target. Angles are returned with
+    /// `q1 ∈ (−π, π]` and `q2 ∈ [−π, π]`.
+    pub fn inverse_kinematics(
+        &self,
+        x: &Vector2<f64>,
+        elbow: Elbow,
+    ) -> Result<Vector2<f64>, KinematicsError> {
+        for i in 0..2 {
+            if !x[i].is_finite() {
+                return Err(KinematicsError::NonFinite {
+                    index: i,
+                    value: x[i],
+                });
+            }
+        }
+        let (l1, l2) = (self.l1, self.l2);
+        let d2 = x.norm_squared();
+        let c2 = (d2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+        if !(-1.0..=1.0).contains(&c2) {
+            return Err(KinematicsError::Unreachable {
+                x: x[0],
+                y: x[1],
+                distance: d2.sqrt(),
+                min_reach: (l1 - l2).abs(),
+                max_reach: l1 + l2,
+            });
+        }
+        let s2_abs = (1.0 - c2 * c2).max(0.0).sqrt();
+        let s2 = match elbow {
+            Elbow::Up => -s2_abs,
+            Elbow::Down => s2_abs,
+        };
+        let q2 = s2.atan2(c2);
+        let q1 = x[1].atan2(x[0]) - (l2 * s2).atan2(l1 + l2 * c2);
+        // Wrap q1 into (−π, π].
+        let q1 = (q1 + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+            - std::f64::consts::PI;
+        Ok(Vector2::new(q1, q2))
+    }
+
+    /// `det J = L1 L2 sin q2` (m²).
+    pub fn jacobian_determinant(&self, q: &Vector2<f64>) -> f64 {
+        self.l1 * self.l2 * q[1].sin()
+    }
+}
+
+impl Manipulator<2> for TwoLinkArm {
+    fn joint_inertia(&self, q: &Vector2<f64>) -> Matrix2<f64> {
+        let c2 = q[1].cos();
+        let (m1, m2, l1, lc1, lc2, i1, i2) =
+            (self.m1, self.m2, self.l1, self.lc1, self.lc2, self.i1, self.i2);
+        let m22 = m2 * lc2 * lc2 + i2;
+        let m12 = m22 + m2 * l1 * lc2 * c2;
+        let m11 = m1 * lc1 * lc1 + i1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + i2;
+        Matrix2::new(m11, m12, m12, m22)
+    }
+
+    fn joint_coriolis(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> Matrix2<f64> {
+        // Christoffel form: c_kj = Σ_i ½(∂m_kj/∂q_i + ∂m_ki/∂q_j − ∂m_ij/∂q_k) q̇_i.
+        let h = -self.m2 * self.l1 * self.lc2 * q[1].sin();
+        Matrix2::new(h * qd[1], h * (qd[0] + qd[1]), -h * qd[0], 0.0)
+    }
+
+    fn joint_gravity(&self, q: &Vector2<f64>) -> Vector2<f64> {
+        let c1 = q[0].cos();
+        let c12 = (q[0] + q[1]).cos();
+        let g2 = self.m2 * self.g * self.lc2 * c12;
+        Vector2::new((self.m1 * self.lc1 + self.m2 * self.l1) * self.g * c1 + g2, g2)
+    }
+
+    fn potential_energy(&self, q: &Vector2<f64>) -> f64 {
+        let s1 = q[0].sin();
+        let s12 = (q[0] + q[1]).sin();
+        self.g * (self.m1 * self.lc1 * s1 + self.m2 * (self.l1 * s1 + self.lc2 * s12))
+    }
+
+    fn forward_kinematics(&self, q: &Vector2<f64>) -> Vector2<f64> {
+        let (s1, c1) = q[0].sin_cos();
+        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        Vector2::new(self.l1 * c1 + self.l2 * c12, self.l1 * s1 + self.l2 * s12)
+    }
+
+    fn jacobian(&self, q: &Vector2<f64>) -> Matrix2<f64> {
+        let (s1, c1) = q[0].sin_cos();
+        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        let (l1, l2) = (self.l1, self.l2);
+        Matrix2::new(
+            -l1 * s1 - l2 * s12,
+            -l2 * s12,
+            l1 * c1 + l2 * c12,
+            l2 * c12,
+        )
+    }
+
+    fn jacobian_dot(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> Matrix2<f64> {
+        let (s1, c1) = q[0].sin_cos();
+        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        let (l1, l2) = (self.l1, self.l2);
+        let w1 = qd[0];
+        let w12 = qd[0] + qd[1];
+        Matrix2::new(
+            -l1 * c1 * w1 - l2 * c12 * w12,
+            -l2 * c12 * w12,
+            -l1 * s1 * w1 - l2 * s12 * w12,
+            -l2 * s12 * w12,
+        )
+    }
+
+    fn singularity_tol(&self) -> f64 {
+        self.config.singularity_tol_m2
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_config_is_valid_and_ik_branches_differ() {
+        let arm = TwoLinkArm::new(TwoLinkConfig::paper()).unwrap();
+        let x = Vector2::new(1.1, 0.6);
+        let up = arm.inverse_kinematics(&x, Elbow::Up).unwrap();
+        let down = arm.inverse_kinematics(&x, Elbow::Down).unwrap();
+        assert!(up[1] < 0.0 && down[1] > 0.0);
+        // Elbow up: the elbow is above the base-to-tip line.
+        let elbow = Vector2::new(up[0].cos(), up[0].sin());
+        let cross = x[0] * elbow[1] - x[1] * elbow[0];
+        assert!(cross > 0.0);
+    }
+
+    #[test]
+    fn invalid_config_names_the_field() {
+        let mut c = TwoLinkConfig::paper();
+        c.link_masses_kg[1] = -1.0;
+        let e = TwoLinkArm::new(c).unwrap_err();
+        assert!(e.to_string().contains("link_masses_kg[1]"), "{e}");
+        let mut c = TwoLinkConfig::paper();
+        c.link_lengths_m[0] = f64::NAN;
+        assert!(TwoLinkArm::new(c).unwrap_err().to_string().contains("link_lengths_m[0]"));
+    }
+
+    #[test]
+    fn unreachable_and_singular_are_typed_errors() {
+        let arm = TwoLinkArm::new(TwoLinkConfig::paper()).unwrap();
+        let e = arm
+            .inverse_kinematics(&Vector2::new(3.0, 0.0), Elbow::Up)
+            .unwrap_err();
+        assert!(matches!(e, KinematicsError::Unreachable { .. }));
+        let e = arm
+            .inverse_kinematics(&Vector2::new(f64::NAN, 0.0), Elbow::Up)
+            .unwrap_err();
+        assert!(matches!(e, KinematicsError::NonFinite { index: 0, .. }));
+        let q = Vector2::new(0.3, 0.0);
+        let e = arm.cartesian_dynamics(&q, &Vector2::zeros()).unwrap_err();
+        assert!(matches!(e, KinematicsError::Singular { .. }));
+    }
+
+    #[test]
+    fn gravity_is_gradient_of_potential() {
+        for dist in [MassDistribution::PointAtEnd, MassDistribution::UniformRod] {
+            let mut c = TwoLinkConfig::paper();
+            c.mass_distribution = dist;
+            let arm = TwoLinkArm::new(c).unwrap();
+            let q = Vector2::new(0.4, -1.1);
+            let g = arm.joint_gravity(&q);
+            let h = 1e-6;
+            for i in 0..2 {
+                let mut qp = q;
+                let mut qm = q;
+                qp[i] += h;
+                qm[i] -= h;
+                let fd = (arm.potential_energy(&qp) - arm.potential_energy(&qm)) / (2.0 * h);
+                assert!((fd - g[i]).abs() < 1e-6, "{dist:?} {i}: {fd} vs {}", g[i]);
+            }
+        }
+    }
+}
