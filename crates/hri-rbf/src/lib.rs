@@ -1,1 +1,447 @@
-//! placeholder
+//! Gaussian radial-basis-function (RBF) networks, eqs. (5)-(8) of the paper.
+//!
+//! A network of `s` nodes maps an input `Z ∈ R^q` to the activations
+//!
+//! ```text
+//! h_i(Z) = exp(−‖Z − μ_i‖² / ρ_i²),   i = 1..s          (6)
+//! ```
+//!
+//! and, with a weight vector `Ŵ ∈ R^s`, to the output `f̂(Z) = Ŵᵀ h(Z)` (7). The network itself
+//! ([`RbfNetwork`]) holds only the immutable centres `μ_i` and widths `ρ_i`; weights belong to
+//! whoever adapts them (a controller's state), so one network can serve many weight vectors.
+//!
+//! Evaluation writes into caller-provided buffers and never allocates
+//! ([`RbfNetwork::activations_into`]); [`RbfNetwork::activations`] is the allocating
+//! convenience written on top of it. [`fit_least_squares`] computes, offline, weights `W*` that
+//! approximate a sampled target function and the sup residual `ε̄` on the samples — a computable
+//! stand-in for the ideal weights of (8) (which minimise the sup error, not the squared error).
+//!
+//! # Example
+//!
+//! ```
+//! use hri_rbf::{RbfNetwork, Width};
+//!
+//! // The paper's layout: 20 centres evenly spaced in [-1.5, 1.5], 6 inputs, ρ = 1.
+//! let net = RbfNetwork::even_diagonal(6, 20, -1.5, 1.5, Width::Shared(1.0))?;
+//! let z = [0.1, -0.2, 0.0, 0.3, 0.0, 0.05];
+//! let mut h = vec![0.0; net.nodes()];
+//! net.activations_into(&z, &mut h)?;
+//! assert!(h.iter().all(|&v| v > 0.0 && v <= 1.0));
+//! let w = vec![0.5; net.nodes()];
+//! let y = hri_rbf::dot(&w, &h);
+//! assert!(y > 0.0);
+//! # Ok::<(), hri_rbf::RbfError>(())
+//! ```
+
+mod fit;
+
+pub use fit::{LeastSquaresFit, fit_least_squares};
+
+use serde::{Deserialize, Serialize};
+
+/// Errors of this crate. `Copy`, so a real-time caller can return them.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RbfError {
+    /// A parameter must be finite and strictly positive.
+    #[error("`{field}` must be finite and > 0, got {value}")]
+    NotPositive {
+        /// The parameter.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A parameter must be finite.
+    #[error("`{field}` must be finite, got {value}")]
+    NonFinite {
+        /// The parameter.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// An interval `[lo, hi]` must have finite ends with `lo < hi`.
+    #[error("`{field}` must be a finite interval with lo < hi, got [{lo}, {hi}]")]
+    BadInterval {
+        /// The parameter.
+        field: &'static str,
+        /// Lower end.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+    },
+    /// The number of nodes (or of points per dimension) is too small.
+    #[error("`{field}` must be at least {min}, got {value}")]
+    TooFew {
+        /// The parameter.
+        field: &'static str,
+        /// Smallest admissible value.
+        min: usize,
+        /// Its value.
+        value: usize,
+    },
+    /// A buffer or slice has the wrong length.
+    #[error("`{what}` has length {got}, expected {expected}")]
+    Length {
+        /// Which buffer.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Actual length.
+        got: usize,
+    },
+    /// The least-squares problem could not be solved (non-finite solution).
+    #[error("least-squares fit failed: the solution is not finite (ridge = {ridge})")]
+    FitFailed {
+        /// The ridge parameter in force.
+        ridge: f64,
+    },
+}
+
+/// Node widths `ρ_i` of eq. (6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Width {
+    /// One width for every node (the paper's `ρ1 = 1`, `ρ2 = 10`).
+    Shared(f64),
+    /// One width per node.
+    PerNode(Vec<f64>),
+}
+
+/// How the centres were laid out (kept for introspection and fast paths).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Layout {
+    /// Centre `i` is `c_i · 1` (every input component equal to `c_i`), with `c_i` evenly
+    /// spaced: `c_i = lo + i (hi − lo)/(s − 1)`. The paper's "centres evenly distributed in the
+    /// span `[−1.5, 1.5]`".
+    EvenDiagonal {
+        /// First grid value.
+        lo: f64,
+        /// Last grid value.
+        hi: f64,
+    },
+    /// A full tensor grid: every combination of per-dimension grid values.
+    TensorGrid,
+    /// Centres given explicitly by the user.
+    Explicit,
+}
+
+/// An immutable Gaussian RBF network: centres `μ_i ∈ R^q` and widths `ρ_i`, eq. (6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RbfNetwork {
+    dim: usize,
+    nodes: usize,
+    /// Node-major: centre `i` is `centres[i*dim .. (i+1)*dim]` (contiguous per node).
+    centres: Vec<f64>,
+    /// `1/ρ_i²`.
+    inv_width_sq: Vec<f64>,
+    layout: Layout,
+}
+
+fn check_positive(field: &'static str, value: f64) -> Result<(), RbfError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(RbfError::NotPositive { field, value })
+    }
+}
+
+fn check_interval(field: &'static str, lo: f64, hi: f64) -> Result<(), RbfError> {
+    if lo.is_finite() && hi.is_finite() && lo < hi {
+        Ok(())
+    } else {
+        Err(RbfError::BadInterval { field, lo, hi })
+    }
+}
+
+fn widths(width: &Width, nodes: usize) -> Result<Vec<f64>, RbfError> {
+    match width {
+        Width::Shared(rho) => {
+            check_positive("width", *rho)?;
+            Ok(vec![1.0 / (rho * rho); nodes])
+        }
+        Width::PerNode(rhos) => {
+            if rhos.len() != nodes {
+                return Err(RbfError::Length {
+                    what: "width.per_node",
+                    expected: nodes,
+                    got: rhos.len(),
+                });
+            }
+            rhos.iter()
+                .map(|&rho| check_positive("width.per_node", rho).map(|()| 1.0 / (rho * rho)))
+                .collect()
+        }
+    }
+}
+
+fn grid(lo: f64, hi: f64, n: usize, i: usize) -> f64 {
+    // Exact end points; interior points by the affine formula.
+    if i + 1 == n {
+        hi
+    } else {
+        lo + (hi - lo) * (i as f64) / ((n - 1) as f64)
+    }
+}
+
+impl RbfNetwork {
+    /// The paper's layout: `nodes` centres, centre `i` having every one of its `dim` components
+    /// equal to `c_i = lo + i (hi − lo)/(nodes − 1)`. Needs `dim ≥ 1`, `nodes ≥ 2` (`s > 1`).
+    pub fn even_diagonal(
+        dim: usize,
+        nodes: usize,
+        lo: f64,
+        hi: f64,
+        width: Width,
+    ) -> Result<Self, RbfError> {
+        check_dim(dim)?;
+        check_nodes("nodes", nodes)?;
+        check_interval("centre_range", lo, hi)?;
+        let mut centres = Vec::with_capacity(nodes * dim);
+        for i in 0..nodes {
+            let c = grid(lo, hi, nodes, i);
+            centres.extend(std::iter::repeat_n(c, dim));
+        }
+        Ok(Self {
+            dim,
+            nodes,
+            centres,
+            inv_width_sq: widths(&width, nodes)?,
+            layout: Layout::EvenDiagonal { lo, hi },
+        })
+    }
+
+    /// A full tensor grid: `points_per_dim` values evenly spaced in each `ranges[k] = (lo, hi)`,
+    /// all combinations, so `nodes = points_per_dimᵈⁱᵐ` (the first dimension varies fastest).
+    pub fn tensor_grid(
+        ranges: &[(f64, f64)],
+        points_per_dim: usize,
+        width: Width,
+    ) -> Result<Self, RbfError> {
+        let dim = ranges.len();
+        check_dim(dim)?;
+        check_nodes("points_per_dim", points_per_dim)?;
+        for &(lo, hi) in ranges {
+            check_interval("ranges", lo, hi)?;
+        }
+        let nodes = points_per_dim
+            .checked_pow(dim as u32)
+            .filter(|&n| n <= 1 << 24)
+            .ok_or(RbfError::Length {
+                what: "tensor grid nodes",
+                expected: 1 << 24,
+                got: usize::MAX,
+            })?;
+        let mut centres = Vec::with_capacity(nodes * dim);
+        for node in 0..nodes {
+            let mut rem = node;
+            for &(lo, hi) in ranges {
+                centres.push(grid(lo, hi, points_per_dim, rem % points_per_dim));
+                rem /= points_per_dim;
+            }
+        }
+        Ok(Self {
+            dim,
+            nodes,
+            centres,
+            inv_width_sq: widths(&width, nodes)?,
+            layout: Layout::TensorGrid,
+        })
+    }
+
+    /// Centres given explicitly, node-major: centre `i` is `centres[i*dim .. (i+1)*dim]`.
+    pub fn from_centres(dim: usize, centres: &[f64], width: Width) -> Result<Self, RbfError> {
+        check_dim(dim)?;
+        if centres.len() % dim != 0 {
+            return Err(RbfError::Length {
+                what: "centres",
+                expected: (centres.len() / dim + 1) * dim,
+                got: centres.len(),
+            });
+        }
+        let nodes = centres.len() / dim;
+        check_nodes("nodes", nodes)?;
+        if let Some(&bad) = centres.iter().find(|c| !c.is_finite()) {
+            return Err(RbfError::NonFinite {
+                field: "centres",
+                value: bad,
+            });
+        }
+        Ok(Self {
+            dim,
+            nodes,
+            centres: centres.to_vec(),
+            inv_width_sq: widths(&width, nodes)?,
+            layout: Layout::Explicit,
+        })
+    }
+
+    /// Input dimension `q`.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Number of nodes `s`.
+    pub fn nodes(&self) -> usize {
+        self.nodes
+    }
+
+    /// The layout the centres came from.
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+
+    /// Centre `μ_i` of node `i` (panics if `i ≥ nodes`).
+    pub fn centre(&self, i: usize) -> &[f64] {
+        &self.centres[i * self.dim..(i + 1) * self.dim]
+    }
+
+    /// Width `ρ_i` of node `i` (panics if `i ≥ nodes`).
+    pub fn width(&self, i: usize) -> f64 {
+        1.0 / self.inv_width_sq[i].sqrt()
+    }
+
+    /// Activations `h(Z)` of eq. (6) into `h` (length `nodes`), for an input `z` (length `dim`).
+    /// Allocation-free; a non-finite input gives non-finite activations (callers that need a
+    /// typed fault check their signals first).
+    #[inline]
+    pub fn activations_into(&self, z: &[f64], h: &mut [f64]) -> Result<(), RbfError> {
+        if z.len() != self.dim {
+            return Err(RbfError::Length {
+                what: "input z",
+                expected: self.dim,
+                got: z.len(),
+            });
+        }
+        if h.len() != self.nodes {
+            return Err(RbfError::Length {
+                what: "activations h",
+                expected: self.nodes,
+                got: h.len(),
+            });
+        }
+        for ((hi, mu), &iw) in h
+            .iter_mut()
+            .zip(self.centres.chunks_exact(self.dim))
+            .zip(&self.inv_width_sq)
+        {
+            let mut d2 = 0.0;
+            for (&zk, &mk) in z.iter().zip(mu) {
+                let d = zk - mk;
+                d2 += d * d;
+            }
+            *hi = (-d2 * iw).exp();
+        }
+        Ok(())
+    }
+
+    /// Allocating convenience: the activations `h(Z)` as a new vector.
+    #[must_use = "the activations are returned, not stored"]
+    pub fn activations(&self, z: &[f64]) -> Result<Vec<f64>, RbfError> {
+        let mut h = vec![0.0; self.nodes];
+        self.activations_into(z, &mut h)?;
+        Ok(h)
+    }
+
+    /// The network output `Ŵᵀ h(Z)` of eq. (7), using `h` as scratch (length `nodes`).
+    #[inline]
+    pub fn output(&self, weights: &[f64], z: &[f64], h: &mut [f64]) -> Result<f64, RbfError> {
+        if weights.len() != self.nodes {
+            return Err(RbfError::Length {
+                what: "weights",
+                expected: self.nodes,
+                got: weights.len(),
+            });
+        }
+        self.activations_into(z, h)?;
+        Ok(dot(weights, h))
+    }
+}
+
+/// `Σ a_i b_i` over the common length.
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn check_dim(dim: usize) -> Result<(), RbfError> {
+    if dim == 0 {
+        Err(RbfError::TooFew {
+            field: "dim",
+            min: 1,
+            value: 0,
+        })
+    } else {
+        Ok(())
+    }
+}
+
+fn check_nodes(field: &'static str, n: usize) -> Result<(), RbfError> {
+    if n < 2 {
+        Err(RbfError::TooFew {
+            field,
+            min: 2,
+            value: n,
+        })
+    } else {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn even_diagonal_centres_are_the_paper_grid() {
+        let net = RbfNetwork::even_diagonal(3, 20, -1.5, 1.5, Width::Shared(1.0)).unwrap();
+        assert_eq!(net.centre(0), &[-1.5; 3]);
+        assert_eq!(net.centre(19), &[1.5; 3]);
+        let step = 3.0 / 19.0;
+        assert!((net.centre(1)[2] - (-1.5 + step)).abs() < 1e-15);
+        assert_eq!(net.width(7), 1.0);
+    }
+
+    #[test]
+    fn tensor_grid_enumerates_all_combinations() {
+        let net =
+            RbfNetwork::tensor_grid(&[(0.0, 1.0), (-1.0, 1.0)], 3, Width::Shared(0.5)).unwrap();
+        assert_eq!(net.nodes(), 9);
+        assert_eq!(net.centre(0), &[0.0, -1.0]);
+        assert_eq!(net.centre(1), &[0.5, -1.0]);
+        assert_eq!(net.centre(8), &[1.0, 1.0]);
+    }
+
+    #[test]
+    fn bad_parameters_are_named() {
+        let e = RbfNetwork::even_diagonal(2, 1, -1.0, 1.0, Width::Shared(1.0)).unwrap_err();
+        assert!(e.to_string().contains("nodes"), "{e}");
+        let e = RbfNetwork::even_diagonal(2, 5, 1.0, -1.0, Width::Shared(1.0)).unwrap_err();
+        assert!(e.to_string().contains("centre_range"), "{e}");
+        let e = RbfNetwork::even_diagonal(2, 5, -1.0, 1.0, Width::Shared(0.0)).unwrap_err();
+        assert!(e.to_string().contains("width"), "{e}");
+        let e = RbfNetwork::from_centres(2, &[0.0, 1.0, f64::NAN, 0.0], Width::Shared(1.0))
+            .unwrap_err();
+        assert!(matches!(e, RbfError::NonFinite { .. }));
+        let e = RbfNetwork::even_diagonal(2, 3, -1.0, 1.0, Width::PerNode(vec![1.0, 2.0]))
+            .unwrap_err();
+        assert!(matches!(e, RbfError::Length { expected: 3, got: 2, .. }));
+    }
+
+    #[test]
+    fn wrong_buffer_lengths_are_errors_not_panics() {
+        let net = RbfNetwork::even_diagonal(2, 4, -1.0, 1.0, Width::Shared(1.0)).unwrap();
+        let mut h = [0.0; 4];
+        assert!(net.activations_into(&[0.0], &mut h).is_err());
+        assert!(net.activations_into(&[0.0, 0.0], &mut h[..3]).is_err());
+        assert!(net.output(&[1.0; 3], &[0.0, 0.0], &mut h).is_err());
+    }
+
+    #[test]
+    fn output_is_weighted_sum() {
+        let net = RbfNetwork::from_centres(1, &[0.0, 1.0], Width::PerNode(vec![1.0, 2.0])).unwrap();
+        let mut h = [0.0; 2];
+        let y = net.output(&[2.0, 3.0], &[0.5], &mut h).unwrap();
+        let expect = 2.0 * (-0.25f64).exp() + 3.0 * (-0.25f64 / 4.0).exp();
+        assert!((y - expect).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,83 @@
+//! Property tests of the RBF network (eqs. (6)-(7)) and of the least-squares fit.
+
+use hri_rbf::{RbfNetwork, Width, fit_least_squares};
+use proptest::prelude::*;
+
+proptest! {
+    #[test]
+    fn activations_lie_in_unit_interval(
+        dim in 1usize..7, nodes in 2usize..30, rho in 0.1..10.0f64,
+        z in proptest::collection::vec(-3.0..3.0f64, 7),
+    ) {
+        let net = RbfNetwork::even_diagonal(dim, nodes, -1.5, 1.5, Width::Shared(rho)).unwrap();
+        let h = net.activations(&z[..dim]).unwrap();
+        for &v in &h {
+            prop_assert!(v >= 0.0 && v <= 1.0);
+        }
+        // Strictly positive wherever the exponent does not underflow.
+        for (i, &v) in h.iter().enumerate() {
+            let d2: f64 = z[..dim].iter().zip(net.centre(i)).map(|(a, b)| (a - b) * (a - b)).sum();
+            if d2 / (rho * rho) < 700.0 {
+                prop_assert!(v > 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn activation_is_one_at_its_centre(dim in 1usize..7, nodes in 2usize..30, i in 0usize..30) {
+        let net = RbfNetwork::even_diagonal(dim, nodes, -1.5, 1.5, Width::Shared(1.0)).unwrap();
+        let i = i % nodes;
+        let h = net.activations(net.centre(i)).unwrap();
+        prop_assert_eq!(h[i], 1.0);
+        for (j, &v) in h.iter().enumerate() {
+            if j != i {
+                prop_assert!(v < 1.0);
+            }
+        }
+    }
+
+    #[test]
+    fn activation_decreases_with_distance(rho in 0.2..5.0f64, a in 0.0..2.0f64, b in 0.0..2.0f64) {
+        let net = RbfNetwork::from_centres(1, &[0.0, 5.0], Width::Shared(rho)).unwrap();
+        let (near, far) = if a < b { (a, b) } else { (b, a) };
+        let hn = net.activations(&[near]).unwrap()[0];
+        let hf = net.activations(&[far]).unwrap()[0];
+        prop_assert!(hn >= hf);
+    }
+}
+
+/// The least-squares fit of a smooth function improves as the number of nodes grows.
+#[test]
+fn ls_fit_improves_with_more_nodes() {
+    let f = |x: f64, y: f64| (1.3 * x).sin() * (0.7 * y).cos() + 0.2 * x * y;
+    let n = 30;
+    let mut inputs = Vec::new();
+    let mut targets = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let x = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
+            let y = -1.0 + 2.0 * j as f64 / (n - 1) as f64;
+            inputs.extend([x, y]);
+            targets.push(f(x, y));
+        }
+    }
+    let mut last = f64::INFINITY;
+    // Nested grids (2 ⊂ 3 ⊂ 5 ⊂ 9 points per axis) with a fixed width: each basis contains the
+    // previous one, so the least-squares residual cannot grow; it must strictly shrink here.
+    for points in [2usize, 3, 5, 9] {
+        let rho = 0.6;
+        let net = RbfNetwork::tensor_grid(&[(-1.0, 1.0), (-1.0, 1.0)], points, Width::Shared(rho))
+            .unwrap();
+        let fit = fit_least_squares(&net, &inputs, &targets, 1e-12).unwrap();
+        assert!(
+            fit.rms < last,
+            "rms {} with {} nodes did not improve on {}",
+            fit.rms,
+            net.nodes(),
+            last
+        );
+        assert!(fit.eps_bar >= fit.rms);
+        last = fit.rms;
+    }
+    assert!(last < 2e-3, "final rms {last}");
+}
