@@ -1,1 +1,444 @@
-//! placeholder
+//! The neuro-adaptive impedance inner loop of Section 3.2, with its barrier-Lyapunov version.
+//!
+//! The inner loop makes an *unknown* robot (1) follow the reference trajectory `x_m` produced by
+//! the target impedance model (2). It sees only measured signals: it does not depend on any
+//! robot model, and an RBF network `Ŵ1ᵀh1(Z1)` learns `M ẍ_r + C ẋ_r + G` online (15).
+//!
+//! Signals (per task axis, diagonal gains):
+//!
+//! ```text
+//! e1 = x_m − x,   e2 = x_m − x_d,   ė1 = ẋ_m − ẋ,
+//! ẋ_r = ẋ_m + K1 e1,   e_s = ė1 + K1 e1,   ẍ_r = ẍ_m + K1 ė1
+//! ```
+//!
+//! Control laws:
+//!
+//! ```text
+//! τ = −f_H + Ŵ1ᵀh1 + Ks e_s + e1                         (14)  Theorem 1
+//! τ = −f_H + Ŵ1ᵀh1 + Ks e_s + e1 / (κ_e² − e1ᵀe1)        (24)  Theorem 2 (barrier)
+//! dŴ1/dt = Γ (h1 e_sᵀ − σ Ŵ1)                             (16)
+//! ```
+//!
+//! The network input `Z1` is built per axis `j` from the signals listed in
+//! [`NetworkConfig::inputs`] (the paper's `[e1, e2, ė1, ẋ_r, ẍ_r, e_s]` by default), so each axis
+//! has its own `s`-node network and weight vector `Ŵ1_j`; all axes share one centre layout.
+//!
+//! The controller follows the parameters/state split: [`InnerLoop`] is immutable and validated
+//! once; the weights are a plain `&[f64]` owned by the caller (so a simulator can integrate them
+//! with the plant); scratch space lives in an [`InnerWorkspace`]. [`InnerLoop::evaluate`] and
+//! [`InnerLoop::step`] take `&self` and allocate nothing.
+//!
+//! # Example
+//!
+//! ```
+//! use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals};
+//! use nalgebra::Vector2;
+//!
+//! let ctrl = InnerLoop::<2>::new(&InnerLoopConfig::paper())?;
+//! let mut w1 = ctrl.initial_weights();
+//! let mut ws = ctrl.workspace();
+//! let sig = InnerSignals {
+//!     x: Vector2::new(1.1, 0.6),
+//!     x_dot: Vector2::zeros(),
+//!     x_d: Vector2::new(1.5, 1.0),
+//!     x_m: Vector2::new(1.5, 1.0),
+//!     x_m_dot: Vector2::new(0.0, 0.5),
+//!     x_m_ddot: Vector2::new(-0.5, 0.0),
+//!     f_h: Vector2::zeros(),
+//! };
+//! let out = ctrl.step(0.0, &mut w1, &sig, &mut ws, 1e-3)?;
+//! assert!(out.barrier_margin > 0.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod config;
+mod lyapunov;
+
+pub use config::{ConfigError, ControlLaw, InnerInput, InnerLoopConfig, NetworkConfig};
+pub use lyapunov::{LyapunovConstants, lemma1_holds};
+
+use hri_rbf::{RbfNetwork, Width, dot};
+use nalgebra::SVector;
+
+/// The measured and reference signals the inner loop needs at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InnerSignals<const N: usize> {
+    /// Measured end-effector position `x` (m).
+    pub x: SVector<f64, N>,
+    /// Measured end-effector velocity `ẋ` (m/s).
+    pub x_dot: SVector<f64, N>,
+    /// Desired trajectory `x_d` (m).
+    pub x_d: SVector<f64, N>,
+    /// Reference trajectory `x_m = x_d + x_b` from the impedance model (m).
+    pub x_m: SVector<f64, N>,
+    /// `ẋ_m` (m/s).
+    pub x_m_dot: SVector<f64, N>,
+    /// `ẍ_m` (m/s²).
+    pub x_m_ddot: SVector<f64, N>,
+    /// Measured interaction force `f_H` (N).
+    pub f_h: SVector<f64, N>,
+}
+
+/// Everything the inner loop computed at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InnerOutput<const N: usize> {
+    /// Cartesian control force `τ` of (14) or (24) (N).
+    pub tau: SVector<f64, N>,
+    /// Model-following error `e1 = x_m − x` (m).
+    pub e1: SVector<f64, N>,
+    /// `ė1 = ẋ_m − ẋ` (m/s).
+    pub e1_dot: SVector<f64, N>,
+    /// Trajectory-following error `e2 = x_m − x_d` (m).
+    pub e2: SVector<f64, N>,
+    /// Filtered error `e_s = ė1 + K1 e1` (m/s).
+    pub es: SVector<f64, N>,
+    /// `ẋ_r = ẋ_m + K1 e1` (m/s).
+    pub xr_dot: SVector<f64, N>,
+    /// `ẍ_r = ẍ_m + K1 ė1` (m/s²).
+    pub xr_ddot: SVector<f64, N>,
+    /// The network term `Ŵ1ᵀh1` (N), the estimate of `M ẍ_r + C ẋ_r + G` (15).
+    pub nn: SVector<f64, N>,
+    /// `κ_e − ‖e1‖` (m) under (24); `+∞` under (14).
+    pub barrier_margin: f64,
+}
+
+/// A real-time fault of the inner loop. `Copy`, carries the time and the offending value.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum InnerFault {
+    /// `‖e1‖ ≥ κ_e` under the barrier law (24): the precondition of Theorem 2 is violated and
+    /// `e1/(κ_e² − e1ᵀe1)` would change sign or divide by zero.
+    #[error("t = {t} s: barrier reached, ‖e1‖ = {e1_norm} m >= κ_e = {kappa_e} m")]
+    BarrierReached {
+        /// Time (s).
+        t: f64,
+        /// `‖e1‖` (m).
+        e1_norm: f64,
+        /// The bound `κ_e` (m).
+        kappa_e: f64,
+    },
+    /// A measured or reference signal is NaN or infinite.
+    #[error("t = {t} s: signal `{signal}`[{axis}] is not finite ({value})")]
+    NonFiniteSignal {
+        /// Time (s).
+        t: f64,
+        /// Which signal.
+        signal: &'static str,
+        /// Axis.
+        axis: usize,
+        /// Value.
+        value: f64,
+    },
+    /// A network weight is NaN or infinite.
+    #[error("t = {t} s: weight Ŵ1[{index}] is not finite ({value})")]
+    NonFiniteWeight {
+        /// Time (s).
+        t: f64,
+        /// Flat index into the weights.
+        index: usize,
+        /// Value.
+        value: f64,
+    },
+    /// A weight or rate buffer has the wrong length.
+    #[error("`{what}` has length {got}, expected {expected}")]
+    BufferLength {
+        /// Which buffer.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+}
+
+/// Scratch space for [`InnerLoop::evaluate`]; create it once with [`InnerLoop::workspace`].
+#[derive(Debug, Clone)]
+pub struct InnerWorkspace {
+    z: Vec<f64>,
+    h: Vec<f64>,
+    rate: Vec<f64>,
+}
+
+impl InnerWorkspace {
+    /// The activations `h1` of the last evaluation, axis-major (`N × s`).
+    pub fn activations(&self) -> &[f64] {
+        &self.h
+    }
+}
+
+/// The validated inner loop: gains, barrier and network, immutable.
+#[derive(Debug, Clone)]
+pub struct InnerLoop<const N: usize> {
+    law: ControlLaw,
+    k1: SVector<f64, N>,
+    ks: SVector<f64, N>,
+    gamma: SVector<f64, N>,
+    sigma: SVector<f64, N>,
+    kappa_e: f64,
+    net: RbfNetwork,
+    inputs: Vec<InnerInput>,
+    initial_weight: f64,
+}
+
+impl<const N: usize> InnerLoop<N> {
+    /// Validate a configuration (see [`InnerLoopConfig`] for the rules) into a controller.
+    pub fn new(config: &InnerLoopConfig) -> Result<Self, ConfigError> {
+        let v = config.validate::<N>()?;
+        let net = RbfNetwork::even_diagonal(
+            config.network.inputs.len(),
+            config.network.nodes,
+            config.network.centre_range[0],
+            config.network.centre_range[1],
+            Width::Shared(config.network.width),
+        )
+        .map_err(|e| ConfigError::Network(e.to_string()))?;
+        Ok(Self {
+            law: config.law,
+            k1: v.k1,
+            ks: v.ks,
+            gamma: v.gamma,
+            sigma: v.sigma,
+            kappa_e: config.kappa_e_m,
+            net,
+            inputs: config.network.inputs.clone(),
+            initial_weight: config.network.initial_weight,
+        })
+    }
+
+    /// The control law in force.
+    pub fn law(&self) -> ControlLaw {
+        self.law
+    }
+
+    /// `diag K1`.
+    pub fn k1(&self) -> &SVector<f64, N> {
+        &self.k1
+    }
+
+    /// `diag Ks`.
+    pub fn ks(&self) -> &SVector<f64, N> {
+        &self.ks
+    }
+
+    /// `Γ` per axis.
+    pub fn gamma(&self) -> &SVector<f64, N> {
+        &self.gamma
+    }
+
+    /// `σ` per axis.
+    pub fn sigma(&self) -> &SVector<f64, N> {
+        &self.sigma
+    }
+
+    /// The barrier bound `κ_e` (m).
+    pub fn kappa_e(&self) -> f64 {
+        self.kappa_e
+    }
+
+    /// The per-axis network (shared layout).
+    pub fn network(&self) -> &RbfNetwork {
+        &self.net
+    }
+
+    /// The signals forming `Z1`, in order.
+    pub fn inputs(&self) -> &[InnerInput] {
+        &self.inputs
+    }
+
+    /// Number of weights, `N · s` (axis-major: axis `j` owns `[j*s, (j+1)*s)`).
+    pub fn weight_len(&self) -> usize {
+        N * self.net.nodes()
+    }
+
+    /// `Ŵ1(0)`: every weight equal to the configured initial value (the paper's 0).
+    pub fn initial_weights(&self) -> Vec<f64> {
+        vec![self.initial_weight; self.weight_len()]
+    }
+
+    /// Scratch buffers sized for this controller.
+    pub fn workspace(&self) -> InnerWorkspace {
+        InnerWorkspace {
+            z: vec![0.0; self.net.dim()],
+            h: vec![0.0; self.weight_len()],
+            rate: vec![0.0; self.weight_len()],
+        }
+    }
+
+    /// The error signals `e1, ė1, e2, e_s, ẋ_r, ẍ_r` (no network, no checks).
+    #[inline]
+    pub fn errors(&self, s: &InnerSignals<N>) -> ErrorSignals<N> {
+        let e1 = s.x_m - s.x;
+        let e1_dot = s.x_m_dot - s.x_dot;
+        let k1e1 = self.k1.component_mul(&e1);
+        ErrorSignals {
+            e1,
+            e1_dot,
+            e2: s.x_m - s.x_d,
+            es: e1_dot + k1e1,
+            xr_dot: s.x_m_dot + k1e1,
+            xr_ddot: s.x_m_ddot + self.k1.component_mul(&e1_dot),
+        }
+    }
+
+    /// Evaluate the control law (14)/(24) and the weight rates (16) at one instant.
+    ///
+    /// `w1` are the current weights (length [`Self::weight_len`]); the rates `dŴ1/dt` are written
+    /// to `w1_rate` (same length). Allocation-free. Fails, without writing `w1_rate`, on a
+    /// non-finite signal or weight and, under (24), when `‖e1‖ ≥ κ_e`.
+    pub fn evaluate(
+        &self,
+        t: f64,
+        w1: &[f64],
+        s: &InnerSignals<N>,
+        ws: &mut InnerWorkspace,
+        w1_rate: &mut [f64],
+    ) -> Result<InnerOutput<N>, InnerFault> {
+        let out = self.output(t, w1, s, ws)?;
+        self.check_len("w1_rate", w1_rate.len())?;
+        let sn = self.net.nodes();
+        for j in 0..N {
+            let g = self.gamma[j];
+            let sig = self.sigma[j];
+            let es = out.es[j];
+            let h = &ws.h[j * sn..(j + 1) * sn];
+            let w = &w1[j * sn..(j + 1) * sn];
+            for ((r, &hi), &wi) in w1_rate[j * sn..(j + 1) * sn].iter_mut().zip(h).zip(w) {
+                *r = g * (hi * es - sig * wi);
+            }
+        }
+        Ok(out)
+    }
+
+    /// Evaluate the control law (14)/(24) only; the activations are left in `ws`.
+    pub fn output(
+        &self,
+        t: f64,
+        w1: &[f64],
+        s: &InnerSignals<N>,
+        ws: &mut InnerWorkspace,
+    ) -> Result<InnerOutput<N>, InnerFault> {
+        self.check_len("w1", w1.len())?;
+        check_signals(t, s)?;
+        let err = self.errors(s);
+        let e1_sq = err.e1.norm_squared();
+        let (barrier_term, margin) = match self.law {
+            ControlLaw::Quadratic => (err.e1, f64::INFINITY),
+            ControlLaw::Barrier => {
+                let e1_norm = e1_sq.sqrt();
+                let gap = self.kappa_e * self.kappa_e - e1_sq;
+                if !(e1_norm < self.kappa_e && gap > 0.0) {
+                    return Err(InnerFault::BarrierReached {
+                        t,
+                        e1_norm,
+                        kappa_e: self.kappa_e,
+                    });
+                }
+                (err.e1 / gap, self.kappa_e - e1_norm)
+            }
+        };
+        let sn = self.net.nodes();
+        let mut nn = SVector::<f64, N>::zeros();
+        for j in 0..N {
+            for (zk, input) in ws.z.iter_mut().zip(&self.inputs) {
+                *zk = input.select(j, s, &err);
+            }
+            let h = &mut ws.h[j * sn..(j + 1) * sn];
+            // Lengths are fixed at construction; this cannot fail.
+            let _ = self.net.activations_into(&ws.z, h);
+            let w = &w1[j * sn..(j + 1) * sn];
+            nn[j] = dot(w, h);
+        }
+        if let Some((index, &value)) = w1.iter().enumerate().find(|(_, w)| !w.is_finite()) {
+            return Err(InnerFault::NonFiniteWeight { t, index, value });
+        }
+        let tau = -s.f_h + nn + self.ks.component_mul(&err.es) + barrier_term;
+        Ok(InnerOutput {
+            tau,
+            e1: err.e1,
+            e1_dot: err.e1_dot,
+            e2: err.e2,
+            es: err.es,
+            xr_dot: err.xr_dot,
+            xr_ddot: err.xr_ddot,
+            nn,
+            barrier_margin: margin,
+        })
+    }
+
+    /// One sampled-data step: evaluate at `t` and advance the weights by forward Euler over the
+    /// controller period `dt` (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`). On a fault the weights are untouched.
+    pub fn step(
+        &self,
+        t: f64,
+        w1: &mut [f64],
+        s: &InnerSignals<N>,
+        ws: &mut InnerWorkspace,
+        dt: f64,
+    ) -> Result<InnerOutput<N>, InnerFault> {
+        let mut rate = std::mem::take(&mut ws.rate);
+        let res = self.evaluate(t, w1, s, ws, &mut rate);
+        if res.is_ok() {
+            for (w, r) in w1.iter_mut().zip(&rate) {
+                *w += dt * r;
+            }
+        }
+        ws.rate = rate;
+        res
+    }
+
+    fn check_len(&self, what: &'static str, got: usize) -> Result<(), InnerFault> {
+        if got == self.weight_len() {
+            Ok(())
+        } else {
+            Err(InnerFault::BufferLength {
+                what,
+                expected: self.weight_len(),
+                got,
+            })
+        }
+    }
+}
+
+/// The error signals of Section 3.2 at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErrorSignals<const N: usize> {
+    /// `e1 = x_m − x`.
+    pub e1: SVector<f64, N>,
+    /// `ė1 = ẋ_m − ẋ`.
+    pub e1_dot: SVector<f64, N>,
+    /// `e2 = x_m − x_d`.
+    pub e2: SVector<f64, N>,
+    /// `e_s = ė1 + K1 e1`.
+    pub es: SVector<f64, N>,
+    /// `ẋ_r = ẋ_m + K1 e1`.
+    pub xr_dot: SVector<f64, N>,
+    /// `ẍ_r = ẍ_m + K1 ė1`.
+    pub xr_ddot: SVector<f64, N>,
+}
+
+fn check_signals<const N: usize>(t: f64, s: &InnerSignals<N>) -> Result<(), InnerFault> {
+    for (signal, v) in [
+        ("x", &s.x),
+        ("x_dot", &s.x_dot),
+        ("x_d", &s.x_d),
+        ("x_m", &s.x_m),
+        ("x_m_dot", &s.x_m_dot),
+        ("x_m_ddot", &s.x_m_ddot),
+        ("f_h", &s.f_h),
+    ] {
+        for (axis, &value) in v.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(InnerFault::NonFiniteSignal {
+                    t,
+                    signal,
+                    axis,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,252 @@
+//! Configuration of the inner loop (what a user writes), validated once.
+
+use crate::{ErrorSignals, InnerSignals};
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+/// Configuration errors; each names the field and the value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// A value must be finite and `> 0`.
+    #[error("`{field}` must be finite and > 0, got {value}")]
+    NotPositive {
+        /// The field.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A per-axis list has the wrong length.
+    #[error("`{field}` must have {expected} entries (one per task axis), got {got}")]
+    Length {
+        /// The field.
+        field: String,
+        /// Number of task axes.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+    /// `2Ks − I` must be positive definite (Theorem 1): every `ks[j] > 0.5`.
+    #[error("`ks[{axis}]` = {value}: 2Ks − I must be positive definite, so ks must exceed 0.5")]
+    KsTooSmall {
+        /// Axis.
+        axis: usize,
+        /// Value.
+        value: f64,
+    },
+    /// A value must be finite.
+    #[error("`{field}` must be finite, got {value}")]
+    NonFinite {
+        /// The field.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// The network input list is empty or repeats a signal.
+    #[error("`network.inputs`: {0}")]
+    Inputs(String),
+    /// The RBF network could not be built.
+    #[error("`network`: {0}")]
+    Network(String),
+}
+
+/// Which control law of Section 3.2 to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ControlLaw {
+    /// Eq. (24): the barrier-Lyapunov law of Theorem 2, `e1/(κ_e² − e1ᵀe1)` (the paper's study).
+    #[default]
+    Barrier,
+    /// Eq. (14): the law of Theorem 1, with the plain `e1` term.
+    Quadratic,
+}
+
+/// One component of the per-axis network input `Z1` (evaluated on axis `j`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InnerInput {
+    /// `e1_j = (x_m − x)_j`.
+    E1,
+    /// `e2_j = (x_m − x_d)_j`.
+    E2,
+    /// `ė1_j`.
+    E1Dot,
+    /// `ẋ_r,j`.
+    XrDot,
+    /// `ẍ_r,j`.
+    XrDdot,
+    /// `e_s,j`.
+    Es,
+    /// Measured position `x_j` (not in the paper's choice; for studies).
+    X,
+    /// Measured velocity `ẋ_j` (not in the paper's choice; for studies).
+    XDot,
+}
+
+impl InnerInput {
+    /// The paper's `Z1 = [e1, e2, ė1, ẋ_r, ẍ_r, e_s]` (Section 4).
+    pub const PAPER: [InnerInput; 6] = [
+        InnerInput::E1,
+        InnerInput::E2,
+        InnerInput::E1Dot,
+        InnerInput::XrDot,
+        InnerInput::XrDdot,
+        InnerInput::Es,
+    ];
+
+    #[inline]
+    pub(crate) fn select<const N: usize>(
+        self,
+        j: usize,
+        s: &InnerSignals<N>,
+        e: &ErrorSignals<N>,
+    ) -> f64 {
+        match self {
+            InnerInput::E1 => e.e1[j],
+            InnerInput::E2 => e.e2[j],
+            InnerInput::E1Dot => e.e1_dot[j],
+            InnerInput::XrDot => e.xr_dot[j],
+            InnerInput::XrDdot => e.xr_ddot[j],
+            InnerInput::Es => e.es[j],
+            InnerInput::X => s.x[j],
+            InnerInput::XDot => s.x_dot[j],
+        }
+    }
+}
+
+/// The per-axis RBF network `h1(Z1)` of the inner loop.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkConfig {
+    /// Nodes per axis, `s` (the paper's 20); at least 2.
+    pub nodes: usize,
+    /// Centres `c_i` evenly spaced in `[lo, hi]`, each centre `c_i · 1` (the paper's
+    /// `[−1.5, 1.5]`).
+    pub centre_range: [f64; 2],
+    /// Width `ρ1` (the paper's 1).
+    pub width: f64,
+    /// `Ŵ1(0)`, every weight (the paper's 0).
+    pub initial_weight: f64,
+    /// The signals forming `Z1`, per axis, in order (default: the paper's six).
+    #[serde(default = "paper_inputs")]
+    pub inputs: Vec<InnerInput>,
+}
+
+fn paper_inputs() -> Vec<InnerInput> {
+    InnerInput::PAPER.to_vec()
+}
+
+/// Configuration of the inner loop, Section 3.2. Per-axis lists hold the diagonals of the gain
+/// matrices.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InnerLoopConfig {
+    /// Control law, (24) or (14).
+    #[serde(default)]
+    pub law: ControlLaw,
+    /// `diag K1` (1/s), each `> 0` (the paper's 10, 10).
+    pub k1: Vec<f64>,
+    /// `diag Ks` (N·s/m), each `> 0.5` so that `2Ks − I > 0` (the paper's 200, 200).
+    pub ks: Vec<f64>,
+    /// Adaptation gain `Γ` per axis, `> 0` (the paper's 1, 1).
+    pub gamma: Vec<f64>,
+    /// Leakage `σ` per axis, `> 0` (the paper's 0.02, 0.02).
+    pub sigma: Vec<f64>,
+    /// Barrier bound `κ_e` (m) of (24), `> 0`. Not given in the paper; see
+    /// `docs/reproduction.md` (canonical value 1.0). Ignored by (14) except for reporting.
+    pub kappa_e_m: f64,
+    /// The network.
+    pub network: NetworkConfig,
+}
+
+impl InnerLoopConfig {
+    /// The values of Section 4 for a 2-axis task space, with the project's canonical
+    /// `κ_e = 1 m` (the paper does not state it).
+    pub fn paper() -> Self {
+        Self {
+            law: ControlLaw::Barrier,
+            k1: vec![10.0, 10.0],
+            ks: vec![200.0, 200.0],
+            gamma: vec![1.0, 1.0],
+            sigma: vec![0.02, 0.02],
+            kappa_e_m: 1.0,
+            network: NetworkConfig {
+                nodes: 20,
+                centre_range: [-1.5, 1.5],
+                width: 1.0,
+                initial_weight: 0.0,
+                inputs: paper_inputs(),
+            },
+        }
+    }
+
+    pub(crate) fn validate<const N: usize>(&self) -> Result<Validated<N>, ConfigError> {
+        let k1 = axis_vector::<N>("k1", &self.k1)?;
+        let ks = axis_vector::<N>("ks", &self.ks)?;
+        for (axis, &value) in ks.iter().enumerate() {
+            if value <= 0.5 {
+                return Err(ConfigError::KsTooSmall { axis, value });
+            }
+        }
+        let gamma = axis_vector::<N>("gamma", &self.gamma)?;
+        let sigma = axis_vector::<N>("sigma", &self.sigma)?;
+        positive("kappa_e_m", self.kappa_e_m)?;
+        positive("network.width", self.network.width)?;
+        if !self.network.initial_weight.is_finite() {
+            return Err(ConfigError::NonFinite {
+                field: "network.initial_weight".into(),
+                value: self.network.initial_weight,
+            });
+        }
+        check_inputs(&self.network.inputs)?;
+        Ok(Validated { k1, ks, gamma, sigma })
+    }
+}
+
+pub(crate) struct Validated<const N: usize> {
+    pub k1: SVector<f64, N>,
+    pub ks: SVector<f64, N>,
+    pub gamma: SVector<f64, N>,
+    pub sigma: SVector<f64, N>,
+}
+
+fn check_inputs(inputs: &[InnerInput]) -> Result<(), ConfigError> {
+    if inputs.is_empty() {
+        return Err(ConfigError::Inputs("at least one input is needed".into()));
+    }
+    for (i, a) in inputs.iter().enumerate() {
+        if inputs[..i].contains(a) {
+            return Err(ConfigError::Inputs(format!("{a:?} appears twice")));
+        }
+    }
+    Ok(())
+}
+
+fn positive(field: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::NotPositive {
+            field: field.into(),
+            value,
+        })
+    }
+}
+
+/// A per-axis list of finite positive values as a vector of length `N`.
+pub(crate) fn axis_vector<const N: usize>(
+    field: &str,
+    v: &[f64],
+) -> Result<SVector<f64, N>, ConfigError> {
+    if v.len() != N {
+        return Err(ConfigError::Length {
+            field: field.into(),
+            expected: N,
+            got: v.len(),
+        });
+    }
+    for (i, &x) in v.iter().enumerate() {
+        positive(&format!("{field}[{i}]"), x)?;
+    }
+    Ok(SVector::from_column_slice(v))
+}

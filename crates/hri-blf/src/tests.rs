@@ -1,0 +1,212 @@
+use super::*;
+use nalgebra::Vector2;
+use proptest::prelude::*;
+
+fn signals(e1: Vector2<f64>) -> InnerSignals<2> {
+    let x = Vector2::new(1.1, 0.6);
+    InnerSignals {
+        x,
+        x_dot: Vector2::new(0.1, -0.2),
+        x_d: Vector2::new(1.4, 0.9),
+        x_m: x + e1,
+        x_m_dot: Vector2::new(0.0, 0.5),
+        x_m_ddot: Vector2::new(-0.5, 0.0),
+        f_h: Vector2::new(3.0, -4.0),
+    }
+}
+
+#[test]
+fn paper_config_is_valid() {
+    let c = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
+    assert_eq!(c.weight_len(), 40);
+    assert_eq!(c.network().dim(), 6);
+    assert!(c.initial_weights().iter().all(|&w| w == 0.0));
+}
+
+#[test]
+fn invalid_configs_name_the_field() {
+    let cases: Vec<(Box<dyn Fn(&mut InnerLoopConfig)>, &str)> = vec![
+        (Box::new(|c| c.ks[1] = 0.4), "ks[1]"),
+        (Box::new(|c| c.k1 = vec![10.0]), "k1"),
+        (Box::new(|c| c.k1[0] = f64::NAN), "k1[0]"),
+        (Box::new(|c| c.gamma[0] = 0.0), "gamma[0]"),
+        (Box::new(|c| c.sigma[1] = -0.02), "sigma[1]"),
+        (Box::new(|c| c.kappa_e_m = 0.0), "kappa_e_m"),
+        (Box::new(|c| c.network.width = -1.0), "network.width"),
+        (Box::new(|c| c.network.nodes = 1), "nodes"),
+        (Box::new(|c| c.network.inputs.clear()), "network.inputs"),
+        (Box::new(|c| c.network.centre_range = [1.0, -1.0]), "centre_range"),
+        (Box::new(|c| c.network.initial_weight = f64::INFINITY), "initial_weight"),
+    ];
+    for (mutate, field) in cases {
+        let mut c = InnerLoopConfig::paper();
+        mutate(&mut c);
+        let e = InnerLoop::<2>::new(&c).unwrap_err().to_string();
+        assert!(e.contains(field), "expected `{field}` in: {e}");
+    }
+}
+
+#[test]
+fn quadratic_law_matches_eq_14() {
+    let mut cfg = InnerLoopConfig::paper();
+    cfg.law = ControlLaw::Quadratic;
+    cfg.network.initial_weight = 0.3;
+    let c = InnerLoop::<2>::new(&cfg).unwrap();
+    let w = c.initial_weights();
+    let mut ws = c.workspace();
+    let s = signals(Vector2::new(0.2, -0.1));
+    let out = c.output(0.0, &w, &s, &mut ws).unwrap();
+    let e = c.errors(&s);
+    let nn0: f64 = ws.activations()[..20].iter().map(|h| 0.3 * h).sum();
+    assert!((out.nn[0] - nn0).abs() < 1e-12);
+    let expect = -s.f_h + out.nn + Vector2::new(200.0, 200.0).component_mul(&e.es) + e.e1;
+    assert!((out.tau - expect).norm() < 1e-12);
+    assert_eq!(out.barrier_margin, f64::INFINITY);
+    // Z1 for axis 0 is [e1, e2, ė1, ẋr, ẍr, es]_0.
+    let z0 = [e.e1[0], e.e2[0], e.e1_dot[0], e.xr_dot[0], e.xr_ddot[0], e.es[0]];
+    let h0 = c.network().activations(&z0).unwrap();
+    assert_eq!(&ws.activations()[..20], &h0[..]);
+}
+
+#[test]
+fn barrier_law_matches_eq_24_and_faults_at_the_bound() {
+    let c = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
+    let w = c.initial_weights();
+    let mut ws = c.workspace();
+    let e1 = Vector2::new(0.6, 0.6);
+    let s = signals(e1);
+    let out = c.output(0.0, &w, &s, &mut ws).unwrap();
+    let e = c.errors(&s);
+    let expect = -s.f_h + Vector2::new(200.0, 200.0).component_mul(&e.es) + e1 / (1.0 - 0.72);
+    assert!((out.tau - expect).norm() < 1e-9);
+    assert!((out.barrier_margin - (1.0 - 0.72f64.sqrt())).abs() < 1e-15);
+    let s = signals(Vector2::new(0.8, 0.6)); // ‖e1‖ = 1 = κ_e
+    match c.output(2.5, &w, &s, &mut ws) {
+        Err(InnerFault::BarrierReached { t, e1_norm, kappa_e }) => {
+            assert_eq!(t, 2.5);
+            assert!((e1_norm - 1.0).abs() < 1e-12);
+            assert_eq!(kappa_e, 1.0);
+        }
+        other => panic!("expected BarrierReached, got {other:?}"),
+    }
+}
+
+#[test]
+fn weight_rates_follow_eq_16_and_step_is_euler() {
+    let mut cfg = InnerLoopConfig::paper();
+    cfg.network.initial_weight = 0.5;
+    cfg.gamma = vec![2.0, 3.0];
+    let c = InnerLoop::<2>::new(&cfg).unwrap();
+    let mut w = c.initial_weights();
+    let mut ws = c.workspace();
+    let mut rate = vec![0.0; c.weight_len()];
+    let s = signals(Vector2::new(0.1, 0.2));
+    let out = c.evaluate(0.0, &w, &s, &mut ws, &mut rate).unwrap();
+    for j in 0..2 {
+        for i in 0..20 {
+            let h = ws.activations()[j * 20 + i];
+            let g = cfg.gamma[j];
+            let expect = g * (h * out.es[j] - 0.02 * 0.5);
+            assert!((rate[j * 20 + i] - expect).abs() < 1e-14);
+        }
+    }
+    let w0 = w.clone();
+    c.step(0.0, &mut w, &s, &mut ws, 1e-3).unwrap();
+    for k in 0..w.len() {
+        assert!((w[k] - (w0[k] + 1e-3 * rate[k])).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn non_finite_signal_and_bad_lengths_are_faults() {
+    let c = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
+    let mut w = c.initial_weights();
+    let mut ws = c.workspace();
+    let mut s = signals(Vector2::new(0.1, 0.1));
+    s.f_h[1] = f64::NAN;
+    let e = c.step(1.0, &mut w, &s, &mut ws, 1e-3).unwrap_err();
+    assert!(matches!(e, InnerFault::NonFiniteSignal { signal: "f_h", axis: 1, .. }), "{e:?}");
+    assert!(w.iter().all(|&v| v == 0.0), "weights must be untouched on a fault");
+    let s = signals(Vector2::new(0.1, 0.1));
+    assert!(matches!(
+        c.output(0.0, &w[..10], &s, &mut ws),
+        Err(InnerFault::BufferLength { .. })
+    ));
+    w[3] = f64::INFINITY;
+    assert!(matches!(
+        c.output(0.0, &w, &s, &mut ws),
+        Err(InnerFault::NonFiniteWeight { index: 3, .. })
+    ));
+}
+
+#[test]
+fn input_selection_is_configurable() {
+    let mut cfg = InnerLoopConfig::paper();
+    cfg.network.inputs.extend([InnerInput::X, InnerInput::XDot]);
+    let c = InnerLoop::<2>::new(&cfg).unwrap();
+    assert_eq!(c.network().dim(), 8);
+    let mut ws = c.workspace();
+    let w = c.initial_weights();
+    c.output(0.0, &w, &signals(Vector2::new(0.1, 0.0)), &mut ws).unwrap();
+    cfg.network.inputs.push(InnerInput::X);
+    assert!(InnerLoop::<2>::new(&cfg).unwrap_err().to_string().contains("twice"));
+}
+
+#[test]
+fn lyapunov_functions_match_17_and_25() {
+    let mut cfg = InnerLoopConfig::paper();
+    cfg.network.initial_weight = 0.1;
+    let c = InnerLoop::<2>::new(&cfg).unwrap();
+    let w = c.initial_weights();
+    let w_star = vec![0.3; 40];
+    let e1 = Vector2::new(0.3, 0.4);
+    let es = Vector2::new(1.0, -2.0);
+    let m = nalgebra::Matrix2::new(2.0, 0.5, 0.5, 1.0);
+    let quad = 0.5 * es.dot(&(m * es)) + 0.5 * 40.0 * 0.04;
+    let v = c.lyapunov(&w, &w_star, &e1, &es, &m);
+    assert!((v - (0.5 * (1.0f64 / (1.0 - 0.25)).ln() + quad)).abs() < 1e-12);
+    assert_eq!(c.lyapunov(&w, &w_star, &Vector2::new(0.6, 0.8), &es, &m), f64::INFINITY);
+    cfg.law = ControlLaw::Quadratic;
+    let c = InnerLoop::<2>::new(&cfg).unwrap();
+    let v = c.lyapunov(&w, &w_star, &e1, &es, &m);
+    assert!((v - (0.5 * 0.25 + quad)).abs() < 1e-12);
+    let k = c.lyapunov_constants(4.0, &w_star, 2.0);
+    assert!((k.alpha1 - (0.02f64).min(399.0 / 4.0).min(20.0)).abs() < 1e-15);
+    assert!((k.alpha2 - 0.5 * (2.0 * 0.02 * 20.0 * 0.09 + 4.0)).abs() < 1e-12);
+    assert!((k.envelope(10.0, 0.0) - 10.0).abs() < 1e-12);
+}
+
+proptest! {
+    #[test]
+    fn lemma_1(chi in -0.999_999..0.999_999f64) {
+        prop_assert!(lemma1_holds(chi));
+    }
+
+    #[test]
+    fn barrier_term_keeps_sign_and_blows_up(dir in 0.0..std::f64::consts::TAU, frac in 0.0..0.999f64) {
+        let c = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
+        let mut quad_cfg = InnerLoopConfig::paper();
+        quad_cfg.law = ControlLaw::Quadratic;
+        let q = InnerLoop::<2>::new(&quad_cfg).unwrap();
+        let w = c.initial_weights();
+        let mut ws = c.workspace();
+        let u = Vector2::new(dir.cos(), dir.sin());
+        let at = |r: f64, ws: &mut InnerWorkspace| {
+            let s = signals(u * r);
+            let b = c.output(0.0, &w, &s, ws).unwrap();
+            let p = q.output(0.0, &w, &s, ws).unwrap();
+            // τ_barrier − τ_quadratic = e1 (1/(κ² − ‖e1‖²) − 1): isolate the barrier term.
+            b.tau - p.tau + s.x_m - s.x
+        };
+        let r = frac;
+        let term = at(r, &mut ws);
+        if r > 0.0 {
+            prop_assert!(term.dot(&u) > 0.0, "barrier term must point along e1");
+        }
+        let r2 = r + 0.5 * (1.0 - r);
+        let term2 = at(r2, &mut ws);
+        prop_assert!(term2.norm() > term.norm());
+        let near = at(1.0 - 1e-9, &mut ws);
+        prop_assert!(near.norm() > 1e8);
+    }
+}
