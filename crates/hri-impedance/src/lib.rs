@@ -1,1 +1,508 @@
-//! placeholder
+//! The target impedance model and its outer-loop adaptation (Section 3.3, Algorithm 1).
+//!
+//! The reference model (2) turns the measured human force into the reference trajectory that the
+//! inner loop tracks:
+//!
+//! ```text
+//! M_r ẍ_b + B_r ẋ_b + K_r x_b = f_H,    x_m = x_d + x_b,   e2 = x_m − x_d = x_b     (2)
+//! ```
+//!
+//! Per axis, the Hurwitz parametrisation (28)-(29) with `λ1 = 1` gives `M_r = 1`, `B_r = 2λ2`,
+//! `K_r = λ2²`: a double pole at `−λ2 = −B_r/2`, stable for every `B_r > 0`. This crate
+//! generalises it to any `M_r > 0` as `K_r = B_r²/(4 M_r)` (still a double pole at
+//! `−B_r/(2M_r)`; `M_r = 1` is the paper's case).
+//!
+//! The outer loop (30)-(34) estimates `B̂_r,i = Ŵ2iᵀ h2,i(Z2,i)` with an RBF network per axis,
+//! `Z2 = [e1, e2, ẋ_b, ė1, f_H]`, and adapts the weights by steepest descent on
+//! `Ξ_i = ½ r1 f_H,i² + ½ r2 e2,i²` (31):
+//!
+//! ```text
+//! dŴ2i/dt = −η_i r1 f_H,i ẋ_b,i h2,i + η_i r2 e2,i (ẋ_b,i / K_r,i) h2,i        (33)
+//! ```
+//!
+//! where `K_r,i` is the *current* estimate `K̂_r,i = (B̂_r,i/2)²` and, as in the paper's
+//! derivation, `K_r` is held fixed when differentiating with respect to `B_r`
+//! (`∂f_H/∂B_r = ẋ_b` and `∂e2/∂B_r = −ẋ_b/K_r`, both read off (2)).
+//!
+//! State layout (a flat slice the caller owns, so a simulator can integrate it):
+//! `[x_b (N), ẋ_b (N), Ŵ2 (N·s, axis-major)]`; in a fixed-impedance mode there are no weights.
+//!
+//! # Example
+//!
+//! ```
+//! use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
+//! use nalgebra::Vector2;
+//!
+//! let outer = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive())?;
+//! let mut state = outer.initial_state(&[0.0, 0.0], &[0.0, 0.0])?;
+//! let mut ws = outer.workspace();
+//! let sig = OuterSignals {
+//!     x: Vector2::new(1.1, 0.6),
+//!     x_dot: Vector2::zeros(),
+//!     x_d: Vector2::new(1.5, 1.0),
+//!     x_d_dot: Vector2::new(0.0, 0.5),
+//!     x_d_ddot: Vector2::new(-0.5, 0.0),
+//!     f_h: Vector2::new(1.0, 2.0),
+//! };
+//! let out = outer.step(0.0, &mut state, &sig, &mut ws, 1e-3)?;
+//! // The reference model is critically damped: K_r = (B_r/2)².
+//! assert!((out.k_r[0] - (out.b_r[0] / 2.0).powi(2)).abs() < 1e-12);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod config;
+
+pub use config::{
+    ConfigError, HurwitzGuard, ImpedanceConfig, ImpedanceMode, OuterInput, OuterNetworkConfig,
+};
+
+use hri_rbf::{RbfNetwork, Width, dot};
+use nalgebra::SVector;
+
+/// The signals the outer loop needs at one instant (all measured or planned, none from a model).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OuterSignals<const N: usize> {
+    /// Measured position `x` (m).
+    pub x: SVector<f64, N>,
+    /// Measured velocity `ẋ` (m/s).
+    pub x_dot: SVector<f64, N>,
+    /// Desired trajectory `x_d` (m).
+    pub x_d: SVector<f64, N>,
+    /// `ẋ_d` (m/s).
+    pub x_d_dot: SVector<f64, N>,
+    /// `ẍ_d` (m/s²).
+    pub x_d_ddot: SVector<f64, N>,
+    /// Measured interaction force `f_H` (N).
+    pub f_h: SVector<f64, N>,
+}
+
+/// What the outer loop computed at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OuterOutput<const N: usize> {
+    /// Damping `B_r` in use (after any projection) (N·s/m per kg of `M_r`).
+    pub b_r: SVector<f64, N>,
+    /// The raw estimate `B̂_r = Ŵ2ᵀh2` before any projection (equal to `b_r` without one).
+    pub b_hat: SVector<f64, N>,
+    /// Stiffness `K_r = B_r²/(4 M_r)`, or the user's in a fixed mode (N/m per kg).
+    pub k_r: SVector<f64, N>,
+    /// `x_b = x_m − x_d = e2` (m).
+    pub x_b: SVector<f64, N>,
+    /// `ẋ_b` (m/s).
+    pub x_b_dot: SVector<f64, N>,
+    /// `ẍ_b = (f_H − B_r ẋ_b − K_r x_b)/M_r`, eq. (2) (m/s²).
+    pub x_b_ddot: SVector<f64, N>,
+    /// Reference trajectory `x_m = x_d + x_b` (m).
+    pub x_m: SVector<f64, N>,
+    /// `ẋ_m` (m/s).
+    pub x_m_dot: SVector<f64, N>,
+    /// `ẍ_m` (m/s²).
+    pub x_m_ddot: SVector<f64, N>,
+}
+
+/// A real-time fault of the outer loop: `Copy`, with the time and the offending value.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum OuterFault {
+    /// `B̂_r ≤ 0` on an axis: the reference model (28) is no longer Hurwitz (and `K_r → 0`
+    /// makes (33) divide by zero).
+    #[error("t = {t} s: B̂_r[{axis}] = {b_r} <= 0, the reference model is no longer Hurwitz")]
+    HurwitzLost {
+        /// Time (s).
+        t: f64,
+        /// Axis.
+        axis: usize,
+        /// The estimate.
+        b_r: f64,
+    },
+    /// A signal or state value is NaN or infinite.
+    #[error("t = {t} s: `{signal}`[{index}] is not finite ({value})")]
+    NonFinite {
+        /// Time (s).
+        t: f64,
+        /// Which signal or state part.
+        signal: &'static str,
+        /// Index.
+        index: usize,
+        /// Value.
+        value: f64,
+    },
+    /// A state or rate buffer has the wrong length.
+    #[error("`{what}` has length {got}, expected {expected}")]
+    BufferLength {
+        /// Which buffer.
+        what: &'static str,
+        /// Expected.
+        expected: usize,
+        /// Given.
+        got: usize,
+    },
+}
+
+/// Scratch space for [`ImpedanceLoop::evaluate`].
+#[derive(Debug, Clone)]
+pub struct OuterWorkspace {
+    z: Vec<f64>,
+    h: Vec<f64>,
+    rate: Vec<f64>,
+}
+
+impl OuterWorkspace {
+    /// The activations `h2` of the last evaluation, axis-major (empty in a fixed mode).
+    pub fn activations(&self) -> &[f64] {
+        &self.h
+    }
+}
+
+#[derive(Debug, Clone)]
+enum Mode<const N: usize> {
+    Adaptive {
+        net: RbfNetwork,
+        inputs: Vec<OuterInput>,
+        r1: f64,
+        r2: f64,
+        eta: SVector<f64, N>,
+        initial_weight: f64,
+    },
+    Fixed {
+        b_r: SVector<f64, N>,
+        k_r: SVector<f64, N>,
+    },
+}
+
+/// The validated reference model and outer loop, immutable.
+#[derive(Debug, Clone)]
+pub struct ImpedanceLoop<const N: usize> {
+    m_r: f64,
+    mode: Mode<N>,
+    guard: HurwitzGuard,
+}
+
+impl<const N: usize> ImpedanceLoop<N> {
+    /// Validate a configuration into a loop. `ImpedanceMode::FixedAtStart` builds the adaptive
+    /// network; call [`Self::frozen`] at `t = 0` to freeze it (the scenario layer does this).
+    pub fn new(config: &ImpedanceConfig) -> Result<Self, ConfigError> {
+        config.validate::<N>()?;
+        let mode = match &config.mode {
+            ImpedanceMode::Fixed { b_r, k_r } => Mode::Fixed {
+                b_r: SVector::from_column_slice(b_r),
+                k_r: SVector::from_column_slice(k_r),
+            },
+            ImpedanceMode::Adaptive {
+                r1,
+                r2,
+                eta,
+                network,
+            }
+            | ImpedanceMode::FixedAtStart {
+                r1,
+                r2,
+                eta,
+                network,
+            } => Mode::Adaptive {
+                net: RbfNetwork::even_diagonal(
+                    network.inputs.len(),
+                    network.nodes,
+                    network.centre_range[0],
+                    network.centre_range[1],
+                    Width::Shared(network.width),
+                )
+                .map_err(|e| ConfigError::Network(e.to_string()))?,
+                inputs: network.inputs.clone(),
+                r1: *r1,
+                r2: *r2,
+                eta: SVector::from_column_slice(eta),
+                initial_weight: network.initial_weight,
+            },
+        };
+        Ok(Self {
+            m_r: config.m_r_kg,
+            mode,
+            guard: config.guard,
+        })
+    }
+
+    /// A fixed-impedance copy of this loop with `B_r`, `K_r` frozen at their current values for
+    /// the given state and signals (the paper's comparison baseline when called at `t = 0`).
+    pub fn frozen(
+        &self,
+        t: f64,
+        state: &[f64],
+        s: &OuterSignals<N>,
+    ) -> Result<ImpedanceLoop<N>, OuterFault> {
+        let mut ws = self.workspace();
+        let out = self.output(t, state, s, &mut ws)?;
+        Ok(ImpedanceLoop {
+            m_r: self.m_r,
+            mode: Mode::Fixed {
+                b_r: out.b_r,
+                k_r: out.k_r,
+            },
+            guard: self.guard,
+        })
+    }
+
+    /// Whether the impedance adapts (false in a fixed mode).
+    pub fn is_adaptive(&self) -> bool {
+        matches!(self.mode, Mode::Adaptive { .. })
+    }
+
+    /// `M_r` (kg), the same on every axis.
+    pub fn m_r(&self) -> f64 {
+        self.m_r
+    }
+
+    /// The network of the adaptive mode.
+    pub fn network(&self) -> Option<&RbfNetwork> {
+        match &self.mode {
+            Mode::Adaptive { net, .. } => Some(net),
+            Mode::Fixed { .. } => None,
+        }
+    }
+
+    /// Number of network weights, `N·s` (0 in a fixed mode).
+    pub fn weight_len(&self) -> usize {
+        self.network().map_or(0, |n| N * n.nodes())
+    }
+
+    /// Length of the state slice: `2N + weight_len`.
+    pub fn state_len(&self) -> usize {
+        2 * N + self.weight_len()
+    }
+
+    /// The initial state `[x_b(0), ẋ_b(0), Ŵ2(0)]`. The paper does not state `x_b(0)`; the
+    /// project's canonical choice is `x_m(0) = x_d(0)`, i.e. zeros (see `docs/reproduction.md`).
+    pub fn initial_state(&self, x_b0: &[f64], x_b_dot0: &[f64]) -> Result<Vec<f64>, ConfigError> {
+        let xb = config::finite_axis::<N>("x_b0_m", x_b0)?;
+        let xbd = config::finite_axis::<N>("x_b_dot0_m_s", x_b_dot0)?;
+        let mut v = Vec::with_capacity(self.state_len());
+        v.extend(xb.iter());
+        v.extend(xbd.iter());
+        if let Mode::Adaptive { initial_weight, .. } = &self.mode {
+            v.extend(std::iter::repeat_n(*initial_weight, self.weight_len()));
+        }
+        Ok(v)
+    }
+
+    /// Scratch buffers sized for this loop.
+    pub fn workspace(&self) -> OuterWorkspace {
+        let dim = self.network().map_or(0, |n| n.dim());
+        OuterWorkspace {
+            z: vec![0.0; dim],
+            h: vec![0.0; self.weight_len()],
+            rate: vec![0.0; self.state_len()],
+        }
+    }
+
+    /// Evaluate the reference model (2) and the impedance estimate (30) only.
+    pub fn output(
+        &self,
+        t: f64,
+        state: &[f64],
+        s: &OuterSignals<N>,
+        ws: &mut OuterWorkspace,
+    ) -> Result<OuterOutput<N>, OuterFault> {
+        self.check_len("state", state.len(), self.state_len())?;
+        check_signals(t, s, state)?;
+        let x_b = SVector::<f64, N>::from_column_slice(&state[..N]);
+        let x_b_dot = SVector::<f64, N>::from_column_slice(&state[N..2 * N]);
+        let x_m = s.x_d + x_b;
+        let x_m_dot = s.x_d_dot + x_b_dot;
+        let (b_hat, k_r, b_r) = match &self.mode {
+            Mode::Fixed { b_r, k_r } => (*b_r, *k_r, *b_r),
+            Mode::Adaptive { net, inputs, .. } => {
+                let sn = net.nodes();
+                let w2 = &state[2 * N..];
+                let e1 = x_m - s.x;
+                let e1_dot = x_m_dot - s.x_dot;
+                let mut b_hat = SVector::<f64, N>::zeros();
+                for j in 0..N {
+                    for (zk, inp) in ws.z.iter_mut().zip(inputs) {
+                        *zk = match inp {
+                            OuterInput::E1 => e1[j],
+                            OuterInput::E2 => x_b[j],
+                            OuterInput::XbDot => x_b_dot[j],
+                            OuterInput::E1Dot => e1_dot[j],
+                            OuterInput::FH => s.f_h[j],
+                        };
+                    }
+                    let h = &mut ws.h[j * sn..(j + 1) * sn];
+                    // Lengths are fixed at construction; this cannot fail.
+                    let _ = net.activations_into(&ws.z, h);
+                    b_hat[j] = dot(&w2[j * sn..(j + 1) * sn], h);
+                }
+                let mut b_r = b_hat;
+                for j in 0..N {
+                    match self.guard {
+                        HurwitzGuard::Error => {
+                            if !(b_hat[j] > 0.0) {
+                                return Err(OuterFault::HurwitzLost {
+                                    t,
+                                    axis: j,
+                                    b_r: b_hat[j],
+                                });
+                            }
+                        }
+                        HurwitzGuard::Project { b_min, b_max } => {
+                            b_r[j] = b_hat[j].clamp(b_min, b_max);
+                        }
+                    }
+                }
+                let k_r = b_r.map(|b| b * b / (4.0 * self.m_r));
+                (b_hat, k_r, b_r)
+            }
+        };
+        let x_b_ddot = (s.f_h - b_r.component_mul(&x_b_dot) - k_r.component_mul(&x_b)) / self.m_r;
+        Ok(OuterOutput {
+            b_r,
+            b_hat,
+            k_r,
+            x_b,
+            x_b_dot,
+            x_b_ddot,
+            x_m,
+            x_m_dot,
+            x_m_ddot: s.x_d_ddot + x_b_ddot,
+        })
+    }
+
+    /// Evaluate the outer loop and write the state rates `[ẋ_b, ẍ_b, dŴ2/dt]` into `rate`
+    /// (length [`Self::state_len`]). Allocation-free.
+    ///
+    /// With [`HurwitzGuard::Project`], a weight rate that would push `B̂_r` further outside
+    /// `[b_min, b_max]` is projected onto the tangent of the bound (its component along `h2` is
+    /// removed), so `B̂_r` does not move further out to first order.
+    pub fn evaluate(
+        &self,
+        t: f64,
+        state: &[f64],
+        s: &OuterSignals<N>,
+        ws: &mut OuterWorkspace,
+        rate: &mut [f64],
+    ) -> Result<OuterOutput<N>, OuterFault> {
+        let out = self.output(t, state, s, ws)?;
+        self.check_len("rate", rate.len(), self.state_len())?;
+        rate[..N].copy_from_slice(out.x_b_dot.as_slice());
+        rate[N..2 * N].copy_from_slice(out.x_b_ddot.as_slice());
+        if let Mode::Adaptive {
+            net, r1, r2, eta, ..
+        } = &self.mode
+        {
+            let sn = net.nodes();
+            for j in 0..N {
+                // (33), with K_r the current estimate.
+                let g = eta[j]
+                    * (-r1 * s.f_h[j] * out.x_b_dot[j]
+                        + r2 * out.x_b[j] * out.x_b_dot[j] / out.k_r[j]);
+                let h = &ws.h[j * sn..(j + 1) * sn];
+                let r = &mut rate[2 * N + j * sn..2 * N + (j + 1) * sn];
+                for (ri, &hi) in r.iter_mut().zip(h) {
+                    *ri = g * hi;
+                }
+                if let HurwitzGuard::Project { b_min, b_max } = self.guard {
+                    let db = dot(r, h);
+                    let outward = (out.b_hat[j] >= b_max && db > 0.0)
+                        || (out.b_hat[j] <= b_min && db < 0.0);
+                    let hh = dot(h, h);
+                    if outward && hh > 0.0 {
+                        let c = db / hh;
+                        for (ri, &hi) in r.iter_mut().zip(h) {
+                            *ri -= c * hi;
+                        }
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// One sampled-data step: evaluate at `t`, then advance the state by forward Euler over the
+    /// controller period `dt`. On a fault the state is untouched.
+    pub fn step(
+        &self,
+        t: f64,
+        state: &mut [f64],
+        s: &OuterSignals<N>,
+        ws: &mut OuterWorkspace,
+        dt: f64,
+    ) -> Result<OuterOutput<N>, OuterFault> {
+        let mut rate = std::mem::take(&mut ws.rate);
+        let res = self.evaluate(t, state, s, ws, &mut rate);
+        if res.is_ok() {
+            for (x, r) in state.iter_mut().zip(&rate) {
+                *x += dt * r;
+            }
+        }
+        ws.rate = rate;
+        res
+    }
+
+    fn check_len(&self, what: &'static str, got: usize, expected: usize) -> Result<(), OuterFault> {
+        if got == expected {
+            Ok(())
+        } else {
+            Err(OuterFault::BufferLength {
+                what,
+                expected,
+                got,
+            })
+        }
+    }
+}
+
+/// The roots of `M_r s² + B_r s + K_r` (28) for one axis, as `(re, im)` pairs. With the
+/// parametrisation `K_r = B_r²/(4M_r)` both roots equal `−B_r/(2M_r)`.
+pub fn reference_poles(m_r: f64, b_r: f64, k_r: f64) -> [(f64, f64); 2] {
+    let disc = b_r * b_r - 4.0 * m_r * k_r;
+    let re = -b_r / (2.0 * m_r);
+    if disc >= 0.0 {
+        // Numerically stable real roots.
+        let q = -0.5 * (b_r + disc.sqrt());
+        if q == 0.0 {
+            return [(0.0, 0.0), (0.0, 0.0)];
+        }
+        let r1 = q / m_r;
+        let r2 = k_r / q;
+        [(r1, 0.0), (r2, 0.0)]
+    } else {
+        let im = (-disc).sqrt() / (2.0 * m_r);
+        [(re, im), (re, -im)]
+    }
+}
+
+fn check_signals<const N: usize>(
+    t: f64,
+    s: &OuterSignals<N>,
+    state: &[f64],
+) -> Result<(), OuterFault> {
+    for (signal, v) in [
+        ("x", &s.x),
+        ("x_dot", &s.x_dot),
+        ("x_d", &s.x_d),
+        ("x_d_dot", &s.x_d_dot),
+        ("x_d_ddot", &s.x_d_ddot),
+        ("f_h", &s.f_h),
+    ] {
+        for (index, &value) in v.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(OuterFault::NonFinite {
+                    t,
+                    signal,
+                    index,
+                    value,
+                });
+            }
+        }
+    }
+    if let Some((index, &value)) = state.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(OuterFault::NonFinite {
+            t,
+            signal: "state",
+            index,
+            value,
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;

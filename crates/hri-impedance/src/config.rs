@@ -1,0 +1,357 @@
+//! Configuration of the reference model and outer loop, validated once.
+
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+/// Configuration errors; each names the field and the value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// A value must be finite and `> 0`.
+    #[error("`{field}` must be finite and > 0, got {value}")]
+    NotPositive {
+        /// The field.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A value must be finite and `≥ 0`.
+    #[error("`{field}` must be finite and >= 0, got {value}")]
+    Negative {
+        /// The field.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A value must be finite.
+    #[error("`{field}` must be finite, got {value}")]
+    NonFinite {
+        /// The field.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// The learning rate must lie in `(0, 1)` as in (32), unless explicitly allowed.
+    #[error(
+        "`{field}` = {value}: the learning rate must lie in (0, 1) (eq. 32); set `allow_fast_learning = true` to study faster rates"
+    )]
+    LearningRate {
+        /// The field.
+        field: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A per-axis list has the wrong length.
+    #[error("`{field}` must have {expected} entries (one per task axis), got {got}")]
+    Length {
+        /// The field.
+        field: String,
+        /// Number of axes.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+    /// The projection interval must satisfy `0 < b_min < b_max`.
+    #[error("`guard.project`: need 0 < b_min < b_max, got b_min = {b_min}, b_max = {b_max}")]
+    BadProjection {
+        /// Lower bound.
+        b_min: f64,
+        /// Upper bound.
+        b_max: f64,
+    },
+    /// The cost weights `r1`, `r2` must not both be zero.
+    #[error("`r1` and `r2` are both zero: the cost (31) is empty")]
+    EmptyCost,
+    /// The network input list is empty or repeats a signal.
+    #[error("`network.inputs`: {0}")]
+    Inputs(String),
+    /// The RBF network could not be built.
+    #[error("`network`: {0}")]
+    Network(String),
+}
+
+/// One component of the per-axis network input `Z2` (evaluated on axis `i`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OuterInput {
+    /// `e1_i = (x_m − x)_i`.
+    E1,
+    /// `e2_i = x_b,i`.
+    E2,
+    /// `ẋ_b,i`.
+    XbDot,
+    /// `ė1_i`.
+    E1Dot,
+    /// `f_H,i`.
+    #[serde(rename = "f_h")]
+    FH,
+}
+
+impl OuterInput {
+    /// The paper's `Z2 = [e1, e2, ẋ_b, ė1, f_H]` (Section 4).
+    pub const PAPER: [OuterInput; 5] = [
+        OuterInput::E1,
+        OuterInput::E2,
+        OuterInput::XbDot,
+        OuterInput::E1Dot,
+        OuterInput::FH,
+    ];
+}
+
+fn paper_inputs() -> Vec<OuterInput> {
+    OuterInput::PAPER.to_vec()
+}
+
+/// The per-axis RBF network `h2(Z2)` of the outer loop.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OuterNetworkConfig {
+    /// Nodes per axis `s` (the paper's 20); at least 2.
+    pub nodes: usize,
+    /// Centres evenly spaced in `[lo, hi]`, each `c_i · 1` (the paper's `[−1.5, 1.5]`).
+    pub centre_range: [f64; 2],
+    /// Width `ρ2` (the paper's 10).
+    pub width: f64,
+    /// `Ŵ2(0)`, every weight (the paper's 2).
+    pub initial_weight: f64,
+    /// Signals forming `Z2`, in order (default: the paper's five).
+    #[serde(default = "paper_inputs")]
+    pub inputs: Vec<OuterInput>,
+}
+
+/// How the impedance parameters are obtained.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ImpedanceMode {
+    /// The outer loop of Algorithm 1: `B̂_r` from the network, adapted by (33).
+    Adaptive {
+        /// Weight of `f_H²` in the cost (31) (the paper's 1).
+        r1: f64,
+        /// Weight of `e2²` in the cost (31) (the paper's 5).
+        r2: f64,
+        /// Learning rate `η_i` per axis (the paper's 0.45), in `(0, 1)`.
+        eta: Vec<f64>,
+        /// The network.
+        network: OuterNetworkConfig,
+    },
+    /// The paper's comparison baseline: the same network evaluated once at `t = 0`, then
+    /// `B_r`, `K_r` frozen (outer loop off).
+    FixedAtStart {
+        /// As for `adaptive` (kept so the two cases differ only by the mode).
+        r1: f64,
+        /// As for `adaptive`.
+        r2: f64,
+        /// As for `adaptive`.
+        eta: Vec<f64>,
+        /// The network evaluated at `t = 0`.
+        network: OuterNetworkConfig,
+    },
+    /// User-given constant impedance (Hurwitz for any `b_r, k_r > 0`).
+    Fixed {
+        /// `B_r` per axis (N·s/m per kg of `M_r`).
+        b_r: Vec<f64>,
+        /// `K_r` per axis (N/m per kg of `M_r`).
+        k_r: Vec<f64>,
+    },
+}
+
+/// What to do when the adapted `B̂_r` leaves the Hurwitz region.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum HurwitzGuard {
+    /// Paper-faithful: `B̂_r ≤ 0` is a typed fault ([`crate::OuterFault::HurwitzLost`]).
+    #[default]
+    Error,
+    /// A departure from the paper: clamp `B_r` into `[b_min, b_max]` and project the weight rate
+    /// so the estimate does not move further out.
+    Project {
+        /// Lower bound, `> 0`.
+        b_min: f64,
+        /// Upper bound, `> b_min`.
+        b_max: f64,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// Configuration of the reference model (2) and the impedance source.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImpedanceConfig {
+    /// `M_r` (kg), every axis (the paper's 1, from `λ1 = 1` in (29)).
+    #[serde(default = "one")]
+    pub m_r_kg: f64,
+    /// Where `B_r`, `K_r` come from.
+    pub mode: ImpedanceMode,
+    /// Guard on the Hurwitz condition.
+    #[serde(default)]
+    pub guard: HurwitzGuard,
+    /// Allow learning rates `η ≥ 1` (outside the paper's `(0, 1)`), for studies.
+    #[serde(default)]
+    pub allow_fast_learning: bool,
+}
+
+impl ImpedanceConfig {
+    /// The paper's adaptive case (Section 4): `r1 = 1`, `r2 = 5`, `η = 0.45`, 20 nodes in
+    /// `[−1.5, 1.5]`, `ρ2 = 10`, `Ŵ2(0) = 2`.
+    pub fn paper_adaptive() -> Self {
+        Self {
+            m_r_kg: 1.0,
+            mode: ImpedanceMode::Adaptive {
+                r1: 1.0,
+                r2: 5.0,
+                eta: vec![0.45, 0.45],
+                network: OuterNetworkConfig {
+                    nodes: 20,
+                    centre_range: [-1.5, 1.5],
+                    width: 10.0,
+                    initial_weight: 2.0,
+                    inputs: paper_inputs(),
+                },
+            },
+            guard: HurwitzGuard::Error,
+            allow_fast_learning: false,
+        }
+    }
+
+    /// The paper's fixed case: the adaptive network frozen at `t = 0`.
+    pub fn paper_fixed() -> Self {
+        let mut c = Self::paper_adaptive();
+        if let ImpedanceMode::Adaptive {
+            r1,
+            r2,
+            eta,
+            network,
+        } = c.mode
+        {
+            c.mode = ImpedanceMode::FixedAtStart {
+                r1,
+                r2,
+                eta,
+                network,
+            };
+        }
+        c
+    }
+
+    pub(crate) fn validate<const N: usize>(&self) -> Result<(), ConfigError> {
+        positive("m_r_kg", self.m_r_kg)?;
+        if let HurwitzGuard::Project { b_min, b_max } = self.guard {
+            if !(b_min.is_finite() && b_max.is_finite() && b_min > 0.0 && b_min < b_max) {
+                return Err(ConfigError::BadProjection { b_min, b_max });
+            }
+        }
+        match &self.mode {
+            ImpedanceMode::Fixed { b_r, k_r } => {
+                positive_axis::<N>("mode.b_r", b_r)?;
+                positive_axis::<N>("mode.k_r", k_r)?;
+            }
+            ImpedanceMode::Adaptive {
+                r1,
+                r2,
+                eta,
+                network,
+            }
+            | ImpedanceMode::FixedAtStart {
+                r1,
+                r2,
+                eta,
+                network,
+            } => {
+                non_negative("mode.r1", *r1)?;
+                non_negative("mode.r2", *r2)?;
+                if *r1 == 0.0 && *r2 == 0.0 {
+                    return Err(ConfigError::EmptyCost);
+                }
+                positive_axis::<N>("mode.eta", eta)?;
+                if !self.allow_fast_learning {
+                    for (i, &e) in eta.iter().enumerate() {
+                        if e >= 1.0 {
+                            return Err(ConfigError::LearningRate {
+                                field: format!("mode.eta[{i}]"),
+                                value: e,
+                            });
+                        }
+                    }
+                }
+                positive("mode.network.width", network.width)?;
+                if !network.initial_weight.is_finite() {
+                    return Err(ConfigError::NonFinite {
+                        field: "mode.network.initial_weight".into(),
+                        value: network.initial_weight,
+                    });
+                }
+                if network.inputs.is_empty() {
+                    return Err(ConfigError::Inputs("at least one input is needed".into()));
+                }
+                for (i, a) in network.inputs.iter().enumerate() {
+                    if network.inputs[..i].contains(a) {
+                        return Err(ConfigError::Inputs(format!("{a:?} appears twice")));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn positive(field: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::NotPositive {
+            field: field.into(),
+            value,
+        })
+    }
+}
+
+fn non_negative(field: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::Negative {
+            field: field.into(),
+            value,
+        })
+    }
+}
+
+fn positive_axis<const N: usize>(field: &str, v: &[f64]) -> Result<(), ConfigError> {
+    if v.len() != N {
+        return Err(ConfigError::Length {
+            field: field.into(),
+            expected: N,
+            got: v.len(),
+        });
+    }
+    for (i, &x) in v.iter().enumerate() {
+        positive(&format!("{field}[{i}]"), x)?;
+    }
+    Ok(())
+}
+
+/// A per-axis list of finite values as a vector of length `N`.
+pub(crate) fn finite_axis<const N: usize>(
+    field: &str,
+    v: &[f64],
+) -> Result<SVector<f64, N>, ConfigError> {
+    if v.len() != N {
+        return Err(ConfigError::Length {
+            field: field.into(),
+            expected: N,
+            got: v.len(),
+        });
+    }
+    for (i, &x) in v.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(ConfigError::NonFinite {
+                field: format!("{field}[{i}]"),
+                value: x,
+            });
+        }
+    }
+    Ok(SVector::from_column_slice(v))
+}

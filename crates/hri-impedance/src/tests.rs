@@ -1,0 +1,237 @@
+use super::*;
+use nalgebra::Vector2;
+use proptest::prelude::*;
+
+fn sig(f_h: Vector2<f64>) -> OuterSignals<2> {
+    OuterSignals {
+        x: Vector2::new(1.1, 0.6),
+        x_dot: Vector2::new(0.05, -0.1),
+        x_d: Vector2::new(1.5, 1.0),
+        x_d_dot: Vector2::new(0.0, 0.5),
+        x_d_ddot: Vector2::new(-0.5, 0.0),
+        f_h,
+    }
+}
+
+fn adaptive() -> ImpedanceLoop<2> {
+    ImpedanceLoop::new(&ImpedanceConfig::paper_adaptive()).unwrap()
+}
+
+#[test]
+fn paper_initial_impedance_and_reference_model() {
+    let o = adaptive();
+    assert_eq!(o.state_len(), 44);
+    let mut st = o.initial_state(&[0.01, -0.02], &[0.1, 0.2]).unwrap();
+    let mut ws = o.workspace();
+    let s = sig(Vector2::new(3.0, -1.0));
+    let out = o.output(0.0, &st, &s, &mut ws).unwrap();
+    let h: f64 = ws.activations()[..20].iter().sum();
+    assert!((out.b_r[0] - 2.0 * h).abs() < 1e-12);
+    assert!(out.b_r[0] > 30.0 && out.b_r[0] < 40.0, "B_r(0) = {}", out.b_r[0]);
+    for j in 0..2 {
+        assert!((out.k_r[j] - (out.b_r[j] / 2.0).powi(2)).abs() < 1e-12);
+        let expect = s.f_h[j] - out.b_r[j] * st[2 + j] - out.k_r[j] * st[j];
+        assert!((out.x_b_ddot[j] - expect).abs() < 1e-12);
+        assert_eq!(out.x_m[j], s.x_d[j] + st[j]);
+        assert_eq!(out.x_m_dot[j], s.x_d_dot[j] + st[2 + j]);
+        assert_eq!(out.x_m_ddot[j], s.x_d_ddot[j] + out.x_b_ddot[j]);
+    }
+    let before = st.clone();
+    o.step(0.0, &mut st, &s, &mut ws, 1e-3).unwrap();
+    assert!((st[0] - (before[0] + 1e-3 * before[2])).abs() < 1e-15);
+}
+
+#[test]
+fn frozen_loop_keeps_initial_impedance() {
+    let o = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_fixed()).unwrap();
+    let st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let s0 = sig(Vector2::zeros());
+    let mut ws = o.workspace();
+    let b0 = o.output(0.0, &st, &s0, &mut ws).unwrap();
+    let f = o.frozen(0.0, &st, &s0).unwrap();
+    assert!(!f.is_adaptive());
+    assert_eq!(f.state_len(), 4);
+    let fst = f.initial_state(&[0.1, 0.1], &[0.0, 0.0]).unwrap();
+    let mut fws = f.workspace();
+    let out = f.output(3.0, &fst, &sig(Vector2::new(50.0, 1.0)), &mut fws).unwrap();
+    assert_eq!(out.b_r, b0.b_r);
+    assert_eq!(out.k_r, b0.k_r);
+}
+
+#[test]
+fn hurwitz_loss_is_a_typed_fault_and_projection_clamps() {
+    let mut cfg = ImpedanceConfig::paper_adaptive();
+    if let ImpedanceMode::Adaptive { network, .. } = &mut cfg.mode {
+        network.initial_weight = -0.1;
+    }
+    let o = ImpedanceLoop::<2>::new(&cfg).unwrap();
+    let st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let mut ws = o.workspace();
+    match o.output(4.0, &st, &sig(Vector2::zeros()), &mut ws) {
+        Err(OuterFault::HurwitzLost { t, axis: 0, b_r }) => {
+            assert_eq!(t, 4.0);
+            assert!(b_r < 0.0);
+        }
+        other => panic!("expected HurwitzLost, got {other:?}"),
+    }
+    cfg.guard = HurwitzGuard::Project {
+        b_min: 1.0,
+        b_max: 100.0,
+    };
+    let o = ImpedanceLoop::<2>::new(&cfg).unwrap();
+    let mut ws = o.workspace();
+    let mut st = o.initial_state(&[0.0, 0.0], &[-0.3, -0.3]).unwrap();
+    let out = o.output(0.0, &st, &sig(Vector2::zeros()), &mut ws).unwrap();
+    assert_eq!(out.b_r, Vector2::new(1.0, 1.0));
+    assert!(out.b_hat[0] < 0.0);
+    // A force along ẋ_b makes (33) push B̂ down; at the lower bound that is projected out.
+    st[2] = -0.3;
+    let mut rate = vec![0.0; o.state_len()];
+    o.evaluate(0.0, &st, &sig(Vector2::new(-5.0, -5.0)), &mut ws, &mut rate).unwrap();
+    let db: f64 = hri_rbf::dot(&rate[4..24], &ws.activations()[..20]);
+    assert!(db.abs() < 1e-12, "dB̂/dt = {db}");
+}
+
+#[test]
+fn invalid_configs_name_the_field() {
+    let cases: Vec<(Box<dyn Fn(&mut ImpedanceConfig)>, &str)> = vec![
+        (Box::new(|c| c.m_r_kg = 0.0), "m_r_kg"),
+        (
+            Box::new(|c| {
+                if let ImpedanceMode::Adaptive { eta, .. } = &mut c.mode {
+                    eta[1] = 1.5;
+                }
+            }),
+            "mode.eta[1]",
+        ),
+        (
+            Box::new(|c| {
+                if let ImpedanceMode::Adaptive { r1, .. } = &mut c.mode {
+                    *r1 = -1.0;
+                }
+            }),
+            "mode.r1",
+        ),
+        (
+            Box::new(|c| {
+                if let ImpedanceMode::Adaptive { network, .. } = &mut c.mode {
+                    network.width = f64::NAN;
+                }
+            }),
+            "mode.network.width",
+        ),
+        (
+            Box::new(|c| {
+                c.guard = HurwitzGuard::Project {
+                    b_min: 5.0,
+                    b_max: 1.0,
+                }
+            }),
+            "guard.project",
+        ),
+        (
+            Box::new(|c| {
+                c.mode = ImpedanceMode::Fixed {
+                    b_r: vec![1.0, 0.0],
+                    k_r: vec![1.0, 1.0],
+                }
+            }),
+            "mode.b_r[1]",
+        ),
+        (
+            Box::new(|c| {
+                c.mode = ImpedanceMode::Fixed {
+                    b_r: vec![1.0, 2.0],
+                    k_r: vec![1.0],
+                }
+            }),
+            "mode.k_r",
+        ),
+    ];
+    for (mutate, field) in cases {
+        let mut c = ImpedanceConfig::paper_adaptive();
+        mutate(&mut c);
+        let e = ImpedanceLoop::<2>::new(&c).unwrap_err().to_string();
+        assert!(e.contains(field), "expected `{field}` in: {e}");
+    }
+    let mut c = ImpedanceConfig::paper_adaptive();
+    if let ImpedanceMode::Adaptive { eta, .. } = &mut c.mode {
+        eta[0] = 4.5;
+    }
+    c.allow_fast_learning = true;
+    assert!(ImpedanceLoop::<2>::new(&c).is_ok());
+    let o = adaptive();
+    assert!(o.initial_state(&[0.0], &[0.0, 0.0]).unwrap_err().to_string().contains("x_b0_m"));
+}
+
+#[test]
+fn non_finite_inputs_are_faults() {
+    let o = adaptive();
+    let mut st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let mut ws = o.workspace();
+    let mut s = sig(Vector2::zeros());
+    s.f_h[0] = f64::INFINITY;
+    let before = st.clone();
+    let e = o.step(0.0, &mut st, &s, &mut ws, 1e-3).unwrap_err();
+    assert!(matches!(e, OuterFault::NonFinite { signal: "f_h", index: 0, .. }));
+    assert_eq!(st, before);
+}
+
+proptest! {
+    #[test]
+    fn reference_model_is_hurwitz_for_every_positive_b(b in 1e-6..1e4f64, m in 0.1..10.0f64) {
+        let k = b * b / (4.0 * m);
+        let poles = reference_poles(m, b, k);
+        for (re, im) in poles {
+            prop_assert!(re < 0.0);
+            prop_assert!((re + b / (2.0 * m)).abs() <= 1e-6 * b / m + 1e-9, "pole {re} vs {}", -b / (2.0 * m));
+            prop_assert!(im.abs() <= 1e-6 * b / m);
+        }
+    }
+
+    /// (33) is −η times the gradient of the cost (31) through (2), with K_r held at the current
+    /// estimate, checked against a central finite difference in the weights.
+    #[test]
+    fn adaptation_is_the_cost_gradient(
+        xb0 in -0.3..0.3f64, xb1 in -0.3..0.3f64, v0 in -0.5..0.5f64, v1 in -0.5..0.5f64,
+        f0 in -20.0..20.0f64, f1 in -20.0..20.0f64, w0 in 0.5..3.0f64,
+    ) {
+        let mut cfg = ImpedanceConfig::paper_adaptive();
+        if let ImpedanceMode::Adaptive { network, .. } = &mut cfg.mode {
+            network.initial_weight = w0;
+        }
+        let o = ImpedanceLoop::<2>::new(&cfg).unwrap();
+        let mut st = o.initial_state(&[xb0, xb1], &[v0, v1]).unwrap();
+        // Perturb weights so they are not all equal.
+        for (k, w) in st[4..].iter_mut().enumerate() {
+            *w += 0.01 * (k as f64).sin();
+        }
+        let s = sig(Vector2::new(f0, f1));
+        let mut ws = o.workspace();
+        let mut rate = vec![0.0; o.state_len()];
+        let out = o.evaluate(0.0, &st, &s, &mut ws, &mut rate).unwrap();
+        let (r1, r2, eta) = (1.0, 5.0, 0.45);
+        for j in 0..2 {
+            let h = ws.activations()[j * 20..(j + 1) * 20].to_vec();
+            let w = st[4 + j * 20..4 + (j + 1) * 20].to_vec();
+            let (k, xb, xbd, xbdd, fh) = (out.k_r[j], out.x_b[j], out.x_b_dot[j], out.x_b_ddot[j], s.f_h[j]);
+            // Ξ as a function of the weights through B = Wᵀh and the impedance relation (2).
+            let cost = |w: &[f64]| {
+                let b = hri_rbf::dot(w, &h);
+                let f_of_b = xbdd + b * xbd + k * xb;
+                let e2_of_b = (fh - xbdd - b * xbd) / k;
+                0.5 * r1 * f_of_b * f_of_b + 0.5 * r2 * e2_of_b * e2_of_b
+            };
+            for i in [0usize, 7, 19] {
+                let d = 1e-6;
+                let mut wp = w.clone();
+                let mut wm = w.clone();
+                wp[i] += d;
+                wm[i] -= d;
+                let grad = (cost(&wp) - cost(&wm)) / (2.0 * d);
+                let r = rate[4 + j * 20 + i];
+                prop_assert!((r + eta * grad).abs() <= 1e-5 * (1.0 + r.abs()), "axis {j} node {i}: rate {r} vs −η∇Ξ {}", -eta * grad);
+            }
+        }
+    }
+}
