@@ -1,1 +1,401 @@
-//! placeholder
+//! ODE integration and time loops for closed-loop simulation. Knows nothing of robots.
+//!
+//! * [`OdeSystem`]: any `ẏ = f(t, y)` over a flat state slice, with a typed, `Copy` fault.
+//! * Integrators: fixed-step classical [`Rk4`] and the adaptive embedded Dormand-Prince 5(4) pair
+//!   [`Dopri5`] (FSAL, error-per-unit-step control with a PI step-size controller), both
+//!   allocation-free once built.
+//! * Time loops: [`run_continuous`] (everything integrated together) and [`run_sampled`] (a
+//!   [`SampledSystem`] is sampled at a fixed rate, its inputs held in between — zero-order hold —
+//!   while the plant is integrated finely).
+//! * [`Trace`]: a recorder sized up front, filled at a fixed output interval; on a fault the rows
+//!   recorded so far are kept.
+//!
+//! # Example
+//!
+//! ```
+//! use hri_sim::{Integrator, OdeSystem, Rk4, Trace, run_continuous, LoopConfig};
+//!
+//! /// ẏ = −y.
+//! struct Decay;
+//! impl OdeSystem for Decay {
+//!     type Fault = std::convert::Infallible;
+//!     fn dim(&self) -> usize { 1 }
+//!     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Fault> {
+//!         dy[0] = -y[0];
+//!         Ok(())
+//!     }
+//! }
+//! impl hri_sim::Recorder for Decay {
+//!     fn record(&mut self, t: f64, y: &[f64], row: &mut [f64]) { row[0] = t; row[1] = y[0]; }
+//! }
+//!
+//! let mut integ = Integrator::Rk4(Rk4::new(1, 1e-2)?);
+//! let mut trace = Trace::new(&[("t", "s"), ("y", "1")], 11);
+//! let mut y = vec![1.0];
+//! let cfg = LoopConfig { t0_s: 0.0, t_final_s: 1.0, output_interval_s: 0.1 };
+//! let report = run_continuous(&mut Decay, &mut integ, &mut y, &cfg, &mut trace);
+//! assert!(report.status.is_ok());
+//! assert!((y[0] - (-1.0f64).exp()).abs() < 1e-9);
+//! assert_eq!(trace.rows(), 11);
+//! # Ok::<(), hri_sim::SimConfigError>(())
+//! ```
+
+mod dopri5;
+mod rk4;
+mod trace;
+
+pub use dopri5::{Dopri5, Dopri5Config};
+pub use rk4::Rk4;
+pub use trace::Trace;
+
+use std::fmt;
+
+/// An ODE system `ẏ = f(t, y)` on a flat state.
+///
+/// `rhs` takes `&mut self` so that a system can keep its own scratch buffers (a closed loop owns
+/// its controllers' workspaces); it must not change the system's behaviour, i.e. it must be a
+/// pure function of `(t, y)` and of whatever the caller set between calls.
+pub trait OdeSystem {
+    /// A real-time fault raised by the right-hand side (e.g. a controller's barrier).
+    type Fault: Copy + fmt::Debug + fmt::Display;
+    /// State dimension.
+    fn dim(&self) -> usize;
+    /// Write `f(t, y)` into `dy`.
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Fault>;
+    /// Called after every accepted step with the accepted `(t, y)`. The integrators guarantee that
+    /// the immediately preceding `rhs` call was at exactly this `(t, y)`, so an implementation
+    /// may reuse what it computed there (e.g. to track maxima at every step at no extra cost).
+    fn after_step(&mut self, _t: f64, _y: &[f64]) -> Result<(), Self::Fault> {
+        Ok(())
+    }
+}
+
+/// A system that records a row of named channels at output times.
+pub trait Recorder {
+    /// Fill `row` (length = the trace's channel count) for the state `(t, y)`. Called only at
+    /// output times; it may do a fresh evaluation.
+    fn record(&mut self, t: f64, y: &[f64], row: &mut [f64]);
+}
+
+/// A system whose inputs are sampled at discrete instants and held in between (the controller of
+/// a sampled-data loop).
+pub trait SampledSystem: OdeSystem {
+    /// Sample the measurements at `(t, y)`, update the controller state and the held inputs.
+    fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), Self::Fault>;
+}
+
+/// Configuration errors of integrators and loops.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimConfigError {
+    /// A value must be finite and `> 0`.
+    #[error("`{field}` must be finite and > 0, got {value}")]
+    NotPositive {
+        /// The field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// One duration must not exceed another.
+    #[error("`{field}` = {value} s must not exceed `{limit_field}` = {limit} s")]
+    TooLarge {
+        /// The field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The field it is compared with.
+        limit_field: &'static str,
+        /// That field's value.
+        limit: f64,
+    },
+    /// `output_interval_s` must be a whole multiple of the controller period.
+    #[error("`output_interval_s` = {interval} s is not a whole multiple of the controller period {period} s")]
+    NotMultiple {
+        /// The output interval.
+        interval: f64,
+        /// The controller period.
+        period: f64,
+    },
+}
+
+/// A fault that stopped a run.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError<F: fmt::Debug + fmt::Display> {
+    /// The system's right-hand side (or sampling) raised a fault.
+    #[error("t = {t} s: {fault}")]
+    Fault {
+        /// Time of the evaluation that failed (s).
+        t: f64,
+        /// The system's fault.
+        fault: F,
+    },
+    /// A state component became NaN or infinite.
+    #[error("t = {t} s: state component {index} is not finite ({value})")]
+    NonFinite {
+        /// Time (s).
+        t: f64,
+        /// Index into the state.
+        index: usize,
+        /// Value.
+        value: f64,
+    },
+    /// The adaptive step size fell below its minimum.
+    #[error("t = {t} s: step size {h:e} s fell below the minimum {h_min:e} s")]
+    StepTooSmall {
+        /// Time (s).
+        t: f64,
+        /// The step size.
+        h: f64,
+        /// The minimum.
+        h_min: f64,
+    },
+    /// The step budget of the adaptive integrator was exhausted.
+    #[error("t = {t} s: more than {max_steps} steps")]
+    TooManySteps {
+        /// Time (s).
+        t: f64,
+        /// The budget.
+        max_steps: u64,
+    },
+}
+
+impl<F: fmt::Debug + fmt::Display> SimError<F> {
+    /// The time at which the run stopped.
+    pub fn time(&self) -> f64 {
+        match *self {
+            SimError::Fault { t, .. }
+            | SimError::NonFinite { t, .. }
+            | SimError::StepTooSmall { t, .. }
+            | SimError::TooManySteps { t, .. } => t,
+        }
+    }
+}
+
+/// Counters of an integrator.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Rejected steps (adaptive only).
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+}
+
+/// Either integrator, chosen at run time.
+#[derive(Debug, Clone)]
+pub enum Integrator {
+    /// Fixed-step classical Runge-Kutta.
+    Rk4(Rk4),
+    /// Adaptive Dormand-Prince 5(4).
+    Dopri5(Dopri5),
+}
+
+impl Integrator {
+    /// Advance `y` from `t` to `t1` (`t1 > t`). On success the last `rhs` call was at
+    /// `(t1, y(t1))`. On failure `y` holds the last accepted state and the returned error the
+    /// time.
+    pub fn advance<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &mut [f64],
+        t1: f64,
+    ) -> Result<(), SimError<S::Fault>> {
+        match self {
+            Integrator::Rk4(i) => i.advance(sys, t, y, t1),
+            Integrator::Dopri5(i) => i.advance(sys, t, y, t1),
+        }
+    }
+
+    /// Forget any cached derivative: call after changing the system's held inputs.
+    pub fn invalidate(&mut self) {
+        match self {
+            Integrator::Rk4(i) => i.invalidate(),
+            Integrator::Dopri5(i) => i.invalidate(),
+        }
+    }
+
+    /// The counters so far.
+    pub fn stats(&self) -> Stats {
+        match self {
+            Integrator::Rk4(i) => i.stats(),
+            Integrator::Dopri5(i) => i.stats(),
+        }
+    }
+}
+
+/// Times of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopConfig {
+    /// Start time (s).
+    pub t0_s: f64,
+    /// Final time (s), `> t0_s`.
+    pub t_final_s: f64,
+    /// Trace output interval (s), `> 0` and `≤ t_final_s − t0_s`.
+    pub output_interval_s: f64,
+}
+
+impl LoopConfig {
+    /// Check the times.
+    pub fn validate(&self) -> Result<(), SimConfigError> {
+        let span = self.t_final_s - self.t0_s;
+        if !(self.t0_s.is_finite() && span.is_finite() && span > 0.0) {
+            return Err(SimConfigError::NotPositive {
+                field: "t_final_s",
+                value: self.t_final_s,
+            });
+        }
+        positive("output_interval_s", self.output_interval_s)?;
+        if self.output_interval_s > span {
+            return Err(SimConfigError::TooLarge {
+                field: "output_interval_s",
+                value: self.output_interval_s,
+                limit_field: "t_final_s",
+                limit: span,
+            });
+        }
+        Ok(())
+    }
+
+    /// Number of output rows: `⌊span/interval⌋ + 1` (plus the final time if it falls between).
+    pub fn output_rows(&self) -> usize {
+        let n = ((self.t_final_s - self.t0_s) / self.output_interval_s + 1e-9).floor() as usize;
+        n + 2
+    }
+
+    /// Output time `k`, never past the final time.
+    fn output_time(&self, k: usize) -> f64 {
+        (self.t0_s + k as f64 * self.output_interval_s).min(self.t_final_s)
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunReport<F: fmt::Debug + fmt::Display> {
+    /// The last time reached (s): `t_final` on success, the fault time otherwise.
+    pub t_end: f64,
+    /// Integrator counters.
+    pub stats: Stats,
+    /// Controller samples taken (sampled loop only).
+    pub samples: u64,
+    /// `Ok` when the run reached `t_final`.
+    pub status: Result<(), SimError<F>>,
+}
+
+pub(crate) fn positive(field: &'static str, value: f64) -> Result<(), SimConfigError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(SimConfigError::NotPositive { field, value })
+    }
+}
+
+pub(crate) fn check_finite<F: fmt::Debug + fmt::Display>(
+    t: f64,
+    y: &[f64],
+) -> Result<(), SimError<F>> {
+    match y.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(SimError::NonFinite {
+            t,
+            index,
+            value: y[index],
+        }),
+    }
+}
+
+fn record_row<S: Recorder>(sys: &mut S, trace: &mut Trace, t: f64, y: &[f64]) {
+    if let Some(row) = trace.next_row() {
+        sys.record(t, y, row);
+    }
+}
+
+/// Integrate the whole system from `cfg.t0_s` to `cfg.t_final_s`, recording a trace row every
+/// `cfg.output_interval_s` (and at the start). `y` holds the initial state on entry and the last
+/// accepted state on exit. The trace keeps every row recorded before a fault.
+pub fn run_continuous<S: OdeSystem + Recorder>(
+    sys: &mut S,
+    integ: &mut Integrator,
+    y: &mut [f64],
+    cfg: &LoopConfig,
+    trace: &mut Trace,
+) -> RunReport<S::Fault> {
+    let mut t = cfg.t0_s;
+    let status = (|| {
+        check_finite(t, y)?;
+        let mut k = 0usize;
+        record_row(sys, trace, t, y);
+        while t < cfg.t_final_s {
+            k += 1;
+            let t1 = cfg.output_time(k);
+            integ.advance(sys, t, y, t1).inspect_err(|e| t = e.time())?;
+            t = t1;
+            record_row(sys, trace, t, y);
+        }
+        Ok(())
+    })();
+    RunReport {
+        t_end: t,
+        stats: integ.stats(),
+        samples: 0,
+        status,
+    }
+}
+
+/// Sampled-data loop: every `period_s` the system is sampled ([`SampledSystem::sample`]) and its
+/// inputs held while the plant is integrated over the period. `cfg.output_interval_s` must be a
+/// whole multiple of `period_s`; rows are recorded right after the sample at output times.
+pub fn run_sampled<S: SampledSystem + Recorder>(
+    sys: &mut S,
+    integ: &mut Integrator,
+    y: &mut [f64],
+    cfg: &LoopConfig,
+    period_s: f64,
+    trace: &mut Trace,
+) -> Result<RunReport<S::Fault>, SimConfigError> {
+    positive("controller period", period_s)?;
+    let ratio = cfg.output_interval_s / period_s;
+    let stride = ratio.round();
+    if stride < 1.0 || (ratio - stride).abs() > 1e-6 * ratio {
+        return Err(SimConfigError::NotMultiple {
+            interval: cfg.output_interval_s,
+            period: period_s,
+        });
+    }
+    let stride = stride as u64;
+    let span = cfg.t_final_s - cfg.t0_s;
+    let ticks = (span / period_s - 1e-9).ceil() as u64;
+    let mut t = cfg.t0_s;
+    let mut samples = 0u64;
+    let status = (|| {
+        check_finite(t, y)?;
+        for k in 0..ticks {
+            t = cfg.t0_s + k as f64 * period_s;
+            sys.sample(t, y)
+                .map_err(|fault| SimError::Fault { t, fault })?;
+            samples += 1;
+            integ.invalidate();
+            if k % stride == 0 {
+                record_row(sys, trace, t, y);
+            }
+            let t1 = (cfg.t0_s + (k + 1) as f64 * period_s).min(cfg.t_final_s);
+            integ.advance(sys, t, y, t1).inspect_err(|e| t = e.time())?;
+        }
+        t = cfg.t_final_s;
+        if ticks % stride == 0 {
+            record_row(sys, trace, t, y);
+        }
+        Ok(())
+    })();
+    Ok(RunReport {
+        t_end: t,
+        stats: integ.stats(),
+        samples,
+        status,
+    })
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,145 @@
+//! The classical fixed-step fourth-order Runge-Kutta method.
+
+use crate::{OdeSystem, SimConfigError, SimError, Stats, check_finite, positive};
+
+/// Fixed-step RK4 with pre-allocated stage buffers.
+///
+/// Each step ends with one evaluation of `f` at the new point, which is both the first stage of
+/// the next step (so a step costs four evaluations) and what lets [`OdeSystem::after_step`] reuse
+/// the last evaluation.
+#[derive(Debug, Clone)]
+pub struct Rk4 {
+    dt: f64,
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    tmp: Vec<f64>,
+    k1_valid: bool,
+    k1_t: f64,
+    stats: Stats,
+}
+
+impl Rk4 {
+    /// An integrator for a system of dimension `dim` with nominal step `dt_s > 0`.
+    pub fn new(dim: usize, dt_s: f64) -> Result<Self, SimConfigError> {
+        positive("dt_s", dt_s)?;
+        Ok(Self {
+            dt: dt_s,
+            k1: vec![0.0; dim],
+            k2: vec![0.0; dim],
+            k3: vec![0.0; dim],
+            k4: vec![0.0; dim],
+            tmp: vec![0.0; dim],
+            k1_valid: false,
+            k1_t: f64::NAN,
+            stats: Stats::default(),
+        })
+    }
+
+    /// The nominal step (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Forget the cached first stage (call after changing the system's held inputs).
+    pub fn invalidate(&mut self) {
+        self.k1_valid = false;
+    }
+
+    /// Counters so far.
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// Advance from `t` to `t1` in `n = round((t1 − t)/dt)` equal steps (at least one), so the
+    /// nominal step is kept exactly when the span is a multiple of it.
+    pub fn advance<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &mut [f64],
+        t1: f64,
+    ) -> Result<(), SimError<S::Fault>> {
+        let span = t1 - t;
+        if span <= 0.0 {
+            return Ok(());
+        }
+        let n = ((span / self.dt).round() as u64).max(1);
+        let h = span / n as f64;
+        if !(self.k1_valid && self.k1_t == t) {
+            self.eval(sys, t, y, Stage::K1)?;
+        }
+        let dim = y.len();
+        for i in 0..n {
+            let ti = if i == 0 { t } else { t + i as f64 * h };
+            let tn = if i + 1 == n { t1 } else { t + (i + 1) as f64 * h };
+            for j in 0..dim {
+                self.tmp[j] = y[j] + 0.5 * h * self.k1[j];
+            }
+            self.eval_tmp(sys, ti + 0.5 * h, Stage::K2)?;
+            for j in 0..dim {
+                self.tmp[j] = y[j] + 0.5 * h * self.k2[j];
+            }
+            self.eval_tmp(sys, ti + 0.5 * h, Stage::K3)?;
+            for j in 0..dim {
+                self.tmp[j] = y[j] + h * self.k3[j];
+            }
+            self.eval_tmp(sys, tn, Stage::K4)?;
+            for j in 0..dim {
+                y[j] += h / 6.0 * (self.k1[j] + 2.0 * (self.k2[j] + self.k3[j]) + self.k4[j]);
+            }
+            check_finite(tn, y)?;
+            self.stats.accepted += 1;
+            // First stage of the next step, and the evaluation `after_step` may reuse.
+            self.k1_valid = false;
+            self.eval(sys, tn, y, Stage::K1)?;
+            sys.after_step(tn, y)
+                .map_err(|fault| SimError::Fault { t: tn, fault })?;
+        }
+        Ok(())
+    }
+
+    fn eval<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+        stage: Stage,
+    ) -> Result<(), SimError<S::Fault>> {
+        self.stats.rhs_evals += 1;
+        let out = match stage {
+            Stage::K1 => &mut self.k1,
+            Stage::K2 => &mut self.k2,
+            Stage::K3 => &mut self.k3,
+            Stage::K4 => &mut self.k4,
+        };
+        sys.rhs(t, y, out)
+            .map_err(|fault| SimError::Fault { t, fault })?;
+        if stage == Stage::K1 {
+            self.k1_valid = true;
+            self.k1_t = t;
+        }
+        Ok(())
+    }
+
+    fn eval_tmp<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        stage: Stage,
+    ) -> Result<(), SimError<S::Fault>> {
+        let tmp = std::mem::take(&mut self.tmp);
+        let r = self.eval(sys, t, &tmp, stage);
+        self.tmp = tmp;
+        r
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Stage {
+    K1,
+    K2,
+    K3,
+    K4,
+}
