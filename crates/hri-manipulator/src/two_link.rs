@@ -55,6 +55,10 @@ pub struct TwoLinkConfig {
     /// `|det J|` below this (m²) is a singular configuration.
     #[serde(default = "default_singularity_tol")]
     pub singularity_tol_m2: f64,
+    /// A point mass carried at the tip of link 2 (kg), e.g. a payload; 0 by default. It is
+    /// folded into link 2's mass, centre of mass and inertia (parallel-axis theorem).
+    #[serde(default)]
+    pub tip_payload_kg: f64,
 }
 
 impl TwoLinkConfig {
@@ -67,6 +71,7 @@ impl TwoLinkConfig {
             gravity_m_s2: 9.81,
             mass_distribution: MassDistribution::PointAtEnd,
             singularity_tol_m2: DEFAULT_SINGULARITY_TOL,
+            tip_payload_kg: 0.0,
         }
     }
 }
@@ -98,14 +103,23 @@ impl TwoLinkArm {
         check_positive("link_masses_kg[1]", config.link_masses_kg[1])?;
         check_non_negative("gravity_m_s2", config.gravity_m_s2)?;
         check_positive("singularity_tol_m2", config.singularity_tol_m2)?;
+        check_non_negative("tip_payload_kg", config.tip_payload_kg)?;
         let [l1, l2] = config.link_lengths_m;
-        let [m1, m2] = config.link_masses_kg;
-        let (lc1, lc2, i1, i2) = match config.mass_distribution {
+        let [m1, m2_link] = config.link_masses_kg;
+        let (lc1, lc2_link, i1, i2_link) = match config.mass_distribution {
             MassDistribution::PointAtEnd => (l1, l2, 0.0, 0.0),
-            MassDistribution::UniformRod => {
-                (0.5 * l1, 0.5 * l2, m1 * l1 * l1 / 12.0, m2 * l2 * l2 / 12.0)
-            }
+            MassDistribution::UniformRod => (
+                0.5 * l1,
+                0.5 * l2,
+                m1 * l1 * l1 / 12.0,
+                m2_link * l2 * l2 / 12.0,
+            ),
         };
+        // Fold the tip payload into link 2 (parallel-axis theorem about the new centre of mass).
+        let p = config.tip_payload_kg;
+        let m2 = m2_link + p;
+        let lc2 = (m2_link * lc2_link + p * l2) / m2;
+        let i2 = i2_link + m2_link * (lc2_link - lc2).powi(2) + p * (l2 - lc2).powi(2);
         Ok(Self {
             config,
             l1,
@@ -283,6 +297,26 @@ mod tests {
         let q = Vector2::new(0.3, 0.0);
         let e = arm.cartesian_dynamics(&q, &Vector2::zeros()).unwrap_err();
         assert!(matches!(e, KinematicsError::Singular { .. }));
+    }
+
+    #[test]
+    fn payload_on_point_mass_arm_adds_to_link_mass() {
+        let mut c = TwoLinkConfig::paper();
+        c.tip_payload_kg = 1.5;
+        let a = TwoLinkArm::new(c).unwrap();
+        let mut c2 = TwoLinkConfig::paper();
+        c2.link_masses_kg[1] = 4.5;
+        let b = TwoLinkArm::new(c2).unwrap();
+        let q = Vector2::new(0.3, -0.9);
+        assert!((a.joint_inertia(&q) - b.joint_inertia(&q)).norm() < 1e-12);
+        assert!((a.joint_gravity(&q) - b.joint_gravity(&q)).norm() < 1e-12);
+        // On a rod arm the payload moves link 2's centre of mass outwards.
+        let mut r = TwoLinkConfig::paper();
+        r.mass_distribution = MassDistribution::UniformRod;
+        let r0 = TwoLinkArm::new(r).unwrap();
+        r.tip_payload_kg = 1.0;
+        let r1 = TwoLinkArm::new(r).unwrap();
+        assert!(r1.joint_inertia(&q)[(1, 1)] > r0.joint_inertia(&q)[(1, 1)] + 0.99);
     }
 
     #[test]

@@ -1,1 +1,95 @@
-//! placeholder
+//! Closed-loop pHRI scenarios: the plant, the human and both controllers wired together.
+//!
+//! The plant (`hri-manipulator`) and the controllers (`hri-blf`, `hri-impedance`) meet only here,
+//! and only through measured signals: the controllers see `x`, `ẋ`, `f_H`, `t` and the planned
+//! `x_d(t)` with its derivatives, never the robot model.
+//!
+//! A scenario is a TOML file ([`ScenarioConfig`]) validated into a [`Scenario`] (every error names
+//! the field and the value), run into a [`ScenarioRun`] (trace, [`Metrics`], failure if any). The
+//! paper's Section 4 study ships as [`paper_adaptive`] and [`paper_fixed`], read from
+//! `scenarios/paper-adaptive.toml` and `scenarios/paper-fixed.toml`.
+//!
+//! # Example
+//!
+//! ```
+//! use hri_scenarios::{Scenario, paper_adaptive_config};
+//!
+//! let mut cfg = paper_adaptive_config();
+//! cfg.time.t_final_s = 1.0; // a quick look
+//! let run = Scenario::new(cfg)?.run();
+//! assert!(run.completed());
+//! assert!(run.metrics.cost_c_n2s > 0.0);
+//! # Ok::<(), hri_scenarios::ScenarioError>(())
+//! ```
+
+mod closed_loop;
+mod config;
+mod metrics;
+mod output;
+mod scenario;
+mod trajectory;
+
+pub use closed_loop::{
+    CHANNELS, ContinuousLoop, Core, LoopFault, SampledLoop, Snapshot, StateLayout,
+};
+pub use config::{
+    DisturbanceConfig, HumanConfig, InitialConfig, IntegratorConfig, LoopConfig, RobotConfig,
+    ScenarioConfig, SimulationConfig, TimeConfig, TrajectoryConfig,
+};
+pub use metrics::Metrics;
+pub use output::{RunSummary, write_csv, write_trace_csv};
+pub use scenario::{ConfiguredHuman, RunFailure, Scenario, ScenarioRun};
+pub use trajectory::{Desired, Noise};
+
+/// Errors of building or writing a scenario.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The TOML did not parse: wrong type, missing or unknown key (the message names it).
+    #[error("scenario file: {0}")]
+    Parse(String),
+    /// A value is out of range.
+    #[error("invalid `{field}`: {message}")]
+    Invalid {
+        /// The field (TOML path).
+        field: String,
+        /// What is wrong, with the value.
+        message: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {message}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The error.
+        message: String,
+    },
+}
+
+/// The shipped paper scenario with adaptive impedance (Section 4, first case).
+pub const PAPER_ADAPTIVE_TOML: &str = include_str!("../scenarios/paper-adaptive.toml");
+/// The shipped paper scenario with fixed impedance (Section 4, comparison).
+pub const PAPER_FIXED_TOML: &str = include_str!("../scenarios/paper-fixed.toml");
+
+/// The paper's adaptive case as a configuration.
+pub fn paper_adaptive_config() -> ScenarioConfig {
+    ScenarioConfig::from_toml(PAPER_ADAPTIVE_TOML).expect("the shipped scenario parses")
+}
+
+/// The paper's fixed case as a configuration.
+pub fn paper_fixed_config() -> ScenarioConfig {
+    ScenarioConfig::from_toml(PAPER_FIXED_TOML).expect("the shipped scenario parses")
+}
+
+/// The paper's adaptive case, validated.
+pub fn paper_adaptive() -> Scenario {
+    Scenario::new(paper_adaptive_config()).expect("the shipped scenario is valid")
+}
+
+/// The paper's fixed case, validated.
+pub fn paper_fixed() -> Scenario {
+    Scenario::new(paper_fixed_config()).expect("the shipped scenario is valid")
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,600 @@
+//! The closed loop: plant + human + inner loop + outer loop, meeting only through measured
+//! signals (`x`, `ẋ`, `f_H`, `t`, and the planned `x_d` with its derivatives).
+
+use crate::config::{DisturbanceConfig, TrajectoryConfig};
+use crate::metrics::Tracker;
+use crate::trajectory::Noise;
+use hri_blf::{InnerFault, InnerLoop, InnerSignals, InnerWorkspace};
+use hri_human::{HumanLimb, HumanSignals};
+use hri_impedance::{ImpedanceLoop, OuterFault, OuterSignals, OuterWorkspace};
+use hri_manipulator::{KinematicsError, Manipulator};
+use hri_sim::{OdeSystem, Recorder, SampledSystem};
+use nalgebra::Vector2;
+
+/// A real-time fault of the closed loop: which part failed, with its time and value.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LoopFault {
+    /// The inner loop faulted (barrier reached, non-finite signal, ...).
+    #[error("inner loop: {0}")]
+    Inner(InnerFault),
+    /// The outer loop faulted (Hurwitz lost, ...).
+    #[error("outer loop: {0}")]
+    Outer(OuterFault),
+    /// The plant faulted (singular Jacobian, ...).
+    #[error("t = {t} s: plant: {err}")]
+    Plant {
+        /// Time (s).
+        t: f64,
+        /// The kinematic fault.
+        err: KinematicsError,
+    },
+}
+
+/// The channels every scenario records, `(name, unit)`.
+pub const CHANNELS: &[(&str, &str)] = &[
+    ("t", "s"),
+    ("x1", "m"),
+    ("x2", "m"),
+    ("x_dot1", "m/s"),
+    ("x_dot2", "m/s"),
+    ("x_d1", "m"),
+    ("x_d2", "m"),
+    ("x_d_dot1", "m/s"),
+    ("x_d_dot2", "m/s"),
+    ("x_m1", "m"),
+    ("x_m2", "m"),
+    ("x_m_dot1", "m/s"),
+    ("x_m_dot2", "m/s"),
+    ("e1_1", "m"),
+    ("e1_2", "m"),
+    ("e1_norm", "m"),
+    ("e2_1", "m"),
+    ("e2_2", "m"),
+    ("f_h1", "N"),
+    ("f_h2", "N"),
+    ("f_h_norm", "N"),
+    ("tau1", "N"),
+    ("tau2", "N"),
+    ("b_r1", "N*s/(m*kg)"),
+    ("b_r2", "N*s/(m*kg)"),
+    ("k_r1", "N/(m*kg)"),
+    ("k_r2", "N/(m*kg)"),
+    ("barrier_margin", "m"),
+    ("cost_c", "N^2*s"),
+    ("w1_norm", "1"),
+    ("w2_norm", "1"),
+];
+
+/// Everything observable at one instant (true plant values, and the controller's outputs).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Snapshot {
+    /// Time (s).
+    pub t: f64,
+    /// True position (m).
+    pub x: Vector2<f64>,
+    /// True velocity (m/s).
+    pub x_dot: Vector2<f64>,
+    /// Desired position (m).
+    pub x_d: Vector2<f64>,
+    /// Desired velocity (m/s).
+    pub x_d_dot: Vector2<f64>,
+    /// Reference position (m).
+    pub x_m: Vector2<f64>,
+    /// Reference velocity (m/s).
+    pub x_m_dot: Vector2<f64>,
+    /// `e1 = x_m − x` as the controller sees it (m).
+    pub e1: Vector2<f64>,
+    /// `e2 = x_m − x_d` (m).
+    pub e2: Vector2<f64>,
+    /// True interaction force (N).
+    pub f_h: Vector2<f64>,
+    /// Applied Cartesian command after saturation (N).
+    pub tau: Vector2<f64>,
+    /// Damping in use.
+    pub b_r: Vector2<f64>,
+    /// Stiffness in use.
+    pub k_r: Vector2<f64>,
+    /// `κ_e − ‖e1‖` (m).
+    pub barrier_margin: f64,
+}
+
+/// Where each part lives in the flat state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateLayout {
+    /// Start of the outer-loop state `[x_b, ẋ_b, Ŵ2]` (continuous mode; 0 length otherwise).
+    pub outer: (usize, usize),
+    /// Range of `Ŵ1` (continuous mode; 0 length otherwise).
+    pub w1: (usize, usize),
+    /// Index of the quadratures `[∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]`.
+    pub quad: usize,
+    /// Total length.
+    pub len: usize,
+}
+
+impl StateLayout {
+    /// A readable name for state component `i` (for error messages).
+    pub fn name(&self, i: usize) -> String {
+        let outer_w2 = self.outer.0 + 4;
+        match i {
+            0 | 1 => format!("q[{i}]"),
+            2 | 3 => format!("q_dot[{}]", i - 2),
+            _ if i >= self.outer.0 && i < self.outer.0 + 2 && self.outer.1 > self.outer.0 => {
+                format!("x_b[{}]", i - self.outer.0)
+            }
+            _ if i >= self.outer.0 + 2 && i < outer_w2 && self.outer.1 > self.outer.0 => {
+                format!("x_b_dot[{}]", i - self.outer.0 - 2)
+            }
+            _ if i >= outer_w2 && i < self.outer.1 => format!("w2[{}]", i - outer_w2),
+            _ if i >= self.w1.0 && i < self.w1.1 => format!("w1[{}]", i - self.w1.0),
+            _ if i == self.quad => "cost_c".into(),
+            _ if i == self.quad + 1 => "int_e1_sq".into(),
+            _ if i == self.quad + 2 => "int_e2_sq".into(),
+            _ => format!("y[{i}]"),
+        }
+    }
+}
+
+/// Measurement and actuation imperfections, applied at the controller's interface.
+#[derive(Debug, Clone)]
+pub(crate) struct Disturbances {
+    pub cfg: DisturbanceConfig,
+    pub noise: Noise,
+}
+
+impl Disturbances {
+    /// The deterministic part of the force error: bias and spikes.
+    #[inline]
+    fn force_offset(&self, t: f64) -> Vector2<f64> {
+        let mut f = Vector2::from(self.cfg.force_bias_n);
+        if let Some([period, duration, magnitude]) = self.cfg.force_spikes {
+            if (t % period) < duration && t >= period {
+                f += Vector2::new(magnitude, magnitude);
+            }
+        }
+        f
+    }
+
+    #[inline]
+    fn saturate(&self, tau: Vector2<f64>) -> Vector2<f64> {
+        match self.cfg.force_limit_n {
+            Some(l) => tau.map(|v| v.clamp(-l, l)),
+            None => tau,
+        }
+    }
+
+    fn gaussian2(&mut self, sd: f64) -> Vector2<f64> {
+        if sd > 0.0 {
+            Vector2::new(sd * self.noise.gaussian(), sd * self.noise.gaussian())
+        } else {
+            Vector2::zeros()
+        }
+    }
+}
+
+/// The parts shared by both loop kinds.
+pub struct Core<M, H> {
+    pub(crate) arm: M,
+    pub(crate) human: H,
+    pub(crate) desired: TrajectoryConfig,
+    pub(crate) inner: InnerLoop<2>,
+    pub(crate) outer: ImpedanceLoop<2>,
+    pub(crate) iws: InnerWorkspace,
+    pub(crate) ows: OuterWorkspace,
+    pub(crate) dist: Disturbances,
+    pub(crate) layout: StateLayout,
+    /// The snapshot of the most recent evaluation.
+    pub(crate) last: Snapshot,
+    pub(crate) tracker: Tracker,
+    scratch: Vec<f64>,
+}
+
+impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn new(
+        arm: M,
+        human: H,
+        desired: TrajectoryConfig,
+        inner: InnerLoop<2>,
+        outer: ImpedanceLoop<2>,
+        dist: Disturbances,
+        layout: StateLayout,
+        tracker: Tracker,
+    ) -> Self {
+        let iws = inner.workspace();
+        let ows = outer.workspace();
+        Self {
+            arm,
+            human,
+            desired,
+            inner,
+            outer,
+            iws,
+            ows,
+            dist,
+            last: Snapshot::default(),
+            tracker,
+            scratch: vec![0.0; layout.len],
+            layout,
+        }
+    }
+
+    /// The layout of the flat state.
+    pub fn layout(&self) -> StateLayout {
+        self.layout
+    }
+
+    /// Plant kinematics and the true human force at `(t, q, q̇)`.
+    #[inline]
+    fn plant_view(&self, t: f64, y: &[f64]) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
+        let q = Vector2::new(y[0], y[1]);
+        let qd = Vector2::new(y[2], y[3]);
+        let x = self.arm.forward_kinematics(&q);
+        let x_dot = self.arm.jacobian(&q) * qd;
+        let d = self.desired.at(t);
+        let f_h = self.human.force(&HumanSignals {
+            t,
+            x,
+            x_dot,
+            x_ddot: Vector2::zeros(),
+            x_d: d.p,
+        });
+        (x, x_dot, f_h)
+    }
+
+    /// Joint accelerations under the command `tau` and the true human force.
+    #[inline]
+    fn plant_accel(
+        &self,
+        t: f64,
+        y: &[f64],
+        tau: &Vector2<f64>,
+        f_h: &Vector2<f64>,
+    ) -> Result<Vector2<f64>, LoopFault> {
+        let q = Vector2::new(y[0], y[1]);
+        let qd = Vector2::new(y[2], y[3]);
+        self.arm
+            .forward_dynamics(&q, &qd, tau, f_h)
+            .map_err(|err| LoopFault::Plant { t, err })
+    }
+
+    /// Evaluate both controllers on measured signals, writing their state rates (when `rates`
+    /// are given as `(outer_rate, w1_rate)`), or stepping them by Euler over `dt` (when the
+    /// states are given mutably through `step`).
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn controllers(
+        &mut self,
+        t: f64,
+        x: Vector2<f64>,
+        x_dot: Vector2<f64>,
+        f_meas: Vector2<f64>,
+        outer_state: &[f64],
+        w1: &[f64],
+        outer_rate: &mut [f64],
+        w1_rate: &mut [f64],
+    ) -> Result<(hri_impedance::OuterOutput<2>, hri_blf::InnerOutput<2>), LoopFault> {
+        let d = self.desired.at(t);
+        let oo = self
+            .outer
+            .evaluate(
+                t,
+                outer_state,
+                &OuterSignals {
+                    x,
+                    x_dot,
+                    x_d: d.p,
+                    x_d_dot: d.v,
+                    x_d_ddot: d.a,
+                    f_h: f_meas,
+                },
+                &mut self.ows,
+                outer_rate,
+            )
+            .map_err(LoopFault::Outer)?;
+        let io = self
+            .inner
+            .evaluate(
+                t,
+                w1,
+                &InnerSignals {
+                    x,
+                    x_dot,
+                    x_d: d.p,
+                    x_m: oo.x_m,
+                    x_m_dot: oo.x_m_dot,
+                    x_m_ddot: oo.x_m_ddot,
+                    f_h: f_meas,
+                },
+                &mut self.iws,
+                w1_rate,
+            )
+            .map_err(LoopFault::Inner)?;
+        Ok((oo, io))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn snapshot(
+        &self,
+        t: f64,
+        x: Vector2<f64>,
+        x_dot: Vector2<f64>,
+        f_h: Vector2<f64>,
+        tau: Vector2<f64>,
+        oo: &hri_impedance::OuterOutput<2>,
+        io: &hri_blf::InnerOutput<2>,
+    ) -> Snapshot {
+        let d = self.desired.at(t);
+        Snapshot {
+            t,
+            x,
+            x_dot,
+            x_d: d.p,
+            x_d_dot: d.v,
+            x_m: oo.x_m,
+            x_m_dot: oo.x_m_dot,
+            e1: io.e1,
+            e2: io.e2,
+            f_h,
+            tau,
+            b_r: oo.b_r,
+            k_r: oo.k_r,
+            barrier_margin: io.barrier_margin,
+        }
+    }
+
+    fn write_row(&self, s: &Snapshot, y: &[f64], outer_state: &[f64], w1: &[f64], row: &mut [f64]) {
+        let vals = [
+            s.t,
+            s.x[0],
+            s.x[1],
+            s.x_dot[0],
+            s.x_dot[1],
+            s.x_d[0],
+            s.x_d[1],
+            s.x_d_dot[0],
+            s.x_d_dot[1],
+            s.x_m[0],
+            s.x_m[1],
+            s.x_m_dot[0],
+            s.x_m_dot[1],
+            s.e1[0],
+            s.e1[1],
+            s.e1.norm(),
+            s.e2[0],
+            s.e2[1],
+            s.f_h[0],
+            s.f_h[1],
+            s.f_h.norm(),
+            s.tau[0],
+            s.tau[1],
+            s.b_r[0],
+            s.b_r[1],
+            s.k_r[0],
+            s.k_r[1],
+            s.barrier_margin,
+            y[self.layout.quad],
+            norm(w1),
+            norm(&outer_state[4.min(outer_state.len())..]),
+        ];
+        row.copy_from_slice(&vals);
+    }
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// The continuous closed loop: `y = [q, q̇, x_b, ẋ_b, Ŵ2, Ŵ1, ∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]`,
+/// all integrated together (the paper's setting).
+pub struct ContinuousLoop<M, H> {
+    pub(crate) core: Core<M, H>,
+}
+
+impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
+    /// The shared parts.
+    pub fn core(&self) -> &Core<M, H> {
+        &self.core
+    }
+
+    /// The snapshot of the most recent right-hand-side evaluation.
+    pub fn last(&self) -> &Snapshot {
+        &self.core.last
+    }
+
+    fn eval(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
+        let c = &mut self.core;
+        let l = c.layout;
+        let (x, x_dot, f_h) = c.plant_view(t, y);
+        let f_meas = f_h + c.dist.force_offset(t);
+        let (head, rest) = dy.split_at_mut(l.outer.0);
+        let (outer_rate, rest) = rest.split_at_mut(l.outer.1 - l.outer.0);
+        let (w1_rate, quad) = rest.split_at_mut(l.w1.1 - l.w1.0);
+        let (oo, io) = c.controllers(
+            t,
+            x,
+            x_dot,
+            f_meas,
+            &y[l.outer.0..l.outer.1],
+            &y[l.w1.0..l.w1.1],
+            outer_rate,
+            w1_rate,
+        )?;
+        let tau = c.dist.saturate(io.tau);
+        let qdd = c.plant_accel(t, y, &tau, &f_h)?;
+        head[0] = y[2];
+        head[1] = y[3];
+        head[2] = qdd[0];
+        head[3] = qdd[1];
+        quad[0] = f_h.norm_squared();
+        quad[1] = io.e1.norm_squared();
+        quad[2] = io.e2.norm_squared();
+        c.last = c.snapshot(t, x, x_dot, f_h, tau, &oo, &io);
+        Ok(())
+    }
+}
+
+impl<M: Manipulator<2>, H: HumanLimb<2>> OdeSystem for ContinuousLoop<M, H> {
+    type Fault = LoopFault;
+
+    fn dim(&self) -> usize {
+        self.core.layout.len
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
+        self.eval(t, y, dy)
+    }
+
+    fn after_step(&mut self, _t: f64, _y: &[f64]) -> Result<(), LoopFault> {
+        // The contract: the last rhs was at this (t, y), so `last` is the accepted point.
+        let s = self.core.last;
+        self.core.tracker.update(&s);
+        Ok(())
+    }
+}
+
+impl<M: Manipulator<2>, H: HumanLimb<2>> Recorder for ContinuousLoop<M, H> {
+    fn record(&mut self, t: f64, y: &[f64], row: &mut [f64]) {
+        let mut dy = std::mem::take(&mut self.core.scratch);
+        let ok = self.eval(t, y, &mut dy).is_ok();
+        self.core.scratch = dy;
+        if !ok {
+            row.fill(f64::NAN);
+            row[0] = t;
+            return;
+        }
+        let s = self.core.last;
+        self.core.tracker.at_output(t, y, self.core.layout.quad, &s);
+        let l = self.core.layout;
+        self.core
+            .write_row(&s, y, &y[l.outer.0..l.outer.1], &y[l.w1.0..l.w1.1], row);
+    }
+}
+
+/// The sampled-data closed loop: the plant state `y = [q, q̇, ∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]` is
+/// integrated with the command held between controller samples; the controller states live
+/// here and advance by forward Euler at each sample.
+pub struct SampledLoop<M, H> {
+    pub(crate) core: Core<M, H>,
+    pub(crate) outer_state: Vec<f64>,
+    pub(crate) w1: Vec<f64>,
+    pub(crate) period: f64,
+    tau_held: Vector2<f64>,
+    e_sq_held: [f64; 2],
+    outer_rate: Vec<f64>,
+    w1_rate: Vec<f64>,
+}
+
+impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
+    pub(crate) fn new(core: Core<M, H>, outer_state: Vec<f64>, w1: Vec<f64>, period: f64) -> Self {
+        let outer_rate = vec![0.0; outer_state.len()];
+        let w1_rate = vec![0.0; w1.len()];
+        Self {
+            core,
+            outer_state,
+            w1,
+            period,
+            tau_held: Vector2::zeros(),
+            e_sq_held: [0.0; 2],
+            outer_rate,
+            w1_rate,
+        }
+    }
+
+    /// The shared parts.
+    pub fn core(&self) -> &Core<M, H> {
+        &self.core
+    }
+
+    /// The controller states `(outer, Ŵ1)`.
+    pub fn controller_state(&self) -> (&[f64], &[f64]) {
+        (&self.outer_state, &self.w1)
+    }
+
+    /// Evaluate the controllers at `(t, y)` without advancing them; returns the snapshot.
+    fn observe(&mut self, t: f64, y: &[f64], noisy: bool) -> Result<Snapshot, LoopFault> {
+        let (x, x_dot, f_h) = self.core.plant_view(t, y);
+        let (mut xm, mut vm, mut fm) = (x, x_dot, f_h + self.core.dist.force_offset(t));
+        if noisy {
+            let cfg = self.core.dist.cfg;
+            xm += self.core.dist.gaussian2(cfg.position_noise_m);
+            vm += self.core.dist.gaussian2(cfg.velocity_noise_m_s);
+            fm += self.core.dist.gaussian2(cfg.force_noise_n);
+        }
+        let (oo, io) = self.core.controllers(
+            t,
+            xm,
+            vm,
+            fm,
+            &self.outer_state,
+            &self.w1,
+            &mut self.outer_rate,
+            &mut self.w1_rate,
+        )?;
+        let tau = self.core.dist.saturate(io.tau);
+        Ok(self.core.snapshot(t, x, x_dot, f_h, tau, &oo, &io))
+    }
+}
+
+impl<M: Manipulator<2>, H: HumanLimb<2>> OdeSystem for SampledLoop<M, H> {
+    type Fault = LoopFault;
+
+    fn dim(&self) -> usize {
+        self.core.layout.len
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
+        let (_, _, f_h) = self.core.plant_view(t, y);
+        let qdd = self.core.plant_accel(t, y, &self.tau_held, &f_h)?;
+        dy[0] = y[2];
+        dy[1] = y[3];
+        dy[2] = qdd[0];
+        dy[3] = qdd[1];
+        let q = self.core.layout.quad;
+        dy[q] = f_h.norm_squared();
+        dy[q + 1] = self.e_sq_held[0];
+        dy[q + 2] = self.e_sq_held[1];
+        Ok(())
+    }
+}
+
+impl<M: Manipulator<2>, H: HumanLimb<2>> SampledSystem for SampledLoop<M, H> {
+    fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), LoopFault> {
+        let s = self.observe(t, y, true)?;
+        // Forward Euler on the controller states over one period.
+        for (x, r) in self.outer_state.iter_mut().zip(&self.outer_rate) {
+            *x += self.period * r;
+        }
+        for (w, r) in self.w1.iter_mut().zip(&self.w1_rate) {
+            *w += self.period * r;
+        }
+        self.tau_held = s.tau;
+        self.e_sq_held = [s.e1.norm_squared(), s.e2.norm_squared()];
+        self.core.last = s;
+        self.core.tracker.update(&s);
+        Ok(())
+    }
+}
+
+impl<M: Manipulator<2>, H: HumanLimb<2>> Recorder for SampledLoop<M, H> {
+    fn record(&mut self, t: f64, y: &[f64], row: &mut [f64]) {
+        // At a sample instant this is the sample just taken (the weight norms in the row are
+        // those after its Euler update); at t_final it is a fresh, noise-free observation.
+        let s = if self.core.last.t == t {
+            Ok(self.core.last)
+        } else {
+            self.observe(t, y, false)
+        };
+        match s {
+            Ok(s) => {
+                self.core.tracker.at_output(t, y, self.core.layout.quad, &s);
+                self.core
+                    .write_row(&s, y, &self.outer_state, &self.w1, row);
+            }
+            Err(_) => {
+                row.fill(f64::NAN);
+                row[0] = t;
+            }
+        }
+    }
+}

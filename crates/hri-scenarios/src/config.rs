@@ -1,0 +1,234 @@
+//! Scenario configuration: what a user writes in TOML, validated into a runnable scenario.
+
+use hri_blf::InnerLoopConfig;
+use hri_human::PaperGains;
+use hri_impedance::ImpedanceConfig;
+use hri_manipulator::{Elbow, TwoLinkConfig};
+use hri_sim::Dopri5Config;
+use serde::{Deserialize, Serialize};
+
+/// A whole scenario: plant, human, desired motion, controllers, simulation settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioConfig {
+    /// Short name, used for output file names.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Times of the run.
+    pub time: TimeConfig,
+    /// How the loop is simulated.
+    pub simulation: SimulationConfig,
+    /// The robot.
+    pub robot: RobotConfig,
+    /// Initial conditions.
+    pub initial: InitialConfig,
+    /// The human's intended motion `x_d`.
+    pub desired: TrajectoryConfig,
+    /// The human limb.
+    pub human: HumanConfig,
+    /// The inner loop (Section 3.2).
+    pub inner: InnerLoopConfig,
+    /// The reference model and outer loop (Section 3.3).
+    pub outer: ImpedanceConfig,
+    /// Sensor and actuator imperfections (none by default).
+    #[serde(default)]
+    pub disturbances: DisturbanceConfig,
+}
+
+/// Times of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeConfig {
+    /// Final time `t_f` (s), `> 0`. The paper does not state it; canonical 50 s.
+    pub t_final_s: f64,
+    /// Trace output interval (s).
+    pub output_interval_s: f64,
+    /// Metrics "after settling" are taken from the first output time at or after this (s).
+    #[serde(default = "default_settle")]
+    pub settle_time_s: f64,
+}
+
+fn default_settle() -> f64 {
+    2.0
+}
+
+/// The integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum IntegratorConfig {
+    /// Fixed-step RK4.
+    Rk4 {
+        /// Step (s).
+        dt_s: f64,
+    },
+    /// Adaptive Dormand-Prince 5(4).
+    Dopri5 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+        /// Largest step (s).
+        #[serde(default)]
+        h_max_s: Option<f64>,
+    },
+}
+
+impl IntegratorConfig {
+    pub(crate) fn dopri(&self) -> Option<Dopri5Config> {
+        match *self {
+            IntegratorConfig::Rk4 { .. } => None,
+            IntegratorConfig::Dopri5 {
+                rtol,
+                atol,
+                h_max_s,
+            } => {
+                let mut c = Dopri5Config::with_tolerances(rtol, atol);
+                c.h_max_s = h_max_s;
+                Some(c)
+            }
+        }
+    }
+}
+
+/// Continuous (the paper's setting) or sampled-data (a real robot's).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LoopConfig {
+    /// Plant, reference model and both networks integrated together.
+    Continuous,
+    /// Controllers evaluated at `rate_hz`, torque held between samples (zero-order hold),
+    /// controller states advanced by forward Euler at the controller rate; the plant is
+    /// integrated by the configured integrator within each period.
+    Sampled {
+        /// Controller rate (Hz), `> 0`.
+        rate_hz: f64,
+    },
+}
+
+/// How the loop is simulated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationConfig {
+    /// Continuous or sampled-data.
+    #[serde(rename = "loop")]
+    pub loop_kind: LoopConfig,
+    /// The integrator.
+    pub integrator: IntegratorConfig,
+}
+
+/// The robot: the planar two-link arm of Section 4, and the elbow branch used to place it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    /// The arm's physical parameters (`[robot.arm]`).
+    pub arm: TwoLinkConfig,
+    /// Inverse-kinematics branch for the initial configuration.
+    #[serde(default)]
+    pub elbow: Elbow,
+}
+
+/// Initial conditions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialConfig {
+    /// End-effector position `x(0)` (m).
+    pub x_m: [f64; 2],
+    /// End-effector velocity `ẋ(0)` (m/s).
+    pub x_dot_m_s: [f64; 2],
+    /// Reference-model offset `x_b(0) = x_m(0) − x_d(0)` (m). Not stated in the paper;
+    /// canonical 0 (the reference starts on the desired trajectory).
+    #[serde(default)]
+    pub x_b_m: [f64; 2],
+    /// `ẋ_b(0)` (m/s); canonical 0.
+    #[serde(default)]
+    pub x_b_dot_m_s: [f64; 2],
+}
+
+/// The desired (human-intended) trajectory `x_d(t)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TrajectoryConfig {
+    /// `x_d = c + r [cos(ωt + φ), sin(ωt + φ)]` (the paper: `c = [1, 1]`, `r = 0.5`, `ω = 1`).
+    Circle {
+        /// Centre `c` (m).
+        centre_m: [f64; 2],
+        /// Radius `r` (m), `> 0`.
+        radius_m: f64,
+        /// Angular rate `ω` (rad/s).
+        angular_rate_rad_s: f64,
+        /// Phase `φ` (rad).
+        #[serde(default)]
+        phase_rad: f64,
+    },
+    /// A fixed point.
+    Fixed {
+        /// Position (m).
+        position_m: [f64; 2],
+    },
+}
+
+/// The human limb.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum HumanConfig {
+    /// Eq. (4) with the paper's time-varying gains.
+    Paper {
+        /// The gain schedule (`[human.gains]`).
+        gains: PaperGains,
+        /// Interval during which the human lets go (`f_H = 0`), `[start, end]` (s).
+        #[serde(default)]
+        release_s: Option<[f64; 2]>,
+    },
+    /// Eq. (4) with constant diagonal gains.
+    Constant {
+        /// Diagonal of `C_H` (N·s/m).
+        damping_n_s_m: [f64; 2],
+        /// Diagonal of `G_H` (N/m).
+        stiffness_n_m: [f64; 2],
+        /// Interval during which the human lets go (`f_H = 0`), `[start, end]` (s).
+        #[serde(default)]
+        release_s: Option<[f64; 2]>,
+    },
+}
+
+/// Imperfect sensors and actuators. Noise is seeded, so runs stay deterministic.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceConfig {
+    /// Seed of the noise generator.
+    #[serde(default)]
+    pub seed: u64,
+    /// Standard deviation of white noise on the measured force (N), per sample.
+    #[serde(default)]
+    pub force_noise_n: f64,
+    /// Constant bias on the measured force (N).
+    #[serde(default)]
+    pub force_bias_n: [f64; 2],
+    /// Standard deviation of noise on the measured position (m).
+    #[serde(default)]
+    pub position_noise_m: f64,
+    /// Standard deviation of noise on the measured velocity (m/s).
+    #[serde(default)]
+    pub velocity_noise_m_s: f64,
+    /// Symmetric saturation of the Cartesian command per axis (N); none when absent.
+    #[serde(default)]
+    pub force_limit_n: Option<f64>,
+    /// Force spikes on the measured force: `[period_s, duration_s, magnitude_n]`.
+    #[serde(default)]
+    pub force_spikes: Option<[f64; 3]>,
+}
+
+impl ScenarioConfig {
+    /// Parse a TOML scenario. Errors name the key (and line) for wrong types, missing or unknown
+    /// fields; value checks happen when the scenario is built.
+    pub fn from_toml(text: &str) -> Result<Self, crate::ScenarioError> {
+        toml::from_str(text).map_err(|e| crate::ScenarioError::Parse(e.to_string()))
+    }
+
+    /// Serialise to TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise: {e}"))
+    }
+}

@@ -1,0 +1,162 @@
+//! Figures of merit of a run.
+
+use crate::closed_loop::Snapshot;
+use serde::{Deserialize, Serialize};
+
+/// Figures of merit of one run (SI units in the field names).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// `C = ∫₀^{t_f} ‖f_H‖² dt`, summed over both axes, integrated with the state (N²·s).
+    pub cost_c_n2s: f64,
+    /// RMS of `‖e1‖` over the run (m).
+    pub rms_e1_m: f64,
+    /// Max of `‖e1‖` over every accepted step (continuous) or sample (sampled) (m).
+    pub max_e1_m: f64,
+    /// RMS of `‖e2‖` (m).
+    pub rms_e2_m: f64,
+    /// Max of `‖e2‖` (m).
+    pub max_e2_m: f64,
+    /// RMS of `‖e1‖` after the settle time (m).
+    pub rms_e1_settled_m: f64,
+    /// Max of `‖e1‖` after the settle time (m).
+    pub max_e1_settled_m: f64,
+    /// RMS of `‖e2‖` after the settle time (m).
+    pub rms_e2_settled_m: f64,
+    /// Max of `‖e2‖` after the settle time (m).
+    pub max_e2_settled_m: f64,
+    /// Peak `‖f_H‖` (N).
+    pub peak_f_h_n: f64,
+    /// Peak `‖τ‖` of the applied command (N).
+    pub peak_tau_n: f64,
+    /// `B_r` per axis at the end.
+    pub final_b_r: [f64; 2],
+    /// `K_r` per axis at the end.
+    pub final_k_r: [f64; 2],
+    /// Smallest `B_r` per axis over the run.
+    pub min_b_r: [f64; 2],
+    /// Largest `B_r` per axis over the run.
+    pub max_b_r: [f64; 2],
+    /// Smallest `K_r` per axis over the run.
+    pub min_k_r: [f64; 2],
+    /// `min(κ_e − ‖e1‖)` over the run (m).
+    pub min_barrier_margin_m: f64,
+    /// The time the run reached (s).
+    pub t_end_s: f64,
+    /// Start of the settled window actually used (s).
+    pub settle_from_s: f64,
+}
+
+/// Running maxima and minima, updated at every accepted step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Tracker {
+    settle: f64,
+    settle_from: Option<f64>,
+    quad_at_settle: [f64; 3],
+    max_e1: f64,
+    max_e2: f64,
+    max_e1_s: f64,
+    max_e2_s: f64,
+    peak_f: f64,
+    peak_tau: f64,
+    min_b: [f64; 2],
+    max_b: [f64; 2],
+    min_k: [f64; 2],
+    min_margin: f64,
+    final_b: [f64; 2],
+    final_k: [f64; 2],
+}
+
+impl Tracker {
+    pub(crate) fn new(settle: f64) -> Self {
+        Self {
+            settle,
+            settle_from: None,
+            quad_at_settle: [0.0; 3],
+            max_e1: 0.0,
+            max_e2: 0.0,
+            max_e1_s: 0.0,
+            max_e2_s: 0.0,
+            peak_f: 0.0,
+            peak_tau: 0.0,
+            min_b: [f64::INFINITY; 2],
+            max_b: [f64::NEG_INFINITY; 2],
+            min_k: [f64::INFINITY; 2],
+            min_margin: f64::INFINITY,
+            final_b: [f64::NAN; 2],
+            final_k: [f64::NAN; 2],
+        }
+    }
+
+    #[inline]
+    pub(crate) fn update(&mut self, s: &Snapshot) {
+        let e1 = s.e1.norm();
+        let e2 = s.e2.norm();
+        self.max_e1 = self.max_e1.max(e1);
+        self.max_e2 = self.max_e2.max(e2);
+        if s.t >= self.settle {
+            self.max_e1_s = self.max_e1_s.max(e1);
+            self.max_e2_s = self.max_e2_s.max(e2);
+        }
+        self.peak_f = self.peak_f.max(s.f_h.norm());
+        self.peak_tau = self.peak_tau.max(s.tau.norm());
+        for j in 0..2 {
+            self.min_b[j] = self.min_b[j].min(s.b_r[j]);
+            self.max_b[j] = self.max_b[j].max(s.b_r[j]);
+            self.min_k[j] = self.min_k[j].min(s.k_r[j]);
+        }
+        self.min_margin = self.min_margin.min(s.barrier_margin);
+        self.final_b = [s.b_r[0], s.b_r[1]];
+        self.final_k = [s.k_r[0], s.k_r[1]];
+    }
+
+    /// Called at output times: the first at or after the settle time fixes the quadratures'
+    /// offset for the settled RMS.
+    pub(crate) fn at_output(&mut self, t: f64, y: &[f64], quad: usize, s: &Snapshot) {
+        if self.settle_from.is_none() && t >= self.settle {
+            self.settle_from = Some(t);
+            self.quad_at_settle = [y[quad], y[quad + 1], y[quad + 2]];
+            // The state at the settle instant counts too.
+            let e1 = s.e1.norm();
+            let e2 = s.e2.norm();
+            self.max_e1_s = self.max_e1_s.max(e1);
+            self.max_e2_s = self.max_e2_s.max(e2);
+        }
+    }
+
+    pub(crate) fn finish(&self, t0: f64, t_end: f64, y: &[f64], quad: usize) -> Metrics {
+        let span = (t_end - t0).max(f64::MIN_POSITIVE);
+        let (settle_from, q0) = match self.settle_from {
+            Some(ts) => (ts, self.quad_at_settle),
+            None => (t_end, [y[quad], y[quad + 1], y[quad + 2]]),
+        };
+        let settled_span = t_end - settle_from;
+        let settled_rms = |k: usize| {
+            if settled_span > 0.0 {
+                ((y[quad + k] - q0[k]).max(0.0) / settled_span).sqrt()
+            } else {
+                f64::NAN
+            }
+        };
+        Metrics {
+            cost_c_n2s: y[quad],
+            rms_e1_m: (y[quad + 1] / span).sqrt(),
+            max_e1_m: self.max_e1,
+            rms_e2_m: (y[quad + 2] / span).sqrt(),
+            max_e2_m: self.max_e2,
+            rms_e1_settled_m: settled_rms(1),
+            max_e1_settled_m: self.max_e1_s,
+            rms_e2_settled_m: settled_rms(2),
+            max_e2_settled_m: self.max_e2_s,
+            peak_f_h_n: self.peak_f,
+            peak_tau_n: self.peak_tau,
+            final_b_r: self.final_b,
+            final_k_r: self.final_k,
+            min_b_r: self.min_b,
+            max_b_r: self.max_b,
+            min_k_r: self.min_k,
+            min_barrier_margin_m: self.min_margin,
+            t_end_s: t_end,
+            settle_from_s: settle_from,
+        }
+    }
+}

@@ -1,0 +1,566 @@
+//! Validating a [`ScenarioConfig`] into a runnable [`Scenario`], and running it.
+
+use crate::closed_loop::{ContinuousLoop, Core, Disturbances, LoopFault, SampledLoop, StateLayout};
+use crate::config::{HumanConfig, IntegratorConfig, LoopConfig, ScenarioConfig, TrajectoryConfig};
+use crate::metrics::{Metrics, Tracker};
+use crate::trajectory::Noise;
+use crate::{CHANNELS, ScenarioError};
+use hri_blf::{ControlLaw, InnerLoop};
+use hri_human::{ConstantGains, HumanLimb, HumanSignals, PaperGains, SimplifiedLimb};
+use hri_impedance::{ImpedanceLoop, ImpedanceMode, OuterSignals};
+use hri_manipulator::{Manipulator, TwoLinkArm};
+use hri_sim::{Dopri5, Integrator, Rk4, SimError, Stats, Trace, run_continuous, run_sampled};
+use nalgebra::{SVector, Vector2};
+use serde::Serialize;
+use std::time::Instant;
+
+/// The human limb a configuration describes: eq. (4) with paper or constant gains, optionally
+/// letting go during an interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConfiguredHuman {
+    model: HumanModel,
+    release: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum HumanModel {
+    Paper(SimplifiedLimb<PaperGains>),
+    Constant(SimplifiedLimb<ConstantGains<2>>),
+}
+
+impl HumanLimb<2> for ConfiguredHuman {
+    #[inline]
+    fn force_static(&self, s: &HumanSignals<2>) -> SVector<f64, 2> {
+        if let Some([a, b]) = self.release {
+            if s.t >= a && s.t < b {
+                return SVector::zeros();
+            }
+        }
+        match &self.model {
+            HumanModel::Paper(h) => h.force_static(s),
+            HumanModel::Constant(h) => h.force_static(s),
+        }
+    }
+}
+
+/// A validated scenario, ready to run any number of times (each run starts from the same state).
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    config: ScenarioConfig,
+    arm: TwoLinkArm,
+    human: ConfiguredHuman,
+    inner: InnerLoop<2>,
+    outer: ImpedanceLoop<2>,
+    q0: Vector2<f64>,
+    qd0: Vector2<f64>,
+    outer0: Vec<f64>,
+}
+
+/// Why a run stopped early.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunFailure {
+    /// Time of the fault (s).
+    pub t_s: f64,
+    /// The fault, in words, naming the signal and value.
+    pub message: String,
+}
+
+/// The result of one run. The trace and metrics cover the run up to its end or its fault.
+#[derive(Debug, Clone)]
+pub struct ScenarioRun {
+    /// The scenario's name.
+    pub name: String,
+    /// The recorded channels.
+    pub trace: Trace,
+    /// Figures of merit.
+    pub metrics: Metrics,
+    /// `None` when the run reached `t_final`.
+    pub failure: Option<RunFailure>,
+    /// Integrator counters.
+    pub stats: Stats,
+    /// Controller samples (sampled loop).
+    pub samples: u64,
+    /// Wall time of the integration alone, without building or output (s).
+    pub sim_wall_s: f64,
+    /// The final flat state.
+    pub final_state: Vec<f64>,
+}
+
+impl ScenarioRun {
+    /// Whether the run reached `t_final` without a fault.
+    pub fn completed(&self) -> bool {
+        self.failure.is_none()
+    }
+}
+
+fn invalid(field: impl Into<String>, message: impl ToString) -> ScenarioError {
+    ScenarioError::Invalid {
+        field: field.into(),
+        message: message.to_string(),
+    }
+}
+
+fn finite2(field: &str, v: [f64; 2]) -> Result<(), ScenarioError> {
+    for (i, x) in v.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(invalid(format!("{field}[{i}]"), format!("must be finite, got {x}")));
+        }
+    }
+    Ok(())
+}
+
+fn positive(field: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, format!("must be finite and > 0, got {v}")))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, format!("must be finite and >= 0, got {v}")))
+    }
+}
+
+fn check_interval(field: &str, iv: Option<[f64; 2]>) -> Result<(), ScenarioError> {
+    if let Some([a, b]) = iv {
+        if !(a.is_finite() && b.is_finite() && a >= 0.0 && a < b) {
+            return Err(invalid(field, format!("need 0 <= start < end, got [{a}, {b}]")));
+        }
+    }
+    Ok(())
+}
+
+impl Scenario {
+    /// Parse and validate a TOML scenario.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        Self::new(ScenarioConfig::from_toml(text)?)
+    }
+
+    /// Validate a configuration. Every error names the field and the value.
+    pub fn new(config: ScenarioConfig) -> Result<Self, ScenarioError> {
+        let c = &config;
+        // Times.
+        positive("time.t_final_s", c.time.t_final_s)?;
+        positive("time.output_interval_s", c.time.output_interval_s)?;
+        if c.time.output_interval_s > c.time.t_final_s {
+            return Err(invalid(
+                "time.output_interval_s",
+                format!(
+                    "{} s exceeds time.t_final_s = {} s",
+                    c.time.output_interval_s, c.time.t_final_s
+                ),
+            ));
+        }
+        non_negative("time.settle_time_s", c.time.settle_time_s)?;
+        if c.time.settle_time_s >= c.time.t_final_s {
+            return Err(invalid(
+                "time.settle_time_s",
+                format!(
+                    "{} s must be below time.t_final_s = {} s",
+                    c.time.settle_time_s, c.time.t_final_s
+                ),
+            ));
+        }
+        // Integrator and loop.
+        let step = match c.simulation.integrator {
+            IntegratorConfig::Rk4 { dt_s } => {
+                positive("simulation.integrator.dt_s", dt_s)?;
+                Some(dt_s)
+            }
+            IntegratorConfig::Dopri5 {
+                rtol,
+                atol,
+                h_max_s,
+            } => {
+                positive("simulation.integrator.rtol", rtol)?;
+                positive("simulation.integrator.atol", atol)?;
+                if let Some(h) = h_max_s {
+                    positive("simulation.integrator.h_max_s", h)?;
+                }
+                None
+            }
+        };
+        if let Some(dt) = step {
+            if dt > c.time.t_final_s {
+                return Err(invalid(
+                    "simulation.integrator.dt_s",
+                    format!("{dt} s exceeds time.t_final_s = {} s", c.time.t_final_s),
+                ));
+            }
+        }
+        if let LoopConfig::Sampled { rate_hz } = c.simulation.loop_kind {
+            positive("simulation.loop.rate_hz", rate_hz)?;
+            let period = 1.0 / rate_hz;
+            if period > c.time.t_final_s {
+                return Err(invalid(
+                    "simulation.loop.rate_hz",
+                    format!("period {period} s exceeds time.t_final_s"),
+                ));
+            }
+            let ratio = c.time.output_interval_s / period;
+            if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
+                return Err(invalid(
+                    "time.output_interval_s",
+                    format!(
+                        "{} s is not a whole multiple of the controller period {period} s",
+                        c.time.output_interval_s
+                    ),
+                ));
+            }
+            if let Some(dt) = step {
+                if dt > period * (1.0 + 1e-9) {
+                    return Err(invalid(
+                        "simulation.integrator.dt_s",
+                        format!("{dt} s exceeds the controller period {period} s"),
+                    ));
+                }
+            }
+        }
+        // Plant.
+        let arm = TwoLinkArm::new(c.robot.arm).map_err(|e| invalid("robot.arm", e))?;
+        finite2("initial.x_m", c.initial.x_m)?;
+        finite2("initial.x_dot_m_s", c.initial.x_dot_m_s)?;
+        finite2("initial.x_b_m", c.initial.x_b_m)?;
+        finite2("initial.x_b_dot_m_s", c.initial.x_b_dot_m_s)?;
+        let x0 = Vector2::from(c.initial.x_m);
+        let q0 = arm
+            .inverse_kinematics(&x0, c.robot.elbow)
+            .map_err(|e| invalid("initial.x_m", e))?;
+        let qd0 = arm
+            .joint_velocity(&q0, &Vector2::from(c.initial.x_dot_m_s))
+            .map_err(|e| invalid("initial.x_m", e))?;
+        // Desired trajectory.
+        match c.desired {
+            TrajectoryConfig::Circle {
+                centre_m,
+                radius_m,
+                angular_rate_rad_s,
+                phase_rad,
+            } => {
+                finite2("desired.centre_m", centre_m)?;
+                positive("desired.radius_m", radius_m)?;
+                if !angular_rate_rad_s.is_finite() {
+                    return Err(invalid(
+                        "desired.angular_rate_rad_s",
+                        format!("must be finite, got {angular_rate_rad_s}"),
+                    ));
+                }
+                if !phase_rad.is_finite() {
+                    return Err(invalid("desired.phase_rad", format!("must be finite, got {phase_rad}")));
+                }
+            }
+            TrajectoryConfig::Fixed { position_m } => finite2("desired.position_m", position_m)?,
+        }
+        // Human.
+        let human = match c.human {
+            HumanConfig::Paper { gains, release_s } => {
+                gains.validate().map_err(|e| invalid("human.gains", e))?;
+                check_interval("human.release_s", release_s)?;
+                ConfiguredHuman {
+                    model: HumanModel::Paper(SimplifiedLimb::new(gains)),
+                    release: release_s,
+                }
+            }
+            HumanConfig::Constant {
+                damping_n_s_m,
+                stiffness_n_m,
+                release_s,
+            } => {
+                let g = hri_human::constant_gains::<2>(&damping_n_s_m, &stiffness_n_m)
+                    .map_err(|e| invalid("human", e))?;
+                check_interval("human.release_s", release_s)?;
+                ConfiguredHuman {
+                    model: HumanModel::Constant(SimplifiedLimb::new(g)),
+                    release: release_s,
+                }
+            }
+        };
+        // Disturbances.
+        let d = &c.disturbances;
+        non_negative("disturbances.force_noise_n", d.force_noise_n)?;
+        non_negative("disturbances.position_noise_m", d.position_noise_m)?;
+        non_negative("disturbances.velocity_noise_m_s", d.velocity_noise_m_s)?;
+        finite2("disturbances.force_bias_n", d.force_bias_n)?;
+        if let Some(l) = d.force_limit_n {
+            positive("disturbances.force_limit_n", l)?;
+        }
+        if let Some([p, w, m]) = d.force_spikes {
+            positive("disturbances.force_spikes[0] (period_s)", p)?;
+            positive("disturbances.force_spikes[1] (duration_s)", w)?;
+            if !m.is_finite() || w >= p {
+                return Err(invalid(
+                    "disturbances.force_spikes",
+                    format!("need a finite magnitude and duration < period, got [{p}, {w}, {m}]"),
+                ));
+            }
+        }
+        let noisy = d.force_noise_n > 0.0 || d.position_noise_m > 0.0 || d.velocity_noise_m_s > 0.0;
+        if noisy && matches!(c.simulation.loop_kind, LoopConfig::Continuous) {
+            return Err(invalid(
+                "disturbances",
+                "measurement noise needs simulation.loop.kind = \"sampled\" (white noise has no meaning inside a continuous right-hand side)",
+            ));
+        }
+        // Controllers.
+        let inner = InnerLoop::<2>::new(&c.inner).map_err(|e| invalid("inner", e))?;
+        let outer_cfg = ImpedanceLoop::<2>::new(&c.outer).map_err(|e| invalid("outer", e))?;
+        let outer0_full = outer_cfg
+            .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
+            .map_err(|e| invalid("initial", e))?;
+        // Theorem 2's precondition ‖e1(0)‖ < κ_e.
+        let d0 = c.desired.at(0.0);
+        let x_m0 = d0.p + Vector2::from(c.initial.x_b_m);
+        let e10 = (x_m0 - x0).norm();
+        if c.inner.law == ControlLaw::Barrier && !(e10 < c.inner.kappa_e_m) {
+            return Err(invalid(
+                "inner.kappa_e_m",
+                format!(
+                    "κ_e = {} m must exceed ‖e1(0)‖ = ‖x_m(0) − x(0)‖ = {e10} m (Theorem 2)",
+                    c.inner.kappa_e_m
+                ),
+            ));
+        }
+        // The fixed baseline: freeze the network's impedance at t = 0.
+        let (outer, outer0) = if matches!(c.outer.mode, ImpedanceMode::FixedAtStart { .. }) {
+            let xd0 = arm.cartesian_velocity(&q0, &qd0);
+            let f0 = human.force(&HumanSignals {
+                t: 0.0,
+                x: x0,
+                x_dot: xd0,
+                x_ddot: Vector2::zeros(),
+                x_d: d0.p,
+            });
+            let frozen = outer_cfg
+                .frozen(
+                    0.0,
+                    &outer0_full,
+                    &OuterSignals {
+                        x: x0,
+                        x_dot: xd0,
+                        x_d: d0.p,
+                        x_d_dot: d0.v,
+                        x_d_ddot: d0.a,
+                        f_h: f0,
+                    },
+                )
+                .map_err(|e| invalid("outer", e))?;
+            let st = frozen
+                .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
+                .map_err(|e| invalid("initial", e))?;
+            (frozen, st)
+        } else {
+            (outer_cfg, outer0_full)
+        };
+        Ok(Self {
+            config,
+            arm,
+            human,
+            inner,
+            outer,
+            q0,
+            qd0,
+            outer0,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ScenarioConfig {
+        &self.config
+    }
+
+    /// The plant.
+    pub fn arm(&self) -> &TwoLinkArm {
+        &self.arm
+    }
+
+    /// The inner loop.
+    pub fn inner(&self) -> &InnerLoop<2> {
+        &self.inner
+    }
+
+    /// The outer loop (frozen in the fixed-at-start mode).
+    pub fn outer(&self) -> &ImpedanceLoop<2> {
+        &self.outer
+    }
+
+    /// Initial joint state `(q(0), q̇(0))`.
+    pub fn initial_joint_state(&self) -> (Vector2<f64>, Vector2<f64>) {
+        (self.q0, self.qd0)
+    }
+
+    fn continuous_layout(&self) -> StateLayout {
+        let o = self.outer.state_len();
+        let w = self.inner.weight_len();
+        StateLayout {
+            outer: (4, 4 + o),
+            w1: (4 + o, 4 + o + w),
+            quad: 4 + o + w,
+            len: 4 + o + w + 3,
+        }
+    }
+
+    fn sampled_layout() -> StateLayout {
+        StateLayout {
+            outer: (4, 4),
+            w1: (4, 4),
+            quad: 4,
+            len: 7,
+        }
+    }
+
+    /// The initial flat state of the continuous loop.
+    pub fn initial_state(&self) -> Vec<f64> {
+        let l = self.continuous_layout();
+        let mut y = vec![0.0; l.len];
+        y[..2].copy_from_slice(self.q0.as_slice());
+        y[2..4].copy_from_slice(self.qd0.as_slice());
+        y[l.outer.0..l.outer.1].copy_from_slice(&self.outer0);
+        y[l.w1.0..l.w1.1].copy_from_slice(&self.inner.initial_weights());
+        y
+    }
+
+    fn core(&self, layout: StateLayout) -> Core<TwoLinkArm, ConfiguredHuman> {
+        Core::new(
+            self.arm,
+            self.human,
+            self.config.desired,
+            self.inner.clone(),
+            self.outer.clone(),
+            Disturbances {
+                cfg: self.config.disturbances,
+                noise: Noise::new(self.config.disturbances.seed),
+            },
+            layout,
+            Tracker::new(self.config.time.settle_time_s),
+        )
+    }
+
+    fn integrator(&self, dim: usize) -> Integrator {
+        match self.config.simulation.integrator {
+            // Validated in `new`: these constructors cannot fail.
+            IntegratorConfig::Rk4 { dt_s } => Integrator::Rk4(Rk4::new(dim, dt_s).expect("validated")),
+            ic @ IntegratorConfig::Dopri5 { .. } => Integrator::Dopri5(
+                Dopri5::new(dim, ic.dopri().expect("dopri5")).expect("validated"),
+            ),
+        }
+    }
+
+    /// The continuous closed loop as an [`hri_sim::OdeSystem`], for users who drive the
+    /// integration themselves.
+    pub fn continuous_system(&self) -> ContinuousLoop<TwoLinkArm, ConfiguredHuman> {
+        ContinuousLoop {
+            core: self.core(self.continuous_layout()),
+        }
+    }
+
+    /// Run the scenario to `t_final` (or its first fault).
+    pub fn run(&self) -> ScenarioRun {
+        let t = &self.config.time;
+        let lc = hri_sim::LoopConfig {
+            t0_s: 0.0,
+            t_final_s: t.t_final_s,
+            output_interval_s: t.output_interval_s,
+        };
+        let mut trace = Trace::new(CHANNELS, lc.output_rows());
+        match self.config.simulation.loop_kind {
+            LoopConfig::Continuous => {
+                let mut sys = self.continuous_system();
+                let layout = sys.core.layout();
+                let mut y = self.initial_state();
+                let mut integ = self.integrator(layout.len);
+                // Metrics include the initial point.
+                let mut dy = vec![0.0; layout.len];
+                let init = hri_sim::OdeSystem::rhs(&mut sys, 0.0, &y, &mut dy);
+                if init.is_ok() {
+                    let s = sys.core.last;
+                    sys.core.tracker.update(&s);
+                }
+                let start = Instant::now();
+                let report = run_continuous(&mut sys, &mut integ, &mut y, &lc, &mut trace);
+                let wall = start.elapsed().as_secs_f64();
+                let status = init
+                    .map_err(|fault| SimError::Fault { t: 0.0, fault })
+                    .and(report.status);
+                self.finish(
+                    trace,
+                    &sys.core.tracker,
+                    status,
+                    report.t_end,
+                    report.stats,
+                    0,
+                    wall,
+                    y,
+                    layout,
+                )
+            }
+            LoopConfig::Sampled { rate_hz } => {
+                let layout = Self::sampled_layout();
+                let period = 1.0 / rate_hz;
+                let mut sys = SampledLoop::new(
+                    self.core(layout),
+                    self.outer0.clone(),
+                    self.inner.initial_weights(),
+                    period,
+                );
+                let mut y = vec![0.0; layout.len];
+                y[..2].copy_from_slice(self.q0.as_slice());
+                y[2..4].copy_from_slice(self.qd0.as_slice());
+                let mut integ = self.integrator(layout.len);
+                let start = Instant::now();
+                let report = run_sampled(&mut sys, &mut integ, &mut y, &lc, period, &mut trace)
+                    .expect("validated in Scenario::new");
+                let wall = start.elapsed().as_secs_f64();
+                self.finish(
+                    trace,
+                    &sys.core.tracker,
+                    report.status,
+                    report.t_end,
+                    report.stats,
+                    report.samples,
+                    wall,
+                    y,
+                    layout,
+                )
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn finish(
+        &self,
+        trace: Trace,
+        tracker: &Tracker,
+        status: Result<(), SimError<LoopFault>>,
+        t_end: f64,
+        stats: Stats,
+        samples: u64,
+        sim_wall_s: f64,
+        y: Vec<f64>,
+        layout: StateLayout,
+    ) -> ScenarioRun {
+        let failure = status.err().map(|e| RunFailure {
+            t_s: e.time(),
+            message: match e {
+                SimError::NonFinite { t, index, value } => format!(
+                    "t = {t} s: state component {} is not finite ({value})",
+                    layout.name(index)
+                ),
+                other => other.to_string(),
+            },
+        });
+        ScenarioRun {
+            name: self.config.name.clone(),
+            metrics: tracker.finish(0.0, t_end, &y, layout.quad),
+            trace,
+            failure,
+            stats,
+            samples,
+            sim_wall_s,
+            final_state: y,
+        }
+    }
+}

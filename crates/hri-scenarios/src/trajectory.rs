@@ -1,0 +1,115 @@
+//! Desired trajectories `x_d(t)` with analytic derivatives.
+
+use crate::config::TrajectoryConfig;
+use nalgebra::Vector2;
+
+/// Position, velocity and acceleration of the desired trajectory at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Desired {
+    /// `x_d` (m).
+    pub p: Vector2<f64>,
+    /// `ẋ_d` (m/s).
+    pub v: Vector2<f64>,
+    /// `ẍ_d` (m/s²).
+    pub a: Vector2<f64>,
+}
+
+impl TrajectoryConfig {
+    /// `x_d(t)`, `ẋ_d(t)`, `ẍ_d(t)`.
+    #[inline]
+    pub fn at(&self, t: f64) -> Desired {
+        match *self {
+            TrajectoryConfig::Circle {
+                centre_m,
+                radius_m,
+                angular_rate_rad_s: w,
+                phase_rad,
+            } => {
+                let (s, c) = (w * t + phase_rad).sin_cos();
+                let r = radius_m;
+                Desired {
+                    p: Vector2::new(centre_m[0] + r * c, centre_m[1] + r * s),
+                    v: Vector2::new(-r * w * s, r * w * c),
+                    a: Vector2::new(-r * w * w * c, -r * w * w * s),
+                }
+            }
+            TrajectoryConfig::Fixed { position_m } => Desired {
+                p: Vector2::from(position_m),
+                v: Vector2::zeros(),
+                a: Vector2::zeros(),
+            },
+        }
+    }
+}
+
+/// A small deterministic generator (SplitMix64) with Gaussian samples by Box-Muller, so that
+/// noisy scenarios are reproducible bit for bit without an extra dependency.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Noise {
+    state: u64,
+}
+
+impl Noise {
+    /// A generator from a seed.
+    pub fn new(seed: u64) -> Self {
+        Self {
+            state: seed ^ 0x9E37_79B9_7F4A_7C15,
+        }
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `(0, 1]`.
+    fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+    }
+
+    /// A standard normal sample.
+    pub fn gaussian(&mut self) -> f64 {
+        let u1 = self.uniform();
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circle_derivatives_match_finite_differences() {
+        let c = TrajectoryConfig::Circle {
+            centre_m: [1.0, 1.0],
+            radius_m: 0.5,
+            angular_rate_rad_s: 1.3,
+            phase_rad: 0.2,
+        };
+        let h = 1e-6;
+        for t in [0.0, 0.7, 3.1] {
+            let d = c.at(t);
+            let v = (c.at(t + h).p - c.at(t - h).p) / (2.0 * h);
+            let a = (c.at(t + h).v - c.at(t - h).v) / (2.0 * h);
+            assert!((v - d.v).norm() < 1e-8 && (a - d.a).norm() < 1e-8);
+        }
+        let d = c.at(0.0);
+        assert!((d.p - Vector2::new(1.0 + 0.5 * 0.2f64.cos(), 1.0 + 0.5 * 0.2f64.sin())).norm() < 1e-15);
+    }
+
+    #[test]
+    fn noise_is_deterministic_and_roughly_standard() {
+        let mut a = Noise::new(7);
+        let mut b = Noise::new(7);
+        let xs: Vec<f64> = (0..20000).map(|_| a.gaussian()).collect();
+        let ys: Vec<f64> = (0..20000).map(|_| b.gaussian()).collect();
+        assert_eq!(xs, ys);
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
+        assert!(mean.abs() < 0.03 && (var - 1.0).abs() < 0.05, "{mean} {var}");
+    }
+}
