@@ -63,10 +63,15 @@ fn variants() -> Vec<Variant> {
         ),
         (
             "loop",
+            "sampled 500 Hz",
+            Box::new(|c| c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 500.0 }),
+        ),
+        (
+            "loop",
             "sampled 250 Hz",
             Box::new(|c| {
                 c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 250.0 };
-                set_rk4(c, 1e-3);
+                c.time.output_interval_s = 0.02;
             }),
         ),
     ]

@@ -479,16 +479,26 @@ impl Scenario {
                     let s = sys.core.last;
                     sys.core.tracker.update(&s);
                 }
+                if let Err(fault) = init {
+                    return self.finish(
+                        trace,
+                        &sys.core.tracker,
+                        Err(SimError::Fault { t: 0.0, fault }),
+                        0.0,
+                        integ.stats(),
+                        0,
+                        0.0,
+                        y,
+                        layout,
+                    );
+                }
                 let start = Instant::now();
                 let report = run_continuous(&mut sys, &mut integ, &mut y, &lc, &mut trace);
                 let wall = start.elapsed().as_secs_f64();
-                let status = init
-                    .map_err(|fault| SimError::Fault { t: 0.0, fault })
-                    .and(report.status);
                 self.finish(
                     trace,
                     &sys.core.tracker,
-                    status,
+                    report.status,
                     report.t_end,
                     report.stats,
                     0,
@@ -549,6 +559,8 @@ impl Scenario {
                     "t = {t} s: state component {} is not finite ({value})",
                     layout.name(index)
                 ),
+                // Every loop fault carries its own time.
+                SimError::Fault { fault, .. } => fault.to_string(),
                 other => other.to_string(),
             },
         });

@@ -1,0 +1,119 @@
+//! The hot paths allocate nothing: controller `evaluate`/`step`, the closed-loop right-hand side,
+//! and the integrators' inner loop. A counting global allocator (per thread, so parallel tests
+//! do not disturb each other) proves it. The allocator is the only unsafe code in the project.
+#![allow(unsafe_code)]
+
+use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals};
+use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
+use hri_sim::{Integrator, OdeSystem, Rk4};
+use nalgebra::Vector2;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations<R>(f: impl FnOnce() -> R) -> (u64, R) {
+    let before = ALLOCS.with(Cell::get);
+    let r = f();
+    (ALLOCS.with(Cell::get) - before, r)
+}
+
+#[test]
+fn counter_sees_allocations() {
+    let (n, v) = allocations(|| vec![1u8; 10]);
+    assert!(n >= 1 && v.len() == 10);
+}
+
+#[test]
+fn controller_steps_do_not_allocate() {
+    let inner = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
+    let outer = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive()).unwrap();
+    let mut w1 = inner.initial_weights();
+    let mut ostate = outer.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let mut iws = inner.workspace();
+    let mut ows = outer.workspace();
+    let mut w1_rate = vec![0.0; inner.weight_len()];
+    let mut o_rate = vec![0.0; outer.state_len()];
+    let (n, ()) = allocations(|| {
+        for k in 0..10_000 {
+            let t = k as f64 * 1e-3;
+            let x = Vector2::new(1.1 + 0.1 * t.sin(), 0.6 + 0.1 * t.cos());
+            let os = OuterSignals {
+                x,
+                x_dot: Vector2::new(0.1, -0.1),
+                x_d: Vector2::new(1.0 + 0.5 * t.cos(), 1.0 + 0.5 * t.sin()),
+                x_d_dot: Vector2::new(-0.5 * t.sin(), 0.5 * t.cos()),
+                x_d_ddot: Vector2::new(-0.5 * t.cos(), -0.5 * t.sin()),
+                f_h: Vector2::new(2.0 * t.sin(), -1.0),
+            };
+            let oo = outer.step(t, &mut ostate, &os, &mut ows, 1e-3).unwrap();
+            outer.evaluate(t, &ostate, &os, &mut ows, &mut o_rate).unwrap();
+            let is = InnerSignals {
+                x,
+                x_dot: os.x_dot,
+                x_d: os.x_d,
+                x_m: oo.x_m,
+                x_m_dot: oo.x_m_dot,
+                x_m_ddot: oo.x_m_ddot,
+                f_h: os.f_h,
+            };
+            inner.step(t, &mut w1, &is, &mut iws, 1e-3).unwrap();
+            inner.evaluate(t, &w1, &is, &mut iws, &mut w1_rate).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in 10⁴ controller steps");
+}
+
+#[test]
+fn closed_loop_rhs_and_rk4_do_not_allocate() {
+    let s = hri_scenarios::paper_adaptive();
+    let mut sys = s.continuous_system();
+    let mut y = s.initial_state();
+    let mut dy = vec![0.0; y.len()];
+    let mut integ = Integrator::Rk4(Rk4::new(y.len(), 1e-3).unwrap());
+    // Warm up once (nothing is lazily allocated, but be fair).
+    sys.rhs(0.0, &y, &mut dy).unwrap();
+    let (n, ()) = allocations(|| {
+        for k in 0..1000 {
+            sys.rhs(k as f64 * 1e-3, &y, &mut dy).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in 1000 right-hand sides");
+    let (n, r) = allocations(|| integ.advance(&mut sys, 0.0, &mut y, 1.0));
+    r.unwrap();
+    assert_eq!(n, 0, "{n} allocations in 1000 RK4 steps of the closed loop");
+}
+
+#[test]
+fn dopri5_does_not_allocate() {
+    let s = hri_scenarios::paper_fixed();
+    let mut sys = s.continuous_system();
+    let mut y = s.initial_state();
+    let mut integ = Integrator::Dopri5(
+        hri_sim::Dopri5::new(y.len(), hri_sim::Dopri5Config::with_tolerances(1e-6, 1e-9)).unwrap(),
+    );
+    let (n, r) = allocations(|| integ.advance(&mut sys, 0.0, &mut y, 1.0));
+    r.unwrap();
+    assert_eq!(n, 0, "{n} allocations in DOPRI5 steps");
+}

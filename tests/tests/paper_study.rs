@@ -1,0 +1,148 @@
+//! End-to-end tests of the paper's Section 4 study (issue: reproduction).
+
+use hri_scenarios::{
+    IntegratorConfig, LoopConfig, Scenario, ScenarioConfig, paper_adaptive_config,
+    paper_fixed_config, write_trace_csv,
+};
+
+fn run(cfg: ScenarioConfig) -> hri_scenarios::ScenarioRun {
+    let r = Scenario::new(cfg).expect("valid").run();
+    assert!(r.completed(), "{:?}", r.failure);
+    r
+}
+
+fn short(mut c: ScenarioConfig, t: f64) -> ScenarioConfig {
+    c.time.t_final_s = t;
+    c
+}
+
+#[test]
+fn adaptive_impedance_lowers_the_interaction_cost() {
+    let f = run(paper_fixed_config());
+    let a = run(paper_adaptive_config());
+    assert!(
+        a.metrics.cost_c_n2s < f.metrics.cost_c_n2s,
+        "C adaptive {} vs fixed {}",
+        a.metrics.cost_c_n2s,
+        f.metrics.cost_c_n2s
+    );
+    // Theorem 2: the barrier is never reached (margin over every accepted step).
+    for r in [&f, &a] {
+        assert!(r.metrics.min_barrier_margin_m > 0.0);
+        assert!(r.metrics.max_e1_m < r.metrics.max_e1_m + r.metrics.min_barrier_margin_m);
+        // B_r stays positive: the reference model stays Hurwitz.
+        assert!(r.metrics.min_b_r.iter().all(|&b| b > 0.0));
+    }
+    // The fixed case really is fixed.
+    assert_eq!(f.metrics.min_b_r, f.metrics.max_b_r);
+}
+
+#[test]
+fn rk4_and_dopri5_agree_on_c() {
+    for base in [paper_fixed_config(), paper_adaptive_config()] {
+        let base = short(base, 20.0);
+        let mut d = base.clone();
+        d.simulation.integrator = IntegratorConfig::Dopri5 {
+            rtol: 1e-8,
+            atol: 1e-10,
+            h_max_s: None,
+        };
+        let (a, b) = (run(base), run(d));
+        let rel = (a.metrics.cost_c_n2s - b.metrics.cost_c_n2s).abs() / b.metrics.cost_c_n2s;
+        assert!(rel < 1e-4, "{}: rel {rel:e}", a.name);
+    }
+}
+
+/// The sampled-data loop (ZOH torque, Euler-updated controller states) differs from the
+/// continuous one by O(T): at T = 1 ms the controller's time constants (1/K1 = 0.1 s, the
+/// reference model's 2/B_r ≈ 0.05 s) are 50-100 T, so a first-order error of a few 1e-4 in C is
+/// expected (measured: 1e-4 fixed, 3e-4 adaptive over 50 s). 2e-3 leaves a margin of ~6 while
+/// still failing for a lost or doubled sample (which shifts C by several percent).
+#[test]
+fn continuous_and_sampled_1khz_agree() {
+    for base in [paper_fixed_config(), paper_adaptive_config()] {
+        let base = short(base, 20.0);
+        let mut s = base.clone();
+        s.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+        let (c, d) = (run(base), run(s));
+        let rel = (c.metrics.cost_c_n2s - d.metrics.cost_c_n2s).abs() / c.metrics.cost_c_n2s;
+        assert!(rel < 2e-3, "{}: rel {rel:e}", c.name);
+        let de = (c.metrics.max_e2_m - d.metrics.max_e2_m).abs();
+        assert!(de < 1e-3, "max e2 differs by {de}");
+    }
+}
+
+#[test]
+fn same_config_gives_bit_identical_csv() {
+    let dir = std::env::temp_dir().join(format!("hri-det-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut bytes = Vec::new();
+    for k in 0..2 {
+        let r = run(short(paper_adaptive_config(), 5.0));
+        let p = dir.join(format!("run{k}.csv"));
+        write_trace_csv(&r.trace, &p).unwrap();
+        bytes.push(std::fs::read(&p).unwrap());
+    }
+    assert_eq!(bytes[0], bytes[1]);
+    let text = String::from_utf8(bytes[0].clone()).unwrap();
+    assert!(text.starts_with("t [s],x1 [m],x2 [m]"), "header with units");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The canonical figures of merit, against the values stored for `cargo xtask reproduce
+/// --check` (xtask/expected.json: measured with the canonical assumptions, RK4 at 1 ms; see the
+/// file's `source`).
+#[test]
+fn canonical_figures_of_merit_regression() {
+    let exp: serde_json::Value =
+        serde_json::from_str(include_str!("../../xtask/expected.json")).unwrap();
+    for cfg in [paper_fixed_config(), paper_adaptive_config()] {
+        let r = run(cfg);
+        let m = serde_json::to_value(r.metrics).unwrap();
+        let fields = exp["scenarios"][&r.name].as_object().expect("expected values");
+        for (key, tol) in fields {
+            let (name, idx) = match key.split_once('[') {
+                Some((n, i)) => (n, Some(i.trim_end_matches(']').parse::<usize>().unwrap())),
+                None => (key.as_str(), None),
+            };
+            let got = match idx {
+                Some(i) => m[name][i].as_f64().unwrap(),
+                None => m[name].as_f64().unwrap(),
+            };
+            let want = tol["value"].as_f64().unwrap();
+            let rel_tol = tol["rel_tol"].as_f64().unwrap();
+            let rel = (got - want).abs() / want.abs().max(1e-12);
+            assert!(rel <= rel_tol, "{}.{key}: {got} vs {want} (rel {rel:e})", r.name);
+        }
+    }
+}
+
+#[test]
+fn hurwitz_loss_at_start_is_reported_at_t0() {
+    let mut c = short(paper_adaptive_config(), 3.0);
+    if let hri_impedance::ImpedanceMode::Adaptive { network, .. } = &mut c.outer.mode {
+        network.initial_weight = -0.5; // B_r(0) < 0
+    }
+    // B_r(0) < 0 is found when the loop first runs (t = 0): the scenario builds.
+    let r = Scenario::new(c).expect("builds").run();
+    let f = r.failure.expect("must fault");
+    assert!(f.message.contains("Hurwitz") && f.message.contains("B̂_r[0]"), "{}", f.message);
+    assert_eq!(f.t_s, 0.0);
+}
+
+#[test]
+fn a_mid_run_fault_keeps_the_trace_and_names_the_signal() {
+    // A force-sensor spike of 5 kN at t = 1 s: f_H enters Z2 so far outside the centres that
+    // every activation h2 underflows and B̂_r = Ŵ2ᵀh2 collapses to 0 (Hurwitz lost); a typed
+    // fault with its time, and the rows before it are kept.
+    let mut c = short(paper_adaptive_config(), 3.0);
+    c.disturbances.force_spikes = Some([1.0, 0.05, 5000.0]);
+    let r = Scenario::new(c).expect("builds").run();
+    let f = r.failure.expect("must fault");
+    assert!(f.message.contains("Hurwitz") && f.message.contains("t = 1 s"), "{}", f.message);
+    assert!(f.t_s >= 1.0 && f.t_s < 1.1, "t = {}", f.t_s);
+    assert!(r.trace.rows() >= 100, "rows kept: {}", r.trace.rows());
+    let t_last = r.trace.row(r.trace.rows() - 1)[0];
+    assert!(t_last <= f.t_s);
+    assert!(r.metrics.t_end_s <= f.t_s);
+}
