@@ -68,7 +68,9 @@ fn controller_steps_do_not_allocate() {
                 f_h: Vector2::new(2.0 * t.sin(), -1.0),
             };
             let oo = outer.step(t, &mut ostate, &os, &mut ows, 1e-3).unwrap();
-            outer.evaluate(t, &ostate, &os, &mut ows, &mut o_rate).unwrap();
+            outer
+                .evaluate(t, &ostate, &os, &mut ows, &mut o_rate)
+                .unwrap();
             let is = InnerSignals {
                 x,
                 x_dot: os.x_dot,

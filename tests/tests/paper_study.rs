@@ -99,7 +99,9 @@ fn canonical_figures_of_merit_regression() {
     for cfg in [paper_fixed_config(), paper_adaptive_config()] {
         let r = run(cfg);
         let m = serde_json::to_value(r.metrics).unwrap();
-        let fields = exp["scenarios"][&r.name].as_object().expect("expected values");
+        let fields = exp["scenarios"][&r.name]
+            .as_object()
+            .expect("expected values");
         for (key, tol) in fields {
             let (name, idx) = match key.split_once('[') {
                 Some((n, i)) => (n, Some(i.trim_end_matches(']').parse::<usize>().unwrap())),
@@ -112,7 +114,11 @@ fn canonical_figures_of_merit_regression() {
             let want = tol["value"].as_f64().unwrap();
             let rel_tol = tol["rel_tol"].as_f64().unwrap();
             let rel = (got - want).abs() / want.abs().max(1e-12);
-            assert!(rel <= rel_tol, "{}.{key}: {got} vs {want} (rel {rel:e})", r.name);
+            assert!(
+                rel <= rel_tol,
+                "{}.{key}: {got} vs {want} (rel {rel:e})",
+                r.name
+            );
         }
     }
 }
@@ -126,7 +132,11 @@ fn hurwitz_loss_at_start_is_reported_at_t0() {
     // B_r(0) < 0 is found when the loop first runs (t = 0): the scenario builds.
     let r = Scenario::new(c).expect("builds").run();
     let f = r.failure.expect("must fault");
-    assert!(f.message.contains("Hurwitz") && f.message.contains("B̂_r[0]"), "{}", f.message);
+    assert!(
+        f.message.contains("Hurwitz") && f.message.contains("B̂_r[0]"),
+        "{}",
+        f.message
+    );
     assert_eq!(f.t_s, 0.0);
 }
 
@@ -139,7 +149,11 @@ fn a_mid_run_fault_keeps_the_trace_and_names_the_signal() {
     c.disturbances.force_spikes = Some([1.0, 0.05, 5000.0]);
     let r = Scenario::new(c).expect("builds").run();
     let f = r.failure.expect("must fault");
-    assert!(f.message.contains("Hurwitz") && f.message.contains("t = 1 s"), "{}", f.message);
+    assert!(
+        f.message.contains("Hurwitz") && f.message.contains("t = 1 s"),
+        "{}",
+        f.message
+    );
     assert!(f.t_s >= 1.0 && f.t_s < 1.1, "t = {}", f.t_s);
     assert!(r.trace.rows() >= 100, "rows kept: {}", r.trace.rows());
     let t_last = r.trace.row(r.trace.rows() - 1)[0];

@@ -75,7 +75,11 @@ fn bounds(panel: &Panel) -> (f64, f64, f64, f64) {
         let d = (hi - lo).abs().max(1e-9 * hi.abs().max(1.0)).max(1e-12);
         (lo - 0.05 * d, hi + 0.05 * d)
     };
-    let (xmin, xmax) = if panel.equal_axes { pad(xmin, xmax) } else { (xmin, xmax.max(xmin + 1e-12)) };
+    let (xmin, xmax) = if panel.equal_axes {
+        pad(xmin, xmax)
+    } else {
+        (xmin, xmax.max(xmin + 1e-12))
+    };
     let (ymin, ymax) = pad(ymin, ymax);
     if panel.equal_axes {
         let cx = 0.5 * (xmin + xmax);
@@ -152,7 +156,11 @@ where
 pub fn figure(stem: &Path, panels: &[Panel]) -> Result<()> {
     register_fonts();
     let height = 380 * panels.len() as u32;
-    let size = if panels.len() == 1 && panels[0].equal_axes { (720, 720) } else { (1000, height) };
+    let size = if panels.len() == 1 && panels[0].equal_axes {
+        (720, 720)
+    } else {
+        (1000, height)
+    };
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
     draw_all(BitMapBackend::new(&png, size).into_drawing_area(), panels)

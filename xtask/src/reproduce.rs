@@ -87,7 +87,10 @@ fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<()> {
         match &mut cfg.simulation.integrator {
             IntegratorConfig::Rk4 { dt_s } => *dt_s = dt,
             IntegratorConfig::Dopri5 { .. } => {
-                bail!("--dt sets the RK4 step, but scenario `{}` uses DOPRI5", cfg.name)
+                bail!(
+                    "--dt sets the RK4 step, but scenario `{}` uses DOPRI5",
+                    cfg.name
+                )
             }
         }
     }
@@ -120,7 +123,10 @@ pub fn run(args: Args) -> Result<bool> {
     let mut configs = if paper {
         vec![paper_fixed_config(), paper_adaptive_config()]
     } else {
-        args.configs.iter().map(|p| load(p)).collect::<Result<Vec<_>>>()?
+        args.configs
+            .iter()
+            .map(|p| load(p))
+            .collect::<Result<Vec<_>>>()?
     };
     for c in &mut configs {
         apply_overrides(c, &args)?;
@@ -287,7 +293,14 @@ fn check(runs: &[ScenarioRun], ratio: Option<f64>, acc: &[AccuracyCheck]) -> Res
         };
         if !run.completed() {
             println!("check {name}: run did not complete");
-            report(format!("{name}.completed"), 0.0, &Tolerance { value: 1.0, rel_tol: 0.0 });
+            report(
+                format!("{name}.completed"),
+                0.0,
+                &Tolerance {
+                    value: 1.0,
+                    rel_tol: 0.0,
+                },
+            );
         }
         for (key, tol) in fields {
             let got = metric(&run.metrics, key)
@@ -296,7 +309,11 @@ fn check(runs: &[ScenarioRun], ratio: Option<f64>, acc: &[AccuracyCheck]) -> Res
         }
     }
     if let Some(q) = ratio {
-        report("ratio_adaptive_over_fixed".into(), q, &exp.ratio_adaptive_over_fixed);
+        report(
+            "ratio_adaptive_over_fixed".into(),
+            q,
+            &exp.ratio_adaptive_over_fixed,
+        );
     }
     for a in acc {
         let pass = a.rel_diff <= exp.dopri5_agreement_rel;
@@ -333,7 +350,13 @@ fn series<'a>(label: &'a str, color: plotters::style::RGBColor, p: Vec<(f64, f64
 fn tracking_panels(r: &ScenarioRun, what: &str) -> Vec<Panel<'static>> {
     let t = col(r, "t");
     let (des, act, refn, unit, q) = if what == "pos" {
-        (["x_d1", "x_d2"], ["x1", "x2"], ["x_m1", "x_m2"], "position (m)", "Position")
+        (
+            ["x_d1", "x_d2"],
+            ["x1", "x2"],
+            ["x_m1", "x_m2"],
+            "position (m)",
+            "Position",
+        )
     } else {
         (
             ["x_d_dot1", "x_d_dot2"],
@@ -387,8 +410,14 @@ fn figures(runs: &[ScenarioRun], out: &Path) -> Result<()> {
             jobs.push((out.join("fig5_fixed_tracking"), p));
             continue;
         }
-        jobs.push((stem("fig3a_positions", "positions"), tracking_panels(r, "pos")));
-        jobs.push((stem("fig3b_velocities", "velocities"), tracking_panels(r, "vel")));
+        jobs.push((
+            stem("fig3a_positions", "positions"),
+            tracking_panels(r, "pos"),
+        ));
+        jobs.push((
+            stem("fig3b_velocities", "velocities"),
+            tracking_panels(r, "vel"),
+        ));
         jobs.push((
             stem("fig3c_path", "path"),
             vec![Panel {
@@ -461,7 +490,10 @@ fn figures(runs: &[ScenarioRun], out: &Path) -> Result<()> {
             .map(|k| {
                 let name = ["f_h1", "f_h2"][k];
                 Panel {
-                    title: format!("Interaction force, axis {}: adaptive vs fixed impedance", k + 1),
+                    title: format!(
+                        "Interaction force, axis {}: adaptive vs fixed impedance",
+                        k + 1
+                    ),
                     x_label: "time (s)",
                     y_label: "f_H (N)",
                     series: vec![

@@ -11,7 +11,11 @@ use rayon::prelude::*;
 use std::fmt::Write;
 use std::path::Path;
 
-type Variant = (&'static str, &'static str, Box<dyn Fn(&mut ScenarioConfig) + Sync>);
+type Variant = (
+    &'static str,
+    &'static str,
+    Box<dyn Fn(&mut ScenarioConfig) + Sync>,
+);
 
 fn variants() -> Vec<Variant> {
     vec![
@@ -22,8 +26,16 @@ fn variants() -> Vec<Variant> {
         ("κ_e", "0.6 m", Box::new(|c| c.inner.kappa_e_m = 0.6)),
         ("κ_e", "2 m", Box::new(|c| c.inner.kappa_e_m = 2.0)),
         ("κ_e", "10 m", Box::new(|c| c.inner.kappa_e_m = 10.0)),
-        ("inner law", "(14), no barrier", Box::new(|c| c.inner.law = hri_blf::ControlLaw::Quadratic)),
-        ("elbow branch", "down (q2 > 0)", Box::new(|c| c.robot.elbow = Elbow::Down)),
+        (
+            "inner law",
+            "(14), no barrier",
+            Box::new(|c| c.inner.law = hri_blf::ControlLaw::Quadratic),
+        ),
+        (
+            "elbow branch",
+            "down (q2 > 0)",
+            Box::new(|c| c.robot.elbow = Elbow::Down),
+        ),
         (
             "mass model",
             "uniform rods",
@@ -32,7 +44,12 @@ fn variants() -> Vec<Variant> {
         (
             "NN inputs Z1",
             "paper + x, ẋ",
-            Box::new(|c| c.inner.network.inputs.extend([InnerInput::X, InnerInput::XDot])),
+            Box::new(|c| {
+                c.inner
+                    .network
+                    .inputs
+                    .extend([InnerInput::X, InnerInput::XDot])
+            }),
         ),
         (
             "x_b(0)",
@@ -42,9 +59,21 @@ fn variants() -> Vec<Variant> {
                 c.initial.x_b_m = [c.initial.x_m[0] - d[0], c.initial.x_m[1] - d[1]];
             }),
         ),
-        ("integrator", "RK4 dt = 0.5 ms", Box::new(|c| set_rk4(c, 5e-4))),
-        ("integrator", "RK4 dt = 2 ms", Box::new(|c| set_rk4(c, 2e-3))),
-        ("integrator", "RK4 dt = 5 ms", Box::new(|c| set_rk4(c, 5e-3))),
+        (
+            "integrator",
+            "RK4 dt = 0.5 ms",
+            Box::new(|c| set_rk4(c, 5e-4)),
+        ),
+        (
+            "integrator",
+            "RK4 dt = 2 ms",
+            Box::new(|c| set_rk4(c, 2e-3)),
+        ),
+        (
+            "integrator",
+            "RK4 dt = 5 ms",
+            Box::new(|c| set_rk4(c, 5e-3)),
+        ),
         (
             "integrator",
             "DOPRI5 rtol 1e-8",
@@ -88,7 +117,10 @@ struct Row {
     c_adaptive: Result<f64, String>,
 }
 
-fn run_one(mut cfg: ScenarioConfig, f: &(dyn Fn(&mut ScenarioConfig) + Sync)) -> Result<f64, String> {
+fn run_one(
+    mut cfg: ScenarioConfig,
+    f: &(dyn Fn(&mut ScenarioConfig) + Sync),
+) -> Result<f64, String> {
     f(&mut cfg);
     let s = Scenario::new(cfg).map_err(|e| e.to_string())?;
     let r = s.run();
@@ -117,7 +149,10 @@ pub fn run(out: &Path) -> Result<()> {
         })
         .collect();
     let mut md = String::new();
-    writeln!(md, "| unstated choice | value | C fixed (N²·s) | C adaptive (N²·s) | ratio |")?;
+    writeln!(
+        md,
+        "| unstated choice | value | C fixed (N²·s) | C adaptive (N²·s) | ratio |"
+    )?;
     writeln!(md, "|---|---|---|---|---|")?;
     for r in &rows {
         let fmt = |v: &Result<f64, String>| match v {
@@ -138,7 +173,10 @@ pub fn run(out: &Path) -> Result<()> {
             ratio
         )?;
     }
-    writeln!(md, "\npaper: C fixed = 5477, C adaptive = 1804, ratio = 0.329")?;
+    writeln!(
+        md,
+        "\npaper: C fixed = 5477, C adaptive = 1804, ratio = 0.329"
+    )?;
     print!("{md}");
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

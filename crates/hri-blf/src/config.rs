@@ -199,7 +199,12 @@ impl InnerLoopConfig {
             });
         }
         check_inputs(&self.network.inputs)?;
-        Ok(Validated { k1, ks, gamma, sigma })
+        Ok(Validated {
+            k1,
+            ks,
+            gamma,
+            sigma,
+        })
     }
 }
 

@@ -100,7 +100,9 @@ impl<const N: usize> InnerLoop<N> {
             w_sq += self.sigma()[j] * n2;
         }
         LyapunovConstants {
-            alpha1: (2.0 * k1_min).min((2.0 * ks_min - 1.0) / lambda_max_m).min(sg_min),
+            alpha1: (2.0 * k1_min)
+                .min((2.0 * ks_min - 1.0) / lambda_max_m)
+                .min(sg_min),
             alpha2: 0.5 * (w_sq + eps_bar * eps_bar),
         }
     }

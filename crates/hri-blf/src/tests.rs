@@ -25,7 +25,8 @@ fn paper_config_is_valid() {
 
 #[test]
 fn invalid_configs_name_the_field() {
-    let cases: Vec<(Box<dyn Fn(&mut InnerLoopConfig)>, &str)> = vec![
+    type Case = (Box<dyn Fn(&mut InnerLoopConfig)>, &'static str);
+    let cases: Vec<Case> = vec![
         (Box::new(|c| c.ks[1] = 0.4), "ks[1]"),
         (Box::new(|c| c.k1 = vec![10.0]), "k1"),
         (Box::new(|c| c.k1[0] = f64::NAN), "k1[0]"),
@@ -35,8 +36,14 @@ fn invalid_configs_name_the_field() {
         (Box::new(|c| c.network.width = -1.0), "network.width"),
         (Box::new(|c| c.network.nodes = 1), "nodes"),
         (Box::new(|c| c.network.inputs.clear()), "network.inputs"),
-        (Box::new(|c| c.network.centre_range = [1.0, -1.0]), "centre_range"),
-        (Box::new(|c| c.network.initial_weight = f64::INFINITY), "initial_weight"),
+        (
+            Box::new(|c| c.network.centre_range = [1.0, -1.0]),
+            "centre_range",
+        ),
+        (
+            Box::new(|c| c.network.initial_weight = f64::INFINITY),
+            "initial_weight",
+        ),
     ];
     for (mutate, field) in cases {
         let mut c = InnerLoopConfig::paper();
@@ -63,7 +70,14 @@ fn quadratic_law_matches_eq_14() {
     assert!((out.tau - expect).norm() < 1e-12);
     assert_eq!(out.barrier_margin, f64::INFINITY);
     // Z1 for axis 0 is [e1, e2, ė1, ẋr, ẍr, es]_0.
-    let z0 = [e.e1[0], e.e2[0], e.e1_dot[0], e.xr_dot[0], e.xr_ddot[0], e.es[0]];
+    let z0 = [
+        e.e1[0],
+        e.e2[0],
+        e.e1_dot[0],
+        e.xr_dot[0],
+        e.xr_ddot[0],
+        e.es[0],
+    ];
     let h0 = c.network().activations(&z0).unwrap();
     assert_eq!(&ws.activations()[..20], &h0[..]);
 }
@@ -82,7 +96,11 @@ fn barrier_law_matches_eq_24_and_faults_at_the_bound() {
     assert!((out.barrier_margin - (1.0 - 0.72f64.sqrt())).abs() < 1e-15);
     let s = signals(Vector2::new(0.8, 0.6)); // ‖e1‖ = 1 = κ_e
     match c.output(2.5, &w, &s, &mut ws) {
-        Err(InnerFault::BarrierReached { t, e1_norm, kappa_e }) => {
+        Err(InnerFault::BarrierReached {
+            t,
+            e1_norm,
+            kappa_e,
+        }) => {
             assert_eq!(t, 2.5);
             assert!((e1_norm - 1.0).abs() < 1e-12);
             assert_eq!(kappa_e, 1.0);
@@ -125,8 +143,21 @@ fn non_finite_signal_and_bad_lengths_are_faults() {
     let mut s = signals(Vector2::new(0.1, 0.1));
     s.f_h[1] = f64::NAN;
     let e = c.step(1.0, &mut w, &s, &mut ws, 1e-3).unwrap_err();
-    assert!(matches!(e, InnerFault::NonFiniteSignal { signal: "f_h", axis: 1, .. }), "{e:?}");
-    assert!(w.iter().all(|&v| v == 0.0), "weights must be untouched on a fault");
+    assert!(
+        matches!(
+            e,
+            InnerFault::NonFiniteSignal {
+                signal: "f_h",
+                axis: 1,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(
+        w.iter().all(|&v| v == 0.0),
+        "weights must be untouched on a fault"
+    );
     let s = signals(Vector2::new(0.1, 0.1));
     assert!(matches!(
         c.output(0.0, &w[..10], &s, &mut ws),
@@ -147,9 +178,15 @@ fn input_selection_is_configurable() {
     assert_eq!(c.network().dim(), 8);
     let mut ws = c.workspace();
     let w = c.initial_weights();
-    c.output(0.0, &w, &signals(Vector2::new(0.1, 0.0)), &mut ws).unwrap();
+    c.output(0.0, &w, &signals(Vector2::new(0.1, 0.0)), &mut ws)
+        .unwrap();
     cfg.network.inputs.push(InnerInput::X);
-    assert!(InnerLoop::<2>::new(&cfg).unwrap_err().to_string().contains("twice"));
+    assert!(
+        InnerLoop::<2>::new(&cfg)
+            .unwrap_err()
+            .to_string()
+            .contains("twice")
+    );
 }
 
 #[test]
@@ -165,7 +202,10 @@ fn lyapunov_functions_match_17_and_25() {
     let quad = 0.5 * es.dot(&(m * es)) + 0.5 * 40.0 * 0.04;
     let v = c.lyapunov(&w, &w_star, &e1, &es, &m);
     assert!((v - (0.5 * (1.0f64 / (1.0 - 0.25)).ln() + quad)).abs() < 1e-12);
-    assert_eq!(c.lyapunov(&w, &w_star, &Vector2::new(0.6, 0.8), &es, &m), f64::INFINITY);
+    assert_eq!(
+        c.lyapunov(&w, &w_star, &Vector2::new(0.6, 0.8), &es, &m),
+        f64::INFINITY
+    );
     cfg.law = ControlLaw::Quadratic;
     let c = InnerLoop::<2>::new(&cfg).unwrap();
     let v = c.lyapunov(&w, &w_star, &e1, &es, &m);

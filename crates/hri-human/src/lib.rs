@@ -189,8 +189,16 @@ impl PaperGains {
         positive("ramp_rate_per_s", self.ramp_rate_per_s)?;
         positive("gain_scale", self.gain_scale)?;
         for (field, o, a) in [
-            ("damping", self.damping_offset_n_s_m, self.damping_amplitude_n_s_m),
-            ("stiffness", self.stiffness_offset_n_m, self.stiffness_amplitude_n_m),
+            (
+                "damping",
+                self.damping_offset_n_s_m,
+                self.damping_amplitude_n_s_m,
+            ),
+            (
+                "stiffness",
+                self.stiffness_offset_n_m,
+                self.stiffness_amplitude_n_m,
+            ),
         ] {
             if !(o.is_finite() && a.is_finite() && o - a.abs() > 0.0) {
                 return Err(HumanConfigError::GainNotPositive {
@@ -350,7 +358,12 @@ mod tests {
     #[test]
     fn no_force_at_start() {
         let h = SimplifiedLimb::new(PaperGains::paper());
-        let f = h.force(&sig(0.0, Vector2::new(1.0, 0.0), Vector2::new(2.0, 1.0), Vector2::new(1.0, 1.0)));
+        let f = h.force(&sig(
+            0.0,
+            Vector2::new(1.0, 0.0),
+            Vector2::new(2.0, 1.0),
+            Vector2::new(1.0, 1.0),
+        ));
         assert_eq!(f, Vector2::zeros());
     }
 
@@ -361,9 +374,19 @@ mod tests {
         assert!(g.validate().unwrap_err().to_string().contains("damping"));
         let mut g = PaperGains::paper();
         g.ramp_rate_per_s = f64::NAN;
-        assert!(g.validate().unwrap_err().to_string().contains("ramp_rate_per_s"));
+        assert!(
+            g.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("ramp_rate_per_s")
+        );
         assert!(per_axis::<2>("stiffness_n_m", &[1.0]).is_err());
-        assert!(per_axis::<2>("stiffness_n_m", &[1.0, -2.0]).unwrap_err().to_string().contains("[1]"));
+        assert!(
+            per_axis::<2>("stiffness_n_m", &[1.0, -2.0])
+                .unwrap_err()
+                .to_string()
+                .contains("[1]")
+        );
     }
 
     #[test]
@@ -372,7 +395,10 @@ mod tests {
             damping: Vector2::new(1.0, 1.0),
             stiffness: Vector2::new(2.0, 2.0),
         };
-        let limb = FullLimb { gains: g, mass_kg: Vector2::new(3.0, 4.0) };
+        let limb = FullLimb {
+            gains: g,
+            mass_kg: Vector2::new(3.0, 4.0),
+        };
         let mut s = sig(1.0, Vector2::zeros(), Vector2::zeros(), Vector2::zeros());
         s.x_ddot = Vector2::new(1.0, -1.0);
         assert_eq!(limb.force(&s), Vector2::new(-3.0, 4.0));

@@ -400,8 +400,8 @@ impl<const N: usize> ImpedanceLoop<N> {
                 }
                 if let HurwitzGuard::Project { b_min, b_max } = self.guard {
                     let db = dot(r, h);
-                    let outward = (out.b_hat[j] >= b_max && db > 0.0)
-                        || (out.b_hat[j] <= b_min && db < 0.0);
+                    let outward =
+                        (out.b_hat[j] >= b_max && db > 0.0) || (out.b_hat[j] <= b_min && db < 0.0);
                     let hh = dot(h, h);
                     if outward && hh > 0.0 {
                         let c = db / hh;

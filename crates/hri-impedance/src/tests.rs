@@ -27,7 +27,11 @@ fn paper_initial_impedance_and_reference_model() {
     let out = o.output(0.0, &st, &s, &mut ws).unwrap();
     let h: f64 = ws.activations()[..20].iter().sum();
     assert!((out.b_r[0] - 2.0 * h).abs() < 1e-12);
-    assert!(out.b_r[0] > 30.0 && out.b_r[0] < 40.0, "B_r(0) = {}", out.b_r[0]);
+    assert!(
+        out.b_r[0] > 30.0 && out.b_r[0] < 40.0,
+        "B_r(0) = {}",
+        out.b_r[0]
+    );
     for j in 0..2 {
         assert!((out.k_r[j] - (out.b_r[j] / 2.0).powi(2)).abs() < 1e-12);
         let expect = s.f_h[j] - out.b_r[j] * st[2 + j] - out.k_r[j] * st[j];
@@ -53,7 +57,9 @@ fn frozen_loop_keeps_initial_impedance() {
     assert_eq!(f.state_len(), 4);
     let fst = f.initial_state(&[0.1, 0.1], &[0.0, 0.0]).unwrap();
     let mut fws = f.workspace();
-    let out = f.output(3.0, &fst, &sig(Vector2::new(50.0, 1.0)), &mut fws).unwrap();
+    let out = f
+        .output(3.0, &fst, &sig(Vector2::new(50.0, 1.0)), &mut fws)
+        .unwrap();
     assert_eq!(out.b_r, b0.b_r);
     assert_eq!(out.k_r, b0.k_r);
 }
@@ -87,14 +93,16 @@ fn hurwitz_loss_is_a_typed_fault_and_projection_clamps() {
     // A force along ẋ_b makes (33) push B̂ down; at the lower bound that is projected out.
     st[2] = -0.3;
     let mut rate = vec![0.0; o.state_len()];
-    o.evaluate(0.0, &st, &sig(Vector2::new(-5.0, -5.0)), &mut ws, &mut rate).unwrap();
+    o.evaluate(0.0, &st, &sig(Vector2::new(-5.0, -5.0)), &mut ws, &mut rate)
+        .unwrap();
     let db: f64 = hri_rbf::dot(&rate[4..24], &ws.activations()[..20]);
     assert!(db.abs() < 1e-12, "dB̂/dt = {db}");
 }
 
 #[test]
 fn invalid_configs_name_the_field() {
-    let cases: Vec<(Box<dyn Fn(&mut ImpedanceConfig)>, &str)> = vec![
+    type Case = (Box<dyn Fn(&mut ImpedanceConfig)>, &'static str);
+    let cases: Vec<Case> = vec![
         (Box::new(|c| c.m_r_kg = 0.0), "m_r_kg"),
         (
             Box::new(|c| {
@@ -161,7 +169,12 @@ fn invalid_configs_name_the_field() {
     c.allow_fast_learning = true;
     assert!(ImpedanceLoop::<2>::new(&c).is_ok());
     let o = adaptive();
-    assert!(o.initial_state(&[0.0], &[0.0, 0.0]).unwrap_err().to_string().contains("x_b0_m"));
+    assert!(
+        o.initial_state(&[0.0], &[0.0, 0.0])
+            .unwrap_err()
+            .to_string()
+            .contains("x_b0_m")
+    );
 }
 
 #[test]
@@ -173,7 +186,14 @@ fn non_finite_inputs_are_faults() {
     s.f_h[0] = f64::INFINITY;
     let before = st.clone();
     let e = o.step(0.0, &mut st, &s, &mut ws, 1e-3).unwrap_err();
-    assert!(matches!(e, OuterFault::NonFinite { signal: "f_h", index: 0, .. }));
+    assert!(matches!(
+        e,
+        OuterFault::NonFinite {
+            signal: "f_h",
+            index: 0,
+            ..
+        }
+    ));
     assert_eq!(st, before);
 }
 

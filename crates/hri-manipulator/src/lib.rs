@@ -67,7 +67,9 @@ pub enum ConfigError {
 #[non_exhaustive]
 pub enum KinematicsError {
     /// The Cartesian target lies outside the workspace (`|cos q2| > 1`).
-    #[error("target ({x}, {y}) m is unreachable: distance {distance} m outside [{min_reach}, {max_reach}] m")]
+    #[error(
+        "target ({x}, {y}) m is unreachable: distance {distance} m outside [{min_reach}, {max_reach}] m"
+    )]
     Unreachable {
         /// Target x (m).
         x: f64,

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum MassDistribution {
     /// A point mass at the distal end of each link, no rotational inertia: the textbook model
-    /// (Lewis, Dawson & Abdallah, the paper's ref. [23]) and the default.
+    /// (Lewis, Dawson & Abdallah, the paper's ref. \[23\]) and the default.
     #[default]
     PointAtEnd,
     /// A uniform rod: centre of mass at mid-length, inertia `m L² / 12` about it.
@@ -191,8 +191,9 @@ impl TwoLinkArm {
 impl Manipulator<2> for TwoLinkArm {
     fn joint_inertia(&self, q: &Vector2<f64>) -> Matrix2<f64> {
         let c2 = q[1].cos();
-        let (m1, m2, l1, lc1, lc2, i1, i2) =
-            (self.m1, self.m2, self.l1, self.lc1, self.lc2, self.i1, self.i2);
+        let (m1, m2, l1, lc1, lc2, i1, i2) = (
+            self.m1, self.m2, self.l1, self.lc1, self.lc2, self.i1, self.i2,
+        );
         let m22 = m2 * lc2 * lc2 + i2;
         let m12 = m22 + m2 * l1 * lc2 * c2;
         let m11 = m1 * lc1 * lc1 + i1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + i2;
@@ -209,7 +210,10 @@ impl Manipulator<2> for TwoLinkArm {
         let c1 = q[0].cos();
         let c12 = (q[0] + q[1]).cos();
         let g2 = self.m2 * self.g * self.lc2 * c12;
-        Vector2::new((self.m1 * self.lc1 + self.m2 * self.l1) * self.g * c1 + g2, g2)
+        Vector2::new(
+            (self.m1 * self.lc1 + self.m2 * self.l1) * self.g * c1 + g2,
+            g2,
+        )
     }
 
     fn potential_energy(&self, q: &Vector2<f64>) -> f64 {
@@ -228,12 +232,7 @@ impl Manipulator<2> for TwoLinkArm {
         let (s1, c1) = q[0].sin_cos();
         let (s12, c12) = (q[0] + q[1]).sin_cos();
         let (l1, l2) = (self.l1, self.l2);
-        Matrix2::new(
-            -l1 * s1 - l2 * s12,
-            -l2 * s12,
-            l1 * c1 + l2 * c12,
-            l2 * c12,
-        )
+        Matrix2::new(-l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12)
     }
 
     fn jacobian_dot(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> Matrix2<f64> {
@@ -280,7 +279,12 @@ mod tests {
         assert!(e.to_string().contains("link_masses_kg[1]"), "{e}");
         let mut c = TwoLinkConfig::paper();
         c.link_lengths_m[0] = f64::NAN;
-        assert!(TwoLinkArm::new(c).unwrap_err().to_string().contains("link_lengths_m[0]"));
+        assert!(
+            TwoLinkArm::new(c)
+                .unwrap_err()
+                .to_string()
+                .contains("link_lengths_m[0]")
+        );
     }
 
     #[test]

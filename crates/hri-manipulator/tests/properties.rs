@@ -12,7 +12,10 @@ fn arm(dist: MassDistribution, g: f64) -> TwoLinkArm {
 }
 
 fn dist() -> impl Strategy<Value = MassDistribution> {
-    prop_oneof![Just(MassDistribution::PointAtEnd), Just(MassDistribution::UniformRod)]
+    prop_oneof![
+        Just(MassDistribution::PointAtEnd),
+        Just(MassDistribution::UniformRod)
+    ]
 }
 
 /// Joint angles away from the singularity `sin q2 = 0`.
@@ -123,7 +126,9 @@ fn rk4_unforced(arm: &TwoLinkArm, y: Vector4<f64>, dt: f64) -> Vector4<f64> {
     let f = |y: Vector4<f64>| {
         let q = Vector2::new(y[0], y[1]);
         let qd = Vector2::new(y[2], y[3]);
-        let qdd = arm.forward_dynamics_joint(&q, &qd, &Vector2::zeros()).unwrap();
+        let qdd = arm
+            .forward_dynamics_joint(&q, &qd, &Vector2::zeros())
+            .unwrap();
         Vector4::new(qd[0], qd[1], qdd[0], qdd[1])
     };
     let k1 = f(y);

@@ -10,9 +10,16 @@ fn bench(c: &mut Criterion) {
             let net = RbfNetwork::even_diagonal(dim, nodes, -1.5, 1.5, Width::Shared(1.0)).unwrap();
             let z: Vec<f64> = (0..dim).map(|k| 0.1 * k as f64 - 0.2).collect();
             let mut h = vec![0.0; nodes];
-            g.bench_with_input(BenchmarkId::new(format!("dim{dim}"), nodes), &nodes, |b, _| {
-                b.iter(|| net.activations_into(black_box(&z), black_box(&mut h)).unwrap())
-            });
+            g.bench_with_input(
+                BenchmarkId::new(format!("dim{dim}"), nodes),
+                &nodes,
+                |b, _| {
+                    b.iter(|| {
+                        net.activations_into(black_box(&z), black_box(&mut h))
+                            .unwrap()
+                    })
+                },
+            );
         }
     }
     g.finish();

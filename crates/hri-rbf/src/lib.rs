@@ -251,7 +251,7 @@ impl RbfNetwork {
     /// Centres given explicitly, node-major: centre `i` is `centres[i*dim .. (i+1)*dim]`.
     pub fn from_centres(dim: usize, centres: &[f64], width: Width) -> Result<Self, RbfError> {
         check_dim(dim)?;
-        if centres.len() % dim != 0 {
+        if !centres.len().is_multiple_of(dim) {
             return Err(RbfError::Length {
                 what: "centres",
                 expected: (centres.len() / dim + 1) * dim,
@@ -422,9 +422,16 @@ mod tests {
         let e = RbfNetwork::from_centres(2, &[0.0, 1.0, f64::NAN, 0.0], Width::Shared(1.0))
             .unwrap_err();
         assert!(matches!(e, RbfError::NonFinite { .. }));
-        let e = RbfNetwork::even_diagonal(2, 3, -1.0, 1.0, Width::PerNode(vec![1.0, 2.0]))
-            .unwrap_err();
-        assert!(matches!(e, RbfError::Length { expected: 3, got: 2, .. }));
+        let e =
+            RbfNetwork::even_diagonal(2, 3, -1.0, 1.0, Width::PerNode(vec![1.0, 2.0])).unwrap_err();
+        assert!(matches!(
+            e,
+            RbfError::Length {
+                expected: 3,
+                got: 2,
+                ..
+            }
+        ));
     }
 
     #[test]

@@ -12,7 +12,7 @@ proptest! {
         let net = RbfNetwork::even_diagonal(dim, nodes, -1.5, 1.5, Width::Shared(rho)).unwrap();
         let h = net.activations(&z[..dim]).unwrap();
         for &v in &h {
-            prop_assert!(v >= 0.0 && v <= 1.0);
+            prop_assert!((0.0..=1.0).contains(&v));
         }
         // Strictly positive wherever the exponent does not underflow.
         for (i, &v) in h.iter().enumerate() {

@@ -588,8 +588,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Recorder for SampledLoop<M, H> {
         match s {
             Ok(s) => {
                 self.core.tracker.at_output(t, y, self.core.layout.quad, &s);
-                self.core
-                    .write_row(&s, y, &self.outer_state, &self.w1, row);
+                self.core.write_row(&s, y, &self.outer_state, &self.w1, row);
             }
             Err(_) => {
                 row.fill(f64::NAN);

@@ -16,6 +16,7 @@
 //!
 //! let mut cfg = paper_adaptive_config();
 //! cfg.time.t_final_s = 1.0; // a quick look
+//! cfg.time.settle_time_s = 0.5;
 //! let run = Scenario::new(cfg)?.run();
 //! assert!(run.completed());
 //! assert!(run.metrics.cost_c_n2s > 0.0);

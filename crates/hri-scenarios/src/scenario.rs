@@ -103,7 +103,10 @@ fn invalid(field: impl Into<String>, message: impl ToString) -> ScenarioError {
 fn finite2(field: &str, v: [f64; 2]) -> Result<(), ScenarioError> {
     for (i, x) in v.iter().enumerate() {
         if !x.is_finite() {
-            return Err(invalid(format!("{field}[{i}]"), format!("must be finite, got {x}")));
+            return Err(invalid(
+                format!("{field}[{i}]"),
+                format!("must be finite, got {x}"),
+            ));
         }
     }
     Ok(())
@@ -128,7 +131,10 @@ fn non_negative(field: &str, v: f64) -> Result<(), ScenarioError> {
 fn check_interval(field: &str, iv: Option<[f64; 2]>) -> Result<(), ScenarioError> {
     if let Some([a, b]) = iv {
         if !(a.is_finite() && b.is_finite() && a >= 0.0 && a < b) {
-            return Err(invalid(field, format!("need 0 <= start < end, got [{a}, {b}]")));
+            return Err(invalid(
+                field,
+                format!("need 0 <= start < end, got [{a}, {b}]"),
+            ));
         }
     }
     Ok(())
@@ -250,7 +256,10 @@ impl Scenario {
                     ));
                 }
                 if !phase_rad.is_finite() {
-                    return Err(invalid("desired.phase_rad", format!("must be finite, got {phase_rad}")));
+                    return Err(invalid(
+                        "desired.phase_rad",
+                        format!("must be finite, got {phase_rad}"),
+                    ));
                 }
             }
             TrajectoryConfig::Fixed { position_m } => finite2("desired.position_m", position_m)?,
@@ -442,7 +451,9 @@ impl Scenario {
     fn integrator(&self, dim: usize) -> Integrator {
         match self.config.simulation.integrator {
             // Validated in `new`: these constructors cannot fail.
-            IntegratorConfig::Rk4 { dt_s } => Integrator::Rk4(Rk4::new(dim, dt_s).expect("validated")),
+            IntegratorConfig::Rk4 { dt_s } => {
+                Integrator::Rk4(Rk4::new(dim, dt_s).expect("validated"))
+            }
             ic @ IntegratorConfig::Dopri5 { .. } => Integrator::Dopri5(
                 Dopri5::new(dim, ic.dopri().expect("dopri5")).expect("validated"),
             ),

@@ -1,1 +1,90 @@
 use super::*;
+use hri_human::{HumanLimb, HumanSignals};
+use nalgebra::Vector2;
+
+#[test]
+fn state_layout_names_every_part() {
+    let s = paper_adaptive();
+    let sys = s.continuous_system();
+    let l = sys.core().layout();
+    assert_eq!(l.len, 4 + 44 + 40 + 3);
+    assert_eq!(l.name(0), "q[0]");
+    assert_eq!(l.name(3), "q_dot[1]");
+    assert_eq!(l.name(4), "x_b[0]");
+    assert_eq!(l.name(7), "x_b_dot[1]");
+    assert_eq!(l.name(8), "w2[0]");
+    assert_eq!(l.name(48), "w1[0]");
+    assert_eq!(l.name(l.quad), "cost_c");
+    assert_eq!(l.name(l.quad + 2), "int_e2_sq");
+}
+
+#[test]
+fn initial_state_places_the_arm_at_x0() {
+    let s = paper_fixed();
+    let (q, qd) = s.initial_joint_state();
+    use hri_manipulator::Manipulator;
+    let x = s.arm().forward_kinematics(&q);
+    assert!((x - Vector2::new(1.1, 0.6)).norm() < 1e-12);
+    assert_eq!(qd, Vector2::zeros());
+    assert!(q[1] < 0.0, "elbow up");
+    assert!(!s.outer().is_adaptive());
+    assert_eq!(s.initial_state().len(), 4 + 4 + 40 + 3);
+}
+
+#[test]
+fn released_human_applies_no_force() {
+    let mut c = paper_adaptive_config();
+    c.time.t_final_s = 7.0;
+    if let HumanConfig::Paper { release_s, .. } = &mut c.human {
+        *release_s = Some([5.0, 6.0]);
+    }
+    let r = Scenario::new(c).unwrap().run();
+    assert!(r.completed());
+    let t = r.trace.column("t").unwrap();
+    let f = r.trace.column("f_h_norm").unwrap();
+    for (ti, fi) in t.iter().zip(&f) {
+        if *ti >= 5.0 && *ti < 6.0 {
+            assert_eq!(*fi, 0.0, "t = {ti}");
+        }
+    }
+    assert!(f.iter().zip(&t).any(|(fi, ti)| *ti > 6.0 && *fi > 0.0));
+}
+
+#[test]
+fn configured_human_matches_eq_4() {
+    let c = paper_adaptive_config();
+    let HumanConfig::Paper { gains, .. } = c.human else {
+        panic!("paper human")
+    };
+    let h = hri_human::SimplifiedLimb::new(gains);
+    let s = HumanSignals {
+        t: 3.0,
+        x: Vector2::new(1.0, 0.8),
+        x_dot: Vector2::new(0.2, -0.1),
+        x_ddot: Vector2::zeros(),
+        x_d: Vector2::new(1.2, 0.9),
+    };
+    let k = 1.0 - (-(0.3f64 * 3.0).powi(2)).exp();
+    let f = h.force(&s);
+    let expect0 =
+        -k * (21.0 - 20.0 * 0.2f64.sin()) * 0.2 - k * (201.0 - 200.0 * 0.2f64.sin()) * (1.0 - 1.2);
+    assert!((f[0] - expect0).abs() < 1e-12);
+}
+
+#[test]
+fn sampled_loop_validates_its_rates() {
+    let mut c = paper_fixed_config();
+    c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 250.0 };
+    let e = Scenario::new(c.clone()).unwrap_err().to_string();
+    assert!(e.contains("output_interval_s"), "{e}");
+    c.time.output_interval_s = 0.02;
+    c.simulation.integrator = IntegratorConfig::Rk4 { dt_s: 0.01 };
+    let e = Scenario::new(c.clone()).unwrap_err().to_string();
+    assert!(e.contains("dt_s") && e.contains("period"), "{e}");
+    c.simulation.integrator = IntegratorConfig::Rk4 { dt_s: 0.001 };
+    c.time.t_final_s = 1.0;
+    c.time.settle_time_s = 0.5;
+    let r = Scenario::new(c).unwrap().run();
+    assert!(r.completed());
+    assert_eq!(r.samples, 250);
+}

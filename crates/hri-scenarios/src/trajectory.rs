@@ -98,7 +98,9 @@ mod tests {
             assert!((v - d.v).norm() < 1e-8 && (a - d.a).norm() < 1e-8);
         }
         let d = c.at(0.0);
-        assert!((d.p - Vector2::new(1.0 + 0.5 * 0.2f64.cos(), 1.0 + 0.5 * 0.2f64.sin())).norm() < 1e-15);
+        assert!(
+            (d.p - Vector2::new(1.0 + 0.5 * 0.2f64.cos(), 1.0 + 0.5 * 0.2f64.sin())).norm() < 1e-15
+        );
     }
 
     #[test]
@@ -110,6 +112,9 @@ mod tests {
         assert_eq!(xs, ys);
         let mean = xs.iter().sum::<f64>() / xs.len() as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
-        assert!(mean.abs() < 0.03 && (var - 1.0).abs() < 0.05, "{mean} {var}");
+        assert!(
+            mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
+            "{mean} {var}"
+        );
     }
 }

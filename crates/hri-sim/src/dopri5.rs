@@ -309,19 +309,19 @@ impl Dopri5 {
         }
         Self::rhs(stats, sys, t + C5 * h, ytmp, k5)?;
         for i in 0..dim {
-            ytmp[i] = y[i]
-                + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+            ytmp[i] =
+                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
         Self::rhs(stats, sys, t + h, ytmp, k6)?;
         for i in 0..dim {
-            y1[i] = y[i]
-                + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+            y1[i] =
+                y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
         }
         Self::rhs(stats, sys, t + h, y1, k7)?;
         let mut err = 0.0;
         for i in 0..dim {
-            let e = h
-                * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let e =
+                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             let sc = self.cfg.atol + self.cfg.rtol * y[i].abs().max(y1[i].abs());
             err += (e / sc) * (e / sc);
         }

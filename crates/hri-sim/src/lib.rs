@@ -109,7 +109,9 @@ pub enum SimConfigError {
         limit: f64,
     },
     /// `output_interval_s` must be a whole multiple of the controller period.
-    #[error("`output_interval_s` = {interval} s is not a whole multiple of the controller period {period} s")]
+    #[error(
+        "`output_interval_s` = {interval} s is not a whole multiple of the controller period {period} s"
+    )]
     NotMultiple {
         /// The output interval.
         interval: f64,
@@ -377,14 +379,14 @@ pub fn run_sampled<S: SampledSystem + Recorder>(
                 .map_err(|fault| SimError::Fault { t, fault })?;
             samples += 1;
             integ.invalidate();
-            if k % stride == 0 {
+            if k.is_multiple_of(stride) {
                 record_row(sys, trace, t, y);
             }
             let t1 = (cfg.t0_s + (k + 1) as f64 * period_s).min(cfg.t_final_s);
             integ.advance(sys, t, y, t1).inspect_err(|e| t = e.time())?;
         }
         t = cfg.t_final_s;
-        if ticks % stride == 0 {
+        if ticks.is_multiple_of(stride) {
             record_row(sys, trace, t, y);
         }
         Ok(())

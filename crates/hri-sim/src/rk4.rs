@@ -73,7 +73,11 @@ impl Rk4 {
         let dim = y.len();
         for i in 0..n {
             let ti = if i == 0 { t } else { t + i as f64 * h };
-            let tn = if i + 1 == n { t1 } else { t + (i + 1) as f64 * h };
+            let tn = if i + 1 == n {
+                t1
+            } else {
+                t + (i + 1) as f64 * h
+            };
             for j in 0..dim {
                 self.tmp[j] = y[j] + 0.5 * h * self.k1[j];
             }

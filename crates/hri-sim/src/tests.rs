@@ -58,7 +58,10 @@ fn rk4_converges_with_order_four() {
     let e3 = rk4_error(0.025);
     let p1 = (e1 / e2).log2();
     let p2 = (e2 / e3).log2();
-    assert!((p1 - 4.0).abs() < 0.15 && (p2 - 4.0).abs() < 0.15, "orders {p1}, {p2}");
+    assert!(
+        (p1 - 4.0).abs() < 0.15 && (p2 - 4.0).abs() < 0.15,
+        "orders {p1}, {p2}"
+    );
 }
 
 #[test]
