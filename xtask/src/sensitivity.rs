@@ -2,6 +2,7 @@
 
 use anyhow::{Context, Result};
 use hri_blf::InnerInput;
+use hri_impedance::ImpedanceMode;
 use hri_manipulator::{Elbow, MassDistribution};
 use hri_scenarios::{
     IntegratorConfig, LoopConfig, Scenario, ScenarioConfig, paper_adaptive_config,
@@ -60,6 +61,16 @@ fn variants() -> Vec<Variant> {
             }),
         ),
         (
+            "fixed-case impedance",
+            "B_r = 10, K_r = 25 (λ2 = 5)",
+            Box::new(|c| set_fixed(c, 10.0)),
+        ),
+        (
+            "fixed-case impedance",
+            "B_r = 60, K_r = 900 (λ2 = 30)",
+            Box::new(|c| set_fixed(c, 60.0)),
+        ),
+        (
             "integrator",
             "RK4 dt = 0.5 ms",
             Box::new(|c| set_rk4(c, 5e-4)),
@@ -104,6 +115,16 @@ fn variants() -> Vec<Variant> {
             }),
         ),
     ]
+}
+
+/// Give the fixed case (only) a user-chosen critically damped impedance.
+fn set_fixed(c: &mut ScenarioConfig, b: f64) {
+    if matches!(c.outer.mode, ImpedanceMode::FixedAtStart { .. }) {
+        c.outer.mode = ImpedanceMode::Fixed {
+            b_r: vec![b, b],
+            k_r: vec![b * b / 4.0, b * b / 4.0],
+        };
+    }
 }
 
 fn set_rk4(c: &mut ScenarioConfig, dt: f64) {
