@@ -87,6 +87,14 @@ pub struct Snapshot {
     pub e1: Vector2<f64>,
     /// `e2 = x_m − x_d` (m).
     pub e2: Vector2<f64>,
+    /// `ė1` as the controller sees it (m/s).
+    pub e1_dot: Vector2<f64>,
+    /// `e_s = ė1 + K1 e1` (m/s).
+    pub es: Vector2<f64>,
+    /// `ẋ_r` (m/s).
+    pub xr_dot: Vector2<f64>,
+    /// `ẍ_r` (m/s²).
+    pub xr_ddot: Vector2<f64>,
     /// True interaction force (N).
     pub f_h: Vector2<f64>,
     /// Applied Cartesian command after saturation (N).
@@ -335,6 +343,10 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
             x_m_dot: oo.x_m_dot,
             e1: io.e1,
             e2: io.e2,
+            e1_dot: io.e1_dot,
+            es: io.es,
+            xr_dot: io.xr_dot,
+            xr_ddot: io.xr_ddot,
             f_h,
             tau,
             b_r: oo.b_r,
