@@ -81,7 +81,14 @@ impl OdeSystem for Probe {
 
 /// The per-axis input `Z1` of the paper, from a sample.
 fn z1(s: &Sample, j: usize) -> [f64; 6] {
-    [s.e1[j], s.e2[j], s.e1_dot[j], s.xr_dot[j], s.xr_ddot[j], s.es[j]]
+    [
+        s.e1[j],
+        s.e2[j],
+        s.e1_dot[j],
+        s.xr_dot[j],
+        s.xr_ddot[j],
+        s.es[j],
+    ]
 }
 
 #[derive(Debug, Clone)]
@@ -107,14 +114,26 @@ fn case() -> impl Strategy<Value = Case> {
         [0.2..5.0f64, 0.2..5.0],
         [0.005..0.5f64, 0.005..0.5],
         0.05..1.0f64,
-        [0.8..1.1f64, 0.8..1.1],
+        [0.7..1.0f64, 0.7..1.0],
         0.1..0.4f64,
         0.3..1.5f64,
         [-0.25..0.25f64, -0.25..0.25],
         0.2..3.0f64,
     )
         .prop_map(
-            |(law_barrier, k1, ks, gamma, sigma, kappa_margin, centre, radius, omega, offset, human_scale)| Case {
+            |(
+                law_barrier,
+                k1,
+                ks,
+                gamma,
+                sigma,
+                kappa_margin,
+                centre,
+                radius,
+                omega,
+                offset,
+                human_scale,
+            )| Case {
                 law_barrier,
                 k1,
                 ks,
@@ -134,7 +153,11 @@ fn config(c: &Case, t_final: f64) -> ScenarioConfig {
     let mut cfg = paper_fixed_config();
     cfg.time.t_final_s = t_final;
     cfg.time.settle_time_s = 0.5 * t_final;
-    cfg.inner.law = if c.law_barrier { ControlLaw::Barrier } else { ControlLaw::Quadratic };
+    cfg.inner.law = if c.law_barrier {
+        ControlLaw::Barrier
+    } else {
+        ControlLaw::Quadratic
+    };
     cfg.inner.k1 = c.k1.to_vec();
     cfg.inner.ks = c.ks.to_vec();
     cfg.inner.gamma = c.gamma.to_vec();
@@ -185,10 +208,18 @@ fn simulate(s: &Scenario, t_final: f64) -> Vec<Sample> {
 /// `M ẍ_r + C ẋ_r + G` with the true plant.
 fn target(arm: &hri_manipulator::TwoLinkArm, s: &Sample) -> (Vector2<f64>, Matrix2<f64>) {
     let cd = arm.cartesian_dynamics(&s.q, &s.qd).unwrap();
-    (cd.inertia * s.xr_ddot + cd.coriolis * s.xr_dot + cd.gravity, cd.inertia)
+    (
+        cd.inertia * s.xr_ddot + cd.coriolis * s.xr_dot + cd.gravity,
+        cd.inertia,
+    )
 }
 
-fn check_bounds(inner: &InnerLoop<2>, arm: &hri_manipulator::TwoLinkArm, samples: &[Sample], w_star: &[f64]) -> Result<(), TestCaseError> {
+fn check_bounds(
+    inner: &InnerLoop<2>,
+    arm: &hri_manipulator::TwoLinkArm,
+    samples: &[Sample],
+    w_star: &[f64],
+) -> Result<(), TestCaseError> {
     let net = inner.network();
     let sn = net.nodes();
     let mut eps_bar = 0.0f64;
@@ -206,24 +237,48 @@ fn check_bounds(inner: &InnerLoop<2>, arm: &hri_manipulator::TwoLinkArm, samples
         ms.push(m);
     }
     let k = inner.lyapunov_constants(lmax, w_star, eps_bar);
-    let v0 = inner.lyapunov(&samples[0].w1, w_star, &samples[0].e1, &samples[0].es, &ms[0]);
+    let v0 = inner.lyapunov(
+        &samples[0].w1,
+        w_star,
+        &samples[0].e1,
+        &samples[0].es,
+        &ms[0],
+    );
     let bound = v0 + k.ultimate_bound();
     for (s, m) in samples.iter().zip(&ms) {
         let v = inner.lyapunov(&s.w1, w_star, &s.e1, &s.es, m);
         // Slack for integration error only (rtol 1e-9 on the state).
         let slack = 1e-7 * (1.0 + bound.abs());
-        prop_assert!(v <= bound + slack, "t = {}: V = {v} > V(0) + α2/α1 = {bound}", s.t);
+        prop_assert!(
+            v <= bound + slack,
+            "t = {}: V = {v} > V(0) + α2/α1 = {bound}",
+            s.t
+        );
         let env = k.envelope(v0, s.t);
-        prop_assert!(v <= env + slack, "t = {}: V = {v} above the envelope (23) {env} (α1 = {}, α2 = {})", s.t, k.alpha1, k.alpha2);
+        prop_assert!(
+            v <= env + slack,
+            "t = {}: V = {v} above the envelope (23) {env} (α1 = {}, α2 = {})",
+            s.t,
+            k.alpha1,
+            k.alpha2
+        );
         if inner.law() == ControlLaw::Barrier {
-            prop_assert!(s.e1.norm() < inner.kappa_e(), "t = {}: ‖e1‖ = {} ≥ κ_e", s.t, s.e1.norm());
+            prop_assert!(
+                s.e1.norm() < inner.kappa_e(),
+                "t = {}: ‖e1‖ = {} ≥ κ_e",
+                s.t,
+                s.e1.norm()
+            );
         }
     }
     Ok(())
 }
 
 fn cases() -> u32 {
-    std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(6)
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(6)
 }
 
 proptest! {
@@ -232,6 +287,9 @@ proptest! {
     #[test]
     fn theorem_bounds_hold_along_trajectories(c in case()) {
         let t_final = 4.0;
+        // Keep x(0) inside the workspace and away from full extension (|x| = 2 m is singular).
+        let x0 = [c.centre[0] + c.radius + c.offset[0], c.centre[1] + c.offset[1]];
+        prop_assume!((x0[0] * x0[0] + x0[1] * x0[1]).sqrt() < 1.9);
         let s = Scenario::new(config(&c, t_final)).expect("admissible case");
         let samples = simulate(&s, t_final);
         prop_assert!(samples.len() > 100);

@@ -5,6 +5,7 @@
 
 mod plot;
 mod reproduce;
+mod robustness;
 mod sensitivity;
 
 use anyhow::Result;
@@ -29,6 +30,13 @@ enum Command {
         #[arg(long, default_value = "target/reproduce/sensitivity.md")]
         out: PathBuf,
     },
+    /// Seeded fault scenarios: noise, bias, spikes, saturation, release, stiffening, payload,
+    /// controller rates, learning rates, long runs.
+    Robustness {
+        /// Write the markdown table here (also printed).
+        #[arg(long, default_value = "target/reproduce/robustness.md")]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -36,6 +44,7 @@ fn main() -> ExitCode {
     let res: Result<bool> = match cli.command {
         Command::Reproduce(args) => reproduce::run(args),
         Command::Sensitivity { out } => sensitivity::run(&out).map(|()| true),
+        Command::Robustness { out } => robustness::run(&out).map(|()| true),
     };
     match res {
         Ok(true) => ExitCode::SUCCESS,

@@ -42,7 +42,10 @@ fn bench(c: &mut Criterion) {
     let mut ws = ctrl.workspace();
     let s = signals();
     c.bench_function("inner_loop_step_paper", |b| {
-        b.iter(|| ctrl.step(0.0, &mut w, black_box(&s), &mut ws, 1e-3).unwrap())
+        b.iter(|| {
+            ctrl.step(0.0, &mut w, black_box(&s), &mut ws, 1e-3)
+                .unwrap()
+        })
     });
 }
 

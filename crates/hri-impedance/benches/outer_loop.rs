@@ -25,7 +25,10 @@ fn bench(c: &mut Criterion) {
         let mut ws = o.workspace();
         let mut rate = vec![0.0; o.state_len()];
         g.bench_with_input(BenchmarkId::from_parameter(nodes), &nodes, |b, _| {
-            b.iter(|| o.evaluate(0.0, black_box(&st), black_box(&s), &mut ws, &mut rate).unwrap())
+            b.iter(|| {
+                o.evaluate(0.0, black_box(&st), black_box(&s), &mut ws, &mut rate)
+                    .unwrap()
+            })
         });
     }
     g.finish();

@@ -103,9 +103,11 @@ pub struct OuterOutput<const N: usize> {
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum OuterFault {
-    /// `B̂_r ≤ 0` on an axis: the reference model (28) is no longer Hurwitz (and `K_r → 0`
-    /// makes (33) divide by zero).
-    #[error("t = {t} s: B̂_r[{axis}] = {b_r} <= 0, the reference model is no longer Hurwitz")]
+    /// `B̂_r ≤ 0` on an axis (or so small that `K_r = B̂_r²/4` underflows to 0): the reference
+    /// model (28) is no longer Hurwitz, and (33) would divide by `K_r = 0`.
+    #[error(
+        "t = {t} s: B̂_r[{axis}] = {b_r:e} is not positive (or K_r underflowed), the reference model is no longer Hurwitz"
+    )]
     HurwitzLost {
         /// Time (s).
         t: f64,
@@ -348,6 +350,17 @@ impl<const N: usize> ImpedanceLoop<N> {
                     }
                 }
                 let k_r = b_r.map(|b| b * b / (4.0 * self.m_r));
+                // A tiny positive B̂_r (activations underflowing for inputs far outside the
+                // centres) can square to K_r = 0, and (33) divides by K_r: treat it as lost.
+                for j in 0..N {
+                    if !(k_r[j] > 0.0 && k_r[j].is_finite()) {
+                        return Err(OuterFault::HurwitzLost {
+                            t,
+                            axis: j,
+                            b_r: b_r[j],
+                        });
+                    }
+                }
                 (b_hat, k_r, b_r)
             }
         };

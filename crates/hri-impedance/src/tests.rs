@@ -100,6 +100,22 @@ fn hurwitz_loss_is_a_typed_fault_and_projection_clamps() {
 }
 
 #[test]
+fn an_underflowing_stiffness_is_a_fault_not_an_infinite_rate() {
+    // A huge force drives every activation towards 0: B̂_r is tiny but positive and
+    // K_r = B̂_r²/4 underflows; (33) must not divide by it.
+    let o = adaptive();
+    let st = o.initial_state(&[0.0, 0.0], &[0.1, 0.1]).unwrap();
+    let mut ws = o.workspace();
+    let mut rate = vec![0.0; o.state_len()];
+    let r = o.evaluate(1.0, &st, &sig(Vector2::new(265.0, 0.0)), &mut ws, &mut rate);
+    match r {
+        Err(OuterFault::HurwitzLost { axis: 0, b_r, .. }) => assert!(b_r >= 0.0 && b_r < 1e-150),
+        other => panic!("expected HurwitzLost, got {other:?}"),
+    }
+    assert!(rate.iter().all(|r| r.is_finite()));
+}
+
+#[test]
 fn invalid_configs_name_the_field() {
     type Case = (Box<dyn Fn(&mut ImpedanceConfig)>, &'static str);
     let cases: Vec<Case> = vec![

@@ -1,7 +1,9 @@
 //! Criterion benchmarks of the closed loop: one right-hand side (plant + both loops + human),
 //! and the whole paper study (both scenarios, t_f = 50 s, RK4 at 1 ms).
 use criterion::{Criterion, criterion_group, criterion_main};
-use hri_scenarios::{IntegratorConfig, Scenario, paper_adaptive, paper_adaptive_config, paper_fixed};
+use hri_scenarios::{
+    IntegratorConfig, Scenario, paper_adaptive, paper_adaptive_config, paper_fixed,
+};
 use hri_sim::OdeSystem;
 use std::hint::black_box;
 use std::time::Duration;
@@ -25,10 +27,18 @@ fn bench(c: &mut Criterion) {
         })
     });
     let mut cfg = paper_adaptive_config();
-    cfg.simulation.integrator = IntegratorConfig::Dopri5 { rtol: 1e-6, atol: 1e-9, h_max_s: None };
+    cfg.simulation.integrator = IntegratorConfig::Dopri5 {
+        rtol: 1e-6,
+        atol: 1e-9,
+        h_max_s: None,
+    };
     let ad = Scenario::new(cfg).unwrap();
     let mut cfg = hri_scenarios::paper_fixed_config();
-    cfg.simulation.integrator = IntegratorConfig::Dopri5 { rtol: 1e-6, atol: 1e-9, h_max_s: None };
+    cfg.simulation.integrator = IntegratorConfig::Dopri5 {
+        rtol: 1e-6,
+        atol: 1e-9,
+        h_max_s: None,
+    };
     let fd = Scenario::new(cfg).unwrap();
     g.bench_function("both_scenarios_dopri5_1e-6_50s", |b| {
         b.iter(|| black_box((fd.run().metrics.cost_c_n2s, ad.run().metrics.cost_c_n2s)))
