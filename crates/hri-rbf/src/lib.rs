@@ -135,6 +135,23 @@ pub struct RbfNetwork {
     /// `1/ρ_i²`.
     inv_width_sq: Vec<f64>,
     layout: Layout,
+    /// The closed-form path for the even diagonal layout with one shared width.
+    diag: Option<DiagonalFast>,
+}
+
+/// Precomputed constants of the even-diagonal fast path.
+///
+/// For centres `c_i · 1` with `c_i = lo + iΔ` and one width, the squared distance
+/// `d_i² = ‖Z‖² − 2c_i ΣZ + q c_i²` is a quadratic in `i`, so `h_{i+1}/h_i` changes by the constant
+/// factor `g = exp(−2qΔ²/ρ²)` from one node to the next. Starting at the node nearest the
+/// minimum (the largest activation) and walking outward, every ratio is at most 1: nothing can
+/// overflow, and only three exponentials are needed per evaluation instead of `s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct DiagonalFast {
+    lo: f64,
+    step: f64,
+    inv_w2: f64,
+    g: f64,
 }
 
 fn check_positive(field: &'static str, value: f64) -> Result<(), RbfError> {
@@ -201,12 +218,24 @@ impl RbfNetwork {
             let c = grid(lo, hi, nodes, i);
             centres.extend(std::iter::repeat_n(c, dim));
         }
+        let inv_width_sq = widths(&width, nodes)?;
+        let step = (hi - lo) / (nodes - 1) as f64;
+        let diag = match width {
+            Width::Shared(_) => Some(DiagonalFast {
+                lo,
+                step,
+                inv_w2: inv_width_sq[0],
+                g: (-2.0 * dim as f64 * step * step * inv_width_sq[0]).exp(),
+            }),
+            Width::PerNode(_) => None,
+        };
         Ok(Self {
             dim,
             nodes,
             centres,
-            inv_width_sq: widths(&width, nodes)?,
+            inv_width_sq,
             layout: Layout::EvenDiagonal { lo, hi },
+            diag,
         })
     }
 
@@ -245,6 +274,7 @@ impl RbfNetwork {
             centres,
             inv_width_sq: widths(&width, nodes)?,
             layout: Layout::TensorGrid,
+            diag: None,
         })
     }
 
@@ -272,6 +302,7 @@ impl RbfNetwork {
             centres: centres.to_vec(),
             inv_width_sq: widths(&width, nodes)?,
             layout: Layout::Explicit,
+            diag: None,
         })
     }
 
@@ -301,10 +332,31 @@ impl RbfNetwork {
     }
 
     /// Activations `h(Z)` of eq. (6) into `h` (length `nodes`), for an input `z` (length `dim`).
-    /// Allocation-free; a non-finite input gives non-finite activations (callers that need a
-    /// typed fault check their signals first).
+    /// Allocation-free. For the paper's layout (even diagonal, one shared width) this uses a
+    /// recurrence with three exponentials instead of `s` (see the `DiagonalFast` notes in the
+    /// source); it agrees with [`Self::activations_direct_into`] to a relative `1e-10` wherever
+    /// the activation exceeds `1e-280`, and to an absolute `1e-280` below (tested). A non-finite
+    /// input gives meaningless activations (NaN or 0): callers that need a typed fault check their
+    /// signals first.
     #[inline]
     pub fn activations_into(&self, z: &[f64], h: &mut [f64]) -> Result<(), RbfError> {
+        self.check_io(z, h)?;
+        match self.diag {
+            Some(d) => self.activations_diagonal(&d, z, h),
+            None => self.activations_direct(z, h),
+        }
+        Ok(())
+    }
+
+    /// The direct evaluation of (6): one squared distance and one exponential per node. Always
+    /// available; [`Self::activations_into`] uses it for every layout but the even diagonal one.
+    pub fn activations_direct_into(&self, z: &[f64], h: &mut [f64]) -> Result<(), RbfError> {
+        self.check_io(z, h)?;
+        self.activations_direct(z, h);
+        Ok(())
+    }
+
+    fn check_io(&self, z: &[f64], h: &[f64]) -> Result<(), RbfError> {
         if z.len() != self.dim {
             return Err(RbfError::Length {
                 what: "input z",
@@ -319,6 +371,11 @@ impl RbfNetwork {
                 got: h.len(),
             });
         }
+        Ok(())
+    }
+
+    #[inline]
+    fn activations_direct(&self, z: &[f64], h: &mut [f64]) {
         for ((hi, mu), &iw) in h
             .iter_mut()
             .zip(self.centres.chunks_exact(self.dim))
@@ -331,7 +388,49 @@ impl RbfNetwork {
             }
             *hi = (-d2 * iw).exp();
         }
-        Ok(())
+    }
+
+    /// The recurrence of [`DiagonalFast`]: `h_{i±1} = h_i r`, `r ← r g`, from the peak outward.
+    #[inline]
+    fn activations_diagonal(&self, d: &DiagonalFast, z: &[f64], h: &mut [f64]) {
+        let n = self.nodes;
+        let q = self.dim as f64;
+        let sum: f64 = z.iter().sum();
+        if !sum.is_finite() {
+            h.fill(f64::NAN);
+            return;
+        }
+        // The node nearest the minimum of the quadratic, c* = ΣZ/q.
+        let pos = ((sum / q - d.lo) / d.step).round();
+        let peak = if pos <= 0.0 {
+            0
+        } else if pos >= (n - 1) as f64 {
+            n - 1
+        } else {
+            pos as usize
+        };
+        let c = d.lo + peak as f64 * d.step;
+        // The peak itself by the exact (cancellation-free) distance.
+        let d2: f64 = z.iter().map(|&zk| (zk - c) * (zk - c)).sum();
+        let hp = (-d2 * d.inv_w2).exp();
+        h[peak] = hp;
+        // d²(c ± Δ) − d²(c) = Δ(±(2qc − 2ΣZ) + qΔ).
+        let lin = 2.0 * q * c - 2.0 * sum;
+        let qd = q * d.step;
+        let mut v = hp;
+        let mut r = (-d.step * (lin + qd) * d.inv_w2).exp();
+        for hi in &mut h[peak + 1..] {
+            v *= r;
+            *hi = v;
+            r *= d.g;
+        }
+        let mut v = hp;
+        let mut r = (-d.step * (qd - lin) * d.inv_w2).exp();
+        for hi in h[..peak].iter_mut().rev() {
+            v *= r;
+            *hi = v;
+            r *= d.g;
+        }
     }
 
     /// Allocating convenience: the activations `h(Z)` as a new vector.

@@ -4,6 +4,26 @@ use hri_rbf::{RbfNetwork, Width, fit_least_squares};
 use proptest::prelude::*;
 
 proptest! {
+    /// The even-diagonal recurrence agrees with the direct evaluation of (6).
+    #[test]
+    fn fast_path_matches_direct_evaluation(
+        dim in 1usize..9, nodes in 2usize..201, rho in 0.1..20.0f64, lo in -3.0..0.0f64, span in 0.1..6.0f64,
+        z in proptest::collection::vec(-50.0..50.0f64, 8), scale in prop_oneof![Just(0.01), Just(0.1), Just(1.0)],
+    ) {
+        let net = RbfNetwork::even_diagonal(dim, nodes, lo, lo + span, Width::Shared(rho)).unwrap();
+        let z: Vec<f64> = z[..dim].iter().map(|v| v * scale).collect();
+        let mut fast = vec![0.0; nodes];
+        let mut direct = vec![0.0; nodes];
+        net.activations_into(&z, &mut fast).unwrap();
+        net.activations_direct_into(&z, &mut direct).unwrap();
+        for i in 0..nodes {
+            let (a, b) = (fast[i], direct[i]);
+            let ok = if b > 1e-280 { (a - b).abs() <= 1e-10 * b } else { a.abs() <= 1e-280 };
+            prop_assert!(ok, "node {i}: fast {a:e} vs direct {b:e}");
+            prop_assert!((0.0..=1.0).contains(&a));
+        }
+    }
+
     #[test]
     fn activations_lie_in_unit_interval(
         dim in 1usize..7, nodes in 2usize..30, rho in 0.1..10.0f64,
