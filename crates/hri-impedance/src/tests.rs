@@ -109,7 +109,7 @@ fn an_underflowing_stiffness_is_a_fault_not_an_infinite_rate() {
     let mut rate = vec![0.0; o.state_len()];
     let r = o.evaluate(1.0, &st, &sig(Vector2::new(265.0, 0.0)), &mut ws, &mut rate);
     match r {
-        Err(OuterFault::HurwitzLost { axis: 0, b_r, .. }) => assert!(b_r >= 0.0 && b_r < 1e-150),
+        Err(OuterFault::HurwitzLost { axis: 0, b_r, .. }) => assert!((0.0..1e-150).contains(&b_r)),
         other => panic!("expected HurwitzLost, got {other:?}"),
     }
     assert!(rate.iter().all(|r| r.is_finite()));
