@@ -67,7 +67,7 @@ pub const CHANNELS: &[(&str, &str)] = &[
 ];
 
 /// Everything observable at one instant (true plant values, and the controller's outputs).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Snapshot {
     /// Time (s).
     pub t: f64,
@@ -483,6 +483,17 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Recorder for ContinuousLoop<M, H> {
     }
 }
 
+/// The controller-side state of a sampled loop, for checkpoints.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(crate) struct SampledState {
+    outer_state: Vec<f64>,
+    w1: Vec<f64>,
+    tau_held: [f64; 2],
+    e_sq_held: [f64; 2],
+    noise: Noise,
+    last: Snapshot,
+}
+
 /// The sampled-data closed loop: the plant state `y = [q, q̇, ∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]` is
 /// integrated with the command held between controller samples; the controller states live
 /// here and advance by forward Euler at each sample.
@@ -521,6 +532,26 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
     /// The controller states `(outer, Ŵ1)`.
     pub fn controller_state(&self) -> (&[f64], &[f64]) {
         (&self.outer_state, &self.w1)
+    }
+
+    pub(crate) fn save(&self) -> SampledState {
+        SampledState {
+            outer_state: self.outer_state.clone(),
+            w1: self.w1.clone(),
+            tau_held: [self.tau_held[0], self.tau_held[1]],
+            e_sq_held: self.e_sq_held,
+            noise: self.core.dist.noise,
+            last: self.core.last,
+        }
+    }
+
+    pub(crate) fn restore(&mut self, s: SampledState) {
+        self.outer_state = s.outer_state;
+        self.w1 = s.w1;
+        self.tau_held = Vector2::from(s.tau_held);
+        self.e_sq_held = s.e_sq_held;
+        self.core.dist.noise = s.noise;
+        self.core.last = s.last;
     }
 
     /// Evaluate the controllers at `(t, y)` without advancing them; returns the snapshot.

@@ -39,7 +39,7 @@ pub use config::{
 };
 pub use metrics::Metrics;
 pub use output::{RunSummary, write_csv, write_trace_csv};
-pub use scenario::{ConfiguredHuman, RunFailure, Scenario, ScenarioRun};
+pub use scenario::{Checkpoint, ConfiguredHuman, Progress, RunFailure, Scenario, ScenarioRun};
 pub use trajectory::{Desired, Noise};
 
 /// Errors of building or writing a scenario.

@@ -47,7 +47,7 @@ pub struct Metrics {
 }
 
 /// Running maxima and minima, updated at every accepted step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Tracker {
     settle: f64,
     settle_from: Option<f64>,

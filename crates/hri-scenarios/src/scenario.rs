@@ -1,6 +1,8 @@
 //! Validating a [`ScenarioConfig`] into a runnable [`Scenario`], and running it.
 
-use crate::closed_loop::{ContinuousLoop, Core, Disturbances, LoopFault, SampledLoop, StateLayout};
+use crate::closed_loop::{
+    ContinuousLoop, Core, Disturbances, LoopFault, SampledLoop, SampledState, StateLayout,
+};
 use crate::config::{HumanConfig, IntegratorConfig, LoopConfig, ScenarioConfig, TrajectoryConfig};
 use crate::metrics::{Metrics, Tracker};
 use crate::trajectory::Noise;
@@ -9,9 +11,12 @@ use hri_blf::{ControlLaw, InnerLoop};
 use hri_human::{ConstantGains, HumanLimb, HumanSignals, PaperGains, SimplifiedLimb};
 use hri_impedance::{ImpedanceLoop, ImpedanceMode, OuterSignals};
 use hri_manipulator::{Manipulator, TwoLinkArm};
-use hri_sim::{Dopri5, Integrator, Rk4, SimError, Stats, Trace, run_continuous, run_sampled};
+use hri_sim::{
+    Dopri5, Integrator, Rk4, Segment, SimError, Stats, Trace, run_continuous_segment,
+    run_sampled_segment,
+};
 use nalgebra::{SVector, Vector2};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// The human limb a configuration describes: eq. (4) with paper or constant gains, optionally
@@ -54,6 +59,53 @@ pub struct Scenario {
     q0: Vector2<f64>,
     qd0: Vector2<f64>,
     outer0: Vec<f64>,
+}
+
+/// A run saved mid-way: the state, the integrator (step size, caches, counters), the metrics so
+/// far, the trace so far and, in the sampled loop, the controller's state and noise generator.
+/// Serde-serialisable; [`Checkpoint::to_toml`] gives a text form that keeps NaN and infinities.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// The scenario's name (checked on resume).
+    pub scenario: String,
+    /// The next output index (continuous) or controller tick (sampled).
+    pub next: u64,
+    /// The flat state.
+    pub y: Vec<f64>,
+    integrator: Integrator,
+    tracker: Tracker,
+    trace: Trace,
+    sampled: Option<SampledState>,
+    samples: u64,
+    /// Wall time of the integration so far (s).
+    pub sim_wall_s: f64,
+}
+
+impl Checkpoint {
+    /// The trace recorded up to the pause.
+    pub fn trace(&self) -> &Trace {
+        &self.trace
+    }
+
+    /// As TOML text (NaN and infinities survive, unlike JSON).
+    pub fn to_toml(&self) -> Result<String, ScenarioError> {
+        toml::to_string(self).map_err(|e| ScenarioError::Parse(e.to_string()))
+    }
+
+    /// From [`Self::to_toml`]'s text.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))
+    }
+}
+
+/// The outcome of [`Scenario::run_until`] and [`Scenario::resume`].
+#[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)]
+pub enum Progress {
+    /// The run paused; continue it with [`Scenario::resume`].
+    Paused(Checkpoint),
+    /// The run ended (at `t_final` or at a fault).
+    Finished(ScenarioRun),
 }
 
 /// Why a run stopped early.
@@ -470,45 +522,124 @@ impl Scenario {
 
     /// Run the scenario to `t_final` (or its first fault).
     pub fn run(&self) -> ScenarioRun {
+        match self.drive(None, None) {
+            Progress::Finished(r) => r,
+            // Without a pause time the drive always finishes.
+            Progress::Paused(_) => unreachable!("no pause requested"),
+        }
+    }
+
+    /// Run from the start and pause at the first output time (continuous loop) or controller
+    /// tick (sampled loop) at or after `t_pause_s`, returning a [`Checkpoint`] that
+    /// [`Self::resume`] continues bit for bit. A run that ends (or faults) first is returned as
+    /// finished.
+    pub fn run_until(&self, t_pause_s: f64) -> Progress {
+        self.drive(None, Some(t_pause_s))
+    }
+
+    /// Continue a paused run, to the end or to the next pause. Fails if the checkpoint belongs to
+    /// another scenario or loop kind.
+    pub fn resume(
+        &self,
+        ck: Checkpoint,
+        t_pause_s: Option<f64>,
+    ) -> Result<Progress, ScenarioError> {
+        if ck.scenario != self.config.name {
+            return Err(invalid(
+                "checkpoint.scenario",
+                format!("belongs to `{}`, not `{}`", ck.scenario, self.config.name),
+            ));
+        }
+        let sampled = matches!(self.config.simulation.loop_kind, LoopConfig::Sampled { .. });
+        if sampled != ck.sampled.is_some() || ck.y.len() != self.layout().len {
+            return Err(invalid(
+                "checkpoint",
+                "was saved from a different loop kind or state layout",
+            ));
+        }
+        Ok(self.drive(Some(ck), t_pause_s))
+    }
+
+    fn layout(&self) -> StateLayout {
+        match self.config.simulation.loop_kind {
+            LoopConfig::Continuous => self.continuous_layout(),
+            LoopConfig::Sampled { .. } => Self::sampled_layout(),
+        }
+    }
+
+    fn drive(&self, ck: Option<Checkpoint>, pause: Option<f64>) -> Progress {
         let t = &self.config.time;
         let lc = hri_sim::LoopConfig {
             t0_s: 0.0,
             t_final_s: t.t_final_s,
             output_interval_s: t.output_interval_s,
         };
-        let mut trace = Trace::new(CHANNELS, lc.output_rows());
+        let layout = self.layout();
         match self.config.simulation.loop_kind {
             LoopConfig::Continuous => {
                 let mut sys = self.continuous_system();
-                let layout = sys.core.layout();
-                let mut y = self.initial_state();
-                let mut integ = self.integrator(layout.len);
-                // Metrics include the initial point.
-                let mut dy = vec![0.0; layout.len];
-                let init = hri_sim::OdeSystem::rhs(&mut sys, 0.0, &y, &mut dy);
-                if init.is_ok() {
-                    let s = sys.core.last;
-                    sys.core.tracker.update(&s);
-                }
-                if let Err(fault) = init {
-                    return self.finish(
-                        trace,
-                        &sys.core.tracker,
-                        Err(SimError::Fault { t: 0.0, fault }),
-                        0.0,
-                        integ.stats(),
-                        0,
-                        0.0,
-                        y,
-                        layout,
-                    );
-                }
+                let (mut y, mut integ, mut trace, from, wall0) = match ck {
+                    Some(ck) => {
+                        sys.core.tracker = ck.tracker;
+                        (ck.y, ck.integrator, ck.trace, ck.next, ck.sim_wall_s)
+                    }
+                    None => {
+                        let y = self.initial_state();
+                        let integ = self.integrator(layout.len);
+                        let trace = Trace::new(CHANNELS, lc.output_rows());
+                        // Metrics include the initial point.
+                        let mut dy = vec![0.0; layout.len];
+                        if let Err(fault) = hri_sim::OdeSystem::rhs(&mut sys, 0.0, &y, &mut dy) {
+                            let tracker = sys.core.tracker;
+                            return Progress::Finished(self.finish(
+                                trace,
+                                &tracker,
+                                Err(SimError::Fault { t: 0.0, fault }),
+                                0.0,
+                                integ.stats(),
+                                0,
+                                0.0,
+                                y,
+                                layout,
+                            ));
+                        }
+                        let s = sys.core.last;
+                        sys.core.tracker.update(&s);
+                        (y, integ, trace, 0, 0.0)
+                    }
+                };
+                let to = pause.map(|tp| {
+                    ((tp - lc.t0_s) / lc.output_interval_s - 1e-9)
+                        .ceil()
+                        .max(0.0) as u64
+                });
                 let start = Instant::now();
-                let report = run_continuous(&mut sys, &mut integ, &mut y, &lc, &mut trace);
-                let wall = start.elapsed().as_secs_f64();
-                self.finish(
+                let (report, next) = run_continuous_segment(
+                    &mut sys,
+                    &mut integ,
+                    &mut y,
+                    &lc,
+                    &mut trace,
+                    Segment { from, to },
+                );
+                let wall = wall0 + start.elapsed().as_secs_f64();
+                if report.status.is_ok() && report.t_end < lc.t_final_s {
+                    return Progress::Paused(Checkpoint {
+                        scenario: self.config.name.clone(),
+                        next,
+                        y,
+                        integrator: integ,
+                        tracker: sys.core.tracker,
+                        trace,
+                        sampled: None,
+                        samples: 0,
+                        sim_wall_s: wall,
+                    });
+                }
+                let tracker = sys.core.tracker;
+                Progress::Finished(self.finish(
                     trace,
-                    &sys.core.tracker,
+                    &tracker,
                     report.status,
                     report.t_end,
                     report.stats,
@@ -516,10 +647,9 @@ impl Scenario {
                     wall,
                     y,
                     layout,
-                )
+                ))
             }
             LoopConfig::Sampled { rate_hz } => {
-                let layout = Self::sampled_layout();
                 let period = 1.0 / rate_hz;
                 let mut sys = SampledLoop::new(
                     self.core(layout),
@@ -527,25 +657,74 @@ impl Scenario {
                     self.inner.initial_weights(),
                     period,
                 );
-                let mut y = vec![0.0; layout.len];
-                y[..2].copy_from_slice(self.q0.as_slice());
-                y[2..4].copy_from_slice(self.qd0.as_slice());
-                let mut integ = self.integrator(layout.len);
+                let (mut y, mut integ, mut trace, from, wall0, samples0) = match ck {
+                    Some(ck) => {
+                        sys.core.tracker = ck.tracker;
+                        if let Some(st) = ck.sampled {
+                            sys.restore(st);
+                        }
+                        (
+                            ck.y,
+                            ck.integrator,
+                            ck.trace,
+                            ck.next,
+                            ck.sim_wall_s,
+                            ck.samples,
+                        )
+                    }
+                    None => {
+                        let mut y = vec![0.0; layout.len];
+                        y[..2].copy_from_slice(self.q0.as_slice());
+                        y[2..4].copy_from_slice(self.qd0.as_slice());
+                        (
+                            y,
+                            self.integrator(layout.len),
+                            Trace::new(CHANNELS, lc.output_rows()),
+                            0,
+                            0.0,
+                            0,
+                        )
+                    }
+                };
+                let to = pause.map(|tp| ((tp - lc.t0_s) / period - 1e-9).ceil().max(0.0) as u64);
                 let start = Instant::now();
-                let report = run_sampled(&mut sys, &mut integ, &mut y, &lc, period, &mut trace)
-                    .expect("validated in Scenario::new");
-                let wall = start.elapsed().as_secs_f64();
-                self.finish(
+                let (report, next) = run_sampled_segment(
+                    &mut sys,
+                    &mut integ,
+                    &mut y,
+                    &lc,
+                    period,
+                    &mut trace,
+                    Segment { from, to },
+                )
+                .expect("validated in Scenario::new");
+                let wall = wall0 + start.elapsed().as_secs_f64();
+                let samples = samples0 + report.samples;
+                if report.status.is_ok() && report.t_end < lc.t_final_s {
+                    return Progress::Paused(Checkpoint {
+                        scenario: self.config.name.clone(),
+                        next,
+                        y,
+                        integrator: integ,
+                        tracker: sys.core.tracker,
+                        trace,
+                        sampled: Some(sys.save()),
+                        samples,
+                        sim_wall_s: wall,
+                    });
+                }
+                let tracker = sys.core.tracker;
+                Progress::Finished(self.finish(
                     trace,
-                    &sys.core.tracker,
+                    &tracker,
                     report.status,
                     report.t_end,
                     report.stats,
-                    report.samples,
+                    samples,
                     wall,
                     y,
                     layout,
-                )
+                ))
             }
         }
     }

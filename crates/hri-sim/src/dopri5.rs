@@ -82,7 +82,7 @@ impl Dopri5Config {
 /// Adaptive Dormand-Prince 5(4) with a PI step-size controller (β = 0.04), allocation-free after
 /// construction. A fault raised by the system at a trial stage rejects the step and retries with
 /// a smaller one; it stops the run only once the step would fall below `h_min_s`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Dopri5 {
     cfg: Dopri5Config,
     k: [Vec<f64>; 7],

@@ -48,6 +48,7 @@ pub use dopri5::{Dopri5, Dopri5Config};
 pub use rk4::Rk4;
 pub use trace::Trace;
 
+use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// An ODE system `ẏ = f(t, y)` on a flat state.
@@ -175,7 +176,7 @@ impl<F: fmt::Debug + fmt::Display> SimError<F> {
 }
 
 /// Counters of an integrator.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Stats {
     /// Accepted steps.
     pub accepted: u64,
@@ -185,8 +186,9 @@ pub struct Stats {
     pub rhs_evals: u64,
 }
 
-/// Either integrator, chosen at run time.
-#[derive(Debug, Clone)]
+/// Either integrator, chosen at run time. Serialisable with its step size, caches and counters,
+/// so a saved run resumes with exactly the same steps.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub enum Integrator {
     /// Fixed-step classical Runge-Kutta.
     Rk4(Rk4),
@@ -314,6 +316,16 @@ fn record_row<S: Recorder>(sys: &mut S, trace: &mut Trace, t: f64, y: &[f64]) {
     }
 }
 
+/// Where a run segment starts and stops, in output intervals (continuous loop) or controller
+/// ticks (sampled loop), counted from `cfg.t0_s`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Segment {
+    /// First index to run; 0 also records the initial row.
+    pub from: u64,
+    /// Stop after this index (`None`: run to `t_final`).
+    pub to: Option<u64>,
+}
+
 /// Integrate the whole system from `cfg.t0_s` to `cfg.t_final_s`, recording a trace row every
 /// `cfg.output_interval_s` (and at the start). `y` holds the initial state on entry and the last
 /// accepted state on exit. The trace keeps every row recorded before a fault.
@@ -324,26 +336,46 @@ pub fn run_continuous<S: OdeSystem + Recorder>(
     cfg: &LoopConfig,
     trace: &mut Trace,
 ) -> RunReport<S::Fault> {
-    let mut t = cfg.t0_s;
+    run_continuous_segment(sys, integ, y, cfg, trace, Segment::default()).0
+}
+
+/// [`run_continuous`] over a segment of output intervals: `seg.from = k` starts at output time
+/// `k` with `y` the state there (and the integrator as it was left), so a run split into segments
+/// — with the state, integrator and system saved and restored in between — gives the same bits
+/// as one run. Returns the report and the next output index.
+pub fn run_continuous_segment<S: OdeSystem + Recorder>(
+    sys: &mut S,
+    integ: &mut Integrator,
+    y: &mut [f64],
+    cfg: &LoopConfig,
+    trace: &mut Trace,
+    seg: Segment,
+) -> (RunReport<S::Fault>, u64) {
+    let mut k = seg.from;
+    let mut t = cfg.output_time(k as usize);
     let status = (|| {
         check_finite(t, y)?;
-        let mut k = 0usize;
-        record_row(sys, trace, t, y);
-        while t < cfg.t_final_s {
+        if k == 0 {
+            record_row(sys, trace, t, y);
+        }
+        while t < cfg.t_final_s && seg.to.is_none_or(|to| k < to) {
             k += 1;
-            let t1 = cfg.output_time(k);
+            let t1 = cfg.output_time(k as usize);
             integ.advance(sys, t, y, t1).inspect_err(|e| t = e.time())?;
             t = t1;
             record_row(sys, trace, t, y);
         }
         Ok(())
     })();
-    RunReport {
-        t_end: t,
-        stats: integ.stats(),
-        samples: 0,
-        status,
-    }
+    (
+        RunReport {
+            t_end: t,
+            stats: integ.stats(),
+            samples: 0,
+            status,
+        },
+        k,
+    )
 }
 
 /// Sampled-data loop: every `period_s` the system is sampled ([`SampledSystem::sample`]) and its
@@ -357,6 +389,20 @@ pub fn run_sampled<S: SampledSystem + Recorder>(
     period_s: f64,
     trace: &mut Trace,
 ) -> Result<RunReport<S::Fault>, SimConfigError> {
+    run_sampled_segment(sys, integ, y, cfg, period_s, trace, Segment::default()).map(|r| r.0)
+}
+
+/// [`run_sampled`] over a segment of controller ticks (see [`run_continuous_segment`]). Returns
+/// the report and the next tick.
+pub fn run_sampled_segment<S: SampledSystem + Recorder>(
+    sys: &mut S,
+    integ: &mut Integrator,
+    y: &mut [f64],
+    cfg: &LoopConfig,
+    period_s: f64,
+    trace: &mut Trace,
+    seg: Segment,
+) -> Result<(RunReport<S::Fault>, u64), SimConfigError> {
     positive("controller period", period_s)?;
     let ratio = cfg.output_interval_s / period_s;
     let stride = ratio.round();
@@ -369,11 +415,13 @@ pub fn run_sampled<S: SampledSystem + Recorder>(
     let stride = stride as u64;
     let span = cfg.t_final_s - cfg.t0_s;
     let ticks = (span / period_s - 1e-9).ceil() as u64;
-    let mut t = cfg.t0_s;
+    let last = seg.to.map_or(ticks, |to| to.min(ticks));
+    let mut k = seg.from;
+    let mut t = cfg.t0_s + k as f64 * period_s;
     let mut samples = 0u64;
     let status = (|| {
         check_finite(t, y)?;
-        for k in 0..ticks {
+        while k < last {
             t = cfg.t0_s + k as f64 * period_s;
             sys.sample(t, y)
                 .map_err(|fault| SimError::Fault { t, fault })?;
@@ -384,19 +432,26 @@ pub fn run_sampled<S: SampledSystem + Recorder>(
             }
             let t1 = (cfg.t0_s + (k + 1) as f64 * period_s).min(cfg.t_final_s);
             integ.advance(sys, t, y, t1).inspect_err(|e| t = e.time())?;
+            k += 1;
+            t = t1;
         }
-        t = cfg.t_final_s;
-        if ticks.is_multiple_of(stride) {
-            record_row(sys, trace, t, y);
+        if k == ticks {
+            t = cfg.t_final_s;
+            if ticks.is_multiple_of(stride) {
+                record_row(sys, trace, t, y);
+            }
         }
         Ok(())
     })();
-    Ok(RunReport {
-        t_end: t,
-        stats: integ.stats(),
-        samples,
-        status,
-    })
+    Ok((
+        RunReport {
+            t_end: t,
+            stats: integ.stats(),
+            samples,
+            status,
+        },
+        k,
+    ))
 }
 
 #[cfg(test)]

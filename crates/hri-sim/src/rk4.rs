@@ -7,7 +7,7 @@ use crate::{OdeSystem, SimConfigError, SimError, Stats, check_finite, positive};
 /// Each step ends with one evaluation of `f` at the new point, which is both the first stage of
 /// the next step (so a step costs four evaluations) and what lets [`OdeSystem::after_step`] reuse
 /// the last evaluation.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Rk4 {
     dt: f64,
     k1: Vec<f64>,

@@ -3,7 +3,7 @@
 /// A trace sized up front: `capacity` rows of `channels` values, never reallocated. Rows beyond
 /// the capacity are counted in [`Trace::dropped`] rather than stored, so a loop that records
 /// into it never allocates.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Trace {
     names: Vec<String>,
     units: Vec<String>,

@@ -1,0 +1,112 @@
+//! A run saved mid-way (serde, through TOML text) and resumed gives bit-identical output.
+
+use hri_scenarios::{
+    IntegratorConfig, LoopConfig, Progress, Scenario, ScenarioConfig, ScenarioRun,
+    paper_adaptive_config, write_trace_csv,
+};
+
+fn csv(run: &ScenarioRun, tag: &str) -> String {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let n = N.fetch_add(1, Ordering::Relaxed);
+    let p = std::env::temp_dir().join(format!("hri-ck-{}-{n}-{tag}.csv", std::process::id()));
+    write_trace_csv(&run.trace, &p).unwrap();
+    let b = std::fs::read_to_string(&p).unwrap();
+    std::fs::remove_file(&p).ok();
+    b
+}
+
+fn first_difference(a: &str, b: &str) -> Option<(usize, String, String)> {
+    a.lines()
+        .zip(b.lines())
+        .enumerate()
+        .find(|(_, (x, y))| x != y)
+        .map(|(i, (x, y))| (i, x.to_string(), y.to_string()))
+        .or_else(|| {
+            (a.lines().count() != b.lines().count())
+                .then(|| (usize::MAX, String::new(), String::new()))
+        })
+}
+
+fn split_run(s: &Scenario, pauses: &[f64]) -> ScenarioRun {
+    let mut progress = s.run_until(pauses[0]);
+    for k in 1..=pauses.len() {
+        match progress {
+            Progress::Paused(ck) => {
+                // Through text, as a user would store it.
+                let text = ck.to_toml().unwrap();
+                let ck = hri_scenarios::Checkpoint::from_toml(&text).unwrap();
+                progress = s.resume(ck, pauses.get(k).copied()).unwrap();
+            }
+            Progress::Finished(_) => panic!("finished before pause {k}"),
+        }
+    }
+    match progress {
+        Progress::Finished(r) => r,
+        Progress::Paused(_) => panic!("still paused"),
+    }
+}
+
+fn check(cfg: ScenarioConfig, pauses: &[f64]) {
+    let s = Scenario::new(cfg).unwrap();
+    let whole = s.run();
+    let split = split_run(&s, pauses);
+    assert!(whole.completed() && split.completed());
+    let (a, b) = (csv(&whole, "whole"), csv(&split, "split"));
+    assert!(
+        first_difference(&a, &b).is_none(),
+        "traces differ: {:?}",
+        first_difference(&a, &b)
+    );
+    assert_eq!(whole.final_state, split.final_state);
+    assert_eq!(
+        serde_json::to_string(&whole.metrics).unwrap(),
+        serde_json::to_string(&split.metrics).unwrap()
+    );
+    assert_eq!(whole.stats, split.stats);
+    assert_eq!(whole.samples, split.samples);
+}
+
+fn short() -> ScenarioConfig {
+    let mut c = paper_adaptive_config();
+    c.time.t_final_s = 6.0;
+    c
+}
+
+#[test]
+fn continuous_rk4_resumes_bit_for_bit() {
+    check(short(), &[1.234, 3.0]);
+}
+
+#[test]
+fn continuous_dopri5_resumes_bit_for_bit() {
+    let mut c = short();
+    c.simulation.integrator = IntegratorConfig::Dopri5 {
+        rtol: 1e-7,
+        atol: 1e-9,
+        h_max_s: None,
+    };
+    check(c, &[2.5]);
+}
+
+#[test]
+fn sampled_with_noise_resumes_bit_for_bit() {
+    let mut c = short();
+    c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+    c.disturbances.force_noise_n = 0.3;
+    c.disturbances.seed = 42;
+    check(c, &[0.5, 4.0005]);
+}
+
+#[test]
+fn a_checkpoint_from_another_scenario_is_refused() {
+    let s = Scenario::new(short()).unwrap();
+    let Progress::Paused(ck) = s.run_until(1.0) else {
+        panic!("expected a pause")
+    };
+    let mut other = short();
+    other.name = "other".into();
+    let o = Scenario::new(other).unwrap();
+    let e = o.resume(ck, None).unwrap_err().to_string();
+    assert!(e.contains("checkpoint.scenario"), "{e}");
+}
