@@ -348,8 +348,12 @@ impl<const N: usize> InnerLoop<N> {
             let w = &w1[j * sn..(j + 1) * sn];
             nn[j] = dot(w, h);
         }
-        if let Some((index, &value)) = w1.iter().enumerate().find(|(_, w)| !w.is_finite()) {
-            return Err(InnerFault::NonFiniteWeight { t, index, value });
+        // A non-finite weight always makes its axis' output non-finite (inf·h is inf or NaN), so
+        // the 2N outputs are checked instead of the N·s weights; the culprit is found only then.
+        if !nn.iter().all(|v| v.is_finite()) {
+            if let Some((index, &value)) = w1.iter().enumerate().find(|(_, w)| !w.is_finite()) {
+                return Err(InnerFault::NonFiniteWeight { t, index, value });
+            }
         }
         let tau = -s.f_h + nn + self.ks.component_mul(&err.es) + barrier_term;
         Ok(InnerOutput {

@@ -332,6 +332,7 @@ impl<const N: usize> ImpedanceLoop<N> {
                     let _ = net.activations_into(&ws.z, h);
                     b_hat[j] = dot(&w2[j * sn..(j + 1) * sn], h);
                 }
+                check_weights(t, state, b_hat.iter().all(|b| b.is_finite()))?;
                 let mut b_r = b_hat;
                 for j in 0..N {
                     match self.guard {
@@ -506,15 +507,34 @@ fn check_signals<const N: usize>(
             }
         }
     }
-    if let Some((index, &value)) = state.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(OuterFault::NonFinite {
+    // The reference-model state is checked here; the weights through B̂_r (a non-finite weight
+    // makes its axis' estimate non-finite), see `check_weights`.
+    for (index, &value) in state.iter().enumerate().take(2 * N) {
+        if !value.is_finite() {
+            return Err(OuterFault::NonFinite {
+                t,
+                signal: "state",
+                index,
+                value,
+            });
+        }
+    }
+    Ok(())
+}
+
+fn check_weights(t: f64, state: &[f64], b_hat_finite: bool) -> Result<(), OuterFault> {
+    if b_hat_finite {
+        return Ok(());
+    }
+    match state.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        Some((index, &value)) => Err(OuterFault::NonFinite {
             t,
             signal: "state",
             index,
             value,
-        });
+        }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 #[cfg(test)]

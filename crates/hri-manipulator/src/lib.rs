@@ -135,6 +135,12 @@ pub trait Manipulator<const N: usize> {
     fn jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N>;
     /// Time derivative of the Jacobian `J̇(q, q̇)`.
     fn jacobian_dot(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N>;
+    /// Forward kinematics and Jacobian together, `(x(q), J(q))`. Implementors may override it to
+    /// share the trigonometry between the two (the two-link arm does).
+    fn kinematics(&self, q: &SVector<f64, N>) -> (SVector<f64, N>, SMatrix<f64, N, N>) {
+        (self.forward_kinematics(q), self.jacobian(q))
+    }
+
     /// Threshold on `|det J|` below which the Jacobian is singular.
     fn singularity_tol(&self) -> f64 {
         DEFAULT_SINGULARITY_TOL
@@ -196,6 +202,19 @@ pub trait Manipulator<const N: usize> {
         f_ext: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, KinematicsError> {
         let j = self.jacobian(q);
+        self.forward_dynamics_joint(q, qd, &(j.transpose() * (tau_cartesian + f_ext)))
+    }
+
+    /// [`Self::forward_dynamics`] with the Jacobian at `q` already computed (e.g. by
+    /// [`Self::kinematics`]), to avoid computing it twice in a simulation step.
+    fn forward_dynamics_given_jacobian(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        j: &SMatrix<f64, N, N>,
+        tau_cartesian: &SVector<f64, N>,
+        f_ext: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
         self.forward_dynamics_joint(q, qd, &(j.transpose() * (tau_cartesian + f_ext)))
     }
 

@@ -252,6 +252,53 @@ impl Manipulator<2> for TwoLinkArm {
     fn singularity_tol(&self) -> f64 {
         self.config.singularity_tol_m2
     }
+
+    fn kinematics(&self, q: &Vector2<f64>) -> (Vector2<f64>, Matrix2<f64>) {
+        let (s1, c1) = q[0].sin_cos();
+        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        let (l1, l2) = (self.l1, self.l2);
+        (
+            Vector2::new(l1 * c1 + l2 * c12, l1 * s1 + l2 * s12),
+            Matrix2::new(-l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12),
+        )
+    }
+
+    fn forward_dynamics_joint(
+        &self,
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        tau_joint: &Vector2<f64>,
+    ) -> Result<Vector2<f64>, KinematicsError> {
+        // M̄, C̄ and Ḡ with the trigonometry computed once; solved in closed form (2 × 2).
+        let (s2, c2) = q[1].sin_cos();
+        let c1 = q[0].cos();
+        let c12 = (q[0] + q[1]).cos();
+        let (m1, m2, l1, lc1, lc2, i1, i2) = (
+            self.m1, self.m2, self.l1, self.lc1, self.lc2, self.i1, self.i2,
+        );
+        let m22 = m2 * lc2 * lc2 + i2;
+        let m12 = m22 + m2 * l1 * lc2 * c2;
+        let m11 = m1 * lc1 * lc1 + i1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + i2;
+        let h = -m2 * l1 * lc2 * s2;
+        let g2 = m2 * self.g * lc2 * c12;
+        let g1 = (m1 * lc1 + m2 * l1) * self.g * c1 + g2;
+        // C̄ q̇ with C̄ = [[h q̇2, h(q̇1 + q̇2)], [−h q̇1, 0]].
+        let cq1 = h * qd[1] * qd[0] + h * (qd[0] + qd[1]) * qd[1];
+        let cq2 = -h * qd[0] * qd[0];
+        let r1 = tau_joint[0] - cq1 - g1;
+        let r2 = tau_joint[1] - cq2 - g2;
+        let det = m11 * m22 - m12 * m12;
+        if !(det > 0.0 && det.is_finite()) {
+            return Err(KinematicsError::Singular {
+                det_abs: det.abs(),
+                tol: 0.0,
+            });
+        }
+        Ok(Vector2::new(
+            (m22 * r1 - m12 * r2) / det,
+            (m11 * r2 - m12 * r1) / det,
+        ))
+    }
 }
 
 #[cfg(test)]

@@ -75,6 +75,19 @@ proptest! {
     }
 
     #[test]
+    fn kinematics_and_closed_form_dynamics_match_the_generic_paths(d in dist(), q in q_regular(), qd in v2(3.0), tau in v2(30.0)) {
+        let arm = arm(d, 9.81);
+        let (x, j) = arm.kinematics(&q);
+        prop_assert_eq!(x, arm.forward_kinematics(&q));
+        prop_assert_eq!(j, arm.jacobian(&q));
+        // The 2 × 2 closed form against a Cholesky solve of M̄ q̈ = τ̄ − C̄ q̇ − Ḡ.
+        let rhs = tau - arm.joint_coriolis(&q, &qd) * qd - arm.joint_gravity(&q);
+        let qdd_ref = arm.joint_inertia(&q).cholesky().unwrap().solve(&rhs);
+        let qdd = arm.forward_dynamics_joint(&q, &qd, &tau).unwrap();
+        prop_assert!((qdd - qdd_ref).norm() <= 1e-10 * (1.0 + qdd_ref.norm()));
+    }
+
+    #[test]
     fn jacobian_matches_finite_difference_of_fk(q in q_regular()) {
         let arm = arm(MassDistribution::PointAtEnd, 9.81);
         let h = 1e-6;

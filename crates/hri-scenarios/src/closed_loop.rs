@@ -3,7 +3,7 @@
 
 use crate::config::{DisturbanceConfig, TrajectoryConfig};
 use crate::metrics::Tracker;
-use crate::trajectory::Noise;
+use crate::trajectory::{Desired, Noise};
 use hri_blf::{InnerFault, InnerLoop, InnerSignals, InnerWorkspace};
 use hri_human::{HumanLimb, HumanSignals};
 use hri_impedance::{ImpedanceLoop, OuterFault, OuterSignals, OuterWorkspace};
@@ -105,6 +105,15 @@ pub struct Snapshot {
     pub k_r: Vector2<f64>,
     /// `κ_e − ‖e1‖` (m).
     pub barrier_margin: f64,
+}
+
+/// What the plant side computes once per evaluation.
+struct PlantView {
+    x: Vector2<f64>,
+    x_dot: Vector2<f64>,
+    f_h: Vector2<f64>,
+    j: nalgebra::Matrix2<f64>,
+    d: Desired,
 }
 
 /// Where each part lives in the flat state.
@@ -232,13 +241,14 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         self.layout
     }
 
-    /// Plant kinematics and the true human force at `(t, q, q̇)`.
+    /// Plant kinematics, the Jacobian, the desired trajectory and the true human force at
+    /// `(t, q, q̇)`, each computed once.
     #[inline]
-    fn plant_view(&self, t: f64, y: &[f64]) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
+    fn plant_view(&self, t: f64, y: &[f64]) -> PlantView {
         let q = Vector2::new(y[0], y[1]);
         let qd = Vector2::new(y[2], y[3]);
-        let x = self.arm.forward_kinematics(&q);
-        let x_dot = self.arm.jacobian(&q) * qd;
+        let (x, j) = self.arm.kinematics(&q);
+        let x_dot = j * qd;
         let d = self.desired.at(t);
         let f_h = self.human.force(&HumanSignals {
             t,
@@ -247,7 +257,13 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
             x_ddot: Vector2::zeros(),
             x_d: d.p,
         });
-        (x, x_dot, f_h)
+        PlantView {
+            x,
+            x_dot,
+            f_h,
+            j,
+            d,
+        }
     }
 
     /// Joint accelerations under the command `tau` and the true human force.
@@ -256,13 +272,13 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         &self,
         t: f64,
         y: &[f64],
+        pv: &PlantView,
         tau: &Vector2<f64>,
-        f_h: &Vector2<f64>,
     ) -> Result<Vector2<f64>, LoopFault> {
         let q = Vector2::new(y[0], y[1]);
         let qd = Vector2::new(y[2], y[3]);
         self.arm
-            .forward_dynamics(&q, &qd, tau, f_h)
+            .forward_dynamics_given_jacobian(&q, &qd, &pv.j, tau, &pv.f_h)
             .map_err(|err| LoopFault::Plant { t, err })
     }
 
@@ -274,6 +290,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
     fn controllers(
         &mut self,
         t: f64,
+        d: &Desired,
         x: Vector2<f64>,
         x_dot: Vector2<f64>,
         f_meas: Vector2<f64>,
@@ -282,7 +299,6 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         outer_rate: &mut [f64],
         w1_rate: &mut [f64],
     ) -> Result<(hri_impedance::OuterOutput<2>, hri_blf::InnerOutput<2>), LoopFault> {
-        let d = self.desired.at(t);
         let oo = self
             .outer
             .evaluate(
@@ -325,14 +341,12 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
     fn snapshot(
         &self,
         t: f64,
-        x: Vector2<f64>,
-        x_dot: Vector2<f64>,
-        f_h: Vector2<f64>,
+        pv: &PlantView,
         tau: Vector2<f64>,
         oo: &hri_impedance::OuterOutput<2>,
         io: &hri_blf::InnerOutput<2>,
     ) -> Snapshot {
-        let d = self.desired.at(t);
+        let (d, x, x_dot, f_h) = (&pv.d, pv.x, pv.x_dot, pv.f_h);
         Snapshot {
             t,
             x,
@@ -417,15 +431,16 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
     fn eval(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
         let c = &mut self.core;
         let l = c.layout;
-        let (x, x_dot, f_h) = c.plant_view(t, y);
-        let f_meas = f_h + c.dist.force_offset(t);
+        let pv = c.plant_view(t, y);
+        let f_meas = pv.f_h + c.dist.force_offset(t);
         let (head, rest) = dy.split_at_mut(l.outer.0);
         let (outer_rate, rest) = rest.split_at_mut(l.outer.1 - l.outer.0);
         let (w1_rate, quad) = rest.split_at_mut(l.w1.1 - l.w1.0);
         let (oo, io) = c.controllers(
             t,
-            x,
-            x_dot,
+            &pv.d,
+            pv.x,
+            pv.x_dot,
             f_meas,
             &y[l.outer.0..l.outer.1],
             &y[l.w1.0..l.w1.1],
@@ -433,15 +448,15 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
             w1_rate,
         )?;
         let tau = c.dist.saturate(io.tau);
-        let qdd = c.plant_accel(t, y, &tau, &f_h)?;
+        let qdd = c.plant_accel(t, y, &pv, &tau)?;
         head[0] = y[2];
         head[1] = y[3];
         head[2] = qdd[0];
         head[3] = qdd[1];
-        quad[0] = f_h.norm_squared();
+        quad[0] = pv.f_h.norm_squared();
         quad[1] = io.e1.norm_squared();
         quad[2] = io.e2.norm_squared();
-        c.last = c.snapshot(t, x, x_dot, f_h, tau, &oo, &io);
+        c.last = c.snapshot(t, &pv, tau, &oo, &io);
         Ok(())
     }
 }
@@ -556,8 +571,8 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
 
     /// Evaluate the controllers at `(t, y)` without advancing them; returns the snapshot.
     fn observe(&mut self, t: f64, y: &[f64], noisy: bool) -> Result<Snapshot, LoopFault> {
-        let (x, x_dot, f_h) = self.core.plant_view(t, y);
-        let (mut xm, mut vm, mut fm) = (x, x_dot, f_h + self.core.dist.force_offset(t));
+        let pv = self.core.plant_view(t, y);
+        let (mut xm, mut vm, mut fm) = (pv.x, pv.x_dot, pv.f_h + self.core.dist.force_offset(t));
         if noisy {
             let cfg = self.core.dist.cfg;
             xm += self.core.dist.gaussian2(cfg.position_noise_m);
@@ -566,6 +581,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
         }
         let (oo, io) = self.core.controllers(
             t,
+            &pv.d,
             xm,
             vm,
             fm,
@@ -575,7 +591,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
             &mut self.w1_rate,
         )?;
         let tau = self.core.dist.saturate(io.tau);
-        Ok(self.core.snapshot(t, x, x_dot, f_h, tau, &oo, &io))
+        Ok(self.core.snapshot(t, &pv, tau, &oo, &io))
     }
 }
 
@@ -587,14 +603,14 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> OdeSystem for SampledLoop<M, H> {
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
-        let (_, _, f_h) = self.core.plant_view(t, y);
-        let qdd = self.core.plant_accel(t, y, &self.tau_held, &f_h)?;
+        let pv = self.core.plant_view(t, y);
+        let qdd = self.core.plant_accel(t, y, &pv, &self.tau_held)?;
         dy[0] = y[2];
         dy[1] = y[3];
         dy[2] = qdd[0];
         dy[3] = qdd[1];
         let q = self.core.layout.quad;
-        dy[q] = f_h.norm_squared();
+        dy[q] = pv.f_h.norm_squared();
         dy[q + 1] = self.e_sq_held[0];
         dy[q + 2] = self.e_sq_held[1];
         Ok(())
