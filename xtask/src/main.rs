@@ -3,10 +3,12 @@
 //! * `reproduce` — the paper's Section 4 study: runs, table, CSV, `summary.json`, figures.
 //! * `sensitivity` — C and the adaptive/fixed ratio under each unstated choice of the paper.
 
+mod bench;
 mod plot;
 mod reproduce;
 mod robustness;
 mod sensitivity;
+mod sweep;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -37,6 +39,36 @@ enum Command {
         #[arg(long, default_value = "target/reproduce/robustness.md")]
         out: PathBuf,
     },
+    /// Run the criterion benchmarks and summarise their medians.
+    Bench {
+        /// Only summarise the results already in target/criterion.
+        #[arg(long)]
+        summary_only: bool,
+        /// Only benchmarks whose name contains this.
+        #[arg(long)]
+        filter: Option<String>,
+        /// Summary file.
+        #[arg(long, default_value = "target/criterion/summary.md")]
+        out: PathBuf,
+    },
+    /// Many seeded variants of the adaptive case in parallel (rayon), with a progress bar.
+    Sweep {
+        /// Number of variants.
+        #[arg(long, default_value_t = 1000)]
+        n: usize,
+        /// Final time of each variant (s).
+        #[arg(long = "t-final", default_value_t = 20.0)]
+        t_final: f64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Seed of the variant generator.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Results CSV.
+        #[arg(long, default_value = "target/reproduce/sweep.csv")]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -45,6 +77,18 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => reproduce::run(args),
         Command::Sensitivity { out } => sensitivity::run(&out).map(|()| true),
         Command::Robustness { out } => robustness::run(&out).map(|()| true),
+        Command::Bench {
+            summary_only,
+            filter,
+            out,
+        } => bench::run(summary_only, filter, &out).map(|()| true),
+        Command::Sweep {
+            n,
+            t_final,
+            threads,
+            seed,
+            out,
+        } => sweep::run(n, t_final, threads, seed, &out).map(|()| true),
     };
     match res {
         Ok(true) => ExitCode::SUCCESS,

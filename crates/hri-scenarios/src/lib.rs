@@ -28,6 +28,7 @@ mod config;
 mod metrics;
 mod output;
 mod scenario;
+pub mod sweep;
 mod trajectory;
 
 pub use closed_loop::{

@@ -1,0 +1,88 @@
+//! `cargo xtask bench`: run the criterion benchmarks and summarise their medians.
+
+use anyhow::{Context, Result, bail};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn estimates(dir: &Path, found: &mut Vec<(String, f64, f64, f64)>) -> Result<()> {
+    for entry in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
+        let p = entry?.path();
+        if p.is_dir() {
+            let est = p.join("new").join("estimates.json");
+            if est.is_file() {
+                let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&est)?)?;
+                let med = &v["median"];
+                let name = p
+                    .strip_prefix(
+                        dir.ancestors()
+                            .find(|a| a.ends_with("criterion"))
+                            .unwrap_or(dir),
+                    )
+                    .unwrap_or(&p)
+                    .display()
+                    .to_string();
+                found.push((
+                    name,
+                    med["point_estimate"].as_f64().unwrap_or(f64::NAN),
+                    med["confidence_interval"]["lower_bound"]
+                        .as_f64()
+                        .unwrap_or(f64::NAN),
+                    med["confidence_interval"]["upper_bound"]
+                        .as_f64()
+                        .unwrap_or(f64::NAN),
+                ));
+            } else {
+                estimates(&p, found)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn human(ns: f64) -> String {
+    if ns >= 1e6 {
+        format!("{:.2} ms", ns / 1e6)
+    } else if ns >= 1e3 {
+        format!("{:.2} µs", ns / 1e3)
+    } else {
+        format!("{ns:.1} ns")
+    }
+}
+
+/// Run `cargo bench --workspace` (unless `summary_only`) and write the medians.
+pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()> {
+    if !summary_only {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let mut cmd = Command::new(cargo);
+        cmd.args(["bench", "--workspace", "--exclude", "xtask"]);
+        if let Some(f) = &filter {
+            cmd.args(["--", f]);
+        }
+        let status = cmd.status().context("running cargo bench")?;
+        if !status.success() {
+            bail!("cargo bench failed: {status}");
+        }
+    }
+    let root = PathBuf::from("target/criterion");
+    let mut found = Vec::new();
+    estimates(&root, &mut found)?;
+    found.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut md = String::from("| benchmark | median | 95 % CI |\n|---|---|---|\n");
+    for (name, m, lo, hi) in &found {
+        writeln!(
+            md,
+            "| {name} | {} | {} – {} |",
+            human(*m),
+            human(*lo),
+            human(*hi)
+        )?;
+    }
+    print!("{md}");
+    if let Some(dir) = out.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    std::fs::write(out, &md).with_context(|| format!("writing {}", out.display()))?;
+    println!("\nwrote {}", out.display());
+    Ok(())
+}
