@@ -160,3 +160,30 @@ fn a_mid_run_fault_keeps_the_trace_and_names_the_signal() {
     assert!(t_last <= f.t_s);
     assert!(r.metrics.t_end_s <= f.t_s);
 }
+
+#[test]
+fn driving_the_arm_through_a_singularity_is_a_typed_fault() {
+    // A desired circle through the base (|x_d| = 0 at t = π s): with L1 = L2 the arm must fold
+    // (q2 → ±π, det J = L1 L2 sin q2 → 0). With a conservative singularity threshold of 0.3 m²
+    // the plant reports a typed `Singular` fault with its time; the trace before it has no NaN.
+    let mut c = short(paper_fixed_config(), 10.0);
+    c.desired = hri_scenarios::TrajectoryConfig::Circle {
+        centre_m: [0.5, 0.0],
+        radius_m: 0.5,
+        angular_rate_rad_s: 1.0,
+        phase_rad: 0.0,
+    };
+    c.initial.x_m = [1.0, 0.05];
+    c.robot.arm.singularity_tol_m2 = 0.3;
+    let r = Scenario::new(c).expect("builds").run();
+    let f = r.failure.expect("must fault");
+    assert!(
+        f.message.contains("plant") && f.message.contains("singular"),
+        "{}",
+        f.message
+    );
+    assert!(f.t_s > 0.5 && f.t_s < 10.0, "t = {}", f.t_s);
+    for row in r.trace.iter_rows() {
+        assert!(row.iter().all(|v| v.is_finite()), "NaN in a trace row");
+    }
+}

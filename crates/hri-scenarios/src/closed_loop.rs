@@ -277,6 +277,19 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
     ) -> Result<Vector2<f64>, LoopFault> {
         let q = Vector2::new(y[0], y[1]);
         let qd = Vector2::new(y[2], y[3]);
+        // The joint-space plant would integrate through a singularity, but the Cartesian model
+        // (1) — and with it the controllers' analysis — is undefined there: stop with a fault.
+        let det = pv.j[(0, 0)] * pv.j[(1, 1)] - pv.j[(0, 1)] * pv.j[(1, 0)];
+        let tol = self.arm.singularity_tol();
+        if !(det.abs() >= tol) {
+            return Err(LoopFault::Plant {
+                t,
+                err: KinematicsError::Singular {
+                    det_abs: det.abs(),
+                    tol,
+                },
+            });
+        }
         self.arm
             .forward_dynamics_given_jacobian(&q, &qd, &pv.j, tau, &pv.f_h)
             .map_err(|err| LoopFault::Plant { t, err })
