@@ -8,7 +8,45 @@ use hri_sim::OdeSystem;
 use std::hint::black_box;
 use std::time::Duration;
 
+/// One sampled-data controller step at the paper's sizes: outer loop (reference model +
+/// impedance adaptation) then inner loop (BLF law + weight update), both Euler-stepped at 1 kHz.
+fn controller_step(c: &mut Criterion) {
+    use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals};
+    use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
+    use nalgebra::Vector2;
+    let inner = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
+    let outer = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive()).unwrap();
+    let mut w1 = inner.initial_weights();
+    let mut os = outer.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let (mut iws, mut ows) = (inner.workspace(), outer.workspace());
+    let sig = OuterSignals {
+        x: Vector2::new(1.1, 0.6),
+        x_dot: Vector2::new(0.1, -0.1),
+        x_d: Vector2::new(1.5, 1.0),
+        x_d_dot: Vector2::new(0.0, 0.5),
+        x_d_ddot: Vector2::new(-0.5, 0.0),
+        f_h: Vector2::new(2.0, -1.0),
+    };
+    c.bench_function("controller_step_paper_inner_plus_outer", |b| {
+        b.iter(|| {
+            let s = black_box(&sig);
+            let oo = outer.step(0.0, &mut os, s, &mut ows, 1e-3).unwrap();
+            let is = InnerSignals {
+                x: s.x,
+                x_dot: s.x_dot,
+                x_d: s.x_d,
+                x_m: oo.x_m,
+                x_m_dot: oo.x_m_dot,
+                x_m_ddot: oo.x_m_ddot,
+                f_h: s.f_h,
+            };
+            inner.step(0.0, &mut w1, &is, &mut iws, 1e-3).unwrap().tau
+        })
+    });
+}
+
 fn bench(c: &mut Criterion) {
+    controller_step(c);
     let s = paper_adaptive();
     let mut sys = s.continuous_system();
     let y = s.initial_state();
