@@ -84,18 +84,8 @@ pub struct InnerSignals<const N: usize> {
 pub struct InnerOutput<const N: usize> {
     /// Cartesian control force `τ` of (14) or (24) (N).
     pub tau: SVector<f64, N>,
-    /// Model-following error `e1 = x_m − x` (m).
-    pub e1: SVector<f64, N>,
-    /// `ė1 = ẋ_m − ẋ` (m/s).
-    pub e1_dot: SVector<f64, N>,
-    /// Trajectory-following error `e2 = x_m − x_d` (m).
-    pub e2: SVector<f64, N>,
-    /// Filtered error `e_s = ė1 + K1 e1` (m/s).
-    pub es: SVector<f64, N>,
-    /// `ẋ_r = ẋ_m + K1 e1` (m/s).
-    pub xr_dot: SVector<f64, N>,
-    /// `ẍ_r = ẍ_m + K1 ė1` (m/s²).
-    pub xr_ddot: SVector<f64, N>,
+    /// The error signals `e1`, `ė1`, `e2`, `e_s`, `ẋ_r`, `ẍ_r` the law was evaluated on.
+    pub errors: ErrorSignals<N>,
     /// The network term `Ŵ1ᵀh1` (N), the estimate of `M ẍ_r + C ẋ_r + G` (15).
     pub nn: SVector<f64, N>,
     /// `κ_e − ‖e1‖` (m) under (24); `+∞` under (14).
@@ -299,7 +289,7 @@ impl<const N: usize> InnerLoop<N> {
         for j in 0..N {
             let g = self.gamma[j];
             let sig = self.sigma[j];
-            let es = out.es[j];
+            let es = out.errors.es[j];
             let h = &ws.h[j * sn..(j + 1) * sn];
             let w = &w1[j * sn..(j + 1) * sn];
             for ((r, &hi), &wi) in w1_rate[j * sn..(j + 1) * sn].iter_mut().zip(h).zip(w) {
@@ -358,12 +348,7 @@ impl<const N: usize> InnerLoop<N> {
         let tau = -s.f_h + nn + self.ks.component_mul(&err.es) + barrier_term;
         Ok(InnerOutput {
             tau,
-            e1: err.e1,
-            e1_dot: err.e1_dot,
-            e2: err.e2,
-            es: err.es,
-            xr_dot: err.xr_dot,
-            xr_ddot: err.xr_ddot,
+            errors: err,
             nn,
             barrier_margin: margin,
         })
@@ -403,7 +388,7 @@ impl<const N: usize> InnerLoop<N> {
     }
 }
 
-/// The error signals of Section 3.2 at one instant.
+/// The error signals of Section 3.2 at one instant (units as in [`InnerSignals`]: m, m/s, m/s²).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ErrorSignals<const N: usize> {
     /// `e1 = x_m − x`.

@@ -124,7 +124,7 @@ fn weight_rates_follow_eq_16_and_step_is_euler() {
         for i in 0..20 {
             let h = ws.activations()[j * 20 + i];
             let g = cfg.gamma[j];
-            let expect = g * (h * out.es[j] - 0.02 * 0.5);
+            let expect = g * (h * out.errors.es[j] - 0.02 * 0.5);
             assert!((rate[j * 20 + i] - expect).abs() < 1e-14);
         }
     }

@@ -368,12 +368,12 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
             x_d_dot: d.v,
             x_m: oo.x_m,
             x_m_dot: oo.x_m_dot,
-            e1: io.e1,
-            e2: io.e2,
-            e1_dot: io.e1_dot,
-            es: io.es,
-            xr_dot: io.xr_dot,
-            xr_ddot: io.xr_ddot,
+            e1: io.errors.e1,
+            e2: io.errors.e2,
+            e1_dot: io.errors.e1_dot,
+            es: io.errors.es,
+            xr_dot: io.errors.xr_dot,
+            xr_ddot: io.errors.xr_ddot,
             f_h,
             tau,
             b_r: oo.b_r,
@@ -467,8 +467,8 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
         head[2] = qdd[0];
         head[3] = qdd[1];
         quad[0] = pv.f_h.norm_squared();
-        quad[1] = io.e1.norm_squared();
-        quad[2] = io.e2.norm_squared();
+        quad[1] = io.errors.e1.norm_squared();
+        quad[2] = io.errors.e2.norm_squared();
         c.last = c.snapshot(t, &pv, tau, &oo, &io);
         Ok(())
     }

@@ -623,31 +623,8 @@ impl Scenario {
                     Segment { from, to },
                 );
                 let wall = wall0 + start.elapsed().as_secs_f64();
-                if report.status.is_ok() && report.t_end < lc.t_final_s {
-                    return Progress::Paused(Checkpoint {
-                        scenario: self.config.name.clone(),
-                        next,
-                        y,
-                        integrator: integ,
-                        tracker: sys.core.tracker,
-                        trace,
-                        sampled: None,
-                        samples: 0,
-                        sim_wall_s: wall,
-                    });
-                }
                 let tracker = sys.core.tracker;
-                Progress::Finished(self.finish(
-                    trace,
-                    &tracker,
-                    report.status,
-                    report.t_end,
-                    report.stats,
-                    0,
-                    wall,
-                    y,
-                    layout,
-                ))
+                self.conclude(report, next, y, integ, tracker, trace, None, 0, wall)
             }
             LoopConfig::Sampled { rate_hz } => {
                 let period = 1.0 / rate_hz;
@@ -700,33 +677,61 @@ impl Scenario {
                 .expect("validated in Scenario::new");
                 let wall = wall0 + start.elapsed().as_secs_f64();
                 let samples = samples0 + report.samples;
-                if report.status.is_ok() && report.t_end < lc.t_final_s {
-                    return Progress::Paused(Checkpoint {
-                        scenario: self.config.name.clone(),
-                        next,
-                        y,
-                        integrator: integ,
-                        tracker: sys.core.tracker,
-                        trace,
-                        sampled: Some(sys.save()),
-                        samples,
-                        sim_wall_s: wall,
-                    });
-                }
                 let tracker = sys.core.tracker;
-                Progress::Finished(self.finish(
+                let saved = sys.save();
+                self.conclude(
+                    report,
+                    next,
+                    y,
+                    integ,
+                    tracker,
                     trace,
-                    &tracker,
-                    report.status,
-                    report.t_end,
-                    report.stats,
+                    Some(saved),
                     samples,
                     wall,
-                    y,
-                    layout,
-                ))
+                )
             }
         }
+    }
+
+    /// Pause (returning a checkpoint) or finish, after a run segment.
+    #[allow(clippy::too_many_arguments)]
+    fn conclude(
+        &self,
+        report: hri_sim::RunReport<LoopFault>,
+        next: u64,
+        y: Vec<f64>,
+        integrator: Integrator,
+        tracker: Tracker,
+        trace: Trace,
+        sampled: Option<SampledState>,
+        samples: u64,
+        wall: f64,
+    ) -> Progress {
+        if report.status.is_ok() && report.t_end < self.config.time.t_final_s {
+            return Progress::Paused(Checkpoint {
+                scenario: self.config.name.clone(),
+                next,
+                y,
+                integrator,
+                tracker,
+                trace,
+                sampled,
+                samples,
+                sim_wall_s: wall,
+            });
+        }
+        Progress::Finished(self.finish(
+            trace,
+            &tracker,
+            report.status,
+            report.t_end,
+            report.stats,
+            samples,
+            wall,
+            y,
+            self.layout(),
+        ))
     }
 
     #[allow(clippy::too_many_arguments)]
