@@ -1,0 +1,47 @@
+//! A fixed workload for instruction counting: 10 000 sampled-data controller steps (outer loop
+//! then inner loop) at the paper's sizes.
+//!
+//! `cargo build --release -p hri-scenarios --example step_loop &&
+//!  valgrind --tool=callgrind target/release/examples/step_loop`
+use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals};
+use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
+use nalgebra::Vector2;
+use std::hint::black_box;
+
+fn main() {
+    let inner = InnerLoop::<2>::new(&InnerLoopConfig::paper()).expect("paper gains");
+    let outer = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive()).expect("paper outer");
+    let mut w1 = inner.initial_weights();
+    let mut os = outer
+        .initial_state(&[0.0, 0.0], &[0.0, 0.0])
+        .expect("state");
+    let (mut iws, mut ows) = (inner.workspace(), outer.workspace());
+    let mut tau = Vector2::zeros();
+    for k in 0..10_000 {
+        let t = k as f64 * 1e-3;
+        let sig = OuterSignals {
+            x: Vector2::new(1.1 + 0.01 * t.sin(), 0.6),
+            x_dot: Vector2::new(0.1, -0.1),
+            x_d: Vector2::new(1.5, 1.0),
+            x_d_dot: Vector2::new(0.0, 0.5),
+            x_d_ddot: Vector2::new(-0.5, 0.0),
+            f_h: Vector2::new(2.0, -1.0),
+        };
+        let s = black_box(&sig);
+        let oo = outer.step(t, &mut os, s, &mut ows, 1e-3).expect("outer");
+        let is = InnerSignals {
+            x: s.x,
+            x_dot: s.x_dot,
+            x_d: s.x_d,
+            x_m: oo.x_m,
+            x_m_dot: oo.x_m_dot,
+            x_m_ddot: oo.x_m_ddot,
+            f_h: s.f_h,
+        };
+        tau += inner
+            .step(t, &mut w1, &is, &mut iws, 1e-3)
+            .expect("inner")
+            .tau;
+    }
+    black_box(tau);
+}
