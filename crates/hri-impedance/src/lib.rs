@@ -128,6 +128,15 @@ pub enum OuterFault {
         /// Value.
         value: f64,
     },
+    /// A loop built from `ImpedanceMode::FixedAtStart` was evaluated before
+    /// [`ImpedanceLoop::frozen`] fixed its impedance.
+    #[error(
+        "t = {t} s: a `fixed_at_start` impedance loop must be frozen (ImpedanceLoop::frozen at t = 0) before use"
+    )]
+    NotFrozen {
+        /// Time (s).
+        t: f64,
+    },
     /// A state or rate buffer has the wrong length.
     #[error("`{what}` has length {got}, expected {expected}")]
     BufferLength {
@@ -177,11 +186,15 @@ pub struct ImpedanceLoop<const N: usize> {
     m_r: f64,
     mode: Mode<N>,
     guard: HurwitzGuard,
+    /// Built from `ImpedanceMode::FixedAtStart` and not yet frozen with [`Self::frozen`].
+    awaiting_freeze: bool,
 }
 
 impl<const N: usize> ImpedanceLoop<N> {
-    /// Validate a configuration into a loop. `ImpedanceMode::FixedAtStart` builds the adaptive
-    /// network; call [`Self::frozen`] at `t = 0` to freeze it (the scenario layer does this).
+    /// Validate a configuration into a loop. `ImpedanceMode::FixedAtStart` builds the network
+    /// and waits to be frozen: call [`Self::frozen`] with the state and signals at `t = 0` (the
+    /// scenario layer does this); evaluating it before that is the fault
+    /// [`OuterFault::NotFrozen`], never a silently adapting "fixed" case.
     pub fn new(config: &ImpedanceConfig) -> Result<Self, ConfigError> {
         config.validate::<N>()?;
         let mode = match &config.mode {
@@ -220,6 +233,7 @@ impl<const N: usize> ImpedanceLoop<N> {
             m_r: config.m_r_kg,
             mode,
             guard: config.guard,
+            awaiting_freeze: matches!(config.mode, ImpedanceMode::FixedAtStart { .. }),
         })
     }
 
@@ -232,7 +246,7 @@ impl<const N: usize> ImpedanceLoop<N> {
         s: &OuterSignals<N>,
     ) -> Result<ImpedanceLoop<N>, OuterFault> {
         let mut ws = self.workspace();
-        let out = self.output(t, state, s, &mut ws)?;
+        let out = self.output_impl(t, state, s, &mut ws)?;
         Ok(ImpedanceLoop {
             m_r: self.m_r,
             mode: Mode::Fixed {
@@ -240,6 +254,7 @@ impl<const N: usize> ImpedanceLoop<N> {
                 k_r: out.k_r,
             },
             guard: self.guard,
+            awaiting_freeze: false,
         })
     }
 
@@ -297,6 +312,19 @@ impl<const N: usize> ImpedanceLoop<N> {
 
     /// Evaluate the reference model (2) and the impedance estimate (30) only.
     pub fn output(
+        &self,
+        t: f64,
+        state: &[f64],
+        s: &OuterSignals<N>,
+        ws: &mut OuterWorkspace,
+    ) -> Result<OuterOutput<N>, OuterFault> {
+        if self.awaiting_freeze {
+            return Err(OuterFault::NotFrozen { t });
+        }
+        self.output_impl(t, state, s, ws)
+    }
+
+    fn output_impl(
         &self,
         t: f64,
         state: &[f64],

@@ -51,7 +51,12 @@ fn frozen_loop_keeps_initial_impedance() {
     let st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
     let s0 = sig(Vector2::zeros());
     let mut ws = o.workspace();
-    let b0 = o.output(0.0, &st, &s0, &mut ws).unwrap();
+    // Not frozen yet: using it is a typed fault, not a silently adapting "fixed" case.
+    assert!(matches!(
+        o.output(0.0, &st, &s0, &mut ws),
+        Err(OuterFault::NotFrozen { .. })
+    ));
+    let b0 = adaptive().output(0.0, &st, &s0, &mut ws).unwrap();
     let f = o.frozen(0.0, &st, &s0).unwrap();
     assert!(!f.is_adaptive());
     assert_eq!(f.state_len(), 4);
