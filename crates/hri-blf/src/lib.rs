@@ -146,7 +146,6 @@ pub enum InnerFault {
 pub struct InnerWorkspace {
     z: Vec<f64>,
     h: Vec<f64>,
-    rate: Vec<f64>,
 }
 
 impl InnerWorkspace {
@@ -250,7 +249,6 @@ impl<const N: usize> InnerLoop<N> {
         InnerWorkspace {
             z: vec![0.0; self.net.dim()],
             h: vec![0.0; self.weight_len()],
-            rate: vec![0.0; self.weight_len()],
         }
     }
 
@@ -364,15 +362,19 @@ impl<const N: usize> InnerLoop<N> {
         ws: &mut InnerWorkspace,
         dt: f64,
     ) -> Result<InnerOutput<N>, InnerFault> {
-        let mut rate = std::mem::take(&mut ws.rate);
-        let res = self.evaluate(t, w1, s, ws, &mut rate);
-        if res.is_ok() {
-            for (w, r) in w1.iter_mut().zip(&rate) {
-                *w += dt * r;
+        let out = self.output(t, w1, s, ws)?;
+        // (16) and the Euler update in one pass: Ŵ ← Ŵ + dt Γ (h e_s − σ Ŵ).
+        let sn = self.net.nodes();
+        for j in 0..N {
+            let g = dt * self.gamma[j];
+            let sig = self.sigma[j];
+            let es = out.errors.es[j];
+            let h = &ws.h[j * sn..(j + 1) * sn];
+            for (w, &hi) in w1[j * sn..(j + 1) * sn].iter_mut().zip(h) {
+                *w += g * (hi * es - sig * *w);
             }
         }
-        ws.rate = rate;
-        res
+        Ok(out)
     }
 
     fn check_len(&self, what: &'static str, got: usize) -> Result<(), InnerFault> {

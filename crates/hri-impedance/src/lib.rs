@@ -154,7 +154,6 @@ pub enum OuterFault {
 pub struct OuterWorkspace {
     z: Vec<f64>,
     h: Vec<f64>,
-    rate: Vec<f64>,
 }
 
 impl OuterWorkspace {
@@ -306,7 +305,6 @@ impl<const N: usize> ImpedanceLoop<N> {
         OuterWorkspace {
             z: vec![0.0; dim],
             h: vec![0.0; self.weight_len()],
-            rate: vec![0.0; self.state_len()],
         }
     }
 
@@ -412,7 +410,7 @@ impl<const N: usize> ImpedanceLoop<N> {
     ///
     /// With [`HurwitzGuard::Project`], a weight rate that would push `B̂_r` further outside
     /// `[b_min, b_max]` is projected onto the tangent of the bound (its component along `h2` is
-    /// removed), so `B̂_r` does not move further out to first order.
+    /// removed — all of it, since (33) is parallel to `h2`), so `B̂_r` does not move further out.
     pub fn evaluate(
         &self,
         t: f64,
@@ -425,40 +423,48 @@ impl<const N: usize> ImpedanceLoop<N> {
         self.check_len("rate", rate.len(), self.state_len())?;
         rate[..N].copy_from_slice(out.x_b_dot.as_slice());
         rate[N..2 * N].copy_from_slice(out.x_b_ddot.as_slice());
-        if let Mode::Adaptive {
-            net, r1, r2, eta, ..
-        } = &self.mode
-        {
+        if let Some(net) = self.network() {
             let sn = net.nodes();
+            let g = self.weight_gains(&out, s);
             for j in 0..N {
-                // (33), with K_r the current estimate.
-                let g = eta[j]
-                    * (-r1 * s.f_h[j] * out.x_b_dot[j]
-                        + r2 * out.x_b[j] * out.x_b_dot[j] / out.k_r[j]);
                 let h = &ws.h[j * sn..(j + 1) * sn];
                 let r = &mut rate[2 * N + j * sn..2 * N + (j + 1) * sn];
                 for (ri, &hi) in r.iter_mut().zip(h) {
-                    *ri = g * hi;
-                }
-                if let HurwitzGuard::Project { b_min, b_max } = self.guard {
-                    let db = dot(r, h);
-                    let outward =
-                        (out.b_hat[j] >= b_max && db > 0.0) || (out.b_hat[j] <= b_min && db < 0.0);
-                    let hh = dot(h, h);
-                    if outward && hh > 0.0 {
-                        let c = db / hh;
-                        for (ri, &hi) in r.iter_mut().zip(h) {
-                            *ri -= c * hi;
-                        }
-                    }
+                    *ri = g[j] * hi;
                 }
             }
         }
         Ok(out)
     }
 
+    /// The scalar factor of (33) per axis, `dŴ2j/dt = g_j h2,j` with
+    /// `g_j = η_j(−r1 f_H,j ẋ_b,j + r2 e2,j ẋ_b,j / K_r,j)` and `K_r` the current estimate.
+    /// Because the rate is parallel to `h2,j`, the projection of [`HurwitzGuard::Project`]
+    /// (removing the rate's component along `h2,j` when it would push `B̂_r,j = Ŵ2jᵀh2,j`
+    /// further outside `[b_min, b_max]`) sets `g_j` to zero.
+    #[inline]
+    fn weight_gains(&self, out: &OuterOutput<N>, s: &OuterSignals<N>) -> SVector<f64, N> {
+        let Mode::Adaptive { r1, r2, eta, .. } = &self.mode else {
+            return SVector::zeros();
+        };
+        let mut g = SVector::<f64, N>::zeros();
+        for j in 0..N {
+            let gj = eta[j]
+                * (-r1 * s.f_h[j] * out.x_b_dot[j] + r2 * out.x_b[j] * out.x_b_dot[j] / out.k_r[j]);
+            // dB̂/dt = g_j ‖h‖², so its sign is the sign of g_j.
+            let outward = match self.guard {
+                HurwitzGuard::Project { b_min, b_max } => {
+                    (out.b_hat[j] >= b_max && gj > 0.0) || (out.b_hat[j] <= b_min && gj < 0.0)
+                }
+                HurwitzGuard::Error => false,
+            };
+            g[j] = if outward { 0.0 } else { gj };
+        }
+        g
+    }
+
     /// One sampled-data step: evaluate at `t`, then advance the state by forward Euler over the
-    /// controller period `dt`. On a fault the state is untouched.
+    /// controller period `dt` (rates and update in one pass). On a fault the state is untouched.
     pub fn step(
         &self,
         t: f64,
@@ -467,15 +473,26 @@ impl<const N: usize> ImpedanceLoop<N> {
         ws: &mut OuterWorkspace,
         dt: f64,
     ) -> Result<OuterOutput<N>, OuterFault> {
-        let mut rate = std::mem::take(&mut ws.rate);
-        let res = self.evaluate(t, state, s, ws, &mut rate);
-        if res.is_ok() {
-            for (x, r) in state.iter_mut().zip(&rate) {
-                *x += dt * r;
+        let out = self.output(t, state, s, ws)?;
+        for j in 0..N {
+            state[j] += dt * out.x_b_dot[j];
+            state[N + j] += dt * out.x_b_ddot[j];
+        }
+        if let Some(net) = self.network() {
+            let sn = net.nodes();
+            let g = self.weight_gains(&out, s);
+            for j in 0..N {
+                let gj = dt * g[j];
+                let h = &ws.h[j * sn..(j + 1) * sn];
+                for (w, &hi) in state[2 * N + j * sn..2 * N + (j + 1) * sn]
+                    .iter_mut()
+                    .zip(h)
+                {
+                    *w += gj * hi;
+                }
             }
         }
-        ws.rate = rate;
-        res
+        Ok(out)
     }
 
     fn check_len(&self, what: &'static str, got: usize, expected: usize) -> Result<(), OuterFault> {
