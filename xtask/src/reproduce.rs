@@ -30,10 +30,10 @@ pub struct Args {
     #[arg(long)]
     check: bool,
     /// Override the final time (s) for a quick look.
-    #[arg(long = "t-final", value_name = "S")]
+    #[arg(long = "t-final", value_name = "S", allow_negative_numbers = true)]
     t_final: Option<f64>,
     /// Override the RK4 step (s).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     dt: Option<f64>,
     /// Skip the DOPRI5 accuracy check.
     #[arg(long)]
