@@ -77,6 +77,15 @@ fn cases() -> Vec<(&'static str, Edit)> {
             }),
         ),
         (
+            "human limb mass 1 kg, model (3) (1 kHz)",
+            Box::new(|c| {
+                sampled(c, 1000.0);
+                if let HumanConfig::Paper { limb_mass_kg, .. } = &mut c.human {
+                    *limb_mass_kg = [1.0, 1.0];
+                }
+            }),
+        ),
+        (
             "payload mismatch (+50 % on link 2)",
             Box::new(|c| c.robot.arm.tip_payload_kg = 1.5),
         ),

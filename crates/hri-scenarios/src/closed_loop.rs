@@ -266,7 +266,10 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         }
     }
 
-    /// Joint accelerations under the command `tau` and the true human force.
+    /// Joint accelerations under the command `tau`, and the true human force. With a limb mass
+    /// `M_H` (model (3)) the force is `f_H = f_0 − M_H ẍ`, solved together with the plant
+    /// (`(M̄ + JᵀM_H J) q̈ = …`, [`Manipulator::forward_dynamics_with_added_mass`]); without one it
+    /// is `f_0` of (4).
     #[inline]
     fn plant_accel(
         &self,
@@ -274,7 +277,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         y: &[f64],
         pv: &PlantView,
         tau: &Vector2<f64>,
-    ) -> Result<Vector2<f64>, LoopFault> {
+    ) -> Result<(Vector2<f64>, Vector2<f64>), LoopFault> {
         let q = Vector2::new(y[0], y[1]);
         let qd = Vector2::new(y[2], y[3]);
         // The joint-space plant would integrate through a singularity, but the Cartesian model
@@ -290,9 +293,20 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
                 },
             });
         }
-        self.arm
-            .forward_dynamics_given_jacobian(&q, &qd, &pv.j, tau, &pv.f_h)
-            .map_err(|err| LoopFault::Plant { t, err })
+        let m_h = self.human.limb_inertia(t);
+        if m_h == nalgebra::Matrix2::zeros() {
+            let qdd = self
+                .arm
+                .forward_dynamics_given_jacobian(&q, &qd, &pv.j, tau, &pv.f_h)
+                .map_err(|err| LoopFault::Plant { t, err })?;
+            return Ok((qdd, pv.f_h));
+        }
+        let qdd = self
+            .arm
+            .forward_dynamics_with_added_mass(&q, &qd, tau, &pv.f_h, &m_h)
+            .map_err(|err| LoopFault::Plant { t, err })?;
+        let x_ddot = pv.j * qdd + self.arm.jacobian_dot(&q, &qd) * qd;
+        Ok((qdd, pv.f_h - m_h * x_ddot))
     }
 
     /// Evaluate both controllers on measured signals, writing their state rates (when `rates`
@@ -461,7 +475,9 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
             w1_rate,
         )?;
         let tau = c.dist.saturate(io.tau);
-        let qdd = c.plant_accel(t, y, &pv, &tau)?;
+        // Continuous loops have no limb mass (refused in validation: the measured force would
+        // depend on ẍ, an algebraic loop), so the force is pv.f_h.
+        let (qdd, _) = c.plant_accel(t, y, &pv, &tau)?;
         head[0] = y[2];
         head[1] = y[3];
         head[2] = qdd[0];
@@ -584,7 +600,9 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
 
     /// Evaluate the controllers at `(t, y)` without advancing them; returns the snapshot.
     fn observe(&mut self, t: f64, y: &[f64], noisy: bool) -> Result<Snapshot, LoopFault> {
-        let pv = self.core.plant_view(t, y);
+        let mut pv = self.core.plant_view(t, y);
+        // What the sensor reads now, with the command still held (limb mass included).
+        pv.f_h = self.core.plant_accel(t, y, &pv, &self.tau_held)?.1;
         let (mut xm, mut vm, mut fm) = (pv.x, pv.x_dot, pv.f_h + self.core.dist.force_offset(t));
         if noisy {
             let cfg = self.core.dist.cfg;
@@ -617,13 +635,13 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> OdeSystem for SampledLoop<M, H> {
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
         let pv = self.core.plant_view(t, y);
-        let qdd = self.core.plant_accel(t, y, &pv, &self.tau_held)?;
+        let (qdd, f_h) = self.core.plant_accel(t, y, &pv, &self.tau_held)?;
         dy[0] = y[2];
         dy[1] = y[3];
         dy[2] = qdd[0];
         dy[3] = qdd[1];
         let q = self.core.layout.quad;
-        dy[q] = pv.f_h.norm_squared();
+        dy[q] = f_h.norm_squared();
         dy[q + 1] = self.e_sq_held[0];
         dy[q + 2] = self.e_sq_held[1];
         Ok(())

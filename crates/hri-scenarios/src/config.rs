@@ -180,6 +180,10 @@ pub enum HumanConfig {
         /// Interval during which the human lets go (`f_H = 0`), `[start, end]` (s).
         #[serde(default)]
         release_s: Option<[f64; 2]>,
+        /// Diagonal limb mass `M_H` of the full model (3) (kg), engaged with the same onset ramp
+        /// `K_in` as the gains; zero (the default) is model (4). Needs the sampled loop.
+        #[serde(default)]
+        limb_mass_kg: [f64; 2],
     },
     /// Eq. (4) with constant diagonal gains.
     Constant {
@@ -190,6 +194,10 @@ pub enum HumanConfig {
         /// Interval during which the human lets go (`f_H = 0`), `[start, end]` (s).
         #[serde(default)]
         release_s: Option<[f64; 2]>,
+        /// Diagonal limb mass `M_H` of the full model (3) (kg); zero (the default) is model (4).
+        /// Needs the sampled loop.
+        #[serde(default)]
+        limb_mass_kg: [f64; 2],
     },
 }
 

@@ -25,6 +25,7 @@ use std::time::Instant;
 pub struct ConfiguredHuman {
     model: HumanModel,
     release: Option<[f64; 2]>,
+    mass: Vector2<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,6 +46,23 @@ impl HumanLimb<2> for ConfiguredHuman {
             HumanModel::Paper(h) => h.force_static(s),
             HumanModel::Constant(h) => h.force_static(s),
         }
+    }
+
+    /// `M_H` of (3). With the paper's gains the mass engages with the same onset ramp `K_in`
+    /// as the damping and stiffness (the grasp tightens gradually); with constant gains it is
+    /// constant. Zero while the human has let go.
+    #[inline]
+    fn limb_inertia(&self, t: f64) -> nalgebra::Matrix2<f64> {
+        if let Some([a, b]) = self.release {
+            if t >= a && t < b {
+                return nalgebra::Matrix2::zeros();
+            }
+        }
+        let k = match &self.model {
+            HumanModel::Paper(h) => hri_human::onset_ramp(h.gains.ramp_rate_per_s, t),
+            HumanModel::Constant(_) => 1.0,
+        };
+        nalgebra::Matrix2::from_diagonal(&(self.mass * k))
     }
 }
 
@@ -192,6 +210,19 @@ fn check_interval(field: &str, iv: Option<[f64; 2]>) -> Result<(), ScenarioError
     Ok(())
 }
 
+/// The limb mass of model (3): finite, non-negative, and only with the sampled loop.
+fn limb_mass(m: [f64; 2], loop_kind: LoopConfig) -> Result<Vector2<f64>, ScenarioError> {
+    non_negative("human.limb_mass_kg[0]", m[0])?;
+    non_negative("human.limb_mass_kg[1]", m[1])?;
+    if (m[0] > 0.0 || m[1] > 0.0) && matches!(loop_kind, LoopConfig::Continuous) {
+        return Err(invalid(
+            "human.limb_mass_kg",
+            "a limb mass (model (3)) needs simulation.loop.kind = \"sampled\": in the continuous loop the measured force would depend on the acceleration it causes (an algebraic loop)",
+        ));
+    }
+    Ok(Vector2::from(m))
+}
+
 impl Scenario {
     /// Parse and validate a TOML scenario.
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
@@ -318,18 +349,24 @@ impl Scenario {
         }
         // Human.
         let human = match c.human {
-            HumanConfig::Paper { gains, release_s } => {
+            HumanConfig::Paper {
+                gains,
+                release_s,
+                limb_mass_kg,
+            } => {
                 gains.validate().map_err(|e| invalid("human.gains", e))?;
                 check_interval("human.release_s", release_s)?;
                 ConfiguredHuman {
                     model: HumanModel::Paper(SimplifiedLimb::new(gains)),
                     release: release_s,
+                    mass: limb_mass(limb_mass_kg, c.simulation.loop_kind)?,
                 }
             }
             HumanConfig::Constant {
                 damping_n_s_m,
                 stiffness_n_m,
                 release_s,
+                limb_mass_kg,
             } => {
                 let g = hri_human::constant_gains::<2>(&damping_n_s_m, &stiffness_n_m)
                     .map_err(|e| invalid("human", e))?;
@@ -337,6 +374,7 @@ impl Scenario {
                 ConfiguredHuman {
                     model: HumanModel::Constant(SimplifiedLimb::new(g)),
                     release: release_s,
+                    mass: limb_mass(limb_mass_kg, c.simulation.loop_kind)?,
                 }
             }
         };

@@ -88,3 +88,34 @@ fn sampled_loop_validates_its_rates() {
     assert!(r.completed());
     assert_eq!(r.samples, 250);
 }
+
+#[test]
+fn limb_mass_needs_the_sampled_loop_and_changes_the_force() {
+    let mut c = paper_adaptive_config();
+    c.time.t_final_s = 10.0;
+    if let HumanConfig::Paper { limb_mass_kg, .. } = &mut c.human {
+        *limb_mass_kg = [1.0, 1.0];
+    }
+    let e = Scenario::new(c.clone()).unwrap_err().to_string();
+    assert!(
+        e.contains("human.limb_mass_kg") && e.contains("sampled"),
+        "{e}"
+    );
+    c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+    let with_mass = Scenario::new(c.clone()).unwrap().run();
+    assert!(with_mass.completed(), "{:?}", with_mass.failure);
+    if let HumanConfig::Paper { limb_mass_kg, .. } = &mut c.human {
+        *limb_mass_kg = [0.0, 0.0];
+    }
+    let without = Scenario::new(c.clone()).unwrap().run();
+    let (a, b) = (with_mass.metrics.cost_c_n2s, without.metrics.cost_c_n2s);
+    assert!(
+        (a - b).abs() > 1e-3 * b,
+        "a 1 kg limb must change C: {a} vs {b}"
+    );
+    if let HumanConfig::Paper { limb_mass_kg, .. } = &mut c.human {
+        *limb_mass_kg = [-1.0, 0.0];
+    }
+    let e = Scenario::new(c).unwrap_err().to_string();
+    assert!(e.contains("limb_mass_kg[0]"), "{e}");
+}
