@@ -57,7 +57,7 @@ mod lyapunov;
 pub use config::{ConfigError, ControlLaw, InnerInput, InnerLoopConfig, NetworkConfig};
 pub use lyapunov::{LyapunovConstants, lemma1_holds};
 
-use hri_rbf::{RbfNetwork, Width, dot};
+use hri_rbf::{RbfNetwork, Width};
 use nalgebra::SVector;
 
 /// The measured and reference signals the inner loop needs at one instant.
@@ -331,10 +331,12 @@ impl<const N: usize> InnerLoop<N> {
                 *zk = input.select(j, s, &err);
             }
             let h = &mut ws.h[j * sn..(j + 1) * sn];
-            // Lengths are fixed at construction; this cannot fail.
-            let _ = self.net.activations_into(&ws.z, h);
             let w = &w1[j * sn..(j + 1) * sn];
-            nn[j] = dot(w, h);
+            // Lengths are fixed at construction; this cannot fail.
+            nn[j] = self
+                .net
+                .activations_dot_into(&ws.z, h, w)
+                .unwrap_or(f64::NAN);
         }
         // A non-finite weight always makes its axis' output non-finite (inf·h is inf or NaN), so
         // the 2N outputs are checked instead of the N·s weights; the culprit is found only then.

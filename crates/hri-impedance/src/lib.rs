@@ -56,7 +56,7 @@ pub use config::{
     ConfigError, HurwitzGuard, ImpedanceConfig, ImpedanceMode, OuterInput, OuterNetworkConfig,
 };
 
-use hri_rbf::{RbfNetwork, Width, dot};
+use hri_rbf::{RbfNetwork, Width};
 use nalgebra::SVector;
 
 /// The signals the outer loop needs at one instant (all measured or planned, none from a model).
@@ -355,8 +355,9 @@ impl<const N: usize> ImpedanceLoop<N> {
                     }
                     let h = &mut ws.h[j * sn..(j + 1) * sn];
                     // Lengths are fixed at construction; this cannot fail.
-                    let _ = net.activations_into(&ws.z, h);
-                    b_hat[j] = dot(&w2[j * sn..(j + 1) * sn], h);
+                    b_hat[j] = net
+                        .activations_dot_into(&ws.z, h, &w2[j * sn..(j + 1) * sn])
+                        .unwrap_or(f64::NAN);
                 }
                 check_weights(t, state, b_hat.iter().all(|b| b.is_finite()))?;
                 let mut b_r = b_hat;

@@ -348,6 +348,29 @@ impl RbfNetwork {
         Ok(())
     }
 
+    /// The activations into `h` and the output `Ŵᵀh(Z)` of (7).
+    #[inline]
+    pub fn activations_dot_into(
+        &self,
+        z: &[f64],
+        h: &mut [f64],
+        weights: &[f64],
+    ) -> Result<f64, RbfError> {
+        self.check_io(z, h)?;
+        if weights.len() != self.nodes {
+            return Err(RbfError::Length {
+                what: "weights",
+                expected: self.nodes,
+                got: weights.len(),
+            });
+        }
+        match self.diag {
+            Some(d) => self.activations_diagonal(&d, z, h),
+            None => self.activations_direct(z, h),
+        }
+        Ok(dot(weights, h))
+    }
+
     /// The direct evaluation of (6): one squared distance and one exponential per node. Always
     /// available; [`Self::activations_into`] uses it for every layout but the even diagonal one.
     pub fn activations_direct_into(&self, z: &[f64], h: &mut [f64]) -> Result<(), RbfError> {
@@ -414,18 +437,24 @@ impl RbfNetwork {
         let d2: f64 = z.iter().map(|&zk| (zk - c) * (zk - c)).sum();
         let hp = (-d2 * d.inv_w2).exp();
         h[peak] = hp;
-        // d²(c ± Δ) − d²(c) = Δ(±(2qc − 2ΣZ) + qΔ).
+        // log of the first ratios: d²(c ± Δ) − d²(c) = Δ(±(2qc − 2ΣZ) + qΔ). Their product is g,
+        // so one exponential gives both while the exponent is moderate.
         let lin = 2.0 * q * c - 2.0 * sum;
         let qd = q * d.step;
-        let mut v = hp;
-        let mut r = (-d.step * (lin + qd) * d.inv_w2).exp();
+        let e_right = -d.step * (lin + qd) * d.inv_w2;
+        let r_right = e_right.exp();
+        let r_left = if e_right.abs() < 600.0 {
+            d.g / r_right
+        } else {
+            (-d.step * (qd - lin) * d.inv_w2).exp()
+        };
+        let (mut v, mut r) = (hp, r_right);
         for hi in &mut h[peak + 1..] {
             v *= r;
             *hi = v;
             r *= d.g;
         }
-        let mut v = hp;
-        let mut r = (-d.step * (qd - lin) * d.inv_w2).exp();
+        let (mut v, mut r) = (hp, r_left);
         for hi in h[..peak].iter_mut().rev() {
             v *= r;
             *hi = v;
@@ -444,15 +473,7 @@ impl RbfNetwork {
     /// The network output `Ŵᵀ h(Z)` of eq. (7), using `h` as scratch (length `nodes`).
     #[inline]
     pub fn output(&self, weights: &[f64], z: &[f64], h: &mut [f64]) -> Result<f64, RbfError> {
-        if weights.len() != self.nodes {
-            return Err(RbfError::Length {
-                what: "weights",
-                expected: self.nodes,
-                got: weights.len(),
-            });
-        }
-        self.activations_into(z, h)?;
-        Ok(dot(weights, h))
+        self.activations_dot_into(z, h, weights)
     }
 }
 

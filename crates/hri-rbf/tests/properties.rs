@@ -16,6 +16,13 @@ proptest! {
         let mut direct = vec![0.0; nodes];
         net.activations_into(&z, &mut fast).unwrap();
         net.activations_direct_into(&z, &mut direct).unwrap();
+        let w: Vec<f64> = (0..nodes).map(|i| ((i * 7 % 11) as f64 - 5.0) * 0.3).collect();
+        let mut h2 = vec![0.0; nodes];
+        let y = net.activations_dot_into(&z, &mut h2, &w).unwrap();
+        prop_assert_eq!(&h2, &fast);
+        let y_ref: f64 = w.iter().zip(&direct).map(|(a, b)| a * b).sum();
+        let scale: f64 = w.iter().zip(&direct).map(|(a, b)| (a * b).abs()).sum();
+        prop_assert!((y - y_ref).abs() <= 1e-10 * scale + 1e-280, "output {y} vs {y_ref}");
         for i in 0..nodes {
             let (a, b) = (fast[i], direct[i]);
             let ok = if b > 1e-280 { (a - b).abs() <= 1e-10 * b } else { a.abs() <= 1e-280 };
