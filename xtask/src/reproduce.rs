@@ -347,6 +347,26 @@ fn series<'a>(label: &'a str, color: plotters::style::RGBColor, p: Vec<(f64, f64
     }
 }
 
+/// A time-series panel of trace channels: `(legend, colour, channel)` each.
+fn time_panel(
+    r: &ScenarioRun,
+    title: String,
+    y_label: &'static str,
+    lines: &[(&'static str, plotters::style::RGBColor, &str)],
+) -> Panel<'static> {
+    let t = col(r, "t");
+    Panel {
+        title,
+        x_label: "time (s)",
+        y_label,
+        series: lines
+            .iter()
+            .map(|&(label, color, ch)| series(label, color, pts(&t, &col(r, ch))))
+            .collect(),
+        equal_axes: false,
+    }
+}
+
 fn tracking_panels(r: &ScenarioRun, what: &str) -> Vec<Panel<'static>> {
     let t = col(r, "t");
     let (des, act, refn, unit, q) = if what == "pos" {
@@ -403,7 +423,6 @@ fn figures(runs: &[ScenarioRun], out: &Path) -> Result<()> {
                 out.join(format!("{}_{generic}", r.name))
             }
         };
-        let t = col(r, "t");
         if f5 {
             let mut p = tracking_panels(r, "pos");
             p.extend(tracking_panels(r, "vel"));
@@ -433,55 +452,51 @@ fn figures(runs: &[ScenarioRun], out: &Path) -> Result<()> {
         ));
         jobs.push((
             stem("fig3d_model_error", "model_error"),
-            vec![Panel {
-                title: format!("Model-following error e1 = x_m − x ({})", r.name),
-                x_label: "time (s)",
-                y_label: "e1 (m)",
-                series: vec![
-                    series("e1, axis 1", BLUE_, pts(&t, &col(r, "e1_1"))),
-                    series("e1, axis 2", RED_, pts(&t, &col(r, "e1_2"))),
-                    series("‖e1‖", GREEN_, pts(&t, &col(r, "e1_norm"))),
+            vec![time_panel(
+                r,
+                format!("Model-following error e1 = x_m − x ({})", r.name),
+                "e1 (m)",
+                &[
+                    ("e1, axis 1", BLUE_, "e1_1"),
+                    ("e1, axis 2", RED_, "e1_2"),
+                    ("‖e1‖", GREEN_, "e1_norm"),
                 ],
-                equal_axes: false,
-            }],
+            )],
         ));
         jobs.push((
             stem("fig4a_impedance", "impedance"),
             vec![
-                Panel {
-                    title: format!("Damping B_r ({})", r.name),
-                    x_label: "time (s)",
-                    y_label: "B_r (N·s/(m·kg))",
-                    series: vec![
-                        series("B_r, axis 1", BLUE_, pts(&t, &col(r, "b_r1"))),
-                        series("B_r, axis 2", RED_, pts(&t, &col(r, "b_r2"))),
+                time_panel(
+                    r,
+                    format!("Damping B_r ({})", r.name),
+                    "B_r (N·s/(m·kg))",
+                    &[
+                        ("B_r, axis 1", BLUE_, "b_r1"),
+                        ("B_r, axis 2", RED_, "b_r2"),
                     ],
-                    equal_axes: false,
-                },
-                Panel {
-                    title: format!("Stiffness K_r = (B_r/2)² ({})", r.name),
-                    x_label: "time (s)",
-                    y_label: "K_r (N/(m·kg))",
-                    series: vec![
-                        series("K_r, axis 1", BLUE_, pts(&t, &col(r, "k_r1"))),
-                        series("K_r, axis 2", RED_, pts(&t, &col(r, "k_r2"))),
+                ),
+                time_panel(
+                    r,
+                    format!("Stiffness K_r = (B_r/2)² ({})", r.name),
+                    "K_r (N/(m·kg))",
+                    &[
+                        ("K_r, axis 1", BLUE_, "k_r1"),
+                        ("K_r, axis 2", RED_, "k_r2"),
                     ],
-                    equal_axes: false,
-                },
+                ),
             ],
         ));
         jobs.push((
             stem("fig4b_force", "force"),
-            vec![Panel {
-                title: format!("Human force f_H ({})", r.name),
-                x_label: "time (s)",
-                y_label: "f_H (N)",
-                series: vec![
-                    series("f_H, axis 1", BLUE_, pts(&t, &col(r, "f_h1"))),
-                    series("f_H, axis 2", RED_, pts(&t, &col(r, "f_h2"))),
+            vec![time_panel(
+                r,
+                format!("Human force f_H ({})", r.name),
+                "f_H (N)",
+                &[
+                    ("f_H, axis 1", BLUE_, "f_h1"),
+                    ("f_H, axis 2", RED_, "f_h2"),
                 ],
-                equal_axes: false,
-            }],
+            )],
         ));
     }
     if let (Some(a), Some(f)) = (adaptive, fixed) {

@@ -201,8 +201,7 @@ pub trait Manipulator<const N: usize> {
         tau_cartesian: &SVector<f64, N>,
         f_ext: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, KinematicsError> {
-        let j = self.jacobian(q);
-        self.forward_dynamics_joint(q, qd, &(j.transpose() * (tau_cartesian + f_ext)))
+        self.forward_dynamics_given_jacobian(q, qd, &self.jacobian(q), tau_cartesian, f_ext)
     }
 
     /// [`Self::forward_dynamics`] with the Jacobian at `q` already computed (e.g. by

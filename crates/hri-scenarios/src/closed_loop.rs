@@ -309,9 +309,8 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         Ok((qdd, pv.f_h - m_h * x_ddot))
     }
 
-    /// Evaluate both controllers on measured signals, writing their state rates (when `rates`
-    /// are given as `(outer_rate, w1_rate)`), or stepping them by Euler over `dt` (when the
-    /// states are given mutably through `step`).
+    /// Evaluate both controllers on measured signals (outer loop first: it produces `x_m` for the
+    /// inner loop) and write their state rates into `outer_rate` and `w1_rate`.
     #[allow(clippy::too_many_arguments)]
     #[inline]
     fn controllers(
