@@ -163,6 +163,9 @@ impl OuterWorkspace {
     }
 }
 
+// One value per loop, built once and never moved on a hot path: boxing the network would only
+// add an indirection to every evaluation.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 enum Mode<const N: usize> {
     Adaptive {

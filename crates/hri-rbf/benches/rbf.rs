@@ -33,6 +33,22 @@ fn bench(c: &mut Criterion) {
             dot(black_box(&w), &h)
         })
     });
+    // The fused path the controllers use: activations and Ŵᵀh in one pass.
+    c.bench_function("rbf_activations_dot_dim6_s20", |b| {
+        b.iter(|| {
+            net.activations_dot_into(black_box(&z), &mut h, black_box(&w))
+                .unwrap()
+        })
+    });
+    // Inputs far outside the centres (the outer loop's f_H): the peak is an end node and one
+    // walk covers all s nodes.
+    let z_far = [3.0, 2.5, 4.0, 3.5, 5.0, 2.0];
+    c.bench_function("rbf_activations_dot_dim6_s20_edge", |b| {
+        b.iter(|| {
+            net.activations_dot_into(black_box(&z_far), &mut h, black_box(&w))
+                .unwrap()
+        })
+    });
 }
 
 criterion_group!(benches, bench);

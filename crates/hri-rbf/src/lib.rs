@@ -150,8 +150,16 @@ pub struct RbfNetwork {
 struct DiagonalFast {
     lo: f64,
     step: f64,
+    /// `1/Δ` and `1/q`, so that locating the peak needs no division.
+    inv_step: f64,
+    inv_q: f64,
     inv_w2: f64,
+    /// `g = exp(a)` with `a = −2qΔ²/ρ²`, and `g³ = exp(3a)`, `g⁴ = exp(4a)`, `g⁵ = exp(5a)` (each
+    /// from its own exponential, not by repeated products) for the two-chain walk.
     g: f64,
+    g3: f64,
+    g4: f64,
+    g5: f64,
 }
 
 fn check_positive(field: &'static str, value: f64) -> Result<(), RbfError> {
@@ -221,12 +229,20 @@ impl RbfNetwork {
         let inv_width_sq = widths(&width, nodes)?;
         let step = (hi - lo) / (nodes - 1) as f64;
         let diag = match width {
-            Width::Shared(_) => Some(DiagonalFast {
-                lo,
-                step,
-                inv_w2: inv_width_sq[0],
-                g: (-2.0 * dim as f64 * step * step * inv_width_sq[0]).exp(),
-            }),
+            Width::Shared(_) => {
+                let a = -2.0 * dim as f64 * step * step * inv_width_sq[0];
+                Some(DiagonalFast {
+                    lo,
+                    step,
+                    inv_step: 1.0 / step,
+                    inv_q: 1.0 / dim as f64,
+                    inv_w2: inv_width_sq[0],
+                    g: a.exp(),
+                    g3: (3.0 * a).exp(),
+                    g4: (4.0 * a).exp(),
+                    g5: (5.0 * a).exp(),
+                })
+            }
             Width::PerNode(_) => None,
         };
         Ok(Self {
@@ -342,7 +358,9 @@ impl RbfNetwork {
     pub fn activations_into(&self, z: &[f64], h: &mut [f64]) -> Result<(), RbfError> {
         self.check_io(z, h)?;
         match self.diag {
-            Some(d) => self.activations_diagonal(&d, z, h),
+            Some(d) => {
+                self.activations_diagonal::<false>(&d, z, h, &[]);
+            }
             None => self.activations_direct(z, h),
         }
         Ok(())
@@ -365,10 +383,12 @@ impl RbfNetwork {
             });
         }
         match self.diag {
-            Some(d) => self.activations_diagonal(&d, z, h),
-            None => self.activations_direct(z, h),
+            Some(d) => Ok(self.activations_diagonal::<true>(&d, z, h, weights)),
+            None => {
+                self.activations_direct(z, h);
+                Ok(dot(weights, h))
+            }
         }
-        Ok(dot(weights, h))
     }
 
     /// The direct evaluation of (6): one squared distance and one exponential per node. Always
@@ -413,30 +433,41 @@ impl RbfNetwork {
         }
     }
 
-    /// The recurrence of [`DiagonalFast`]: `h_{i±1} = h_i r`, `r ← r g`, from the peak outward.
+    /// The recurrence of [`DiagonalFast`] from the peak outward; with `DOT`, also `Σ w_i h_i`.
+    ///
+    /// Latency, not arithmetic, bounds this kernel at the paper's sizes, so every serial chain is
+    /// kept short: the input sums use two accumulators, the peak is located without a division
+    /// or a libm `round`, both walks advance two interleaved chains (see [`walk`]), and the output
+    /// is accumulated inside the walks instead of by a serial pass afterwards.
     #[inline]
-    fn activations_diagonal(&self, d: &DiagonalFast, z: &[f64], h: &mut [f64]) {
+    fn activations_diagonal<const DOT: bool>(
+        &self,
+        d: &DiagonalFast,
+        z: &[f64],
+        h: &mut [f64],
+        w: &[f64],
+    ) -> f64 {
         let n = self.nodes;
         let q = self.dim as f64;
-        let sum: f64 = z.iter().sum();
+        let sum = sum2(z.iter().copied());
         if !sum.is_finite() {
             h.fill(f64::NAN);
-            return;
+            return f64::NAN;
         }
-        // The node nearest the minimum of the quadratic, c* = ΣZ/q.
-        let pos = ((sum / q - d.lo) / d.step).round();
-        let peak = if pos <= 0.0 {
+        // The node nearest the minimum of the quadratic, c* = ΣZ/q (ties may go either way: both
+        // neighbours of a tie are equally large, so every ratio of the walk stays ≤ 1).
+        let u = (sum * d.inv_q - d.lo) * d.inv_step;
+        let peak = if !(u > 0.0) {
             0
-        } else if pos >= (n - 1) as f64 {
+        } else if u >= (n - 1) as f64 {
             n - 1
         } else {
-            pos as usize
+            ((u + 0.5) as usize).min(n - 1)
         };
         let c = d.lo + peak as f64 * d.step;
         // The peak itself by the exact (cancellation-free) distance.
-        let d2: f64 = z.iter().map(|&zk| (zk - c) * (zk - c)).sum();
+        let d2 = sum2(z.iter().map(|&zk| (zk - c) * (zk - c)));
         let hp = (-d2 * d.inv_w2).exp();
-        h[peak] = hp;
         // log of the first ratios: d²(c ± Δ) − d²(c) = Δ(±(2qc − 2ΣZ) + qΔ). Their product is g,
         // so one exponential gives both while the exponent is moderate.
         let lin = 2.0 * q * c - 2.0 * sum;
@@ -448,20 +479,22 @@ impl RbfNetwork {
         } else {
             (-d.step * (qd - lin) * d.inv_w2).exp()
         };
-        let (mut v, mut r) = (hp, r_right);
-        for hi in &mut h[peak + 1..] {
-            v *= r;
-            *hi = v;
-            r *= d.g;
-        }
-        let (mut v, mut r) = (hp, r_left);
-        for hi in h[..peak].iter_mut().rev() {
-            v *= r;
-            *hi = v;
-            r *= d.g;
+        let (left, rest) = h.split_at_mut(peak);
+        let (hpk, right) = rest.split_at_mut(1);
+        hpk[0] = hp;
+        let (w_left, w_right, w_peak) = if DOT {
+            (&w[..peak], &w[peak + 1..], w[peak])
+        } else {
+            (&w[..0], &w[..0], 0.0)
+        };
+        let acc_r = walk::<DOT, false>(right, w_right, hp, r_right, d);
+        let acc_l = walk::<DOT, true>(left, w_left, hp, r_left, d);
+        if DOT {
+            w_peak * hp + (acc_r + acc_l)
+        } else {
+            0.0
         }
     }
-
     /// Allocating convenience: the activations `h(Z)` as a new vector.
     #[must_use = "the activations are returned, not stored"]
     pub fn activations(&self, z: &[f64]) -> Result<Vec<f64>, RbfError> {
@@ -481,6 +514,79 @@ impl RbfNetwork {
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// A sum with two interleaved accumulators (half the dependency chain of a serial sum).
+#[inline(always)]
+fn sum2(mut it: impl Iterator<Item = f64>) -> f64 {
+    let (mut a, mut b) = (0.0, 0.0);
+    loop {
+        match (it.next(), it.next()) {
+            (Some(x), Some(y)) => {
+                a += x;
+                b += y;
+            }
+            (Some(x), None) => {
+                a += x;
+                break;
+            }
+            _ => break,
+        }
+    }
+    a + b
+}
+
+/// One side of the diagonal recurrence: `out[k] = v0 Π_{i=0..k} r gⁱ` (`out` in walking order,
+/// reversed in memory when `REV`), returning `Σ w_k out[k]` when `DOT`.
+///
+/// Two interleaved chains halve the serial latency: `out[k+2] = out[k] · P_k` with
+/// `P_k = r_{k+1} r_{k+2} = r² g^{2k+3}` and `P_{k+2} = P_k g⁴`. Every factor is at most 1 when
+/// walking away from the peak, so nothing can overflow.
+#[inline(always)]
+fn walk<const DOT: bool, const REV: bool>(
+    out: &mut [f64],
+    w: &[f64],
+    v0: f64,
+    r: f64,
+    d: &DiagonalFast,
+) -> f64 {
+    let m = out.len();
+    if m == 0 {
+        return 0.0;
+    }
+    let idx = |k: usize| if REV { m - 1 - k } else { k };
+    let wk = |k: usize| if DOT { w[idx(k)] } else { 0.0 };
+    let mut a = v0 * r;
+    out[idx(0)] = a;
+    let mut acc_a = wk(0) * a;
+    if m == 1 {
+        return acc_a;
+    }
+    let mut b = a * (r * d.g);
+    out[idx(1)] = b;
+    let mut acc_b = wk(1) * b;
+    let r2 = r * r;
+    let (mut pa, mut pb) = (r2 * d.g3, r2 * d.g5);
+    let mut k = 2;
+    while k + 1 < m {
+        a *= pa;
+        b *= pb;
+        out[idx(k)] = a;
+        out[idx(k + 1)] = b;
+        if DOT {
+            acc_a += wk(k) * a;
+            acc_b += wk(k + 1) * b;
+        }
+        pa *= d.g4;
+        pb *= d.g4;
+        k += 2;
+    }
+    if k < m {
+        a *= pa;
+        out[idx(k)] = a;
+        acc_a += wk(k) * a;
+    }
+    acc_a + acc_b
 }
 
 fn check_dim(dim: usize) -> Result<(), RbfError> {
