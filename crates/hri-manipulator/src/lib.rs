@@ -205,7 +205,9 @@ pub trait Manipulator<const N: usize> {
     }
 
     /// [`Self::forward_dynamics`] with the Jacobian at `q` already computed (e.g. by
-    /// [`Self::kinematics`]), to avoid computing it twice in a simulation step.
+    /// [`Self::kinematics`]), to avoid computing it twice in a simulation step. `j` must be the
+    /// Jacobian at `q`: implementations may read configuration-dependent terms from it (the
+    /// two-link arm takes all of its trigonometry from `j`).
     fn forward_dynamics_given_jacobian(
         &self,
         q: &SVector<f64, N>,

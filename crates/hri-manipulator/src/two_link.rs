@@ -269,10 +269,52 @@ impl Manipulator<2> for TwoLinkArm {
         qd: &Vector2<f64>,
         tau_joint: &Vector2<f64>,
     ) -> Result<Vector2<f64>, KinematicsError> {
-        // M̄, C̄ and Ḡ with the trigonometry computed once; solved in closed form (2 × 2).
-        let (s2, c2) = q[1].sin_cos();
-        let c1 = q[0].cos();
-        let c12 = (q[0] + q[1]).cos();
+        let (s1, c1) = q[0].sin_cos();
+        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        self.joint_accel_from_trig([s1, c1, s12, c12], qd, tau_joint)
+    }
+
+    /// The Jacobian holds `l1 c1 + l2 c12`, `l2 c12`, `−l1 s1 − l2 s12` and `−l2 s12`, so the
+    /// trigonometry of the dynamics is read off it instead of being recomputed (the closed loop
+    /// calls this with the `J` of [`Manipulator::kinematics`] at the same `q`, as the trait
+    /// requires; a debug build checks that).
+    fn forward_dynamics_given_jacobian(
+        &self,
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        j: &Matrix2<f64>,
+        tau_cartesian: &Vector2<f64>,
+        f_ext: &Vector2<f64>,
+    ) -> Result<Vector2<f64>, KinematicsError> {
+        debug_assert!(
+            (j - self.jacobian(q)).abs().max() <= 1e-12 * (self.l1 + self.l2),
+            "forward_dynamics_given_jacobian: `j` is not the Jacobian at `q`"
+        );
+        let (l1, l2) = (self.l1, self.l2);
+        let s12 = -j[(0, 1)] / l2;
+        let c12 = j[(1, 1)] / l2;
+        let s1 = (j[(0, 1)] - j[(0, 0)]) / l1;
+        let c1 = (j[(1, 0)] - j[(1, 1)]) / l1;
+        self.joint_accel_from_trig(
+            [s1, c1, s12, c12],
+            qd,
+            &(j.transpose() * (tau_cartesian + f_ext)),
+        )
+    }
+}
+
+impl TwoLinkArm {
+    /// `q̈ = M̄⁻¹(τ̄ − C̄ q̇ − Ḡ)` in closed form (2 × 2) from `[sin q1, cos q1, sin q12, cos q12]`
+    /// (`q12 = q1 + q2`); `sin q2`, `cos q2` follow by the difference formulas.
+    #[inline]
+    fn joint_accel_from_trig(
+        &self,
+        [s1, c1, s12, c12]: [f64; 4],
+        qd: &Vector2<f64>,
+        tau_joint: &Vector2<f64>,
+    ) -> Result<Vector2<f64>, KinematicsError> {
+        let s2 = s12 * c1 - c12 * s1;
+        let c2 = c12 * c1 + s12 * s1;
         let (m1, m2, l1, lc1, lc2, i1, i2) = (
             self.m1, self.m2, self.l1, self.lc1, self.lc2, self.i1, self.i2,
         );

@@ -85,6 +85,12 @@ proptest! {
         let qdd_ref = arm.joint_inertia(&q).cholesky().unwrap().solve(&rhs);
         let qdd = arm.forward_dynamics_joint(&q, &qd, &tau).unwrap();
         prop_assert!((qdd - qdd_ref).norm() <= 1e-10 * (1.0 + qdd_ref.norm()));
+        // The path that reads its trigonometry off J agrees with the one computing it from q.
+        let f = Vector2::new(0.3 * tau[1], -0.2 * tau[0]);
+        let jt_tau = j.transpose() * (tau + f);
+        let via_q = arm.forward_dynamics_joint(&q, &qd, &jt_tau).unwrap();
+        let via_j = arm.forward_dynamics_given_jacobian(&q, &qd, &j, &tau, &f).unwrap();
+        prop_assert!((via_j - via_q).norm() <= 1e-12 * (1.0 + via_q.norm()), "{via_j} vs {via_q}");
     }
 
     #[test]

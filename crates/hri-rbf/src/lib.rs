@@ -537,7 +537,8 @@ fn sum2(mut it: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// One side of the diagonal recurrence: `out[k] = v0 Π_{i=0..k} r gⁱ` (`out` in walking order,
-/// reversed in memory when `REV`), returning `Σ w_k out[k]` when `DOT`.
+/// reversed in memory when `REV`), returning `Σ w_k out[k]` when `DOT` (`w` is ignored
+/// otherwise).
 ///
 /// Two interleaved chains halve the serial latency: `out[k+2] = out[k] · P_k` with
 /// `P_k = r_{k+1} r_{k+2} = r² g^{2k+3}` and `P_{k+2} = P_k g⁴`. Every factor is at most 1 when
@@ -551,42 +552,122 @@ fn walk<const DOT: bool, const REV: bool>(
     d: &DiagonalFast,
 ) -> f64 {
     let m = out.len();
-    if m == 0 {
+    if m < 2 {
+        if m == 1 {
+            out[0] = v0 * r;
+            return if DOT { w[0] * out[0] } else { 0.0 };
+        }
         return 0.0;
     }
-    let idx = |k: usize| if REV { m - 1 - k } else { k };
-    let wk = |k: usize| if DOT { w[idx(k)] } else { 0.0 };
-    let mut a = v0 * r;
-    out[idx(0)] = a;
-    let mut acc_a = wk(0) * a;
-    if m == 1 {
-        return acc_a;
-    }
-    let mut b = a * (r * d.g);
-    out[idx(1)] = b;
-    let mut acc_b = wk(1) * b;
+    // The first two nodes in walking order, then the rest in pairs (walking order within each).
+    let (first, rest, w_first, w_rest) = if REV {
+        let (rest, first) = out.split_at_mut(m - 2);
+        let (w_rest, w_first) = if DOT { w.split_at(m - 2) } else { (w, w) };
+        (first, rest, w_first, w_rest)
+    } else {
+        let (first, rest) = out.split_at_mut(2);
+        let (w_first, w_rest) = if DOT { w.split_at(2) } else { (w, w) };
+        (first, rest, w_first, w_rest)
+    };
+    let (i0, i1) = if REV { (1, 0) } else { (0, 1) };
+    let a = v0 * r;
+    let b = a * (r * d.g);
+    first[i0] = a;
+    first[i1] = b;
+    let (acc_a, acc_b) = if DOT {
+        (w_first[i0] * a, w_first[i1] * b)
+    } else {
+        (0.0, 0.0)
+    };
     let r2 = r * r;
-    let (mut pa, mut pb) = (r2 * d.g3, r2 * d.g5);
-    let mut k = 2;
-    while k + 1 < m {
-        a *= pa;
-        b *= pb;
-        out[idx(k)] = a;
-        out[idx(k + 1)] = b;
-        if DOT {
-            acc_a += wk(k) * a;
-            acc_b += wk(k + 1) * b;
+    let st = Chains {
+        a,
+        b,
+        pa: r2 * d.g3,
+        pb: r2 * d.g5,
+        acc_a,
+        acc_b,
+        g4: d.g4,
+    };
+    let zeros = std::iter::repeat((0.0, 0.0));
+    if REV {
+        let mut pairs = rest.rchunks_exact_mut(2);
+        let st = if DOT {
+            st.run::<true>(
+                pairs.by_ref(),
+                w_rest.rchunks_exact(2).map(|c| (c[1], c[0])),
+                true,
+            )
+        } else {
+            st.run::<false>(pairs.by_ref(), zeros, true)
+        };
+        st.finish::<DOT>(pairs.into_remainder().first_mut(), w_rest.first())
+    } else {
+        let mut pairs = rest.chunks_exact_mut(2);
+        let st = if DOT {
+            st.run::<true>(
+                pairs.by_ref(),
+                w_rest.chunks_exact(2).map(|c| (c[0], c[1])),
+                false,
+            )
+        } else {
+            st.run::<false>(pairs.by_ref(), zeros, false)
+        };
+        st.finish::<DOT>(pairs.into_remainder().first_mut(), w_rest.last())
+    }
+}
+
+/// The state of the two interleaved chains of [`walk`].
+struct Chains {
+    a: f64,
+    b: f64,
+    pa: f64,
+    pb: f64,
+    acc_a: f64,
+    acc_b: f64,
+    g4: f64,
+}
+
+impl Chains {
+    /// Advance both chains over `pairs` (each a 2-slice, reversed in memory when `rev`), with
+    /// the matching weight pairs in walking order.
+    #[inline(always)]
+    fn run<'a, const DOT: bool>(
+        mut self,
+        pairs: impl Iterator<Item = &'a mut [f64]>,
+        weights: impl Iterator<Item = (f64, f64)>,
+        rev: bool,
+    ) -> Self {
+        let (i0, i1) = if rev { (1, 0) } else { (0, 1) };
+        for (c, (wa, wb)) in pairs.zip(weights) {
+            self.a *= self.pa;
+            self.b *= self.pb;
+            c[i0] = self.a;
+            c[i1] = self.b;
+            if DOT {
+                self.acc_a += wa * self.a;
+                self.acc_b += wb * self.b;
+            }
+            self.pa *= self.g4;
+            self.pb *= self.g4;
         }
-        pa *= d.g4;
-        pb *= d.g4;
-        k += 2;
+        self
     }
-    if k < m {
-        a *= pa;
-        out[idx(k)] = a;
-        acc_a += wk(k) * a;
+
+    /// The odd last node, if any, and the output.
+    #[inline(always)]
+    fn finish<const DOT: bool>(mut self, last: Option<&mut f64>, w_last: Option<&f64>) -> f64 {
+        if let Some(o) = last {
+            self.a *= self.pa;
+            *o = self.a;
+            if DOT {
+                if let Some(&wl) = w_last {
+                    self.acc_a += wl * self.a;
+                }
+            }
+        }
+        self.acc_a + self.acc_b
     }
-    acc_a + acc_b
 }
 
 fn check_dim(dim: usize) -> Result<(), RbfError> {

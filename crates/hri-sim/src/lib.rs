@@ -300,6 +300,10 @@ pub(crate) fn check_finite<F: fmt::Debug + fmt::Display>(
     t: f64,
     y: &[f64],
 ) -> Result<(), SimError<F>> {
+    // A branch-free (vectorisable) scan first, the culprit only on a fault.
+    if !y.iter().fold(false, |bad, v| bad | !v.is_finite()) {
+        return Ok(());
+    }
     match y.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(index) => Err(SimError::NonFinite {

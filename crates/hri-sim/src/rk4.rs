@@ -70,7 +70,6 @@ impl Rk4 {
         if !(self.k1_valid && self.k1_t == t) {
             self.eval(sys, t, y, Stage::K1)?;
         }
-        let dim = y.len();
         for i in 0..n {
             let ti = if i == 0 { t } else { t + i as f64 * h };
             let tn = if i + 1 == n {
@@ -78,20 +77,21 @@ impl Rk4 {
             } else {
                 t + (i + 1) as f64 * h
             };
-            for j in 0..dim {
-                self.tmp[j] = y[j] + 0.5 * h * self.k1[j];
-            }
+            axpy_into(&mut self.tmp, y, 0.5 * h, &self.k1);
             self.eval_tmp(sys, ti + 0.5 * h, Stage::K2)?;
-            for j in 0..dim {
-                self.tmp[j] = y[j] + 0.5 * h * self.k2[j];
-            }
+            axpy_into(&mut self.tmp, y, 0.5 * h, &self.k2);
             self.eval_tmp(sys, ti + 0.5 * h, Stage::K3)?;
-            for j in 0..dim {
-                self.tmp[j] = y[j] + h * self.k3[j];
-            }
+            axpy_into(&mut self.tmp, y, h, &self.k3);
             self.eval_tmp(sys, tn, Stage::K4)?;
-            for j in 0..dim {
-                y[j] += h / 6.0 * (self.k1[j] + 2.0 * (self.k2[j] + self.k3[j]) + self.k4[j]);
+            let h6 = h / 6.0;
+            for ((((yj, &a), &b), &c), &d) in y
+                .iter_mut()
+                .zip(&self.k1)
+                .zip(&self.k2)
+                .zip(&self.k3)
+                .zip(&self.k4)
+            {
+                *yj += h6 * (a + 2.0 * (b + c) + d);
             }
             check_finite(tn, y)?;
             self.stats.accepted += 1;
@@ -137,6 +137,14 @@ impl Rk4 {
         let r = self.eval(sys, t, &tmp, stage);
         self.tmp = tmp;
         r
+    }
+}
+
+/// `out = y + a k`, element-wise (zipped, so the compiler drops the bounds checks and vectorises).
+#[inline]
+fn axpy_into(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
+    for ((o, &yi), &ki) in out.iter_mut().zip(y).zip(k) {
+        *o = yi + a * ki;
     }
 }
 
