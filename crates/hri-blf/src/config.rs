@@ -94,24 +94,40 @@ impl InnerInput {
         InnerInput::Es,
     ];
 
+    /// Where this signal sits in the per-axis table built by `axis_table` (its declaration
+    /// order), so that assembling `Z1` is an indexed gather instead of a `match` per component.
     #[inline]
-    pub(crate) fn select<const N: usize>(
-        self,
-        j: usize,
-        s: &InnerSignals<N>,
-        e: &ErrorSignals<N>,
-    ) -> f64 {
+    pub(crate) fn slot(self) -> u8 {
         match self {
-            InnerInput::E1 => e.e1[j],
-            InnerInput::E2 => e.e2[j],
-            InnerInput::E1Dot => e.e1_dot[j],
-            InnerInput::XrDot => e.xr_dot[j],
-            InnerInput::XrDdot => e.xr_ddot[j],
-            InnerInput::Es => e.es[j],
-            InnerInput::X => s.x[j],
-            InnerInput::XDot => s.x_dot[j],
+            InnerInput::E1 => 0,
+            InnerInput::E2 => 1,
+            InnerInput::E1Dot => 2,
+            InnerInput::XrDot => 3,
+            InnerInput::XrDdot => 4,
+            InnerInput::Es => 5,
+            InnerInput::X => 6,
+            InnerInput::XDot => 7,
         }
     }
+}
+
+/// Every signal an [`InnerInput`] can name, on axis `j`, in [`InnerInput::slot`] order.
+#[inline]
+pub(crate) fn axis_table<const N: usize>(
+    j: usize,
+    s: &InnerSignals<N>,
+    e: &ErrorSignals<N>,
+) -> [f64; 8] {
+    [
+        e.e1[j],
+        e.e2[j],
+        e.e1_dot[j],
+        e.xr_dot[j],
+        e.xr_ddot[j],
+        e.es[j],
+        s.x[j],
+        s.x_dot[j],
+    ]
 }
 
 /// The per-axis RBF network `h1(Z1)` of the inner loop.

@@ -57,7 +57,7 @@ mod lyapunov;
 pub use config::{ConfigError, ControlLaw, InnerInput, InnerLoopConfig, NetworkConfig};
 pub use lyapunov::{LyapunovConstants, lemma1_holds};
 
-use hri_rbf::{RbfNetwork, Width};
+use hri_rbf::{InputSelection, RbfNetwork, Width};
 use nalgebra::SVector;
 
 /// The measured and reference signals the inner loop needs at one instant.
@@ -166,6 +166,8 @@ pub struct InnerLoop<const N: usize> {
     kappa_e: f64,
     net: RbfNetwork,
     inputs: Vec<InnerInput>,
+    /// `inputs` as slots of the per-axis signal table (`config::axis_table`).
+    slots: InputSelection,
     initial_weight: f64,
 }
 
@@ -181,6 +183,7 @@ impl<const N: usize> InnerLoop<N> {
             Width::Shared(config.network.width),
         )
         .map_err(|e| ConfigError::Network(e.to_string()))?;
+        let slots: Vec<u8> = config.network.inputs.iter().map(|i| i.slot()).collect();
         Ok(Self {
             law: config.law,
             k1: v.k1,
@@ -190,6 +193,7 @@ impl<const N: usize> InnerLoop<N> {
             kappa_e: config.kappa_e_m,
             net,
             inputs: config.network.inputs.clone(),
+            slots: InputSelection::new(&slots).map_err(|e| ConfigError::Network(e.to_string()))?,
             initial_weight: config.network.initial_weight,
         })
     }
@@ -327,16 +331,12 @@ impl<const N: usize> InnerLoop<N> {
         let sn = self.net.nodes();
         let mut nn = SVector::<f64, N>::zeros();
         for j in 0..N {
-            for (zk, input) in ws.z.iter_mut().zip(&self.inputs) {
-                *zk = input.select(j, s, &err);
-            }
+            let table = config::axis_table(j, s, &err);
+            let z = self.slots.gather(&table, &mut ws.z);
             let h = &mut ws.h[j * sn..(j + 1) * sn];
             let w = &w1[j * sn..(j + 1) * sn];
             // Lengths are fixed at construction; this cannot fail.
-            nn[j] = self
-                .net
-                .activations_dot_into(&ws.z, h, w)
-                .unwrap_or(f64::NAN);
+            nn[j] = self.net.activations_dot_into(z, h, w).unwrap_or(f64::NAN);
         }
         // A non-finite weight always makes its axis' output non-finite (inf·h is inf or NaN), so
         // the 2N outputs are checked instead of the N·s weights; the culprit is found only then.
@@ -410,6 +410,13 @@ pub struct ErrorSignals<const N: usize> {
 }
 
 fn check_signals<const N: usize>(t: f64, s: &InnerSignals<N>) -> Result<(), InnerFault> {
+    // Fast path: the sum of finite signals is finite unless it overflows, and a NaN or ±∞ makes
+    // it non-finite; only then are the signals scanned one by one (which also clears an
+    // overflow false alarm).
+    let probe = s.x + s.x_dot + s.x_d + s.x_m + s.x_m_dot + s.x_m_ddot + s.f_h;
+    if probe.iter().all(|v| v.is_finite()) {
+        return Ok(());
+    }
     for (signal, v) in [
         ("x", &s.x),
         ("x_dot", &s.x_dot),

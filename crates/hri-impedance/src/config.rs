@@ -96,6 +96,19 @@ impl OuterInput {
         OuterInput::E1Dot,
         OuterInput::FH,
     ];
+
+    /// Position in the per-axis table `[e1, e2 = x_b, ẋ_b, ė1, f_H]` the outer loop gathers
+    /// `Z2` from.
+    #[inline]
+    pub(crate) fn slot(self) -> u8 {
+        match self {
+            OuterInput::E1 => 0,
+            OuterInput::E2 => 1,
+            OuterInput::XbDot => 2,
+            OuterInput::E1Dot => 3,
+            OuterInput::FH => 4,
+        }
+    }
 }
 
 fn paper_inputs() -> Vec<OuterInput> {

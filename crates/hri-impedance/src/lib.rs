@@ -56,7 +56,7 @@ pub use config::{
     ConfigError, HurwitzGuard, ImpedanceConfig, ImpedanceMode, OuterInput, OuterNetworkConfig,
 };
 
-use hri_rbf::{RbfNetwork, Width};
+use hri_rbf::{InputSelection, RbfNetwork, Width};
 use nalgebra::SVector;
 
 /// The signals the outer loop needs at one instant (all measured or planned, none from a model).
@@ -171,6 +171,8 @@ enum Mode<const N: usize> {
     Adaptive {
         net: RbfNetwork,
         inputs: Vec<OuterInput>,
+        /// `inputs` as slots of the per-axis table (`OuterInput::slot`).
+        slots: InputSelection,
         r1: f64,
         r2: f64,
         eta: SVector<f64, N>,
@@ -225,6 +227,10 @@ impl<const N: usize> ImpedanceLoop<N> {
                 )
                 .map_err(|e| ConfigError::Network(e.to_string()))?,
                 inputs: network.inputs.clone(),
+                slots: InputSelection::new(
+                    &network.inputs.iter().map(|i| i.slot()).collect::<Vec<_>>(),
+                )
+                .map_err(|e| ConfigError::Network(e.to_string()))?,
                 r1: *r1,
                 r2: *r2,
                 eta: SVector::from_column_slice(eta),
@@ -275,6 +281,14 @@ impl<const N: usize> ImpedanceLoop<N> {
         match &self.mode {
             Mode::Adaptive { net, .. } => Some(net),
             Mode::Fixed { .. } => None,
+        }
+    }
+
+    /// The signals forming `Z2`, in order (empty in a fixed mode).
+    pub fn inputs(&self) -> &[OuterInput] {
+        match &self.mode {
+            Mode::Adaptive { inputs, .. } => inputs,
+            Mode::Fixed { .. } => &[],
         }
     }
 
@@ -340,26 +354,21 @@ impl<const N: usize> ImpedanceLoop<N> {
         let x_m_dot = s.x_d_dot + x_b_dot;
         let (b_hat, k_r, b_r) = match &self.mode {
             Mode::Fixed { b_r, k_r } => (*b_r, *k_r, *b_r),
-            Mode::Adaptive { net, inputs, .. } => {
+            Mode::Adaptive { net, slots, .. } => {
                 let sn = net.nodes();
                 let w2 = &state[2 * N..];
                 let e1 = x_m - s.x;
                 let e1_dot = x_m_dot - s.x_dot;
                 let mut b_hat = SVector::<f64, N>::zeros();
                 for j in 0..N {
-                    for (zk, inp) in ws.z.iter_mut().zip(inputs) {
-                        *zk = match inp {
-                            OuterInput::E1 => e1[j],
-                            OuterInput::E2 => x_b[j],
-                            OuterInput::XbDot => x_b_dot[j],
-                            OuterInput::E1Dot => e1_dot[j],
-                            OuterInput::FH => s.f_h[j],
-                        };
-                    }
+                    let table = [
+                        e1[j], x_b[j], x_b_dot[j], e1_dot[j], s.f_h[j], 0.0, 0.0, 0.0,
+                    ];
+                    let z = slots.gather(&table, &mut ws.z);
                     let h = &mut ws.h[j * sn..(j + 1) * sn];
                     // Lengths are fixed at construction; this cannot fail.
                     b_hat[j] = net
-                        .activations_dot_into(&ws.z, h, &w2[j * sn..(j + 1) * sn])
+                        .activations_dot_into(z, h, &w2[j * sn..(j + 1) * sn])
                         .unwrap_or(f64::NAN);
                 }
                 check_weights(t, state, b_hat.iter().all(|b| b.is_finite()))?;
@@ -384,7 +393,7 @@ impl<const N: usize> ImpedanceLoop<N> {
                 // A tiny positive B̂_r (activations underflowing for inputs far outside the
                 // centres) can square to K_r = 0, and (33) divides by K_r: treat it as lost.
                 for j in 0..N {
-                    if !(k_r[j] > 0.0 && k_r[j].is_finite()) {
+                    if !(k_r[j] > 0.0 && k_r[j] < f64::INFINITY) {
                         return Err(OuterFault::HurwitzLost {
                             t,
                             axis: j,
@@ -537,6 +546,13 @@ fn check_signals<const N: usize>(
     s: &OuterSignals<N>,
     state: &[f64],
 ) -> Result<(), OuterFault> {
+    // Fast path: a finite sum means every term is finite (NaN and ±∞ propagate); only a
+    // non-finite sum — a bad value or a harmless overflow — scans the terms one by one.
+    let probe = s.x + s.x_dot + s.x_d + s.x_d_dot + s.x_d_ddot + s.f_h;
+    let state_probe = state.iter().take(2 * N).fold(0.0, |a, v| a + v);
+    if probe.iter().all(|v| v.is_finite()) && state_probe.is_finite() {
+        return Ok(());
+    }
     for (signal, v) in [
         ("x", &s.x),
         ("x_dot", &s.x_dot),

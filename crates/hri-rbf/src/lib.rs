@@ -510,6 +510,67 @@ impl RbfNetwork {
     }
 }
 
+/// Which of up to [`InputSelection::MAX`] per-axis signals form a network input `Z`, in order: a
+/// controller fills a fixed table of every signal it can offer and [`InputSelection::gather`]
+/// picks `Z` from it — without a copy when the selection is the table's own prefix (the
+/// paper's orders of `Z1` and `Z2`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InputSelection {
+    slots: Vec<u8>,
+    identity: bool,
+}
+
+impl InputSelection {
+    /// Table size: the most signals a selection can draw from.
+    pub const MAX: usize = 8;
+
+    /// A selection of table slots; every slot must be below [`Self::MAX`], and at least one
+    /// given.
+    pub fn new(slots: &[u8]) -> Result<Self, RbfError> {
+        if slots.is_empty() {
+            return Err(RbfError::TooFew {
+                field: "inputs",
+                min: 1,
+                value: 0,
+            });
+        }
+        if let Some(&bad) = slots.iter().find(|&&s| usize::from(s) >= Self::MAX) {
+            return Err(RbfError::Length {
+                what: "input slot",
+                expected: Self::MAX,
+                got: usize::from(bad),
+            });
+        }
+        Ok(Self {
+            slots: slots.to_vec(),
+            identity: slots.iter().enumerate().all(|(k, &s)| usize::from(s) == k),
+        })
+    }
+
+    /// Number of selected signals (the network's input dimension).
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Never true (a selection has at least one slot); for API symmetry with [`Self::len`].
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+
+    /// `Z = (table[slot_k])_k`, borrowed from `table` when the selection is its prefix, else
+    /// written into `buf` (at least [`Self::len`] long).
+    #[inline]
+    pub fn gather<'a>(&self, table: &'a [f64; Self::MAX], buf: &'a mut [f64]) -> &'a [f64] {
+        if self.identity {
+            return &table[..self.slots.len()];
+        }
+        for (zk, &slot) in buf.iter_mut().zip(&self.slots) {
+            *zk = table[usize::from(slot) & (Self::MAX - 1)];
+        }
+        &buf[..self.slots.len()]
+    }
+}
+
 /// `Σ a_i b_i` over the common length.
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -748,6 +809,22 @@ mod tests {
         assert!(net.activations_into(&[0.0], &mut h).is_err());
         assert!(net.activations_into(&[0.0, 0.0], &mut h[..3]).is_err());
         assert!(net.output(&[1.0; 3], &[0.0, 0.0], &mut h).is_err());
+    }
+
+    #[test]
+    fn input_selection_gathers_in_order_and_borrows_a_prefix() {
+        let table = [10.0, 11.0, 12.0, 13.0, 14.0, 15.0, 16.0, 17.0];
+        let mut buf = [0.0; 8];
+        let id = InputSelection::new(&[0, 1, 2]).unwrap();
+        let z = id.gather(&table, &mut buf);
+        assert_eq!(z, &[10.0, 11.0, 12.0]);
+        assert!(std::ptr::eq(z.as_ptr(), table.as_ptr()), "a prefix is borrowed, not copied");
+        let perm = InputSelection::new(&[7, 0, 3]).unwrap();
+        assert_eq!(perm.gather(&table, &mut buf), &[17.0, 10.0, 13.0]);
+        assert_eq!(perm.len(), 3);
+        assert!(InputSelection::new(&[]).is_err());
+        let e = InputSelection::new(&[1, 8]).unwrap_err();
+        assert!(e.to_string().contains("input slot"), "{e}");
     }
 
     #[test]
