@@ -143,7 +143,10 @@ impl<const N: usize> LimbGains<N> for ConstantGains<N> {
 #[inline]
 pub fn onset_ramp(m_per_s: f64, t: f64) -> f64 {
     let a = m_per_s * t;
-    -(-a * a).exp_m1()
+    let a2 = a * a;
+    // Past a² = 40, exp(−a²) < 4.3e-18 is below half an ulp of 1, so −expm1(−a²) rounds to
+    // exactly 1: the same value without the libm call for all but the first moments.
+    if a2 > 40.0 { 1.0 } else { -(-a2).exp_m1() }
 }
 
 /// The paper's gains (Section 4): `C_H = K_in C_h`, `G_H = K_in G_h` with
@@ -343,6 +346,12 @@ mod tests {
         assert!((onset_ramp(0.3, 1e-4) - 9e-10).abs() < 1e-18);
         assert_eq!(onset_ramp(0.3, 1e6), 1.0);
         assert!((onset_ramp(0.3, 10.0) - (1.0 - (-9.0f64).exp())).abs() < 1e-15);
+        // The saturated branch returns exactly what −expm1(−a²) rounds to, on both sides of it.
+        for i in 0..2000 {
+            let t = 15.0 + i as f64 * 0.01;
+            let a = 0.3 * t;
+            assert_eq!(onset_ramp(0.3, t), -(-a * a).exp_m1(), "t = {t}");
+        }
     }
 
     #[test]

@@ -153,6 +153,8 @@ struct DiagonalFast {
     /// `1/Δ` and `1/q`, so that locating the peak needs no division.
     inv_step: f64,
     inv_q: f64,
+    /// `s − 1` as a float: the last node index.
+    last: f64,
     inv_w2: f64,
     /// `g = exp(a)` with `a = −2qΔ²/ρ²`, and `g³ = exp(3a)`, `g⁴ = exp(4a)`, `g⁵ = exp(5a)` (each
     /// from its own exponential, not by repeated products) for the two-chain walk.
@@ -236,6 +238,7 @@ impl RbfNetwork {
                     step,
                     inv_step: 1.0 / step,
                     inv_q: 1.0 / dim as f64,
+                    last: (nodes - 1) as f64,
                     inv_w2: inv_width_sq[0],
                     g: a.exp(),
                     g3: (3.0 * a).exp(),
@@ -456,15 +459,11 @@ impl RbfNetwork {
         }
         // The node nearest the minimum of the quadratic, c* = ΣZ/q (ties may go either way: both
         // neighbours of a tie are equally large, so every ratio of the walk stays ≤ 1).
-        let u = (sum * d.inv_q - d.lo) * d.inv_step;
-        let peak = if !(u > 0.0) {
-            0
-        } else if u >= (n - 1) as f64 {
-            n - 1
-        } else {
-            ((u + 0.5) as usize).min(n - 1)
-        };
-        let c = d.lo + peak as f64 * d.step;
+        // (Signed conversions: x86-64 converts i64 ↔ f64 in one instruction, usize in several.)
+        let u = ((sum * d.inv_q - d.lo) * d.inv_step).clamp(0.0, d.last);
+        let peak_i = (u + 0.5) as i64;
+        let c = d.lo + peak_i as f64 * d.step;
+        let peak = (peak_i as usize).min(n - 1);
         // The peak itself by the exact (cancellation-free) distance.
         let d2 = sum2(z.iter().map(|&zk| (zk - c) * (zk - c)));
         let hp = (-d2 * d.inv_w2).exp();
@@ -818,7 +817,10 @@ mod tests {
         let id = InputSelection::new(&[0, 1, 2]).unwrap();
         let z = id.gather(&table, &mut buf);
         assert_eq!(z, &[10.0, 11.0, 12.0]);
-        assert!(std::ptr::eq(z.as_ptr(), table.as_ptr()), "a prefix is borrowed, not copied");
+        assert!(
+            std::ptr::eq(z.as_ptr(), table.as_ptr()),
+            "a prefix is borrowed, not copied"
+        );
         let perm = InputSelection::new(&[7, 0, 3]).unwrap();
         assert_eq!(perm.gather(&table, &mut buf), &[17.0, 10.0, 13.0]);
         assert_eq!(perm.len(), 3);
