@@ -145,7 +145,9 @@ pub struct RbfNetwork {
 /// `d_i² = ‖Z‖² − 2c_i ΣZ + q c_i²` is a quadratic in `i`, so `h_{i+1}/h_i` changes by the constant
 /// factor `g = exp(−2qΔ²/ρ²)` from one node to the next. Starting at the node nearest the
 /// minimum (the largest activation) and walking outward, every ratio is at most 1: nothing can
-/// overflow, and only three exponentials are needed per evaluation instead of `s`.
+/// overflow, and only two exponentials are needed per evaluation instead of `s` (the first
+/// ratios to the left and right multiply to `g`, so one exponential gives both while the
+/// exponent is moderate).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct DiagonalFast {
     lo: f64,
@@ -352,7 +354,7 @@ impl RbfNetwork {
 
     /// Activations `h(Z)` of eq. (6) into `h` (length `nodes`), for an input `z` (length `dim`).
     /// Allocation-free. For the paper's layout (even diagonal, one shared width) this uses a
-    /// recurrence with three exponentials instead of `s` (see the `DiagonalFast` notes in the
+    /// recurrence with two exponentials instead of `s` (see the `DiagonalFast` notes in the
     /// source); it agrees with [`Self::activations_direct_into`] to a relative `1e-10` wherever
     /// the activation exceeds `1e-280`, and to an absolute `1e-280` below (tested). A non-finite
     /// input gives meaningless activations (NaN or 0): callers that need a typed fault check their

@@ -64,6 +64,14 @@ fn bench(c: &mut Criterion) {
             black_box((rf.metrics.cost_c_n2s, ra.metrics.cost_c_n2s))
         })
     });
+    // The same study with its two independent scenarios on two threads (rayon::join): the
+    // wall time a user of the 2-core machine sees when running them concurrently.
+    g.bench_function("both_scenarios_rk4_1ms_50s_two_threads", |b| {
+        b.iter(|| {
+            let (rf, ra) = rayon::join(|| f.run(), || a.run());
+            black_box((rf.metrics.cost_c_n2s, ra.metrics.cost_c_n2s))
+        })
+    });
     let mut cfg = paper_adaptive_config();
     cfg.simulation.integrator = IntegratorConfig::Dopri5 {
         rtol: 1e-6,
