@@ -188,6 +188,10 @@ enum Mode<const N: usize> {
 #[derive(Debug, Clone)]
 pub struct ImpedanceLoop<const N: usize> {
     m_r: f64,
+    /// `1/M_r` and `1/(4 M_r)`: (2) and `K_r = B_r²/(4 M_r)` without a division on the hot
+    /// path (exact for the paper's `M_r = 1`).
+    inv_m_r: f64,
+    inv_4m_r: f64,
     mode: Mode<N>,
     guard: HurwitzGuard,
     /// Built from `ImpedanceMode::FixedAtStart` and not yet frozen with [`Self::frozen`].
@@ -239,6 +243,8 @@ impl<const N: usize> ImpedanceLoop<N> {
         };
         Ok(Self {
             m_r: config.m_r_kg,
+            inv_m_r: 1.0 / config.m_r_kg,
+            inv_4m_r: 1.0 / (4.0 * config.m_r_kg),
             mode,
             guard: config.guard,
             awaiting_freeze: matches!(config.mode, ImpedanceMode::FixedAtStart { .. }),
@@ -257,6 +263,8 @@ impl<const N: usize> ImpedanceLoop<N> {
         let out = self.output_impl(t, state, s, &mut ws)?;
         Ok(ImpedanceLoop {
             m_r: self.m_r,
+            inv_m_r: self.inv_m_r,
+            inv_4m_r: self.inv_4m_r,
             mode: Mode::Fixed {
                 b_r: out.b_r,
                 k_r: out.k_r,
@@ -389,11 +397,13 @@ impl<const N: usize> ImpedanceLoop<N> {
                         }
                     }
                 }
-                let k_r = b_r.map(|b| b * b / (4.0 * self.m_r));
+                let k_r = b_r.map(|b| b * b * self.inv_4m_r);
                 // A tiny positive B̂_r (activations underflowing for inputs far outside the
                 // centres) can square to K_r = 0, and (33) divides by K_r: treat it as lost.
+                // (Written as two float compares: `0 < k < ∞` gets lowered to integer
+                // bit-classification code three times longer.)
                 for j in 0..N {
-                    if !(k_r[j] > 0.0 && k_r[j] < f64::INFINITY) {
+                    if (k_r[j] <= 0.0) | (k_r[j] == f64::INFINITY) | k_r[j].is_nan() {
                         return Err(OuterFault::HurwitzLost {
                             t,
                             axis: j,
@@ -404,7 +414,8 @@ impl<const N: usize> ImpedanceLoop<N> {
                 (b_hat, k_r, b_r)
             }
         };
-        let x_b_ddot = (s.f_h - b_r.component_mul(&x_b_dot) - k_r.component_mul(&x_b)) / self.m_r;
+        let x_b_ddot =
+            (s.f_h - b_r.component_mul(&x_b_dot) - k_r.component_mul(&x_b)) * self.inv_m_r;
         Ok(OuterOutput {
             b_r,
             b_hat,
