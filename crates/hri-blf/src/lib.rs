@@ -251,7 +251,7 @@ impl<const N: usize> InnerLoop<N> {
     /// Scratch buffers sized for this controller.
     pub fn workspace(&self) -> InnerWorkspace {
         InnerWorkspace {
-            z: vec![0.0; self.net.dim()],
+            z: vec![0.0; N * self.net.dim()],
             h: vec![0.0; self.weight_len()],
         }
     }
@@ -328,16 +328,23 @@ impl<const N: usize> InnerLoop<N> {
                 (err.e1 / gap, self.kappa_e - e1_norm)
             }
         };
-        let sn = self.net.nodes();
-        let mut nn = SVector::<f64, N>::zeros();
-        for j in 0..N {
-            let table = config::axis_table(j, s, &err);
-            let z = self.slots.gather(&table, &mut ws.z);
-            let h = &mut ws.h[j * sn..(j + 1) * sn];
-            let w = &w1[j * sn..(j + 1) * sn];
-            // Lengths are fixed at construction; this cannot fail.
-            nn[j] = self.net.activations_dot_into(z, h, w).unwrap_or(f64::NAN);
-        }
+        let (sn, dim) = (self.net.nodes(), self.net.dim());
+        // All axes at once, so that their network evaluations can overlap.
+        let tables: [[f64; 8]; N] = std::array::from_fn(|j| config::axis_table(j, s, &err));
+        let mut zbuf = ws.z.chunks_exact_mut(dim);
+        let zs: [&[f64]; N] = std::array::from_fn(|j| {
+            self.slots
+                .gather(&tables[j], zbuf.next().unwrap_or_default())
+        });
+        let mut hbuf = ws.h.chunks_exact_mut(sn);
+        let hs: [&mut [f64]; N] = std::array::from_fn(|_| hbuf.next().unwrap_or_default());
+        let wv: [&[f64]; N] = std::array::from_fn(|j| &w1[j * sn..(j + 1) * sn]);
+        // Lengths are fixed at construction; this cannot fail.
+        let nn = SVector::<f64, N>::from(
+            self.net
+                .activations_dot_many(zs, hs, wv)
+                .unwrap_or([f64::NAN; N]),
+        );
         // A non-finite weight always makes its axis' output non-finite (inf·h is inf or NaN), so
         // the 2N outputs are checked instead of the N·s weights; the culprit is found only then.
         if !nn.iter().all(|v| v.is_finite()) {

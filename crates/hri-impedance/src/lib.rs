@@ -326,7 +326,7 @@ impl<const N: usize> ImpedanceLoop<N> {
 
     /// Scratch buffers sized for this loop.
     pub fn workspace(&self) -> OuterWorkspace {
-        let dim = self.network().map_or(0, |n| n.dim());
+        let dim = N * self.network().map_or(0, |n| n.dim());
         OuterWorkspace {
             z: vec![0.0; dim],
             h: vec![0.0; self.weight_len()],
@@ -367,18 +367,24 @@ impl<const N: usize> ImpedanceLoop<N> {
                 let w2 = &state[2 * N..];
                 let e1 = x_m - s.x;
                 let e1_dot = x_m_dot - s.x_dot;
-                let mut b_hat = SVector::<f64, N>::zeros();
-                for j in 0..N {
-                    let table = [
+                // All axes at once, so that their network evaluations can overlap.
+                let tables: [[f64; 8]; N] = std::array::from_fn(|j| {
+                    [
                         e1[j], x_b[j], x_b_dot[j], e1_dot[j], s.f_h[j], 0.0, 0.0, 0.0,
-                    ];
-                    let z = slots.gather(&table, &mut ws.z);
-                    let h = &mut ws.h[j * sn..(j + 1) * sn];
-                    // Lengths are fixed at construction; this cannot fail.
-                    b_hat[j] = net
-                        .activations_dot_into(z, h, &w2[j * sn..(j + 1) * sn])
-                        .unwrap_or(f64::NAN);
-                }
+                    ]
+                });
+                let mut zbuf = ws.z.chunks_exact_mut(net.dim());
+                let zs: [&[f64]; N] = std::array::from_fn(|j| {
+                    slots.gather(&tables[j], zbuf.next().unwrap_or_default())
+                });
+                let mut hbuf = ws.h.chunks_exact_mut(sn);
+                let hs: [&mut [f64]; N] = std::array::from_fn(|_| hbuf.next().unwrap_or_default());
+                let wv: [&[f64]; N] = std::array::from_fn(|j| &w2[j * sn..(j + 1) * sn]);
+                // Lengths are fixed at construction; this cannot fail.
+                let b_hat = SVector::<f64, N>::from(
+                    net.activations_dot_many(zs, hs, wv)
+                        .unwrap_or([f64::NAN; N]),
+                );
                 check_weights(t, state, b_hat.iter().all(|b| b.is_finite()))?;
                 let mut b_r = b_hat;
                 for j in 0..N {

@@ -452,12 +452,19 @@ impl RbfNetwork {
         h: &mut [f64],
         w: &[f64],
     ) -> f64 {
-        let n = self.nodes;
+        let st = self.diagonal_start(d, z);
+        self.diagonal_walks::<DOT>(d, &st, h, w)
+    }
+
+    /// The per-input setup of the recurrence: the peak node, its activation and the first
+    /// ratios on each side (the two exponentials). Independent across inputs, so
+    /// [`Self::activations_dot_many`] runs it for all inputs before any walk.
+    #[inline(always)]
+    fn diagonal_start(&self, d: &DiagonalFast, z: &[f64]) -> Start {
         let q = self.dim as f64;
         let sum = sum2(z.iter().copied());
         if !sum.is_finite() {
-            h.fill(f64::NAN);
-            return f64::NAN;
+            return Start::NONE;
         }
         // The node nearest the minimum of the quadratic, c* = ΣZ/q (ties may go either way: both
         // neighbours of a tie are equally large, so every ratio of the walk stays ≤ 1).
@@ -465,7 +472,7 @@ impl RbfNetwork {
         let u = ((sum * d.inv_q - d.lo) * d.inv_step).clamp(0.0, d.last);
         let peak_i = (u + 0.5) as i64;
         let c = d.lo + peak_i as f64 * d.step;
-        let peak = (peak_i as usize).min(n - 1);
+        let peak = (peak_i as usize).min(self.nodes - 1);
         // The peak itself by the exact (cancellation-free) distance.
         let d2 = sum2(z.iter().map(|&zk| (zk - c) * (zk - c)));
         let hp = (-d2 * d.inv_w2).exp();
@@ -480,22 +487,89 @@ impl RbfNetwork {
         } else {
             (-d.step * (qd - lin) * d.inv_w2).exp()
         };
+        Start {
+            peak,
+            hp,
+            r_right,
+            r_left,
+        }
+    }
+
+    /// Both walks from the peak of `st` (NaN activations for a non-finite input).
+    #[inline(always)]
+    fn diagonal_walks<const DOT: bool>(
+        &self,
+        d: &DiagonalFast,
+        st: &Start,
+        h: &mut [f64],
+        w: &[f64],
+    ) -> f64 {
+        if st.hp.is_nan() {
+            h.fill(f64::NAN);
+            return f64::NAN;
+        }
+        let peak = st.peak;
         let (left, rest) = h.split_at_mut(peak);
         let (hpk, right) = rest.split_at_mut(1);
-        hpk[0] = hp;
+        hpk[0] = st.hp;
         let (w_left, w_right, w_peak) = if DOT {
             (&w[..peak], &w[peak + 1..], w[peak])
         } else {
             (&w[..0], &w[..0], 0.0)
         };
-        let acc_r = walk::<DOT, false>(right, w_right, hp, r_right, d);
-        let acc_l = walk::<DOT, true>(left, w_left, hp, r_left, d);
+        let acc_r = walk::<DOT, false>(right, w_right, st.hp, st.r_right, d);
+        let acc_l = walk::<DOT, true>(left, w_left, st.hp, st.r_left, d);
         if DOT {
-            w_peak * hp + (acc_r + acc_l)
+            w_peak * st.hp + (acc_r + acc_l)
         } else {
             0.0
         }
     }
+
+    /// [`Self::activations_dot_into`] for `K` independent inputs (one network, `K` weight
+    /// vectors — e.g. a controller's per-axis networks): `h[k] = h(z[k])`, returning
+    /// `(w[k]ᵀ h[k])_k`. The setup of every input (peak location and exponentials) runs before
+    /// any walk, so the processor can overlap the inputs' latencies; the results are identical
+    /// to `K` separate calls.
+    #[inline]
+    pub fn activations_dot_many<const K: usize>(
+        &self,
+        z: [&[f64]; K],
+        h: [&mut [f64]; K],
+        w: [&[f64]; K],
+    ) -> Result<[f64; K], RbfError> {
+        for k in 0..K {
+            self.check_io(z[k], h[k])?;
+            if w[k].len() != self.nodes {
+                return Err(RbfError::Length {
+                    what: "weights",
+                    expected: self.nodes,
+                    got: w[k].len(),
+                });
+            }
+        }
+        let mut out = [0.0; K];
+        match self.diag {
+            Some(d) => {
+                // A plain loop (not `array::from_fn`, whose closure stays out of line).
+                let mut starts = [Start::NONE; K];
+                for (st, zk) in starts.iter_mut().zip(z) {
+                    *st = self.diagonal_start(&d, zk);
+                }
+                for (k, hk) in h.into_iter().enumerate() {
+                    out[k] = self.diagonal_walks::<true>(&d, &starts[k], hk, w[k]);
+                }
+            }
+            None => {
+                for (k, hk) in h.into_iter().enumerate() {
+                    self.activations_direct(z[k], hk);
+                    out[k] = dot(w[k], hk);
+                }
+            }
+        }
+        Ok(out)
+    }
+
     /// Allocating convenience: the activations `h(Z)` as a new vector.
     #[must_use = "the activations are returned, not stored"]
     pub fn activations(&self, z: &[f64]) -> Result<Vec<f64>, RbfError> {
@@ -576,6 +650,26 @@ impl InputSelection {
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The per-input start of the even-diagonal recurrence (see [`RbfNetwork::activations_dot_many`]);
+/// `hp` is NaN for a non-finite input.
+#[derive(Debug, Clone, Copy)]
+struct Start {
+    peak: usize,
+    hp: f64,
+    r_right: f64,
+    r_left: f64,
+}
+
+impl Start {
+    /// The start of a non-finite input: every activation NaN.
+    const NONE: Start = Start {
+        peak: 0,
+        hp: f64::NAN,
+        r_right: f64::NAN,
+        r_left: f64::NAN,
+    };
 }
 
 /// A sum with two interleaved accumulators (half the dependency chain of a serial sum).

@@ -31,6 +31,31 @@ proptest! {
         }
     }
 
+    /// The batched evaluation of several inputs is bit-identical to separate evaluations, on
+    /// both the diagonal fast path and the direct one.
+    #[test]
+    fn batched_inputs_match_separate_calls(
+        dim in 1usize..7, nodes in 2usize..60, rho in 0.2..10.0f64,
+        za in proptest::collection::vec(-5.0..5.0f64, 6), zb in proptest::collection::vec(-50.0..50.0f64, 6),
+        per_node in any::<bool>(),
+    ) {
+        let width = if per_node { Width::PerNode(vec![rho; nodes]) } else { Width::Shared(rho) };
+        let net = RbfNetwork::even_diagonal(dim, nodes, -1.5, 1.5, width).unwrap();
+        let wa: Vec<f64> = (0..nodes).map(|i| (i as f64 * 0.37).sin()).collect();
+        let wb: Vec<f64> = (0..nodes).map(|i| (i as f64 * 0.11).cos()).collect();
+        let (mut ha, mut hb) = (vec![0.0; nodes], vec![0.0; nodes]);
+        let out = net
+            .activations_dot_many([&za[..dim], &zb[..dim]], [&mut ha, &mut hb], [&wa, &wb])
+            .unwrap();
+        let (mut ra, mut rb) = (vec![0.0; nodes], vec![0.0; nodes]);
+        let ya = net.activations_dot_into(&za[..dim], &mut ra, &wa).unwrap();
+        let yb = net.activations_dot_into(&zb[..dim], &mut rb, &wb).unwrap();
+        prop_assert_eq!(out[0].to_bits(), ya.to_bits());
+        prop_assert_eq!(out[1].to_bits(), yb.to_bits());
+        prop_assert_eq!(ha, ra);
+        prop_assert_eq!(hb, rb);
+    }
+
     #[test]
     fn activations_lie_in_unit_interval(
         dim in 1usize..7, nodes in 2usize..30, rho in 0.1..10.0f64,
@@ -107,4 +132,30 @@ fn ls_fit_improves_with_more_nodes() {
         last = fit.rms;
     }
     assert!(last < 2e-3, "final rms {last}");
+}
+
+/// A non-finite input poisons only its own lane of a batch; wrong lengths are errors.
+#[test]
+fn batch_lanes_are_independent_and_lengths_checked() {
+    let net = RbfNetwork::even_diagonal(2, 5, -1.0, 1.0, Width::Shared(1.0)).unwrap();
+    let w = [1.0; 5];
+    let (mut h0, mut h1) = ([0.0; 5], [0.0; 5]);
+    let out = net
+        .activations_dot_many(
+            [&[0.1, 0.2], &[f64::NAN, 0.0]],
+            [&mut h0, &mut h1],
+            [&w, &w],
+        )
+        .unwrap();
+    assert!(out[0].is_finite() && h0.iter().all(|v| v.is_finite()));
+    assert!(out[1].is_nan() && h1.iter().all(|v| v.is_nan()));
+    let mut short = [0.0; 4];
+    assert!(
+        net.activations_dot_many([&[0.0, 0.0]], [&mut short], [&w])
+            .is_err()
+    );
+    assert!(
+        net.activations_dot_many([&[0.0, 0.0]], [&mut h0], [&w[..3]])
+            .is_err()
+    );
 }
