@@ -406,10 +406,10 @@ impl<const N: usize> ImpedanceLoop<N> {
                 let k_r = b_r.map(|b| b * b * self.inv_4m_r);
                 // A tiny positive B̂_r (activations underflowing for inputs far outside the
                 // centres) can square to K_r = 0, and (33) divides by K_r: treat it as lost.
-                // (Written as two float compares: `0 < k < ∞` gets lowered to integer
-                // bit-classification code three times longer.)
+                // (`0 < k < ∞` is written as `k > 0 && 1/k > 0`: the direct form gets folded
+                // into an FP-class test that x86-64 lowers to ~25 integer instructions per axis.)
                 for j in 0..N {
-                    if (k_r[j] <= 0.0) | (k_r[j] == f64::INFINITY) | k_r[j].is_nan() {
+                    if !(k_r[j] > 0.0 && 1.0 / k_r[j] > 0.0) {
                         return Err(OuterFault::HurwitzLost {
                             t,
                             axis: j,
