@@ -289,13 +289,13 @@ impl<const N: usize> InnerLoop<N> {
         self.check_len("w1_rate", w1_rate.len())?;
         let sn = self.net.nodes();
         for j in 0..N {
-            let g = self.gamma[j];
-            let sig = self.sigma[j];
-            let es = out.errors.es[j];
+            // Γ(h e_s − σ Ŵ) as (Γ e_s) h − (Γ σ) Ŵ: three flops per weight instead of four.
+            let b = self.gamma[j] * out.errors.es[j];
+            let c = self.gamma[j] * self.sigma[j];
             let h = &ws.h[j * sn..(j + 1) * sn];
             let w = &w1[j * sn..(j + 1) * sn];
             for ((r, &hi), &wi) in w1_rate[j * sn..(j + 1) * sn].iter_mut().zip(h).zip(w) {
-                *r = g * (hi * es - sig * wi);
+                *r = b * hi - c * wi;
             }
         }
         Ok(out)
@@ -372,15 +372,16 @@ impl<const N: usize> InnerLoop<N> {
         dt: f64,
     ) -> Result<InnerOutput<N>, InnerFault> {
         let out = self.output(t, w1, s, ws)?;
-        // (16) and the Euler update in one pass: Ŵ ← Ŵ + dt Γ (h e_s − σ Ŵ).
+        // (16) and the Euler update in one pass: Ŵ ← Ŵ + dt Γ (h e_s − σ Ŵ), evaluated as
+        // (1 − dt Γ σ) Ŵ + (dt Γ e_s) h (three flops per weight instead of five).
         let sn = self.net.nodes();
         for j in 0..N {
             let g = dt * self.gamma[j];
-            let sig = self.sigma[j];
-            let es = out.errors.es[j];
+            let a = 1.0 - g * self.sigma[j];
+            let b = g * out.errors.es[j];
             let h = &ws.h[j * sn..(j + 1) * sn];
             for (w, &hi) in w1[j * sn..(j + 1) * sn].iter_mut().zip(h) {
-                *w += g * (hi * es - sig * *w);
+                *w = a * *w + b * hi;
             }
         }
         Ok(out)
