@@ -194,6 +194,8 @@ pub struct Core<M, H> {
     pub(crate) arm: M,
     pub(crate) human: H,
     pub(crate) desired: TrajectoryConfig,
+    /// The last `(t, x_d(t))` evaluated (`t` NaN: none yet).
+    desired_at: (f64, Desired),
     pub(crate) inner: InnerLoop<2>,
     pub(crate) outer: ImpedanceLoop<2>,
     pub(crate) iws: InnerWorkspace,
@@ -223,6 +225,15 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         Self {
             arm,
             human,
+            // NaN everywhere, so that even a NaN time matching the empty slot gives NaN x_d.
+            desired_at: (
+                f64::NAN,
+                Desired {
+                    p: Vector2::repeat(f64::NAN),
+                    v: Vector2::repeat(f64::NAN),
+                    a: Vector2::repeat(f64::NAN),
+                },
+            ),
             desired,
             inner,
             outer,
@@ -244,12 +255,17 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
     /// Plant kinematics, the Jacobian, the desired trajectory and the true human force at
     /// `(t, q, q̇)`, each computed once.
     #[inline]
-    fn plant_view(&self, t: f64, y: &[f64]) -> PlantView {
+    fn plant_view(&mut self, t: f64, y: &[f64]) -> PlantView {
         let q = Vector2::new(y[0], y[1]);
         let qd = Vector2::new(y[2], y[3]);
         let (x, j) = self.arm.kinematics(&q);
         let x_dot = j * qd;
-        let d = self.desired.at(t);
+        // `x_d(t)` depends on time only, and RK4 evaluates each time twice (the two middle
+        // stages, and the last stage with the next step's first): reuse the last one.
+        if t.to_bits() != self.desired_at.0.to_bits() {
+            self.desired_at = (t, self.desired.at(t));
+        }
+        let d = self.desired_at.1;
         let f_h = self.human.force(&HumanSignals {
             t,
             x,
