@@ -296,12 +296,21 @@ pub(crate) fn positive(field: &'static str, value: f64) -> Result<(), SimConfigE
     }
 }
 
+/// Non-zero (the sign bit) exactly when `v` is NaN or ±∞: the exponent field is all ones iff
+/// adding one to it carries into bit 63. Integer operations only, so an OR over a slice
+/// vectorises (a `bool` fold over `is_finite` does not).
+#[inline(always)]
+pub(crate) fn nonfinite_flag(v: f64) -> u64 {
+    const EXP: u64 = 0x7FF0_0000_0000_0000;
+    ((v.to_bits() & EXP) + (1 << 52)) & (1 << 63)
+}
+
 pub(crate) fn check_finite<F: fmt::Debug + fmt::Display>(
     t: f64,
     y: &[f64],
 ) -> Result<(), SimError<F>> {
     // A branch-free (vectorisable) scan first, the culprit only on a fault.
-    if !y.iter().fold(false, |bad, v| bad | !v.is_finite()) {
+    if y.iter().fold(0, |acc, &v| acc | nonfinite_flag(v)) == 0 {
         return Ok(());
     }
     match y.iter().position(|v| !v.is_finite()) {

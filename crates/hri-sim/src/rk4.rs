@@ -83,17 +83,20 @@ impl Rk4 {
             self.eval_tmp(sys, ti + 0.5 * h, Stage::K3)?;
             axpy_into(&mut self.tmp, y, h, &self.k3);
             self.eval_tmp(sys, tn, Stage::K4)?;
+            // The update and its finiteness flag in one pass (indexed over equal-length
+            // re-slices, the form LLVM vectorises; bit-identical to the textbook loop).
             let h6 = h / 6.0;
-            for ((((yj, &a), &b), &c), &d) in y
-                .iter_mut()
-                .zip(&self.k1)
-                .zip(&self.k2)
-                .zip(&self.k3)
-                .zip(&self.k4)
-            {
-                *yj += h6 * (a + 2.0 * (b + c) + d);
+            let m = y.len();
+            let (k1, k2, k3, k4) = (&self.k1[..m], &self.k2[..m], &self.k3[..m], &self.k4[..m]);
+            let mut flags = 0u64;
+            for j in 0..m {
+                let v = y[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
+                y[j] = v;
+                flags |= crate::nonfinite_flag(v);
             }
-            check_finite(tn, y)?;
+            if flags != 0 {
+                check_finite(tn, y)?;
+            }
             self.stats.accepted += 1;
             // First stage of the next step, and the evaluation `after_step` may reuse.
             self.k1_valid = false;
@@ -140,11 +143,13 @@ impl Rk4 {
     }
 }
 
-/// `out = y + a k`, element-wise (zipped, so the compiler drops the bounds checks and vectorises).
+/// `out = y + a k`, element-wise (equal-length re-slices: no bounds checks, vectorised).
 #[inline]
 fn axpy_into(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
-    for ((o, &yi), &ki) in out.iter_mut().zip(y).zip(k) {
-        *o = yi + a * ki;
+    let m = out.len().min(y.len()).min(k.len());
+    let (out, y, k) = (&mut out[..m], &y[..m], &k[..m]);
+    for j in 0..m {
+        out[j] = y[j] + a * k[j];
     }
 }
 

@@ -271,3 +271,28 @@ fn full_trace_drops_rows_instead_of_allocating() {
     assert_eq!(t.dropped(), 1);
     assert_eq!(t.rows(), 2);
 }
+
+#[test]
+fn nonfinite_flag_is_set_exactly_for_nan_and_infinities() {
+    let finite = [
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        f64::MAX,
+        f64::MIN,
+        f64::MIN_POSITIVE,
+        5e-324,
+        -5e-324,
+        1e300,
+    ];
+    for v in finite {
+        assert_eq!(nonfinite_flag(v), 0, "{v:e}");
+    }
+    for v in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN] {
+        assert_ne!(nonfinite_flag(v), 0, "{v}");
+    }
+    let e = check_finite::<String>(2.0, &[1.0, f64::NAN, 3.0]).unwrap_err();
+    assert!(matches!(e, SimError::NonFinite { index: 1, .. }), "{e}");
+    assert!(check_finite::<String>(2.0, &[1.0, f64::MAX, -0.0]).is_ok());
+}
