@@ -3,7 +3,7 @@
 //! do not disturb each other) proves it. The allocator is the only unsafe code in the project.
 #![allow(unsafe_code)]
 
-use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals};
+use hri_blf::{InnerLoop, InnerLoopConfig};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
 use hri_sim::{Integrator, OdeSystem, Rk4};
 use nalgebra::Vector2;
@@ -71,15 +71,7 @@ fn controller_steps_do_not_allocate() {
             outer
                 .evaluate(t, &ostate, &os, &mut ows, &mut o_rate)
                 .unwrap();
-            let is = InnerSignals {
-                x,
-                x_dot: os.x_dot,
-                x_d: os.x_d,
-                x_m: oo.x_m,
-                x_m_dot: oo.x_m_dot,
-                x_m_ddot: oo.x_m_ddot,
-                f_h: os.f_h,
-            };
+            let is = hri_scenarios::inner_signals(&os, &oo);
             inner.step(t, &mut w1, &is, &mut iws, 1e-3).unwrap();
             inner.evaluate(t, &w1, &is, &mut iws, &mut w1_rate).unwrap();
         }

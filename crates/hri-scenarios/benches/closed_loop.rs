@@ -11,7 +11,7 @@ use std::time::Duration;
 /// One sampled-data controller step at the paper's sizes: outer loop (reference model +
 /// impedance adaptation) then inner loop (BLF law + weight update), both Euler-stepped at 1 kHz.
 fn controller_step(c: &mut Criterion) {
-    use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals};
+    use hri_blf::{InnerLoop, InnerLoopConfig};
     use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
     use nalgebra::Vector2;
     let inner = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
@@ -31,15 +31,7 @@ fn controller_step(c: &mut Criterion) {
         b.iter(|| {
             let s = black_box(&sig);
             let oo = outer.step(0.0, &mut os, s, &mut ows, 1e-3).unwrap();
-            let is = InnerSignals {
-                x: s.x,
-                x_dot: s.x_dot,
-                x_d: s.x_d,
-                x_m: oo.x_m,
-                x_m_dot: oo.x_m_dot,
-                x_m_ddot: oo.x_m_ddot,
-                f_h: s.f_h,
-            };
+            let is = hri_scenarios::inner_signals(s, &oo);
             inner.step(0.0, &mut w1, &is, &mut iws, 1e-3).unwrap().tau
         })
     });

@@ -4,7 +4,7 @@
 //! Criterion (`cargo xtask bench`) remains the reference for the documented figures.
 //!
 //! `cargo run --release -p hri-scenarios --example min_timing`
-use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals};
+use hri_blf::{InnerLoop, InnerLoopConfig};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
 use hri_sim::OdeSystem;
 use nalgebra::Vector2;
@@ -48,15 +48,7 @@ fn main() {
     stats("controller step (inner + outer)", 400, 2000, || {
         let s = black_box(&sig);
         let oo = outer.step(0.0, &mut os, s, &mut ows, 1e-3).unwrap();
-        let is = InnerSignals {
-            x: s.x,
-            x_dot: s.x_dot,
-            x_d: s.x_d,
-            x_m: oo.x_m,
-            x_m_dot: oo.x_m_dot,
-            x_m_ddot: oo.x_m_ddot,
-            f_h: s.f_h,
-        };
+        let is = hri_scenarios::inner_signals(s, &oo);
         black_box(inner.step(0.0, &mut w1, &is, &mut iws, 1e-3).unwrap().tau);
     });
     let s = hri_scenarios::paper_adaptive();

@@ -3,7 +3,7 @@
 //!
 //! `cargo build --release -p hri-scenarios --example step_loop &&
 //!  valgrind --tool=callgrind target/release/examples/step_loop`
-use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals};
+use hri_blf::{InnerLoop, InnerLoopConfig};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
 use nalgebra::Vector2;
 use std::hint::black_box;
@@ -29,15 +29,7 @@ fn main() {
         };
         let s = black_box(&sig);
         let oo = outer.step(t, &mut os, s, &mut ows, 1e-3).expect("outer");
-        let is = InnerSignals {
-            x: s.x,
-            x_dot: s.x_dot,
-            x_d: s.x_d,
-            x_m: oo.x_m,
-            x_m_dot: oo.x_m_dot,
-            x_m_ddot: oo.x_m_ddot,
-            f_h: s.f_h,
-        };
+        let is = hri_scenarios::inner_signals(s, &oo);
         tau += inner
             .step(t, &mut w1, &is, &mut iws, 1e-3)
             .expect("inner")

@@ -66,6 +66,25 @@ pub const CHANNELS: &[(&str, &str)] = &[
     ("w2_norm", "1"),
 ];
 
+/// The inner loop's signals at one instant from the outer loop's: the same measurements and
+/// plan, with the reference trajectory `x_m, ẋ_m, ẍ_m` the outer loop produced from (2) — the
+/// cascade of Algorithm 1 (outer loop first, then the inner loop tracks its output).
+#[inline]
+pub fn inner_signals<const N: usize>(
+    s: &OuterSignals<N>,
+    oo: &hri_impedance::OuterOutput<N>,
+) -> InnerSignals<N> {
+    InnerSignals {
+        x: s.x,
+        x_dot: s.x_dot,
+        x_d: s.x_d,
+        x_m: oo.x_m,
+        x_m_dot: oo.x_m_dot,
+        x_m_ddot: oo.x_m_ddot,
+        f_h: s.f_h,
+    }
+}
+
 /// Everything observable at one instant (true plant values, and the controller's outputs).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Snapshot {
@@ -341,40 +360,21 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         outer_rate: &mut [f64],
         w1_rate: &mut [f64],
     ) -> Result<(hri_impedance::OuterOutput<2>, hri_blf::InnerOutput<2>), LoopFault> {
+        let os = OuterSignals {
+            x,
+            x_dot,
+            x_d: d.p,
+            x_d_dot: d.v,
+            x_d_ddot: d.a,
+            f_h: f_meas,
+        };
         let oo = self
             .outer
-            .evaluate(
-                t,
-                outer_state,
-                &OuterSignals {
-                    x,
-                    x_dot,
-                    x_d: d.p,
-                    x_d_dot: d.v,
-                    x_d_ddot: d.a,
-                    f_h: f_meas,
-                },
-                &mut self.ows,
-                outer_rate,
-            )
+            .evaluate(t, outer_state, &os, &mut self.ows, outer_rate)
             .map_err(LoopFault::Outer)?;
         let io = self
             .inner
-            .evaluate(
-                t,
-                w1,
-                &InnerSignals {
-                    x,
-                    x_dot,
-                    x_d: d.p,
-                    x_m: oo.x_m,
-                    x_m_dot: oo.x_m_dot,
-                    x_m_ddot: oo.x_m_ddot,
-                    f_h: f_meas,
-                },
-                &mut self.iws,
-                w1_rate,
-            )
+            .evaluate(t, w1, &inner_signals(&os, &oo), &mut self.iws, w1_rate)
             .map_err(LoopFault::Inner)?;
         Ok((oo, io))
     }

@@ -32,7 +32,7 @@ pub mod sweep;
 mod trajectory;
 
 pub use closed_loop::{
-    CHANNELS, ContinuousLoop, Core, LoopFault, SampledLoop, Snapshot, StateLayout,
+    CHANNELS, ContinuousLoop, Core, LoopFault, SampledLoop, Snapshot, StateLayout, inner_signals,
 };
 pub use config::{
     DisturbanceConfig, HumanConfig, InitialConfig, IntegratorConfig, LoopConfig, RobotConfig,
