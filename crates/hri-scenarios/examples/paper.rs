@@ -1,12 +1,26 @@
 //! Run both paper scenarios and print their figures of merit.
 //!
-//! `cargo run --release -p hri-scenarios --example paper [t_final_s]`
+//! `cargo run --release -p hri-scenarios --example paper [t_final_s] [fixed|adaptive]`
+//!
+//! The second argument runs one scenario only (e.g. to profile it under callgrind).
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_final: Option<f64> = std::env::args().nth(1).map(|s| s.parse()).transpose()?;
-    for mut cfg in [
+    let only = std::env::args().nth(2);
+    let all = [
         hri_scenarios::paper_fixed_config(),
         hri_scenarios::paper_adaptive_config(),
-    ] {
+    ];
+    if let Some(o) = only.as_deref()
+        && !matches!(o, "fixed" | "adaptive")
+    {
+        return Err(format!("scenario must be `fixed` or `adaptive`, got `{o}`").into());
+    }
+    for mut cfg in all {
+        if let Some(o) = only.as_deref()
+            && !cfg.name.ends_with(o)
+        {
+            continue;
+        }
         if let Some(t) = t_final {
             cfg.time.t_final_s = t;
         }
