@@ -285,7 +285,9 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
             self.desired_at = (t, self.desired.at(t));
         }
         let d = self.desired_at.1;
-        let f_h = self.human.force(&HumanSignals {
+        // f_0 of (3)/(4): the `− M_H ẍ` part is solved with the plant in `plant_accel` (with
+        // ẍ = 0, `force` would return the same value after evaluating `M_H(t)` for nothing).
+        let f_h = self.human.force_static(&HumanSignals {
             t,
             x,
             x_dot,

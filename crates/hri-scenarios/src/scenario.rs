@@ -58,6 +58,10 @@ impl HumanLimb<2> for ConfiguredHuman {
                 return nalgebra::Matrix2::zeros();
             }
         }
+        // Model (4) (no limb mass, the continuous loop's only case): skip the ramp's expm1.
+        if self.mass == Vector2::zeros() {
+            return nalgebra::Matrix2::zeros();
+        }
         let k = match &self.model {
             HumanModel::Paper(h) => hri_human::onset_ramp(h.gains.ramp_rate_per_s, t),
             HumanModel::Constant(_) => 1.0,
