@@ -38,6 +38,7 @@ mod fit;
 pub use fit::{LeastSquaresFit, fit_least_squares};
 
 use serde::{Deserialize, Serialize};
+use wide::f64x2;
 
 /// Errors of this crate. `Copy`, so a real-time caller can return them.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -730,99 +731,99 @@ fn walk<const DOT: bool, const REV: bool>(
     let b = a * (r * d.g);
     first[i0] = a;
     first[i1] = b;
-    let (acc_a, acc_b) = if DOT {
-        (w_first[i0] * a, w_first[i1] * b)
-    } else {
-        (0.0, 0.0)
-    };
     let r2 = r * r;
-    let st = Chains {
-        a,
-        b,
-        pa: r2 * d.g3,
-        pb: r2 * d.g5,
-        acc_a,
-        acc_b,
-        g4: d.g4,
+    let (pa, pb) = (r2 * d.g3, r2 * d.g5);
+    // The two chains as the two lanes of one SSE2 register, in memory order: chain `a` (the
+    // node nearer the peak of each pair) is the low lane walking right and the high lane walking
+    // left, so every pair is loaded and stored without a shuffle. Lane-wise arithmetic is the
+    // scalar arithmetic (separate multiply and add, no FMA): bit-identical results.
+    let lanes = |x: f64, y: f64| {
+        if REV {
+            f64x2::new([y, x])
+        } else {
+            f64x2::new([x, y])
+        }
     };
-    let zeros = std::iter::repeat((0.0, 0.0));
+    let v = lanes(a, b);
+    let st = Chains {
+        v,
+        p: lanes(pa, pb),
+        acc: if DOT {
+            f64x2::new([w_first[0], w_first[1]]) * v
+        } else {
+            f64x2::ZERO
+        },
+        g4: f64x2::splat(d.g4),
+    };
+    let a_lane = usize::from(REV);
     if REV {
         let mut pairs = rest.rchunks_exact_mut(2);
-        let st = if DOT {
-            st.run::<true>(
-                pairs.by_ref(),
-                w_rest.rchunks_exact(2).map(|c| (c[1], c[0])),
-                true,
-            )
-        } else {
-            st.run::<false>(pairs.by_ref(), zeros, true)
-        };
-        st.finish::<DOT>(pairs.into_remainder().first_mut(), w_rest.first())
+        let st = st.run::<DOT>(pairs.by_ref(), w_rest.rchunks_exact(2));
+        st.finish::<DOT>(pairs.into_remainder().first_mut(), w_rest.first(), a_lane)
     } else {
         let mut pairs = rest.chunks_exact_mut(2);
-        let st = if DOT {
-            st.run::<true>(
-                pairs.by_ref(),
-                w_rest.chunks_exact(2).map(|c| (c[0], c[1])),
-                false,
-            )
-        } else {
-            st.run::<false>(pairs.by_ref(), zeros, false)
-        };
-        st.finish::<DOT>(pairs.into_remainder().first_mut(), w_rest.last())
+        let st = st.run::<DOT>(pairs.by_ref(), w_rest.chunks_exact(2));
+        st.finish::<DOT>(pairs.into_remainder().first_mut(), w_rest.last(), a_lane)
     }
 }
 
-/// The state of the two interleaved chains of [`walk`].
+/// The state of the two interleaved chains of [`walk`], one per lane, in the memory order of a
+/// pair of nodes.
 struct Chains {
-    a: f64,
-    b: f64,
-    pa: f64,
-    pb: f64,
-    acc_a: f64,
-    acc_b: f64,
-    g4: f64,
+    v: f64x2,
+    p: f64x2,
+    acc: f64x2,
+    g4: f64x2,
 }
 
 impl Chains {
-    /// Advance both chains over `pairs` (each a 2-slice, reversed in memory when `rev`), with
-    /// the matching weight pairs in walking order.
+    /// Advance both chains over `pairs` (2-slices in memory order) with the matching weight
+    /// pairs (ignored without `DOT`, when `w` may be shorter than `out`).
     #[inline(always)]
-    fn run<'a, const DOT: bool>(
+    fn run<'a, 'b, const DOT: bool>(
         mut self,
         pairs: impl Iterator<Item = &'a mut [f64]>,
-        weights: impl Iterator<Item = (f64, f64)>,
-        rev: bool,
+        weights: impl Iterator<Item = &'b [f64]>,
     ) -> Self {
-        let (i0, i1) = if rev { (1, 0) } else { (0, 1) };
-        for (c, (wa, wb)) in pairs.zip(weights) {
-            self.a *= self.pa;
-            self.b *= self.pb;
-            c[i0] = self.a;
-            c[i1] = self.b;
-            if DOT {
-                self.acc_a += wa * self.a;
-                self.acc_b += wb * self.b;
+        if DOT {
+            for (c, wc) in pairs.zip(weights) {
+                self.v *= self.p;
+                c.copy_from_slice(self.v.as_array());
+                self.acc += f64x2::new([wc[0], wc[1]]) * self.v;
+                self.p *= self.g4;
             }
-            self.pa *= self.g4;
-            self.pb *= self.g4;
+        } else {
+            for c in pairs {
+                self.v *= self.p;
+                c.copy_from_slice(self.v.as_array());
+                self.p *= self.g4;
+            }
         }
         self
     }
 
-    /// The odd last node, if any, and the output.
+    /// The odd last node, if any (continuing chain `a`, in lane `a_lane`), and the output.
     #[inline(always)]
-    fn finish<const DOT: bool>(mut self, last: Option<&mut f64>, w_last: Option<&f64>) -> f64 {
+    fn finish<const DOT: bool>(
+        self,
+        last: Option<&mut f64>,
+        w_last: Option<&f64>,
+        a_lane: usize,
+    ) -> f64 {
+        let v = self.v.as_array();
+        let p = self.p.as_array();
+        let acc = self.acc.as_array();
+        let (mut acc_a, acc_b) = (acc[a_lane], acc[1 - a_lane]);
         if let Some(o) = last {
-            self.a *= self.pa;
-            *o = self.a;
+            let a = v[a_lane] * p[a_lane];
+            *o = a;
             if DOT {
                 if let Some(&wl) = w_last {
-                    self.acc_a += wl * self.a;
+                    acc_a += wl * a;
                 }
             }
         }
-        self.acc_a + self.acc_b
+        acc_a + acc_b
     }
 }
 
