@@ -459,9 +459,19 @@ fn norm(v: &[f64]) -> f64 {
 /// all integrated together (the paper's setting).
 pub struct ContinuousLoop<M, H> {
     pub(crate) core: Core<M, H>,
+    /// `core.last` is the evaluation at the point of the latest `after_step` (no `rhs` since),
+    /// so a record there can reuse it.
+    accepted: bool,
 }
 
 impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
+    pub(crate) fn new(core: Core<M, H>) -> Self {
+        Self {
+            core,
+            accepted: false,
+        }
+    }
+
     /// The shared parts.
     pub fn core(&self) -> &Core<M, H> {
         &self.core
@@ -515,6 +525,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> OdeSystem for ContinuousLoop<M, H> {
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
+        self.accepted = false;
         self.eval(t, y, dy)
     }
 
@@ -522,19 +533,26 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> OdeSystem for ContinuousLoop<M, H> {
         // The contract: the last rhs was at this (t, y), so `last` is the accepted point.
         let s = self.core.last;
         self.core.tracker.update(&s);
+        self.accepted = true;
         Ok(())
     }
 }
 
 impl<M: Manipulator<2>, H: HumanLimb<2>> Recorder for ContinuousLoop<M, H> {
+    /// The row at `(t, y)`. Right after an accepted step at this `t` (the drivers record the
+    /// state they just integrated to, with no evaluation in between) the step's own last
+    /// evaluation is that point, so it is reused; otherwise the loop is evaluated afresh.
     fn record(&mut self, t: f64, y: &[f64], row: &mut [f64]) {
-        let mut dy = std::mem::take(&mut self.core.scratch);
-        let ok = self.eval(t, y, &mut dy).is_ok();
-        self.core.scratch = dy;
-        if !ok {
-            row.fill(f64::NAN);
-            row[0] = t;
-            return;
+        let reuse = self.accepted && self.core.last.t.to_bits() == t.to_bits();
+        if !reuse {
+            let mut dy = std::mem::take(&mut self.core.scratch);
+            let ok = self.eval(t, y, &mut dy).is_ok();
+            self.core.scratch = dy;
+            if !ok {
+                row.fill(f64::NAN);
+                row[0] = t;
+                return;
+            }
         }
         let s = self.core.last;
         self.core.tracker.at_output(t, y, self.core.layout.quad, &s);

@@ -557,9 +557,7 @@ impl Scenario {
     /// The continuous closed loop as an [`hri_sim::OdeSystem`], for users who drive the
     /// integration themselves.
     pub fn continuous_system(&self) -> ContinuousLoop<TwoLinkArm, ConfiguredHuman> {
-        ContinuousLoop {
-            core: self.core(self.continuous_layout()),
-        }
+        ContinuousLoop::new(self.core(self.continuous_layout()))
     }
 
     /// Run the scenario to `t_final` (or its first fault).

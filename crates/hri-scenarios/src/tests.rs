@@ -119,3 +119,31 @@ fn limb_mass_needs_the_sampled_loop_and_changes_the_force() {
     let e = Scenario::new(c).unwrap_err().to_string();
     assert!(e.contains("limb_mass_kg[0]"), "{e}");
 }
+
+#[test]
+fn record_after_a_step_reuses_its_evaluation_bit_for_bit() {
+    use hri_sim::{OdeSystem, Recorder, Rk4};
+    for s in [paper_adaptive(), paper_fixed()] {
+        let mut sys = s.continuous_system();
+        let mut y = s.initial_state();
+        let mut rk4 = Rk4::new(y.len(), 1e-3).unwrap();
+        rk4.advance(&mut sys, 0.0, &mut y, 0.05).unwrap();
+        // Right after the step at t = 0.05: the step's last evaluation is reused.
+        let mut reused = vec![0.0; CHANNELS.len()];
+        sys.record(0.05, &y, &mut reused);
+        // After an evaluation elsewhere the same point is evaluated afresh.
+        let mut dy = vec![0.0; y.len()];
+        sys.rhs(0.01, &y, &mut dy).unwrap();
+        let mut fresh = vec![0.0; CHANNELS.len()];
+        sys.record(0.05, &y, &mut fresh);
+        assert_eq!(reused[0], 0.05);
+        for (k, (a, b)) in reused.iter().zip(&fresh).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "{}: {a} vs {b}", CHANNELS[k].0);
+        }
+        // A record at another time never reuses the step's evaluation.
+        let mut other = vec![0.0; CHANNELS.len()];
+        rk4.advance(&mut sys, 0.05, &mut y, 0.06).unwrap();
+        sys.record(0.061, &y, &mut other);
+        assert_eq!(other[0], 0.061);
+    }
+}
