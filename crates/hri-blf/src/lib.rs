@@ -129,7 +129,7 @@ pub enum InnerFault {
         /// Value.
         value: f64,
     },
-    /// A weight or rate buffer has the wrong length.
+    /// A weight, rate or workspace buffer has the wrong length.
     #[error("`{what}` has length {got}, expected {expected}")]
     BufferLength {
         /// Which buffer.
@@ -339,12 +339,11 @@ impl<const N: usize> InnerLoop<N> {
         let mut hbuf = ws.h.chunks_exact_mut(sn);
         let hs: [&mut [f64]; N] = std::array::from_fn(|_| hbuf.next().unwrap_or_default());
         let wv: [&[f64]; N] = std::array::from_fn(|j| &w1[j * sn..(j + 1) * sn]);
-        // Lengths are fixed at construction; this cannot fail.
-        let nn = SVector::<f64, N>::from(
-            self.net
-                .activations_dot_many(zs, hs, wv)
-                .unwrap_or([f64::NAN; N]),
-        );
+        // The weights' length was checked; only a workspace of another loop can be refused.
+        let Ok(nn) = self.net.activations_dot_many(zs, hs, wv) else {
+            return Err(self.workspace_fault(ws));
+        };
+        let nn = SVector::<f64, N>::from(nn);
         // A non-finite weight always makes its axis' output non-finite (inf·h is inf or NaN), so
         // the 2N outputs are checked instead of the N·s weights; the culprit is found only then.
         if !nn.iter().all(|v| v.is_finite()) {
@@ -385,6 +384,25 @@ impl<const N: usize> InnerLoop<N> {
             }
         }
         Ok(out)
+    }
+
+    /// The fault for a workspace made by another loop (the network refused its buffer sizes).
+    #[cold]
+    fn workspace_fault(&self, ws: &InnerWorkspace) -> InnerFault {
+        let (z, h) = (N * self.net.dim(), self.weight_len());
+        if ws.h.len() < h {
+            InnerFault::BufferLength {
+                what: "workspace activations (InnerLoop::workspace of another loop?)",
+                expected: h,
+                got: ws.h.len(),
+            }
+        } else {
+            InnerFault::BufferLength {
+                what: "workspace inputs (InnerLoop::workspace of another loop?)",
+                expected: z,
+                got: ws.z.len(),
+            }
+        }
     }
 
     fn check_len(&self, what: &'static str, got: usize) -> Result<(), InnerFault> {

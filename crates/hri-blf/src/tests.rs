@@ -250,3 +250,50 @@ proptest! {
         prop_assert!(near.norm() > 1e8);
     }
 }
+
+#[test]
+fn a_workspace_of_another_size_is_refused() {
+    let a = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
+    let mut cfg = InnerLoopConfig::paper();
+    cfg.network.nodes = 10;
+    let b = InnerLoop::<2>::new(&cfg).unwrap();
+    let mut ws = b.workspace();
+    let w = a.initial_weights();
+    let mut rate = vec![0.0; a.weight_len()];
+    let s = signals(Vector2::new(0.01, 0.02));
+    let e = a.evaluate(0.0, &w, &s, &mut ws, &mut rate).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            InnerFault::BufferLength {
+                expected: 40,
+                got: 20,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("workspace activations"), "{e}");
+    let mut w_step = w.clone();
+    assert!(a.step(0.0, &mut w_step, &s, &mut ws, 1e-3).is_err());
+    assert_eq!(w_step, w, "weights untouched on the fault");
+    // Another input dimension. In the paper's input order Z is read in place, so the inputs
+    // buffer is not used and the result is the same; in another order it is, and it is named.
+    let mut cfg = InnerLoopConfig::paper();
+    cfg.network.inputs.pop();
+    let c = InnerLoop::<2>::new(&cfg).unwrap();
+    let own = a
+        .evaluate(0.0, &w, &s, &mut a.workspace(), &mut rate)
+        .unwrap();
+    let other = a
+        .evaluate(0.0, &w, &s, &mut c.workspace(), &mut rate)
+        .unwrap();
+    assert_eq!(own, other);
+    let mut cfg = InnerLoopConfig::paper();
+    cfg.network.inputs.reverse();
+    let r = InnerLoop::<2>::new(&cfg).unwrap();
+    let e = r
+        .evaluate(0.0, &w, &s, &mut c.workspace(), &mut rate)
+        .unwrap_err();
+    assert!(e.to_string().contains("workspace inputs"), "{e}");
+}

@@ -137,7 +137,7 @@ pub enum OuterFault {
         /// Time (s).
         t: f64,
     },
-    /// A state or rate buffer has the wrong length.
+    /// A state, rate or workspace buffer has the wrong length.
     #[error("`{what}` has length {got}, expected {expected}")]
     BufferLength {
         /// Which buffer.
@@ -380,11 +380,12 @@ impl<const N: usize> ImpedanceLoop<N> {
                 let mut hbuf = ws.h.chunks_exact_mut(sn);
                 let hs: [&mut [f64]; N] = std::array::from_fn(|_| hbuf.next().unwrap_or_default());
                 let wv: [&[f64]; N] = std::array::from_fn(|j| &w2[j * sn..(j + 1) * sn]);
-                // Lengths are fixed at construction; this cannot fail.
-                let b_hat = SVector::<f64, N>::from(
-                    net.activations_dot_many(zs, hs, wv)
-                        .unwrap_or([f64::NAN; N]),
-                );
+                // The state's length was checked; only a workspace of another loop can be
+                // refused.
+                let Ok(b_hat) = net.activations_dot_many(zs, hs, wv) else {
+                    return Err(workspace_fault::<N>(net, ws));
+                };
+                let b_hat = SVector::<f64, N>::from(b_hat);
                 check_weights(t, state, b_hat.iter().all(|b| b.is_finite()))?;
                 let mut b_r = b_hat;
                 for j in 0..N {
@@ -534,6 +535,25 @@ impl<const N: usize> ImpedanceLoop<N> {
                 expected,
                 got,
             })
+        }
+    }
+}
+
+/// The fault for a workspace made by another loop (the network refused its buffer sizes).
+#[cold]
+fn workspace_fault<const N: usize>(net: &RbfNetwork, ws: &OuterWorkspace) -> OuterFault {
+    let (z, h) = (N * net.dim(), N * net.nodes());
+    if ws.h.len() < h {
+        OuterFault::BufferLength {
+            what: "workspace activations (ImpedanceLoop::workspace of another loop?)",
+            expected: h,
+            got: ws.h.len(),
+        }
+    } else {
+        OuterFault::BufferLength {
+            what: "workspace inputs (ImpedanceLoop::workspace of another loop?)",
+            expected: z,
+            got: ws.z.len(),
         }
     }
 }

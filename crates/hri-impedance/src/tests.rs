@@ -276,3 +276,48 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_workspace_of_another_size_is_refused() {
+    let o = adaptive();
+    let mut cfg = ImpedanceConfig::paper_adaptive();
+    if let ImpedanceMode::Adaptive { network, .. } = &mut cfg.mode {
+        network.nodes = 10;
+    }
+    let small = ImpedanceLoop::<2>::new(&cfg).unwrap();
+    let st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let s = sig(Vector2::new(3.0, -1.0));
+    let mut rate = vec![0.0; o.state_len()];
+    let e = o
+        .evaluate(0.0, &st, &s, &mut small.workspace(), &mut rate)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            OuterFault::BufferLength {
+                expected: 40,
+                got: 20,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("workspace activations"), "{e}");
+    let mut st_step = st.clone();
+    assert!(
+        o.step(0.0, &mut st_step, &s, &mut small.workspace(), 1e-3)
+            .is_err()
+    );
+    assert_eq!(st_step, st, "state untouched on the fault");
+    // A fixed loop's (empty) workspace is refused by an adaptive loop too.
+    let fixed = ImpedanceLoop::<2>::new(&ImpedanceConfig {
+        mode: ImpedanceMode::Fixed {
+            b_r: vec![30.0, 30.0],
+            k_r: vec![225.0, 225.0],
+        },
+        ..ImpedanceConfig::paper_adaptive()
+    })
+    .unwrap();
+    let e = o.output(0.0, &st, &s, &mut fixed.workspace()).unwrap_err();
+    assert!(e.to_string().contains("workspace activations"), "{e}");
+}

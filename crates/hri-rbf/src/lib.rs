@@ -634,7 +634,7 @@ impl InputSelection {
     }
 
     /// `Z = (table[slot_k])_k`, borrowed from `table` when the selection is its prefix, else
-    /// written into `buf` (at least [`Self::len`] long).
+    /// written into `buf` (at least [`Self::len`] long; a shorter one yields a shorter `Z`).
     #[inline]
     pub fn gather<'a>(&self, table: &'a [f64; Self::MAX], buf: &'a mut [f64]) -> &'a [f64] {
         if self.identity {
@@ -643,7 +643,8 @@ impl InputSelection {
         for (zk, &slot) in buf.iter_mut().zip(&self.slots) {
             *zk = table[usize::from(slot) & (Self::MAX - 1)];
         }
-        &buf[..self.slots.len()]
+        // A short `buf` gives a short `Z`, which the network refuses (no panic here).
+        &buf[..self.slots.len().min(buf.len())]
     }
 }
 
