@@ -40,6 +40,8 @@ pub use fit::{LeastSquaresFit, fit_least_squares};
 use serde::{Deserialize, Serialize};
 use wide::f64x2;
 
+mod exp2;
+
 /// Errors of this crate. `Copy`, so a real-time caller can return them.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -476,13 +478,13 @@ impl RbfNetwork {
         let peak = (peak_i as usize).min(self.nodes - 1);
         // The peak itself by the exact (cancellation-free) distance.
         let d2 = sum2(z.iter().map(|&zk| (zk - c) * (zk - c)));
-        let hp = (-d2 * d.inv_w2).exp();
         // log of the first ratios: d²(c ± Δ) − d²(c) = Δ(±(2qc − 2ΣZ) + qΔ). Their product is g,
         // so one exponential gives both while the exponent is moderate.
         let lin = 2.0 * q * c - 2.0 * sum;
         let qd = q * d.step;
         let e_right = -d.step * (lin + qd) * d.inv_w2;
-        let r_right = e_right.exp();
+        // The peak's activation and the first right ratio, both exponentials at once.
+        let [hp, r_right] = exp2::exp2x(f64x2::new([-d2 * d.inv_w2, e_right])).to_array();
         let r_left = if e_right.abs() < 600.0 {
             d.g / r_right
         } else {
