@@ -23,6 +23,45 @@ fn bench(c: &mut Criterion) {
         }
     }
     g.finish();
+    // Input dimension at the paper's s = 20: the recurrence's cost is the input sums plus a
+    // dimension-free walk.
+    let mut g = c.benchmark_group("rbf_activations_s20_by_dim");
+    for dim in [1usize, 2, 6, 12, 24] {
+        let net = RbfNetwork::even_diagonal(dim, 20, -1.5, 1.5, Width::Shared(1.0)).unwrap();
+        let z: Vec<f64> = (0..dim).map(|k| 0.05 * k as f64 - 0.2).collect();
+        let mut h = vec![0.0; 20];
+        g.bench_with_input(BenchmarkId::from_parameter(dim), &dim, |b, _| {
+            b.iter(|| {
+                net.activations_into(black_box(&z), black_box(&mut h))
+                    .unwrap()
+            })
+        });
+    }
+    g.finish();
+    // A general layout (explicit, scattered centres): one distance per node, the exponentials
+    // in pairs (`activations_into`) against one libm call per node (`activations_direct_into`).
+    for (name, direct) in [("rbf_general_dim6", false), ("rbf_general_dim6_libm", true)] {
+        let mut g = c.benchmark_group(name);
+        for nodes in [10usize, 20, 50, 100, 200] {
+            let centres: Vec<f64> = (0..nodes * 6)
+                .map(|i| ((i * 7919 % 1000) as f64 / 500.0 - 1.0) * 1.5)
+                .collect();
+            let net = RbfNetwork::from_centres(6, &centres, Width::Shared(1.0)).unwrap();
+            let z = [0.1, -0.2, 0.05, 0.3, -0.1, 0.0];
+            let mut h = vec![0.0; nodes];
+            g.bench_with_input(BenchmarkId::from_parameter(nodes), &nodes, |b, _| {
+                b.iter(|| {
+                    if direct {
+                        net.activations_direct_into(black_box(&z), black_box(&mut h))
+                    } else {
+                        net.activations_into(black_box(&z), black_box(&mut h))
+                    }
+                    .unwrap()
+                })
+            });
+        }
+        g.finish();
+    }
     let net = RbfNetwork::even_diagonal(6, 20, -1.5, 1.5, Width::Shared(1.0)).unwrap();
     let z = [0.1, -0.2, 0.05, 0.3, -0.1, 0.0];
     let w = vec![0.25; 20];

@@ -135,6 +135,9 @@ pub struct RbfNetwork {
     nodes: usize,
     /// Node-major: centre `i` is `centres[i*dim .. (i+1)*dim]` (contiguous per node).
     centres: Vec<f64>,
+    /// The same centres for the two-lane general path: pair `p` (nodes `2p`, `2p + 1`) is
+    /// `[μ_2p[0], μ_2p+1[0], μ_2p[1], μ_2p+1[1], …]`; an odd last node is not included.
+    pair_centres: Vec<f64>,
     /// `1/ρ_i²`.
     inv_width_sq: Vec<f64>,
     layout: Layout,
@@ -256,6 +259,7 @@ impl RbfNetwork {
         Ok(Self {
             dim,
             nodes,
+            pair_centres: interleave_pairs(dim, &centres),
             centres,
             inv_width_sq,
             layout: Layout::EvenDiagonal { lo, hi },
@@ -295,6 +299,7 @@ impl RbfNetwork {
         Ok(Self {
             dim,
             nodes,
+            pair_centres: interleave_pairs(dim, &centres),
             centres,
             inv_width_sq: widths(&width, nodes)?,
             layout: Layout::TensorGrid,
@@ -324,6 +329,7 @@ impl RbfNetwork {
             dim,
             nodes,
             centres: centres.to_vec(),
+            pair_centres: interleave_pairs(dim, centres),
             inv_width_sq: widths(&width, nodes)?,
             layout: Layout::Explicit,
             diag: None,
@@ -369,7 +375,7 @@ impl RbfNetwork {
             Some(d) => {
                 self.activations_diagonal::<false>(&d, z, h, &[]);
             }
-            None => self.activations_direct(z, h),
+            None => self.activations_general(z, h),
         }
         Ok(())
     }
@@ -393,14 +399,16 @@ impl RbfNetwork {
         match self.diag {
             Some(d) => Ok(self.activations_diagonal::<true>(&d, z, h, weights)),
             None => {
-                self.activations_direct(z, h);
+                self.activations_general(z, h);
                 Ok(dot(weights, h))
             }
         }
     }
 
-    /// The direct evaluation of (6): one squared distance and one exponential per node. Always
-    /// available; [`Self::activations_into`] uses it for every layout but the even diagonal one.
+    /// The direct evaluation of (6): one squared distance and one libm exponential per node.
+    /// Always available, and the reference the fast paths are tested against:
+    /// [`Self::activations_into`] computes the same distances for every layout but the even
+    /// diagonal one, with the exponentials two at a time (within 1 ulp of these).
     pub fn activations_direct_into(&self, z: &[f64], h: &mut [f64]) -> Result<(), RbfError> {
         self.check_io(z, h)?;
         self.activations_direct(z, h);
@@ -423,6 +431,39 @@ impl RbfNetwork {
             });
         }
         Ok(())
+    }
+
+    /// Every layout but the even diagonal one: the distances as in [`Self::activations_direct`],
+    /// the exponentials of node pairs in the two lanes of `exp2::exp2x` (no libm call, no
+    /// register spills; an odd last node by libm).
+    #[inline]
+    fn activations_general(&self, z: &[f64], h: &mut [f64]) {
+        let dim = self.dim;
+        let mut hs = h.chunks_exact_mut(2);
+        let mut ws = self.inv_width_sq.chunks_exact(2);
+        // Two nodes per iteration, one per lane: the same sums in the same order as the scalar
+        // distance, so the distances are bit-identical to the direct evaluation's.
+        for ((hc, wc), pc) in (&mut hs)
+            .zip(&mut ws)
+            .zip(self.pair_centres.chunks_exact(2 * dim))
+        {
+            let mut d2 = f64x2::ZERO;
+            for (&zk, mc) in z.iter().zip(pc.chunks_exact(2)) {
+                let d = f64x2::splat(zk) - f64x2::new([mc[0], mc[1]]);
+                d2 += d * d;
+            }
+            let e = exp2::exp2x(-d2 * f64x2::new([wc[0], wc[1]]));
+            hc.copy_from_slice(e.as_array());
+        }
+        if let ([hl], [iw]) = (hs.into_remainder(), ws.remainder()) {
+            let mu = &self.centres[(self.nodes - 1) * dim..];
+            let mut d2 = 0.0;
+            for (&zk, &mk) in z.iter().zip(mu) {
+                let d = zk - mk;
+                d2 += d * d;
+            }
+            *hl = (-d2 * iw).exp();
+        }
     }
 
     #[inline]
@@ -565,7 +606,7 @@ impl RbfNetwork {
             }
             None => {
                 for (k, hk) in h.into_iter().enumerate() {
-                    self.activations_direct(z[k], hk);
+                    self.activations_general(z[k], hk);
                     out[k] = dot(w[k], hk);
                 }
             }
@@ -648,6 +689,19 @@ impl InputSelection {
         // A short `buf` gives a short `Z`, which the network refuses (no panic here).
         &buf[..self.slots.len().min(buf.len())]
     }
+}
+
+/// The centres of node pairs interleaved per component (see `RbfNetwork::pair_centres`).
+fn interleave_pairs(dim: usize, centres: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(centres.len());
+    for pair in centres.chunks_exact(2 * dim) {
+        let (a, b) = pair.split_at(dim);
+        for (&x, &y) in a.iter().zip(b) {
+            out.push(x);
+            out.push(y);
+        }
+    }
+    out
 }
 
 /// `Σ a_i b_i` over the common length.

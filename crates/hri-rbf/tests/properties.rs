@@ -31,6 +31,38 @@ proptest! {
         }
     }
 
+    /// Every other layout (tensor grids, explicit centres, per-node widths): the paired
+    /// exponentials stay within 1 ulp of the libm-based direct evaluation, node by node, and the
+    /// output is the dot product of those activations.
+    #[test]
+    fn general_layouts_match_direct_evaluation_within_an_ulp(
+        dim in 1usize..7, nodes in 2usize..41, rho in 0.05..10.0f64,
+        c in proptest::collection::vec(-3.0..3.0f64, 240), z in proptest::collection::vec(-30.0..30.0f64, 6),
+        scale in prop_oneof![Just(0.01), Just(0.3), Just(1.0)], per_node in any::<bool>(),
+    ) {
+        let width = if per_node {
+            Width::PerNode((0..nodes).map(|i| rho * (1.0 + 0.1 * i as f64)).collect())
+        } else {
+            Width::Shared(rho)
+        };
+        let net = RbfNetwork::from_centres(dim, &c[..nodes * dim], width).unwrap();
+        let z: Vec<f64> = z[..dim].iter().map(|v| v * scale).collect();
+        let (mut fast, mut direct) = (vec![0.0; nodes], vec![0.0; nodes]);
+        net.activations_into(&z, &mut fast).unwrap();
+        net.activations_direct_into(&z, &mut direct).unwrap();
+        for i in 0..nodes {
+            let (a, b) = (fast[i], direct[i]);
+            // One ulp of a normal result; underflowed results are libm's on both paths.
+            let ok = if b >= f64::MIN_POSITIVE { (a - b).abs() <= f64::EPSILON * b } else { a == b };
+            prop_assert!(ok, "node {i}: fast {a:e} vs direct {b:e}");
+        }
+        let w: Vec<f64> = (0..nodes).map(|i| (i as f64 * 0.37).sin()).collect();
+        let mut h2 = vec![0.0; nodes];
+        let y = net.activations_dot_into(&z, &mut h2, &w).unwrap();
+        prop_assert_eq!(&h2, &fast);
+        prop_assert_eq!(y.to_bits(), hri_rbf::dot(&w, &fast).to_bits());
+    }
+
     /// The batched evaluation of several inputs is bit-identical to separate evaluations, on
     /// both the diagonal fast path and the direct one.
     #[test]

@@ -8,17 +8,13 @@ use hri_sim::OdeSystem;
 use std::hint::black_box;
 use std::time::Duration;
 
-/// One sampled-data controller step at the paper's sizes: outer loop (reference model +
-/// impedance adaptation) then inner loop (BLF law + weight update), both Euler-stepped at 1 kHz.
+/// One sampled-data controller step: outer loop (reference model + impedance adaptation) then
+/// inner loop (BLF law + weight update), both Euler-stepped at 1 kHz; at the paper's sizes, and
+/// with `s` nodes per network for the scaling group.
 fn controller_step(c: &mut Criterion) {
     use hri_blf::{InnerLoop, InnerLoopConfig};
-    use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
+    use hri_impedance::{ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OuterSignals};
     use nalgebra::Vector2;
-    let inner = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
-    let outer = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive()).unwrap();
-    let mut w1 = inner.initial_weights();
-    let mut os = outer.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
-    let (mut iws, mut ows) = (inner.workspace(), outer.workspace());
     let sig = OuterSignals {
         x: Vector2::new(1.1, 0.6),
         x_dot: Vector2::new(0.1, -0.1),
@@ -27,14 +23,37 @@ fn controller_step(c: &mut Criterion) {
         x_d_ddot: Vector2::new(-0.5, 0.0),
         f_h: Vector2::new(2.0, -1.0),
     };
-    c.bench_function("controller_step_paper_inner_plus_outer", |b| {
+    let loops = |nodes: usize| {
+        let mut ic = InnerLoopConfig::paper();
+        ic.network.nodes = nodes;
+        let mut oc = ImpedanceConfig::paper_adaptive();
+        if let ImpedanceMode::Adaptive { network, .. } = &mut oc.mode {
+            network.nodes = nodes;
+        }
+        (
+            InnerLoop::<2>::new(&ic).unwrap(),
+            ImpedanceLoop::<2>::new(&oc).unwrap(),
+        )
+    };
+    let run = |b: &mut criterion::Bencher, (inner, outer): &(InnerLoop<2>, ImpedanceLoop<2>)| {
+        let mut w1 = inner.initial_weights();
+        let mut os = outer.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+        let (mut iws, mut ows) = (inner.workspace(), outer.workspace());
         b.iter(|| {
             let s = black_box(&sig);
             let oo = outer.step(0.0, &mut os, s, &mut ows, 1e-3).unwrap();
             let is = hri_scenarios::inner_signals(s, &oo);
             inner.step(0.0, &mut w1, &is, &mut iws, 1e-3).unwrap().tau
         })
-    });
+    };
+    let paper = loops(20);
+    c.bench_function("controller_step_paper_inner_plus_outer", |b| run(b, &paper));
+    let mut g = c.benchmark_group("controller_step_by_nodes");
+    for nodes in [10usize, 20, 50, 100, 200] {
+        let l = loops(nodes);
+        g.bench_with_input(criterion::BenchmarkId::from_parameter(nodes), &l, run);
+    }
+    g.finish();
 }
 
 fn bench(c: &mut Criterion) {
