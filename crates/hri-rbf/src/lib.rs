@@ -540,7 +540,13 @@ impl RbfNetwork {
     }
 
     /// Both walks from the peak of `st` (NaN activations for a non-finite input).
-    #[inline(always)]
+    ///
+    /// Deliberately out of line: one copy serves every axis of both controllers. Inlined, the
+    /// four copies made the controllers' hot code ~4 KB larger and ~60 instructions longer per
+    /// closed-loop RHS, and measurably slower (presumably front-end bound: the hot path is larger
+    /// than the decoded-µop cache; this VM has no counters to confirm). The starts, by
+    /// contrast, must stay inline (their latencies overlap across axes; out of line: +10 %).
+    #[inline(never)]
     fn diagonal_walks<const DOT: bool>(
         &self,
         d: &DiagonalFast,
