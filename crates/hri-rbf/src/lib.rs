@@ -456,13 +456,7 @@ impl RbfNetwork {
             hc.copy_from_slice(e.as_array());
         }
         if let ([hl], [iw]) = (hs.into_remainder(), ws.remainder()) {
-            let mu = &self.centres[(self.nodes - 1) * dim..];
-            let mut d2 = 0.0;
-            for (&zk, &mk) in z.iter().zip(mu) {
-                let d = zk - mk;
-                d2 += d * d;
-            }
-            *hl = (-d2 * iw).exp();
+            *hl = (-squared_distance(z, &self.centres[(self.nodes - 1) * dim..]) * iw).exp();
         }
     }
 
@@ -473,12 +467,7 @@ impl RbfNetwork {
             .zip(self.centres.chunks_exact(self.dim))
             .zip(&self.inv_width_sq)
         {
-            let mut d2 = 0.0;
-            for (&zk, &mk) in z.iter().zip(mu) {
-                let d = zk - mk;
-                d2 += d * d;
-            }
-            *hi = (-d2 * iw).exp();
+            *hi = (-squared_distance(z, mu) * iw).exp();
         }
     }
 
@@ -695,6 +684,17 @@ impl InputSelection {
         // A short `buf` gives a short `Z`, which the network refuses (no panic here).
         &buf[..self.slots.len().min(buf.len())]
     }
+}
+
+/// `‖z − μ‖²`, summed in component order (the order the two-lane general path keeps per lane).
+#[inline(always)]
+fn squared_distance(z: &[f64], mu: &[f64]) -> f64 {
+    let mut d2 = 0.0;
+    for (&zk, &mk) in z.iter().zip(mu) {
+        let d = zk - mk;
+        d2 += d * d;
+    }
+    d2
 }
 
 /// The centres of node pairs interleaved per component (see `RbfNetwork::pair_centres`).
