@@ -115,6 +115,33 @@ pub struct CartesianDynamics<const N: usize> {
     pub jacobian_inv: SMatrix<f64, N, N>,
 }
 
+/// The forward dynamics (1), in joint space `M̄ q̈ + C̄ q̇ + Ḡ = Jᵀ(τ + f_ext)`, as an affine map
+/// of the total Cartesian force `u = τ + f_ext`: `q̈ = A u + b` with `A = M̄⁻¹Jᵀ` and
+/// `b = −M̄⁻¹(C̄ q̇ + Ḡ)`, at one state `(q, q̇)`.
+///
+/// Nothing in it depends on the command, so a closed loop can build it before its controller
+/// runs and finish the plant with one `N × N` product afterwards
+/// ([`Manipulator::accel_map_given_jacobian`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AccelMap<const N: usize> {
+    /// `A = M̄⁻¹Jᵀ` (rad/s² per N).
+    pub gain: SMatrix<f64, N, N>,
+    /// `b = −M̄⁻¹(C̄ q̇ + Ḡ)` (rad/s²): the acceleration with no force applied.
+    pub bias: SVector<f64, N>,
+}
+
+impl<const N: usize> AccelMap<N> {
+    /// `q̈ = A (τ + f_ext) + b`.
+    #[inline]
+    pub fn accel(
+        &self,
+        tau_cartesian: &SVector<f64, N>,
+        f_ext: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        self.gain * (tau_cartesian + f_ext) + self.bias
+    }
+}
+
 /// A serial manipulator with `N` joints and an `N`-dimensional task space.
 ///
 /// Implementors provide the joint-space model (`M̄`, `C̄` in Christoffel form, `Ḡ`) and the
@@ -217,6 +244,28 @@ pub trait Manipulator<const N: usize> {
         f_ext: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, KinematicsError> {
         self.forward_dynamics_joint(q, qd, &(j.transpose() * (tau_cartesian + f_ext)))
+    }
+
+    /// [`Self::forward_dynamics_given_jacobian`] as the affine map [`AccelMap`] of the Cartesian
+    /// force, for a caller that knows the state before it knows the command (`j` must be the
+    /// Jacobian at `q`). Agrees with [`Self::forward_dynamics_given_jacobian`] to rounding.
+    fn accel_map_given_jacobian(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        j: &SMatrix<f64, N, N>,
+    ) -> Result<AccelMap<N>, KinematicsError> {
+        let m = self.joint_inertia(q);
+        let Some(ch) = m.cholesky() else {
+            return Err(KinematicsError::Singular {
+                det_abs: determinant_and_inverse(&m).0.abs(),
+                tol: 0.0,
+            });
+        };
+        Ok(AccelMap {
+            gain: ch.solve(&j.transpose()),
+            bias: -ch.solve(&(self.joint_coriolis(q, qd) * qd + self.joint_gravity(q))),
+        })
     }
 
     /// Joint accelerations from joint torques: `q̈ = M̄⁻¹(τ̄ − C̄ q̇ − Ḡ)`.

@@ -6,8 +6,8 @@
 //! `x = L1 cos q1 + L2 cos(q1 + q2)`, `y = L1 sin q1 + L2 sin(q1 + q2)`.
 
 use crate::{
-    ConfigError, DEFAULT_SINGULARITY_TOL, KinematicsError, Manipulator, check_non_negative,
-    check_positive,
+    AccelMap, ConfigError, DEFAULT_SINGULARITY_TOL, KinematicsError, Manipulator,
+    check_non_negative, check_positive,
 };
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
@@ -290,29 +290,73 @@ impl Manipulator<2> for TwoLinkArm {
             (j - self.jacobian(q)).abs().max() <= 1e-12 * (self.l1 + self.l2),
             "forward_dynamics_given_jacobian: `j` is not the Jacobian at `q`"
         );
-        let (l1, l2) = (self.l1, self.l2);
-        let s12 = -j[(0, 1)] / l2;
-        let c12 = j[(1, 1)] / l2;
-        let s1 = (j[(0, 1)] - j[(0, 0)]) / l1;
-        let c1 = (j[(1, 0)] - j[(1, 1)]) / l1;
         self.joint_accel_from_trig(
-            [s1, c1, s12, c12],
+            self.trig_from_jacobian(j),
             qd,
             &(j.transpose() * (tau_cartesian + f_ext)),
         )
     }
+
+    /// The closed form of [`Self::forward_dynamics_given_jacobian`] as an affine map, with the
+    /// trigonometry read off `j` the same way: one division (`1/det M̄`) and no solve.
+    #[inline]
+    fn accel_map_given_jacobian(
+        &self,
+        _q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        j: &Matrix2<f64>,
+    ) -> Result<AccelMap<2>, KinematicsError> {
+        let t = self.joint_terms(self.trig_from_jacobian(j), qd)?;
+        // M̄⁻¹ = [[m22, −m12], [−m12, m11]] / det.
+        let inv = Matrix2::new(t.m22, -t.m12, -t.m12, t.m11) * (1.0 / t.det);
+        Ok(AccelMap {
+            gain: inv * j.transpose(),
+            bias: -(inv * Vector2::new(t.cq[0] + t.g[0], t.cq[1] + t.g[1])),
+        })
+    }
 }
 
 impl TwoLinkArm {
+    /// `[sin q1, cos q1, sin q12, cos q12]` read off the Jacobian at `q` (it holds
+    /// `−l1 s1 − l2 s12`, `−l2 s12`, `l1 c1 + l2 c12` and `l2 c12`).
+    #[inline]
+    fn trig_from_jacobian(&self, j: &Matrix2<f64>) -> [f64; 4] {
+        let (l1, l2) = (self.l1, self.l2);
+        [
+            (j[(0, 1)] - j[(0, 0)]) / l1,
+            (j[(1, 0)] - j[(1, 1)]) / l1,
+            -j[(0, 1)] / l2,
+            j[(1, 1)] / l2,
+        ]
+    }
+
     /// `q̈ = M̄⁻¹(τ̄ − C̄ q̇ − Ḡ)` in closed form (2 × 2) from `[sin q1, cos q1, sin q12, cos q12]`
-    /// (`q12 = q1 + q2`); `sin q2`, `cos q2` follow by the difference formulas.
+    /// (`q12 = q1 + q2`).
     #[inline]
     fn joint_accel_from_trig(
         &self,
-        [s1, c1, s12, c12]: [f64; 4],
+        trig: [f64; 4],
         qd: &Vector2<f64>,
         tau_joint: &Vector2<f64>,
     ) -> Result<Vector2<f64>, KinematicsError> {
+        let t = self.joint_terms(trig, qd)?;
+        let r1 = tau_joint[0] - t.cq[0] - t.g[0];
+        let r2 = tau_joint[1] - t.cq[1] - t.g[1];
+        Ok(Vector2::new(
+            (t.m22 * r1 - t.m12 * r2) / t.det,
+            (t.m11 * r2 - t.m12 * r1) / t.det,
+        ))
+    }
+
+    /// `M̄`, `det M̄`, `C̄ q̇` and `Ḡ` in closed form from `[sin q1, cos q1, sin q12, cos q12]`;
+    /// `sin q2`, `cos q2` follow by the difference formulas. Fails when `det M̄` is not positive
+    /// and finite.
+    #[inline]
+    fn joint_terms(
+        &self,
+        [s1, c1, s12, c12]: [f64; 4],
+        qd: &Vector2<f64>,
+    ) -> Result<JointTerms, KinematicsError> {
         let s2 = s12 * c1 - c12 * s1;
         let c2 = c12 * c1 + s12 * s1;
         let (m1, m2, l1, lc1, lc2, i1, i2) = (
@@ -327,8 +371,6 @@ impl TwoLinkArm {
         // C̄ q̇ with C̄ = [[h q̇2, h(q̇1 + q̇2)], [−h q̇1, 0]].
         let cq1 = h * qd[1] * qd[0] + h * (qd[0] + qd[1]) * qd[1];
         let cq2 = -h * qd[0] * qd[0];
-        let r1 = tau_joint[0] - cq1 - g1;
-        let r2 = tau_joint[1] - cq2 - g2;
         let det = m11 * m22 - m12 * m12;
         if !(det > 0.0 && det.is_finite()) {
             return Err(KinematicsError::Singular {
@@ -336,11 +378,27 @@ impl TwoLinkArm {
                 tol: 0.0,
             });
         }
-        Ok(Vector2::new(
-            (m22 * r1 - m12 * r2) / det,
-            (m11 * r2 - m12 * r1) / det,
-        ))
+        Ok(JointTerms {
+            m11,
+            m12,
+            m22,
+            det,
+            cq: [cq1, cq2],
+            g: [g1, g2],
+        })
     }
+}
+
+/// The configuration-dependent terms of the joint-space model at one state.
+struct JointTerms {
+    m11: f64,
+    m12: f64,
+    m22: f64,
+    det: f64,
+    /// `C̄ q̇`.
+    cq: [f64; 2],
+    /// `Ḡ`.
+    g: [f64; 2],
 }
 
 #[cfg(test)]

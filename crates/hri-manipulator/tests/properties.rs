@@ -28,6 +28,33 @@ fn v2(r: f64) -> impl Strategy<Value = Vector2<f64>> {
     (-r..r, -r..r).prop_map(|(a, b)| Vector2::new(a, b))
 }
 
+/// The arm through the trait's provided methods only (no closed-form overrides).
+struct Generic(TwoLinkArm);
+
+impl Manipulator<2> for Generic {
+    fn joint_inertia(&self, q: &Vector2<f64>) -> Matrix2<f64> {
+        self.0.joint_inertia(q)
+    }
+    fn joint_coriolis(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> Matrix2<f64> {
+        self.0.joint_coriolis(q, qd)
+    }
+    fn joint_gravity(&self, q: &Vector2<f64>) -> Vector2<f64> {
+        self.0.joint_gravity(q)
+    }
+    fn potential_energy(&self, q: &Vector2<f64>) -> f64 {
+        self.0.potential_energy(q)
+    }
+    fn forward_kinematics(&self, q: &Vector2<f64>) -> Vector2<f64> {
+        self.0.forward_kinematics(q)
+    }
+    fn jacobian(&self, q: &Vector2<f64>) -> Matrix2<f64> {
+        self.0.jacobian(q)
+    }
+    fn jacobian_dot(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> Matrix2<f64> {
+        self.0.jacobian_dot(q, qd)
+    }
+}
+
 /// dM̄/dt along q̇ by a central difference.
 fn inertia_dot(arm: &TwoLinkArm, q: &Vector2<f64>, qd: &Vector2<f64>) -> Matrix2<f64> {
     let h = 1e-6;
@@ -91,6 +118,26 @@ proptest! {
         let via_q = arm.forward_dynamics_joint(&q, &qd, &jt_tau).unwrap();
         let via_j = arm.forward_dynamics_given_jacobian(&q, &qd, &j, &tau, &f).unwrap();
         prop_assert!((via_j - via_q).norm() <= 1e-12 * (1.0 + via_q.norm()), "{via_j} vs {via_q}");
+    }
+
+    #[test]
+    fn the_affine_acceleration_map_is_the_forward_dynamics(d in dist(), q in q_regular(), qd in v2(3.0), tau in v2(30.0), f in v2(30.0)) {
+        let arm = arm(d, 9.81);
+        let j = arm.jacobian(&q);
+        let reference = arm.forward_dynamics_given_jacobian(&q, &qd, &j, &tau, &f).unwrap();
+        let scale = 1e-12 * (1.0 + reference.norm() + tau.norm() + f.norm());
+        // The closed form of the two-link arm and the trait's generic (Cholesky) one.
+        for map in [
+            arm.accel_map_given_jacobian(&q, &qd, &j).unwrap(),
+            Generic(arm).accel_map_given_jacobian(&q, &qd, &j).unwrap(),
+        ] {
+            let qdd = map.accel(&tau, &f);
+            prop_assert!((qdd - reference).norm() <= scale, "{qdd} vs {reference}");
+            // b is the unforced acceleration, A the response to a unit force.
+            let zero = Vector2::zeros();
+            let unforced = arm.forward_dynamics_given_jacobian(&q, &qd, &j, &zero, &zero).unwrap();
+            prop_assert!((map.bias - unforced).norm() <= 1e-12 * (1.0 + unforced.norm()));
+        }
     }
 
     #[test]

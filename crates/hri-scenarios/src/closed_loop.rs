@@ -303,6 +303,25 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         }
     }
 
+    /// The joint-space plant would integrate through a singularity, but the Cartesian model (1)
+    /// — and with it the controllers' analysis — is undefined there: stop with a fault.
+    #[inline]
+    fn check_jacobian(&self, t: f64, pv: &PlantView) -> Result<(), LoopFault> {
+        let det = pv.j[(0, 0)] * pv.j[(1, 1)] - pv.j[(0, 1)] * pv.j[(1, 0)];
+        let tol = self.arm.singularity_tol();
+        if det.abs() >= tol {
+            Ok(())
+        } else {
+            Err(LoopFault::Plant {
+                t,
+                err: KinematicsError::Singular {
+                    det_abs: det.abs(),
+                    tol,
+                },
+            })
+        }
+    }
+
     /// Joint accelerations under the command `tau`, and the true human force. With a limb mass
     /// `M_H` (model (3)) the force is `f_H = f_0 − M_H ẍ`, solved together with the plant
     /// (`(M̄ + JᵀM_H J) q̈ = …`, [`Manipulator::forward_dynamics_with_added_mass`]); without one it
@@ -317,19 +336,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
     ) -> Result<(Vector2<f64>, Vector2<f64>), LoopFault> {
         let q = Vector2::new(y[0], y[1]);
         let qd = Vector2::new(y[2], y[3]);
-        // The joint-space plant would integrate through a singularity, but the Cartesian model
-        // (1) — and with it the controllers' analysis — is undefined there: stop with a fault.
-        let det = pv.j[(0, 0)] * pv.j[(1, 1)] - pv.j[(0, 1)] * pv.j[(1, 0)];
-        let tol = self.arm.singularity_tol();
-        if !(det.abs() >= tol) {
-            return Err(LoopFault::Plant {
-                t,
-                err: KinematicsError::Singular {
-                    det_abs: det.abs(),
-                    tol,
-                },
-            });
-        }
+        self.check_jacobian(t, pv)?;
         let m_h = self.human.limb_inertia(t);
         if m_h == nalgebra::Matrix2::zeros() {
             let qdd = self
@@ -486,6 +493,13 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
         let c = &mut self.core;
         let l = c.layout;
         let pv = c.plant_view(t, y);
+        // The plant's part that does not depend on the command, before the controllers: it
+        // then overlaps with them instead of following the command on the critical path.
+        // (Continuous loops have no limb mass — refused in validation: the measured force would
+        // depend on ẍ, an algebraic loop — so the force is pv.f_h and (1) is all of the plant.)
+        let q = Vector2::new(y[0], y[1]);
+        let qd = Vector2::new(y[2], y[3]);
+        let plant = c.arm.accel_map_given_jacobian(&q, &qd, &pv.j);
         let f_meas = pv.f_h + c.dist.force_offset(t);
         let (head, rest) = dy.split_at_mut(l.outer.0);
         let (outer_rate, rest) = rest.split_at_mut(l.outer.1 - l.outer.0);
@@ -502,9 +516,10 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
             w1_rate,
         )?;
         let tau = c.dist.saturate(io.tau);
-        // Continuous loops have no limb mass (refused in validation: the measured force would
-        // depend on ẍ, an algebraic loop), so the force is pv.f_h.
-        let (qdd, _) = c.plant_accel(t, y, &pv, &tau)?;
+        c.check_jacobian(t, &pv)?;
+        let qdd = plant
+            .map_err(|err| LoopFault::Plant { t, err })?
+            .accel(&tau, &pv.f_h);
         head[0] = y[2];
         head[1] = y[3];
         head[2] = qdd[0];
