@@ -286,7 +286,32 @@ impl<const N: usize> InnerLoop<N> {
         w1_rate: &mut [f64],
     ) -> Result<InnerOutput<N>, InnerFault> {
         let out = self.output(t, w1, s, ws)?;
+        self.rates(&out, w1, ws, w1_rate)?;
+        Ok(out)
+    }
+
+    /// The weight rates (16) of an [`Self::output`] just computed — the second half of
+    /// [`Self::evaluate`], for a caller that schedules them after more urgent work (a closed loop
+    /// computes the command and the plant first: nothing there waits for the rates).
+    ///
+    /// `out` must be that output and `ws` the workspace it left its activations in, unchanged
+    /// since (the rates are built from `out.errors.es` and `ws`'s activations; a workspace used
+    /// for another evaluation in between gives that evaluation's activations). `w1` are the
+    /// weights of that output. Fails, writing nothing, on a `w1`, `w1_rate` or workspace of the
+    /// wrong length. Allocation-free.
+    #[inline]
+    pub fn rates(
+        &self,
+        out: &InnerOutput<N>,
+        w1: &[f64],
+        ws: &InnerWorkspace,
+        w1_rate: &mut [f64],
+    ) -> Result<(), InnerFault> {
+        self.check_len("w1", w1.len())?;
         self.check_len("w1_rate", w1_rate.len())?;
+        if ws.h.len() < self.weight_len() {
+            return Err(self.workspace_fault(ws));
+        }
         let sn = self.net.nodes();
         for j in 0..N {
             // Γ(h e_s − σ Ŵ) as (Γ e_s) h − (Γ σ) Ŵ: three flops per weight instead of four.
@@ -298,7 +323,7 @@ impl<const N: usize> InnerLoop<N> {
                 *r = b * hi - c * wi;
             }
         }
-        Ok(out)
+        Ok(())
     }
 
     /// Evaluate the control law (14)/(24) only; the activations are left in `ws`.

@@ -297,3 +297,43 @@ fn a_workspace_of_another_size_is_refused() {
         .unwrap_err();
     assert!(e.to_string().contains("workspace inputs"), "{e}");
 }
+
+#[test]
+fn output_then_rates_is_evaluate_and_rates_check_their_buffers() {
+    let mut cfg = InnerLoopConfig::paper();
+    cfg.network.initial_weight = 0.5;
+    let c = InnerLoop::<2>::new(&cfg).unwrap();
+    let w: Vec<f64> = (0..c.weight_len()).map(|k| 0.01 * k as f64 - 0.1).collect();
+    let s = signals(Vector2::new(0.1, -0.2));
+    let (mut ws, mut rate) = (c.workspace(), vec![0.0; c.weight_len()]);
+    let whole = c.evaluate(0.3, &w, &s, &mut ws, &mut rate).unwrap();
+    let mut ws2 = c.workspace();
+    let out = c.output(0.3, &w, &s, &mut ws2).unwrap();
+    let mut rate2 = vec![f64::NAN; c.weight_len()];
+    c.rates(&out, &w, &ws2, &mut rate2).unwrap();
+    assert_eq!(out, whole);
+    assert_eq!(rate2, rate, "bit for bit");
+    // Wrong lengths are faults that write nothing.
+    let mut short = vec![7.0; c.weight_len() - 1];
+    let e = c.rates(&out, &w, &ws2, &mut short).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            InnerFault::BufferLength {
+                what: "w1_rate",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(short.iter().all(|&v| v == 7.0));
+    let e = c.rates(&out, &w[1..], &ws2, &mut rate2).unwrap_err();
+    assert!(
+        matches!(e, InnerFault::BufferLength { what: "w1", .. }),
+        "{e}"
+    );
+    cfg.network.nodes = 10;
+    let small = InnerLoop::<2>::new(&cfg).unwrap().workspace();
+    let e = c.rates(&out, &w, &small, &mut rate2).unwrap_err();
+    assert!(e.to_string().contains("workspace activations"), "{e}");
+}

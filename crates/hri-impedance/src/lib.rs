@@ -451,12 +451,37 @@ impl<const N: usize> ImpedanceLoop<N> {
         rate: &mut [f64],
     ) -> Result<OuterOutput<N>, OuterFault> {
         let out = self.output(t, state, s, ws)?;
+        self.rates(&out, s, ws, rate)?;
+        Ok(out)
+    }
+
+    /// The state rates `[ẋ_b, ẍ_b, dŴ2/dt]` of an [`Self::output`] just computed — the second
+    /// half of [`Self::evaluate`], for a caller that schedules them after more urgent work (a
+    /// closed loop runs the inner loop and the plant first: nothing there waits for these rates).
+    ///
+    /// `out` must be that output for the signals `s`, and `ws` the workspace it left its
+    /// activations in, unchanged since (a workspace used for another evaluation in between gives
+    /// that evaluation's activations). Fails, writing nothing, on a `rate` or workspace of the
+    /// wrong length. Allocation-free.
+    #[inline]
+    pub fn rates(
+        &self,
+        out: &OuterOutput<N>,
+        s: &OuterSignals<N>,
+        ws: &OuterWorkspace,
+        rate: &mut [f64],
+    ) -> Result<(), OuterFault> {
         self.check_len("rate", rate.len(), self.state_len())?;
+        if let Some(net) = self.network() {
+            if ws.h.len() < self.weight_len() {
+                return Err(workspace_fault::<N>(net, ws));
+            }
+        }
         rate[..N].copy_from_slice(out.x_b_dot.as_slice());
         rate[N..2 * N].copy_from_slice(out.x_b_ddot.as_slice());
         if let Some(net) = self.network() {
             let sn = net.nodes();
-            let g = self.weight_gains(&out, s);
+            let g = self.weight_gains(out, s);
             for j in 0..N {
                 let h = &ws.h[j * sn..(j + 1) * sn];
                 let r = &mut rate[2 * N + j * sn..2 * N + (j + 1) * sn];
@@ -465,7 +490,7 @@ impl<const N: usize> ImpedanceLoop<N> {
                 }
             }
         }
-        Ok(out)
+        Ok(())
     }
 
     /// The scalar factor of (33) per axis, `dŴ2j/dt = g_j h2,j` with

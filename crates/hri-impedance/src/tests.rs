@@ -321,3 +321,44 @@ fn a_workspace_of_another_size_is_refused() {
     let e = o.output(0.0, &st, &s, &mut fixed.workspace()).unwrap_err();
     assert!(e.to_string().contains("workspace activations"), "{e}");
 }
+
+#[test]
+fn output_then_rates_is_evaluate_and_rates_check_their_buffers() {
+    let a = adaptive();
+    let mut st = a.initial_state(&[0.02, -0.01], &[0.1, 0.0]).unwrap();
+    for (k, v) in st[4..].iter_mut().enumerate() {
+        *v += 0.01 * k as f64;
+    }
+    let s = sig(Vector2::new(3.0, -2.0));
+    let fixed = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_fixed())
+        .unwrap()
+        .frozen(0.0, &st, &s)
+        .unwrap();
+    for (c, st) in [(&a, &st[..]), (&fixed, &st[..4])] {
+        let (mut ws, mut rate) = (c.workspace(), vec![0.0; c.state_len()]);
+        let whole = c.evaluate(0.5, st, &s, &mut ws, &mut rate).unwrap();
+        let mut ws2 = c.workspace();
+        let out = c.output(0.5, st, &s, &mut ws2).unwrap();
+        let mut rate2 = vec![f64::NAN; c.state_len()];
+        c.rates(&out, &s, &ws2, &mut rate2).unwrap();
+        assert_eq!(out, whole);
+        assert_eq!(rate2, rate, "bit for bit");
+        let mut short = vec![7.0; c.state_len() - 1];
+        let e = c.rates(&out, &s, &ws2, &mut short).unwrap_err();
+        assert!(
+            matches!(e, OuterFault::BufferLength { what: "rate", .. }),
+            "{e}"
+        );
+        assert!(short.iter().all(|&v| v == 7.0));
+    }
+    // The adaptive loop's rates need its activations: a smaller workspace is refused.
+    let mut cfg = ImpedanceConfig::paper_adaptive();
+    if let ImpedanceMode::Adaptive { network, .. } = &mut cfg.mode {
+        network.nodes = 10;
+    }
+    let small = ImpedanceLoop::<2>::new(&cfg).unwrap().workspace();
+    let out = a.output(0.5, &st, &s, &mut a.workspace()).unwrap();
+    let mut rate = vec![0.0; a.state_len()];
+    let e = a.rates(&out, &s, &small, &mut rate).unwrap_err();
+    assert!(e.to_string().contains("workspace activations"), "{e}");
+}

@@ -369,38 +369,6 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         outer_rate: &mut [f64],
         w1_rate: &mut [f64],
     ) -> Result<(hri_impedance::OuterOutput<2>, hri_blf::InnerOutput<2>), LoopFault> {
-        let (oo, io, ()) = self.controllers_with(
-            t,
-            d,
-            x,
-            x_dot,
-            f_meas,
-            outer_state,
-            w1,
-            outer_rate,
-            w1_rate,
-            |_| (),
-        )?;
-        Ok((oo, io))
-    }
-
-    /// [`Self::controllers`], running `between` on the arm after the outer loop and before the
-    /// inner one.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn controllers_with<R>(
-        &mut self,
-        t: f64,
-        d: &Desired,
-        x: Vector2<f64>,
-        x_dot: Vector2<f64>,
-        f_meas: Vector2<f64>,
-        outer_state: &[f64],
-        w1: &[f64],
-        outer_rate: &mut [f64],
-        w1_rate: &mut [f64],
-        between: impl FnOnce(&M) -> R,
-    ) -> Result<(hri_impedance::OuterOutput<2>, hri_blf::InnerOutput<2>, R), LoopFault> {
         let os = OuterSignals {
             x,
             x_dot,
@@ -413,12 +381,11 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
             .outer
             .evaluate(t, outer_state, &os, &mut self.ows, outer_rate)
             .map_err(LoopFault::Outer)?;
-        let r = between(&self.arm);
         let io = self
             .inner
             .evaluate(t, w1, &inner_signals(&os, &oo), &mut self.iws, w1_rate)
             .map_err(LoopFault::Inner)?;
-        Ok((oo, io, r))
+        Ok((oo, io))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -522,45 +489,57 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
         &self.core.last
     }
 
+    /// One evaluation, ordered for the critical path (in RK4 every evaluation waits for the last
+    /// one's `q̈`): plant view → outer loop's output → the plant's affine map → inner loop's output
+    /// → `q̈`, and only then the work nothing waits for (both loops' state rates, the
+    /// quadratures, the snapshot).
     fn eval(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
         let c = &mut self.core;
         let l = c.layout;
         let pv = c.plant_view(t, y);
-        // The plant's part that does not depend on the command (the affine map q̈ = A(τ + f) + b)
-        // is built between the outer and the inner loop, where the processor waits for the outer
-        // network's result: it fills that gap instead of following the command on the critical
-        // path (in RK4 every evaluation waits for the last one's q̈). Measured against building
-        // it before the controllers: RHS 251 → 235 ns, adaptive study 57.1 → 55.8 ms (minima).
-        // (Continuous loops have no limb mass — refused in validation: the measured force would
-        // depend on ẍ, an algebraic loop — so the force is pv.f_h and (1) is all of the plant.)
+        let os = OuterSignals {
+            x: pv.x,
+            x_dot: pv.x_dot,
+            x_d: pv.d.p,
+            x_d_dot: pv.d.v,
+            x_d_ddot: pv.d.a,
+            f_h: pv.f_h + c.dist.force_offset(t),
+        };
+        let (outer_state, w1) = (&y[l.outer.0..l.outer.1], &y[l.w1.0..l.w1.1]);
+        let oo = c
+            .outer
+            .output(t, outer_state, &os, &mut c.ows)
+            .map_err(LoopFault::Outer)?;
+        // The plant's part that does not depend on the command (q̈ = A(τ + f) + b), where the
+        // processor waits for the outer network's result: it fills that gap instead of following
+        // the command. (Continuous loops have no limb mass — refused in validation: the measured
+        // force would depend on ẍ, an algebraic loop — so the force is pv.f_h and (1) is all of
+        // the plant.)
         let q = Vector2::new(y[0], y[1]);
         let qd = Vector2::new(y[2], y[3]);
-        let f_meas = pv.f_h + c.dist.force_offset(t);
-        let (head, rest) = dy.split_at_mut(l.outer.0);
-        let (outer_rate, rest) = rest.split_at_mut(l.outer.1 - l.outer.0);
-        let (w1_rate, quad) = rest.split_at_mut(l.w1.1 - l.w1.0);
-        let j = pv.j;
-        let (oo, io, plant) = c.controllers_with(
-            t,
-            &pv.d,
-            pv.x,
-            pv.x_dot,
-            f_meas,
-            &y[l.outer.0..l.outer.1],
-            &y[l.w1.0..l.w1.1],
-            outer_rate,
-            w1_rate,
-            |arm| arm.accel_map_given_jacobian(&q, &qd, &j),
-        )?;
+        let plant = c.arm.accel_map_given_jacobian(&q, &qd, &pv.j);
+        let io = c
+            .inner
+            .output(t, w1, &inner_signals(&os, &oo), &mut c.iws)
+            .map_err(LoopFault::Inner)?;
         let tau = c.dist.saturate(io.tau);
         c.check_jacobian(t, &pv)?;
         let qdd = plant
             .map_err(|err| LoopFault::Plant { t, err })?
             .accel(&tau, &pv.f_h);
+        let (head, rest) = dy.split_at_mut(l.outer.0);
+        let (outer_rate, rest) = rest.split_at_mut(l.outer.1 - l.outer.0);
+        let (w1_rate, quad) = rest.split_at_mut(l.w1.1 - l.w1.0);
         head[0] = y[2];
         head[1] = y[3];
         head[2] = qdd[0];
         head[3] = qdd[1];
+        c.outer
+            .rates(&oo, &os, &c.ows, outer_rate)
+            .map_err(LoopFault::Outer)?;
+        c.inner
+            .rates(&io, w1, &c.iws, w1_rate)
+            .map_err(LoopFault::Inner)?;
         quad[0] = pv.f_h.norm_squared();
         quad[1] = io.errors.e1.norm_squared();
         quad[2] = io.errors.e2.norm_squared();
