@@ -77,6 +77,24 @@ fn controller_steps_do_not_allocate() {
         }
     });
     assert_eq!(n, 0, "{n} allocations in 10⁴ controller steps");
+    // The same through the cascade (output, output, then both updates).
+    let cascade = hri_scenarios::Cascade::new(outer.clone(), inner.clone(), 1e-3).unwrap();
+    let mut st = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let (n, ()) = allocations(|| {
+        for k in 0..10_000 {
+            let t = k as f64 * 1e-3;
+            let os = OuterSignals {
+                x: Vector2::new(1.1 + 0.1 * t.sin(), 0.6 + 0.1 * t.cos()),
+                x_dot: Vector2::new(0.1, -0.1),
+                x_d: Vector2::new(1.0 + 0.5 * t.cos(), 1.0 + 0.5 * t.sin()),
+                x_d_dot: Vector2::new(-0.5 * t.sin(), 0.5 * t.cos()),
+                x_d_ddot: Vector2::new(-0.5 * t.cos(), -0.5 * t.sin()),
+                f_h: Vector2::new(2.0 * t.sin(), -1.0),
+            };
+            cascade.step(t, &os, &mut st).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in 10⁴ cascade steps");
 }
 
 #[test]

@@ -396,6 +396,27 @@ impl<const N: usize> InnerLoop<N> {
         dt: f64,
     ) -> Result<InnerOutput<N>, InnerFault> {
         let out = self.output(t, w1, s, ws)?;
+        self.advance(&out, ws, w1, dt)?;
+        Ok(out)
+    }
+
+    /// The Euler update of an [`Self::output`] just computed — the second half of [`Self::step`],
+    /// for a caller that applies the command first (nothing in the command waits for the
+    /// update). `out`, `ws` and `w1` must be that output, the workspace it left its activations
+    /// in (unchanged since) and its weights, as for [`Self::rates`]. Fails, leaving `w1`
+    /// untouched, on a `w1` or workspace of the wrong length. Allocation-free.
+    #[inline]
+    pub fn advance(
+        &self,
+        out: &InnerOutput<N>,
+        ws: &InnerWorkspace,
+        w1: &mut [f64],
+        dt: f64,
+    ) -> Result<(), InnerFault> {
+        self.check_len("w1", w1.len())?;
+        if ws.h.len() < self.weight_len() {
+            return Err(self.workspace_fault(ws));
+        }
         // (16) and the Euler update in one pass: Ŵ ← Ŵ + dt Γ (h e_s − σ Ŵ), evaluated as
         // (1 − dt Γ σ) Ŵ + (dt Γ e_s) h (three flops per weight instead of five).
         let sn = self.net.nodes();
@@ -408,7 +429,7 @@ impl<const N: usize> InnerLoop<N> {
                 *w = a * *w + b * hi;
             }
         }
-        Ok(out)
+        Ok(())
     }
 
     /// The fault for a workspace made by another loop (the network refused its buffer sizes).

@@ -336,4 +336,15 @@ fn output_then_rates_is_evaluate_and_rates_check_their_buffers() {
     let small = InnerLoop::<2>::new(&cfg).unwrap().workspace();
     let e = c.rates(&out, &w, &small, &mut rate2).unwrap_err();
     assert!(e.to_string().contains("workspace activations"), "{e}");
+    // output + advance is step, bit for bit; advance refuses the same bad buffers.
+    let (mut w_step, mut w_adv) = (w.clone(), w.clone());
+    c.step(0.3, &mut w_step, &s, &mut ws, 1e-3).unwrap();
+    c.advance(&out, &ws2, &mut w_adv, 1e-3).unwrap();
+    assert_eq!(w_adv, w_step);
+    let mut w_short = w[1..].to_vec();
+    assert!(c.advance(&out, &ws2, &mut w_short, 1e-3).is_err());
+    assert_eq!(w_short, w[1..]);
+    let mut w_small = w.clone();
+    assert!(c.advance(&out, &small, &mut w_small, 1e-3).is_err());
+    assert_eq!(w_small, w, "untouched on the fault");
 }

@@ -530,13 +530,37 @@ impl<const N: usize> ImpedanceLoop<N> {
         dt: f64,
     ) -> Result<OuterOutput<N>, OuterFault> {
         let out = self.output(t, state, s, ws)?;
+        self.advance(&out, s, ws, state, dt)?;
+        Ok(out)
+    }
+
+    /// The Euler update of an [`Self::output`] just computed — the second half of [`Self::step`],
+    /// for a caller that runs the inner loop first (nothing in the command waits for the
+    /// update). `out`, `s`, `ws` and `state` must be that output, its signals, the workspace it
+    /// left its activations in (unchanged since) and its state, as for [`Self::rates`]. Fails,
+    /// leaving `state` untouched, on a `state` or workspace of the wrong length. Allocation-free.
+    #[inline]
+    pub fn advance(
+        &self,
+        out: &OuterOutput<N>,
+        s: &OuterSignals<N>,
+        ws: &OuterWorkspace,
+        state: &mut [f64],
+        dt: f64,
+    ) -> Result<(), OuterFault> {
+        self.check_len("state", state.len(), self.state_len())?;
+        if let Some(net) = self.network() {
+            if ws.h.len() < self.weight_len() {
+                return Err(workspace_fault::<N>(net, ws));
+            }
+        }
         for j in 0..N {
             state[j] += dt * out.x_b_dot[j];
             state[N + j] += dt * out.x_b_ddot[j];
         }
         if let Some(net) = self.network() {
             let sn = net.nodes();
-            let g = self.weight_gains(&out, s);
+            let g = self.weight_gains(out, s);
             for j in 0..N {
                 let gj = dt * g[j];
                 let h = &ws.h[j * sn..(j + 1) * sn];
@@ -548,7 +572,7 @@ impl<const N: usize> ImpedanceLoop<N> {
                 }
             }
         }
-        Ok(out)
+        Ok(())
     }
 
     fn check_len(&self, what: &'static str, got: usize, expected: usize) -> Result<(), OuterFault> {

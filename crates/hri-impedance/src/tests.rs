@@ -361,4 +361,18 @@ fn output_then_rates_is_evaluate_and_rates_check_their_buffers() {
     let mut rate = vec![0.0; a.state_len()];
     let e = a.rates(&out, &s, &small, &mut rate).unwrap_err();
     assert!(e.to_string().contains("workspace activations"), "{e}");
+    // output + advance is step, bit for bit; advance refuses the same bad buffers.
+    let mut ws = a.workspace();
+    let out = a.output(0.5, &st, &s, &mut ws).unwrap();
+    let (mut stepped, mut advanced) = (st.clone(), st.clone());
+    a.step(0.5, &mut stepped, &s, &mut a.workspace(), 1e-3)
+        .unwrap();
+    a.advance(&out, &s, &ws, &mut advanced, 1e-3).unwrap();
+    assert_eq!(advanced, stepped);
+    let mut untouched = st.clone();
+    assert!(a.advance(&out, &s, &small, &mut untouched, 1e-3).is_err());
+    assert_eq!(untouched, st);
+    let mut short = st[1..].to_vec();
+    assert!(a.advance(&out, &s, &ws, &mut short, 1e-3).is_err());
+    assert_eq!(short, st[1..]);
 }

@@ -8,9 +8,10 @@ use hri_sim::OdeSystem;
 use std::hint::black_box;
 use std::time::Duration;
 
-/// One sampled-data controller step: outer loop (reference model + impedance adaptation) then
-/// inner loop (BLF law + weight update), both Euler-stepped at 1 kHz; at the paper's sizes, and
-/// with `s` nodes per network for the scaling group.
+/// One sampled-data controller step, [`hri_scenarios::Cascade::step`]: outer loop (reference
+/// model + impedance adaptation) then inner loop (BLF law + weight update), both Euler-stepped at
+/// 1 kHz; at the paper's sizes, and with `s` nodes per network for the scaling group. For
+/// comparison, the same step as the two loops' own `step` calls one after the other.
 fn controller_step(c: &mut Criterion) {
     use hri_blf::{InnerLoop, InnerLoopConfig};
     use hri_impedance::{ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OuterSignals};
@@ -36,6 +37,14 @@ fn controller_step(c: &mut Criterion) {
         )
     };
     let run = |b: &mut criterion::Bencher, (inner, outer): &(InnerLoop<2>, ImpedanceLoop<2>)| {
+        let cascade = hri_scenarios::Cascade::new(outer.clone(), inner.clone(), 1e-3).unwrap();
+        let mut st = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+        b.iter(|| cascade.step(0.0, black_box(&sig), &mut st).unwrap().1.tau)
+    };
+    let paper = loops(20);
+    c.bench_function("controller_step_paper_inner_plus_outer", |b| run(b, &paper));
+    c.bench_function("controller_step_paper_two_separate_steps", |b| {
+        let (inner, outer) = &paper;
         let mut w1 = inner.initial_weights();
         let mut os = outer.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
         let (mut iws, mut ows) = (inner.workspace(), outer.workspace());
@@ -45,9 +54,7 @@ fn controller_step(c: &mut Criterion) {
             let is = hri_scenarios::inner_signals(s, &oo);
             inner.step(0.0, &mut w1, &is, &mut iws, 1e-3).unwrap().tau
         })
-    };
-    let paper = loops(20);
-    c.bench_function("controller_step_paper_inner_plus_outer", |b| run(b, &paper));
+    });
     let mut g = c.benchmark_group("controller_step_by_nodes");
     for nodes in [10usize, 20, 50, 100, 200] {
         let l = loops(nodes);

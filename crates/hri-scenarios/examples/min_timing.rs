@@ -45,7 +45,12 @@ fn main() {
         x_d_ddot: Vector2::new(-0.5, 0.0),
         f_h: Vector2::new(2.0, -1.0),
     };
-    stats("controller step (inner + outer)", 400, 2000, || {
+    let cascade = hri_scenarios::Cascade::new(outer.clone(), inner.clone(), 1e-3).unwrap();
+    let mut st = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    stats("controller step (Cascade::step)", 400, 2000, || {
+        black_box(cascade.step(0.0, black_box(&sig), &mut st).unwrap().1.tau);
+    });
+    stats("controller step (two separate steps)", 400, 2000, || {
         let s = black_box(&sig);
         let oo = outer.step(0.0, &mut os, s, &mut ows, 1e-3).unwrap();
         let is = hri_scenarios::inner_signals(s, &oo);

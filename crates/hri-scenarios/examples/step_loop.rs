@@ -1,5 +1,6 @@
-//! A fixed workload for instruction counting: 10 000 sampled-data controller steps (outer loop
-//! then inner loop) at the paper's sizes.
+//! A fixed workload for instruction counting: 10 000 sampled-data controller steps
+//! ([`hri_scenarios::Cascade::step`]: outer loop, inner loop, then both updates) at the paper's
+//! sizes.
 //!
 //! `cargo build --release -p hri-scenarios --example step_loop &&
 //!  valgrind --tool=callgrind target/release/examples/step_loop`
@@ -11,11 +12,10 @@ use std::hint::black_box;
 fn main() {
     let inner = InnerLoop::<2>::new(&InnerLoopConfig::paper()).expect("paper gains");
     let outer = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive()).expect("paper outer");
-    let mut w1 = inner.initial_weights();
-    let mut os = outer
+    let cascade = hri_scenarios::Cascade::new(outer, inner, 1e-3).expect("period");
+    let mut st = cascade
         .initial_state(&[0.0, 0.0], &[0.0, 0.0])
         .expect("state");
-    let (mut iws, mut ows) = (inner.workspace(), outer.workspace());
     let mut tau = Vector2::zeros();
     for k in 0..10_000 {
         let t = k as f64 * 1e-3;
@@ -27,12 +27,10 @@ fn main() {
             x_d_ddot: Vector2::new(-0.5, 0.0),
             f_h: Vector2::new(2.0, -1.0),
         };
-        let s = black_box(&sig);
-        let oo = outer.step(t, &mut os, s, &mut ows, 1e-3).expect("outer");
-        let is = hri_scenarios::inner_signals(s, &oo);
-        tau += inner
-            .step(t, &mut w1, &is, &mut iws, 1e-3)
-            .expect("inner")
+        tau += cascade
+            .step(t, black_box(&sig), &mut st)
+            .expect("step")
+            .1
             .tau;
     }
     black_box(tau);

@@ -23,6 +23,7 @@
 //! # Ok::<(), hri_scenarios::ScenarioError>(())
 //! ```
 
+mod cascade;
 mod closed_loop;
 mod config;
 mod metrics;
@@ -31,6 +32,7 @@ mod scenario;
 pub mod sweep;
 mod trajectory;
 
+pub use cascade::{Cascade, CascadeState};
 pub use closed_loop::{
     CHANNELS, ContinuousLoop, Core, LoopFault, SampledLoop, Snapshot, StateLayout, inner_signals,
 };

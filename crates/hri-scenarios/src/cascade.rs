@@ -1,0 +1,148 @@
+//! The paper's controller for a sampled-data loop (a real robot): the outer loop in cascade with
+//! the inner loop (Algorithm 1), stepped at a fixed period, with the command computed first.
+
+use crate::ScenarioError;
+use crate::closed_loop::{LoopFault, inner_signals};
+use hri_blf::{InnerLoop, InnerOutput, InnerWorkspace};
+use hri_impedance::{ImpedanceLoop, OuterOutput, OuterSignals, OuterWorkspace};
+
+/// Both loops of the scheme in cascade — the outer loop's reference model (2) with the impedance
+/// adaptation (28)-(34) produces `x_m, ẋ_m, ẍ_m`, which the inner loop's law (14)/(24) tracks with
+/// the weight law (16) — advanced by forward Euler over a fixed sample period (Algorithm 1).
+///
+/// [`Cascade::step`] computes what the command needs first (the outer loop's output, then the
+/// inner loop's) and only then advances both loops' states, which nothing in the command waits
+/// for: the same numbers as [`ImpedanceLoop::step`] followed by [`InnerLoop::step`], in about
+/// three quarters of the time on the development machine (docs/benchmarks.md), and a step that
+/// faults leaves the whole state as it was (with two separate steps, an inner fault would come
+/// after the outer loop had advanced).
+///
+/// Parameters are immutable (`&self`); the state is a [`CascadeState`] passed as `&mut`.
+///
+/// # Example
+///
+/// ```
+/// use hri_blf::{InnerLoop, InnerLoopConfig};
+/// use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
+/// use hri_scenarios::Cascade;
+/// use nalgebra::Vector2;
+///
+/// let cascade = Cascade::<2>::new(
+///     ImpedanceLoop::new(&ImpedanceConfig::paper_adaptive())?,
+///     InnerLoop::new(&InnerLoopConfig::paper())?,
+///     1e-3,
+/// )?;
+/// let mut state = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0])?;
+/// // One sample: the measured position, velocity and force, and the plan x_d with derivatives.
+/// let s = OuterSignals {
+///     x: Vector2::new(1.1, 0.6),
+///     x_dot: Vector2::zeros(),
+///     x_d: Vector2::new(1.1, 0.6),
+///     x_d_dot: Vector2::new(0.0, 0.1),
+///     x_d_ddot: Vector2::zeros(),
+///     f_h: Vector2::new(1.0, -0.5),
+/// };
+/// let (outer, inner) = cascade.step(0.0, &s, &mut state)?;
+/// assert!(inner.tau.iter().all(|v| v.is_finite()));
+/// assert!(outer.b_r.iter().all(|&b| b > 0.0));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Cascade<const N: usize> {
+    outer: ImpedanceLoop<N>,
+    inner: InnerLoop<N>,
+    period_s: f64,
+}
+
+/// The state of a [`Cascade`]: the outer loop's `[x_b, ẋ_b, Ŵ2]`, the inner loop's `Ŵ1`, and the
+/// loops' scratch buffers (sized once, so that a step allocates nothing).
+#[derive(Debug, Clone)]
+pub struct CascadeState {
+    /// `[x_b, ẋ_b, Ŵ2]` ([`ImpedanceLoop::state_len`] values).
+    pub outer: Vec<f64>,
+    /// `Ŵ1`, axis-major ([`InnerLoop::weight_len`] values).
+    pub w1: Vec<f64>,
+    ows: OuterWorkspace,
+    iws: InnerWorkspace,
+}
+
+impl<const N: usize> Cascade<N> {
+    /// The two loops, stepped every `period_s` seconds (finite, `> 0`).
+    pub fn new(
+        outer: ImpedanceLoop<N>,
+        inner: InnerLoop<N>,
+        period_s: f64,
+    ) -> Result<Self, ScenarioError> {
+        if !(period_s.is_finite() && period_s > 0.0) {
+            return Err(ScenarioError::Invalid {
+                field: "period_s".into(),
+                message: format!("the sample period must be finite and > 0 s, got {period_s}"),
+            });
+        }
+        Ok(Self {
+            outer,
+            inner,
+            period_s,
+        })
+    }
+
+    /// The outer loop.
+    pub fn outer(&self) -> &ImpedanceLoop<N> {
+        &self.outer
+    }
+
+    /// The inner loop.
+    pub fn inner(&self) -> &InnerLoop<N> {
+        &self.inner
+    }
+
+    /// The sample period (s).
+    pub fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    /// The state at the start: the reference model at `x_b(0)`, `ẋ_b(0)`, both networks at their
+    /// configured initial weights, and the loops' workspaces.
+    pub fn initial_state(
+        &self,
+        x_b0: &[f64],
+        x_b_dot0: &[f64],
+    ) -> Result<CascadeState, hri_impedance::ConfigError> {
+        Ok(CascadeState {
+            outer: self.outer.initial_state(x_b0, x_b_dot0)?,
+            w1: self.inner.initial_weights(),
+            ows: self.outer.workspace(),
+            iws: self.inner.workspace(),
+        })
+    }
+
+    /// One sample at time `t` with the measured signals `s`: both loops' outputs (the command is
+    /// `.1.tau`), then both states advanced by one period. Allocation-free. On a fault (a
+    /// non-finite signal, the barrier reached, the Hurwitz condition lost, a state of the wrong
+    /// length) the state is untouched.
+    #[inline]
+    pub fn step(
+        &self,
+        t: f64,
+        s: &OuterSignals<N>,
+        st: &mut CascadeState,
+    ) -> Result<(OuterOutput<N>, InnerOutput<N>), LoopFault> {
+        let oo = self
+            .outer
+            .output(t, &st.outer, s, &mut st.ows)
+            .map_err(LoopFault::Outer)?;
+        let io = self
+            .inner
+            .output(t, &st.w1, &inner_signals(s, &oo), &mut st.iws)
+            .map_err(LoopFault::Inner)?;
+        // Both outputs succeeded, so both lengths were checked: the updates cannot fail (they
+        // check again, and would leave their state untouched).
+        self.outer
+            .advance(&oo, s, &st.ows, &mut st.outer, self.period_s)
+            .map_err(LoopFault::Outer)?;
+        self.inner
+            .advance(&io, &st.iws, &mut st.w1, self.period_s)
+            .map_err(LoopFault::Inner)?;
+        Ok((oo, io))
+    }
+}
