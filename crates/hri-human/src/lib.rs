@@ -218,8 +218,10 @@ impl PaperGains {
 impl<const N: usize> LimbGains<N> for PaperGains {
     #[inline]
     fn gains(&self, t: f64, x_dot: &SVector<f64, N>) -> (SVector<f64, N>, SVector<f64, N>) {
-        let k = onset_ramp(self.ramp_rate_per_s, t) * self.gain_scale;
+        // sin ẋ first: ẋ comes from the state, through the kinematics, while the ramp depends on
+        // the time alone and can be computed while the sines finish.
         let s = x_dot.map(f64::sin);
+        let k = onset_ramp(self.ramp_rate_per_s, t) * self.gain_scale;
         (
             s.map(|si| k * (self.damping_offset_n_s_m - self.damping_amplitude_n_s_m * si)),
             s.map(|si| k * (self.stiffness_offset_n_m - self.stiffness_amplitude_n_m * si)),
