@@ -91,6 +91,23 @@ pub struct TwoLinkArm {
     i1: f64,
     i2: f64,
     g: f64,
+    /// The configuration-independent products of the model, computed once.
+    k: Coefficients,
+}
+
+/// `M̄ = [[a + 2b c2, d + b c2], [d + b c2, d]]`, `C̄`'s `h = −b s2`, `Ḡ = (g1 c1 + g2 c12, g2 c12)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Coefficients {
+    /// `a = m1 lc1² + I1 + m2 (l1² + lc2²) + I2`.
+    a: f64,
+    /// `b = m2 l1 lc2`.
+    b: f64,
+    /// `d = m2 lc2² + I2`.
+    d: f64,
+    /// `(m1 lc1 + m2 l1) g`.
+    g1: f64,
+    /// `m2 lc2 g`.
+    g2: f64,
 }
 
 impl TwoLinkArm {
@@ -120,6 +137,14 @@ impl TwoLinkArm {
         let m2 = m2_link + p;
         let lc2 = (m2_link * lc2_link + p * l2) / m2;
         let i2 = i2_link + m2_link * (lc2_link - lc2).powi(2) + p * (l2 - lc2).powi(2);
+        let g = config.gravity_m_s2;
+        let k = Coefficients {
+            a: m1 * lc1 * lc1 + i1 + m2 * (l1 * l1 + lc2 * lc2) + i2,
+            b: m2 * l1 * lc2,
+            d: m2 * lc2 * lc2 + i2,
+            g1: (m1 * lc1 + m2 * l1) * g,
+            g2: m2 * lc2 * g,
+        };
         Ok(Self {
             config,
             l1,
@@ -130,7 +155,8 @@ impl TwoLinkArm {
             lc2,
             i1,
             i2,
-            g: config.gravity_m_s2,
+            g,
+            k,
         })
     }
 
@@ -191,29 +217,22 @@ impl TwoLinkArm {
 impl Manipulator<2> for TwoLinkArm {
     fn joint_inertia(&self, q: &Vector2<f64>) -> Matrix2<f64> {
         let c2 = q[1].cos();
-        let (m1, m2, l1, lc1, lc2, i1, i2) = (
-            self.m1, self.m2, self.l1, self.lc1, self.lc2, self.i1, self.i2,
-        );
-        let m22 = m2 * lc2 * lc2 + i2;
-        let m12 = m22 + m2 * l1 * lc2 * c2;
-        let m11 = m1 * lc1 * lc1 + i1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + i2;
-        Matrix2::new(m11, m12, m12, m22)
+        let k = &self.k;
+        let m12 = k.d + k.b * c2;
+        Matrix2::new(k.a + 2.0 * k.b * c2, m12, m12, k.d)
     }
 
     fn joint_coriolis(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> Matrix2<f64> {
         // Christoffel form: c_kj = Σ_i ½(∂m_kj/∂q_i + ∂m_ki/∂q_j − ∂m_ij/∂q_k) q̇_i.
-        let h = -self.m2 * self.l1 * self.lc2 * q[1].sin();
+        let h = -self.k.b * q[1].sin();
         Matrix2::new(h * qd[1], h * (qd[0] + qd[1]), -h * qd[0], 0.0)
     }
 
     fn joint_gravity(&self, q: &Vector2<f64>) -> Vector2<f64> {
         let c1 = q[0].cos();
         let c12 = (q[0] + q[1]).cos();
-        let g2 = self.m2 * self.g * self.lc2 * c12;
-        Vector2::new(
-            (self.m1 * self.lc1 + self.m2 * self.l1) * self.g * c1 + g2,
-            g2,
-        )
+        let g2 = self.k.g2 * c12;
+        Vector2::new(self.k.g1 * c1 + g2, g2)
     }
 
     fn potential_energy(&self, q: &Vector2<f64>) -> f64 {
@@ -359,20 +378,20 @@ impl TwoLinkArm {
     ) -> Result<JointTerms, KinematicsError> {
         let s2 = s12 * c1 - c12 * s1;
         let c2 = c12 * c1 + s12 * s1;
-        let (m1, m2, l1, lc1, lc2, i1, i2) = (
-            self.m1, self.m2, self.l1, self.lc1, self.lc2, self.i1, self.i2,
-        );
-        let m22 = m2 * lc2 * lc2 + i2;
-        let m12 = m22 + m2 * l1 * lc2 * c2;
-        let m11 = m1 * lc1 * lc1 + i1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + i2;
-        let h = -m2 * l1 * lc2 * s2;
-        let g2 = m2 * self.g * lc2 * c12;
-        let g1 = (m1 * lc1 + m2 * l1) * self.g * c1 + g2;
+        let k = &self.k;
+        let m22 = k.d;
+        let m12 = k.d + k.b * c2;
+        let m11 = k.a + 2.0 * k.b * c2;
+        let h = -k.b * s2;
+        let g2 = k.g2 * c12;
+        let g1 = k.g1 * c1 + g2;
         // C̄ q̇ with C̄ = [[h q̇2, h(q̇1 + q̇2)], [−h q̇1, 0]].
         let cq1 = h * qd[1] * qd[0] + h * (qd[0] + qd[1]) * qd[1];
         let cq2 = -h * qd[0] * qd[0];
         let det = m11 * m22 - m12 * m12;
-        if !(det > 0.0 && det.is_finite()) {
+        // `0 < det < ∞` as `det > 0 && 1/det > 0`: the direct form is folded into an FP-class
+        // test that x86-64 lowers to ~30 integer instructions.
+        if !(det > 0.0 && 1.0 / det > 0.0) {
             return Err(KinematicsError::Singular {
                 det_abs: det.abs(),
                 tol: 0.0,
