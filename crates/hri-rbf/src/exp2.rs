@@ -16,7 +16,7 @@ use wide::{f64x2, u64x2};
 
 /// 1.5·2⁵²: adding it rounds a double of magnitude < 2⁵¹ to an integer, which then sits in the
 /// low mantissa bits.
-const SHIFT: f64 = 6_755_399_441_055_744.0;
+pub(crate) const SHIFT: f64 = 6_755_399_441_055_744.0;
 /// fdlibm's `ln2_hi` (`0x3FE62E42FEE00000`, 21 trailing zero bits) and `ln2_lo`.
 const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
 const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);

@@ -501,11 +501,14 @@ impl RbfNetwork {
         }
         // The node nearest the minimum of the quadratic, c* = ΣZ/q (ties may go either way: both
         // neighbours of a tie are equally large, so every ratio of the walk stays ≤ 1).
-        // (Signed conversions: x86-64 converts i64 ↔ f64 in one instruction, usize in several.)
         let u = ((sum * d.inv_q - d.lo) * d.inv_step).clamp(0.0, d.last);
-        let peak_i = (u + 0.5) as i64;
-        let c = d.lo + peak_i as f64 * d.step;
-        let peak = (peak_i as usize).min(self.nodes - 1);
+        // u rounded to an integer in floating point (adding and removing 1.5·2⁵² rounds to the
+        // nearest, ties to even: 0 ≤ u < 2⁵¹), so the peak's centre does not wait for a
+        // float → int → float round trip; the index for the walks converts it in parallel.
+        let k = (u + exp2::SHIFT) - exp2::SHIFT;
+        let c = d.lo + k * d.step;
+        // (Through i64: x86-64 converts f64 → i64 in one instruction, → usize in several.)
+        let peak = (k as i64 as usize).min(self.nodes - 1);
         // The peak itself by the exact (cancellation-free) distance.
         let d2 = sum2(z.iter().map(|&zk| (zk - c) * (zk - c)));
         // log of the first ratios: d²(c ± Δ) − d²(c) = Δ(±(2qc − 2ΣZ) + qΔ). Their product is g,
