@@ -354,7 +354,8 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
     }
 
     /// Evaluate both controllers on measured signals (outer loop first: it produces `x_m` for the
-    /// inner loop) and write their state rates into `outer_rate` and `w1_rate`.
+    /// inner loop) and write their state rates into `outer_rate` and `w1_rate` (the sampled
+    /// loop's; the continuous loop orders its evaluation itself, with the plant in between).
     #[allow(clippy::too_many_arguments)]
     #[inline]
     fn controllers(
@@ -377,13 +378,20 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
             x_d_ddot: d.a,
             f_h: f_meas,
         };
+        // Both outputs (the command's critical path), then both loops' rates.
         let oo = self
             .outer
-            .evaluate(t, outer_state, &os, &mut self.ows, outer_rate)
+            .output(t, outer_state, &os, &mut self.ows)
             .map_err(LoopFault::Outer)?;
         let io = self
             .inner
-            .evaluate(t, w1, &inner_signals(&os, &oo), &mut self.iws, w1_rate)
+            .output(t, w1, &inner_signals(&os, &oo), &mut self.iws)
+            .map_err(LoopFault::Inner)?;
+        self.outer
+            .rates(&oo, &os, &self.ows, outer_rate)
+            .map_err(LoopFault::Outer)?;
+        self.inner
+            .rates(&io, w1, &self.iws, w1_rate)
             .map_err(LoopFault::Inner)?;
         Ok((oo, io))
     }
