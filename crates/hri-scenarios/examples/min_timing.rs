@@ -70,4 +70,16 @@ fn main() {
     stats("paper study, both scenarios, RK4 1 ms, 50 s", 7, 1, || {
         black_box((f.run().metrics.cost_c_n2s, a.run().metrics.cost_c_n2s));
     });
+    stats("  the fixed scenario alone", 7, 1, || {
+        black_box(f.run().metrics.cost_c_n2s);
+    });
+    stats("  the adaptive scenario alone", 7, 1, || {
+        black_box(a.run().metrics.cost_c_n2s);
+    });
+    stats("  both on two threads (rayon::join)", 7, 1, || {
+        black_box(rayon::join(
+            || f.run().metrics.cost_c_n2s,
+            || a.run().metrics.cost_c_n2s,
+        ));
+    });
 }
