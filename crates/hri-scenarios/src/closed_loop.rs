@@ -126,6 +126,13 @@ pub struct Snapshot {
     pub barrier_margin: f64,
 }
 
+/// The outer loop's signals and both loops' outputs at one instant.
+type ControllerOutputs = (
+    OuterSignals<2>,
+    hri_impedance::OuterOutput<2>,
+    hri_blf::InnerOutput<2>,
+);
+
 /// What the plant side computes once per evaluation.
 struct PlantView {
     x: Vector2<f64>,
@@ -353,12 +360,12 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         Ok((qdd, pv.f_h - m_h * x_ddot))
     }
 
-    /// Evaluate both controllers on measured signals (outer loop first: it produces `x_m` for the
-    /// inner loop) and write their state rates into `outer_rate` and `w1_rate` (the sampled
-    /// loop's; the continuous loop orders its evaluation itself, with the plant in between).
+    /// Both controllers' outputs on measured signals (outer loop first: it produces `x_m` for
+    /// the inner loop), with the outer loop's signals; their activations are left in the
+    /// workspaces for the updates that follow (the sampled loop's `advance`).
     #[allow(clippy::too_many_arguments)]
     #[inline]
-    fn controllers(
+    fn outputs(
         &mut self,
         t: f64,
         d: &Desired,
@@ -367,9 +374,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
         f_meas: Vector2<f64>,
         outer_state: &[f64],
         w1: &[f64],
-        outer_rate: &mut [f64],
-        w1_rate: &mut [f64],
-    ) -> Result<(hri_impedance::OuterOutput<2>, hri_blf::InnerOutput<2>), LoopFault> {
+    ) -> Result<ControllerOutputs, LoopFault> {
         let os = OuterSignals {
             x,
             x_dot,
@@ -378,7 +383,6 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
             x_d_ddot: d.a,
             f_h: f_meas,
         };
-        // Both outputs (the command's critical path), then both loops' rates.
         let oo = self
             .outer
             .output(t, outer_state, &os, &mut self.ows)
@@ -387,13 +391,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
             .inner
             .output(t, w1, &inner_signals(&os, &oo), &mut self.iws)
             .map_err(LoopFault::Inner)?;
-        self.outer
-            .rates(&oo, &os, &self.ows, outer_rate)
-            .map_err(LoopFault::Outer)?;
-        self.inner
-            .rates(&io, w1, &self.iws, w1_rate)
-            .map_err(LoopFault::Inner)?;
-        Ok((oo, io))
+        Ok((os, oo, io))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -622,14 +620,10 @@ pub struct SampledLoop<M, H> {
     pub(crate) period: f64,
     tau_held: Vector2<f64>,
     e_sq_held: [f64; 2],
-    outer_rate: Vec<f64>,
-    w1_rate: Vec<f64>,
 }
 
 impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
     pub(crate) fn new(core: Core<M, H>, outer_state: Vec<f64>, w1: Vec<f64>, period: f64) -> Self {
-        let outer_rate = vec![0.0; outer_state.len()];
-        let w1_rate = vec![0.0; w1.len()];
         Self {
             core,
             outer_state,
@@ -637,8 +631,6 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
             period,
             tau_held: Vector2::zeros(),
             e_sq_held: [0.0; 2],
-            outer_rate,
-            w1_rate,
         }
     }
 
@@ -673,7 +665,13 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
     }
 
     /// Evaluate the controllers at `(t, y)` without advancing them; returns the snapshot.
-    fn observe(&mut self, t: f64, y: &[f64], noisy: bool) -> Result<Snapshot, LoopFault> {
+    /// (The outputs are returned too, for `sample`'s Euler updates.)
+    fn observe(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        noisy: bool,
+    ) -> Result<(Snapshot, ControllerOutputs), LoopFault> {
         let mut pv = self.core.plant_view(t, y);
         // What the sensor reads now, with the command still held (limb mass included).
         pv.f_h = self.core.plant_accel(t, y, &pv, &self.tau_held)?.1;
@@ -684,19 +682,12 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
             vm += self.core.dist.gaussian2(cfg.velocity_noise_m_s);
             fm += self.core.dist.gaussian2(cfg.force_noise_n);
         }
-        let (oo, io) = self.core.controllers(
-            t,
-            &pv.d,
-            xm,
-            vm,
-            fm,
-            &self.outer_state,
-            &self.w1,
-            &mut self.outer_rate,
-            &mut self.w1_rate,
-        )?;
+        let outs = self
+            .core
+            .outputs(t, &pv.d, xm, vm, fm, &self.outer_state, &self.w1)?;
+        let (_, oo, io) = &outs;
         let tau = self.core.dist.saturate(io.tau);
-        Ok(self.core.snapshot(t, &pv, tau, &oo, &io))
+        Ok((self.core.snapshot(t, &pv, tau, oo, io), outs))
     }
 }
 
@@ -724,14 +715,16 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> OdeSystem for SampledLoop<M, H> {
 
 impl<M: Manipulator<2>, H: HumanLimb<2>> SampledSystem for SampledLoop<M, H> {
     fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), LoopFault> {
-        let s = self.observe(t, y, true)?;
-        // Forward Euler on the controller states over one period.
-        for (x, r) in self.outer_state.iter_mut().zip(&self.outer_rate) {
-            *x += self.period * r;
-        }
-        for (w, r) in self.w1.iter_mut().zip(&self.w1_rate) {
-            *w += self.period * r;
-        }
+        let (s, (os, oo, io)) = self.observe(t, y, true)?;
+        // Forward Euler on the controller states over one period, as in `Cascade::step` (the
+        // outputs' lengths were checked, so these cannot fail).
+        let c = &self.core;
+        c.outer
+            .advance(&oo, &os, &c.ows, &mut self.outer_state, self.period)
+            .map_err(LoopFault::Outer)?;
+        c.inner
+            .advance(&io, &c.iws, &mut self.w1, self.period)
+            .map_err(LoopFault::Inner)?;
         self.tau_held = s.tau;
         self.e_sq_held = [s.e1.norm_squared(), s.e2.norm_squared()];
         self.core.last = s;
@@ -747,7 +740,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Recorder for SampledLoop<M, H> {
         let s = if self.core.last.t == t {
             Ok(self.core.last)
         } else {
-            self.observe(t, y, false)
+            self.observe(t, y, false).map(|(s, _)| s)
         };
         match s {
             Ok(s) => {
