@@ -521,6 +521,10 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
         // the command. (Continuous loops have no limb mass — refused in validation: the measured
         // force would depend on ẍ, an algebraic loop — so the force is pv.f_h and (1) is all of
         // the plant.)
+        debug_assert!(
+            c.human.limb_inertia(t) == nalgebra::Matrix2::zeros(),
+            "a continuous loop with a limb mass (refused by Scenario::new)"
+        );
         let q = Vector2::new(y[0], y[1]);
         let qd = Vector2::new(y[2], y[3]);
         let plant = c.arm.accel_map_given_jacobian(&q, &qd, &pv.j);
