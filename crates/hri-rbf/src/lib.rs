@@ -504,11 +504,11 @@ impl RbfNetwork {
         let u = ((sum * d.inv_q - d.lo) * d.inv_step).clamp(0.0, d.last);
         // u rounded to an integer in floating point (adding and removing 1.5·2⁵² rounds to the
         // nearest, ties to even: 0 ≤ u < 2⁵¹), so the peak's centre does not wait for a
-        // float → int → float round trip; the index for the walks converts it in parallel.
-        let k = (u + exp2::SHIFT) - exp2::SHIFT;
-        let c = d.lo + k * d.step;
-        // (Through i64: x86-64 converts f64 → i64 in one instruction, → usize in several.)
-        let peak = (k as i64 as usize).min(self.nodes - 1);
+        // float → int → float round trip; the index for the walks is read off its bits.
+        let shifted = u + exp2::SHIFT;
+        let c = d.lo + (shifted - exp2::SHIFT) * d.step;
+        // The integer itself is the low mantissa bits of `shifted` (same exponent as SHIFT).
+        let peak = ((shifted.to_bits() - exp2::SHIFT.to_bits()) as usize).min(self.nodes - 1);
         // The peak itself by the exact (cancellation-free) distance.
         let d2 = sum2(z.iter().map(|&zk| (zk - c) * (zk - c)));
         // log of the first ratios: d²(c ± Δ) − d²(c) = Δ(±(2qc − 2ΣZ) + qΔ). Their product is g,

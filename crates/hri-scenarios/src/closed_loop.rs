@@ -572,8 +572,8 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> OdeSystem for ContinuousLoop<M, H> {
 
     fn after_step(&mut self, _t: f64, _y: &[f64]) -> Result<(), LoopFault> {
         // The contract: the last rhs was at this (t, y), so `last` is the accepted point.
-        let s = self.core.last;
-        self.core.tracker.update(&s);
+        let c = &mut self.core;
+        c.tracker.update(&c.last);
         self.accepted = true;
         Ok(())
     }
