@@ -309,9 +309,7 @@ impl<const N: usize> InnerLoop<N> {
     ) -> Result<(), InnerFault> {
         self.check_len("w1", w1.len())?;
         self.check_len("w1_rate", w1_rate.len())?;
-        if ws.h.len() < self.weight_len() {
-            return Err(self.workspace_fault(ws));
-        }
+        self.check_activations(ws)?;
         let sn = self.net.nodes();
         for j in 0..N {
             // Γ(h e_s − σ Ŵ) as (Γ e_s) h − (Γ σ) Ŵ: three flops per weight instead of four.
@@ -414,9 +412,7 @@ impl<const N: usize> InnerLoop<N> {
         dt: f64,
     ) -> Result<(), InnerFault> {
         self.check_len("w1", w1.len())?;
-        if ws.h.len() < self.weight_len() {
-            return Err(self.workspace_fault(ws));
-        }
+        self.check_activations(ws)?;
         // (16) and the Euler update in one pass: Ŵ ← Ŵ + dt Γ (h e_s − σ Ŵ), evaluated as
         // (1 − dt Γ σ) Ŵ + (dt Γ e_s) h (three flops per weight instead of five).
         let sn = self.net.nodes();
@@ -430,6 +426,16 @@ impl<const N: usize> InnerLoop<N> {
             }
         }
         Ok(())
+    }
+
+    /// `ws` holds activations for every weight (a workspace of this loop, or a larger one).
+    #[inline]
+    fn check_activations(&self, ws: &InnerWorkspace) -> Result<(), InnerFault> {
+        if ws.h.len() < self.weight_len() {
+            Err(self.workspace_fault(ws))
+        } else {
+            Ok(())
+        }
     }
 
     /// The fault for a workspace made by another loop (the network refused its buffer sizes).

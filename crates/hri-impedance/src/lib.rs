@@ -472,11 +472,7 @@ impl<const N: usize> ImpedanceLoop<N> {
         rate: &mut [f64],
     ) -> Result<(), OuterFault> {
         self.check_len("rate", rate.len(), self.state_len())?;
-        if let Some(net) = self.network() {
-            if ws.h.len() < self.weight_len() {
-                return Err(workspace_fault::<N>(net, ws));
-            }
-        }
+        self.check_activations(ws)?;
         rate[..N].copy_from_slice(out.x_b_dot.as_slice());
         rate[N..2 * N].copy_from_slice(out.x_b_ddot.as_slice());
         if let Some(net) = self.network() {
@@ -549,11 +545,7 @@ impl<const N: usize> ImpedanceLoop<N> {
         dt: f64,
     ) -> Result<(), OuterFault> {
         self.check_len("state", state.len(), self.state_len())?;
-        if let Some(net) = self.network() {
-            if ws.h.len() < self.weight_len() {
-                return Err(workspace_fault::<N>(net, ws));
-            }
-        }
+        self.check_activations(ws)?;
         for j in 0..N {
             state[j] += dt * out.x_b_dot[j];
             state[N + j] += dt * out.x_b_ddot[j];
@@ -573,6 +565,16 @@ impl<const N: usize> ImpedanceLoop<N> {
             }
         }
         Ok(())
+    }
+
+    /// `ws` holds activations for every weight (a workspace of this loop, or a larger one; any
+    /// workspace in a fixed mode).
+    #[inline]
+    fn check_activations(&self, ws: &OuterWorkspace) -> Result<(), OuterFault> {
+        match self.network() {
+            Some(net) if ws.h.len() < self.weight_len() => Err(workspace_fault::<N>(net, ws)),
+            _ => Ok(()),
+        }
     }
 
     fn check_len(&self, what: &'static str, got: usize, expected: usize) -> Result<(), OuterFault> {
