@@ -4,7 +4,8 @@
 use crate::config::{DisturbanceConfig, TrajectoryConfig};
 use crate::metrics::Tracker;
 use crate::trajectory::{Desired, Noise};
-use hri_blf::{InnerFault, InnerLoop, InnerSignals, InnerWorkspace};
+use hri_blf::{InnerFault, InnerLoop, InnerWorkspace};
+pub use hri_cascade::inner_signals;
 use hri_human::{HumanLimb, HumanSignals};
 use hri_impedance::{ImpedanceLoop, OuterFault, OuterSignals, OuterWorkspace};
 use hri_manipulator::{KinematicsError, Manipulator};
@@ -65,25 +66,6 @@ pub const CHANNELS: &[(&str, &str)] = &[
     ("w1_norm", "1"),
     ("w2_norm", "1"),
 ];
-
-/// The inner loop's signals at one instant from the outer loop's: the same measurements and
-/// plan, with the reference trajectory `x_m, ẋ_m, ẍ_m` the outer loop produced from (2) — the
-/// cascade of Algorithm 1 (outer loop first, then the inner loop tracks its output).
-#[inline]
-pub fn inner_signals<const N: usize>(
-    s: &OuterSignals<N>,
-    oo: &hri_impedance::OuterOutput<N>,
-) -> InnerSignals<N> {
-    InnerSignals {
-        x: s.x,
-        x_dot: s.x_dot,
-        x_d: s.x_d,
-        x_m: oo.x_m,
-        x_m_dot: oo.x_m_dot,
-        x_m_ddot: oo.x_m_ddot,
-        f_h: s.f_h,
-    }
-}
 
 /// Everything observable at one instant (true plant values, and the controller's outputs).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]

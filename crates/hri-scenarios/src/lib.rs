@@ -23,7 +23,6 @@
 //! # Ok::<(), hri_scenarios::ScenarioError>(())
 //! ```
 
-mod cascade;
 mod closed_loop;
 mod config;
 mod metrics;
@@ -32,7 +31,6 @@ mod scenario;
 pub mod sweep;
 mod trajectory;
 
-pub use cascade::{Cascade, CascadeState};
 pub use closed_loop::{
     CHANNELS, ContinuousLoop, Core, LoopFault, SampledLoop, Snapshot, StateLayout, inner_signals,
 };
@@ -40,6 +38,7 @@ pub use config::{
     DisturbanceConfig, HumanConfig, InitialConfig, IntegratorConfig, LoopConfig, RobotConfig,
     ScenarioConfig, SimulationConfig, TimeConfig, TrajectoryConfig,
 };
+pub use hri_cascade::{Cascade, CascadeConfigError, CascadeFault, CascadeState};
 pub use metrics::Metrics;
 pub use output::{RunSummary, write_csv, write_trace_csv};
 pub use scenario::{Checkpoint, ConfiguredHuman, Progress, RunFailure, Scenario, ScenarioRun};

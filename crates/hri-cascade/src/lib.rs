@@ -1,10 +1,62 @@
-//! The paper's controller for a sampled-data loop (a real robot): the outer loop in cascade with
-//! the inner loop (Algorithm 1), stepped at a fixed period, with the command computed first.
+//! The paper's two loops in cascade — Algorithm 1 — as one sampled-data controller, for a real
+//! robot's control loop.
+//!
+//! The outer loop ([`hri_impedance::ImpedanceLoop`]: the reference model (2) with the impedance
+//! adaptation (28)-(34)) produces the reference trajectory `x_m, ẋ_m, ẍ_m`; the inner loop
+//! ([`hri_blf::InnerLoop`]: the law (14)/(24) with the weight law (16)) makes the unknown robot
+//! track it. [`Cascade`] holds both, immutable, and steps them at a fixed period on the
+//! measurements `x`, `ẋ`, `f_H` and the plan `x_d`; the state is a [`CascadeState`] passed as
+//! `&mut`. This crate depends on the two controller crates only (no robot model, no simulator):
+//! the controllers do not know the robot.
+//!
+//! The simulation of the same scheme — plant, human, both loops integrated together or sampled —
+//! is `hri-scenarios`, which uses this crate for its cascade.
 
-use crate::ScenarioError;
-use crate::closed_loop::{LoopFault, inner_signals};
-use hri_blf::{InnerLoop, InnerOutput, InnerWorkspace};
-use hri_impedance::{ImpedanceLoop, OuterOutput, OuterSignals, OuterWorkspace};
+use hri_blf::{InnerFault, InnerLoop, InnerOutput, InnerSignals, InnerWorkspace};
+use hri_impedance::{ImpedanceLoop, OuterFault, OuterOutput, OuterSignals, OuterWorkspace};
+
+/// A real-time fault of the cascade: which loop failed, with its time and value.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CascadeFault {
+    /// The outer loop faulted (Hurwitz lost, non-finite signal, ...).
+    #[error("outer loop: {0}")]
+    Outer(OuterFault),
+    /// The inner loop faulted (barrier reached, non-finite signal, ...).
+    #[error("inner loop: {0}")]
+    Inner(InnerFault),
+}
+
+/// A parameter of [`Cascade::new`] out of range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CascadeConfigError {
+    /// The sample period must be finite and `> 0`.
+    #[error("`period_s` must be finite and > 0 s, got {value}")]
+    Period {
+        /// The value given.
+        value: f64,
+    },
+}
+
+/// The inner loop's signals at one instant from the outer loop's: the same measurements and
+/// plan, with the reference trajectory `x_m, ẋ_m, ẍ_m` the outer loop produced from (2) — the
+/// cascade of Algorithm 1 (outer loop first, then the inner loop tracks its output).
+#[inline]
+pub fn inner_signals<const N: usize>(
+    s: &OuterSignals<N>,
+    oo: &hri_impedance::OuterOutput<N>,
+) -> InnerSignals<N> {
+    InnerSignals {
+        x: s.x,
+        x_dot: s.x_dot,
+        x_d: s.x_d,
+        x_m: oo.x_m,
+        x_m_dot: oo.x_m_dot,
+        x_m_ddot: oo.x_m_ddot,
+        f_h: s.f_h,
+    }
+}
 
 /// Both loops of the scheme in cascade — the outer loop's reference model (2) with the impedance
 /// adaptation (28)-(34) produces `x_m, ẋ_m, ẍ_m`, which the inner loop's law (14)/(24) tracks with
@@ -24,7 +76,7 @@ use hri_impedance::{ImpedanceLoop, OuterOutput, OuterSignals, OuterWorkspace};
 /// ```
 /// use hri_blf::{InnerLoop, InnerLoopConfig};
 /// use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
-/// use hri_scenarios::Cascade;
+/// use hri_cascade::Cascade;
 /// use nalgebra::Vector2;
 ///
 /// let cascade = Cascade::<2>::new(
@@ -72,12 +124,9 @@ impl<const N: usize> Cascade<N> {
         outer: ImpedanceLoop<N>,
         inner: InnerLoop<N>,
         period_s: f64,
-    ) -> Result<Self, ScenarioError> {
+    ) -> Result<Self, CascadeConfigError> {
         if !(period_s.is_finite() && period_s > 0.0) {
-            return Err(ScenarioError::Invalid {
-                field: "period_s".into(),
-                message: format!("the sample period must be finite and > 0 s, got {period_s}"),
-            });
+            return Err(CascadeConfigError::Period { value: period_s });
         }
         Ok(Self {
             outer,
@@ -126,23 +175,26 @@ impl<const N: usize> Cascade<N> {
         t: f64,
         s: &OuterSignals<N>,
         st: &mut CascadeState,
-    ) -> Result<(OuterOutput<N>, InnerOutput<N>), LoopFault> {
+    ) -> Result<(OuterOutput<N>, InnerOutput<N>), CascadeFault> {
         let oo = self
             .outer
             .output(t, &st.outer, s, &mut st.ows)
-            .map_err(LoopFault::Outer)?;
+            .map_err(CascadeFault::Outer)?;
         let io = self
             .inner
             .output(t, &st.w1, &inner_signals(s, &oo), &mut st.iws)
-            .map_err(LoopFault::Inner)?;
+            .map_err(CascadeFault::Inner)?;
         // Both outputs succeeded, so both lengths were checked: the updates cannot fail (they
         // check again, and would leave their state untouched).
         self.outer
             .advance(&oo, s, &st.ows, &mut st.outer, self.period_s)
-            .map_err(LoopFault::Outer)?;
+            .map_err(CascadeFault::Outer)?;
         self.inner
             .advance(&io, &st.iws, &mut st.w1, self.period_s)
-            .map_err(LoopFault::Inner)?;
+            .map_err(CascadeFault::Inner)?;
         Ok((oo, io))
     }
 }
+
+#[cfg(test)]
+mod tests;

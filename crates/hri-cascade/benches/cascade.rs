@@ -1,0 +1,62 @@
+//! Criterion benchmarks of the sampled-data controller step (both loops of the paper in
+//! cascade), at the paper's sizes and over the number of nodes per network.
+use criterion::{Criterion, criterion_group, criterion_main};
+use hri_blf::{InnerLoop, InnerLoopConfig};
+use hri_impedance::{ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OuterSignals};
+use nalgebra::Vector2;
+use std::hint::black_box;
+
+/// One sampled-data controller step, [`hri_cascade::Cascade::step`]: outer loop (reference
+/// model + impedance adaptation) then inner loop (BLF law + weight update), both Euler-stepped at
+/// 1 kHz; at the paper's sizes, and with `s` nodes per network for the scaling group. For
+/// comparison, the same step as the two loops' own `step` calls one after the other.
+fn controller_step(c: &mut Criterion) {
+    let sig = OuterSignals {
+        x: Vector2::new(1.1, 0.6),
+        x_dot: Vector2::new(0.1, -0.1),
+        x_d: Vector2::new(1.5, 1.0),
+        x_d_dot: Vector2::new(0.0, 0.5),
+        x_d_ddot: Vector2::new(-0.5, 0.0),
+        f_h: Vector2::new(2.0, -1.0),
+    };
+    let loops = |nodes: usize| {
+        let mut ic = InnerLoopConfig::paper();
+        ic.network.nodes = nodes;
+        let mut oc = ImpedanceConfig::paper_adaptive();
+        if let ImpedanceMode::Adaptive { network, .. } = &mut oc.mode {
+            network.nodes = nodes;
+        }
+        (
+            InnerLoop::<2>::new(&ic).unwrap(),
+            ImpedanceLoop::<2>::new(&oc).unwrap(),
+        )
+    };
+    let run = |b: &mut criterion::Bencher, (inner, outer): &(InnerLoop<2>, ImpedanceLoop<2>)| {
+        let cascade = hri_cascade::Cascade::new(outer.clone(), inner.clone(), 1e-3).unwrap();
+        let mut st = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+        b.iter(|| cascade.step(0.0, black_box(&sig), &mut st).unwrap().1.tau)
+    };
+    let paper = loops(20);
+    c.bench_function("controller_step_paper_inner_plus_outer", |b| run(b, &paper));
+    c.bench_function("controller_step_paper_two_separate_steps", |b| {
+        let (inner, outer) = &paper;
+        let mut w1 = inner.initial_weights();
+        let mut os = outer.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+        let (mut iws, mut ows) = (inner.workspace(), outer.workspace());
+        b.iter(|| {
+            let s = black_box(&sig);
+            let oo = outer.step(0.0, &mut os, s, &mut ows, 1e-3).unwrap();
+            let is = hri_cascade::inner_signals(s, &oo);
+            inner.step(0.0, &mut w1, &is, &mut iws, 1e-3).unwrap().tau
+        })
+    });
+    let mut g = c.benchmark_group("controller_step_by_nodes");
+    for nodes in [10usize, 20, 50, 100, 200] {
+        let l = loops(nodes);
+        g.bench_with_input(criterion::BenchmarkId::from_parameter(nodes), &l, run);
+    }
+    g.finish();
+}
+
+criterion_group!(benches, controller_step);
+criterion_main!(benches);
