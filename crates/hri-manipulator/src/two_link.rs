@@ -87,9 +87,6 @@ pub struct TwoLinkArm {
     /// Distance of each link's centre of mass from its proximal joint.
     lc1: f64,
     lc2: f64,
-    /// Rotational inertia of each link about its centre of mass.
-    i1: f64,
-    i2: f64,
     g: f64,
     /// The configuration-independent products of the model, computed once.
     k: Coefficients,
@@ -98,7 +95,8 @@ pub struct TwoLinkArm {
 /// `M̄ = [[a + 2b c2, d + b c2], [d + b c2, d]]`, `C̄`'s `h = −b s2`, `Ḡ = (g1 c1 + g2 c12, g2 c12)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Coefficients {
-    /// `a = m1 lc1² + I1 + m2 (l1² + lc2²) + I2`.
+    /// `a = m1 lc1² + I1 + m2 (l1² + lc2²) + I2` (`I1`, `I2` the links' rotational inertias
+    /// about their centres of mass).
     a: f64,
     /// `b = m2 l1 lc2`.
     b: f64,
@@ -153,8 +151,6 @@ impl TwoLinkArm {
             m2,
             lc1,
             lc2,
-            i1,
-            i2,
             g,
             k,
         })
@@ -327,7 +323,7 @@ impl Manipulator<2> for TwoLinkArm {
     ) -> Result<AccelMap<2>, KinematicsError> {
         let t = self.joint_terms(self.trig_from_jacobian(j), qd)?;
         // M̄⁻¹ = [[m22, −m12], [−m12, m11]] / det.
-        let inv = Matrix2::new(t.m22, -t.m12, -t.m12, t.m11) * (1.0 / t.det);
+        let inv = Matrix2::new(t.m22, -t.m12, -t.m12, t.m11) * t.inv_det;
         Ok(AccelMap {
             gain: inv * j.transpose(),
             bias: -(inv * Vector2::new(t.cq[0] + t.g[0], t.cq[1] + t.g[1])),
@@ -389,9 +385,10 @@ impl TwoLinkArm {
         let cq1 = h * qd[1] * qd[0] + h * (qd[0] + qd[1]) * qd[1];
         let cq2 = -h * qd[0] * qd[0];
         let det = m11 * m22 - m12 * m12;
+        let inv_det = 1.0 / det;
         // `0 < det < ∞` as `det > 0 && 1/det > 0`: the direct form is folded into an FP-class
         // test that x86-64 lowers to ~30 integer instructions.
-        if !(det > 0.0 && 1.0 / det > 0.0) {
+        if !(det > 0.0 && inv_det > 0.0) {
             return Err(KinematicsError::Singular {
                 det_abs: det.abs(),
                 tol: 0.0,
@@ -402,6 +399,7 @@ impl TwoLinkArm {
             m12,
             m22,
             det,
+            inv_det,
             cq: [cq1, cq2],
             g: [g1, g2],
         })
@@ -414,6 +412,7 @@ struct JointTerms {
     m12: f64,
     m22: f64,
     det: f64,
+    inv_det: f64,
     /// `C̄ q̇`.
     cq: [f64; 2],
     /// `Ḡ`.

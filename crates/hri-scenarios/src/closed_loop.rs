@@ -117,6 +117,9 @@ type ControllerOutputs = (
 
 /// What the plant side computes once per evaluation.
 struct PlantView {
+    /// The joint state `(q, q̇)` it was computed at.
+    q: Vector2<f64>,
+    qd: Vector2<f64>,
     x: Vector2<f64>,
     x_dot: Vector2<f64>,
     f_h: Vector2<f64>,
@@ -284,6 +287,8 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
             x_d: d.p,
         });
         PlantView {
+            q,
+            qd,
             x,
             x_dot,
             f_h,
@@ -319,12 +324,10 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
     fn plant_accel(
         &self,
         t: f64,
-        y: &[f64],
         pv: &PlantView,
         tau: &Vector2<f64>,
     ) -> Result<(Vector2<f64>, Vector2<f64>), LoopFault> {
-        let q = Vector2::new(y[0], y[1]);
-        let qd = Vector2::new(y[2], y[3]);
+        let (q, qd) = (pv.q, pv.qd);
         self.check_jacobian(t, pv)?;
         let m_h = self.human.limb_inertia(t);
         if m_h == nalgebra::Matrix2::zeros() {
@@ -507,9 +510,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
             c.human.limb_inertia(t) == nalgebra::Matrix2::zeros(),
             "a continuous loop with a limb mass (refused by Scenario::new)"
         );
-        let q = Vector2::new(y[0], y[1]);
-        let qd = Vector2::new(y[2], y[3]);
-        let plant = c.arm.accel_map_given_jacobian(&q, &qd, &pv.j);
+        let plant = c.arm.accel_map_given_jacobian(&pv.q, &pv.qd, &pv.j);
         let io = c
             .inner
             .output(t, w1, &inner_signals(&os, &oo), &mut c.iws)
@@ -660,7 +661,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
     ) -> Result<(Snapshot, ControllerOutputs), LoopFault> {
         let mut pv = self.core.plant_view(t, y);
         // What the sensor reads now, with the command still held (limb mass included).
-        pv.f_h = self.core.plant_accel(t, y, &pv, &self.tau_held)?.1;
+        pv.f_h = self.core.plant_accel(t, &pv, &self.tau_held)?.1;
         let (mut xm, mut vm, mut fm) = (pv.x, pv.x_dot, pv.f_h + self.core.dist.force_offset(t));
         if noisy {
             let cfg = self.core.dist.cfg;
@@ -686,7 +687,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> OdeSystem for SampledLoop<M, H> {
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
         let pv = self.core.plant_view(t, y);
-        let (qdd, f_h) = self.core.plant_accel(t, y, &pv, &self.tau_held)?;
+        let (qdd, f_h) = self.core.plant_accel(t, &pv, &self.tau_held)?;
         dy[0] = y[2];
         dy[1] = y[3];
         dy[2] = qdd[0];
