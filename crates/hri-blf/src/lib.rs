@@ -139,6 +139,14 @@ pub enum InnerFault {
         /// Given length.
         got: usize,
     },
+    /// The Euler period `dt` of [`InnerLoop::step`] / [`InnerLoop::advance`] is not finite and
+    /// `> 0` (a negative one would integrate the weight law (16) backwards, a NaN one poison
+    /// every weight).
+    #[error("`dt` = {dt} s: the controller period must be finite and > 0")]
+    BadPeriod {
+        /// The period given (s).
+        dt: f64,
+    },
 }
 
 /// Scratch space for [`InnerLoop::evaluate`]; create it once with [`InnerLoop::workspace`].
@@ -384,7 +392,8 @@ impl<const N: usize> InnerLoop<N> {
     }
 
     /// One sampled-data step: evaluate at `t` and advance the weights by forward Euler over the
-    /// controller period `dt` (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`). On a fault the weights are untouched.
+    /// controller period `dt` (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`; finite and `> 0`). On a fault the
+    /// weights are untouched.
     pub fn step(
         &self,
         t: f64,
@@ -402,7 +411,8 @@ impl<const N: usize> InnerLoop<N> {
     /// for a caller that applies the command first (nothing in the command waits for the
     /// update). `out`, `ws` and `w1` must be that output, the workspace it left its activations
     /// in (unchanged since) and its weights, as for [`Self::rates`]. Fails, leaving `w1`
-    /// untouched, on a `w1` or workspace of the wrong length. Allocation-free.
+    /// untouched, on a `w1` or workspace of the wrong length and on a `dt` that is not finite
+    /// and `> 0` ([`InnerFault::BadPeriod`]). Allocation-free.
     #[inline]
     pub fn advance(
         &self,
@@ -413,6 +423,9 @@ impl<const N: usize> InnerLoop<N> {
     ) -> Result<(), InnerFault> {
         self.check_len("w1", w1.len())?;
         self.check_activations(ws)?;
+        if !(dt > 0.0 && dt < f64::INFINITY) {
+            return Err(InnerFault::BadPeriod { dt });
+        }
         // (16) and the Euler update in one pass: Ŵ ← Ŵ + dt Γ (h e_s − σ Ŵ), evaluated as
         // (1 − dt Γ σ) Ŵ + (dt Γ e_s) h (three flops per weight instead of five).
         let sn = self.net.nodes();

@@ -348,3 +348,31 @@ fn output_then_rates_is_evaluate_and_rates_check_their_buffers() {
     assert!(c.advance(&out, &small, &mut w_small, 1e-3).is_err());
     assert_eq!(w_small, w, "untouched on the fault");
 }
+
+#[test]
+fn a_period_that_is_not_finite_and_positive_is_a_fault_and_changes_nothing() {
+    let c = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
+    let mut w = c.initial_weights();
+    for (k, v) in w.iter_mut().enumerate() {
+        *v = 0.01 * k as f64;
+    }
+    let w0 = w.clone();
+    let mut ws = c.workspace();
+    let s = signals(Vector2::new(0.1, -0.05));
+    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let e = c.step(0.0, &mut w, &s, &mut ws, dt).unwrap_err();
+        match e {
+            InnerFault::BadPeriod { dt: got } => assert_eq!(got.to_bits(), dt.to_bits()),
+            other => panic!("dt = {dt}: expected BadPeriod, got {other:?}"),
+        }
+        assert!(e.to_string().contains("`dt`"), "{e}");
+        let out = c.output(0.0, &w, &s, &mut ws).unwrap();
+        assert!(matches!(
+            c.advance(&out, &ws, &mut w, dt),
+            Err(InnerFault::BadPeriod { .. })
+        ));
+        assert_eq!(w, w0, "weights untouched (dt = {dt})");
+    }
+    c.step(0.0, &mut w, &s, &mut ws, 1e-3).unwrap();
+    assert_ne!(w, w0);
+}

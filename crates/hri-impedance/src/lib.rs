@@ -147,6 +147,14 @@ pub enum OuterFault {
         /// Given.
         got: usize,
     },
+    /// The Euler period `dt` of [`ImpedanceLoop::step`] / [`ImpedanceLoop::advance`] is not
+    /// finite and `> 0` (a negative one would run the reference model (2) and the adaptation
+    /// (33) backwards, a NaN one poison the state).
+    #[error("`dt` = {dt} s: the controller period must be finite and > 0")]
+    BadPeriod {
+        /// The period given (s).
+        dt: f64,
+    },
 }
 
 /// Scratch space for [`ImpedanceLoop::evaluate`].
@@ -516,7 +524,8 @@ impl<const N: usize> ImpedanceLoop<N> {
     }
 
     /// One sampled-data step: evaluate at `t`, then advance the state by forward Euler over the
-    /// controller period `dt` (rates and update in one pass). On a fault the state is untouched.
+    /// controller period `dt` (finite and `> 0`; rates and update in one pass). On a fault the
+    /// state is untouched.
     pub fn step(
         &self,
         t: f64,
@@ -534,7 +543,8 @@ impl<const N: usize> ImpedanceLoop<N> {
     /// for a caller that runs the inner loop first (nothing in the command waits for the
     /// update). `out`, `s`, `ws` and `state` must be that output, its signals, the workspace it
     /// left its activations in (unchanged since) and its state, as for [`Self::rates`]. Fails,
-    /// leaving `state` untouched, on a `state` or workspace of the wrong length. Allocation-free.
+    /// leaving `state` untouched, on a `state` or workspace of the wrong length and on a `dt`
+    /// that is not finite and `> 0` ([`OuterFault::BadPeriod`]). Allocation-free.
     #[inline]
     pub fn advance(
         &self,
@@ -546,6 +556,9 @@ impl<const N: usize> ImpedanceLoop<N> {
     ) -> Result<(), OuterFault> {
         self.check_len("state", state.len(), self.state_len())?;
         self.check_activations(ws)?;
+        if !(dt > 0.0 && dt < f64::INFINITY) {
+            return Err(OuterFault::BadPeriod { dt });
+        }
         for j in 0..N {
             state[j] += dt * out.x_b_dot[j];
             state[N + j] += dt * out.x_b_ddot[j];

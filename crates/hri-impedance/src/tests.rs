@@ -376,3 +376,34 @@ fn output_then_rates_is_evaluate_and_rates_check_their_buffers() {
     assert!(a.advance(&out, &s, &ws, &mut short, 1e-3).is_err());
     assert_eq!(short, st[1..]);
 }
+
+#[test]
+fn a_period_that_is_not_finite_and_positive_is_a_fault_and_changes_nothing() {
+    let a = adaptive();
+    let st0 = a.initial_state(&[0.02, -0.01], &[0.1, 0.0]).unwrap();
+    let s = sig(Vector2::new(3.0, -2.0));
+    let fixed = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_fixed())
+        .unwrap()
+        .frozen(0.0, &st0, &s)
+        .unwrap();
+    for (c, st0) in [(&a, &st0[..]), (&fixed, &st0[..4])] {
+        let mut st = st0.to_vec();
+        let mut ws = c.workspace();
+        for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            let e = c.step(0.1, &mut st, &s, &mut ws, dt).unwrap_err();
+            match e {
+                OuterFault::BadPeriod { dt: got } => assert_eq!(got.to_bits(), dt.to_bits()),
+                other => panic!("dt = {dt}: expected BadPeriod, got {other:?}"),
+            }
+            assert!(e.to_string().contains("`dt`"), "{e}");
+            let out = c.output(0.1, &st, &s, &mut ws).unwrap();
+            assert!(matches!(
+                c.advance(&out, &s, &ws, &mut st, dt),
+                Err(OuterFault::BadPeriod { .. })
+            ));
+            assert_eq!(st, st0, "state untouched (dt = {dt})");
+        }
+        c.step(0.1, &mut st, &s, &mut ws, 1e-3).unwrap();
+        assert_ne!(st, st0);
+    }
+}
