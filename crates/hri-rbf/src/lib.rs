@@ -170,6 +170,11 @@ struct DiagonalFast {
     g3: f64,
     g4: f64,
     g5: f64,
+    /// The left first ratio is `g / r_right` while `|ln r_right|` is below this bound: 600 when
+    /// `g` is a normal number, and −1 (never) when it underflows (very narrow widths, `2qΔ²/ρ²`
+    /// beyond ~708): then `g` has lost its precision — or is 0 — while the left ratio itself
+    /// may still be far from underflow, and it gets its own exponential.
+    div_limit: f64,
 }
 
 fn check_positive(field: &'static str, value: f64) -> Result<(), RbfError> {
@@ -252,6 +257,11 @@ impl RbfNetwork {
                     g3: (3.0 * a).exp(),
                     g4: (4.0 * a).exp(),
                     g5: (5.0 * a).exp(),
+                    div_limit: if a.exp() >= f64::MIN_POSITIVE {
+                        600.0
+                    } else {
+                        -1.0
+                    },
                 })
             }
             Width::PerNode(_) => None,
@@ -512,13 +522,14 @@ impl RbfNetwork {
         // The peak itself by the exact (cancellation-free) distance.
         let d2 = sum2(z.iter().map(|&zk| (zk - c) * (zk - c)));
         // log of the first ratios: d²(c ± Δ) − d²(c) = Δ(±(2qc − 2ΣZ) + qΔ). Their product is g,
-        // so one exponential gives both while the exponent is moderate.
+        // so one exponential gives both while the exponent is moderate
+        // and `g` itself has not underflowed (`d.div_limit`).
         let lin = 2.0 * q * c - 2.0 * sum;
         let qd = q * d.step;
         let e_right = -d.step * (lin + qd) * d.inv_w2;
         // The peak's activation and the first right ratio, both exponentials at once.
         let [hp, r_right] = exp2::exp2x(f64x2::new([-d2 * d.inv_w2, e_right])).to_array();
-        let r_left = if e_right.abs() < 600.0 {
+        let r_left = if e_right.abs() < d.div_limit {
             d.g / r_right
         } else {
             (-d.step * (qd - lin) * d.inv_w2).exp()

@@ -191,3 +191,41 @@ fn batch_lanes_are_independent_and_lengths_checked() {
             .is_err()
     );
 }
+
+/// Narrow widths with few nodes, where the recurrence's node-to-node factor
+/// `g = exp(−2qΔ²/ρ²)` underflows while activations of the neighbouring nodes are still far
+/// above it: the left first ratio must then come from its own exponential, not from `g / r`
+/// (which gave 0 for an activation of 1e-144: found by `activations_lie_in_unit_interval`).
+#[test]
+fn narrow_widths_where_the_node_factor_underflows_match_direct_evaluation() {
+    let mut checked = 0usize;
+    for dim in 1..=6 {
+        for nodes in 2..=6 {
+            for rho in [0.05, 0.1, 0.15, 0.2, 0.3, 0.5] {
+                let net =
+                    RbfNetwork::even_diagonal(dim, nodes, -1.5, 1.5, Width::Shared(rho)).unwrap();
+                for k in 0..=200 {
+                    let z = vec![-3.0 + 6.0 * k as f64 / 200.0; dim];
+                    let (mut fast, mut direct) = (vec![0.0; nodes], vec![0.0; nodes]);
+                    net.activations_into(&z, &mut fast).unwrap();
+                    net.activations_direct_into(&z, &mut direct).unwrap();
+                    for i in 0..nodes {
+                        let (a, b) = (fast[i], direct[i]);
+                        let ok = if b > 1e-280 {
+                            (a - b).abs() <= 1e-10 * b
+                        } else {
+                            a.abs() <= 1e-280
+                        };
+                        assert!(
+                            ok,
+                            "dim {dim}, nodes {nodes}, rho {rho}, z {}: node {i}: fast {a:e} vs direct {b:e}",
+                            z[0]
+                        );
+                        checked += usize::from(b > 1e-280);
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 10_000, "{checked}");
+}
