@@ -375,8 +375,9 @@ impl RbfNetwork {
     /// Allocation-free. For the paper's layout (even diagonal, one shared width) this uses a
     /// recurrence with two exponentials instead of `s` (see the `DiagonalFast` notes in the
     /// source); it agrees with [`Self::activations_direct_into`] to a relative `1e-10` wherever
-    /// the activation exceeds `1e-280`, and to an absolute `1e-280` below (tested). A non-finite
-    /// input gives meaningless activations (NaN or 0): callers that need a typed fault check their
+    /// the activation exceeds `1e-280`, and to an absolute `1e-280` below (tested, also for
+    /// inputs up to `±f64::MAX`). An infinite input component gives activations 0, as (6) does
+    /// (`exp(−∞)`), and a NaN one NaN activations: callers that need a typed fault check their
     /// signals first.
     #[inline]
     pub fn activations_into(&self, z: &[f64], h: &mut [f64]) -> Result<(), RbfError> {
@@ -496,6 +497,9 @@ impl RbfNetwork {
         w: &[f64],
     ) -> f64 {
         let st = self.diagonal_start(d, z);
+        if st.hp.is_nan() {
+            return non_finite_input(z, h, w);
+        }
         self.diagonal_walks::<DOT>(d, &st, h, w)
     }
 
@@ -542,7 +546,8 @@ impl RbfNetwork {
         }
     }
 
-    /// Both walks from the peak of `st` (NaN activations for a non-finite input).
+    /// Both walks from the peak of `st`, a finite start (the callers hand a start of a
+    /// non-finite sum to `non_finite_input` instead).
     ///
     /// Deliberately out of line: one copy serves every axis of both controllers. Inlined, the
     /// four copies made the controllers' hot code ~4 KB larger and ~60 instructions longer per
@@ -557,10 +562,6 @@ impl RbfNetwork {
         h: &mut [f64],
         w: &[f64],
     ) -> f64 {
-        if st.hp.is_nan() {
-            h.fill(f64::NAN);
-            return f64::NAN;
-        }
         let peak = st.peak;
         let (left, rest) = h.split_at_mut(peak);
         let (hpk, right) = rest.split_at_mut(1);
@@ -610,7 +611,11 @@ impl RbfNetwork {
                     *st = self.diagonal_start(&d, zk);
                 }
                 for (k, hk) in h.into_iter().enumerate() {
-                    out[k] = self.diagonal_walks::<true>(&d, &starts[k], hk, w[k]);
+                    out[k] = if starts[k].hp.is_nan() {
+                        non_finite_input(z[k], hk, w[k])
+                    } else {
+                        self.diagonal_walks::<true>(&d, &starts[k], hk, w[k])
+                    };
                 }
             }
             None => {
@@ -731,7 +736,7 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The per-input start of the even-diagonal recurrence (see [`RbfNetwork::activations_dot_many`]);
-/// `hp` is NaN for a non-finite input.
+/// `hp` is NaN when `ΣZ` is not finite (the callers of the walks then use `non_finite_input`).
 #[derive(Debug, Clone, Copy)]
 struct Start {
     peak: usize,
@@ -741,13 +746,29 @@ struct Start {
 }
 
 impl Start {
-    /// The start of a non-finite input: every activation NaN.
+    /// The start of an input whose sum `ΣZ` is not finite (NaN, or infinite or overflowed
+    /// components): its activations come from `non_finite_input`, not from the walks.
     const NONE: Start = Start {
         peak: 0,
         hp: f64::NAN,
         r_right: f64::NAN,
         r_left: f64::NAN,
     };
+}
+
+/// The activations, and the output `wᵀh` (`w` may be empty without `DOT`), of an input whose
+/// sum `ΣZ` is not finite: NaN if a component is NaN; otherwise (an infinite component, or
+/// finite ones whose sum overflows, so that some `|Z_k| > f64::MAX / q`) every squared distance
+/// is infinite and every activation 0, as in the direct evaluation (6).
+#[cold]
+fn non_finite_input(z: &[f64], h: &mut [f64], w: &[f64]) -> f64 {
+    if z.iter().any(|v| v.is_nan()) {
+        h.fill(f64::NAN);
+        f64::NAN
+    } else {
+        h.fill(0.0);
+        dot(w, h)
+    }
 }
 
 /// A sum with two interleaved accumulators (half the dependency chain of a serial sum).

@@ -229,3 +229,69 @@ fn narrow_widths_where_the_node_factor_underflows_match_direct_evaluation() {
     }
     assert!(checked > 10_000, "{checked}");
 }
+
+/// Inputs far outside the centres — large, of mixed signs, near the overflow of their squares
+/// and sums, infinite — give the direct evaluation's activations (0 where it underflows), never
+/// NaN (a sum `ΣZ` that overflowed gave NaN activations before), in the even-diagonal
+/// recurrence and in the general two-lane path; a NaN component gives NaN activations.
+#[test]
+fn extreme_inputs_match_direct_evaluation() {
+    let mags = [
+        1e3,
+        1e20,
+        1e150,
+        1e154,
+        1e155,
+        1e200,
+        1e300,
+        f64::MAX,
+        f64::INFINITY,
+    ];
+    for dim in 1..=6 {
+        for nodes in [2, 3, 20] {
+            for rho in [0.1, 1.0, 10.0, 1e100] {
+                let diagonal =
+                    RbfNetwork::even_diagonal(dim, nodes, -1.5, 1.5, Width::Shared(rho)).unwrap();
+                let ranges: Vec<(f64, f64)> = (0..dim).map(|k| (-1.5, 1.0 + k as f64)).collect();
+                let grid = RbfNetwork::tensor_grid(&ranges, nodes.min(3), Width::Shared(rho));
+                for (net, &m) in [Some(diagonal), grid.ok()]
+                    .iter()
+                    .flatten()
+                    .flat_map(|n| mags.iter().map(move |m| (n, m)))
+                {
+                    let nodes = net.nodes();
+                    for pattern in 0..(1u32 << dim) {
+                        // Signs from the pattern's bits; one component kept moderate.
+                        let z: Vec<f64> = (0..dim)
+                            .map(|k| {
+                                let s = if pattern >> k & 1 == 1 { -1.0 } else { 1.0 };
+                                if k == 0 && dim > 1 { 0.3 } else { s * m }
+                            })
+                            .collect();
+                        let (mut fast, mut direct) = (vec![0.0; nodes], vec![0.0; nodes]);
+                        net.activations_into(&z, &mut fast).unwrap();
+                        net.activations_direct_into(&z, &mut direct).unwrap();
+                        for i in 0..nodes {
+                            let (a, b) = (fast[i], direct[i]);
+                            let ok = if b > 1e-280 {
+                                (a - b).abs() <= 1e-10 * b
+                            } else {
+                                (0.0..=1e-280).contains(&a)
+                            };
+                            assert!(
+                                ok,
+                                "{:?}, rho {rho}, z {z:?}: node {i}: fast {a:e} vs direct {b:e}",
+                                net.layout()
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let net = RbfNetwork::even_diagonal(3, 20, -1.5, 1.5, Width::Shared(1.0)).unwrap();
+    for z in [[f64::NAN, 0.0, 0.0], [1.0, f64::NAN, f64::INFINITY]] {
+        let h = net.activations(&z).unwrap();
+        assert!(h.iter().all(|v| v.is_nan()), "{z:?}: {h:?}");
+    }
+}
