@@ -107,7 +107,8 @@ pub enum InnerFault {
         /// The bound `κ_e` (m).
         kappa_e: f64,
     },
-    /// A measured or reference signal is NaN or infinite.
+    /// A measured or reference signal is NaN or infinite — or the command `τ` computed from
+    /// finite ones overflowed (`signal` is then `"tau"`).
     #[error("t = {t} s: signal `{signal}`[{axis}] is not finite ({value})")]
     NonFiniteSignal {
         /// Time (s).
@@ -383,6 +384,16 @@ impl<const N: usize> InnerLoop<N> {
             }
         }
         let tau = -s.f_h + nn + self.ks.component_mul(&err.es) + barrier_term;
+        // Finite signals and weights can still overflow the command (huge but finite values):
+        // a robot must never be sent an infinite or NaN force.
+        // (`p − p` is 0 exactly for a finite sum p, NaN otherwise: two instructions, where
+        // `is_finite` per axis becomes an integer FP-class test; a sum that overflows from
+        // finite terms only sends the check down the cold path.)
+        let p = tau.sum();
+        #[allow(clippy::eq_op)] // deliberate: 0 for finite p, NaN for ±∞ and NaN
+        if p - p != 0.0 {
+            non_finite_command(t, &tau)?;
+        }
         Ok(InnerOutput {
             tau,
             errors: err,
@@ -498,6 +509,21 @@ pub struct ErrorSignals<const N: usize> {
     pub xr_dot: SVector<f64, N>,
     /// `ẍ_r = ẍ_m + K1 ė1`.
     pub xr_ddot: SVector<f64, N>,
+}
+
+/// The fault for a command `τ` with a non-finite component, if it has one.
+#[cold]
+#[inline(never)]
+fn non_finite_command<const N: usize>(t: f64, tau: &SVector<f64, N>) -> Result<(), InnerFault> {
+    match tau.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        Some((axis, &value)) => Err(InnerFault::NonFiniteSignal {
+            t,
+            signal: "tau",
+            axis,
+            value,
+        }),
+        None => Ok(()),
+    }
 }
 
 fn check_signals<const N: usize>(t: f64, s: &InnerSignals<N>) -> Result<(), InnerFault> {

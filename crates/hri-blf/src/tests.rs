@@ -376,3 +376,32 @@ fn a_period_that_is_not_finite_and_positive_is_a_fault_and_changes_nothing() {
     c.step(0.0, &mut w, &s, &mut ws, 1e-3).unwrap();
     assert_ne!(w, w0);
 }
+
+#[test]
+fn a_command_that_overflows_from_finite_signals_is_a_fault_not_an_infinite_force() {
+    let c = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
+    let w = c.initial_weights();
+    let mut ws = c.workspace();
+    // Every signal finite, but ė1 = ẋ_m − ẋ overflows on axis 1, and so would τ.
+    let mut s = signals(Vector2::new(0.1, 0.1));
+    s.x_m_dot[1] = 1e308;
+    s.x_dot[1] = -1e308;
+    let e = c.output(0.5, &w, &s, &mut ws).unwrap_err();
+    match e {
+        InnerFault::NonFiniteSignal {
+            t,
+            signal: "tau",
+            axis: 1,
+            value,
+        } => {
+            assert_eq!(t, 0.5);
+            assert!(!value.is_finite());
+        }
+        other => panic!("expected a non-finite tau, got {other:?}"),
+    }
+    // Large but representable values still give a (finite) command.
+    s.x_m_dot[1] = 1e150;
+    s.x_dot[1] = -1e150;
+    let out = c.output(0.5, &w, &s, &mut ws).unwrap();
+    assert!(out.tau.iter().all(|v| v.is_finite()));
+}

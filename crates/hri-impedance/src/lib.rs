@@ -116,7 +116,8 @@ pub enum OuterFault {
         /// The estimate.
         b_r: f64,
     },
-    /// A signal or state value is NaN or infinite.
+    /// A signal or state value is NaN or infinite — or the reference model's acceleration
+    /// computed from finite ones overflowed (`signal` is then `"x_b_ddot"` or `"x_m_ddot"`).
     #[error("t = {t} s: `{signal}`[{index}] is not finite ({value})")]
     NonFinite {
         /// Time (s).
@@ -431,6 +432,16 @@ impl<const N: usize> ImpedanceLoop<N> {
         };
         let x_b_ddot =
             (s.f_h - b_r.component_mul(&x_b_dot) - k_r.component_mul(&x_b)) * self.inv_m_r;
+        let x_m_ddot = s.x_d_ddot + x_b_ddot;
+        // Finite signals and state can still overflow the reference model's acceleration (huge
+        // but finite values): the reference trajectory must stay finite.
+        // (`ẍ_d` is finite, so a finite `ẍ_m` means a finite `ẍ_b`; and `p − p` is 0 exactly
+        // for a finite sum p: see the inner loop's check of its command.)
+        let p = x_m_ddot.sum();
+        #[allow(clippy::eq_op)] // deliberate: 0 for finite p, NaN for ±∞ and NaN
+        if p - p != 0.0 {
+            non_finite_acceleration(t, &x_b_ddot, &x_m_ddot)?;
+        }
         Ok(OuterOutput {
             b_r,
             b_hat,
@@ -440,7 +451,7 @@ impl<const N: usize> ImpedanceLoop<N> {
             x_b_ddot,
             x_m,
             x_m_dot,
-            x_m_ddot: s.x_d_ddot + x_b_ddot,
+            x_m_ddot,
         })
     }
 
@@ -640,6 +651,28 @@ pub fn reference_poles(m_r: f64, b_r: f64, k_r: f64) -> [(f64, f64); 2] {
         let im = (-disc).sqrt() / (2.0 * m_r);
         [(re, im), (re, -im)]
     }
+}
+
+/// The fault for a reference acceleration with a non-finite component, if it has one
+/// (`x_b_ddot` first, the reference model's own; then `x_m_ddot = ẍ_d + ẍ_b`).
+#[cold]
+#[inline(never)]
+fn non_finite_acceleration<const N: usize>(
+    t: f64,
+    x_b_ddot: &SVector<f64, N>,
+    x_m_ddot: &SVector<f64, N>,
+) -> Result<(), OuterFault> {
+    for (signal, v) in [("x_b_ddot", x_b_ddot), ("x_m_ddot", x_m_ddot)] {
+        if let Some((index, &value)) = v.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(OuterFault::NonFinite {
+                t,
+                signal,
+                index,
+                value,
+            });
+        }
+    }
+    Ok(())
 }
 
 fn check_signals<const N: usize>(

@@ -407,3 +407,37 @@ fn a_period_that_is_not_finite_and_positive_is_a_fault_and_changes_nothing() {
         assert_ne!(st, st0);
     }
 }
+
+#[test]
+fn a_reference_acceleration_that_overflows_from_finite_values_is_a_fault() {
+    let fixed = ImpedanceLoop::<2>::new(&ImpedanceConfig {
+        mode: ImpedanceMode::Fixed {
+            b_r: vec![30.0, 30.0],
+            k_r: vec![225.0, 225.0],
+        },
+        ..ImpedanceConfig::paper_adaptive()
+    })
+    .unwrap();
+    let mut ws = fixed.workspace();
+    // f_H and ẋ_b finite, but f_H − B_r ẋ_b overflows on axis 0.
+    let s = sig(Vector2::new(1e308, 0.0));
+    let st = [0.0, 0.0, -1e307, 0.0];
+    let e = fixed.output(0.25, &st, &s, &mut ws).unwrap_err();
+    match e {
+        OuterFault::NonFinite {
+            t,
+            signal: "x_b_ddot",
+            index: 0,
+            value,
+        } => {
+            assert_eq!(t, 0.25);
+            assert!(!value.is_finite());
+        }
+        other => panic!("expected a non-finite x_b_ddot, got {other:?}"),
+    }
+    let st = [0.0, 0.0, -1e300, 0.0];
+    let out = fixed
+        .output(0.25, &st, &sig(Vector2::new(1e300, 0.0)), &mut ws)
+        .unwrap();
+    assert!(out.x_m_ddot.iter().all(|v| v.is_finite()));
+}
