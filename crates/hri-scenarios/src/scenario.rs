@@ -248,6 +248,25 @@ impl Scenario {
                 ),
             ));
         }
+        let rows = hri_sim::LoopConfig {
+            t0_s: 0.0,
+            t_final_s: c.time.t_final_s,
+            output_interval_s: c.time.output_interval_s,
+        }
+        .output_rows();
+        if rows > hri_sim::LoopConfig::MAX_OUTPUT_ROWS {
+            return Err(invalid(
+                "time.output_interval_s",
+                format!(
+                    "{} s over time.t_final_s = {} s gives {rows} trace rows, more than the {} a \
+                     run may record (the trace is allocated up front): raise the interval or \
+                     shorten the run",
+                    c.time.output_interval_s,
+                    c.time.t_final_s,
+                    hri_sim::LoopConfig::MAX_OUTPUT_ROWS
+                ),
+            ));
+        }
         non_negative("time.settle_time_s", c.time.settle_time_s)?;
         if c.time.settle_time_s >= c.time.t_final_s {
             return Err(invalid(

@@ -147,3 +147,19 @@ fn record_after_a_step_reuses_its_evaluation_bit_for_bit() {
         assert_eq!(other[0], 0.061);
     }
 }
+
+#[test]
+fn a_run_that_would_record_more_rows_than_a_trace_holds_is_refused_up_front() {
+    let mut c = paper_fixed_config();
+    c.time.t_final_s = 1e9;
+    let e = Scenario::new(c.clone()).unwrap_err().to_string();
+    assert!(
+        e.contains("time.output_interval_s")
+            && e.contains("trace rows")
+            && e.contains("1000000000"),
+        "{e}"
+    );
+    // The same span with a coarser interval is accepted (nothing is run here).
+    c.time.output_interval_s = 1e3;
+    assert!(Scenario::new(c).is_ok());
+}

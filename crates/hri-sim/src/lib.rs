@@ -109,6 +109,21 @@ pub enum SimConfigError {
         /// That field's value.
         limit: f64,
     },
+    /// The run would record more rows than [`LoopConfig::MAX_OUTPUT_ROWS`] (the trace is
+    /// allocated up front, so this is refused before anything runs).
+    #[error(
+        "`output_interval_s` = {interval} s over {span} s gives {rows} trace rows, more than the {limit} a trace may hold: raise the interval or shorten the run"
+    )]
+    TooManyRows {
+        /// The output interval (s).
+        interval: f64,
+        /// The span `t_final_s − t0_s` (s).
+        span: f64,
+        /// Rows it would need.
+        rows: usize,
+        /// [`LoopConfig::MAX_OUTPUT_ROWS`].
+        limit: usize,
+    },
     /// `output_interval_s` must be a whole multiple of the controller period.
     #[error(
         "`output_interval_s` = {interval} s is not a whole multiple of the controller period {period} s"
@@ -242,7 +257,13 @@ pub struct LoopConfig {
 }
 
 impl LoopConfig {
-    /// Check the times.
+    /// The most output rows a run may record: 4 × 10⁶ (≈ 1 GB with the closed loop's 31
+    /// channels; 11 h of simulated time at a 10 ms interval). The trace is allocated up front,
+    /// so a span and interval that need more are a configuration error, not an allocation
+    /// failure.
+    pub const MAX_OUTPUT_ROWS: usize = 4_000_000;
+
+    /// Check the times (including the row count against [`Self::MAX_OUTPUT_ROWS`]).
     pub fn validate(&self) -> Result<(), SimConfigError> {
         let span = self.t_final_s - self.t0_s;
         if !(self.t0_s.is_finite() && span.is_finite() && span > 0.0) {
@@ -260,13 +281,22 @@ impl LoopConfig {
                 limit: span,
             });
         }
+        let rows = self.output_rows();
+        if rows > Self::MAX_OUTPUT_ROWS {
+            return Err(SimConfigError::TooManyRows {
+                interval: self.output_interval_s,
+                span,
+                rows,
+                limit: Self::MAX_OUTPUT_ROWS,
+            });
+        }
         Ok(())
     }
 
     /// Number of output rows: `⌊span/interval⌋ + 1` (plus the final time if it falls between).
     pub fn output_rows(&self) -> usize {
         let n = ((self.t_final_s - self.t0_s) / self.output_interval_s + 1e-9).floor() as usize;
-        n + 2
+        n.saturating_add(2)
     }
 
     /// Output time `k`, never past the final time.

@@ -258,6 +258,32 @@ fn loop_config_is_validated() {
         let e = c.validate().unwrap_err().to_string();
         assert!(e.contains(field), "{e}");
     }
+    // More rows than a trace may hold: refused before any allocation.
+    let c = LoopConfig {
+        t0_s: 0.0,
+        t_final_s: 1e9,
+        output_interval_s: 0.01,
+    };
+    match c.validate().unwrap_err() {
+        SimConfigError::TooManyRows { rows, limit, .. } => {
+            assert!(rows > limit);
+            assert_eq!(limit, LoopConfig::MAX_OUTPUT_ROWS);
+        }
+        other => panic!("{other:?}"),
+    }
+    let c = LoopConfig {
+        t0_s: 0.0,
+        t_final_s: 1e300,
+        output_interval_s: 1e-300,
+    };
+    assert_eq!(c.output_rows(), usize::MAX, "saturates");
+    assert!(c.validate().unwrap_err().to_string().contains("trace rows"));
+    let c = LoopConfig {
+        t0_s: 0.0,
+        t_final_s: 3.9e4,
+        output_interval_s: 0.01,
+    };
+    assert!(c.validate().is_ok(), "11 h at 10 ms is allowed");
     assert!(Rk4::new(1, -1.0).unwrap_err().to_string().contains("dt_s"));
     assert!(Dopri5::new(1, Dopri5Config::with_tolerances(0.0, 1e-9)).is_err());
 }
