@@ -52,6 +52,7 @@ fn human(ns: f64) -> String {
 
 /// Run `cargo bench --workspace` (unless `summary_only`) and write the medians.
 pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()> {
+    let file = crate::create_output(out)?;
     if !summary_only {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
@@ -79,10 +80,7 @@ pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()>
         )?;
     }
     print!("{md}");
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    std::fs::write(out, &md).with_context(|| format!("writing {}", out.display()))?;
+    crate::finish_output(file, out, &md)?;
     println!("\nwrote {}", out.display());
     Ok(())
 }

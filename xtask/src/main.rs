@@ -10,7 +10,7 @@ mod robustness;
 mod sensitivity;
 mod sweep;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -98,4 +98,25 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// Create (truncate) the output file `out` and its directory — before the work that fills it,
+/// so that a path that cannot be written fails at once, not after minutes of runs.
+pub(crate) fn create_output(out: &std::path::Path) -> Result<std::fs::File> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))
+}
+
+/// Write `text` into `file` (made by [`create_output`] for `out`).
+pub(crate) fn finish_output(
+    mut file: std::fs::File,
+    out: &std::path::Path,
+    text: &str,
+) -> Result<()> {
+    use std::io::Write;
+    file.write_all(text.as_bytes())
+        .and_then(|()| file.flush())
+        .with_context(|| format!("writing {}", out.display()))
 }

@@ -1,6 +1,6 @@
 //! `cargo xtask robustness`: seeded fault scenarios around the paper's adaptive case.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use hri_impedance::{HurwitzGuard, ImpedanceMode};
 use hri_scenarios::{HumanConfig, LoopConfig, Scenario, ScenarioConfig, paper_adaptive_config};
 use rayon::prelude::*;
@@ -122,6 +122,7 @@ fn cases() -> Vec<(&'static str, Edit)> {
 
 /// Run every case in parallel and write the table.
 pub fn run(out: &Path) -> Result<()> {
+    let file = crate::create_output(out)?;
     let cs = cases();
     let rows: Vec<String> = cs
         .par_iter()
@@ -160,10 +161,7 @@ pub fn run(out: &Path) -> Result<()> {
         writeln!(md, "{r}")?;
     }
     print!("{md}");
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    std::fs::write(out, &md).with_context(|| format!("writing {}", out.display()))?;
+    crate::finish_output(file, out, &md)?;
     println!("\nwrote {}", out.display());
     Ok(())
 }

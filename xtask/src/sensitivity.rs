@@ -1,6 +1,6 @@
 //! `cargo xtask sensitivity`: C and the ratio adaptive/fixed under each unstated choice.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use hri_blf::InnerInput;
 use hri_impedance::ImpedanceMode;
 use hri_manipulator::{Elbow, MassDistribution};
@@ -153,6 +153,7 @@ fn run_one(
 
 /// Run every variant (both cases, in parallel) and write the table.
 pub fn run(out: &Path) -> Result<()> {
+    let file = crate::create_output(out)?;
     let vs = variants();
     let rows: Vec<Row> = vs
         .par_iter()
@@ -199,10 +200,7 @@ pub fn run(out: &Path) -> Result<()> {
         "\npaper: C fixed = 5477, C adaptive = 1804, ratio = 0.329"
     )?;
     print!("{md}");
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    std::fs::write(out, &md).with_context(|| format!("writing {}", out.display()))?;
+    crate::finish_output(file, out, &md)?;
     println!("\nwrote {}", out.display());
     Ok(())
 }

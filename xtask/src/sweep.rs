@@ -48,10 +48,7 @@ pub fn run(n: usize, t_final: f64, threads: Option<usize>, seed: u64, out: &Path
         .map_err(|e| anyhow!("--t-final {t_final}: the variants are invalid: {e}"))?;
     // And the output is created before the runs, so that a path that cannot be written fails
     // at once instead of after the whole sweep.
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    let file = std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))?;
+    let file = crate::create_output(out)?;
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(t) = threads {
