@@ -52,7 +52,7 @@ fn human(ns: f64) -> String {
 
 /// Run `cargo bench --workspace` (unless `summary_only`) and write the medians.
 pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()> {
-    let file = crate::create_output(out)?;
+    crate::ensure_writable(out)?;
     if !summary_only {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
@@ -68,6 +68,17 @@ pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()>
     let root = PathBuf::from("target/criterion");
     let mut found = Vec::new();
     estimates(&root, &mut found)?;
+    if found.is_empty() {
+        bail!(
+            "no criterion results in {}{}",
+            root.display(),
+            if summary_only {
+                ": run `cargo xtask bench` first"
+            } else {
+                ""
+            }
+        );
+    }
     found.sort_by(|a, b| a.0.cmp(&b.0));
     let mut md = String::from("| benchmark | median | 95 % CI |\n|---|---|---|\n");
     for (name, m, lo, hi) in &found {
@@ -80,7 +91,7 @@ pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()>
         )?;
     }
     print!("{md}");
-    crate::finish_output(file, out, &md)?;
+    crate::write_output(out, &md)?;
     println!("\nwrote {}", out.display());
     Ok(())
 }

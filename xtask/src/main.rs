@@ -100,23 +100,27 @@ fn main() -> ExitCode {
     }
 }
 
-/// Create (truncate) the output file `out` and its directory — before the work that fills it,
-/// so that a path that cannot be written fails at once, not after minutes of runs.
-pub(crate) fn create_output(out: &std::path::Path) -> Result<std::fs::File> {
+/// Check, before the work that fills it, that the output file `out` can be written: create
+/// its directory, open it for appending (an existing file keeps its contents until
+/// [`write_output`] replaces them; a new one is removed again), so that a path that cannot be
+/// written fails at once, not after minutes of runs.
+pub(crate) fn ensure_writable(out: &std::path::Path) -> Result<()> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))
+    let existed = out.exists();
+    std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(out)
+        .with_context(|| format!("opening {} for writing", out.display()))?;
+    if !existed {
+        std::fs::remove_file(out).with_context(|| format!("removing {}", out.display()))?;
+    }
+    Ok(())
 }
 
-/// Write `text` into `file` (made by [`create_output`] for `out`).
-pub(crate) fn finish_output(
-    mut file: std::fs::File,
-    out: &std::path::Path,
-    text: &str,
-) -> Result<()> {
-    use std::io::Write;
-    file.write_all(text.as_bytes())
-        .and_then(|()| file.flush())
-        .with_context(|| format!("writing {}", out.display()))
+/// Write `text` to `out` (checked by [`ensure_writable`] before the work).
+pub(crate) fn write_output(out: &std::path::Path, text: &str) -> Result<()> {
+    std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))
 }

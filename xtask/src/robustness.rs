@@ -122,7 +122,7 @@ fn cases() -> Vec<(&'static str, Edit)> {
 
 /// Run every case in parallel and write the table.
 pub fn run(out: &Path) -> Result<()> {
-    let file = crate::create_output(out)?;
+    crate::ensure_writable(out)?;
     let cs = cases();
     let rows: Vec<String> = cs
         .par_iter()
@@ -161,7 +161,7 @@ pub fn run(out: &Path) -> Result<()> {
         writeln!(md, "{r}")?;
     }
     print!("{md}");
-    crate::finish_output(file, out, &md)?;
+    crate::write_output(out, &md)?;
     println!("\nwrote {}", out.display());
     Ok(())
 }

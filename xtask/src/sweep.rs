@@ -48,7 +48,7 @@ pub fn run(n: usize, t_final: f64, threads: Option<usize>, seed: u64, out: &Path
         .map_err(|e| anyhow!("--t-final {t_final}: the variants are invalid: {e}"))?;
     // And the output is created before the runs, so that a path that cannot be written fails
     // at once instead of after the whole sweep.
-    let file = crate::create_output(out)?;
+    crate::ensure_writable(out)?;
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(t) = threads {
@@ -93,7 +93,9 @@ pub fn run(n: usize, t_final: f64, threads: Option<usize>, seed: u64, out: &Path
             .unwrap_or_default();
         println!("{invalid} invalid, {stopped} stopped early (first: {first})");
     }
-    let mut f = std::io::BufWriter::new(file);
+    let mut f = std::io::BufWriter::new(
+        std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))?,
+    );
     writeln!(
         f,
         "index,name,eta,r1,r2,human_gain_scale,kappa_e_m,completed,cost_c_n2s,max_e2_m,min_b_r1,min_b_r2,error"
