@@ -135,6 +135,7 @@ pub(crate) fn axis_table<const N: usize>(
 #[serde(deny_unknown_fields)]
 pub struct NetworkConfig {
     /// Nodes per axis, `s` (the paper's 20); at least 2.
+    #[serde(deserialize_with = "hri_rbf::deserialize_node_count")]
     pub nodes: usize,
     /// Centres `c_i` evenly spaced in `[lo, hi]`, each centre `c_i · 1` (the paper's
     /// `[−1.5, 1.5]`).

@@ -120,6 +120,7 @@ fn paper_inputs() -> Vec<OuterInput> {
 #[serde(deny_unknown_fields)]
 pub struct OuterNetworkConfig {
     /// Nodes per axis `s` (the paper's 20); at least 2.
+    #[serde(deserialize_with = "hri_rbf::deserialize_node_count")]
     pub nodes: usize,
     /// Centres evenly spaced in `[lo, hi]`, each `c_i · 1` (the paper's `[−1.5, 1.5]`).
     pub centre_range: [f64; 2],

@@ -82,6 +82,21 @@ pub enum RbfError {
         /// Its value.
         value: usize,
     },
+    /// The network would be too large: `nodes × dim` centre values beyond
+    /// [`RbfNetwork::MAX_CENTRE_VALUES`] (refused before anything is allocated).
+    #[error(
+        "`{field}` = {value} gives {values} centre values (nodes × dim), more than the {max} a network may hold"
+    )]
+    TooMany {
+        /// The parameter.
+        field: &'static str,
+        /// Its value.
+        value: usize,
+        /// `nodes × dim` (saturating).
+        values: usize,
+        /// [`RbfNetwork::MAX_CENTRE_VALUES`].
+        max: usize,
+    },
     /// A buffer or slice has the wrong length.
     #[error("`{what}` has length {got}, expected {expected}")]
     Length {
@@ -224,6 +239,11 @@ fn grid(lo: f64, hi: f64, n: usize, i: usize) -> f64 {
 }
 
 impl RbfNetwork {
+    /// The most centre values (`nodes × dim`) a network may hold: 2²⁴ (two copies of 128 MB).
+    /// The paper's networks hold 100 and 120; larger requests are a configuration error, not an
+    /// allocation failure.
+    pub const MAX_CENTRE_VALUES: usize = 1 << 24;
+
     /// The paper's layout: `nodes` centres, centre `i` having every one of its `dim` components
     /// equal to `c_i = lo + i (hi − lo)/(nodes − 1)`. Needs `dim ≥ 1`, `nodes ≥ 2` (`s > 1`).
     pub fn even_diagonal(
@@ -235,6 +255,7 @@ impl RbfNetwork {
     ) -> Result<Self, RbfError> {
         check_dim(dim)?;
         check_nodes("nodes", nodes)?;
+        check_size("nodes", nodes, nodes, dim)?;
         check_interval("centre_range", lo, hi)?;
         let mut centres = Vec::with_capacity(nodes * dim);
         for i in 0..nodes {
@@ -291,13 +312,9 @@ impl RbfNetwork {
             check_interval("ranges", lo, hi)?;
         }
         let nodes = points_per_dim
-            .checked_pow(dim as u32)
-            .filter(|&n| n <= 1 << 24)
-            .ok_or(RbfError::Length {
-                what: "tensor grid nodes",
-                expected: 1 << 24,
-                got: usize::MAX,
-            })?;
+            .checked_pow(u32::try_from(dim).unwrap_or(u32::MAX))
+            .unwrap_or(usize::MAX);
+        check_size("points_per_dim", points_per_dim, nodes, dim)?;
         let mut centres = Vec::with_capacity(nodes * dim);
         for node in 0..nodes {
             let mut rem = node;
@@ -937,6 +954,44 @@ fn check_dim(dim: usize) -> Result<(), RbfError> {
     }
 }
 
+/// Serde `deserialize_with` for a configuration's node count (`nodes`): a whole number, with
+/// an error that names the field even where serde loses the key's path (inside an internally
+/// tagged enum, e.g. the outer loop's `mode`). The range (≥ 2, and the size limit) is checked
+/// when the network is built.
+pub fn deserialize_node_count<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    struct Count;
+    impl serde::de::Visitor<'_> for Count {
+        type Value = usize;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("`nodes`: a whole number of nodes, at least 2")
+        }
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<usize, E> {
+            usize::try_from(v).map_err(|_| E::custom(format!("`nodes` = {v} is too large")))
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<usize, E> {
+            usize::try_from(v)
+                .map_err(|_| E::custom(format!("`nodes` must be a whole number >= 2, got {v}")))
+        }
+    }
+    d.deserialize_u64(Count)
+}
+
+/// `nodes × dim` within [`RbfNetwork::MAX_CENTRE_VALUES`] (`field` = `value` is the parameter
+/// the user gave).
+fn check_size(field: &'static str, value: usize, nodes: usize, dim: usize) -> Result<(), RbfError> {
+    let values = nodes.saturating_mul(dim);
+    if values > RbfNetwork::MAX_CENTRE_VALUES {
+        Err(RbfError::TooMany {
+            field,
+            value,
+            values,
+            max: RbfNetwork::MAX_CENTRE_VALUES,
+        })
+    } else {
+        Ok(())
+    }
+}
+
 fn check_nodes(field: &'static str, n: usize) -> Result<(), RbfError> {
     if n < 2 {
         Err(RbfError::TooFew {
@@ -994,6 +1049,31 @@ mod tests {
                 ..
             }
         ));
+    }
+
+    #[test]
+    fn networks_too_large_to_allocate_are_refused_by_name() {
+        let e =
+            RbfNetwork::even_diagonal(6, 1_000_000_000, -1.0, 1.0, Width::Shared(1.0)).unwrap_err();
+        assert!(matches!(e, RbfError::TooMany { field: "nodes", .. }), "{e}");
+        assert!(e.to_string().contains("1000000000"), "{e}");
+        let ranges = [(-1.0, 1.0); 20];
+        let e = RbfNetwork::tensor_grid(&ranges, 10, Width::Shared(1.0)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                RbfError::TooMany {
+                    field: "points_per_dim",
+                    value: 10,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        // The boundary: exactly the limit is allowed (checked without building a network
+        // that large).
+        assert!(check_size("nodes", 1 << 22, 1 << 22, 4).is_ok());
+        assert!(check_size("nodes", (1 << 22) + 1, (1 << 22) + 1, 4).is_err());
     }
 
     #[test]
