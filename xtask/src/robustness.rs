@@ -136,10 +136,14 @@ pub fn run(out: &Path) -> Result<()> {
                     let r = s.run();
                     let m = &r.metrics;
                     format!(
-                        "| {name} | {} | {:.1} | {:.4} / {kappa} | {:.1} | [{:.2}, {:.2}] | {} |",
+                        "| {name} | {} | {:.1} | {} / {kappa} | {:.1} | [{:.2}, {:.2}] | {} |",
                         if r.completed() { "yes" } else { "**no**" },
                         m.cost_c_n2s,
-                        m.max_e1_settled_m,
+                        if m.max_e1_settled_m.is_nan() {
+                            "— (stopped before)".to_string()
+                        } else {
+                            format!("{:.4}", m.max_e1_settled_m)
+                        },
                         m.peak_f_h_n,
                         m.min_b_r[0],
                         m.min_b_r[1],

@@ -71,10 +71,14 @@ pub enum HumanConfigError {
         got: usize,
     },
     /// A modulated gain would become non-positive: `offset − |amplitude|` must be `> 0`.
-    #[error("`{field}`: offset {offset} − |amplitude| {amplitude} must be > 0 for a passive limb")]
+    #[error(
+        "`{field}_offset{unit}` = {offset} − |`{field}_amplitude{unit}`| = {amplitude} must be finite and > 0 for a passive limb"
+    )]
     GainNotPositive {
-        /// The field.
+        /// Which gain: `"damping"` or `"stiffness"`.
         field: String,
+        /// The unit suffix of both fields (`"_n_s_m"`, `"_n_m"`).
+        unit: &'static str,
         /// Offset.
         offset: f64,
         /// Amplitude.
@@ -191,14 +195,16 @@ impl PaperGains {
     pub fn validate(&self) -> Result<(), HumanConfigError> {
         positive("ramp_rate_per_s", self.ramp_rate_per_s)?;
         positive("gain_scale", self.gain_scale)?;
-        for (field, o, a) in [
+        for (field, unit, o, a) in [
             (
                 "damping",
+                "_n_s_m",
                 self.damping_offset_n_s_m,
                 self.damping_amplitude_n_s_m,
             ),
             (
                 "stiffness",
+                "_n_m",
                 self.stiffness_offset_n_m,
                 self.stiffness_amplitude_n_m,
             ),
@@ -206,6 +212,7 @@ impl PaperGains {
             if !(o.is_finite() && a.is_finite() && o - a.abs() > 0.0) {
                 return Err(HumanConfigError::GainNotPositive {
                     field: field.to_string(),
+                    unit,
                     offset: o,
                     amplitude: a,
                 });

@@ -16,13 +16,15 @@ pub struct Metrics {
     pub rms_e2_m: f64,
     /// Max of `‖e2‖` (m).
     pub max_e2_m: f64,
-    /// RMS of `‖e1‖` after the settle time (m).
+    /// RMS of `‖e1‖` after the settle time (m). The four settled figures are NaN (`null` in
+    /// JSON) when they cover nothing: a run that stopped before its settle time (see the run's
+    /// `failure`), or — the RMS only — one that ended exactly at it.
     pub rms_e1_settled_m: f64,
-    /// Max of `‖e1‖` after the settle time (m).
+    /// Max of `‖e1‖` after the settle time (m); NaN if the run stopped before it.
     pub max_e1_settled_m: f64,
-    /// RMS of `‖e2‖` after the settle time (m).
+    /// RMS of `‖e2‖` after the settle time (m); NaN as for `rms_e1_settled_m`.
     pub rms_e2_settled_m: f64,
-    /// Max of `‖e2‖` after the settle time (m).
+    /// Max of `‖e2‖` after the settle time (m); NaN if the run stopped before it.
     pub max_e2_settled_m: f64,
     /// Peak `‖f_H‖` (N).
     pub peak_f_h_n: f64,
@@ -44,6 +46,18 @@ pub struct Metrics {
     pub t_end_s: f64,
     /// Start of the settled window actually used (s).
     pub settle_from_s: f64,
+}
+
+/// `‖v‖` without overflow: the plain form, and `hypot` only when that overflows (components
+/// beyond ~1e154 whose norm is still representable).
+#[inline]
+fn norm(v: &nalgebra::Vector2<f64>) -> f64 {
+    let n = v.norm();
+    if n < f64::INFINITY {
+        n
+    } else {
+        v[0].hypot(v[1])
+    }
 }
 
 /// Running maxima and minima, updated at every accepted step.
@@ -89,16 +103,16 @@ impl Tracker {
 
     #[inline]
     pub(crate) fn update(&mut self, s: &Snapshot) {
-        let e1 = s.e1.norm();
-        let e2 = s.e2.norm();
+        let e1 = norm(&s.e1);
+        let e2 = norm(&s.e2);
         self.max_e1 = self.max_e1.max(e1);
         self.max_e2 = self.max_e2.max(e2);
         if s.t >= self.settle {
             self.max_e1_s = self.max_e1_s.max(e1);
             self.max_e2_s = self.max_e2_s.max(e2);
         }
-        self.peak_f = self.peak_f.max(s.f_h.norm());
-        self.peak_tau = self.peak_tau.max(s.tau.norm());
+        self.peak_f = self.peak_f.max(norm(&s.f_h));
+        self.peak_tau = self.peak_tau.max(norm(&s.tau));
         for j in 0..2 {
             self.min_b[j] = self.min_b[j].min(s.b_r[j]);
             self.max_b[j] = self.max_b[j].max(s.b_r[j]);
@@ -116,8 +130,8 @@ impl Tracker {
             self.settle_from = Some(t);
             self.quad_at_settle = [y[quad], y[quad + 1], y[quad + 2]];
             // The state at the settle instant counts too.
-            let e1 = s.e1.norm();
-            let e2 = s.e2.norm();
+            let e1 = norm(&s.e1);
+            let e2 = norm(&s.e2);
             self.max_e1_s = self.max_e1_s.max(e1);
             self.max_e2_s = self.max_e2_s.max(e2);
         }
@@ -137,6 +151,14 @@ impl Tracker {
                 f64::NAN
             }
         };
+        // No output time at or after the settle time: the settled window is empty.
+        let settled_max = |m: f64| {
+            if self.settle_from.is_some() {
+                m
+            } else {
+                f64::NAN
+            }
+        };
         Metrics {
             cost_c_n2s: y[quad],
             rms_e1_m: (y[quad + 1] / span).sqrt(),
@@ -144,9 +166,9 @@ impl Tracker {
             rms_e2_m: (y[quad + 2] / span).sqrt(),
             max_e2_m: self.max_e2,
             rms_e1_settled_m: settled_rms(1),
-            max_e1_settled_m: self.max_e1_s,
+            max_e1_settled_m: settled_max(self.max_e1_s),
             rms_e2_settled_m: settled_rms(2),
-            max_e2_settled_m: self.max_e2_s,
+            max_e2_settled_m: settled_max(self.max_e2_s),
             peak_f_h_n: self.peak_f,
             peak_tau_n: self.peak_tau,
             final_b_r: self.final_b,

@@ -228,6 +228,10 @@ fn limb_mass(m: [f64; 2], loop_kind: LoopConfig) -> Result<Vector2<f64>, Scenari
 }
 
 impl Scenario {
+    /// The most integration steps (RK4 steps, DOPRI5 steps implied by `h_max_s`, controller
+    /// samples) a run may take: 10⁹, hours of computation (the paper's study takes 5 × 10⁴).
+    pub const MAX_STEPS: u64 = 1_000_000_000;
+
     /// Parse and validate a TOML scenario.
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
         Self::new(ScenarioConfig::from_toml(text)?)
@@ -304,6 +308,47 @@ impl Scenario {
                 ));
             }
         }
+        // A step (or a sample period) so small that the run would never end is refused: a typo
+        // such as `dt_s = 1e-12` would otherwise hang the caller.
+        let too_many = |field: &str, count: f64, what: &str| {
+            if count > Self::MAX_STEPS as f64 {
+                Err(invalid(
+                    field,
+                    format!(
+                        "gives {count:.3e} {what} over time.t_final_s = {} s, more than the {:e} a \
+                         run may take",
+                        c.time.t_final_s,
+                        Self::MAX_STEPS as f64
+                    ),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        if let Some(dt) = step {
+            too_many(
+                "simulation.integrator.dt_s",
+                c.time.t_final_s / dt,
+                "integration steps",
+            )?;
+        }
+        if let IntegratorConfig::Dopri5 {
+            h_max_s: Some(h), ..
+        } = c.simulation.integrator
+        {
+            too_many(
+                "simulation.integrator.h_max_s",
+                c.time.t_final_s / h,
+                "steps at least",
+            )?;
+        }
+        if let LoopConfig::Sampled { rate_hz } = c.simulation.loop_kind {
+            too_many(
+                "simulation.loop.rate_hz",
+                c.time.t_final_s * rate_hz,
+                "controller samples",
+            )?;
+        }
         if let LoopConfig::Sampled { rate_hz } = c.simulation.loop_kind {
             positive("simulation.loop.rate_hz", rate_hz)?;
             let period = 1.0 / rate_hz;
@@ -365,6 +410,23 @@ impl Scenario {
                     return Err(invalid(
                         "desired.phase_rad",
                         format!("must be finite, got {phase_rad}"),
+                    ));
+                }
+                // Finite parameters can still give an infinite x_d, ẋ_d = rω or ẍ_d = rω².
+                let reach = centre_m[0].abs().max(centre_m[1].abs()) + radius_m;
+                if !reach.is_finite() {
+                    return Err(invalid(
+                        "desired.radius_m",
+                        format!("{radius_m} m about centre {centre_m:?} m overflows x_d"),
+                    ));
+                }
+                let w = angular_rate_rad_s.abs();
+                if !(radius_m * w * w).is_finite() {
+                    return Err(invalid(
+                        "desired.angular_rate_rad_s",
+                        format!(
+                            "{angular_rate_rad_s} rad/s on radius {radius_m} m overflows ẍ_d = −rω²"
+                        ),
                     ));
                 }
             }

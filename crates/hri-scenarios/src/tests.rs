@@ -159,7 +159,20 @@ fn a_run_that_would_record_more_rows_than_a_trace_holds_is_refused_up_front() {
             && e.contains("1000000000"),
         "{e}"
     );
-    // The same span with a coarser interval is accepted (nothing is run here).
+    // With a coarser interval the rows fit, but 10¹² RK4 steps would not end: refused too.
     c.time.output_interval_s = 1e3;
-    assert!(Scenario::new(c).is_ok());
+    let e = Scenario::new(c.clone()).unwrap_err().to_string();
+    assert!(
+        e.contains("simulation.integrator.dt_s") && e.contains("integration steps"),
+        "{e}"
+    );
+    // A long run within both limits is accepted (nothing is run here): 10⁵ s at 1 ms.
+    c.time.t_final_s = 1e5;
+    c.time.output_interval_s = 0.1;
+    assert!(Scenario::new(c.clone()).is_ok());
+    // The sampled loop's samples are limited the same way.
+    c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1e5 };
+    c.simulation.integrator = IntegratorConfig::Rk4 { dt_s: 1e-5 };
+    let e = Scenario::new(c).unwrap_err().to_string();
+    assert!(e.contains("simulation"), "{e}");
 }
