@@ -52,3 +52,64 @@ fn cascade_step_is_the_two_steps_bit_for_bit_and_atomic_on_a_fault() {
         assert!(e.to_string().contains("period_s"), "{e}");
     }
 }
+
+/// A value drawn from the hostile end as often as from the ordinary range.
+fn hostile() -> impl proptest::strategy::Strategy<Value = f64> {
+    use proptest::prelude::*;
+    prop_oneof![
+        4 => -2.0..2.0f64,
+        1 => prop_oneof![
+            Just(0.0),
+            Just(1e300),
+            Just(-1e300),
+            Just(f64::MAX),
+            Just(f64::MIN),
+            Just(1e-310),
+            Just(f64::NAN),
+            Just(f64::INFINITY),
+            Just(f64::NEG_INFINITY),
+        ],
+    ]
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::test_runner::Config::with_cases(2000))]
+    /// Whatever the measurements (ordinary, huge, tiny, NaN, ±∞): `step` either returns a
+    /// finite command and a finite reference, with a finite state after it, or a fault with the
+    /// state untouched. Never a panic, never an infinite or NaN force.
+    #[test]
+    fn hostile_signals_give_a_finite_command_or_a_fault_that_changes_nothing(
+        v in proptest::collection::vec(hostile(), 12),
+        t in 0.0..10.0f64,
+    ) {
+        let cascade = Cascade::<2>::new(
+            ImpedanceLoop::new(&ImpedanceConfig::paper_adaptive()).unwrap(),
+            InnerLoop::new(&InnerLoopConfig::paper()).unwrap(),
+            1e-3,
+        )
+        .unwrap();
+        let mut st = cascade.initial_state(&[0.01, 0.0], &[0.0, 0.02]).unwrap();
+        // A measured x near the plan, so that ordinary draws usually pass the barrier.
+        let s = OuterSignals {
+            x: Vector2::new(1.1 + 0.1 * v[0], 0.6 + 0.1 * v[1]),
+            x_dot: Vector2::new(v[2], v[3]),
+            x_d: Vector2::new(1.1 + 0.01 * v[4], 0.6 + 0.01 * v[5]),
+            x_d_dot: Vector2::new(v[6], v[7]),
+            x_d_ddot: Vector2::new(v[8], v[9]),
+            f_h: Vector2::new(10.0 * v[10], 10.0 * v[11]),
+        };
+        let before = st.clone();
+        match cascade.step(t, &s, &mut st) {
+            Ok((oo, io)) => {
+                proptest::prop_assert!(io.tau.iter().all(|x| x.is_finite()), "tau {:?}", io.tau);
+                proptest::prop_assert!(oo.x_m_ddot.iter().all(|x| x.is_finite()));
+                proptest::prop_assert!(st.outer.iter().chain(&st.w1).all(|x| x.is_finite()));
+            }
+            Err(e) => {
+                proptest::prop_assert!(!e.to_string().is_empty());
+                proptest::prop_assert_eq!(&st.outer, &before.outer);
+                proptest::prop_assert_eq!(&st.w1, &before.w1);
+            }
+        }
+    }
+}
