@@ -17,6 +17,18 @@ fn adaptive() -> ImpedanceLoop<2> {
     ImpedanceLoop::new(&ImpedanceConfig::paper_adaptive()).unwrap()
 }
 
+/// A fixed impedance `B_r = 30`, `K_r = 225` on both axes.
+fn fixed_30_225() -> ImpedanceLoop<2> {
+    ImpedanceLoop::<2>::new(&ImpedanceConfig {
+        mode: ImpedanceMode::Fixed {
+            b_r: vec![30.0, 30.0],
+            k_r: vec![225.0, 225.0],
+        },
+        ..ImpedanceConfig::paper_adaptive()
+    })
+    .unwrap()
+}
+
 #[test]
 fn paper_initial_impedance_and_reference_model() {
     let o = adaptive();
@@ -310,14 +322,7 @@ fn a_workspace_of_another_size_is_refused() {
     );
     assert_eq!(st_step, st, "state untouched on the fault");
     // A fixed loop's (empty) workspace is refused by an adaptive loop too.
-    let fixed = ImpedanceLoop::<2>::new(&ImpedanceConfig {
-        mode: ImpedanceMode::Fixed {
-            b_r: vec![30.0, 30.0],
-            k_r: vec![225.0, 225.0],
-        },
-        ..ImpedanceConfig::paper_adaptive()
-    })
-    .unwrap();
+    let fixed = fixed_30_225();
     let e = o.output(0.0, &st, &s, &mut fixed.workspace()).unwrap_err();
     assert!(e.to_string().contains("workspace activations"), "{e}");
 }
@@ -410,14 +415,7 @@ fn a_period_that_is_not_finite_and_positive_is_a_fault_and_changes_nothing() {
 
 #[test]
 fn a_reference_acceleration_that_overflows_from_finite_values_is_a_fault() {
-    let fixed = ImpedanceLoop::<2>::new(&ImpedanceConfig {
-        mode: ImpedanceMode::Fixed {
-            b_r: vec![30.0, 30.0],
-            k_r: vec![225.0, 225.0],
-        },
-        ..ImpedanceConfig::paper_adaptive()
-    })
-    .unwrap();
+    let fixed = fixed_30_225();
     let mut ws = fixed.workspace();
     // f_H and ẋ_b finite, but f_H − B_r ẋ_b overflows on axis 0.
     let s = sig(Vector2::new(1e308, 0.0));

@@ -3,6 +3,34 @@
 use hri_rbf::{RbfNetwork, Width, fit_least_squares};
 use proptest::prelude::*;
 
+/// The stated agreement of the fast paths with the direct evaluation (6): relative `1e-10`
+/// where the activation exceeds `1e-280`, an activation in `[0, 1e-280]` below.
+fn agrees(fast: f64, direct: f64) -> bool {
+    if direct > 1e-280 {
+        (fast - direct).abs() <= 1e-10 * direct
+    } else {
+        (0.0..=1e-280).contains(&fast)
+    }
+}
+
+/// Every activation of `net` at `z` (fast path) against the direct evaluation, by [`agrees`];
+/// returns how many were above `1e-280` (compared relatively).
+fn check_against_direct(net: &RbfNetwork, z: &[f64], what: &str) -> usize {
+    let n = net.nodes();
+    let (mut fast, mut direct) = (vec![0.0; n], vec![0.0; n]);
+    net.activations_into(z, &mut fast).unwrap();
+    net.activations_direct_into(z, &mut direct).unwrap();
+    for (i, (&a, &b)) in fast.iter().zip(&direct).enumerate() {
+        assert!(
+            agrees(a, b),
+            "{:?}, dim {}, {n} nodes, {what}, z {z:?}: node {i}: fast {a:e} vs direct {b:e}",
+            net.layout(),
+            net.dim()
+        );
+    }
+    direct.iter().filter(|&&b| b > 1e-280).count()
+}
+
 proptest! {
     /// The even-diagonal recurrence agrees with the direct evaluation of (6).
     #[test]
@@ -25,7 +53,7 @@ proptest! {
         prop_assert!((y - y_ref).abs() <= 1e-10 * scale + 1e-280, "output {y} vs {y_ref}");
         for i in 0..nodes {
             let (a, b) = (fast[i], direct[i]);
-            let ok = if b > 1e-280 { (a - b).abs() <= 1e-10 * b } else { a.abs() <= 1e-280 };
+            let ok = agrees(a, b);
             prop_assert!(ok, "node {i}: fast {a:e} vs direct {b:e}");
             prop_assert!((0.0..=1.0).contains(&a));
         }
@@ -206,23 +234,7 @@ fn narrow_widths_where_the_node_factor_underflows_match_direct_evaluation() {
                     RbfNetwork::even_diagonal(dim, nodes, -1.5, 1.5, Width::Shared(rho)).unwrap();
                 for k in 0..=200 {
                     let z = vec![-3.0 + 6.0 * k as f64 / 200.0; dim];
-                    let (mut fast, mut direct) = (vec![0.0; nodes], vec![0.0; nodes]);
-                    net.activations_into(&z, &mut fast).unwrap();
-                    net.activations_direct_into(&z, &mut direct).unwrap();
-                    for i in 0..nodes {
-                        let (a, b) = (fast[i], direct[i]);
-                        let ok = if b > 1e-280 {
-                            (a - b).abs() <= 1e-10 * b
-                        } else {
-                            a.abs() <= 1e-280
-                        };
-                        assert!(
-                            ok,
-                            "dim {dim}, nodes {nodes}, rho {rho}, z {}: node {i}: fast {a:e} vs direct {b:e}",
-                            z[0]
-                        );
-                        checked += usize::from(b > 1e-280);
-                    }
+                    checked += check_against_direct(&net, &z, &format!("rho {rho}"));
                 }
             }
         }
@@ -259,7 +271,6 @@ fn extreme_inputs_match_direct_evaluation() {
                     .flatten()
                     .flat_map(|n| mags.iter().map(move |m| (n, m)))
                 {
-                    let nodes = net.nodes();
                     for pattern in 0..(1u32 << dim) {
                         // Signs from the pattern's bits; one component kept moderate.
                         let z: Vec<f64> = (0..dim)
@@ -268,22 +279,7 @@ fn extreme_inputs_match_direct_evaluation() {
                                 if k == 0 && dim > 1 { 0.3 } else { s * m }
                             })
                             .collect();
-                        let (mut fast, mut direct) = (vec![0.0; nodes], vec![0.0; nodes]);
-                        net.activations_into(&z, &mut fast).unwrap();
-                        net.activations_direct_into(&z, &mut direct).unwrap();
-                        for i in 0..nodes {
-                            let (a, b) = (fast[i], direct[i]);
-                            let ok = if b > 1e-280 {
-                                (a - b).abs() <= 1e-10 * b
-                            } else {
-                                (0.0..=1e-280).contains(&a)
-                            };
-                            assert!(
-                                ok,
-                                "{:?}, rho {rho}, z {z:?}: node {i}: fast {a:e} vs direct {b:e}",
-                                net.layout()
-                            );
-                        }
+                        check_against_direct(net, &z, &format!("rho {rho}"));
                     }
                 }
             }
