@@ -124,20 +124,26 @@ fn canonical_figures_of_merit_regression() {
 }
 
 #[test]
-fn hurwitz_loss_at_start_is_reported_at_t0() {
+fn a_start_outside_the_hurwitz_region_is_refused_by_name() {
     let mut c = short(paper_adaptive_config(), 3.0);
     if let hri_impedance::ImpedanceMode::Adaptive { network, .. } = &mut c.outer.mode {
-        network.initial_weight = -0.5; // B_r(0) < 0
+        network.initial_weight = -0.5; // B_r(0) = Ŵ2(0) Σh2 < 0
     }
-    // B_r(0) < 0 is found when the loop first runs (t = 0): the scenario builds.
+    // Without the projection guard, a non-positive Ŵ2(0) is a configuration error naming the
+    // field (it used to build and fault at t = 0 against the outer loop).
+    let e = Scenario::new(c.clone()).unwrap_err().to_string();
+    assert!(e.contains("initial_weight") && e.contains("-0.5"), "{e}");
+    // With the projection guard it is allowed: B̂_r is clamped into [b_min, b_max].
+    c.outer.guard = hri_impedance::HurwitzGuard::Project {
+        b_min: 1.0,
+        b_max: 100.0,
+    };
     let r = Scenario::new(c).expect("builds").run();
-    let f = r.failure.expect("must fault");
     assert!(
-        f.message.contains("Hurwitz") && f.message.contains("B̂_r[0]"),
-        "{}",
-        f.message
+        r.metrics.min_b_r.iter().all(|&b| b >= 1.0),
+        "{:?}",
+        r.metrics.min_b_r
     );
-    assert_eq!(f.t_s, 0.0);
 }
 
 #[test]

@@ -126,7 +126,8 @@ pub struct OuterNetworkConfig {
     pub centre_range: [f64; 2],
     /// Width `ρ2` (the paper's 10).
     pub width: f64,
-    /// `Ŵ2(0)`, every weight (the paper's 2).
+    /// `Ŵ2(0)`, every weight (the paper's 2); `> 0` unless the projection guard is on
+    /// (`B̂_r(0) = Ŵ2(0) Σ h2` must be positive for the Hurwitz condition (28)).
     pub initial_weight: f64,
     /// Signals forming `Z2`, in order (default: the paper's five).
     #[serde(default = "paper_inputs")]
@@ -296,6 +297,11 @@ impl ImpedanceConfig {
                         field: "mode.network.initial_weight".into(),
                         value: network.initial_weight,
                     });
+                }
+                // B̂_r(0) = Ŵ2(0)·Σh2 with every activation > 0: without the projection guard a
+                // non-positive start is the Hurwitz fault at t = 0, so it is named here.
+                if self.guard == HurwitzGuard::Error {
+                    positive("mode.network.initial_weight", network.initial_weight)?;
                 }
                 if network.inputs.is_empty() {
                     return Err(ConfigError::Inputs("at least one input is needed".into()));

@@ -87,8 +87,16 @@ fn hurwitz_loss_is_a_typed_fault_and_projection_clamps() {
     if let ImpedanceMode::Adaptive { network, .. } = &mut cfg.mode {
         network.initial_weight = -0.1;
     }
-    let o = ImpedanceLoop::<2>::new(&cfg).unwrap();
-    let st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    // Without the projection guard a non-positive Ŵ2(0) is refused when the loop is built.
+    let e = ImpedanceLoop::<2>::new(&cfg).unwrap_err().to_string();
+    assert!(
+        e.contains("mode.network.initial_weight") && e.contains("-0.1"),
+        "{e}"
+    );
+    // Weights that reach it at run time are the typed fault.
+    let o = adaptive();
+    let mut st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    st[4..].fill(-0.1);
     let mut ws = o.workspace();
     match o.output(4.0, &st, &sig(Vector2::zeros()), &mut ws) {
         Err(OuterFault::HurwitzLost { t, axis: 0, b_r }) => {
