@@ -267,6 +267,7 @@ impl RbfNetwork {
         let diag = match width {
             Width::Shared(_) => {
                 let a = -2.0 * dim as f64 * step * step * inv_width_sq[0];
+                let g = a.exp();
                 Some(DiagonalFast {
                     lo,
                     step,
@@ -274,15 +275,11 @@ impl RbfNetwork {
                     inv_q: 1.0 / dim as f64,
                     last: (nodes - 1) as f64,
                     inv_w2: inv_width_sq[0],
-                    g: a.exp(),
+                    g,
                     g3: (3.0 * a).exp(),
                     g4: (4.0 * a).exp(),
                     g5: (5.0 * a).exp(),
-                    div_limit: if a.exp() >= f64::MIN_POSITIVE {
-                        600.0
-                    } else {
-                        -1.0
-                    },
+                    div_limit: if g >= f64::MIN_POSITIVE { 600.0 } else { -1.0 },
                 })
             }
             Width::PerNode(_) => None,

@@ -227,6 +227,15 @@ fn limb_mass(m: [f64; 2], loop_kind: LoopConfig) -> Result<Vector2<f64>, Scenari
     Ok(Vector2::from(m))
 }
 
+/// The simulator's times of a run from the scenario's.
+fn loop_config(t: &crate::config::TimeConfig) -> hri_sim::LoopConfig {
+    hri_sim::LoopConfig {
+        t0_s: 0.0,
+        t_final_s: t.t_final_s,
+        output_interval_s: t.output_interval_s,
+    }
+}
+
 impl Scenario {
     /// The most integration steps (RK4 steps, DOPRI5 steps implied by `h_max_s`, controller
     /// samples) a run may take: 10⁹, hours of computation (the paper's study takes 5 × 10⁴).
@@ -252,25 +261,11 @@ impl Scenario {
                 ),
             ));
         }
-        let rows = hri_sim::LoopConfig {
-            t0_s: 0.0,
-            t_final_s: c.time.t_final_s,
-            output_interval_s: c.time.output_interval_s,
-        }
-        .output_rows();
-        if rows > hri_sim::LoopConfig::MAX_OUTPUT_ROWS {
-            return Err(invalid(
-                "time.output_interval_s",
-                format!(
-                    "{} s over time.t_final_s = {} s gives {rows} trace rows, more than the {} a \
-                     run may record (the trace is allocated up front): raise the interval or \
-                     shorten the run",
-                    c.time.output_interval_s,
-                    c.time.t_final_s,
-                    hri_sim::LoopConfig::MAX_OUTPUT_ROWS
-                ),
-            ));
-        }
+        // The times are valid by now; what the simulator's own check adds is the trace's row
+        // limit (the trace is allocated up front).
+        loop_config(&c.time)
+            .validate()
+            .map_err(|e| invalid("time.output_interval_s", e))?;
         non_negative("time.settle_time_s", c.time.settle_time_s)?;
         if c.time.settle_time_s >= c.time.t_final_s {
             return Err(invalid(
@@ -689,12 +684,7 @@ impl Scenario {
     }
 
     fn drive(&self, ck: Option<Checkpoint>, pause: Option<f64>) -> Progress {
-        let t = &self.config.time;
-        let lc = hri_sim::LoopConfig {
-            t0_s: 0.0,
-            t_final_s: t.t_final_s,
-            output_interval_s: t.output_interval_s,
-        };
+        let lc = loop_config(&self.config.time);
         let layout = self.layout();
         match self.config.simulation.loop_kind {
             LoopConfig::Continuous => {
