@@ -241,11 +241,13 @@ impl Dopri5 {
                 Ok(err) => {
                     if err <= 1.0 {
                         let tn = if landing { t1 } else { t + h };
-                        y.copy_from_slice(&self.y1);
+                        // Checked before it replaces `y`: on a fault `y` keeps the last
+                        // accepted state (the contract of `Integrator::advance`).
+                        check_finite(tn, &self.y1[..dim])?;
+                        y.copy_from_slice(&self.y1[..dim]);
                         // FSAL: the 7th stage is f at the new point.
                         self.k.swap(0, 6);
                         self.k1_t = tn;
-                        check_finite(tn, y)?;
                         self.stats.accepted += 1;
                         let fac11 = err.powf(expo1);
                         let fac = (fac11 / self.err_old.powf(beta) / safe)

@@ -84,18 +84,27 @@ impl Rk4 {
             axpy_into(&mut self.tmp, y, h, &self.k3);
             self.eval_tmp(sys, tn, Stage::K4)?;
             // The update and its finiteness flag in one pass (indexed over equal-length
-            // re-slices, the form LLVM vectorises; bit-identical to the textbook loop).
+            // re-slices, the form LLVM vectorises; bit-identical to the textbook loop). The
+            // same pass keeps the old state in the stage buffer (one store per element, cheaper
+            // than a copy), so that a non-finite result can put `y` back at the last accepted
+            // state: the contract of `Integrator::advance`.
             let h6 = h / 6.0;
             let m = y.len();
             let (k1, k2, k3, k4) = (&self.k1[..m], &self.k2[..m], &self.k3[..m], &self.k4[..m]);
+            let saved = &mut self.tmp[..m];
             let mut flags = 0u64;
             for j in 0..m {
-                let v = y[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
+                let old = y[j];
+                let v = old + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
+                saved[j] = old;
                 y[j] = v;
                 flags |= crate::nonfinite_flag(v);
             }
             if flags != 0 {
-                check_finite(tn, y)?;
+                if let Err(e) = check_finite(tn, y) {
+                    y.copy_from_slice(saved);
+                    return Err(e);
+                }
             }
             self.stats.accepted += 1;
             // First stage of the next step, and the evaluation `after_step` may reuse.

@@ -322,3 +322,47 @@ fn nonfinite_flag_is_set_exactly_for_nan_and_infinities() {
     assert!(matches!(e, SimError::NonFinite { index: 1, .. }), "{e}");
     assert!(check_finite::<String>(2.0, &[1.0, f64::MAX, -0.0]).is_ok());
 }
+
+/// ẏ = a·y: with a huge rate the state overflows within a few steps.
+struct Exploding {
+    rate: f64,
+    accepted: Vec<f64>,
+}
+
+impl OdeSystem for Exploding {
+    type Fault = &'static str;
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Fault> {
+        dy[0] = self.rate * y[0];
+        Ok(())
+    }
+    fn after_step(&mut self, _t: f64, y: &[f64]) -> Result<(), Self::Fault> {
+        self.accepted.push(y[0]);
+        Ok(())
+    }
+}
+
+#[test]
+fn a_step_that_overflows_leaves_the_last_accepted_state() {
+    for mut integ in [
+        Integrator::Rk4(Rk4::new(1, 0.01).unwrap()),
+        Integrator::Dopri5(Dopri5::new(1, Dopri5Config::with_tolerances(1e300, 1e300)).unwrap()),
+    ] {
+        let mut sys = Exploding {
+            rate: 1e30,
+            accepted: vec![],
+        };
+        let mut y = [1.0];
+        let e = integ.advance(&mut sys, 0.0, &mut y, 1.0).unwrap_err();
+        // RK4 takes the step and finds it non-finite; DOPRI5 rejects it on its error estimate
+        // until the step is too small. Either way `y` is the last accepted state.
+        if matches!(integ, Integrator::Rk4(_)) {
+            assert!(matches!(e, SimError::NonFinite { index: 0, .. }), "{e}");
+        }
+        assert!(y[0].is_finite(), "y = {}", y[0]);
+        let last = sys.accepted.last().copied().unwrap_or(1.0);
+        assert_eq!(y[0], last, "the last accepted state");
+    }
+}
