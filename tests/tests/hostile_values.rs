@@ -69,14 +69,54 @@ fn hostile_values_give_named_errors_or_finite_runs() {
     let ints = [0i64, 1, -1, 1_000_000_000];
     let mut problems = Vec::new();
     let mut cases = 0usize;
+    // The adaptive case once more with every optional part switched on — the sampled loop,
+    // each disturbance, the human letting go, a limb mass, the projection guard — so that their
+    // values are attacked too.
+    let everything = format!(
+        "{}\n{}",
+        PAPER_ADAPTIVE_TOML.replace(
+            r#"loop = { kind = "continuous" }"#,
+            r#"loop = { kind = "sampled", rate_hz = 1000.0 }"#
+        ),
+        r#"[disturbances]
+seed = 3
+force_noise_n = 0.5
+force_bias_n = [1.0, -1.0]
+position_noise_m = 1e-4
+velocity_noise_m_s = 1e-3
+force_limit_n = 300.0
+force_spikes = [0.5, 0.02, 20.0]
+"#
+    );
+    assert!(everything.contains("sampled"));
     for (name, text) in [
         ("adaptive", PAPER_ADAPTIVE_TOML),
         ("fixed", PAPER_FIXED_TOML),
+        ("adaptive, sampled, with everything", everything.as_str()),
     ] {
         let mut base: Value = toml::from_str(text).unwrap();
         // Short runs: one simulated second.
         set(&mut base, "time.t_final_s", Value::Float(1.0));
         set(&mut base, "time.settle_time_s", Value::Float(0.5));
+        if name.contains("everything") {
+            let human = base.get_mut("human").and_then(Value::as_table_mut).unwrap();
+            human.insert(
+                "release_s".into(),
+                toml::toml! { v = [0.2, 0.4] }["v"].clone(),
+            );
+            human.insert(
+                "limb_mass_kg".into(),
+                toml::toml! { v = [0.5, 0.5] }["v"].clone(),
+            );
+            let outer = base.get_mut("outer").and_then(Value::as_table_mut).unwrap();
+            outer.insert(
+                "guard".into(),
+                toml::toml! { v = { project = { b_min = 5.0, b_max = 100.0 } } }["v"].clone(),
+            );
+            let s = Scenario::from_toml(&toml::to_string(&base).unwrap())
+                .expect("the everything case is valid");
+            assert!(s.run().completed(), "the everything case runs");
+        }
         let mut paths = Vec::new();
         numeric_paths(&base, "", &mut paths);
         // Every field an error may name: the sections and the full paths (without indices).
@@ -136,7 +176,7 @@ fn hostile_values_give_named_errors_or_finite_runs() {
             }
         }
     }
-    assert!(cases > 300, "{cases}");
+    assert!(cases > 1000, "{cases}");
     assert!(
         problems.is_empty(),
         "{} of {cases} cases:\n{}",
