@@ -27,6 +27,7 @@ mod closed_loop;
 mod config;
 mod metrics;
 mod output;
+mod overrides;
 mod scenario;
 pub mod sweep;
 mod trajectory;
@@ -41,6 +42,7 @@ pub use config::{
 pub use hri_cascade::{Cascade, CascadeConfigError, CascadeFault, CascadeState};
 pub use metrics::Metrics;
 pub use output::{RunSummary, write_csv, write_trace_csv};
+pub use overrides::OverrideError;
 pub use scenario::{Checkpoint, ConfiguredHuman, Progress, RunFailure, Scenario, ScenarioRun};
 pub use trajectory::{Desired, Noise};
 

@@ -1,0 +1,177 @@
+//! One value of a [`ScenarioConfig`] changed by its path in the scenario file's layout
+//! (`inner.kappa_e_m`, `outer.mode.eta`, `simulation.integrator.dt_s`): what sweeps and
+//! command-line overrides are made of.
+//!
+//! The configuration is written into TOML's data model, the value at the path replaced, and the
+//! result read back exactly as a scenario file is read: an unknown key or a value of the wrong
+//! type is refused with the path, and the ranges are checked, as for any configuration, when the
+//! [`crate::Scenario`] is built.
+
+use crate::ScenarioConfig;
+
+/// Why a value could not be set.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum OverrideError {
+    /// The path is empty or has an empty component (`a..b`).
+    #[error("`{path}`: not a path (give dotted keys, e.g. `inner.kappa_e_m`)")]
+    BadPath {
+        /// The path as given.
+        path: String,
+    },
+    /// A component before the last does not name a table of this configuration.
+    #[error("`{path}`: this scenario has no table `{at}`")]
+    NoTable {
+        /// The path as given.
+        path: String,
+        /// The prefix that is not a table.
+        at: String,
+    },
+    /// The configuration read back with the new value was refused (unknown key, wrong type).
+    #[error("`{path}` = {value}: {message}")]
+    Rejected {
+        /// The path as given.
+        path: String,
+        /// The value, in TOML syntax.
+        value: String,
+        /// The reader's reason.
+        message: String,
+    },
+}
+
+impl ScenarioConfig {
+    /// This configuration with the value at `path` (dotted keys, as in a scenario file) set to
+    /// `value`. A key missing from its table is added (an optional field, e.g.
+    /// `disturbances.force_limit_n`); a number given where the configuration holds an array of
+    /// numbers sets every element (both axes of a per-axis gain, e.g. `outer.mode.eta`). The
+    /// ranges are not checked here but by [`crate::Scenario::new`], as for a file.
+    pub fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
+        let keys: Vec<&str> = path.split('.').collect();
+        if keys.iter().any(|k| k.is_empty()) {
+            return Err(OverrideError::BadPath { path: path.into() });
+        }
+        let rejected = |message: String| OverrideError::Rejected {
+            path: path.into(),
+            value: value.to_string(),
+            message,
+        };
+        let mut root =
+            toml::Value::try_from(self).map_err(|e| rejected(format!("writing: {e}")))?;
+        let (last, parents) = keys
+            .split_last()
+            .ok_or_else(|| OverrideError::BadPath { path: path.into() })?;
+        let mut table = &mut root;
+        for (i, k) in parents.iter().enumerate() {
+            table = match table.get_mut(*k) {
+                Some(t @ toml::Value::Table(_)) => t,
+                _ => {
+                    return Err(OverrideError::NoTable {
+                        path: path.into(),
+                        at: keys[..=i].join("."),
+                    });
+                }
+            };
+        }
+        let toml::Value::Table(t) = table else {
+            // Only the root can get here without being a table, and a configuration is one.
+            return Err(rejected("the configuration is not a table".into()));
+        };
+        let new = match (t.get(*last), &value) {
+            (Some(toml::Value::Array(old)), toml::Value::Float(_) | toml::Value::Integer(_))
+                if !old.is_empty()
+                    && old
+                        .iter()
+                        .all(|v| matches!(v, toml::Value::Float(_) | toml::Value::Integer(_))) =>
+            {
+                toml::Value::Array(vec![value.clone(); old.len()])
+            }
+            _ => value.clone(),
+        };
+        t.insert((*last).to_string(), new);
+        root.try_into::<ScenarioConfig>()
+            .map_err(|e| rejected(e.message().to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Scenario, paper_adaptive_config, paper_fixed_config};
+    use hri_impedance::ImpedanceMode;
+
+    #[test]
+    fn the_paper_configurations_survive_the_round_trip() {
+        for c in [paper_adaptive_config(), paper_fixed_config()] {
+            let same = c
+                .with_value("inner.kappa_e_m", toml::Value::Float(c.inner.kappa_e_m))
+                .unwrap();
+            assert_eq!(same, c);
+        }
+    }
+
+    #[test]
+    fn scalars_arrays_options_and_strings_are_set() {
+        let c = paper_adaptive_config();
+        let d = c
+            .with_value("inner.kappa_e_m", toml::Value::Float(0.8))
+            .unwrap();
+        assert_eq!(d.inner.kappa_e_m, 0.8);
+        // A number for an array of numbers: every axis.
+        let d = c
+            .with_value("outer.mode.eta", toml::Value::Float(0.3))
+            .unwrap();
+        let ImpedanceMode::Adaptive { eta, .. } = &d.outer.mode else {
+            panic!("adaptive")
+        };
+        assert_eq!(eta, &vec![0.3, 0.3]);
+        // An integer where a float is expected, as in a file.
+        let d = c.with_value("inner.k1", toml::Value::Integer(7)).unwrap();
+        assert_eq!(d.inner.k1, vec![7.0, 7.0]);
+        // An array sets the array.
+        let arr = toml::Value::Array(vec![toml::Value::Float(0.1), toml::Value::Float(0.2)]);
+        let d = c.with_value("outer.mode.eta", arr).unwrap();
+        let ImpedanceMode::Adaptive { eta, .. } = &d.outer.mode else {
+            panic!("adaptive")
+        };
+        assert_eq!(eta, &vec![0.1, 0.2]);
+        // An optional field absent from the file.
+        let d = c
+            .with_value("disturbances.force_limit_n", toml::Value::Float(50.0))
+            .unwrap();
+        assert_eq!(d.disturbances.force_limit_n, Some(50.0));
+        // A string.
+        let d = c
+            .with_value("inner.law", toml::Value::String("quadratic".into()))
+            .unwrap();
+        assert_ne!(d.inner.law, c.inner.law);
+        assert!(Scenario::new(d).is_ok());
+    }
+
+    #[test]
+    fn bad_paths_and_values_name_the_path() {
+        let c = paper_adaptive_config();
+        let f = toml::Value::Float(1.0);
+        for (path, value, want) in [
+            ("", f.clone(), "not a path"),
+            ("inner..k1", f.clone(), "not a path"),
+            ("inner.kappa_e_m.x", f.clone(), "no table `inner.kappa_e_m`"),
+            ("nosuch.key", f.clone(), "no table `nosuch`"),
+            ("inner.kappa_typo", f.clone(), "kappa_typo"),
+            (
+                "inner.kappa_e_m",
+                toml::Value::String("big".into()),
+                "inner.kappa_e_m",
+            ),
+            ("inner.law", f.clone(), "inner.law"),
+        ] {
+            let e = c.with_value(path, value).unwrap_err().to_string();
+            assert!(e.contains(want), "{path}: {e}");
+            assert!(e.contains(&format!("`{path}`")), "{path}: {e}");
+        }
+        // Ranges are the scenario's to check, with the field's name.
+        let d = c
+            .with_value("inner.kappa_e_m", toml::Value::Float(-1.0))
+            .unwrap();
+        let e = Scenario::new(d).unwrap_err().to_string();
+        assert!(e.contains("kappa_e_m"), "{e}");
+    }
+}
