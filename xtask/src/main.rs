@@ -51,24 +51,9 @@ enum Command {
         #[arg(long, default_value = "target/criterion/summary.md")]
         out: PathBuf,
     },
-    /// Many seeded variants of the adaptive case in parallel (rayon), with a progress bar.
-    Sweep {
-        /// Number of variants.
-        #[arg(long, default_value_t = 1000)]
-        n: usize,
-        /// Final time of each variant (s).
-        #[arg(long = "t-final", default_value_t = 20.0)]
-        t_final: f64,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Seed of the variant generator.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Results CSV.
-        #[arg(long, default_value = "target/reproduce/sweep.csv")]
-        out: PathBuf,
-    },
+    /// Many variants of a scenario in parallel (rayon), with a progress bar: a grid
+    /// (`--grid`), seeded draws (`--vary`) and fixed changes (`--set`) of any of its values.
+    Sweep(sweep::Args),
 }
 
 fn main() -> ExitCode {
@@ -82,13 +67,7 @@ fn main() -> ExitCode {
             filter,
             out,
         } => bench::run(summary_only, filter, &out).map(|()| true),
-        Command::Sweep {
-            n,
-            t_final,
-            threads,
-            seed,
-            out,
-        } => sweep::run(n, t_final, threads, seed, &out).map(|()| true),
+        Command::Sweep(args) => sweep::run(&args).map(|()| true),
     };
     match res {
         Ok(true) => ExitCode::SUCCESS,

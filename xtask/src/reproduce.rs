@@ -97,7 +97,8 @@ fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<()> {
     Ok(())
 }
 
-fn load(path: &Path) -> Result<ScenarioConfig> {
+/// Read a scenario file.
+pub(crate) fn load(path: &Path) -> Result<ScenarioConfig> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     ScenarioConfig::from_toml(&text).with_context(|| format!("in {}", path.display()))

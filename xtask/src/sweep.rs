@@ -1,61 +1,389 @@
-//! `cargo xtask sweep`: many variants of the paper's adaptive case, in parallel.
+//! `cargo xtask sweep`: many variants of a scenario, in parallel.
+//!
+//! The variants are a base scenario (the paper's adaptive case, or `--config FILE`) with fixed
+//! changes (`--set PATH=VALUE`), a grid (`--grid PATH=V1,V2,...`: every combination) and seeded
+//! uniform draws (`--vary PATH=LO:HI`, `--n` draws per grid point). Paths are the scenario
+//! file's dotted keys ([`ScenarioConfig::with_value`]).
 
 use anyhow::{Context, Result, anyhow, bail};
-use hri_impedance::ImpedanceMode;
-use hri_scenarios::{HumanConfig, Noise, Scenario, ScenarioConfig, paper_adaptive_config, sweep};
+use hri_scenarios::{Noise, Scenario, ScenarioConfig, paper_adaptive_config, sweep};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write;
-use std::path::Path;
+use std::path::PathBuf;
 use std::time::Instant;
 
-/// Seeded random variants: learning rate, cost weights, human gain scale, κ_e.
-fn variants(n: usize, t_final: f64, seed: u64) -> Vec<ScenarioConfig> {
+/// The command line of `cargo xtask sweep`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Random draws (of every `--vary`) per grid point [default: 1000 without `--grid`, 1 with].
+    #[arg(long)]
+    pub n: Option<usize>,
+    /// Final time of each variant (s) [default: 20 for the paper's case, the file's own with
+    /// `--config`].
+    #[arg(long = "t-final")]
+    pub t_final: Option<f64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Seed of the draws.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Results CSV.
+    #[arg(long, default_value = "target/reproduce/sweep.csv")]
+    pub out: PathBuf,
+    /// Base scenario file (default: the paper's adaptive case).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// `PATH=VALUE`: a change to the base for every variant (VALUE in TOML syntax; a bare word
+    /// is a string). Repeatable.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// `PATH=LO:HI`: a number drawn uniformly in [LO, HI] for each variant. Repeatable.
+    #[arg(long = "vary", value_name = "PATH=LO:HI")]
+    pub vary: Vec<String>,
+    /// `PATH=V1,V2,...`: the values to combine with every other grid's. Repeatable.
+    #[arg(long = "grid", value_name = "PATH=V1,V2,...")]
+    pub grid: Vec<String>,
+}
+
+impl Args {
+    /// The paper's adaptive case, the defaults of the command line.
+    #[cfg(test)]
+    fn paper(n: usize, t_final: f64) -> Self {
+        Self {
+            n: Some(n),
+            t_final: Some(t_final),
+            threads: None,
+            seed: 1,
+            out: PathBuf::from("target/reproduce/sweep.csv"),
+            config: None,
+            set: vec![],
+            vary: vec![],
+            grid: vec![],
+        }
+    }
+}
+
+/// What changes from one variant to the next.
+#[derive(Debug, Clone, PartialEq)]
+enum Dim {
+    /// Uniform in `[lo, hi]`.
+    Vary { path: String, lo: f64, hi: f64 },
+    /// Each of these values, combined with every other grid's.
+    Grid {
+        path: String,
+        values: Vec<toml::Value>,
+    },
+}
+
+impl Dim {
+    fn path(&self) -> &str {
+        match self {
+            Dim::Vary { path, .. } | Dim::Grid { path, .. } => path,
+        }
+    }
+}
+
+/// Without `--vary` and `--grid`, the paper's case varies its learning rate, cost weights, the
+/// human's gain scale and `κ_e`, each uniformly over a range around the paper's value.
+const DEFAULT_VARY: [(&str, f64, f64); 5] = [
+    ("outer.mode.eta", 0.05, 0.95),
+    ("outer.mode.r1", 0.2, 2.2),
+    ("outer.mode.r2", 0.0, 10.0),
+    ("human.gains.gain_scale", 0.5, 2.5),
+    ("inner.kappa_e_m", 0.7, 2.7),
+];
+
+/// The most variants one sweep builds (their configurations are held in memory, ~2 KB each).
+const MAX_VARIANTS: usize = 1_000_000;
+
+/// `PATH=REST`, with the option's name for the error.
+fn split_assignment<'a>(option: &str, text: &'a str) -> Result<(&'a str, &'a str)> {
+    match text.split_once('=') {
+        Some((p, v)) if !p.trim().is_empty() && !v.trim().is_empty() => Ok((p.trim(), v.trim())),
+        _ => bail!("{option} `{text}`: expected PATH=VALUE, e.g. inner.kappa_e_m=1.2"),
+    }
+}
+
+/// A value in TOML syntax (`1.5`, `[1, 2]`, `"barrier"`), or a bare word as a string.
+fn parse_value(option: &str, path: &str, text: &str) -> Result<toml::Value> {
+    let parsed = format!("v = {text}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"));
+    match parsed {
+        Some(v) => Ok(v),
+        None if !text.is_empty()
+            && text
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') =>
+        {
+            Ok(toml::Value::String(text.into()))
+        }
+        None => bail!("{option} {path}=`{text}`: not a TOML value"),
+    }
+}
+
+/// `V1,V2,...` split at the commas outside brackets and quotes (`[0.2, 0.3],0.4` is two values).
+fn split_top_level(list: &str) -> Vec<&str> {
+    let (mut parts, mut depth, mut quoted, mut start) = (Vec::new(), 0i32, false, 0);
+    for (i, c) in list.char_indices() {
+        match c {
+            '"' => quoted = !quoted,
+            '[' | '{' if !quoted => depth += 1,
+            ']' | '}' if !quoted => depth -= 1,
+            ',' if !quoted && depth == 0 => {
+                parts.push(&list[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    parts.push(&list[start..]);
+    parts
+}
+
+fn parse_number(option: &str, path: &str, text: &str) -> Result<f64> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => bail!("{option} {path}: `{text}` is not a finite number"),
+    }
+}
+
+/// The dimensions of the sweep from the command line (the default variation when none is given).
+fn dims(args: &Args) -> Result<Vec<Dim>> {
+    let mut dims = Vec::new();
+    for text in &args.grid {
+        let (path, list) = split_assignment("--grid", text)?;
+        let values = split_top_level(list)
+            .into_iter()
+            .map(|v| parse_value("--grid", path, v.trim()))
+            .collect::<Result<Vec<_>>>()?;
+        dims.push(Dim::Grid {
+            path: path.into(),
+            values,
+        });
+    }
+    for text in &args.vary {
+        let (path, range) = split_assignment("--vary", text)?;
+        let Some((lo, hi)) = range.split_once(':') else {
+            bail!("--vary {path}=`{range}`: expected LO:HI, e.g. 0.1:0.9");
+        };
+        let (lo, hi) = (
+            parse_number("--vary", path, lo)?,
+            parse_number("--vary", path, hi)?,
+        );
+        if !(lo <= hi) {
+            bail!("--vary {path}={range}: LO must not exceed HI");
+        }
+        dims.push(Dim::Vary {
+            path: path.into(),
+            lo,
+            hi,
+        });
+    }
+    if let Some(d) = dims
+        .iter()
+        .enumerate()
+        .find(|(i, d)| dims[..*i].iter().any(|e| e.path() == d.path()))
+    {
+        bail!(
+            "`{}` is given twice in --grid/--vary: give each path once",
+            d.1.path()
+        );
+    }
+    if dims.is_empty() {
+        if args.config.is_some() {
+            bail!(
+                "--config without --vary or --grid: say what varies (the default variation is \
+                 of the paper's adaptive case)"
+            );
+        }
+        dims = DEFAULT_VARY
+            .iter()
+            .map(|&(p, lo, hi)| Dim::Vary {
+                path: p.into(),
+                lo,
+                hi,
+            })
+            .collect();
+    }
+    Ok(dims)
+}
+
+/// The base scenario: the file or the paper's case, `--t-final`, then every `--set`.
+fn base(args: &Args, dims: &[Dim]) -> Result<ScenarioConfig> {
+    let mut c = match &args.config {
+        Some(p) => crate::reproduce::load(p)?,
+        None => paper_adaptive_config(),
+    };
+    if let Some(t) = args.t_final.or(args.config.is_none().then_some(20.0)) {
+        c.time.t_final_s = t;
+        if t.is_finite() && t > 0.0 {
+            c.time.settle_time_s = c.time.settle_time_s.min(0.5 * t);
+        }
+    }
+    for text in &args.set {
+        let (path, v) = split_assignment("--set", text)?;
+        if dims.iter().any(|d| d.path() == path) {
+            bail!("--set {text}: `{path}` is also varied (--grid/--vary); give it once");
+        }
+        let value = parse_value("--set", path, v)?;
+        c = c
+            .with_value(path, value)
+            .map_err(|e| anyhow!("--set: {e}"))?;
+    }
+    Ok(c)
+}
+
+/// Every variant's values, one per dimension: the grid's combinations (the last grid fastest),
+/// each with `draws` seeded uniform draws of the `--vary` dimensions.
+fn points(dims: &[Dim], draws: usize, seed: u64) -> Vec<Vec<toml::Value>> {
+    let mut combos: Vec<Vec<toml::Value>> = vec![vec![]];
+    for d in dims {
+        if let Dim::Grid { values, .. } = d {
+            combos = combos
+                .into_iter()
+                .flat_map(|c| {
+                    values.iter().map(move |v| {
+                        let mut c = c.clone();
+                        c.push(v.clone());
+                        c
+                    })
+                })
+                .collect();
+        }
+    }
     let mut rng = Noise::new(seed);
-    let mut u = move || 0.5 * (1.0 + (rng.gaussian() / 3.0).tanh());
-    (0..n)
-        .map(|i| {
-            let mut c = paper_adaptive_config();
-            c.name = format!("variant-{i:05}");
-            c.time.t_final_s = t_final;
-            c.time.settle_time_s = c.time.settle_time_s.min(0.5 * t_final);
-            if let ImpedanceMode::Adaptive { r1, r2, eta, .. } = &mut c.outer.mode {
-                let e = 0.05 + 0.9 * u();
-                *eta = vec![e, e];
-                *r1 = 0.2 + 2.0 * u();
-                *r2 = 10.0 * u();
-            }
-            if let HumanConfig::Paper { gains, .. } = &mut c.human {
-                gains.gain_scale = 0.5 + 2.0 * u();
-            }
-            c.inner.kappa_e_m = 0.7 + 2.0 * u();
-            c
+    let mut out = Vec::with_capacity(combos.len() * draws);
+    for combo in combos {
+        for _ in 0..draws {
+            let mut grid = combo.iter();
+            out.push(
+                dims.iter()
+                    .map(|d| match d {
+                        Dim::Grid { .. } => grid.next().cloned().unwrap_or(toml::Value::Float(0.0)),
+                        // `uniform` is in (0, 1]: 1 − u is in [0, 1).
+                        Dim::Vary { lo, hi, .. } => {
+                            toml::Value::Float(lo + (hi - lo) * (1.0 - rng.uniform()))
+                        }
+                    })
+                    .collect(),
+            );
+        }
+    }
+    out
+}
+
+/// A sweep: its dimensions, every variant's configuration, and the values (one per dimension)
+/// each variant took.
+type Variants = (Vec<Dim>, Vec<ScenarioConfig>, Vec<Vec<toml::Value>>);
+
+/// The variants of the command line.
+fn variants(args: &Args) -> Result<Variants> {
+    let dims = dims(args)?;
+    let has_grid = dims.iter().any(|d| matches!(d, Dim::Grid { .. }));
+    let has_vary = dims.iter().any(|d| matches!(d, Dim::Vary { .. }));
+    if has_grid && !has_vary && args.n.is_some() {
+        bail!("--n with --grid and no --vary: the grid alone sets the number of variants");
+    }
+    let draws = args.n.unwrap_or(if has_grid { 1 } else { 1000 });
+    if draws == 0 {
+        bail!("--n 0: a sweep needs at least one variant");
+    }
+    // Every variant's configuration is built before the runs: refuse a count that would not
+    // fit in memory (~2 KB each) before building any.
+    let count = dims
+        .iter()
+        .filter_map(|d| match d {
+            Dim::Grid { values, .. } => Some(values.len()),
+            Dim::Vary { .. } => None,
         })
-        .collect()
+        .try_fold(draws, usize::checked_mul);
+    match count {
+        Some(c) if c <= MAX_VARIANTS => {}
+        _ => bail!(
+            "{} variants (the grids' combinations times --n {draws}): at most {MAX_VARIANTS} in one sweep",
+            count.map_or("too many".to_string(), |c| c.to_string())
+        ),
+    }
+    let base = base(args, &dims)?;
+    let pts = points(&dims, draws, args.seed);
+    let configs = pts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mut c = base.clone();
+            c.name = format!("variant-{i:05}");
+            for (d, v) in dims.iter().zip(p) {
+                c = c
+                    .with_value(d.path(), v.clone())
+                    .map_err(|e| anyhow!("variant {i}: {e}"))?;
+            }
+            Ok(c)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((dims, configs, pts))
+}
+
+/// A value for a CSV cell: numbers as they are, strings bare, anything else in TOML syntax
+/// (commas replaced, so that the row keeps its columns).
+fn cell(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.replace(',', ";"),
+        v => v.to_string().replace(',', ";"),
+    }
 }
 
 /// Run the sweep and write one CSV row per variant.
-pub fn run(n: usize, t_final: f64, threads: Option<usize>, seed: u64, out: &Path) -> Result<()> {
-    if n == 0 {
-        bail!("--n 0: a sweep needs at least one variant");
-    }
-    if threads == Some(0) {
+pub fn run(args: &Args) -> Result<()> {
+    if args.threads == Some(0) {
         bail!("--threads 0: give at least one worker thread (or omit it for all cores)");
     }
-    let configs = variants(n, t_final, seed);
-    // The options every variant shares are checked once, before anything runs: a bad --t-final
-    // is one clear error, not n invalid rows.
-    Scenario::new(configs[0].clone())
-        .map_err(|e| anyhow!("--t-final {t_final}: the variants are invalid: {e}"))?;
+    let (dims, configs, values) = variants(args)?;
+    let n = configs.len();
+    // What every variant shares is checked once, before anything runs: a bad --t-final or
+    // --set is one clear error, not n invalid rows. (A variant whose own values are out of range
+    // is a row with the reason.)
+    let probe = dims.iter().fold(configs[0].clone(), |c, d| match d {
+        // The base with each drawn dimension at a value inside its range, each grid at its first.
+        Dim::Vary { path, lo, hi } => c
+            .with_value(path, toml::Value::Float(0.5 * (lo + hi)))
+            .unwrap_or(c),
+        Dim::Grid { .. } => c,
+    });
+    if let Err(e) = Scenario::new(probe) {
+        // What the user gave for every variant (the error itself names the field).
+        let mut given: Vec<String> = args
+            .config
+            .iter()
+            .map(|p| format!("--config {}", p.display()))
+            .collect();
+        given.extend(args.t_final.map(|t| format!("--t-final {t}")));
+        given.extend(args.set.iter().map(|s| format!("--set {s}")));
+        if given.is_empty() {
+            given.push("the paper's case".into());
+        }
+        bail!("the variants are invalid ({}): {e}", given.join(", "));
+    }
     // And the output is created before the runs, so that a path that cannot be written fails
     // at once instead of after the whole sweep.
-    crate::ensure_writable(out)?;
+    crate::ensure_writable(&args.out)?;
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
-        if let Some(t) = threads {
+        if let Some(t) = args.threads {
             b = b.num_threads(t);
         }
         b.build().context("building the thread pool")?
     };
+    let varied: Vec<String> = dims
+        .iter()
+        .map(|d| match d {
+            Dim::Vary { path, lo, hi } => format!("{path} in [{lo}, {hi}]"),
+            Dim::Grid { path, values } => format!("{path} over {} values", values.len()),
+        })
+        .collect();
+    println!("{n} variants: {}", varied.join(", "));
     let bar = ProgressBar::new(n as u64);
     bar.set_style(
         ProgressStyle::with_template(
@@ -73,9 +401,15 @@ pub fn run(n: usize, t_final: f64, threads: Option<usize>, seed: u64, out: &Path
         .count();
     let sim: f64 = results.iter().map(|r| r.sim_wall_s).sum();
     println!(
-        "{n} variants of {t_final} s on {} threads: {wall:.2} s wall ({:.1} runs/s), {completed} completed; \
+        "{n} variants of {} s on {} thread{}: {wall:.2} s wall ({:.1} runs/s), {completed} completed; \
          summed integration time {sim:.2} s (parallel efficiency {:.2})",
+        configs[0].time.t_final_s,
         pool.current_num_threads(),
+        if pool.current_num_threads() == 1 {
+            ""
+        } else {
+            "s"
+        },
         n as f64 / wall,
         sim / wall / pool.current_num_threads() as f64
     );
@@ -93,22 +427,17 @@ pub fn run(n: usize, t_final: f64, threads: Option<usize>, seed: u64, out: &Path
             .unwrap_or_default();
         println!("{invalid} invalid, {stopped} stopped early (first: {first})");
     }
+    let out = &args.out;
     let mut f = std::io::BufWriter::new(
         std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))?,
     );
+    let paths: Vec<&str> = dims.iter().map(Dim::path).collect();
     writeln!(
         f,
-        "index,name,eta,r1,r2,human_gain_scale,kappa_e_m,completed,cost_c_n2s,max_e2_m,min_b_r1,min_b_r2,error"
+        "index,name,{},completed,cost_c_n2s,max_e2_m,min_b_r1,min_b_r2,error",
+        paths.join(",")
     )?;
-    for (r, c) in results.iter().zip(&configs) {
-        let (eta, r1, r2) = match &c.outer.mode {
-            ImpedanceMode::Adaptive { eta, r1, r2, .. } => (eta[0], *r1, *r2),
-            _ => (f64::NAN, f64::NAN, f64::NAN),
-        };
-        let scale = match &c.human {
-            HumanConfig::Paper { gains, .. } => gains.gain_scale,
-            _ => f64::NAN,
-        };
+    for (r, vals) in results.iter().zip(&values) {
         let m = r.metrics;
         let err = r
             .invalid
@@ -116,12 +445,13 @@ pub fn run(n: usize, t_final: f64, threads: Option<usize>, seed: u64, out: &Path
             .or_else(|| r.failure.as_ref().map(|f| f.message.clone()))
             .unwrap_or_default()
             .replace(',', ";");
+        let vals: Vec<String> = vals.iter().map(cell).collect();
         writeln!(
             f,
-            "{},{},{eta},{r1},{r2},{scale},{},{},{},{},{},{},{err}",
+            "{},{},{},{},{},{},{},{},{err}",
             r.index,
             r.name,
-            c.inner.kappa_e_m,
+            vals.join(","),
             r.invalid.is_none() && r.failure.is_none(),
             m.map_or(f64::NAN, |m| m.cost_c_n2s),
             m.map_or(f64::NAN, |m| m.max_e2_m),
@@ -142,40 +472,184 @@ pub fn run(n: usize, t_final: f64, threads: Option<usize>, seed: u64, out: &Path
 mod tests {
     use super::*;
 
-    fn tmp(name: &str) -> std::path::PathBuf {
+    fn tmp(name: &str) -> PathBuf {
         std::env::temp_dir().join(format!("hri-sweep-test-{}-{name}", std::process::id()))
+    }
+
+    fn with(mut a: Args, f: impl FnOnce(&mut Args)) -> Args {
+        f(&mut a);
+        a
     }
 
     #[test]
     fn bad_options_are_refused_before_anything_runs_or_is_written() {
         let out = tmp("bad.csv");
-        for (n, t_final, threads, flag) in [
-            (0, 1.0, None, "--n 0"),
-            (2, 1.0, Some(0), "--threads 0"),
-            (2, 0.0, None, "--t-final 0"),
-            (2, f64::NAN, None, "--t-final NaN"),
-            (2, 0.005, None, "--t-final 0.005"),
+        let p = |n, t| with(Args::paper(n, t), |a| a.out = out.clone());
+        for (args, flag) in [
+            (p(0, 1.0), "--n 0"),
+            (with(p(2, 1.0), |a| a.threads = Some(0)), "--threads 0"),
+            (p(2, 0.0), "--t-final 0"),
+            (p(2, f64::NAN), "--t-final NaN"),
+            (p(2, 0.005), "--t-final 0.005"),
+            (
+                with(p(2, 1.0), |a| a.set = vec!["inner.kappa_e_m".into()]),
+                "PATH=VALUE",
+            ),
+            (
+                with(p(2, 1.0), |a| a.set = vec!["inner.nosuch=1".into()]),
+                "inner.nosuch",
+            ),
+            (
+                with(p(2, 1.0), |a| a.set = vec!["inner.ks=-1".into()]),
+                "ks",
+            ),
+            (
+                with(p(2, 1.0), |a| a.set = vec!["inner.kappa_e_m=1".into()]),
+                "also varied",
+            ),
+            (
+                with(p(2, 1.0), |a| a.vary = vec!["inner.kappa_e_m=2:1".into()]),
+                "LO must not",
+            ),
+            (
+                with(p(2, 1.0), |a| a.vary = vec!["inner.kappa_e_m=a:1".into()]),
+                "`a` is not",
+            ),
+            (
+                with(p(2, 1.0), |a| a.vary = vec!["inner.kappa_e_m=1".into()]),
+                "LO:HI",
+            ),
+            (
+                with(p(2, 1.0), |a| a.vary = vec!["outer.typo=0:1".into()]),
+                "outer.typo",
+            ),
+            (
+                with(p(2, 1.0), |a| {
+                    a.vary = vec!["inner.kappa_e_m=1:2".into()];
+                    a.grid = vec!["inner.kappa_e_m=1,2".into()];
+                }),
+                "given twice",
+            ),
+            (
+                with(p(2, 1.0), |a| a.grid = vec!["inner.k1=1,2".into()]),
+                "--n with --grid",
+            ),
+            (p(usize::MAX, 1.0), "at most 1000000"),
+            (
+                with(p(600_000, 1.0), |a| {
+                    a.vary = vec!["inner.ks=100:300".into()];
+                    a.grid = vec!["inner.k1=1,2".into()];
+                }),
+                "1200000 variants",
+            ),
+            (
+                with(p(2, 1.0), |a| {
+                    a.config = Some("/no/such/file.toml".into());
+                    a.vary = vec!["inner.ks=100:300".into()];
+                }),
+                "/no/such/file.toml",
+            ),
         ] {
-            let e = run(n, t_final, threads, 1, &out).unwrap_err().to_string();
-            assert!(e.contains(flag), "{e}");
+            let e = format!("{:#}", run(&args).unwrap_err());
+            assert!(e.contains(flag), "{flag}: {e}");
             assert!(!out.exists(), "nothing written for {flag}");
         }
-        let e = run(2, 1.0, None, 1, Path::new("/proc/no-such-dir/x.csv")).unwrap_err();
+        let e = run(&with(p(2, 1.0), |a| {
+            a.out = "/proc/no-such-dir/x.csv".into()
+        }))
+        .unwrap_err();
         assert!(format!("{e:#}").contains("/proc/no-such-dir"), "{e:#}");
     }
 
     #[test]
     fn a_small_sweep_writes_one_row_per_variant() {
         let out = tmp("ok.csv");
-        run(3, 0.5, Some(1), 7, &out).unwrap();
+        run(&with(Args::paper(3, 0.5), |a| {
+            a.threads = Some(1);
+            a.seed = 7;
+            a.out = out.clone();
+        }))
+        .unwrap();
         let text = std::fs::read_to_string(&out).unwrap();
         std::fs::remove_file(&out).ok();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 4, "{text}");
-        assert!(lines[0].starts_with("index,name,"));
+        assert!(
+            lines[0].starts_with("index,name,outer.mode.eta,outer.mode.r1,"),
+            "{}",
+            lines[0]
+        );
         for (i, l) in lines[1..].iter().enumerate() {
             assert!(l.starts_with(&format!("{i},variant-{i:05},")), "{l}");
             assert!(l.contains(",true,"), "{l}");
         }
+    }
+
+    #[test]
+    fn grids_combine_and_draws_stay_in_range_and_are_seeded() {
+        let args = with(Args::paper(1, 0.5), |a| {
+            a.n = Some(3);
+            a.set = vec!["inner.law=quadratic".into()];
+            a.grid = vec![
+                "inner.k1=5,10".into(),
+                "outer.mode.eta=[0.2, 0.3],0.4".into(),
+            ];
+            a.vary = vec!["inner.kappa_e_m=0.8:0.9".into()];
+        });
+        let (dims, configs, values) = variants(&args).unwrap();
+        assert_eq!(dims.len(), 3);
+        // 2 × 2 grid points, 3 draws each; the last grid fastest.
+        assert_eq!(configs.len(), 12);
+        let k1: Vec<f64> = configs.iter().map(|c| c.inner.k1[0]).collect();
+        assert_eq!(k1[..6], [5.0; 6]);
+        assert_eq!(k1[6..], [10.0; 6]);
+        for c in &configs {
+            assert_eq!(c.inner.law, hri_blf::ControlLaw::Quadratic);
+            assert!(
+                (0.8..=0.9).contains(&c.inner.kappa_e_m),
+                "{}",
+                c.inner.kappa_e_m
+            );
+        }
+        let hri_impedance::ImpedanceMode::Adaptive { eta, .. } = &configs[3].outer.mode else {
+            panic!("adaptive")
+        };
+        assert_eq!(eta, &vec![0.4, 0.4]);
+        assert_eq!(values[3][1], toml::Value::Float(0.4));
+        // Same seed, same variants; another seed, other draws.
+        assert_eq!(variants(&args).unwrap().1, configs);
+        let other = variants(&with(args.clone(), |a| a.seed = 2)).unwrap().1;
+        assert_ne!(other[0].inner.kappa_e_m, configs[0].inner.kappa_e_m);
+        // A grid alone: one variant per combination.
+        let g = with(args, |a| {
+            a.n = None;
+            a.vary.clear();
+        });
+        assert_eq!(variants(&g).unwrap().1.len(), 4);
+    }
+
+    #[test]
+    fn a_user_file_needs_something_to_vary() {
+        let dir = tmp("cfg");
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("paper-fixed.toml");
+        std::fs::write(&file, hri_scenarios::PAPER_FIXED_TOML).unwrap();
+        let bare = with(Args::paper(2, 0.5), |a| a.config = Some(file.clone()));
+        let e = variants(&bare).unwrap_err().to_string();
+        assert!(e.contains("--vary or --grid"), "{e}");
+        let (_, configs, _) = variants(&with(bare, |a| {
+            a.t_final = None;
+            a.grid = vec!["inner.ks=100,300".into()];
+            a.n = None;
+        }))
+        .unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        assert_eq!(configs.len(), 2);
+        // The file's own final time is kept without --t-final.
+        assert_eq!(
+            configs[0].time.t_final_s,
+            hri_scenarios::paper_fixed_config().time.t_final_s
+        );
+        assert_eq!(configs[1].inner.ks, vec![300.0, 300.0]);
     }
 }
