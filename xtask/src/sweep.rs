@@ -342,17 +342,14 @@ pub fn run(args: &Args) -> Result<()> {
     }
     let (dims, configs, values) = variants(args)?;
     let n = configs.len();
-    // What every variant shares is checked once, before anything runs: a bad --t-final or
-    // --set is one clear error, not n invalid rows. (A variant whose own values are out of range
-    // is a row with the reason.)
-    let probe = dims.iter().fold(configs[0].clone(), |c, d| match d {
-        // The base with each drawn dimension at a value inside its range, each grid at its first.
-        Dim::Vary { path, lo, hi } => c
-            .with_value(path, toml::Value::Float(0.5 * (lo + hi)))
-            .unwrap_or(c),
-        Dim::Grid { .. } => c,
-    });
-    if let Err(e) = Scenario::new(probe) {
+    // A sweep in which no variant is valid (a bad --t-final or --set, a base file out of range)
+    // is one clear error before anything runs, not n invalid rows. Variants are checked until
+    // the first valid one, so this costs one check in the usual case; a variant whose own values
+    // are out of range is a row with the reason.
+    if !configs.iter().any(|c| Scenario::new(c.clone()).is_ok()) {
+        let e = Scenario::new(configs[0].clone())
+            .err()
+            .map_or_else(String::new, |e| e.to_string());
         // What the user gave for every variant (the error itself names the field).
         let mut given: Vec<String> = args
             .config
@@ -361,10 +358,15 @@ pub fn run(args: &Args) -> Result<()> {
             .collect();
         given.extend(args.t_final.map(|t| format!("--t-final {t}")));
         given.extend(args.set.iter().map(|s| format!("--set {s}")));
+        given.extend(args.grid.iter().map(|s| format!("--grid {s}")));
+        given.extend(args.vary.iter().map(|s| format!("--vary {s}")));
         if given.is_empty() {
             given.push("the paper's case".into());
         }
-        bail!("the variants are invalid ({}): {e}", given.join(", "));
+        bail!(
+            "every variant is invalid ({}); the first: {e}",
+            given.join(", ")
+        );
     }
     // And the output is created before the runs, so that a path that cannot be written fails
     // at once instead of after the whole sweep.
@@ -626,6 +628,35 @@ mod tests {
             a.vary.clear();
         });
         assert_eq!(variants(&g).unwrap().1.len(), 4);
+    }
+
+    #[test]
+    fn an_invalid_variant_is_a_row_and_only_an_all_invalid_sweep_is_refused() {
+        let out = tmp("mixed.csv");
+        // x(0) = [0.6, 0.5] puts ‖e1(0)‖ above κ_e = 1 (Theorem 2): that grid point is invalid.
+        let mixed = with(Args::paper(1, 0.2), |a| {
+            a.n = None;
+            a.grid = vec!["initial.x_m=[0.6, 0.5],[1.1, 0.6]".into()];
+            a.out = out.clone();
+        });
+        run(&mixed).unwrap();
+        let text = std::fs::read_to_string(&out).unwrap();
+        std::fs::remove_file(&out).ok();
+        let rows: Vec<&str> = text.lines().skip(1).collect();
+        assert_eq!(rows.len(), 2, "{text}");
+        assert!(
+            rows[0].contains(",false,") && rows[0].contains("kappa_e_m"),
+            "{}",
+            rows[0]
+        );
+        assert!(rows[1].contains(",true,"), "{}", rows[1]);
+        let all_bad = with(mixed, |a| a.grid = vec!["initial.x_m=[0.6, 0.5]".into()]);
+        let e = format!("{:#}", run(&all_bad).unwrap_err());
+        assert!(
+            e.contains("every variant is invalid") && e.contains("--grid"),
+            "{e}"
+        );
+        assert!(!out.exists());
     }
 
     #[test]
