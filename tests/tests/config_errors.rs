@@ -64,6 +64,15 @@ fn bad_scenarios_name_the_field() {
             edit("kappa_e_m = 1.0", "kappa_e_m = 0.5"),
             &["inner.kappa_e_m", "e1(0)"],
         ),
+        // The same condition reached by moving the robot's start: both fields are named.
+        (
+            edit("x_m = [1.1, 0.6]", "x_m = [0.6, 0.5]"),
+            &[
+                "inner.kappa_e_m",
+                "`initial.x_m` = [0.6, 0.5]",
+                "initial.x_b_m",
+            ],
+        ),
         (edit("kappa_e_m = 1.0", "kappa_e_m = -1.0"), &["kappa_e_m"]),
         (
             edit("eta = [0.45, 0.45]", "eta = [0.45, 1.5]"),

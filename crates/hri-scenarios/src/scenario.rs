@@ -498,8 +498,12 @@ impl Scenario {
             return Err(invalid(
                 "inner.kappa_e_m",
                 format!(
-                    "κ_e = {} m must exceed ‖e1(0)‖ = ‖x_m(0) − x(0)‖ = {e10} m (Theorem 2)",
-                    c.inner.kappa_e_m
+                    "κ_e = {} m must exceed ‖e1(0)‖ = ‖x_m(0) − x(0)‖ = {e10} m (Theorem 2), \
+                     with x(0) = `initial.x_m` = {:?} m and x_m(0) = x_d(0) + `initial.x_b_m` \
+                     = {:?} m",
+                    c.inner.kappa_e_m,
+                    c.initial.x_m,
+                    [x_m0[0], x_m0[1]],
                 ),
             ));
         }
