@@ -35,6 +35,10 @@ pub struct Args {
     /// Override the RK4 step (s).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     dt: Option<f64>,
+    /// `PATH=VALUE`: change one value of every scenario (a path of the scenario file, e.g.
+    /// `inner.kappa_e_m=0.8`; VALUE in TOML syntax, a bare word is a string). Repeatable.
+    #[arg(long = "set", value_name = "PATH=VALUE", allow_hyphen_values = true)]
+    set: Vec<String>,
     /// Skip the DOPRI5 accuracy check.
     #[arg(long)]
     no_accuracy_check: bool,
@@ -75,7 +79,7 @@ struct Summary {
     ratio_adaptive_over_fixed: Option<f64>,
     paper_ratio: f64,
     accuracy_check: Vec<AccuracyCheck>,
-    overrides: BTreeMap<String, f64>,
+    overrides: BTreeMap<String, serde_json::Value>,
 }
 
 fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<()> {
@@ -93,6 +97,13 @@ fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<()> {
                 )
             }
         }
+    }
+    for text in &args.set {
+        let (path, v) = crate::sweep::split_assignment("--set", text)?;
+        let value = crate::sweep::parse_value("--set", path, v)?;
+        *cfg = cfg
+            .with_value(path, value)
+            .with_context(|| format!("--set {text}: scenario `{}`", cfg.name))?;
     }
     Ok(())
 }
@@ -118,8 +129,11 @@ fn with_dopri(cfg: &ScenarioConfig) -> ScenarioConfig {
 /// Run, print, write; `Ok(false)` when a run failed or the check drifted.
 pub fn run(args: Args) -> Result<bool> {
     let paper = args.configs.is_empty();
-    if args.check && (!paper || args.t_final.is_some() || args.dt.is_some()) {
-        bail!("--check compares the canonical paper runs: drop --config, --t-final and --dt");
+    if args.check && (!paper || args.t_final.is_some() || args.dt.is_some() || !args.set.is_empty())
+    {
+        bail!(
+            "--check compares the canonical paper runs: drop --config, --t-final, --dt and --set"
+        );
     }
     let mut configs = if paper {
         vec![paper_fixed_config(), paper_adaptive_config()]
@@ -187,10 +201,18 @@ pub fn run(args: Args) -> Result<bool> {
     print_table(&runs, ratio, &accuracy);
     let mut overrides = BTreeMap::new();
     if let Some(t) = args.t_final {
-        overrides.insert("t_final_s".to_string(), t);
+        overrides.insert("t_final_s".to_string(), t.into());
     }
     if let Some(dt) = args.dt {
-        overrides.insert("dt_s".to_string(), dt);
+        overrides.insert("dt_s".to_string(), dt.into());
+    }
+    for text in &args.set {
+        // Parsed when the scenarios were built, so this cannot fail here.
+        if let Ok((path, v)) = crate::sweep::split_assignment("--set", text) {
+            if let Ok(value) = crate::sweep::parse_value("--set", path, v) {
+                overrides.insert(path.to_string(), serde_json::to_value(value)?);
+            }
+        }
     }
     let summary = Summary {
         runs: runs.iter().map(RunSummary::from).collect(),

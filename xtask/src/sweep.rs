@@ -98,7 +98,7 @@ const DEFAULT_VARY: [(&str, f64, f64); 5] = [
 const MAX_VARIANTS: usize = 1_000_000;
 
 /// `PATH=REST`, with the option's name for the error.
-fn split_assignment<'a>(option: &str, text: &'a str) -> Result<(&'a str, &'a str)> {
+pub(crate) fn split_assignment<'a>(option: &str, text: &'a str) -> Result<(&'a str, &'a str)> {
     match text.split_once('=') {
         Some((p, v)) if !p.trim().is_empty() && !v.trim().is_empty() => Ok((p.trim(), v.trim())),
         _ => bail!("{option} `{text}`: expected PATH=VALUE, e.g. inner.kappa_e_m=1.2"),
@@ -106,7 +106,7 @@ fn split_assignment<'a>(option: &str, text: &'a str) -> Result<(&'a str, &'a str
 }
 
 /// A value in TOML syntax (`1.5`, `[1, 2]`, `"barrier"`), or a bare word as a string.
-fn parse_value(option: &str, path: &str, text: &str) -> Result<toml::Value> {
+pub(crate) fn parse_value(option: &str, path: &str, text: &str) -> Result<toml::Value> {
     let parsed = format!("v = {text}")
         .parse::<toml::Table>()
         .ok()
