@@ -559,3 +559,49 @@ fn figures(runs: &[ScenarioRun], out: &Path) -> Result<()> {
         .collect::<Result<Vec<()>>>()?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    fn args(cli: &[&str]) -> Args {
+        Cli::try_parse_from(std::iter::once("reproduce").chain(cli.iter().copied()))
+            .expect("valid options")
+            .args
+    }
+
+    #[test]
+    fn set_changes_every_scenario_and_names_the_option_and_scenario_on_error() {
+        let a = args(&[
+            "--set",
+            "inner.kappa_e_m=0.8",
+            "--set",
+            "inner.law=quadratic",
+        ]);
+        for mut c in [paper_fixed_config(), paper_adaptive_config()] {
+            apply_overrides(&mut c, &a).unwrap();
+            assert_eq!(c.inner.kappa_e_m, 0.8);
+            assert_eq!(c.inner.law, hri_blf::ControlLaw::Quadratic);
+        }
+        let mut c = paper_fixed_config();
+        let e = format!(
+            "{:#}",
+            apply_overrides(&mut c, &args(&["--set", "outer.nosuch=1"])).unwrap_err()
+        );
+        assert!(
+            e.contains("--set outer.nosuch=1") && e.contains("paper-fixed") && e.contains("nosuch"),
+            "{e}"
+        );
+        let e = run(args(&["--check", "--set", "inner.ks=100"]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--set"), "{e}");
+    }
+}
