@@ -335,6 +335,18 @@ fn cell(v: &toml::Value) -> String {
     }
 }
 
+/// The completed variant with the least interaction effort C (the paper's criterion): its C and
+/// its position in `results`.
+fn least_cost(results: &[sweep::SweepResult]) -> Option<(f64, usize)> {
+    results
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.invalid.is_none() && r.failure.is_none())
+        .filter_map(|(i, r)| r.metrics.map(|m| (m.cost_c_n2s, i)))
+        .filter(|(c, _)| c.is_finite())
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
 /// Run the sweep and write one CSV row per variant.
 pub fn run(args: &Args) -> Result<()> {
     if args.threads == Some(0) {
@@ -464,6 +476,19 @@ pub fn run(args: &Args) -> Result<()> {
     f.flush()
         .with_context(|| format!("writing {}", out.display()))?;
     println!("wrote {}", out.display());
+    if let Some((c, i)) = least_cost(&results) {
+        let (r, v) = (&results[i], &values[i]);
+        let at: Vec<String> = paths
+            .iter()
+            .zip(v)
+            .map(|(p, v)| format!("{p} = {}", cell(v)))
+            .collect();
+        println!(
+            "least C among the completed: {} (C = {c:.1} N²·s) at {}",
+            r.name,
+            at.join(", ")
+        );
+    }
     if completed == 0 {
         bail!("no variant completed (see {})", out.display());
     }
@@ -657,6 +682,38 @@ mod tests {
             "{e}"
         );
         assert!(!out.exists());
+    }
+
+    #[test]
+    fn the_least_cost_is_among_the_completed_variants_only() {
+        let configs: Vec<ScenarioConfig> = [0.2, 0.7, 0.45]
+            .iter()
+            .map(|&eta| {
+                let mut c = paper_adaptive_config()
+                    .with_value("outer.mode.eta", toml::Value::Float(eta))
+                    .unwrap();
+                c.time.t_final_s = 2.0;
+                c.time.settle_time_s = 1.0;
+                c
+            })
+            .collect();
+        let mut results = sweep::run_many(&configs, || {});
+        let costs: Vec<f64> = results
+            .iter()
+            .map(|r| r.metrics.unwrap().cost_c_n2s)
+            .collect();
+        let (c, i) = least_cost(&results).unwrap();
+        assert_eq!(c, costs.iter().copied().fold(f64::INFINITY, f64::min));
+        assert_eq!(costs[i], c);
+        // A run that stopped early does not count, however small its C.
+        results[i].failure = Some(hri_scenarios::RunFailure {
+            t_s: 0.1,
+            message: "stopped".into(),
+        });
+        let (c2, i2) = least_cost(&results).unwrap();
+        assert_ne!(i2, i);
+        assert!(c2 > c);
+        assert_eq!(least_cost(&results[i..=i]), None);
     }
 
     #[test]
