@@ -38,8 +38,9 @@ pub struct Args {
     /// is a string). Repeatable.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
-    /// `PATH=LO:HI`: a number drawn uniformly in [LO, HI] for each variant. Repeatable.
-    #[arg(long = "vary", value_name = "PATH=LO:HI")]
+    /// `PATH=LO:HI`: a number drawn uniformly in [LO, HI] for each variant (`LO:HI:log`:
+    /// log-uniform; a whole-number field gets whole numbers). Repeatable.
+    #[arg(long = "vary", value_name = "PATH=LO:HI[:log]")]
     pub vary: Vec<String>,
     /// `PATH=V1,V2,...`: the values to combine with every other grid's. Repeatable.
     #[arg(long = "grid", value_name = "PATH=V1,V2,...")]
@@ -67,13 +68,30 @@ impl Args {
 /// What changes from one variant to the next.
 #[derive(Debug, Clone, PartialEq)]
 enum Dim {
-    /// Uniform in `[lo, hi]`.
-    Vary { path: String, lo: f64, hi: f64 },
+    /// Drawn in `[lo, hi]` on the given scale.
+    Vary {
+        path: String,
+        lo: f64,
+        hi: f64,
+        scale: Scale,
+    },
     /// Each of these values, combined with every other grid's.
     Grid {
         path: String,
         values: Vec<toml::Value>,
     },
+}
+
+/// How a `--vary` value is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Scale {
+    /// Uniform in `[lo, hi]`.
+    Linear,
+    /// Log-uniform in `[lo, hi]` (`LO:HI:log`, `lo > 0`): every decade equally likely.
+    Log,
+    /// A whole number, uniform over those in `[lo, hi]`: for a field that holds one (a node
+    /// count), found from the base scenario's value.
+    Whole,
 }
 
 impl Dim {
@@ -166,8 +184,11 @@ fn dims(args: &Args) -> Result<Vec<Dim>> {
     }
     for text in &args.vary {
         let (path, range) = split_assignment("--vary", text)?;
-        let Some((lo, hi)) = range.split_once(':') else {
-            bail!("--vary {path}=`{range}`: expected LO:HI, e.g. 0.1:0.9");
+        let parts: Vec<&str> = range.split(':').collect();
+        let (lo, hi, scale) = match parts[..] {
+            [lo, hi] => (lo, hi, Scale::Linear),
+            [lo, hi, "log"] => (lo, hi, Scale::Log),
+            _ => bail!("--vary {path}=`{range}`: expected LO:HI or LO:HI:log, e.g. 0.1:0.9"),
         };
         let (lo, hi) = (
             parse_number("--vary", path, lo)?,
@@ -176,10 +197,14 @@ fn dims(args: &Args) -> Result<Vec<Dim>> {
         if !(lo <= hi) {
             bail!("--vary {path}={range}: LO must not exceed HI");
         }
+        if scale == Scale::Log && !(lo > 0.0) {
+            bail!("--vary {path}={range}: a log scale needs LO > 0");
+        }
         dims.push(Dim::Vary {
             path: path.into(),
             lo,
             hi,
+            scale,
         });
     }
     if let Some(d) = dims
@@ -205,6 +230,7 @@ fn dims(args: &Args) -> Result<Vec<Dim>> {
                 path: p.into(),
                 lo,
                 hi,
+                scale: Scale::Linear,
             })
             .collect();
     }
@@ -263,10 +289,7 @@ fn points(dims: &[Dim], draws: usize, seed: u64) -> Vec<Vec<toml::Value>> {
                 dims.iter()
                     .map(|d| match d {
                         Dim::Grid { .. } => grid.next().cloned().unwrap_or(toml::Value::Float(0.0)),
-                        // `uniform` is in (0, 1]: 1 − u is in [0, 1).
-                        Dim::Vary { lo, hi, .. } => {
-                            toml::Value::Float(lo + (hi - lo) * (1.0 - rng.uniform()))
-                        }
+                        Dim::Vary { lo, hi, scale, .. } => draw(*lo, *hi, *scale, &mut rng),
                     })
                     .collect(),
             );
@@ -275,13 +298,34 @@ fn points(dims: &[Dim], draws: usize, seed: u64) -> Vec<Vec<toml::Value>> {
     out
 }
 
+/// One draw in `[lo, hi]` on `scale`.
+fn draw(lo: f64, hi: f64, scale: Scale, rng: &mut Noise) -> toml::Value {
+    // `uniform` is in (0, 1]: 1 − u is in [0, 1).
+    let u = 1.0 - rng.uniform();
+    match scale {
+        Scale::Linear => toml::Value::Float(lo + (hi - lo) * u),
+        Scale::Log => toml::Value::Float((lo.ln() + (hi.ln() - lo.ln()) * u).exp().clamp(lo, hi)),
+        Scale::Whole => {
+            // Checked in `variants`: a whole number lies in [lo, hi], and both ends fit in i64.
+            let (a, b) = (lo.ceil() as i64, hi.floor() as i64);
+            let k = a.saturating_add((u * (b - a + 1) as f64) as i64);
+            toml::Value::Integer(k.min(b))
+        }
+    }
+}
+
+/// The value at a dotted `path` of a configuration written as TOML, if there is one.
+fn value_at<'a>(root: &'a toml::Value, path: &str) -> Option<&'a toml::Value> {
+    path.split('.').try_fold(root, |v, k| v.get(k))
+}
+
 /// A sweep: its dimensions, every variant's configuration, and the values (one per dimension)
 /// each variant took.
 type Variants = (Vec<Dim>, Vec<ScenarioConfig>, Vec<Vec<toml::Value>>);
 
 /// The variants of the command line.
 fn variants(args: &Args) -> Result<Variants> {
-    let dims = dims(args)?;
+    let mut dims = dims(args)?;
     let has_grid = dims.iter().any(|d| matches!(d, Dim::Grid { .. }));
     let has_vary = dims.iter().any(|d| matches!(d, Dim::Vary { .. }));
     if has_grid && !has_vary && args.n.is_some() {
@@ -308,6 +352,29 @@ fn variants(args: &Args) -> Result<Variants> {
         ),
     }
     let base = base(args, &dims)?;
+    // A field that holds a whole number (a node count) gets whole-number draws.
+    let written = toml::Value::try_from(&base).context("writing the base scenario")?;
+    for d in &mut dims {
+        if let Dim::Vary {
+            path,
+            lo,
+            hi,
+            scale,
+        } = d
+        {
+            if let Some(toml::Value::Integer(_)) = value_at(&written, path) {
+                if *scale == Scale::Log {
+                    bail!("--vary {path}: a whole-number field takes LO:HI, not a log scale");
+                }
+                if !(lo.ceil() <= hi.floor() && hi.abs() < 9e15 && lo.abs() < 9e15) {
+                    bail!(
+                        "--vary {path}={lo}:{hi}: no whole number in the range (`{path}` holds one)"
+                    );
+                }
+                *scale = Scale::Whole;
+            }
+        }
+    }
     let pts = points(&dims, draws, args.seed);
     let configs = pts
         .iter()
@@ -393,7 +460,19 @@ pub fn run(args: &Args) -> Result<()> {
     let varied: Vec<String> = dims
         .iter()
         .map(|d| match d {
-            Dim::Vary { path, lo, hi } => format!("{path} in [{lo}, {hi}]"),
+            Dim::Vary {
+                path,
+                lo,
+                hi,
+                scale,
+            } => format!(
+                "{path} in [{lo}, {hi}]{}",
+                match scale {
+                    Scale::Linear => "",
+                    Scale::Log => " (log-uniform)",
+                    Scale::Whole => " (whole numbers)",
+                }
+            ),
             Dim::Grid { path, values } => format!("{path} over {} values", values.len()),
         })
         .collect();
@@ -714,6 +793,49 @@ mod tests {
         assert_ne!(i2, i);
         assert!(c2 > c);
         assert_eq!(least_cost(&results[i..=i]), None);
+    }
+
+    #[test]
+    fn draws_are_log_uniform_or_whole_numbers_on_request_or_by_the_field() {
+        let args = with(Args::paper(200, 0.5), |a| {
+            a.vary = vec![
+                "inner.gamma=0.01:100:log".into(),
+                "inner.network.nodes=10:12".into(),
+            ];
+        });
+        let (dims, configs, values) = variants(&args).unwrap();
+        assert!(matches!(
+            dims[1],
+            Dim::Vary {
+                scale: Scale::Whole,
+                ..
+            }
+        ));
+        let mut decades = [0usize; 4];
+        let mut nodes = [0usize; 3];
+        for (c, v) in configs.iter().zip(&values) {
+            let g = c.inner.gamma[0];
+            assert!((0.01..=100.0).contains(&g), "{g}");
+            decades[((g.log10() + 2.0).floor() as usize).min(3)] += 1;
+            let n = c.inner.network.nodes;
+            assert!((10..=12).contains(&n), "{n}");
+            nodes[n - 10] += 1;
+            assert_eq!(v[1], toml::Value::Integer(n as i64));
+        }
+        // Every decade and every node count is drawn (200 draws: each expected ~50 / ~67 times).
+        assert!(decades.iter().all(|&k| k > 20), "{decades:?}");
+        assert!(nodes.iter().all(|&k| k > 30), "{nodes:?}");
+        for (vary, want) in [
+            ("inner.gamma=0:1:log", "LO > 0"),
+            ("inner.network.nodes=10:30:log", "not a log scale"),
+            ("inner.network.nodes=10.2:10.8", "no whole number"),
+            ("inner.gamma=1:2:lin", "LO:HI or LO:HI:log"),
+        ] {
+            let e = variants(&with(Args::paper(2, 0.5), |a| a.vary = vec![vary.into()]))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(want), "{vary}: {e}");
+        }
     }
 
     #[test]
