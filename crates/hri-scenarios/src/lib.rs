@@ -8,6 +8,9 @@
 //! the field and the value), run into a [`ScenarioRun`] (trace, [`Metrics`], failure if any). The
 //! paper's Section 4 study ships as [`paper_adaptive`] and [`paper_fixed`], read from
 //! `scenarios/paper-adaptive.toml` and `scenarios/paper-fixed.toml`.
+//! Any value of a configuration can be changed by its path in the file
+//! ([`ScenarioConfig::with_value`], e.g. `"inner.kappa_e_m"`), and many variants run in parallel
+//! with [`sweep::run_many`].
 //!
 //! # Example
 //!
@@ -44,6 +47,8 @@ pub use metrics::Metrics;
 pub use output::{RunSummary, write_csv, write_trace_csv};
 pub use overrides::OverrideError;
 pub use scenario::{Checkpoint, ConfiguredHuman, Progress, RunFailure, Scenario, ScenarioRun};
+/// The TOML crate, whose `Value` [`ScenarioConfig::with_value`] takes.
+pub use toml;
 pub use trajectory::{Desired, Noise};
 
 /// Errors of building or writing a scenario.

@@ -45,6 +45,18 @@ impl ScenarioConfig {
     /// `disturbances.force_limit_n`); a number given where the configuration holds an array of
     /// numbers sets every element (both axes of a per-axis gain, e.g. `outer.mode.eta`). The
     /// ranges are not checked here but by [`crate::Scenario::new`], as for a file.
+    ///
+    /// ```
+    /// use hri_scenarios::{Scenario, paper_adaptive_config, toml::Value};
+    ///
+    /// let cfg = paper_adaptive_config()
+    ///     .with_value("outer.mode.eta", Value::Float(0.3))? // both axes
+    ///     .with_value("time.t_final_s", Value::Float(5.0))?;
+    /// assert!(Scenario::new(cfg).is_ok());
+    /// let e = paper_adaptive_config().with_value("inner.kapa_e_m", Value::Float(1.0));
+    /// assert!(e.unwrap_err().to_string().contains("inner.kapa_e_m"));
+    /// # Ok::<(), hri_scenarios::OverrideError>(())
+    /// ```
     pub fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
         let keys: Vec<&str> = path.split('.').collect();
         if keys.iter().any(|k| k.is_empty()) {
