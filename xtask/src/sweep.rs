@@ -414,6 +414,29 @@ fn least_cost(results: &[sweep::SweepResult]) -> Option<(f64, usize)> {
         .min_by(|a, b| a.0.total_cmp(&b.0))
 }
 
+/// The figures of merit as `(column, value)` pairs: the fields of [`hri_scenarios::Metrics`]
+/// (through serde, so a new field becomes a new column), the per-axis arrays as one column per
+/// axis (`min_b_r1`, `min_b_r2`), a NaN figure (a settled figure of a run that ended before its
+/// settle time) as NaN.
+fn metric_columns(m: &hri_scenarios::Metrics) -> Vec<(String, f64)> {
+    let mut out = Vec::new();
+    let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(m) else {
+        return out;
+    };
+    let num = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+    for (name, v) in fields {
+        match v {
+            serde_json::Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    out.push((format!("{name}{}", i + 1), num(x)));
+                }
+            }
+            v => out.push((name, num(&v))),
+        }
+    }
+    out
+}
+
 /// Run the sweep and write one CSV row per variant.
 pub fn run(args: &Args) -> Result<()> {
     if args.threads == Some(0) {
@@ -525,13 +548,20 @@ pub fn run(args: &Args) -> Result<()> {
         std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))?,
     );
     let paths: Vec<&str> = dims.iter().map(Dim::path).collect();
+    // Every figure of merit, in the order of `Metrics`' fields as serde names them (the arrays
+    // per axis: `final_b_r1`, `final_b_r2`).
+    let names = results
+        .iter()
+        .find_map(|r| r.metrics)
+        .map(|m| metric_columns(&m).into_iter().map(|(n, _)| n).collect())
+        .unwrap_or_else(Vec::new);
     writeln!(
         f,
-        "index,name,{},completed,cost_c_n2s,max_e2_m,min_b_r1,min_b_r2,error",
-        paths.join(",")
+        "index,name,{},completed,{},error",
+        paths.join(","),
+        names.join(",")
     )?;
     for (r, vals) in results.iter().zip(&values) {
-        let m = r.metrics;
         let err = r
             .invalid
             .clone()
@@ -539,17 +569,21 @@ pub fn run(args: &Args) -> Result<()> {
             .unwrap_or_default()
             .replace(',', ";");
         let vals: Vec<String> = vals.iter().map(cell).collect();
+        let figures: Vec<String> = match &r.metrics {
+            Some(m) => metric_columns(m)
+                .into_iter()
+                .map(|(_, v)| v.to_string())
+                .collect(),
+            None => vec!["NaN".to_string(); names.len()],
+        };
         writeln!(
             f,
-            "{},{},{},{},{},{},{},{},{err}",
+            "{},{},{},{},{},{err}",
             r.index,
             r.name,
             vals.join(","),
             r.invalid.is_none() && r.failure.is_none(),
-            m.map_or(f64::NAN, |m| m.cost_c_n2s),
-            m.map_or(f64::NAN, |m| m.max_e2_m),
-            m.map_or(f64::NAN, |m| m.min_b_r[0]),
-            m.map_or(f64::NAN, |m| m.min_b_r[1]),
+            figures.join(","),
         )?;
     }
     f.flush()
@@ -684,6 +718,25 @@ mod tests {
             lines[0].starts_with("index,name,outer.mode.eta,outer.mode.r1,"),
             "{}",
             lines[0]
+        );
+        // Every figure of merit has its column, per axis for the arrays.
+        for col in [
+            "completed",
+            "cost_c_n2s",
+            "max_e1_m",
+            "rms_e2_settled_m",
+            "peak_f_h_n",
+            "final_b_r1",
+            "final_b_r2",
+            "min_barrier_margin_m",
+            "error",
+        ] {
+            assert!(lines[0].split(',').any(|c| c == col), "{col}: {}", lines[0]);
+        }
+        let width = lines[0].split(',').count();
+        assert!(
+            lines.iter().all(|l| l.split(',').count() == width),
+            "{text}"
         );
         for (i, l) in lines[1..].iter().enumerate() {
             assert!(l.starts_with(&format!("{i},variant-{i:05},")), "{l}");
