@@ -98,12 +98,10 @@ fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<()> {
             }
         }
     }
-    for text in &args.set {
-        let (path, v) = crate::sweep::split_assignment("--set", text)?;
-        let value = crate::sweep::parse_value("--set", path, v)?;
+    for (path, value) in crate::sweep::parse_sets(&args.set)? {
         *cfg = cfg
-            .with_value(path, value)
-            .with_context(|| format!("--set {text}: scenario `{}`", cfg.name))?;
+            .with_value(&path, value)
+            .with_context(|| format!("--set {path}: scenario `{}`", cfg.name))?;
     }
     Ok(())
 }
@@ -206,13 +204,8 @@ pub fn run(args: Args) -> Result<bool> {
     if let Some(dt) = args.dt {
         overrides.insert("dt_s".to_string(), dt.into());
     }
-    for text in &args.set {
-        // Parsed when the scenarios were built, so this cannot fail here.
-        if let Ok((path, v)) = crate::sweep::split_assignment("--set", text) {
-            if let Ok(value) = crate::sweep::parse_value("--set", path, v) {
-                overrides.insert(path.to_string(), serde_json::to_value(value)?);
-            }
-        }
+    for (path, value) in crate::sweep::parse_sets(&args.set)? {
+        overrides.insert(path, serde_json::to_value(value)?);
     }
     let summary = Summary {
         runs: runs.iter().map(RunSummary::from).collect(),
@@ -596,7 +589,7 @@ mod tests {
             apply_overrides(&mut c, &args(&["--set", "outer.nosuch=1"])).unwrap_err()
         );
         assert!(
-            e.contains("--set outer.nosuch=1") && e.contains("paper-fixed") && e.contains("nosuch"),
+            e.contains("--set outer.nosuch") && e.contains("paper-fixed") && e.contains("= 1"),
             "{e}"
         );
         let e = run(args(&["--check", "--set", "inner.ks=100"]))

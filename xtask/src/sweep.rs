@@ -116,7 +116,7 @@ const DEFAULT_VARY: [(&str, f64, f64); 5] = [
 const MAX_VARIANTS: usize = 1_000_000;
 
 /// `PATH=REST`, with the option's name for the error.
-pub(crate) fn split_assignment<'a>(option: &str, text: &'a str) -> Result<(&'a str, &'a str)> {
+fn split_assignment<'a>(option: &str, text: &'a str) -> Result<(&'a str, &'a str)> {
     match text.split_once('=') {
         Some((p, v)) if !p.trim().is_empty() && !v.trim().is_empty() => Ok((p.trim(), v.trim())),
         _ => bail!("{option} `{text}`: expected PATH=VALUE, e.g. inner.kappa_e_m=1.2"),
@@ -124,7 +124,7 @@ pub(crate) fn split_assignment<'a>(option: &str, text: &'a str) -> Result<(&'a s
 }
 
 /// A value in TOML syntax (`1.5`, `[1, 2]`, `"barrier"`), or a bare word as a string.
-pub(crate) fn parse_value(option: &str, path: &str, text: &str) -> Result<toml::Value> {
+fn parse_value(option: &str, path: &str, text: &str) -> Result<toml::Value> {
     let parsed = format!("v = {text}")
         .parse::<toml::Table>()
         .ok()
@@ -249,17 +249,25 @@ fn base(args: &Args, dims: &[Dim]) -> Result<ScenarioConfig> {
             c.time.settle_time_s = c.time.settle_time_s.min(0.5 * t);
         }
     }
-    for text in &args.set {
-        let (path, v) = split_assignment("--set", text)?;
+    for (path, value) in parse_sets(&args.set)? {
         if dims.iter().any(|d| d.path() == path) {
-            bail!("--set {text}: `{path}` is also varied (--grid/--vary); give it once");
+            bail!("--set {path}: also varied (--grid/--vary); give it once");
         }
-        let value = parse_value("--set", path, v)?;
         c = c
-            .with_value(path, value)
+            .with_value(&path, value)
             .map_err(|e| anyhow!("--set: {e}"))?;
     }
     Ok(c)
+}
+
+/// Every `--set PATH=VALUE`, parsed: `(path, value)` in order.
+pub(crate) fn parse_sets(set: &[String]) -> Result<Vec<(String, toml::Value)>> {
+    set.iter()
+        .map(|text| {
+            let (path, v) = split_assignment("--set", text)?;
+            Ok((path.to_string(), parse_value("--set", path, v)?))
+        })
+        .collect()
 }
 
 /// Every variant's values, one per dimension: the grid's combinations (the last grid fastest),
@@ -314,11 +322,6 @@ fn draw(lo: f64, hi: f64, scale: Scale, rng: &mut Noise) -> toml::Value {
     }
 }
 
-/// The value at a dotted `path` of a configuration written as TOML, if there is one.
-fn value_at<'a>(root: &'a toml::Value, path: &str) -> Option<&'a toml::Value> {
-    path.split('.').try_fold(root, |v, k| v.get(k))
-}
-
 /// A sweep: its dimensions, every variant's configuration, and the values (one per dimension)
 /// each variant took.
 type Variants = (Vec<Dim>, Vec<ScenarioConfig>, Vec<Vec<toml::Value>>);
@@ -353,7 +356,6 @@ fn variants(args: &Args) -> Result<Variants> {
     }
     let base = base(args, &dims)?;
     // A field that holds a whole number (a node count) gets whole-number draws.
-    let written = toml::Value::try_from(&base).context("writing the base scenario")?;
     for d in &mut dims {
         if let Dim::Vary {
             path,
@@ -362,7 +364,7 @@ fn variants(args: &Args) -> Result<Variants> {
             scale,
         } = d
         {
-            if let Some(toml::Value::Integer(_)) = value_at(&written, path) {
+            if let Some(toml::Value::Integer(_)) = base.value_at(path) {
                 if *scale == Scale::Log {
                     bail!("--vary {path}: a whole-number field takes LO:HI, not a log scale");
                 }

@@ -40,6 +40,13 @@ pub enum OverrideError {
 }
 
 impl ScenarioConfig {
+    /// The value at `path` (dotted keys, as in a scenario file), as the file would hold it;
+    /// `None` for a path this configuration does not have (or an optional field it leaves out).
+    pub fn value_at(&self, path: &str) -> Option<toml::Value> {
+        let root = toml::Value::try_from(self).ok()?;
+        path.split('.').try_fold(&root, |v, k| v.get(k)).cloned()
+    }
+
     /// This configuration with the value at `path` (dotted keys, as in a scenario file) set to
     /// `value`. A key missing from its table is added (an optional field, e.g.
     /// `disturbances.force_limit_n`); a number given where the configuration holds an array of
@@ -156,6 +163,23 @@ mod tests {
             .unwrap();
         assert_ne!(d.inner.law, c.inner.law);
         assert!(Scenario::new(d).is_ok());
+    }
+
+    #[test]
+    fn values_are_read_by_their_path() {
+        let c = paper_adaptive_config();
+        assert_eq!(
+            c.value_at("inner.network.nodes"),
+            Some(toml::Value::Integer(20))
+        );
+        assert_eq!(c.value_at("inner.kappa_e_m"), Some(toml::Value::Float(1.0)));
+        assert_eq!(
+            c.value_at("outer.mode.kind"),
+            Some(toml::Value::String("adaptive".into()))
+        );
+        assert_eq!(c.value_at("inner.nosuch"), None);
+        assert_eq!(c.value_at("disturbances.force_limit_n"), None);
+        assert_eq!(c.value_at(""), None);
     }
 
     #[test]
