@@ -2,8 +2,9 @@
 //!
 //! The variants are a base scenario (the paper's adaptive case, or `--config FILE`) with fixed
 //! changes (`--set PATH=VALUE`), a grid (`--grid PATH=V1,V2,...`: every combination) and seeded
-//! uniform draws (`--vary PATH=LO:HI`, `--n` draws per grid point). Paths are the scenario
-//! file's dotted keys ([`ScenarioConfig::with_value`]).
+//! draws (`--vary PATH=LO:HI[:log]`: uniform, log-uniform, or whole numbers for a whole-number
+//! field; `--n` draws per grid point). Paths are the scenario file's dotted keys
+//! ([`ScenarioConfig::with_value`]).
 
 use anyhow::{Context, Result, anyhow, bail};
 use hri_scenarios::{Noise, Scenario, ScenarioConfig, paper_adaptive_config, sweep};
@@ -20,7 +21,7 @@ pub struct Args {
     pub n: Option<usize>,
     /// Final time of each variant (s) [default: 20 for the paper's case, the file's own with
     /// `--config`].
-    #[arg(long = "t-final")]
+    #[arg(long = "t-final", allow_negative_numbers = true)]
     pub t_final: Option<f64>,
     /// Worker threads (default: all cores).
     #[arg(long)]
