@@ -276,34 +276,7 @@ impl Scenario {
                 ),
             ));
         }
-        // Integrator and loop.
-        let step = match c.simulation.integrator {
-            IntegratorConfig::Rk4 { dt_s } => {
-                positive("simulation.integrator.dt_s", dt_s)?;
-                Some(dt_s)
-            }
-            IntegratorConfig::Dopri5 {
-                rtol,
-                atol,
-                h_max_s,
-            } => {
-                positive("simulation.integrator.rtol", rtol)?;
-                positive("simulation.integrator.atol", atol)?;
-                if let Some(h) = h_max_s {
-                    positive("simulation.integrator.h_max_s", h)?;
-                }
-                None
-            }
-        };
-        if let Some(dt) = step {
-            if dt > c.time.t_final_s {
-                return Err(invalid(
-                    "simulation.integrator.dt_s",
-                    format!("{dt} s exceeds time.t_final_s = {} s", c.time.t_final_s),
-                ));
-            }
-        }
-        // A step (or a sample period) so small that the run would never end is refused: a typo
+        // Integrator and loop. A step (or a sample period) so small that the run would never end is refused: a typo
         // such as `dt_s = 1e-12` would otherwise hang the caller.
         let too_many = |field: &str, count: f64, what: &str| {
             if count > Self::MAX_STEPS as f64 {
@@ -320,32 +293,47 @@ impl Scenario {
                 Ok(())
             }
         };
-        if let Some(dt) = step {
-            too_many(
-                "simulation.integrator.dt_s",
-                c.time.t_final_s / dt,
-                "integration steps",
-            )?;
-        }
-        if let IntegratorConfig::Dopri5 {
-            h_max_s: Some(h), ..
-        } = c.simulation.integrator
-        {
-            too_many(
-                "simulation.integrator.h_max_s",
-                c.time.t_final_s / h,
-                "steps at least",
-            )?;
-        }
+        let step = match c.simulation.integrator {
+            IntegratorConfig::Rk4 { dt_s } => {
+                positive("simulation.integrator.dt_s", dt_s)?;
+                if dt_s > c.time.t_final_s {
+                    return Err(invalid(
+                        "simulation.integrator.dt_s",
+                        format!("{dt_s} s exceeds time.t_final_s = {} s", c.time.t_final_s),
+                    ));
+                }
+                too_many(
+                    "simulation.integrator.dt_s",
+                    c.time.t_final_s / dt_s,
+                    "integration steps",
+                )?;
+                Some(dt_s)
+            }
+            IntegratorConfig::Dopri5 {
+                rtol,
+                atol,
+                h_max_s,
+            } => {
+                positive("simulation.integrator.rtol", rtol)?;
+                positive("simulation.integrator.atol", atol)?;
+                if let Some(h) = h_max_s {
+                    positive("simulation.integrator.h_max_s", h)?;
+                    too_many(
+                        "simulation.integrator.h_max_s",
+                        c.time.t_final_s / h,
+                        "steps at least",
+                    )?;
+                }
+                None
+            }
+        };
         if let LoopConfig::Sampled { rate_hz } = c.simulation.loop_kind {
+            positive("simulation.loop.rate_hz", rate_hz)?;
             too_many(
                 "simulation.loop.rate_hz",
                 c.time.t_final_s * rate_hz,
                 "controller samples",
             )?;
-        }
-        if let LoopConfig::Sampled { rate_hz } = c.simulation.loop_kind {
-            positive("simulation.loop.rate_hz", rate_hz)?;
             let period = 1.0 / rate_hz;
             if period > c.time.t_final_s {
                 return Err(invalid(
