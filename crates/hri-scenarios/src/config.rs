@@ -230,11 +230,142 @@ pub struct DisturbanceConfig {
 
 impl ScenarioConfig {
     /// Parse a TOML scenario. Errors name the key (and line) for wrong types, missing or unknown
-    /// fields; value checks happen when the scenario is built.
+    /// fields, and the key with the expected and found lengths for an array of the wrong size
+    /// ([`crate::ScenarioError::Shape`]); value checks happen when the scenario is built.
     pub fn from_toml(text: &str) -> Result<Self, crate::ScenarioError> {
-        toml::from_str(text).map_err(|e| crate::ScenarioError::Parse(e.to_string()))
+        let parse = |e: toml::de::Error| crate::ScenarioError::Parse(e.to_string());
+        let given: toml::Table = toml::from_str(text).map_err(parse)?;
+        Self::read_checked(&given, toml::from_str(text)).map_err(|e| match e {
+            ReadError::Shape(e) => e,
+            ReadError::Toml(e) => parse(e),
+        })
     }
 
+    /// The one check of array lengths behind every way into a configuration (a file,
+    /// [`Self::with_value`]): `parsed` is what the TOML reader made of `given`. The reader refuses
+    /// too few elements and, inside a tagged table (`kind = ...`), too many, without naming the
+    /// field; elsewhere it drops extra elements silently. So a parse that succeeded is compared,
+    /// array by array, with the configuration it gave, and a parse that failed is checked for
+    /// the one array whose length, changed, would have made it succeed. Either way the error
+    /// names the array's path, the length it holds and the length given.
+    pub(crate) fn read_checked(
+        given: &toml::Table,
+        parsed: Result<Self, toml::de::Error>,
+    ) -> Result<Self, ReadError> {
+        match parsed {
+            Ok(config) => {
+                let held = toml::Value::try_from(&config)
+                    .ok()
+                    .and_then(|v| v.as_table().cloned())
+                    .unwrap_or_default();
+                compare_shapes(&mut String::new(), given, &held).map_err(ReadError::Shape)?;
+                Ok(config)
+            }
+            Err(e) => Err(locate_shape_error(given)
+                .map(ReadError::Shape)
+                .unwrap_or(ReadError::Toml(e))),
+        }
+    }
+}
+
+/// Why [`ScenarioConfig::read_checked`] refused a configuration.
+pub(crate) enum ReadError {
+    /// An array of the wrong length ([`crate::ScenarioError::Shape`]).
+    Shape(crate::ScenarioError),
+    /// Anything else the TOML reader refused.
+    Toml(toml::de::Error),
+}
+
+/// Walk the given and the held tables side by side; the first array whose lengths differ is the
+/// error, named by its dotted path.
+fn compare_shapes(
+    path: &mut String,
+    given: &toml::Table,
+    held: &toml::Table,
+) -> Result<(), crate::ScenarioError> {
+    for (key, g) in given {
+        let Some(h) = held.get(key) else { continue };
+        let len = path.len();
+        if !path.is_empty() {
+            path.push('.');
+        }
+        path.push_str(key);
+        compare_values(path, g, h)?;
+        path.truncate(len);
+    }
+    Ok(())
+}
+
+fn compare_values(
+    path: &mut String,
+    given: &toml::Value,
+    held: &toml::Value,
+) -> Result<(), crate::ScenarioError> {
+    match (given, held) {
+        (toml::Value::Table(g), toml::Value::Table(h)) => compare_shapes(path, g, h),
+        (toml::Value::Array(g), toml::Value::Array(h)) => {
+            if g.len() != h.len() {
+                return Err(crate::ScenarioError::Shape {
+                    field: path.clone(),
+                    expected: h.len(),
+                    found: g.len(),
+                });
+            }
+            Ok(())
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Every array of `table` (outside arrays), by dotted path.
+fn array_paths(prefix: &str, table: &toml::Table, out: &mut Vec<(String, usize)>) {
+    for (k, v) in table {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            toml::Value::Table(t) => array_paths(&path, t, out),
+            toml::Value::Array(a) => out.push((path, a.len())),
+            _ => {}
+        }
+    }
+}
+
+/// For a configuration the reader refused: the array whose length alone is wrong, found by
+/// reading `given` again with that array shortened or lengthened (its first element repeated).
+/// Only on the error path, and cheap there (a few dozen reads of a small table).
+fn locate_shape_error(given: &toml::Table) -> Option<crate::ScenarioError> {
+    let mut arrays = Vec::new();
+    array_paths("", given, &mut arrays);
+    for (path, found) in arrays {
+        for expected in (0..=found + 8).filter(|&n| n != found) {
+            let mut t = given.clone();
+            let mut v = t.get_mut(path.split('.').next()?)?;
+            for k in path.split('.').skip(1) {
+                v = v.get_mut(k)?;
+            }
+            let toml::Value::Array(a) = v else {
+                return None;
+            };
+            let Some(first) = a.first().cloned() else {
+                break;
+            };
+            a.resize(expected, first);
+            if toml::Value::Table(t).try_into::<ScenarioConfig>().is_ok() {
+                return Some(crate::ScenarioError::Shape {
+                    field: path,
+                    expected,
+                    found,
+                });
+            }
+        }
+    }
+    None
+}
+
+impl ScenarioConfig {
     /// Serialise to TOML.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise: {e}"))

@@ -46,7 +46,10 @@ pub use hri_cascade::{Cascade, CascadeConfigError, CascadeFault, CascadeState};
 pub use metrics::Metrics;
 pub use output::{RunSummary, write_csv, write_trace_csv};
 pub use overrides::OverrideError;
-pub use scenario::{Checkpoint, ConfiguredHuman, Progress, RunFailure, Scenario, ScenarioRun};
+pub use scenario::{
+    Checkpoint, ConfiguredHuman, MAX_NAME_LEN, Progress, RunFailure, Scenario, ScenarioRun,
+    check_name,
+};
 /// The TOML crate, whose `Value` [`ScenarioConfig::with_value`] takes.
 pub use toml;
 pub use trajectory::{Desired, Noise};
@@ -58,6 +61,18 @@ pub enum ScenarioError {
     /// The TOML did not parse: wrong type, missing or unknown key (the message names it).
     #[error("scenario file: {0}")]
     Parse(String),
+    /// An array of the scenario has another number of elements than the field holds (a
+    /// fixed-size array given too long or too short), from a file or from
+    /// [`ScenarioConfig::with_value`] alike.
+    #[error("`{field}`: expected an array of {expected} elements, found {found}")]
+    Shape {
+        /// The array's dotted path, e.g. `robot.arm.link_masses_kg`.
+        field: String,
+        /// The length the field holds.
+        expected: usize,
+        /// The length given.
+        found: usize,
+    },
     /// A value is out of range.
     #[error("invalid `{field}`: {message}")]
     Invalid {

@@ -8,6 +8,7 @@
 //! [`crate::Scenario`] is built.
 
 use crate::ScenarioConfig;
+use crate::config::ReadError;
 
 /// Why a value could not be set.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -26,6 +27,18 @@ pub enum OverrideError {
         path: String,
         /// The prefix that is not a table.
         at: String,
+    },
+    /// An array was given with another number of elements than the configuration holds.
+    #[error("`{path}` = {value}: expected an array of {expected} elements, found {found}")]
+    Shape {
+        /// The array's path (the path set, or an element inside it).
+        path: String,
+        /// The value, in TOML syntax.
+        value: String,
+        /// The length the configuration holds.
+        expected: usize,
+        /// The length given.
+        found: usize,
     },
     /// The configuration read back with the new value was refused (unknown key, wrong type).
     #[error("`{path}` = {value}: {message}")]
@@ -107,8 +120,27 @@ impl ScenarioConfig {
             _ => value.clone(),
         };
         t.insert((*last).to_string(), new);
-        root.try_into::<ScenarioConfig>()
-            .map_err(|e| rejected(e.message().to_string()))
+        // Read back exactly as a file is read (the same reader and the same shape check), so a
+        // value is accepted here if and only if it would be accepted in a file.
+        let toml::Value::Table(given) = root else {
+            return Err(rejected("the configuration is not a table".into()));
+        };
+        let text = toml::to_string(&given).map_err(|e| rejected(format!("writing: {e}")))?;
+        match ScenarioConfig::read_checked(&given, toml::from_str(&text)) {
+            Ok(config) => Ok(config),
+            Err(ReadError::Shape(crate::ScenarioError::Shape {
+                field,
+                expected,
+                found,
+            })) => Err(OverrideError::Shape {
+                path: field,
+                value: value.to_string(),
+                expected,
+                found,
+            }),
+            Err(ReadError::Shape(e)) => Err(rejected(e.to_string())),
+            Err(ReadError::Toml(e)) => Err(rejected(e.message().to_string())),
+        }
     }
 }
 

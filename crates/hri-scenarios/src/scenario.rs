@@ -214,6 +214,63 @@ fn check_interval(field: &str, iv: Option<[f64; 2]>) -> Result<(), ScenarioError
     Ok(())
 }
 
+/// The longest scenario name: a file stem that fits every file system with room for suffixes.
+pub const MAX_NAME_LEN: usize = 64;
+
+/// A scenario's name is the stem of the files written for it, so it must be a plain file name:
+/// 1 to [`MAX_NAME_LEN`] ASCII letters, digits, `-`, `_` and `.`, starting with a letter or digit,
+/// without `..`, not ending in `.` or `.incomplete` (the suffix of a partial trace), and not a
+/// device name that Windows reserves (`CON`, `PRN`, `AUX`, `NUL`, `COM0`-`COM9`, `LPT0`-`LPT9`,
+/// in any case, with or without an extension).
+pub fn check_name(name: &str) -> Result<(), ScenarioError> {
+    let bad = |why: &str| Err(invalid("name", format!("{name:?} {why}")));
+    if name.is_empty() {
+        return bad("is empty: give a file stem such as \"my-run\"");
+    }
+    if name.len() > MAX_NAME_LEN {
+        return bad(&format!(
+            "is {} characters long, more than {MAX_NAME_LEN}",
+            name.len()
+        ));
+    }
+    if let Some(ch) = name
+        .chars()
+        .find(|ch| !(ch.is_ascii_alphanumeric() || matches!(ch, '-' | '_' | '.')))
+    {
+        return bad(&format!(
+            "holds {ch:?}: a name is a file stem of ASCII letters, digits, `-`, `_` and `.` \
+             (no path separators)"
+        ));
+    }
+    if !name.starts_with(|ch: char| ch.is_ascii_alphanumeric()) {
+        return bad("must start with a letter or digit");
+    }
+    if name.contains("..") || name.ends_with('.') {
+        return bad("must not contain `..` or end in `.`");
+    }
+    if name.ends_with(".incomplete") {
+        return bad("must not end in `.incomplete`, the suffix of a partial trace");
+    }
+    let stem = name.split('.').next().unwrap_or(name).to_ascii_uppercase();
+    let reserved = matches!(stem.as_str(), "CON" | "PRN" | "AUX" | "NUL")
+        || ((stem.starts_with("COM") || stem.starts_with("LPT"))
+            && stem.len() == 4
+            && stem.as_bytes()[3].is_ascii_digit());
+    if reserved {
+        return bad("is a device name reserved on Windows");
+    }
+    Ok(())
+}
+
+/// Whether `span` is a whole number (at least one) of `step`s, to a millionth of a step: the
+/// grids the loops run on (RK4 steps per output interval or per controller period, periods per
+/// run) are honoured exactly only then.
+fn whole_multiple(span: f64, step: f64) -> bool {
+    let ratio = span / step;
+    let n = ratio.round();
+    n >= 1.0 && (ratio - n).abs() <= 1e-6
+}
+
 /// The limb mass of model (3): finite, non-negative, and only with the sampled loop.
 fn limb_mass(m: [f64; 2], loop_kind: LoopConfig) -> Result<Vector2<f64>, ScenarioError> {
     non_negative("human.limb_mass_kg[0]", m[0])?;
@@ -249,6 +306,7 @@ impl Scenario {
     /// Validate a configuration. Every error names the field and the value.
     pub fn new(config: ScenarioConfig) -> Result<Self, ScenarioError> {
         let c = &config;
+        check_name(&c.name)?;
         // Times.
         positive("time.t_final_s", c.time.t_final_s)?;
         positive("time.output_interval_s", c.time.output_interval_s)?;
@@ -351,13 +409,45 @@ impl Scenario {
                     ),
                 ));
             }
+            if !whole_multiple(c.time.t_final_s, period) {
+                return Err(invalid(
+                    "time.t_final_s",
+                    format!(
+                        "{} s is not a whole multiple of the controller period {period} s                          (simulation.loop.rate_hz = {rate_hz}): the last period would be cut short",
+                        c.time.t_final_s
+                    ),
+                ));
+            }
             if let Some(dt) = step {
-                if dt > period * (1.0 + 1e-9) {
+                if !whole_multiple(period, dt) {
                     return Err(invalid(
                         "simulation.integrator.dt_s",
-                        format!("{dt} s exceeds the controller period {period} s"),
+                        format!(
+                            "{dt} s does not divide the controller period {period} s                              (simulation.loop.rate_hz = {rate_hz}) into whole steps: the plant is                              integrated in equal steps over each period, so the step used would                              not be {dt} s; give the period or a whole fraction of it"
+                        ),
                     ));
                 }
+            }
+        } else if let Some(dt) = step {
+            if !whole_multiple(c.time.output_interval_s, dt) {
+                return Err(invalid(
+                    "simulation.integrator.dt_s",
+                    format!(
+                        "{dt} s does not divide time.output_interval_s = {} s into whole steps:                          the trace is recorded on the step grid, so the step used would not be                          {dt} s; give the output interval or a whole fraction of it (or set                          time.output_interval_s to a whole multiple of the step)",
+                        c.time.output_interval_s
+                    ),
+                ));
+            }
+        }
+        if let Some(dt) = step {
+            if !whole_multiple(c.time.t_final_s, dt) {
+                return Err(invalid(
+                    "simulation.integrator.dt_s",
+                    format!(
+                        "{dt} s does not divide time.t_final_s = {} s into whole steps: the last                          step would be cut short",
+                        c.time.t_final_s
+                    ),
+                ));
             }
         }
         // Plant.

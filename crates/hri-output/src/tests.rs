@@ -1,0 +1,271 @@
+use super::*;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A fresh directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hri-output-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&d);
+    fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The names in `dir`, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_failed_write_leaves_the_old_file_and_no_temporary() {
+    let d = scratch("failed-write");
+    let p = d.join("table.csv");
+    let r = write_atomic(&p, |w| w.write_all(b"old\n")).unwrap();
+    assert_eq!(r.bytes, 4);
+    assert_eq!(r.name, "table.csv");
+    let e = write_atomic(&p, |w| {
+        w.write_all(b"half of the new")?;
+        Err(io::Error::other("the content writer failed"))
+    })
+    .unwrap_err();
+    assert!(matches!(e, OutputError::Io { op: "writing", .. }), "{e}");
+    assert_eq!(fs::read_to_string(&p).unwrap(), "old\n");
+    assert_eq!(listing(&d), ["table.csv"]);
+}
+
+#[test]
+fn the_checksum_is_the_sha256_of_the_bytes_written() {
+    let d = scratch("checksum");
+    let r = write_atomic(&d.join("abc.txt"), |w| w.write_all(b"abc")).unwrap();
+    // FIPS 180-2, appendix B.1.
+    assert_eq!(
+        r.sha256,
+        "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+    );
+    let v = write_atomic_via(&d.join("abc.bin"), |tmp| fs::write(tmp, b"abc")).unwrap();
+    assert_eq!((v.bytes, v.sha256), (r.bytes, r.sha256));
+}
+
+#[test]
+fn a_directory_under_an_output_name_is_refused_before_the_work() {
+    let d = scratch("not-a-file");
+    fs::create_dir_all(d.join("fig.png")).unwrap();
+    let e = RunOutputs::begin(&d, "manifest.json", &["a.csv", "fig.png"]).unwrap_err();
+    assert!(
+        matches!(&e, OutputError::NotAFile { path } if path.ends_with("fig.png")),
+        "{e}"
+    );
+    let e = write_atomic(&d.join("fig.png"), |w| w.write_all(b"x")).unwrap_err();
+    assert!(matches!(e, OutputError::NotAFile { .. }), "{e}");
+}
+
+#[test]
+fn names_must_be_plain_and_given_once() {
+    let d = scratch("names");
+    for bad in ["", ".", "..", "../x.csv", "a/b.csv", ".hidden", "a\\b"] {
+        let e = RunOutputs::begin(&d, "manifest.json", &[bad]).unwrap_err();
+        assert!(matches!(e, OutputError::BadName { .. }), "{bad:?}: {e}");
+    }
+    let e = RunOutputs::begin(&d, "manifest.json", &["a.csv", "b.csv", "A.CSV"]).unwrap_err();
+    assert!(
+        matches!(&e, OutputError::Duplicate { name, first } if name == "A.CSV" && first == "a.csv"),
+        "{e}"
+    );
+    let e = RunOutputs::begin(&d, "manifest.json", &["manifest.json"]).unwrap_err();
+    assert!(matches!(e, OutputError::Duplicate { .. }), "{e}");
+    let mut out = RunOutputs::begin(&d, "manifest.json", &["a.csv"]).unwrap();
+    out.write("a.csv", |w| w.write_all(b"1")).unwrap();
+    let e = out.write("a.csv", |w| w.write_all(b"2")).unwrap_err();
+    assert!(matches!(e, OutputError::Duplicate { .. }), "{e}");
+    let e = out
+        .write("manifest.json", |w| w.write_all(b"{}"))
+        .unwrap_err();
+    assert!(matches!(e, OutputError::Duplicate { .. }), "{e}");
+    assert_eq!(fs::read_to_string(d.join("a.csv")).unwrap(), "1");
+}
+
+#[test]
+fn a_second_run_into_the_same_outputs_is_refused_until_the_first_ends() {
+    let d = scratch("lock");
+    let first = RunOutputs::begin(&d, "manifest.json", &["a.csv"]).unwrap();
+    let e = RunOutputs::begin(&d, "manifest.json", &["a.csv"]).unwrap_err();
+    assert!(
+        matches!(&e, OutputError::InUse { lock, .. } if lock.ends_with(".manifest.json.lock")),
+        "{e}"
+    );
+    assert!(e.to_string().contains("another run"), "{e}");
+    // Another manifest in the same directory is another set of outputs.
+    let other = RunOutputs::begin(&d, "sweep.manifest.json", &["sweep.csv"]).unwrap();
+    drop(other);
+    drop(first);
+    RunOutputs::begin(&d, "manifest.json", &["a.csv"]).unwrap();
+}
+
+#[test]
+fn the_manifest_is_written_last_and_lists_every_file() {
+    let d = scratch("manifest");
+    let mut out = RunOutputs::begin(&d, "manifest.json", &["a.csv", "b.png"]).unwrap();
+    out.write("a.csv", |w| w.write_all(b"t,x\n0,1\n")).unwrap();
+    // No manifest while the run is going.
+    assert!(matches!(
+        verify(&d, "manifest.json"),
+        Err(OutputError::NoManifest { .. })
+    ));
+    out.write_via("b.png", |tmp| {
+        assert_eq!(tmp.extension().unwrap(), "png");
+        fs::write(tmp, b"not really a png")
+    })
+    .unwrap();
+    let path = out.finish("test", "9.9.9").unwrap();
+    assert_eq!(path, d.join("manifest.json"));
+    let m = verify(&d, "manifest.json").unwrap();
+    assert_eq!((m.tool.as_str(), m.version.as_str()), ("test", "9.9.9"));
+    assert_eq!(
+        m.files.iter().map(|f| f.name.as_str()).collect::<Vec<_>>(),
+        ["a.csv", "b.png"]
+    );
+    assert_eq!(m.files[0].bytes, 8);
+    assert!(m.started_unix_s <= m.finished_unix_s && m.started_unix_s > 1.0e9);
+    assert_eq!(
+        listing(&d),
+        [".manifest.json.lock", "a.csv", "b.png", "manifest.json"]
+    );
+
+    // A changed file is found, by size and by content.
+    fs::write(d.join("a.csv"), b"t,x\n0,2\n").unwrap();
+    let e = verify(&d, "manifest.json").unwrap_err();
+    assert!(
+        matches!(
+            e,
+            OutputError::Changed {
+                what: "SHA-256",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    fs::write(d.join("a.csv"), b"t,x\n").unwrap();
+    let e = verify(&d, "manifest.json").unwrap_err();
+    assert!(
+        matches!(e, OutputError::Changed { what: "size", .. }),
+        "{e}"
+    );
+
+    // The next run removes the old manifest first: until it finishes, the directory holds no
+    // finished run, and the earlier files are recognisably not of it.
+    let mut out = RunOutputs::begin(&d, "manifest.json", &["a.csv"]).unwrap();
+    assert!(!d.join("manifest.json").exists());
+    out.write("a.csv", |w| w.write_all(b"new")).unwrap();
+    out.finish("test", "9.9.9").unwrap();
+    let m = verify(&d, "manifest.json").unwrap();
+    assert_eq!(m.files.len(), 1);
+    assert!(
+        d.join("b.png").exists(),
+        "an earlier run's file is kept, and not listed"
+    );
+}
+
+#[test]
+fn a_single_file_output_has_its_own_manifest() {
+    let d = scratch("single");
+    let (mut out, name) = RunOutputs::single(&d.join("sweep.csv")).unwrap();
+    assert_eq!(name, "sweep.csv");
+    out.write(&name, |w| w.write_all(b"index\n")).unwrap();
+    out.finish("test", "1").unwrap();
+    verify(&d, "sweep.manifest.json").unwrap();
+}
+
+#[test]
+fn a_stale_file_under_another_name_is_removed() {
+    let d = scratch("stale");
+    fs::write(d.join("run.incomplete.csv"), b"partial").unwrap();
+    let out = RunOutputs::begin(&d, "manifest.json", &["run.csv"]).unwrap();
+    out.remove_stale("run.incomplete.csv").unwrap();
+    out.remove_stale("never-there.csv").unwrap();
+    assert!(!d.join("run.incomplete.csv").exists());
+}
+
+/// The environment variable that makes [`child_writes_until_killed`] do its work.
+const CHILD_DIR: &str = "HRI_OUTPUT_TEST_CHILD_DIR";
+
+/// Not a test on its own: the child process of
+/// [`a_killed_writer_leaves_the_old_file_the_lock_free_and_its_temporary_cleaned`]. It takes the
+/// outputs' lock, writes `table.csv` whole once, then starts writing it again and never ends.
+#[test]
+#[ignore = "the child process of a test; does nothing unless started by it"]
+fn child_writes_until_killed() {
+    let Some(dir) = std::env::var_os(CHILD_DIR) else {
+        return;
+    };
+    let dir = PathBuf::from(dir);
+    let mut out = RunOutputs::begin(&dir, "manifest.json", &["table.csv"]).unwrap();
+    out.write("table.csv", |w| w.write_all(b"complete\n"))
+        .unwrap();
+    write_atomic(&dir.join("table.csv"), |w| {
+        loop {
+            w.write_all(b"0123456789,0123456789,0123456789\n")?;
+            w.flush()?;
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    })
+    .unwrap();
+}
+
+#[test]
+fn a_killed_writer_leaves_the_old_file_the_lock_free_and_its_temporary_cleaned() {
+    let d = scratch("killed");
+    let mut child = Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "tests::child_writes_until_killed",
+            "--ignored",
+            "--nocapture",
+        ])
+        .env(CHILD_DIR, &d)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until the child is in the middle of its second write: a temporary with content.
+    let start = Instant::now();
+    let temp = loop {
+        let found = listing(&d)
+            .into_iter()
+            .find(|n| n.starts_with(".table.csv.tmp-"));
+        if let Some(t) = found.filter(|t| fs::metadata(d.join(t)).is_ok_and(|m| m.len() > 100)) {
+            break t;
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the child ended ({status}) before it was killed");
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the child never started its second write"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    // While it lives, its outputs are locked.
+    let e = RunOutputs::begin(&d, "manifest.json", &["table.csv"]).unwrap_err();
+    assert!(matches!(e, OutputError::InUse { .. }), "{e}");
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // The final name holds the whole first version; the partial one is only a temporary.
+    assert_eq!(
+        fs::read_to_string(d.join("table.csv")).unwrap(),
+        "complete\n"
+    );
+    assert!(d.join(&temp).exists());
+    assert!(
+        !d.join("manifest.json").exists(),
+        "the killed run never finished"
+    );
+    // The OS released the lock with the process; the next run cleans the temporary up.
+    let next = RunOutputs::begin(&d, "manifest.json", &["table.csv"]).unwrap();
+    assert!(!d.join(&temp).exists());
+    drop(next);
+    assert_eq!(listing(&d), [".manifest.json.lock", "table.csv"]);
+}
