@@ -52,7 +52,7 @@ fn human(ns: f64) -> String {
 
 /// Run `cargo bench --workspace` (unless `summary_only`) and write the medians.
 pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()> {
-    crate::ensure_writable(out)?;
+    let (outputs, name) = crate::begin_single(out)?;
     if !summary_only {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
@@ -91,7 +91,7 @@ pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()>
         )?;
     }
     print!("{md}");
-    crate::write_output(out, &md)?;
+    crate::finish_single(outputs, &name, &md, "xtask bench")?;
     println!("\nwrote {}", out.display());
     Ok(())
 }

@@ -10,9 +10,10 @@ mod robustness;
 mod sensitivity;
 mod sweep;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use hri_output::RunOutputs;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -79,27 +80,18 @@ fn main() -> ExitCode {
     }
 }
 
-/// Check, before the work that fills it, that the output file `out` can be written: create
-/// its directory, open it for appending (an existing file keeps its contents until
-/// [`write_output`] replaces them; a new one is removed again), so that a path that cannot be
-/// written fails at once, not after minutes of runs.
-pub(crate) fn ensure_writable(out: &std::path::Path) -> Result<()> {
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    let existed = out.exists();
-    std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(out)
-        .with_context(|| format!("opening {} for writing", out.display()))?;
-    if !existed {
-        std::fs::remove_file(out).with_context(|| format!("removing {}", out.display()))?;
-    }
-    Ok(())
+/// The project's version, recorded in every manifest.
+pub(crate) const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Start a run whose one output is the file `out`, before its work: the file's directory is
+/// created and locked against a second run, the path checked ([`RunOutputs::single`]).
+pub(crate) fn begin_single(out: &Path) -> Result<(RunOutputs, String)> {
+    Ok(RunOutputs::single(out)?)
 }
 
-/// Write `text` to `out` (checked by [`ensure_writable`] before the work).
-pub(crate) fn write_output(out: &std::path::Path, text: &str) -> Result<()> {
-    std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))
+/// Write `text` as the run's one file, atomically, then its manifest (`STEM.manifest.json`).
+pub(crate) fn finish_single(outputs: RunOutputs, name: &str, text: &str, tool: &str) -> Result<()> {
+    outputs.write(name, |w| w.write_all(text.as_bytes()))?;
+    outputs.finish(tool, VERSION)?;
+    Ok(())
 }

@@ -1,9 +1,9 @@
 //! Figures with plotters: stacked line-chart panels, written as PNG and SVG.
 
 use anyhow::{Context, Result, anyhow};
+use hri_output::RunOutputs;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::Path;
 use std::sync::Once;
 
 /// One line of a panel.
@@ -152,8 +152,8 @@ where
     Ok(())
 }
 
-/// Write `stem.png` and `stem.svg` with the panels stacked vertically.
-pub fn figure(stem: &Path, panels: &[Panel]) -> Result<()> {
+/// Write `stem.png` and `stem.svg` with the panels stacked vertically, as outputs of the run.
+pub fn figure(outputs: &RunOutputs, stem: &str, panels: &[Panel]) -> Result<()> {
     register_fonts();
     let height = 380 * panels.len() as u32;
     let size = if panels.len() == 1 && panels[0].equal_axes {
@@ -161,11 +161,20 @@ pub fn figure(stem: &Path, panels: &[Panel]) -> Result<()> {
     } else {
         (1000, height)
     };
-    let png = stem.with_extension("png");
-    let svg = stem.with_extension("svg");
-    draw_all(BitMapBackend::new(&png, size).into_drawing_area(), panels)
-        .with_context(|| format!("drawing {}", png.display()))?;
-    draw_all(SVGBackend::new(&svg, size).into_drawing_area(), panels)
-        .with_context(|| format!("drawing {}", svg.display()))?;
+    let png = format!("{stem}.png");
+    let svg = format!("{stem}.svg");
+    // The bitmap encoder writes to a path (it picks the format by the extension, which the
+    // temporary file keeps); the SVG is drawn into a string.
+    outputs.write_via(&png, |tmp| {
+        draw_all(BitMapBackend::new(tmp, size).into_drawing_area(), panels)
+            .map_err(|e| std::io::Error::other(Box::<dyn std::error::Error + Send + Sync>::from(e)))
+    })?;
+    let mut text = String::new();
+    draw_all(
+        SVGBackend::with_string(&mut text, size).into_drawing_area(),
+        panels,
+    )
+    .with_context(|| format!("drawing {svg}"))?;
+    outputs.write(&svg, |w| w.write_all(text.as_bytes()))?;
     Ok(())
 }

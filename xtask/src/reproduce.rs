@@ -2,9 +2,10 @@
 
 use crate::plot::{self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series};
 use anyhow::{Context, Result, bail};
+use hri_output::RunOutputs;
 use hri_scenarios::{
     IntegratorConfig, RunSummary, Scenario, ScenarioConfig, ScenarioRun, paper_adaptive_config,
-    paper_fixed_config, write_csv,
+    paper_fixed_config, trace_file_name, trace_file_names, write_trace,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -79,13 +80,28 @@ struct Summary {
     ratio_adaptive_over_fixed: Option<f64>,
     paper_ratio: f64,
     accuracy_check: Vec<AccuracyCheck>,
+    /// What the command line changed (and what changed with it), by path.
     overrides: BTreeMap<String, serde_json::Value>,
+    /// Every scenario exactly as it ran, after every change.
+    scenarios: Vec<ScenarioConfig>,
 }
 
-fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<()> {
+/// The manifest of a reproduce run's directory ([`hri_output::Manifest`]), written last.
+pub const MANIFEST: &str = "manifest.json";
+
+/// Apply the command line's changes to one scenario. Returns what was changed besides what was
+/// asked (a settle time lowered to fit `--t-final`), as `(path, value)`, so that it is said and
+/// recorded.
+fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<Vec<(String, f64)>> {
+    let mut also = Vec::new();
     if let Some(t) = args.t_final {
         cfg.time.t_final_s = t;
-        cfg.time.settle_time_s = cfg.time.settle_time_s.min(0.5 * t.max(0.0));
+        // The metrics "after settling" need a settle time below the final time: a short look
+        // keeps the second half.
+        if t.is_finite() && t > 0.0 && cfg.time.settle_time_s >= t {
+            cfg.time.settle_time_s = 0.5 * t;
+            also.push(("time.settle_time_s".to_string(), 0.5 * t));
+        }
     }
     if let Some(dt) = args.dt {
         match &mut cfg.simulation.integrator {
@@ -103,7 +119,7 @@ fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<()> {
             .with_value(&path, value)
             .with_context(|| format!("--set {path}: scenario `{}`", cfg.name))?;
     }
-    Ok(())
+    Ok(also)
 }
 
 /// Read a scenario file.
@@ -113,6 +129,7 @@ pub(crate) fn load(path: &Path) -> Result<ScenarioConfig> {
     ScenarioConfig::from_toml(&text).with_context(|| format!("in {}", path.display()))
 }
 
+/// The same scenario integrated by DOPRI5 at tight tolerances (the accuracy check).
 fn with_dopri(cfg: &ScenarioConfig) -> ScenarioConfig {
     let mut c = cfg.clone();
     c.simulation.integrator = IntegratorConfig::Dopri5 {
@@ -120,8 +137,51 @@ fn with_dopri(cfg: &ScenarioConfig) -> ScenarioConfig {
         atol: 1e-10,
         h_max_s: None,
     };
-    c.name = format!("{}-dopri5", cfg.name);
     c
+}
+
+/// Where each scenario came from, for messages: its file, or the paper's study.
+fn sources(args: &Args) -> Vec<String> {
+    if args.configs.is_empty() {
+        vec!["the paper's study".into(); 2]
+    } else {
+        args.configs
+            .iter()
+            .map(|p| format!("--config {}", p.display()))
+            .collect()
+    }
+}
+
+/// Two scenarios of one run must not share a name: their files would overwrite each other
+/// (compared without case, as some file systems do).
+fn check_unique_names(configs: &[ScenarioConfig], sources: &[String]) -> Result<()> {
+    for (i, c) in configs.iter().enumerate() {
+        if let Some(j) = configs[..i]
+            .iter()
+            .position(|d| d.name.eq_ignore_ascii_case(&c.name))
+        {
+            bail!(
+                "two scenarios are named `{}` ({} and {}): their outputs would overwrite each \
+                 other; give each scenario its own `name`",
+                c.name,
+                sources[j],
+                sources[i]
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Every file a run with these scenario names writes (both names of each trace: which one is
+/// known only after the run).
+fn planned_files(names: &[String], plan: &[(String, Figure)]) -> Vec<String> {
+    let mut files: Vec<String> = names.iter().flat_map(|n| trace_file_names(n)).collect();
+    files.push("summary.json".into());
+    for (stem, _) in plan {
+        files.push(format!("{stem}.png"));
+        files.push(format!("{stem}.svg"));
+    }
+    files
 }
 
 /// Run, print, write; `Ok(false)` when a run failed or the check drifted.
@@ -141,15 +201,35 @@ pub fn run(args: Args) -> Result<bool> {
             .map(|p| load(p))
             .collect::<Result<Vec<_>>>()?
     };
+    let sources = sources(&args);
+    let mut also_changed = BTreeMap::new();
     for c in &mut configs {
-        apply_overrides(c, &args)?;
+        for (path, value) in apply_overrides(c, &args)? {
+            println!(
+                "note: scenario `{}`: {path} lowered to {value} s, below --t-final",
+                c.name
+            );
+            also_changed.insert(format!("{}: {path}", c.name), value);
+        }
     }
     let scenarios = configs
         .iter()
-        .map(|c| Scenario::new(c.clone()).with_context(|| format!("scenario `{}`", c.name)))
+        .zip(&sources)
+        .map(|(c, from)| {
+            Scenario::new(c.clone()).with_context(|| format!("scenario `{}` ({from})", c.name))
+        })
         .collect::<Result<Vec<_>>>()?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
+    check_unique_names(&configs, &sources)?;
+    let names: Vec<String> = configs.iter().map(|c| c.name.clone()).collect();
+    let plan = if args.no_plots {
+        Vec::new()
+    } else {
+        figure_plan(&names)
+    };
+    // Everything the run will write is checked, and the directory locked, before the work.
+    let planned = planned_files(&names, &plan);
+    let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
+    let outputs = RunOutputs::begin(&args.out, MANIFEST, &planned)?;
 
     // Each run's `sim_wall_s` is measured inside the run; runs go one after the other so the
     // wall times are not inflated by sharing the cores.
@@ -161,11 +241,12 @@ pub fn run(args: Args) -> Result<bool> {
             .par_iter()
             .zip(&runs)
             .filter(|(c, _)| matches!(c.simulation.integrator, IntegratorConfig::Rk4 { .. }))
-            .filter_map(|(c, r)| {
-                let s = Scenario::new(with_dopri(c)).ok()?;
+            .map(|(c, r)| {
+                let s = Scenario::new(with_dopri(c))
+                    .with_context(|| format!("the DOPRI5 accuracy check of `{}`", c.name))?;
                 let d = s.run();
                 let (a, b) = (r.metrics.cost_c_n2s, d.metrics.cost_c_n2s);
-                Some(AccuracyCheck {
+                Ok(AccuracyCheck {
                     scenario: c.name.clone(),
                     cost_c_rk4: a,
                     cost_c_dopri5: b,
@@ -174,12 +255,14 @@ pub fn run(args: Args) -> Result<bool> {
                     dopri5_sim_wall_s: d.sim_wall_s,
                 })
             })
-            .collect()
+            .collect::<Result<Vec<_>>>()?
     };
 
     let mut ok = true;
     for r in &runs {
-        let path = write_csv(r, &args.out)?;
+        let (file, other) = trace_file_name(r);
+        outputs.remove_stale(&other)?;
+        let path = outputs.write(&file, |w| write_trace(&r.trace, w))?;
         if let Some(f) = &r.failure {
             ok = false;
             eprintln!(
@@ -207,6 +290,9 @@ pub fn run(args: Args) -> Result<bool> {
     for (path, value) in crate::sweep::parse_sets(&args.set)? {
         overrides.insert(path, serde_json::to_value(value)?);
     }
+    for (what, value) in also_changed {
+        overrides.insert(what, value.into());
+    }
     let summary = Summary {
         runs: runs.iter().map(RunSummary::from).collect(),
         paper_cost_c: BTreeMap::from([
@@ -217,14 +303,20 @@ pub fn run(args: Args) -> Result<bool> {
         paper_ratio: PAPER_C_ADAPTIVE / PAPER_C_FIXED,
         accuracy_check: accuracy,
         overrides,
+        scenarios: configs,
     };
-    let summary_path = args.out.join("summary.json");
-    std::fs::write(&summary_path, serde_json::to_string_pretty(&summary)?)
-        .with_context(|| format!("writing {}", summary_path.display()))?;
-    if !args.no_plots {
-        figures(&runs, &args.out)?;
-    }
-    println!("\nwrote {}", args.out.display());
+    outputs.write("summary.json", |w| {
+        serde_json::to_writer_pretty(&mut *w, &summary)?;
+        writeln!(w)
+    })?;
+    figures(&plan, &runs, &outputs)?;
+    let files = outputs.files().len();
+    let manifest = outputs.finish("xtask reproduce", crate::VERSION)?;
+    println!(
+        "\nwrote {files} files into {}, listed with their checksums in {}",
+        args.out.display(),
+        manifest.display()
+    );
     if args.check {
         ok &= check(&runs, ratio, &summary.accuracy_check)?;
     }
@@ -420,41 +512,79 @@ fn tracking_panels(r: &ScenarioRun, what: &str) -> Vec<Panel<'static>> {
         .collect()
 }
 
-fn figures(runs: &[ScenarioRun], out: &Path) -> Result<()> {
-    let find = |n: &str| runs.iter().find(|r| r.name == n);
-    let mut jobs: Vec<(PathBuf, Vec<Panel>)> = Vec::new();
-    let adaptive = find("paper-adaptive");
-    let fixed = find("paper-fixed");
-    // Per-scenario figures for any run; the paper's figure names for the paper runs.
-    for r in runs {
-        let (f3, f5) = match r.name.as_str() {
-            "paper-adaptive" => (true, false),
-            "paper-fixed" => (false, true),
-            _ => (false, false),
-        };
-        let stem = |paper: &str, generic: &str| {
-            if f3 {
-                out.join(paper)
-            } else {
-                out.join(format!("{}_{generic}", r.name))
-            }
-        };
-        if f5 {
-            let mut p = tracking_panels(r, "pos");
-            p.extend(tracking_panels(r, "vel"));
-            jobs.push((out.join("fig5_fixed_tracking"), p));
+/// One figure of the study, by what it draws and from which run (an index into the runs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Figure {
+    Positions(usize),
+    Velocities(usize),
+    Path(usize),
+    ModelError(usize),
+    Impedance(usize),
+    Force(usize),
+    /// The fixed case's positions and velocities on one page (the paper's Figure 5).
+    FixedTracking(usize),
+    /// The human's force, adaptive against fixed (the paper's Figure 6).
+    Comparison {
+        adaptive: usize,
+        fixed: usize,
+    },
+}
+
+/// The figures of runs with these names, with their file stems (each written as `.png` and
+/// `.svg`): the paper's figure names for the paper's two runs, `<name>_<what>` for any other.
+/// Known before the runs, so that every output can be checked before the work.
+fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
+    let mut plan = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        if name == "paper-fixed" {
+            plan.push(("fig5_fixed_tracking".to_string(), Figure::FixedTracking(i)));
             continue;
         }
-        jobs.push((
-            stem("fig3a_positions", "positions"),
-            tracking_panels(r, "pos"),
+        let paper = name == "paper-adaptive";
+        let stem = |figure: &str, what: &str| {
+            if paper {
+                figure.to_string()
+            } else {
+                format!("{name}_{what}")
+            }
+        };
+        plan.extend([
+            (stem("fig3a_positions", "positions"), Figure::Positions(i)),
+            (
+                stem("fig3b_velocities", "velocities"),
+                Figure::Velocities(i),
+            ),
+            (stem("fig3c_path", "path"), Figure::Path(i)),
+            (
+                stem("fig3d_model_error", "model_error"),
+                Figure::ModelError(i),
+            ),
+            (stem("fig4a_impedance", "impedance"), Figure::Impedance(i)),
+            (stem("fig4b_force", "force"), Figure::Force(i)),
+        ]);
+    }
+    let find = |n: &str| names.iter().position(|m| m == n);
+    if let (Some(adaptive), Some(fixed)) = (find("paper-adaptive"), find("paper-fixed")) {
+        plan.push((
+            "fig6_force_comparison".to_string(),
+            Figure::Comparison { adaptive, fixed },
         ));
-        jobs.push((
-            stem("fig3b_velocities", "velocities"),
-            tracking_panels(r, "vel"),
-        ));
-        jobs.push((
-            stem("fig3c_path", "path"),
+    }
+    plan
+}
+
+/// The panels of one figure.
+fn panels(figure: Figure, runs: &[ScenarioRun]) -> Vec<Panel<'static>> {
+    match figure {
+        Figure::Positions(i) => tracking_panels(&runs[i], "pos"),
+        Figure::Velocities(i) => tracking_panels(&runs[i], "vel"),
+        Figure::FixedTracking(i) => {
+            let mut p = tracking_panels(&runs[i], "pos");
+            p.extend(tracking_panels(&runs[i], "vel"));
+            p
+        }
+        Figure::Path(i) => {
+            let r = &runs[i];
             vec![Panel {
                 title: format!("End-effector path ({})", r.name),
                 x_label: "x1 (m)",
@@ -464,10 +594,10 @@ fn figures(runs: &[ScenarioRun], out: &Path) -> Result<()> {
                     series("actual x", BLUE_, pts(&col(r, "x1"), &col(r, "x2"))),
                 ],
                 equal_axes: true,
-            }],
-        ));
-        jobs.push((
-            stem("fig3d_model_error", "model_error"),
+            }]
+        }
+        Figure::ModelError(i) => {
+            let r = &runs[i];
             vec![time_panel(
                 r,
                 format!("Model-following error e1 = x_m − x ({})", r.name),
@@ -477,10 +607,10 @@ fn figures(runs: &[ScenarioRun], out: &Path) -> Result<()> {
                     ("e1, axis 2", RED_, "e1_2"),
                     ("‖e1‖", GREEN_, "e1_norm"),
                 ],
-            )],
-        ));
-        jobs.push((
-            stem("fig4a_impedance", "impedance"),
+            )]
+        }
+        Figure::Impedance(i) => {
+            let r = &runs[i];
             vec![
                 time_panel(
                     r,
@@ -500,10 +630,10 @@ fn figures(runs: &[ScenarioRun], out: &Path) -> Result<()> {
                         ("K_r, axis 2", RED_, "k_r2"),
                     ],
                 ),
-            ],
-        ));
-        jobs.push((
-            stem("fig4b_force", "force"),
+            ]
+        }
+        Figure::Force(i) => {
+            let r = &runs[i];
             vec![time_panel(
                 r,
                 format!("Human force f_H ({})", r.name),
@@ -512,43 +642,47 @@ fn figures(runs: &[ScenarioRun], out: &Path) -> Result<()> {
                     ("f_H, axis 1", BLUE_, "f_h1"),
                     ("f_H, axis 2", RED_, "f_h2"),
                 ],
-            )],
-        ));
-    }
-    if let (Some(a), Some(f)) = (adaptive, fixed) {
-        let (ta, tf) = (col(a, "t"), col(f, "t"));
-        let panels = (0..2)
-            .map(|k| {
-                let name = ["f_h1", "f_h2"][k];
-                Panel {
-                    title: format!(
-                        "Interaction force, axis {}: adaptive vs fixed impedance",
-                        k + 1
-                    ),
+            )]
+        }
+        Figure::Comparison { adaptive, fixed } => {
+            let (a, f) = (&runs[adaptive], &runs[fixed]);
+            let (ta, tf) = (col(a, "t"), col(f, "t"));
+            (0..2)
+                .map(|k| {
+                    let name = ["f_h1", "f_h2"][k];
+                    Panel {
+                        title: format!(
+                            "Interaction force, axis {}: adaptive vs fixed impedance",
+                            k + 1
+                        ),
+                        x_label: "time (s)",
+                        y_label: "f_H (N)",
+                        series: vec![
+                            series("adaptive", BLUE_, pts(&ta, &col(a, name))),
+                            series("fixed", RED_, pts(&tf, &col(f, name))),
+                        ],
+                        equal_axes: false,
+                    }
+                })
+                .chain(std::iter::once(Panel {
+                    title: "‖f_H‖: adaptive vs fixed impedance".into(),
                     x_label: "time (s)",
-                    y_label: "f_H (N)",
+                    y_label: "‖f_H‖ (N)",
                     series: vec![
-                        series("adaptive", BLUE_, pts(&ta, &col(a, name))),
-                        series("fixed", RED_, pts(&tf, &col(f, name))),
+                        series("adaptive", PURPLE_, pts(&ta, &col(a, "f_h_norm"))),
+                        series("fixed", ORANGE_, pts(&tf, &col(f, "f_h_norm"))),
                     ],
                     equal_axes: false,
-                }
-            })
-            .chain(std::iter::once(Panel {
-                title: "‖f_H‖: adaptive vs fixed impedance".into(),
-                x_label: "time (s)",
-                y_label: "‖f_H‖ (N)",
-                series: vec![
-                    series("adaptive", PURPLE_, pts(&ta, &col(a, "f_h_norm"))),
-                    series("fixed", ORANGE_, pts(&tf, &col(f, "f_h_norm"))),
-                ],
-                equal_axes: false,
-            }))
-            .collect();
-        jobs.push((out.join("fig6_force_comparison"), panels));
+                }))
+                .collect()
+        }
     }
-    jobs.par_iter()
-        .map(|(stem, panels)| plot::figure(stem, panels))
+}
+
+/// Draw every planned figure (in parallel) into the run's outputs.
+fn figures(plan: &[(String, Figure)], runs: &[ScenarioRun], outputs: &RunOutputs) -> Result<()> {
+    plan.par_iter()
+        .map(|(stem, figure)| plot::figure(outputs, stem, &panels(*figure, runs)))
         .collect::<Result<Vec<()>>>()?;
     Ok(())
 }
@@ -579,7 +713,7 @@ mod tests {
             "inner.law=quadratic",
         ]);
         for mut c in [paper_fixed_config(), paper_adaptive_config()] {
-            apply_overrides(&mut c, &a).unwrap();
+            assert!(apply_overrides(&mut c, &a).unwrap().is_empty());
             assert_eq!(c.inner.kappa_e_m, 0.8);
             assert_eq!(c.inner.law, hri_blf::ControlLaw::Quadratic);
         }

@@ -122,7 +122,7 @@ fn cases() -> Vec<(&'static str, Edit)> {
 
 /// Run every case in parallel and write the table.
 pub fn run(out: &Path) -> Result<()> {
-    crate::ensure_writable(out)?;
+    let (outputs, name) = crate::begin_single(out)?;
     let cs = cases();
     let rows: Vec<String> = cs
         .par_iter()
@@ -165,7 +165,7 @@ pub fn run(out: &Path) -> Result<()> {
         writeln!(md, "{r}")?;
     }
     print!("{md}");
-    crate::write_output(out, &md)?;
+    crate::finish_single(outputs, &name, &md, "xtask robustness")?;
     println!("\nwrote {}", out.display());
     Ok(())
 }

@@ -153,7 +153,7 @@ fn run_one(
 
 /// Run every variant (both cases, in parallel) and write the table.
 pub fn run(out: &Path) -> Result<()> {
-    crate::ensure_writable(out)?;
+    let (outputs, name) = crate::begin_single(out)?;
     let vs = variants();
     let rows: Vec<Row> = vs
         .par_iter()
@@ -200,7 +200,7 @@ pub fn run(out: &Path) -> Result<()> {
         "\npaper: C fixed = 5477, C adaptive = 1804, ratio = 0.329"
     )?;
     print!("{md}");
-    crate::write_output(out, &md)?;
+    crate::finish_single(outputs, &name, &md, "xtask sensitivity")?;
     println!("\nwrote {}", out.display());
     Ok(())
 }

@@ -475,7 +475,7 @@ pub fn run(args: &Args) -> Result<()> {
     }
     // And the output is created before the runs, so that a path that cannot be written fails
     // at once instead of after the whole sweep.
-    crate::ensure_writable(&args.out)?;
+    let (outputs, out_name) = crate::begin_single(&args.out)?;
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(t) = args.threads {
@@ -547,9 +547,6 @@ pub fn run(args: &Args) -> Result<()> {
         println!("{invalid} invalid, {stopped} stopped early (first: {first})");
     }
     let out = &args.out;
-    let mut f = std::io::BufWriter::new(
-        std::fs::File::create(out).with_context(|| format!("creating {}", out.display()))?,
-    );
     let paths: Vec<&str> = dims.iter().map(Dim::path).collect();
     // Every figure of merit, in the order of `Metrics`' fields as serde names them (the arrays
     // per axis: `final_b_r1`, `final_b_r2`).
@@ -558,39 +555,42 @@ pub fn run(args: &Args) -> Result<()> {
         .find_map(|r| r.metrics)
         .map(|m| metric_columns(&m).into_iter().map(|(n, _)| n).collect())
         .unwrap_or_else(Vec::new);
-    writeln!(
-        f,
-        "index,name,{},completed,{},error",
-        paths.join(","),
-        names.join(",")
-    )?;
-    for (r, vals) in results.iter().zip(&values) {
-        let err = r
-            .invalid
-            .clone()
-            .or_else(|| r.failure.as_ref().map(|f| f.message.clone()))
-            .unwrap_or_default()
-            .replace(',', ";");
-        let vals: Vec<String> = vals.iter().map(cell).collect();
-        let figures: Vec<String> = match &r.metrics {
-            Some(m) => metric_columns(m)
-                .into_iter()
-                .map(|(_, v)| v.to_string())
-                .collect(),
-            None => vec!["NaN".to_string(); names.len()],
-        };
+    let table = |f: &mut dyn Write| -> std::io::Result<()> {
         writeln!(
             f,
-            "{},{},{},{},{},{err}",
-            r.index,
-            r.name,
-            vals.join(","),
-            r.invalid.is_none() && r.failure.is_none(),
-            figures.join(","),
+            "index,name,{},completed,{},error",
+            paths.join(","),
+            names.join(",")
         )?;
-    }
-    f.flush()
-        .with_context(|| format!("writing {}", out.display()))?;
+        for (r, vals) in results.iter().zip(&values) {
+            let err = r
+                .invalid
+                .clone()
+                .or_else(|| r.failure.as_ref().map(|f| f.message.clone()))
+                .unwrap_or_default()
+                .replace(',', ";");
+            let vals: Vec<String> = vals.iter().map(cell).collect();
+            let figures: Vec<String> = match &r.metrics {
+                Some(m) => metric_columns(m)
+                    .into_iter()
+                    .map(|(_, v)| v.to_string())
+                    .collect(),
+                None => vec!["NaN".to_string(); names.len()],
+            };
+            writeln!(
+                f,
+                "{},{},{},{},{},{err}",
+                r.index,
+                r.name,
+                vals.join(","),
+                r.invalid.is_none() && r.failure.is_none(),
+                figures.join(","),
+            )?;
+        }
+        Ok(())
+    };
+    outputs.write(&out_name, table)?;
+    outputs.finish("xtask sweep", crate::VERSION)?;
     println!("wrote {}", out.display());
     if let Some((c, i)) = least_cost(&results) {
         let (r, v) = (&results[i], &values[i]);

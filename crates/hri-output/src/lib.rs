@@ -26,7 +26,7 @@
 //! use std::io::Write;
 //!
 //! let dir = std::env::temp_dir().join(format!("hri-output-doc-{}", std::process::id()));
-//! let mut out = RunOutputs::begin(&dir, "manifest.json", &["table.csv"])?; // before the work
+//! let out = RunOutputs::begin(&dir, "manifest.json", &["table.csv"])?; // before the work
 //! // ... the work ...
 //! out.write("table.csv", |w| writeln!(w, "t,x\n0,1"))?;
 //! out.finish("example", "0.1.0")?;
@@ -41,6 +41,7 @@ use sha2::{Digest, Sha256};
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -352,14 +353,18 @@ fn unix_s(t: SystemTime) -> f64 {
 
 /// The outputs of one run in one directory: locked against a second run from
 /// [`RunOutputs::begin`] until the value is dropped, each file written atomically, and the
-/// manifest written by [`RunOutputs::finish`] after the last file.
+/// manifest written by [`RunOutputs::finish`] after the last file. Files may be written from
+/// several threads at once (`&self`).
 #[derive(Debug)]
 pub struct RunOutputs {
     dir: PathBuf,
     manifest: String,
     started: SystemTime,
     command: Vec<String>,
-    files: Vec<FileRecord>,
+    /// Names taken by a write, finished or not.
+    claimed: Mutex<Vec<String>>,
+    /// The files written, in the order they were finished.
+    files: Mutex<Vec<FileRecord>>,
     // Held for the lock; released when the value (or the process) goes.
     _lock: File,
 }
@@ -430,7 +435,8 @@ impl RunOutputs {
             manifest: manifest.into(),
             started: SystemTime::now(),
             command: std::env::args().collect(),
-            files: Vec::new(),
+            claimed: Mutex::new(Vec::new()),
+            files: Mutex::new(Vec::new()),
             _lock: lock,
         })
     }
@@ -462,17 +468,18 @@ impl RunOutputs {
         self.dir.join(name)
     }
 
-    /// The files written so far.
-    pub fn files(&self) -> &[FileRecord] {
-        &self.files
+    /// The files written so far, in the order they were finished.
+    pub fn files(&self) -> Vec<FileRecord> {
+        lock(&self.files).clone()
     }
 
+    /// Take `name` for a write: refused if this run has taken it (or the manifest's name).
     fn claim(&self, name: &str) -> Result<PathBuf, OutputError> {
         check_name(name)?;
-        if let Some(first) = self
-            .files
+        let mut claimed = lock(&self.claimed);
+        if let Some(first) = claimed
             .iter()
-            .map(|f| f.name.as_str())
+            .map(String::as_str)
             .chain(std::iter::once(self.manifest.as_str()))
             .find(|n| n.eq_ignore_ascii_case(name))
         {
@@ -481,28 +488,31 @@ impl RunOutputs {
                 first: first.into(),
             });
         }
+        claimed.push(name.into());
         Ok(self.path(name))
     }
 
     /// Write output `name` with [`write_atomic`] and list it. Returns its path.
     pub fn write(
-        &mut self,
+        &self,
         name: &str,
         content: impl FnOnce(&mut dyn Write) -> io::Result<()>,
     ) -> Result<PathBuf, OutputError> {
         let path = self.claim(name)?;
-        self.files.push(write_atomic(&path, content)?);
+        let record = write_atomic(&path, content)?;
+        lock(&self.files).push(record);
         Ok(path)
     }
 
     /// Write output `name` with [`write_atomic_via`] and list it. Returns its path.
     pub fn write_via(
-        &mut self,
+        &self,
         name: &str,
         content: impl FnOnce(&Path) -> io::Result<()>,
     ) -> Result<PathBuf, OutputError> {
         let path = self.claim(name)?;
-        self.files.push(write_atomic_via(&path, content)?);
+        let record = write_atomic_via(&path, content)?;
+        lock(&self.files).push(record);
         Ok(path)
     }
 
@@ -527,7 +537,7 @@ impl RunOutputs {
             command: self.command.clone(),
             started_unix_s: unix_s(self.started),
             finished_unix_s: unix_s(SystemTime::now()),
-            files: self.files.clone(),
+            files: self.files(),
         };
         let path = self.path(&self.manifest);
         write_atomic(&path, |w| {
@@ -541,6 +551,12 @@ impl RunOutputs {
         }
         Ok(path)
     }
+}
+
+/// A list behind a mutex. A thread that panicked while holding it left the list whole (every
+/// change is one push), so a poisoned lock is used as it is.
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 /// Remove the temporaries of `names` that a killed run left in `dir`.

@@ -77,7 +77,7 @@ fn names_must_be_plain_and_given_once() {
     );
     let e = RunOutputs::begin(&d, "manifest.json", &["manifest.json"]).unwrap_err();
     assert!(matches!(e, OutputError::Duplicate { .. }), "{e}");
-    let mut out = RunOutputs::begin(&d, "manifest.json", &["a.csv"]).unwrap();
+    let out = RunOutputs::begin(&d, "manifest.json", &["a.csv"]).unwrap();
     out.write("a.csv", |w| w.write_all(b"1")).unwrap();
     let e = out.write("a.csv", |w| w.write_all(b"2")).unwrap_err();
     assert!(matches!(e, OutputError::Duplicate { .. }), "{e}");
@@ -108,7 +108,7 @@ fn a_second_run_into_the_same_outputs_is_refused_until_the_first_ends() {
 #[test]
 fn the_manifest_is_written_last_and_lists_every_file() {
     let d = scratch("manifest");
-    let mut out = RunOutputs::begin(&d, "manifest.json", &["a.csv", "b.png"]).unwrap();
+    let out = RunOutputs::begin(&d, "manifest.json", &["a.csv", "b.png"]).unwrap();
     out.write("a.csv", |w| w.write_all(b"t,x\n0,1\n")).unwrap();
     // No manifest while the run is going.
     assert!(matches!(
@@ -157,7 +157,7 @@ fn the_manifest_is_written_last_and_lists_every_file() {
 
     // The next run removes the old manifest first: until it finishes, the directory holds no
     // finished run, and the earlier files are recognisably not of it.
-    let mut out = RunOutputs::begin(&d, "manifest.json", &["a.csv"]).unwrap();
+    let out = RunOutputs::begin(&d, "manifest.json", &["a.csv"]).unwrap();
     assert!(!d.join("manifest.json").exists());
     out.write("a.csv", |w| w.write_all(b"new")).unwrap();
     out.finish("test", "9.9.9").unwrap();
@@ -172,7 +172,7 @@ fn the_manifest_is_written_last_and_lists_every_file() {
 #[test]
 fn a_single_file_output_has_its_own_manifest() {
     let d = scratch("single");
-    let (mut out, name) = RunOutputs::single(&d.join("sweep.csv")).unwrap();
+    let (out, name) = RunOutputs::single(&d.join("sweep.csv")).unwrap();
     assert_eq!(name, "sweep.csv");
     out.write(&name, |w| w.write_all(b"index\n")).unwrap();
     out.finish("test", "1").unwrap();
@@ -202,7 +202,7 @@ fn child_writes_until_killed() {
         return;
     };
     let dir = PathBuf::from(dir);
-    let mut out = RunOutputs::begin(&dir, "manifest.json", &["table.csv"]).unwrap();
+    let out = RunOutputs::begin(&dir, "manifest.json", &["table.csv"]).unwrap();
     out.write("table.csv", |w| w.write_all(b"complete\n"))
         .unwrap();
     write_atomic(&dir.join("table.csv"), |w| {

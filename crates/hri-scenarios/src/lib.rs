@@ -43,8 +43,12 @@ pub use config::{
     ScenarioConfig, SimulationConfig, TimeConfig, TrajectoryConfig,
 };
 pub use hri_cascade::{Cascade, CascadeConfigError, CascadeFault, CascadeState};
+/// The output discipline ([`hri_output`]): its errors and records appear in this crate's API.
+pub use hri_output;
 pub use metrics::Metrics;
-pub use output::{RunSummary, write_csv, write_trace_csv};
+pub use output::{
+    RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,
+};
 pub use overrides::OverrideError;
 pub use scenario::{
     Checkpoint, ConfiguredHuman, MAX_NAME_LEN, Progress, RunFailure, Scenario, ScenarioRun,
@@ -54,7 +58,7 @@ pub use scenario::{
 pub use toml;
 pub use trajectory::{Desired, Noise};
 
-/// Errors of building or writing a scenario.
+/// Errors of reading or building a scenario.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ScenarioError {
@@ -79,14 +83,6 @@ pub enum ScenarioError {
         /// The field (TOML path).
         field: String,
         /// What is wrong, with the value.
-        message: String,
-    },
-    /// Reading or writing a file failed.
-    #[error("{path}: {message}")]
-    Io {
-        /// The path.
-        path: String,
-        /// The error.
         message: String,
     },
 }

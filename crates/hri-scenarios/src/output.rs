@@ -1,9 +1,12 @@
-//! Writing runs: CSV traces with units, and a JSON-ready summary.
+//! Writing runs: CSV traces with units (whole or absent under their final names), and a
+//! JSON-ready summary.
 
-use crate::{Metrics, ScenarioError, ScenarioRun};
+use crate::{Metrics, ScenarioRun};
+use hri_output::{FileRecord, OutputError};
 use hri_sim::Trace;
 use serde::Serialize;
-use std::path::Path;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
 
 /// What `summary.json` records for one run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -44,39 +47,60 @@ impl From<&ScenarioRun> for RunSummary {
     }
 }
 
-/// Write a trace as CSV: a header `name [unit]`, then one row per sample.
-pub fn write_trace_csv(trace: &Trace, path: &Path) -> Result<(), ScenarioError> {
-    let io = |e: &dyn std::fmt::Display| ScenarioError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
-    let mut w = csv::Writer::from_path(path).map_err(|e| io(&e))?;
+/// Write a trace as CSV into `w`: a header `name [unit]`, then one row per sample.
+pub fn write_trace(trace: &Trace, w: &mut dyn Write) -> io::Result<()> {
+    let mut w = csv::Writer::from_writer(w);
     let header: Vec<String> = trace
         .names()
         .iter()
         .zip(trace.units())
         .map(|(n, u)| format!("{n} [{u}]"))
         .collect();
-    w.write_record(&header).map_err(|e| io(&e))?;
+    w.write_record(&header)?;
     // `Display` of an f64 is the shortest string that reads back to the same bits.
     for row in trace.iter_rows() {
-        w.write_record(row.iter().map(|v| v.to_string()))
-            .map_err(|e| io(&e))?;
+        w.write_record(row.iter().map(|v| v.to_string()))?;
     }
-    w.flush().map_err(|e| io(&e))?;
-    Ok(())
+    w.flush()
 }
 
-/// Write a run's trace as `<dir>/<name>.csv`; a run that stopped early is written as
-/// `<name>.incomplete.csv`, so a partial trace is never mistaken for a whole one. Returns the
-/// path written.
-pub fn write_csv(run: &ScenarioRun, dir: &Path) -> Result<std::path::PathBuf, ScenarioError> {
-    let file = if run.completed() {
-        format!("{}.csv", run.name)
+/// Write a trace as a CSV file ([`write_trace`]) atomically: `path` holds the whole trace or
+/// what it held before, never a part ([`hri_output::write_atomic`]).
+pub fn write_trace_csv(trace: &Trace, path: &Path) -> Result<FileRecord, OutputError> {
+    hri_output::write_atomic(path, |w| write_trace(trace, w))
+}
+
+/// The file names of a run's trace: `[<name>.csv, <name>.incomplete.csv]`, the second for a run
+/// that stopped early, so that a partial trace is never mistaken for a whole one.
+pub fn trace_file_names(name: &str) -> [String; 2] {
+    [format!("{name}.csv"), format!("{name}.incomplete.csv")]
+}
+
+/// The name of `run`'s trace file (see [`trace_file_names`]) and the other one, which an
+/// earlier run may have left.
+pub fn trace_file_name(run: &ScenarioRun) -> (String, String) {
+    let [whole, partial] = trace_file_names(&run.name);
+    if run.completed() {
+        (whole, partial)
     } else {
-        format!("{}.incomplete.csv", run.name)
-    };
-    let path = dir.join(file);
+        (partial, whole)
+    }
+}
+
+/// Write a run's trace as `<dir>/<name>.csv`, or `<name>.incomplete.csv` for a run that stopped
+/// early ([`trace_file_name`]), atomically, and remove the other name if an earlier run left it,
+/// so the directory never holds both. Returns the path written.
+pub fn write_csv(run: &ScenarioRun, dir: &Path) -> Result<PathBuf, OutputError> {
+    let (name, other) = trace_file_name(run);
+    let path = dir.join(name);
     write_trace_csv(&run.trace, &path)?;
-    Ok(path)
+    let stale = dir.join(other);
+    match std::fs::remove_file(&stale) {
+        Err(e) if e.kind() != io::ErrorKind::NotFound => Err(OutputError::Io {
+            path: stale,
+            op: "removing an earlier run's trace",
+            source: e,
+        }),
+        _ => Ok(path),
+    }
 }

@@ -413,7 +413,8 @@ impl Scenario {
                 return Err(invalid(
                     "time.t_final_s",
                     format!(
-                        "{} s is not a whole multiple of the controller period {period} s                          (simulation.loop.rate_hz = {rate_hz}): the last period would be cut short",
+                        "{} s is not a whole multiple of the controller period {period} s \
+                         (simulation.loop.rate_hz = {rate_hz}): the last period would be cut short",
                         c.time.t_final_s
                     ),
                 ));
@@ -423,7 +424,10 @@ impl Scenario {
                     return Err(invalid(
                         "simulation.integrator.dt_s",
                         format!(
-                            "{dt} s does not divide the controller period {period} s                              (simulation.loop.rate_hz = {rate_hz}) into whole steps: the plant is                              integrated in equal steps over each period, so the step used would                              not be {dt} s; give the period or a whole fraction of it"
+                            "{dt} s does not divide the controller period {period} s \
+                             (simulation.loop.rate_hz = {rate_hz}) into whole steps: the plant is \
+                             integrated in equal steps over each period, so the step used would \
+                             not be {dt} s; give the period or a whole fraction of it"
                         ),
                     ));
                 }
@@ -433,7 +437,10 @@ impl Scenario {
                 return Err(invalid(
                     "simulation.integrator.dt_s",
                     format!(
-                        "{dt} s does not divide time.output_interval_s = {} s into whole steps:                          the trace is recorded on the step grid, so the step used would not be                          {dt} s; give the output interval or a whole fraction of it (or set                          time.output_interval_s to a whole multiple of the step)",
+                        "{dt} s does not divide time.output_interval_s = {} s into whole steps: \
+                         the trace is recorded on the step grid, so the step used would not be \
+                         {dt} s; give the output interval or a whole fraction of it (or set \
+                         time.output_interval_s to a whole multiple of the step)",
                         c.time.output_interval_s
                     ),
                 ));
@@ -444,7 +451,8 @@ impl Scenario {
                 return Err(invalid(
                     "simulation.integrator.dt_s",
                     format!(
-                        "{dt} s does not divide time.t_final_s = {} s into whole steps: the last                          step would be cut short",
+                        "{dt} s does not divide time.t_final_s = {} s into whole steps: the last \
+                         step would be cut short",
                         c.time.t_final_s
                     ),
                 ));
