@@ -4,8 +4,12 @@ use anyhow::{Context, Result, bail};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::time::SystemTime;
 
-fn estimates(dir: &Path, found: &mut Vec<(String, f64, f64, f64)>) -> Result<()> {
+/// One benchmark's result: name, median and its 95 % interval (ns), and when it was written.
+type Estimate = (String, f64, f64, f64, SystemTime);
+
+fn estimates(dir: &Path, found: &mut Vec<Estimate>) -> Result<()> {
     for entry in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
         let p = entry?.path();
         if p.is_dir() {
@@ -31,6 +35,9 @@ fn estimates(dir: &Path, found: &mut Vec<(String, f64, f64, f64)>) -> Result<()>
                     med["confidence_interval"]["upper_bound"]
                         .as_f64()
                         .unwrap_or(f64::NAN),
+                    std::fs::metadata(&est)
+                        .and_then(|m| m.modified())
+                        .unwrap_or(SystemTime::UNIX_EPOCH),
                 ));
             } else {
                 estimates(&p, found)?;
@@ -50,9 +57,13 @@ fn human(ns: f64) -> String {
     }
 }
 
-/// Run `cargo bench --workspace` (unless `summary_only`) and write the medians.
+/// Run `cargo bench --workspace` (unless `summary_only`) and write the medians: of the
+/// benchmarks that ran now (the results of earlier runs left in `target/criterion` are left out
+/// and counted), or with `summary_only` of every result there; with `filter`, of the benchmarks
+/// whose name contains it.
 pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()> {
     let (outputs, name) = crate::begin_single(out)?;
+    let started = SystemTime::now();
     if !summary_only {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
@@ -79,15 +90,42 @@ pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()>
             }
         );
     }
+    if let Some(f) = &filter {
+        found.retain(|e| e.0.contains(f.as_str()));
+        if found.is_empty() {
+            bail!(
+                "no benchmark result whose name contains `{f}` in {}",
+                root.display()
+            );
+        }
+    }
+    let before = found.len();
+    if !summary_only {
+        found.retain(|e| e.4 >= started);
+        if found.is_empty() {
+            bail!(
+                "cargo bench ran, but wrote no result into {}",
+                root.display()
+            );
+        }
+    }
+    let earlier = before - found.len();
     found.sort_by(|a, b| a.0.cmp(&b.0));
     let mut md = String::from("| benchmark | median | 95 % CI |\n|---|---|---|\n");
-    for (name, m, lo, hi) in &found {
+    for (name, m, lo, hi, _) in &found {
         writeln!(
             md,
             "| {name} | {} | {} – {} |",
             human(*m),
             human(*lo),
             human(*hi)
+        )?;
+    }
+    if earlier > 0 {
+        writeln!(
+            md,
+            "\n{earlier} results of earlier runs in {} left out (`--summary-only` lists them)",
+            root.display()
         )?;
     }
     print!("{md}");

@@ -2,6 +2,13 @@
 //!
 //! * `reproduce` — the paper's Section 4 study: runs, table, CSV, `summary.json`, figures.
 //! * `sensitivity` — C and the adaptive/fixed ratio under each unstated choice of the paper.
+//! * `robustness` — seeded fault scenarios around the paper's adaptive case.
+//! * `sweep` — many variants of a scenario in parallel, results as CSV.
+//! * `bench` — the criterion benchmarks and a summary of their medians.
+//! * `verify` — a finished run's files checked against its manifest.
+//!
+//! Every command writes its files whole or not at all, under a lock, with a manifest written
+//! last ([`hri_output`]; docs/robustness.md, "Outputs that survive interruption").
 
 mod bench;
 mod plot;
@@ -55,6 +62,16 @@ enum Command {
     /// Many variants of a scenario in parallel (rayon), with a progress bar: a grid
     /// (`--grid`), seeded draws (`--vary`) and fixed changes (`--set`) of any of its values.
     Sweep(sweep::Args),
+    /// Check a finished run's files against its manifest (sizes and SHA-256): exit non-zero if
+    /// the run did not finish or a file changed since.
+    Verify {
+        /// The output directory.
+        dir: PathBuf,
+        /// The manifest's name in it (`STEM.manifest.json` for a command that writes one file,
+        /// e.g. `sweep.manifest.json`).
+        #[arg(long, default_value = reproduce::MANIFEST)]
+        manifest: String,
+    },
 }
 
 fn main() -> ExitCode {
@@ -69,6 +86,7 @@ fn main() -> ExitCode {
             out,
         } => bench::run(summary_only, filter, &out).map(|()| true),
         Command::Sweep(args) => sweep::run(&args).map(|()| true),
+        Command::Verify { dir, manifest } => verify(&dir, &manifest).map(|()| true),
     };
     match res {
         Ok(true) => ExitCode::SUCCESS,
@@ -78,6 +96,22 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// `cargo xtask verify`: the manifest's files, each checked.
+fn verify(dir: &Path, manifest: &str) -> Result<()> {
+    let m = hri_output::verify(dir, manifest)?;
+    for f in &m.files {
+        println!("ok  {:>10} B  {}  {}", f.bytes, f.sha256, f.name);
+    }
+    println!(
+        "{}: {} files of `{}` ({}), all as written",
+        dir.join(manifest).display(),
+        m.files.len(),
+        m.command.join(" "),
+        m.tool
+    );
+    Ok(())
 }
 
 /// The project's version, recorded in every manifest.

@@ -193,6 +193,11 @@ pub fn run(args: Args) -> Result<bool> {
             "--check compares the canonical paper runs: drop --config, --t-final, --dt and --set"
         );
     }
+    if args.check && args.no_accuracy_check {
+        bail!(
+            "--check compares the DOPRI5 agreement too, which --no-accuracy-check skips: drop one"
+        );
+    }
     let mut configs = if paper {
         vec![paper_fixed_config(), paper_adaptive_config()]
     } else {

@@ -246,8 +246,14 @@ fn base(args: &Args, dims: &[Dim]) -> Result<ScenarioConfig> {
     };
     if let Some(t) = args.t_final.or(args.config.is_none().then_some(20.0)) {
         c.time.t_final_s = t;
-        if t.is_finite() && t > 0.0 {
-            c.time.settle_time_s = c.time.settle_time_s.min(0.5 * t);
+        // The metrics "after settling" need a settle time below the final time: a short run
+        // keeps its second half, and says so.
+        if t.is_finite() && t > 0.0 && c.time.settle_time_s >= t {
+            c.time.settle_time_s = 0.5 * t;
+            println!(
+                "note: time.settle_time_s lowered to {} s, below --t-final",
+                0.5 * t
+            );
         }
     }
     for (path, value) in parse_sets(&args.set)? {

@@ -159,7 +159,7 @@ pub struct Manifest {
     pub started_unix_s: f64,
     /// When it wrote the manifest (s since the Unix epoch).
     pub finished_unix_s: f64,
-    /// Every file of the run, in the order written.
+    /// Every file of the run, by name.
     pub files: Vec<FileRecord>,
 }
 
@@ -537,7 +537,11 @@ impl RunOutputs {
             command: self.command.clone(),
             started_unix_s: unix_s(self.started),
             finished_unix_s: unix_s(SystemTime::now()),
-            files: self.files(),
+            files: {
+                let mut files = self.files();
+                files.sort_by(|a, b| a.name.cmp(&b.name));
+                files
+            },
         };
         let path = self.path(&self.manifest);
         write_atomic(&path, |w| {

@@ -1,0 +1,364 @@
+//! The command line as a user meets it: every value asked for is the value used or the run is
+//! refused before it writes anything; an interrupted run leaves no truncated file under a final
+//! name; a second run into a directory in use is refused.
+
+use hri_output::{OutputError, RunOutputs, verify};
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const PAPER_FIXED: &str = include_str!("../../crates/hri-scenarios/scenarios/paper-fixed.toml");
+
+fn xtask() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+}
+
+/// A fresh directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hri-xtask-cli-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&d);
+    fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(cmd: &mut Command) -> (bool, String, String) {
+    let Output {
+        status,
+        stdout,
+        stderr,
+    } = cmd.stdin(Stdio::null()).output().unwrap();
+    (
+        status.success(),
+        String::from_utf8_lossy(&stdout).into_owned(),
+        String::from_utf8_lossy(&stderr).into_owned(),
+    )
+}
+
+/// The names in `dir` (none if it does not exist).
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(dir)
+        .map(|r| {
+            r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+/// The paper's fixed case as a file in `dir`, with one line replaced.
+fn scenario_file(dir: &Path, file: &str, from: &str, to: &str) -> PathBuf {
+    assert!(PAPER_FIXED.contains(from), "fixture lacks {from:?}");
+    let p = dir.join(file);
+    fs::write(&p, PAPER_FIXED.replacen(from, to, 1)).unwrap();
+    p
+}
+
+#[test]
+fn bad_input_is_refused_before_anything_is_written() {
+    let base = scratch("refused");
+    let extra = scenario_file(
+        &base,
+        "extra.toml",
+        "x_m = [1.1, 0.6]",
+        "x_m = [1.1, 0.6, 99, 42]",
+    );
+    let masses = scenario_file(
+        &base,
+        "masses.toml",
+        "link_masses_kg = [3.0, 3.0]",
+        "link_masses_kg = [3.0, 3.0, 3.0]",
+    );
+    let short = scenario_file(&base, "short.toml", "x_m = [1.1, 0.6]", "x_m = [1.1]");
+    let escaped = scenario_file(
+        &base,
+        "escaped.toml",
+        "name = \"paper-fixed\"",
+        "name = \"../../escaped\"",
+    );
+    let empty = scenario_file(&base, "empty.toml", "name = \"paper-fixed\"", "name = \"\"");
+    let other = scenario_file(&base, "other.toml", "radius_m = 0.5", "radius_m = 0.4");
+    let s = |p: &PathBuf| p.to_str().unwrap().to_string();
+    let cases: Vec<(Vec<String>, &[&str])> = vec![
+        // A step the loop would not take.
+        (
+            vec!["--dt".into(), "0.5".into()],
+            &["dt_s", "0.5", "output_interval_s"],
+        ),
+        (vec!["--dt".into(), "0.003".into()], &["dt_s", "0.003"]),
+        (
+            vec!["--t-final".into(), "1.0005".into()],
+            &["t_final_s", "1.0005"],
+        ),
+        // Arrays of the wrong length, from a file and from --set alike.
+        (
+            vec!["--config".into(), s(&extra)],
+            &["initial.x_m", "expected an array of 2 elements, found 4"],
+        ),
+        (
+            vec!["--config".into(), s(&masses)],
+            &[
+                "robot.arm.link_masses_kg",
+                "expected an array of 2 elements, found 3",
+            ],
+        ),
+        (
+            vec!["--config".into(), s(&short)],
+            &["initial.x_m", "expected an array of 2 elements, found 1"],
+        ),
+        (
+            vec!["--set".into(), "initial.x_m=[1.1, 0.6, 99]".into()],
+            &["initial.x_m", "expected an array of 2 elements, found 3"],
+        ),
+        (
+            vec!["--set".into(), "robot.arm.link_masses_kg=[3.0]".into()],
+            &["link_masses_kg", "expected an array of 2 elements, found 1"],
+        ),
+        // Names that are not file stems, and one name twice.
+        (
+            vec!["--config".into(), s(&escaped)],
+            &["name", "../../escaped"],
+        ),
+        (vec!["--config".into(), s(&empty)], &["name", "empty"]),
+        (
+            vec!["--config".into(), s(&other), "--config".into(), s(&other)],
+            &["two scenarios are named `paper-fixed`"],
+        ),
+    ];
+    for (i, (extra_args, needles)) in cases.into_iter().enumerate() {
+        let out = base.join(format!("out-{i}"));
+        let (ok, _, err) = run(xtask()
+            .arg("reproduce")
+            .arg("--out")
+            .arg(&out)
+            .args(&extra_args)
+            .arg("--no-plots"));
+        assert!(!ok, "{extra_args:?}: accepted");
+        for n in needles {
+            assert!(
+                err.contains(n),
+                "{extra_args:?}: {err:?} does not name {n:?}"
+            );
+        }
+        assert!(
+            listing(&out).is_empty(),
+            "{extra_args:?} wrote {:?}",
+            listing(&out)
+        );
+    }
+    // Nothing escaped the output directories.
+    let parent = base.parent().unwrap();
+    assert!(!parent.join("escaped.csv").exists());
+    assert!(!base.join("escaped.csv").exists());
+}
+
+#[test]
+fn a_path_that_cannot_be_written_is_found_before_the_work() {
+    let out = scratch("blocked");
+    fs::create_dir_all(out.join("fig3c_path.png")).unwrap();
+    let start = Instant::now();
+    let (ok, _, err) = run(xtask().arg("reproduce").arg("--out").arg(&out));
+    assert!(!ok);
+    assert!(
+        err.contains("fig3c_path.png") && err.contains("not a regular file"),
+        "{err}"
+    );
+    assert_eq!(listing(&out), [".manifest.json.lock", "fig3c_path.png"]);
+    // Refused before the runs, not after them (a run takes seconds in this build).
+    assert!(start.elapsed() < Duration::from_secs(20));
+}
+
+#[test]
+fn the_step_asked_for_is_the_step_used_and_recorded() {
+    let out = scratch("honoured");
+    let (ok, stdout, err) = run(xtask()
+        .args([
+            "reproduce",
+            "--t-final",
+            "1",
+            "--dt",
+            "0.002",
+            "--no-plots",
+            "--no-accuracy-check",
+            "--out",
+        ])
+        .arg(&out));
+    assert!(ok, "{err}");
+    // The settle time that had to follow --t-final is said and recorded.
+    assert!(
+        stdout.contains("time.settle_time_s lowered to 0.5 s"),
+        "{stdout}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for (run, cfg) in summary["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(summary["scenarios"].as_array().unwrap())
+    {
+        assert_eq!(run["steps"], 500, "{run}");
+        assert_eq!(cfg["simulation"]["integrator"]["dt_s"], 0.002);
+        assert_eq!(cfg["time"]["t_final_s"], 1.0);
+        assert_eq!(cfg["time"]["settle_time_s"], 0.5);
+    }
+    assert_eq!(summary["overrides"]["dt_s"], 0.002);
+    assert_eq!(summary["overrides"]["paper-fixed: time.settle_time_s"], 0.5);
+    let m = verify(&out, "manifest.json").unwrap();
+    let names: Vec<&str> = m.files.iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["paper-adaptive.csv", "paper-fixed.csv", "summary.json"]
+    );
+    // `cargo xtask verify` agrees, and finds a file changed after the run.
+    let (ok, stdout, err) = run(xtask().arg("verify").arg(&out));
+    assert!(ok && stdout.contains("3 files"), "{stdout} {err}");
+    fs::write(out.join("paper-fixed.csv"), "t [s]\n0\n").unwrap();
+    let (ok, _, err) = run(xtask().arg("verify").arg(&out));
+    assert!(
+        !ok && err.contains("paper-fixed.csv") && err.contains("size"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_second_run_into_a_directory_in_use_is_refused() {
+    let out = scratch("in-use");
+    // Another run holds the directory (here: this process, as a running reproduce would).
+    let held = RunOutputs::begin(&out, "manifest.json", &[]).unwrap();
+    let (ok, _, err) = run(xtask()
+        .args(["reproduce", "--t-final", "1", "--no-plots", "--out"])
+        .arg(&out));
+    assert!(!ok);
+    assert!(
+        err.contains("another run is writing these outputs"),
+        "{err}"
+    );
+    assert!(err.contains(".manifest.json.lock"), "{err}");
+    assert_eq!(listing(&out), [".manifest.json.lock"]);
+    // A sweep into the same file is refused the same way.
+    let csv = out.join("sweep.csv");
+    let (_single, _) = RunOutputs::single(&csv).unwrap();
+    let (ok, _, err) = run(xtask()
+        .args(["sweep", "--n", "2", "--t-final", "1", "--out"])
+        .arg(&csv));
+    assert!(!ok);
+    assert!(err.contains("another run"), "{err}");
+    assert!(!csv.exists());
+    drop(held);
+    let (ok, _, err) = run(xtask()
+        .args([
+            "reproduce",
+            "--t-final",
+            "1",
+            "--no-plots",
+            "--no-accuracy-check",
+            "--out",
+        ])
+        .arg(&out));
+    assert!(ok, "{err}");
+    verify(&out, "manifest.json").unwrap();
+}
+
+#[test]
+fn an_interrupted_run_leaves_no_truncated_file_under_a_final_name() {
+    let out = scratch("killed");
+    // A long trace (100 001 rows per run), so that the kill lands while a file is being written.
+    let mut child = xtask()
+        .args([
+            "reproduce",
+            "--t-final",
+            "100",
+            "--set",
+            "time.output_interval_s=0.001",
+            "--no-plots",
+            "--no-accuracy-check",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    let temporary = loop {
+        if let Some(t) = listing(&out)
+            .into_iter()
+            .find(|n| n.starts_with(".paper-fixed.csv.tmp-"))
+        {
+            break t;
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the run ended ({status}) before it could be interrupted mid-write");
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "no trace was ever written"
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    };
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let left = listing(&out);
+    assert!(left.contains(&temporary), "{left:?}");
+    // No final name of a file that was not finished, and no manifest: the directory says the
+    // run did not finish.
+    for name in [
+        "paper-fixed.csv",
+        "paper-adaptive.csv",
+        "summary.json",
+        "manifest.json",
+    ] {
+        assert!(
+            !left.iter().any(|n| n == name),
+            "{name} left by a killed run: {left:?}"
+        );
+    }
+    assert!(matches!(
+        verify(&out, "manifest.json"),
+        Err(OutputError::NoManifest { .. })
+    ));
+    // The lock went with the process: the next run goes ahead, and cleans the temporary up.
+    let (ok, _, err) = run(xtask()
+        .args([
+            "reproduce",
+            "--t-final",
+            "1",
+            "--no-plots",
+            "--no-accuracy-check",
+            "--out",
+        ])
+        .arg(&out));
+    assert!(ok, "{err}");
+    let left = listing(&out);
+    assert!(!left.contains(&temporary), "{left:?}");
+    let m = verify(&out, "manifest.json").unwrap();
+    let rows = fs::read_to_string(out.join("paper-fixed.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 102, "header + 101 rows of a 1 s run at 0.01 s");
+    assert_eq!(m.files.len(), 3);
+}
+
+#[test]
+fn the_tables_and_the_sweep_are_written_whole_with_a_manifest() {
+    let out = scratch("sweep");
+    let csv = out.join("sweep.csv");
+    let (ok, _, err) = run(xtask()
+        .args(["sweep", "--n", "3", "--t-final", "1", "--out"])
+        .arg(&csv));
+    assert!(ok, "{err}");
+    let m = verify(&out, "sweep.manifest.json").unwrap();
+    assert_eq!(m.files[0].name, "sweep.csv");
+    assert_eq!(fs::read_to_string(&csv).unwrap().lines().count(), 4);
+    assert_eq!(
+        listing(&out),
+        [
+            ".sweep.manifest.json.lock",
+            "sweep.csv",
+            "sweep.manifest.json"
+        ]
+    );
+}
