@@ -29,7 +29,7 @@ fn first_difference(a: &str, b: &str) -> Option<(usize, String, String)> {
 }
 
 fn split_run(s: &Scenario, pauses: &[f64]) -> ScenarioRun {
-    let mut progress = s.run_until(pauses[0]);
+    let mut progress = s.run_until(pauses[0]).unwrap();
     for k in 1..=pauses.len() {
         match progress {
             Progress::Paused(ck) => {
@@ -101,7 +101,7 @@ fn sampled_with_noise_resumes_bit_for_bit() {
 #[test]
 fn a_checkpoint_from_another_scenario_is_refused() {
     let s = Scenario::new(short()).unwrap();
-    let Progress::Paused(ck) = s.run_until(1.0) else {
+    let Progress::Paused(ck) = s.run_until(1.0).unwrap() else {
         panic!("expected a pause")
     };
     let mut other = short();
@@ -109,4 +109,18 @@ fn a_checkpoint_from_another_scenario_is_refused() {
     let o = Scenario::new(other).unwrap();
     let e = o.resume(ck, None).unwrap_err().to_string();
     assert!(e.contains("checkpoint.scenario"), "{e}");
+}
+
+#[test]
+fn a_pause_time_that_is_not_a_number_is_refused() {
+    let s = Scenario::new(paper_adaptive_config()).unwrap();
+    for t in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let e = s.run_until(t).unwrap_err().to_string();
+        assert!(e.contains("t_pause_s"), "{t}: {e}");
+    }
+    let Progress::Paused(ck) = s.run_until(1.0).unwrap() else {
+        panic!("paused")
+    };
+    let e = s.resume(ck, Some(f64::NAN)).unwrap_err().to_string();
+    assert!(e.contains("t_pause_s"), "{e}");
 }

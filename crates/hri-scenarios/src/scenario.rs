@@ -262,6 +262,17 @@ pub fn check_name(name: &str) -> Result<(), ScenarioError> {
     Ok(())
 }
 
+/// A pause time must be a finite number (a NaN would pause at the start).
+fn check_pause(t_pause_s: Option<f64>) -> Result<(), ScenarioError> {
+    match t_pause_s {
+        Some(t) if !t.is_finite() => Err(invalid(
+            "t_pause_s",
+            format!("must be a finite time, got {t}"),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Whether `span` is a whole number (at least one) of `step`s, to a millionth of a step: the
 /// grids the loops run on (RK4 steps per output interval or per controller period, periods per
 /// run) are honoured exactly only then.
@@ -738,18 +749,21 @@ impl Scenario {
     /// Run from the start and pause at the first output time (continuous loop) or controller
     /// tick (sampled loop) at or after `t_pause_s`, returning a [`Checkpoint`] that
     /// [`Self::resume`] continues bit for bit. A run that ends (or faults) first is returned as
-    /// finished.
-    pub fn run_until(&self, t_pause_s: f64) -> Progress {
-        self.drive(None, Some(t_pause_s))
+    /// finished. A pause time that is not a number (NaN, an infinity) is refused.
+    pub fn run_until(&self, t_pause_s: f64) -> Result<Progress, ScenarioError> {
+        check_pause(Some(t_pause_s))?;
+        Ok(self.drive(None, Some(t_pause_s)))
     }
 
-    /// Continue a paused run, to the end or to the next pause. Fails if the checkpoint belongs to
-    /// another scenario or loop kind.
+    /// Continue a paused run, to the end or to the next pause (as [`Self::run_until`]). Fails if
+    /// the checkpoint belongs to another scenario or loop kind, or the pause time is not a
+    /// number.
     pub fn resume(
         &self,
         ck: Checkpoint,
         t_pause_s: Option<f64>,
     ) -> Result<Progress, ScenarioError> {
+        check_pause(t_pause_s)?;
         if ck.scenario != self.config.name {
             return Err(invalid(
                 "checkpoint.scenario",
