@@ -262,6 +262,48 @@ fn a_second_run_into_a_directory_in_use_is_refused() {
 }
 
 #[test]
+fn of_two_concurrent_runs_into_one_directory_the_second_is_refused() {
+    let out = scratch("concurrent");
+    // A run of about a second in this build, long enough for the second to start inside it.
+    let long = [
+        "reproduce",
+        "--t-final",
+        "100",
+        "--no-plots",
+        "--no-accuracy-check",
+        "--out",
+    ];
+    let mut first = xtask()
+        .args(long)
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !out.join(".manifest.json.lock").exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the first run never started"
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let (second_ok, _, err) = run(xtask().args(long).arg(&out));
+    assert!(
+        first.try_wait().unwrap().is_none(),
+        "the first run ended before the second did: nothing was concurrent (make it longer)"
+    );
+    assert!(!second_ok, "two runs went ahead in one directory");
+    assert!(
+        err.contains("another run is writing these outputs"),
+        "{err}"
+    );
+    assert!(first.wait().unwrap().success(), "the first run failed");
+    let m = verify(&out, "manifest.json").unwrap();
+    assert_eq!(m.files.len(), 3);
+}
+
+#[test]
 fn an_interrupted_run_leaves_no_truncated_file_under_a_final_name() {
     let out = scratch("killed");
     // A long trace (100 001 rows per run), so that the kill lands while a file is being written.

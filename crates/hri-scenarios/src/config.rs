@@ -229,92 +229,39 @@ pub struct DisturbanceConfig {
 }
 
 impl ScenarioConfig {
-    /// Parse a TOML scenario. Errors name the key (and line) for wrong types, missing or unknown
-    /// fields, and the key with the expected and found lengths for an array of the wrong size
+    /// Parse a TOML scenario. Errors name the key for wrong types, missing or unknown fields,
+    /// and the key with the expected and found lengths for an array of the wrong size
     /// ([`crate::ScenarioError::Shape`]); value checks happen when the scenario is built.
     pub fn from_toml(text: &str) -> Result<Self, crate::ScenarioError> {
-        let parse = |e: toml::de::Error| crate::ScenarioError::Parse(e.to_string());
+        let parse =
+            |e: toml::de::Error| crate::ScenarioError::Parse(e.to_string().trim_end().into());
         let given: toml::Table = toml::from_str(text).map_err(parse)?;
-        Self::read_checked(&given, toml::from_str(text)).map_err(|e| match e {
+        Self::from_table(given).map_err(|e| match e {
             ReadError::Shape(e) => e,
             ReadError::Toml(e) => parse(e),
         })
     }
 
-    /// The one check of array lengths behind every way into a configuration (a file,
-    /// [`Self::with_value`]): `parsed` is what the TOML reader made of `given`. The reader refuses
-    /// too few elements and, inside a tagged table (`kind = ...`), too many, without naming the
-    /// field; elsewhere it drops extra elements silently. So a parse that succeeded is compared,
-    /// array by array, with the configuration it gave, and a parse that failed is checked for
-    /// the one array whose length, changed, would have made it succeed. Either way the error
-    /// names the array's path, the length it holds and the length given.
-    pub(crate) fn read_checked(
-        given: &toml::Table,
-        parsed: Result<Self, toml::de::Error>,
-    ) -> Result<Self, ReadError> {
-        match parsed {
-            Ok(config) => {
-                let held = toml::Value::try_from(&config)
-                    .ok()
-                    .and_then(|v| v.as_table().cloned())
-                    .unwrap_or_default();
-                compare_shapes(&mut String::new(), given, &held).map_err(ReadError::Shape)?;
-                Ok(config)
-            }
-            Err(e) => Err(locate_shape_error(given)
-                .map(ReadError::Shape)
-                .unwrap_or(ReadError::Toml(e))),
-        }
+    /// The one reader behind every way into a configuration (a file, [`Self::with_value`]), so
+    /// that both accept and refuse the same values with the same words. It reads the table
+    /// strictly (an array must have exactly the length of its field: TOML's reader of text would
+    /// drop extra elements silently); when it refuses, the array whose length alone is wrong,
+    /// if there is one, is named with its expected and found lengths.
+    pub(crate) fn from_table(given: toml::Table) -> Result<Self, ReadError> {
+        // Kept for the error path only: reading consumes the table.
+        let copy = given.clone();
+        toml::Value::Table(given)
+            .try_into::<Self>()
+            .map_err(|e| locate_shape_error(&copy).map_or(ReadError::Toml(e), ReadError::Shape))
     }
 }
 
-/// Why [`ScenarioConfig::read_checked`] refused a configuration.
+/// Why [`ScenarioConfig::from_table`] refused a configuration.
 pub(crate) enum ReadError {
     /// An array of the wrong length ([`crate::ScenarioError::Shape`]).
     Shape(crate::ScenarioError),
     /// Anything else the TOML reader refused.
     Toml(toml::de::Error),
-}
-
-/// Walk the given and the held tables side by side; the first array whose lengths differ is the
-/// error, named by its dotted path.
-fn compare_shapes(
-    path: &mut String,
-    given: &toml::Table,
-    held: &toml::Table,
-) -> Result<(), crate::ScenarioError> {
-    for (key, g) in given {
-        let Some(h) = held.get(key) else { continue };
-        let len = path.len();
-        if !path.is_empty() {
-            path.push('.');
-        }
-        path.push_str(key);
-        compare_values(path, g, h)?;
-        path.truncate(len);
-    }
-    Ok(())
-}
-
-fn compare_values(
-    path: &mut String,
-    given: &toml::Value,
-    held: &toml::Value,
-) -> Result<(), crate::ScenarioError> {
-    match (given, held) {
-        (toml::Value::Table(g), toml::Value::Table(h)) => compare_shapes(path, g, h),
-        (toml::Value::Array(g), toml::Value::Array(h)) => {
-            if g.len() != h.len() {
-                return Err(crate::ScenarioError::Shape {
-                    field: path.clone(),
-                    expected: h.len(),
-                    found: g.len(),
-                });
-            }
-            Ok(())
-        }
-        _ => Ok(()),
-    }
 }
 
 /// Every array of `table` (outside arrays), by dotted path.

@@ -125,8 +125,7 @@ impl ScenarioConfig {
         let toml::Value::Table(given) = root else {
             return Err(rejected("the configuration is not a table".into()));
         };
-        let text = toml::to_string(&given).map_err(|e| rejected(format!("writing: {e}")))?;
-        match ScenarioConfig::read_checked(&given, toml::from_str(&text)) {
+        match ScenarioConfig::from_table(given) {
             Ok(config) => Ok(config),
             Err(ReadError::Shape(crate::ScenarioError::Shape {
                 field,
@@ -139,7 +138,7 @@ impl ScenarioConfig {
                 found,
             }),
             Err(ReadError::Shape(e)) => Err(rejected(e.to_string())),
-            Err(ReadError::Toml(e)) => Err(rejected(e.message().to_string())),
+            Err(ReadError::Toml(e)) => Err(rejected(e.message().trim_end().to_string())),
         }
     }
 }
