@@ -26,10 +26,23 @@ fn adaptive_impedance_lowers_the_interaction_cost() {
         a.metrics.cost_c_n2s,
         f.metrics.cost_c_n2s
     );
-    // Theorem 2: the barrier is never reached (margin over every accepted step).
+    // Theorem 2: the barrier is never reached (‖e1‖ < κ_e at every accepted step), and the
+    // smallest margin κ_e − ‖e1‖ is the one at the largest error.
+    let kappa = paper_adaptive_config().inner.kappa_e_m;
+    assert_eq!(kappa, paper_fixed_config().inner.kappa_e_m);
     for r in [&f, &a] {
         assert!(r.metrics.min_barrier_margin_m > 0.0);
-        assert!(r.metrics.max_e1_m < r.metrics.max_e1_m + r.metrics.min_barrier_margin_m);
+        assert!(
+            r.metrics.max_e1_m < kappa,
+            "max ‖e1‖ = {}",
+            r.metrics.max_e1_m
+        );
+        assert!(
+            (kappa - r.metrics.max_e1_m - r.metrics.min_barrier_margin_m).abs() < 1e-12,
+            "margin {} against κ_e − max ‖e1‖ = {}",
+            r.metrics.min_barrier_margin_m,
+            kappa - r.metrics.max_e1_m
+        );
         // B_r stays positive: the reference model stays Hurwitz.
         assert!(r.metrics.min_b_r.iter().all(|&b| b > 0.0));
     }
