@@ -90,5 +90,42 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+/// The recurrence's two-lane exponential against `wide`'s and libm's, over 256 pairs of the
+/// arguments the networks see (`−d²/ρ²` and the first ratio's exponent, in [−30, 0]).
+fn exp_two_lanes(c: &mut Criterion) {
+    let args: Vec<[f64; 2]> = (0..256)
+        .map(|i| {
+            let u = i as f64 / 255.0;
+            [-30.0 * u, -0.5 - 7.0 * u * u]
+        })
+        .collect();
+    let mut g = c.benchmark_group("exp_two_lanes");
+    g.bench_function("hri_rbf_exp_pair", |b| {
+        b.iter(|| {
+            args.iter()
+                .map(|&x| hri_rbf::exp_pair(black_box(x))[0])
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("wide_f64x2_exp", |b| {
+        b.iter(|| {
+            args.iter()
+                .map(|&x| wide::f64x2::from(black_box(x)).exp().to_array()[0])
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("libm_exp_twice", |b| {
+        b.iter(|| {
+            args.iter()
+                .map(|&x| {
+                    let x = black_box(x);
+                    x[0].exp() + x[1].exp()
+                })
+                .sum::<f64>()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, exp_two_lanes);
 criterion_main!(benches);

@@ -3,6 +3,14 @@
 //! two libm calls they cost ~130 instructions with the register spills around the calls; this
 //! inlined form is ~45 for both.
 //!
+//! Why not `wide::f64x2::exp` (the same reduction and polynomial): that one selects its way
+//! through overflow, underflow and NaN on every call and rounds `x/ln 2` with a software
+//! `round_ties_even` on baseline x86-64, ~75 instructions more per call. With it in place of this
+//! function, `Cascade::step` (four calls) takes ~21 % longer, the closed-loop RHS ~8 % and the
+//! paper's adaptive study ~7 % (`min_timing` minima of alternated builds). The benchmark
+//! `exp_two_lanes` in `benches/rbf.rs` compares the functions directly (this one ~1.7× faster
+//! than `wide`'s per pair, ~1.3× faster than two libm calls).
+//!
 //! Method (Cody-Waite reduction, as in fdlibm's `e_exp.c`): `x = k ln 2 + r` with `k` the
 //! integer nearest `x / ln 2` and `|r| ≤ ln 2 / 2`, `ln 2` split into a 32-bit head (so `k ln2_hi`
 //! is exact) and a tail; `eʳ` by its Taylor polynomial of degree 13 (truncation below 5e-18
@@ -29,7 +37,7 @@ pub(crate) fn exp2x(x: f64x2) -> f64x2 {
     // `!(|x| ≤ LIMIT)` also catches NaN.
     if !x.abs().simd_le(f64x2::splat(LIMIT)).all() {
         let [a, b] = x.to_array();
-        return f64x2::new([a.exp(), b.exp()]);
+        return f64x2::from([a.exp(), b.exp()]);
     }
     let shift = f64x2::splat(SHIFT);
     let t = x * f64x2::splat(std::f64::consts::LOG2_E) + shift;
@@ -76,7 +84,7 @@ mod tests {
         for i in 0..=n {
             let x = -LIMIT + 2.0 * LIMIT * i as f64 / n as f64;
             for x in [x, x * 1e-3, x * 1e-9] {
-                let y = exp2x(f64x2::new([x, -x])).to_array();
+                let y = exp2x(f64x2::from([x, -x])).to_array();
                 for (v, xv) in y.into_iter().zip([x, -x]) {
                     let d = ulps(v, xv.exp());
                     exact += usize::from(d == 0);
@@ -111,12 +119,12 @@ mod tests {
             f64::MIN_POSITIVE,
             1e-300,
         ] {
-            let [a, b] = exp2x(f64x2::new([x, 0.5])).to_array();
+            let [a, b] = exp2x(f64x2::from([x, 0.5])).to_array();
             assert!(ulps(a, x.exp()) <= 1, "exp({x}) = {a}, libm {}", x.exp());
             assert!(ulps(b, 0.5f64.exp()) <= 1);
         }
         assert_eq!(exp2x(f64x2::splat(0.0)).to_array(), [1.0, 1.0]);
-        let [n, one] = exp2x(f64x2::new([f64::NAN, 0.0])).to_array();
+        let [n, one] = exp2x(f64x2::from([f64::NAN, 0.0])).to_array();
         assert!(n.is_nan());
         assert_eq!(one, 1.0);
     }

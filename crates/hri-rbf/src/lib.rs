@@ -12,9 +12,10 @@
 //!
 //! Evaluation writes into caller-provided buffers and never allocates
 //! ([`RbfNetwork::activations_into`]); [`RbfNetwork::activations`] is the allocating
-//! convenience written on top of it. [`fit_least_squares`] computes, offline, weights `W*` that
-//! approximate a sampled target function and the sup residual `ε̄` on the samples — a computable
-//! stand-in for the ideal weights of (8) (which minimise the sup error, not the squared error).
+//! convenience written on top of it. `fit_least_squares` (cargo feature `fit`, on by default;
+//! it brings in faer) computes, offline, weights `W*` that approximate a sampled target function
+//! and the sup residual `ε̄` on the samples — a computable stand-in for the ideal weights of (8)
+//! (which minimise the sup error, not the squared error).
 //!
 //! # Example
 //!
@@ -33,14 +34,24 @@
 //! # Ok::<(), hri_rbf::RbfError>(())
 //! ```
 
+#[cfg(feature = "fit")]
 mod fit;
 
+#[cfg(feature = "fit")]
 pub use fit::{LeastSquaresFit, fit_least_squares};
 
 use serde::{Deserialize, Serialize};
 use wide::f64x2;
 
 mod exp2;
+
+/// `[e^{x₀}, e^{x₁}]`, both in one pass of two SSE2 lanes, within 1 ulp of libm's `exp`: the two
+/// exponentials that start each axis of the even-diagonal recurrence. Public for benchmarks and
+/// for callers who need two exponentials at a time; beyond the paper.
+#[inline]
+pub fn exp_pair(x: [f64; 2]) -> [f64; 2] {
+    exp2::exp2x(f64x2::from(x)).to_array()
+}
 
 /// Errors of this crate. `Copy`, so a real-time caller can return them.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -474,10 +485,10 @@ impl RbfNetwork {
         {
             let mut d2 = f64x2::ZERO;
             for (&zk, mc) in z.iter().zip(pc.chunks_exact(2)) {
-                let d = f64x2::splat(zk) - f64x2::new([mc[0], mc[1]]);
+                let d = f64x2::splat(zk) - f64x2::from([mc[0], mc[1]]);
                 d2 += d * d;
             }
-            let e = exp2::exp2x(-d2 * f64x2::new([wc[0], wc[1]]));
+            let e = exp2::exp2x(-d2 * f64x2::from([wc[0], wc[1]]));
             hc.copy_from_slice(e.as_array());
         }
         if let ([hl], [iw]) = (hs.into_remainder(), ws.remainder()) {
@@ -546,7 +557,7 @@ impl RbfNetwork {
         let qd = q * d.step;
         let e_right = -d.step * (lin + qd) * d.inv_w2;
         // The peak's activation and the first right ratio, both exponentials at once.
-        let [hp, r_right] = exp2::exp2x(f64x2::new([-d2 * d.inv_w2, e_right])).to_array();
+        let [hp, r_right] = exp2::exp2x(f64x2::from([-d2 * d.inv_w2, e_right])).to_array();
         let r_left = if e_right.abs() < d.div_limit {
             d.g / r_right
         } else {
@@ -851,9 +862,9 @@ fn walk<const DOT: bool, const REV: bool>(
     // scalar arithmetic (separate multiply and add, no FMA): bit-identical results.
     let lanes = |x: f64, y: f64| {
         if REV {
-            f64x2::new([y, x])
+            f64x2::from([y, x])
         } else {
-            f64x2::new([x, y])
+            f64x2::from([x, y])
         }
     };
     let v = lanes(a, b);
@@ -861,7 +872,7 @@ fn walk<const DOT: bool, const REV: bool>(
         v,
         p: lanes(pa, pb),
         acc: if DOT {
-            f64x2::new([w_first[0], w_first[1]]) * v
+            f64x2::from([w_first[0], w_first[1]]) * v
         } else {
             f64x2::ZERO
         },
@@ -901,7 +912,7 @@ impl Chains {
             for (c, wc) in pairs.zip(weights) {
                 self.v *= self.p;
                 c.copy_from_slice(self.v.as_array());
-                self.acc += f64x2::new([wc[0], wc[1]]) * self.v;
+                self.acc += f64x2::from([wc[0], wc[1]]) * self.v;
                 self.p *= self.g4;
             }
         } else {

@@ -94,21 +94,25 @@ pub const PAPER_FIXED_TOML: &str = include_str!("../scenarios/paper-fixed.toml")
 
 /// The paper's adaptive case as a configuration.
 pub fn paper_adaptive_config() -> ScenarioConfig {
+    // The shipped file is parsed and validated by this crate's tests: cannot fail.
     ScenarioConfig::from_toml(PAPER_ADAPTIVE_TOML).expect("the shipped scenario parses")
 }
 
 /// The paper's fixed case as a configuration.
 pub fn paper_fixed_config() -> ScenarioConfig {
+    // The shipped file is parsed and validated by this crate's tests: cannot fail.
     ScenarioConfig::from_toml(PAPER_FIXED_TOML).expect("the shipped scenario parses")
 }
 
 /// The paper's adaptive case, validated.
 pub fn paper_adaptive() -> Scenario {
+    // As above: cannot fail.
     Scenario::new(paper_adaptive_config()).expect("the shipped scenario is valid")
 }
 
 /// The paper's fixed case, validated.
 pub fn paper_fixed() -> Scenario {
+    // As above: cannot fail.
     Scenario::new(paper_fixed_config()).expect("the shipped scenario is valid")
 }
 

@@ -725,6 +725,8 @@ impl Scenario {
             IntegratorConfig::Rk4 { dt_s } => {
                 Integrator::Rk4(Rk4::new(dim, dt_s).expect("validated"))
             }
+            // `dopri()` is `Some` for this variant, and its tolerances were validated in `new`:
+            // cannot fail.
             ic @ IntegratorConfig::Dopri5 { .. } => Integrator::Dopri5(
                 Dopri5::new(dim, ic.dopri().expect("dopri5")).expect("validated"),
             ),
@@ -889,6 +891,7 @@ impl Scenario {
                     &mut trace,
                     Segment { from, to },
                 )
+                // The period and the output interval were checked to fit in `new`: cannot fail.
                 .expect("validated in Scenario::new");
                 let wall = wall0 + start.elapsed().as_secs_f64();
                 let samples = samples0 + report.samples;

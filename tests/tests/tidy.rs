@@ -1,0 +1,250 @@
+//! The project's invariants, checked by `cargo test`: the dependency rules of
+//! docs/architecture.md (read from `cargo metadata` and `cargo tree`), no `unwrap()`/`expect()`
+//! in library code without a comment saying why it cannot fail, and the paper's values written
+//! once in code and once in the scenario files, equal.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+fn cargo() -> Command {
+    let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    c.current_dir(root());
+    c
+}
+
+/// Every workspace package's workspace dependencies of the normal kind (no dev, no build),
+/// transitively.
+fn normal_closure() -> BTreeMap<String, BTreeSet<String>> {
+    let out = cargo()
+        .args(["metadata", "--format-version", "1", "--offline"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let members: BTreeSet<String> = v["workspace_members"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m.as_str().unwrap().to_string())
+        .collect();
+    let name_of: BTreeMap<String, String> = v["packages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (
+                p["id"].as_str().unwrap().to_string(),
+                p["name"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    // Direct normal dependencies, between any packages.
+    let mut direct: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for node in v["resolve"]["nodes"].as_array().unwrap() {
+        let id = node["id"].as_str().unwrap().to_string();
+        let deps = node["deps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|d| {
+                d["dep_kinds"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|k| k["kind"].is_null())
+            })
+            .map(|d| d["pkg"].as_str().unwrap().to_string())
+            .collect();
+        direct.insert(id, deps);
+    }
+    members
+        .iter()
+        .map(|m| {
+            let mut seen = BTreeSet::new();
+            let mut stack = direct[m].clone();
+            while let Some(d) = stack.pop() {
+                if seen.insert(d.clone()) {
+                    stack.extend(direct[&d].iter().cloned());
+                }
+            }
+            let names = seen.iter().map(|d| name_of[d].clone()).collect();
+            (name_of[m].clone(), names)
+        })
+        .collect()
+}
+
+#[test]
+fn the_dependency_rules_hold() {
+    let deps = normal_closure();
+    let forbid = |krate: &str, banned: &[&str], why: &str| {
+        let have = deps
+            .get(krate)
+            .unwrap_or_else(|| panic!("no package {krate}"));
+        for b in banned {
+            assert!(!have.contains(*b), "{krate} depends on {b}: {why}");
+        }
+    };
+    for c in [
+        "hri-rbf",
+        "hri-blf",
+        "hri-impedance",
+        "hri-cascade",
+        "hri-human",
+        "hri-sim",
+        "hri-output",
+    ] {
+        forbid(
+            c,
+            &["hri-manipulator"],
+            "the controllers and the tools do not know the robot",
+        );
+    }
+    forbid(
+        "hri-sim",
+        &[
+            "hri-rbf",
+            "hri-blf",
+            "hri-impedance",
+            "hri-cascade",
+            "hri-human",
+        ],
+        "the simulator knows nothing of robots or controllers",
+    );
+    forbid(
+        "hri-cascade",
+        &["hri-sim", "hri-scenarios", "hri-human", "hri-output"],
+        "the cascade is the controller alone",
+    );
+    let workspace: Vec<&String> = deps.keys().collect();
+    for c in ["hri-output", "hri-sim", "hri-rbf", "hri-manipulator"] {
+        let inside: Vec<&&String> = workspace
+            .iter()
+            .filter(|w| deps[c].contains(w.as_str()))
+            .collect();
+        assert!(
+            inside.is_empty(),
+            "{c} depends on {inside:?}: it stands alone"
+        );
+    }
+    // Rules that must hold under the crate's own features (`cargo metadata` unifies them over
+    // the workspace): a robot's control loop compiles no linear-algebra solver.
+    let out = cargo()
+        .args([
+            "tree",
+            "-p",
+            "hri-cascade",
+            "-e",
+            "normal",
+            "--prefix",
+            "none",
+            "--offline",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let tree = String::from_utf8_lossy(&out.stdout);
+    for banned in ["faer ", "toml ", "csv ", "rayon "] {
+        assert!(
+            !tree.lines().any(|l| l.starts_with(banned)),
+            "hri-cascade pulls in {banned}:\n{tree}"
+        );
+    }
+}
+
+/// The library sources (not tests, benches or examples) of every crate.
+fn library_sources() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rs")
+                && p.file_name().is_some_and(|n| n != "tests.rs")
+            {
+                out.push(p);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(root().join("crates")).unwrap() {
+        let src = e.unwrap().path().join("src");
+        if src.is_dir() {
+            walk(&src, &mut out);
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn library_code_unwraps_only_where_a_comment_says_it_cannot_fail() {
+    let mut bad = Vec::new();
+    let files = library_sources();
+    assert!(files.len() > 20, "found {} sources", files.len());
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let code = line.trim_start();
+            // A test module ends the library part of a file (the project keeps them last).
+            if code.starts_with("#[cfg(test)]") {
+                break;
+            }
+            if code.starts_with("//") || !(code.contains(".unwrap()") || code.contains(".expect("))
+            {
+                continue;
+            }
+            let said = lines[i.saturating_sub(3)..=i]
+                .iter()
+                .any(|l| l.contains("//") && l.to_lowercase().contains("cannot fail"));
+            if !said {
+                bad.push(format!("{}:{}: {}", f.display(), i + 1, code));
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "unwrap/expect without a `// ... cannot fail ...` comment:\n{}",
+        bad.join("\n")
+    );
+}
+
+#[test]
+fn the_paper_values_in_code_equal_the_scenario_files() {
+    use hri_scenarios::{HumanConfig, paper_adaptive_config, paper_fixed_config};
+    let (a, f) = (paper_adaptive_config(), paper_fixed_config());
+    assert_eq!(a.inner, hri_blf::InnerLoopConfig::paper());
+    assert_eq!(f.inner, hri_blf::InnerLoopConfig::paper());
+    assert_eq!(a.outer, hri_impedance::ImpedanceConfig::paper_adaptive());
+    assert_eq!(f.outer, hri_impedance::ImpedanceConfig::paper_fixed());
+    assert_eq!(a.robot.arm, hri_manipulator::TwoLinkConfig::paper());
+    assert_eq!(f.robot.arm, hri_manipulator::TwoLinkConfig::paper());
+    for c in [&a, &f] {
+        let HumanConfig::Paper { gains, .. } = c.human else {
+            panic!("{}: the paper's human", c.name)
+        };
+        assert_eq!(gains, hri_human::PaperGains::paper());
+    }
+    // The two cases differ in their outer loop only (and their names and descriptions).
+    let mut g = f.clone();
+    g.name = a.name.clone();
+    g.description = a.description.clone();
+    g.outer = a.outer.clone();
+    assert_eq!(g, a);
+}
