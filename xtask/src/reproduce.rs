@@ -4,8 +4,8 @@ use crate::plot::{self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Se
 use anyhow::{Context, Result, bail};
 use hri_output::RunOutputs;
 use hri_scenarios::{
-    IntegratorConfig, RunSummary, Scenario, ScenarioConfig, ScenarioRun, paper_adaptive_config,
-    paper_fixed_config, trace_file_name, trace_file_names, write_trace,
+    IntegratorConfig, RunSummary, Scenario, ScenarioConfig, ScenarioRun, channel as ch,
+    paper_adaptive_config, paper_fixed_config, trace_file_name, trace_file_names, write_trace,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -443,8 +443,11 @@ fn check(runs: &[ScenarioRun], ratio: Option<f64>, acc: &[AccuracyCheck]) -> Res
     Ok(ok)
 }
 
-fn col(r: &ScenarioRun, name: &str) -> Vec<f64> {
-    r.trace.column(name).unwrap_or_default()
+/// A channel of a run's trace; a channel the trace does not hold is an error, not an empty line.
+fn col(r: &ScenarioRun, name: &str) -> Result<Vec<f64>> {
+    r.trace
+        .column(name)
+        .with_context(|| format!("run `{}` has no trace channel `{name}`", r.name))
 }
 
 fn pts(t: &[f64], v: &[f64]) -> Vec<(f64, f64)> {
@@ -466,53 +469,55 @@ fn time_panel(
     title: String,
     y_label: &'static str,
     lines: &[(&'static str, plotters::style::RGBColor, &str)],
-) -> Panel<'static> {
-    let t = col(r, "t");
-    Panel {
+) -> Result<Panel<'static>> {
+    let t = col(r, ch::T)?;
+    Ok(Panel {
         title,
         x_label: "time (s)",
         y_label,
         series: lines
             .iter()
-            .map(|&(label, color, ch)| series(label, color, pts(&t, &col(r, ch))))
-            .collect(),
+            .map(|&(label, color, name)| Ok(series(label, color, pts(&t, &col(r, name)?))))
+            .collect::<Result<_>>()?,
         equal_axes: false,
-    }
+    })
 }
 
-fn tracking_panels(r: &ScenarioRun, what: &str) -> Vec<Panel<'static>> {
-    let t = col(r, "t");
+fn tracking_panels(r: &ScenarioRun, what: &str) -> Result<Vec<Panel<'static>>> {
+    let t = col(r, ch::T)?;
     let (des, act, refn, unit, q) = if what == "pos" {
         (
-            ["x_d1", "x_d2"],
-            ["x1", "x2"],
-            ["x_m1", "x_m2"],
+            [ch::X_D1, ch::X_D2],
+            [ch::X1, ch::X2],
+            [ch::X_M1, ch::X_M2],
             "position (m)",
             "Position",
         )
     } else {
         (
-            ["x_d_dot1", "x_d_dot2"],
-            ["x_dot1", "x_dot2"],
-            ["x_m_dot1", "x_m_dot2"],
+            [ch::X_D_DOT1, ch::X_D_DOT2],
+            [ch::X_DOT1, ch::X_DOT2],
+            [ch::X_M_DOT1, ch::X_M_DOT2],
             "velocity (m/s)",
             "Velocity",
         )
     };
     (0..2)
-        .map(|k| Panel {
-            title: format!("{q}, axis {} ({})", k + 1, r.name),
-            x_label: "time (s)",
-            y_label: unit,
-            series: vec![
-                series("desired x_d", BLACK_, pts(&t, &col(r, des[k]))),
-                series("actual x", RED_, pts(&t, &col(r, act[k]))),
-                Series {
-                    dashed: true,
-                    ..series("reference x_m", BLUE_, pts(&t, &col(r, refn[k])))
-                },
-            ],
-            equal_axes: false,
+        .map(|k| {
+            Ok(Panel {
+                title: format!("{q}, axis {} ({})", k + 1, r.name),
+                x_label: "time (s)",
+                y_label: unit,
+                series: vec![
+                    series("desired x_d", BLACK_, pts(&t, &col(r, des[k])?)),
+                    series("actual x", RED_, pts(&t, &col(r, act[k])?)),
+                    Series {
+                        dashed: true,
+                        ..series("reference x_m", BLUE_, pts(&t, &col(r, refn[k])?))
+                    },
+                ],
+                equal_axes: false,
+            })
         })
         .collect()
 }
@@ -579,13 +584,13 @@ fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
 }
 
 /// The panels of one figure.
-fn panels(figure: Figure, runs: &[ScenarioRun]) -> Vec<Panel<'static>> {
-    match figure {
-        Figure::Positions(i) => tracking_panels(&runs[i], "pos"),
-        Figure::Velocities(i) => tracking_panels(&runs[i], "vel"),
+fn panels(figure: Figure, runs: &[ScenarioRun]) -> Result<Vec<Panel<'static>>> {
+    Ok(match figure {
+        Figure::Positions(i) => tracking_panels(&runs[i], "pos")?,
+        Figure::Velocities(i) => tracking_panels(&runs[i], "vel")?,
         Figure::FixedTracking(i) => {
-            let mut p = tracking_panels(&runs[i], "pos");
-            p.extend(tracking_panels(&runs[i], "vel"));
+            let mut p = tracking_panels(&runs[i], "pos")?;
+            p.extend(tracking_panels(&runs[i], "vel")?);
             p
         }
         Figure::Path(i) => {
@@ -595,8 +600,12 @@ fn panels(figure: Figure, runs: &[ScenarioRun]) -> Vec<Panel<'static>> {
                 x_label: "x1 (m)",
                 y_label: "x2 (m)",
                 series: vec![
-                    series("desired x_d", RED_, pts(&col(r, "x_d1"), &col(r, "x_d2"))),
-                    series("actual x", BLUE_, pts(&col(r, "x1"), &col(r, "x2"))),
+                    series(
+                        "desired x_d",
+                        RED_,
+                        pts(&col(r, ch::X_D1)?, &col(r, ch::X_D2)?),
+                    ),
+                    series("actual x", BLUE_, pts(&col(r, ch::X1)?, &col(r, ch::X2)?)),
                 ],
                 equal_axes: true,
             }]
@@ -608,11 +617,11 @@ fn panels(figure: Figure, runs: &[ScenarioRun]) -> Vec<Panel<'static>> {
                 format!("Model-following error e1 = x_m − x ({})", r.name),
                 "e1 (m)",
                 &[
-                    ("e1, axis 1", BLUE_, "e1_1"),
-                    ("e1, axis 2", RED_, "e1_2"),
-                    ("‖e1‖", GREEN_, "e1_norm"),
+                    ("e1, axis 1", BLUE_, ch::E1_1),
+                    ("e1, axis 2", RED_, ch::E1_2),
+                    ("‖e1‖", GREEN_, ch::E1_NORM),
                 ],
-            )]
+            )?]
         }
         Figure::Impedance(i) => {
             let r = &runs[i];
@@ -622,19 +631,19 @@ fn panels(figure: Figure, runs: &[ScenarioRun]) -> Vec<Panel<'static>> {
                     format!("Damping B_r ({})", r.name),
                     "B_r (N·s/(m·kg))",
                     &[
-                        ("B_r, axis 1", BLUE_, "b_r1"),
-                        ("B_r, axis 2", RED_, "b_r2"),
+                        ("B_r, axis 1", BLUE_, ch::B_R1),
+                        ("B_r, axis 2", RED_, ch::B_R2),
                     ],
-                ),
+                )?,
                 time_panel(
                     r,
                     format!("Stiffness K_r = (B_r/2)² ({})", r.name),
                     "K_r (N/(m·kg))",
                     &[
-                        ("K_r, axis 1", BLUE_, "k_r1"),
-                        ("K_r, axis 2", RED_, "k_r2"),
+                        ("K_r, axis 1", BLUE_, ch::K_R1),
+                        ("K_r, axis 2", RED_, ch::K_R2),
                     ],
-                ),
+                )?,
             ]
         }
         Figure::Force(i) => {
@@ -644,18 +653,18 @@ fn panels(figure: Figure, runs: &[ScenarioRun]) -> Vec<Panel<'static>> {
                 format!("Human force f_H ({})", r.name),
                 "f_H (N)",
                 &[
-                    ("f_H, axis 1", BLUE_, "f_h1"),
-                    ("f_H, axis 2", RED_, "f_h2"),
+                    ("f_H, axis 1", BLUE_, ch::F_H1),
+                    ("f_H, axis 2", RED_, ch::F_H2),
                 ],
-            )]
+            )?]
         }
         Figure::Comparison { adaptive, fixed } => {
             let (a, f) = (&runs[adaptive], &runs[fixed]);
-            let (ta, tf) = (col(a, "t"), col(f, "t"));
+            let (ta, tf) = (col(a, ch::T)?, col(f, ch::T)?);
             (0..2)
                 .map(|k| {
-                    let name = ["f_h1", "f_h2"][k];
-                    Panel {
+                    let name = [ch::F_H1, ch::F_H2][k];
+                    Ok(Panel {
                         title: format!(
                             "Interaction force, axis {}: adaptive vs fixed impedance",
                             k + 1
@@ -663,31 +672,31 @@ fn panels(figure: Figure, runs: &[ScenarioRun]) -> Vec<Panel<'static>> {
                         x_label: "time (s)",
                         y_label: "f_H (N)",
                         series: vec![
-                            series("adaptive", BLUE_, pts(&ta, &col(a, name))),
-                            series("fixed", RED_, pts(&tf, &col(f, name))),
+                            series("adaptive", BLUE_, pts(&ta, &col(a, name)?)),
+                            series("fixed", RED_, pts(&tf, &col(f, name)?)),
                         ],
                         equal_axes: false,
-                    }
+                    })
                 })
-                .chain(std::iter::once(Panel {
+                .chain(std::iter::once(Ok(Panel {
                     title: "‖f_H‖: adaptive vs fixed impedance".into(),
                     x_label: "time (s)",
                     y_label: "‖f_H‖ (N)",
                     series: vec![
-                        series("adaptive", PURPLE_, pts(&ta, &col(a, "f_h_norm"))),
-                        series("fixed", ORANGE_, pts(&tf, &col(f, "f_h_norm"))),
+                        series("adaptive", PURPLE_, pts(&ta, &col(a, ch::F_H_NORM)?)),
+                        series("fixed", ORANGE_, pts(&tf, &col(f, ch::F_H_NORM)?)),
                     ],
                     equal_axes: false,
-                }))
-                .collect()
+                })))
+                .collect::<Result<_>>()?
         }
-    }
+    })
 }
 
 /// Draw every planned figure (in parallel) into the run's outputs.
 fn figures(plan: &[(String, Figure)], runs: &[ScenarioRun], outputs: &RunOutputs) -> Result<()> {
     plan.par_iter()
-        .map(|(stem, figure)| plot::figure(outputs, stem, &panels(*figure, runs)))
+        .map(|(stem, figure)| plot::figure(outputs, stem, &panels(*figure, runs)?))
         .collect::<Result<Vec<()>>>()?;
     Ok(())
 }

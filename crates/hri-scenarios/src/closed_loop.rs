@@ -32,39 +32,106 @@ pub enum LoopFault {
     },
 }
 
-/// The channels every scenario records, `(name, unit)`.
+/// The names of the channels every scenario records, as constants: a misspelt channel is a
+/// compile error, not an empty column.
+pub mod channel {
+    /// Time (s).
+    pub const T: &str = "t";
+    /// End-effector position `x`, axis 1 (m).
+    pub const X1: &str = "x1";
+    /// End-effector position `x`, axis 2 (m).
+    pub const X2: &str = "x2";
+    /// End-effector velocity `ẋ`, axis 1 (m/s).
+    pub const X_DOT1: &str = "x_dot1";
+    /// End-effector velocity `ẋ`, axis 2 (m/s).
+    pub const X_DOT2: &str = "x_dot2";
+    /// Desired position `x_d`, axis 1 (m).
+    pub const X_D1: &str = "x_d1";
+    /// Desired position `x_d`, axis 2 (m).
+    pub const X_D2: &str = "x_d2";
+    /// Desired velocity `ẋ_d`, axis 1 (m/s).
+    pub const X_D_DOT1: &str = "x_d_dot1";
+    /// Desired velocity `ẋ_d`, axis 2 (m/s).
+    pub const X_D_DOT2: &str = "x_d_dot2";
+    /// Reference-model position `x_m`, axis 1 (m).
+    pub const X_M1: &str = "x_m1";
+    /// Reference-model position `x_m`, axis 2 (m).
+    pub const X_M2: &str = "x_m2";
+    /// Reference-model velocity `ẋ_m`, axis 1 (m/s).
+    pub const X_M_DOT1: &str = "x_m_dot1";
+    /// Reference-model velocity `ẋ_m`, axis 2 (m/s).
+    pub const X_M_DOT2: &str = "x_m_dot2";
+    /// Model-following error `e1 = x_m − x`, axis 1 (m).
+    pub const E1_1: &str = "e1_1";
+    /// Model-following error `e1`, axis 2 (m).
+    pub const E1_2: &str = "e1_2";
+    /// `‖e1‖` (m).
+    pub const E1_NORM: &str = "e1_norm";
+    /// Velocity error `e2`, axis 1 (m).
+    pub const E2_1: &str = "e2_1";
+    /// Velocity error `e2`, axis 2 (m).
+    pub const E2_2: &str = "e2_2";
+    /// Human force `f_H`, axis 1 (N).
+    pub const F_H1: &str = "f_h1";
+    /// Human force `f_H`, axis 2 (N).
+    pub const F_H2: &str = "f_h2";
+    /// `‖f_H‖` (N).
+    pub const F_H_NORM: &str = "f_h_norm";
+    /// Command `τ`, axis 1 (N).
+    pub const TAU1: &str = "tau1";
+    /// Command `τ`, axis 2 (N).
+    pub const TAU2: &str = "tau2";
+    /// Damping `B_r`, axis 1 (N*s/(m*kg)).
+    pub const B_R1: &str = "b_r1";
+    /// Damping `B_r`, axis 2 (N*s/(m*kg)).
+    pub const B_R2: &str = "b_r2";
+    /// Stiffness `K_r`, axis 1 (N/(m*kg)).
+    pub const K_R1: &str = "k_r1";
+    /// Stiffness `K_r`, axis 2 (N/(m*kg)).
+    pub const K_R2: &str = "k_r2";
+    /// Barrier margin `κ_e − ‖e1‖` (m).
+    pub const BARRIER_MARGIN: &str = "barrier_margin";
+    /// The running cost `C = ∫‖f_H‖² dt` (N^2*s).
+    pub const COST_C: &str = "cost_c";
+    /// `‖Ŵ1‖` (1).
+    pub const W1_NORM: &str = "w1_norm";
+    /// `‖Ŵ2‖` (1).
+    pub const W2_NORM: &str = "w2_norm";
+}
+
+/// The channels every scenario records, `(name, unit)`, in the trace's column order.
 pub const CHANNELS: &[(&str, &str)] = &[
-    ("t", "s"),
-    ("x1", "m"),
-    ("x2", "m"),
-    ("x_dot1", "m/s"),
-    ("x_dot2", "m/s"),
-    ("x_d1", "m"),
-    ("x_d2", "m"),
-    ("x_d_dot1", "m/s"),
-    ("x_d_dot2", "m/s"),
-    ("x_m1", "m"),
-    ("x_m2", "m"),
-    ("x_m_dot1", "m/s"),
-    ("x_m_dot2", "m/s"),
-    ("e1_1", "m"),
-    ("e1_2", "m"),
-    ("e1_norm", "m"),
-    ("e2_1", "m"),
-    ("e2_2", "m"),
-    ("f_h1", "N"),
-    ("f_h2", "N"),
-    ("f_h_norm", "N"),
-    ("tau1", "N"),
-    ("tau2", "N"),
-    ("b_r1", "N*s/(m*kg)"),
-    ("b_r2", "N*s/(m*kg)"),
-    ("k_r1", "N/(m*kg)"),
-    ("k_r2", "N/(m*kg)"),
-    ("barrier_margin", "m"),
-    ("cost_c", "N^2*s"),
-    ("w1_norm", "1"),
-    ("w2_norm", "1"),
+    (channel::T, "s"),
+    (channel::X1, "m"),
+    (channel::X2, "m"),
+    (channel::X_DOT1, "m/s"),
+    (channel::X_DOT2, "m/s"),
+    (channel::X_D1, "m"),
+    (channel::X_D2, "m"),
+    (channel::X_D_DOT1, "m/s"),
+    (channel::X_D_DOT2, "m/s"),
+    (channel::X_M1, "m"),
+    (channel::X_M2, "m"),
+    (channel::X_M_DOT1, "m/s"),
+    (channel::X_M_DOT2, "m/s"),
+    (channel::E1_1, "m"),
+    (channel::E1_2, "m"),
+    (channel::E1_NORM, "m"),
+    (channel::E2_1, "m"),
+    (channel::E2_2, "m"),
+    (channel::F_H1, "N"),
+    (channel::F_H2, "N"),
+    (channel::F_H_NORM, "N"),
+    (channel::TAU1, "N"),
+    (channel::TAU2, "N"),
+    (channel::B_R1, "N*s/(m*kg)"),
+    (channel::B_R2, "N*s/(m*kg)"),
+    (channel::K_R1, "N/(m*kg)"),
+    (channel::K_R2, "N/(m*kg)"),
+    (channel::BARRIER_MARGIN, "m"),
+    (channel::COST_C, "N^2*s"),
+    (channel::W1_NORM, "1"),
+    (channel::W2_NORM, "1"),
 ];
 
 /// Everything observable at one instant (true plant values, and the controller's outputs).

@@ -36,7 +36,8 @@ pub mod sweep;
 mod trajectory;
 
 pub use closed_loop::{
-    CHANNELS, ContinuousLoop, Core, LoopFault, SampledLoop, Snapshot, StateLayout, inner_signals,
+    CHANNELS, ContinuousLoop, Core, LoopFault, SampledLoop, Snapshot, StateLayout, channel,
+    inner_signals,
 };
 pub use config::{
     DisturbanceConfig, HumanConfig, InitialConfig, IntegratorConfig, LoopConfig, RobotConfig,

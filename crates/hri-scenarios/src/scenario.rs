@@ -296,8 +296,8 @@ fn limb_mass(m: [f64; 2], loop_kind: LoopConfig) -> Result<Vector2<f64>, Scenari
 }
 
 /// The simulator's times of a run from the scenario's.
-fn loop_config(t: &crate::config::TimeConfig) -> hri_sim::LoopConfig {
-    hri_sim::LoopConfig {
+fn run_times(t: &crate::config::TimeConfig) -> hri_sim::RunTimes {
+    hri_sim::RunTimes {
         t0_s: 0.0,
         t_final_s: t.t_final_s,
         output_interval_s: t.output_interval_s,
@@ -332,7 +332,7 @@ impl Scenario {
         }
         // The times are valid by now; what the simulator's own check adds is the trace's row
         // limit (the trace is allocated up front).
-        loop_config(&c.time)
+        run_times(&c.time)
             .validate()
             .map_err(|e| invalid("time.output_interval_s", e))?;
         non_negative("time.settle_time_s", c.time.settle_time_s)?;
@@ -790,7 +790,7 @@ impl Scenario {
     }
 
     fn drive(&self, ck: Option<Checkpoint>, pause: Option<f64>) -> Progress {
-        let lc = loop_config(&self.config.time);
+        let lc = run_times(&self.config.time);
         let layout = self.layout();
         match self.config.simulation.loop_kind {
             LoopConfig::Continuous => {

@@ -13,7 +13,7 @@
 //! # Example
 //!
 //! ```
-//! use hri_sim::{Integrator, OdeSystem, Rk4, Trace, run_continuous, LoopConfig};
+//! use hri_sim::{Integrator, OdeSystem, Rk4, Trace, run_continuous, RunTimes};
 //!
 //! /// ẏ = −y.
 //! struct Decay;
@@ -32,7 +32,7 @@
 //! let mut integ = Integrator::Rk4(Rk4::new(1, 1e-2)?);
 //! let mut trace = Trace::new(&[("t", "s"), ("y", "1")], 11);
 //! let mut y = vec![1.0];
-//! let cfg = LoopConfig { t0_s: 0.0, t_final_s: 1.0, output_interval_s: 0.1 };
+//! let cfg = RunTimes { t0_s: 0.0, t_final_s: 1.0, output_interval_s: 0.1 };
 //! let report = run_continuous(&mut Decay, &mut integ, &mut y, &cfg, &mut trace);
 //! assert!(report.status.is_ok());
 //! assert!((y[0] - (-1.0f64).exp()).abs() < 1e-9);
@@ -109,7 +109,7 @@ pub enum SimConfigError {
         /// That field's value.
         limit: f64,
     },
-    /// The run would record more rows than [`LoopConfig::MAX_OUTPUT_ROWS`] (the trace is
+    /// The run would record more rows than [`RunTimes::MAX_OUTPUT_ROWS`] (the trace is
     /// allocated up front, so this is refused before anything runs).
     #[error(
         "`output_interval_s` = {interval} s over {span} s gives {rows} trace rows, more than the {limit} a trace may hold: raise the interval or shorten the run"
@@ -121,7 +121,7 @@ pub enum SimConfigError {
         span: f64,
         /// Rows it would need.
         rows: usize,
-        /// [`LoopConfig::MAX_OUTPUT_ROWS`].
+        /// [`RunTimes::MAX_OUTPUT_ROWS`].
         limit: usize,
     },
     /// `output_interval_s` must be a whole multiple of the controller period.
@@ -245,9 +245,9 @@ impl Integrator {
     }
 }
 
-/// Times of a run.
+/// The times of a run: its start, its end and the trace's output interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoopConfig {
+pub struct RunTimes {
     /// Start time (s).
     pub t0_s: f64,
     /// Final time (s), `> t0_s`.
@@ -256,7 +256,7 @@ pub struct LoopConfig {
     pub output_interval_s: f64,
 }
 
-impl LoopConfig {
+impl RunTimes {
     /// The most output rows a run may record: 4 × 10⁶ (≈ 1 GB with the closed loop's 31
     /// channels; 11 h of simulated time at a 10 ms interval). The trace is allocated up front,
     /// so a span and interval that need more are a configuration error, not an allocation
@@ -376,7 +376,7 @@ pub fn run_continuous<S: OdeSystem + Recorder>(
     sys: &mut S,
     integ: &mut Integrator,
     y: &mut [f64],
-    cfg: &LoopConfig,
+    cfg: &RunTimes,
     trace: &mut Trace,
 ) -> RunReport<S::Fault> {
     run_continuous_segment(sys, integ, y, cfg, trace, Segment::default()).0
@@ -390,7 +390,7 @@ pub fn run_continuous_segment<S: OdeSystem + Recorder>(
     sys: &mut S,
     integ: &mut Integrator,
     y: &mut [f64],
-    cfg: &LoopConfig,
+    cfg: &RunTimes,
     trace: &mut Trace,
     seg: Segment,
 ) -> (RunReport<S::Fault>, u64) {
@@ -428,7 +428,7 @@ pub fn run_sampled<S: SampledSystem + Recorder>(
     sys: &mut S,
     integ: &mut Integrator,
     y: &mut [f64],
-    cfg: &LoopConfig,
+    cfg: &RunTimes,
     period_s: f64,
     trace: &mut Trace,
 ) -> Result<RunReport<S::Fault>, SimConfigError> {
@@ -441,7 +441,7 @@ pub fn run_sampled_segment<S: SampledSystem + Recorder>(
     sys: &mut S,
     integ: &mut Integrator,
     y: &mut [f64],
-    cfg: &LoopConfig,
+    cfg: &RunTimes,
     period_s: f64,
     trace: &mut Trace,
     seg: Segment,

@@ -70,7 +70,7 @@ fn rk4_keeps_the_after_step_contract_and_counts_evals() {
     let mut i = Integrator::Rk4(Rk4::new(2, 0.01).unwrap());
     let mut y = [1.0, 0.0];
     let mut trace = Trace::new(&[("t", "s"), ("y", "1")], 200);
-    let cfg = LoopConfig {
+    let cfg = RunTimes {
         t0_s: 0.0,
         t_final_s: 1.0,
         output_interval_s: 0.1,
@@ -142,7 +142,7 @@ fn non_finite_state_stops_the_run_and_keeps_the_trace() {
     let mut i = Integrator::Rk4(Rk4::new(1, 0.05).unwrap());
     let mut y = [1.0];
     let mut trace = Trace::new(&[("t", "s"), ("y", "1")], 100);
-    let cfg = LoopConfig {
+    let cfg = RunTimes {
         t0_s: 0.0,
         t_final_s: 3.0,
         output_interval_s: 0.1,
@@ -226,7 +226,7 @@ fn sampled_loop_holds_inputs_between_samples() {
     let mut sys = Zoh { u: 0.0, samples: 0 };
     let mut i = Integrator::Rk4(Rk4::new(1, 0.01).unwrap());
     let mut y = [1.0];
-    let cfg = LoopConfig {
+    let cfg = RunTimes {
         t0_s: 0.0,
         t_final_s: 1.0,
         output_interval_s: 0.2,
@@ -250,7 +250,7 @@ fn loop_config_is_validated() {
         (0.0, f64::NAN, 0.1, "t_final_s"),
     ];
     for (t0, tf, dt, field) in bad {
-        let c = LoopConfig {
+        let c = RunTimes {
             t0_s: t0,
             t_final_s: tf,
             output_interval_s: dt,
@@ -259,7 +259,7 @@ fn loop_config_is_validated() {
         assert!(e.contains(field), "{e}");
     }
     // More rows than a trace may hold: refused before any allocation.
-    let c = LoopConfig {
+    let c = RunTimes {
         t0_s: 0.0,
         t_final_s: 1e9,
         output_interval_s: 0.01,
@@ -267,18 +267,18 @@ fn loop_config_is_validated() {
     match c.validate().unwrap_err() {
         SimConfigError::TooManyRows { rows, limit, .. } => {
             assert!(rows > limit);
-            assert_eq!(limit, LoopConfig::MAX_OUTPUT_ROWS);
+            assert_eq!(limit, RunTimes::MAX_OUTPUT_ROWS);
         }
         other => panic!("{other:?}"),
     }
-    let c = LoopConfig {
+    let c = RunTimes {
         t0_s: 0.0,
         t_final_s: 1e300,
         output_interval_s: 1e-300,
     };
     assert_eq!(c.output_rows(), usize::MAX, "saturates");
     assert!(c.validate().unwrap_err().to_string().contains("trace rows"));
-    let c = LoopConfig {
+    let c = RunTimes {
         t0_s: 0.0,
         t_final_s: 3.9e4,
         output_interval_s: 0.01,
