@@ -574,11 +574,9 @@ impl RbfNetwork {
     /// Both walks from the peak of `st`, a finite start (the callers hand a start of a
     /// non-finite sum to `non_finite_input` instead).
     ///
-    /// Deliberately out of line: one copy serves every axis of both controllers. Inlined, the
-    /// four copies made the controllers' hot code ~4 KB larger and ~60 instructions longer per
-    /// closed-loop RHS, and measurably slower (presumably front-end bound: the hot path is larger
-    /// than the decoded-µop cache; this VM has no counters to confirm). The starts, by
-    /// contrast, must stay inline (their latencies overlap across axes; out of line: +10 %).
+    /// Deliberately out of line: one copy serves every axis of both controllers, where four
+    /// inlined copies make the hot code ~4 KB larger and the closed-loop RHS slower. The starts,
+    /// by contrast, stay inline: their latencies overlap across axes.
     #[inline(never)]
     fn diagonal_walks<const DOT: bool>(
         &self,
