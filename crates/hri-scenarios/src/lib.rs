@@ -117,5 +117,10 @@ pub fn paper_fixed() -> Scenario {
     Scenario::new(paper_fixed_config()).expect("the shipped scenario is valid")
 }
 
+/// The README's Rust snippets, compiled and run as doctests so that they cannot rot.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 #[cfg(test)]
 mod tests;
