@@ -1,7 +1,7 @@
 //! A run saved mid-way (serde, through TOML text) and resumed gives bit-identical output.
 
 use hri_scenarios::{
-    IntegratorConfig, LoopConfig, Progress, Scenario, ScenarioConfig, ScenarioRun,
+    IntegratorConfig, LoopConfig, Progress, Scenario, ScenarioConfig, ScenarioError, ScenarioRun,
     paper_adaptive_config, write_trace_csv,
 };
 
@@ -107,20 +107,29 @@ fn a_checkpoint_from_another_scenario_is_refused() {
     let mut other = short();
     other.name = "other".into();
     let o = Scenario::new(other).unwrap();
-    let e = o.resume(ck, None).unwrap_err().to_string();
-    assert!(e.contains("checkpoint.scenario"), "{e}");
+    let e = o.resume(ck, None).unwrap_err();
+    assert!(
+        matches!(&e, ScenarioError::Invalid { field, .. } if field == "checkpoint.scenario"),
+        "{e:?}"
+    );
 }
 
 #[test]
 fn a_pause_time_that_is_not_a_number_is_refused() {
     let s = Scenario::new(paper_adaptive_config()).unwrap();
     for t in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-        let e = s.run_until(t).unwrap_err().to_string();
-        assert!(e.contains("t_pause_s"), "{t}: {e}");
+        let e = s.run_until(t).unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::Invalid { field, .. } if field == "t_pause_s"),
+            "{t}: {e:?}"
+        );
     }
     let Progress::Paused(ck) = s.run_until(1.0).unwrap() else {
         panic!("paused")
     };
-    let e = s.resume(ck, Some(f64::NAN)).unwrap_err().to_string();
-    assert!(e.contains("t_pause_s"), "{e}");
+    let e = s.resume(ck, Some(f64::NAN)).unwrap_err();
+    assert!(
+        matches!(&e, ScenarioError::Invalid { field, .. } if field == "t_pause_s"),
+        "{e:?}"
+    );
 }

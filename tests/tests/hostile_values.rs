@@ -142,7 +142,7 @@ force_spikes = [0.5, 0.02, 20.0]
                 let what = format!("{name}: {path} = {shown}");
                 let outcome = std::panic::catch_unwind(|| match Scenario::from_toml(&text) {
                     Err(e) => {
-                        let msg = e.to_string();
+                        let msg = hri_config::chain(&e);
                         let names_a_field = msg.contains(leaf_key(path))
                             || fields.iter().any(|f| msg.contains(&format!("`{f}")));
                         (!names_a_field).then(|| format!("error names no field: {msg}"))

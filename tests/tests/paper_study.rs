@@ -144,8 +144,13 @@ fn a_start_outside_the_hurwitz_region_is_refused_by_name() {
     }
     // Without the projection guard, a non-positive Ŵ2(0) is a configuration error naming the
     // field (it used to build and fault at t = 0 against the outer loop).
-    let e = Scenario::new(c.clone()).unwrap_err().to_string();
-    assert!(e.contains("initial_weight") && e.contains("-0.5"), "{e}");
+    let e = Scenario::new(c.clone()).unwrap_err();
+    assert!(
+        matches!(&e, hri_scenarios::ScenarioError::Outer(hri_impedance::ConfigError::Value(v))
+            if v.field == "mode.network.initial_weight"
+                && v.problem == hri_config::Problem::NotPositive(-0.5)),
+        "{e:?}"
+    );
     // With the projection guard it is allowed: B̂_r is clamped into [b_min, b_max].
     c.outer.guard = hri_impedance::HurwitzGuard::Project {
         b_min: 1.0,

@@ -89,8 +89,8 @@ fn an_array_of_the_wrong_length_is_refused_from_a_file_and_from_with_value_alike
                     .and_then(Scenario::new);
                 let from_set = cfg
                     .with_value(&path, resized(&cfg, &path, wrong))
-                    .map_err(|e| e.to_string())
-                    .and_then(|c| Scenario::new(c).map_err(|e| e.to_string()));
+                    .map_err(|e| hri_config::chain(&e))
+                    .and_then(|c| Scenario::new(c).map_err(|e| hri_config::chain(&e)));
                 let (Err(f), Err(s)) = (&from_file, &from_set) else {
                     panic!(
                         "`{path}` with {wrong} elements instead of {len}: file {:?}, with_value {:?}",
@@ -98,7 +98,7 @@ fn an_array_of_the_wrong_length_is_refused_from_a_file_and_from_with_value_alike
                         from_set.as_ref().map(|_| "accepted")
                     );
                 };
-                let f = f.to_string();
+                let f = hri_config::chain(f);
                 assert!(f.contains(leaf), "file, `{path}` × {wrong}: {f}");
                 assert!(s.contains(leaf), "with_value, `{path}` × {wrong}: {s}");
                 // A fixed-size array is refused by the one shape check: the same words, with
@@ -228,7 +228,7 @@ fn a_step_is_honoured_exactly_or_refused() {
                 assert_eq!(run.stats.accepted, steps, "{what}: steps taken");
             }
             (Err(e), Err(field)) => {
-                let e = e.to_string();
+                let e = hri_config::chain(&e);
                 assert!(e.contains(field), "{what}: {e}");
             }
             (Ok(_), Err(field)) => panic!("{what}: accepted, expected a refusal naming {field}"),

@@ -127,11 +127,20 @@ fn the_dependency_rules_hold() {
         &["hri-sim", "hri-scenarios", "hri-human", "hri-output"],
         "the cascade is the controller alone",
     );
+    // The tools and the plant stand alone: no workspace crate but the shared validation
+    // vocabulary, which depends on none.
     let workspace: Vec<&String> = deps.keys().collect();
-    for c in ["hri-output", "hri-sim", "hri-rbf", "hri-manipulator"] {
+    let alone: [(&str, &[&str]); 5] = [
+        ("hri-config", &[]),
+        ("hri-output", &[]),
+        ("hri-sim", &[]),
+        ("hri-rbf", &[]),
+        ("hri-manipulator", &["hri-config"]),
+    ];
+    for (c, allowed) in alone {
         let inside: Vec<&&String> = workspace
             .iter()
-            .filter(|w| deps[c].contains(w.as_str()))
+            .filter(|w| deps[c].contains(w.as_str()) && !allowed.contains(&w.as_str()))
             .collect();
         assert!(
             inside.is_empty(),

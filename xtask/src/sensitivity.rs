@@ -143,7 +143,7 @@ fn run_one(
     f: &(dyn Fn(&mut ScenarioConfig) + Sync),
 ) -> Result<f64, String> {
     f(&mut cfg);
-    let s = Scenario::new(cfg).map_err(|e| e.to_string())?;
+    let s = Scenario::new(cfg).map_err(|e| hri_config::chain(&e))?;
     let r = s.run();
     match r.failure {
         None => Ok(r.metrics.cost_c_n2s),

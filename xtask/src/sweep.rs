@@ -460,7 +460,7 @@ pub fn run(args: &Args) -> Result<()> {
     if !configs.iter().any(|c| Scenario::new(c.clone()).is_ok()) {
         let e = Scenario::new(configs[0].clone())
             .err()
-            .map_or_else(String::new, |e| e.to_string());
+            .map_or_else(String::new, |e| hri_config::chain(&e));
         // What the user gave for every variant (the error itself names the field).
         let mut given: Vec<String> = args
             .config
@@ -850,6 +850,10 @@ mod tests {
         results[i].failure = Some(hri_scenarios::RunFailure {
             t_s: 0.1,
             message: "stopped".into(),
+            fault: hri_sim::SimError::TooManySteps {
+                t: 0.1,
+                max_steps: 1,
+            },
         });
         let (c2, i2) = least_cost(&results).unwrap();
         assert_ne!(i2, i);

@@ -1,6 +1,7 @@
 //! Configuration of the inner loop (what a user writes), validated once.
 
 use crate::{ErrorSignals, InnerSignals};
+use hri_config::{ValueError, axes, distinct, finite, positive};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -8,24 +9,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ConfigError {
-    /// A value must be finite and `> 0`.
-    #[error("`{field}` must be finite and > 0, got {value}")]
-    NotPositive {
-        /// The field.
-        field: String,
-        /// Its value.
-        value: f64,
-    },
-    /// A per-axis list has the wrong length.
-    #[error("`{field}` must have {expected} entries (one per task axis), got {got}")]
-    Length {
-        /// The field.
-        field: String,
-        /// Number of task axes.
-        expected: usize,
-        /// Given length.
-        got: usize,
-    },
+    /// A value out of its range: the field and the value ([`hri_config::ValueError`]).
+    #[error(transparent)]
+    Value(#[from] ValueError),
     /// `2Ks − I` must be positive definite (Theorem 1): every `ks[j] > 0.5`.
     #[error("`ks[{axis}]` = {value}: 2Ks − I must be positive definite, so ks must exceed 0.5")]
     KsTooSmall {
@@ -34,20 +20,9 @@ pub enum ConfigError {
         /// Value.
         value: f64,
     },
-    /// A value must be finite.
-    #[error("`{field}` must be finite, got {value}")]
-    NonFinite {
-        /// The field.
-        field: String,
-        /// Its value.
-        value: f64,
-    },
-    /// The network input list is empty or repeats a signal.
-    #[error("`network.inputs`: {0}")]
-    Inputs(String),
-    /// The RBF network could not be built.
-    #[error("`network`: {0}")]
-    Network(String),
+    /// The RBF network could not be built from `network` (the cause is the source).
+    #[error("`network`")]
+    Network(#[source] hri_rbf::RbfError),
 }
 
 /// Which control law of Section 3.2 to use.
@@ -209,13 +184,8 @@ impl InnerLoopConfig {
         let sigma = axis_vector::<N>("sigma", &self.sigma)?;
         positive("kappa_e_m", self.kappa_e_m)?;
         positive("network.width", self.network.width)?;
-        if !self.network.initial_weight.is_finite() {
-            return Err(ConfigError::NonFinite {
-                field: "network.initial_weight".into(),
-                value: self.network.initial_weight,
-            });
-        }
-        check_inputs(&self.network.inputs)?;
+        finite("network.initial_weight", self.network.initial_weight)?;
+        distinct("network.inputs", &self.network.inputs)?;
         Ok(Validated {
             k1,
             ks,
@@ -232,43 +202,7 @@ pub(crate) struct Validated<const N: usize> {
     pub sigma: SVector<f64, N>,
 }
 
-fn check_inputs(inputs: &[InnerInput]) -> Result<(), ConfigError> {
-    if inputs.is_empty() {
-        return Err(ConfigError::Inputs("at least one input is needed".into()));
-    }
-    for (i, a) in inputs.iter().enumerate() {
-        if inputs[..i].contains(a) {
-            return Err(ConfigError::Inputs(format!("{a:?} appears twice")));
-        }
-    }
-    Ok(())
-}
-
-fn positive(field: &str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError::NotPositive {
-            field: field.into(),
-            value,
-        })
-    }
-}
-
 /// A per-axis list of finite positive values as a vector of length `N`.
-pub(crate) fn axis_vector<const N: usize>(
-    field: &str,
-    v: &[f64],
-) -> Result<SVector<f64, N>, ConfigError> {
-    if v.len() != N {
-        return Err(ConfigError::Length {
-            field: field.into(),
-            expected: N,
-            got: v.len(),
-        });
-    }
-    for (i, &x) in v.iter().enumerate() {
-        positive(&format!("{field}[{i}]"), x)?;
-    }
-    Ok(SVector::from_column_slice(v))
+fn axis_vector<const N: usize>(field: &str, v: &[f64]) -> Result<SVector<f64, N>, ValueError> {
+    Ok(SVector::from(axes::<N>(field, v, positive)?))
 }

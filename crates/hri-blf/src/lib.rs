@@ -191,7 +191,7 @@ impl<const N: usize> InnerLoop<N> {
             config.network.centre_range[1],
             Width::Shared(config.network.width),
         )
-        .map_err(|e| ConfigError::Network(e.to_string()))?;
+        .map_err(ConfigError::Network)?;
         let slots: Vec<u8> = config.network.inputs.iter().map(|i| i.slot()).collect();
         Ok(Self {
             law: config.law,
@@ -202,7 +202,7 @@ impl<const N: usize> InnerLoop<N> {
             kappa_e: config.kappa_e_m,
             net,
             inputs: config.network.inputs.clone(),
-            slots: InputSelection::new(&slots).map_err(|e| ConfigError::Network(e.to_string()))?,
+            slots: InputSelection::new(&slots).map_err(ConfigError::Network)?,
             initial_weight: config.network.initial_weight,
         })
     }

@@ -24,32 +24,106 @@ fn paper_config_is_valid() {
 }
 
 #[test]
-fn invalid_configs_name_the_field() {
-    type Case = (Box<dyn Fn(&mut InnerLoopConfig)>, &'static str);
+fn invalid_configs_are_typed_and_name_the_field() {
+    use hri_config::{Problem, ValueError};
+    type Case = (
+        Box<dyn Fn(&mut InnerLoopConfig)>,
+        fn(&ConfigError) -> bool,
+        &'static str,
+    );
+    fn value(e: &ConfigError, field: &str, problem: fn(&Problem) -> bool) -> bool {
+        matches!(e, ConfigError::Value(ValueError { field: f, problem: p }) if f == field && problem(p))
+    }
     let cases: Vec<Case> = vec![
-        (Box::new(|c| c.ks[1] = 0.4), "ks[1]"),
-        (Box::new(|c| c.k1 = vec![10.0]), "k1"),
-        (Box::new(|c| c.k1[0] = f64::NAN), "k1[0]"),
-        (Box::new(|c| c.gamma[0] = 0.0), "gamma[0]"),
-        (Box::new(|c| c.sigma[1] = -0.02), "sigma[1]"),
-        (Box::new(|c| c.kappa_e_m = 0.0), "kappa_e_m"),
-        (Box::new(|c| c.network.width = -1.0), "network.width"),
-        (Box::new(|c| c.network.nodes = 1), "nodes"),
-        (Box::new(|c| c.network.inputs.clear()), "network.inputs"),
+        (
+            Box::new(|c| c.ks[1] = 0.4),
+            |e| matches!(e, ConfigError::KsTooSmall { axis: 1, value } if *value == 0.4),
+            "ks[1]",
+        ),
+        (
+            Box::new(|c| c.k1 = vec![10.0]),
+            |e| {
+                value(e, "k1", |p| {
+                    matches!(
+                        p,
+                        Problem::Length {
+                            expected: 2,
+                            got: 1
+                        }
+                    )
+                })
+            },
+            "k1",
+        ),
+        (
+            Box::new(|c| c.k1[0] = f64::NAN),
+            |e| {
+                value(
+                    e,
+                    "k1[0]",
+                    |p| matches!(p, Problem::NotPositive(v) if v.is_nan()),
+                )
+            },
+            "k1[0]",
+        ),
+        (
+            Box::new(|c| c.gamma[0] = 0.0),
+            |e| value(e, "gamma[0]", |p| *p == Problem::NotPositive(0.0)),
+            "gamma[0]",
+        ),
+        (
+            Box::new(|c| c.sigma[1] = -0.02),
+            |e| value(e, "sigma[1]", |p| *p == Problem::NotPositive(-0.02)),
+            "sigma[1]",
+        ),
+        (
+            Box::new(|c| c.kappa_e_m = 0.0),
+            |e| value(e, "kappa_e_m", |p| *p == Problem::NotPositive(0.0)),
+            "kappa_e_m",
+        ),
+        (
+            Box::new(|c| c.network.width = -1.0),
+            |e| value(e, "network.width", |p| *p == Problem::NotPositive(-1.0)),
+            "network.width",
+        ),
+        (
+            Box::new(|c| c.network.nodes = 1),
+            |e| matches!(e, ConfigError::Network(hri_rbf::RbfError::TooFew { .. })),
+            "nodes",
+        ),
+        (
+            Box::new(|c| c.network.inputs.clear()),
+            |e| value(e, "network.inputs", |p| *p == Problem::Empty),
+            "network.inputs",
+        ),
+        (
+            Box::new(|c| c.network.inputs.push(InnerInput::E1)),
+            |e| value(e, "network.inputs", |p| matches!(p, Problem::Repeated(_))),
+            "network.inputs",
+        ),
         (
             Box::new(|c| c.network.centre_range = [1.0, -1.0]),
+            |e| matches!(e, ConfigError::Network(_)),
             "centre_range",
         ),
         (
             Box::new(|c| c.network.initial_weight = f64::INFINITY),
+            |e| {
+                value(e, "network.initial_weight", |p| {
+                    *p == Problem::NonFinite(f64::INFINITY)
+                })
+            },
             "initial_weight",
         ),
     ];
-    for (mutate, field) in cases {
+    for (mutate, is_expected, field) in cases {
         let mut c = InnerLoopConfig::paper();
         mutate(&mut c);
-        let e = InnerLoop::<2>::new(&c).unwrap_err().to_string();
-        assert!(e.contains(field), "expected `{field}` in: {e}");
+        let e = InnerLoop::<2>::new(&c).unwrap_err();
+        assert!(is_expected(&e), "{field}: unexpected {e:?}");
+        // The whole message, sources included, still names the field.
+        let text = hri_config::chain(&e);
+        assert!(text.contains(field), "expected `{field}` in: {text}");
     }
 }
 

@@ -44,32 +44,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum HumanConfigError {
-    /// A value must be finite and strictly positive.
-    #[error("`{field}` must be finite and > 0, got {value}")]
-    NotPositive {
-        /// The field.
-        field: String,
-        /// Its value.
-        value: f64,
-    },
-    /// A value must be finite and non-negative.
-    #[error("`{field}` must be finite and >= 0, got {value}")]
-    Negative {
-        /// The field.
-        field: String,
-        /// Its value.
-        value: f64,
-    },
-    /// A per-axis list has the wrong length.
-    #[error("`{field}` must have {expected} entries (one per axis), got {got}")]
-    Length {
-        /// The field.
-        field: String,
-        /// Number of axes.
-        expected: usize,
-        /// Given length.
-        got: usize,
-    },
+    /// A value out of its range: the field and the value ([`hri_config::ValueError`]).
+    #[error(transparent)]
+    Value(#[from] hri_config::ValueError),
     /// A modulated gain would become non-positive: `offset − |amplitude|` must be `> 0`.
     #[error(
         "`{field}_offset{unit}` = {offset} − |`{field}_amplitude{unit}`| = {amplitude} must be finite and > 0 for a passive limb"
@@ -193,8 +170,8 @@ impl PaperGains {
     /// Check that every value is finite, the ramp rate and scale positive, and both gains stay
     /// positive for every velocity.
     pub fn validate(&self) -> Result<(), HumanConfigError> {
-        positive("ramp_rate_per_s", self.ramp_rate_per_s)?;
-        positive("gain_scale", self.gain_scale)?;
+        hri_config::positive("ramp_rate_per_s", self.ramp_rate_per_s)?;
+        hri_config::positive("gain_scale", self.gain_scale)?;
         for (field, unit, o, a) in [
             (
                 "damping",
@@ -304,33 +281,11 @@ pub fn per_axis<const N: usize>(
     field: &str,
     values: &[f64],
 ) -> Result<SVector<f64, N>, HumanConfigError> {
-    if values.len() != N {
-        return Err(HumanConfigError::Length {
-            field: field.to_string(),
-            expected: N,
-            got: values.len(),
-        });
-    }
-    for (i, &v) in values.iter().enumerate() {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(HumanConfigError::Negative {
-                field: format!("{field}[{i}]"),
-                value: v,
-            });
-        }
-    }
-    Ok(SVector::from_column_slice(values))
-}
-
-fn positive(field: &str, value: f64) -> Result<(), HumanConfigError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(HumanConfigError::NotPositive {
-            field: field.to_string(),
-            value,
-        })
-    }
+    Ok(SVector::from(hri_config::axes::<N>(
+        field,
+        values,
+        hri_config::non_negative,
+    )?))
 }
 
 #[cfg(test)]

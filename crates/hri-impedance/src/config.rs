@@ -1,5 +1,6 @@
 //! Configuration of the reference model and outer loop, validated once.
 
+use hri_config::{ValueError, axes, distinct, finite, non_negative, positive};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -7,30 +8,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ConfigError {
-    /// A value must be finite and `> 0`.
-    #[error("`{field}` must be finite and > 0, got {value}")]
-    NotPositive {
-        /// The field.
-        field: String,
-        /// Its value.
-        value: f64,
-    },
-    /// A value must be finite and `≥ 0`.
-    #[error("`{field}` must be finite and >= 0, got {value}")]
-    Negative {
-        /// The field.
-        field: String,
-        /// Its value.
-        value: f64,
-    },
-    /// A value must be finite.
-    #[error("`{field}` must be finite, got {value}")]
-    NonFinite {
-        /// The field.
-        field: String,
-        /// Its value.
-        value: f64,
-    },
+    /// A value out of its range: the field and the value ([`hri_config::ValueError`]).
+    #[error(transparent)]
+    Value(#[from] ValueError),
     /// The learning rate must lie in `(0, 1)` as in (32), unless explicitly allowed.
     #[error(
         "`{field}` = {value}: the learning rate must lie in (0, 1) (eq. 32); set `allow_fast_learning = true` to study faster rates"
@@ -40,16 +20,6 @@ pub enum ConfigError {
         field: String,
         /// Its value.
         value: f64,
-    },
-    /// A per-axis list has the wrong length.
-    #[error("`{field}` must have {expected} entries (one per task axis), got {got}")]
-    Length {
-        /// The field.
-        field: String,
-        /// Number of axes.
-        expected: usize,
-        /// Given length.
-        got: usize,
     },
     /// The projection interval must satisfy `0 < b_min < b_max`.
     #[error("`guard.project`: need 0 < b_min < b_max, got b_min = {b_min}, b_max = {b_max}")]
@@ -62,12 +32,9 @@ pub enum ConfigError {
     /// The cost weights `r1`, `r2` must not both be zero.
     #[error("`r1` and `r2` are both zero: the cost (31) is empty")]
     EmptyCost,
-    /// The network input list is empty or repeats a signal.
-    #[error("`network.inputs`: {0}")]
-    Inputs(String),
-    /// The RBF network could not be built.
-    #[error("`network`: {0}")]
-    Network(String),
+    /// The RBF network could not be built from `mode.network` (the cause is the source).
+    #[error("`mode.network`")]
+    Network(#[source] hri_rbf::RbfError),
 }
 
 /// One component of the per-axis network input `Z2` (evaluated on axis `i`).
@@ -292,86 +259,27 @@ impl ImpedanceConfig {
                     }
                 }
                 positive("mode.network.width", network.width)?;
-                if !network.initial_weight.is_finite() {
-                    return Err(ConfigError::NonFinite {
-                        field: "mode.network.initial_weight".into(),
-                        value: network.initial_weight,
-                    });
-                }
+                finite("mode.network.initial_weight", network.initial_weight)?;
                 // B̂_r(0) = Ŵ2(0)·Σh2 with every activation > 0: without the projection guard a
                 // non-positive start is the Hurwitz fault at t = 0, so it is named here.
                 if self.guard == HurwitzGuard::Error {
                     positive("mode.network.initial_weight", network.initial_weight)?;
                 }
-                if network.inputs.is_empty() {
-                    return Err(ConfigError::Inputs("at least one input is needed".into()));
-                }
-                for (i, a) in network.inputs.iter().enumerate() {
-                    if network.inputs[..i].contains(a) {
-                        return Err(ConfigError::Inputs(format!("{a:?} appears twice")));
-                    }
-                }
+                distinct("mode.network.inputs", &network.inputs)?;
             }
         }
         Ok(())
     }
 }
 
-fn positive(field: &str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError::NotPositive {
-            field: field.into(),
-            value,
-        })
-    }
-}
-
-fn non_negative(field: &str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError::Negative {
-            field: field.into(),
-            value,
-        })
-    }
-}
-
-fn positive_axis<const N: usize>(field: &str, v: &[f64]) -> Result<(), ConfigError> {
-    if v.len() != N {
-        return Err(ConfigError::Length {
-            field: field.into(),
-            expected: N,
-            got: v.len(),
-        });
-    }
-    for (i, &x) in v.iter().enumerate() {
-        positive(&format!("{field}[{i}]"), x)?;
-    }
-    Ok(())
+fn positive_axis<const N: usize>(field: &str, v: &[f64]) -> Result<(), ValueError> {
+    axes::<N>(field, v, positive).map(|_| ())
 }
 
 /// A per-axis list of finite values as a vector of length `N`.
 pub(crate) fn finite_axis<const N: usize>(
     field: &str,
     v: &[f64],
-) -> Result<SVector<f64, N>, ConfigError> {
-    if v.len() != N {
-        return Err(ConfigError::Length {
-            field: field.into(),
-            expected: N,
-            got: v.len(),
-        });
-    }
-    for (i, &x) in v.iter().enumerate() {
-        if !x.is_finite() {
-            return Err(ConfigError::NonFinite {
-                field: format!("{field}[{i}]"),
-                value: x,
-            });
-        }
-    }
-    Ok(SVector::from_column_slice(v))
+) -> Result<SVector<f64, N>, ValueError> {
+    Ok(SVector::from(axes::<N>(field, v, finite)?))
 }

@@ -238,12 +238,12 @@ impl<const N: usize> ImpedanceLoop<N> {
                     network.centre_range[1],
                     Width::Shared(network.width),
                 )
-                .map_err(|e| ConfigError::Network(e.to_string()))?,
+                .map_err(ConfigError::Network)?,
                 inputs: network.inputs.clone(),
                 slots: InputSelection::new(
                     &network.inputs.iter().map(|i| i.slot()).collect::<Vec<_>>(),
                 )
-                .map_err(|e| ConfigError::Network(e.to_string()))?,
+                .map_err(ConfigError::Network)?,
                 r1: *r1,
                 r2: *r2,
                 eta: SVector::from_column_slice(eta),

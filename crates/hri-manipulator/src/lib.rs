@@ -40,27 +40,9 @@ use nalgebra::{SMatrix, SVector};
 /// planar two-link arm: `det J = L1 L2 sin q2`).
 pub const DEFAULT_SINGULARITY_TOL: f64 = 1e-6;
 
-/// Configuration errors: invalid physical parameters.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum ConfigError {
-    /// A field must be finite and strictly positive.
-    #[error("`{field}` must be finite and > 0, got {value}")]
-    NotPositive {
-        /// The offending field.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// A field must be finite and non-negative.
-    #[error("`{field}` must be finite and >= 0, got {value}")]
-    Negative {
-        /// The offending field.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
-}
+/// Configuration errors: invalid physical parameters (the field and the value). The arm's
+/// rules are all ranges of single values, so this is the workspace's shared value error.
+pub type ConfigError = hri_config::ValueError;
 
 /// Kinematic faults. These are `Copy` so that they can be returned from a real-time loop.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -373,21 +355,5 @@ fn solve_spd<const N: usize>(
             det_abs: determinant_and_inverse(&m).0.abs(),
             tol: 0.0,
         }),
-    }
-}
-
-pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError::NotPositive { field, value })
-    }
-}
-
-pub(crate) fn check_non_negative(field: &'static str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError::Negative { field, value })
     }
 }

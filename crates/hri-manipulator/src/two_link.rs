@@ -5,10 +5,8 @@
 //! the angle of link 2 relative to link 1, counter-clockwise positive. The end effector is at
 //! `x = L1 cos q1 + L2 cos(q1 + q2)`, `y = L1 sin q1 + L2 sin(q1 + q2)`.
 
-use crate::{
-    AccelMap, ConfigError, DEFAULT_SINGULARITY_TOL, KinematicsError, Manipulator,
-    check_non_negative, check_positive,
-};
+use crate::{AccelMap, ConfigError, DEFAULT_SINGULARITY_TOL, KinematicsError, Manipulator};
+use hri_config::{non_negative, positive};
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -112,13 +110,13 @@ impl TwoLinkArm {
     /// Validate a configuration: lengths and masses finite and `> 0`, gravity finite and `≥ 0`,
     /// singularity threshold finite and `> 0`.
     pub fn new(config: TwoLinkConfig) -> Result<Self, ConfigError> {
-        check_positive("link_lengths_m[0]", config.link_lengths_m[0])?;
-        check_positive("link_lengths_m[1]", config.link_lengths_m[1])?;
-        check_positive("link_masses_kg[0]", config.link_masses_kg[0])?;
-        check_positive("link_masses_kg[1]", config.link_masses_kg[1])?;
-        check_non_negative("gravity_m_s2", config.gravity_m_s2)?;
-        check_positive("singularity_tol_m2", config.singularity_tol_m2)?;
-        check_non_negative("tip_payload_kg", config.tip_payload_kg)?;
+        positive("link_lengths_m[0]", config.link_lengths_m[0])?;
+        positive("link_lengths_m[1]", config.link_lengths_m[1])?;
+        positive("link_masses_kg[0]", config.link_masses_kg[0])?;
+        positive("link_masses_kg[1]", config.link_masses_kg[1])?;
+        non_negative("gravity_m_s2", config.gravity_m_s2)?;
+        positive("singularity_tol_m2", config.singularity_tol_m2)?;
+        non_negative("tip_payload_kg", config.tip_payload_kg)?;
         let [l1, l2] = config.link_lengths_m;
         let [m1, m2_link] = config.link_masses_kg;
         let (lc1, lc2_link, i1, i2_link) = match config.mass_distribution {

@@ -233,8 +233,7 @@ impl ScenarioConfig {
     /// and the key with the expected and found lengths for an array of the wrong size
     /// ([`crate::ScenarioError::Shape`]); value checks happen when the scenario is built.
     pub fn from_toml(text: &str) -> Result<Self, crate::ScenarioError> {
-        let parse =
-            |e: toml::de::Error| crate::ScenarioError::Parse(e.to_string().trim_end().into());
+        let parse = crate::ScenarioError::Parse;
         let given: toml::Table = toml::from_str(text).map_err(parse)?;
         Self::from_table(given).map_err(|e| match e {
             ReadError::Shape(e) => e,

@@ -59,13 +59,20 @@ pub use scenario::{
 pub use toml;
 pub use trajectory::{Desired, Noise};
 
-/// Errors of reading or building a scenario.
+/// Errors of reading or building a scenario: one variant per part of the scenario, each keeping
+/// the error of the crate that refused the value as its [`std::error::Error::source`]. The
+/// message of the whole chain, field and value included, is [`hri_config::chain`] (or `{:#}`
+/// through `anyhow`).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ScenarioError {
-    /// The TOML did not parse: wrong type, missing or unknown key (the message names it).
-    #[error("scenario file: {0}")]
-    Parse(String),
+    /// The TOML did not parse: bad syntax, a wrong type, a missing or unknown key (the source
+    /// names it).
+    #[error("scenario file")]
+    Parse(#[source] toml::de::Error),
+    /// A checkpoint could not be written as TOML.
+    #[error("writing the checkpoint")]
+    Write(#[source] toml::ser::Error),
     /// An array of the scenario has another number of elements than the field holds (a
     /// fixed-size array given too long or too short), from a file or from
     /// [`ScenarioConfig::with_value`] alike.
@@ -78,14 +85,42 @@ pub enum ScenarioError {
         /// The length given.
         found: usize,
     },
-    /// A value is out of range.
+    /// A value of the scenario's own tables (`time`, `simulation`, `initial`, `desired`,
+    /// `disturbances`, `name`) is out of its range.
+    #[error(transparent)]
+    Value(#[from] hri_config::ValueError),
+    /// A rule across fields does not hold (the message names the fields and their values).
     #[error("invalid `{field}`: {message}")]
     Invalid {
         /// The field (TOML path).
         field: String,
-        /// What is wrong, with the value.
+        /// What is wrong, with the values.
         message: String,
     },
+    /// The times give a trace larger than the simulator allows.
+    #[error("`time.t_final_s` / `time.output_interval_s`")]
+    Times(#[source] hri_sim::SimConfigError),
+    /// The robot's parameters (`[robot.arm]`).
+    #[error("in `robot.arm`")]
+    Robot(#[source] hri_manipulator::ConfigError),
+    /// The arm cannot start at `initial.x_m` with `initial.x_dot_m_s`.
+    #[error("`initial.x_m` / `initial.x_dot_m_s`: not a state the arm can start in")]
+    Start(#[source] hri_manipulator::KinematicsError),
+    /// The human limb (`[human]`).
+    #[error("in `human`")]
+    Human(#[source] hri_human::HumanConfigError),
+    /// The inner loop (`[inner]`).
+    #[error("in `inner`")]
+    Inner(#[source] hri_blf::ConfigError),
+    /// The reference model and outer loop (`[outer]`).
+    #[error("in `outer`")]
+    Outer(#[source] hri_impedance::ConfigError),
+    /// The reference model's start (`initial.x_b_m`, `initial.x_b_dot_m_s`).
+    #[error("`initial.x_b_m` / `initial.x_b_dot_m_s`")]
+    OuterStart(#[source] hri_impedance::ConfigError),
+    /// The fixed-at-start mode could not freeze the impedance at `t = 0`.
+    #[error("in `outer`: the impedance frozen at t = 0")]
+    Frozen(#[source] hri_impedance::OuterFault),
 }
 
 /// The shipped paper scenario with adaptive impedance (Section 4, first case).

@@ -238,7 +238,11 @@ mod tests {
         let d = c
             .with_value("inner.kappa_e_m", toml::Value::Float(-1.0))
             .unwrap();
-        let e = Scenario::new(d).unwrap_err().to_string();
-        assert!(e.contains("kappa_e_m"), "{e}");
+        let e = Scenario::new(d).unwrap_err();
+        assert!(
+            matches!(&e, crate::ScenarioError::Inner(hri_blf::ConfigError::Value(v))
+                if v.field == "kappa_e_m"),
+            "{e:?}"
+        );
     }
 }

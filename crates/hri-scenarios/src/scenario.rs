@@ -8,6 +8,7 @@ use crate::metrics::{Metrics, Tracker};
 use crate::trajectory::Noise;
 use crate::{CHANNELS, ScenarioError};
 use hri_blf::{ControlLaw, InnerLoop};
+use hri_config::{ValueError, finite, non_negative, positive};
 use hri_human::{ConstantGains, HumanLimb, HumanSignals, PaperGains, SimplifiedLimb};
 use hri_impedance::{ImpedanceLoop, ImpedanceMode, OuterSignals};
 use hri_manipulator::{Manipulator, TwoLinkArm};
@@ -111,12 +112,12 @@ impl Checkpoint {
 
     /// As TOML text (NaN and infinities survive, unlike JSON).
     pub fn to_toml(&self) -> Result<String, ScenarioError> {
-        toml::to_string(self).map_err(|e| ScenarioError::Parse(e.to_string()))
+        toml::to_string(self).map_err(ScenarioError::Write)
     }
 
     /// From [`Self::to_toml`]'s text.
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))
+        toml::from_str(text).map_err(ScenarioError::Parse)
     }
 }
 
@@ -135,8 +136,13 @@ pub enum Progress {
 pub struct RunFailure {
     /// Time of the fault (s).
     pub t_s: f64,
-    /// The fault, in words, naming the signal and value.
+    /// The fault, in words, naming the signal and value (a state component by its name in the
+    /// layout, e.g. `w2[0]`).
     pub message: String,
+    /// The fault itself, typed: the loop's ([`SimError::Fault`] with the [`LoopFault`]) or the
+    /// integrator's.
+    #[serde(skip)]
+    pub fault: SimError<LoopFault>,
 }
 
 /// The result of one run. The trace and metrics cover the run up to its end or its fault.
@@ -174,32 +180,8 @@ fn invalid(field: impl Into<String>, message: impl ToString) -> ScenarioError {
     }
 }
 
-fn finite2(field: &str, v: [f64; 2]) -> Result<(), ScenarioError> {
-    for (i, x) in v.iter().enumerate() {
-        if !x.is_finite() {
-            return Err(invalid(
-                format!("{field}[{i}]"),
-                format!("must be finite, got {x}"),
-            ));
-        }
-    }
-    Ok(())
-}
-
-fn positive(field: &str, v: f64) -> Result<(), ScenarioError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(field, format!("must be finite and > 0, got {v}")))
-    }
-}
-
-fn non_negative(field: &str, v: f64) -> Result<(), ScenarioError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(field, format!("must be finite and >= 0, got {v}")))
-    }
+fn finite2(field: &str, v: [f64; 2]) -> Result<(), ValueError> {
+    hri_config::each(field, &v, finite)
 }
 
 fn check_interval(field: &str, iv: Option<[f64; 2]>) -> Result<(), ScenarioError> {
@@ -334,7 +316,7 @@ impl Scenario {
         // limit (the trace is allocated up front).
         run_times(&c.time)
             .validate()
-            .map_err(|e| invalid("time.output_interval_s", e))?;
+            .map_err(ScenarioError::Times)?;
         non_negative("time.settle_time_s", c.time.settle_time_s)?;
         if c.time.settle_time_s >= c.time.t_final_s {
             return Err(invalid(
@@ -470,7 +452,7 @@ impl Scenario {
             }
         }
         // Plant.
-        let arm = TwoLinkArm::new(c.robot.arm).map_err(|e| invalid("robot.arm", e))?;
+        let arm = TwoLinkArm::new(c.robot.arm).map_err(ScenarioError::Robot)?;
         finite2("initial.x_m", c.initial.x_m)?;
         finite2("initial.x_dot_m_s", c.initial.x_dot_m_s)?;
         finite2("initial.x_b_m", c.initial.x_b_m)?;
@@ -478,10 +460,10 @@ impl Scenario {
         let x0 = Vector2::from(c.initial.x_m);
         let q0 = arm
             .inverse_kinematics(&x0, c.robot.elbow)
-            .map_err(|e| invalid("initial.x_m", e))?;
+            .map_err(ScenarioError::Start)?;
         let qd0 = arm
             .joint_velocity(&q0, &Vector2::from(c.initial.x_dot_m_s))
-            .map_err(|e| invalid("initial.x_m", e))?;
+            .map_err(ScenarioError::Start)?;
         // Desired trajectory.
         match c.desired {
             TrajectoryConfig::Circle {
@@ -531,7 +513,7 @@ impl Scenario {
                 release_s,
                 limb_mass_kg,
             } => {
-                gains.validate().map_err(|e| invalid("human.gains", e))?;
+                gains.validate().map_err(ScenarioError::Human)?;
                 check_interval("human.release_s", release_s)?;
                 ConfiguredHuman {
                     model: HumanModel::Paper(SimplifiedLimb::new(gains)),
@@ -546,7 +528,7 @@ impl Scenario {
                 limb_mass_kg,
             } => {
                 let g = hri_human::constant_gains::<2>(&damping_n_s_m, &stiffness_n_m)
-                    .map_err(|e| invalid("human", e))?;
+                    .map_err(ScenarioError::Human)?;
                 check_interval("human.release_s", release_s)?;
                 ConfiguredHuman {
                     model: HumanModel::Constant(SimplifiedLimb::new(g)),
@@ -582,11 +564,11 @@ impl Scenario {
             ));
         }
         // Controllers.
-        let inner = InnerLoop::<2>::new(&c.inner).map_err(|e| invalid("inner", e))?;
-        let outer_cfg = ImpedanceLoop::<2>::new(&c.outer).map_err(|e| invalid("outer", e))?;
+        let inner = InnerLoop::<2>::new(&c.inner).map_err(ScenarioError::Inner)?;
+        let outer_cfg = ImpedanceLoop::<2>::new(&c.outer).map_err(ScenarioError::Outer)?;
         let outer0_full = outer_cfg
             .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
-            .map_err(|e| invalid("initial", e))?;
+            .map_err(ScenarioError::OuterStart)?;
         // Theorem 2's precondition ‖e1(0)‖ < κ_e.
         let d0 = c.desired.at(0.0);
         let x_m0 = d0.p + Vector2::from(c.initial.x_b_m);
@@ -627,10 +609,10 @@ impl Scenario {
                         f_h: f0,
                     },
                 )
-                .map_err(|e| invalid("outer", e))?;
+                .map_err(ScenarioError::Frozen)?;
             let st = frozen
                 .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
-                .map_err(|e| invalid("initial", e))?;
+                .map_err(ScenarioError::OuterStart)?;
             (frozen, st)
         } else {
             (outer_cfg, outer0_full)
@@ -967,6 +949,7 @@ impl Scenario {
     ) -> ScenarioRun {
         let failure = status.err().map(|e| RunFailure {
             t_s: e.time(),
+            fault: e,
             message: match e {
                 SimError::NonFinite { t, index, value } => format!(
                     "t = {t} s: state component {} is not finite ({value})",

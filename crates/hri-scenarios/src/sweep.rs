@@ -11,7 +11,7 @@ pub struct SweepResult {
     pub index: usize,
     /// The scenario's name.
     pub name: String,
-    /// The configuration error, if the variant was invalid.
+    /// The configuration error, if the variant was invalid (the whole chain, field and value).
     pub invalid: Option<String>,
     /// Metrics of the run (absent when invalid).
     pub metrics: Option<Metrics>,
@@ -33,7 +33,7 @@ pub fn run_many(configs: &[ScenarioConfig], progress: impl Fn() + Sync) -> Vec<S
                 Err(e) => SweepResult {
                     index,
                     name: cfg.name.clone(),
-                    invalid: Some(e.to_string()),
+                    invalid: Some(hri_config::chain(&e)),
                     metrics: None,
                     failure: None,
                     sim_wall_s: 0.0,

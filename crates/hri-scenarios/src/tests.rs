@@ -152,11 +152,17 @@ fn record_after_a_step_reuses_its_evaluation_bit_for_bit() {
 fn a_run_that_would_record_more_rows_than_a_trace_holds_is_refused_up_front() {
     let mut c = paper_fixed_config();
     c.time.t_final_s = 1e9;
-    let e = Scenario::new(c.clone()).unwrap_err().to_string();
+    let e = Scenario::new(c.clone()).unwrap_err();
     assert!(
-        e.contains("time.output_interval_s")
-            && e.contains("trace rows")
-            && e.contains("1000000000"),
+        matches!(
+            e,
+            ScenarioError::Times(hri_sim::SimConfigError::TooManyRows { .. })
+        ),
+        "{e:?}"
+    );
+    let e = hri_config::chain(&e);
+    assert!(
+        e.contains("output_interval_s") && e.contains("trace rows") && e.contains("1000000000"),
         "{e}"
     );
     // With a coarser interval the rows fit, but 10¹² RK4 steps would not end: refused too.

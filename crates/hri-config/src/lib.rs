@@ -1,0 +1,231 @@
+//! The validation vocabulary every configuration of the workspace shares: one error for a value
+//! out of its range ([`ValueError`]: the field, by its dotted path, and what is wrong with the
+//! value), and the checks that produce it. A crate's own configuration error keeps the rules
+//! that are its own (Theorem 1's `2Ks − I > 0`, the learning rate of (32)) and wraps this one
+//! for the rest, so every message names the field and the value the same way.
+//!
+//! ```
+//! use hri_config::{Problem, ValueError, each, positive};
+//!
+//! assert_eq!(positive("kappa_e_m", 0.8), Ok(0.8));
+//! let e = each("ks", &[200.0, -1.0], positive).unwrap_err();
+//! assert_eq!(e, ValueError::new("ks[1]", Problem::NotPositive(-1.0)));
+//! assert_eq!(e.within("inner").to_string(), "`inner.ks[1]` must be finite and > 0, got -1");
+//! ```
+
+/// What is wrong with a value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Problem {
+    /// It must be finite and `> 0`.
+    #[error("must be finite and > 0, got {0}")]
+    NotPositive(f64),
+    /// It must be finite and `≥ 0`.
+    #[error("must be finite and >= 0, got {0}")]
+    Negative(f64),
+    /// It must be finite.
+    #[error("must be finite, got {0}")]
+    NonFinite(f64),
+    /// A per-axis list has another length than the task has axes.
+    #[error("must have {expected} entries (one per task axis), got {got}")]
+    Length {
+        /// The number of axes.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+    /// A list that needs at least one entry is empty.
+    #[error("needs at least one entry")]
+    Empty,
+    /// A list names one entry twice.
+    #[error("names {0} twice")]
+    Repeated(String),
+}
+
+/// A value of a configuration out of its range: the field (a dotted path, `ks[1]`,
+/// `network.width`) and the [`Problem`], which holds the value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("`{field}` {problem}")]
+pub struct ValueError {
+    /// The field's path, relative to the configuration that was checked.
+    pub field: String,
+    /// What is wrong.
+    pub problem: Problem,
+}
+
+impl ValueError {
+    /// The error of `field`.
+    pub fn new(field: impl Into<String>, problem: Problem) -> Self {
+        Self {
+            field: field.into(),
+            problem,
+        }
+    }
+
+    /// The same error with its field inside the table `table`: `ks[1]` within `inner` is
+    /// `inner.ks[1]`. For a configuration nested in a larger one.
+    pub fn within(mut self, table: &str) -> Self {
+        self.field = format!("{table}.{}", self.field);
+        self
+    }
+}
+
+/// `value` if it is finite and `> 0`.
+pub fn positive(field: &str, value: f64) -> Result<f64, ValueError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(ValueError::new(field, Problem::NotPositive(value)))
+    }
+}
+
+/// `value` if it is finite and `≥ 0`.
+pub fn non_negative(field: &str, value: f64) -> Result<f64, ValueError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(ValueError::new(field, Problem::Negative(value)))
+    }
+}
+
+/// `value` if it is finite.
+pub fn finite(field: &str, value: f64) -> Result<f64, ValueError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(ValueError::new(field, Problem::NonFinite(value)))
+    }
+}
+
+/// Every element of `values` passes `check`; the first that does not is named `field[i]`.
+pub fn each(
+    field: &str,
+    values: &[f64],
+    check: fn(&str, f64) -> Result<f64, ValueError>,
+) -> Result<(), ValueError> {
+    for (i, &v) in values.iter().enumerate() {
+        if check("", v).is_err() {
+            return check(&format!("{field}[{i}]"), v).map(|_| ());
+        }
+    }
+    Ok(())
+}
+
+/// A per-axis list has exactly `expected` entries.
+pub fn length(field: &str, got: usize, expected: usize) -> Result<(), ValueError> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(ValueError::new(field, Problem::Length { expected, got }))
+    }
+}
+
+/// A per-axis list of `N` entries, each passing `check`, as an array.
+pub fn axes<const N: usize>(
+    field: &str,
+    values: &[f64],
+    check: fn(&str, f64) -> Result<f64, ValueError>,
+) -> Result<[f64; N], ValueError> {
+    length(field, values.len(), N)?;
+    each(field, values, check)?;
+    let mut out = [0.0; N];
+    out.copy_from_slice(values);
+    Ok(out)
+}
+
+/// A list with at least one entry and none twice.
+pub fn distinct<T: PartialEq + std::fmt::Debug>(
+    field: &str,
+    items: &[T],
+) -> Result<(), ValueError> {
+    if items.is_empty() {
+        return Err(ValueError::new(field, Problem::Empty));
+    }
+    for (i, a) in items.iter().enumerate() {
+        if items[..i].contains(a) {
+            return Err(ValueError::new(field, Problem::Repeated(format!("{a:?}"))));
+        }
+    }
+    Ok(())
+}
+
+/// An error and its sources, joined by `": "`, for a one-line message (a CSV cell, a log line):
+/// the errors of this workspace say in their own text only what is theirs and keep the error
+/// that caused them as their [`std::error::Error::source`].
+pub fn chain(error: &dyn std::error::Error) -> String {
+    let mut s = error.to_string();
+    let mut next = error.source();
+    while let Some(e) = next {
+        s.push_str(": ");
+        s.push_str(&e.to_string());
+        next = e.source();
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checks_name_the_field_and_the_value() {
+        assert_eq!(positive("a", 1.0), Ok(1.0));
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(matches!(
+                positive("a", bad),
+                Err(ValueError {
+                    problem: Problem::NotPositive(_),
+                    ..
+                })
+            ));
+        }
+        assert_eq!(non_negative("a", 0.0), Ok(0.0));
+        assert_eq!(
+            non_negative("a", -0.5),
+            Err(ValueError::new("a", Problem::Negative(-0.5)))
+        );
+        assert_eq!(
+            finite("w", f64::NEG_INFINITY).unwrap_err().to_string(),
+            "`w` must be finite, got -inf"
+        );
+        assert_eq!(
+            axes::<2>("k1", &[1.0], positive),
+            Err(ValueError::new(
+                "k1",
+                Problem::Length {
+                    expected: 2,
+                    got: 1
+                }
+            ))
+        );
+        assert_eq!(axes::<2>("k1", &[1.0, 2.0], positive), Ok([1.0, 2.0]));
+        assert_eq!(
+            each("eta", &[0.5, f64::NAN, -1.0], positive)
+                .unwrap_err()
+                .field,
+            "eta[1]"
+        );
+        assert_eq!(
+            distinct::<u8>("inputs", &[]),
+            Err(ValueError::new("inputs", Problem::Empty))
+        );
+        assert_eq!(
+            distinct("inputs", &["e1", "e2", "e1"])
+                .unwrap_err()
+                .to_string(),
+            "`inputs` names \"e1\" twice"
+        );
+    }
+
+    #[test]
+    fn a_chain_joins_the_sources() {
+        #[derive(Debug, thiserror::Error)]
+        #[error("in `inner`")]
+        struct Outer(#[source] ValueError);
+        let e = Outer(ValueError::new("ks[1]", Problem::NotPositive(0.0)));
+        assert_eq!(
+            chain(&e),
+            "in `inner`: `ks[1]` must be finite and > 0, got 0"
+        );
+    }
+}
