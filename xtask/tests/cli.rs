@@ -35,6 +35,20 @@ fn run(cmd: &mut Command) -> (bool, String, String) {
     )
 }
 
+/// A one-second reproduce run into `out`, without figures or the accuracy check.
+fn quick_run(out: &Path) -> (bool, String, String) {
+    run(xtask()
+        .args([
+            "reproduce",
+            "--t-final",
+            "1",
+            "--no-plots",
+            "--no-accuracy-check",
+            "--out",
+        ])
+        .arg(out))
+}
+
 /// The names in `dir` (none if it does not exist).
 fn listing(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = fs::read_dir(dir)
@@ -247,16 +261,7 @@ fn a_second_run_into_a_directory_in_use_is_refused() {
     assert!(err.contains("another run"), "{err}");
     assert!(!csv.exists());
     drop(held);
-    let (ok, _, err) = run(xtask()
-        .args([
-            "reproduce",
-            "--t-final",
-            "1",
-            "--no-plots",
-            "--no-accuracy-check",
-            "--out",
-        ])
-        .arg(&out));
+    let (ok, _, err) = quick_run(&out);
     assert!(ok, "{err}");
     verify(&out, "manifest.json").unwrap();
 }
@@ -362,16 +367,7 @@ fn an_interrupted_run_leaves_no_truncated_file_under_a_final_name() {
         Err(OutputError::NoManifest { .. })
     ));
     // The lock went with the process: the next run goes ahead, and cleans the temporary up.
-    let (ok, _, err) = run(xtask()
-        .args([
-            "reproduce",
-            "--t-final",
-            "1",
-            "--no-plots",
-            "--no-accuracy-check",
-            "--out",
-        ])
-        .arg(&out));
+    let (ok, _, err) = quick_run(&out);
     assert!(ok, "{err}");
     let left = listing(&out);
     assert!(!left.contains(&temporary), "{left:?}");
