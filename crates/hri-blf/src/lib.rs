@@ -130,17 +130,7 @@ pub enum InnerFault {
         /// Value.
         value: f64,
     },
-    /// A weight, rate or workspace buffer has the wrong length.
-    #[error("`{what}` has length {got}, expected {expected}")]
-    BufferLength {
-        /// Which buffer.
-        what: &'static str,
-        /// Expected length.
-        expected: usize,
-        /// Given length.
-        got: usize,
-    },
-    /// The Euler period `dt` of [`InnerLoop::step`] / [`InnerLoop::advance`] is not finite and
+    /// The Euler period `dt` of [`InnerLoop::step`] / [`InnerEval::advance`] is not finite and
     /// `> 0` (a negative one would integrate the weight law (16) backwards, a NaN one poison
     /// every weight).
     #[error("`dt` = {dt} s: the controller period must be finite and > 0")]
@@ -286,6 +276,12 @@ impl<const N: usize> InnerLoop<N> {
     /// `w1` are the current weights (length [`Self::weight_len`]); the rates `dŴ1/dt` are written
     /// to `w1_rate` (same length). Allocation-free. Fails, without writing `w1_rate`, on a
     /// non-finite signal or weight and, under (24), when `‖e1‖ ≥ κ_e`.
+    ///
+    /// # Panics
+    ///
+    /// On a `w1`, `w1_rate` or workspace of another size than this loop's (a programming error,
+    /// not a fault of the data).
+    #[track_caller]
     pub fn evaluate(
         &self,
         t: f64,
@@ -294,54 +290,29 @@ impl<const N: usize> InnerLoop<N> {
         ws: &mut InnerWorkspace,
         w1_rate: &mut [f64],
     ) -> Result<InnerOutput<N>, InnerFault> {
-        let out = self.output(t, w1, s, ws)?;
-        self.rates(&out, w1, ws, w1_rate)?;
-        Ok(out)
+        let ev = self.output(t, w1, s, ws)?;
+        ev.rates(w1, w1_rate);
+        Ok(ev.into_output())
     }
 
-    /// The weight rates (16) of an [`Self::output`] just computed — the second half of
-    /// [`Self::evaluate`], for a caller that schedules them after more urgent work (a closed loop
-    /// computes the command and the plant first: nothing there waits for the rates).
+    /// Evaluate the control law (14)/(24) only. The result holds the activations it was
+    /// computed from (borrowing `ws` until it is dropped) and is the only way to the weight
+    /// updates ([`InnerEval::rates`], [`InnerEval::advance`]), so an update always belongs to the
+    /// output before it: a closed loop can apply the command first and update after.
     ///
-    /// `out` must be that output and `ws` the workspace it left its activations in, unchanged
-    /// since (the rates are built from `out.errors.es` and `ws`'s activations; a workspace used
-    /// for another evaluation in between gives that evaluation's activations). `w1` are the
-    /// weights of that output. Fails, writing nothing, on a `w1`, `w1_rate` or workspace of the
-    /// wrong length. Allocation-free.
-    #[inline]
-    pub fn rates(
-        &self,
-        out: &InnerOutput<N>,
-        w1: &[f64],
-        ws: &InnerWorkspace,
-        w1_rate: &mut [f64],
-    ) -> Result<(), InnerFault> {
-        self.check_len("w1", w1.len())?;
-        self.check_len("w1_rate", w1_rate.len())?;
-        self.check_activations(ws)?;
-        let sn = self.net.nodes();
-        for j in 0..N {
-            // Γ(h e_s − σ Ŵ) as (Γ e_s) h − (Γ σ) Ŵ: three flops per weight instead of four.
-            let b = self.gamma[j] * out.errors.es[j];
-            let c = self.gamma[j] * self.sigma[j];
-            let h = &ws.h[j * sn..(j + 1) * sn];
-            let w = &w1[j * sn..(j + 1) * sn];
-            for ((r, &hi), &wi) in w1_rate[j * sn..(j + 1) * sn].iter_mut().zip(h).zip(w) {
-                *r = b * hi - c * wi;
-            }
-        }
-        Ok(())
-    }
-
-    /// Evaluate the control law (14)/(24) only; the activations are left in `ws`.
-    pub fn output(
-        &self,
+    /// # Panics
+    ///
+    /// On a `w1` or workspace of another size than this loop's (a programming error).
+    #[track_caller]
+    pub fn output<'a>(
+        &'a self,
         t: f64,
         w1: &[f64],
         s: &InnerSignals<N>,
-        ws: &mut InnerWorkspace,
-    ) -> Result<InnerOutput<N>, InnerFault> {
-        self.check_len("w1", w1.len())?;
+        ws: &'a mut InnerWorkspace,
+    ) -> Result<InnerEval<'a, N>, InnerFault> {
+        self.assert_weights("w1", w1.len());
+        self.assert_workspace(ws);
         check_signals(t, s)?;
         let err = self.errors(s);
         let e1_sq = err.e1.norm_squared();
@@ -371,10 +342,11 @@ impl<const N: usize> InnerLoop<N> {
         let mut hbuf = ws.h.chunks_exact_mut(sn);
         let hs: [&mut [f64]; N] = std::array::from_fn(|_| hbuf.next().unwrap_or_default());
         let wv: [&[f64]; N] = std::array::from_fn(|j| &w1[j * sn..(j + 1) * sn]);
-        // The weights' length was checked; only a workspace of another loop can be refused.
-        let Ok(nn) = self.net.activations_dot_many(zs, hs, wv) else {
-            return Err(self.workspace_fault(ws));
-        };
+        let nn = self
+            .net
+            .activations_dot_many(zs, hs, wv)
+            // Every buffer's size was asserted above: cannot fail.
+            .expect("buffer sizes asserted");
         let nn = SVector::<f64, N>::from(nn);
         // A non-finite weight always makes its axis' output non-finite (inf·h is inf or NaN), so
         // the 2N outputs are checked instead of the N·s weights; the culprit is found only then.
@@ -394,17 +366,26 @@ impl<const N: usize> InnerLoop<N> {
         if p - p != 0.0 {
             non_finite_command(t, &tau)?;
         }
-        Ok(InnerOutput {
-            tau,
-            errors: err,
-            nn,
-            barrier_margin: margin,
+        Ok(InnerEval {
+            ctrl: self,
+            h: &ws.h,
+            out: InnerOutput {
+                tau,
+                errors: err,
+                nn,
+                barrier_margin: margin,
+            },
         })
     }
 
     /// One sampled-data step: evaluate at `t` and advance the weights by forward Euler over the
     /// controller period `dt` (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`; finite and `> 0`). On a fault the
     /// weights are untouched.
+    ///
+    /// # Panics
+    ///
+    /// On a `w1` or workspace of another size than this loop's (a programming error).
+    #[track_caller]
     pub fn step(
         &self,
         t: f64,
@@ -413,84 +394,117 @@ impl<const N: usize> InnerLoop<N> {
         ws: &mut InnerWorkspace,
         dt: f64,
     ) -> Result<InnerOutput<N>, InnerFault> {
-        let out = self.output(t, w1, s, ws)?;
-        self.advance(&out, ws, w1, dt)?;
-        Ok(out)
+        self.output(t, w1, s, ws)?.advance(w1, dt)
     }
 
-    /// The Euler update of an [`Self::output`] just computed — the second half of [`Self::step`],
-    /// for a caller that applies the command first (nothing in the command waits for the
-    /// update). `out`, `ws` and `w1` must be that output, the workspace it left its activations
-    /// in (unchanged since) and its weights, as for [`Self::rates`]. Fails, leaving `w1`
-    /// untouched, on a `w1` or workspace of the wrong length and on a `dt` that is not finite
-    /// and `> 0` ([`InnerFault::BadPeriod`]). Allocation-free.
+    /// A buffer of weights (or their rates) has this loop's size.
     #[inline]
-    pub fn advance(
-        &self,
-        out: &InnerOutput<N>,
-        ws: &InnerWorkspace,
-        w1: &mut [f64],
-        dt: f64,
-    ) -> Result<(), InnerFault> {
-        self.check_len("w1", w1.len())?;
-        self.check_activations(ws)?;
+    #[track_caller]
+    fn assert_weights(&self, what: &str, got: usize) {
+        assert!(
+            got == self.weight_len(),
+            "`{what}` has length {got}, expected {} (InnerLoop::weight_len)",
+            self.weight_len()
+        );
+    }
+
+    /// A workspace is this loop's size (made by [`Self::workspace`] of this loop or of one of
+    /// the same shape).
+    #[inline]
+    #[track_caller]
+    fn assert_workspace(&self, ws: &InnerWorkspace) {
+        assert!(
+            ws.h.len() == self.weight_len() && ws.z.len() == N * self.net.dim(),
+            "the workspace holds {} activations and {} inputs, this loop needs {} and {} \
+             (InnerLoop::workspace of another loop?)",
+            ws.h.len(),
+            ws.z.len(),
+            self.weight_len(),
+            N * self.net.dim()
+        );
+    }
+}
+
+/// The law (14)/(24) at one instant ([`InnerLoop::output`]): the output, and the activations it
+/// was computed from, borrowed from the workspace. The weight updates are methods of this value,
+/// so they can only follow the output they belong to; it dereferences to the
+/// [`InnerOutput`].
+#[derive(Debug)]
+#[must_use = "the output holds the command; drop it only after reading it"]
+pub struct InnerEval<'a, const N: usize> {
+    ctrl: &'a InnerLoop<N>,
+    h: &'a [f64],
+    out: InnerOutput<N>,
+}
+
+impl<const N: usize> std::ops::Deref for InnerEval<'_, N> {
+    type Target = InnerOutput<N>;
+
+    fn deref(&self) -> &InnerOutput<N> {
+        &self.out
+    }
+}
+
+impl<const N: usize> InnerEval<'_, N> {
+    /// The output: the command and the signals it was computed from.
+    pub fn into_output(self) -> InnerOutput<N> {
+        self.out
+    }
+
+    /// The weight rates (16), `dŴ1/dt = Γ(h1 e_s − σŴ1)`, into `w1_rate`, for the weights `w1`
+    /// the output was computed with. Allocation-free.
+    ///
+    /// # Panics
+    ///
+    /// On a `w1` or `w1_rate` of another length than [`InnerLoop::weight_len`].
+    #[inline]
+    #[track_caller]
+    pub fn rates(&self, w1: &[f64], w1_rate: &mut [f64]) {
+        let c = self.ctrl;
+        c.assert_weights("w1", w1.len());
+        c.assert_weights("w1_rate", w1_rate.len());
+        let sn = c.net.nodes();
+        for j in 0..N {
+            // Γ(h e_s − σ Ŵ) as (Γ e_s) h − (Γ σ) Ŵ: three flops per weight instead of four.
+            let b = c.gamma[j] * self.out.errors.es[j];
+            let cs = c.gamma[j] * c.sigma[j];
+            let h = &self.h[j * sn..(j + 1) * sn];
+            let w = &w1[j * sn..(j + 1) * sn];
+            for ((r, &hi), &wi) in w1_rate[j * sn..(j + 1) * sn].iter_mut().zip(h).zip(w) {
+                *r = b * hi - cs * wi;
+            }
+        }
+    }
+
+    /// The forward-Euler update of the weights `w1` the output was computed with over the
+    /// controller period `dt` (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`), consuming the evaluation; returns the
+    /// output. Fails, leaving `w1` untouched, on a `dt` that is not finite and `> 0`
+    /// ([`InnerFault::BadPeriod`]). Allocation-free.
+    ///
+    /// # Panics
+    ///
+    /// On a `w1` of another length than [`InnerLoop::weight_len`].
+    #[inline]
+    #[track_caller]
+    pub fn advance(self, w1: &mut [f64], dt: f64) -> Result<InnerOutput<N>, InnerFault> {
+        let c = self.ctrl;
+        c.assert_weights("w1", w1.len());
         if !(dt > 0.0 && dt < f64::INFINITY) {
             return Err(InnerFault::BadPeriod { dt });
         }
         // (16) and the Euler update in one pass: Ŵ ← Ŵ + dt Γ (h e_s − σ Ŵ), evaluated as
         // (1 − dt Γ σ) Ŵ + (dt Γ e_s) h (three flops per weight instead of five).
-        let sn = self.net.nodes();
+        let sn = c.net.nodes();
         for j in 0..N {
-            let g = dt * self.gamma[j];
-            let a = 1.0 - g * self.sigma[j];
-            let b = g * out.errors.es[j];
-            let h = &ws.h[j * sn..(j + 1) * sn];
+            let g = dt * c.gamma[j];
+            let a = 1.0 - g * c.sigma[j];
+            let b = g * self.out.errors.es[j];
+            let h = &self.h[j * sn..(j + 1) * sn];
             for (w, &hi) in w1[j * sn..(j + 1) * sn].iter_mut().zip(h) {
                 *w = a * *w + b * hi;
             }
         }
-        Ok(())
-    }
-
-    /// `ws` holds activations for every weight (a workspace of this loop, or a larger one).
-    #[inline]
-    fn check_activations(&self, ws: &InnerWorkspace) -> Result<(), InnerFault> {
-        if ws.h.len() < self.weight_len() {
-            Err(self.workspace_fault(ws))
-        } else {
-            Ok(())
-        }
-    }
-
-    /// The fault for a workspace made by another loop (the network refused its buffer sizes).
-    #[cold]
-    fn workspace_fault(&self, ws: &InnerWorkspace) -> InnerFault {
-        let (z, h) = (N * self.net.dim(), self.weight_len());
-        if ws.h.len() < h {
-            InnerFault::BufferLength {
-                what: "workspace activations (InnerLoop::workspace of another loop?)",
-                expected: h,
-                got: ws.h.len(),
-            }
-        } else {
-            InnerFault::BufferLength {
-                what: "workspace inputs (InnerLoop::workspace of another loop?)",
-                expected: z,
-                got: ws.z.len(),
-            }
-        }
-    }
-
-    fn check_len(&self, what: &'static str, got: usize) -> Result<(), InnerFault> {
-        if got == self.weight_len() {
-            Ok(())
-        } else {
-            Err(InnerFault::BufferLength {
-                what,
-                expected: self.weight_len(),
-                got,
-            })
-        }
+        Ok(self.out)
     }
 }
 

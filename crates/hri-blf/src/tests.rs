@@ -136,7 +136,7 @@ fn quadratic_law_matches_eq_14() {
     let w = c.initial_weights();
     let mut ws = c.workspace();
     let s = signals(Vector2::new(0.2, -0.1));
-    let out = c.output(0.0, &w, &s, &mut ws).unwrap();
+    let out = c.output(0.0, &w, &s, &mut ws).unwrap().into_output();
     let e = c.errors(&s);
     let nn0: f64 = ws.activations()[..20].iter().map(|h| 0.3 * h).sum();
     assert!((out.nn[0] - nn0).abs() < 1e-12);
@@ -233,10 +233,6 @@ fn non_finite_signal_and_bad_lengths_are_faults() {
         "weights must be untouched on a fault"
     );
     let s = signals(Vector2::new(0.1, 0.1));
-    assert!(matches!(
-        c.output(0.0, &w[..10], &s, &mut ws),
-        Err(InnerFault::BufferLength { .. })
-    ));
     w[3] = f64::INFINITY;
     assert!(matches!(
         c.output(0.0, &w, &s, &mut ws),
@@ -252,7 +248,8 @@ fn input_selection_is_configurable() {
     assert_eq!(c.network().dim(), 8);
     let mut ws = c.workspace();
     let w = c.initial_weights();
-    c.output(0.0, &w, &signals(Vector2::new(0.1, 0.0)), &mut ws)
+    let _ = c
+        .output(0.0, &w, &signals(Vector2::new(0.1, 0.0)), &mut ws)
         .unwrap();
     cfg.network.inputs.push(InnerInput::X);
     assert!(
@@ -307,8 +304,8 @@ proptest! {
         let u = Vector2::new(dir.cos(), dir.sin());
         let at = |r: f64, ws: &mut InnerWorkspace| {
             let s = signals(u * r);
-            let b = c.output(0.0, &w, &s, ws).unwrap();
-            let p = q.output(0.0, &w, &s, ws).unwrap();
+            let b = c.output(0.0, &w, &s, ws).unwrap().into_output();
+            let p = q.output(0.0, &w, &s, ws).unwrap().into_output();
             // τ_barrier − τ_quadratic = e1 (1/(κ² − ‖e1‖²) − 1): isolate the barrier term.
             b.tau - p.tau + s.x_m - s.x
         };
@@ -326,54 +323,63 @@ proptest! {
 }
 
 #[test]
-fn a_workspace_of_another_size_is_refused() {
+#[should_panic(expected = "InnerLoop::workspace of another loop?")]
+fn a_workspace_of_another_size_is_a_programming_error() {
     let a = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
     let mut cfg = InnerLoopConfig::paper();
     cfg.network.nodes = 10;
-    let b = InnerLoop::<2>::new(&cfg).unwrap();
-    let mut ws = b.workspace();
+    let mut ws = InnerLoop::<2>::new(&cfg).unwrap().workspace();
     let w = a.initial_weights();
-    let mut rate = vec![0.0; a.weight_len()];
-    let s = signals(Vector2::new(0.01, 0.02));
-    let e = a.evaluate(0.0, &w, &s, &mut ws, &mut rate).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            InnerFault::BufferLength {
-                expected: 40,
-                got: 20,
-                ..
-            }
-        ),
-        "{e}"
+    let _ = a.output(0.0, &w, &signals(Vector2::new(0.01, 0.02)), &mut ws);
+}
+
+#[test]
+#[should_panic(expected = "`w1` has length 10, expected 40")]
+fn weights_of_another_size_are_a_programming_error() {
+    let c = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
+    let w = c.initial_weights();
+    let _ = c.output(
+        0.0,
+        &w[..10],
+        &signals(Vector2::new(0.1, 0.1)),
+        &mut c.workspace(),
     );
-    assert!(e.to_string().contains("workspace activations"), "{e}");
-    let mut w_step = w.clone();
-    assert!(a.step(0.0, &mut w_step, &s, &mut ws, 1e-3).is_err());
-    assert_eq!(w_step, w, "weights untouched on the fault");
-    // Another input dimension. In the paper's input order Z is read in place, so the inputs
-    // buffer is not used and the result is the same; in another order it is, and it is named.
+}
+
+#[test]
+#[should_panic(expected = "`w1_rate` has length 39, expected 40")]
+fn a_rate_buffer_of_another_size_is_a_programming_error() {
+    let c = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
+    let w = c.initial_weights();
+    let mut ws = c.workspace();
+    let ev = c
+        .output(0.0, &w, &signals(Vector2::new(0.1, 0.1)), &mut ws)
+        .unwrap();
+    ev.rates(&w, &mut [0.0; 39]);
+}
+
+#[test]
+fn a_workspace_of_the_same_shape_serves() {
+    // A workspace is a buffer, not an identity: one of a loop of the same shape gives the same
+    // result.
+    let a = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
     let mut cfg = InnerLoopConfig::paper();
-    cfg.network.inputs.pop();
-    let c = InnerLoop::<2>::new(&cfg).unwrap();
+    cfg.k1 = vec![3.0, 4.0];
+    let b = InnerLoop::<2>::new(&cfg).unwrap();
+    let w = a.initial_weights();
+    let s = signals(Vector2::new(0.01, 0.02));
+    let mut rate = vec![0.0; a.weight_len()];
     let own = a
         .evaluate(0.0, &w, &s, &mut a.workspace(), &mut rate)
         .unwrap();
     let other = a
-        .evaluate(0.0, &w, &s, &mut c.workspace(), &mut rate)
+        .evaluate(0.0, &w, &s, &mut b.workspace(), &mut rate)
         .unwrap();
     assert_eq!(own, other);
-    let mut cfg = InnerLoopConfig::paper();
-    cfg.network.inputs.reverse();
-    let r = InnerLoop::<2>::new(&cfg).unwrap();
-    let e = r
-        .evaluate(0.0, &w, &s, &mut c.workspace(), &mut rate)
-        .unwrap_err();
-    assert!(e.to_string().contains("workspace inputs"), "{e}");
 }
 
 #[test]
-fn output_then_rates_is_evaluate_and_rates_check_their_buffers() {
+fn output_then_rates_is_evaluate_and_output_then_advance_is_step() {
     let mut cfg = InnerLoopConfig::paper();
     cfg.network.initial_weight = 0.5;
     let c = InnerLoop::<2>::new(&cfg).unwrap();
@@ -382,45 +388,17 @@ fn output_then_rates_is_evaluate_and_rates_check_their_buffers() {
     let (mut ws, mut rate) = (c.workspace(), vec![0.0; c.weight_len()]);
     let whole = c.evaluate(0.3, &w, &s, &mut ws, &mut rate).unwrap();
     let mut ws2 = c.workspace();
-    let out = c.output(0.3, &w, &s, &mut ws2).unwrap();
+    let ev = c.output(0.3, &w, &s, &mut ws2).unwrap();
     let mut rate2 = vec![f64::NAN; c.weight_len()];
-    c.rates(&out, &w, &ws2, &mut rate2).unwrap();
-    assert_eq!(out, whole);
+    ev.rates(&w, &mut rate2);
+    assert_eq!(*ev, whole);
     assert_eq!(rate2, rate, "bit for bit");
-    // Wrong lengths are faults that write nothing.
-    let mut short = vec![7.0; c.weight_len() - 1];
-    let e = c.rates(&out, &w, &ws2, &mut short).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            InnerFault::BufferLength {
-                what: "w1_rate",
-                ..
-            }
-        ),
-        "{e}"
-    );
-    assert!(short.iter().all(|&v| v == 7.0));
-    let e = c.rates(&out, &w[1..], &ws2, &mut rate2).unwrap_err();
-    assert!(
-        matches!(e, InnerFault::BufferLength { what: "w1", .. }),
-        "{e}"
-    );
-    cfg.network.nodes = 10;
-    let small = InnerLoop::<2>::new(&cfg).unwrap().workspace();
-    let e = c.rates(&out, &w, &small, &mut rate2).unwrap_err();
-    assert!(e.to_string().contains("workspace activations"), "{e}");
-    // output + advance is step, bit for bit; advance refuses the same bad buffers.
+    // output + advance is step, bit for bit.
     let (mut w_step, mut w_adv) = (w.clone(), w.clone());
-    c.step(0.3, &mut w_step, &s, &mut ws, 1e-3).unwrap();
-    c.advance(&out, &ws2, &mut w_adv, 1e-3).unwrap();
+    let stepped = c.step(0.3, &mut w_step, &s, &mut ws, 1e-3).unwrap();
+    let advanced = ev.advance(&mut w_adv, 1e-3).unwrap();
     assert_eq!(w_adv, w_step);
-    let mut w_short = w[1..].to_vec();
-    assert!(c.advance(&out, &ws2, &mut w_short, 1e-3).is_err());
-    assert_eq!(w_short, w[1..]);
-    let mut w_small = w.clone();
-    assert!(c.advance(&out, &small, &mut w_small, 1e-3).is_err());
-    assert_eq!(w_small, w, "untouched on the fault");
+    assert_eq!(advanced, stepped);
 }
 
 #[test]
@@ -440,9 +418,9 @@ fn a_period_that_is_not_finite_and_positive_is_a_fault_and_changes_nothing() {
             other => panic!("dt = {dt}: expected BadPeriod, got {other:?}"),
         }
         assert!(e.to_string().contains("`dt`"), "{e}");
-        let out = c.output(0.0, &w, &s, &mut ws).unwrap();
+        let ev = c.output(0.0, &w, &s, &mut ws).unwrap();
         assert!(matches!(
-            c.advance(&out, &ws, &mut w, dt),
+            ev.advance(&mut w, dt),
             Err(InnerFault::BadPeriod { .. })
         ));
         assert_eq!(w, w0, "weights untouched (dt = {dt})");

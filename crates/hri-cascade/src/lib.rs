@@ -108,14 +108,36 @@ pub struct Cascade<const N: usize> {
 
 /// The state of a [`Cascade`]: the outer loop's `[x_b, ẋ_b, Ŵ2]`, the inner loop's `Ŵ1`, and the
 /// loops' scratch buffers (sized once, so that a step allocates nothing).
+/// Its sizes are fixed when it is made ([`Cascade::initial_state`]): the states are reachable as
+/// slices, which can be read and changed but not resized.
 #[derive(Debug, Clone)]
 pub struct CascadeState {
-    /// `[x_b, ẋ_b, Ŵ2]` ([`ImpedanceLoop::state_len`] values).
-    pub outer: Vec<f64>,
-    /// `Ŵ1`, axis-major ([`InnerLoop::weight_len`] values).
-    pub w1: Vec<f64>,
+    outer: Vec<f64>,
+    w1: Vec<f64>,
     ows: OuterWorkspace,
     iws: InnerWorkspace,
+}
+
+impl CascadeState {
+    /// `[x_b, ẋ_b, Ŵ2]` ([`ImpedanceLoop::state_len`] values).
+    pub fn outer(&self) -> &[f64] {
+        &self.outer
+    }
+
+    /// `[x_b, ẋ_b, Ŵ2]`, to change in place (to restore a saved state, say).
+    pub fn outer_mut(&mut self) -> &mut [f64] {
+        &mut self.outer
+    }
+
+    /// `Ŵ1`, axis-major ([`InnerLoop::weight_len`] values).
+    pub fn w1(&self) -> &[f64] {
+        &self.w1
+    }
+
+    /// `Ŵ1`, to change in place.
+    pub fn w1_mut(&mut self) -> &mut [f64] {
+        &mut self.w1
+    }
 }
 
 impl<const N: usize> Cascade<N> {
@@ -167,30 +189,35 @@ impl<const N: usize> Cascade<N> {
 
     /// One sample at time `t` with the measured signals `s`: both loops' outputs (the command is
     /// `.1.tau`), then both states advanced by one period. Allocation-free. On a fault (a
-    /// non-finite signal, the barrier reached, the Hurwitz condition lost, a state of the wrong
-    /// length) the state is untouched.
+    /// non-finite signal, the barrier reached, the Hurwitz condition lost) the state is
+    /// untouched.
+    ///
+    /// # Panics
+    ///
+    /// On a state made by another cascade of other sizes (a programming error).
     #[inline]
+    #[track_caller]
     pub fn step(
         &self,
         t: f64,
         s: &OuterSignals<N>,
         st: &mut CascadeState,
     ) -> Result<(OuterOutput<N>, InnerOutput<N>), CascadeFault> {
-        let oo = self
+        let oe = self
             .outer
             .output(t, &st.outer, s, &mut st.ows)
             .map_err(CascadeFault::Outer)?;
-        let io = self
+        let ie = self
             .inner
-            .output(t, &st.w1, &inner_signals(s, &oo), &mut st.iws)
+            .output(t, &st.w1, &inner_signals(s, &oe), &mut st.iws)
             .map_err(CascadeFault::Inner)?;
-        // Both outputs succeeded, so both lengths were checked: the updates cannot fail (they
-        // check again, and would leave their state untouched).
-        self.outer
-            .advance(&oo, s, &st.ows, &mut st.outer, self.period_s)
+        // Both outputs first (the command is ready), then both updates. The period was
+        // validated in `new`, so neither update fails.
+        let oo = oe
+            .advance(&mut st.outer, self.period_s)
             .map_err(CascadeFault::Outer)?;
-        self.inner
-            .advance(&io, &st.iws, &mut st.w1, self.period_s)
+        let io = ie
+            .advance(&mut st.w1, self.period_s)
             .map_err(CascadeFault::Inner)?;
         Ok((oo, io))
     }

@@ -32,6 +32,12 @@ pub enum ConfigError {
     /// The cost weights `r1`, `r2` must not both be zero.
     #[error("`r1` and `r2` are both zero: the cost (31) is empty")]
     EmptyCost,
+    /// `ImpedanceMode::FixedAtStart` freezes the impedance the network gives at the start, so
+    /// it is built with the start: [`crate::ImpedanceLoop::fixed_at_start`].
+    #[error(
+        "`mode.kind = \"fixed_at_start\"` needs the start's state and signals: build it with ImpedanceLoop::fixed_at_start"
+    )]
+    NeedsStart,
     /// The RBF network could not be built from `mode.network` (the cause is the source).
     #[error("`mode.network`")]
     Network(#[source] hri_rbf::RbfError),
@@ -117,7 +123,7 @@ pub enum ImpedanceMode {
         network: OuterNetworkConfig,
     },
     /// The paper's comparison baseline: the same network evaluated once at `t = 0`, then
-    /// `B_r`, `K_r` frozen (outer loop off).
+    /// `B_r`, `K_r` frozen (outer loop off). Built with `ImpedanceLoop::fixed_at_start`.
     FixedAtStart {
         /// As for `adaptive` (kept so the two cases differ only by the mode).
         r1: f64,

@@ -129,26 +129,7 @@ pub enum OuterFault {
         /// Value.
         value: f64,
     },
-    /// A loop built from `ImpedanceMode::FixedAtStart` was evaluated before
-    /// [`ImpedanceLoop::frozen`] fixed its impedance.
-    #[error(
-        "t = {t} s: a `fixed_at_start` impedance loop must be frozen (ImpedanceLoop::frozen at t = 0) before use"
-    )]
-    NotFrozen {
-        /// Time (s).
-        t: f64,
-    },
-    /// A state, rate or workspace buffer has the wrong length.
-    #[error("`{what}` has length {got}, expected {expected}")]
-    BufferLength {
-        /// Which buffer.
-        what: &'static str,
-        /// Expected.
-        expected: usize,
-        /// Given.
-        got: usize,
-    },
-    /// The Euler period `dt` of [`ImpedanceLoop::step`] / [`ImpedanceLoop::advance`] is not
+    /// The Euler period `dt` of [`ImpedanceLoop::step`] / [`OuterEval::advance`] is not
     /// finite and `> 0` (a negative one would run the reference model (2) and the adaptation
     /// (33) backwards, a NaN one poison the state).
     #[error("`dt` = {dt} s: the controller period must be finite and > 0")]
@@ -203,16 +184,39 @@ pub struct ImpedanceLoop<const N: usize> {
     inv_4m_r: f64,
     mode: Mode<N>,
     guard: HurwitzGuard,
-    /// Built from `ImpedanceMode::FixedAtStart` and not yet frozen with [`Self::frozen`].
-    awaiting_freeze: bool,
 }
 
 impl<const N: usize> ImpedanceLoop<N> {
-    /// Validate a configuration into a loop. `ImpedanceMode::FixedAtStart` builds the network
-    /// and waits to be frozen: call [`Self::frozen`] with the state and signals at `t = 0` (the
-    /// scenario layer does this); evaluating it before that is the fault
-    /// [`OuterFault::NotFrozen`], never a silently adapting "fixed" case.
+    /// Validate a configuration into a loop. `ImpedanceMode::FixedAtStart` freezes the
+    /// impedance the network gives at the start, so it needs the start: it is refused here
+    /// ([`ConfigError::NeedsStart`]) and built by [`Self::fixed_at_start`].
     pub fn new(config: &ImpedanceConfig) -> Result<Self, ConfigError> {
+        if matches!(config.mode, ImpedanceMode::FixedAtStart { .. }) {
+            return Err(ConfigError::NeedsStart);
+        }
+        Self::build(config)
+    }
+
+    /// The loop of `config`, with `ImpedanceMode::FixedAtStart` frozen at the impedance its
+    /// network gives at time `t0` for the start `x_b(t0) = x_b0`, `ẋ_b(t0) = x_b_dot0` and the
+    /// signals `s0` (the paper's comparison baseline at `t0 = 0`). Any other mode is built as by
+    /// [`Self::new`].
+    pub fn fixed_at_start(
+        config: &ImpedanceConfig,
+        t0: f64,
+        x_b0: &[f64],
+        x_b_dot0: &[f64],
+        s0: &OuterSignals<N>,
+    ) -> Result<Self, StartError> {
+        let adaptive = Self::build(config)?;
+        if !matches!(config.mode, ImpedanceMode::FixedAtStart { .. }) {
+            return Ok(adaptive);
+        }
+        let state = adaptive.initial_state(x_b0, x_b_dot0)?;
+        Ok(adaptive.frozen(t0, &state, s0)?)
+    }
+
+    fn build(config: &ImpedanceConfig) -> Result<Self, ConfigError> {
         config.validate::<N>()?;
         let mode = match &config.mode {
             ImpedanceMode::Fixed { b_r, k_r } => Mode::Fixed {
@@ -256,7 +260,6 @@ impl<const N: usize> ImpedanceLoop<N> {
             inv_4m_r: 1.0 / (4.0 * config.m_r_kg),
             mode,
             guard: config.guard,
-            awaiting_freeze: matches!(config.mode, ImpedanceMode::FixedAtStart { .. }),
         })
     }
 
@@ -269,7 +272,7 @@ impl<const N: usize> ImpedanceLoop<N> {
         s: &OuterSignals<N>,
     ) -> Result<ImpedanceLoop<N>, OuterFault> {
         let mut ws = self.workspace();
-        let out = self.output_impl(t, state, s, &mut ws)?;
+        let out = self.output(t, state, s, &mut ws)?.into_output();
         Ok(ImpedanceLoop {
             m_r: self.m_r,
             inv_m_r: self.inv_m_r,
@@ -279,7 +282,6 @@ impl<const N: usize> ImpedanceLoop<N> {
                 k_r: out.k_r,
             },
             guard: self.guard,
-            awaiting_freeze: false,
         })
     }
 
@@ -342,28 +344,24 @@ impl<const N: usize> ImpedanceLoop<N> {
         }
     }
 
-    /// Evaluate the reference model (2) and the impedance estimate (30) only.
-    pub fn output(
-        &self,
+    /// Evaluate the reference model (2) and the impedance estimate (30) only. The result holds
+    /// the force and the activations it was computed from (borrowing `ws` until it is dropped)
+    /// and is the only way to the state updates ([`OuterEval::rates`], [`OuterEval::advance`]),
+    /// so an update always belongs to the output before it.
+    ///
+    /// # Panics
+    ///
+    /// On a `state` or workspace of another size than this loop's (a programming error).
+    #[track_caller]
+    pub fn output<'a>(
+        &'a self,
         t: f64,
         state: &[f64],
         s: &OuterSignals<N>,
-        ws: &mut OuterWorkspace,
-    ) -> Result<OuterOutput<N>, OuterFault> {
-        if self.awaiting_freeze {
-            return Err(OuterFault::NotFrozen { t });
-        }
-        self.output_impl(t, state, s, ws)
-    }
-
-    fn output_impl(
-        &self,
-        t: f64,
-        state: &[f64],
-        s: &OuterSignals<N>,
-        ws: &mut OuterWorkspace,
-    ) -> Result<OuterOutput<N>, OuterFault> {
-        self.check_len("state", state.len(), self.state_len())?;
+        ws: &'a mut OuterWorkspace,
+    ) -> Result<OuterEval<'a, N>, OuterFault> {
+        self.assert_state("state", state.len());
+        self.assert_workspace(ws);
         check_signals(t, s, state)?;
         let x_b = SVector::<f64, N>::from_column_slice(&state[..N]);
         let x_b_dot = SVector::<f64, N>::from_column_slice(&state[N..2 * N]);
@@ -389,11 +387,10 @@ impl<const N: usize> ImpedanceLoop<N> {
                 let mut hbuf = ws.h.chunks_exact_mut(sn);
                 let hs: [&mut [f64]; N] = std::array::from_fn(|_| hbuf.next().unwrap_or_default());
                 let wv: [&[f64]; N] = std::array::from_fn(|j| &w2[j * sn..(j + 1) * sn]);
-                // The state's length was checked; only a workspace of another loop can be
-                // refused.
-                let Ok(b_hat) = net.activations_dot_many(zs, hs, wv) else {
-                    return Err(workspace_fault::<N>(net, ws));
-                };
+                let b_hat = net
+                    .activations_dot_many(zs, hs, wv)
+                    // Every buffer's size was asserted above: cannot fail.
+                    .expect("buffer sizes asserted");
                 let b_hat = SVector::<f64, N>::from(b_hat);
                 check_weights(t, state, b_hat.iter().all(|b| b.is_finite()))?;
                 let mut b_r = b_hat;
@@ -442,16 +439,21 @@ impl<const N: usize> ImpedanceLoop<N> {
         if p - p != 0.0 {
             non_finite_acceleration(t, &x_b_ddot, &x_m_ddot)?;
         }
-        Ok(OuterOutput {
-            b_r,
-            b_hat,
-            k_r,
-            x_b,
-            x_b_dot,
-            x_b_ddot,
-            x_m,
-            x_m_dot,
-            x_m_ddot,
+        Ok(OuterEval {
+            ctrl: self,
+            f_h: s.f_h,
+            h: &ws.h,
+            out: OuterOutput {
+                b_r,
+                b_hat,
+                k_r,
+                x_b,
+                x_b_dot,
+                x_b_ddot,
+                x_m,
+                x_m_dot,
+                x_m_ddot,
+            },
         })
     }
 
@@ -461,6 +463,7 @@ impl<const N: usize> ImpedanceLoop<N> {
     /// With [`HurwitzGuard::Project`], a weight rate that would push `B̂_r` further outside
     /// `[b_min, b_max]` is projected onto the tangent of the bound (its component along `h2` is
     /// removed — all of it, since (33) is parallel to `h2`), so `B̂_r` does not move further out.
+    #[track_caller]
     pub fn evaluate(
         &self,
         t: f64,
@@ -469,43 +472,9 @@ impl<const N: usize> ImpedanceLoop<N> {
         ws: &mut OuterWorkspace,
         rate: &mut [f64],
     ) -> Result<OuterOutput<N>, OuterFault> {
-        let out = self.output(t, state, s, ws)?;
-        self.rates(&out, s, ws, rate)?;
-        Ok(out)
-    }
-
-    /// The state rates `[ẋ_b, ẍ_b, dŴ2/dt]` of an [`Self::output`] just computed — the second
-    /// half of [`Self::evaluate`], for a caller that schedules them after more urgent work (a
-    /// closed loop runs the inner loop and the plant first: nothing there waits for these rates).
-    ///
-    /// `out` must be that output for the signals `s`, and `ws` the workspace it left its
-    /// activations in, unchanged since (a workspace used for another evaluation in between gives
-    /// that evaluation's activations). Fails, writing nothing, on a `rate` or workspace of the
-    /// wrong length. Allocation-free.
-    #[inline]
-    pub fn rates(
-        &self,
-        out: &OuterOutput<N>,
-        s: &OuterSignals<N>,
-        ws: &OuterWorkspace,
-        rate: &mut [f64],
-    ) -> Result<(), OuterFault> {
-        self.check_len("rate", rate.len(), self.state_len())?;
-        self.check_activations(ws)?;
-        rate[..N].copy_from_slice(out.x_b_dot.as_slice());
-        rate[N..2 * N].copy_from_slice(out.x_b_ddot.as_slice());
-        if let Some(net) = self.network() {
-            let sn = net.nodes();
-            let g = self.weight_gains(out, s);
-            for j in 0..N {
-                let h = &ws.h[j * sn..(j + 1) * sn];
-                let r = &mut rate[2 * N + j * sn..2 * N + (j + 1) * sn];
-                for (ri, &hi) in r.iter_mut().zip(h) {
-                    *ri = g[j] * hi;
-                }
-            }
-        }
-        Ok(())
+        let ev = self.output(t, state, s, ws)?;
+        ev.rates(rate);
+        Ok(ev.into_output())
     }
 
     /// The scalar factor of (33) per axis, `dŴ2j/dt = g_j h2,j` with
@@ -514,14 +483,14 @@ impl<const N: usize> ImpedanceLoop<N> {
     /// (removing the rate's component along `h2,j` when it would push `B̂_r,j = Ŵ2jᵀh2,j`
     /// further outside `[b_min, b_max]`) sets `g_j` to zero.
     #[inline]
-    fn weight_gains(&self, out: &OuterOutput<N>, s: &OuterSignals<N>) -> SVector<f64, N> {
+    fn weight_gains(&self, out: &OuterOutput<N>, f_h: &SVector<f64, N>) -> SVector<f64, N> {
         let Mode::Adaptive { r1, r2, eta, .. } = &self.mode else {
             return SVector::zeros();
         };
         let mut g = SVector::<f64, N>::zeros();
         for j in 0..N {
             let gj = eta[j]
-                * (-r1 * s.f_h[j] * out.x_b_dot[j] + r2 * out.x_b[j] * out.x_b_dot[j] / out.k_r[j]);
+                * (-r1 * f_h[j] * out.x_b_dot[j] + r2 * out.x_b[j] * out.x_b_dot[j] / out.k_r[j]);
             // dB̂/dt = g_j ‖h‖², so its sign is the sign of g_j.
             let outward = match self.guard {
                 HurwitzGuard::Project { b_min, b_max } => {
@@ -537,6 +506,11 @@ impl<const N: usize> ImpedanceLoop<N> {
     /// One sampled-data step: evaluate at `t`, then advance the state by forward Euler over the
     /// controller period `dt` (finite and `> 0`; rates and update in one pass). On a fault the
     /// state is untouched.
+    ///
+    /// # Panics
+    ///
+    /// On a `state` or workspace of another size than this loop's (a programming error).
+    #[track_caller]
     pub fn step(
         &self,
         t: f64,
@@ -545,28 +519,108 @@ impl<const N: usize> ImpedanceLoop<N> {
         ws: &mut OuterWorkspace,
         dt: f64,
     ) -> Result<OuterOutput<N>, OuterFault> {
-        let out = self.output(t, state, s, ws)?;
-        self.advance(&out, s, ws, state, dt)?;
-        Ok(out)
+        self.output(t, state, s, ws)?.advance(state, dt)
     }
 
-    /// The Euler update of an [`Self::output`] just computed — the second half of [`Self::step`],
-    /// for a caller that runs the inner loop first (nothing in the command waits for the
-    /// update). `out`, `s`, `ws` and `state` must be that output, its signals, the workspace it
-    /// left its activations in (unchanged since) and its state, as for [`Self::rates`]. Fails,
-    /// leaving `state` untouched, on a `state` or workspace of the wrong length and on a `dt`
-    /// that is not finite and `> 0` ([`OuterFault::BadPeriod`]). Allocation-free.
+    /// A state (or rate) buffer has this loop's size.
     #[inline]
-    pub fn advance(
-        &self,
-        out: &OuterOutput<N>,
-        s: &OuterSignals<N>,
-        ws: &OuterWorkspace,
-        state: &mut [f64],
-        dt: f64,
-    ) -> Result<(), OuterFault> {
-        self.check_len("state", state.len(), self.state_len())?;
-        self.check_activations(ws)?;
+    #[track_caller]
+    fn assert_state(&self, what: &str, got: usize) {
+        assert!(
+            got == self.state_len(),
+            "`{what}` has length {got}, expected {} (ImpedanceLoop::state_len)",
+            self.state_len()
+        );
+    }
+
+    /// A workspace is this loop's size (made by [`Self::workspace`] of this loop or of one of
+    /// the same shape).
+    #[inline]
+    #[track_caller]
+    fn assert_workspace(&self, ws: &OuterWorkspace) {
+        let dim = N * self.network().map_or(0, |n| n.dim());
+        assert!(
+            ws.h.len() == self.weight_len() && ws.z.len() == dim,
+            "the workspace holds {} activations and {} inputs, this loop needs {} and {dim} \
+             (ImpedanceLoop::workspace of another loop?)",
+            ws.h.len(),
+            ws.z.len(),
+            self.weight_len(),
+        );
+    }
+}
+
+/// The reference model and impedance at one instant ([`ImpedanceLoop::output`]): the output,
+/// the measured force and the activations (borrowed) it was computed from. The state updates are
+/// methods of this value, so they can only follow the output they belong to; it dereferences to
+/// the [`OuterOutput`].
+#[derive(Debug)]
+#[must_use = "the output holds the reference trajectory; drop it only after reading it"]
+pub struct OuterEval<'a, const N: usize> {
+    ctrl: &'a ImpedanceLoop<N>,
+    /// The measured force of the output: (33) needs it.
+    f_h: SVector<f64, N>,
+    h: &'a [f64],
+    out: OuterOutput<N>,
+}
+
+impl<const N: usize> std::ops::Deref for OuterEval<'_, N> {
+    type Target = OuterOutput<N>;
+
+    fn deref(&self) -> &OuterOutput<N> {
+        &self.out
+    }
+}
+
+impl<const N: usize> OuterEval<'_, N> {
+    /// The output: the impedance and the reference trajectory.
+    pub fn into_output(self) -> OuterOutput<N> {
+        self.out
+    }
+
+    /// The state rates `[ẋ_b, ẍ_b, dŴ2/dt]` into `rate` (length
+    /// [`ImpedanceLoop::state_len`]). Allocation-free.
+    ///
+    /// With [`HurwitzGuard::Project`], a weight rate that would push `B̂_r` further outside
+    /// `[b_min, b_max]` is projected onto the tangent of the bound (its component along `h2` is
+    /// removed — all of it, since (33) is parallel to `h2`), so `B̂_r` does not move further out.
+    ///
+    /// # Panics
+    ///
+    /// On a `rate` of another length than [`ImpedanceLoop::state_len`].
+    #[inline]
+    #[track_caller]
+    pub fn rates(&self, rate: &mut [f64]) {
+        let (c, out) = (self.ctrl, &self.out);
+        c.assert_state("rate", rate.len());
+        rate[..N].copy_from_slice(out.x_b_dot.as_slice());
+        rate[N..2 * N].copy_from_slice(out.x_b_ddot.as_slice());
+        if let Some(net) = c.network() {
+            let sn = net.nodes();
+            let g = c.weight_gains(out, &self.f_h);
+            for j in 0..N {
+                let h = &self.h[j * sn..(j + 1) * sn];
+                let r = &mut rate[2 * N + j * sn..2 * N + (j + 1) * sn];
+                for (ri, &hi) in r.iter_mut().zip(h) {
+                    *ri = g[j] * hi;
+                }
+            }
+        }
+    }
+
+    /// The forward-Euler update of the `state` the output was computed with over the
+    /// controller period `dt`, consuming the evaluation; returns the output. Fails, leaving
+    /// `state` untouched, on a `dt` that is not finite and `> 0` ([`OuterFault::BadPeriod`]).
+    /// Allocation-free.
+    ///
+    /// # Panics
+    ///
+    /// On a `state` of another length than [`ImpedanceLoop::state_len`].
+    #[inline]
+    #[track_caller]
+    pub fn advance(self, state: &mut [f64], dt: f64) -> Result<OuterOutput<N>, OuterFault> {
+        let (c, out) = (self.ctrl, &self.out);
+        c.assert_state("state", state.len());
         if !(dt > 0.0 && dt < f64::INFINITY) {
             return Err(OuterFault::BadPeriod { dt });
         }
@@ -574,12 +628,12 @@ impl<const N: usize> ImpedanceLoop<N> {
             state[j] += dt * out.x_b_dot[j];
             state[N + j] += dt * out.x_b_ddot[j];
         }
-        if let Some(net) = self.network() {
+        if let Some(net) = c.network() {
             let sn = net.nodes();
-            let g = self.weight_gains(out, s);
+            let g = c.weight_gains(out, &self.f_h);
             for j in 0..N {
                 let gj = dt * g[j];
-                let h = &ws.h[j * sn..(j + 1) * sn];
+                let h = &self.h[j * sn..(j + 1) * sn];
                 for (w, &hi) in state[2 * N + j * sn..2 * N + (j + 1) * sn]
                     .iter_mut()
                     .zip(h)
@@ -588,49 +642,20 @@ impl<const N: usize> ImpedanceLoop<N> {
                 }
             }
         }
-        Ok(())
-    }
-
-    /// `ws` holds activations for every weight (a workspace of this loop, or a larger one; any
-    /// workspace in a fixed mode).
-    #[inline]
-    fn check_activations(&self, ws: &OuterWorkspace) -> Result<(), OuterFault> {
-        match self.network() {
-            Some(net) if ws.h.len() < self.weight_len() => Err(workspace_fault::<N>(net, ws)),
-            _ => Ok(()),
-        }
-    }
-
-    fn check_len(&self, what: &'static str, got: usize, expected: usize) -> Result<(), OuterFault> {
-        if got == expected {
-            Ok(())
-        } else {
-            Err(OuterFault::BufferLength {
-                what,
-                expected,
-                got,
-            })
-        }
+        Ok(self.out)
     }
 }
 
-/// The fault for a workspace made by another loop (the network refused its buffer sizes).
-#[cold]
-fn workspace_fault<const N: usize>(net: &RbfNetwork, ws: &OuterWorkspace) -> OuterFault {
-    let (z, h) = (N * net.dim(), N * net.nodes());
-    if ws.h.len() < h {
-        OuterFault::BufferLength {
-            what: "workspace activations (ImpedanceLoop::workspace of another loop?)",
-            expected: h,
-            got: ws.h.len(),
-        }
-    } else {
-        OuterFault::BufferLength {
-            what: "workspace inputs (ImpedanceLoop::workspace of another loop?)",
-            expected: z,
-            got: ws.z.len(),
-        }
-    }
+/// Why [`ImpedanceLoop::fixed_at_start`] could not build the loop.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum StartError {
+    /// The configuration or the start's values are out of range.
+    #[error("the configuration")]
+    Config(#[from] ConfigError),
+    /// The network's impedance at the start could not be evaluated.
+    #[error("freezing the impedance at the start")]
+    Fault(#[from] OuterFault),
 }
 
 /// The roots of `M_r s² + B_r s + K_r` (28) for one axis, as `(re, im)` pairs. With the

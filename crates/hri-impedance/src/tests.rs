@@ -36,7 +36,7 @@ fn paper_initial_impedance_and_reference_model() {
     let mut st = o.initial_state(&[0.01, -0.02], &[0.1, 0.2]).unwrap();
     let mut ws = o.workspace();
     let s = sig(Vector2::new(3.0, -1.0));
-    let out = o.output(0.0, &st, &s, &mut ws).unwrap();
+    let out = o.output(0.0, &st, &s, &mut ws).unwrap().into_output();
     let h: f64 = ws.activations()[..20].iter().sum();
     assert!((out.b_r[0] - 2.0 * h).abs() < 1e-12);
     assert!(
@@ -59,17 +59,33 @@ fn paper_initial_impedance_and_reference_model() {
 
 #[test]
 fn frozen_loop_keeps_initial_impedance() {
-    let o = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_fixed()).unwrap();
-    let st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    // A fixed-at-start loop cannot be built without its start: there is no unfrozen one to
+    // misuse.
+    assert_eq!(
+        ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_fixed()).unwrap_err(),
+        ConfigError::NeedsStart
+    );
+    let a = adaptive();
+    let st = a.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
     let s0 = sig(Vector2::zeros());
-    let mut ws = o.workspace();
-    // Not frozen yet: using it is a typed fault, not a silently adapting "fixed" case.
-    assert!(matches!(
-        o.output(0.0, &st, &s0, &mut ws),
-        Err(OuterFault::NotFrozen { .. })
-    ));
-    let b0 = adaptive().output(0.0, &st, &s0, &mut ws).unwrap();
-    let f = o.frozen(0.0, &st, &s0).unwrap();
+    let mut ws = a.workspace();
+    let b0 = a.output(0.0, &st, &s0, &mut ws).unwrap().into_output();
+    let f = ImpedanceLoop::<2>::fixed_at_start(
+        &ImpedanceConfig::paper_fixed(),
+        0.0,
+        &[0.0, 0.0],
+        &[0.0, 0.0],
+        &s0,
+    )
+    .unwrap();
+    assert_eq!(
+        a.frozen(0.0, &st, &s0)
+            .unwrap()
+            .output(3.0, &[0.1, 0.1, 0.0, 0.0], &s0, &mut f.workspace())
+            .unwrap()
+            .b_r,
+        b0.b_r
+    );
     assert!(!f.is_adaptive());
     assert_eq!(f.state_len(), 4);
     let fst = f.initial_state(&[0.1, 0.1], &[0.0, 0.0]).unwrap();
@@ -112,7 +128,10 @@ fn hurwitz_loss_is_a_typed_fault_and_projection_clamps() {
     let o = ImpedanceLoop::<2>::new(&cfg).unwrap();
     let mut ws = o.workspace();
     let mut st = o.initial_state(&[0.0, 0.0], &[-0.3, -0.3]).unwrap();
-    let out = o.output(0.0, &st, &sig(Vector2::zeros()), &mut ws).unwrap();
+    let out = o
+        .output(0.0, &st, &sig(Vector2::zeros()), &mut ws)
+        .unwrap()
+        .into_output();
     assert_eq!(out.b_r, Vector2::new(1.0, 1.0));
     assert!(out.b_hat[0] < 0.0);
     // A force along ẋ_b makes (33) push B̂ down; at the lower bound that is projected out.
@@ -298,7 +317,8 @@ proptest! {
 }
 
 #[test]
-fn a_workspace_of_another_size_is_refused() {
+#[should_panic(expected = "ImpedanceLoop::workspace of another loop?")]
+fn a_workspace_of_another_size_is_a_programming_error() {
     let o = adaptive();
     let mut cfg = ImpedanceConfig::paper_adaptive();
     if let ImpedanceMode::Adaptive { network, .. } = &mut cfg.mode {
@@ -307,87 +327,66 @@ fn a_workspace_of_another_size_is_refused() {
     let small = ImpedanceLoop::<2>::new(&cfg).unwrap();
     let st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
     let s = sig(Vector2::new(3.0, -1.0));
-    let mut rate = vec![0.0; o.state_len()];
-    let e = o
-        .evaluate(0.0, &st, &s, &mut small.workspace(), &mut rate)
-        .unwrap_err();
-    assert!(
-        matches!(
-            e,
-            OuterFault::BufferLength {
-                expected: 40,
-                got: 20,
-                ..
-            }
-        ),
-        "{e}"
-    );
-    assert!(e.to_string().contains("workspace activations"), "{e}");
-    let mut st_step = st.clone();
-    assert!(
-        o.step(0.0, &mut st_step, &s, &mut small.workspace(), 1e-3)
-            .is_err()
-    );
-    assert_eq!(st_step, st, "state untouched on the fault");
-    // A fixed loop's (empty) workspace is refused by an adaptive loop too.
-    let fixed = fixed_30_225();
-    let e = o.output(0.0, &st, &s, &mut fixed.workspace()).unwrap_err();
-    assert!(e.to_string().contains("workspace activations"), "{e}");
+    let _ = o.output(0.0, &st, &s, &mut small.workspace());
 }
 
 #[test]
-fn output_then_rates_is_evaluate_and_rates_check_their_buffers() {
+#[should_panic(expected = "ImpedanceLoop::workspace of another loop?")]
+fn a_fixed_loops_workspace_is_a_programming_error_for_an_adaptive_loop() {
+    let o = adaptive();
+    let st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let s = sig(Vector2::new(3.0, -1.0));
+    let _ = o.output(0.0, &st, &s, &mut fixed_30_225().workspace());
+}
+
+#[test]
+#[should_panic(expected = "`state` has length 43, expected 44")]
+fn a_state_of_another_size_is_a_programming_error() {
+    let o = adaptive();
+    let st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let s = sig(Vector2::new(3.0, -1.0));
+    let _ = o.output(0.0, &st[1..], &s, &mut o.workspace());
+}
+
+#[test]
+#[should_panic(expected = "`rate` has length 43, expected 44")]
+fn a_rate_buffer_of_another_size_is_a_programming_error() {
+    let o = adaptive();
+    let st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let s = sig(Vector2::new(3.0, -1.0));
+    let mut ws = o.workspace();
+    o.output(0.0, &st, &s, &mut ws)
+        .unwrap()
+        .rates(&mut [0.0; 43]);
+}
+
+#[test]
+fn output_then_rates_is_evaluate_and_output_then_advance_is_step() {
     let a = adaptive();
     let mut st = a.initial_state(&[0.02, -0.01], &[0.1, 0.0]).unwrap();
     for (k, v) in st[4..].iter_mut().enumerate() {
         *v += 0.01 * k as f64;
     }
     let s = sig(Vector2::new(3.0, -2.0));
-    let fixed = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_fixed())
-        .unwrap()
-        .frozen(0.0, &st, &s)
-        .unwrap();
+    let fixed = a.frozen(0.0, &st, &s).unwrap();
     for (c, st) in [(&a, &st[..]), (&fixed, &st[..4])] {
         let (mut ws, mut rate) = (c.workspace(), vec![0.0; c.state_len()]);
         let whole = c.evaluate(0.5, st, &s, &mut ws, &mut rate).unwrap();
         let mut ws2 = c.workspace();
-        let out = c.output(0.5, st, &s, &mut ws2).unwrap();
+        let ev = c.output(0.5, st, &s, &mut ws2).unwrap();
         let mut rate2 = vec![f64::NAN; c.state_len()];
-        c.rates(&out, &s, &ws2, &mut rate2).unwrap();
-        assert_eq!(out, whole);
+        ev.rates(&mut rate2);
+        assert_eq!(*ev, whole);
         assert_eq!(rate2, rate, "bit for bit");
-        let mut short = vec![7.0; c.state_len() - 1];
-        let e = c.rates(&out, &s, &ws2, &mut short).unwrap_err();
-        assert!(
-            matches!(e, OuterFault::BufferLength { what: "rate", .. }),
-            "{e}"
-        );
-        assert!(short.iter().all(|&v| v == 7.0));
+        // output + advance is step, bit for bit.
+        let (mut stepped, mut advanced) = (st.to_vec(), st.to_vec());
+        let o1 = c
+            .step(0.5, &mut stepped, &s, &mut c.workspace(), 1e-3)
+            .unwrap();
+        let o2 = ev.advance(&mut advanced, 1e-3).unwrap();
+        assert_eq!(advanced, stepped);
+        assert_eq!(o1, o2);
     }
-    // The adaptive loop's rates need its activations: a smaller workspace is refused.
-    let mut cfg = ImpedanceConfig::paper_adaptive();
-    if let ImpedanceMode::Adaptive { network, .. } = &mut cfg.mode {
-        network.nodes = 10;
-    }
-    let small = ImpedanceLoop::<2>::new(&cfg).unwrap().workspace();
-    let out = a.output(0.5, &st, &s, &mut a.workspace()).unwrap();
-    let mut rate = vec![0.0; a.state_len()];
-    let e = a.rates(&out, &s, &small, &mut rate).unwrap_err();
-    assert!(e.to_string().contains("workspace activations"), "{e}");
-    // output + advance is step, bit for bit; advance refuses the same bad buffers.
-    let mut ws = a.workspace();
-    let out = a.output(0.5, &st, &s, &mut ws).unwrap();
-    let (mut stepped, mut advanced) = (st.clone(), st.clone());
-    a.step(0.5, &mut stepped, &s, &mut a.workspace(), 1e-3)
-        .unwrap();
-    a.advance(&out, &s, &ws, &mut advanced, 1e-3).unwrap();
-    assert_eq!(advanced, stepped);
-    let mut untouched = st.clone();
-    assert!(a.advance(&out, &s, &small, &mut untouched, 1e-3).is_err());
-    assert_eq!(untouched, st);
-    let mut short = st[1..].to_vec();
-    assert!(a.advance(&out, &s, &ws, &mut short, 1e-3).is_err());
-    assert_eq!(short, st[1..]);
 }
 
 #[test]
@@ -395,10 +394,7 @@ fn a_period_that_is_not_finite_and_positive_is_a_fault_and_changes_nothing() {
     let a = adaptive();
     let st0 = a.initial_state(&[0.02, -0.01], &[0.1, 0.0]).unwrap();
     let s = sig(Vector2::new(3.0, -2.0));
-    let fixed = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_fixed())
-        .unwrap()
-        .frozen(0.0, &st0, &s)
-        .unwrap();
+    let fixed = adaptive().frozen(0.0, &st0, &s).unwrap();
     for (c, st0) in [(&a, &st0[..]), (&fixed, &st0[..4])] {
         let mut st = st0.to_vec();
         let mut ws = c.workspace();
@@ -409,9 +405,9 @@ fn a_period_that_is_not_finite_and_positive_is_a_fault_and_changes_nothing() {
                 other => panic!("dt = {dt}: expected BadPeriod, got {other:?}"),
             }
             assert!(e.to_string().contains("`dt`"), "{e}");
-            let out = c.output(0.1, &st, &s, &mut ws).unwrap();
+            let ev = c.output(0.1, &st, &s, &mut ws).unwrap();
             assert!(matches!(
-                c.advance(&out, &s, &ws, &mut st, dt),
+                ev.advance(&mut st, dt),
                 Err(OuterFault::BadPeriod { .. })
             ));
             assert_eq!(st, st0, "state untouched (dt = {dt})");
@@ -442,8 +438,7 @@ fn a_reference_acceleration_that_overflows_from_finite_values_is_a_fault() {
         other => panic!("expected a non-finite x_b_ddot, got {other:?}"),
     }
     let st = [0.0, 0.0, -1e300, 0.0];
-    let out = fixed
-        .output(0.25, &st, &sig(Vector2::new(1e300, 0.0)), &mut ws)
-        .unwrap();
+    let s = sig(Vector2::new(1e300, 0.0));
+    let out = fixed.output(0.25, &st, &s, &mut ws).unwrap();
     assert!(out.x_m_ddot.iter().all(|v| v.is_finite()));
 }

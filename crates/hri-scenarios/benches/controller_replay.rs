@@ -21,8 +21,8 @@ fn bench(c: &mut Criterion) {
             if i == samples.len() {
                 // The run starts over: the controller's state too (no allocation).
                 i = 0;
-                st.outer.copy_from_slice(&st0.outer);
-                st.w1.copy_from_slice(&st0.w1);
+                st.outer_mut().copy_from_slice(st0.outer());
+                st.w1_mut().copy_from_slice(st0.w1());
             }
             let (t, s) = &samples[i];
             i += 1;

@@ -49,8 +49,8 @@ fn passes(
     let mut best = f64::INFINITY;
     let mut k = 0;
     for _ in 0..passes {
-        st.outer.copy_from_slice(&st0.outer);
-        st.w1.copy_from_slice(&st0.w1);
+        st.outer_mut().copy_from_slice(st0.outer());
+        st.w1_mut().copy_from_slice(st0.w1());
         let start = Instant::now();
         for (t, s) in samples {
             let s = fixed.unwrap_or(s);

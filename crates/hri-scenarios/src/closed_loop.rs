@@ -175,13 +175,6 @@ pub struct Snapshot {
     pub barrier_margin: f64,
 }
 
-/// The outer loop's signals and both loops' outputs at one instant.
-type ControllerOutputs = (
-    OuterSignals<2>,
-    hri_impedance::OuterOutput<2>,
-    hri_blf::InnerOutput<2>,
-);
-
 /// What the plant side computes once per evaluation.
 struct PlantView {
     /// The joint state `(q, q̇)` it was computed at.
@@ -368,8 +361,14 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
     /// — and with it the controllers' analysis — is undefined there: stop with a fault.
     #[inline]
     fn check_jacobian(&self, t: f64, pv: &PlantView) -> Result<(), LoopFault> {
+        Self::jacobian_regular(&self.arm, t, pv)
+    }
+
+    /// `|det J|` at or above the arm's singularity threshold (a function of the arm alone, so
+    /// that it can run while the controllers' evaluations hold their workspaces).
+    fn jacobian_regular(arm: &M, t: f64, pv: &PlantView) -> Result<(), LoopFault> {
         let det = pv.j[(0, 0)] * pv.j[(1, 1)] - pv.j[(0, 1)] * pv.j[(1, 0)];
-        let tol = self.arm.singularity_tol();
+        let tol = arm.singularity_tol();
         if det.abs() >= tol {
             Ok(())
         } else {
@@ -415,40 +414,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
     /// Both controllers' outputs on measured signals (outer loop first: it produces `x_m` for
     /// the inner loop), with the outer loop's signals; their activations are left in the
     /// workspaces for the updates that follow (the sampled loop's `advance`).
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn outputs(
-        &mut self,
-        t: f64,
-        d: &Desired,
-        x: Vector2<f64>,
-        x_dot: Vector2<f64>,
-        f_meas: Vector2<f64>,
-        outer_state: &[f64],
-        w1: &[f64],
-    ) -> Result<ControllerOutputs, LoopFault> {
-        let os = OuterSignals {
-            x,
-            x_dot,
-            x_d: d.p,
-            x_d_dot: d.v,
-            x_d_ddot: d.a,
-            f_h: f_meas,
-        };
-        let oo = self
-            .outer
-            .output(t, outer_state, &os, &mut self.ows)
-            .map_err(LoopFault::Outer)?;
-        let io = self
-            .inner
-            .output(t, w1, &inner_signals(&os, &oo), &mut self.iws)
-            .map_err(LoopFault::Inner)?;
-        Ok((os, oo, io))
-    }
-
-    #[allow(clippy::too_many_arguments)]
     fn snapshot(
-        &self,
         t: f64,
         pv: &PlantView,
         tau: Vector2<f64>,
@@ -564,7 +530,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
             f_h: pv.f_h + c.dist.force_offset(t),
         };
         let (outer_state, w1) = (&y[l.outer.0..l.outer.1], &y[l.w1.0..l.w1.1]);
-        let oo = c
+        let oe = c
             .outer
             .output(t, outer_state, &os, &mut c.ows)
             .map_err(LoopFault::Outer)?;
@@ -578,12 +544,12 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
             "a continuous loop with a limb mass (refused by Scenario::new)"
         );
         let plant = c.arm.accel_map_given_jacobian(&pv.q, &pv.qd, &pv.j);
-        let io = c
+        let ie = c
             .inner
-            .output(t, w1, &inner_signals(&os, &oo), &mut c.iws)
+            .output(t, w1, &inner_signals(&os, &oe), &mut c.iws)
             .map_err(LoopFault::Inner)?;
-        let tau = c.dist.saturate(io.tau);
-        c.check_jacobian(t, &pv)?;
+        let tau = c.dist.saturate(ie.tau);
+        Core::<M, H>::jacobian_regular(&c.arm, t, &pv)?;
         let qdd = plant
             .map_err(|err| LoopFault::Plant { t, err })?
             .accel(&tau, &pv.f_h);
@@ -594,16 +560,12 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> ContinuousLoop<M, H> {
         head[1] = y[3];
         head[2] = qdd[0];
         head[3] = qdd[1];
-        c.outer
-            .rates(&oo, &os, &c.ows, outer_rate)
-            .map_err(LoopFault::Outer)?;
-        c.inner
-            .rates(&io, w1, &c.iws, w1_rate)
-            .map_err(LoopFault::Inner)?;
+        oe.rates(outer_rate);
+        ie.rates(w1, w1_rate);
         quad[0] = pv.f_h.norm_squared();
-        quad[1] = io.errors.e1.norm_squared();
-        quad[2] = io.errors.e2.norm_squared();
-        c.last = c.snapshot(t, &pv, tau, &oo, &io);
+        quad[1] = ie.errors.e1.norm_squared();
+        quad[2] = ie.errors.e2.norm_squared();
+        c.last = Core::<M, H>::snapshot(t, &pv, tau, &oe, &ie);
         Ok(())
     }
 }
@@ -720,12 +682,16 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
 
     /// Evaluate the controllers at `(t, y)` without advancing them; returns the snapshot.
     /// (The outputs are returned too, for `sample`'s Euler updates.)
+    /// What the controller sees and commands at `(t, y)`: both loops' outputs on the measured
+    /// signals (with noise when `noisy`), as a snapshot. With `advance`, the controller states
+    /// are then advanced by forward Euler over one period, as in `Cascade::step`.
     fn observe(
         &mut self,
         t: f64,
         y: &[f64],
         noisy: bool,
-    ) -> Result<(Snapshot, ControllerOutputs), LoopFault> {
+        advance: bool,
+    ) -> Result<Snapshot, LoopFault> {
         let mut pv = self.core.plant_view(t, y);
         // What the sensor reads now, with the command still held (limb mass included).
         pv.f_h = self.core.plant_accel(t, &pv, &self.tau_held)?.1;
@@ -736,12 +702,36 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
             vm += self.core.dist.gaussian2(cfg.velocity_noise_m_s);
             fm += self.core.dist.gaussian2(cfg.force_noise_n);
         }
-        let outs = self
-            .core
-            .outputs(t, &pv.d, xm, vm, fm, &self.outer_state, &self.w1)?;
-        let (_, oo, io) = &outs;
-        let tau = self.core.dist.saturate(io.tau);
-        Ok((self.core.snapshot(t, &pv, tau, oo, io), outs))
+        let os = OuterSignals {
+            x: xm,
+            x_dot: vm,
+            x_d: pv.d.p,
+            x_d_dot: pv.d.v,
+            x_d_ddot: pv.d.a,
+            f_h: fm,
+        };
+        let c = &mut self.core;
+        let oe = c
+            .outer
+            .output(t, &self.outer_state, &os, &mut c.ows)
+            .map_err(LoopFault::Outer)?;
+        let ie = c
+            .inner
+            .output(t, &self.w1, &inner_signals(&os, &oe), &mut c.iws)
+            .map_err(LoopFault::Inner)?;
+        let tau = c.dist.saturate(ie.tau);
+        let (oo, io) = if advance {
+            // The period was validated with the scenario: these updates do not fail.
+            (
+                oe.advance(&mut self.outer_state, self.period)
+                    .map_err(LoopFault::Outer)?,
+                ie.advance(&mut self.w1, self.period)
+                    .map_err(LoopFault::Inner)?,
+            )
+        } else {
+            (oe.into_output(), ie.into_output())
+        };
+        Ok(Core::<M, H>::snapshot(t, &pv, tau, &oo, &io))
     }
 }
 
@@ -769,16 +759,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> OdeSystem for SampledLoop<M, H> {
 
 impl<M: Manipulator<2>, H: HumanLimb<2>> SampledSystem for SampledLoop<M, H> {
     fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), LoopFault> {
-        let (s, (os, oo, io)) = self.observe(t, y, true)?;
-        // Forward Euler on the controller states over one period, as in `Cascade::step` (the
-        // outputs' lengths were checked, so these cannot fail).
-        let c = &self.core;
-        c.outer
-            .advance(&oo, &os, &c.ows, &mut self.outer_state, self.period)
-            .map_err(LoopFault::Outer)?;
-        c.inner
-            .advance(&io, &c.iws, &mut self.w1, self.period)
-            .map_err(LoopFault::Inner)?;
+        let s = self.observe(t, y, true, true)?;
         self.tau_held = s.tau;
         self.e_sq_held = [s.e1.norm_squared(), s.e2.norm_squared()];
         self.core.last = s;
@@ -794,7 +775,7 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Recorder for SampledLoop<M, H> {
         let s = if self.core.last.t == t {
             Ok(self.core.last)
         } else {
-            self.observe(t, y, false).map(|(s, _)| s)
+            self.observe(t, y, false, false)
         };
         match s {
             Ok(s) => {

@@ -120,7 +120,7 @@ pub enum ScenarioError {
     OuterStart(#[source] hri_impedance::ConfigError),
     /// The fixed-at-start mode could not freeze the impedance at `t = 0`.
     #[error("in `outer`: the impedance frozen at t = 0")]
-    Frozen(#[source] hri_impedance::OuterFault),
+    Frozen(#[source] hri_impedance::StartError),
 }
 
 /// The shipped paper scenario with adaptive impedance (Section 4, first case).

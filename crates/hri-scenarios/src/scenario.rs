@@ -10,7 +10,7 @@ use crate::{CHANNELS, ScenarioError};
 use hri_blf::{ControlLaw, InnerLoop};
 use hri_config::{ValueError, finite, non_negative, positive};
 use hri_human::{ConstantGains, HumanLimb, HumanSignals, PaperGains, SimplifiedLimb};
-use hri_impedance::{ImpedanceLoop, ImpedanceMode, OuterSignals};
+use hri_impedance::{ImpedanceLoop, ImpedanceMode, OuterSignals, StartError};
 use hri_manipulator::{Manipulator, TwoLinkArm};
 use hri_sim::{
     Dopri5, Integrator, Rk4, Segment, SimError, Stats, Trace, run_continuous_segment,
@@ -565,10 +565,6 @@ impl Scenario {
         }
         // Controllers.
         let inner = InnerLoop::<2>::new(&c.inner).map_err(ScenarioError::Inner)?;
-        let outer_cfg = ImpedanceLoop::<2>::new(&c.outer).map_err(ScenarioError::Outer)?;
-        let outer0_full = outer_cfg
-            .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
-            .map_err(ScenarioError::OuterStart)?;
         // Theorem 2's precondition ‖e1(0)‖ < κ_e.
         let d0 = c.desired.at(0.0);
         let x_m0 = d0.p + Vector2::from(c.initial.x_b_m);
@@ -586,8 +582,8 @@ impl Scenario {
                 ),
             ));
         }
-        // The fixed baseline: freeze the network's impedance at t = 0.
-        let (outer, outer0) = if matches!(c.outer.mode, ImpedanceMode::FixedAtStart { .. }) {
+        // The fixed baseline: the network's impedance frozen at t = 0.
+        let outer = if matches!(c.outer.mode, ImpedanceMode::FixedAtStart { .. }) {
             let xd0 = arm.cartesian_velocity(&q0, &qd0);
             let f0 = human.force(&HumanSignals {
                 t: 0.0,
@@ -596,27 +592,31 @@ impl Scenario {
                 x_ddot: Vector2::zeros(),
                 x_d: d0.p,
             });
-            let frozen = outer_cfg
-                .frozen(
-                    0.0,
-                    &outer0_full,
-                    &OuterSignals {
-                        x: x0,
-                        x_dot: xd0,
-                        x_d: d0.p,
-                        x_d_dot: d0.v,
-                        x_d_ddot: d0.a,
-                        f_h: f0,
-                    },
-                )
-                .map_err(ScenarioError::Frozen)?;
-            let st = frozen
-                .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
-                .map_err(ScenarioError::OuterStart)?;
-            (frozen, st)
+            let s0 = OuterSignals {
+                x: x0,
+                x_dot: xd0,
+                x_d: d0.p,
+                x_d_dot: d0.v,
+                x_d_ddot: d0.a,
+                f_h: f0,
+            };
+            ImpedanceLoop::<2>::fixed_at_start(
+                &c.outer,
+                0.0,
+                &c.initial.x_b_m,
+                &c.initial.x_b_dot_m_s,
+                &s0,
+            )
+            .map_err(|e| match e {
+                StartError::Config(e) => ScenarioError::Outer(e),
+                other => ScenarioError::Frozen(other),
+            })?
         } else {
-            (outer_cfg, outer0_full)
+            ImpedanceLoop::<2>::new(&c.outer).map_err(ScenarioError::Outer)?
         };
+        let outer0 = outer
+            .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
+            .map_err(ScenarioError::OuterStart)?;
         Ok(Self {
             config,
             arm,
