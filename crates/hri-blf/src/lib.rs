@@ -57,7 +57,7 @@ mod lyapunov;
 pub use config::{ConfigError, ControlLaw, InnerInput, InnerLoopConfig, NetworkConfig};
 pub use lyapunov::{LyapunovConstants, lemma1_holds};
 
-use hri_rbf::{InputSelection, RbfNetwork, Width};
+use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork, Width};
 use nalgebra::SVector;
 
 /// The measured and reference signals the inner loop needs at one instant.
@@ -140,19 +140,9 @@ pub enum InnerFault {
     },
 }
 
-/// Scratch space for [`InnerLoop::evaluate`]; create it once with [`InnerLoop::workspace`].
-#[derive(Debug, Clone)]
-pub struct InnerWorkspace {
-    z: Vec<f64>,
-    h: Vec<f64>,
-}
-
-impl InnerWorkspace {
-    /// The activations `h1` of the last evaluation, axis-major (`N × s`).
-    pub fn activations(&self) -> &[f64] {
-        &self.h
-    }
-}
+/// Scratch space for [`InnerLoop::output`]; create it once with [`InnerLoop::workspace`]. Its
+/// activations (`h1`, axis-major `N × s`) are [`AxesWorkspace::activations`].
+pub type InnerWorkspace = AxesWorkspace;
 
 /// The validated inner loop: gains, barrier and network, immutable.
 #[derive(Debug, Clone)]
@@ -249,10 +239,7 @@ impl<const N: usize> InnerLoop<N> {
 
     /// Scratch buffers sized for this controller.
     pub fn workspace(&self) -> InnerWorkspace {
-        InnerWorkspace {
-            z: vec![0.0; N * self.net.dim()],
-            h: vec![0.0; self.weight_len()],
-        }
+        AxesWorkspace::new(N, Some(&self.net))
     }
 
     /// The error signals `e1, ė1, e2, e_s, ẋ_r, ẍ_r` (no network, no checks).
@@ -331,20 +318,11 @@ impl<const N: usize> InnerLoop<N> {
                 (err.e1 / gap, self.kappa_e - e1_norm)
             }
         };
-        let (sn, dim) = (self.net.nodes(), self.net.dim());
         // All axes at once, so that their network evaluations can overlap.
         let tables: [[f64; 8]; N] = std::array::from_fn(|j| config::axis_table(j, s, &err));
-        let mut zbuf = ws.z.chunks_exact_mut(dim);
-        let zs: [&[f64]; N] = std::array::from_fn(|j| {
-            self.slots
-                .gather(&tables[j], zbuf.next().unwrap_or_default())
-        });
-        let mut hbuf = ws.h.chunks_exact_mut(sn);
-        let hs: [&mut [f64]; N] = std::array::from_fn(|_| hbuf.next().unwrap_or_default());
-        let wv: [&[f64]; N] = std::array::from_fn(|j| &w1[j * sn..(j + 1) * sn]);
         let nn = self
             .net
-            .activations_dot_many(zs, hs, wv)
+            .dot_axes(&self.slots, &tables, w1, ws)
             // Every buffer's size was asserted above: cannot fail.
             .expect("buffer sizes asserted");
         let nn = SVector::<f64, N>::from(nn);
@@ -368,7 +346,7 @@ impl<const N: usize> InnerLoop<N> {
         }
         Ok(InnerEval {
             ctrl: self,
-            h: &ws.h,
+            h: ws.activations(),
             out: InnerOutput {
                 tau,
                 errors: err,
@@ -394,7 +372,10 @@ impl<const N: usize> InnerLoop<N> {
         ws: &mut InnerWorkspace,
         dt: f64,
     ) -> Result<InnerOutput<N>, InnerFault> {
-        self.output(t, w1, s, ws)?.advance(w1, dt)
+        let ev = self.output(t, w1, s, ws)?;
+        let out = *ev;
+        ev.advance(w1, dt)?;
+        Ok(out)
     }
 
     /// A buffer of weights (or their rates) has this loop's size.
@@ -413,15 +394,7 @@ impl<const N: usize> InnerLoop<N> {
     #[inline]
     #[track_caller]
     fn assert_workspace(&self, ws: &InnerWorkspace) {
-        assert!(
-            ws.h.len() == self.weight_len() && ws.z.len() == N * self.net.dim(),
-            "the workspace holds {} activations and {} inputs, this loop needs {} and {} \
-             (InnerLoop::workspace of another loop?)",
-            ws.h.len(),
-            ws.z.len(),
-            self.weight_len(),
-            N * self.net.dim()
-        );
+        ws.assert_fits(N, Some(&self.net), "InnerLoop");
     }
 }
 
@@ -477,8 +450,8 @@ impl<const N: usize> InnerEval<'_, N> {
     }
 
     /// The forward-Euler update of the weights `w1` the output was computed with over the
-    /// controller period `dt` (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`), consuming the evaluation; returns the
-    /// output. Fails, leaving `w1` untouched, on a `dt` that is not finite and `> 0`
+    /// controller period `dt` (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`), consuming the evaluation (read the
+    /// output first). Fails, leaving `w1` untouched, on a `dt` that is not finite and `> 0`
     /// ([`InnerFault::BadPeriod`]). Allocation-free.
     ///
     /// # Panics
@@ -486,7 +459,7 @@ impl<const N: usize> InnerEval<'_, N> {
     /// On a `w1` of another length than [`InnerLoop::weight_len`].
     #[inline]
     #[track_caller]
-    pub fn advance(self, w1: &mut [f64], dt: f64) -> Result<InnerOutput<N>, InnerFault> {
+    pub fn advance(self, w1: &mut [f64], dt: f64) -> Result<(), InnerFault> {
         let c = self.ctrl;
         c.assert_weights("w1", w1.len());
         if !(dt > 0.0 && dt < f64::INFINITY) {
@@ -504,7 +477,7 @@ impl<const N: usize> InnerEval<'_, N> {
                 *w = a * *w + b * hi;
             }
         }
-        Ok(self.out)
+        Ok(())
     }
 }
 

@@ -396,7 +396,8 @@ fn output_then_rates_is_evaluate_and_output_then_advance_is_step() {
     // output + advance is step, bit for bit.
     let (mut w_step, mut w_adv) = (w.clone(), w.clone());
     let stepped = c.step(0.3, &mut w_step, &s, &mut ws, 1e-3).unwrap();
-    let advanced = ev.advance(&mut w_adv, 1e-3).unwrap();
+    let advanced = *ev;
+    ev.advance(&mut w_adv, 1e-3).unwrap();
     assert_eq!(w_adv, w_step);
     assert_eq!(advanced, stepped);
 }

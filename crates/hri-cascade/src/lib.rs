@@ -213,11 +213,10 @@ impl<const N: usize> Cascade<N> {
             .map_err(CascadeFault::Inner)?;
         // Both outputs first (the command is ready), then both updates. The period was
         // validated in `new`, so neither update fails.
-        let oo = oe
-            .advance(&mut st.outer, self.period_s)
+        let (oo, io) = (*oe, *ie);
+        oe.advance(&mut st.outer, self.period_s)
             .map_err(CascadeFault::Outer)?;
-        let io = ie
-            .advance(&mut st.w1, self.period_s)
+        ie.advance(&mut st.w1, self.period_s)
             .map_err(CascadeFault::Inner)?;
         Ok((oo, io))
     }

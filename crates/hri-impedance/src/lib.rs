@@ -56,7 +56,7 @@ pub use config::{
     ConfigError, HurwitzGuard, ImpedanceConfig, ImpedanceMode, OuterInput, OuterNetworkConfig,
 };
 
-use hri_rbf::{InputSelection, RbfNetwork, Width};
+use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork, Width};
 use nalgebra::SVector;
 
 /// The signals the outer loop needs at one instant (all measured or planned, none from a model).
@@ -139,19 +139,10 @@ pub enum OuterFault {
     },
 }
 
-/// Scratch space for [`ImpedanceLoop::evaluate`].
-#[derive(Debug, Clone)]
-pub struct OuterWorkspace {
-    z: Vec<f64>,
-    h: Vec<f64>,
-}
-
-impl OuterWorkspace {
-    /// The activations `h2` of the last evaluation, axis-major (empty in a fixed mode).
-    pub fn activations(&self) -> &[f64] {
-        &self.h
-    }
-}
+/// Scratch space for [`ImpedanceLoop::output`]; create it once with
+/// [`ImpedanceLoop::workspace`]. Its activations (`h2`, axis-major; empty in a fixed mode) are
+/// [`AxesWorkspace::activations`].
+pub type OuterWorkspace = AxesWorkspace;
 
 // One value per loop, built once and never moved on a hot path: boxing the network would only
 // add an indirection to every evaluation.
@@ -337,11 +328,7 @@ impl<const N: usize> ImpedanceLoop<N> {
 
     /// Scratch buffers sized for this loop.
     pub fn workspace(&self) -> OuterWorkspace {
-        let dim = N * self.network().map_or(0, |n| n.dim());
-        OuterWorkspace {
-            z: vec![0.0; dim],
-            h: vec![0.0; self.weight_len()],
-        }
+        AxesWorkspace::new(N, self.network())
     }
 
     /// Evaluate the reference model (2) and the impedance estimate (30) only. The result holds
@@ -370,7 +357,6 @@ impl<const N: usize> ImpedanceLoop<N> {
         let (b_hat, k_r, b_r) = match &self.mode {
             Mode::Fixed { b_r, k_r } => (*b_r, *k_r, *b_r),
             Mode::Adaptive { net, slots, .. } => {
-                let sn = net.nodes();
                 let w2 = &state[2 * N..];
                 let e1 = x_m - s.x;
                 let e1_dot = x_m_dot - s.x_dot;
@@ -380,15 +366,8 @@ impl<const N: usize> ImpedanceLoop<N> {
                         e1[j], x_b[j], x_b_dot[j], e1_dot[j], s.f_h[j], 0.0, 0.0, 0.0,
                     ]
                 });
-                let mut zbuf = ws.z.chunks_exact_mut(net.dim());
-                let zs: [&[f64]; N] = std::array::from_fn(|j| {
-                    slots.gather(&tables[j], zbuf.next().unwrap_or_default())
-                });
-                let mut hbuf = ws.h.chunks_exact_mut(sn);
-                let hs: [&mut [f64]; N] = std::array::from_fn(|_| hbuf.next().unwrap_or_default());
-                let wv: [&[f64]; N] = std::array::from_fn(|j| &w2[j * sn..(j + 1) * sn]);
                 let b_hat = net
-                    .activations_dot_many(zs, hs, wv)
+                    .dot_axes(slots, &tables, w2, ws)
                     // Every buffer's size was asserted above: cannot fail.
                     .expect("buffer sizes asserted");
                 let b_hat = SVector::<f64, N>::from(b_hat);
@@ -442,7 +421,7 @@ impl<const N: usize> ImpedanceLoop<N> {
         Ok(OuterEval {
             ctrl: self,
             f_h: s.f_h,
-            h: &ws.h,
+            h: ws.activations(),
             out: OuterOutput {
                 b_r,
                 b_hat,
@@ -519,7 +498,10 @@ impl<const N: usize> ImpedanceLoop<N> {
         ws: &mut OuterWorkspace,
         dt: f64,
     ) -> Result<OuterOutput<N>, OuterFault> {
-        self.output(t, state, s, ws)?.advance(state, dt)
+        let ev = self.output(t, state, s, ws)?;
+        let out = *ev;
+        ev.advance(state, dt)?;
+        Ok(out)
     }
 
     /// A state (or rate) buffer has this loop's size.
@@ -538,15 +520,7 @@ impl<const N: usize> ImpedanceLoop<N> {
     #[inline]
     #[track_caller]
     fn assert_workspace(&self, ws: &OuterWorkspace) {
-        let dim = N * self.network().map_or(0, |n| n.dim());
-        assert!(
-            ws.h.len() == self.weight_len() && ws.z.len() == dim,
-            "the workspace holds {} activations and {} inputs, this loop needs {} and {dim} \
-             (ImpedanceLoop::workspace of another loop?)",
-            ws.h.len(),
-            ws.z.len(),
-            self.weight_len(),
-        );
+        ws.assert_fits(N, self.network(), "ImpedanceLoop");
     }
 }
 
@@ -609,7 +583,7 @@ impl<const N: usize> OuterEval<'_, N> {
     }
 
     /// The forward-Euler update of the `state` the output was computed with over the
-    /// controller period `dt`, consuming the evaluation; returns the output. Fails, leaving
+    /// controller period `dt`, consuming the evaluation (read the output first). Fails, leaving
     /// `state` untouched, on a `dt` that is not finite and `> 0` ([`OuterFault::BadPeriod`]).
     /// Allocation-free.
     ///
@@ -618,7 +592,7 @@ impl<const N: usize> OuterEval<'_, N> {
     /// On a `state` of another length than [`ImpedanceLoop::state_len`].
     #[inline]
     #[track_caller]
-    pub fn advance(self, state: &mut [f64], dt: f64) -> Result<OuterOutput<N>, OuterFault> {
+    pub fn advance(self, state: &mut [f64], dt: f64) -> Result<(), OuterFault> {
         let (c, out) = (self.ctrl, &self.out);
         c.assert_state("state", state.len());
         if !(dt > 0.0 && dt < f64::INFINITY) {
@@ -642,7 +616,7 @@ impl<const N: usize> OuterEval<'_, N> {
                 }
             }
         }
-        Ok(self.out)
+        Ok(())
     }
 }
 

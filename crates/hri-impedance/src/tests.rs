@@ -383,7 +383,8 @@ fn output_then_rates_is_evaluate_and_output_then_advance_is_step() {
         let o1 = c
             .step(0.5, &mut stepped, &s, &mut c.workspace(), 1e-3)
             .unwrap();
-        let o2 = ev.advance(&mut advanced, 1e-3).unwrap();
+        let o2 = *ev;
+        ev.advance(&mut advanced, 1e-3).unwrap();
         assert_eq!(advanced, stepped);
         assert_eq!(o1, o2);
     }

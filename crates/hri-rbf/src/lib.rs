@@ -728,6 +728,79 @@ impl InputSelection {
     }
 }
 
+/// Scratch space for the per-axis evaluations of one network ([`RbfNetwork::dot_axes`]): each
+/// axis' gathered input and its activations, sized once for a number of axes and a network
+/// (empty for none: a controller without a network). A controller's workspace.
+#[derive(Debug, Clone)]
+pub struct AxesWorkspace {
+    z: Vec<f64>,
+    h: Vec<f64>,
+}
+
+impl AxesWorkspace {
+    /// Buffers for `axes` evaluations of `net` (none without a network).
+    pub fn new(axes: usize, net: Option<&RbfNetwork>) -> Self {
+        let (dim, nodes) = net.map_or((0, 0), |n| (n.dim(), n.nodes()));
+        Self {
+            z: vec![0.0; axes * dim],
+            h: vec![0.0; axes * nodes],
+        }
+    }
+
+    /// The activations of the last evaluation, axis-major (`axes × s`).
+    pub fn activations(&self) -> &[f64] {
+        &self.h
+    }
+
+    /// Panics, naming `owner` (the controller whose workspace it should be) and both sizes,
+    /// unless this workspace is sized for `axes` evaluations of `net`.
+    #[inline]
+    #[track_caller]
+    pub fn assert_fits(&self, axes: usize, net: Option<&RbfNetwork>, owner: &str) {
+        let (dim, nodes) = net.map_or((0, 0), |n| (n.dim(), n.nodes()));
+        assert!(
+            self.h.len() == axes * nodes && self.z.len() == axes * dim,
+            "the workspace holds {} activations and {} inputs, this loop needs {} and {} \
+             ({owner}::workspace of another loop?)",
+            self.h.len(),
+            self.z.len(),
+            axes * nodes,
+            axes * dim
+        );
+    }
+}
+
+impl RbfNetwork {
+    /// The `N` per-axis evaluations a controller makes, all set up before any walk (see
+    /// [`Self::activations_dot_many`]): axis `j`'s input is `slots` gathered from `tables[j]`,
+    /// its weights `w[j·s..(j+1)·s]`; returns `(wⱼᵀ hⱼ)ⱼ` and leaves the activations in `ws`.
+    /// Fails on a workspace or weights of other sizes.
+    #[inline]
+    pub fn dot_axes<const N: usize>(
+        &self,
+        slots: &InputSelection,
+        tables: &[[f64; InputSelection::MAX]; N],
+        w: &[f64],
+        ws: &mut AxesWorkspace,
+    ) -> Result<[f64; N], RbfError> {
+        let sn = self.nodes;
+        if w.len() != N * sn {
+            return Err(RbfError::Length {
+                what: "weights",
+                expected: N * sn,
+                got: w.len(),
+            });
+        }
+        let mut zbuf = ws.z.chunks_exact_mut(self.dim);
+        let zs: [&[f64]; N] =
+            std::array::from_fn(|j| slots.gather(&tables[j], zbuf.next().unwrap_or_default()));
+        let mut hbuf = ws.h.chunks_exact_mut(sn);
+        let hs: [&mut [f64]; N] = std::array::from_fn(|_| hbuf.next().unwrap_or_default());
+        let wv: [&[f64]; N] = std::array::from_fn(|j| &w[j * sn..(j + 1) * sn]);
+        self.activations_dot_many(zs, hs, wv)
+    }
+}
+
 /// `‖z − μ‖²`, summed in component order (the order the two-lane general path keeps per lane).
 #[inline(always)]
 fn squared_distance(z: &[f64], mu: &[f64]) -> f64 {

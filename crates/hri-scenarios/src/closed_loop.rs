@@ -720,17 +720,14 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
             .output(t, &self.w1, &inner_signals(&os, &oe), &mut c.iws)
             .map_err(LoopFault::Inner)?;
         let tau = c.dist.saturate(ie.tau);
-        let (oo, io) = if advance {
+        let (oo, io) = (*oe, *ie);
+        if advance {
             // The period was validated with the scenario: these updates do not fail.
-            (
-                oe.advance(&mut self.outer_state, self.period)
-                    .map_err(LoopFault::Outer)?,
-                ie.advance(&mut self.w1, self.period)
-                    .map_err(LoopFault::Inner)?,
-            )
-        } else {
-            (oe.into_output(), ie.into_output())
-        };
+            oe.advance(&mut self.outer_state, self.period)
+                .map_err(LoopFault::Outer)?;
+            ie.advance(&mut self.w1, self.period)
+                .map_err(LoopFault::Inner)?;
+        }
         Ok(Core::<M, H>::snapshot(t, &pv, tau, &oo, &io))
     }
 }
