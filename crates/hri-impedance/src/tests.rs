@@ -104,11 +104,15 @@ fn hurwitz_loss_is_a_typed_fault_and_projection_clamps() {
         network.initial_weight = -0.1;
     }
     // Without the projection guard a non-positive Ŵ2(0) is refused when the loop is built.
-    let e = ImpedanceLoop::<2>::new(&cfg).unwrap_err().to_string();
-    assert!(
-        e.contains("mode.network.initial_weight") && e.contains("-0.1"),
-        "{e}"
+    let e = ImpedanceLoop::<2>::new(&cfg).unwrap_err();
+    assert_eq!(
+        e,
+        ConfigError::Value(hri_config::ValueError::new(
+            "mode.network.initial_weight",
+            hri_config::Problem::NotPositive(-0.1)
+        ))
     );
+    assert!(e.to_string().contains("-0.1"), "{e}");
     // Weights that reach it at run time are the typed fault.
     let o = adaptive();
     let mut st = o.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
@@ -219,8 +223,16 @@ fn invalid_configs_name_the_field() {
     for (mutate, field) in cases {
         let mut c = ImpedanceConfig::paper_adaptive();
         mutate(&mut c);
-        let e = ImpedanceLoop::<2>::new(&c).unwrap_err().to_string();
-        assert!(e.contains(field), "expected `{field}` in: {e}");
+        let e = ImpedanceLoop::<2>::new(&c).unwrap_err();
+        // The variant that owns the rule, naming the field.
+        let typed = match &e {
+            ConfigError::Value(v) => v.field == field,
+            ConfigError::LearningRate { field: f, value } => f == field && *value == 1.5,
+            ConfigError::BadProjection { b_min, b_max } => (*b_min, *b_max) == (5.0, 1.0),
+            _ => false,
+        };
+        assert!(typed, "{field}: unexpected {e:?}");
+        assert!(e.to_string().contains(field), "expected `{field}` in: {e}");
     }
     let mut c = ImpedanceConfig::paper_adaptive();
     if let ImpedanceMode::Adaptive { eta, .. } = &mut c.mode {

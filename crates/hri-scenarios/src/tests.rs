@@ -75,12 +75,13 @@ fn configured_human_matches_eq_4() {
 fn sampled_loop_validates_its_rates() {
     let mut c = paper_fixed_config();
     c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 250.0 };
-    let e = Scenario::new(c.clone()).unwrap_err().to_string();
-    assert!(e.contains("output_interval_s"), "{e}");
+    let e = Scenario::new(c.clone()).unwrap_err();
+    assert_eq!(field_of(&e), Some("time.output_interval_s"), "{e:?}");
     c.time.output_interval_s = 0.02;
     c.simulation.integrator = IntegratorConfig::Rk4 { dt_s: 0.01 };
-    let e = Scenario::new(c.clone()).unwrap_err().to_string();
-    assert!(e.contains("dt_s") && e.contains("period"), "{e}");
+    let e = Scenario::new(c.clone()).unwrap_err();
+    assert_eq!(field_of(&e), Some("simulation.integrator.dt_s"), "{e:?}");
+    assert!(e.to_string().contains("period"), "{e}");
     c.simulation.integrator = IntegratorConfig::Rk4 { dt_s: 0.001 };
     c.time.t_final_s = 1.0;
     c.time.settle_time_s = 0.5;
@@ -96,11 +97,9 @@ fn limb_mass_needs_the_sampled_loop_and_changes_the_force() {
     if let HumanConfig::Paper { limb_mass_kg, .. } = &mut c.human {
         *limb_mass_kg = [1.0, 1.0];
     }
-    let e = Scenario::new(c.clone()).unwrap_err().to_string();
-    assert!(
-        e.contains("human.limb_mass_kg") && e.contains("sampled"),
-        "{e}"
-    );
+    let e = Scenario::new(c.clone()).unwrap_err();
+    assert_eq!(field_of(&e), Some("human.limb_mass_kg"), "{e:?}");
+    assert!(e.to_string().contains("sampled"), "{e}");
     c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
     let with_mass = Scenario::new(c.clone()).unwrap().run();
     assert!(with_mass.completed(), "{:?}", with_mass.failure);
@@ -116,8 +115,8 @@ fn limb_mass_needs_the_sampled_loop_and_changes_the_force() {
     if let HumanConfig::Paper { limb_mass_kg, .. } = &mut c.human {
         *limb_mass_kg = [-1.0, 0.0];
     }
-    let e = Scenario::new(c).unwrap_err().to_string();
-    assert!(e.contains("limb_mass_kg[0]"), "{e}");
+    let e = Scenario::new(c).unwrap_err();
+    assert_eq!(field_of(&e), Some("human.limb_mass_kg[0]"), "{e:?}");
 }
 
 #[test]
@@ -167,18 +166,30 @@ fn a_run_that_would_record_more_rows_than_a_trace_holds_is_refused_up_front() {
     );
     // With a coarser interval the rows fit, but 10¹² RK4 steps would not end: refused too.
     c.time.output_interval_s = 1e3;
-    let e = Scenario::new(c.clone()).unwrap_err().to_string();
-    assert!(
-        e.contains("simulation.integrator.dt_s") && e.contains("integration steps"),
-        "{e}"
-    );
+    let e = Scenario::new(c.clone()).unwrap_err();
+    assert_eq!(field_of(&e), Some("simulation.integrator.dt_s"), "{e:?}");
+    assert!(e.to_string().contains("integration steps"), "{e}");
     // A long run within both limits is accepted (nothing is run here): 10⁵ s at 1 ms.
     c.time.t_final_s = 1e5;
     c.time.output_interval_s = 0.1;
     assert!(Scenario::new(c.clone()).is_ok());
     // The sampled loop's samples are limited the same way.
+    // (With DOPRI5, so that the step count does not refuse it first.)
     c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1e5 };
-    c.simulation.integrator = IntegratorConfig::Rk4 { dt_s: 1e-5 };
-    let e = Scenario::new(c).unwrap_err().to_string();
-    assert!(e.contains("simulation"), "{e}");
+    c.simulation.integrator = IntegratorConfig::Dopri5 {
+        rtol: 1e-6,
+        atol: 1e-9,
+        h_max_s: None,
+    };
+    let e = Scenario::new(c).unwrap_err();
+    assert_eq!(field_of(&e), Some("simulation.loop.rate_hz"), "{e:?}");
+}
+
+/// The field a scenario-level error names (a rule across fields, or a value out of range).
+fn field_of(e: &ScenarioError) -> Option<&str> {
+    match e {
+        ScenarioError::Invalid { field, .. } => Some(field),
+        ScenarioError::Value(v) => Some(&v.field),
+        _ => None,
+    }
 }
