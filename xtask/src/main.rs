@@ -114,6 +114,18 @@ fn verify(dir: &Path, manifest: &str) -> Result<()> {
     Ok(())
 }
 
+/// A progress bar over `n` runs (drawn on stderr; hidden when that is not a terminal).
+pub(crate) fn progress(n: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(n as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} runs ({per_sec}, eta {eta})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
 /// The project's version, recorded in every manifest.
 pub(crate) const VERSION: &str = env!("CARGO_PKG_VERSION");
 

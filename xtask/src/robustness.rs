@@ -124,9 +124,12 @@ fn cases() -> Vec<(&'static str, Edit)> {
 pub fn run(out: &Path) -> Result<()> {
     let (outputs, name) = crate::begin_single(out)?;
     let cs = cases();
+    let bar = crate::progress(cs.len());
+    let start = std::time::Instant::now();
     let rows: Vec<String> = cs
         .par_iter()
         .map(|(name, edit)| {
+            let _tick = Tick(&bar);
             let mut cfg = paper_adaptive_config();
             edit(&mut cfg);
             let kappa = cfg.inner.kappa_e_m;
@@ -155,6 +158,13 @@ pub fn run(out: &Path) -> Result<()> {
             }
         })
         .collect();
+    bar.finish_and_clear();
+    println!(
+        "{} cases in {:.1} s on {} threads",
+        cs.len(),
+        start.elapsed().as_secs_f64(),
+        rayon::current_num_threads()
+    );
     let mut md = String::new();
     writeln!(
         md,
@@ -168,4 +178,13 @@ pub fn run(out: &Path) -> Result<()> {
     crate::finish_single(outputs, &name, &md, "xtask robustness")?;
     println!("\nwrote {}", out.display());
     Ok(())
+}
+
+/// Advances the progress bar when a run ends, however it ends.
+pub(crate) struct Tick<'a>(pub(crate) &'a indicatif::ProgressBar);
+
+impl Drop for Tick<'_> {
+    fn drop(&mut self) {
+        self.0.inc(1);
+    }
 }

@@ -155,12 +155,20 @@ fn run_one(
 pub fn run(out: &Path) -> Result<()> {
     let (outputs, name) = crate::begin_single(out)?;
     let vs = variants();
+    let bar = crate::progress(2 * vs.len());
+    let start = std::time::Instant::now();
     let rows: Vec<Row> = vs
         .par_iter()
         .map(|(choice, value, f)| {
             let (c_fixed, c_adaptive) = rayon::join(
-                || run_one(paper_fixed_config(), f.as_ref()),
-                || run_one(paper_adaptive_config(), f.as_ref()),
+                || {
+                    let _tick = crate::robustness::Tick(&bar);
+                    run_one(paper_fixed_config(), f.as_ref())
+                },
+                || {
+                    let _tick = crate::robustness::Tick(&bar);
+                    run_one(paper_adaptive_config(), f.as_ref())
+                },
             );
             Row {
                 choice,
@@ -170,6 +178,13 @@ pub fn run(out: &Path) -> Result<()> {
             }
         })
         .collect();
+    bar.finish_and_clear();
+    println!(
+        "{} runs in {:.1} s on {} threads",
+        2 * vs.len(),
+        start.elapsed().as_secs_f64(),
+        rayon::current_num_threads()
+    );
     let mut md = String::new();
     writeln!(
         md,

@@ -8,7 +8,6 @@
 
 use anyhow::{Context, Result, anyhow, bail};
 use hri_scenarios::{Noise, Scenario, ScenarioConfig, paper_adaptive_config, sweep};
-use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -509,13 +508,7 @@ pub fn run(args: &Args) -> Result<()> {
         })
         .collect();
     println!("{n} variants: {}", varied.join(", "));
-    let bar = ProgressBar::new(n as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} runs ({per_sec}, eta {eta})",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = crate::progress(n);
     let start = Instant::now();
     let results = pool.install(|| sweep::run_many(&configs, || bar.inc(1)));
     let wall = start.elapsed().as_secs_f64();
