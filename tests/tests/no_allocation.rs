@@ -67,18 +67,38 @@ fn controller_steps_do_not_allocate() {
                 x_d_ddot: Vector2::new(-0.5 * t.cos(), -0.5 * t.sin()),
                 f_h: Vector2::new(2.0 * t.sin(), -1.0),
             };
-            let oo = outer.step(t, &mut ostate, &os, &mut ows, 1e-3).unwrap();
+            let oo = outer
+                .step(
+                    t,
+                    &mut ostate,
+                    &os,
+                    &mut ows,
+                    hri_scenarios::Period::constant(1e-3),
+                )
+                .unwrap();
             outer
                 .evaluate(t, &ostate, &os, &mut ows, &mut o_rate)
                 .unwrap();
             let is = hri_scenarios::inner_signals(&os, &oo);
-            inner.step(t, &mut w1, &is, &mut iws, 1e-3).unwrap();
+            inner
+                .step(
+                    t,
+                    &mut w1,
+                    &is,
+                    &mut iws,
+                    hri_scenarios::Period::constant(1e-3),
+                )
+                .unwrap();
             inner.evaluate(t, &w1, &is, &mut iws, &mut w1_rate).unwrap();
         }
     });
     assert_eq!(n, 0, "{n} allocations in 10⁴ controller steps");
     // The same through the cascade (output, output, then both updates).
-    let cascade = hri_scenarios::Cascade::new(outer.clone(), inner.clone(), 1e-3).unwrap();
+    let cascade = hri_scenarios::Cascade::new(
+        outer.clone(),
+        inner.clone(),
+        hri_scenarios::Period::constant(1e-3),
+    );
     let mut st = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
     let (n, ()) = allocations(|| {
         for k in 0..10_000 {

@@ -43,8 +43,14 @@ fn bench(c: &mut Criterion) {
     let s = signals();
     c.bench_function("inner_loop_step_paper", |b| {
         b.iter(|| {
-            ctrl.step(0.0, &mut w, black_box(&s), &mut ws, 1e-3)
-                .unwrap()
+            ctrl.step(
+                0.0,
+                &mut w,
+                black_box(&s),
+                &mut ws,
+                hri_blf::Period::constant(1e-3),
+            )
+            .unwrap()
         })
     });
 }

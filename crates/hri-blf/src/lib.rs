@@ -31,7 +31,7 @@
 //! # Example
 //!
 //! ```
-//! use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals};
+//! use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals, Period};
 //! use nalgebra::Vector2;
 //!
 //! let ctrl = InnerLoop::<2>::new(&InnerLoopConfig::paper())?;
@@ -46,7 +46,7 @@
 //!     x_m_ddot: Vector2::new(-0.5, 0.0),
 //!     f_h: Vector2::zeros(),
 //! };
-//! let out = ctrl.step(0.0, &mut w1, &sig, &mut ws, 1e-3)?;
+//! let out = ctrl.step(0.0, &mut w1, &sig, &mut ws, Period::new(1e-3)?)?;
 //! assert!(out.barrier_margin > 0.0);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -55,6 +55,7 @@ mod config;
 mod lyapunov;
 
 pub use config::{ConfigError, ControlLaw, InnerInput, InnerLoopConfig, NetworkConfig};
+pub use hri_config::Period;
 pub use lyapunov::{LyapunovConstants, lemma1_holds};
 
 use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork, Width};
@@ -129,14 +130,6 @@ pub enum InnerFault {
         index: usize,
         /// Value.
         value: f64,
-    },
-    /// The Euler period `dt` of [`InnerLoop::step`] / [`InnerEval::advance`] is not finite and
-    /// `> 0` (a negative one would integrate the weight law (16) backwards, a NaN one poison
-    /// every weight).
-    #[error("`dt` = {dt} s: the controller period must be finite and > 0")]
-    BadPeriod {
-        /// The period given (s).
-        dt: f64,
     },
 }
 
@@ -357,8 +350,7 @@ impl<const N: usize> InnerLoop<N> {
     }
 
     /// One sampled-data step: evaluate at `t` and advance the weights by forward Euler over the
-    /// controller period `dt` (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`; finite and `> 0`). On a fault the
-    /// weights are untouched.
+    /// controller period (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`). On a fault the weights are untouched.
     ///
     /// # Panics
     ///
@@ -370,11 +362,11 @@ impl<const N: usize> InnerLoop<N> {
         w1: &mut [f64],
         s: &InnerSignals<N>,
         ws: &mut InnerWorkspace,
-        dt: f64,
+        period: Period,
     ) -> Result<InnerOutput<N>, InnerFault> {
         let ev = self.output(t, w1, s, ws)?;
         let out = *ev;
-        ev.advance(w1, dt)?;
+        ev.advance(w1, period);
         Ok(out)
     }
 
@@ -450,21 +442,18 @@ impl<const N: usize> InnerEval<'_, N> {
     }
 
     /// The forward-Euler update of the weights `w1` the output was computed with over the
-    /// controller period `dt` (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`), consuming the evaluation (read the
-    /// output first). Fails, leaving `w1` untouched, on a `dt` that is not finite and `> 0`
-    /// ([`InnerFault::BadPeriod`]). Allocation-free.
+    /// controller period (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`), consuming the evaluation (read the output
+    /// first). Allocation-free.
     ///
     /// # Panics
     ///
     /// On a `w1` of another length than [`InnerLoop::weight_len`].
     #[inline]
     #[track_caller]
-    pub fn advance(self, w1: &mut [f64], dt: f64) -> Result<(), InnerFault> {
+    pub fn advance(self, w1: &mut [f64], period: Period) {
         let c = self.ctrl;
         c.assert_weights("w1", w1.len());
-        if !(dt > 0.0 && dt < f64::INFINITY) {
-            return Err(InnerFault::BadPeriod { dt });
-        }
+        let dt = period.seconds();
         // (16) and the Euler update in one pass: Ŵ ← Ŵ + dt Γ (h e_s − σ Ŵ), evaluated as
         // (1 − dt Γ σ) Ŵ + (dt Γ e_s) h (three flops per weight instead of five).
         let sn = c.net.nodes();
@@ -477,7 +466,6 @@ impl<const N: usize> InnerEval<'_, N> {
                 *w = a * *w + b * hi;
             }
         }
-        Ok(())
     }
 }
 

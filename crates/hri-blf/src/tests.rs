@@ -203,7 +203,8 @@ fn weight_rates_follow_eq_16_and_step_is_euler() {
         }
     }
     let w0 = w.clone();
-    c.step(0.0, &mut w, &s, &mut ws, 1e-3).unwrap();
+    c.step(0.0, &mut w, &s, &mut ws, Period::constant(1e-3))
+        .unwrap();
     for k in 0..w.len() {
         assert!((w[k] - (w0[k] + 1e-3 * rate[k])).abs() < 1e-15);
     }
@@ -216,7 +217,9 @@ fn non_finite_signal_and_bad_lengths_are_faults() {
     let mut ws = c.workspace();
     let mut s = signals(Vector2::new(0.1, 0.1));
     s.f_h[1] = f64::NAN;
-    let e = c.step(1.0, &mut w, &s, &mut ws, 1e-3).unwrap_err();
+    let e = c
+        .step(1.0, &mut w, &s, &mut ws, Period::constant(1e-3))
+        .unwrap_err();
     assert!(
         matches!(
             e,
@@ -395,38 +398,29 @@ fn output_then_rates_is_evaluate_and_output_then_advance_is_step() {
     assert_eq!(rate2, rate, "bit for bit");
     // output + advance is step, bit for bit.
     let (mut w_step, mut w_adv) = (w.clone(), w.clone());
-    let stepped = c.step(0.3, &mut w_step, &s, &mut ws, 1e-3).unwrap();
+    let stepped = c
+        .step(0.3, &mut w_step, &s, &mut ws, Period::constant(1e-3))
+        .unwrap();
     let advanced = *ev;
-    ev.advance(&mut w_adv, 1e-3).unwrap();
+    ev.advance(&mut w_adv, Period::constant(1e-3));
     assert_eq!(w_adv, w_step);
     assert_eq!(advanced, stepped);
 }
 
 #[test]
-fn a_period_that_is_not_finite_and_positive_is_a_fault_and_changes_nothing() {
+fn a_period_that_is_not_finite_and_positive_cannot_be_made() {
+    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let e = Period::new(dt).unwrap_err();
+        assert_eq!(e.field, "period_s", "dt = {dt}");
+    }
+    // A step over a valid period moves the weights.
     let c = InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap();
     let mut w = c.initial_weights();
-    for (k, v) in w.iter_mut().enumerate() {
-        *v = 0.01 * k as f64;
-    }
     let w0 = w.clone();
     let mut ws = c.workspace();
     let s = signals(Vector2::new(0.1, -0.05));
-    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-        let e = c.step(0.0, &mut w, &s, &mut ws, dt).unwrap_err();
-        match e {
-            InnerFault::BadPeriod { dt: got } => assert_eq!(got.to_bits(), dt.to_bits()),
-            other => panic!("dt = {dt}: expected BadPeriod, got {other:?}"),
-        }
-        assert!(e.to_string().contains("`dt`"), "{e}");
-        let ev = c.output(0.0, &w, &s, &mut ws).unwrap();
-        assert!(matches!(
-            ev.advance(&mut w, dt),
-            Err(InnerFault::BadPeriod { .. })
-        ));
-        assert_eq!(w, w0, "weights untouched (dt = {dt})");
-    }
-    c.step(0.0, &mut w, &s, &mut ws, 1e-3).unwrap();
+    c.step(0.0, &mut w, &s, &mut ws, Period::new(1e-3).unwrap())
+        .unwrap();
     assert_ne!(w, w0);
 }
 

@@ -32,7 +32,11 @@ fn controller_step(c: &mut Criterion) {
         )
     };
     let run = |b: &mut criterion::Bencher, (inner, outer): &(InnerLoop<2>, ImpedanceLoop<2>)| {
-        let cascade = hri_cascade::Cascade::new(outer.clone(), inner.clone(), 1e-3).unwrap();
+        let cascade = hri_cascade::Cascade::new(
+            outer.clone(),
+            inner.clone(),
+            hri_cascade::Period::constant(1e-3),
+        );
         let mut st = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
         b.iter(|| cascade.step(0.0, black_box(&sig), &mut st).unwrap().1.tau)
     };
@@ -45,9 +49,26 @@ fn controller_step(c: &mut Criterion) {
         let (mut iws, mut ows) = (inner.workspace(), outer.workspace());
         b.iter(|| {
             let s = black_box(&sig);
-            let oo = outer.step(0.0, &mut os, s, &mut ows, 1e-3).unwrap();
+            let oo = outer
+                .step(
+                    0.0,
+                    &mut os,
+                    s,
+                    &mut ows,
+                    hri_cascade::Period::constant(1e-3),
+                )
+                .unwrap();
             let is = hri_cascade::inner_signals(s, &oo);
-            inner.step(0.0, &mut w1, &is, &mut iws, 1e-3).unwrap().tau
+            inner
+                .step(
+                    0.0,
+                    &mut w1,
+                    &is,
+                    &mut iws,
+                    hri_cascade::Period::constant(1e-3),
+                )
+                .unwrap()
+                .tau
         })
     });
     let mut g = c.benchmark_group("controller_step_by_nodes");

@@ -1,19 +1,79 @@
 //! The paper's two loops in cascade — Algorithm 1 — as one sampled-data controller, for a real
 //! robot's control loop.
 //!
-//! The outer loop ([`hri_impedance::ImpedanceLoop`]: the reference model (2) with the impedance
-//! adaptation (28)-(34)) produces the reference trajectory `x_m, ẋ_m, ẍ_m`; the inner loop
-//! ([`hri_blf::InnerLoop`]: the law (14)/(24) with the weight law (16)) makes the unknown robot
-//! track it. [`Cascade`] holds both, immutable, and steps them at a fixed period on the
-//! measurements `x`, `ẋ`, `f_H` and the plan `x_d`; the state is a [`CascadeState`] passed as
-//! `&mut`. This crate depends on the two controller crates only (no robot model, no simulator):
-//! the controllers do not know the robot.
+//! The outer loop ([`ImpedanceLoop`]: the reference model (2) with the impedance adaptation
+//! (28)-(34)) produces the reference trajectory `x_m, ẋ_m, ẍ_m`; the inner loop
+//! ([`InnerLoop`]: the law (14)/(24) with the weight law (16)) makes the unknown robot track it.
+//! [`Cascade`] holds both, immutable, and steps them every [`Period`] on the measurements; the
+//! state is a [`CascadeState`] passed as `&mut`. This crate depends on the two controller crates
+//! only (no robot model, no simulator): the controllers do not know the robot. It re-exports
+//! everything its API needs (the loops, their configurations, signals, outputs and faults, and
+//! `nalgebra`), so it is the one dependency a robot's control loop needs.
+//!
+//! # Signals and units
+//!
+//! Every sample takes [`OuterSignals`], task-space vectors of `N` axes in SI units:
+//!
+//! | field | what | unit |
+//! |---|---|---|
+//! | `x`, `x_dot` | the measured end-effector position and velocity | m, m/s |
+//! | `x_d`, `x_d_dot`, `x_d_ddot` | the plan (the human's intended motion) and its derivatives | m, m/s, m/s² |
+//! | `f_h` | the measured interaction force of the human on the robot | N |
+//!
+//! The command is the inner output's `tau`, a task-space force (N); on a redundant or joint-space
+//! robot, map it to torques with `Jᵀ`. The reference model's state is the **offset**
+//! `x_b = x_m − x_d` from the plan, not a position: [`Cascade::initial_state`] takes `x_b(0)` and
+//! `ẋ_b(0)` (zeros start the reference on the plan, the paper's choice).
+//!
+//! # A 1 kHz loop
+//!
+//! Against a toy plant (a point mass of 2 kg the command pushes, held by the human's spring), the
+//! whole loop of a robot's controller:
+//!
+//! ```
+//! use hri_cascade::nalgebra::Vector2;
+//! use hri_cascade::{Cascade, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig};
+//! use hri_cascade::{OuterSignals, Period};
+//!
+//! const DT: Period = Period::constant(1e-3); // 1 kHz
+//! let cascade = Cascade::<2>::new(
+//!     ImpedanceLoop::new(&ImpedanceConfig::paper_adaptive())?,
+//!     InnerLoop::new(&InnerLoopConfig::paper())?,
+//!     DT,
+//! );
+//! let mut state = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0])?; // x_m(0) = x_d(0)
+//! // The toy robot: a 2 kg point mass, starting on the plan.
+//! let (mass, mut x, mut v) = (2.0, Vector2::new(1.5, 1.0), Vector2::zeros());
+//! for k in 0..2000 {
+//!     let t = k as f64 * DT.seconds();
+//!     let x_d = Vector2::new(1.0 + 0.5 * t.cos(), 1.0 + 0.5 * t.sin()); // the paper's circle
+//!     let x_d_dot = Vector2::new(-0.5 * t.sin(), 0.5 * t.cos());
+//!     let f_h = 50.0 * (x_d - x); // the human pulls towards the plan
+//!     let s = OuterSignals { x, x_dot: v, x_d, x_d_dot, x_d_ddot: -(x_d - Vector2::new(1.0, 1.0)), f_h };
+//!     let (_, inner) = cascade.step(t, &s, &mut state)?; // the command first, updates after
+//!     // The robot moves under the command and the human's force for one period.
+//!     let a = (inner.tau + f_h) / mass;
+//!     v += a * DT.seconds();
+//!     x += v * DT.seconds();
+//! }
+//! assert!(x.iter().all(|v| v.is_finite()));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 //!
 //! The simulation of the same scheme — plant, human, both loops integrated together or sampled —
 //! is `hri-scenarios`, which uses this crate for its cascade.
 
-use hri_blf::{InnerFault, InnerLoop, InnerOutput, InnerSignals, InnerWorkspace};
-use hri_impedance::{ImpedanceLoop, OuterFault, OuterOutput, OuterSignals, OuterWorkspace};
+pub use hri_blf::Period;
+pub use hri_blf::{
+    ControlLaw, InnerFault, InnerLoop, InnerLoopConfig, InnerOutput, InnerSignals, InnerWorkspace,
+};
+pub use hri_impedance::{
+    HurwitzGuard, ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OuterFault, OuterOutput,
+    OuterSignals, OuterWorkspace,
+};
+/// The linear algebra of the signals (`nalgebra::Vector2` and friends), the version this crate
+/// is built with.
+pub use nalgebra;
 
 /// A real-time fault of the cascade: which loop failed, with its time and value.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -27,26 +87,11 @@ pub enum CascadeFault {
     Inner(InnerFault),
 }
 
-/// A parameter of [`Cascade::new`] out of range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum CascadeConfigError {
-    /// The sample period must be finite and `> 0`.
-    #[error("`period_s` must be finite and > 0 s, got {value}")]
-    Period {
-        /// The value given.
-        value: f64,
-    },
-}
-
 /// The inner loop's signals at one instant from the outer loop's: the same measurements and
 /// plan, with the reference trajectory `x_m, ẋ_m, ẍ_m` the outer loop produced from (2) — the
 /// cascade of Algorithm 1 (outer loop first, then the inner loop tracks its output).
 #[inline]
-pub fn inner_signals<const N: usize>(
-    s: &OuterSignals<N>,
-    oo: &hri_impedance::OuterOutput<N>,
-) -> InnerSignals<N> {
+pub fn inner_signals<const N: usize>(s: &OuterSignals<N>, oo: &OuterOutput<N>) -> InnerSignals<N> {
     InnerSignals {
         x: s.x,
         x_dot: s.x_dot,
@@ -74,16 +119,15 @@ pub fn inner_signals<const N: usize>(
 /// # Example
 ///
 /// ```
-/// use hri_blf::{InnerLoop, InnerLoopConfig};
-/// use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
-/// use hri_cascade::Cascade;
-/// use nalgebra::Vector2;
+/// use hri_cascade::nalgebra::Vector2;
+/// use hri_cascade::{Cascade, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig};
+/// use hri_cascade::{OuterSignals, Period};
 ///
 /// let cascade = Cascade::<2>::new(
 ///     ImpedanceLoop::new(&ImpedanceConfig::paper_adaptive())?,
 ///     InnerLoop::new(&InnerLoopConfig::paper())?,
-///     1e-3,
-/// )?;
+///     Period::new(1e-3)?,
+/// );
 /// let mut state = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0])?;
 /// // One sample: the measured position, velocity and force, and the plan x_d with derivatives.
 /// let s = OuterSignals {
@@ -103,7 +147,7 @@ pub fn inner_signals<const N: usize>(
 pub struct Cascade<const N: usize> {
     outer: ImpedanceLoop<N>,
     inner: InnerLoop<N>,
-    period_s: f64,
+    period: Period,
 }
 
 /// The state of a [`Cascade`]: the outer loop's `[x_b, ẋ_b, Ŵ2]`, the inner loop's `Ŵ1`, and the
@@ -141,20 +185,13 @@ impl CascadeState {
 }
 
 impl<const N: usize> Cascade<N> {
-    /// The two loops, stepped every `period_s` seconds (finite, `> 0`).
-    pub fn new(
-        outer: ImpedanceLoop<N>,
-        inner: InnerLoop<N>,
-        period_s: f64,
-    ) -> Result<Self, CascadeConfigError> {
-        if !(period_s.is_finite() && period_s > 0.0) {
-            return Err(CascadeConfigError::Period { value: period_s });
-        }
-        Ok(Self {
+    /// The two loops, stepped every `period`.
+    pub fn new(outer: ImpedanceLoop<N>, inner: InnerLoop<N>, period: Period) -> Self {
+        Self {
             outer,
             inner,
-            period_s,
-        })
+            period,
+        }
     }
 
     /// The outer loop.
@@ -167,13 +204,14 @@ impl<const N: usize> Cascade<N> {
         &self.inner
     }
 
-    /// The sample period (s).
-    pub fn period_s(&self) -> f64 {
-        self.period_s
+    /// The sample period.
+    pub fn period(&self) -> Period {
+        self.period
     }
 
-    /// The state at the start: the reference model at `x_b(0)`, `ẋ_b(0)`, both networks at their
-    /// configured initial weights, and the loops' workspaces.
+    /// The state at the start: the reference model at the offset `x_b(0) = x_m(0) − x_d(0)` (m)
+    /// and `ẋ_b(0)` (m/s) — not the robot's position: zeros start the reference on the plan —,
+    /// both networks at their configured initial weights, and the loops' workspaces.
     pub fn initial_state(
         &self,
         x_b0: &[f64],
@@ -211,13 +249,10 @@ impl<const N: usize> Cascade<N> {
             .inner
             .output(t, &st.w1, &inner_signals(s, &oe), &mut st.iws)
             .map_err(CascadeFault::Inner)?;
-        // Both outputs first (the command is ready), then both updates. The period was
-        // validated in `new`, so neither update fails.
+        // Both outputs first (the command is ready), then both updates.
         let (oo, io) = (*oe, *ie);
-        oe.advance(&mut st.outer, self.period_s)
-            .map_err(CascadeFault::Outer)?;
-        ie.advance(&mut st.w1, self.period_s)
-            .map_err(CascadeFault::Inner)?;
+        oe.advance(&mut st.outer, self.period);
+        ie.advance(&mut st.w1, self.period);
         Ok((oo, io))
     }
 }

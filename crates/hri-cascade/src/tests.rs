@@ -9,7 +9,7 @@ fn cascade_step_is_the_two_steps_bit_for_bit_and_atomic_on_a_fault() {
         ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive()).unwrap(),
         InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap(),
     );
-    let cascade = Cascade::new(outer.clone(), inner.clone(), 1e-3).unwrap();
+    let cascade = Cascade::new(outer.clone(), inner.clone(), Period::constant(1e-3));
     let mut st = cascade.initial_state(&[0.01, 0.0], &[0.0, 0.02]).unwrap();
     let mut os = outer.initial_state(&[0.01, 0.0], &[0.0, 0.02]).unwrap();
     let mut w1 = inner.initial_weights();
@@ -26,13 +26,21 @@ fn cascade_step_is_the_two_steps_bit_for_bit_and_atomic_on_a_fault() {
         let t = k as f64 * 1e-3;
         let s = sig(t);
         let (oo, io) = cascade.step(t, &s, &mut st).unwrap();
-        let oo2 = outer.step(t, &mut os, &s, &mut ows, 1e-3).unwrap();
+        let oo2 = outer
+            .step(t, &mut os, &s, &mut ows, Period::constant(1e-3))
+            .unwrap();
         let io2 = inner
-            .step(t, &mut w1, &inner_signals(&s, &oo2), &mut iws, 1e-3)
+            .step(
+                t,
+                &mut w1,
+                &inner_signals(&s, &oo2),
+                &mut iws,
+                Period::constant(1e-3),
+            )
             .unwrap();
         assert_eq!((oo, io), (oo2, io2));
-        assert_eq!(st.outer, os);
-        assert_eq!(st.w1, w1);
+        assert_eq!(st.outer(), &os[..]);
+        assert_eq!(st.w1(), &w1[..]);
     }
     // A position error beyond the barrier bound κ_e: the inner loop faults after the outer
     // loop's output, and neither state moves.
@@ -44,12 +52,10 @@ fn cascade_step_is_the_two_steps_bit_for_bit_and_atomic_on_a_fault() {
         matches!(e, CascadeFault::Inner(InnerFault::BarrierReached { .. })),
         "{e}"
     );
-    assert_eq!((st.outer, st.w1), (before.outer, before.w1));
-    // The period is validated once.
+    assert_eq!((st.outer(), st.w1()), (before.outer(), before.w1()));
+    // The period is validated once, where it is made.
     for bad in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
-        let e = Cascade::new(outer.clone(), inner.clone(), bad).unwrap_err();
-        assert!(matches!(e, CascadeConfigError::Period { .. }), "{e}");
-        assert!(e.to_string().contains("period_s"), "{e}");
+        assert_eq!(Period::new(bad).unwrap_err().field, "period_s");
     }
 }
 
@@ -85,9 +91,8 @@ proptest::proptest! {
         let cascade = Cascade::<2>::new(
             ImpedanceLoop::new(&ImpedanceConfig::paper_adaptive()).unwrap(),
             InnerLoop::new(&InnerLoopConfig::paper()).unwrap(),
-            1e-3,
-        )
-        .unwrap();
+            Period::constant(1e-3),
+        );
         let mut st = cascade.initial_state(&[0.01, 0.0], &[0.0, 0.02]).unwrap();
         // A measured x near the plan, so that ordinary draws usually pass the barrier.
         let s = OuterSignals {

@@ -149,6 +149,46 @@ pub fn distinct<T: PartialEq + std::fmt::Debug>(
     Ok(())
 }
 
+/// A sample period (s): finite and `> 0`, validated once where it is made, so that a step that
+/// takes one has no period to check (every loop's `step` and `advance` take a `Period`).
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+pub struct Period(f64);
+
+impl Period {
+    /// `seconds`, if finite and `> 0` (else the error names `period_s`).
+    pub fn new(seconds: f64) -> Result<Self, ValueError> {
+        positive("period_s", seconds).map(Self)
+    }
+
+    /// The period of a rate `hz` (finite and `> 0`; else the error names `rate_hz`).
+    pub fn from_rate_hz(hz: f64) -> Result<Self, ValueError> {
+        let hz = positive("rate_hz", hz)?;
+        // A rate so small that its period overflows is not a rate either.
+        positive("rate_hz", 1.0 / hz)
+            .map_err(|_| ValueError::new("rate_hz", Problem::NotPositive(hz)))?;
+        Ok(Self(1.0 / hz))
+    }
+
+    /// A period known when the program is written, checked when it is compiled in a `const`
+    /// (`const DT: Period = Period::constant(1e-3);`), or at run time otherwise.
+    ///
+    /// # Panics
+    ///
+    /// If `seconds` is not finite and `> 0`.
+    pub const fn constant(seconds: f64) -> Self {
+        assert!(
+            seconds > 0.0 && seconds < f64::INFINITY,
+            "a period must be finite and > 0"
+        );
+        Self(seconds)
+    }
+
+    /// The period (s).
+    pub const fn seconds(self) -> f64 {
+        self.0
+    }
+}
+
 /// An error and its sources, joined by `": "`, for a one-line message (a CSV cell, a log line):
 /// the errors of this workspace say in their own text only what is theirs and keep the error
 /// that caused them as their [`std::error::Error::source`].
@@ -215,6 +255,23 @@ mod tests {
                 .to_string(),
             "`inputs` names \"e1\" twice"
         );
+    }
+
+    #[test]
+    fn a_period_is_finite_and_positive() {
+        assert_eq!(Period::new(1e-3).unwrap().seconds(), 1e-3);
+        assert_eq!(Period::from_rate_hz(500.0).unwrap().seconds(), 2e-3);
+        for bad in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            assert_eq!(Period::new(bad).unwrap_err().field, "period_s");
+            assert_eq!(Period::from_rate_hz(bad).unwrap_err().field, "rate_hz");
+        }
+        assert!(
+            Period::from_rate_hz(1e-320).is_err(),
+            "a period that overflows"
+        );
+        const DT: Period = Period::constant(1e-3);
+        assert_eq!(DT, Period::new(1e-3).unwrap());
+        assert!(std::panic::catch_unwind(|| Period::constant(-1.0)).is_err());
     }
 
     #[test]

@@ -30,7 +30,7 @@
 //! # Example
 //!
 //! ```
-//! use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
+//! use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals, Period};
 //! use nalgebra::Vector2;
 //!
 //! let outer = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive())?;
@@ -44,7 +44,7 @@
 //!     x_d_ddot: Vector2::new(-0.5, 0.0),
 //!     f_h: Vector2::new(1.0, 2.0),
 //! };
-//! let out = outer.step(0.0, &mut state, &sig, &mut ws, 1e-3)?;
+//! let out = outer.step(0.0, &mut state, &sig, &mut ws, Period::new(1e-3)?)?;
 //! // The reference model is critically damped: K_r = (B_r/2)².
 //! assert!((out.k_r[0] - (out.b_r[0] / 2.0).powi(2)).abs() < 1e-12);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -56,6 +56,7 @@ pub use config::{
     ConfigError, HurwitzGuard, ImpedanceConfig, ImpedanceMode, OuterInput, OuterNetworkConfig,
 };
 
+pub use hri_config::Period;
 use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork, Width};
 use nalgebra::SVector;
 
@@ -128,14 +129,6 @@ pub enum OuterFault {
         index: usize,
         /// Value.
         value: f64,
-    },
-    /// The Euler period `dt` of [`ImpedanceLoop::step`] / [`OuterEval::advance`] is not
-    /// finite and `> 0` (a negative one would run the reference model (2) and the adaptation
-    /// (33) backwards, a NaN one poison the state).
-    #[error("`dt` = {dt} s: the controller period must be finite and > 0")]
-    BadPeriod {
-        /// The period given (s).
-        dt: f64,
     },
 }
 
@@ -483,8 +476,7 @@ impl<const N: usize> ImpedanceLoop<N> {
     }
 
     /// One sampled-data step: evaluate at `t`, then advance the state by forward Euler over the
-    /// controller period `dt` (finite and `> 0`; rates and update in one pass). On a fault the
-    /// state is untouched.
+    /// controller period (rates and update in one pass). On a fault the state is untouched.
     ///
     /// # Panics
     ///
@@ -496,11 +488,11 @@ impl<const N: usize> ImpedanceLoop<N> {
         state: &mut [f64],
         s: &OuterSignals<N>,
         ws: &mut OuterWorkspace,
-        dt: f64,
+        period: Period,
     ) -> Result<OuterOutput<N>, OuterFault> {
         let ev = self.output(t, state, s, ws)?;
         let out = *ev;
-        ev.advance(state, dt)?;
+        ev.advance(state, period);
         Ok(out)
     }
 
@@ -583,21 +575,17 @@ impl<const N: usize> OuterEval<'_, N> {
     }
 
     /// The forward-Euler update of the `state` the output was computed with over the
-    /// controller period `dt`, consuming the evaluation (read the output first). Fails, leaving
-    /// `state` untouched, on a `dt` that is not finite and `> 0` ([`OuterFault::BadPeriod`]).
-    /// Allocation-free.
+    /// controller period, consuming the evaluation (read the output first). Allocation-free.
     ///
     /// # Panics
     ///
     /// On a `state` of another length than [`ImpedanceLoop::state_len`].
     #[inline]
     #[track_caller]
-    pub fn advance(self, state: &mut [f64], dt: f64) -> Result<(), OuterFault> {
+    pub fn advance(self, state: &mut [f64], period: Period) {
         let (c, out) = (self.ctrl, &self.out);
         c.assert_state("state", state.len());
-        if !(dt > 0.0 && dt < f64::INFINITY) {
-            return Err(OuterFault::BadPeriod { dt });
-        }
+        let dt = period.seconds();
         for j in 0..N {
             state[j] += dt * out.x_b_dot[j];
             state[N + j] += dt * out.x_b_ddot[j];
@@ -616,7 +604,6 @@ impl<const N: usize> OuterEval<'_, N> {
                 }
             }
         }
-        Ok(())
     }
 }
 

@@ -53,7 +53,8 @@ fn paper_initial_impedance_and_reference_model() {
         assert_eq!(out.x_m_ddot[j], s.x_d_ddot[j] + out.x_b_ddot[j]);
     }
     let before = st.clone();
-    o.step(0.0, &mut st, &s, &mut ws, 1e-3).unwrap();
+    o.step(0.0, &mut st, &s, &mut ws, Period::constant(1e-3))
+        .unwrap();
     assert!((st[0] - (before[0] + 1e-3 * before[2])).abs() < 1e-15);
 }
 
@@ -257,7 +258,9 @@ fn non_finite_inputs_are_faults() {
     let mut s = sig(Vector2::zeros());
     s.f_h[0] = f64::INFINITY;
     let before = st.clone();
-    let e = o.step(0.0, &mut st, &s, &mut ws, 1e-3).unwrap_err();
+    let e = o
+        .step(0.0, &mut st, &s, &mut ws, Period::constant(1e-3))
+        .unwrap_err();
     assert!(matches!(
         e,
         OuterFault::NonFinite {
@@ -393,39 +396,32 @@ fn output_then_rates_is_evaluate_and_output_then_advance_is_step() {
         // output + advance is step, bit for bit.
         let (mut stepped, mut advanced) = (st.to_vec(), st.to_vec());
         let o1 = c
-            .step(0.5, &mut stepped, &s, &mut c.workspace(), 1e-3)
+            .step(
+                0.5,
+                &mut stepped,
+                &s,
+                &mut c.workspace(),
+                Period::constant(1e-3),
+            )
             .unwrap();
         let o2 = *ev;
-        ev.advance(&mut advanced, 1e-3).unwrap();
+        ev.advance(&mut advanced, Period::constant(1e-3));
         assert_eq!(advanced, stepped);
         assert_eq!(o1, o2);
     }
 }
 
 #[test]
-fn a_period_that_is_not_finite_and_positive_is_a_fault_and_changes_nothing() {
+fn a_step_over_a_period_moves_the_state_of_either_mode() {
     let a = adaptive();
     let st0 = a.initial_state(&[0.02, -0.01], &[0.1, 0.0]).unwrap();
     let s = sig(Vector2::new(3.0, -2.0));
-    let fixed = adaptive().frozen(0.0, &st0, &s).unwrap();
+    let fixed = a.frozen(0.0, &st0, &s).unwrap();
     for (c, st0) in [(&a, &st0[..]), (&fixed, &st0[..4])] {
         let mut st = st0.to_vec();
         let mut ws = c.workspace();
-        for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
-            let e = c.step(0.1, &mut st, &s, &mut ws, dt).unwrap_err();
-            match e {
-                OuterFault::BadPeriod { dt: got } => assert_eq!(got.to_bits(), dt.to_bits()),
-                other => panic!("dt = {dt}: expected BadPeriod, got {other:?}"),
-            }
-            assert!(e.to_string().contains("`dt`"), "{e}");
-            let ev = c.output(0.1, &st, &s, &mut ws).unwrap();
-            assert!(matches!(
-                ev.advance(&mut st, dt),
-                Err(OuterFault::BadPeriod { .. })
-            ));
-            assert_eq!(st, st0, "state untouched (dt = {dt})");
-        }
-        c.step(0.1, &mut st, &s, &mut ws, 1e-3).unwrap();
+        c.step(0.1, &mut st, &s, &mut ws, Period::constant(1e-3))
+            .unwrap();
         assert_ne!(st, st0);
     }
 }

@@ -45,16 +45,39 @@ fn main() {
         x_d_ddot: Vector2::new(-0.5, 0.0),
         f_h: Vector2::new(2.0, -1.0),
     };
-    let cascade = hri_scenarios::Cascade::new(outer.clone(), inner.clone(), 1e-3).unwrap();
+    let cascade = hri_scenarios::Cascade::new(
+        outer.clone(),
+        inner.clone(),
+        hri_scenarios::Period::constant(1e-3),
+    );
     let mut st = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
     stats("controller step (Cascade::step)", 400, 2000, || {
         black_box(cascade.step(0.0, black_box(&sig), &mut st).unwrap().1.tau);
     });
     stats("controller step (two separate steps)", 400, 2000, || {
         let s = black_box(&sig);
-        let oo = outer.step(0.0, &mut os, s, &mut ows, 1e-3).unwrap();
+        let oo = outer
+            .step(
+                0.0,
+                &mut os,
+                s,
+                &mut ows,
+                hri_scenarios::Period::constant(1e-3),
+            )
+            .unwrap();
         let is = hri_scenarios::inner_signals(s, &oo);
-        black_box(inner.step(0.0, &mut w1, &is, &mut iws, 1e-3).unwrap().tau);
+        black_box(
+            inner
+                .step(
+                    0.0,
+                    &mut w1,
+                    &is,
+                    &mut iws,
+                    hri_scenarios::Period::constant(1e-3),
+                )
+                .unwrap()
+                .tau,
+        );
     });
     let s = hri_scenarios::paper_adaptive();
     let mut sys = s.continuous_system();

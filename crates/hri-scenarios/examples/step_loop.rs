@@ -12,7 +12,7 @@ use std::hint::black_box;
 fn main() {
     let inner = InnerLoop::<2>::new(&InnerLoopConfig::paper()).expect("paper gains");
     let outer = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive()).expect("paper outer");
-    let cascade = hri_scenarios::Cascade::new(outer, inner, 1e-3).expect("period");
+    let cascade = hri_scenarios::Cascade::new(outer, inner, hri_scenarios::Period::constant(1e-3));
     let mut st = cascade
         .initial_state(&[0.0, 0.0], &[0.0, 0.0])
         .expect("state");

@@ -7,7 +7,7 @@ use crate::trajectory::{Desired, Noise};
 use hri_blf::{InnerFault, InnerLoop, InnerWorkspace};
 pub use hri_cascade::inner_signals;
 use hri_human::{HumanLimb, HumanSignals};
-use hri_impedance::{ImpedanceLoop, OuterFault, OuterSignals, OuterWorkspace};
+use hri_impedance::{ImpedanceLoop, OuterFault, OuterSignals, OuterWorkspace, Period};
 use hri_manipulator::{KinematicsError, Manipulator};
 use hri_sim::{OdeSystem, Recorder, SampledSystem};
 use nalgebra::Vector2;
@@ -633,13 +633,18 @@ pub struct SampledLoop<M, H> {
     pub(crate) core: Core<M, H>,
     pub(crate) outer_state: Vec<f64>,
     pub(crate) w1: Vec<f64>,
-    pub(crate) period: f64,
+    pub(crate) period: Period,
     tau_held: Vector2<f64>,
     e_sq_held: [f64; 2],
 }
 
 impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
-    pub(crate) fn new(core: Core<M, H>, outer_state: Vec<f64>, w1: Vec<f64>, period: f64) -> Self {
+    pub(crate) fn new(
+        core: Core<M, H>,
+        outer_state: Vec<f64>,
+        w1: Vec<f64>,
+        period: Period,
+    ) -> Self {
         Self {
             core,
             outer_state,
@@ -722,11 +727,8 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> SampledLoop<M, H> {
         let tau = c.dist.saturate(ie.tau);
         let (oo, io) = (*oe, *ie);
         if advance {
-            // The period was validated with the scenario: these updates do not fail.
-            oe.advance(&mut self.outer_state, self.period)
-                .map_err(LoopFault::Outer)?;
-            ie.advance(&mut self.w1, self.period)
-                .map_err(LoopFault::Inner)?;
+            oe.advance(&mut self.outer_state, self.period);
+            ie.advance(&mut self.w1, self.period);
         }
         Ok(Core::<M, H>::snapshot(t, &pv, tau, &oo, &io))
     }

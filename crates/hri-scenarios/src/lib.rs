@@ -43,7 +43,7 @@ pub use config::{
     DisturbanceConfig, HumanConfig, InitialConfig, IntegratorConfig, LoopConfig, RobotConfig,
     ScenarioConfig, SimulationConfig, TimeConfig, TrajectoryConfig,
 };
-pub use hri_cascade::{Cascade, CascadeConfigError, CascadeFault, CascadeState};
+pub use hri_cascade::{Cascade, CascadeFault, CascadeState, Period};
 /// The output discipline ([`hri_output`]): its errors and records appear in this crate's API.
 pub use hri_output;
 pub use metrics::Metrics;

@@ -826,12 +826,15 @@ impl Scenario {
                 self.conclude(report, next, y, integ, tracker, trace, None, 0, wall)
             }
             LoopConfig::Sampled { rate_hz } => {
-                let period = 1.0 / rate_hz;
+                let controller_period = hri_impedance::Period::from_rate_hz(rate_hz)
+                    // The rate was checked in `new` (finite, > 0, a finite period): cannot fail.
+                    .expect("validated in Scenario::new");
+                let period = controller_period.seconds();
                 let mut sys = SampledLoop::new(
                     self.core(layout),
                     self.outer0.clone(),
                     self.inner.initial_weights(),
-                    period,
+                    controller_period,
                 );
                 let (mut y, mut integ, mut trace, from, wall0, samples0) = match ck {
                     Some(ck) => {

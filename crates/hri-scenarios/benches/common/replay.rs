@@ -40,7 +40,7 @@ pub fn paper_replay(t_final_s: f64) -> (Cascade<2>, CascadeState, Vec<Sample>) {
         .collect();
     let inner = hri_blf::InnerLoop::<2>::new(&cfg.inner).expect("the paper's inner loop");
     let outer = hri_impedance::ImpedanceLoop::<2>::new(&cfg.outer).expect("the paper's outer loop");
-    let cascade = Cascade::new(outer, inner, 1e-3).expect("1 kHz");
+    let cascade = Cascade::new(outer, inner, hri_scenarios::Period::constant(1e-3));
     let st = cascade
         .initial_state(&cfg.initial.x_b_m, &cfg.initial.x_b_dot_m_s)
         .expect("the paper's initial state");
