@@ -57,6 +57,69 @@ fn human(ns: f64) -> String {
     }
 }
 
+/// A bench target of the workspace and the text of its sources.
+struct BenchTarget {
+    package: String,
+    name: String,
+    source: String,
+}
+
+impl BenchTarget {
+    /// Whether a benchmark whose name contains `filter` may be defined here: a benchmark's name
+    /// starts with a group or function name written in the bench's source (the parts after a
+    /// `/` may be formatted at run time), so the filter's first part must appear in it.
+    fn may_hold(&self, filter: &str) -> bool {
+        let first = filter.split('/').find(|p| !p.is_empty()).unwrap_or(filter);
+        self.source.contains(first)
+    }
+}
+
+/// The workspace's bench targets, from `cargo metadata`, with their sources (and the files
+/// beside them, where shared bench code lives).
+fn bench_targets(cargo: &str) -> Result<Vec<BenchTarget>> {
+    let out = Command::new(cargo)
+        .args(["metadata", "--format-version", "1", "--no-deps"])
+        .output()
+        .context("running cargo metadata")?;
+    if !out.status.success() {
+        bail!(
+            "cargo metadata failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout)?;
+    let mut found = Vec::new();
+    for p in v["packages"].as_array().into_iter().flatten() {
+        for t in p["targets"].as_array().into_iter().flatten() {
+            let is_bench = t["kind"]
+                .as_array()
+                .is_some_and(|k| k.iter().any(|k| k == "bench"));
+            if !is_bench {
+                continue;
+            }
+            let src = PathBuf::from(t["src_path"].as_str().unwrap_or_default());
+            let mut source = std::fs::read_to_string(&src)
+                .with_context(|| format!("reading {}", src.display()))?;
+            // Shared bench code (`benches/common/...`) names benchmarks too.
+            if let Some(dir) = src.parent() {
+                for e in std::fs::read_dir(dir.join("common"))
+                    .into_iter()
+                    .flatten()
+                    .flatten()
+                {
+                    source.push_str(&std::fs::read_to_string(e.path()).unwrap_or_default());
+                }
+            }
+            found.push(BenchTarget {
+                package: p["name"].as_str().unwrap_or_default().to_string(),
+                name: t["name"].as_str().unwrap_or_default().to_string(),
+                source,
+            });
+        }
+    }
+    Ok(found)
+}
+
 /// Run `cargo bench --workspace` (unless `summary_only`) and write the medians: of the
 /// benchmarks that ran now (the results of earlier runs left in `target/criterion` are left out
 /// and counted), or with `summary_only` of every result there; with `filter`, of the benchmarks
@@ -66,10 +129,39 @@ pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()>
     let started = SystemTime::now();
     if !summary_only {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let mut cmd = Command::new(cargo);
-        cmd.args(["bench", "--workspace", "--exclude", "xtask"]);
-        if let Some(f) = &filter {
-            cmd.args(["--", f]);
+        let mut cmd = Command::new(&cargo);
+        // Only the bench targets (no library test harness printing "running 0 tests"), and
+        // with a filter only the targets that can hold a matching benchmark.
+        cmd.arg("bench");
+        match &filter {
+            None => {
+                cmd.args(["--workspace", "--exclude", "xtask", "--benches"]);
+            }
+            Some(f) => {
+                let targets = bench_targets(&cargo)?;
+                let hits: Vec<&BenchTarget> = targets.iter().filter(|t| t.may_hold(f)).collect();
+                if hits.is_empty() {
+                    let names: Vec<&str> = targets.iter().map(|t| t.name.as_str()).collect();
+                    bail!(
+                        "--filter {f}: no benchmark's name contains it (bench targets: {})",
+                        names.join(", ")
+                    );
+                }
+                println!(
+                    "--filter {f}: building {}",
+                    hits.iter()
+                        .map(|t| format!("{}/{}", t.package, t.name))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+                for t in &hits {
+                    cmd.args(["-p", &t.package]);
+                }
+                for t in &hits {
+                    cmd.args(["--bench", &t.name]);
+                }
+                cmd.args(["--", f]);
+            }
         }
         let status = cmd.status().context("running cargo bench")?;
         if !status.success() {
