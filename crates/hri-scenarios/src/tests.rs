@@ -193,3 +193,22 @@ fn field_of(e: &ScenarioError) -> Option<&str> {
         _ => None,
     }
 }
+
+#[test]
+fn a_trace_is_written_whole_and_replaces_the_other_name() {
+    let dir = std::env::temp_dir().join(format!("hri-write-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut c = paper_fixed_config();
+    c.time.t_final_s = 0.1;
+    c.time.settle_time_s = 0.05;
+    let run = Scenario::new(c).unwrap().run();
+    // A partial trace of an earlier run under the other name is removed.
+    std::fs::write(dir.join("paper-fixed.incomplete.csv"), "t [s]\n0\n").unwrap();
+    let path = write_csv(&run, &dir).unwrap();
+    assert_eq!(path, dir.join("paper-fixed.csv"));
+    assert!(!dir.join("paper-fixed.incomplete.csv").exists());
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text.lines().count(), 1 + run.trace.rows());
+    assert!(text.starts_with("t [s],x1 [m]"), "{}", &text[..40]);
+    std::fs::remove_dir_all(&dir).ok();
+}
