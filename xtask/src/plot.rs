@@ -6,6 +6,17 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::sync::Once;
 
+/// How a line is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stroke {
+    /// Continuous (measured quantities: the actual `x`, forces).
+    Solid,
+    /// Long dashes (the plan `x_d`).
+    Dashed,
+    /// Short dashes (the reference model's `x_m`).
+    Dotted,
+}
+
 /// One line of a panel.
 pub struct Series<'a> {
     /// Legend label.
@@ -14,8 +25,8 @@ pub struct Series<'a> {
     pub color: RGBColor,
     /// Points `(x, y)`.
     pub points: Vec<(f64, f64)>,
-    /// Dashed line.
-    pub dashed: bool,
+    /// How the line is drawn.
+    pub stroke: Stroke,
 }
 
 /// One chart of a figure.
@@ -90,63 +101,127 @@ fn bounds(panel: &Panel) -> (f64, f64, f64, f64) {
     (xmin, xmax, ymin, ymax)
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) -> Result<()>
+/// Tick labels for an axis spanning `range`: as many decimals as a tenth of the range needs,
+/// and never a "-0".
+fn tick_format(range: f64) -> impl Fn(&f64) -> String {
+    let step = (range / 10.0).abs().max(1e-300);
+    let decimals = (-step.log10()).ceil().clamp(0.0, 9.0) as usize;
+    move |v: &f64| {
+        let s = format!("{v:.decimals$}");
+        match s.strip_prefix('-') {
+            Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+            _ => s,
+        }
+    }
+}
+
+/// Width of the legend beside each chart (px at scale 1).
+const LEGEND_W: f64 = 170.0;
+
+/// The PNG is drawn at this many times its size and averaged down: anti-aliased lines and text.
+const SUPERSAMPLE: u32 = 2;
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    k: f64,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
+    let px = |v: f64| (v * k).round() as i32;
+    let (w, _) = area.dim_in_pixel();
+    // The legend stands beside the chart, never on the data.
+    let (chart_area, legend_area) = area.split_horizontally(w as i32 - px(LEGEND_W));
     let (xmin, xmax, ymin, ymax) = bounds(panel);
-    let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(42)
-        .y_label_area_size(70)
+    let mut chart = ChartBuilder::on(&chart_area)
+        .caption(&panel.title, ("sans-serif", px(20.0)))
+        .margin_top(px(10.0))
+        .margin_bottom(px(6.0))
+        .margin_left(px(8.0))
+        // Room for the last tick label of the x axis.
+        .margin_right(px(28.0))
+        .x_label_area_size(px(44.0))
+        .y_label_area_size(px(72.0))
         .build_cartesian_2d(xmin..xmax, ymin..ymax)
         .map_err(|e| anyhow!("chart: {e}"))?;
+    let x_fmt = tick_format(xmax - xmin);
+    let y_fmt = tick_format(ymax - ymin);
     chart
         .configure_mesh()
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
         .x_desc(panel.x_label)
         .y_desc(panel.y_label)
-        .label_style(("sans-serif", 14))
-        .axis_desc_style(("sans-serif", 15))
-        .light_line_style(RGBColor(235, 235, 235))
+        .label_style(("sans-serif", px(14.0)))
+        .axis_desc_style(("sans-serif", px(15.0)))
+        .bold_line_style(RGBColor(215, 215, 215).stroke_width(px(1.0).max(1) as u32))
+        .light_line_style(RGBColor(240, 240, 240).stroke_width(px(1.0).max(1) as u32))
+        .axis_style(BLACK.stroke_width(px(1.0).max(1) as u32))
         .draw()
         .map_err(|e| anyhow!("mesh: {e}"))?;
+    let width = px(1.2).max(1) as u32;
     for s in &panel.series {
-        let color = s.color;
-        let style = ShapeStyle::from(&color).stroke_width(2);
-        if s.dashed {
-            chart
-                .draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style))
-                .map_err(|e| anyhow!("series: {e}"))?
-                .label(s.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-        } else {
-            chart
-                .draw_series(LineSeries::new(s.points.iter().copied(), style))
-                .map_err(|e| anyhow!("series: {e}"))?
-                .label(s.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+        let style = ShapeStyle::from(&s.color).stroke_width(width);
+        let points = s.points.iter().copied();
+        match s.stroke {
+            Stroke::Solid => chart
+                .draw_series(LineSeries::new(points, style))
+                .map(|_| ()),
+            Stroke::Dashed => chart
+                .draw_series(DashedLineSeries::new(points, px(9.0), px(5.0), style))
+                .map(|_| ()),
+            Stroke::Dotted => chart
+                .draw_series(DashedLineSeries::new(points, px(3.0), px(3.0), style))
+                .map(|_| ()),
         }
+        .map_err(|e| anyhow!("series: {e}"))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|e| anyhow!("legend: {e}"))?;
+    // The legend: a sample of each line's stroke and its label.
+    let font = ("sans-serif", px(14.0)).into_font().color(&BLACK);
+    for (i, s) in panel.series.iter().enumerate() {
+        let y = px(48.0 + 22.0 * i as f64);
+        let (x0, x1) = (px(6.0), px(36.0));
+        let style = ShapeStyle::from(&s.color).stroke_width(px(2.0).max(1) as u32);
+        let dash = match s.stroke {
+            Stroke::Solid => None,
+            Stroke::Dashed => Some((9.0, 5.0)),
+            Stroke::Dotted => Some((3.0, 3.0)),
+        };
+        match dash {
+            None => legend_area
+                .draw(&PathElement::new(vec![(x0, y), (x1, y)], style))
+                .map_err(|e| anyhow!("legend: {e}"))?,
+            Some((on, off)) => {
+                let mut x = x0;
+                while x < x1 {
+                    let end = (x + px(on)).min(x1);
+                    legend_area
+                        .draw(&PathElement::new(vec![(x, y), (end, y)], style))
+                        .map_err(|e| anyhow!("legend: {e}"))?;
+                    x = end + px(off);
+                }
+            }
+        }
+        legend_area
+            .draw(&Text::new(s.label, (px(44.0), y - px(8.0)), font.clone()))
+            .map_err(|e| anyhow!("legend: {e}"))?;
+    }
     Ok(())
 }
 
-fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel]) -> Result<()>
+fn draw_all<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    panels: &[Panel],
+    k: f64,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(|e| anyhow!("fill: {e}"))?;
     let areas = root.split_evenly((panels.len(), 1));
     for (a, p) in areas.iter().zip(panels) {
-        draw_panel(a, p)?;
+        draw_panel(a, p, k)?;
     }
     root.present().map_err(|e| anyhow!("present: {e}"))?;
     Ok(())
@@ -156,25 +231,36 @@ where
 pub fn figure(outputs: &RunOutputs, stem: &str, panels: &[Panel]) -> Result<()> {
     register_fonts();
     let height = 380 * panels.len() as u32;
-    let size = if panels.len() == 1 && panels[0].equal_axes {
-        (720, 720)
+    let (w, h) = if panels.len() == 1 && panels[0].equal_axes {
+        (720 + LEGEND_W as u32, 720)
     } else {
-        (1000, height)
+        (1000 + LEGEND_W as u32, height)
     };
     let png = format!("{stem}.png");
     let svg = format!("{stem}.svg");
-    // The bitmap encoder writes to a path (it picks the format by the extension, which the
-    // temporary file keeps); the SVG is drawn into a string.
-    outputs.write_via(&png, |tmp| {
-        draw_all(BitMapBackend::new(tmp, size).into_drawing_area(), panels)
-            .map_err(|e| std::io::Error::other(Box::<dyn std::error::Error + Send + Sync>::from(e)))
-    })?;
+    // The PNG: drawn at SUPERSAMPLE times the size, then averaged down.
+    let (bw, bh) = (w * SUPERSAMPLE, h * SUPERSAMPLE);
+    let mut big = vec![255u8; (bw * bh * 3) as usize];
+    draw_all(
+        BitMapBackend::with_buffer(&mut big, (bw, bh)).into_drawing_area(),
+        panels,
+        f64::from(SUPERSAMPLE),
+    )
+    .with_context(|| format!("drawing {png}"))?;
+    let big = image::RgbImage::from_raw(bw, bh, big).context("the bitmap buffer")?;
+    let small = image::imageops::resize(&big, w, h, image::imageops::FilterType::Triangle);
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    image::DynamicImage::ImageRgb8(small)
+        .write_to(&mut bytes, image::ImageOutputFormat::Png)
+        .with_context(|| format!("encoding {png}"))?;
+    outputs.write(&png, |wr| wr.write_all(bytes.get_ref()))?;
     let mut text = String::new();
     draw_all(
-        SVGBackend::with_string(&mut text, size).into_drawing_area(),
+        SVGBackend::with_string(&mut text, (w, h)).into_drawing_area(),
         panels,
+        1.0,
     )
     .with_context(|| format!("drawing {svg}"))?;
-    outputs.write(&svg, |w| w.write_all(text.as_bytes()))?;
+    outputs.write(&svg, |wr| wr.write_all(text.as_bytes()))?;
     Ok(())
 }

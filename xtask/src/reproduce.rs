@@ -1,6 +1,6 @@
 //! `cargo xtask reproduce`: the paper's Section 4 study.
 
-use crate::plot::{self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series};
+use crate::plot::{self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke};
 use anyhow::{Context, Result, bail};
 use hri_output::RunOutputs;
 use hri_scenarios::{
@@ -314,7 +314,12 @@ pub fn run(args: Args) -> Result<bool> {
         serde_json::to_writer_pretty(&mut *w, &summary)?;
         writeln!(w)
     })?;
-    figures(&plan, &runs, &outputs)?;
+    let settle: Vec<f64> = summary
+        .scenarios
+        .iter()
+        .map(|c| c.time.settle_time_s)
+        .collect();
+    figures(&plan, &runs, &settle, &outputs)?;
     let files = outputs.files().len();
     let manifest = outputs.finish("xtask reproduce", crate::VERSION)?;
     println!(
@@ -459,7 +464,7 @@ fn series<'a>(label: &'a str, color: plotters::style::RGBColor, p: Vec<(f64, f64
         label,
         color,
         points: p,
-        dashed: false,
+        stroke: Stroke::Solid,
     }
 }
 
@@ -485,13 +490,14 @@ fn time_panel(
 
 fn tracking_panels(r: &ScenarioRun, what: &str) -> Result<Vec<Panel<'static>>> {
     let t = col(r, ch::T)?;
-    let (des, act, refn, unit, q) = if what == "pos" {
+    let (des, act, refn, unit, q, labels) = if what == "pos" {
         (
             [ch::X_D1, ch::X_D2],
             [ch::X1, ch::X2],
             [ch::X_M1, ch::X_M2],
             "position (m)",
             "Position",
+            ["desired x_d", "actual x", "reference x_m"],
         )
     } else {
         (
@@ -500,6 +506,7 @@ fn tracking_panels(r: &ScenarioRun, what: &str) -> Result<Vec<Panel<'static>>> {
             [ch::X_M_DOT1, ch::X_M_DOT2],
             "velocity (m/s)",
             "Velocity",
+            ["desired ẋ_d", "actual ẋ", "reference ẋ_m"],
         )
     };
     (0..2)
@@ -509,11 +516,14 @@ fn tracking_panels(r: &ScenarioRun, what: &str) -> Result<Vec<Panel<'static>>> {
                 x_label: "time (s)",
                 y_label: unit,
                 series: vec![
-                    series("desired x_d", BLACK_, pts(&t, &col(r, des[k])?)),
-                    series("actual x", RED_, pts(&t, &col(r, act[k])?)),
                     Series {
-                        dashed: true,
-                        ..series("reference x_m", BLUE_, pts(&t, &col(r, refn[k])?))
+                        stroke: Stroke::Dashed,
+                        ..series(labels[0], BLACK_, pts(&t, &col(r, des[k])?))
+                    },
+                    series(labels[1], RED_, pts(&t, &col(r, act[k])?)),
+                    Series {
+                        stroke: Stroke::Dotted,
+                        ..series(labels[2], BLUE_, pts(&t, &col(r, refn[k])?))
                     },
                 ],
                 equal_axes: false,
@@ -584,13 +594,45 @@ fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
 }
 
 /// The panels of one figure.
-fn panels(figure: Figure, runs: &[ScenarioRun]) -> Result<Vec<Panel<'static>>> {
+/// The same panel from `t0` on (the start-up transient sets the scale of the whole run, so the
+/// settled behaviour gets a panel of its own).
+fn after(p: &Panel<'static>, t0: f64) -> Panel<'static> {
+    Panel {
+        title: format!("{}, after t = {t0} s", p.title),
+        x_label: p.x_label,
+        y_label: p.y_label,
+        series: p
+            .series
+            .iter()
+            .map(|s| Series {
+                label: s.label,
+                color: s.color,
+                points: s.points.iter().copied().filter(|&(t, _)| t >= t0).collect(),
+                stroke: s.stroke,
+            })
+            .collect(),
+        equal_axes: p.equal_axes,
+    }
+}
+
+/// The panels of one figure; `settle` holds each run's settle time (s).
+fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Panel<'static>>> {
     Ok(match figure {
         Figure::Positions(i) => tracking_panels(&runs[i], "pos")?,
-        Figure::Velocities(i) => tracking_panels(&runs[i], "vel")?,
+        Figure::Velocities(i) => {
+            let whole = tracking_panels(&runs[i], "vel")?;
+            let settled: Vec<Panel> = whole.iter().map(|p| after(p, settle[i])).collect();
+            whole
+                .into_iter()
+                .zip(settled)
+                .flat_map(|(a, b)| [a, b])
+                .collect()
+        }
         Figure::FixedTracking(i) => {
             let mut p = tracking_panels(&runs[i], "pos")?;
-            p.extend(tracking_panels(&runs[i], "vel")?);
+            let vel = tracking_panels(&runs[i], "vel")?;
+            let settled: Vec<Panel> = vel.iter().map(|v| after(v, settle[i])).collect();
+            p.extend(vel.into_iter().zip(settled).flat_map(|(a, b)| [a, b]));
             p
         }
         Figure::Path(i) => {
@@ -600,19 +642,24 @@ fn panels(figure: Figure, runs: &[ScenarioRun]) -> Result<Vec<Panel<'static>>> {
                 x_label: "x1 (m)",
                 y_label: "x2 (m)",
                 series: vec![
-                    series(
-                        "desired x_d",
-                        RED_,
-                        pts(&col(r, ch::X_D1)?, &col(r, ch::X_D2)?),
-                    ),
-                    series("actual x", BLUE_, pts(&col(r, ch::X1)?, &col(r, ch::X2)?)),
+                    // The same look as the tracking figures: the plan dashed black, the
+                    // robot solid red.
+                    Series {
+                        stroke: Stroke::Dashed,
+                        ..series(
+                            "desired x_d",
+                            BLACK_,
+                            pts(&col(r, ch::X_D1)?, &col(r, ch::X_D2)?),
+                        )
+                    },
+                    series("actual x", RED_, pts(&col(r, ch::X1)?, &col(r, ch::X2)?)),
                 ],
                 equal_axes: true,
             }]
         }
         Figure::ModelError(i) => {
             let r = &runs[i];
-            vec![time_panel(
+            let whole = time_panel(
                 r,
                 format!("Model-following error e1 = x_m − x ({})", r.name),
                 "e1 (m)",
@@ -621,7 +668,9 @@ fn panels(figure: Figure, runs: &[ScenarioRun]) -> Result<Vec<Panel<'static>>> {
                     ("e1, axis 2", RED_, ch::E1_2),
                     ("‖e1‖", GREEN_, ch::E1_NORM),
                 ],
-            )?]
+            )?;
+            let settled = after(&whole, settle[i]);
+            vec![whole, settled]
         }
         Figure::Impedance(i) => {
             let r = &runs[i];
@@ -694,9 +743,14 @@ fn panels(figure: Figure, runs: &[ScenarioRun]) -> Result<Vec<Panel<'static>>> {
 }
 
 /// Draw every planned figure (in parallel) into the run's outputs.
-fn figures(plan: &[(String, Figure)], runs: &[ScenarioRun], outputs: &RunOutputs) -> Result<()> {
+fn figures(
+    plan: &[(String, Figure)],
+    runs: &[ScenarioRun],
+    settle: &[f64],
+    outputs: &RunOutputs,
+) -> Result<()> {
     plan.par_iter()
-        .map(|(stem, figure)| plot::figure(outputs, stem, &panels(*figure, runs)?))
+        .map(|(stem, figure)| plot::figure(outputs, stem, &panels(*figure, runs, settle)?))
         .collect::<Result<Vec<()>>>()?;
     Ok(())
 }
