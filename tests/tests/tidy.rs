@@ -148,14 +148,14 @@ fn the_dependency_rules_hold() {
         );
     }
     // Rules that must hold under the crate's own features (`cargo metadata` unifies them over
-    // the workspace): a robot's control loop compiles no linear-algebra solver.
+    // the workspace): a robot's control loop compiles no offline fit, files or threads.
     let out = cargo()
         .args([
             "tree",
             "-p",
             "hri-cascade",
             "-e",
-            "normal",
+            "normal,features",
             "--prefix",
             "none",
             "--offline",
@@ -168,7 +168,11 @@ fn the_dependency_rules_hold() {
         String::from_utf8_lossy(&out.stderr)
     );
     let tree = String::from_utf8_lossy(&out.stdout);
-    for banned in ["faer ", "toml ", "csv ", "rayon "] {
+    assert!(
+        !tree.contains("hri-rbf feature \"fit\""),
+        "hri-cascade enables hri-rbf's offline fit:\n{tree}"
+    );
+    for banned in ["toml ", "csv ", "rayon ", "plotters "] {
         assert!(
             !tree.lines().any(|l| l.starts_with(banned)),
             "hri-cascade pulls in {banned}:\n{tree}"

@@ -1,7 +1,7 @@
 //! Offline least-squares fit of RBF weights (a computable stand-in for `W*` of eq. (8)).
 
 use crate::{RbfError, RbfNetwork, dot};
-use faer::prelude::*;
+use nalgebra::{DMatrix, DVector};
 
 /// The result of [`fit_least_squares`].
 #[derive(Debug, Clone, PartialEq)]
@@ -23,8 +23,9 @@ pub struct LeastSquaresFit {
 /// the `n` values `f_k`. `ridge ≥ 0` is a Tikhonov term: Gaussian design matrices are usually
 /// badly conditioned, and a small ridge (e.g. `1e-10 · n`) keeps the weights from exploding
 /// without changing the residual noticeably; with `ridge = 0` there must be at least `nodes`
-/// samples. Solved by a column-pivoted QR of the (augmented) design matrix with faer, so the
-/// normal equations and their squared condition number are never formed.
+/// samples. Solved by the singular-value decomposition of the (augmented) design matrix
+/// (nalgebra), so the normal equations and their squared condition number are never formed, and
+/// a rank-deficient design gives the minimum-norm solution.
 ///
 /// Eq. (8) defines `W*` as the *minimax* weights; the least-squares weights are a valid constant
 /// `W*` for the Lyapunov analysis of (17)-(23), which holds for any constant `W*` once `ε̄`
@@ -74,7 +75,7 @@ pub fn fit_least_squares(
     let extra = if ridge > 0.0 { s } else { 0 };
     let rows = n + extra;
     let mut h = vec![0.0; s];
-    let mut design = Mat::<f64>::zeros(rows, s);
+    let mut design = DMatrix::<f64>::zeros(rows, s);
     for k in 0..n {
         net.activations_into(&inputs[k * dim..(k + 1) * dim], &mut h)?;
         for (j, &hj) in h.iter().enumerate() {
@@ -85,13 +86,17 @@ pub fn fit_least_squares(
     for j in 0..extra {
         design[(n + j, j)] = sq;
     }
-    let mut rhs = Mat::<f64>::zeros(rows, 1);
+    let mut rhs = DVector::<f64>::zeros(rows);
     for (k, &t) in targets.iter().enumerate() {
-        rhs[(k, 0)] = t;
+        rhs[k] = t;
     }
-    let qr = design.col_piv_qr();
-    qr.solve_lstsq_in_place(rhs.as_mut());
-    let weights: Vec<f64> = (0..s).map(|j| rhs[(j, 0)]).collect();
+    let svd = design.svd(true, true);
+    // Singular values below this relative cut-off are treated as zero (rank deficiency).
+    let cutoff = svd.singular_values.max() * f64::EPSILON * rows.max(s) as f64;
+    let weights: Vec<f64> = match svd.solve(&rhs, cutoff) {
+        Ok(w) => w.iter().copied().collect(),
+        Err(_) => return Err(RbfError::FitFailed { ridge }),
+    };
     if weights.iter().any(|w| !w.is_finite()) {
         return Err(RbfError::FitFailed { ridge });
     }

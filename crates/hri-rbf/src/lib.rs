@@ -13,7 +13,7 @@
 //! Evaluation writes into caller-provided buffers and never allocates
 //! ([`RbfNetwork::activations_into`]); [`RbfNetwork::activations`] is the allocating
 //! convenience written on top of it. `fit_least_squares` (cargo feature `fit`, on by default;
-//! it brings in faer) computes, offline, weights `W*` that approximate a sampled target function
+//! it brings in nalgebra's SVD) computes, offline, weights `W*` that approximate a sampled target function
 //! and the sup residual `ε̄` on the samples — a computable stand-in for the ideal weights of (8)
 //! (which minimise the sup error, not the squared error).
 //!
