@@ -20,11 +20,25 @@ fn cargo() -> Command {
     c
 }
 
+/// The host's target triple, from `rustc -vV`.
+fn host_triple() -> String {
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let out = Command::new(rustc).arg("-vV").output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    text.lines()
+        .find_map(|l| l.strip_prefix("host: "))
+        .unwrap_or_else(|| panic!("no host in `rustc -vV`:\n{text}"))
+        .to_string()
+}
+
 /// Every workspace package's workspace dependencies of the normal kind (no dev, no build),
-/// transitively.
+/// transitively, on this host (so that no other platform's crates need downloading: the test
+/// runs offline).
 fn normal_closure() -> BTreeMap<String, BTreeSet<String>> {
+    let host = host_triple();
     let out = cargo()
         .args(["metadata", "--format-version", "1", "--offline"])
+        .args(["--filter-platform", &host])
         .output()
         .unwrap();
     assert!(
