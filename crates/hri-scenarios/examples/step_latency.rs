@@ -12,8 +12,6 @@
 //!   first) is included in every figure. The tail (p99.9, max) also holds the VM's and the
 //!   kernel's interruptions, which no code controls; the step itself has no slow path on these
 //!   inputs (a fault would abort the replay).
-#[path = "../benches/common/replay.rs"]
-mod replay;
 
 use hri_impedance::OuterSignals;
 use hri_scenarios::{Cascade, CascadeState};
@@ -40,7 +38,7 @@ fn percentiles(name: &str, ns: &mut [u32]) {
 fn passes(
     cascade: &Cascade<2>,
     st0: &CascadeState,
-    samples: &[replay::Sample],
+    samples: &[hri_scenarios::replay::Sample],
     fixed: Option<&OuterSignals<2>>,
     passes: usize,
     mut ns: Option<&mut [u32]>,
@@ -85,7 +83,7 @@ fn main() {
             }
         },
     };
-    let (cascade, st0, samples) = replay::paper_replay(50.0);
+    let (cascade, st0, samples) = hri_scenarios::replay::paper_replay(50.0).expect("the paper's run replays");
     // The fixed input: the run's signals at t = 25 s (a steady-state sample).
     let fixed = samples[samples.len() / 2].1;
     let mut timer = vec![0u32; 100_000];

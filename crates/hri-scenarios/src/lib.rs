@@ -31,6 +31,7 @@ mod config;
 mod metrics;
 mod output;
 mod overrides;
+pub mod replay;
 mod scenario;
 pub mod sweep;
 mod trajectory;

@@ -8,12 +8,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
 
-mod common {
-    pub mod replay;
-}
-
 fn bench(c: &mut Criterion) {
-    let (cascade, st0, samples) = common::replay::paper_replay(50.0);
+    let (cascade, st0, samples) = hri_scenarios::replay::paper_replay(50.0).unwrap();
     let mut st = st0.clone();
     let mut i = 0;
     c.bench_function("controller_step_paper_replay", |b| {
