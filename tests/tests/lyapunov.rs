@@ -14,7 +14,7 @@
 //! `PROPTEST_CASES=500 cargo test --release -p hri-tests --test lyapunov`.
 
 use hri_blf::{ControlLaw, InnerLoop};
-use hri_manipulator::Manipulator;
+use hri_manipulator::CartesianModel;
 use hri_scenarios::{
     ConfiguredHuman, ContinuousLoop, HumanConfig, IntegratorConfig, Scenario, ScenarioConfig,
     TrajectoryConfig, paper_fixed_config,

@@ -149,3 +149,36 @@ fn dopri5_does_not_allocate() {
     r.unwrap();
     assert_eq!(n, 0, "{n} allocations in DOPRI5 steps");
 }
+
+#[test]
+fn serial_chain_algorithms_do_not_allocate() {
+    use hri_manipulator::{ChainData, Manipulator, PANDA_HOME, SerialChain};
+    use nalgebra::SVector;
+    let chain = SerialChain::panda();
+    let mut data = ChainData::new();
+    let q = SVector::<f64, 7>::from(PANDA_HOME);
+    let qd = SVector::<f64, 7>::from([0.3, -0.2, 0.5, 0.1, -0.4, 0.2, 0.6]);
+    let qdd = SVector::<f64, 7>::from([1.0, -0.5, 0.2, 0.3, -1.0, 0.7, 0.1]);
+    let (n, sum) = allocations(|| {
+        let mut sum = 0.0;
+        for _ in 0..100 {
+            let d = &mut data;
+            sum += chain.rnea(d, &q, &qd, &qdd)[0];
+            sum += chain.crba(d, &q)[(0, 0)];
+            sum += chain.aba(d, &q, &qd, &qdd)[0];
+            sum += chain.nonlinear_effects(d, &q, &qd)[0];
+            sum += chain.gravity_torque(d, &q)[0];
+            sum += chain.tool_jacobian(d, &q)[(0, 0)];
+            sum += chain.tool_jacobian_dot(d, &q, &qd)[(0, 0)];
+            sum += chain.tool_acceleration_bias(d, &q, &qd)[0];
+            sum += chain.coriolis_matrix(d, &q, &qd)[(0, 0)];
+            sum += chain.forward_kinematics(d, &q).tool_position()[0];
+            // The trait's methods, each on its own stack scratch.
+            sum += chain.forward_dynamics_joint(&q, &qd, &qdd).unwrap()[0];
+            sum += Manipulator::kinetic_energy(&chain, &q, &qd);
+        }
+        sum
+    });
+    assert!(sum.is_finite());
+    assert_eq!(n, 0, "the serial-chain algorithms allocated {n} times");
+}

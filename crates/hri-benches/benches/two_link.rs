@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the two-link arm's model terms (issue: foundation).
 use criterion::{Criterion, criterion_group, criterion_main};
-use hri_manipulator::{Manipulator, TwoLinkArm, TwoLinkConfig};
+use hri_manipulator::{CartesianModel, Manipulator, TwoLinkArm, TwoLinkConfig};
 use nalgebra::Vector2;
 use std::hint::black_box;
 

@@ -11,14 +11,40 @@
 //! The controller crates never depend on this one: for them the robot is unknown. Only scenarios
 //! and tests use it, to simulate the true arm and to evaluate true Lyapunov functions.
 //!
-//! * [`Manipulator`] is the abstraction, generic over the number of joints `N` (the task space has
-//!   the same dimension, as in the paper: `J` is square).
+//! * [`Manipulator`] is the abstraction, generic over the number of joints `N` and the task
+//!   dimension `M` (`J` is `M × N`); `M = N` by default, as in the paper, where `J` is square.
+//! * [`CartesianModel`] adds what needs a square `J`: `J⁻¹` and the Cartesian form of eq. (1).
 //! * [`TwoLinkArm`] is the planar two-link arm in the vertical plane of Section 4.
+//! * [`SerialChain`] is any serial arm of revolute and prismatic joints, loaded from URDF
+//!   ([`SerialChain::from_urdf_str`]), with a 3-D tool point as its task (`M = 3`) and the
+//!   rigid-body algorithms (RNEA, CRBA, ABA, Jacobians) on caller-owned scratch
+//!   ([`ChainData`]). Two arms come bundled: [`SerialChain::panda`] and [`SerialChain::ur5`].
 //!
-//! # Example
+//! # Examples
+//!
+//! The bundled Panda's joint-space inertia and gravity torques at its home posture, by CRBA
+//! and RNEA on a reused scratch:
 //!
 //! ```
-//! use hri_manipulator::{Elbow, Manipulator, TwoLinkArm, TwoLinkConfig};
+//! use hri_manipulator::{ChainData, PANDA_HOME, SerialChain};
+//! use nalgebra::SVector;
+//!
+//! let panda = SerialChain::panda();
+//! let mut data = ChainData::new();
+//! let q = SVector::<f64, 7>::from(PANDA_HOME);
+//! let m = panda.crba(&mut data, &q);
+//! let g = panda.gravity_torque(&mut data, &q);
+//! println!("M(q) (kg·m²) ={m:.4}G(q) (N·m) ={g:.4}");
+//! assert!(m.symmetric_eigenvalues().min() > 0.0);
+//! assert!(g[0].abs() < 1e-12); // joint 1 turns about the vertical: gravity does no work on it
+//! let x = panda.forward_kinematics(&mut data, &q).tool_position();
+//! assert!(x[2] > 0.3); // the hand is above the base
+//! ```
+//!
+//! The planar arm of Section 4:
+//!
+//! ```
+//! use hri_manipulator::{CartesianModel, Elbow, Manipulator, TwoLinkArm, TwoLinkConfig};
 //! use nalgebra::Vector2;
 //!
 //! let arm = TwoLinkArm::new(TwoLinkConfig::paper())?;
@@ -30,9 +56,18 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod chain;
+mod robots;
+pub mod spatial;
 mod two_link;
+mod urdf;
 
+pub use chain::{
+    ChainData, ChainJoint, JointKind, JointLimits, Kinematics, LinkFrame, SerialChain,
+};
+pub use robots::{PANDA_HOME, PANDA_URDF, UR5_HOME, UR5_URDF};
 pub use two_link::{Elbow, MassDistribution, TwoLinkArm, TwoLinkConfig};
+pub use urdf::{ChainError, ChainOptions};
 
 use nalgebra::{SMatrix, SVector};
 
@@ -98,37 +133,39 @@ pub struct CartesianDynamics<const N: usize> {
 }
 
 /// The forward dynamics (1), in joint space `M̄ q̈ + C̄ q̇ + Ḡ = Jᵀ(τ + f_ext)`, as an affine map
-/// of the total Cartesian force `u = τ + f_ext`: `q̈ = A u + b` with `A = M̄⁻¹Jᵀ` and
+/// of the total task-space force `u = τ + f_ext`: `q̈ = A u + b` with `A = M̄⁻¹Jᵀ` and
 /// `b = −M̄⁻¹(C̄ q̇ + Ḡ)`, at one state `(q, q̇)`.
 ///
 /// Nothing in it depends on the command, so a closed loop can build it before its controller
-/// runs and finish the plant with one `N × N` product afterwards
+/// runs and finish the plant with one `N × M` product afterwards
 /// ([`Manipulator::accel_map_given_jacobian`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AccelMap<const N: usize> {
+pub struct AccelMap<const N: usize, const M: usize = N> {
     /// `A = M̄⁻¹Jᵀ` (rad/s² per N).
-    pub gain: SMatrix<f64, N, N>,
+    pub gain: SMatrix<f64, N, M>,
     /// `b = −M̄⁻¹(C̄ q̇ + Ḡ)` (rad/s²): the acceleration with no force applied.
     pub bias: SVector<f64, N>,
 }
 
-impl<const N: usize> AccelMap<N> {
+impl<const N: usize, const M: usize> AccelMap<N, M> {
     /// `q̈ = A (τ + f_ext) + b`.
     #[inline]
     pub fn accel(
         &self,
-        tau_cartesian: &SVector<f64, N>,
-        f_ext: &SVector<f64, N>,
+        tau_cartesian: &SVector<f64, M>,
+        f_ext: &SVector<f64, M>,
     ) -> SVector<f64, N> {
         self.gain * (tau_cartesian + f_ext) + self.bias
     }
 }
 
-/// A serial manipulator with `N` joints and an `N`-dimensional task space.
+/// A serial manipulator with `N` joints and an `M`-dimensional task space (`M = N` unless
+/// given): the joint-space model of eq. (1) and the kinematics of the task point.
 ///
 /// Implementors provide the joint-space model (`M̄`, `C̄` in Christoffel form, `Ḡ`) and the
-/// kinematics; the Cartesian form of eq. (1), forward dynamics and energies are provided methods.
-pub trait Manipulator<const N: usize> {
+/// kinematics (`x ∈ ℝᴹ`, `J ∈ ℝᴹˣᴺ`, `J̇`); forward dynamics and energies are provided
+/// methods, which an implementor may override with faster algorithms ([`SerialChain`] does).
+pub trait Manipulator<const N: usize, const M: usize = N> {
     /// Joint-space inertia `M̄(q)` (symmetric positive definite).
     fn joint_inertia(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N>;
     /// Coriolis/centrifugal matrix `C̄(q, q̇)` in Christoffel form, so that `dM̄/dt − 2C̄` is
@@ -139,18 +176,34 @@ pub trait Manipulator<const N: usize> {
     /// Potential energy `U(q)` (J), zero at the base height.
     fn potential_energy(&self, q: &SVector<f64, N>) -> f64;
     /// Forward kinematics `x(q)` of the end effector (m).
-    fn forward_kinematics(&self, q: &SVector<f64, N>) -> SVector<f64, N>;
+    fn forward_kinematics(&self, q: &SVector<f64, N>) -> SVector<f64, M>;
     /// Jacobian `J(q) = ∂x/∂q`.
-    fn jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N>;
+    fn jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, M, N>;
     /// Time derivative of the Jacobian `J̇(q, q̇)`.
-    fn jacobian_dot(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N>;
+    fn jacobian_dot(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, M, N>;
+
+    /// The nonlinear effects `C̄(q, q̇) q̇ + Ḡ(q)` (inverse dynamics at `q̈ = 0`).
+    fn joint_bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        self.joint_coriolis(q, qd) * qd + self.joint_gravity(q)
+    }
+
+    /// `J̇(q, q̇) q̇`: the end effector's acceleration at `q̈ = 0`.
+    fn jacobian_dot_times_velocity(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> SVector<f64, M> {
+        self.jacobian_dot(q, qd) * qd
+    }
+
     /// Forward kinematics and Jacobian together, `(x(q), J(q))`. Implementors may override it to
     /// share the trigonometry between the two (the two-link arm does).
-    fn kinematics(&self, q: &SVector<f64, N>) -> (SVector<f64, N>, SMatrix<f64, N, N>) {
+    fn kinematics(&self, q: &SVector<f64, N>) -> (SVector<f64, M>, SMatrix<f64, M, N>) {
         (self.forward_kinematics(q), self.jacobian(q))
     }
 
-    /// Threshold on `|det J|` below which the Jacobian is singular.
+    /// Threshold on `|det J|` below which a square Jacobian is singular
+    /// ([`CartesianModel::jacobian_inverse`]).
     fn singularity_tol(&self) -> f64 {
         DEFAULT_SINGULARITY_TOL
     }
@@ -160,14 +213,102 @@ pub trait Manipulator<const N: usize> {
         0.5 * qd.dot(&(self.joint_inertia(q) * qd))
     }
 
-    /// `J⁻¹`, or [`KinematicsError::Singular`] when `|det J|` is below [`Self::singularity_tol`].
-    fn jacobian_inverse(&self, q: &SVector<f64, N>) -> Result<SMatrix<f64, N, N>, KinematicsError> {
-        invert_checked(&self.jacobian(q), self.singularity_tol())
+    /// Cartesian velocity `ẋ = J q̇`.
+    fn cartesian_velocity(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, M> {
+        self.jacobian(q) * qd
     }
 
-    /// Cartesian velocity `ẋ = J q̇`.
-    fn cartesian_velocity(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        self.jacobian(q) * qd
+    /// Joint accelerations from `M̄ q̈ + C̄ q̇ + Ḡ = Jᵀ(τ + f_ext)`, eq. (1) mapped to joint space
+    /// (`τ̄ = Jᵀτ`), for a task-space control force `τ` and an external task-space force `f_ext`
+    /// (the human's `f_H`).
+    fn forward_dynamics(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau_cartesian: &SVector<f64, M>,
+        f_ext: &SVector<f64, M>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
+        self.forward_dynamics_given_jacobian(q, qd, &self.jacobian(q), tau_cartesian, f_ext)
+    }
+
+    /// [`Self::forward_dynamics`] with the Jacobian at `q` already computed (e.g. by
+    /// [`Self::kinematics`]), to avoid computing it twice in a simulation step. `j` must be the
+    /// Jacobian at `q`: implementations may read configuration-dependent terms from it (the
+    /// two-link arm takes all of its trigonometry from `j`).
+    fn forward_dynamics_given_jacobian(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        j: &SMatrix<f64, M, N>,
+        tau_cartesian: &SVector<f64, M>,
+        f_ext: &SVector<f64, M>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
+        self.forward_dynamics_joint(q, qd, &(j.transpose() * (tau_cartesian + f_ext)))
+    }
+
+    /// [`Self::forward_dynamics_given_jacobian`] as the affine map [`AccelMap`] of the task
+    /// force, for a caller that knows the state before it knows the command (`j` must be the
+    /// Jacobian at `q`). Agrees with [`Self::forward_dynamics_given_jacobian`] to rounding.
+    fn accel_map_given_jacobian(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        j: &SMatrix<f64, M, N>,
+    ) -> Result<AccelMap<N, M>, KinematicsError> {
+        let m = self.joint_inertia(q);
+        let Some(ch) = m.cholesky() else {
+            return Err(KinematicsError::Singular {
+                det_abs: determinant_and_inverse(&m).0.abs(),
+                tol: 0.0,
+            });
+        };
+        Ok(AccelMap {
+            gain: ch.solve(&j.transpose()),
+            bias: -ch.solve(&(self.joint_coriolis(q, qd) * qd + self.joint_gravity(q))),
+        })
+    }
+
+    /// Joint accelerations from joint torques: `q̈ = M̄⁻¹(τ̄ − C̄ q̇ − Ḡ)`.
+    fn forward_dynamics_joint(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau_joint: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
+        let rhs = tau_joint - self.joint_coriolis(q, qd) * qd - self.joint_gravity(q);
+        solve_spd(self.joint_inertia(q), rhs)
+    }
+
+    /// Forward dynamics with an extra task-space inertia `M_add` rigidly attached at the end
+    /// effector, i.e. an external force `f = f_0 − M_add ẍ` (a human limb with mass, eq. (3)):
+    /// `(M̄ + JᵀM_add J) q̈ = Jᵀ(τ + f_0) − JᵀM_add J̇ q̇ − C̄ q̇ − Ḡ`.
+    fn forward_dynamics_with_added_mass(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau_cartesian: &SVector<f64, M>,
+        f_0: &SVector<f64, M>,
+        m_add: &SMatrix<f64, M, M>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
+        let j = self.jacobian(q);
+        let jt = j.transpose();
+        let jd = self.jacobian_dot(q, qd);
+        let m = self.joint_inertia(q) + jt * m_add * j;
+        let rhs = jt * (tau_cartesian + f_0)
+            - jt * (m_add * (jd * qd))
+            - self.joint_coriolis(q, qd) * qd
+            - self.joint_gravity(q);
+        solve_spd(m, rhs)
+    }
+}
+
+/// What a square Jacobian (`M = N`, the paper's setting) adds to a [`Manipulator`]: `J⁻¹` and
+/// the Cartesian form of eq. (1). Implemented for every `Manipulator<N, N>`.
+pub trait CartesianModel<const N: usize>: Manipulator<N, N> {
+    /// `J⁻¹`, or [`KinematicsError::Singular`] when `|det J|` is below
+    /// [`Manipulator::singularity_tol`].
+    fn jacobian_inverse(&self, q: &SVector<f64, N>) -> Result<SMatrix<f64, N, N>, KinematicsError> {
+        invert_checked(&self.jacobian(q), self.singularity_tol())
     }
 
     /// Joint velocity `q̇ = J⁻¹ ẋ`.
@@ -199,90 +340,9 @@ pub trait Manipulator<const N: usize> {
             jacobian_inv: j_inv,
         })
     }
-
-    /// Joint accelerations from `M̄ q̈ + C̄ q̇ + Ḡ = Jᵀ(τ + f_ext)`, eq. (1) mapped to joint space
-    /// (`τ̄ = Jᵀτ`), for a Cartesian control force `τ` and an external Cartesian force `f_ext`
-    /// (the human's `f_H`).
-    fn forward_dynamics(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        tau_cartesian: &SVector<f64, N>,
-        f_ext: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, KinematicsError> {
-        self.forward_dynamics_given_jacobian(q, qd, &self.jacobian(q), tau_cartesian, f_ext)
-    }
-
-    /// [`Self::forward_dynamics`] with the Jacobian at `q` already computed (e.g. by
-    /// [`Self::kinematics`]), to avoid computing it twice in a simulation step. `j` must be the
-    /// Jacobian at `q`: implementations may read configuration-dependent terms from it (the
-    /// two-link arm takes all of its trigonometry from `j`).
-    fn forward_dynamics_given_jacobian(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        j: &SMatrix<f64, N, N>,
-        tau_cartesian: &SVector<f64, N>,
-        f_ext: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, KinematicsError> {
-        self.forward_dynamics_joint(q, qd, &(j.transpose() * (tau_cartesian + f_ext)))
-    }
-
-    /// [`Self::forward_dynamics_given_jacobian`] as the affine map [`AccelMap`] of the Cartesian
-    /// force, for a caller that knows the state before it knows the command (`j` must be the
-    /// Jacobian at `q`). Agrees with [`Self::forward_dynamics_given_jacobian`] to rounding.
-    fn accel_map_given_jacobian(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        j: &SMatrix<f64, N, N>,
-    ) -> Result<AccelMap<N>, KinematicsError> {
-        let m = self.joint_inertia(q);
-        let Some(ch) = m.cholesky() else {
-            return Err(KinematicsError::Singular {
-                det_abs: determinant_and_inverse(&m).0.abs(),
-                tol: 0.0,
-            });
-        };
-        Ok(AccelMap {
-            gain: ch.solve(&j.transpose()),
-            bias: -ch.solve(&(self.joint_coriolis(q, qd) * qd + self.joint_gravity(q))),
-        })
-    }
-
-    /// Joint accelerations from joint torques: `q̈ = M̄⁻¹(τ̄ − C̄ q̇ − Ḡ)`.
-    fn forward_dynamics_joint(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        tau_joint: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, KinematicsError> {
-        let rhs = tau_joint - self.joint_coriolis(q, qd) * qd - self.joint_gravity(q);
-        solve_spd(self.joint_inertia(q), rhs)
-    }
-
-    /// Forward dynamics with an extra Cartesian inertia `M_add` rigidly attached at the end
-    /// effector, i.e. an external force `f = f_0 − M_add ẍ` (a human limb with mass, eq. (3)):
-    /// `(M̄ + JᵀM_add J) q̈ = Jᵀ(τ + f_0) − JᵀM_add J̇ q̇ − C̄ q̇ − Ḡ`.
-    fn forward_dynamics_with_added_mass(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        tau_cartesian: &SVector<f64, N>,
-        f_0: &SVector<f64, N>,
-        m_add: &SMatrix<f64, N, N>,
-    ) -> Result<SVector<f64, N>, KinematicsError> {
-        let j = self.jacobian(q);
-        let jt = j.transpose();
-        let jd = self.jacobian_dot(q, qd);
-        let m = self.joint_inertia(q) + jt * m_add * j;
-        let rhs = jt * (tau_cartesian + f_0)
-            - jt * (m_add * (jd * qd))
-            - self.joint_coriolis(q, qd) * qd
-            - self.joint_gravity(q);
-        solve_spd(m, rhs)
-    }
 }
+
+impl<const N: usize, T: Manipulator<N, N> + ?Sized> CartesianModel<N> for T {}
 
 /// Determinant and inverse of a small square matrix by Gauss-Jordan elimination with partial
 /// pivoting, on the stack (nalgebra's `determinant` needs type-level bounds that a const generic
@@ -345,7 +405,7 @@ fn invert_checked<const N: usize>(
     }
 }
 
-fn solve_spd<const N: usize>(
+pub(crate) fn solve_spd<const N: usize>(
     m: SMatrix<f64, N, N>,
     rhs: SVector<f64, N>,
 ) -> Result<SVector<f64, N>, KinematicsError> {

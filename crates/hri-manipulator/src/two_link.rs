@@ -420,6 +420,7 @@ struct JointTerms {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::CartesianModel;
 
     #[test]
     fn paper_config_is_valid_and_ik_branches_differ() {

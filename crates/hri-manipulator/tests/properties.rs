@@ -1,6 +1,8 @@
 //! Property tests of the two-link arm: Property 1 of the paper, kinematics, energy.
 
-use hri_manipulator::{Elbow, Manipulator, MassDistribution, TwoLinkArm, TwoLinkConfig};
+use hri_manipulator::{
+    CartesianModel, Elbow, Manipulator, MassDistribution, TwoLinkArm, TwoLinkConfig,
+};
 use nalgebra::{Matrix2, Vector2, Vector4};
 use proptest::prelude::*;
 

@@ -83,7 +83,8 @@ fn main() {
             }
         },
     };
-    let (cascade, st0, samples) = hri_scenarios::replay::paper_replay(50.0).expect("the paper's run replays");
+    let (cascade, st0, samples) =
+        hri_scenarios::replay::paper_replay(50.0).expect("the paper's run replays");
     // The fixed input: the run's signals at t = 25 s (a steady-state sample).
     let fixed = samples[samples.len() / 2].1;
     let mut timer = vec![0u32; 100_000];

@@ -28,7 +28,9 @@ pub enum ReplayError {
 /// The paper's adaptive scenario's two loops as one sampled-data controller at 1 kHz, its
 /// initial state, and `(t, signals)` at every millisecond of the adaptive run over
 /// `[0, t_final_s]`.
-pub fn paper_replay(t_final_s: f64) -> Result<(Cascade<2>, CascadeState, Vec<Sample>), ReplayError> {
+pub fn paper_replay(
+    t_final_s: f64,
+) -> Result<(Cascade<2>, CascadeState, Vec<Sample>), ReplayError> {
     let mut cfg = crate::paper_adaptive_config();
     cfg.time.t_final_s = t_final_s;
     cfg.time.output_interval_s = 1e-3;

@@ -11,7 +11,7 @@ use hri_blf::{ControlLaw, InnerLoop};
 use hri_config::{ValueError, finite, non_negative, positive};
 use hri_human::{ConstantGains, HumanLimb, HumanSignals, PaperGains, SimplifiedLimb};
 use hri_impedance::{ImpedanceLoop, ImpedanceMode, OuterSignals, StartError};
-use hri_manipulator::{Manipulator, TwoLinkArm};
+use hri_manipulator::{CartesianModel, Manipulator, TwoLinkArm};
 use hri_sim::{
     Dopri5, Integrator, Rk4, Segment, SimError, Stats, Trace, run_continuous_segment,
     run_sampled_segment,

@@ -1,0 +1,47 @@
+//! Criterion benchmarks of the serial-chain algorithms on the bundled Panda (7 joints) and UR5
+//! (6 joints), each with a reused scratch: RNEA, CRBA, ABA, the tool Jacobian, `J̇ q̇`, and
+//! forward dynamics by CRBA + Cholesky beside ABA.
+use criterion::{Criterion, criterion_group, criterion_main};
+use hri_manipulator::{ChainData, PANDA_HOME, SerialChain, UR5_HOME};
+use nalgebra::SVector;
+use std::hint::black_box;
+
+fn arm<const N: usize>(c: &mut Criterion, group: &str, chain: SerialChain<N>, q: [f64; N]) {
+    let q = SVector::<f64, N>::from(q);
+    let qd = SVector::<f64, N>::from_fn(|i, _| 0.3 - 0.1 * i as f64);
+    let qdd = SVector::<f64, N>::from_fn(|i, _| 1.0 - 0.25 * i as f64);
+    let mut d = ChainData::new();
+    let mut g = c.benchmark_group(group);
+    g.bench_function("rnea", |b| {
+        b.iter(|| chain.rnea(&mut d, black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.bench_function("crba", |b| b.iter(|| chain.crba(&mut d, black_box(&q))));
+    g.bench_function("aba", |b| {
+        b.iter(|| chain.aba(&mut d, black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.bench_function("crba_cholesky_forward_dynamics", |b| {
+        b.iter(|| {
+            let m = chain.crba(&mut d, black_box(&q));
+            let rhs = black_box(&qdd) - chain.nonlinear_effects(&mut d, &q, black_box(&qd));
+            m.cholesky().map(|ch| ch.solve(&rhs))
+        })
+    });
+    g.bench_function("jacobian", |b| {
+        b.iter(|| chain.tool_jacobian(&mut d, black_box(&q)))
+    });
+    g.bench_function("jdot_qd", |b| {
+        b.iter(|| chain.tool_acceleration_bias(&mut d, black_box(&q), black_box(&qd)))
+    });
+    g.bench_function("coriolis_matrix", |b| {
+        b.iter(|| chain.coriolis_matrix(&mut d, black_box(&q), black_box(&qd)))
+    });
+    g.finish();
+}
+
+fn bench(c: &mut Criterion) {
+    arm(c, "panda", SerialChain::panda(), PANDA_HOME);
+    arm(c, "ur5", SerialChain::ur5(), UR5_HOME);
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

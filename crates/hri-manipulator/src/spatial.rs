@@ -1,0 +1,464 @@
+//! Spatial algebra for the serial-chain algorithms (Featherstone's notation, 6-D vectors as
+//! pairs of 3-D ones): rigid placements, motion and force vectors, rigid-body inertias.
+//!
+//! Conventions. A [`Placement`] `(R, t)` of frame `b` in frame `a` maps coordinates
+//! `p_a = R p_b + t`. A motion vector `(ω, v)` holds the angular velocity and the linear
+//! velocity of the point at the frame's origin; a force vector `(n, f)` the moment about the
+//! origin and the force. All quantities are in the frame they are expressed in; `act_*` maps
+//! from `b` to `a`, `inv_act_*` from `a` to `b`.
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+/// The pose of one frame in another: `p_parent = rotation · p_child + translation`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// Rotation from the child frame's axes to the parent's.
+    pub rotation: Matrix3<f64>,
+    /// Origin of the child frame in the parent frame (m).
+    pub translation: Vector3<f64>,
+}
+
+impl Placement {
+    /// The identity placement.
+    pub const IDENTITY: Self = Self {
+        rotation: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        translation: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// A placement from URDF's `xyz` (m) and `rpy` (rad): `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+    pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
+        let (sr, cr) = rpy[0].sin_cos();
+        let (sp, cp) = rpy[1].sin_cos();
+        let (sy, cy) = rpy[2].sin_cos();
+        let rotation = Matrix3::new(
+            cy * cp,
+            cy * sp * sr - sy * cr,
+            cy * sp * cr + sy * sr,
+            sy * cp,
+            sy * sp * sr + cy * cr,
+            sy * sp * cr - cy * sr,
+            -sp,
+            cp * sr,
+            cp * cr,
+        );
+        Self {
+            rotation,
+            translation: Vector3::from(xyz),
+        }
+    }
+
+    /// `self ∘ child`: the placement of a frame given in `self`'s child frame.
+    #[inline]
+    pub fn compose(&self, child: &Placement) -> Placement {
+        Placement {
+            rotation: self.rotation * child.rotation,
+            translation: self.translation + self.rotation * child.translation,
+        }
+    }
+
+    /// The inverse placement (the parent in the child).
+    #[inline]
+    pub fn inverse(&self) -> Placement {
+        let rt = self.rotation.transpose();
+        Placement {
+            rotation: rt,
+            translation: -(rt * self.translation),
+        }
+    }
+
+    /// A point given in the child frame, in the parent frame.
+    #[inline]
+    pub fn transform_point(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.rotation * p + self.translation
+    }
+
+    /// A motion vector from the child frame to the parent frame.
+    #[inline]
+    pub fn act_motion(&self, m: &Motion) -> Motion {
+        let w = self.rotation * m.angular;
+        Motion {
+            angular: w,
+            linear: self.rotation * m.linear + self.translation.cross(&w),
+        }
+    }
+
+    /// A motion vector from the parent frame to the child frame.
+    #[inline]
+    pub fn inv_act_motion(&self, m: &Motion) -> Motion {
+        let rt = self.rotation.transpose();
+        Motion {
+            angular: rt * m.angular,
+            linear: rt * (m.linear - self.translation.cross(&m.angular)),
+        }
+    }
+
+    /// A force vector from the child frame to the parent frame.
+    #[inline]
+    pub fn act_force(&self, f: &Force) -> Force {
+        let lin = self.rotation * f.linear;
+        Force {
+            angular: self.rotation * f.angular + self.translation.cross(&lin),
+            linear: lin,
+        }
+    }
+
+    /// The 6×6 matrix of [`Self::act_motion`] in `(ω, v)` order.
+    pub fn motion_matrix(&self) -> Matrix6<f64> {
+        let mut x = Matrix6::zeros();
+        let r = self.rotation;
+        let tr = skew(&self.translation) * r;
+        x.fixed_view_mut::<3, 3>(0, 0).copy_from(&r);
+        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&r);
+        x.fixed_view_mut::<3, 3>(3, 0).copy_from(&tr);
+        x
+    }
+}
+
+/// A spatial motion vector (twist or spatial acceleration).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Motion {
+    /// Angular part `ω` (rad/s, or rad/s² for an acceleration).
+    pub angular: Vector3<f64>,
+    /// Linear part: the velocity of the point at the frame's origin (m/s, or m/s²).
+    pub linear: Vector3<f64>,
+}
+
+impl Motion {
+    /// The zero motion.
+    pub const ZERO: Self = Self {
+        angular: Vector3::new(0.0, 0.0, 0.0),
+        linear: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// `self × m` (motion cross product, `crm(self) m`).
+    #[inline]
+    pub fn cross_motion(&self, m: &Motion) -> Motion {
+        Motion {
+            angular: self.angular.cross(&m.angular),
+            linear: self.angular.cross(&m.linear) + self.linear.cross(&m.angular),
+        }
+    }
+
+    /// `self ×* f` (force cross product, `crf(self) f`).
+    #[inline]
+    pub fn cross_force(&self, f: &Force) -> Force {
+        Force {
+            angular: self.angular.cross(&f.angular) + self.linear.cross(&f.linear),
+            linear: self.angular.cross(&f.linear),
+        }
+    }
+
+    /// `self · s` scaled: `self + s · k`.
+    #[inline]
+    pub fn add_scaled(&self, s: &Motion, k: f64) -> Motion {
+        Motion {
+            angular: self.angular + s.angular * k,
+            linear: self.linear + s.linear * k,
+        }
+    }
+
+    /// As a 6-vector `(ω, v)`.
+    #[inline]
+    pub fn to_vector(self) -> Vector6<f64> {
+        Vector6::new(
+            self.angular.x,
+            self.angular.y,
+            self.angular.z,
+            self.linear.x,
+            self.linear.y,
+            self.linear.z,
+        )
+    }
+
+    /// From a 6-vector `(ω, v)`.
+    #[inline]
+    pub fn from_vector(v: &Vector6<f64>) -> Motion {
+        Motion {
+            angular: Vector3::new(v[0], v[1], v[2]),
+            linear: Vector3::new(v[3], v[4], v[5]),
+        }
+    }
+}
+
+/// A spatial force vector (wrench, or momentum).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Force {
+    /// Moment about the frame's origin (N·m).
+    pub angular: Vector3<f64>,
+    /// Force (N).
+    pub linear: Vector3<f64>,
+}
+
+impl Force {
+    /// The zero force.
+    pub const ZERO: Self = Self {
+        angular: Vector3::new(0.0, 0.0, 0.0),
+        linear: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// The power `f · m` of this force on a motion.
+    #[inline]
+    pub fn dot(&self, m: &Motion) -> f64 {
+        self.angular.dot(&m.angular) + self.linear.dot(&m.linear)
+    }
+
+    /// As a 6-vector `(n, f)`.
+    #[inline]
+    pub fn to_vector(self) -> Vector6<f64> {
+        Vector6::new(
+            self.angular.x,
+            self.angular.y,
+            self.angular.z,
+            self.linear.x,
+            self.linear.y,
+            self.linear.z,
+        )
+    }
+
+    /// From a 6-vector `(n, f)`.
+    #[inline]
+    pub fn from_vector(v: &Vector6<f64>) -> Force {
+        Force {
+            angular: Vector3::new(v[0], v[1], v[2]),
+            linear: Vector3::new(v[3], v[4], v[5]),
+        }
+    }
+}
+
+impl std::ops::Add for Force {
+    type Output = Force;
+    #[inline]
+    fn add(self, o: Force) -> Force {
+        Force {
+            angular: self.angular + o.angular,
+            linear: self.linear + o.linear,
+        }
+    }
+}
+
+impl std::ops::AddAssign for Force {
+    #[inline]
+    fn add_assign(&mut self, o: Force) {
+        self.angular += o.angular;
+        self.linear += o.linear;
+    }
+}
+
+impl std::ops::Sub for Force {
+    type Output = Force;
+    #[inline]
+    fn sub(self, o: Force) -> Force {
+        Force {
+            angular: self.angular - o.angular,
+            linear: self.linear - o.linear,
+        }
+    }
+}
+
+/// The inertia of a rigid body (or of several rigidly joined), about a frame's origin:
+/// mass `m`, first moment `h = m c` (`c` the centre of mass) and the rotational inertia `Ī`
+/// about the origin (`Ī = I_c − m [c]×²`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertia {
+    /// Mass (kg).
+    pub mass: f64,
+    /// First moment of mass `m c` (kg·m).
+    pub first_moment: Vector3<f64>,
+    /// Rotational inertia about the frame's origin (kg·m²).
+    pub rotational: Matrix3<f64>,
+}
+
+impl Inertia {
+    /// No mass.
+    pub const ZERO: Self = Self {
+        mass: 0.0,
+        first_moment: Vector3::new(0.0, 0.0, 0.0),
+        rotational: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    };
+
+    /// From the mass, the centre of mass and the rotational inertia about the centre of mass,
+    /// all in this frame.
+    pub fn from_com(mass: f64, com: Vector3<f64>, inertia_com: Matrix3<f64>) -> Self {
+        let sc = skew(&com);
+        Inertia {
+            mass,
+            first_moment: com * mass,
+            rotational: inertia_com - sc * sc * mass,
+        }
+    }
+
+    /// The momentum `I m` of a motion: `n = Ī ω + h × v`, `f = m v − h × ω`.
+    #[inline]
+    pub fn mul_motion(&self, m: &Motion) -> Force {
+        Force {
+            angular: self.rotational * m.angular + self.first_moment.cross(&m.linear),
+            linear: m.linear * self.mass - self.first_moment.cross(&m.angular),
+        }
+    }
+
+    /// This inertia, given in a child frame, expressed about the parent frame of `x`.
+    #[inline]
+    pub fn act(&self, x: &Placement) -> Inertia {
+        let r = &x.rotation;
+        let p = &x.translation;
+        let rh = r * self.first_moment;
+        let sp = skew(p);
+        let srh = skew(&rh);
+        Inertia {
+            mass: self.mass,
+            first_moment: rh + p * self.mass,
+            rotational: r * self.rotational * r.transpose()
+                - (srh * sp + sp * srh)
+                - sp * sp * self.mass,
+        }
+    }
+
+    /// The 6×6 matrix of [`Self::mul_motion`] in `(ω, v)` → `(n, f)` order.
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let mut m = Matrix6::zeros();
+        let sh = skew(&self.first_moment);
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rotational);
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&sh);
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-sh));
+        m.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(Matrix3::identity() * self.mass));
+        m
+    }
+
+    /// Centre of mass (m); the origin for a massless body.
+    pub fn com(&self) -> Vector3<f64> {
+        if self.mass > 0.0 {
+            self.first_moment / self.mass
+        } else {
+            Vector3::zeros()
+        }
+    }
+}
+
+impl std::ops::Add for Inertia {
+    type Output = Inertia;
+    #[inline]
+    fn add(self, o: Inertia) -> Inertia {
+        Inertia {
+            mass: self.mass + o.mass,
+            first_moment: self.first_moment + o.first_moment,
+            rotational: self.rotational + o.rotational,
+        }
+    }
+}
+
+impl std::ops::AddAssign for Inertia {
+    #[inline]
+    fn add_assign(&mut self, o: Inertia) {
+        self.mass += o.mass;
+        self.first_moment += o.first_moment;
+        self.rotational += o.rotational;
+    }
+}
+
+/// `[a]×`, the matrix of `a × ·`.
+#[inline]
+pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+}
+
+/// The rotation by `angle` about the unit `axis` (Rodrigues' formula).
+#[inline]
+pub fn axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    let (s, c) = angle.sin_cos();
+    let t = 1.0 - c;
+    let (x, y, z) = (axis.x, axis.y, axis.z);
+    Matrix3::new(
+        t * x * x + c,
+        t * x * y - s * z,
+        t * x * z + s * y,
+        t * x * y + s * z,
+        t * y * y + c,
+        t * y * z - s * x,
+        t * x * z - s * y,
+        t * y * z + s * x,
+        t * z * z + c,
+    )
+}
+
+/// The 6×6 matrix of `m × ·` (motion cross product).
+pub fn cross_motion_matrix(m: &Motion) -> Matrix6<f64> {
+    let mut x = Matrix6::zeros();
+    let w = skew(&m.angular);
+    x.fixed_view_mut::<3, 3>(0, 0).copy_from(&w);
+    x.fixed_view_mut::<3, 3>(3, 3).copy_from(&w);
+    x.fixed_view_mut::<3, 3>(3, 0).copy_from(&skew(&m.linear));
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn placement() -> Placement {
+        Placement::from_xyz_rpy([0.3, -0.2, 0.5], [0.4, -1.1, 2.0])
+    }
+
+    #[test]
+    fn rotation_is_orthonormal_and_inverse_undoes_it() {
+        let x = placement();
+        assert!((x.rotation * x.rotation.transpose() - Matrix3::identity()).norm() < 1e-14);
+        assert!((x.rotation.determinant() - 1.0).abs() < 1e-14);
+        let id = x.compose(&x.inverse());
+        assert!((id.rotation - Matrix3::identity()).norm() < 1e-14);
+        assert!(id.translation.norm() < 1e-14);
+    }
+
+    #[test]
+    fn vector_maps_agree_with_their_matrices() {
+        let x = placement();
+        let m = Motion {
+            angular: Vector3::new(0.1, -0.7, 0.3),
+            linear: Vector3::new(1.0, 0.2, -0.5),
+        };
+        let xm = x.motion_matrix();
+        assert!((x.act_motion(&m).to_vector() - xm * m.to_vector()).norm() < 1e-14);
+        assert!((x.inv_act_motion(&x.act_motion(&m)).to_vector() - m.to_vector()).norm() < 1e-14);
+        // Force map = inverse transpose of the motion map.
+        let f = Force {
+            angular: Vector3::new(0.4, 0.1, -0.2),
+            linear: Vector3::new(-1.0, 0.5, 2.0),
+        };
+        let xf = xm
+            .try_inverse()
+            .expect("a rigid motion map is invertible")
+            .transpose();
+        assert!((x.act_force(&f).to_vector() - xf * f.to_vector()).norm() < 1e-13);
+        // Power is frame-independent.
+        let p_child = f.dot(&m);
+        let p_parent = x.act_force(&f).dot(&x.act_motion(&m));
+        assert!((p_child - p_parent).abs() < 1e-13);
+    }
+
+    #[test]
+    fn inertia_transform_is_the_congruence() {
+        let i = Inertia::from_com(
+            2.5,
+            Vector3::new(0.1, -0.05, 0.2),
+            Matrix3::new(0.3, 0.01, -0.02, 0.01, 0.25, 0.03, -0.02, 0.03, 0.2),
+        );
+        let x = placement();
+        // I_parent = X* I X⁻¹ with X* = X⁻ᵀ the force map.
+        let xm = x.motion_matrix();
+        let xi = xm.try_inverse().expect("a rigid motion map is invertible");
+        let expected = xi.transpose() * i.matrix() * xi;
+        assert!((i.act(&x).matrix() - expected).norm() < 1e-13);
+        let m = Motion {
+            angular: Vector3::new(0.1, -0.7, 0.3),
+            linear: Vector3::new(1.0, 0.2, -0.5),
+        };
+        assert!((i.mul_motion(&m).to_vector() - i.matrix() * m.to_vector()).norm() < 1e-14);
+    }
+
+    #[test]
+    fn rodrigues_matches_rpy_about_z() {
+        let r = axis_angle(&Vector3::z(), 0.7);
+        let x = Placement::from_xyz_rpy([0.0; 3], [0.0, 0.0, 0.7]);
+        assert!((r - x.rotation).norm() < 1e-15);
+    }
+}

@@ -1,0 +1,695 @@
+//! Building a [`SerialChain`] from a URDF robot description (parsed by `urdf-rs`).
+//!
+//! The chain runs from the description's root link to [`ChainOptions::end_link`]. Its joints
+//! are the movable (`revolute`, `continuous`, `prismatic`) joints on that path; `fixed` joints,
+//! and movable joints listed in [`ChainOptions::locked_joints`], are rigid: the links they
+//! carry are folded into the body they hang from (mass, centre of mass and inertia by the
+//! parallel-axis theorem) and keep their frames ([`SerialChain::frames`]). A movable joint off
+//! the path that is not locked is an error: its motion would be ignored otherwise.
+//!
+//! What goes beyond URDF and is said here: a joint axis is normalised; an `<inertial>` whose
+//! mass and tensor are all zero marks a massless frame (as in the Panda's and the UR5's
+//! descriptions); a body that moves must have mass; continuous joints have infinite position
+//! limits; limits not given in a URDF ≥ 1.2 file are infinite.
+
+use crate::DEFAULT_SINGULARITY_TOL;
+use crate::chain::{ChainJoint, JointKind, JointLimits, Link, LinkFrame, SerialChain};
+use crate::spatial::{Inertia, Placement, axis_angle};
+use hri_config::{ValueError, finite};
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+fn default_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+
+/// How to cut a chain out of a robot description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChainOptions {
+    /// The link whose frame carries the tool point; the chain's joints are the movable joints
+    /// from the root link to it.
+    pub end_link: String,
+    /// The tool point in `end_link`'s frame (m); the origin of that frame by default.
+    #[serde(default)]
+    pub tool_offset_m: [f64; 3],
+    /// Gravitational acceleration in the root link's frame (m/s²); `[0, 0, −9.81]` by default
+    /// (URDF's `z` up).
+    #[serde(default = "default_gravity")]
+    pub gravity_m_s2: [f64; 3],
+    /// Movable joints held at a position (rad or m) and treated as rigid, e.g. the fingers of a
+    /// gripper. Empty by default.
+    #[serde(default)]
+    pub locked_joints: BTreeMap<String, f64>,
+}
+
+impl ChainOptions {
+    /// A chain to `end_link`'s origin, gravity `−9.81 m/s²` along `z`, nothing locked.
+    pub fn to_link(end_link: impl Into<String>) -> Self {
+        Self {
+            end_link: end_link.into(),
+            tool_offset_m: [0.0; 3],
+            gravity_m_s2: default_gravity(),
+            locked_joints: BTreeMap::new(),
+        }
+    }
+}
+
+/// Why a robot description does not give a valid serial chain. Every variant names the link or
+/// joint and the value.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ChainError {
+    /// The file could not be read.
+    #[error("cannot read the robot description {path}")]
+    Read {
+        /// The path.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Malformed XML, or URDF that `urdf-rs` rejects (an unknown joint type among others).
+    #[error("malformed URDF")]
+    Urdf(#[source] urdf_rs::UrdfError),
+    /// Two links, or two joints, with one name.
+    #[error("the {what} name `{name}` is used twice")]
+    Duplicate {
+        /// `"link"` or `"joint"`.
+        what: &'static str,
+        /// The name.
+        name: String,
+    },
+    /// A joint names a link the description does not have.
+    #[error("joint `{joint}` names the {role} link `{link}`, which is not in the description")]
+    UnknownLink {
+        /// The joint.
+        joint: String,
+        /// `"parent"` or `"child"`.
+        role: &'static str,
+        /// The link it names.
+        link: String,
+    },
+    /// A link is the child of two joints: the description is not a tree.
+    #[error("link `{link}` is the child of both `{first}` and `{second}`: not a tree")]
+    TwoParents {
+        /// The link.
+        link: String,
+        /// One joint.
+        first: String,
+        /// The other.
+        second: String,
+    },
+    /// Not exactly one root link (a link that is no joint's child).
+    #[error("the description needs exactly one root link, it has {roots:?}")]
+    Roots {
+        /// The links that are no joint's child (empty when the joints form a cycle).
+        roots: Vec<String>,
+    },
+    /// The tool frame, or a locked joint, names nothing in the description.
+    #[error("{what} `{name}` is not in the description")]
+    Unknown {
+        /// `"end link"` or `"locked joint"`.
+        what: &'static str,
+        /// The name.
+        name: String,
+    },
+    /// The path to the end link has another number of movable joints than the chain's `N`.
+    #[error("the chain to `{end_link}` has {found} movable joints {joints:?}, expected {expected}")]
+    JointCount {
+        /// The end link.
+        end_link: String,
+        /// `N`.
+        expected: usize,
+        /// The count on the path.
+        found: usize,
+        /// Their names.
+        joints: Vec<String>,
+    },
+    /// A movable joint off the path to the end link, not locked.
+    #[error(
+        "joint `{joint}` moves link `{link}`, which is not on the chain to `{end_link}`: lock it (locked_joints) or choose another end link"
+    )]
+    OffChain {
+        /// The joint.
+        joint: String,
+        /// The link it moves.
+        link: String,
+        /// The end link.
+        end_link: String,
+    },
+    /// A joint type a serial chain of 1-DOF joints cannot hold (`floating`, `planar`,
+    /// `spherical`), or a `mimic` joint in the chain.
+    #[error("joint `{joint}` is {kind}: not supported in a serial chain (lock it or remove it)")]
+    Unsupported {
+        /// The joint.
+        joint: String,
+        /// What it is.
+        kind: String,
+    },
+    /// A movable joint whose axis is zero or not finite.
+    #[error("joint `{joint}` has the axis {axis:?}: it must be a finite, non-zero vector")]
+    Axis {
+        /// The joint.
+        joint: String,
+        /// The axis given.
+        axis: [f64; 3],
+    },
+    /// A non-finite number in an origin.
+    #[error("{owner} `{name}`: origin {field} = {value:?} must be finite")]
+    Origin {
+        /// `"joint"` or `"link"` (its inertial origin).
+        owner: &'static str,
+        /// Its name.
+        name: String,
+        /// `"xyz"` or `"rpy"`.
+        field: &'static str,
+        /// The value.
+        value: [f64; 3],
+    },
+    /// A mass that is not finite and positive (a massless frame gives mass and tensor all zero).
+    #[error("link `{link}`: mass {value} kg must be finite and positive")]
+    Mass {
+        /// The link.
+        link: String,
+        /// The mass.
+        value: f64,
+    },
+    /// An inertia tensor that is not positive definite.
+    #[error(
+        "link `{link}`: inertia tensor (ixx, ixy, ixz, iyy, iyz, izz) = {tensor:?} kg·m² is not positive definite (principal moments {principal:?})"
+    )]
+    NotPositiveDefinite {
+        /// The link.
+        link: String,
+        /// The tensor as written.
+        tensor: [f64; 6],
+        /// Its eigenvalues.
+        principal: [f64; 3],
+    },
+    /// Principal moments that no rigid body has (`I₁ + I₂ ≥ I₃` for every order).
+    #[error(
+        "link `{link}`: principal moments {principal:?} kg·m² break the triangle inequality (each must not exceed the sum of the other two)"
+    )]
+    Triangle {
+        /// The link.
+        link: String,
+        /// The principal moments.
+        principal: [f64; 3],
+    },
+    /// A body that moves with a joint but has no mass (no `<inertial>` on it or on anything
+    /// fixed to it).
+    #[error(
+        "link `{link}` moves with joint `{joint}` but neither it nor anything fixed to it has an <inertial> with mass"
+    )]
+    NoInertia {
+        /// The body's link.
+        link: String,
+        /// The joint that moves it.
+        joint: String,
+    },
+    /// A joint limit that is not a number, or an empty position range.
+    #[error("joint `{joint}`: limit {field} = {value} {problem}")]
+    Limit {
+        /// The joint.
+        joint: String,
+        /// `"lower"`, `"upper"`, `"velocity"` or `"effort"`.
+        field: &'static str,
+        /// The value.
+        value: f64,
+        /// What is wrong.
+        problem: &'static str,
+    },
+    /// A locked joint's position outside its limits.
+    #[error("locked joint `{joint}`: position {value} outside its limits [{lower}, {upper}]")]
+    LockedOutOfRange {
+        /// The joint.
+        joint: String,
+        /// The position asked for.
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// An option out of range (tool offset, gravity, a locked position).
+    #[error(transparent)]
+    Value(#[from] ValueError),
+}
+
+impl<const N: usize> SerialChain<N> {
+    /// Build the chain from URDF text.
+    pub fn from_urdf_str(urdf: &str, options: &ChainOptions) -> Result<Self, ChainError> {
+        let robot = urdf_rs::read_from_string(urdf).map_err(ChainError::Urdf)?;
+        build(&robot, options)
+    }
+
+    /// Build the chain from a URDF file (meshes are not read).
+    pub fn from_urdf_file(
+        path: impl AsRef<Path>,
+        options: &ChainOptions,
+    ) -> Result<Self, ChainError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| ChainError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_urdf_str(&text, options)
+    }
+}
+
+fn origin(owner: &'static str, name: &str, pose: &urdf_rs::Pose) -> Result<Placement, ChainError> {
+    for (field, v) in [("xyz", *pose.xyz), ("rpy", *pose.rpy)] {
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(ChainError::Origin {
+                owner,
+                name: name.to_owned(),
+                field,
+                value: v,
+            });
+        }
+    }
+    Ok(Placement::from_xyz_rpy(*pose.xyz, *pose.rpy))
+}
+
+/// A link's inertia in its own frame, or `None` for a massless frame.
+fn link_inertia(link: &urdf_rs::Link) -> Result<Option<Inertia>, ChainError> {
+    let i = &link.inertial;
+    let t = &i.inertia;
+    let tensor = [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
+    let m = i.mass.value;
+    if m == 0.0 && tensor.iter().all(|&x| x == 0.0) {
+        return Ok(None);
+    }
+    if !(m > 0.0) || !m.is_finite() {
+        return Err(ChainError::Mass {
+            link: link.name.clone(),
+            value: m,
+        });
+    }
+    let at = origin("link", &link.name, &i.origin)?;
+    let ic = Matrix3::new(
+        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
+    );
+    let mut principal = [f64::NAN; 3];
+    if tensor.iter().all(|x| x.is_finite()) {
+        let mut e: Vec<f64> = ic.symmetric_eigenvalues().iter().copied().collect();
+        e.sort_by(f64::total_cmp);
+        principal = [e[0], e[1], e[2]];
+    }
+    if !(principal[0] > 0.0) {
+        return Err(ChainError::NotPositiveDefinite {
+            link: link.name.clone(),
+            tensor,
+            principal,
+        });
+    }
+    // Sorted: only the largest can exceed the sum of the others. A relative slack of 1e-9
+    // admits tensors rounded to a few digits (the UR5's wrists sit within 2 % of the bound).
+    if principal[2] > (principal[0] + principal[1]) * (1.0 + 1e-9) {
+        return Err(ChainError::Triangle {
+            link: link.name.clone(),
+            principal,
+        });
+    }
+    let r = at.rotation;
+    Ok(Some(Inertia::from_com(
+        m,
+        at.translation,
+        r * ic * r.transpose(),
+    )))
+}
+
+enum Motion1 {
+    Revolute,
+    Continuous,
+    Prismatic,
+}
+
+fn movable(joint: &urdf_rs::Joint) -> Result<Option<Motion1>, ChainError> {
+    use urdf_rs::JointType as T;
+    let unsupported = |kind: &str| ChainError::Unsupported {
+        joint: joint.name.clone(),
+        kind: kind.to_owned(),
+    };
+    match joint.joint_type {
+        T::Fixed => Ok(None),
+        T::Revolute => Ok(Some(Motion1::Revolute)),
+        T::Continuous => Ok(Some(Motion1::Continuous)),
+        T::Prismatic => Ok(Some(Motion1::Prismatic)),
+        T::Floating => Err(unsupported("floating")),
+        T::Planar => Err(unsupported("planar")),
+        T::Spherical => Err(unsupported("spherical")),
+    }
+}
+
+fn unit_axis(joint: &urdf_rs::Joint) -> Result<Vector3<f64>, ChainError> {
+    let a = *joint.axis.xyz;
+    let v = Vector3::from(a);
+    let n = v.norm();
+    if !(n > 0.0) || !n.is_finite() {
+        return Err(ChainError::Axis {
+            joint: joint.name.clone(),
+            axis: a,
+        });
+    }
+    Ok(v / n)
+}
+
+fn limits(joint: &urdf_rs::Joint, kind: &Motion1) -> Result<JointLimits, ChainError> {
+    let l = &joint.limit;
+    let bad = |field, value, problem| ChainError::Limit {
+        joint: joint.name.clone(),
+        field,
+        value,
+        problem,
+    };
+    for (field, value) in [("velocity", l.velocity), ("effort", l.effort)] {
+        if !(value >= 0.0) {
+            return Err(bad(field, value, "must be a non-negative number"));
+        }
+    }
+    let (lower, upper) = match kind {
+        Motion1::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+        _ => {
+            if l.lower.is_nan() {
+                return Err(bad("lower", l.lower, "must be a number"));
+            }
+            if l.upper.is_nan() {
+                return Err(bad("upper", l.upper, "must be a number"));
+            }
+            if !(l.lower < l.upper) {
+                return Err(bad(
+                    "upper",
+                    l.upper,
+                    "must exceed lower (a revolute or prismatic joint needs <limit lower upper>; use type continuous for none)",
+                ));
+            }
+            (l.lower, l.upper)
+        }
+    };
+    Ok(JointLimits {
+        lower,
+        upper,
+        velocity: l.velocity,
+        effort: l.effort,
+    })
+}
+
+/// The rigid placement of a joint's child in its parent at a fixed position (a fixed joint,
+/// or a locked movable one).
+fn rigid_joint(
+    joint: &urdf_rs::Joint,
+    locked: Option<f64>,
+    kind: Option<&Motion1>,
+) -> Result<Placement, ChainError> {
+    let o = origin("joint", &joint.name, &joint.origin)?;
+    let (Some(q), Some(kind)) = (locked, kind) else {
+        return Ok(o);
+    };
+    let axis = unit_axis(joint)?;
+    let motion = match kind {
+        Motion1::Prismatic => Placement {
+            rotation: Matrix3::identity(),
+            translation: axis * q,
+        },
+        _ => Placement {
+            rotation: axis_angle(&axis, q),
+            translation: Vector3::zeros(),
+        },
+    };
+    Ok(o.compose(&motion))
+}
+
+fn build<const N: usize>(
+    robot: &urdf_rs::Robot,
+    options: &ChainOptions,
+) -> Result<SerialChain<N>, ChainError> {
+    for (k, v) in options.tool_offset_m.iter().enumerate() {
+        finite(&format!("tool_offset_m[{k}]"), *v)?;
+    }
+    for (k, v) in options.gravity_m_s2.iter().enumerate() {
+        finite(&format!("gravity_m_s2[{k}]"), *v)?;
+    }
+    for (name, v) in &options.locked_joints {
+        finite(&format!("locked_joints.{name}"), *v)?;
+    }
+
+    // The graph: links by name, each link's parent joint.
+    let mut link_index: HashMap<&str, usize> = HashMap::new();
+    for (i, l) in robot.links.iter().enumerate() {
+        if link_index.insert(&l.name, i).is_some() {
+            return Err(ChainError::Duplicate {
+                what: "link",
+                name: l.name.clone(),
+            });
+        }
+    }
+    let mut joint_names: HashMap<&str, usize> = HashMap::new();
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    for (j, joint) in robot.joints.iter().enumerate() {
+        if joint_names.insert(&joint.name, j).is_some() {
+            return Err(ChainError::Duplicate {
+                what: "joint",
+                name: joint.name.clone(),
+            });
+        }
+        for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
+            if !link_index.contains_key(link.as_str()) {
+                return Err(ChainError::UnknownLink {
+                    joint: joint.name.clone(),
+                    role,
+                    link: link.clone(),
+                });
+            }
+        }
+        let child = link_index[joint.child.link.as_str()];
+        if let Some(first) = parent_joint[child] {
+            return Err(ChainError::TwoParents {
+                link: joint.child.link.clone(),
+                first: robot.joints[first].name.clone(),
+                second: joint.name.clone(),
+            });
+        }
+        parent_joint[child] = Some(j);
+    }
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&i| parent_joint[i].is_none())
+        .collect();
+    if roots.len() != 1 {
+        return Err(ChainError::Roots {
+            roots: roots.iter().map(|&i| robot.links[i].name.clone()).collect(),
+        });
+    }
+    let root = roots[0];
+    for name in options.locked_joints.keys() {
+        if !joint_names.contains_key(name.as_str()) {
+            return Err(ChainError::Unknown {
+                what: "locked joint",
+                name: name.clone(),
+            });
+        }
+    }
+    let Some(&end) = link_index.get(options.end_link.as_str()) else {
+        return Err(ChainError::Unknown {
+            what: "end link",
+            name: options.end_link.clone(),
+        });
+    };
+    // With one root and one parent per link, walking up ends at the root unless the joints
+    // form a cycle; a cycle leaves no root for its links, so `roots` above caught it unless
+    // the cycle is disconnected from the root, which the step count catches.
+    let ancestors = |mut link: usize| -> Result<Vec<usize>, ChainError> {
+        let mut path = Vec::new();
+        while let Some(j) = parent_joint[link] {
+            path.push(j);
+            if path.len() > robot.joints.len() {
+                return Err(ChainError::Roots { roots: Vec::new() });
+            }
+            link = link_index[robot.joints[j].parent.link.as_str()];
+        }
+        path.reverse();
+        Ok(path)
+    };
+    let path = ancestors(end)?;
+
+    // The chain's movable joints, and the body index every link belongs to.
+    let is_locked = |j: usize| options.locked_joints.contains_key(&robot.joints[j].name);
+    let mut chain_joints = Vec::new();
+    let mut chain_kinds = Vec::new();
+    for &j in &path {
+        let joint = &robot.joints[j];
+        if let Some(kind) = movable(joint)?
+            && !is_locked(j)
+        {
+            if joint.mimic.is_some() {
+                return Err(ChainError::Unsupported {
+                    joint: joint.name.clone(),
+                    kind: "a mimic joint".to_owned(),
+                });
+            }
+            chain_joints.push(j);
+            chain_kinds.push(kind);
+        }
+    }
+    if N == 0 || chain_joints.len() != N {
+        return Err(ChainError::JointCount {
+            end_link: options.end_link.clone(),
+            expected: N,
+            found: chain_joints.len(),
+            joints: chain_joints
+                .iter()
+                .map(|&j| robot.joints[j].name.clone())
+                .collect(),
+        });
+    }
+    let body_of_joint: HashMap<usize, usize> = chain_joints
+        .iter()
+        .enumerate()
+        .map(|(b, &j)| (j, b))
+        .collect();
+
+    // Every link's body and placement in that body's frame, by walking from the root.
+    // `place[l] = (body, placement)`, body None = fixed to the world.
+    let mut place: Vec<Option<(Option<usize>, Placement)>> = vec![None; robot.links.len()];
+    place[root] = Some((None, Placement::IDENTITY));
+    let mut chain_parent: [Option<(Option<usize>, Placement)>; N] = [None; N];
+    let mut order: Vec<usize> = vec![root];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    for (j, joint) in robot.joints.iter().enumerate() {
+        children[link_index[joint.parent.link.as_str()]].push(j);
+    }
+    let mut k = 0;
+    while k < order.len() {
+        let link = order[k];
+        k += 1;
+        let Some((body, at)) = place[link] else {
+            continue;
+        };
+        for &j in &children[link] {
+            let joint = &robot.joints[j];
+            let child = link_index[joint.child.link.as_str()];
+            let kind = movable(joint)?;
+            let placed = if let Some(&b) = body_of_joint.get(&j) {
+                chain_parent[b] = Some((
+                    body,
+                    at.compose(&origin("joint", &joint.name, &joint.origin)?),
+                ));
+                (Some(b), Placement::IDENTITY)
+            } else {
+                let locked = options.locked_joints.get(&joint.name).copied();
+                if kind.is_some() && locked.is_none() {
+                    return Err(ChainError::OffChain {
+                        joint: joint.name.clone(),
+                        link: joint.child.link.clone(),
+                        end_link: options.end_link.clone(),
+                    });
+                }
+                (
+                    body,
+                    at.compose(&rigid_joint(joint, locked, kind.as_ref())?),
+                )
+            };
+            place[child] = Some(placed);
+            order.push(child);
+        }
+    }
+
+    // Locked positions within their limits.
+    for (name, &value) in &options.locked_joints {
+        let joint = &robot.joints[joint_names[name.as_str()]];
+        if let Some(kind) = movable(joint)? {
+            let l = limits(joint, &kind)?;
+            if value < l.lower || value > l.upper {
+                return Err(ChainError::LockedOutOfRange {
+                    joint: name.clone(),
+                    value,
+                    lower: l.lower,
+                    upper: l.upper,
+                });
+            }
+        }
+    }
+
+    // Bodies: inertias folded in, frames kept.
+    let mut inertia = [Inertia::ZERO; N];
+    let mut frames = Vec::with_capacity(robot.links.len());
+    for (l, link) in robot.links.iter().enumerate() {
+        let Some((body, at)) = place[l] else {
+            // Unreachable from the root: only a cycle leaves a link unplaced.
+            return Err(ChainError::Roots { roots: Vec::new() });
+        };
+        let own = link_inertia(link)?;
+        if let (Some(b), Some(i)) = (body, own) {
+            inertia[b] += i.act(&at);
+        }
+        frames.push(LinkFrame {
+            name: link.name.clone(),
+            body,
+            placement: at,
+        });
+    }
+
+    let mut links = Vec::with_capacity(N);
+    let mut joints = Vec::with_capacity(N);
+    for (b, (&j, m)) in chain_joints.iter().zip(&chain_kinds).enumerate() {
+        let joint = &robot.joints[j];
+        let axis = unit_axis(joint)?;
+        let lim = limits(joint, m)?;
+        if !(inertia[b].mass > 0.0) {
+            return Err(ChainError::NoInertia {
+                link: joint.child.link.clone(),
+                joint: joint.name.clone(),
+            });
+        }
+        let (parent_body, parent_placement) =
+            chain_parent[b].unwrap_or((None, Placement::IDENTITY));
+        // A chain joint's parent is the previous body (or the world for the first).
+        debug_assert_eq!(parent_body, b.checked_sub(1));
+        let kind = match m {
+            Motion1::Prismatic => JointKind::Prismatic,
+            _ => JointKind::Revolute,
+        };
+        links.push(Link {
+            kind,
+            axis,
+            parent_placement,
+            inertia: inertia[b],
+        });
+        joints.push(ChainJoint {
+            name: joint.name.clone(),
+            child_link: joint.child.link.clone(),
+            kind,
+            axis,
+            limits: lim,
+        });
+    }
+    let (Ok(links), Ok(joints)) = (
+        <[Link; N]>::try_from(links),
+        <[ChainJoint; N]>::try_from(joints),
+    ) else {
+        // Both hold exactly the N chain joints counted above.
+        return Err(ChainError::JointCount {
+            end_link: options.end_link.clone(),
+            expected: N,
+            found: chain_joints.len(),
+            joints: Vec::new(),
+        });
+    };
+    let (end_body, end_at) = place[end].unwrap_or((None, Placement::IDENTITY));
+    debug_assert_eq!(end_body, N.checked_sub(1));
+    let offset = Vector3::from(options.tool_offset_m);
+    Ok(SerialChain {
+        name: robot.name.clone(),
+        links,
+        joints,
+        frames,
+        tool: end_at.transform_point(&offset),
+        tool_frame: options.end_link.clone(),
+        tool_offset: offset,
+        gravity: Vector3::from(options.gravity_m_s2),
+        singularity_tol: DEFAULT_SINGULARITY_TOL,
+    })
+}

@@ -1,0 +1,364 @@
+//! Bad robot descriptions give named errors (the link or joint, and the value), never a panic.
+
+use hri_manipulator::{ChainError, ChainOptions, PANDA_URDF, SerialChain};
+use proptest::prelude::*;
+
+const GOOD_INERTIAL: &str = r#"<inertial><origin xyz="0.1 0 0"/><mass value="1.5"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial>"#;
+
+/// A two-joint arm whose parts a test replaces: `{L1}`, `{L2}` the links' inertials, `{J1}`,
+/// `{J2}` the joints' types, `{AXIS}` joint 2's axis, `{EXTRA}` more elements.
+const TEMPLATE: &str = r#"<robot name="arm">
+  <link name="base"/>
+  <link name="link1">{L1}</link>
+  <link name="link2">{L2}</link>
+  <link name="tip"/>
+  <joint name="j1" type="{J1}"><parent link="base"/><child link="link1"/>
+    <axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="10" velocity="1"/></joint>
+  <joint name="j2" type="{J2}"><parent link="link1"/><child link="link2"/>
+    <origin xyz="{ORIGIN}" rpy="0 0 0"/>
+    <axis xyz="{AXIS}"/><limit lower="{LOWER}" upper="2" effort="10" velocity="1"/></joint>
+  <joint name="tool" type="fixed"><parent link="link2"/><child link="tip"/><origin xyz="0.5 0 0"/></joint>
+  {EXTRA}
+</robot>"#;
+
+struct Arm {
+    l1: String,
+    l2: String,
+    j1: &'static str,
+    j2: &'static str,
+    axis: &'static str,
+    origin: &'static str,
+    lower: &'static str,
+    extra: String,
+}
+
+impl Default for Arm {
+    fn default() -> Self {
+        Self {
+            l1: GOOD_INERTIAL.into(),
+            l2: GOOD_INERTIAL.into(),
+            j1: "revolute",
+            j2: "revolute",
+            axis: "0 1 0",
+            origin: "1 0 0",
+            lower: "-2",
+            extra: String::new(),
+        }
+    }
+}
+
+impl Arm {
+    fn urdf(&self) -> String {
+        TEMPLATE
+            .replace("{L1}", &self.l1)
+            .replace("{L2}", &self.l2)
+            .replace("{J1}", self.j1)
+            .replace("{J2}", self.j2)
+            .replace("{AXIS}", self.axis)
+            .replace("{ORIGIN}", self.origin)
+            .replace("{LOWER}", self.lower)
+            .replace("{EXTRA}", &self.extra)
+    }
+
+    fn load(&self) -> Result<SerialChain<2>, ChainError> {
+        SerialChain::<2>::from_urdf_str(&self.urdf(), &ChainOptions::to_link("tip"))
+    }
+}
+
+fn inertial(mass: &str, tensor: [&str; 6]) -> String {
+    format!(
+        r#"<inertial><mass value="{mass}"/><inertia ixx="{}" ixy="{}" ixz="{}" iyy="{}" iyz="{}" izz="{}"/></inertial>"#,
+        tensor[0], tensor[1], tensor[2], tensor[3], tensor[4], tensor[5]
+    )
+}
+
+fn message(e: &ChainError) -> String {
+    e.to_string()
+}
+
+#[test]
+fn the_template_loads() {
+    let arm = Arm::default().load().unwrap();
+    assert_eq!(arm.joints()[1].name, "j2");
+    assert!((arm.total_mass() - 3.0).abs() < 1e-15);
+}
+
+#[test]
+fn malformed_xml_is_a_parse_error_with_its_source() {
+    let e = SerialChain::<2>::from_urdf_str(
+        "<robot name='x'><link name=",
+        &ChainOptions::to_link("tip"),
+    )
+    .unwrap_err();
+    assert!(matches!(e, ChainError::Urdf(_)), "{e:?}");
+    assert!(std::error::Error::source(&e).is_some());
+}
+
+#[test]
+fn a_moving_link_without_inertial_is_named() {
+    let e = Arm {
+        l2: String::new(),
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        matches!(&e, ChainError::NoInertia { link, joint } if link == "link2" && joint == "j2"),
+        "{e:?}"
+    );
+    assert!(message(&e).contains("link2") && message(&e).contains("j2"));
+}
+
+#[test]
+fn masses_and_tensors_that_no_body_has_are_refused() {
+    let cases: [(String, &str); 5] = [
+        (
+            inertial("0", ["0.01", "0", "0", "0.01", "0", "0.01"]),
+            "Mass",
+        ),
+        (
+            inertial("-1", ["0.01", "0", "0", "0.01", "0", "0.01"]),
+            "Mass",
+        ),
+        (
+            inertial("nan", ["0.01", "0", "0", "0.01", "0", "0.01"]),
+            "Mass",
+        ),
+        (
+            inertial("1", ["0.01", "0.02", "0", "0.01", "0", "0.01"]),
+            "NotPositiveDefinite",
+        ),
+        (
+            inertial("1", ["0.01", "0", "0", "0.01", "0", "0.05"]),
+            "Triangle",
+        ),
+    ];
+    for (l2, kind) in cases {
+        let e = Arm {
+            l2: l2.clone(),
+            ..Arm::default()
+        }
+        .load()
+        .unwrap_err();
+        let got = format!("{e:?}");
+        assert!(got.starts_with(kind), "{l2}: {got}");
+        assert!(message(&e).contains("link2"), "{e}");
+    }
+}
+
+#[test]
+fn a_graph_that_is_not_one_chain_is_refused() {
+    // A second parent for link2.
+    let e = Arm {
+        extra:
+            r#"<joint name="again" type="fixed"><parent link="base"/><child link="link2"/></joint>"#
+                .into(),
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        matches!(&e, ChainError::TwoParents { link, .. } if link == "link2"),
+        "{e:?}"
+    );
+    // A second root.
+    let e = Arm {
+        extra: r#"<link name="stray"/>"#.into(),
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        matches!(&e, ChainError::Roots { roots } if roots.len() == 2),
+        "{e:?}"
+    );
+    assert!(message(&e).contains("stray"));
+    // A movable branch off the chain.
+    let e = Arm {
+        extra: format!(
+            r#"<link name="finger">{GOOD_INERTIAL}</link>
+            <joint name="grip" type="prismatic"><parent link="link2"/><child link="finger"/>
+              <axis xyz="1 0 0"/><limit lower="0" upper="0.1" effort="1" velocity="1"/></joint>"#
+        ),
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        matches!(&e, ChainError::OffChain { joint, .. } if joint == "grip"),
+        "{e:?}"
+    );
+    // A joint naming a link that is not there.
+    let e = Arm {
+        extra: r#"<joint name="ghost" type="fixed"><parent link="nowhere"/><child link="tip"/></joint>"#.into(),
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        matches!(&e, ChainError::UnknownLink { joint, link, .. } if joint == "ghost" && link == "nowhere"),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn a_locked_branch_is_folded_in_and_a_locked_value_outside_its_limits_is_refused() {
+    let extra = format!(
+        r#"<link name="finger">{GOOD_INERTIAL}</link>
+        <joint name="grip" type="prismatic"><parent link="link2"/><child link="finger"/>
+          <axis xyz="1 0 0"/><limit lower="0" upper="0.1" effort="1" velocity="1"/></joint>"#
+    );
+    let urdf = Arm {
+        extra,
+        ..Arm::default()
+    }
+    .urdf();
+    let mut options = ChainOptions::to_link("tip");
+    options.locked_joints.insert("grip".into(), 0.05);
+    let arm = SerialChain::<2>::from_urdf_str(&urdf, &options).unwrap();
+    assert!((arm.body_mass(1) - 3.0).abs() < 1e-15);
+    options.locked_joints.insert("grip".into(), 0.5);
+    let e = SerialChain::<2>::from_urdf_str(&urdf, &options).unwrap_err();
+    assert!(
+        matches!(&e, ChainError::LockedOutOfRange { joint, value, .. } if joint == "grip" && *value == 0.5),
+        "{e:?}"
+    );
+    options.locked_joints.clear();
+    options.locked_joints.insert("nope".into(), 0.0);
+    let e = SerialChain::<2>::from_urdf_str(&urdf, &options).unwrap_err();
+    assert!(
+        matches!(&e, ChainError::Unknown { name, .. } if name == "nope"),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn joints_the_chain_cannot_hold_are_named() {
+    for (kind, expected) in [
+        ("floating", "floating"),
+        ("planar", "planar"),
+        ("spherical", "spherical"),
+    ] {
+        let e = Arm {
+            j2: kind,
+            ..Arm::default()
+        }
+        .load()
+        .unwrap_err();
+        assert!(
+            matches!(&e, ChainError::Unsupported { joint, kind } if joint == "j2" && kind == expected),
+            "{e:?}"
+        );
+    }
+    // A type URDF does not have.
+    let e = Arm {
+        j2: "hinge",
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        message(&e).contains("hinge")
+            || format!("{:?}", std::error::Error::source(&e)).contains("hinge"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_zero_axis_a_bad_origin_and_bad_limits_are_named() {
+    let e = Arm {
+        axis: "0 0 0",
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        matches!(&e, ChainError::Axis { joint, .. } if joint == "j2"),
+        "{e:?}"
+    );
+    let e = Arm {
+        origin: "1 nan 0",
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        matches!(&e, ChainError::Origin { name, field: "xyz", .. } if name == "j2"),
+        "{e:?}"
+    );
+    let e = Arm {
+        lower: "3",
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        matches!(&e, ChainError::Limit { joint, field: "upper", .. } if joint == "j2"),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn the_wrong_joint_count_and_an_unknown_tool_frame_are_named() {
+    let urdf = Arm::default().urdf();
+    let e = SerialChain::<3>::from_urdf_str(&urdf, &ChainOptions::to_link("tip")).unwrap_err();
+    assert!(
+        matches!(
+            &e,
+            ChainError::JointCount {
+                expected: 3,
+                found: 2,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(message(&e).contains("j1") && message(&e).contains("j2"));
+    let e = SerialChain::<2>::from_urdf_str(&urdf, &ChainOptions::to_link("hand")).unwrap_err();
+    assert!(
+        matches!(&e, ChainError::Unknown { what: "end link", name } if name == "hand"),
+        "{e:?}"
+    );
+    let mut options = ChainOptions::to_link("tip");
+    options.gravity_m_s2[2] = f64::NAN;
+    let e = SerialChain::<2>::from_urdf_str(&urdf, &options).unwrap_err();
+    assert!(message(&e).contains("gravity_m_s2[2]"), "{e}");
+    let e = SerialChain::<2>::from_urdf_file("/no/such/robot.urdf", &options).unwrap_err();
+    assert!(matches!(e, ChainError::Read { .. }), "{e:?}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Cut or corrupt the Panda's description anywhere: an error or a chain, never a panic.
+    #[test]
+    fn a_damaged_description_never_panics(cut in 0..PANDA_URDF.len(), at in 0..PANDA_URDF.len(), byte in 0u8..128) {
+        let options = SerialChain::panda_options();
+        let mut cut = cut;
+        while !PANDA_URDF.is_char_boundary(cut) {
+            cut -= 1;
+        }
+        let cut_text = &PANDA_URDF[..cut];
+        let _ = SerialChain::<7>::from_urdf_str(cut_text, &options);
+        let mut bytes = PANDA_URDF.as_bytes().to_vec();
+        bytes[at] = byte;
+        if let Ok(text) = String::from_utf8(bytes) {
+            let _ = SerialChain::<7>::from_urdf_str(&text, &options);
+        }
+    }
+
+    /// Any numbers in an inertial: an error naming the link, or a valid body.
+    #[test]
+    fn any_inertial_numbers_are_accepted_or_named(
+        m in prop_oneof![Just(f64::NAN), Just(f64::INFINITY), -1.0..5.0f64],
+        t in prop::array::uniform6(-0.05..0.05f64),
+    ) {
+        let tensor = t.map(|v| v.to_string());
+        let l2 = inertial(&m.to_string(), [&tensor[0], &tensor[1], &tensor[2], &tensor[3], &tensor[4], &tensor[5]]);
+        match (Arm { l2, ..Arm::default() }).load() {
+            Ok(arm) => prop_assert!(arm.body_mass(1) > 0.0),
+            Err(e) => prop_assert!(e.to_string().contains("link2"), "{}", e),
+        }
+    }
+}
