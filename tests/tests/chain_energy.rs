@@ -62,6 +62,7 @@ fn a_falling_panda_conserves_energy() {
         PANDA_HOME,
         [0.3, -0.2, 0.5, 0.1, -0.4, 0.2, 0.6],
     );
+    eprintln!("Panda: relative energy drift {worst:.2e} over 10 s, T_max {t_max:.1} J");
     assert!(t_max > 5.0, "the arm hardly moved: T_max = {t_max} J");
     assert!(worst < 1e-8, "relative energy drift {worst:e}");
 }
@@ -73,6 +74,7 @@ fn a_falling_ur5_conserves_energy() {
         UR5_HOME,
         [0.5, 0.0, -0.3, 0.2, 0.4, -0.1],
     );
+    eprintln!("UR5: relative energy drift {worst:.2e} over 10 s, T_max {t_max:.1} J");
     assert!(t_max > 5.0, "the arm hardly moved: T_max = {t_max} J");
     assert!(worst < 1e-8, "relative energy drift {worst:e}");
 }

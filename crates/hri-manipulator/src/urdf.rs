@@ -71,9 +71,19 @@ pub enum ChainError {
         #[source]
         source: std::io::Error,
     },
-    /// Malformed XML, or URDF that `urdf-rs` rejects (an unknown joint type among others).
+    /// Malformed XML, or URDF that `urdf-rs` rejects.
     #[error("malformed URDF")]
     Urdf(#[source] urdf_rs::UrdfError),
+    /// A joint type URDF does not have.
+    #[error(
+        "joint `{joint}` has the type `{kind}`, which URDF does not have (revolute, continuous, prismatic, fixed, floating, planar, spherical)"
+    )]
+    JointType {
+        /// The joint.
+        joint: String,
+        /// The type written.
+        kind: String,
+    },
     /// Two links, or two joints, with one name.
     #[error("the {what} name `{name}` is used twice")]
     Duplicate {
@@ -242,7 +252,7 @@ pub enum ChainError {
 impl<const N: usize> SerialChain<N> {
     /// Build the chain from URDF text.
     pub fn from_urdf_str(urdf: &str, options: &ChainOptions) -> Result<Self, ChainError> {
-        let robot = urdf_rs::read_from_string(urdf).map_err(ChainError::Urdf)?;
+        let robot = urdf_rs::read_from_string(urdf).map_err(|e| diagnose(urdf, e))?;
         build(&robot, options)
     }
 
@@ -258,6 +268,37 @@ impl<const N: usize> SerialChain<N> {
         })?;
         Self::from_urdf_str(&text, options)
     }
+}
+
+/// A parse error of `urdf-rs`, made specific where it can be: a joint of an unknown type is
+/// named (`urdf-rs` names the type only).
+fn diagnose(urdf: &str, e: urdf_rs::UrdfError) -> ChainError {
+    const TYPES: [&str; 7] = [
+        "revolute",
+        "continuous",
+        "prismatic",
+        "fixed",
+        "floating",
+        "planar",
+        "spherical",
+    ];
+    if let Ok(doc) = roxmltree::Document::parse(urdf) {
+        for joint in doc
+            .root_element()
+            .children()
+            .filter(|n| n.has_tag_name("joint"))
+        {
+            if let Some(kind) = joint.attribute("type")
+                && !TYPES.contains(&kind)
+            {
+                return ChainError::JointType {
+                    joint: joint.attribute("name").unwrap_or("").to_owned(),
+                    kind: kind.to_owned(),
+                };
+            }
+        }
+    }
+    ChainError::Urdf(e)
 }
 
 fn origin(owner: &'static str, name: &str, pose: &urdf_rs::Pose) -> Result<Placement, ChainError> {
