@@ -34,6 +34,14 @@ pub enum Problem {
         /// The length given.
         got: usize,
     },
+    /// A per-joint list has another length than the arm has joints.
+    #[error("must have {expected} entries (one per joint), got {got}")]
+    JointCount {
+        /// The number of joints.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
     /// A list that needs at least one entry is empty.
     #[error("needs at least one entry")]
     Empty,
@@ -118,6 +126,27 @@ pub fn length(field: &str, got: usize, expected: usize) -> Result<(), ValueError
     } else {
         Err(ValueError::new(field, Problem::Length { expected, got }))
     }
+}
+
+/// A per-joint list of `N` entries, each passing `check`, as an array.
+pub fn joints<const N: usize>(
+    field: &str,
+    values: &[f64],
+    check: fn(&str, f64) -> Result<f64, ValueError>,
+) -> Result<[f64; N], ValueError> {
+    if values.len() != N {
+        return Err(ValueError::new(
+            field,
+            Problem::JointCount {
+                expected: N,
+                got: values.len(),
+            },
+        ));
+    }
+    each(field, values, check)?;
+    let mut out = [0.0; N];
+    out.copy_from_slice(values);
+    Ok(out)
 }
 
 /// A per-axis list of `N` entries, each passing `check`, as an array.

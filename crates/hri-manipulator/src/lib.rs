@@ -57,14 +57,17 @@
 //! ```
 
 mod chain;
+mod operational;
 mod robots;
 pub mod spatial;
 mod two_link;
 mod urdf;
 
 pub use chain::{
-    ChainData, ChainJoint, JointKind, JointLimits, Kinematics, LinkFrame, SerialChain,
+    ChainData, ChainJoint, IkError, IkOptions, JointKind, JointLimits, Kinematics, LimitCrossed,
+    LinkFrame, SerialChain,
 };
+pub use operational::{OperationalSpace, PostureConfig, PostureTask};
 pub use robots::{PANDA_HOME, PANDA_URDF, UR5_HOME, UR5_URDF};
 pub use two_link::{Elbow, MassDistribution, TwoLinkArm, TwoLinkConfig};
 pub use urdf::{ChainError, ChainOptions};

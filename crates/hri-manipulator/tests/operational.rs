@@ -1,0 +1,189 @@
+//! The operational-space map of a redundant arm (beyond the paper), the damped-least-squares
+//! inverse kinematics and the joint-limit check, on the bundled Panda (7 joints, 3-D task) and
+//! UR5 (6 joints).
+
+use hri_manipulator::{
+    ChainData, IkError, IkOptions, OperationalSpace, PANDA_HOME, PostureConfig, PostureTask,
+    SerialChain, UR5_HOME,
+};
+use nalgebra::{SVector, Vector3};
+use proptest::prelude::*;
+
+fn panda_posture(lims: &[(f64, f64)]) -> impl Strategy<Value = [f64; 7]> {
+    lims.iter()
+        .map(|&(lo, hi)| lo + 0.05..hi - 0.05)
+        .collect::<Vec<_>>()
+        .prop_map(|v| <[f64; 7]>::try_from(v).unwrap())
+}
+
+fn limits<const N: usize>(chain: &SerialChain<N>) -> Vec<(f64, f64)> {
+    chain
+        .joints()
+        .iter()
+        .map(|j| (j.limits.lower.max(-3.0), j.limits.upper.min(3.0)))
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// `J M̄⁻¹ (I − Jᵀ J̄ᵀ) τ₀ = 0`: the posture torque accelerates no task direction; and the
+    /// task force alone gives `ẍ = Λ⁻¹ τ` at rest without gravity's share.
+    #[test]
+    fn the_null_space_does_no_work_in_the_task_space(
+        q in panda_posture(&limits(&SerialChain::panda())),
+        tau0 in prop::array::uniform7(-20.0..20.0f64),
+        tau in prop::array::uniform3(-20.0..20.0f64),
+    ) {
+        let chain = SerialChain::panda();
+        let d = &mut ChainData::new();
+        let q = SVector::<f64, 7>::from(q);
+        let m = chain.crba(d, &q);
+        let j = chain.tool_jacobian(d, &q);
+        let os = OperationalSpace::<7, 3>::new(&m, &j).unwrap();
+        let tau0 = SVector::<f64, 7>::from(tau0);
+        let minv = m.try_inverse().unwrap();
+        let leak = j * minv * os.null_space_projector() * tau0;
+        prop_assert!(leak.norm() < 1e-10 * (1.0 + (j * minv * tau0).norm()), "{leak}");
+        // The whole map: the task acceleration of τ̄ is Λ⁻¹ τ whatever τ₀ is.
+        let tau = Vector3::from(tau);
+        let xdd = j * minv * os.joint_torque(&tau, &tau0);
+        let expect = os.task_inertia().try_inverse().unwrap() * tau;
+        prop_assert!((xdd - expect).norm() < 1e-9 * (1.0 + expect.norm()), "{xdd} vs {expect}");
+        // Λ is symmetric positive definite.
+        let l = os.task_inertia();
+        prop_assert!((l - l.transpose()).norm() < 1e-9 * l.norm());
+        prop_assert!(l.cholesky().is_some());
+    }
+}
+
+#[test]
+fn on_a_square_arm_the_map_is_the_transpose() {
+    use hri_manipulator::{Manipulator, TwoLinkArm, TwoLinkConfig};
+    use nalgebra::Vector2;
+    let arm = TwoLinkArm::new(TwoLinkConfig::paper()).unwrap();
+    let q = Vector2::new(0.4, 1.1);
+    let os = OperationalSpace::<2, 2>::new(&arm.joint_inertia(&q), &arm.jacobian(&q)).unwrap();
+    assert!(os.null_space_projector().norm() < 1e-12);
+    let tau = Vector2::new(3.0, -1.0);
+    let t = os.joint_torque(&tau, &Vector2::new(5.0, 7.0));
+    assert!((t - arm.jacobian(&q).transpose() * tau).norm() < 1e-12);
+}
+
+#[test]
+fn the_posture_task_is_validated_and_pulls_to_its_posture() {
+    let cfg = PostureConfig {
+        posture_rad: PANDA_HOME.to_vec(),
+        stiffness_nm_per_rad: 10.0,
+        damping_nms_per_rad: 2.0,
+    };
+    let task = PostureTask::<7>::new(&cfg).unwrap();
+    let q = SVector::<f64, 7>::from(PANDA_HOME);
+    assert_eq!(
+        task.torque(&q, &SVector::zeros()),
+        SVector::<f64, 7>::zeros()
+    );
+    let t = task.torque(&(q + SVector::repeat(0.1)), &SVector::repeat(1.0));
+    assert!((t - SVector::<f64, 7>::repeat(-3.0)).norm() < 1e-12);
+    let e = PostureTask::<6>::new(&cfg).unwrap_err();
+    assert!(
+        e.to_string().contains("posture_rad") && e.to_string().contains("one per joint"),
+        "{e}"
+    );
+    let e = PostureTask::<7>::new(&PostureConfig {
+        damping_nms_per_rad: -1.0,
+        ..cfg
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("damping_nms_per_rad"), "{e}");
+}
+
+#[test]
+fn ik_reaches_targets_of_both_arms_within_their_limits() {
+    let panda = SerialChain::panda();
+    let d = &mut ChainData::new();
+    let home = SVector::<f64, 7>::from(PANDA_HOME);
+    let x0 = panda.tool_position(d, &home);
+    for offset in [[0.1, 0.0, 0.0], [0.0, -0.15, 0.05], [-0.05, 0.1, -0.1]] {
+        let target = x0 + Vector3::from(offset);
+        let q = panda
+            .inverse_kinematics(d, &target, &home, &IkOptions::default())
+            .unwrap();
+        assert!((panda.tool_position(d, &q) - target).norm() < 1e-10);
+        assert!(panda.check_limits(&q).is_ok());
+    }
+    let ur5 = SerialChain::ur5();
+    let d = &mut ChainData::new();
+    let home = SVector::<f64, 6>::from(UR5_HOME);
+    let target = ur5.tool_position(d, &home) + Vector3::new(0.05, 0.1, -0.05);
+    let q = ur5
+        .inverse_kinematics(d, &target, &home, &IkOptions::default())
+        .unwrap();
+    assert!((ur5.tool_position(d, &q) - target).norm() < 1e-10);
+}
+
+#[test]
+fn ik_names_what_it_cannot_do() {
+    let panda = SerialChain::panda();
+    let d = &mut ChainData::new();
+    let home = SVector::<f64, 7>::from(PANDA_HOME);
+    let far = Vector3::new(2.0, 0.0, 0.5);
+    let e = panda
+        .inverse_kinematics(d, &far, &home, &IkOptions::default())
+        .unwrap_err();
+    assert!(
+        matches!(e, IkError::Unreachable { residual_m, .. } if residual_m > 0.5),
+        "{e:?}"
+    );
+    let e = panda
+        .inverse_kinematics(
+            d,
+            &Vector3::new(f64::NAN, 0.0, 0.0),
+            &home,
+            &IkOptions::default(),
+        )
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            IkError::NonFinite {
+                what: "target",
+                index: 0,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    let bad = IkOptions {
+        damping_m: 0.0,
+        ..IkOptions::default()
+    };
+    let e = panda.inverse_kinematics(d, &far, &home, &bad).unwrap_err();
+    assert!(e.to_string().contains("damping_m"), "{e}");
+    // A target reached only with joint 4 past its upper limit (−0.0698 rad): the arm stretched
+    // straight up.
+    let mut straight = home;
+    straight[1] = 0.0;
+    straight[3] = 0.0;
+    straight[5] = 0.0;
+    let up = panda.tool_position(d, &straight);
+    let e = panda
+        .inverse_kinematics(d, &up, &straight, &IkOptions::default())
+        .unwrap_err();
+    assert!(
+        matches!(&e, IkError::OutsideLimits { joint, .. } if joint == "panda_joint4"),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn a_crossed_limit_is_named_with_its_value() {
+    let panda = SerialChain::panda();
+    let mut q = SVector::<f64, 7>::from(PANDA_HOME);
+    assert!(panda.check_limits(&q).is_ok());
+    q[3] = 0.1;
+    let c = panda.check_limits(&q).unwrap_err();
+    assert_eq!((c.joint, c.value, c.upper), (3, 0.1, -0.0698));
+    q[3] = f64::NAN;
+    assert!(panda.check_limits(&q).is_err());
+}
