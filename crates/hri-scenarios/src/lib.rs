@@ -31,6 +31,7 @@ mod config;
 mod metrics;
 mod output;
 mod overrides;
+mod path;
 pub mod replay;
 mod scenario;
 pub mod sweep;
@@ -52,6 +53,7 @@ pub use output::{
     RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,
 };
 pub use overrides::OverrideError;
+pub use path::{Desired3, Path3, PathConfig};
 pub use scenario::{
     Checkpoint, ConfiguredHuman, MAX_NAME_LEN, Progress, RunFailure, Scenario, ScenarioRun,
     check_name,
