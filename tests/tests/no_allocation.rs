@@ -73,7 +73,7 @@ fn controller_steps_do_not_allocate() {
                     &mut ostate,
                     &os,
                     &mut ows,
-                    hri_scenarios::Period::constant(1e-3),
+                    hri_cascade::Period::constant(1e-3),
                 )
                 .unwrap();
             outer
@@ -86,7 +86,7 @@ fn controller_steps_do_not_allocate() {
                     &mut w1,
                     &is,
                     &mut iws,
-                    hri_scenarios::Period::constant(1e-3),
+                    hri_cascade::Period::constant(1e-3),
                 )
                 .unwrap();
             inner.evaluate(t, &w1, &is, &mut iws, &mut w1_rate).unwrap();
@@ -97,7 +97,7 @@ fn controller_steps_do_not_allocate() {
     let cascade = hri_scenarios::Cascade::new(
         outer.clone(),
         inner.clone(),
-        hri_scenarios::Period::constant(1e-3),
+        hri_cascade::Period::constant(1e-3),
     );
     let mut st = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
     let (n, ()) = allocations(|| {
@@ -181,4 +181,38 @@ fn serial_chain_algorithms_do_not_allocate() {
     });
     assert!(sum.is_finite());
     assert_eq!(n, 0, "the serial-chain algorithms allocated {n} times");
+}
+
+#[test]
+fn the_supervised_step_does_not_allocate_even_on_faults() {
+    use hri_cascade::{Cascade, Supervised, WatchdogConfig};
+    let cascade = Cascade::<2>::new(
+        ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive()).unwrap(),
+        InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap(),
+        hri_cascade::Period::constant(1e-3),
+    );
+    let sup = Supervised::new(cascade, &WatchdogConfig::default()).unwrap();
+    let mut st = sup.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let (n, sum) = allocations(|| {
+        let mut sum = 0.0;
+        for k in 0..2_000 {
+            let t = k as f64 * 1e-3;
+            let mut s = OuterSignals {
+                x: Vector2::new(1.5, 1.0),
+                x_dot: Vector2::zeros(),
+                x_d: Vector2::new(1.0 + 0.5 * t.cos(), 1.0 + 0.5 * t.sin()),
+                x_d_dot: Vector2::new(-0.5 * t.sin(), 0.5 * t.cos()),
+                x_d_ddot: Vector2::zeros(),
+                f_h: Vector2::new(1.0, -0.5),
+            };
+            if k % 97 == 0 {
+                s.f_h[0] = f64::NAN;
+            }
+            let t = if k % 131 == 0 { t - 1e-3 } else { t };
+            sum += sup.step(t, &s, &mut st).tau[0];
+        }
+        sum
+    });
+    assert!(sum.is_finite());
+    assert_eq!(n, 0, "Supervised::step allocated {n} times");
 }

@@ -257,5 +257,10 @@ impl<const N: usize> Cascade<N> {
     }
 }
 
+mod watchdog;
+pub use watchdog::{
+    Command, SafeAction, Supervised, SupervisedState, WatchdogConfig, WatchdogFault,
+};
+
 #[cfg(test)]
 mod tests;

@@ -1,0 +1,285 @@
+//! A watchdog around the sampled-data controller, for a robot's control loop. **Beyond the
+//! paper**, which assumes every sample arrives on time and finite.
+//!
+//! [`Supervised::step`] checks each sample before the cascade sees it and always returns a
+//! finite command:
+//!
+//! | what arrives | fault | the cascade | command |
+//! |---|---|---|---|
+//! | a sample on time, finite | — | stepped | its `τ` |
+//! | a timestamp not later than the last accepted one (repeated or reordered sample) | [`WatchdogFault::NotLater`] | not stepped | safe |
+//! | a gap since the last accepted sample over `max_gap_periods` periods (lost samples, or the first good sample after a run of faulty ones that long) | [`WatchdogFault::Gap`] | not stepped; the sample becomes the new time base | zero force |
+//! | a non-finite time or measurement | [`WatchdogFault::NonFinite`] (the signal, axis, value) | not stepped | safe |
+//! | a fault of the loops themselves (barrier, Hurwitz, …) | [`WatchdogFault::Controller`] | untouched (the cascade leaves it) | safe |
+//! | a non-finite command (cannot happen with validated loops; checked anyway) | [`WatchdogFault::NonFiniteCommand`] | stepped | safe |
+//!
+//! The safe command is the last finite command, held for the first faulty sample after a good
+//! one (at most one period), then **zero task force** from the second on: the robot is left to
+//! its own gravity compensation and brakes, which this crate does not know. A good sample ends
+//! the fault and steps the cascade again. Jitter of the sample instants within the gap limit is
+//! not a fault: the cascade advances by its nominal period whatever the interval (Euler over the
+//! configured period, as `Cascade::step`).
+
+use crate::{Cascade, CascadeFault, CascadeState, InnerOutput, OuterOutput, OuterSignals};
+use hri_config::{Problem, ValueError};
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+fn default_max_gap() -> f64 {
+    3.0
+}
+
+/// What a user writes for the watchdog.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WatchdogConfig {
+    /// The longest interval between two accepted samples, in periods, before the controller's
+    /// state is stale (`> 1`; 3 by default: two samples may be lost).
+    #[serde(default = "default_max_gap")]
+    pub max_gap_periods: f64,
+}
+
+impl Default for WatchdogConfig {
+    fn default() -> Self {
+        Self {
+            max_gap_periods: default_max_gap(),
+        }
+    }
+}
+
+/// Why a sample was not stepped (real-time: `Copy`, allocation-free).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum WatchdogFault {
+    /// The timestamp is not later than the last accepted sample's.
+    #[error("t = {t} s is not later than the last accepted sample at {last} s")]
+    NotLater {
+        /// This sample's time (s).
+        t: f64,
+        /// The last accepted sample's time (s).
+        last: f64,
+    },
+    /// Too long since the last accepted sample.
+    #[error(
+        "t = {t} s: {periods:.2} periods since the last accepted sample at {last} s (limit {limit})"
+    )]
+    Gap {
+        /// This sample's time (s).
+        t: f64,
+        /// The last accepted sample's time (s).
+        last: f64,
+        /// The interval in periods.
+        periods: f64,
+        /// The limit in periods.
+        limit: f64,
+    },
+    /// A non-finite time or measurement.
+    #[error("t = {t} s: measured {signal}[{axis}] = {value} is not finite")]
+    NonFinite {
+        /// This sample's time (s; itself non-finite when `signal` is `"t"`).
+        t: f64,
+        /// The signal: `"t"`, `"x"`, `"x_dot"`, `"x_d"`, `"x_d_dot"`, `"x_d_ddot"` or `"f_h"`.
+        signal: &'static str,
+        /// The axis (0 for `"t"`).
+        axis: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The loops faulted.
+    #[error("t = {t} s: {fault}")]
+    Controller {
+        /// This sample's time (s).
+        t: f64,
+        /// The loops' fault.
+        fault: CascadeFault,
+    },
+    /// The cascade returned a non-finite command.
+    #[error("t = {t} s: the command's axis {axis} is {value}")]
+    NonFiniteCommand {
+        /// This sample's time (s).
+        t: f64,
+        /// The axis.
+        axis: usize,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// What the command of a faulty sample is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SafeAction {
+    /// The last finite command, held (the first faulty sample after a good one).
+    HoldLast,
+    /// Zero task force (from the second faulty sample on, or with no good sample yet).
+    ZeroForce,
+}
+
+/// The result of one supervised sample: always a finite command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command<const N: usize> {
+    /// The task-space command to send (N), finite.
+    pub tau: SVector<f64, N>,
+    /// `Ok` with the loops' outputs, or the fault and the safe action taken.
+    pub status: Result<(OuterOutput<N>, InnerOutput<N>), (WatchdogFault, SafeAction)>,
+}
+
+/// A [`Cascade`] behind a watchdog; see the module's docs for what it checks and commands.
+#[derive(Debug, Clone)]
+pub struct Supervised<const N: usize> {
+    cascade: Cascade<N>,
+    max_gap_periods: f64,
+}
+
+/// The state of a [`Supervised`] cascade: the cascade's state and what the watchdog remembers.
+#[derive(Debug, Clone)]
+pub struct SupervisedState<const N: usize> {
+    /// The cascade's state.
+    pub cascade: CascadeState,
+    last_t: Option<f64>,
+    last_tau: Option<SVector<f64, N>>,
+    faulty_since_good: u32,
+}
+
+impl<const N: usize> SupervisedState<N> {
+    /// The time of the last accepted sample (s), if any.
+    pub fn last_accepted(&self) -> Option<f64> {
+        self.last_t
+    }
+}
+
+impl<const N: usize> Supervised<N> {
+    /// A watchdog around `cascade`; `max_gap_periods` must be finite and `> 1`.
+    pub fn new(cascade: Cascade<N>, config: &WatchdogConfig) -> Result<Self, ValueError> {
+        let g = config.max_gap_periods;
+        if !(g > 1.0) || !g.is_finite() {
+            return Err(ValueError::new(
+                "max_gap_periods",
+                Problem::NotPositive(g - 1.0),
+            ));
+        }
+        Ok(Self {
+            cascade,
+            max_gap_periods: g,
+        })
+    }
+
+    /// The cascade inside.
+    pub fn cascade(&self) -> &Cascade<N> {
+        &self.cascade
+    }
+
+    /// The start state ([`Cascade::initial_state`]), no sample accepted yet.
+    pub fn initial_state(
+        &self,
+        x_b0: &[f64],
+        x_b_dot0: &[f64],
+    ) -> Result<SupervisedState<N>, hri_impedance::ConfigError> {
+        Ok(SupervisedState {
+            cascade: self.cascade.initial_state(x_b0, x_b_dot0)?,
+            last_t: None,
+            last_tau: None,
+            faulty_since_good: 0,
+        })
+    }
+
+    fn check(&self, t: f64, s: &OuterSignals<N>, last: Option<f64>) -> Result<(), WatchdogFault> {
+        if !t.is_finite() {
+            return Err(WatchdogFault::NonFinite {
+                t,
+                signal: "t",
+                axis: 0,
+                value: t,
+            });
+        }
+        let signals: [(&'static str, &SVector<f64, N>); 6] = [
+            ("x", &s.x),
+            ("x_dot", &s.x_dot),
+            ("x_d", &s.x_d),
+            ("x_d_dot", &s.x_d_dot),
+            ("x_d_ddot", &s.x_d_ddot),
+            ("f_h", &s.f_h),
+        ];
+        for (signal, v) in signals {
+            if let Some((axis, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                return Err(WatchdogFault::NonFinite {
+                    t,
+                    signal,
+                    axis,
+                    value,
+                });
+            }
+        }
+        if let Some(last) = last {
+            if !(t > last) {
+                return Err(WatchdogFault::NotLater { t, last });
+            }
+            let periods = (t - last) / self.cascade.period().seconds();
+            // A relative slack of 1e-9 for the rounding of sample times (3 periods of 1 ms
+            // read 3.0000000000000027 from t = 0.099 to 0.102).
+            if periods > self.max_gap_periods * (1.0 + 1e-9) {
+                return Err(WatchdogFault::Gap {
+                    t,
+                    last,
+                    periods,
+                    limit: self.max_gap_periods,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn safe(&self, st: &mut SupervisedState<N>, fault: WatchdogFault) -> Command<N> {
+        st.faulty_since_good = st.faulty_since_good.saturating_add(1);
+        // Holding is for one period after a good sample; after a gap the last command is
+        // already older than that.
+        let hold = match (st.faulty_since_good, st.last_tau, fault) {
+            (_, _, WatchdogFault::Gap { .. }) => None,
+            (1, Some(tau), _) => Some(tau),
+            _ => None,
+        };
+        let (tau, action) = match hold {
+            Some(tau) => (tau, SafeAction::HoldLast),
+            None => (SVector::zeros(), SafeAction::ZeroForce),
+        };
+        Command {
+            tau,
+            status: Err((fault, action)),
+        }
+    }
+
+    /// One sample at time `t` with the measured signals `s`: checked, then stepped through the
+    /// cascade, or refused with a named fault and the safe command. Allocation-free; the command
+    /// is finite whatever the input.
+    ///
+    /// # Panics
+    ///
+    /// On a state made by another cascade of other sizes (a programming error).
+    #[track_caller]
+    pub fn step(&self, t: f64, s: &OuterSignals<N>, st: &mut SupervisedState<N>) -> Command<N> {
+        if let Err(fault) = self.check(t, s, st.last_t) {
+            if let WatchdogFault::Gap { .. } = fault {
+                // The sample is on the clock: the next one on time is accepted again.
+                st.last_t = Some(t);
+            }
+            return self.safe(st, fault);
+        }
+        match self.cascade.step(t, s, &mut st.cascade) {
+            Ok((oo, io)) => {
+                if let Some((axis, &value)) =
+                    io.tau.iter().enumerate().find(|(_, x)| !x.is_finite())
+                {
+                    st.last_t = Some(t);
+                    return self.safe(st, WatchdogFault::NonFiniteCommand { t, axis, value });
+                }
+                st.last_t = Some(t);
+                st.last_tau = Some(io.tau);
+                st.faulty_since_good = 0;
+                Command {
+                    tau: io.tau,
+                    status: Ok((oo, io)),
+                }
+            }
+            Err(fault) => self.safe(st, WatchdogFault::Controller { t, fault }),
+        }
+    }
+}

@@ -1,0 +1,249 @@
+//! The watchdog of the sampled-data controller: injected dropouts, repeated samples, jitter of
+//! ±20 % of the period, NaN bursts, loop faults and arbitrary bit patterns. No non-finite
+//! command ever leaves it, and a fault is reported at the sample that carries it.
+
+use hri_cascade::nalgebra::Vector2;
+use hri_cascade::{
+    Cascade, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig, OuterSignals, Period,
+    SafeAction, Supervised, SupervisedState, WatchdogConfig, WatchdogFault,
+};
+use proptest::prelude::*;
+
+const DT: f64 = 1e-3;
+
+fn supervised() -> (Supervised<2>, SupervisedState<2>) {
+    let cascade = Cascade::<2>::new(
+        ImpedanceLoop::new(&ImpedanceConfig::paper_adaptive()).unwrap(),
+        InnerLoop::new(&InnerLoopConfig::paper()).unwrap(),
+        Period::constant(DT),
+    );
+    let sup = Supervised::new(cascade, &WatchdogConfig::default()).unwrap();
+    let st = sup.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    (sup, st)
+}
+
+/// The toy plant of the crate's example: a 2 kg point mass pushed by the command and held by
+/// the human's spring towards the paper's circle.
+struct Toy {
+    x: Vector2<f64>,
+    v: Vector2<f64>,
+}
+
+impl Toy {
+    fn new() -> Self {
+        Self {
+            x: Vector2::new(1.5, 1.0),
+            v: Vector2::zeros(),
+        }
+    }
+
+    fn signals(&self, t: f64) -> OuterSignals<2> {
+        let x_d = Vector2::new(1.0 + 0.5 * t.cos(), 1.0 + 0.5 * t.sin());
+        let x_d_dot = Vector2::new(-0.5 * t.sin(), 0.5 * t.cos());
+        OuterSignals {
+            x: self.x,
+            x_dot: self.v,
+            x_d,
+            x_d_dot,
+            x_d_ddot: -(x_d - Vector2::new(1.0, 1.0)),
+            f_h: 50.0 * (x_d - self.x),
+        }
+    }
+
+    fn advance(&mut self, tau: &Vector2<f64>, f_h: &Vector2<f64>, dt: f64) {
+        let a = (tau + f_h) / 2.0;
+        self.v += a * dt;
+        self.x += self.v * dt;
+    }
+}
+
+/// A small deterministic generator for the jitter.
+fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (*seed >> 11) as f64 / (1u64 << 53) as f64
+}
+
+#[test]
+fn jitter_within_twenty_percent_is_no_fault() {
+    let (sup, mut st) = supervised();
+    let mut toy = Toy::new();
+    let (mut t, mut seed) = (0.0, 7u64);
+    for _ in 0..3000 {
+        let s = toy.signals(t);
+        let c = sup.step(t, &s, &mut st);
+        assert!(c.status.is_ok(), "t = {t}: {:?}", c.status);
+        assert!(c.tau.iter().all(|v| v.is_finite()));
+        let dt = DT * (0.8 + 0.4 * lcg(&mut seed));
+        toy.advance(&c.tau, &s.f_h, dt);
+        t += dt;
+    }
+}
+
+#[test]
+fn a_dropout_beyond_the_gap_limit_is_reported_at_the_next_sample_and_recovers() {
+    let (sup, mut st) = supervised();
+    let mut toy = Toy::new();
+    let mut last_good = Vector2::zeros();
+    for k in 0..400 {
+        let t = k as f64 * DT;
+        let s = toy.signals(t);
+        // Samples 100..=101 lost (a gap of 3 periods: accepted); 200..=205 lost (7: a fault).
+        if (100..=101).contains(&k) || (200..=205).contains(&k) {
+            toy.advance(&last_good, &s.f_h, DT);
+            continue;
+        }
+        let c = sup.step(t, &s, &mut st);
+        match k {
+            206 => {
+                let (fault, action) = c.status.unwrap_err();
+                assert!(
+                    matches!(fault, WatchdogFault::Gap { periods, .. } if (periods - 7.0).abs() < 1e-6),
+                    "{fault}"
+                );
+                assert_eq!(action, SafeAction::ZeroForce);
+                assert_eq!(c.tau, Vector2::zeros());
+            }
+            _ => assert!(c.status.is_ok(), "sample {k}: {:?}", c.status),
+        }
+        last_good = c.tau;
+        toy.advance(&c.tau, &s.f_h, DT);
+    }
+}
+
+#[test]
+fn a_repeated_sample_holds_the_last_command_once() {
+    let (sup, mut st) = supervised();
+    let toy = Toy::new();
+    let s = toy.signals(0.0);
+    let first = sup.step(0.0, &s, &mut st);
+    assert!(first.status.is_ok());
+    let again = sup.step(0.0, &s, &mut st);
+    let (fault, action) = again.status.unwrap_err();
+    assert!(
+        matches!(fault, WatchdogFault::NotLater { t: 0.0, last: 0.0 }),
+        "{fault}"
+    );
+    assert_eq!(action, SafeAction::HoldLast);
+    assert_eq!(again.tau, first.tau);
+    // Earlier than the last: still refused, now with zero force.
+    let back = sup.step(-DT, &s, &mut st);
+    assert_eq!(back.status.unwrap_err().1, SafeAction::ZeroForce);
+    assert_eq!(back.tau, Vector2::zeros());
+    assert!(sup.step(DT, &toy.signals(DT), &mut st).status.is_ok());
+}
+
+#[test]
+fn a_nan_burst_holds_once_then_zeroes_and_recovers() {
+    let (sup, mut st) = supervised();
+    let mut toy = Toy::new();
+    let mut held = Vector2::zeros();
+    for k in 0..300 {
+        let t = k as f64 * DT;
+        let mut s = toy.signals(t);
+        let burst = (100..110).contains(&k);
+        if burst {
+            s.f_h[1] = f64::NAN;
+        }
+        let c = sup.step(t, &s, &mut st);
+        assert!(c.tau.iter().all(|v| v.is_finite()));
+        if burst {
+            let (fault, action) = c.status.unwrap_err();
+            assert!(
+                matches!(
+                    fault,
+                    WatchdogFault::NonFinite {
+                        signal: "f_h",
+                        axis: 1,
+                        ..
+                    }
+                ),
+                "{fault}"
+            );
+            if k == 100 {
+                assert_eq!(action, SafeAction::HoldLast);
+                assert_eq!(c.tau, held);
+            } else {
+                assert_eq!(action, SafeAction::ZeroForce);
+            }
+            toy.advance(&c.tau, &toy.signals(t).f_h, DT);
+        } else if k == 110 {
+            // Ten samples refused: the state is 11 periods old, past the gap limit of 3.
+            let (fault, action) = c.status.unwrap_err();
+            assert!(matches!(fault, WatchdogFault::Gap { .. }), "{fault}");
+            assert_eq!(action, SafeAction::ZeroForce);
+            toy.advance(&c.tau, &s.f_h, DT);
+        } else {
+            assert!(c.status.is_ok(), "sample {k}");
+            held = c.tau;
+            toy.advance(&c.tau, &s.f_h, DT);
+        }
+    }
+}
+
+#[test]
+fn a_loop_fault_gives_the_safe_command_and_leaves_the_state() {
+    let (sup, mut st) = supervised();
+    let toy = Toy::new();
+    assert!(sup.step(0.0, &toy.signals(0.0), &mut st).status.is_ok());
+    let before = (st.cascade.outer().to_vec(), st.cascade.w1().to_vec());
+    // The robot 5 m from the reference: past the barrier κ_e of (24).
+    let mut s = toy.signals(DT);
+    s.x += Vector2::new(5.0, 0.0);
+    let c = sup.step(DT, &s, &mut st);
+    let (fault, _) = c.status.unwrap_err();
+    assert!(matches!(fault, WatchdogFault::Controller { .. }), "{fault}");
+    assert!(fault.to_string().contains("barrier"), "{fault}");
+    assert_eq!(
+        (st.cascade.outer().to_vec(), st.cascade.w1().to_vec()),
+        before
+    );
+}
+
+#[test]
+fn the_gap_limit_is_validated() {
+    let cascade = supervised().0.cascade().clone();
+    for bad in [1.0, 0.5, f64::NAN, f64::INFINITY] {
+        let e = Supervised::new(
+            cascade.clone(),
+            &WatchdogConfig {
+                max_gap_periods: bad,
+            },
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("max_gap_periods"), "{e}");
+    }
+}
+
+fn any_f64() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        any::<u64>().prop_map(f64::from_bits),
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        -10.0..10.0f64,
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Arbitrary bit patterns in every signal and the time, after a few good samples: never a
+    /// panic, never a non-finite command.
+    #[test]
+    fn arbitrary_inputs_never_give_a_non_finite_command(
+        t in any_f64(),
+        vals in prop::collection::vec(any_f64(), 12),
+    ) {
+        let (sup, mut st) = supervised();
+        let toy = Toy::new();
+        for k in 0..3 {
+            let t = k as f64 * DT;
+            prop_assert!(sup.step(t, &toy.signals(t), &mut st).status.is_ok());
+        }
+        let v = |i: usize| Vector2::new(vals[2 * i], vals[2 * i + 1]);
+        let s = OuterSignals { x: v(0), x_dot: v(1), x_d: v(2), x_d_dot: v(3), x_d_ddot: v(4), f_h: v(5) };
+        let c = sup.step(t, &s, &mut st);
+        prop_assert!(c.tau.iter().all(|x| x.is_finite()), "{:?} from {s:?}", c.tau);
+    }
+}
