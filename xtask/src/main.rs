@@ -6,11 +6,13 @@
 //! * `sweep` — many variants of a scenario in parallel, results as CSV.
 //! * `bench` — the criterion benchmarks and a summary of their medians.
 //! * `verify` — a finished run's files checked against its manifest.
+//! * `fuzz` — the libFuzzer targets (nightly, cargo-fuzz) for a time each.
 //!
 //! Every command writes its files whole or not at all, under a lock, with a manifest written
 //! last ([`hri_output`]; docs/robustness.md, "Outputs that survive interruption").
 
 mod bench;
+mod fuzz;
 mod plot;
 mod reproduce;
 mod robustness;
@@ -62,6 +64,17 @@ enum Command {
     /// Many variants of a scenario in parallel (rayon), with a progress bar: a grid
     /// (`--grid`), seeded draws (`--vary`) and fixed changes (`--set`) of any of its values.
     Sweep(sweep::Args),
+    /// Run the fuzz targets (scenario TOML, the supervised controller step, URDF) for a time
+    /// each; inputs that break a property are kept in crates/hri-fuzz/regressions (needs a
+    /// nightly toolchain and cargo-fuzz).
+    Fuzz {
+        /// Seconds per target.
+        #[arg(long, default_value_t = 30)]
+        seconds: u64,
+        /// Only this target.
+        #[arg(long)]
+        target: Option<String>,
+    },
     /// Check a finished run's files against its manifest (sizes and SHA-256): exit non-zero if
     /// the run did not finish or a file changed since.
     Verify {
@@ -87,6 +100,7 @@ fn main() -> ExitCode {
         } => bench::run(summary_only, filter, &out).map(|()| true),
         Command::Sweep(args) => sweep::run(&args).map(|()| true),
         Command::Verify { dir, manifest } => verify(&dir, &manifest).map(|()| true),
+        Command::Fuzz { seconds, target } => fuzz::run(seconds, target.as_deref()),
     };
     match res {
         Ok(true) => ExitCode::SUCCESS,

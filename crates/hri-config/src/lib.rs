@@ -42,6 +42,14 @@ pub enum Problem {
         /// The length given.
         got: usize,
     },
+    /// It must not exceed a bound in magnitude.
+    #[error("must be within ±{limit}, got {value}")]
+    Beyond {
+        /// The bound.
+        limit: f64,
+        /// The value.
+        value: f64,
+    },
     /// A list that needs at least one entry is empty.
     #[error("needs at least one entry")]
     Empty,

@@ -70,7 +70,7 @@ pub use chain::{
 pub use operational::{OperationalSpace, PostureConfig, PostureTask};
 pub use robots::{PANDA_HOME, PANDA_URDF, UR5_HOME, UR5_URDF};
 pub use two_link::{Elbow, MassDistribution, TwoLinkArm, TwoLinkConfig};
-pub use urdf::{ChainError, ChainOptions};
+pub use urdf::{ChainError, ChainOptions, MAX_INERTIA_KG_M2, MAX_LENGTH_M, MAX_MASS_KG};
 
 use nalgebra::{SMatrix, SVector};
 

@@ -167,8 +167,10 @@ pub enum ChainError {
         /// The axis given.
         axis: [f64; 3],
     },
-    /// A non-finite number in an origin.
-    #[error("{owner} `{name}`: origin {field} = {value:?} must be finite")]
+    /// A non-finite number in an origin, or an offset beyond [`MAX_LENGTH_M`].
+    #[error(
+        "{owner} `{name}`: origin {field} = {value:?} must be finite (xyz within ±{MAX_LENGTH_M} m)"
+    )]
     Origin {
         /// `"joint"` or `"link"` (its inertial origin).
         owner: &'static str,
@@ -179,17 +181,19 @@ pub enum ChainError {
         /// The value.
         value: [f64; 3],
     },
-    /// A mass that is not finite and positive (a massless frame gives mass and tensor all zero).
-    #[error("link `{link}`: mass {value} kg must be finite and positive")]
+    /// A mass that is not finite and positive, or above [`MAX_MASS_KG`] (a massless frame gives
+    /// mass and tensor all zero).
+    #[error("link `{link}`: mass {value} kg must be finite, positive and at most {MAX_MASS_KG} kg")]
     Mass {
         /// The link.
         link: String,
         /// The mass.
         value: f64,
     },
-    /// An inertia tensor that is not positive definite.
+    /// An inertia tensor that is not positive definite (or has an entry that is not finite or
+    /// beyond [`MAX_INERTIA_KG_M2`]; its principal moments are NaN then).
     #[error(
-        "link `{link}`: inertia tensor (ixx, ixy, ixz, iyy, iyz, izz) = {tensor:?} kg·m² is not positive definite (principal moments {principal:?})"
+        "link `{link}`: inertia tensor (ixx, ixy, ixz, iyy, iyz, izz) = {tensor:?} kg·m² is not positive definite with entries within ±{MAX_INERTIA_KG_M2} (principal moments {principal:?})"
     )]
     NotPositiveDefinite {
         /// The link.
@@ -301,9 +305,23 @@ fn diagnose(urdf: &str, e: urdf_rs::UrdfError) -> ChainError {
     ChainError::Urdf(e)
 }
 
+/// The largest offset a description may give (m): beyond it no robot is described, and the
+/// products of such lengths and masses could overflow to infinity in the dynamics. Also the
+/// bound on [`ChainOptions::tool_offset_m`].
+pub const MAX_LENGTH_M: f64 = 1e3;
+/// The largest mass of one link (kg); see [`MAX_LENGTH_M`].
+pub const MAX_MASS_KG: f64 = 1e6;
+/// The largest entry of an inertia tensor (kg·m²); see [`MAX_LENGTH_M`].
+pub const MAX_INERTIA_KG_M2: f64 = 1e9;
+
 fn origin(owner: &'static str, name: &str, pose: &urdf_rs::Pose) -> Result<Placement, ChainError> {
     for (field, v) in [("xyz", *pose.xyz), ("rpy", *pose.rpy)] {
-        if v.iter().any(|x| !x.is_finite()) {
+        let bound = if field == "xyz" {
+            MAX_LENGTH_M
+        } else {
+            f64::MAX
+        };
+        if v.iter().any(|x| !(x.abs() <= bound)) {
             return Err(ChainError::Origin {
                 owner,
                 name: name.to_owned(),
@@ -324,7 +342,7 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Option<Inertia>, ChainError> {
     if m == 0.0 && tensor.iter().all(|&x| x == 0.0) {
         return Ok(None);
     }
-    if !(m > 0.0) || !m.is_finite() {
+    if !(m > 0.0 && m <= MAX_MASS_KG) {
         return Err(ChainError::Mass {
             link: link.name.clone(),
             value: m,
@@ -335,7 +353,7 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Option<Inertia>, ChainError> {
         t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
     );
     let mut principal = [f64::NAN; 3];
-    if tensor.iter().all(|x| x.is_finite()) {
+    if tensor.iter().all(|x| x.abs() <= MAX_INERTIA_KG_M2) {
         let mut e: Vec<f64> = ic.symmetric_eigenvalues().iter().copied().collect();
         e.sort_by(f64::total_cmp);
         principal = [e[0], e[1], e[2]];
@@ -469,7 +487,18 @@ fn build<const N: usize>(
     options: &ChainOptions,
 ) -> Result<SerialChain<N>, ChainError> {
     for (k, v) in options.tool_offset_m.iter().enumerate() {
-        finite(&format!("tool_offset_m[{k}]"), *v)?;
+        let field = format!("tool_offset_m[{k}]");
+        finite(&field, *v)?;
+        if v.abs() > MAX_LENGTH_M {
+            return Err(ValueError::new(
+                field,
+                hri_config::Problem::Beyond {
+                    limit: MAX_LENGTH_M,
+                    value: *v,
+                },
+            )
+            .into());
+        }
     }
     for (k, v) in options.gravity_m_s2.iter().enumerate() {
         finite(&format!("gravity_m_s2[{k}]"), *v)?;

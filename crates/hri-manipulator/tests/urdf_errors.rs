@@ -362,3 +362,44 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn magnitudes_no_robot_has_are_refused() {
+    let e = Arm {
+        origin: "2000 0 0",
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        matches!(&e, ChainError::Origin { name, .. } if name == "j2"),
+        "{e:?}"
+    );
+    let e = Arm {
+        l2: inertial("1e7", ["1", "0", "0", "1", "0", "1"]),
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        matches!(&e, ChainError::Mass { link, .. } if link == "link2"),
+        "{e:?}"
+    );
+    let e = Arm {
+        l2: inertial("1", ["1e10", "0", "0", "1e10", "0", "1e10"]),
+        ..Arm::default()
+    }
+    .load()
+    .unwrap_err();
+    assert!(
+        matches!(&e, ChainError::NotPositiveDefinite { .. }),
+        "{e:?}"
+    );
+    let mut options = ChainOptions::to_link("tip");
+    options.tool_offset_m = [0.0, 2e3, 0.0];
+    let e = SerialChain::<2>::from_urdf_str(&Arm::default().urdf(), &options).unwrap_err();
+    assert!(
+        e.to_string().contains("tool_offset_m[1]") && e.to_string().contains("1000"),
+        "{e}"
+    );
+}

@@ -1,0 +1,4 @@
+<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+<joint name="ab" type="fixed"><parent link="a"/><child link="b"/></joint>
+<joint name="bc" type="fixed"><parent link="b"/><child link="c"/></joint>
+<joint name="cb" type="fixed"><parent link="c"/><child link="b"/></joint></robot>

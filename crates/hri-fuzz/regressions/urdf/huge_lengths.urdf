@@ -1,0 +1,3 @@
+<robot name="r"><link name="base"/><link name="a"><inertial><origin xyz="1e300 0 0"/><mass value="1e300"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link><link name="tip"/>
+<joint name="j" type="continuous"><parent link="base"/><child link="a"/><origin xyz="1e300 0 0"/><axis xyz="0 0 1"/></joint>
+<joint name="t" type="fixed"><parent link="a"/><child link="tip"/></joint></robot>

@@ -1,0 +1,105 @@
+//! The properties the fuzz targets check, as plain functions on bytes: the libFuzzer targets in
+//! `fuzz/` (run by `cargo xtask fuzz`, nightly) call them on generated inputs, and
+//! `tests/regressions.rs` (stable, part of `cargo test`) replays every input kept in
+//! `regressions/`. Each function panics only when the property fails.
+//!
+//! * [`scenario_toml`]: any text → read and validate a scenario: an error or a scenario, never
+//!   a panic.
+//! * [`cascade_step`]: any bytes → `f64` bit patterns for the time and every measured signal of
+//!   a sequence of samples into the supervised controller: never a panic, never a non-finite
+//!   command; and the bare `Cascade::step` returns an error or a finite command.
+//! * [`urdf`]: any text → load a 2-, 6- or 7-joint chain: an error or a chain whose mass matrix
+//!   at the zero posture is finite.
+
+use hri_cascade::nalgebra::Vector2;
+use hri_cascade::{
+    Cascade, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig, OuterSignals, Period,
+    Supervised, WatchdogConfig,
+};
+use hri_manipulator::{ChainData, ChainOptions, SerialChain};
+
+/// Scenario text: read, validate, and (when valid and short) never panic building the run.
+pub fn scenario_toml(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    if let Ok(cfg) = hri_scenarios::ScenarioConfig::from_toml(text) {
+        let _ = hri_scenarios::Scenario::new(cfg);
+    }
+}
+
+fn f64s(data: &[u8]) -> impl Iterator<Item = f64> + '_ {
+    data.chunks_exact(8).map(|c| {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(c);
+        f64::from_bits(u64::from_le_bytes(b))
+    })
+}
+
+/// Bytes as samples of 13 `f64` each (`t`, then `x`, `ẋ`, `x_d`, `ẋ_d`, `ẍ_d`, `f_H` on two
+/// axes) into a supervised and a bare cascade of the paper's loops at 1 kHz.
+pub fn cascade_step(data: &[u8]) {
+    let inner = InnerLoop::<2>::new(&InnerLoopConfig::paper());
+    let outer = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive());
+    let (Ok(inner), Ok(outer)) = (inner, outer) else {
+        panic!("the paper's loops are valid");
+    };
+    let cascade = Cascade::new(outer, inner, Period::constant(1e-3));
+    let Ok(sup) = Supervised::new(cascade.clone(), &WatchdogConfig::default()) else {
+        panic!("the default watchdog is valid");
+    };
+    let (Ok(mut st), Ok(mut bare)) = (
+        sup.initial_state(&[0.0, 0.0], &[0.0, 0.0]),
+        cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]),
+    ) else {
+        panic!("the zero start is valid");
+    };
+    let values: Vec<f64> = f64s(data).collect();
+    for s in values.chunks_exact(13) {
+        let v = |i: usize| Vector2::new(s[1 + 2 * i], s[2 + 2 * i]);
+        let signals = OuterSignals {
+            x: v(0),
+            x_dot: v(1),
+            x_d: v(2),
+            x_d_dot: v(3),
+            x_d_ddot: v(4),
+            f_h: v(5),
+        };
+        let c = sup.step(s[0], &signals, &mut st);
+        assert!(
+            c.tau.iter().all(|x| x.is_finite()),
+            "the supervised step commanded {:?} on {signals:?} at t = {}",
+            c.tau,
+            s[0]
+        );
+        if let Ok((_, io)) = cascade.step(s[0], &signals, &mut bare) {
+            assert!(
+                io.tau.iter().all(|x| x.is_finite()),
+                "Cascade::step returned Ok with {:?} on {signals:?}",
+                io.tau
+            );
+        }
+    }
+}
+
+fn chain<const N: usize>(text: &str, end_link: &str) {
+    if let Ok(c) = SerialChain::<N>::from_urdf_str(text, &ChainOptions::to_link(end_link)) {
+        let m = c.crba(&mut ChainData::new(), &nalgebra::SVector::<f64, N>::zeros());
+        assert!(
+            m.iter().all(|x| x.is_finite()),
+            "a loaded chain has a non-finite M: {m}"
+        );
+    }
+}
+
+/// URDF text: a 2-joint chain to `tip`, the Panda's 7 to `panda_hand_tcp` (fingers not locked:
+/// an error unless the text has no fingers) and the UR5's 6 to `tool0`.
+pub fn urdf(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    chain::<2>(text, "tip");
+    chain::<6>(text, "tool0");
+    chain::<7>(text, "panda_hand_tcp");
+    let _ = SerialChain::<7>::from_urdf_str(text, &SerialChain::panda_options());
+}
