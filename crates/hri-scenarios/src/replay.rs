@@ -34,6 +34,9 @@ pub fn paper_replay(
     let mut cfg = crate::paper_adaptive_config();
     cfg.time.t_final_s = t_final_s;
     cfg.time.output_interval_s = 1e-3;
+    // The settle time only splits the metrics, which a replay does not return: keep it inside
+    // a short run so that any `t_final_s > 0` replays.
+    cfg.time.settle_time_s = cfg.time.settle_time_s.min(0.5 * t_final_s);
     let scenario = Scenario::new(cfg.clone())?;
     let run = scenario.run();
     if let Some(failure) = run.failure {

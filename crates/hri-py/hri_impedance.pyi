@@ -1,0 +1,171 @@
+"""Neuro-adaptive impedance control for physical human-robot interaction, from Python.
+
+The scheme of "Neural Impedance Adaption for Assistive Human-Robot Interaction": the inner
+loop's barrier-Lyapunov law (24) with the weight law (16), the reference model (2) and the
+outer loop's impedance adaptation (28)-(34), in cascade (Algorithm 1). The Rust crates do the
+work; the traces come back as numpy arrays.
+"""
+
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+Vector = Union[npt.NDArray[np.float64], Sequence[float]]
+
+class HriError(Exception):
+    """The base of every error of hri_impedance."""
+
+class ConfigError(HriError):
+    """A configuration or input out of its range; the message names the field and the value."""
+
+class ShapeError(ConfigError):
+    """An array of the wrong length or dtype; the message names the argument."""
+
+class FaultError(HriError):
+    """A real-time fault of a controller (barrier reached, non-finite signal, Hurwitz lost);
+    the message names the time and the signal."""
+
+class RunError(HriError):
+    """A run that could not be done (a file unreadable, a trace channel unknown)."""
+
+class Scenario:
+    """The parameters of one run, validated; immutable (`with_value` returns a copy)."""
+
+    @staticmethod
+    def from_toml(text: str) -> "Scenario":
+        """A scenario from TOML text (the format of the scenario files)."""
+    @staticmethod
+    def from_file(path: str) -> "Scenario":
+        """A scenario from a TOML file."""
+    @staticmethod
+    def paper(case: str) -> "Scenario":
+        """The paper's Section 4 study: case "adaptive" or "fixed" impedance."""
+    def with_value(self, path: str, value: Any) -> "Scenario":
+        """A validated copy with the value at a dotted path replaced (the paths of the file and
+        of `cargo xtask reproduce --set`, e.g. "inner.kappa_e_m")."""
+    def value(self, path: str) -> Any:
+        """The value at a dotted path, or None."""
+    @property
+    def name(self) -> str: ...
+    def to_toml(self) -> str:
+        """The whole scenario as TOML text."""
+    def run(self) -> "Run":
+        """Run it (the GIL is released while Rust integrates the closed loop)."""
+
+class Run:
+    """A run's trace (every channel a float64 array), metrics and failure."""
+
+    @property
+    def channels(self) -> list[tuple[str, str]]:
+        """(name, unit) of every channel, in column order."""
+    def trace(self, name: str) -> npt.NDArray[np.float64]:
+        """One channel; RunError naming it when there is no such channel."""
+    def traces(self) -> dict[str, npt.NDArray[np.float64]]:
+        """Every channel by name."""
+    @property
+    def metrics(self) -> dict[str, Any]:
+        """The figures of merit; "cost_c_n2s" is the paper's C = ∫‖f_H‖² dt (N²·s)."""
+    @property
+    def completed(self) -> bool: ...
+    @property
+    def failure(self) -> Optional[tuple[float, str]]:
+        """(t_s, message) of the fault that stopped the run, or None."""
+    @property
+    def sim_wall_s(self) -> float:
+        """Wall time of the integration (s)."""
+
+def paper_study() -> dict[str, Any]:
+    """Both cases of the paper's study on two threads: {"fixed": metrics, "adaptive": metrics,
+    "ratio": C_adaptive / C_fixed}, the numbers of `cargo xtask reproduce`."""
+
+def run_many(scenarios: Sequence[Scenario]) -> list[dict[str, Any]]:
+    """Run many scenarios on all cores (GIL released): per scenario, in order, a dict with
+    index, name, invalid, metrics, failure and sim_wall_s."""
+
+def paper_replay(t_final_s: float = 10.0) -> dict[str, npt.NDArray[np.float64]]:
+    """The measurements of the paper's adaptive run at 1 kHz (t, and x, x_dot, x_d, x_d_dot,
+    x_d_ddot, f_h as (n, 2) arrays), with "tau", the Rust cascade's commands over them."""
+
+class Cascade:
+    """Both loops of the scheme in cascade (Algorithm 1) as a sampled-data controller for a
+    2-axis task, with its state."""
+
+    @staticmethod
+    def from_scenario(scenario: Scenario, period_s: float = 1e-3) -> "Cascade":
+        """The controller of a scenario: its inner-loop (14)/(24), (16) and outer-loop (2),
+        (28)-(34) settings and its reference model's start."""
+    @staticmethod
+    def from_toml(inner_toml: str, outer_toml: str, period_s: float = 1e-3) -> "Cascade":
+        """From the TOML of an [inner] and an [outer] table (without their headers)."""
+    @property
+    def period_s(self) -> float: ...
+    def step(
+        self,
+        t: float,
+        x: Vector,
+        x_dot: Vector,
+        x_d: Vector,
+        x_d_dot: Vector,
+        x_d_ddot: Vector,
+        f_h: Vector,
+    ) -> npt.NDArray[np.float64]:
+        """One sample: the command τ (N, task space), then the state advanced one period.
+        A real-time fault raises FaultError and leaves the state as it was."""
+    def state(self) -> dict[str, list[float]]:
+        """{"outer": [x_b, ẋ_b, Ŵ2 ...], "w1": [Ŵ1 ...]}."""
+    def set_state(self, state: dict[str, list[float]]) -> None:
+        """Restore a state from `state()` (lengths and finiteness checked)."""
+
+class InnerLoop:
+    """The inner loop on its own (Section 3.2): the law (14) or (24) with the weight law (16),
+    for a 2-axis task, with its weights Ŵ1."""
+
+    def __init__(
+        self,
+        inner_toml: Optional[str] = None,
+        scenario: Optional[Scenario] = None,
+        period_s: float = 1e-3,
+    ) -> None:
+        """From the TOML of an [inner] table, or a scenario's (exactly one of the two)."""
+    def step(
+        self,
+        t: float,
+        x: Vector,
+        x_dot: Vector,
+        x_d: Vector,
+        x_m: Vector,
+        x_m_dot: Vector,
+        x_m_ddot: Vector,
+        f_h: Vector,
+    ) -> npt.NDArray[np.float64]:
+        """The command τ (N), then Ŵ1 advanced by (16) over one period."""
+    def state(self) -> dict[str, list[float]]: ...
+    def set_state(self, state: dict[str, list[float]]) -> None: ...
+
+class ImpedanceLoop:
+    """The reference model (2) with the impedance adaptation (28)-(34) on its own, for a 2-axis
+    task, with its state [x_b, ẋ_b, Ŵ2]."""
+
+    def __init__(
+        self,
+        outer_toml: Optional[str] = None,
+        scenario: Optional[Scenario] = None,
+        period_s: float = 1e-3,
+    ) -> None:
+        """From the TOML of an [outer] table, or a scenario's (exactly one of the two)."""
+    def step(
+        self,
+        t: float,
+        x: Vector,
+        x_dot: Vector,
+        x_d: Vector,
+        x_d_dot: Vector,
+        x_d_ddot: Vector,
+        f_h: Vector,
+    ) -> dict[str, npt.NDArray[np.float64]]:
+        """{"x_m", "x_m_dot", "x_m_ddot", "b_r", "k_r"}, then the state advanced one period."""
+    def state(self) -> dict[str, list[float]]: ...
+    def set_state(self, state: dict[str, list[float]]) -> None: ...

@@ -1,0 +1,758 @@
+//! The Python package `hri_impedance`: the scenarios and the paper's study (traces as numpy
+//! arrays), sweeps on all cores, and the sampled-data controller of Algorithm 1 for a robot's
+//! Python control loop. The type stubs are `hri_impedance.pyi` beside this crate's manifest.
+//!
+//! Every error is a Python exception under `HriError` with the Rust error's whole message (a
+//! configuration error names the field and the value, a real-time fault the time and the
+//! signal); a Rust panic would surface as `pyo3_runtime.PanicException` rather than abort the
+//! interpreter, and none is expected: every input is checked.
+
+use hri_cascade::{
+    Cascade, CascadeState, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig,
+    InnerSignals, InnerWorkspace, OuterSignals, OuterWorkspace, Period,
+};
+use hri_scenarios::{Scenario, ScenarioConfig, ScenarioRun};
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+
+create_exception!(
+    hri_impedance,
+    HriError,
+    PyException,
+    "The base of every error of hri_impedance."
+);
+create_exception!(
+    hri_impedance,
+    ConfigError,
+    HriError,
+    "A configuration or input out of its range; the message names the field and the value."
+);
+create_exception!(
+    hri_impedance,
+    ShapeError,
+    ConfigError,
+    "An array of the wrong length or dtype; the message names the argument."
+);
+create_exception!(
+    hri_impedance,
+    FaultError,
+    HriError,
+    "A real-time fault of a controller (barrier reached, non-finite signal, Hurwitz lost); the message names the time and the signal."
+);
+create_exception!(
+    hri_impedance,
+    RunError,
+    HriError,
+    "A run that could not be done (the scenario's file unreadable, a trace channel unknown)."
+);
+
+fn config_err(e: &dyn std::error::Error) -> PyErr {
+    ConfigError::new_err(hri_config::chain(e))
+}
+
+/// A Python value as the TOML value `--set` would give.
+fn to_toml(v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return Ok(toml::Value::Integer(v.extract()?));
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(v.extract()?));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(v.extract()?));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        let mut t = toml::Table::new();
+        for (k, x) in d.iter() {
+            t.insert(k.extract()?, to_toml(&x)?);
+        }
+        return Ok(toml::Value::Table(t));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
+        return Ok(toml::Value::Array(
+            items.iter().map(to_toml).collect::<PyResult<_>>()?,
+        ));
+    }
+    if let Ok(a) = v.cast::<PyArray1<f64>>() {
+        let ro = a.readonly();
+        let s = ro
+            .as_slice()
+            .map_err(|e| ShapeError::new_err(format!("array: {e}")))?;
+        return Ok(toml::Value::Array(
+            s.iter().map(|&x| toml::Value::Float(x)).collect(),
+        ));
+    }
+    Err(ConfigError::new_err(format!(
+        "cannot use a {} as a scenario value (bool, int, float, str, list, dict or a float64 array)",
+        v.get_type().name()?
+    )))
+}
+
+fn toml_to_py<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        toml::Value::String(s) => s.into_pyobject(py)?.into_any(),
+        toml::Value::Integer(i) => i.into_pyobject(py)?.into_any(),
+        toml::Value::Float(f) => f.into_pyobject(py)?.into_any(),
+        toml::Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any(),
+        toml::Value::Datetime(d) => d.to_string().into_pyobject(py)?.into_any(),
+        toml::Value::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(toml_to_py(py, x)?)?;
+            }
+            l.into_any()
+        }
+        toml::Value::Table(t) => {
+            let d = PyDict::new(py);
+            for (k, x) in t {
+                d.set_item(k, toml_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        serde_json::Value::Null => py.None().into_bound(py),
+        serde_json::Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        serde_json::Value::Number(n) => match n.as_i64() {
+            Some(i) if n.is_i64() => i.into_pyobject(py)?.into_any(),
+            _ => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
+        },
+        serde_json::Value::String(s) => s.into_pyobject(py)?.into_any(),
+        serde_json::Value::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(json_to_py(py, x)?)?;
+            }
+            l.into_any()
+        }
+        serde_json::Value::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+fn serde_to_py<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bound<'py, PyAny>> {
+    let j = serde_json::to_value(v).map_err(|e| RunError::new_err(e.to_string()))?;
+    json_to_py(py, &j)
+}
+
+/// A scenario: the parameters of one run, read from TOML and validated (every error names the
+/// field and the value). Immutable: `with_value` returns a changed copy.
+#[pyclass(module = "hri_impedance", name = "Scenario", frozen)]
+#[derive(Clone)]
+struct PyScenario {
+    config: ScenarioConfig,
+}
+
+fn validated(config: ScenarioConfig) -> PyResult<PyScenario> {
+    Scenario::new(config.clone()).map_err(|e| config_err(&e))?;
+    Ok(PyScenario { config })
+}
+
+#[pymethods]
+impl PyScenario {
+    /// A scenario from TOML text (the format of `scenarios/*.toml`).
+    #[staticmethod]
+    fn from_toml(text: &str) -> PyResult<Self> {
+        validated(ScenarioConfig::from_toml(text).map_err(|e| config_err(&e))?)
+    }
+
+    /// A scenario from a TOML file.
+    #[staticmethod]
+    fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| RunError::new_err(format!("{}: {e}", path.display())))?;
+        Self::from_toml(&text)
+    }
+
+    /// The paper's study, `"adaptive"` or `"fixed"` impedance (Section 4).
+    #[staticmethod]
+    fn paper(case: &str) -> PyResult<Self> {
+        match case {
+            "adaptive" => validated(hri_scenarios::paper_adaptive_config()),
+            "fixed" => validated(hri_scenarios::paper_fixed_config()),
+            other => Err(ConfigError::new_err(format!(
+                "case `{other}`: the paper's cases are \"adaptive\" and \"fixed\""
+            ))),
+        }
+    }
+
+    /// A copy with the value at `path` (dotted, as in the file and `--set`, e.g.
+    /// `"inner.kappa_e_m"`) replaced; the copy is validated.
+    fn with_value(&self, path: &str, value: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let v = to_toml(value)?;
+        validated(
+            self.config
+                .with_value(path, v)
+                .map_err(|e| config_err(&e))?,
+        )
+    }
+
+    /// The value at `path`, as Python values (`None` when there is none).
+    fn value<'py>(&self, py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyAny>> {
+        match self.config.value_at(path) {
+            Some(v) => toml_to_py(py, &v),
+            None => Ok(py.None().into_bound(py)),
+        }
+    }
+
+    /// The scenario's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.config.name.clone()
+    }
+
+    /// The whole scenario as TOML text.
+    fn to_toml(&self) -> String {
+        self.config.to_toml()
+    }
+
+    /// Run it (the GIL is released while Rust runs).
+    fn run(&self, py: Python<'_>) -> PyResult<PyRun> {
+        let config = self.config.clone();
+        let run = py
+            .detach(move || Scenario::new(config).map(|s| s.run()))
+            .map_err(|e| config_err(&e))?;
+        Ok(PyRun { run })
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Scenario(name={:?})", self.config.name)
+    }
+}
+
+/// The result of a run: every trace channel as a float64 array, the metrics, and the failure
+/// if the run stopped early.
+#[pyclass(module = "hri_impedance", name = "Run", frozen)]
+struct PyRun {
+    run: ScenarioRun,
+}
+
+#[pymethods]
+impl PyRun {
+    /// `[(name, unit), ...]` of the trace's channels, in column order.
+    #[getter]
+    fn channels(&self) -> Vec<(String, String)> {
+        let tr = &self.run.trace;
+        tr.names()
+            .iter()
+            .cloned()
+            .zip(tr.units().iter().cloned())
+            .collect()
+    }
+
+    /// One channel as a float64 array (`RunError` naming the channel when there is none).
+    fn trace<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        match self.run.trace.column(name) {
+            Some(c) => Ok(PyArray1::from_vec(py, c)),
+            None => Err(RunError::new_err(format!(
+                "no trace channel `{name}` (channels: {})",
+                self.run.trace.names().join(", ")
+            ))),
+        }
+    }
+
+    /// Every channel: `{name: float64 array}`.
+    fn traces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for name in self.run.trace.names() {
+            d.set_item(name, self.trace(py, name)?)?;
+        }
+        Ok(d)
+    }
+
+    /// The metrics (`cost_c_n2s` is the paper's C), as a dict; `None` for a run that did not
+    /// start.
+    #[getter]
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        serde_to_py(py, &self.run.metrics)
+    }
+
+    /// Whether the run reached its final time.
+    #[getter]
+    fn completed(&self) -> bool {
+        self.run.completed()
+    }
+
+    /// `(t_s, message)` of the fault that stopped the run, or `None`.
+    #[getter]
+    fn failure(&self) -> Option<(f64, String)> {
+        self.run
+            .failure
+            .as_ref()
+            .map(|f| (f.t_s, f.message.clone()))
+    }
+
+    /// Wall time of the integration (s).
+    #[getter]
+    fn sim_wall_s(&self) -> f64 {
+        self.run.sim_wall_s
+    }
+}
+
+/// The paper's study, both cases on two threads, as `cargo xtask reproduce` computes it:
+/// `{"fixed": metrics, "adaptive": metrics, "ratio": C_adaptive / C_fixed}`.
+#[pyfunction]
+fn paper_study<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    let (f, a) = py.detach(|| {
+        rayon::join(
+            || hri_scenarios::paper_fixed().run(),
+            || hri_scenarios::paper_adaptive().run(),
+        )
+    });
+    for r in [&f, &a] {
+        if let Some(fail) = &r.failure {
+            return Err(FaultError::new_err(format!(
+                "the paper's run stopped at t = {} s: {}",
+                fail.t_s, fail.message
+            )));
+        }
+    }
+    let d = PyDict::new(py);
+    d.set_item("fixed", serde_to_py(py, &f.metrics)?)?;
+    d.set_item("adaptive", serde_to_py(py, &a.metrics)?)?;
+    d.set_item("ratio", a.metrics.cost_c_n2s / f.metrics.cost_c_n2s)?;
+    Ok(d)
+}
+
+/// Run many scenarios on all cores (rayon; the GIL released): one dict per scenario, in order,
+/// with `index`, `name`, `invalid` (the error of a scenario that did not validate), `metrics`,
+/// `failure` and `sim_wall_s`, the columns of `cargo xtask sweep`.
+#[pyfunction]
+fn run_many<'py>(
+    py: Python<'py>,
+    scenarios: Vec<PyRef<'py, PyScenario>>,
+) -> PyResult<Bound<'py, PyList>> {
+    let configs: Vec<ScenarioConfig> = scenarios.iter().map(|s| s.config.clone()).collect();
+    let results = py.detach(|| hri_scenarios::sweep::run_many(&configs, || {}));
+    let out = PyList::empty(py);
+    for r in &results {
+        out.append(serde_to_py(py, r)?)?;
+    }
+    Ok(out)
+}
+
+/// The measurements of the paper's adaptive run at 1 kHz over `[0, t_final_s]`, to replay
+/// into a controller, with the commands of the Rust cascade over them:
+/// `{"t": (n,), "x", "x_dot", "x_d", "x_d_dot", "x_d_ddot", "f_h", "tau": (n, 2)}`, all float64.
+#[pyfunction]
+#[pyo3(signature = (t_final_s = 10.0))]
+fn paper_replay<'py>(py: Python<'py>, t_final_s: f64) -> PyResult<Bound<'py, PyDict>> {
+    let (cascade, mut st, samples) = py
+        .detach(move || hri_scenarios::replay::paper_replay(t_final_s))
+        .map_err(|e| config_err(&e))?;
+    let n = samples.len();
+    let mut cols: [Vec<f64>; 7] = std::array::from_fn(|_| Vec::with_capacity(2 * n));
+    let mut t = Vec::with_capacity(n);
+    for (ti, s) in &samples {
+        let (_, io) = cascade
+            .step(*ti, s, &mut st)
+            .map_err(|e| FaultError::new_err(format!("t = {ti} s: {e}")))?;
+        t.push(*ti);
+        for (c, v) in cols
+            .iter_mut()
+            .zip([s.x, s.x_dot, s.x_d, s.x_d_dot, s.x_d_ddot, s.f_h, io.tau])
+        {
+            c.extend_from_slice(v.as_slice());
+        }
+    }
+    let d = PyDict::new(py);
+    d.set_item("t", PyArray1::from_vec(py, t))?;
+    let names = ["x", "x_dot", "x_d", "x_d_dot", "x_d_ddot", "f_h", "tau"];
+    for (name, c) in names.iter().zip(cols) {
+        d.set_item(name, PyArray1::from_vec(py, c).reshape([n, 2])?)?;
+    }
+    Ok(d)
+}
+
+/// A task-space vector of `N` axes from a float64 array or a sequence of numbers.
+fn vector<const N: usize>(
+    v: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<hri_cascade::nalgebra::SVector<f64, N>> {
+    if let Ok(a) = v.cast::<PyArray1<f64>>() {
+        let ro = a.readonly();
+        let s = ro
+            .as_slice()
+            .map_err(|e| ShapeError::new_err(format!("{name}: {e}")))?;
+        if s.len() != N {
+            return Err(ShapeError::new_err(format!(
+                "{name}: {} values, expected {N} (one per task axis)",
+                s.len()
+            )));
+        }
+        return Ok(hri_cascade::nalgebra::SVector::from_column_slice(s));
+    }
+    if let Ok(a) = v.cast::<numpy::PyUntypedArray>() {
+        return Err(ShapeError::new_err(format!(
+            "{name}: an array of dtype {} and {} dimension(s); expected a float64 vector of {N}",
+            a.dtype(),
+            a.ndim()
+        )));
+    }
+    let values: Vec<f64> = v.extract().map_err(|_| {
+        ShapeError::new_err(format!(
+            "{name}: expected {N} numbers (a float64 array or a sequence), got a {}",
+            v.get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_default()
+        ))
+    })?;
+    if values.len() != N {
+        return Err(ShapeError::new_err(format!(
+            "{name}: {} values, expected {N} (one per task axis)",
+            values.len()
+        )));
+    }
+    Ok(hri_cascade::nalgebra::SVector::from_column_slice(&values))
+}
+
+/// The paper's two loops in cascade (Algorithm 1) as a sampled-data controller for a 2-axis
+/// task, with its state: `step` gives the command and advances the state by one period.
+#[pyclass(module = "hri_impedance", name = "Cascade")]
+struct PyCascade {
+    cascade: Cascade<2>,
+    state: CascadeState,
+}
+
+fn cascade_from(
+    inner: &InnerLoopConfig,
+    outer: &ImpedanceConfig,
+    period_s: f64,
+    x_b0: &[f64],
+    x_b_dot0: &[f64],
+) -> PyResult<PyCascade> {
+    let period = Period::new(period_s).map_err(|e| config_err(&e))?;
+    let inner = InnerLoop::<2>::new(inner).map_err(|e| config_err(&e))?;
+    let outer = ImpedanceLoop::<2>::new(outer).map_err(|e| config_err(&e))?;
+    let cascade = Cascade::new(outer, inner, period);
+    let state = cascade
+        .initial_state(x_b0, x_b_dot0)
+        .map_err(|e| config_err(&e))?;
+    Ok(PyCascade { cascade, state })
+}
+
+#[pymethods]
+impl PyCascade {
+    /// The controller of a scenario (its `[inner]` and `[outer]` tables and its reference
+    /// model's start `initial.x_b_m`, `initial.x_b_dot_m_s`), stepped every `period_s`.
+    #[staticmethod]
+    #[pyo3(signature = (scenario, period_s = 1e-3))]
+    fn from_scenario(scenario: &PyScenario, period_s: f64) -> PyResult<Self> {
+        let c = &scenario.config;
+        cascade_from(
+            &c.inner,
+            &c.outer,
+            period_s,
+            &c.initial.x_b_m,
+            &c.initial.x_b_dot_m_s,
+        )
+    }
+
+    /// The controller from TOML text of an `[inner]` table and an `[outer]` table (the
+    /// scenario file's, without their headers), starting on the plan (`x_b = 0`).
+    #[staticmethod]
+    #[pyo3(signature = (inner_toml, outer_toml, period_s = 1e-3))]
+    fn from_toml(inner_toml: &str, outer_toml: &str, period_s: f64) -> PyResult<Self> {
+        let inner: InnerLoopConfig = toml::from_str(inner_toml).map_err(|e| config_err(&e))?;
+        let outer: ImpedanceConfig = toml::from_str(outer_toml).map_err(|e| config_err(&e))?;
+        cascade_from(&inner, &outer, period_s, &[0.0, 0.0], &[0.0, 0.0])
+    }
+
+    /// The sample period (s).
+    #[getter]
+    fn period_s(&self) -> f64 {
+        self.cascade.period().seconds()
+    }
+
+    /// One sample at time `t` (s) with the measured `x` (m), `x_dot` (m/s), the plan `x_d` (m),
+    /// `x_d_dot` (m/s), `x_d_ddot` (m/s²) and the measured force `f_h` (N), each a float64
+    /// array or a sequence of 2: returns the command `τ` (N, task space) and advances the state.
+    /// A real-time fault raises `FaultError` and leaves the state as it was.
+    #[allow(clippy::too_many_arguments)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        x: &Bound<'py, PyAny>,
+        x_dot: &Bound<'py, PyAny>,
+        x_d: &Bound<'py, PyAny>,
+        x_d_dot: &Bound<'py, PyAny>,
+        x_d_ddot: &Bound<'py, PyAny>,
+        f_h: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = OuterSignals {
+            x: vector::<2>(x, "x")?,
+            x_dot: vector::<2>(x_dot, "x_dot")?,
+            x_d: vector::<2>(x_d, "x_d")?,
+            x_d_dot: vector::<2>(x_d_dot, "x_d_dot")?,
+            x_d_ddot: vector::<2>(x_d_ddot, "x_d_ddot")?,
+            f_h: vector::<2>(f_h, "f_h")?,
+        };
+        let (_, inner) = self
+            .cascade
+            .step(t, &s, &mut self.state)
+            .map_err(|e| FaultError::new_err(format!("t = {t} s: {e}")))?;
+        Ok(PyArray1::from_slice(py, inner.tau.as_slice()))
+    }
+
+    /// The state: `{"outer": [x_b, ẋ_b, Ŵ2...], "w1": [Ŵ1...]}` (lists of floats).
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("outer", self.state.outer().to_vec())?;
+        d.set_item("w1", self.state.w1().to_vec())?;
+        Ok(d)
+    }
+
+    /// Restore a state from [`Self::state`]'s dict (lengths checked).
+    fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
+        let get = |key: &str, want: usize| state_entry(state, key, want);
+        let outer = get("outer", self.state.outer().len())?;
+        let w1 = get("w1", self.state.w1().len())?;
+        self.state.outer_mut().copy_from_slice(&outer);
+        self.state.w1_mut().copy_from_slice(&w1);
+        Ok(())
+    }
+}
+
+/// A state vector from a dict entry, its length and finiteness checked.
+fn state_entry(state: &Bound<'_, PyDict>, key: &str, want: usize) -> PyResult<Vec<f64>> {
+    let v: Vec<f64> = state
+        .get_item(key)?
+        .ok_or_else(|| ConfigError::new_err(format!("state: no `{key}`")))?
+        .extract()?;
+    if v.len() != want {
+        return Err(ShapeError::new_err(format!(
+            "state `{key}`: {} values, expected {want}",
+            v.len()
+        )));
+    }
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(ConfigError::new_err(format!(
+            "state `{key}[{i}]` = {x} is not finite"
+        )));
+    }
+    Ok(v)
+}
+
+/// The inner loop on its own (Section 3.2: the law (14) or (24), the weight law (16)) for a
+/// 2-axis task, with its weights `Ŵ1`, stepped every period by forward Euler.
+#[pyclass(module = "hri_impedance", name = "InnerLoop")]
+struct PyInnerLoop {
+    inner: InnerLoop<2>,
+    w1: Vec<f64>,
+    ws: InnerWorkspace,
+    period: Period,
+}
+
+#[pymethods]
+impl PyInnerLoop {
+    /// From the TOML of an `[inner]` table (without its header), or a scenario's.
+    #[new]
+    #[pyo3(signature = (inner_toml = None, scenario = None, period_s = 1e-3))]
+    fn new(
+        inner_toml: Option<&str>,
+        scenario: Option<&PyScenario>,
+        period_s: f64,
+    ) -> PyResult<Self> {
+        let config: InnerLoopConfig = match (inner_toml, scenario) {
+            (Some(t), None) => toml::from_str(t).map_err(|e| config_err(&e))?,
+            (None, Some(s)) => s.config.inner.clone(),
+            _ => {
+                return Err(ConfigError::new_err(
+                    "InnerLoop: give exactly one of inner_toml and scenario",
+                ));
+            }
+        };
+        let inner = InnerLoop::<2>::new(&config).map_err(|e| config_err(&e))?;
+        Ok(Self {
+            w1: inner.initial_weights(),
+            ws: inner.workspace(),
+            period: Period::new(period_s).map_err(|e| config_err(&e))?,
+            inner,
+        })
+    }
+
+    /// One sample: the command `τ` (N) of (14)/(24) on the measured `x`, `x_dot`, the plan
+    /// `x_d`, the reference `x_m`, `x_m_dot`, `x_m_ddot` and the force `f_h`, then `Ŵ1` advanced
+    /// by (16). A fault raises `FaultError` and leaves `Ŵ1` as it was.
+    #[allow(clippy::too_many_arguments)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        x: &Bound<'py, PyAny>,
+        x_dot: &Bound<'py, PyAny>,
+        x_d: &Bound<'py, PyAny>,
+        x_m: &Bound<'py, PyAny>,
+        x_m_dot: &Bound<'py, PyAny>,
+        x_m_ddot: &Bound<'py, PyAny>,
+        f_h: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = InnerSignals {
+            x: vector::<2>(x, "x")?,
+            x_dot: vector::<2>(x_dot, "x_dot")?,
+            x_d: vector::<2>(x_d, "x_d")?,
+            x_m: vector::<2>(x_m, "x_m")?,
+            x_m_dot: vector::<2>(x_m_dot, "x_m_dot")?,
+            x_m_ddot: vector::<2>(x_m_ddot, "x_m_ddot")?,
+            f_h: vector::<2>(f_h, "f_h")?,
+        };
+        let out = self
+            .inner
+            .step(t, &mut self.w1, &s, &mut self.ws, self.period)
+            .map_err(|e| FaultError::new_err(format!("t = {t} s: inner loop: {e}")))?;
+        Ok(PyArray1::from_slice(py, out.tau.as_slice()))
+    }
+
+    /// `{"w1": [Ŵ1 ...]}`.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("w1", self.w1.clone())?;
+        Ok(d)
+    }
+
+    /// Restore `state()`'s dict.
+    fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
+        self.w1 = state_entry(state, "w1", self.w1.len())?;
+        Ok(())
+    }
+}
+
+/// The reference model (2) with the outer loop's impedance adaptation (28)-(34) on its own, for
+/// a 2-axis task, with its state `[x_b, ẋ_b, Ŵ2]`, stepped every period by forward Euler.
+#[pyclass(module = "hri_impedance", name = "ImpedanceLoop")]
+struct PyImpedanceLoop {
+    outer: ImpedanceLoop<2>,
+    state: Vec<f64>,
+    ws: OuterWorkspace,
+    period: Period,
+}
+
+#[pymethods]
+impl PyImpedanceLoop {
+    /// From the TOML of an `[outer]` table (without its header), or a scenario's (with its
+    /// reference model's start `initial.x_b_m`, `initial.x_b_dot_m_s`; zeros otherwise).
+    #[new]
+    #[pyo3(signature = (outer_toml = None, scenario = None, period_s = 1e-3))]
+    fn new(
+        outer_toml: Option<&str>,
+        scenario: Option<&PyScenario>,
+        period_s: f64,
+    ) -> PyResult<Self> {
+        let (config, xb, xbd): (ImpedanceConfig, [f64; 2], [f64; 2]) = match (outer_toml, scenario)
+        {
+            (Some(t), None) => (
+                toml::from_str(t).map_err(|e| config_err(&e))?,
+                [0.0; 2],
+                [0.0; 2],
+            ),
+            (None, Some(s)) => (
+                s.config.outer.clone(),
+                s.config.initial.x_b_m,
+                s.config.initial.x_b_dot_m_s,
+            ),
+            _ => {
+                return Err(ConfigError::new_err(
+                    "ImpedanceLoop: give exactly one of outer_toml and scenario",
+                ));
+            }
+        };
+        let outer = ImpedanceLoop::<2>::new(&config).map_err(|e| config_err(&e))?;
+        Ok(Self {
+            state: outer.initial_state(&xb, &xbd).map_err(|e| config_err(&e))?,
+            ws: outer.workspace(),
+            period: Period::new(period_s).map_err(|e| config_err(&e))?,
+            outer,
+        })
+    }
+
+    /// One sample on the measured `x`, `x_dot`, the plan `x_d`, `x_d_dot`, `x_d_ddot` and the
+    /// force `f_h`: `{"x_m", "x_m_dot", "x_m_ddot", "b_r", "k_r"}` (float64 arrays), then the state
+    /// advanced. A fault raises `FaultError` and leaves the state as it was.
+    #[allow(clippy::too_many_arguments)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        x: &Bound<'py, PyAny>,
+        x_dot: &Bound<'py, PyAny>,
+        x_d: &Bound<'py, PyAny>,
+        x_d_dot: &Bound<'py, PyAny>,
+        x_d_ddot: &Bound<'py, PyAny>,
+        f_h: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let s = OuterSignals {
+            x: vector::<2>(x, "x")?,
+            x_dot: vector::<2>(x_dot, "x_dot")?,
+            x_d: vector::<2>(x_d, "x_d")?,
+            x_d_dot: vector::<2>(x_d_dot, "x_d_dot")?,
+            x_d_ddot: vector::<2>(x_d_ddot, "x_d_ddot")?,
+            f_h: vector::<2>(f_h, "f_h")?,
+        };
+        let o = self
+            .outer
+            .step(t, &mut self.state, &s, &mut self.ws, self.period)
+            .map_err(|e| FaultError::new_err(format!("t = {t} s: outer loop: {e}")))?;
+        let d = PyDict::new(py);
+        for (k, v) in [
+            ("x_m", o.x_m),
+            ("x_m_dot", o.x_m_dot),
+            ("x_m_ddot", o.x_m_ddot),
+            ("b_r", o.b_r),
+            ("k_r", o.k_r),
+        ] {
+            d.set_item(k, PyArray1::from_slice(py, v.as_slice()))?;
+        }
+        Ok(d)
+    }
+
+    /// `{"outer": [x_b, ẋ_b, Ŵ2 ...]}`.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("outer", self.state.clone())?;
+        Ok(d)
+    }
+
+    /// Restore `state()`'s dict.
+    fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
+        self.state = state_entry(state, "outer", self.state.len())?;
+        Ok(())
+    }
+}
+
+/// The package's module.
+#[pymodule]
+fn hri_impedance(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("HriError", py.get_type::<HriError>())?;
+    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("ShapeError", py.get_type::<ShapeError>())?;
+    m.add("FaultError", py.get_type::<FaultError>())?;
+    m.add("RunError", py.get_type::<RunError>())?;
+    m.add_class::<PyScenario>()?;
+    m.add_class::<PyRun>()?;
+    m.add_class::<PyCascade>()?;
+    m.add_class::<PyInnerLoop>()?;
+    m.add_class::<PyImpedanceLoop>()?;
+    m.add_function(wrap_pyfunction!(paper_study, m)?)?;
+    m.add_function(wrap_pyfunction!(run_many, m)?)?;
+    m.add_function(wrap_pyfunction!(paper_replay, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
