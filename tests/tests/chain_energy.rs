@@ -2,8 +2,9 @@
 //! and the energies of `hri-manipulator`, integrated by the project's DOPRI5 with tight
 //! tolerances for 10 s, both bundled arms.
 
-use hri_manipulator::{ChainData, PANDA_HOME, SerialChain, UR5_HOME};
+use hri_manipulator::{ChainData, SerialChain};
 use hri_sim::{Dopri5, Dopri5Config, OdeSystem};
+use hri_urdf::{PANDA_HOME, UR5_HOME};
 use nalgebra::SVector;
 
 struct Falling<const N: usize> {
@@ -58,7 +59,7 @@ fn drift<const N: usize>(chain: SerialChain<N>, q0: [f64; N], qd0: [f64; N]) -> 
 #[test]
 fn a_falling_panda_conserves_energy() {
     let (worst, t_max) = drift(
-        SerialChain::panda(),
+        hri_urdf::panda(),
         PANDA_HOME,
         [0.3, -0.2, 0.5, 0.1, -0.4, 0.2, 0.6],
     );
@@ -69,11 +70,7 @@ fn a_falling_panda_conserves_energy() {
 
 #[test]
 fn a_falling_ur5_conserves_energy() {
-    let (worst, t_max) = drift(
-        SerialChain::ur5(),
-        UR5_HOME,
-        [0.5, 0.0, -0.3, 0.2, 0.4, -0.1],
-    );
+    let (worst, t_max) = drift(hri_urdf::ur5(), UR5_HOME, [0.5, 0.0, -0.3, 0.2, 0.4, -0.1]);
     eprintln!("UR5: relative energy drift {worst:.2e} over 10 s, T_max {t_max:.1} J");
     assert!(t_max > 5.0, "the arm hardly moved: T_max = {t_max} J");
     assert!(worst < 1e-8, "relative energy drift {worst:e}");

@@ -152,9 +152,10 @@ fn dopri5_does_not_allocate() {
 
 #[test]
 fn serial_chain_algorithms_do_not_allocate() {
-    use hri_manipulator::{ChainData, Manipulator, PANDA_HOME, SerialChain};
+    use hri_manipulator::{ChainData, Manipulator};
+    use hri_urdf::PANDA_HOME;
     use nalgebra::SVector;
-    let chain = SerialChain::panda();
+    let chain = hri_urdf::panda();
     let mut data = ChainData::new();
     let q = SVector::<f64, 7>::from(PANDA_HOME);
     let qd = SVector::<f64, 7>::from([0.3, -0.2, 0.5, 0.1, -0.4, 0.2, 0.6]);

@@ -121,7 +121,7 @@ fn the_dependency_rules_hold() {
     ] {
         forbid(
             c,
-            &["hri-manipulator"],
+            &["hri-manipulator", "hri-urdf"],
             "the controllers and the tools do not know the robot",
         );
     }
@@ -144,12 +144,13 @@ fn the_dependency_rules_hold() {
     // The tools and the plant stand alone: no workspace crate but the shared validation
     // vocabulary, which depends on none.
     let workspace: Vec<&String> = deps.keys().collect();
-    let alone: [(&str, &[&str]); 5] = [
+    let alone: [(&str, &[&str]); 6] = [
         ("hri-config", &[]),
         ("hri-output", &[]),
         ("hri-sim", &[]),
         ("hri-rbf", &[]),
         ("hri-manipulator", &["hri-config"]),
+        ("hri-urdf", &["hri-manipulator", "hri-config"]),
     ];
     for (c, allowed) in alone {
         let inside: Vec<&&String> = workspace

@@ -12,10 +12,7 @@ const TARGETS: &[(&str, &[&str])] = &[
     ("cascade_step", &[]),
     (
         "urdf",
-        &[
-            "crates/hri-manipulator/robots/panda",
-            "crates/hri-manipulator/robots/ur5",
-        ],
+        &["crates/hri-urdf/robots/panda", "crates/hri-urdf/robots/ur5"],
     ),
 ];
 

@@ -2,7 +2,8 @@
 //! (6 joints), each with a reused scratch: RNEA, CRBA, ABA, the tool Jacobian, `J̇ q̇`, and
 //! forward dynamics by CRBA + Cholesky beside ABA.
 use criterion::{Criterion, criterion_group, criterion_main};
-use hri_manipulator::{ChainData, PANDA_HOME, SerialChain, UR5_HOME};
+use hri_manipulator::{ChainData, SerialChain};
+use hri_urdf::{PANDA_HOME, UR5_HOME};
 use nalgebra::SVector;
 use std::hint::black_box;
 
@@ -39,8 +40,8 @@ fn arm<const N: usize>(c: &mut Criterion, group: &str, chain: SerialChain<N>, q:
 }
 
 fn bench(c: &mut Criterion) {
-    arm(c, "panda", SerialChain::panda(), PANDA_HOME);
-    arm(c, "ur5", SerialChain::ur5(), UR5_HOME);
+    arm(c, "panda", hri_urdf::panda(), PANDA_HOME);
+    arm(c, "ur5", hri_urdf::ur5(), UR5_HOME);
 }
 
 criterion_group!(benches, bench);

@@ -16,7 +16,8 @@ use hri_cascade::{
     Cascade, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig, OuterSignals, Period,
     Supervised, WatchdogConfig,
 };
-use hri_manipulator::{ChainData, ChainOptions, SerialChain};
+use hri_manipulator::{ChainData, SerialChain};
+use hri_urdf::{ChainOptions, FromUrdf};
 
 /// Scenario text: read, validate, and (when valid and short) never panic building the run.
 pub fn scenario_toml(data: &[u8]) {
@@ -101,5 +102,5 @@ pub fn urdf(data: &[u8]) {
     chain::<2>(text, "tip");
     chain::<6>(text, "tool0");
     chain::<7>(text, "panda_hand_tcp");
-    let _ = SerialChain::<7>::from_urdf_str(text, &SerialChain::panda_options());
+    let _ = SerialChain::<7>::from_urdf_str(text, &hri_urdf::panda_options());
 }

@@ -43,6 +43,6 @@ fn cascade_step_regressions() {
 #[test]
 fn urdf_regressions_and_seeds() {
     assert!(replay(&here("regressions/urdf"), hri_fuzz::urdf) >= 2);
-    assert!(replay(&here("../hri-manipulator/robots/panda"), hri_fuzz::urdf) >= 1);
-    assert!(replay(&here("../hri-manipulator/robots/ur5"), hri_fuzz::urdf) >= 1);
+    assert!(replay(&here("../hri-urdf/robots/panda"), hri_fuzz::urdf) >= 1);
+    assert!(replay(&here("../hri-urdf/robots/ur5"), hri_fuzz::urdf) >= 1);
 }

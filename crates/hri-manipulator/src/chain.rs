@@ -1,7 +1,8 @@
 //! A serial chain of rigid bodies with revolute and prismatic joints: the `n`-joint arm of
 //! eq. (1), with its rigid-body algorithms.
 //!
-//! The model ([`SerialChain`]) is immutable once built (from URDF, [`crate::urdf`]); every
+//! The model ([`SerialChain`]) is immutable once built (from a robot description's parts,
+//! [`SerialChain::from_parts`]; the crate `hri-urdf` builds it from URDF); every
 //! algorithm takes it, a caller-owned scratch [`ChainData`] and the state, and allocates
 //! nothing (the Model/Data split of Pinocchio). Body `i` is the rigid body moved by joint `i`
 //! (together with everything fixed to it); its frame is the frame of that joint's child link.
@@ -81,8 +82,41 @@ pub(crate) struct Link {
     pub(crate) inertia: Inertia,
 }
 
+/// One body of a chain as a description gives it: the joint that moves it, that joint's frame
+/// at zero position in the previous body's frame (the world's for the first), and the body's
+/// inertia about its frame, with everything rigidly attached folded in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainBody {
+    /// The joint (its axis is normalised by [`SerialChain::from_parts`]).
+    pub joint: ChainJoint,
+    /// The joint's frame at zero position in the parent body's frame.
+    pub parent_placement: Placement,
+    /// The body's inertia about its frame.
+    pub inertia: Inertia,
+}
+
+/// Everything a [`SerialChain`] is made of, for [`SerialChain::from_parts`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainParts<const N: usize> {
+    /// The robot's name.
+    pub name: String,
+    /// The bodies, base to tip.
+    pub bodies: [ChainBody; N],
+    /// Every link frame worth naming (FK gives all of them).
+    pub frames: Vec<LinkFrame>,
+    /// The tool point in the last body's frame (m).
+    pub tool_in_last_body_m: Vector3<f64>,
+    /// The name of the frame the tool point was given in, and the offset given in it (m), as
+    /// the user asked (kept for [`SerialChain::tool`]).
+    pub tool_frame: String,
+    /// See `tool_frame`.
+    pub tool_offset_m: Vector3<f64>,
+    /// Gravitational acceleration in the world frame (m/s²).
+    pub gravity_m_s2: Vector3<f64>,
+}
+
 /// An `N`-joint serial chain with a tool point: joint dynamics of eq. (1) and the kinematics of
-/// a 3-D point task. Built by [`SerialChain::from_urdf_str`] and friends; immutable.
+/// a 3-D point task. Built by [`SerialChain::from_parts`] (from URDF by `hri-urdf`); immutable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SerialChain<const N: usize> {
     pub(crate) name: String,
@@ -179,7 +213,69 @@ impl<const N: usize> Kinematics<'_, N> {
     }
 }
 
+fn bad(field: String, problem: hri_config::Problem) -> hri_config::ValueError {
+    hri_config::ValueError::new(field, problem)
+}
+
+fn finite3(field: String, v: &Vector3<f64>) -> Result<(), hri_config::ValueError> {
+    for (i, x) in v.iter().enumerate() {
+        hri_config::finite(&format!("{field}[{i}]"), *x)?;
+    }
+    Ok(())
+}
+
 impl<const N: usize> SerialChain<N> {
+    /// A chain from its parts, checked: at least one body; every placement, axis, inertia and
+    /// the gravity finite; every axis non-zero (normalised here); every body with a positive
+    /// mass. A description's loader names its own elements in its errors before it gets here;
+    /// these errors name the part (`bodies[2].inertia.mass`).
+    pub fn from_parts(parts: ChainParts<N>) -> Result<Self, hri_config::ValueError> {
+        use hri_config::Problem;
+        if N == 0 {
+            return Err(bad("bodies".into(), Problem::Empty));
+        }
+        finite3("gravity_m_s2".into(), &parts.gravity_m_s2)?;
+        finite3("tool_in_last_body_m".into(), &parts.tool_in_last_body_m)?;
+        let mut bodies = parts.bodies;
+        for (i, b) in bodies.iter_mut().enumerate() {
+            let at = |f: &str| format!("bodies[{i}].{f}");
+            finite3(
+                at("parent_placement.translation"),
+                &b.parent_placement.translation,
+            )?;
+            for (k, x) in b.parent_placement.rotation.iter().enumerate() {
+                hri_config::finite(&format!("{}[{k}]", at("parent_placement.rotation")), *x)?;
+            }
+            let n = b.joint.axis.norm();
+            if !(n > 0.0 && n.is_finite()) {
+                return Err(bad(at("joint.axis"), Problem::NotPositive(n)));
+            }
+            b.joint.axis /= n;
+            hri_config::positive(&at("inertia.mass"), b.inertia.mass)?;
+            finite3(at("inertia.first_moment"), &b.inertia.first_moment)?;
+            for (k, x) in b.inertia.rotational.iter().enumerate() {
+                hri_config::finite(&format!("{}[{k}]", at("inertia.rotational")), *x)?;
+            }
+        }
+        let links = bodies.each_ref().map(|b| Link {
+            kind: b.joint.kind,
+            axis: b.joint.axis,
+            parent_placement: b.parent_placement,
+            inertia: b.inertia,
+        });
+        Ok(SerialChain {
+            name: parts.name,
+            links,
+            joints: bodies.map(|b| b.joint),
+            frames: parts.frames,
+            tool: parts.tool_in_last_body_m,
+            tool_frame: parts.tool_frame,
+            tool_offset: parts.tool_offset_m,
+            gravity: parts.gravity_m_s2,
+            singularity_tol: crate::DEFAULT_SINGULARITY_TOL,
+        })
+    }
+
     /// The robot's name in its description.
     pub fn name(&self) -> &str {
         &self.name

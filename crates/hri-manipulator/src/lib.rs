@@ -15,31 +15,16 @@
 //!   dimension `M` (`J` is `M × N`); `M = N` by default, as in the paper, where `J` is square.
 //! * [`CartesianModel`] adds what needs a square `J`: `J⁻¹` and the Cartesian form of eq. (1).
 //! * [`TwoLinkArm`] is the planar two-link arm in the vertical plane of Section 4.
-//! * [`SerialChain`] is any serial arm of revolute and prismatic joints, loaded from URDF
-//!   ([`SerialChain::from_urdf_str`]), with a 3-D tool point as its task (`M = 3`) and the
-//!   rigid-body algorithms (RNEA, CRBA, ABA, Jacobians) on caller-owned scratch
-//!   ([`ChainData`]). Two arms come bundled: [`SerialChain::panda`] and [`SerialChain::ur5`].
+//! * [`SerialChain`] is any serial arm of revolute and prismatic joints, with a 3-D tool point
+//!   as its task (`M = 3`) and the rigid-body algorithms (RNEA, CRBA, ABA, Jacobians) on
+//!   caller-owned scratch ([`ChainData`]), built from its parts ([`SerialChain::from_parts`]).
+//!   The crate `hri-urdf` loads one from URDF and bundles the Panda and the UR5 (its docs show
+//!   the Panda's `M(q)` and `G(q)`); the URDF parser stays out of a build that needs only the
+//!   planar arm.
+//! * [`OperationalSpace`] and [`PostureTask`] map a task force to joint torques on a redundant
+//!   arm (beyond the paper).
 //!
-//! # Examples
-//!
-//! The bundled Panda's joint-space inertia and gravity torques at its home posture, by CRBA
-//! and RNEA on a reused scratch:
-//!
-//! ```
-//! use hri_manipulator::{ChainData, PANDA_HOME, SerialChain};
-//! use nalgebra::SVector;
-//!
-//! let panda = SerialChain::panda();
-//! let mut data = ChainData::new();
-//! let q = SVector::<f64, 7>::from(PANDA_HOME);
-//! let m = panda.crba(&mut data, &q);
-//! let g = panda.gravity_torque(&mut data, &q);
-//! println!("M(q) (kg·m²) ={m:.4}G(q) (N·m) ={g:.4}");
-//! assert!(m.symmetric_eigenvalues().min() > 0.0);
-//! assert!(g[0].abs() < 1e-12); // joint 1 turns about the vertical: gravity does no work on it
-//! let x = panda.forward_kinematics(&mut data, &q).tool_position();
-//! assert!(x[2] > 0.3); // the hand is above the base
-//! ```
+//! # Example
 //!
 //! The planar arm of Section 4:
 //!
@@ -58,19 +43,15 @@
 
 mod chain;
 mod operational;
-mod robots;
 pub mod spatial;
 mod two_link;
-mod urdf;
 
 pub use chain::{
-    ChainData, ChainJoint, IkError, IkOptions, JointKind, JointLimits, Kinematics, LimitCrossed,
-    LinkFrame, SerialChain,
+    ChainBody, ChainData, ChainJoint, ChainParts, IkError, IkOptions, JointKind, JointLimits,
+    Kinematics, LimitCrossed, LinkFrame, SerialChain,
 };
 pub use operational::{OperationalSpace, PostureConfig, PostureTask};
-pub use robots::{PANDA_HOME, PANDA_URDF, UR5_HOME, UR5_URDF};
 pub use two_link::{Elbow, MassDistribution, TwoLinkArm, TwoLinkConfig};
-pub use urdf::{ChainError, ChainOptions, MAX_INERTIA_KG_M2, MAX_LENGTH_M, MAX_MASS_KG};
 
 use nalgebra::{SMatrix, SVector};
 

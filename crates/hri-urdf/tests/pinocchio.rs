@@ -4,7 +4,8 @@
 //! relative. The fixtures are committed JSON made by `tests/fixtures/make_pinocchio_fixtures.py`
 //! (which says how to regenerate them); no Python is needed here.
 
-use hri_manipulator::{ChainData, ChainOptions, SerialChain};
+use hri_manipulator::{ChainData, SerialChain};
+use hri_urdf::{ChainOptions, FromUrdf};
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use serde_json::Value;
 
@@ -225,10 +226,10 @@ fn check<const N: usize>(name: &str, urdf: &str) {
 
 #[test]
 fn panda_agrees_with_pinocchio() {
-    check::<7>("panda", hri_manipulator::PANDA_URDF);
+    check::<7>("panda", hri_urdf::PANDA_URDF);
 }
 
 #[test]
 fn ur5_agrees_with_pinocchio() {
-    check::<6>("ur5", hri_manipulator::UR5_URDF);
+    check::<6>("ur5", hri_urdf::UR5_URDF);
 }

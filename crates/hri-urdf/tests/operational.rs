@@ -3,9 +3,9 @@
 //! UR5 (6 joints).
 
 use hri_manipulator::{
-    ChainData, IkError, IkOptions, OperationalSpace, PANDA_HOME, PostureConfig, PostureTask,
-    SerialChain, UR5_HOME,
+    ChainData, IkError, IkOptions, OperationalSpace, PostureConfig, PostureTask, SerialChain,
 };
+use hri_urdf::{PANDA_HOME, UR5_HOME};
 use nalgebra::{SVector, Vector3};
 use proptest::prelude::*;
 
@@ -31,11 +31,11 @@ proptest! {
     /// task force alone gives `ẍ = Λ⁻¹ τ` at rest without gravity's share.
     #[test]
     fn the_null_space_does_no_work_in_the_task_space(
-        q in panda_posture(&limits(&SerialChain::panda())),
+        q in panda_posture(&limits(&hri_urdf::panda())),
         tau0 in prop::array::uniform7(-20.0..20.0f64),
         tau in prop::array::uniform3(-20.0..20.0f64),
     ) {
-        let chain = SerialChain::panda();
+        let chain = hri_urdf::panda();
         let d = &mut ChainData::new();
         let q = SVector::<f64, 7>::from(q);
         let m = chain.crba(d, &q);
@@ -100,7 +100,7 @@ fn the_posture_task_is_validated_and_pulls_to_its_posture() {
 
 #[test]
 fn ik_reaches_targets_of_both_arms_within_their_limits() {
-    let panda = SerialChain::panda();
+    let panda = hri_urdf::panda();
     let d = &mut ChainData::new();
     let home = SVector::<f64, 7>::from(PANDA_HOME);
     let x0 = panda.tool_position(d, &home);
@@ -112,7 +112,7 @@ fn ik_reaches_targets_of_both_arms_within_their_limits() {
         assert!((panda.tool_position(d, &q) - target).norm() < 1e-10);
         assert!(panda.check_limits(&q).is_ok());
     }
-    let ur5 = SerialChain::ur5();
+    let ur5 = hri_urdf::ur5();
     let d = &mut ChainData::new();
     let home = SVector::<f64, 6>::from(UR5_HOME);
     let target = ur5.tool_position(d, &home) + Vector3::new(0.05, 0.1, -0.05);
@@ -124,7 +124,7 @@ fn ik_reaches_targets_of_both_arms_within_their_limits() {
 
 #[test]
 fn ik_names_what_it_cannot_do() {
-    let panda = SerialChain::panda();
+    let panda = hri_urdf::panda();
     let d = &mut ChainData::new();
     let home = SVector::<f64, 7>::from(PANDA_HOME);
     let far = Vector3::new(2.0, 0.0, 0.5);
@@ -178,7 +178,7 @@ fn ik_names_what_it_cannot_do() {
 
 #[test]
 fn a_crossed_limit_is_named_with_its_value() {
-    let panda = SerialChain::panda();
+    let panda = hri_urdf::panda();
     let mut q = SVector::<f64, 7>::from(PANDA_HOME);
     assert!(panda.check_limits(&q).is_ok());
     q[3] = 0.1;

@@ -1,6 +1,7 @@
 //! Bad robot descriptions give named errors (the link or joint, and the value), never a panic.
 
-use hri_manipulator::{ChainError, ChainOptions, PANDA_URDF, SerialChain};
+use hri_manipulator::SerialChain;
+use hri_urdf::{ChainError, ChainOptions, FromUrdf, PANDA_URDF};
 use proptest::prelude::*;
 
 const GOOD_INERTIAL: &str = r#"<inertial><origin xyz="0.1 0 0"/><mass value="1.5"/>
@@ -334,7 +335,7 @@ proptest! {
     /// Cut or corrupt the Panda's description anywhere: an error or a chain, never a panic.
     #[test]
     fn a_damaged_description_never_panics(cut in 0..PANDA_URDF.len(), at in 0..PANDA_URDF.len(), byte in 0u8..128) {
-        let options = SerialChain::panda_options();
+        let options = hri_urdf::panda_options();
         let mut cut = cut;
         while !PANDA_URDF.is_char_boundary(cut) {
             cut -= 1;

@@ -12,10 +12,11 @@
 //! descriptions); a body that moves must have mass; continuous joints have infinite position
 //! limits; limits not given in a URDF ≥ 1.2 file are infinite.
 
-use crate::DEFAULT_SINGULARITY_TOL;
-use crate::chain::{ChainJoint, JointKind, JointLimits, Link, LinkFrame, SerialChain};
-use crate::spatial::{Inertia, Placement, axis_angle};
 use hri_config::{ValueError, finite};
+use hri_manipulator::spatial::{Inertia, Placement, axis_angle};
+use hri_manipulator::{
+    ChainBody, ChainJoint, ChainParts, JointKind, JointLimits, LinkFrame, SerialChain,
+};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap};
@@ -248,29 +249,33 @@ pub enum ChainError {
         /// Upper limit.
         upper: f64,
     },
-    /// An option out of range (tool offset, gravity, a locked position).
+    /// An option out of range (tool offset, gravity, a locked position), or a part of the chain
+    /// that `SerialChain::from_parts` refuses.
     #[error(transparent)]
     Value(#[from] ValueError),
 }
 
-impl<const N: usize> SerialChain<N> {
+/// A [`SerialChain`] from URDF: `SerialChain::<N>::from_urdf_str(text, &options)` with this trait
+/// in scope.
+pub trait FromUrdf: Sized {
     /// Build the chain from URDF text.
-    pub fn from_urdf_str(urdf: &str, options: &ChainOptions) -> Result<Self, ChainError> {
-        let robot = urdf_rs::read_from_string(urdf).map_err(|e| diagnose(urdf, e))?;
-        build(&robot, options)
-    }
+    fn from_urdf_str(urdf: &str, options: &ChainOptions) -> Result<Self, ChainError>;
 
     /// Build the chain from a URDF file (meshes are not read).
-    pub fn from_urdf_file(
-        path: impl AsRef<Path>,
-        options: &ChainOptions,
-    ) -> Result<Self, ChainError> {
+    fn from_urdf_file(path: impl AsRef<Path>, options: &ChainOptions) -> Result<Self, ChainError> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| ChainError::Read {
             path: path.to_path_buf(),
             source,
         })?;
         Self::from_urdf_str(&text, options)
+    }
+}
+
+impl<const N: usize> FromUrdf for SerialChain<N> {
+    fn from_urdf_str(urdf: &str, options: &ChainOptions) -> Result<Self, ChainError> {
+        let robot = urdf_rs::read_from_string(urdf).map_err(|e| diagnose(urdf, e))?;
+        build(&robot, options)
     }
 }
 
@@ -702,8 +707,7 @@ fn build<const N: usize>(
         });
     }
 
-    let mut links = Vec::with_capacity(N);
-    let mut joints = Vec::with_capacity(N);
+    let mut bodies = Vec::with_capacity(N);
     for (b, (&j, m)) in chain_joints.iter().zip(&chain_kinds).enumerate() {
         let joint = &robot.joints[j];
         let axis = unit_axis(joint)?;
@@ -714,33 +718,26 @@ fn build<const N: usize>(
                 joint: joint.name.clone(),
             });
         }
-        let (parent_body, parent_placement) =
-            chain_parent[b].unwrap_or((None, Placement::IDENTITY));
         // A chain joint's parent is the previous body (or the world for the first).
-        debug_assert_eq!(parent_body, b.checked_sub(1));
+        let (_, parent_placement) = chain_parent[b].unwrap_or((None, Placement::IDENTITY));
         let kind = match m {
             Motion1::Prismatic => JointKind::Prismatic,
             _ => JointKind::Revolute,
         };
-        links.push(Link {
-            kind,
-            axis,
+        bodies.push(ChainBody {
+            joint: ChainJoint {
+                name: joint.name.clone(),
+                child_link: joint.child.link.clone(),
+                kind,
+                axis,
+                limits: lim,
+            },
             parent_placement,
             inertia: inertia[b],
         });
-        joints.push(ChainJoint {
-            name: joint.name.clone(),
-            child_link: joint.child.link.clone(),
-            kind,
-            axis,
-            limits: lim,
-        });
     }
-    let (Ok(links), Ok(joints)) = (
-        <[Link; N]>::try_from(links),
-        <[ChainJoint; N]>::try_from(joints),
-    ) else {
-        // Both hold exactly the N chain joints counted above.
+    let Ok(bodies) = <[ChainBody; N]>::try_from(bodies) else {
+        // It holds exactly the N chain joints counted above.
         return Err(ChainError::JointCount {
             end_link: options.end_link.clone(),
             expected: N,
@@ -748,18 +745,15 @@ fn build<const N: usize>(
             joints: Vec::new(),
         });
     };
-    let (end_body, end_at) = place[end].unwrap_or((None, Placement::IDENTITY));
-    debug_assert_eq!(end_body, N.checked_sub(1));
+    let (_, end_at) = place[end].unwrap_or((None, Placement::IDENTITY));
     let offset = Vector3::from(options.tool_offset_m);
-    Ok(SerialChain {
+    Ok(SerialChain::from_parts(ChainParts {
         name: robot.name.clone(),
-        links,
-        joints,
+        bodies,
         frames,
-        tool: end_at.transform_point(&offset),
+        tool_in_last_body_m: end_at.transform_point(&offset),
         tool_frame: options.end_link.clone(),
-        tool_offset: offset,
-        gravity: Vector3::from(options.gravity_m_s2),
-        singularity_tol: DEFAULT_SINGULARITY_TOL,
-    })
+        tool_offset_m: offset,
+        gravity_m_s2: Vector3::from(options.gravity_m_s2),
+    })?)
 }

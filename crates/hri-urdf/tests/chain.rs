@@ -3,9 +3,9 @@
 //! `J = ∂x/∂q`, `J̇ q̇ = d(J q̇)/dt`, and the URDF two-link arm equal to [`TwoLinkArm`].
 
 use hri_manipulator::{
-    ChainData, ChainOptions, Manipulator, MassDistribution, PANDA_HOME, SerialChain, TwoLinkArm,
-    TwoLinkConfig, UR5_HOME,
+    ChainData, Manipulator, MassDistribution, SerialChain, TwoLinkArm, TwoLinkConfig,
 };
+use hri_urdf::{ChainOptions, FromUrdf, PANDA_HOME, UR5_HOME};
 use nalgebra::{SMatrix, SVector, Vector2};
 use proptest::prelude::*;
 
@@ -111,7 +111,7 @@ fn check_identities<const N: usize>(
 }
 
 fn panda_state() -> impl Strategy<Value = ([f64; 7], [f64; 7], [f64; 7])> {
-    let chain = SerialChain::panda();
+    let chain = hri_urdf::panda();
     let lims: Vec<(f64, f64)> = chain
         .joints()
         .iter()
@@ -130,7 +130,7 @@ proptest! {
 
     #[test]
     fn panda_identities(s in panda_state()) {
-        let chain = SerialChain::panda();
+        let chain = hri_urdf::panda();
         check_identities(&chain, s.0.into(), s.1.into(), s.2.into());
     }
 
@@ -140,14 +140,14 @@ proptest! {
         qd in prop::array::uniform6(-2.0..2.0f64),
         qdd in prop::array::uniform6(-5.0..5.0f64),
     ) {
-        let chain = SerialChain::ur5();
+        let chain = hri_urdf::ur5();
         check_identities(&chain, q.into(), qd.into(), qdd.into());
     }
 }
 
 #[test]
 fn bundled_arms_load_with_their_joints_and_limits() {
-    let panda = SerialChain::panda();
+    let panda = hri_urdf::panda();
     assert_eq!(panda.name(), "panda");
     let names: Vec<&str> = panda.joints().iter().map(|j| j.name.as_str()).collect();
     assert_eq!(
@@ -170,7 +170,7 @@ fn bundled_arms_load_with_their_joints_and_limits() {
         + 0.03;
     assert!((panda.total_mass() - moving).abs() < 1e-12);
     assert!((panda.body_mass(6) - (0.735522 + 0.73 + 0.03)).abs() < 1e-12);
-    let ur5 = SerialChain::ur5();
+    let ur5 = hri_urdf::ur5();
     assert_eq!(ur5.joints()[0].name, "shoulder_pan_joint");
     assert_eq!(ur5.joints()[5].name, "wrist_3_joint");
     assert!((ur5.total_mass() - (3.7 + 8.393 + 2.275 + 1.219 + 1.219 + 0.1879)).abs() < 1e-12);
@@ -182,13 +182,13 @@ fn bundled_arms_load_with_their_joints_and_limits() {
 
 #[test]
 fn home_postures_are_within_limits_and_regular() {
-    let panda = SerialChain::panda();
+    let panda = hri_urdf::panda();
     for (q, j) in PANDA_HOME.iter().zip(panda.joints()) {
         assert!(*q >= j.limits.lower && *q <= j.limits.upper, "{}", j.name);
     }
     let j = Manipulator::jacobian(&panda, &PANDA_HOME.into());
     assert!((j * j.transpose()).determinant() > 1e-4);
-    let ur5 = SerialChain::ur5();
+    let ur5 = hri_urdf::ur5();
     let j = Manipulator::jacobian(&ur5, &UR5_HOME.into());
     assert!((j * j.transpose()).determinant() > 1e-4);
 }
