@@ -276,3 +276,65 @@ fn the_paper_values_in_code_equal_the_scenario_files() {
     g.outer = a.outer.clone();
     assert_eq!(g, a);
 }
+
+/// `cargo tree`'s features of every package, `name → {features}`, skipping names present in
+/// several versions (the lines of features carry no version).
+fn tree_features(args: &[&str]) -> BTreeMap<String, BTreeSet<String>> {
+    let out = cargo()
+        .arg("tree")
+        .args(args)
+        .args(["-e", "features", "--prefix", "none", "--offline"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let mut versions: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    let mut features: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for line in text.lines() {
+        let line = line.trim_end_matches(" (*)");
+        let mut words = line.split(' ');
+        let (Some(name), Some(second)) = (words.next(), words.next()) else {
+            continue;
+        };
+        if second == "feature" {
+            let f = line.split('"').nth(1).unwrap_or("").to_string();
+            if !line.ends_with("(command-line)") {
+                features.entry(name.to_string()).or_default().insert(f);
+            }
+        } else if second.starts_with('v') {
+            versions
+                .entry(name.to_string())
+                .or_default()
+                .insert(second.to_string());
+            features.entry(name.to_string()).or_default();
+        }
+    }
+    features.retain(|name, _| versions.get(name).is_some_and(|v| v.len() == 1));
+    features
+}
+
+#[test]
+fn the_main_job_and_the_tests_build_every_shared_dependency_once() {
+    // `cargo xtask reproduce` builds xtask alone, `cargo test --workspace` everything with the
+    // dev-dependencies, in the same profile: a shared crate with other features in the second
+    // build is compiled twice, with everything above it (docs/architecture.md).
+    let main = tree_features(&["-p", "xtask"]);
+    let all = tree_features(&["--workspace", "-e", "all"]);
+    let differ: Vec<String> = main
+        .iter()
+        .filter(|(name, _)| !name.starts_with("hri-") && name.as_str() != "xtask")
+        .filter_map(|(name, f)| {
+            let g = all.get(name)?;
+            (f != g).then(|| format!("{name}: main job {f:?}, tests {g:?}"))
+        })
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "features differ between the two builds (add the tests' features to xtask/Cargo.toml's build-sharing list):\n{}",
+        differ.join("\n")
+    );
+}
