@@ -20,6 +20,7 @@ pub const PAPER_C_ADAPTIVE: f64 = 1804.0;
 const EXPECTED_JSON: &str = include_str!("../expected.json");
 
 #[derive(clap::Args)]
+/// The options of `cargo xtask reproduce`.
 pub struct Args {
     /// Output folder.
     #[arg(long, default_value = "target/reproduce")]
@@ -92,7 +93,8 @@ pub const MANIFEST: &str = "manifest.json";
 /// Apply the command line's changes to one scenario. Returns what was changed besides what was
 /// asked (a settle time lowered to fit `--t-final`), as `(path, value)`, so that it is said and
 /// recorded.
-fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<Vec<(String, f64)>> {
+#[doc(hidden)]
+pub fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<Vec<(String, f64)>> {
     let mut also = Vec::new();
     if let Some(t) = args.t_final {
         cfg.time.t_final_s = t;
@@ -753,50 +755,4 @@ fn figures(
         .map(|(stem, figure)| plot::figure(outputs, stem, &panels(*figure, runs, settle)?))
         .collect::<Result<Vec<()>>>()?;
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use clap::Parser;
-
-    #[derive(Parser)]
-    struct Cli {
-        #[command(flatten)]
-        args: Args,
-    }
-
-    fn args(cli: &[&str]) -> Args {
-        Cli::try_parse_from(std::iter::once("reproduce").chain(cli.iter().copied()))
-            .expect("valid options")
-            .args
-    }
-
-    #[test]
-    fn set_changes_every_scenario_and_names_the_option_and_scenario_on_error() {
-        let a = args(&[
-            "--set",
-            "inner.kappa_e_m=0.8",
-            "--set",
-            "inner.law=quadratic",
-        ]);
-        for mut c in [paper_fixed_config(), paper_adaptive_config()] {
-            assert!(apply_overrides(&mut c, &a).unwrap().is_empty());
-            assert_eq!(c.inner.kappa_e_m, 0.8);
-            assert_eq!(c.inner.law, hri_blf::ControlLaw::Quadratic);
-        }
-        let mut c = paper_fixed_config();
-        let e = format!(
-            "{:#}",
-            apply_overrides(&mut c, &args(&["--set", "outer.nosuch=1"])).unwrap_err()
-        );
-        assert!(
-            e.contains("--set outer.nosuch") && e.contains("paper-fixed") && e.contains("= 1"),
-            "{e}"
-        );
-        let e = run(args(&["--check", "--set", "inner.ks=100"]))
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("--set"), "{e}");
-    }
 }

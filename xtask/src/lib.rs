@@ -1,0 +1,159 @@
+//! Project automation. `cargo xtask <command>` (the binary is `src/main.rs`, which calls
+//! [`main`]).
+//!
+//! * `reproduce` — the paper's Section 4 study: runs, table, CSV, `summary.json`, figures.
+//! * `sensitivity` — C and the adaptive/fixed ratio under each unstated choice of the paper.
+//! * `robustness` — seeded fault scenarios around the paper's adaptive case.
+//! * `sweep` — many variants of a scenario in parallel, results as CSV.
+//! * `bench` — the criterion benchmarks and a summary of their medians.
+//! * `verify` — a finished run's files checked against its manifest.
+//! * `fuzz` — the libFuzzer targets (nightly, cargo-fuzz) for a time each.
+//!
+//! Every command writes its files whole or not at all, under a lock, with a manifest written
+//! last ([`hri_output`]; docs/robustness.md, "Outputs that survive interruption").
+
+mod bench;
+mod fuzz;
+mod plot;
+pub mod reproduce;
+mod robustness;
+mod sensitivity;
+pub mod sweep;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use hri_output::RunOutputs;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "xtask", about = "hri-impedance project tasks")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Reproduce the paper's fixed-versus-adaptive study (Section 4).
+    Reproduce(reproduce::Args),
+    /// Sensitivity of C and of the ratio adaptive/fixed to the paper's unstated choices.
+    Sensitivity {
+        /// Write the markdown table here (also printed).
+        #[arg(long, default_value = "target/reproduce/sensitivity.md")]
+        out: PathBuf,
+    },
+    /// Seeded fault scenarios: noise, bias, spikes, saturation, release, stiffening, payload,
+    /// controller rates, learning rates, long runs.
+    Robustness {
+        /// Write the markdown table here (also printed).
+        #[arg(long, default_value = "target/reproduce/robustness.md")]
+        out: PathBuf,
+    },
+    /// Run the criterion benchmarks and summarise their medians.
+    Bench {
+        /// Only summarise the results already in target/criterion.
+        #[arg(long)]
+        summary_only: bool,
+        /// Only benchmarks whose name contains this.
+        #[arg(long)]
+        filter: Option<String>,
+        /// Summary file.
+        #[arg(long, default_value = "target/criterion/summary.md")]
+        out: PathBuf,
+    },
+    /// Many variants of a scenario in parallel (rayon), with a progress bar: a grid
+    /// (`--grid`), seeded draws (`--vary`) and fixed changes (`--set`) of any of its values.
+    Sweep(sweep::Args),
+    /// Run the fuzz targets (scenario TOML, the supervised controller step, URDF) for a time
+    /// each; inputs that break a property are kept in crates/hri-fuzz/regressions (needs a
+    /// nightly toolchain and cargo-fuzz).
+    Fuzz {
+        /// Seconds per target.
+        #[arg(long, default_value_t = 30)]
+        seconds: u64,
+        /// Only this target.
+        #[arg(long)]
+        target: Option<String>,
+    },
+    /// Check a finished run's files against its manifest (sizes and SHA-256): exit non-zero if
+    /// the run did not finish or a file changed since.
+    Verify {
+        /// The output directory.
+        dir: PathBuf,
+        /// The manifest's name in it (`STEM.manifest.json` for a command that writes one file,
+        /// e.g. `sweep.manifest.json`).
+        #[arg(long, default_value = reproduce::MANIFEST)]
+        manifest: String,
+    },
+}
+
+/// Parse the command line and run the command; the process's exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let res: Result<bool> = match cli.command {
+        Command::Reproduce(args) => reproduce::run(args),
+        Command::Sensitivity { out } => sensitivity::run(&out).map(|()| true),
+        Command::Robustness { out } => robustness::run(&out).map(|()| true),
+        Command::Bench {
+            summary_only,
+            filter,
+            out,
+        } => bench::run(summary_only, filter, &out).map(|()| true),
+        Command::Sweep(args) => sweep::run(&args).map(|()| true),
+        Command::Verify { dir, manifest } => verify(&dir, &manifest).map(|()| true),
+        Command::Fuzz { seconds, target } => fuzz::run(seconds, target.as_deref()),
+    };
+    match res {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::FAILURE,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// `cargo xtask verify`: the manifest's files, each checked.
+fn verify(dir: &Path, manifest: &str) -> Result<()> {
+    let m = hri_output::verify(dir, manifest)?;
+    for f in &m.files {
+        println!("ok  {:>10} B  {}  {}", f.bytes, f.sha256, f.name);
+    }
+    println!(
+        "{}: {} files of `{}` ({}), all as written",
+        dir.join(manifest).display(),
+        m.files.len(),
+        m.command.join(" "),
+        m.tool
+    );
+    Ok(())
+}
+
+/// A progress bar over `n` runs (drawn on stderr; hidden when that is not a terminal).
+pub(crate) fn progress(n: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(n as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} runs ({per_sec}, eta {eta})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// The project's version, recorded in every manifest.
+pub(crate) const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Start a run whose one output is the file `out`, before its work: the file's directory is
+/// created and locked against a second run, the path checked ([`RunOutputs::single`]).
+pub(crate) fn begin_single(out: &Path) -> Result<(RunOutputs, String)> {
+    Ok(RunOutputs::single(out)?)
+}
+
+/// Write `text` as the run's one file, atomically, then its manifest (`STEM.manifest.json`).
+pub(crate) fn finish_single(outputs: RunOutputs, name: &str, text: &str, tool: &str) -> Result<()> {
+    outputs.write(name, |w| w.write_all(text.as_bytes()))?;
+    outputs.finish(tool, VERSION)?;
+    Ok(())
+}
