@@ -275,8 +275,8 @@ impl PyRun {
         Ok(d)
     }
 
-    /// The metrics (`cost_c_n2s` is the paper's C), as a dict; `None` for a run that did not
-    /// start.
+    /// The metrics (`cost_c_n2s` is the paper's C), as a dict, over the run up to its end or
+    /// its fault.
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         serde_to_py(py, &self.run.metrics)

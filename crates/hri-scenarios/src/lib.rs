@@ -53,7 +53,7 @@ pub use output::{
     RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,
 };
 pub use overrides::OverrideError;
-pub use path::{Desired3, Path3, PathConfig};
+pub use path::{Path3, PathConfig};
 pub use scenario::{
     Checkpoint, ConfiguredHuman, MAX_NAME_LEN, Progress, RunFailure, Scenario, ScenarioRun,
     check_name,

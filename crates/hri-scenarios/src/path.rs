@@ -7,20 +7,10 @@
 //! counter-clockwise about `n`. When `in_plane_x` is not given it is the world axis least aligned
 //! with `n` (`x` for a horizontal plane): the choice is documented, never implicit.
 
+use crate::trajectory::Desired;
 use hri_config::{Problem, ValueError, finite, positive};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-
-/// Position, velocity and acceleration of a 3-D desired path at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Desired3 {
-    /// `x_d` (m).
-    pub p: Vector3<f64>,
-    /// `ẋ_d` (m/s).
-    pub v: Vector3<f64>,
-    /// `ẍ_d` (m/s²).
-    pub a: Vector3<f64>,
-}
 
 /// What a scenario file writes for a 3-D desired path.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -193,7 +183,7 @@ impl Path3 {
 
     /// `x_d(t)`, `ẋ_d(t)`, `ẍ_d(t)`.
     #[inline]
-    pub fn at(&self, t: f64) -> Desired3 {
+    pub fn at(&self, t: f64) -> Desired<3> {
         let w = self.w;
         let th = w * t + self.phase;
         let (s, c) = th.sin_cos();
@@ -215,7 +205,7 @@ impl Path3 {
             }
             Kind::Fixed => ((0.0, 0.0), (0.0, 0.0), (0.0, 0.0)),
         };
-        Desired3 {
+        Desired {
             p: self.centre + self.u * a0 + self.v * b0,
             v: self.u * a1 + self.v * b1,
             a: self.u * a2 + self.v * b2,

@@ -1,17 +1,18 @@
 //! Desired trajectories `x_d(t)` with analytic derivatives.
 
 use crate::config::TrajectoryConfig;
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 
-/// Position, velocity and acceleration of the desired trajectory at one instant.
+/// Position, velocity and acceleration of a desired trajectory at one instant, in `M` task
+/// axes (2 for the paper's planar path, 3 for [`crate::Path3`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Desired {
+pub struct Desired<const M: usize = 2> {
     /// `x_d` (m).
-    pub p: Vector2<f64>,
+    pub p: SVector<f64, M>,
     /// `ẋ_d` (m/s).
-    pub v: Vector2<f64>,
+    pub v: SVector<f64, M>,
     /// `ẍ_d` (m/s²).
-    pub a: Vector2<f64>,
+    pub a: SVector<f64, M>,
 }
 
 impl TrajectoryConfig {
