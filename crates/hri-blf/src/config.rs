@@ -149,6 +149,12 @@ pub struct InnerLoopConfig {
     pub kappa_e_m: f64,
     /// The network.
     pub network: NetworkConfig,
+    /// A limit on each axis of the command, `|τ_i| ≤ limit_i` (N), each `> 0`; none by default
+    /// (the paper has none). **Beyond the paper.** While an axis is saturated, its weights stop
+    /// adapting in the direction that would push the command further out (anti-windup,
+    /// [`crate::InnerEval::rates`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub command_limit_n: Option<Vec<f64>>,
 }
 
 impl InnerLoopConfig {
@@ -169,6 +175,7 @@ impl InnerLoopConfig {
                 initial_weight: 0.0,
                 inputs: paper_inputs(),
             },
+            command_limit_n: None,
         }
     }
 
@@ -186,16 +193,22 @@ impl InnerLoopConfig {
         positive("network.width", self.network.width)?;
         finite("network.initial_weight", self.network.initial_weight)?;
         distinct("network.inputs", &self.network.inputs)?;
+        let command_limit = match &self.command_limit_n {
+            Some(l) => Some(axis_vector::<N>("command_limit_n", l)?),
+            None => None,
+        };
         Ok(Validated {
             k1,
             ks,
             gamma,
             sigma,
+            command_limit,
         })
     }
 }
 
 pub(crate) struct Validated<const N: usize> {
+    pub command_limit: Option<SVector<f64, N>>,
     pub k1: SVector<f64, N>,
     pub ks: SVector<f64, N>,
     pub gamma: SVector<f64, N>,

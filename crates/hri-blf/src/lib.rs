@@ -91,6 +91,9 @@ pub struct InnerOutput<const N: usize> {
     pub nn: SVector<f64, N>,
     /// `κ_e − ‖e1‖` (m) under (24); `+∞` under (14).
     pub barrier_margin: f64,
+    /// Which axes of `tau` the command limit ([`InnerLoopConfig::command_limit_n`]) cut back;
+    /// all `false` without a limit.
+    pub saturated: [bool; N],
 }
 
 /// A real-time fault of the inner loop. `Copy`, carries the time and the offending value.
@@ -151,6 +154,7 @@ pub struct InnerLoop<const N: usize> {
     /// `inputs` as slots of the per-axis signal table (`config::axis_table`).
     slots: InputSelection,
     initial_weight: f64,
+    command_limit: Option<SVector<f64, N>>,
 }
 
 impl<const N: usize> InnerLoop<N> {
@@ -177,7 +181,13 @@ impl<const N: usize> InnerLoop<N> {
             inputs: config.network.inputs.clone(),
             slots: InputSelection::new(&slots).map_err(ConfigError::Network)?,
             initial_weight: config.network.initial_weight,
+            command_limit: v.command_limit,
         })
+    }
+
+    /// The limit on each axis of the command (N), if any.
+    pub fn command_limit(&self) -> Option<&SVector<f64, N>> {
+        self.command_limit.as_ref()
     }
 
     /// The control law in force.
@@ -337,6 +347,15 @@ impl<const N: usize> InnerLoop<N> {
         if p - p != 0.0 {
             non_finite_command(t, &tau)?;
         }
+        let mut saturated = [false; N];
+        let mut tau = tau;
+        if let Some(limit) = &self.command_limit {
+            for j in 0..N {
+                let c = tau[j].clamp(-limit[j], limit[j]);
+                saturated[j] = c != tau[j];
+                tau[j] = c;
+            }
+        }
         Ok(InnerEval {
             ctrl: self,
             h: ws.activations(),
@@ -345,6 +364,7 @@ impl<const N: usize> InnerLoop<N> {
                 errors: err,
                 nn,
                 barrier_margin: margin,
+                saturated,
             },
         })
     }
@@ -419,6 +439,10 @@ impl<const N: usize> InnerEval<'_, N> {
     /// The weight rates (16), `dŴ1/dt = Γ(h1 e_s − σŴ1)`, into `w1_rate`, for the weights `w1`
     /// the output was computed with. Allocation-free.
     ///
+    /// On an axis the command limit saturated, the rates are zero when they would move that
+    /// axis' network term `Ŵ1ᵀh1` further out (its rate `Γ(e_s‖h1‖² − σŴ1ᵀh1)` of the sign of
+    /// the saturated command): the weights do not wind up against the limit (beyond the paper).
+    ///
     /// # Panics
     ///
     /// On a `w1` or `w1_rate` of another length than [`InnerLoop::weight_len`].
@@ -438,12 +462,32 @@ impl<const N: usize> InnerEval<'_, N> {
             for ((r, &hi), &wi) in w1_rate[j * sn..(j + 1) * sn].iter_mut().zip(h).zip(w) {
                 *r = b * hi - cs * wi;
             }
+            if self.winds_up(j) {
+                w1_rate[j * sn..(j + 1) * sn].fill(0.0);
+            }
         }
+    }
+
+    /// Whether adapting axis `j` now would push its saturated command further out.
+    #[inline]
+    fn winds_up(&self, j: usize) -> bool {
+        if !self.out.saturated[j] {
+            return false;
+        }
+        let c = self.ctrl;
+        let sn = c.net.nodes();
+        let h = &self.h[j * sn..(j + 1) * sn];
+        let h_sq: f64 = h.iter().map(|x| x * x).sum();
+        let nn_rate = c.gamma[j] * (self.out.errors.es[j] * h_sq - c.sigma[j] * self.out.nn[j]);
+        nn_rate * self.out.tau[j].signum() > 0.0
     }
 
     /// The forward-Euler update of the weights `w1` the output was computed with over the
     /// controller period (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`), consuming the evaluation (read the output
     /// first). Allocation-free.
+    ///
+    /// An axis that would wind up against the command limit is not updated (as in
+    /// [`Self::rates`]).
     ///
     /// # Panics
     ///
@@ -458,6 +502,9 @@ impl<const N: usize> InnerEval<'_, N> {
         // (1 − dt Γ σ) Ŵ + (dt Γ e_s) h (three flops per weight instead of five).
         let sn = c.net.nodes();
         for j in 0..N {
+            if self.winds_up(j) {
+                continue;
+            }
             let g = dt * c.gamma[j];
             let a = 1.0 - g * c.sigma[j];
             let b = g * self.out.errors.es[j];
