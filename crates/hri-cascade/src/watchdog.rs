@@ -191,23 +191,13 @@ impl<const N: usize> Supervised<N> {
                 value: t,
             });
         }
-        let signals: [(&'static str, &SVector<f64, N>); 6] = [
-            ("x", &s.x),
-            ("x_dot", &s.x_dot),
-            ("x_d", &s.x_d),
-            ("x_d_dot", &s.x_d_dot),
-            ("x_d_ddot", &s.x_d_ddot),
-            ("f_h", &s.f_h),
-        ];
-        for (signal, v) in signals {
-            if let Some((axis, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(WatchdogFault::NonFinite {
-                    t,
-                    signal,
-                    axis,
-                    value,
-                });
-            }
+        if let Some((signal, axis, value)) = s.first_non_finite() {
+            return Err(WatchdogFault::NonFinite {
+                t,
+                signal,
+                axis,
+                value,
+            });
         }
         if let Some(last) = last {
             if !(t > last) {

@@ -77,6 +77,28 @@ pub struct OuterSignals<const N: usize> {
     pub f_h: SVector<f64, N>,
 }
 
+impl<const N: usize> OuterSignals<N> {
+    /// The first signal component that is NaN or infinite, as `(signal, axis, value)` with the
+    /// field's name (`"x"`, `"x_dot"`, `"x_d"`, `"x_d_dot"`, `"x_d_ddot"`, `"f_h"`), if any.
+    pub fn first_non_finite(&self) -> Option<(&'static str, usize, f64)> {
+        [
+            ("x", &self.x),
+            ("x_dot", &self.x_dot),
+            ("x_d", &self.x_d),
+            ("x_d_dot", &self.x_d_dot),
+            ("x_d_ddot", &self.x_d_ddot),
+            ("f_h", &self.f_h),
+        ]
+        .into_iter()
+        .find_map(|(signal, v)| {
+            v.iter()
+                .enumerate()
+                .find(|(_, x)| !x.is_finite())
+                .map(|(axis, &value)| (signal, axis, value))
+        })
+    }
+}
+
 /// What the outer loop computed at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OuterOutput<const N: usize> {
@@ -673,24 +695,13 @@ fn check_signals<const N: usize>(
     if probe.iter().all(|v| v.is_finite()) && state_probe.is_finite() {
         return Ok(());
     }
-    for (signal, v) in [
-        ("x", &s.x),
-        ("x_dot", &s.x_dot),
-        ("x_d", &s.x_d),
-        ("x_d_dot", &s.x_d_dot),
-        ("x_d_ddot", &s.x_d_ddot),
-        ("f_h", &s.f_h),
-    ] {
-        for (index, &value) in v.iter().enumerate() {
-            if !value.is_finite() {
-                return Err(OuterFault::NonFinite {
-                    t,
-                    signal,
-                    index,
-                    value,
-                });
-            }
-        }
+    if let Some((signal, index, value)) = s.first_non_finite() {
+        return Err(OuterFault::NonFinite {
+            t,
+            signal,
+            index,
+            value,
+        });
     }
     // The reference-model state is checked here; the weights through B̂_r (a non-finite weight
     // makes its axis' estimate non-finite), see `check_weights`.

@@ -422,6 +422,19 @@ fn vector<const N: usize>(
     Ok(hri_cascade::nalgebra::SVector::from_column_slice(&values))
 }
 
+/// The outer loop's (and the cascade's) signals from the six arguments of a `step`, in the
+/// order `x, x_dot, x_d, x_d_dot, x_d_ddot, f_h`.
+fn outer_signals(v: [&Bound<'_, PyAny>; 6]) -> PyResult<OuterSignals<2>> {
+    Ok(OuterSignals {
+        x: vector::<2>(v[0], "x")?,
+        x_dot: vector::<2>(v[1], "x_dot")?,
+        x_d: vector::<2>(v[2], "x_d")?,
+        x_d_dot: vector::<2>(v[3], "x_d_dot")?,
+        x_d_ddot: vector::<2>(v[4], "x_d_ddot")?,
+        f_h: vector::<2>(v[5], "f_h")?,
+    })
+}
+
 /// The paper's two loops in cascade (Algorithm 1) as a sampled-data controller for a 2-axis
 /// task, with its state: `step` gives the command and advances the state by one period.
 #[pyclass(module = "hri_impedance", name = "Cascade")]
@@ -496,14 +509,7 @@ impl PyCascade {
         x_d_ddot: &Bound<'py, PyAny>,
         f_h: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let s = OuterSignals {
-            x: vector::<2>(x, "x")?,
-            x_dot: vector::<2>(x_dot, "x_dot")?,
-            x_d: vector::<2>(x_d, "x_d")?,
-            x_d_dot: vector::<2>(x_d_dot, "x_d_dot")?,
-            x_d_ddot: vector::<2>(x_d_ddot, "x_d_ddot")?,
-            f_h: vector::<2>(f_h, "f_h")?,
-        };
+        let s = outer_signals([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h])?;
         let (_, inner) = self
             .cascade
             .step(t, &s, &mut self.state)
@@ -697,14 +703,7 @@ impl PyImpedanceLoop {
         x_d_ddot: &Bound<'py, PyAny>,
         f_h: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let s = OuterSignals {
-            x: vector::<2>(x, "x")?,
-            x_dot: vector::<2>(x_dot, "x_dot")?,
-            x_d: vector::<2>(x_d, "x_d")?,
-            x_d_dot: vector::<2>(x_d_dot, "x_d_dot")?,
-            x_d_ddot: vector::<2>(x_d_ddot, "x_d_ddot")?,
-            f_h: vector::<2>(f_h, "f_h")?,
-        };
+        let s = outer_signals([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h])?;
         let o = self
             .outer
             .step(t, &mut self.state, &s, &mut self.ws, self.period)
