@@ -4,7 +4,8 @@
 //! * `reproduce` — the paper's Section 4 study: runs, table, CSV, `summary.json`, figures.
 //! * `sensitivity` — C and the adaptive/fixed ratio under each unstated choice of the paper.
 //! * `robustness` — seeded fault scenarios around the paper's adaptive case.
-//! * `sweep` — many variants of a scenario in parallel, results as CSV.
+//! * `sweep` — many variants of a scenario in parallel, results as CSV; a shard of them for a
+//!   cluster's job array, and `sweep merge` to join the shards.
 //! * `bench` — the criterion benchmarks and a summary of their medians.
 //! * `verify` — a finished run's files checked against its manifest.
 //! * `fuzz` — the libFuzzer targets (nightly, cargo-fuzz) for a time each.
@@ -64,7 +65,7 @@ enum Command {
     },
     /// Many variants of a scenario in parallel (rayon), with a progress bar: a grid
     /// (`--grid`), seeded draws (`--vary`) and fixed changes (`--set`) of any of its values.
-    Sweep(sweep::Args),
+    Sweep(sweep::Command),
     /// Run the fuzz targets (scenario TOML, the supervised controller step, URDF) for a time
     /// each; inputs that break a property are kept in crates/hri-fuzz/regressions (needs a
     /// nightly toolchain and cargo-fuzz).
@@ -100,7 +101,7 @@ pub fn main() -> ExitCode {
             filter,
             out,
         } => bench::run(summary_only, filter, &out).map(|()| true),
-        Command::Sweep(args) => sweep::run(&args).map(|()| true),
+        Command::Sweep(cmd) => sweep::main(&cmd).map(|()| true),
         Command::Verify { dir, manifest } => verify(&dir, &manifest).map(|()| true),
         Command::Fuzz { seconds, target } => fuzz::run(seconds, target.as_deref()),
     };
@@ -131,8 +132,8 @@ fn verify(dir: &Path, manifest: &str) -> Result<()> {
 }
 
 /// A progress bar over `n` runs (drawn on stderr; hidden when that is not a terminal).
-pub(crate) fn progress(n: usize) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(n as u64);
+pub(crate) fn progress(n: impl TryInto<u64>) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(n.try_into().unwrap_or(u64::MAX));
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{elapsed_precise} [{bar:40}] {pos}/{len} runs ({per_sec}, eta {eta})",

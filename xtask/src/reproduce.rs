@@ -116,7 +116,7 @@ pub fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<Vec<(Str
             }
         }
     }
-    for (path, value) in crate::sweep::parse_sets(&args.set)? {
+    for (path, value) in parse_sets(&args.set)? {
         *cfg = cfg
             .with_value(&path, value)
             .with_context(|| format!("--set {path}: scenario `{}`", cfg.name))?;
@@ -125,6 +125,14 @@ pub fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<Vec<(Str
 }
 
 /// Read a scenario file.
+/// Every `--set PATH=VALUE`, parsed: `(path, value)` in order.
+fn parse_sets(set: &[String]) -> Result<Vec<(String, toml::Value)>> {
+    Ok(set
+        .iter()
+        .map(|t| hri_sweep::parse_set(t))
+        .collect::<Result<_, _>>()?)
+}
+
 pub(crate) fn load(path: &Path) -> Result<ScenarioConfig> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
@@ -294,7 +302,7 @@ pub fn run(args: Args) -> Result<bool> {
     if let Some(dt) = args.dt {
         overrides.insert("dt_s".to_string(), dt.into());
     }
-    for (path, value) in crate::sweep::parse_sets(&args.set)? {
+    for (path, value) in parse_sets(&args.set)? {
         overrides.insert(path, serde_json::to_value(value)?);
     }
     for (what, value) in also_changed {

@@ -400,3 +400,61 @@ fn the_tables_and_the_sweep_are_written_whole_with_a_manifest() {
         ]
     );
 }
+
+#[test]
+fn slurm_array_tasks_write_their_shards_and_merge_gives_the_unsharded_table() {
+    let out = scratch("shards");
+    let sweep = [
+        "sweep",
+        "--grid",
+        "inner.k1=5,10",
+        "--vary",
+        "inner.kappa_e_m=0.8:0.9",
+        "--n",
+        "3",
+        "--t-final",
+        "0.3",
+        "--threads",
+        "1",
+    ];
+    let (ok, _, err) = run(xtask().args(sweep).arg("--out").arg(out.join("whole.csv")));
+    assert!(ok, "{err}");
+    // `--array=1-3`: tasks 1, 2, 3 are shards 0, 1, 2; shard 1 not yet run.
+    let shards = out.join("shards");
+    for id in ["1", "3"] {
+        let (ok, stdout, err) = run(xtask()
+            .args(sweep)
+            .arg("--out")
+            .arg(shards.join("sweep.csv"))
+            .env("SLURM_ARRAY_TASK_ID", id)
+            .env("SLURM_ARRAY_TASK_COUNT", "3")
+            .env("SLURM_ARRAY_TASK_MIN", "1"));
+        assert!(ok, "{err}");
+        assert!(stdout.contains("from SLURM_ARRAY_TASK_ID"), "{stdout}");
+    }
+    let (ok, _, err) = run(xtask().args(["sweep", "merge"]).arg(&shards));
+    assert!(!ok);
+    assert!(
+        err.contains("1 of 3 shards missing: 1") && err.contains("--array=1"),
+        "{err}"
+    );
+    assert!(
+        !shards.join("sweep.csv").exists(),
+        "no table while a shard is missing"
+    );
+    let (ok, _, err) = run(xtask()
+        .args(sweep)
+        .args(["--shard", "1/3", "--out"])
+        .arg(shards.join("sweep.csv")));
+    assert!(ok, "{err}");
+    let (ok, stdout, err) = run(xtask().args(["sweep", "merge"]).arg(&shards));
+    assert!(ok, "{err}");
+    assert!(stdout.contains("merged 3 shards"), "{stdout}");
+    assert_eq!(
+        fs::read(shards.join("sweep.csv")).unwrap(),
+        fs::read(out.join("whole.csv")).unwrap()
+    );
+    verify(&shards, "sweep.manifest.json").unwrap();
+    verify(&shards, "sweep.shard-1-of-3.manifest.json").unwrap();
+    fs::remove_dir_all(&out).ok();
+}

@@ -3,7 +3,8 @@
 //! a small sweep writes.
 
 mod sweep {
-    use hri_scenarios::{ScenarioConfig, paper_adaptive_config, sweep};
+    use hri_scenarios::ScenarioConfig;
+    use hri_sweep::{Dim, Scale};
     use std::path::PathBuf;
     use xtask::sweep::*;
 
@@ -69,13 +70,27 @@ mod sweep {
                 with(p(2, 1.0), |a| a.grid = vec!["inner.k1=1,2".into()]),
                 "--n with --grid",
             ),
-            (p(usize::MAX, 1.0), "at most 1000000"),
             (
-                with(p(600_000, 1.0), |a| {
+                with(p(u64::MAX, 1.0), |a| {
                     a.vary = vec!["inner.ks=100:300".into()];
                     a.grid = vec!["inner.k1=1,2".into()];
                 }),
-                "1200000 variants",
+                "more than 2^64",
+            ),
+            (
+                with(p(2, 1.0), |a| {
+                    a.n = None;
+                    a.grid = vec!["inner.law=quadratic,nosuch".into()];
+                }),
+                "nosuch",
+            ),
+            (
+                with(p(2, 1.0), |a| a.shard = Some("3/3".into())),
+                "--shard 3/3",
+            ),
+            (
+                with(p(2, 1.0), |a| a.shard = Some("1".into())),
+                "expected I/N",
             ),
             (
                 with(p(2, 1.0), |a| {
@@ -137,6 +152,20 @@ mod sweep {
             assert!(l.starts_with(&format!("{i},variant-{i:05},")), "{l}");
             assert!(l.contains(",true,"), "{l}");
         }
+    }
+
+    /// A sweep's dimensions, every variant's configuration, and the values each variant took.
+    type Variants = (Vec<Dim>, Vec<ScenarioConfig>, Vec<Vec<toml::Value>>);
+
+    /// The sweep's variants, each built from its index.
+    fn variants(args: &Args) -> anyhow::Result<Variants> {
+        let s = spec(args)?;
+        let (configs, values) = (0..s.len())
+            .map(|k| s.variant(k).map(|v| (v.config, v.values)))
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter()
+            .unzip();
+        Ok((s.dims().to_vec(), configs, values))
     }
 
     #[test]
@@ -209,42 +238,6 @@ mod sweep {
             "{e}"
         );
         assert!(!out.exists());
-    }
-
-    #[test]
-    fn the_least_cost_is_among_the_completed_variants_only() {
-        let configs: Vec<ScenarioConfig> = [0.2, 0.7, 0.45]
-            .iter()
-            .map(|&eta| {
-                let mut c = paper_adaptive_config()
-                    .with_value("outer.mode.eta", toml::Value::Float(eta))
-                    .unwrap();
-                c.time.t_final_s = 2.0;
-                c.time.settle_time_s = 1.0;
-                c
-            })
-            .collect();
-        let mut results = sweep::run_many(&configs, || {});
-        let costs: Vec<f64> = results
-            .iter()
-            .map(|r| r.metrics.unwrap().cost_c_n2s)
-            .collect();
-        let (c, i) = least_cost(&results).unwrap();
-        assert_eq!(c, costs.iter().copied().fold(f64::INFINITY, f64::min));
-        assert_eq!(costs[i], c);
-        // A run that stopped early does not count, however small its C.
-        results[i].failure = Some(hri_scenarios::RunFailure {
-            t_s: 0.1,
-            message: "stopped".into(),
-            fault: hri_sim::SimError::TooManySteps {
-                t: 0.1,
-                max_steps: 1,
-            },
-        });
-        let (c2, i2) = least_cost(&results).unwrap();
-        assert_ne!(i2, i);
-        assert!(c2 > c);
-        assert_eq!(least_cost(&results[i..=i]), None);
     }
 
     #[test]

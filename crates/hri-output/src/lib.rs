@@ -183,6 +183,11 @@ impl<W: Write> Write for Hashing<W> {
     }
 }
 
+/// The SHA-256 of `data` in lower-case hex (64 digits), as the manifest records a file's.
+pub fn sha256_hex(data: &[u8]) -> String {
+    hex(&Sha256::digest(data))
+}
+
 fn hex(bytes: &[u8]) -> String {
     use std::fmt::Write as _;
     bytes.iter().fold(String::with_capacity(64), |mut s, b| {

@@ -48,6 +48,68 @@ pub struct Metrics {
     pub settle_from_s: f64,
 }
 
+impl Metrics {
+    /// Every figure undefined (NaN): the figures of a run that did not take place.
+    pub fn undefined() -> Self {
+        let nan = f64::NAN;
+        Self {
+            cost_c_n2s: nan,
+            rms_e1_m: nan,
+            max_e1_m: nan,
+            rms_e2_m: nan,
+            max_e2_m: nan,
+            rms_e1_settled_m: nan,
+            max_e1_settled_m: nan,
+            rms_e2_settled_m: nan,
+            max_e2_settled_m: nan,
+            peak_f_h_n: nan,
+            peak_tau_n: nan,
+            final_b_r: [nan; 2],
+            final_k_r: [nan; 2],
+            min_b_r: [nan; 2],
+            max_b_r: [nan; 2],
+            min_k_r: [nan; 2],
+            min_barrier_margin_m: nan,
+            t_end_s: nan,
+            settle_from_s: nan,
+        }
+    }
+
+    /// The figures as `(column, value)` pairs, in the order of the fields: the per-axis arrays
+    /// as one column per axis (`final_b_r1`, `final_b_r2`). The columns of a sweep's table.
+    pub fn columns(&self) -> Vec<(String, f64)> {
+        let mut out = Vec::new();
+        let mut scalar = |name: &str, v: f64| out.push((name.to_string(), v));
+        scalar("cost_c_n2s", self.cost_c_n2s);
+        scalar("rms_e1_m", self.rms_e1_m);
+        scalar("max_e1_m", self.max_e1_m);
+        scalar("rms_e2_m", self.rms_e2_m);
+        scalar("max_e2_m", self.max_e2_m);
+        scalar("rms_e1_settled_m", self.rms_e1_settled_m);
+        scalar("max_e1_settled_m", self.max_e1_settled_m);
+        scalar("rms_e2_settled_m", self.rms_e2_settled_m);
+        scalar("max_e2_settled_m", self.max_e2_settled_m);
+        scalar("peak_f_h_n", self.peak_f_h_n);
+        scalar("peak_tau_n", self.peak_tau_n);
+        for (name, a) in [
+            ("final_b_r", self.final_b_r),
+            ("final_k_r", self.final_k_r),
+            ("min_b_r", self.min_b_r),
+            ("max_b_r", self.max_b_r),
+            ("min_k_r", self.min_k_r),
+        ] {
+            for (i, v) in a.iter().enumerate() {
+                out.push((format!("{name}{}", i + 1), *v));
+            }
+        }
+        let mut scalar = |name: &str, v: f64| out.push((name.to_string(), v));
+        scalar("min_barrier_margin_m", self.min_barrier_margin_m);
+        scalar("t_end_s", self.t_end_s);
+        scalar("settle_from_s", self.settle_from_s);
+        out
+    }
+}
+
 /// `‖v‖` without overflow: the plain form, and `hypot` only when that overflows (components
 /// beyond ~1e154 whose norm is still representable).
 #[inline]

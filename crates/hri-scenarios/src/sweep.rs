@@ -29,29 +29,36 @@ pub fn run_many(configs: &[ScenarioConfig], progress: impl Fn() + Sync) -> Vec<S
         .par_iter()
         .enumerate()
         .map(|(index, cfg)| {
-            let r = match Scenario::new(cfg.clone()) {
-                Err(e) => SweepResult {
-                    index,
-                    name: cfg.name.clone(),
-                    invalid: Some(hri_config::chain(&e)),
-                    metrics: None,
-                    failure: None,
-                    sim_wall_s: 0.0,
-                },
-                Ok(s) => {
-                    let run = s.run();
-                    SweepResult {
-                        index,
-                        name: run.name.clone(),
-                        invalid: None,
-                        metrics: Some(run.metrics),
-                        failure: run.failure,
-                        sim_wall_s: run.sim_wall_s,
-                    }
-                }
-            };
+            let r = run_one(index, cfg.clone());
             progress();
             r
         })
         .collect()
+}
+
+/// Run one configuration as variant `index` of a sweep: its result, with `invalid` set when the
+/// configuration does not validate.
+pub fn run_one(index: usize, cfg: ScenarioConfig) -> SweepResult {
+    let name = cfg.name.clone();
+    match Scenario::new(cfg) {
+        Err(e) => SweepResult {
+            index,
+            name,
+            invalid: Some(hri_config::chain(&e)),
+            metrics: None,
+            failure: None,
+            sim_wall_s: 0.0,
+        },
+        Ok(s) => {
+            let run = s.run();
+            SweepResult {
+                index,
+                name: run.name.clone(),
+                invalid: None,
+                metrics: Some(run.metrics),
+                failure: run.failure,
+                sim_wall_s: run.sim_wall_s,
+            }
+        }
+    }
 }

@@ -212,3 +212,52 @@ fn a_trace_is_written_whole_and_replaces_the_other_name() {
     assert!(text.starts_with("t [s],x1 [m]"), "{}", &text[..40]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_metric_columns_are_every_field_per_axis() {
+    let m = paper_fixed().run().metrics;
+    let cols = m.columns();
+    // Every field of the serialised figures, the arrays per axis, and nothing else.
+    let serde_json::Value::Object(fields) = serde_json::to_value(m).unwrap() else {
+        panic!("an object")
+    };
+    let mut want: Vec<(String, f64)> = Vec::new();
+    for (name, v) in fields {
+        match v {
+            serde_json::Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    want.push((format!("{name}{}", i + 1), x.as_f64().unwrap()));
+                }
+            }
+            v => want.push((name, v.as_f64().unwrap())),
+        }
+    }
+    let mut have = cols.clone();
+    have.sort_by(|a, b| a.0.cmp(&b.0));
+    want.sort_by(|a, b| a.0.cmp(&b.0));
+    assert_eq!(have, want);
+    assert_eq!(cols[0].0, "cost_c_n2s");
+    let undefined = Metrics::undefined().columns();
+    assert_eq!(undefined.len(), cols.len());
+    assert!(undefined.iter().all(|(_, v)| v.is_nan()));
+}
+
+#[test]
+fn a_noise_stream_depends_on_its_seed_and_index_alone() {
+    let draw = |seed, k| Noise::stream(seed, k).uniform();
+    assert_eq!(draw(1, 5), draw(1, 5));
+    let firsts: std::collections::BTreeSet<u64> = (0..1000)
+        .flat_map(|k| [draw(1, k).to_bits(), draw(2, k).to_bits()])
+        .collect();
+    assert_eq!(
+        firsts.len(),
+        2000,
+        "every (seed, stream) pair its own sequence"
+    );
+    // Uniform: the mean of the first draws of 10 000 streams is 1/2 within 4 standard errors.
+    let mean = (0..10_000).map(|k| draw(7, k)).sum::<f64>() / 10_000.0;
+    assert!(
+        (mean - 0.5).abs() < 4.0 * (1.0f64 / 12.0 / 10_000.0).sqrt(),
+        "{mean}"
+    );
+}

@@ -58,6 +58,16 @@ impl Noise {
         }
     }
 
+    /// The generator of stream `stream` of `seed`: a different, reproducible sequence for each
+    /// pair, found from the pair alone (not from the streams before it), so that item `k` of a
+    /// long series of draws (a sweep's variant `k`) can be drawn without drawing items `0..k`.
+    pub fn stream(seed: u64, stream: u64) -> Self {
+        let mut g = Self::new(seed);
+        let a = g.next_u64();
+        let mut h = Self::new(a ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03));
+        Self::new(h.next_u64())
+    }
+
     fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.state;

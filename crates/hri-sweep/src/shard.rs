@@ -1,0 +1,663 @@
+//! Shards of a sweep and their merge.
+//!
+//! Shard `I` of `N` holds the variants `k` with `k mod N = I` (interleaved, not contiguous
+//! blocks): a grid varies its last path fastest, so a dimension that changes the cost of a run
+//! (a node count, a final time) spreads evenly over the shards instead of loading the last ones.
+//!
+//! A shard's file is the table's header and its rows between two comment lines:
+//!
+//! ```text
+//! # hri-sweep shard=3/7 sweep=<SHA-256 of the definition> variants=1000 version=0.1.0 format=1
+//! index,name,...                      (the table's header)
+//! 3,variant-00003,...                 (rows 3, 10, 17, ...)
+//! # end shard=3/7 rows=143
+//! ```
+//!
+//! The closing line is written after the last row: a file without it (a job killed while its
+//! output was being copied, a truncated transfer) is named as cut short. [`ShardSet::scan`]
+//! checks a directory's shard files before anything is written; [`ShardSet::write`] interleaves
+//! their rows back into the table, byte for byte the unsharded run's.
+
+use crate::{FORMAT, SweepError, SweepSpec, VERSION};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::fs::File;
+use std::io::{self, BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+
+/// Shard `index` of `count` (`index < count`, counted from 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Shard {
+    index: u64,
+    count: u64,
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// The Slurm job-array variables a shard is found from.
+pub const SLURM_VARIABLES: [&str; 4] = [
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_COUNT",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_STEP",
+];
+
+impl Shard {
+    /// Shard `index` of `count`.
+    pub fn new(index: u64, count: u64) -> Result<Self, SweepError> {
+        if count == 0 || index >= count {
+            return Err(SweepError::Shard {
+                text: format!("{index}/{count}"),
+                problem: "I counts from 0 and must be below N (N ≥ 1)",
+            });
+        }
+        Ok(Self { index, count })
+    }
+
+    /// `I/N` (the command line's `--shard`).
+    pub fn parse(text: &str) -> Result<Self, SweepError> {
+        let bad = |problem| SweepError::Shard {
+            text: text.into(),
+            problem,
+        };
+        let (i, n) = text
+            .split_once('/')
+            .ok_or(bad("expected I/N, e.g. 0/8 (shard I of N, I from 0)"))?;
+        let i = i
+            .trim()
+            .parse()
+            .map_err(|_| bad("I is not a whole number"))?;
+        let n = n
+            .trim()
+            .parse()
+            .map_err(|_| bad("N is not a whole number"))?;
+        Self::new(i, n).map_err(|_| bad("I counts from 0 and must be below N (N ≥ 1)"))
+    }
+
+    /// The shard of a Slurm job-array task, from `SLURM_ARRAY_TASK_ID`, `_COUNT`, `_MIN` and
+    /// `_STEP` (`var` reads a variable): `(ID − MIN) / STEP` of `COUNT`, so `--array=0-6`,
+    /// `--array=1-7` and `--array=0-12:2` each give shards 0..7. `None` outside a job array.
+    /// A task id outside that range (an array given as a list, `--array=1,4,9`) is refused.
+    pub fn from_slurm(var: impl Fn(&str) -> Option<String>) -> Result<Option<Self>, SweepError> {
+        let (Some(id), Some(count)) = (var(SLURM_VARIABLES[0]), var(SLURM_VARIABLES[1])) else {
+            return Ok(None);
+        };
+        let number = |name: &'static str, text: Option<String>, default: u64| match text {
+            None => Ok(default),
+            Some(t) => t.trim().parse::<u64>().map_err(|_| SweepError::Slurm {
+                variable: name,
+                value: t,
+                problem: "not a whole number",
+            }),
+        };
+        let id = number(SLURM_VARIABLES[0], Some(id), 0)?;
+        let count = number(SLURM_VARIABLES[1], Some(count), 0)?;
+        let min = number(SLURM_VARIABLES[2], var(SLURM_VARIABLES[2]), 0)?;
+        let step = number(SLURM_VARIABLES[3], var(SLURM_VARIABLES[3]), 1)?.max(1);
+        let out_of_range = || SweepError::Slurm {
+            variable: SLURM_VARIABLES[0],
+            value: id.to_string(),
+            problem: "not MIN + j·STEP with j below SLURM_ARRAY_TASK_COUNT: give the array as \
+                      a range (--array=0-N) or pass --shard I/N",
+        };
+        let offset = id.checked_sub(min).ok_or_else(out_of_range)?;
+        if offset % step != 0 {
+            return Err(out_of_range());
+        }
+        Self::new(offset / step, count)
+            .map(Some)
+            .map_err(|_| out_of_range())
+    }
+
+    /// The shard's index, from 0.
+    pub fn index(self) -> u64 {
+        self.index
+    }
+
+    /// The number of shards.
+    pub fn count(self) -> u64 {
+        self.count
+    }
+
+    /// The shard's variants of a sweep of `len`: `index`, `index + count`, ... below `len`.
+    pub fn indices(self, len: u64) -> impl Iterator<Item = u64> {
+        let step = self.count;
+        std::iter::successors(Some(self.index).filter(|&i| i < len), move |&i| {
+            i.checked_add(step).filter(|&j| j < len)
+        })
+    }
+
+    /// How many variants of a sweep of `len` the shard holds.
+    pub fn rows(self, len: u64) -> u64 {
+        if self.index >= len {
+            0
+        } else {
+            (len - self.index - 1) / self.count + 1
+        }
+    }
+
+    /// The shard's file name beside the table `STEM.EXT`: `STEM.shard-III-of-N.EXT`, the index
+    /// padded to the digits of `N − 1` so that the files sort in order.
+    pub fn file_name(self, stem: &str, ext: &str) -> String {
+        let width = (self.count - 1).to_string().len();
+        format!(
+            "{stem}.shard-{:0width$}-of-{}.{ext}",
+            self.index, self.count
+        )
+    }
+}
+
+/// The first line of shard `s`'s file, with its newline.
+pub(crate) fn opening(spec: &SweepSpec, s: Shard) -> String {
+    format!(
+        "# hri-sweep shard={s} sweep={} variants={} version={VERSION} format={FORMAT}\n",
+        spec.hash(),
+        spec.len()
+    )
+}
+
+/// The last line of shard `s`'s file, with its newline.
+pub(crate) fn closing(s: Shard, rows: u64) -> String {
+    format!("# end shard={s} rows={rows}\n")
+}
+
+/// What a shard file's first line says.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Opening {
+    shard: Shard,
+    sweep: String,
+    variants: u64,
+}
+
+fn parse_opening(line: &str) -> Result<Opening, String> {
+    let rest = line
+        .strip_prefix("# hri-sweep ")
+        .ok_or("the first line is not `# hri-sweep shard=I/N sweep=...`: not a shard file")?;
+    let field = |key: &str| {
+        rest.split_whitespace()
+            .find_map(|kv| kv.strip_prefix(key).and_then(|v| v.strip_prefix('=')))
+            .ok_or(format!("the first line has no `{key}=`"))
+    };
+    let format = field("format")?;
+    if format != FORMAT.to_string() {
+        return Err(format!(
+            "format {format}, this version reads format {FORMAT}"
+        ));
+    }
+    let shard = Shard::parse(field("shard")?).map_err(|e| e.to_string())?;
+    let variants = field("variants")?
+        .parse()
+        .map_err(|_| "`variants=` is not a whole number".to_string())?;
+    Ok(Opening {
+        shard,
+        sweep: field("sweep")?.to_string(),
+        variants,
+    })
+}
+
+/// Why a directory's shard files cannot be merged (yet).
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ShardProblem {
+    /// Not a readable shard file.
+    Malformed {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, with the line.
+        problem: String,
+    },
+    /// A shard of another sweep (another definition, or another version of the project).
+    Foreign {
+        /// The file.
+        path: PathBuf,
+        /// Its sweep's hash.
+        sweep: String,
+        /// The hash of the sweep most files are of.
+        expected: String,
+    },
+    /// A shard of the same sweep split another number of ways.
+    OtherCount {
+        /// The file.
+        path: PathBuf,
+        /// Its shard.
+        shard: Shard,
+        /// The number of shards most files say.
+        expected: u64,
+    },
+    /// The same shard twice.
+    Duplicate {
+        /// The shard.
+        shard: Shard,
+        /// One file.
+        first: PathBuf,
+        /// The other.
+        second: PathBuf,
+    },
+    /// A file without its closing line or with fewer rows than its shard holds.
+    CutShort {
+        /// The file.
+        path: PathBuf,
+        /// Its shard.
+        shard: Shard,
+        /// Complete rows found.
+        rows: u64,
+        /// Rows the shard holds.
+        expected: u64,
+    },
+    /// Shards not found.
+    Missing {
+        /// Their indices.
+        shards: Vec<u64>,
+        /// The number of shards.
+        count: u64,
+    },
+}
+
+/// `3, 5, 10-19`: indices as Slurm's `--array` takes them.
+fn ranges(indices: &[u64]) -> String {
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < indices.len() {
+        let mut j = i;
+        while j + 1 < indices.len() && indices[j + 1] == indices[j] + 1 {
+            j += 1;
+        }
+        out.push(if j == i {
+            indices[i].to_string()
+        } else {
+            format!("{}-{}", indices[i], indices[j])
+        });
+        i = j + 1;
+    }
+    out.join(",")
+}
+
+impl fmt::Display for ShardProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ShardProblem::Malformed { path, problem } => {
+                write!(f, "{}: {problem}", path.display())
+            }
+            ShardProblem::Foreign {
+                path,
+                sweep,
+                expected,
+            } => write!(
+                f,
+                "{}: a shard of another sweep (sweep={sweep}, the others' is {expected}): \
+                 move it away",
+                path.display()
+            ),
+            ShardProblem::OtherCount {
+                path,
+                shard,
+                expected,
+            } => write!(
+                f,
+                "{}: shard {shard}, the others are of {expected}: move it away",
+                path.display()
+            ),
+            ShardProblem::Duplicate {
+                shard,
+                first,
+                second,
+            } => write!(
+                f,
+                "shard {shard} twice: {} and {}: keep one",
+                first.display(),
+                second.display()
+            ),
+            ShardProblem::CutShort {
+                path,
+                shard,
+                rows,
+                expected,
+            } => write!(
+                f,
+                "{}: shard {shard} cut short ({rows} of {expected} rows, no closing line): \
+                 rerun it",
+                path.display()
+            ),
+            ShardProblem::Missing { shards, count } => write!(
+                f,
+                "{} of {count} shards missing: {} (rerun them: --shard I/{count} for each, or \
+                 sbatch --array={})",
+                shards.len(),
+                ranges(shards),
+                ranges(shards)
+            ),
+        }
+    }
+}
+
+/// Why a merge did not happen.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MergeError {
+    /// No file in the directory is named as a shard.
+    #[error("{}: no shard files (NAME.shard-I-of-N.csv) in it", dir.display())]
+    NoShards {
+        /// The directory.
+        dir: PathBuf,
+    },
+    /// The shard files are not the complete set of one sweep.
+    #[error("the shards cannot be merged:\n  {}", .problems.iter().map(ToString::to_string).collect::<Vec<_>>().join("\n  "))]
+    Problems {
+        /// Every problem found.
+        problems: Vec<ShardProblem>,
+    },
+    /// A file-system operation failed.
+    #[error("{}: {op}", path.display())]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// What was being done.
+        op: &'static str,
+        /// The error.
+        #[source]
+        source: io::Error,
+    },
+    /// A shard file changed between the scan and the merge.
+    #[error("{}: changed since it was checked (expected row {expected}): merge again", path.display())]
+    Changed {
+        /// The file.
+        path: PathBuf,
+        /// The row expected next.
+        expected: u64,
+    },
+}
+
+/// One checked shard file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct ShardFile {
+    path: PathBuf,
+    shard: Shard,
+}
+
+/// A directory's shard files, checked: the complete set of one sweep, each file whole. Only a
+/// checked set can be written ([`ShardSet::write`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ShardSet {
+    files: Vec<ShardFile>,
+    header: String,
+    sweep: String,
+    variants: u64,
+    stem: String,
+}
+
+/// Is `name` a shard file's name (`STEM.shard-I-of-N.csv`)? Its stem if so.
+fn shard_stem(name: &str) -> Option<&str> {
+    let base = name.strip_suffix(".csv")?;
+    let (stem, rest) = base.rsplit_once(".shard-")?;
+    let (i, n) = rest.split_once("-of-")?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    (digits(i) && digits(n) && !stem.is_empty()).then_some(stem)
+}
+
+/// Read one line with its newline; `None` at the end, `Some(false)` for a last line without its
+/// newline (a cut).
+fn read_line(r: &mut impl BufRead, buf: &mut String) -> io::Result<Option<bool>> {
+    buf.clear();
+    if r.read_line(buf)? == 0 {
+        return Ok(None);
+    }
+    Ok(Some(buf.ends_with('\n')))
+}
+
+/// Check one file: its opening, header and rows in order, and its closing line. The opening and
+/// header when it reads, or the problem.
+fn check_file(path: &Path) -> Result<(Opening, String, Option<ShardProblem>), ShardProblem> {
+    let malformed = |problem: String| ShardProblem::Malformed {
+        path: path.to_path_buf(),
+        problem,
+    };
+    let file = File::open(path).map_err(|e| malformed(format!("cannot be read: {e}")))?;
+    let mut r = BufReader::new(file);
+    let mut line = String::new();
+    let read = |r: &mut BufReader<File>, line: &mut String| {
+        read_line(r, line).map_err(|e| malformed(format!("cannot be read: {e}")))
+    };
+    if read(&mut r, &mut line)? != Some(true) {
+        return Err(malformed("empty or without a first line".into()));
+    }
+    let opening = parse_opening(line.trim_end()).map_err(|p| malformed(format!("line 1: {p}")))?;
+    if read(&mut r, &mut line)? != Some(true) || !line.starts_with("index,") {
+        return Err(malformed("line 2 is not the table's header".into()));
+    }
+    let header = line.clone();
+    let s = opening.shard;
+    let expected = s.rows(opening.variants);
+    let mut next = s.indices(opening.variants);
+    let mut rows = 0u64;
+    let cut = |rows| {
+        Some(ShardProblem::CutShort {
+            path: path.to_path_buf(),
+            shard: s,
+            rows,
+            expected,
+        })
+    };
+    loop {
+        match read(&mut r, &mut line)? {
+            None | Some(false) => return Ok((opening, header, cut(rows))),
+            Some(true) if line.starts_with("# end ") => {
+                let want = closing(s, rows);
+                if line != want || rows != expected {
+                    return Ok((opening, header, cut(rows)));
+                }
+                if read(&mut r, &mut line)?.is_some() {
+                    return Err(malformed("text after the closing line".into()));
+                }
+                return Ok((opening, header, None));
+            }
+            Some(true) => {
+                let k = next.next();
+                let ok = k.is_some_and(|k| {
+                    line.strip_prefix(&k.to_string())
+                        .is_some_and(|rest| rest.starts_with(','))
+                });
+                if !ok {
+                    return Err(malformed(format!(
+                        "line {}: expected the row of variant {}",
+                        rows + 3,
+                        k.map_or("(none: past the shard's last)".into(), |k| k.to_string())
+                    )));
+                }
+                rows += 1;
+            }
+        }
+    }
+}
+
+impl ShardSet {
+    /// Find and check the shard files in `dir` (every `NAME.shard-I-of-N.csv`): all of one
+    /// sweep (the hash most of them carry) and one shard count, no shard twice, none missing,
+    /// each whole. Every problem is named at once.
+    pub fn scan(dir: &Path) -> Result<Self, MergeError> {
+        let io_err = |op| {
+            move |source| MergeError::Io {
+                path: dir.to_path_buf(),
+                op,
+                source,
+            }
+        };
+        let mut paths: Vec<(PathBuf, String)> = Vec::new();
+        for entry in std::fs::read_dir(dir).map_err(io_err("reading the directory"))? {
+            let entry = entry.map_err(io_err("reading the directory"))?;
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if let Some(stem) = shard_stem(&name) {
+                paths.push((entry.path(), stem.to_string()));
+            }
+        }
+        paths.sort();
+        if paths.is_empty() {
+            return Err(MergeError::NoShards {
+                dir: dir.to_path_buf(),
+            });
+        }
+        let mut problems = Vec::new();
+        let mut read: Vec<(PathBuf, String, Opening, String)> = Vec::new();
+        for (path, stem) in paths {
+            match check_file(&path) {
+                Err(p) => problems.push(p),
+                Ok((opening, header, cut)) => {
+                    problems.extend(cut);
+                    read.push((path, stem, opening, header));
+                }
+            }
+        }
+        // The sweep and the shard count most files carry (the first in name order on a tie).
+        let most = |key: &dyn Fn(&Opening) -> String| -> Option<String> {
+            let mut counts: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+            for (i, (_, _, o, _)) in read.iter().enumerate() {
+                let e = counts.entry(key(o)).or_insert((0, i));
+                e.0 += 1;
+            }
+            counts
+                .into_iter()
+                .max_by(|a, b| a.1.0.cmp(&b.1.0).then(b.1.1.cmp(&a.1.1)))
+                .map(|(k, _)| k)
+        };
+        let Some(sweep) = most(&|o| o.sweep.clone()) else {
+            return Err(MergeError::Problems { problems });
+        };
+        let mine: Vec<_> = read
+            .into_iter()
+            .filter(|(path, _, o, _)| {
+                let ok = o.sweep == sweep;
+                if !ok {
+                    problems.push(ShardProblem::Foreign {
+                        path: path.clone(),
+                        sweep: o.sweep.clone(),
+                        expected: sweep.clone(),
+                    });
+                }
+                ok
+            })
+            .collect();
+        let counts: Vec<u64> = mine.iter().map(|(_, _, o, _)| o.shard.count()).collect();
+        let count = counts
+            .iter()
+            .copied()
+            .max_by_key(|c| (counts.iter().filter(|d| *d == c).count(), u64::MAX - c))
+            .unwrap_or(1);
+        let mut by_index: BTreeMap<u64, ShardFile> = BTreeMap::new();
+        let (mut header, mut variants, mut stem) = (String::new(), 0, String::new());
+        for (path, file_stem, o, h) in mine {
+            if o.shard.count() != count {
+                problems.push(ShardProblem::OtherCount {
+                    path,
+                    shard: o.shard,
+                    expected: count,
+                });
+                continue;
+            }
+            if let Some(first) = by_index.get(&o.shard.index()) {
+                problems.push(ShardProblem::Duplicate {
+                    shard: o.shard,
+                    first: first.path.clone(),
+                    second: path,
+                });
+                continue;
+            }
+            if header.is_empty() {
+                (header, variants, stem) = (h, o.variants, file_stem);
+            }
+            by_index.insert(
+                o.shard.index(),
+                ShardFile {
+                    path,
+                    shard: o.shard,
+                },
+            );
+        }
+        let missing: Vec<u64> = (0..count).filter(|i| !by_index.contains_key(i)).collect();
+        if !missing.is_empty() {
+            problems.push(ShardProblem::Missing {
+                shards: missing,
+                count,
+            });
+        }
+        if !problems.is_empty() {
+            return Err(MergeError::Problems { problems });
+        }
+        Ok(Self {
+            files: by_index.into_values().collect(),
+            header,
+            sweep,
+            variants,
+            stem,
+        })
+    }
+
+    /// The sweep's hash.
+    pub fn sweep(&self) -> &str {
+        &self.sweep
+    }
+
+    /// The number of variants (rows of the table).
+    pub fn variants(&self) -> u64 {
+        self.variants
+    }
+
+    /// The number of shards.
+    pub fn shards(&self) -> u64 {
+        self.files.len() as u64
+    }
+
+    /// The table's stem (`sweep` for `sweep.shard-3-of-7.csv`).
+    pub fn stem(&self) -> &str {
+        &self.stem
+    }
+
+    /// Write the table: the header and every row in index order, taken in turn from the shards
+    /// (one open file per shard, one line in memory each). Returns the rows written.
+    pub fn write(&self, out: &mut dyn Write) -> Result<u64, MergeError> {
+        let mut readers = Vec::with_capacity(self.files.len());
+        let mut line = String::new();
+        for f in &self.files {
+            let io_err = |op| {
+                let path = f.path.clone();
+                move |source| MergeError::Io { path, op, source }
+            };
+            let mut r = BufReader::new(File::open(&f.path).map_err(io_err("opening"))?);
+            for _ in 0..2 {
+                read_line(&mut r, &mut line).map_err(io_err("reading"))?;
+            }
+            readers.push(r);
+        }
+        let out_err = |source| MergeError::Io {
+            path: PathBuf::from("the merged table"),
+            op: "writing",
+            source,
+        };
+        out.write_all(self.header.as_bytes()).map_err(out_err)?;
+        let n = self.files.len() as u64;
+        for k in 0..self.variants {
+            let i = (k % n) as usize;
+            let (f, r) = (&self.files[i], &mut readers[i]);
+            let ok = read_line(r, &mut line)
+                .map_err(|source| MergeError::Io {
+                    path: f.path.clone(),
+                    op: "reading",
+                    source,
+                })?
+                .unwrap_or(false)
+                && line
+                    .strip_prefix(&k.to_string())
+                    .is_some_and(|rest| rest.starts_with(','));
+            if !ok {
+                return Err(MergeError::Changed {
+                    path: f.path.clone(),
+                    expected: k,
+                });
+            }
+            out.write_all(line.as_bytes()).map_err(out_err)?;
+        }
+        Ok(self.variants)
+    }
+}
