@@ -1,6 +1,8 @@
 //! The Python package `hri_impedance`: the scenarios and the paper's study (traces as numpy
 //! arrays), sweeps on all cores, and the sampled-data controller of Algorithm 1 for a robot's
-//! Python control loop. The type stubs are `hri_impedance.pyi` beside this crate's manifest.
+//! Python control loop. This is the native module `hri_impedance._native`; the package
+//! (`python/hri_impedance/`) re-exports it, adds `hri_impedance.dask` (sweeps on a Dask
+//! cluster), and holds the type stubs.
 //!
 //! Every error is a Python exception under `HriError` with the Rust error's whole message (a
 //! configuration error names the field and the value, a real-time fault the time and the
@@ -232,6 +234,209 @@ impl PyScenario {
 
     fn __repr__(&self) -> String {
         format!("Scenario(name={:?})", self.config.name)
+    }
+
+    /// Pickled as its TOML text (for multiprocessing and Dask).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let from_toml = slf.get_type().getattr("from_toml")?;
+        let text = slf.get().config.to_toml();
+        PyTuple::new(
+            slf.py(),
+            [from_toml, PyTuple::new(slf.py(), [text])?.into_any()],
+        )
+    }
+}
+
+/// A sweep: many variants of a scenario, described as `cargo xtask sweep` describes them, with
+/// the same table. `base` is the scenario every variant starts from (`None`: the paper's
+/// adaptive case with a 20 s final time and, without `grid` or `vary`, its default variation);
+/// `set`, `grid` and `vary` are lists of the command line's `PATH=VALUE`, `PATH=V1,V2,...` and
+/// `PATH=LO:HI[:log]`; `n` draws per grid point; `seed`; `t_final_s` for every variant.
+/// Variant `k` depends on `k` and the seed alone, so any range of rows can be run anywhere.
+#[pyclass(module = "hri_impedance", name = "Sweep", frozen)]
+struct PySweep {
+    spec: hri_sweep::SweepSpec,
+}
+
+#[pymethods]
+impl PySweep {
+    #[new]
+    #[pyo3(signature = (base = None, set = Vec::new(), grid = Vec::new(), vary = Vec::new(), n = None, seed = 1, t_final_s = None))]
+    fn new(
+        base: Option<PyRef<'_, PyScenario>>,
+        set: Vec<String>,
+        grid: Vec<String>,
+        vary: Vec<String>,
+        n: Option<u64>,
+        seed: u64,
+        t_final_s: Option<f64>,
+    ) -> PyResult<Self> {
+        let spec = hri_sweep::SweepInput {
+            base_source: base.as_ref().map(|b| format!("base {}", b.config.name)),
+            base: base.map(|b| b.config.clone()),
+            t_final_s,
+            set,
+            grid,
+            vary,
+            n,
+            seed,
+        }
+        .build()
+        .map_err(|e| config_err(&e))?;
+        Ok(Self { spec })
+    }
+
+    fn __len__(&self) -> usize {
+        usize::try_from(self.spec.len()).unwrap_or(usize::MAX)
+    }
+
+    /// The SHA-256 of the sweep's definition (base, dimensions, draws, seed, version): equal for
+    /// equal sweeps, and the `sweep=` of the CLI's shard files.
+    #[getter]
+    fn hash(&self) -> String {
+        self.spec.hash().to_string()
+    }
+
+    /// The table's columns.
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        self.spec.columns()
+    }
+
+    /// The table's header line, with its newline.
+    fn header(&self) -> String {
+        self.spec.header()
+    }
+
+    /// What was changed without being asked (a settle time lowered below a short final time).
+    #[getter]
+    fn notes(&self) -> Vec<String> {
+        self.spec.notes().to_vec()
+    }
+
+    /// Variant `k` as a scenario (not validated: an invalid variant is a row with its reason).
+    fn variant(&self, k: u64) -> PyResult<PyScenario> {
+        let v = self
+            .spec
+            .variant(k)
+            .map_err(|e| pyo3::exceptions::PyIndexError::new_err(e.to_string()))?;
+        Ok(PyScenario { config: v.config })
+    }
+
+    /// The rows of variants `start..stop` (default: all), each with its newline, as the CLI
+    /// writes them; run in Rust with the GIL released, on `threads` threads (default: all
+    /// cores).
+    #[pyo3(signature = (start = 0, stop = None, threads = None))]
+    fn rows(
+        &self,
+        py: Python<'_>,
+        start: u64,
+        stop: Option<u64>,
+        threads: Option<usize>,
+    ) -> PyResult<String> {
+        let len = self.spec.len();
+        let stop = stop.unwrap_or(len);
+        if start > stop || stop > len {
+            return Err(pyo3::exceptions::PyIndexError::new_err(format!(
+                "rows({start}, {stop}): the sweep has {len} variants; give 0 ≤ start ≤ stop ≤ {len}"
+            )));
+        }
+        self.run(py, threads, |spec, pool, out| {
+            let mut summary = hri_sweep::Summary::default();
+            spec.stream_rows(pool, start..stop, out, &|| {}, &mut summary)
+        })
+    }
+
+    /// The whole table (header and rows), equal byte for byte to `cargo xtask sweep`'s.
+    #[pyo3(signature = (threads = None))]
+    fn table(&self, py: Python<'_>, threads: Option<usize>) -> PyResult<String> {
+        self.run(py, threads, |spec, pool, out| {
+            spec.write_on(pool, None, out, &|| {}).map(|_| ())
+        })
+    }
+
+    /// Shard `index` of `count`'s file (variants `k` with `k mod count = index`), as
+    /// `cargo xtask sweep --shard index/count` writes it, for `cargo xtask sweep merge`.
+    #[pyo3(signature = (index, count, threads = None))]
+    fn shard(
+        &self,
+        py: Python<'_>,
+        index: u64,
+        count: u64,
+        threads: Option<usize>,
+    ) -> PyResult<String> {
+        let shard = hri_sweep::Shard::new(index, count).map_err(|e| config_err(&e))?;
+        self.run(py, threads, |spec, pool, out| {
+            spec.write_on(pool, Some(shard), out, &|| {}).map(|_| ())
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Sweep({} variants: {}; hash {})",
+            self.spec.len(),
+            self.spec.describe(),
+            &self.spec.hash()[..12]
+        )
+    }
+
+    /// Pickled as the arguments it was built from (for multiprocessing and Dask).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let i = slf.get().spec.input();
+        let base = match &i.base {
+            Some(c) => Bound::new(py, PyScenario { config: c.clone() })?.into_any(),
+            None => py.None().into_bound(py),
+        };
+        let args = (
+            base,
+            i.set.clone(),
+            i.grid.clone(),
+            i.vary.clone(),
+            i.n,
+            i.seed,
+            i.t_final_s,
+        )
+            .into_pyobject(py)?;
+        PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])
+    }
+}
+
+impl PySweep {
+    /// Run `work` into a string with the GIL released, on a pool of `threads` (rayon's global
+    /// pool if `None`).
+    fn run(
+        &self,
+        py: Python<'_>,
+        threads: Option<usize>,
+        work: impl FnOnce(
+            &hri_sweep::SweepSpec,
+            Option<&rayon::ThreadPool>,
+            &mut dyn std::io::Write,
+        ) -> std::io::Result<()>
+        + Send,
+    ) -> PyResult<String> {
+        let pool = match threads {
+            Some(0) => {
+                return Err(ConfigError::new_err(
+                    "threads = 0: give at least one (or None for all cores)",
+                ));
+            }
+            Some(t) => Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .map_err(|e| RunError::new_err(e.to_string()))?,
+            ),
+            None => None,
+        };
+        let spec = &self.spec;
+        let out = py.detach(move || {
+            let mut out = Vec::new();
+            work(spec, pool.as_ref(), &mut out).map(|()| out)
+        });
+        let out = out.map_err(|e| RunError::new_err(e.to_string()))?;
+        String::from_utf8(out).map_err(|e| RunError::new_err(e.to_string()))
     }
 }
 
@@ -735,9 +940,9 @@ impl PyImpedanceLoop {
     }
 }
 
-/// The package's module.
+/// The package's native module, `hri_impedance._native` (re-exported by `hri_impedance`).
 #[pymodule]
-fn hri_impedance(m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("HriError", py.get_type::<HriError>())?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
@@ -749,6 +954,7 @@ fn hri_impedance(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyCascade>()?;
     m.add_class::<PyInnerLoop>()?;
     m.add_class::<PyImpedanceLoop>()?;
+    m.add_class::<PySweep>()?;
     m.add_function(wrap_pyfunction!(paper_study, m)?)?;
     m.add_function(wrap_pyfunction!(run_many, m)?)?;
     m.add_function(wrap_pyfunction!(paper_replay, m)?)?;

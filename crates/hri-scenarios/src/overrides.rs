@@ -78,68 +78,120 @@ impl ScenarioConfig {
     /// # Ok::<(), hri_scenarios::OverrideError>(())
     /// ```
     pub fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
-        let keys: Vec<&str> = path.split('.').collect();
-        if keys.iter().any(|k| k.is_empty()) {
-            return Err(OverrideError::BadPath { path: path.into() });
+        let mut root = self.to_value(path, &value)?;
+        set_in(&mut root, path, &value)?;
+        read_back(root, path, &value)
+    }
+
+    /// This configuration with every `(path, value)` set as [`Self::with_value`] sets one, in
+    /// order, with one write and one read of the whole configuration instead of one per value
+    /// (what a sweep's variant is built with). An error is the first value's that
+    /// [`Self::with_value`] would refuse, applied one after the other.
+    pub fn with_values<'a>(
+        &self,
+        values: impl IntoIterator<Item = (&'a str, toml::Value)> + Clone,
+    ) -> Result<Self, OverrideError> {
+        let mut iter = values.clone().into_iter().peekable();
+        let Some((first_path, first_value)) = iter.peek().cloned() else {
+            return Ok(self.clone());
+        };
+        let mut root = self.to_value(first_path, &first_value)?;
+        for (path, value) in iter {
+            set_in(&mut root, path, &value)?;
         }
-        let rejected = |message: String| OverrideError::Rejected {
+        read_back(root, first_path, &first_value).or_else(|_| {
+            // Which value was refused: apply them one at a time for its own error.
+            values
+                .into_iter()
+                .try_fold(self.clone(), |c, (path, value)| c.with_value(path, value))
+        })
+    }
+
+    /// The configuration in TOML's data model (the error, unexpected, names `path`).
+    fn to_value(&self, path: &str, value: &toml::Value) -> Result<toml::Value, OverrideError> {
+        toml::Value::try_from(self).map_err(|e| OverrideError::Rejected {
             path: path.into(),
             value: value.to_string(),
-            message,
-        };
-        let mut root =
-            toml::Value::try_from(self).map_err(|e| rejected(format!("writing: {e}")))?;
-        let (last, parents) = keys
-            .split_last()
-            .ok_or_else(|| OverrideError::BadPath { path: path.into() })?;
-        let mut table = &mut root;
-        for (i, k) in parents.iter().enumerate() {
-            table = match table.get_mut(*k) {
-                Some(t @ toml::Value::Table(_)) => t,
-                _ => {
-                    return Err(OverrideError::NoTable {
-                        path: path.into(),
-                        at: keys[..=i].join("."),
-                    });
-                }
-            };
-        }
-        let toml::Value::Table(t) = table else {
-            // Only the root can get here without being a table, and a configuration is one.
-            return Err(rejected("the configuration is not a table".into()));
-        };
-        let new = match (t.get(*last), &value) {
-            (Some(toml::Value::Array(old)), toml::Value::Float(_) | toml::Value::Integer(_))
-                if !old.is_empty()
-                    && old
-                        .iter()
-                        .all(|v| matches!(v, toml::Value::Float(_) | toml::Value::Integer(_))) =>
-            {
-                toml::Value::Array(vec![value.clone(); old.len()])
+            message: format!("writing: {e}"),
+        })
+    }
+}
+
+/// Set `value` at `path` in the configuration's TOML (a number for an array of numbers sets
+/// every element).
+fn set_in(root: &mut toml::Value, path: &str, value: &toml::Value) -> Result<(), OverrideError> {
+    let keys: Vec<&str> = path.split('.').collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return Err(OverrideError::BadPath { path: path.into() });
+    }
+    let (last, parents) = keys
+        .split_last()
+        .ok_or_else(|| OverrideError::BadPath { path: path.into() })?;
+    let mut table = root;
+    for (i, k) in parents.iter().enumerate() {
+        table = match table.get_mut(*k) {
+            Some(t @ toml::Value::Table(_)) => t,
+            _ => {
+                return Err(OverrideError::NoTable {
+                    path: path.into(),
+                    at: keys[..=i].join("."),
+                });
             }
-            _ => value.clone(),
         };
-        t.insert((*last).to_string(), new);
-        // Read back exactly as a file is read (the same reader and the same shape check), so a
-        // value is accepted here if and only if it would be accepted in a file.
-        let toml::Value::Table(given) = root else {
-            return Err(rejected("the configuration is not a table".into()));
-        };
-        match ScenarioConfig::from_table(given) {
-            Ok(config) => Ok(config),
-            Err(ReadError::Shape(crate::ScenarioError::Shape {
-                field,
-                expected,
-                found,
-            })) => Err(OverrideError::Shape {
-                path: field,
-                value: value.to_string(),
-                expected,
-                found,
-            }),
-            Err(ReadError::Shape(e)) => Err(rejected(e.to_string())),
-            Err(ReadError::Toml(e)) => Err(rejected(e.message().trim_end().to_string())),
+    }
+    let toml::Value::Table(t) = table else {
+        // Only the root can get here without being a table, and a configuration is one.
+        return Err(OverrideError::Rejected {
+            path: path.into(),
+            value: value.to_string(),
+            message: "the configuration is not a table".into(),
+        });
+    };
+    let new = match (t.get(*last), value) {
+        (Some(toml::Value::Array(old)), toml::Value::Float(_) | toml::Value::Integer(_))
+            if !old.is_empty()
+                && old
+                    .iter()
+                    .all(|v| matches!(v, toml::Value::Float(_) | toml::Value::Integer(_))) =>
+        {
+            toml::Value::Array(vec![value.clone(); old.len()])
         }
+        _ => value.clone(),
+    };
+    t.insert((*last).to_string(), new);
+    Ok(())
+}
+
+/// Read the changed TOML back exactly as a file is read (the same reader and the same shape
+/// check), so a value is accepted if and only if it would be accepted in a file; an error names
+/// `path` and `value`.
+fn read_back(
+    root: toml::Value,
+    path: &str,
+    value: &toml::Value,
+) -> Result<ScenarioConfig, OverrideError> {
+    let rejected = |message: String| OverrideError::Rejected {
+        path: path.into(),
+        value: value.to_string(),
+        message,
+    };
+    let toml::Value::Table(given) = root else {
+        return Err(rejected("the configuration is not a table".into()));
+    };
+    match ScenarioConfig::from_table(given) {
+        Ok(config) => Ok(config),
+        Err(ReadError::Shape(crate::ScenarioError::Shape {
+            field,
+            expected,
+            found,
+        })) => Err(OverrideError::Shape {
+            path: field,
+            value: value.to_string(),
+            expected,
+            found,
+        }),
+        Err(ReadError::Shape(e)) => Err(rejected(e.to_string())),
+        Err(ReadError::Toml(e)) => Err(rejected(e.message().trim_end().to_string())),
     }
 }
 
@@ -194,6 +246,35 @@ mod tests {
             .unwrap();
         assert_ne!(d.inner.law, c.inner.law);
         assert!(Scenario::new(d).is_ok());
+    }
+
+    #[test]
+    fn many_values_at_once_are_the_values_one_after_the_other() {
+        let c = paper_adaptive_config();
+        let values = [
+            ("inner.kappa_e_m", toml::Value::Float(0.8)),
+            ("outer.mode.eta", toml::Value::Float(0.3)),
+            ("inner.law", toml::Value::String("quadratic".into())),
+            ("disturbances.force_limit_n", toml::Value::Float(50.0)),
+        ];
+        let one_by_one = values
+            .iter()
+            .cloned()
+            .try_fold(c.clone(), |c, (p, v)| c.with_value(p, v))
+            .unwrap();
+        assert_eq!(c.with_values(values.iter().cloned()).unwrap(), one_by_one);
+        assert_eq!(c.with_values(std::iter::empty()).unwrap(), c);
+        // The error is the refused value's own, wherever it comes.
+        let bad = [
+            ("inner.kappa_e_m", toml::Value::Float(0.8)),
+            ("inner.law", toml::Value::String("nosuch".into())),
+        ];
+        let e = c.with_values(bad.iter().cloned()).unwrap_err();
+        assert_eq!(e, c.with_value(bad[1].0, bad[1].1.clone()).unwrap_err());
+        let e = c
+            .with_values([("inner.nosuch.x", toml::Value::Float(1.0))])
+            .unwrap_err();
+        assert!(matches!(e, super::OverrideError::NoTable { .. }), "{e:?}");
     }
 
     #[test]

@@ -515,13 +515,11 @@ impl SweepSpec {
                 Dim::Vary { lo, hi, scale, .. } => draw(*lo, *hi, *scale, &mut rng),
             })
             .collect();
-        let mut config = self.base.clone();
+        let mut config = self
+            .base
+            .with_values(self.dims.iter().map(Dim::path).zip(values.iter().cloned()))
+            .map_err(|source| SweepError::Variant { k, source })?;
         config.name = format!("variant-{k:05}");
-        for (d, v) in self.dims.iter().zip(&values) {
-            config = config
-                .with_value(d.path(), v.clone())
-                .map_err(|source| SweepError::Variant { k, source })?;
-        }
         Ok(Variant {
             index: k,
             config,

@@ -85,6 +85,47 @@ def run_many(scenarios: Sequence[Scenario]) -> list[dict[str, Any]]:
     """Run many scenarios on all cores (GIL released): per scenario, in order, a dict with
     index, name, invalid, metrics, failure and sim_wall_s."""
 
+class Sweep:
+    """Many variants of a scenario, described as `cargo xtask sweep` describes them, with the
+    same table. `base`: the scenario every variant starts from (None: the paper's adaptive case,
+    20 s, and without grid or vary its default variation); `set`, `grid`, `vary`: the command
+    line's "PATH=VALUE", "PATH=V1,V2,..." and "PATH=LO:HI[:log]"; `n` draws per grid point;
+    `seed`; `t_final_s` for every variant. Variant k depends on k and the seed alone.
+    Picklable (sent to Dask workers as its arguments)."""
+
+    def __init__(
+        self,
+        base: Optional[Scenario] = None,
+        set: Sequence[str] = (),
+        grid: Sequence[str] = (),
+        vary: Sequence[str] = (),
+        n: Optional[int] = None,
+        seed: int = 1,
+        t_final_s: Optional[float] = None,
+    ) -> None: ...
+    def __len__(self) -> int: ...
+    @property
+    def hash(self) -> str:
+        """SHA-256 of the definition (base, dimensions, draws, seed, version)."""
+    @property
+    def columns(self) -> list[str]:
+        """The table's columns."""
+    @property
+    def notes(self) -> list[str]:
+        """What was changed without being asked (a settle time below a short final time)."""
+    def header(self) -> str:
+        """The table's header line, with its newline."""
+    def variant(self, k: int) -> Scenario:
+        """Variant k as a scenario."""
+    def rows(
+        self, start: int = 0, stop: Optional[int] = None, threads: Optional[int] = None
+    ) -> str:
+        """The CSV rows of variants start..stop, each with its newline (GIL released)."""
+    def table(self, threads: Optional[int] = None) -> str:
+        """The whole table, byte for byte `cargo xtask sweep`'s."""
+    def shard(self, index: int, count: int, threads: Optional[int] = None) -> str:
+        """Shard index of count's file, as `cargo xtask sweep --shard index/count` writes it."""
+
 def paper_replay(t_final_s: float = 10.0) -> dict[str, npt.NDArray[np.float64]]:
     """The measurements of the paper's adaptive run at 1 kHz (t, and x, x_dot, x_d, x_d_dot,
     x_d_ddot, f_h as (n, 2) arrays), with "tau", the Rust cascade's commands over them."""

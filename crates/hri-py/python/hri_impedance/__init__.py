@@ -1,0 +1,44 @@
+"""Neuro-adaptive impedance control for physical human-robot interaction, from Python.
+
+The scheme of "Neural Impedance Adaption for Assistive Human-Robot Interaction": the inner
+loop's barrier-Lyapunov law (24) with the weight law (16), the reference model (2) and the
+outer loop's impedance adaptation (28)-(34), in cascade (Algorithm 1). The Rust crates do the
+work (the native module `hri_impedance._native`); the traces come back as numpy arrays.
+`hri_impedance.dask` runs a `Sweep` on a Dask cluster.
+"""
+
+from ._native import (
+    Cascade,
+    ConfigError,
+    FaultError,
+    HriError,
+    ImpedanceLoop,
+    InnerLoop,
+    Run,
+    RunError,
+    Scenario,
+    ShapeError,
+    Sweep,
+    __version__,
+    paper_replay,
+    paper_study,
+    run_many,
+)
+
+__all__ = [
+    "Cascade",
+    "ConfigError",
+    "FaultError",
+    "HriError",
+    "ImpedanceLoop",
+    "InnerLoop",
+    "Run",
+    "RunError",
+    "Scenario",
+    "ShapeError",
+    "Sweep",
+    "__version__",
+    "paper_replay",
+    "paper_study",
+    "run_many",
+]
