@@ -38,6 +38,29 @@ pub enum ConfigError {
         "`mode.kind = \"fixed_at_start\"` needs the start's state and signals: build it with ImpedanceLoop::fixed_at_start"
     )]
     NeedsStart,
+    /// A layer beyond the paper set where it cannot act (the reason says which and why).
+    #[error("`{field}`: {reason}")]
+    Layer {
+        /// The layer's table.
+        field: &'static str,
+        /// Why it is refused.
+        reason: &'static str,
+    },
+    /// The energy tank's levels must satisfy `0 ≤ floor_j ≤ initial_j ≤ max_j`,
+    /// `floor_j < max_j`, `band_j > 0`.
+    #[error(
+        "`passivity`: need 0 ≤ floor_j ≤ initial_j ≤ max_j, floor_j < max_j and band_j > 0, got floor_j = {floor_j}, initial_j = {initial_j}, max_j = {max_j}, band_j = {band_j}"
+    )]
+    BadTank {
+        /// The floor.
+        floor_j: f64,
+        /// The start.
+        initial_j: f64,
+        /// The top.
+        max_j: f64,
+        /// The band.
+        band_j: f64,
+    },
     /// The RBF network could not be built from `mode.network` (the cause is the source).
     #[error("`mode.network`")]
     Network(#[source] hri_rbf::RbfError),
@@ -179,6 +202,53 @@ pub struct ImpedanceConfig {
     /// Allow learning rates `η ≥ 1` (outside the paper's `(0, 1)`), for studies.
     #[serde(default)]
     pub allow_fast_learning: bool,
+    /// Beyond the paper: the impedance in use as a state that follows the estimate at a bounded
+    /// rate (`[outer.limits]`); absent, `B_r = B̂_r` at every instant as in (30).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<ImpedanceLimits>,
+    /// Beyond the paper: an energy tank that withholds the stiffness changes it cannot pay for
+    /// (`[outer.passivity]`; needs `limits`); absent, no passivity layer.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub passivity: Option<EnergyTank>,
+}
+
+/// Beyond the paper: rate limits on the impedance in use (docs/theory.md, "Smooth, bounded and
+/// passive impedance"). `B_r` becomes a state: below the rate limits it follows the estimate
+/// (`B̂_r`, clamped into the projection's `[b_min, b_max]` when that guard is on: the bounds are
+/// the projection's, there is one mechanism) as a first-order lag of time constant
+/// `tracking_time_s`; its rate is clamped to `b_rate_per_s`, and to what keeps
+/// `|dK_r/dt| = B_r |dB_r/dt| / (2 M_r)` within `k_rate_per_s`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImpedanceLimits {
+    /// `B_r(0)` per axis (N·s/m), `> 0`: where the impedance in use starts (the paper's
+    /// network gives `B̂_r(0)`, which the fixed case freezes).
+    pub initial_b_r: Vec<f64>,
+    /// The largest `|dB_r/dt|` (N·s/m per s), `> 0`.
+    pub b_rate_per_s: f64,
+    /// The largest `|dK_r/dt|` (N/m per s), `> 0`; absent: only the `B_r` rate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_rate_per_s: Option<f64>,
+    /// `τ` (s), `> 0`: how fast `B_r` follows the estimate below the rate limits.
+    pub tracking_time_s: f64,
+}
+
+/// Beyond the paper: an energy tank on the reference model (2), in the spirit of Ferraguti et
+/// al. (2013). The tank stores the power the model dissipates, `B_r ẋ_b²`, while below
+/// `max_j`; a stiffness change that would inject power `½ K̇_r x_b² > 0` is paid from it, and
+/// withheld (faded out over `band_j` above the floor) when the tank cannot pay. Equations in
+/// docs/theory.md.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnergyTank {
+    /// The tank's level at the start (J), in `[floor_j, max_j]`.
+    pub initial_j: f64,
+    /// The level below which nothing is drawn (J), `≥ 0`.
+    pub floor_j: f64,
+    /// The level above which dissipated energy is no longer stored (J), `> floor_j`.
+    pub max_j: f64,
+    /// The band above the floor over which stiffening fades out (J), `> 0`.
+    pub band_j: f64,
 }
 
 impl ImpedanceConfig {
@@ -201,6 +271,8 @@ impl ImpedanceConfig {
             },
             guard: HurwitzGuard::Error,
             allow_fast_learning: false,
+            limits: None,
+            passivity: None,
         }
     }
 
@@ -272,6 +344,49 @@ impl ImpedanceConfig {
                     positive("mode.network.initial_weight", network.initial_weight)?;
                 }
                 distinct("mode.network.inputs", &network.inputs)?;
+            }
+        }
+        self.validate_layers::<N>()
+    }
+
+    fn validate_layers<const N: usize>(&self) -> Result<(), ConfigError> {
+        let adaptive = matches!(self.mode, ImpedanceMode::Adaptive { .. });
+        if let Some(l) = &self.limits {
+            if !adaptive {
+                return Err(ConfigError::Layer {
+                    field: "limits",
+                    reason: "only the adaptive mode changes the impedance; a fixed one has nothing to limit",
+                });
+            }
+            positive_axis::<N>("limits.initial_b_r", &l.initial_b_r)?;
+            positive("limits.b_rate_per_s", l.b_rate_per_s)?;
+            if let Some(k) = l.k_rate_per_s {
+                positive("limits.k_rate_per_s", k)?;
+            }
+            positive("limits.tracking_time_s", l.tracking_time_s)?;
+        }
+        if let Some(t) = &self.passivity {
+            if self.limits.is_none() {
+                return Err(ConfigError::Layer {
+                    field: "passivity",
+                    reason: "the tank withholds changes of the impedance in use, a state only with `limits`: add [outer.limits]",
+                });
+            }
+            let ok = [t.initial_j, t.floor_j, t.max_j, t.band_j]
+                .iter()
+                .all(|v| v.is_finite())
+                && t.floor_j >= 0.0
+                && t.floor_j <= t.initial_j
+                && t.initial_j <= t.max_j
+                && t.floor_j < t.max_j
+                && t.band_j > 0.0;
+            if !ok {
+                return Err(ConfigError::BadTank {
+                    floor_j: t.floor_j,
+                    initial_j: t.initial_j,
+                    max_j: t.max_j,
+                    band_j: t.band_j,
+                });
             }
         }
         Ok(())

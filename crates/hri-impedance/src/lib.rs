@@ -53,7 +53,8 @@
 mod config;
 
 pub use config::{
-    ConfigError, HurwitzGuard, ImpedanceConfig, ImpedanceMode, OuterInput, OuterNetworkConfig,
+    ConfigError, EnergyTank, HurwitzGuard, ImpedanceConfig, ImpedanceLimits, ImpedanceMode,
+    OuterInput, OuterNetworkConfig,
 };
 
 pub use hri_config::Period;
@@ -120,6 +121,16 @@ pub struct OuterOutput<const N: usize> {
     pub x_m_dot: SVector<f64, N>,
     /// `ẍ_m` (m/s²).
     pub x_m_ddot: SVector<f64, N>,
+    /// Beyond the paper (`limits`): `dB_r/dt` of the impedance in use, after the rate limits and
+    /// the tank (N·s/m per s); zero without limits.
+    pub b_r_rate: SVector<f64, N>,
+    /// Beyond the paper (`limits`): the power the stiffness change injects into the reference
+    /// model, `Σ max(0, ½ K̇_r x_b²)` (W); zero without limits.
+    pub injected_w: f64,
+    /// Beyond the paper (`passivity`): the tank's level (J); zero without a tank.
+    pub tank_j: f64,
+    /// Beyond the paper (`passivity`): the tank's rate, stored minus drawn (W); zero without.
+    pub tank_rate_w: f64,
 }
 
 /// A real-time fault of the outer loop: `Copy`, with the time and the offending value.
@@ -190,6 +201,18 @@ pub struct ImpedanceLoop<const N: usize> {
     inv_4m_r: f64,
     mode: Mode<N>,
     guard: HurwitzGuard,
+    limits: Option<Limits<N>>,
+    tank: Option<EnergyTank>,
+}
+
+/// [`ImpedanceLimits`], validated and in the form the hot path uses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Limits<const N: usize> {
+    initial_b: SVector<f64, N>,
+    b_rate: f64,
+    /// `2 M_r k_rate` (∞ without a stiffness rate): `|dB_r/dt| ≤ this / B_r`.
+    k_rate_2m: f64,
+    inv_tau: f64,
 }
 
 impl<const N: usize> ImpedanceLoop<N> {
@@ -260,12 +283,22 @@ impl<const N: usize> ImpedanceLoop<N> {
                 initial_weight: network.initial_weight,
             },
         };
+        let limits = config.limits.as_ref().map(|l| Limits {
+            initial_b: SVector::from_column_slice(&l.initial_b_r),
+            b_rate: l.b_rate_per_s,
+            k_rate_2m: l
+                .k_rate_per_s
+                .map_or(f64::INFINITY, |k| 2.0 * config.m_r_kg * k),
+            inv_tau: 1.0 / l.tracking_time_s,
+        });
         Ok(Self {
             m_r: config.m_r_kg,
             inv_m_r: 1.0 / config.m_r_kg,
             inv_4m_r: 1.0 / (4.0 * config.m_r_kg),
             mode,
             guard: config.guard,
+            limits,
+            tank: config.passivity,
         })
     }
 
@@ -288,6 +321,9 @@ impl<const N: usize> ImpedanceLoop<N> {
                 k_r: out.k_r,
             },
             guard: self.guard,
+            // A frozen impedance does not change: nothing to limit or pay for.
+            limits: None,
+            tank: None,
         })
     }
 
@@ -322,9 +358,37 @@ impl<const N: usize> ImpedanceLoop<N> {
         self.network().map_or(0, |n| N * n.nodes())
     }
 
-    /// Length of the state slice: `2N + weight_len`.
+    /// Length of the state slice: `2N + weight_len`, `+ N` with `limits` (the impedance in use
+    /// `B_r`), `+ 1` with `passivity` (the tank's level).
     pub fn state_len(&self) -> usize {
+        2 * N
+            + self.weight_len()
+            + if self.limits.is_some() { N } else { 0 }
+            + usize::from(self.tank.is_some())
+    }
+
+    /// Where `B_r` in use starts in the state (with `limits`).
+    #[inline]
+    fn b_index(&self) -> usize {
         2 * N + self.weight_len()
+    }
+
+    /// The range of the weights `Ŵ2` in the state.
+    #[inline]
+    fn weights(&self) -> std::ops::Range<usize> {
+        2 * N..2 * N + self.weight_len()
+    }
+
+    /// The state's layout beyond the paper's: `(B_r in use, tank level)` indices, when present.
+    pub fn layer_indices(&self) -> (Option<usize>, Option<usize>) {
+        let b = self.limits.map(|_| self.b_index());
+        let t = self.tank.map(|_| self.b_index() + N);
+        (b, t)
+    }
+
+    /// The energy tank, with `passivity`.
+    pub fn tank(&self) -> Option<&EnergyTank> {
+        self.tank.as_ref()
     }
 
     /// The initial state `[x_b(0), ẋ_b(0), Ŵ2(0)]`. The paper does not state `x_b(0)`; the
@@ -337,6 +401,12 @@ impl<const N: usize> ImpedanceLoop<N> {
         v.extend(xbd.iter());
         if let Mode::Adaptive { initial_weight, .. } = &self.mode {
             v.extend(std::iter::repeat_n(*initial_weight, self.weight_len()));
+        }
+        if let Some(l) = &self.limits {
+            v.extend(l.initial_b.iter());
+        }
+        if let Some(t) = &self.tank {
+            v.push(t.initial_j);
         }
         Ok(v)
     }
@@ -372,7 +442,7 @@ impl<const N: usize> ImpedanceLoop<N> {
         let (b_hat, k_r, b_r) = match &self.mode {
             Mode::Fixed { b_r, k_r } => (*b_r, *k_r, *b_r),
             Mode::Adaptive { net, slots, .. } => {
-                let w2 = &state[2 * N..];
+                let w2 = &state[self.weights()];
                 let e1 = x_m - s.x;
                 let e1_dot = x_m_dot - s.x_dot;
                 // All axes at once, so that their network evaluations can overlap.
@@ -404,6 +474,12 @@ impl<const N: usize> ImpedanceLoop<N> {
                         }
                     }
                 }
+                // With limits, the impedance in use is the state, and the (projected) estimate
+                // its target.
+                if let Some(i) = self.limits.map(|_| self.b_index()) {
+                    check_layer_state(t, state, i, N + usize::from(self.tank.is_some()))?;
+                    b_r = SVector::<f64, N>::from_column_slice(&state[i..i + N]);
+                }
                 let k_r = b_r.map(|b| b * b * self.inv_4m_r);
                 // A tiny positive B̂_r (activations underflowing for inputs far outside the
                 // centres) can square to K_r = 0, and (33) divides by K_r: treat it as lost.
@@ -421,6 +497,7 @@ impl<const N: usize> ImpedanceLoop<N> {
                 (b_hat, k_r, b_r)
             }
         };
+        let layer = self.layer_rates(state, &b_hat, &b_r, &x_b, &x_b_dot);
         let x_b_ddot =
             (s.f_h - b_r.component_mul(&x_b_dot) - k_r.component_mul(&x_b)) * self.inv_m_r;
         let x_m_ddot = s.x_d_ddot + x_b_ddot;
@@ -447,8 +524,65 @@ impl<const N: usize> ImpedanceLoop<N> {
                 x_m,
                 x_m_dot,
                 x_m_ddot,
+                b_r_rate: layer.b_rate,
+                injected_w: layer.injected_w,
+                tank_j: layer.tank_j,
+                tank_rate_w: layer.tank_rate_w,
             },
         })
+    }
+
+    /// The rates of the layers beyond the paper (zero without them): `dB_r/dt` of the
+    /// impedance in use toward its target (the estimate, clamped by the projection guard), rate
+    /// limited, and faded out while the tank cannot pay for the power it injects; the tank's
+    /// rate. docs/theory.md, "Smooth, bounded and passive impedance".
+    #[inline]
+    fn layer_rates(
+        &self,
+        state: &[f64],
+        b_hat: &SVector<f64, N>,
+        b_r: &SVector<f64, N>,
+        x_b: &SVector<f64, N>,
+        x_b_dot: &SVector<f64, N>,
+    ) -> LayerRates<N> {
+        let Some(l) = &self.limits else {
+            return LayerRates::default();
+        };
+        let mut u = SVector::<f64, N>::zeros();
+        let mut p = SVector::<f64, N>::zeros();
+        for j in 0..N {
+            let target = match self.guard {
+                HurwitzGuard::Project { b_min, b_max } => b_hat[j].clamp(b_min, b_max),
+                HurwitzGuard::Error => b_hat[j],
+            };
+            let rho = l.b_rate.min(l.k_rate_2m / b_r[j]);
+            u[j] = ((target - b_r[j]) * l.inv_tau).clamp(-rho, rho);
+            // ½ K̇_r x_b² with K̇_r = B_r Ḃ_r / (2 M_r).
+            p[j] = b_r[j] * u[j] * x_b[j] * x_b[j] * self.inv_4m_r;
+        }
+        let (mut tank_j, mut tank_rate_w) = (0.0, 0.0);
+        if let Some(tank) = &self.tank {
+            let e = state[self.b_index() + N];
+            let gate = ((e - tank.floor_j) / tank.band_j).clamp(0.0, 1.0);
+            for j in 0..N {
+                if p[j] > 0.0 {
+                    u[j] *= gate;
+                    p[j] *= gate;
+                }
+            }
+            let stored = b_r.component_mul(x_b_dot).dot(x_b_dot)
+                + p.iter().map(|&v| (-v).max(0.0)).sum::<f64>();
+            let drawn: f64 = p.iter().map(|&v| v.max(0.0)).sum();
+            let sigma = if e < tank.max_j { 1.0 } else { 0.0 };
+            tank_j = e;
+            tank_rate_w = sigma * stored - drawn;
+        }
+        LayerRates {
+            b_rate: u,
+            injected_w: p.iter().map(|&v| v.max(0.0)).sum(),
+            tank_j,
+            tank_rate_w,
+        }
     }
 
     /// Evaluate the outer loop and write the state rates `[ẋ_b, ẍ_b, dŴ2/dt]` into `rate`
@@ -594,6 +728,13 @@ impl<const N: usize> OuterEval<'_, N> {
                 }
             }
         }
+        let (b, tank) = c.layer_indices();
+        if let Some(i) = b {
+            rate[i..i + N].copy_from_slice(out.b_r_rate.as_slice());
+        }
+        if let Some(i) = tank {
+            rate[i] = out.tank_rate_w;
+        }
     }
 
     /// The forward-Euler update of the `state` the output was computed with over the
@@ -625,6 +766,55 @@ impl<const N: usize> OuterEval<'_, N> {
                     *w += gj * hi;
                 }
             }
+        }
+        self.advance_layers(state, dt);
+    }
+
+    /// The Euler step of the layers beyond the paper: `B_r` moves toward its target by at most
+    /// the gap (a step longer than the tracking time does not overshoot), and the tank never
+    /// falls below its floor (the stiffening is scaled down to what the tank holds above it).
+    #[inline]
+    fn advance_layers(&self, state: &mut [f64], dt: f64) {
+        let (c, out) = (self.ctrl, &self.out);
+        let (Some(bi), tank) = c.layer_indices() else {
+            return;
+        };
+        let mut u = out.b_r_rate;
+        if let (Some(ti), Some(t)) = (tank, c.tank) {
+            let e = state[ti];
+            let drawn = out.injected_w;
+            let gain = out.tank_rate_w + drawn;
+            let allowed = ((e - t.floor_j) / dt + gain).max(0.0);
+            let mut e_next = e + dt * out.tank_rate_w;
+            if drawn > allowed {
+                let scale = allowed / drawn;
+                for j in 0..N {
+                    // Stiffening with a deflection: the axes that draw from the tank.
+                    if u[j] > 0.0 && out.x_b[j] != 0.0 {
+                        u[j] *= scale;
+                    }
+                }
+                e_next = (e + dt * (gain - scale * drawn)).max(t.floor_j);
+            }
+            // Storage stops at the top: a step from below it does not carry the level past it.
+            state[ti] = if e_next > t.max_j && e <= t.max_j {
+                t.max_j
+            } else {
+                e_next
+            };
+        }
+        for j in 0..N {
+            let target = match c.guard {
+                HurwitzGuard::Project { b_min, b_max } => out.b_hat[j].clamp(b_min, b_max),
+                HurwitzGuard::Error => out.b_hat[j],
+            };
+            let gap = target - state[bi + j];
+            let step = dt * u[j];
+            state[bi + j] += if step.abs() > gap.abs() && step * gap > 0.0 {
+                gap
+            } else {
+                step
+            };
         }
     }
 }
@@ -716,6 +906,44 @@ fn check_signals<const N: usize>(
         }
     }
     Ok(())
+}
+
+/// The rates of the layers beyond the paper at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LayerRates<const N: usize> {
+    b_rate: SVector<f64, N>,
+    injected_w: f64,
+    tank_j: f64,
+    tank_rate_w: f64,
+}
+
+impl<const N: usize> Default for LayerRates<N> {
+    fn default() -> Self {
+        Self {
+            b_rate: SVector::zeros(),
+            injected_w: 0.0,
+            tank_j: 0.0,
+            tank_rate_w: 0.0,
+        }
+    }
+}
+
+/// The layers' state (`B_r` in use, the tank) is finite.
+#[inline]
+fn check_layer_state(t: f64, state: &[f64], from: usize, len: usize) -> Result<(), OuterFault> {
+    match state[from..from + len]
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !v.is_finite())
+    {
+        Some((i, &value)) => Err(OuterFault::NonFinite {
+            t,
+            signal: "state",
+            index: from + i,
+            value,
+        }),
+        None => Ok(()),
+    }
 }
 
 fn check_weights(t: f64, state: &[f64], b_hat_finite: bool) -> Result<(), OuterFault> {

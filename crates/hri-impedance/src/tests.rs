@@ -451,3 +451,198 @@ fn a_reference_acceleration_that_overflows_from_finite_values_is_a_fault() {
     let out = fixed.output(0.25, &st, &s, &mut ws).unwrap();
     assert!(out.x_m_ddot.iter().all(|v| v.is_finite()));
 }
+
+/// The paper's adaptive loop with the projection guard, rate limits starting at the network's
+/// `B̂_r(0)`, and optionally a tank.
+fn limited(tank: Option<EnergyTank>) -> (ImpedanceLoop<2>, ImpedanceLoop<2>) {
+    let base = ImpedanceConfig {
+        guard: HurwitzGuard::Project {
+            b_min: 5.0,
+            b_max: 100.0,
+        },
+        ..ImpedanceConfig::paper_adaptive()
+    };
+    let plain = ImpedanceLoop::<2>::new(&base).unwrap();
+    let st = plain.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let b0 = plain
+        .output(0.0, &st, &sig(Vector2::zeros()), &mut plain.workspace())
+        .unwrap()
+        .b_r;
+    let cfg = ImpedanceConfig {
+        limits: Some(ImpedanceLimits {
+            initial_b_r: b0.as_slice().to_vec(),
+            b_rate_per_s: 20.0,
+            k_rate_per_s: Some(200.0),
+            tracking_time_s: 0.05,
+        }),
+        passivity: tank,
+        ..base
+    };
+    (plain, ImpedanceLoop::<2>::new(&cfg).unwrap())
+}
+
+/// `K_r` on axis 0 at 1 kHz over 0.3 s with a 200 N spike on both axes from 0.1 s to 0.11 s.
+fn spike_run(o: &ImpedanceLoop<2>) -> (Vec<f64>, Vec<OuterOutput<2>>) {
+    let mut st = o.initial_state(&[0.02, -0.01], &[0.0, 0.0]).unwrap();
+    let mut ws = o.workspace();
+    let (mut k, mut outs) = (Vec::new(), Vec::new());
+    for i in 0..300 {
+        let t = i as f64 * 1e-3;
+        let f = if (100..110).contains(&i) {
+            Vector2::new(200.0, 200.0)
+        } else {
+            Vector2::new(2.0, -1.0)
+        };
+        let out = o
+            .step(t, &mut st, &sig(f), &mut ws, Period::constant(1e-3))
+            .unwrap();
+        k.push(out.k_r[0]);
+        outs.push(out);
+    }
+    (k, outs)
+}
+
+#[test]
+fn a_200_n_spike_of_10_ms_changes_k_r_by_no_more_than_the_rate_limit() {
+    let (plain, limited) = limited(None);
+    let (k_plain, _) = spike_run(&plain);
+    let (k_lim, outs) = spike_run(&limited);
+    // Across the spike (the sample before it to the last inside it: ten periods).
+    let change = |k: &[f64]| {
+        k[99..=109]
+            .iter()
+            .map(|v| (v - k[99]).abs())
+            .fold(0.0, f64::max)
+    };
+    let allowed = 200.0 * 0.010;
+    assert!(
+        change(&k_lim) <= allowed * (1.0 + 1e-12),
+        "K_r moved {} N/m, the limit allows {allowed}",
+        change(&k_lim)
+    );
+    // Without the limits the same spike steps the stiffness to the projection's floor.
+    assert!(
+        change(&k_plain) > 50.0 * allowed,
+        "without limits K_r moved only {}",
+        change(&k_plain)
+    );
+    // At every sample the rates are within their limits: |Ḃ_r| ≤ 20, |K̇_r| ≤ 200.
+    for o in &outs {
+        for j in 0..2 {
+            assert!(o.b_r_rate[j].abs() <= 20.0 + 1e-12);
+            assert!(o.b_r[j] * o.b_r_rate[j].abs() / 2.0 <= 200.0 + 1e-9);
+            assert!((5.0..=100.0).contains(&o.b_r[j]), "{}", o.b_r[j]);
+        }
+    }
+}
+
+#[test]
+fn the_tank_never_falls_below_its_floor_and_withholds_stiffening_when_empty() {
+    let tank = EnergyTank {
+        initial_j: 0.002,
+        floor_j: 0.001,
+        max_j: 0.01,
+        band_j: 0.0005,
+    };
+    let (_, o) = limited(Some(tank));
+    assert_eq!(o.state_len(), 44 + 2 + 1);
+    let (_, outs) = spike_run(&o);
+    let mut drawn = 0.0;
+    for out in &outs {
+        assert!(out.tank_j >= tank.floor_j, "tank at {} J", out.tank_j);
+        assert!(out.tank_j <= tank.max_j + 1e-12);
+        drawn += 1e-3 * out.injected_w;
+    }
+    assert!(drawn > 0.0, "the run stiffens: the tank pays for it");
+    // An empty tank (at its floor) with the model at rest: no dissipation to refill it, so a
+    // stiffening is withheld entirely; softening is not.
+    let mut st = o.initial_state(&[0.05, 0.05], &[0.0, 0.0]).unwrap();
+    let (bi, ti) = o.layer_indices();
+    let (bi, ti) = (bi.unwrap(), ti.unwrap());
+    st[ti] = tank.floor_j;
+    st[bi] = 10.0; // below the estimate: it wants to stiffen
+    st[bi + 1] = 90.0; // above: it wants to soften
+    let mut ws = o.workspace();
+    let s = sig(Vector2::zeros());
+    let out = o.output(0.0, &st, &s, &mut ws).unwrap();
+    assert_eq!(out.b_r_rate[0], 0.0, "stiffening withheld");
+    assert!(out.b_r_rate[1] < 0.0, "softening allowed");
+    assert!(out.tank_rate_w >= 0.0);
+    let before = st.clone();
+    out.advance(&mut st, Period::constant(1e-3));
+    assert_eq!(st[bi], before[bi]);
+    assert!(st[bi + 1] < before[bi + 1]);
+    assert!(st[ti] >= tank.floor_j);
+    // The continuous rates are the output's.
+    let mut rate = vec![0.0; o.state_len()];
+    let out = o.output(0.0, &before, &s, &mut ws).unwrap();
+    out.rates(&mut rate);
+    assert_eq!(rate[bi..bi + 2], *out.b_r_rate.as_slice());
+    assert_eq!(rate[ti], out.tank_rate_w);
+}
+
+#[test]
+fn the_layers_are_refused_where_they_cannot_act() {
+    let limits = ImpedanceLimits {
+        initial_b_r: vec![30.0, 30.0],
+        b_rate_per_s: 20.0,
+        k_rate_per_s: None,
+        tracking_time_s: 0.05,
+    };
+    let tank = EnergyTank {
+        initial_j: 1.0,
+        floor_j: 0.1,
+        max_j: 2.0,
+        band_j: 0.1,
+    };
+    let with = |mode: Option<ImpedanceMode>, l: Option<ImpedanceLimits>, t: Option<EnergyTank>| {
+        let mut c = ImpedanceConfig::paper_adaptive();
+        if let Some(m) = mode {
+            c.mode = m;
+        }
+        c.limits = l;
+        c.passivity = t;
+        ImpedanceLoop::<2>::new(&c).map(|_| ())
+    };
+    let fixed = ImpedanceMode::Fixed {
+        b_r: vec![30.0, 30.0],
+        k_r: vec![225.0, 225.0],
+    };
+    assert!(matches!(
+        with(Some(fixed), Some(limits.clone()), None),
+        Err(ConfigError::Layer {
+            field: "limits",
+            ..
+        })
+    ));
+    assert!(matches!(
+        with(None, None, Some(tank)),
+        Err(ConfigError::Layer {
+            field: "passivity",
+            ..
+        })
+    ));
+    let low = EnergyTank {
+        initial_j: 0.05,
+        ..tank
+    };
+    let e = with(None, Some(limits.clone()), Some(low)).unwrap_err();
+    assert!(matches!(e, ConfigError::BadTank { .. }), "{e}");
+    assert!(e.to_string().contains("initial_j = 0.05"), "{e}");
+    let bad_rate = ImpedanceLimits {
+        b_rate_per_s: 0.0,
+        ..limits.clone()
+    };
+    let e = with(None, Some(bad_rate), None).unwrap_err().to_string();
+    assert!(e.contains("limits.b_rate_per_s"), "{e}");
+    let short = ImpedanceLimits {
+        initial_b_r: vec![30.0],
+        ..limits.clone()
+    };
+    let e = with(None, Some(short), None).unwrap_err().to_string();
+    assert!(e.contains("limits.initial_b_r"), "{e}");
+    assert!(with(None, Some(limits), Some(tank)).is_ok());
+    // Off by default: the paper's loop and layout.
+    assert_eq!(adaptive().state_len(), 44);
+    assert_eq!(adaptive().layer_indices(), (None, None));
+}
