@@ -1,8 +1,11 @@
 //! `cargo xtask robustness`: seeded fault scenarios around the paper's adaptive case.
 
 use anyhow::Result;
-use hri_impedance::{HurwitzGuard, ImpedanceMode};
-use hri_scenarios::{HumanConfig, LoopConfig, Scenario, ScenarioConfig, paper_adaptive_config};
+use hri_impedance::{EnergyTank, HurwitzGuard, ImpedanceLimits, ImpedanceMode};
+use hri_scenarios::{
+    HumanConfig, LoopConfig, Scenario, ScenarioConfig, channel, paper_adaptive_config,
+    paper_fixed_config,
+};
 use rayon::prelude::*;
 use std::fmt::Write;
 use std::path::Path;
@@ -21,6 +24,52 @@ fn eta(c: &mut ScenarioConfig, e: f64) {
     if let ImpedanceMode::Adaptive { eta, .. } = &mut c.outer.mode {
         *eta = vec![e, e];
     }
+}
+
+/// The projection `B_r ∈ [5, 100]` (the bounds of the impedance in use).
+fn project(c: &mut ScenarioConfig) {
+    c.outer.guard = HurwitzGuard::Project {
+        b_min: 5.0,
+        b_max: 100.0,
+    };
+}
+
+/// `B_r(0)` of the paper's network at the start, the value the fixed case freezes.
+fn start_b_r() -> Vec<f64> {
+    let mut c = paper_fixed_config();
+    c.time.t_final_s = 0.01;
+    c.time.settle_time_s = 0.005;
+    Scenario::new(c)
+        .map(|s| s.run().metrics.final_b_r.to_vec())
+        .unwrap_or_else(|_| vec![35.0, 35.0])
+}
+
+/// The projection and rate limits: `|dB_r/dt| ≤ 20 N·s/m per s`, `|dK_r/dt| ≤ 200 N/m per s`,
+/// following the estimate with `τ = 50 ms`, from the start's `B_r`.
+fn limits(c: &mut ScenarioConfig) {
+    project(c);
+    c.outer.limits = Some(ImpedanceLimits {
+        initial_b_r: start_b_r(),
+        b_rate_per_s: 20.0,
+        k_rate_per_s: Some(200.0),
+        tracking_time_s: 0.05,
+    });
+}
+
+/// The limits and an energy tank holding at most `max_j` (starting half full, floor and fading
+/// band a tenth of the top).
+fn tank(c: &mut ScenarioConfig, max_j: f64) {
+    limits(c);
+    c.outer.passivity = Some(EnergyTank {
+        initial_j: 0.5 * max_j,
+        floor_j: 0.1 * max_j,
+        max_j,
+        band_j: 0.1 * max_j,
+    });
+}
+
+fn spikes_200(c: &mut ScenarioConfig) {
+    c.disturbances.force_spikes = Some([5.0, 0.02, 200.0]);
 }
 
 fn cases() -> Vec<(&'static str, Edit)> {
@@ -111,10 +160,83 @@ fn cases() -> Vec<(&'static str, Edit)> {
             "η = 4.5 with projection B_r ∈ [5, 100]",
             Box::new(|c| {
                 eta(c, 4.5);
-                c.outer.guard = HurwitzGuard::Project {
-                    b_min: 5.0,
-                    b_max: 100.0,
-                };
+                project(c);
+            }),
+        ),
+        (
+            "rate limits |Ḃ_r| ≤ 20/s, |K̇_r| ≤ 200 N/m/s (with the projection)",
+            Box::new(limits),
+        ),
+        (
+            "force spikes 200 N, 20 ms every 5 s, projection",
+            Box::new(|c| {
+                spikes_200(c);
+                project(c);
+            }),
+        ),
+        (
+            "force spikes 200 N, 20 ms every 5 s, rate limits",
+            Box::new(|c| {
+                spikes_200(c);
+                limits(c);
+            }),
+        ),
+        (
+            "force noise σ = 0.5 N (1 kHz), rate limits",
+            Box::new(|c| {
+                sampled(c, 1000.0);
+                c.disturbances.force_noise_n = 0.5;
+                c.disturbances.seed = 1;
+                limits(c);
+            }),
+        ),
+        (
+            "energy tank ≤ 1 J (with the rate limits)",
+            Box::new(|c| tank(c, 1.0)),
+        ),
+        (
+            "energy tank ≤ 10 mJ (with the rate limits)",
+            Box::new(|c| tank(c, 0.01)),
+        ),
+        (
+            "energy tank ≤ 1 mJ (with the rate limits)",
+            Box::new(|c| tank(c, 0.001)),
+        ),
+        (
+            "energy tank ≤ 10 mJ, force spikes 200 N",
+            Box::new(|c| {
+                tank(c, 0.01);
+                spikes_200(c);
+            }),
+        ),
+        (
+            "energy tank ≤ 10 mJ, force noise σ = 0.5 N (1 kHz)",
+            Box::new(|c| {
+                sampled(c, 1000.0);
+                c.disturbances.force_noise_n = 0.5;
+                c.disturbances.seed = 1;
+                tank(c, 0.01);
+            }),
+        ),
+        (
+            "inner command limit ±50 N (1 kHz)",
+            Box::new(|c| {
+                sampled(c, 1000.0);
+                c.inner.command_limit_n = Some(vec![50.0, 50.0]);
+            }),
+        ),
+        (
+            "inner command limit ±400 N (1 kHz)",
+            Box::new(|c| {
+                sampled(c, 1000.0);
+                c.inner.command_limit_n = Some(vec![400.0, 400.0]);
+            }),
+        ),
+        (
+            "long run t_f = 1000 s, rate limits and tank ≤ 10 mJ",
+            Box::new(|c| {
+                c.time.t_final_s = 1000.0;
+                tank(c, 0.01);
             }),
         ),
     ]
@@ -134,22 +256,43 @@ pub fn run(out: &Path) -> Result<()> {
             edit(&mut cfg);
             let kappa = cfg.inner.kappa_e_m;
             match Scenario::new(cfg) {
-                Err(e) => format!("| {name} | invalid | — | — | — | — | {e} |"),
+                Err(e) => format!("| {name} | invalid | — | — | — | — | — | — | — | {e} |"),
                 Ok(s) => {
                     let r = s.run();
                     let m = &r.metrics;
+                    let tank = if s.config().outer.passivity.is_some() {
+                        r.trace
+                            .column(channel::TANK_J)
+                            .map_or("—".into(), |v| {
+                                format!(
+                                    "{:.3}",
+                                    1e3 * v.iter().copied().fold(f64::INFINITY, f64::min)
+                                )
+                            })
+                    } else {
+                        "—".into()
+                    };
+                    let saturated = r
+                        .trace
+                        .column(channel::SATURATED1)
+                        .zip(r.trace.column(channel::SATURATED2))
+                        .map_or(0, |(a, b)| {
+                            a.iter().zip(&b).filter(|(a, b)| **a + **b > 0.0).count()
+                        });
                     format!(
-                        "| {name} | {} | {:.1} | {} / {kappa} | {:.1} | [{:.2}, {:.2}] | {} |",
+                        "| {name} | {} | {:.1} | {:.4} / {kappa} | {:.1}{} | [{:.2}, {:.2}] | {:.3} | {tank} | {} |",
                         if r.completed() { "yes" } else { "**no**" },
                         m.cost_c_n2s,
-                        if m.max_e1_settled_m.is_nan() {
-                            "— (stopped before)".to_string()
+                        m.max_e1_m,
+                        m.peak_tau_n,
+                        if saturated > 0 {
+                            format!(" (held at the limit in {saturated} samples)")
                         } else {
-                            format!("{:.4}", m.max_e1_settled_m)
+                            String::new()
                         },
-                        m.peak_f_h_n,
                         m.min_b_r[0],
                         m.min_b_r[1],
+                        m.stiffening_energy_j,
                         r.failure
                             .as_ref()
                             .map_or("—".to_string(), |f| f.message.clone())
@@ -168,9 +311,9 @@ pub fn run(out: &Path) -> Result<()> {
     let mut md = String::new();
     writeln!(
         md,
-        "| case | completed | C (N²·s) | max ‖e1‖ after 2 s / κ_e (m) | peak ‖f_H‖ (N) | min B_r | error |"
+        "| case | completed | C (N²·s) | max ‖e1‖ / κ_e (m) | max ‖τ‖ (N) | min B_r | stiffening energy (J) | min tank (mJ) | error |"
     )?;
-    writeln!(md, "|---|---|---|---|---|---|---|")?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|")?;
     for r in rows {
         writeln!(md, "{r}")?;
     }

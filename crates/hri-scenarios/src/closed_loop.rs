@@ -97,6 +97,12 @@ pub mod channel {
     pub const W1_NORM: &str = "w1_norm";
     /// `‖Ŵ2‖` (1).
     pub const W2_NORM: &str = "w2_norm";
+    /// 1 while the inner loop's command limit holds axis 1's command, else 0 (beyond the paper).
+    pub const SATURATED1: &str = "saturated1";
+    /// 1 while the command limit holds axis 2's command, else 0 (beyond the paper).
+    pub const SATURATED2: &str = "saturated2";
+    /// The energy tank's level, 0 without `outer.passivity` (J; beyond the paper).
+    pub const TANK_J: &str = "tank_j";
 }
 
 /// The channels every scenario records, `(name, unit)`, in the trace's column order.
@@ -132,6 +138,9 @@ pub const CHANNELS: &[(&str, &str)] = &[
     (channel::COST_C, "N^2*s"),
     (channel::W1_NORM, "1"),
     (channel::W2_NORM, "1"),
+    (channel::SATURATED1, "1"),
+    (channel::SATURATED2, "1"),
+    (channel::TANK_J, "J"),
 ];
 
 /// Everything observable at one instant (true plant values, and the controller's outputs).
@@ -173,6 +182,10 @@ pub struct Snapshot {
     pub k_r: Vector2<f64>,
     /// `κ_e − ‖e1‖` (m).
     pub barrier_margin: f64,
+    /// The axes on which the inner loop's command limit is active.
+    pub saturated: [bool; 2],
+    /// The energy tank's level (J); 0 without `outer.passivity`.
+    pub tank_j: f64,
 }
 
 /// What the plant side computes once per evaluation.
@@ -441,6 +454,8 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
             b_r: oo.b_r,
             k_r: oo.k_r,
             barrier_margin: io.barrier_margin,
+            saturated: io.saturated,
+            tank_j: oo.tank_j,
         }
     }
 
@@ -476,10 +491,19 @@ impl<M: Manipulator<2>, H: HumanLimb<2>> Core<M, H> {
             s.barrier_margin,
             y[self.layout.quad],
             norm(w1),
-            norm(&outer_state[4.min(outer_state.len())..]),
+            norm(weights_of(outer_state, self.outer.weight_len())),
+            f64::from(u8::from(s.saturated[0])),
+            f64::from(u8::from(s.saturated[1])),
+            s.tank_j,
         ];
         row.copy_from_slice(&vals);
     }
+}
+
+/// The weights `Ŵ2` of an outer-loop state `[x_b, ẋ_b, Ŵ2, (B_r, tank)]`.
+fn weights_of(outer_state: &[f64], len: usize) -> &[f64] {
+    let from = 4.min(outer_state.len());
+    &outer_state[from..(from + len).min(outer_state.len())]
 }
 
 fn norm(v: &[f64]) -> f64 {

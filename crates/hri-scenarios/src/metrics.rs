@@ -42,6 +42,12 @@ pub struct Metrics {
     pub min_k_r: [f64; 2],
     /// `min(κ_e − ‖e1‖)` over the run (m).
     pub min_barrier_margin_m: f64,
+    /// The energy the stiffness changes put into the reference model (2),
+    /// `Σ max(0, ½ ΔK_r x_b²)` over the accepted steps or samples (J): what a time-varying
+    /// stiffness can inject at the port without any force from the human (beyond the paper;
+    /// docs/theory.md, "Smooth, bounded and passive impedance").
+    #[serde(default)]
+    pub stiffening_energy_j: f64,
     /// The time the run reached (s).
     pub t_end_s: f64,
     /// Start of the settled window actually used (s).
@@ -70,6 +76,7 @@ impl Metrics {
             max_b_r: [nan; 2],
             min_k_r: [nan; 2],
             min_barrier_margin_m: nan,
+            stiffening_energy_j: nan,
             t_end_s: nan,
             settle_from_s: nan,
         }
@@ -104,6 +111,7 @@ impl Metrics {
         }
         let mut scalar = |name: &str, v: f64| out.push((name.to_string(), v));
         scalar("min_barrier_margin_m", self.min_barrier_margin_m);
+        scalar("stiffening_energy_j", self.stiffening_energy_j);
         scalar("t_end_s", self.t_end_s);
         scalar("settle_from_s", self.settle_from_s);
         out
@@ -140,6 +148,11 @@ pub(crate) struct Tracker {
     min_margin: f64,
     final_b: [f64; 2],
     final_k: [f64; 2],
+    /// `K_r` at the previous update, for the stiffening energy.
+    #[serde(default)]
+    prev_k: Option<[f64; 2]>,
+    #[serde(default)]
+    stiffening: f64,
 }
 
 impl Tracker {
@@ -160,6 +173,8 @@ impl Tracker {
             min_margin: f64::INFINITY,
             final_b: [f64::NAN; 2],
             final_k: [f64::NAN; 2],
+            prev_k: None,
+            stiffening: 0.0,
         }
     }
 
@@ -183,6 +198,15 @@ impl Tracker {
         self.min_margin = self.min_margin.min(s.barrier_margin);
         self.final_b = [s.b_r[0], s.b_r[1]];
         self.final_k = [s.k_r[0], s.k_r[1]];
+        if let Some(prev) = self.prev_k {
+            for j in 0..2 {
+                let dk = s.k_r[j] - prev[j];
+                if dk > 0.0 {
+                    self.stiffening += 0.5 * dk * s.e2[j] * s.e2[j];
+                }
+            }
+        }
+        self.prev_k = Some(self.final_k);
     }
 
     /// Called at output times: the first at or after the settle time fixes the quadratures'
@@ -239,6 +263,7 @@ impl Tracker {
             max_b_r: self.max_b,
             min_k_r: self.min_k,
             min_barrier_margin_m: self.min_margin,
+            stiffening_energy_j: self.stiffening,
             t_end_s: t_end,
             settle_from_s: settle_from,
         }
