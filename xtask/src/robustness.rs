@@ -280,10 +280,15 @@ pub fn run(out: &Path) -> Result<()> {
                             a.iter().zip(&b).filter(|(a, b)| **a + **b > 0.0).count()
                         });
                     format!(
-                        "| {name} | {} | {:.1} | {:.4} / {kappa} | {:.1}{} | [{:.2}, {:.2}] | {:.3} | {tank} | {} |",
+                        "| {name} | {} | {:.1} | {:.4} ({}) / {kappa} | {:.1}{} | [{:.2}, {:.2}] | {:.3} | {tank} | {} |",
                         if r.completed() { "yes" } else { "**no**" },
                         m.cost_c_n2s,
                         m.max_e1_m,
+                        if m.max_e1_settled_m.is_nan() {
+                            "—".to_string()
+                        } else {
+                            format!("{:.4}", m.max_e1_settled_m)
+                        },
                         m.peak_tau_n,
                         if saturated > 0 {
                             format!(" (held at the limit in {saturated} samples)")
@@ -311,7 +316,7 @@ pub fn run(out: &Path) -> Result<()> {
     let mut md = String::new();
     writeln!(
         md,
-        "| case | completed | C (N²·s) | max ‖e1‖ / κ_e (m) | max ‖τ‖ (N) | min B_r | stiffening energy (J) | min tank (mJ) | error |"
+        "| case | completed | C (N²·s) | max ‖e1‖ (after 2 s) / κ_e (m) | max ‖τ‖ (N) | min B_r | stiffening energy (J) | min tank (mJ) | error |"
     )?;
     writeln!(md, "|---|---|---|---|---|---|---|---|---|")?;
     for r in rows {
