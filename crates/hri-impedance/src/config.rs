@@ -245,7 +245,9 @@ pub struct EnergyTank {
     pub initial_j: f64,
     /// The level below which nothing is drawn (J), `≥ 0`.
     pub floor_j: f64,
-    /// The level above which dissipated energy is no longer stored (J), `> floor_j`.
+    /// The level above which dissipated energy is no longer stored (J), `> floor_j` (exact in
+    /// the sampled step; integrated continuously, the level may pass it by one step's
+    /// dissipation).
     pub max_j: f64,
     /// The band above the floor over which stiffening fades out (J), `> 0`.
     pub band_j: f64,

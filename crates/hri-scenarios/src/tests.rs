@@ -261,3 +261,78 @@ fn a_noise_stream_depends_on_its_seed_and_index_alone() {
         "{mean}"
     );
 }
+
+#[test]
+fn the_impedance_layers_are_read_from_toml_and_run_in_both_loops() {
+    let layers = r#"
+[outer.limits]
+initial_b_r = [35.0, 35.0]
+b_rate_per_s = 20.0
+k_rate_per_s = 200.0
+tracking_time_s = 0.05
+
+[outer.passivity]
+initial_j = 0.005
+floor_j = 0.001
+max_j = 0.01
+band_j = 0.001
+"#;
+    for sampled in [false, true] {
+        let mut c = ScenarioConfig::from_toml(&format!("{PAPER_ADAPTIVE_TOML}\n{layers}")).unwrap();
+        c.time.t_final_s = 4.0;
+        c.time.settle_time_s = 2.0;
+        if sampled {
+            c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+        }
+        let run = Scenario::new(c).unwrap().run();
+        assert!(run.completed(), "{:?}", run.failure);
+        let tank = run.trace.column(channel::TANK_J).unwrap();
+        let low = tank.iter().copied().fold(f64::INFINITY, f64::min);
+        // The tank starts at 5 mJ; sampled, it never goes below its floor; continuous, RK4's
+        // error at the fade is far below a microjoule.
+        assert!(low >= 0.001 - 1e-9, "tank at {low} J (sampled: {sampled})");
+        // Sampled, storage stops at the top exactly; continuous, at the first RK4 step (1 ms)
+        // that reaches it, so the level may pass it by one step's dissipation Σ B_r ẋ_b² · h.
+        let col = |n| run.trace.column(n).unwrap();
+        let (b1, b2) = (col(channel::B_R1), col(channel::B_R2));
+        let xb_dot = |m, d| -> Vec<f64> { col(m).iter().zip(col(d)).map(|(m, d)| m - d).collect() };
+        let (v1, v2) = (
+            xb_dot(channel::X_M_DOT1, channel::X_D_DOT1),
+            xb_dot(channel::X_M_DOT2, channel::X_D_DOT2),
+        );
+        let step_dissipation = (0..b1.len())
+            .map(|i| 1e-3 * (b1[i] * v1[i] * v1[i] + b2[i] * v2[i] * v2[i]))
+            .fold(0.0, f64::max);
+        let top = if sampled {
+            0.01 + 1e-12
+        } else {
+            0.01 + 2.0 * step_dissipation
+        };
+        let high = tank.iter().copied().fold(0.0, f64::max);
+        assert!(
+            high <= top,
+            "tank at {high} J, top {top} (sampled: {sampled})"
+        );
+        let b = run.trace.column(channel::B_R1).unwrap();
+        // |dB_r/dt| ≤ 20 per second between output samples.
+        let dt = run.trace.column(channel::T).unwrap();
+        for i in 1..b.len() {
+            assert!((b[i] - b[i - 1]).abs() <= 20.0 * (dt[i] - dt[i - 1]) * (1.0 + 1e-9) + 1e-12);
+        }
+    }
+    // On the fixed case the layers have nothing to act on: refused, naming the table.
+    let e = ScenarioConfig::from_toml(&format!("{PAPER_FIXED_TOML}\n{layers}"))
+        .map_err(|e| e.to_string())
+        .and_then(|c| {
+            Scenario::new(c)
+                .map(|_| ())
+                .map_err(|e| hri_config::chain(&e))
+        })
+        .unwrap_err();
+    assert!(e.contains("limits"), "{e}");
+    // A misspelt key is named.
+    let typo = layers.replace("b_rate_per_s", "b_rate");
+    let e = ScenarioConfig::from_toml(&format!("{PAPER_ADAPTIVE_TOML}\n{typo}")).unwrap_err();
+    let e = hri_config::chain(&e);
+    assert!(e.contains("b_rate"), "{e}");
+}
