@@ -244,10 +244,14 @@ fn cases() -> Vec<(&'static str, Edit)> {
 
 /// Run every case in parallel and write the table.
 pub fn run(out: &Path) -> Result<()> {
+    // The table, and the tank's level over time in the case named by `TANK_CASE`.
     let (outputs, name) = crate::begin_single(out)?;
+    let tank_name = tank_file_name(out);
+    outputs.remove_stale(&tank_name)?;
     let cs = cases();
     let bar = crate::progress(cs.len());
     let start = std::time::Instant::now();
+    let tank_trace = std::sync::Mutex::new(None);
     let rows: Vec<String> = cs
         .par_iter()
         .map(|(name, edit)| {
@@ -259,6 +263,9 @@ pub fn run(out: &Path) -> Result<()> {
                 Err(e) => format!("| {name} | invalid | — | — | — | — | — | — | — | {e} |"),
                 Ok(s) => {
                     let r = s.run();
+                    if *name == TANK_CASE {
+                        *tank_trace.lock().unwrap_or_else(|e| e.into_inner()) = Some(tank_csv(&r));
+                    }
                     let m = &r.metrics;
                     let tank = if s.config().outer.passivity.is_some() {
                         r.trace
@@ -323,9 +330,54 @@ pub fn run(out: &Path) -> Result<()> {
         writeln!(md, "{r}")?;
     }
     print!("{md}");
-    crate::finish_single(outputs, &name, &md, "xtask robustness")?;
-    println!("\nwrote {}", out.display());
+    outputs.write(&name, |w| w.write_all(md.as_bytes()))?;
+    let tank = tank_trace.into_inner().unwrap_or_else(|e| e.into_inner());
+    if let Some(csv) = tank {
+        outputs.write(&tank_name, |w| w.write_all(csv.as_bytes()))?;
+        println!(
+            "\nwrote {} (`{TANK_CASE}`)",
+            outputs.path(&tank_name).display()
+        );
+    }
+    outputs.finish("xtask robustness", crate::VERSION)?;
+    println!("wrote {}", out.display());
     Ok(())
+}
+
+/// The case whose tank level over time is written beside the table.
+const TANK_CASE: &str = "energy tank ≤ 10 mJ (with the rate limits)";
+
+/// `STEM-tank.csv` beside the table `STEM.md`.
+fn tank_file_name(out: &Path) -> String {
+    let stem = out
+        .file_stem()
+        .map_or_else(|| "robustness".into(), |s| s.to_string_lossy().into_owned());
+    format!("{stem}-tank.csv")
+}
+
+/// The tank's level and the impedance in use over time, at the trace's output times.
+fn tank_csv(r: &hri_scenarios::ScenarioRun) -> String {
+    let names = [
+        channel::T,
+        channel::TANK_J,
+        channel::B_R1,
+        channel::B_R2,
+        channel::K_R1,
+        channel::K_R2,
+    ];
+    let cols: Vec<Vec<f64>> = names
+        .iter()
+        .map(|n| r.trace.column(n).unwrap_or_default())
+        .collect();
+    let mut csv = format!("{}\n", names.join(","));
+    for i in 0..cols[0].len() {
+        let row: Vec<String> = cols
+            .iter()
+            .map(|c| c.get(i).map_or(String::new(), f64::to_string))
+            .collect();
+        let _ = writeln!(csv, "{}", row.join(","));
+    }
+    csv
 }
 
 /// Advances the progress bar when a run ends, however it ends.

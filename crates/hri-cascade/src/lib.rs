@@ -68,8 +68,8 @@ pub use hri_blf::{
     ControlLaw, InnerFault, InnerLoop, InnerLoopConfig, InnerOutput, InnerSignals, InnerWorkspace,
 };
 pub use hri_impedance::{
-    HurwitzGuard, ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OuterFault, OuterOutput,
-    OuterSignals, OuterWorkspace,
+    EnergyTank, HurwitzGuard, ImpedanceConfig, ImpedanceLimits, ImpedanceLoop, ImpedanceMode,
+    OuterFault, OuterOutput, OuterSignals, OuterWorkspace,
 };
 /// The linear algebra of the signals (`nalgebra::Vector2` and friends), the version this crate
 /// is built with.

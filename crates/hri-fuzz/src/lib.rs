@@ -7,14 +7,16 @@
 //!   a panic.
 //! * [`cascade_step`]: any bytes → `f64` bit patterns for the time and every measured signal of
 //!   a sequence of samples into the supervised controller: never a panic, never a non-finite
-//!   command; and the bare `Cascade::step` returns an error or a finite command.
+//!   command; and the bare `Cascade::step` returns an error or a finite command — for the
+//!   paper's loops and for the loops with every layer beyond the paper on (projection, rate
+//!   limits, energy tank, command limit).
 //! * [`urdf`]: any text → load a 2-, 6- or 7-joint chain: an error or a chain whose mass matrix
 //!   at the zero posture is finite.
 
 use hri_cascade::nalgebra::Vector2;
 use hri_cascade::{
-    Cascade, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig, OuterSignals, Period,
-    Supervised, WatchdogConfig,
+    Cascade, EnergyTank, HurwitzGuard, ImpedanceConfig, ImpedanceLimits, ImpedanceLoop, InnerLoop,
+    InnerLoopConfig, OuterSignals, Period, Supervised, WatchdogConfig,
 };
 use hri_manipulator::{ChainData, SerialChain};
 use hri_urdf::{ChainOptions, FromUrdf};
@@ -37,15 +39,55 @@ fn f64s(data: &[u8]) -> impl Iterator<Item = f64> + '_ {
     })
 }
 
-/// Bytes as samples of 13 `f64` each (`t`, then `x`, `ẋ`, `x_d`, `ẋ_d`, `ẍ_d`, `f_H` on two
-/// axes) into a supervised and a bare cascade of the paper's loops at 1 kHz.
-pub fn cascade_step(data: &[u8]) {
-    let inner = InnerLoop::<2>::new(&InnerLoopConfig::paper());
-    let outer = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive());
-    let (Ok(inner), Ok(outer)) = (inner, outer) else {
-        panic!("the paper's loops are valid");
+/// The paper's loops at 1 kHz, and the same with every layer beyond the paper switched on: the
+/// projection guard, the rate limits on the impedance in use, the energy tank, the inner loop's
+/// command limit.
+fn cascades() -> [Cascade<2>; 2] {
+    let plain = (
+        InnerLoop::<2>::new(&InnerLoopConfig::paper()),
+        ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive()),
+    );
+    let mut ic = InnerLoopConfig::paper();
+    ic.command_limit_n = Some(vec![400.0, 400.0]);
+    let oc = ImpedanceConfig {
+        guard: HurwitzGuard::Project {
+            b_min: 5.0,
+            b_max: 100.0,
+        },
+        limits: Some(ImpedanceLimits {
+            initial_b_r: vec![35.0, 35.0],
+            b_rate_per_s: 20.0,
+            k_rate_per_s: Some(200.0),
+            tracking_time_s: 0.05,
+        }),
+        passivity: Some(EnergyTank {
+            initial_j: 0.005,
+            floor_j: 0.001,
+            max_j: 0.01,
+            band_j: 0.001,
+        }),
+        ..ImpedanceConfig::paper_adaptive()
     };
-    let cascade = Cascade::new(outer, inner, Period::constant(1e-3));
+    let layered = (InnerLoop::<2>::new(&ic), ImpedanceLoop::<2>::new(&oc));
+    [plain, layered].map(|loops| {
+        let (Ok(inner), Ok(outer)) = loops else {
+            panic!("the fuzzed loops are valid");
+        };
+        Cascade::new(outer, inner, Period::constant(1e-3))
+    })
+}
+
+/// Bytes as samples of 13 `f64` each (`t`, then `x`, `ẋ`, `x_d`, `ẋ_d`, `ẍ_d`, `f_H` on two
+/// axes) into a supervised and a bare cascade, of the paper's loops and of the loops with every
+/// layer beyond the paper on, at 1 kHz.
+pub fn cascade_step(data: &[u8]) {
+    let values: Vec<f64> = f64s(data).collect();
+    for cascade in cascades() {
+        samples_into(cascade, &values);
+    }
+}
+
+fn samples_into(cascade: Cascade<2>, values: &[f64]) {
     let Ok(sup) = Supervised::new(cascade.clone(), &WatchdogConfig::default()) else {
         panic!("the default watchdog is valid");
     };
@@ -55,7 +97,6 @@ pub fn cascade_step(data: &[u8]) {
     ) else {
         panic!("the zero start is valid");
     };
-    let values: Vec<f64> = f64s(data).collect();
     for s in values.chunks_exact(13) {
         let v = |i: usize| Vector2::new(s[1 + 2 * i], s[2 + 2 * i]);
         let signals = OuterSignals {
