@@ -458,3 +458,59 @@ fn slurm_array_tasks_write_their_shards_and_merge_gives_the_unsharded_table() {
     verify(&shards, "sweep.shard-1-of-3.manifest.json").unwrap();
     fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn a_shard_killed_while_it_runs_is_named_missing_and_its_rerun_merges() {
+    let out = scratch("killed-shard");
+    let sweep = |shard: &str| {
+        let mut c = xtask();
+        c.args([
+            "sweep",
+            "--vary",
+            "inner.kappa_e_m=0.8:0.9",
+            "--n",
+            "400",
+            "--t-final",
+            "0.5",
+            "--threads",
+            "1",
+            "--shard",
+            shard,
+            "--out",
+        ])
+        .arg(out.join("sweep.csv"));
+        c
+    };
+    let (ok, _, err) = run(&mut sweep("0/2"));
+    assert!(ok, "{err}");
+    // Shard 1 killed as soon as its rows are streaming into the hidden temporary.
+    let mut child = sweep("1/2")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    loop {
+        if listing(&out)
+            .iter()
+            .any(|n| n.starts_with(".sweep.shard-1-of-2.csv.tmp-"))
+        {
+            break;
+        }
+        assert!(child.try_wait().unwrap().is_none(), "the shard ended first");
+        assert!(start.elapsed() < Duration::from_secs(120));
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!out.join("sweep.shard-1-of-2.csv").exists());
+    let (ok, _, err) = run(xtask().args(["sweep", "merge"]).arg(&out));
+    assert!(!ok);
+    assert!(err.contains("1 of 2 shards missing: 1"), "{err}");
+    let (ok, _, err) = run(&mut sweep("1/2"));
+    assert!(ok, "{err}");
+    let (ok, stdout, err) = run(xtask().args(["sweep", "merge"]).arg(&out));
+    assert!(ok, "{err}");
+    assert!(stdout.contains("(400 variants)"), "{stdout}");
+    fs::remove_dir_all(&out).ok();
+}
