@@ -203,8 +203,12 @@ struct PlantView {
 /// Where each part lives in the flat state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StateLayout {
-    /// Start of the outer-loop state `[x_b, ẋ_b, Ŵ2]` (continuous mode; 0 length otherwise).
+    /// Range of the outer-loop state `[x_b, ẋ_b, Ŵ2]`, then `B_r` in use (2, with
+    /// `outer.limits`) and the tank's level (1, with `outer.passivity`) (continuous mode; 0
+    /// length otherwise).
     pub outer: (usize, usize),
+    /// The number of weights `Ŵ2` in `outer`.
+    pub w2_len: usize,
     /// Range of `Ŵ1` (continuous mode; 0 length otherwise).
     pub w1: (usize, usize),
     /// Index of the quadratures `[∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]`.
@@ -226,7 +230,15 @@ impl StateLayout {
             _ if i >= self.outer.0 + 2 && i < outer_w2 && self.outer.1 > self.outer.0 => {
                 format!("x_b_dot[{}]", i - self.outer.0 - 2)
             }
-            _ if i >= outer_w2 && i < self.outer.1 => format!("w2[{}]", i - outer_w2),
+            _ if i >= outer_w2 && i < outer_w2 + self.w2_len => format!("w2[{}]", i - outer_w2),
+            _ if i >= outer_w2 + self.w2_len && i < self.outer.1 => {
+                let r = i - outer_w2 - self.w2_len;
+                if r < 2 {
+                    format!("b_r[{r}]")
+                } else {
+                    "tank_j".into()
+                }
+            }
             _ if i >= self.w1.0 && i < self.w1.1 => format!("w1[{}]", i - self.w1.0),
             _ if i == self.quad => "cost_c".into(),
             _ if i == self.quad + 1 => "int_e1_sq".into(),

@@ -659,6 +659,7 @@ impl Scenario {
         let w = self.inner.weight_len();
         StateLayout {
             outer: (4, 4 + o),
+            w2_len: self.outer.weight_len(),
             w1: (4 + o, 4 + o + w),
             quad: 4 + o + w,
             len: 4 + o + w + 3,
@@ -668,6 +669,7 @@ impl Scenario {
     fn sampled_layout() -> StateLayout {
         StateLayout {
             outer: (4, 4),
+            w2_len: 0,
             w1: (4, 4),
             quad: 4,
             len: 7,

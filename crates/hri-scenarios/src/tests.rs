@@ -16,6 +16,32 @@ fn state_layout_names_every_part() {
     assert_eq!(l.name(48), "w1[0]");
     assert_eq!(l.name(l.quad), "cost_c");
     assert_eq!(l.name(l.quad + 2), "int_e2_sq");
+    // With the rate limits and the tank, their states follow the weights.
+    let mut c = paper_adaptive_config();
+    c.outer.guard = hri_impedance::HurwitzGuard::Project {
+        b_min: 5.0,
+        b_max: 100.0,
+    };
+    c.outer.limits = Some(hri_impedance::ImpedanceLimits {
+        initial_b_r: vec![35.0, 35.0],
+        b_rate_per_s: 20.0,
+        k_rate_per_s: None,
+        tracking_time_s: 0.05,
+    });
+    c.outer.passivity = Some(hri_impedance::EnergyTank {
+        initial_j: 0.5,
+        floor_j: 0.1,
+        max_j: 1.0,
+        band_j: 0.1,
+    });
+    let s = Scenario::new(c).unwrap();
+    let l = s.continuous_system().core().layout();
+    assert_eq!(l.len, 4 + 47 + 40 + 3);
+    assert_eq!(l.name(47), "w2[39]");
+    assert_eq!(l.name(48), "b_r[0]");
+    assert_eq!(l.name(49), "b_r[1]");
+    assert_eq!(l.name(50), "tank_j");
+    assert_eq!(l.name(51), "w1[0]");
 }
 
 #[test]
