@@ -68,6 +68,14 @@ fn tank(c: &mut ScenarioConfig, max_j: f64) {
     });
 }
 
+/// White noise of σ = 0.5 N on the measured force, seeded, at 1 kHz (noise needs the sampled
+/// loop).
+fn force_noise(c: &mut ScenarioConfig) {
+    sampled(c, 1000.0);
+    c.disturbances.force_noise_n = 0.5;
+    c.disturbances.seed = 1;
+}
+
 fn spikes_200(c: &mut ScenarioConfig) {
     c.disturbances.force_spikes = Some([5.0, 0.02, 200.0]);
 }
@@ -79,9 +87,7 @@ fn cases() -> Vec<(&'static str, Edit)> {
         (
             "force noise σ = 0.5 N (1 kHz)",
             Box::new(|c| {
-                sampled(c, 1000.0);
-                c.disturbances.force_noise_n = 0.5;
-                c.disturbances.seed = 1;
+                force_noise(c);
             }),
         ),
         (
@@ -184,9 +190,7 @@ fn cases() -> Vec<(&'static str, Edit)> {
         (
             "force noise σ = 0.5 N (1 kHz), rate limits",
             Box::new(|c| {
-                sampled(c, 1000.0);
-                c.disturbances.force_noise_n = 0.5;
-                c.disturbances.seed = 1;
+                force_noise(c);
                 limits(c);
             }),
         ),
@@ -212,9 +216,7 @@ fn cases() -> Vec<(&'static str, Edit)> {
         (
             "energy tank ≤ 10 mJ, force noise σ = 0.5 N (1 kHz)",
             Box::new(|c| {
-                sampled(c, 1000.0);
-                c.disturbances.force_noise_n = 0.5;
-                c.disturbances.seed = 1;
+                force_noise(c);
                 tank(c, 0.01);
             }),
         ),
