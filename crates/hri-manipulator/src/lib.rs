@@ -42,6 +42,7 @@
 //! ```
 
 mod chain;
+mod drive;
 mod operational;
 pub mod spatial;
 mod two_link;
@@ -50,6 +51,7 @@ pub use chain::{
     ChainBody, ChainData, ChainJoint, ChainParts, IkError, IkOptions, JointKind, JointLimits,
     Kinematics, LimitCrossed, LinkFrame, SerialChain,
 };
+pub use drive::{DriveLimits, DriveLimitsConfig, LimitedTorque};
 pub use operational::{OperationalSpace, PostureConfig, PostureTask};
 pub use two_link::{Elbow, MassDistribution, TwoLinkArm, TwoLinkConfig};
 

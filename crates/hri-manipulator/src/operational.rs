@@ -124,4 +124,13 @@ impl<const N: usize, const M: usize> OperationalSpace<N, M> {
         let jt = self.jacobian.transpose();
         jt * tau_task + tau_null - jt * (self.j_bar.transpose() * tau_null)
     }
+
+    /// The task force that joint torques `τ̄` deliver, `J̄ᵀ τ̄`: the inverse of
+    /// [`Self::joint_torque`] for any null-space torque (`J̄ᵀ Jᵀ = I`, `J̄ᵀ (I − Jᵀ J̄ᵀ) = 0`), and
+    /// for torques held by the drives ([`crate::DriveLimits`]) the force they still produce at
+    /// the task point.
+    #[inline]
+    pub fn task_force(&self, joint_torque: &SVector<f64, N>) -> SVector<f64, M> {
+        self.j_bar.transpose() * joint_torque
+    }
 }

@@ -3,7 +3,8 @@
 //! UR5 (6 joints).
 
 use hri_manipulator::{
-    ChainData, IkError, IkOptions, OperationalSpace, PostureConfig, PostureTask, SerialChain,
+    ChainData, DriveLimits, DriveLimitsConfig, IkError, IkOptions, OperationalSpace, PostureConfig,
+    PostureTask, SerialChain,
 };
 use hri_urdf::{PANDA_HOME, UR5_HOME};
 use nalgebra::{SVector, Vector3};
@@ -54,7 +55,83 @@ proptest! {
         let l = os.task_inertia();
         prop_assert!((l - l.transpose()).norm() < 1e-9 * l.norm());
         prop_assert!(l.cholesky().is_some());
+        // The task force the joint torques deliver is the commanded one, whatever τ₀ is.
+        let back = os.task_force(&os.joint_torque(&tau, &tau0));
+        prop_assert!((back - tau).norm() < 1e-9 * (1.0 + tau.norm()), "{back} vs {tau}");
     }
+
+    /// The drives' limits hold every joint within its torque and rate bounds, flag exactly the
+    /// joints they held, and change nothing (nor the delivered task force) when none is reached.
+    #[test]
+    fn drive_limits_hold_the_joints_and_say_which(
+        q in panda_posture(&limits(&hri_urdf::panda())),
+        tau in prop::array::uniform3(-200.0..200.0f64),
+        prev in prop::array::uniform7(-30.0..30.0f64),
+    ) {
+        let chain = hri_urdf::panda();
+        let d = &mut ChainData::new();
+        let q = SVector::<f64, 7>::from(q);
+        let os = OperationalSpace::<7, 3>::new(&chain.crba(d, &q), &chain.tool_jacobian(d, &q))
+            .unwrap();
+        // The Panda's drives: 87 N·m on joints 1-4, 12 N·m on 5-7; 1000 N·m/s.
+        let bounds = [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0];
+        let lim = DriveLimits::<7>::new(&DriveLimitsConfig {
+            torque_nm: bounds.to_vec(),
+            torque_rate_nm_per_s: Some(vec![1000.0; 7]),
+        })
+        .unwrap();
+        let tau = Vector3::from(tau);
+        let demanded = os.joint_torque(&tau, &SVector::zeros());
+        let prev = SVector::<f64, 7>::from(prev);
+        let out = lim.apply(&demanded, &prev, 1e-3);
+        for i in 0..7 {
+            prop_assert!(out.torque[i].abs() <= bounds[i]);
+            let held = out.at_torque_limit[i] || out.at_rate_limit[i];
+            prop_assert_eq!(held, out.torque[i] != demanded[i], "joint {}", i);
+            if !out.at_torque_limit[i] {
+                prop_assert!((out.torque[i] - prev[i]).abs() <= 1.0 + 1e-12);
+            }
+        }
+        if !out.limited() {
+            prop_assert_eq!(out.torque, demanded);
+            let back = os.task_force(&out.torque);
+            prop_assert!((back - tau).norm() < 1e-9 * (1.0 + tau.norm()));
+        }
+    }
+}
+
+#[test]
+fn drive_limits_name_a_bad_bound_and_hold_a_large_demand() {
+    let bad = |t: Vec<f64>, r: Option<Vec<f64>>| {
+        DriveLimits::<7>::new(&DriveLimitsConfig {
+            torque_nm: t,
+            torque_rate_nm_per_s: r,
+        })
+        .unwrap_err()
+        .to_string()
+    };
+    assert!(bad(vec![87.0; 6], None).contains("torque_nm"));
+    let e = bad(vec![87.0, 87.0, 87.0, -1.0, 12.0, 12.0, 12.0], None);
+    assert!(e.contains("torque_nm") && e.contains("-1"), "{e}");
+    let e = bad(vec![87.0; 7], Some(vec![0.0; 7]));
+    assert!(e.contains("torque_rate_nm_per_s"), "{e}");
+    // Without a rate bound a demand far beyond the bound is held at it, with the joint named.
+    let lim = DriveLimits::<7>::new(&DriveLimitsConfig {
+        torque_nm: vec![87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0],
+        torque_rate_nm_per_s: None,
+    })
+    .unwrap();
+    let demand = SVector::<f64, 7>::from([500.0, -500.0, 0.0, 1.0, 13.0, -12.0, 0.5]);
+    let out = lim.apply(&demand, &SVector::zeros(), 1e-3);
+    assert_eq!(
+        out.torque,
+        SVector::<f64, 7>::from([87.0, -87.0, 0.0, 1.0, 12.0, -12.0, 0.5])
+    );
+    assert_eq!(
+        out.at_torque_limit,
+        [true, true, false, false, true, false, false]
+    );
+    assert!(out.limited() && out.at_rate_limit.iter().all(|&b| !b));
 }
 
 #[test]
