@@ -118,3 +118,20 @@ def test_a_dask_local_cluster_with_two_processes_gives_the_clis_table(cli_table,
         assert run_sweep(client, s, path=out) is None
         assert out.read_text() == cli_table
         assert [p.name for p in tmp_path.iterdir()] == ["sweep.csv"]
+
+
+def test_the_stubs_cover_every_exported_name():
+    import ast
+
+    # The installed package ships its stubs and the py.typed marker.
+    stubs = pathlib.Path(hri.__file__).with_name("__init__.pyi")
+    tree = ast.parse(stubs.read_text())
+    declared = set()
+    for node in tree.body:
+        if isinstance(node, (ast.ClassDef, ast.FunctionDef)):
+            declared.add(node.name)
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            declared.add(node.target.id)
+    missing = sorted(set(hri.__all__) - declared)
+    assert not missing, f"exported but not in the stubs: {missing}"
+    assert stubs.with_name("py.typed").exists()
