@@ -386,9 +386,15 @@ impl<const N: usize> ImpedanceLoop<N> {
         (b, t)
     }
 
-    /// The energy tank, with `passivity`.
-    pub fn tank(&self) -> Option<&EnergyTank> {
-        self.tank.as_ref()
+    /// The impedance the estimate asks for: `B̂_r` clamped into the projection's
+    /// `[b_min, b_max]` when that guard is on (the `B_r` in use without limits, the target of
+    /// the `B_r` state with them).
+    #[inline]
+    fn projected(&self, b_hat: f64) -> f64 {
+        match self.guard {
+            HurwitzGuard::Project { b_min, b_max } => b_hat.clamp(b_min, b_max),
+            HurwitzGuard::Error => b_hat,
+        }
     }
 
     /// The initial state `[x_b(0), ẋ_b(0), Ŵ2(0)]`. The paper does not state `x_b(0)`; the
@@ -469,9 +475,7 @@ impl<const N: usize> ImpedanceLoop<N> {
                                 });
                             }
                         }
-                        HurwitzGuard::Project { b_min, b_max } => {
-                            b_r[j] = b_hat[j].clamp(b_min, b_max);
-                        }
+                        HurwitzGuard::Project { .. } => b_r[j] = self.projected(b_hat[j]),
                     }
                 }
                 // With limits, the impedance in use is the state, and the (projected) estimate
@@ -551,10 +555,7 @@ impl<const N: usize> ImpedanceLoop<N> {
         let mut u = SVector::<f64, N>::zeros();
         let mut p = SVector::<f64, N>::zeros();
         for j in 0..N {
-            let target = match self.guard {
-                HurwitzGuard::Project { b_min, b_max } => b_hat[j].clamp(b_min, b_max),
-                HurwitzGuard::Error => b_hat[j],
-            };
+            let target = self.projected(b_hat[j]);
             let rho = l.b_rate.min(l.k_rate_2m / b_r[j]);
             u[j] = ((target - b_r[j]) * l.inv_tau).clamp(-rho, rho);
             // ½ K̇_r x_b² with K̇_r = B_r Ḃ_r / (2 M_r).
@@ -804,11 +805,7 @@ impl<const N: usize> OuterEval<'_, N> {
             };
         }
         for j in 0..N {
-            let target = match c.guard {
-                HurwitzGuard::Project { b_min, b_max } => out.b_hat[j].clamp(b_min, b_max),
-                HurwitzGuard::Error => out.b_hat[j],
-            };
-            let gap = target - state[bi + j];
+            let gap = c.projected(out.b_hat[j]) - state[bi + j];
             let step = dt * u[j];
             state[bi + j] += if step.abs() > gap.abs() && step * gap > 0.0 {
                 gap
