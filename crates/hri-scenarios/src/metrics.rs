@@ -148,9 +148,7 @@ pub(crate) struct Tracker {
     min_margin: f64,
     final_b: [f64; 2],
     final_k: [f64; 2],
-    /// `K_r` at the previous update, for the stiffening energy.
-    #[serde(default)]
-    prev_k: Option<[f64; 2]>,
+    /// `Σ max(0, ½ ΔK_r x_b²)` so far (`ΔK_r` against `final_k`, the previous update's).
     #[serde(default)]
     stiffening: f64,
 }
@@ -173,7 +171,6 @@ impl Tracker {
             min_margin: f64::INFINITY,
             final_b: [f64::NAN; 2],
             final_k: [f64::NAN; 2],
-            prev_k: None,
             stiffening: 0.0,
         }
     }
@@ -196,17 +193,15 @@ impl Tracker {
             self.min_k[j] = self.min_k[j].min(s.k_r[j]);
         }
         self.min_margin = self.min_margin.min(s.barrier_margin);
-        self.final_b = [s.b_r[0], s.b_r[1]];
-        self.final_k = [s.k_r[0], s.k_r[1]];
-        if let Some(prev) = self.prev_k {
-            for j in 0..2 {
-                let dk = s.k_r[j] - prev[j];
-                if dk > 0.0 {
-                    self.stiffening += 0.5 * dk * s.e2[j] * s.e2[j];
-                }
+        // `final_k` still holds the previous update's K_r (NaN before the first: no increment).
+        for j in 0..2 {
+            let dk = s.k_r[j] - self.final_k[j];
+            if dk > 0.0 {
+                self.stiffening += 0.5 * dk * s.e2[j] * s.e2[j];
             }
         }
-        self.prev_k = Some(self.final_k);
+        self.final_b = [s.b_r[0], s.b_r[1]];
+        self.final_k = [s.k_r[0], s.k_r[1]];
     }
 
     /// Called at output times: the first at or after the settle time fixes the quadratures'
