@@ -22,6 +22,8 @@ pub fn cell(v: &toml::Value) -> String {
 /// The outcome of one variant, as its row says it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
+    /// The variant's name (`variant-KKKKK`, its configuration's).
+    pub name: String,
     /// The CSV line, without its newline.
     pub line: String,
     /// The run completed (valid and not stopped early).
@@ -56,7 +58,7 @@ pub struct Summary {
 }
 
 impl Summary {
-    fn add(&mut self, index: u64, name: &str, row: &Row) {
+    fn add(&mut self, index: u64, row: &Row) {
         self.rows += 1;
         self.sim_wall_s += row.sim_wall_s;
         if row.completed {
@@ -67,7 +69,7 @@ impl Summary {
             self.stopped += 1;
         }
         if let (None, Some(e)) = (&self.first_error, &row.error) {
-            self.first_error = Some(format!("{name}: {e}"));
+            self.first_error = Some(format!("{}: {e}", row.name));
         }
         if let Some(c) = row.cost_c_n2s.filter(|c| c.is_finite())
             && self.least_cost.is_none_or(|(best, _)| c < best)
@@ -150,11 +152,11 @@ impl SweepSpec {
         while indices.peek().is_some() {
             chunk.clear();
             chunk.extend(indices.by_ref().take(CHUNK));
-            let run = || -> Vec<Result<(Row, String), SweepError>> {
+            let run = || -> Vec<Result<Row, SweepError>> {
                 chunk
                     .par_iter()
                     .map(|&k| {
-                        let r = self.run_row(k).map(|r| (r, format!("variant-{k:05}")));
+                        let r = self.run_row(k);
                         progress();
                         r
                     })
@@ -165,10 +167,10 @@ impl SweepSpec {
                 None => run(),
             };
             for (k, r) in chunk.iter().zip(rows) {
-                let (row, name) = r.map_err(io::Error::other)?;
+                let row = r.map_err(io::Error::other)?;
                 out.write_all(row.line.as_bytes())?;
                 out.write_all(b"\n")?;
-                summary.add(*k, &name, &row);
+                summary.add(*k, &row);
             }
         }
         Ok(())
@@ -237,6 +239,7 @@ fn row(r: &SweepResult, k: u64, values: &[toml::Value]) -> Row {
             .replace(',', ";"),
     );
     Row {
+        name: r.name.clone(),
         line,
         completed,
         invalid: r.invalid.is_some(),
