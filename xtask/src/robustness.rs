@@ -34,14 +34,20 @@ fn project(c: &mut ScenarioConfig) {
     };
 }
 
-/// `B_r(0)` of the paper's network at the start, the value the fixed case freezes.
+/// `B_r(0)` of the paper's network at the start, the value the fixed case freezes (found once,
+/// from a 10 ms run of the fixed case, for every case that starts the limits there).
 fn start_b_r() -> Vec<f64> {
-    let mut c = paper_fixed_config();
-    c.time.t_final_s = 0.01;
-    c.time.settle_time_s = 0.005;
-    Scenario::new(c)
-        .map(|s| s.run().metrics.final_b_r.to_vec())
-        .unwrap_or_else(|_| vec![35.0, 35.0])
+    static START: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    START
+        .get_or_init(|| {
+            let mut c = paper_fixed_config();
+            c.time.t_final_s = 0.01;
+            c.time.settle_time_s = 0.005;
+            // The shipped fixed case validates (its own tests and `reproduce --check`).
+            let s = Scenario::new(c).expect("the paper's fixed case is valid");
+            s.run().metrics.final_b_r.to_vec()
+        })
+        .clone()
 }
 
 /// The projection and rate limits: `|dB_r/dt| ≤ 20 N·s/m per s`, `|dK_r/dt| ≤ 200 N/m per s`,
