@@ -388,7 +388,7 @@ impl SweepInput {
         .map_err(|e| SweepError::Definition {
             message: e.to_string(),
         })?;
-        let hash = hri_scenarios::hri_output::sha256_hex(definition.as_bytes());
+        let hash = hri_output::sha256_hex(definition.as_bytes());
         Ok(SweepSpec {
             base,
             dims,
