@@ -1002,6 +1002,16 @@ impl<const N: usize> crate::Manipulator<N, 3> for SerialChain<N> {
         self.nonlinear_effects(&mut ChainData::new(), q, qd)
     }
 
+    fn joint_dynamics(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        let data = &mut ChainData::new();
+        let m = self.crba(data, q);
+        (m, self.nonlinear_effects(data, q, qd))
+    }
+
     fn jacobian_dot_times_velocity(
         &self,
         q: &SVector<f64, N>,

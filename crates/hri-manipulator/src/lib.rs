@@ -173,6 +173,16 @@ pub trait Manipulator<const N: usize, const M: usize = N> {
         self.joint_coriolis(q, qd) * qd + self.joint_gravity(q)
     }
 
+    /// `(M̄(q), C̄(q, q̇) q̇ + Ḡ(q))` together: implementors may override it to share the
+    /// kinematics between the two ([`SerialChain`] does).
+    fn joint_dynamics(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        (self.joint_inertia(q), self.joint_bias(q, qd))
+    }
+
     /// `J̇(q, q̇) q̇`: the end effector's acceleration at `q̈ = 0`.
     fn jacobian_dot_times_velocity(
         &self,

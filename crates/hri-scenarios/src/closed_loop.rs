@@ -10,7 +10,7 @@ use hri_human::{HumanLimb, HumanSignals};
 use hri_impedance::{ImpedanceLoop, OuterFault, OuterSignals, OuterWorkspace, Period};
 use hri_manipulator::{KinematicsError, Manipulator};
 use hri_sim::{OdeSystem, Recorder, SampledSystem};
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 
 /// A real-time fault of the closed loop: which part failed, with its time and value.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -22,6 +22,12 @@ pub enum LoopFault {
     /// The outer loop faulted (Hurwitz lost, ...).
     #[error("outer loop: {0}")]
     Outer(OuterFault),
+    /// The sampled controller faulted in a way neither loop names alone.
+    #[error("controller: {0}")]
+    Cascade(hri_cascade::CascadeFault),
+    /// A joint crossed its position limit.
+    #[error("plant: {0}")]
+    JointLimit(crate::plant::JointLimitFault),
     /// The plant faulted (singular Jacobian, ...).
     #[error("t = {t} s: plant: {err}")]
     Plant {
@@ -144,48 +150,77 @@ pub const CHANNELS: &[(&str, &str)] = &[
 ];
 
 /// Everything observable at one instant (true plant values, and the controller's outputs).
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-pub struct Snapshot {
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Snapshot<const M: usize = 2> {
     /// Time (s).
     pub t: f64,
     /// True position (m).
-    pub x: Vector2<f64>,
+    pub x: SVector<f64, M>,
     /// True velocity (m/s).
-    pub x_dot: Vector2<f64>,
+    pub x_dot: SVector<f64, M>,
     /// Desired position (m).
-    pub x_d: Vector2<f64>,
+    pub x_d: SVector<f64, M>,
     /// Desired velocity (m/s).
-    pub x_d_dot: Vector2<f64>,
+    pub x_d_dot: SVector<f64, M>,
     /// Reference position (m).
-    pub x_m: Vector2<f64>,
+    pub x_m: SVector<f64, M>,
     /// Reference velocity (m/s).
-    pub x_m_dot: Vector2<f64>,
+    pub x_m_dot: SVector<f64, M>,
     /// `e1 = x_m − x` as the controller sees it (m).
-    pub e1: Vector2<f64>,
+    pub e1: SVector<f64, M>,
     /// `e2 = x_m − x_d` (m).
-    pub e2: Vector2<f64>,
+    pub e2: SVector<f64, M>,
     /// `ė1` as the controller sees it (m/s).
-    pub e1_dot: Vector2<f64>,
+    pub e1_dot: SVector<f64, M>,
     /// `e_s = ė1 + K1 e1` (m/s).
-    pub es: Vector2<f64>,
+    pub es: SVector<f64, M>,
     /// `ẋ_r` (m/s).
-    pub xr_dot: Vector2<f64>,
+    pub xr_dot: SVector<f64, M>,
     /// `ẍ_r` (m/s²).
-    pub xr_ddot: Vector2<f64>,
+    pub xr_ddot: SVector<f64, M>,
     /// True interaction force (N).
-    pub f_h: Vector2<f64>,
+    pub f_h: SVector<f64, M>,
     /// Applied Cartesian command after saturation (N).
-    pub tau: Vector2<f64>,
+    pub tau: SVector<f64, M>,
     /// Damping in use.
-    pub b_r: Vector2<f64>,
+    pub b_r: SVector<f64, M>,
     /// Stiffness in use.
-    pub k_r: Vector2<f64>,
+    pub k_r: SVector<f64, M>,
     /// `κ_e − ‖e1‖` (m).
     pub barrier_margin: f64,
     /// The axes on which the inner loop's command limit is active.
-    pub saturated: [bool; 2],
+    #[serde(with = "crate::arrays")]
+    pub saturated: [bool; M],
     /// The energy tank's level (J); 0 without `outer.passivity`.
     pub tank_j: f64,
+}
+
+impl<const M: usize> Default for Snapshot<M> {
+    fn default() -> Self {
+        let z = SVector::zeros();
+        Self {
+            t: 0.0,
+            x: z,
+            x_dot: z,
+            x_d: z,
+            x_d_dot: z,
+            x_m: z,
+            x_m_dot: z,
+            e1: z,
+            e2: z,
+            e1_dot: z,
+            es: z,
+            xr_dot: z,
+            xr_ddot: z,
+            f_h: z,
+            tau: z,
+            b_r: z,
+            k_r: z,
+            barrier_margin: 0.0,
+            saturated: [false; M],
+            tank_j: 0.0,
+        }
+    }
 }
 
 /// What the plant side computes once per evaluation.

@@ -26,12 +26,15 @@
 //! # Ok::<(), hri_scenarios::ScenarioError>(())
 //! ```
 
+mod arrays;
 mod closed_loop;
 mod config;
+pub mod coupled;
 mod metrics;
 mod output;
 mod overrides;
 mod path;
+pub mod plant;
 pub mod replay;
 mod scenario;
 pub mod sweep;

@@ -5,8 +5,8 @@ use serde::{Deserialize, Serialize};
 
 /// Figures of merit of one run (SI units in the field names).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Metrics {
-    /// `C = ∫₀^{t_f} ‖f_H‖² dt`, summed over both axes, integrated with the state (N²·s).
+pub struct Metrics<const M: usize = 2> {
+    /// `C = ∫₀^{t_f} ‖f_H‖² dt`, summed over the axes, integrated with the state (N²·s).
     pub cost_c_n2s: f64,
     /// RMS of `‖e1‖` over the run (m).
     pub rms_e1_m: f64,
@@ -31,15 +31,20 @@ pub struct Metrics {
     /// Peak `‖τ‖` of the applied command (N).
     pub peak_tau_n: f64,
     /// `B_r` per axis at the end.
-    pub final_b_r: [f64; 2],
+    #[serde(with = "crate::arrays")]
+    pub final_b_r: [f64; M],
     /// `K_r` per axis at the end.
-    pub final_k_r: [f64; 2],
+    #[serde(with = "crate::arrays")]
+    pub final_k_r: [f64; M],
     /// Smallest `B_r` per axis over the run.
-    pub min_b_r: [f64; 2],
+    #[serde(with = "crate::arrays")]
+    pub min_b_r: [f64; M],
     /// Largest `B_r` per axis over the run.
-    pub max_b_r: [f64; 2],
+    #[serde(with = "crate::arrays")]
+    pub max_b_r: [f64; M],
     /// Smallest `K_r` per axis over the run.
-    pub min_k_r: [f64; 2],
+    #[serde(with = "crate::arrays")]
+    pub min_k_r: [f64; M],
     /// `min(κ_e − ‖e1‖)` over the run (m).
     pub min_barrier_margin_m: f64,
     /// The energy the stiffness changes put into the reference model (2),
@@ -54,7 +59,7 @@ pub struct Metrics {
     pub settle_from_s: f64,
 }
 
-impl Metrics {
+impl<const M: usize> Metrics<M> {
     /// Every figure undefined (NaN): the figures of a run that did not take place.
     pub fn undefined() -> Self {
         let nan = f64::NAN;
@@ -70,11 +75,11 @@ impl Metrics {
             max_e2_settled_m: nan,
             peak_f_h_n: nan,
             peak_tau_n: nan,
-            final_b_r: [nan; 2],
-            final_k_r: [nan; 2],
-            min_b_r: [nan; 2],
-            max_b_r: [nan; 2],
-            min_k_r: [nan; 2],
+            final_b_r: [nan; M],
+            final_k_r: [nan; M],
+            min_b_r: [nan; M],
+            max_b_r: [nan; M],
+            min_k_r: [nan; M],
             min_barrier_margin_m: nan,
             stiffening_energy_j: nan,
             t_end_s: nan,
@@ -83,7 +88,7 @@ impl Metrics {
     }
 
     /// The figures as `(column, value)` pairs, in the order of the fields: the per-axis arrays
-    /// as one column per axis (`final_b_r1`, `final_b_r2`). The columns of a sweep's table.
+    /// as one column per axis (`final_b_r1`, `final_b_r2`, ...). The columns of a sweep's table.
     pub fn columns(&self) -> Vec<(String, f64)> {
         let mut out = Vec::new();
         let mut scalar = |name: &str, v: f64| out.push((name.to_string(), v));
@@ -118,21 +123,21 @@ impl Metrics {
     }
 }
 
-/// `‖v‖` without overflow: the plain form, and `hypot` only when that overflows (components
-/// beyond ~1e154 whose norm is still representable).
+/// `‖v‖` without overflow: the plain form, and the scaled one only when that overflows
+/// (components beyond ~1e154 whose norm is still representable).
 #[inline]
-fn norm(v: &nalgebra::Vector2<f64>) -> f64 {
+fn norm<const M: usize>(v: &nalgebra::SVector<f64, M>) -> f64 {
     let n = v.norm();
     if n < f64::INFINITY {
         n
     } else {
-        v[0].hypot(v[1])
+        v.iter().fold(0.0_f64, |acc, &c| acc.hypot(c))
     }
 }
 
 /// Running maxima and minima, updated at every accepted step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub(crate) struct Tracker {
+pub(crate) struct Tracker<const M: usize = 2> {
     settle: f64,
     settle_from: Option<f64>,
     quad_at_settle: [f64; 3],
@@ -142,18 +147,23 @@ pub(crate) struct Tracker {
     max_e2_s: f64,
     peak_f: f64,
     peak_tau: f64,
-    min_b: [f64; 2],
-    max_b: [f64; 2],
-    min_k: [f64; 2],
+    #[serde(with = "crate::arrays")]
+    min_b: [f64; M],
+    #[serde(with = "crate::arrays")]
+    max_b: [f64; M],
+    #[serde(with = "crate::arrays")]
+    min_k: [f64; M],
     min_margin: f64,
-    final_b: [f64; 2],
-    final_k: [f64; 2],
+    #[serde(with = "crate::arrays")]
+    final_b: [f64; M],
+    #[serde(with = "crate::arrays")]
+    final_k: [f64; M],
     /// `Σ max(0, ½ ΔK_r x_b²)` so far (`ΔK_r` against `final_k`, the previous update's).
     #[serde(default)]
     stiffening: f64,
 }
 
-impl Tracker {
+impl<const M: usize> Tracker<M> {
     pub(crate) fn new(settle: f64) -> Self {
         Self {
             settle,
@@ -165,18 +175,18 @@ impl Tracker {
             max_e2_s: 0.0,
             peak_f: 0.0,
             peak_tau: 0.0,
-            min_b: [f64::INFINITY; 2],
-            max_b: [f64::NEG_INFINITY; 2],
-            min_k: [f64::INFINITY; 2],
+            min_b: [f64::INFINITY; M],
+            max_b: [f64::NEG_INFINITY; M],
+            min_k: [f64::INFINITY; M],
             min_margin: f64::INFINITY,
-            final_b: [f64::NAN; 2],
-            final_k: [f64::NAN; 2],
+            final_b: [f64::NAN; M],
+            final_k: [f64::NAN; M],
             stiffening: 0.0,
         }
     }
 
     #[inline]
-    pub(crate) fn update(&mut self, s: &Snapshot) {
+    pub(crate) fn update(&mut self, s: &Snapshot<M>) {
         let e1 = norm(&s.e1);
         let e2 = norm(&s.e2);
         self.max_e1 = self.max_e1.max(e1);
@@ -187,26 +197,26 @@ impl Tracker {
         }
         self.peak_f = self.peak_f.max(norm(&s.f_h));
         self.peak_tau = self.peak_tau.max(norm(&s.tau));
-        for j in 0..2 {
+        for j in 0..M {
             self.min_b[j] = self.min_b[j].min(s.b_r[j]);
             self.max_b[j] = self.max_b[j].max(s.b_r[j]);
             self.min_k[j] = self.min_k[j].min(s.k_r[j]);
         }
         self.min_margin = self.min_margin.min(s.barrier_margin);
         // `final_k` still holds the previous update's K_r (NaN before the first: no increment).
-        for j in 0..2 {
+        for j in 0..M {
             let dk = s.k_r[j] - self.final_k[j];
             if dk > 0.0 {
                 self.stiffening += 0.5 * dk * s.e2[j] * s.e2[j];
             }
         }
-        self.final_b = [s.b_r[0], s.b_r[1]];
-        self.final_k = [s.k_r[0], s.k_r[1]];
+        self.final_b = s.b_r.into();
+        self.final_k = s.k_r.into();
     }
 
     /// Called at output times: the first at or after the settle time fixes the quadratures'
     /// offset for the settled RMS.
-    pub(crate) fn at_output(&mut self, t: f64, y: &[f64], quad: usize, s: &Snapshot) {
+    pub(crate) fn at_output(&mut self, t: f64, y: &[f64], quad: usize, s: &Snapshot<M>) {
         if self.settle_from.is_none() && t >= self.settle {
             self.settle_from = Some(t);
             self.quad_at_settle = [y[quad], y[quad + 1], y[quad + 2]];
@@ -218,7 +228,7 @@ impl Tracker {
         }
     }
 
-    pub(crate) fn finish(&self, t0: f64, t_end: f64, y: &[f64], quad: usize) -> Metrics {
+    pub(crate) fn finish(&self, t0: f64, t_end: f64, y: &[f64], quad: usize) -> Metrics<M> {
         let span = (t_end - t0).max(f64::MIN_POSITIVE);
         let (settle_from, q0) = match self.settle_from {
             Some(ts) => (ts, self.quad_at_settle),

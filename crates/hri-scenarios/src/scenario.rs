@@ -3,6 +3,10 @@
 use crate::closed_loop::{
     ContinuousLoop, Core, Disturbances, LoopFault, SampledLoop, SampledState, StateLayout,
 };
+use crate::coupled::{
+    ContinuousClosedLoop, Interface, RunSetup, SampledClosedLoop, run_continuous, run_sampled,
+};
+use crate::plant::ArmPlant;
 use crate::config::{HumanConfig, IntegratorConfig, LoopConfig, ScenarioConfig, TrajectoryConfig};
 use crate::metrics::{Metrics, Tracker};
 use crate::trajectory::Noise;
@@ -10,6 +14,7 @@ use crate::{CHANNELS, ScenarioError};
 use hri_blf::{ControlLaw, InnerLoop};
 use hri_config::{ValueError, finite, non_negative, positive};
 use hri_human::{ConstantGains, HumanLimb, HumanSignals, PaperGains, SimplifiedLimb};
+use hri_cascade::{Cascade, Period};
 use hri_impedance::{ImpedanceLoop, ImpedanceMode, OuterSignals, StartError};
 use hri_manipulator::{CartesianModel, Manipulator, TwoLinkArm};
 use hri_sim::{
@@ -147,13 +152,13 @@ pub struct RunFailure {
 
 /// The result of one run. The trace and metrics cover the run up to its end or its fault.
 #[derive(Debug, Clone)]
-pub struct ScenarioRun {
+pub struct ScenarioRun<const M: usize = 2> {
     /// The scenario's name.
     pub name: String,
     /// The recorded channels.
     pub trace: Trace,
     /// Figures of merit.
-    pub metrics: Metrics,
+    pub metrics: Metrics<M>,
     /// `None` when the run reached `t_final`.
     pub failure: Option<RunFailure>,
     /// Integrator counters.
@@ -166,7 +171,7 @@ pub struct ScenarioRun {
     pub final_state: Vec<f64>,
 }
 
-impl ScenarioRun {
+impl<const M: usize> ScenarioRun<M> {
     /// Whether the run reached `t_final` without a fault.
     pub fn completed(&self) -> bool {
         self.failure.is_none()
@@ -721,6 +726,89 @@ impl Scenario {
     /// integration themselves.
     pub fn continuous_system(&self) -> ContinuousLoop<TwoLinkArm, ConfiguredHuman> {
         ContinuousLoop::new(self.core(self.continuous_layout()))
+    }
+
+    /// The planar plant as a [`crate::plant::Plant`]: the arm, the human and the plan.
+    pub fn plant(&self) -> ArmPlant<TwoLinkArm, ConfiguredHuman, TrajectoryConfig, 2, 2> {
+        ArmPlant::new(
+            self.arm,
+            self.human,
+            self.config.desired,
+            None,
+            [(f64::NEG_INFINITY, f64::INFINITY); 2],
+        )
+    }
+
+    /// The sensor and actuator imperfections of `[disturbances]`.
+    fn interface(&self) -> Interface<2> {
+        let d = &self.config.disturbances;
+        Interface {
+            force_bias_n: Vector2::from(d.force_bias_n),
+            force_spikes: d.force_spikes,
+            force_limit_n: d.force_limit_n,
+            noise_sd: [d.position_noise_m, d.velocity_noise_m_s, d.force_noise_n],
+            noise: Noise::new(d.seed),
+        }
+    }
+
+    /// Run on the two-systems loop ([`crate::coupled`]): the plant and the controller as
+    /// separate systems meeting through measurements, continuous or sampled as configured.
+    pub fn run_coupled(&self) -> ScenarioRun {
+        let times = run_times(&self.config.time);
+        let settle = self.config.time.settle_time_s;
+        let plant0: Vec<f64> = self.q0.iter().chain(self.qd0.iter()).copied().collect();
+        let name = self.config.name.clone();
+        match self.config.simulation.loop_kind {
+            LoopConfig::Continuous => {
+                let mut sys = ContinuousClosedLoop::new(
+                    self.plant(),
+                    self.inner.clone(),
+                    self.outer.clone(),
+                    self.interface(),
+                    settle,
+                );
+                let mut y0 = vec![0.0; sys.ranges().len()];
+                y0[..4].copy_from_slice(&plant0);
+                let r = sys.ranges().clone();
+                y0[r.outer].copy_from_slice(&self.outer0);
+                y0[r.w1].copy_from_slice(&self.inner.initial_weights());
+                let integrator = self.integrator(y0.len());
+                run_continuous(
+                    &mut sys,
+                    RunSetup {
+                        name,
+                        times,
+                        integrator,
+                        y0,
+                    },
+                )
+            }
+            LoopConfig::Sampled { rate_hz } => {
+                // The rate was checked in `new`: cannot fail.
+                let period = Period::from_rate_hz(rate_hz).expect("validated in Scenario::new");
+                let cascade = Cascade::new(self.outer.clone(), self.inner.clone(), period);
+                let mut state = cascade
+                    .initial_state(&[0.0; 2], &[0.0; 2])
+                    // Sized by the cascade itself: cannot fail.
+                    .expect("the cascade's own sizes");
+                state.outer_mut().copy_from_slice(&self.outer0);
+                let mut sys =
+                    SampledClosedLoop::new(self.plant(), cascade, state, self.interface(), settle);
+                let y0 = sys.initial_state(&plant0);
+                let integrator = self.integrator(y0.len());
+                run_sampled(
+                    &mut sys,
+                    RunSetup {
+                        name,
+                        times,
+                        integrator,
+                        y0,
+                    },
+                )
+                // The period and the output interval were checked to fit in `new`.
+                .expect("validated in Scenario::new")
+            }
+        }
     }
 
     /// Run the scenario to `t_final` (or its first fault).

@@ -263,7 +263,7 @@ fn the_metric_columns_are_every_field_per_axis() {
     want.sort_by(|a, b| a.0.cmp(&b.0));
     assert_eq!(have, want);
     assert_eq!(cols[0].0, "cost_c_n2s");
-    let undefined = Metrics::undefined().columns();
+    let undefined = Metrics::<2>::undefined().columns();
     assert_eq!(undefined.len(), cols.len());
     assert!(undefined.iter().all(|(_, v)| v.is_nan()));
 }
@@ -361,4 +361,51 @@ band_j = 0.001
     let e = ScenarioConfig::from_toml(&format!("{PAPER_ADAPTIVE_TOML}\n{typo}")).unwrap_err();
     let e = hri_config::chain(&e);
     assert!(e.contains("b_rate"), "{e}");
+}
+
+/// The two-systems loop (plant and controller apart, through measurements) gives the planar
+/// loop's run: the same cost and the same trace, within `tol` (relative).
+fn coupled_matches_planar(cfg: ScenarioConfig, tol: f64) {
+    let sc = Scenario::new(cfg).unwrap();
+    let a = sc.run();
+    let b = sc.run_coupled();
+    assert_eq!(a.completed(), b.completed(), "{:?} vs {:?}", a.failure, b.failure);
+    let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
+    assert!(
+        rel(a.metrics.cost_c_n2s, b.metrics.cost_c_n2s) <= tol,
+        "C {} vs {}",
+        a.metrics.cost_c_n2s,
+        b.metrics.cost_c_n2s
+    );
+    assert_eq!(a.trace.names(), b.trace.names());
+    assert_eq!(a.trace.rows(), b.trace.rows());
+    for i in 0..a.trace.rows() {
+        for (k, (x, y)) in a.trace.row(i).iter().zip(b.trace.row(i)).enumerate() {
+            assert!(
+                (x - y).abs() <= tol * x.abs().max(1.0),
+                "row {i} `{}`: {x} vs {y}",
+                a.trace.names()[k]
+            );
+        }
+    }
+    assert_eq!(a.metrics.final_b_r.len(), b.metrics.final_b_r.len());
+}
+
+/// The whole 50 s paper study, both cases, bit for bit.
+#[test]
+fn coupled_loop_gives_the_paper_study() {
+    for mut cfg in [paper_adaptive_config(), paper_fixed_config()] {
+        coupled_matches_planar(cfg, 0.0);
+    }
+}
+
+#[test]
+fn coupled_sampled_loop_gives_the_planar_sampled_loop() {
+    let mut cfg = paper_adaptive_config();
+    cfg.time.t_final_s = 5.0;
+    cfg.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+    cfg.disturbances.force_noise_n = 0.3;
+    cfg.disturbances.force_bias_n = [0.5, -0.2];
+    cfg.disturbances.force_limit_n = Some(60.0);
+    coupled_matches_planar(cfg, 1e-12);
 }

@@ -1,0 +1,705 @@
+//! The closed loop of any [`Plant`] and the paper's controller, as one ODE with named state
+//! ranges: continuous ([`ContinuousClosedLoop`], both loops' states integrated with the plant)
+//! or sampled-data ([`SampledClosedLoop`], the [`Cascade`] stepped at its period with the
+//! command held in between).
+//!
+//! The two systems meet through [`Measurements`] and the task command `τ` only; sensor and
+//! actuator imperfections ([`Interface`]) are applied at that interface.
+
+use crate::closed_loop::{LoopFault, Snapshot};
+use crate::metrics::Tracker;
+use crate::plant::{Measurements, Plant};
+use crate::trajectory::Noise;
+use hri_blf::{InnerLoop, InnerOutput, InnerWorkspace};
+use hri_cascade::{Cascade, CascadeState, inner_signals};
+use hri_impedance::{ImpedanceLoop, OuterOutput, OuterSignals, OuterWorkspace};
+use hri_sim::{OdeSystem, Recorder, SampledSystem};
+use nalgebra::SVector;
+use std::ops::Range;
+
+/// Where each part lives in the integrated state of a closed loop.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StateRanges {
+    /// The plant's state (`[q, q̇]` for an arm).
+    pub plant: Range<usize>,
+    /// The outer loop's `[x_b, ẋ_b, Ŵ2, (B_r), (E)]` (continuous; empty when sampled).
+    pub outer: Range<usize>,
+    /// The inner loop's `Ŵ1` (continuous; empty when sampled).
+    pub w1: Range<usize>,
+    /// The quadratures `[∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]`: `quad..quad + 3`.
+    pub quad: usize,
+    /// The task dimension `M`.
+    pub axes: usize,
+    /// The number of weights `Ŵ2` in `outer`.
+    pub w2_len: usize,
+}
+
+impl StateRanges {
+    /// The state's length.
+    pub fn len(&self) -> usize {
+        self.quad + 3
+    }
+
+    /// Never empty (the quadratures are always there); for clippy's `len` convention.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// A readable name of component `i` (the plant's names from `plant_name`).
+    pub fn name(&self, i: usize, plant_name: impl Fn(usize) -> String) -> String {
+        let m = self.axes;
+        if self.plant.contains(&i) {
+            return plant_name(i - self.plant.start);
+        }
+        if self.outer.contains(&i) {
+            let k = i - self.outer.start;
+            return match k {
+                _ if k < m => format!("x_b[{k}]"),
+                _ if k < 2 * m => format!("x_b_dot[{}]", k - m),
+                _ if k < 2 * m + self.w2_len => format!("w2[{}]", k - 2 * m),
+                _ if k < 3 * m + self.w2_len => format!("b_r[{}]", k - 2 * m - self.w2_len),
+                _ => "tank_j".into(),
+            };
+        }
+        if self.w1.contains(&i) {
+            return format!("w1[{}]", i - self.w1.start);
+        }
+        match i.checked_sub(self.quad) {
+            Some(0) => "cost_c".into(),
+            Some(1) => "int_e1_sq".into(),
+            Some(2) => "int_e2_sq".into(),
+            _ => format!("y[{i}]"),
+        }
+    }
+}
+
+/// Sensor and actuator imperfections at the interface of plant and controller: a bias and
+/// periodic spikes on the measured force, seeded Gaussian noise on the measured position,
+/// velocity and force (sampled loop only: a continuous loop has no sample instants), and a
+/// symmetric saturation of the command per axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interface<const M: usize> {
+    /// Constant bias on the measured force (N).
+    pub force_bias_n: SVector<f64, M>,
+    /// `[period_s, duration_s, magnitude_n]` of spikes on every axis of the measured force.
+    pub force_spikes: Option<[f64; 3]>,
+    /// Symmetric limit of the command per axis (N).
+    pub force_limit_n: Option<f64>,
+    /// Standard deviations of the noise on position (m), velocity (m/s) and force (N).
+    pub noise_sd: [f64; 3],
+    /// The noise generator.
+    pub noise: Noise,
+}
+
+impl<const M: usize> Interface<M> {
+    /// Perfect sensors and an unlimited actuator.
+    pub fn ideal() -> Self {
+        Self {
+            force_bias_n: SVector::zeros(),
+            force_spikes: None,
+            force_limit_n: None,
+            noise_sd: [0.0; 3],
+            noise: Noise::new(0),
+        }
+    }
+
+    /// The deterministic part of the force error: bias and spikes.
+    #[inline]
+    fn force_offset(&self, t: f64) -> SVector<f64, M> {
+        let mut f = self.force_bias_n;
+        if let Some([period, duration, magnitude]) = self.force_spikes {
+            if (t % period) < duration && t >= period {
+                f.add_scalar_mut(magnitude);
+            }
+        }
+        f
+    }
+
+    #[inline]
+    fn saturate(&self, tau: SVector<f64, M>) -> SVector<f64, M> {
+        match self.force_limit_n {
+            Some(l) => tau.map(|v| v.clamp(-l, l)),
+            None => tau,
+        }
+    }
+
+    fn gaussian(&mut self, sd: f64) -> SVector<f64, M> {
+        if sd > 0.0 {
+            SVector::from_fn(|_, _| sd * self.noise.gaussian())
+        } else {
+            SVector::zeros()
+        }
+    }
+}
+
+/// The trace's channels for `M` task axes, `(name, unit)` in column order; for `M = 2` the
+/// planar loop's [`crate::CHANNELS`].
+pub fn channels(m: usize) -> Vec<(String, &'static str)> {
+    let mut out = vec![("t".to_string(), "s")];
+    let axes = |out: &mut Vec<(String, &'static str)>, name: &str, unit: &'static str| {
+        for i in 1..=m {
+            out.push((format!("{name}{i}"), unit));
+        }
+    };
+    for (name, unit) in [
+        ("x", "m"),
+        ("x_dot", "m/s"),
+        ("x_d", "m"),
+        ("x_d_dot", "m/s"),
+        ("x_m", "m"),
+        ("x_m_dot", "m/s"),
+        ("e1_", "m"),
+    ] {
+        axes(&mut out, name, unit);
+    }
+    out.push(("e1_norm".into(), "m"));
+    axes(&mut out, "e2_", "m");
+    axes(&mut out, "f_h", "N");
+    out.push(("f_h_norm".into(), "N"));
+    axes(&mut out, "tau", "N");
+    axes(&mut out, "b_r", "N*s/(m*kg)");
+    axes(&mut out, "k_r", "N/(m*kg)");
+    for (name, unit) in [
+        ("barrier_margin", "m"),
+        ("cost_c", "N^2*s"),
+        ("w1_norm", "1"),
+        ("w2_norm", "1"),
+    ] {
+        out.push((name.into(), unit));
+    }
+    axes(&mut out, "saturated", "1");
+    out.push(("tank_j".into(), "J"));
+    out
+}
+
+fn snapshot<const M: usize>(
+    m: &Measurements<M>,
+    f_h: SVector<f64, M>,
+    tau: SVector<f64, M>,
+    oo: &OuterOutput<M>,
+    io: &InnerOutput<M>,
+) -> Snapshot<M> {
+    Snapshot {
+        t: m.t,
+        x: m.x,
+        x_dot: m.x_dot,
+        x_d: m.desired.p,
+        x_d_dot: m.desired.v,
+        x_m: oo.x_m,
+        x_m_dot: oo.x_m_dot,
+        e1: io.errors.e1,
+        e2: io.errors.e2,
+        e1_dot: io.errors.e1_dot,
+        es: io.errors.es,
+        xr_dot: io.errors.xr_dot,
+        xr_ddot: io.errors.xr_ddot,
+        f_h,
+        tau,
+        b_r: oo.b_r,
+        k_r: oo.k_r,
+        barrier_margin: io.barrier_margin,
+        saturated: io.saturated,
+        tank_j: oo.tank_j,
+    }
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// One trace row from a snapshot, the cost and the weights' norms, in [`channels`]' order.
+fn write_row<const M: usize>(s: &Snapshot<M>, cost: f64, w1: f64, w2: f64, row: &mut [f64]) {
+    let mut k = 0;
+    let mut put = |v: f64| {
+        row[k] = v;
+        k += 1;
+    };
+    put(s.t);
+    for v in [
+        &s.x, &s.x_dot, &s.x_d, &s.x_d_dot, &s.x_m, &s.x_m_dot, &s.e1,
+    ] {
+        v.iter().for_each(|&c| put(c));
+    }
+    put(s.e1.norm());
+    s.e2.iter().for_each(|&c| put(c));
+    s.f_h.iter().for_each(|&c| put(c));
+    put(s.f_h.norm());
+    for v in [&s.tau, &s.b_r, &s.k_r] {
+        v.iter().for_each(|&c| put(c));
+    }
+    put(s.barrier_margin);
+    put(cost);
+    put(w1);
+    put(w2);
+    s.saturated.iter().for_each(|&b| put(f64::from(u8::from(b))));
+    put(s.tank_j);
+}
+
+/// The outer loop's measured signals: the measurements with the interface's force error.
+#[inline]
+fn outer_signals<const M: usize>(m: &Measurements<M>, f_h: SVector<f64, M>) -> OuterSignals<M> {
+    OuterSignals {
+        x: m.x,
+        x_dot: m.x_dot,
+        x_d: m.desired.p,
+        x_d_dot: m.desired.v,
+        x_d_ddot: m.desired.a,
+        f_h,
+    }
+}
+
+/// The continuous closed loop: `y = [plant | x_b, ẋ_b, Ŵ2, … | Ŵ1 | ∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]`
+/// integrated together (the paper's setting).
+///
+/// One evaluation: the plant senses (kinematics, plan, `f_0`, and its command-independent
+/// dynamics) → the outer loop's output → the inner loop's output → the command through the
+/// interface → the plant's rate → both loops' state rates and the quadratures.
+pub struct ContinuousClosedLoop<P: Plant<M>, const M: usize> {
+    plant: P,
+    inner: InnerLoop<M>,
+    outer: ImpedanceLoop<M>,
+    iws: InnerWorkspace,
+    ows: OuterWorkspace,
+    iface: Interface<M>,
+    ranges: StateRanges,
+    last: Snapshot<M>,
+    pub(crate) tracker: Tracker<M>,
+    /// `last` is the evaluation at the latest `after_step` (no `rhs` since).
+    accepted: bool,
+    scratch: Vec<f64>,
+}
+
+impl<P: Plant<M>, const M: usize> ContinuousClosedLoop<P, M> {
+    /// The loop of `plant` and both controllers; `settle_time_s` starts the metrics' settled
+    /// window.
+    pub fn new(
+        plant: P,
+        inner: InnerLoop<M>,
+        outer: ImpedanceLoop<M>,
+        iface: Interface<M>,
+        settle_time_s: f64,
+    ) -> Self {
+        let p = plant.state_len();
+        let o = outer.state_len();
+        let w = inner.weight_len();
+        let ranges = StateRanges {
+            plant: 0..p,
+            outer: p..p + o,
+            w1: p + o..p + o + w,
+            quad: p + o + w,
+            axes: M,
+            w2_len: outer.weight_len(),
+        };
+        Self {
+            iws: inner.workspace(),
+            ows: outer.workspace(),
+            plant,
+            inner,
+            outer,
+            iface,
+            scratch: vec![0.0; ranges.len()],
+            ranges,
+            last: Snapshot::default(),
+            tracker: Tracker::new(settle_time_s),
+            accepted: false,
+        }
+    }
+
+    /// The state's layout.
+    pub fn ranges(&self) -> &StateRanges {
+        &self.ranges
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &P {
+        &self.plant
+    }
+
+    /// The snapshot of the most recent evaluation.
+    pub fn last(&self) -> &Snapshot<M> {
+        &self.last
+    }
+
+    /// The initial state: the plant's `plant0`, the reference model at `(x_b0, ẋ_b0)` and
+    /// both networks at their initial weights, the quadratures at zero.
+    pub fn initial_state(
+        &self,
+        plant0: &[f64],
+        x_b0: &[f64],
+        x_b_dot0: &[f64],
+    ) -> Result<Vec<f64>, hri_impedance::ConfigError> {
+        let r = &self.ranges;
+        let mut y = vec![0.0; r.len()];
+        y[r.plant.clone()].copy_from_slice(plant0);
+        y[r.outer.clone()].copy_from_slice(&self.outer.initial_state(x_b0, x_b_dot0)?);
+        y[r.w1.clone()].copy_from_slice(&self.inner.initial_weights());
+        Ok(y)
+    }
+
+    /// A readable name of state component `i`.
+    pub fn state_name(&self, i: usize) -> String {
+        self.ranges.name(i, |k| self.plant.state_name(k))
+    }
+
+    fn eval(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
+        let r = &self.ranges;
+        let (meas, point) = self.plant.sense(t, &y[r.plant.clone()])?;
+        let os = outer_signals(&meas, meas.f_h + self.iface.force_offset(t));
+        let (outer_state, w1) = (&y[r.outer.clone()], &y[r.w1.clone()]);
+        let oe = self
+            .outer
+            .output(t, outer_state, &os, &mut self.ows)
+            .map_err(LoopFault::Outer)?;
+        let ie = self
+            .inner
+            .output(t, w1, &inner_signals(&os, &oe), &mut self.iws)
+            .map_err(LoopFault::Inner)?;
+        let tau = self.iface.saturate(ie.tau);
+        let f_h = self.plant.rate(&point, &tau, &mut dy[r.plant.clone()])?;
+        oe.rates(&mut dy[r.outer.clone()]);
+        ie.rates(w1, &mut dy[r.w1.clone()]);
+        let q = r.quad;
+        dy[q] = f_h.norm_squared();
+        dy[q + 1] = ie.errors.e1.norm_squared();
+        dy[q + 2] = ie.errors.e2.norm_squared();
+        self.last = snapshot(&meas, f_h, tau, &oe, &ie);
+        Ok(())
+    }
+}
+
+impl<P: Plant<M>, const M: usize> OdeSystem for ContinuousClosedLoop<P, M> {
+    type Fault = LoopFault;
+
+    fn dim(&self) -> usize {
+        self.ranges.len()
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
+        self.accepted = false;
+        self.eval(t, y, dy)
+    }
+
+    fn after_step(&mut self, _t: f64, _y: &[f64]) -> Result<(), LoopFault> {
+        // The contract: the last rhs was at this (t, y), so `last` is the accepted point.
+        self.tracker.update(&self.last);
+        self.accepted = true;
+        Ok(())
+    }
+}
+
+impl<P: Plant<M>, const M: usize> Recorder for ContinuousClosedLoop<P, M> {
+    /// The row at `(t, y)`, reusing the accepted step's last evaluation when it is this point.
+    fn record(&mut self, t: f64, y: &[f64], row: &mut [f64]) {
+        let reuse = self.accepted && self.last.t.to_bits() == t.to_bits();
+        if !reuse {
+            let mut dy = std::mem::take(&mut self.scratch);
+            let ok = self.eval(t, y, &mut dy).is_ok();
+            self.scratch = dy;
+            if !ok {
+                row.fill(f64::NAN);
+                row[0] = t;
+                return;
+            }
+        }
+        let s = self.last;
+        let r = &self.ranges;
+        self.tracker.at_output(t, y, r.quad, &s);
+        let outer = &y[r.outer.clone()];
+        let w2 = &outer[(2 * M).min(outer.len())..(2 * M + r.w2_len).min(outer.len())];
+        write_row(&s, y[r.quad], norm(&y[r.w1.clone()]), norm(w2), row);
+    }
+}
+
+/// The sampled-data closed loop: the plant state `y = [plant | ∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]` is
+/// integrated with the command held between samples; the [`Cascade`] (Algorithm 1) is stepped
+/// at each sample, its state advanced by forward Euler over the period.
+pub struct SampledClosedLoop<P: Plant<M>, const M: usize> {
+    plant: P,
+    cascade: Cascade<M>,
+    state: CascadeState,
+    iface: Interface<M>,
+    ranges: StateRanges,
+    tau_held: SVector<f64, M>,
+    e_sq_held: [f64; 2],
+    last: Snapshot<M>,
+    pub(crate) tracker: Tracker<M>,
+    scratch: Vec<f64>,
+}
+
+impl<P: Plant<M>, const M: usize> SampledClosedLoop<P, M> {
+    /// The loop of `plant` and `cascade` from the cascade's state `state`.
+    pub fn new(
+        plant: P,
+        cascade: Cascade<M>,
+        state: CascadeState,
+        iface: Interface<M>,
+        settle_time_s: f64,
+    ) -> Self {
+        let p = plant.state_len();
+        let ranges = StateRanges {
+            plant: 0..p,
+            outer: p..p,
+            w1: p..p,
+            quad: p,
+            axes: M,
+            w2_len: 0,
+        };
+        Self {
+            plant,
+            cascade,
+            state,
+            iface,
+            scratch: vec![0.0; p],
+            ranges,
+            tau_held: SVector::zeros(),
+            e_sq_held: [0.0; 2],
+            last: Snapshot::default(),
+            tracker: Tracker::new(settle_time_s),
+        }
+    }
+
+    /// The state's layout.
+    pub fn ranges(&self) -> &StateRanges {
+        &self.ranges
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &P {
+        &self.plant
+    }
+
+    /// The controller's state.
+    pub fn controller_state(&self) -> &CascadeState {
+        &self.state
+    }
+
+    /// The snapshot of the most recent sample (or observation).
+    pub fn last(&self) -> &Snapshot<M> {
+        &self.last
+    }
+
+    /// A readable name of state component `i`.
+    pub fn state_name(&self, i: usize) -> String {
+        self.ranges.name(i, |k| self.plant.state_name(k))
+    }
+
+    /// The initial state: the plant's `plant0`, the quadratures at zero.
+    pub fn initial_state(&self, plant0: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; self.ranges.len()];
+        y[self.ranges.plant.clone()].copy_from_slice(plant0);
+        y
+    }
+
+    /// What the controller sees at `(t, y)` with the command still held, and what it commands:
+    /// with `advance`, the cascade's step (its state advanced); without, its outputs alone.
+    fn observe(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        noisy: bool,
+        advance: bool,
+    ) -> Result<Snapshot<M>, LoopFault> {
+        let (meas, point) = self.plant.sense(t, &y[self.ranges.plant.clone()])?;
+        // What the force sensor reads now, the held command acting (limb mass included).
+        let f_true = self.plant.rate(&point, &self.tau_held, &mut self.scratch)?;
+        let mut seen = meas;
+        let mut f_seen = f_true + self.iface.force_offset(t);
+        if noisy {
+            let [sx, sv, sf] = self.iface.noise_sd;
+            seen.x += self.iface.gaussian(sx);
+            seen.x_dot += self.iface.gaussian(sv);
+            f_seen += self.iface.gaussian(sf);
+        }
+        let os = outer_signals(&seen, f_seen);
+        let (oo, io) = if advance {
+            self.cascade
+                .step(t, &os, &mut self.state)
+                .map_err(cascade_fault)?
+        } else {
+            let mut probe = self.state.clone();
+            self.cascade.step(t, &os, &mut probe).map_err(cascade_fault)?
+        };
+        let tau = self.iface.saturate(io.tau);
+        Ok(snapshot(&meas, f_true, tau, &oo, &io))
+    }
+}
+
+fn cascade_fault(f: hri_cascade::CascadeFault) -> LoopFault {
+    match f {
+        hri_cascade::CascadeFault::Outer(e) => LoopFault::Outer(e),
+        hri_cascade::CascadeFault::Inner(e) => LoopFault::Inner(e),
+        other => LoopFault::Cascade(other),
+    }
+}
+
+impl<P: Plant<M>, const M: usize> OdeSystem for SampledClosedLoop<P, M> {
+    type Fault = LoopFault;
+
+    fn dim(&self) -> usize {
+        self.ranges.len()
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
+        let r = self.ranges.plant.clone();
+        let (_, point) = self.plant.sense(t, &y[r.clone()])?;
+        let f_h = self.plant.rate(&point, &self.tau_held, &mut dy[r])?;
+        let q = self.ranges.quad;
+        dy[q] = f_h.norm_squared();
+        dy[q + 1] = self.e_sq_held[0];
+        dy[q + 2] = self.e_sq_held[1];
+        Ok(())
+    }
+}
+
+impl<P: Plant<M>, const M: usize> SampledSystem for SampledClosedLoop<P, M> {
+    fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), LoopFault> {
+        let s = self.observe(t, y, true, true)?;
+        self.tau_held = s.tau;
+        self.e_sq_held = [s.e1.norm_squared(), s.e2.norm_squared()];
+        self.last = s;
+        self.tracker.update(&s);
+        Ok(())
+    }
+}
+
+impl<P: Plant<M>, const M: usize> Recorder for SampledClosedLoop<P, M> {
+    /// At a sample instant the sample just taken (the weights' norms after its update); at
+    /// `t_final` a fresh, noise-free observation.
+    fn record(&mut self, t: f64, y: &[f64], row: &mut [f64]) {
+        let s = if self.last.t == t {
+            Ok(self.last)
+        } else {
+            self.observe(t, y, false, false)
+        };
+        match s {
+            Ok(s) => {
+                self.tracker.at_output(t, y, self.ranges.quad, &s);
+                let outer = self.state.outer();
+                let w2 = &outer[(2 * M).min(outer.len())
+                    ..(2 * M + self.cascade.outer().weight_len()).min(outer.len())];
+                write_row(&s, y[self.ranges.quad], norm(self.state.w1()), norm(w2), row);
+            }
+            Err(_) => {
+                row.fill(f64::NAN);
+                row[0] = t;
+            }
+        }
+    }
+}
+
+/// What a run needs besides the loop: its name, times, integrator and start.
+pub struct RunSetup {
+    /// The run's name (the trace file's stem).
+    pub name: String,
+    /// Start, end and output times.
+    pub times: hri_sim::RunTimes,
+    /// The integrator, sized for the loop's state.
+    pub integrator: hri_sim::Integrator,
+    /// The initial state.
+    pub y0: Vec<f64>,
+}
+
+fn trace_for(m: usize, rows: usize) -> hri_sim::Trace {
+    let ch = channels(m);
+    let refs: Vec<(&str, &str)> = ch.iter().map(|(n, u)| (n.as_str(), *u)).collect();
+    hri_sim::Trace::new(&refs, rows)
+}
+
+fn failure(
+    status: Result<(), hri_sim::SimError<LoopFault>>,
+    state_name: impl Fn(usize) -> String,
+    describe: impl Fn(&LoopFault) -> String,
+) -> Option<crate::RunFailure> {
+    status.err().map(|e| crate::RunFailure {
+        t_s: e.time(),
+        fault: e,
+        message: match e {
+            hri_sim::SimError::NonFinite { t, index, value } => format!(
+                "t = {t} s: state component {} is not finite ({value})",
+                state_name(index)
+            ),
+            hri_sim::SimError::Fault { fault, .. } => describe(&fault),
+            other => other.to_string(),
+        },
+    })
+}
+
+/// Run a continuous closed loop to its final time or its first fault: the trace every output
+/// interval, the metrics from the initial point on.
+pub fn run_continuous<P: Plant<M>, const M: usize>(
+    sys: &mut ContinuousClosedLoop<P, M>,
+    setup: RunSetup,
+) -> crate::ScenarioRun<M> {
+    let RunSetup {
+        name,
+        times,
+        mut integrator,
+        y0: mut y,
+    } = setup;
+    let mut trace = trace_for(M, times.output_rows());
+    let start = std::time::Instant::now();
+    // The metrics include the initial point.
+    let mut dy = vec![0.0; y.len()];
+    let report = match OdeSystem::rhs(sys, times.t0_s, &y, &mut dy) {
+        Err(fault) => hri_sim::RunReport {
+            t_end: times.t0_s,
+            stats: integrator.stats(),
+            samples: 0,
+            status: Err(hri_sim::SimError::Fault {
+                t: times.t0_s,
+                fault,
+            }),
+        },
+        Ok(()) => {
+            sys.tracker.update(&sys.last);
+            hri_sim::run_continuous(sys, &mut integrator, &mut y, &times, &mut trace)
+        }
+    };
+    let sim_wall_s = start.elapsed().as_secs_f64();
+    crate::ScenarioRun {
+        name,
+        metrics: sys.tracker.finish(times.t0_s, report.t_end, &y, sys.ranges.quad),
+        trace,
+        failure: failure(
+            report.status,
+            |i| sys.state_name(i),
+            |f| sys.plant.describe(f),
+        ),
+        stats: report.stats,
+        samples: 0,
+        sim_wall_s,
+        final_state: y,
+    }
+}
+
+/// Run a sampled-data closed loop at `period` to its final time or its first fault.
+pub fn run_sampled<P: Plant<M>, const M: usize>(
+    sys: &mut SampledClosedLoop<P, M>,
+    setup: RunSetup,
+) -> Result<crate::ScenarioRun<M>, hri_sim::SimConfigError> {
+    let RunSetup {
+        name,
+        times,
+        mut integrator,
+        y0: mut y,
+    } = setup;
+    let mut trace = trace_for(M, times.output_rows());
+    let start = std::time::Instant::now();
+    let period = sys.cascade.period().seconds();
+    let report = hri_sim::run_sampled(sys, &mut integrator, &mut y, &times, period, &mut trace)?;
+    let sim_wall_s = start.elapsed().as_secs_f64();
+    Ok(crate::ScenarioRun {
+        name,
+        metrics: sys.tracker.finish(times.t0_s, report.t_end, &y, sys.ranges.quad),
+        trace,
+        failure: failure(
+            report.status,
+            |i| sys.state_name(i),
+            |f| sys.plant.describe(f),
+        ),
+        stats: report.stats,
+        samples: report.samples,
+        sim_wall_s,
+        final_state: y,
+    })
+}

@@ -1,0 +1,426 @@
+//! The plant side of the closed loop: arm, human and plan, as one system that owns its part of
+//! the integrated state (`[q, q̇]`) and reports [`Measurements`] to the controller.
+//!
+//! The plant and the controller meet only through [`Measurements`] (what the sensors read and
+//! what the plan says) and the task-space command `τ` (what the controller sends back). The
+//! controllers know nothing of the robot; the plant knows nothing of the controllers.
+
+use crate::closed_loop::LoopFault;
+use crate::trajectory::Desired;
+use hri_human::{HumanLimb, HumanSignals};
+use hri_manipulator::{AccelMap, KinematicsError, Manipulator, OperationalSpace, PostureTask};
+use nalgebra::{SMatrix, SVector};
+
+/// What the plant's sensors report at one instant, and the plan at that instant: everything the
+/// controller sees of the plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurements<const M: usize> {
+    /// Time (s).
+    pub t: f64,
+    /// End-effector position `x` (m).
+    pub x: SVector<f64, M>,
+    /// End-effector velocity `ẋ` (m/s).
+    pub x_dot: SVector<f64, M>,
+    /// Interaction force `f_H` as the plant produces it with no command change (N): `f_0` of
+    /// (3)/(4). A limb mass adds `−M_H ẍ`, which [`Plant::rate`] returns.
+    pub f_h: SVector<f64, M>,
+    /// The planned motion `x_d`, `ẋ_d`, `ẍ_d` (m, m/s, m/s²).
+    pub desired: Desired<M>,
+}
+
+/// A plant with an `M`-dimensional task space: it owns a slice of the integrated state, reports
+/// measurements at a state, and gives the state's rate under a task-space command.
+///
+/// The protocol is in the types: [`Plant::sense`] returns the measurements with a
+/// [`Plant::Point`] (everything computed at that state that does not depend on the command),
+/// and [`Plant::rate`] takes that point, so that the rate is always of the state just sensed.
+pub trait Plant<const M: usize> {
+    /// What [`Plant::sense`] computed at a state, for [`Plant::rate`].
+    type Point;
+
+    /// Length of the plant's state.
+    fn state_len(&self) -> usize;
+
+    /// A readable name of state component `i` (`q[3]`, `q_dot[0]`), for messages.
+    fn state_name(&self, i: usize) -> String;
+
+    /// A fault in words; a plant may name what the fault gives by index (a joint).
+    fn describe(&self, fault: &LoopFault) -> String {
+        fault.to_string()
+    }
+
+    /// The measurements at `(t, y)` (`y`: the plant's state only), and the point for
+    /// [`Plant::rate`]. A state the plant cannot be in (a joint past its limit, a singular
+    /// task Jacobian) is a fault.
+    fn sense(&mut self, t: f64, y: &[f64]) -> Result<(Measurements<M>, Self::Point), LoopFault>;
+
+    /// The rate of the plant's state at `point` under the task command `tau` (N), written to
+    /// `dy`; returns the interaction force the human applies there (N) — `f_0 − M_H ẍ` with a
+    /// limb mass, else the sensed `f_0`.
+    fn rate(
+        &self,
+        point: &Self::Point,
+        tau: &SVector<f64, M>,
+        dy: &mut [f64],
+    ) -> Result<SVector<f64, M>, LoopFault>;
+}
+
+/// A desired motion `x_d(t)` in `M` task axes.
+pub trait Plan<const M: usize> {
+    /// `x_d(t)`, `ẋ_d(t)`, `ẍ_d(t)`.
+    fn at(&self, t: f64) -> Desired<M>;
+}
+
+impl Plan<2> for crate::TrajectoryConfig {
+    #[inline]
+    fn at(&self, t: f64) -> Desired<2> {
+        crate::TrajectoryConfig::at(self, t)
+    }
+}
+
+impl Plan<3> for crate::Path3 {
+    #[inline]
+    fn at(&self, t: f64) -> Desired<3> {
+        crate::Path3::at(self, t)
+    }
+}
+
+/// A joint position outside its limits while running: which joint, when, and where (a
+/// real-time fault, `Copy`; the joint by its index, named by the scenario's message).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("t = {t} s: joint {joint} at {value} outside its limits [{lower}, {upper}]")]
+pub struct JointLimitFault {
+    /// Time (s).
+    pub t: f64,
+    /// Index of the joint.
+    pub joint: usize,
+    /// Its position (rad or m).
+    pub value: f64,
+    /// Lower limit.
+    pub lower: f64,
+    /// Upper limit.
+    pub upper: f64,
+}
+
+/// An arm with `N` joints and an `M`-dimensional task, held by a human, following a plan: the
+/// plant of the closed loop for any [`Manipulator`].
+///
+/// For `N = M` the command becomes joint torques as `τ̄ = Jᵀ τ` (eq. (1)). For `N > M`
+/// (**beyond the paper**) it is Khatib's operational-space form
+/// `τ̄ = Jᵀ τ + (I − Jᵀ J̄ᵀ) τ₀` with the damped posture task `τ₀`
+/// ([`hri_manipulator::OperationalSpace`], docs/equations.md): the null-space term does no work
+/// in the task space, so the controllers see the task dynamics of (1).
+#[derive(Debug, Clone)]
+pub struct ArmPlant<A, H, P, const N: usize, const M: usize> {
+    arm: A,
+    human: H,
+    plan: P,
+    posture: Option<PostureTask<N>>,
+    limits: [(f64, f64); N],
+    /// The joints' names, for messages (`q[i]` when empty).
+    joint_names: Vec<String>,
+    /// The last `(t, x_d(t))` evaluated (`t` NaN: none yet): RK4 evaluates each time twice.
+    desired_at: (f64, Desired<M>),
+}
+
+/// What [`ArmPlant::sense`] computed at one state.
+#[derive(Debug, Clone, Copy)]
+pub struct ArmPoint<const N: usize, const M: usize> {
+    t: f64,
+    q: SVector<f64, N>,
+    qd: SVector<f64, N>,
+    j: SMatrix<f64, M, N>,
+    f_0: SVector<f64, M>,
+    /// `q̈ = A (τ + f) + b`, the posture task included in `b`.
+    map: Result<AccelMap<N, M>, KinematicsError>,
+}
+
+impl<const N: usize, const M: usize> ArmPoint<N, M> {
+    /// The joint state `(q, q̇)` of the point.
+    pub fn joint_state(&self) -> (&SVector<f64, N>, &SVector<f64, N>) {
+        (&self.q, &self.qd)
+    }
+}
+
+impl<A, H, P, const N: usize, const M: usize> ArmPlant<A, H, P, N, M>
+where
+    A: Manipulator<N, M>,
+    H: HumanLimb<M>,
+    P: Plan<M>,
+{
+    /// The plant. `posture` is the null-space task of a redundant arm (`N > M`; ignored, and
+    /// better `None`, when `N = M`: the null space is empty); `limits` the joints' position
+    /// limits `(lower, upper)` (infinite for none), checked at every evaluation.
+    pub fn new(
+        arm: A,
+        human: H,
+        plan: P,
+        posture: Option<PostureTask<N>>,
+        limits: [(f64, f64); N],
+    ) -> Self {
+        let nan = SVector::repeat(f64::NAN);
+        Self {
+            arm,
+            human,
+            plan,
+            posture,
+            limits,
+            joint_names: Vec::new(),
+            desired_at: (
+                f64::NAN,
+                Desired {
+                    p: nan,
+                    v: nan,
+                    a: nan,
+                },
+            ),
+        }
+    }
+
+    /// The joints' names, for the messages of the plant's faults and states.
+    pub fn with_joint_names(mut self, names: Vec<String>) -> Self {
+        self.joint_names = names;
+        self
+    }
+
+    /// The arm.
+    pub fn arm(&self) -> &A {
+        &self.arm
+    }
+
+    /// The human limb.
+    pub fn human(&self) -> &H {
+        &self.human
+    }
+
+    /// The plan.
+    pub fn plan(&self) -> &P {
+        &self.plan
+    }
+
+    /// The joint state at the start of a plant state `y = [q, q̇]`.
+    fn joints(y: &[f64]) -> (SVector<f64, N>, SVector<f64, N>) {
+        (
+            SVector::from_column_slice(&y[..N]),
+            SVector::from_column_slice(&y[N..2 * N]),
+        )
+    }
+
+    fn check_limits(&self, t: f64, q: &SVector<f64, N>) -> Result<(), LoopFault> {
+        for (i, &(lower, upper)) in self.limits.iter().enumerate() {
+            let value = q[i];
+            if !(value >= lower && value <= upper) && value.is_finite() {
+                return Err(LoopFault::JointLimit(JointLimitFault {
+                    t,
+                    joint: i,
+                    value,
+                    lower,
+                    upper,
+                }));
+            }
+        }
+        Ok(())
+    }
+
+    /// `q̈ = A(τ + f) + b` at a state: eq. (1) in joint space for a square arm; with the
+    /// posture task's null-space torque in `b` for a redundant one.
+    fn accel_map(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        j: &SMatrix<f64, M, N>,
+    ) -> Result<AccelMap<N, M>, KinematicsError> {
+        let Some(posture) = self.posture.filter(|_| N > M) else {
+            return self.arm.accel_map_given_jacobian(q, qd, j);
+        };
+        let (m, h) = self.arm.joint_dynamics(q, qd);
+        let os = OperationalSpace::new(&m, j)?;
+        let tau_null = os.joint_torque(&SVector::zeros(), &posture.torque(q, qd));
+        // `OperationalSpace::new` factorised M̄ already: it is positive definite.
+        let ch = m.cholesky().ok_or(KinematicsError::Singular {
+            det_abs: 0.0,
+            tol: 0.0,
+        })?;
+        Ok(AccelMap {
+            gain: ch.solve(&j.transpose()),
+            bias: ch.solve(&(tau_null - h)),
+        })
+    }
+}
+
+impl<A, H, P, const N: usize, const M: usize> Plant<M> for ArmPlant<A, H, P, N, M>
+where
+    A: Manipulator<N, M>,
+    H: HumanLimb<M>,
+    P: Plan<M>,
+{
+    type Point = ArmPoint<N, M>;
+
+    fn state_len(&self) -> usize {
+        2 * N
+    }
+
+    fn state_name(&self, i: usize) -> String {
+        let (what, k) = if i < N { ("q", i) } else { ("q_dot", i - N) };
+        match self.joint_names.get(k) {
+            Some(name) => format!("{what}[{k}] ({name})"),
+            None => format!("{what}[{k}]"),
+        }
+    }
+
+    fn describe(&self, fault: &LoopFault) -> String {
+        match (fault, self.joint_names.is_empty()) {
+            (LoopFault::JointLimit(f), false) => format!(
+                "t = {} s: plant: joint `{}` at {} outside its limits [{}, {}]",
+                f.t, self.joint_names[f.joint], f.value, f.lower, f.upper
+            ),
+            _ => fault.to_string(),
+        }
+    }
+
+    #[inline]
+    fn sense(&mut self, t: f64, y: &[f64]) -> Result<(Measurements<M>, ArmPoint<N, M>), LoopFault> {
+        let (q, qd) = Self::joints(y);
+        self.check_limits(t, &q)?;
+        let (x, j) = self.arm.kinematics(&q);
+        let x_dot = j * qd;
+        if t.to_bits() != self.desired_at.0.to_bits() {
+            self.desired_at = (t, self.plan.at(t));
+        }
+        let d = self.desired_at.1;
+        let f_0 = self.human.force_static(&HumanSignals {
+            t,
+            x,
+            x_dot,
+            x_ddot: SVector::zeros(),
+            x_d: d.p,
+        });
+        // A square Jacobian below the arm's threshold: (1) and the controllers' analysis are
+        // undefined there (the joint-space plant would integrate through it).
+        if N == M {
+            let det = square_determinant(j.as_slice(), N);
+            let tol = self.arm.singularity_tol();
+            if !(det.abs() >= tol) {
+                return Err(LoopFault::Plant {
+                    t,
+                    err: KinematicsError::Singular {
+                        det_abs: det.abs(),
+                        tol,
+                    },
+                });
+            }
+        }
+        let map = self.accel_map(&q, &qd, &j);
+        Ok((
+            Measurements {
+                t,
+                x,
+                x_dot,
+                f_h: f_0,
+                desired: d,
+            },
+            ArmPoint {
+                t,
+                q,
+                qd,
+                j,
+                f_0,
+                map,
+            },
+        ))
+    }
+
+    #[inline]
+    fn rate(
+        &self,
+        p: &ArmPoint<N, M>,
+        tau: &SVector<f64, M>,
+        dy: &mut [f64],
+    ) -> Result<SVector<f64, M>, LoopFault> {
+        let t = p.t;
+        let m_h = self.human.limb_inertia(t);
+        let (qdd, f_h) = if m_h == SMatrix::<f64, M, M>::zeros() {
+            let map = p.map.map_err(|err| LoopFault::Plant { t, err })?;
+            (map.accel(tau, &p.f_0), p.f_0)
+        } else {
+            // Model (3): `f_H = f_0 − M_H ẍ`, solved with the plant.
+            let qdd = self.with_limb_mass(p, tau, &m_h).map_err(|err| LoopFault::Plant { t, err })?;
+            let x_ddot = p.j * qdd + self.arm.jacobian_dot_times_velocity(&p.q, &p.qd);
+            (qdd, p.f_0 - m_h * x_ddot)
+        };
+        dy[..N].copy_from_slice(p.qd.as_slice());
+        dy[N..2 * N].copy_from_slice(qdd.as_slice());
+        Ok(f_h)
+    }
+}
+
+impl<A, H, P, const N: usize, const M: usize> ArmPlant<A, H, P, N, M>
+where
+    A: Manipulator<N, M>,
+    H: HumanLimb<M>,
+    P: Plan<M>,
+{
+    /// `q̈` with the limb mass `M_H` rigidly at the tool: `(M̄ + JᵀM_H J) q̈ = Jᵀ(τ + f_0) −
+    /// JᵀM_H J̇q̇ + (I − JᵀJ̄ᵀ)τ₀ − C̄q̇ − Ḡ` (the posture term only on a redundant arm).
+    fn with_limb_mass(
+        &self,
+        p: &ArmPoint<N, M>,
+        tau: &SVector<f64, M>,
+        m_h: &SMatrix<f64, M, M>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
+        let Some(posture) = self.posture.filter(|_| N > M) else {
+            return self
+                .arm
+                .forward_dynamics_with_added_mass(&p.q, &p.qd, tau, &p.f_0, m_h);
+        };
+        let (m, h) = self.arm.joint_dynamics(&p.q, &p.qd);
+        let os = OperationalSpace::new(&m, &p.j)?;
+        let tau_null = os.joint_torque(&SVector::zeros(), &posture.torque(&p.q, &p.qd));
+        let jt = p.j.transpose();
+        let jdqd = self.arm.jacobian_dot_times_velocity(&p.q, &p.qd);
+        let rhs = jt * (tau + p.f_0) - jt * (m_h * jdqd) + tau_null - h;
+        let total = m + jt * m_h * p.j;
+        total
+            .cholesky()
+            .map(|ch| ch.solve(&rhs))
+            .ok_or(KinematicsError::Singular {
+                det_abs: hri_manipulator::determinant_and_inverse(&total).0.abs(),
+                tol: 0.0,
+            })
+    }
+}
+
+/// `det J` of a square Jacobian given column-major: the closed form for 2 × 2 (the planar arm,
+/// every evaluation), elimination otherwise.
+#[inline]
+fn square_determinant(j: &[f64], n: usize) -> f64 {
+    if n == 2 {
+        return j[0] * j[3] - j[2] * j[1];
+    }
+    let mut a = j.to_vec();
+    let mut det = 1.0;
+    for c in 0..n {
+        let Some(p) = (c..n).max_by(|&r, &s| a[c * n + r].abs().total_cmp(&a[c * n + s].abs()))
+        else {
+            return 0.0;
+        };
+        let pivot = a[c * n + p];
+        if pivot == 0.0 {
+            return 0.0;
+        }
+        if p != c {
+            for k in 0..n {
+                a.swap(k * n + p, k * n + c);
+            }
+            det = -det;
+        }
+        det *= pivot;
+        for r in c + 1..n {
+            let f = a[c * n + r] / pivot;
+            for k in c..n {
+                a[k * n + r] -= f * a[k * n + c];
+            }
+        }
+    }
+    det
+}
