@@ -19,3 +19,8 @@ pub(crate) fn deserialize<'de, T: Deserialize<'de>, D: Deserializer<'de>, const 
     v.try_into()
         .map_err(|_| D::Error::invalid_length(found, &format!("{M} elements").as_str()))
 }
+
+/// `[0.0; M]`, the default of an optional per-axis array.
+pub(crate) fn zeros<const M: usize>() -> [f64; M] {
+    [0.0; M]
+}

@@ -169,11 +169,12 @@ pub enum TrajectoryConfig {
     },
 }
 
-/// The human limb.
+/// The human limb, in `M` task axes (2 for the planar study, 3 for an arm in space: model (4)
+/// per Cartesian axis).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum HumanConfig {
-    /// Eq. (4) with the paper's time-varying gains.
+pub enum HumanConfig<const M: usize = 2> {
+    /// Eq. (4) with the paper's time-varying gains, the same on every axis.
     Paper {
         /// The gain schedule (`[human.gains]`).
         gains: PaperGains,
@@ -182,22 +183,24 @@ pub enum HumanConfig {
         release_s: Option<[f64; 2]>,
         /// Diagonal limb mass `M_H` of the full model (3) (kg), engaged with the same onset ramp
         /// `K_in` as the gains; zero (the default) is model (4). Needs the sampled loop.
-        #[serde(default)]
-        limb_mass_kg: [f64; 2],
+        #[serde(default = "crate::arrays::zeros", with = "crate::arrays")]
+        limb_mass_kg: [f64; M],
     },
     /// Eq. (4) with constant diagonal gains.
     Constant {
         /// Diagonal of `C_H` (N·s/m).
-        damping_n_s_m: [f64; 2],
+        #[serde(with = "crate::arrays")]
+        damping_n_s_m: [f64; M],
         /// Diagonal of `G_H` (N/m).
-        stiffness_n_m: [f64; 2],
+        #[serde(with = "crate::arrays")]
+        stiffness_n_m: [f64; M],
         /// Interval during which the human lets go (`f_H = 0`), `[start, end]` (s).
         #[serde(default)]
         release_s: Option<[f64; 2]>,
         /// Diagonal limb mass `M_H` of the full model (3) (kg); zero (the default) is model (4).
         /// Needs the sampled loop.
-        #[serde(default)]
-        limb_mass_kg: [f64; 2],
+        #[serde(default = "crate::arrays::zeros", with = "crate::arrays")]
+        limb_mass_kg: [f64; M],
     },
 }
 
@@ -247,12 +250,20 @@ impl ScenarioConfig {
     /// drop extra elements silently); when it refuses, the array whose length alone is wrong,
     /// if there is one, is named with its expected and found lengths.
     pub(crate) fn from_table(given: toml::Table) -> Result<Self, ReadError> {
-        // Kept for the error path only: reading consumes the table.
-        let copy = given.clone();
-        toml::Value::Table(given)
-            .try_into::<Self>()
-            .map_err(|e| locate_shape_error(&copy).map_or(ReadError::Toml(e), ReadError::Shape))
+        read_strict(given)
     }
+}
+
+/// Read a configuration `T` from `given` strictly, naming an array of the wrong length (see
+/// [`ScenarioConfig::from_table`]).
+pub(crate) fn read_strict<T: serde::de::DeserializeOwned>(
+    given: toml::Table,
+) -> Result<T, ReadError> {
+    // Kept for the error path only: reading consumes the table.
+    let copy = given.clone();
+    toml::Value::Table(given)
+        .try_into::<T>()
+        .map_err(|e| locate_shape_error::<T>(&copy).map_or(ReadError::Toml(e), ReadError::Shape))
 }
 
 /// Why [`ScenarioConfig::from_table`] refused a configuration.
@@ -282,7 +293,9 @@ fn array_paths(prefix: &str, table: &toml::Table, out: &mut Vec<(String, usize)>
 /// For a configuration the reader refused: the array whose length alone is wrong, found by
 /// reading `given` again with that array shortened or lengthened (its first element repeated).
 /// Only on the error path, and cheap there (a few dozen reads of a small table).
-fn locate_shape_error(given: &toml::Table) -> Option<crate::ScenarioError> {
+fn locate_shape_error<T: serde::de::DeserializeOwned>(
+    given: &toml::Table,
+) -> Option<crate::ScenarioError> {
     let mut arrays = Vec::new();
     array_paths("", given, &mut arrays);
     for (path, found) in arrays {
@@ -299,7 +312,7 @@ fn locate_shape_error(given: &toml::Table) -> Option<crate::ScenarioError> {
                 break;
             };
             a.resize(expected, first);
-            if toml::Value::Table(t).try_into::<ScenarioConfig>().is_ok() {
+            if toml::Value::Table(t).try_into::<T>().is_ok() {
                 return Some(crate::ScenarioError::Shape {
                     field: path,
                     expected,

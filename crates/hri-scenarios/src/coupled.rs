@@ -231,7 +231,9 @@ fn write_row<const M: usize>(s: &Snapshot<M>, cost: f64, w1: f64, w2: f64, row: 
     put(cost);
     put(w1);
     put(w2);
-    s.saturated.iter().for_each(|&b| put(f64::from(u8::from(b))));
+    s.saturated
+        .iter()
+        .for_each(|&b| put(f64::from(u8::from(b))));
     put(s.tank_j);
 }
 
@@ -517,7 +519,9 @@ impl<P: Plant<M>, const M: usize> SampledClosedLoop<P, M> {
                 .map_err(cascade_fault)?
         } else {
             let mut probe = self.state.clone();
-            self.cascade.step(t, &os, &mut probe).map_err(cascade_fault)?
+            self.cascade
+                .step(t, &os, &mut probe)
+                .map_err(cascade_fault)?
         };
         let tau = self.iface.saturate(io.tau);
         Ok(snapshot(&meas, f_true, tau, &oo, &io))
@@ -577,7 +581,13 @@ impl<P: Plant<M>, const M: usize> Recorder for SampledClosedLoop<P, M> {
                 let outer = self.state.outer();
                 let w2 = &outer[(2 * M).min(outer.len())
                     ..(2 * M + self.cascade.outer().weight_len()).min(outer.len())];
-                write_row(&s, y[self.ranges.quad], norm(self.state.w1()), norm(w2), row);
+                write_row(
+                    &s,
+                    y[self.ranges.quad],
+                    norm(self.state.w1()),
+                    norm(w2),
+                    row,
+                );
             }
             Err(_) => {
                 row.fill(f64::NAN);
@@ -658,7 +668,9 @@ pub fn run_continuous<P: Plant<M>, const M: usize>(
     let sim_wall_s = start.elapsed().as_secs_f64();
     crate::ScenarioRun {
         name,
-        metrics: sys.tracker.finish(times.t0_s, report.t_end, &y, sys.ranges.quad),
+        metrics: sys
+            .tracker
+            .finish(times.t0_s, report.t_end, &y, sys.ranges.quad),
         trace,
         failure: failure(
             report.status,
@@ -690,7 +702,9 @@ pub fn run_sampled<P: Plant<M>, const M: usize>(
     let sim_wall_s = start.elapsed().as_secs_f64();
     Ok(crate::ScenarioRun {
         name,
-        metrics: sys.tracker.finish(times.t0_s, report.t_end, &y, sys.ranges.quad),
+        metrics: sys
+            .tracker
+            .finish(times.t0_s, report.t_end, &y, sys.ranges.quad),
         trace,
         failure: failure(
             report.status,

@@ -344,7 +344,9 @@ where
             (map.accel(tau, &p.f_0), p.f_0)
         } else {
             // Model (3): `f_H = f_0 − M_H ẍ`, solved with the plant.
-            let qdd = self.with_limb_mass(p, tau, &m_h).map_err(|err| LoopFault::Plant { t, err })?;
+            let qdd = self
+                .with_limb_mass(p, tau, &m_h)
+                .map_err(|err| LoopFault::Plant { t, err })?;
             let x_ddot = p.j * qdd + self.arm.jacobian_dot_times_velocity(&p.q, &p.qd);
             (qdd, p.f_0 - m_h * x_ddot)
         };

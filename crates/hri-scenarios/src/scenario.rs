@@ -3,18 +3,18 @@
 use crate::closed_loop::{
     ContinuousLoop, Core, Disturbances, LoopFault, SampledLoop, SampledState, StateLayout,
 };
+use crate::config::{HumanConfig, IntegratorConfig, LoopConfig, ScenarioConfig, TrajectoryConfig};
 use crate::coupled::{
     ContinuousClosedLoop, Interface, RunSetup, SampledClosedLoop, run_continuous, run_sampled,
 };
-use crate::plant::ArmPlant;
-use crate::config::{HumanConfig, IntegratorConfig, LoopConfig, ScenarioConfig, TrajectoryConfig};
 use crate::metrics::{Metrics, Tracker};
+use crate::plant::ArmPlant;
 use crate::trajectory::Noise;
 use crate::{CHANNELS, ScenarioError};
 use hri_blf::{ControlLaw, InnerLoop};
+use hri_cascade::{Cascade, Period};
 use hri_config::{ValueError, finite, non_negative, positive};
 use hri_human::{ConstantGains, HumanLimb, HumanSignals, PaperGains, SimplifiedLimb};
-use hri_cascade::{Cascade, Period};
 use hri_impedance::{ImpedanceLoop, ImpedanceMode, OuterSignals, StartError};
 use hri_manipulator::{CartesianModel, Manipulator, TwoLinkArm};
 use hri_sim::{
@@ -26,23 +26,59 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// The human limb a configuration describes: eq. (4) with paper or constant gains, optionally
-/// letting go during an interval.
+/// letting go during an interval, in `M` task axes.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ConfiguredHuman {
-    model: HumanModel,
+pub struct ConfiguredHuman<const M: usize = 2> {
+    model: HumanModel<M>,
     release: Option<[f64; 2]>,
-    mass: Vector2<f64>,
+    mass: SVector<f64, M>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum HumanModel {
+enum HumanModel<const M: usize> {
     Paper(SimplifiedLimb<PaperGains>),
-    Constant(SimplifiedLimb<ConstantGains<2>>),
+    Constant(SimplifiedLimb<ConstantGains<M>>),
 }
 
-impl HumanLimb<2> for ConfiguredHuman {
+impl<const M: usize> ConfiguredHuman<M> {
+    /// Validate `[human]` (`loop_kind`: a limb mass needs the sampled loop).
+    pub(crate) fn new(c: &HumanConfig<M>, loop_kind: LoopConfig) -> Result<Self, ScenarioError> {
+        Ok(match *c {
+            HumanConfig::Paper {
+                gains,
+                release_s,
+                limb_mass_kg,
+            } => {
+                gains.validate().map_err(ScenarioError::Human)?;
+                check_interval("human.release_s", release_s)?;
+                Self {
+                    model: HumanModel::Paper(SimplifiedLimb::new(gains)),
+                    release: release_s,
+                    mass: limb_mass(limb_mass_kg, loop_kind)?,
+                }
+            }
+            HumanConfig::Constant {
+                damping_n_s_m,
+                stiffness_n_m,
+                release_s,
+                limb_mass_kg,
+            } => {
+                let g = hri_human::constant_gains::<M>(&damping_n_s_m, &stiffness_n_m)
+                    .map_err(ScenarioError::Human)?;
+                check_interval("human.release_s", release_s)?;
+                Self {
+                    model: HumanModel::Constant(SimplifiedLimb::new(g)),
+                    release: release_s,
+                    mass: limb_mass(limb_mass_kg, loop_kind)?,
+                }
+            }
+        })
+    }
+}
+
+impl<const M: usize> HumanLimb<M> for ConfiguredHuman<M> {
     #[inline]
-    fn force_static(&self, s: &HumanSignals<2>) -> SVector<f64, 2> {
+    fn force_static(&self, s: &HumanSignals<M>) -> SVector<f64, M> {
         if let Some([a, b]) = self.release {
             if s.t >= a && s.t < b {
                 return SVector::zeros();
@@ -58,21 +94,21 @@ impl HumanLimb<2> for ConfiguredHuman {
     /// as the damping and stiffness (the grasp tightens gradually); with constant gains it is
     /// constant. Zero while the human has let go.
     #[inline]
-    fn limb_inertia(&self, t: f64) -> nalgebra::Matrix2<f64> {
+    fn limb_inertia(&self, t: f64) -> nalgebra::SMatrix<f64, M, M> {
         if let Some([a, b]) = self.release {
             if t >= a && t < b {
-                return nalgebra::Matrix2::zeros();
+                return nalgebra::SMatrix::zeros();
             }
         }
         // Model (4) (no limb mass, the continuous loop's only case): skip the ramp's expm1.
-        if self.mass == Vector2::zeros() {
-            return nalgebra::Matrix2::zeros();
+        if self.mass == SVector::<f64, M>::zeros() {
+            return nalgebra::SMatrix::zeros();
         }
         let k = match &self.model {
             HumanModel::Paper(h) => hri_human::onset_ramp(h.gains.ramp_rate_per_s, t),
             HumanModel::Constant(_) => 1.0,
         };
-        nalgebra::Matrix2::from_diagonal(&(self.mass * k))
+        nalgebra::SMatrix::from_diagonal(&(self.mass * k))
     }
 }
 
@@ -270,16 +306,201 @@ fn whole_multiple(span: f64, step: f64) -> bool {
 }
 
 /// The limb mass of model (3): finite, non-negative, and only with the sampled loop.
-fn limb_mass(m: [f64; 2], loop_kind: LoopConfig) -> Result<Vector2<f64>, ScenarioError> {
-    non_negative("human.limb_mass_kg[0]", m[0])?;
-    non_negative("human.limb_mass_kg[1]", m[1])?;
-    if (m[0] > 0.0 || m[1] > 0.0) && matches!(loop_kind, LoopConfig::Continuous) {
+fn limb_mass<const M: usize>(
+    m: [f64; M],
+    loop_kind: LoopConfig,
+) -> Result<SVector<f64, M>, ScenarioError> {
+    for (i, &v) in m.iter().enumerate() {
+        non_negative(&format!("human.limb_mass_kg[{i}]"), v)?;
+    }
+    if m.iter().any(|&v| v > 0.0) && matches!(loop_kind, LoopConfig::Continuous) {
         return Err(invalid(
             "human.limb_mass_kg",
             "a limb mass (model (3)) needs simulation.loop.kind = \"sampled\": in the continuous loop the measured force would depend on the acceleration it causes (an algebraic loop)",
         ));
     }
-    Ok(Vector2::from(m))
+    Ok(SVector::from(m))
+}
+
+/// The checks of `[time]` and `[simulation]` every scenario shares: positive times that fit
+/// together, a step or a controller period that divides them into whole steps, and no more
+/// steps than a run may take.
+pub(crate) fn check_run(
+    time: &crate::config::TimeConfig,
+    simulation: &crate::config::SimulationConfig,
+) -> Result<(), ScenarioError> {
+    let c = ScenarioTimes { time, simulation };
+    // Times.
+    positive("time.t_final_s", c.time.t_final_s)?;
+    positive("time.output_interval_s", c.time.output_interval_s)?;
+    if c.time.output_interval_s > c.time.t_final_s {
+        return Err(invalid(
+            "time.output_interval_s",
+            format!(
+                "{} s exceeds time.t_final_s = {} s",
+                c.time.output_interval_s, c.time.t_final_s
+            ),
+        ));
+    }
+    // The times are valid by now; what the simulator's own check adds is the trace's row
+    // limit (the trace is allocated up front).
+    run_times(&c.time)
+        .validate()
+        .map_err(ScenarioError::Times)?;
+    non_negative("time.settle_time_s", c.time.settle_time_s)?;
+    if c.time.settle_time_s >= c.time.t_final_s {
+        return Err(invalid(
+            "time.settle_time_s",
+            format!(
+                "{} s must be below time.t_final_s = {} s",
+                c.time.settle_time_s, c.time.t_final_s
+            ),
+        ));
+    }
+    // Integrator and loop. A step (or a sample period) so small that the run would never end is refused: a typo
+    // such as `dt_s = 1e-12` would otherwise hang the caller.
+    let too_many = |field: &str, count: f64, what: &str| {
+        if count > Scenario::MAX_STEPS as f64 {
+            Err(invalid(
+                field,
+                format!(
+                    "gives {count:.3e} {what} over time.t_final_s = {} s, more than the {:e} a \
+                         run may take",
+                    c.time.t_final_s,
+                    Scenario::MAX_STEPS as f64
+                ),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    let step = match c.simulation.integrator {
+        IntegratorConfig::Rk4 { dt_s } => {
+            positive("simulation.integrator.dt_s", dt_s)?;
+            if dt_s > c.time.t_final_s {
+                return Err(invalid(
+                    "simulation.integrator.dt_s",
+                    format!("{dt_s} s exceeds time.t_final_s = {} s", c.time.t_final_s),
+                ));
+            }
+            too_many(
+                "simulation.integrator.dt_s",
+                c.time.t_final_s / dt_s,
+                "integration steps",
+            )?;
+            Some(dt_s)
+        }
+        IntegratorConfig::Dopri5 {
+            rtol,
+            atol,
+            h_max_s,
+        } => {
+            positive("simulation.integrator.rtol", rtol)?;
+            positive("simulation.integrator.atol", atol)?;
+            if let Some(h) = h_max_s {
+                positive("simulation.integrator.h_max_s", h)?;
+                too_many(
+                    "simulation.integrator.h_max_s",
+                    c.time.t_final_s / h,
+                    "steps at least",
+                )?;
+            }
+            None
+        }
+    };
+    if let LoopConfig::Sampled { rate_hz } = c.simulation.loop_kind {
+        positive("simulation.loop.rate_hz", rate_hz)?;
+        too_many(
+            "simulation.loop.rate_hz",
+            c.time.t_final_s * rate_hz,
+            "controller samples",
+        )?;
+        let period = 1.0 / rate_hz;
+        if period > c.time.t_final_s {
+            return Err(invalid(
+                "simulation.loop.rate_hz",
+                format!("period {period} s exceeds time.t_final_s"),
+            ));
+        }
+        let ratio = c.time.output_interval_s / period;
+        if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
+            return Err(invalid(
+                "time.output_interval_s",
+                format!(
+                    "{} s is not a whole multiple of the controller period {period} s",
+                    c.time.output_interval_s
+                ),
+            ));
+        }
+        if !whole_multiple(c.time.t_final_s, period) {
+            return Err(invalid(
+                "time.t_final_s",
+                format!(
+                    "{} s is not a whole multiple of the controller period {period} s \
+                         (simulation.loop.rate_hz = {rate_hz}): the last period would be cut short",
+                    c.time.t_final_s
+                ),
+            ));
+        }
+        if let Some(dt) = step {
+            if !whole_multiple(period, dt) {
+                return Err(invalid(
+                    "simulation.integrator.dt_s",
+                    format!(
+                        "{dt} s does not divide the controller period {period} s \
+                             (simulation.loop.rate_hz = {rate_hz}) into whole steps: the plant is \
+                             integrated in equal steps over each period, so the step used would \
+                             not be {dt} s; give the period or a whole fraction of it"
+                    ),
+                ));
+            }
+        }
+    } else if let Some(dt) = step {
+        if !whole_multiple(c.time.output_interval_s, dt) {
+            return Err(invalid(
+                "simulation.integrator.dt_s",
+                format!(
+                    "{dt} s does not divide time.output_interval_s = {} s into whole steps: \
+                         the trace is recorded on the step grid, so the step used would not be \
+                         {dt} s; give the output interval or a whole fraction of it (or set \
+                         time.output_interval_s to a whole multiple of the step)",
+                    c.time.output_interval_s
+                ),
+            ));
+        }
+    }
+    if let Some(dt) = step {
+        if !whole_multiple(c.time.t_final_s, dt) {
+            return Err(invalid(
+                "simulation.integrator.dt_s",
+                format!(
+                    "{dt} s does not divide time.t_final_s = {} s into whole steps: the last \
+                         step would be cut short",
+                    c.time.t_final_s
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The two tables [`check_run`] reads, under the names its messages use.
+struct ScenarioTimes<'a> {
+    time: &'a crate::config::TimeConfig,
+    simulation: &'a crate::config::SimulationConfig,
+}
+
+/// The integrator a simulation configuration names, for a state of `dim` components (its
+/// values checked by [`check_run`]).
+pub(crate) fn integrator_for(integrator: &IntegratorConfig, dim: usize) -> Integrator {
+    match *integrator {
+        // Validated by `check_run`: these constructors cannot fail.
+        IntegratorConfig::Rk4 { dt_s } => Integrator::Rk4(Rk4::new(dim, dt_s).expect("validated")),
+        // `dopri()` is `Some` for this variant, and its tolerances were validated: cannot fail.
+        ic @ IntegratorConfig::Dopri5 { .. } => {
+            Integrator::Dopri5(Dopri5::new(dim, ic.dopri().expect("dopri5")).expect("validated"))
+        }
+    }
 }
 
 /// The simulator's times of a run from the scenario's.
@@ -305,157 +526,7 @@ impl Scenario {
     pub fn new(config: ScenarioConfig) -> Result<Self, ScenarioError> {
         let c = &config;
         check_name(&c.name)?;
-        // Times.
-        positive("time.t_final_s", c.time.t_final_s)?;
-        positive("time.output_interval_s", c.time.output_interval_s)?;
-        if c.time.output_interval_s > c.time.t_final_s {
-            return Err(invalid(
-                "time.output_interval_s",
-                format!(
-                    "{} s exceeds time.t_final_s = {} s",
-                    c.time.output_interval_s, c.time.t_final_s
-                ),
-            ));
-        }
-        // The times are valid by now; what the simulator's own check adds is the trace's row
-        // limit (the trace is allocated up front).
-        run_times(&c.time)
-            .validate()
-            .map_err(ScenarioError::Times)?;
-        non_negative("time.settle_time_s", c.time.settle_time_s)?;
-        if c.time.settle_time_s >= c.time.t_final_s {
-            return Err(invalid(
-                "time.settle_time_s",
-                format!(
-                    "{} s must be below time.t_final_s = {} s",
-                    c.time.settle_time_s, c.time.t_final_s
-                ),
-            ));
-        }
-        // Integrator and loop. A step (or a sample period) so small that the run would never end is refused: a typo
-        // such as `dt_s = 1e-12` would otherwise hang the caller.
-        let too_many = |field: &str, count: f64, what: &str| {
-            if count > Self::MAX_STEPS as f64 {
-                Err(invalid(
-                    field,
-                    format!(
-                        "gives {count:.3e} {what} over time.t_final_s = {} s, more than the {:e} a \
-                         run may take",
-                        c.time.t_final_s,
-                        Self::MAX_STEPS as f64
-                    ),
-                ))
-            } else {
-                Ok(())
-            }
-        };
-        let step = match c.simulation.integrator {
-            IntegratorConfig::Rk4 { dt_s } => {
-                positive("simulation.integrator.dt_s", dt_s)?;
-                if dt_s > c.time.t_final_s {
-                    return Err(invalid(
-                        "simulation.integrator.dt_s",
-                        format!("{dt_s} s exceeds time.t_final_s = {} s", c.time.t_final_s),
-                    ));
-                }
-                too_many(
-                    "simulation.integrator.dt_s",
-                    c.time.t_final_s / dt_s,
-                    "integration steps",
-                )?;
-                Some(dt_s)
-            }
-            IntegratorConfig::Dopri5 {
-                rtol,
-                atol,
-                h_max_s,
-            } => {
-                positive("simulation.integrator.rtol", rtol)?;
-                positive("simulation.integrator.atol", atol)?;
-                if let Some(h) = h_max_s {
-                    positive("simulation.integrator.h_max_s", h)?;
-                    too_many(
-                        "simulation.integrator.h_max_s",
-                        c.time.t_final_s / h,
-                        "steps at least",
-                    )?;
-                }
-                None
-            }
-        };
-        if let LoopConfig::Sampled { rate_hz } = c.simulation.loop_kind {
-            positive("simulation.loop.rate_hz", rate_hz)?;
-            too_many(
-                "simulation.loop.rate_hz",
-                c.time.t_final_s * rate_hz,
-                "controller samples",
-            )?;
-            let period = 1.0 / rate_hz;
-            if period > c.time.t_final_s {
-                return Err(invalid(
-                    "simulation.loop.rate_hz",
-                    format!("period {period} s exceeds time.t_final_s"),
-                ));
-            }
-            let ratio = c.time.output_interval_s / period;
-            if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
-                return Err(invalid(
-                    "time.output_interval_s",
-                    format!(
-                        "{} s is not a whole multiple of the controller period {period} s",
-                        c.time.output_interval_s
-                    ),
-                ));
-            }
-            if !whole_multiple(c.time.t_final_s, period) {
-                return Err(invalid(
-                    "time.t_final_s",
-                    format!(
-                        "{} s is not a whole multiple of the controller period {period} s \
-                         (simulation.loop.rate_hz = {rate_hz}): the last period would be cut short",
-                        c.time.t_final_s
-                    ),
-                ));
-            }
-            if let Some(dt) = step {
-                if !whole_multiple(period, dt) {
-                    return Err(invalid(
-                        "simulation.integrator.dt_s",
-                        format!(
-                            "{dt} s does not divide the controller period {period} s \
-                             (simulation.loop.rate_hz = {rate_hz}) into whole steps: the plant is \
-                             integrated in equal steps over each period, so the step used would \
-                             not be {dt} s; give the period or a whole fraction of it"
-                        ),
-                    ));
-                }
-            }
-        } else if let Some(dt) = step {
-            if !whole_multiple(c.time.output_interval_s, dt) {
-                return Err(invalid(
-                    "simulation.integrator.dt_s",
-                    format!(
-                        "{dt} s does not divide time.output_interval_s = {} s into whole steps: \
-                         the trace is recorded on the step grid, so the step used would not be \
-                         {dt} s; give the output interval or a whole fraction of it (or set \
-                         time.output_interval_s to a whole multiple of the step)",
-                        c.time.output_interval_s
-                    ),
-                ));
-            }
-        }
-        if let Some(dt) = step {
-            if !whole_multiple(c.time.t_final_s, dt) {
-                return Err(invalid(
-                    "simulation.integrator.dt_s",
-                    format!(
-                        "{dt} s does not divide time.t_final_s = {} s into whole steps: the last \
-                         step would be cut short",
-                        c.time.t_final_s
-                    ),
-                ));
-            }
-        }
+        check_run(&c.time, &c.simulation)?;
         // Plant.
         let arm = TwoLinkArm::new(c.robot.arm).map_err(ScenarioError::Robot)?;
         finite2("initial.x_m", c.initial.x_m)?;
@@ -512,36 +583,7 @@ impl Scenario {
             TrajectoryConfig::Fixed { position_m } => finite2("desired.position_m", position_m)?,
         }
         // Human.
-        let human = match c.human {
-            HumanConfig::Paper {
-                gains,
-                release_s,
-                limb_mass_kg,
-            } => {
-                gains.validate().map_err(ScenarioError::Human)?;
-                check_interval("human.release_s", release_s)?;
-                ConfiguredHuman {
-                    model: HumanModel::Paper(SimplifiedLimb::new(gains)),
-                    release: release_s,
-                    mass: limb_mass(limb_mass_kg, c.simulation.loop_kind)?,
-                }
-            }
-            HumanConfig::Constant {
-                damping_n_s_m,
-                stiffness_n_m,
-                release_s,
-                limb_mass_kg,
-            } => {
-                let g = hri_human::constant_gains::<2>(&damping_n_s_m, &stiffness_n_m)
-                    .map_err(ScenarioError::Human)?;
-                check_interval("human.release_s", release_s)?;
-                ConfiguredHuman {
-                    model: HumanModel::Constant(SimplifiedLimb::new(g)),
-                    release: release_s,
-                    mass: limb_mass(limb_mass_kg, c.simulation.loop_kind)?,
-                }
-            }
-        };
+        let human = ConfiguredHuman::new(&c.human, c.simulation.loop_kind)?;
         // Disturbances.
         let d = &c.disturbances;
         non_negative("disturbances.force_noise_n", d.force_noise_n)?;
@@ -709,17 +751,7 @@ impl Scenario {
     }
 
     fn integrator(&self, dim: usize) -> Integrator {
-        match self.config.simulation.integrator {
-            // Validated in `new`: these constructors cannot fail.
-            IntegratorConfig::Rk4 { dt_s } => {
-                Integrator::Rk4(Rk4::new(dim, dt_s).expect("validated"))
-            }
-            // `dopri()` is `Some` for this variant, and its tolerances were validated in `new`:
-            // cannot fail.
-            ic @ IntegratorConfig::Dopri5 { .. } => Integrator::Dopri5(
-                Dopri5::new(dim, ic.dopri().expect("dopri5")).expect("validated"),
-            ),
-        }
+        integrator_for(&self.config.simulation.integrator, dim)
     }
 
     /// The continuous closed loop as an [`hri_sim::OdeSystem`], for users who drive the

@@ -369,7 +369,13 @@ fn coupled_matches_planar(cfg: ScenarioConfig, tol: f64) {
     let sc = Scenario::new(cfg).unwrap();
     let a = sc.run();
     let b = sc.run_coupled();
-    assert_eq!(a.completed(), b.completed(), "{:?} vs {:?}", a.failure, b.failure);
+    assert_eq!(
+        a.completed(),
+        b.completed(),
+        "{:?} vs {:?}",
+        a.failure,
+        b.failure
+    );
     let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
     assert!(
         rel(a.metrics.cost_c_n2s, b.metrics.cost_c_n2s) <= tol,
@@ -394,7 +400,7 @@ fn coupled_matches_planar(cfg: ScenarioConfig, tol: f64) {
 /// The whole 50 s paper study, both cases, bit for bit.
 #[test]
 fn coupled_loop_gives_the_paper_study() {
-    for mut cfg in [paper_adaptive_config(), paper_fixed_config()] {
+    for cfg in [paper_adaptive_config(), paper_fixed_config()] {
         coupled_matches_planar(cfg, 0.0);
     }
 }

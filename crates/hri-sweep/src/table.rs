@@ -86,7 +86,12 @@ impl SweepSpec {
         let mut cols = vec!["index".to_string(), "name".to_string()];
         cols.extend(self.dims().iter().map(|d| d.path().to_string()));
         cols.push("completed".into());
-        cols.extend(Metrics::<2>::undefined().columns().into_iter().map(|(n, _)| n));
+        cols.extend(
+            Metrics::<2>::undefined()
+                .columns()
+                .into_iter()
+                .map(|(n, _)| n),
+        );
         cols.push("error".into());
         cols
     }
