@@ -26,6 +26,7 @@
 //! # Ok::<(), hri_scenarios::ScenarioError>(())
 //! ```
 
+pub mod arm;
 mod arrays;
 mod closed_loop;
 mod config;
@@ -109,6 +110,10 @@ pub enum ScenarioError {
     /// The robot's parameters (`[robot.arm]`).
     #[error("in `robot.arm`")]
     Robot(#[source] hri_manipulator::ConfigError),
+    /// No start posture of an arm puts its tool at the plan's start (`robot.start_posture_rad`,
+    /// `initial.offset_m`): out of reach, or outside the joint limits (the source says which).
+    #[error("`robot.start_posture_rad` / `initial.offset_m`: no start posture")]
+    StartPosture(#[source] hri_manipulator::IkError),
     /// The arm cannot start at `initial.x_m` with `initial.x_dot_m_s`.
     #[error("`initial.x_m` / `initial.x_dot_m_s`: not a state the arm can start in")]
     Start(#[source] hri_manipulator::KinematicsError),

@@ -1,0 +1,473 @@
+//! The paper's scheme on a serial arm in 3-D (**beyond the paper**, whose study is the planar
+//! two-link arm): the bundled Franka Emika Panda (7 joints) or Universal Robots UR5 (6 joints),
+//! the tool point as the task (`M = 3`), the human's model (4) on each Cartesian axis, a 3-D
+//! path ([`PathConfig`]), and the same two loops as the planar study, run on the same closed loop
+//! ([`crate::coupled`]).
+//!
+//! What the arm adds to the planar scenario, each an explicit field of [`ArmScenarioConfig`]:
+//! the arm (`robot.model`), whether its own controller compensates gravity
+//! (`robot.gravity_compensation`), the posture task in the null space of a redundant arm
+//! (`robot.posture`), and the start posture (`robot.start_posture_rad`, from which
+//! damped-least-squares IK places the tool at `x_d(0) + initial.offset_m`). The arm starts at
+//! rest; a joint that leaves its limits while running stops the run with the joint named.
+
+use crate::ScenarioError;
+use crate::config::{HumanConfig, LoopConfig, SimulationConfig, TimeConfig};
+use crate::coupled::{
+    ContinuousClosedLoop, Interface, RunSetup, SampledClosedLoop, run_continuous, run_sampled,
+};
+use crate::path::{Path3, PathConfig};
+use crate::plant::{ArmPlant, Plant};
+use crate::scenario::{ConfiguredHuman, ScenarioRun, check_name, check_run, integrator_for};
+use hri_blf::{ControlLaw, InnerLoop, InnerLoopConfig};
+use hri_cascade::{Cascade, Period};
+use hri_impedance::{ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OuterSignals, StartError};
+use hri_manipulator::{IkOptions, PostureConfig, PostureTask, SerialChain};
+use hri_urdf::FromUrdf;
+use nalgebra::{SVector, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// The bundled arms ([`hri_urdf`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BundledArm {
+    /// The Franka Emika Panda with its hand, to the hand's tool centre point (7 joints).
+    Panda,
+    /// The Universal Robots UR5, to the tool flange (6 joints).
+    Ur5,
+}
+
+impl BundledArm {
+    /// Its number of joints.
+    pub fn joints(self) -> usize {
+        match self {
+            BundledArm::Panda => 7,
+            BundledArm::Ur5 => 6,
+        }
+    }
+}
+
+/// The robot of an arm scenario (`[robot]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmRobotConfig {
+    /// Which arm.
+    pub model: BundledArm,
+    /// Whether the robot's own controller adds the gravity torques `Ḡ(q)` to the commanded
+    /// torques, as the Panda's and the UR's torque interfaces do. With it the plant is
+    /// `M̄q̈ + C̄q̇ = τ̄`, and the inner network learns `M ẍ_r + C ẋ_r` only; without it the
+    /// network must learn `G` too, as in (15). No default: say which robot you have.
+    pub gravity_compensation: bool,
+    /// The posture the start's inverse kinematics starts from (rad, one per joint): on a
+    /// redundant arm the start posture is the one the iteration reaches from here.
+    pub start_posture_rad: Vec<f64>,
+    /// The posture task `τ₀ = K_p (q_p − q) − K_d q̇` in the null space
+    /// (`τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀`); required on an arm with more than 3 joints, which
+    /// would otherwise drift in its null space.
+    #[serde(default)]
+    pub posture: Option<PostureConfig>,
+    /// Options of the start's inverse kinematics.
+    #[serde(default)]
+    pub ik: IkOptions,
+}
+
+/// The start of an arm scenario (`[initial]`); the arm starts at rest.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmInitialConfig {
+    /// The tool's start relative to the plan's, `x(0) − x_d(0)` (m); 0 by default.
+    #[serde(default)]
+    pub offset_m: [f64; 3],
+    /// Reference-model offset `x_b(0) = x_m(0) − x_d(0)` (m); 0 by default.
+    #[serde(default)]
+    pub x_b_m: [f64; 3],
+    /// `ẋ_b(0)` (m/s); 0 by default.
+    #[serde(default)]
+    pub x_b_dot_m_s: [f64; 3],
+}
+
+/// A scenario on a serial arm in 3-D: what a user writes in TOML (`deny_unknown_fields`
+/// throughout). The controllers' tables are the planar scenario's, with three values per axis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmScenarioConfig {
+    /// Short name, used for output file names.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Times of the run.
+    pub time: TimeConfig,
+    /// How the loop is simulated.
+    pub simulation: SimulationConfig,
+    /// The arm.
+    pub robot: ArmRobotConfig,
+    /// Initial conditions.
+    #[serde(default)]
+    pub initial: ArmInitialConfig,
+    /// The human's intended motion `x_d` in 3-D.
+    pub desired: PathConfig,
+    /// The human limb, model (4) on each axis (model (3) with a limb mass needs the sampled
+    /// loop).
+    pub human: HumanConfig<3>,
+    /// The inner loop (Section 3.2).
+    pub inner: InnerLoopConfig,
+    /// The reference model and outer loop (Section 3.3).
+    pub outer: ImpedanceConfig,
+}
+
+impl ArmScenarioConfig {
+    /// Parse a TOML arm scenario; errors name the key (and an array of the wrong length with
+    /// its lengths, [`ScenarioError::Shape`]).
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        let given: toml::Table = toml::from_str(text).map_err(ScenarioError::Parse)?;
+        crate::config::read_strict(given).map_err(|e| match e {
+            crate::config::ReadError::Shape(e) => e,
+            crate::config::ReadError::Toml(e) => ScenarioError::Parse(e),
+        })
+    }
+
+    /// Serialise to TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise: {e}"))
+    }
+}
+
+/// Whether a scenario file describes an arm in 3-D (its `[robot]` names a `model`) rather than
+/// the planar two-link arm (`[robot.arm]`).
+pub fn is_arm_scenario(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| {
+        t.get("robot")
+            .and_then(|r| r.as_table())
+            .is_some_and(|r| r.contains_key("model"))
+    })
+}
+
+/// An arm scenario validated for one arm of `N` joints.
+#[derive(Debug, Clone)]
+struct Setup<const N: usize> {
+    chain: SerialChain<N>,
+    posture: Option<PostureTask<N>>,
+    q0: SVector<f64, N>,
+    human: ConfiguredHuman<3>,
+    path: Path3,
+    inner: InnerLoop<3>,
+    outer: ImpedanceLoop<3>,
+    outer0: Vec<f64>,
+}
+
+#[derive(Debug, Clone)]
+enum Arm {
+    Panda(Box<Setup<7>>),
+    Ur5(Box<Setup<6>>),
+}
+
+/// A validated arm scenario, ready to run any number of times.
+#[derive(Debug, Clone)]
+pub struct ArmScenario {
+    config: ArmScenarioConfig,
+    arm: Arm,
+}
+
+fn invalid(field: impl Into<String>, message: impl ToString) -> ScenarioError {
+    ScenarioError::Invalid {
+        field: field.into(),
+        message: message.to_string(),
+    }
+}
+
+fn finite3(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, ScenarioError> {
+    for (i, &x) in v.iter().enumerate() {
+        hri_config::finite(&format!("{field}[{i}]"), x)?;
+    }
+    Ok(Vector3::from(v))
+}
+
+impl ArmScenario {
+    /// Parse and validate.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        Self::new(ArmScenarioConfig::from_toml(text)?)
+    }
+
+    /// Validate a configuration. Every error names the field and the value.
+    pub fn new(config: ArmScenarioConfig) -> Result<Self, ScenarioError> {
+        check_name(&config.name)?;
+        check_run(&config.time, &config.simulation)?;
+        let arm = match config.robot.model {
+            BundledArm::Panda => {
+                let mut options = hri_urdf::panda_options();
+                if config.robot.gravity_compensation {
+                    options.gravity_m_s2 = [0.0; 3];
+                }
+                // The bundled file loads (hri-urdf's tests); only the gravity differs.
+                let chain = SerialChain::<7>::from_urdf_str(hri_urdf::PANDA_URDF, &options)
+                    .expect("the bundled Panda description loads");
+                Arm::Panda(Box::new(Self::setup(&config, chain)?))
+            }
+            BundledArm::Ur5 => {
+                let mut options = hri_urdf::ur5_options();
+                if config.robot.gravity_compensation {
+                    options.gravity_m_s2 = [0.0; 3];
+                }
+                // As above.
+                let chain = SerialChain::<6>::from_urdf_str(hri_urdf::UR5_URDF, &options)
+                    .expect("the bundled UR5 description loads");
+                Arm::Ur5(Box::new(Self::setup(&config, chain)?))
+            }
+        };
+        Ok(Self { config, arm })
+    }
+
+    fn setup<const N: usize>(
+        c: &ArmScenarioConfig,
+        chain: SerialChain<N>,
+    ) -> Result<Setup<N>, ScenarioError> {
+        let start = hri_config::joints::<N>(
+            "start_posture_rad",
+            &c.robot.start_posture_rad,
+            hri_config::finite,
+        )
+        .map_err(|e| ScenarioError::Value(e.within("robot")))?;
+        let posture = match &c.robot.posture {
+            Some(p) => Some(
+                PostureTask::<N>::new(p)
+                    .map_err(|e| ScenarioError::Value(e.within("robot.posture")))?,
+            ),
+            None if N > 3 => {
+                return Err(invalid(
+                    "robot.posture",
+                    format!(
+                        "required: the {N}-joint arm has a {}-dimensional null space beyond the \
+                         3-D task, which drifts without a posture task",
+                        N - 3
+                    ),
+                ));
+            }
+            None => None,
+        };
+        let path = c
+            .desired
+            .validate()
+            .map_err(|e| ScenarioError::Value(e.within("desired")))?;
+        let offset = finite3("initial.offset_m", c.initial.offset_m)?;
+        finite3("initial.x_b_m", c.initial.x_b_m)?;
+        finite3("initial.x_b_dot_m_s", c.initial.x_b_dot_m_s)?;
+        let d0 = path.at(0.0);
+        let target = d0.p + offset;
+        let q0 = chain
+            .inverse_kinematics(
+                &mut hri_manipulator::ChainData::new(),
+                &target,
+                &SVector::from(start),
+                &c.robot.ik,
+            )
+            .map_err(ScenarioError::StartPosture)?;
+        let human = ConfiguredHuman::<3>::new(&c.human, c.simulation.loop_kind)?;
+        let inner = InnerLoop::<3>::new(&c.inner).map_err(ScenarioError::Inner)?;
+        // Theorem 2's precondition ‖e1(0)‖ < κ_e, with e1(0) = x_b(0) − offset.
+        let e10 = (Vector3::from(c.initial.x_b_m) - offset).norm();
+        if c.inner.law == ControlLaw::Barrier && !(e10 < c.inner.kappa_e_m) {
+            return Err(invalid(
+                "inner.kappa_e_m",
+                format!(
+                    "κ_e = {} m must exceed ‖e1(0)‖ = ‖initial.x_b_m − initial.offset_m‖ = {e10} m \
+                     (Theorem 2)",
+                    c.inner.kappa_e_m
+                ),
+            ));
+        }
+        let limits = std::array::from_fn(|i| {
+            let l = &chain.joints()[i].limits;
+            (l.lower, l.upper)
+        });
+        let mut plant = ArmPlant::new(chain.clone(), human, path, posture, limits);
+        let outer = if matches!(c.outer.mode, ImpedanceMode::FixedAtStart { .. }) {
+            // The fixed baseline: the network's impedance frozen at the start's signals.
+            let y0: Vec<f64> = q0
+                .iter()
+                .copied()
+                .chain(std::iter::repeat_n(0.0, N))
+                .collect();
+            let (m, _) = plant.sense(0.0, &y0).map_err(|f| {
+                invalid("robot.start_posture_rad", format!("the start posture: {f}"))
+            })?;
+            let s0 = OuterSignals {
+                x: m.x,
+                x_dot: m.x_dot,
+                x_d: m.desired.p,
+                x_d_dot: m.desired.v,
+                x_d_ddot: m.desired.a,
+                f_h: m.f_h,
+            };
+            ImpedanceLoop::<3>::fixed_at_start(
+                &c.outer,
+                0.0,
+                &c.initial.x_b_m,
+                &c.initial.x_b_dot_m_s,
+                &s0,
+            )
+            .map_err(|e| match e {
+                StartError::Config(e) => ScenarioError::Outer(e),
+                other => ScenarioError::Frozen(other),
+            })?
+        } else {
+            ImpedanceLoop::<3>::new(&c.outer).map_err(ScenarioError::Outer)?
+        };
+        let outer0 = outer
+            .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
+            .map_err(ScenarioError::OuterStart)?;
+        Ok(Setup {
+            chain,
+            posture,
+            q0,
+            human,
+            path,
+            inner,
+            outer,
+            outer0,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ArmScenarioConfig {
+        &self.config
+    }
+
+    /// The start posture `q(0)` the inverse kinematics found (rad).
+    pub fn start_posture(&self) -> Vec<f64> {
+        match &self.arm {
+            Arm::Panda(s) => s.q0.as_slice().to_vec(),
+            Arm::Ur5(s) => s.q0.as_slice().to_vec(),
+        }
+    }
+
+    /// The joints' names, in the chain's order.
+    pub fn joint_names(&self) -> Vec<String> {
+        match &self.arm {
+            Arm::Panda(s) => s.chain.joints().iter().map(|j| j.name.clone()).collect(),
+            Arm::Ur5(s) => s.chain.joints().iter().map(|j| j.name.clone()).collect(),
+        }
+    }
+
+    /// The inner loop.
+    pub fn inner(&self) -> &InnerLoop<3> {
+        match &self.arm {
+            Arm::Panda(s) => &s.inner,
+            Arm::Ur5(s) => &s.inner,
+        }
+    }
+
+    /// Run to `t_final` (or the first fault).
+    pub fn run(&self) -> ScenarioRun<3> {
+        match &self.arm {
+            Arm::Panda(s) => self.run_on(s),
+            Arm::Ur5(s) => self.run_on(s),
+        }
+    }
+
+    /// The continuous closed loop of the Panda scenario and its initial state, for benchmarks
+    /// and for users who drive the integration themselves; `None` for another arm.
+    #[allow(clippy::type_complexity)]
+    pub fn panda_continuous_system(
+        &self,
+    ) -> Option<(
+        ContinuousClosedLoop<ArmPlant<SerialChain<7>, ConfiguredHuman<3>, Path3, 7, 3>, 3>,
+        Vec<f64>,
+    )> {
+        match &self.arm {
+            Arm::Panda(s) => Some(self.continuous(s)),
+            Arm::Ur5(_) => None,
+        }
+    }
+
+    fn plant<const N: usize>(
+        &self,
+        s: &Setup<N>,
+    ) -> ArmPlant<SerialChain<N>, ConfiguredHuman<3>, Path3, N, 3> {
+        let limits = std::array::from_fn(|i| {
+            let l = &s.chain.joints()[i].limits;
+            (l.lower, l.upper)
+        });
+        ArmPlant::new(s.chain.clone(), s.human, s.path, s.posture, limits)
+            .with_joint_names(s.chain.joints().iter().map(|j| j.name.clone()).collect())
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn continuous<const N: usize>(
+        &self,
+        s: &Setup<N>,
+    ) -> (
+        ContinuousClosedLoop<ArmPlant<SerialChain<N>, ConfiguredHuman<3>, Path3, N, 3>, 3>,
+        Vec<f64>,
+    ) {
+        let sys = ContinuousClosedLoop::new(
+            self.plant(s),
+            s.inner.clone(),
+            s.outer.clone(),
+            Interface::ideal(),
+            self.config.time.settle_time_s,
+        );
+        let r = sys.ranges().clone();
+        let mut y0 = vec![0.0; r.len()];
+        y0[..N].copy_from_slice(s.q0.as_slice());
+        y0[r.outer].copy_from_slice(&s.outer0);
+        y0[r.w1].copy_from_slice(&s.inner.initial_weights());
+        (sys, y0)
+    }
+
+    fn run_on<const N: usize>(&self, s: &Setup<N>) -> ScenarioRun<3> {
+        let c = &self.config;
+        let times = hri_sim::RunTimes {
+            t0_s: 0.0,
+            t_final_s: c.time.t_final_s,
+            output_interval_s: c.time.output_interval_s,
+        };
+        match c.simulation.loop_kind {
+            LoopConfig::Continuous => {
+                let (mut sys, y0) = self.continuous(s);
+                let integrator = integrator_for(&c.simulation.integrator, y0.len());
+                run_continuous(
+                    &mut sys,
+                    RunSetup {
+                        name: c.name.clone(),
+                        times,
+                        integrator,
+                        y0,
+                    },
+                )
+            }
+            LoopConfig::Sampled { rate_hz } => {
+                // Checked by `check_run`: cannot fail.
+                let period = Period::from_rate_hz(rate_hz).expect("validated rate");
+                let cascade = Cascade::new(s.outer.clone(), s.inner.clone(), period);
+                let mut state = cascade
+                    .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
+                    // Sized by the cascade itself and checked in `new`: cannot fail.
+                    .expect("the cascade's own sizes");
+                state.outer_mut().copy_from_slice(&s.outer0);
+                let mut sys = SampledClosedLoop::new(
+                    self.plant(s),
+                    cascade,
+                    state,
+                    Interface::ideal(),
+                    c.time.settle_time_s,
+                );
+                let mut plant0 = s.q0.as_slice().to_vec();
+                plant0.resize(2 * N, 0.0);
+                let y0 = sys.initial_state(&plant0);
+                let integrator = integrator_for(&c.simulation.integrator, y0.len());
+                run_sampled(
+                    &mut sys,
+                    RunSetup {
+                        name: c.name.clone(),
+                        times,
+                        integrator,
+                        y0,
+                    },
+                )
+                // The period and the output interval were checked to fit by `check_run`.
+                .expect("validated times")
+            }
+        }
+    }
+}
