@@ -13,6 +13,7 @@
 //! Every command writes its files whole or not at all, under a lock, with a manifest written
 //! last ([`hri_output`]; docs/robustness.md, "Outputs that survive interruption").
 
+mod arm_study;
 mod bench;
 mod fuzz;
 mod plot;

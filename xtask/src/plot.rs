@@ -233,6 +233,9 @@ pub fn figure(outputs: &RunOutputs, stem: &str, panels: &[Panel]) -> Result<()> 
     let height = 380 * panels.len() as u32;
     let (w, h) = if panels.len() == 1 && panels[0].equal_axes {
         (720 + LEGEND_W as u32, 720)
+    } else if panels.iter().all(|p| p.equal_axes) {
+        // Projections of a path, one above the other, each square.
+        (520 + LEGEND_W as u32, 520 * panels.len() as u32)
     } else {
         (1000 + LEGEND_W as u32, height)
     };

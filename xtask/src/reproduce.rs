@@ -3,6 +3,7 @@
 use crate::plot::{self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke};
 use anyhow::{Context, Result, bail};
 use hri_output::RunOutputs;
+use hri_scenarios::arm::{ArmScenarioConfig, BundledArm, is_arm_scenario};
 use hri_scenarios::{
     IntegratorConfig, RunSummary, Scenario, ScenarioConfig, ScenarioRun, channel as ch,
     paper_adaptive_config, paper_fixed_config, trace_file_name, trace_file_names, write_trace,
@@ -25,9 +26,14 @@ pub struct Args {
     /// Output folder.
     #[arg(long, default_value = "target/reproduce")]
     out: PathBuf,
-    /// Run these scenario files instead of the paper's two (repeatable).
+    /// Run these scenario files instead of the paper's two (repeatable): planar ones, or arm
+    /// scenarios in 3-D (a `[robot]` with a `model`), not both in one run.
     #[arg(long = "config", value_name = "FILE")]
     configs: Vec<PathBuf>,
+    /// Run the shipped 3-D study of an arm instead (fixed and adaptive impedance on the Panda
+    /// or the UR5; beyond the paper) and print the ratio of their C.
+    #[arg(long, value_name = "ARM")]
+    study: Option<Study>,
     /// Compare the figures of merit with the stored expected values; exit non-zero on drift.
     #[arg(long)]
     check: bool,
@@ -47,6 +53,15 @@ pub struct Args {
     /// Skip the figures.
     #[arg(long)]
     no_plots: bool,
+}
+
+/// The shipped 3-D studies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Study {
+    /// The Franka Emika Panda (7 joints).
+    Panda,
+    /// The Universal Robots UR5 (6 joints).
+    Ur5,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -194,8 +209,75 @@ fn planned_files(names: &[String], plan: &[(String, Figure)]) -> Vec<String> {
     files
 }
 
+/// The arm scenarios of `--study` or of `--config` files that are all arm scenarios; `None`
+/// for a planar run.
+fn arm_configs(args: &Args) -> Result<Option<Vec<(ArmScenarioConfig, String)>>> {
+    if let Some(study) = args.study {
+        if !args.configs.is_empty() {
+            bail!("--study runs the shipped pair of scenarios: drop --config (or --study)");
+        }
+        let arm = match study {
+            Study::Panda => BundledArm::Panda,
+            Study::Ur5 => BundledArm::Ur5,
+        };
+        return Ok(Some(crate::arm_study::study(arm)));
+    }
+    let mut texts = Vec::new();
+    for p in &args.configs {
+        let text =
+            std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+        texts.push((p, is_arm_scenario(&text), text));
+    }
+    let arms = texts.iter().filter(|(_, arm, _)| *arm).count();
+    if arms == 0 {
+        return Ok(None);
+    }
+    if arms < texts.len() {
+        bail!(
+            "the scenarios mix the planar arm ({}) and arms in 3-D ({}): run them separately",
+            texts
+                .iter()
+                .filter(|t| !t.1)
+                .map(|t| t.0.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            texts
+                .iter()
+                .filter(|t| t.1)
+                .map(|t| t.0.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+        );
+    }
+    texts
+        .into_iter()
+        .map(|(p, _, text)| {
+            let c = ArmScenarioConfig::from_toml(&text)
+                .with_context(|| format!("in {}", p.display()))?;
+            Ok((c, format!("--config {}", p.display())))
+        })
+        .collect::<Result<_>>()
+        .map(Some)
+}
+
 /// Run, print, write; `Ok(false)` when a run failed or the check drifted.
 pub fn run(args: Args) -> Result<bool> {
+    if let Some(configs) = arm_configs(&args)? {
+        if args.check {
+            bail!(
+                "--check compares the planar paper study: drop --check (or --study / the arm scenarios)"
+            );
+        }
+        return crate::arm_study::run(crate::arm_study::Request {
+            out: args.out.clone(),
+            configs,
+            t_final: args.t_final,
+            dt: args.dt,
+            set: parse_sets(&args.set)?,
+            no_accuracy_check: args.no_accuracy_check,
+            no_plots: args.no_plots,
+        });
+    }
     let paper = args.configs.is_empty();
     if args.check && (!paper || args.t_final.is_some() || args.dt.is_some() || !args.set.is_empty())
     {

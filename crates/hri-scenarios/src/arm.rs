@@ -47,6 +47,36 @@ impl BundledArm {
     }
 }
 
+/// The shipped Panda scenario, adaptive impedance.
+pub const PANDA_ADAPTIVE_TOML: &str = include_str!("../scenarios/panda-adaptive.toml");
+/// The shipped Panda scenario, fixed impedance (the baseline).
+pub const PANDA_FIXED_TOML: &str = include_str!("../scenarios/panda-fixed.toml");
+/// The shipped UR5 scenario, adaptive impedance.
+pub const UR5_ADAPTIVE_TOML: &str = include_str!("../scenarios/ur5-adaptive.toml");
+/// The shipped UR5 scenario, fixed impedance (the baseline).
+pub const UR5_FIXED_TOML: &str = include_str!("../scenarios/ur5-fixed.toml");
+
+impl BundledArm {
+    /// The shipped study of this arm, `[fixed, adaptive]`.
+    pub fn study(self) -> [ArmScenarioConfig; 2] {
+        let (fixed, adaptive) = match self {
+            BundledArm::Panda => (PANDA_FIXED_TOML, PANDA_ADAPTIVE_TOML),
+            BundledArm::Ur5 => (UR5_FIXED_TOML, UR5_ADAPTIVE_TOML),
+        };
+        // The shipped files are parsed and validated by this crate's tests: cannot fail.
+        [fixed, adaptive]
+            .map(|t| ArmScenarioConfig::from_toml(t).expect("the shipped scenario parses"))
+    }
+
+    /// Its name in a scenario file (`panda`, `ur5`).
+    pub fn name(self) -> &'static str {
+        match self {
+            BundledArm::Panda => "panda",
+            BundledArm::Ur5 => "ur5",
+        }
+    }
+}
+
 /// The robot of an arm scenario (`[robot]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -199,7 +229,7 @@ impl ArmScenario {
                 if config.robot.gravity_compensation {
                     options.gravity_m_s2 = [0.0; 3];
                 }
-                // The bundled file loads (hri-urdf's tests); only the gravity differs.
+                // The bundled file loads (hri-urdf's tests) and only the gravity differs: cannot fail.
                 let chain = SerialChain::<7>::from_urdf_str(hri_urdf::PANDA_URDF, &options)
                     .expect("the bundled Panda description loads");
                 Arm::Panda(Box::new(Self::setup(&config, chain)?))
@@ -209,7 +239,7 @@ impl ArmScenario {
                 if config.robot.gravity_compensation {
                     options.gravity_m_s2 = [0.0; 3];
                 }
-                // As above.
+                // As above: cannot fail.
                 let chain = SerialChain::<6>::from_urdf_str(hri_urdf::UR5_URDF, &options)
                     .expect("the bundled UR5 description loads");
                 Arm::Ur5(Box::new(Self::setup(&config, chain)?))
@@ -349,6 +379,11 @@ impl ArmScenario {
         }
     }
 
+    /// The barrier's bound `κ_e` (m).
+    pub fn kappa_e_m(&self) -> f64 {
+        self.config.inner.kappa_e_m
+    }
+
     /// The inner loop.
     pub fn inner(&self) -> &InnerLoop<3> {
         match &self.arm {
@@ -465,7 +500,7 @@ impl ArmScenario {
                         y0,
                     },
                 )
-                // The period and the output interval were checked to fit by `check_run`.
+                // The period and the output interval were checked to fit by `check_run`: cannot fail.
                 .expect("validated times")
             }
         }

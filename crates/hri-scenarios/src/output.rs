@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 /// What `summary.json` records for one run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RunSummary {
+pub struct RunSummary<const M: usize = 2> {
     /// Scenario name.
     pub name: String,
     /// Whether the run reached `t_final`.
@@ -18,7 +18,7 @@ pub struct RunSummary {
     /// The fault, if any.
     pub failure: Option<crate::RunFailure>,
     /// Figures of merit.
-    pub metrics: Metrics,
+    pub metrics: Metrics<M>,
     /// Wall time of the integration alone (s).
     pub sim_wall_s: f64,
     /// Accepted integrator steps.
@@ -31,8 +31,8 @@ pub struct RunSummary {
     pub trace_rows: usize,
 }
 
-impl From<&ScenarioRun> for RunSummary {
-    fn from(r: &ScenarioRun) -> Self {
+impl<const M: usize> From<&ScenarioRun<M>> for RunSummary<M> {
+    fn from(r: &ScenarioRun<M>) -> Self {
         Self {
             name: r.name.clone(),
             completed: r.completed(),
@@ -78,7 +78,7 @@ pub fn trace_file_names(name: &str) -> [String; 2] {
 
 /// The name of `run`'s trace file (see [`trace_file_names`]) and the other one, which an
 /// earlier run may have left.
-pub fn trace_file_name(run: &ScenarioRun) -> (String, String) {
+pub fn trace_file_name<const M: usize>(run: &ScenarioRun<M>) -> (String, String) {
     let [whole, partial] = trace_file_names(&run.name);
     if run.completed() {
         (whole, partial)
@@ -90,7 +90,7 @@ pub fn trace_file_name(run: &ScenarioRun) -> (String, String) {
 /// Write a run's trace as `<dir>/<name>.csv`, or `<name>.incomplete.csv` for a run that stopped
 /// early ([`trace_file_name`]), atomically, and remove the other name if an earlier run left it,
 /// so the directory never holds both. Returns the path written.
-pub fn write_csv(run: &ScenarioRun, dir: &Path) -> Result<PathBuf, OutputError> {
+pub fn write_csv<const M: usize>(run: &ScenarioRun<M>, dir: &Path) -> Result<PathBuf, OutputError> {
     let (name, other) = trace_file_name(run);
     let path = dir.join(name);
     write_trace_csv(&run.trace, &path)?;

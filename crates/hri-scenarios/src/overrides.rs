@@ -78,9 +78,7 @@ impl ScenarioConfig {
     /// # Ok::<(), hri_scenarios::OverrideError>(())
     /// ```
     pub fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
-        let mut root = self.to_value(path, &value)?;
-        set_in(&mut root, path, &value)?;
-        read_back(root, path, &value)
+        with_value_in(self, path, value)
     }
 
     /// This configuration with every `(path, value)` set as [`Self::with_value`] sets one, in
@@ -109,12 +107,40 @@ impl ScenarioConfig {
 
     /// The configuration in TOML's data model (the error, unexpected, names `path`).
     fn to_value(&self, path: &str, value: &toml::Value) -> Result<toml::Value, OverrideError> {
-        toml::Value::try_from(self).map_err(|e| OverrideError::Rejected {
-            path: path.into(),
-            value: value.to_string(),
-            message: format!("writing: {e}"),
-        })
+        to_value_of(self, path, value)
     }
+}
+
+impl crate::arm::ArmScenarioConfig {
+    /// This arm scenario with the value at `path` set to `value`, as
+    /// [`ScenarioConfig::with_value`] sets one of a planar scenario.
+    pub fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
+        with_value_in(self, path, value)
+    }
+}
+
+/// `config` with the value at `path` set (see [`ScenarioConfig::with_value`]).
+fn with_value_in<T: serde::Serialize + serde::de::DeserializeOwned>(
+    config: &T,
+    path: &str,
+    value: toml::Value,
+) -> Result<T, OverrideError> {
+    let mut root = to_value_of(config, path, &value)?;
+    set_in(&mut root, path, &value)?;
+    read_back(root, path, &value)
+}
+
+/// A configuration in TOML's data model (the error, unexpected, names `path`).
+fn to_value_of<T: serde::Serialize>(
+    config: &T,
+    path: &str,
+    value: &toml::Value,
+) -> Result<toml::Value, OverrideError> {
+    toml::Value::try_from(config).map_err(|e| OverrideError::Rejected {
+        path: path.into(),
+        value: value.to_string(),
+        message: format!("writing: {e}"),
+    })
 }
 
 /// Set `value` at `path` in the configuration's TOML (a number for an array of numbers sets
@@ -165,11 +191,11 @@ fn set_in(root: &mut toml::Value, path: &str, value: &toml::Value) -> Result<(),
 /// Read the changed TOML back exactly as a file is read (the same reader and the same shape
 /// check), so a value is accepted if and only if it would be accepted in a file; an error names
 /// `path` and `value`.
-fn read_back(
+fn read_back<T: serde::de::DeserializeOwned>(
     root: toml::Value,
     path: &str,
     value: &toml::Value,
-) -> Result<ScenarioConfig, OverrideError> {
+) -> Result<T, OverrideError> {
     let rejected = |message: String| OverrideError::Rejected {
         path: path.into(),
         value: value.to_string(),
@@ -178,7 +204,7 @@ fn read_back(
     let toml::Value::Table(given) = root else {
         return Err(rejected("the configuration is not a table".into()));
     };
-    match ScenarioConfig::from_table(given) {
+    match crate::config::read_strict::<T>(given) {
         Ok(config) => Ok(config),
         Err(ReadError::Shape(crate::ScenarioError::Shape {
             field,

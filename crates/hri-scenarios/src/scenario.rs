@@ -329,31 +329,28 @@ pub(crate) fn check_run(
     time: &crate::config::TimeConfig,
     simulation: &crate::config::SimulationConfig,
 ) -> Result<(), ScenarioError> {
-    let c = ScenarioTimes { time, simulation };
     // Times.
-    positive("time.t_final_s", c.time.t_final_s)?;
-    positive("time.output_interval_s", c.time.output_interval_s)?;
-    if c.time.output_interval_s > c.time.t_final_s {
+    positive("time.t_final_s", time.t_final_s)?;
+    positive("time.output_interval_s", time.output_interval_s)?;
+    if time.output_interval_s > time.t_final_s {
         return Err(invalid(
             "time.output_interval_s",
             format!(
                 "{} s exceeds time.t_final_s = {} s",
-                c.time.output_interval_s, c.time.t_final_s
+                time.output_interval_s, time.t_final_s
             ),
         ));
     }
     // The times are valid by now; what the simulator's own check adds is the trace's row
     // limit (the trace is allocated up front).
-    run_times(&c.time)
-        .validate()
-        .map_err(ScenarioError::Times)?;
-    non_negative("time.settle_time_s", c.time.settle_time_s)?;
-    if c.time.settle_time_s >= c.time.t_final_s {
+    run_times(time).validate().map_err(ScenarioError::Times)?;
+    non_negative("time.settle_time_s", time.settle_time_s)?;
+    if time.settle_time_s >= time.t_final_s {
         return Err(invalid(
             "time.settle_time_s",
             format!(
                 "{} s must be below time.t_final_s = {} s",
-                c.time.settle_time_s, c.time.t_final_s
+                time.settle_time_s, time.t_final_s
             ),
         ));
     }
@@ -366,7 +363,7 @@ pub(crate) fn check_run(
                 format!(
                     "gives {count:.3e} {what} over time.t_final_s = {} s, more than the {:e} a \
                          run may take",
-                    c.time.t_final_s,
+                    time.t_final_s,
                     Scenario::MAX_STEPS as f64
                 ),
             ))
@@ -374,18 +371,18 @@ pub(crate) fn check_run(
             Ok(())
         }
     };
-    let step = match c.simulation.integrator {
+    let step = match simulation.integrator {
         IntegratorConfig::Rk4 { dt_s } => {
             positive("simulation.integrator.dt_s", dt_s)?;
-            if dt_s > c.time.t_final_s {
+            if dt_s > time.t_final_s {
                 return Err(invalid(
                     "simulation.integrator.dt_s",
-                    format!("{dt_s} s exceeds time.t_final_s = {} s", c.time.t_final_s),
+                    format!("{dt_s} s exceeds time.t_final_s = {} s", time.t_final_s),
                 ));
             }
             too_many(
                 "simulation.integrator.dt_s",
-                c.time.t_final_s / dt_s,
+                time.t_final_s / dt_s,
                 "integration steps",
             )?;
             Some(dt_s)
@@ -401,44 +398,44 @@ pub(crate) fn check_run(
                 positive("simulation.integrator.h_max_s", h)?;
                 too_many(
                     "simulation.integrator.h_max_s",
-                    c.time.t_final_s / h,
+                    time.t_final_s / h,
                     "steps at least",
                 )?;
             }
             None
         }
     };
-    if let LoopConfig::Sampled { rate_hz } = c.simulation.loop_kind {
+    if let LoopConfig::Sampled { rate_hz } = simulation.loop_kind {
         positive("simulation.loop.rate_hz", rate_hz)?;
         too_many(
             "simulation.loop.rate_hz",
-            c.time.t_final_s * rate_hz,
+            time.t_final_s * rate_hz,
             "controller samples",
         )?;
         let period = 1.0 / rate_hz;
-        if period > c.time.t_final_s {
+        if period > time.t_final_s {
             return Err(invalid(
                 "simulation.loop.rate_hz",
                 format!("period {period} s exceeds time.t_final_s"),
             ));
         }
-        let ratio = c.time.output_interval_s / period;
+        let ratio = time.output_interval_s / period;
         if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
             return Err(invalid(
                 "time.output_interval_s",
                 format!(
                     "{} s is not a whole multiple of the controller period {period} s",
-                    c.time.output_interval_s
+                    time.output_interval_s
                 ),
             ));
         }
-        if !whole_multiple(c.time.t_final_s, period) {
+        if !whole_multiple(time.t_final_s, period) {
             return Err(invalid(
                 "time.t_final_s",
                 format!(
                     "{} s is not a whole multiple of the controller period {period} s \
                          (simulation.loop.rate_hz = {rate_hz}): the last period would be cut short",
-                    c.time.t_final_s
+                    time.t_final_s
                 ),
             ));
         }
@@ -456,7 +453,7 @@ pub(crate) fn check_run(
             }
         }
     } else if let Some(dt) = step {
-        if !whole_multiple(c.time.output_interval_s, dt) {
+        if !whole_multiple(time.output_interval_s, dt) {
             return Err(invalid(
                 "simulation.integrator.dt_s",
                 format!(
@@ -464,30 +461,24 @@ pub(crate) fn check_run(
                          the trace is recorded on the step grid, so the step used would not be \
                          {dt} s; give the output interval or a whole fraction of it (or set \
                          time.output_interval_s to a whole multiple of the step)",
-                    c.time.output_interval_s
+                    time.output_interval_s
                 ),
             ));
         }
     }
     if let Some(dt) = step {
-        if !whole_multiple(c.time.t_final_s, dt) {
+        if !whole_multiple(time.t_final_s, dt) {
             return Err(invalid(
                 "simulation.integrator.dt_s",
                 format!(
                     "{dt} s does not divide time.t_final_s = {} s into whole steps: the last \
                          step would be cut short",
-                    c.time.t_final_s
+                    time.t_final_s
                 ),
             ));
         }
     }
     Ok(())
-}
-
-/// The two tables [`check_run`] reads, under the names its messages use.
-struct ScenarioTimes<'a> {
-    time: &'a crate::config::TimeConfig,
-    simulation: &'a crate::config::SimulationConfig,
 }
 
 /// The integrator a simulation configuration names, for a state of `dim` components (its
@@ -837,7 +828,7 @@ impl Scenario {
                         y0,
                     },
                 )
-                // The period and the output interval were checked to fit in `new`.
+                // The period and the output interval were checked to fit in `new`: cannot fail.
                 .expect("validated in Scenario::new")
             }
         }
