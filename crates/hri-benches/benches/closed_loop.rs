@@ -1,7 +1,10 @@
 //! Criterion benchmarks of the closed loop: one right-hand side (plant + both loops + human),
-//! and the whole paper study (both scenarios, t_f = 50 s, RK4 at 1 ms). The controller step
-//! alone is in `hri-cascade`'s benches.
+//! and the whole paper study (both scenarios, t_f = 50 s, RK4 at 1 ms); the planar RHS on both
+//! loop designs side by side (`closed_loop_rhs_paper`, `closed_loop_rhs_paper_coupled`); the
+//! Panda's and the UR5's RHS and 50 s studies in 3-D. The controller step alone is in
+//! `hri-cascade`'s benches.
 use criterion::{Criterion, criterion_group, criterion_main};
+use hri_scenarios::arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML, UR5_ADAPTIVE_TOML};
 use hri_scenarios::{
     IntegratorConfig, Scenario, paper_adaptive, paper_adaptive_config, paper_fixed,
 };
@@ -17,6 +20,30 @@ fn bench(c: &mut Criterion) {
     c.bench_function("closed_loop_rhs_paper", |b| {
         b.iter(|| sys.rhs(black_box(0.3), black_box(&y), &mut dy).unwrap())
     });
+    // The same right-hand side on the two-systems loop (plant and controller apart).
+    let (mut coupled, y) = s.coupled_continuous_system();
+    c.bench_function("closed_loop_rhs_paper_coupled", |b| {
+        b.iter(|| coupled.rhs(black_box(0.3), black_box(&y), &mut dy).unwrap())
+    });
+    // The Panda in 3-D: 7 joints, the operational-space map and the posture task, both loops
+    // on three axes.
+    let panda =
+        ArmScenario::new(ArmScenarioConfig::from_toml(PANDA_ADAPTIVE_TOML).unwrap()).unwrap();
+    let (mut psys, py) = panda.panda_continuous_system().unwrap();
+    let mut pdy = vec![0.0; py.len()];
+    c.bench_function("closed_loop_rhs_panda", |b| {
+        b.iter(|| psys.rhs(black_box(0.3), black_box(&py), &mut pdy).unwrap())
+    });
+    let mut g = c.benchmark_group("arm_study");
+    g.sample_size(10).measurement_time(Duration::from_secs(8));
+    for (name, text) in [
+        ("panda_adaptive_rk4_1ms_50s", PANDA_ADAPTIVE_TOML),
+        ("ur5_adaptive_rk4_1ms_50s", UR5_ADAPTIVE_TOML),
+    ] {
+        let s = ArmScenario::new(ArmScenarioConfig::from_toml(text).unwrap()).unwrap();
+        g.bench_function(name, |b| b.iter(|| black_box(s.run().metrics.cost_c_n2s)));
+    }
+    g.finish();
     let (f, a) = (paper_fixed(), paper_adaptive());
     let mut g = c.benchmark_group("paper_study");
     g.sample_size(10).measurement_time(Duration::from_secs(6));

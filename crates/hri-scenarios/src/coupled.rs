@@ -253,9 +253,10 @@ fn outer_signals<const M: usize>(m: &Measurements<M>, f_h: SVector<f64, M>) -> O
 /// The continuous closed loop: `y = [plant | x_b, ẋ_b, Ŵ2, … | Ŵ1 | ∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]`
 /// integrated together (the paper's setting).
 ///
-/// One evaluation: the plant senses (kinematics, plan, `f_0`, and its command-independent
-/// dynamics) → the outer loop's output → the inner loop's output → the command through the
-/// interface → the plant's rate → both loops' state rates and the quadratures.
+/// One evaluation, ordered as the planar loop's for the critical path: the plant senses
+/// (kinematics, plan, `f_0`) → the outer loop's output → the plant's command-independent
+/// dynamics → the inner loop's output → the command through the interface → the plant's rate →
+/// both loops' state rates and the quadratures.
 pub struct ContinuousClosedLoop<P: Plant<M>, const M: usize> {
     plant: P,
     inner: InnerLoop<M>,
@@ -352,12 +353,15 @@ impl<P: Plant<M>, const M: usize> ContinuousClosedLoop<P, M> {
             .outer
             .output(t, outer_state, &os, &mut self.ows)
             .map_err(LoopFault::Outer)?;
+        // The plant's command-independent dynamics, where the processor would otherwise wait
+        // for the outer network's result (neither needs the other).
+        let dynamics = self.plant.dynamics(point);
         let ie = self
             .inner
             .output(t, w1, &inner_signals(&os, &oe), &mut self.iws)
             .map_err(LoopFault::Inner)?;
         let tau = self.iface.saturate(ie.tau);
-        let f_h = self.plant.rate(&point, &tau, &mut dy[r.plant.clone()])?;
+        let f_h = self.plant.rate(&dynamics, &tau, &mut dy[r.plant.clone()])?;
         oe.rates(&mut dy[r.outer.clone()]);
         ie.rates(w1, &mut dy[r.w1.clone()]);
         let q = r.quad;
@@ -503,7 +507,10 @@ impl<P: Plant<M>, const M: usize> SampledClosedLoop<P, M> {
     ) -> Result<Snapshot<M>, LoopFault> {
         let (meas, point) = self.plant.sense(t, &y[self.ranges.plant.clone()])?;
         // What the force sensor reads now, the held command acting (limb mass included).
-        let f_true = self.plant.rate(&point, &self.tau_held, &mut self.scratch)?;
+        let dynamics = self.plant.dynamics(point);
+        let f_true = self
+            .plant
+            .rate(&dynamics, &self.tau_held, &mut self.scratch)?;
         let mut seen = meas;
         let mut f_seen = f_true + self.iface.force_offset(t);
         if noisy {
@@ -546,7 +553,8 @@ impl<P: Plant<M>, const M: usize> OdeSystem for SampledClosedLoop<P, M> {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopFault> {
         let r = self.ranges.plant.clone();
         let (_, point) = self.plant.sense(t, &y[r.clone()])?;
-        let f_h = self.plant.rate(&point, &self.tau_held, &mut dy[r])?;
+        let dynamics = self.plant.dynamics(point);
+        let f_h = self.plant.rate(&dynamics, &self.tau_held, &mut dy[r])?;
         let q = self.ranges.quad;
         dy[q] = f_h.norm_squared();
         dy[q + 1] = self.e_sq_held[0];

@@ -32,11 +32,16 @@ pub struct Measurements<const M: usize> {
 /// measurements at a state, and gives the state's rate under a task-space command.
 ///
 /// The protocol is in the types: [`Plant::sense`] returns the measurements with a
-/// [`Plant::Point`] (everything computed at that state that does not depend on the command),
-/// and [`Plant::rate`] takes that point, so that the rate is always of the state just sensed.
+/// [`Plant::Point`] (the state and its kinematics), [`Plant::dynamics`] turns that point into
+/// [`Plant::Dynamics`] (everything at that state that does not depend on the command), and
+/// [`Plant::rate`] takes those, so that the rate is always of the state just sensed. A closed
+/// loop may compute the dynamics while its controller works (between the two loops' outputs),
+/// since neither waits for the other.
 pub trait Plant<const M: usize> {
-    /// What [`Plant::sense`] computed at a state, for [`Plant::rate`].
+    /// What [`Plant::sense`] computed at a state.
     type Point;
+    /// What [`Plant::dynamics`] computed from a point, for [`Plant::rate`].
+    type Dynamics;
 
     /// Length of the plant's state.
     fn state_len(&self) -> usize;
@@ -54,12 +59,15 @@ pub trait Plant<const M: usize> {
     /// task Jacobian) is a fault.
     fn sense(&mut self, t: f64, y: &[f64]) -> Result<(Measurements<M>, Self::Point), LoopFault>;
 
-    /// The rate of the plant's state at `point` under the task command `tau` (N), written to
-    /// `dy`; returns the interaction force the human applies there (N) — `f_0 − M_H ẍ` with a
-    /// limb mass, else the sensed `f_0`.
+    /// The command-independent dynamics at a sensed point.
+    fn dynamics(&self, point: Self::Point) -> Self::Dynamics;
+
+    /// The rate of the plant's state under the task command `tau` (N), written to `dy`;
+    /// returns the interaction force the human applies there (N) — `f_0 − M_H ẍ` with a limb
+    /// mass, else the sensed `f_0`.
     fn rate(
         &self,
-        point: &Self::Point,
+        dynamics: &Self::Dynamics,
         tau: &SVector<f64, M>,
         dy: &mut [f64],
     ) -> Result<SVector<f64, M>, LoopFault>;
@@ -117,13 +125,15 @@ pub struct ArmPlant<A, H, P, const N: usize, const M: usize> {
     plan: P,
     posture: Option<PostureTask<N>>,
     limits: [(f64, f64); N],
+    /// Whether any limit is finite (the planar arm has none: no check per evaluation).
+    limited: bool,
     /// The joints' names, for messages (`q[i]` when empty).
     joint_names: Vec<String>,
     /// The last `(t, x_d(t))` evaluated (`t` NaN: none yet): RK4 evaluates each time twice.
     desired_at: (f64, Desired<M>),
 }
 
-/// What [`ArmPlant::sense`] computed at one state.
+/// What [`ArmPlant::sense`] computed at one state: the state, the Jacobian, `f_0`.
 #[derive(Debug, Clone, Copy)]
 pub struct ArmPoint<const N: usize, const M: usize> {
     t: f64,
@@ -131,8 +141,6 @@ pub struct ArmPoint<const N: usize, const M: usize> {
     qd: SVector<f64, N>,
     j: SMatrix<f64, M, N>,
     f_0: SVector<f64, M>,
-    /// `q̈ = A (τ + f) + b`, the posture task included in `b`.
-    map: Result<AccelMap<N, M>, KinematicsError>,
 }
 
 impl<const N: usize, const M: usize> ArmPoint<N, M> {
@@ -140,6 +148,14 @@ impl<const N: usize, const M: usize> ArmPoint<N, M> {
     pub fn joint_state(&self) -> (&SVector<f64, N>, &SVector<f64, N>) {
         (&self.q, &self.qd)
     }
+}
+
+/// What [`ArmPlant::dynamics`] computed at a point: `q̈ = A (τ + f) + b`, the posture task
+/// included in `b`.
+#[derive(Debug, Clone, Copy)]
+pub struct ArmDynamics<const N: usize, const M: usize> {
+    point: ArmPoint<N, M>,
+    map: Result<AccelMap<N, M>, KinematicsError>,
 }
 
 impl<A, H, P, const N: usize, const M: usize> ArmPlant<A, H, P, N, M>
@@ -164,6 +180,7 @@ where
             human,
             plan,
             posture,
+            limited: limits.iter().any(|(l, u)| l.is_finite() || u.is_finite()),
             limits,
             joint_names: Vec::new(),
             desired_at: (
@@ -206,7 +223,11 @@ where
         )
     }
 
+    #[inline]
     fn check_limits(&self, t: f64, q: &SVector<f64, N>) -> Result<(), LoopFault> {
+        if !self.limited {
+            return Ok(());
+        }
         for (i, &(lower, upper)) in self.limits.iter().enumerate() {
             let value = q[i];
             if !(value >= lower && value <= upper) && value.is_finite() {
@@ -224,6 +245,7 @@ where
 
     /// `q̈ = A(τ + f) + b` at a state: eq. (1) in joint space for a square arm; with the
     /// posture task's null-space torque in `b` for a redundant one.
+    #[inline]
     fn accel_map(
         &self,
         q: &SVector<f64, N>,
@@ -255,6 +277,7 @@ where
     P: Plan<M>,
 {
     type Point = ArmPoint<N, M>;
+    type Dynamics = ArmDynamics<N, M>;
 
     fn state_len(&self) -> usize {
         2 * N
@@ -310,7 +333,6 @@ where
                 });
             }
         }
-        let map = self.accel_map(&q, &qd, &j);
         Ok((
             Measurements {
                 t,
@@ -319,28 +341,30 @@ where
                 f_h: f_0,
                 desired: d,
             },
-            ArmPoint {
-                t,
-                q,
-                qd,
-                j,
-                f_0,
-                map,
-            },
+            ArmPoint { t, q, qd, j, f_0 },
         ))
+    }
+
+    #[inline]
+    fn dynamics(&self, point: ArmPoint<N, M>) -> ArmDynamics<N, M> {
+        ArmDynamics {
+            map: self.accel_map(&point.q, &point.qd, &point.j),
+            point,
+        }
     }
 
     #[inline]
     fn rate(
         &self,
-        p: &ArmPoint<N, M>,
+        d: &ArmDynamics<N, M>,
         tau: &SVector<f64, M>,
         dy: &mut [f64],
     ) -> Result<SVector<f64, M>, LoopFault> {
+        let p = &d.point;
         let t = p.t;
         let m_h = self.human.limb_inertia(t);
         let (qdd, f_h) = if m_h == SMatrix::<f64, M, M>::zeros() {
-            let map = p.map.map_err(|err| LoopFault::Plant { t, err })?;
+            let map = d.map.map_err(|err| LoopFault::Plant { t, err })?;
             (map.accel(tau, &p.f_0), p.f_0)
         } else {
             // Model (3): `f_H = f_0 − M_H ẍ`, solved with the plant.

@@ -774,6 +774,31 @@ impl Scenario {
         }
     }
 
+    /// The continuous closed loop on the two-systems design ([`crate::coupled`]) and its
+    /// initial state, for users who drive the integration themselves.
+    #[allow(clippy::type_complexity)]
+    pub fn coupled_continuous_system(
+        &self,
+    ) -> (
+        ContinuousClosedLoop<ArmPlant<TwoLinkArm, ConfiguredHuman, TrajectoryConfig, 2, 2>, 2>,
+        Vec<f64>,
+    ) {
+        let sys = ContinuousClosedLoop::new(
+            self.plant(),
+            self.inner.clone(),
+            self.outer.clone(),
+            self.interface(),
+            self.config.time.settle_time_s,
+        );
+        let r = sys.ranges().clone();
+        let mut y0 = vec![0.0; r.len()];
+        y0[..2].copy_from_slice(self.q0.as_slice());
+        y0[2..4].copy_from_slice(self.qd0.as_slice());
+        y0[r.outer].copy_from_slice(&self.outer0);
+        y0[r.w1].copy_from_slice(&self.inner.initial_weights());
+        (sys, y0)
+    }
+
     /// Run on the two-systems loop ([`crate::coupled`]): the plant and the controller as
     /// separate systems meeting through measurements, continuous or sampled as configured.
     pub fn run_coupled(&self) -> ScenarioRun {
@@ -783,18 +808,7 @@ impl Scenario {
         let name = self.config.name.clone();
         match self.config.simulation.loop_kind {
             LoopConfig::Continuous => {
-                let mut sys = ContinuousClosedLoop::new(
-                    self.plant(),
-                    self.inner.clone(),
-                    self.outer.clone(),
-                    self.interface(),
-                    settle,
-                );
-                let mut y0 = vec![0.0; sys.ranges().len()];
-                y0[..4].copy_from_slice(&plant0);
-                let r = sys.ranges().clone();
-                y0[r.outer].copy_from_slice(&self.outer0);
-                y0[r.w1].copy_from_slice(&self.inner.initial_weights());
+                let (mut sys, y0) = self.coupled_continuous_system();
                 let integrator = self.integrator(y0.len());
                 run_continuous(
                     &mut sys,

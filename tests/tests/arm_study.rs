@@ -1,0 +1,213 @@
+//! The scheme on the bundled arms in 3-D: the shipped scenario files, sampled against
+//! continuous, the plant's null space, and the errors a user meets.
+
+use hri_config::chain;
+use hri_manipulator::PostureTask;
+use hri_scenarios::arm::{
+    ArmScenario, ArmScenarioConfig, BundledArm, PANDA_ADAPTIVE_TOML, PANDA_FIXED_TOML,
+    UR5_ADAPTIVE_TOML, UR5_FIXED_TOML, is_arm_scenario,
+};
+use hri_scenarios::plant::{ArmPlant, Plant};
+use hri_scenarios::{LoopConfig, PAPER_ADAPTIVE_TOML, PathConfig, ScenarioError, toml};
+use nalgebra::SVector;
+
+fn panda() -> ArmScenarioConfig {
+    ArmScenarioConfig::from_toml(PANDA_ADAPTIVE_TOML).unwrap()
+}
+
+#[test]
+fn the_shipped_files_are_arm_scenarios_that_validate_and_round_trip() {
+    for (text, arm) in [
+        (PANDA_ADAPTIVE_TOML, BundledArm::Panda),
+        (PANDA_FIXED_TOML, BundledArm::Panda),
+        (UR5_ADAPTIVE_TOML, BundledArm::Ur5),
+        (UR5_FIXED_TOML, BundledArm::Ur5),
+    ] {
+        assert!(is_arm_scenario(text));
+        let c = ArmScenarioConfig::from_toml(text).unwrap();
+        assert_eq!(c.robot.model, arm);
+        assert_eq!(ArmScenarioConfig::from_toml(&c.to_toml()).unwrap(), c);
+        let s = ArmScenario::new(c).unwrap();
+        assert_eq!(s.start_posture().len(), arm.joints());
+        assert_eq!(s.joint_names().len(), arm.joints());
+    }
+    assert!(!is_arm_scenario(PAPER_ADAPTIVE_TOML));
+    let [fixed, adaptive] = BundledArm::Ur5.study();
+    assert_eq!(
+        (fixed.name.as_str(), adaptive.name.as_str()),
+        ("ur5-fixed", "ur5-adaptive")
+    );
+}
+
+/// The same study with the controller sampled at 1 kHz (the cascade of Algorithm 1, forward
+/// Euler at each sample, the command held) and integrated with the plant: C within 1e-3.
+#[test]
+fn sampled_at_1_khz_and_continuous_agree_on_c() {
+    for text in [PANDA_ADAPTIVE_TOML, UR5_FIXED_TOML] {
+        let c = ArmScenarioConfig::from_toml(text).unwrap();
+        let mut s = c.clone();
+        s.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+        let (a, b) = (
+            ArmScenario::new(c).unwrap().run(),
+            ArmScenario::new(s).unwrap().run(),
+        );
+        assert!(a.completed() && b.completed());
+        assert_eq!(b.samples, 50_000);
+        let rel = (a.metrics.cost_c_n2s - b.metrics.cost_c_n2s).abs() / a.metrics.cost_c_n2s;
+        assert!(
+            rel < 1e-3,
+            "{}: C continuous {} vs sampled {} (rel {rel:e})",
+            a.name,
+            a.metrics.cost_c_n2s,
+            b.metrics.cost_c_n2s
+        );
+        // And the barrier held on both.
+        assert!(a.metrics.min_barrier_margin_m > 0.0 && b.metrics.min_barrier_margin_m > 0.0);
+    }
+}
+
+/// The posture task acts in the null space only: with and without it the plant gives the tool
+/// the same acceleration, at states along the shipped run.
+#[test]
+fn the_posture_task_does_not_move_the_tool() {
+    let sc = ArmScenario::new(panda()).unwrap();
+    let (sys, y0) = sc.panda_continuous_system().unwrap();
+    let arm = sys.plant().arm().clone();
+    let path = panda().desired.validate().unwrap();
+    let human = *sys.plant().human();
+    let posture = PostureTask::<7>::new(panda().robot.posture.as_ref().unwrap()).unwrap();
+    let strong = {
+        let mut p = panda().robot.posture.unwrap();
+        p.stiffness_nm_per_rad = 500.0;
+        p.posture_rad = vec![1.0; 7];
+        PostureTask::<7>::new(&p).unwrap()
+    };
+    let free = [(f64::NEG_INFINITY, f64::INFINITY); 7];
+    let mut plants = [
+        ArmPlant::new(arm.clone(), human, path, None, free),
+        ArmPlant::new(arm.clone(), human, path, Some(posture), free),
+        ArmPlant::new(arm.clone(), human, path, Some(strong), free),
+    ];
+    let mut rng = 0x2545f4914f6cdd1du64;
+    let mut unit = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for _ in 0..50 {
+        let mut y: Vec<f64> = y0[..14].to_vec();
+        for v in &mut y {
+            *v += 0.3 * unit();
+        }
+        let tau = SVector::<f64, 3>::from_fn(|_, _| 40.0 * unit());
+        let mut xdd = Vec::new();
+        for p in &mut plants {
+            let (_, point) = p.sense(0.7, &y).unwrap();
+            let mut dy = vec![0.0; 14];
+            let dynamics = p.dynamics(point);
+            p.rate(&dynamics, &tau, &mut dy).unwrap();
+            let q = SVector::<f64, 7>::from_column_slice(&y[..7]);
+            let qd = SVector::<f64, 7>::from_column_slice(&y[7..]);
+            let qdd = SVector::<f64, 7>::from_column_slice(&dy[7..]);
+            let d = &mut hri_manipulator::ChainData::new();
+            xdd.push(arm.tool_jacobian(d, &q) * qdd + arm.tool_acceleration_bias(d, &q, &qd));
+        }
+        for x in &xdd[1..] {
+            assert!(
+                (x - xdd[0]).norm() < 1e-10 * (1.0 + xdd[0].norm()),
+                "{x} vs {}",
+                xdd[0]
+            );
+        }
+    }
+}
+
+#[test]
+fn a_joint_past_its_limit_stops_the_run_with_the_joint_named() {
+    let mut c = panda();
+    // The posture task pulls the last joint (which turns the hand about the tool point, so all
+    // in the null space) to 3.5 rad, past its upper limit of 2.8973 rad.
+    let p = c.robot.posture.as_mut().unwrap();
+    p.posture_rad[6] = 3.5;
+    p.stiffness_nm_per_rad = 50.0;
+    c.time.t_final_s = 5.0;
+    let run = ArmScenario::new(c).unwrap().run();
+    let f = run.failure.expect("the run stops");
+    assert!(f.message.contains("panda_joint7"), "{}", f.message);
+    assert!(f.message.contains("outside its limits"), "{}", f.message);
+    assert!(f.t_s > 0.0 && f.t_s < 5.0);
+}
+
+fn refused(c: ArmScenarioConfig) -> String {
+    let e: ScenarioError = ArmScenario::new(c).unwrap_err();
+    chain(&e)
+}
+
+#[test]
+fn bad_arm_scenarios_are_refused_with_the_field_named() {
+    let mut c = panda();
+    c.robot.posture = None;
+    let m = refused(c);
+    assert!(
+        m.contains("robot.posture") && m.contains("null space"),
+        "{m}"
+    );
+
+    let mut c = panda();
+    c.robot.start_posture_rad.pop();
+    let m = refused(c);
+    assert!(m.contains("robot.start_posture_rad"), "{m}");
+
+    let mut c = panda();
+    c.desired = PathConfig::Fixed {
+        position_m: [2.0, 0.0, 0.5],
+    };
+    let m = refused(c);
+    assert!(
+        m.contains("robot.start_posture_rad") && m.contains("not reached"),
+        "{m}"
+    );
+
+    let mut c = panda();
+    c.initial.offset_m = [0.3, 0.0, 0.0];
+    let m = refused(c);
+    assert!(
+        m.contains("inner.kappa_e_m") && m.contains("Theorem 2"),
+        "{m}"
+    );
+
+    let mut c = panda();
+    c.inner.k1 = vec![10.0, 10.0];
+    let m = refused(c);
+    assert!(m.contains("inner") && m.contains("k1"), "{m}");
+
+    let mut c = panda();
+    c.robot.posture.as_mut().unwrap().damping_nms_per_rad = -1.0;
+    let m = refused(c);
+    assert!(m.contains("robot.posture.damping_nms_per_rad"), "{m}");
+
+    // Unknown keys and wrong lengths are refused by the reader, with the key.
+    let e =
+        ArmScenarioConfig::from_toml(&PANDA_ADAPTIVE_TOML.replace("[robot]", "[robot]\nmodle = 1"))
+            .unwrap_err();
+    assert!(chain(&e).contains("modle"), "{}", chain(&e));
+    let e = ArmScenarioConfig::from_toml(
+        &PANDA_ADAPTIVE_TOML.replace("offset_m = [0.0, 0.02, -0.02]", "offset_m = [0.0, 0.02]"),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&e, ScenarioError::Shape { field, expected: 3, found: 2 } if field == "initial.offset_m"),
+        "{e:?}"
+    );
+    // And a value by its path, as for the planar scenarios.
+    let c = panda()
+        .with_value("inner.kappa_e_m", toml::Value::Float(0.15))
+        .unwrap();
+    assert_eq!(c.inner.kappa_e_m, 0.15);
+    assert!(
+        panda()
+            .with_value("robot.modle", toml::Value::Integer(1))
+            .is_err()
+    );
+}
