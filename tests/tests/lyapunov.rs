@@ -16,14 +16,14 @@
 use hri_blf::{ControlLaw, InnerLoop};
 use hri_manipulator::CartesianModel;
 use hri_scenarios::{
-    ConfiguredHuman, ContinuousLoop, HumanConfig, IntegratorConfig, Scenario, ScenarioConfig,
-    TrajectoryConfig, paper_fixed_config,
+    HumanConfig, IntegratorConfig, PlanarLoop, Scenario, ScenarioConfig, TrajectoryConfig,
+    paper_fixed_config,
 };
 use hri_sim::{Dopri5, Dopri5Config, Integrator, OdeSystem, SimError};
 use nalgebra::{Matrix2, Vector2};
 use proptest::prelude::*;
 
-type Loop = ContinuousLoop<hri_manipulator::TwoLinkArm, ConfiguredHuman>;
+type Loop = PlanarLoop;
 
 /// What the check needs at one accepted step.
 #[derive(Clone)]
@@ -43,7 +43,7 @@ struct Sample {
 struct Probe {
     inner: Loop,
     samples: Vec<Sample>,
-    w1: (usize, usize),
+    w1: std::ops::Range<usize>,
 }
 
 impl Probe {
@@ -59,7 +59,7 @@ impl Probe {
             es: s.es,
             xr_dot: s.xr_dot,
             xr_ddot: s.xr_ddot,
-            w1: y[self.w1.0..self.w1.1].to_vec(),
+            w1: y[self.w1.clone()].to_vec(),
         });
     }
 }
@@ -185,14 +185,13 @@ fn config(c: &Case, t_final: f64) -> ScenarioConfig {
 
 /// Simulate and return the samples at every accepted step (and t = 0).
 fn simulate(s: &Scenario, t_final: f64) -> Vec<Sample> {
-    let sys = s.continuous_system();
-    let l = sys.core().layout();
+    let (sys, mut y) = s.continuous_system();
+    let w1 = sys.ranges().w1.clone();
     let mut probe = Probe {
         inner: sys,
         samples: Vec::new(),
-        w1: l.w1,
+        w1,
     };
-    let mut y = s.initial_state();
     let mut dy = vec![0.0; y.len()];
     probe.rhs(0.0, &y, &mut dy).unwrap();
     probe.push(&y);

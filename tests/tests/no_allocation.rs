@@ -120,8 +120,7 @@ fn controller_steps_do_not_allocate() {
 #[test]
 fn closed_loop_rhs_and_rk4_do_not_allocate() {
     let s = hri_scenarios::paper_adaptive();
-    let mut sys = s.continuous_system();
-    let mut y = s.initial_state();
+    let (mut sys, mut y) = s.continuous_system();
     let mut dy = vec![0.0; y.len()];
     let mut integ = Integrator::Rk4(Rk4::new(y.len(), 1e-3).unwrap());
     // Warm up once (nothing is lazily allocated, but be fair).
@@ -137,11 +136,31 @@ fn closed_loop_rhs_and_rk4_do_not_allocate() {
     assert_eq!(n, 0, "{n} allocations in 1000 RK4 steps of the closed loop");
 }
 
+/// The Panda in 3-D: the 7-joint dynamics, the operational-space map and both loops on three
+/// axes, per right-hand side and per RK4 step.
+#[test]
+fn panda_closed_loop_does_not_allocate() {
+    let s = hri_scenarios::arm::ArmScenario::from_toml(hri_scenarios::arm::PANDA_ADAPTIVE_TOML)
+        .unwrap();
+    let (mut sys, mut y) = s.panda_continuous_system().unwrap();
+    let mut dy = vec![0.0; y.len()];
+    let mut integ = Integrator::Rk4(Rk4::new(y.len(), 1e-3).unwrap());
+    sys.rhs(0.0, &y, &mut dy).unwrap();
+    let (n, ()) = allocations(|| {
+        for k in 0..200 {
+            sys.rhs(k as f64 * 1e-3, &y, &mut dy).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in 200 Panda right-hand sides");
+    let (n, r) = allocations(|| integ.advance(&mut sys, 0.0, &mut y, 0.2));
+    r.unwrap();
+    assert_eq!(n, 0, "{n} allocations in 200 RK4 steps of the Panda's loop");
+}
+
 #[test]
 fn dopri5_does_not_allocate() {
     let s = hri_scenarios::paper_fixed();
-    let mut sys = s.continuous_system();
-    let mut y = s.initial_state();
+    let (mut sys, mut y) = s.continuous_system();
     let mut integ = Integrator::Dopri5(
         hri_sim::Dopri5::new(y.len(), hri_sim::Dopri5Config::with_tolerances(1e-6, 1e-9)).unwrap(),
     );

@@ -211,3 +211,23 @@ fn driving_the_arm_through_a_singularity_is_a_typed_fault() {
         assert!(row.iter().all(|v| v.is_finite()), "NaN in a trace row");
     }
 }
+
+/// The planar study runs on the generic closed loop (plant and controller as two systems, any
+/// arm, any task dimension) and gives the C that `xtask/expected.json` recorded from the loop
+/// written for the planar arm alone, to 1e-9.
+#[test]
+fn the_generic_loop_gives_the_recorded_c() {
+    let expected: serde_json::Value =
+        serde_json::from_str(include_str!("../../xtask/expected.json")).unwrap();
+    for cfg in [paper_fixed_config(), paper_adaptive_config()] {
+        let want = expected["scenarios"][&cfg.name]["cost_c_n2s"]["value"]
+            .as_f64()
+            .unwrap();
+        let got = run(cfg.clone()).metrics.cost_c_n2s;
+        assert!(
+            (got - want).abs() <= 1e-9 * want,
+            "{}: C = {got}, recorded {want}",
+            cfg.name
+        );
+    }
+}

@@ -172,7 +172,7 @@ pub fn run(req: Request) -> Result<bool> {
         planned.push(format!("{stem}.svg"));
     }
     let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
-    let outputs = RunOutputs::begin(&req.out, crate::reproduce::MANIFEST, &planned)?;
+    let outputs = RunOutputs::begin(&req.out, crate::MANIFEST, &planned)?;
 
     // One after the other, so that each run's wall time is its own.
     let runs: Vec<ScenarioRun<3>> = scenarios.iter().map(ArmScenario::run).collect();

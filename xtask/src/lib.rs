@@ -14,6 +14,10 @@
 //! last ([`hri_output`]; docs/robustness.md, "Outputs that survive interruption").
 
 mod arm_study;
+
+/// The manifest of a study's output directory ([`hri_output::Manifest`]), written last.
+pub const MANIFEST: &str = "manifest.json";
+
 mod bench;
 mod fuzz;
 mod plot;
@@ -85,7 +89,7 @@ enum Command {
         dir: PathBuf,
         /// The manifest's name in it (`STEM.manifest.json` for a command that writes one file,
         /// e.g. `sweep.manifest.json`).
-        #[arg(long, default_value = reproduce::MANIFEST)]
+        #[arg(long, default_value = MANIFEST)]
         manifest: String,
     },
 }

@@ -102,8 +102,7 @@ struct Summary {
     scenarios: Vec<ScenarioConfig>,
 }
 
-/// The manifest of a reproduce run's directory ([`hri_output::Manifest`]), written last.
-pub const MANIFEST: &str = "manifest.json";
+use crate::MANIFEST;
 
 /// Apply the command line's changes to one scenario. Returns what was changed besides what was
 /// asked (a settle time lowered to fit `--t-final`), as `(path, value)`, so that it is said and

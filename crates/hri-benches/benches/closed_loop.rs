@@ -1,7 +1,6 @@
 //! Criterion benchmarks of the closed loop: one right-hand side (plant + both loops + human),
-//! and the whole paper study (both scenarios, t_f = 50 s, RK4 at 1 ms); the planar RHS on both
-//! loop designs side by side (`closed_loop_rhs_paper`, `closed_loop_rhs_paper_coupled`); the
-//! Panda's and the UR5's RHS and 50 s studies in 3-D. The controller step alone is in
+//! and the whole paper study (both scenarios, t_f = 50 s, RK4 at 1 ms); the Panda's RHS and
+//! the Panda's and the UR5's 50 s studies in 3-D. The controller step alone is in
 //! `hri-cascade`'s benches.
 use criterion::{Criterion, criterion_group, criterion_main};
 use hri_scenarios::arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML, UR5_ADAPTIVE_TOML};
@@ -14,16 +13,10 @@ use std::time::Duration;
 
 fn bench(c: &mut Criterion) {
     let s = paper_adaptive();
-    let mut sys = s.continuous_system();
-    let y = s.initial_state();
+    let (mut sys, y) = s.continuous_system();
     let mut dy = vec![0.0; y.len()];
     c.bench_function("closed_loop_rhs_paper", |b| {
         b.iter(|| sys.rhs(black_box(0.3), black_box(&y), &mut dy).unwrap())
-    });
-    // The same right-hand side on the two-systems loop (plant and controller apart).
-    let (mut coupled, y) = s.coupled_continuous_system();
-    c.bench_function("closed_loop_rhs_paper_coupled", |b| {
-        b.iter(|| coupled.rhs(black_box(0.3), black_box(&y), &mut dy).unwrap())
     });
     // The Panda in 3-D: 7 joints, the operational-space map and the posture task, both loops
     // on three axes.

@@ -80,8 +80,7 @@ fn main() {
         );
     });
     let s = hri_scenarios::paper_adaptive();
-    let mut sys = s.continuous_system();
-    let y = s.initial_state();
+    let (mut sys, y) = s.continuous_system();
     let mut dy = vec![0.0; y.len()];
     stats("closed-loop RHS (adaptive)", 400, 2000, || {
         sys.rhs(black_box(0.3), black_box(&y), &mut dy).unwrap();

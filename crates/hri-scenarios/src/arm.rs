@@ -18,7 +18,8 @@ use crate::coupled::{
 };
 use crate::path::{Path3, PathConfig};
 use crate::plant::{ArmPlant, Plant};
-use crate::scenario::{ConfiguredHuman, ScenarioRun, check_name, check_run, integrator_for};
+use crate::run::ScenarioRun;
+use crate::scenario::{ConfiguredHuman, check_name, check_run, integrator_for};
 use hri_blf::{ControlLaw, InnerLoop, InnerLoopConfig};
 use hri_cascade::{Cascade, Period};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OuterSignals, StartError};

@@ -258,14 +258,14 @@ fn outer_signals<const M: usize>(m: &Measurements<M>, f_h: SVector<f64, M>) -> O
 /// dynamics → the inner loop's output → the command through the interface → the plant's rate →
 /// both loops' state rates and the quadratures.
 pub struct ContinuousClosedLoop<P: Plant<M>, const M: usize> {
-    plant: P,
+    pub(crate) plant: P,
     inner: InnerLoop<M>,
     outer: ImpedanceLoop<M>,
     iws: InnerWorkspace,
     ows: OuterWorkspace,
     iface: Interface<M>,
     ranges: StateRanges,
-    last: Snapshot<M>,
+    pub(crate) last: Snapshot<M>,
     pub(crate) tracker: Tracker<M>,
     /// `last` is the evaluation at the latest `after_step` (no `rhs` since).
     accepted: bool,
@@ -416,12 +416,31 @@ impl<P: Plant<M>, const M: usize> Recorder for ContinuousClosedLoop<P, M> {
     }
 }
 
+/// The controller-side state of a sampled loop, for checkpoints.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(crate) struct SampledState<const M: usize = 2> {
+    outer_state: Vec<f64>,
+    w1: Vec<f64>,
+    #[serde(with = "crate::arrays")]
+    tau_held: [f64; M],
+    e_sq_held: [f64; 2],
+    noise: Noise,
+    last: Snapshot<M>,
+}
+
+impl<const M: usize> SampledState<M> {
+    /// Whether the saved controller state has these sizes.
+    pub(crate) fn fits(&self, outer_len: usize, w1_len: usize) -> bool {
+        self.outer_state.len() == outer_len && self.w1.len() == w1_len
+    }
+}
+
 /// The sampled-data closed loop: the plant state `y = [plant | ∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]` is
 /// integrated with the command held between samples; the [`Cascade`] (Algorithm 1) is stepped
 /// at each sample, its state advanced by forward Euler over the period.
 pub struct SampledClosedLoop<P: Plant<M>, const M: usize> {
-    plant: P,
-    cascade: Cascade<M>,
+    pub(crate) plant: P,
+    pub(crate) cascade: Cascade<M>,
     state: CascadeState,
     iface: Interface<M>,
     ranges: StateRanges,
@@ -487,6 +506,34 @@ impl<P: Plant<M>, const M: usize> SampledClosedLoop<P, M> {
     /// A readable name of state component `i`.
     pub fn state_name(&self, i: usize) -> String {
         self.ranges.name(i, |k| self.plant.state_name(k))
+    }
+
+    /// What a checkpoint keeps of the loop: the controller's state, the held command, the
+    /// noise generator, the last sample.
+    pub(crate) fn save(&self) -> SampledState<M> {
+        SampledState {
+            outer_state: self.state.outer().to_vec(),
+            w1: self.state.w1().to_vec(),
+            tau_held: self.tau_held.into(),
+            e_sq_held: self.e_sq_held,
+            noise: self.iface.noise,
+            last: self.last,
+        }
+    }
+
+    /// Restore what [`Self::save`] kept; `false` (and nothing changed) when its sizes are not
+    /// this loop's.
+    pub(crate) fn restore(&mut self, s: SampledState<M>) -> bool {
+        if s.outer_state.len() != self.state.outer().len() || s.w1.len() != self.state.w1().len() {
+            return false;
+        }
+        self.state.outer_mut().copy_from_slice(&s.outer_state);
+        self.state.w1_mut().copy_from_slice(&s.w1);
+        self.tau_held = SVector::from(s.tau_held);
+        self.e_sq_held = s.e_sq_held;
+        self.iface.noise = s.noise;
+        self.last = s.last;
+        true
     }
 
     /// The initial state: the plant's `plant0`, the quadratures at zero.
@@ -617,18 +664,18 @@ pub struct RunSetup {
     pub y0: Vec<f64>,
 }
 
-fn trace_for(m: usize, rows: usize) -> hri_sim::Trace {
+pub(crate) fn trace_for(m: usize, rows: usize) -> hri_sim::Trace {
     let ch = channels(m);
     let refs: Vec<(&str, &str)> = ch.iter().map(|(n, u)| (n.as_str(), *u)).collect();
     hri_sim::Trace::new(&refs, rows)
 }
 
-fn failure(
+pub(crate) fn failure(
     status: Result<(), hri_sim::SimError<LoopFault>>,
     state_name: impl Fn(usize) -> String,
     describe: impl Fn(&LoopFault) -> String,
-) -> Option<crate::RunFailure> {
-    status.err().map(|e| crate::RunFailure {
+) -> Option<crate::run::RunFailure> {
+    status.err().map(|e| crate::run::RunFailure {
         t_s: e.time(),
         fault: e,
         message: match e {
@@ -647,7 +694,7 @@ fn failure(
 pub fn run_continuous<P: Plant<M>, const M: usize>(
     sys: &mut ContinuousClosedLoop<P, M>,
     setup: RunSetup,
-) -> crate::ScenarioRun<M> {
+) -> crate::run::ScenarioRun<M> {
     let RunSetup {
         name,
         times,
@@ -674,7 +721,7 @@ pub fn run_continuous<P: Plant<M>, const M: usize>(
         }
     };
     let sim_wall_s = start.elapsed().as_secs_f64();
-    crate::ScenarioRun {
+    crate::run::ScenarioRun {
         name,
         metrics: sys
             .tracker
@@ -696,7 +743,7 @@ pub fn run_continuous<P: Plant<M>, const M: usize>(
 pub fn run_sampled<P: Plant<M>, const M: usize>(
     sys: &mut SampledClosedLoop<P, M>,
     setup: RunSetup,
-) -> Result<crate::ScenarioRun<M>, hri_sim::SimConfigError> {
+) -> Result<crate::run::ScenarioRun<M>, hri_sim::SimConfigError> {
     let RunSetup {
         name,
         times,
@@ -708,7 +755,7 @@ pub fn run_sampled<P: Plant<M>, const M: usize>(
     let period = sys.cascade.period().seconds();
     let report = hri_sim::run_sampled(sys, &mut integrator, &mut y, &times, period, &mut trace)?;
     let sim_wall_s = start.elapsed().as_secs_f64();
-    Ok(crate::ScenarioRun {
+    Ok(crate::run::ScenarioRun {
         name,
         metrics: sys
             .tracker

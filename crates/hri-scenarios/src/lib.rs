@@ -37,14 +37,12 @@ mod overrides;
 mod path;
 pub mod plant;
 pub mod replay;
+mod run;
 mod scenario;
 pub mod sweep;
 mod trajectory;
 
-pub use closed_loop::{
-    CHANNELS, ContinuousLoop, Core, LoopFault, SampledLoop, Snapshot, StateLayout, channel,
-    inner_signals,
-};
+pub use closed_loop::{CHANNELS, JointLimitFault, LoopFault, Snapshot, channel, inner_signals};
 pub use config::{
     DisturbanceConfig, HumanConfig, InitialConfig, IntegratorConfig, LoopConfig, RobotConfig,
     ScenarioConfig, SimulationConfig, TimeConfig, TrajectoryConfig,
@@ -58,8 +56,9 @@ pub use output::{
 };
 pub use overrides::OverrideError;
 pub use path::{Path3, PathConfig};
+pub use run::{RunFailure, ScenarioRun};
 pub use scenario::{
-    Checkpoint, ConfiguredHuman, MAX_NAME_LEN, Progress, RunFailure, Scenario, ScenarioRun,
+    Checkpoint, ConfiguredHuman, MAX_NAME_LEN, PlanarLoop, PlanarPlant, Progress, Scenario,
     check_name,
 };
 /// The TOML crate, whose `Value` [`ScenarioConfig::with_value`] takes.

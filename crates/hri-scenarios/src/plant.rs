@@ -5,7 +5,7 @@
 //! what the plan says) and the task-space command `τ` (what the controller sends back). The
 //! controllers know nothing of the robot; the plant knows nothing of the controllers.
 
-use crate::closed_loop::LoopFault;
+use crate::closed_loop::{JointLimitFault, LoopFault};
 use crate::trajectory::Desired;
 use hri_human::{HumanLimb, HumanSignals};
 use hri_manipulator::{AccelMap, KinematicsError, Manipulator, OperationalSpace, PostureTask};
@@ -91,23 +91,6 @@ impl Plan<3> for crate::Path3 {
     fn at(&self, t: f64) -> Desired<3> {
         crate::Path3::at(self, t)
     }
-}
-
-/// A joint position outside its limits while running: which joint, when, and where (a
-/// real-time fault, `Copy`; the joint by its index, named by the scenario's message).
-#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-#[error("t = {t} s: joint {joint} at {value} outside its limits [{lower}, {upper}]")]
-pub struct JointLimitFault {
-    /// Time (s).
-    pub t: f64,
-    /// Index of the joint.
-    pub joint: usize,
-    /// Its position (rad or m).
-    pub value: f64,
-    /// Lower limit.
-    pub lower: f64,
-    /// Upper limit.
-    pub upper: f64,
 }
 
 /// An arm with `N` joints and an `M`-dimensional task, held by a human, following a plan: the

@@ -1,16 +1,15 @@
 //! Validating a [`ScenarioConfig`] into a runnable [`Scenario`], and running it.
 
-use crate::closed_loop::{
-    ContinuousLoop, Core, Disturbances, LoopFault, SampledLoop, SampledState, StateLayout,
-};
+use crate::ScenarioError;
+use crate::closed_loop::LoopFault;
 use crate::config::{HumanConfig, IntegratorConfig, LoopConfig, ScenarioConfig, TrajectoryConfig};
 use crate::coupled::{
-    ContinuousClosedLoop, Interface, RunSetup, SampledClosedLoop, run_continuous, run_sampled,
+    ContinuousClosedLoop, Interface, SampledClosedLoop, SampledState, failure, trace_for,
 };
-use crate::metrics::{Metrics, Tracker};
+use crate::metrics::Tracker;
 use crate::plant::ArmPlant;
+use crate::run::ScenarioRun;
 use crate::trajectory::Noise;
-use crate::{CHANNELS, ScenarioError};
 use hri_blf::{ControlLaw, InnerLoop};
 use hri_cascade::{Cascade, Period};
 use hri_config::{ValueError, finite, non_negative, positive};
@@ -112,6 +111,12 @@ impl<const M: usize> HumanLimb<M> for ConfiguredHuman<M> {
     }
 }
 
+/// The planar study's plant: the two-link arm, the configured human and the planar path.
+pub type PlanarPlant = ArmPlant<TwoLinkArm, ConfiguredHuman, TrajectoryConfig, 2, 2>;
+
+/// The planar study's continuous closed loop ([`Scenario::continuous_system`]).
+pub type PlanarLoop = ContinuousClosedLoop<PlanarPlant, 2>;
+
 /// A validated scenario, ready to run any number of times (each run starts from the same state).
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -170,48 +175,6 @@ pub enum Progress {
     Paused(Checkpoint),
     /// The run ended (at `t_final` or at a fault).
     Finished(ScenarioRun),
-}
-
-/// Why a run stopped early.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RunFailure {
-    /// Time of the fault (s).
-    pub t_s: f64,
-    /// The fault, in words, naming the signal and value (a state component by its name in the
-    /// layout, e.g. `w2[0]`).
-    pub message: String,
-    /// The fault itself, typed: the loop's ([`SimError::Fault`] with the [`LoopFault`]) or the
-    /// integrator's.
-    #[serde(skip)]
-    pub fault: SimError<LoopFault>,
-}
-
-/// The result of one run. The trace and metrics cover the run up to its end or its fault.
-#[derive(Debug, Clone)]
-pub struct ScenarioRun<const M: usize = 2> {
-    /// The scenario's name.
-    pub name: String,
-    /// The recorded channels.
-    pub trace: Trace,
-    /// Figures of merit.
-    pub metrics: Metrics<M>,
-    /// `None` when the run reached `t_final`.
-    pub failure: Option<RunFailure>,
-    /// Integrator counters.
-    pub stats: Stats,
-    /// Controller samples (sampled loop).
-    pub samples: u64,
-    /// Wall time of the integration alone, without building or output (s).
-    pub sim_wall_s: f64,
-    /// The final flat state.
-    pub final_state: Vec<f64>,
-}
-
-impl<const M: usize> ScenarioRun<M> {
-    /// Whether the run reached `t_final` without a fault.
-    pub fn completed(&self) -> bool {
-        self.failure.is_none()
-    }
 }
 
 fn invalid(field: impl Into<String>, message: impl ToString) -> ScenarioError {
@@ -692,67 +655,17 @@ impl Scenario {
         (self.q0, self.qd0)
     }
 
-    fn continuous_layout(&self) -> StateLayout {
-        let o = self.outer.state_len();
-        let w = self.inner.weight_len();
-        StateLayout {
-            outer: (4, 4 + o),
-            w2_len: self.outer.weight_len(),
-            w1: (4 + o, 4 + o + w),
-            quad: 4 + o + w,
-            len: 4 + o + w + 3,
-        }
-    }
-
-    fn sampled_layout() -> StateLayout {
-        StateLayout {
-            outer: (4, 4),
-            w2_len: 0,
-            w1: (4, 4),
-            quad: 4,
-            len: 7,
-        }
-    }
-
-    /// The initial flat state of the continuous loop.
+    /// The initial state of the continuous loop ([`Self::continuous_system`]).
     pub fn initial_state(&self) -> Vec<f64> {
-        let l = self.continuous_layout();
-        let mut y = vec![0.0; l.len];
-        y[..2].copy_from_slice(self.q0.as_slice());
-        y[2..4].copy_from_slice(self.qd0.as_slice());
-        y[l.outer.0..l.outer.1].copy_from_slice(&self.outer0);
-        y[l.w1.0..l.w1.1].copy_from_slice(&self.inner.initial_weights());
-        y
-    }
-
-    fn core(&self, layout: StateLayout) -> Core<TwoLinkArm, ConfiguredHuman> {
-        Core::new(
-            self.arm,
-            self.human,
-            self.config.desired,
-            self.inner.clone(),
-            self.outer.clone(),
-            Disturbances {
-                cfg: self.config.disturbances,
-                noise: Noise::new(self.config.disturbances.seed),
-            },
-            layout,
-            Tracker::new(self.config.time.settle_time_s),
-        )
+        self.continuous_system().1
     }
 
     fn integrator(&self, dim: usize) -> Integrator {
         integrator_for(&self.config.simulation.integrator, dim)
     }
 
-    /// The continuous closed loop as an [`hri_sim::OdeSystem`], for users who drive the
-    /// integration themselves.
-    pub fn continuous_system(&self) -> ContinuousLoop<TwoLinkArm, ConfiguredHuman> {
-        ContinuousLoop::new(self.core(self.continuous_layout()))
-    }
-
     /// The planar plant as a [`crate::plant::Plant`]: the arm, the human and the plan.
-    pub fn plant(&self) -> ArmPlant<TwoLinkArm, ConfiguredHuman, TrajectoryConfig, 2, 2> {
+    pub fn plant(&self) -> PlanarPlant {
         ArmPlant::new(
             self.arm,
             self.human,
@@ -774,15 +687,10 @@ impl Scenario {
         }
     }
 
-    /// The continuous closed loop on the two-systems design ([`crate::coupled`]) and its
-    /// initial state, for users who drive the integration themselves.
-    #[allow(clippy::type_complexity)]
-    pub fn coupled_continuous_system(
-        &self,
-    ) -> (
-        ContinuousClosedLoop<ArmPlant<TwoLinkArm, ConfiguredHuman, TrajectoryConfig, 2, 2>, 2>,
-        Vec<f64>,
-    ) {
+    /// The continuous closed loop ([`crate::coupled::ContinuousClosedLoop`] of
+    /// [`Self::plant`] and both loops) as an [`hri_sim::OdeSystem`], with its initial state,
+    /// for users who drive the integration themselves.
+    pub fn continuous_system(&self) -> (PlanarLoop, Vec<f64>) {
         let sys = ContinuousClosedLoop::new(
             self.plant(),
             self.inner.clone(),
@@ -797,55 +705,6 @@ impl Scenario {
         y0[r.outer].copy_from_slice(&self.outer0);
         y0[r.w1].copy_from_slice(&self.inner.initial_weights());
         (sys, y0)
-    }
-
-    /// Run on the two-systems loop ([`crate::coupled`]): the plant and the controller as
-    /// separate systems meeting through measurements, continuous or sampled as configured.
-    pub fn run_coupled(&self) -> ScenarioRun {
-        let times = run_times(&self.config.time);
-        let settle = self.config.time.settle_time_s;
-        let plant0: Vec<f64> = self.q0.iter().chain(self.qd0.iter()).copied().collect();
-        let name = self.config.name.clone();
-        match self.config.simulation.loop_kind {
-            LoopConfig::Continuous => {
-                let (mut sys, y0) = self.coupled_continuous_system();
-                let integrator = self.integrator(y0.len());
-                run_continuous(
-                    &mut sys,
-                    RunSetup {
-                        name,
-                        times,
-                        integrator,
-                        y0,
-                    },
-                )
-            }
-            LoopConfig::Sampled { rate_hz } => {
-                // The rate was checked in `new`: cannot fail.
-                let period = Period::from_rate_hz(rate_hz).expect("validated in Scenario::new");
-                let cascade = Cascade::new(self.outer.clone(), self.inner.clone(), period);
-                let mut state = cascade
-                    .initial_state(&[0.0; 2], &[0.0; 2])
-                    // Sized by the cascade itself: cannot fail.
-                    .expect("the cascade's own sizes");
-                state.outer_mut().copy_from_slice(&self.outer0);
-                let mut sys =
-                    SampledClosedLoop::new(self.plant(), cascade, state, self.interface(), settle);
-                let y0 = sys.initial_state(&plant0);
-                let integrator = self.integrator(y0.len());
-                run_sampled(
-                    &mut sys,
-                    RunSetup {
-                        name,
-                        times,
-                        integrator,
-                        y0,
-                    },
-                )
-                // The period and the output interval were checked to fit in `new`: cannot fail.
-                .expect("validated in Scenario::new")
-            }
-        }
     }
 
     /// Run the scenario to `t_final` (or its first fault).
@@ -882,7 +741,11 @@ impl Scenario {
             ));
         }
         let sampled = matches!(self.config.simulation.loop_kind, LoopConfig::Sampled { .. });
-        if sampled != ck.sampled.is_some() || ck.y.len() != self.layout().len {
+        let fits = ck
+            .sampled
+            .as_ref()
+            .is_none_or(|st| st.fits(self.outer.state_len(), self.inner.weight_len()));
+        if sampled != ck.sampled.is_some() || ck.y.len() != self.state_len() || !fits {
             return Err(invalid(
                 "checkpoint",
                 "was saved from a different loop kind or state layout",
@@ -891,47 +754,61 @@ impl Scenario {
         Ok(self.drive(Some(ck), t_pause_s))
     }
 
-    fn layout(&self) -> StateLayout {
+    /// The length of the integrated state of the configured loop kind.
+    fn state_len(&self) -> usize {
         match self.config.simulation.loop_kind {
-            LoopConfig::Continuous => self.continuous_layout(),
-            LoopConfig::Sampled { .. } => Self::sampled_layout(),
+            LoopConfig::Continuous => 4 + self.outer.state_len() + self.inner.weight_len() + 3,
+            LoopConfig::Sampled { .. } => 4 + 3,
         }
+    }
+
+    /// The sampled loop of [`Self::plant`] and the cascade at `period`, from the start.
+    fn sampled_system(&self, period: Period) -> SampledClosedLoop<PlanarPlant, 2> {
+        let cascade = Cascade::new(self.outer.clone(), self.inner.clone(), period);
+        let mut state = cascade
+            .initial_state(&[0.0; 2], &[0.0; 2])
+            // Sized by the cascade itself: cannot fail.
+            .expect("the cascade's own sizes");
+        state.outer_mut().copy_from_slice(&self.outer0);
+        SampledClosedLoop::new(
+            self.plant(),
+            cascade,
+            state,
+            self.interface(),
+            self.config.time.settle_time_s,
+        )
     }
 
     fn drive(&self, ck: Option<Checkpoint>, pause: Option<f64>) -> Progress {
         let lc = run_times(&self.config.time);
-        let layout = self.layout();
         match self.config.simulation.loop_kind {
             LoopConfig::Continuous => {
-                let mut sys = self.continuous_system();
+                let (mut sys, y0) = self.continuous_system();
                 let (mut y, mut integ, mut trace, from, wall0) = match ck {
                     Some(ck) => {
-                        sys.core.tracker = ck.tracker;
+                        sys.tracker = ck.tracker;
                         (ck.y, ck.integrator, ck.trace, ck.next, ck.sim_wall_s)
                     }
                     None => {
-                        let y = self.initial_state();
-                        let integ = self.integrator(layout.len);
-                        let trace = Trace::new(CHANNELS, lc.output_rows());
+                        let integ = self.integrator(y0.len());
+                        let trace = trace_for(2, lc.output_rows());
                         // Metrics include the initial point.
-                        let mut dy = vec![0.0; layout.len];
-                        if let Err(fault) = hri_sim::OdeSystem::rhs(&mut sys, 0.0, &y, &mut dy) {
-                            let tracker = sys.core.tracker;
+                        let mut dy = vec![0.0; y0.len()];
+                        if let Err(fault) = hri_sim::OdeSystem::rhs(&mut sys, 0.0, &y0, &mut dy) {
+                            let stats = integ.stats();
                             return Progress::Finished(self.finish(
                                 trace,
-                                &tracker,
+                                &sys.tracker,
                                 Err(SimError::Fault { t: 0.0, fault }),
-                                0.0,
-                                integ.stats(),
-                                0,
-                                0.0,
-                                y,
-                                layout,
+                                (0.0, stats, 0, 0.0),
+                                y0,
+                                |i| sys.state_name(i),
+                                sys.ranges().quad,
                             ));
                         }
-                        let s = sys.core.last;
-                        sys.core.tracker.update(&s);
-                        (y, integ, trace, 0, 0.0)
+                        let s = sys.last;
+                        sys.tracker.update(&s);
+                        (y0, integ, trace, 0, 0.0)
                     }
                 };
                 let to = pause.map(|tp| {
@@ -949,25 +826,31 @@ impl Scenario {
                     Segment { from, to },
                 );
                 let wall = wall0 + start.elapsed().as_secs_f64();
-                let tracker = sys.core.tracker;
-                self.conclude(report, next, y, integ, tracker, trace, None, 0, wall)
+                let tracker = sys.tracker;
+                let quad = sys.ranges().quad;
+                self.conclude(
+                    report,
+                    next,
+                    (y, integ, tracker, trace),
+                    None,
+                    0,
+                    wall,
+                    |i| sys.state_name(i),
+                    quad,
+                )
             }
             LoopConfig::Sampled { rate_hz } => {
-                let controller_period = hri_impedance::Period::from_rate_hz(rate_hz)
+                let controller_period = Period::from_rate_hz(rate_hz)
                     // The rate was checked in `new` (finite, > 0, a finite period): cannot fail.
                     .expect("validated in Scenario::new");
                 let period = controller_period.seconds();
-                let mut sys = SampledLoop::new(
-                    self.core(layout),
-                    self.outer0.clone(),
-                    self.inner.initial_weights(),
-                    controller_period,
-                );
+                let mut sys = self.sampled_system(controller_period);
                 let (mut y, mut integ, mut trace, from, wall0, samples0) = match ck {
                     Some(ck) => {
-                        sys.core.tracker = ck.tracker;
+                        sys.tracker = ck.tracker;
                         if let Some(st) = ck.sampled {
-                            sys.restore(st);
+                            // Sizes checked in `resume`: the scenario's own.
+                            let _ = sys.restore(st);
                         }
                         (
                             ck.y,
@@ -979,17 +862,12 @@ impl Scenario {
                         )
                     }
                     None => {
-                        let mut y = vec![0.0; layout.len];
-                        y[..2].copy_from_slice(self.q0.as_slice());
-                        y[2..4].copy_from_slice(self.qd0.as_slice());
-                        (
-                            y,
-                            self.integrator(layout.len),
-                            Trace::new(CHANNELS, lc.output_rows()),
-                            0,
-                            0.0,
-                            0,
-                        )
+                        let mut plant0 = [0.0; 4];
+                        plant0[..2].copy_from_slice(self.q0.as_slice());
+                        plant0[2..].copy_from_slice(self.qd0.as_slice());
+                        let y = sys.initial_state(&plant0);
+                        let integ = self.integrator(y.len());
+                        (y, integ, trace_for(2, lc.output_rows()), 0, 0.0, 0)
                     }
                 };
                 let to = pause.map(|tp| ((tp - lc.t0_s) / period - 1e-9).ceil().max(0.0) as u64);
@@ -1007,18 +885,18 @@ impl Scenario {
                 .expect("validated in Scenario::new");
                 let wall = wall0 + start.elapsed().as_secs_f64();
                 let samples = samples0 + report.samples;
-                let tracker = sys.core.tracker;
+                let tracker = sys.tracker;
                 let saved = sys.save();
+                let quad = sys.ranges().quad;
                 self.conclude(
                     report,
                     next,
-                    y,
-                    integ,
-                    tracker,
-                    trace,
+                    (y, integ, tracker, trace),
                     Some(saved),
                     samples,
                     wall,
+                    |i| sys.state_name(i),
+                    quad,
                 )
             }
         }
@@ -1030,13 +908,12 @@ impl Scenario {
         &self,
         report: hri_sim::RunReport<LoopFault>,
         next: u64,
-        y: Vec<f64>,
-        integrator: Integrator,
-        tracker: Tracker,
-        trace: Trace,
+        (y, integrator, tracker, trace): (Vec<f64>, Integrator, Tracker, Trace),
         sampled: Option<SampledState>,
         samples: u64,
         wall: f64,
+        state_name: impl Fn(usize) -> String,
+        quad: usize,
     ) -> Progress {
         if report.status.is_ok() && report.t_end < self.config.time.t_final_s {
             return Progress::Paused(Checkpoint {
@@ -1055,12 +932,10 @@ impl Scenario {
             trace,
             &tracker,
             report.status,
-            report.t_end,
-            report.stats,
-            samples,
-            wall,
+            (report.t_end, report.stats, samples, wall),
             y,
-            self.layout(),
+            state_name,
+            quad,
         ))
     }
 
@@ -1070,31 +945,16 @@ impl Scenario {
         trace: Trace,
         tracker: &Tracker,
         status: Result<(), SimError<LoopFault>>,
-        t_end: f64,
-        stats: Stats,
-        samples: u64,
-        sim_wall_s: f64,
+        (t_end, stats, samples, sim_wall_s): (f64, Stats, u64, f64),
         y: Vec<f64>,
-        layout: StateLayout,
+        state_name: impl Fn(usize) -> String,
+        quad: usize,
     ) -> ScenarioRun {
-        let failure = status.err().map(|e| RunFailure {
-            t_s: e.time(),
-            fault: e,
-            message: match e {
-                SimError::NonFinite { t, index, value } => format!(
-                    "t = {t} s: state component {} is not finite ({value})",
-                    layout.name(index)
-                ),
-                // Every loop fault carries its own time.
-                SimError::Fault { fault, .. } => fault.to_string(),
-                other => other.to_string(),
-            },
-        });
         ScenarioRun {
             name: self.config.name.clone(),
-            metrics: tracker.finish(0.0, t_end, &y, layout.quad),
+            metrics: tracker.finish(0.0, t_end, &y, quad),
             trace,
-            failure,
+            failure: failure(status, state_name, |f| f.to_string()),
             stats,
             samples,
             sim_wall_s,

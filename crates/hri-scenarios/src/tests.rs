@@ -5,17 +5,22 @@ use nalgebra::Vector2;
 #[test]
 fn state_layout_names_every_part() {
     let s = paper_adaptive();
-    let sys = s.continuous_system();
-    let l = sys.core().layout();
-    assert_eq!(l.len, 4 + 44 + 40 + 3);
-    assert_eq!(l.name(0), "q[0]");
-    assert_eq!(l.name(3), "q_dot[1]");
-    assert_eq!(l.name(4), "x_b[0]");
-    assert_eq!(l.name(7), "x_b_dot[1]");
-    assert_eq!(l.name(8), "w2[0]");
-    assert_eq!(l.name(48), "w1[0]");
-    assert_eq!(l.name(l.quad), "cost_c");
-    assert_eq!(l.name(l.quad + 2), "int_e2_sq");
+    let (sys, y) = s.continuous_system();
+    let r = sys.ranges();
+    assert_eq!(r.len(), 4 + 44 + 40 + 3);
+    assert_eq!(y.len(), r.len());
+    assert_eq!(
+        (r.plant.clone(), r.outer.clone(), r.w1.clone()),
+        (0..4, 4..48, 48..88)
+    );
+    assert_eq!(sys.state_name(0), "q[0]");
+    assert_eq!(sys.state_name(3), "q_dot[1]");
+    assert_eq!(sys.state_name(4), "x_b[0]");
+    assert_eq!(sys.state_name(7), "x_b_dot[1]");
+    assert_eq!(sys.state_name(8), "w2[0]");
+    assert_eq!(sys.state_name(48), "w1[0]");
+    assert_eq!(sys.state_name(r.quad), "cost_c");
+    assert_eq!(sys.state_name(r.quad + 2), "int_e2_sq");
     // With the rate limits and the tank, their states follow the weights.
     let mut c = paper_adaptive_config();
     c.outer.guard = hri_impedance::HurwitzGuard::Project {
@@ -35,13 +40,23 @@ fn state_layout_names_every_part() {
         band_j: 0.1,
     });
     let s = Scenario::new(c).unwrap();
-    let l = s.continuous_system().core().layout();
-    assert_eq!(l.len, 4 + 47 + 40 + 3);
-    assert_eq!(l.name(47), "w2[39]");
-    assert_eq!(l.name(48), "b_r[0]");
-    assert_eq!(l.name(49), "b_r[1]");
-    assert_eq!(l.name(50), "tank_j");
-    assert_eq!(l.name(51), "w1[0]");
+    let (sys, _) = s.continuous_system();
+    assert_eq!(sys.ranges().len(), 4 + 47 + 40 + 3);
+    assert_eq!(sys.state_name(47), "w2[39]");
+    assert_eq!(sys.state_name(48), "b_r[0]");
+    assert_eq!(sys.state_name(49), "b_r[1]");
+    assert_eq!(sys.state_name(50), "tank_j");
+    assert_eq!(sys.state_name(51), "w1[0]");
+}
+
+/// The generic channel list for two axes is the planar study's, name for name.
+#[test]
+fn the_channels_of_two_axes_are_the_planar_ones() {
+    let generic = coupled::channels(2);
+    assert_eq!(generic.len(), CHANNELS.len());
+    for ((n, u), (m, v)) in generic.iter().zip(CHANNELS) {
+        assert_eq!((n.as_str(), *u), (*m, *v));
+    }
 }
 
 #[test]
@@ -149,8 +164,7 @@ fn limb_mass_needs_the_sampled_loop_and_changes_the_force() {
 fn record_after_a_step_reuses_its_evaluation_bit_for_bit() {
     use hri_sim::{OdeSystem, Recorder, Rk4};
     for s in [paper_adaptive(), paper_fixed()] {
-        let mut sys = s.continuous_system();
-        let mut y = s.initial_state();
+        let (mut sys, mut y) = s.continuous_system();
         let mut rk4 = Rk4::new(y.len(), 1e-3).unwrap();
         rk4.advance(&mut sys, 0.0, &mut y, 0.05).unwrap();
         // Right after the step at t = 0.05: the step's last evaluation is reused.
@@ -361,57 +375,4 @@ band_j = 0.001
     let e = ScenarioConfig::from_toml(&format!("{PAPER_ADAPTIVE_TOML}\n{typo}")).unwrap_err();
     let e = hri_config::chain(&e);
     assert!(e.contains("b_rate"), "{e}");
-}
-
-/// The two-systems loop (plant and controller apart, through measurements) gives the planar
-/// loop's run: the same cost and the same trace, within `tol` (relative).
-fn coupled_matches_planar(cfg: ScenarioConfig, tol: f64) {
-    let sc = Scenario::new(cfg).unwrap();
-    let a = sc.run();
-    let b = sc.run_coupled();
-    assert_eq!(
-        a.completed(),
-        b.completed(),
-        "{:?} vs {:?}",
-        a.failure,
-        b.failure
-    );
-    let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
-    assert!(
-        rel(a.metrics.cost_c_n2s, b.metrics.cost_c_n2s) <= tol,
-        "C {} vs {}",
-        a.metrics.cost_c_n2s,
-        b.metrics.cost_c_n2s
-    );
-    assert_eq!(a.trace.names(), b.trace.names());
-    assert_eq!(a.trace.rows(), b.trace.rows());
-    for i in 0..a.trace.rows() {
-        for (k, (x, y)) in a.trace.row(i).iter().zip(b.trace.row(i)).enumerate() {
-            assert!(
-                (x - y).abs() <= tol * x.abs().max(1.0),
-                "row {i} `{}`: {x} vs {y}",
-                a.trace.names()[k]
-            );
-        }
-    }
-    assert_eq!(a.metrics.final_b_r.len(), b.metrics.final_b_r.len());
-}
-
-/// The whole 50 s paper study, both cases, bit for bit.
-#[test]
-fn coupled_loop_gives_the_paper_study() {
-    for cfg in [paper_adaptive_config(), paper_fixed_config()] {
-        coupled_matches_planar(cfg, 0.0);
-    }
-}
-
-#[test]
-fn coupled_sampled_loop_gives_the_planar_sampled_loop() {
-    let mut cfg = paper_adaptive_config();
-    cfg.time.t_final_s = 5.0;
-    cfg.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
-    cfg.disturbances.force_noise_n = 0.3;
-    cfg.disturbances.force_bias_n = [0.5, -0.2];
-    cfg.disturbances.force_limit_n = Some(60.0);
-    coupled_matches_planar(cfg, 1e-12);
 }
