@@ -338,3 +338,141 @@ fn the_main_job_and_the_tests_build_every_shared_dependency_once() {
         differ.join("\n")
     );
 }
+
+/// The names a source refers to as `crate::name` (alone or in `crate::{a, b::c}`), outside
+/// comments and before its test module.
+fn crate_paths(text: &str) -> Vec<String> {
+    let code: String = text
+        .lines()
+        .take_while(|l| !l.trim_start().starts_with("#[cfg(test)]"))
+        .filter(|l| !l.trim_start().starts_with("//"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let ident = |s: &str| -> String {
+        s.chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let mut out = Vec::new();
+    for (i, _) in code.match_indices("crate::") {
+        let rest = &code[i + "crate::".len()..];
+        if let Some(group) = rest.strip_prefix('{') {
+            let end = group.find('}').unwrap_or(group.len());
+            for part in group[..end].split(',') {
+                let name = ident(part.trim());
+                if !name.is_empty() {
+                    out.push(name);
+                }
+            }
+        } else {
+            out.push(ident(rest));
+        }
+    }
+    out
+}
+
+/// The modules of a crate's `src` (one per file beside `lib.rs`) and the modules each one
+/// uses, items re-exported by `lib.rs` (`pub use module::{Item, ...}`) counted as their module.
+fn module_graph(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
+    let modules: BTreeSet<String> = std::fs::read_dir(src)
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.unwrap().path();
+            let stem = p.file_stem()?.to_str()?.to_string();
+            (p.extension().is_some_and(|x| x == "rs")
+                && !["lib", "main", "tests"].contains(&stem.as_str()))
+            .then_some(stem)
+        })
+        .collect();
+    let mut owner = BTreeMap::new();
+    if let Ok(root) = std::fs::read_to_string(src.join("lib.rs")) {
+        for line in root.split("pub use ").skip(1) {
+            let Some((module, items)) = line.split_once("::") else {
+                continue;
+            };
+            if !modules.contains(module.trim()) {
+                continue;
+            }
+            let items = items.split(';').next().unwrap_or("");
+            for item in items
+                .trim_matches(|c| c == '{' || c == '}' || char::is_whitespace(c))
+                .split(',')
+            {
+                let item = item.trim().trim_end_matches('}').trim();
+                if !item.is_empty() {
+                    owner.insert(item.to_string(), module.trim().to_string());
+                }
+            }
+        }
+    }
+    let mut graph = BTreeMap::new();
+    for m in &modules {
+        let text = std::fs::read_to_string(src.join(format!("{m}.rs"))).unwrap();
+        let deps: BTreeSet<String> = crate_paths(&text)
+            .into_iter()
+            .filter_map(|n| {
+                if modules.contains(&n) {
+                    Some(n)
+                } else {
+                    owner.get(&n).cloned()
+                }
+            })
+            .filter(|d| d != m)
+            .collect();
+        graph.insert(m.clone(), deps);
+    }
+    graph
+}
+
+/// A cycle through `start`, if any (depth-first).
+fn cycle_from(graph: &BTreeMap<String, BTreeSet<String>>, start: &str) -> Option<Vec<String>> {
+    fn go(g: &BTreeMap<String, BTreeSet<String>>, start: &str, path: &mut Vec<String>) -> bool {
+        let last = path.last().unwrap().clone();
+        for next in g.get(&last).into_iter().flatten() {
+            if next == start {
+                return true;
+            }
+            if !path.contains(next) {
+                path.push(next.clone());
+                if go(g, start, path) {
+                    return true;
+                }
+                path.pop();
+            }
+        }
+        false
+    }
+    let mut path = vec![start.to_string()];
+    go(graph, start, &mut path).then_some(path)
+}
+
+#[test]
+fn no_module_imports_one_that_imports_it() {
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(root().join("crates"))
+        .unwrap()
+        .map(|e| e.unwrap().path().join("src"))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.push(root().join("xtask/src"));
+    dirs.sort();
+    let mut cycles = Vec::new();
+    for src in &dirs {
+        let g = module_graph(src);
+        for m in g.keys() {
+            if let Some(c) = cycle_from(&g, m) {
+                cycles.push(format!("{}: {} → {m}", src.display(), c.join(" → ")));
+            }
+        }
+    }
+    // The check sees a cycle when there is one.
+    let planted: BTreeMap<String, BTreeSet<String>> = [
+        ("a".to_string(), BTreeSet::from(["b".to_string()])),
+        ("b".to_string(), BTreeSet::from(["a".to_string()])),
+    ]
+    .into();
+    assert!(cycle_from(&planted, "a").is_some());
+    assert!(
+        crate_paths("use crate::{a::X, b};\n// crate::c\nlet x = crate::d::Y;") == ["a", "b", "d"]
+    );
+    assert!(cycles.is_empty(), "import cycles:\n{}", cycles.join("\n"));
+}
