@@ -514,3 +514,139 @@ fn a_shard_killed_while_it_runs_is_named_missing_and_its_rerun_merges() {
     assert!(stdout.contains("(400 variants)"), "{stdout}");
     fs::remove_dir_all(&out).ok();
 }
+
+const PANDA_ADAPTIVE: &str =
+    include_str!("../../crates/hri-scenarios/scenarios/panda-adaptive.toml");
+
+/// `--study panda`: both runs, the ratio printed, every planned file written and listed in the
+/// manifest; an arm scenario file runs the same way; mixing planar and arm files, `--check`
+/// and `--study` with `--config` are refused before anything is written.
+#[test]
+fn the_panda_study_runs_with_its_table_traces_and_figures() {
+    let dir = scratch("panda");
+    let out = dir.join("out");
+    let (ok, stdout, stderr) = run(xtask()
+        .args([
+            "reproduce",
+            "--study",
+            "panda",
+            "--t-final",
+            "2",
+            "--set",
+            "inner.kappa_e_m=0.25",
+            "--out",
+        ])
+        .arg(&out));
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(stdout.contains("C adaptive / fixed (panda):"), "{stdout}");
+    assert!(stdout.contains("accuracy `panda-adaptive`"), "{stdout}");
+    let files = listing(&out);
+    for f in [
+        "panda-adaptive.csv",
+        "panda-fixed.csv",
+        "panda-adaptive_path.png",
+        "panda-fixed_impedance.svg",
+        "panda-adaptive_model_error.png",
+        "panda-adaptive_positions.svg",
+        "panda_force_comparison.png",
+        "summary.json",
+        "manifest.json",
+    ] {
+        assert!(files.contains(&f.to_string()), "{f} missing from {files:?}");
+    }
+    verify(&out, "manifest.json").unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(
+        summary["ratio_adaptive_over_fixed"]["panda"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    assert_eq!(summary["scenarios"][0]["inner"]["kappa_e_m"], 0.25);
+    assert_eq!(
+        summary["runs"][1]["metrics"]["final_b_r"]
+            .as_array()
+            .unwrap()
+            .len(),
+        3
+    );
+    let header = fs::read_to_string(out.join("panda-adaptive.csv")).unwrap();
+    assert!(header.lines().next().unwrap().contains("x3 [m]"));
+
+    // An arm scenario file.
+    let file = dir.join("mine.toml");
+    fs::write(
+        &file,
+        PANDA_ADAPTIVE.replace("name = \"panda-adaptive\"", "name = \"mine\""),
+    )
+    .unwrap();
+    let (ok, stdout, stderr) = run(xtask()
+        .args([
+            "reproduce",
+            "--t-final",
+            "1",
+            "--no-plots",
+            "--no-accuracy-check",
+            "--config",
+        ])
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join("mine")));
+    assert!(ok, "{stdout}\n{stderr}");
+    assert_eq!(
+        listing(&dir.join("mine")),
+        [
+            ".manifest.json.lock",
+            "manifest.json",
+            "mine.csv",
+            "summary.json"
+        ]
+    );
+
+    // Refusals, before anything is written.
+    let planar = scenario_file(
+        &dir,
+        "planar.toml",
+        "name = \"paper-fixed\"",
+        "name = \"planar\"",
+    );
+    for (args, says) in [
+        (
+            vec![
+                "--config".into(),
+                file.display().to_string(),
+                "--config".into(),
+                planar.display().to_string(),
+            ],
+            "mix the planar arm",
+        ),
+        (
+            vec!["--study".into(), "panda".into(), "--check".into()],
+            "--check",
+        ),
+        (
+            vec![
+                "--study".into(),
+                "ur5".into(),
+                "--config".into(),
+                file.display().to_string(),
+            ],
+            "drop --config",
+        ),
+        (vec!["--study".into(), "kuka".into()], "kuka"),
+    ] {
+        let refused = dir.join("refused");
+        let (ok, _, stderr) = run(xtask()
+            .arg("reproduce")
+            .args(&args)
+            .arg("--out")
+            .arg(&refused));
+        assert!(!ok && stderr.contains(says), "{args:?}: {stderr}");
+        assert!(
+            listing(&refused).is_empty(),
+            "{args:?} wrote {:?}",
+            listing(&refused)
+        );
+    }
+}
