@@ -211,3 +211,106 @@ fn bad_arm_scenarios_are_refused_with_the_field_named() {
             .is_err()
     );
 }
+
+/// The drives at the Panda's joint torque limits with a torque-rate limit of 300 N·m/s: the
+/// start's transient is held for some samples (the task axes marked saturated in the trace and
+/// kept from winding up), the run completes, and C stays that of the unlimited sampled loop.
+#[test]
+fn drive_limits_hold_the_start_and_the_run_completes() {
+    let mut c = panda();
+    c.time.t_final_s = 5.0;
+    c.time.output_interval_s = 0.001;
+    c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+    let free = ArmScenario::new(c.clone()).unwrap().run();
+    c.robot.drive = Some(hri_manipulator::DriveLimitsConfig {
+        torque_nm: vec![87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0],
+        torque_rate_nm_per_s: Some(vec![300.0; 7]),
+    });
+    let held = ArmScenario::new(c.clone()).unwrap().run();
+    assert!(held.completed(), "{:?}", held.failure);
+    let sat = held.trace.column("saturated1").unwrap();
+    let n = sat.iter().filter(|&&v| v == 1.0).count();
+    assert!(n > 20, "held in {n} samples");
+    assert!(
+        free.trace
+            .column("saturated1")
+            .unwrap()
+            .iter()
+            .all(|&v| v == 0.0)
+    );
+    let rel = (held.metrics.cost_c_n2s - free.metrics.cost_c_n2s).abs() / free.metrics.cost_c_n2s;
+    assert!(
+        rel < 1e-2,
+        "C {} vs {}",
+        held.metrics.cost_c_n2s,
+        free.metrics.cost_c_n2s
+    );
+
+    // Too weak to carry the arm: a named fault, never a non-finite value.
+    c.robot.drive = Some(hri_manipulator::DriveLimitsConfig {
+        torque_nm: vec![20.0, 20.0, 20.0, 20.0, 5.0, 5.0, 5.0],
+        torque_rate_nm_per_s: None,
+    });
+    let weak = ArmScenario::new(c.clone()).unwrap().run();
+    let f = weak.failure.expect("the weak drives cannot hold the path");
+    assert!(
+        f.message.contains("panda_joint") || f.message.contains("barrier"),
+        "{}",
+        f.message
+    );
+    for ch in ["tau1", "x1", "e1_norm"] {
+        let v = weak.trace.column(ch).unwrap();
+        let rows = weak.trace.rows();
+        assert!(v[..rows - 1].iter().all(|x| x.is_finite()), "{ch}");
+    }
+
+    // Refused: drives in the continuous loop, a wrong count, a bound that is not positive.
+    let mut d = panda();
+    d.robot.drive = c.robot.drive.clone();
+    let m = refused(d.clone());
+    assert!(m.contains("robot.drive") && m.contains("sampled"), "{m}");
+    d.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+    d.robot.drive.as_mut().unwrap().torque_nm.pop();
+    let m = refused(d.clone());
+    assert!(m.contains("robot.drive.torque_nm"), "{m}");
+    d.robot.drive.as_mut().unwrap().torque_nm = vec![87.0, 87.0, 87.0, -1.0, 12.0, 12.0, 12.0];
+    let m = refused(d);
+    assert!(m.contains("robot.drive.torque_nm"), "{m}");
+}
+
+/// What the plant's drives deliver at one sample: within their bounds, the task force they
+/// still produce is the command less the reported shortfall, and a command they can deliver has
+/// no shortfall.
+#[test]
+fn the_drives_report_the_task_force_they_do_not_deliver() {
+    use hri_manipulator::{DriveLimits, DriveLimitsConfig, OperationalSpace};
+    let sc = ArmScenario::new(panda()).unwrap();
+    let (sys, y0) = sc.panda_continuous_system().unwrap();
+    let base = sys.plant().clone();
+    let limits = DriveLimits::<7>::new(&DriveLimitsConfig {
+        torque_nm: vec![30.0; 7],
+        torque_rate_nm_per_s: None,
+    })
+    .unwrap();
+    let mut plant = base.with_drives(limits, hri_cascade::Period::new(1e-3).unwrap(), None);
+    let (_, point) = plant.sense(0.0, &y0[..14]).unwrap();
+    let d = plant.dynamics(point);
+    let small = SVector::<f64, 3>::new(1.0, -2.0, 0.5);
+    assert_eq!(plant.actuate(&d, &small), SVector::<f64, 3>::zeros());
+    assert!(!plant.drives_last().unwrap().limited());
+    let big = SVector::<f64, 3>::new(400.0, -300.0, 250.0);
+    let short = plant.actuate(&d, &big);
+    let last = *plant.drives_last().unwrap();
+    assert!(last.limited());
+    assert!(last.torque.iter().all(|t| t.abs() <= 30.0));
+    let arm = plant.arm();
+    let q = SVector::<f64, 7>::from_column_slice(&y0[..7]);
+    let dd = &mut hri_manipulator::ChainData::new();
+    let os = OperationalSpace::new(&arm.crba(dd, &q), &arm.tool_jacobian(dd, &q)).unwrap();
+    let delivered = os.task_force(&last.torque);
+    assert!(
+        (big - short - delivered).norm() < 1e-9 * big.norm(),
+        "{short} {delivered}"
+    );
+    assert!(short.norm() > 1.0);
+}

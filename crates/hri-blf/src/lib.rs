@@ -356,6 +356,7 @@ impl<const N: usize> InnerLoop<N> {
                 tau[j] = c;
             }
         }
+        let held = std::array::from_fn(|j| if saturated[j] { tau[j].signum() } else { 0.0 });
         Ok(InnerEval {
             ctrl: self,
             h: ws.activations(),
@@ -366,6 +367,7 @@ impl<const N: usize> InnerLoop<N> {
                 barrier_margin: margin,
                 saturated,
             },
+            held,
         })
     }
 
@@ -420,6 +422,9 @@ pub struct InnerEval<'a, const N: usize> {
     ctrl: &'a InnerLoop<N>,
     h: &'a [f64],
     out: InnerOutput<N>,
+    /// Per axis, the direction in which the command is held (the sign a further change of the
+    /// network term must not have), 0 where nothing holds it.
+    held: [f64; N],
 }
 
 impl<const N: usize> std::ops::Deref for InnerEval<'_, N> {
@@ -434,6 +439,25 @@ impl<const N: usize> InnerEval<'_, N> {
     /// The output: the command and the signals it was computed from.
     pub fn into_output(self) -> InnerOutput<N> {
         self.out
+    }
+
+    /// Tell the loop that the actuator did not deliver the command in full (beyond the paper):
+    /// `shortfall[j] = τ_j − (task force delivered)_j`, 0 on an axis delivered as commanded. An
+    /// axis with a shortfall counts as saturated from here on ([`InnerOutput::saturated`]), and
+    /// the updates ([`Self::rates`], [`Self::advance`]) do not move its network term further in
+    /// the shortfall's direction: the same wind-up guard as for the command limit, for limits
+    /// the loop only learns of after its command (a robot's joint torque and torque-rate
+    /// limits). An axis the command limit holds keeps that limit's direction.
+    pub fn hold(&mut self, shortfall: &SVector<f64, N>) {
+        for j in 0..N {
+            let d = shortfall[j];
+            if d != 0.0 && d.is_finite() {
+                self.out.saturated[j] = true;
+                if self.held[j] == 0.0 {
+                    self.held[j] = d.signum();
+                }
+            }
+        }
     }
 
     /// The weight rates (16), `dŴ1/dt = Γ(h1 e_s − σŴ1)`, into `w1_rate`, for the weights `w1`
@@ -468,10 +492,10 @@ impl<const N: usize> InnerEval<'_, N> {
         }
     }
 
-    /// Whether adapting axis `j` now would push its saturated command further out.
+    /// Whether adapting axis `j` now would push its held command further out.
     #[inline]
     fn winds_up(&self, j: usize) -> bool {
-        if !self.out.saturated[j] {
+        if self.held[j] == 0.0 {
             return false;
         }
         let c = self.ctrl;
@@ -479,7 +503,7 @@ impl<const N: usize> InnerEval<'_, N> {
         let h = &self.h[j * sn..(j + 1) * sn];
         let h_sq: f64 = h.iter().map(|x| x * x).sum();
         let nn_rate = c.gamma[j] * (self.out.errors.es[j] * h_sq - c.sigma[j] * self.out.nn[j]);
-        nn_rate * self.out.tau[j].signum() > 0.0
+        nn_rate * self.held[j] > 0.0
     }
 
     /// The forward-Euler update of the weights `w1` the output was computed with over the

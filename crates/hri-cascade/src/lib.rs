@@ -241,15 +241,39 @@ impl<const N: usize> Cascade<N> {
         s: &OuterSignals<N>,
         st: &mut CascadeState,
     ) -> Result<(OuterOutput<N>, InnerOutput<N>), CascadeFault> {
+        self.step_with(t, s, st, |_| nalgebra::SVector::zeros())
+    }
+
+    /// [`Self::step`] for an actuator that may not deliver the command in full (beyond the
+    /// paper): after both outputs, `actuate` gets the inner loop's output (the command is
+    /// `.tau`), sends it and returns the shortfall per task axis, `τ − (force delivered)`, 0
+    /// where delivered; the held axes are then marked saturated in the returned output and the
+    /// inner loop's weights are kept from winding up on them
+    /// ([`hri_blf::InnerEval::hold`]) before both updates. Allocation-free when `actuate` is.
+    ///
+    /// # Panics
+    ///
+    /// On a state made by another cascade of other sizes (a programming error).
+    #[inline]
+    #[track_caller]
+    pub fn step_with(
+        &self,
+        t: f64,
+        s: &OuterSignals<N>,
+        st: &mut CascadeState,
+        actuate: impl FnOnce(&InnerOutput<N>) -> nalgebra::SVector<f64, N>,
+    ) -> Result<(OuterOutput<N>, InnerOutput<N>), CascadeFault> {
         let oe = self
             .outer
             .output(t, &st.outer, s, &mut st.ows)
             .map_err(CascadeFault::Outer)?;
-        let ie = self
+        let mut ie = self
             .inner
             .output(t, &st.w1, &inner_signals(s, &oe), &mut st.iws)
             .map_err(CascadeFault::Inner)?;
         // Both outputs first (the command is ready), then both updates.
+        let shortfall = actuate(&ie);
+        ie.hold(&shortfall);
         let (oo, io) = (*oe, *ie);
         oe.advance(&mut st.outer, self.period);
         ie.advance(&mut st.w1, self.period);

@@ -118,3 +118,59 @@ proptest::proptest! {
         }
     }
 }
+
+/// An axis the actuator holds keeps its network term from moving further in the held
+/// direction, is marked saturated, and leaves the other axis exactly as a plain step would; a
+/// zero shortfall is the plain step bit for bit.
+#[test]
+fn a_held_axis_does_not_wind_up_and_the_others_are_untouched() {
+    let (outer, inner) = (
+        ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive()).unwrap(),
+        InnerLoop::<2>::new(&InnerLoopConfig::paper()).unwrap(),
+    );
+    let cascade = Cascade::new(outer, inner.clone(), Period::constant(1e-3));
+    // The robot stays 5 cm short of the plan on axis 1: e_s > 0 there, and the network term
+    // (and with it τ_1) grows.
+    let s = OuterSignals {
+        x: Vector2::new(1.05, 0.6),
+        x_dot: Vector2::zeros(),
+        x_d: Vector2::new(1.1, 0.6),
+        x_d_dot: Vector2::zeros(),
+        x_d_ddot: Vector2::zeros(),
+        f_h: Vector2::zeros(),
+    };
+    let mut plain = cascade.initial_state(&[0.0; 2], &[0.0; 2]).unwrap();
+    let mut zero = plain.clone();
+    let mut held = plain.clone();
+    let nn = |st: &CascadeState, j: usize| {
+        let mut ws = inner.workspace();
+        let sig = inner_signals(&s, &{
+            let o = cascade.outer();
+            let mut ows = o.workspace();
+            *o.output(0.0, st.outer(), &s, &mut ows).unwrap()
+        });
+        inner.output(0.0, st.w1(), &sig, &mut ws).unwrap().nn[j]
+    };
+    for k in 0..500 {
+        let t = k as f64 * 1e-3;
+        let (_, a) = cascade.step(t, &s, &mut plain).unwrap();
+        let (_, b) = cascade
+            .step_with(t, &s, &mut zero, |_| nalgebra::SVector::zeros())
+            .unwrap();
+        assert_eq!(a, b);
+        assert_eq!(plain.w1(), zero.w1());
+        // The actuator delivers 1 N less than commanded on axis 1 (index 0).
+        let (_, c) = cascade
+            .step_with(t, &s, &mut held, |io| {
+                assert!(io.tau[0].is_finite());
+                Vector2::new(1.0, 0.0)
+            })
+            .unwrap();
+        assert_eq!(c.saturated, [true, false]);
+    }
+    let sn = inner.network().nodes();
+    assert_eq!(plain.w1()[sn..], held.w1()[sn..], "axis 2 moved");
+    let (grown, kept) = (nn(&plain, 0), nn(&held, 0));
+    assert!(grown > 1e-3, "the plain network term grew: {grown}");
+    assert!(kept <= 1e-12, "the held axis wound up: {kept}");
+}

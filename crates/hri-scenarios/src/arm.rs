@@ -23,7 +23,9 @@ use crate::scenario::{ConfiguredHuman, check_name, check_run, integrator_for};
 use hri_blf::{ControlLaw, InnerLoop, InnerLoopConfig};
 use hri_cascade::{Cascade, Period};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OuterSignals, StartError};
-use hri_manipulator::{IkOptions, PostureConfig, PostureTask, SerialChain};
+use hri_manipulator::{
+    DriveLimits, DriveLimitsConfig, IkOptions, PostureConfig, PostureTask, SerialChain,
+};
 use hri_urdf::FromUrdf;
 use nalgebra::{SVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -100,6 +102,13 @@ pub struct ArmRobotConfig {
     /// Options of the start's inverse kinematics.
     #[serde(default)]
     pub ik: IkOptions,
+    /// The drives' torque and torque-rate limits per joint (**beyond the paper**; needs the
+    /// sampled loop): at each sample the command's joint torques (with `Ḡ(q)` when the robot
+    /// compensates gravity, which the same drives deliver) are limited and held until the next
+    /// sample; the task axes they do not deliver are marked saturated and kept from winding up
+    /// the inner loop's weights. None by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drive: Option<DriveLimitsConfig>,
 }
 
 /// The start of an arm scenario (`[initial]`); the arm starts at rest.
@@ -178,6 +187,9 @@ pub fn is_arm_scenario(text: &str) -> bool {
 #[derive(Debug, Clone)]
 struct Setup<const N: usize> {
     chain: SerialChain<N>,
+    /// The drives' limits and, for a gravity-compensated arm, the arm with gravity (whose `Ḡ`
+    /// the drives deliver too).
+    drives: Option<(DriveLimits<N>, Option<SerialChain<N>>)>,
     posture: Option<PostureTask<N>>,
     q0: SVector<f64, N>,
     human: ConfiguredHuman<3>,
@@ -233,7 +245,8 @@ impl ArmScenario {
                 // The bundled file loads (hri-urdf's tests) and only the gravity differs: cannot fail.
                 let chain = SerialChain::<7>::from_urdf_str(hri_urdf::PANDA_URDF, &options)
                     .expect("the bundled Panda description loads");
-                Arm::Panda(Box::new(Self::setup(&config, chain)?))
+                let weighed = config.robot.gravity_compensation.then(hri_urdf::panda);
+                Arm::Panda(Box::new(Self::setup(&config, chain, weighed)?))
             }
             BundledArm::Ur5 => {
                 let mut options = hri_urdf::ur5_options();
@@ -243,15 +256,18 @@ impl ArmScenario {
                 // As above: cannot fail.
                 let chain = SerialChain::<6>::from_urdf_str(hri_urdf::UR5_URDF, &options)
                     .expect("the bundled UR5 description loads");
-                Arm::Ur5(Box::new(Self::setup(&config, chain)?))
+                let weighed = config.robot.gravity_compensation.then(hri_urdf::ur5);
+                Arm::Ur5(Box::new(Self::setup(&config, chain, weighed)?))
             }
         };
         Ok(Self { config, arm })
     }
 
+    /// `weighed`: the arm with gravity when `chain` has it compensated (for the drives).
     fn setup<const N: usize>(
         c: &ArmScenarioConfig,
         chain: SerialChain<N>,
+        weighed: Option<SerialChain<N>>,
     ) -> Result<Setup<N>, ScenarioError> {
         let start = hri_config::joints::<N>(
             "start_posture_rad",
@@ -275,6 +291,22 @@ impl ArmScenario {
                 ));
             }
             None => None,
+        };
+        let drives = match &c.robot.drive {
+            None => None,
+            Some(d) => {
+                let limits = DriveLimits::<N>::new(d)
+                    .map_err(|e| ScenarioError::Value(e.within("robot.drive")))?;
+                if matches!(c.simulation.loop_kind, LoopConfig::Continuous) {
+                    return Err(invalid(
+                        "robot.drive",
+                        "drive limits need simulation.loop.kind = \"sampled\": the drives hold \
+                         the torques of a sample until the next one, and limit their rate over \
+                         the sample period",
+                    ));
+                }
+                Some((limits, weighed))
+            }
         };
         let path = c
             .desired
@@ -349,6 +381,7 @@ impl ArmScenario {
             .map_err(ScenarioError::OuterStart)?;
         Ok(Setup {
             chain,
+            drives,
             posture,
             q0,
             human,
@@ -424,8 +457,16 @@ impl ArmScenario {
             let l = &s.chain.joints()[i].limits;
             (l.lower, l.upper)
         });
-        ArmPlant::new(s.chain.clone(), s.human, s.path, s.posture, limits)
-            .with_joint_names(s.chain.joints().iter().map(|j| j.name.clone()).collect())
+        let plant = ArmPlant::new(s.chain.clone(), s.human, s.path, s.posture, limits)
+            .with_joint_names(s.chain.joints().iter().map(|j| j.name.clone()).collect());
+        match (&s.drives, self.config.simulation.loop_kind) {
+            (Some((drives, weighed)), LoopConfig::Sampled { rate_hz }) => {
+                // The rate was checked by `check_run`: cannot fail.
+                let period = Period::from_rate_hz(rate_hz).expect("validated rate");
+                plant.with_drives(*drives, period, weighed.clone())
+            }
+            _ => plant,
+        }
     }
 
     #[allow(clippy::type_complexity)]

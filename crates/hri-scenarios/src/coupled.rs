@@ -567,9 +567,15 @@ impl<P: Plant<M>, const M: usize> SampledClosedLoop<P, M> {
             f_seen += self.iface.gaussian(sf);
         }
         let os = outer_signals(&seen, f_seen);
+        let iface = &self.iface;
         let (oo, io) = if advance {
+            // The command reaches the actuators; what they cannot deliver is held back from the
+            // inner loop's weights (the wind-up guard) and marked saturated.
+            let plant = &mut self.plant;
             self.cascade
-                .step(t, &os, &mut self.state)
+                .step_with(t, &os, &mut self.state, |io| {
+                    plant.actuate(&dynamics, &iface.saturate(io.tau))
+                })
                 .map_err(cascade_fault)?
         } else {
             let mut probe = self.state.clone();
@@ -577,7 +583,7 @@ impl<P: Plant<M>, const M: usize> SampledClosedLoop<P, M> {
                 .step(t, &os, &mut probe)
                 .map_err(cascade_fault)?
         };
-        let tau = self.iface.saturate(io.tau);
+        let tau = iface.saturate(io.tau);
         Ok(snapshot(&meas, f_true, tau, &oo, &io))
     }
 }

@@ -8,7 +8,10 @@
 use crate::closed_loop::{JointLimitFault, LoopFault};
 use crate::trajectory::Desired;
 use hri_human::{HumanLimb, HumanSignals};
-use hri_manipulator::{AccelMap, KinematicsError, Manipulator, OperationalSpace, PostureTask};
+use hri_manipulator::{
+    AccelMap, DriveLimits, KinematicsError, LimitedTorque, Manipulator, OperationalSpace,
+    PostureTask,
+};
 use nalgebra::{SMatrix, SVector};
 
 /// What the plant's sensors report at one instant, and the plan at that instant: everything the
@@ -62,9 +65,19 @@ pub trait Plant<const M: usize> {
     /// The command-independent dynamics at a sensed point.
     fn dynamics(&self, point: Self::Point) -> Self::Dynamics;
 
+    /// A sampled controller's command `tau` reaching the actuators at a sample instant, at the
+    /// state of `dynamics`; returns the shortfall per task axis, `τ − (force delivered)`, 0 where
+    /// the command is delivered in full. A plant whose drives hold a command (torque or
+    /// torque-rate limits) applies what they deliver until the next sample; by default the
+    /// command is delivered as it is (and [`Plant::rate`] applies the command it is given).
+    fn actuate(&mut self, _dynamics: &Self::Dynamics, _tau: &SVector<f64, M>) -> SVector<f64, M> {
+        SVector::zeros()
+    }
+
     /// The rate of the plant's state under the task command `tau` (N), written to `dy`;
     /// returns the interaction force the human applies there (N) — `f_0 − M_H ẍ` with a limb
-    /// mass, else the sensed `f_0`.
+    /// mass, else the sensed `f_0`. A plant with drives that hold the command applies what
+    /// [`Plant::actuate`] last delivered instead.
     fn rate(
         &self,
         dynamics: &Self::Dynamics,
@@ -112,8 +125,25 @@ pub struct ArmPlant<A, H, P, const N: usize, const M: usize> {
     limited: bool,
     /// The joints' names, for messages (`q[i]` when empty).
     joint_names: Vec<String>,
+    /// The drives' limits, when modelled (sampled loops only).
+    drives: Option<Drives<A, N>>,
     /// The last `(t, x_d(t))` evaluated (`t` NaN: none yet): RK4 evaluates each time twice.
     desired_at: (f64, Desired<M>),
+}
+
+/// The drives of an [`ArmPlant`] (beyond the paper): their limits, the sample period they act
+/// over, the torques they hold, and the arm with gravity when the plant's arm has its gravity
+/// compensated by the robot (the compensation passes through the same drives).
+#[derive(Debug, Clone)]
+struct Drives<A, const N: usize> {
+    limits: DriveLimits<N>,
+    period_s: f64,
+    gravity: Option<A>,
+    /// The controller's part of the joint torques held since the last sample (`None` before
+    /// the first), and the drives' total torques then (for the rate limit).
+    held: Option<(SVector<f64, N>, SVector<f64, N>)>,
+    /// The last sample's limits: which joints were held.
+    last: Option<LimitedTorque<N>>,
 }
 
 /// What [`ArmPlant::sense`] computed at one state: the state, the Jacobian, `f_0`.
@@ -139,6 +169,9 @@ impl<const N: usize, const M: usize> ArmPoint<N, M> {
 pub struct ArmDynamics<const N: usize, const M: usize> {
     point: ArmPoint<N, M>,
     map: Result<AccelMap<N, M>, KinematicsError>,
+    /// The drives' held torques, when they hold any: then `map.bias` includes them and the
+    /// task command no longer enters.
+    held: Option<SVector<f64, N>>,
 }
 
 impl<A, H, P, const N: usize, const M: usize> ArmPlant<A, H, P, N, M>
@@ -166,6 +199,7 @@ where
             limited: limits.iter().any(|(l, u)| l.is_finite() || u.is_finite()),
             limits,
             joint_names: Vec::new(),
+            drives: None,
             desired_at: (
                 f64::NAN,
                 Desired {
@@ -330,9 +364,49 @@ where
 
     #[inline]
     fn dynamics(&self, point: ArmPoint<N, M>) -> ArmDynamics<N, M> {
+        if let Some((held, _)) = self.drives.as_ref().and_then(|d| d.held) {
+            return ArmDynamics {
+                map: self.held_map(&point, &held),
+                point,
+                held: Some(held),
+            };
+        }
         ArmDynamics {
             map: self.accel_map(&point.q, &point.qd, &point.j),
             point,
+            held: None,
+        }
+    }
+
+    fn actuate(&mut self, d: &ArmDynamics<N, M>, tau: &SVector<f64, M>) -> SVector<f64, M> {
+        let Some(drives) = self.drives.as_mut() else {
+            return SVector::zeros();
+        };
+        let p = &d.point;
+        let (m, _) = self.arm.joint_dynamics(&p.q, &p.qd);
+        // A state the dynamics cannot be computed at faults in `rate`; nothing to send.
+        let Ok(os) = OperationalSpace::new(&m, &p.j) else {
+            return SVector::zeros();
+        };
+        let tau_null = match self.posture.filter(|_| N > M) {
+            Some(posture) => posture.torque(&p.q, &p.qd),
+            None => SVector::zeros(),
+        };
+        let command = os.joint_torque(tau, &tau_null);
+        let gravity = drives
+            .gravity
+            .as_ref()
+            .map_or_else(SVector::zeros, |a| a.joint_gravity(&p.q));
+        let demanded = command + gravity;
+        let previous = drives.held.map_or(demanded, |(_, total)| total);
+        let limited = drives.limits.apply(&demanded, &previous, drives.period_s);
+        let applied = limited.torque - gravity;
+        drives.held = Some((applied, limited.torque));
+        drives.last = Some(limited);
+        if limited.limited() {
+            tau - os.task_force(&applied)
+        } else {
+            SVector::zeros()
         }
     }
 
@@ -346,13 +420,19 @@ where
         let p = &d.point;
         let t = p.t;
         let m_h = self.human.limb_inertia(t);
+        // Drives that hold torques apply them in place of the task command.
+        let tau = if d.held.is_some() {
+            &SVector::zeros()
+        } else {
+            tau
+        };
         let (qdd, f_h) = if m_h == SMatrix::<f64, M, M>::zeros() {
             let map = d.map.map_err(|err| LoopFault::Plant { t, err })?;
             (map.accel(tau, &p.f_0), p.f_0)
         } else {
             // Model (3): `f_H = f_0 − M_H ẍ`, solved with the plant.
             let qdd = self
-                .with_limb_mass(p, tau, &m_h)
+                .with_limb_mass(p, tau, d.held.as_ref(), &m_h)
                 .map_err(|err| LoopFault::Plant { t, err })?;
             let x_ddot = p.j * qdd + self.arm.jacobian_dot_times_velocity(&p.q, &p.qd);
             (qdd, p.f_0 - m_h * x_ddot)
@@ -370,13 +450,22 @@ where
     P: Plan<M>,
 {
     /// `q̈` with the limb mass `M_H` rigidly at the tool: `(M̄ + JᵀM_H J) q̈ = Jᵀ(τ + f_0) −
-    /// JᵀM_H J̇q̇ + (I − JᵀJ̄ᵀ)τ₀ − C̄q̇ − Ḡ` (the posture term only on a redundant arm).
+    /// JᵀM_H J̇q̇ + (I − JᵀJ̄ᵀ)τ₀ − C̄q̇ − Ḡ` (the posture term only on a redundant arm), or with
+    /// the drives' `held` torques in place of `Jᵀτ + (I − JᵀJ̄ᵀ)τ₀`.
     fn with_limb_mass(
         &self,
         p: &ArmPoint<N, M>,
         tau: &SVector<f64, M>,
+        held: Option<&SVector<f64, N>>,
         m_h: &SMatrix<f64, M, M>,
     ) -> Result<SVector<f64, N>, KinematicsError> {
+        if let Some(held) = held {
+            let (m, h) = self.arm.joint_dynamics(&p.q, &p.qd);
+            let jt = p.j.transpose();
+            let jdqd = self.arm.jacobian_dot_times_velocity(&p.q, &p.qd);
+            let rhs = held + jt * p.f_0 - jt * (m_h * jdqd) - h;
+            return solve_spd(m + jt * m_h * p.j, rhs);
+        }
         let Some(posture) = self.posture.filter(|_| N > M) else {
             return self
                 .arm
@@ -388,15 +477,67 @@ where
         let jt = p.j.transpose();
         let jdqd = self.arm.jacobian_dot_times_velocity(&p.q, &p.qd);
         let rhs = jt * (tau + p.f_0) - jt * (m_h * jdqd) + tau_null - h;
-        let total = m + jt * m_h * p.j;
-        total
-            .cholesky()
-            .map(|ch| ch.solve(&rhs))
-            .ok_or(KinematicsError::Singular {
-                det_abs: hri_manipulator::determinant_and_inverse(&total).0.abs(),
-                tol: 0.0,
-            })
+        solve_spd(m + jt * m_h * p.j, rhs)
     }
+
+    /// `q̈ = A f + b` with the drives' `held` joint torques in `b`: `A = M̄⁻¹Jᵀ`,
+    /// `b = M̄⁻¹(τ̄_held − C̄q̇ − Ḡ)`.
+    fn held_map(
+        &self,
+        p: &ArmPoint<N, M>,
+        held: &SVector<f64, N>,
+    ) -> Result<AccelMap<N, M>, KinematicsError> {
+        let (m, h) = self.arm.joint_dynamics(&p.q, &p.qd);
+        let ch = m.cholesky().ok_or(KinematicsError::Singular {
+            det_abs: hri_manipulator::determinant_and_inverse(&m).0.abs(),
+            tol: 0.0,
+        })?;
+        Ok(AccelMap {
+            gain: ch.solve(&p.j.transpose()),
+            bias: ch.solve(&(held - h)),
+        })
+    }
+
+    /// The drives' limits on the joint torques (**beyond the paper**; for a sampled loop of
+    /// period `period`): at each sample the command becomes joint torques
+    /// `Jᵀτ + (I − JᵀJ̄ᵀ)τ₀`, the drives limit them (with `gravity`'s `Ḡ(q)` added when the
+    /// plant's arm has its gravity compensated by the robot, which the same drives deliver:
+    /// pass the arm with gravity), and hold what they deliver until the next sample.
+    /// [`Plant::actuate`] reports the task axes the held torques do not deliver.
+    pub fn with_drives(
+        mut self,
+        limits: DriveLimits<N>,
+        period: hri_cascade::Period,
+        gravity: Option<A>,
+    ) -> Self {
+        self.drives = Some(Drives {
+            limits,
+            period_s: period.seconds(),
+            gravity,
+            held: None,
+            last: None,
+        });
+        self
+    }
+
+    /// What the drives did at the last sample (which joints their limits held), if the plant
+    /// has drives and a sample has reached them.
+    pub fn drives_last(&self) -> Option<&LimitedTorque<N>> {
+        self.drives.as_ref().and_then(|d| d.last.as_ref())
+    }
+}
+
+/// `A⁻¹ b` for a symmetric positive definite `A`, or the singular fault with `|det A|`.
+fn solve_spd<const N: usize>(
+    a: SMatrix<f64, N, N>,
+    b: SVector<f64, N>,
+) -> Result<SVector<f64, N>, KinematicsError> {
+    a.cholesky()
+        .map(|ch| ch.solve(&b))
+        .ok_or(KinematicsError::Singular {
+            det_abs: hri_manipulator::determinant_and_inverse(&a).0.abs(),
+            tol: 0.0,
+        })
 }
 
 /// `det J` of a square Jacobian given column-major: the closed form for 2 × 2 (the planar arm,
