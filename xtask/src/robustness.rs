@@ -2,8 +2,9 @@
 
 use anyhow::Result;
 use hri_impedance::{EnergyTank, HurwitzGuard, ImpedanceLimits, ImpedanceMode};
+use hri_scenarios::arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML};
 use hri_scenarios::{
-    HumanConfig, LoopConfig, Scenario, ScenarioConfig, channel, paper_adaptive_config,
+    HumanConfig, LoopConfig, Scenario, ScenarioConfig, ScenarioRun, channel, paper_adaptive_config,
     paper_fixed_config,
 };
 use rayon::prelude::*;
@@ -274,49 +275,17 @@ pub fn run(out: &Path) -> Result<()> {
                     if *name == TANK_CASE {
                         *tank_trace.lock().unwrap_or_else(|e| e.into_inner()) = Some(tank_csv(&r));
                     }
-                    let m = &r.metrics;
                     let tank = if s.config().outer.passivity.is_some() {
-                        r.trace
-                            .column(channel::TANK_J)
-                            .map_or("—".into(), |v| {
-                                format!(
-                                    "{:.3}",
-                                    1e3 * v.iter().copied().fold(f64::INFINITY, f64::min)
-                                )
-                            })
+                        r.trace.column(channel::TANK_J).map_or("—".into(), |v| {
+                            format!(
+                                "{:.3}",
+                                1e3 * v.iter().copied().fold(f64::INFINITY, f64::min)
+                            )
+                        })
                     } else {
                         "—".into()
                     };
-                    let saturated = r
-                        .trace
-                        .column(channel::SATURATED1)
-                        .zip(r.trace.column(channel::SATURATED2))
-                        .map_or(0, |(a, b)| {
-                            a.iter().zip(&b).filter(|(a, b)| **a + **b > 0.0).count()
-                        });
-                    format!(
-                        "| {name} | {} | {:.1} | {:.4} ({}) / {kappa} | {:.1}{} | [{:.2}, {:.2}] | {:.3} | {tank} | {} |",
-                        if r.completed() { "yes" } else { "**no**" },
-                        m.cost_c_n2s,
-                        m.max_e1_m,
-                        if m.max_e1_settled_m.is_nan() {
-                            "—".to_string()
-                        } else {
-                            format!("{:.4}", m.max_e1_settled_m)
-                        },
-                        m.peak_tau_n,
-                        if saturated > 0 {
-                            format!(" (held at the limit in {saturated} samples)")
-                        } else {
-                            String::new()
-                        },
-                        m.min_b_r[0],
-                        m.min_b_r[1],
-                        m.stiffening_energy_j,
-                        r.failure
-                            .as_ref()
-                            .map_or("—".to_string(), |f| f.message.clone())
-                    )
+                    row(name, kappa, &r, &tank)
                 }
             }
         })
@@ -337,6 +306,42 @@ pub fn run(out: &Path) -> Result<()> {
     for r in rows {
         writeln!(md, "{r}")?;
     }
+    let arm_start = std::time::Instant::now();
+    let arm_rows: Vec<String> = arm_cases()
+        .par_iter()
+        .map(|(name, edit)| {
+            // The shipped file is parsed by hri-scenarios' tests: cannot fail.
+            let mut cfg = ArmScenarioConfig::from_toml(PANDA_ADAPTIVE_TOML)
+                .expect("the shipped Panda scenario parses");
+            cfg.time.t_final_s = 20.0;
+            cfg.time.output_interval_s = 0.001;
+            cfg.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+            edit(&mut cfg);
+            let kappa = cfg.inner.kappa_e_m;
+            match ArmScenario::new(cfg) {
+                Err(e) => format!("| {name} | invalid | — | — | — | — | — | — | — | {e} |"),
+                Ok(s) => row(name, kappa, &s.run(), "—"),
+            }
+        })
+        .collect();
+    println!(
+        "{} Panda cases in {:.1} s",
+        arm_rows.len(),
+        arm_start.elapsed().as_secs_f64()
+    );
+    writeln!(
+        md,
+        "\nThe Panda in 3-D (`panda-adaptive.toml`, sampled at 1 kHz, 20 s, every sample \
+         recorded), its drives limited:\n"
+    )?;
+    writeln!(
+        md,
+        "| case | completed | C (N²·s) | max ‖e1‖ (after 2 s) / κ_e (m) | max ‖τ‖ (N) | min B_r | stiffening energy (J) | min tank (mJ) | error |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|")?;
+    for r in arm_rows {
+        writeln!(md, "{r}")?;
+    }
     print!("{md}");
     outputs.write(&name, |w| w.write_all(md.as_bytes()))?;
     let tank = tank_trace.into_inner().unwrap_or_else(|e| e.into_inner());
@@ -350,6 +355,82 @@ pub fn run(out: &Path) -> Result<()> {
     outputs.finish("xtask robustness", crate::VERSION)?;
     println!("wrote {}", out.display());
     Ok(())
+}
+
+type ArmEdit = Box<dyn Fn(&mut ArmScenarioConfig) + Sync>;
+
+/// The Panda's drives: the description's effort limits (87 N·m on the first four joints, 12 on
+/// the wrist), with a torque-rate limit of `rate` N·m/s per joint, or `scale` of the efforts.
+fn drives(c: &mut ArmScenarioConfig, scale: f64, rate: Option<f64>) {
+    c.robot.drive = Some(hri_manipulator::DriveLimitsConfig {
+        torque_nm: [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]
+            .map(|t| t * scale)
+            .to_vec(),
+        torque_rate_nm_per_s: rate.map(|r| vec![r; 7]),
+    });
+}
+
+/// The Panda cases: the drives' limits (beyond the paper), and the inner command limit in 3-D.
+fn arm_cases() -> Vec<(&'static str, ArmEdit)> {
+    vec![
+        ("Panda, unlimited", Box::new(|_| {})),
+        (
+            "Panda, drives at the effort limits (87/12 N·m)",
+            Box::new(|c| drives(c, 1.0, None)),
+        ),
+        (
+            "Panda, effort limits, torque rate ≤ 300 N·m/s",
+            Box::new(|c| drives(c, 1.0, Some(300.0))),
+        ),
+        (
+            "Panda, effort limits, torque rate ≤ 100 N·m/s",
+            Box::new(|c| drives(c, 1.0, Some(100.0))),
+        ),
+        (
+            "Panda, drives at 25 % of the effort limits",
+            Box::new(|c| drives(c, 0.25, None)),
+        ),
+        (
+            "Panda, inner command limit ±40 N",
+            Box::new(|c| c.inner.command_limit_n = Some(vec![40.0; 3])),
+        ),
+    ]
+}
+
+/// One row of a table: completed or the fault, C, max ‖e1‖ against κ_e, the largest command
+/// and in how many recorded samples some axis was held (command limit or drives), the smallest
+/// B_r per axis, the stiffening energy, the tank's lowest level.
+fn row<const M: usize>(name: &str, kappa: f64, r: &ScenarioRun<M>, tank: &str) -> String {
+    let m = &r.metrics;
+    let flags: Vec<Vec<f64>> = (1..=M)
+        .filter_map(|k| r.trace.column(&format!("saturated{k}")))
+        .collect();
+    let saturated = (0..r.trace.rows())
+        .filter(|&i| flags.iter().any(|f| f[i] > 0.0))
+        .count();
+    let min_b: Vec<String> = m.min_b_r.iter().map(|b| format!("{b:.2}")).collect();
+    format!(
+        "| {name} | {} | {:.1} | {:.4} ({}) / {kappa} | {:.1}{} | [{}] | {:.3} | {tank} | {} |",
+        if r.completed() { "yes" } else { "**no**" },
+        m.cost_c_n2s,
+        m.max_e1_m,
+        if m.max_e1_settled_m.is_nan() {
+            "—".to_string()
+        } else {
+            format!("{:.4}", m.max_e1_settled_m)
+        },
+        m.peak_tau_n,
+        if saturated > 0 {
+            format!(" (held at the limit in {saturated} samples)")
+        } else {
+            String::new()
+        },
+        min_b.join(", "),
+        m.stiffening_energy_j,
+        r.failure
+            .as_ref()
+            .map_or("—".to_string(), |f| f.message.clone())
+    )
 }
 
 /// The case whose tank level over time is written beside the table.
