@@ -3,13 +3,14 @@
 //! `tests/regressions.rs` (stable, part of `cargo test`) replays every input kept in
 //! `regressions/`. Each function panics only when the property fails.
 //!
-//! * [`scenario_toml`]: any text → read and validate a scenario: an error or a scenario, never
-//!   a panic.
+//! * [`scenario_toml`]: any text → read and validate a scenario, planar or on an arm in 3-D:
+//!   an error or a scenario, never a panic.
 //! * [`cascade_step`]: any bytes → `f64` bit patterns for the time and every measured signal of
 //!   a sequence of samples into the supervised controller: never a panic, never a non-finite
 //!   command; and the bare `Cascade::step` returns an error or a finite command — for the
 //!   paper's loops and for the loops with every layer beyond the paper on (projection, rate
-//!   limits, energy tank, command limit).
+//!   limits, energy tank, command limit); `Cascade::step_with`, told of an arbitrary actuator
+//!   shortfall, likewise.
 //! * [`urdf`]: any text → load a 2-, 6- or 7-joint chain: an error or a chain whose mass matrix
 //!   at the zero posture is finite.
 
@@ -26,7 +27,11 @@ pub fn scenario_toml(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if let Ok(cfg) = hri_scenarios::ScenarioConfig::from_toml(text) {
+    if hri_scenarios::arm::is_arm_scenario(text) {
+        if let Ok(cfg) = hri_scenarios::arm::ArmScenarioConfig::from_toml(text) {
+            let _ = hri_scenarios::arm::ArmScenario::new(cfg);
+        }
+    } else if let Ok(cfg) = hri_scenarios::ScenarioConfig::from_toml(text) {
         let _ = hri_scenarios::Scenario::new(cfg);
     }
 }
@@ -91,8 +96,9 @@ fn samples_into(cascade: Cascade<2>, values: &[f64]) {
     let Ok(sup) = Supervised::new(cascade.clone(), &WatchdogConfig::default()) else {
         panic!("the default watchdog is valid");
     };
-    let (Ok(mut st), Ok(mut bare)) = (
+    let (Ok(mut st), Ok(mut bare), Ok(mut held)) = (
         sup.initial_state(&[0.0, 0.0], &[0.0, 0.0]),
+        cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]),
         cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]),
     ) else {
         panic!("the zero start is valid");
@@ -118,6 +124,16 @@ fn samples_into(cascade: Cascade<2>, values: &[f64]) {
             assert!(
                 io.tau.iter().all(|x| x.is_finite()),
                 "Cascade::step returned Ok with {:?} on {signals:?}",
+                io.tau
+            );
+        }
+        // The same samples to an actuator that falls short by the sample's `ẍ_d` values (any
+        // bit pattern, NaN and infinities included).
+        let shortfall = v(4);
+        if let Ok((_, io)) = cascade.step_with(s[0], &signals, &mut held, |_| shortfall) {
+            assert!(
+                io.tau.iter().all(|x| x.is_finite()),
+                "Cascade::step_with returned Ok with {:?} on {signals:?}, shortfall {shortfall:?}",
                 io.tau
             );
         }
