@@ -13,6 +13,7 @@ use hri_cascade::{
     Cascade, CascadeState, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig,
     InnerSignals, InnerWorkspace, OuterSignals, OuterWorkspace, Period,
 };
+use hri_scenarios::arm::{ArmScenario, ArmScenarioConfig, BundledArm, is_arm_scenario};
 use hri_scenarios::{Scenario, ScenarioConfig, ScenarioRun};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::create_exception;
@@ -152,24 +153,72 @@ fn serde_to_py<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bou
     json_to_py(py, &j)
 }
 
+/// What a scenario describes: the planar two-link arm of the paper's study, or a bundled arm in
+/// 3-D.
+#[derive(Clone)]
+enum Kind {
+    Planar(ScenarioConfig),
+    Arm(ArmScenarioConfig),
+}
+
 /// A scenario: the parameters of one run, read from TOML and validated (every error names the
-/// field and the value). Immutable: `with_value` returns a changed copy.
+/// field and the value): the planar arm of the paper's study, or a bundled arm in 3-D (a
+/// `[robot]` table with a `model`). Immutable: `with_value` returns a changed copy.
 #[pyclass(module = "hri_impedance", name = "Scenario", frozen)]
 #[derive(Clone)]
 struct PyScenario {
-    config: ScenarioConfig,
+    kind: Kind,
 }
 
 fn validated(config: ScenarioConfig) -> PyResult<PyScenario> {
     Scenario::new(config.clone()).map_err(|e| config_err(&e))?;
-    Ok(PyScenario { config })
+    Ok(PyScenario {
+        kind: Kind::Planar(config),
+    })
+}
+
+fn validated_arm(config: ArmScenarioConfig) -> PyResult<PyScenario> {
+    ArmScenario::new(config.clone()).map_err(|e| config_err(&e))?;
+    Ok(PyScenario {
+        kind: Kind::Arm(config),
+    })
+}
+
+impl PyScenario {
+    /// A planar scenario's configuration; `what` needs one (the two-axis controllers, sweeps).
+    fn planar(&self, what: &str) -> PyResult<&ScenarioConfig> {
+        match &self.kind {
+            Kind::Planar(c) => Ok(c),
+            Kind::Arm(c) => Err(ConfigError::new_err(format!(
+                "{what} takes a planar scenario; `{}` is an arm scenario in 3-D",
+                c.name
+            ))),
+        }
+    }
+
+    fn name_(&self) -> &str {
+        match &self.kind {
+            Kind::Planar(c) => &c.name,
+            Kind::Arm(c) => &c.name,
+        }
+    }
+
+    fn toml_(&self) -> String {
+        match &self.kind {
+            Kind::Planar(c) => c.to_toml(),
+            Kind::Arm(c) => c.to_toml(),
+        }
+    }
 }
 
 #[pymethods]
 impl PyScenario {
-    /// A scenario from TOML text (the format of `scenarios/*.toml`).
+    /// A scenario from TOML text (the format of `scenarios/*.toml`, planar or arm).
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<Self> {
+        if is_arm_scenario(text) {
+            return validated_arm(ArmScenarioConfig::from_toml(text).map_err(|e| config_err(&e))?);
+        }
         validated(ScenarioConfig::from_toml(text).map_err(|e| config_err(&e))?)
     }
 
@@ -193,20 +242,45 @@ impl PyScenario {
         }
     }
 
+    /// The shipped 3-D study of a bundled arm, `"panda"` or `"ur5"`, case `"adaptive"` or
+    /// `"fixed"` impedance (beyond the paper).
+    #[staticmethod]
+    fn arm(arm: &str, case: &str) -> PyResult<Self> {
+        let [fixed, adaptive] = bundled(arm)?.study();
+        match case {
+            "adaptive" => validated_arm(adaptive),
+            "fixed" => validated_arm(fixed),
+            other => Err(ConfigError::new_err(format!(
+                "case `{other}`: the cases are \"adaptive\" and \"fixed\""
+            ))),
+        }
+    }
+
+    /// Whether this is an arm scenario in 3-D (else the planar arm).
+    #[getter]
+    fn is_arm(&self) -> bool {
+        matches!(self.kind, Kind::Arm(_))
+    }
+
     /// A copy with the value at `path` (dotted, as in the file and `--set`, e.g.
     /// `"inner.kappa_e_m"`) replaced; the copy is validated.
     fn with_value(&self, path: &str, value: &Bound<'_, PyAny>) -> PyResult<Self> {
         let v = to_toml(value)?;
-        validated(
-            self.config
-                .with_value(path, v)
-                .map_err(|e| config_err(&e))?,
-        )
+        match &self.kind {
+            Kind::Planar(c) => validated(c.with_value(path, v).map_err(|e| config_err(&e))?),
+            Kind::Arm(c) => validated_arm(c.with_value(path, v).map_err(|e| config_err(&e))?),
+        }
     }
 
     /// The value at `path`, as Python values (`None` when there is none).
     fn value<'py>(&self, py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyAny>> {
-        match self.config.value_at(path) {
+        let found = match &self.kind {
+            Kind::Planar(c) => c.value_at(path),
+            Kind::Arm(c) => toml::Value::try_from(c)
+                .ok()
+                .and_then(|root| path.split('.').try_fold(&root, |v, k| v.get(k)).cloned()),
+        };
+        match found {
             Some(v) => toml_to_py(py, &v),
             None => Ok(py.None().into_bound(py)),
         }
@@ -215,35 +289,48 @@ impl PyScenario {
     /// The scenario's name.
     #[getter]
     fn name(&self) -> String {
-        self.config.name.clone()
+        self.name_().to_string()
     }
 
     /// The whole scenario as TOML text.
     fn to_toml(&self) -> String {
-        self.config.to_toml()
+        self.toml_()
     }
 
     /// Run it (the GIL is released while Rust runs).
     fn run(&self, py: Python<'_>) -> PyResult<PyRun> {
-        let config = self.config.clone();
+        let kind = self.kind.clone();
         let run = py
-            .detach(move || Scenario::new(config).map(|s| s.run()))
+            .detach(move || match kind {
+                Kind::Planar(c) => Scenario::new(c).map(|s| RunKind::Planar(s.run())),
+                Kind::Arm(c) => ArmScenario::new(c).map(|s| RunKind::Arm(s.run())),
+            })
             .map_err(|e| config_err(&e))?;
         Ok(PyRun { run })
     }
 
     fn __repr__(&self) -> String {
-        format!("Scenario(name={:?})", self.config.name)
+        format!("Scenario(name={:?})", self.name_())
     }
 
     /// Pickled as its TOML text (for multiprocessing and Dask).
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let from_toml = slf.get_type().getattr("from_toml")?;
-        let text = slf.get().config.to_toml();
+        let text = slf.get().toml_();
         PyTuple::new(
             slf.py(),
             [from_toml, PyTuple::new(slf.py(), [text])?.into_any()],
         )
+    }
+}
+
+fn bundled(arm: &str) -> PyResult<BundledArm> {
+    match arm {
+        "panda" => Ok(BundledArm::Panda),
+        "ur5" => Ok(BundledArm::Ur5),
+        other => Err(ConfigError::new_err(format!(
+            "arm `{other}`: the bundled arms are \"panda\" and \"ur5\""
+        ))),
     }
 }
 
@@ -272,8 +359,8 @@ impl PySweep {
         t_final_s: Option<f64>,
     ) -> PyResult<Self> {
         let spec = hri_sweep::SweepInput {
-            base_source: base.as_ref().map(|b| format!("base {}", b.config.name)),
-            base: base.map(|b| b.config.clone()),
+            base_source: base.as_ref().map(|b| format!("base {}", b.name_())),
+            base: base.map(|b| b.planar("Sweep").cloned()).transpose()?,
             t_final_s,
             set,
             grid,
@@ -320,7 +407,9 @@ impl PySweep {
             .spec
             .variant(k)
             .map_err(|e| pyo3::exceptions::PyIndexError::new_err(e.to_string()))?;
-        Ok(PyScenario { config: v.config })
+        Ok(PyScenario {
+            kind: Kind::Planar(v.config),
+        })
     }
 
     /// The rows of variants `start..stop` (default: all), each with its newline, as the CLI
@@ -385,7 +474,13 @@ impl PySweep {
         let py = slf.py();
         let i = slf.get().spec.input();
         let base = match &i.base {
-            Some(c) => Bound::new(py, PyScenario { config: c.clone() })?.into_any(),
+            Some(c) => Bound::new(
+                py,
+                PyScenario {
+                    kind: Kind::Planar(c.clone()),
+                },
+            )?
+            .into_any(),
             None => py.None().into_bound(py),
         };
         let args = (
@@ -440,11 +535,33 @@ impl PySweep {
     }
 }
 
+/// The result of a run, of either kind of scenario.
+enum RunKind {
+    Planar(ScenarioRun),
+    Arm(ScenarioRun<3>),
+}
+
+impl RunKind {
+    fn trace(&self) -> &hri_scenarios::Trace {
+        match self {
+            RunKind::Planar(r) => &r.trace,
+            RunKind::Arm(r) => &r.trace,
+        }
+    }
+
+    fn failure(&self) -> Option<&hri_scenarios::RunFailure> {
+        match self {
+            RunKind::Planar(r) => r.failure.as_ref(),
+            RunKind::Arm(r) => r.failure.as_ref(),
+        }
+    }
+}
+
 /// The result of a run: every trace channel as a float64 array, the metrics, and the failure
 /// if the run stopped early.
 #[pyclass(module = "hri_impedance", name = "Run", frozen)]
 struct PyRun {
-    run: ScenarioRun,
+    run: RunKind,
 }
 
 #[pymethods]
@@ -452,7 +569,7 @@ impl PyRun {
     /// `[(name, unit), ...]` of the trace's channels, in column order.
     #[getter]
     fn channels(&self) -> Vec<(String, String)> {
-        let tr = &self.run.trace;
+        let tr = self.run.trace();
         tr.names()
             .iter()
             .cloned()
@@ -462,11 +579,12 @@ impl PyRun {
 
     /// One channel as a float64 array (`RunError` naming the channel when there is none).
     fn trace<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        match self.run.trace.column(name) {
+        let tr = self.run.trace();
+        match tr.column(name) {
             Some(c) => Ok(PyArray1::from_vec(py, c)),
             None => Err(RunError::new_err(format!(
                 "no trace channel `{name}` (channels: {})",
-                self.run.trace.names().join(", ")
+                tr.names().join(", ")
             ))),
         }
     }
@@ -474,39 +592,73 @@ impl PyRun {
     /// Every channel: `{name: float64 array}`.
     fn traces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for name in self.run.trace.names() {
+        for name in self.run.trace().names() {
             d.set_item(name, self.trace(py, name)?)?;
         }
         Ok(d)
     }
 
     /// The metrics (`cost_c_n2s` is the paper's C), as a dict, over the run up to its end or
-    /// its fault.
+    /// its fault; per-axis figures have one value per task axis (2 planar, 3 on an arm).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        serde_to_py(py, &self.run.metrics)
+        match &self.run {
+            RunKind::Planar(r) => serde_to_py(py, &r.metrics),
+            RunKind::Arm(r) => serde_to_py(py, &r.metrics),
+        }
     }
 
     /// Whether the run reached its final time.
     #[getter]
     fn completed(&self) -> bool {
-        self.run.completed()
+        self.run.failure().is_none()
     }
 
     /// `(t_s, message)` of the fault that stopped the run, or `None`.
     #[getter]
     fn failure(&self) -> Option<(f64, String)> {
-        self.run
-            .failure
-            .as_ref()
-            .map(|f| (f.t_s, f.message.clone()))
+        self.run.failure().map(|f| (f.t_s, f.message.clone()))
     }
 
     /// Wall time of the integration (s).
     #[getter]
     fn sim_wall_s(&self) -> f64 {
-        self.run.sim_wall_s
+        match &self.run {
+            RunKind::Planar(r) => r.sim_wall_s,
+            RunKind::Arm(r) => r.sim_wall_s,
+        }
     }
+}
+
+/// The shipped 3-D study of a bundled arm (`"panda"` or `"ur5"`; beyond the paper), both cases
+/// on two threads, as `cargo xtask reproduce --study ARM` computes it:
+/// `{"fixed": metrics, "adaptive": metrics, "ratio": C_adaptive / C_fixed}`.
+#[pyfunction]
+fn arm_study<'py>(py: Python<'py>, arm: &str) -> PyResult<Bound<'py, PyDict>> {
+    let [fixed, adaptive] = bundled(arm)?.study();
+    let (f, a) = py.detach(|| {
+        rayon::join(
+            || ArmScenario::new(fixed).map(|s| s.run()),
+            || ArmScenario::new(adaptive).map(|s| s.run()),
+        )
+    });
+    let (f, a) = (
+        f.map_err(|e| config_err(&e))?,
+        a.map_err(|e| config_err(&e))?,
+    );
+    for r in [&f, &a] {
+        if let Some(fail) = &r.failure {
+            return Err(FaultError::new_err(format!(
+                "`{}` stopped at t = {} s: {}",
+                r.name, fail.t_s, fail.message
+            )));
+        }
+    }
+    let d = PyDict::new(py);
+    d.set_item("fixed", serde_to_py(py, &f.metrics)?)?;
+    d.set_item("adaptive", serde_to_py(py, &a.metrics)?)?;
+    d.set_item("ratio", a.metrics.cost_c_n2s / f.metrics.cost_c_n2s)?;
+    Ok(d)
 }
 
 /// The paper's study, both cases on two threads, as `cargo xtask reproduce` computes it:
@@ -542,7 +694,10 @@ fn run_many<'py>(
     py: Python<'py>,
     scenarios: Vec<PyRef<'py, PyScenario>>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let configs: Vec<ScenarioConfig> = scenarios.iter().map(|s| s.config.clone()).collect();
+    let configs: Vec<ScenarioConfig> = scenarios
+        .iter()
+        .map(|s| s.planar("run_many").cloned())
+        .collect::<PyResult<_>>()?;
     let results = py.detach(|| hri_scenarios::sweep::run_many(&configs, || {}));
     let out = PyList::empty(py);
     for r in &results {
@@ -672,7 +827,7 @@ impl PyCascade {
     #[staticmethod]
     #[pyo3(signature = (scenario, period_s = 1e-3))]
     fn from_scenario(scenario: &PyScenario, period_s: f64) -> PyResult<Self> {
-        let c = &scenario.config;
+        let c = scenario.planar("Cascade (two axes)")?;
         cascade_from(
             &c.inner,
             &c.outer,
@@ -783,7 +938,7 @@ impl PyInnerLoop {
     ) -> PyResult<Self> {
         let config: InnerLoopConfig = match (inner_toml, scenario) {
             (Some(t), None) => toml::from_str(t).map_err(|e| config_err(&e))?,
-            (None, Some(s)) => s.config.inner.clone(),
+            (None, Some(s)) => s.planar("InnerLoop (two axes)")?.inner.clone(),
             _ => {
                 return Err(ConfigError::new_err(
                     "InnerLoop: give exactly one of inner_toml and scenario",
@@ -873,11 +1028,10 @@ impl PyImpedanceLoop {
                 [0.0; 2],
                 [0.0; 2],
             ),
-            (None, Some(s)) => (
-                s.config.outer.clone(),
-                s.config.initial.x_b_m,
-                s.config.initial.x_b_dot_m_s,
-            ),
+            (None, Some(s)) => {
+                let c = s.planar("ImpedanceLoop (two axes)")?;
+                (c.outer.clone(), c.initial.x_b_m, c.initial.x_b_dot_m_s)
+            }
             _ => {
                 return Err(ConfigError::new_err(
                     "ImpedanceLoop: give exactly one of outer_toml and scenario",
@@ -956,6 +1110,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyImpedanceLoop>()?;
     m.add_class::<PySweep>()?;
     m.add_function(wrap_pyfunction!(paper_study, m)?)?;
+    m.add_function(wrap_pyfunction!(arm_study, m)?)?;
     m.add_function(wrap_pyfunction!(run_many, m)?)?;
     m.add_function(wrap_pyfunction!(paper_replay, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

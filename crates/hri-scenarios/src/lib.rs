@@ -61,6 +61,8 @@ pub use scenario::{
     Checkpoint, ConfiguredHuman, MAX_NAME_LEN, PlanarLoop, PlanarPlant, Progress, Scenario,
     check_name,
 };
+/// The trace a run records ([`ScenarioRun::trace`]).
+pub use hri_sim::Trace;
 /// The TOML crate, whose `Value` [`ScenarioConfig::with_value`] takes.
 pub use toml;
 pub use trajectory::{Desired, Noise};

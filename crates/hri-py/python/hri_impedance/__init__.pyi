@@ -32,7 +32,8 @@ class RunError(HriError):
     """A run that could not be done (a file unreadable, a trace channel unknown)."""
 
 class Scenario:
-    """The parameters of one run, validated; immutable (`with_value` returns a copy)."""
+    """The parameters of one run, validated; immutable (`with_value` returns a copy). Either the
+    planar arm of the paper's study or a bundled arm in 3-D (a [robot] table with a `model`)."""
 
     @staticmethod
     def from_toml(text: str) -> "Scenario":
@@ -43,6 +44,13 @@ class Scenario:
     @staticmethod
     def paper(case: str) -> "Scenario":
         """The paper's Section 4 study: case "adaptive" or "fixed" impedance."""
+    @staticmethod
+    def arm(arm: str, case: str) -> "Scenario":
+        """The shipped 3-D study of a bundled arm, "panda" or "ur5", case "adaptive" or "fixed"
+        (beyond the paper)."""
+    @property
+    def is_arm(self) -> bool:
+        """Whether this is an arm scenario in 3-D (else the planar arm)."""
     def with_value(self, path: str, value: Any) -> "Scenario":
         """A validated copy with the value at a dotted path replaced (the paths of the file and
         of `cargo xtask reproduce --set`, e.g. "inner.kappa_e_m")."""
@@ -80,6 +88,11 @@ class Run:
 def paper_study() -> dict[str, Any]:
     """Both cases of the paper's study on two threads: {"fixed": metrics, "adaptive": metrics,
     "ratio": C_adaptive / C_fixed}, the numbers of `cargo xtask reproduce`."""
+
+def arm_study(arm: str) -> dict[str, Any]:
+    """The shipped 3-D study of "panda" or "ur5" (beyond the paper), both cases on two threads:
+    {"fixed": metrics, "adaptive": metrics, "ratio": C_adaptive / C_fixed}, the numbers of
+    `cargo xtask reproduce --study ARM`."""
 
 def run_many(scenarios: Sequence[Scenario]) -> list[dict[str, Any]]:
     """Run many scenarios on all cores (GIL released): per scenario, in order, a dict with

@@ -1,0 +1,82 @@
+"""Arm scenarios in 3-D from Python: the shipped Panda and UR5 studies, their traces and
+metrics per axis, files, values by path, pickling, and the planar-only parts refusing them."""
+
+import pathlib
+import pickle
+
+import numpy as np
+import pytest
+
+import hri_impedance as hri
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+SCENARIOS = ROOT / "crates" / "hri-scenarios" / "scenarios"
+
+
+def short(s, t_final=1.0):
+    return s.with_value("time.settle_time_s", t_final / 2).with_value("time.t_final_s", t_final)
+
+
+def test_the_panda_study_lowers_c_with_three_axes():
+    study = hri.arm_study("panda")
+    assert 0.0 < study["ratio"] < 1.0
+    assert study["adaptive"]["cost_c_n2s"] < study["fixed"]["cost_c_n2s"]
+    assert len(study["adaptive"]["final_b_r"]) == 3
+    # The numbers of `cargo xtask reproduce --study panda` (docs/reproduction.md).
+    assert study["fixed"]["cost_c_n2s"] == pytest.approx(192.356431, rel=1e-6)
+    assert study["adaptive"]["cost_c_n2s"] == pytest.approx(185.603232, rel=1e-6)
+
+
+def test_an_arm_run_has_every_channel_of_three_axes():
+    s = short(hri.Scenario.arm("ur5", "adaptive"))
+    assert s.is_arm and s.name == "ur5-adaptive"
+    run = s.run()
+    assert run.completed and run.failure is None
+    names = [n for n, _ in run.channels]
+    for ch in ("x3", "x_d3", "e1_3", "f_h3", "tau3", "b_r3", "k_r3", "saturated3"):
+        assert ch in names
+    x = run.trace("x3")
+    assert x.dtype == np.float64 and x.shape == (101,)
+    assert np.all(np.isfinite(x))
+    assert len(run.metrics["min_b_r"]) == 3
+
+
+def test_files_values_and_pickles_of_arm_scenarios():
+    s = hri.Scenario.from_file(SCENARIOS / "panda-fixed.toml")
+    assert s.is_arm
+    assert s.value("robot.model") == "panda"
+    assert s.value("desired.normal") == [1.0, 0.0, 1.0]
+    t = s.with_value("inner.kappa_e_m", 0.25)
+    assert t.value("inner.kappa_e_m") == 0.25
+    back = pickle.loads(pickle.dumps(t))
+    assert back.is_arm and back.to_toml() == t.to_toml()
+    assert not hri.Scenario.paper("adaptive").is_arm
+
+
+def test_arm_errors_name_the_field():
+    with pytest.raises(hri.ConfigError, match="robot.posture"):
+        hri.Scenario.arm("panda", "adaptive").with_value("robot.posture.damping_nms_per_rad", -1.0)
+    with pytest.raises(hri.ConfigError, match="kuka"):
+        hri.Scenario.arm("kuka", "adaptive")
+    with pytest.raises(hri.ConfigError, match="robot.drive"):
+        hri.Scenario.arm("panda", "adaptive").with_value(
+            "robot.drive", {"torque_nm": [87.0] * 7}
+        )  # drives need the sampled loop
+    # The two-axis controllers and the planar sweeps say so for an arm scenario.
+    arm = hri.Scenario.arm("panda", "fixed")
+    with pytest.raises(hri.ConfigError, match="planar"):
+        hri.Cascade.from_scenario(arm)
+    with pytest.raises(hri.ConfigError, match="planar"):
+        hri.run_many([arm])
+    with pytest.raises(hri.ConfigError, match="planar"):
+        hri.Sweep(base=arm, n=2)
+
+
+def test_a_joint_past_its_limit_is_named():
+    s = short(hri.Scenario.arm("panda", "adaptive"), 2.0)
+    s = s.with_value("robot.posture.posture_rad", [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 3.5])
+    s = s.with_value("robot.posture.stiffness_nm_per_rad", 50.0)
+    run = s.run()
+    assert not run.completed
+    t, message = run.failure
+    assert 0.0 < t < 2.0 and "panda_joint7" in message
