@@ -13,17 +13,16 @@
 //! `PROPTEST_CASES=N` scales the number of random cases (default 16); the long version is
 //! `PROPTEST_CASES=500 cargo test --release -p hri-tests --test lyapunov`.
 
-use hri_blf::{ControlLaw, InnerLoop};
+mod common;
+use common::{bounds, probe};
+
+use hri_blf::ControlLaw;
 use hri_manipulator::CartesianModel;
 use hri_scenarios::{
-    HumanConfig, IntegratorConfig, PlanarLoop, Scenario, ScenarioConfig, TrajectoryConfig,
-    paper_fixed_config,
+    HumanConfig, IntegratorConfig, Scenario, ScenarioConfig, TrajectoryConfig, paper_fixed_config,
 };
-use hri_sim::{Dopri5, Dopri5Config, Integrator, OdeSystem, SimError};
 use nalgebra::{Matrix2, Vector2};
 use proptest::prelude::*;
-
-type Loop = PlanarLoop;
 
 /// What the check needs at one accepted step.
 #[derive(Clone)]
@@ -38,45 +37,6 @@ struct Sample {
     xr_dot: Vector2<f64>,
     xr_ddot: Vector2<f64>,
     w1: Vec<f64>,
-}
-
-struct Probe {
-    inner: Loop,
-    samples: Vec<Sample>,
-    w1: std::ops::Range<usize>,
-}
-
-impl Probe {
-    fn push(&mut self, y: &[f64]) {
-        let s = *self.inner.last();
-        self.samples.push(Sample {
-            t: s.t,
-            q: Vector2::new(y[0], y[1]),
-            qd: Vector2::new(y[2], y[3]),
-            e1: s.e1,
-            e2: s.e2,
-            e1_dot: s.e1_dot,
-            es: s.es,
-            xr_dot: s.xr_dot,
-            xr_ddot: s.xr_ddot,
-            w1: y[self.w1.clone()].to_vec(),
-        });
-    }
-}
-
-impl OdeSystem for Probe {
-    type Fault = hri_scenarios::LoopFault;
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Fault> {
-        self.inner.rhs(t, y, dy)
-    }
-    fn after_step(&mut self, t: f64, y: &[f64]) -> Result<(), Self::Fault> {
-        self.inner.after_step(t, y)?;
-        self.push(y);
-        Ok(())
-    }
 }
 
 /// The per-axis input `Z1` of the paper, from a sample.
@@ -185,30 +145,23 @@ fn config(c: &Case, t_final: f64) -> ScenarioConfig {
 
 /// Simulate and return the samples at every accepted step (and t = 0).
 fn simulate(s: &Scenario, t_final: f64) -> Vec<Sample> {
-    let (sys, mut y) = s.continuous_system();
+    let (sys, y) = s.continuous_system();
     let w1 = sys.ranges().w1.clone();
-    let mut probe = Probe {
-        inner: sys,
-        samples: Vec::new(),
-        w1,
-    };
-    let mut dy = vec![0.0; y.len()];
-    probe.rhs(0.0, &y, &mut dy).unwrap();
-    probe.push(&y);
-    let mut cfg = Dopri5Config::with_tolerances(1e-9, 1e-11);
-    cfg.h_max_s = Some(2e-3);
-    let mut integ = Integrator::Dopri5(Dopri5::new(y.len(), cfg).unwrap());
-    match integ.advance(&mut probe, 0.0, &mut y, t_final) {
-        Ok(()) => {}
-        // Weak gains with a tight barrier make the barrier term carry the load: the closed loop
-        // becomes stiff as ‖e1‖ creeps towards κ_e and the explicit integrator's step collapses
-        // (docs/theory.md, "Findings"). The bounds must still hold on the part computed.
-        Err(SimError::StepTooSmall { t, .. }) => {
-            eprintln!("stiff case: integration stopped at t = {t} s; checking the computed part")
-        }
-        Err(e) => panic!("the run failed: {e}"),
-    }
-    probe.samples
+    probe::accepted_steps(sys, y, t_final)
+        .into_iter()
+        .map(|a| Sample {
+            t: a.s.t,
+            q: Vector2::new(a.y[0], a.y[1]),
+            qd: Vector2::new(a.y[2], a.y[3]),
+            e1: a.s.e1,
+            e2: a.s.e2,
+            e1_dot: a.s.e1_dot,
+            es: a.s.es,
+            xr_dot: a.s.xr_dot,
+            xr_ddot: a.s.xr_ddot,
+            w1: a.y[w1.clone()].to_vec(),
+        })
+        .collect()
 }
 
 /// `M ẍ_r + C ẋ_r + G` with the true plant.
@@ -220,64 +173,24 @@ fn target(arm: &hri_manipulator::TwoLinkArm, s: &Sample) -> (Vector2<f64>, Matri
     )
 }
 
-fn check_bounds(
-    inner: &InnerLoop<2>,
-    arm: &hri_manipulator::TwoLinkArm,
-    samples: &[Sample],
-    w_star: &[f64],
-) -> Result<(), TestCaseError> {
-    let net = inner.network();
-    let sn = net.nodes();
-    let mut eps_bar = 0.0f64;
-    let mut lmax = 0.0f64;
-    let mut ms = Vec::with_capacity(samples.len());
-    for s in samples {
-        let (f, m) = target(arm, s);
-        let mut approx = Vector2::zeros();
-        for j in 0..2 {
-            let h = net.activations(&z1(s, j)).unwrap();
-            approx[j] = hri_rbf::dot(&w_star[j * sn..(j + 1) * sn], &h);
-        }
-        eps_bar = eps_bar.max((f - approx).norm());
-        lmax = lmax.max(m.symmetric_eigenvalues().max());
-        ms.push(m);
-    }
-    let k = inner.lyapunov_constants(lmax, w_star, eps_bar);
-    let v0 = inner.lyapunov(
-        &samples[0].w1,
-        w_star,
-        &samples[0].e1,
-        &samples[0].es,
-        &ms[0],
-    );
-    let bound = v0 + k.ultimate_bound();
-    for (s, m) in samples.iter().zip(&ms) {
-        let v = inner.lyapunov(&s.w1, w_star, &s.e1, &s.es, m);
-        // Slack for integration error only (rtol 1e-9 on the state).
-        let slack = 1e-7 * (1.0 + bound.abs());
-        prop_assert!(
-            v <= bound + slack,
-            "t = {}: V = {v} > V(0) + α2/α1 = {bound}",
-            s.t
-        );
-        let env = k.envelope(v0, s.t);
-        prop_assert!(
-            v <= env + slack,
-            "t = {}: V = {v} above the envelope (23) {env} (α1 = {}, α2 = {})",
-            s.t,
-            k.alpha1,
-            k.alpha2
-        );
-        if inner.law() == ControlLaw::Barrier {
-            prop_assert!(
-                s.e1.norm() < inner.kappa_e(),
-                "t = {}: ‖e1‖ = {} ≥ κ_e",
-                s.t,
-                s.e1.norm()
-            );
-        }
-    }
-    Ok(())
+/// The check's points of a run: each sample with its target and the true Cartesian inertia.
+fn points(arm: &hri_manipulator::TwoLinkArm, samples: &[Sample]) -> Vec<bounds::Point<2>> {
+    samples
+        .iter()
+        .map(|s| {
+            let (target, inertia) = target(arm, s);
+            bounds::Point {
+                t: s.t,
+                e1: s.e1,
+                es: s.es,
+                z1: [z1(s, 0), z1(s, 1)],
+                w1: s.w1.clone(),
+                target,
+                lambda_max: inertia.symmetric_eigenvalues().max(),
+                inertia,
+            }
+        })
+        .collect()
 }
 
 fn cases() -> u32 {
@@ -299,24 +212,7 @@ proptest! {
         let s = Scenario::new(config(&c, t_final)).expect("admissible case");
         let samples = simulate(&s, t_final);
         prop_assert!(samples.len() > 50, "only {} samples", samples.len());
-        let inner = s.inner();
-        let arm = s.arm();
-        // W1* = 0.
-        let zero = vec![0.0; inner.weight_len()];
-        check_bounds(inner, arm, &samples, &zero)?;
-        // W1* = least-squares fit of M ẍ_r + C ẋ_r + G on this run's data, axis by axis.
-        let sn = inner.network().nodes();
-        let mut w_star = vec![0.0; inner.weight_len()];
-        for j in 0..2 {
-            let mut inputs = Vec::with_capacity(samples.len() * 6);
-            let mut targets = Vec::with_capacity(samples.len());
-            for smp in &samples {
-                inputs.extend(z1(smp, j));
-                targets.push(target(arm, smp).0[j]);
-            }
-            let fit = hri_rbf::fit_least_squares(inner.network(), &inputs, &targets, 1e-1 * samples.len() as f64).unwrap();
-            w_star[j * sn..(j + 1) * sn].copy_from_slice(&fit.weights);
-        }
-        check_bounds(inner, arm, &samples, &w_star)?;
+        // W1* = 0, and the least-squares fit of M ẍ_r + C ẋ_r + G on this run's data.
+        bounds::check_both(s.inner(), &points(s.arm(), &samples))?;
     }
 }

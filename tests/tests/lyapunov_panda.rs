@@ -15,16 +15,15 @@
 //!
 //! `PROPTEST_CASES=N` scales the number of cases (default 8).
 
-use hri_blf::{ControlLaw, InnerLoop};
+mod common;
+use common::{bounds, probe};
+
+use hri_blf::ControlLaw;
 use hri_manipulator::{ChainData, OperationalSpace, SerialChain};
 use hri_scenarios::arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML};
-use hri_scenarios::{ConfiguredHuman, Path3, coupled::ContinuousClosedLoop, plant::ArmPlant};
-use hri_sim::{Dopri5, Dopri5Config, Integrator, OdeSystem, SimError};
+
 use nalgebra::{Matrix3, SVector, Vector3};
 use proptest::prelude::*;
-
-type Plant = ArmPlant<SerialChain<7>, ConfiguredHuman<3>, Path3, 7, 3>;
-type Loop = ContinuousClosedLoop<Plant, 3>;
 
 #[derive(Clone)]
 struct Sample {
@@ -38,45 +37,6 @@ struct Sample {
     xr_dot: Vector3<f64>,
     xr_ddot: Vector3<f64>,
     w1: Vec<f64>,
-}
-
-struct Probe {
-    inner: Loop,
-    samples: Vec<Sample>,
-}
-
-impl Probe {
-    fn push(&mut self, y: &[f64]) {
-        let s = *self.inner.last();
-        let w1 = self.inner.ranges().w1.clone();
-        self.samples.push(Sample {
-            t: s.t,
-            q: SVector::from_column_slice(&y[..7]),
-            qd: SVector::from_column_slice(&y[7..14]),
-            e1: s.e1,
-            e2: s.e2,
-            e1_dot: s.e1_dot,
-            es: s.es,
-            xr_dot: s.xr_dot,
-            xr_ddot: s.xr_ddot,
-            w1: y[w1].to_vec(),
-        });
-    }
-}
-
-impl OdeSystem for Probe {
-    type Fault = hri_scenarios::LoopFault;
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Fault> {
-        self.inner.rhs(t, y, dy)
-    }
-    fn after_step(&mut self, t: f64, y: &[f64]) -> Result<(), Self::Fault> {
-        self.inner.after_step(t, y)?;
-        self.push(y);
-        Ok(())
-    }
 }
 
 fn z1(s: &Sample, j: usize) -> [f64; 6] {
@@ -167,85 +127,23 @@ fn config(c: &Case, t_final: f64) -> ArmScenarioConfig {
 }
 
 fn simulate(s: &ArmScenario, t_final: f64) -> Vec<Sample> {
-    let (sys, mut y) = s.panda_continuous_system().expect("a Panda scenario");
-    let mut probe = Probe {
-        inner: sys,
-        samples: Vec::new(),
-    };
-    let mut dy = vec![0.0; y.len()];
-    probe.rhs(0.0, &y, &mut dy).unwrap();
-    probe.push(&y);
-    let mut cfg = Dopri5Config::with_tolerances(1e-9, 1e-11);
-    cfg.h_max_s = Some(2e-3);
-    let mut integ = Integrator::Dopri5(Dopri5::new(y.len(), cfg).unwrap());
-    match integ.advance(&mut probe, 0.0, &mut y, t_final) {
-        Ok(()) => {}
-        // As on the planar arm: a weak gain with a tight barrier makes the loop stiff; the
-        // bounds must hold on the part computed.
-        Err(SimError::StepTooSmall { t, .. }) => {
-            eprintln!("stiff case: integration stopped at t = {t} s; checking the computed part")
-        }
-        Err(e) => panic!("the run failed: {e}"),
-    }
-    probe.samples
-}
-
-fn check_bounds(
-    inner: &InnerLoop<3>,
-    arm: &SerialChain<7>,
-    samples: &[Sample],
-    targets: &[(Vector3<f64>, Matrix3<f64>)],
-    w_star: &[f64],
-) -> Result<(), TestCaseError> {
-    let net = inner.network();
-    let sn = net.nodes();
-    let mut eps_bar = 0.0f64;
-    let mut lmax = 0.0f64;
-    for (s, (f, m)) in samples.iter().zip(targets) {
-        let mut approx = Vector3::zeros();
-        for j in 0..3 {
-            let h = net.activations(&z1(s, j)).unwrap();
-            approx[j] = hri_rbf::dot(&w_star[j * sn..(j + 1) * sn], &h);
-        }
-        eps_bar = eps_bar.max((f - approx).norm());
-        lmax = lmax.max(m.symmetric_eigenvalues().max());
-    }
-    let _ = arm;
-    let k = inner.lyapunov_constants(lmax, w_star, eps_bar);
-    let v0 = inner.lyapunov(
-        &samples[0].w1,
-        w_star,
-        &samples[0].e1,
-        &samples[0].es,
-        &targets[0].1,
-    );
-    let bound = v0 + k.ultimate_bound();
-    for (s, (_, m)) in samples.iter().zip(targets) {
-        let v = inner.lyapunov(&s.w1, w_star, &s.e1, &s.es, m);
-        let slack = 1e-7 * (1.0 + bound.abs());
-        prop_assert!(
-            v <= bound + slack,
-            "t = {}: V = {v} > V(0) + α2/α1 = {bound}",
-            s.t
-        );
-        let env = k.envelope(v0, s.t);
-        prop_assert!(
-            v <= env + slack,
-            "t = {}: V = {v} above the envelope (23) {env} (α1 = {}, α2 = {})",
-            s.t,
-            k.alpha1,
-            k.alpha2
-        );
-        if inner.law() == ControlLaw::Barrier {
-            prop_assert!(
-                s.e1.norm() < inner.kappa_e(),
-                "t = {}: ‖e1‖ = {} ≥ κ_e",
-                s.t,
-                s.e1.norm()
-            );
-        }
-    }
-    Ok(())
+    let (sys, y) = s.panda_continuous_system().expect("a Panda scenario");
+    let w1 = sys.ranges().w1.clone();
+    probe::accepted_steps(sys, y, t_final)
+        .into_iter()
+        .map(|a| Sample {
+            t: a.s.t,
+            q: SVector::from_column_slice(&a.y[..7]),
+            qd: SVector::from_column_slice(&a.y[7..14]),
+            e1: a.s.e1,
+            e2: a.s.e2,
+            e1_dot: a.s.e1_dot,
+            es: a.s.es,
+            xr_dot: a.s.xr_dot,
+            xr_ddot: a.s.xr_ddot,
+            w1: a.y[w1.clone()].to_vec(),
+        })
+        .collect()
 }
 
 fn cases() -> u32 {
@@ -266,22 +164,23 @@ proptest! {
         prop_assert!(samples.len() > 50, "only {} samples", samples.len());
         let (sys, _) = s.panda_continuous_system().unwrap();
         let arm = sys.plant().arm().clone();
-        let targets: Vec<_> = samples.iter().map(|smp| target(&arm, smp)).collect();
-        let inner = s.inner();
-        let zero = vec![0.0; inner.weight_len()];
-        check_bounds(inner, &arm, &samples, &targets, &zero)?;
-        let sn = inner.network().nodes();
-        let mut w_star = vec![0.0; inner.weight_len()];
-        for j in 0..3 {
-            let mut inputs = Vec::with_capacity(samples.len() * 6);
-            let mut ys = Vec::with_capacity(samples.len());
-            for (smp, (f, _)) in samples.iter().zip(&targets) {
-                inputs.extend(z1(smp, j));
-                ys.push(f[j]);
-            }
-            let fit = hri_rbf::fit_least_squares(inner.network(), &inputs, &ys, 1e-1 * samples.len() as f64).unwrap();
-            w_star[j * sn..(j + 1) * sn].copy_from_slice(&fit.weights);
-        }
-        check_bounds(inner, &arm, &samples, &targets, &w_star)?;
+        let points: Vec<bounds::Point<3>> = samples
+            .iter()
+            .map(|smp| {
+                let (target, inertia) = target(&arm, smp);
+                bounds::Point {
+                    t: smp.t,
+                    e1: smp.e1,
+                    es: smp.es,
+                    z1: [z1(smp, 0), z1(smp, 1), z1(smp, 2)],
+                    w1: smp.w1.clone(),
+                    target,
+                    lambda_max: inertia.symmetric_eigenvalues().max(),
+                    inertia,
+                }
+            })
+            .collect();
+        // W1* = 0, and the least-squares fit of F on this run's data.
+        bounds::check_both(s.inner(), &points)?;
     }
 }

@@ -2,11 +2,14 @@
 //! the paper's scheme on a serial arm in 3-D (beyond the paper), fixed against adaptive
 //! impedance. Table, a CSV trace of every channel per run, `summary.json`, figures.
 
-use crate::plot::{self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke};
+use crate::plot::{
+    self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after,
+};
+use crate::study::{AccuracyCheck, DOPRI5_CHECK, write_traces};
 use anyhow::{Context, Result, bail};
 use hri_output::RunOutputs;
 use hri_scenarios::arm::{ArmScenario, ArmScenarioConfig, BundledArm};
-use hri_scenarios::{IntegratorConfig, RunSummary, ScenarioRun, trace_file_name, write_trace};
+use hri_scenarios::{IntegratorConfig, RunSummary, ScenarioRun};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -36,16 +39,6 @@ pub fn study(arm: BundledArm) -> Vec<(ArmScenarioConfig, String)> {
         .into_iter()
         .map(|c| (c, format!("the {} study", arm.name())))
         .collect()
-}
-
-#[derive(Serialize)]
-struct AccuracyCheck {
-    scenario: String,
-    cost_c_rk4: f64,
-    cost_c_dopri5: f64,
-    rel_diff: f64,
-    dopri5_steps: u64,
-    dopri5_sim_wall_s: f64,
 }
 
 #[derive(Serialize)]
@@ -185,42 +178,15 @@ pub fn run(req: Request) -> Result<bool> {
             .filter(|((c, _), _)| matches!(c.simulation.integrator, IntegratorConfig::Rk4 { .. }))
             .map(|((c, _), r)| {
                 let mut d = c.clone();
-                d.simulation.integrator = IntegratorConfig::Dopri5 {
-                    rtol: 1e-8,
-                    atol: 1e-10,
-                    h_max_s: None,
-                };
+                d.simulation.integrator = DOPRI5_CHECK;
                 let d = ArmScenario::new(d)
                     .with_context(|| format!("the DOPRI5 accuracy check of `{}`", c.name))?
                     .run();
-                let (a, b) = (r.metrics.cost_c_n2s, d.metrics.cost_c_n2s);
-                Ok(AccuracyCheck {
-                    scenario: c.name.clone(),
-                    cost_c_rk4: a,
-                    cost_c_dopri5: b,
-                    rel_diff: (a - b).abs() / b.abs().max(f64::MIN_POSITIVE),
-                    dopri5_steps: d.stats.accepted,
-                    dopri5_sim_wall_s: d.sim_wall_s,
-                })
+                Ok(AccuracyCheck::of(r, &d))
             })
             .collect::<Result<Vec<_>>>()?
     };
-    let mut ok = true;
-    for r in &runs {
-        let (file, other) = trace_file_name(r);
-        outputs.remove_stale(&other)?;
-        let path = outputs.write(&file, |w| write_trace(&r.trace, w))?;
-        if let Some(f) = &r.failure {
-            ok = false;
-            eprintln!(
-                "run `{}` stopped at t = {} s: {} (partial trace kept in {})",
-                r.name,
-                f.t_s,
-                f.message,
-                path.display()
-            );
-        }
-    }
+    let ok = write_traces(&outputs, &runs)?;
     let ratios: BTreeMap<String, f64> = pairs(&names)
         .into_iter()
         .map(|(stem, f, a)| {
@@ -339,25 +305,6 @@ fn line(
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 const AXIS_COLOURS: [plotters::style::RGBColor; 3] = [BLUE_, RED_, GREEN_];
-
-fn after(p: &Panel<'static>, t0: f64) -> Panel<'static> {
-    Panel {
-        title: format!("{}, after t = {t0} s", p.title),
-        x_label: p.x_label,
-        y_label: p.y_label,
-        series: p
-            .series
-            .iter()
-            .map(|s| Series {
-                label: s.label,
-                color: s.color,
-                points: s.points.iter().copied().filter(|&(t, _)| t >= t0).collect(),
-                stroke: s.stroke,
-            })
-            .collect(),
-        equal_axes: p.equal_axes,
-    }
-}
 
 fn panels(
     figure: Figure,

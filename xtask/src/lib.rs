@@ -24,6 +24,7 @@ mod plot;
 pub mod reproduce;
 mod robustness;
 mod sensitivity;
+mod study;
 pub mod sweep;
 
 use anyhow::Result;

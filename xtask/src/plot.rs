@@ -43,6 +43,27 @@ pub struct Panel<'a> {
     pub equal_axes: bool,
 }
 
+/// The same panel from `t0` on (the start-up transient sets the scale of the whole run, so the
+/// settled behaviour gets a panel of its own).
+pub fn after(p: &Panel<'static>, t0: f64) -> Panel<'static> {
+    Panel {
+        title: format!("{}, after t = {t0} s", p.title),
+        x_label: p.x_label,
+        y_label: p.y_label,
+        series: p
+            .series
+            .iter()
+            .map(|s| Series {
+                label: s.label,
+                color: s.color,
+                points: s.points.iter().copied().filter(|&(t, _)| t >= t0).collect(),
+                stroke: s.stroke,
+            })
+            .collect(),
+        equal_axes: p.equal_axes,
+    }
+}
+
 pub const BLACK_: RGBColor = RGBColor(0, 0, 0);
 pub const RED_: RGBColor = RGBColor(200, 30, 30);
 pub const BLUE_: RGBColor = RGBColor(30, 70, 200);

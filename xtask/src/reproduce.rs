@@ -1,12 +1,15 @@
 //! `cargo xtask reproduce`: the paper's Section 4 study.
 
-use crate::plot::{self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke};
+use crate::plot::{
+    self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after,
+};
+use crate::study::{AccuracyCheck, DOPRI5_CHECK, write_traces};
 use anyhow::{Context, Result, bail};
 use hri_output::RunOutputs;
 use hri_scenarios::arm::{ArmScenarioConfig, BundledArm, is_arm_scenario};
 use hri_scenarios::{
     IntegratorConfig, RunSummary, Scenario, ScenarioConfig, ScenarioRun, channel as ch,
-    paper_adaptive_config, paper_fixed_config, trace_file_name, trace_file_names, write_trace,
+    paper_adaptive_config, paper_fixed_config, trace_file_names,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -80,16 +83,6 @@ struct Expected {
 }
 
 #[derive(Serialize)]
-struct AccuracyCheck {
-    scenario: String,
-    cost_c_rk4: f64,
-    cost_c_dopri5: f64,
-    rel_diff: f64,
-    dopri5_steps: u64,
-    dopri5_sim_wall_s: f64,
-}
-
-#[derive(Serialize)]
 struct Summary {
     runs: Vec<RunSummary>,
     paper_cost_c: BTreeMap<String, f64>,
@@ -156,11 +149,7 @@ pub(crate) fn load(path: &Path) -> Result<ScenarioConfig> {
 /// The same scenario integrated by DOPRI5 at tight tolerances (the accuracy check).
 fn with_dopri(cfg: &ScenarioConfig) -> ScenarioConfig {
     let mut c = cfg.clone();
-    c.simulation.integrator = IntegratorConfig::Dopri5 {
-        rtol: 1e-8,
-        atol: 1e-10,
-        h_max_s: None,
-    };
+    c.simulation.integrator = DOPRI5_CHECK;
     c
 }
 
@@ -340,36 +329,12 @@ pub fn run(args: Args) -> Result<bool> {
             .map(|(c, r)| {
                 let s = Scenario::new(with_dopri(c))
                     .with_context(|| format!("the DOPRI5 accuracy check of `{}`", c.name))?;
-                let d = s.run();
-                let (a, b) = (r.metrics.cost_c_n2s, d.metrics.cost_c_n2s);
-                Ok(AccuracyCheck {
-                    scenario: c.name.clone(),
-                    cost_c_rk4: a,
-                    cost_c_dopri5: b,
-                    rel_diff: (a - b).abs() / b.abs().max(f64::MIN_POSITIVE),
-                    dopri5_steps: d.stats.accepted,
-                    dopri5_sim_wall_s: d.sim_wall_s,
-                })
+                Ok(AccuracyCheck::of(r, &s.run()))
             })
             .collect::<Result<Vec<_>>>()?
     };
 
-    let mut ok = true;
-    for r in &runs {
-        let (file, other) = trace_file_name(r);
-        outputs.remove_stale(&other)?;
-        let path = outputs.write(&file, |w| write_trace(&r.trace, w))?;
-        if let Some(f) = &r.failure {
-            ok = false;
-            eprintln!(
-                "run `{}` stopped at t = {} s: {} (partial trace kept in {})",
-                r.name,
-                f.t_s,
-                f.message,
-                path.display()
-            );
-        }
-    }
+    let mut ok = write_traces(&outputs, &runs)?;
     let find = |n: &str| runs.iter().find(|r| r.name == n);
     let ratio = match (find("paper-fixed"), find("paper-adaptive")) {
         (Some(f), Some(a)) => Some(a.metrics.cost_c_n2s / f.metrics.cost_c_n2s),
@@ -682,28 +647,6 @@ fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
         ));
     }
     plan
-}
-
-/// The panels of one figure.
-/// The same panel from `t0` on (the start-up transient sets the scale of the whole run, so the
-/// settled behaviour gets a panel of its own).
-fn after(p: &Panel<'static>, t0: f64) -> Panel<'static> {
-    Panel {
-        title: format!("{}, after t = {t0} s", p.title),
-        x_label: p.x_label,
-        y_label: p.y_label,
-        series: p
-            .series
-            .iter()
-            .map(|s| Series {
-                label: s.label,
-                color: s.color,
-                points: s.points.iter().copied().filter(|&(t, _)| t >= t0).collect(),
-                stroke: s.stroke,
-            })
-            .collect(),
-        equal_axes: p.equal_axes,
-    }
 }
 
 /// The panels of one figure; `settle` holds each run's settle time (s).

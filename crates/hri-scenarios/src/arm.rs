@@ -19,10 +19,10 @@ use crate::coupled::{
 use crate::path::{Path3, PathConfig};
 use crate::plant::{ArmPlant, Plant};
 use crate::run::ScenarioRun;
-use crate::scenario::{ConfiguredHuman, check_name, check_run, integrator_for};
+use crate::scenario::{ConfiguredHuman, check_name, check_run, integrator_for, outer_loop};
 use hri_blf::{ControlLaw, InnerLoop, InnerLoopConfig};
 use hri_cascade::{Cascade, Period};
-use hri_impedance::{ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OuterSignals, StartError};
+use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
 use hri_manipulator::{
     DriveLimits, DriveLimitsConfig, IkOptions, PostureConfig, PostureTask, SerialChain,
 };
@@ -226,6 +226,19 @@ fn finite3(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, ScenarioError> {
     Ok(Vector3::from(v))
 }
 
+/// A bundled arm, without gravity when the robot compensates it.
+fn bundled<const N: usize>(
+    urdf: &str,
+    mut options: hri_urdf::ChainOptions,
+    compensated: bool,
+) -> SerialChain<N> {
+    if compensated {
+        options.gravity_m_s2 = [0.0; 3];
+    }
+    // The bundled files load (hri-urdf's tests) and only the gravity differs: cannot fail.
+    SerialChain::<N>::from_urdf_str(urdf, &options).expect("a bundled arm's description loads")
+}
+
 impl ArmScenario {
     /// Parse and validate.
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
@@ -236,29 +249,18 @@ impl ArmScenario {
     pub fn new(config: ArmScenarioConfig) -> Result<Self, ScenarioError> {
         check_name(&config.name)?;
         check_run(&config.time, &config.simulation)?;
+        let compensated = config.robot.gravity_compensation;
         let arm = match config.robot.model {
-            BundledArm::Panda => {
-                let mut options = hri_urdf::panda_options();
-                if config.robot.gravity_compensation {
-                    options.gravity_m_s2 = [0.0; 3];
-                }
-                // The bundled file loads (hri-urdf's tests) and only the gravity differs: cannot fail.
-                let chain = SerialChain::<7>::from_urdf_str(hri_urdf::PANDA_URDF, &options)
-                    .expect("the bundled Panda description loads");
-                let weighed = config.robot.gravity_compensation.then(hri_urdf::panda);
-                Arm::Panda(Box::new(Self::setup(&config, chain, weighed)?))
-            }
-            BundledArm::Ur5 => {
-                let mut options = hri_urdf::ur5_options();
-                if config.robot.gravity_compensation {
-                    options.gravity_m_s2 = [0.0; 3];
-                }
-                // As above: cannot fail.
-                let chain = SerialChain::<6>::from_urdf_str(hri_urdf::UR5_URDF, &options)
-                    .expect("the bundled UR5 description loads");
-                let weighed = config.robot.gravity_compensation.then(hri_urdf::ur5);
-                Arm::Ur5(Box::new(Self::setup(&config, chain, weighed)?))
-            }
+            BundledArm::Panda => Arm::Panda(Box::new(Self::setup(
+                &config,
+                bundled(hri_urdf::PANDA_URDF, hri_urdf::panda_options(), compensated),
+                compensated.then(hri_urdf::panda),
+            )?)),
+            BundledArm::Ur5 => Arm::Ur5(Box::new(Self::setup(
+                &config,
+                bundled(hri_urdf::UR5_URDF, hri_urdf::ur5_options(), compensated),
+                compensated.then(hri_urdf::ur5),
+            )?)),
         };
         Ok(Self { config, arm })
     }
@@ -344,41 +346,26 @@ impl ArmScenario {
             (l.lower, l.upper)
         });
         let mut plant = ArmPlant::new(chain.clone(), human, path, posture, limits);
-        let outer = if matches!(c.outer.mode, ImpedanceMode::FixedAtStart { .. }) {
-            // The fixed baseline: the network's impedance frozen at the start's signals.
-            let y0: Vec<f64> = q0
-                .iter()
-                .copied()
-                .chain(std::iter::repeat_n(0.0, N))
-                .collect();
-            let (m, _) = plant.sense(0.0, &y0).map_err(|f| {
-                invalid("robot.start_posture_rad", format!("the start posture: {f}"))
+        // The fixed baseline: the network's impedance frozen at the start's signals.
+        let (outer, outer0) =
+            outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
+                let y0: Vec<f64> = q0
+                    .iter()
+                    .copied()
+                    .chain(std::iter::repeat_n(0.0, N))
+                    .collect();
+                let (m, _) = plant.sense(0.0, &y0).map_err(|f| {
+                    invalid("robot.start_posture_rad", format!("the start posture: {f}"))
+                })?;
+                Ok(OuterSignals {
+                    x: m.x,
+                    x_dot: m.x_dot,
+                    x_d: m.desired.p,
+                    x_d_dot: m.desired.v,
+                    x_d_ddot: m.desired.a,
+                    f_h: m.f_h,
+                })
             })?;
-            let s0 = OuterSignals {
-                x: m.x,
-                x_dot: m.x_dot,
-                x_d: m.desired.p,
-                x_d_dot: m.desired.v,
-                x_d_ddot: m.desired.a,
-                f_h: m.f_h,
-            };
-            ImpedanceLoop::<3>::fixed_at_start(
-                &c.outer,
-                0.0,
-                &c.initial.x_b_m,
-                &c.initial.x_b_dot_m_s,
-                &s0,
-            )
-            .map_err(|e| match e {
-                StartError::Config(e) => ScenarioError::Outer(e),
-                other => ScenarioError::Frozen(other),
-            })?
-        } else {
-            ImpedanceLoop::<3>::new(&c.outer).map_err(ScenarioError::Outer)?
-        };
-        let outer0 = outer
-            .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
-            .map_err(ScenarioError::OuterStart)?;
         Ok(Setup {
             chain,
             drives,

@@ -50,6 +50,8 @@ pub use config::{
 pub use hri_cascade::{Cascade, CascadeFault, CascadeState, Period};
 /// The output discipline ([`hri_output`]): its errors and records appear in this crate's API.
 pub use hri_output;
+/// The trace a run records ([`ScenarioRun::trace`]).
+pub use hri_sim::Trace;
 pub use metrics::Metrics;
 pub use output::{
     RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,
@@ -61,8 +63,6 @@ pub use scenario::{
     Checkpoint, ConfiguredHuman, MAX_NAME_LEN, PlanarLoop, PlanarPlant, Progress, Scenario,
     check_name,
 };
-/// The trace a run records ([`ScenarioRun::trace`]).
-pub use hri_sim::Trace;
 /// The TOML crate, whose `Value` [`ScenarioConfig::with_value`] takes.
 pub use toml;
 pub use trajectory::{Desired, Noise};

@@ -457,6 +457,31 @@ pub(crate) fn integrator_for(integrator: &IntegratorConfig, dim: usize) -> Integ
     }
 }
 
+/// The outer loop of `[outer]` with its initial state `[x_b, ẋ_b, …]`: adaptive or fixed as
+/// configured; the fixed-at-start mode frozen at the signals `start` gives for `t = 0` (called
+/// only in that mode).
+pub(crate) fn outer_loop<const M: usize>(
+    c: &hri_impedance::ImpedanceConfig,
+    x_b: &[f64],
+    x_b_dot: &[f64],
+    start: impl FnOnce() -> Result<OuterSignals<M>, ScenarioError>,
+) -> Result<(ImpedanceLoop<M>, Vec<f64>), ScenarioError> {
+    let outer = if matches!(c.mode, ImpedanceMode::FixedAtStart { .. }) {
+        ImpedanceLoop::<M>::fixed_at_start(c, 0.0, x_b, x_b_dot, &start()?).map_err(
+            |e| match e {
+                StartError::Config(e) => ScenarioError::Outer(e),
+                other => ScenarioError::Frozen(other),
+            },
+        )?
+    } else {
+        ImpedanceLoop::<M>::new(c).map_err(ScenarioError::Outer)?
+    };
+    let outer0 = outer
+        .initial_state(x_b, x_b_dot)
+        .map_err(ScenarioError::OuterStart)?;
+    Ok((outer, outer0))
+}
+
 /// The simulator's times of a run from the scenario's.
 fn run_times(t: &crate::config::TimeConfig) -> hri_sim::RunTimes {
     hri_sim::RunTimes {
@@ -584,40 +609,25 @@ impl Scenario {
             ));
         }
         // The fixed baseline: the network's impedance frozen at t = 0.
-        let outer = if matches!(c.outer.mode, ImpedanceMode::FixedAtStart { .. }) {
-            let xd0 = arm.cartesian_velocity(&q0, &qd0);
-            let f0 = human.force(&HumanSignals {
-                t: 0.0,
-                x: x0,
-                x_dot: xd0,
-                x_ddot: Vector2::zeros(),
-                x_d: d0.p,
-            });
-            let s0 = OuterSignals {
-                x: x0,
-                x_dot: xd0,
-                x_d: d0.p,
-                x_d_dot: d0.v,
-                x_d_ddot: d0.a,
-                f_h: f0,
-            };
-            ImpedanceLoop::<2>::fixed_at_start(
-                &c.outer,
-                0.0,
-                &c.initial.x_b_m,
-                &c.initial.x_b_dot_m_s,
-                &s0,
-            )
-            .map_err(|e| match e {
-                StartError::Config(e) => ScenarioError::Outer(e),
-                other => ScenarioError::Frozen(other),
-            })?
-        } else {
-            ImpedanceLoop::<2>::new(&c.outer).map_err(ScenarioError::Outer)?
-        };
-        let outer0 = outer
-            .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
-            .map_err(ScenarioError::OuterStart)?;
+        let (outer, outer0) =
+            outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
+                let xd0 = arm.cartesian_velocity(&q0, &qd0);
+                let f0 = human.force(&HumanSignals {
+                    t: 0.0,
+                    x: x0,
+                    x_dot: xd0,
+                    x_ddot: Vector2::zeros(),
+                    x_d: d0.p,
+                });
+                Ok(OuterSignals {
+                    x: x0,
+                    x_dot: xd0,
+                    x_d: d0.p,
+                    x_d_dot: d0.v,
+                    x_d_ddot: d0.a,
+                    f_h: f0,
+                })
+            })?;
         Ok(Self {
             config,
             arm,

@@ -1,0 +1,65 @@
+//! What the planar study (`reproduce`) and the arm studies (`reproduce --study`) share: the
+//! DOPRI5 accuracy check of a run, and writing the runs' traces.
+
+use anyhow::Result;
+use hri_output::RunOutputs;
+use hri_scenarios::{IntegratorConfig, ScenarioRun, trace_file_name, write_trace};
+use serde::Serialize;
+
+/// The integrator of the accuracy check: DOPRI5 at tight tolerances.
+pub(crate) const DOPRI5_CHECK: IntegratorConfig = IntegratorConfig::Dopri5 {
+    rtol: 1e-8,
+    atol: 1e-10,
+    h_max_s: None,
+};
+
+/// C of a run with RK4 against the same scenario with [`DOPRI5_CHECK`].
+#[derive(Serialize)]
+pub(crate) struct AccuracyCheck {
+    pub(crate) scenario: String,
+    pub(crate) cost_c_rk4: f64,
+    pub(crate) cost_c_dopri5: f64,
+    pub(crate) rel_diff: f64,
+    pub(crate) dopri5_steps: u64,
+    pub(crate) dopri5_sim_wall_s: f64,
+}
+
+impl AccuracyCheck {
+    /// The check of the RK4 run `rk4` by the DOPRI5 run `dopri5` of the same scenario.
+    pub(crate) fn of<const M: usize>(rk4: &ScenarioRun<M>, dopri5: &ScenarioRun<M>) -> Self {
+        let (a, b) = (rk4.metrics.cost_c_n2s, dopri5.metrics.cost_c_n2s);
+        Self {
+            scenario: rk4.name.clone(),
+            cost_c_rk4: a,
+            cost_c_dopri5: b,
+            rel_diff: (a - b).abs() / b.abs().max(f64::MIN_POSITIVE),
+            dopri5_steps: dopri5.stats.accepted,
+            dopri5_sim_wall_s: dopri5.sim_wall_s,
+        }
+    }
+}
+
+/// Write each run's trace (`<name>.csv`, or `<name>.incomplete.csv` for a run that stopped,
+/// the other name removed) and say where each stopped run stopped; `Ok(false)` when one did.
+pub(crate) fn write_traces<const M: usize>(
+    outputs: &RunOutputs,
+    runs: &[ScenarioRun<M>],
+) -> Result<bool> {
+    let mut ok = true;
+    for r in runs {
+        let (file, other) = trace_file_name(r);
+        outputs.remove_stale(&other)?;
+        let path = outputs.write(&file, |w| write_trace(&r.trace, w))?;
+        if let Some(f) = &r.failure {
+            ok = false;
+            eprintln!(
+                "run `{}` stopped at t = {} s: {} (partial trace kept in {})",
+                r.name,
+                f.t_s,
+                f.message,
+                path.display()
+            );
+        }
+    }
+    Ok(ok)
+}
