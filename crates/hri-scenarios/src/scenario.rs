@@ -790,126 +790,134 @@ impl Scenario {
     }
 
     fn drive(&self, ck: Option<Checkpoint>, pause: Option<f64>) -> Progress {
-        let lc = run_times(&self.config.time);
         match self.config.simulation.loop_kind {
-            LoopConfig::Continuous => {
-                let (mut sys, y0) = self.continuous_system();
-                let (mut y, mut integ, mut trace, from, wall0) = match ck {
-                    Some(ck) => {
-                        sys.tracker = ck.tracker;
-                        (ck.y, ck.integrator, ck.trace, ck.next, ck.sim_wall_s)
-                    }
-                    None => {
-                        let integ = self.integrator(y0.len());
-                        let trace = trace_for(2, lc.output_rows());
-                        // Metrics include the initial point.
-                        let mut dy = vec![0.0; y0.len()];
-                        if let Err(fault) = hri_sim::OdeSystem::rhs(&mut sys, 0.0, &y0, &mut dy) {
-                            let stats = integ.stats();
-                            return Progress::Finished(self.finish(
-                                trace,
-                                &sys.tracker,
-                                Err(SimError::Fault { t: 0.0, fault }),
-                                (0.0, stats, 0, 0.0),
-                                y0,
-                                |i| sys.state_name(i),
-                                sys.ranges().quad,
-                            ));
-                        }
-                        let s = sys.last;
-                        sys.tracker.update(&s);
-                        (y0, integ, trace, 0, 0.0)
-                    }
-                };
-                let to = pause.map(|tp| {
-                    ((tp - lc.t0_s) / lc.output_interval_s - 1e-9)
-                        .ceil()
-                        .max(0.0) as u64
-                });
-                let start = Instant::now();
-                let (report, next) = run_continuous_segment(
-                    &mut sys,
-                    &mut integ,
-                    &mut y,
-                    &lc,
-                    &mut trace,
-                    Segment { from, to },
-                );
-                let wall = wall0 + start.elapsed().as_secs_f64();
-                let tracker = sys.tracker;
-                let quad = sys.ranges().quad;
-                self.conclude(
-                    report,
-                    next,
-                    (y, integ, tracker, trace),
-                    None,
-                    0,
-                    wall,
-                    |i| sys.state_name(i),
-                    quad,
-                )
-            }
-            LoopConfig::Sampled { rate_hz } => {
-                let controller_period = Period::from_rate_hz(rate_hz)
-                    // The rate was checked in `new` (finite, > 0, a finite period): cannot fail.
-                    .expect("validated in Scenario::new");
-                let period = controller_period.seconds();
-                let mut sys = self.sampled_system(controller_period);
-                let (mut y, mut integ, mut trace, from, wall0, samples0) = match ck {
-                    Some(ck) => {
-                        sys.tracker = ck.tracker;
-                        if let Some(st) = ck.sampled {
-                            // Sizes checked in `resume`: the scenario's own.
-                            let _ = sys.restore(st);
-                        }
-                        (
-                            ck.y,
-                            ck.integrator,
-                            ck.trace,
-                            ck.next,
-                            ck.sim_wall_s,
-                            ck.samples,
-                        )
-                    }
-                    None => {
-                        let mut plant0 = [0.0; 4];
-                        plant0[..2].copy_from_slice(self.q0.as_slice());
-                        plant0[2..].copy_from_slice(self.qd0.as_slice());
-                        let y = sys.initial_state(&plant0);
-                        let integ = self.integrator(y.len());
-                        (y, integ, trace_for(2, lc.output_rows()), 0, 0.0, 0)
-                    }
-                };
-                let to = pause.map(|tp| ((tp - lc.t0_s) / period - 1e-9).ceil().max(0.0) as u64);
-                let start = Instant::now();
-                let (report, next) = run_sampled_segment(
-                    &mut sys,
-                    &mut integ,
-                    &mut y,
-                    &lc,
-                    period,
-                    &mut trace,
-                    Segment { from, to },
-                )
-                // The period and the output interval were checked to fit in `new`: cannot fail.
-                .expect("validated in Scenario::new");
-                let wall = wall0 + start.elapsed().as_secs_f64();
-                let samples = samples0 + report.samples;
-                let tracker = sys.tracker;
-                let saved = sys.save();
-                let quad = sys.ranges().quad;
-                self.conclude(
-                    report,
-                    next,
-                    (y, integ, tracker, trace),
-                    Some(saved),
-                    samples,
-                    wall,
-                    |i| sys.state_name(i),
-                    quad,
-                )
-            }
+            LoopConfig::Continuous => self.drive_continuous(ck, pause),
+            LoopConfig::Sampled { rate_hz } => self.drive_sampled(rate_hz, ck, pause),
         }
+    }
+
+    /// The continuous loop from the start or a checkpoint, to the end or the next pause.
+    fn drive_continuous(&self, ck: Option<Checkpoint>, pause: Option<f64>) -> Progress {
+        let lc = run_times(&self.config.time);
+        let (mut sys, y0) = self.continuous_system();
+        let (mut y, mut integ, mut trace, from, wall0) = match ck {
+            Some(ck) => {
+                sys.tracker = ck.tracker;
+                (ck.y, ck.integrator, ck.trace, ck.next, ck.sim_wall_s)
+            }
+            None => {
+                let integ = self.integrator(y0.len());
+                let trace = trace_for(2, lc.output_rows());
+                // Metrics include the initial point.
+                let mut dy = vec![0.0; y0.len()];
+                if let Err(fault) = hri_sim::OdeSystem::rhs(&mut sys, 0.0, &y0, &mut dy) {
+                    let stats = integ.stats();
+                    return Progress::Finished(self.finish(
+                        trace,
+                        &sys.tracker,
+                        Err(SimError::Fault { t: 0.0, fault }),
+                        (0.0, stats, 0, 0.0),
+                        y0,
+                        |i| sys.state_name(i),
+                        sys.ranges().quad,
+                    ));
+                }
+                let s = sys.last;
+                sys.tracker.update(&s);
+                (y0, integ, trace, 0, 0.0)
+            }
+        };
+        let to = pause.map(|tp| {
+            ((tp - lc.t0_s) / lc.output_interval_s - 1e-9)
+                .ceil()
+                .max(0.0) as u64
+        });
+        let start = Instant::now();
+        let (report, next) = run_continuous_segment(
+            &mut sys,
+            &mut integ,
+            &mut y,
+            &lc,
+            &mut trace,
+            Segment { from, to },
+        );
+        let wall = wall0 + start.elapsed().as_secs_f64();
+        let tracker = sys.tracker;
+        let quad = sys.ranges().quad;
+        self.conclude(
+            report,
+            next,
+            (y, integ, tracker, trace),
+            None,
+            0,
+            wall,
+            |i| sys.state_name(i),
+            quad,
+        )
+    }
+
+    /// The sampled-data loop at `rate_hz` from the start or a checkpoint, to the end or the
+    /// next pause.
+    fn drive_sampled(&self, rate_hz: f64, ck: Option<Checkpoint>, pause: Option<f64>) -> Progress {
+        let lc = run_times(&self.config.time);
+        let controller_period = Period::from_rate_hz(rate_hz)
+            // The rate was checked in `new` (finite, > 0, a finite period): cannot fail.
+            .expect("validated in Scenario::new");
+        let period = controller_period.seconds();
+        let mut sys = self.sampled_system(controller_period);
+        let (mut y, mut integ, mut trace, from, wall0, samples0) = match ck {
+            Some(ck) => {
+                sys.tracker = ck.tracker;
+                if let Some(st) = ck.sampled {
+                    // Sizes checked in `resume`: the scenario's own.
+                    let _ = sys.restore(st);
+                }
+                (
+                    ck.y,
+                    ck.integrator,
+                    ck.trace,
+                    ck.next,
+                    ck.sim_wall_s,
+                    ck.samples,
+                )
+            }
+            None => {
+                let mut plant0 = [0.0; 4];
+                plant0[..2].copy_from_slice(self.q0.as_slice());
+                plant0[2..].copy_from_slice(self.qd0.as_slice());
+                let y = sys.initial_state(&plant0);
+                let integ = self.integrator(y.len());
+                (y, integ, trace_for(2, lc.output_rows()), 0, 0.0, 0)
+            }
+        };
+        let to = pause.map(|tp| ((tp - lc.t0_s) / period - 1e-9).ceil().max(0.0) as u64);
+        let start = Instant::now();
+        let (report, next) = run_sampled_segment(
+            &mut sys,
+            &mut integ,
+            &mut y,
+            &lc,
+            period,
+            &mut trace,
+            Segment { from, to },
+        )
+        // The period and the output interval were checked to fit in `new`: cannot fail.
+        .expect("validated in Scenario::new");
+        let wall = wall0 + start.elapsed().as_secs_f64();
+        let samples = samples0 + report.samples;
+        let tracker = sys.tracker;
+        let saved = sys.save();
+        let quad = sys.ranges().quad;
+        self.conclude(
+            report,
+            next,
+            (y, integ, tracker, trace),
+            Some(saved),
+            samples,
+            wall,
+            |i| sys.state_name(i),
+            quad,
+        )
     }
 
     /// Pause (returning a checkpoint) or finish, after a run segment.
