@@ -1,12 +1,12 @@
 //! The scheme on the bundled arms in 3-D: the shipped scenario files, sampled against
 //! continuous, the plant's null space, and the errors a user meets.
 
-use hri_config::chain;
-use hri_manipulator::PostureTask;
-use hri_scenarios::arm::{
+use hri_arm::{
     ArmScenario, ArmScenarioConfig, BundledArm, PANDA_ADAPTIVE_TOML, PANDA_FIXED_TOML,
     UR5_ADAPTIVE_TOML, UR5_FIXED_TOML, is_arm_scenario,
 };
+use hri_config::chain;
+use hri_manipulator::PostureTask;
 use hri_scenarios::plant::{ArmPlant, Plant};
 use hri_scenarios::{LoopConfig, PAPER_ADAPTIVE_TOML, PathConfig, ScenarioError, toml};
 use nalgebra::SVector;

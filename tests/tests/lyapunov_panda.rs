@@ -18,9 +18,9 @@
 mod common;
 use common::{bounds, probe};
 
+use hri_arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML};
 use hri_blf::ControlLaw;
 use hri_manipulator::{ChainData, OperationalSpace, SerialChain};
-use hri_scenarios::arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML};
 
 use nalgebra::{Matrix3, SVector, Vector3};
 use proptest::prelude::*;

@@ -140,8 +140,7 @@ fn closed_loop_rhs_and_rk4_do_not_allocate() {
 /// axes, per right-hand side and per RK4 step.
 #[test]
 fn panda_closed_loop_does_not_allocate() {
-    let s = hri_scenarios::arm::ArmScenario::from_toml(hri_scenarios::arm::PANDA_ADAPTIVE_TOML)
-        .unwrap();
+    let s = hri_arm::ArmScenario::from_toml(hri_arm::PANDA_ADAPTIVE_TOML).unwrap();
     let (mut sys, mut y) = s.panda_continuous_system().unwrap();
     let mut dy = vec![0.0; y.len()];
     let mut integ = Integrator::Rk4(Rk4::new(y.len(), 1e-3).unwrap());

@@ -7,8 +7,8 @@ use crate::plot::{
 };
 use crate::study::{AccuracyCheck, DOPRI5_CHECK, write_traces};
 use anyhow::{Context, Result, bail};
+use hri_arm::{ArmScenario, ArmScenarioConfig, BundledArm};
 use hri_output::RunOutputs;
-use hri_scenarios::arm::{ArmScenario, ArmScenarioConfig, BundledArm};
 use hri_scenarios::{IntegratorConfig, RunSummary, ScenarioRun};
 use rayon::prelude::*;
 use serde::Serialize;

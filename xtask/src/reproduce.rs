@@ -5,8 +5,8 @@ use crate::plot::{
 };
 use crate::study::{AccuracyCheck, DOPRI5_CHECK, write_traces};
 use anyhow::{Context, Result, bail};
+use hri_arm::{ArmScenarioConfig, BundledArm, is_arm_scenario};
 use hri_output::RunOutputs;
-use hri_scenarios::arm::{ArmScenarioConfig, BundledArm, is_arm_scenario};
 use hri_scenarios::{
     IntegratorConfig, RunSummary, Scenario, ScenarioConfig, ScenarioRun, channel as ch,
     paper_adaptive_config, paper_fixed_config, trace_file_names,

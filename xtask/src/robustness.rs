@@ -1,8 +1,8 @@
 //! `cargo xtask robustness`: seeded fault scenarios around the paper's adaptive case.
 
 use anyhow::Result;
+use hri_arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML};
 use hri_impedance::{EnergyTank, HurwitzGuard, ImpedanceLimits, ImpedanceMode};
-use hri_scenarios::arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML};
 use hri_scenarios::{
     HumanConfig, LoopConfig, Scenario, ScenarioConfig, ScenarioRun, channel, paper_adaptive_config,
     paper_fixed_config,

@@ -515,8 +515,7 @@ fn a_shard_killed_while_it_runs_is_named_missing_and_its_rerun_merges() {
     fs::remove_dir_all(&out).ok();
 }
 
-const PANDA_ADAPTIVE: &str =
-    include_str!("../../crates/hri-scenarios/scenarios/panda-adaptive.toml");
+const PANDA_ADAPTIVE: &str = include_str!("../../crates/hri-arm/scenarios/panda-adaptive.toml");
 
 /// `--study panda`: both runs, the ratio printed, every planned file written and listed in the
 /// manifest; an arm scenario file runs the same way; mixing planar and arm files, `--check`

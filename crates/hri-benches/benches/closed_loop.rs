@@ -3,7 +3,7 @@
 //! the Panda's and the UR5's 50 s studies in 3-D. The controller step alone is in
 //! `hri-cascade`'s benches.
 use criterion::{Criterion, criterion_group, criterion_main};
-use hri_scenarios::arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML, UR5_ADAPTIVE_TOML};
+use hri_arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML, UR5_ADAPTIVE_TOML};
 use hri_scenarios::{
     IntegratorConfig, Scenario, paper_adaptive, paper_adaptive_config, paper_fixed,
 };

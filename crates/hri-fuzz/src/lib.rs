@@ -27,9 +27,9 @@ pub fn scenario_toml(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if hri_scenarios::arm::is_arm_scenario(text) {
-        if let Ok(cfg) = hri_scenarios::arm::ArmScenarioConfig::from_toml(text) {
-            let _ = hri_scenarios::arm::ArmScenario::new(cfg);
+    if hri_arm::is_arm_scenario(text) {
+        if let Ok(cfg) = hri_arm::ArmScenarioConfig::from_toml(text) {
+            let _ = hri_arm::ArmScenario::new(cfg);
         }
     } else if let Ok(cfg) = hri_scenarios::ScenarioConfig::from_toml(text) {
         let _ = hri_scenarios::Scenario::new(cfg);

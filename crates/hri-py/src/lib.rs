@@ -9,11 +9,11 @@
 //! signal); a Rust panic would surface as `pyo3_runtime.PanicException` rather than abort the
 //! interpreter, and none is expected: every input is checked.
 
+use hri_arm::{ArmScenario, ArmScenarioConfig, BundledArm, is_arm_scenario};
 use hri_cascade::{
     Cascade, CascadeState, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig,
     InnerSignals, InnerWorkspace, OuterSignals, OuterWorkspace, Period,
 };
-use hri_scenarios::arm::{ArmScenario, ArmScenarioConfig, BundledArm, is_arm_scenario};
 use hri_scenarios::{Scenario, ScenarioConfig, ScenarioRun};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::create_exception;

@@ -236,26 +236,28 @@ impl ScenarioConfig {
     /// and the key with the expected and found lengths for an array of the wrong size
     /// ([`crate::ScenarioError::Shape`]); value checks happen when the scenario is built.
     pub fn from_toml(text: &str) -> Result<Self, crate::ScenarioError> {
-        let parse = crate::ScenarioError::Parse;
-        let given: toml::Table = toml::from_str(text).map_err(parse)?;
-        Self::from_table(given).map_err(|e| match e {
-            ReadError::Shape(e) => e,
-            ReadError::Toml(e) => parse(e),
-        })
-    }
-
-    /// The one reader behind every way into a configuration (a file, [`Self::with_value`]), so
-    /// that both accept and refuse the same values with the same words. It reads the table
-    /// strictly (an array must have exactly the length of its field: TOML's reader of text would
-    /// drop extra elements silently); when it refuses, the array whose length alone is wrong,
-    /// if there is one, is named with its expected and found lengths.
-    pub(crate) fn from_table(given: toml::Table) -> Result<Self, ReadError> {
-        read_strict(given)
+        read_config(text)
     }
 }
 
-/// Read a configuration `T` from `given` strictly, naming an array of the wrong length (see
-/// [`ScenarioConfig::from_table`]).
+/// Read any scenario configuration `T` from TOML text as [`ScenarioConfig::from_toml`] reads
+/// a planar one: strictly (an array must have exactly its field's length), an error naming the
+/// key, or the array whose length alone is wrong with its lengths
+/// ([`crate::ScenarioError::Shape`]). For scenario kinds of other crates (`hri-arm`'s).
+pub fn read_config<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, crate::ScenarioError> {
+    let parse = crate::ScenarioError::Parse;
+    let given: toml::Table = toml::from_str(text).map_err(parse)?;
+    read_strict(given).map_err(|e| match e {
+        ReadError::Shape(e) => e,
+        ReadError::Toml(e) => parse(e),
+    })
+}
+
+/// The one reader behind every way into a configuration (a file, `with_value`), so that both
+/// accept and refuse the same values with the same words: it reads the table strictly (an
+/// array must have exactly the length of its field: TOML's reader of text would drop extra
+/// elements silently); when it refuses, the array whose length alone is wrong, if there is
+/// one, is named with its expected and found lengths.
 pub(crate) fn read_strict<T: serde::de::DeserializeOwned>(
     given: toml::Table,
 ) -> Result<T, ReadError> {

@@ -26,7 +26,6 @@
 //! # Ok::<(), hri_scenarios::ScenarioError>(())
 //! ```
 
-pub mod arm;
 mod arrays;
 mod closed_loop;
 mod config;
@@ -43,6 +42,7 @@ pub mod sweep;
 mod trajectory;
 
 pub use closed_loop::{CHANNELS, JointLimitFault, LoopFault, Snapshot, channel, inner_signals};
+pub use config::read_config;
 pub use config::{
     DisturbanceConfig, HumanConfig, InitialConfig, IntegratorConfig, LoopConfig, RobotConfig,
     ScenarioConfig, SimulationConfig, TimeConfig, TrajectoryConfig,
@@ -56,12 +56,12 @@ pub use metrics::Metrics;
 pub use output::{
     RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,
 };
-pub use overrides::OverrideError;
+pub use overrides::{OverrideError, with_value_in};
 pub use path::{Path3, PathConfig};
 pub use run::{RunFailure, ScenarioRun};
 pub use scenario::{
     Checkpoint, ConfiguredHuman, MAX_NAME_LEN, PlanarLoop, PlanarPlant, Progress, Scenario,
-    check_name,
+    check_name, check_run, integrator_for, outer_loop,
 };
 /// The TOML crate, whose `Value` [`ScenarioConfig::with_value`] takes.
 pub use toml;

@@ -111,16 +111,10 @@ impl ScenarioConfig {
     }
 }
 
-impl crate::arm::ArmScenarioConfig {
-    /// This arm scenario with the value at `path` set to `value`, as
-    /// [`ScenarioConfig::with_value`] sets one of a planar scenario.
-    pub fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
-        with_value_in(self, path, value)
-    }
-}
-
-/// `config` with the value at `path` set (see [`ScenarioConfig::with_value`]).
-fn with_value_in<T: serde::Serialize + serde::de::DeserializeOwned>(
+/// Any scenario configuration `config` with the value at `path` set to `value`, as
+/// [`ScenarioConfig::with_value`] sets one of a planar scenario (for scenario kinds of other
+/// crates, `hri-arm`'s).
+pub fn with_value_in<T: serde::Serialize + serde::de::DeserializeOwned>(
     config: &T,
     path: &str,
     value: toml::Value,

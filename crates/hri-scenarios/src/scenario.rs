@@ -41,7 +41,7 @@ enum HumanModel<const M: usize> {
 
 impl<const M: usize> ConfiguredHuman<M> {
     /// Validate `[human]` (`loop_kind`: a limb mass needs the sampled loop).
-    pub(crate) fn new(c: &HumanConfig<M>, loop_kind: LoopConfig) -> Result<Self, ScenarioError> {
+    pub fn new(c: &HumanConfig<M>, loop_kind: LoopConfig) -> Result<Self, ScenarioError> {
         Ok(match *c {
             HumanConfig::Paper {
                 gains,
@@ -288,7 +288,7 @@ fn limb_mass<const M: usize>(
 /// The checks of `[time]` and `[simulation]` every scenario shares: positive times that fit
 /// together, a step or a controller period that divides them into whole steps, and no more
 /// steps than a run may take.
-pub(crate) fn check_run(
+pub fn check_run(
     time: &crate::config::TimeConfig,
     simulation: &crate::config::SimulationConfig,
 ) -> Result<(), ScenarioError> {
@@ -446,7 +446,7 @@ pub(crate) fn check_run(
 
 /// The integrator a simulation configuration names, for a state of `dim` components (its
 /// values checked by [`check_run`]).
-pub(crate) fn integrator_for(integrator: &IntegratorConfig, dim: usize) -> Integrator {
+pub fn integrator_for(integrator: &IntegratorConfig, dim: usize) -> Integrator {
     match *integrator {
         // Validated by `check_run`: these constructors cannot fail.
         IntegratorConfig::Rk4 { dt_s } => Integrator::Rk4(Rk4::new(dim, dt_s).expect("validated")),
@@ -460,7 +460,7 @@ pub(crate) fn integrator_for(integrator: &IntegratorConfig, dim: usize) -> Integ
 /// The outer loop of `[outer]` with its initial state `[x_b, ẋ_b, …]`: adaptive or fixed as
 /// configured; the fixed-at-start mode frozen at the signals `start` gives for `t = 0` (called
 /// only in that mode).
-pub(crate) fn outer_loop<const M: usize>(
+pub fn outer_loop<const M: usize>(
     c: &hri_impedance::ImpedanceConfig,
     x_b: &[f64],
     x_b_dot: &[f64],

@@ -1,7 +1,7 @@
-//! Run an arm scenario file and print its figures: `cargo run -p hri-scenarios --example arm --
-//! crates/hri-scenarios/scenarios/panda-adaptive.toml`.
+//! Run an arm scenario file and print its figures: `cargo run -p hri-arm --example arm --
+//! crates/hri-arm/scenarios/panda-adaptive.toml`.
 
-use hri_scenarios::arm::ArmScenario;
+use hri_arm::ArmScenario;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     for path in std::env::args().skip(1) {

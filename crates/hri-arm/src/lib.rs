@@ -2,7 +2,7 @@
 //! two-link arm): the bundled Franka Emika Panda (7 joints) or Universal Robots UR5 (6 joints),
 //! the tool point as the task (`M = 3`), the human's model (4) on each Cartesian axis, a 3-D
 //! path ([`PathConfig`]), and the same two loops as the planar study, run on the same closed loop
-//! ([`crate::coupled`]).
+//! ([`hri_scenarios::coupled`]).
 //!
 //! What the arm adds to the planar scenario, each an explicit field of [`ArmScenarioConfig`]:
 //! the arm (`robot.model`), whether its own controller compensates gravity
@@ -11,21 +11,22 @@
 //! damped-least-squares IK places the tool at `x_d(0) + initial.offset_m`). The arm starts at
 //! rest; a joint that leaves its limits while running stops the run with the joint named.
 
-use crate::ScenarioError;
-use crate::config::{HumanConfig, LoopConfig, SimulationConfig, TimeConfig};
-use crate::coupled::{
-    ContinuousClosedLoop, Interface, RunSetup, SampledClosedLoop, run_continuous, run_sampled,
-};
-use crate::path::{Path3, PathConfig};
-use crate::plant::{ArmPlant, Plant};
-use crate::run::ScenarioRun;
-use crate::scenario::{ConfiguredHuman, check_name, check_run, integrator_for, outer_loop};
 use hri_blf::{ControlLaw, InnerLoop, InnerLoopConfig};
 use hri_cascade::{Cascade, Period};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
 use hri_manipulator::{
     DriveLimits, DriveLimitsConfig, IkOptions, PostureConfig, PostureTask, SerialChain,
 };
+use hri_scenarios::ScenarioError;
+use hri_scenarios::coupled::{
+    ContinuousClosedLoop, Interface, RunSetup, SampledClosedLoop, run_continuous, run_sampled,
+};
+use hri_scenarios::plant::{ArmPlant, Plant};
+use hri_scenarios::{
+    ConfiguredHuman, OverrideError, Path3, PathConfig, ScenarioRun, check_name, check_run,
+    integrator_for, outer_loop,
+};
+use hri_scenarios::{HumanConfig, LoopConfig, SimulationConfig, TimeConfig};
 use hri_urdf::FromUrdf;
 use nalgebra::{SVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -160,11 +161,13 @@ impl ArmScenarioConfig {
     /// Parse a TOML arm scenario; errors name the key (and an array of the wrong length with
     /// its lengths, [`ScenarioError::Shape`]).
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        let given: toml::Table = toml::from_str(text).map_err(ScenarioError::Parse)?;
-        crate::config::read_strict(given).map_err(|e| match e {
-            crate::config::ReadError::Shape(e) => e,
-            crate::config::ReadError::Toml(e) => ScenarioError::Parse(e),
-        })
+        hri_scenarios::read_config(text)
+    }
+
+    /// This arm scenario with the value at `path` (dotted keys, as in the file) set to
+    /// `value`, as [`hri_scenarios::ScenarioConfig::with_value`] sets one of a planar scenario.
+    pub fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
+        hri_scenarios::with_value_in(self, path, value)
     }
 
     /// Serialise to TOML.
