@@ -141,6 +141,13 @@ fn the_dependency_rules_hold() {
         &["hri-sim", "hri-scenarios", "hri-human", "hri-output"],
         "the cascade is the controller alone",
     );
+    for c in ["hri-scenarios", "hri-sweep"] {
+        forbid(
+            c,
+            &["hri-urdf", "urdf-rs", "hri-arm"],
+            "the generic loop, the planar study and the sweeps need no URDF parser (hri-arm loads the bundled arms)",
+        );
+    }
     // The tools and the plant stand alone: no workspace crate but the shared validation
     // vocabulary, which depends on none.
     let workspace: Vec<&String> = deps.keys().collect();

@@ -8,7 +8,10 @@ use std::process::Command;
 
 /// The targets and the seed directories each starts from (besides its own growing corpus).
 const TARGETS: &[(&str, &[&str])] = &[
-    ("scenario_toml", &["crates/hri-scenarios/scenarios"]),
+    (
+        "scenario_toml",
+        &["crates/hri-scenarios/scenarios", "crates/hri-arm/scenarios"],
+    ),
     ("cascade_step", &[]),
     (
         "urdf",
