@@ -10,7 +10,7 @@ import pytest
 import hri_impedance as hri
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
-SCENARIOS = ROOT / "crates" / "hri-scenarios" / "scenarios"
+SCENARIOS = ROOT / "crates" / "hri-arm" / "scenarios"
 
 
 def short(s, t_final=1.0):
