@@ -10,23 +10,37 @@
 //! (`robot.posture`), and the start posture (`robot.start_posture_rad`, from which
 //! damped-least-squares IK places the tool at `x_d(0) + initial.offset_m`). The arm starts at
 //! rest; a joint that leaves its limits while running stops the run with the joint named.
+//!
+//! # Example
+//!
+//! ```
+//! use hri_arm::{ArmScenario, BundledArm};
+//!
+//! // The shipped Panda study, fixed and adaptive impedance, shortened for a quick look.
+//! let [mut fixed, mut adaptive] = BundledArm::Panda.study();
+//! for c in [&mut fixed, &mut adaptive] {
+//!     c.time.t_final_s = 2.0;
+//!     c.time.settle_time_s = 1.0;
+//! }
+//! let (f, a) = (ArmScenario::new(fixed)?.run(), ArmScenario::new(adaptive)?.run());
+//! assert!(f.completed() && a.completed());
+//! assert_eq!(a.metrics.final_b_r.len(), 3); // one per Cartesian axis
+//! assert!(a.metrics.max_e1_settled_m < 0.01); // the tool follows the reference model
+//! assert!(a.trace.column("x3").is_some());
+//! # Ok::<(), hri_arm::ScenarioError>(())
+//! ```
 
 use hri_blf::{ControlLaw, InnerLoop, InnerLoopConfig};
 use hri_cascade::{Cascade, Period};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
-use hri_manipulator::{
-    DriveLimits, DriveLimitsConfig, IkOptions, PostureConfig, PostureTask, SerialChain,
-};
-use hri_scenarios::ScenarioError;
+use hri_manipulator::{DriveLimits, PostureTask, SerialChain};
 use hri_scenarios::coupled::{
     ContinuousClosedLoop, Interface, RunSetup, SampledClosedLoop, run_continuous, run_sampled,
 };
 use hri_scenarios::plant::{ArmPlant, Plant};
 use hri_scenarios::{
-    ConfiguredHuman, OverrideError, Path3, PathConfig, ScenarioRun, check_name, check_run,
-    integrator_for, outer_loop,
+    ConfiguredHuman, OverrideError, Path3, check_name, check_run, integrator_for, outer_loop,
 };
-use hri_scenarios::{HumanConfig, LoopConfig, SimulationConfig, TimeConfig};
 use hri_urdf::FromUrdf;
 use nalgebra::{SVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -50,6 +64,15 @@ impl BundledArm {
         }
     }
 }
+
+/// The types of an arm scenario's fields and of its run, from the crates that define them, so
+/// that this crate is the one dependency a 3-D study needs.
+pub use hri_manipulator::{DriveLimitsConfig, IkOptions, PostureConfig};
+pub use hri_scenarios::{
+    HumanConfig, IntegratorConfig, LoopConfig, Metrics, ScenarioError, ScenarioRun,
+    SimulationConfig, TimeConfig,
+};
+pub use hri_scenarios::{PathConfig, Trace, toml};
 
 /// The shipped Panda scenario, adaptive impedance.
 pub const PANDA_ADAPTIVE_TOML: &str = include_str!("../scenarios/panda-adaptive.toml");
