@@ -61,9 +61,13 @@ impl<const N: usize> PostureTask<N> {
 }
 
 /// The operational-space quantities of one state: `J`, `Λ` and `J̄`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct OperationalSpace<const N: usize, const M: usize> {
     jacobian: SMatrix<f64, M, N>,
+    /// The Cholesky factor of `M̄`.
+    inertia: nalgebra::Cholesky<f64, nalgebra::Const<N>>,
+    /// `M̄⁻¹ Jᵀ`.
+    minv_jt: SMatrix<f64, N, M>,
     /// `Λ = (J M̄⁻¹ Jᵀ)⁻¹`, the task-space inertia (kg).
     lambda: SMatrix<f64, M, M>,
     /// `J̄ = M̄⁻¹ Jᵀ Λ`.
@@ -93,9 +97,22 @@ impl<const N: usize, const M: usize> OperationalSpace<N, M> {
         let lambda = ca.inverse();
         Ok(Self {
             jacobian: *jacobian,
+            inertia: ch,
+            minv_jt,
             lambda,
             j_bar: minv_jt * lambda,
         })
+    }
+
+    /// `M̄⁻¹ Jᵀ`, the joint accelerations per unit task force (a by-product of `Λ`).
+    pub fn inertia_inverse_jt(&self) -> &SMatrix<f64, N, M> {
+        &self.minv_jt
+    }
+
+    /// `M̄⁻¹ b`, with the factor of `M̄` computed for `Λ`.
+    #[inline]
+    pub fn inertia_solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
+        self.inertia.solve(b)
     }
 
     /// `Λ`, the task-space inertia (kg).

@@ -275,14 +275,10 @@ where
         let (m, h) = self.arm.joint_dynamics(q, qd);
         let os = OperationalSpace::new(&m, j)?;
         let tau_null = os.joint_torque(&SVector::zeros(), &posture.torque(q, qd));
-        // `OperationalSpace::new` factorised M̄ already: it is positive definite.
-        let ch = m.cholesky().ok_or(KinematicsError::Singular {
-            det_abs: 0.0,
-            tol: 0.0,
-        })?;
+        // The factor of M̄ that `Λ` needed serves the accelerations too.
         Ok(AccelMap {
-            gain: ch.solve(&j.transpose()),
-            bias: ch.solve(&(tau_null - h)),
+            gain: *os.inertia_inverse_jt(),
+            bias: os.inertia_solve(&(tau_null - h)),
         })
     }
 }
@@ -338,7 +334,7 @@ where
         // A square Jacobian below the arm's threshold: (1) and the controllers' analysis are
         // undefined there (the joint-space plant would integrate through it).
         if N == M {
-            let det = square_determinant(j.as_slice(), N);
+            let det = square_determinant(&j);
             let tol = self.arm.singularity_tol();
             if !(det.abs() >= tol) {
                 return Err(LoopFault::Plant {
@@ -540,37 +536,13 @@ fn solve_spd<const N: usize>(
         })
 }
 
-/// `det J` of a square Jacobian given column-major: the closed form for 2 × 2 (the planar arm,
-/// every evaluation), elimination otherwise.
+/// `det J` of a square Jacobian: the closed form for 2 × 2 (the planar arm, every evaluation),
+/// [`hri_manipulator::determinant_and_inverse`] otherwise.
 #[inline]
-fn square_determinant(j: &[f64], n: usize) -> f64 {
-    if n == 2 {
-        return j[0] * j[3] - j[2] * j[1];
+fn square_determinant<const N: usize, const M: usize>(j: &SMatrix<f64, M, N>) -> f64 {
+    let a = j.as_slice();
+    if N == 2 && M == 2 {
+        return a[0] * a[3] - a[2] * a[1];
     }
-    let mut a = j.to_vec();
-    let mut det = 1.0;
-    for c in 0..n {
-        let Some(p) = (c..n).max_by(|&r, &s| a[c * n + r].abs().total_cmp(&a[c * n + s].abs()))
-        else {
-            return 0.0;
-        };
-        let pivot = a[c * n + p];
-        if pivot == 0.0 {
-            return 0.0;
-        }
-        if p != c {
-            for k in 0..n {
-                a.swap(k * n + p, k * n + c);
-            }
-            det = -det;
-        }
-        det *= pivot;
-        for r in c + 1..n {
-            let f = a[c * n + r] / pivot;
-            for k in c..n {
-                a[k * n + r] -= f * a[k * n + c];
-            }
-        }
-    }
-    det
+    hri_manipulator::determinant_and_inverse(&SMatrix::<f64, N, N>::from_column_slice(a)).0
 }
