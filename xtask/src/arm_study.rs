@@ -5,7 +5,7 @@
 use crate::plot::{
     self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after,
 };
-use crate::study::{AccuracyCheck, DOPRI5_CHECK, write_traces};
+use crate::study::{AccuracyCheck, DOPRI5_CHECK, apply_times, write_traces};
 use anyhow::{Context, Result, bail};
 use hri_arm::{ArmScenario, ArmScenarioConfig, BundledArm};
 use hri_output::RunOutputs;
@@ -52,25 +52,7 @@ struct Summary {
 }
 
 fn apply(c: &mut ArmScenarioConfig, req: &Request) -> Result<Vec<(String, f64)>> {
-    let mut also = Vec::new();
-    if let Some(t) = req.t_final {
-        c.time.t_final_s = t;
-        if t.is_finite() && t > 0.0 && c.time.settle_time_s >= t {
-            c.time.settle_time_s = 0.5 * t;
-            also.push(("time.settle_time_s".to_string(), 0.5 * t));
-        }
-    }
-    if let Some(dt) = req.dt {
-        match &mut c.simulation.integrator {
-            IntegratorConfig::Rk4 { dt_s } => *dt_s = dt,
-            IntegratorConfig::Dopri5 { .. } => {
-                bail!(
-                    "--dt sets the RK4 step, but scenario `{}` uses DOPRI5",
-                    c.name
-                )
-            }
-        }
-    }
+    let also = apply_times(&c.name, &mut c.time, &mut c.simulation, req.t_final, req.dt)?;
     for (path, value) in &req.set {
         *c = c
             .with_value(path, value.clone())

@@ -3,7 +3,7 @@
 use crate::plot::{
     self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after,
 };
-use crate::study::{AccuracyCheck, DOPRI5_CHECK, write_traces};
+use crate::study::{AccuracyCheck, DOPRI5_CHECK, apply_times, write_traces};
 use anyhow::{Context, Result, bail};
 use hri_arm::{ArmScenarioConfig, BundledArm, is_arm_scenario};
 use hri_output::RunOutputs;
@@ -102,27 +102,13 @@ use crate::MANIFEST;
 /// recorded.
 #[doc(hidden)]
 pub fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<Vec<(String, f64)>> {
-    let mut also = Vec::new();
-    if let Some(t) = args.t_final {
-        cfg.time.t_final_s = t;
-        // The metrics "after settling" need a settle time below the final time: a short look
-        // keeps the second half.
-        if t.is_finite() && t > 0.0 && cfg.time.settle_time_s >= t {
-            cfg.time.settle_time_s = 0.5 * t;
-            also.push(("time.settle_time_s".to_string(), 0.5 * t));
-        }
-    }
-    if let Some(dt) = args.dt {
-        match &mut cfg.simulation.integrator {
-            IntegratorConfig::Rk4 { dt_s } => *dt_s = dt,
-            IntegratorConfig::Dopri5 { .. } => {
-                bail!(
-                    "--dt sets the RK4 step, but scenario `{}` uses DOPRI5",
-                    cfg.name
-                )
-            }
-        }
-    }
+    let also = apply_times(
+        &cfg.name,
+        &mut cfg.time,
+        &mut cfg.simulation,
+        args.t_final,
+        args.dt,
+    )?;
     for (path, value) in parse_sets(&args.set)? {
         *cfg = cfg
             .with_value(&path, value)

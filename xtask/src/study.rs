@@ -1,9 +1,11 @@
 //! What the planar study (`reproduce`) and the arm studies (`reproduce --study`) share: the
 //! DOPRI5 accuracy check of a run, and writing the runs' traces.
 
-use anyhow::Result;
+use anyhow::{Result, bail};
 use hri_output::RunOutputs;
-use hri_scenarios::{IntegratorConfig, ScenarioRun, trace_file_name, write_trace};
+use hri_scenarios::{
+    IntegratorConfig, ScenarioRun, SimulationConfig, TimeConfig, trace_file_name, write_trace,
+};
 use serde::Serialize;
 
 /// The integrator of the accuracy check: DOPRI5 at tight tolerances.
@@ -62,4 +64,35 @@ pub(crate) fn write_traces<const M: usize>(
         }
     }
     Ok(ok)
+}
+
+/// `--t-final` and `--dt` on a scenario's `[time]` and `[simulation]` (the scenario `name`d in
+/// the error). Returns what was changed besides what was asked (a settle time lowered to fit
+/// `--t-final`), as `(path, value)`, so that it is said and recorded.
+pub(crate) fn apply_times(
+    name: &str,
+    time: &mut TimeConfig,
+    simulation: &mut SimulationConfig,
+    t_final: Option<f64>,
+    dt: Option<f64>,
+) -> Result<Vec<(String, f64)>> {
+    let mut also = Vec::new();
+    if let Some(t) = t_final {
+        time.t_final_s = t;
+        // The metrics "after settling" need a settle time below the final time: a short look
+        // keeps the second half.
+        if t.is_finite() && t > 0.0 && time.settle_time_s >= t {
+            time.settle_time_s = 0.5 * t;
+            also.push(("time.settle_time_s".to_string(), 0.5 * t));
+        }
+    }
+    if let Some(dt) = dt {
+        match &mut simulation.integrator {
+            IntegratorConfig::Rk4 { dt_s } => *dt_s = dt,
+            IntegratorConfig::Dopri5 { .. } => {
+                bail!("--dt sets the RK4 step, but scenario `{name}` uses DOPRI5")
+            }
+        }
+    }
+    Ok(also)
 }
