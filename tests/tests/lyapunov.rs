@@ -24,33 +24,6 @@ use hri_scenarios::{
 use nalgebra::{Matrix2, Vector2};
 use proptest::prelude::*;
 
-/// What the check needs at one accepted step.
-#[derive(Clone)]
-struct Sample {
-    t: f64,
-    q: Vector2<f64>,
-    qd: Vector2<f64>,
-    e1: Vector2<f64>,
-    e2: Vector2<f64>,
-    e1_dot: Vector2<f64>,
-    es: Vector2<f64>,
-    xr_dot: Vector2<f64>,
-    xr_ddot: Vector2<f64>,
-    w1: Vec<f64>,
-}
-
-/// The per-axis input `Z1` of the paper, from a sample.
-fn z1(s: &Sample, j: usize) -> [f64; 6] {
-    [
-        s.e1[j],
-        s.e2[j],
-        s.e1_dot[j],
-        s.xr_dot[j],
-        s.xr_ddot[j],
-        s.es[j],
-    ]
-}
-
 #[derive(Debug, Clone)]
 struct Case {
     law_barrier: bool,
@@ -143,54 +116,18 @@ fn config(c: &Case, t_final: f64) -> ScenarioConfig {
     cfg
 }
 
-/// Simulate and return the samples at every accepted step (and t = 0).
-fn simulate(s: &Scenario, t_final: f64) -> Vec<Sample> {
-    let (sys, y) = s.continuous_system();
-    let w1 = sys.ranges().w1.clone();
-    probe::accepted_steps(sys, y, t_final)
-        .into_iter()
-        .map(|a| Sample {
-            t: a.s.t,
-            q: Vector2::new(a.y[0], a.y[1]),
-            qd: Vector2::new(a.y[2], a.y[3]),
-            e1: a.s.e1,
-            e2: a.s.e2,
-            e1_dot: a.s.e1_dot,
-            es: a.s.es,
-            xr_dot: a.s.xr_dot,
-            xr_ddot: a.s.xr_ddot,
-            w1: a.y[w1.clone()].to_vec(),
-        })
-        .collect()
-}
-
-/// `M ẍ_r + C ẋ_r + G` with the true plant.
-fn target(arm: &hri_manipulator::TwoLinkArm, s: &Sample) -> (Vector2<f64>, Matrix2<f64>) {
-    let cd = arm.cartesian_dynamics(&s.q, &s.qd).unwrap();
+/// `(M ẍ_r + C ẋ_r + G, M, λ_max(M))` with the true plant at an accepted step.
+fn target(
+    arm: &hri_manipulator::TwoLinkArm,
+    a: &probe::Accepted<2>,
+) -> (Vector2<f64>, Matrix2<f64>, f64) {
+    let (q, qd) = (Vector2::new(a.y[0], a.y[1]), Vector2::new(a.y[2], a.y[3]));
+    let cd = arm.cartesian_dynamics(&q, &qd).unwrap();
     (
-        cd.inertia * s.xr_ddot + cd.coriolis * s.xr_dot + cd.gravity,
+        cd.inertia * a.s.xr_ddot + cd.coriolis * a.s.xr_dot + cd.gravity,
         cd.inertia,
+        cd.inertia.symmetric_eigenvalues().max(),
     )
-}
-
-/// The check's points of a run: each sample with its target and the true Cartesian inertia.
-fn points(arm: &hri_manipulator::TwoLinkArm, samples: &[Sample]) -> Vec<bounds::Point<2>> {
-    samples
-        .iter()
-        .map(|s| {
-            let (target, inertia) = target(arm, s);
-            bounds::Point {
-                t: s.t,
-                e1: s.e1,
-                es: s.es,
-                z1: [z1(s, 0), z1(s, 1)],
-                w1: s.w1.clone(),
-                target,
-                lambda_max: inertia.symmetric_eigenvalues().max(),
-                inertia,
-            }
-        })
-        .collect()
 }
 
 fn cases() -> u32 {
@@ -210,9 +147,12 @@ proptest! {
         let x0 = [c.centre[0] + c.radius + c.offset[0], c.centre[1] + c.offset[1]];
         prop_assume!((x0[0] * x0[0] + x0[1] * x0[1]).sqrt() < 1.9);
         let s = Scenario::new(config(&c, t_final)).expect("admissible case");
-        let samples = simulate(&s, t_final);
-        prop_assert!(samples.len() > 50, "only {} samples", samples.len());
+        let (sys, y) = s.continuous_system();
+        let w1 = sys.ranges().w1.clone();
+        let steps = probe::accepted_steps(sys, y, t_final);
+        prop_assert!(steps.len() > 50, "only {} samples", steps.len());
+        let points = bounds::points(&steps, w1, |a| target(s.arm(), a));
         // W1* = 0, and the least-squares fit of M ẍ_r + C ẋ_r + G on this run's data.
-        bounds::check_both(s.inner(), &points(s.arm(), &samples))?;
+        bounds::check_both(s.inner(), &points)?;
     }
 }

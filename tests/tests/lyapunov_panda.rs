@@ -25,31 +25,6 @@ use hri_manipulator::{ChainData, OperationalSpace, SerialChain};
 use nalgebra::{Matrix3, SVector, Vector3};
 use proptest::prelude::*;
 
-#[derive(Clone)]
-struct Sample {
-    t: f64,
-    q: SVector<f64, 7>,
-    qd: SVector<f64, 7>,
-    e1: Vector3<f64>,
-    e2: Vector3<f64>,
-    e1_dot: Vector3<f64>,
-    es: Vector3<f64>,
-    xr_dot: Vector3<f64>,
-    xr_ddot: Vector3<f64>,
-    w1: Vec<f64>,
-}
-
-fn z1(s: &Sample, j: usize) -> [f64; 6] {
-    [
-        s.e1[j],
-        s.e2[j],
-        s.e1_dot[j],
-        s.xr_dot[j],
-        s.xr_ddot[j],
-        s.es[j],
-    ]
-}
-
 /// `Λ(q)`.
 fn lambda(arm: &SerialChain<7>, q: &SVector<f64, 7>) -> Matrix3<f64> {
     let d = &mut ChainData::new();
@@ -58,19 +33,24 @@ fn lambda(arm: &SerialChain<7>, q: &SVector<f64, 7>) -> Matrix3<f64> {
     *OperationalSpace::new(&m, &j).unwrap().task_inertia()
 }
 
-/// `(F, Λ)` at a sample (see the module's docs).
-fn target(arm: &SerialChain<7>, s: &Sample) -> (Vector3<f64>, Matrix3<f64>) {
+/// `(F, Λ, λ_max(Λ))` at an accepted step (see the module's docs).
+fn target(arm: &SerialChain<7>, a: &probe::Accepted<3>) -> (Vector3<f64>, Matrix3<f64>, f64) {
+    let (q, qd) = (
+        SVector::<f64, 7>::from_column_slice(&a.y[..7]),
+        SVector::<f64, 7>::from_column_slice(&a.y[7..14]),
+    );
+    let s = &a.s;
     let d = &mut ChainData::new();
-    let m = arm.crba(d, &s.q);
-    let j = arm.tool_jacobian(d, &s.q);
-    let h = arm.nonlinear_effects(d, &s.q, &s.qd);
-    let jdqd = arm.tool_acceleration_bias(d, &s.q, &s.qd);
+    let m = arm.crba(d, &q);
+    let j = arm.tool_jacobian(d, &q);
+    let h = arm.nonlinear_effects(d, &q, &qd);
+    let jdqd = arm.tool_acceleration_bias(d, &q, &qd);
     let lam = *OperationalSpace::new(&m, &j).unwrap().task_inertia();
     let mu = lam * (j * m.cholesky().unwrap().solve(&h) - jdqd);
     let eps = 1e-6;
-    let lam_dot =
-        (lambda(arm, &(s.q + s.qd * eps)) - lambda(arm, &(s.q - s.qd * eps))) / (2.0 * eps);
-    (lam * s.xr_ddot + mu + 0.5 * lam_dot * s.es, lam)
+    let lam_dot = (lambda(arm, &(q + qd * eps)) - lambda(arm, &(q - qd * eps))) / (2.0 * eps);
+    let lam_max = lam.symmetric_eigenvalues().max();
+    (lam * s.xr_ddot + mu + 0.5 * lam_dot * s.es, lam, lam_max)
 }
 
 #[derive(Debug, Clone)]
@@ -126,26 +106,6 @@ fn config(c: &Case, t_final: f64) -> ArmScenarioConfig {
     cfg
 }
 
-fn simulate(s: &ArmScenario, t_final: f64) -> Vec<Sample> {
-    let (sys, y) = s.panda_continuous_system().expect("a Panda scenario");
-    let w1 = sys.ranges().w1.clone();
-    probe::accepted_steps(sys, y, t_final)
-        .into_iter()
-        .map(|a| Sample {
-            t: a.s.t,
-            q: SVector::from_column_slice(&a.y[..7]),
-            qd: SVector::from_column_slice(&a.y[7..14]),
-            e1: a.s.e1,
-            e2: a.s.e2,
-            e1_dot: a.s.e1_dot,
-            es: a.s.es,
-            xr_dot: a.s.xr_dot,
-            xr_ddot: a.s.xr_ddot,
-            w1: a.y[w1.clone()].to_vec(),
-        })
-        .collect()
-}
-
 fn cases() -> u32 {
     std::env::var("PROPTEST_CASES")
         .ok()
@@ -160,26 +120,12 @@ proptest! {
     fn theorem_bounds_hold_on_the_panda(c in case()) {
         let t_final = 3.0;
         let s = ArmScenario::new(config(&c, t_final)).expect("admissible case");
-        let samples = simulate(&s, t_final);
-        prop_assert!(samples.len() > 50, "only {} samples", samples.len());
-        let (sys, _) = s.panda_continuous_system().unwrap();
+        let (sys, y) = s.panda_continuous_system().expect("a Panda scenario");
         let arm = sys.plant().arm().clone();
-        let points: Vec<bounds::Point<3>> = samples
-            .iter()
-            .map(|smp| {
-                let (target, inertia) = target(&arm, smp);
-                bounds::Point {
-                    t: smp.t,
-                    e1: smp.e1,
-                    es: smp.es,
-                    z1: [z1(smp, 0), z1(smp, 1), z1(smp, 2)],
-                    w1: smp.w1.clone(),
-                    target,
-                    lambda_max: inertia.symmetric_eigenvalues().max(),
-                    inertia,
-                }
-            })
-            .collect();
+        let w1 = sys.ranges().w1.clone();
+        let steps = probe::accepted_steps(sys, y, t_final);
+        prop_assert!(steps.len() > 50, "only {} samples", steps.len());
+        let points = bounds::points(&steps, w1, |a| target(&arm, a));
         // W1* = 0, and the least-squares fit of F on this run's data.
         bounds::check_both(s.inner(), &points)?;
     }

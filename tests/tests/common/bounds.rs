@@ -2,9 +2,12 @@
 //! planar arm's (`lyapunov.rs`) and the Panda's (`lyapunov_panda.rs`). Derivation in
 //! docs/theory.md.
 
+use super::probe::Accepted;
 use hri_blf::{ControlLaw, InnerLoop};
+use hri_scenarios::Snapshot;
 use nalgebra::{SMatrix, SVector};
 use proptest::prelude::*;
+use std::ops::Range;
 
 /// What the check needs at one accepted step.
 pub struct Point<const N: usize> {
@@ -24,6 +27,44 @@ pub struct Point<const N: usize> {
     pub inertia: SMatrix<f64, N, N>,
     /// Its largest eigenvalue.
     pub lambda_max: f64,
+}
+
+/// The per-axis input `Z1` of the paper (`e1, e2, ė1, ẋ_r, ẍ_r, e_s`) from a snapshot.
+pub fn z1<const N: usize>(s: &Snapshot<N>, j: usize) -> [f64; 6] {
+    [
+        s.e1[j],
+        s.e2[j],
+        s.e1_dot[j],
+        s.xr_dot[j],
+        s.xr_ddot[j],
+        s.es[j],
+    ]
+}
+
+/// The check's points of a run's accepted steps, `Ŵ1` at `w1` in the state, and per step
+/// `target` = (the function the network stands for, the true task-space inertia, its largest
+/// eigenvalue).
+pub fn points<const N: usize>(
+    steps: &[Accepted<N>],
+    w1: Range<usize>,
+    target: impl Fn(&Accepted<N>) -> (SVector<f64, N>, SMatrix<f64, N, N>, f64),
+) -> Vec<Point<N>> {
+    steps
+        .iter()
+        .map(|a| {
+            let (target, inertia, lambda_max) = target(a);
+            Point {
+                t: a.s.t,
+                e1: a.s.e1,
+                es: a.s.es,
+                z1: std::array::from_fn(|j| z1(&a.s, j)),
+                w1: a.y[w1.clone()].to_vec(),
+                target,
+                inertia,
+                lambda_max,
+            }
+        })
+        .collect()
 }
 
 /// `‖e1‖ < κ_e` (barrier law), `V ≤ V(0) + α2/α1` and the envelope (23) at every point, with
