@@ -40,6 +40,7 @@ use hri_scenarios::coupled::{
 use hri_scenarios::plant::{ArmPlant, Plant};
 use hri_scenarios::{
     ConfiguredHuman, OverrideError, Path3, check_name, check_run, integrator_for, outer_loop,
+    run_times,
 };
 use hri_urdf::FromUrdf;
 use nalgebra::{SVector, Vector3};
@@ -507,11 +508,7 @@ impl ArmScenario {
 
     fn run_on<const N: usize>(&self, s: &Setup<N>) -> ScenarioRun<3> {
         let c = &self.config;
-        let times = hri_sim::RunTimes {
-            t0_s: 0.0,
-            t_final_s: c.time.t_final_s,
-            output_interval_s: c.time.output_interval_s,
-        };
+        let times = run_times(&c.time);
         match c.simulation.loop_kind {
             LoopConfig::Continuous => {
                 let (mut sys, y0) = self.continuous(s);
@@ -530,11 +527,10 @@ impl ArmScenario {
                 // Checked by `check_run`: cannot fail.
                 let period = Period::from_rate_hz(rate_hz).expect("validated rate");
                 let cascade = Cascade::new(s.outer.clone(), s.inner.clone(), period);
-                let mut state = cascade
+                let state = cascade
                     .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
-                    // Sized by the cascade itself and checked in `new`: cannot fail.
-                    .expect("the cascade's own sizes");
-                state.outer_mut().copy_from_slice(&s.outer0);
+                    // The start was checked in `new` (it gave `outer0`): cannot fail.
+                    .expect("the checked start");
                 let mut sys = SampledClosedLoop::new(
                     self.plant(s),
                     cascade,

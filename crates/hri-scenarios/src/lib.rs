@@ -61,7 +61,7 @@ pub use path::{Path3, PathConfig};
 pub use run::{RunFailure, ScenarioRun};
 pub use scenario::{
     Checkpoint, ConfiguredHuman, MAX_NAME_LEN, PlanarLoop, PlanarPlant, Progress, Scenario,
-    check_name, check_run, integrator_for, outer_loop,
+    check_name, check_run, integrator_for, outer_loop, run_times,
 };
 /// The TOML crate, whose `Value` [`ScenarioConfig::with_value`] takes.
 pub use toml;

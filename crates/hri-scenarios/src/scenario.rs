@@ -482,8 +482,8 @@ pub fn outer_loop<const M: usize>(
     Ok((outer, outer0))
 }
 
-/// The simulator's times of a run from the scenario's.
-fn run_times(t: &crate::config::TimeConfig) -> hri_sim::RunTimes {
+/// The simulator's times of a run from the scenario's (starting at 0).
+pub fn run_times(t: &crate::config::TimeConfig) -> hri_sim::RunTimes {
     hri_sim::RunTimes {
         t0_s: 0.0,
         t_final_s: t.t_final_s,
@@ -775,11 +775,11 @@ impl Scenario {
     /// The sampled loop of [`Self::plant`] and the cascade at `period`, from the start.
     fn sampled_system(&self, period: Period) -> SampledClosedLoop<PlanarPlant, 2> {
         let cascade = Cascade::new(self.outer.clone(), self.inner.clone(), period);
-        let mut state = cascade
-            .initial_state(&[0.0; 2], &[0.0; 2])
-            // Sized by the cascade itself: cannot fail.
-            .expect("the cascade's own sizes");
-        state.outer_mut().copy_from_slice(&self.outer0);
+        let i = &self.config.initial;
+        let state = cascade
+            .initial_state(&i.x_b_m, &i.x_b_dot_m_s)
+            // The start was checked in `new` (it gave `outer0`): cannot fail.
+            .expect("the checked start");
         SampledClosedLoop::new(
             self.plant(),
             cascade,
