@@ -503,7 +503,7 @@ where
     pub fn with_drives(
         mut self,
         limits: DriveLimits<N>,
-        period: hri_cascade::Period,
+        period: hri_config::Period,
         gravity: Option<A>,
     ) -> Self {
         self.drives = Some(Drives {
