@@ -156,13 +156,6 @@ pub struct ArmPoint<const N: usize, const M: usize> {
     f_0: SVector<f64, M>,
 }
 
-impl<const N: usize, const M: usize> ArmPoint<N, M> {
-    /// The joint state `(q, q̇)` of the point.
-    pub fn joint_state(&self) -> (&SVector<f64, N>, &SVector<f64, N>) {
-        (&self.q, &self.qd)
-    }
-}
-
 /// What [`ArmPlant::dynamics`] computed at a point: `q̈ = A (τ + f) + b`, the posture task
 /// included in `b`.
 #[derive(Debug, Clone, Copy)]
