@@ -56,6 +56,40 @@ pub enum Problem {
     /// A list names one entry twice.
     #[error("names {0} twice")]
     Repeated(String),
+    /// A direction with every component zero.
+    #[error("must be a direction (a component other than 0), got {0:?}")]
+    ZeroDirection(Vec<f64>),
+    /// A direction that must leave the line of another one lies along it.
+    #[error(
+        "= {value:?} is parallel to `{other}` = {other_value:?}: give a direction off that line"
+    )]
+    Parallel {
+        /// The value.
+        value: Vec<f64>,
+        /// The other field's name (a sibling of this one).
+        other: String,
+        /// The other field's value.
+        other_value: Vec<f64>,
+    },
+    /// A whole number below its least value.
+    #[error("must be at least {least}, got {got}")]
+    TooFew {
+        /// The least value.
+        least: u64,
+        /// The value.
+        got: u64,
+    },
+    /// A value a run cannot honour in the scenario it belongs to (a rate its step cannot
+    /// resolve), with the bound and what sets it.
+    #[error("= {value} is beyond {limit} ({reason})")]
+    Implausible {
+        /// The value.
+        value: f64,
+        /// The bound it exceeds.
+        limit: f64,
+        /// What sets the bound, in words.
+        reason: String,
+    },
 }
 
 /// A value of a configuration out of its range: the field (a dotted path, `ks[1]`,
@@ -168,6 +202,44 @@ pub fn axes<const N: usize>(
     let mut out = [0.0; N];
     out.copy_from_slice(values);
     Ok(out)
+}
+
+/// The unit vector along `v`, for any finite `v` with a component other than zero, however
+/// large or small its components: `v` is divided by its largest magnitude before its norm is
+/// taken, so that `[1e200, 0, 1e200]` and `[1e-200, 0, 1e-200]` are the direction `[1, 0, 1]/√2`
+/// (the plain `v / ‖v‖` overflows to zero, or underflows to a division by zero, for those).
+///
+/// ```
+/// use hri_config::direction;
+///
+/// let [x, y, z] = direction("normal", [1e200, 0.0, 1e200])?;
+/// assert!((x - 0.5f64.sqrt()).abs() < 1e-15 && y == 0.0 && z == x);
+/// assert!(direction("normal", [0.0; 3]).is_err());
+/// # Ok::<(), hri_config::ValueError>(())
+/// ```
+pub fn direction<const N: usize>(field: &str, v: [f64; N]) -> Result<[f64; N], ValueError> {
+    for (i, &x) in v.iter().enumerate() {
+        finite(&format!("{field}[{i}]"), x)?;
+    }
+    let largest = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if !(largest > 0.0) {
+        return Err(ValueError::new(field, Problem::ZeroDirection(v.to_vec())));
+    }
+    let scaled = v.map(|x| x / largest);
+    let norm = scaled.iter().map(|x| x * x).sum::<f64>().sqrt();
+    Ok(scaled.map(|x| x / norm))
+}
+
+/// A whole number of at least `least` (an iteration count, say).
+pub fn at_least(field: &str, value: u64, least: u64) -> Result<u64, ValueError> {
+    if value >= least {
+        Ok(value)
+    } else {
+        Err(ValueError::new(
+            field,
+            Problem::TooFew { least, got: value },
+        ))
+    }
 }
 
 /// A list with at least one entry and none twice.
@@ -291,6 +363,32 @@ mod tests {
                 .unwrap_err()
                 .to_string(),
             "`inputs` names \"e1\" twice"
+        );
+    }
+
+    #[test]
+    fn a_direction_is_any_nonzero_finite_vector_at_any_scale() {
+        let unit = direction("n", [1.0, 0.0, 1.0]).unwrap();
+        for scale in [1e300, 1e200, 1e-200, 1e-310, f64::MAX / 2.0, 5e-324] {
+            let d = direction("n", [scale, 0.0, scale]).unwrap();
+            for k in 0..3 {
+                assert!((d[k] - unit[k]).abs() < 1e-15, "{scale:e}: {d:?}");
+            }
+        }
+        let d = direction("n", [f64::MAX, -f64::MAX, f64::MAX]).unwrap();
+        assert!((d.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-15);
+        assert_eq!(
+            direction("n", [0.0, -0.0]).unwrap_err(),
+            ValueError::new("n", Problem::ZeroDirection(vec![0.0, -0.0]))
+        );
+        assert_eq!(
+            direction("n", [1.0, f64::INFINITY]).unwrap_err().field,
+            "n[1]"
+        );
+        assert_eq!(direction("n", [f64::NAN, 1.0]).unwrap_err().field, "n[0]");
+        assert_eq!(
+            at_least("max_iterations", 0, 1).unwrap_err().to_string(),
+            "`max_iterations` must be at least 1, got 0"
         );
     }
 

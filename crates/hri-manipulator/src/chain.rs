@@ -246,11 +246,9 @@ impl<const N: usize> SerialChain<N> {
             for (k, x) in b.parent_placement.rotation.iter().enumerate() {
                 hri_config::finite(&format!("{}[{k}]", at("parent_placement.rotation")), *x)?;
             }
-            let n = b.joint.axis.norm();
-            if !(n > 0.0 && n.is_finite()) {
-                return Err(bad(at("joint.axis"), Problem::NotPositive(n)));
-            }
-            b.joint.axis /= n;
+            // Normalised at any scale: an axis written [0, 0, 1e200] is the z axis.
+            let axis = hri_config::direction(&at("joint.axis"), b.joint.axis.into())?;
+            b.joint.axis = Vector3::from(axis);
             hri_config::positive(&at("inertia.mass"), b.inertia.mass)?;
             finite3(at("inertia.first_moment"), &b.inertia.first_moment)?;
             for (k, x) in b.inertia.rotational.iter().enumerate() {

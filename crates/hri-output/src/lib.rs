@@ -163,14 +163,42 @@ pub struct Manifest {
     pub files: Vec<FileRecord>,
 }
 
-/// A writer that hashes and counts what passes through it.
-struct Hashing<W: Write> {
+/// A writer that hashes (SHA-256) and counts what passes through it to `inner`: the record of
+/// a file as it is written, or a digest that a format keeps in its own text (a sweep's shard
+/// closes with the SHA-256 of the lines before its last).
+pub struct HashingWriter<W: Write> {
     inner: W,
     hasher: Sha256,
     bytes: u64,
 }
 
-impl<W: Write> Write for Hashing<W> {
+impl<W: Write> HashingWriter<W> {
+    /// A writer into `inner`, nothing hashed yet.
+    pub fn new(inner: W) -> Self {
+        Self {
+            inner,
+            hasher: Sha256::new(),
+            bytes: 0,
+        }
+    }
+
+    /// The bytes written so far.
+    pub fn bytes(&self) -> u64 {
+        self.bytes
+    }
+
+    /// The SHA-256 of what was written so far, in lower-case hex; writing may go on.
+    pub fn sha256_hex(&self) -> String {
+        hex(&self.hasher.clone().finalize())
+    }
+
+    /// The inner writer (what is written to it directly is not hashed).
+    pub fn get_mut(&mut self) -> &mut W {
+        &mut self.inner
+    }
+}
+
+impl<W: Write> Write for HashingWriter<W> {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
         let n = self.inner.write(buf)?;
         self.hasher.update(&buf[..n]);
@@ -257,11 +285,7 @@ pub fn write_atomic(
         .create_new(true)
         .open(&tmp)
         .map_err(io_err(path, "creating a temporary file beside it"))?;
-    let mut w = Hashing {
-        inner: BufWriter::new(file),
-        hasher: Sha256::new(),
-        bytes: 0,
-    };
+    let mut w = HashingWriter::new(BufWriter::new(file));
     let written = content(&mut w).and_then(|()| w.flush());
     let synced = written.and_then(|()| w.inner.get_ref().sync_all());
     if let Err(e) = synced {
@@ -269,7 +293,7 @@ pub fn write_atomic(
         let _ = fs::remove_file(&tmp);
         return Err(io_err(path, "writing")(e));
     }
-    let Hashing {
+    let HashingWriter {
         inner,
         hasher,
         bytes,

@@ -263,9 +263,16 @@ pub(crate) fn read_strict<T: serde::de::DeserializeOwned>(
 ) -> Result<T, ReadError> {
     // Kept for the error path only: reading consumes the table.
     let copy = given.clone();
-    toml::Value::Table(given)
-        .try_into::<T>()
-        .map_err(|e| locate_shape_error::<T>(&copy).map_or(ReadError::Toml(e), ReadError::Shape))
+    toml::Value::Table(given).try_into::<T>().map_err(|e| {
+        // Only a refusal of an array's length is looked for among the arrays: another error
+        // (an unknown name in a list, say) may also vanish when its array is emptied, and
+        // would be misnamed as a length.
+        if e.message().contains("invalid length") {
+            locate_shape_error::<T>(&copy).map_or(ReadError::Toml(e), ReadError::Shape)
+        } else {
+            ReadError::Toml(e)
+        }
+    })
 }
 
 /// Why [`ScenarioConfig::from_table`] refused a configuration.

@@ -8,7 +8,7 @@
 //! with `n` (`x` for a horizontal plane): the choice is documented, never implicit.
 
 use crate::trajectory::Desired;
-use hri_config::{Problem, ValueError, finite, positive};
+use hri_config::{Problem, ValueError, direction, finite, positive};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -86,19 +86,16 @@ fn vector(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, ValueError> {
 }
 
 /// `(u, v)` of the plane with normal `n`: `u` from `x_hint` (or the world axis least aligned
-/// with `n`) projected onto the plane, `v = n × u`.
+/// with `n`) projected onto the plane, `v = n × u`. Both directions are normalised at any scale
+/// ([`hri_config::direction`]): a normal written `[1e200, 0, 1e200]` is the plane of
+/// `[1, 0, 1]`.
 fn plane_axes(
     normal: [f64; 3],
     x_hint: Option<[f64; 3]>,
 ) -> Result<(Vector3<f64>, Vector3<f64>), ValueError> {
-    let n = vector("normal", normal)?;
-    let norm = n.norm();
-    if !(norm > 0.0) {
-        return Err(ValueError::new("normal", Problem::NotPositive(norm)));
-    }
-    let n = n / norm;
+    let n = Vector3::from(direction("normal", normal)?);
     let hint = match x_hint {
-        Some(h) => vector("in_plane_x", h)?,
+        Some(h) => Vector3::from(direction("in_plane_x", h)?),
         None => {
             let k = (0..3)
                 .min_by(|&i, &j| n[i].abs().total_cmp(&n[j].abs()))
@@ -108,9 +105,16 @@ fn plane_axes(
     };
     let u = hint - n * n.dot(&hint);
     let un = u.norm();
-    // A hint (nearly) along the normal leaves no direction in the plane.
-    if !(un > 1e-9 * hint.norm().max(f64::MIN_POSITIVE)) {
-        return Err(ValueError::new("in_plane_x", Problem::NotPositive(un)));
+    // A hint (nearly) along the normal (within 1e-9 rad) leaves no direction in the plane.
+    if !(un > 1e-9) {
+        return Err(ValueError::new(
+            "in_plane_x",
+            Problem::Parallel {
+                value: x_hint.map_or_else(|| hint.as_slice().to_vec(), |h| h.to_vec()),
+                other: "normal".into(),
+                other_value: normal.to_vec(),
+            },
+        ));
     }
     let u = u / un;
     Ok((u, n.cross(&u)))
@@ -268,6 +272,74 @@ mod tests {
         }
     }
 
+    /// Every direction that can be written gives the path it names: components at any scale,
+    /// up to the largest finite numbers and down to the subnormal ones.
+    #[test]
+    fn directions_at_any_scale_give_the_same_path() {
+        let scaled = |cfg: PathConfig, s: f64| match cfg {
+            PathConfig::Circle {
+                centre_m,
+                normal,
+                in_plane_x,
+                radius_m,
+                angular_rate_rad_s,
+                phase_rad,
+            } => PathConfig::Circle {
+                centre_m,
+                normal: normal.map(|x| x * s),
+                in_plane_x: in_plane_x.map(|h| h.map(|x| x * s)),
+                radius_m,
+                angular_rate_rad_s,
+                phase_rad,
+            },
+            PathConfig::FigureEight {
+                centre_m,
+                normal,
+                in_plane_x,
+                half_width_m,
+                height_m,
+                angular_rate_rad_s,
+                phase_rad,
+            } => PathConfig::FigureEight {
+                centre_m,
+                normal: normal.map(|x| x * s),
+                in_plane_x: in_plane_x.map(|h| h.map(|x| x * s)),
+                half_width_m,
+                height_m,
+                angular_rate_rad_s,
+                phase_rad,
+            },
+            fixed => fixed,
+        };
+        let mut tilted = circle();
+        if let PathConfig::Circle { in_plane_x, .. } = &mut tilted {
+            *in_plane_x = Some([1.0, 0.0, 0.0]);
+        }
+        for cfg in [circle(), eight(), tilted] {
+            let want = cfg.validate().unwrap();
+            for s in [1e200, 1e300, 1e-200, 1e-310, 5e-324, 7.0] {
+                let p = scaled(cfg, s).validate().unwrap();
+                let ((u0, v0), (u, v)) = (want.plane_axes(), p.plane_axes());
+                assert!((u - u0).norm() < 1e-15, "{s:e} {u} {u0}");
+                assert!((v - v0).norm() < 1e-15, "{s:e} {v} {v0}");
+                for t in [0.0, 1.3, 4.0] {
+                    let (a, b) = (want.at(t).p, p.at(t).p);
+                    assert!((a - b).norm() < 1e-15, "{cfg:?} at scale {s:e}: {a} vs {b}");
+                }
+            }
+        }
+        // The one case of [1e200, 0, 1e200] named in the report: a circle, not a line.
+        let mut big = circle();
+        if let PathConfig::Circle { normal, .. } = &mut big {
+            *normal = [1e200, 0.0, 1e200];
+        }
+        let p = big.validate().unwrap();
+        for k in 0..20 {
+            let r = (p.at(k as f64 * 0.3).p - Vector3::new(0.5, 0.0, 0.4)).norm();
+            assert!((r - 0.1).abs() < 1e-15, "radius {r}");
+        }
+    }
+
     #[test]
     fn the_figure_eight_crosses_its_centre_and_spans_its_size() {
         let p = eight().validate().unwrap();
@@ -331,6 +403,20 @@ mod tests {
             }),
             "centre_m[2]",
         );
+        // A normal parallel to the hint is named with both values.
+        let e = with(&|c| {
+            if let PathConfig::Circle { in_plane_x, .. } = c {
+                *in_plane_x = Some([0.0, -3.0, -3.0]);
+            }
+        })
+        .validate()
+        .unwrap_err();
+        assert!(
+            matches!(&e.problem, Problem::Parallel { other, .. } if other == "normal"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("[0.0, -3.0, -3.0]"), "{e}");
+        assert!(e.to_string().contains("[0.0, 1.0, 1.0]"), "{e}");
         // Unknown keys are refused by the file reader.
         let e = toml::from_str::<PathConfig>(
             "kind = \"circle\"\ncentre_m = [0, 0, 0]\nnormal = [0, 0, 1]\nradius_m = 1\nangular_rate_rad_s = 1\nradius = 2",

@@ -52,6 +52,21 @@ pub enum SweepError {
         /// What is wrong.
         problem: &'static str,
     },
+    /// A range given for a value that is not a number (a choice, a switch, a name).
+    #[error(
+        "--vary {path}: `{path}` is {what} (now {current}), not a number, so it cannot be drawn \
+         from a range: {hint}"
+    )]
+    NotDrawable {
+        /// The path.
+        path: String,
+        /// What the value is (`a choice`, `true or false`).
+        what: &'static str,
+        /// What to give instead.
+        hint: &'static str,
+        /// Its value in the base, in TOML syntax.
+        current: String,
+    },
     /// A path varied twice.
     #[error("`{path}` is given twice in --grid/--vary: give each path once")]
     Twice {
@@ -79,8 +94,9 @@ pub enum SweepError {
     /// More variants than a 64-bit count holds.
     #[error("more than 2^64 variants (the grids' combinations times --n)")]
     TooMany,
-    /// A value the scenario does not take at its path.
-    #[error("{option}: {source}")]
+    /// A value the scenario does not take at its path (the path, the value and the reason are
+    /// the source's).
+    #[error("{option}")]
     Override {
         /// The option.
         option: &'static str,
@@ -90,7 +106,7 @@ pub enum SweepError {
     },
     /// A variant's value the scenario does not take (cannot happen after the checks of
     /// [`crate::SweepInput::build`]; kept for a complete answer).
-    #[error("variant {k}: {source}")]
+    #[error("variant {k}")]
     Variant {
         /// The variant.
         k: u64,
@@ -121,6 +137,19 @@ pub enum SweepError {
         text: String,
         /// What is wrong.
         problem: &'static str,
+    },
+    /// A Slurm job-array variable that a shard needs is not set while another is.
+    #[error(
+        "{given}={value} is set but {missing} is not: a job array's task needs both to know its \
+         shard; pass --shard I/N to say it, or unset {given} to run the whole sweep"
+    )]
+    SlurmIncomplete {
+        /// The variable that is set.
+        given: &'static str,
+        /// Its value.
+        value: String,
+        /// The one that is missing.
+        missing: &'static str,
     },
     /// A Slurm job-array variable that does not give a shard.
     #[error("{variable}={value}: {problem}")]

@@ -10,11 +10,14 @@
 //! # hri-sweep shard=3/7 sweep=<SHA-256 of the definition> variants=1000 version=0.1.0 format=1
 //! index,name,...                      (the table's header)
 //! 3,variant-00003,...                 (rows 3, 10, 17, ...)
-//! # end shard=3/7 rows=143
+//! # end shard=3/7 rows=143 sha256=<SHA-256 of every line above>
 //! ```
 //!
 //! The closing line is written after the last row: a file without it (a job killed while its
-//! output was being copied, a truncated transfer) is named as cut short. [`ShardSet::scan`]
+//! output was being copied, a truncated transfer) is named as cut short; a file whose rows were
+//! removed or edited after it was written no longer matches the count or the digest its closing
+//! line recorded (nor the SHA-256 of its manifest, `STEM.shard-I-of-N.manifest.json`, checked
+//! too when it is beside the file), and is named as changed. [`ShardSet::scan`]
 //! checks a directory's shard files before anything is written; [`ShardSet::write`] interleaves
 //! their rows back into the table, byte for byte the unsharded run's.
 
@@ -83,8 +86,25 @@ impl Shard {
     /// `--array=1-7` and `--array=0-12:2` each give shards 0..7. `None` outside a job array.
     /// A task id outside that range (an array given as a list, `--array=1,4,9`) is refused.
     pub fn from_slurm(var: impl Fn(&str) -> Option<String>) -> Result<Option<Self>, SweepError> {
-        let (Some(id), Some(count)) = (var(SLURM_VARIABLES[0]), var(SLURM_VARIABLES[1])) else {
-            return Ok(None);
+        let (id, count) = match (var(SLURM_VARIABLES[0]), var(SLURM_VARIABLES[1])) {
+            (Some(id), Some(count)) => (id, count),
+            (None, None) => return Ok(None),
+            // Half a job array is not none: running the whole sweep in each task would be
+            // silently wrong.
+            (Some(id), None) => {
+                return Err(SweepError::SlurmIncomplete {
+                    given: SLURM_VARIABLES[0],
+                    value: id,
+                    missing: SLURM_VARIABLES[1],
+                });
+            }
+            (None, Some(count)) => {
+                return Err(SweepError::SlurmIncomplete {
+                    given: SLURM_VARIABLES[1],
+                    value: count,
+                    missing: SLURM_VARIABLES[0],
+                });
+            }
         };
         let number = |name: &'static str, text: Option<String>, default: u64| match text {
             None => Ok(default),
@@ -97,7 +117,14 @@ impl Shard {
         let id = number(SLURM_VARIABLES[0], Some(id), 0)?;
         let count = number(SLURM_VARIABLES[1], Some(count), 0)?;
         let min = number(SLURM_VARIABLES[2], var(SLURM_VARIABLES[2]), 0)?;
-        let step = number(SLURM_VARIABLES[3], var(SLURM_VARIABLES[3]), 1)?.max(1);
+        let step = number(SLURM_VARIABLES[3], var(SLURM_VARIABLES[3]), 1)?;
+        if step == 0 {
+            return Err(SweepError::Slurm {
+                variable: SLURM_VARIABLES[3],
+                value: "0".into(),
+                problem: "a job array's step is at least 1 (Slurm sets it from --array=A-B:STEP)",
+            });
+        }
         let out_of_range = || SweepError::Slurm {
             variable: SLURM_VARIABLES[0],
             value: id.to_string(),
@@ -160,9 +187,24 @@ pub(crate) fn opening(spec: &SweepSpec, s: Shard) -> String {
     )
 }
 
-/// The last line of shard `s`'s file, with its newline.
-pub(crate) fn closing(s: Shard, rows: u64) -> String {
-    format!("# end shard={s} rows={rows}\n")
+/// The last line of shard `s`'s file, with its newline: its row count and the SHA-256 of
+/// every line before it.
+pub(crate) fn closing(s: Shard, rows: u64, sha256: &str) -> String {
+    format!("# end shard={s} rows={rows} sha256={sha256}\n")
+}
+
+/// What a closing line says: the shard, the rows and the digest.
+fn parse_closing(line: &str) -> Option<(Shard, u64, String)> {
+    let rest = line.trim_end().strip_prefix("# end ")?;
+    let field = |key: &str| {
+        rest.split_whitespace()
+            .find_map(|kv| kv.strip_prefix(key).and_then(|v| v.strip_prefix('=')))
+    };
+    Some((
+        Shard::parse(field("shard")?).ok()?,
+        field("rows")?.parse().ok()?,
+        field("sha256")?.to_string(),
+    ))
 }
 
 /// What a shard file's first line says.
@@ -248,6 +290,26 @@ pub enum ShardProblem {
         /// Rows the shard holds.
         expected: u64,
     },
+    /// A file whose closing line is whole but whose rows are not those it recorded: rows
+    /// removed, or a row edited, after the file was written.
+    Changed {
+        /// The file.
+        path: PathBuf,
+        /// Its shard.
+        shard: Shard,
+        /// What differs.
+        problem: String,
+    },
+    /// A file that differs from what its manifest recorded when it was written, or a manifest
+    /// beside it that cannot be read.
+    Unverified {
+        /// The file.
+        path: PathBuf,
+        /// Its manifest.
+        manifest: PathBuf,
+        /// What differs, or why the manifest cannot be read.
+        problem: String,
+    },
     /// Shards not found.
     Missing {
         /// Their indices.
@@ -321,6 +383,26 @@ impl fmt::Display for ShardProblem {
                 "{}: shard {shard} cut short ({rows} of {expected} rows, no closing line): \
                  rerun it",
                 path.display()
+            ),
+            ShardProblem::Changed {
+                path,
+                shard,
+                problem,
+            } => write!(
+                f,
+                "{}: shard {shard} changed after it was written ({problem}): rerun it",
+                path.display()
+            ),
+            ShardProblem::Unverified {
+                path,
+                manifest,
+                problem,
+            } => write!(
+                f,
+                "{}: does not match its manifest {} ({problem}): rerun it, or copy the shard \
+                 and its manifest again",
+                path.display(),
+                manifest.display()
             ),
             ShardProblem::Missing { shards, count } => write!(
                 f,
@@ -408,7 +490,13 @@ fn read_line(r: &mut impl BufRead, buf: &mut String) -> io::Result<Option<bool>>
     Ok(Some(buf.ends_with('\n')))
 }
 
-/// Check one file: its opening, header and rows in order, and its closing line. The opening and
+/// The variant a row is of (its first cell), if it is a number.
+fn row_index(line: &str) -> Option<u64> {
+    line.split(',').next()?.parse().ok()
+}
+
+/// Check one file: its opening, header and rows in order, its closing line and the digest that
+/// line recorded, and the file against its manifest when one is beside it. The opening and
 /// header when it reads, or the problem.
 fn check_file(path: &Path) -> Result<(Opening, String, Option<ShardProblem>), ShardProblem> {
     let malformed = |problem: String| ShardProblem::Malformed {
@@ -418,6 +506,7 @@ fn check_file(path: &Path) -> Result<(Opening, String, Option<ShardProblem>), Sh
     let file = File::open(path).map_err(|e| malformed(format!("cannot be read: {e}")))?;
     let mut r = BufReader::new(file);
     let mut line = String::new();
+    let mut digest = hri_output::HashingWriter::new(io::sink());
     let read = |r: &mut BufReader<File>, line: &mut String| {
         read_line(r, line).map_err(|e| malformed(format!("cannot be read: {e}")))
     };
@@ -425,13 +514,16 @@ fn check_file(path: &Path) -> Result<(Opening, String, Option<ShardProblem>), Sh
         return Err(malformed("empty or without a first line".into()));
     }
     let opening = parse_opening(line.trim_end()).map_err(|p| malformed(format!("line 1: {p}")))?;
+    // Hashing into a sink cannot fail.
+    let _ = digest.write_all(line.as_bytes());
     if read(&mut r, &mut line)? != Some(true) || !line.starts_with("index,") {
         return Err(malformed("line 2 is not the table's header".into()));
     }
+    let _ = digest.write_all(line.as_bytes());
     let header = line.clone();
     let s = opening.shard;
     let expected = s.rows(opening.variants);
-    let mut next = s.indices(opening.variants);
+    let mut next = s.indices(opening.variants).peekable();
     let mut rows = 0u64;
     let cut = |rows| {
         Some(ShardProblem::CutShort {
@@ -441,36 +533,130 @@ fn check_file(path: &Path) -> Result<(Opening, String, Option<ShardProblem>), Sh
             expected,
         })
     };
+    let changed = |problem: String| {
+        Some(ShardProblem::Changed {
+            path: path.to_path_buf(),
+            shard: s,
+            problem,
+        })
+    };
+    let mut gap: Option<String> = None;
+    let mut first_mismatch: Option<(u64, u64, u64)> = None;
     loop {
         match read(&mut r, &mut line)? {
             None | Some(false) => return Ok((opening, header, cut(rows))),
             Some(true) if line.starts_with("# end ") => {
-                let want = closing(s, rows);
-                if line != want || rows != expected {
-                    return Ok((opening, header, cut(rows)));
-                }
+                let Some((shard, recorded, sha256)) = parse_closing(&line) else {
+                    return Err(malformed(format!(
+                        "line {}: not a closing line `# end shard={s} rows=R sha256=...`",
+                        rows + 3
+                    )));
+                };
                 if read(&mut r, &mut line)?.is_some() {
                     return Err(malformed("text after the closing line".into()));
                 }
-                return Ok((opening, header, None));
-            }
-            Some(true) => {
-                let k = next.next();
-                let ok = k.is_some_and(|k| {
-                    line.strip_prefix(&k.to_string())
-                        .is_some_and(|rest| rest.starts_with(','))
-                });
-                if !ok {
+                if shard != s {
                     return Err(malformed(format!(
-                        "line {}: expected the row of variant {}",
-                        rows + 3,
-                        k.map_or("(none: past the shard's last)".into(), |k| k.to_string())
+                        "the closing line is of shard {shard}, the first line of {s}"
                     )));
                 }
+                let problem = if let Some(gap) = gap {
+                    changed(gap)
+                } else if recorded != expected {
+                    changed(format!(
+                        "its closing line says {recorded} rows, the shard holds {expected}"
+                    ))
+                } else if rows != recorded {
+                    changed(format!(
+                        "{rows} rows, its closing line recorded {recorded}: rows were removed"
+                    ))
+                } else if digest.sha256_hex() != sha256 {
+                    changed(format!(
+                        "the SHA-256 of its lines is {}, its closing line recorded {sha256}: a \
+                         row was edited",
+                        digest.sha256_hex()
+                    ))
+                } else {
+                    check_manifest(path).err()
+                };
+                return Ok((opening, header, problem));
+            }
+            Some(true) => {
+                let found = row_index(&line);
+                let k = next.next();
+                let out_of_order = |k: Option<u64>| {
+                    malformed(format!(
+                        "line {}: expected the row of variant {}{}",
+                        rows + 3,
+                        k.map_or("(none: past the shard's last)".into(), |k| k.to_string()),
+                        found.map_or(String::new(), |f| format!(", found variant {f}"))
+                    ))
+                };
+                match (found, k) {
+                    (Some(f), Some(k)) if f == k => {}
+                    // A later row of the shard where this one belongs: rows went missing (the
+                    // first gap is named; a second mismatch is a file out of order).
+                    (Some(f), Some(k))
+                        if gap.is_none()
+                            && f > k
+                            && f >= s.index()
+                            && (f - s.index()).is_multiple_of(s.count()) =>
+                    {
+                        first_mismatch = Some((rows + 3, k, f));
+                        gap = Some(format!(
+                            "line {} holds variant {f} where variant {k} belongs: rows were \
+                             removed",
+                            rows + 3
+                        ));
+                        while next.peek().is_some_and(|&n| n <= f) {
+                            next.next();
+                        }
+                    }
+                    _ => {
+                        return Err(match first_mismatch {
+                            // The first row out of place is the one to name.
+                            Some((at, k, f)) => malformed(format!(
+                                "line {at}: expected the row of variant {k}, found variant {f} \
+                                 (the rows are out of order)"
+                            )),
+                            None => out_of_order(k),
+                        });
+                    }
+                }
+                let _ = digest.write_all(line.as_bytes());
                 rows += 1;
             }
         }
     }
+}
+
+/// The manifest of a shard file (`STEM.shard-I-of-N.manifest.json` beside it), if there is
+/// one: the file must be listed in it with the size and SHA-256 it has.
+fn check_manifest(path: &Path) -> Result<(), ShardProblem> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let (Some(stem), Some(name)) = (path.file_stem(), path.file_name()) else {
+        return Ok(());
+    };
+    let manifest = format!("{}.manifest.json", stem.to_string_lossy());
+    let manifest_path = dir.join(&manifest);
+    if !manifest_path.exists() {
+        // A shard made elsewhere (Python's `Sweep.shard`) has none: its closing line's digest
+        // is its record.
+        return Ok(());
+    }
+    let unverified = |problem: String| ShardProblem::Unverified {
+        path: path.to_path_buf(),
+        manifest: manifest_path.clone(),
+        problem,
+    };
+    let m = hri_output::verify(dir, &manifest).map_err(|e| unverified(hri_config::chain(&e)))?;
+    if !m.files.iter().any(|f| f.name == name.to_string_lossy()) {
+        return Err(unverified("the manifest does not list it".into()));
+    }
+    Ok(())
 }
 
 impl ShardSet {

@@ -5,8 +5,9 @@ use crate::SweepError;
 use hri_scenarios::{Noise, ScenarioConfig, paper_adaptive_config, toml};
 use serde::Serialize;
 
-/// The version of the table's layout and of the hash's input: a change to either bumps it.
-pub const FORMAT: u32 = 1;
+/// The version of the table's layout, of a shard file's and of the hash's input: a change to
+/// any bumps it (2: a shard's closing line holds the SHA-256 of the lines before it).
+pub const FORMAT: u32 = 2;
 
 /// The project's version, part of every sweep's hash (another version may compute other figures).
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -339,6 +340,32 @@ impl SweepInput {
                     hi,
                     scale,
                 } => {
+                    let not_drawable = |what, current: &toml::Value| SweepError::NotDrawable {
+                        path: path.clone(),
+                        what,
+                        hint: if what == "a list of names" {
+                            "give a whole list with --set"
+                        } else {
+                            "list the values to try with --grid PATH=V1,V2,..."
+                        },
+                        current: current.to_string(),
+                    };
+                    match base.value_at(path) {
+                        Some(v @ toml::Value::String(_)) => {
+                            return Err(not_drawable("a choice or a name", &v));
+                        }
+                        Some(v @ toml::Value::Boolean(_)) => {
+                            return Err(not_drawable("true or false", &v));
+                        }
+                        Some(toml::Value::Array(a))
+                            if a.iter().any(|v| {
+                                !matches!(v, toml::Value::Float(_) | toml::Value::Integer(_))
+                            }) =>
+                        {
+                            return Err(not_drawable("a list of names", &toml::Value::Array(a)));
+                        }
+                        _ => {}
+                    }
                     if let Some(toml::Value::Integer(_)) = base.value_at(path) {
                         let range_error = |problem| SweepError::Range {
                             path: path.clone(),

@@ -207,10 +207,15 @@ impl SweepSpec {
                 self.stream_rows(pool, 0..self.len(), out, progress, &mut summary)?;
             }
             Some(s) => {
-                out.write_all(crate::shard::opening(self, s).as_bytes())?;
-                out.write_all(self.header().as_bytes())?;
-                self.stream_rows(pool, s.indices(self.len()), out, progress, &mut summary)?;
-                out.write_all(crate::shard::closing(s, summary.rows).as_bytes())?;
+                // The closing line records the digest of every line before it, so that a
+                // merge finds a shard edited after it was written, with or without its
+                // manifest.
+                let mut w = hri_output::HashingWriter::new(&mut *out);
+                w.write_all(crate::shard::opening(self, s).as_bytes())?;
+                w.write_all(self.header().as_bytes())?;
+                self.stream_rows(pool, s.indices(self.len()), &mut w, progress, &mut summary)?;
+                let digest = w.sha256_hex();
+                out.write_all(crate::shard::closing(s, summary.rows, &digest).as_bytes())?;
             }
         }
         Ok(summary)

@@ -317,6 +317,24 @@ fn a_slurm_array_task_gives_its_shard() {
             ][..],
             "SLURM_ARRAY_TASK_ID=3",
         ),
+        // Half a job array is refused, not run as the whole sweep in every task.
+        (
+            &[("SLURM_ARRAY_TASK_ID", "3")][..],
+            "SLURM_ARRAY_TASK_ID=3 is set but SLURM_ARRAY_TASK_COUNT is not",
+        ),
+        (
+            &[("SLURM_ARRAY_TASK_COUNT", "8"), ("SLURM_ARRAY_TASK_MIN", "0")][..],
+            "SLURM_ARRAY_TASK_COUNT=8 is set but SLURM_ARRAY_TASK_ID is not",
+        ),
+        // A step of 0 is not taken as 1.
+        (
+            &[
+                ("SLURM_ARRAY_TASK_ID", "0"),
+                ("SLURM_ARRAY_TASK_COUNT", "4"),
+                ("SLURM_ARRAY_TASK_STEP", "0"),
+            ][..],
+            "SLURM_ARRAY_TASK_STEP=0",
+        ),
     ] {
         let leaked: &'static [(&'static str, &'static str)] = vars;
         let e = shard(leaked).unwrap_err().to_string();
@@ -366,4 +384,107 @@ fn the_least_cost_is_that_of_a_completed_variant() {
         (5, 5, 0)
     );
     assert!(summary.first_error.unwrap().contains("kappa_e_m"));
+}
+
+/// The lines of a shard file, and the file with `edit` applied to its lines (the closing line
+/// kept as written).
+fn edited(path: &Path, edit: impl FnOnce(&mut Vec<String>)) {
+    let text = fs::read_to_string(path).unwrap();
+    let mut lines: Vec<String> = text.split_inclusive('\n').map(String::from).collect();
+    edit(&mut lines);
+    fs::write(path, lines.concat()).unwrap();
+}
+
+fn changed(dir: &Path) -> String {
+    match &problems(dir)[..] {
+        [ShardProblem::Changed { problem, .. }] => problem.clone(),
+        other => panic!("expected one changed shard, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_shard_changed_after_it_was_written_is_named() {
+    let spec = small(3);
+    let dir = scratch("changed");
+    write_shards(&spec, &dir, 2);
+    let path = dir.join("sweep.shard-1-of-2.csv");
+    let whole = fs::read(&path).unwrap();
+    // Rows 1, 3, 5, 7, 9 on lines 3 to 7, the closing line on 8.
+    // The last row lost, the closing line kept: rows removed, not "no closing line".
+    edited(&path, |l| {
+        l.remove(6);
+    });
+    let p = changed(&dir);
+    assert!(p.contains("4 rows, its closing line recorded 5"), "{p}");
+    let e = ShardSet::scan(&dir).unwrap_err().to_string();
+    assert!(e.contains("changed after it was written") && !e.contains("no closing line"), "{e}");
+    // A row in the middle lost: the gap is named.
+    fs::write(&path, &whole).unwrap();
+    edited(&path, |l| {
+        l.remove(3);
+    });
+    let p = changed(&dir);
+    assert!(p.contains("holds variant 5 where variant 3 belongs"), "{p}");
+    // Two rows lost, and the closing line's count edited to match: the gap still shows.
+    fs::write(&path, &whole).unwrap();
+    edited(&path, |l| {
+        l.remove(4);
+        l.remove(4);
+        let last = l.len() - 1;
+        l[last] = l[last].replace("rows=5", "rows=3");
+    });
+    let p = changed(&dir);
+    assert!(p.contains("where variant 5 belongs"), "{p}");
+    // A figure edited in a row: the digest of the closing line no longer matches.
+    fs::write(&path, &whole).unwrap();
+    edited(&path, |l| {
+        let i = l[4].rfind(",true,").or(l[4].rfind(",false,")).unwrap();
+        let (a, b) = l[4].split_at(i + 1);
+        // The next cell after `completed`, a number, given another first digit.
+        let mut cells: Vec<String> = b.split(',').map(String::from).collect();
+        cells[1] = format!("9{}", cells[1]);
+        l[4] = format!("{a}{}", cells.join(","));
+    });
+    let p = changed(&dir);
+    assert!(p.contains("a row was edited"), "{p}");
+    // Restored, it merges again.
+    fs::write(&path, &whole).unwrap();
+    assert_eq!(merged(&dir).unwrap(), table(&spec));
+    fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_shard_is_held_against_its_manifest_when_one_is_beside_it() {
+    let spec = small(3);
+    let dir = scratch("manifest");
+    for i in 0..2 {
+        let s = Shard::new(i, 2).unwrap();
+        let path = dir.join(s.file_name("sweep", "csv"));
+        let (outputs, name) = hri_output::RunOutputs::single(&path).unwrap();
+        outputs
+            .write(&name, |w| spec.write(Some(s), w, &|| {}).map(|_| ()))
+            .unwrap();
+        outputs.finish("test", "0").unwrap();
+    }
+    assert_eq!(merged(&dir).unwrap(), table(&spec));
+    // Edited with its closing line's digest made to match (by a tool that rewrote the file):
+    // the manifest, written when the shard was, still holds the file's own SHA-256.
+    let path = dir.join("sweep.shard-0-of-2.csv");
+    let text = fs::read_to_string(&path).unwrap();
+    let body_end = text.rfind("# end ").unwrap();
+    let body = text[..body_end].replacen(",variant-00002,", ",variant-0000X,", 1);
+    assert_ne!(body, text[..body_end]);
+    let digest = hri_output::sha256_hex(body.as_bytes());
+    let closing = text[body_end..].split("sha256=").next().unwrap().to_string();
+    fs::write(&path, format!("{body}{closing}sha256={digest}\n")).unwrap();
+    match &problems(&dir)[..] {
+        [ShardProblem::Unverified { path: p, problem, .. }] => {
+            assert_eq!(p, &path);
+            assert!(problem.contains("SHA-256"), "{problem}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let e = ShardSet::scan(&dir).unwrap_err().to_string();
+    assert!(e.contains("does not match its manifest"), "{e}");
+    fs::remove_dir_all(&dir).ok();
 }

@@ -411,15 +411,13 @@ fn movable(joint: &urdf_rs::Joint) -> Result<Option<Motion1>, ChainError> {
 
 fn unit_axis(joint: &urdf_rs::Joint) -> Result<Vector3<f64>, ChainError> {
     let a = *joint.axis.xyz;
-    let v = Vector3::from(a);
-    let n = v.norm();
-    if !(n > 0.0) || !n.is_finite() {
-        return Err(ChainError::Axis {
+    // Normalised at any scale: `xyz="0 0 1e200"` is the z axis.
+    hri_config::direction("axis", a)
+        .map(Vector3::from)
+        .map_err(|_| ChainError::Axis {
             joint: joint.name.clone(),
             axis: a,
-        });
-    }
-    Ok(v / n)
+        })
 }
 
 fn limits(joint: &urdf_rs::Joint, kind: &Motion1) -> Result<JointLimits, ChainError> {
