@@ -5,7 +5,7 @@
 use crate::plot::{
     self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after,
 };
-use crate::study::{AccuracyCheck, DOPRI5_CHECK, apply_times, write_traces};
+use crate::study::{AccuracyCheck, DOPRI5_CHECK, apply_times, label, stopped, write_traces};
 use anyhow::{Context, Result, bail};
 use hri_arm::{ArmScenario, ArmScenarioConfig, BundledArm};
 use hri_output::RunOutputs;
@@ -13,7 +13,7 @@ use hri_scenarios::{IntegratorConfig, RunSummary, ScenarioRun};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// What the planar `reproduce` hands over: the scenarios and the command line's changes.
 pub struct Request {
@@ -21,6 +21,8 @@ pub struct Request {
     pub out: PathBuf,
     /// The scenarios with where each came from.
     pub configs: Vec<(ArmScenarioConfig, String)>,
+    /// The files read (none may be written).
+    pub inputs: Vec<PathBuf>,
     /// `--t-final`.
     pub t_final: Option<f64>,
     /// `--dt`.
@@ -147,7 +149,8 @@ pub fn run(req: Request) -> Result<bool> {
         planned.push(format!("{stem}.svg"));
     }
     let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
-    let outputs = RunOutputs::begin(&req.out, crate::MANIFEST, &planned)?;
+    let inputs: Vec<&Path> = req.inputs.iter().map(PathBuf::as_path).collect();
+    let outputs = RunOutputs::begin_reading(&req.out, crate::MANIFEST, &planned, &inputs)?;
 
     // One after the other, so that each run's wall time is its own.
     let runs: Vec<ScenarioRun<3>> = scenarios.iter().map(ArmScenario::run).collect();
@@ -305,7 +308,9 @@ fn panels(
                     Ok(Panel {
                         title: format!(
                             "Tool path, {}-{} projection ({})",
-                            AXES[a], AXES[b], r.name
+                            AXES[a],
+                            AXES[b],
+                            label(r)
                         ),
                         x_label: ["x (m)", "y (m)", "z (m)"][a],
                         y_label: ["x (m)", "y (m)", "z (m)"][b],
@@ -338,7 +343,7 @@ fn panels(
             (1..=3)
                 .map(|k| {
                     Ok(Panel {
-                        title: format!("Position, {} ({})", AXES[k - 1], r.name),
+                        title: format!("Position, {} ({})", AXES[k - 1], label(r)),
                         x_label: "time (s)",
                         y_label: "position (m)",
                         series: vec![
@@ -366,7 +371,7 @@ fn panels(
             let t = col(r, "t")?;
             let bound: Vec<(f64, f64)> = t.iter().map(|&s| (s, kappa[i])).collect();
             let whole = Panel {
-                title: format!("‖e1‖ = ‖x_m − x‖ against the barrier κ_e ({})", r.name),
+                title: format!("‖e1‖ = ‖x_m − x‖ against the barrier κ_e ({})", label(r)),
                 x_label: "time (s)",
                 y_label: "‖e1‖ (m)",
                 series: vec![
@@ -379,7 +384,7 @@ fn panels(
                 equal_axes: false,
             };
             let axes = Panel {
-                title: format!("e1 per axis ({})", r.name),
+                title: format!("e1 per axis ({})", label(r)),
                 x_label: "time (s)",
                 y_label: "e1 (m)",
                 series: (1..=3)
@@ -413,14 +418,14 @@ fn panels(
                 };
             vec![
                 Panel {
-                    title: format!("Damping B_r per axis ({})", r.name),
+                    title: format!("Damping B_r per axis ({})", label(r)),
                     x_label: "time (s)",
                     y_label: "B_r (N·s/(m·kg))",
                     series: per_axis("b_r", ["B_r, x", "B_r, y", "B_r, z"])?,
                     equal_axes: false,
                 },
                 Panel {
-                    title: format!("Stiffness K_r = (B_r/2)² per axis ({})", r.name),
+                    title: format!("Stiffness K_r = (B_r/2)² per axis ({})", label(r)),
                     x_label: "time (s)",
                     y_label: "K_r (N/(m·kg))",
                     series: per_axis("k_r", ["K_r, x", "K_r, y", "K_r, z"])?,
@@ -436,8 +441,9 @@ fn panels(
                     let name = format!("f_h{k}");
                     Ok(Panel {
                         title: format!(
-                            "Interaction force, {}: adaptive vs fixed impedance",
-                            AXES[k - 1]
+                            "Interaction force, {}: adaptive vs fixed impedance{}",
+                            AXES[k - 1],
+                            stopped(&[a, f])
                         ),
                         x_label: "time (s)",
                         y_label: "f_H (N)",
@@ -450,7 +456,7 @@ fn panels(
                 })
                 .collect::<Result<_>>()?;
             out.push(Panel {
-                title: "‖f_H‖: adaptive vs fixed impedance".into(),
+                title: format!("‖f_H‖: adaptive vs fixed impedance{}", stopped(&[a, f])),
                 x_label: "time (s)",
                 y_label: "‖f_H‖ (N)",
                 series: vec![

@@ -83,8 +83,9 @@ enum Command {
         #[arg(long)]
         target: Option<String>,
     },
-    /// Check a finished run's files against its manifest (sizes and SHA-256): exit non-zero if
-    /// the run did not finish or a file changed since.
+    /// Check a finished run's files against its manifest (sizes and SHA-256): exit 2 if the run
+    /// did not finish or a file changed since, 1 if the files are whole but hold a run that
+    /// stopped at a fault (each named), 0 otherwise.
     Verify {
         /// The output directory.
         dir: PathBuf,
@@ -108,7 +109,7 @@ pub fn main() -> ExitCode {
             out,
         } => bench::run(summary_only, filter, &out).map(|()| true),
         Command::Sweep(cmd) => sweep::main(&cmd).map(|()| true),
-        Command::Verify { dir, manifest } => verify(&dir, &manifest).map(|()| true),
+        Command::Verify { dir, manifest } => verify(&dir, &manifest),
         Command::Fuzz { seconds, target } => fuzz::run(seconds, target.as_deref()),
     };
     match res {
@@ -121,8 +122,9 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// `cargo xtask verify`: the manifest's files, each checked.
-fn verify(dir: &Path, manifest: &str) -> Result<()> {
+/// `cargo xtask verify`: the manifest's files, each checked; `Ok(false)` (exit 1) when the
+/// files are whole but the run they hold did not complete.
+fn verify(dir: &Path, manifest: &str) -> Result<bool> {
     let m = hri_output::verify(dir, manifest)?;
     for f in &m.files {
         println!("ok  {:>10} B  {}  {}", f.bytes, f.sha256, f.name);
@@ -134,7 +136,17 @@ fn verify(dir: &Path, manifest: &str) -> Result<()> {
         m.command.join(" "),
         m.tool
     );
-    Ok(())
+    for what in &m.incomplete {
+        eprintln!("incomplete: {what}");
+    }
+    if !m.incomplete.is_empty() {
+        eprintln!(
+            "the files are as written, but they hold a run that did not complete ({} part{})",
+            m.incomplete.len(),
+            if m.incomplete.len() == 1 { "" } else { "s" }
+        );
+    }
+    Ok(m.incomplete.is_empty())
 }
 
 /// A progress bar over `n` runs (drawn on stderr; hidden when that is not a terminal).
@@ -155,7 +167,13 @@ pub(crate) const VERSION: &str = env!("CARGO_PKG_VERSION");
 /// Start a run whose one output is the file `out`, before its work: the file's directory is
 /// created and locked against a second run, the path checked ([`RunOutputs::single`]).
 pub(crate) fn begin_single(out: &Path) -> Result<(RunOutputs, String)> {
-    Ok(RunOutputs::single(out)?)
+    begin_single_reading(out, &[])
+}
+
+/// [`begin_single`] for a run that reads `inputs`: refused when `out` (or its manifest) is
+/// one of them.
+pub(crate) fn begin_single_reading(out: &Path, inputs: &[&Path]) -> Result<(RunOutputs, String)> {
+    Ok(RunOutputs::single_reading(out, inputs)?)
 }
 
 /// Write `text` as the run's one file, atomically, then its manifest (`STEM.manifest.json`).

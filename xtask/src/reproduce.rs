@@ -3,7 +3,7 @@
 use crate::plot::{
     self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after,
 };
-use crate::study::{AccuracyCheck, DOPRI5_CHECK, apply_times, write_traces};
+use crate::study::{AccuracyCheck, DOPRI5_CHECK, apply_times, label, stopped, write_traces};
 use anyhow::{Context, Result, bail};
 use hri_arm::{ArmScenarioConfig, BundledArm, is_arm_scenario};
 use hri_output::RunOutputs;
@@ -245,6 +245,7 @@ pub fn run(args: Args) -> Result<bool> {
         return crate::arm_study::run(crate::arm_study::Request {
             out: args.out.clone(),
             configs,
+            inputs: args.configs.clone(),
             t_final: args.t_final,
             dt: args.dt,
             set: parse_sets(&args.set)?,
@@ -300,7 +301,8 @@ pub fn run(args: Args) -> Result<bool> {
     // Everything the run will write is checked, and the directory locked, before the work.
     let planned = planned_files(&names, &plan);
     let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
-    let outputs = RunOutputs::begin(&args.out, MANIFEST, &planned)?;
+    let inputs: Vec<&Path> = args.configs.iter().map(PathBuf::as_path).collect();
+    let outputs = RunOutputs::begin_reading(&args.out, MANIFEST, &planned, &inputs)?;
 
     // Each run's `sim_wall_s` is measured inside the run; runs go one after the other so the
     // wall times are not inflated by sharing the cores.
@@ -554,7 +556,7 @@ fn tracking_panels(r: &ScenarioRun, what: &str) -> Result<Vec<Panel<'static>>> {
     (0..2)
         .map(|k| {
             Ok(Panel {
-                title: format!("{q}, axis {} ({})", k + 1, r.name),
+                title: format!("{q}, axis {} ({})", k + 1, label(r)),
                 x_label: "time (s)",
                 y_label: unit,
                 series: vec![
@@ -658,7 +660,7 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
         Figure::Path(i) => {
             let r = &runs[i];
             vec![Panel {
-                title: format!("End-effector path ({})", r.name),
+                title: format!("End-effector path ({})", label(r)),
                 x_label: "x1 (m)",
                 y_label: "x2 (m)",
                 series: vec![
@@ -681,7 +683,7 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
             let r = &runs[i];
             let whole = time_panel(
                 r,
-                format!("Model-following error e1 = x_m − x ({})", r.name),
+                format!("Model-following error e1 = x_m − x ({})", label(r)),
                 "e1 (m)",
                 &[
                     ("e1, axis 1", BLUE_, ch::E1_1),
@@ -697,7 +699,7 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
             vec![
                 time_panel(
                     r,
-                    format!("Damping B_r ({})", r.name),
+                    format!("Damping B_r ({})", label(r)),
                     "B_r (N·s/(m·kg))",
                     &[
                         ("B_r, axis 1", BLUE_, ch::B_R1),
@@ -706,7 +708,7 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
                 )?,
                 time_panel(
                     r,
-                    format!("Stiffness K_r = (B_r/2)² ({})", r.name),
+                    format!("Stiffness K_r = (B_r/2)² ({})", label(r)),
                     "K_r (N/(m·kg))",
                     &[
                         ("K_r, axis 1", BLUE_, ch::K_R1),
@@ -719,7 +721,7 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
             let r = &runs[i];
             vec![time_panel(
                 r,
-                format!("Human force f_H ({})", r.name),
+                format!("Human force f_H ({})", label(r)),
                 "f_H (N)",
                 &[
                     ("f_H, axis 1", BLUE_, ch::F_H1),
@@ -735,8 +737,9 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
                     let name = [ch::F_H1, ch::F_H2][k];
                     Ok(Panel {
                         title: format!(
-                            "Interaction force, axis {}: adaptive vs fixed impedance",
-                            k + 1
+                            "Interaction force, axis {}: adaptive vs fixed impedance{}",
+                            k + 1,
+                            stopped(&[a, f])
                         ),
                         x_label: "time (s)",
                         y_label: "f_H (N)",
@@ -748,7 +751,7 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
                     })
                 })
                 .chain(std::iter::once(Ok(Panel {
-                    title: "‖f_H‖: adaptive vs fixed impedance".into(),
+                    title: format!("‖f_H‖: adaptive vs fixed impedance{}", stopped(&[a, f])),
                     x_label: "time (s)",
                     y_label: "‖f_H‖ (N)",
                     series: vec![

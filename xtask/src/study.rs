@@ -41,8 +41,33 @@ impl AccuracyCheck {
     }
 }
 
+/// A run's name for a figure's title, marked when the run stopped before its final time, so
+/// that a figure of a partial run is never taken for a finished one's.
+pub(crate) fn label<const M: usize>(r: &ScenarioRun<M>) -> String {
+    match &r.failure {
+        Some(f) => format!("{}, STOPPED at t = {} s", r.name, f.t_s),
+        None => r.name.clone(),
+    }
+}
+
+/// The mark of a figure that compares `runs`: empty when all completed, else which stopped.
+pub(crate) fn stopped<const M: usize>(runs: &[&ScenarioRun<M>]) -> String {
+    let marks: Vec<String> = runs
+        .iter()
+        .filter(|r| r.failure.is_some())
+        .map(|r| label(r))
+        .collect();
+    if marks.is_empty() {
+        String::new()
+    } else {
+        format!(" [{}]", marks.join("; "))
+    }
+}
+
 /// Write each run's trace (`<name>.csv`, or `<name>.incomplete.csv` for a run that stopped,
-/// the other name removed) and say where each stopped run stopped; `Ok(false)` when one did.
+/// the other name removed) and say where each stopped run stopped, in the terminal and in the
+/// manifest ([`RunOutputs::mark_incomplete`], which `verify` reports); `Ok(false)` when one
+/// did.
 pub(crate) fn write_traces<const M: usize>(
     outputs: &RunOutputs,
     runs: &[ScenarioRun<M>],
@@ -54,6 +79,10 @@ pub(crate) fn write_traces<const M: usize>(
         let path = outputs.write(&file, |w| write_trace(&r.trace, w))?;
         if let Some(f) = &r.failure {
             ok = false;
+            outputs.mark_incomplete(format!(
+                "run `{}` stopped at t = {} s: {} (its trace {} is partial)",
+                r.name, f.t_s, f.message, file
+            ));
             eprintln!(
                 "run `{}` stopped at t = {} s: {} (partial trace kept in {})",
                 r.name,

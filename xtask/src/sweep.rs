@@ -100,6 +100,18 @@ impl Args {
 /// The sweep of the command line, checked.
 #[doc(hidden)]
 pub fn spec(args: &Args) -> Result<SweepSpec> {
+    if let Some(p) = &args.config {
+        let text =
+            std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+        if hri_arm::is_arm_scenario(&text) {
+            bail!(
+                "--config {}: an arm scenario in 3-D (its [robot] names a `model`); sweeps take \
+                 planar scenarios (the paper's two-link arm, `[robot.arm]`) for now: run an arm \
+                 scenario's variants with `cargo xtask reproduce --config FILE --set PATH=VALUE`",
+                p.display()
+            );
+        }
+    }
     let base = args
         .config
         .as_deref()
@@ -185,7 +197,8 @@ pub fn run(args: &Args) -> Result<()> {
         Some((s, _)) => shard_path(&args.out, s),
         None => args.out.clone(),
     };
-    let (outputs, out_name) = crate::begin_single(&out)?;
+    let inputs: Vec<&Path> = args.config.iter().map(PathBuf::as_path).collect();
+    let (outputs, out_name) = crate::begin_single_reading(&out, &inputs)?;
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(t) = args.threads {
@@ -269,7 +282,10 @@ fn merge(dir: &Path, out: Option<&Path>) -> Result<()> {
         || dir.join(format!("{}.csv", set.stem())),
         Path::to_path_buf,
     );
-    let (outputs, name) = crate::begin_single(&out)?;
+    // The shards and their manifests are read: the table (and its manifest) may be none of them.
+    let inputs = set.inputs();
+    let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+    let (outputs, name) = crate::begin_single_reading(&out, &inputs)?;
     let mut rows = 0;
     outputs.write(&name, |w| {
         // A failed merge leaves no table behind (the write is abandoned), its error kept.

@@ -97,6 +97,39 @@ pub enum OutputError {
         /// The first.
         first: String,
     },
+    /// The directory to check does not exist.
+    #[error("{}: no such directory", dir.display())]
+    NoDirectory {
+        /// The directory.
+        dir: PathBuf,
+    },
+    /// A manifest's entry is not a plain file name inside its directory (`../x`, an absolute
+    /// path), or names a file twice.
+    #[error(
+        "{}: entry `{name}` is not a plain file name inside the directory (or is listed twice): \
+         not a manifest this project writes",
+        path.display()
+    )]
+    BadEntry {
+        /// The manifest's path.
+        path: PathBuf,
+        /// The entry.
+        name: String,
+    },
+    /// A manifest that lists no file: no run of this project finishes with none.
+    #[error("{}: lists no files, so it is not of a finished run", path.display())]
+    EmptyManifest {
+        /// The manifest's path.
+        path: PathBuf,
+    },
+    /// An output of the run is one of its inputs: writing it would destroy what the run reads.
+    #[error("{}", overwrites(output, input))]
+    OverwritesInput {
+        /// The output's path.
+        output: PathBuf,
+        /// The input, as given.
+        input: PathBuf,
+    },
     /// The directory has no manifest: its run never finished (or was never made).
     #[error(
         "{}: no manifest, so the files there are not a finished run (interrupted, still running, or of an older version)",
@@ -132,6 +165,19 @@ pub enum OutputError {
     },
 }
 
+fn overwrites(output: &Path, input: &Path) -> String {
+    let same = if output == input {
+        String::new()
+    } else {
+        format!(" (as {})", input.display())
+    };
+    format!(
+        "{} is one of this run's inputs{same}: writing it would overwrite what the run reads; \
+         write elsewhere",
+        output.display()
+    )
+}
+
 /// One file of a run, as the manifest lists it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -161,6 +207,10 @@ pub struct Manifest {
     pub finished_unix_s: f64,
     /// Every file of the run, by name.
     pub files: Vec<FileRecord>,
+    /// What of the run did not complete (a simulation that stopped at a fault, with the fault):
+    /// its files are whole, but they hold a partial result. Empty for a run that completed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub incomplete: Vec<String>,
 }
 
 /// A writer that hashes (SHA-256) and counts what passes through it to `inner`: the record of
@@ -375,6 +425,52 @@ fn check_name(name: &str) -> Result<(), OutputError> {
     }
 }
 
+/// `path` made absolute and free of `.`, `..` and links as far as it exists: its longest
+/// existing ancestor canonicalised, the rest joined on.
+fn resolved(path: &Path) -> PathBuf {
+    let abs = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        std::env::current_dir().unwrap_or_default().join(path)
+    };
+    let mut rest = Vec::new();
+    let mut base = abs.as_path();
+    loop {
+        if let Ok(c) = base.canonicalize() {
+            return rest.iter().rev().fold(c, |p, n| p.join(n));
+        }
+        match (base.parent(), base.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_os_string());
+                base = parent;
+            }
+            _ => return abs,
+        }
+    }
+}
+
+/// No name of `names` in `dir` is one of `inputs`.
+fn check_inputs<'a>(
+    dir: &Path,
+    names: impl Iterator<Item = &'a &'a str>,
+    inputs: &[&Path],
+) -> Result<(), OutputError> {
+    if inputs.is_empty() {
+        return Ok(());
+    }
+    let inputs: Vec<(PathBuf, &Path)> = inputs.iter().map(|p| (resolved(p), *p)).collect();
+    for name in names {
+        let output = resolved(&dir.join(name));
+        if let Some((_, input)) = inputs.iter().find(|(i, _)| *i == output) {
+            return Err(OutputError::OverwritesInput {
+                output: dir.join(name),
+                input: input.to_path_buf(),
+            });
+        }
+    }
+    Ok(())
+}
+
 fn unix_s(t: SystemTime) -> f64 {
     t.duration_since(UNIX_EPOCH)
         .map_or(0.0, |d| d.as_secs_f64())
@@ -394,6 +490,8 @@ pub struct RunOutputs {
     claimed: Mutex<Vec<String>>,
     /// The files written, in the order they were finished.
     files: Mutex<Vec<FileRecord>>,
+    /// What did not complete ([`Manifest::incomplete`]).
+    incomplete: Mutex<Vec<String>>,
     // Held for the lock; released when the value (or the process) goes.
     _lock: File,
 }
@@ -410,8 +508,25 @@ impl RunOutputs {
         manifest: &str,
         planned: &[&str],
     ) -> Result<Self, OutputError> {
+        Self::begin_reading(dir, manifest, planned, &[])
+    }
+
+    /// [`Self::begin`] for a run that reads `inputs` (files or directories): refused with
+    /// [`OutputError::OverwritesInput`], before anything is touched, when a planned file or the
+    /// manifest is one of them (the same file by any path: they are compared canonicalised).
+    pub fn begin_reading(
+        dir: impl AsRef<Path>,
+        manifest: &str,
+        planned: &[&str],
+        inputs: &[&Path],
+    ) -> Result<Self, OutputError> {
         let dir = dir.as_ref().to_path_buf();
         check_name(manifest)?;
+        check_inputs(
+            &dir,
+            planned.iter().chain(std::iter::once(&manifest)),
+            inputs,
+        )?;
         let mut names: Vec<&str> = Vec::with_capacity(planned.len() + 1);
         for &name in planned.iter().chain(std::iter::once(&manifest)) {
             check_name(name)?;
@@ -466,6 +581,7 @@ impl RunOutputs {
             command: std::env::args().collect(),
             claimed: Mutex::new(Vec::new()),
             files: Mutex::new(Vec::new()),
+            incomplete: Mutex::new(Vec::new()),
             _lock: lock,
         })
     }
@@ -473,6 +589,11 @@ impl RunOutputs {
     /// [`Self::begin`] for a run whose one output is the file `path`; its manifest is
     /// `STEM.manifest.json` beside it. Returns the outputs and the file's name.
     pub fn single(path: &Path) -> Result<(Self, String), OutputError> {
+        Self::single_reading(path, &[])
+    }
+
+    /// [`Self::single`] for a run that reads `inputs` ([`Self::begin_reading`]).
+    pub fn single_reading(path: &Path, inputs: &[&Path]) -> Result<(Self, String), OutputError> {
         let name = file_name(path);
         check_name(&name)?;
         let stem = Path::new(&name)
@@ -483,7 +604,7 @@ impl RunOutputs {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        let outputs = Self::begin(dir, &format!("{stem}.manifest.json"), &[&name])?;
+        let outputs = Self::begin_reading(dir, &format!("{stem}.manifest.json"), &[&name], inputs)?;
         Ok((outputs, name))
     }
 
@@ -545,6 +666,13 @@ impl RunOutputs {
         Ok(path)
     }
 
+    /// Record that part of the run did not complete (`what`: which part and why, e.g. a
+    /// simulation's fault), for the manifest: [`verify`] reports it, so that whole files of a
+    /// partial result are not taken for a finished run's.
+    pub fn mark_incomplete(&self, what: impl Into<String>) {
+        lock(&self.incomplete).push(what.into());
+    }
+
     /// Remove `name` if an earlier run left it and this run writes its content under another
     /// name (a complete trace replacing a partial one, say), so the directory never holds both.
     pub fn remove_stale(&self, name: &str) -> Result<(), OutputError> {
@@ -571,6 +699,7 @@ impl RunOutputs {
                 files.sort_by(|a, b| a.name.cmp(&b.name));
                 files
             },
+            incomplete: lock(&self.incomplete).clone(),
         };
         let path = self.path(&self.manifest);
         write_atomic(&path, |w| {
@@ -612,8 +741,16 @@ fn remove_temporaries(dir: &Path, names: &[&str]) -> Result<(), OutputError> {
 }
 
 /// Read the manifest `dir/manifest` and check every file it lists: present, of the listed size
-/// and SHA-256. Returns the manifest.
+/// and SHA-256. Refused: a directory that does not exist, a manifest that lists no file or an
+/// entry that is not a plain name inside the directory. Returns the manifest, whose
+/// [`Manifest::incomplete`] says whether the run's result is whole.
 pub fn verify(dir: &Path, manifest: &str) -> Result<Manifest, OutputError> {
+    check_name(manifest)?;
+    if !dir.is_dir() {
+        return Err(OutputError::NoDirectory {
+            dir: dir.to_path_buf(),
+        });
+    }
     let path = dir.join(manifest);
     let text = match fs::read_to_string(&path) {
         Ok(t) => t,
@@ -622,8 +759,26 @@ pub fn verify(dir: &Path, manifest: &str) -> Result<Manifest, OutputError> {
         }
         Err(e) => return Err(io_err(&path, "reading the manifest")(e)),
     };
-    let m: Manifest =
-        serde_json::from_str(&text).map_err(|source| OutputError::BadManifest { path, source })?;
+    let m: Manifest = serde_json::from_str(&text).map_err(|source| OutputError::BadManifest {
+        path: path.clone(),
+        source,
+    })?;
+    if m.files.is_empty() {
+        return Err(OutputError::EmptyManifest { path });
+    }
+    for (i, f) in m.files.iter().enumerate() {
+        // Only plain names inside the directory: a hand-made `../elsewhere/file` or `/etc/x`
+        // is not of this run, and the manifest itself is not among its files.
+        if check_name(&f.name).is_err()
+            || f.name == manifest
+            || m.files[..i].iter().any(|g| g.name == f.name)
+        {
+            return Err(OutputError::BadEntry {
+                path,
+                name: f.name.clone(),
+            });
+        }
+    }
     for f in &m.files {
         let p = dir.join(&f.name);
         let (bytes, sha256) = hash_file(&p).map_err(io_err(&p, "reading a listed file"))?;

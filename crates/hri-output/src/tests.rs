@@ -269,3 +269,123 @@ fn a_killed_writer_leaves_the_old_file_the_lock_free_and_its_temporary_cleaned()
     drop(next);
     assert_eq!(listing(&d), [".manifest.json.lock", "table.csv"]);
 }
+
+/// A manifest made by hand, not by a run: `files` as given.
+fn hand_made(dir: &Path, files: &[(&str, &[u8])]) {
+    let records: Vec<FileRecord> = files
+        .iter()
+        .map(|(name, content)| FileRecord {
+            name: (*name).into(),
+            bytes: content.len() as u64,
+            sha256: sha256_hex(content),
+        })
+        .collect();
+    let m = Manifest {
+        tool: "hand".into(),
+        version: "0".into(),
+        command: vec![],
+        started_unix_s: 0.0,
+        finished_unix_s: 0.0,
+        files: records,
+        incomplete: vec![],
+    };
+    fs::write(
+        dir.join("manifest.json"),
+        serde_json::to_string(&m).unwrap(),
+    )
+    .unwrap();
+}
+
+#[test]
+fn verify_takes_only_plain_names_inside_the_directory_and_at_least_one() {
+    let root = scratch("verify-entries");
+    let d = root.join("run");
+    fs::create_dir_all(&d).unwrap();
+    fs::write(root.join("elsewhere.csv"), b"x\n").unwrap();
+    let outside = root.join("elsewhere.csv");
+    let outside = outside.to_str().unwrap();
+    for bad in ["../elsewhere.csv", outside, "sub/../../elsewhere.csv", "."] {
+        hand_made(&d, &[(bad, b"x\n")]);
+        let e = verify(&d, "manifest.json").unwrap_err();
+        assert!(
+            matches!(&e, OutputError::BadEntry { name, .. } if name == bad),
+            "{bad}: {e}"
+        );
+    }
+    // The same file twice, and the manifest listing itself.
+    fs::write(d.join("a.csv"), b"a\n").unwrap();
+    hand_made(&d, &[("a.csv", b"a\n"), ("a.csv", b"a\n")]);
+    assert!(matches!(
+        verify(&d, "manifest.json"),
+        Err(OutputError::BadEntry { .. })
+    ));
+    hand_made(&d, &[]);
+    let e = verify(&d, "manifest.json").unwrap_err();
+    assert!(matches!(e, OutputError::EmptyManifest { .. }), "{e}");
+    assert!(e.to_string().contains("lists no files"), "{e}");
+    hand_made(&d, &[("a.csv", b"a\n")]);
+    assert_eq!(verify(&d, "manifest.json").unwrap().files.len(), 1);
+    // A directory that is not there is said to be missing, not unfinished.
+    let e = verify(&root.join("nosuch"), "manifest.json").unwrap_err();
+    assert!(matches!(e, OutputError::NoDirectory { .. }), "{e}");
+    assert!(e.to_string().contains("no such directory"), "{e}");
+    // A file where the directory should be is not a directory either.
+    let e = verify(&d.join("a.csv"), "manifest.json").unwrap_err();
+    assert!(matches!(e, OutputError::NoDirectory { .. }), "{e}");
+    // A manifest name that is a path is refused too.
+    assert!(matches!(
+        verify(&d, "../manifest.json"),
+        Err(OutputError::BadName { .. })
+    ));
+}
+
+#[test]
+fn an_output_that_is_an_input_is_refused_before_anything_is_touched() {
+    let d = scratch("inputs");
+    let input = d.join("shard.csv");
+    fs::write(&input, b"rows\n").unwrap();
+    fs::write(d.join("shard.manifest.json"), b"{}").unwrap();
+    // By the same path, by another spelling of it, and through the manifest's name.
+    let other_spelling = d.join(".").join("shard.csv");
+    for (out, inputs) in [
+        (input.clone(), vec![input.as_path()]),
+        (other_spelling.clone(), vec![input.as_path()]),
+        (input.clone(), vec![other_spelling.as_path()]),
+        (
+            d.join("shard.csv"),
+            vec![d.join("shard.manifest.json").as_path()],
+        ),
+    ] {
+        let e = RunOutputs::single_reading(&out, &inputs).unwrap_err();
+        assert!(matches!(e, OutputError::OverwritesInput { .. }), "{e}");
+        assert!(e.to_string().contains("one of this run's inputs"), "{e}");
+    }
+    // Nothing was touched: the input's manifest is still there.
+    assert_eq!(fs::read(&input).unwrap(), b"rows\n");
+    assert!(d.join("shard.manifest.json").exists());
+    // Another file beside the inputs is fine.
+    let (out, _) = RunOutputs::single_reading(&d.join("table.csv"), &[input.as_path()]).unwrap();
+    drop(out);
+    let e = RunOutputs::begin_reading(&d, "manifest.json", &["shard.csv"], &[input.as_path()])
+        .unwrap_err();
+    assert!(matches!(e, OutputError::OverwritesInput { .. }), "{e}");
+}
+
+#[test]
+fn a_run_marked_incomplete_says_so_in_its_manifest() {
+    let d = scratch("incomplete");
+    let out = RunOutputs::begin(&d, "manifest.json", &["t.csv"]).unwrap();
+    out.write("t.csv", |w| w.write_all(b"t\n0\n")).unwrap();
+    out.mark_incomplete("run `x` stopped at t = 0.5 s");
+    out.finish("test", "0").unwrap();
+    let m = verify(&d, "manifest.json").unwrap();
+    assert_eq!(m.incomplete, ["run `x` stopped at t = 0.5 s"]);
+    // A complete run's manifest has no such entry, and an older manifest without the field
+    // still reads.
+    let out = RunOutputs::begin(&d, "manifest.json", &["t.csv"]).unwrap();
+    out.write("t.csv", |w| w.write_all(b"t\n0\n")).unwrap();
+    out.finish("test", "0").unwrap();
+    let text = fs::read_to_string(d.join("manifest.json")).unwrap();
+    assert!(!text.contains("incomplete"), "{text}");
+    assert!(verify(&d, "manifest.json").unwrap().incomplete.is_empty());
+}

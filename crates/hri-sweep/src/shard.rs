@@ -780,6 +780,18 @@ impl ShardSet {
         })
     }
 
+    /// Every file the merge reads: each shard file and the manifest beside it (whether or not
+    /// it exists), so that a merge's output can be checked against them.
+    pub fn inputs(&self) -> Vec<PathBuf> {
+        self.files
+            .iter()
+            .flat_map(|f| {
+                let manifest = f.path.with_extension("manifest.json");
+                [f.path.clone(), manifest]
+            })
+            .collect()
+    }
+
     /// The sweep's hash.
     pub fn sweep(&self) -> &str {
         &self.sweep

@@ -323,7 +323,10 @@ fn a_slurm_array_task_gives_its_shard() {
             "SLURM_ARRAY_TASK_ID=3 is set but SLURM_ARRAY_TASK_COUNT is not",
         ),
         (
-            &[("SLURM_ARRAY_TASK_COUNT", "8"), ("SLURM_ARRAY_TASK_MIN", "0")][..],
+            &[
+                ("SLURM_ARRAY_TASK_COUNT", "8"),
+                ("SLURM_ARRAY_TASK_MIN", "0"),
+            ][..],
             "SLURM_ARRAY_TASK_COUNT=8 is set but SLURM_ARRAY_TASK_ID is not",
         ),
         // A step of 0 is not taken as 1.
@@ -417,7 +420,10 @@ fn a_shard_changed_after_it_was_written_is_named() {
     let p = changed(&dir);
     assert!(p.contains("4 rows, its closing line recorded 5"), "{p}");
     let e = ShardSet::scan(&dir).unwrap_err().to_string();
-    assert!(e.contains("changed after it was written") && !e.contains("no closing line"), "{e}");
+    assert!(
+        e.contains("changed after it was written") && !e.contains("no closing line"),
+        "{e}"
+    );
     // A row in the middle lost: the gap is named.
     fs::write(&path, &whole).unwrap();
     edited(&path, |l| {
@@ -475,10 +481,18 @@ fn a_shard_is_held_against_its_manifest_when_one_is_beside_it() {
     let body = text[..body_end].replacen(",variant-00002,", ",variant-0000X,", 1);
     assert_ne!(body, text[..body_end]);
     let digest = hri_output::sha256_hex(body.as_bytes());
-    let closing = text[body_end..].split("sha256=").next().unwrap().to_string();
+    let closing = text[body_end..]
+        .split("sha256=")
+        .next()
+        .unwrap()
+        .to_string();
     fs::write(&path, format!("{body}{closing}sha256={digest}\n")).unwrap();
     match &problems(&dir)[..] {
-        [ShardProblem::Unverified { path: p, problem, .. }] => {
+        [
+            ShardProblem::Unverified {
+                path: p, problem, ..
+            },
+        ] => {
             assert_eq!(p, &path);
             assert!(problem.contains("SHA-256"), "{problem}");
         }
