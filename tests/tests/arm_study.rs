@@ -125,18 +125,153 @@ fn the_posture_task_does_not_move_the_tool() {
 
 #[test]
 fn a_joint_past_its_limit_stops_the_run_with_the_joint_named() {
+    // Without the gravity compensation the robot's own controller gives, the Panda sags and its
+    // second joint leaves its range (docs/reproduction.md): a fault of the run, named.
     let mut c = panda();
-    // The posture task pulls the last joint (which turns the hand about the tool point, so all
-    // in the null space) to 3.5 rad, past its upper limit of 2.8973 rad.
-    let p = c.robot.posture.as_mut().unwrap();
-    p.posture_rad[6] = 3.5;
-    p.stiffness_nm_per_rad = 50.0;
+    c.robot.gravity_compensation = false;
     c.time.t_final_s = 5.0;
     let run = ArmScenario::new(c).unwrap().run();
     let f = run.failure.expect("the run stops");
-    assert!(f.message.contains("panda_joint7"), "{}", f.message);
+    assert!(f.message.contains("panda_joint2"), "{}", f.message);
     assert!(f.message.contains("outside its limits"), "{}", f.message);
-    assert!(f.t_s > 0.0 && f.t_s < 5.0);
+    assert!(f.t_s > 0.5 && f.t_s < 5.0, "{}", f.t_s);
+}
+
+/// What can be known before a run is refused before it: a posture target outside the limits
+/// (it would pull a joint out of its range while running), a posture task whose fastest mode
+/// the step cannot integrate, a path faster than the step resolves, an IK that may not iterate.
+#[test]
+fn what_would_fault_in_the_run_is_refused_before_it() {
+    let mut c = panda();
+    // Past the last joint's upper limit of 2.8973 rad.
+    c.robot.posture.as_mut().unwrap().posture_rad[6] = 3.5;
+    let m = refused(c);
+    assert!(
+        m.contains("robot.posture.posture_rad[6]")
+            && m.contains("panda_joint7")
+            && m.contains("outside its limits [-2.8973, 2.8973]"),
+        "{m}"
+    );
+    // And above the fourth joint's upper limit, which is below zero.
+    let mut c = panda();
+    c.robot.posture.as_mut().unwrap().posture_rad[3] = -0.01;
+    let m = refused(c);
+    assert!(
+        m.contains("posture_rad[3]") && m.contains("panda_joint4"),
+        "{m}"
+    );
+
+    // Stiffness so large that the posture task's mode is beyond any step.
+    let mut c = panda();
+    c.robot.posture.as_mut().unwrap().stiffness_nm_per_rad = 1e300;
+    let m = refused(c);
+    assert!(
+        m.contains("robot.posture.stiffness_nm_per_rad") && m.contains("lower the gains"),
+        "{m}"
+    );
+    // Damping that diverges at 1 ms (20 N·m·s/rad stops within 25 ms when let run) names the
+    // damping; 15 runs and is taken.
+    let mut c = panda();
+    c.robot.posture.as_mut().unwrap().damping_nms_per_rad = 20.0;
+    let m = refused(c.clone());
+    assert!(m.contains("robot.posture.damping_nms_per_rad"), "{m}");
+    c.robot.posture.as_mut().unwrap().damping_nms_per_rad = 15.0;
+    assert!(ArmScenario::new(c.clone()).is_ok());
+    // The same damping at a step of 0.25 ms is taken too: the bound is the step's.
+    c.robot.posture.as_mut().unwrap().damping_nms_per_rad = 20.0;
+    c.simulation.integrator = hri_scenarios::IntegratorConfig::Rk4 { dt_s: 0.00025 };
+    assert!(ArmScenario::new(c).is_ok());
+
+    // A path faster than the step resolves: 1e6 rad/s at 1 ms, and 150 rad/s too.
+    for w in [1e6, 150.0, -150.0] {
+        let mut c = panda();
+        if let PathConfig::Circle {
+            angular_rate_rad_s, ..
+        } = &mut c.desired
+        {
+            *angular_rate_rad_s = w;
+        }
+        let m = refused(c);
+        assert!(
+            m.contains("desired.angular_rate_rad_s") && m.contains("is beyond 100"),
+            "{w}: {m}"
+        );
+    }
+
+    // An IK that may not iterate, and one that may not step.
+    let mut c = panda();
+    c.robot.ik.max_iterations = 0;
+    let m = refused(c);
+    assert_eq!(m, "`robot.ik.max_iterations` must be at least 1, got 0");
+    let mut c = panda();
+    c.robot.ik.max_step = 0.0;
+    let m = refused(c);
+    assert!(m.starts_with("`robot.ik.max_step`"), "{m}");
+
+    // A normal parallel to the in-plane direction names both.
+    let mut c = panda();
+    if let PathConfig::Circle { in_plane_x, .. } = &mut c.desired {
+        *in_plane_x = Some([-2.0, 0.0, -2.0]);
+    }
+    let m = refused(c);
+    assert!(
+        m.contains("`desired.in_plane_x` = [-2.0, 0.0, -2.0] is parallel to `desired.normal` = [1.0, 0.0, 1.0]"),
+        "{m}"
+    );
+}
+
+/// A plane's normal at any scale is the same plane: the study with `[1e200, 0, 1e200]` or
+/// `[1e-200, 0, 1e-200]` is the study with `[1, 0, 1]`, bit for bit.
+#[test]
+fn a_normal_of_any_scale_gives_the_same_study() {
+    let mut base = panda();
+    base.time.t_final_s = 0.5;
+    base.time.settle_time_s = 0.25;
+    let want = ArmScenario::new(base.clone()).unwrap().run();
+    for scale in [1e200, 1e-200, 1e300] {
+        let mut c = base.clone();
+        if let PathConfig::Circle { normal, .. } = &mut c.desired {
+            *normal = normal.map(|x| x * scale);
+        }
+        let got = ArmScenario::new(c).unwrap().run();
+        assert!(got.completed());
+        assert_eq!(got.metrics.cost_c_n2s, want.metrics.cost_c_n2s, "{scale:e}");
+        assert_eq!(
+            got.trace.column("x_d1"),
+            want.trace.column("x_d1"),
+            "{scale:e}"
+        );
+    }
+}
+
+/// A run that faults at its start names the inputs that set its first samples; one that
+/// faults later does not claim them.
+#[test]
+fn a_fault_at_the_start_names_the_inputs_behind_it() {
+    let mut c = panda();
+    c.time.t_final_s = 0.2;
+    c.time.settle_time_s = 0.1;
+    c.inner.ks = vec![1e9; 3];
+    let run = ArmScenario::new(c).unwrap().run();
+    let f = run
+        .failure
+        .expect("a gain of 1e9 N·s/m throws the arm at once");
+    assert!(f.t_s <= 0.01, "{}", f.t_s);
+    for needle in [
+        "at the start of the run",
+        "desired.angular_rate_rad_s = 1",
+        "initial.offset_m",
+        "robot.posture.stiffness_nm_per_rad = 10",
+        "inner.ks = [1000000000.0",
+    ] {
+        assert!(f.message.contains(needle), "{needle}: {}", f.message);
+    }
+    // Without gravity compensation the fault comes after seconds: no claim about the start.
+    let mut c = panda();
+    c.robot.gravity_compensation = false;
+    c.time.t_final_s = 5.0;
+    let f = ArmScenario::new(c).unwrap().run().failure.unwrap();
+    assert!(!f.message.contains("at the start"), "{}", f.message);
 }
 
 fn refused(c: ArmScenarioConfig) -> String {

@@ -47,7 +47,9 @@ pub struct Args {
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     dt: Option<f64>,
     /// `PATH=VALUE`: change one value of every scenario (a path of the scenario file, e.g.
-    /// `inner.kappa_e_m=0.8`; VALUE in TOML syntax, a bare word is a string). Repeatable.
+    /// `inner.kappa_e_m=0.8`; VALUE in TOML syntax, a bare word is a string). A number given
+    /// for an array of numbers sets every element (`inner.k1=5` is `inner.k1=[5, 5]`).
+    /// Repeatable.
     #[arg(long = "set", value_name = "PATH=VALUE", allow_hyphen_values = true)]
     set: Vec<String>,
     /// Skip the DOPRI5 accuracy check.

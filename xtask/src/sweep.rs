@@ -61,7 +61,8 @@ pub struct Args {
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// `PATH=VALUE`: a change to the base for every variant (VALUE in TOML syntax; a bare word
-    /// is a string). Repeatable.
+    /// is a string). A number given for an array of numbers sets every element (`inner.k1=5`
+    /// is `inner.k1=[5, 5]`), in --grid and --vary too. Repeatable.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
     /// `PATH=LO:HI`: a number drawn uniformly in [LO, HI] for each variant (`LO:HI:log`:

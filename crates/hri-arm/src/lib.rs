@@ -39,8 +39,8 @@ use hri_scenarios::coupled::{
 };
 use hri_scenarios::plant::{ArmPlant, Plant};
 use hri_scenarios::{
-    ConfiguredHuman, OverrideError, Path3, check_name, check_run, integrator_for, outer_loop,
-    run_times,
+    ConfiguredHuman, OverrideError, Path3, START_STEPS, check_name, check_path_rate, check_run,
+    explain_start_fault, integrator_for, loop_step_s, outer_loop, run_times,
 };
 use hri_urdf::FromUrdf;
 use nalgebra::{SVector, Vector3};
@@ -266,6 +266,79 @@ fn bundled<const N: usize>(
     SerialChain::<N>::from_urdf_str(urdf, &options).expect("a bundled arm's description loads")
 }
 
+/// The largest `|s| · step` the posture task's fastest mode may have (**beyond the paper**; a
+/// bound of this project's, documented in docs/robustness.md): RK4's stability limit on the
+/// real axis (2.785; on the imaginary one it is 2.83). On the Panda at 1 ms the bound falls
+/// between a damping of 17 N·m·s/rad (2.76 per step, runs) and 20 (3.25, diverges within
+/// 25 ms).
+pub const MAX_POSTURE_MODE_PER_STEP: f64 = 2.78;
+
+/// The posture task checked against the arm and the run before the run: its target within the
+/// joint limits, and gains whose fastest mode at the start posture `q0` the run's step
+/// integrates. The mode:
+/// with `K_p I`, `K_d I` on the joints, `q̈ = −M̄⁻¹(K_p q + K_d q̇)` has, along the eigenvector of
+/// `M̄` with the least eigenvalue `m`, the roots of `s² + (K_d/m) s + K_p/m = 0` (the fastest
+/// of the joint space; the null space's own modes are no faster).
+fn check_posture<const N: usize>(
+    chain: &SerialChain<N>,
+    config: &PostureConfig,
+    task: &PostureTask<N>,
+    q0: &SVector<f64, N>,
+    simulation: &hri_scenarios::SimulationConfig,
+) -> Result<(), ScenarioError> {
+    for (i, j) in chain.joints().iter().enumerate() {
+        let v = task.posture()[i];
+        if !(v >= j.limits.lower && v <= j.limits.upper) {
+            return Err(invalid(
+                format!("robot.posture.posture_rad[{i}]"),
+                format!(
+                    "{v} rad for joint `{}` is outside its limits [{}, {}]: the posture task \
+                     would pull the arm out of its range",
+                    j.name, j.limits.lower, j.limits.upper
+                ),
+            ));
+        }
+    }
+    let Some(step) = loop_step_s(simulation) else {
+        return Ok(());
+    };
+    let inertia = hri_manipulator::Manipulator::joint_inertia(chain, q0);
+    let m = nalgebra::DMatrix::from_column_slice(N, N, inertia.as_slice())
+        .symmetric_eigenvalues()
+        .min();
+    if !(m > 0.0) {
+        return Ok(());
+    }
+    let (kp, kd) = (config.stiffness_nm_per_rad, config.damping_nms_per_rad);
+    // The fastest root, without overflow for any finite gains: underdamped, √(K_p/m); overdamped,
+    // (a/2)(1 + √(1 − 4(K_p/m)/a²)) with a = K_d/m.
+    let (w2, a) = (kp / m, kd / m);
+    let overdamped = a > 0.0 && (4.0 * w2 / a) / a < 1.0;
+    let fastest = if overdamped {
+        0.5 * a * (1.0 + (1.0 - (4.0 * w2 / a) / a).sqrt())
+    } else {
+        w2.sqrt()
+    };
+    if !(fastest * step <= MAX_POSTURE_MODE_PER_STEP) {
+        let (field, value) = if overdamped {
+            ("robot.posture.damping_nms_per_rad", kd)
+        } else {
+            ("robot.posture.stiffness_nm_per_rad", kp)
+        };
+        return Err(invalid(
+            field,
+            format!(
+                "{value:e} (with K_p = {kp:e} N·m/rad, K_d = {kd:e} N·m·s/rad) gives the posture task a \
+                 mode of {fastest:.4e} 1/s on this arm (its lightest inertia at the start is \
+                 {m:.4e} kg·m²), beyond the {:.4e} 1/s that a step of {step} s integrates \
+                 ({MAX_POSTURE_MODE_PER_STEP} per step): lower the gains or the step",
+                MAX_POSTURE_MODE_PER_STEP / step
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl ArmScenario {
     /// Parse and validate.
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
@@ -341,6 +414,10 @@ impl ArmScenario {
             .desired
             .validate()
             .map_err(|e| ScenarioError::Value(e.within("desired")))?;
+        if let Some(w) = c.desired.angular_rate_rad_s() {
+            check_path_rate("desired.angular_rate_rad_s", w, &c.simulation)?;
+        }
+
         let offset = finite3("initial.offset_m", c.initial.offset_m)?;
         finite3("initial.x_b_m", c.initial.x_b_m)?;
         finite3("initial.x_b_dot_m_s", c.initial.x_b_dot_m_s)?;
@@ -353,7 +430,14 @@ impl ArmScenario {
                 &SVector::from(start),
                 &c.robot.ik,
             )
-            .map_err(ScenarioError::StartPosture)?;
+            .map_err(|e| match e {
+                // An option out of range is the option's error, named in the file's terms.
+                hri_manipulator::IkError::Options(v) => ScenarioError::Value(v.within("robot.ik")),
+                e => ScenarioError::StartPosture(e),
+            })?;
+        if let (Some(p), Some(task)) = (&c.robot.posture, &posture) {
+            check_posture(&chain, p, task, &q0, &c.simulation)?;
+        }
         let human = ConfiguredHuman::<3>::new(&c.human, c.simulation.loop_kind)?;
         let inner = InnerLoop::<3>::new(&c.inner).map_err(ScenarioError::Inner)?;
         // Theorem 2's precondition ‖e1(0)‖ < κ_e, with e1(0) = x_b(0) − offset.
@@ -440,12 +524,42 @@ impl ArmScenario {
         }
     }
 
-    /// Run to `t_final` (or the first fault).
+    /// Run to `t_final` (or the first fault; one at the start names the inputs that set the
+    /// first samples).
     pub fn run(&self) -> ScenarioRun<3> {
-        match &self.arm {
+        let mut run = match &self.arm {
             Arm::Panda(s) => self.run_on(s),
             Arm::Ur5(s) => self.run_on(s),
-        }
+        };
+        let c = &self.config;
+        let window = START_STEPS * loop_step_s(&c.simulation).unwrap_or(c.time.output_interval_s);
+        explain_start_fault(&mut run, window, || {
+            let d0 = match &self.arm {
+                Arm::Panda(s) => s.path.at(0.0),
+                Arm::Ur5(s) => s.path.at(0.0),
+            };
+            let posture = c.robot.posture.as_ref().map_or(String::new(), |p| {
+                format!(
+                    ", the posture task (robot.posture.stiffness_nm_per_rad = {}, \
+                     robot.posture.damping_nms_per_rad = {})",
+                    p.stiffness_nm_per_rad, p.damping_nms_per_rad
+                )
+            });
+            format!(
+                "the path (desired.angular_rate_rad_s = {}: ‖ẋ_d(0)‖ = {:.4e} m/s, ‖ẍ_d(0)‖ = \
+                 {:.4e} m/s²), the start (initial.offset_m = {:?} m){posture} and the inner \
+                 loop's gains (inner.k1 = {:?}, inner.ks = {:?})",
+                c.desired
+                    .angular_rate_rad_s()
+                    .map_or("none".into(), |w| w.to_string()),
+                d0.v.norm(),
+                d0.a.norm(),
+                c.initial.offset_m,
+                c.inner.k1,
+                c.inner.ks
+            )
+        });
+        run
     }
 
     /// The continuous closed loop of the Panda scenario and its initial state, for benchmarks

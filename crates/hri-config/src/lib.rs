@@ -116,6 +116,9 @@ impl ValueError {
     /// `inner.ks[1]`. For a configuration nested in a larger one.
     pub fn within(mut self, table: &str) -> Self {
         self.field = format!("{table}.{}", self.field);
+        if let Problem::Parallel { other, .. } = &mut self.problem {
+            *other = format!("{table}.{other}");
+        }
         self
     }
 }

@@ -782,7 +782,7 @@ pub struct IkOptions {
     /// Position error at which the solution is accepted (m), `> 0`; 1e-10 m by default.
     #[serde(default = "default_ik_tolerance")]
     pub tolerance_m: f64,
-    /// Iterations before the target is declared unreachable; 500 by default.
+    /// Iterations before the target is declared unreachable, at least 1; 500 by default.
     #[serde(default = "default_ik_iterations")]
     pub max_iterations: usize,
     /// Largest joint step per iteration (rad or m, the largest component), `> 0`; 0.2 by
@@ -882,6 +882,7 @@ impl<const N: usize> SerialChain<N> {
         hri_config::positive("damping_m", options.damping_m)?;
         hri_config::positive("tolerance_m", options.tolerance_m)?;
         hri_config::positive("max_step", options.max_step)?;
+        hri_config::at_least("max_iterations", options.max_iterations as u64, 1)?;
         for (what, values) in [
             ("target", target.as_slice()),
             ("start posture", start.as_slice()),

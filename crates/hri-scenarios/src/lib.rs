@@ -60,8 +60,9 @@ pub use overrides::{OverrideError, with_value_in};
 pub use path::{Path3, PathConfig};
 pub use run::{RunFailure, ScenarioRun};
 pub use scenario::{
-    Checkpoint, ConfiguredHuman, MAX_NAME_LEN, PlanarLoop, PlanarPlant, Progress, Scenario,
-    check_name, check_run, integrator_for, outer_loop, run_times,
+    Checkpoint, ConfiguredHuman, MAX_NAME_LEN, MAX_PATH_PHASE_PER_STEP_RAD, PlanarLoop,
+    PlanarPlant, Progress, START_STEPS, Scenario, check_name, check_path_rate, check_run,
+    explain_start_fault, integrator_for, loop_step_s, outer_loop, run_times,
 };
 /// The TOML crate, whose `Value` [`ScenarioConfig::with_value`] takes.
 pub use toml;

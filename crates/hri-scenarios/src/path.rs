@@ -120,10 +120,64 @@ fn plane_axes(
     Ok((u, n.cross(&u)))
 }
 
+/// A path of size `size` (m) about `centre` at rate `w` whose position, speed `size·ω` and
+/// acceleration `size·ω²` (up to the figure-eight's factor 4) are all finite.
+fn representable(
+    centre: &Vector3<f64>,
+    size: f64,
+    size_field: &str,
+    w: f64,
+) -> Result<(), ValueError> {
+    let reach = centre.amax() + size;
+    if !reach.is_finite() {
+        return Err(ValueError::new(size_field, Problem::NonFinite(reach)));
+    }
+    let a = 4.0 * size * w * w;
+    if !a.is_finite() {
+        return Err(ValueError::new(
+            "angular_rate_rad_s",
+            Problem::Implausible {
+                value: w,
+                limit: (f64::MAX / (4.0 * size)).sqrt(),
+                reason: format!("the path's acceleration on a size of {size} m overflows"),
+            },
+        ));
+    }
+    Ok(())
+}
+
 impl PathConfig {
-    /// Validate: finite centre and direction, non-zero normal, an `in_plane_x` not along the
-    /// normal, sizes `> 0`, finite rate and phase. Fields are named as in the file.
+    /// The path's angular rate `ω` (rad/s); `None` for a fixed point.
+    pub fn angular_rate_rad_s(&self) -> Option<f64> {
+        match *self {
+            PathConfig::Circle {
+                angular_rate_rad_s, ..
+            }
+            | PathConfig::FigureEight {
+                angular_rate_rad_s, ..
+            } => Some(angular_rate_rad_s),
+            PathConfig::Fixed { .. } => None,
+        }
+    }
+
+    /// Validate: finite centre and direction (of any scale), non-zero normal, an `in_plane_x`
+    /// not along the normal, sizes `> 0`, finite rate and phase, and a position, velocity and
+    /// acceleration that do not overflow. Fields are named as in the file.
     pub fn validate(&self) -> Result<Path3, ValueError> {
+        let p = self.validate_fields()?;
+        let size = match p.kind {
+            Kind::Circle { r } => Some((r, "radius_m")),
+            Kind::FigureEight { a, b } if a >= b => Some((a, "half_width_m")),
+            Kind::FigureEight { b, .. } => Some((b, "height_m")),
+            Kind::Fixed => None,
+        };
+        if let Some((size, field)) = size {
+            representable(&p.centre, size, field, p.w)?;
+        }
+        Ok(p)
+    }
+
+    fn validate_fields(&self) -> Result<Path3, ValueError> {
         match *self {
             PathConfig::Circle {
                 centre_m,

@@ -12,7 +12,7 @@ use crate::run::ScenarioRun;
 use crate::trajectory::Noise;
 use hri_blf::{ControlLaw, InnerLoop};
 use hri_cascade::{Cascade, Period};
-use hri_config::{ValueError, finite, non_negative, positive};
+use hri_config::{Problem, ValueError, finite, non_negative, positive};
 use hri_human::{ConstantGains, HumanLimb, HumanSignals, PaperGains, SimplifiedLimb};
 use hri_impedance::{ImpedanceLoop, ImpedanceMode, OuterSignals, StartError};
 use hri_manipulator::{CartesianModel, Manipulator, TwoLinkArm};
@@ -285,6 +285,81 @@ fn limb_mass<const M: usize>(
     Ok(SVector::from(m))
 }
 
+/// The most a path's phase may advance in one step of the run (rad): 0.1, at least 63 steps a
+/// revolution (**beyond the paper**; a bound of this project's, documented in
+/// docs/robustness.md). A path faster than that is not resolved by the run's own step: its
+/// first samples would jump the plan by a sizeable part of a revolution, the loop would fault
+/// within milliseconds and the fault would name a controller state, not the path.
+pub const MAX_PATH_PHASE_PER_STEP_RAD: f64 = 0.1;
+
+/// A fault within this many of a run's longest steps ([`loop_step_s`]) is a fault at its
+/// start ([`explain_start_fault`]).
+pub const START_STEPS: f64 = 10.0;
+
+/// The longest step of a run's loop (s): the larger of the RK4 step and the controller's
+/// sample period; `None` for a continuous loop integrated by DOPRI5 (whose step adapts).
+pub fn loop_step_s(simulation: &crate::config::SimulationConfig) -> Option<f64> {
+    let dt = match simulation.integrator {
+        IntegratorConfig::Rk4 { dt_s } => Some(dt_s),
+        IntegratorConfig::Dopri5 { .. } => None,
+    };
+    let period = match simulation.loop_kind {
+        LoopConfig::Sampled { rate_hz } => Some(1.0 / rate_hz),
+        LoopConfig::Continuous => None,
+    };
+    match (dt, period) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// A path's angular rate `rate_rad_s` (at `field`) that the run's step resolves:
+/// `|ω| · step ≤` [`MAX_PATH_PHASE_PER_STEP_RAD`] for the step of [`loop_step_s`].
+pub fn check_path_rate(
+    field: &str,
+    rate_rad_s: f64,
+    simulation: &crate::config::SimulationConfig,
+) -> Result<(), ScenarioError> {
+    let Some(step) = loop_step_s(simulation) else {
+        return Ok(());
+    };
+    let limit = MAX_PATH_PHASE_PER_STEP_RAD / step;
+    if rate_rad_s.abs() > limit {
+        return Err(ScenarioError::Value(ValueError::new(
+            field,
+            Problem::Implausible {
+                value: rate_rad_s,
+                limit,
+                reason: format!(
+                    "a step of {step} s (the RK4 step or the controller period) resolves a path \
+                     of at most {MAX_PATH_PHASE_PER_STEP_RAD} rad per step: give a slower path \
+                     or a shorter step"
+                ),
+            },
+        )));
+    }
+    Ok(())
+}
+
+/// A run that stopped at a fault within its first `window_s` (s), its message completed with
+/// the values that set its first samples (`drivers`, in words), so that a fault at the start
+/// names the inputs behind it and not only the controller's state that overflowed.
+pub fn explain_start_fault<const M: usize>(
+    run: &mut ScenarioRun<M>,
+    window_s: f64,
+    drivers: impl FnOnce() -> String,
+) {
+    if let Some(f) = &mut run.failure {
+        if f.t_s <= window_s {
+            f.message = format!(
+                "{} (at the start of the run: its first samples are set by {})",
+                f.message,
+                drivers()
+            );
+        }
+    }
+}
+
 /// The checks of `[time]` and `[simulation]` every scenario shares: positive times that fit
 /// together, a step or a controller period that divides them into whole steps, and no more
 /// steps than a run may take.
@@ -549,6 +624,11 @@ impl Scenario {
                         format!("{radius_m} m about centre {centre_m:?} m overflows x_d"),
                     ));
                 }
+                check_path_rate(
+                    "desired.angular_rate_rad_s",
+                    angular_rate_rad_s,
+                    &c.simulation,
+                )?;
                 let w = angular_rate_rad_s.abs();
                 if !(radius_m * w * w).is_finite() {
                     return Err(invalid(
@@ -719,11 +799,32 @@ impl Scenario {
 
     /// Run the scenario to `t_final` (or its first fault).
     pub fn run(&self) -> ScenarioRun {
-        match self.drive(None, None) {
+        let mut run = match self.drive(None, None) {
             Progress::Finished(r) => r,
             // Without a pause time the drive always finishes.
             Progress::Paused(_) => unreachable!("no pause requested"),
-        }
+        };
+        let c = &self.config;
+        let window = START_STEPS * loop_step_s(&c.simulation).unwrap_or(c.time.output_interval_s);
+        explain_start_fault(&mut run, window, || {
+            let rate = match c.desired {
+                TrajectoryConfig::Circle {
+                    angular_rate_rad_s,
+                    radius_m,
+                    ..
+                } => format!(
+                    "the plan (desired.angular_rate_rad_s = {angular_rate_rad_s} rad/s on \
+                     desired.radius_m = {radius_m} m), "
+                ),
+                TrajectoryConfig::Fixed { .. } => String::new(),
+            };
+            format!(
+                "{rate}the start (initial.x_m = {:?} m, initial.x_b_m = {:?} m) and the inner \
+                 loop's gains (inner.k1 = {:?}, inner.ks = {:?}, inner.kappa_e_m = {})",
+                c.initial.x_m, c.initial.x_b_m, c.inner.k1, c.inner.ks, c.inner.kappa_e_m
+            )
+        });
+        run
     }
 
     /// Run from the start and pause at the first output time (continuous loop) or controller
