@@ -649,3 +649,318 @@ fn the_panda_study_runs_with_its_table_traces_and_figures() {
         );
     }
 }
+
+/// Refused with a message that says what to do, and nothing written: the cases of the second
+/// hostile-input trial, each with a variation beside it.
+#[test]
+fn hostile_inputs_are_refused_with_what_to_do() {
+    let base = scratch("hostile");
+    let arm = base.join("arm.toml");
+    fs::write(&arm, PANDA_ADAPTIVE).unwrap();
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let sweep_base = ["sweep", "--n", "2", "--t-final", "0.2"];
+    // (arguments, environment, what the message must name)
+    type Case<'a> = (Vec<String>, Vec<(&'a str, &'a str)>, &'a [&'a str]);
+    let cases: Vec<Case> = vec![
+        // Sweeps take planar scenarios, for now.
+        (
+            [&sweep_base[..], &["--vary", "inner.k1=5:10", "--config"]]
+                .concat()
+                .iter()
+                .map(|a| a.to_string())
+                .chain([s(&arm)])
+                .collect(),
+            vec![],
+            &["sweeps take planar scenarios", "arm.toml"],
+        ),
+        // A choice, a switch or a list of names cannot be drawn from a range.
+        (
+            args(&[&sweep_base[..], &["--vary", "inner.law=0.8:2"]].concat()),
+            vec![],
+            &["`inner.law` is a choice", "--grid"],
+        ),
+        (
+            args(&[&sweep_base[..], &["--vary", "inner.network.inputs=0:1"]].concat()),
+            vec![],
+            &["a list of names", "--set"],
+        ),
+        // Half a Slurm job array, and a step of 0.
+        (
+            args(&[&sweep_base[..], &["--vary", "inner.k1=5:10"]].concat()),
+            vec![("SLURM_ARRAY_TASK_ID", "2")],
+            &["SLURM_ARRAY_TASK_COUNT is not", "--shard I/N"],
+        ),
+        (
+            args(&[&sweep_base[..], &["--vary", "inner.k1=5:10"]].concat()),
+            vec![
+                ("SLURM_ARRAY_TASK_ID", "2"),
+                ("SLURM_ARRAY_TASK_COUNT", "4"),
+                ("SLURM_ARRAY_TASK_STEP", "0"),
+            ],
+            &["SLURM_ARRAY_TASK_STEP=0"],
+        ),
+        // An unknown name in a list, named with the valid ones.
+        (
+            args(&[
+                "reproduce",
+                "--set",
+                "inner.network.inputs=[\"e1\", \"bogus\"]",
+            ]),
+            vec![],
+            &["unknown variant `bogus`", "`xr_ddot`"],
+        ),
+        // The 3-D inputs.
+        (
+            args(&[
+                "reproduce",
+                "--study",
+                "panda",
+                "--set",
+                "desired.in_plane_x=[1, 0, 1]",
+            ]),
+            vec![],
+            &["parallel to `desired.normal`", "[1.0, 0.0, 1.0]"],
+        ),
+        (
+            args(&[
+                "reproduce",
+                "--study",
+                "ur5",
+                "--set",
+                "robot.ik.max_iterations=0",
+            ]),
+            vec![],
+            &["`robot.ik.max_iterations` must be at least 1, got 0"],
+        ),
+        (
+            args(&[
+                "reproduce",
+                "--study",
+                "panda",
+                "--set",
+                "robot.posture.posture_rad=[0, 0, 0, -0.01, 0, 1.5, 0]",
+            ]),
+            vec![],
+            &["posture_rad[3]", "panda_joint4", "outside its limits"],
+        ),
+        (
+            args(&[
+                "reproduce",
+                "--study",
+                "panda",
+                "--set",
+                "robot.posture.stiffness_nm_per_rad=1e300",
+            ]),
+            vec![],
+            &[
+                "robot.posture.stiffness_nm_per_rad",
+                "lower the gains or the step",
+            ],
+        ),
+        (
+            args(&[
+                "reproduce",
+                "--study",
+                "ur5",
+                "--set",
+                "desired.angular_rate_rad_s=1e6",
+            ]),
+            vec![],
+            &["desired.angular_rate_rad_s", "is beyond 100"],
+        ),
+        (
+            args(&["reproduce", "--set", "desired.angular_rate_rad_s=-2e3"]),
+            vec![],
+            &["desired.angular_rate_rad_s", "is beyond 100"],
+        ),
+    ];
+    for (i, (extra, env, needles)) in cases.into_iter().enumerate() {
+        let out = base.join(format!("out-{i}"));
+        let mut cmd = xtask();
+        cmd.args(&extra).arg("--out").arg(out.join("o.csv"));
+        if extra[0] == "reproduce" {
+            cmd.args(["--no-plots", "--t-final", "0.2"]);
+        }
+        for (k, v) in &env {
+            cmd.env(k, v);
+        }
+        let (ok, _, err) = run(&mut cmd);
+        assert!(!ok, "{extra:?}: accepted");
+        for n in needles {
+            assert!(err.contains(n), "{extra:?}: {err:?} does not name {n:?}");
+        }
+        // Said once, not once per layer of the error.
+        assert_eq!(
+            err.matches(needles[0]).count(),
+            1,
+            "{extra:?}: said twice: {err}"
+        );
+        assert!(
+            listing(&out).is_empty(),
+            "{extra:?} wrote {:?}",
+            listing(&out)
+        );
+    }
+    // A type error is said once.
+    let (ok, _, err) = run(xtask()
+        .args(sweep_base)
+        .args([
+            "--set",
+            "inner.k1=true",
+            "--vary",
+            "inner.kappa_e_m=0.8:0.9",
+            "--out",
+        ])
+        .arg(base.join("t.csv")));
+    assert!(!ok);
+    assert_eq!(err.matches("invalid type").count(), 1, "{err}");
+    // verify of a directory that is not there says so.
+    let (ok, _, err) = run(xtask().arg("verify").arg(base.join("nosuch")));
+    assert!(!ok);
+    assert!(err.contains("no such directory"), "{err}");
+    // --help says what a scalar does to an array.
+    let (_, help, _) = run(xtask().args(["reproduce", "--help"]));
+    assert!(help.contains("sets every element"), "{help}");
+    let (_, help, _) = run(xtask().args(["sweep", "--help"]));
+    assert!(help.contains("sets every element"), "{help}");
+    fs::remove_dir_all(&base).ok();
+}
+
+fn args(a: &[&str]) -> Vec<String> {
+    a.iter().map(|s| s.to_string()).collect()
+}
+
+/// A direction the user can write is the direction it names: the Panda study with its plane's
+/// normal written `[1e200, 0, 1e200]` is the study with `[1, 0, 1]`.
+#[test]
+fn a_normal_of_any_scale_is_the_plane_it_names() {
+    let base = scratch("normal");
+    let c = |out: &str, set: &[&str]| {
+        let mut cmd = xtask();
+        cmd.args([
+            "reproduce",
+            "--study",
+            "panda",
+            "--t-final",
+            "0.3",
+            "--no-plots",
+            "--no-accuracy-check",
+        ]);
+        for s in set {
+            cmd.args(["--set", s]);
+        }
+        let (ok, _, err) = run(cmd.arg("--out").arg(base.join(out)));
+        assert!(ok, "{set:?}: {err}");
+        let summary: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(base.join(out).join("summary.json")).unwrap())
+                .unwrap();
+        (
+            summary["runs"][1]["metrics"]["cost_c_n2s"]
+                .as_f64()
+                .unwrap(),
+            fs::read(base.join(out).join("panda-adaptive.csv")).unwrap(),
+        )
+    };
+    let want = c("plain", &[]);
+    assert_eq!(c("huge", &["desired.normal=[1e200, 0, 1e200]"]), want);
+    assert_eq!(c("tiny", &["desired.normal=[1e-300, 0, 1e-300]"]), want);
+    fs::remove_dir_all(&base).ok();
+}
+
+/// A merge refuses to write over what it reads, and a shard changed after it was written is
+/// named; a run that stopped at a fault is reported by verify and marked in its figures.
+#[test]
+fn merge_and_verify_say_what_is_wrong() {
+    let dir = scratch("merge-verify");
+    let shards = dir.join("shards");
+    let sweep = |i: u64| {
+        run(xtask()
+            .args([
+                "sweep",
+                "--vary",
+                "inner.kappa_e_m=0.8:0.9",
+                "--n",
+                "6",
+                "--t-final",
+                "0.2",
+                "--threads",
+                "1",
+                "--shard",
+                &format!("{i}/3"),
+                "--out",
+            ])
+            .arg(shards.join("sw.csv")))
+    };
+    for i in 0..3 {
+        let (ok, _, err) = sweep(i);
+        assert!(ok, "{err}");
+    }
+    let shard0 = shards.join("sw.shard-0-of-3.csv");
+    let before = fs::read(&shard0).unwrap();
+    for out in ["sw.shard-0-of-3.csv", "sw.shard-2-of-3.manifest.json"] {
+        let (ok, _, err) = run(xtask()
+            .args(["sweep", "merge"])
+            .arg(&shards)
+            .arg("--out")
+            .arg(shards.join(out)));
+        assert!(!ok, "{out}: merged over an input");
+        assert!(err.contains("one of this run's inputs"), "{err}");
+    }
+    assert_eq!(fs::read(&shard0).unwrap(), before, "the input was touched");
+    verify(&shards, "sw.shard-0-of-3.manifest.json").unwrap();
+    // A row edited after the shard was written: named, nothing merged.
+    let text = String::from_utf8(before.clone()).unwrap();
+    let edited = text.replacen(",true,", ",false,", 1);
+    assert_ne!(edited, text);
+    fs::write(&shard0, edited).unwrap();
+    let (ok, _, err) = run(xtask().args(["sweep", "merge"]).arg(&shards));
+    assert!(!ok);
+    assert!(
+        err.contains("sw.shard-0-of-3.csv") && err.contains("changed after it was written"),
+        "{err}"
+    );
+    assert!(!shards.join("sw.csv").exists());
+    fs::write(&shard0, &before).unwrap();
+    let (ok, _, err) = run(xtask().args(["sweep", "merge"]).arg(&shards));
+    assert!(ok, "{err}");
+
+    // A run that stops at its start: its files are whole, verify says the run is not.
+    let cfg = dir.join("stiff.toml");
+    fs::write(
+        &cfg,
+        PAPER_FIXED
+            .replacen("ks = [200.0, 200.0]", "ks = [1e9, 1e9]", 1)
+            .replacen("name = \"paper-fixed\"", "name = \"stiff\"", 1),
+    )
+    .unwrap();
+    let out = dir.join("stopped");
+    let (ok, _, err) = run(xtask()
+        .args([
+            "reproduce",
+            "--t-final",
+            "0.2",
+            "--no-accuracy-check",
+            "--config",
+        ])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out));
+    assert!(!ok, "a stopped run exits non-zero");
+    assert!(err.contains("at the start of the run"), "{err}");
+    let (ok, _, err) = run(xtask().arg("verify").arg(&out));
+    assert!(!ok, "verify passed a stopped run");
+    assert!(
+        err.contains("incomplete: run `stiff` stopped at t ="),
+        "{err}"
+    );
+    let m = verify(&out, "manifest.json").unwrap();
+    assert_eq!(m.incomplete.len(), 1);
+    let svg = fs::read_to_string(out.join("stiff_positions.svg")).unwrap();
+    assert!(svg.contains("STOPPED at t ="), "the figure carries no mark");
+    // A complete run passes.
+    let (ok, _, err) = quick_run(&dir.join("complete"));
+    assert!(ok, "{err}");
+    let (ok, _, err) = run(xtask().arg("verify").arg(dir.join("complete")));
+    assert!(ok, "{err}");
+    fs::remove_dir_all(&dir).ok();
+}
