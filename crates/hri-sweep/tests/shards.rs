@@ -502,3 +502,37 @@ fn a_shard_is_held_against_its_manifest_when_one_is_beside_it() {
     assert!(e.contains("does not match its manifest"), "{e}");
     fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_value_that_is_not_a_number_is_not_drawn_and_errors_are_said_once() {
+    let input = |vary: &str| SweepInput {
+        vary: vec![vary.into()],
+        n: Some(2),
+        ..SweepInput::default()
+    };
+    for (vary, what) in [
+        ("inner.law=0.8:2", "a choice"),
+        ("outer.mode.kind=0:1", "a choice"),
+        ("inner.network.inputs=0:1", "a list of names"),
+    ] {
+        let e = input(vary).build().unwrap_err();
+        assert!(
+            matches!(&e, SweepError::NotDrawable { what: w, .. } if w.starts_with(what)),
+            "{vary}: {e:?}"
+        );
+        assert!(
+            e.to_string().contains("cannot be drawn from a range"),
+            "{e}"
+        );
+    }
+    // The scenario's reason is the source's, not repeated by the sweep's own text.
+    let e = SweepInput {
+        set: vec!["inner.k1=true".into()],
+        ..input("inner.kappa_e_m=0.8:0.9")
+    }
+    .build()
+    .unwrap_err();
+    let whole = hri_config::chain(&e);
+    assert_eq!(whole.matches("invalid type").count(), 1, "{whole}");
+    assert!(whole.starts_with("--set: `inner.k1` = true"), "{whole}");
+}

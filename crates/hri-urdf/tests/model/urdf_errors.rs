@@ -300,6 +300,39 @@ fn a_zero_axis_a_bad_origin_and_bad_limits_are_named() {
     );
 }
 
+/// An axis is a direction at any scale: `0 1e200 0` and `0 1e-300 0` are the axis `0 1 0`, so the
+/// chain is the same chain (its dynamics bit for bit).
+#[test]
+fn an_axis_of_any_scale_is_its_direction() {
+    let want = Arm::default().load().unwrap();
+    let q = nalgebra::Vector2::new(0.3, -0.7);
+    let m = |c: &SerialChain<2>| hri_manipulator::Manipulator::joint_inertia(c, &q);
+    for axis in [
+        "0 1e200 0",
+        "0 1e-300 0",
+        "0 1.7976931348623157e308 0",
+        "0 3 0",
+    ] {
+        let c = Arm {
+            axis,
+            ..Arm::default()
+        }
+        .load()
+        .unwrap_or_else(|e| panic!("{axis}: {e}"));
+        assert_eq!(m(&c), m(&want), "{axis}");
+    }
+    // A tilted axis at a huge scale is the same tilted axis.
+    let tilted = |axis| {
+        m(&Arm {
+            axis,
+            ..Arm::default()
+        }
+        .load()
+        .unwrap())
+    };
+    assert!((tilted("0 1e250 1e250") - tilted("0 1 1")).norm() < 1e-15);
+}
+
 #[test]
 fn the_wrong_joint_count_and_an_unknown_tool_frame_are_named() {
     let urdf = Arm::default().urdf();
