@@ -6,7 +6,7 @@ use hri_arm::{
     UR5_ADAPTIVE_TOML, UR5_FIXED_TOML, is_arm_scenario,
 };
 use hri_config::chain;
-use hri_manipulator::PostureTask;
+use hri_manipulator::{PostureTask, RedundantArm};
 use hri_scenarios::plant::{ArmPlant, Plant};
 use hri_scenarios::{LoopConfig, PAPER_ADAPTIVE_TOML, PathConfig, ScenarioError, toml};
 use nalgebra::SVector;
@@ -72,7 +72,7 @@ fn sampled_at_1_khz_and_continuous_agree_on_c() {
 fn the_posture_task_does_not_move_the_tool() {
     let sc = ArmScenario::new(panda()).unwrap();
     let (sys, y0) = sc.panda_continuous_system().unwrap();
-    let arm = sys.plant().arm().clone();
+    let arm = sys.plant().arm().arm().clone();
     let path = panda().desired.validate().unwrap();
     let human = *sys.plant().human();
     let posture = PostureTask::<7>::new(panda().robot.posture.as_ref().unwrap()).unwrap();
@@ -84,9 +84,19 @@ fn the_posture_task_does_not_move_the_tool() {
     };
     let free = [(f64::NEG_INFINITY, f64::INFINITY); 7];
     let mut plants = [
-        ArmPlant::new(arm.clone(), human, path, None, free),
-        ArmPlant::new(arm.clone(), human, path, Some(posture), free),
-        ArmPlant::new(arm.clone(), human, path, Some(strong), free),
+        ArmPlant::new(RedundantArm::new(arm.clone(), None), human, path, free),
+        ArmPlant::new(
+            RedundantArm::new(arm.clone(), Some(posture)),
+            human,
+            path,
+            free,
+        ),
+        ArmPlant::new(
+            RedundantArm::new(arm.clone(), Some(strong)),
+            human,
+            path,
+            free,
+        ),
     ];
     let mut rng = 0x2545f4914f6cdd1du64;
     let mut unit = || {
@@ -438,7 +448,7 @@ fn the_drives_report_the_task_force_they_do_not_deliver() {
     let last = *plant.drives_last().unwrap();
     assert!(last.limited());
     assert!(last.torque.iter().all(|t| t.abs() <= 30.0));
-    let arm = plant.arm();
+    let arm = plant.arm().arm();
     let q = SVector::<f64, 7>::from_column_slice(&y0[..7]);
     let dd = &mut hri_manipulator::ChainData::new();
     let os = OperationalSpace::new(&arm.crba(dd, &q), &arm.tool_jacobian(dd, &q)).unwrap();

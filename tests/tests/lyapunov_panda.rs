@@ -121,7 +121,7 @@ proptest! {
         let t_final = 3.0;
         let s = ArmScenario::new(config(&c, t_final)).expect("admissible case");
         let (sys, y) = s.panda_continuous_system().expect("a Panda scenario");
-        let arm = sys.plant().arm().clone();
+        let arm = sys.plant().arm().arm().clone();
         let w1 = sys.ranges().w1.clone();
         let steps = probe::accepted_steps(sys, y, t_final);
         prop_assert!(steps.len() > 50, "only {} samples", steps.len());

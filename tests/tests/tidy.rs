@@ -483,3 +483,37 @@ fn no_module_imports_one_that_imports_it() {
     );
     assert!(cycles.is_empty(), "import cycles:\n{}", cycles.join("\n"));
 }
+
+/// The robot's redundancy is the robot's: the closed loop (`hri-scenarios`) simulates any
+/// `Manipulator` and names no posture task or operational-space map, which live with the
+/// manipulator (`hri_manipulator::RedundantArm`); a study configures them.
+#[test]
+fn the_closed_loop_knows_no_posture_task() {
+    let src = root().join("crates/hri-scenarios/src");
+    let mut bad = Vec::new();
+    for e in std::fs::read_dir(&src).unwrap() {
+        let p = e.unwrap().path();
+        let text = std::fs::read_to_string(&p).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            let code = line.trim_start();
+            if code.starts_with("//") {
+                continue;
+            }
+            for word in [
+                "PostureTask",
+                "PostureConfig",
+                "OperationalSpace",
+                "RedundantArm",
+            ] {
+                if code.contains(word) {
+                    bad.push(format!("{}:{}: {code}", p.display(), i + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "the loop names the redundancy:\n{}",
+        bad.join("\n")
+    );
+}

@@ -33,7 +33,7 @@
 use hri_blf::{ControlLaw, InnerLoop, InnerLoopConfig};
 use hri_cascade::{Cascade, Period};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
-use hri_manipulator::{DriveLimits, PostureTask, SerialChain};
+use hri_manipulator::{DriveLimits, PostureTask, RedundantArm, SerialChain};
 use hri_scenarios::coupled::{
     ContinuousClosedLoop, Interface, RunSetup, SampledClosedLoop, run_continuous, run_sampled,
 };
@@ -210,14 +210,17 @@ pub fn is_arm_scenario(text: &str) -> bool {
     })
 }
 
+/// A serial arm in 3-D with its null-space posture task, as the plant simulates it.
+pub type ArmModel<const N: usize> = RedundantArm<SerialChain<N>, N, 3>;
+
 /// An arm scenario validated for one arm of `N` joints.
 #[derive(Debug, Clone)]
 struct Setup<const N: usize> {
-    chain: SerialChain<N>,
+    /// The chain with its posture task.
+    arm: ArmModel<N>,
     /// The drives' limits and, for a gravity-compensated arm, the arm with gravity (whose `Ḡ`
     /// the drives deliver too).
-    drives: Option<(DriveLimits<N>, Option<SerialChain<N>>)>,
-    posture: Option<PostureTask<N>>,
+    drives: Option<(DriveLimits<N>, Option<ArmModel<N>>)>,
     q0: SVector<f64, N>,
     human: ConfiguredHuman<3>,
     path: Path3,
@@ -407,7 +410,7 @@ impl ArmScenario {
                          the sample period",
                     ));
                 }
-                Some((limits, weighed))
+                Some((limits, weighed.map(|w| RedundantArm::new(w, None))))
             }
         };
         let path = c
@@ -456,7 +459,8 @@ impl ArmScenario {
             let l = &chain.joints()[i].limits;
             (l.lower, l.upper)
         });
-        let mut plant = ArmPlant::new(chain.clone(), human, path, posture, limits);
+        let arm = RedundantArm::new(chain, posture);
+        let mut plant = ArmPlant::new(arm.clone(), human, path, limits);
         // The fixed baseline: the network's impedance frozen at the start's signals.
         let (outer, outer0) =
             outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
@@ -478,9 +482,8 @@ impl ArmScenario {
                 })
             })?;
         Ok(Setup {
-            chain,
+            arm,
             drives,
-            posture,
             q0,
             human,
             path,
@@ -506,8 +509,20 @@ impl ArmScenario {
     /// The joints' names, in the chain's order.
     pub fn joint_names(&self) -> Vec<String> {
         match &self.arm {
-            Arm::Panda(s) => s.chain.joints().iter().map(|j| j.name.clone()).collect(),
-            Arm::Ur5(s) => s.chain.joints().iter().map(|j| j.name.clone()).collect(),
+            Arm::Panda(s) => s
+                .arm
+                .arm()
+                .joints()
+                .iter()
+                .map(|j| j.name.clone())
+                .collect(),
+            Arm::Ur5(s) => s
+                .arm
+                .arm()
+                .joints()
+                .iter()
+                .map(|j| j.name.clone())
+                .collect(),
         }
     }
 
@@ -568,7 +583,7 @@ impl ArmScenario {
     pub fn panda_continuous_system(
         &self,
     ) -> Option<(
-        ContinuousClosedLoop<ArmPlant<SerialChain<7>, ConfiguredHuman<3>, Path3, 7, 3>, 3>,
+        ContinuousClosedLoop<ArmPlant<ArmModel<7>, ConfiguredHuman<3>, Path3, 7, 3>, 3>,
         Vec<f64>,
     )> {
         match &self.arm {
@@ -580,13 +595,14 @@ impl ArmScenario {
     fn plant<const N: usize>(
         &self,
         s: &Setup<N>,
-    ) -> ArmPlant<SerialChain<N>, ConfiguredHuman<3>, Path3, N, 3> {
+    ) -> ArmPlant<ArmModel<N>, ConfiguredHuman<3>, Path3, N, 3> {
+        let chain = s.arm.arm();
         let limits = std::array::from_fn(|i| {
-            let l = &s.chain.joints()[i].limits;
+            let l = &chain.joints()[i].limits;
             (l.lower, l.upper)
         });
-        let plant = ArmPlant::new(s.chain.clone(), s.human, s.path, s.posture, limits)
-            .with_joint_names(s.chain.joints().iter().map(|j| j.name.clone()).collect());
+        let plant = ArmPlant::new(s.arm.clone(), s.human, s.path, limits)
+            .with_joint_names(chain.joints().iter().map(|j| j.name.clone()).collect());
         match (&s.drives, self.config.simulation.loop_kind) {
             (Some((drives, weighed)), LoopConfig::Sampled { rate_hz }) => {
                 // The rate was checked by `check_run`: cannot fail.
@@ -602,7 +618,7 @@ impl ArmScenario {
         &self,
         s: &Setup<N>,
     ) -> (
-        ContinuousClosedLoop<ArmPlant<SerialChain<N>, ConfiguredHuman<3>, Path3, N, 3>, 3>,
+        ContinuousClosedLoop<ArmPlant<ArmModel<N>, ConfiguredHuman<3>, Path3, N, 3>, 3>,
         Vec<f64>,
     ) {
         let sys = ContinuousClosedLoop::new(

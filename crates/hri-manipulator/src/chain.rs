@@ -131,13 +131,40 @@ pub struct SerialChain<const N: usize> {
     /// Gravitational acceleration in the world frame (m/s²).
     pub(crate) gravity: Vector3<f64>,
     pub(crate) singularity_tol: f64,
+    /// Which chain a [`ChainData`]'s placements were computed for.
+    pub(crate) identity: Identity,
+}
+
+/// A chain's identity for the placements a [`ChainData`] keeps: a number drawn once per chain
+/// built (a clone has its parameters and so its number). Not part of a chain's value: two
+/// chains built alike compare equal whatever their numbers.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Identity(u64);
+
+impl Identity {
+    fn next() -> Self {
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+        Self(NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed))
+    }
+}
+
+impl PartialEq for Identity {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// Caller-owned scratch for the algorithms of a [`SerialChain`]: per-body placements,
 /// velocities, accelerations, forces and inertias. Create one per thread with
 /// [`ChainData::new`] and reuse it; nothing in it is read before an algorithm has written it.
+///
+/// It keeps the placements of the last `q` it was used at, with the chain they are of: the
+/// algorithms called at one state (the tool's kinematics, then CRBA and RNEA) compute them
+/// once. Any other chain or `q` recomputes them, so one scratch may serve any chain.
 #[derive(Debug, Clone)]
 pub struct ChainData<const N: usize> {
+    /// The chain and the `q` (bit for bit) that `local` holds, and whether `world` is of them.
+    placed: Option<(u64, [u64; N], bool)>,
     local: [Placement; N],
     world: [Placement; N],
     v: [Motion; N],
@@ -155,6 +182,7 @@ impl<const N: usize> ChainData<N> {
     /// Scratch for an `N`-joint chain (on the stack; about 0.7 kB per joint).
     pub fn new() -> Self {
         Self {
+            placed: None,
             local: [Placement::IDENTITY; N],
             world: [Placement::IDENTITY; N],
             v: [Motion::ZERO; N],
@@ -271,6 +299,7 @@ impl<const N: usize> SerialChain<N> {
             tool_offset: parts.tool_offset_m,
             gravity: parts.gravity_m_s2,
             singularity_tol: crate::DEFAULT_SINGULARITY_TOL,
+            identity: Identity::next(),
         })
     }
 
@@ -362,15 +391,30 @@ impl<const N: usize> SerialChain<N> {
         }
     }
 
+    /// The joints' placements at `q` in `data` (kept there for the next algorithm at `q`).
     #[inline]
     fn fill_local(&self, data: &mut ChainData<N>, q: &SVector<f64, N>) {
+        let bits: [u64; N] = std::array::from_fn(|i| q[i].to_bits());
+        if data
+            .placed
+            .is_some_and(|(id, b, _)| id == self.identity.0 && b == bits)
+        {
+            return;
+        }
         for i in 0..N {
             data.local[i] = self.local_placement(i, q[i]);
         }
+        data.placed = Some((self.identity.0, bits, false));
     }
 
+    /// The bodies' world placements from the joints' (after [`Self::fill_local`]).
     #[inline]
     fn fill_world(&self, data: &mut ChainData<N>) {
+        if let Some((_, _, world @ false)) = &mut data.placed {
+            *world = true;
+        } else {
+            return;
+        }
         data.world[0] = data.local[0];
         for i in 1..N {
             data.world[i] = data.world[i - 1].compose(&data.local[i]);
@@ -969,6 +1013,74 @@ fn force_cross_bar(h: &Force) -> Matrix6<f64> {
 /// uses a fresh [`ChainData`] on the stack (no allocation); for repeated calls at one state, the
 /// inherent methods with a reused scratch avoid recomputing the kinematics.
 impl<const N: usize> crate::Manipulator<N, 3> for SerialChain<N> {
+    /// The chain's scratch, which keeps one state's placements for the algorithms after the
+    /// first: on it one closed-loop evaluation runs forward kinematics once.
+    type Scratch = ChainData<N>;
+
+    fn kinematics_in(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+    ) -> (Vector3<f64>, SMatrix<f64, 3, N>) {
+        self.tool_kinematics(data, q)
+    }
+
+    fn joint_dynamics_in(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        let m = self.crba(data, q);
+        (m, self.nonlinear_effects(data, q, qd))
+    }
+
+    fn accel_map_in(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        j: &SMatrix<f64, 3, N>,
+    ) -> Result<crate::AccelMap<N, 3>, crate::KinematicsError> {
+        let m = self.crba(data, q);
+        let Some(ch) = m.cholesky() else {
+            return Err(crate::KinematicsError::Singular {
+                det_abs: crate::determinant_and_inverse(&m).0.abs(),
+                tol: 0.0,
+            });
+        };
+        Ok(crate::AccelMap {
+            gain: ch.solve(&j.transpose()),
+            bias: -ch.solve(&self.nonlinear_effects(data, q, qd)),
+        })
+    }
+
+    fn jacobian_dot_times_velocity_in(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Vector3<f64> {
+        self.tool_acceleration_bias(data, q, qd)
+    }
+
+    fn forward_dynamics_with_added_mass_in(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau_cartesian: &Vector3<f64>,
+        f_0: &Vector3<f64>,
+        m_add: &Matrix3<f64>,
+    ) -> Result<SVector<f64, N>, crate::KinematicsError> {
+        let j = self.tool_jacobian(data, q);
+        let jt = j.transpose();
+        let jd_qd = self.tool_acceleration_bias(data, q, qd);
+        let m = self.crba(data, q) + jt * m_add * j;
+        let rhs = jt * (tau_cartesian + f_0 - m_add * jd_qd) - self.nonlinear_effects(data, q, qd);
+        crate::solve_spd(m, rhs)
+    }
+
     fn joint_inertia(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
         self.crba(&mut ChainData::new(), q)
     }
@@ -1006,9 +1118,7 @@ impl<const N: usize> crate::Manipulator<N, 3> for SerialChain<N> {
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-        let data = &mut ChainData::new();
-        let m = self.crba(data, q);
-        (m, self.nonlinear_effects(data, q, qd))
+        self.joint_dynamics_in(&mut ChainData::new(), q, qd)
     }
 
     fn jacobian_dot_times_velocity(
@@ -1037,18 +1147,7 @@ impl<const N: usize> crate::Manipulator<N, 3> for SerialChain<N> {
         qd: &SVector<f64, N>,
         j: &SMatrix<f64, 3, N>,
     ) -> Result<crate::AccelMap<N, 3>, crate::KinematicsError> {
-        let data = &mut ChainData::new();
-        let m = self.crba(data, q);
-        let Some(ch) = m.cholesky() else {
-            return Err(crate::KinematicsError::Singular {
-                det_abs: crate::determinant_and_inverse(&m).0.abs(),
-                tol: 0.0,
-            });
-        };
-        Ok(crate::AccelMap {
-            gain: ch.solve(&j.transpose()),
-            bias: -ch.solve(&self.nonlinear_effects(data, q, qd)),
-        })
+        self.accel_map_in(&mut ChainData::new(), q, qd, j)
     }
 
     fn forward_dynamics_joint(
@@ -1083,12 +1182,13 @@ impl<const N: usize> crate::Manipulator<N, 3> for SerialChain<N> {
         f_0: &Vector3<f64>,
         m_add: &Matrix3<f64>,
     ) -> Result<SVector<f64, N>, crate::KinematicsError> {
-        let data = &mut ChainData::new();
-        let j = self.tool_jacobian(data, q);
-        let jt = j.transpose();
-        let jd_qd = self.tool_acceleration_bias(data, q, qd);
-        let m = self.crba(data, q) + jt * m_add * j;
-        let rhs = jt * (tau_cartesian + f_0 - m_add * jd_qd) - self.nonlinear_effects(data, q, qd);
-        crate::solve_spd(m, rhs)
+        self.forward_dynamics_with_added_mass_in(
+            &mut ChainData::new(),
+            q,
+            qd,
+            tau_cartesian,
+            f_0,
+            m_add,
+        )
     }
 }

@@ -22,7 +22,8 @@
 //!   the Panda's `M(q)` and `G(q)`); the URDF parser stays out of a build that needs only the
 //!   planar arm.
 //! * [`OperationalSpace`] and [`PostureTask`] map a task force to joint torques on a redundant
-//!   arm (beyond the paper).
+//!   arm, and [`RedundantArm`] is such an arm with its posture task, itself a [`Manipulator`]
+//!   whose dynamics include the null-space term (beyond the paper).
 //!
 //! # Example
 //!
@@ -44,6 +45,7 @@
 mod chain;
 mod drive;
 mod operational;
+mod redundant;
 pub mod spatial;
 mod two_link;
 
@@ -53,6 +55,7 @@ pub use chain::{
 };
 pub use drive::{DriveLimits, DriveLimitsConfig, LimitedTorque};
 pub use operational::{OperationalSpace, PostureConfig, PostureTask};
+pub use redundant::RedundantArm;
 pub use two_link::{Elbow, MassDistribution, TwoLinkArm, TwoLinkConfig};
 
 use nalgebra::{SMatrix, SVector};
@@ -152,6 +155,13 @@ impl<const N: usize, const M: usize> AccelMap<N, M> {
 /// kinematics (`x ∈ ℝᴹ`, `J ∈ ℝᴹˣᴺ`, `J̇`); forward dynamics and energies are provided
 /// methods, which an implementor may override with faster algorithms ([`SerialChain`] does).
 pub trait Manipulator<const N: usize, const M: usize = N> {
+    /// Caller-owned scratch for the `*_in` methods, which a closed loop keeps and passes at
+    /// every evaluation: an arm may keep there what one state's algorithms share (a serial
+    /// chain its placements, so that one evaluation runs forward kinematics once). `()` for an
+    /// arm whose closed forms need none. Create it with `Default`; its content is never read
+    /// before an algorithm has written it for the state asked about.
+    type Scratch: Default + Clone + std::fmt::Debug + Send + Sync;
+
     /// Joint-space inertia `M̄(q)` (symmetric positive definite).
     fn joint_inertia(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N>;
     /// Coriolis/centrifugal matrix `C̄(q, q̇)` in Christoffel form, so that `dM̄/dt − 2C̄` is
@@ -295,6 +305,89 @@ pub trait Manipulator<const N: usize, const M: usize = N> {
             - self.joint_coriolis(q, qd) * qd
             - self.joint_gravity(q);
         solve_spd(m, rhs)
+    }
+
+    /// [`Self::kinematics`] on caller-owned scratch, which keeps what the state's other `*_in`
+    /// methods share.
+    fn kinematics_in(
+        &self,
+        _scratch: &mut Self::Scratch,
+        q: &SVector<f64, N>,
+    ) -> (SVector<f64, M>, SMatrix<f64, M, N>) {
+        self.kinematics(q)
+    }
+
+    /// [`Self::joint_dynamics`] on caller-owned scratch.
+    fn joint_dynamics_in(
+        &self,
+        _scratch: &mut Self::Scratch,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        self.joint_dynamics(q, qd)
+    }
+
+    /// [`Self::accel_map_given_jacobian`] on caller-owned scratch.
+    fn accel_map_in(
+        &self,
+        _scratch: &mut Self::Scratch,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        j: &SMatrix<f64, M, N>,
+    ) -> Result<AccelMap<N, M>, KinematicsError> {
+        self.accel_map_given_jacobian(q, qd, j)
+    }
+
+    /// [`Self::jacobian_dot_times_velocity`] on caller-owned scratch.
+    fn jacobian_dot_times_velocity_in(
+        &self,
+        _scratch: &mut Self::Scratch,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> SVector<f64, M> {
+        self.jacobian_dot_times_velocity(q, qd)
+    }
+
+    /// [`Self::forward_dynamics_with_added_mass`] on caller-owned scratch.
+    fn forward_dynamics_with_added_mass_in(
+        &self,
+        _scratch: &mut Self::Scratch,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau_cartesian: &SVector<f64, M>,
+        f_0: &SVector<f64, M>,
+        m_add: &SMatrix<f64, M, M>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
+        self.forward_dynamics_with_added_mass(q, qd, tau_cartesian, f_0, m_add)
+    }
+
+    /// The joint torques `τ̄` that the task command `τ` becomes at `(q, q̇)` (`j`: the Jacobian
+    /// there): `Jᵀτ` (eq. (1)) for an arm without a null space; a redundant arm adds its
+    /// null-space task ([`RedundantArm`]). What drives receive, and what
+    /// [`Self::accel_map_in`] integrates.
+    fn command_torques_in(
+        &self,
+        _scratch: &mut Self::Scratch,
+        _q: &SVector<f64, N>,
+        _qd: &SVector<f64, N>,
+        j: &SMatrix<f64, M, N>,
+        tau_task: &SVector<f64, M>,
+    ) -> Result<SVector<f64, N>, KinematicsError> {
+        Ok(j.transpose() * tau_task)
+    }
+
+    /// The task force that joint torques `τ̄` deliver at the tool, `J̄ᵀτ̄` with
+    /// `J̄ = M̄⁻¹Jᵀ(JM̄⁻¹Jᵀ)⁻¹` ([`OperationalSpace::task_force`]; `J⁻ᵀτ̄` for a square `J`).
+    fn delivered_task_force_in(
+        &self,
+        scratch: &mut Self::Scratch,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        j: &SMatrix<f64, M, N>,
+        tau_joint: &SVector<f64, N>,
+    ) -> Result<SVector<f64, M>, KinematicsError> {
+        let (m, _) = self.joint_dynamics_in(scratch, q, qd);
+        Ok(OperationalSpace::new(&m, j)?.task_force(tau_joint))
     }
 }
 

@@ -209,6 +209,9 @@ impl TwoLinkArm {
 }
 
 impl Manipulator<2> for TwoLinkArm {
+    /// The closed forms need none.
+    type Scratch = ();
+
     fn joint_inertia(&self, q: &Vector2<f64>) -> Matrix2<f64> {
         let c2 = q[1].cos();
         let k = &self.k;

@@ -34,6 +34,7 @@ fn v2(r: f64) -> impl Strategy<Value = Vector2<f64>> {
 struct Generic(TwoLinkArm);
 
 impl Manipulator<2> for Generic {
+    type Scratch = ();
     fn joint_inertia(&self, q: &Vector2<f64>) -> Matrix2<f64> {
         self.0.joint_inertia(q)
     }

@@ -73,10 +73,18 @@ def test_arm_errors_name_the_field():
 
 
 def test_a_joint_past_its_limit_is_named():
-    s = short(hri.Scenario.arm("panda", "adaptive"), 2.0)
-    s = s.with_value("robot.posture.posture_rad", [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 3.5])
-    s = s.with_value("robot.posture.stiffness_nm_per_rad", 50.0)
+    # Without the robot's own gravity compensation the Panda sags until joint 2 leaves its range.
+    s = short(hri.Scenario.arm("panda", "adaptive"), 5.0)
+    s = s.with_value("robot.gravity_compensation", False)
     run = s.run()
     assert not run.completed
     t, message = run.failure
-    assert 0.0 < t < 2.0 and "panda_joint7" in message
+    assert 0.5 < t < 5.0 and "panda_joint2" in message
+
+
+def test_a_posture_target_outside_the_limits_is_refused_before_the_run():
+    s = hri.Scenario.arm("panda", "adaptive")
+    with pytest.raises(hri.ConfigError, match=r"posture_rad\[6\].*panda_joint7.*outside its limits"):
+        s.with_value(
+            "robot.posture.posture_rad", [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 3.5]
+        ).run()

@@ -8,10 +8,7 @@
 use crate::closed_loop::{JointLimitFault, LoopFault};
 use crate::trajectory::Desired;
 use hri_human::{HumanLimb, HumanSignals};
-use hri_manipulator::{
-    AccelMap, DriveLimits, KinematicsError, LimitedTorque, Manipulator, OperationalSpace,
-    PostureTask,
-};
+use hri_manipulator::{AccelMap, DriveLimits, KinematicsError, LimitedTorque, Manipulator};
 use nalgebra::{SMatrix, SVector};
 
 /// What the plant's sensors report at one instant, and the plan at that instant: everything the
@@ -62,8 +59,9 @@ pub trait Plant<const M: usize> {
     /// task Jacobian) is a fault.
     fn sense(&mut self, t: f64, y: &[f64]) -> Result<(Measurements<M>, Self::Point), LoopFault>;
 
-    /// The command-independent dynamics at a sensed point.
-    fn dynamics(&self, point: Self::Point) -> Self::Dynamics;
+    /// The command-independent dynamics at a sensed point (on the plant's scratch, which
+    /// [`Plant::sense`] filled for that state).
+    fn dynamics(&mut self, point: Self::Point) -> Self::Dynamics;
 
     /// A sampled controller's command `tau` reaching the actuators at a sample instant, at the
     /// state of `dynamics`; returns the shortfall per task axis, `τ − (force delivered)`, 0 where
@@ -79,7 +77,7 @@ pub trait Plant<const M: usize> {
     /// mass, else the sensed `f_0`. A plant with drives that hold the command applies what
     /// [`Plant::actuate`] last delivered instead.
     fn rate(
-        &self,
+        &mut self,
         dynamics: &Self::Dynamics,
         tau: &SVector<f64, M>,
         dy: &mut [f64],
@@ -109,17 +107,17 @@ impl Plan<3> for crate::Path3 {
 /// An arm with `N` joints and an `M`-dimensional task, held by a human, following a plan: the
 /// plant of the closed loop for any [`Manipulator`].
 ///
-/// For `N = M` the command becomes joint torques as `τ̄ = Jᵀ τ` (eq. (1)). For `N > M`
-/// (**beyond the paper**) it is Khatib's operational-space form
-/// `τ̄ = Jᵀ τ + (I − Jᵀ J̄ᵀ) τ₀` with the damped posture task `τ₀`
-/// ([`hri_manipulator::OperationalSpace`], docs/equations.md): the null-space term does no work
-/// in the task space, so the controllers see the task dynamics of (1).
+/// The command becomes joint torques as the arm says ([`Manipulator::command_torques_in`]):
+/// `τ̄ = Jᵀ τ` (eq. (1)) for a square arm; a redundant one resolves its null space itself
+/// ([`hri_manipulator::RedundantArm`], **beyond the paper**), so that the plant knows nothing
+/// of posture tasks. The arm's scratch ([`Manipulator::Scratch`]) lives here: one evaluation
+/// (sense, dynamics, rate) computes the arm's kinematics once.
 #[derive(Debug, Clone)]
-pub struct ArmPlant<A, H, P, const N: usize, const M: usize> {
+pub struct ArmPlant<A: Manipulator<N, M>, H, P, const N: usize, const M: usize> {
     arm: A,
     human: H,
     plan: P,
-    posture: Option<PostureTask<N>>,
+    scratch: A::Scratch,
     limits: [(f64, f64); N],
     /// Whether any limit is finite (the planar arm has none: no check per evaluation).
     limited: bool,
@@ -173,22 +171,15 @@ where
     H: HumanLimb<M>,
     P: Plan<M>,
 {
-    /// The plant. `posture` is the null-space task of a redundant arm (`N > M`; ignored, and
-    /// better `None`, when `N = M`: the null space is empty); `limits` the joints' position
-    /// limits `(lower, upper)` (infinite for none), checked at every evaluation.
-    pub fn new(
-        arm: A,
-        human: H,
-        plan: P,
-        posture: Option<PostureTask<N>>,
-        limits: [(f64, f64); N],
-    ) -> Self {
+    /// The plant; `limits` are the joints' position limits `(lower, upper)` (infinite for
+    /// none), checked at every evaluation.
+    pub fn new(arm: A, human: H, plan: P, limits: [(f64, f64); N]) -> Self {
         let nan = SVector::repeat(f64::NAN);
         Self {
             arm,
             human,
             plan,
-            posture,
+            scratch: A::Scratch::default(),
             limited: limits.iter().any(|(l, u)| l.is_finite() || u.is_finite()),
             limits,
             joint_names: Vec::new(),
@@ -252,28 +243,6 @@ where
         }
         Ok(())
     }
-
-    /// `q̈ = A(τ + f) + b` at a state: eq. (1) in joint space for a square arm; with the
-    /// posture task's null-space torque in `b` for a redundant one.
-    #[inline]
-    fn accel_map(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        j: &SMatrix<f64, M, N>,
-    ) -> Result<AccelMap<N, M>, KinematicsError> {
-        let Some(posture) = self.posture.filter(|_| N > M) else {
-            return self.arm.accel_map_given_jacobian(q, qd, j);
-        };
-        let (m, h) = self.arm.joint_dynamics(q, qd);
-        let os = OperationalSpace::new(&m, j)?;
-        let tau_null = os.joint_torque(&SVector::zeros(), &posture.torque(q, qd));
-        // The factor of M̄ that `Λ` needed serves the accelerations too.
-        Ok(AccelMap {
-            gain: *os.inertia_inverse_jt(),
-            bias: os.inertia_solve(&(tau_null - h)),
-        })
-    }
 }
 
 impl<A, H, P, const N: usize, const M: usize> Plant<M> for ArmPlant<A, H, P, N, M>
@@ -311,7 +280,7 @@ where
     fn sense(&mut self, t: f64, y: &[f64]) -> Result<(Measurements<M>, ArmPoint<N, M>), LoopFault> {
         let (q, qd) = Self::joints(y);
         self.check_limits(t, &q)?;
-        let (x, j) = self.arm.kinematics(&q);
+        let (x, j) = self.arm.kinematics_in(&mut self.scratch, &q);
         let x_dot = j * qd;
         if t.to_bits() != self.desired_at.0.to_bits() {
             self.desired_at = (t, self.plan.at(t));
@@ -352,7 +321,7 @@ where
     }
 
     #[inline]
-    fn dynamics(&self, point: ArmPoint<N, M>) -> ArmDynamics<N, M> {
+    fn dynamics(&mut self, point: ArmPoint<N, M>) -> ArmDynamics<N, M> {
         if let Some((held, _)) = self.drives.as_ref().and_then(|d| d.held) {
             return ArmDynamics {
                 map: self.held_map(&point, &held),
@@ -361,7 +330,9 @@ where
             };
         }
         ArmDynamics {
-            map: self.accel_map(&point.q, &point.qd, &point.j),
+            map: self
+                .arm
+                .accel_map_in(&mut self.scratch, &point.q, &point.qd, &point.j),
             point,
             held: None,
         }
@@ -372,16 +343,13 @@ where
             return SVector::zeros();
         };
         let p = &d.point;
-        let (m, _) = self.arm.joint_dynamics(&p.q, &p.qd);
         // A state the dynamics cannot be computed at faults in `rate`; nothing to send.
-        let Ok(os) = OperationalSpace::new(&m, &p.j) else {
+        let Ok(command) = self
+            .arm
+            .command_torques_in(&mut self.scratch, &p.q, &p.qd, &p.j, tau)
+        else {
             return SVector::zeros();
         };
-        let tau_null = match self.posture.filter(|_| N > M) {
-            Some(posture) => posture.torque(&p.q, &p.qd),
-            None => SVector::zeros(),
-        };
-        let command = os.joint_torque(tau, &tau_null);
         let gravity = drives
             .gravity
             .as_ref()
@@ -392,16 +360,21 @@ where
         let applied = limited.torque - gravity;
         drives.held = Some((applied, limited.torque));
         drives.last = Some(limited);
-        if limited.limited() {
-            tau - os.task_force(&applied)
-        } else {
-            SVector::zeros()
+        if !limited.limited() {
+            return SVector::zeros();
+        }
+        match self
+            .arm
+            .delivered_task_force_in(&mut self.scratch, &p.q, &p.qd, &p.j, &applied)
+        {
+            Ok(delivered) => tau - delivered,
+            Err(_) => SVector::zeros(),
         }
     }
 
     #[inline]
     fn rate(
-        &self,
+        &mut self,
         d: &ArmDynamics<N, M>,
         tau: &SVector<f64, M>,
         dy: &mut [f64],
@@ -423,7 +396,10 @@ where
             let qdd = self
                 .with_limb_mass(p, tau, d.held.as_ref(), &m_h)
                 .map_err(|err| LoopFault::Plant { t, err })?;
-            let x_ddot = p.j * qdd + self.arm.jacobian_dot_times_velocity(&p.q, &p.qd);
+            let x_ddot = p.j * qdd
+                + self
+                    .arm
+                    .jacobian_dot_times_velocity_in(&mut self.scratch, &p.q, &p.qd);
             (qdd, p.f_0 - m_h * x_ddot)
         };
         dy[..N].copy_from_slice(p.qd.as_slice());
@@ -442,41 +418,39 @@ where
     /// JᵀM_H J̇q̇ + (I − JᵀJ̄ᵀ)τ₀ − C̄q̇ − Ḡ` (the posture term only on a redundant arm), or with
     /// the drives' `held` torques in place of `Jᵀτ + (I − JᵀJ̄ᵀ)τ₀`.
     fn with_limb_mass(
-        &self,
+        &mut self,
         p: &ArmPoint<N, M>,
         tau: &SVector<f64, M>,
         held: Option<&SVector<f64, N>>,
         m_h: &SMatrix<f64, M, M>,
     ) -> Result<SVector<f64, N>, KinematicsError> {
-        if let Some(held) = held {
-            let (m, h) = self.arm.joint_dynamics(&p.q, &p.qd);
-            let jt = p.j.transpose();
-            let jdqd = self.arm.jacobian_dot_times_velocity(&p.q, &p.qd);
-            let rhs = held + jt * p.f_0 - jt * (m_h * jdqd) - h;
-            return solve_spd(m + jt * m_h * p.j, rhs);
-        }
-        let Some(posture) = self.posture.filter(|_| N > M) else {
-            return self
-                .arm
-                .forward_dynamics_with_added_mass(&p.q, &p.qd, tau, &p.f_0, m_h);
+        let Some(held) = held else {
+            return self.arm.forward_dynamics_with_added_mass_in(
+                &mut self.scratch,
+                &p.q,
+                &p.qd,
+                tau,
+                &p.f_0,
+                m_h,
+            );
         };
-        let (m, h) = self.arm.joint_dynamics(&p.q, &p.qd);
-        let os = OperationalSpace::new(&m, &p.j)?;
-        let tau_null = os.joint_torque(&SVector::zeros(), &posture.torque(&p.q, &p.qd));
+        let (m, h) = self.arm.joint_dynamics_in(&mut self.scratch, &p.q, &p.qd);
         let jt = p.j.transpose();
-        let jdqd = self.arm.jacobian_dot_times_velocity(&p.q, &p.qd);
-        let rhs = jt * (tau + p.f_0) - jt * (m_h * jdqd) + tau_null - h;
+        let jdqd = self
+            .arm
+            .jacobian_dot_times_velocity_in(&mut self.scratch, &p.q, &p.qd);
+        let rhs = held + jt * p.f_0 - jt * (m_h * jdqd) - h;
         solve_spd(m + jt * m_h * p.j, rhs)
     }
 
     /// `q̈ = A f + b` with the drives' `held` joint torques in `b`: `A = M̄⁻¹Jᵀ`,
     /// `b = M̄⁻¹(τ̄_held − C̄q̇ − Ḡ)`.
     fn held_map(
-        &self,
+        &mut self,
         p: &ArmPoint<N, M>,
         held: &SVector<f64, N>,
     ) -> Result<AccelMap<N, M>, KinematicsError> {
-        let (m, h) = self.arm.joint_dynamics(&p.q, &p.qd);
+        let (m, h) = self.arm.joint_dynamics_in(&mut self.scratch, &p.q, &p.qd);
         let ch = m.cholesky().ok_or(KinematicsError::Singular {
             det_abs: hri_manipulator::determinant_and_inverse(&m).0.abs(),
             tol: 0.0,

@@ -760,7 +760,6 @@ impl Scenario {
             self.arm,
             self.human,
             self.config.desired,
-            None,
             [(f64::NEG_INFINITY, f64::INFINITY); 2],
         )
     }

@@ -264,3 +264,119 @@ fn a_crossed_limit_is_named_with_its_value() {
     q[3] = f64::NAN;
     assert!(panda.check_limits(&q).is_err());
 }
+
+/// The redundant arm resolves its null space itself: its accelerations are Khatib's form written
+/// out by hand, its command's joint torques are the operational-space map's, and the task
+/// point's acceleration is the posture task's free of it.
+#[test]
+fn the_redundant_arm_is_the_operational_space_form() {
+    use hri_manipulator::{Manipulator, RedundantArm};
+    let chain = hri_urdf::panda();
+    let posture = PostureTask::<7>::new(&PostureConfig {
+        posture_rad: PANDA_HOME.to_vec(),
+        stiffness_nm_per_rad: 10.0,
+        damping_nms_per_rad: 2.0,
+    })
+    .unwrap();
+    let arm = RedundantArm::<_, 7, 3>::new(chain.clone(), Some(posture));
+    let plain = RedundantArm::<_, 7, 3>::new(chain.clone(), None);
+    let q = SVector::<f64, 7>::from(PANDA_HOME) + SVector::repeat(0.1);
+    let qd = SVector::<f64, 7>::from_fn(|i, _| 0.1 * i as f64 - 0.3);
+    let (tau, f) = (Vector3::new(3.0, -1.0, 2.0), Vector3::new(0.5, 0.2, -0.4));
+    let d = &mut ChainData::new();
+    let (m, h) = (chain.crba(d, &q), chain.nonlinear_effects(d, &q, &qd));
+    let j = chain.tool_jacobian(d, &q);
+    let os = OperationalSpace::new(&m, &j).unwrap();
+    let command = os.joint_torque(&tau, &posture.torque(&q, &qd));
+    let by_hand = m
+        .cholesky()
+        .unwrap()
+        .solve(&(command + j.transpose() * f - h));
+    let scratch = &mut ChainData::new();
+    let got = arm
+        .accel_map_in(scratch, &q, &qd, &j)
+        .unwrap()
+        .accel(&tau, &f);
+    assert!(
+        (got - by_hand).norm() < 1e-9 * by_hand.norm(),
+        "{got} {by_hand}"
+    );
+    assert_eq!(got, arm.forward_dynamics(&q, &qd, &tau, &f).unwrap());
+    assert_eq!(
+        arm.command_torques_in(scratch, &q, &qd, &j, &tau).unwrap(),
+        command
+    );
+    // The task point's acceleration is the same with and without the posture task.
+    let jdqd = chain.tool_acceleration_bias(d, &q, &qd);
+    let mut xdd = |a: &RedundantArm<SerialChain<7>, 7, 3>| {
+        j * a
+            .accel_map_in(scratch, &q, &qd, &j)
+            .unwrap()
+            .accel(&tau, &f)
+            + jdqd
+    };
+    let (with, without) = (xdd(&arm), xdd(&plain));
+    assert!((with - without).norm() < 1e-9);
+    // Without a posture task, the wrapped arm's own dynamics, bit for bit.
+    assert_eq!(
+        plain.accel_map_in(scratch, &q, &qd, &j).unwrap(),
+        chain.accel_map_given_jacobian(&q, &qd, &j).unwrap()
+    );
+    assert_eq!(
+        plain
+            .command_torques_in(scratch, &q, &qd, &j, &tau)
+            .unwrap(),
+        j.transpose() * tau
+    );
+    // The delivered task force of the command is the command.
+    let back = arm
+        .delivered_task_force_in(scratch, &q, &qd, &j, &command)
+        .unwrap();
+    assert!((back - tau).norm() < 1e-9, "{back}");
+}
+
+/// One scratch for one state's algorithms gives what a fresh scratch for each gives, bit for
+/// bit; and a scratch used by another chain, or at another posture, is never read stale.
+#[test]
+fn a_reused_scratch_gives_the_fresh_results() {
+    let panda = hri_urdf::panda();
+    // The same arm without gravity: the same joints, other dynamics.
+    let mut options = hri_urdf::panda_options();
+    options.gravity_m_s2 = [0.0; 3];
+    let weightless =
+        <SerialChain<7> as hri_urdf::FromUrdf>::from_urdf_str(hri_urdf::PANDA_URDF, &options)
+            .unwrap();
+    // A taller first link: other placements of every body at the same q.
+    let taller_text = hri_urdf::PANDA_URDF.replacen("xyz=\"0 0 0.333\"", "xyz=\"0 0 0.5\"", 1);
+    assert_ne!(taller_text, hri_urdf::PANDA_URDF);
+    let longer = <SerialChain<7> as hri_urdf::FromUrdf>::from_urdf_str(
+        &taller_text,
+        &hri_urdf::panda_options(),
+    )
+    .unwrap();
+    let q0 = SVector::<f64, 7>::from(PANDA_HOME);
+    assert_ne!(
+        longer.tool_position(&mut ChainData::new(), &q0),
+        panda.tool_position(&mut ChainData::new(), &q0)
+    );
+    let shared = &mut ChainData::new();
+    for k in 0..6 {
+        let q = SVector::<f64, 7>::from(PANDA_HOME) + SVector::repeat(0.05 * k as f64);
+        let qd = SVector::<f64, 7>::repeat(0.2);
+        for chain in [&panda, &weightless, &longer] {
+            let fresh = |f: &dyn Fn(&mut ChainData<7>) -> Vec<f64>| f(&mut ChainData::new());
+            let x = chain.tool_kinematics(shared, &q);
+            assert_eq!(x, chain.tool_kinematics(&mut ChainData::new(), &q));
+            let m = chain.crba(shared, &q);
+            let h = chain.nonlinear_effects(shared, &q, &qd);
+            assert_eq!(
+                m.as_slice(),
+                &fresh(&|d| chain.crba(d, &q).as_slice().to_vec())[..]
+            );
+            assert_eq!(
+                h.as_slice(),
+                &fresh(&|d| chain.nonlinear_effects(d, &q, &qd).as_slice().to_vec())[..]
+            );
+        }
+    }
+}
