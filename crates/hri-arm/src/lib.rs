@@ -30,7 +30,7 @@
 //! # Ok::<(), hri_arm::ScenarioError>(())
 //! ```
 
-use hri_blf::{ControlLaw, InnerLoop, InnerLoopConfig};
+use hri_blf::{InnerLoop, InnerLoopConfig};
 use hri_cascade::{Cascade, Period};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
 use hri_manipulator::{DriveLimits, PostureTask, RedundantArm, SerialChain};
@@ -39,8 +39,9 @@ use hri_scenarios::coupled::{
 };
 use hri_scenarios::plant::{ArmPlant, Plant};
 use hri_scenarios::{
-    ConfiguredHuman, OverrideError, Path3, START_STEPS, check_name, check_path_rate, check_run,
-    explain_start_fault, integrator_for, loop_step_s, outer_loop, run_times,
+    ConfiguredHuman, OverrideError, Path3, START_STEPS, check_barrier_start, check_name,
+    check_path_rate, check_run, explain_start_fault, integrator_for, loop_step_s, outer_loop,
+    run_times,
 };
 use hri_urdf::FromUrdf;
 use nalgebra::{SVector, Vector3};
@@ -210,6 +211,13 @@ pub fn is_arm_scenario(text: &str) -> bool {
     })
 }
 
+/// The plant's start `[q(0), q̇(0) = 0]`: the arm starts at rest.
+fn at_rest<const N: usize>(q0: &SVector<f64, N>) -> Vec<f64> {
+    let mut y = q0.as_slice().to_vec();
+    y.resize(2 * N, 0.0);
+    y
+}
+
 /// A serial arm in 3-D with its null-space posture task, as the plant simulates it.
 pub type ArmModel<const N: usize> = RedundantArm<SerialChain<N>, N, 3>;
 
@@ -226,7 +234,6 @@ struct Setup<const N: usize> {
     path: Path3,
     inner: InnerLoop<3>,
     outer: ImpedanceLoop<3>,
-    outer0: Vec<f64>,
 }
 
 #[derive(Debug, Clone)]
@@ -443,18 +450,12 @@ impl ArmScenario {
         }
         let human = ConfiguredHuman::<3>::new(&c.human, c.simulation.loop_kind)?;
         let inner = InnerLoop::<3>::new(&c.inner).map_err(ScenarioError::Inner)?;
-        // Theorem 2's precondition ‖e1(0)‖ < κ_e, with e1(0) = x_b(0) − offset.
-        let e10 = (Vector3::from(c.initial.x_b_m) - offset).norm();
-        if c.inner.law == ControlLaw::Barrier && !(e10 < c.inner.kappa_e_m) {
-            return Err(invalid(
-                "inner.kappa_e_m",
-                format!(
-                    "κ_e = {} m must exceed ‖e1(0)‖ = ‖initial.x_b_m − initial.offset_m‖ = {e10} m \
-                     (Theorem 2)",
-                    c.inner.kappa_e_m
-                ),
-            ));
-        }
+        // e1(0) = x_b(0) − offset.
+        check_barrier_start(
+            &c.inner,
+            (Vector3::from(c.initial.x_b_m) - offset).norm(),
+            || "‖initial.x_b_m − initial.offset_m‖".into(),
+        )?;
         let limits = std::array::from_fn(|i| {
             let l = &chain.joints()[i].limits;
             (l.lower, l.upper)
@@ -462,25 +463,19 @@ impl ArmScenario {
         let arm = RedundantArm::new(chain, posture);
         let mut plant = ArmPlant::new(arm.clone(), human, path, limits);
         // The fixed baseline: the network's impedance frozen at the start's signals.
-        let (outer, outer0) =
-            outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
-                let y0: Vec<f64> = q0
-                    .iter()
-                    .copied()
-                    .chain(std::iter::repeat_n(0.0, N))
-                    .collect();
-                let (m, _) = plant.sense(0.0, &y0).map_err(|f| {
-                    invalid("robot.start_posture_rad", format!("the start posture: {f}"))
-                })?;
-                Ok(OuterSignals {
-                    x: m.x,
-                    x_dot: m.x_dot,
-                    x_d: m.desired.p,
-                    x_d_dot: m.desired.v,
-                    x_d_ddot: m.desired.a,
-                    f_h: m.f_h,
-                })
+        let outer = outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
+            let (m, _) = plant.sense(0.0, &at_rest(&q0)).map_err(|f| {
+                invalid("robot.start_posture_rad", format!("the start posture: {f}"))
             })?;
+            Ok(OuterSignals {
+                x: m.x,
+                x_dot: m.x_dot,
+                x_d: m.desired.p,
+                x_d_dot: m.desired.v,
+                x_d_ddot: m.desired.a,
+                f_h: m.f_h,
+            })
+        })?;
         Ok(Setup {
             arm,
             drives,
@@ -489,7 +484,6 @@ impl ArmScenario {
             path,
             inner,
             outer,
-            outer0,
         })
     }
 
@@ -628,11 +622,11 @@ impl ArmScenario {
             Interface::ideal(),
             self.config.time.settle_time_s,
         );
-        let r = sys.ranges().clone();
-        let mut y0 = vec![0.0; r.len()];
-        y0[..N].copy_from_slice(s.q0.as_slice());
-        y0[r.outer].copy_from_slice(&s.outer0);
-        y0[r.w1].copy_from_slice(&s.inner.initial_weights());
+        let i = &self.config.initial;
+        let y0 = sys
+            .initial_state(&at_rest(&s.q0), &i.x_b_m, &i.x_b_dot_m_s)
+            // The start was checked in `new` (`outer_loop`): cannot fail.
+            .expect("the checked start");
         (sys, y0)
     }
 
@@ -668,9 +662,7 @@ impl ArmScenario {
                     Interface::ideal(),
                     c.time.settle_time_s,
                 );
-                let mut plant0 = s.q0.as_slice().to_vec();
-                plant0.resize(2 * N, 0.0);
-                let y0 = sys.initial_state(&plant0);
+                let y0 = sys.initial_state(&at_rest(&s.q0));
                 let integrator = integrator_for(&c.simulation.integrator, y0.len());
                 run_sampled(
                     &mut sys,

@@ -13,7 +13,7 @@ use crate::trajectory::Noise;
 use hri_blf::{InnerLoop, InnerOutput, InnerWorkspace};
 use hri_cascade::{Cascade, CascadeState, inner_signals};
 use hri_impedance::{ImpedanceLoop, OuterOutput, OuterSignals, OuterWorkspace};
-use hri_sim::{OdeSystem, Recorder, SampledSystem};
+use hri_sim::{OdeSystem, Recorder, SampledSystem, Trace};
 use nalgebra::SVector;
 use std::ops::Range;
 
@@ -35,6 +35,33 @@ pub struct StateRanges {
 }
 
 impl StateRanges {
+    /// The layout of a continuous loop: the plant's `plant_len`, then both loops' states (the
+    /// outer loop's `outer_len` with `w2_len` weights, the inner loop's `w1_len` weights), then
+    /// the quadratures, in `axes` task axes.
+    pub fn continuous(
+        plant_len: usize,
+        outer_len: usize,
+        w2_len: usize,
+        w1_len: usize,
+        axes: usize,
+    ) -> Self {
+        let (p, o, w) = (plant_len, outer_len, w1_len);
+        Self {
+            plant: 0..p,
+            outer: p..p + o,
+            w1: p + o..p + o + w,
+            quad: p + o + w,
+            axes,
+            w2_len,
+        }
+    }
+
+    /// The layout of a sampled-data loop: the plant's `plant_len`, then the quadratures (the
+    /// controller's state is the cascade's, outside the integrated state).
+    pub fn sampled(plant_len: usize, axes: usize) -> Self {
+        Self::continuous(plant_len, 0, 0, 0, axes)
+    }
+
     /// The state's length.
     pub fn len(&self) -> usize {
         self.quad + 3
@@ -282,17 +309,13 @@ impl<P: Plant<M>, const M: usize> ContinuousClosedLoop<P, M> {
         iface: Interface<M>,
         settle_time_s: f64,
     ) -> Self {
-        let p = plant.state_len();
-        let o = outer.state_len();
-        let w = inner.weight_len();
-        let ranges = StateRanges {
-            plant: 0..p,
-            outer: p..p + o,
-            w1: p + o..p + o + w,
-            quad: p + o + w,
-            axes: M,
-            w2_len: outer.weight_len(),
-        };
+        let ranges = StateRanges::continuous(
+            plant.state_len(),
+            outer.state_len(),
+            outer.weight_len(),
+            inner.weight_len(),
+            M,
+        );
         Self {
             iws: inner.workspace(),
             ows: outer.workspace(),
@@ -461,14 +484,7 @@ impl<P: Plant<M>, const M: usize> SampledClosedLoop<P, M> {
         settle_time_s: f64,
     ) -> Self {
         let p = plant.state_len();
-        let ranges = StateRanges {
-            plant: 0..p,
-            outer: p..p,
-            w1: p..p,
-            quad: p,
-            axes: M,
-            w2_len: 0,
-        };
+        let ranges = StateRanges::sampled(p, M);
         Self {
             plant,
             cascade,
@@ -727,19 +743,38 @@ pub fn run_continuous<P: Plant<M>, const M: usize>(
         }
     };
     let sim_wall_s = start.elapsed().as_secs_f64();
+    assemble(
+        name,
+        (&sys.tracker, times.t0_s, sys.ranges.quad),
+        trace,
+        report,
+        sim_wall_s,
+        y,
+        |i| sys.state_name(i),
+        |f| sys.plant.describe(f),
+    )
+}
+
+/// A run's result from what its loop reports at its end: the metrics from `tracker` (the run
+/// from `t0` on, the quadratures at `quad`), the failure named by `state_name` and `describe`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn assemble<const M: usize>(
+    name: String,
+    (tracker, t0, quad): (&Tracker<M>, f64, usize),
+    trace: Trace,
+    report: hri_sim::RunReport<LoopFault>,
+    sim_wall_s: f64,
+    y: Vec<f64>,
+    state_name: impl Fn(usize) -> String,
+    describe: impl Fn(&LoopFault) -> String,
+) -> crate::run::ScenarioRun<M> {
     crate::run::ScenarioRun {
         name,
-        metrics: sys
-            .tracker
-            .finish(times.t0_s, report.t_end, &y, sys.ranges.quad),
+        metrics: tracker.finish(t0, report.t_end, &y, quad),
         trace,
-        failure: failure(
-            report.status,
-            |i| sys.state_name(i),
-            |f| sys.plant.describe(f),
-        ),
+        failure: failure(report.status, state_name, describe),
         stats: report.stats,
-        samples: 0,
+        samples: report.samples,
         sim_wall_s,
         final_state: y,
     }
@@ -761,20 +796,14 @@ pub fn run_sampled<P: Plant<M>, const M: usize>(
     let period = sys.cascade.period().seconds();
     let report = hri_sim::run_sampled(sys, &mut integrator, &mut y, &times, period, &mut trace)?;
     let sim_wall_s = start.elapsed().as_secs_f64();
-    Ok(crate::run::ScenarioRun {
+    Ok(assemble(
         name,
-        metrics: sys
-            .tracker
-            .finish(times.t0_s, report.t_end, &y, sys.ranges.quad),
+        (&sys.tracker, times.t0_s, sys.ranges.quad),
         trace,
-        failure: failure(
-            report.status,
-            |i| sys.state_name(i),
-            |f| sys.plant.describe(f),
-        ),
-        stats: report.stats,
-        samples: report.samples,
+        report,
         sim_wall_s,
-        final_state: y,
-    })
+        y,
+        |i| sys.state_name(i),
+        |f| sys.plant.describe(f),
+    ))
 }

@@ -61,8 +61,8 @@ pub use path::{Path3, PathConfig};
 pub use run::{RunFailure, ScenarioRun};
 pub use scenario::{
     Checkpoint, ConfiguredHuman, MAX_NAME_LEN, MAX_PATH_PHASE_PER_STEP_RAD, PlanarLoop,
-    PlanarPlant, Progress, START_STEPS, Scenario, check_name, check_path_rate, check_run,
-    explain_start_fault, integrator_for, loop_step_s, outer_loop, run_times,
+    PlanarPlant, Progress, START_STEPS, Scenario, check_barrier_start, check_name, check_path_rate,
+    check_run, explain_start_fault, integrator_for, loop_step_s, outer_loop, run_times,
 };
 /// The TOML crate, whose `Value` [`ScenarioConfig::with_value`] takes.
 pub use toml;

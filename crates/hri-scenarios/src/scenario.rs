@@ -4,7 +4,7 @@ use crate::ScenarioError;
 use crate::closed_loop::LoopFault;
 use crate::config::{HumanConfig, IntegratorConfig, LoopConfig, ScenarioConfig, TrajectoryConfig};
 use crate::coupled::{
-    ContinuousClosedLoop, Interface, SampledClosedLoop, SampledState, failure, trace_for,
+    ContinuousClosedLoop, Interface, SampledClosedLoop, SampledState, StateRanges, trace_for,
 };
 use crate::metrics::Tracker;
 use crate::plant::ArmPlant;
@@ -127,7 +127,6 @@ pub struct Scenario {
     outer: ImpedanceLoop<2>,
     q0: Vector2<f64>,
     qd0: Vector2<f64>,
-    outer0: Vec<f64>,
 }
 
 /// A run saved mid-way: the state, the integrator (step size, caches, counters), the metrics so
@@ -532,7 +531,27 @@ pub fn integrator_for(integrator: &IntegratorConfig, dim: usize) -> Integrator {
     }
 }
 
-/// The outer loop of `[outer]` with its initial state `[x_b, ẋ_b, …]`: adaptive or fixed as
+/// Theorem 2's precondition `‖e1(0)‖ < κ_e` for the barrier law (24): `e10` is `‖e1(0)‖`,
+/// `what` says what it is made of, for the message.
+pub fn check_barrier_start(
+    inner: &hri_blf::InnerLoopConfig,
+    e10: f64,
+    what: impl FnOnce() -> String,
+) -> Result<(), ScenarioError> {
+    if inner.law == ControlLaw::Barrier && !(e10 < inner.kappa_e_m) {
+        return Err(invalid(
+            "inner.kappa_e_m",
+            format!(
+                "κ_e = {} m must exceed ‖e1(0)‖ = {e10} m (Theorem 2), ‖e1(0)‖ = {}",
+                inner.kappa_e_m,
+                what()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The outer loop of `[outer]`, its start `[x_b, ẋ_b]` checked: adaptive or fixed as
 /// configured; the fixed-at-start mode frozen at the signals `start` gives for `t = 0` (called
 /// only in that mode).
 pub fn outer_loop<const M: usize>(
@@ -540,7 +559,7 @@ pub fn outer_loop<const M: usize>(
     x_b: &[f64],
     x_b_dot: &[f64],
     start: impl FnOnce() -> Result<OuterSignals<M>, ScenarioError>,
-) -> Result<(ImpedanceLoop<M>, Vec<f64>), ScenarioError> {
+) -> Result<ImpedanceLoop<M>, ScenarioError> {
     let outer = if matches!(c.mode, ImpedanceMode::FixedAtStart { .. }) {
         ImpedanceLoop::<M>::fixed_at_start(c, 0.0, x_b, x_b_dot, &start()?).map_err(
             |e| match e {
@@ -551,10 +570,11 @@ pub fn outer_loop<const M: usize>(
     } else {
         ImpedanceLoop::<M>::new(c).map_err(ScenarioError::Outer)?
     };
-    let outer0 = outer
+    // The start is checked here, once: the loops' start states are built from it later.
+    outer
         .initial_state(x_b, x_b_dot)
         .map_err(ScenarioError::OuterStart)?;
-    Ok((outer, outer0))
+    Ok(outer)
 }
 
 /// The simulator's times of a run from the scenario's (starting at 0).
@@ -671,43 +691,35 @@ impl Scenario {
         }
         // Controllers.
         let inner = InnerLoop::<2>::new(&c.inner).map_err(ScenarioError::Inner)?;
-        // Theorem 2's precondition ‖e1(0)‖ < κ_e.
         let d0 = c.desired.at(0.0);
         let x_m0 = d0.p + Vector2::from(c.initial.x_b_m);
-        let e10 = (x_m0 - x0).norm();
-        if c.inner.law == ControlLaw::Barrier && !(e10 < c.inner.kappa_e_m) {
-            return Err(invalid(
-                "inner.kappa_e_m",
-                format!(
-                    "κ_e = {} m must exceed ‖e1(0)‖ = ‖x_m(0) − x(0)‖ = {e10} m (Theorem 2), \
-                     with x(0) = `initial.x_m` = {:?} m and x_m(0) = x_d(0) + `initial.x_b_m` \
-                     = {:?} m",
-                    c.inner.kappa_e_m,
-                    c.initial.x_m,
-                    [x_m0[0], x_m0[1]],
-                ),
-            ));
-        }
+        check_barrier_start(&c.inner, (x_m0 - x0).norm(), || {
+            format!(
+                "‖x_m(0) − x(0)‖, with x(0) = `initial.x_m` = {:?} m and x_m(0) = x_d(0) + \
+                 `initial.x_b_m` = {:?} m",
+                c.initial.x_m,
+                [x_m0[0], x_m0[1]],
+            )
+        })?;
         // The fixed baseline: the network's impedance frozen at t = 0.
-        let (outer, outer0) =
-            outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
-                let xd0 = arm.cartesian_velocity(&q0, &qd0);
-                let f0 = human.force(&HumanSignals {
-                    t: 0.0,
-                    x: x0,
-                    x_dot: xd0,
-                    x_ddot: Vector2::zeros(),
-                    x_d: d0.p,
-                });
-                Ok(OuterSignals {
-                    x: x0,
-                    x_dot: xd0,
-                    x_d: d0.p,
-                    x_d_dot: d0.v,
-                    x_d_ddot: d0.a,
-                    f_h: f0,
-                })
-            })?;
+        let outer = outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
+            let xd0 = arm.cartesian_velocity(&q0, &qd0);
+            let f0 = human.force(&HumanSignals {
+                t: 0.0,
+                x: x0,
+                x_dot: xd0,
+                x_ddot: Vector2::zeros(),
+                x_d: d0.p,
+            });
+            Ok(OuterSignals {
+                x: x0,
+                x_dot: xd0,
+                x_d: d0.p,
+                x_d_dot: d0.v,
+                x_d_ddot: d0.a,
+                f_h: f0,
+            })
+        })?;
         Ok(Self {
             config,
             arm,
@@ -716,7 +728,6 @@ impl Scenario {
             outer,
             q0,
             qd0,
-            outer0,
         })
     }
 
@@ -787,12 +798,12 @@ impl Scenario {
             self.interface(),
             self.config.time.settle_time_s,
         );
-        let r = sys.ranges().clone();
-        let mut y0 = vec![0.0; r.len()];
-        y0[..2].copy_from_slice(self.q0.as_slice());
-        y0[2..4].copy_from_slice(self.qd0.as_slice());
-        y0[r.outer].copy_from_slice(&self.outer0);
-        y0[r.w1].copy_from_slice(&self.inner.initial_weights());
+        let i = &self.config.initial;
+        let plant0 = [self.q0.as_slice(), self.qd0.as_slice()].concat();
+        let y0 = sys
+            .initial_state(&plant0, &i.x_b_m, &i.x_b_dot_m_s)
+            // The start was checked in `new` (`outer_loop`): cannot fail.
+            .expect("the checked start");
         (sys, y0)
     }
 
@@ -867,8 +878,15 @@ impl Scenario {
     /// The length of the integrated state of the configured loop kind.
     fn state_len(&self) -> usize {
         match self.config.simulation.loop_kind {
-            LoopConfig::Continuous => 4 + self.outer.state_len() + self.inner.weight_len() + 3,
-            LoopConfig::Sampled { .. } => 4 + 3,
+            LoopConfig::Continuous => StateRanges::continuous(
+                4,
+                self.outer.state_len(),
+                self.outer.weight_len(),
+                self.inner.weight_len(),
+                2,
+            )
+            .len(),
+            LoopConfig::Sampled { .. } => StateRanges::sampled(4, 2).len(),
         }
     }
 
@@ -878,7 +896,7 @@ impl Scenario {
         let i = &self.config.initial;
         let state = cascade
             .initial_state(&i.x_b_m, &i.x_b_dot_m_s)
-            // The start was checked in `new` (it gave `outer0`): cannot fail.
+            // The start was checked in `new` (`outer_loop`): cannot fail.
             .expect("the checked start");
         SampledClosedLoop::new(
             self.plant(),
@@ -1068,15 +1086,20 @@ impl Scenario {
         state_name: impl Fn(usize) -> String,
         quad: usize,
     ) -> ScenarioRun {
-        ScenarioRun {
-            name: self.config.name.clone(),
-            metrics: tracker.finish(0.0, t_end, &y, quad),
+        crate::coupled::assemble(
+            self.config.name.clone(),
+            (tracker, 0.0, quad),
             trace,
-            failure: failure(status, state_name, |f| f.to_string()),
-            stats,
-            samples,
+            hri_sim::RunReport {
+                t_end,
+                stats,
+                samples,
+                status,
+            },
             sim_wall_s,
-            final_state: y,
-        }
+            y,
+            state_name,
+            |f| f.to_string(),
+        )
     }
 }
