@@ -517,3 +517,35 @@ fn the_closed_loop_knows_no_posture_task() {
         bad.join("\n")
     );
 }
+
+/// The code map of docs/architecture.md names every workspace member (and the Python package),
+/// each as a bullet of its own: a newcomer finds every crate there.
+#[test]
+fn the_code_map_names_every_workspace_member() {
+    let doc = std::fs::read_to_string(root().join("docs/architecture.md")).unwrap();
+    let map = doc
+        .split("## Code map")
+        .nth(1)
+        .and_then(|rest| rest.split("\n## ").next())
+        .expect("docs/architecture.md has a `## Code map` section");
+    let mut members: Vec<String> = std::fs::read_dir(root().join("crates"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("Cargo.toml").exists())
+        .map(|p| {
+            let manifest = std::fs::read_to_string(p.join("Cargo.toml")).unwrap();
+            let table: toml::Table = toml::from_str(&manifest).unwrap();
+            table["package"]["name"].as_str().unwrap().to_string()
+        })
+        .collect();
+    members.extend(["xtask".to_string(), "hri-tests".to_string()]);
+    assert!(members.len() > 15, "{members:?}");
+    let missing: Vec<&String> = members
+        .iter()
+        .filter(|m| !map.contains(&format!("- **`{m}`**")))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "docs/architecture.md's code map has no bullet for {missing:?}"
+    );
+}
