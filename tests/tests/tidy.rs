@@ -155,7 +155,7 @@ fn the_dependency_rules_hold() {
         ("hri-config", &[]),
         ("hri-output", &[]),
         ("hri-sim", &[]),
-        ("hri-rbf", &[]),
+        ("hri-rbf", &["hri-config"]),
         ("hri-manipulator", &["hri-config"]),
         ("hri-urdf", &["hri-manipulator", "hri-config"]),
     ];

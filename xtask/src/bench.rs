@@ -125,6 +125,19 @@ fn bench_targets(cargo: &str) -> Result<Vec<BenchTarget>> {
 /// and counted), or with `summary_only` of every result there; with `filter`, of the benchmarks
 /// whose name contains it.
 pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()> {
+    // The results it reads are criterion's files below target/criterion: the summary may not
+    // be one of them.
+    let reads_it = out
+        .file_name()
+        .is_some_and(|n| n == "estimates.json" || n == "benchmark.json" || n == "sample.json")
+        && out.components().any(|c| c.as_os_str() == "criterion");
+    if reads_it {
+        bail!(
+            "--out {}: a file criterion writes and this command reads; write the summary \
+             elsewhere",
+            out.display()
+        );
+    }
     let (outputs, name) = crate::begin_single(out)?;
     let started = SystemTime::now();
     if !summary_only {

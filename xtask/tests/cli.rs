@@ -814,6 +814,16 @@ fn hostile_inputs_are_refused_with_what_to_do() {
         .arg(base.join("t.csv")));
     assert!(!ok);
     assert_eq!(err.matches("invalid type").count(), 1, "{err}");
+    // The benchmark summary may not overwrite one of criterion's results it reads.
+    let est = base
+        .join("criterion")
+        .join("b")
+        .join("new")
+        .join("estimates.json");
+    let (ok, _, err) = run(xtask().args(["bench", "--summary-only", "--out"]).arg(&est));
+    assert!(!ok);
+    assert!(err.contains("a file criterion writes"), "{err}");
+    assert!(!est.exists());
     // verify of a directory that is not there says so.
     let (ok, _, err) = run(xtask().arg("verify").arg(base.join("nosuch")));
     assert!(!ok);

@@ -1,7 +1,7 @@
 //! Configuration of the inner loop (what a user writes), validated once.
 
 use crate::{ErrorSignals, InnerSignals};
-use hri_config::{ValueError, axes, distinct, finite, positive};
+use hri_config::{ValueError, axes, positive};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -105,27 +105,20 @@ pub(crate) fn axis_table<const N: usize>(
     ]
 }
 
-/// The per-axis RBF network `h1(Z1)` of the inner loop.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NetworkConfig {
-    /// Nodes per axis, `s` (the paper's 20); at least 2.
-    #[serde(deserialize_with = "hri_rbf::deserialize_node_count")]
-    pub nodes: usize,
-    /// Centres `c_i` evenly spaced in `[lo, hi]`, each centre `c_i · 1` (the paper's
-    /// `[−1.5, 1.5]`).
-    pub centre_range: [f64; 2],
-    /// Width `ρ1` (the paper's 1).
-    pub width: f64,
-    /// `Ŵ1(0)`, every weight (the paper's 0).
-    pub initial_weight: f64,
-    /// The signals forming `Z1`, per axis, in order (default: the paper's six).
-    #[serde(default = "paper_inputs")]
-    pub inputs: Vec<InnerInput>,
-}
+/// The per-axis RBF network `h1(Z1)` of the inner loop: the one network configuration of the
+/// workspace ([`hri_rbf::NetworkConfig`]) fed with the inner loop's signals (the paper's 20
+/// nodes on `[−1.5, 1.5]`, `ρ1 = 1`, `Ŵ1(0) = 0`, the six inputs of `Z1`).
+pub type NetworkConfig = hri_rbf::NetworkConfig<InnerInput>;
 
-fn paper_inputs() -> Vec<InnerInput> {
-    InnerInput::PAPER.to_vec()
+impl hri_rbf::NetworkInput for InnerInput {
+    fn paper() -> Vec<Self> {
+        InnerInput::PAPER.to_vec()
+    }
+
+    #[inline]
+    fn slot(self) -> u8 {
+        InnerInput::slot(self)
+    }
 }
 
 /// Configuration of the inner loop, Section 3.2. Per-axis lists hold the diagonals of the gain
@@ -173,7 +166,7 @@ impl InnerLoopConfig {
                 centre_range: [-1.5, 1.5],
                 width: 1.0,
                 initial_weight: 0.0,
-                inputs: paper_inputs(),
+                inputs: InnerInput::PAPER.to_vec(),
             },
             command_limit_n: None,
         }
@@ -190,9 +183,7 @@ impl InnerLoopConfig {
         let gamma = axis_vector::<N>("gamma", &self.gamma)?;
         let sigma = axis_vector::<N>("sigma", &self.sigma)?;
         positive("kappa_e_m", self.kappa_e_m)?;
-        positive("network.width", self.network.width)?;
-        finite("network.initial_weight", self.network.initial_weight)?;
-        distinct("network.inputs", &self.network.inputs)?;
+        self.network.validate().map_err(|e| e.within("network"))?;
         let command_limit = match &self.command_limit_n {
             Some(l) => Some(axis_vector::<N>("command_limit_n", l)?),
             None => None,

@@ -58,7 +58,7 @@ pub use config::{ConfigError, ControlLaw, InnerInput, InnerLoopConfig, NetworkCo
 pub use hri_config::Period;
 pub use lyapunov::{LyapunovConstants, lemma1_holds};
 
-use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork, Width};
+use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork};
 use nalgebra::SVector;
 
 /// The measured and reference signals the inner loop needs at one instant.
@@ -161,15 +161,7 @@ impl<const N: usize> InnerLoop<N> {
     /// Validate a configuration (see [`InnerLoopConfig`] for the rules) into a controller.
     pub fn new(config: &InnerLoopConfig) -> Result<Self, ConfigError> {
         let v = config.validate::<N>()?;
-        let net = RbfNetwork::even_diagonal(
-            config.network.inputs.len(),
-            config.network.nodes,
-            config.network.centre_range[0],
-            config.network.centre_range[1],
-            Width::Shared(config.network.width),
-        )
-        .map_err(ConfigError::Network)?;
-        let slots: Vec<u8> = config.network.inputs.iter().map(|i| i.slot()).collect();
+        let (net, slots) = config.network.build().map_err(ConfigError::Network)?;
         Ok(Self {
             law: config.law,
             k1: v.k1,
@@ -179,7 +171,7 @@ impl<const N: usize> InnerLoop<N> {
             kappa_e: config.kappa_e_m,
             net,
             inputs: config.network.inputs.clone(),
-            slots: InputSelection::new(&slots).map_err(ConfigError::Network)?,
+            slots,
             initial_weight: config.network.initial_weight,
             command_limit: v.command_limit,
         })

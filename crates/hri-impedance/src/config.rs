@@ -1,6 +1,6 @@
 //! Configuration of the reference model and outer loop, validated once.
 
-use hri_config::{ValueError, axes, distinct, finite, non_negative, positive};
+use hri_config::{ValueError, axes, finite, non_negative, positive};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -111,23 +111,22 @@ fn paper_inputs() -> Vec<OuterInput> {
     OuterInput::PAPER.to_vec()
 }
 
-/// The per-axis RBF network `h2(Z2)` of the outer loop.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OuterNetworkConfig {
-    /// Nodes per axis `s` (the paper's 20); at least 2.
-    #[serde(deserialize_with = "hri_rbf::deserialize_node_count")]
-    pub nodes: usize,
-    /// Centres evenly spaced in `[lo, hi]`, each `c_i · 1` (the paper's `[−1.5, 1.5]`).
-    pub centre_range: [f64; 2],
-    /// Width `ρ2` (the paper's 10).
-    pub width: f64,
-    /// `Ŵ2(0)`, every weight (the paper's 2); `> 0` unless the projection guard is on
-    /// (`B̂_r(0) = Ŵ2(0) Σ h2` must be positive for the Hurwitz condition (28)).
-    pub initial_weight: f64,
-    /// Signals forming `Z2`, in order (default: the paper's five).
-    #[serde(default = "paper_inputs")]
-    pub inputs: Vec<OuterInput>,
+/// The per-axis RBF network `h2(Z2)` of the outer loop: the one network configuration of the
+/// workspace ([`hri_rbf::NetworkConfig`]) fed with the outer loop's signals (the paper's 20
+/// nodes on `[−1.5, 1.5]`, `ρ2 = 10`, `Ŵ2(0) = 2`, the five inputs of `Z2`). `Ŵ2(0)` must be
+/// `> 0` unless the projection guard is on (`B̂_r(0) = Ŵ2(0) Σ h2` must be positive for the
+/// Hurwitz condition (28)).
+pub type OuterNetworkConfig = hri_rbf::NetworkConfig<OuterInput>;
+
+impl hri_rbf::NetworkInput for OuterInput {
+    fn paper() -> Vec<Self> {
+        paper_inputs()
+    }
+
+    #[inline]
+    fn slot(self) -> u8 {
+        OuterInput::slot(self)
+    }
 }
 
 /// How the impedance parameters are obtained.
@@ -338,14 +337,12 @@ impl ImpedanceConfig {
                         }
                     }
                 }
-                positive("mode.network.width", network.width)?;
-                finite("mode.network.initial_weight", network.initial_weight)?;
+                network.validate().map_err(|e| e.within("mode.network"))?;
                 // B̂_r(0) = Ŵ2(0)·Σh2 with every activation > 0: without the projection guard a
                 // non-positive start is the Hurwitz fault at t = 0, so it is named here.
                 if self.guard == HurwitzGuard::Error {
                     positive("mode.network.initial_weight", network.initial_weight)?;
                 }
-                distinct("mode.network.inputs", &network.inputs)?;
             }
         }
         self.validate_layers::<N>()

@@ -58,7 +58,7 @@ pub use config::{
 };
 
 pub use hri_config::Period;
-use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork, Width};
+use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork};
 use nalgebra::SVector;
 
 /// The signals the outer loop needs at one instant (all measured or planned, none from a model).
@@ -263,25 +263,18 @@ impl<const N: usize> ImpedanceLoop<N> {
                 r2,
                 eta,
                 network,
-            } => Mode::Adaptive {
-                net: RbfNetwork::even_diagonal(
-                    network.inputs.len(),
-                    network.nodes,
-                    network.centre_range[0],
-                    network.centre_range[1],
-                    Width::Shared(network.width),
-                )
-                .map_err(ConfigError::Network)?,
-                inputs: network.inputs.clone(),
-                slots: InputSelection::new(
-                    &network.inputs.iter().map(|i| i.slot()).collect::<Vec<_>>(),
-                )
-                .map_err(ConfigError::Network)?,
-                r1: *r1,
-                r2: *r2,
-                eta: SVector::from_column_slice(eta),
-                initial_weight: network.initial_weight,
-            },
+            } => {
+                let (net, slots) = network.build().map_err(ConfigError::Network)?;
+                Mode::Adaptive {
+                    net,
+                    inputs: network.inputs.clone(),
+                    slots,
+                    r1: *r1,
+                    r2: *r2,
+                    eta: SVector::from_column_slice(eta),
+                    initial_weight: network.initial_weight,
+                }
+            }
         };
         let limits = config.limits.as_ref().map(|l| Limits {
             initial_b: SVector::from_column_slice(&l.initial_b_r),

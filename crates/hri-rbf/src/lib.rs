@@ -1033,6 +1033,64 @@ fn check_dim(dim: usize) -> Result<(), RbfError> {
     }
 }
 
+/// The signals a controller's network is fed with, per axis: an inner loop's `Z1` or an outer
+/// loop's `Z2` component ([`NetworkConfig::inputs`]).
+pub trait NetworkInput:
+    Copy + PartialEq + std::fmt::Debug + Serialize + serde::de::DeserializeOwned
+{
+    /// The paper's choice, in order (Section 4).
+    fn paper() -> Vec<Self>;
+    /// Where the signal sits in the per-axis table its loop builds (the table's declaration
+    /// order), for [`InputSelection`].
+    fn slot(self) -> u8;
+}
+
+/// What a user writes for a controller's per-axis RBF network, (5)-(8) with centres on the
+/// diagonal: `nodes` evenly spaced centres `c_i · 1` in `centre_range`, one width, every
+/// weight starting at `initial_weight`, fed with `inputs`. One type for the inner loop's
+/// network `h1(Z1)` and the outer loop's `h2(Z2)`; `I` is the loop's input vocabulary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, bound(deserialize = "I: NetworkInput"))]
+pub struct NetworkConfig<I: NetworkInput> {
+    /// Nodes per axis `s` (the paper's 20 for both networks); at least 2.
+    #[serde(deserialize_with = "deserialize_node_count")]
+    pub nodes: usize,
+    /// Centres evenly spaced in `[lo, hi]`, each `c_i · 1` (the paper's `[−1.5, 1.5]`).
+    pub centre_range: [f64; 2],
+    /// Width `ρ` (the paper's `ρ1 = 1`, `ρ2 = 10`), `> 0`.
+    pub width: f64,
+    /// Every weight at the start, `Ŵ(0)` (the paper's `Ŵ1(0) = 0`, `Ŵ2(0) = 2`), finite.
+    pub initial_weight: f64,
+    /// The signals forming the network's input, per axis, in order, none twice (default: the
+    /// paper's).
+    #[serde(default = "I::paper")]
+    pub inputs: Vec<I>,
+}
+
+impl<I: NetworkInput> NetworkConfig<I> {
+    /// The checks both loops make: a width finite and `> 0`, a finite initial weight, inputs
+    /// given once each (fields named relative to the network: `width`, `inputs`).
+    pub fn validate(&self) -> Result<(), hri_config::ValueError> {
+        hri_config::positive("width", self.width)?;
+        hri_config::finite("initial_weight", self.initial_weight)?;
+        hri_config::distinct("inputs", &self.inputs)?;
+        Ok(())
+    }
+
+    /// The network and the selection of its inputs from the loop's per-axis table.
+    pub fn build(&self) -> Result<(RbfNetwork, InputSelection), RbfError> {
+        let net = RbfNetwork::even_diagonal(
+            self.inputs.len(),
+            self.nodes,
+            self.centre_range[0],
+            self.centre_range[1],
+            Width::Shared(self.width),
+        )?;
+        let slots: Vec<u8> = self.inputs.iter().map(|i| i.slot()).collect();
+        Ok((net, InputSelection::new(&slots)?))
+    }
+}
+
 /// Serde `deserialize_with` for a configuration's node count (`nodes`): a whole number, with
 /// an error that names the field even where serde loses the key's path (inside an internally
 /// tagged enum, e.g. the outer loop's `mode`). The range (≥ 2, and the size limit) is checked
@@ -1190,5 +1248,74 @@ mod tests {
         let y = net.output(&[2.0, 3.0], &[0.5], &mut h).unwrap();
         let expect = 2.0 * (-0.25f64).exp() + 3.0 * (-0.25f64 / 4.0).exp();
         assert!((y - expect).abs() < 1e-15);
+    }
+}
+
+#[cfg(test)]
+mod network_config_tests {
+    use super::{NetworkConfig, NetworkInput};
+    use serde::{Deserialize, Serialize};
+
+    #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+    #[serde(rename_all = "snake_case")]
+    enum Signal {
+        A,
+        B,
+    }
+
+    impl NetworkInput for Signal {
+        fn paper() -> Vec<Self> {
+            vec![Signal::A, Signal::B]
+        }
+        fn slot(self) -> u8 {
+            self as u8
+        }
+    }
+
+    #[derive(Debug, Deserialize)]
+    struct File {
+        network: NetworkConfig<Signal>,
+    }
+
+    fn read(text: &str) -> Result<NetworkConfig<Signal>, String> {
+        toml::from_str::<File>(text)
+            .map(|f| f.network)
+            .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn one_network_config_reads_checks_and_builds() {
+        let base =
+            "[network]\nnodes = 4\ncentre_range = [-1.0, 1.0]\nwidth = 2.0\ninitial_weight = 0.5\n";
+        let c = read(base).unwrap();
+        assert_eq!(
+            c.inputs,
+            Signal::paper(),
+            "the inputs default to the paper's"
+        );
+        let (net, _) = c.build().unwrap();
+        assert_eq!(net.nodes(), 4);
+        assert!(
+            read(&format!("{base}widht = 1\n"))
+                .unwrap_err()
+                .contains("widht")
+        );
+        assert!(
+            read(&format!("{base}inputs = [\"a\", \"c\"]\n"))
+                .unwrap_err()
+                .contains("`c`")
+        );
+        let mut bad = c.clone();
+        bad.width = 0.0;
+        assert_eq!(bad.validate().unwrap_err().field, "width");
+        let mut bad = c.clone();
+        bad.inputs = vec![Signal::B, Signal::B];
+        assert_eq!(bad.validate().unwrap_err().field, "inputs");
+        let mut bad = c;
+        bad.initial_weight = f64::NAN;
+        assert_eq!(
+            bad.validate().unwrap_err().within("inner.network").field,
+            "inner.network.initial_weight"
+        );
     }
 }
