@@ -1,48 +1,48 @@
-//! An arm with its null-space posture task: the redundancy resolved on the robot's side.
-//! **Beyond the paper**, whose arm is square.
-//!
-//! [`RedundantArm`] wraps any [`Manipulator`] with `N > M` joints and a [`PostureTask`] and is
-//! itself a [`Manipulator`] whose task command is Khatib's operational-space form
-//! ([`crate::operational`]):
-//!
-//! ```text
-//! τ̄ = Jᵀ τ + (I − Jᵀ J̄ᵀ) τ₀,   τ₀ = K_p (q_p − q) − K_d q̇,
-//! M̄ q̈ + C̄ q̇ + Ḡ = τ̄ + Jᵀ f_ext.
-//! ```
-//!
-//! Its forward dynamics ([`Manipulator::accel_map_in`], [`Manipulator::forward_dynamics`],
-//! [`Manipulator::forward_dynamics_with_added_mass_in`]) and the joint torques of a command
-//! ([`Manipulator::command_torques_in`]) include the posture term; its kinematics, joint-space
-//! model and energies are the wrapped arm's. Without a posture task (or with `N = M`) it is the
-//! wrapped arm. A closed loop that simulates it needs to know nothing of the redundancy.
-//!
-//! ```
-//! use hri_manipulator::{Manipulator, PostureConfig, PostureTask, RedundantArm, TwoLinkArm};
-//! # use hri_manipulator::TwoLinkConfig;
-//! # use nalgebra::Vector2;
-//! // A square arm has no null space: the wrapper changes nothing.
-//! let arm = TwoLinkArm::new(TwoLinkConfig::paper())?;
-//! let posture = PostureTask::<2>::new(&PostureConfig {
-//!     posture_rad: vec![0.5, 1.0],
-//!     stiffness_nm_per_rad: 10.0,
-//!     damping_nms_per_rad: 2.0,
-//! })?;
-//! let wrapped = RedundantArm::<_, 2, 2>::new(arm.clone(), Some(posture));
-//! let (q, qd) = (Vector2::new(0.3, 1.2), Vector2::new(0.1, -0.2));
-//! let tau = Vector2::new(1.0, -2.0);
-//! let f = Vector2::zeros();
-//! assert_eq!(
-//!     wrapped.forward_dynamics(&q, &qd, &tau, &f)?,
-//!     arm.forward_dynamics(&q, &qd, &tau, &f)?
-//! );
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
+//! An arm with its null-space posture task: the redundancy resolved on the robot's side
+//! ([`RedundantArm`]). **Beyond the paper**, whose arm is square.
 
 use crate::{AccelMap, KinematicsError, Manipulator, OperationalSpace, PostureTask, solve_spd};
 use nalgebra::{SMatrix, SVector};
 
-/// An arm of `N` joints with an `M`-dimensional task and, when `N > M`, a posture task in its
-/// null space. See the [module docs](self).
+/// An arm with its null-space posture task, itself a [`Manipulator`].
+/// **Beyond the paper**, whose arm is square.
+///
+/// [`RedundantArm`] wraps any [`Manipulator`] with `N > M` joints and a [`PostureTask`] and is
+/// itself a [`Manipulator`] whose task command is Khatib's operational-space form
+/// ([`OperationalSpace`]):
+///
+/// ```text
+/// τ̄ = Jᵀ τ + (I − Jᵀ J̄ᵀ) τ₀,   τ₀ = K_p (q_p − q) − K_d q̇,
+/// M̄ q̈ + C̄ q̇ + Ḡ = τ̄ + Jᵀ f_ext.
+/// ```
+///
+/// Its forward dynamics ([`Manipulator::accel_map_in`], [`Manipulator::forward_dynamics`],
+/// [`Manipulator::forward_dynamics_with_added_mass_in`]) and the joint torques of a command
+/// ([`Manipulator::command_torques_in`]) include the posture term; its kinematics, joint-space
+/// model and energies are the wrapped arm's. Without a posture task (or with `N = M`) it is the
+/// wrapped arm. A closed loop that simulates it needs to know nothing of the redundancy.
+///
+/// ```
+/// use hri_manipulator::{Manipulator, PostureConfig, PostureTask, RedundantArm, TwoLinkArm};
+/// # use hri_manipulator::TwoLinkConfig;
+/// # use nalgebra::Vector2;
+/// // A square arm has no null space: the wrapper changes nothing.
+/// let arm = TwoLinkArm::new(TwoLinkConfig::paper())?;
+/// let posture = PostureTask::<2>::new(&PostureConfig {
+///     posture_rad: vec![0.5, 1.0],
+///     stiffness_nm_per_rad: 10.0,
+///     damping_nms_per_rad: 2.0,
+/// })?;
+/// let wrapped = RedundantArm::<_, 2, 2>::new(arm.clone(), Some(posture));
+/// let (q, qd) = (Vector2::new(0.3, 1.2), Vector2::new(0.1, -0.2));
+/// let tau = Vector2::new(1.0, -2.0);
+/// let f = Vector2::zeros();
+/// assert_eq!(
+///     wrapped.forward_dynamics(&q, &qd, &tau, &f)?,
+///     arm.forward_dynamics(&q, &qd, &tau, &f)?
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct RedundantArm<A, const N: usize, const M: usize> {
     arm: A,
