@@ -236,6 +236,18 @@ struct Setup<const N: usize> {
     outer: ImpedanceLoop<3>,
 }
 
+impl<const N: usize> Setup<N> {
+    /// The joints' names, in the chain's order.
+    fn joint_names(&self) -> Vec<String> {
+        self.arm
+            .arm()
+            .joints()
+            .iter()
+            .map(|j| j.name.clone())
+            .collect()
+    }
+}
+
 #[derive(Debug, Clone)]
 enum Arm {
     Panda(Box<Setup<7>>),
@@ -503,20 +515,8 @@ impl ArmScenario {
     /// The joints' names, in the chain's order.
     pub fn joint_names(&self) -> Vec<String> {
         match &self.arm {
-            Arm::Panda(s) => s
-                .arm
-                .arm()
-                .joints()
-                .iter()
-                .map(|j| j.name.clone())
-                .collect(),
-            Arm::Ur5(s) => s
-                .arm
-                .arm()
-                .joints()
-                .iter()
-                .map(|j| j.name.clone())
-                .collect(),
+            Arm::Panda(s) => s.joint_names(),
+            Arm::Ur5(s) => s.joint_names(),
         }
     }
 
@@ -595,8 +595,8 @@ impl ArmScenario {
             let l = &chain.joints()[i].limits;
             (l.lower, l.upper)
         });
-        let plant = ArmPlant::new(s.arm.clone(), s.human, s.path, limits)
-            .with_joint_names(chain.joints().iter().map(|j| j.name.clone()).collect());
+        let plant =
+            ArmPlant::new(s.arm.clone(), s.human, s.path, limits).with_joint_names(s.joint_names());
         match (&s.drives, self.config.simulation.loop_kind) {
             (Some((drives, weighed)), LoopConfig::Sampled { rate_hz }) => {
                 // The rate was checked by `check_run`: cannot fail.
