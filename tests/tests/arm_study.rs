@@ -1,6 +1,7 @@
 //! The scheme on the bundled arms in 3-D: the shipped scenario files, sampled against
 //! continuous, the plant's null space, and the errors a user meets.
 
+use hri_arm::PathConfig;
 use hri_arm::{
     ArmScenario, ArmScenarioConfig, BundledArm, PANDA_ADAPTIVE_TOML, PANDA_FIXED_TOML,
     UR5_ADAPTIVE_TOML, UR5_FIXED_TOML, is_arm_scenario,
@@ -8,7 +9,7 @@ use hri_arm::{
 use hri_config::chain;
 use hri_manipulator::{PostureTask, RedundantArm};
 use hri_scenarios::plant::{ArmPlant, Plant};
-use hri_scenarios::{LoopConfig, PAPER_ADAPTIVE_TOML, PathConfig, ScenarioError, toml};
+use hri_scenarios::{LoopConfig, PAPER_ADAPTIVE_TOML, ScenarioError, toml};
 use nalgebra::SVector;
 
 fn panda() -> ArmScenarioConfig {

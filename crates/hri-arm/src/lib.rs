@@ -39,9 +39,8 @@ use hri_scenarios::coupled::{
 };
 use hri_scenarios::plant::{ArmPlant, Plant};
 use hri_scenarios::{
-    ConfiguredHuman, OverrideError, Path3, START_STEPS, check_barrier_start, check_name,
-    check_path_rate, check_run, explain_start_fault, integrator_for, loop_step_s, outer_loop,
-    run_times,
+    ConfiguredHuman, OverrideError, START_STEPS, check_barrier_start, check_name, check_path_rate,
+    check_run, explain_start_fault, integrator_for, loop_step_s, outer_loop, run_times,
 };
 use hri_urdf::FromUrdf;
 use nalgebra::{SVector, Vector3};
@@ -74,7 +73,10 @@ pub use hri_scenarios::{
     HumanConfig, IntegratorConfig, LoopConfig, Metrics, ScenarioError, ScenarioRun,
     SimulationConfig, TimeConfig,
 };
-pub use hri_scenarios::{PathConfig, Trace, toml};
+pub use hri_scenarios::{Trace, toml};
+pub use path::{Path3, PathConfig};
+
+mod path;
 
 /// The shipped Panda scenario, adaptive impedance.
 pub const PANDA_ADAPTIVE_TOML: &str = include_str!("../scenarios/panda-adaptive.toml");

@@ -33,7 +33,6 @@ pub mod coupled;
 mod metrics;
 mod output;
 mod overrides;
-mod path;
 pub mod plant;
 pub mod replay;
 mod run;
@@ -57,7 +56,6 @@ pub use output::{
     RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,
 };
 pub use overrides::{OverrideError, with_value_in};
-pub use path::{Path3, PathConfig};
 pub use run::{RunFailure, ScenarioRun};
 pub use scenario::{
     Checkpoint, ConfiguredHuman, MAX_NAME_LEN, MAX_PATH_PHASE_PER_STEP_RAD, PlanarLoop,

@@ -97,13 +97,6 @@ impl Plan<2> for crate::TrajectoryConfig {
     }
 }
 
-impl Plan<3> for crate::Path3 {
-    #[inline]
-    fn at(&self, t: f64) -> Desired<3> {
-        crate::Path3::at(self, t)
-    }
-}
-
 /// An arm with `N` joints and an `M`-dimensional task, held by a human, following a plan: the
 /// plant of the closed loop for any [`Manipulator`].
 ///

@@ -4,7 +4,7 @@ use crate::config::TrajectoryConfig;
 use nalgebra::{SVector, Vector2};
 
 /// Position, velocity and acceleration of a desired trajectory at one instant, in `M` task
-/// axes (2 for the paper's planar path, 3 for [`crate::Path3`]).
+/// axes (2 for the paper's planar path, 3 for an arm's path in space).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Desired<const M: usize = 2> {
     /// `x_d` (m).

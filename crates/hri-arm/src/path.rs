@@ -1,14 +1,14 @@
 //! Desired paths `x_d(t)` in 3-D, with analytic derivatives: a circle in any plane and a
 //! figure-eight (Gerono's lemniscate) in any plane. **Beyond the paper**, whose path is the
-//! planar circle of [`crate::TrajectoryConfig`]; for the 3-D studies on the bundled arms.
+//! planar circle of [`hri_scenarios::TrajectoryConfig`]; for the 3-D studies of arms.
 //!
 //! A plane is given by its centre and normal `n`; its in-plane axes are `u`, the given
 //! `in_plane_x` direction projected onto the plane, and `v = n × u`, so that the motion runs
 //! counter-clockwise about `n`. When `in_plane_x` is not given it is the world axis least aligned
 //! with `n` (`x` for a horizontal plane): the choice is documented, never implicit.
 
-use crate::trajectory::Desired;
 use hri_config::{Problem, ValueError, direction, finite, positive};
+use hri_scenarios::Desired;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -268,6 +268,13 @@ impl Path3 {
             v: self.u * a1 + self.v * b1,
             a: self.u * a2 + self.v * b2,
         }
+    }
+}
+
+impl hri_scenarios::plant::Plan<3> for Path3 {
+    #[inline]
+    fn at(&self, t: f64) -> Desired<3> {
+        Path3::at(self, t)
     }
 }
 
