@@ -3,7 +3,7 @@
 //! do not disturb each other) proves it. The allocator is the only unsafe code in the project.
 #![allow(unsafe_code)]
 
-use hri_blf::{InnerLoop, InnerLoopConfig};
+use hri_blf::{ControlLoop, InnerLoop, InnerLoopConfig};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
 use hri_sim::{Integrator, OdeSystem, Rk4};
 use nalgebra::Vector2;

@@ -151,8 +151,9 @@ fn the_dependency_rules_hold() {
     // The tools and the plant stand alone: no workspace crate but the shared validation
     // vocabulary, which depends on none.
     let workspace: Vec<&String> = deps.keys().collect();
-    let alone: [(&str, &[&str]); 6] = [
+    let alone: [(&str, &[&str]); 7] = [
         ("hri-config", &[]),
+        ("hri-control", &["hri-config"]),
         ("hri-output", &[]),
         ("hri-sim", &[]),
         ("hri-rbf", &["hri-config"]),

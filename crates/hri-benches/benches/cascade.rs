@@ -1,7 +1,7 @@
 //! Criterion benchmarks of the sampled-data controller step (both loops of the paper in
 //! cascade), at the paper's sizes and over the number of nodes per network.
 use criterion::{Criterion, criterion_group, criterion_main};
-use hri_blf::{InnerLoop, InnerLoopConfig};
+use hri_blf::{ControlLoop, InnerLoop, InnerLoopConfig};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OuterSignals};
 use nalgebra::Vector2;
 use std::hint::black_box;

@@ -1,7 +1,7 @@
 //! Criterion benchmark of the inner loop: output + weight rates at the paper's sizes, and scaling
 //! in the number of nodes.
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals};
+use hri_blf::{ControlLoop, InnerLoop, InnerLoopConfig, InnerSignals};
 use nalgebra::Vector2;
 use std::hint::black_box;
 use std::time::Duration;

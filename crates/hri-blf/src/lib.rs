@@ -31,7 +31,7 @@
 //! # Example
 //!
 //! ```
-//! use hri_blf::{InnerLoop, InnerLoopConfig, InnerSignals, Period};
+//! use hri_blf::{ControlLoop, InnerLoop, InnerLoopConfig, InnerSignals, Period};
 //! use nalgebra::Vector2;
 //!
 //! let ctrl = InnerLoop::<2>::new(&InnerLoopConfig::paper())?;
@@ -56,6 +56,8 @@ mod lyapunov;
 
 pub use config::{ConfigError, ControlLaw, InnerInput, InnerLoopConfig, NetworkConfig};
 pub use hri_config::Period;
+/// The step protocol of the workspace's controllers ([`ControlLoop::step`] is the sampled-data step).
+pub use hri_control::{ControlLoop, Evaluation};
 pub use lyapunov::{LyapunovConstants, lemma1_holds};
 
 use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork};
@@ -293,7 +295,7 @@ impl<const N: usize> InnerLoop<N> {
         s: &InnerSignals<N>,
         ws: &'a mut InnerWorkspace,
     ) -> Result<InnerEval<'a, N>, InnerFault> {
-        self.assert_weights("w1", w1.len());
+        self.assert_state("w1", w1.len());
         self.assert_workspace(ws);
         check_signals(t, s)?;
         let err = self.errors(s);
@@ -363,38 +365,6 @@ impl<const N: usize> InnerLoop<N> {
         })
     }
 
-    /// One sampled-data step: evaluate at `t` and advance the weights by forward Euler over the
-    /// controller period (`Ŵ1 ← Ŵ1 + dt · dŴ1/dt`). On a fault the weights are untouched.
-    ///
-    /// # Panics
-    ///
-    /// On a `w1` or workspace of another size than this loop's (a programming error).
-    #[track_caller]
-    pub fn step(
-        &self,
-        t: f64,
-        w1: &mut [f64],
-        s: &InnerSignals<N>,
-        ws: &mut InnerWorkspace,
-        period: Period,
-    ) -> Result<InnerOutput<N>, InnerFault> {
-        let ev = self.output(t, w1, s, ws)?;
-        let out = *ev;
-        ev.advance(w1, period);
-        Ok(out)
-    }
-
-    /// A buffer of weights (or their rates) has this loop's size.
-    #[inline]
-    #[track_caller]
-    fn assert_weights(&self, what: &str, got: usize) {
-        assert!(
-            got == self.weight_len(),
-            "`{what}` has length {got}, expected {} (InnerLoop::weight_len)",
-            self.weight_len()
-        );
-    }
-
     /// A workspace is this loop's size (made by [`Self::workspace`] of this loop or of one of
     /// the same shape).
     #[inline]
@@ -417,6 +387,46 @@ pub struct InnerEval<'a, const N: usize> {
     /// Per axis, the direction in which the command is held (the sign a further change of the
     /// network term must not have), 0 where nothing holds it.
     held: [f64; N],
+}
+
+/// The inner loop in the workspace's step protocol: its state is `Ŵ1`
+/// ([`InnerLoop::weight_len`] values), its output the command (14)/(24);
+/// [`ControlLoop::step`] is the sampled-data step (the output, then `Ŵ1 ← Ŵ1 + dt · dŴ1/dt`).
+impl<const N: usize> ControlLoop for InnerLoop<N> {
+    type Signals = InnerSignals<N>;
+    type Workspace = InnerWorkspace;
+    type Output = InnerOutput<N>;
+    type Fault = InnerFault;
+    type Eval<'a> = InnerEval<'a, N>;
+    const NAME: &'static str = "InnerLoop";
+
+    fn state_len(&self) -> usize {
+        self.weight_len()
+    }
+
+    #[track_caller]
+    fn output<'a>(
+        &'a self,
+        t: f64,
+        w1: &[f64],
+        s: &InnerSignals<N>,
+        ws: &'a mut InnerWorkspace,
+    ) -> Result<InnerEval<'a, N>, InnerFault> {
+        InnerLoop::output(self, t, w1, s, ws)
+    }
+}
+
+impl<const N: usize> Evaluation for InnerEval<'_, N> {
+    type Output = InnerOutput<N>;
+
+    fn output(&self) -> InnerOutput<N> {
+        self.out
+    }
+
+    #[track_caller]
+    fn advance(self, w1: &mut [f64], period: Period) {
+        InnerEval::advance(self, w1, period)
+    }
 }
 
 impl<const N: usize> std::ops::Deref for InnerEval<'_, N> {
@@ -466,8 +476,8 @@ impl<const N: usize> InnerEval<'_, N> {
     #[track_caller]
     pub fn rates(&self, w1: &[f64], w1_rate: &mut [f64]) {
         let c = self.ctrl;
-        c.assert_weights("w1", w1.len());
-        c.assert_weights("w1_rate", w1_rate.len());
+        c.assert_state("w1", w1.len());
+        c.assert_state("w1_rate", w1_rate.len());
         let sn = c.net.nodes();
         for j in 0..N {
             // Γ(h e_s − σ Ŵ) as (Γ e_s) h − (Γ σ) Ŵ: three flops per weight instead of four.
@@ -512,7 +522,7 @@ impl<const N: usize> InnerEval<'_, N> {
     #[track_caller]
     pub fn advance(self, w1: &mut [f64], period: Period) {
         let c = self.ctrl;
-        c.assert_weights("w1", w1.len());
+        c.assert_state("w1", w1.len());
         let dt = period.seconds();
         // (16) and the Euler update in one pass: Ŵ ← Ŵ + dt Γ (h e_s − σ Ŵ), evaluated as
         // (1 − dt Γ σ) Ŵ + (dt Γ e_s) h (three flops per weight instead of five).

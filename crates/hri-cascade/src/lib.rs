@@ -67,6 +67,7 @@ pub use hri_blf::Period;
 pub use hri_blf::{
     ControlLaw, InnerFault, InnerLoop, InnerLoopConfig, InnerOutput, InnerSignals, InnerWorkspace,
 };
+pub use hri_blf::{ControlLoop, Evaluation};
 pub use hri_impedance::{
     EnergyTank, HurwitzGuard, ImpedanceConfig, ImpedanceLimits, ImpedanceLoop, ImpedanceMode,
     OuterFault, OuterOutput, OuterSignals, OuterWorkspace,

@@ -30,7 +30,7 @@
 //! # Example
 //!
 //! ```
-//! use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals, Period};
+//! use hri_impedance::{ControlLoop, ImpedanceConfig, ImpedanceLoop, OuterSignals, Period};
 //! use nalgebra::Vector2;
 //!
 //! let outer = ImpedanceLoop::<2>::new(&ImpedanceConfig::paper_adaptive())?;
@@ -58,6 +58,8 @@ pub use config::{
 };
 
 pub use hri_config::Period;
+/// The step protocol of the workspace's controllers ([`ControlLoop::step`] is the sampled-data step).
+pub use hri_control::{ControlLoop, Evaluation};
 use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork};
 use nalgebra::SVector;
 
@@ -625,38 +627,6 @@ impl<const N: usize> ImpedanceLoop<N> {
         g
     }
 
-    /// One sampled-data step: evaluate at `t`, then advance the state by forward Euler over the
-    /// controller period (rates and update in one pass). On a fault the state is untouched.
-    ///
-    /// # Panics
-    ///
-    /// On a `state` or workspace of another size than this loop's (a programming error).
-    #[track_caller]
-    pub fn step(
-        &self,
-        t: f64,
-        state: &mut [f64],
-        s: &OuterSignals<N>,
-        ws: &mut OuterWorkspace,
-        period: Period,
-    ) -> Result<OuterOutput<N>, OuterFault> {
-        let ev = self.output(t, state, s, ws)?;
-        let out = *ev;
-        ev.advance(state, period);
-        Ok(out)
-    }
-
-    /// A state (or rate) buffer has this loop's size.
-    #[inline]
-    #[track_caller]
-    fn assert_state(&self, what: &str, got: usize) {
-        assert!(
-            got == self.state_len(),
-            "`{what}` has length {got}, expected {} (ImpedanceLoop::state_len)",
-            self.state_len()
-        );
-    }
-
     /// A workspace is this loop's size (made by [`Self::workspace`] of this loop or of one of
     /// the same shape).
     #[inline]
@@ -678,6 +648,46 @@ pub struct OuterEval<'a, const N: usize> {
     f_h: SVector<f64, N>,
     h: &'a [f64],
     out: OuterOutput<N>,
+}
+
+/// The outer loop in the workspace's step protocol: its state is `[x_b, ẋ_b, Ŵ2, …]`
+/// ([`ImpedanceLoop::state_len`] values), its output the reference model's and the impedance;
+/// [`ControlLoop::step`] is the sampled-data step (the output, then the Euler update).
+impl<const N: usize> ControlLoop for ImpedanceLoop<N> {
+    type Signals = OuterSignals<N>;
+    type Workspace = OuterWorkspace;
+    type Output = OuterOutput<N>;
+    type Fault = OuterFault;
+    type Eval<'a> = OuterEval<'a, N>;
+    const NAME: &'static str = "ImpedanceLoop";
+
+    fn state_len(&self) -> usize {
+        ImpedanceLoop::state_len(self)
+    }
+
+    #[track_caller]
+    fn output<'a>(
+        &'a self,
+        t: f64,
+        state: &[f64],
+        s: &OuterSignals<N>,
+        ws: &'a mut OuterWorkspace,
+    ) -> Result<OuterEval<'a, N>, OuterFault> {
+        ImpedanceLoop::output(self, t, state, s, ws)
+    }
+}
+
+impl<const N: usize> Evaluation for OuterEval<'_, N> {
+    type Output = OuterOutput<N>;
+
+    fn output(&self) -> OuterOutput<N> {
+        self.out
+    }
+
+    #[track_caller]
+    fn advance(self, state: &mut [f64], period: Period) {
+        OuterEval::advance(self, state, period)
+    }
 }
 
 impl<const N: usize> std::ops::Deref for OuterEval<'_, N> {

@@ -11,7 +11,7 @@
 
 use hri_arm::{ArmScenario, ArmScenarioConfig, BundledArm, is_arm_scenario};
 use hri_cascade::{
-    Cascade, CascadeState, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig,
+    Cascade, CascadeState, ControlLoop, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig,
     InnerSignals, InnerWorkspace, OuterSignals, OuterWorkspace, Period,
 };
 use hri_scenarios::{Scenario, ScenarioConfig, ScenarioRun};

@@ -4,7 +4,7 @@
 //! Criterion (`cargo xtask bench`) remains the reference for the documented figures.
 //!
 //! `cargo run --release -p hri-scenarios --example min_timing`
-use hri_blf::{InnerLoop, InnerLoopConfig};
+use hri_blf::{ControlLoop, InnerLoop, InnerLoopConfig};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
 use hri_sim::OdeSystem;
 use nalgebra::Vector2;
