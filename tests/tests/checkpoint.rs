@@ -1,11 +1,15 @@
 //! A run saved mid-way (serde, through TOML text) and resumed gives bit-identical output.
 
+//! Every study runs on the one runner, so the arms in 3-D pause and resume as the planar arm
+//! does, the torques their drives hold included.
+
+use hri_arm::{ArmScenario, BundledArm};
 use hri_scenarios::{
-    IntegratorConfig, LoopConfig, Progress, Scenario, ScenarioConfig, ScenarioError, ScenarioRun,
-    paper_adaptive_config, write_trace_csv,
+    Checkpoint, IntegratorConfig, LoopConfig, Progress, Scenario, ScenarioConfig, ScenarioError,
+    ScenarioRun, Study, paper_adaptive_config, write_trace_csv,
 };
 
-fn csv(run: &ScenarioRun, tag: &str) -> String {
+fn csv<const M: usize>(run: &ScenarioRun<M>, tag: &str) -> String {
     use std::sync::atomic::{AtomicUsize, Ordering};
     static N: AtomicUsize = AtomicUsize::new(0);
     let n = N.fetch_add(1, Ordering::Relaxed);
@@ -28,14 +32,14 @@ fn first_difference(a: &str, b: &str) -> Option<(usize, String, String)> {
         })
 }
 
-fn split_run(s: &Scenario, pauses: &[f64]) -> ScenarioRun {
+fn split_run<S: Study<M>, const M: usize>(s: &S, pauses: &[f64]) -> ScenarioRun<M> {
     let mut progress = s.run_until(pauses[0]).unwrap();
     for k in 1..=pauses.len() {
         match progress {
             Progress::Paused(ck) => {
                 // Through text, as a user would store it.
                 let text = ck.to_toml().unwrap();
-                let ck = hri_scenarios::Checkpoint::from_toml(&text).unwrap();
+                let ck = Checkpoint::<M>::from_toml(&text).unwrap();
                 progress = s.resume(ck, pauses.get(k).copied()).unwrap();
             }
             Progress::Finished(_) => panic!("finished before pause {k}"),
@@ -48,9 +52,12 @@ fn split_run(s: &Scenario, pauses: &[f64]) -> ScenarioRun {
 }
 
 fn check(cfg: ScenarioConfig, pauses: &[f64]) {
-    let s = Scenario::new(cfg).unwrap();
+    check_study(&Scenario::new(cfg).unwrap(), pauses);
+}
+
+fn check_study<S: Study<M>, const M: usize>(s: &S, pauses: &[f64]) {
     let whole = s.run();
-    let split = split_run(&s, pauses);
+    let split = split_run(s, pauses);
     assert!(whole.completed() && split.completed());
     let (a, b) = (csv(&whole, "whole"), csv(&split, "split"));
     assert!(
@@ -132,4 +139,41 @@ fn a_pause_time_that_is_not_a_number_is_refused() {
         matches!(&e, ScenarioError::Invalid { field, .. } if field == "t_pause_s"),
         "{e:?}"
     );
+}
+
+fn arm(arm: BundledArm, t_final_s: f64) -> hri_arm::ArmScenarioConfig {
+    let [_, mut c] = arm.study();
+    c.time.t_final_s = t_final_s;
+    c.time.settle_time_s = 0.5 * t_final_s;
+    c
+}
+
+#[test]
+fn an_arm_in_3d_resumes_bit_for_bit_continuous_and_sampled() {
+    check_study(
+        &ArmScenario::new(arm(BundledArm::Panda, 1.0)).unwrap(),
+        &[0.3],
+    );
+    let mut c = arm(BundledArm::Ur5, 1.0);
+    c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+    check_study(&ArmScenario::new(c).unwrap(), &[0.25, 0.7]);
+}
+
+/// Paused while the drives hold the start's transient (their torque-rate limit acting): the
+/// torques they hold are part of the checkpoint, or the resumed run would differ.
+#[test]
+fn the_torques_the_drives_hold_are_kept_across_a_pause() {
+    let mut c = arm(BundledArm::Panda, 0.5);
+    c.time.output_interval_s = 0.001;
+    c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+    c.robot.drive = Some(hri_manipulator::DriveLimitsConfig {
+        torque_nm: vec![87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0],
+        torque_rate_nm_per_s: Some(vec![300.0; 7]),
+    });
+    let s = ArmScenario::new(c).unwrap();
+    let Progress::Paused(ck) = s.run_until(0.0105).unwrap() else {
+        panic!("expected a pause")
+    };
+    assert_eq!(ck.trace().column("saturated1").unwrap().last(), Some(&1.0));
+    check_study(&s, &[0.0105, 0.2]);
 }

@@ -31,16 +31,14 @@
 //! ```
 
 use hri_blf::{InnerLoop, InnerLoopConfig};
-use hri_cascade::{Cascade, Period};
-use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
+use hri_cascade::Period;
+use hri_impedance::{ImpedanceConfig, OuterSignals};
 use hri_manipulator::{DriveLimits, PostureTask, RedundantArm, SerialChain};
-use hri_scenarios::coupled::{
-    ContinuousClosedLoop, Interface, RunSetup, SampledClosedLoop, run_continuous, run_sampled,
-};
+use hri_scenarios::coupled::{ContinuousClosedLoop, Interface};
 use hri_scenarios::plant::{ArmPlant, Plant};
 use hri_scenarios::{
-    ConfiguredHuman, OverrideError, START_STEPS, check_barrier_start, check_name, check_path_rate,
-    check_run, explain_start_fault, integrator_for, loop_step_s, outer_loop, run_times,
+    ClosedLoop, ConfiguredHuman, LoopParts, OverrideError, check_barrier_start, check_name,
+    check_path_rate, check_run, loop_step_s, outer_loop,
 };
 use hri_urdf::FromUrdf;
 use nalgebra::{SVector, Vector3};
@@ -70,8 +68,8 @@ impl BundledArm {
 /// that this crate is the one dependency a 3-D study needs.
 pub use hri_manipulator::{DriveLimitsConfig, IkOptions, PostureConfig};
 pub use hri_scenarios::{
-    HumanConfig, IntegratorConfig, LoopConfig, Metrics, ScenarioError, ScenarioRun,
-    SimulationConfig, TimeConfig,
+    Checkpoint, HumanConfig, IntegratorConfig, LoopConfig, Metrics, Progress, ScenarioError,
+    ScenarioRun, SimulationConfig, Study, StudyConfig, TimeConfig,
 };
 pub use hri_scenarios::{Trace, toml};
 pub use path::{Path3, PathConfig};
@@ -223,37 +221,16 @@ fn at_rest<const N: usize>(q0: &SVector<f64, N>) -> Vec<f64> {
 /// A serial arm in 3-D with its null-space posture task, as the plant simulates it.
 pub type ArmModel<const N: usize> = RedundantArm<SerialChain<N>, N, 3>;
 
-/// An arm scenario validated for one arm of `N` joints.
-#[derive(Debug, Clone)]
-struct Setup<const N: usize> {
-    /// The chain with its posture task.
-    arm: ArmModel<N>,
-    /// The drives' limits and, for a gravity-compensated arm, the arm with gravity (whose `Ḡ`
-    /// the drives deliver too).
-    drives: Option<(DriveLimits<N>, Option<ArmModel<N>>)>,
-    q0: SVector<f64, N>,
-    human: ConfiguredHuman<3>,
-    path: Path3,
-    inner: InnerLoop<3>,
-    outer: ImpedanceLoop<3>,
-}
+/// The plant of an arm scenario with `N` joints.
+pub type ArmPlantOf<const N: usize> = ArmPlant<ArmModel<N>, ConfiguredHuman<3>, Path3, N, 3>;
 
-impl<const N: usize> Setup<N> {
-    /// The joints' names, in the chain's order.
-    fn joint_names(&self) -> Vec<String> {
-        self.arm
-            .arm()
-            .joints()
-            .iter()
-            .map(|j| j.name.clone())
-            .collect()
-    }
-}
+/// The closed loop of an arm scenario with `N` joints.
+pub type ArmLoop<const N: usize> = ClosedLoop<ArmPlantOf<N>, 3>;
 
 #[derive(Debug, Clone)]
 enum Arm {
-    Panda(Box<Setup<7>>),
-    Ur5(Box<Setup<6>>),
+    Panda(Box<ArmLoop<7>>),
+    Ur5(Box<ArmLoop<6>>),
 }
 
 /// A validated arm scenario, ready to run any number of times.
@@ -394,7 +371,7 @@ impl ArmScenario {
         c: &ArmScenarioConfig,
         chain: SerialChain<N>,
         weighed: Option<SerialChain<N>>,
-    ) -> Result<Setup<N>, ScenarioError> {
+    ) -> Result<ArmLoop<N>, ScenarioError> {
         let start = hri_config::joints::<N>(
             "start_posture_rad",
             &c.robot.start_posture_rad,
@@ -474,8 +451,9 @@ impl ArmScenario {
             let l = &chain.joints()[i].limits;
             (l.lower, l.upper)
         });
+        let names = chain.joints().iter().map(|j| j.name.clone()).collect();
         let arm = RedundantArm::new(chain, posture);
-        let mut plant = ArmPlant::new(arm.clone(), human, path, limits);
+        let mut plant = ArmPlant::new(arm, human, path, limits).with_joint_names(names);
         // The fixed baseline: the network's impedance frozen at the start's signals.
         let outer = outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
             let (m, _) = plant.sense(0.0, &at_rest(&q0)).map_err(|f| {
@@ -490,15 +468,51 @@ impl ArmScenario {
                 f_h: m.f_h,
             })
         })?;
-        Ok(Setup {
-            arm,
-            drives,
-            q0,
-            human,
-            path,
+        if let (Some((drives, weighed)), LoopConfig::Sampled { rate_hz }) =
+            (drives, c.simulation.loop_kind)
+        {
+            // The rate was checked by `check_run`: cannot fail.
+            let period = Period::from_rate_hz(rate_hz).expect("validated rate");
+            plant = plant.with_drives(drives, period, weighed);
+        }
+        ClosedLoop::new(LoopParts {
+            name: c.name.clone(),
+            plant,
+            plant0: at_rest(&q0),
             inner,
             outer,
+            interface: Interface::ideal(),
+            x_b0: c.initial.x_b_m,
+            x_b_dot0: c.initial.x_b_dot_m_s,
+            time: c.time,
+            simulation: c.simulation,
+            start_drivers: Self::start_drivers(c, &path),
         })
+    }
+
+    /// The values that set a run's first samples, for the message of a fault at the start.
+    fn start_drivers(c: &ArmScenarioConfig, path: &Path3) -> String {
+        let d0 = path.at(0.0);
+        let posture = c.robot.posture.as_ref().map_or(String::new(), |p| {
+            format!(
+                ", the posture task (robot.posture.stiffness_nm_per_rad = {}, \
+                 robot.posture.damping_nms_per_rad = {})",
+                p.stiffness_nm_per_rad, p.damping_nms_per_rad
+            )
+        });
+        format!(
+            "the path (desired.angular_rate_rad_s = {}: ‖ẋ_d(0)‖ = {:.4e} m/s, ‖ẍ_d(0)‖ = \
+             {:.4e} m/s²), the start (initial.offset_m = {:?} m){posture} and the inner \
+             loop's gains (inner.k1 = {:?}, inner.ks = {:?})",
+            c.desired
+                .angular_rate_rad_s()
+                .map_or("none".into(), |w| w.to_string()),
+            d0.v.norm(),
+            d0.a.norm(),
+            c.initial.offset_m,
+            c.inner.k1,
+            c.inner.ks
+        )
     }
 
     /// The configuration.
@@ -509,16 +523,20 @@ impl ArmScenario {
     /// The start posture `q(0)` the inverse kinematics found (rad).
     pub fn start_posture(&self) -> Vec<f64> {
         match &self.arm {
-            Arm::Panda(s) => s.q0.as_slice().to_vec(),
-            Arm::Ur5(s) => s.q0.as_slice().to_vec(),
+            Arm::Panda(l) => l.parts().plant0[..7].to_vec(),
+            Arm::Ur5(l) => l.parts().plant0[..6].to_vec(),
         }
     }
 
     /// The joints' names, in the chain's order.
     pub fn joint_names(&self) -> Vec<String> {
+        fn names<const N: usize>(l: &ArmLoop<N>) -> Vec<String> {
+            let chain = l.parts().plant.arm().arm();
+            chain.joints().iter().map(|j| j.name.clone()).collect()
+        }
         match &self.arm {
-            Arm::Panda(s) => s.joint_names(),
-            Arm::Ur5(s) => s.joint_names(),
+            Arm::Panda(l) => names(l),
+            Arm::Ur5(l) => names(l),
         }
     }
 
@@ -530,154 +548,110 @@ impl ArmScenario {
     /// The inner loop.
     pub fn inner(&self) -> &InnerLoop<3> {
         match &self.arm {
-            Arm::Panda(s) => &s.inner,
-            Arm::Ur5(s) => &s.inner,
+            Arm::Panda(l) => &l.parts().inner,
+            Arm::Ur5(l) => &l.parts().inner,
         }
     }
 
     /// Run to `t_final` (or the first fault; one at the start names the inputs that set the
     /// first samples).
     pub fn run(&self) -> ScenarioRun<3> {
-        let mut run = match &self.arm {
-            Arm::Panda(s) => self.run_on(s),
-            Arm::Ur5(s) => self.run_on(s),
-        };
-        let c = &self.config;
-        let window = START_STEPS * loop_step_s(&c.simulation).unwrap_or(c.time.output_interval_s);
-        explain_start_fault(&mut run, window, || {
-            let d0 = match &self.arm {
-                Arm::Panda(s) => s.path.at(0.0),
-                Arm::Ur5(s) => s.path.at(0.0),
-            };
-            let posture = c.robot.posture.as_ref().map_or(String::new(), |p| {
-                format!(
-                    ", the posture task (robot.posture.stiffness_nm_per_rad = {}, \
-                     robot.posture.damping_nms_per_rad = {})",
-                    p.stiffness_nm_per_rad, p.damping_nms_per_rad
-                )
-            });
-            format!(
-                "the path (desired.angular_rate_rad_s = {}: ‖ẋ_d(0)‖ = {:.4e} m/s, ‖ẍ_d(0)‖ = \
-                 {:.4e} m/s²), the start (initial.offset_m = {:?} m){posture} and the inner \
-                 loop's gains (inner.k1 = {:?}, inner.ks = {:?})",
-                c.desired
-                    .angular_rate_rad_s()
-                    .map_or("none".into(), |w| w.to_string()),
-                d0.v.norm(),
-                d0.a.norm(),
-                c.initial.offset_m,
-                c.inner.k1,
-                c.inner.ks
-            )
-        });
-        run
+        match &self.arm {
+            Arm::Panda(l) => l.run(),
+            Arm::Ur5(l) => l.run(),
+        }
     }
 
-    /// The continuous closed loop of the Panda scenario and its initial state, for benchmarks
-    /// and for users who drive the integration themselves; `None` for another arm.
-    #[allow(clippy::type_complexity)]
-    pub fn panda_continuous_system(
-        &self,
-    ) -> Option<(
-        ContinuousClosedLoop<ArmPlant<ArmModel<7>, ConfiguredHuman<3>, Path3, 7, 3>, 3>,
-        Vec<f64>,
-    )> {
+    /// Run from the start and pause at `t_pause_s` ([`ClosedLoop::run_until`]).
+    pub fn run_until(&self, t_pause_s: f64) -> Result<Progress<3>, ScenarioError> {
         match &self.arm {
-            Arm::Panda(s) => Some(self.continuous(s)),
+            Arm::Panda(l) => l.run_until(t_pause_s),
+            Arm::Ur5(l) => l.run_until(t_pause_s),
+        }
+    }
+
+    /// Continue a paused run ([`ClosedLoop::resume`]).
+    pub fn resume(
+        &self,
+        ck: Checkpoint<3>,
+        t_pause_s: Option<f64>,
+    ) -> Result<Progress<3>, ScenarioError> {
+        match &self.arm {
+            Arm::Panda(l) => l.resume(ck, t_pause_s),
+            Arm::Ur5(l) => l.resume(ck, t_pause_s),
+        }
+    }
+
+    /// The closed loop of the Panda scenario, for benchmarks and for users who drive the
+    /// integration themselves; `None` for another arm.
+    pub fn panda_loop(&self) -> Option<&ArmLoop<7>> {
+        match &self.arm {
+            Arm::Panda(l) => Some(l),
             Arm::Ur5(_) => None,
         }
     }
 
-    fn plant<const N: usize>(
-        &self,
-        s: &Setup<N>,
-    ) -> ArmPlant<ArmModel<N>, ConfiguredHuman<3>, Path3, N, 3> {
-        let chain = s.arm.arm();
-        let limits = std::array::from_fn(|i| {
-            let l = &chain.joints()[i].limits;
-            (l.lower, l.upper)
-        });
-        let plant =
-            ArmPlant::new(s.arm.clone(), s.human, s.path, limits).with_joint_names(s.joint_names());
-        match (&s.drives, self.config.simulation.loop_kind) {
-            (Some((drives, weighed)), LoopConfig::Sampled { rate_hz }) => {
-                // The rate was checked by `check_run`: cannot fail.
-                let period = Period::from_rate_hz(rate_hz).expect("validated rate");
-                plant.with_drives(*drives, period, weighed.clone())
-            }
-            _ => plant,
-        }
-    }
-
+    /// The continuous closed loop of the Panda scenario and its initial state
+    /// ([`ClosedLoop::continuous_system`] of [`Self::panda_loop`]); `None` for another arm.
     #[allow(clippy::type_complexity)]
-    fn continuous<const N: usize>(
+    pub fn panda_continuous_system(
         &self,
-        s: &Setup<N>,
-    ) -> (
-        ContinuousClosedLoop<ArmPlant<ArmModel<N>, ConfiguredHuman<3>, Path3, N, 3>, 3>,
-        Vec<f64>,
-    ) {
-        let sys = ContinuousClosedLoop::new(
-            self.plant(s),
-            s.inner.clone(),
-            s.outer.clone(),
-            Interface::ideal(),
-            self.config.time.settle_time_s,
-        );
-        let i = &self.config.initial;
-        let y0 = sys
-            .initial_state(&at_rest(&s.q0), &i.x_b_m, &i.x_b_dot_m_s)
-            // The start was checked in `new` (`outer_loop`): cannot fail.
-            .expect("the checked start");
-        (sys, y0)
+    ) -> Option<(ContinuousClosedLoop<ArmPlantOf<7>, 3>, Vec<f64>)> {
+        self.panda_loop().map(ClosedLoop::continuous_system)
+    }
+}
+
+impl StudyConfig for ArmScenarioConfig {
+    fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        ArmScenarioConfig::from_toml(text)
     }
 
-    fn run_on<const N: usize>(&self, s: &Setup<N>) -> ScenarioRun<3> {
-        let c = &self.config;
-        let times = run_times(&c.time);
-        match c.simulation.loop_kind {
-            LoopConfig::Continuous => {
-                let (mut sys, y0) = self.continuous(s);
-                let integrator = integrator_for(&c.simulation.integrator, y0.len());
-                run_continuous(
-                    &mut sys,
-                    RunSetup {
-                        name: c.name.clone(),
-                        times,
-                        integrator,
-                        y0,
-                    },
-                )
-            }
-            LoopConfig::Sampled { rate_hz } => {
-                // Checked by `check_run`: cannot fail.
-                let period = Period::from_rate_hz(rate_hz).expect("validated rate");
-                let cascade = Cascade::new(s.outer.clone(), s.inner.clone(), period);
-                let state = cascade
-                    .initial_state(&c.initial.x_b_m, &c.initial.x_b_dot_m_s)
-                    // The start was checked in `new` (it gave `outer0`): cannot fail.
-                    .expect("the checked start");
-                let mut sys = SampledClosedLoop::new(
-                    self.plant(s),
-                    cascade,
-                    state,
-                    Interface::ideal(),
-                    c.time.settle_time_s,
-                );
-                let y0 = sys.initial_state(&at_rest(&s.q0));
-                let integrator = integrator_for(&c.simulation.integrator, y0.len());
-                run_sampled(
-                    &mut sys,
-                    RunSetup {
-                        name: c.name.clone(),
-                        times,
-                        integrator,
-                        y0,
-                    },
-                )
-                // The period and the output interval were checked to fit by `check_run`: cannot fail.
-                .expect("validated times")
-            }
-        }
+    fn to_toml(&self) -> String {
+        ArmScenarioConfig::to_toml(self)
+    }
+
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn time(&self) -> &TimeConfig {
+        &self.time
+    }
+
+    fn time_and_simulation_mut(&mut self) -> (&mut TimeConfig, &mut SimulationConfig) {
+        (&mut self.time, &mut self.simulation)
+    }
+}
+
+impl Study<3> for ArmScenario {
+    type Config = ArmScenarioConfig;
+    const KIND: &'static str = "arm";
+
+    fn new(config: ArmScenarioConfig) -> Result<Self, ScenarioError> {
+        ArmScenario::new(config)
+    }
+
+    fn config(&self) -> &ArmScenarioConfig {
+        &self.config
+    }
+
+    fn kappa_e_m(&self) -> f64 {
+        ArmScenario::kappa_e_m(self)
+    }
+
+    fn run(&self) -> ScenarioRun<3> {
+        ArmScenario::run(self)
+    }
+
+    fn run_until(&self, t_pause_s: f64) -> Result<Progress<3>, ScenarioError> {
+        ArmScenario::run_until(self, t_pause_s)
+    }
+
+    fn resume(
+        &self,
+        ck: Checkpoint<3>,
+        t_pause_s: Option<f64>,
+    ) -> Result<Progress<3>, ScenarioError> {
+        ArmScenario::resume(self, ck, t_pause_s)
     }
 }

@@ -37,6 +37,7 @@ pub mod plant;
 pub mod replay;
 mod run;
 mod scenario;
+mod study;
 pub mod sweep;
 mod trajectory;
 
@@ -58,9 +59,12 @@ pub use output::{
 pub use overrides::{OverrideError, with_value_in};
 pub use run::{RunFailure, ScenarioRun};
 pub use scenario::{
-    Checkpoint, ConfiguredHuman, MAX_NAME_LEN, MAX_PATH_PHASE_PER_STEP_RAD, PlanarLoop,
-    PlanarPlant, Progress, START_STEPS, Scenario, check_barrier_start, check_name, check_path_rate,
-    check_run, explain_start_fault, integrator_for, loop_step_s, outer_loop, run_times,
+    ConfiguredHuman, MAX_NAME_LEN, MAX_PATH_PHASE_PER_STEP_RAD, PlanarLoop, PlanarPlant, Scenario,
+    check_barrier_start, check_name, check_path_rate, check_run, outer_loop,
+};
+pub use study::{
+    Checkpoint, ClosedLoop, LoopParts, Progress, START_STEPS, Study, StudyConfig,
+    explain_start_fault, integrator_for, loop_step_s, run_times,
 };
 /// The TOML crate, whose `Value` [`ScenarioConfig::with_value`] takes.
 pub use toml;

@@ -89,25 +89,7 @@ impl ScenarioConfig {
         &self,
         values: impl IntoIterator<Item = (&'a str, toml::Value)> + Clone,
     ) -> Result<Self, OverrideError> {
-        let mut iter = values.clone().into_iter().peekable();
-        let Some((first_path, first_value)) = iter.peek().cloned() else {
-            return Ok(self.clone());
-        };
-        let mut root = self.to_value(first_path, &first_value)?;
-        for (path, value) in iter {
-            set_in(&mut root, path, &value)?;
-        }
-        read_back(root, first_path, &first_value).or_else(|_| {
-            // Which value was refused: apply them one at a time for its own error.
-            values
-                .into_iter()
-                .try_fold(self.clone(), |c, (path, value)| c.with_value(path, value))
-        })
-    }
-
-    /// The configuration in TOML's data model (the error, unexpected, names `path`).
-    fn to_value(&self, path: &str, value: &toml::Value) -> Result<toml::Value, OverrideError> {
-        to_value_of(self, path, value)
+        with_values_in(self, values)
     }
 }
 
@@ -122,6 +104,30 @@ pub fn with_value_in<T: serde::Serialize + serde::de::DeserializeOwned>(
     let mut root = to_value_of(config, path, &value)?;
     set_in(&mut root, path, &value)?;
     read_back(root, path, &value)
+}
+
+/// Any scenario configuration with every `(path, value)` set, as
+/// [`ScenarioConfig::with_values`] sets them on a planar one.
+pub(crate) fn with_values_in<'a, T: serde::Serialize + serde::de::DeserializeOwned + Clone>(
+    config: &T,
+    values: impl IntoIterator<Item = (&'a str, toml::Value)> + Clone,
+) -> Result<T, OverrideError> {
+    let mut iter = values.clone().into_iter().peekable();
+    let Some((first_path, first_value)) = iter.peek().cloned() else {
+        return Ok(config.clone());
+    };
+    let mut root = to_value_of(config, first_path, &first_value)?;
+    for (path, value) in iter {
+        set_in(&mut root, path, &value)?;
+    }
+    read_back(root, first_path, &first_value).or_else(|_| {
+        // Which value was refused: apply them one at a time for its own error.
+        values
+            .into_iter()
+            .try_fold(config.clone(), |c, (path, value)| {
+                with_value_in(&c, path, value)
+            })
+    })
 }
 
 /// A configuration in TOML's data model (the error, unexpected, names `path`).

@@ -72,6 +72,18 @@ pub trait Plant<const M: usize> {
         SVector::zeros()
     }
 
+    /// What the plant keeps besides its slice of the integrated state (the torques its drives
+    /// hold), for a checkpoint; empty by default.
+    fn save(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
+    /// Restore what [`Plant::save`] gave; `false` (and nothing changed) when it is not this
+    /// plant's.
+    fn restore(&mut self, saved: &[f64]) -> bool {
+        saved.is_empty()
+    }
+
     /// The rate of the plant's state under the task command `tau` (N), written to `dy`;
     /// returns the interaction force the human applies there (N) — `f_0 − M_H ẍ` with a limb
     /// mass, else the sensed `f_0`. A plant with drives that hold the command applies what
@@ -362,6 +374,35 @@ where
         {
             Ok(delivered) => tau - delivered,
             Err(_) => SVector::zeros(),
+        }
+    }
+
+    /// The drives' held torques, `[controller's part; total]` (`2N` values), empty before the
+    /// first sample or without drives. (Which joints the last sample limited is not kept: it
+    /// is reported, never used, and the next sample says it again.)
+    fn save(&self) -> Vec<f64> {
+        match self.drives.as_ref().and_then(|d| d.held) {
+            Some((applied, total)) => [applied.as_slice(), total.as_slice()].concat(),
+            None => Vec::new(),
+        }
+    }
+
+    fn restore(&mut self, saved: &[f64]) -> bool {
+        match (self.drives.as_mut(), saved.len()) {
+            (_, 0) => {
+                if let Some(d) = self.drives.as_mut() {
+                    d.held = None;
+                }
+                true
+            }
+            (Some(d), n) if n == 2 * N => {
+                d.held = Some((
+                    SVector::from_column_slice(&saved[..N]),
+                    SVector::from_column_slice(&saved[N..]),
+                ));
+                true
+            }
+            _ => false,
         }
     }
 

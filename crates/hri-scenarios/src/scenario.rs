@@ -1,28 +1,18 @@
 //! Validating a [`ScenarioConfig`] into a runnable [`Scenario`], and running it.
 
 use crate::ScenarioError;
-use crate::closed_loop::LoopFault;
 use crate::config::{HumanConfig, IntegratorConfig, LoopConfig, ScenarioConfig, TrajectoryConfig};
-use crate::coupled::{
-    ContinuousClosedLoop, Interface, SampledClosedLoop, SampledState, StateRanges, trace_for,
-};
-use crate::metrics::Tracker;
+use crate::coupled::{ContinuousClosedLoop, Interface};
 use crate::plant::ArmPlant;
 use crate::run::ScenarioRun;
+use crate::study::{Checkpoint, ClosedLoop, LoopParts, Progress, Study, loop_step_s, run_times};
 use crate::trajectory::Noise;
 use hri_blf::{ControlLaw, InnerLoop};
-use hri_cascade::{Cascade, Period};
 use hri_config::{Problem, ValueError, finite, non_negative, positive};
 use hri_human::{ConstantGains, HumanLimb, HumanSignals, PaperGains, SimplifiedLimb};
 use hri_impedance::{ImpedanceLoop, ImpedanceMode, OuterSignals, StartError};
 use hri_manipulator::{CartesianModel, Manipulator, TwoLinkArm};
-use hri_sim::{
-    Dopri5, Integrator, Rk4, Segment, SimError, Stats, Trace, run_continuous_segment,
-    run_sampled_segment,
-};
 use nalgebra::{SVector, Vector2};
-use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// The human limb a configuration describes: eq. (4) with paper or constant gains, optionally
 /// letting go during an interval, in `M` task axes.
@@ -129,53 +119,6 @@ pub struct Scenario {
     qd0: Vector2<f64>,
 }
 
-/// A run saved mid-way: the state, the integrator (step size, caches, counters), the metrics so
-/// far, the trace so far and, in the sampled loop, the controller's state and noise generator.
-/// Serde-serialisable; [`Checkpoint::to_toml`] gives a text form that keeps NaN and infinities.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Checkpoint {
-    /// The scenario's name (checked on resume).
-    pub scenario: String,
-    /// The next output index (continuous) or controller tick (sampled).
-    pub next: u64,
-    /// The flat state.
-    pub y: Vec<f64>,
-    integrator: Integrator,
-    tracker: Tracker,
-    trace: Trace,
-    sampled: Option<SampledState>,
-    samples: u64,
-    /// Wall time of the integration so far (s).
-    pub sim_wall_s: f64,
-}
-
-impl Checkpoint {
-    /// The trace recorded up to the pause.
-    pub fn trace(&self) -> &Trace {
-        &self.trace
-    }
-
-    /// As TOML text (NaN and infinities survive, unlike JSON).
-    pub fn to_toml(&self) -> Result<String, ScenarioError> {
-        toml::to_string(self).map_err(ScenarioError::Write)
-    }
-
-    /// From [`Self::to_toml`]'s text.
-    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        toml::from_str(text).map_err(ScenarioError::Parse)
-    }
-}
-
-/// The outcome of [`Scenario::run_until`] and [`Scenario::resume`].
-#[derive(Debug, Clone)]
-#[allow(clippy::large_enum_variant)]
-pub enum Progress {
-    /// The run paused; continue it with [`Scenario::resume`].
-    Paused(Checkpoint),
-    /// The run ended (at `t_final` or at a fault).
-    Finished(ScenarioRun),
-}
-
 fn invalid(field: impl Into<String>, message: impl ToString) -> ScenarioError {
     ScenarioError::Invalid {
         field: field.into(),
@@ -247,17 +190,6 @@ pub fn check_name(name: &str) -> Result<(), ScenarioError> {
     Ok(())
 }
 
-/// A pause time must be a finite number (a NaN would pause at the start).
-fn check_pause(t_pause_s: Option<f64>) -> Result<(), ScenarioError> {
-    match t_pause_s {
-        Some(t) if !t.is_finite() => Err(invalid(
-            "t_pause_s",
-            format!("must be a finite time, got {t}"),
-        )),
-        _ => Ok(()),
-    }
-}
-
 /// Whether `span` is a whole number (at least one) of `step`s, to a millionth of a step: the
 /// grids the loops run on (RK4 steps per output interval or per controller period, periods per
 /// run) are honoured exactly only then.
@@ -291,27 +223,6 @@ fn limb_mass<const M: usize>(
 /// within milliseconds and the fault would name a controller state, not the path.
 pub const MAX_PATH_PHASE_PER_STEP_RAD: f64 = 0.1;
 
-/// A fault within this many of a run's longest steps ([`loop_step_s`]) is a fault at its
-/// start ([`explain_start_fault`]).
-pub const START_STEPS: f64 = 10.0;
-
-/// The longest step of a run's loop (s): the larger of the RK4 step and the controller's
-/// sample period; `None` for a continuous loop integrated by DOPRI5 (whose step adapts).
-pub fn loop_step_s(simulation: &crate::config::SimulationConfig) -> Option<f64> {
-    let dt = match simulation.integrator {
-        IntegratorConfig::Rk4 { dt_s } => Some(dt_s),
-        IntegratorConfig::Dopri5 { .. } => None,
-    };
-    let period = match simulation.loop_kind {
-        LoopConfig::Sampled { rate_hz } => Some(1.0 / rate_hz),
-        LoopConfig::Continuous => None,
-    };
-    match (dt, period) {
-        (Some(a), Some(b)) => Some(a.max(b)),
-        (a, b) => a.or(b),
-    }
-}
-
 /// A path's angular rate `rate_rad_s` (at `field`) that the run's step resolves:
 /// `|ω| · step ≤` [`MAX_PATH_PHASE_PER_STEP_RAD`] for the step of [`loop_step_s`].
 pub fn check_path_rate(
@@ -338,25 +249,6 @@ pub fn check_path_rate(
         )));
     }
     Ok(())
-}
-
-/// A run that stopped at a fault within its first `window_s` (s), its message completed with
-/// the values that set its first samples (`drivers`, in words), so that a fault at the start
-/// names the inputs behind it and not only the controller's state that overflowed.
-pub fn explain_start_fault<const M: usize>(
-    run: &mut ScenarioRun<M>,
-    window_s: f64,
-    drivers: impl FnOnce() -> String,
-) {
-    if let Some(f) = &mut run.failure {
-        if f.t_s <= window_s {
-            f.message = format!(
-                "{} (at the start of the run: its first samples are set by {})",
-                f.message,
-                drivers()
-            );
-        }
-    }
 }
 
 /// The checks of `[time]` and `[simulation]` every scenario shares: positive times that fit
@@ -518,19 +410,6 @@ pub fn check_run(
     Ok(())
 }
 
-/// The integrator a simulation configuration names, for a state of `dim` components (its
-/// values checked by [`check_run`]).
-pub fn integrator_for(integrator: &IntegratorConfig, dim: usize) -> Integrator {
-    match *integrator {
-        // Validated by `check_run`: these constructors cannot fail.
-        IntegratorConfig::Rk4 { dt_s } => Integrator::Rk4(Rk4::new(dim, dt_s).expect("validated")),
-        // `dopri()` is `Some` for this variant, and its tolerances were validated: cannot fail.
-        ic @ IntegratorConfig::Dopri5 { .. } => {
-            Integrator::Dopri5(Dopri5::new(dim, ic.dopri().expect("dopri5")).expect("validated"))
-        }
-    }
-}
-
 /// Theorem 2's precondition `‖e1(0)‖ < κ_e` for the barrier law (24): `e10` is `‖e1(0)‖`,
 /// `what` says what it is made of, for the message.
 pub fn check_barrier_start(
@@ -575,15 +454,6 @@ pub fn outer_loop<const M: usize>(
         .initial_state(x_b, x_b_dot)
         .map_err(ScenarioError::OuterStart)?;
     Ok(outer)
-}
-
-/// The simulator's times of a run from the scenario's (starting at 0).
-pub fn run_times(t: &crate::config::TimeConfig) -> hri_sim::RunTimes {
-    hri_sim::RunTimes {
-        t0_s: 0.0,
-        t_final_s: t.t_final_s,
-        output_interval_s: t.output_interval_s,
-    }
 }
 
 impl Scenario {
@@ -761,10 +631,6 @@ impl Scenario {
         self.continuous_system().1
     }
 
-    fn integrator(&self, dim: usize) -> Integrator {
-        integrator_for(&self.config.simulation.integrator, dim)
-    }
-
     /// The planar plant as a [`crate::plant::Plant`]: the arm, the human and the plan.
     pub fn plant(&self) -> PlanarPlant {
         ArmPlant::new(
@@ -787,319 +653,126 @@ impl Scenario {
         }
     }
 
+    /// The closed loop of this scenario, which [`Study::run`] and the other runs drive.
+    pub fn closed_loop(&self) -> ClosedLoop<PlanarPlant, 2> {
+        let c = &self.config;
+        let rate = match c.desired {
+            TrajectoryConfig::Circle {
+                angular_rate_rad_s,
+                radius_m,
+                ..
+            } => format!(
+                "the plan (desired.angular_rate_rad_s = {angular_rate_rad_s} rad/s on \
+                 desired.radius_m = {radius_m} m), "
+            ),
+            TrajectoryConfig::Fixed { .. } => String::new(),
+        };
+        let start_drivers = format!(
+            "{rate}the start (initial.x_m = {:?} m, initial.x_b_m = {:?} m) and the inner \
+             loop's gains (inner.k1 = {:?}, inner.ks = {:?}, inner.kappa_e_m = {})",
+            c.initial.x_m, c.initial.x_b_m, c.inner.k1, c.inner.ks, c.inner.kappa_e_m
+        );
+        ClosedLoop::new(LoopParts {
+            name: c.name.clone(),
+            plant: self.plant(),
+            plant0: [self.q0.as_slice(), self.qd0.as_slice()].concat(),
+            inner: self.inner.clone(),
+            outer: self.outer.clone(),
+            interface: self.interface(),
+            x_b0: c.initial.x_b_m,
+            x_b_dot0: c.initial.x_b_dot_m_s,
+            time: c.time,
+            simulation: c.simulation,
+            start_drivers,
+        })
+        // Every part was checked in `new`: cannot fail.
+        .expect("the checked scenario")
+    }
+
     /// The continuous closed loop ([`crate::coupled::ContinuousClosedLoop`] of
     /// [`Self::plant`] and both loops) as an [`hri_sim::OdeSystem`], with its initial state,
     /// for users who drive the integration themselves.
     pub fn continuous_system(&self) -> (PlanarLoop, Vec<f64>) {
-        let sys = ContinuousClosedLoop::new(
-            self.plant(),
-            self.inner.clone(),
-            self.outer.clone(),
-            self.interface(),
-            self.config.time.settle_time_s,
-        );
-        let i = &self.config.initial;
-        let plant0 = [self.q0.as_slice(), self.qd0.as_slice()].concat();
-        let y0 = sys
-            .initial_state(&plant0, &i.x_b_m, &i.x_b_dot_m_s)
-            // The start was checked in `new` (`outer_loop`): cannot fail.
-            .expect("the checked start");
-        (sys, y0)
+        self.closed_loop().continuous_system()
     }
 
-    /// Run the scenario to `t_final` (or its first fault).
+    /// Run the scenario to `t_final` (or its first fault; one at the start names the inputs
+    /// that set the first samples).
     pub fn run(&self) -> ScenarioRun {
-        let mut run = match self.drive(None, None) {
-            Progress::Finished(r) => r,
-            // Without a pause time the drive always finishes.
-            Progress::Paused(_) => unreachable!("no pause requested"),
-        };
-        let c = &self.config;
-        let window = START_STEPS * loop_step_s(&c.simulation).unwrap_or(c.time.output_interval_s);
-        explain_start_fault(&mut run, window, || {
-            let rate = match c.desired {
-                TrajectoryConfig::Circle {
-                    angular_rate_rad_s,
-                    radius_m,
-                    ..
-                } => format!(
-                    "the plan (desired.angular_rate_rad_s = {angular_rate_rad_s} rad/s on \
-                     desired.radius_m = {radius_m} m), "
-                ),
-                TrajectoryConfig::Fixed { .. } => String::new(),
-            };
-            format!(
-                "{rate}the start (initial.x_m = {:?} m, initial.x_b_m = {:?} m) and the inner \
-                 loop's gains (inner.k1 = {:?}, inner.ks = {:?}, inner.kappa_e_m = {})",
-                c.initial.x_m, c.initial.x_b_m, c.inner.k1, c.inner.ks, c.inner.kappa_e_m
-            )
-        });
-        run
+        self.closed_loop().run()
     }
 
-    /// Run from the start and pause at the first output time (continuous loop) or controller
-    /// tick (sampled loop) at or after `t_pause_s`, returning a [`Checkpoint`] that
-    /// [`Self::resume`] continues bit for bit. A run that ends (or faults) first is returned as
-    /// finished. A pause time that is not a number (NaN, an infinity) is refused.
+    /// Run from the start and pause at `t_pause_s` ([`ClosedLoop::run_until`]).
     pub fn run_until(&self, t_pause_s: f64) -> Result<Progress, ScenarioError> {
-        check_pause(Some(t_pause_s))?;
-        Ok(self.drive(None, Some(t_pause_s)))
+        self.closed_loop().run_until(t_pause_s)
     }
 
-    /// Continue a paused run, to the end or to the next pause (as [`Self::run_until`]). Fails if
-    /// the checkpoint belongs to another scenario or loop kind, or the pause time is not a
-    /// number.
+    /// Continue a paused run ([`ClosedLoop::resume`]).
     pub fn resume(
         &self,
         ck: Checkpoint,
         t_pause_s: Option<f64>,
     ) -> Result<Progress, ScenarioError> {
-        check_pause(t_pause_s)?;
-        if ck.scenario != self.config.name {
-            return Err(invalid(
-                "checkpoint.scenario",
-                format!("belongs to `{}`, not `{}`", ck.scenario, self.config.name),
-            ));
-        }
-        let sampled = matches!(self.config.simulation.loop_kind, LoopConfig::Sampled { .. });
-        let fits = ck
-            .sampled
-            .as_ref()
-            .is_none_or(|st| st.fits(self.outer.state_len(), self.inner.weight_len()));
-        if sampled != ck.sampled.is_some() || ck.y.len() != self.state_len() || !fits {
-            return Err(invalid(
-                "checkpoint",
-                "was saved from a different loop kind or state layout",
-            ));
-        }
-        Ok(self.drive(Some(ck), t_pause_s))
+        self.closed_loop().resume(ck, t_pause_s)
+    }
+}
+
+impl crate::study::StudyConfig for ScenarioConfig {
+    fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        ScenarioConfig::from_toml(text)
     }
 
-    /// The length of the integrated state of the configured loop kind.
-    fn state_len(&self) -> usize {
-        match self.config.simulation.loop_kind {
-            LoopConfig::Continuous => StateRanges::continuous(
-                4,
-                self.outer.state_len(),
-                self.outer.weight_len(),
-                self.inner.weight_len(),
-                2,
-            )
-            .len(),
-            LoopConfig::Sampled { .. } => StateRanges::sampled(4, 2).len(),
-        }
+    fn to_toml(&self) -> String {
+        ScenarioConfig::to_toml(self)
     }
 
-    /// The sampled loop of [`Self::plant`] and the cascade at `period`, from the start.
-    fn sampled_system(&self, period: Period) -> SampledClosedLoop<PlanarPlant, 2> {
-        let cascade = Cascade::new(self.outer.clone(), self.inner.clone(), period);
-        let i = &self.config.initial;
-        let state = cascade
-            .initial_state(&i.x_b_m, &i.x_b_dot_m_s)
-            // The start was checked in `new` (`outer_loop`): cannot fail.
-            .expect("the checked start");
-        SampledClosedLoop::new(
-            self.plant(),
-            cascade,
-            state,
-            self.interface(),
-            self.config.time.settle_time_s,
-        )
+    fn name(&self) -> &str {
+        &self.name
     }
 
-    fn drive(&self, ck: Option<Checkpoint>, pause: Option<f64>) -> Progress {
-        match self.config.simulation.loop_kind {
-            LoopConfig::Continuous => self.drive_continuous(ck, pause),
-            LoopConfig::Sampled { rate_hz } => self.drive_sampled(rate_hz, ck, pause),
-        }
+    fn time(&self) -> &crate::config::TimeConfig {
+        &self.time
     }
 
-    /// The continuous loop from the start or a checkpoint, to the end or the next pause.
-    fn drive_continuous(&self, ck: Option<Checkpoint>, pause: Option<f64>) -> Progress {
-        let lc = run_times(&self.config.time);
-        let (mut sys, y0) = self.continuous_system();
-        let (mut y, mut integ, mut trace, from, wall0) = match ck {
-            Some(ck) => {
-                sys.tracker = ck.tracker;
-                (ck.y, ck.integrator, ck.trace, ck.next, ck.sim_wall_s)
-            }
-            None => {
-                let integ = self.integrator(y0.len());
-                let trace = trace_for(2, lc.output_rows());
-                // Metrics include the initial point.
-                let mut dy = vec![0.0; y0.len()];
-                if let Err(fault) = hri_sim::OdeSystem::rhs(&mut sys, 0.0, &y0, &mut dy) {
-                    let stats = integ.stats();
-                    return Progress::Finished(self.finish(
-                        trace,
-                        &sys.tracker,
-                        Err(SimError::Fault { t: 0.0, fault }),
-                        (0.0, stats, 0, 0.0),
-                        y0,
-                        |i| sys.state_name(i),
-                        sys.ranges().quad,
-                    ));
-                }
-                let s = sys.last;
-                sys.tracker.update(&s);
-                (y0, integ, trace, 0, 0.0)
-            }
-        };
-        let to = pause.map(|tp| {
-            ((tp - lc.t0_s) / lc.output_interval_s - 1e-9)
-                .ceil()
-                .max(0.0) as u64
-        });
-        let start = Instant::now();
-        let (report, next) = run_continuous_segment(
-            &mut sys,
-            &mut integ,
-            &mut y,
-            &lc,
-            &mut trace,
-            Segment { from, to },
-        );
-        let wall = wall0 + start.elapsed().as_secs_f64();
-        let tracker = sys.tracker;
-        let quad = sys.ranges().quad;
-        self.conclude(
-            report,
-            next,
-            (y, integ, tracker, trace),
-            None,
-            0,
-            wall,
-            |i| sys.state_name(i),
-            quad,
-        )
+    fn time_and_simulation_mut(
+        &mut self,
+    ) -> (
+        &mut crate::config::TimeConfig,
+        &mut crate::config::SimulationConfig,
+    ) {
+        (&mut self.time, &mut self.simulation)
     }
 
-    /// The sampled-data loop at `rate_hz` from the start or a checkpoint, to the end or the
-    /// next pause.
-    fn drive_sampled(&self, rate_hz: f64, ck: Option<Checkpoint>, pause: Option<f64>) -> Progress {
-        let lc = run_times(&self.config.time);
-        let controller_period = Period::from_rate_hz(rate_hz)
-            // The rate was checked in `new` (finite, > 0, a finite period): cannot fail.
-            .expect("validated in Scenario::new");
-        let period = controller_period.seconds();
-        let mut sys = self.sampled_system(controller_period);
-        let (mut y, mut integ, mut trace, from, wall0, samples0) = match ck {
-            Some(ck) => {
-                sys.tracker = ck.tracker;
-                if let Some(st) = ck.sampled {
-                    // Sizes checked in `resume`: the scenario's own.
-                    let _ = sys.restore(st);
-                }
-                (
-                    ck.y,
-                    ck.integrator,
-                    ck.trace,
-                    ck.next,
-                    ck.sim_wall_s,
-                    ck.samples,
-                )
-            }
-            None => {
-                let mut plant0 = [0.0; 4];
-                plant0[..2].copy_from_slice(self.q0.as_slice());
-                plant0[2..].copy_from_slice(self.qd0.as_slice());
-                let y = sys.initial_state(&plant0);
-                let integ = self.integrator(y.len());
-                (y, integ, trace_for(2, lc.output_rows()), 0, 0.0, 0)
-            }
-        };
-        let to = pause.map(|tp| ((tp - lc.t0_s) / period - 1e-9).ceil().max(0.0) as u64);
-        let start = Instant::now();
-        let (report, next) = run_sampled_segment(
-            &mut sys,
-            &mut integ,
-            &mut y,
-            &lc,
-            period,
-            &mut trace,
-            Segment { from, to },
-        )
-        // The period and the output interval were checked to fit in `new`: cannot fail.
-        .expect("validated in Scenario::new");
-        let wall = wall0 + start.elapsed().as_secs_f64();
-        let samples = samples0 + report.samples;
-        let tracker = sys.tracker;
-        let saved = sys.save();
-        let quad = sys.ranges().quad;
-        self.conclude(
-            report,
-            next,
-            (y, integ, tracker, trace),
-            Some(saved),
-            samples,
-            wall,
-            |i| sys.state_name(i),
-            quad,
-        )
+    fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, crate::OverrideError> {
+        ScenarioConfig::with_value(self, path, value)
+    }
+}
+
+impl Study<2> for Scenario {
+    type Config = ScenarioConfig;
+    const KIND: &'static str = "planar";
+
+    fn new(config: ScenarioConfig) -> Result<Self, ScenarioError> {
+        Scenario::new(config)
     }
 
-    /// Pause (returning a checkpoint) or finish, after a run segment.
-    #[allow(clippy::too_many_arguments)]
-    fn conclude(
-        &self,
-        report: hri_sim::RunReport<LoopFault>,
-        next: u64,
-        (y, integrator, tracker, trace): (Vec<f64>, Integrator, Tracker, Trace),
-        sampled: Option<SampledState>,
-        samples: u64,
-        wall: f64,
-        state_name: impl Fn(usize) -> String,
-        quad: usize,
-    ) -> Progress {
-        if report.status.is_ok() && report.t_end < self.config.time.t_final_s {
-            return Progress::Paused(Checkpoint {
-                scenario: self.config.name.clone(),
-                next,
-                y,
-                integrator,
-                tracker,
-                trace,
-                sampled,
-                samples,
-                sim_wall_s: wall,
-            });
-        }
-        Progress::Finished(self.finish(
-            trace,
-            &tracker,
-            report.status,
-            (report.t_end, report.stats, samples, wall),
-            y,
-            state_name,
-            quad,
-        ))
+    fn config(&self) -> &ScenarioConfig {
+        &self.config
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn finish(
-        &self,
-        trace: Trace,
-        tracker: &Tracker,
-        status: Result<(), SimError<LoopFault>>,
-        (t_end, stats, samples, sim_wall_s): (f64, Stats, u64, f64),
-        y: Vec<f64>,
-        state_name: impl Fn(usize) -> String,
-        quad: usize,
-    ) -> ScenarioRun {
-        crate::coupled::assemble(
-            self.config.name.clone(),
-            (tracker, 0.0, quad),
-            trace,
-            hri_sim::RunReport {
-                t_end,
-                stats,
-                samples,
-                status,
-            },
-            sim_wall_s,
-            y,
-            state_name,
-            |f| f.to_string(),
-        )
+    fn kappa_e_m(&self) -> f64 {
+        self.config.inner.kappa_e_m
+    }
+
+    fn run(&self) -> ScenarioRun {
+        Scenario::run(self)
+    }
+
+    fn run_until(&self, t_pause_s: f64) -> Result<Progress, ScenarioError> {
+        Scenario::run_until(self, t_pause_s)
+    }
+
+    fn resume(&self, ck: Checkpoint, t_pause_s: Option<f64>) -> Result<Progress, ScenarioError> {
+        Scenario::resume(self, ck, t_pause_s)
     }
 }
