@@ -1,39 +1,14 @@
-//! `cargo xtask reproduce --study panda|ur5` and `reproduce --config` with arm scenario files:
-//! the paper's scheme on a serial arm in 3-D (beyond the paper), fixed against adaptive
-//! impedance. Table, a CSV trace of every channel per run, `summary.json`, figures.
+//! The arm studies' part of the study pipeline (`cargo xtask reproduce --study panda|ur5`,
+//! `reproduce --config` with arm scenario files; beyond the paper): the figures of a run in
+//! 3-D, the table's columns, the summary's fields.
 
-use crate::plot::{
-    self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after,
-};
-use crate::study::{AccuracyCheck, DOPRI5_CHECK, apply_times, label, stopped, write_traces};
-use anyhow::{Context, Result, bail};
+use crate::plot::{BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after};
+use crate::study::{AccuracyCheck, Report, SummaryParts, col, label, line, pairs, pts, stopped};
+use anyhow::Result;
 use hri_arm::{ArmScenario, ArmScenarioConfig, BundledArm};
-use hri_output::RunOutputs;
-use hri_scenarios::{IntegratorConfig, RunSummary, ScenarioRun};
-use rayon::prelude::*;
+use hri_scenarios::{RunSummary, ScenarioRun};
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-
-/// What the planar `reproduce` hands over: the scenarios and the command line's changes.
-pub struct Request {
-    /// Output folder.
-    pub out: PathBuf,
-    /// The scenarios with where each came from.
-    pub configs: Vec<(ArmScenarioConfig, String)>,
-    /// The files read (none may be written).
-    pub inputs: Vec<PathBuf>,
-    /// `--t-final`.
-    pub t_final: Option<f64>,
-    /// `--dt`.
-    pub dt: Option<f64>,
-    /// `--set`, parsed.
-    pub set: Vec<(String, toml::Value)>,
-    /// Skip the DOPRI5 check.
-    pub no_accuracy_check: bool,
-    /// Skip the figures.
-    pub no_plots: bool,
-}
 
 /// The shipped study of an arm, `[fixed, adaptive]`, with its source for messages.
 pub fn study(arm: BundledArm) -> Vec<(ArmScenarioConfig, String)> {
@@ -53,32 +28,9 @@ struct Summary {
     scenarios: Vec<ArmScenarioConfig>,
 }
 
-fn apply(c: &mut ArmScenarioConfig, req: &Request) -> Result<Vec<(String, f64)>> {
-    let also = apply_times(&c.name, &mut c.time, &mut c.simulation, req.t_final, req.dt)?;
-    for (path, value) in &req.set {
-        *c = c
-            .with_value(path, value.clone())
-            .with_context(|| format!("--set {path}: scenario `{}`", c.name))?;
-    }
-    Ok(also)
-}
-
-/// The pairs `<stem>-fixed` / `<stem>-adaptive` among the names, as `(stem, fixed, adaptive)`.
-fn pairs(names: &[String]) -> Vec<(String, usize, usize)> {
-    names
-        .iter()
-        .enumerate()
-        .filter_map(|(a, n)| {
-            let stem = n.strip_suffix("-adaptive")?;
-            let f = names.iter().position(|m| *m == format!("{stem}-fixed"))?;
-            Some((stem.to_string(), f, a))
-        })
-        .collect()
-}
-
 /// The figures of the runs, `(file stem, what)`, known before the runs.
 #[derive(Debug, Clone, Copy)]
-enum Figure {
+pub(crate) enum Figure {
     Path(usize),
     Positions(usize),
     ModelError(usize),
@@ -86,141 +38,62 @@ enum Figure {
     Comparison { fixed: usize, adaptive: usize },
 }
 
-fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
-    let mut plan = Vec::new();
-    for (i, n) in names.iter().enumerate() {
-        plan.push((format!("{n}_path"), Figure::Path(i)));
-        plan.push((format!("{n}_positions"), Figure::Positions(i)));
-        plan.push((format!("{n}_model_error"), Figure::ModelError(i)));
-        plan.push((format!("{n}_impedance"), Figure::Impedance(i)));
-    }
-    for (stem, fixed, adaptive) in pairs(names) {
-        plan.push((
-            format!("{stem}_force_comparison"),
-            Figure::Comparison { fixed, adaptive },
-        ));
-    }
-    plan
-}
+/// The arm studies' part of the pipeline.
+pub(crate) struct ArmReport;
 
-/// Run, print, write; `Ok(false)` when a run failed.
-pub fn run(req: Request) -> Result<bool> {
-    let mut configs = Vec::new();
-    let mut also_changed = BTreeMap::new();
-    for (mut c, from) in req.configs.clone() {
-        for (path, value) in apply(&mut c, &req)? {
-            println!(
-                "note: scenario `{}`: {path} lowered to {value} s, below --t-final",
-                c.name
-            );
-            also_changed.insert(format!("{}: {path}", c.name), value);
-        }
-        configs.push((c, from));
-    }
-    let scenarios = configs
-        .iter()
-        .map(|(c, from)| {
-            ArmScenario::new(c.clone()).with_context(|| format!("scenario `{}` ({from})", c.name))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let names: Vec<String> = configs.iter().map(|(c, _)| c.name.clone()).collect();
-    for (i, n) in names.iter().enumerate() {
-        if let Some(j) = names[..i].iter().position(|m| m.eq_ignore_ascii_case(n)) {
-            bail!(
-                "two scenarios are named `{n}` ({} and {}): their outputs would overwrite each \
-                 other; give each scenario its own `name`",
-                configs[j].1,
-                configs[i].1
-            );
-        }
-    }
-    let plan = if req.no_plots {
-        Vec::new()
-    } else {
-        figure_plan(&names)
-    };
-    let mut planned: Vec<String> = names
-        .iter()
-        .flat_map(|n| hri_scenarios::trace_file_names(n))
-        .collect();
-    planned.push("summary.json".into());
-    for (stem, _) in &plan {
-        planned.push(format!("{stem}.png"));
-        planned.push(format!("{stem}.svg"));
-    }
-    let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
-    let inputs: Vec<&Path> = req.inputs.iter().map(PathBuf::as_path).collect();
-    let outputs = RunOutputs::begin_reading(&req.out, crate::MANIFEST, &planned, &inputs)?;
+impl Report<3> for ArmReport {
+    type Study = ArmScenario;
+    type Figure = Figure;
 
-    // One after the other, so that each run's wall time is its own.
-    let runs: Vec<ScenarioRun<3>> = scenarios.iter().map(ArmScenario::run).collect();
-    let accuracy = if req.no_accuracy_check {
-        Vec::new()
-    } else {
-        configs
-            .par_iter()
-            .zip(&runs)
-            .filter(|((c, _), _)| matches!(c.simulation.integrator, IntegratorConfig::Rk4 { .. }))
-            .map(|((c, _), r)| {
-                let mut d = c.clone();
-                d.simulation.integrator = DOPRI5_CHECK;
-                let d = ArmScenario::new(d)
-                    .with_context(|| format!("the DOPRI5 accuracy check of `{}`", c.name))?
-                    .run();
-                Ok(AccuracyCheck::of(r, &d))
-            })
-            .collect::<Result<Vec<_>>>()?
-    };
-    let ok = write_traces(&outputs, &runs)?;
-    let ratios: BTreeMap<String, f64> = pairs(&names)
-        .into_iter()
-        .map(|(stem, f, a)| {
-            (
-                stem,
-                runs[a].metrics.cost_c_n2s / runs[f].metrics.cost_c_n2s,
-            )
-        })
-        .collect();
-    let kappa: Vec<f64> = scenarios.iter().map(ArmScenario::kappa_e_m).collect();
-    print_table(&runs, &kappa, &ratios, &accuracy);
-    let mut overrides = BTreeMap::new();
-    if let Some(t) = req.t_final {
-        overrides.insert("t_final_s".to_string(), t.into());
+    fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
+        let mut plan = Vec::new();
+        for (i, n) in names.iter().enumerate() {
+            plan.push((format!("{n}_path"), Figure::Path(i)));
+            plan.push((format!("{n}_positions"), Figure::Positions(i)));
+            plan.push((format!("{n}_model_error"), Figure::ModelError(i)));
+            plan.push((format!("{n}_impedance"), Figure::Impedance(i)));
+        }
+        for (stem, fixed, adaptive) in pairs(names) {
+            plan.push((
+                format!("{stem}_force_comparison"),
+                Figure::Comparison { fixed, adaptive },
+            ));
+        }
+        plan
     }
-    if let Some(dt) = req.dt {
-        overrides.insert("dt_s".to_string(), dt.into());
+
+    fn panels(
+        figure: Figure,
+        runs: &[ScenarioRun<3>],
+        kappa: &[f64],
+        settle: &[f64],
+    ) -> Result<Vec<Panel<'static>>> {
+        panels(figure, runs, kappa, settle)
     }
-    for (path, value) in &req.set {
-        overrides.insert(path.clone(), serde_json::to_value(value)?);
+
+    fn print_table(
+        runs: &[ScenarioRun<3>],
+        kappa: &[f64],
+        ratios: &BTreeMap<String, f64>,
+        accuracy: &[AccuracyCheck],
+    ) {
+        print_table(runs, kappa, ratios, accuracy)
     }
-    for (what, value) in also_changed {
-        overrides.insert(what, value.into());
-    }
-    let settle: Vec<f64> = configs.iter().map(|(c, _)| c.time.settle_time_s).collect();
-    let summary = Summary {
-        runs: runs.iter().map(RunSummary::from).collect(),
-        ratio_adaptive_over_fixed: ratios,
-        accuracy_check: accuracy,
-        overrides,
-        scenarios: configs.into_iter().map(|(c, _)| c).collect(),
-    };
-    outputs.write("summary.json", |w| {
+
+    fn write_summary(
+        p: SummaryParts<ArmScenarioConfig, 3>,
+        w: &mut dyn std::io::Write,
+    ) -> std::io::Result<()> {
+        let summary = Summary {
+            runs: p.runs,
+            ratio_adaptive_over_fixed: p.ratios,
+            accuracy_check: p.accuracy,
+            overrides: p.overrides,
+            scenarios: p.scenarios,
+        };
         serde_json::to_writer_pretty(&mut *w, &summary)?;
         writeln!(w)
-    })?;
-    plan.par_iter()
-        .map(|(stem, figure)| {
-            plot::figure(&outputs, stem, &panels(*figure, &runs, &kappa, &settle)?)
-        })
-        .collect::<Result<Vec<()>>>()?;
-    let files = outputs.files().len();
-    let manifest = outputs.finish("xtask reproduce", crate::VERSION)?;
-    println!(
-        "\nwrote {files} files into {}, listed with their checksums in {}",
-        req.out.display(),
-        manifest.display()
-    );
-    Ok(ok)
+    }
 }
 
 fn print_table(
@@ -262,29 +135,6 @@ fn print_table(
             "accuracy `{}`: RK4 C = {:.6}, DOPRI5 C = {:.6}, relative difference {:.2e}",
             a.scenario, a.cost_c_rk4, a.cost_c_dopri5, a.rel_diff
         );
-    }
-}
-
-fn col(r: &ScenarioRun<3>, name: &str) -> Result<Vec<f64>> {
-    r.trace
-        .column(name)
-        .with_context(|| format!("run `{}` has no trace channel `{name}`", r.name))
-}
-
-fn pts(a: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
-    a.iter().copied().zip(b.iter().copied()).collect()
-}
-
-fn line(
-    label: &'static str,
-    color: plotters::style::RGBColor,
-    points: Vec<(f64, f64)>,
-) -> Series<'static> {
-    Series {
-        label,
-        color,
-        points,
-        stroke: Stroke::Solid,
     }
 }
 

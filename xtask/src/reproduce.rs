@@ -1,17 +1,16 @@
 //! `cargo xtask reproduce`: the paper's Section 4 study.
 
-use crate::plot::{
-    self, BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after,
+use crate::arm_study::ArmReport;
+use crate::plot::{BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after};
+use crate::study::{
+    self, AccuracyCheck, Report, Request, SummaryParts, col, label, line, pts, stopped,
 };
-use crate::study::{AccuracyCheck, DOPRI5_CHECK, apply_times, label, stopped, write_traces};
 use anyhow::{Context, Result, bail};
 use hri_arm::{ArmScenarioConfig, BundledArm, is_arm_scenario};
-use hri_output::RunOutputs;
 use hri_scenarios::{
-    IntegratorConfig, RunSummary, Scenario, ScenarioConfig, ScenarioRun, channel as ch,
-    paper_adaptive_config, paper_fixed_config, trace_file_names,
+    RunSummary, Scenario, ScenarioConfig, ScenarioRun, channel as ch, paper_adaptive_config,
+    paper_fixed_config,
 };
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -97,29 +96,14 @@ struct Summary {
     scenarios: Vec<ScenarioConfig>,
 }
 
-use crate::MANIFEST;
-
 /// Apply the command line's changes to one scenario. Returns what was changed besides what was
 /// asked (a settle time lowered to fit `--t-final`), as `(path, value)`, so that it is said and
 /// recorded.
 #[doc(hidden)]
 pub fn apply_overrides(cfg: &mut ScenarioConfig, args: &Args) -> Result<Vec<(String, f64)>> {
-    let also = apply_times(
-        &cfg.name,
-        &mut cfg.time,
-        &mut cfg.simulation,
-        args.t_final,
-        args.dt,
-    )?;
-    for (path, value) in parse_sets(&args.set)? {
-        *cfg = cfg
-            .with_value(&path, value)
-            .with_context(|| format!("--set {path}: scenario `{}`", cfg.name))?;
-    }
-    Ok(also)
+    crate::study::apply(cfg, args.t_final, args.dt, &parse_sets(&args.set)?)
 }
 
-/// Read a scenario file.
 /// Every `--set PATH=VALUE`, parsed: `(path, value)` in order.
 fn parse_sets(set: &[String]) -> Result<Vec<(String, toml::Value)>> {
     Ok(set
@@ -128,17 +112,11 @@ fn parse_sets(set: &[String]) -> Result<Vec<(String, toml::Value)>> {
         .collect::<Result<_, _>>()?)
 }
 
+/// Read a scenario file.
 pub(crate) fn load(path: &Path) -> Result<ScenarioConfig> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     ScenarioConfig::from_toml(&text).with_context(|| format!("in {}", path.display()))
-}
-
-/// The same scenario integrated by DOPRI5 at tight tolerances (the accuracy check).
-fn with_dopri(cfg: &ScenarioConfig) -> ScenarioConfig {
-    let mut c = cfg.clone();
-    c.simulation.integrator = DOPRI5_CHECK;
-    c
 }
 
 /// Where each scenario came from, for messages: its file, or the paper's study.
@@ -151,38 +129,6 @@ fn sources(args: &Args) -> Vec<String> {
             .map(|p| format!("--config {}", p.display()))
             .collect()
     }
-}
-
-/// Two scenarios of one run must not share a name: their files would overwrite each other
-/// (compared without case, as some file systems do).
-fn check_unique_names(configs: &[ScenarioConfig], sources: &[String]) -> Result<()> {
-    for (i, c) in configs.iter().enumerate() {
-        if let Some(j) = configs[..i]
-            .iter()
-            .position(|d| d.name.eq_ignore_ascii_case(&c.name))
-        {
-            bail!(
-                "two scenarios are named `{}` ({} and {}): their outputs would overwrite each \
-                 other; give each scenario its own `name`",
-                c.name,
-                sources[j],
-                sources[i]
-            );
-        }
-    }
-    Ok(())
-}
-
-/// Every file a run with these scenario names writes (both names of each trace: which one is
-/// known only after the run).
-fn planned_files(names: &[String], plan: &[(String, Figure)]) -> Vec<String> {
-    let mut files: Vec<String> = names.iter().flat_map(|n| trace_file_names(n)).collect();
-    files.push("summary.json".into());
-    for (stem, _) in plan {
-        files.push(format!("{stem}.png"));
-        files.push(format!("{stem}.svg"));
-    }
-    files
 }
 
 /// The arm scenarios of `--study` or of `--config` files that are all arm scenarios; `None`
@@ -236,6 +182,20 @@ fn arm_configs(args: &Args) -> Result<Option<Vec<(ArmScenarioConfig, String)>>> 
         .map(Some)
 }
 
+/// The pipeline's request of these scenarios and the command line.
+fn request<C>(args: &Args, configs: Vec<(C, String)>) -> Result<Request<C>> {
+    Ok(Request {
+        out: args.out.clone(),
+        configs,
+        inputs: args.configs.clone(),
+        t_final: args.t_final,
+        dt: args.dt,
+        set: parse_sets(&args.set)?,
+        no_accuracy_check: args.no_accuracy_check,
+        no_plots: args.no_plots,
+    })
+}
+
 /// Run, print, write; `Ok(false)` when a run failed or the check drifted.
 pub fn run(args: Args) -> Result<bool> {
     if let Some(configs) = arm_configs(&args)? {
@@ -244,16 +204,7 @@ pub fn run(args: Args) -> Result<bool> {
                 "--check compares the planar paper study: drop --check (or --study / the arm scenarios)"
             );
         }
-        return crate::arm_study::run(crate::arm_study::Request {
-            out: args.out.clone(),
-            configs,
-            inputs: args.configs.clone(),
-            t_final: args.t_final,
-            dt: args.dt,
-            set: parse_sets(&args.set)?,
-            no_accuracy_check: args.no_accuracy_check,
-            no_plots: args.no_plots,
-        });
+        return Ok(study::run::<ArmReport, 3>(request(&args, configs)?)?.ok);
     }
     let paper = args.configs.is_empty();
     if args.check && (!paper || args.t_final.is_some() || args.dt.is_some() || !args.set.is_empty())
@@ -267,7 +218,7 @@ pub fn run(args: Args) -> Result<bool> {
             "--check compares the DOPRI5 agreement too, which --no-accuracy-check skips: drop one"
         );
     }
-    let mut configs = if paper {
+    let configs = if paper {
         vec![paper_fixed_config(), paper_adaptive_config()]
     } else {
         args.configs
@@ -275,108 +226,67 @@ pub fn run(args: Args) -> Result<bool> {
             .map(|p| load(p))
             .collect::<Result<Vec<_>>>()?
     };
-    let sources = sources(&args);
-    let mut also_changed = BTreeMap::new();
-    for c in &mut configs {
-        for (path, value) in apply_overrides(c, &args)? {
-            println!(
-                "note: scenario `{}`: {path} lowered to {value} s, below --t-final",
-                c.name
-            );
-            also_changed.insert(format!("{}: {path}", c.name), value);
-        }
-    }
-    let scenarios = configs
-        .iter()
-        .zip(&sources)
-        .map(|(c, from)| {
-            Scenario::new(c.clone()).with_context(|| format!("scenario `{}` ({from})", c.name))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    check_unique_names(&configs, &sources)?;
-    let names: Vec<String> = configs.iter().map(|c| c.name.clone()).collect();
-    let plan = if args.no_plots {
-        Vec::new()
-    } else {
-        figure_plan(&names)
-    };
-    // Everything the run will write is checked, and the directory locked, before the work.
-    let planned = planned_files(&names, &plan);
-    let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
-    let inputs: Vec<&Path> = args.configs.iter().map(PathBuf::as_path).collect();
-    let outputs = RunOutputs::begin_reading(&args.out, MANIFEST, &planned, &inputs)?;
-
-    // Each run's `sim_wall_s` is measured inside the run; runs go one after the other so the
-    // wall times are not inflated by sharing the cores.
-    let runs: Vec<ScenarioRun> = scenarios.iter().map(|s| s.run()).collect();
-    let accuracy: Vec<AccuracyCheck> = if args.no_accuracy_check {
-        Vec::new()
-    } else {
-        configs
-            .par_iter()
-            .zip(&runs)
-            .filter(|(c, _)| matches!(c.simulation.integrator, IntegratorConfig::Rk4 { .. }))
-            .map(|(c, r)| {
-                let s = Scenario::new(with_dopri(c))
-                    .with_context(|| format!("the DOPRI5 accuracy check of `{}`", c.name))?;
-                Ok(AccuracyCheck::of(r, &s.run()))
-            })
-            .collect::<Result<Vec<_>>>()?
-    };
-
-    let mut ok = write_traces(&outputs, &runs)?;
-    let find = |n: &str| runs.iter().find(|r| r.name == n);
-    let ratio = match (find("paper-fixed"), find("paper-adaptive")) {
-        (Some(f), Some(a)) => Some(a.metrics.cost_c_n2s / f.metrics.cost_c_n2s),
-        _ => None,
-    };
-    print_table(&runs, ratio, &accuracy);
-    let mut overrides = BTreeMap::new();
-    if let Some(t) = args.t_final {
-        overrides.insert("t_final_s".to_string(), t.into());
-    }
-    if let Some(dt) = args.dt {
-        overrides.insert("dt_s".to_string(), dt.into());
-    }
-    for (path, value) in parse_sets(&args.set)? {
-        overrides.insert(path, serde_json::to_value(value)?);
-    }
-    for (what, value) in also_changed {
-        overrides.insert(what, value.into());
-    }
-    let summary = Summary {
-        runs: runs.iter().map(RunSummary::from).collect(),
-        paper_cost_c: BTreeMap::from([
-            ("paper-fixed".to_string(), PAPER_C_FIXED),
-            ("paper-adaptive".to_string(), PAPER_C_ADAPTIVE),
-        ]),
-        ratio_adaptive_over_fixed: ratio,
-        paper_ratio: PAPER_C_ADAPTIVE / PAPER_C_FIXED,
-        accuracy_check: accuracy,
-        overrides,
-        scenarios: configs,
-    };
-    outputs.write("summary.json", |w| {
-        serde_json::to_writer_pretty(&mut *w, &summary)?;
-        writeln!(w)
-    })?;
-    let settle: Vec<f64> = summary
-        .scenarios
-        .iter()
-        .map(|c| c.time.settle_time_s)
-        .collect();
-    figures(&plan, &runs, &settle, &outputs)?;
-    let files = outputs.files().len();
-    let manifest = outputs.finish("xtask reproduce", crate::VERSION)?;
-    println!(
-        "\nwrote {files} files into {}, listed with their checksums in {}",
-        args.out.display(),
-        manifest.display()
-    );
+    let configs = configs.into_iter().zip(sources(&args)).collect();
+    let outcome = study::run::<PlanarReport, 2>(request(&args, configs)?)?;
+    let mut ok = outcome.ok;
     if args.check {
-        ok &= check(&runs, ratio, &summary.accuracy_check)?;
+        ok &= check(
+            &outcome.runs,
+            outcome.ratios.get("paper").copied(),
+            &outcome.accuracy,
+        )?;
     }
     Ok(ok)
+}
+
+/// The planar study's part of the pipeline: the paper's figures, its table, its summary.
+struct PlanarReport;
+
+impl Report<2> for PlanarReport {
+    type Study = Scenario;
+    type Figure = Figure;
+
+    fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
+        figure_plan(names)
+    }
+
+    fn panels(
+        figure: Figure,
+        runs: &[ScenarioRun],
+        _kappa: &[f64],
+        settle: &[f64],
+    ) -> Result<Vec<Panel<'static>>> {
+        panels(figure, runs, settle)
+    }
+
+    fn print_table(
+        runs: &[ScenarioRun],
+        _kappa: &[f64],
+        ratios: &BTreeMap<String, f64>,
+        accuracy: &[AccuracyCheck],
+    ) {
+        print_table(runs, ratios.get("paper").copied(), accuracy)
+    }
+
+    fn write_summary(
+        p: SummaryParts<ScenarioConfig, 2>,
+        w: &mut dyn std::io::Write,
+    ) -> std::io::Result<()> {
+        let summary = Summary {
+            runs: p.runs,
+            paper_cost_c: BTreeMap::from([
+                ("paper-fixed".to_string(), PAPER_C_FIXED),
+                ("paper-adaptive".to_string(), PAPER_C_ADAPTIVE),
+            ]),
+            ratio_adaptive_over_fixed: p.ratios.get("paper").copied(),
+            paper_ratio: PAPER_C_ADAPTIVE / PAPER_C_FIXED,
+            accuracy_check: p.accuracy,
+            overrides: p.overrides,
+            scenarios: p.scenarios,
+        };
+        serde_json::to_writer_pretty(&mut *w, &summary)?;
+        writeln!(w)
+    }
 }
 
 fn print_table(runs: &[ScenarioRun], ratio: Option<f64>, acc: &[AccuracyCheck]) {
@@ -494,26 +404,6 @@ fn check(runs: &[ScenarioRun], ratio: Option<f64>, acc: &[AccuracyCheck]) -> Res
     Ok(ok)
 }
 
-/// A channel of a run's trace; a channel the trace does not hold is an error, not an empty line.
-fn col(r: &ScenarioRun, name: &str) -> Result<Vec<f64>> {
-    r.trace
-        .column(name)
-        .with_context(|| format!("run `{}` has no trace channel `{name}`", r.name))
-}
-
-fn pts(t: &[f64], v: &[f64]) -> Vec<(f64, f64)> {
-    t.iter().copied().zip(v.iter().copied()).collect()
-}
-
-fn series<'a>(label: &'a str, color: plotters::style::RGBColor, p: Vec<(f64, f64)>) -> Series<'a> {
-    Series {
-        label,
-        color,
-        points: p,
-        stroke: Stroke::Solid,
-    }
-}
-
 /// A time-series panel of trace channels: `(legend, colour, channel)` each.
 fn time_panel(
     r: &ScenarioRun,
@@ -528,7 +418,7 @@ fn time_panel(
         y_label,
         series: lines
             .iter()
-            .map(|&(label, color, name)| Ok(series(label, color, pts(&t, &col(r, name)?))))
+            .map(|&(label, color, name)| Ok(line(label, color, pts(&t, &col(r, name)?))))
             .collect::<Result<_>>()?,
         equal_axes: false,
     })
@@ -564,12 +454,12 @@ fn tracking_panels(r: &ScenarioRun, what: &str) -> Result<Vec<Panel<'static>>> {
                 series: vec![
                     Series {
                         stroke: Stroke::Dashed,
-                        ..series(labels[0], BLACK_, pts(&t, &col(r, des[k])?))
+                        ..line(labels[0], BLACK_, pts(&t, &col(r, des[k])?))
                     },
-                    series(labels[1], RED_, pts(&t, &col(r, act[k])?)),
+                    line(labels[1], RED_, pts(&t, &col(r, act[k])?)),
                     Series {
                         stroke: Stroke::Dotted,
-                        ..series(labels[2], BLUE_, pts(&t, &col(r, refn[k])?))
+                        ..line(labels[2], BLUE_, pts(&t, &col(r, refn[k])?))
                     },
                 ],
                 equal_axes: false,
@@ -670,13 +560,13 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
                     // robot solid red.
                     Series {
                         stroke: Stroke::Dashed,
-                        ..series(
+                        ..line(
                             "desired x_d",
                             BLACK_,
                             pts(&col(r, ch::X_D1)?, &col(r, ch::X_D2)?),
                         )
                     },
-                    series("actual x", RED_, pts(&col(r, ch::X1)?, &col(r, ch::X2)?)),
+                    line("actual x", RED_, pts(&col(r, ch::X1)?, &col(r, ch::X2)?)),
                 ],
                 equal_axes: true,
             }]
@@ -746,8 +636,8 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
                         x_label: "time (s)",
                         y_label: "f_H (N)",
                         series: vec![
-                            series("adaptive", BLUE_, pts(&ta, &col(a, name)?)),
-                            series("fixed", RED_, pts(&tf, &col(f, name)?)),
+                            line("adaptive", BLUE_, pts(&ta, &col(a, name)?)),
+                            line("fixed", RED_, pts(&tf, &col(f, name)?)),
                         ],
                         equal_axes: false,
                     })
@@ -757,25 +647,12 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
                     x_label: "time (s)",
                     y_label: "‖f_H‖ (N)",
                     series: vec![
-                        series("adaptive", PURPLE_, pts(&ta, &col(a, ch::F_H_NORM)?)),
-                        series("fixed", ORANGE_, pts(&tf, &col(f, ch::F_H_NORM)?)),
+                        line("adaptive", PURPLE_, pts(&ta, &col(a, ch::F_H_NORM)?)),
+                        line("fixed", ORANGE_, pts(&tf, &col(f, ch::F_H_NORM)?)),
                     ],
                     equal_axes: false,
                 })))
                 .collect::<Result<_>>()?
         }
     })
-}
-
-/// Draw every planned figure (in parallel) into the run's outputs.
-fn figures(
-    plan: &[(String, Figure)],
-    runs: &[ScenarioRun],
-    settle: &[f64],
-    outputs: &RunOutputs,
-) -> Result<()> {
-    plan.par_iter()
-        .map(|(stem, figure)| plot::figure(outputs, stem, &panels(*figure, runs, settle)?))
-        .collect::<Result<Vec<()>>>()?;
-    Ok(())
 }

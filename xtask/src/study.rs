@@ -1,12 +1,20 @@
-//! What the planar study (`reproduce`) and the arm studies (`reproduce --study`) share: the
-//! DOPRI5 accuracy check of a run, and writing the runs' traces.
+//! The one study pipeline of `cargo xtask reproduce`, for any [`Study`]: the command line's
+//! changes, validation, the files planned and locked before the work, the runs one after the
+//! other, the DOPRI5 accuracy check, the traces, the table, `summary.json`, the figures and the
+//! manifest. What differs between the planar study and the arms in 3-D (the figures, the
+//! table's columns, the summary's extra fields) is the study's [`Report`].
 
-use anyhow::{Result, bail};
+use crate::plot::{self, Panel, Series, Stroke};
+use anyhow::{Context, Result, bail};
 use hri_output::RunOutputs;
 use hri_scenarios::{
-    IntegratorConfig, ScenarioRun, SimulationConfig, TimeConfig, trace_file_name, write_trace,
+    IntegratorConfig, RunSummary, ScenarioRun, SimulationConfig, Study, StudyConfig, TimeConfig,
+    trace_file_name, trace_file_names, write_trace,
 };
+use rayon::prelude::*;
 use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 /// The integrator of the accuracy check: DOPRI5 at tight tolerances.
 pub(crate) const DOPRI5_CHECK: IntegratorConfig = IntegratorConfig::Dopri5 {
@@ -16,7 +24,7 @@ pub(crate) const DOPRI5_CHECK: IntegratorConfig = IntegratorConfig::Dopri5 {
 };
 
 /// C of a run with RK4 against the same scenario with [`DOPRI5_CHECK`].
-#[derive(Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub(crate) struct AccuracyCheck {
     pub(crate) scenario: String,
     pub(crate) cost_c_rk4: f64,
@@ -124,4 +132,282 @@ pub(crate) fn apply_times(
         }
     }
     Ok(also)
+}
+
+/// A run of the pipeline: the scenarios with where each came from, and the command line.
+pub(crate) struct Request<C> {
+    /// Output folder.
+    pub(crate) out: PathBuf,
+    /// The scenarios, each with where it came from (for messages).
+    pub(crate) configs: Vec<(C, String)>,
+    /// The files read (none may be written).
+    pub(crate) inputs: Vec<PathBuf>,
+    /// `--t-final`.
+    pub(crate) t_final: Option<f64>,
+    /// `--dt`.
+    pub(crate) dt: Option<f64>,
+    /// `--set`, parsed.
+    pub(crate) set: Vec<(String, toml::Value)>,
+    /// Skip the DOPRI5 check.
+    pub(crate) no_accuracy_check: bool,
+    /// Skip the figures.
+    pub(crate) no_plots: bool,
+}
+
+/// What the pipeline gives back for checks after it (the planar study's `--check`).
+pub(crate) struct Outcome<const M: usize> {
+    /// Whether every run completed.
+    pub(crate) ok: bool,
+    pub(crate) runs: Vec<ScenarioRun<M>>,
+    /// `C(adaptive) / C(fixed)` of each pair `<stem>-adaptive` / `<stem>-fixed`, by stem.
+    pub(crate) ratios: BTreeMap<String, f64>,
+    pub(crate) accuracy: Vec<AccuracyCheck>,
+}
+
+/// What every study's `summary.json` holds, for [`Report::write_summary`] to lay out.
+pub(crate) struct SummaryParts<C, const M: usize> {
+    pub(crate) runs: Vec<RunSummary<M>>,
+    pub(crate) ratios: BTreeMap<String, f64>,
+    pub(crate) accuracy: Vec<AccuracyCheck>,
+    /// What the command line changed (and what changed with it), by path.
+    pub(crate) overrides: BTreeMap<String, serde_json::Value>,
+    /// Every scenario exactly as it ran, after every change.
+    pub(crate) scenarios: Vec<C>,
+}
+
+/// What a study kind adds to the pipeline.
+pub(crate) trait Report<const M: usize> {
+    /// The study.
+    type Study: Study<M>;
+    /// One figure, by what it draws and from which runs (indices into the runs).
+    type Figure: Copy + Send + Sync;
+
+    /// The figures of runs with these names, with their file stems (each written as `.png` and
+    /// `.svg`), known before the runs so that every output is checked before the work.
+    fn figure_plan(names: &[String]) -> Vec<(String, Self::Figure)>;
+
+    /// The panels of one figure; `kappa` and `settle` hold each run's `κ_e` (m) and settle
+    /// time (s).
+    fn panels(
+        figure: Self::Figure,
+        runs: &[ScenarioRun<M>],
+        kappa: &[f64],
+        settle: &[f64],
+    ) -> Result<Vec<Panel<'static>>>;
+
+    /// The table printed after the runs.
+    fn print_table(
+        runs: &[ScenarioRun<M>],
+        kappa: &[f64],
+        ratios: &BTreeMap<String, f64>,
+        accuracy: &[AccuracyCheck],
+    );
+
+    /// `summary.json`'s text.
+    fn write_summary(
+        parts: SummaryParts<<Self::Study as Study<M>>::Config, M>,
+        w: &mut dyn std::io::Write,
+    ) -> std::io::Result<()>;
+}
+
+/// The command line's changes to one scenario: `--t-final`, `--dt`, then every `--set` in
+/// order. Returns what was changed besides what was asked (a settle time lowered to fit
+/// `--t-final`), as `(path, value)`, so that it is said and recorded.
+pub(crate) fn apply<C: StudyConfig>(
+    c: &mut C,
+    t_final: Option<f64>,
+    dt: Option<f64>,
+    set: &[(String, toml::Value)],
+) -> Result<Vec<(String, f64)>> {
+    let name = c.name().to_string();
+    let (time, simulation) = c.time_and_simulation_mut();
+    let also = apply_times(&name, time, simulation, t_final, dt)?;
+    for (path, value) in set {
+        *c = c
+            .with_value(path, value.clone())
+            .with_context(|| format!("--set {path}: scenario `{}`", c.name()))?;
+    }
+    Ok(also)
+}
+
+/// The pairs `<stem>-fixed` / `<stem>-adaptive` among the names, as `(stem, fixed, adaptive)`.
+pub(crate) fn pairs(names: &[String]) -> Vec<(String, usize, usize)> {
+    names
+        .iter()
+        .enumerate()
+        .filter_map(|(a, n)| {
+            let stem = n.strip_suffix("-adaptive")?;
+            let f = names.iter().position(|m| *m == format!("{stem}-fixed"))?;
+            Some((stem.to_string(), f, a))
+        })
+        .collect()
+}
+
+/// Two scenarios of one run must not share a name: their files would overwrite each other
+/// (compared without case, as some file systems do).
+fn check_unique_names(names: &[String], sources: &[String]) -> Result<()> {
+    for (i, n) in names.iter().enumerate() {
+        if let Some(j) = names[..i].iter().position(|m| m.eq_ignore_ascii_case(n)) {
+            bail!(
+                "two scenarios are named `{n}` ({} and {}): their outputs would overwrite each \
+                 other; give each scenario its own `name`",
+                sources[j],
+                sources[i]
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Every file a run with these scenario names writes (both names of each trace: which one is
+/// known only after the run).
+fn planned_files<F>(names: &[String], plan: &[(String, F)]) -> Vec<String> {
+    let mut files: Vec<String> = names.iter().flat_map(|n| trace_file_names(n)).collect();
+    files.push("summary.json".into());
+    for (stem, _) in plan {
+        files.push(format!("{stem}.png"));
+        files.push(format!("{stem}.svg"));
+    }
+    files
+}
+
+/// Run, print, write, for any study; `ok` is false when a run failed.
+pub(crate) fn run<R: Report<M>, const M: usize>(
+    req: Request<<R::Study as Study<M>>::Config>,
+) -> Result<Outcome<M>> {
+    let mut configs = Vec::new();
+    let mut sources = Vec::new();
+    let mut also_changed = BTreeMap::new();
+    for (mut c, from) in req.configs {
+        for (path, value) in apply(&mut c, req.t_final, req.dt, &req.set)? {
+            println!(
+                "note: scenario `{}`: {path} lowered to {value} s, below --t-final",
+                c.name()
+            );
+            also_changed.insert(format!("{}: {path}", c.name()), value);
+        }
+        configs.push(c);
+        sources.push(from);
+    }
+    let scenarios = configs
+        .iter()
+        .zip(&sources)
+        .map(|(c, from)| {
+            R::Study::new(c.clone()).with_context(|| format!("scenario `{}` ({from})", c.name()))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let names: Vec<String> = configs.iter().map(|c| c.name().to_string()).collect();
+    check_unique_names(&names, &sources)?;
+    let plan = if req.no_plots {
+        Vec::new()
+    } else {
+        R::figure_plan(&names)
+    };
+    // Everything the run will write is checked, and the directory locked, before the work.
+    let planned = planned_files(&names, &plan);
+    let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
+    let inputs: Vec<&Path> = req.inputs.iter().map(PathBuf::as_path).collect();
+    let outputs = RunOutputs::begin_reading(&req.out, crate::MANIFEST, &planned, &inputs)?;
+
+    // Each run's `sim_wall_s` is measured inside the run; runs go one after the other so the
+    // wall times are not inflated by sharing the cores.
+    let runs: Vec<ScenarioRun<M>> = scenarios.iter().map(Study::run).collect();
+    let accuracy: Vec<AccuracyCheck> = if req.no_accuracy_check {
+        Vec::new()
+    } else {
+        configs
+            .par_iter()
+            .zip(&runs)
+            .filter(|(c, _)| matches!(c.simulation().integrator, IntegratorConfig::Rk4 { .. }))
+            .map(|(c, r)| {
+                let mut d = c.clone();
+                d.time_and_simulation_mut().1.integrator = DOPRI5_CHECK;
+                let s = R::Study::new(d)
+                    .with_context(|| format!("the DOPRI5 accuracy check of `{}`", c.name()))?;
+                Ok(AccuracyCheck::of(r, &s.run()))
+            })
+            .collect::<Result<Vec<_>>>()?
+    };
+    let ok = write_traces(&outputs, &runs)?;
+    let ratios: BTreeMap<String, f64> = pairs(&names)
+        .into_iter()
+        .map(|(stem, f, a)| {
+            (
+                stem,
+                runs[a].metrics.cost_c_n2s / runs[f].metrics.cost_c_n2s,
+            )
+        })
+        .collect();
+    let kappa: Vec<f64> = scenarios.iter().map(Study::kappa_e_m).collect();
+    R::print_table(&runs, &kappa, &ratios, &accuracy);
+    let mut overrides = BTreeMap::new();
+    if let Some(t) = req.t_final {
+        overrides.insert("t_final_s".to_string(), t.into());
+    }
+    if let Some(dt) = req.dt {
+        overrides.insert("dt_s".to_string(), dt.into());
+    }
+    for (path, value) in &req.set {
+        overrides.insert(path.clone(), serde_json::to_value(value)?);
+    }
+    for (what, value) in also_changed {
+        overrides.insert(what, value.into());
+    }
+    let settle: Vec<f64> = configs.iter().map(|c| c.time().settle_time_s).collect();
+    outputs.write("summary.json", |w| {
+        R::write_summary(
+            SummaryParts {
+                runs: runs.iter().map(RunSummary::from).collect(),
+                ratios: ratios.clone(),
+                accuracy: accuracy.clone(),
+                overrides,
+                scenarios: configs,
+            },
+            w,
+        )
+    })?;
+    plan.par_iter()
+        .map(|(stem, figure)| {
+            plot::figure(&outputs, stem, &R::panels(*figure, &runs, &kappa, &settle)?)
+        })
+        .collect::<Result<Vec<()>>>()?;
+    let files = outputs.files().len();
+    let manifest = outputs.finish("xtask reproduce", crate::VERSION)?;
+    println!(
+        "\nwrote {files} files into {}, listed with their checksums in {}",
+        req.out.display(),
+        manifest.display()
+    );
+    Ok(Outcome {
+        ok,
+        runs,
+        ratios,
+        accuracy,
+    })
+}
+
+/// A channel of a run's trace; a channel the trace does not hold is an error, not an empty line.
+pub(crate) fn col<const M: usize>(r: &ScenarioRun<M>, name: &str) -> Result<Vec<f64>> {
+    r.trace
+        .column(name)
+        .with_context(|| format!("run `{}` has no trace channel `{name}`", r.name))
+}
+
+/// Points `(a_i, b_i)`.
+pub(crate) fn pts(a: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
+    a.iter().copied().zip(b.iter().copied()).collect()
+}
+
+/// A solid line.
+pub(crate) fn line<'a>(
+    label: &'a str,
+    color: plotters::style::RGBColor,
+    points: Vec<(f64, f64)>,
+) -> Series<'a> {
+    Series {
+        label,
+        color,
+        points,
+        stroke: Stroke::Solid,
+    }
 }

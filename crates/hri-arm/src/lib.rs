@@ -618,6 +618,10 @@ impl StudyConfig for ArmScenarioConfig {
         &self.time
     }
 
+    fn simulation(&self) -> &SimulationConfig {
+        &self.simulation
+    }
+
     fn time_and_simulation_mut(&mut self) -> (&mut TimeConfig, &mut SimulationConfig) {
         (&mut self.time, &mut self.simulation)
     }

@@ -734,6 +734,10 @@ impl crate::study::StudyConfig for ScenarioConfig {
         &self.time
     }
 
+    fn simulation(&self) -> &crate::config::SimulationConfig {
+        &self.simulation
+    }
+
     fn time_and_simulation_mut(
         &mut self,
     ) -> (

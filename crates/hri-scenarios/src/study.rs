@@ -553,6 +553,9 @@ pub trait StudyConfig:
     /// Its times.
     fn time(&self) -> &TimeConfig;
 
+    /// Its simulation: the integrator and the loop kind.
+    fn simulation(&self) -> &SimulationConfig;
+
     /// Its times and its simulation, to change (`--t-final`, `--dt`, the accuracy check).
     fn time_and_simulation_mut(&mut self) -> (&mut TimeConfig, &mut SimulationConfig);
 
