@@ -1,12 +1,15 @@
 //! `cargo xtask sweep`: many variants of a scenario, in parallel, streamed to a CSV table; a shard
 //! of them (`--shard I/N`, or a Slurm job array's task); `sweep merge DIR` to join the shards.
 //!
-//! The sweep itself is [`hri_sweep`]'s: the variants are a base scenario (the paper's adaptive
-//! case, or `--config FILE`) with fixed changes (`--set PATH=VALUE`), a grid (`--grid
+//! The sweep itself is [`hri_sweep`]'s: the variants are a base scenario of any study (the
+//! paper's adaptive case, or `--config FILE`, planar or an arm in 3-D) with fixed changes (`--set PATH=VALUE`), a grid (`--grid
 //! PATH=V1,V2,...`: every combination) and seeded draws (`--vary PATH=LO:HI[:log]`; `--n` draws
 //! per grid point). docs/sweeps.md is the user's guide.
 
 use anyhow::{Context, Result, bail};
+use hri_arm::ArmScenarioConfig;
+use hri_scenarios::StudyConfig;
+use hri_scenarios::sweep::Sweepable;
 use hri_sweep::{Shard, ShardSet, SweepInput, SweepSpec, cell};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -57,7 +60,7 @@ pub struct Args {
     /// Results CSV (with `--shard I/N`: the shard's file beside it, `NAME.shard-I-of-N.csv`).
     #[arg(long, default_value = "target/reproduce/sweep.csv")]
     pub out: PathBuf,
-    /// Base scenario file (default: the paper's adaptive case).
+    /// Base scenario file, planar or an arm scenario in 3-D (default: the paper's adaptive case).
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// `PATH=VALUE`: a change to the base for every variant (VALUE in TOML syntax; a bare word
@@ -98,26 +101,21 @@ impl Args {
     }
 }
 
-/// The sweep of the command line, checked.
+/// The sweep of the command line, checked: a planar one (the paper's adaptive case or a planar
+/// `--config`).
 #[doc(hidden)]
 pub fn spec(args: &Args) -> Result<SweepSpec> {
-    if let Some(p) = &args.config {
-        let text =
-            std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-        if hri_arm::is_arm_scenario(&text) {
-            bail!(
-                "--config {}: an arm scenario in 3-D (its [robot] names a `model`); sweeps take \
-                 planar scenarios (the paper's two-link arm, `[robot.arm]`) for now: run an arm \
-                 scenario's variants with `cargo xtask reproduce --config FILE --set PATH=VALUE`",
-                p.display()
-            );
-        }
-    }
     let base = args
         .config
         .as_deref()
         .map(crate::reproduce::load)
         .transpose()?;
+    input(args, base)
+}
+
+/// The sweep of `base` (any study's; `None` for the planar study's canonical case) with the
+/// command line's changes, checked.
+fn input<C: StudyConfig>(args: &Args, base: Option<C>) -> Result<SweepSpec<C>> {
     Ok(SweepInput {
         base,
         base_source: args
@@ -184,7 +182,20 @@ pub fn run(args: &Args) -> Result<()> {
     if args.threads == Some(0) {
         bail!("--threads 0: give at least one worker thread (or omit it for all cores)");
     }
-    let spec = spec(args)?;
+    if let Some(p) = &args.config {
+        let text =
+            std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+        if hri_arm::is_arm_scenario(&text) {
+            let base = ArmScenarioConfig::from_toml(&text)
+                .with_context(|| format!("in {}", p.display()))?;
+            return run_spec(args, input(args, Some(base))?);
+        }
+    }
+    run_spec(args, spec(args)?)
+}
+
+/// Run a checked sweep of any study.
+fn run_spec<C: Sweepable>(args: &Args, spec: SweepSpec<C>) -> Result<()> {
     for note in spec.notes() {
         println!("note: {note}");
     }
@@ -237,7 +248,7 @@ pub fn run(args: &Args) -> Result<()> {
         "{runs} variants of {} s on {threads} thread{}: {wall:.2} s wall ({:.1} runs/s, {:.2} ms \
          per variant-thread), {} completed; summed integration time {:.2} s (parallel efficiency \
          {:.2}){}",
-        spec.base().time.t_final_s,
+        spec.base().time().t_final_s,
         if threads == 1 { "" } else { "s" },
         runs as f64 / wall,
         1e3 * wall * threads as f64 / runs as f64,
@@ -266,7 +277,7 @@ pub fn run(args: &Args) -> Result<()> {
             .collect();
         println!(
             "least C among the completed: {} (C = {c:.1} N²·s) at {}",
-            v.config.name,
+            v.config.name(),
             at.join(", ")
         );
     }

@@ -655,24 +655,10 @@ fn the_panda_study_runs_with_its_table_traces_and_figures() {
 #[test]
 fn hostile_inputs_are_refused_with_what_to_do() {
     let base = scratch("hostile");
-    let arm = base.join("arm.toml");
-    fs::write(&arm, PANDA_ADAPTIVE).unwrap();
-    let s = |p: &Path| p.to_str().unwrap().to_string();
     let sweep_base = ["sweep", "--n", "2", "--t-final", "0.2"];
     // (arguments, environment, what the message must name)
     type Case<'a> = (Vec<String>, Vec<(&'a str, &'a str)>, &'a [&'a str]);
     let cases: Vec<Case> = vec![
-        // Sweeps take planar scenarios, for now.
-        (
-            [&sweep_base[..], &["--vary", "inner.k1=5:10", "--config"]]
-                .concat()
-                .iter()
-                .map(|a| a.to_string())
-                .chain([s(&arm)])
-                .collect(),
-            vec![],
-            &["sweeps take planar scenarios", "arm.toml"],
-        ),
         // A choice, a switch or a list of names cannot be drawn from a range.
         (
             args(&[&sweep_base[..], &["--vary", "inner.law=0.8:2"]].concat()),
@@ -973,4 +959,49 @@ fn merge_and_verify_say_what_is_wrong() {
     let (ok, _, err) = run(xtask().arg("verify").arg(dir.join("complete")));
     assert!(ok, "{err}");
     fs::remove_dir_all(&dir).ok();
+}
+
+/// A sweep of an arm scenario in 3-D runs as a planar one does: its table has the three axes'
+/// figures, and its shards merge into the unsharded table byte for byte.
+#[test]
+fn an_arm_scenario_sweeps_and_its_shards_merge() {
+    let base = scratch("arm-sweep");
+    let arm = base.join("arm.toml");
+    fs::write(&arm, PANDA_ADAPTIVE).unwrap();
+    let sweep = |extra: &[&str], out: &Path| {
+        let (ok, _, stderr) = run(xtask()
+            .args(["sweep", "--n", "3", "--t-final", "0.2", "--vary"])
+            .arg("inner.kappa_e_m=0.05:0.2")
+            .arg("--config")
+            .arg(&arm)
+            .args(extra)
+            .arg("--out")
+            .arg(out));
+        assert!(ok, "{stderr}");
+    };
+    let whole = base.join("whole.csv");
+    sweep(&[], &whole);
+    let table = fs::read_to_string(&whole).unwrap();
+    let mut lines = table.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.contains("final_b_r3") && header.contains("inner.kappa_e_m"),
+        "{header}"
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 3, "{table}");
+    assert!(rows.iter().all(|r| r.contains(",true,")), "{table}");
+    let shards = base.join("shards");
+    fs::create_dir_all(&shards).unwrap();
+    for i in 0..2 {
+        sweep(&["--shard", &format!("{i}/2")], &shards.join("whole.csv"));
+    }
+    let merged = base.join("merged.csv");
+    let (ok, _, stderr) = run(xtask()
+        .args(["sweep", "merge"])
+        .arg(&shards)
+        .arg("--out")
+        .arg(&merged));
+    assert!(ok, "{stderr}");
+    assert_eq!(fs::read_to_string(&merged).unwrap(), table);
 }

@@ -622,8 +622,26 @@ impl StudyConfig for ArmScenarioConfig {
         &self.simulation
     }
 
+    fn set_name(&mut self, name: String) {
+        self.name = name;
+    }
+
     fn time_and_simulation_mut(&mut self) -> (&mut TimeConfig, &mut SimulationConfig) {
         (&mut self.time, &mut self.simulation)
+    }
+}
+
+impl hri_scenarios::sweep::Sweepable for ArmScenarioConfig {
+    fn check(&self) -> Result<(), ScenarioError> {
+        ArmScenario::new(self.clone()).map(|_| ())
+    }
+
+    fn run_variant(self, index: usize) -> hri_scenarios::sweep::SweepResult {
+        hri_scenarios::sweep::run_one::<ArmScenario, 3>(index, self)
+    }
+
+    fn metric_columns() -> Vec<String> {
+        hri_scenarios::sweep::metric_columns::<3>()
     }
 }
 

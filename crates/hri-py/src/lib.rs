@@ -698,7 +698,7 @@ fn run_many<'py>(
         .iter()
         .map(|s| s.planar("run_many").cloned())
         .collect::<PyResult<_>>()?;
-    let results = py.detach(|| hri_scenarios::sweep::run_many(&configs, || {}));
+    let results = py.detach(|| hri_scenarios::sweep::run_many::<Scenario, 2>(&configs, || {}));
     let out = PyList::empty(py);
     for r in &results {
         out.append(serde_to_py(py, r)?)?;

@@ -674,18 +674,6 @@ impl<P: Plant<M>, const M: usize> Recorder for SampledClosedLoop<P, M> {
     }
 }
 
-/// What a run needs besides the loop: its name, times, integrator and start.
-pub struct RunSetup {
-    /// The run's name (the trace file's stem).
-    pub name: String,
-    /// Start, end and output times.
-    pub times: hri_sim::RunTimes,
-    /// The integrator, sized for the loop's state.
-    pub integrator: hri_sim::Integrator,
-    /// The initial state.
-    pub y0: Vec<f64>,
-}
-
 pub(crate) fn trace_for(m: usize, rows: usize) -> hri_sim::Trace {
     let ch = channels(m);
     let refs: Vec<(&str, &str)> = ch.iter().map(|(n, u)| (n.as_str(), *u)).collect();
@@ -711,50 +699,6 @@ pub(crate) fn failure(
     })
 }
 
-/// Run a continuous closed loop to its final time or its first fault: the trace every output
-/// interval, the metrics from the initial point on.
-pub fn run_continuous<P: Plant<M>, const M: usize>(
-    sys: &mut ContinuousClosedLoop<P, M>,
-    setup: RunSetup,
-) -> crate::run::ScenarioRun<M> {
-    let RunSetup {
-        name,
-        times,
-        mut integrator,
-        y0: mut y,
-    } = setup;
-    let mut trace = trace_for(M, times.output_rows());
-    let start = std::time::Instant::now();
-    // The metrics include the initial point.
-    let mut dy = vec![0.0; y.len()];
-    let report = match OdeSystem::rhs(sys, times.t0_s, &y, &mut dy) {
-        Err(fault) => hri_sim::RunReport {
-            t_end: times.t0_s,
-            stats: integrator.stats(),
-            samples: 0,
-            status: Err(hri_sim::SimError::Fault {
-                t: times.t0_s,
-                fault,
-            }),
-        },
-        Ok(()) => {
-            sys.tracker.update(&sys.last);
-            hri_sim::run_continuous(sys, &mut integrator, &mut y, &times, &mut trace)
-        }
-    };
-    let sim_wall_s = start.elapsed().as_secs_f64();
-    assemble(
-        name,
-        (&sys.tracker, times.t0_s, sys.ranges.quad),
-        trace,
-        report,
-        sim_wall_s,
-        y,
-        |i| sys.state_name(i),
-        |f| sys.plant.describe(f),
-    )
-}
-
 /// A run's result from what its loop reports at its end: the metrics from `tracker` (the run
 /// from `t0` on, the quadratures at `quad`), the failure named by `state_name` and `describe`.
 #[allow(clippy::too_many_arguments)]
@@ -778,32 +722,4 @@ pub(crate) fn assemble<const M: usize>(
         sim_wall_s,
         final_state: y,
     }
-}
-
-/// Run a sampled-data closed loop at `period` to its final time or its first fault.
-pub fn run_sampled<P: Plant<M>, const M: usize>(
-    sys: &mut SampledClosedLoop<P, M>,
-    setup: RunSetup,
-) -> Result<crate::run::ScenarioRun<M>, hri_sim::SimConfigError> {
-    let RunSetup {
-        name,
-        times,
-        mut integrator,
-        y0: mut y,
-    } = setup;
-    let mut trace = trace_for(M, times.output_rows());
-    let start = std::time::Instant::now();
-    let period = sys.cascade.period().seconds();
-    let report = hri_sim::run_sampled(sys, &mut integrator, &mut y, &times, period, &mut trace)?;
-    let sim_wall_s = start.elapsed().as_secs_f64();
-    Ok(assemble(
-        name,
-        (&sys.tracker, times.t0_s, sys.ranges.quad),
-        trace,
-        report,
-        sim_wall_s,
-        y,
-        |i| sys.state_name(i),
-        |f| sys.plant.describe(f),
-    ))
 }

@@ -56,8 +56,7 @@ impl ScenarioConfig {
     /// The value at `path` (dotted keys, as in a scenario file), as the file would hold it;
     /// `None` for a path this configuration does not have (or an optional field it leaves out).
     pub fn value_at(&self, path: &str) -> Option<toml::Value> {
-        let root = toml::Value::try_from(self).ok()?;
-        path.split('.').try_fold(&root, |v, k| v.get(k)).cloned()
+        value_at_in(self, path)
     }
 
     /// This configuration with the value at `path` (dotted keys, as in a scenario file) set to
@@ -104,6 +103,12 @@ pub fn with_value_in<T: serde::Serialize + serde::de::DeserializeOwned>(
     let mut root = to_value_of(config, path, &value)?;
     set_in(&mut root, path, &value)?;
     read_back(root, path, &value)
+}
+
+/// The value at `path` of any scenario configuration, as [`ScenarioConfig::value_at`] finds it.
+pub(crate) fn value_at_in<T: serde::Serialize>(config: &T, path: &str) -> Option<toml::Value> {
+    let root = toml::Value::try_from(config).ok()?;
+    path.split('.').try_fold(&root, |v, k| v.get(k)).cloned()
 }
 
 /// Any scenario configuration with every `(path, value)` set, as

@@ -738,6 +738,14 @@ impl crate::study::StudyConfig for ScenarioConfig {
         &self.simulation
     }
 
+    fn set_name(&mut self, name: String) {
+        self.name = name;
+    }
+
+    fn canonical() -> Option<Self> {
+        Some(crate::paper_adaptive_config())
+    }
+
     fn time_and_simulation_mut(
         &mut self,
     ) -> (
@@ -749,6 +757,20 @@ impl crate::study::StudyConfig for ScenarioConfig {
 
     fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, crate::OverrideError> {
         ScenarioConfig::with_value(self, path, value)
+    }
+}
+
+impl crate::sweep::Sweepable for ScenarioConfig {
+    fn check(&self) -> Result<(), ScenarioError> {
+        Scenario::new(self.clone()).map(|_| ())
+    }
+
+    fn run_variant(self, index: usize) -> crate::sweep::SweepResult {
+        crate::sweep::run_one::<Scenario, 2>(index, self)
+    }
+
+    fn metric_columns() -> Vec<String> {
+        crate::sweep::metric_columns::<2>()
     }
 }
 

@@ -559,6 +559,21 @@ pub trait StudyConfig:
     /// Its times and its simulation, to change (`--t-final`, `--dt`, the accuracy check).
     fn time_and_simulation_mut(&mut self) -> (&mut TimeConfig, &mut SimulationConfig);
 
+    /// Rename (its files' stem).
+    fn set_name(&mut self, name: String);
+
+    /// The study's canonical configuration, if it has one (the planar study's: the paper's
+    /// adaptive case): what a sweep varies when it is given none.
+    fn canonical() -> Option<Self> {
+        None
+    }
+
+    /// The value at `path` (dotted keys), as the file would hold it; `None` for a path the
+    /// configuration does not have (or an optional field it leaves out).
+    fn value_at(&self, path: &str) -> Option<toml::Value> {
+        crate::overrides::value_at_in(self, path)
+    }
+
     /// The value at `path` set to `value` ([`crate::ScenarioConfig::with_value`]'s rules).
     fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
         crate::with_value_in(self, path, value)

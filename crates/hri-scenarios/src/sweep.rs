@@ -1,8 +1,50 @@
-//! Many scenario variants in parallel (rayon), each a full independent run.
+//! Many scenario variants of any study in parallel (rayon), each a full independent run.
 
-use crate::{Metrics, RunFailure, Scenario, ScenarioConfig};
+use crate::{Metrics, RunFailure, ScenarioError, Study, StudyConfig};
 use rayon::prelude::*;
 use serde::Serialize;
+
+/// The figures of merit of a run of any study: the planar study's two task axes or an arm's
+/// three, as one type for the sweeps' tables and the Python package. Serialised as the
+/// [`Metrics`] it holds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum AnyMetrics {
+    /// A planar run's (`M = 2`).
+    Planar(Metrics<2>),
+    /// A run's in 3-D (`M = 3`).
+    Spatial(Metrics<3>),
+}
+
+impl AnyMetrics {
+    /// [`Metrics::columns`].
+    pub fn columns(&self) -> Vec<(String, f64)> {
+        match self {
+            AnyMetrics::Planar(m) => m.columns(),
+            AnyMetrics::Spatial(m) => m.columns(),
+        }
+    }
+
+    /// `C` (N²·s).
+    pub fn cost_c_n2s(&self) -> f64 {
+        match self {
+            AnyMetrics::Planar(m) => m.cost_c_n2s,
+            AnyMetrics::Spatial(m) => m.cost_c_n2s,
+        }
+    }
+}
+
+impl From<Metrics<2>> for AnyMetrics {
+    fn from(m: Metrics<2>) -> Self {
+        AnyMetrics::Planar(m)
+    }
+}
+
+impl From<Metrics<3>> for AnyMetrics {
+    fn from(m: Metrics<3>) -> Self {
+        AnyMetrics::Spatial(m)
+    }
+}
 
 /// The outcome of one variant of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -14,33 +56,42 @@ pub struct SweepResult {
     /// The configuration error, if the variant was invalid (the whole chain, field and value).
     pub invalid: Option<String>,
     /// Metrics of the run (absent when invalid).
-    pub metrics: Option<Metrics>,
+    pub metrics: Option<AnyMetrics>,
     /// Why the run stopped early, if it did.
     pub failure: Option<RunFailure>,
     /// Wall time of the integration (s).
     pub sim_wall_s: f64,
 }
 
-/// Run every configuration on rayon's current thread pool, calling `progress` after each run
-/// (from the worker threads). Results come back in input order; an invalid configuration gives a
-/// result with `invalid` set rather than stopping the sweep.
-pub fn run_many(configs: &[ScenarioConfig], progress: impl Fn() + Sync) -> Vec<SweepResult> {
+/// Run every configuration of study `S` on rayon's current thread pool, calling `progress`
+/// after each run (from the worker threads). Results come back in input order; an invalid
+/// configuration gives a result with `invalid` set rather than stopping the sweep.
+pub fn run_many<S: Study<M>, const M: usize>(
+    configs: &[S::Config],
+    progress: impl Fn() + Sync,
+) -> Vec<SweepResult>
+where
+    AnyMetrics: From<Metrics<M>>,
+{
     configs
         .par_iter()
         .enumerate()
         .map(|(index, cfg)| {
-            let r = run_one(index, cfg.clone());
+            let r = run_one::<S, M>(index, cfg.clone());
             progress();
             r
         })
         .collect()
 }
 
-/// Run one configuration as variant `index` of a sweep: its result, with `invalid` set when the
-/// configuration does not validate.
-pub fn run_one(index: usize, cfg: ScenarioConfig) -> SweepResult {
-    let name = cfg.name.clone();
-    match Scenario::new(cfg) {
+/// Run one configuration of study `S` as variant `index` of a sweep: its result, with
+/// `invalid` set when the configuration does not validate.
+pub fn run_one<S: Study<M>, const M: usize>(index: usize, cfg: S::Config) -> SweepResult
+where
+    AnyMetrics: From<Metrics<M>>,
+{
+    let name = cfg.name().to_string();
+    match S::new(cfg) {
         Err(e) => SweepResult {
             index,
             name,
@@ -55,10 +106,32 @@ pub fn run_one(index: usize, cfg: ScenarioConfig) -> SweepResult {
                 index,
                 name: run.name.clone(),
                 invalid: None,
-                metrics: Some(run.metrics),
+                metrics: Some(run.metrics.into()),
                 failure: run.failure,
                 sim_wall_s: run.sim_wall_s,
             }
         }
     }
+}
+
+/// The columns of the figures of merit of study `S`'s runs ([`Metrics::columns`]).
+pub fn metric_columns<const M: usize>() -> Vec<String> {
+    Metrics::<M>::undefined()
+        .columns()
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect()
+}
+
+/// A configuration a sweep can vary: the link from it to the study that checks and runs it,
+/// so that a sweep of any study needs only its configuration's type.
+pub trait Sweepable: StudyConfig {
+    /// Validate with its study's checks, without running (a sweep checks its variants first).
+    fn check(&self) -> Result<(), ScenarioError>;
+
+    /// Run as variant `index` of a sweep ([`run_one`] of its study).
+    fn run_variant(self, index: usize) -> SweepResult;
+
+    /// The columns of the figures of merit of its study's runs ([`metric_columns`]).
+    fn metric_columns() -> Vec<String>;
 }

@@ -85,6 +85,12 @@ pub enum SweepError {
          of the paper's adaptive case)"
     )]
     NothingVaries,
+    /// No base scenario for a study that has no canonical one (an arm's).
+    #[error(
+        "no base scenario: this study has no canonical scenario to vary (the planar study's is \
+         the paper's adaptive case); give one (--config FILE)"
+    )]
+    NoBase,
     /// Draws asked for where nothing is drawn.
     #[error("--n with --grid and no --vary: the grid alone sets the number of variants")]
     DrawsWithGridOnly,

@@ -179,7 +179,7 @@ impl Shard {
 }
 
 /// The first line of shard `s`'s file, with its newline.
-pub(crate) fn opening(spec: &SweepSpec, s: Shard) -> String {
+pub(crate) fn opening<C: hri_scenarios::sweep::Sweepable>(spec: &SweepSpec<C>, s: Shard) -> String {
     format!(
         "# hri-sweep shard={s} sweep={} variants={} version={VERSION} format={FORMAT}\n",
         spec.hash(),

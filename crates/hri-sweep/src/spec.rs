@@ -2,7 +2,7 @@
 //! found from `k` alone.
 
 use crate::SweepError;
-use hri_scenarios::{Noise, ScenarioConfig, paper_adaptive_config, toml};
+use hri_scenarios::{Noise, ScenarioConfig, StudyConfig, toml};
 use serde::Serialize;
 
 /// The version of the table's layout, of a shard file's and of the hash's input: a change to
@@ -197,12 +197,16 @@ pub const PAPER_SWEEP_T_FINAL_S: f64 = 20.0;
 
 /// A sweep as its user describes it: the command line's options, or the Python package's
 /// arguments, in the same syntax.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct SweepInput {
-    /// The base scenario; `None` for the paper's adaptive case (final time
-    /// [`PAPER_SWEEP_T_FINAL_S`] unless `t_final_s` is given, and [`DEFAULT_VARY`] when nothing
-    /// else varies).
-    pub base: Option<ScenarioConfig>,
+///
+/// `C` is the configuration of the study swept: the planar study's by default, or any other
+/// ([`StudyConfig`], e.g. `hri_arm::ArmScenarioConfig`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepInput<C = ScenarioConfig> {
+    /// The base scenario; `None` for the study's canonical one ([`StudyConfig::canonical`],
+    /// the paper's adaptive case for the planar study: final time [`PAPER_SWEEP_T_FINAL_S`]
+    /// unless `t_final_s` is given, and [`DEFAULT_VARY`] when nothing else varies). A study
+    /// without a canonical scenario (an arm's) needs one.
+    pub base: Option<C>,
     /// Where the base came from, for messages (`--config FILE`); `None` for the paper's case.
     pub base_source: Option<String>,
     /// The final time of every variant (s); `None` keeps the base's.
@@ -223,33 +227,61 @@ pub struct SweepInput {
 /// ([`SweepSpec::variant`]), so that nothing is built ahead and any subset of the variants (a
 /// shard, a chunk of a Dask task) is the same as in the whole sweep.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SweepSpec {
-    base: ScenarioConfig,
+pub struct SweepSpec<C = ScenarioConfig> {
+    base: C,
     dims: Vec<Dim>,
     draws: u64,
     seed: u64,
     len: u64,
     notes: Vec<String>,
-    input: SweepInput,
+    input: SweepInput<C>,
     hash: String,
+}
+
+/// The planar study's empty input: the paper's adaptive case, varied by [`DEFAULT_VARY`].
+impl Default for SweepInput<ScenarioConfig> {
+    fn default() -> Self {
+        Self::empty(None)
+    }
+}
+
+impl<C> SweepInput<C> {
+    /// The input of a sweep of `base` (any study's) with nothing else given yet: fill in what
+    /// varies (`SweepInput { vary: ..., ..SweepInput::of(base) }`).
+    pub fn of(base: C) -> Self {
+        Self::empty(Some(base))
+    }
+
+    fn empty(base: Option<C>) -> Self {
+        Self {
+            base,
+            base_source: None,
+            t_final_s: None,
+            set: Vec::new(),
+            grid: Vec::new(),
+            vary: Vec::new(),
+            n: None,
+            seed: 0,
+        }
+    }
 }
 
 /// What the hash of a sweep covers: everything that decides its table.
 #[derive(Serialize)]
-struct Definition<'a> {
+struct Definition<'a, C> {
     format: u32,
     version: &'a str,
-    base: &'a ScenarioConfig,
+    base: &'a C,
     dims: &'a [Dim],
     draws: u64,
     seed: u64,
 }
 
-impl SweepInput {
+impl<C: StudyConfig> SweepInput<C> {
     /// Check everything and build the sweep. Refused before anything runs: a malformed option, a
     /// path the scenario does not have or a value of the wrong type (each grid value and each
     /// range end is tried on the base), a path given twice, no variant at all.
-    pub fn build(self) -> Result<SweepSpec, SweepError> {
+    pub fn build(self) -> Result<SweepSpec<C>, SweepError> {
         let mut dims = self
             .grid
             .iter()
@@ -301,16 +333,20 @@ impl SweepInput {
         }
 
         let mut notes = Vec::new();
-        let mut base = self.base.clone().unwrap_or_else(paper_adaptive_config);
+        let mut base = match self.base.clone().or_else(C::canonical) {
+            Some(b) => b,
+            None => return Err(SweepError::NoBase),
+        };
         let t_final = self
             .t_final_s
             .or(self.base.is_none().then_some(PAPER_SWEEP_T_FINAL_S));
         if let Some(t) = t_final {
-            base.time.t_final_s = t;
+            let time = base.time_and_simulation_mut().0;
+            time.t_final_s = t;
             // The metrics "after settling" need a settle time below the final time: a short run
             // keeps its second half, and says so.
-            if t.is_finite() && t > 0.0 && base.time.settle_time_s >= t {
-                base.time.settle_time_s = 0.5 * t;
+            if t.is_finite() && t > 0.0 && time.settle_time_s >= t {
+                time.settle_time_s = 0.5 * t;
                 notes.push(format!(
                     "time.settle_time_s lowered to {} s, below the final time",
                     0.5 * t
@@ -456,16 +492,16 @@ fn draw(lo: f64, hi: f64, scale: Scale, rng: &mut Noise) -> toml::Value {
 /// One variant: its index, its configuration (named `variant-KKKKK`) and the value it took in
 /// each dimension.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Variant {
+pub struct Variant<C = ScenarioConfig> {
     /// The index in the sweep.
     pub index: u64,
     /// The configuration.
-    pub config: ScenarioConfig,
+    pub config: C,
     /// The value of each dimension, in the order of [`SweepSpec::dims`].
     pub values: Vec<toml::Value>,
 }
 
-impl SweepSpec {
+impl<C: StudyConfig> SweepSpec<C> {
     /// The number of variants: the grids' combinations times the draws per grid point.
     pub fn len(&self) -> u64 {
         self.len
@@ -482,7 +518,7 @@ impl SweepSpec {
     }
 
     /// The base every variant starts from (the final time and every `set` applied).
-    pub fn base(&self) -> &ScenarioConfig {
+    pub fn base(&self) -> &C {
         &self.base
     }
 
@@ -502,7 +538,7 @@ impl SweepSpec {
     }
 
     /// The description this sweep was built from.
-    pub fn input(&self) -> &SweepInput {
+    pub fn input(&self) -> &SweepInput<C> {
         &self.input
     }
 
@@ -516,7 +552,7 @@ impl SweepSpec {
     /// Variant `k` (`k < len`), found from `k` alone: grid point `k / draws` (the last grid
     /// fastest), and the draws of every `vary` dimension, in order, from the generator of stream
     /// `k` of the seed ([`Noise::stream`]).
-    pub fn variant(&self, k: u64) -> Result<Variant, SweepError> {
+    pub fn variant(&self, k: u64) -> Result<Variant<C>, SweepError> {
         if k >= self.len {
             return Err(SweepError::NoSuchVariant { k, len: self.len });
         }
@@ -546,7 +582,7 @@ impl SweepSpec {
             .base
             .with_values(self.dims.iter().map(Dim::path).zip(values.iter().cloned()))
             .map_err(|source| SweepError::Variant { k, source })?;
-        config.name = format!("variant-{k:05}");
+        config.set_name(format!("variant-{k:05}"));
         Ok(Variant {
             index: k,
             config,

@@ -1,8 +1,9 @@
 //! The table of a sweep: one CSV row per variant, streamed to a writer as the variants finish.
 
 use crate::{Shard, SweepError, SweepSpec};
-use hri_scenarios::sweep::{SweepResult, run_one};
-use hri_scenarios::{Metrics, Scenario, toml};
+use hri_scenarios::sweep::SweepResult;
+use hri_scenarios::sweep::Sweepable;
+use hri_scenarios::toml;
 use rayon::prelude::*;
 use std::io::{self, Write};
 
@@ -79,19 +80,14 @@ impl Summary {
     }
 }
 
-impl SweepSpec {
+impl<C: Sweepable> SweepSpec<C> {
     /// The table's columns: `index`, `name`, each dimension's path, `completed`, every figure of
-    /// merit ([`Metrics::columns`]), `error`.
+    /// merit of the study's runs ([`Sweepable::metric_columns`]), `error`.
     pub fn columns(&self) -> Vec<String> {
         let mut cols = vec!["index".to_string(), "name".to_string()];
         cols.extend(self.dims().iter().map(|d| d.path().to_string()));
         cols.push("completed".into());
-        cols.extend(
-            Metrics::<2>::undefined()
-                .columns()
-                .into_iter()
-                .map(|(n, _)| n),
-        );
+        cols.extend(C::metric_columns());
         cols.push("error".into());
         cols
     }
@@ -105,8 +101,10 @@ impl SweepSpec {
     pub fn run_row(&self, k: u64) -> Result<Row, SweepError> {
         let v = self.variant(k)?;
         // The result's own index is not used: the row carries `k`.
-        let r = run_one(usize::try_from(k).unwrap_or(usize::MAX), v.config);
-        Ok(row(&r, k, &v.values))
+        let r = v
+            .config
+            .run_variant(usize::try_from(k).unwrap_or(usize::MAX));
+        Ok(row(&r, k, &v.values, C::metric_columns().len()))
     }
 
     /// The first variant whose configuration is valid, or the error of variant 0 when none is
@@ -115,7 +113,7 @@ impl SweepSpec {
     pub fn first_valid(&self) -> Result<u64, SweepError> {
         let mut first = None;
         for k in 0..self.len() {
-            match Scenario::new(self.variant(k)?.config) {
+            match self.variant(k)?.config.check() {
                 Ok(_) => return Ok(k),
                 Err(e) if first.is_none() => first = Some(hri_config::chain(&e)),
                 Err(_) => {}
@@ -223,19 +221,21 @@ impl SweepSpec {
 }
 
 /// A variant's row: `index,name,values...,completed,figures...,error`.
-fn row(r: &SweepResult, k: u64, values: &[toml::Value]) -> Row {
+fn row(r: &SweepResult, k: u64, values: &[toml::Value], metrics: usize) -> Row {
     let error = r
         .invalid
         .clone()
         .or_else(|| r.failure.as_ref().map(|f| f.message.clone()));
     let completed = r.invalid.is_none() && r.failure.is_none();
-    let figures: Vec<String> = r
-        .metrics
-        .unwrap_or_else(Metrics::undefined)
-        .columns()
-        .into_iter()
-        .map(|(_, v)| v.to_string())
-        .collect();
+    let figures: Vec<String> = match &r.metrics {
+        Some(m) => m
+            .columns()
+            .into_iter()
+            .map(|(_, v)| v.to_string())
+            .collect(),
+        // An invalid variant's figures are undefined (NaN), as an unfinished metric is.
+        None => vec![f64::NAN.to_string(); metrics],
+    };
     let vals: Vec<String> = values.iter().map(cell).collect();
     let line = format!(
         "{k},{},{},{completed},{},{}",
@@ -253,7 +253,7 @@ fn row(r: &SweepResult, k: u64, values: &[toml::Value]) -> Row {
         line,
         completed,
         invalid: r.invalid.is_some(),
-        cost_c_n2s: r.metrics.filter(|_| completed).map(|m| m.cost_c_n2s),
+        cost_c_n2s: r.metrics.filter(|_| completed).map(|m| m.cost_c_n2s()),
         error,
         sim_wall_s: r.sim_wall_s,
     }
