@@ -14,12 +14,18 @@ use hri_cascade::{
     Cascade, CascadeState, ControlLoop, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig,
     InnerSignals, InnerWorkspace, OuterSignals, OuterWorkspace, Period,
 };
-use hri_scenarios::{Scenario, ScenarioConfig, ScenarioRun};
+use hri_scenarios::sweep::{AnyMetrics, SweepResult, Sweepable};
+use hri_scenarios::{
+    Metrics, Scenario, ScenarioConfig, ScenarioError, ScenarioRun, Study, StudyConfig,
+};
+use hri_sweep::SweepInput;
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use rayon::prelude::*;
+use std::sync::Arc;
 
 create_exception!(
     hri_impedance,
@@ -153,12 +159,78 @@ fn serde_to_py<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bou
     json_to_py(py, &j)
 }
 
-/// What a scenario describes: the planar two-link arm of the paper's study, or a bundled arm in
-/// 3-D.
-#[derive(Clone)]
-enum Kind {
-    Planar(ScenarioConfig),
-    Arm(ArmScenarioConfig),
+/// The configuration of a scenario of study `S` (the planar study, `Of<Scenario, 2>`, or an
+/// arm in 3-D, `Of<ArmScenario, 3>`): the configuration with the study that runs it, so that
+/// every operation of the Python scenario is written once, for any study.
+struct Of<S: Study<M>, const M: usize>(S::Config);
+
+/// What the Python package does with a scenario of any study.
+trait AnyScenario: Send + Sync + 'static {
+    fn name(&self) -> &str;
+    fn to_toml(&self) -> String;
+    fn task_dim(&self) -> usize;
+    fn value_at(&self, path: &str) -> Option<toml::Value>;
+    /// The changed copy, validated.
+    fn with_value(&self, path: &str, v: toml::Value) -> PyResult<Arc<dyn AnyScenario>>;
+    fn run(&self) -> Result<RunRecord, ScenarioError>;
+    fn run_variant(&self, index: usize) -> SweepResult;
+    /// The planar configuration, for the two-axis controllers.
+    fn planar(&self) -> Option<&ScenarioConfig>;
+    fn sweep(&self, input: SweepInput<()>) -> Result<Box<dyn AnySweep>, hri_sweep::SweepError>;
+}
+
+impl<S: Study<M>, const M: usize> Of<S, M>
+where
+    S::Config: Sweepable,
+    AnyMetrics: From<Metrics<M>>,
+{
+    /// The scenario of a configuration, validated.
+    fn validated(config: S::Config) -> PyResult<Arc<dyn AnyScenario>> {
+        S::new(config.clone()).map_err(|e| config_err(&e))?;
+        Ok(Arc::new(Self(config)))
+    }
+}
+
+impl<S: Study<M>, const M: usize> AnyScenario for Of<S, M>
+where
+    S::Config: Sweepable,
+    AnyMetrics: From<Metrics<M>>,
+{
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+
+    fn to_toml(&self) -> String {
+        self.0.to_toml()
+    }
+
+    fn task_dim(&self) -> usize {
+        M
+    }
+
+    fn value_at(&self, path: &str) -> Option<toml::Value> {
+        self.0.value_at(path)
+    }
+
+    fn with_value(&self, path: &str, v: toml::Value) -> PyResult<Arc<dyn AnyScenario>> {
+        Self::validated(self.0.with_value(path, v).map_err(|e| config_err(&e))?)
+    }
+
+    fn run(&self) -> Result<RunRecord, ScenarioError> {
+        S::new(self.0.clone()).map(|s| RunRecord::of(s.run()))
+    }
+
+    fn run_variant(&self, index: usize) -> SweepResult {
+        self.0.clone().run_variant(index)
+    }
+
+    fn planar(&self) -> Option<&ScenarioConfig> {
+        (&self.0 as &dyn std::any::Any).downcast_ref()
+    }
+
+    fn sweep(&self, input: SweepInput<()>) -> Result<Box<dyn AnySweep>, hri_sweep::SweepError> {
+        Swept::<S, M>::build(Some(self.0.clone()), input)
+    }
 }
 
 /// A scenario: the parameters of one run, read from TOML and validated (every error names the
@@ -167,47 +239,26 @@ enum Kind {
 #[pyclass(module = "hri_impedance", name = "Scenario", frozen)]
 #[derive(Clone)]
 struct PyScenario {
-    kind: Kind,
+    scenario: Arc<dyn AnyScenario>,
 }
 
-fn validated(config: ScenarioConfig) -> PyResult<PyScenario> {
-    Scenario::new(config.clone()).map_err(|e| config_err(&e))?;
-    Ok(PyScenario {
-        kind: Kind::Planar(config),
-    })
-}
+type Planar = Of<Scenario, 2>;
+type Spatial = Of<ArmScenario, 3>;
 
-fn validated_arm(config: ArmScenarioConfig) -> PyResult<PyScenario> {
-    ArmScenario::new(config.clone()).map_err(|e| config_err(&e))?;
-    Ok(PyScenario {
-        kind: Kind::Arm(config),
-    })
+fn py_scenario(scenario: PyResult<Arc<dyn AnyScenario>>) -> PyResult<PyScenario> {
+    scenario.map(|scenario| PyScenario { scenario })
 }
 
 impl PyScenario {
-    /// A planar scenario's configuration; `what` needs one (the two-axis controllers, sweeps).
+    /// A planar scenario's configuration; `what` needs one (the two-axis controllers).
     fn planar(&self, what: &str) -> PyResult<&ScenarioConfig> {
-        match &self.kind {
-            Kind::Planar(c) => Ok(c),
-            Kind::Arm(c) => Err(ConfigError::new_err(format!(
-                "{what} takes a planar scenario; `{}` is an arm scenario in 3-D",
-                c.name
-            ))),
-        }
-    }
-
-    fn name_(&self) -> &str {
-        match &self.kind {
-            Kind::Planar(c) => &c.name,
-            Kind::Arm(c) => &c.name,
-        }
-    }
-
-    fn toml_(&self) -> String {
-        match &self.kind {
-            Kind::Planar(c) => c.to_toml(),
-            Kind::Arm(c) => c.to_toml(),
-        }
+        self.scenario.planar().ok_or_else(|| {
+            ConfigError::new_err(format!(
+                "{what} takes a planar scenario; `{}` is an arm scenario in {}-D",
+                self.scenario.name(),
+                self.scenario.task_dim()
+            ))
+        })
     }
 }
 
@@ -216,10 +267,11 @@ impl PyScenario {
     /// A scenario from TOML text (the format of `scenarios/*.toml`, planar or arm).
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<Self> {
-        if is_arm_scenario(text) {
-            return validated_arm(ArmScenarioConfig::from_toml(text).map_err(|e| config_err(&e))?);
-        }
-        validated(ScenarioConfig::from_toml(text).map_err(|e| config_err(&e))?)
+        py_scenario(if is_arm_scenario(text) {
+            Spatial::validated(ArmScenarioConfig::from_toml(text).map_err(|e| config_err(&e))?)
+        } else {
+            Planar::validated(ScenarioConfig::from_toml(text).map_err(|e| config_err(&e))?)
+        })
     }
 
     /// A scenario from a TOML file.
@@ -234,8 +286,8 @@ impl PyScenario {
     #[staticmethod]
     fn paper(case: &str) -> PyResult<Self> {
         match case {
-            "adaptive" => validated(hri_scenarios::paper_adaptive_config()),
-            "fixed" => validated(hri_scenarios::paper_fixed_config()),
+            "adaptive" => py_scenario(Planar::validated(hri_scenarios::paper_adaptive_config())),
+            "fixed" => py_scenario(Planar::validated(hri_scenarios::paper_fixed_config())),
             other => Err(ConfigError::new_err(format!(
                 "case `{other}`: the paper's cases are \"adaptive\" and \"fixed\""
             ))),
@@ -248,8 +300,8 @@ impl PyScenario {
     fn arm(arm: &str, case: &str) -> PyResult<Self> {
         let [fixed, adaptive] = bundled(arm)?.study();
         match case {
-            "adaptive" => validated_arm(adaptive),
-            "fixed" => validated_arm(fixed),
+            "adaptive" => py_scenario(Spatial::validated(adaptive)),
+            "fixed" => py_scenario(Spatial::validated(fixed)),
             other => Err(ConfigError::new_err(format!(
                 "case `{other}`: the cases are \"adaptive\" and \"fixed\""
             ))),
@@ -259,28 +311,24 @@ impl PyScenario {
     /// Whether this is an arm scenario in 3-D (else the planar arm).
     #[getter]
     fn is_arm(&self) -> bool {
-        matches!(self.kind, Kind::Arm(_))
+        self.scenario.planar().is_none()
+    }
+
+    /// The task's dimension: 2 for the planar arm, 3 for an arm in 3-D.
+    #[getter]
+    fn task_dim(&self) -> usize {
+        self.scenario.task_dim()
     }
 
     /// A copy with the value at `path` (dotted, as in the file and `--set`, e.g.
     /// `"inner.kappa_e_m"`) replaced; the copy is validated.
     fn with_value(&self, path: &str, value: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let v = to_toml(value)?;
-        match &self.kind {
-            Kind::Planar(c) => validated(c.with_value(path, v).map_err(|e| config_err(&e))?),
-            Kind::Arm(c) => validated_arm(c.with_value(path, v).map_err(|e| config_err(&e))?),
-        }
+        py_scenario(self.scenario.with_value(path, to_toml(value)?))
     }
 
     /// The value at `path`, as Python values (`None` when there is none).
     fn value<'py>(&self, py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyAny>> {
-        let found = match &self.kind {
-            Kind::Planar(c) => c.value_at(path),
-            Kind::Arm(c) => toml::Value::try_from(c)
-                .ok()
-                .and_then(|root| path.split('.').try_fold(&root, |v, k| v.get(k)).cloned()),
-        };
-        match found {
+        match self.scenario.value_at(path) {
             Some(v) => toml_to_py(py, &v),
             None => Ok(py.None().into_bound(py)),
         }
@@ -289,34 +337,31 @@ impl PyScenario {
     /// The scenario's name.
     #[getter]
     fn name(&self) -> String {
-        self.name_().to_string()
+        self.scenario.name().to_string()
     }
 
     /// The whole scenario as TOML text.
     fn to_toml(&self) -> String {
-        self.toml_()
+        self.scenario.to_toml()
     }
 
     /// Run it (the GIL is released while Rust runs).
     fn run(&self, py: Python<'_>) -> PyResult<PyRun> {
-        let kind = self.kind.clone();
+        let scenario = self.scenario.clone();
         let run = py
-            .detach(move || match kind {
-                Kind::Planar(c) => Scenario::new(c).map(|s| RunKind::Planar(s.run())),
-                Kind::Arm(c) => ArmScenario::new(c).map(|s| RunKind::Arm(s.run())),
-            })
+            .detach(move || scenario.run())
             .map_err(|e| config_err(&e))?;
         Ok(PyRun { run })
     }
 
     fn __repr__(&self) -> String {
-        format!("Scenario(name={:?})", self.name_())
+        format!("Scenario(name={:?})", self.scenario.name())
     }
 
     /// Pickled as its TOML text (for multiprocessing and Dask).
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let from_toml = slf.get_type().getattr("from_toml")?;
-        let text = slf.get().toml_();
+        let text = slf.get().scenario.to_toml();
         PyTuple::new(
             slf.py(),
             [from_toml, PyTuple::new(slf.py(), [text])?.into_any()],
@@ -342,9 +387,134 @@ fn bundled(arm: &str) -> PyResult<BundledArm> {
 /// Variant `k` depends on `k` and the seed alone, so any range of rows can be run anywhere.
 #[pyclass(module = "hri_impedance", name = "Sweep", frozen)]
 struct PySweep {
-    spec: hri_sweep::SweepSpec,
+    spec: Box<dyn AnySweep>,
 }
 
+/// A sweep of study `S`.
+struct Swept<S: Study<M>, const M: usize>(hri_sweep::SweepSpec<S::Config>);
+
+/// What the Python package does with a sweep of any study.
+trait AnySweep: Send + Sync + 'static {
+    fn len(&self) -> u64;
+    fn hash(&self) -> &str;
+    fn columns(&self) -> Vec<String>;
+    fn header(&self) -> String;
+    fn notes(&self) -> &[String];
+    fn describe(&self) -> String;
+    fn variant(&self, k: u64) -> Result<Arc<dyn AnyScenario>, hri_sweep::SweepError>;
+    /// What it was built from: the base (`None`: the planar study's canonical case) and the
+    /// other arguments.
+    fn input(&self) -> (Option<Arc<dyn AnyScenario>>, SweepInput<()>);
+    fn write_on(
+        &self,
+        pool: Option<&rayon::ThreadPool>,
+        shard: Option<hri_sweep::Shard>,
+        out: &mut dyn std::io::Write,
+    ) -> std::io::Result<()>;
+    fn stream_rows(
+        &self,
+        pool: Option<&rayon::ThreadPool>,
+        rows: std::ops::Range<u64>,
+        out: &mut dyn std::io::Write,
+    ) -> std::io::Result<()>;
+}
+
+impl<S: Study<M>, const M: usize> Swept<S, M>
+where
+    S::Config: Sweepable,
+    AnyMetrics: From<Metrics<M>>,
+{
+    /// The sweep of `base` (`None`: the study's canonical scenario) with `input`'s arguments.
+    fn build(
+        base: Option<S::Config>,
+        input: SweepInput<()>,
+    ) -> Result<Box<dyn AnySweep>, hri_sweep::SweepError> {
+        let spec = SweepInput {
+            base,
+            base_source: input.base_source,
+            t_final_s: input.t_final_s,
+            set: input.set,
+            grid: input.grid,
+            vary: input.vary,
+            n: input.n,
+            seed: input.seed,
+        }
+        .build()?;
+        Ok(Box::new(Self(spec)))
+    }
+}
+
+impl<S: Study<M>, const M: usize> AnySweep for Swept<S, M>
+where
+    S::Config: Sweepable,
+    AnyMetrics: From<Metrics<M>>,
+{
+    fn len(&self) -> u64 {
+        self.0.len()
+    }
+
+    fn hash(&self) -> &str {
+        self.0.hash()
+    }
+
+    fn columns(&self) -> Vec<String> {
+        self.0.columns()
+    }
+
+    fn header(&self) -> String {
+        self.0.header()
+    }
+
+    fn notes(&self) -> &[String] {
+        self.0.notes()
+    }
+
+    fn describe(&self) -> String {
+        self.0.describe()
+    }
+
+    fn variant(&self, k: u64) -> Result<Arc<dyn AnyScenario>, hri_sweep::SweepError> {
+        Ok(Arc::new(Of::<S, M>(self.0.variant(k)?.config)))
+    }
+
+    fn input(&self) -> (Option<Arc<dyn AnyScenario>>, SweepInput<()>) {
+        let i = self.0.input();
+        let base = i
+            .base
+            .clone()
+            .map(|c| Arc::new(Of::<S, M>(c)) as Arc<dyn AnyScenario>);
+        let rest = SweepInput {
+            base: None,
+            base_source: i.base_source.clone(),
+            t_final_s: i.t_final_s,
+            set: i.set.clone(),
+            grid: i.grid.clone(),
+            vary: i.vary.clone(),
+            n: i.n,
+            seed: i.seed,
+        };
+        (base, rest)
+    }
+
+    fn write_on(
+        &self,
+        pool: Option<&rayon::ThreadPool>,
+        shard: Option<hri_sweep::Shard>,
+        out: &mut dyn std::io::Write,
+    ) -> std::io::Result<()> {
+        self.0.write_on(pool, shard, out, &|| {}).map(|_| ())
+    }
+
+    fn stream_rows(
+        &self,
+        pool: Option<&rayon::ThreadPool>,
+        rows: std::ops::Range<u64>,
+        out: &mut dyn std::io::Write,
+    ) -> std::io::Result<()> {
+        let mut summary = hri_sweep::Summary::default();
+        self.0.stream_rows(pool, rows, out, &|| {}, &mut summary)
+    }
+}
 #[pymethods]
 impl PySweep {
     #[new]
@@ -358,17 +528,20 @@ impl PySweep {
         seed: u64,
         t_final_s: Option<f64>,
     ) -> PyResult<Self> {
-        let spec = hri_sweep::SweepInput {
-            base_source: base.as_ref().map(|b| format!("base {}", b.name_())),
-            base: base.map(|b| b.planar("Sweep").cloned()).transpose()?,
+        let input = SweepInput {
+            base: None,
+            base_source: base.as_ref().map(|b| format!("base {}", b.scenario.name())),
             t_final_s,
             set,
             grid,
             vary,
             n,
             seed,
+        };
+        let spec = match base {
+            Some(b) => b.scenario.sweep(input),
+            None => Swept::<Scenario, 2>::build(None, input),
         }
-        .build()
         .map_err(|e| config_err(&e))?;
         Ok(Self { spec })
     }
@@ -407,9 +580,7 @@ impl PySweep {
             .spec
             .variant(k)
             .map_err(|e| pyo3::exceptions::PyIndexError::new_err(e.to_string()))?;
-        Ok(PyScenario {
-            kind: Kind::Planar(v.config),
-        })
+        Ok(PyScenario { scenario: v })
     }
 
     /// The rows of variants `start..stop` (default: all), each with its newline, as the CLI
@@ -431,8 +602,7 @@ impl PySweep {
             )));
         }
         self.run(py, threads, |spec, pool, out| {
-            let mut summary = hri_sweep::Summary::default();
-            spec.stream_rows(pool, start..stop, out, &|| {}, &mut summary)
+            spec.stream_rows(pool, start..stop, out)
         })
     }
 
@@ -440,7 +610,7 @@ impl PySweep {
     #[pyo3(signature = (threads = None))]
     fn table(&self, py: Python<'_>, threads: Option<usize>) -> PyResult<String> {
         self.run(py, threads, |spec, pool, out| {
-            spec.write_on(pool, None, out, &|| {}).map(|_| ())
+            spec.write_on(pool, None, out)
         })
     }
 
@@ -456,7 +626,7 @@ impl PySweep {
     ) -> PyResult<String> {
         let shard = hri_sweep::Shard::new(index, count).map_err(|e| config_err(&e))?;
         self.run(py, threads, |spec, pool, out| {
-            spec.write_on(pool, Some(shard), out, &|| {}).map(|_| ())
+            spec.write_on(pool, Some(shard), out)
         })
     }
 
@@ -472,15 +642,9 @@ impl PySweep {
     /// Pickled as the arguments it was built from (for multiprocessing and Dask).
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
-        let i = slf.get().spec.input();
-        let base = match &i.base {
-            Some(c) => Bound::new(
-                py,
-                PyScenario {
-                    kind: Kind::Planar(c.clone()),
-                },
-            )?
-            .into_any(),
+        let (base, i) = slf.get().spec.input();
+        let base = match base {
+            Some(scenario) => Bound::new(py, PyScenario { scenario })?.into_any(),
             None => py.None().into_bound(py),
         };
         let args = (
@@ -505,7 +669,7 @@ impl PySweep {
         py: Python<'_>,
         threads: Option<usize>,
         work: impl FnOnce(
-            &hri_sweep::SweepSpec,
+            &dyn AnySweep,
             Option<&rayon::ThreadPool>,
             &mut dyn std::io::Write,
         ) -> std::io::Result<()>
@@ -525,7 +689,7 @@ impl PySweep {
             ),
             None => None,
         };
-        let spec = &self.spec;
+        let spec = &*self.spec;
         let out = py.detach(move || {
             let mut out = Vec::new();
             work(spec, pool.as_ref(), &mut out).map(|()| out)
@@ -535,24 +699,24 @@ impl PySweep {
     }
 }
 
-/// The result of a run, of either kind of scenario.
-enum RunKind {
-    Planar(ScenarioRun),
-    Arm(ScenarioRun<3>),
+/// The result of a run of any study, as Python sees it.
+struct RunRecord {
+    trace: hri_scenarios::Trace,
+    failure: Option<hri_scenarios::RunFailure>,
+    metrics: AnyMetrics,
+    sim_wall_s: f64,
 }
 
-impl RunKind {
-    fn trace(&self) -> &hri_scenarios::Trace {
-        match self {
-            RunKind::Planar(r) => &r.trace,
-            RunKind::Arm(r) => &r.trace,
-        }
-    }
-
-    fn failure(&self) -> Option<&hri_scenarios::RunFailure> {
-        match self {
-            RunKind::Planar(r) => r.failure.as_ref(),
-            RunKind::Arm(r) => r.failure.as_ref(),
+impl RunRecord {
+    fn of<const M: usize>(r: ScenarioRun<M>) -> Self
+    where
+        AnyMetrics: From<Metrics<M>>,
+    {
+        Self {
+            trace: r.trace,
+            failure: r.failure,
+            metrics: r.metrics.into(),
+            sim_wall_s: r.sim_wall_s,
         }
     }
 }
@@ -561,7 +725,7 @@ impl RunKind {
 /// if the run stopped early.
 #[pyclass(module = "hri_impedance", name = "Run", frozen)]
 struct PyRun {
-    run: RunKind,
+    run: RunRecord,
 }
 
 #[pymethods]
@@ -569,7 +733,7 @@ impl PyRun {
     /// `[(name, unit), ...]` of the trace's channels, in column order.
     #[getter]
     fn channels(&self) -> Vec<(String, String)> {
-        let tr = self.run.trace();
+        let tr = &self.run.trace;
         tr.names()
             .iter()
             .cloned()
@@ -579,7 +743,7 @@ impl PyRun {
 
     /// One channel as a float64 array (`RunError` naming the channel when there is none).
     fn trace<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let tr = self.run.trace();
+        let tr = &self.run.trace;
         match tr.column(name) {
             Some(c) => Ok(PyArray1::from_vec(py, c)),
             None => Err(RunError::new_err(format!(
@@ -592,7 +756,7 @@ impl PyRun {
     /// Every channel: `{name: float64 array}`.
     fn traces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for name in self.run.trace().names() {
+        for name in self.run.trace.names() {
             d.set_item(name, self.trace(py, name)?)?;
         }
         Ok(d)
@@ -602,31 +766,28 @@ impl PyRun {
     /// its fault; per-axis figures have one value per task axis (2 planar, 3 on an arm).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        match &self.run {
-            RunKind::Planar(r) => serde_to_py(py, &r.metrics),
-            RunKind::Arm(r) => serde_to_py(py, &r.metrics),
-        }
+        serde_to_py(py, &self.run.metrics)
     }
 
     /// Whether the run reached its final time.
     #[getter]
     fn completed(&self) -> bool {
-        self.run.failure().is_none()
+        self.run.failure.is_none()
     }
 
     /// `(t_s, message)` of the fault that stopped the run, or `None`.
     #[getter]
     fn failure(&self) -> Option<(f64, String)> {
-        self.run.failure().map(|f| (f.t_s, f.message.clone()))
+        self.run
+            .failure
+            .as_ref()
+            .map(|f| (f.t_s, f.message.clone()))
     }
 
     /// Wall time of the integration (s).
     #[getter]
     fn sim_wall_s(&self) -> f64 {
-        match &self.run {
-            RunKind::Planar(r) => r.sim_wall_s,
-            RunKind::Arm(r) => r.sim_wall_s,
-        }
+        self.run.sim_wall_s
     }
 }
 
@@ -635,11 +796,32 @@ impl PyRun {
 /// `{"fixed": metrics, "adaptive": metrics, "ratio": C_adaptive / C_fixed}`.
 #[pyfunction]
 fn arm_study<'py>(py: Python<'py>, arm: &str) -> PyResult<Bound<'py, PyDict>> {
-    let [fixed, adaptive] = bundled(arm)?.study();
+    study_pair::<ArmScenario, 3>(py, bundled(arm)?.study())
+}
+
+/// The paper's study, both cases on two threads, as `cargo xtask reproduce` computes it:
+/// `{"fixed": metrics, "adaptive": metrics, "ratio": C_adaptive / C_fixed}`.
+#[pyfunction]
+fn paper_study<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    study_pair::<Scenario, 2>(
+        py,
+        [
+            hri_scenarios::paper_fixed_config(),
+            hri_scenarios::paper_adaptive_config(),
+        ],
+    )
+}
+
+/// A study's pair `[fixed, adaptive]` run on two threads: both metrics and the ratio of C; a
+/// run that stopped is a `FaultError` naming it.
+fn study_pair<'py, S: Study<M>, const M: usize>(
+    py: Python<'py>,
+    [fixed, adaptive]: [S::Config; 2],
+) -> PyResult<Bound<'py, PyDict>> {
     let (f, a) = py.detach(|| {
         rayon::join(
-            || ArmScenario::new(fixed).map(|s| s.run()),
-            || ArmScenario::new(adaptive).map(|s| s.run()),
+            || S::new(fixed).map(|s| s.run()),
+            || S::new(adaptive).map(|s| s.run()),
         )
     });
     let (f, a) = (
@@ -661,31 +843,6 @@ fn arm_study<'py>(py: Python<'py>, arm: &str) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
-/// The paper's study, both cases on two threads, as `cargo xtask reproduce` computes it:
-/// `{"fixed": metrics, "adaptive": metrics, "ratio": C_adaptive / C_fixed}`.
-#[pyfunction]
-fn paper_study<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-    let (f, a) = py.detach(|| {
-        rayon::join(
-            || hri_scenarios::paper_fixed().run(),
-            || hri_scenarios::paper_adaptive().run(),
-        )
-    });
-    for r in [&f, &a] {
-        if let Some(fail) = &r.failure {
-            return Err(FaultError::new_err(format!(
-                "the paper's run stopped at t = {} s: {}",
-                fail.t_s, fail.message
-            )));
-        }
-    }
-    let d = PyDict::new(py);
-    d.set_item("fixed", serde_to_py(py, &f.metrics)?)?;
-    d.set_item("adaptive", serde_to_py(py, &a.metrics)?)?;
-    d.set_item("ratio", a.metrics.cost_c_n2s / f.metrics.cost_c_n2s)?;
-    Ok(d)
-}
-
 /// Run many scenarios on all cores (rayon; the GIL released): one dict per scenario, in order,
 /// with `index`, `name`, `invalid` (the error of a scenario that did not validate), `metrics`,
 /// `failure` and `sim_wall_s`, the columns of `cargo xtask sweep`.
@@ -694,11 +851,15 @@ fn run_many<'py>(
     py: Python<'py>,
     scenarios: Vec<PyRef<'py, PyScenario>>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let configs: Vec<ScenarioConfig> = scenarios
-        .iter()
-        .map(|s| s.planar("run_many").cloned())
-        .collect::<PyResult<_>>()?;
-    let results = py.detach(|| hri_scenarios::sweep::run_many::<Scenario, 2>(&configs, || {}));
+    let scenarios: Vec<Arc<dyn AnyScenario>> =
+        scenarios.iter().map(|s| s.scenario.clone()).collect();
+    let results: Vec<SweepResult> = py.detach(|| {
+        scenarios
+            .par_iter()
+            .enumerate()
+            .map(|(index, s)| s.run_variant(index))
+            .collect()
+    });
     let out = PyList::empty(py);
     for r in &results {
         out.append(serde_to_py(py, r)?)?;

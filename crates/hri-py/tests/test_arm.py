@@ -1,5 +1,6 @@
 """Arm scenarios in 3-D from Python: the shipped Panda and UR5 studies, their traces and
-metrics per axis, files, values by path, pickling, and the planar-only parts refusing them."""
+metrics per axis, files, values by path, pickling, run_many and sweeps of them, and the two-axis
+controllers refusing them."""
 
 import pathlib
 import pickle
@@ -62,14 +63,30 @@ def test_arm_errors_name_the_field():
         hri.Scenario.arm("panda", "adaptive").with_value(
             "robot.drive", {"torque_nm": [87.0] * 7}
         )  # drives need the sampled loop
-    # The two-axis controllers and the planar sweeps say so for an arm scenario.
+    # The two-axis controllers say so for an arm scenario.
     arm = hri.Scenario.arm("panda", "fixed")
     with pytest.raises(hri.ConfigError, match="planar"):
         hri.Cascade.from_scenario(arm)
     with pytest.raises(hri.ConfigError, match="planar"):
-        hri.run_many([arm])
-    with pytest.raises(hri.ConfigError, match="planar"):
-        hri.Sweep(base=arm, n=2)
+        hri.InnerLoop(scenario=arm)
+
+
+def test_run_many_and_sweeps_take_arm_scenarios():
+    arm = short(hri.Scenario.arm("ur5", "adaptive"), 0.2)
+    assert arm.task_dim == 3 and hri.Scenario.paper("fixed").task_dim == 2
+    # Mixed studies in one call, each with its own figures.
+    rows = hri.run_many([arm, short(hri.Scenario.paper("fixed"), 0.2)])
+    assert [len(r["metrics"]["final_b_r"]) for r in rows] == [3, 2]
+    assert all(r["failure"] is None and r["invalid"] is None for r in rows)
+    assert rows[0]["metrics"]["cost_c_n2s"] == arm.run().metrics["cost_c_n2s"]
+    sweep = hri.Sweep(base=arm, vary=["inner.kappa_e_m=0.05:0.2"], n=3)
+    assert len(sweep) == 3 and "final_b_r3" in sweep.columns
+    assert sweep.variant(1).is_arm
+    table = sweep.table()
+    assert table.startswith(sweep.header()) and table.count(",true,") == 3
+    # Pickled as its arguments, the arm base included; the rows are the same.
+    back = pickle.loads(pickle.dumps(sweep))
+    assert back.hash == sweep.hash and back.rows(1, 2) == sweep.rows(1, 2)
 
 
 def test_a_joint_past_its_limit_is_named():

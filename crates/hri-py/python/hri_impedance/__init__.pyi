@@ -51,6 +51,9 @@ class Scenario:
     @property
     def is_arm(self) -> bool:
         """Whether this is an arm scenario in 3-D (else the planar arm)."""
+    @property
+    def task_dim(self) -> int:
+        """The task's dimension: 2 for the planar arm, 3 for an arm in 3-D."""
     def with_value(self, path: str, value: Any) -> "Scenario":
         """A validated copy with the value at a dotted path replaced (the paths of the file and
         of `cargo xtask reproduce --set`, e.g. "inner.kappa_e_m")."""
@@ -95,13 +98,14 @@ def arm_study(arm: str) -> dict[str, Any]:
     `cargo xtask reproduce --study ARM`."""
 
 def run_many(scenarios: Sequence[Scenario]) -> list[dict[str, Any]]:
-    """Run many scenarios on all cores (GIL released): per scenario, in order, a dict with
-    index, name, invalid, metrics, failure and sim_wall_s."""
+    """Run many scenarios on all cores (GIL released), planar and arm scenarios alike: per
+    scenario, in order, a dict with index, name, invalid, metrics, failure and sim_wall_s."""
 
 class Sweep:
     """Many variants of a scenario, described as `cargo xtask sweep` describes them, with the
-    same table. `base`: the scenario every variant starts from (None: the paper's adaptive case,
-    20 s, and without grid or vary its default variation); `set`, `grid`, `vary`: the command
+    same table. `base`: the scenario every variant starts from, planar or an arm in 3-D (None:
+    the paper's adaptive case, 20 s, and without grid or vary its default variation); `set`,
+    `grid`, `vary`: the command
     line's "PATH=VALUE", "PATH=V1,V2,..." and "PATH=LO:HI[:log]"; `n` draws per grid point;
     `seed`; `t_final_s` for every variant. Variant k depends on k and the seed alone.
     Picklable (sent to Dask workers as its arguments)."""
