@@ -138,10 +138,26 @@ fn the_dependency_rules_hold() {
     );
     forbid(
         "hri-cascade",
-        &["hri-sim", "hri-scenarios", "hri-human", "hri-output"],
+        &[
+            "hri-sim",
+            "hri-loop",
+            "hri-scenarios",
+            "hri-human",
+            "hri-output",
+        ],
         "the cascade is the controller alone",
     );
-    for c in ["hri-scenarios", "hri-sweep"] {
+    forbid(
+        "hri-arm",
+        &["hri-scenarios"],
+        "a study builds on the closed loop of any study (hri-loop), not on another study",
+    );
+    forbid(
+        "hri-loop",
+        &["hri-scenarios", "hri-arm"],
+        "the closed loop of any study knows no study",
+    );
+    for c in ["hri-loop", "hri-scenarios", "hri-sweep"] {
         forbid(
             c,
             &["hri-urdf", "urdf-rs", "hri-arm"],
@@ -485,12 +501,12 @@ fn no_module_imports_one_that_imports_it() {
     assert!(cycles.is_empty(), "import cycles:\n{}", cycles.join("\n"));
 }
 
-/// The robot's redundancy is the robot's: the closed loop (`hri-scenarios`) simulates any
+/// The robot's redundancy is the robot's: the closed loop (`hri-loop`) simulates any
 /// `Manipulator` and names no posture task or operational-space map, which live with the
 /// manipulator (`hri_manipulator::RedundantArm`); a study configures them.
 #[test]
 fn the_closed_loop_knows_no_posture_task() {
-    let src = root().join("crates/hri-scenarios/src");
+    let src = root().join("crates/hri-loop/src");
     let mut bad = Vec::new();
     for e in std::fs::read_dir(&src).unwrap() {
         let p = e.unwrap().path();

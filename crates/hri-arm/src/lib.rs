@@ -2,7 +2,7 @@
 //! two-link arm): the bundled Franka Emika Panda (7 joints) or Universal Robots UR5 (6 joints),
 //! the tool point as the task (`M = 3`), the human's model (4) on each Cartesian axis, a 3-D
 //! path ([`PathConfig`]), and the same two loops as the planar study, run on the same closed loop
-//! ([`hri_scenarios::coupled`]).
+//! ([`hri_loop::coupled`]).
 //!
 //! What the arm adds to the planar scenario, each an explicit field of [`ArmScenarioConfig`]:
 //! the arm (`robot.model`), whether its own controller compensates gravity
@@ -33,13 +33,13 @@
 use hri_blf::{InnerLoop, InnerLoopConfig};
 use hri_cascade::Period;
 use hri_impedance::{ImpedanceConfig, OuterSignals};
-use hri_manipulator::{DriveLimits, PostureTask, RedundantArm, SerialChain};
-use hri_scenarios::coupled::{ContinuousClosedLoop, Interface};
-use hri_scenarios::plant::{ArmPlant, Plant};
-use hri_scenarios::{
+use hri_loop::coupled::{ContinuousClosedLoop, Interface};
+use hri_loop::plant::{ArmPlant, Plant};
+use hri_loop::{
     ClosedLoop, ConfiguredHuman, LoopParts, OverrideError, check_barrier_start, check_name,
     check_path_rate, check_run, loop_step_s, outer_loop,
 };
+use hri_manipulator::{DriveLimits, PostureTask, RedundantArm, SerialChain};
 use hri_urdf::FromUrdf;
 use nalgebra::{SVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -64,14 +64,14 @@ impl BundledArm {
     }
 }
 
-/// The types of an arm scenario's fields and of its run, from the crates that define them, so
-/// that this crate is the one dependency a 3-D study needs.
-pub use hri_manipulator::{DriveLimitsConfig, IkOptions, PostureConfig};
-pub use hri_scenarios::{
+pub use hri_loop::{
     Checkpoint, HumanConfig, IntegratorConfig, LoopConfig, Metrics, Progress, ScenarioError,
     ScenarioRun, SimulationConfig, Study, StudyConfig, TimeConfig,
 };
-pub use hri_scenarios::{Trace, toml};
+pub use hri_loop::{Trace, toml};
+/// The types of an arm scenario's fields and of its run, from the crates that define them, so
+/// that this crate is the one dependency a 3-D study needs.
+pub use hri_manipulator::{DriveLimitsConfig, IkOptions, PostureConfig};
 pub use path::{Path3, PathConfig};
 
 mod path;
@@ -186,13 +186,13 @@ impl ArmScenarioConfig {
     /// Parse a TOML arm scenario; errors name the key (and an array of the wrong length with
     /// its lengths, [`ScenarioError::Shape`]).
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        hri_scenarios::read_config(text)
+        hri_loop::read_config(text)
     }
 
     /// This arm scenario with the value at `path` (dotted keys, as in the file) set to
-    /// `value`, as [`hri_scenarios::ScenarioConfig::with_value`] sets one of a planar scenario.
+    /// `value`, as `hri_scenarios::ScenarioConfig::with_value` sets one of a planar scenario ([`hri_loop::with_value_in`]).
     pub fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
-        hri_scenarios::with_value_in(self, path, value)
+        hri_loop::with_value_in(self, path, value)
     }
 
     /// Serialise to TOML.
@@ -285,7 +285,7 @@ fn check_posture<const N: usize>(
     config: &PostureConfig,
     task: &PostureTask<N>,
     q0: &SVector<f64, N>,
-    simulation: &hri_scenarios::SimulationConfig,
+    simulation: &hri_loop::SimulationConfig,
 ) -> Result<(), ScenarioError> {
     for (i, j) in chain.joints().iter().enumerate() {
         let v = task.posture()[i];
@@ -631,17 +631,17 @@ impl StudyConfig for ArmScenarioConfig {
     }
 }
 
-impl hri_scenarios::sweep::Sweepable for ArmScenarioConfig {
+impl hri_loop::sweep::Sweepable for ArmScenarioConfig {
     fn check(&self) -> Result<(), ScenarioError> {
         ArmScenario::new(self.clone()).map(|_| ())
     }
 
-    fn run_variant(self, index: usize) -> hri_scenarios::sweep::SweepResult {
-        hri_scenarios::sweep::run_one::<ArmScenario, 3>(index, self)
+    fn run_variant(self, index: usize) -> hri_loop::sweep::SweepResult {
+        hri_loop::sweep::run_one::<ArmScenario, 3>(index, self)
     }
 
     fn metric_columns() -> Vec<String> {
-        hri_scenarios::sweep::metric_columns::<3>()
+        hri_loop::sweep::metric_columns::<3>()
     }
 }
 

@@ -1,6 +1,6 @@
 //! Desired paths `x_d(t)` in 3-D, with analytic derivatives: a circle in any plane and a
 //! figure-eight (Gerono's lemniscate) in any plane. **Beyond the paper**, whose path is the
-//! planar circle of [`hri_scenarios::TrajectoryConfig`]; for the 3-D studies of arms.
+//! planar circle of [`hri_loop::TrajectoryConfig`]; for the 3-D studies of arms.
 //!
 //! A plane is given by its centre and normal `n`; its in-plane axes are `u`, the given
 //! `in_plane_x` direction projected onto the plane, and `v = n × u`, so that the motion runs
@@ -8,7 +8,7 @@
 //! with `n` (`x` for a horizontal plane): the choice is documented, never implicit.
 
 use hri_config::{Problem, ValueError, direction, finite, positive};
-use hri_scenarios::Desired;
+use hri_loop::Desired;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -271,7 +271,7 @@ impl Path3 {
     }
 }
 
-impl hri_scenarios::plant::Plan<3> for Path3 {
+impl hri_loop::plant::Plan<3> for Path3 {
     #[inline]
     fn at(&self, t: f64) -> Desired<3> {
         Path3::at(self, t)

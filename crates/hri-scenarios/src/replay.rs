@@ -5,9 +5,9 @@
 //! every peak position of the networks, the human's onset and modulation, the transient and
 //! the steady state, instead of one fixed input.
 
-use crate::closed_loop::channel;
 use crate::{Cascade, CascadeState, Period, RunFailure, Scenario, ScenarioError};
 use hri_impedance::OuterSignals;
+use hri_loop::channel;
 use nalgebra::Vector2;
 
 /// One sample: time (s) and the signals the controller measures then.

@@ -6,7 +6,7 @@
 //! controllers know nothing of the robot; the plant knows nothing of the controllers.
 
 use crate::closed_loop::{JointLimitFault, LoopFault};
-use crate::trajectory::Desired;
+use crate::signals::Desired;
 use hri_human::{HumanLimb, HumanSignals};
 use hri_manipulator::{AccelMap, DriveLimits, KinematicsError, LimitedTorque, Manipulator};
 use nalgebra::{SMatrix, SVector};
@@ -100,13 +100,6 @@ pub trait Plant<const M: usize> {
 pub trait Plan<const M: usize> {
     /// `x_d(t)`, `ẋ_d(t)`, `ẍ_d(t)`.
     fn at(&self, t: f64) -> Desired<M>;
-}
-
-impl Plan<2> for crate::TrajectoryConfig {
-    #[inline]
-    fn at(&self, t: f64) -> Desired<2> {
-        crate::TrajectoryConfig::at(self, t)
-    }
 }
 
 /// An arm with `N` joints and an `M`-dimensional task, held by a human, following a plan: the

@@ -9,7 +9,7 @@
 use crate::closed_loop::{LoopFault, Snapshot};
 use crate::metrics::Tracker;
 use crate::plant::{Measurements, Plant};
-use crate::trajectory::Noise;
+use crate::signals::Noise;
 use hri_blf::{InnerLoop, InnerOutput, InnerWorkspace};
 use hri_cascade::{Cascade, CascadeState, inner_signals};
 use hri_impedance::{ImpedanceLoop, OuterOutput, OuterSignals, OuterWorkspace};

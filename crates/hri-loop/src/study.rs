@@ -64,7 +64,7 @@ pub fn explain_start_fault<const M: usize>(
 }
 
 /// The integrator a simulation configuration names, for a state of `dim` components (its
-/// values checked by [`check_run`]).
+/// values checked by [`crate::check_run`]).
 pub fn integrator_for(integrator: &IntegratorConfig, dim: usize) -> Integrator {
     match *integrator {
         // Validated by `check_run`: these constructors cannot fail.
@@ -574,13 +574,13 @@ pub trait StudyConfig:
         crate::overrides::value_at_in(self, path)
     }
 
-    /// The value at `path` set to `value` ([`crate::ScenarioConfig::with_value`]'s rules).
+    /// The value at `path` set to `value` (`hri_scenarios::ScenarioConfig::with_value`'s rules: [`crate::with_value_in`]).
     fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
         crate::with_value_in(self, path, value)
     }
 
     /// Every `(path, value)` set in order, with one write and one read of the whole
-    /// configuration ([`crate::ScenarioConfig::with_values`]'s rules).
+    /// configuration ([`crate::with_values_in`]).
     fn with_values<'a>(
         &self,
         values: impl IntoIterator<Item = (&'a str, toml::Value)> + Clone,
@@ -591,7 +591,7 @@ pub trait StudyConfig:
 
 /// A study with an `M`-dimensional task: a configuration validated once into a runnable
 /// scenario, whose closed loop the one runner of this module runs, pauses and resumes. The
-/// planar study of the paper ([`crate::Scenario`], `M = 2`) and the arms in 3-D
+/// planar study of the paper (`hri_scenarios::Scenario`, `M = 2`) and the arms in 3-D
 /// (`hri_arm::ArmScenario`, `M = 3`) implement it; xtask's study pipeline, the sweeps and the
 /// Python package take any.
 pub trait Study<const M: usize>: Sized + Clone + Send + Sync + 'static {

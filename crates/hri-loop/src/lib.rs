@@ -1,0 +1,126 @@
+//! The closed loop of any study: where a plant, the human and both controllers meet, through
+//! measured signals only, and the one runner that runs, pauses and resumes it.
+//!
+//! The plant (`hri-manipulator`) and the controllers (`hri-blf`, `hri-impedance`) meet only here:
+//! the controllers see `x`, `ẋ`, `f_H`, `t` and the planned `x_d(t)` with its derivatives, never
+//! the robot model. A study (the planar study of the paper in `hri-scenarios`, the arms in 3-D
+//! in `hri-arm`) validates its configuration into [`LoopParts`] — a [`plant::Plant`], both
+//! loops, the [`coupled::Interface`] of its sensors and actuator, its start and times — and
+//! [`ClosedLoop`] runs them: continuous ([`coupled::ContinuousClosedLoop`], both loops'
+//! states integrated with the plant) or sampled ([`coupled::SampledClosedLoop`], the cascade
+//! stepped at its period), to a [`ScenarioRun`] (trace, [`Metrics`], failure if any), with
+//! [`Checkpoint`]s. The [`Study`] trait is what the front ends (xtask, the sweeps, Python) need
+//! of any study; [`sweep`] runs many variants of any study in parallel.
+//!
+//! Shared by every study's configuration: [`TimeConfig`], [`SimulationConfig`],
+//! [`HumanConfig`], the strict reader [`read_config`], values by path ([`with_value_in`]), and
+//! the checks ([`check_run`], [`check_name`], [`check_barrier_start`], [`outer_loop`], ...).
+
+mod arrays;
+mod checks;
+mod closed_loop;
+mod config;
+pub mod coupled;
+mod metrics;
+mod output;
+mod overrides;
+pub mod plant;
+mod run;
+mod signals;
+mod study;
+pub mod sweep;
+
+pub use checks::{
+    ConfiguredHuman, MAX_NAME_LEN, MAX_PATH_PHASE_PER_STEP_RAD, MAX_STEPS, check_barrier_start,
+    check_name, check_path_rate, check_run, outer_loop,
+};
+pub use closed_loop::{CHANNELS, JointLimitFault, LoopFault, Snapshot, channel, inner_signals};
+pub use config::{
+    HumanConfig, IntegratorConfig, LoopConfig, SimulationConfig, TimeConfig, read_config,
+};
+pub use hri_cascade::{Cascade, CascadeFault, CascadeState, Period};
+/// The output discipline ([`hri_output`]): its errors and records appear in this crate's API.
+pub use hri_output;
+/// The trace a run records ([`ScenarioRun::trace`]).
+pub use hri_sim::Trace;
+pub use metrics::Metrics;
+pub use output::{
+    RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,
+};
+pub use overrides::{OverrideError, value_at_in, with_value_in, with_values_in};
+pub use run::{RunFailure, ScenarioRun};
+pub use signals::{Desired, Noise};
+pub use study::{
+    Checkpoint, ClosedLoop, LoopParts, Progress, START_STEPS, Study, StudyConfig,
+    explain_start_fault, integrator_for, loop_step_s, run_times,
+};
+/// The TOML crate, whose `Value` [`with_value_in`] takes.
+pub use toml;
+
+/// Errors of reading or building a scenario: one variant per part of the scenario, each keeping
+/// the error of the crate that refused the value as its [`std::error::Error::source`]. The
+/// message of the whole chain, field and value included, is [`hri_config::chain`] (or `{:#}`
+/// through `anyhow`).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The TOML did not parse: bad syntax, a wrong type, a missing or unknown key (the source
+    /// names it).
+    #[error("scenario file")]
+    Parse(#[source] toml::de::Error),
+    /// A checkpoint could not be written as TOML.
+    #[error("writing the checkpoint")]
+    Write(#[source] toml::ser::Error),
+    /// An array of the scenario has another number of elements than the field holds (a
+    /// fixed-size array given too long or too short), from a file or from
+    /// `with_value` alike.
+    #[error("`{field}`: expected an array of {expected} elements, found {found}")]
+    Shape {
+        /// The array's dotted path, e.g. `robot.arm.link_masses_kg`.
+        field: String,
+        /// The length the field holds.
+        expected: usize,
+        /// The length given.
+        found: usize,
+    },
+    /// A value of the scenario's own tables (`time`, `simulation`, `initial`, `desired`,
+    /// `disturbances`, `name`) is out of its range.
+    #[error(transparent)]
+    Value(#[from] hri_config::ValueError),
+    /// A rule across fields does not hold (the message names the fields and their values).
+    #[error("invalid `{field}`: {message}")]
+    Invalid {
+        /// The field (TOML path).
+        field: String,
+        /// What is wrong, with the values.
+        message: String,
+    },
+    /// The times give a trace larger than the simulator allows.
+    #[error("`time.t_final_s` / `time.output_interval_s`")]
+    Times(#[source] hri_sim::SimConfigError),
+    /// The robot's parameters (`[robot.arm]`).
+    #[error("in `robot.arm`")]
+    Robot(#[source] hri_manipulator::ConfigError),
+    /// No start posture of an arm puts its tool at the plan's start (`robot.start_posture_rad`,
+    /// `initial.offset_m`): out of reach, or outside the joint limits (the source says which).
+    #[error("`robot.start_posture_rad` / `initial.offset_m`: no start posture")]
+    StartPosture(#[source] hri_manipulator::IkError),
+    /// The arm cannot start at `initial.x_m` with `initial.x_dot_m_s`.
+    #[error("`initial.x_m` / `initial.x_dot_m_s`: not a state the arm can start in")]
+    Start(#[source] hri_manipulator::KinematicsError),
+    /// The human limb (`[human]`).
+    #[error("in `human`")]
+    Human(#[source] hri_human::HumanConfigError),
+    /// The inner loop (`[inner]`).
+    #[error("in `inner`")]
+    Inner(#[source] hri_blf::ConfigError),
+    /// The reference model and outer loop (`[outer]`).
+    #[error("in `outer`")]
+    Outer(#[source] hri_impedance::ConfigError),
+    /// The reference model's start (`initial.x_b_m`, `initial.x_b_dot_m_s`).
+    #[error("`initial.x_b_m` / `initial.x_b_dot_m_s`")]
+    OuterStart(#[source] hri_impedance::ConfigError),
+    /// The fixed-at-start mode could not freeze the impedance at `t = 0`.
+    #[error("in `outer`: the impedance frozen at t = 0")]
+    Frozen(#[source] hri_impedance::StartError),
+}
