@@ -227,6 +227,17 @@ pub type ArmPlantOf<const N: usize> = ArmPlant<ArmModel<N>, ConfiguredHuman<3>, 
 /// The closed loop of an arm scenario with `N` joints.
 pub type ArmLoop<const N: usize> = ClosedLoop<ArmPlantOf<N>, 3>;
 
+/// `$body` with `$l` the closed loop of whichever arm `$arm` holds (the one place that names
+/// every arm: the code for an arm of `N` joints is written once, generic in `N`).
+macro_rules! each_arm {
+    ($arm:expr, $l:ident => $body:expr) => {
+        match $arm {
+            Arm::Panda($l) => $body,
+            Arm::Ur5($l) => $body,
+        }
+    };
+}
+
 #[derive(Debug, Clone)]
 enum Arm {
     Panda(Box<ArmLoop<7>>),
@@ -522,10 +533,10 @@ impl ArmScenario {
 
     /// The start posture `q(0)` the inverse kinematics found (rad).
     pub fn start_posture(&self) -> Vec<f64> {
-        match &self.arm {
-            Arm::Panda(l) => l.parts().plant0[..7].to_vec(),
-            Arm::Ur5(l) => l.parts().plant0[..6].to_vec(),
+        fn q0<const N: usize>(l: &ArmLoop<N>) -> Vec<f64> {
+            l.parts().plant0[..N].to_vec()
         }
+        each_arm!(&self.arm, l => q0(l))
     }
 
     /// The joints' names, in the chain's order.
@@ -534,10 +545,7 @@ impl ArmScenario {
             let chain = l.parts().plant.arm().arm();
             chain.joints().iter().map(|j| j.name.clone()).collect()
         }
-        match &self.arm {
-            Arm::Panda(l) => names(l),
-            Arm::Ur5(l) => names(l),
-        }
+        each_arm!(&self.arm, l => names(l))
     }
 
     /// The barrier's bound `κ_e` (m).
@@ -547,27 +555,18 @@ impl ArmScenario {
 
     /// The inner loop.
     pub fn inner(&self) -> &InnerLoop<3> {
-        match &self.arm {
-            Arm::Panda(l) => &l.parts().inner,
-            Arm::Ur5(l) => &l.parts().inner,
-        }
+        each_arm!(&self.arm, l => &l.parts().inner)
     }
 
     /// Run to `t_final` (or the first fault; one at the start names the inputs that set the
     /// first samples).
     pub fn run(&self) -> ScenarioRun<3> {
-        match &self.arm {
-            Arm::Panda(l) => l.run(),
-            Arm::Ur5(l) => l.run(),
-        }
+        each_arm!(&self.arm, l => l.run())
     }
 
     /// Run from the start and pause at `t_pause_s` ([`ClosedLoop::run_until`]).
     pub fn run_until(&self, t_pause_s: f64) -> Result<Progress<3>, ScenarioError> {
-        match &self.arm {
-            Arm::Panda(l) => l.run_until(t_pause_s),
-            Arm::Ur5(l) => l.run_until(t_pause_s),
-        }
+        each_arm!(&self.arm, l => l.run_until(t_pause_s))
     }
 
     /// Continue a paused run ([`ClosedLoop::resume`]).
@@ -576,10 +575,7 @@ impl ArmScenario {
         ck: Checkpoint<3>,
         t_pause_s: Option<f64>,
     ) -> Result<Progress<3>, ScenarioError> {
-        match &self.arm {
-            Arm::Panda(l) => l.resume(ck, t_pause_s),
-            Arm::Ur5(l) => l.resume(ck, t_pause_s),
-        }
+        each_arm!(&self.arm, l => l.resume(ck, t_pause_s))
     }
 
     /// The closed loop of the Panda scenario, for benchmarks and for users who drive the
