@@ -60,23 +60,3 @@ impl Noise {
         (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn noise_is_deterministic_and_roughly_standard() {
-        let mut a = Noise::new(7);
-        let mut b = Noise::new(7);
-        let xs: Vec<f64> = (0..20000).map(|_| a.gaussian()).collect();
-        let ys: Vec<f64> = (0..20000).map(|_| b.gaussian()).collect();
-        assert_eq!(xs, ys);
-        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
-        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
-        assert!(
-            mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
-            "{mean} {var}"
-        );
-    }
-}

@@ -3,7 +3,7 @@
 //! only ever adds time, so the minimum is the most reproducible statistic), next to the median.
 //! Criterion (`cargo xtask bench`) remains the reference for the documented figures.
 //!
-//! `cargo run --release -p hri-scenarios --example min_timing`
+//! `cargo run --release -p hri-scenarios --features probes --example min_timing`
 use hri_blf::{ControlLoop, InnerLoop, InnerLoopConfig};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
 use hri_sim::OdeSystem;

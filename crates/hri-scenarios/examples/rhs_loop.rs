@@ -1,7 +1,7 @@
 //! A fixed workload for instruction counting (`valgrind --tool=callgrind`), independent of
 //! machine noise: 10 000 closed-loop right-hand sides of the paper's adaptive case.
 //!
-//! `cargo build --release -p hri-scenarios --example rhs_loop &&
+//! `cargo build --release -p hri-scenarios --features probes --example rhs_loop &&
 //!  valgrind --tool=callgrind target/release/examples/rhs_loop`
 use hri_sim::OdeSystem;
 use std::hint::black_box;

@@ -3,7 +3,7 @@
 //! step along a real trajectory, and its distribution step by step — what a real-time loop has
 //! to budget for — next to the same figures for one fixed input.
 //!
-//! `cargo run --release -p hri-scenarios --example step_latency [PASSES]` (default 10 passes
+//! `cargo run --release -p hri-scenarios --features probes --example step_latency [PASSES]` (default 10 passes
 //! over the 50 001 samples of the 50 s run)
 //!
 //! Two measures:

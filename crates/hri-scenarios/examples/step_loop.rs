@@ -2,7 +2,7 @@
 //! ([`hri_scenarios::Cascade::step`]: outer loop, inner loop, then both updates) at the paper's
 //! sizes.
 //!
-//! `cargo build --release -p hri-scenarios --example step_loop &&
+//! `cargo build --release -p hri-scenarios --features probes --example step_loop &&
 //!  valgrind --tool=callgrind target/release/examples/step_loop`
 use hri_blf::{InnerLoop, InnerLoopConfig};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};

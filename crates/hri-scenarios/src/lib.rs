@@ -69,6 +69,3 @@ pub fn paper_fixed() -> Scenario {
 #[doc = include_str!("../../../README.md")]
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
-
-#[cfg(test)]
-mod tests;

@@ -39,29 +39,3 @@ impl Plan<2> for TrajectoryConfig {
         TrajectoryConfig::at(self, t)
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn circle_derivatives_match_finite_differences() {
-        let c = TrajectoryConfig::Circle {
-            centre_m: [1.0, 1.0],
-            radius_m: 0.5,
-            angular_rate_rad_s: 1.3,
-            phase_rad: 0.2,
-        };
-        let h = 1e-6;
-        for t in [0.0, 0.7, 3.1] {
-            let d = c.at(t);
-            let v = (c.at(t + h).p - c.at(t - h).p) / (2.0 * h);
-            let a = (c.at(t + h).v - c.at(t - h).v) / (2.0 * h);
-            assert!((v - d.v).norm() < 1e-8 && (a - d.a).norm() < 1e-8);
-        }
-        let d = c.at(0.0);
-        assert!(
-            (d.p - Vector2::new(1.0 + 0.5 * 0.2f64.cos(), 1.0 + 0.5 * 0.2f64.sin())).norm() < 1e-15
-        );
-    }
-}

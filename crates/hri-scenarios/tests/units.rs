@@ -1,5 +1,9 @@
-use super::*;
+//! The planar study's own tests, on its public API (an integration test: the crate is not
+//! compiled a second time for a test harness).
+
 use hri_human::{HumanLimb, HumanSignals};
+use hri_impedance::ImpedanceMode;
+use hri_scenarios::*;
 use nalgebra::Vector2;
 
 #[test]
@@ -375,4 +379,172 @@ band_j = 0.001
     let e = ScenarioConfig::from_toml(&format!("{PAPER_ADAPTIVE_TOML}\n{typo}")).unwrap_err();
     let e = hri_config::chain(&e);
     assert!(e.contains("b_rate"), "{e}");
+}
+
+// Values by path.
+
+#[test]
+fn the_paper_configurations_survive_the_round_trip() {
+    for c in [paper_adaptive_config(), paper_fixed_config()] {
+        let same = c
+            .with_value("inner.kappa_e_m", toml::Value::Float(c.inner.kappa_e_m))
+            .unwrap();
+        assert_eq!(same, c);
+    }
+}
+
+#[test]
+fn scalars_arrays_options_and_strings_are_set() {
+    let c = paper_adaptive_config();
+    let d = c
+        .with_value("inner.kappa_e_m", toml::Value::Float(0.8))
+        .unwrap();
+    assert_eq!(d.inner.kappa_e_m, 0.8);
+    // A number for an array of numbers: every axis.
+    let d = c
+        .with_value("outer.mode.eta", toml::Value::Float(0.3))
+        .unwrap();
+    let ImpedanceMode::Adaptive { eta, .. } = &d.outer.mode else {
+        panic!("adaptive")
+    };
+    assert_eq!(eta, &vec![0.3, 0.3]);
+    // An integer where a float is expected, as in a file.
+    let d = c.with_value("inner.k1", toml::Value::Integer(7)).unwrap();
+    assert_eq!(d.inner.k1, vec![7.0, 7.0]);
+    // An array sets the array.
+    let arr = toml::Value::Array(vec![toml::Value::Float(0.1), toml::Value::Float(0.2)]);
+    let d = c.with_value("outer.mode.eta", arr).unwrap();
+    let ImpedanceMode::Adaptive { eta, .. } = &d.outer.mode else {
+        panic!("adaptive")
+    };
+    assert_eq!(eta, &vec![0.1, 0.2]);
+    // An optional field absent from the file.
+    let d = c
+        .with_value("disturbances.force_limit_n", toml::Value::Float(50.0))
+        .unwrap();
+    assert_eq!(d.disturbances.force_limit_n, Some(50.0));
+    // A string.
+    let d = c
+        .with_value("inner.law", toml::Value::String("quadratic".into()))
+        .unwrap();
+    assert_ne!(d.inner.law, c.inner.law);
+    assert!(Scenario::new(d).is_ok());
+}
+
+#[test]
+fn many_values_at_once_are_the_values_one_after_the_other() {
+    let c = paper_adaptive_config();
+    let values = [
+        ("inner.kappa_e_m", toml::Value::Float(0.8)),
+        ("outer.mode.eta", toml::Value::Float(0.3)),
+        ("inner.law", toml::Value::String("quadratic".into())),
+        ("disturbances.force_limit_n", toml::Value::Float(50.0)),
+    ];
+    let one_by_one = values
+        .iter()
+        .cloned()
+        .try_fold(c.clone(), |c, (p, v)| c.with_value(p, v))
+        .unwrap();
+    assert_eq!(c.with_values(values.iter().cloned()).unwrap(), one_by_one);
+    assert_eq!(c.with_values(std::iter::empty()).unwrap(), c);
+    // The error is the refused value's own, wherever it comes.
+    let bad = [
+        ("inner.kappa_e_m", toml::Value::Float(0.8)),
+        ("inner.law", toml::Value::String("nosuch".into())),
+    ];
+    let e = c.with_values(bad.iter().cloned()).unwrap_err();
+    assert_eq!(e, c.with_value(bad[1].0, bad[1].1.clone()).unwrap_err());
+    let e = c
+        .with_values([("inner.nosuch.x", toml::Value::Float(1.0))])
+        .unwrap_err();
+    assert!(matches!(e, OverrideError::NoTable { .. }), "{e:?}");
+}
+
+#[test]
+fn values_are_read_by_their_path() {
+    let c = paper_adaptive_config();
+    assert_eq!(
+        c.value_at("inner.network.nodes"),
+        Some(toml::Value::Integer(20))
+    );
+    assert_eq!(c.value_at("inner.kappa_e_m"), Some(toml::Value::Float(1.0)));
+    assert_eq!(
+        c.value_at("outer.mode.kind"),
+        Some(toml::Value::String("adaptive".into()))
+    );
+    assert_eq!(c.value_at("inner.nosuch"), None);
+    assert_eq!(c.value_at("disturbances.force_limit_n"), None);
+    assert_eq!(c.value_at(""), None);
+}
+
+#[test]
+fn bad_paths_and_values_name_the_path() {
+    let c = paper_adaptive_config();
+    let f = toml::Value::Float(1.0);
+    for (path, value, want) in [
+        ("", f.clone(), "not a path"),
+        ("inner..k1", f.clone(), "not a path"),
+        ("inner.kappa_e_m.x", f.clone(), "no table `inner.kappa_e_m`"),
+        ("nosuch.key", f.clone(), "no table `nosuch`"),
+        ("inner.kappa_typo", f.clone(), "kappa_typo"),
+        (
+            "inner.kappa_e_m",
+            toml::Value::String("big".into()),
+            "inner.kappa_e_m",
+        ),
+        ("inner.law", f.clone(), "inner.law"),
+    ] {
+        let e = c.with_value(path, value).unwrap_err().to_string();
+        assert!(e.contains(want), "{path}: {e}");
+        assert!(e.contains(&format!("`{path}`")), "{path}: {e}");
+    }
+    // Ranges are the scenario's to check, with the field's name.
+    let d = c
+        .with_value("inner.kappa_e_m", toml::Value::Float(-1.0))
+        .unwrap();
+    let e = Scenario::new(d).unwrap_err();
+    assert!(
+        matches!(&e, crate::ScenarioError::Inner(hri_blf::ConfigError::Value(v))
+            if v.field == "kappa_e_m"),
+        "{e:?}"
+    );
+}
+
+// The planar path.
+
+#[test]
+fn circle_derivatives_match_finite_differences() {
+    let c = TrajectoryConfig::Circle {
+        centre_m: [1.0, 1.0],
+        radius_m: 0.5,
+        angular_rate_rad_s: 1.3,
+        phase_rad: 0.2,
+    };
+    let h = 1e-6;
+    for t in [0.0, 0.7, 3.1] {
+        let d = c.at(t);
+        let v = (c.at(t + h).p - c.at(t - h).p) / (2.0 * h);
+        let a = (c.at(t + h).v - c.at(t - h).v) / (2.0 * h);
+        assert!((v - d.v).norm() < 1e-8 && (a - d.a).norm() < 1e-8);
+    }
+    let d = c.at(0.0);
+    assert!(
+        (d.p - Vector2::new(1.0 + 0.5 * 0.2f64.cos(), 1.0 + 0.5 * 0.2f64.sin())).norm() < 1e-15
+    );
+}
+
+// The noise of the loop.
+#[test]
+fn noise_is_deterministic_and_roughly_standard() {
+    let mut a = Noise::new(7);
+    let mut b = Noise::new(7);
+    let xs: Vec<f64> = (0..20000).map(|_| a.gaussian()).collect();
+    let ys: Vec<f64> = (0..20000).map(|_| b.gaussian()).collect();
+    assert_eq!(xs, ys);
+    let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
+    assert!(
+        mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
+        "{mean} {var}"
+    );
 }

@@ -13,7 +13,7 @@
 //! `PROPTEST_CASES=N` scales the number of random cases (default 16); the long version is
 //! `PROPTEST_CASES=500 cargo test --release -p hri-tests --test lyapunov`.
 
-mod common;
+use crate::common;
 use common::{bounds, probe};
 
 use hri_blf::ControlLaw;

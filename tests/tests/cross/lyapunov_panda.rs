@@ -15,7 +15,7 @@
 //!
 //! `PROPTEST_CASES=N` scales the number of cases (default 8).
 
-mod common;
+use crate::common;
 use common::{bounds, probe};
 
 use hri_arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML};

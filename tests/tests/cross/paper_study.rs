@@ -108,7 +108,7 @@ fn same_config_gives_bit_identical_csv() {
 #[test]
 fn canonical_figures_of_merit_regression() {
     let exp: serde_json::Value =
-        serde_json::from_str(include_str!("../../xtask/expected.json")).unwrap();
+        serde_json::from_str(include_str!("../../../xtask/expected.json")).unwrap();
     for cfg in [paper_fixed_config(), paper_adaptive_config()] {
         let r = run(cfg);
         let m = serde_json::to_value(r.metrics).unwrap();
@@ -218,7 +218,7 @@ fn driving_the_arm_through_a_singularity_is_a_typed_fault() {
 #[test]
 fn the_generic_loop_gives_the_recorded_c() {
     let expected: serde_json::Value =
-        serde_json::from_str(include_str!("../../xtask/expected.json")).unwrap();
+        serde_json::from_str(include_str!("../../../xtask/expected.json")).unwrap();
     for cfg in [paper_fixed_config(), paper_adaptive_config()] {
         let want = expected["scenarios"][&cfg.name]["cost_c_n2s"]["value"]
             .as_f64()
