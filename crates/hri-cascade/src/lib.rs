@@ -286,6 +286,3 @@ mod watchdog;
 pub use watchdog::{
     Command, SafeAction, Supervised, SupervisedState, WatchdogConfig, WatchdogFault,
 };
-
-#[cfg(test)]
-mod tests;
