@@ -173,9 +173,9 @@ fn arm_configs(args: &Args) -> Result<Option<Vec<(ArmScenarioConfig, String)>>> 
     }
     texts
         .into_iter()
-        .map(|(p, _, text)| {
-            let c = ArmScenarioConfig::from_toml(&text)
-                .with_context(|| format!("in {}", p.display()))?;
+        .map(|(p, _, _)| {
+            let c =
+                ArmScenarioConfig::from_file(p).with_context(|| format!("in {}", p.display()))?;
             Ok((c, format!("--config {}", p.display())))
         })
         .collect::<Result<_>>()

@@ -186,8 +186,8 @@ pub fn run(args: &Args) -> Result<()> {
         let text =
             std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
         if hri_arm::is_arm_scenario(&text) {
-            let base = ArmScenarioConfig::from_toml(&text)
-                .with_context(|| format!("in {}", p.display()))?;
+            let base =
+                ArmScenarioConfig::from_file(p).with_context(|| format!("in {}", p.display()))?;
             return run_spec(args, input(args, Some(base))?);
         }
     }

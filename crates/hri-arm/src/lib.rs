@@ -40,9 +40,10 @@ use hri_loop::{
     check_path_rate, check_run, loop_step_s, outer_loop,
 };
 use hri_manipulator::{DriveLimits, PostureTask, RedundantArm, SerialChain};
-use hri_urdf::FromUrdf;
 use nalgebra::{SVector, Vector3};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 /// The bundled arms ([`hri_urdf`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -106,12 +107,34 @@ impl BundledArm {
     }
 }
 
-/// The robot of an arm scenario (`[robot]`).
+/// The robot of an arm scenario (`[robot]`): a bundled arm (`model`) or the user's own URDF
+/// file (`urdf` with `end_link`), with the rest of the fields the same for both.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArmRobotConfig {
-    /// Which arm.
-    pub model: BundledArm,
+    /// A bundled arm: `"panda"` or `"ur5"`, shorthand for its file and its
+    /// [`ChainOptions`](hri_urdf::ChainOptions) (the Panda to its hand's tool centre point with
+    /// the fingers locked, the UR5 to its flange). `end_link`, `tool_offset_m` and
+    /// `locked_joints`, when given, replace the bundled choice. Give `model` or `urdf`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<BundledArm>,
+    /// A URDF file (only its kinematic and inertial elements are read): absolute, or relative to
+    /// the scenario file ([`ArmScenarioConfig::from_file`] resolves it when it reads the file;
+    /// a configuration made from text resolves it against the working directory). The chain's
+    /// joint count is read from the file: 3 to [`MAX_JOINTS`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<PathBuf>,
+    /// The link that carries the tool point; the chain's joints are the movable joints from the
+    /// root link to it that are not locked. Required with `urdf`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_link: Option<String>,
+    /// The tool point in `end_link`'s frame (m); its origin by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tool_offset_m: Option<[f64; 3]>,
+    /// Movable joints held at a position (rad or m) as rigid, by name: a gripper's fingers, a
+    /// branch off the chain, a joint the study does not use. None by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub locked_joints: Option<BTreeMap<String, f64>>,
     /// Whether the robot's own controller adds the gravity torques `Ḡ(q)` to the commanded
     /// torques, as the Panda's and the UR's torque interfaces do. With it the plant is
     /// `M̄q̈ + C̄q̇ = τ̄`, and the inner network learns `M ẍ_r + C ẋ_r` only; without it the
@@ -189,6 +212,26 @@ impl ArmScenarioConfig {
         hri_loop::read_config(text)
     }
 
+    /// Read a scenario file: a relative `robot.urdf` is taken relative to the file's directory
+    /// and made absolute, so that the configuration (and every copy of it written with a run's
+    /// results) names the same file from anywhere.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let mut c = Self::from_toml(&hri_loop::read_scenario_file(path)?)?;
+        c.resolve_paths(path.parent().unwrap_or(Path::new("")));
+        Ok(c)
+    }
+
+    /// A relative `robot.urdf` made absolute against `dir` (the scenario file's directory).
+    pub fn resolve_paths(&mut self, dir: &Path) {
+        if let Some(u) = &self.robot.urdf
+            && u.is_relative()
+        {
+            let joined = dir.join(u);
+            self.robot.urdf = Some(std::path::absolute(&joined).unwrap_or(joined));
+        }
+    }
+
     /// This arm scenario with the value at `path` (dotted keys, as in the file) set to
     /// `value`, as `hri_scenarios::ScenarioConfig::with_value` sets one of a planar scenario ([`hri_loop::with_value_in`]).
     pub fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
@@ -201,13 +244,13 @@ impl ArmScenarioConfig {
     }
 }
 
-/// Whether a scenario file describes an arm in 3-D (its `[robot]` names a `model`) rather than
-/// the planar two-link arm (`[robot.arm]`).
+/// Whether a scenario file describes an arm in 3-D (its `[robot]` names a `model` or a `urdf`)
+/// rather than the planar two-link arm (`[robot.arm]`).
 pub fn is_arm_scenario(text: &str) -> bool {
     toml::from_str::<toml::Table>(text).is_ok_and(|t| {
         t.get("robot")
             .and_then(|r| r.as_table())
-            .is_some_and(|r| r.contains_key("model"))
+            .is_some_and(|r| r.contains_key("model") || r.contains_key("urdf"))
     })
 }
 
@@ -227,21 +270,84 @@ pub type ArmPlantOf<const N: usize> = ArmPlant<ArmModel<N>, ConfiguredHuman<3>, 
 /// The closed loop of an arm scenario with `N` joints.
 pub type ArmLoop<const N: usize> = ClosedLoop<ArmPlantOf<N>, 3>;
 
+/// The most joints an arm may have (and [`MIN_JOINTS`] the fewest: a 3-D task needs three).
+/// Every count in between is a closed loop compiled for that count (the chain's matrices are
+/// sized at compile time, which is what makes a step allocation-free and fast); each count
+/// costs build time, and seven covers the serial arms in use (Panda, iiwa, Gen3, xArm 7,
+/// Sawyer). An arm with more joints can lock the ones its study does not use
+/// (`robot.locked_joints`).
+pub const MAX_JOINTS: usize = 7;
+/// The fewest joints an arm may have: one per axis of the 3-D task.
+pub const MIN_JOINTS: usize = 3;
+
 /// `$body` with `$l` the closed loop of whichever arm `$arm` holds (the one place that names
-/// every arm: the code for an arm of `N` joints is written once, generic in `N`).
+/// every joint count: the code for an arm of `N` joints is written once, generic in `N`).
 macro_rules! each_arm {
     ($arm:expr, $l:ident => $body:expr) => {
         match $arm {
-            Arm::Panda($l) => $body,
-            Arm::Ur5($l) => $body,
+            Arm::J3($l) => $body,
+            Arm::J4($l) => $body,
+            Arm::J5($l) => $body,
+            Arm::J6($l) => $body,
+            Arm::J7($l) => $body,
         }
     };
 }
 
+/// `$body` with `N` the const joint count `$n` (one of [`MIN_JOINTS`]..=[`MAX_JOINTS`]);
+/// `$other` for any other count.
+macro_rules! with_joints {
+    ($n:expr, N => $body:expr, $other:expr) => {
+        match $n {
+            3 => {
+                const N: usize = 3;
+                $body
+            }
+            4 => {
+                const N: usize = 4;
+                $body
+            }
+            5 => {
+                const N: usize = 5;
+                $body
+            }
+            6 => {
+                const N: usize = 6;
+                $body
+            }
+            7 => {
+                const N: usize = 7;
+                $body
+            }
+            _ => $other,
+        }
+    };
+}
+
+macro_rules! arm_from {
+    ($($v:ident $n:literal),*) => {$(
+        impl From<Box<ArmLoop<$n>>> for Arm {
+            fn from(l: Box<ArmLoop<$n>>) -> Self {
+                Arm::$v(l)
+            }
+        }
+    )*};
+}
+arm_from!(J3 3, J4 4, J5 5, J6 6, J7 7);
+
+mod defaults;
+pub use defaults::{
+    ArmStudyOptions, CIRCLE_POINTS, Choice, DeriveError, DerivedStudy, LIMIT_MARGIN,
+    MIN_SINGULAR_FRACTION, PANDA_LEAST_INERTIA_KG_M2, RADIUS_MARGIN, study_of,
+};
+
 #[derive(Debug, Clone)]
 enum Arm {
-    Panda(Box<ArmLoop<7>>),
-    Ur5(Box<ArmLoop<6>>),
+    J3(Box<ArmLoop<3>>),
+    J4(Box<ArmLoop<4>>),
+    J5(Box<ArmLoop<5>>),
+    J6(Box<ArmLoop<6>>),
+    J7(Box<ArmLoop<7>>),
 }
 
 /// A validated arm scenario, ready to run any number of times.
@@ -265,17 +371,143 @@ fn finite3(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, ScenarioError> {
     Ok(Vector3::from(v))
 }
 
-/// A bundled arm, without gravity when the robot compensates it.
-fn bundled<const N: usize>(
-    urdf: &str,
-    mut options: hri_urdf::ChainOptions,
-    compensated: bool,
-) -> SerialChain<N> {
-    if compensated {
-        options.gravity_m_s2 = [0.0; 3];
+impl ArmRobotConfig {
+    /// The description this robot is cut from and how: the bundled arm's or the file's, with
+    /// `end_link`, `tool_offset_m` and `locked_joints` applied. Refuses both or neither of
+    /// `model` and `urdf`, and `urdf` without `end_link`.
+    pub fn chain_source(&self) -> Result<(ChainSource, hri_urdf::ChainOptions), ScenarioError> {
+        let (source, mut options) = match (&self.model, &self.urdf) {
+            (Some(m), None) => (
+                ChainSource::Bundled(*m),
+                match m {
+                    BundledArm::Panda => hri_urdf::panda_options(),
+                    BundledArm::Ur5 => hri_urdf::ur5_options(),
+                },
+            ),
+            (None, Some(path)) => {
+                let Some(end) = &self.end_link else {
+                    return Err(invalid(
+                        "robot.end_link",
+                        format!(
+                            "required with robot.urdf = {:?}: name the link that carries the tool",
+                            path.display().to_string()
+                        ),
+                    ));
+                };
+                (
+                    ChainSource::File(path.clone()),
+                    hri_urdf::ChainOptions::to_link(end.clone()),
+                )
+            }
+            (Some(m), Some(path)) => {
+                return Err(invalid(
+                    "robot.model",
+                    format!(
+                        "{:?} and robot.urdf = {:?} both name the arm: give one",
+                        m.name(),
+                        path.display().to_string()
+                    ),
+                ));
+            }
+            (None, None) => {
+                return Err(invalid(
+                    "robot.urdf",
+                    "missing: name the arm by robot.urdf = \"PATH\" (with robot.end_link) or \
+                     robot.model = \"panda\" | \"ur5\"",
+                ));
+            }
+        };
+        if let Some(end) = &self.end_link {
+            options.end_link = end.clone();
+        }
+        if let Some(t) = self.tool_offset_m {
+            options.tool_offset_m = t;
+        }
+        if let Some(l) = &self.locked_joints {
+            options.locked_joints = l.clone();
+        }
+        Ok((source, options))
     }
-    // The bundled files load (hri-urdf's tests) and only the gravity differs: cannot fail.
-    SerialChain::<N>::from_urdf_str(urdf, &options).expect("a bundled arm's description loads")
+
+    /// The parsed description and the options of its chain ([`ArmRobotConfig::chain_source`]).
+    pub fn description(
+        &self,
+    ) -> Result<(hri_urdf::Description, hri_urdf::ChainOptions, ChainSource), ScenarioError> {
+        let (source, options) = self.chain_source()?;
+        let description = match &source {
+            ChainSource::Bundled(BundledArm::Panda) => {
+                hri_urdf::Description::parse(hri_urdf::PANDA_URDF)
+            }
+            ChainSource::Bundled(BundledArm::Ur5) => {
+                hri_urdf::Description::parse(hri_urdf::UR5_URDF)
+            }
+            ChainSource::File(path) => hri_urdf::Description::read(path),
+        }
+        .map_err(|e| source.error(e))?;
+        Ok((description, options, source))
+    }
+}
+
+/// Where an arm's description comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ChainSource {
+    /// A bundled arm (`robot.model`).
+    Bundled(BundledArm),
+    /// A URDF file (`robot.urdf`).
+    File(PathBuf),
+}
+
+impl ChainSource {
+    /// `error` of this description, as the scenario's error naming the field.
+    pub fn error(&self, error: hri_urdf::ChainError) -> ScenarioError {
+        let (field, description) = match self {
+            ChainSource::Bundled(m) => ("robot.model", format!("of the bundled `{}`", m.name())),
+            ChainSource::File(p) => ("robot.urdf", p.display().to_string()),
+        };
+        let field = match &error {
+            hri_urdf::ChainError::Unknown {
+                what: "end link", ..
+            }
+            | hri_urdf::ChainError::JointCount { .. } => "robot.end_link",
+            hri_urdf::ChainError::Unknown { .. }
+            | hri_urdf::ChainError::OffChain { .. }
+            | hri_urdf::ChainError::LockedOutOfRange { .. } => "robot.locked_joints",
+            hri_urdf::ChainError::Value(v) if v.field.starts_with("tool_offset_m") => {
+                "robot.tool_offset_m"
+            }
+            hri_urdf::ChainError::Value(v) if v.field.starts_with("locked_joints") => {
+                "robot.locked_joints"
+            }
+            _ => field,
+        };
+        ScenarioError::Description {
+            field: field.into(),
+            description,
+            source: hri_loop::SharedError::new(error),
+        }
+    }
+}
+
+/// The chain of `N` joints, without gravity when the robot compensates it, and then the chain
+/// with gravity as well (for the drives, which deliver `Ḡ(q)` too).
+fn chains<const N: usize>(
+    description: &hri_urdf::Description,
+    options: &hri_urdf::ChainOptions,
+    source: &ChainSource,
+    compensated: bool,
+) -> Result<(SerialChain<N>, Option<SerialChain<N>>), ScenarioError> {
+    let weighed = description
+        .chain::<N>(options)
+        .map_err(|e| source.error(e))?;
+    if !compensated {
+        return Ok((weighed, None));
+    }
+    let mut light = options.clone();
+    light.gravity_m_s2 = [0.0; 3];
+    let chain = description
+        .chain::<N>(&light)
+        .map_err(|e| source.error(e))?;
+    Ok((chain, Some(weighed)))
 }
 
 /// The largest `|s| · step` the posture task's fastest mode may have (**beyond the paper**; a
@@ -362,18 +594,29 @@ impl ArmScenario {
         check_name(&config.name)?;
         check_run(&config.time, &config.simulation)?;
         let compensated = config.robot.gravity_compensation;
-        let arm = match config.robot.model {
-            BundledArm::Panda => Arm::Panda(Box::new(Self::setup(
-                &config,
-                bundled(hri_urdf::PANDA_URDF, hri_urdf::panda_options(), compensated),
-                compensated.then(hri_urdf::panda),
-            )?)),
-            BundledArm::Ur5 => Arm::Ur5(Box::new(Self::setup(
-                &config,
-                bundled(hri_urdf::UR5_URDF, hri_urdf::ur5_options(), compensated),
-                compensated.then(hri_urdf::ur5),
-            )?)),
-        };
+        let (description, options, source) = config.robot.description()?;
+        let joints = description
+            .chain_joints(&options)
+            .map_err(|e| source.error(e))?;
+        let arm = with_joints!(joints.len(), N => {
+            let (chain, weighed) = chains::<N>(&description, &options, &source, compensated)?;
+            Arm::from(Box::new(Self::setup(&config, chain, weighed)?))
+        }, {
+            return Err(invalid(
+                "robot.end_link",
+                format!(
+                    "the chain to `{}` has {} movable joints {joints:?}; an arm in 3-D needs {MIN_JOINTS} to \
+                     {MAX_JOINTS}: {}",
+                    options.end_link,
+                    joints.len(),
+                    if joints.len() < MIN_JOINTS {
+                        "choose an end link further out, or unlock joints (robot.locked_joints)"
+                    } else {
+                        "lock the joints the study does not use (robot.locked_joints)"
+                    }
+                ),
+            ));
+        });
         Ok(Self { config, arm })
     }
 
@@ -578,17 +821,27 @@ impl ArmScenario {
         each_arm!(&self.arm, l => l.resume(ck, t_pause_s))
     }
 
-    /// The closed loop of the Panda scenario, for benchmarks and for users who drive the
-    /// integration themselves; `None` for another arm.
-    pub fn panda_loop(&self) -> Option<&ArmLoop<7>> {
-        match &self.arm {
-            Arm::Panda(l) => Some(l),
-            Arm::Ur5(_) => None,
+    /// The arm's number of joints.
+    pub fn joints(&self) -> usize {
+        fn n<const N: usize>(_: &ArmLoop<N>) -> usize {
+            N
         }
+        each_arm!(&self.arm, l => n(l))
     }
 
-    /// The continuous closed loop of the Panda scenario and its initial state
-    /// ([`ClosedLoop::continuous_system`] of [`Self::panda_loop`]); `None` for another arm.
+    /// The closed loop, for benchmarks and for users who drive the integration themselves, when
+    /// the arm has `N` joints; `None` for another count.
+    pub fn arm_loop<const N: usize>(&self) -> Option<&ArmLoop<N>> {
+        each_arm!(&self.arm, l => (&**l as &dyn std::any::Any).downcast_ref::<ArmLoop<N>>())
+    }
+
+    /// The closed loop of a 7-joint arm such as the Panda ([`Self::arm_loop`]`::<7>`).
+    pub fn panda_loop(&self) -> Option<&ArmLoop<7>> {
+        self.arm_loop::<7>()
+    }
+
+    /// The continuous closed loop of a 7-joint arm such as the Panda and its initial state
+    /// ([`ClosedLoop::continuous_system`] of [`Self::panda_loop`]); `None` for another count.
     #[allow(clippy::type_complexity)]
     pub fn panda_continuous_system(
         &self,
@@ -600,6 +853,10 @@ impl ArmScenario {
 impl StudyConfig for ArmScenarioConfig {
     fn from_toml(text: &str) -> Result<Self, ScenarioError> {
         ArmScenarioConfig::from_toml(text)
+    }
+
+    fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        ArmScenarioConfig::from_file(path)
     }
 
     fn to_toml(&self) -> String {

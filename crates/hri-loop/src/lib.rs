@@ -123,4 +123,69 @@ pub enum ScenarioError {
     /// The fixed-at-start mode could not freeze the impedance at `t = 0`.
     #[error("in `outer`: the impedance frozen at t = 0")]
     Frozen(#[source] hri_impedance::StartError),
+    /// A scenario file could not be read.
+    #[error("cannot read the scenario file {path}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why (an `std::io::Error`).
+        #[source]
+        source: SharedError,
+    },
+    /// The arm's robot description (a study's own format, e.g. URDF) does not give the chain
+    /// the scenario asks for: the source names the file, link, joint or value.
+    #[error("`{field}`: the robot description {description}")]
+    Description {
+        /// The field that chose the description (`robot.urdf`, `robot.model`, ...).
+        field: String,
+        /// The description: its file, or the bundled model's name.
+        description: String,
+        /// Why (the description crate's error).
+        #[source]
+        source: SharedError,
+    },
+}
+
+/// The text of a scenario file ([`ScenarioError::Read`] when it cannot be read).
+pub fn read_scenario_file(path: &std::path::Path) -> Result<String, ScenarioError> {
+    std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
+        path: path.display().to_string(),
+        source: SharedError::new(e),
+    })
+}
+
+/// An error of a crate this one does not depend on (a robot description's), shared so that
+/// [`ScenarioError`] stays `Clone`. It shows as the error it holds, keeps that error's
+/// sources, and equals another when both hold the same message.
+#[derive(Debug, Clone)]
+pub struct SharedError(std::sync::Arc<dyn std::error::Error + Send + Sync + 'static>);
+
+impl SharedError {
+    /// Share `error`.
+    pub fn new(error: impl std::error::Error + Send + Sync + 'static) -> Self {
+        Self(std::sync::Arc::new(error))
+    }
+
+    /// The error held.
+    pub fn get(&self) -> &(dyn std::error::Error + Send + Sync + 'static) {
+        &*self.0
+    }
+}
+
+impl std::fmt::Display for SharedError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for SharedError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.0.source()
+    }
+}
+
+impl PartialEq for SharedError {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.to_string() == other.0.to_string()
+    }
 }

@@ -544,6 +544,12 @@ pub trait StudyConfig:
     /// Parse (the shape of the file only; the values are checked by [`Study::new`]).
     fn from_toml(text: &str) -> Result<Self, ScenarioError>;
 
+    /// Read a scenario file: [`StudyConfig::from_toml`] of its text, with the paths it names
+    /// (an arm's URDF file) resolved against the file's directory.
+    fn from_file(path: &std::path::Path) -> Result<Self, ScenarioError> {
+        Self::from_toml(&crate::read_scenario_file(path)?)
+    }
+
     /// As a scenario file.
     fn to_toml(&self) -> String;
 

@@ -47,4 +47,6 @@ pub use hri_manipulator::SerialChain;
 pub use robots::{
     PANDA_HOME, PANDA_URDF, UR5_HOME, UR5_URDF, panda, panda_options, ur5, ur5_options,
 };
-pub use urdf::{ChainError, ChainOptions, FromUrdf, MAX_INERTIA_KG_M2, MAX_LENGTH_M, MAX_MASS_KG};
+pub use urdf::{
+    ChainError, ChainOptions, Description, FromUrdf, MAX_INERTIA_KG_M2, MAX_LENGTH_M, MAX_MASS_KG,
+};

@@ -274,8 +274,70 @@ pub trait FromUrdf: Sized {
 
 impl<const N: usize> FromUrdf for SerialChain<N> {
     fn from_urdf_str(urdf: &str, options: &ChainOptions) -> Result<Self, ChainError> {
+        Description::parse(urdf)?.chain(options)
+    }
+}
+
+/// A robot description, parsed once, from which chains are cut: the joint count of the chain
+/// to a link is known at run time ([`Description::chain_joints`]) before a chain of that count
+/// is built ([`Description::chain`]).
+///
+/// ```
+/// use hri_urdf::{ChainOptions, Description};
+///
+/// let ur5 = Description::parse(hri_urdf::UR5_URDF)?;
+/// let options = ChainOptions::to_link("tool0");
+/// assert_eq!(ur5.chain_joints(&options)?.len(), 6);
+/// let chain = ur5.chain::<6>(&options)?;
+/// assert_eq!(chain.joints()[5].name, "wrist_3_joint");
+/// # Ok::<(), hri_urdf::ChainError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Description {
+    robot: urdf_rs::Robot,
+}
+
+impl Description {
+    /// Parse URDF text (malformed XML and joint types URDF does not have are named errors).
+    pub fn parse(urdf: &str) -> Result<Self, ChainError> {
         let robot = urdf_rs::read_from_string(urdf).map_err(|e| diagnose(urdf, e))?;
-        build(&robot, options)
+        Ok(Self { robot })
+    }
+
+    /// Read and parse a URDF file (meshes are not read).
+    pub fn read(path: impl AsRef<Path>) -> Result<Self, ChainError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| ChainError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text)
+    }
+
+    /// The robot's name in the file.
+    pub fn name(&self) -> &str {
+        &self.robot.name
+    }
+
+    /// The names of the chain's joints, root to tool: the movable joints on the path from the
+    /// root link to `options.end_link` that are not locked. The description's graph, the end
+    /// link and the locked joints' names are checked; what depends on the bodies (inertias,
+    /// joints off the path) is checked by [`Description::chain`].
+    pub fn chain_joints(&self, options: &ChainOptions) -> Result<Vec<String>, ChainError> {
+        let g = graph(&self.robot, options)?;
+        Ok(g.chain_joints
+            .iter()
+            .map(|&j| self.robot.joints[j].name.clone())
+            .collect())
+    }
+
+    /// The chain of `N` joints to `options.end_link` ([`ChainError::JointCount`] when the path
+    /// has another count).
+    pub fn chain<const N: usize>(
+        &self,
+        options: &ChainOptions,
+    ) -> Result<SerialChain<N>, ChainError> {
+        build(&self.robot, options)
     }
 }
 
@@ -485,10 +547,18 @@ fn rigid_joint(
     Ok(o.compose(&motion))
 }
 
-fn build<const N: usize>(
-    robot: &urdf_rs::Robot,
-    options: &ChainOptions,
-) -> Result<SerialChain<N>, ChainError> {
+/// The description's graph and the chain's movable joints, checked (everything of the chain
+/// that does not depend on its joint count).
+struct Graph<'a> {
+    link_index: HashMap<&'a str, usize>,
+    joint_names: HashMap<&'a str, usize>,
+    root: usize,
+    end: usize,
+    chain_joints: Vec<usize>,
+    chain_kinds: Vec<Motion1>,
+}
+
+fn graph<'a>(robot: &'a urdf_rs::Robot, options: &ChainOptions) -> Result<Graph<'a>, ChainError> {
     for (k, v) in options.tool_offset_m.iter().enumerate() {
         let field = format!("tool_offset_m[{k}]");
         finite(&field, *v)?;
@@ -607,6 +677,28 @@ fn build<const N: usize>(
             chain_kinds.push(kind);
         }
     }
+    Ok(Graph {
+        link_index,
+        joint_names,
+        root,
+        end,
+        chain_joints,
+        chain_kinds,
+    })
+}
+
+fn build<const N: usize>(
+    robot: &urdf_rs::Robot,
+    options: &ChainOptions,
+) -> Result<SerialChain<N>, ChainError> {
+    let Graph {
+        link_index,
+        joint_names,
+        root,
+        end,
+        chain_joints,
+        chain_kinds,
+    } = graph(robot, options)?;
     if N == 0 || chain_joints.len() != N {
         return Err(ChainError::JointCount {
             end_link: options.end_link.clone(),

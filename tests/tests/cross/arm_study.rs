@@ -26,7 +26,7 @@ fn the_shipped_files_are_arm_scenarios_that_validate_and_round_trip() {
     ] {
         assert!(is_arm_scenario(text));
         let c = ArmScenarioConfig::from_toml(text).unwrap();
-        assert_eq!(c.robot.model, arm);
+        assert_eq!(c.robot.model, Some(arm));
         assert_eq!(ArmScenarioConfig::from_toml(&c.to_toml()).unwrap(), c);
         let s = ArmScenario::new(c).unwrap();
         assert_eq!(s.start_posture().len(), arm.joints());

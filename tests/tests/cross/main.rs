@@ -13,6 +13,7 @@ mod config_errors;
 mod hostile_values;
 mod lyapunov;
 mod lyapunov_panda;
+mod own_arm;
 mod paper_study;
 mod strict_inputs;
 mod tidy;

@@ -1,0 +1,322 @@
+//! A user's own arm: any URDF from the scenario file, and its study derived from the file alone.
+
+use hri_arm::{
+    ArmScenario, ArmScenarioConfig, ArmStudyOptions, BundledArm, DeriveError, ScenarioError,
+    study_of,
+};
+use hri_tests::{robot, serial_arm_urdf};
+use std::path::{Path, PathBuf};
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hri-own-arm-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The generated arm of `n` joints, written into `dir`.
+fn written_arm(dir: &Path, n: usize) -> PathBuf {
+    let p = dir.join(format!("arm{n}.urdf"));
+    std::fs::write(&p, serial_arm_urdf(n)).unwrap();
+    p
+}
+
+fn bundled_file(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../crates/hri-urdf/robots/{name}"))
+}
+
+fn shortened(mut c: ArmScenarioConfig, t_final_s: f64) -> ArmScenarioConfig {
+    c.time.t_final_s = t_final_s;
+    c.time.settle_time_s = 0.5 * t_final_s;
+    c
+}
+
+/// Both cases of a derived study run for `t_final_s` without a fault, the barrier held.
+fn runs(d: &hri_arm::DerivedStudy, t_final_s: f64, joints: usize) {
+    for c in [&d.fixed, &d.adaptive] {
+        let s = ArmScenario::new(shortened(c.clone(), t_final_s)).unwrap();
+        assert_eq!(s.joints(), joints);
+        let r = s.run();
+        assert!(r.completed(), "{}: {:?}", c.name, r.failure);
+        assert!(r.metrics.cost_c_n2s.is_finite() && r.metrics.cost_c_n2s > 0.0);
+        assert!(
+            r.metrics.max_e1_m < c.inner.kappa_e_m,
+            "{}: max |e1| {} m against κ_e {} m",
+            c.name,
+            r.metrics.max_e1_m,
+            c.inner.kappa_e_m
+        );
+    }
+}
+
+#[test]
+fn every_supported_joint_count_loads_and_runs_a_short_study() {
+    let dir = temp_dir("counts");
+    for n in hri_arm::MIN_JOINTS..=hri_arm::MAX_JOINTS {
+        let d = study_of(&ArmStudyOptions::new(written_arm(&dir, n), "tool"))
+            .unwrap_or_else(|e| panic!("{n} joints: {}", hri_config::chain(&e)));
+        assert_eq!(d.joints.len(), n);
+        assert_eq!(d.fixed.name, format!("test_arm_{n}-fixed"));
+        // A posture task exactly where there is a null space.
+        assert_eq!(d.adaptive.robot.posture.is_some(), n > 3, "{n} joints");
+        runs(&d, 2.0, n);
+    }
+}
+
+#[test]
+fn joint_counts_outside_the_range_are_refused_with_the_count_and_the_range() {
+    let dir = temp_dir("outside");
+    for n in [1, 2, 8, 9] {
+        let e = study_of(&ArmStudyOptions::new(written_arm(&dir, n), "tool")).unwrap_err();
+        assert!(
+            matches!(&e, DeriveError::JointCount { found, .. } if *found == n),
+            "{e:?}"
+        );
+        let text = e.to_string();
+        assert!(text.contains(&format!("{n} movable joints")), "{text}");
+        assert!(text.contains("3 to 7"), "{text}");
+        assert_eq!(
+            e.option(),
+            Some(if n < 3 { "end_link" } else { "locked_joints" })
+        );
+        // The same from a scenario file.
+        let mut c = BundledArm::Panda.study()[1].clone();
+        c.robot.model = None;
+        c.robot.urdf = Some(written_arm(&dir, n));
+        c.robot.end_link = Some("tool".into());
+        let e = ArmScenario::new(c).unwrap_err();
+        let text = hri_config::chain(&e);
+        assert!(
+            text.contains("robot.end_link") && text.contains(&format!("{n} movable joints")),
+            "{text}"
+        );
+    }
+    // An 8-joint arm runs with one joint locked.
+    let mut o = ArmStudyOptions::new(written_arm(&dir, 8), "tool");
+    o.locked_joints.insert("joint8".into(), 0.3);
+    assert_eq!(study_of(&o).unwrap().joints.len(), 7);
+}
+
+/// A shipped study with its arm named by its file instead of `model`.
+fn from_file(mut c: ArmScenarioConfig) -> ArmScenarioConfig {
+    let (file, options) = match c.robot.model.take().unwrap() {
+        BundledArm::Panda => ("panda/panda.urdf", hri_urdf::panda_options()),
+        BundledArm::Ur5 => ("ur5/ur5_robot.urdf", hri_urdf::ur5_options()),
+    };
+    c.robot.urdf = Some(bundled_file(file));
+    c.robot.end_link = Some(options.end_link);
+    if !options.locked_joints.is_empty() {
+        c.robot.locked_joints = Some(options.locked_joints);
+    }
+    c
+}
+
+#[test]
+fn the_bundled_arms_from_their_files_give_their_studies_bit_for_bit() {
+    for arm in [BundledArm::Panda, BundledArm::Ur5] {
+        for c in arm.study() {
+            let c = shortened(c, 3.0);
+            let bundled = ArmScenario::new(c.clone()).unwrap().run();
+            let file = ArmScenario::new(from_file(c.clone())).unwrap().run();
+            assert!(bundled.completed() && file.completed());
+            assert_eq!(bundled.trace, file.trace, "{}", c.name);
+            assert_eq!(bundled.metrics, file.metrics, "{}", c.name);
+        }
+    }
+    // The sampled loop with the drives too (the chain with gravity, which they deliver).
+    let mut c = shortened(BundledArm::Panda.study()[1].clone(), 1.0);
+    c = c
+        .with_value(
+            "simulation.loop",
+            toml::from_str("kind = \"sampled\"\nrate_hz = 1000.0").unwrap(),
+        )
+        .unwrap();
+    c.robot.drive = Some(toml::from_str("torque_nm = [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]\ntorque_rate_nm_per_s = [1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0, 1000.0]").unwrap());
+    let bundled = ArmScenario::new(c.clone()).unwrap().run();
+    let file = ArmScenario::new(from_file(c)).unwrap().run();
+    assert!(bundled.completed());
+    assert_eq!(bundled.trace, file.trace);
+}
+
+#[test]
+fn a_relative_urdf_path_is_taken_from_the_scenario_file() {
+    let dir = temp_dir("relative");
+    std::fs::create_dir_all(dir.join("robots")).unwrap();
+    std::fs::copy(robot("ur10_robot.urdf"), dir.join("robots/ur10.urdf")).unwrap();
+    let d = study_of(&ArmStudyOptions::new(robot("ur10_robot.urdf"), "tool0")).unwrap();
+    let mut c = d.adaptive.clone();
+    c.robot.urdf = Some("robots/ur10.urdf".into());
+    std::fs::write(dir.join("ur10.toml"), c.to_toml()).unwrap();
+    // Read from elsewhere: the path is the file's, made absolute.
+    let read = ArmScenarioConfig::from_file(dir.join("ur10.toml")).unwrap();
+    assert_eq!(
+        read.robot.urdf.as_deref(),
+        Some(
+            std::path::absolute(dir.join("robots/ur10.urdf"))
+                .unwrap()
+                .as_path()
+        )
+    );
+    assert_eq!(ArmScenario::new(read).unwrap().joints(), 6);
+    // Parsed from text, it is the working directory's, and a missing file is named.
+    let e = ArmScenario::new(ArmScenarioConfig::from_toml(&c.to_toml()).unwrap()).unwrap_err();
+    let text = hri_config::chain(&e);
+    assert!(
+        text.contains("robot.urdf") && text.contains("robots/ur10.urdf"),
+        "{text}"
+    );
+}
+
+#[test]
+fn the_derived_study_picks_a_reachable_path_on_each_fixture_arm() {
+    let kinova = {
+        let mut o = ArmStudyOptions::new(robot("kinova.urdf"), "j2s6s200_end_effector");
+        o.start_posture_rad = Some(vec![0.0, 2.9, 1.3, 0.0, 2.0, 0.0]);
+        o
+    };
+    for (o, n) in [
+        (ArmStudyOptions::new(robot("ur10_robot.urdf"), "tool0"), 6),
+        (kinova, 6),
+    ] {
+        let d = study_of(&o).unwrap_or_else(|e| panic!("{}", hri_config::chain(&e)));
+        let hri_arm::PathConfig::Circle {
+            radius_m, centre_m, ..
+        } = d.adaptive.desired
+        else {
+            panic!("a circle")
+        };
+        let reach = nalgebra::Vector3::from(centre_m).norm();
+        assert!(
+            radius_m >= 0.02 * reach && radius_m <= 0.25 * reach,
+            "{radius_m}"
+        );
+        // One whole lap and a little more: the path is reached all around.
+        runs(&d, 7.0, n);
+        // What was chosen is said, field by field.
+        for field in [
+            "robot.start_posture_rad",
+            "desired",
+            "inner.kappa_e_m",
+            "robot.posture",
+        ] {
+            assert!(d.choices.iter().any(|c| c.field == field), "{field}");
+        }
+    }
+}
+
+#[test]
+fn what_the_derivation_cannot_do_is_a_named_error_with_the_option_to_change() {
+    let panda = bundled_file("panda/panda.urdf");
+    // A branch not locked: the fingers.
+    let e = study_of(&ArmStudyOptions::new(&panda, "panda_hand_tcp")).unwrap_err();
+    assert_eq!(e.option(), Some("locked_joints"), "{e:?}");
+    let text = hri_config::chain(&e);
+    assert!(text.contains("panda_finger_joint"), "{text}");
+    // Too few joints for a 3-D task.
+    let e = study_of(&ArmStudyOptions::new(&panda, "panda_link2")).unwrap_err();
+    assert!(
+        matches!(e, DeriveError::JointCount { found: 2, .. }),
+        "{e:?}"
+    );
+    // An unknown end link.
+    let e = study_of(&ArmStudyOptions::new(&panda, "no_such_link")).unwrap_err();
+    assert_eq!(e.option(), Some("end_link"), "{e:?}");
+    // The mid-range posture of the Kinova arm stands straight up: no circle about its tool is
+    // reachable; the message says to give a start posture.
+    let e = study_of(&ArmStudyOptions::new(
+        robot("kinova.urdf"),
+        "j2s6s200_end_effector",
+    ))
+    .unwrap_err();
+    assert!(matches!(e, DeriveError::Unreachable { .. }), "{e:?}");
+    assert_eq!(e.option(), Some("start_posture_rad"));
+    assert!(e.to_string().contains("start_posture_rad"), "{e}");
+    // A start posture outside, or near, the limits; or of the wrong length.
+    let mut o = ArmStudyOptions::new(&panda, "panda_hand_tcp");
+    o.locked_joints = hri_urdf::panda_options().locked_joints;
+    for (q, joint) in [
+        (vec![0.0, 0.0, 0.0, 0.5, 0.0, 1.8, 0.0], "panda_joint4"),
+        (vec![0.0, 0.0, 0.0, -1.5, 0.0, 0.1, 0.0], "panda_joint6"),
+    ] {
+        o.start_posture_rad = Some(q);
+        let e = study_of(&o).unwrap_err();
+        assert!(
+            matches!(&e, DeriveError::NearLimit { joint: j, .. } if j == joint),
+            "{e:?}"
+        );
+    }
+    o.start_posture_rad = Some(vec![0.0; 6]);
+    assert!(matches!(
+        study_of(&o).unwrap_err(),
+        DeriveError::StartLength { found: 6, .. }
+    ));
+    // A tool offset beyond any robot.
+    o.start_posture_rad = None;
+    o.tool_offset_m = [0.0, 0.0, 1e6];
+    let e = study_of(&o).unwrap_err();
+    assert_eq!(e.option(), Some("tool_offset_m"), "{e:?}");
+}
+
+#[test]
+fn bad_robot_descriptions_in_a_scenario_are_named_errors() {
+    let dir = temp_dir("bad");
+    let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/hri-fuzz/regressions/urdf");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&corpus)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    files.push(write(
+        "malformed.urdf",
+        "<robot name=\"x\"><link name=\"a\"></robot>",
+    ));
+    files.push(write(
+        "massless.urdf",
+        &serial_arm_urdf(3).replace("<mass value=\"2.6", "<mass value=\"0.0"),
+    ));
+    files.push(write("empty.urdf", ""));
+    files.push(dir.join("missing.urdf"));
+    for f in files {
+        let mut c = BundledArm::Panda.study()[1].clone();
+        c.robot.model = None;
+        c.robot.urdf = Some(f.clone());
+        c.robot.end_link = Some("tool".into());
+        let e = ArmScenario::new(c).unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::Description { field, .. } if field.starts_with("robot.")),
+            "{}: {e:?}",
+            f.display()
+        );
+        let text = hri_config::chain(&e);
+        assert!(text.contains(&f.display().to_string()), "{text}");
+    }
+    // Both names of the arm, or neither; a file without its end link.
+    let mut c = BundledArm::Panda.study()[1].clone();
+    c.robot.urdf = Some(robot("ur10_robot.urdf"));
+    assert!(hri_config::chain(&ArmScenario::new(c.clone()).unwrap_err()).contains("give one"));
+    c.robot.model = None;
+    assert!(
+        hri_config::chain(&ArmScenario::new(c.clone()).unwrap_err()).contains("robot.end_link")
+    );
+    c.robot.urdf = None;
+    assert!(hri_config::chain(&ArmScenario::new(c).unwrap_err()).contains("robot.urdf"));
+}
+
+#[test]
+fn the_posture_gains_reference_is_the_bundled_pandas_least_inertia() {
+    let panda = hri_urdf::panda();
+    let m = hri_manipulator::Manipulator::joint_inertia(
+        &panda,
+        &nalgebra::SVector::from(hri_urdf::PANDA_HOME),
+    );
+    let least = nalgebra::DMatrix::from_column_slice(7, 7, m.as_slice())
+        .symmetric_eigenvalues()
+        .min();
+    assert!(
+        (least - hri_arm::PANDA_LEAST_INERTIA_KG_M2).abs() < 1e-6,
+        "{least}"
+    );
+}
