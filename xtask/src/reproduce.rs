@@ -6,7 +6,7 @@ use crate::study::{
     self, AccuracyCheck, Report, Request, SummaryParts, col, label, line, pts, stopped,
 };
 use anyhow::{Context, Result, bail};
-use hri_arm::{ArmScenarioConfig, BundledArm, is_arm_scenario};
+use hri_arm::{ArmScenarioConfig, ArmStudyOptions, BundledArm, is_arm_scenario, study_of};
 use hri_scenarios::{
     RunSummary, Scenario, ScenarioConfig, ScenarioRun, channel as ch, paper_adaptive_config,
     paper_fixed_config,
@@ -36,6 +36,45 @@ pub struct Args {
     /// or the UR5; beyond the paper) and print the ratio of their C.
     #[arg(long, value_name = "ARM")]
     study: Option<Study>,
+    /// Run the study of your own arm from its URDF file (beyond the paper): a fixed and an
+    /// adaptive scenario with every value the paper does not give derived from the arm (start
+    /// posture, path, posture task, κ_e; docs/reproduction.md), said, and written as scenario
+    /// files beside the results to edit and rerun with --config. Needs --end-link.
+    #[arg(long, value_name = "FILE")]
+    urdf: Option<PathBuf>,
+    /// With --urdf: the link that carries the tool point.
+    #[arg(long = "end-link", value_name = "LINK", requires = "urdf")]
+    end_link: Option<String>,
+    /// With --urdf: hold a movable joint rigid at VALUE (rad or m), e.g. a gripper's finger or
+    /// a branch off the chain. Repeatable.
+    #[arg(
+        long = "locked",
+        value_name = "JOINT=VALUE",
+        requires = "urdf",
+        allow_hyphen_values = true
+    )]
+    locked: Vec<String>,
+    /// With --urdf: the tool point in the end link's frame (m), `X,Y,Z`.
+    #[arg(
+        long = "tool-offset",
+        value_name = "X,Y,Z",
+        requires = "urdf",
+        allow_hyphen_values = true
+    )]
+    tool_offset: Option<String>,
+    /// With --urdf: the start posture (rad or m, one per joint, root to tool), `Q1,Q2,...`;
+    /// each joint's mid-range by default.
+    #[arg(
+        long = "start-posture",
+        value_name = "Q1,Q2,...",
+        requires = "urdf",
+        allow_hyphen_values = true
+    )]
+    start_posture: Option<String>,
+    /// With --urdf: the scenarios' names are `NAME-fixed` and `NAME-adaptive` (the robot's name
+    /// in the file by default).
+    #[arg(long, value_name = "NAME", requires = "urdf")]
+    name: Option<String>,
     /// Compare the figures of merit with the stored expected values; exit non-zero on drift.
     #[arg(long)]
     check: bool,
@@ -131,9 +170,109 @@ fn sources(args: &Args) -> Vec<String> {
     }
 }
 
+/// Numbers separated by commas (`--tool-offset`, `--start-posture`), the flag named in errors.
+fn numbers(flag: &str, text: &str) -> Result<Vec<f64>> {
+    text.split(',')
+        .map(|t| {
+            let t = t.trim();
+            let v: f64 = t
+                .parse()
+                .with_context(|| format!("{flag} {text:?}: `{t}` is not a number"))?;
+            if !v.is_finite() {
+                bail!("{flag} {text:?}: `{t}` is not finite");
+            }
+            Ok(v)
+        })
+        .collect()
+}
+
+/// The command-line flag that sets an option of [`ArmStudyOptions`].
+fn flag_of(option: &str) -> &'static str {
+    match option {
+        "start_posture_rad" => "--start-posture Q1,Q2,...",
+        "locked_joints" => "--locked JOINT=VALUE",
+        "end_link" => "--end-link LINK",
+        "tool_offset_m" => "--tool-offset X,Y,Z",
+        _ => "",
+    }
+}
+
+/// The study of the arm of `--urdf`: its options from the command line, the pair derived and
+/// what was chosen said.
+fn own_arm(args: &Args, urdf: &Path) -> Result<Vec<(ArmScenarioConfig, String)>> {
+    if !args.configs.is_empty() || args.study.is_some() {
+        bail!("--urdf derives its own pair of scenarios: drop --config and --study (or --urdf)");
+    }
+    let Some(end_link) = &args.end_link else {
+        bail!(
+            "--urdf {} needs --end-link LINK: the link that carries the tool point",
+            urdf.display()
+        );
+    };
+    let mut options = ArmStudyOptions::new(urdf, end_link.clone());
+    for l in &args.locked {
+        let Some((joint, value)) = l.split_once('=') else {
+            bail!("--locked {l:?}: write JOINT=VALUE, e.g. --locked finger_joint=0");
+        };
+        let v = numbers("--locked", value)?;
+        let [v] = v[..] else {
+            bail!("--locked {l:?}: one value per joint");
+        };
+        if options
+            .locked_joints
+            .insert(joint.trim().to_string(), v)
+            .is_some()
+        {
+            bail!("--locked names joint `{}` twice", joint.trim());
+        }
+    }
+    if let Some(t) = &args.tool_offset {
+        let v = numbers("--tool-offset", t)?;
+        let Ok(v) = <[f64; 3]>::try_from(v.as_slice()) else {
+            bail!("--tool-offset {t:?}: give three numbers X,Y,Z (m)");
+        };
+        options.tool_offset_m = v;
+    }
+    if let Some(q) = &args.start_posture {
+        options.start_posture_rad = Some(numbers("--start-posture", q)?);
+    }
+    options.name = args.name.clone();
+    let derived = study_of(&options).map_err(|e| {
+        let hint = e.option().map(flag_of).unwrap_or_default();
+        let message = hri_config::chain(&e);
+        if hint.is_empty() {
+            anyhow::anyhow!("--urdf {}: {message}", urdf.display())
+        } else {
+            anyhow::anyhow!(
+                "--urdf {}: {message}\n  on the command line: {hint}",
+                urdf.display()
+            )
+        }
+    })?;
+    println!(
+        "the study of `{}` ({} joints: {}), derived from {}:",
+        end_link,
+        derived.joints.len(),
+        derived.joints.join(", "),
+        urdf.display()
+    );
+    for c in &derived.choices {
+        println!("  {} = {}\n      ({})", c.field, c.value, c.why);
+    }
+    println!("  the rest: the shipped Panda study's (the paper's gains, networks and times)\n");
+    let from = format!("derived from --urdf {}", urdf.display());
+    Ok(vec![
+        (derived.fixed, from.clone()),
+        (derived.adaptive, from),
+    ])
+}
+
 /// The arm scenarios of `--study` or of `--config` files that are all arm scenarios; `None`
 /// for a planar run.
 fn arm_configs(args: &Args) -> Result<Option<Vec<(ArmScenarioConfig, String)>>> {
+    if let Some(urdf) = &args.urdf {
+        return own_arm(args, urdf).map(Some);
+    }
     if let Some(study) = args.study {
         if !args.configs.is_empty() {
             bail!("--study runs the shipped pair of scenarios: drop --config (or --study)");
@@ -187,7 +326,8 @@ fn request<C>(args: &Args, configs: Vec<(C, String)>) -> Result<Request<C>> {
     Ok(Request {
         out: args.out.clone(),
         configs,
-        inputs: args.configs.clone(),
+        inputs: args.configs.iter().chain(&args.urdf).cloned().collect(),
+        scenario_files: args.urdf.is_some(),
         t_final: args.t_final,
         dt: args.dt,
         set: parse_sets(&args.set)?,

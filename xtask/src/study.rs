@@ -142,6 +142,9 @@ pub(crate) struct Request<C> {
     pub(crate) configs: Vec<(C, String)>,
     /// The files read (none may be written).
     pub(crate) inputs: Vec<PathBuf>,
+    /// Write each scenario as it runs, `<name>.toml`, beside the results (to rerun with
+    /// `--config`).
+    pub(crate) scenario_files: bool,
     /// `--t-final`.
     pub(crate) t_final: Option<f64>,
     /// `--dt`.
@@ -304,11 +307,27 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
         R::figure_plan(&names)
     };
     // Everything the run will write is checked, and the directory locked, before the work.
-    let planned = planned_files(&names, &plan);
+    let mut planned = planned_files(&names, &plan);
+    if req.scenario_files {
+        planned.extend(names.iter().map(|n| format!("{n}.toml")));
+    }
     let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
     let inputs: Vec<&Path> = req.inputs.iter().map(PathBuf::as_path).collect();
     let outputs = RunOutputs::begin_reading(&req.out, crate::MANIFEST, &planned, &inputs)?;
 
+    if req.scenario_files {
+        for (c, from) in configs.iter().zip(&sources) {
+            outputs.write(&format!("{}.toml", c.name()), |w| {
+                writeln!(
+                    w,
+                    "# Scenario `{}`, {from}, as it runs (after the command line's changes):\n\
+                     # edit it and rerun with `cargo xtask reproduce --config <this file> ...`.\n",
+                    c.name()
+                )?;
+                w.write_all(c.to_toml().as_bytes())
+            })?;
+        }
+    }
     // Each run's `sim_wall_s` is measured inside the run; runs go one after the other so the
     // wall times are not inflated by sharing the cores.
     let runs: Vec<ScenarioRun<M>> = scenarios.iter().map(Study::run).collect();

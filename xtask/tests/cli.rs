@@ -1005,3 +1005,256 @@ fn an_arm_scenario_sweeps_and_its_shards_merge() {
     assert!(ok, "{stderr}");
     assert_eq!(fs::read_to_string(&merged).unwrap(), table);
 }
+
+/// The scenario's `C` of each run in a summary, by name.
+fn costs(summary: &Path) -> Vec<(String, f64)> {
+    let v: serde_json::Value = serde_json::from_str(&fs::read_to_string(summary).unwrap()).unwrap();
+    v["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            (
+                r["name"].as_str().unwrap().to_owned(),
+                r["metrics"]["cost_c_n2s"].as_f64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn your_own_arm_is_studied_in_one_command_and_its_files_rerun_it() {
+    let base = scratch("own-arm");
+    let urdf = base.join("arm5.urdf");
+    fs::write(&urdf, hri_tests::serial_arm_urdf(5)).unwrap();
+    let out = base.join("out");
+    let (ok, stdout, stderr) = run(xtask()
+        .args(["reproduce", "--urdf"])
+        .arg(&urdf)
+        .args([
+            "--end-link",
+            "tool",
+            "--t-final",
+            "2",
+            "--no-accuracy-check",
+            "--no-plots",
+            "--name",
+            "mine",
+            "--out",
+        ])
+        .arg(&out));
+    assert!(ok, "{stderr}");
+    // What it chose is said.
+    for said in [
+        "5 joints",
+        "robot.start_posture_rad",
+        "desired",
+        "inner.kappa_e_m",
+        "robot.posture",
+        "C adaptive / fixed (mine)",
+    ] {
+        assert!(stdout.contains(said), "{said}: {stdout}");
+    }
+    let files = listing(&out);
+    for f in [
+        "mine-adaptive.toml",
+        "mine-fixed.toml",
+        "mine-adaptive.csv",
+        "summary.json",
+        "manifest.json",
+    ] {
+        assert!(files.contains(&f.to_string()), "{f}: {files:?}");
+    }
+    // The written pair reruns the same study from --config; the manifest lists it.
+    let manifest = fs::read_to_string(out.join("manifest.json")).unwrap();
+    assert!(manifest.contains("mine-fixed.toml"), "{manifest}");
+    let again = base.join("again");
+    let (ok, _, stderr) = run(xtask()
+        .args(["reproduce", "--no-accuracy-check", "--no-plots", "--config"])
+        .arg(out.join("mine-fixed.toml"))
+        .arg("--config")
+        .arg(out.join("mine-adaptive.toml"))
+        .arg("--out")
+        .arg(&again));
+    assert!(ok, "{stderr}");
+    assert_eq!(
+        costs(&out.join("summary.json")),
+        costs(&again.join("summary.json"))
+    );
+    assert_eq!(
+        fs::read(out.join("mine-adaptive.csv")).unwrap(),
+        fs::read(again.join("mine-adaptive.csv")).unwrap()
+    );
+}
+
+#[test]
+fn what_the_one_command_study_cannot_do_names_the_flag_to_add() {
+    let base = scratch("own-arm-errors");
+    let panda =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/hri-urdf/robots/panda/panda.urdf");
+    let kinova = hri_tests::robot("kinova.urdf");
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        // A branch not locked: the Panda's fingers.
+        (
+            args(&[
+                "--urdf",
+                panda.to_str().unwrap(),
+                "--end-link",
+                "panda_hand_tcp",
+            ]),
+            "--locked JOINT=VALUE",
+        ),
+        // Too few joints.
+        (
+            args(&[
+                "--urdf",
+                panda.to_str().unwrap(),
+                "--end-link",
+                "panda_link2",
+            ]),
+            "--end-link LINK",
+        ),
+        // An unreachable path: the Kinova arm's mid-range posture stands straight up.
+        (
+            args(&[
+                "--urdf",
+                kinova.to_str().unwrap(),
+                "--end-link",
+                "j2s6s200_end_effector",
+            ]),
+            "--start-posture",
+        ),
+        // A start outside the limits.
+        (
+            args(&[
+                "--urdf",
+                kinova.to_str().unwrap(),
+                "--end-link",
+                "j2s6s200_end_effector",
+                "--start-posture",
+                "0,0.1,1.3,0,2,0",
+            ]),
+            "j2s6s200_joint_2",
+        ),
+        (
+            args(&[
+                "--urdf",
+                kinova.to_str().unwrap(),
+                "--end-link",
+                "j2s6s200_end_effector",
+                "--start-posture",
+                "0,2.9",
+            ]),
+            "6 joints",
+        ),
+        (args(&["--urdf", kinova.to_str().unwrap()]), "--end-link"),
+        (
+            args(&[
+                "--urdf",
+                kinova.to_str().unwrap(),
+                "--end-link",
+                "x",
+                "--tool-offset",
+                "1,2",
+            ]),
+            "three numbers",
+        ),
+        (
+            args(&[
+                "--urdf",
+                kinova.to_str().unwrap(),
+                "--end-link",
+                "x",
+                "--locked",
+                "j1",
+            ]),
+            "JOINT=VALUE",
+        ),
+        (
+            args(&[
+                "--urdf",
+                kinova.to_str().unwrap(),
+                "--end-link",
+                "x",
+                "--start-posture",
+                "0,nan",
+            ]),
+            "not finite",
+        ),
+        (
+            args(&["--urdf", "/no/such/arm.urdf", "--end-link", "tool"]),
+            "/no/such/arm.urdf",
+        ),
+        (
+            args(&[
+                "--urdf",
+                kinova.to_str().unwrap(),
+                "--end-link",
+                "x",
+                "--study",
+                "panda",
+            ]),
+            "drop --config and --study",
+        ),
+    ];
+    for (i, (a, says)) in cases.iter().enumerate() {
+        let out = base.join(format!("out{i}"));
+        let (ok, _, stderr) = run(xtask().arg("reproduce").args(a).arg("--out").arg(&out));
+        assert!(!ok, "{a:?} was accepted");
+        assert!(
+            stderr.contains(says),
+            "{a:?}: expected {says:?} in {stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert!(listing(&out).is_empty(), "{a:?} wrote {:?}", listing(&out));
+    }
+}
+
+#[test]
+fn a_urdf_arm_scenario_sweeps_and_its_shards_merge() {
+    let base = scratch("urdf-sweep");
+    // The scenario names its arm relative to itself.
+    fs::create_dir_all(base.join("robots")).unwrap();
+    fs::write(base.join("robots/arm4.urdf"), hri_tests::serial_arm_urdf(4)).unwrap();
+    let d = hri_arm::study_of(&hri_arm::ArmStudyOptions::new(
+        base.join("robots/arm4.urdf"),
+        "tool",
+    ))
+    .unwrap();
+    let mut c = d.adaptive;
+    c.robot.urdf = Some("robots/arm4.urdf".into());
+    let file = base.join("arm4.toml");
+    fs::write(&file, c.to_toml()).unwrap();
+    let sweep = |extra: &[&str], out: &Path| {
+        let (ok, _, stderr) = run(xtask()
+            .args(["sweep", "--n", "3", "--t-final", "0.2", "--vary"])
+            .arg("robot.posture.stiffness_nm_per_rad=0.5:4")
+            .arg("--config")
+            .arg(&file)
+            .args(extra)
+            .arg("--out")
+            .arg(out));
+        assert!(ok, "{stderr}");
+    };
+    let whole = base.join("whole.csv");
+    sweep(&[], &whole);
+    let table = fs::read_to_string(&whole).unwrap();
+    assert_eq!(table.lines().count(), 4, "{table}");
+    assert!(
+        table.lines().skip(1).all(|r| r.contains(",true,")),
+        "{table}"
+    );
+    let shards = base.join("shards");
+    fs::create_dir_all(&shards).unwrap();
+    for i in 0..3 {
+        sweep(&["--shard", &format!("{i}/3")], &shards.join("whole.csv"));
+    }
+    let merged = base.join("merged.csv");
+    let (ok, _, stderr) = run(xtask()
+        .args(["sweep", "merge"])
+        .arg(&shards)
+        .arg("--out")
+        .arg(&merged));
+    assert!(ok, "{stderr}");
+    assert_eq!(fs::read_to_string(&merged).unwrap(), table);
+}

@@ -138,7 +138,9 @@ pub enum DeriveError {
     },
     /// A start posture that puts a joint at or near a limit.
     #[error(
-        "start_posture_rad puts joint `{joint}` at {value}, within {LIMIT_MARGIN} of its range from its limits [{lower}, {upper}]: give a start posture away from the limits (start_posture_rad)"
+        "start_posture_rad puts joint `{joint}` at {value}, outside [{:.6}, {:.6}]: its limits [{lower}, {upper}] less {LIMIT_MARGIN} of the range at each end; give a start posture away from the limits (start_posture_rad)",
+        lower + LIMIT_MARGIN * (upper - lower),
+        upper - LIMIT_MARGIN * (upper - lower)
     )]
     NearLimit {
         /// The joint.
@@ -257,15 +259,15 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
     });
     choices.insert(
         0,
-        Choice {
-            field: "name".into(),
-            value: format!("{:?} / {:?}", fixed.name, adaptive.name),
-            why: if options.name.is_some() {
+        described(
+            "name",
+            format!("{:?} / {:?}", fixed.name, adaptive.name),
+            if options.name.is_some() {
                 "as asked".into()
             } else {
                 format!("the robot's name in the file, {:?}", description.name())
             },
-        },
+        ),
     );
     for c in [&fixed, &adaptive] {
         ArmScenario::new(c.clone())?;
@@ -298,10 +300,16 @@ fn file_stem(name: &str) -> String {
 
 type Derived = (ArmRobotConfig, PathConfig, [f64; 3], f64, Vec<Choice>);
 
+/// A choice whose value is shown as `Debug` shows it (numbers, arrays).
 fn choice(field: &str, value: impl std::fmt::Debug, why: impl Into<String>) -> Choice {
+    described(field, format!("{value:?}"), why)
+}
+
+/// A choice whose value is described in words.
+fn described(field: &str, value: String, why: impl Into<String>) -> Choice {
     Choice {
         field: field.into(),
-        value: format!("{value:?}"),
+        value,
         why: why.into(),
     }
 }
@@ -411,7 +419,7 @@ fn derive<const N: usize>(
         }
         r *= 0.8;
     };
-    choices.push(choice(
+    choices.push(described(
         "desired",
         format!(
             "circle, centre {:?} m, normal {:?}, in_plane_x {:?}, radius {radius:.4} m, 1 rad/s",
@@ -452,7 +460,7 @@ fn derive<const N: usize>(
             stiffness_nm_per_rad: 10.0 * s,
             damping_nms_per_rad: 2.0 * s,
         };
-        choices.push(choice(
+        choices.push(described(
             "robot.posture",
             format!(
                 "toward the start posture, K_p = {} N·m/rad, K_d = {} N·m·s/rad",
