@@ -461,8 +461,8 @@ impl ChainSource {
     /// `error` of this description, as the scenario's error naming the field.
     pub fn error(&self, error: hri_urdf::ChainError) -> ScenarioError {
         let (field, description) = match self {
-            ChainSource::Bundled(m) => ("robot.model", format!("of the bundled `{}`", m.name())),
-            ChainSource::File(p) => ("robot.urdf", p.display().to_string()),
+            ChainSource::Bundled(m) => ("robot.model", format!("{:?} (bundled)", m.name())),
+            ChainSource::File(p) => ("robot.urdf", format!("{:?}", p.display().to_string())),
         };
         let field = match &error {
             hri_urdf::ChainError::Unknown {

@@ -134,7 +134,7 @@ pub enum ScenarioError {
     },
     /// The arm's robot description (a study's own format, e.g. URDF) does not give the chain
     /// the scenario asks for: the source names the file, link, joint or value.
-    #[error("`{field}`: the robot description {description}")]
+    #[error("`{field}` (robot description {description})")]
     Description {
         /// The field that chose the description (`robot.urdf`, `robot.model`, ...).
         field: String,

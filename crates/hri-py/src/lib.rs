@@ -274,12 +274,59 @@ impl PyScenario {
         })
     }
 
-    /// A scenario from a TOML file.
+    /// A scenario from a TOML file; an arm's relative `robot.urdf` is taken relative to the
+    /// file.
     #[staticmethod]
     fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
         let text = std::fs::read_to_string(&path)
             .map_err(|e| RunError::new_err(format!("{}: {e}", path.display())))?;
+        if is_arm_scenario(&text) {
+            let c = ArmScenarioConfig::from_file(&path).map_err(|e| match e {
+                ScenarioError::Read { .. } => RunError::new_err(hri_config::chain(&e)),
+                e => config_err(&e),
+            })?;
+            return py_scenario(Spatial::validated(c));
+        }
         Self::from_toml(&text)
+    }
+
+    /// One case (`"adaptive"` or `"fixed"`) of the study of your own arm, derived from its URDF
+    /// file as `cargo xtask reproduce --urdf` derives it (start posture, path, posture task,
+    /// κ_e from the arm; the rest the shipped Panda study's). `locked_joints` maps joint names
+    /// to positions, `tool_offset_m` is `[x, y, z]` in the end link's frame, `start_posture_rad`
+    /// one value per joint (each joint's mid-range by default).
+    #[staticmethod]
+    #[pyo3(signature = (urdf, end_link, case = "adaptive", *, locked_joints = None, tool_offset_m = None, start_posture_rad = None, gravity_compensation = true, name = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_urdf(
+        urdf: std::path::PathBuf,
+        end_link: String,
+        case: &str,
+        locked_joints: Option<std::collections::BTreeMap<String, f64>>,
+        tool_offset_m: Option<[f64; 3]>,
+        start_posture_rad: Option<Vec<f64>>,
+        gravity_compensation: bool,
+        name: Option<String>,
+    ) -> PyResult<Self> {
+        if !matches!(case, "adaptive" | "fixed") {
+            return Err(ConfigError::new_err(format!(
+                "case `{case}`: the cases are \"adaptive\" and \"fixed\""
+            )));
+        }
+        let d = derive(DeriveArgs {
+            urdf,
+            end_link,
+            locked_joints,
+            tool_offset_m,
+            start_posture_rad,
+            gravity_compensation,
+            name,
+        })?;
+        py_scenario(Spatial::validated(if case == "fixed" {
+            d.fixed
+        } else {
+            d.adaptive
+        }))
     }
 
     /// The paper's study, `"adaptive"` or `"fixed"` impedance (Section 4).
@@ -791,12 +838,128 @@ impl PyRun {
     }
 }
 
-/// The shipped 3-D study of a bundled arm (`"panda"` or `"ur5"`; beyond the paper), both cases
-/// on two threads, as `cargo xtask reproduce --study ARM` computes it:
-/// `{"fixed": metrics, "adaptive": metrics, "ratio": C_adaptive / C_fixed}`.
+/// What the study of a user's arm is derived from ([`hri_arm::ArmStudyOptions`]).
+struct DeriveArgs {
+    urdf: std::path::PathBuf,
+    end_link: String,
+    locked_joints: Option<std::collections::BTreeMap<String, f64>>,
+    tool_offset_m: Option<[f64; 3]>,
+    start_posture_rad: Option<Vec<f64>>,
+    gravity_compensation: bool,
+    name: Option<String>,
+}
+
+/// The derived study; a refusal names the keyword argument to change.
+fn derive(a: DeriveArgs) -> PyResult<hri_arm::DerivedStudy> {
+    let mut o = hri_arm::ArmStudyOptions::new(a.urdf, a.end_link);
+    o.locked_joints = a.locked_joints.unwrap_or_default();
+    o.tool_offset_m = a.tool_offset_m.unwrap_or([0.0; 3]);
+    o.start_posture_rad = a.start_posture_rad;
+    o.gravity_compensation = a.gravity_compensation;
+    o.name = a.name;
+    hri_arm::study_of(&o).map_err(|e| {
+        let message = hri_config::chain(&e);
+        match e.option() {
+            Some(option) => ConfigError::new_err(format!("{message} (keyword `{option}`)")),
+            None => ConfigError::new_err(message),
+        }
+    })
+}
+
+/// The 3-D study of an arm (beyond the paper), both cases on two threads: a bundled arm
+/// (`"panda"` or `"ur5"`, as `cargo xtask reproduce --study ARM`), or your own from its URDF
+/// file (`urdf=`, `end_link=`, as `cargo xtask reproduce --urdf`):
+/// `{"fixed": metrics, "adaptive": metrics, "ratio": C_adaptive / C_fixed}`, and for a URDF
+/// also `"scenarios"` (the two `Scenario`s), `"joints"` and `"choices"` (each derived value:
+/// `{"field", "value", "why"}`).
 #[pyfunction]
-fn arm_study<'py>(py: Python<'py>, arm: &str) -> PyResult<Bound<'py, PyDict>> {
-    study_pair::<ArmScenario, 3>(py, bundled(arm)?.study())
+#[pyo3(signature = (arm = None, *, urdf = None, end_link = None, locked_joints = None, tool_offset_m = None, start_posture_rad = None, gravity_compensation = true, name = None, t_final_s = None))]
+#[allow(clippy::too_many_arguments)]
+fn arm_study<'py>(
+    py: Python<'py>,
+    arm: Option<&str>,
+    urdf: Option<std::path::PathBuf>,
+    end_link: Option<String>,
+    locked_joints: Option<std::collections::BTreeMap<String, f64>>,
+    tool_offset_m: Option<[f64; 3]>,
+    start_posture_rad: Option<Vec<f64>>,
+    gravity_compensation: bool,
+    name: Option<String>,
+    t_final_s: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let shorten = |mut pair: [ArmScenarioConfig; 2]| -> PyResult<[ArmScenarioConfig; 2]> {
+        if let Some(t) = t_final_s {
+            for c in &mut pair {
+                *c = c
+                    .with_value("time.t_final_s", toml::Value::Float(t))
+                    .map_err(|e| config_err(&e))?;
+                if c.time.settle_time_s >= t {
+                    c.time.settle_time_s = 0.5 * t;
+                }
+            }
+        }
+        Ok(pair)
+    };
+    match (arm, urdf) {
+        (Some(arm), None) => {
+            if end_link.is_some()
+                || locked_joints.is_some()
+                || tool_offset_m.is_some()
+                || start_posture_rad.is_some()
+                || name.is_some()
+            {
+                return Err(ConfigError::new_err(format!(
+                    "arm {arm:?} is a bundled arm with its shipped study: end_link, locked_joints, tool_offset_m, start_posture_rad and name go with urdf="
+                )));
+            }
+            study_pair::<ArmScenario, 3>(py, shorten(bundled(arm)?.study())?)
+        }
+        (None, Some(urdf)) => {
+            let Some(end_link) = end_link else {
+                return Err(ConfigError::new_err(format!(
+                    "urdf={:?} needs end_link=: the link that carries the tool point",
+                    urdf.display().to_string()
+                )));
+            };
+            let d = derive(DeriveArgs {
+                urdf,
+                end_link,
+                locked_joints,
+                tool_offset_m,
+                start_posture_rad,
+                gravity_compensation,
+                name,
+            })?;
+            let pair = shorten([d.fixed, d.adaptive])?;
+            let out = study_pair::<ArmScenario, 3>(py, pair.clone())?;
+            let scenarios = PyDict::new(py);
+            let [fixed, adaptive] = pair;
+            scenarios.set_item(
+                "fixed",
+                Py::new(py, py_scenario(Spatial::validated(fixed))?)?,
+            )?;
+            scenarios.set_item(
+                "adaptive",
+                Py::new(py, py_scenario(Spatial::validated(adaptive))?)?,
+            )?;
+            out.set_item("scenarios", scenarios)?;
+            out.set_item("joints", d.joints)?;
+            let choices = PyList::empty(py);
+            for c in &d.choices {
+                let x = PyDict::new(py);
+                x.set_item("field", &c.field)?;
+                x.set_item("value", &c.value)?;
+                x.set_item("why", &c.why)?;
+                choices.append(x)?;
+            }
+            out.set_item("choices", choices)?;
+            Ok(out)
+        }
+        (Some(_), Some(_)) => Err(ConfigError::new_err("give arm or urdf=, not both")),
+        (None, None) => Err(ConfigError::new_err(
+            "name the arm: arm_study(\"panda\" | \"ur5\") or arm_study(urdf=PATH, end_link=LINK)",
+        )),
+    }
 }
 
 /// The paper's study, both cases on two threads, as `cargo xtask reproduce` computes it:

@@ -6,7 +6,8 @@ outer loop's impedance adaptation (28)-(34), in cascade (Algorithm 1). The Rust 
 work; the traces come back as numpy arrays.
 """
 
-from typing import Any, Optional, Sequence, Union
+import os
+from typing import Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -39,8 +40,25 @@ class Scenario:
     def from_toml(text: str) -> "Scenario":
         """A scenario from TOML text (the format of the scenario files)."""
     @staticmethod
-    def from_file(path: str) -> "Scenario":
-        """A scenario from a TOML file."""
+    def from_file(path: str | os.PathLike[str]) -> "Scenario":
+        """A scenario from a TOML file; an arm's relative robot.urdf is taken relative to the
+        file."""
+    @staticmethod
+    def from_urdf(
+        urdf: str | os.PathLike[str],
+        end_link: str,
+        case: str = "adaptive",
+        *,
+        locked_joints: Optional[Mapping[str, float]] = None,
+        tool_offset_m: Optional[Sequence[float]] = None,
+        start_posture_rad: Optional[Sequence[float]] = None,
+        gravity_compensation: bool = True,
+        name: Optional[str] = None,
+    ) -> "Scenario":
+        """One case ("adaptive" or "fixed") of the study of your own arm, derived from its URDF
+        file as `cargo xtask reproduce --urdf` derives it (start posture, path, posture task and
+        kappa_e from the arm; the rest the shipped Panda study's). A refusal names the keyword
+        to change."""
     @staticmethod
     def paper(case: str) -> "Scenario":
         """The paper's Section 4 study: case "adaptive" or "fixed" impedance."""
@@ -92,10 +110,23 @@ def paper_study() -> dict[str, Any]:
     """Both cases of the paper's study on two threads: {"fixed": metrics, "adaptive": metrics,
     "ratio": C_adaptive / C_fixed}, the numbers of `cargo xtask reproduce`."""
 
-def arm_study(arm: str) -> dict[str, Any]:
-    """The shipped 3-D study of "panda" or "ur5" (beyond the paper), both cases on two threads:
-    {"fixed": metrics, "adaptive": metrics, "ratio": C_adaptive / C_fixed}, the numbers of
-    `cargo xtask reproduce --study ARM`."""
+def arm_study(
+    arm: Optional[str] = None,
+    *,
+    urdf: Optional[str | os.PathLike[str]] = None,
+    end_link: Optional[str] = None,
+    locked_joints: Optional[Mapping[str, float]] = None,
+    tool_offset_m: Optional[Sequence[float]] = None,
+    start_posture_rad: Optional[Sequence[float]] = None,
+    gravity_compensation: bool = True,
+    name: Optional[str] = None,
+    t_final_s: Optional[float] = None,
+) -> dict[str, Any]:
+    """The 3-D study of an arm (beyond the paper), both cases on two threads: "panda" or "ur5"
+    (the numbers of `cargo xtask reproduce --study ARM`), or your own from urdf= and end_link=
+    (as `cargo xtask reproduce --urdf`): {"fixed": metrics, "adaptive": metrics, "ratio":
+    C_adaptive / C_fixed}, and for a URDF also "scenarios" ({"fixed", "adaptive"}: Scenario),
+    "joints" and "choices" (each derived value as {"field", "value", "why"})."""
 
 def run_many(scenarios: Sequence[Scenario]) -> list[dict[str, Any]]:
     """Run many scenarios on all cores (GIL released), planar and arm scenarios alike: per
