@@ -102,8 +102,15 @@ fn print_table(
     ratios: &BTreeMap<String, f64>,
     acc: &[AccuracyCheck],
 ) {
+    // The name column as wide as the longest name (a derived study's names are the robot's).
+    let w = runs
+        .iter()
+        .map(|r| r.name.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(16);
     println!(
-        "\n{:<16} {:>9} {:>12} {:>11} {:>8} {:>13} {:>10} {:>9}",
+        "\n{:<w$} {:>9} {:>12} {:>11} {:>8} {:>13} {:>10} {:>9}",
         "scenario",
         "completed",
         "C (N²s)",
@@ -116,7 +123,7 @@ fn print_table(
     for (r, k) in runs.iter().zip(kappa) {
         let m = &r.metrics;
         println!(
-            "{:<16} {:>9} {:>12.2} {:>11.4} {:>8.3} {:>13.5} {:>10.1} {:>9.3}",
+            "{:<w$} {:>9} {:>12.2} {:>11.4} {:>8.3} {:>13.5} {:>10.1} {:>9.3}",
             r.name,
             if r.completed() { "yes" } else { "NO" },
             m.cost_c_n2s,

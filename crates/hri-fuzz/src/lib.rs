@@ -12,7 +12,8 @@
 //!   limits, energy tank, command limit); `Cascade::step_with`, told of an arbitrary actuator
 //!   shortfall, likewise.
 //! * [`urdf`]: any text → load a 2-, 6- or 7-joint chain: an error or a chain whose mass matrix
-//!   at the zero posture is finite.
+//!   at the zero posture is finite; and the chain to every link of the description as an arm
+//!   scenario reads it (the joint count found at run time): an error or a chain.
 
 use hri_cascade::nalgebra::Vector2;
 use hri_cascade::{
@@ -160,4 +161,34 @@ pub fn urdf(data: &[u8]) {
     chain::<6>(text, "tool0");
     chain::<7>(text, "panda_hand_tcp");
     let _ = SerialChain::<7>::from_urdf_str(text, &hri_urdf::panda_options());
+    // The count read at run time, to every link of the description.
+    if let Ok(d) = hri_urdf::Description::parse(text) {
+        for link in links(text) {
+            let options = ChainOptions::to_link(link);
+            if let Ok(joints) = d.chain_joints(&options) {
+                counted::<3>(&d, &options, joints.len());
+                counted::<5>(&d, &options, joints.len());
+            }
+        }
+    }
+}
+
+/// A chain of `N` joints where `found` were counted: refused unless `N == found`.
+fn counted<const N: usize>(d: &hri_urdf::Description, options: &ChainOptions, found: usize) {
+    let chain = d.chain::<N>(options);
+    assert!(
+        N == found || chain.is_err(),
+        "a chain of {found} joints built with {N}"
+    );
+}
+
+/// The names of the `<link name="...">` elements of `text` (a few, for the property above).
+fn links(text: &str) -> Vec<String> {
+    text.match_indices("<link name=\"")
+        .filter_map(|(i, m)| {
+            let rest = &text[i + m.len()..];
+            rest.find('"').map(|e| rest[..e].to_owned())
+        })
+        .take(16)
+        .collect()
 }
