@@ -284,5 +284,5 @@ impl<const N: usize> Cascade<N> {
 
 mod watchdog;
 pub use watchdog::{
-    Command, SafeAction, Supervised, SupervisedState, WatchdogConfig, WatchdogFault,
+    Command, SafeAction, Supervised, SupervisedState, WatchdogConfig, WatchdogFault, WatchdogMemory,
 };

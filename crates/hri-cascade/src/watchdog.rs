@@ -123,6 +123,17 @@ pub struct Command<const N: usize> {
     pub status: Result<(OuterOutput<N>, InnerOutput<N>), (WatchdogFault, SafeAction)>,
 }
 
+/// What a [`Supervised`] cascade's watchdog remembers between samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WatchdogMemory<const N: usize> {
+    /// The last accepted sample's time (s), if any.
+    pub last_t: Option<f64>,
+    /// The last finite command (N), held for the first faulty sample after a good one.
+    pub last_tau: Option<SVector<f64, N>>,
+    /// Faulty samples since the last good one.
+    pub faulty_since_good: u32,
+}
+
 /// A [`Cascade`] behind a watchdog; see the module's docs for what it checks and commands.
 #[derive(Debug, Clone)]
 pub struct Supervised<const N: usize> {
@@ -144,6 +155,23 @@ impl<const N: usize> SupervisedState<N> {
     /// The time of the last accepted sample (s), if any.
     pub fn last_accepted(&self) -> Option<f64> {
         self.last_t
+    }
+
+    /// What the watchdog remembers between samples, to save with [`SupervisedState::cascade`]
+    /// (a checkpoint of a controller, a pickled one) and [`SupervisedState::set_memory`] later.
+    pub fn memory(&self) -> WatchdogMemory<N> {
+        WatchdogMemory {
+            last_t: self.last_t,
+            last_tau: self.last_tau,
+            faulty_since_good: self.faulty_since_good,
+        }
+    }
+
+    /// Restore [`SupervisedState::memory`].
+    pub fn set_memory(&mut self, memory: WatchdogMemory<N>) {
+        self.last_t = memory.last_t;
+        self.last_tau = memory.last_tau;
+        self.faulty_since_good = memory.faulty_since_good;
     }
 }
 

@@ -9,17 +9,16 @@
 //! signal); a Rust panic would surface as `pyo3_runtime.PanicException` rather than abort the
 //! interpreter, and none is expected: every input is checked.
 
+mod controllers;
+
+use controllers::{PyCascade, PyImpedanceLoop, PyInnerLoop, PySupervised};
 use hri_arm::{ArmScenario, ArmScenarioConfig, BundledArm, is_arm_scenario};
-use hri_cascade::{
-    Cascade, CascadeState, ControlLoop, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig,
-    InnerSignals, InnerWorkspace, OuterSignals, OuterWorkspace, Period,
-};
 use hri_scenarios::sweep::{AnyMetrics, SweepResult, Sweepable};
 use hri_scenarios::{
     Metrics, Scenario, ScenarioConfig, ScenarioError, ScenarioRun, Study, StudyConfig,
 };
 use hri_sweep::SweepInput;
-use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
@@ -174,8 +173,10 @@ trait AnyScenario: Send + Sync + 'static {
     fn with_value(&self, path: &str, v: toml::Value) -> PyResult<Arc<dyn AnyScenario>>;
     fn run(&self) -> Result<RunRecord, ScenarioError>;
     fn run_variant(&self, index: usize) -> SweepResult;
-    /// The planar configuration, for the two-axis controllers.
+    /// The planar configuration, for the controllers.
     fn planar(&self) -> Option<&ScenarioConfig>;
+    /// An arm's configuration, for the controllers.
+    fn arm(&self) -> Option<&ArmScenarioConfig>;
     fn sweep(&self, input: SweepInput<()>) -> Result<Box<dyn AnySweep>, hri_sweep::SweepError>;
 }
 
@@ -228,6 +229,10 @@ where
         (&self.0 as &dyn std::any::Any).downcast_ref()
     }
 
+    fn arm(&self) -> Option<&ArmScenarioConfig> {
+        (&self.0 as &dyn std::any::Any).downcast_ref()
+    }
+
     fn sweep(&self, input: SweepInput<()>) -> Result<Box<dyn AnySweep>, hri_sweep::SweepError> {
         Swept::<S, M>::build(Some(self.0.clone()), input)
     }
@@ -239,7 +244,7 @@ where
 #[pyclass(module = "hri_impedance", name = "Scenario", frozen)]
 #[derive(Clone)]
 struct PyScenario {
-    scenario: Arc<dyn AnyScenario>,
+    pub(crate) scenario: Arc<dyn AnyScenario>,
 }
 
 type Planar = Of<Scenario, 2>;
@@ -247,19 +252,6 @@ type Spatial = Of<ArmScenario, 3>;
 
 fn py_scenario(scenario: PyResult<Arc<dyn AnyScenario>>) -> PyResult<PyScenario> {
     scenario.map(|scenario| PyScenario { scenario })
-}
-
-impl PyScenario {
-    /// A planar scenario's configuration; `what` needs one (the two-axis controllers).
-    fn planar(&self, what: &str) -> PyResult<&ScenarioConfig> {
-        self.scenario.planar().ok_or_else(|| {
-            ConfigError::new_err(format!(
-                "{what} takes a planar scenario; `{}` is an arm scenario in {}-D",
-                self.scenario.name(),
-                self.scenario.task_dim()
-            ))
-        })
-    }
 }
 
 #[pymethods]
@@ -1063,361 +1055,6 @@ fn paper_replay<'py>(py: Python<'py>, t_final_s: f64) -> PyResult<Bound<'py, PyD
     Ok(d)
 }
 
-/// A task-space vector of `N` axes from a float64 array or a sequence of numbers.
-fn vector<const N: usize>(
-    v: &Bound<'_, PyAny>,
-    name: &str,
-) -> PyResult<hri_cascade::nalgebra::SVector<f64, N>> {
-    if let Ok(a) = v.cast::<PyArray1<f64>>() {
-        let ro = a.readonly();
-        let s = ro
-            .as_slice()
-            .map_err(|e| ShapeError::new_err(format!("{name}: {e}")))?;
-        if s.len() != N {
-            return Err(ShapeError::new_err(format!(
-                "{name}: {} values, expected {N} (one per task axis)",
-                s.len()
-            )));
-        }
-        return Ok(hri_cascade::nalgebra::SVector::from_column_slice(s));
-    }
-    if let Ok(a) = v.cast::<numpy::PyUntypedArray>() {
-        return Err(ShapeError::new_err(format!(
-            "{name}: an array of dtype {} and {} dimension(s); expected a float64 vector of {N}",
-            a.dtype(),
-            a.ndim()
-        )));
-    }
-    let values: Vec<f64> = v.extract().map_err(|_| {
-        ShapeError::new_err(format!(
-            "{name}: expected {N} numbers (a float64 array or a sequence), got a {}",
-            v.get_type()
-                .name()
-                .map(|n| n.to_string())
-                .unwrap_or_default()
-        ))
-    })?;
-    if values.len() != N {
-        return Err(ShapeError::new_err(format!(
-            "{name}: {} values, expected {N} (one per task axis)",
-            values.len()
-        )));
-    }
-    Ok(hri_cascade::nalgebra::SVector::from_column_slice(&values))
-}
-
-/// The outer loop's (and the cascade's) signals from the six arguments of a `step`, in the
-/// order `x, x_dot, x_d, x_d_dot, x_d_ddot, f_h`.
-fn outer_signals(v: [&Bound<'_, PyAny>; 6]) -> PyResult<OuterSignals<2>> {
-    Ok(OuterSignals {
-        x: vector::<2>(v[0], "x")?,
-        x_dot: vector::<2>(v[1], "x_dot")?,
-        x_d: vector::<2>(v[2], "x_d")?,
-        x_d_dot: vector::<2>(v[3], "x_d_dot")?,
-        x_d_ddot: vector::<2>(v[4], "x_d_ddot")?,
-        f_h: vector::<2>(v[5], "f_h")?,
-    })
-}
-
-/// The paper's two loops in cascade (Algorithm 1) as a sampled-data controller for a 2-axis
-/// task, with its state: `step` gives the command and advances the state by one period.
-#[pyclass(module = "hri_impedance", name = "Cascade")]
-struct PyCascade {
-    cascade: Cascade<2>,
-    state: CascadeState,
-}
-
-fn cascade_from(
-    inner: &InnerLoopConfig,
-    outer: &ImpedanceConfig,
-    period_s: f64,
-    x_b0: &[f64],
-    x_b_dot0: &[f64],
-) -> PyResult<PyCascade> {
-    let period = Period::new(period_s).map_err(|e| config_err(&e))?;
-    let inner = InnerLoop::<2>::new(inner).map_err(|e| config_err(&e))?;
-    let outer = ImpedanceLoop::<2>::new(outer).map_err(|e| config_err(&e))?;
-    let cascade = Cascade::new(outer, inner, period);
-    let state = cascade
-        .initial_state(x_b0, x_b_dot0)
-        .map_err(|e| config_err(&e))?;
-    Ok(PyCascade { cascade, state })
-}
-
-#[pymethods]
-impl PyCascade {
-    /// The controller of a scenario (its `[inner]` and `[outer]` tables and its reference
-    /// model's start `initial.x_b_m`, `initial.x_b_dot_m_s`), stepped every `period_s`.
-    #[staticmethod]
-    #[pyo3(signature = (scenario, period_s = 1e-3))]
-    fn from_scenario(scenario: &PyScenario, period_s: f64) -> PyResult<Self> {
-        let c = scenario.planar("Cascade (two axes)")?;
-        cascade_from(
-            &c.inner,
-            &c.outer,
-            period_s,
-            &c.initial.x_b_m,
-            &c.initial.x_b_dot_m_s,
-        )
-    }
-
-    /// The controller from TOML text of an `[inner]` table and an `[outer]` table (the
-    /// scenario file's, without their headers), starting on the plan (`x_b = 0`).
-    #[staticmethod]
-    #[pyo3(signature = (inner_toml, outer_toml, period_s = 1e-3))]
-    fn from_toml(inner_toml: &str, outer_toml: &str, period_s: f64) -> PyResult<Self> {
-        let inner: InnerLoopConfig = toml::from_str(inner_toml).map_err(|e| config_err(&e))?;
-        let outer: ImpedanceConfig = toml::from_str(outer_toml).map_err(|e| config_err(&e))?;
-        cascade_from(&inner, &outer, period_s, &[0.0, 0.0], &[0.0, 0.0])
-    }
-
-    /// The sample period (s).
-    #[getter]
-    fn period_s(&self) -> f64 {
-        self.cascade.period().seconds()
-    }
-
-    /// One sample at time `t` (s) with the measured `x` (m), `x_dot` (m/s), the plan `x_d` (m),
-    /// `x_d_dot` (m/s), `x_d_ddot` (m/s²) and the measured force `f_h` (N), each a float64
-    /// array or a sequence of 2: returns the command `τ` (N, task space) and advances the state.
-    /// A real-time fault raises `FaultError` and leaves the state as it was.
-    #[allow(clippy::too_many_arguments)]
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: f64,
-        x: &Bound<'py, PyAny>,
-        x_dot: &Bound<'py, PyAny>,
-        x_d: &Bound<'py, PyAny>,
-        x_d_dot: &Bound<'py, PyAny>,
-        x_d_ddot: &Bound<'py, PyAny>,
-        f_h: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let s = outer_signals([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h])?;
-        let (_, inner) = self
-            .cascade
-            .step(t, &s, &mut self.state)
-            .map_err(|e| FaultError::new_err(format!("t = {t} s: {e}")))?;
-        Ok(PyArray1::from_slice(py, inner.tau.as_slice()))
-    }
-
-    /// The state: `{"outer": [x_b, ẋ_b, Ŵ2...], "w1": [Ŵ1...]}` (lists of floats).
-    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("outer", self.state.outer().to_vec())?;
-        d.set_item("w1", self.state.w1().to_vec())?;
-        Ok(d)
-    }
-
-    /// Restore a state from [`Self::state`]'s dict (lengths checked).
-    fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
-        let get = |key: &str, want: usize| state_entry(state, key, want);
-        let outer = get("outer", self.state.outer().len())?;
-        let w1 = get("w1", self.state.w1().len())?;
-        self.state.outer_mut().copy_from_slice(&outer);
-        self.state.w1_mut().copy_from_slice(&w1);
-        Ok(())
-    }
-}
-
-/// A state vector from a dict entry, its length and finiteness checked.
-fn state_entry(state: &Bound<'_, PyDict>, key: &str, want: usize) -> PyResult<Vec<f64>> {
-    let v: Vec<f64> = state
-        .get_item(key)?
-        .ok_or_else(|| ConfigError::new_err(format!("state: no `{key}`")))?
-        .extract()?;
-    if v.len() != want {
-        return Err(ShapeError::new_err(format!(
-            "state `{key}`: {} values, expected {want}",
-            v.len()
-        )));
-    }
-    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-        return Err(ConfigError::new_err(format!(
-            "state `{key}[{i}]` = {x} is not finite"
-        )));
-    }
-    Ok(v)
-}
-
-/// The inner loop on its own (Section 3.2: the law (14) or (24), the weight law (16)) for a
-/// 2-axis task, with its weights `Ŵ1`, stepped every period by forward Euler.
-#[pyclass(module = "hri_impedance", name = "InnerLoop")]
-struct PyInnerLoop {
-    inner: InnerLoop<2>,
-    w1: Vec<f64>,
-    ws: InnerWorkspace,
-    period: Period,
-}
-
-#[pymethods]
-impl PyInnerLoop {
-    /// From the TOML of an `[inner]` table (without its header), or a scenario's.
-    #[new]
-    #[pyo3(signature = (inner_toml = None, scenario = None, period_s = 1e-3))]
-    fn new(
-        inner_toml: Option<&str>,
-        scenario: Option<&PyScenario>,
-        period_s: f64,
-    ) -> PyResult<Self> {
-        let config: InnerLoopConfig = match (inner_toml, scenario) {
-            (Some(t), None) => toml::from_str(t).map_err(|e| config_err(&e))?,
-            (None, Some(s)) => s.planar("InnerLoop (two axes)")?.inner.clone(),
-            _ => {
-                return Err(ConfigError::new_err(
-                    "InnerLoop: give exactly one of inner_toml and scenario",
-                ));
-            }
-        };
-        let inner = InnerLoop::<2>::new(&config).map_err(|e| config_err(&e))?;
-        Ok(Self {
-            w1: inner.initial_weights(),
-            ws: inner.workspace(),
-            period: Period::new(period_s).map_err(|e| config_err(&e))?,
-            inner,
-        })
-    }
-
-    /// One sample: the command `τ` (N) of (14)/(24) on the measured `x`, `x_dot`, the plan
-    /// `x_d`, the reference `x_m`, `x_m_dot`, `x_m_ddot` and the force `f_h`, then `Ŵ1` advanced
-    /// by (16). A fault raises `FaultError` and leaves `Ŵ1` as it was.
-    #[allow(clippy::too_many_arguments)]
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: f64,
-        x: &Bound<'py, PyAny>,
-        x_dot: &Bound<'py, PyAny>,
-        x_d: &Bound<'py, PyAny>,
-        x_m: &Bound<'py, PyAny>,
-        x_m_dot: &Bound<'py, PyAny>,
-        x_m_ddot: &Bound<'py, PyAny>,
-        f_h: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let s = InnerSignals {
-            x: vector::<2>(x, "x")?,
-            x_dot: vector::<2>(x_dot, "x_dot")?,
-            x_d: vector::<2>(x_d, "x_d")?,
-            x_m: vector::<2>(x_m, "x_m")?,
-            x_m_dot: vector::<2>(x_m_dot, "x_m_dot")?,
-            x_m_ddot: vector::<2>(x_m_ddot, "x_m_ddot")?,
-            f_h: vector::<2>(f_h, "f_h")?,
-        };
-        let out = self
-            .inner
-            .step(t, &mut self.w1, &s, &mut self.ws, self.period)
-            .map_err(|e| FaultError::new_err(format!("t = {t} s: inner loop: {e}")))?;
-        Ok(PyArray1::from_slice(py, out.tau.as_slice()))
-    }
-
-    /// `{"w1": [Ŵ1 ...]}`.
-    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("w1", self.w1.clone())?;
-        Ok(d)
-    }
-
-    /// Restore `state()`'s dict.
-    fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
-        self.w1 = state_entry(state, "w1", self.w1.len())?;
-        Ok(())
-    }
-}
-
-/// The reference model (2) with the outer loop's impedance adaptation (28)-(34) on its own, for
-/// a 2-axis task, with its state `[x_b, ẋ_b, Ŵ2]`, stepped every period by forward Euler.
-#[pyclass(module = "hri_impedance", name = "ImpedanceLoop")]
-struct PyImpedanceLoop {
-    outer: ImpedanceLoop<2>,
-    state: Vec<f64>,
-    ws: OuterWorkspace,
-    period: Period,
-}
-
-#[pymethods]
-impl PyImpedanceLoop {
-    /// From the TOML of an `[outer]` table (without its header), or a scenario's (with its
-    /// reference model's start `initial.x_b_m`, `initial.x_b_dot_m_s`; zeros otherwise).
-    #[new]
-    #[pyo3(signature = (outer_toml = None, scenario = None, period_s = 1e-3))]
-    fn new(
-        outer_toml: Option<&str>,
-        scenario: Option<&PyScenario>,
-        period_s: f64,
-    ) -> PyResult<Self> {
-        let (config, xb, xbd): (ImpedanceConfig, [f64; 2], [f64; 2]) = match (outer_toml, scenario)
-        {
-            (Some(t), None) => (
-                toml::from_str(t).map_err(|e| config_err(&e))?,
-                [0.0; 2],
-                [0.0; 2],
-            ),
-            (None, Some(s)) => {
-                let c = s.planar("ImpedanceLoop (two axes)")?;
-                (c.outer.clone(), c.initial.x_b_m, c.initial.x_b_dot_m_s)
-            }
-            _ => {
-                return Err(ConfigError::new_err(
-                    "ImpedanceLoop: give exactly one of outer_toml and scenario",
-                ));
-            }
-        };
-        let outer = ImpedanceLoop::<2>::new(&config).map_err(|e| config_err(&e))?;
-        Ok(Self {
-            state: outer.initial_state(&xb, &xbd).map_err(|e| config_err(&e))?,
-            ws: outer.workspace(),
-            period: Period::new(period_s).map_err(|e| config_err(&e))?,
-            outer,
-        })
-    }
-
-    /// One sample on the measured `x`, `x_dot`, the plan `x_d`, `x_d_dot`, `x_d_ddot` and the
-    /// force `f_h`: `{"x_m", "x_m_dot", "x_m_ddot", "b_r", "k_r"}` (float64 arrays), then the state
-    /// advanced. A fault raises `FaultError` and leaves the state as it was.
-    #[allow(clippy::too_many_arguments)]
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: f64,
-        x: &Bound<'py, PyAny>,
-        x_dot: &Bound<'py, PyAny>,
-        x_d: &Bound<'py, PyAny>,
-        x_d_dot: &Bound<'py, PyAny>,
-        x_d_ddot: &Bound<'py, PyAny>,
-        f_h: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let s = outer_signals([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h])?;
-        let o = self
-            .outer
-            .step(t, &mut self.state, &s, &mut self.ws, self.period)
-            .map_err(|e| FaultError::new_err(format!("t = {t} s: outer loop: {e}")))?;
-        let d = PyDict::new(py);
-        for (k, v) in [
-            ("x_m", o.x_m),
-            ("x_m_dot", o.x_m_dot),
-            ("x_m_ddot", o.x_m_ddot),
-            ("b_r", o.b_r),
-            ("k_r", o.k_r),
-        ] {
-            d.set_item(k, PyArray1::from_slice(py, v.as_slice()))?;
-        }
-        Ok(d)
-    }
-
-    /// `{"outer": [x_b, ẋ_b, Ŵ2 ...]}`.
-    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("outer", self.state.clone())?;
-        Ok(d)
-    }
-
-    /// Restore `state()`'s dict.
-    fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
-        self.state = state_entry(state, "outer", self.state.len())?;
-        Ok(())
-    }
-}
-
 /// The package's native module, `hri_impedance._native` (re-exported by `hri_impedance`).
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -1432,6 +1069,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyCascade>()?;
     m.add_class::<PyInnerLoop>()?;
     m.add_class::<PyImpedanceLoop>()?;
+    m.add_class::<PySupervised>()?;
     m.add_class::<PySweep>()?;
     m.add_function(wrap_pyfunction!(paper_study, m)?)?;
     m.add_function(wrap_pyfunction!(arm_study, m)?)?;

@@ -63,12 +63,11 @@ def test_arm_errors_name_the_field():
         hri.Scenario.arm("panda", "adaptive").with_value(
             "robot.drive", {"torque_nm": [87.0] * 7}
         )  # drives need the sampled loop
-    # The two-axis controllers say so for an arm scenario.
-    arm = hri.Scenario.arm("panda", "fixed")
-    with pytest.raises(hri.ConfigError, match="planar"):
-        hri.Cascade.from_scenario(arm)
-    with pytest.raises(hri.ConfigError, match="planar"):
-        hri.InnerLoop(scenario=arm)
+    # The controllers of an arm scenario have its three axes, and say so of a mismatch.
+    arm = hri.Scenario.arm("panda", "adaptive")
+    assert hri.Cascade.from_scenario(arm).task_dim == 3
+    with pytest.raises(hri.ConfigError, match="task_dim = 2.*3 axes"):
+        hri.InnerLoop(scenario=arm, task_dim=2)
 
 
 def test_run_many_and_sweeps_take_arm_scenarios():

@@ -285,12 +285,19 @@ fn bad_robot_descriptions_in_a_scenario_are_named_errors() {
         c.robot.urdf = Some(f.clone());
         c.robot.end_link = Some("tool".into());
         let e = ArmScenario::new(c).unwrap_err();
+        // The corpus also holds arms that load (for the fuzzer to mutate): with the Panda's
+        // seven start values they are refused for the start posture's length, by name.
+        let loads = study_of(&ArmStudyOptions::new(&f, "tool")).is_ok();
+        let text = hri_config::chain(&e);
+        if loads {
+            assert!(text.contains("robot.start_posture_rad"), "{text}");
+            continue;
+        }
         assert!(
             matches!(&e, ScenarioError::Description { field, .. } if field.starts_with("robot.")),
             "{}: {e:?}",
             f.display()
         );
-        let text = hri_config::chain(&e);
         assert!(text.contains(&f.display().to_string()), "{text}");
     }
     // Both names of the arm, or neither; a file without its end link.

@@ -180,17 +180,24 @@ def paper_replay(t_final_s: float = 10.0) -> dict[str, npt.NDArray[np.float64]]:
 
 class Cascade:
     """Both loops of the scheme in cascade (Algorithm 1) as a sampled-data controller for a
-    2-axis task, with its state."""
+    2-axis task (the planar arm) or a 3-axis one (an arm's tool point), with its state.
+    Picklable with its state."""
 
     @staticmethod
     def from_scenario(scenario: Scenario, period_s: float = 1e-3) -> "Cascade":
-        """The controller of a scenario: its inner-loop (14)/(24), (16) and outer-loop (2),
-        (28)-(34) settings and its reference model's start."""
+        """The controller of a scenario, planar or an arm's: its inner-loop (14)/(24), (16) and
+        outer-loop (2), (28)-(34) settings (with the layers beyond the paper they configure)
+        and its reference model's start."""
     @staticmethod
-    def from_toml(inner_toml: str, outer_toml: str, period_s: float = 1e-3) -> "Cascade":
-        """From the TOML of an [inner] and an [outer] table (without their headers)."""
+    def from_toml(
+        inner_toml: str, outer_toml: str, period_s: float = 1e-3, task_dim: int = 2
+    ) -> "Cascade":
+        """From the TOML of an [inner] and an [outer] table (without their headers), for
+        task_dim axes (2 or 3)."""
     @property
     def period_s(self) -> float: ...
+    @property
+    def task_dim(self) -> int: ...
     def step(
         self,
         t: float,
@@ -210,15 +217,19 @@ class Cascade:
 
 class InnerLoop:
     """The inner loop on its own (Section 3.2): the law (14) or (24) with the weight law (16),
-    for a 2-axis task, with its weights Ŵ1."""
+    for a 2- or 3-axis task, with its weights Ŵ1. Picklable with its state."""
 
     def __init__(
         self,
         inner_toml: Optional[str] = None,
         scenario: Optional[Scenario] = None,
         period_s: float = 1e-3,
+        task_dim: Optional[int] = None,
     ) -> None:
-        """From the TOML of an [inner] table, or a scenario's (exactly one of the two)."""
+        """From the TOML of an [inner] table (task_dim axes, 2 by default), or a scenario's
+        (its own axes; exactly one of the two)."""
+    @property
+    def task_dim(self) -> int: ...
     def step(
         self,
         t: float,
@@ -235,14 +246,15 @@ class InnerLoop:
     def set_state(self, state: dict[str, list[float]]) -> None: ...
 
 class ImpedanceLoop:
-    """The reference model (2) with the impedance adaptation (28)-(34) on its own, for a 2-axis
-    task, with its state [x_b, ẋ_b, Ŵ2]."""
+    """The reference model (2) with the impedance adaptation (28)-(34) on its own, for a 2- or
+    3-axis task, with its state [x_b, ẋ_b, Ŵ2]."""
 
     def __init__(
         self,
         outer_toml: Optional[str] = None,
         scenario: Optional[Scenario] = None,
         period_s: float = 1e-3,
+        task_dim: Optional[int] = None,
     ) -> None:
         """From the TOML of an [outer] table, or a scenario's (exactly one of the two)."""
     def step(
@@ -258,3 +270,38 @@ class ImpedanceLoop:
         """{"x_m", "x_m_dot", "x_m_ddot", "b_r", "k_r"}, then the state advanced one period."""
     def state(self) -> dict[str, list[float]]: ...
     def set_state(self, state: dict[str, list[float]]) -> None: ...
+
+class Supervised:
+    """The cascade behind its watchdog (beyond the paper), for a robot's loop: step never raises
+    on a sample's values and always returns a finite command with the sample's status (a late,
+    repeated or non-finite sample, a gap of lost samples, a fault of the loops), the command
+    then the safe one (the last command held once, then zero force). Picklable with its state."""
+
+    def __init__(self, cascade: Cascade, max_gap_periods: float = 3.0) -> None:
+        """A cascade (its settings and its state now) behind a watchdog."""
+    @staticmethod
+    def from_scenario(
+        scenario: Scenario, period_s: float = 1e-3, max_gap_periods: float = 3.0
+    ) -> "Supervised":
+        """A scenario's cascade behind a watchdog that calls more than max_gap_periods periods
+        between accepted samples a gap."""
+    @property
+    def period_s(self) -> float: ...
+    @property
+    def task_dim(self) -> int: ...
+    def step(
+        self,
+        t: float,
+        x: Vector,
+        x_dot: Vector,
+        x_d: Vector,
+        x_d_dot: Vector,
+        x_d_ddot: Vector,
+        f_h: Vector,
+    ) -> dict[str, Any]:
+        """{"tau": the command (finite), "fault": None | "not_later" | "gap" | "non_finite" |
+        "controller" | "non_finite_command", "message": the fault's text, "action": None |
+        "hold_last" | "zero_force"}. Only a wrong array shape raises (ShapeError)."""
+    def state(self) -> dict[str, Any]:
+        """{"outer", "w1", "last_t", "last_tau", "faulty_since_good"}."""
+    def set_state(self, state: dict[str, Any]) -> None: ...
