@@ -295,7 +295,18 @@ macro_rules! each_arm {
 }
 
 /// `$body` with `N` the const joint count `$n` (one of [`MIN_JOINTS`]..=[`MAX_JOINTS`]);
-/// `$other` for any other count.
+/// `$other` for any other count: how code generic in the joint count is called with a count
+/// read at run time (a front end's own arm types use it too).
+///
+/// ```
+/// fn joints<const N: usize>() -> usize {
+///     N
+/// }
+/// let n = 6;
+/// assert_eq!(hri_arm::with_joints!(n, N => joints::<N>(), 0), 6);
+/// assert_eq!(hri_arm::with_joints!(9, N => joints::<N>(), 0), 0);
+/// ```
+#[macro_export]
 macro_rules! with_joints {
     ($n:expr, N => $body:expr, $other:expr) => {
         match $n {

@@ -9,8 +9,10 @@
 //! signal); a Rust panic would surface as `pyo3_runtime.PanicException` rather than abort the
 //! interpreter, and none is expected: every input is checked.
 
+mod arm;
 mod controllers;
 
+use arm::PyArm;
 use controllers::{PyCascade, PyImpedanceLoop, PyInnerLoop, PySupervised};
 use hri_arm::{ArmScenario, ArmScenarioConfig, BundledArm, is_arm_scenario};
 use hri_scenarios::sweep::{AnyMetrics, SweepResult, Sweepable};
@@ -1070,6 +1072,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyInnerLoop>()?;
     m.add_class::<PyImpedanceLoop>()?;
     m.add_class::<PySupervised>()?;
+    m.add_class::<PyArm>()?;
     m.add_class::<PySweep>()?;
     m.add_function(wrap_pyfunction!(paper_study, m)?)?;
     m.add_function(wrap_pyfunction!(arm_study, m)?)?;

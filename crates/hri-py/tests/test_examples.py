@@ -21,3 +21,11 @@ def test_the_timing_script_runs():
         capture_output=True, text=True, check=True,
     ).stdout
     assert "µs per step" in out, out
+
+
+def test_the_arm_timing_script_runs():
+    out = subprocess.run(
+        [sys.executable, str(EXAMPLES / "arm_timing.py")],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    assert out.count("µs per call") == 5, out

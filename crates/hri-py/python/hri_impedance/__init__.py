@@ -8,6 +8,7 @@ work (the native module `hri_impedance._native`); the traces come back as numpy 
 """
 
 from ._native import (
+    Arm,
     Cascade,
     ConfigError,
     FaultError,
@@ -28,6 +29,7 @@ from ._native import (
 )
 
 __all__ = [
+    "Arm",
     "Cascade",
     "ConfigError",
     "FaultError",

@@ -305,3 +305,74 @@ class Supervised:
     def state(self) -> dict[str, Any]:
         """{"outer", "w1", "last_t", "last_tau", "faulty_since_good"}."""
     def set_state(self, state: dict[str, Any]) -> None: ...
+
+class Arm:
+    """An arm's model for another simulator's loop (beyond the paper): a bundled arm, a URDF
+    file, or an arm scenario's arm (with its posture task and drive limits). Joint vectors are
+    float64 arrays (or sequences) of `joints` values; results are float64 arrays. Gravity is the
+    file's ([0, 0, -9.81] m/s² along the base's z)."""
+
+    @staticmethod
+    def bundled(arm: str) -> "Arm":
+        """"panda" (7 joints, to the hand's centre point, fingers locked) or "ur5" (6)."""
+    @staticmethod
+    def from_urdf(
+        urdf: str | os.PathLike[str],
+        end_link: str,
+        *,
+        locked_joints: Optional[Mapping[str, float]] = None,
+        tool_offset_m: Optional[Sequence[float]] = None,
+    ) -> "Arm":
+        """The chain of a URDF file from its root to end_link (3 to 7 joints not locked)."""
+    @staticmethod
+    def from_scenario(scenario: Scenario) -> "Arm":
+        """An arm scenario's arm, with its robot.posture and robot.drive for joint_torques."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def joints(self) -> int: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def limits(self) -> tuple[list[float], list[float]]:
+        """(lower, upper) per joint (rad or m; infinite for a continuous joint)."""
+    def set_posture(
+        self,
+        posture_rad: Optional[Sequence[float]] = None,
+        stiffness_nm_per_rad: float = 0.0,
+        damping_nms_per_rad: float = 0.0,
+    ) -> None:
+        """The null-space posture task of joint_torques (None: none)."""
+    def set_drives(
+        self,
+        torque_nm: Optional[Sequence[float]] = None,
+        torque_rate_nm_per_s: Optional[Sequence[float]] = None,
+    ) -> None:
+        """The drives' limits of joint_torques (None: none)."""
+    def mass_matrix(self, q: Vector) -> npt.NDArray[np.float64]:
+        """M(q), N × N (CRBA)."""
+    def nle(self, q: Vector, q_dot: Vector) -> npt.NDArray[np.float64]:
+        """C(q, q̇) q̇ + G(q)."""
+    def gravity(self, q: Vector) -> npt.NDArray[np.float64]:
+        """G(q)."""
+    def aba(self, q: Vector, q_dot: Vector, tau: Vector) -> npt.NDArray[np.float64]:
+        """q̈ = M⁻¹(τ − C q̇ − G) by the articulated-body algorithm."""
+    def rnea(self, q: Vector, q_dot: Vector, q_ddot: Vector) -> npt.NDArray[np.float64]:
+        """τ = M q̈ + C q̇ + G by recursive Newton-Euler."""
+    def tool_position(self, q: Vector) -> npt.NDArray[np.float64]:
+        """The tool point in the base frame (m)."""
+    def jacobian(self, q: Vector) -> npt.NDArray[np.float64]:
+        """J(q), 3 × N, base frame."""
+    def jacobian_dot_qdot(self, q: Vector, q_dot: Vector) -> npt.NDArray[np.float64]:
+        """J̇ q̇ (m/s², without gravity)."""
+    def joint_torques(
+        self,
+        q: Vector,
+        q_dot: Vector,
+        tau_task: Vector,
+        previous: Optional[Vector] = None,
+        period_s: float = 1e-3,
+    ) -> dict[str, Any]:
+        """τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀ with the posture task, then the drives' limits when set:
+        {"torque", "limited"} and with drives "at_torque_limit", "at_rate_limit", "task_force".
+        Gravity not included."""
