@@ -7,9 +7,9 @@
 use crate::{ConfigError, FaultError, PyScenario, ShapeError, config_err};
 use hri_cascade::nalgebra::SVector;
 use hri_cascade::{
-    Cascade, CascadeState, ControlLoop, ImpedanceConfig, ImpedanceLoop, InnerLoop, InnerLoopConfig,
-    InnerSignals, InnerWorkspace, OuterSignals, OuterWorkspace, Period, SafeAction, Supervised,
-    SupervisedState, WatchdogConfig, WatchdogFault, WatchdogMemory,
+    Cascade, CascadeState, ControlLoop, ImpedanceConfig, ImpedanceLoop, ImpedanceMode, InnerLoop,
+    InnerLoopConfig, InnerSignals, InnerWorkspace, OuterSignals, OuterWorkspace, Period,
+    SafeAction, Supervised, SupervisedState, WatchdogConfig, WatchdogFault, WatchdogMemory,
 };
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -129,6 +129,9 @@ struct Made {
     x_b_dot0: Vec<f64>,
     period: Period,
     task_dim: usize,
+    /// The signals at `t = 0` (`x, x_dot, x_d, x_d_dot, x_d_ddot, f_h`, flattened) that a
+    /// `fixed_at_start` outer loop freezes its impedance at.
+    start: Option<Vec<f64>>,
 }
 
 fn toml_of<T: serde::Serialize>(v: &T) -> PyResult<String> {
@@ -148,6 +151,7 @@ impl Made {
                 x_b_dot0: c.initial.x_b_dot_m_s.to_vec(),
                 period,
                 task_dim: 2,
+                start: None,
             });
         }
         let Some(c) = s.scenario.arm() else {
@@ -163,6 +167,7 @@ impl Made {
             x_b_dot0: c.initial.x_b_dot_m_s.to_vec(),
             period,
             task_dim: 3,
+            start: None,
         })
     }
 
@@ -187,7 +192,58 @@ impl Made {
             x_b_dot0: vec![0.0; task_dim],
             period: Period::new(period_s).map_err(|e| config_err(&e))?,
             task_dim,
+            start: None,
         })
+    }
+
+    /// The outer loop, frozen at the start's signals for a `fixed_at_start` mode.
+    fn outer_loop<const M: usize>(&self) -> PyResult<ImpedanceLoop<M>> {
+        if !matches!(self.outer.mode, ImpedanceMode::FixedAtStart { .. }) {
+            return ImpedanceLoop::<M>::new(&self.outer).map_err(|e| config_err(&e));
+        }
+        let Some(v) = &self.start else {
+            return Err(ConfigError::new_err(
+                "`outer.mode.kind = \"fixed_at_start\"` freezes the impedance at the start's \
+                 signals: pass start=(x, x_dot, x_d, x_d_dot, x_d_ddot, f_h) at t = 0",
+            ));
+        };
+        let at = |k: usize| SVector::<f64, M>::from_column_slice(&v[k * M..(k + 1) * M]);
+        let s0 = OuterSignals {
+            x: at(0),
+            x_dot: at(1),
+            x_d: at(2),
+            x_d_dot: at(3),
+            x_d_ddot: at(4),
+            f_h: at(5),
+        };
+        ImpedanceLoop::<M>::fixed_at_start(&self.outer, 0.0, &self.x_b0, &self.x_b_dot0, &s0)
+            .map_err(|e| config_err(&e))
+    }
+
+    /// With the start's signals (a sequence of six vectors of `task_dim`), checked.
+    fn with_start(mut self, start: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let Some(start) = start else { return Ok(self) };
+        let six: Vec<Bound<'_, PyAny>> = start.extract().map_err(|_| {
+            ShapeError::new_err("start: six vectors (x, x_dot, x_d, x_d_dot, x_d_ddot, f_h)")
+        })?;
+        if six.len() != 6 {
+            return Err(ShapeError::new_err(format!(
+                "start: {} vectors, expected six (x, x_dot, x_d, x_d_dot, x_d_ddot, f_h)",
+                six.len()
+            )));
+        }
+        let names = ["x", "x_dot", "x_d", "x_d_dot", "x_d_ddot", "f_h"];
+        let mut flat = Vec::with_capacity(6 * self.task_dim);
+        for (v, name) in six.iter().zip(names) {
+            let name = format!("start {name}");
+            if self.task_dim == 2 {
+                flat.extend_from_slice(vector::<2>(v, &name)?.as_slice());
+            } else {
+                flat.extend_from_slice(vector::<3>(v, &name)?.as_slice());
+            }
+        }
+        self.start = Some(flat);
+        Ok(self)
     }
 
     /// The arguments `_from_parts` takes back.
@@ -204,6 +260,7 @@ impl Made {
             self.x_b0.clone(),
             self.x_b_dot0.clone(),
             state,
+            self.start.clone(),
         )
             .into_pyobject(py)
     }
@@ -215,10 +272,21 @@ impl Made {
         task_dim: usize,
         x_b0: Vec<f64>,
         x_b_dot0: Vec<f64>,
+        start: Option<Vec<f64>>,
     ) -> PyResult<Self> {
         let mut m = Self::of_toml(Some(inner_toml), Some(outer_toml), period_s, task_dim)?;
+        if let Some(v) = &start
+            && v.len() != 6 * task_dim
+        {
+            return Err(ShapeError::new_err(format!(
+                "start: {} values, expected {}",
+                v.len(),
+                6 * task_dim
+            )));
+        }
         m.x_b0 = x_b0;
         m.x_b_dot0 = x_b_dot0;
+        m.start = start;
         Ok(m)
     }
 }
@@ -241,7 +309,7 @@ struct CascadeOf<const M: usize> {
 impl<const M: usize> CascadeOf<M> {
     fn new(m: &Made) -> PyResult<Self> {
         let inner = InnerLoop::<M>::new(&m.inner).map_err(|e| config_err(&e))?;
-        let outer = ImpedanceLoop::<M>::new(&m.outer).map_err(|e| config_err(&e))?;
+        let outer = m.outer_loop::<M>()?;
         let cascade = Cascade::new(outer, inner, m.period);
         let state = cascade
             .initial_state(&m.x_b0, &m.x_b_dot0)
@@ -301,11 +369,17 @@ impl PyCascade {
 impl PyCascade {
     /// The controller of a scenario, planar (2 axes) or an arm's (3): its `[inner]` and
     /// `[outer]` tables, with the layers beyond the paper they configure, and its reference
-    /// model's start `initial.x_b_m`, `initial.x_b_dot_m_s`; stepped every `period_s`.
+    /// model's start `initial.x_b_m`, `initial.x_b_dot_m_s`; stepped every `period_s`. A
+    /// `fixed_at_start` outer loop (the baseline) freezes its impedance at `start`, the six
+    /// signals `(x, x_dot, x_d, x_d_dot, x_d_ddot, f_h)` at `t = 0`.
     #[staticmethod]
-    #[pyo3(signature = (scenario, period_s = 1e-3))]
-    fn from_scenario(scenario: &PyScenario, period_s: f64) -> PyResult<Self> {
-        Self::new(Made::of_scenario(scenario, period_s)?)
+    #[pyo3(signature = (scenario, period_s = 1e-3, start = None))]
+    fn from_scenario(
+        scenario: &PyScenario,
+        period_s: f64,
+        start: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        Self::new(Made::of_scenario(scenario, period_s)?.with_start(start)?)
     }
 
     /// The controller from TOML text of an `[inner]` table and an `[outer]` table (the
@@ -338,9 +412,10 @@ impl PyCascade {
         x_b0: Vec<f64>,
         x_b_dot0: Vec<f64>,
         state: &Bound<'_, PyDict>,
+        start: Option<Vec<f64>>,
     ) -> PyResult<Self> {
         let mut c = Self::new(Made::from_parts(
-            inner_toml, outer_toml, period_s, task_dim, x_b0, x_b_dot0,
+            inner_toml, outer_toml, period_s, task_dim, x_b0, x_b_dot0, start,
         )?)?;
         c.set_state(state)?;
         Ok(c)
@@ -596,7 +671,7 @@ struct OuterOf<const M: usize> {
 
 impl<const M: usize> OuterOf<M> {
     fn new(m: &Made) -> PyResult<Self> {
-        let outer = ImpedanceLoop::<M>::new(&m.outer).map_err(|e| config_err(&e))?;
+        let outer = m.outer_loop::<M>()?;
         Ok(Self {
             state: outer
                 .initial_state(&m.x_b0, &m.x_b_dot0)
@@ -656,31 +731,36 @@ impl PyImpedanceLoop {
     /// starting on the plan), or a scenario's (its own dimension, with its reference model's
     /// start `initial.x_b_m`, `initial.x_b_dot_m_s`).
     #[new]
-    #[pyo3(signature = (outer_toml = None, scenario = None, period_s = 1e-3, task_dim = None))]
+    #[pyo3(signature = (outer_toml = None, scenario = None, period_s = 1e-3, task_dim = None, start = None))]
     fn new(
         outer_toml: Option<&str>,
         scenario: Option<&PyScenario>,
         period_s: f64,
         task_dim: Option<usize>,
+        start: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        Self::of(one_of(
-            "ImpedanceLoop",
-            outer_toml,
-            scenario,
-            period_s,
-            task_dim,
-        )?)
+        Self::of(
+            one_of("ImpedanceLoop", outer_toml, scenario, period_s, task_dim)?.with_start(start)?,
+        )
     }
 
     /// What `pickle` calls.
     #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
     fn _from_parts(
         outer_toml: &str,
         period_s: f64,
         task_dim: usize,
         state: &Bound<'_, PyDict>,
+        x_b0: Vec<f64>,
+        x_b_dot0: Vec<f64>,
+        start: Option<Vec<f64>>,
     ) -> PyResult<Self> {
-        let mut l = Self::of(Made::of_toml(None, Some(outer_toml), period_s, task_dim)?)?;
+        let inner = toml_of(&InnerLoopConfig::paper())?;
+        let made = Made::from_parts(
+            &inner, outer_toml, period_s, task_dim, x_b0, x_b_dot0, start,
+        )?;
+        let mut l = Self::of(made)?;
         l.set_state(state)?;
         Ok(l)
     }
@@ -735,6 +815,9 @@ impl PyImpedanceLoop {
             me.made.period.seconds(),
             me.made.task_dim,
             me.state(py)?,
+            me.made.x_b0.clone(),
+            me.made.x_b_dot0.clone(),
+            me.made.start.clone(),
         )
             .into_pyobject(py)?;
         reduce(slf.as_any(), parts)
@@ -866,10 +949,15 @@ impl PySupervised {
     /// A scenario's cascade (as `Cascade.from_scenario`) behind a watchdog that calls an
     /// interval of more than `max_gap_periods` periods a gap.
     #[staticmethod]
-    #[pyo3(signature = (scenario, period_s = 1e-3, max_gap_periods = 3.0))]
-    fn from_scenario(scenario: &PyScenario, period_s: f64, max_gap_periods: f64) -> PyResult<Self> {
+    #[pyo3(signature = (scenario, period_s = 1e-3, max_gap_periods = 3.0, start = None))]
+    fn from_scenario(
+        scenario: &PyScenario,
+        period_s: f64,
+        max_gap_periods: f64,
+        start: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         Self::of(
-            Made::of_scenario(scenario, period_s)?,
+            Made::of_scenario(scenario, period_s)?.with_start(start)?,
             WatchdogConfig { max_gap_periods },
         )
     }
@@ -900,8 +988,11 @@ impl PySupervised {
         x_b_dot0: Vec<f64>,
         state: &Bound<'_, PyDict>,
         max_gap_periods: f64,
+        start: Option<Vec<f64>>,
     ) -> PyResult<Self> {
-        let made = Made::from_parts(inner_toml, outer_toml, period_s, task_dim, x_b0, x_b_dot0)?;
+        let made = Made::from_parts(
+            inner_toml, outer_toml, period_s, task_dim, x_b0, x_b_dot0, start,
+        )?;
         let mut s = Self::of(made, WatchdogConfig { max_gap_periods })?;
         s.set_state(state)?;
         Ok(s)
@@ -965,6 +1056,7 @@ impl PySupervised {
             m.x_b_dot0.clone(),
             me.state(py)?,
             me.watchdog.max_gap_periods,
+            m.start.clone(),
         )
             .into_pyobject(py)?;
         reduce(slf.as_any(), parts)

@@ -361,6 +361,18 @@ impl PyScenario {
         self.scenario.task_dim()
     }
 
+    /// An arm scenario's start posture `q(0)` as its inverse kinematics places the tool (rad,
+    /// root to tool; the arm starts at rest), for another simulator to start from; `None` for
+    /// the planar arm.
+    #[getter]
+    fn start_posture(&self) -> PyResult<Option<Vec<f64>>> {
+        let Some(c) = self.scenario.arm() else {
+            return Ok(None);
+        };
+        let s = ArmScenario::new(c.clone()).map_err(|e| config_err(&e))?;
+        Ok(Some(s.start_posture()))
+    }
+
     /// A copy with the value at `path` (dotted, as in the file and `--set`, e.g.
     /// `"inner.kappa_e_m"`) replaced; the copy is validated.
     fn with_value(&self, path: &str, value: &Bound<'_, PyAny>) -> PyResult<Self> {

@@ -114,3 +114,22 @@ def test_the_watchdog_names_its_faults_and_always_commands_a_finite_force():
     c = hri.Cascade.from_scenario(s)
     c.step(t[0], *sig(0))
     assert hri.Supervised(c).state()["w1"] == c.state()["w1"]
+
+
+def test_the_fixed_baseline_freezes_its_impedance_at_the_start_given():
+    s = sampled_panda(0.5)
+    fixed = s.with_value("outer.mode.kind", "fixed_at_start")
+    t, x, v, xd, xdd, xddd, f, _ = samples(fixed)
+    with pytest.raises(hri.ConfigError, match="start="):
+        hri.Cascade.from_scenario(fixed)
+    with pytest.raises(hri.ShapeError, match="start: 2 vectors"):
+        hri.Cascade.from_scenario(fixed, start=(x[0], v[0]))
+    start = (x[0], v[0], xd[0], xdd[0], xddd[0], f[0])
+    c = hri.Cascade.from_scenario(fixed, start=start)
+    run = fixed.run()
+    tau = np.stack([run.trace(f"tau{i}") for i in (1, 2, 3)], axis=1)
+    for k in range(len(t)):
+        assert np.max(np.abs(c.step(t[k], x[k], v[k], xd[k], xdd[k], xddd[k], f[k]) - tau[k])) <= 1e-12
+    # Pickled with its start: the same impedance.
+    twin = pickle.loads(pickle.dumps(c))
+    assert twin.state() == c.state()

@@ -1,0 +1,185 @@
+"""The paper's scheme on the Franka Panda inside MuJoCo: MuJoCo integrates the arm, the
+project's Rust controller (the cascade of Algorithm 1, 3 axes) is stepped at 1 kHz from
+Python, its task-space command reaches the joints through `hri_impedance.Arm`'s map (with the
+scenario's null-space posture task), and the human of eq. (4) pushes at the tool point. The
+cost C = ∫‖f_H‖² dt of each case is printed beside the project's own sampled-data Panda run of
+the same scenario.
+
+    python crates/hri-py/examples/mujoco_panda.py [T_FINAL_S]
+
+The MuJoCo model is the bundled Panda URDF with its <visual> and <collision> elements
+stripped (nothing is downloaded), its finger joints fixed at 0 (the project locks them), no
+joint damping, armature or friction, and no gravity: the Panda's own controller compensates
+gravity, as the scenario says (`robot.gravity_compensation = true`).
+"""
+
+import pathlib
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+
+import hri_impedance as hri
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+PANDA_URDF = ROOT / "crates" / "hri-urdf" / "robots" / "panda" / "panda.urdf"
+FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
+
+
+def panda_model(keep_damping: bool = False) -> mujoco.MjModel:
+    """The bundled Panda as MuJoCo loads it offline: meshes stripped, fingers fixed, no damping
+    (unless `keep_damping`: the URDF's, which MuJoCo imports), RK4 at 1 ms, no gravity
+    (compensated by the robot)."""
+    robot = ET.parse(PANDA_URDF).getroot()
+    for link in robot.findall("link"):
+        for tag in ("visual", "collision"):
+            for e in link.findall(tag):
+                link.remove(e)
+    for joint in robot.findall("joint"):
+        if joint.get("name") in FINGERS:
+            joint.set("type", "fixed")
+            for tag in ("mimic", "limit", "axis", "dynamics"):
+                for e in joint.findall(tag):
+                    joint.remove(e)
+    with tempfile.TemporaryDirectory() as d:
+        path = pathlib.Path(d) / "panda.urdf"
+        ET.ElementTree(robot).write(path)
+        model = mujoco.MjModel.from_xml_path(str(path))
+    assert model.nq == 7 and model.nv == 7, (model.nq, model.nv)
+    model.opt.timestep = 1e-3
+    model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    model.opt.gravity[:] = 0.0
+    if not keep_damping:
+        model.dof_damping[:] = 0.0
+    model.dof_armature[:] = 0.0
+    model.dof_frictionloss[:] = 0.0
+    return model
+
+
+class Circle:
+    """The scenario's `[desired]` circle: x_d = c + r (cos θ u + sin θ v), θ = ωt + φ."""
+
+    def __init__(self, s: hri.Scenario):
+        self.c = np.array(s.value("desired.centre_m"))
+        n = np.array(s.value("desired.normal"), dtype=float)
+        n /= np.linalg.norm(n)
+        hint = np.array(s.value("desired.in_plane_x"), dtype=float)
+        u = hint - hint.dot(n) * n
+        self.u = u / np.linalg.norm(u)
+        self.v = np.cross(n, self.u)
+        self.r = s.value("desired.radius_m")
+        self.w = s.value("desired.angular_rate_rad_s")
+        self.phase = s.value("desired.phase_rad") or 0.0
+
+    def at(self, t):
+        th = self.w * t + self.phase
+        c, s = np.cos(th), np.sin(th)
+        r, w = self.r, self.w
+        p = self.c + r * (c * self.u + s * self.v)
+        v = r * w * (-s * self.u + c * self.v)
+        a = -r * w * w * (c * self.u + s * self.v)
+        return p, v, a
+
+
+class PaperHuman:
+    """Eq. (4) on each axis with the paper's gains: f_H = −C_H ẋ − G_H (x − x_d),
+    C_H = K_in (21 − 20 sin ẋ), G_H = K_in (201 − 200 sin ẋ), K_in = 1 − exp(−m²t²)."""
+
+    def __init__(self, s: hri.Scenario):
+        g = s.value("human.gains")
+        self.m = g["ramp_rate_per_s"]
+        self.c0, self.c1 = g["damping_offset_n_s_m"], g["damping_amplitude_n_s_m"]
+        self.g0, self.g1 = g["stiffness_offset_n_m"], g["stiffness_amplitude_n_m"]
+
+    def force(self, t, x, x_dot, x_d):
+        a2 = (self.m * t) ** 2
+        k = 1.0 if a2 > 40.0 else -np.expm1(-a2)
+        sn = np.sin(x_dot)
+        c = k * (self.c0 - self.c1 * sn)
+        g = k * (self.g0 - self.g1 * sn)
+        return -(c * x_dot + g * (x - x_d))
+
+
+def sampled(s: hri.Scenario, t_final: float) -> hri.Scenario:
+    """`s` as the project's sampled-data study at 1 kHz over [0, t_final]."""
+    s = s.with_value("time.settle_time_s", min(s.value("time.settle_time_s"), t_final / 2))
+    s = s.with_value("time.t_final_s", t_final)
+    return s.with_value("simulation.loop", {"kind": "sampled", "rate_hz": 1000.0})
+
+
+def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: bool = False) -> dict:
+    """One case in MuJoCo: C and the largest ‖e1‖. `human_at_stages`: the human's force at each
+    of RK4's stages, as the project integrates it (else held over the step from the sample,
+    as `qfrc_applied` would hold it); `keep_damping`: the URDF's joint damping left in."""
+    model = panda_model(keep_damping)
+    data = mujoco.MjData(model)
+    arm = hri.Arm.from_scenario(s)  # the chain, its posture task
+    path, human = Circle(s), PaperHuman(s)
+    h = model.opt.timestep
+    steps = round(s.value("time.t_final_s") / h)
+    data.qpos[:] = s.start_posture
+    data.qvel[:] = 0.0
+
+    def measure(t, q, qd):
+        x = arm.tool_position(q)
+        x_dot = arm.jacobian(q) @ qd
+        x_d, x_d_dot, x_d_ddot = path.at(t)
+        return x, x_dot, x_d, x_d_dot, x_d_ddot, human.force(t, x, x_dot, x_d)
+
+    # The controller: a fixed-at-start baseline freezes its impedance at the start's signals.
+    start = measure(0.0, data.qpos.copy(), data.qvel.copy())
+    cascade = hri.Cascade.from_scenario(s, period_s=h, start=start)
+    held = {"tau": np.zeros(3), "stage": 0, "cost": 0.0, "f_h": start[5]}
+    weights = np.array([1.0, 2.0, 2.0, 1.0]) * h / 6.0  # RK4's, over MuJoCo's four stages
+
+    def passive(m, d):
+        # Called at each of RK4's four stages: the human acts continuously at the tool point,
+        # the held task command reaches the joints through the map at the stage's state.
+        q, qd = d.qpos.copy(), d.qvel.copy()
+        j = arm.jacobian(q)
+        x, x_dot = arm.tool_position(q), j @ qd
+        if human_at_stages:
+            f_h = human.force(d.time, x, x_dot, path.at(d.time)[0])
+        else:
+            f_h = held["f_h"]
+        tau_joint = arm.joint_torques(q, qd, held["tau"])["torque"]
+        d.qfrc_passive[:] += tau_joint + j.T @ f_h
+        held["cost"] += weights[held["stage"] % 4] * float(f_h @ f_h)
+        held["stage"] += 1
+
+    mujoco.set_mjcb_passive(passive)
+    try:
+        worst_e1 = 0.0
+        for k in range(steps):
+            t = k * h
+            sig = measure(t, data.qpos.copy(), data.qvel.copy())
+            # e1 = x_m − x with x_m = x_d + x_b, the reference model's state before the step.
+            x_b = np.array(cascade.state()["outer"][:3])
+            worst_e1 = max(worst_e1, float(np.linalg.norm(sig[2] + x_b - sig[0])))
+            held["tau"], held["f_h"] = cascade.step(t, *sig), sig[5]
+            mujoco.mj_step(model, data)
+        outer = cascade.state()["outer"]
+    finally:
+        mujoco.set_mjcb_passive(None)
+    assert held["stage"] == 4 * steps, held["stage"]
+    return {"cost_c_n2s": held["cost"], "max_e1_m": worst_e1, "outer": outer}
+
+
+def main(t_final: float) -> None:
+    for case in ("fixed", "adaptive"):
+        s = sampled(hri.Scenario.arm("panda", case), t_final)
+        ours = s.run()
+        assert ours.completed, ours.failure
+        mj = run_in_mujoco(s)
+        c_ours, c_mj = ours.metrics["cost_c_n2s"], mj["cost_c_n2s"]
+        print(
+            f"{case:9s} C MuJoCo = {c_mj:.9f} N²s, project = {c_ours:.9f} N²s, "
+            f"relative difference {abs(c_mj - c_ours) / c_ours:.2e}; max ‖e1‖ {mj['max_e1_m']:.4f} m "
+            f"(project {ours.metrics['max_e1_m']:.4f} m, κ_e {s.value('inner.kappa_e_m')} m)"
+        )
+
+
+if __name__ == "__main__":
+    main(float(sys.argv[1]) if len(sys.argv) > 1 else 20.0)
