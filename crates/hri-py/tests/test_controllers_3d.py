@@ -133,3 +133,12 @@ def test_the_fixed_baseline_freezes_its_impedance_at_the_start_given():
     # Pickled with its start: the same impedance.
     twin = pickle.loads(pickle.dumps(c))
     assert twin.state() == c.state()
+
+
+def test_the_layers_beyond_the_paper_come_with_the_scenarios_tables():
+    s = sampled_panda(0.5)
+    t, x, v, xd, xdd, xddd, f, tau = samples(s)
+    limited = s.with_value("inner.command_limit_n", [5.0, 5.0, 5.0])
+    c = hri.Cascade.from_scenario(limited)
+    out = c.step(t[0], x[0], v[0], xd[0], xdd[0], xddd[0], f[0])
+    assert np.max(np.abs(tau[0])) > 5.0 and np.max(np.abs(out)) <= 5.0 + 1e-12
