@@ -968,12 +968,22 @@ fn an_arm_scenario_sweeps_and_its_shards_merge() {
     let base = scratch("arm-sweep");
     let arm = base.join("arm.toml");
     fs::write(&arm, PANDA_ADAPTIVE).unwrap();
+    let table = sweeps_and_merges(&base, &arm, "inner.kappa_e_m=0.05:0.2", 2);
+    assert!(
+        table.lines().next().unwrap().contains("final_b_r3"),
+        "{table}"
+    );
+}
+
+/// A sweep of 3 variants of the scenario `file` drawing `vary`, whole and in `shards` shards
+/// merged: both tables equal, every run completed. The table.
+fn sweeps_and_merges(base: &Path, file: &Path, vary: &str, shards: usize) -> String {
     let sweep = |extra: &[&str], out: &Path| {
         let (ok, _, stderr) = run(xtask()
             .args(["sweep", "--n", "3", "--t-final", "0.2", "--vary"])
-            .arg("inner.kappa_e_m=0.05:0.2")
+            .arg(vary)
             .arg("--config")
-            .arg(&arm)
+            .arg(file)
             .args(extra)
             .arg("--out")
             .arg(out));
@@ -982,28 +992,31 @@ fn an_arm_scenario_sweeps_and_its_shards_merge() {
     let whole = base.join("whole.csv");
     sweep(&[], &whole);
     let table = fs::read_to_string(&whole).unwrap();
-    let mut lines = table.lines();
-    let header = lines.next().unwrap();
+    let header = table.lines().next().unwrap();
+    let path = vary.split('=').next().unwrap();
+    assert!(header.contains(path), "{header}");
+    assert_eq!(table.lines().count(), 4, "{table}");
     assert!(
-        header.contains("final_b_r3") && header.contains("inner.kappa_e_m"),
-        "{header}"
+        table.lines().skip(1).all(|r| r.contains(",true,")),
+        "{table}"
     );
-    let rows: Vec<&str> = lines.collect();
-    assert_eq!(rows.len(), 3, "{table}");
-    assert!(rows.iter().all(|r| r.contains(",true,")), "{table}");
-    let shards = base.join("shards");
-    fs::create_dir_all(&shards).unwrap();
-    for i in 0..2 {
-        sweep(&["--shard", &format!("{i}/2")], &shards.join("whole.csv"));
+    let dir = base.join("shards");
+    fs::create_dir_all(&dir).unwrap();
+    for i in 0..shards {
+        sweep(
+            &["--shard", &format!("{i}/{shards}")],
+            &dir.join("whole.csv"),
+        );
     }
     let merged = base.join("merged.csv");
     let (ok, _, stderr) = run(xtask()
         .args(["sweep", "merge"])
-        .arg(&shards)
+        .arg(&dir)
         .arg("--out")
         .arg(&merged));
     assert!(ok, "{stderr}");
     assert_eq!(fs::read_to_string(&merged).unwrap(), table);
+    table
 }
 
 /// The scenario's `C` of each run in a summary, by name.
@@ -1225,36 +1238,5 @@ fn a_urdf_arm_scenario_sweeps_and_its_shards_merge() {
     c.robot.urdf = Some("robots/arm4.urdf".into());
     let file = base.join("arm4.toml");
     fs::write(&file, c.to_toml()).unwrap();
-    let sweep = |extra: &[&str], out: &Path| {
-        let (ok, _, stderr) = run(xtask()
-            .args(["sweep", "--n", "3", "--t-final", "0.2", "--vary"])
-            .arg("robot.posture.stiffness_nm_per_rad=0.5:4")
-            .arg("--config")
-            .arg(&file)
-            .args(extra)
-            .arg("--out")
-            .arg(out));
-        assert!(ok, "{stderr}");
-    };
-    let whole = base.join("whole.csv");
-    sweep(&[], &whole);
-    let table = fs::read_to_string(&whole).unwrap();
-    assert_eq!(table.lines().count(), 4, "{table}");
-    assert!(
-        table.lines().skip(1).all(|r| r.contains(",true,")),
-        "{table}"
-    );
-    let shards = base.join("shards");
-    fs::create_dir_all(&shards).unwrap();
-    for i in 0..3 {
-        sweep(&["--shard", &format!("{i}/3")], &shards.join("whole.csv"));
-    }
-    let merged = base.join("merged.csv");
-    let (ok, _, stderr) = run(xtask()
-        .args(["sweep", "merge"])
-        .arg(&shards)
-        .arg("--out")
-        .arg(&merged));
-    assert!(ok, "{stderr}");
-    assert_eq!(fs::read_to_string(&merged).unwrap(), table);
+    sweeps_and_merges(&base, &file, "robot.posture.stiffness_nm_per_rad=0.5:4", 3);
 }

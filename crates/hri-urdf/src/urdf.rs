@@ -263,12 +263,7 @@ pub trait FromUrdf: Sized {
 
     /// Build the chain from a URDF file (meshes are not read).
     fn from_urdf_file(path: impl AsRef<Path>, options: &ChainOptions) -> Result<Self, ChainError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ChainError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::from_urdf_str(&text, options)
+        Self::from_urdf_str(&read_text(path.as_ref())?, options)
     }
 }
 
@@ -276,6 +271,14 @@ impl<const N: usize> FromUrdf for SerialChain<N> {
     fn from_urdf_str(urdf: &str, options: &ChainOptions) -> Result<Self, ChainError> {
         Description::parse(urdf)?.chain(options)
     }
+}
+
+/// The text of a description file ([`ChainError::Read`] naming it when it cannot be read).
+fn read_text(path: &Path) -> Result<String, ChainError> {
+    std::fs::read_to_string(path).map_err(|source| ChainError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// A robot description, parsed once, from which chains are cut: the joint count of the chain
@@ -306,12 +309,7 @@ impl Description {
 
     /// Read and parse a URDF file (meshes are not read).
     pub fn read(path: impl AsRef<Path>) -> Result<Self, ChainError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ChainError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::parse(&text)
+        Self::parse(&read_text(path.as_ref())?)
     }
 
     /// The robot's name in the file.
