@@ -1,0 +1,380 @@
+//! The C ABI called as C calls it: the Panda study's sampled-data commands through the
+//! controller handle, the arm's functions against the Rust model, and the hostile inputs
+//! (NULL, wrong lengths, NaN, destroyed handles) each a status, never a crash.
+
+use hri::*;
+use std::ffi::CString;
+use std::ptr::{null, null_mut};
+
+const PANDA: &str = include_str!("../../hri-arm/scenarios/panda-adaptive.toml");
+const PAPER: &str = include_str!("../../hri-scenarios/scenarios/paper-adaptive.toml");
+
+fn controller(text: &str) -> Result<u64, String> {
+    let text = CString::new(text).unwrap();
+    let mut h = 0;
+    let mut err = [0 as std::ffi::c_char; 512];
+    let s = unsafe {
+        hri_controller_new(
+            text.as_ptr(),
+            1e-3,
+            3.0,
+            null(),
+            0,
+            &mut h,
+            err.as_mut_ptr(),
+            err.len(),
+        )
+    };
+    if s == HriStatus::Ok {
+        Ok(h)
+    } else {
+        let msg = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) };
+        Err(format!("{s:?}: {}", msg.to_string_lossy()))
+    }
+}
+
+/// Step with the six signals as arrays of `dim`.
+fn step(h: u64, t: f64, v: [&[f64]; 6], tau: &mut [f64]) -> HriStatus {
+    unsafe {
+        hri_controller_step(
+            h,
+            t,
+            v[0].as_ptr(),
+            v[1].as_ptr(),
+            v[2].as_ptr(),
+            v[3].as_ptr(),
+            v[4].as_ptr(),
+            v[5].as_ptr(),
+            tau.len(),
+            tau.as_mut_ptr(),
+        )
+    }
+}
+
+#[test]
+fn the_controller_gives_the_rust_sampled_panda_runs_commands() {
+    let mut c = hri_arm::ArmScenarioConfig::from_toml(PANDA).unwrap();
+    c.time.t_final_s = 1.0;
+    c.time.settle_time_s = 0.5;
+    c.time.output_interval_s = 1e-3;
+    c.simulation.loop_kind = hri_scenarios::LoopConfig::Sampled { rate_hz: 1000.0 };
+    let run = hri_arm::ArmScenario::new(c.clone()).unwrap().run();
+    assert!(run.completed());
+    let col = |n: &str| run.trace.column(n).unwrap();
+    let axes = |p: &str| [1, 2, 3].map(|i| col(&format!("{p}{i}")));
+    let (t, x, v, xd, xdd, f, tau) = (
+        col("t"),
+        axes("x"),
+        axes("x_dot"),
+        axes("x_d"),
+        axes("x_d_dot"),
+        axes("f_h"),
+        axes("tau"),
+    );
+    let (centre, w) = match c.desired {
+        hri_arm::PathConfig::Circle {
+            centre_m,
+            angular_rate_rad_s,
+            ..
+        } => (centre_m, angular_rate_rad_s),
+        _ => unreachable!("the Panda study's path is a circle"),
+    };
+    let h = controller(&c.to_toml()).unwrap();
+    let mut dim = 0;
+    assert_eq!(
+        unsafe { hri_controller_task_dim(h, &mut dim) },
+        HriStatus::Ok
+    );
+    assert_eq!(dim, 3);
+    let mut worst = 0.0_f64;
+    for k in 0..t.len() {
+        let at = |a: &[Vec<f64>; 3]| [a[0][k], a[1][k], a[2][k]];
+        let (xdk, xddk) = (at(&xd), at(&xdd));
+        let acc = [0, 1, 2].map(|i| -w * w * (xdk[i] - centre[i]));
+        let mut out = [0.0; 3];
+        let s = step(
+            h,
+            t[k],
+            [&at(&x), &at(&v), &xdk, &xddk, &acc, &at(&f)],
+            &mut out,
+        );
+        assert_eq!(s, HriStatus::Ok, "t = {}", t[k]);
+        for i in 0..3 {
+            worst = worst.max((out[i] - tau[i][k]).abs());
+        }
+    }
+    assert!(worst <= 1e-12, "{worst}");
+    assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
+}
+
+#[test]
+fn hostile_inputs_give_statuses_and_a_finite_command() {
+    let h = controller(PAPER).unwrap();
+    let ok = [1.5, 1.0];
+    let good = [
+        &ok[..],
+        &[0.0, 0.0],
+        &ok,
+        &[0.0, 0.5],
+        &[0.0, 0.0],
+        &[0.1, 0.2],
+    ];
+    let mut tau = [f64::NAN; 2];
+    assert_eq!(step(h, 0.0, good, &mut tau), HriStatus::Ok);
+    assert!(tau.iter().all(|x| x.is_finite()));
+    // A NaN measurement: named, the safe command written.
+    let bad = [f64::NAN, 1.0];
+    let mut hostile = good;
+    hostile[0] = &bad;
+    tau = [f64::NAN; 2];
+    assert_eq!(step(h, 0.001, hostile, &mut tau), HriStatus::FaultNonFinite);
+    assert!(tau.iter().all(|x| x.is_finite()));
+    // Not later, then a gap.
+    assert_eq!(step(h, 0.001, good, &mut tau), HriStatus::Ok);
+    assert_eq!(step(h, 0.001, good, &mut tau), HriStatus::FaultNotLater);
+    assert_eq!(step(h, 0.5, good, &mut tau), HriStatus::FaultGap);
+    assert!(tau.iter().all(|x| x.is_finite()));
+    // Wrong length, NULL pointers.
+    let mut three = [0.0; 3];
+    assert_eq!(step(h, 0.6, good, &mut three), HriStatus::WrongLength);
+    let s = unsafe {
+        hri_controller_step(
+            h,
+            0.6,
+            null(),
+            ok.as_ptr(),
+            ok.as_ptr(),
+            ok.as_ptr(),
+            ok.as_ptr(),
+            ok.as_ptr(),
+            2,
+            tau.as_mut_ptr(),
+        )
+    };
+    assert_eq!(s, HriStatus::NullPointer);
+    let s = unsafe {
+        hri_controller_step(
+            h,
+            0.6,
+            ok.as_ptr(),
+            ok.as_ptr(),
+            ok.as_ptr(),
+            ok.as_ptr(),
+            ok.as_ptr(),
+            ok.as_ptr(),
+            2,
+            null_mut(),
+        )
+    };
+    assert_eq!(s, HriStatus::NullPointer);
+    // State save and restore, with their lengths and values checked.
+    let mut len = 0;
+    assert_eq!(
+        unsafe { hri_controller_state_len(h, &mut len) },
+        HriStatus::Ok
+    );
+    let mut saved = vec![0.0; len];
+    assert_eq!(
+        unsafe { hri_controller_save(h, saved.as_mut_ptr(), len) },
+        HriStatus::Ok
+    );
+    let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+    assert_eq!(step(h, 0.501, good, &mut a), HriStatus::Ok);
+    assert_eq!(
+        unsafe { hri_controller_restore(h, saved.as_ptr(), len) },
+        HriStatus::Ok
+    );
+    assert_eq!(step(h, 0.501, good, &mut b), HriStatus::Ok);
+    assert_eq!(a, b);
+    assert_eq!(
+        unsafe { hri_controller_save(h, saved.as_mut_ptr(), len - 1) },
+        HriStatus::WrongLength
+    );
+    let mut poisoned = saved.clone();
+    poisoned[0] = f64::INFINITY;
+    assert_eq!(
+        unsafe { hri_controller_restore(h, poisoned.as_ptr(), len) },
+        HriStatus::NonFinite
+    );
+    // A destroyed handle, a handle never made, an arm's handle: refused.
+    assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
+    assert_eq!(step(h, 0.7, good, &mut tau), HriStatus::BadHandle);
+    assert_eq!(hri_controller_destroy(h), HriStatus::BadHandle);
+    assert_eq!(step(12345, 0.7, good, &mut tau), HriStatus::BadHandle);
+    let mut arm = 0;
+    let name = CString::new("panda").unwrap();
+    assert_eq!(
+        unsafe { hri_arm_new_bundled(name.as_ptr(), &mut arm, null_mut(), 0) },
+        HriStatus::Ok
+    );
+    assert_eq!(step(arm, 0.7, good, &mut tau), HriStatus::BadHandle);
+    assert_eq!(hri_arm_destroy(arm), HriStatus::Ok);
+}
+
+#[test]
+fn a_refused_configuration_says_why_in_the_callers_buffer() {
+    let e = controller(&PAPER.replace("kappa_e_m = 1.0", "kappa_e_m = -1.0")).unwrap_err();
+    assert!(e.starts_with("Config") && e.contains("kappa_e_m"), "{e}");
+    let e = controller("not toml [").unwrap_err();
+    assert!(e.starts_with("Config"), "{e}");
+    let fixed = include_str!("../../hri-arm/scenarios/panda-fixed.toml");
+    let e = controller(fixed).unwrap_err();
+    assert!(e.contains("fixed_at_start") && e.contains("start"), "{e}");
+    // A tiny buffer still gets a NUL-terminated prefix; a NULL one nothing.
+    let text = CString::new("x = 1").unwrap();
+    let mut h = 0;
+    let mut err = [1 as std::ffi::c_char; 4];
+    let s = unsafe {
+        hri_controller_new(
+            text.as_ptr(),
+            1e-3,
+            3.0,
+            null(),
+            0,
+            &mut h,
+            err.as_mut_ptr(),
+            err.len(),
+        )
+    };
+    assert_eq!(s, HriStatus::Config);
+    assert_eq!(err[3], 0);
+    let s =
+        unsafe { hri_controller_new(text.as_ptr(), 1e-3, 3.0, null(), 0, &mut h, null_mut(), 0) };
+    assert_eq!(s, HriStatus::Config);
+    let s = unsafe { hri_controller_new(null(), 1e-3, 3.0, null(), 0, &mut h, null_mut(), 0) };
+    assert_eq!(s, HriStatus::NullPointer);
+}
+
+#[test]
+fn the_arm_functions_equal_the_rust_model_and_check_their_inputs() {
+    let text = CString::new(PANDA).unwrap();
+    let mut a = 0;
+    let mut err = [0 as std::ffi::c_char; 256];
+    assert_eq!(
+        unsafe {
+            hri_arm_new_from_scenario(text.as_ptr(), null(), &mut a, err.as_mut_ptr(), err.len())
+        },
+        HriStatus::Ok
+    );
+    let mut n = 0;
+    assert_eq!(unsafe { hri_arm_joints(a, &mut n) }, HriStatus::Ok);
+    assert_eq!(n, 7);
+    let panda = hri_urdf_panda();
+    let q = [0.1, -0.7, 0.2, -2.3, 0.1, 1.6, 0.7];
+    let qd = [0.3, -0.2, 0.1, 0.4, -0.5, 0.2, 0.1];
+    let mut m = [0.0; 49];
+    assert_eq!(
+        unsafe { hri_arm_mass_matrix(a, q.as_ptr(), 7, m.as_mut_ptr(), 49) },
+        HriStatus::Ok
+    );
+    let mut data = hri_manipulator::ChainData::new();
+    let qv = hri_cascade::nalgebra::SVector::<f64, 7>::from(q);
+    let want = panda.crba(&mut data, &qv);
+    for r in 0..7 {
+        for c in 0..7 {
+            assert_eq!(m[r * 7 + c], want[(r, c)]);
+        }
+    }
+    let mut j = [0.0; 21];
+    assert_eq!(
+        unsafe { hri_arm_jacobian(a, q.as_ptr(), 7, j.as_mut_ptr(), 21) },
+        HriStatus::Ok
+    );
+    let wj = panda.tool_jacobian(&mut data, &qv);
+    assert_eq!(j[7 + 3], wj[(1, 3)]);
+    let mut qdd = [0.0; 7];
+    let tau = [1.0; 7];
+    assert_eq!(
+        unsafe {
+            hri_arm_aba(
+                a,
+                q.as_ptr(),
+                qd.as_ptr(),
+                tau.as_ptr(),
+                7,
+                qdd.as_mut_ptr(),
+                7,
+            )
+        },
+        HriStatus::Ok
+    );
+    let f = [1.0, -2.0, 3.0];
+    let mut torque = [0.0; 7];
+    assert_eq!(
+        unsafe {
+            hri_arm_joint_torques(
+                a,
+                q.as_ptr(),
+                qd.as_ptr(),
+                7,
+                f.as_ptr(),
+                null(),
+                1e-3,
+                torque.as_mut_ptr(),
+                7,
+            )
+        },
+        HriStatus::Ok
+    );
+    assert!(torque.iter().all(|x| x.is_finite()));
+    // Hostile: wrong lengths, NULL, NaN, a destroyed handle.
+    assert_eq!(
+        unsafe { hri_arm_mass_matrix(a, q.as_ptr(), 6, m.as_mut_ptr(), 49) },
+        HriStatus::WrongLength
+    );
+    assert_eq!(
+        unsafe { hri_arm_mass_matrix(a, q.as_ptr(), 7, m.as_mut_ptr(), 48) },
+        HriStatus::WrongLength
+    );
+    assert_eq!(
+        unsafe { hri_arm_mass_matrix(a, null(), 7, m.as_mut_ptr(), 49) },
+        HriStatus::NullPointer
+    );
+    let nan = [f64::NAN; 7];
+    assert_eq!(
+        unsafe { hri_arm_nle(a, q.as_ptr(), nan.as_ptr(), 7, qdd.as_mut_ptr(), 7) },
+        HriStatus::NonFinite
+    );
+    assert_eq!(
+        unsafe {
+            hri_arm_joint_torques(
+                a,
+                q.as_ptr(),
+                qd.as_ptr(),
+                7,
+                f.as_ptr(),
+                null(),
+                -1.0,
+                torque.as_mut_ptr(),
+                7,
+            )
+        },
+        HriStatus::NonFinite
+    );
+    assert_eq!(hri_arm_destroy(a), HriStatus::Ok);
+    assert_eq!(
+        unsafe { hri_arm_gravity(a, q.as_ptr(), 7, qdd.as_mut_ptr(), 7) },
+        HriStatus::BadHandle
+    );
+    // A refused arm.
+    let bad = CString::new("kuka").unwrap();
+    assert_eq!(
+        unsafe { hri_arm_new_bundled(bad.as_ptr(), &mut a, err.as_mut_ptr(), err.len()) },
+        HriStatus::Config
+    );
+}
+
+/// The bundled Panda without gravity changes: the chain the scenario's arm is built from.
+fn hri_urdf_panda() -> hri_manipulator::SerialChain<7> {
+    use hri_urdf::FromUrdf;
+    hri_manipulator::SerialChain::<7>::from_urdf_str(
+        hri_urdf::PANDA_URDF,
+        &hri_urdf::panda_options(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_panic_stays_inside() {
+    assert_eq!(hri_selftest_panic(), HriStatus::Panic);
+}

@@ -1,0 +1,139 @@
+/* The C ABI from C: a controller and an arm made, stepped and called, then every hostile input
+ * the contract names (NULL pointers, wrong lengths, NaN, destroyed and made-up handles, a
+ * refused configuration) answered with a status and never a crash; a forced panic stays
+ * inside. Built and run by .ci/run against the static library:
+ *   cc -std=c11 -Wall -Wextra -Werror -Iinclude tests/c/hostile.c target/release/libhri.a -lm -lpthread -ldl
+ */
+#include "hri.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int failures = 0;
+
+#define EXPECT(cond)                                                          \
+  do {                                                                        \
+    if (!(cond)) {                                                            \
+      fprintf(stderr, "%s:%d: expected %s\n", __FILE__, __LINE__, #cond);     \
+      failures++;                                                             \
+    }                                                                         \
+  } while (0)
+
+static char *read_file(const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (!f) {
+    fprintf(stderr, "cannot read %s\n", path);
+    exit(2);
+  }
+  fseek(f, 0, SEEK_END);
+  long n = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  char *text = malloc((size_t)n + 1);
+  if (fread(text, 1, (size_t)n, f) != (size_t)n) exit(2);
+  text[n] = 0;
+  fclose(f);
+  return text;
+}
+
+static int all_finite(const double *v, size_t n) {
+  for (size_t i = 0; i < n; i++)
+    if (!isfinite(v[i])) return 0;
+  return 1;
+}
+
+int main(int argc, char **argv) {
+  if (argc != 2) {
+    fprintf(stderr, "usage: %s PANDA_SCENARIO.toml\n", argv[0]);
+    return 2;
+  }
+  char *toml = read_file(argv[1]);
+  char err[256];
+
+  /* A controller of the Panda scenario (3 axes) and its arm. */
+  uint64_t c = 0, a = 0;
+  EXPECT(hri_controller_new(toml, 1e-3, 3.0, NULL, 0, &c, err, sizeof err) == HRI_STATUS_OK);
+  EXPECT(hri_arm_new_from_scenario(toml, NULL, &a, err, sizeof err) == HRI_STATUS_OK);
+  size_t dim = 0, n = 0;
+  EXPECT(hri_controller_task_dim(c, &dim) == HRI_STATUS_OK && dim == 3);
+  EXPECT(hri_arm_joints(a, &n) == HRI_STATUS_OK && n == 7);
+
+  double q[7] = {0.1, -0.7, 0.2, -2.3, 0.1, 1.6, 0.7}, qd[7] = {0}, x[3], j[21], m[49], h[7];
+  double zero[3] = {0}, f[3] = {0.5, -0.2, 0.1}, tau[3], torque[7];
+  EXPECT(hri_arm_tool_position(a, q, 7, x, 3) == HRI_STATUS_OK);
+  EXPECT(hri_arm_jacobian(a, q, 7, j, 21) == HRI_STATUS_OK);
+  EXPECT(hri_arm_mass_matrix(a, q, 7, m, 49) == HRI_STATUS_OK && m[0] > 0.0);
+  EXPECT(hri_arm_nle(a, q, qd, 7, h, 7) == HRI_STATUS_OK);
+  double xd[3] = {x[0] + 0.01, x[1], x[2]};
+  EXPECT(hri_controller_step(c, 0.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_OK);
+  EXPECT(all_finite(tau, 3));
+  EXPECT(hri_arm_joint_torques(a, q, qd, 7, tau, NULL, 1e-3, torque, 7) == HRI_STATUS_OK);
+  EXPECT(all_finite(torque, 7));
+
+  /* NaN measurements, a repeated time, a gap: named, a finite command always written. */
+  double nan3[3] = {NAN, 0.0, 0.0};
+  for (int i = 0; i < 3; i++) tau[i] = NAN;
+  EXPECT(hri_controller_step(c, 0.001, nan3, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_FAULT_NON_FINITE);
+  EXPECT(all_finite(tau, 3));
+  EXPECT(hri_controller_step(c, 0.001, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_OK);
+  EXPECT(hri_controller_step(c, 0.001, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_FAULT_NOT_LATER);
+  EXPECT(hri_controller_step(c, 1.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_FAULT_GAP);
+  EXPECT(all_finite(tau, 3));
+  EXPECT(hri_controller_step(c, INFINITY, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_FAULT_NON_FINITE);
+
+  /* NULL pointers and wrong lengths. */
+  EXPECT(hri_controller_step(c, 1.001, NULL, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_NULL_POINTER);
+  EXPECT(hri_controller_step(c, 1.001, x, zero, xd, zero, zero, f, 3, NULL) == HRI_STATUS_NULL_POINTER);
+  EXPECT(hri_controller_step(c, 1.001, x, zero, xd, zero, zero, f, 2, tau) == HRI_STATUS_WRONG_LENGTH);
+  EXPECT(hri_controller_task_dim(c, NULL) == HRI_STATUS_NULL_POINTER);
+  EXPECT(hri_arm_mass_matrix(a, q, 6, m, 49) == HRI_STATUS_WRONG_LENGTH);
+  EXPECT(hri_arm_mass_matrix(a, q, 7, m, 36) == HRI_STATUS_WRONG_LENGTH);
+  EXPECT(hri_arm_jacobian(a, NULL, 7, j, 21) == HRI_STATUS_NULL_POINTER);
+  double nan7[7] = {NAN, 0, 0, 0, 0, 0, 0};
+  EXPECT(hri_arm_aba(a, q, nan7, q, 7, h, 7) == HRI_STATUS_NON_FINITE);
+  EXPECT(hri_arm_joint_torques(a, q, qd, 7, nan3, NULL, 1e-3, torque, 7) == HRI_STATUS_NON_FINITE);
+  EXPECT(hri_arm_joint_torques(a, q, qd, 7, f, NULL, 0.0, torque, 7) == HRI_STATUS_NON_FINITE);
+
+  /* State into caller memory and back. */
+  size_t len = 0;
+  EXPECT(hri_controller_state_len(c, &len) == HRI_STATUS_OK && len > 0);
+  double *state = malloc(len * sizeof(double));
+  EXPECT(hri_controller_save(c, state, len) == HRI_STATUS_OK);
+  EXPECT(hri_controller_save(c, state, len + 1) == HRI_STATUS_WRONG_LENGTH);
+  EXPECT(hri_controller_restore(c, state, len) == HRI_STATUS_OK);
+  EXPECT(hri_controller_restore(c, NULL, len) == HRI_STATUS_NULL_POINTER);
+
+  /* A refused configuration says why; a tiny buffer is still terminated. */
+  uint64_t bad = 0;
+  char tiny[8];
+  memset(tiny, 'x', sizeof tiny);
+  EXPECT(hri_controller_new("x = 1", 1e-3, 3.0, NULL, 0, &bad, tiny, sizeof tiny) == HRI_STATUS_CONFIG);
+  EXPECT(tiny[sizeof tiny - 1] == 0);
+  EXPECT(hri_controller_new(toml, -1.0, 3.0, NULL, 0, &bad, err, sizeof err) == HRI_STATUS_CONFIG);
+  EXPECT(strlen(err) > 0);
+  EXPECT(hri_controller_new(NULL, 1e-3, 3.0, NULL, 0, &bad, err, sizeof err) == HRI_STATUS_NULL_POINTER);
+  EXPECT(hri_arm_new_bundled("kuka", &bad, err, sizeof err) == HRI_STATUS_CONFIG && strstr(err, "kuka"));
+
+  /* Destroyed, made-up and mixed-up handles. */
+  EXPECT(hri_controller_step(a, 2.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_BAD_HANDLE);
+  EXPECT(hri_controller_destroy(c) == HRI_STATUS_OK);
+  EXPECT(hri_controller_step(c, 2.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_BAD_HANDLE);
+  EXPECT(hri_controller_destroy(c) == HRI_STATUS_BAD_HANDLE);
+  EXPECT(hri_controller_step(0, 2.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_BAD_HANDLE);
+  EXPECT(hri_controller_step(0xdeadbeefu, 2.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_BAD_HANDLE);
+  EXPECT(hri_arm_destroy(a) == HRI_STATUS_OK);
+  EXPECT(hri_arm_gravity(a, q, 7, h, 7) == HRI_STATUS_BAD_HANDLE);
+
+  /* A panic stays on the library's side. */
+  EXPECT(hri_selftest_panic() == HRI_STATUS_PANIC);
+
+  free(state);
+  free(toml);
+  if (failures) {
+    fprintf(stderr, "%d failures\n", failures);
+    return 1;
+  }
+  printf("hostile inputs: every case a status, no crash\n");
+  return 0;
+}
