@@ -325,6 +325,35 @@ enum HriStatus hri_arm_joint_torques(uint64_t handle,
                                      size_t out_len);
 
 /*
+ The joint accelerations of the arm as the project's plant simulates it, for a closed loop
+ written in C: `q̈ = M̄⁻¹(Jᵀ(τ + f_ext) + (I − JᵀJ̄ᵀ)τ₀ − C̄q̇ − Ḡ)` with the task force
+ `tau_task` (3, N), the external force at the tool `f_ext` (3, N; the human's), the posture
+ task, and gravity removed when the scenario's robot compensates it; into `out` (`n`).
+
+ # Safety
+
+ `q`, `q_dot`: `n` doubles; `tau_task`, `f_ext`: 3; `out`: `out_len` writable.
+ */
+enum HriStatus hri_arm_forward_dynamics(uint64_t handle,
+                                        const double *q,
+                                        const double *q_dot,
+                                        size_t n,
+                                        const double *tau_task,
+                                        const double *f_ext,
+                                        double *out,
+                                        size_t out_len);
+
+/*
+ The scenario's start posture (its inverse kinematics; `n` doubles) into `out`, for an arm
+ made by [`hri_arm_new_from_scenario`] ([`HriStatus::Config`] for a bundled arm's handle).
+
+ # Safety
+
+ `out`: `n` writable doubles.
+ */
+enum HriStatus hri_arm_start_posture(uint64_t handle, double *out, size_t n);
+
+/*
  Free the arm; its handle is refused from now on.
  */
 enum HriStatus hri_arm_destroy(uint64_t handle);

@@ -6,16 +6,19 @@
 use crate::{ARM_TAG, HriStatus, Table, chain, guarded, input, output, write_message};
 use hri_arm::{ArmRobotConfig, BundledArm};
 use hri_cascade::nalgebra::{SMatrix, SVector};
-use hri_manipulator::{ChainData, DriveLimits, OperationalSpace, PostureTask, SerialChain};
+use hri_manipulator::{
+    ChainData, DriveLimits, Manipulator, OperationalSpace, PostureTask, RedundantArm, SerialChain,
+};
 use std::ffi::{CStr, c_char};
 
 /// What the C side holds of an arm of any joint count.
 trait Arm: Send {
     fn joints(&self) -> usize;
+    fn start(&self) -> Option<&[f64]>;
     fn call(
         &mut self,
         f: Function,
-        a: [&[f64]; 3],
+        a: [&[f64]; 4],
         out: &mut [f64],
         previous: Option<&[f64]>,
         period_s: f64,
@@ -33,6 +36,7 @@ enum Function {
     Gravity,
     Aba,
     JointTorques,
+    ForwardDynamics,
 }
 
 impl Function {
@@ -52,6 +56,12 @@ struct ArmOf<const N: usize> {
     data: ChainData<N>,
     posture: Option<PostureTask<N>>,
     drives: Option<DriveLimits<N>>,
+    /// The arm as the project's plant simulates it: gravity removed when the robot
+    /// compensates it, with the posture task in the null space.
+    plant: RedundantArm<SerialChain<N>, N, 3>,
+    plant_data: ChainData<N>,
+    /// The scenario's start posture (its inverse kinematics), if made from a scenario.
+    start: Option<Vec<f64>>,
 }
 
 fn row_major<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>, out: &mut [f64]) {
@@ -67,10 +77,14 @@ impl<const N: usize> Arm for ArmOf<N> {
         N
     }
 
+    fn start(&self) -> Option<&[f64]> {
+        self.start.as_deref()
+    }
+
     fn call(
         &mut self,
         f: Function,
-        a: [&[f64]; 3],
+        a: [&[f64]; 4],
         out: &mut [f64],
         previous: Option<&[f64]>,
         period_s: f64,
@@ -118,6 +132,17 @@ impl<const N: usize> Arm for ArmOf<N> {
                 };
                 out.copy_from_slice(torque.as_slice());
             }
+            Function::ForwardDynamics => {
+                let (q, qd) = (v(0), v(1));
+                let tau = SVector::<f64, 3>::from_column_slice(a[2]);
+                let f = SVector::<f64, 3>::from_column_slice(a[3]);
+                let d = &mut self.plant_data;
+                let (_, j) = self.plant.kinematics_in(d, &q);
+                let Ok(map) = self.plant.accel_map_in(d, &q, &qd, &j) else {
+                    return HriStatus::Singular;
+                };
+                out.copy_from_slice(map.accel(&tau, &f).as_slice());
+            }
         }
         HriStatus::Ok
     }
@@ -125,7 +150,7 @@ impl<const N: usize> Arm for ArmOf<N> {
 
 static ARMS: Table<Box<dyn Arm>> = Table::new(ARM_TAG);
 
-fn build(robot: &ArmRobotConfig) -> Result<Box<dyn Arm>, String> {
+fn build(robot: &ArmRobotConfig, start: Option<Vec<f64>>) -> Result<Box<dyn Arm>, String> {
     let (description, options, source) = robot.description().map_err(|e| chain(&e))?;
     let names = description
         .chain_joints(&options)
@@ -146,7 +171,22 @@ fn build(robot: &ArmRobotConfig) -> Result<Box<dyn Arm>, String> {
             .map(DriveLimits::<N>::new)
             .transpose()
             .map_err(|e| chain(&e.within("robot.drive")))?;
-        Ok(Box::new(ArmOf::<N> { chain: chain_n, data: ChainData::new(), posture, drives }) as Box<dyn Arm>)
+        let mut light = options.clone();
+        if robot.gravity_compensation {
+            light.gravity_m_s2 = [0.0; 3];
+        }
+        let plant_chain = description
+            .chain::<N>(&light)
+            .map_err(|e| chain(&source.error(e)))?;
+        Ok(Box::new(ArmOf::<N> {
+            chain: chain_n,
+            data: ChainData::new(),
+            posture,
+            drives,
+            plant: RedundantArm::new(plant_chain, posture),
+            plant_data: ChainData::new(),
+            start,
+        }) as Box<dyn Arm>)
     }, Err(format!(
         "the chain to `{}` has {} movable joints {names:?}; an arm takes {} to {}",
         options.end_link,
@@ -230,7 +270,7 @@ pub unsafe extern "C" fn hri_arm_new_bundled(
             drive: None,
         };
         // SAFETY: the contract.
-        unsafe { keep(build(&robot), out, err, err_len) }
+        unsafe { keep(build(&robot, None), out, err, err_len) }
     })
 }
 
@@ -266,7 +306,10 @@ pub unsafe extern "C" fn hri_arm_new_from_scenario(
                         .into_owned();
                     c.resolve_paths(std::path::Path::new(&d));
                 }
-                build(&c.robot)
+                let start = hri_arm::ArmScenario::new(c.clone())
+                    .map_err(|e| chain(&e))?
+                    .start_posture();
+                build(&c.robot, Some(start))
             });
         // SAFETY: the contract.
         unsafe { keep(made, out, err, err_len) }
@@ -304,7 +347,7 @@ pub unsafe extern "C" fn hri_arm_joints(handle: u64, out: *mut usize) -> HriStat
 unsafe fn call(
     handle: u64,
     f: Function,
-    inputs: [*const f64; 3],
+    inputs: [*const f64; 4],
     used: usize,
     n: usize,
     out: *mut f64,
@@ -321,13 +364,10 @@ unsafe fn call(
         if n != joints || out_len != f.out_len(joints) {
             return HriStatus::WrongLength;
         }
-        let mut args: [&[f64]; 3] = [&[], &[], &[]];
+        let mut args: [&[f64]; 4] = [&[], &[], &[], &[]];
         for k in 0..used {
-            let len = if f == Function::JointTorques && k == 2 {
-                3
-            } else {
-                joints
-            };
+            let task = matches!(f, Function::JointTorques | Function::ForwardDynamics) && k >= 2;
+            let len = if task { 3 } else { joints };
             // SAFETY: `len` doubles (the contract).
             match unsafe { input(inputs[k], len) } {
                 Ok(s) if s.iter().all(|x| x.is_finite()) => args[k] = s,
@@ -377,7 +417,7 @@ pub unsafe extern "C" fn hri_arm_tool_position(
         call(
             handle,
             Function::ToolPosition,
-            [q, NONE, NONE],
+            [q, NONE, NONE, NONE],
             1,
             n,
             out,
@@ -406,7 +446,7 @@ pub unsafe extern "C" fn hri_arm_jacobian(
         call(
             handle,
             Function::Jacobian,
-            [q, NONE, NONE],
+            [q, NONE, NONE, NONE],
             1,
             n,
             out,
@@ -436,7 +476,7 @@ pub unsafe extern "C" fn hri_arm_jdot_qdot(
         call(
             handle,
             Function::JdotQdot,
-            [q, q_dot, NONE],
+            [q, q_dot, NONE, NONE],
             2,
             n,
             out,
@@ -465,7 +505,7 @@ pub unsafe extern "C" fn hri_arm_mass_matrix(
         call(
             handle,
             Function::MassMatrix,
-            [q, NONE, NONE],
+            [q, NONE, NONE, NONE],
             1,
             n,
             out,
@@ -495,7 +535,7 @@ pub unsafe extern "C" fn hri_arm_nle(
         call(
             handle,
             Function::Nle,
-            [q, q_dot, NONE],
+            [q, q_dot, NONE, NONE],
             2,
             n,
             out,
@@ -524,7 +564,7 @@ pub unsafe extern "C" fn hri_arm_gravity(
         call(
             handle,
             Function::Gravity,
-            [q, NONE, NONE],
+            [q, NONE, NONE, NONE],
             1,
             n,
             out,
@@ -556,7 +596,7 @@ pub unsafe extern "C" fn hri_arm_aba(
         call(
             handle,
             Function::Aba,
-            [q, q_dot, tau],
+            [q, q_dot, tau, NONE],
             3,
             n,
             out,
@@ -593,7 +633,7 @@ pub unsafe extern "C" fn hri_arm_joint_torques(
         call(
             handle,
             Function::JointTorques,
-            [q, q_dot, tau_task],
+            [q, q_dot, tau_task, NONE],
             3,
             n,
             out,
@@ -602,6 +642,72 @@ pub unsafe extern "C" fn hri_arm_joint_torques(
             period_s,
         )
     }
+}
+
+/// The joint accelerations of the arm as the project's plant simulates it, for a closed loop
+/// written in C: `q̈ = M̄⁻¹(Jᵀ(τ + f_ext) + (I − JᵀJ̄ᵀ)τ₀ − C̄q̇ − Ḡ)` with the task force
+/// `tau_task` (3, N), the external force at the tool `f_ext` (3, N; the human's), the posture
+/// task, and gravity removed when the scenario's robot compensates it; into `out` (`n`).
+///
+/// # Safety
+///
+/// `q`, `q_dot`: `n` doubles; `tau_task`, `f_ext`: 3; `out`: `out_len` writable.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn hri_arm_forward_dynamics(
+    handle: u64,
+    q: *const f64,
+    q_dot: *const f64,
+    n: usize,
+    tau_task: *const f64,
+    f_ext: *const f64,
+    out: *mut f64,
+    out_len: usize,
+) -> HriStatus {
+    // SAFETY: forwarded contract.
+    unsafe {
+        call(
+            handle,
+            Function::ForwardDynamics,
+            [q, q_dot, tau_task, f_ext],
+            4,
+            n,
+            out,
+            out_len,
+            NONE,
+            0.0,
+        )
+    }
+}
+
+/// The scenario's start posture (its inverse kinematics; `n` doubles) into `out`, for an arm
+/// made by [`hri_arm_new_from_scenario`] ([`HriStatus::Config`] for a bundled arm's handle).
+///
+/// # Safety
+///
+/// `out`: `n` writable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hri_arm_start_posture(handle: u64, out: *mut f64, n: usize) -> HriStatus {
+    guarded(|| {
+        // SAFETY: the handle contract.
+        let Some(a) = (unsafe { ARMS.get(handle) }) else {
+            return HriStatus::BadHandle;
+        };
+        if n != a.joints() {
+            return HriStatus::WrongLength;
+        }
+        let Some(start) = a.start() else {
+            return HriStatus::Config;
+        };
+        // SAFETY: `n` writable doubles (the contract).
+        match unsafe { output(out, n) } {
+            Ok(o) => {
+                o.copy_from_slice(start);
+                HriStatus::Ok
+            }
+            Err(s) => s,
+        }
+    })
 }
 
 /// Free the arm; its handle is refused from now on.

@@ -378,3 +378,82 @@ fn hri_urdf_panda() -> hri_manipulator::SerialChain<7> {
 fn a_panic_stays_inside() {
     assert_eq!(hri_selftest_panic(), HriStatus::Panic);
 }
+
+#[test]
+fn the_c_closed_loops_reference_is_the_rust_sampled_panda_runs_c() {
+    // `tests/c/closed_loop.c` (run by .ci/run) compares its C with this file's value: the Rust
+    // sampled-data Panda study's, 50 s.
+    let expected: f64 = include_str!("c/panda_sampled.expected")
+        .trim()
+        .parse()
+        .unwrap();
+    let mut c = hri_arm::ArmScenarioConfig::from_toml(PANDA).unwrap();
+    c.simulation.loop_kind = hri_scenarios::LoopConfig::Sampled { rate_hz: 1000.0 };
+    let run = hri_arm::ArmScenario::new(c).unwrap().run();
+    assert!(run.completed());
+    assert_eq!(run.metrics.cost_c_n2s, expected);
+}
+
+#[test]
+fn the_plants_forward_dynamics_and_the_start_posture_are_the_scenarios() {
+    let text = CString::new(PANDA).unwrap();
+    let mut a = 0;
+    assert_eq!(
+        unsafe { hri_arm_new_from_scenario(text.as_ptr(), null(), &mut a, null_mut(), 0) },
+        HriStatus::Ok
+    );
+    let s = hri_arm::ArmScenario::from_toml(PANDA).unwrap();
+    let mut q = [0.0; 7];
+    assert_eq!(
+        unsafe { hri_arm_start_posture(a, q.as_mut_ptr(), 7) },
+        HriStatus::Ok
+    );
+    assert_eq!(q.to_vec(), s.start_posture());
+    let (tau, f, qd) = ([1.0, 2.0, -1.0], [0.5, 0.0, 0.2], [0.1; 7]);
+    let mut qdd = [0.0; 7];
+    assert_eq!(
+        unsafe {
+            hri_arm_forward_dynamics(
+                a,
+                q.as_ptr(),
+                qd.as_ptr(),
+                7,
+                tau.as_ptr(),
+                f.as_ptr(),
+                qdd.as_mut_ptr(),
+                7,
+            )
+        },
+        HriStatus::Ok
+    );
+    // The plant's map: the task part moves the tool by Λ⁻¹(τ + f) at rest of the null space.
+    assert!(qdd.iter().all(|x| x.is_finite()));
+    assert_eq!(
+        unsafe {
+            hri_arm_forward_dynamics(
+                a,
+                q.as_ptr(),
+                qd.as_ptr(),
+                7,
+                tau.as_ptr(),
+                null(),
+                qdd.as_mut_ptr(),
+                7,
+            )
+        },
+        HriStatus::NullPointer
+    );
+    let mut bundled = 0;
+    let name = CString::new("ur5").unwrap();
+    assert_eq!(
+        unsafe { hri_arm_new_bundled(name.as_ptr(), &mut bundled, null_mut(), 0) },
+        HriStatus::Ok
+    );
+    let mut q6 = [0.0; 6];
+    assert_eq!(
+        unsafe { hri_arm_start_posture(bundled, q6.as_mut_ptr(), 6) },
+        HriStatus::Config
+    );
+    assert_eq!(hri_arm_destroy(bundled), HriStatus::Ok);
+    assert_eq!(hri_arm_destroy(a), HriStatus::Ok);
+}
