@@ -5,17 +5,30 @@
  *   closed_loop PANDA_SCENARIO.toml T_FINAL_S EXPECTED_C
  * The path and the human's gains are the shipped Panda scenario's (circle of 0.15 m about
  * [0.45, 0, 0.45] in the plane of normal [1, 0, 1], 1 rad/s; the paper's gain schedule). */
+#define _POSIX_C_SOURCE 199309L
 #include "hri.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <time.h>
 
 #define N 7
 #define DIM (2 * N + 1)
 
 static uint64_t arm;
 static double tau_held[3];
+
+static double now_ns(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
+}
+
+static int by_value(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
 
 static char *read_file(const char *path) {
   FILE *f = fopen(path, "rb");
@@ -94,11 +107,15 @@ int main(int argc, char **argv) {
   if (hri_arm_start_posture(arm, y, N) != HRI_STATUS_OK) return 1;
   const double h = 1e-3;
   long steps = lround(t_final / h);
+  /* With HRI_TIMING set: the latency of each hri_controller_step call (ns). */
+  double *lat = getenv("HRI_TIMING") ? malloc((size_t)steps * sizeof(double)) : NULL;
   for (long k = 0; k < steps; k++) {
     double t = (double)k * h, tn = (double)(k + 1) * h;
     double x[3], xd[3], p[3], v[3], a[3], f[3];
     if (sense(t, y, x, xd, p, v, a, f)) return 1;
+    double t0 = lat ? now_ns() : 0.0;
     HriStatus s = hri_controller_step(ctl, t, x, xd, p, v, a, f, 3, tau_held);
+    if (lat) lat[k] = now_ns() - t0;
     if (s != HRI_STATUS_OK) {
       fprintf(stderr, "t = %g s: status %d\n", t, (int)s);
       return 1;
@@ -116,6 +133,12 @@ int main(int argc, char **argv) {
   double c = y[2 * N], rel = fabs(c - expected) / fabs(expected);
   printf("closed loop in C: C = %.12f N²s over %g s, the Rust run's %.12f, relative difference %.2e\n",
          c, t_final, expected, rel);
+  if (lat) {
+    qsort(lat, (size_t)steps, sizeof(double), by_value);
+    printf("hri_controller_step over the run (%ld steps): p50 %.0f ns, p99 %.0f ns, max %.0f ns\n",
+           steps, lat[steps / 2], lat[(long)(0.99 * (double)steps)], lat[steps - 1]);
+    free(lat);
+  }
   hri_controller_destroy(ctl);
   hri_arm_destroy(arm);
   free(toml);
