@@ -1,0 +1,96 @@
+// The scheme on a Franka Panda through libfranka's torque interface (a sketch for a lab's own
+// loop; not run here: no robot). Each 1 ms callback: read q, dq and the external wrench
+// estimate, measure the tool point with the arm's model, step the supervised cascade, map its
+// task force to joint torques (the null-space posture task and the scenario's drive limits
+// included) and return them; libfranka adds gravity and limits the torque rate.
+//
+//   franka_torque ROBOT_IP SCENARIO.toml      (e.g. crates/hri-arm/scenarios/panda-adaptive.toml)
+//
+// Build (with libfranka installed):
+//   g++ -std=c++17 -Icrates/hri-c/include franka_torque.cpp -lfranka
+//       crates/hri-c/target/release/libhri.a -lpthread -ldl -lm
+#include <franka/exception.h>
+#include <franka/robot.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "hri.h"
+
+namespace {
+
+constexpr size_t kJoints = 7;
+
+std::string read_file(const char* path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: %s ROBOT_IP SCENARIO.toml\n", argv[0]);
+    return 2;
+  }
+  const std::string scenario = read_file(argv[2]);
+  char err[512] = {0};
+  uint64_t controller = 0, arm = 0;
+  // The controller behind its watchdog (a gap of more than 3 periods: zero force) and the
+  // arm's model with the scenario's posture task and drive limits.
+  if (hri_controller_new(scenario.c_str(), 1e-3, 3.0, nullptr, 0, &controller, err, sizeof err) !=
+          HRI_STATUS_OK ||
+      hri_arm_new_from_scenario(scenario.c_str(), nullptr, &arm, err, sizeof err) != HRI_STATUS_OK) {
+    std::fprintf(stderr, "%s\n", err);
+    return 1;
+  }
+  try {
+    franka::Robot robot(argv[1]);
+    const franka::RobotState start = robot.readOnce();
+    // The plan: hold the tool where it starts (a lab replaces this with the motion the human
+    // intends, x_d(t) and its two derivatives).
+    std::array<double, 3> x_d{}, zero{};
+    if (hri_arm_tool_position(arm, start.q.data(), kJoints, x_d.data(), 3) != HRI_STATUS_OK) return 1;
+    std::array<double, kJoints> previous = start.tau_J_d;
+    double t = 0.0;
+    auto callback = [&](const franka::RobotState& s, franka::Duration period) -> franka::Torques {
+      // The time of this sample: lost samples show as a longer period, which the watchdog
+      // calls a gap beyond three periods.
+      t += period.toSec();
+      std::array<double, 3> x{}, x_dot{}, f_h{}, tau{};
+      std::array<double, 3 * kJoints> j{};
+      hri_arm_tool_position(arm, s.q.data(), kJoints, x.data(), 3);
+      hri_arm_jacobian(arm, s.q.data(), kJoints, j.data(), j.size());
+      for (size_t r = 0; r < 3; r++) {
+        for (size_t c = 0; c < kJoints; c++) x_dot[r] += j[r * kJoints + c] * s.dq[c];
+        // libfranka: forces applied by the environment on the robot are negative; f_H is the
+        // human's force on the robot.
+        f_h[r] = -s.O_F_ext_hat_K[r];
+      }
+      // Always a finite command: the cascade's, or the watchdog's safe one (the status says
+      // which fault); a fault is counted, not fatal here.
+      HriStatus status = hri_controller_step(controller, t, x.data(), x_dot.data(), x_d.data(),
+                                             zero.data(), zero.data(), f_h.data(), 3, tau.data());
+      (void)status;
+      std::array<double, kJoints> torque{};
+      if (hri_arm_joint_torques(arm, s.q.data(), s.dq.data(), kJoints, tau.data(), previous.data(),
+                                1e-3, torque.data(), kJoints) != HRI_STATUS_OK) {
+        torque = {};  // a singular posture: no task force
+      }
+      previous = torque;
+      return franka::Torques(torque);
+    };
+    robot.control(callback, /*limit_rate=*/true);
+  } catch (const franka::Exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+  }
+  hri_controller_destroy(controller);
+  hri_arm_destroy(arm);
+  return 0;
+}
