@@ -68,13 +68,33 @@ typedef enum HriStatus {
    */
   HRI_STATUS_FAULT_NON_FINITE = 12,
   /*
-   Step: the loops faulted (barrier reached, Hurwitz lost, ...); safe command written.
+   Step: a fault of the loops not named below; safe command written.
    */
   HRI_STATUS_FAULT_CONTROLLER = 13,
   /*
    Step: the cascade's command was not finite; safe command written.
    */
   HRI_STATUS_FAULT_NON_FINITE_COMMAND = 14,
+  /*
+   Step: the inner loop's tracking error reached the barrier `κ_e` (24); safe command.
+   */
+  HRI_STATUS_FAULT_BARRIER_REACHED = 15,
+  /*
+   Step: a signal of the inner loop is not finite; safe command written.
+   */
+  HRI_STATUS_FAULT_INNER_NON_FINITE = 16,
+  /*
+   Step: the inner loop's weights `Ŵ1` are not finite; safe command written.
+   */
+  HRI_STATUS_FAULT_INNER_WEIGHTS = 17,
+  /*
+   Step: the outer loop's damping estimate left the Hurwitz region (28); safe command.
+   */
+  HRI_STATUS_FAULT_HURWITZ_LOST = 18,
+  /*
+   Step: a signal or state of the outer loop is not finite; safe command written.
+   */
+  HRI_STATUS_FAULT_OUTER_NON_FINITE = 19,
 } HriStatus;
 
 #ifdef __cplusplus
@@ -102,6 +122,23 @@ enum HriStatus hri_controller_new(const char *scenario_toml,
                                   uint64_t *out,
                                   char *err,
                                   size_t err_len);
+
+/*
+ [`hri_controller_new`] of a scenario file (its path, NUL-terminated); a file that cannot be
+ read is [`HriStatus::Config`] with the path and the reason in `err`.
+
+ # Safety
+
+ As [`hri_controller_new`], with `path` a NUL-terminated string.
+ */
+enum HriStatus hri_controller_new_from_file(const char *path,
+                                            double period_s,
+                                            double max_gap_periods,
+                                            const double *start,
+                                            size_t start_len,
+                                            uint64_t *out,
+                                            char *err,
+                                            size_t err_len);
 
 /*
  The controller's task dimension (2 or 3) into `out`.
@@ -199,6 +236,24 @@ enum HriStatus hri_arm_new_from_scenario(const char *scenario_toml,
                                          uint64_t *out,
                                          char *err,
                                          size_t err_len);
+
+/*
+ The chain of a URDF file from its root link to `end_link` (3 to 7 movable joints; a gripper's
+ fingers or a branch must be locked: use [`hri_arm_new_from_scenario`] with
+ `robot.locked_joints` then), the tool point `tool_offset` (3 doubles, m, in the end link's
+ frame; NULL: its origin), without posture task or drive limits.
+
+ # Safety
+
+ `path`, `end_link` NUL-terminated; `tool_offset` NULL or 3 doubles; `out` writable; `err`
+ NULL or `err_len` bytes.
+ */
+enum HriStatus hri_arm_new_urdf(const char *path,
+                                const char *end_link,
+                                const double *tool_offset,
+                                uint64_t *out,
+                                char *err,
+                                size_t err_len);
 
 /*
  The arm's number of joints into `out`.

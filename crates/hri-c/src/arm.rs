@@ -316,6 +316,62 @@ pub unsafe extern "C" fn hri_arm_new_from_scenario(
     })
 }
 
+/// The chain of a URDF file from its root link to `end_link` (3 to 7 movable joints; a gripper's
+/// fingers or a branch must be locked: use [`hri_arm_new_from_scenario`] with
+/// `robot.locked_joints` then), the tool point `tool_offset` (3 doubles, m, in the end link's
+/// frame; NULL: its origin), without posture task or drive limits.
+///
+/// # Safety
+///
+/// `path`, `end_link` NUL-terminated; `tool_offset` NULL or 3 doubles; `out` writable; `err`
+/// NULL or `err_len` bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hri_arm_new_urdf(
+    path: *const c_char,
+    end_link: *const c_char,
+    tool_offset: *const f64,
+    out: *mut u64,
+    err: *mut c_char,
+    err_len: usize,
+) -> HriStatus {
+    guarded(|| {
+        if path.is_null() || end_link.is_null() || out.is_null() {
+            return HriStatus::NullPointer;
+        }
+        let offset = if tool_offset.is_null() {
+            None
+        } else {
+            // SAFETY: 3 doubles (the contract).
+            match unsafe { input(tool_offset, 3) } {
+                Ok(t) if t.iter().all(|x| x.is_finite()) => Some([t[0], t[1], t[2]]),
+                Ok(_) => return HriStatus::NonFinite,
+                Err(s) => return s,
+            }
+        };
+        // SAFETY: NUL-terminated (the contract).
+        let (path, end) = unsafe {
+            (
+                CStr::from_ptr(path).to_string_lossy().into_owned(),
+                CStr::from_ptr(end_link).to_string_lossy().into_owned(),
+            )
+        };
+        let robot = ArmRobotConfig {
+            model: None,
+            urdf: Some(path.into()),
+            end_link: Some(end),
+            tool_offset_m: offset,
+            locked_joints: None,
+            gravity_compensation: false,
+            start_posture_rad: Vec::new(),
+            posture: None,
+            ik: Default::default(),
+            drive: None,
+        };
+        // SAFETY: the contract.
+        unsafe { keep(build(&robot, None), out, err, err_len) }
+    })
+}
+
 /// The arm's number of joints into `out`.
 ///
 /// # Safety

@@ -21,9 +21,9 @@
 
 use hri_cascade::nalgebra::SVector;
 use hri_cascade::{
-    Cascade, ImpedanceConfig, ImpedanceLoop, ImpedanceMode, InnerLoop, InnerLoopConfig,
-    OuterSignals, Period, Supervised, SupervisedState, WatchdogConfig, WatchdogFault,
-    WatchdogMemory,
+    Cascade, CascadeFault, ImpedanceConfig, ImpedanceLoop, ImpedanceMode, InnerFault, InnerLoop,
+    InnerLoopConfig, OuterFault, OuterSignals, Period, Supervised, SupervisedState, WatchdogConfig,
+    WatchdogFault, WatchdogMemory,
 };
 use std::ffi::{CStr, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -61,10 +61,20 @@ pub enum HriStatus {
     FaultGap = 11,
     /// Step: a measured signal is not finite; safe command written.
     FaultNonFinite = 12,
-    /// Step: the loops faulted (barrier reached, Hurwitz lost, ...); safe command written.
+    /// Step: a fault of the loops not named below; safe command written.
     FaultController = 13,
     /// Step: the cascade's command was not finite; safe command written.
     FaultNonFiniteCommand = 14,
+    /// Step: the inner loop's tracking error reached the barrier `κ_e` (24); safe command.
+    FaultBarrierReached = 15,
+    /// Step: a signal of the inner loop is not finite; safe command written.
+    FaultInnerNonFinite = 16,
+    /// Step: the inner loop's weights `Ŵ1` are not finite; safe command written.
+    FaultInnerWeights = 17,
+    /// Step: the outer loop's damping estimate left the Hurwitz region (28); safe command.
+    FaultHurwitzLost = 18,
+    /// Step: a signal or state of the outer loop is not finite; safe command written.
+    FaultOuterNonFinite = 19,
 }
 
 /// How many controllers, and how many arms, may live at once.
@@ -335,7 +345,18 @@ fn fault_status(f: &WatchdogFault) -> HriStatus {
         WatchdogFault::NotLater { .. } => HriStatus::FaultNotLater,
         WatchdogFault::Gap { .. } => HriStatus::FaultGap,
         WatchdogFault::NonFinite { .. } => HriStatus::FaultNonFinite,
-        WatchdogFault::Controller { .. } => HriStatus::FaultController,
+        WatchdogFault::Controller { fault, .. } => match fault {
+            CascadeFault::Inner(InnerFault::BarrierReached { .. }) => {
+                HriStatus::FaultBarrierReached
+            }
+            CascadeFault::Inner(InnerFault::NonFiniteSignal { .. }) => {
+                HriStatus::FaultInnerNonFinite
+            }
+            CascadeFault::Inner(InnerFault::NonFiniteWeight { .. }) => HriStatus::FaultInnerWeights,
+            CascadeFault::Outer(OuterFault::HurwitzLost { .. }) => HriStatus::FaultHurwitzLost,
+            CascadeFault::Outer(OuterFault::NonFinite { .. }) => HriStatus::FaultOuterNonFinite,
+            _ => HriStatus::FaultController,
+        },
         _ => HriStatus::FaultNonFiniteCommand,
     }
 }
@@ -475,6 +496,61 @@ pub unsafe extern "C" fn hri_controller_new(
                 unsafe { write_message(err, err_len, &message) };
                 HriStatus::Config
             }
+        }
+    })
+}
+
+/// [`hri_controller_new`] of a scenario file (its path, NUL-terminated); a file that cannot be
+/// read is [`HriStatus::Config`] with the path and the reason in `err`.
+///
+/// # Safety
+///
+/// As [`hri_controller_new`], with `path` a NUL-terminated string.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn hri_controller_new_from_file(
+    path: *const c_char,
+    period_s: f64,
+    max_gap_periods: f64,
+    start: *const f64,
+    start_len: usize,
+    out: *mut u64,
+    err: *mut c_char,
+    err_len: usize,
+) -> HriStatus {
+    guarded(|| {
+        if path.is_null() || out.is_null() {
+            return HriStatus::NullPointer;
+        }
+        // SAFETY: NUL-terminated (the contract).
+        let path = unsafe { CStr::from_ptr(path) }
+            .to_string_lossy()
+            .into_owned();
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) => {
+                // SAFETY: the contract on `err`.
+                unsafe { write_message(err, err_len, &format!("cannot read {path}: {e}")) };
+                return HriStatus::Config;
+            }
+        };
+        let Ok(text) = std::ffi::CString::new(text) else {
+            // SAFETY: the contract on `err`.
+            unsafe { write_message(err, err_len, &format!("{path} holds a NUL byte")) };
+            return HriStatus::Config;
+        };
+        // SAFETY: forwarded contract; `text` is NUL-terminated.
+        unsafe {
+            hri_controller_new(
+                text.as_ptr(),
+                period_s,
+                max_gap_periods,
+                start,
+                start_len,
+                out,
+                err,
+                err_len,
+            )
         }
     })
 }

@@ -457,3 +457,111 @@ fn the_plants_forward_dynamics_and_the_start_posture_are_the_scenarios() {
     assert_eq!(hri_arm_destroy(bundled), HriStatus::Ok);
     assert_eq!(hri_arm_destroy(a), HriStatus::Ok);
 }
+
+#[test]
+fn files_urdf_arms_and_the_loops_faults_by_name() {
+    // A controller from a file; a missing file names itself.
+    let path = CString::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../hri-arm/scenarios/panda-adaptive.toml"
+    ))
+    .unwrap();
+    let mut h = 0;
+    let mut err = [0 as std::ffi::c_char; 256];
+    assert_eq!(
+        unsafe {
+            hri_controller_new_from_file(
+                path.as_ptr(),
+                1e-3,
+                3.0,
+                null(),
+                0,
+                &mut h,
+                err.as_mut_ptr(),
+                err.len(),
+            )
+        },
+        HriStatus::Ok
+    );
+    let mut dim = 0;
+    assert_eq!(
+        unsafe { hri_controller_task_dim(h, &mut dim) },
+        HriStatus::Ok
+    );
+    assert_eq!(dim, 3);
+    assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
+    let missing = CString::new("/no/such/scenario.toml").unwrap();
+    assert_eq!(
+        unsafe {
+            hri_controller_new_from_file(
+                missing.as_ptr(),
+                1e-3,
+                3.0,
+                null(),
+                0,
+                &mut h,
+                err.as_mut_ptr(),
+                err.len(),
+            )
+        },
+        HriStatus::Config
+    );
+    let msg = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) }
+        .to_string_lossy()
+        .into_owned();
+    assert!(msg.contains("/no/such/scenario.toml"), "{msg}");
+    // An arm from a URDF file: the UR5's, as bundled.
+    let urdf = CString::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../hri-urdf/robots/ur5/ur5_robot.urdf"
+    ))
+    .unwrap();
+    let tool0 = CString::new("tool0").unwrap();
+    let mut a = 0;
+    assert_eq!(
+        unsafe {
+            hri_arm_new_urdf(
+                urdf.as_ptr(),
+                tool0.as_ptr(),
+                null(),
+                &mut a,
+                err.as_mut_ptr(),
+                err.len(),
+            )
+        },
+        HriStatus::Ok
+    );
+    let mut n = 0;
+    assert_eq!(unsafe { hri_arm_joints(a, &mut n) }, HriStatus::Ok);
+    assert_eq!(n, 6);
+    assert_eq!(hri_arm_destroy(a), HriStatus::Ok);
+    let nolink = CString::new("nolink").unwrap();
+    assert_eq!(
+        unsafe {
+            hri_arm_new_urdf(
+                urdf.as_ptr(),
+                nolink.as_ptr(),
+                null(),
+                &mut a,
+                err.as_mut_ptr(),
+                err.len(),
+            )
+        },
+        HriStatus::Config
+    );
+    let msg = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) }
+        .to_string_lossy()
+        .into_owned();
+    assert!(msg.contains("nolink"), "{msg}");
+    // The barrier reached: named as such, the safe command written.
+    let h = controller(PAPER).unwrap();
+    let (x_d, far) = ([1.5, 1.0], [3.5, 1.0]);
+    let z = [0.0, 0.0];
+    let mut tau = [f64::NAN; 2];
+    assert_eq!(
+        step(h, 0.0, [&far, &z, &x_d, &z, &z, &z], &mut tau),
+        HriStatus::FaultBarrierReached
+    );
+    assert!(tau.iter().all(|x| x.is_finite()));
+    assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
+}
