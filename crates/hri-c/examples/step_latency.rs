@@ -45,28 +45,42 @@ fn compare<const M: usize>(
         Vec::with_capacity(samples.len()),
     );
     let mut tau = [0.0; M];
-    for (t, s) in samples {
-        let start = Instant::now();
-        let status = unsafe {
-            hri_controller_step(
-                h,
-                *t,
-                s.x.as_ptr(),
-                s.x_dot.as_ptr(),
-                s.x_d.as_ptr(),
-                s.x_d_dot.as_ptr(),
-                s.x_d_ddot.as_ptr(),
-                s.f_h.as_ptr(),
-                M,
-                tau.as_mut_ptr(),
-            )
+    // Alternate which goes first, so that neither gains from the other's warm caches.
+    for (k, (t, s)) in samples.iter().enumerate() {
+        let mut c_call = || {
+            let start = Instant::now();
+            let status = unsafe {
+                hri_controller_step(
+                    h,
+                    *t,
+                    s.x.as_ptr(),
+                    s.x_dot.as_ptr(),
+                    s.x_d.as_ptr(),
+                    s.x_d_dot.as_ptr(),
+                    s.x_d_ddot.as_ptr(),
+                    s.f_h.as_ptr(),
+                    M,
+                    tau.as_mut_ptr(),
+                )
+            };
+            c_ns.push(start.elapsed().as_nanos() as f64);
+            assert_eq!(status, HriStatus::Ok);
         };
-        c_ns.push(start.elapsed().as_nanos() as f64);
-        assert_eq!(status, HriStatus::Ok);
-        let start = Instant::now();
-        let c = std::hint::black_box(supervised.step(*t, s, &mut st));
-        rust_ns.push(start.elapsed().as_nanos() as f64);
-        assert_eq!(c.tau.as_slice(), &tau[..]);
+        let mut rust_call = || {
+            let start = Instant::now();
+            let c = std::hint::black_box(supervised.step(*t, s, &mut st));
+            rust_ns.push(start.elapsed().as_nanos() as f64);
+            c.tau
+        };
+        let rust_tau = if k % 2 == 0 {
+            c_call();
+            rust_call()
+        } else {
+            let r = rust_call();
+            c_call();
+            r
+        };
+        assert_eq!(rust_tau.as_slice(), &tau[..]);
     }
     println!("{label} ({} steps)", samples.len());
     println!("  C ABI hri_controller_step: {}", percentiles(c_ns));
