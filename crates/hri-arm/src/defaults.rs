@@ -219,19 +219,14 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
         ik: Default::default(),
         drive: None,
     };
-    let (description, chain_options, source) = robot.description()?;
-    let joints = description
-        .chain_joints(&chain_options)
-        .map_err(|e| source.error(e))?;
+    let loaded = robot.load()?;
+    let joints = loaded.joint_names().to_vec();
     let stem = options
         .name
         .clone()
-        .unwrap_or_else(|| file_stem(description.name()));
+        .unwrap_or_else(|| file_stem(loaded.name()));
     let derived = with_joints!(joints.len(), N => {
-        let chain = description
-            .chain::<N>(&chain_options)
-            .map_err(|e| source.error(e))?;
-        derive::<N>(&chain, options, robot, &joints)?
+        derive::<N>(&loaded.weighed_chain::<N>()?, options, robot, &joints)?
     }, {
         return Err(DeriveError::JointCount {
             end_link: options.end_link.clone(),
@@ -247,7 +242,7 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
         c.name = format!("{stem}-{case}");
         c.description = format!(
             "{}, circle about the tool point facing the base, {} impedance (derived from {})",
-            description.name(),
+            loaded.name(),
             case,
             options.urdf.display()
         );
@@ -265,7 +260,7 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
             if options.name.is_some() {
                 "as asked".into()
             } else {
-                format!("the robot's name in the file, {:?}", description.name())
+                format!("the robot's name in the file, {:?}", loaded.name())
             },
         ),
     );
@@ -450,10 +445,7 @@ fn derive<const N: usize>(
     ));
     robot.start_posture_rad = start.as_slice().to_vec();
     if N > 3 {
-        let inertia = hri_manipulator::Manipulator::joint_inertia(chain, &start);
-        let m = nalgebra::DMatrix::from_column_slice(N, N, inertia.as_slice())
-            .symmetric_eigenvalues()
-            .min();
+        let m = crate::least_inertia(chain, &start);
         let s = (m / PANDA_LEAST_INERTIA_KG_M2).min(1.0);
         let posture = PostureConfig {
             posture_rad: start.as_slice().to_vec(),

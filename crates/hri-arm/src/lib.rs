@@ -499,26 +499,124 @@ impl ChainSource {
     }
 }
 
-/// The chain of `N` joints, without gravity when the robot compensates it, and then the chain
-/// with gravity as well (for the drives, which deliver `Ḡ(q)` too).
-fn chains<const N: usize>(
-    description: &hri_urdf::Description,
-    options: &hri_urdf::ChainOptions,
-    source: &ChainSource,
+/// An arm scenario's robot with its description parsed once ([`ArmRobotConfig::load`]): the
+/// chain's joints are known, and chains of that count are built from it. What the study, the
+/// derived study and the front ends' arm models (Python's `Arm`, the C ABI's) share.
+#[derive(Debug, Clone)]
+pub struct LoadedRobot {
+    description: hri_urdf::Description,
+    options: hri_urdf::ChainOptions,
+    source: ChainSource,
+    joints: Vec<String>,
     compensated: bool,
-) -> Result<(SerialChain<N>, Option<SerialChain<N>>), ScenarioError> {
-    let weighed = description
-        .chain::<N>(options)
-        .map_err(|e| source.error(e))?;
-    if !compensated {
-        return Ok((weighed, None));
+}
+
+impl ArmRobotConfig {
+    /// Parse the description and find the chain's joints (every error names the field).
+    pub fn load(&self) -> Result<LoadedRobot, ScenarioError> {
+        let (description, options, source) = self.description()?;
+        let joints = description
+            .chain_joints(&options)
+            .map_err(|e| source.error(e))?;
+        Ok(LoadedRobot {
+            description,
+            options,
+            source,
+            joints,
+            compensated: self.gravity_compensation,
+        })
     }
-    let mut light = options.clone();
-    light.gravity_m_s2 = [0.0; 3];
-    let chain = description
-        .chain::<N>(&light)
-        .map_err(|e| source.error(e))?;
-    Ok((chain, Some(weighed)))
+
+    /// The posture task `robot.posture` for an arm of `N` joints, if given.
+    pub fn posture_task<const N: usize>(&self) -> Result<Option<PostureTask<N>>, ScenarioError> {
+        self.posture
+            .as_ref()
+            .map(PostureTask::<N>::new)
+            .transpose()
+            .map_err(|e| ScenarioError::Value(e.within("robot.posture")))
+    }
+
+    /// The drive limits `robot.drive` for an arm of `N` joints, if given.
+    pub fn drive_limits<const N: usize>(&self) -> Result<Option<DriveLimits<N>>, ScenarioError> {
+        self.drive
+            .as_ref()
+            .map(DriveLimits::<N>::new)
+            .transpose()
+            .map_err(|e| ScenarioError::Value(e.within("robot.drive")))
+    }
+}
+
+impl LoadedRobot {
+    /// The chain's joints, root to tool.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joints
+    }
+
+    /// The robot's name in its description.
+    pub fn name(&self) -> &str {
+        self.description.name()
+    }
+
+    /// The link that carries the tool point.
+    pub fn end_link(&self) -> &str {
+        &self.options.end_link
+    }
+
+    /// The named error of a joint count outside [`MIN_JOINTS`]..=[`MAX_JOINTS`].
+    pub fn count_error(&self) -> ScenarioError {
+        let n = self.joints.len();
+        invalid(
+            "robot.end_link",
+            format!(
+                "the chain to `{}` has {n} movable joints {:?}; an arm in 3-D needs {MIN_JOINTS} \
+                 to {MAX_JOINTS}: {}",
+                self.options.end_link,
+                self.joints,
+                if n < MIN_JOINTS {
+                    "choose an end link further out, or unlock joints (robot.locked_joints)"
+                } else {
+                    "lock the joints the study does not use (robot.locked_joints)"
+                }
+            ),
+        )
+    }
+
+    /// The chain of `N` joints as the plant simulates it (without gravity when the robot
+    /// compensates it), and then, when it does, the chain with gravity as well (what the drives
+    /// deliver, and a model's `G(q)`).
+    pub fn chains<const N: usize>(
+        &self,
+    ) -> Result<(SerialChain<N>, Option<SerialChain<N>>), ScenarioError> {
+        let build = |o: &hri_urdf::ChainOptions| {
+            self.description
+                .chain::<N>(o)
+                .map_err(|e| self.source.error(e))
+        };
+        let weighed = build(&self.options)?;
+        if !self.compensated {
+            return Ok((weighed, None));
+        }
+        let mut light = self.options.clone();
+        light.gravity_m_s2 = [0.0; 3];
+        Ok((build(&light)?, Some(weighed)))
+    }
+
+    /// The chain of `N` joints with the description's gravity, whether or not the robot
+    /// compensates it.
+    pub fn weighed_chain<const N: usize>(&self) -> Result<SerialChain<N>, ScenarioError> {
+        self.description
+            .chain::<N>(&self.options)
+            .map_err(|e| self.source.error(e))
+    }
+}
+
+/// The least eigenvalue of the joint-space inertia `M̄(q)` (kg·m²): the lightest direction of the
+/// arm at `q`, which sets the posture task's fastest mode.
+pub(crate) fn least_inertia<const N: usize>(chain: &SerialChain<N>, q: &SVector<f64, N>) -> f64 {
+    let inertia = hri_manipulator::Manipulator::joint_inertia(chain, q);
+    nalgebra::DMatrix::from_column_slice(N, N, inertia.as_slice())
+        .symmetric_eigenvalues()
+        .min()
 }
 
 /// The largest `|s| · step` the posture task's fastest mode may have (**beyond the paper**; a
@@ -557,10 +655,7 @@ fn check_posture<const N: usize>(
     let Some(step) = loop_step_s(simulation) else {
         return Ok(());
     };
-    let inertia = hri_manipulator::Manipulator::joint_inertia(chain, q0);
-    let m = nalgebra::DMatrix::from_column_slice(N, N, inertia.as_slice())
-        .symmetric_eigenvalues()
-        .min();
+    let m = least_inertia(chain, q0);
     if !(m > 0.0) {
         return Ok(());
     }
@@ -604,30 +699,11 @@ impl ArmScenario {
     pub fn new(config: ArmScenarioConfig) -> Result<Self, ScenarioError> {
         check_name(&config.name)?;
         check_run(&config.time, &config.simulation)?;
-        let compensated = config.robot.gravity_compensation;
-        let (description, options, source) = config.robot.description()?;
-        let joints = description
-            .chain_joints(&options)
-            .map_err(|e| source.error(e))?;
-        let arm = with_joints!(joints.len(), N => {
-            let (chain, weighed) = chains::<N>(&description, &options, &source, compensated)?;
+        let robot = config.robot.load()?;
+        let arm = with_joints!(robot.joint_names().len(), N => {
+            let (chain, weighed) = robot.chains::<N>()?;
             Arm::from(Box::new(Self::setup(&config, chain, weighed)?))
-        }, {
-            return Err(invalid(
-                "robot.end_link",
-                format!(
-                    "the chain to `{}` has {} movable joints {joints:?}; an arm in 3-D needs {MIN_JOINTS} to \
-                     {MAX_JOINTS}: {}",
-                    options.end_link,
-                    joints.len(),
-                    if joints.len() < MIN_JOINTS {
-                        "choose an end link further out, or unlock joints (robot.locked_joints)"
-                    } else {
-                        "lock the joints the study does not use (robot.locked_joints)"
-                    }
-                ),
-            ));
-        });
+        }, return Err(robot.count_error()));
         Ok(Self { config, arm })
     }
 
@@ -643,11 +719,8 @@ impl ArmScenario {
             hri_config::finite,
         )
         .map_err(|e| ScenarioError::Value(e.within("robot")))?;
-        let posture = match &c.robot.posture {
-            Some(p) => Some(
-                PostureTask::<N>::new(p)
-                    .map_err(|e| ScenarioError::Value(e.within("robot.posture")))?,
-            ),
+        let posture = match c.robot.posture_task::<N>()? {
+            Some(p) => Some(p),
             None if N > 3 => {
                 return Err(invalid(
                     "robot.posture",
@@ -660,11 +733,9 @@ impl ArmScenario {
             }
             None => None,
         };
-        let drives = match &c.robot.drive {
+        let drives = match c.robot.drive_limits::<N>()? {
             None => None,
-            Some(d) => {
-                let limits = DriveLimits::<N>::new(d)
-                    .map_err(|e| ScenarioError::Value(e.within("robot.drive")))?;
+            Some(limits) => {
                 if matches!(c.simulation.loop_kind, LoopConfig::Continuous) {
                     return Err(invalid(
                         "robot.drive",

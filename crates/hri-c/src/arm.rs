@@ -3,12 +3,11 @@
 //! command with the null-space posture task and the drives' limits — all into caller-owned
 //! buffers, allocation-free.
 
-use crate::{ARM_TAG, HriStatus, Table, chain, guarded, input, output, write_message};
+use crate::{ARM_TAG, HriStatus, Table, guarded, input, output, write_message};
 use hri_arm::{ArmRobotConfig, BundledArm};
 use hri_cascade::nalgebra::{SMatrix, SVector};
-use hri_manipulator::{
-    ChainData, DriveLimits, Manipulator, OperationalSpace, PostureTask, RedundantArm, SerialChain,
-};
+use hri_config::chain;
+use hri_manipulator::{ChainData, DriveLimits, Manipulator, RedundantArm, SerialChain};
 use std::ffi::{CStr, c_char};
 
 /// What the C side holds of an arm of any joint count.
@@ -54,7 +53,6 @@ impl Function {
 struct ArmOf<const N: usize> {
     chain: SerialChain<N>,
     data: ChainData<N>,
-    posture: Option<PostureTask<N>>,
     drives: Option<DriveLimits<N>>,
     /// The arm as the project's plant simulates it: gravity removed when the robot
     /// compensates it, with the posture task in the null space.
@@ -110,17 +108,11 @@ impl<const N: usize> Arm for ArmOf<N> {
             Function::JointTorques => {
                 let (q, qd) = (v(0), v(1));
                 let tau = SVector::<f64, 3>::from_column_slice(a[2]);
-                let m = ch.crba(d, &q);
-                let j = ch.tool_jacobian(d, &q);
-                let Ok(os) = OperationalSpace::<N, 3>::new(&m, &j) else {
+                let d = &mut self.plant_data;
+                let (_, j) = self.plant.kinematics_in(d, &q);
+                let Ok(demanded) = self.plant.command_torques_in(d, &q, &qd, &j, &tau) else {
                     return HriStatus::Singular;
                 };
-                let tau0 = self
-                    .posture
-                    .as_ref()
-                    .filter(|_| N > 3)
-                    .map_or(SVector::zeros(), |p| p.torque(&q, &qd));
-                let demanded = os.joint_torque(&tau, &tau0);
                 let torque = match (&self.drives, previous) {
                     (Some(drives), Some(p)) => {
                         drives
@@ -151,49 +143,20 @@ impl<const N: usize> Arm for ArmOf<N> {
 static ARMS: Table<Box<dyn Arm>> = Table::new(ARM_TAG);
 
 fn build(robot: &ArmRobotConfig, start: Option<Vec<f64>>) -> Result<Box<dyn Arm>, String> {
-    let (description, options, source) = robot.description().map_err(|e| chain(&e))?;
-    let names = description
-        .chain_joints(&options)
-        .map_err(|e| chain(&source.error(e)))?;
-    hri_arm::with_joints!(names.len(), N => {
-        let chain_n = description
-            .chain::<N>(&options)
-            .map_err(|e| chain(&source.error(e)))?;
-        let posture = robot
-            .posture
-            .as_ref()
-            .map(PostureTask::<N>::new)
-            .transpose()
-            .map_err(|e| chain(&e.within("robot.posture")))?;
-        let drives = robot
-            .drive
-            .as_ref()
-            .map(DriveLimits::<N>::new)
-            .transpose()
-            .map_err(|e| chain(&e.within("robot.drive")))?;
-        let mut light = options.clone();
-        if robot.gravity_compensation {
-            light.gravity_m_s2 = [0.0; 3];
-        }
-        let plant_chain = description
-            .chain::<N>(&light)
-            .map_err(|e| chain(&source.error(e)))?;
+    let loaded = robot.load().map_err(|e| chain(&e))?;
+    hri_arm::with_joints!(loaded.joint_names().len(), N => {
+        let (light, weighed) = loaded.chains::<N>().map_err(|e| chain(&e))?;
+        let posture = robot.posture_task::<N>().map_err(|e| chain(&e))?;
+        let drives = robot.drive_limits::<N>().map_err(|e| chain(&e))?;
         Ok(Box::new(ArmOf::<N> {
-            chain: chain_n,
+            chain: weighed.unwrap_or_else(|| light.clone()),
             data: ChainData::new(),
-            posture,
             drives,
-            plant: RedundantArm::new(plant_chain, posture),
+            plant: RedundantArm::new(light, posture),
             plant_data: ChainData::new(),
             start,
         }) as Box<dyn Arm>)
-    }, Err(format!(
-        "the chain to `{}` has {} movable joints {names:?}; an arm takes {} to {}",
-        options.end_link,
-        names.len(),
-        hri_arm::MIN_JOINTS,
-        hri_arm::MAX_JOINTS
-    )))
+    }, Err(chain(&loaded.count_error())))
 }
 
 /// Keep `made` and write its handle, or the message.

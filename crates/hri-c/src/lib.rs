@@ -25,6 +25,7 @@ use hri_cascade::{
     InnerLoopConfig, OuterFault, OuterSignals, Period, Supervised, SupervisedState, WatchdogConfig,
     WatchdogFault, WatchdogMemory,
 };
+use hri_config::chain;
 use std::ffi::{CStr, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicPtr, AtomicU32, Ordering};
@@ -227,18 +228,6 @@ unsafe fn write_message(buf: *mut c_char, len: usize, message: &str) {
         std::ptr::copy_nonoverlapping(message.as_ptr().cast::<c_char>(), buf, n);
         *buf.add(n) = 0;
     }
-}
-
-/// The message of an error and its sources.
-fn chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut next = e.source();
-    while let Some(e) = next {
-        s.push_str(": ");
-        s.push_str(&e.to_string());
-        next = e.source();
-    }
-    s
 }
 
 /// What the C side holds of a controller of either task dimension.

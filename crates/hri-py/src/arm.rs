@@ -6,11 +6,11 @@
 
 use crate::controllers::vector;
 use crate::{ConfigError, FaultError, PyScenario, ShapeError, config_err};
-use hri_arm::{ArmRobotConfig, BundledArm, MAX_JOINTS, MIN_JOINTS};
+use hri_arm::{ArmRobotConfig, BundledArm};
 use hri_cascade::nalgebra::{SMatrix, SVector};
 use hri_manipulator::{
-    ChainData, DriveLimits, DriveLimitsConfig, OperationalSpace, PostureConfig, PostureTask,
-    SerialChain,
+    ChainData, DriveLimits, DriveLimitsConfig, Manipulator, PostureConfig, PostureTask,
+    RedundantArm, SerialChain,
 };
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
@@ -83,9 +83,9 @@ trait ArmModel: Send + Sync {
 
 /// The model of an arm of `N` joints, with its scratch.
 struct ArmOf<const N: usize> {
-    chain: SerialChain<N>,
+    /// The chain with its null-space posture task (none until set).
+    arm: RedundantArm<SerialChain<N>, N, 3>,
     data: ChainData<N>,
-    posture: Option<PostureTask<N>>,
     drives: Option<DriveLimits<N>>,
 }
 
@@ -115,7 +115,8 @@ impl<const N: usize> ArmModel for ArmOf<N> {
     }
 
     fn chain_joints(&self) -> Vec<(String, f64, f64)> {
-        self.chain
+        self.arm
+            .arm()
             .joints()
             .iter()
             .map(|j| (j.name.clone(), j.limits.lower, j.limits.upper))
@@ -128,7 +129,7 @@ impl<const N: usize> ArmModel for ArmOf<N> {
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = joints::<N>(q, "q")?;
-        matrix(py, &self.chain.crba(&mut self.data, &q))
+        matrix(py, &self.arm.arm().crba(&mut self.data, &q))
     }
 
     fn nle<'py>(
@@ -138,7 +139,7 @@ impl<const N: usize> ArmModel for ArmOf<N> {
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (q, qd) = (joints::<N>(q, "q")?, joints::<N>(qd, "q_dot")?);
-        let h = self.chain.nonlinear_effects(&mut self.data, &q, &qd);
+        let h = self.arm.arm().nonlinear_effects(&mut self.data, &q, &qd);
         Ok(PyArray1::from_slice(py, h.as_slice()))
     }
 
@@ -150,7 +151,7 @@ impl<const N: usize> ArmModel for ArmOf<N> {
         let q = joints::<N>(q, "q")?;
         Ok(PyArray1::from_slice(
             py,
-            self.chain.gravity_torque(&mut self.data, &q).as_slice(),
+            self.arm.arm().gravity_torque(&mut self.data, &q).as_slice(),
         ))
     }
 
@@ -166,7 +167,7 @@ impl<const N: usize> ArmModel for ArmOf<N> {
             joints::<N>(qd, "q_dot")?,
             joints::<N>(tau, "tau")?,
         );
-        let qdd = self.chain.aba(&mut self.data, &q, &qd, &tau);
+        let qdd = self.arm.arm().aba(&mut self.data, &q, &qd, &tau);
         if let Some((i, x)) = qdd.iter().enumerate().find(|(_, x)| !x.is_finite()) {
             return Err(FaultError::new_err(format!(
                 "aba: q_ddot[{i}] = {x}: the arm is singular at this posture (a body without inertia about its joint)"
@@ -189,7 +190,10 @@ impl<const N: usize> ArmModel for ArmOf<N> {
         );
         Ok(PyArray1::from_slice(
             py,
-            self.chain.rnea(&mut self.data, &q, &qd, &qdd).as_slice(),
+            self.arm
+                .arm()
+                .rnea(&mut self.data, &q, &qd, &qdd)
+                .as_slice(),
         ))
     }
 
@@ -201,7 +205,7 @@ impl<const N: usize> ArmModel for ArmOf<N> {
         let q = joints::<N>(q, "q")?;
         Ok(PyArray1::from_slice(
             py,
-            self.chain.tool_position(&mut self.data, &q).as_slice(),
+            self.arm.arm().tool_position(&mut self.data, &q).as_slice(),
         ))
     }
 
@@ -211,7 +215,7 @@ impl<const N: usize> ArmModel for ArmOf<N> {
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = joints::<N>(q, "q")?;
-        matrix(py, &self.chain.tool_jacobian(&mut self.data, &q))
+        matrix(py, &self.arm.arm().tool_jacobian(&mut self.data, &q))
     }
 
     fn jacobian_dot_qdot<'py>(
@@ -221,7 +225,10 @@ impl<const N: usize> ArmModel for ArmOf<N> {
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (q, qd) = (joints::<N>(q, "q")?, joints::<N>(qd, "q_dot")?);
-        let a = self.chain.tool_acceleration_bias(&mut self.data, &q, &qd);
+        let a = self
+            .arm
+            .arm()
+            .tool_acceleration_bias(&mut self.data, &q, &qd);
         Ok(PyArray1::from_slice(py, a.as_slice()))
     }
 
@@ -241,16 +248,13 @@ impl<const N: usize> ArmModel for ArmOf<N> {
                 "tau_task[{i}] = {x} is not finite"
             )));
         }
-        let m = self.chain.crba(&mut self.data, &q);
-        let j = self.chain.tool_jacobian(&mut self.data, &q);
-        let os = OperationalSpace::<N, 3>::new(&m, &j)
-            .map_err(|e| FaultError::new_err(format!("joint_torques: {e}")))?;
-        let tau0 = self
-            .posture
-            .as_ref()
-            .filter(|_| N > 3)
-            .map_or(SVector::zeros(), |p| p.torque(&q, &qd));
-        let demanded = os.joint_torque(&tau, &tau0);
+        let data = &mut self.data;
+        let (_, j) = self.arm.kinematics_in(data, &q);
+        let singular = |e| FaultError::new_err(format!("joint_torques: {e}"));
+        let demanded = self
+            .arm
+            .command_torques_in(data, &q, &qd, &j, &tau)
+            .map_err(singular)?;
         let d = PyDict::new(py);
         let Some(drives) = &self.drives else {
             d.set_item("torque", PyArray1::from_slice(py, demanded.as_slice()))?;
@@ -271,18 +275,20 @@ impl<const N: usize> ArmModel for ArmOf<N> {
         d.set_item("limited", l.limited())?;
         d.set_item("at_torque_limit", l.at_torque_limit.to_vec())?;
         d.set_item("at_rate_limit", l.at_rate_limit.to_vec())?;
-        d.set_item(
-            "task_force",
-            PyArray1::from_slice(py, os.task_force(&l.torque).as_slice()),
-        )?;
+        let delivered = self
+            .arm
+            .delivered_task_force_in(&mut self.data, &q, &qd, &j, &l.torque)
+            .map_err(singular)?;
+        d.set_item("task_force", PyArray1::from_slice(py, delivered.as_slice()))?;
         Ok(d)
     }
 
     fn set_posture(&mut self, posture: Option<&PostureConfig>) -> PyResult<()> {
-        self.posture = posture
+        let posture = posture
             .map(PostureTask::<N>::new)
             .transpose()
             .map_err(|e| config_err(&e.within("posture")))?;
+        self.arm = RedundantArm::new(self.arm.arm().clone(), posture);
         Ok(())
     }
 
@@ -307,24 +313,16 @@ pub(crate) struct PyArm {
 }
 
 fn build(robot: &ArmRobotConfig) -> PyResult<(Box<dyn ArmModel>, String)> {
-    let (description, options, source) = robot.description().map_err(|e| config_err(&e))?;
-    let names = description
-        .chain_joints(&options)
-        .map_err(|e| config_err(&source.error(e)))?;
-    let name = description.name().to_owned();
-    let model: Box<dyn ArmModel> = hri_arm::with_joints!(names.len(), N => {
-        let chain = description
-            .chain::<N>(&options)
-            .map_err(|e| config_err(&source.error(e)))?;
-        Box::new(ArmOf::<N> { chain, data: ChainData::new(), posture: None, drives: None })
-    }, {
-        return Err(ConfigError::new_err(format!(
-            "the chain to `{}` has {} movable joints {names:?}; an arm takes {MIN_JOINTS} to {MAX_JOINTS}",
-            options.end_link,
-            names.len()
-        )));
-    });
-    Ok((model, name))
+    let loaded = robot.load().map_err(|e| config_err(&e))?;
+    let model: Box<dyn ArmModel> = hri_arm::with_joints!(loaded.joint_names().len(), N => {
+        let chain = loaded.weighed_chain::<N>().map_err(|e| config_err(&e))?;
+        Box::new(ArmOf::<N> {
+            arm: RedundantArm::new(chain, None),
+            data: ChainData::new(),
+            drives: None,
+        })
+    }, return Err(config_err(&loaded.count_error())));
+    Ok((model, loaded.name().to_owned()))
 }
 
 fn robot_of(
