@@ -6,7 +6,8 @@ use crate::study::{
     self, AccuracyCheck, Report, Request, SummaryParts, col, label, line, pts, stopped,
 };
 use anyhow::{Context, Result, bail};
-use hri_arm::{ArmScenarioConfig, ArmStudyOptions, BundledArm, is_arm_scenario, study_of};
+use hri_api::StudyKind;
+use hri_arm::{ArmScenarioConfig, ArmStudyOptions, BundledArm};
 use hri_scenarios::{
     RunSummary, Scenario, ScenarioConfig, ScenarioRun, channel as ch, paper_adaptive_config,
     paper_fixed_config,
@@ -237,7 +238,7 @@ fn own_arm(args: &Args, urdf: &Path) -> Result<Vec<(ArmScenarioConfig, String)>>
         options.start_posture_rad = Some(numbers("--start-posture", q)?);
     }
     options.name = args.name.clone();
-    let derived = study_of(&options).map_err(|e| {
+    let derived = hri_api::derive(&options).map_err(|e| {
         let hint = e.option().map(flag_of).unwrap_or_default();
         let message = hri_config::chain(&e);
         if hint.is_empty() {
@@ -286,8 +287,8 @@ fn arm_configs(args: &Args) -> Result<Option<Vec<(ArmScenarioConfig, String)>>> 
     let mut texts = Vec::new();
     for p in &args.configs {
         let text =
-            std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-        texts.push((p, is_arm_scenario(&text), text));
+            hri_api::read_scenario_file(p).map_err(|e| anyhow::anyhow!(hri_config::chain(&e)))?;
+        texts.push((p, StudyKind::of(&text) == StudyKind::Arm, text));
     }
     let arms = texts.iter().filter(|(_, arm, _)| *arm).count();
     if arms == 0 {

@@ -114,14 +114,8 @@ pub(crate) fn apply_times(
     dt: Option<f64>,
 ) -> Result<Vec<(String, f64)>> {
     let mut also = Vec::new();
-    if let Some(t) = t_final {
-        time.t_final_s = t;
-        // The metrics "after settling" need a settle time below the final time: a short look
-        // keeps the second half.
-        if t.is_finite() && t > 0.0 && time.settle_time_s >= t {
-            time.settle_time_s = 0.5 * t;
-            also.push(("time.settle_time_s".to_string(), 0.5 * t));
-        }
+    if let Some(settle) = t_final.and_then(|t| time.set_final_time(t)) {
+        also.push(("time.settle_time_s".to_string(), settle));
     }
     if let Some(dt) = dt {
         match &mut simulation.integrator {

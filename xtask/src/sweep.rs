@@ -184,8 +184,8 @@ pub fn run(args: &Args) -> Result<()> {
     }
     if let Some(p) = &args.config {
         let text =
-            std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-        if hri_arm::is_arm_scenario(&text) {
+            hri_api::read_scenario_file(p).map_err(|e| anyhow::anyhow!(hri_config::chain(&e)))?;
+        if hri_api::StudyKind::of(&text) == hri_api::StudyKind::Arm {
             let base =
                 ArmScenarioConfig::from_file(p).with_context(|| format!("in {}", p.display()))?;
             return run_spec(args, input(args, Some(base))?);

@@ -207,17 +207,12 @@ impl DeriveError {
 /// The study of the arm `options` describe: a fixed and an adaptive scenario whose values the
 /// paper does not give are derived from the arm (the module's rules), both validated.
 pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> {
+    let path = std::path::absolute(&options.urdf).unwrap_or_else(|_| options.urdf.clone());
     let robot = ArmRobotConfig {
-        model: None,
-        urdf: Some(std::path::absolute(&options.urdf).unwrap_or_else(|_| options.urdf.clone())),
-        end_link: Some(options.end_link.clone()),
         tool_offset_m: (options.tool_offset_m != [0.0; 3]).then_some(options.tool_offset_m),
         locked_joints: (!options.locked_joints.is_empty()).then(|| options.locked_joints.clone()),
         gravity_compensation: options.gravity_compensation,
-        start_posture_rad: Vec::new(),
-        posture: None,
-        ik: Default::default(),
-        drive: None,
+        ..ArmRobotConfig::urdf(path, options.end_link.clone())
     };
     let loaded = robot.load()?;
     let joints = loaded.joint_names().to_vec();

@@ -512,6 +512,40 @@ pub struct LoadedRobot {
 }
 
 impl ArmRobotConfig {
+    /// A bundled arm with the bundled cut, no locked joints beyond it, and everything else
+    /// absent: no gravity compensation, no posture task, no drive limits, the IK's defaults
+    /// (set the fields a study needs).
+    pub fn bundled(model: BundledArm) -> Self {
+        Self {
+            model: Some(model),
+            ..Self::empty()
+        }
+    }
+
+    /// The chain of a URDF file to `end_link`, otherwise as [`ArmRobotConfig::bundled`].
+    pub fn urdf(path: PathBuf, end_link: String) -> Self {
+        Self {
+            urdf: Some(path),
+            end_link: Some(end_link),
+            ..Self::empty()
+        }
+    }
+
+    fn empty() -> Self {
+        Self {
+            model: None,
+            urdf: None,
+            end_link: None,
+            tool_offset_m: None,
+            locked_joints: None,
+            gravity_compensation: false,
+            start_posture_rad: Vec::new(),
+            posture: None,
+            ik: IkOptions::default(),
+            drive: None,
+        }
+    }
+
     /// Parse the description and find the chain's joints (every error names the field).
     pub fn load(&self) -> Result<LoadedRobot, ScenarioError> {
         let (description, options, source) = self.description()?;

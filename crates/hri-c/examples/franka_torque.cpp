@@ -57,7 +57,10 @@ int main(int argc, char** argv) {
     // intends, x_d(t) and its two derivatives).
     std::array<double, 3> x_d{}, zero{};
     if (hri_arm_tool_position(arm, start.q.data(), kJoints, x_d.data(), 3) != HRI_STATUS_OK) return 1;
-    std::array<double, kJoints> previous = start.tau_J_d;
+    // What the drives delivered at the last sample (the rate limit's start); none before the
+    // first.
+    std::array<double, kJoints> total{};
+    bool first = true;
     double t = 0.0;
     auto callback = [&](const franka::RobotState& s, franka::Duration period) -> franka::Torques {
       // The time of this sample: lost samples show as a longer period, which the watchdog
@@ -78,12 +81,15 @@ int main(int argc, char** argv) {
       HriStatus status = hri_controller_step(controller, t, x.data(), x_dot.data(), x_d.data(),
                                              zero.data(), zero.data(), f_h.data(), 3, tau.data());
       (void)status;
+      // The joint torques to send (libfranka adds gravity itself); the drive limits bound the
+      // total with that gravity, over the period that actually passed.
       std::array<double, kJoints> torque{};
-      if (hri_arm_joint_torques(arm, s.q.data(), s.dq.data(), kJoints, tau.data(), previous.data(),
-                                1e-3, torque.data(), kJoints) != HRI_STATUS_OK) {
+      if (hri_arm_joint_torques(arm, s.q.data(), s.dq.data(), kJoints, tau.data(),
+                                first ? nullptr : total.data(), period.toSec() > 0 ? period.toSec() : 1e-3,
+                                torque.data(), total.data(), kJoints) != HRI_STATUS_OK) {
         torque = {};  // a singular posture: no task force
       }
-      previous = torque;
+      first = false;
       return franka::Torques(torque);
     };
     robot.control(callback, /*limit_rate=*/true);

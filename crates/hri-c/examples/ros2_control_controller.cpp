@@ -58,7 +58,7 @@ class ImpedanceController : public controller_interface::ControllerInterface {
     q_.resize(n);
     dq_.resize(n);
     torque_.resize(n);
-    previous_.assign(n, 0.0);
+    total_.assign(n, 0.0);
     j_.resize(3 * n);
     return controller_interface::CallbackReturn::SUCCESS;
   }
@@ -82,11 +82,11 @@ class ImpedanceController : public controller_interface::ControllerInterface {
     // A finite command always; the watchdog's status is for diagnostics.
     hri_controller_step(controller_, time.seconds(), x.data(), x_dot.data(), x_d_.data(), zero.data(), zero.data(),
                         f_h.data(), 3, tau.data());
-    if (hri_arm_joint_torques(arm_, q_.data(), dq_.data(), n, tau.data(), previous_.data(), 1e-3, torque_.data(), n) !=
-        HRI_STATUS_OK)
+    if (hri_arm_joint_torques(arm_, q_.data(), dq_.data(), n, tau.data(), first_ ? nullptr : total_.data(), 1e-3,
+                              torque_.data(), total_.data(), n) != HRI_STATUS_OK)
       std::fill(torque_.begin(), torque_.end(), 0.0);
     for (size_t i = 0; i < n; i++) command_interfaces_[i].set_value(torque_[i]);
-    previous_ = torque_;  // same size: no allocation
+    first_ = false;
     return controller_interface::return_type::OK;
   }
 
@@ -99,7 +99,8 @@ class ImpedanceController : public controller_interface::ControllerInterface {
   std::vector<std::string> joints_;
   std::string sensor_;
   uint64_t controller_ = 0, arm_ = 0;
-  std::vector<double> q_, dq_, torque_, previous_, j_;
+  std::vector<double> q_, dq_, torque_, total_, j_;
+  bool first_ = true;
   std::array<double, 3> x_d_{};
   bool have_plan_ = false;
 };

@@ -10,12 +10,18 @@
 #include <stdlib.h>
 
 /*
- How many controllers, and how many arms, may live at once.
+ How many controllers, how many arms, may live at once.
  */
 #define HRI_MAX_HANDLES 64
 
 /*
- What a call did.
+ The version of the library, `major * 10000 + minor * 100 + patch`.
+ */
+#define HRI_VERSION 100
+
+/*
+ What a call did. The `HRI_STATUS_FAULT_*` values are the codes of the library's one list of
+ a controller's faults (the same names in Python and in the commands' messages).
  */
 typedef enum HriStatus {
   /*
@@ -35,12 +41,13 @@ typedef enum HriStatus {
    */
   HRI_STATUS_BAD_HANDLE = 3,
   /*
-   A configuration was refused; the error buffer holds the message naming the field.
+   A configuration was refused, or a file could not be read; the error buffer holds the
+   message naming the field (or the file) and the value.
    */
   HRI_STATUS_CONFIG = 4,
   /*
-   An input value is not finite (the arm's functions; the step reports it as
-   [`HriStatus::FaultNonFinite`]).
+   An input value is not finite (the arm's functions, a state to restore; the step reports
+   a sample's as `HRI_STATUS_FAULT_NON_FINITE`).
    */
   HRI_STATUS_NON_FINITE = 5,
   /*
@@ -52,9 +59,13 @@ typedef enum HriStatus {
    */
   HRI_STATUS_SINGULAR = 7,
   /*
-   No free handle: every slot of the table is in use ([`HRI_MAX_HANDLES`]).
+   No free handle: every slot of the table is in use (`HRI_MAX_HANDLES`).
    */
   HRI_STATUS_TOO_MANY_HANDLES = 8,
+  /*
+   A finite value out of its range (a period `<= 0`, a count that is not a whole number).
+   */
+  HRI_STATUS_INVALID_VALUE = 9,
   /*
    Step: the sample's time is not later than the last accepted one; safe command written.
    */
@@ -95,110 +106,71 @@ typedef enum HriStatus {
    Step: a signal or state of the outer loop is not finite; safe command written.
    */
   HRI_STATUS_FAULT_OUTER_NON_FINITE = 19,
+  /*
+   The handle is in use by another thread's call: nothing was done (no command written).
+   */
+  HRI_STATUS_BUSY = 20,
 } HriStatus;
+
+/*
+ What [`hri_controller_reset`] resets.
+ */
+typedef enum HriReset {
+  /*
+   A new run of the robot's clock (a second libfranka `control()`, a restarted
+   ros2_control controller): the watchdog forgets the last sample's time, its held command
+   and its count of faults; the impedance and the weights learned so far are kept.
+   */
+  HRI_RESET_CLOCK = 0,
+  /*
+   Everything: the loops' initial state and a watchdog that has seen no sample, as made.
+   */
+  HRI_RESET_ALL = 1,
+} HriReset;
+
+/*
+ The figures of merit of a run.
+ */
+typedef struct HriFigures {
+  /*
+   `C = ∫‖f_H‖² dt` (N²·s), up to the end or the fault.
+   */
+  double cost_c_n2s;
+  /*
+   `max ‖e1‖` (m).
+   */
+  double max_e1_m;
+  /*
+   `max ‖e1‖` after the settle time (m).
+   */
+  double max_e1_settled_m;
+  /*
+   `B_r` at the end, per axis (the first `task_dim` used; NaN beyond).
+   */
+  double final_b_r[3];
+  /*
+   The task's dimension (2 planar, 3 an arm's).
+   */
+  size_t task_dim;
+  /*
+   1 if the run reached its final time, 0 if it stopped at a fault.
+   */
+  int32_t completed;
+  /*
+   When it stopped at a fault (s); NaN when it completed.
+   */
+  double failure_t_s;
+} HriFigures;
 
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
 
 /*
- A controller from the text of a scenario file (planar: 2 axes; an arm's: 3): its loops,
- sampled every `period_s`, behind a watchdog that calls more than `max_gap_periods` periods
- between accepted samples a gap. `start` (`6 · axes` values: `x, x_dot, x_d, x_d_dot,
- x_d_ddot, f_h` at `t = 0`, or NULL) is needed by a `fixed_at_start` outer loop only. On
- [`HriStatus::Config`] the message, naming the field, is written into `err` (`err_len`
- bytes, NUL-terminated; `err` may be NULL).
-
- # Safety
-
- `scenario_toml` must be a NUL-terminated string; `start` NULL or `start_len` doubles;
- `out` a writable `uint64_t`; `err` NULL or `err_len` writable bytes.
+ The library's version, `major * 10000 + minor * 100 + patch` (`HRI_VERSION` of the header
+ the caller was compiled with may differ from the library's it runs with).
  */
-enum HriStatus hri_controller_new(const char *scenario_toml,
-                                  double period_s,
-                                  double max_gap_periods,
-                                  const double *start,
-                                  size_t start_len,
-                                  uint64_t *out,
-                                  char *err,
-                                  size_t err_len);
-
-/*
- [`hri_controller_new`] of a scenario file (its path, NUL-terminated); a file that cannot be
- read is [`HriStatus::Config`] with the path and the reason in `err`.
-
- # Safety
-
- As [`hri_controller_new`], with `path` a NUL-terminated string.
- */
-enum HriStatus hri_controller_new_from_file(const char *path,
-                                            double period_s,
-                                            double max_gap_periods,
-                                            const double *start,
-                                            size_t start_len,
-                                            uint64_t *out,
-                                            char *err,
-                                            size_t err_len);
-
-/*
- The controller's task dimension (2 or 3) into `out`.
-
- # Safety
-
- `out` must be a writable `size_t`.
- */
-enum HriStatus hri_controller_task_dim(uint64_t handle, size_t *out);
-
-/*
- One sample at time `t` (s): the measured `x` (m), `x_dot` (m/s), the plan `x_d`, `x_d_dot`,
- `x_d_ddot` and the measured force `f_h` (N), each `dim` doubles (the task's axes, base
- frame); the task-space command (N) into `tau_out` (`dim` doubles). Allocation-free, no lock.
- Whenever the pointers and `dim` are right, `tau_out` holds a finite command: the cascade's
- ([`HriStatus::Ok`]) or the watchdog's safe one (a `Fault*` status naming why).
-
- # Safety
-
- Each pointer must point to `dim` doubles (`tau_out` writable).
- */
-enum HriStatus hri_controller_step(uint64_t handle,
-                                   double t,
-                                   const double *x,
-                                   const double *x_dot,
-                                   const double *x_d,
-                                   const double *x_d_dot,
-                                   const double *x_d_ddot,
-                                   const double *f_h,
-                                   size_t dim,
-                                   double *tau_out);
-
-/*
- The length of the controller's state (doubles), for [`hri_controller_save`].
-
- # Safety
-
- `out` must be a writable `size_t`.
- */
-enum HriStatus hri_controller_state_len(uint64_t handle, size_t *out);
-
-/*
- Save the controller's whole state (the cascade's and the watchdog's memory) into `buf`
- (`len` = [`hri_controller_state_len`] doubles). Allocation-free.
-
- # Safety
-
- `buf` must point to `len` writable doubles.
- */
-enum HriStatus hri_controller_save(uint64_t handle, double *buf, size_t len);
-
-/*
- Restore a state [`hri_controller_save`] wrote (lengths and values checked: nothing changes
- unless it is [`HriStatus::Ok`]). Allocation-free.
-
- # Safety
-
- `buf` must point to `len` doubles.
- */
-enum HriStatus hri_controller_restore(uint64_t handle, const double *buf, size_t len);
+uint32_t hri_version(void);
 
 /*
  Panics inside, and returns [`HriStatus::Panic`]: for an integrator to check that a panic
@@ -206,11 +178,6 @@ enum HriStatus hri_controller_restore(uint64_t handle, const double *buf, size_t
  would abort instead; this library's is `unwind`).
  */
 enum HriStatus hri_selftest_panic(void);
-
-/*
- Free the controller; its handle is refused from now on.
- */
-enum HriStatus hri_controller_destroy(uint64_t handle);
 
 /*
  A bundled arm, `"panda"` (7 joints) or `"ur5"` (6), without posture task or drive limits.
@@ -222,9 +189,9 @@ enum HriStatus hri_controller_destroy(uint64_t handle);
 enum HriStatus hri_arm_new_bundled(const char *name, uint64_t *out, char *err, size_t err_len);
 
 /*
- The arm of an arm scenario file's text (a bundled arm or a URDF file, with its posture task
- and drive limits); a relative `robot.urdf` is taken relative to `dir` (NULL: the working
- directory).
+ The arm of an arm scenario file's text (a bundled arm or a URDF file, with its posture task,
+ drive limits, gravity compensation and start posture); a relative `robot.urdf` is taken
+ relative to `dir` (NULL: the working directory).
 
  # Safety
 
@@ -360,23 +327,30 @@ enum HriStatus hri_arm_aba(uint64_t handle,
                            size_t out_len);
 
 /*
- The joint torques of the task force `tau_task` (3 doubles, N): `Jᵀτ + (I − JᵀJ̄ᵀ)τ₀` with the
- arm's posture task, then its drives' torque and torque-rate limits over `period_s` from
- `previous` (the torques of the last period, `n` doubles; NULL: none) — without gravity —
- into `out` (`n` doubles).
+ The joint torques of the task force `tau_task` (3 doubles, N), as the project's plant
+ applies them: `τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀` with the arm's posture task, then its drives'
+ torque and torque-rate limits over `period_s` (> 0). The limits bound the **total** torque
+ each drive delivers: `τ̄` plus `G(q)` when the scenario's robot compensates gravity through
+ the same drives. `previous_total` is the last call's `total_out` (`n` doubles; NULL on the
+ first call: no rate limit). Into `torque_out` (`n`): what to send a robot whose own
+ controller adds `G(q)` (libfranka, a UR's torque interface); into `total_out` (`n`, or
+ NULL): what the drives deliver in total, equal to `torque_out` unless the robot compensates
+ gravity. `out_len` is the length of each output.
 
  # Safety
 
- `q`, `q_dot`: `n` doubles; `tau_task`: 3; `previous`: NULL or `n`; `out`: `out_len` writable.
+ `q`, `q_dot`: `n` doubles; `tau_task`: 3; `previous_total`: NULL or `n`; `torque_out`:
+ `out_len` writable; `total_out`: NULL or `out_len` writable.
  */
 enum HriStatus hri_arm_joint_torques(uint64_t handle,
                                      const double *q,
                                      const double *q_dot,
                                      size_t n,
                                      const double *tau_task,
-                                     const double *previous,
+                                     const double *previous_total,
                                      double period_s,
-                                     double *out,
+                                     double *torque_out,
+                                     double *total_out,
                                      size_t out_len);
 
 /*
@@ -400,7 +374,7 @@ enum HriStatus hri_arm_forward_dynamics(uint64_t handle,
 
 /*
  The scenario's start posture (its inverse kinematics; `n` doubles) into `out`, for an arm
- made by [`hri_arm_new_from_scenario`] ([`HriStatus::Config`] for a bundled arm's handle).
+ made by [`hri_arm_new_from_scenario`] (`HRI_STATUS_CONFIG` for an arm without a scenario).
 
  # Safety
 
@@ -412,6 +386,156 @@ enum HriStatus hri_arm_start_posture(uint64_t handle, double *out, size_t n);
  Free the arm; its handle is refused from now on.
  */
 enum HriStatus hri_arm_destroy(uint64_t handle);
+
+/*
+ A controller from the text of a scenario file (planar: 2 axes; an arm's: 3): its loops,
+ sampled every `period_s`, behind a watchdog that calls more than `max_gap_periods` (> 1)
+ periods between accepted samples a gap. `start` (`6 · axes` values: `x, x_dot, x_d,
+ x_d_dot, x_d_ddot, f_h` at `t = 0`, or NULL) is needed by a `fixed_at_start` outer loop
+ only. On `HRI_STATUS_CONFIG` the message, naming the field and the value, is written into
+ `err` (`err_len` bytes, NUL-terminated, cut on a character boundary; `err` may be NULL).
+
+ # Safety
+
+ `scenario_toml` must be a NUL-terminated string; `start` NULL or `start_len` doubles;
+ `out` a writable `uint64_t`; `err` NULL or `err_len` writable bytes.
+ */
+enum HriStatus hri_controller_new(const char *scenario_toml,
+                                  double period_s,
+                                  double max_gap_periods,
+                                  const double *start,
+                                  size_t start_len,
+                                  uint64_t *out,
+                                  char *err,
+                                  size_t err_len);
+
+/*
+ [`hri_controller_new`] of a scenario file (its path, NUL-terminated): a regular file of at
+ most 16 MiB; one that cannot be read is `HRI_STATUS_CONFIG` with the path and the reason
+ in `err`.
+
+ # Safety
+
+ As [`hri_controller_new`], with `path` a NUL-terminated string.
+ */
+enum HriStatus hri_controller_new_from_file(const char *path,
+                                            double period_s,
+                                            double max_gap_periods,
+                                            const double *start,
+                                            size_t start_len,
+                                            uint64_t *out,
+                                            char *err,
+                                            size_t err_len);
+
+/*
+ The controller's task dimension (2 or 3) into `out`.
+
+ # Safety
+
+ `out` must be a writable `size_t`.
+ */
+enum HriStatus hri_controller_task_dim(uint64_t handle, size_t *out);
+
+/*
+ One sample at time `t` (s): the measured `x` (m), `x_dot` (m/s), the plan `x_d`, `x_d_dot`,
+ `x_d_ddot` and the measured force `f_h` (N), each `dim` doubles (the task's axes, base
+ frame); the task-space command (N) into `tau_out` (`dim` doubles). Allocation-free, no lock.
+ Whenever the pointers and `dim` are right, `tau_out` holds a finite command: the cascade's
+ (`HRI_STATUS_OK`) or the watchdog's safe one (an `HRI_STATUS_FAULT_*` naming why); a handle
+ in use by another thread is `HRI_STATUS_BUSY` and nothing is written.
+
+ The loops integrate by the scenario's period (`period_s` of [`hri_controller_new`]): call it
+ once per period. A sample later than `max_gap_periods` periods is a gap.
+
+ # Safety
+
+ Each pointer must point to `dim` doubles (`tau_out` writable).
+ */
+enum HriStatus hri_controller_step(uint64_t handle,
+                                   double t,
+                                   const double *x,
+                                   const double *x_dot,
+                                   const double *x_d,
+                                   const double *x_d_dot,
+                                   const double *x_d_ddot,
+                                   const double *f_h,
+                                   size_t dim,
+                                   double *tau_out);
+
+/*
+ Reset the controller: its clock only ([`HriReset::Clock`], when the robot's control run
+ restarts its time at 0), or everything ([`HriReset::All`]). Allocation-free for `Clock`.
+ */
+enum HriStatus hri_controller_reset(uint64_t handle, enum HriReset what);
+
+/*
+ The length of the controller's state (doubles), for [`hri_controller_save`].
+
+ # Safety
+
+ `out` must be a writable `size_t`.
+ */
+enum HriStatus hri_controller_state_len(uint64_t handle, size_t *out);
+
+/*
+ Save the controller's whole state (the cascade's and the watchdog's memory) into `buf`
+ (`len` = [`hri_controller_state_len`] doubles). Allocation-free.
+
+ # Safety
+
+ `buf` must point to `len` writable doubles.
+ */
+enum HriStatus hri_controller_save(uint64_t handle, double *buf, size_t len);
+
+/*
+ Restore a state [`hri_controller_save`] wrote (lengths and values checked: nothing changes
+ unless it is `HRI_STATUS_OK`; a non-finite value is `HRI_STATUS_NON_FINITE`, a fault count
+ that is not a whole number `HRI_STATUS_INVALID_VALUE`). Allocation-free.
+
+ # Safety
+
+ `buf` must point to `len` doubles.
+ */
+enum HriStatus hri_controller_restore(uint64_t handle, const double *buf, size_t len);
+
+/*
+ Free the controller; its handle is refused from now on (`HRI_STATUS_BUSY` while another
+ thread's call uses it).
+ */
+enum HriStatus hri_controller_destroy(uint64_t handle);
+
+/*
+ Run the scenario file at `path` (planar or an arm's, as `cargo xtask reproduce --config`
+ runs it; a relative `robot.urdf` relative to the file) to its final time, or to
+ `t_final_s` when that is finite and > 0 (the settle time halved if it is not below), and
+ write its figures of merit into `out`. A run that stops at a fault is `HRI_STATUS_OK` with
+ `completed = 0` and the time; a file or scenario refused is `HRI_STATUS_CONFIG` with the
+ message in `err`. Not for a real-time thread: it runs the whole simulation (a 50 s study
+ takes about a second).
+
+ # Safety
+
+ `path` NUL-terminated; `out` writable; `err` NULL or `err_len` writable bytes.
+ */
+enum HriStatus hri_run_scenario_file(const char *path,
+                                     double t_final_s,
+                                     struct HriFigures *out,
+                                     char *err,
+                                     size_t err_len);
+
+/*
+ [`hri_run_scenario_file`] of a scenario's text (an arm's relative `robot.urdf` relative to
+ the working directory).
+
+ # Safety
+
+ `scenario_toml` NUL-terminated; `out` writable; `err` NULL or `err_len` writable bytes.
+ */
+enum HriStatus hri_run_scenario(const char *scenario_toml,
+                                double t_final_s,
+                                struct HriFigures *out,
+                                char *err,
+                                size_t err_len);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -1,189 +1,41 @@
-//! The arm's model through the C ABI: a bundled arm or an arm scenario's (any URDF of 3 to 7
-//! joints), its dynamics and the tool point's kinematics, and the joint torques of a task
-//! command with the null-space posture task and the drives' limits — all into caller-owned
-//! buffers, allocation-free.
+//! The arm's model through the C ABI ([`hri_api::Arm`]): a bundled arm, a URDF file or an arm
+//! scenario's (any URDF of 3 to 7 joints), its dynamics and the tool point's kinematics, the
+//! plant's forward dynamics, and the joint torques of a task command with the null-space
+//! posture task and the drives' limits — all into caller-owned buffers, allocation-free.
 
-use crate::{ARM_TAG, HriStatus, Table, guarded, input, output, write_message};
-use hri_arm::{ArmRobotConfig, BundledArm};
-use hri_cascade::nalgebra::{SMatrix, SVector};
-use hri_config::chain;
-use hri_manipulator::{ChainData, DriveLimits, Manipulator, RedundantArm, SerialChain};
-use std::ffi::{CStr, c_char};
+use crate::table::{ARM_TAG, Table};
+use crate::{HriStatus, guarded, input, keep, output, refused, text};
+use hri_api::{Arm, ArmError, JointTorquesOut, Scenario};
+use std::ffi::c_char;
 
-/// What the C side holds of an arm of any joint count.
-trait Arm: Send {
-    fn joints(&self) -> usize;
-    fn start(&self) -> Option<&[f64]>;
-    fn call(
-        &mut self,
-        f: Function,
-        a: [&[f64]; 4],
-        out: &mut [f64],
-        previous: Option<&[f64]>,
-        period_s: f64,
-    ) -> HriStatus;
-}
+static ARMS: Table<Arm> = Table::new(ARM_TAG);
 
-/// The functions of an arm, by their inputs.
-#[derive(Clone, Copy, PartialEq)]
-enum Function {
-    ToolPosition,
-    Jacobian,
-    JdotQdot,
-    MassMatrix,
-    Nle,
-    Gravity,
-    Aba,
-    JointTorques,
-    ForwardDynamics,
-}
-
-impl Function {
-    /// How many doubles the output holds for an arm of `n` joints.
-    fn out_len(self, n: usize) -> usize {
-        match self {
-            Function::ToolPosition | Function::JdotQdot => 3,
-            Function::Jacobian => 3 * n,
-            Function::MassMatrix => n * n,
-            _ => n,
-        }
+/// The status of an arm function's refusal.
+fn status(e: ArmError) -> HriStatus {
+    match e {
+        ArmError::Shape { .. } => HriStatus::WrongLength,
+        ArmError::NonFinite { .. } => HriStatus::NonFinite,
+        ArmError::Singular { .. } => HriStatus::Singular,
+        _ => HriStatus::InvalidValue,
     }
 }
 
-struct ArmOf<const N: usize> {
-    chain: SerialChain<N>,
-    data: ChainData<N>,
-    drives: Option<DriveLimits<N>>,
-    /// The arm as the project's plant simulates it: gravity removed when the robot
-    /// compensates it, with the posture task in the null space.
-    plant: RedundantArm<SerialChain<N>, N, 3>,
-    plant_data: ChainData<N>,
-    /// The scenario's start posture (its inverse kinematics), if made from a scenario.
-    start: Option<Vec<f64>>,
-}
-
-fn row_major<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>, out: &mut [f64]) {
-    for r in 0..R {
-        for c in 0..C {
-            out[r * C + c] = m[(r, c)];
-        }
-    }
-}
-
-impl<const N: usize> Arm for ArmOf<N> {
-    fn joints(&self) -> usize {
-        N
-    }
-
-    fn start(&self) -> Option<&[f64]> {
-        self.start.as_deref()
-    }
-
-    fn call(
-        &mut self,
-        f: Function,
-        a: [&[f64]; 4],
-        out: &mut [f64],
-        previous: Option<&[f64]>,
-        period_s: f64,
-    ) -> HriStatus {
-        let v = |k: usize| SVector::<f64, N>::from_column_slice(a[k]);
-        let (ch, d) = (&self.chain, &mut self.data);
-        match f {
-            Function::ToolPosition => out.copy_from_slice(ch.tool_position(d, &v(0)).as_slice()),
-            Function::Jacobian => row_major(&ch.tool_jacobian(d, &v(0)), out),
-            Function::JdotQdot => {
-                out.copy_from_slice(ch.tool_acceleration_bias(d, &v(0), &v(1)).as_slice())
-            }
-            Function::MassMatrix => row_major(&ch.crba(d, &v(0)), out),
-            Function::Nle => out.copy_from_slice(ch.nonlinear_effects(d, &v(0), &v(1)).as_slice()),
-            Function::Gravity => out.copy_from_slice(ch.gravity_torque(d, &v(0)).as_slice()),
-            Function::Aba => {
-                let qdd = ch.aba(d, &v(0), &v(1), &v(2));
-                if qdd.iter().any(|x| !x.is_finite()) {
-                    return HriStatus::Singular;
-                }
-                out.copy_from_slice(qdd.as_slice());
-            }
-            Function::JointTorques => {
-                let (q, qd) = (v(0), v(1));
-                let tau = SVector::<f64, 3>::from_column_slice(a[2]);
-                let d = &mut self.plant_data;
-                let (_, j) = self.plant.kinematics_in(d, &q);
-                let Ok(demanded) = self.plant.command_torques_in(d, &q, &qd, &j, &tau) else {
-                    return HriStatus::Singular;
-                };
-                let torque = match (&self.drives, previous) {
-                    (Some(drives), Some(p)) => {
-                        drives
-                            .apply(&demanded, &SVector::from_column_slice(p), period_s)
-                            .torque
-                    }
-                    (Some(drives), None) => drives.apply(&demanded, &demanded, period_s).torque,
-                    (None, _) => demanded,
-                };
-                out.copy_from_slice(torque.as_slice());
-            }
-            Function::ForwardDynamics => {
-                let (q, qd) = (v(0), v(1));
-                let tau = SVector::<f64, 3>::from_column_slice(a[2]);
-                let f = SVector::<f64, 3>::from_column_slice(a[3]);
-                let d = &mut self.plant_data;
-                let (_, j) = self.plant.kinematics_in(d, &q);
-                let Ok(map) = self.plant.accel_map_in(d, &q, &qd, &j) else {
-                    return HriStatus::Singular;
-                };
-                out.copy_from_slice(map.accel(&tau, &f).as_slice());
-            }
-        }
-        HriStatus::Ok
-    }
-}
-
-static ARMS: Table<Box<dyn Arm>> = Table::new(ARM_TAG);
-
-fn build(robot: &ArmRobotConfig, start: Option<Vec<f64>>) -> Result<Box<dyn Arm>, String> {
-    let loaded = robot.load().map_err(|e| chain(&e))?;
-    hri_arm::with_joints!(loaded.joint_names().len(), N => {
-        let (light, weighed) = loaded.chains::<N>().map_err(|e| chain(&e))?;
-        let posture = robot.posture_task::<N>().map_err(|e| chain(&e))?;
-        let drives = robot.drive_limits::<N>().map_err(|e| chain(&e))?;
-        Ok(Box::new(ArmOf::<N> {
-            chain: weighed.unwrap_or_else(|| light.clone()),
-            data: ChainData::new(),
-            drives,
-            plant: RedundantArm::new(light, posture),
-            plant_data: ChainData::new(),
-            start,
-        }) as Box<dyn Arm>)
-    }, Err(chain(&loaded.count_error())))
-}
-
-/// Keep `made` and write its handle, or the message.
+/// Keep a made arm, or write why not.
 ///
 /// # Safety
 ///
 /// `out` writable; `err` NULL or `err_len` writable bytes.
-unsafe fn keep(
-    made: Result<Box<dyn Arm>, String>,
+unsafe fn kept(
+    made: Result<Arm, hri_api::ApiError>,
     out: *mut u64,
     err: *mut c_char,
     err_len: usize,
 ) -> HriStatus {
     match made {
-        Ok(a) => match ARMS.insert(Box::new(a)) {
-            Ok(h) => {
-                // SAFETY: writable (the contract).
-                unsafe { *out = h };
-                HriStatus::Ok
-            }
-            Err(s) => s,
-        },
-        Err(m) => {
-            // SAFETY: the contract on `err`.
-            unsafe { write_message(err, err_len, &m) };
-            HriStatus::Config
-        }
+        // SAFETY: the contract.
+        Ok(a) => unsafe { keep(&ARMS, a, out, err, err_len) },
+        // SAFETY: the contract.
+        Err(e) => unsafe { refused(&e, err, err_len) },
     }
 }
 
@@ -200,46 +52,21 @@ pub unsafe extern "C" fn hri_arm_new_bundled(
     err_len: usize,
 ) -> HriStatus {
     guarded(|| {
-        if name.is_null() || out.is_null() {
+        // SAFETY: NUL-terminated (the contract).
+        let Some(name) = (unsafe { text(name) }) else {
+            return HriStatus::NullPointer;
+        };
+        if out.is_null() {
             return HriStatus::NullPointer;
         }
-        // SAFETY: NUL-terminated (the contract).
-        let name = unsafe { CStr::from_ptr(name) }.to_string_lossy();
-        let model = match name.as_ref() {
-            "panda" => BundledArm::Panda,
-            "ur5" => BundledArm::Ur5,
-            other => {
-                // SAFETY: the contract on `err`.
-                unsafe {
-                    write_message(
-                        err,
-                        err_len,
-                        &format!("arm `{other}`: the bundled arms are \"panda\" and \"ur5\""),
-                    )
-                };
-                return HriStatus::Config;
-            }
-        };
-        let robot = ArmRobotConfig {
-            model: Some(model),
-            urdf: None,
-            end_link: None,
-            tool_offset_m: None,
-            locked_joints: None,
-            gravity_compensation: false,
-            start_posture_rad: Vec::new(),
-            posture: None,
-            ik: Default::default(),
-            drive: None,
-        };
         // SAFETY: the contract.
-        unsafe { keep(build(&robot, None), out, err, err_len) }
+        unsafe { kept(Arm::bundled(&name), out, err, err_len) }
     })
 }
 
-/// The arm of an arm scenario file's text (a bundled arm or a URDF file, with its posture task
-/// and drive limits); a relative `robot.urdf` is taken relative to `dir` (NULL: the working
-/// directory).
+/// The arm of an arm scenario file's text (a bundled arm or a URDF file, with its posture task,
+/// drive limits, gravity compensation and start posture); a relative `robot.urdf` is taken
+/// relative to `dir` (NULL: the working directory).
 ///
 /// # Safety
 ///
@@ -254,28 +81,24 @@ pub unsafe extern "C" fn hri_arm_new_from_scenario(
     err_len: usize,
 ) -> HriStatus {
     guarded(|| {
-        if scenario_toml.is_null() || out.is_null() {
+        // SAFETY: NUL-terminated (the contract).
+        let Some(toml) = (unsafe { text(scenario_toml) }) else {
+            return HriStatus::NullPointer;
+        };
+        if out.is_null() {
             return HriStatus::NullPointer;
         }
-        // SAFETY: NUL-terminated (the contract).
-        let text = unsafe { CStr::from_ptr(scenario_toml) }.to_string_lossy();
-        let made = hri_arm::ArmScenarioConfig::from_toml(&text)
-            .map_err(|e| chain(&e))
+        let made = hri_api::ArmScenarioConfig::from_toml(&toml)
+            .map_err(hri_api::ApiError::from)
             .and_then(|mut c| {
-                if !dir.is_null() {
-                    // SAFETY: NUL-terminated (the contract).
-                    let d = unsafe { CStr::from_ptr(dir) }
-                        .to_string_lossy()
-                        .into_owned();
+                // SAFETY: NULL or NUL-terminated (the contract).
+                if let Some(d) = unsafe { text(dir) } {
                     c.resolve_paths(std::path::Path::new(&d));
                 }
-                let start = hri_arm::ArmScenario::new(c.clone())
-                    .map_err(|e| chain(&e))?
-                    .start_posture();
-                build(&c.robot, Some(start))
+                Scenario::of_arm(c)?.arm()
             });
         // SAFETY: the contract.
-        unsafe { keep(made, out, err, err_len) }
+        unsafe { kept(made, out, err, err_len) }
     })
 }
 
@@ -298,40 +121,23 @@ pub unsafe extern "C" fn hri_arm_new_urdf(
     err_len: usize,
 ) -> HriStatus {
     guarded(|| {
-        if path.is_null() || end_link.is_null() || out.is_null() {
+        // SAFETY: NUL-terminated (the contract).
+        let (Some(path), Some(end)) = (unsafe { text(path) }, unsafe { text(end_link) }) else {
+            return HriStatus::NullPointer;
+        };
+        if out.is_null() {
             return HriStatus::NullPointer;
         }
         let offset = if tool_offset.is_null() {
             None
         } else {
             // SAFETY: 3 doubles (the contract).
-            match unsafe { input(tool_offset, 3) } {
-                Ok(t) if t.iter().all(|x| x.is_finite()) => Some([t[0], t[1], t[2]]),
-                Ok(_) => return HriStatus::NonFinite,
-                Err(s) => return s,
-            }
+            let t = unsafe { std::slice::from_raw_parts(tool_offset, 3) };
+            Some([t[0], t[1], t[2]])
         };
-        // SAFETY: NUL-terminated (the contract).
-        let (path, end) = unsafe {
-            (
-                CStr::from_ptr(path).to_string_lossy().into_owned(),
-                CStr::from_ptr(end_link).to_string_lossy().into_owned(),
-            )
-        };
-        let robot = ArmRobotConfig {
-            model: None,
-            urdf: Some(path.into()),
-            end_link: Some(end),
-            tool_offset_m: offset,
-            locked_joints: None,
-            gravity_compensation: false,
-            start_posture_rad: Vec::new(),
-            posture: None,
-            ik: Default::default(),
-            drive: None,
-        };
+        let made = Arm::from_urdf(path.into(), end, offset, None);
         // SAFETY: the contract.
-        unsafe { keep(build(&robot, None), out, err, err_len) }
+        unsafe { kept(made, out, err, err_len) }
     })
 }
 
@@ -346,77 +152,49 @@ pub unsafe extern "C" fn hri_arm_joints(handle: u64, out: *mut usize) -> HriStat
         if out.is_null() {
             return HriStatus::NullPointer;
         }
-        // SAFETY: the handle contract.
-        let Some(a) = (unsafe { ARMS.get(handle) }) else {
-            return HriStatus::BadHandle;
-        };
-        // SAFETY: writable.
-        unsafe { *out = a.joints() };
-        HriStatus::Ok
+        ARMS.with(handle, |a| {
+            // SAFETY: writable.
+            unsafe { *out = a.joints() };
+            HriStatus::Ok
+        })
     })
 }
 
-/// One function of the arm: its inputs checked (non-NULL, `n` joints, finite), then `out`
-/// (`out_len` doubles) written.
+/// The inputs of an arm function as slices: each pointer with its length (`n` checked against
+/// the arm's joints first, so that no slice is made of a wrong length).
 ///
 /// # Safety
 ///
-/// Each pointer NULL or pointing to its length of doubles.
-#[allow(clippy::too_many_arguments)]
-unsafe fn call(
+/// Each pointer NULL or pointing to its length of doubles; `out` to `out_len` writable.
+unsafe fn with_args(
     handle: u64,
-    f: Function,
-    inputs: [*const f64; 4],
-    used: usize,
     n: usize,
+    inputs: &[(*const f64, bool)],
     out: *mut f64,
     out_len: usize,
-    previous: *const f64,
-    period_s: f64,
+    f: impl FnOnce(&mut Arm, [&[f64]; 4], &mut [f64]) -> Result<(), ArmError>,
 ) -> HriStatus {
     guarded(|| {
-        // SAFETY: the handle contract.
-        let Some(a) = (unsafe { ARMS.get(handle) }) else {
-            return HriStatus::BadHandle;
-        };
-        let joints = a.joints();
-        if n != joints || out_len != f.out_len(joints) {
-            return HriStatus::WrongLength;
-        }
-        let mut args: [&[f64]; 4] = [&[], &[], &[], &[]];
-        for k in 0..used {
-            let task = matches!(f, Function::JointTorques | Function::ForwardDynamics) && k >= 2;
-            let len = if task { 3 } else { joints };
-            // SAFETY: `len` doubles (the contract).
-            match unsafe { input(inputs[k], len) } {
-                Ok(s) if s.iter().all(|x| x.is_finite()) => args[k] = s,
-                Ok(_) => return HriStatus::NonFinite,
-                Err(s) => return s,
+        ARMS.with(handle, |a| {
+            if n != a.joints() {
+                return HriStatus::WrongLength;
             }
-        }
-        let previous = if previous.is_null() {
-            None
-        } else {
-            // SAFETY: `joints` doubles (the contract).
-            match unsafe { input(previous, joints) } {
-                Ok(s) if s.iter().all(|x| x.is_finite()) => Some(s),
-                Ok(_) => return HriStatus::NonFinite,
-                Err(s) => return s,
+            let mut args: [&[f64]; 4] = [&[]; 4];
+            for (k, &(p, task)) in inputs.iter().enumerate() {
+                // SAFETY: `n` (a joint vector) or 3 (a task vector) doubles (the contract).
+                match unsafe { input(p, if task { 3 } else { n }) } {
+                    Ok(s) => args[k] = s,
+                    Err(s) => return s,
+                }
             }
-        };
-        if f == Function::JointTorques && !(period_s > 0.0 && period_s.is_finite()) {
-            return HriStatus::NonFinite;
-        }
-        // SAFETY: `out_len` writable doubles (the contract).
-        let out = match unsafe { output(out, out_len) } {
-            Ok(o) => o,
-            Err(s) => return s,
-        };
-        a.call(f, args, out, previous, period_s)
+            // SAFETY: `out_len` writable doubles (the contract).
+            match unsafe { output(out, out_len) } {
+                Ok(o) => f(a, args, o).map_or_else(status, |()| HriStatus::Ok),
+                Err(s) => s,
+            }
+        })
     })
 }
-
-const NONE: *const f64 = std::ptr::null();
 
 /// The tool point's position in the base frame (m) into `out` (3 doubles).
 ///
@@ -433,17 +211,9 @@ pub unsafe extern "C" fn hri_arm_tool_position(
 ) -> HriStatus {
     // SAFETY: forwarded contract.
     unsafe {
-        call(
-            handle,
-            Function::ToolPosition,
-            [q, NONE, NONE, NONE],
-            1,
-            n,
-            out,
-            out_len,
-            NONE,
-            0.0,
-        )
+        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+            a.tool_position(v[0], o)
+        })
     }
 }
 
@@ -462,17 +232,9 @@ pub unsafe extern "C" fn hri_arm_jacobian(
 ) -> HriStatus {
     // SAFETY: forwarded contract.
     unsafe {
-        call(
-            handle,
-            Function::Jacobian,
-            [q, NONE, NONE, NONE],
-            1,
-            n,
-            out,
-            out_len,
-            NONE,
-            0.0,
-        )
+        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+            a.jacobian(v[0], o)
+        })
     }
 }
 
@@ -490,19 +252,12 @@ pub unsafe extern "C" fn hri_arm_jdot_qdot(
     out: *mut f64,
     out_len: usize,
 ) -> HriStatus {
+    let ins = [(q, false), (q_dot, false)];
     // SAFETY: forwarded contract.
     unsafe {
-        call(
-            handle,
-            Function::JdotQdot,
-            [q, q_dot, NONE, NONE],
-            2,
-            n,
-            out,
-            out_len,
-            NONE,
-            0.0,
-        )
+        with_args(handle, n, &ins, out, out_len, |a, v, o| {
+            a.jacobian_dot_qdot(v[0], v[1], o)
+        })
     }
 }
 
@@ -521,17 +276,9 @@ pub unsafe extern "C" fn hri_arm_mass_matrix(
 ) -> HriStatus {
     // SAFETY: forwarded contract.
     unsafe {
-        call(
-            handle,
-            Function::MassMatrix,
-            [q, NONE, NONE, NONE],
-            1,
-            n,
-            out,
-            out_len,
-            NONE,
-            0.0,
-        )
+        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+            a.mass_matrix(v[0], o)
+        })
     }
 }
 
@@ -549,19 +296,12 @@ pub unsafe extern "C" fn hri_arm_nle(
     out: *mut f64,
     out_len: usize,
 ) -> HriStatus {
+    let ins = [(q, false), (q_dot, false)];
     // SAFETY: forwarded contract.
     unsafe {
-        call(
-            handle,
-            Function::Nle,
-            [q, q_dot, NONE, NONE],
-            2,
-            n,
-            out,
-            out_len,
-            NONE,
-            0.0,
-        )
+        with_args(handle, n, &ins, out, out_len, |a, v, o| {
+            a.nle(v[0], v[1], o)
+        })
     }
 }
 
@@ -580,17 +320,9 @@ pub unsafe extern "C" fn hri_arm_gravity(
 ) -> HriStatus {
     // SAFETY: forwarded contract.
     unsafe {
-        call(
-            handle,
-            Function::Gravity,
-            [q, NONE, NONE, NONE],
-            1,
-            n,
-            out,
-            out_len,
-            NONE,
-            0.0,
-        )
+        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+            a.gravity(v[0], o)
+        })
     }
 }
 
@@ -610,30 +342,29 @@ pub unsafe extern "C" fn hri_arm_aba(
     out: *mut f64,
     out_len: usize,
 ) -> HriStatus {
+    let ins = [(q, false), (q_dot, false), (tau, false)];
     // SAFETY: forwarded contract.
     unsafe {
-        call(
-            handle,
-            Function::Aba,
-            [q, q_dot, tau, NONE],
-            3,
-            n,
-            out,
-            out_len,
-            NONE,
-            0.0,
-        )
+        with_args(handle, n, &ins, out, out_len, |a, v, o| {
+            a.aba(v[0], v[1], v[2], o)
+        })
     }
 }
 
-/// The joint torques of the task force `tau_task` (3 doubles, N): `Jᵀτ + (I − JᵀJ̄ᵀ)τ₀` with the
-/// arm's posture task, then its drives' torque and torque-rate limits over `period_s` from
-/// `previous` (the torques of the last period, `n` doubles; NULL: none) — without gravity —
-/// into `out` (`n` doubles).
+/// The joint torques of the task force `tau_task` (3 doubles, N), as the project's plant
+/// applies them: `τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀` with the arm's posture task, then its drives'
+/// torque and torque-rate limits over `period_s` (> 0). The limits bound the **total** torque
+/// each drive delivers: `τ̄` plus `G(q)` when the scenario's robot compensates gravity through
+/// the same drives. `previous_total` is the last call's `total_out` (`n` doubles; NULL on the
+/// first call: no rate limit). Into `torque_out` (`n`): what to send a robot whose own
+/// controller adds `G(q)` (libfranka, a UR's torque interface); into `total_out` (`n`, or
+/// NULL): what the drives deliver in total, equal to `torque_out` unless the robot compensates
+/// gravity. `out_len` is the length of each output.
 ///
 /// # Safety
 ///
-/// `q`, `q_dot`: `n` doubles; `tau_task`: 3; `previous`: NULL or `n`; `out`: `out_len` writable.
+/// `q`, `q_dot`: `n` doubles; `tau_task`: 3; `previous_total`: NULL or `n`; `torque_out`:
+/// `out_len` writable; `total_out`: NULL or `out_len` writable.
 #[unsafe(no_mangle)]
 #[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn hri_arm_joint_torques(
@@ -642,24 +373,33 @@ pub unsafe extern "C" fn hri_arm_joint_torques(
     q_dot: *const f64,
     n: usize,
     tau_task: *const f64,
-    previous: *const f64,
+    previous_total: *const f64,
     period_s: f64,
-    out: *mut f64,
+    torque_out: *mut f64,
+    total_out: *mut f64,
     out_len: usize,
 ) -> HriStatus {
+    let ins = [(q, false), (q_dot, false), (tau_task, true)];
     // SAFETY: forwarded contract.
     unsafe {
-        call(
-            handle,
-            Function::JointTorques,
-            [q, q_dot, tau_task, NONE],
-            3,
-            n,
-            out,
-            out_len,
-            previous,
-            period_s,
-        )
+        with_args(handle, n, &ins, torque_out, out_len, |a, v, torque| {
+            let previous =
+                (!previous_total.is_null()).then(|| std::slice::from_raw_parts(previous_total, n));
+            let mut total = [0.0; hri_api::MAX_JOINTS];
+            let mut force = [0.0; 3];
+            let total: &mut [f64] = if total_out.is_null() {
+                &mut total[..out_len.min(hri_api::MAX_JOINTS)]
+            } else {
+                std::slice::from_raw_parts_mut(total_out, out_len)
+            };
+            let out = JointTorquesOut {
+                torque,
+                total,
+                task_force: &mut force,
+            };
+            a.joint_torques(v[0], v[1], v[2], previous, period_s, out)
+                .map(|_| ())
+        })
     }
 }
 
@@ -683,24 +423,17 @@ pub unsafe extern "C" fn hri_arm_forward_dynamics(
     out: *mut f64,
     out_len: usize,
 ) -> HriStatus {
+    let ins = [(q, false), (q_dot, false), (tau_task, true), (f_ext, true)];
     // SAFETY: forwarded contract.
     unsafe {
-        call(
-            handle,
-            Function::ForwardDynamics,
-            [q, q_dot, tau_task, f_ext],
-            4,
-            n,
-            out,
-            out_len,
-            NONE,
-            0.0,
-        )
+        with_args(handle, n, &ins, out, out_len, |a, v, o| {
+            a.forward_dynamics(v[0], v[1], v[2], v[3], o)
+        })
     }
 }
 
 /// The scenario's start posture (its inverse kinematics; `n` doubles) into `out`, for an arm
-/// made by [`hri_arm_new_from_scenario`] ([`HriStatus::Config`] for a bundled arm's handle).
+/// made by [`hri_arm_new_from_scenario`] (`HRI_STATUS_CONFIG` for an arm without a scenario).
 ///
 /// # Safety
 ///
@@ -708,24 +441,22 @@ pub unsafe extern "C" fn hri_arm_forward_dynamics(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hri_arm_start_posture(handle: u64, out: *mut f64, n: usize) -> HriStatus {
     guarded(|| {
-        // SAFETY: the handle contract.
-        let Some(a) = (unsafe { ARMS.get(handle) }) else {
-            return HriStatus::BadHandle;
-        };
-        if n != a.joints() {
-            return HriStatus::WrongLength;
-        }
-        let Some(start) = a.start() else {
-            return HriStatus::Config;
-        };
-        // SAFETY: `n` writable doubles (the contract).
-        match unsafe { output(out, n) } {
-            Ok(o) => {
-                o.copy_from_slice(start);
-                HriStatus::Ok
+        ARMS.with(handle, |a| {
+            if n != a.joints() {
+                return HriStatus::WrongLength;
             }
-            Err(s) => s,
-        }
+            let Some(start) = a.start_posture() else {
+                return HriStatus::Config;
+            };
+            // SAFETY: `n` writable doubles (the contract).
+            match unsafe { output(out, n) } {
+                Ok(o) => {
+                    o.copy_from_slice(start);
+                    HriStatus::Ok
+                }
+                Err(s) => s,
+            }
+        })
     })
 }
 

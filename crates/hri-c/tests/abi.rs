@@ -311,6 +311,7 @@ fn the_arm_functions_equal_the_rust_model_and_check_their_inputs() {
                 null(),
                 1e-3,
                 torque.as_mut_ptr(),
+                null_mut(),
                 7,
             )
         },
@@ -346,10 +347,11 @@ fn the_arm_functions_equal_the_rust_model_and_check_their_inputs() {
                 null(),
                 -1.0,
                 torque.as_mut_ptr(),
+                null_mut(),
                 7,
             )
         },
-        HriStatus::NonFinite
+        HriStatus::InvalidValue
     );
     assert_eq!(hri_arm_destroy(a), HriStatus::Ok);
     assert_eq!(
@@ -564,4 +566,118 @@ fn files_urdf_arms_and_the_loops_faults_by_name() {
     );
     assert!(tau.iter().all(|x| x.is_finite()));
     assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
+}
+
+/// Two threads stepping one controller at once: every call is refused with `Busy` or done,
+/// never both at once (the command of each done call is finite and the state stays finite).
+#[test]
+fn two_threads_on_one_handle_get_busy_instead_of_a_race() {
+    let text = CString::new(PANDA).unwrap();
+    let mut c = 0;
+    assert_eq!(
+        unsafe { hri_controller_new(text.as_ptr(), 1e-3, 1e9, null(), 0, &mut c, null_mut(), 0) },
+        HriStatus::Ok
+    );
+    let clock = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let work = |c: u64, clock: std::sync::Arc<std::sync::atomic::AtomicU64>| {
+        move || {
+            let (mut busy, mut done) = (0u32, 0u32);
+            let x = [0.3, 0.1, 0.5];
+            let zero = [0.0; 3];
+            let mut tau = [0.0; 3];
+            for _ in 0..20_000 {
+                let k = clock.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let t = k as f64 * 1e-3;
+                let s = unsafe {
+                    hri_controller_step(
+                        c,
+                        t,
+                        x.as_ptr(),
+                        zero.as_ptr(),
+                        x.as_ptr(),
+                        zero.as_ptr(),
+                        zero.as_ptr(),
+                        zero.as_ptr(),
+                        3,
+                        tau.as_mut_ptr(),
+                    )
+                };
+                match s {
+                    HriStatus::Busy => busy += 1,
+                    HriStatus::Ok | HriStatus::FaultNotLater | HriStatus::FaultGap => {
+                        assert!(tau.iter().all(|v| v.is_finite()));
+                        done += 1;
+                    }
+                    other => panic!("status {other:?}"),
+                }
+            }
+            (busy, done)
+        }
+    };
+    let a = std::thread::spawn(work(c, clock.clone()));
+    let b = std::thread::spawn(work(c, clock.clone()));
+    let ((ba, da), (bb, db)) = (a.join().unwrap(), b.join().unwrap());
+    assert_eq!(ba + da + bb + db, 40_000);
+    println!("busy {} of 40000 calls", ba + bb);
+    let mut len = 0;
+    unsafe { hri_controller_state_len(c, &mut len) };
+    let mut state = vec![0.0; len];
+    assert_eq!(
+        unsafe { hri_controller_save(c, state.as_mut_ptr(), len) },
+        HriStatus::Ok
+    );
+    assert!(state[..len - 5].iter().all(|v| v.is_finite()));
+    assert_eq!(hri_controller_destroy(c), HriStatus::Ok);
+}
+
+/// A study's run from C: the figures of merit of a scenario file equal the Rust run's, and a
+/// file that is not one is refused naming it.
+#[test]
+fn a_scenario_file_runs_and_gives_its_figures_of_merit() {
+    let path = CString::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../hri-arm/scenarios/panda-adaptive.toml"
+    ))
+    .unwrap();
+    let mut f = HriFigures {
+        cost_c_n2s: 0.0,
+        max_e1_m: 0.0,
+        max_e1_settled_m: 0.0,
+        final_b_r: [0.0; 3],
+        task_dim: 0,
+        completed: 0,
+        failure_t_s: 0.0,
+    };
+    let mut err = [0 as std::ffi::c_char; 256];
+    assert_eq!(
+        unsafe { hri_run_scenario_file(path.as_ptr(), 2.0, &mut f, err.as_mut_ptr(), err.len()) },
+        HriStatus::Ok
+    );
+    let mut c = hri_arm::ArmScenarioConfig::from_toml(PANDA).unwrap();
+    c.time.t_final_s = 2.0;
+    c.time.settle_time_s = 1.0;
+    let run = hri_arm::ArmScenario::new(c).unwrap().run();
+    assert_eq!(f.cost_c_n2s, run.metrics.cost_c_n2s);
+    assert_eq!(f.max_e1_m, run.metrics.max_e1_m);
+    assert_eq!(f.final_b_r, run.metrics.final_b_r);
+    assert_eq!((f.task_dim, f.completed), (3, 1));
+    assert!(f.failure_t_s.is_nan());
+    // A planar scenario's text, shortened to 0.5 s: two axes, the third B_r NaN.
+    let text = CString::new(hri_scenarios::PAPER_ADAPTIVE_TOML).unwrap();
+    assert_eq!(
+        unsafe { hri_run_scenario(text.as_ptr(), 0.5, &mut f, err.as_mut_ptr(), err.len()) },
+        HriStatus::Ok
+    );
+    assert_eq!((f.task_dim, f.completed), (2, 1));
+    assert!(f.final_b_r[2].is_nan());
+    let dev = CString::new("/dev/null").unwrap();
+    assert_eq!(
+        unsafe { hri_run_scenario_file(dev.as_ptr(), 0.0, &mut f, err.as_mut_ptr(), err.len()) },
+        HriStatus::Config
+    );
+    let message = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) }.to_string_lossy();
+    assert!(
+        message.contains("/dev/null") && message.contains("not a regular file"),
+        "{message}"
+    );
 }

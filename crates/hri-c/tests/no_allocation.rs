@@ -89,6 +89,7 @@ fn step_and_the_arm_functions_allocate_nothing() {
                 null(),
                 1e-3,
                 out7.as_mut_ptr(),
+                null_mut(),
                 7,
             );
             // Faults take the same path: a NaN sample, a wrong length.

@@ -182,7 +182,10 @@ impl<const N: usize> Supervised<N> {
         if !(g > 1.0) || !g.is_finite() {
             return Err(ValueError::new(
                 "max_gap_periods",
-                Problem::NotPositive(g - 1.0),
+                Problem::NotAbove {
+                    bound: 1.0,
+                    value: g,
+                },
             ));
         }
         Ok(Self {

@@ -20,6 +20,14 @@ pub enum Problem {
     /// It must be finite and `> 0`.
     #[error("must be finite and > 0, got {0}")]
     NotPositive(f64),
+    /// It must be finite and above a bound other than 0.
+    #[error("must be finite and > {bound}, got {value}")]
+    NotAbove {
+        /// The bound.
+        bound: f64,
+        /// The value.
+        value: f64,
+    },
     /// It must be finite and `≥ 0`.
     #[error("must be finite and >= 0, got {0}")]
     Negative(f64),
@@ -315,9 +323,76 @@ pub fn chain(error: &dyn std::error::Error) -> String {
     s
 }
 
+/// The largest text file the workspace reads as one: a scenario file or a robot description
+/// (16 MiB; the bundled descriptions are under 100 kB, scenario files a few kB).
+pub const MAX_TEXT_FILE_BYTES: u64 = 16 << 20;
+
+/// The text of a file the user named (a scenario, a robot description), read whole: refused
+/// unless it is a regular file (a FIFO would block for ever, a device such as `/dev/zero`
+/// never end) of at most `max_bytes` bytes (checked before reading, and again while reading a
+/// file that grows), in UTF-8. The error is an [`std::io::Error`] whose message names the
+/// kind of file or its size and the limit (`InvalidInput`, `FileTooLarge`, `InvalidData`).
+pub fn read_text_file(path: &std::path::Path, max_bytes: u64) -> std::io::Result<String> {
+    use std::io::{Error, ErrorKind, Read};
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        let kind = if meta.is_dir() {
+            "a directory"
+        } else {
+            "not a regular file (a FIFO, a socket or a device)"
+        };
+        return Err(Error::new(ErrorKind::InvalidInput, format!("it is {kind}")));
+    }
+    let too_large = |n: u64| {
+        Error::new(
+            ErrorKind::FileTooLarge,
+            format!("{n} bytes or more, above the limit of {max_bytes} bytes"),
+        )
+    };
+    if meta.len() > max_bytes {
+        return Err(too_large(meta.len()));
+    }
+    let mut bytes = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
+    std::fs::File::open(path)?
+        .take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_large(bytes.len() as u64));
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| Error::new(ErrorKind::InvalidData, format!("not UTF-8 text: {e}")))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_text_file_is_read_whole_or_refused_by_kind_and_size() {
+        let dir = std::env::temp_dir().join(format!("hri-config-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let small = dir.join("small.toml");
+        std::fs::write(&small, "name = \"x\"\n").unwrap();
+        assert_eq!(read_text_file(&small, 100).unwrap(), "name = \"x\"\n");
+        let e = read_text_file(&small, 4).unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::FileTooLarge);
+        assert!(e.to_string().contains("limit of 4 bytes"), "{e}");
+        let e = read_text_file(&dir, 100).unwrap_err();
+        assert!(e.to_string().contains("a directory"), "{e}");
+        std::fs::write(&small, [0xff, 0xfe]).unwrap();
+        assert!(
+            read_text_file(&small, 100)
+                .unwrap_err()
+                .to_string()
+                .contains("UTF-8")
+        );
+        #[cfg(unix)]
+        {
+            let e = read_text_file(std::path::Path::new("/dev/zero"), 100).unwrap_err();
+            assert!(e.to_string().contains("not a regular file"), "{e}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn checks_name_the_field_and_the_value() {

@@ -22,6 +22,22 @@ fn default_settle() -> f64 {
     2.0
 }
 
+impl TimeConfig {
+    /// Set the final time to `t_final_s` (a short look, a sweep's runs). The metrics "after
+    /// settling" need a settle time below the final time: a settle time at or past a finite,
+    /// positive `t_final_s` is lowered to half of it (the run keeps its second half), and the
+    /// lowered value is returned so that the caller says so. The values are checked later, with
+    /// the rest of the scenario.
+    pub fn set_final_time(&mut self, t_final_s: f64) -> Option<f64> {
+        self.t_final_s = t_final_s;
+        let t = t_final_s;
+        (t.is_finite() && t > 0.0 && self.settle_time_s >= t).then(|| {
+            self.settle_time_s = 0.5 * t;
+            self.settle_time_s
+        })
+    }
+}
+
 /// The integrator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]

@@ -148,9 +148,11 @@ pub enum ScenarioError {
 
 /// The text of a scenario file ([`ScenarioError::Read`] when it cannot be read).
 pub fn read_scenario_file(path: &std::path::Path) -> Result<String, ScenarioError> {
-    std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
-        path: path.display().to_string(),
-        source: SharedError::new(e),
+    hri_config::read_text_file(path, hri_config::MAX_TEXT_FILE_BYTES).map_err(|e| {
+        ScenarioError::Read {
+            path: path.display().to_string(),
+            source: SharedError::new(e),
+        }
     })
 }
 

@@ -352,13 +352,15 @@ where
             .gravity
             .as_ref()
             .map_or_else(SVector::zeros, |a| a.joint_gravity(&p.q));
-        let demanded = command + gravity;
-        let previous = drives.held.map_or(demanded, |(_, total)| total);
-        let limited = drives.limits.apply(&demanded, &previous, drives.period_s);
-        let applied = limited.torque - gravity;
-        drives.held = Some((applied, limited.torque));
-        drives.last = Some(limited);
-        if !limited.limited() {
+        let previous = drives.held.map(|(_, total)| total);
+        let delivered =
+            drives
+                .limits
+                .deliver(&command, &gravity, previous.as_ref(), drives.period_s);
+        let applied = delivered.applied;
+        drives.held = Some((applied, delivered.total));
+        drives.last = Some(delivered.limited);
+        if !delivered.limited.limited() {
             return SVector::zeros();
         }
         match self

@@ -55,7 +55,42 @@ impl<const N: usize> LimitedTorque<N> {
     }
 }
 
+/// What the drives deliver of a command ([`DriveLimits::deliver`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Delivered<const N: usize> {
+    /// The command's part of what the drives deliver, `total − Ḡ(q)`: what a robot whose own
+    /// controller adds `Ḡ(q)` is sent (N·m or N).
+    pub applied: SVector<f64, N>,
+    /// The total torque each drive delivers, the compensation included (N·m or N): the
+    /// `previous_total` of the next sample.
+    pub total: SVector<f64, N>,
+    /// The limits' report on `total` (which joints each limit held).
+    pub limited: LimitedTorque<N>,
+}
+
 impl<const N: usize> DriveLimits<N> {
+    /// The one answer to what the drive limits bound: the **total** torque each drive delivers,
+    /// the command's joint torques `command` plus the gravity torques `gravity` that the robot
+    /// adds through the same drives when it compensates gravity (zero when it does not).
+    /// `previous_total` is the last sample's [`Delivered::total`], one period `period_s` before
+    /// (`None` for the first sample: no rate limit then). Allocation-free.
+    pub fn deliver(
+        &self,
+        command: &SVector<f64, N>,
+        gravity: &SVector<f64, N>,
+        previous_total: Option<&SVector<f64, N>>,
+        period_s: f64,
+    ) -> Delivered<N> {
+        let demanded = command + gravity;
+        let previous = previous_total.copied().unwrap_or(demanded);
+        let limited = self.apply(&demanded, &previous, period_s);
+        Delivered {
+            applied: limited.torque - gravity,
+            total: limited.torque,
+            limited,
+        }
+    }
+
     /// Check a configuration: one positive, finite bound per joint (the field and value named).
     pub fn new(config: &DriveLimitsConfig) -> Result<Self, ValueError> {
         let torque = SVector::from(joints::<N>("torque_nm", &config.torque_nm, positive)?);

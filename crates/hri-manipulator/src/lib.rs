@@ -53,7 +53,7 @@ pub use chain::{
     ChainBody, ChainData, ChainJoint, ChainParts, IkError, IkOptions, JointKind, JointLimits,
     Kinematics, LimitCrossed, LinkFrame, SerialChain,
 };
-pub use drive::{DriveLimits, DriveLimitsConfig, LimitedTorque};
+pub use drive::{Delivered, DriveLimits, DriveLimitsConfig, LimitedTorque};
 pub use operational::{OperationalSpace, PostureConfig, PostureTask};
 pub use redundant::RedundantArm;
 pub use two_link::{Elbow, MassDistribution, TwoLinkArm, TwoLinkConfig};

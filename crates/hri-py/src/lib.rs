@@ -11,22 +11,16 @@
 
 mod arm;
 mod controllers;
+mod convert;
 
 use arm::PyArm;
 use controllers::{PyCascade, PyImpedanceLoop, PyInnerLoop, PySupervised};
-use hri_arm::{ArmScenario, ArmScenarioConfig, BundledArm, is_arm_scenario};
-use hri_scenarios::sweep::{AnyMetrics, SweepResult, Sweepable};
-use hri_scenarios::{
-    Metrics, Scenario, ScenarioConfig, ScenarioError, ScenarioRun, Study, StudyConfig,
-};
-use hri_sweep::SweepInput;
+use hri_api::{ApiError, Case, RunRecord, Scenario, SweepInput, SweepResult, toml};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use rayon::prelude::*;
-use std::sync::Arc;
 
 create_exception!(
     hri_impedance,
@@ -60,7 +54,21 @@ create_exception!(
 );
 
 fn config_err(e: &dyn std::error::Error) -> PyErr {
-    ConfigError::new_err(hri_config::chain(e))
+    ConfigError::new_err(hri_api::chain(e))
+}
+
+/// The exception of a refusal of the boundary, by its kind; the message is the whole chain.
+pub(crate) fn api_err(e: ApiError) -> PyErr {
+    let message = hri_api::chain(&e);
+    match &e {
+        ApiError::Shape { .. } => ShapeError::new_err(message),
+        ApiError::Read(_) | ApiError::Run(_) => RunError::new_err(message),
+        ApiError::Derive(_) => match e.option() {
+            Some(option) => ConfigError::new_err(format!("{message} (keyword `{option}`)")),
+            None => ConfigError::new_err(message),
+        },
+        _ => ConfigError::new_err(message),
+    }
 }
 
 /// A Python value as the TOML value `--set` would give.
@@ -160,100 +168,41 @@ fn serde_to_py<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bou
     json_to_py(py, &j)
 }
 
-/// The configuration of a scenario of study `S` (the planar study, `Of<Scenario, 2>`, or an
-/// arm in 3-D, `Of<ArmScenario, 3>`): the configuration with the study that runs it, so that
-/// every operation of the Python scenario is written once, for any study.
-struct Of<S: Study<M>, const M: usize>(S::Config);
-
-/// What the Python package does with a scenario of any study.
-trait AnyScenario: Send + Sync + 'static {
-    fn name(&self) -> &str;
-    fn to_toml(&self) -> String;
-    fn task_dim(&self) -> usize;
-    fn value_at(&self, path: &str) -> Option<toml::Value>;
-    /// The changed copy, validated.
-    fn with_value(&self, path: &str, v: toml::Value) -> PyResult<Arc<dyn AnyScenario>>;
-    fn run(&self) -> Result<RunRecord, ScenarioError>;
-    fn run_variant(&self, index: usize) -> SweepResult;
-    /// The planar configuration, for the controllers.
-    fn planar(&self) -> Option<&ScenarioConfig>;
-    /// An arm's configuration, for the controllers.
-    fn arm(&self) -> Option<&ArmScenarioConfig>;
-    fn sweep(&self, input: SweepInput<()>) -> Result<Box<dyn AnySweep>, hri_sweep::SweepError>;
-}
-
-impl<S: Study<M>, const M: usize> Of<S, M>
-where
-    S::Config: Sweepable,
-    AnyMetrics: From<Metrics<M>>,
-{
-    /// The scenario of a configuration, validated.
-    fn validated(config: S::Config) -> PyResult<Arc<dyn AnyScenario>> {
-        S::new(config.clone()).map_err(|e| config_err(&e))?;
-        Ok(Arc::new(Self(config)))
-    }
-}
-
-impl<S: Study<M>, const M: usize> AnyScenario for Of<S, M>
-where
-    S::Config: Sweepable,
-    AnyMetrics: From<Metrics<M>>,
-{
-    fn name(&self) -> &str {
-        self.0.name()
-    }
-
-    fn to_toml(&self) -> String {
-        self.0.to_toml()
-    }
-
-    fn task_dim(&self) -> usize {
-        M
-    }
-
-    fn value_at(&self, path: &str) -> Option<toml::Value> {
-        self.0.value_at(path)
-    }
-
-    fn with_value(&self, path: &str, v: toml::Value) -> PyResult<Arc<dyn AnyScenario>> {
-        Self::validated(self.0.with_value(path, v).map_err(|e| config_err(&e))?)
-    }
-
-    fn run(&self) -> Result<RunRecord, ScenarioError> {
-        S::new(self.0.clone()).map(|s| RunRecord::of(s.run()))
-    }
-
-    fn run_variant(&self, index: usize) -> SweepResult {
-        self.0.clone().run_variant(index)
-    }
-
-    fn planar(&self) -> Option<&ScenarioConfig> {
-        (&self.0 as &dyn std::any::Any).downcast_ref()
-    }
-
-    fn arm(&self) -> Option<&ArmScenarioConfig> {
-        (&self.0 as &dyn std::any::Any).downcast_ref()
-    }
-
-    fn sweep(&self, input: SweepInput<()>) -> Result<Box<dyn AnySweep>, hri_sweep::SweepError> {
-        Swept::<S, M>::build(Some(self.0.clone()), input)
-    }
-}
-
 /// A scenario: the parameters of one run, read from TOML and validated (every error names the
-/// field and the value): the planar arm of the paper's study, or a bundled arm in 3-D (a
-/// `[robot]` table with a `model`). Immutable: `with_value` returns a changed copy.
+/// field and the value): the planar arm of the paper's study, or an arm in 3-D (a `[robot]`
+/// table with a `model` or a `urdf`). Immutable: `with_value` returns a changed copy.
 #[pyclass(module = "hri_impedance", name = "Scenario", frozen)]
 #[derive(Clone)]
 struct PyScenario {
-    pub(crate) scenario: Arc<dyn AnyScenario>,
+    pub(crate) scenario: Scenario,
 }
 
-type Planar = Of<Scenario, 2>;
-type Spatial = Of<ArmScenario, 3>;
+fn py_scenario(scenario: Result<Scenario, ApiError>) -> PyResult<PyScenario> {
+    scenario
+        .map(|scenario| PyScenario { scenario })
+        .map_err(api_err)
+}
 
-fn py_scenario(scenario: PyResult<Arc<dyn AnyScenario>>) -> PyResult<PyScenario> {
-    scenario.map(|scenario| PyScenario { scenario })
+/// What the study of a user's arm is derived from ([`hri_api::ArmStudyOptions`]).
+struct DeriveArgs {
+    urdf: std::path::PathBuf,
+    end_link: String,
+    locked_joints: Option<std::collections::BTreeMap<String, f64>>,
+    tool_offset_m: Option<[f64; 3]>,
+    start_posture_rad: Option<Vec<f64>>,
+    gravity_compensation: bool,
+    name: Option<String>,
+}
+
+/// The derived study; a refusal names the keyword argument to change.
+fn derive(a: DeriveArgs) -> PyResult<hri_api::DerivedStudy> {
+    let mut o = hri_api::ArmStudyOptions::new(a.urdf, a.end_link);
+    o.locked_joints = a.locked_joints.unwrap_or_default();
+    o.tool_offset_m = a.tool_offset_m.unwrap_or([0.0; 3]);
+    o.start_posture_rad = a.start_posture_rad;
+    o.gravity_compensation = a.gravity_compensation;
+    o.name = a.name;
+    hri_api::derive(&o).map_err(api_err)
 }
 
 #[pymethods]
@@ -261,27 +210,14 @@ impl PyScenario {
     /// A scenario from TOML text (the format of `scenarios/*.toml`, planar or arm).
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<Self> {
-        py_scenario(if is_arm_scenario(text) {
-            Spatial::validated(ArmScenarioConfig::from_toml(text).map_err(|e| config_err(&e))?)
-        } else {
-            Planar::validated(ScenarioConfig::from_toml(text).map_err(|e| config_err(&e))?)
-        })
+        py_scenario(Scenario::from_toml(text))
     }
 
-    /// A scenario from a TOML file; an arm's relative `robot.urdf` is taken relative to the
-    /// file.
+    /// A scenario from a TOML file (a regular file of at most 16 MiB); an arm's relative
+    /// `robot.urdf` is taken relative to the file.
     #[staticmethod]
     fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| RunError::new_err(format!("{}: {e}", path.display())))?;
-        if is_arm_scenario(&text) {
-            let c = ArmScenarioConfig::from_file(&path).map_err(|e| match e {
-                ScenarioError::Read { .. } => RunError::new_err(hri_config::chain(&e)),
-                e => config_err(&e),
-            })?;
-            return py_scenario(Spatial::validated(c));
-        }
-        Self::from_toml(&text)
+        py_scenario(Scenario::from_file(&path))
     }
 
     /// One case (`"adaptive"` or `"fixed"`) of the study of your own arm, derived from its URDF
@@ -302,11 +238,7 @@ impl PyScenario {
         gravity_compensation: bool,
         name: Option<String>,
     ) -> PyResult<Self> {
-        if !matches!(case, "adaptive" | "fixed") {
-            return Err(ConfigError::new_err(format!(
-                "case `{case}`: the cases are \"adaptive\" and \"fixed\""
-            )));
-        }
+        let case = Case::parse(case).map_err(api_err)?;
         let d = derive(DeriveArgs {
             urdf,
             end_link,
@@ -316,43 +248,30 @@ impl PyScenario {
             gravity_compensation,
             name,
         })?;
-        py_scenario(Spatial::validated(if case == "fixed" {
-            d.fixed
-        } else {
-            d.adaptive
-        }))
+        py_scenario(Scenario::of_arm(case.of([d.fixed, d.adaptive])))
     }
 
     /// The paper's study, `"adaptive"` or `"fixed"` impedance (Section 4).
     #[staticmethod]
     fn paper(case: &str) -> PyResult<Self> {
-        match case {
-            "adaptive" => py_scenario(Planar::validated(hri_scenarios::paper_adaptive_config())),
-            "fixed" => py_scenario(Planar::validated(hri_scenarios::paper_fixed_config())),
-            other => Err(ConfigError::new_err(format!(
-                "case `{other}`: the paper's cases are \"adaptive\" and \"fixed\""
-            ))),
-        }
+        py_scenario(Case::parse(case).and_then(Scenario::paper))
     }
 
     /// The shipped 3-D study of a bundled arm, `"panda"` or `"ur5"`, case `"adaptive"` or
     /// `"fixed"` impedance (beyond the paper).
     #[staticmethod]
     fn arm(arm: &str, case: &str) -> PyResult<Self> {
-        let [fixed, adaptive] = bundled(arm)?.study();
-        match case {
-            "adaptive" => py_scenario(Spatial::validated(adaptive)),
-            "fixed" => py_scenario(Spatial::validated(fixed)),
-            other => Err(ConfigError::new_err(format!(
-                "case `{other}`: the cases are \"adaptive\" and \"fixed\""
-            ))),
-        }
+        py_scenario(
+            hri_api::bundled_arm(arm)
+                .and_then(|a| Ok((a, Case::parse(case)?)))
+                .and_then(|(a, c)| Scenario::bundled(a, c)),
+        )
     }
 
     /// Whether this is an arm scenario in 3-D (else the planar arm).
     #[getter]
     fn is_arm(&self) -> bool {
-        self.scenario.planar().is_none()
+        self.scenario.kind() == hri_api::StudyKind::Arm
     }
 
     /// The task's dimension: 2 for the planar arm, 3 for an arm in 3-D.
@@ -361,22 +280,34 @@ impl PyScenario {
         self.scenario.task_dim()
     }
 
-    /// An arm scenario's start posture `q(0)` as its inverse kinematics places the tool (rad,
-    /// root to tool; the arm starts at rest), for another simulator to start from; `None` for
-    /// the planar arm.
+    /// An arm scenario's start posture `q(0)`, where its inverse kinematics places the tool on
+    /// the plan's start (rad, root to tool; the arm starts at rest), for another simulator to
+    /// start from; `None` for the planar arm. (`value("robot.start_posture_rad")` is the
+    /// iteration's seed, not where it ends.)
     #[getter]
     fn start_posture(&self) -> PyResult<Option<Vec<f64>>> {
-        let Some(c) = self.scenario.arm() else {
-            return Ok(None);
-        };
-        let s = ArmScenario::new(c.clone()).map_err(|e| config_err(&e))?;
-        Ok(Some(s.start_posture()))
+        self.scenario.start_posture().map_err(api_err)
     }
 
     /// A copy with the value at `path` (dotted, as in the file and `--set`, e.g.
     /// `"inner.kappa_e_m"`) replaced; the copy is validated.
     fn with_value(&self, path: &str, value: &Bound<'_, PyAny>) -> PyResult<Self> {
         py_scenario(self.scenario.with_value(path, to_toml(value)?))
+    }
+
+    /// A copy with every change of `values` (`{path: value}`, in order) made, then validated
+    /// together: changes that hold only together (a shorter `time.t_final_s` with its
+    /// `time.settle_time_s`) are taken.
+    fn with_values(&self, values: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut changes = Vec::with_capacity(values.len());
+        for (k, v) in values.iter() {
+            changes.push((k.extract::<String>()?, to_toml(&v)?));
+        }
+        let changes: Vec<(&str, toml::Value)> = changes
+            .iter()
+            .map(|(k, v)| (k.as_str(), v.clone()))
+            .collect();
+        py_scenario(self.scenario.with_values(&changes))
     }
 
     /// The value at `path`, as Python values (`None` when there is none).
@@ -401,9 +332,7 @@ impl PyScenario {
     /// Run it (the GIL is released while Rust runs).
     fn run(&self, py: Python<'_>) -> PyResult<PyRun> {
         let scenario = self.scenario.clone();
-        let run = py
-            .detach(move || scenario.run())
-            .map_err(|e| config_err(&e))?;
+        let run = py.detach(move || scenario.run()).map_err(api_err)?;
         Ok(PyRun { run })
     }
 
@@ -422,16 +351,6 @@ impl PyScenario {
     }
 }
 
-fn bundled(arm: &str) -> PyResult<BundledArm> {
-    match arm {
-        "panda" => Ok(BundledArm::Panda),
-        "ur5" => Ok(BundledArm::Ur5),
-        other => Err(ConfigError::new_err(format!(
-            "arm `{other}`: the bundled arms are \"panda\" and \"ur5\""
-        ))),
-    }
-}
-
 /// A sweep: many variants of a scenario, described as `cargo xtask sweep` describes them, with
 /// the same table. `base` is the scenario every variant starts from (`None`: the paper's
 /// adaptive case with a 20 s final time and, without `grid` or `vary`, its default variation);
@@ -440,134 +359,9 @@ fn bundled(arm: &str) -> PyResult<BundledArm> {
 /// Variant `k` depends on `k` and the seed alone, so any range of rows can be run anywhere.
 #[pyclass(module = "hri_impedance", name = "Sweep", frozen)]
 struct PySweep {
-    spec: Box<dyn AnySweep>,
+    sweep: hri_api::Sweep,
 }
 
-/// A sweep of study `S`.
-struct Swept<S: Study<M>, const M: usize>(hri_sweep::SweepSpec<S::Config>);
-
-/// What the Python package does with a sweep of any study.
-trait AnySweep: Send + Sync + 'static {
-    fn len(&self) -> u64;
-    fn hash(&self) -> &str;
-    fn columns(&self) -> Vec<String>;
-    fn header(&self) -> String;
-    fn notes(&self) -> &[String];
-    fn describe(&self) -> String;
-    fn variant(&self, k: u64) -> Result<Arc<dyn AnyScenario>, hri_sweep::SweepError>;
-    /// What it was built from: the base (`None`: the planar study's canonical case) and the
-    /// other arguments.
-    fn input(&self) -> (Option<Arc<dyn AnyScenario>>, SweepInput<()>);
-    fn write_on(
-        &self,
-        pool: Option<&rayon::ThreadPool>,
-        shard: Option<hri_sweep::Shard>,
-        out: &mut dyn std::io::Write,
-    ) -> std::io::Result<()>;
-    fn stream_rows(
-        &self,
-        pool: Option<&rayon::ThreadPool>,
-        rows: std::ops::Range<u64>,
-        out: &mut dyn std::io::Write,
-    ) -> std::io::Result<()>;
-}
-
-impl<S: Study<M>, const M: usize> Swept<S, M>
-where
-    S::Config: Sweepable,
-    AnyMetrics: From<Metrics<M>>,
-{
-    /// The sweep of `base` (`None`: the study's canonical scenario) with `input`'s arguments.
-    fn build(
-        base: Option<S::Config>,
-        input: SweepInput<()>,
-    ) -> Result<Box<dyn AnySweep>, hri_sweep::SweepError> {
-        let spec = SweepInput {
-            base,
-            base_source: input.base_source,
-            t_final_s: input.t_final_s,
-            set: input.set,
-            grid: input.grid,
-            vary: input.vary,
-            n: input.n,
-            seed: input.seed,
-        }
-        .build()?;
-        Ok(Box::new(Self(spec)))
-    }
-}
-
-impl<S: Study<M>, const M: usize> AnySweep for Swept<S, M>
-where
-    S::Config: Sweepable,
-    AnyMetrics: From<Metrics<M>>,
-{
-    fn len(&self) -> u64 {
-        self.0.len()
-    }
-
-    fn hash(&self) -> &str {
-        self.0.hash()
-    }
-
-    fn columns(&self) -> Vec<String> {
-        self.0.columns()
-    }
-
-    fn header(&self) -> String {
-        self.0.header()
-    }
-
-    fn notes(&self) -> &[String] {
-        self.0.notes()
-    }
-
-    fn describe(&self) -> String {
-        self.0.describe()
-    }
-
-    fn variant(&self, k: u64) -> Result<Arc<dyn AnyScenario>, hri_sweep::SweepError> {
-        Ok(Arc::new(Of::<S, M>(self.0.variant(k)?.config)))
-    }
-
-    fn input(&self) -> (Option<Arc<dyn AnyScenario>>, SweepInput<()>) {
-        let i = self.0.input();
-        let base = i
-            .base
-            .clone()
-            .map(|c| Arc::new(Of::<S, M>(c)) as Arc<dyn AnyScenario>);
-        let rest = SweepInput {
-            base: None,
-            base_source: i.base_source.clone(),
-            t_final_s: i.t_final_s,
-            set: i.set.clone(),
-            grid: i.grid.clone(),
-            vary: i.vary.clone(),
-            n: i.n,
-            seed: i.seed,
-        };
-        (base, rest)
-    }
-
-    fn write_on(
-        &self,
-        pool: Option<&rayon::ThreadPool>,
-        shard: Option<hri_sweep::Shard>,
-        out: &mut dyn std::io::Write,
-    ) -> std::io::Result<()> {
-        self.0.write_on(pool, shard, out, &|| {}).map(|_| ())
-    }
-
-    fn stream_rows(
-        &self,
-        pool: Option<&rayon::ThreadPool>,
-        rows: std::ops::Range<u64>,
-        out: &mut dyn std::io::Write,
-    ) -> std::io::Result<()> {
-        let mut summary = hri_sweep::Summary::default();
-        self.0.stream_rows(pool, rows, out, &|| {}, &mut summary)
-    }
-}
 #[pymethods]
 impl PySweep {
     #[new]
@@ -591,48 +385,45 @@ impl PySweep {
             n,
             seed,
         };
-        let spec = match base {
-            Some(b) => b.scenario.sweep(input),
-            None => Swept::<Scenario, 2>::build(None, input),
-        }
-        .map_err(|e| config_err(&e))?;
-        Ok(Self { spec })
+        let sweep =
+            hri_api::Sweep::new(base.as_ref().map(|b| &b.scenario), input).map_err(api_err)?;
+        Ok(Self { sweep })
     }
 
     fn __len__(&self) -> usize {
-        usize::try_from(self.spec.len()).unwrap_or(usize::MAX)
+        usize::try_from(self.sweep.spec().len()).unwrap_or(usize::MAX)
     }
 
     /// The SHA-256 of the sweep's definition (base, dimensions, draws, seed, version): equal for
     /// equal sweeps, and the `sweep=` of the CLI's shard files.
     #[getter]
     fn hash(&self) -> String {
-        self.spec.hash().to_string()
+        self.sweep.spec().hash().to_string()
     }
 
     /// The table's columns.
     #[getter]
     fn columns(&self) -> Vec<String> {
-        self.spec.columns()
+        self.sweep.spec().columns()
     }
 
     /// The table's header line, with its newline.
     fn header(&self) -> String {
-        self.spec.header()
+        self.sweep.spec().header()
     }
 
     /// What was changed without being asked (a settle time lowered below a short final time).
     #[getter]
     fn notes(&self) -> Vec<String> {
-        self.spec.notes().to_vec()
+        self.sweep.spec().notes().to_vec()
     }
 
     /// Variant `k` as a scenario (not validated: an invalid variant is a row with its reason).
     fn variant(&self, k: u64) -> PyResult<PyScenario> {
         let v = self
-            .spec
+            .sweep
             .variant(k)
-            .map_err(|e| pyo3::exceptions::PyIndexError::new_err(e.to_string()))?;
+            .map_err(|e| pyo3::exceptions::PyIndexError::new_err(hri_api::chain(&e)))?;
         Ok(PyScenario { scenario: v })
     }
 
@@ -647,7 +438,7 @@ impl PySweep {
         stop: Option<u64>,
         threads: Option<usize>,
     ) -> PyResult<String> {
-        let len = self.spec.len();
+        let len = self.sweep.spec().len();
         let stop = stop.unwrap_or(len);
         if start > stop || stop > len {
             return Err(pyo3::exceptions::PyIndexError::new_err(format!(
@@ -655,7 +446,8 @@ impl PySweep {
             )));
         }
         self.run(py, threads, |spec, pool, out| {
-            spec.stream_rows(pool, start..stop, out)
+            let mut summary = hri_api::Summary::default();
+            spec.stream_range(pool, start..stop, out, &|| {}, &mut summary)
         })
     }
 
@@ -663,12 +455,12 @@ impl PySweep {
     #[pyo3(signature = (threads = None))]
     fn table(&self, py: Python<'_>, threads: Option<usize>) -> PyResult<String> {
         self.run(py, threads, |spec, pool, out| {
-            spec.write_on(pool, None, out)
+            spec.write_on(pool, None, out, &|| {}).map(|_| ())
         })
     }
 
-    /// Shard `index` of `count`'s file (variants `k` with `k mod count = index`), as
-    /// `cargo xtask sweep --shard index/count` writes it, for `cargo xtask sweep merge`.
+    /// Shard `index` of `count` as the CLI writes it (`--shard index/count`): header, its rows
+    /// (variants `k` with `k % count == index`) and the closing line.
     #[pyo3(signature = (index, count, threads = None))]
     fn shard(
         &self,
@@ -677,39 +469,31 @@ impl PySweep {
         count: u64,
         threads: Option<usize>,
     ) -> PyResult<String> {
-        let shard = hri_sweep::Shard::new(index, count).map_err(|e| config_err(&e))?;
+        let shard = hri_api::Shard::new(index, count).map_err(|e| config_err(&e))?;
         self.run(py, threads, |spec, pool, out| {
-            spec.write_on(pool, Some(shard), out)
+            spec.write_on(pool, Some(shard), out, &|| {}).map(|_| ())
         })
     }
 
     fn __repr__(&self) -> String {
+        let spec = self.sweep.spec();
         format!(
             "Sweep({} variants: {}; hash {})",
-            self.spec.len(),
-            self.spec.describe(),
-            &self.spec.hash()[..12]
+            spec.len(),
+            spec.describe(),
+            &spec.hash()[..12]
         )
     }
 
     /// Pickled as the arguments it was built from (for multiprocessing and Dask).
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
-        let (base, i) = slf.get().spec.input();
+        let (base, i) = slf.get().sweep.input();
         let base = match base {
             Some(scenario) => Bound::new(py, PyScenario { scenario })?.into_any(),
             None => py.None().into_bound(py),
         };
-        let args = (
-            base,
-            i.set.clone(),
-            i.grid.clone(),
-            i.vary.clone(),
-            i.n,
-            i.seed,
-            i.t_final_s,
-        )
-            .into_pyobject(py)?;
+        let args = (base, i.set, i.grid, i.vary, i.n, i.seed, i.t_final_s).into_pyobject(py)?;
         PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])
     }
 }
@@ -722,7 +506,7 @@ impl PySweep {
         py: Python<'_>,
         threads: Option<usize>,
         work: impl FnOnce(
-            &dyn AnySweep,
+            &dyn hri_api::AnySpec,
             Option<&rayon::ThreadPool>,
             &mut dyn std::io::Write,
         ) -> std::io::Result<()>
@@ -742,35 +526,13 @@ impl PySweep {
             ),
             None => None,
         };
-        let spec = &*self.spec;
+        let spec = self.sweep.spec();
         let out = py.detach(move || {
             let mut out = Vec::new();
             work(spec, pool.as_ref(), &mut out).map(|()| out)
         });
         let out = out.map_err(|e| RunError::new_err(e.to_string()))?;
         String::from_utf8(out).map_err(|e| RunError::new_err(e.to_string()))
-    }
-}
-
-/// The result of a run of any study, as Python sees it.
-struct RunRecord {
-    trace: hri_scenarios::Trace,
-    failure: Option<hri_scenarios::RunFailure>,
-    metrics: AnyMetrics,
-    sim_wall_s: f64,
-}
-
-impl RunRecord {
-    fn of<const M: usize>(r: ScenarioRun<M>) -> Self
-    where
-        AnyMetrics: From<Metrics<M>>,
-    {
-        Self {
-            trace: r.trace,
-            failure: r.failure,
-            metrics: r.metrics.into(),
-            sim_wall_s: r.sim_wall_s,
-        }
     }
 }
 
@@ -825,7 +587,7 @@ impl PyRun {
     /// Whether the run reached its final time.
     #[getter]
     fn completed(&self) -> bool {
-        self.run.failure.is_none()
+        self.run.completed()
     }
 
     /// `(t_s, message)` of the fault that stopped the run, or `None`.
@@ -842,34 +604,6 @@ impl PyRun {
     fn sim_wall_s(&self) -> f64 {
         self.run.sim_wall_s
     }
-}
-
-/// What the study of a user's arm is derived from ([`hri_arm::ArmStudyOptions`]).
-struct DeriveArgs {
-    urdf: std::path::PathBuf,
-    end_link: String,
-    locked_joints: Option<std::collections::BTreeMap<String, f64>>,
-    tool_offset_m: Option<[f64; 3]>,
-    start_posture_rad: Option<Vec<f64>>,
-    gravity_compensation: bool,
-    name: Option<String>,
-}
-
-/// The derived study; a refusal names the keyword argument to change.
-fn derive(a: DeriveArgs) -> PyResult<hri_arm::DerivedStudy> {
-    let mut o = hri_arm::ArmStudyOptions::new(a.urdf, a.end_link);
-    o.locked_joints = a.locked_joints.unwrap_or_default();
-    o.tool_offset_m = a.tool_offset_m.unwrap_or([0.0; 3]);
-    o.start_posture_rad = a.start_posture_rad;
-    o.gravity_compensation = a.gravity_compensation;
-    o.name = a.name;
-    hri_arm::study_of(&o).map_err(|e| {
-        let message = hri_config::chain(&e);
-        match e.option() {
-            Some(option) => ConfigError::new_err(format!("{message} (keyword `{option}`)")),
-            None => ConfigError::new_err(message),
-        }
-    })
 }
 
 /// The 3-D study of an arm (beyond the paper), both cases on two threads: a bundled arm
@@ -893,18 +627,12 @@ fn arm_study<'py>(
     name: Option<String>,
     t_final_s: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let shorten = |mut pair: [ArmScenarioConfig; 2]| -> PyResult<[ArmScenarioConfig; 2]> {
-        if let Some(t) = t_final_s {
-            for c in &mut pair {
-                *c = c
-                    .with_value("time.t_final_s", toml::Value::Float(t))
-                    .map_err(|e| config_err(&e))?;
-                if c.time.settle_time_s >= t {
-                    c.time.settle_time_s = 0.5 * t;
-                }
-            }
+    let shorten = |s: Result<Scenario, ApiError>| -> PyResult<Scenario> {
+        let s = s.map_err(api_err)?;
+        match t_final_s {
+            Some(t) => s.with_final_time(t).map_err(api_err),
+            None => Ok(s),
         }
-        Ok(pair)
     };
     match (arm, urdf) {
         (Some(arm), None) => {
@@ -918,7 +646,12 @@ fn arm_study<'py>(
                     "arm {arm:?} is a bundled arm with its shipped study: end_link, locked_joints, tool_offset_m, start_posture_rad and name go with urdf="
                 )));
             }
-            study_pair::<ArmScenario, 3>(py, shorten(bundled(arm)?.study())?)
+            let a = hri_api::bundled_arm(arm).map_err(api_err)?;
+            let pair = [
+                shorten(Scenario::bundled(a, Case::Fixed))?,
+                shorten(Scenario::bundled(a, Case::Adaptive))?,
+            ];
+            study_pair(py, &pair)
         }
         (None, Some(urdf)) => {
             let Some(end_link) = end_link else {
@@ -936,18 +669,15 @@ fn arm_study<'py>(
                 gravity_compensation,
                 name,
             })?;
-            let pair = shorten([d.fixed, d.adaptive])?;
-            let out = study_pair::<ArmScenario, 3>(py, pair.clone())?;
+            let pair = [
+                shorten(Scenario::of_arm(d.fixed))?,
+                shorten(Scenario::of_arm(d.adaptive))?,
+            ];
+            let out = study_pair(py, &pair)?;
             let scenarios = PyDict::new(py);
             let [fixed, adaptive] = pair;
-            scenarios.set_item(
-                "fixed",
-                Py::new(py, py_scenario(Spatial::validated(fixed))?)?,
-            )?;
-            scenarios.set_item(
-                "adaptive",
-                Py::new(py, py_scenario(Spatial::validated(adaptive))?)?,
-            )?;
+            scenarios.set_item("fixed", Py::new(py, PyScenario { scenario: fixed })?)?;
+            scenarios.set_item("adaptive", Py::new(py, PyScenario { scenario: adaptive })?)?;
             out.set_item("scenarios", scenarios)?;
             out.set_item("joints", d.joints)?;
             let choices = PyList::empty(py);
@@ -972,43 +702,34 @@ fn arm_study<'py>(
 /// `{"fixed": metrics, "adaptive": metrics, "ratio": C_adaptive / C_fixed}`.
 #[pyfunction]
 fn paper_study<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-    study_pair::<Scenario, 2>(
-        py,
-        [
-            hri_scenarios::paper_fixed_config(),
-            hri_scenarios::paper_adaptive_config(),
-        ],
-    )
+    let pair = [
+        Scenario::paper(Case::Fixed).map_err(api_err)?,
+        Scenario::paper(Case::Adaptive).map_err(api_err)?,
+    ];
+    study_pair(py, &pair)
 }
 
 /// A study's pair `[fixed, adaptive]` run on two threads: both metrics and the ratio of C; a
 /// run that stopped is a `FaultError` naming it.
-fn study_pair<'py, S: Study<M>, const M: usize>(
+fn study_pair<'py>(
     py: Python<'py>,
-    [fixed, adaptive]: [S::Config; 2],
+    [fixed, adaptive]: &[Scenario; 2],
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (f, a) = py.detach(|| {
-        rayon::join(
-            || S::new(fixed).map(|s| s.run()),
-            || S::new(adaptive).map(|s| s.run()),
-        )
-    });
-    let (f, a) = (
-        f.map_err(|e| config_err(&e))?,
-        a.map_err(|e| config_err(&e))?,
-    );
-    for r in [&f, &a] {
-        if let Some(fail) = &r.failure {
+    let r = py
+        .detach(|| hri_api::run_pair([fixed, adaptive]))
+        .map_err(api_err)?;
+    for run in [&r.fixed, &r.adaptive] {
+        if let Some(fail) = &run.failure {
             return Err(FaultError::new_err(format!(
                 "`{}` stopped at t = {} s: {}",
-                r.name, fail.t_s, fail.message
+                run.name, fail.t_s, fail.message
             )));
         }
     }
     let d = PyDict::new(py);
-    d.set_item("fixed", serde_to_py(py, &f.metrics)?)?;
-    d.set_item("adaptive", serde_to_py(py, &a.metrics)?)?;
-    d.set_item("ratio", a.metrics.cost_c_n2s / f.metrics.cost_c_n2s)?;
+    d.set_item("fixed", serde_to_py(py, &r.fixed.metrics)?)?;
+    d.set_item("adaptive", serde_to_py(py, &r.adaptive.metrics)?)?;
+    d.set_item("ratio", r.ratio())?;
     Ok(d)
 }
 
@@ -1020,15 +741,8 @@ fn run_many<'py>(
     py: Python<'py>,
     scenarios: Vec<PyRef<'py, PyScenario>>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let scenarios: Vec<Arc<dyn AnyScenario>> =
-        scenarios.iter().map(|s| s.scenario.clone()).collect();
-    let results: Vec<SweepResult> = py.detach(|| {
-        scenarios
-            .par_iter()
-            .enumerate()
-            .map(|(index, s)| s.run_variant(index))
-            .collect()
-    });
+    let scenarios: Vec<Scenario> = scenarios.iter().map(|s| s.scenario.clone()).collect();
+    let results: Vec<SweepResult> = py.detach(|| hri_api::run_many(&scenarios));
     let out = PyList::empty(py);
     for r in &results {
         out.append(serde_to_py(py, r)?)?;
@@ -1042,28 +756,13 @@ fn run_many<'py>(
 #[pyfunction]
 #[pyo3(signature = (t_final_s = 10.0))]
 fn paper_replay<'py>(py: Python<'py>, t_final_s: f64) -> PyResult<Bound<'py, PyDict>> {
-    let (cascade, mut st, samples) = py
-        .detach(move || hri_scenarios::replay::paper_replay(t_final_s))
-        .map_err(|e| config_err(&e))?;
-    let n = samples.len();
-    let mut cols: [Vec<f64>; 7] = std::array::from_fn(|_| Vec::with_capacity(2 * n));
-    let mut t = Vec::with_capacity(n);
-    for (ti, s) in &samples {
-        let (_, io) = cascade
-            .step(*ti, s, &mut st)
-            .map_err(|e| FaultError::new_err(format!("t = {ti} s: {e}")))?;
-        t.push(*ti);
-        for (c, v) in cols
-            .iter_mut()
-            .zip([s.x, s.x_dot, s.x_d, s.x_d_dot, s.x_d_ddot, s.f_h, io.tau])
-        {
-            c.extend_from_slice(v.as_slice());
-        }
-    }
+    let r = py
+        .detach(move || hri_api::paper_replay(t_final_s))
+        .map_err(api_err)?;
+    let n = r.t.len();
     let d = PyDict::new(py);
-    d.set_item("t", PyArray1::from_vec(py, t))?;
-    let names = ["x", "x_dot", "x_d", "x_d_dot", "x_d_ddot", "f_h", "tau"];
-    for (name, c) in names.iter().zip(cols) {
+    d.set_item("t", PyArray1::from_vec(py, r.t))?;
+    for (name, c) in hri_api::REPLAY_SIGNALS.iter().zip(r.signals) {
         d.set_item(name, PyArray1::from_vec(py, c).reshape([n, 2])?)?;
     }
     Ok(d)
@@ -1078,6 +777,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ShapeError", py.get_type::<ShapeError>())?;
     m.add("FaultError", py.get_type::<FaultError>())?;
     m.add("RunError", py.get_type::<RunError>())?;
+    m.add("FAULTS", hri_api::Fault::ALL.map(|f| f.name()).to_vec())?;
     m.add_class::<PyScenario>()?;
     m.add_class::<PyRun>()?;
     m.add_class::<PyCascade>()?;

@@ -52,4 +52,4 @@ pub use spec::{
     DEFAULT_VARY, Dim, FORMAT, PAPER_SWEEP_T_FINAL_S, Scale, SweepInput, SweepSpec, VERSION,
     Variant, parse_set,
 };
-pub use table::{CHUNK, Row, Summary, cell};
+pub use table::{AnySpec, CHUNK, Row, Summary, cell};

@@ -252,6 +252,20 @@ impl<C> SweepInput<C> {
         Self::empty(Some(base))
     }
 
+    /// The same arguments with another base (of another study's configuration, or none).
+    pub fn with_base<D>(self, base: Option<D>) -> SweepInput<D> {
+        SweepInput {
+            base,
+            base_source: self.base_source,
+            t_final_s: self.t_final_s,
+            set: self.set,
+            grid: self.grid,
+            vary: self.vary,
+            n: self.n,
+            seed: self.seed,
+        }
+    }
+
     fn empty(base: Option<C>) -> Self {
         Self {
             base,
@@ -341,15 +355,9 @@ impl<C: StudyConfig> SweepInput<C> {
             .t_final_s
             .or(self.base.is_none().then_some(PAPER_SWEEP_T_FINAL_S));
         if let Some(t) = t_final {
-            let time = base.time_and_simulation_mut().0;
-            time.t_final_s = t;
-            // The metrics "after settling" need a settle time below the final time: a short run
-            // keeps its second half, and says so.
-            if t.is_finite() && t > 0.0 && time.settle_time_s >= t {
-                time.settle_time_s = 0.5 * t;
+            if let Some(settle) = base.time_and_simulation_mut().0.set_final_time(t) {
                 notes.push(format!(
-                    "time.settle_time_s lowered to {} s, below the final time",
-                    0.5 * t
+                    "time.settle_time_s lowered to {settle} s, below the final time"
                 ));
             }
         }

@@ -258,3 +258,89 @@ fn row(r: &SweepResult, k: u64, values: &[toml::Value], metrics: usize) -> Row {
         sim_wall_s: r.sim_wall_s,
     }
 }
+
+/// A sweep of any study behind one type, for what holds sweeps of several studies (the front
+/// ends' boundary): the table's description and its rows, as [`SweepSpec`]'s own methods give
+/// them.
+pub trait AnySpec: Send + Sync {
+    /// [`SweepSpec::len`].
+    fn len(&self) -> u64;
+    /// [`SweepSpec::is_empty`].
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// [`SweepSpec::hash`].
+    fn hash(&self) -> &str;
+    /// [`SweepSpec::columns`].
+    fn columns(&self) -> Vec<String>;
+    /// [`SweepSpec::header`].
+    fn header(&self) -> String;
+    /// [`SweepSpec::notes`].
+    fn notes(&self) -> &[String];
+    /// [`SweepSpec::describe`].
+    fn describe(&self) -> String;
+    /// [`SweepSpec::write_on`].
+    fn write_on(
+        &self,
+        pool: Option<&rayon::ThreadPool>,
+        shard: Option<Shard>,
+        out: &mut dyn Write,
+        progress: &(dyn Fn() + Sync),
+    ) -> io::Result<Summary>;
+    /// [`SweepSpec::stream_rows`] of the variants `rows`.
+    fn stream_range(
+        &self,
+        pool: Option<&rayon::ThreadPool>,
+        rows: std::ops::Range<u64>,
+        out: &mut dyn Write,
+        progress: &(dyn Fn() + Sync),
+        summary: &mut Summary,
+    ) -> io::Result<()>;
+}
+
+impl<C: Sweepable> AnySpec for SweepSpec<C> {
+    fn len(&self) -> u64 {
+        SweepSpec::len(self)
+    }
+
+    fn hash(&self) -> &str {
+        SweepSpec::hash(self)
+    }
+
+    fn columns(&self) -> Vec<String> {
+        SweepSpec::columns(self)
+    }
+
+    fn header(&self) -> String {
+        SweepSpec::header(self)
+    }
+
+    fn notes(&self) -> &[String] {
+        SweepSpec::notes(self)
+    }
+
+    fn describe(&self) -> String {
+        SweepSpec::describe(self)
+    }
+
+    fn write_on(
+        &self,
+        pool: Option<&rayon::ThreadPool>,
+        shard: Option<Shard>,
+        out: &mut dyn Write,
+        progress: &(dyn Fn() + Sync),
+    ) -> io::Result<Summary> {
+        SweepSpec::write_on(self, pool, shard, out, progress)
+    }
+
+    fn stream_range(
+        &self,
+        pool: Option<&rayon::ThreadPool>,
+        rows: std::ops::Range<u64>,
+        out: &mut dyn Write,
+        progress: &(dyn Fn() + Sync),
+        summary: &mut Summary,
+    ) -> io::Result<()> {
+        SweepSpec::stream_rows(self, pool, rows, out, progress, summary)
+    }
+}

@@ -275,9 +275,11 @@ impl<const N: usize> FromUrdf for SerialChain<N> {
 
 /// The text of a description file ([`ChainError::Read`] naming it when it cannot be read).
 fn read_text(path: &Path) -> Result<String, ChainError> {
-    std::fs::read_to_string(path).map_err(|source| ChainError::Read {
-        path: path.to_path_buf(),
-        source,
+    hri_config::read_text_file(path, hri_config::MAX_TEXT_FILE_BYTES).map_err(|source| {
+        ChainError::Read {
+            path: path.to_path_buf(),
+            source,
+        }
     })
 }
 

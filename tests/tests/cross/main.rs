@@ -6,6 +6,7 @@
 
 mod common;
 
+mod api;
 mod arm_study;
 mod chain_energy;
 mod checkpoint;

@@ -37,6 +37,18 @@ static char *read_file(const char *path) {
   return text;
 }
 
+/* Whether `s` ends no UTF-8 sequence early. */
+static int utf8_whole(const char *s) {
+  for (size_t i = 0; s[i];) {
+    unsigned char b = (unsigned char)s[i];
+    size_t n = b < 0x80 ? 1 : b < 0xE0 ? 2 : b < 0xF0 ? 3 : 4;
+    for (size_t k = 1; k < n; k++)
+      if (((unsigned char)s[i + k] & 0xC0) != 0x80) return 0;
+    i += n;
+  }
+  return 1;
+}
+
 static int all_finite(const double *v, size_t n) {
   for (size_t i = 0; i < n; i++)
     if (!isfinite(v[i])) return 0;
@@ -60,7 +72,7 @@ int main(int argc, char **argv) {
   EXPECT(hri_arm_joints(a, &n) == HRI_STATUS_OK && n == 7);
 
   double q[7] = {0.1, -0.7, 0.2, -2.3, 0.1, 1.6, 0.7}, qd[7] = {0}, x[3], j[21], m[49], h[7];
-  double zero[3] = {0}, f[3] = {0.5, -0.2, 0.1}, tau[3], torque[7];
+  double zero[3] = {0}, f[3] = {0.5, -0.2, 0.1}, tau[3], torque[7], total[7];
   EXPECT(hri_arm_tool_position(a, q, 7, x, 3) == HRI_STATUS_OK);
   EXPECT(hri_arm_jacobian(a, q, 7, j, 21) == HRI_STATUS_OK);
   EXPECT(hri_arm_mass_matrix(a, q, 7, m, 49) == HRI_STATUS_OK && m[0] > 0.0);
@@ -68,7 +80,7 @@ int main(int argc, char **argv) {
   double xd[3] = {x[0] + 0.01, x[1], x[2]};
   EXPECT(hri_controller_step(c, 0.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_OK);
   EXPECT(all_finite(tau, 3));
-  EXPECT(hri_arm_joint_torques(a, q, qd, 7, tau, NULL, 1e-3, torque, 7) == HRI_STATUS_OK);
+  EXPECT(hri_arm_joint_torques(a, q, qd, 7, tau, NULL, 1e-3, torque, total, 7) == HRI_STATUS_OK);
   EXPECT(all_finite(torque, 7));
 
   /* NaN measurements, a repeated time, a gap: named, a finite command always written. */
@@ -92,8 +104,11 @@ int main(int argc, char **argv) {
   EXPECT(hri_arm_jacobian(a, NULL, 7, j, 21) == HRI_STATUS_NULL_POINTER);
   double nan7[7] = {NAN, 0, 0, 0, 0, 0, 0};
   EXPECT(hri_arm_aba(a, q, nan7, q, 7, h, 7) == HRI_STATUS_NON_FINITE);
-  EXPECT(hri_arm_joint_torques(a, q, qd, 7, nan3, NULL, 1e-3, torque, 7) == HRI_STATUS_NON_FINITE);
-  EXPECT(hri_arm_joint_torques(a, q, qd, 7, f, NULL, 0.0, torque, 7) == HRI_STATUS_NON_FINITE);
+  EXPECT(hri_arm_joint_torques(a, q, qd, 7, nan3, NULL, 1e-3, torque, NULL, 7) == HRI_STATUS_NON_FINITE);
+  /* Finite values out of their range say so, not "not finite". */
+  EXPECT(hri_arm_joint_torques(a, q, qd, 7, f, NULL, 0.0, torque, NULL, 7) == HRI_STATUS_INVALID_VALUE);
+  EXPECT(hri_arm_joint_torques(a, q, qd, 7, f, total, -1e-3, torque, total, 7) == HRI_STATUS_INVALID_VALUE);
+  EXPECT(hri_arm_joint_torques(a, q, qd, 7, f, nan7, 1e-3, torque, total, 7) == HRI_STATUS_NON_FINITE);
 
   /* State into caller memory and back. */
   size_t len = 0;
@@ -103,6 +118,43 @@ int main(int argc, char **argv) {
   EXPECT(hri_controller_save(c, state, len + 1) == HRI_STATUS_WRONG_LENGTH);
   EXPECT(hri_controller_restore(c, state, len) == HRI_STATUS_OK);
   EXPECT(hri_controller_restore(c, NULL, len) == HRI_STATUS_NULL_POINTER);
+  /* The watchdog's count of faults (len - 4: before last_tau's three) must be a whole number. */
+  double kept = state[len - 4];
+  state[len - 4] = 0.5;
+  EXPECT(hri_controller_restore(c, state, len) == HRI_STATUS_INVALID_VALUE);
+  state[len - 4] = -1.0;
+  EXPECT(hri_controller_restore(c, state, len) == HRI_STATUS_INVALID_VALUE);
+  state[len - 4] = kept;
+  state[0] = INFINITY;
+  EXPECT(hri_controller_restore(c, state, len) == HRI_STATUS_NON_FINITE);
+
+  /* A restarted clock: after t = 1e6 s, a new control run from t = 0 is refused until the
+   * clock is reset; the reset keeps the learned state, a full reset restores the start. */
+  uint64_t r = 0;
+  EXPECT(hri_controller_new(toml, 1e-3, 3.0, NULL, 0, &r, err, sizeof err) == HRI_STATUS_OK);
+  EXPECT(hri_controller_step(r, 1e6, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_OK);
+  EXPECT(hri_controller_step(r, 1e6 + 1e-3, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_OK);
+  EXPECT(hri_controller_step(r, 0.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_FAULT_NOT_LATER);
+  EXPECT(hri_controller_step(r, 1e-3, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_FAULT_NOT_LATER);
+  EXPECT(hri_controller_reset(r, HRI_RESET_CLOCK) == HRI_STATUS_OK);
+  EXPECT(hri_controller_step(r, 0.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_OK);
+  EXPECT(hri_controller_step(r, 1e-3, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_OK);
+  size_t rlen = 0;
+  EXPECT(hri_controller_state_len(r, &rlen) == HRI_STATUS_OK && rlen == len);
+  double *learned = malloc(rlen * sizeof(double)), *fresh = malloc(rlen * sizeof(double));
+  uint64_t n0 = 0;
+  EXPECT(hri_controller_new(toml, 1e-3, 3.0, NULL, 0, &n0, err, sizeof err) == HRI_STATUS_OK);
+  EXPECT(hri_controller_save(n0, fresh, rlen) == HRI_STATUS_OK);
+  EXPECT(hri_controller_reset(r, HRI_RESET_ALL) == HRI_STATUS_OK);
+  EXPECT(hri_controller_save(r, learned, rlen) == HRI_STATUS_OK);
+  int same = 1;
+  for (size_t i = 0; i < rlen; i++)
+    if (!(learned[i] == fresh[i] || (isnan(learned[i]) && isnan(fresh[i])))) same = 0;
+  EXPECT(same);
+  EXPECT(hri_controller_reset(0xdeadbeefu, HRI_RESET_CLOCK) == HRI_STATUS_BAD_HANDLE);
+  EXPECT(hri_controller_destroy(r) == HRI_STATUS_OK && hri_controller_destroy(n0) == HRI_STATUS_OK);
+  free(learned);
+  free(fresh);
 
   /* A refused configuration says why; a tiny buffer is still terminated. */
   uint64_t bad = 0;
@@ -114,6 +166,25 @@ int main(int argc, char **argv) {
   EXPECT(strlen(err) > 0);
   EXPECT(hri_controller_new(NULL, 1e-3, 3.0, NULL, 0, &bad, err, sizeof err) == HRI_STATUS_NULL_POINTER);
   EXPECT(hri_arm_new_bundled("kuka", &bad, err, sizeof err) == HRI_STATUS_CONFIG && strstr(err, "kuka"));
+  /* The watchdog's bound is named with its own limit. */
+  EXPECT(hri_controller_new(toml, 1e-3, 1.0, NULL, 0, &bad, err, sizeof err) == HRI_STATUS_CONFIG);
+  EXPECT(strstr(err, "max_gap_periods") && strstr(err, "> 1") && strstr(err, "got 1"));
+  /* A message cut at the buffer ends on a character boundary, at every buffer size. */
+  for (size_t size = 1; size < 48; size++) {
+    char cut[48];
+    EXPECT(hri_arm_new_bundled("\xce\xba\xce\xba\xce\xba\xce\xba\xce\xba\xce\xba", &bad, cut, size) == HRI_STATUS_CONFIG);
+    EXPECT(strlen(cut) < size && utf8_whole(cut));
+  }
+  /* What is not a regular file is refused, and a file too large, naming why. */
+  EXPECT(hri_controller_new_from_file("/dev/zero", 1e-3, 3.0, NULL, 0, &bad, err, sizeof err) == HRI_STATUS_CONFIG);
+  EXPECT(strstr(err, "not a regular file") != NULL);
+  EXPECT(hri_controller_new_from_file("/nonexistent/x.toml", 1e-3, 3.0, NULL, 0, &bad, err, sizeof err) == HRI_STATUS_CONFIG);
+  EXPECT(strstr(err, "/nonexistent/x.toml") != NULL);
+  /* The start of a fixed-at-start baseline has six vectors of the task's axes. */
+  double start[17] = {0};
+  EXPECT(hri_controller_new(toml, 1e-3, 3.0, start, 17, &bad, err, sizeof err) == HRI_STATUS_WRONG_LENGTH);
+  EXPECT(strstr(err, "start") != NULL);
+  EXPECT(hri_version() == HRI_VERSION);
 
   /* Destroyed, made-up and mixed-up handles. */
   EXPECT(hri_controller_step(a, 2.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_BAD_HANDLE);

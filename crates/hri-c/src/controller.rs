@@ -1,0 +1,298 @@
+//! The controller through the C ABI: the supervised cascade of a scenario, 2 or 3 axes
+//! ([`hri_api::Supervised`]).
+
+use crate::table::{CONTROLLER_TAG, Table};
+use crate::{HriStatus, guarded, input, keep, output, refused, state_status, text, write_message};
+use hri_api::{ControllerSpec, SampleError, Scenario, Supervised};
+use std::ffi::c_char;
+
+static CONTROLLERS: Table<Supervised> = Table::new(CONTROLLER_TAG);
+
+/// What [`hri_controller_reset`] resets.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HriReset {
+    /// A new run of the robot's clock (a second libfranka `control()`, a restarted
+    /// ros2_control controller): the watchdog forgets the last sample's time, its held command
+    /// and its count of faults; the impedance and the weights learned so far are kept.
+    Clock = 0,
+    /// Everything: the loops' initial state and a watchdog that has seen no sample, as made.
+    All = 1,
+}
+
+/// The controller of a scenario's text, with its start signals.
+fn made(
+    text: &str,
+    period_s: f64,
+    max_gap_periods: f64,
+    start: Option<&[f64]>,
+) -> Result<Supervised, hri_api::ApiError> {
+    let mut spec: ControllerSpec = Scenario::from_toml(text)?.controller_spec();
+    if let Some(s) = start {
+        spec = spec.with_start(s)?;
+    }
+    Supervised::new(spec, period_s, max_gap_periods)
+}
+
+/// A controller from the text of a scenario file (planar: 2 axes; an arm's: 3): its loops,
+/// sampled every `period_s`, behind a watchdog that calls more than `max_gap_periods` (> 1)
+/// periods between accepted samples a gap. `start` (`6 · axes` values: `x, x_dot, x_d,
+/// x_d_dot, x_d_ddot, f_h` at `t = 0`, or NULL) is needed by a `fixed_at_start` outer loop
+/// only. On `HRI_STATUS_CONFIG` the message, naming the field and the value, is written into
+/// `err` (`err_len` bytes, NUL-terminated, cut on a character boundary; `err` may be NULL).
+///
+/// # Safety
+///
+/// `scenario_toml` must be a NUL-terminated string; `start` NULL or `start_len` doubles;
+/// `out` a writable `uint64_t`; `err` NULL or `err_len` writable bytes.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn hri_controller_new(
+    scenario_toml: *const c_char,
+    period_s: f64,
+    max_gap_periods: f64,
+    start: *const f64,
+    start_len: usize,
+    out: *mut u64,
+    err: *mut c_char,
+    err_len: usize,
+) -> HriStatus {
+    guarded(|| {
+        if scenario_toml.is_null() || out.is_null() {
+            return HriStatus::NullPointer;
+        }
+        // SAFETY: a NUL-terminated string (the contract).
+        let Ok(toml) = unsafe { std::ffi::CStr::from_ptr(scenario_toml) }.to_str() else {
+            // SAFETY: the contract on `err`.
+            unsafe { write_message(err, err_len, "the scenario text is not UTF-8") };
+            return HriStatus::Config;
+        };
+        // SAFETY: `start_len` doubles at a non-NULL `start` (the contract).
+        let start =
+            (!start.is_null()).then(|| unsafe { std::slice::from_raw_parts(start, start_len) });
+        match made(toml, period_s, max_gap_periods, start) {
+            // SAFETY: the contract on `out` and `err`.
+            Ok(c) => unsafe { keep(&CONTROLLERS, c, out, err, err_len) },
+            // SAFETY: the contract on `err`.
+            Err(e) => unsafe { refused(&e, err, err_len) },
+        }
+    })
+}
+
+/// [`hri_controller_new`] of a scenario file (its path, NUL-terminated): a regular file of at
+/// most 16 MiB; one that cannot be read is `HRI_STATUS_CONFIG` with the path and the reason
+/// in `err`.
+///
+/// # Safety
+///
+/// As [`hri_controller_new`], with `path` a NUL-terminated string.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn hri_controller_new_from_file(
+    path: *const c_char,
+    period_s: f64,
+    max_gap_periods: f64,
+    start: *const f64,
+    start_len: usize,
+    out: *mut u64,
+    err: *mut c_char,
+    err_len: usize,
+) -> HriStatus {
+    guarded(|| {
+        // SAFETY: NUL-terminated (the contract).
+        let Some(path) = (unsafe { text(path) }) else {
+            return HriStatus::NullPointer;
+        };
+        if out.is_null() {
+            return HriStatus::NullPointer;
+        }
+        // SAFETY: `start_len` doubles at a non-NULL `start` (the contract).
+        let start =
+            (!start.is_null()).then(|| unsafe { std::slice::from_raw_parts(start, start_len) });
+        let made = Scenario::from_file(std::path::Path::new(&path)).and_then(|s| {
+            let mut spec = s.controller_spec();
+            if let Some(v) = start {
+                spec = spec.with_start(v)?;
+            }
+            Supervised::new(spec, period_s, max_gap_periods)
+        });
+        match made {
+            // SAFETY: the contract on `out` and `err`.
+            Ok(c) => unsafe { keep(&CONTROLLERS, c, out, err, err_len) },
+            // SAFETY: the contract on `err`.
+            Err(e) => unsafe { refused(&e, err, err_len) },
+        }
+    })
+}
+
+/// The controller's task dimension (2 or 3) into `out`.
+///
+/// # Safety
+///
+/// `out` must be a writable `size_t`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hri_controller_task_dim(handle: u64, out: *mut usize) -> HriStatus {
+    guarded(|| {
+        if out.is_null() {
+            return HriStatus::NullPointer;
+        }
+        CONTROLLERS.with(handle, |c| {
+            // SAFETY: writable (the contract).
+            unsafe { *out = c.task_dim() };
+            HriStatus::Ok
+        })
+    })
+}
+
+/// One sample at time `t` (s): the measured `x` (m), `x_dot` (m/s), the plan `x_d`, `x_d_dot`,
+/// `x_d_ddot` and the measured force `f_h` (N), each `dim` doubles (the task's axes, base
+/// frame); the task-space command (N) into `tau_out` (`dim` doubles). Allocation-free, no lock.
+/// Whenever the pointers and `dim` are right, `tau_out` holds a finite command: the cascade's
+/// (`HRI_STATUS_OK`) or the watchdog's safe one (an `HRI_STATUS_FAULT_*` naming why); a handle
+/// in use by another thread is `HRI_STATUS_BUSY` and nothing is written.
+///
+/// The loops integrate by the scenario's period (`period_s` of [`hri_controller_new`]): call it
+/// once per period. A sample later than `max_gap_periods` periods is a gap.
+///
+/// # Safety
+///
+/// Each pointer must point to `dim` doubles (`tau_out` writable).
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn hri_controller_step(
+    handle: u64,
+    t: f64,
+    x: *const f64,
+    x_dot: *const f64,
+    x_d: *const f64,
+    x_d_dot: *const f64,
+    x_d_ddot: *const f64,
+    f_h: *const f64,
+    dim: usize,
+    tau_out: *mut f64,
+) -> HriStatus {
+    guarded(|| {
+        CONTROLLERS.with(handle, |c| {
+            if dim != c.task_dim() {
+                return HriStatus::WrongLength;
+            }
+            // SAFETY: `dim` doubles at each pointer (the contract); NULL is refused.
+            let read = |p| unsafe { input(p, dim) };
+            let v = match (
+                read(x),
+                read(x_dot),
+                read(x_d),
+                read(x_d_dot),
+                read(x_d_ddot),
+                read(f_h),
+            ) {
+                (Ok(a), Ok(b), Ok(c), Ok(d), Ok(e), Ok(f)) => [a, b, c, d, e, f],
+                _ => return HriStatus::NullPointer,
+            };
+            // SAFETY: `dim` writable doubles (the contract).
+            let tau = match unsafe { output(tau_out, dim) } {
+                Ok(t) => t,
+                Err(s) => return s,
+            };
+            match c.step(t, v, tau) {
+                Ok(()) => HriStatus::Ok,
+                Err(SampleError::Faulted(f)) => HriStatus::of_fault(f.fault),
+                Err(SampleError::Shape { .. }) => HriStatus::WrongLength,
+            }
+        })
+    })
+}
+
+/// Reset the controller: its clock only ([`HriReset::Clock`], when the robot's control run
+/// restarts its time at 0), or everything ([`HriReset::All`]). Allocation-free for `Clock`.
+#[unsafe(no_mangle)]
+pub extern "C" fn hri_controller_reset(handle: u64, what: HriReset) -> HriStatus {
+    guarded(|| {
+        CONTROLLERS.with(handle, |c| {
+            match what {
+                HriReset::Clock => c.restart_clock(),
+                HriReset::All => c.reset(),
+            }
+            HriStatus::Ok
+        })
+    })
+}
+
+/// The length of the controller's state (doubles), for [`hri_controller_save`].
+///
+/// # Safety
+///
+/// `out` must be a writable `size_t`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hri_controller_state_len(handle: u64, out: *mut usize) -> HriStatus {
+    guarded(|| {
+        if out.is_null() {
+            return HriStatus::NullPointer;
+        }
+        CONTROLLERS.with(handle, |c| {
+            // SAFETY: writable (the contract).
+            unsafe { *out = c.state_len() };
+            HriStatus::Ok
+        })
+    })
+}
+
+/// Save the controller's whole state (the cascade's and the watchdog's memory) into `buf`
+/// (`len` = [`hri_controller_state_len`] doubles). Allocation-free.
+///
+/// # Safety
+///
+/// `buf` must point to `len` writable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hri_controller_save(handle: u64, buf: *mut f64, len: usize) -> HriStatus {
+    guarded(|| {
+        CONTROLLERS.with(handle, |c| {
+            if len != c.state_len() {
+                return HriStatus::WrongLength;
+            }
+            // SAFETY: `len` writable doubles (the contract).
+            match unsafe { output(buf, len) } {
+                Ok(out) => c
+                    .save(out)
+                    .map_or_else(crate::state_status, |()| HriStatus::Ok),
+                Err(s) => s,
+            }
+        })
+    })
+}
+
+/// Restore a state [`hri_controller_save`] wrote (lengths and values checked: nothing changes
+/// unless it is `HRI_STATUS_OK`; a non-finite value is `HRI_STATUS_NON_FINITE`, a fault count
+/// that is not a whole number `HRI_STATUS_INVALID_VALUE`). Allocation-free.
+///
+/// # Safety
+///
+/// `buf` must point to `len` doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hri_controller_restore(
+    handle: u64,
+    buf: *const f64,
+    len: usize,
+) -> HriStatus {
+    guarded(|| {
+        CONTROLLERS.with(handle, |c| {
+            if len != c.state_len() {
+                return HriStatus::WrongLength;
+            }
+            // SAFETY: `len` doubles (the contract).
+            match unsafe { input(buf, len) } {
+                Ok(from) => c
+                    .restore(from)
+                    .map_or_else(state_status, |()| HriStatus::Ok),
+                Err(s) => s,
+            }
+        })
+    })
+}
+
+/// Free the controller; its handle is refused from now on (`HRI_STATUS_BUSY` while another
+/// thread's call uses it).
+#[unsafe(no_mangle)]
+pub extern "C" fn hri_controller_destroy(handle: u64) -> HriStatus {
+    guarded(|| CONTROLLERS.remove(handle))
+}

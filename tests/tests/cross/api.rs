@@ -1,0 +1,219 @@
+//! The front ends' boundary (`hri-api`): its controllers are the library's, its one fault list
+//! has a code and a name per fault, its arm's joint torques follow the plant's rule, and a
+//! scenario's kind is found from its text alone.
+
+use hri_api::{
+    Arm, ArmError, Cascade, Case, ControllerSpec, Fault, JointTorquesOut, Scenario, StepError,
+    StudyKind, Supervised, toml,
+};
+use hri_cascade::{SafeAction, WatchdogConfig};
+
+#[test]
+fn the_fault_list_has_one_code_and_one_name_per_fault() {
+    for (i, f) in Fault::ALL.iter().enumerate() {
+        assert_eq!(f.code(), 10 + i as u32);
+        assert_eq!(Fault::from_name(f.name()), Some(*f));
+    }
+    let names: std::collections::BTreeSet<_> = Fault::ALL.iter().map(|f| f.name()).collect();
+    assert_eq!(names.len(), Fault::ALL.len());
+    assert_eq!(hri_api::action_name(SafeAction::HoldLast), "hold_last");
+}
+
+fn slices(s: &hri_cascade::OuterSignals<2>) -> [Vec<f64>; 6] {
+    [s.x, s.x_dot, s.x_d, s.x_d_dot, s.x_d_ddot, s.f_h].map(|v| v.as_slice().to_vec())
+}
+
+#[test]
+fn the_boundarys_controllers_give_the_librarys_commands_bit_for_bit() {
+    let (cascade, mut st, samples) = hri_scenarios::replay::paper_replay(2.0).unwrap();
+    let spec = Scenario::paper(Case::Adaptive).unwrap().controller_spec();
+    let mut api = Cascade::new(spec.clone(), 1e-3).unwrap();
+    let mut sup = Supervised::new(spec, 1e-3, 3.0).unwrap();
+    let lib_sup =
+        hri_cascade::Supervised::new(cascade.clone(), &WatchdogConfig::default()).unwrap();
+    let mut lib_st = lib_sup.initial_state(&[0.0; 2], &[0.0; 2]).unwrap();
+    let (mut tau, mut tau_s) = ([0.0; 2], [0.0; 2]);
+    for (t, s) in &samples {
+        let (_, io) = cascade.step(*t, s, &mut st).unwrap();
+        let v = slices(s);
+        let v = std::array::from_fn(|k| v[k].as_slice());
+        api.step(*t, v, &mut tau).unwrap();
+        sup.step(*t, v, &mut tau_s).unwrap();
+        let c = lib_sup.step(*t, s, &mut lib_st);
+        assert_eq!(&tau[..], io.tau.as_slice());
+        assert_eq!(&tau_s[..], c.tau.as_slice());
+    }
+    // The state saved flat is the library's.
+    let mut flat = vec![0.0; api.state_len()];
+    api.save(&mut flat).unwrap();
+    assert_eq!(&flat[..st.outer().len()], st.outer());
+    assert_eq!(&flat[st.outer().len()..], st.w1());
+    assert_eq!(
+        api.layout().iter().map(|p| p.1).sum::<usize>(),
+        api.state_len()
+    );
+}
+
+#[test]
+fn a_cascade_refuses_times_that_do_not_advance_and_its_state_round_trips() {
+    let spec = Scenario::paper(Case::Adaptive).unwrap().controller_spec();
+    let mut c = Cascade::new(spec, 1e-3).unwrap();
+    let (x, z) = ([1.1, 0.6], [0.0; 2]);
+    let v = [&x[..], &z, &[1.5, 1.0], &z, &z, &z];
+    let mut tau = [0.0; 2];
+    c.step(0.0, v, &mut tau).unwrap();
+    let first = tau;
+    for bad in [f64::NAN, f64::INFINITY, 0.0, -1.0] {
+        assert!(
+            matches!(c.step(bad, v, &mut tau), Err(StepError::Time { .. })),
+            "t = {bad}"
+        );
+    }
+    assert!(matches!(
+        c.step(1e-3, [&x[..1], &z, &z, &z, &z, &z], &mut tau),
+        Err(StepError::Shape {
+            signal: "x",
+            len: 1,
+            expected: 2
+        })
+    ));
+    let mut saved = vec![0.0; c.state_len()];
+    c.save(&mut saved).unwrap();
+    c.step(1e-3, v, &mut tau).unwrap();
+    c.restore(&saved).unwrap();
+    // The restored state (and a forgotten clock) give the same command again.
+    let mut again = [0.0; 2];
+    c.step(1e-3, v, &mut again).unwrap();
+    assert_eq!(tau, again);
+    c.reset();
+    c.step(0.0, v, &mut tau).unwrap();
+    assert_eq!(tau, first);
+    saved[0] = f64::NAN;
+    assert!(c.restore(&saved).is_err());
+    assert!(c.restore(&saved[1..]).is_err());
+}
+
+#[test]
+fn a_supervised_controller_names_its_faults_and_restarts_its_clock() {
+    let spec = Scenario::bundled(hri_api::BundledArm::Panda, Case::Adaptive)
+        .unwrap()
+        .controller_spec();
+    assert_eq!(spec.task_dim, 3);
+    let mut c = Supervised::new(spec.clone(), 1e-3, 3.0).unwrap();
+    let (x, z) = ([0.4, 0.0, 0.5], [0.0; 3]);
+    let v = [&x[..], &z, &x, &z, &z, &z];
+    let mut tau = [0.0; 3];
+    c.step(1e6, v, &mut tau).unwrap();
+    let late = c.step(0.0, v, &mut tau).unwrap_err();
+    let hri_api::SampleError::Faulted(f) = late else {
+        panic!("{late:?}")
+    };
+    assert_eq!(f.fault, Fault::NotLater);
+    assert!(f.detail.to_string().contains("not later"));
+    c.restart_clock();
+    c.step(0.0, v, &mut tau).unwrap();
+    // The gap bound is named with its limit.
+    let e = Supervised::new(spec.clone(), 1e-3, 1.0).unwrap_err();
+    let m = hri_api::chain(&e);
+    assert!(
+        m.contains("max_gap_periods") && m.contains("> 1") && m.contains("got 1"),
+        "{m}"
+    );
+    // A fixed-at-start baseline needs its start, of six vectors.
+    let fixed = Scenario::bundled(hri_api::BundledArm::Panda, Case::Fixed)
+        .unwrap()
+        .controller_spec();
+    let m = hri_api::chain(&Supervised::new(fixed.clone(), 1e-3, 3.0).unwrap_err());
+    assert!(m.contains("outer.mode.kind") && m.contains("start"), "{m}");
+    assert!(fixed.clone().with_start(&[0.0; 17]).is_err());
+    let start: Vec<f64> = [x, z, x, z, z, z].concat();
+    Supervised::new(fixed.with_start(&start).unwrap(), 1e-3, 3.0).unwrap();
+    assert!(ControllerSpec::from_tables(None, None, 4).is_err());
+}
+
+#[test]
+fn the_kind_of_every_shipped_scenario_is_found_from_its_text() {
+    for t in [hri_arm::PANDA_ADAPTIVE_TOML, hri_arm::UR5_FIXED_TOML] {
+        assert_eq!(StudyKind::of(t), StudyKind::Arm);
+        assert_eq!(Scenario::from_toml(t).unwrap().task_dim(), 3);
+    }
+    let p = hri_scenarios::PAPER_FIXED_TOML;
+    assert_eq!(StudyKind::of(p), StudyKind::Planar);
+    assert_eq!(Scenario::from_toml(p).unwrap().task_dim(), 2);
+}
+
+#[test]
+fn changes_checked_together_take_what_one_at_a_time_refuses() {
+    let s = Scenario::paper(Case::Adaptive).unwrap();
+    let short = [
+        ("time.settle_time_s", toml::Value::Float(0.5)),
+        ("time.t_final_s", toml::Value::Float(1.0)),
+    ];
+    assert!(s.with_value("time.t_final_s", short[1].1.clone()).is_err());
+    let both = s.with_values(&short).unwrap();
+    assert_eq!(
+        both.value_at("time.t_final_s"),
+        Some(toml::Value::Float(1.0))
+    );
+    let f = s.with_final_time(1.0).unwrap().run().unwrap().figures();
+    assert!(f.completed && f.failure_t_s.is_nan() && f.task_dim == 2);
+    assert!(f.final_b_r[2].is_nan() && f.cost_c_n2s > 0.0);
+}
+
+#[test]
+fn the_arms_joint_torques_bound_the_total_the_drives_deliver() {
+    let mut c = hri_arm::ArmScenarioConfig::from_toml(hri_arm::PANDA_ADAPTIVE_TOML).unwrap();
+    c.robot.drive = Some(hri_api::DriveLimitsConfig {
+        torque_nm: vec![5.0; 7],
+        torque_rate_nm_per_s: Some(vec![1000.0; 7]),
+    });
+    assert!(c.robot.gravity_compensation);
+    let mut arm = Arm::from_robot(&c.robot).unwrap();
+    let q = [0.1, -0.7, 0.2, -2.3, 0.1, 1.6, 0.7];
+    let qd = [0.0; 7];
+    let (mut torque, mut total, mut force, mut g) = ([0.0; 7], [0.0; 7], [0.0; 3], [0.0; 7]);
+    let out = JointTorquesOut {
+        torque: &mut torque,
+        total: &mut total,
+        task_force: &mut force,
+    };
+    let r = arm
+        .joint_torques(&q, &qd, &[1.0, 0.0, 0.0], None, 1e-3, out)
+        .unwrap();
+    arm.gravity(&q, &mut g).unwrap();
+    assert!(r.drives);
+    for i in 0..7 {
+        // What the drives deliver, gravity included, is within the bound; the command is the
+        // rest of it.
+        assert!(total[i].abs() <= 5.0 + 1e-12, "{total:?}");
+        assert!((torque[i] - (total[i] - g[i])).abs() < 1e-12);
+        assert_eq!(
+            r.at_torque_limit >> i & 1 == 1,
+            (total[i].abs() - 5.0).abs() < 1e-12
+        );
+    }
+    assert!(
+        r.limited(),
+        "the Panda's gravity alone exceeds 5 N·m at this posture: {g:?}"
+    );
+    let out = JointTorquesOut {
+        torque: &mut torque,
+        total: &mut total,
+        task_force: &mut force,
+    };
+    assert_eq!(
+        arm.joint_torques(&q, &qd, &[1.0, 0.0, 0.0], None, 0.0, out),
+        Err(ArmError::NotPositive {
+            arg: "period_s",
+            value: 0.0
+        })
+    );
+    assert!(matches!(
+        arm.mass_matrix(&q[..6], &mut [0.0; 49]),
+        Err(ArmError::Shape {
+            arg: "q",
+            len: 6,
+            expected: 7
+        })
+    ));
+}
