@@ -21,7 +21,7 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum ArmError {
     /// An argument has another length (joints, task axes, the output's size).
-    #[error("{arg}: {len} values, expected {expected}")]
+    #[error("{arg}: {len} values, expected {expected} ({what})")]
     Shape {
         /// The argument.
         arg: &'static str,
@@ -29,6 +29,8 @@ pub enum ArmError {
         len: usize,
         /// The length expected.
         expected: usize,
+        /// What the values are: "one per joint", "one per task axis", ...
+        what: &'static str,
     },
     /// A value is not finite.
     #[error("{arg}[{index}] = {value} is not finite")]
@@ -327,10 +329,9 @@ pub fn bundled_arm(name: &str) -> Result<BundledArm, ApiError> {
     match name {
         "panda" => Ok(BundledArm::Panda),
         "ur5" => Ok(BundledArm::Ur5),
-        other => Err(ApiError::invalid(
-            "robot.model",
-            format!("arm `{other}`: the bundled arms are \"panda\" and \"ur5\""),
-        )),
+        other => Err(ApiError::Choice(format!(
+            "arm `{other}`: the bundled arms are \"panda\" and \"ur5\""
+        ))),
     }
 }
 
@@ -459,6 +460,11 @@ impl Arm {
                 arg: name,
                 len: v.len(),
                 expected: n,
+                what: if n == self.joints() {
+                    "one per joint"
+                } else {
+                    "one per task axis"
+                },
             });
         }
         match v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
@@ -490,6 +496,7 @@ impl Arm {
                 arg: "out",
                 len: out.len(),
                 expected: want,
+                what: "the output's size",
             });
         }
         self.model.call(f, a, out)
@@ -615,7 +622,12 @@ impl Arm {
             ("task_force", out.task_force.len(), 3),
         ] {
             if len != expected {
-                return Err(ArmError::Shape { arg, len, expected });
+                return Err(ArmError::Shape {
+                    arg,
+                    len,
+                    expected,
+                    what: "the output's size",
+                });
             }
         }
         self.model

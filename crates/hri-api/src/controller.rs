@@ -35,16 +35,14 @@ pub fn check_task_dim(task_dim: usize) -> Result<usize, ApiError> {
     if TASK_DIMS.contains(&task_dim) {
         Ok(task_dim)
     } else {
-        Err(ApiError::invalid(
-            "task_dim",
-            format!(
-                "{task_dim}: the controllers take 2 axes (the planar arm) or 3 (an arm's tool point)"
-            ),
-        ))
+        Err(ApiError::Choice(format!(
+            "task_dim = {task_dim}: the controllers take 2 axes (the planar arm) or 3 (an arm's tool point)"
+        )))
     }
 }
 
 /// The signals of a sample from six slices of `M` values (lengths checked before).
+#[inline]
 pub fn outer_signals<const M: usize>(v: [&[f64]; 6]) -> OuterSignals<M> {
     let at = |k: usize| SVector::<f64, M>::from_column_slice(v[k]);
     OuterSignals {
@@ -58,6 +56,7 @@ pub fn outer_signals<const M: usize>(v: [&[f64]; 6]) -> OuterSignals<M> {
 }
 
 /// The first of `names` whose slice has not `dim` values.
+#[inline]
 fn wrong_length(names: &[&'static str], v: &[&[f64]], dim: usize) -> Option<StepError> {
     names
         .iter()
@@ -154,7 +153,7 @@ impl ControllerSpec {
                 return Err(ScenarioError::Invalid {
                     field: "outer.mode.kind".into(),
                     message: "\"fixed_at_start\" freezes the impedance at the start's signals: \
-                              give start (x, x_dot, x_d, x_d_dot, x_d_ddot, f_h at t = 0)"
+                              pass start= (x, x_dot, x_d, x_d_dot, x_d_ddot, f_h at t = 0)"
                         .into(),
                 });
             };
@@ -302,6 +301,7 @@ struct CascadeOf<const M: usize> {
 }
 
 impl<const M: usize> CascadeOf<M> {
+    #[inline]
     fn step(&mut self, t: f64, v: [&[f64]; 6], tau: &mut [f64]) -> Result<(), StepError> {
         let s = outer_signals::<M>(v);
         let (_, io) = self
@@ -381,6 +381,7 @@ impl Cascade {
 
     /// One sample at `t` (s) with the six signals ([`SIGNALS`]): the command (N, task space)
     /// into `tau`, then the state advanced. Allocation-free.
+    #[inline]
     pub fn step(&mut self, t: f64, v: [&[f64]; 6], tau: &mut [f64]) -> Result<(), StepError> {
         let d = self.spec.task_dim;
         if let Some(e) = wrong_length(&SIGNALS, &v, d).or(wrong_length(&["tau"], &[tau], d)) {
@@ -478,6 +479,7 @@ fn supervised_of<const M: usize>(
 }
 
 impl<const M: usize> SupervisedOf<M> {
+    #[inline]
     fn step(&mut self, t: f64, v: [&[f64]; 6], tau: &mut [f64]) -> Result<(), Faulted> {
         let c = self
             .supervised
@@ -628,6 +630,7 @@ impl Supervised {
     /// One sample at `t` (s) with the six signals ([`SIGNALS`]): the command (N) into `tau`,
     /// finite whenever the lengths are right — the cascade's, or the safe one with the fault.
     /// Allocation-free.
+    #[inline]
     pub fn step(&mut self, t: f64, v: [&[f64]; 6], tau: &mut [f64]) -> Result<(), SampleError> {
         let d = self.spec.task_dim;
         if let Some(StepError::Shape {

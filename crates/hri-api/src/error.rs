@@ -52,6 +52,10 @@ pub enum ApiError {
         /// Why, with the values.
         detail: String,
     },
+    /// An argument given directly is not one of its choices (a case, a bundled arm, a task
+    /// dimension): the message names the argument, the value and the choices.
+    #[error("{0}")]
+    Choice(String),
     /// A run could not be done or read (an unknown trace channel, a sweep's rows).
     #[error("{0}")]
     Run(String),

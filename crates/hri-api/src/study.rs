@@ -55,10 +55,9 @@ impl Case {
         match case {
             "fixed" => Ok(Case::Fixed),
             "adaptive" => Ok(Case::Adaptive),
-            other => Err(ApiError::invalid(
-                "case",
-                format!("`{other}`: the cases are \"adaptive\" and \"fixed\""),
-            )),
+            other => Err(ApiError::Choice(format!(
+                "case `{other}`: the cases are \"adaptive\" and \"fixed\""
+            ))),
         }
     }
 

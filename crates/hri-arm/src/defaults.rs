@@ -59,6 +59,9 @@ pub struct ArmStudyOptions {
     /// Whether the robot's controller compensates gravity (as the Panda's and the UR's torque
     /// interfaces do); `true` in [`ArmStudyOptions::new`].
     pub gravity_compensation: bool,
+    /// Gravity in the base frame (m/s², `robot.gravity_m_s2`): `[0, 0, −9.81]` when `None`.
+    /// The derived path and start are kinematic and do not depend on it.
+    pub gravity_m_s2: Option<[f64; 3]>,
     /// The stem of the scenarios' names (`<name>-fixed`, `<name>-adaptive`); the robot's name
     /// in the file when `None`.
     pub name: Option<String>,
@@ -74,6 +77,7 @@ impl ArmStudyOptions {
             tool_offset_m: [0.0; 3],
             start_posture_rad: None,
             gravity_compensation: true,
+            gravity_m_s2: None,
             name: None,
         }
     }
@@ -212,6 +216,7 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
         tool_offset_m: (options.tool_offset_m != [0.0; 3]).then_some(options.tool_offset_m),
         locked_joints: (!options.locked_joints.is_empty()).then(|| options.locked_joints.clone()),
         gravity_compensation: options.gravity_compensation,
+        gravity_m_s2: options.gravity_m_s2,
         ..ArmRobotConfig::urdf(path, options.end_link.clone())
     };
     let loaded = robot.load()?;

@@ -135,6 +135,12 @@ pub struct ArmRobotConfig {
     /// branch off the chain, a joint the study does not use. None by default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub locked_joints: Option<BTreeMap<String, f64>>,
+    /// Gravity in the base frame (m/s²): `[0, 0, −9.81]` by default, an arm standing on the
+    /// floor. An arm on a wall or a ceiling has its base turned: `[9.81, 0, 0]` for a base
+    /// whose `z` points along the floor and `x` up, `[0, 0, 9.81]` hanging from the ceiling.
+    /// The plant, the model's `G(q)` and what a compensating robot adds all use it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity_m_s2: Option<[f64; 3]>,
     /// Whether the robot's own controller adds the gravity torques `Ḡ(q)` to the commanded
     /// torques, as the Panda's and the UR's torque interfaces do. With it the plant is
     /// `M̄q̈ + C̄q̇ = τ̄`, and the inner network learns `M ẍ_r + C ẋ_r` only; without it the
@@ -437,6 +443,9 @@ impl ArmRobotConfig {
         if let Some(l) = &self.locked_joints {
             options.locked_joints = l.clone();
         }
+        if let Some(g) = self.gravity_m_s2 {
+            options.gravity_m_s2 = g;
+        }
         Ok((source, options))
     }
 
@@ -489,6 +498,9 @@ impl ChainSource {
             hri_urdf::ChainError::Value(v) if v.field.starts_with("locked_joints") => {
                 "robot.locked_joints"
             }
+            hri_urdf::ChainError::Value(v) if v.field.starts_with("gravity_m_s2") => {
+                "robot.gravity_m_s2"
+            }
             _ => field,
         };
         ScenarioError::Description {
@@ -538,6 +550,7 @@ impl ArmRobotConfig {
             end_link: None,
             tool_offset_m: None,
             locked_joints: None,
+            gravity_m_s2: None,
             gravity_compensation: false,
             start_posture_rad: Vec::new(),
             posture: None,

@@ -681,3 +681,48 @@ fn a_scenario_file_runs_and_gives_its_figures_of_merit() {
         "{message}"
     );
 }
+
+/// A wall-mounted arm from its scenario file's text alone: `robot.gravity_m_s2` reaches the
+/// C ABI's model.
+#[test]
+fn the_robots_gravity_is_the_scenarios() {
+    let floor = PANDA.replace(
+        "gravity_compensation = true",
+        "gravity_compensation = false",
+    );
+    assert_ne!(floor, PANDA);
+    let wall = floor.replace("[robot]\n", "[robot]\ngravity_m_s2 = [9.81, 0.0, 0.0]\n");
+    assert_ne!(wall, floor);
+    let q = [0.1, -0.7, 0.2, -2.3, 0.1, 1.6, 0.7];
+    let g = |text: &str| {
+        let (t, mut a, mut g) = (CString::new(text).unwrap(), 0, [0.0; 7]);
+        assert_eq!(
+            unsafe { hri_arm_new_from_scenario(t.as_ptr(), null(), &mut a, null_mut(), 0) },
+            HriStatus::Ok
+        );
+        assert_eq!(
+            unsafe { hri_arm_gravity(a, q.as_ptr(), 7, g.as_mut_ptr(), 7) },
+            HriStatus::Ok
+        );
+        assert_eq!(hri_arm_destroy(a), HriStatus::Ok);
+        g
+    };
+    let (g_floor, g_wall) = (g(&floor), g(&wall));
+    // The Rust chain with that gravity is the reference.
+    let mut o = hri_urdf::panda_options();
+    o.gravity_m_s2 = [9.81, 0.0, 0.0];
+    let chain = hri_urdf::Description::parse(hri_urdf::PANDA_URDF)
+        .unwrap()
+        .chain::<7>(&o)
+        .unwrap();
+    let want = chain.gravity_torque(&mut hri_manipulator::ChainData::new(), &q.into());
+    for i in 0..7 {
+        assert!((g_wall[i] - want[i]).abs() < 1e-12, "{g_wall:?} {want:?}");
+    }
+    assert!(
+        g_wall
+            .iter()
+            .zip(&g_floor)
+            .any(|(a, b)| (a - b).abs() > 1.0)
+    );
+}

@@ -46,10 +46,21 @@ impl PyArm {
         len: usize,
         f: impl FnOnce(&mut Arm, &[&[f64]], &mut [f64]) -> Result<(), ArmError>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let n = self.arm.joints();
         let values = args
             .iter()
             .zip(names)
-            .map(|(a, n)| floats(a, n))
+            .map(|(a, name)| {
+                floats(
+                    a,
+                    name,
+                    if name.starts_with("tau_t") || *name == "f_ext" {
+                        3
+                    } else {
+                        n
+                    },
+                )
+            })
             .collect::<PyResult<Vec<_>>>()?;
         let slices: Vec<&[f64]> = values.iter().map(|v| &v[..]).collect();
         let mut out = vec![0.0; len];
@@ -331,11 +342,11 @@ impl PyArm {
     ) -> PyResult<Bound<'py, PyDict>> {
         let n = self.arm.joints();
         let (q, qd, tau) = (
-            floats(q, "q")?,
-            floats(q_dot, "q_dot")?,
-            floats(tau_task, "tau_task")?,
+            floats(q, "q", n)?,
+            floats(q_dot, "q_dot", n)?,
+            floats(tau_task, "tau_task", 3)?,
         );
-        let previous = previous.map(|p| floats(p, "previous")).transpose()?;
+        let previous = previous.map(|p| floats(p, "previous", n)).transpose()?;
         let (mut torque, mut total, mut force) = (vec![0.0; n], vec![0.0; n], [0.0; 3]);
         let out = JointTorquesOut {
             torque: &mut torque,

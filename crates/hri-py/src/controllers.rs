@@ -4,7 +4,7 @@
 //! steps it in place, gives the state as a dict (the boundary's layout) and takes it back, and
 //! pickles as the TOML of its configuration with its state.
 
-use crate::convert::{Floats, floats};
+use crate::convert::{fill, floats};
 use crate::{ConfigError, FaultError, PyScenario, ShapeError, api_err};
 use hri_api::{
     Cascade, ControllerSpec, ImpedanceLoop, InnerLoop, OUTER_OUTPUTS, SampleError, StateError,
@@ -29,13 +29,29 @@ fn state_err(e: StateError) -> PyErr {
     }
 }
 
-/// The six signals of a step as vectors, by their names ([`hri_api::SIGNALS`]).
-fn signals<const K: usize>(v: [&Bound<'_, PyAny>; K], names: [&str; K]) -> PyResult<[Floats; K]> {
-    let mut out: [Floats; K] = std::array::from_fn(|_| Floats::default());
-    for k in 0..K {
-        out[k] = floats(v[k], names[k])?;
+/// A step's signals by their names ([`hri_api::SIGNALS`]), into stack buffers.
+struct Signals<const K: usize> {
+    buf: [[f64; 8]; K],
+    len: [usize; K],
+}
+
+impl<const K: usize> Signals<K> {
+    #[inline]
+    fn read(v: [&Bound<'_, PyAny>; K], names: [&str; K], dim: usize) -> PyResult<Self> {
+        let mut s = Self {
+            buf: [[0.0; 8]; K],
+            len: [0; K],
+        };
+        for k in 0..K {
+            s.len[k] = fill(v[k], names[k], dim, &mut s.buf[k])?;
+        }
+        Ok(s)
     }
-    Ok(out)
+
+    #[inline]
+    fn slices(&self) -> [&[f64]; K] {
+        std::array::from_fn(|k| &self.buf[k][..self.len[k]])
+    }
 }
 
 /// The state as a dict of the boundary's parts: lists of floats; a supervised controller's
@@ -112,7 +128,7 @@ fn start_of(start: &Bound<'_, PyAny>, task_dim: usize) -> PyResult<Vec<f64>> {
     }
     let mut flat = Vec::with_capacity(6 * task_dim);
     for (v, name) in six.iter().zip(hri_api::SIGNALS) {
-        let f = floats(v, &format!("start {name}"))?;
+        let f = floats(v, &format!("start {name}"), task_dim)?;
         if f.len() != task_dim {
             return Err(ShapeError::new_err(format!(
                 "start {name}: {} values, expected {task_dim} (one per task axis)",
@@ -283,12 +299,11 @@ impl PyCascade {
         x_d_ddot: &Bound<'py, PyAny>,
         f_h: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let v = signals([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h], hri_api::SIGNALS)?;
+        let d = self.c.task_dim();
+        let v = Signals::read([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h], hri_api::SIGNALS, d)?;
         let mut tau = [0.0; 3];
-        let tau = &mut tau[..self.c.task_dim()];
-        self.c
-            .step(t, std::array::from_fn(|k| &v[k][..]), tau)
-            .map_err(step_err)?;
+        let tau = &mut tau[..d];
+        self.c.step(t, v.slices(), tau).map_err(step_err)?;
         Ok(PyArray1::from_slice(py, tau))
     }
 
@@ -444,15 +459,15 @@ impl PyInnerLoop {
         x_m_ddot: &Bound<'py, PyAny>,
         f_h: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let v = signals(
+        let d = self.l.spec().task_dim;
+        let v = Signals::read(
             [x, x_dot, x_d, x_m, x_m_dot, x_m_ddot, f_h],
             hri_api::INNER_SIGNALS,
+            d,
         )?;
         let mut tau = [0.0; 3];
-        let tau = &mut tau[..self.l.spec().task_dim];
-        self.l
-            .step(t, std::array::from_fn(|k| &v[k][..]), tau)
-            .map_err(step_err)?;
+        let tau = &mut tau[..d];
+        self.l.step(t, v.slices(), tau).map_err(step_err)?;
         Ok(PyArray1::from_slice(py, tau))
     }
 
@@ -557,13 +572,11 @@ impl PyImpedanceLoop {
         x_d_ddot: &Bound<'py, PyAny>,
         f_h: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let v = signals([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h], hri_api::SIGNALS)?;
         let d = self.l.spec().task_dim;
+        let v = Signals::read([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h], hri_api::SIGNALS, d)?;
         let mut out = [0.0; 15];
         let out = &mut out[..5 * d];
-        self.l
-            .step(t, std::array::from_fn(|k| &v[k][..]), out)
-            .map_err(step_err)?;
+        self.l.step(t, v.slices(), out).map_err(step_err)?;
         let dict = PyDict::new(py);
         for (k, name) in OUTER_OUTPUTS.iter().enumerate() {
             dict.set_item(name, PyArray1::from_slice(py, &out[k * d..(k + 1) * d]))?;
@@ -692,10 +705,11 @@ impl PySupervised {
         x_d_ddot: &Bound<'py, PyAny>,
         f_h: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let v = signals([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h], hri_api::SIGNALS)?;
+        let d = self.s.task_dim();
+        let v = Signals::read([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h], hri_api::SIGNALS, d)?;
         let mut tau = [0.0; 3];
-        let tau = &mut tau[..self.s.task_dim()];
-        let status = self.s.step(t, std::array::from_fn(|k| &v[k][..]), tau);
+        let tau = &mut tau[..d];
+        let status = self.s.step(t, v.slices(), tau);
         let d = PyDict::new(py);
         d.set_item("tau", PyArray1::from_slice(py, tau))?;
         match status {

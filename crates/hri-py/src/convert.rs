@@ -6,6 +6,7 @@
 use crate::ShapeError;
 use numpy::{PyArray1, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::{PyList, PyTuple};
 
 /// The values of a vector argument: up to 8 on the stack (a step's signals, an arm's joints),
 /// more on the heap.
@@ -48,20 +49,33 @@ impl Floats {
 /// The largest integer every smaller one of which a float64 holds exactly.
 const EXACT_INT: f64 = 9_007_199_254_740_992.0;
 
-/// `v` as a vector of floats, named `name` in a refusal.
-pub(crate) fn floats(v: &Bound<'_, PyAny>, name: &str) -> PyResult<Floats> {
+/// `v` as a vector of floats, named `name` in a refusal (`expected` values, for its message;
+/// the length itself is the boundary's to check).
+pub(crate) fn floats(v: &Bound<'_, PyAny>, name: &str, expected: usize) -> PyResult<Floats> {
     if let Ok(a) = v.cast::<PyArray1<f64>>() {
         let ro = a.readonly();
         if let Ok(s) = ro.as_slice() {
             return Ok(Floats::of(s));
         }
     }
+    if let Ok(t) = v.cast::<PyTuple>()
+        && t.len() <= 8
+        && let Some(f) = small(t.iter())
+    {
+        return Ok(f);
+    }
+    if let Ok(l) = v.cast::<PyList>()
+        && l.len() <= 8
+        && let Some(f) = small(l.iter())
+    {
+        return Ok(f);
+    }
     if let Ok(a) = v.cast::<PyUntypedArray>() {
         return from_array(v.py(), a, name);
     }
     let values: Vec<f64> = v.extract().map_err(|_| {
         ShapeError::new_err(format!(
-            "{name}: expected numbers (a real array or a sequence), got a {}",
+            "{name}: expected {expected} numbers (a real array or a sequence), got a {}",
             v.get_type()
                 .name()
                 .map(|n| n.to_string())
@@ -69,6 +83,17 @@ pub(crate) fn floats(v: &Bound<'_, PyAny>, name: &str) -> PyResult<Floats> {
         ))
     })?;
     Ok(Floats::of(&values))
+}
+
+/// Up to 8 numbers of a tuple or a list, without a heap copy; `None` if one is not a number
+/// (the general path then says which).
+fn small<'py>(items: impl ExactSizeIterator<Item = Bound<'py, PyAny>>) -> Option<Floats> {
+    let mut a = [0.0; 8];
+    let n = items.len();
+    for (k, x) in items.enumerate() {
+        a[k] = x.extract::<f64>().ok()?;
+    }
+    Some(Floats::Small(a, n))
 }
 
 /// A numpy array of any dtype and layout: converted when that loses nothing.
@@ -101,4 +126,36 @@ fn from_array(py: Python<'_>, a: &Bound<'_, PyUntypedArray>, name: &str) -> PyRe
         )));
     }
     Ok(Floats::of(&values))
+}
+
+/// [`floats`] into `out` without moving a [`Floats`] (a step's signals: few values, every
+/// sample): the number of values. More than 8 is refused as the wrong length it is.
+#[inline]
+pub(crate) fn fill(
+    v: &Bound<'_, PyAny>,
+    name: &str,
+    expected: usize,
+    out: &mut [f64; 8],
+) -> PyResult<usize> {
+    let too_long = |n: usize| {
+        ShapeError::new_err(format!(
+            "{name}: {n} values, expected {expected} (one per task axis)"
+        ))
+    };
+    if let Ok(a) = v.cast::<PyArray1<f64>>() {
+        let ro = a.readonly();
+        if let Ok(s) = ro.as_slice() {
+            if s.len() > 8 {
+                return Err(too_long(s.len()));
+            }
+            out[..s.len()].copy_from_slice(s);
+            return Ok(s.len());
+        }
+    }
+    let f = floats(v, name, expected)?;
+    if f.len() > 8 {
+        return Err(too_long(f.len()));
+    }
+    out[..f.len()].copy_from_slice(&f);
+    Ok(f.len())
 }

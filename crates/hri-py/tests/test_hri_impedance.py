@@ -88,8 +88,12 @@ def test_bad_arrays_raise_named_errors():
     good = [np.array([1.5, 1.0])] * 6
     with pytest.raises(hri.ShapeError, match="x_dot: 3 values, expected 2"):
         c.step(0.0, good[0], np.zeros(3), *good[2:])
-    with pytest.raises(hri.ShapeError, match="f_h: an array of dtype int64"):
-        c.step(0.0, *good[:5], np.array([1, 2]))
+    with pytest.raises(hri.ShapeError, match="f_h: an array of dtype complex128"):
+        c.step(0.0, *good[:5], np.array([1 + 1j, 2]))
+    with pytest.raises(hri.ShapeError, match=r"f_h: an array of shape \[2, 2\]"):
+        c.step(0.0, *good[:5], np.zeros((2, 2)))
+    with pytest.raises(hri.ShapeError, match="beyond 2\\^53"):
+        c.step(0.0, *good[:5], np.array([2**62, 0]))
     with pytest.raises(hri.ShapeError, match="x: expected 2 numbers"):
         c.step(0.0, "ab", *good[1:])
     before = c.state()

@@ -213,7 +213,53 @@ fn the_arms_joint_torques_bound_the_total_the_drives_deliver() {
         Err(ArmError::Shape {
             arg: "q",
             len: 6,
-            expected: 7
+            expected: 7,
+            ..
         })
     ));
+}
+
+fn floats(v: [f64; 3]) -> toml::Value {
+    toml::Value::Array(v.iter().map(|&x| toml::Value::Float(x)).collect())
+}
+
+/// `robot.gravity_m_s2` (a wall or ceiling mount) reaches the model, the plant and what the
+/// boundary gives every front end, from the scenario alone.
+#[test]
+fn the_robots_gravity_reaches_the_model_and_the_plant() {
+    let base = Scenario::bundled(hri_api::BundledArm::Panda, Case::Adaptive)
+        .unwrap()
+        .with_final_time(0.5)
+        .unwrap();
+    let explicit = base
+        .with_value("robot.gravity_m_s2", floats([0.0, 0.0, -9.81]))
+        .unwrap();
+    let (a, b) = (base.run().unwrap(), explicit.run().unwrap());
+    assert_eq!(a.metrics.cost_c_n2s(), b.metrics.cost_c_n2s());
+    let free = toml::Value::Boolean(false);
+    let floor = base
+        .with_value("robot.gravity_compensation", free.clone())
+        .unwrap();
+    let ceiling = floor
+        .with_value("robot.gravity_m_s2", floats([0.0, 0.0, 9.81]))
+        .unwrap();
+    let q = [0.1, -0.7, 0.2, -2.3, 0.1, 1.6, 0.7];
+    let (mut g_floor, mut g_ceiling) = ([0.0; 7], [0.0; 7]);
+    floor.arm().unwrap().gravity(&q, &mut g_floor).unwrap();
+    ceiling.arm().unwrap().gravity(&q, &mut g_ceiling).unwrap();
+    for i in 0..7 {
+        assert!(
+            (g_floor[i] + g_ceiling[i]).abs() < 1e-12,
+            "{g_floor:?} {g_ceiling:?}"
+        );
+    }
+    assert!(g_floor.iter().any(|g| g.abs() > 1.0));
+    // The plant falls the other way: the uncompensated runs differ.
+    let (f, c) = (floor.run().unwrap(), ceiling.run().unwrap());
+    assert_ne!(f.metrics.cost_c_n2s(), c.metrics.cost_c_n2s());
+    let e = base
+        .with_value("robot.gravity_m_s2", floats([0.0, f64::NAN, -9.81]))
+        .unwrap_err();
+    let m = hri_api::chain(&e);
+    assert!(m.contains("robot.gravity_m_s2") && m.contains("NaN"), "{m}");
 }

@@ -566,3 +566,39 @@ fn the_code_map_names_every_workspace_member() {
         "docs/architecture.md's code map has no bullet for {missing:?}"
     );
 }
+
+/// The Python package and the C ABI reach the library through its one boundary: `hri-api` is
+/// the only workspace crate among their dependencies (their tests may hold them against the
+/// library's crates), and no front end decides which study a file is itself.
+#[test]
+fn the_front_ends_depend_on_the_boundary_alone() {
+    let workspace: Vec<String> = std::fs::read_dir(root().join("crates"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    for front in ["crates/hri-py", "crates/hri-c"] {
+        let manifest = std::fs::read_to_string(root().join(front).join("Cargo.toml")).unwrap();
+        let table: toml::Table = toml::from_str(&manifest).unwrap();
+        let deps: Vec<&String> = table["dependencies"].as_table().unwrap().keys().collect();
+        let inside: Vec<&&String> = deps
+            .iter()
+            .filter(|d| workspace.contains(d) && d.as_str() != "hri-api")
+            .collect();
+        assert!(
+            inside.is_empty(),
+            "{front} depends on {inside:?}: only hri-api"
+        );
+        assert!(deps.iter().any(|d| d.as_str() == "hri-api"), "{front}");
+    }
+    for dir in ["xtask/src", "crates/hri-py/src", "crates/hri-c/src"] {
+        for f in std::fs::read_dir(root().join(dir)).unwrap() {
+            let p = f.unwrap().path();
+            let text = std::fs::read_to_string(&p).unwrap();
+            assert!(
+                !text.contains("is_arm_scenario"),
+                "{} decides which study a file is: use hri_api::StudyKind",
+                p.display()
+            );
+        }
+    }
+}

@@ -8,6 +8,7 @@ work (the native module `hri_impedance._native`); the traces come back as numpy 
 """
 
 from ._native import (
+    FAULTS,
     Arm,
     Cascade,
     ConfigError,
@@ -29,6 +30,7 @@ from ._native import (
 )
 
 __all__ = [
+    "FAULTS",
     "Arm",
     "Cascade",
     "ConfigError",

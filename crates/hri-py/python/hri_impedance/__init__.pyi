@@ -14,7 +14,13 @@ import numpy.typing as npt
 
 __version__: str
 
-Vector = Union[npt.NDArray[np.float64], Sequence[float]]
+Vector = Union[npt.NDArray[Any], Sequence[float]]
+"""A vector: a real numpy array (float64, float32, integers of at most 53 bits; one axis, a row
+or a column; any strides) or a sequence of numbers."""
+
+FAULTS: list[str]
+"""The names of a supervised controller's faults, the library's one list (C's
+HRI_STATUS_FAULT_* are their codes, in this order from 10)."""
 
 class HriError(Exception):
     """The base of every error of hri_impedance."""
@@ -75,6 +81,13 @@ class Scenario:
     def with_value(self, path: str, value: Any) -> "Scenario":
         """A validated copy with the value at a dotted path replaced (the paths of the file and
         of `cargo xtask reproduce --set`, e.g. "inner.kappa_e_m")."""
+    def with_values(self, values: Mapping[str, Any]) -> "Scenario":
+        """A copy with every change made, then validated together (a shorter t_final_s with
+        its settle_time_s)."""
+    @property
+    def start_posture(self) -> Optional[list[float]]:
+        """An arm scenario's start posture q(0), where its inverse kinematics places the tool
+        (not robot.start_posture_rad, the iteration's seed); None for the planar arm."""
     def value(self, path: str) -> Any:
         """The value at a dotted path, or None."""
     @property
@@ -184,7 +197,9 @@ class Cascade:
     Picklable with its state."""
 
     @staticmethod
-    def from_scenario(scenario: Scenario, period_s: float = 1e-3) -> "Cascade":
+    def from_scenario(
+        scenario: Scenario, period_s: float = 1e-3, start: Optional[Sequence[Vector]] = None
+    ) -> "Cascade":
         """The controller of a scenario, planar or an arm's: its inner-loop (14)/(24), (16) and
         outer-loop (2), (28)-(34) settings (with the layers beyond the paper they configure)
         and its reference model's start."""
@@ -208,12 +223,15 @@ class Cascade:
         x_d_ddot: Vector,
         f_h: Vector,
     ) -> npt.NDArray[np.float64]:
-        """One sample: the command τ (N, task space), then the state advanced one period.
-        A real-time fault raises FaultError and leaves the state as it was."""
+        """One sample at t (finite, later than the last step's): the command τ (N, task space),
+        then the state advanced one period. A real-time fault raises FaultError and leaves the
+        state as it was; a bad t raises ConfigError."""
     def state(self) -> dict[str, list[float]]:
         """{"outer": [x_b, ẋ_b, Ŵ2 ...], "w1": [Ŵ1 ...]}."""
     def set_state(self, state: dict[str, list[float]]) -> None:
-        """Restore a state from `state()` (lengths and finiteness checked)."""
+        """Restore a state from `state()` (lengths and finiteness checked; the clock forgotten)."""
+    def reset(self) -> None:
+        """Back to the start: the initial state, no sample stepped yet."""
 
 class InnerLoop:
     """The inner loop on its own (Section 3.2): the law (14) or (24) with the weight law (16),
@@ -255,8 +273,12 @@ class ImpedanceLoop:
         scenario: Optional[Scenario] = None,
         period_s: float = 1e-3,
         task_dim: Optional[int] = None,
+        start: Optional[Sequence[Vector]] = None,
     ) -> None:
-        """From the TOML of an [outer] table, or a scenario's (exactly one of the two)."""
+        """From the TOML of an [outer] table, or a scenario's (exactly one of the two); a
+        fixed_at_start mode freezes its impedance at start, the six signals at t = 0."""
+    @property
+    def task_dim(self) -> int: ...
     def step(
         self,
         t: float,
@@ -281,7 +303,10 @@ class Supervised:
         """A cascade (its settings and its state now) behind a watchdog."""
     @staticmethod
     def from_scenario(
-        scenario: Scenario, period_s: float = 1e-3, max_gap_periods: float = 3.0
+        scenario: Scenario,
+        period_s: float = 1e-3,
+        max_gap_periods: float = 3.0,
+        start: Optional[Sequence[Vector]] = None,
     ) -> "Supervised":
         """A scenario's cascade behind a watchdog that calls more than max_gap_periods periods
         between accepted samples a gap."""
@@ -299,12 +324,18 @@ class Supervised:
         x_d_ddot: Vector,
         f_h: Vector,
     ) -> dict[str, Any]:
-        """{"tau": the command (finite), "fault": None | "not_later" | "gap" | "non_finite" |
-        "controller" | "non_finite_command", "message": the fault's text, "action": None |
-        "hold_last" | "zero_force"}. Only a wrong array shape raises (ShapeError)."""
+        """{"tau": the command (finite), "fault": None or a name of FAULTS ("not_later", "gap",
+        "non_finite", "barrier_reached", "hurwitz_lost", ...), "message": the fault's text,
+        "action": None | "hold_last" | "zero_force"}. Only a wrong array shape raises
+        (ShapeError)."""
     def state(self) -> dict[str, Any]:
-        """{"outer", "w1", "last_t", "last_tau", "faulty_since_good"}."""
+        """{"outer", "w1", "last_t", "faulty_since_good", "last_tau"}."""
     def set_state(self, state: dict[str, Any]) -> None: ...
+    def restart_clock(self) -> None:
+        """A new run of the robot's clock: the watchdog forgets its last time, held command and
+        fault count; the loops keep what they learned."""
+    def reset(self) -> None:
+        """Back to the start: the loops' initial state, a watchdog that has seen no sample."""
 
 class Arm:
     """An arm's model for another simulator's loop (beyond the paper): a bundled arm, a URDF
@@ -326,9 +357,15 @@ class Arm:
         """The chain of a URDF file from its root to end_link (3 to 7 joints not locked)."""
     @staticmethod
     def from_scenario(scenario: Scenario) -> "Arm":
-        """An arm scenario's arm, with its robot.posture and robot.drive for joint_torques."""
+        """An arm scenario's arm, with its robot.posture, robot.drive and gravity compensation
+        for joint_torques, and its start posture."""
     @property
     def name(self) -> str: ...
+    @property
+    def start_posture(self) -> Optional[list[float]]:
+        """The scenario's start posture q(0) (rad), for an arm made from a scenario."""
+    @property
+    def gravity_compensation(self) -> bool: ...
     @property
     def joints(self) -> int: ...
     @property
@@ -365,6 +402,11 @@ class Arm:
         """J(q), 3 × N, base frame."""
     def jacobian_dot_qdot(self, q: Vector, q_dot: Vector) -> npt.NDArray[np.float64]:
         """J̇ q̇ (m/s², without gravity)."""
+    def forward_dynamics(
+        self, q: Vector, q_dot: Vector, tau_task: Vector, f_ext: Vector
+    ) -> npt.NDArray[np.float64]:
+        """q̈ of the arm as the project's plant simulates it (the posture task, gravity removed
+        when the robot compensates it), with the task force and the external force at the tool."""
     def joint_torques(
         self,
         q: Vector,
@@ -373,6 +415,7 @@ class Arm:
         previous: Optional[Vector] = None,
         period_s: float = 1e-3,
     ) -> dict[str, Any]:
-        """τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀ with the posture task, then the drives' limits when set:
-        {"torque", "limited"} and with drives "at_torque_limit", "at_rate_limit", "task_force".
-        Gravity not included."""
+        """τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀ with the posture task, then the drives' limits when set,
+        which bound the total with G(q) when the robot compensates gravity; previous is the last
+        call's "total": {"torque" (gravity not included), "total", "limited"} and with drives
+        "at_torque_limit", "at_rate_limit", "task_force"."""
