@@ -86,64 +86,42 @@ trait AnyScenario: Send + Sync + 'static {
     fn run_variant(&self, index: usize) -> SweepResult;
     fn planar(&self) -> Option<&ScenarioConfig>;
     fn arm(&self) -> Option<&ArmScenarioConfig>;
-    fn controller_parts(
-        &self,
-    ) -> (
-        hri_cascade::InnerLoopConfig,
-        hri_cascade::ImpedanceConfig,
-        Vec<f64>,
-        Vec<f64>,
-    );
+    fn controller_parts(&self) -> ControllerParts;
     fn sweep(&self, input: SweepInput<()>) -> Result<Sweep, ApiError>;
 }
 
+/// The parts of a scenario's configuration the controllers are made from: `[inner]`,
+/// `[outer]`, `x_b(0)`, `ẋ_b(0)`.
+type ControllerParts = (
+    hri_cascade::InnerLoopConfig,
+    hri_cascade::ImpedanceConfig,
+    Vec<f64>,
+    Vec<f64>,
+);
+
 /// The parts of a scenario's configuration the controllers are made from.
 trait Loops {
-    fn loops(
-        &self,
-    ) -> (
-        hri_cascade::InnerLoopConfig,
-        hri_cascade::ImpedanceConfig,
-        Vec<f64>,
-        Vec<f64>,
-    );
+    fn loops(&self) -> ControllerParts;
 }
 
-impl Loops for ScenarioConfig {
-    fn loops(
-        &self,
-    ) -> (
-        hri_cascade::InnerLoopConfig,
-        hri_cascade::ImpedanceConfig,
-        Vec<f64>,
-        Vec<f64>,
-    ) {
-        (
-            self.inner.clone(),
-            self.outer.clone(),
-            self.initial.x_b_m.to_vec(),
-            self.initial.x_b_dot_m_s.to_vec(),
-        )
-    }
+/// Both studies' configurations hold the loops' tables and the reference model's start under
+/// the same names.
+macro_rules! loops_of {
+    ($($config:ty),*) => {$(
+        impl Loops for $config {
+            fn loops(&self) -> ControllerParts {
+                (
+                    self.inner.clone(),
+                    self.outer.clone(),
+                    self.initial.x_b_m.to_vec(),
+                    self.initial.x_b_dot_m_s.to_vec(),
+                )
+            }
+        }
+    )*};
 }
 
-impl Loops for ArmScenarioConfig {
-    fn loops(
-        &self,
-    ) -> (
-        hri_cascade::InnerLoopConfig,
-        hri_cascade::ImpedanceConfig,
-        Vec<f64>,
-        Vec<f64>,
-    ) {
-        (
-            self.inner.clone(),
-            self.outer.clone(),
-            self.initial.x_b_m.to_vec(),
-            self.initial.x_b_dot_m_s.to_vec(),
-        )
-    }
-}
+loops_of!(ScenarioConfig, ArmScenarioConfig);
 
 impl<S: Study<M>, const M: usize> Of<S, M>
 where
@@ -212,14 +190,7 @@ where
         (&self.0 as &dyn std::any::Any).downcast_ref()
     }
 
-    fn controller_parts(
-        &self,
-    ) -> (
-        hri_cascade::InnerLoopConfig,
-        hri_cascade::ImpedanceConfig,
-        Vec<f64>,
-        Vec<f64>,
-    ) {
+    fn controller_parts(&self) -> ControllerParts {
         self.0.loops()
     }
 

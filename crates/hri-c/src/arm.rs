@@ -4,7 +4,7 @@
 //! posture task and the drives' limits — all into caller-owned buffers, allocation-free.
 
 use crate::table::{ARM_TAG, Table};
-use crate::{HriStatus, guarded, input, keep, output, refused, text};
+use crate::{HriStatus, guarded, input, keep, output, text};
 use hri_api::{Arm, ArmError, JointTorquesOut, Scenario};
 use std::ffi::c_char;
 
@@ -31,12 +31,8 @@ unsafe fn kept(
     err: *mut c_char,
     err_len: usize,
 ) -> HriStatus {
-    match made {
-        // SAFETY: the contract.
-        Ok(a) => unsafe { keep(&ARMS, a, out, err, err_len) },
-        // SAFETY: the contract.
-        Err(e) => unsafe { refused(&e, err, err_len) },
-    }
+    // SAFETY: the contract.
+    unsafe { crate::deliver(made, err, err_len, |a| keep(&ARMS, a, out, err, err_len)) }
 }
 
 /// A bundled arm, `"panda"` (7 joints) or `"ur5"` (6), without posture task or drive limits.

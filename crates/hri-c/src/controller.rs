@@ -2,7 +2,7 @@
 //! ([`hri_api::Supervised`]).
 
 use crate::table::{CONTROLLER_TAG, Table};
-use crate::{HriStatus, guarded, input, keep, output, refused, state_status, text, write_message};
+use crate::{HriStatus, guarded, input, keep, output, state_status, text, write_message};
 use hri_api::{ControllerSpec, SampleError, Scenario, Supervised};
 use std::ffi::c_char;
 
@@ -20,18 +20,38 @@ pub enum HriReset {
     All = 1,
 }
 
-/// The controller of a scenario's text, with its start signals.
-fn made(
-    text: &str,
+/// The supervised controller of a scenario with its start signals (`start_len` doubles at
+/// `start`, or NULL), kept with its handle in `out`, or the refusal in `err`.
+///
+/// # Safety
+///
+/// `start` NULL or `start_len` doubles; `out` writable; `err` NULL or `err_len` bytes.
+#[allow(clippy::too_many_arguments)]
+unsafe fn made(
+    scenario: Result<Scenario, hri_api::ApiError>,
     period_s: f64,
     max_gap_periods: f64,
-    start: Option<&[f64]>,
-) -> Result<Supervised, hri_api::ApiError> {
-    let mut spec: ControllerSpec = Scenario::from_toml(text)?.controller_spec();
-    if let Some(s) = start {
-        spec = spec.with_start(s)?;
+    start: *const f64,
+    start_len: usize,
+    out: *mut u64,
+    err: *mut c_char,
+    err_len: usize,
+) -> HriStatus {
+    // SAFETY: `start_len` doubles at a non-NULL `start` (the contract).
+    let start = (!start.is_null()).then(|| unsafe { std::slice::from_raw_parts(start, start_len) });
+    let made = scenario.and_then(|s| {
+        let mut spec: ControllerSpec = s.controller_spec();
+        if let Some(v) = start {
+            spec = spec.with_start(v)?;
+        }
+        Supervised::new(spec, period_s, max_gap_periods)
+    });
+    // SAFETY: the contract on `out` and `err`.
+    unsafe {
+        crate::deliver(made, err, err_len, |c| {
+            keep(&CONTROLLERS, c, out, err, err_len)
+        })
     }
-    Supervised::new(spec, period_s, max_gap_periods)
 }
 
 /// A controller from the text of a scenario file (planar: 2 axes; an arm's: 3): its loops,
@@ -67,14 +87,18 @@ pub unsafe extern "C" fn hri_controller_new(
             unsafe { write_message(err, err_len, "the scenario text is not UTF-8") };
             return HriStatus::Config;
         };
-        // SAFETY: `start_len` doubles at a non-NULL `start` (the contract).
-        let start =
-            (!start.is_null()).then(|| unsafe { std::slice::from_raw_parts(start, start_len) });
-        match made(toml, period_s, max_gap_periods, start) {
-            // SAFETY: the contract on `out` and `err`.
-            Ok(c) => unsafe { keep(&CONTROLLERS, c, out, err, err_len) },
-            // SAFETY: the contract on `err`.
-            Err(e) => unsafe { refused(&e, err, err_len) },
+        // SAFETY: forwarded contract.
+        unsafe {
+            made(
+                Scenario::from_toml(toml),
+                period_s,
+                max_gap_periods,
+                start,
+                start_len,
+                out,
+                err,
+                err_len,
+            )
         }
     })
 }
@@ -106,21 +130,19 @@ pub unsafe extern "C" fn hri_controller_new_from_file(
         if out.is_null() {
             return HriStatus::NullPointer;
         }
-        // SAFETY: `start_len` doubles at a non-NULL `start` (the contract).
-        let start =
-            (!start.is_null()).then(|| unsafe { std::slice::from_raw_parts(start, start_len) });
-        let made = Scenario::from_file(std::path::Path::new(&path)).and_then(|s| {
-            let mut spec = s.controller_spec();
-            if let Some(v) = start {
-                spec = spec.with_start(v)?;
-            }
-            Supervised::new(spec, period_s, max_gap_periods)
-        });
-        match made {
-            // SAFETY: the contract on `out` and `err`.
-            Ok(c) => unsafe { keep(&CONTROLLERS, c, out, err, err_len) },
-            // SAFETY: the contract on `err`.
-            Err(e) => unsafe { refused(&e, err, err_len) },
+        let scenario = Scenario::from_file(std::path::Path::new(&path));
+        // SAFETY: forwarded contract.
+        unsafe {
+            made(
+                scenario,
+                period_s,
+                max_gap_periods,
+                start,
+                start_len,
+                out,
+                err,
+                err_len,
+            )
         }
     })
 }

@@ -203,6 +203,24 @@ unsafe fn refused(e: &hri_api::ApiError, err: *mut c_char, err_len: usize) -> Hr
     }
 }
 
+/// `ok` of a made value, or its refusal's status with the message in `err`.
+///
+/// # Safety
+///
+/// `err` NULL or `err_len` writable bytes.
+unsafe fn deliver<T>(
+    made: Result<T, hri_api::ApiError>,
+    err: *mut c_char,
+    err_len: usize,
+    ok: impl FnOnce(T) -> HriStatus,
+) -> HriStatus {
+    match made {
+        Ok(v) => ok(v),
+        // SAFETY: the contract on `err`.
+        Err(e) => unsafe { refused(&e, err, err_len) },
+    }
+}
+
 /// Keep `object` in `table` and write its handle into `out`, or say why not into `err`.
 ///
 /// # Safety

@@ -1,7 +1,7 @@
 //! A study's runs through the C ABI: a scenario (file or text) run to its end, its figures of
 //! merit read without parsing JSON.
 
-use crate::{HriStatus, guarded, refused, text};
+use crate::{HriStatus, guarded, text};
 use hri_api::Scenario;
 use std::ffi::c_char;
 
@@ -55,14 +55,12 @@ unsafe fn ran(
     err: *mut c_char,
     err_len: usize,
 ) -> HriStatus {
-    match made {
-        Ok(f) => {
-            // SAFETY: writable (the contract).
-            unsafe { *out = f };
+    // SAFETY: the contract.
+    unsafe {
+        crate::deliver(made, err, err_len, |f| {
+            *out = f;
             HriStatus::Ok
-        }
-        // SAFETY: the contract on `err`.
-        Err(e) => unsafe { refused(&e, err, err_len) },
+        })
     }
 }
 
