@@ -141,7 +141,7 @@ fn closed_loop_rhs_and_rk4_do_not_allocate() {
 #[test]
 fn panda_closed_loop_does_not_allocate() {
     let s = hri_arm::ArmScenario::from_toml(hri_arm::PANDA_ADAPTIVE_TOML).unwrap();
-    let (mut sys, mut y) = s.panda_continuous_system().unwrap();
+    let (mut sys, mut y) = s.arm_loop::<7>().unwrap().continuous_system();
     let mut dy = vec![0.0; y.len()];
     let mut integ = Integrator::Rk4(Rk4::new(y.len(), 1e-3).unwrap());
     sys.rhs(0.0, &y, &mut dy).unwrap();

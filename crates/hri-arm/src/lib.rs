@@ -33,7 +33,7 @@
 use hri_blf::{InnerLoop, InnerLoopConfig};
 use hri_cascade::Period;
 use hri_impedance::{ImpedanceConfig, OuterSignals};
-use hri_loop::coupled::{ContinuousClosedLoop, Interface};
+use hri_loop::coupled::Interface;
 use hri_loop::plant::{ArmPlant, Plant};
 use hri_loop::{
     ClosedLoop, ConfiguredHuman, LoopParts, OverrideError, check_barrier_start, check_name,
@@ -962,20 +962,6 @@ impl ArmScenario {
     /// the arm has `N` joints; `None` for another count.
     pub fn arm_loop<const N: usize>(&self) -> Option<&ArmLoop<N>> {
         each_arm!(&self.arm, l => (&**l as &dyn std::any::Any).downcast_ref::<ArmLoop<N>>())
-    }
-
-    /// The closed loop of a 7-joint arm such as the Panda ([`Self::arm_loop`]`::<7>`).
-    pub fn panda_loop(&self) -> Option<&ArmLoop<7>> {
-        self.arm_loop::<7>()
-    }
-
-    /// The continuous closed loop of a 7-joint arm such as the Panda and its initial state
-    /// ([`ClosedLoop::continuous_system`] of [`Self::panda_loop`]); `None` for another count.
-    #[allow(clippy::type_complexity)]
-    pub fn panda_continuous_system(
-        &self,
-    ) -> Option<(ContinuousClosedLoop<ArmPlantOf<7>, 3>, Vec<f64>)> {
-        self.panda_loop().map(ClosedLoop::continuous_system)
     }
 }
 

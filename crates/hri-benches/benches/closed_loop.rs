@@ -22,7 +22,7 @@ fn bench(c: &mut Criterion) {
     // on three axes.
     let panda =
         ArmScenario::new(ArmScenarioConfig::from_toml(PANDA_ADAPTIVE_TOML).unwrap()).unwrap();
-    let (mut psys, py) = panda.panda_continuous_system().unwrap();
+    let (mut psys, py) = panda.arm_loop::<7>().unwrap().continuous_system();
     let mut pdy = vec![0.0; py.len()];
     c.bench_function("closed_loop_rhs_panda", |b| {
         b.iter(|| psys.rhs(black_box(0.3), black_box(&py), &mut pdy).unwrap())

@@ -2,8 +2,8 @@
 //! times and steps, a path's rate, Theorem 2's start, the outer loop of `[outer]`, the human
 //! of `[human]`.
 
-use crate::ScenarioError;
 use crate::config::{HumanConfig, IntegratorConfig, LoopConfig, SimulationConfig, TimeConfig};
+use crate::error::ScenarioError;
 use crate::study::{loop_step_s, run_times};
 use hri_blf::ControlLaw;
 use hri_config::{Problem, ValueError, non_negative, positive};

@@ -140,9 +140,11 @@ pub enum HumanConfig<const M: usize = 2> {
 /// Read any scenario configuration `T` from TOML text as `hri_scenarios::ScenarioConfig::from_toml` reads
 /// a planar one: strictly (an array must have exactly its field's length), an error naming the
 /// key, or the array whose length alone is wrong with its lengths
-/// ([`crate::ScenarioError::Shape`]). For scenario kinds of other crates (`hri-arm`'s).
-pub fn read_config<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, crate::ScenarioError> {
-    let parse = crate::ScenarioError::Parse;
+/// ([`crate::error::ScenarioError::Shape`]). For scenario kinds of other crates (`hri-arm`'s).
+pub fn read_config<T: serde::de::DeserializeOwned>(
+    text: &str,
+) -> Result<T, crate::error::ScenarioError> {
+    let parse = crate::error::ScenarioError::Parse;
     let given: toml::Table = toml::from_str(text).map_err(parse)?;
     read_strict(given).map_err(|e| match e {
         ReadError::Shape(e) => e,
@@ -174,8 +176,8 @@ pub(crate) fn read_strict<T: serde::de::DeserializeOwned>(
 
 /// Why [`read_strict`] refused a configuration.
 pub(crate) enum ReadError {
-    /// An array of the wrong length ([`crate::ScenarioError::Shape`]).
-    Shape(crate::ScenarioError),
+    /// An array of the wrong length ([`crate::error::ScenarioError::Shape`]).
+    Shape(crate::error::ScenarioError),
     /// Anything else the TOML reader refused.
     Toml(toml::de::Error),
 }
@@ -201,7 +203,7 @@ fn array_paths(prefix: &str, table: &toml::Table, out: &mut Vec<(String, usize)>
 /// Only on the error path, and cheap there (a few dozen reads of a small table).
 fn locate_shape_error<T: serde::de::DeserializeOwned>(
     given: &toml::Table,
-) -> Option<crate::ScenarioError> {
+) -> Option<crate::error::ScenarioError> {
     let mut arrays = Vec::new();
     array_paths("", given, &mut arrays);
     for (path, found) in arrays {
@@ -219,7 +221,7 @@ fn locate_shape_error<T: serde::de::DeserializeOwned>(
             };
             a.resize(expected, first);
             if toml::Value::Table(t).try_into::<T>().is_ok() {
-                return Some(crate::ScenarioError::Shape {
+                return Some(crate::error::ScenarioError::Shape {
                     field: path,
                     expected,
                     found,

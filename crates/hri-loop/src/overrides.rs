@@ -170,7 +170,7 @@ fn read_back<T: serde::de::DeserializeOwned>(
     };
     match crate::config::read_strict::<T>(given) {
         Ok(config) => Ok(config),
-        Err(ReadError::Shape(crate::ScenarioError::Shape {
+        Err(ReadError::Shape(crate::error::ScenarioError::Shape {
             field,
             expected,
             found,

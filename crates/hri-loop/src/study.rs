@@ -4,15 +4,16 @@
 //! [`Checkpoint`] and resumes it bit for bit, whichever the study and the loop kind. What the
 //! front ends (xtask, the sweeps, Python) need of any study is the [`Study`] trait.
 
+use crate::OverrideError;
 use crate::closed_loop::LoopFault;
 use crate::config::{IntegratorConfig, LoopConfig, SimulationConfig, TimeConfig};
 use crate::coupled::{
     ContinuousClosedLoop, Interface, SampledClosedLoop, SampledState, StateRanges, trace_for,
 };
+use crate::error::ScenarioError;
 use crate::metrics::Tracker;
 use crate::plant::Plant;
 use crate::run::ScenarioRun;
-use crate::{OverrideError, ScenarioError};
 use hri_blf::InnerLoop;
 use hri_cascade::{Cascade, Period};
 use hri_impedance::ImpedanceLoop;
@@ -547,7 +548,7 @@ pub trait StudyConfig:
     /// Read a scenario file: [`StudyConfig::from_toml`] of its text, with the paths it names
     /// (an arm's URDF file) resolved against the file's directory.
     fn from_file(path: &std::path::Path) -> Result<Self, ScenarioError> {
-        Self::from_toml(&crate::read_scenario_file(path)?)
+        Self::from_toml(&crate::error::read_scenario_file(path)?)
     }
 
     /// As a scenario file.

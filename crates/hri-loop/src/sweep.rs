@@ -1,6 +1,7 @@
 //! Many scenario variants of any study in parallel (rayon), each a full independent run.
 
-use crate::{Metrics, RunFailure, ScenarioError, Study, StudyConfig};
+use crate::error::ScenarioError;
+use crate::{Metrics, RunFailure, Study, StudyConfig};
 use rayon::prelude::*;
 use serde::Serialize;
 

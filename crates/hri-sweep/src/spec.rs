@@ -280,6 +280,87 @@ impl<C> SweepInput<C> {
     }
 }
 
+/// A dimension tried on the base: every grid value and both ends of every range are set on it,
+/// so that building a variant cannot fail later; a field that holds a whole number (a node
+/// count) gets whole-number draws.
+fn check_on_base<C: StudyConfig>(d: &mut Dim, base: &C) -> Result<(), SweepError> {
+    match d {
+        Dim::Vary {
+            path,
+            lo,
+            hi,
+            scale,
+        } => {
+            check_drawable(path, base)?;
+            if let Some(toml::Value::Integer(_)) = base.value_at(path) {
+                *scale = whole_scale(path, *lo, *hi, *scale)?;
+            }
+            for end in [*lo, *hi] {
+                let v = draw_at(end, *lo, *hi, *scale);
+                base.with_value(path, v)
+                    .map_err(|source| SweepError::Override {
+                        option: "--vary",
+                        source,
+                    })?;
+            }
+        }
+        Dim::Grid { path, values } => {
+            for v in values.iter() {
+                base.with_value(path, v.clone())
+                    .map_err(|source| SweepError::Override {
+                        option: "--grid",
+                        source,
+                    })?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A field drawn from a range must hold a number or a list of numbers.
+fn check_drawable<C: StudyConfig>(path: &str, base: &C) -> Result<(), SweepError> {
+    let not_drawable = |what, current: &toml::Value| SweepError::NotDrawable {
+        path: path.to_string(),
+        what,
+        hint: if what == "a list of names" {
+            "give a whole list with --set"
+        } else {
+            "list the values to try with --grid PATH=V1,V2,..."
+        },
+        current: current.to_string(),
+    };
+    match base.value_at(path) {
+        Some(v @ toml::Value::String(_)) => Err(not_drawable("a choice or a name", &v)),
+        Some(v @ toml::Value::Boolean(_)) => Err(not_drawable("true or false", &v)),
+        Some(toml::Value::Array(a))
+            if a.iter()
+                .any(|v| !matches!(v, toml::Value::Float(_) | toml::Value::Integer(_))) =>
+        {
+            Err(not_drawable("a list of names", &toml::Value::Array(a)))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// The scale of whole-number draws of a range over a whole-number field.
+fn whole_scale(path: &str, lo: f64, hi: f64, scale: Scale) -> Result<Scale, SweepError> {
+    let range_error = |problem| SweepError::Range {
+        path: path.to_string(),
+        lo,
+        hi,
+        problem,
+    };
+    if scale == Scale::Log {
+        return Err(range_error(
+            "a whole-number field takes LO:HI, not a log scale",
+        ));
+    }
+    if !(lo.ceil() <= hi.floor() && hi.abs() < 9e15 && lo.abs() < 9e15) {
+        return Err(range_error("no whole number in the range"));
+    }
+    Ok(Scale::Whole)
+}
+
 /// What the hash of a sweep covers: everything that decides its table.
 #[derive(Serialize)]
 struct Definition<'a, C> {
@@ -296,7 +377,40 @@ impl<C: StudyConfig> SweepInput<C> {
     /// path the scenario does not have or a value of the wrong type (each grid value and each
     /// range end is tried on the base), a path given twice, no variant at all.
     pub fn build(self) -> Result<SweepSpec<C>, SweepError> {
-        let mut dims = self
+        let mut dims = self.dims()?;
+        let (draws, len) = self.draws_and_len(&dims)?;
+        let (base, notes) = self.base_of(&dims)?;
+        for d in &mut dims {
+            check_on_base(d, &base)?;
+        }
+        let definition = serde_json::to_string(&Definition {
+            format: FORMAT,
+            version: VERSION,
+            base: &base,
+            dims: &dims,
+            draws,
+            seed: self.seed,
+        })
+        .map_err(|e| SweepError::Definition {
+            message: e.to_string(),
+        })?;
+        let hash = hri_output::sha256_hex(definition.as_bytes());
+        Ok(SweepSpec {
+            base,
+            dims,
+            draws,
+            seed: self.seed,
+            len,
+            notes,
+            input: self,
+            hash,
+        })
+    }
+
+    /// The dimensions: the grids, then the draws, each path once; the default variation of
+    /// the canonical case when none is given and no base is.
+    fn dims(&self) -> Result<Vec<Dim>, SweepError> {
+        let dims = self
             .grid
             .iter()
             .map(|g| Dim::parse_grid(g))
@@ -311,20 +425,25 @@ impl<C: StudyConfig> SweepInput<C> {
                 path: d.1.path().into(),
             });
         }
-        if dims.is_empty() {
-            if self.base.is_some() {
-                return Err(SweepError::NothingVaries);
-            }
-            dims = DEFAULT_VARY
-                .iter()
-                .map(|&(p, lo, hi)| Dim::Vary {
-                    path: p.into(),
-                    lo,
-                    hi,
-                    scale: Scale::Linear,
-                })
-                .collect();
+        if !dims.is_empty() {
+            return Ok(dims);
         }
+        if self.base.is_some() {
+            return Err(SweepError::NothingVaries);
+        }
+        Ok(DEFAULT_VARY
+            .iter()
+            .map(|&(p, lo, hi)| Dim::Vary {
+                path: p.into(),
+                lo,
+                hi,
+                scale: Scale::Linear,
+            })
+            .collect())
+    }
+
+    /// The draws per grid point and the number of variants.
+    fn draws_and_len(&self, dims: &[Dim]) -> Result<(u64, u64), SweepError> {
         let has_grid = dims.iter().any(|d| matches!(d, Dim::Grid { .. }));
         let has_vary = dims.iter().any(|d| matches!(d, Dim::Vary { .. }));
         if has_grid && !has_vary && self.n.is_some() {
@@ -345,7 +464,12 @@ impl<C: StudyConfig> SweepInput<C> {
         if len == 0 {
             return Err(SweepError::NoDraws);
         }
+        Ok((draws, len))
+    }
 
+    /// The base every variant starts from (the final time and the `--set` changes made) and
+    /// what was changed without being asked.
+    fn base_of(&self, dims: &[Dim]) -> Result<(C, Vec<String>), SweepError> {
         let mut notes = Vec::new();
         let mut base = match self.base.clone().or_else(C::canonical) {
             Some(b) => b,
@@ -373,103 +497,7 @@ impl<C: StudyConfig> SweepInput<C> {
                     source,
                 })?;
         }
-        // A field that holds a whole number (a node count) gets whole-number draws; every grid
-        // value and both ends of every range are tried on the base, so that building a variant
-        // cannot fail later.
-        for d in &mut dims {
-            match d {
-                Dim::Vary {
-                    path,
-                    lo,
-                    hi,
-                    scale,
-                } => {
-                    let not_drawable = |what, current: &toml::Value| SweepError::NotDrawable {
-                        path: path.clone(),
-                        what,
-                        hint: if what == "a list of names" {
-                            "give a whole list with --set"
-                        } else {
-                            "list the values to try with --grid PATH=V1,V2,..."
-                        },
-                        current: current.to_string(),
-                    };
-                    match base.value_at(path) {
-                        Some(v @ toml::Value::String(_)) => {
-                            return Err(not_drawable("a choice or a name", &v));
-                        }
-                        Some(v @ toml::Value::Boolean(_)) => {
-                            return Err(not_drawable("true or false", &v));
-                        }
-                        Some(toml::Value::Array(a))
-                            if a.iter().any(|v| {
-                                !matches!(v, toml::Value::Float(_) | toml::Value::Integer(_))
-                            }) =>
-                        {
-                            return Err(not_drawable("a list of names", &toml::Value::Array(a)));
-                        }
-                        _ => {}
-                    }
-                    if let Some(toml::Value::Integer(_)) = base.value_at(path) {
-                        let range_error = |problem| SweepError::Range {
-                            path: path.clone(),
-                            lo: *lo,
-                            hi: *hi,
-                            problem,
-                        };
-                        if *scale == Scale::Log {
-                            return Err(range_error(
-                                "a whole-number field takes LO:HI, not a log scale",
-                            ));
-                        }
-                        if !(lo.ceil() <= hi.floor() && hi.abs() < 9e15 && lo.abs() < 9e15) {
-                            return Err(range_error("no whole number in the range"));
-                        }
-                        *scale = Scale::Whole;
-                    }
-                    for end in [*lo, *hi] {
-                        let v = draw_at(end, *lo, *hi, *scale);
-                        base.with_value(path, v)
-                            .map_err(|source| SweepError::Override {
-                                option: "--vary",
-                                source,
-                            })?;
-                    }
-                }
-                Dim::Grid { path, values } => {
-                    for v in values.iter() {
-                        base.with_value(path, v.clone()).map_err(|source| {
-                            SweepError::Override {
-                                option: "--grid",
-                                source,
-                            }
-                        })?;
-                    }
-                }
-            }
-        }
-        let definition = serde_json::to_string(&Definition {
-            format: FORMAT,
-            version: VERSION,
-            base: &base,
-            dims: &dims,
-            draws,
-            seed: self.seed,
-        })
-        .map_err(|e| SweepError::Definition {
-            message: e.to_string(),
-        })?;
-        let hash = hri_output::sha256_hex(definition.as_bytes());
-        Ok(SweepSpec {
-            base,
-            dims,
-            draws,
-            seed: self.seed,
-            len,
-            notes,
-            input: self,
-            hash,
-        })
+        Ok((base, notes))
     }
 }
 

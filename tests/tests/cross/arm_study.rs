@@ -72,7 +72,7 @@ fn sampled_at_1_khz_and_continuous_agree_on_c() {
 #[test]
 fn the_posture_task_does_not_move_the_tool() {
     let sc = ArmScenario::new(panda()).unwrap();
-    let (sys, y0) = sc.panda_continuous_system().unwrap();
+    let (sys, y0) = sc.arm_loop::<7>().unwrap().continuous_system();
     let arm = sys.plant().arm().arm().clone();
     let path = panda().desired.validate().unwrap();
     let human = *sys.plant().human();
@@ -431,7 +431,7 @@ fn drive_limits_hold_the_start_and_the_run_completes() {
 fn the_drives_report_the_task_force_they_do_not_deliver() {
     use hri_manipulator::{DriveLimits, DriveLimitsConfig, OperationalSpace};
     let sc = ArmScenario::new(panda()).unwrap();
-    let (sys, y0) = sc.panda_continuous_system().unwrap();
+    let (sys, y0) = sc.arm_loop::<7>().unwrap().continuous_system();
     let base = sys.plant().clone();
     let limits = DriveLimits::<7>::new(&DriveLimitsConfig {
         torque_nm: vec![30.0; 7],

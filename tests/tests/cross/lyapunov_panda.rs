@@ -120,7 +120,7 @@ proptest! {
     fn theorem_bounds_hold_on_the_panda(c in case()) {
         let t_final = 3.0;
         let s = ArmScenario::new(config(&c, t_final)).expect("admissible case");
-        let (sys, y) = s.panda_continuous_system().expect("a Panda scenario");
+        let (sys, y) = s.arm_loop::<7>().expect("a Panda scenario").continuous_system();
         let arm = sys.plant().arm().arm().clone();
         let w1 = sys.ranges().w1.clone();
         let steps = probe::accepted_steps(sys, y, t_final);

@@ -1,0 +1,193 @@
+//! Joint limits and the damped-least-squares inverse kinematics of the tool point.
+
+use super::{ChainData, SerialChain};
+use nalgebra::{Matrix3, SVector, Vector3};
+
+/// A joint outside its position limits (a real-time fault: `Copy`; the joint by its index in
+/// [`SerialChain::joints`]).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("joint {joint} at {value} outside its limits [{lower}, {upper}]")]
+pub struct LimitCrossed {
+    /// Index of the joint in [`SerialChain::joints`].
+    pub joint: usize,
+    /// Its position (rad or m).
+    pub value: f64,
+    /// Lower limit.
+    pub lower: f64,
+    /// Upper limit.
+    pub upper: f64,
+}
+
+fn default_ik_damping() -> f64 {
+    0.05
+}
+fn default_ik_tolerance() -> f64 {
+    1e-10
+}
+fn default_ik_iterations() -> usize {
+    500
+}
+fn default_ik_step() -> f64 {
+    0.2
+}
+
+/// Options of the damped-least-squares inverse kinematics ([`SerialChain::inverse_kinematics`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IkOptions {
+    /// The damping `λ` of `Δq = Jᵀ(J Jᵀ + λ² I)⁻¹ e` (m), `> 0`: larger is steadier near
+    /// singularities, slower near the solution. 0.05 m by default.
+    #[serde(default = "default_ik_damping")]
+    pub damping_m: f64,
+    /// Position error at which the solution is accepted (m), `> 0`; 1e-10 m by default.
+    #[serde(default = "default_ik_tolerance")]
+    pub tolerance_m: f64,
+    /// Iterations before the target is declared unreachable, at least 1; 500 by default.
+    #[serde(default = "default_ik_iterations")]
+    pub max_iterations: usize,
+    /// Largest joint step per iteration (rad or m, the largest component), `> 0`; 0.2 by
+    /// default.
+    #[serde(default = "default_ik_step")]
+    pub max_step: f64,
+}
+
+impl Default for IkOptions {
+    fn default() -> Self {
+        Self {
+            damping_m: default_ik_damping(),
+            tolerance_m: default_ik_tolerance(),
+            max_iterations: default_ik_iterations(),
+            max_step: default_ik_step(),
+        }
+    }
+}
+
+/// Why [`SerialChain::inverse_kinematics`] found no posture.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum IkError {
+    /// An option out of range.
+    #[error(transparent)]
+    Options(#[from] hri_config::ValueError),
+    /// A non-finite target or start posture.
+    #[error("{what} has a non-finite component {index} = {value}")]
+    NonFinite {
+        /// `"target"` or `"start posture"`.
+        what: &'static str,
+        /// The component.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// No posture reaches the target from the start (it is out of reach, or the iteration
+    /// stalled at a singularity).
+    #[error(
+        "target {target:?} m not reached from the start posture: {residual_m:e} m left after {iterations} iterations"
+    )]
+    Unreachable {
+        /// The target (m).
+        target: [f64; 3],
+        /// The distance left (m).
+        residual_m: f64,
+        /// Iterations done.
+        iterations: usize,
+    },
+    /// The posture found puts a joint outside its limits.
+    #[error(
+        "the posture reaching {target:?} m puts joint `{joint}` at {value}, outside [{lower}, {upper}]"
+    )]
+    OutsideLimits {
+        /// The target (m).
+        target: [f64; 3],
+        /// The joint's name.
+        joint: String,
+        /// Its position (rad or m).
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+}
+
+impl<const N: usize> SerialChain<N> {
+    /// `Ok` when every joint is within its position limits, else the first that is not.
+    pub fn check_limits(&self, q: &SVector<f64, N>) -> Result<(), LimitCrossed> {
+        for (i, j) in self.joints.iter().enumerate() {
+            let value = q[i];
+            if !(value >= j.limits.lower && value <= j.limits.upper) {
+                return Err(LimitCrossed {
+                    joint: i,
+                    value,
+                    lower: j.limits.lower,
+                    upper: j.limits.upper,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// A posture that puts the tool point at `target` (world frame, m), by damped least squares
+    /// from `start`: `Δq = Jᵀ(J Jᵀ + λ² I)⁻¹ (x* − x(q))`, each step scaled to at most
+    /// [`IkOptions::max_step`]. On a redundant arm the result is the one the iteration reaches
+    /// from `start` (start from the posture you want to stay near). The posture found must lie
+    /// within the joint limits; otherwise [`IkError::OutsideLimits`] names the joint.
+    pub fn inverse_kinematics(
+        &self,
+        data: &mut ChainData<N>,
+        target: &Vector3<f64>,
+        start: &SVector<f64, N>,
+        options: &IkOptions,
+    ) -> Result<SVector<f64, N>, IkError> {
+        hri_config::positive("damping_m", options.damping_m)?;
+        hri_config::positive("tolerance_m", options.tolerance_m)?;
+        hri_config::positive("max_step", options.max_step)?;
+        hri_config::at_least("max_iterations", options.max_iterations as u64, 1)?;
+        for (what, values) in [
+            ("target", target.as_slice()),
+            ("start posture", start.as_slice()),
+        ] {
+            if let Some((index, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(IkError::NonFinite { what, index, value });
+            }
+        }
+        let lambda2 = options.damping_m * options.damping_m;
+        let mut q = *start;
+        let mut residual = f64::INFINITY;
+        let mut iterations = 0;
+        while iterations < options.max_iterations {
+            let (x, j) = self.tool_kinematics(data, &q);
+            let e = target - x;
+            residual = e.norm();
+            if residual <= options.tolerance_m {
+                break;
+            }
+            let a = j * j.transpose() + Matrix3::identity() * lambda2;
+            let Some(ch) = a.cholesky() else { break };
+            let mut dq = j.transpose() * ch.solve(&e);
+            let largest = dq.abs().max();
+            if largest > options.max_step {
+                dq *= options.max_step / largest;
+            }
+            q += dq;
+            iterations += 1;
+        }
+        if !(residual <= options.tolerance_m) {
+            return Err(IkError::Unreachable {
+                target: [target.x, target.y, target.z],
+                residual_m: residual,
+                iterations,
+            });
+        }
+        if let Err(c) = self.check_limits(&q) {
+            return Err(IkError::OutsideLimits {
+                target: [target.x, target.y, target.z],
+                joint: self.joints[c.joint].name.clone(),
+                value: c.value,
+                lower: c.lower,
+                upper: c.upper,
+            });
+        }
+        Ok(q)
+    }
+}

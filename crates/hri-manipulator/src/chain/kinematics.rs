@@ -1,0 +1,159 @@
+//! Forward kinematics and the tool point's position, Jacobian and its rate.
+
+use super::{ChainData, JointKind, Kinematics, SerialChain};
+use crate::spatial::Motion;
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+impl<const N: usize> SerialChain<N> {
+    /// The joints' placements at `q` in `data` (kept there for the next algorithm at `q`).
+    #[inline]
+    pub(super) fn fill_local(&self, data: &mut ChainData<N>, q: &SVector<f64, N>) {
+        let bits: [u64; N] = std::array::from_fn(|i| q[i].to_bits());
+        if data
+            .placed
+            .is_some_and(|(id, b, _)| id == self.identity.0 && b == bits)
+        {
+            return;
+        }
+        for i in 0..N {
+            data.local[i] = self.local_placement(i, q[i]);
+        }
+        data.placed = Some((self.identity.0, bits, false));
+    }
+
+    /// The bodies' world placements from the joints' (after [`Self::fill_local`]).
+    #[inline]
+    pub(super) fn fill_world(&self, data: &mut ChainData<N>) {
+        if let Some((_, _, world @ false)) = &mut data.placed {
+            *world = true;
+        } else {
+            return;
+        }
+        data.world[0] = data.local[0];
+        for i in 1..N {
+            data.world[i] = data.world[i - 1].compose(&data.local[i]);
+        }
+    }
+
+    /// Forward kinematics: the world placement of every body at `q`, returned as a view of the
+    /// scratch that holds them ([`Kinematics::body`], [`Kinematics::frame`] for any link).
+    pub fn forward_kinematics<'d>(
+        &'d self,
+        data: &'d mut ChainData<N>,
+        q: &SVector<f64, N>,
+    ) -> Kinematics<'d, N> {
+        self.fill_local(data, q);
+        self.fill_world(data);
+        Kinematics {
+            chain: self,
+            world: &data.world,
+        }
+    }
+
+    /// The world position of the tool point (m).
+    pub fn tool_position(&self, data: &mut ChainData<N>, q: &SVector<f64, N>) -> Vector3<f64> {
+        self.forward_kinematics(data, q).tool_position()
+    }
+
+    /// The tool point's Jacobian `J(q) = ∂x/∂q` (3 × N, world frame): column `i` is
+    /// `zᵢ × (x − oᵢ)` for a revolute joint and `zᵢ` for a prismatic one.
+    pub fn tool_jacobian(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+    ) -> SMatrix<f64, 3, N> {
+        self.fill_local(data, q);
+        self.fill_world(data);
+        let p = data.world[N - 1].transform_point(&self.tool);
+        let mut j = SMatrix::<f64, 3, N>::zeros();
+        for i in 0..N {
+            let w = &data.world[i];
+            let z = w.rotation * self.links[i].axis;
+            let col = match self.links[i].kind {
+                JointKind::Revolute => z.cross(&(p - w.translation)),
+                JointKind::Prismatic => z,
+            };
+            j.set_column(i, &col);
+        }
+        j
+    }
+
+    /// Tool position and Jacobian together, sharing the kinematics.
+    pub fn tool_kinematics(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+    ) -> (Vector3<f64>, SMatrix<f64, 3, N>) {
+        let j = self.tool_jacobian(data, q);
+        (data.world[N - 1].transform_point(&self.tool), j)
+    }
+
+    /// The time derivative `J̇(q, q̇)` of [`Self::tool_jacobian`]: with `ωᵢ` the angular
+    /// velocity of body `i`, `żᵢ = ωᵢ × zᵢ` and the column of a revolute joint
+    /// `żᵢ × (x − oᵢ) + zᵢ × (ẋ − ȯᵢ)`.
+    pub fn tool_jacobian_dot(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> SMatrix<f64, 3, N> {
+        let j = self.tool_jacobian(data, q);
+        let p = data.world[N - 1].transform_point(&self.tool);
+        let pd = j * qd;
+        // World angular velocity and the velocity of each joint's origin.
+        let mut omega = Vector3::zeros();
+        let mut jd = SMatrix::<f64, 3, N>::zeros();
+        let mut prev_origin = Vector3::zeros();
+        let mut prev_origin_dot = Vector3::zeros();
+        for i in 0..N {
+            let w = &data.world[i];
+            let z = w.rotation * self.links[i].axis;
+            let o = w.translation;
+            // o rides on the parent body (and slides along z for a prismatic joint).
+            let mut o_dot = prev_origin_dot + omega.cross(&(o - prev_origin));
+            if self.links[i].kind == JointKind::Prismatic {
+                o_dot += z * qd[i];
+            } else {
+                omega += z * qd[i];
+            }
+            let z_dot = omega.cross(&z);
+            let col = match self.links[i].kind {
+                JointKind::Revolute => z_dot.cross(&(p - o)) + z.cross(&(pd - o_dot)),
+                JointKind::Prismatic => z_dot,
+            };
+            jd.set_column(i, &col);
+            prev_origin = o;
+            prev_origin_dot = o_dot;
+        }
+        jd
+    }
+
+    /// `J̇(q, q̇) q̇`: the tool point's acceleration at `q̈ = 0` without gravity, by one
+    /// forward pass of body velocities and accelerations.
+    pub fn tool_acceleration_bias(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Vector3<f64> {
+        self.fill_local(data, q);
+        let mut v = Motion::ZERO;
+        let mut a = Motion::ZERO;
+        let mut r = Matrix3::identity();
+        for i in 0..N {
+            let x = &data.local[i];
+            let s = self.subspace(i);
+            let vj = Motion {
+                angular: s.angular * qd[i],
+                linear: s.linear * qd[i],
+            };
+            v = x.inv_act_motion(&v).add_scaled(&s, qd[i]);
+            a = x.inv_act_motion(&a).add_scaled(&v.cross_motion(&vj), 1.0);
+            r *= x.rotation;
+        }
+        let t = &self.tool;
+        let v_p = v.linear + v.angular.cross(t);
+        let a_p = a.linear + a.angular.cross(t) + v.angular.cross(&v_p);
+        r * a_p
+    }
+}
