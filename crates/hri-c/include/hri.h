@@ -173,7 +173,7 @@ extern "C" {
 uint32_t hri_version(void);
 
 /*
- Panics inside, and returns [`HriStatus::Panic`]: for an integrator to check that a panic
+ Panics inside, and returns `HRI_STATUS_PANIC`: for an integrator to check that a panic
  stays on the library's side of the boundary in their build (a build with `panic = "abort"`
  would abort instead; this library's is `unwind`).
  */
@@ -463,8 +463,8 @@ enum HriStatus hri_controller_step(uint64_t handle,
                                    double *tau_out);
 
 /*
- Reset the controller: its clock only ([`HriReset::Clock`], when the robot's control run
- restarts its time at 0), or everything ([`HriReset::All`]). Allocation-free for `Clock`.
+ Reset the controller: its clock only (`HRI_RESET_CLOCK`, when the robot's control run
+ restarts its time at 0), or everything (`HRI_RESET_ALL`). Allocation-free for `Clock`.
  */
 enum HriStatus hri_controller_reset(uint64_t handle, enum HriReset what);
 

@@ -225,8 +225,8 @@ pub unsafe extern "C" fn hri_controller_step(
     })
 }
 
-/// Reset the controller: its clock only ([`HriReset::Clock`], when the robot's control run
-/// restarts its time at 0), or everything ([`HriReset::All`]). Allocation-free for `Clock`.
+/// Reset the controller: its clock only (`HRI_RESET_CLOCK`, when the robot's control run
+/// restarts its time at 0), or everything (`HRI_RESET_ALL`). Allocation-free for `Clock`.
 #[unsafe(no_mangle)]
 pub extern "C" fn hri_controller_reset(handle: u64, what: HriReset) -> HriStatus {
     guarded(|| {

@@ -7,15 +7,15 @@
 //! # The contract
 //!
 //! - Every function returns an [`HriStatus`]; none panics across the boundary (each entry
-//!   catches an unwind and returns [`HriStatus::Panic`]), none aborts on a caller's mistake: a
+//!   catches an unwind and returns `HRI_STATUS_PANIC`), none aborts on a caller's mistake: a
 //!   NULL pointer, a buffer of the wrong length, a non-finite input and a handle that is unknown
 //!   or destroyed each have a status.
 //! - Handles are numbers, not pointers: a slot of a fixed table and a generation, so that a
-//!   destroyed handle is refused ([`HriStatus::BadHandle`]) instead of read.
+//!   destroyed handle is refused (`HRI_STATUS_BAD_HANDLE`) instead of read.
 //! - **Threads.** A handle is used by one call at a time: a call that finds its handle in use
-//!   by another thread returns [`HriStatus::Busy`] at once and touches nothing (no lock, no
+//!   by another thread returns `HRI_STATUS_BUSY` at once and touches nothing (no lock, no
 //!   wait: a real-time thread is never blocked). Different handles may be used from different
-//!   threads freely; destroying a handle in use is refused with [`HriStatus::Busy`].
+//!   threads freely; destroying a handle in use is refused with `HRI_STATUS_BUSY`.
 //! - [`hri_controller_step`] and the arm's functions allocate nothing, take no lock and write
 //!   only into the caller's buffers. The step always writes a finite command: the cascade's, or
 //!   on a fault the watchdog's safe one, the status naming the fault.
@@ -122,7 +122,7 @@ pub extern "C" fn hri_version() -> u32 {
         + v(env!("CARGO_PKG_VERSION_PATCH"))
 }
 
-/// Run `f`, a panic becoming [`HriStatus::Panic`].
+/// Run `f`, a panic becoming `HRI_STATUS_PANIC`.
 fn guarded(f: impl FnOnce() -> HriStatus) -> HriStatus {
     catch_unwind(AssertUnwindSafe(f)).unwrap_or(HriStatus::Panic)
 }
@@ -258,7 +258,7 @@ fn state_status(e: StateError) -> HriStatus {
     }
 }
 
-/// Panics inside, and returns [`HriStatus::Panic`]: for an integrator to check that a panic
+/// Panics inside, and returns `HRI_STATUS_PANIC`: for an integrator to check that a panic
 /// stays on the library's side of the boundary in their build (a build with `panic = "abort"`
 /// would abort instead; this library's is `unwind`).
 #[unsafe(no_mangle)]

@@ -75,8 +75,8 @@ impl<T> Table<T> {
         Some((s, g))
     }
 
-    /// `f` on the object of `handle`: [`HriStatus::BadHandle`] if it does not live,
-    /// [`HriStatus::Busy`] if another call is using it (nothing waits).
+    /// `f` on the object of `handle`: `HRI_STATUS_BAD_HANDLE` if it does not live,
+    /// `HRI_STATUS_BUSY` if another call is using it (nothing waits).
     pub(crate) fn with(&self, handle: u64, f: impl FnOnce(&mut T) -> HriStatus) -> HriStatus {
         let Some((s, g)) = self.slot(handle) else {
             return HriStatus::BadHandle;
@@ -105,7 +105,7 @@ impl<T> Table<T> {
     }
 
     /// Free the object of `handle`; its handle is refused from now on. Refused with
-    /// [`HriStatus::Busy`] while a call is using it.
+    /// `HRI_STATUS_BUSY` while a call is using it.
     pub(crate) fn remove(&self, handle: u64) -> HriStatus {
         let Some((s, g)) = self.slot(handle) else {
             return HriStatus::BadHandle;

@@ -168,10 +168,47 @@ pub(crate) fn read_strict<T: serde::de::DeserializeOwned>(
         // would be misnamed as a length.
         if e.message().contains("invalid length") {
             locate_shape_error::<T>(&copy).map_or(ReadError::Toml(e), ReadError::Shape)
+        } else if let Some(path) = unknown_key_path(e.message(), &copy)
+            .filter(|p| !e.to_string().contains(&format!("in `{}`", parent(p))))
+        {
+            // The reader names the table of an unknown key inside a tagged enum's table by the
+            // enum's (`outer.mode` for `outer.mode.network.bogus`): the key's own path says it.
+            ReadError::Shape(crate::error::ScenarioError::Invalid {
+                field: path,
+                message: e.message().trim_end().to_string(),
+            })
         } else {
             ReadError::Toml(e)
         }
     })
+}
+
+/// The table a dotted path is in (`""` for a top-level key).
+fn parent(path: &str) -> &str {
+    path.rsplit_once('.').map_or("", |(p, _)| p)
+}
+
+/// The one path of `table` that ends in the key an "unknown field" refusal names.
+fn unknown_key_path(message: &str, table: &toml::Table) -> Option<String> {
+    let key = message.strip_prefix("unknown field `")?.split('`').next()?;
+    fn find(prefix: &str, t: &toml::Table, key: &str, out: &mut Vec<String>) {
+        for (k, v) in t {
+            let path = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            if k == key {
+                out.push(path.clone());
+            }
+            if let toml::Value::Table(inner) = v {
+                find(&path, inner, key, out);
+            }
+        }
+    }
+    let mut paths = Vec::new();
+    find("", table, key, &mut paths);
+    (paths.len() == 1).then(|| paths.remove(0))
 }
 
 /// Why [`read_strict`] refused a configuration.

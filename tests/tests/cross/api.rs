@@ -263,3 +263,22 @@ fn the_robots_gravity_reaches_the_model_and_the_plant() {
     let m = hri_api::chain(&e);
     assert!(m.contains("robot.gravity_m_s2") && m.contains("NaN"), "{m}");
 }
+
+/// An unknown key inside a tagged table (the outer loop's network inside `outer.mode`) is named
+/// by its own path, not by the enum's table; where the reader names the key's own table, its
+/// words stand.
+#[test]
+fn an_unknown_key_in_a_nested_table_is_named_by_its_path() {
+    let text = hri_scenarios::PAPER_ADAPTIVE_TOML.replace(
+        "[outer.mode.network]\n",
+        "[outer.mode.network]\nbogus = 1\n",
+    );
+    let m = hri_api::chain(&Scenario::from_toml(&text).unwrap_err());
+    assert!(
+        m.contains("`outer.mode.network.bogus`") && m.contains("expected one of"),
+        "{m}"
+    );
+    let arm = hri_arm::PANDA_ADAPTIVE_TOML.replace("[inner]\n", "[inner]\nstray = true\n");
+    let m = hri_api::chain(&Scenario::from_toml(&arm).unwrap_err());
+    assert!(m.contains("`stray`") && m.contains("in `inner`"), "{m}");
+}
