@@ -154,175 +154,180 @@ fn panels(
     kappa: &[f64],
     settle: &[f64],
 ) -> Result<Vec<Panel<'static>>> {
-    Ok(match figure {
-        Figure::Path(i) => {
-            let r = &runs[i];
-            // The three projections of the path: plan dashed black, tool solid red.
-            [(0, 1), (0, 2), (1, 2)]
-                .into_iter()
-                .map(|(a, b)| {
-                    let (ka, kb) = (a + 1, b + 1);
-                    Ok(Panel {
-                        title: format!(
-                            "Tool path, {}-{} projection ({})",
-                            AXES[a],
-                            AXES[b],
-                            label(r)
-                        ),
-                        x_label: ["x (m)", "y (m)", "z (m)"][a],
-                        y_label: ["x (m)", "y (m)", "z (m)"][b],
-                        series: vec![
-                            Series {
-                                stroke: Stroke::Dashed,
-                                ..line(
-                                    "desired x_d",
-                                    BLACK_,
-                                    pts(
-                                        &col(r, &format!("x_d{ka}"))?,
-                                        &col(r, &format!("x_d{kb}"))?,
-                                    ),
-                                )
-                            },
-                            line(
-                                "actual x",
-                                RED_,
-                                pts(&col(r, &format!("x{ka}"))?, &col(r, &format!("x{kb}"))?),
-                            ),
-                        ],
-                        equal_axes: true,
-                    })
-                })
-                .collect::<Result<_>>()?
-        }
-        Figure::Positions(i) => {
-            let r = &runs[i];
-            let t = col(r, "t")?;
-            (1..=3)
-                .map(|k| {
-                    Ok(Panel {
-                        title: format!("Position, {} ({})", AXES[k - 1], label(r)),
-                        x_label: "time (s)",
-                        y_label: "position (m)",
-                        series: vec![
-                            Series {
-                                stroke: Stroke::Dashed,
-                                ..line("desired x_d", BLACK_, pts(&t, &col(r, &format!("x_d{k}"))?))
-                            },
-                            line("actual x", RED_, pts(&t, &col(r, &format!("x{k}"))?)),
-                            Series {
-                                stroke: Stroke::Dotted,
-                                ..line(
-                                    "reference x_m",
-                                    BLUE_,
-                                    pts(&t, &col(r, &format!("x_m{k}"))?),
-                                )
-                            },
-                        ],
-                        equal_axes: false,
-                    })
-                })
-                .collect::<Result<_>>()?
-        }
-        Figure::ModelError(i) => {
-            let r = &runs[i];
-            let t = col(r, "t")?;
-            let bound: Vec<(f64, f64)> = t.iter().map(|&s| (s, kappa[i])).collect();
-            let whole = Panel {
-                title: format!("‖e1‖ = ‖x_m − x‖ against the barrier κ_e ({})", label(r)),
-                x_label: "time (s)",
-                y_label: "‖e1‖ (m)",
+    match figure {
+        Figure::Path(i) => path_panels(&runs[i]),
+        Figure::Positions(i) => position_panels(&runs[i]),
+        Figure::ModelError(i) => model_error_panels(&runs[i], kappa[i], settle[i]),
+        Figure::Impedance(i) => impedance_panels(&runs[i]),
+        Figure::Comparison { fixed, adaptive } => comparison_panels(&runs[adaptive], &runs[fixed]),
+    }
+}
+
+/// The path's three projections: plan dashed black, tool solid red.
+fn path_panels(r: &ScenarioRun<3>) -> Result<Vec<Panel<'static>>> {
+    [(0, 1), (0, 2), (1, 2)]
+        .into_iter()
+        .map(|(a, b)| {
+            let (ka, kb) = (a + 1, b + 1);
+            Ok(Panel {
+                title: format!(
+                    "Tool path, {}-{} projection ({})",
+                    AXES[a],
+                    AXES[b],
+                    label(r)
+                ),
+                x_label: ["x (m)", "y (m)", "z (m)"][a],
+                y_label: ["x (m)", "y (m)", "z (m)"][b],
                 series: vec![
-                    line("‖e1‖", GREEN_, pts(&t, &col(r, "e1_norm")?)),
                     Series {
                         stroke: Stroke::Dashed,
-                        ..line("κ_e", BLACK_, bound)
+                        ..line(
+                            "desired x_d",
+                            BLACK_,
+                            pts(&col(r, &format!("x_d{ka}"))?, &col(r, &format!("x_d{kb}"))?),
+                        )
+                    },
+                    line(
+                        "actual x",
+                        RED_,
+                        pts(&col(r, &format!("x{ka}"))?, &col(r, &format!("x{kb}"))?),
+                    ),
+                ],
+                equal_axes: true,
+            })
+        })
+        .collect::<Result<_>>()
+}
+
+/// Each axis's position: the plan, the tool and the reference.
+fn position_panels(r: &ScenarioRun<3>) -> Result<Vec<Panel<'static>>> {
+    let t = col(r, "t")?;
+    (1..=3)
+        .map(|k| {
+            Ok(Panel {
+                title: format!("Position, {} ({})", AXES[k - 1], label(r)),
+                x_label: "time (s)",
+                y_label: "position (m)",
+                series: vec![
+                    Series {
+                        stroke: Stroke::Dashed,
+                        ..line("desired x_d", BLACK_, pts(&t, &col(r, &format!("x_d{k}"))?))
+                    },
+                    line("actual x", RED_, pts(&t, &col(r, &format!("x{k}"))?)),
+                    Series {
+                        stroke: Stroke::Dotted,
+                        ..line(
+                            "reference x_m",
+                            BLUE_,
+                            pts(&t, &col(r, &format!("x_m{k}"))?),
+                        )
                     },
                 ],
                 equal_axes: false,
-            };
-            let axes = Panel {
-                title: format!("e1 per axis ({})", label(r)),
+            })
+        })
+        .collect::<Result<_>>()
+}
+
+/// `‖e1‖` against the barrier, and `e1` per axis, whole and after settling.
+fn model_error_panels(r: &ScenarioRun<3>, kappa: f64, settle: f64) -> Result<Vec<Panel<'static>>> {
+    let t = col(r, "t")?;
+    let bound: Vec<(f64, f64)> = t.iter().map(|&s| (s, kappa)).collect();
+    let whole = Panel {
+        title: format!("‖e1‖ = ‖x_m − x‖ against the barrier κ_e ({})", label(r)),
+        x_label: "time (s)",
+        y_label: "‖e1‖ (m)",
+        series: vec![
+            line("‖e1‖", GREEN_, pts(&t, &col(r, "e1_norm")?)),
+            Series {
+                stroke: Stroke::Dashed,
+                ..line("κ_e", BLACK_, bound)
+            },
+        ],
+        equal_axes: false,
+    };
+    let axes = Panel {
+        title: format!("e1 per axis ({})", label(r)),
+        x_label: "time (s)",
+        y_label: "e1 (m)",
+        series: (1..=3)
+            .map(|k| {
+                Ok(line(
+                    ["e1, x", "e1, y", "e1, z"][k - 1],
+                    AXIS_COLOURS[k - 1],
+                    pts(&t, &col(r, &format!("e1_{k}"))?),
+                ))
+            })
+            .collect::<Result<_>>()?,
+        equal_axes: false,
+    };
+    let settled = after(&axes, settle);
+    Ok(vec![whole, axes, settled])
+}
+
+/// The impedance in use per axis: `B_r` and `K_r`.
+fn impedance_panels(r: &ScenarioRun<3>) -> Result<Vec<Panel<'static>>> {
+    let t = col(r, "t")?;
+    let per_axis = |name: &str, labels: [&'static str; 3]| -> Result<Vec<Series<'static>>> {
+        (1..=3)
+            .map(|k| {
+                Ok(line(
+                    labels[k - 1],
+                    AXIS_COLOURS[k - 1],
+                    pts(&t, &col(r, &format!("{name}{k}"))?),
+                ))
+            })
+            .collect()
+    };
+    Ok(vec![
+        Panel {
+            title: format!("Damping B_r per axis ({})", label(r)),
+            x_label: "time (s)",
+            y_label: "B_r (N·s/(m·kg))",
+            series: per_axis("b_r", ["B_r, x", "B_r, y", "B_r, z"])?,
+            equal_axes: false,
+        },
+        Panel {
+            title: format!("Stiffness K_r = (B_r/2)² per axis ({})", label(r)),
+            x_label: "time (s)",
+            y_label: "K_r (N/(m·kg))",
+            series: per_axis("k_r", ["K_r, x", "K_r, y", "K_r, z"])?,
+            equal_axes: false,
+        },
+    ])
+}
+
+/// The human's force per axis and its norm, adaptive against fixed.
+fn comparison_panels(a: &ScenarioRun<3>, f: &ScenarioRun<3>) -> Result<Vec<Panel<'static>>> {
+    let (ta, tf) = (col(a, "t")?, col(f, "t")?);
+    let mut out: Vec<Panel<'static>> = (1..=3)
+        .map(|k| {
+            let name = format!("f_h{k}");
+            Ok(Panel {
+                title: format!(
+                    "Interaction force, {}: adaptive vs fixed impedance{}",
+                    AXES[k - 1],
+                    stopped(&[a, f])
+                ),
                 x_label: "time (s)",
-                y_label: "e1 (m)",
-                series: (1..=3)
-                    .map(|k| {
-                        Ok(line(
-                            ["e1, x", "e1, y", "e1, z"][k - 1],
-                            AXIS_COLOURS[k - 1],
-                            pts(&t, &col(r, &format!("e1_{k}"))?),
-                        ))
-                    })
-                    .collect::<Result<_>>()?,
-                equal_axes: false,
-            };
-            let settled = after(&axes, settle[i]);
-            vec![whole, axes, settled]
-        }
-        Figure::Impedance(i) => {
-            let r = &runs[i];
-            let t = col(r, "t")?;
-            let per_axis =
-                |name: &str, labels: [&'static str; 3]| -> Result<Vec<Series<'static>>> {
-                    (1..=3)
-                        .map(|k| {
-                            Ok(line(
-                                labels[k - 1],
-                                AXIS_COLOURS[k - 1],
-                                pts(&t, &col(r, &format!("{name}{k}"))?),
-                            ))
-                        })
-                        .collect()
-                };
-            vec![
-                Panel {
-                    title: format!("Damping B_r per axis ({})", label(r)),
-                    x_label: "time (s)",
-                    y_label: "B_r (N·s/(m·kg))",
-                    series: per_axis("b_r", ["B_r, x", "B_r, y", "B_r, z"])?,
-                    equal_axes: false,
-                },
-                Panel {
-                    title: format!("Stiffness K_r = (B_r/2)² per axis ({})", label(r)),
-                    x_label: "time (s)",
-                    y_label: "K_r (N/(m·kg))",
-                    series: per_axis("k_r", ["K_r, x", "K_r, y", "K_r, z"])?,
-                    equal_axes: false,
-                },
-            ]
-        }
-        Figure::Comparison { fixed, adaptive } => {
-            let (a, f) = (&runs[adaptive], &runs[fixed]);
-            let (ta, tf) = (col(a, "t")?, col(f, "t")?);
-            let mut out: Vec<Panel<'static>> = (1..=3)
-                .map(|k| {
-                    let name = format!("f_h{k}");
-                    Ok(Panel {
-                        title: format!(
-                            "Interaction force, {}: adaptive vs fixed impedance{}",
-                            AXES[k - 1],
-                            stopped(&[a, f])
-                        ),
-                        x_label: "time (s)",
-                        y_label: "f_H (N)",
-                        series: vec![
-                            line("adaptive", BLUE_, pts(&ta, &col(a, &name)?)),
-                            line("fixed", RED_, pts(&tf, &col(f, &name)?)),
-                        ],
-                        equal_axes: false,
-                    })
-                })
-                .collect::<Result<_>>()?;
-            out.push(Panel {
-                title: format!("‖f_H‖: adaptive vs fixed impedance{}", stopped(&[a, f])),
-                x_label: "time (s)",
-                y_label: "‖f_H‖ (N)",
+                y_label: "f_H (N)",
                 series: vec![
-                    line("adaptive", PURPLE_, pts(&ta, &col(a, "f_h_norm")?)),
-                    line("fixed", ORANGE_, pts(&tf, &col(f, "f_h_norm")?)),
+                    line("adaptive", BLUE_, pts(&ta, &col(a, &name)?)),
+                    line("fixed", RED_, pts(&tf, &col(f, &name)?)),
                 ],
                 equal_axes: false,
-            });
-            out
-        }
-    })
+            })
+        })
+        .collect::<Result<_>>()?;
+    out.push(Panel {
+        title: format!("‖f_H‖: adaptive vs fixed impedance{}", stopped(&[a, f])),
+        x_label: "time (s)",
+        y_label: "‖f_H‖ (N)",
+        series: vec![
+            line("adaptive", PURPLE_, pts(&ta, &col(a, "f_h_norm")?)),
+            line("fixed", ORANGE_, pts(&tf, &col(f, "f_h_norm")?)),
+        ],
+        equal_axes: false,
+    });
+    Ok(out)
 }

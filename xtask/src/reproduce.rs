@@ -690,28 +690,7 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
             p.extend(vel.into_iter().zip(settled).flat_map(|(a, b)| [a, b]));
             p
         }
-        Figure::Path(i) => {
-            let r = &runs[i];
-            vec![Panel {
-                title: format!("End-effector path ({})", label(r)),
-                x_label: "x1 (m)",
-                y_label: "x2 (m)",
-                series: vec![
-                    // The same look as the tracking figures: the plan dashed black, the
-                    // robot solid red.
-                    Series {
-                        stroke: Stroke::Dashed,
-                        ..line(
-                            "desired x_d",
-                            BLACK_,
-                            pts(&col(r, ch::X_D1)?, &col(r, ch::X_D2)?),
-                        )
-                    },
-                    line("actual x", RED_, pts(&col(r, ch::X1)?, &col(r, ch::X2)?)),
-                ],
-                equal_axes: true,
-            }]
-        }
+        Figure::Path(i) => path_panels(&runs[i])?,
         Figure::ModelError(i) => {
             let r = &runs[i];
             let whole = time_panel(
@@ -727,29 +706,7 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
             let settled = after(&whole, settle[i]);
             vec![whole, settled]
         }
-        Figure::Impedance(i) => {
-            let r = &runs[i];
-            vec![
-                time_panel(
-                    r,
-                    format!("Damping B_r ({})", label(r)),
-                    "B_r (N·s/(m·kg))",
-                    &[
-                        ("B_r, axis 1", BLUE_, ch::B_R1),
-                        ("B_r, axis 2", RED_, ch::B_R2),
-                    ],
-                )?,
-                time_panel(
-                    r,
-                    format!("Stiffness K_r = (B_r/2)² ({})", label(r)),
-                    "K_r (N/(m·kg))",
-                    &[
-                        ("K_r, axis 1", BLUE_, ch::K_R1),
-                        ("K_r, axis 2", RED_, ch::K_R2),
-                    ],
-                )?,
-            ]
-        }
+        Figure::Impedance(i) => impedance_panels(&runs[i])?,
         Figure::Force(i) => {
             let r = &runs[i];
             vec![time_panel(
@@ -762,38 +719,87 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
                 ],
             )?]
         }
-        Figure::Comparison { adaptive, fixed } => {
-            let (a, f) = (&runs[adaptive], &runs[fixed]);
-            let (ta, tf) = (col(a, ch::T)?, col(f, ch::T)?);
-            (0..2)
-                .map(|k| {
-                    let name = [ch::F_H1, ch::F_H2][k];
-                    Ok(Panel {
-                        title: format!(
-                            "Interaction force, axis {}: adaptive vs fixed impedance{}",
-                            k + 1,
-                            stopped(&[a, f])
-                        ),
-                        x_label: "time (s)",
-                        y_label: "f_H (N)",
-                        series: vec![
-                            line("adaptive", BLUE_, pts(&ta, &col(a, name)?)),
-                            line("fixed", RED_, pts(&tf, &col(f, name)?)),
-                        ],
-                        equal_axes: false,
-                    })
-                })
-                .chain(std::iter::once(Ok(Panel {
-                    title: format!("‖f_H‖: adaptive vs fixed impedance{}", stopped(&[a, f])),
-                    x_label: "time (s)",
-                    y_label: "‖f_H‖ (N)",
-                    series: vec![
-                        line("adaptive", PURPLE_, pts(&ta, &col(a, ch::F_H_NORM)?)),
-                        line("fixed", ORANGE_, pts(&tf, &col(f, ch::F_H_NORM)?)),
-                    ],
-                    equal_axes: false,
-                })))
-                .collect::<Result<_>>()?
-        }
+        Figure::Comparison { adaptive, fixed } => comparison_panels(&runs[adaptive], &runs[fixed])?,
     })
+}
+
+/// The end effector's path against the plan.
+fn path_panels(r: &ScenarioRun) -> Result<Vec<Panel<'static>>> {
+    Ok(vec![Panel {
+        title: format!("End-effector path ({})", label(r)),
+        x_label: "x1 (m)",
+        y_label: "x2 (m)",
+        series: vec![
+            // The same look as the tracking figures: the plan dashed black, the
+            // robot solid red.
+            Series {
+                stroke: Stroke::Dashed,
+                ..line(
+                    "desired x_d",
+                    BLACK_,
+                    pts(&col(r, ch::X_D1)?, &col(r, ch::X_D2)?),
+                )
+            },
+            line("actual x", RED_, pts(&col(r, ch::X1)?, &col(r, ch::X2)?)),
+        ],
+        equal_axes: true,
+    }])
+}
+
+/// The impedance in use: `B_r` and `K_r` per axis.
+fn impedance_panels(r: &ScenarioRun) -> Result<Vec<Panel<'static>>> {
+    Ok(vec![
+        time_panel(
+            r,
+            format!("Damping B_r ({})", label(r)),
+            "B_r (N·s/(m·kg))",
+            &[
+                ("B_r, axis 1", BLUE_, ch::B_R1),
+                ("B_r, axis 2", RED_, ch::B_R2),
+            ],
+        )?,
+        time_panel(
+            r,
+            format!("Stiffness K_r = (B_r/2)² ({})", label(r)),
+            "K_r (N/(m·kg))",
+            &[
+                ("K_r, axis 1", BLUE_, ch::K_R1),
+                ("K_r, axis 2", RED_, ch::K_R2),
+            ],
+        )?,
+    ])
+}
+
+/// The human's force per axis and its norm, adaptive against fixed (Fig. 6).
+fn comparison_panels(a: &ScenarioRun, f: &ScenarioRun) -> Result<Vec<Panel<'static>>> {
+    let (ta, tf) = (col(a, ch::T)?, col(f, ch::T)?);
+    (0..2)
+        .map(|k| {
+            let name = [ch::F_H1, ch::F_H2][k];
+            Ok(Panel {
+                title: format!(
+                    "Interaction force, axis {}: adaptive vs fixed impedance{}",
+                    k + 1,
+                    stopped(&[a, f])
+                ),
+                x_label: "time (s)",
+                y_label: "f_H (N)",
+                series: vec![
+                    line("adaptive", BLUE_, pts(&ta, &col(a, name)?)),
+                    line("fixed", RED_, pts(&tf, &col(f, name)?)),
+                ],
+                equal_axes: false,
+            })
+        })
+        .chain(std::iter::once(Ok(Panel {
+            title: format!("‖f_H‖: adaptive vs fixed impedance{}", stopped(&[a, f])),
+            x_label: "time (s)",
+            y_label: "‖f_H‖ (N)",
+            series: vec![
+                line("adaptive", PURPLE_, pts(&ta, &col(a, ch::F_H_NORM)?)),
+                line("fixed", ORANGE_, pts(&tf, &col(f, ch::F_H_NORM)?)),
+            ],
+            equal_axes: false,
+        })))
+        .collect::<Result<_>>()
 }

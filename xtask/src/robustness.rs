@@ -88,6 +88,19 @@ fn spikes_200(c: &mut ScenarioConfig) {
 }
 
 fn cases() -> Vec<(&'static str, Edit)> {
+    [
+        signal_cases(),
+        human_and_plant_cases(),
+        rate_cases(),
+        layer_cases(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect()
+}
+
+/// The baselines, and faults of the measured signals and the actuator.
+fn signal_cases() -> Vec<(&'static str, Edit)> {
     vec![
         ("baseline (paper adaptive, continuous)", Box::new(|_| {})),
         ("baseline, sampled 1 kHz", Box::new(|c| sampled(c, 1000.0))),
@@ -122,6 +135,12 @@ fn cases() -> Vec<(&'static str, Edit)> {
             "actuator saturation ±300 N",
             Box::new(|c| c.disturbances.force_limit_n = Some(300.0)),
         ),
+    ]
+}
+
+/// A human who lets go, stiffens or has a limb mass, and a payload the model does not know.
+fn human_and_plant_cases() -> Vec<(&'static str, Edit)> {
+    vec![
         (
             "human lets go 20-25 s, grabs again",
             Box::new(|c| {
@@ -151,6 +170,12 @@ fn cases() -> Vec<(&'static str, Edit)> {
             "payload mismatch (+50 % on link 2)",
             Box::new(|c| c.robot.arm.tip_payload_kg = 1.5),
         ),
+    ]
+}
+
+/// Slower controller rates, faster learning, and a long run.
+fn rate_cases() -> Vec<(&'static str, Edit)> {
+    vec![
         ("sampled 500 Hz", Box::new(|c| sampled(c, 500.0))),
         ("sampled 250 Hz", Box::new(|c| sampled(c, 250.0))),
         ("learning rate η = 1.5", Box::new(|c| eta(c, 1.5))),
@@ -159,6 +184,13 @@ fn cases() -> Vec<(&'static str, Edit)> {
             "long run t_f = 1000 s",
             Box::new(|c| c.time.t_final_s = 1000.0),
         ),
+    ]
+}
+
+/// The layers beyond the paper (projection, rate limits, energy tank, command limit) against
+/// the faults above.
+fn layer_cases() -> Vec<(&'static str, Edit)> {
+    vec![
         (
             "long run t_f = 1000 s, projection B_r ∈ [5, 100]",
             Box::new(|c| {

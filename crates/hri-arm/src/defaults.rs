@@ -317,7 +317,73 @@ fn derive<const N: usize>(
 ) -> Result<Derived, DeriveError> {
     let mut choices = Vec::new();
     let mut data = ChainData::<N>::new();
-    // The start posture.
+    let start = start_posture(chain, options, joints, &mut choices)?;
+    // The plane facing the base.
+    let p0 = chain.tool_position(&mut data, &start);
+    let scale = p0.norm();
+    if !(scale > 1e-3) {
+        return Err(DeriveError::AtBase { distance_m: scale });
+    }
+    let horizontal = Vector3::new(p0.x, p0.y, 0.0);
+    let normal = if horizontal.norm() > 1e-3 * scale {
+        horizontal.normalize()
+    } else {
+        Vector3::x()
+    };
+    let u = Vector3::z().cross(&normal);
+    let circle = |r: f64| PathConfig::Circle {
+        centre_m: p0.into(),
+        normal: normal.into(),
+        in_plane_x: Some(u.into()),
+        radius_m: r,
+        angular_rate_rad_s: 1.0,
+        phase_rad: 0.0,
+    };
+    let offset = |r: f64| ((2.0 / 15.0) * r * (u - Vector3::z())).into();
+    let (radius, refused) =
+        largest_radius(chain, &mut data, &robot, &start, &p0, &normal, &u, offset)?;
+    choices.push(described(
+        "desired",
+        format!(
+            "circle, centre {:?} m, normal {:?}, in_plane_x {:?}, radius {radius:.4} m, 1 rad/s",
+            <[f64; 3]>::from(p0),
+            <[f64; 3]>::from(normal),
+            <[f64; 3]>::from(u)
+        ),
+        format!(
+            "about the tool point at the start, in the vertical plane facing the base; the \
+             largest radius 0.25·0.8^k of its distance {scale:.4} m from the base that the IK \
+             reaches around the circle (and at {RADIUS_MARGIN}× it) within the limits, away from \
+             singularities{}",
+            refused.map_or(String::new(), |(r, why)| format!(
+                " ({r:.4} m refused: {why})"
+            ))
+        ),
+    ));
+    let kappa = 4.0 / 3.0 * radius;
+    choices.push(choice(
+        "initial.offset_m",
+        offset(radius),
+        "(2/15)·r·(u − z): the Panda study's start off the plan, scaled to the radius",
+    ));
+    choices.push(choice(
+        "inner.kappa_e_m",
+        kappa,
+        "(4/3)·r: the Panda study's barrier bound, scaled to the radius",
+    ));
+    robot.start_posture_rad = start.as_slice().to_vec();
+    robot.posture = posture_task(chain, &start, &mut choices);
+    Ok((robot, circle(radius), offset(radius), kappa, choices))
+}
+
+/// The start posture: as asked, or each joint's mid-range; refused within [`LIMIT_MARGIN`] of a
+/// limit.
+fn start_posture<const N: usize>(
+    chain: &SerialChain<N>,
+    options: &ArmStudyOptions,
+    joints: &[String],
+    choices: &mut Vec<Choice>,
+) -> Result<SVector<f64, N>, DeriveError> {
     let start: SVector<f64, N> = match &options.start_posture_rad {
         Some(q) if q.len() != N => {
             return Err(DeriveError::StartLength {
@@ -363,109 +429,72 @@ fn derive<const N: usize>(
             });
         }
     }
-    // The plane facing the base.
-    let p0 = chain.tool_position(&mut data, &start);
+    Ok(start)
+}
+
+/// The largest radius `0.25 · 0.8^k` of the tool's distance from the base that the arm reaches
+/// around the circle ([`reach`]), with the last radius refused and why.
+#[allow(clippy::too_many_arguments)]
+fn largest_radius<const N: usize>(
+    chain: &SerialChain<N>,
+    data: &mut ChainData<N>,
+    robot: &ArmRobotConfig,
+    start: &SVector<f64, N>,
+    p0: &Vector3<f64>,
+    normal: &Vector3<f64>,
+    u: &Vector3<f64>,
+    offset: impl Fn(f64) -> [f64; 3],
+) -> Result<(f64, Option<(f64, String)>), DeriveError> {
     let scale = p0.norm();
-    if !(scale > 1e-3) {
-        return Err(DeriveError::AtBase { distance_m: scale });
-    }
-    let horizontal = Vector3::new(p0.x, p0.y, 0.0);
-    let normal = if horizontal.norm() > 1e-3 * scale {
-        horizontal.normalize()
-    } else {
-        Vector3::x()
-    };
-    let u = Vector3::z().cross(&normal);
-    let circle = |r: f64| PathConfig::Circle {
-        centre_m: p0.into(),
-        normal: normal.into(),
-        in_plane_x: Some(u.into()),
-        radius_m: r,
-        angular_rate_rad_s: 1.0,
-        phase_rad: 0.0,
-    };
-    let offset = |r: f64| ((2.0 / 15.0) * r * (u - Vector3::z())).into();
-    // The largest radius the arm reaches around the circle.
     let mut r = 0.25 * scale;
     let mut refused: Option<(f64, String)> = None;
-    let radius = loop {
-        let why = match reach(
-            chain,
-            &mut data,
-            &robot,
-            &start,
-            &p0,
-            &normal,
-            &u,
-            r,
-            offset(r),
-        ) {
-            Ok(()) => break r,
+    loop {
+        let why = match reach(chain, data, robot, start, p0, normal, u, r, offset(r)) {
+            Ok(()) => return Ok((r, refused)),
             Err(why) => why,
         };
         refused = Some((r, why.clone()));
         if 0.8 * r < 0.02 * scale {
             return Err(DeriveError::Unreachable {
-                centre_m: p0.into(),
+                centre_m: (*p0).into(),
                 start: start.as_slice().to_vec(),
                 radius_m: r,
                 why,
             });
         }
         r *= 0.8;
+    }
+}
+
+/// The posture task of a redundant arm: toward the start, the Panda study's gains scaled by
+/// `min(1, m/m_Panda)` of the least joint-space inertia there; none for 3 joints.
+fn posture_task<const N: usize>(
+    chain: &SerialChain<N>,
+    start: &SVector<f64, N>,
+    choices: &mut Vec<Choice>,
+) -> Option<PostureConfig> {
+    if N <= 3 {
+        return None;
+    }
+    let m = crate::least_inertia(chain, start);
+    let s = (m / PANDA_LEAST_INERTIA_KG_M2).min(1.0);
+    let posture = PostureConfig {
+        posture_rad: start.as_slice().to_vec(),
+        stiffness_nm_per_rad: 10.0 * s,
+        damping_nms_per_rad: 2.0 * s,
     };
     choices.push(described(
-        "desired",
+        "robot.posture",
         format!(
-            "circle, centre {:?} m, normal {:?}, in_plane_x {:?}, radius {radius:.4} m, 1 rad/s",
-            <[f64; 3]>::from(p0),
-            <[f64; 3]>::from(normal),
-            <[f64; 3]>::from(u)
+            "toward the start posture, K_p = {} N·m/rad, K_d = {} N·m·s/rad",
+            posture.stiffness_nm_per_rad, posture.damping_nms_per_rad
         ),
         format!(
-            "about the tool point at the start, in the vertical plane facing the base; the \
-             largest radius 0.25·0.8^k of its distance {scale:.4} m from the base that the IK \
-             reaches around the circle (and at {RADIUS_MARGIN}× it) within the limits, away from \
-             singularities{}",
-            refused.map_or(String::new(), |(r, why)| format!(
-                " ({r:.4} m refused: {why})"
-            ))
+            "the Panda study's 10 and 2 scaled by min(1, m/m_Panda) = {s:.4} (least \
+             joint-space inertia {m:.4e} kg·m² at the start)"
         ),
     ));
-    let kappa = 4.0 / 3.0 * radius;
-    choices.push(choice(
-        "initial.offset_m",
-        offset(radius),
-        "(2/15)·r·(u − z): the Panda study's start off the plan, scaled to the radius",
-    ));
-    choices.push(choice(
-        "inner.kappa_e_m",
-        kappa,
-        "(4/3)·r: the Panda study's barrier bound, scaled to the radius",
-    ));
-    robot.start_posture_rad = start.as_slice().to_vec();
-    if N > 3 {
-        let m = crate::least_inertia(chain, &start);
-        let s = (m / PANDA_LEAST_INERTIA_KG_M2).min(1.0);
-        let posture = PostureConfig {
-            posture_rad: start.as_slice().to_vec(),
-            stiffness_nm_per_rad: 10.0 * s,
-            damping_nms_per_rad: 2.0 * s,
-        };
-        choices.push(described(
-            "robot.posture",
-            format!(
-                "toward the start posture, K_p = {} N·m/rad, K_d = {} N·m·s/rad",
-                posture.stiffness_nm_per_rad, posture.damping_nms_per_rad
-            ),
-            format!(
-                "the Panda study's 10 and 2 scaled by min(1, m/m_Panda) = {s:.4} (least \
-                 joint-space inertia {m:.4e} kg·m² at the start)"
-            ),
-        ));
-        robot.posture = Some(posture);
-    }
-    Ok((robot, circle(radius), offset(radius), kappa, choices))
+    Some(posture)
 }
 
 /// `Ok` when the IK, continued from the start, reaches the circle of radius `r` (and

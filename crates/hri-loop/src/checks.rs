@@ -234,7 +234,41 @@ pub fn check_path_rate(
 /// together, a step or a controller period that divides them into whole steps, and no more
 /// steps than a run may take.
 pub fn check_run(time: &TimeConfig, simulation: &SimulationConfig) -> Result<(), ScenarioError> {
-    // Times.
+    check_times(time)?;
+    let step = check_integrator(time, &simulation.integrator)?;
+    if let LoopConfig::Sampled { rate_hz } = simulation.loop_kind {
+        check_sampled(time, rate_hz, step)?;
+    } else if let Some(dt) = step {
+        if !whole_multiple(time.output_interval_s, dt) {
+            return Err(invalid(
+                "simulation.integrator.dt_s",
+                format!(
+                    "{dt} s does not divide time.output_interval_s = {} s into whole steps: \
+                         the trace is recorded on the step grid, so the step used would not be \
+                         {dt} s; give the output interval or a whole fraction of it (or set \
+                         time.output_interval_s to a whole multiple of the step)",
+                    time.output_interval_s
+                ),
+            ));
+        }
+    }
+    if let Some(dt) = step {
+        if !whole_multiple(time.t_final_s, dt) {
+            return Err(invalid(
+                "simulation.integrator.dt_s",
+                format!(
+                    "{dt} s does not divide time.t_final_s = {} s into whole steps: the last \
+                         step would be cut short",
+                    time.t_final_s
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `[time]`: positive times that fit together, within the trace's row limit.
+fn check_times(time: &TimeConfig) -> Result<(), ScenarioError> {
     positive("time.t_final_s", time.t_final_s)?;
     positive("time.output_interval_s", time.output_interval_s)?;
     if time.output_interval_s > time.t_final_s {
@@ -259,23 +293,32 @@ pub fn check_run(time: &TimeConfig, simulation: &SimulationConfig) -> Result<(),
             ),
         ));
     }
-    // Integrator and loop. A step (or a sample period) so small that the run would never end is refused: a typo
-    // such as `dt_s = 1e-12` would otherwise hang the caller.
-    let too_many = |field: &str, count: f64, what: &str| {
-        if count > MAX_STEPS as f64 {
-            Err(invalid(
-                field,
-                format!(
-                    "gives {count:.3e} {what} over time.t_final_s = {} s, more than the {:e} a \
-                         run may take",
-                    time.t_final_s, MAX_STEPS as f64
-                ),
-            ))
-        } else {
-            Ok(())
-        }
-    };
-    let step = match simulation.integrator {
+    Ok(())
+}
+
+/// A count of steps (or samples) over the run, refused above [`MAX_STEPS`]: a step so small that
+/// the run would never end (a typo such as `dt_s = 1e-12`) would otherwise hang the caller.
+fn too_many(time: &TimeConfig, field: &str, count: f64, what: &str) -> Result<(), ScenarioError> {
+    if count > MAX_STEPS as f64 {
+        Err(invalid(
+            field,
+            format!(
+                "gives {count:.3e} {what} over time.t_final_s = {} s, more than the {:e} a \
+                     run may take",
+                time.t_final_s, MAX_STEPS as f64
+            ),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+/// `[simulation.integrator]`: its tolerances and step; the fixed step, if it has one.
+fn check_integrator(
+    time: &TimeConfig,
+    integrator: &IntegratorConfig,
+) -> Result<Option<f64>, ScenarioError> {
+    match *integrator {
         IntegratorConfig::Rk4 { dt_s } => {
             positive("simulation.integrator.dt_s", dt_s)?;
             if dt_s > time.t_final_s {
@@ -284,12 +327,14 @@ pub fn check_run(time: &TimeConfig, simulation: &SimulationConfig) -> Result<(),
                     format!("{dt_s} s exceeds time.t_final_s = {} s", time.t_final_s),
                 ));
             }
+            let count = time.t_final_s / dt_s;
             too_many(
+                time,
                 "simulation.integrator.dt_s",
-                time.t_final_s / dt_s,
+                count,
                 "integration steps",
             )?;
-            Some(dt_s)
+            Ok(Some(dt_s))
         }
         IntegratorConfig::Dopri5 {
             rtol,
@@ -300,84 +345,61 @@ pub fn check_run(time: &TimeConfig, simulation: &SimulationConfig) -> Result<(),
             positive("simulation.integrator.atol", atol)?;
             if let Some(h) = h_max_s {
                 positive("simulation.integrator.h_max_s", h)?;
+                let count = time.t_final_s / h;
                 too_many(
+                    time,
                     "simulation.integrator.h_max_s",
-                    time.t_final_s / h,
+                    count,
                     "steps at least",
                 )?;
             }
-            None
-        }
-    };
-    if let LoopConfig::Sampled { rate_hz } = simulation.loop_kind {
-        positive("simulation.loop.rate_hz", rate_hz)?;
-        too_many(
-            "simulation.loop.rate_hz",
-            time.t_final_s * rate_hz,
-            "controller samples",
-        )?;
-        let period = 1.0 / rate_hz;
-        if period > time.t_final_s {
-            return Err(invalid(
-                "simulation.loop.rate_hz",
-                format!("period {period} s exceeds time.t_final_s"),
-            ));
-        }
-        let ratio = time.output_interval_s / period;
-        if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
-            return Err(invalid(
-                "time.output_interval_s",
-                format!(
-                    "{} s is not a whole multiple of the controller period {period} s",
-                    time.output_interval_s
-                ),
-            ));
-        }
-        if !whole_multiple(time.t_final_s, period) {
-            return Err(invalid(
-                "time.t_final_s",
-                format!(
-                    "{} s is not a whole multiple of the controller period {period} s \
-                         (simulation.loop.rate_hz = {rate_hz}): the last period would be cut short",
-                    time.t_final_s
-                ),
-            ));
-        }
-        if let Some(dt) = step {
-            if !whole_multiple(period, dt) {
-                return Err(invalid(
-                    "simulation.integrator.dt_s",
-                    format!(
-                        "{dt} s does not divide the controller period {period} s \
-                             (simulation.loop.rate_hz = {rate_hz}) into whole steps: the plant is \
-                             integrated in equal steps over each period, so the step used would \
-                             not be {dt} s; give the period or a whole fraction of it"
-                    ),
-                ));
-            }
-        }
-    } else if let Some(dt) = step {
-        if !whole_multiple(time.output_interval_s, dt) {
-            return Err(invalid(
-                "simulation.integrator.dt_s",
-                format!(
-                    "{dt} s does not divide time.output_interval_s = {} s into whole steps: \
-                         the trace is recorded on the step grid, so the step used would not be \
-                         {dt} s; give the output interval or a whole fraction of it (or set \
-                         time.output_interval_s to a whole multiple of the step)",
-                    time.output_interval_s
-                ),
-            ));
+            Ok(None)
         }
     }
+}
+
+/// The sampled loop: a controller period that divides the output interval and the run into
+/// whole periods, and a fixed step that divides the period.
+fn check_sampled(time: &TimeConfig, rate_hz: f64, step: Option<f64>) -> Result<(), ScenarioError> {
+    positive("simulation.loop.rate_hz", rate_hz)?;
+    let count = time.t_final_s * rate_hz;
+    too_many(time, "simulation.loop.rate_hz", count, "controller samples")?;
+    let period = 1.0 / rate_hz;
+    if period > time.t_final_s {
+        return Err(invalid(
+            "simulation.loop.rate_hz",
+            format!("period {period} s exceeds time.t_final_s"),
+        ));
+    }
+    let ratio = time.output_interval_s / period;
+    if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
+        return Err(invalid(
+            "time.output_interval_s",
+            format!(
+                "{} s is not a whole multiple of the controller period {period} s",
+                time.output_interval_s
+            ),
+        ));
+    }
+    if !whole_multiple(time.t_final_s, period) {
+        return Err(invalid(
+            "time.t_final_s",
+            format!(
+                "{} s is not a whole multiple of the controller period {period} s \
+                     (simulation.loop.rate_hz = {rate_hz}): the last period would be cut short",
+                time.t_final_s
+            ),
+        ));
+    }
     if let Some(dt) = step {
-        if !whole_multiple(time.t_final_s, dt) {
+        if !whole_multiple(period, dt) {
             return Err(invalid(
                 "simulation.integrator.dt_s",
                 format!(
-                    "{dt} s does not divide time.t_final_s = {} s into whole steps: the last \
-                         step would be cut short",
-                    time.t_final_s
+                    "{dt} s does not divide the controller period {period} s \
+                         (simulation.loop.rate_hz = {rate_hz}) into whole steps: the plant is \
+                         integrated in equal steps over each period, so the step used would \
+                         not be {dt} s; give the period or a whole fraction of it"
                 ),
             ));
         }

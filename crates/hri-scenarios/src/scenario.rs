@@ -71,81 +71,10 @@ impl Scenario {
         let qd0 = arm
             .joint_velocity(&q0, &Vector2::from(c.initial.x_dot_m_s))
             .map_err(ScenarioError::Start)?;
-        // Desired trajectory.
-        match c.desired {
-            TrajectoryConfig::Circle {
-                centre_m,
-                radius_m,
-                angular_rate_rad_s,
-                phase_rad,
-            } => {
-                finite2("desired.centre_m", centre_m)?;
-                positive("desired.radius_m", radius_m)?;
-                if !angular_rate_rad_s.is_finite() {
-                    return Err(invalid(
-                        "desired.angular_rate_rad_s",
-                        format!("must be finite, got {angular_rate_rad_s}"),
-                    ));
-                }
-                if !phase_rad.is_finite() {
-                    return Err(invalid(
-                        "desired.phase_rad",
-                        format!("must be finite, got {phase_rad}"),
-                    ));
-                }
-                // Finite parameters can still give an infinite x_d, ẋ_d = rω or ẍ_d = rω².
-                let reach = centre_m[0].abs().max(centre_m[1].abs()) + radius_m;
-                if !reach.is_finite() {
-                    return Err(invalid(
-                        "desired.radius_m",
-                        format!("{radius_m} m about centre {centre_m:?} m overflows x_d"),
-                    ));
-                }
-                check_path_rate(
-                    "desired.angular_rate_rad_s",
-                    angular_rate_rad_s,
-                    &c.simulation,
-                )?;
-                let w = angular_rate_rad_s.abs();
-                if !(radius_m * w * w).is_finite() {
-                    return Err(invalid(
-                        "desired.angular_rate_rad_s",
-                        format!(
-                            "{angular_rate_rad_s} rad/s on radius {radius_m} m overflows ẍ_d = −rω²"
-                        ),
-                    ));
-                }
-            }
-            TrajectoryConfig::Fixed { position_m } => finite2("desired.position_m", position_m)?,
-        }
+        check_desired(&c.desired, &c.simulation)?;
         // Human.
         let human = ConfiguredHuman::new(&c.human, c.simulation.loop_kind)?;
-        // Disturbances.
-        let d = &c.disturbances;
-        non_negative("disturbances.force_noise_n", d.force_noise_n)?;
-        non_negative("disturbances.position_noise_m", d.position_noise_m)?;
-        non_negative("disturbances.velocity_noise_m_s", d.velocity_noise_m_s)?;
-        finite2("disturbances.force_bias_n", d.force_bias_n)?;
-        if let Some(l) = d.force_limit_n {
-            positive("disturbances.force_limit_n", l)?;
-        }
-        if let Some([p, w, m]) = d.force_spikes {
-            positive("disturbances.force_spikes[0] (period_s)", p)?;
-            positive("disturbances.force_spikes[1] (duration_s)", w)?;
-            if !m.is_finite() || w >= p {
-                return Err(invalid(
-                    "disturbances.force_spikes",
-                    format!("need a finite magnitude and duration < period, got [{p}, {w}, {m}]"),
-                ));
-            }
-        }
-        let noisy = d.force_noise_n > 0.0 || d.position_noise_m > 0.0 || d.velocity_noise_m_s > 0.0;
-        if noisy && matches!(c.simulation.loop_kind, LoopConfig::Continuous) {
-            return Err(invalid(
-                "disturbances",
-                "measurement noise needs simulation.loop.kind = \"sampled\" (white noise has no meaning inside a continuous right-hand side)",
-            ));
-        }
+        check_disturbances(&c.disturbances, &c.simulation)?;
         // Controllers.
         let inner = InnerLoop::<2>::new(&c.inner).map_err(ScenarioError::Inner)?;
         let d0 = c.desired.at(0.0);
@@ -385,4 +314,88 @@ impl Study<2> for Scenario {
     fn resume(&self, ck: Checkpoint, t_pause_s: Option<f64>) -> Result<Progress, ScenarioError> {
         Scenario::resume(self, ck, t_pause_s)
     }
+}
+
+/// `[desired]`: a path whose positions and first two derivatives are finite, at a rate the
+/// step resolves.
+fn check_desired(
+    desired: &TrajectoryConfig,
+    simulation: &hri_loop::SimulationConfig,
+) -> Result<(), ScenarioError> {
+    match *desired {
+        TrajectoryConfig::Circle {
+            centre_m,
+            radius_m,
+            angular_rate_rad_s,
+            phase_rad,
+        } => {
+            finite2("desired.centre_m", centre_m)?;
+            positive("desired.radius_m", radius_m)?;
+            if !angular_rate_rad_s.is_finite() {
+                return Err(invalid(
+                    "desired.angular_rate_rad_s",
+                    format!("must be finite, got {angular_rate_rad_s}"),
+                ));
+            }
+            if !phase_rad.is_finite() {
+                return Err(invalid(
+                    "desired.phase_rad",
+                    format!("must be finite, got {phase_rad}"),
+                ));
+            }
+            // Finite parameters can still give an infinite x_d, ẋ_d = rω or ẍ_d = rω².
+            let reach = centre_m[0].abs().max(centre_m[1].abs()) + radius_m;
+            if !reach.is_finite() {
+                return Err(invalid(
+                    "desired.radius_m",
+                    format!("{radius_m} m about centre {centre_m:?} m overflows x_d"),
+                ));
+            }
+            check_path_rate("desired.angular_rate_rad_s", angular_rate_rad_s, simulation)?;
+            let w = angular_rate_rad_s.abs();
+            if !(radius_m * w * w).is_finite() {
+                return Err(invalid(
+                    "desired.angular_rate_rad_s",
+                    format!(
+                        "{angular_rate_rad_s} rad/s on radius {radius_m} m overflows ẍ_d = −rω²"
+                    ),
+                ));
+            }
+        }
+        TrajectoryConfig::Fixed { position_m } => finite2("desired.position_m", position_m)?,
+    }
+    Ok(())
+}
+
+/// `[disturbances]`: noise levels `≥ 0`, finite bias, positive limits, spikes shorter than
+/// their period; measurement noise only in the sampled loop.
+fn check_disturbances(
+    d: &crate::DisturbanceConfig,
+    simulation: &hri_loop::SimulationConfig,
+) -> Result<(), ScenarioError> {
+    non_negative("disturbances.force_noise_n", d.force_noise_n)?;
+    non_negative("disturbances.position_noise_m", d.position_noise_m)?;
+    non_negative("disturbances.velocity_noise_m_s", d.velocity_noise_m_s)?;
+    finite2("disturbances.force_bias_n", d.force_bias_n)?;
+    if let Some(l) = d.force_limit_n {
+        positive("disturbances.force_limit_n", l)?;
+    }
+    if let Some([p, w, m]) = d.force_spikes {
+        positive("disturbances.force_spikes[0] (period_s)", p)?;
+        positive("disturbances.force_spikes[1] (duration_s)", w)?;
+        if !m.is_finite() || w >= p {
+            return Err(invalid(
+                "disturbances.force_spikes",
+                format!("need a finite magnitude and duration < period, got [{p}, {w}, {m}]"),
+            ));
+        }
+    }
+    let noisy = d.force_noise_n > 0.0 || d.position_noise_m > 0.0 || d.velocity_noise_m_s > 0.0;
+    if noisy && matches!(simulation.loop_kind, LoopConfig::Continuous) {
+        return Err(invalid(
+            "disturbances",
+            "measurement noise needs simulation.loop.kind = \"sampled\" (white noise has no meaning inside a continuous right-hand side)",
+        ));
+    }
+    Ok(())
 }

@@ -691,40 +691,77 @@ fn build<const N: usize>(
     robot: &urdf_rs::Robot,
     options: &ChainOptions,
 ) -> Result<SerialChain<N>, ChainError> {
-    let Graph {
-        link_index,
-        joint_names,
-        root,
-        end,
-        chain_joints,
-        chain_kinds,
-    } = graph(robot, options)?;
-    if N == 0 || chain_joints.len() != N {
+    let g = graph(robot, options)?;
+    if N == 0 || g.chain_joints.len() != N {
         return Err(ChainError::JointCount {
             end_link: options.end_link.clone(),
             expected: N,
-            found: chain_joints.len(),
-            joints: chain_joints
+            found: g.chain_joints.len(),
+            joints: g
+                .chain_joints
                 .iter()
                 .map(|&j| robot.joints[j].name.clone())
                 .collect(),
         });
     }
-    let body_of_joint: HashMap<usize, usize> = chain_joints
+    let (place, chain_parent) = placements::<N>(robot, &g, options)?;
+    check_locked(robot, &g, options)?;
+    // Bodies: inertias folded in, frames kept.
+    let mut inertia = [Inertia::ZERO; N];
+    let mut frames = Vec::with_capacity(robot.links.len());
+    for (l, link) in robot.links.iter().enumerate() {
+        let Some((body, at)) = place[l] else {
+            // Unreachable from the root: only a cycle leaves a link unplaced.
+            return Err(ChainError::Roots { roots: Vec::new() });
+        };
+        let own = link_inertia(link)?;
+        if let (Some(b), Some(i)) = (body, own) {
+            inertia[b] += i.act(&at);
+        }
+        frames.push(LinkFrame {
+            name: link.name.clone(),
+            body,
+            placement: at,
+        });
+    }
+    let bodies = chain_bodies::<N>(robot, &g, options, &inertia, &chain_parent)?;
+    let (_, end_at) = place[g.end].unwrap_or((None, Placement::IDENTITY));
+    let offset = Vector3::from(options.tool_offset_m);
+    Ok(SerialChain::from_parts(ChainParts {
+        name: robot.name.clone(),
+        bodies,
+        frames,
+        tool_in_last_body_m: end_at.transform_point(&offset),
+        tool_frame: options.end_link.clone(),
+        tool_offset_m: offset,
+        gravity_m_s2: Vector3::from(options.gravity_m_s2),
+    })?)
+}
+
+/// Where a link is: the body it is fixed to (`None`: the world) and its placement in that
+/// body's frame; `None` before it is reached.
+type Placed = Option<(Option<usize>, Placement)>;
+
+/// Every link's body and placement in that body's frame, by walking from the root; and each
+/// chain joint's parent body with the joint's placement in it.
+fn placements<const N: usize>(
+    robot: &urdf_rs::Robot,
+    g: &Graph<'_>,
+    options: &ChainOptions,
+) -> Result<(Vec<Placed>, [Placed; N]), ChainError> {
+    let body_of_joint: HashMap<usize, usize> = g
+        .chain_joints
         .iter()
         .enumerate()
         .map(|(b, &j)| (j, b))
         .collect();
-
-    // Every link's body and placement in that body's frame, by walking from the root.
-    // `place[l] = (body, placement)`, body None = fixed to the world.
-    let mut place: Vec<Option<(Option<usize>, Placement)>> = vec![None; robot.links.len()];
-    place[root] = Some((None, Placement::IDENTITY));
-    let mut chain_parent: [Option<(Option<usize>, Placement)>; N] = [None; N];
-    let mut order: Vec<usize> = vec![root];
+    let mut place: Vec<Placed> = vec![None; robot.links.len()];
+    place[g.root] = Some((None, Placement::IDENTITY));
+    let mut chain_parent: [Placed; N] = [None; N];
+    let mut order: Vec<usize> = vec![g.root];
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
     for (j, joint) in robot.joints.iter().enumerate() {
-        children[link_index[joint.parent.link.as_str()]].push(j);
+        children[g.link_index[joint.parent.link.as_str()]].push(j);
     }
     let mut k = 0;
     while k < order.len() {
@@ -735,7 +772,7 @@ fn build<const N: usize>(
         };
         for &j in &children[link] {
             let joint = &robot.joints[j];
-            let child = link_index[joint.child.link.as_str()];
+            let child = g.link_index[joint.child.link.as_str()];
             let kind = movable(joint)?;
             let placed = if let Some(&b) = body_of_joint.get(&j) {
                 chain_parent[b] = Some((
@@ -761,10 +798,17 @@ fn build<const N: usize>(
             order.push(child);
         }
     }
+    Ok((place, chain_parent))
+}
 
-    // Locked positions within their limits.
+/// Locked positions within their joints' limits.
+fn check_locked(
+    robot: &urdf_rs::Robot,
+    g: &Graph<'_>,
+    options: &ChainOptions,
+) -> Result<(), ChainError> {
     for (name, &value) in &options.locked_joints {
-        let joint = &robot.joints[joint_names[name.as_str()]];
+        let joint = &robot.joints[g.joint_names[name.as_str()]];
         if let Some(kind) = movable(joint)? {
             let l = limits(joint, &kind)?;
             if value < l.lower || value > l.upper {
@@ -777,28 +821,20 @@ fn build<const N: usize>(
             }
         }
     }
+    Ok(())
+}
 
-    // Bodies: inertias folded in, frames kept.
-    let mut inertia = [Inertia::ZERO; N];
-    let mut frames = Vec::with_capacity(robot.links.len());
-    for (l, link) in robot.links.iter().enumerate() {
-        let Some((body, at)) = place[l] else {
-            // Unreachable from the root: only a cycle leaves a link unplaced.
-            return Err(ChainError::Roots { roots: Vec::new() });
-        };
-        let own = link_inertia(link)?;
-        if let (Some(b), Some(i)) = (body, own) {
-            inertia[b] += i.act(&at);
-        }
-        frames.push(LinkFrame {
-            name: link.name.clone(),
-            body,
-            placement: at,
-        });
-    }
-
+/// The chain's bodies: each joint (kind, axis, limits), its placement in the previous body and
+/// the body's folded inertia, which must have a mass.
+fn chain_bodies<const N: usize>(
+    robot: &urdf_rs::Robot,
+    g: &Graph<'_>,
+    options: &ChainOptions,
+    inertia: &[Inertia; N],
+    chain_parent: &[Placed; N],
+) -> Result<[ChainBody; N], ChainError> {
     let mut bodies = Vec::with_capacity(N);
-    for (b, (&j, m)) in chain_joints.iter().zip(&chain_kinds).enumerate() {
+    for (b, (&j, m)) in g.chain_joints.iter().zip(&g.chain_kinds).enumerate() {
         let joint = &robot.joints[j];
         let axis = unit_axis(joint)?;
         let lim = limits(joint, m)?;
@@ -826,24 +862,13 @@ fn build<const N: usize>(
             inertia: inertia[b],
         });
     }
-    let Ok(bodies) = <[ChainBody; N]>::try_from(bodies) else {
+    <[ChainBody; N]>::try_from(bodies).map_err(|_| {
         // It holds exactly the N chain joints counted above.
-        return Err(ChainError::JointCount {
+        ChainError::JointCount {
             end_link: options.end_link.clone(),
             expected: N,
-            found: chain_joints.len(),
+            found: g.chain_joints.len(),
             joints: Vec::new(),
-        });
-    };
-    let (_, end_at) = place[end].unwrap_or((None, Placement::IDENTITY));
-    let offset = Vector3::from(options.tool_offset_m);
-    Ok(SerialChain::from_parts(ChainParts {
-        name: robot.name.clone(),
-        bodies,
-        frames,
-        tool_in_last_body_m: end_at.transform_point(&offset),
-        tool_frame: options.end_link.clone(),
-        tool_offset_m: offset,
-        gravity_m_s2: Vector3::from(options.gravity_m_s2),
-    })?)
+        }
+    })
 }
