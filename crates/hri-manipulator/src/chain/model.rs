@@ -195,7 +195,7 @@ impl<const N: usize> SerialChain<N> {
         &self.frames
     }
 
-    /// Index of a link frame by name, for [`Kinematics::frame`].
+    /// Index of a link frame by name, for [`Kinematics::frame`](super::Kinematics::frame).
     pub fn frame_index(&self, name: &str) -> Option<usize> {
         self.frames.iter().position(|f| f.name == name)
     }
