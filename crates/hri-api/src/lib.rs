@@ -48,8 +48,8 @@ pub use study::{
 
 /// The library's types a front end names (configurations, options, sweeps' inputs).
 pub use hri_arm::{
-    ArmRobotConfig, ArmScenarioConfig, ArmStudyOptions, BundledArm, DerivedStudy, MAX_JOINTS,
-    MIN_JOINTS,
+    ArmRobotConfig, ArmScenarioConfig, ArmStudyOptions, BundledArm, Choice, DerivedStudy,
+    MAX_JOINTS, MIN_JOINTS,
 };
 pub use hri_cascade::{ImpedanceConfig, InnerLoopConfig, SafeAction, WatchdogFault};
 pub use hri_config::chain;

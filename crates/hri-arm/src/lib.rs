@@ -766,34 +766,8 @@ impl ArmScenario {
             hri_config::finite,
         )
         .map_err(|e| ScenarioError::Value(e.within("robot")))?;
-        let posture = match c.robot.posture_task::<N>()? {
-            Some(p) => Some(p),
-            None if N > 3 => {
-                return Err(invalid(
-                    "robot.posture",
-                    format!(
-                        "required: the {N}-joint arm has a {}-dimensional null space beyond the \
-                         3-D task, which drifts without a posture task",
-                        N - 3
-                    ),
-                ));
-            }
-            None => None,
-        };
-        let drives = match c.robot.drive_limits::<N>()? {
-            None => None,
-            Some(limits) => {
-                if matches!(c.simulation.loop_kind, LoopConfig::Continuous) {
-                    return Err(invalid(
-                        "robot.drive",
-                        "drive limits need simulation.loop.kind = \"sampled\": the drives hold \
-                         the torques of a sample until the next one, and limit their rate over \
-                         the sample period",
-                    ));
-                }
-                Some((limits, weighed.map(|w| RedundantArm::new(w, None))))
-            }
-        };
+        let posture = Self::posture::<N>(c)?;
+        let drives = Self::drives::<N>(c, weighed)?;
         let path = c
             .desired
             .validate()
@@ -805,20 +779,7 @@ impl ArmScenario {
         let offset = finite3("initial.offset_m", c.initial.offset_m)?;
         finite3("initial.x_b_m", c.initial.x_b_m)?;
         finite3("initial.x_b_dot_m_s", c.initial.x_b_dot_m_s)?;
-        let d0 = path.at(0.0);
-        let target = d0.p + offset;
-        let q0 = chain
-            .inverse_kinematics(
-                &mut hri_manipulator::ChainData::new(),
-                &target,
-                &SVector::from(start),
-                &c.robot.ik,
-            )
-            .map_err(|e| match e {
-                // An option out of range is the option's error, named in the file's terms.
-                hri_manipulator::IkError::Options(v) => ScenarioError::Value(v.within("robot.ik")),
-                e => ScenarioError::StartPosture(e),
-            })?;
+        let q0 = Self::start::<N>(c, &chain, &path, offset, start)?;
         if let (Some(p), Some(task)) = (&c.robot.posture, &posture) {
             check_posture(&chain, p, task, &q0, &c.simulation)?;
         }
@@ -871,6 +832,69 @@ impl ArmScenario {
             simulation: c.simulation,
             start_drivers: Self::start_drivers(c, &path),
         })
+    }
+
+    /// The posture task, required on an arm with more than 3 joints.
+    fn posture<const N: usize>(
+        c: &ArmScenarioConfig,
+    ) -> Result<Option<PostureTask<N>>, ScenarioError> {
+        match c.robot.posture_task::<N>()? {
+            Some(p) => Ok(Some(p)),
+            None if N > 3 => Err(invalid(
+                "robot.posture",
+                format!(
+                    "required: the {N}-joint arm has a {}-dimensional null space beyond the \
+                     3-D task, which drifts without a posture task",
+                    N - 3
+                ),
+            )),
+            None => Ok(None),
+        }
+    }
+
+    /// The drive limits (sampled loop only), with the arm with gravity when the robot
+    /// compensates it through the same drives.
+    #[allow(clippy::type_complexity)]
+    fn drives<const N: usize>(
+        c: &ArmScenarioConfig,
+        weighed: Option<SerialChain<N>>,
+    ) -> Result<Option<(DriveLimits<N>, Option<ArmModel<N>>)>, ScenarioError> {
+        let Some(limits) = c.robot.drive_limits::<N>()? else {
+            return Ok(None);
+        };
+        if matches!(c.simulation.loop_kind, LoopConfig::Continuous) {
+            return Err(invalid(
+                "robot.drive",
+                "drive limits need simulation.loop.kind = \"sampled\": the drives hold \
+                 the torques of a sample until the next one, and limit their rate over \
+                 the sample period",
+            ));
+        }
+        Ok(Some((limits, weighed.map(|w| RedundantArm::new(w, None)))))
+    }
+
+    /// The start posture: the IK from `robot.start_posture_rad` to the plan's start plus the
+    /// offset.
+    fn start<const N: usize>(
+        c: &ArmScenarioConfig,
+        chain: &SerialChain<N>,
+        path: &Path3,
+        offset: Vector3<f64>,
+        seed: [f64; N],
+    ) -> Result<SVector<f64, N>, ScenarioError> {
+        let target = path.at(0.0).p + offset;
+        chain
+            .inverse_kinematics(
+                &mut hri_manipulator::ChainData::new(),
+                &target,
+                &SVector::from(seed),
+                &c.robot.ik,
+            )
+            .map_err(|e| match e {
+                // An option out of range is the option's error, named in the file's terms.
+                hri_manipulator::IkError::Options(v) => ScenarioError::Value(v.within("robot.ik")),
+                e => ScenarioError::StartPosture(e),
+            })
     }
 
     /// The values that set a run's first samples, for the message of a fault at the start.

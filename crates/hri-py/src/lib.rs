@@ -680,15 +680,7 @@ fn arm_study<'py>(
             scenarios.set_item("adaptive", Py::new(py, PyScenario { scenario: adaptive })?)?;
             out.set_item("scenarios", scenarios)?;
             out.set_item("joints", d.joints)?;
-            let choices = PyList::empty(py);
-            for c in &d.choices {
-                let x = PyDict::new(py);
-                x.set_item("field", &c.field)?;
-                x.set_item("value", &c.value)?;
-                x.set_item("why", &c.why)?;
-                choices.append(x)?;
-            }
-            out.set_item("choices", choices)?;
+            out.set_item("choices", choices(py, &d.choices)?)?;
             Ok(out)
         }
         (Some(_), Some(_)) => Err(ConfigError::new_err("give arm or urdf=, not both")),
@@ -696,6 +688,19 @@ fn arm_study<'py>(
             "name the arm: arm_study(\"panda\" | \"ur5\") or arm_study(urdf=PATH, end_link=LINK)",
         )),
     }
+}
+
+/// The derivation's choices as `[{"field", "value", "why"}, ...]`.
+fn choices<'py>(py: Python<'py>, choices: &[hri_api::Choice]) -> PyResult<Bound<'py, PyList>> {
+    let out = PyList::empty(py);
+    for c in choices {
+        let x = PyDict::new(py);
+        x.set_item("field", &c.field)?;
+        x.set_item("value", &c.value)?;
+        x.set_item("why", &c.why)?;
+        out.append(x)?;
+    }
+    Ok(out)
 }
 
 /// The paper's study, both cases on two threads, as `cargo xtask reproduce` computes it:
