@@ -147,6 +147,28 @@ pub unsafe extern "C" fn hri_controller_new_from_file(
     })
 }
 
+/// `value` of the controller of `handle` into `out`.
+///
+/// # Safety
+///
+/// `out` NULL or a writable `size_t`.
+unsafe fn query(
+    handle: u64,
+    out: *mut usize,
+    value: impl FnOnce(&Supervised) -> usize,
+) -> HriStatus {
+    guarded(|| {
+        if out.is_null() {
+            return HriStatus::NullPointer;
+        }
+        CONTROLLERS.with(handle, |c| {
+            // SAFETY: writable (the contract).
+            unsafe { *out = value(c) };
+            HriStatus::Ok
+        })
+    })
+}
+
 /// The controller's task dimension (2 or 3) into `out`.
 ///
 /// # Safety
@@ -154,16 +176,8 @@ pub unsafe extern "C" fn hri_controller_new_from_file(
 /// `out` must be a writable `size_t`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hri_controller_task_dim(handle: u64, out: *mut usize) -> HriStatus {
-    guarded(|| {
-        if out.is_null() {
-            return HriStatus::NullPointer;
-        }
-        CONTROLLERS.with(handle, |c| {
-            // SAFETY: writable (the contract).
-            unsafe { *out = c.task_dim() };
-            HriStatus::Ok
-        })
-    })
+    // SAFETY: forwarded contract.
+    unsafe { query(handle, out, Supervised::task_dim) }
 }
 
 /// One sample at time `t` (s): the measured `x` (m), `x_dot` (m/s), the plan `x_d`, `x_d_dot`,
@@ -247,16 +261,8 @@ pub extern "C" fn hri_controller_reset(handle: u64, what: HriReset) -> HriStatus
 /// `out` must be a writable `size_t`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hri_controller_state_len(handle: u64, out: *mut usize) -> HriStatus {
-    guarded(|| {
-        if out.is_null() {
-            return HriStatus::NullPointer;
-        }
-        CONTROLLERS.with(handle, |c| {
-            // SAFETY: writable (the contract).
-            unsafe { *out = c.state_len() };
-            HriStatus::Ok
-        })
-    })
+    // SAFETY: forwarded contract.
+    unsafe { query(handle, out, Supervised::state_len) }
 }
 
 /// Save the controller's whole state (the cascade's and the watchdog's memory) into `buf`
