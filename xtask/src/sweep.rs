@@ -10,7 +10,7 @@ use anyhow::{Context, Result, bail};
 use hri_arm::ArmScenarioConfig;
 use hri_scenarios::StudyConfig;
 use hri_scenarios::sweep::Sweepable;
-use hri_sweep::{Shard, ShardSet, SweepInput, SweepSpec, cell};
+use hri_sweep::{Shard, ShardSet, Summary, SweepInput, SweepSpec, cell};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -243,7 +243,25 @@ fn run_spec<C: Sweepable>(args: &Args, spec: SweepSpec<C>) -> Result<()> {
     let wall = start.elapsed().as_secs_f64();
     bar.finish();
     let summary = summary.context("the table was not written")?;
-    let threads = pool.current_num_threads();
+    report(&spec, &summary, runs, wall, pool.current_num_threads());
+    outputs.finish("xtask sweep", crate::VERSION)?;
+    println!("wrote {}", out.display());
+    least_cost(&spec, &summary)?;
+    if summary.completed == 0 && summary.rows > 0 {
+        bail!("no variant completed (see {})", out.display());
+    }
+    Ok(())
+}
+
+/// What a sweep's runs took and gave: the time, the rate, the memory, the invalid and stopped
+/// rows.
+fn report<C: Sweepable>(
+    spec: &SweepSpec<C>,
+    summary: &Summary,
+    runs: u64,
+    wall: f64,
+    threads: usize,
+) {
     println!(
         "{runs} variants of {} s on {threads} thread{}: {wall:.2} s wall ({:.1} runs/s, {:.2} ms \
          per variant-thread), {} completed; summed integration time {:.2} s (parallel efficiency \
@@ -265,8 +283,10 @@ fn run_spec<C: Sweepable>(args: &Args, spec: SweepSpec<C>) -> Result<()> {
             summary.first_error.as_deref().unwrap_or("")
         );
     }
-    outputs.finish("xtask sweep", crate::VERSION)?;
-    println!("wrote {}", out.display());
+}
+
+/// The variant of least C among the completed, with its values.
+fn least_cost<C: Sweepable>(spec: &SweepSpec<C>, summary: &Summary) -> Result<()> {
     if let Some((c, k)) = summary.least_cost {
         let v = spec.variant(k)?;
         let at: Vec<String> = spec
@@ -280,9 +300,6 @@ fn run_spec<C: Sweepable>(args: &Args, spec: SweepSpec<C>) -> Result<()> {
             v.config.name(),
             at.join(", ")
         );
-    }
-    if summary.completed == 0 && summary.rows > 0 {
-        bail!("no variant completed (see {})", out.display());
     }
     Ok(())
 }
