@@ -1,9 +1,10 @@
 //! The controller through the C ABI: the supervised cascade of a scenario, 2 or 3 axes
 //! ([`hri_api::Supervised`]).
 
+use crate::Source;
 use crate::table::{CONTROLLER_TAG, Table};
-use crate::{HriStatus, guarded, input, keep, output, state_status, text, write_message};
-use hri_api::{ControllerSpec, SampleError, Scenario, Supervised};
+use crate::{HriStatus, guarded, input, keep, output, scenario_at, state_status};
+use hri_api::{ControllerSpec, SampleError, Supervised};
 use std::ffi::c_char;
 
 static CONTROLLERS: Table<Supervised> = Table::new(CONTROLLER_TAG);
@@ -20,38 +21,48 @@ pub enum HriReset {
     All = 1,
 }
 
-/// The supervised controller of a scenario with its start signals (`start_len` doubles at
-/// `start`, or NULL), kept with its handle in `out`, or the refusal in `err`.
+/// The supervised controller of the scenario at `at` (its text or its file's path, as `source`
+/// says), sampled every `rates[0]` s behind a watchdog of `rates[1]` periods, with its start
+/// signals (`start_len` doubles at `start`, or NULL): kept with its handle in `out`, or the
+/// refusal in `err`.
 ///
 /// # Safety
 ///
-/// `start` NULL or `start_len` doubles; `out` writable; `err` NULL or `err_len` bytes.
+/// `at` NULL or NUL-terminated; `start` NULL or `start_len` doubles; `out` writable; `err`
+/// NULL or `err_len` bytes.
 #[allow(clippy::too_many_arguments)]
-unsafe fn made(
-    scenario: Result<Scenario, hri_api::ApiError>,
-    period_s: f64,
-    max_gap_periods: f64,
+unsafe fn new(
+    at: *const c_char,
+    source: Source,
+    [period_s, max_gap_periods]: [f64; 2],
     start: *const f64,
     start_len: usize,
     out: *mut u64,
     err: *mut c_char,
     err_len: usize,
 ) -> HriStatus {
-    // SAFETY: `start_len` doubles at a non-NULL `start` (the contract).
-    let start = (!start.is_null()).then(|| unsafe { std::slice::from_raw_parts(start, start_len) });
-    let made = scenario.and_then(|s| {
-        let mut spec: ControllerSpec = s.controller_spec();
-        if let Some(v) = start {
-            spec = spec.with_start(v)?;
+    guarded(|| {
+        // SAFETY: NULL or NUL-terminated (the contract).
+        let (Some(scenario), false) = (unsafe { scenario_at(at, source) }, out.is_null()) else {
+            return HriStatus::NullPointer;
+        };
+        // SAFETY: `start_len` doubles at a non-NULL `start` (the contract).
+        let start =
+            (!start.is_null()).then(|| unsafe { std::slice::from_raw_parts(start, start_len) });
+        let made = scenario.and_then(|s| {
+            let mut spec: ControllerSpec = s.controller_spec();
+            if let Some(v) = start {
+                spec = spec.with_start(v)?;
+            }
+            Supervised::new(spec, period_s, max_gap_periods)
+        });
+        // SAFETY: the contract on `out` and `err`.
+        unsafe {
+            crate::deliver(made, err, err_len, |c| {
+                keep(&CONTROLLERS, c, out, err, err_len)
+            })
         }
-        Supervised::new(spec, period_s, max_gap_periods)
-    });
-    // SAFETY: the contract on `out` and `err`.
-    unsafe {
-        crate::deliver(made, err, err_len, |c| {
-            keep(&CONTROLLERS, c, out, err, err_len)
-        })
-    }
+    })
 }
 
 /// A controller from the text of a scenario file (planar: 2 axes; an arm's: 3): its loops,
@@ -77,30 +88,19 @@ pub unsafe extern "C" fn hri_controller_new(
     err: *mut c_char,
     err_len: usize,
 ) -> HriStatus {
-    guarded(|| {
-        if scenario_toml.is_null() || out.is_null() {
-            return HriStatus::NullPointer;
-        }
-        // SAFETY: a NUL-terminated string (the contract).
-        let Ok(toml) = unsafe { std::ffi::CStr::from_ptr(scenario_toml) }.to_str() else {
-            // SAFETY: the contract on `err`.
-            unsafe { write_message(err, err_len, "the scenario text is not UTF-8") };
-            return HriStatus::Config;
-        };
-        // SAFETY: forwarded contract.
-        unsafe {
-            made(
-                Scenario::from_toml(toml),
-                period_s,
-                max_gap_periods,
-                start,
-                start_len,
-                out,
-                err,
-                err_len,
-            )
-        }
-    })
+    // SAFETY: forwarded contract.
+    unsafe {
+        new(
+            scenario_toml,
+            Source::Text,
+            [period_s, max_gap_periods],
+            start,
+            start_len,
+            out,
+            err,
+            err_len,
+        )
+    }
 }
 
 /// [`hri_controller_new`] of a scenario file (its path, NUL-terminated): a regular file of at
@@ -122,29 +122,19 @@ pub unsafe extern "C" fn hri_controller_new_from_file(
     err: *mut c_char,
     err_len: usize,
 ) -> HriStatus {
-    guarded(|| {
-        // SAFETY: NUL-terminated (the contract).
-        let Some(path) = (unsafe { text(path) }) else {
-            return HriStatus::NullPointer;
-        };
-        if out.is_null() {
-            return HriStatus::NullPointer;
-        }
-        let scenario = Scenario::from_file(std::path::Path::new(&path));
-        // SAFETY: forwarded contract.
-        unsafe {
-            made(
-                scenario,
-                period_s,
-                max_gap_periods,
-                start,
-                start_len,
-                out,
-                err,
-                err_len,
-            )
-        }
-    })
+    // SAFETY: forwarded contract.
+    unsafe {
+        new(
+            path,
+            Source::File,
+            [period_s, max_gap_periods],
+            start,
+            start_len,
+            out,
+            err,
+            err_len,
+        )
+    }
 }
 
 /// `value` of the controller of `handle` into `out`.

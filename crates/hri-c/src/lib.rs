@@ -153,6 +153,39 @@ unsafe fn output<'a>(p: *mut f64, len: usize) -> Result<&'a mut [f64], HriStatus
     Ok(unsafe { std::slice::from_raw_parts_mut(p, len) })
 }
 
+/// Where a scenario comes from at the boundary: its text, or the path of its file.
+#[derive(Debug, Clone, Copy)]
+enum Source {
+    Text,
+    File,
+}
+
+/// The scenario at `p`, a NUL-terminated text or path as `source` says; `None` for NULL.
+///
+/// # Safety
+///
+/// `p` NULL or NUL-terminated.
+unsafe fn scenario_at(
+    p: *const c_char,
+    source: Source,
+) -> Option<Result<hri_api::Scenario, hri_api::ApiError>> {
+    if p.is_null() {
+        return None;
+    }
+    // SAFETY: NUL-terminated (the contract).
+    let s = unsafe { std::ffi::CStr::from_ptr(p) };
+    Some(match source {
+        Source::Text => match s.to_str() {
+            Ok(t) => hri_api::Scenario::from_toml(t),
+            Err(e) => Err(hri_api::ApiError::invalid(
+                "scenario_toml",
+                format!("the scenario text is not UTF-8: {e}"),
+            )),
+        },
+        Source::File => hri_api::Scenario::from_file(std::path::Path::new(&*s.to_string_lossy())),
+    })
+}
+
 /// A NUL-terminated string as UTF-8 (lossy), or NULL.
 ///
 /// # Safety

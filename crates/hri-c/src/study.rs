@@ -1,7 +1,7 @@
 //! A study's runs through the C ABI: a scenario (file or text) run to its end, its figures of
 //! merit read without parsing JSON.
 
-use crate::{HriStatus, guarded, text};
+use crate::{HriStatus, Source, guarded, scenario_at};
 use hri_api::Scenario;
 use std::ffi::c_char;
 
@@ -44,24 +44,34 @@ fn run(scenario: Scenario, t_final_s: f64) -> Result<HriFigures, hri_api::ApiErr
     })
 }
 
-/// Write the figures of a made scenario's run, or say why not.
+/// Run the scenario at `at` (its text or its file's path, as `source` says) and write its
+/// figures into `out`, or say why not.
 ///
 /// # Safety
 ///
-/// `out` writable; `err` NULL or `err_len` bytes.
-unsafe fn ran(
-    made: Result<HriFigures, hri_api::ApiError>,
+/// `at` NULL or NUL-terminated; `out` writable; `err` NULL or `err_len` bytes.
+unsafe fn run_at(
+    at: *const c_char,
+    source: Source,
+    t_final_s: f64,
     out: *mut HriFigures,
     err: *mut c_char,
     err_len: usize,
 ) -> HriStatus {
-    // SAFETY: the contract.
-    unsafe {
-        crate::deliver(made, err, err_len, |f| {
-            *out = f;
-            HriStatus::Ok
-        })
-    }
+    guarded(|| {
+        // SAFETY: NULL or NUL-terminated (the contract).
+        let (Some(scenario), false) = (unsafe { scenario_at(at, source) }, out.is_null()) else {
+            return HriStatus::NullPointer;
+        };
+        let made = scenario.and_then(|s| run(s, t_final_s));
+        // SAFETY: the contract.
+        unsafe {
+            crate::deliver(made, err, err_len, |f| {
+                *out = f;
+                HriStatus::Ok
+            })
+        }
+    })
 }
 
 /// Run the scenario file at `path` (planar or an arm's, as `cargo xtask reproduce --config`
@@ -83,18 +93,8 @@ pub unsafe extern "C" fn hri_run_scenario_file(
     err: *mut c_char,
     err_len: usize,
 ) -> HriStatus {
-    guarded(|| {
-        // SAFETY: NUL-terminated (the contract).
-        let Some(path) = (unsafe { text(path) }) else {
-            return HriStatus::NullPointer;
-        };
-        if out.is_null() {
-            return HriStatus::NullPointer;
-        }
-        let made = Scenario::from_file(std::path::Path::new(&path)).and_then(|s| run(s, t_final_s));
-        // SAFETY: the contract.
-        unsafe { ran(made, out, err, err_len) }
-    })
+    // SAFETY: forwarded contract.
+    unsafe { run_at(path, Source::File, t_final_s, out, err, err_len) }
 }
 
 /// [`hri_run_scenario_file`] of a scenario's text (an arm's relative `robot.urdf` relative to
@@ -111,16 +111,6 @@ pub unsafe extern "C" fn hri_run_scenario(
     err: *mut c_char,
     err_len: usize,
 ) -> HriStatus {
-    guarded(|| {
-        // SAFETY: NUL-terminated (the contract).
-        let Some(toml) = (unsafe { text(scenario_toml) }) else {
-            return HriStatus::NullPointer;
-        };
-        if out.is_null() {
-            return HriStatus::NullPointer;
-        }
-        let made = Scenario::from_toml(&toml).and_then(|s| run(s, t_final_s));
-        // SAFETY: the contract.
-        unsafe { ran(made, out, err, err_len) }
-    })
+    // SAFETY: forwarded contract.
+    unsafe { run_at(scenario_toml, Source::Text, t_final_s, out, err, err_len) }
 }
