@@ -506,10 +506,10 @@ fn check_file(path: &Path) -> Result<(Opening, String, Option<ShardProblem>), Sh
     let file = File::open(path).map_err(|e| malformed(format!("cannot be read: {e}")))?;
     let mut r = BufReader::new(file);
     let mut line = String::new();
-    let mut digest = hri_output::HashingWriter::new(io::sink());
     let read = |r: &mut BufReader<File>, line: &mut String| {
         read_line(r, line).map_err(|e| malformed(format!("cannot be read: {e}")))
     };
+    let mut digest = hri_output::HashingWriter::new(io::sink());
     if read(&mut r, &mut line)? != Some(true) {
         return Err(malformed("empty or without a first line".into()));
     }
@@ -521,112 +521,148 @@ fn check_file(path: &Path) -> Result<(Opening, String, Option<ShardProblem>), Sh
     }
     let _ = digest.write_all(line.as_bytes());
     let header = line.clone();
-    let s = opening.shard;
-    let expected = s.rows(opening.variants);
-    let mut next = s.indices(opening.variants).peekable();
-    let mut rows = 0u64;
-    let cut = |rows| {
-        Some(ShardProblem::CutShort {
-            path: path.to_path_buf(),
-            shard: s,
-            rows,
-            expected,
-        })
-    };
-    let changed = |problem: String| {
-        Some(ShardProblem::Changed {
-            path: path.to_path_buf(),
-            shard: s,
-            problem,
-        })
-    };
-    let mut gap: Option<String> = None;
-    let mut first_mismatch: Option<(u64, u64, u64)> = None;
+    let mut rows = RowCheck::new(&opening);
     loop {
         match read(&mut r, &mut line)? {
-            None | Some(false) => return Ok((opening, header, cut(rows))),
+            None | Some(false) => {
+                let cut = rows.cut_short(path);
+                return Ok((opening, header, Some(cut)));
+            }
             Some(true) if line.starts_with("# end ") => {
-                let Some((shard, recorded, sha256)) = parse_closing(&line) else {
-                    return Err(malformed(format!(
-                        "line {}: not a closing line `# end shard={s} rows=R sha256=...`",
-                        rows + 3
-                    )));
-                };
+                let closing = line.clone();
                 if read(&mut r, &mut line)?.is_some() {
                     return Err(malformed("text after the closing line".into()));
                 }
-                if shard != s {
-                    return Err(malformed(format!(
-                        "the closing line is of shard {shard}, the first line of {s}"
-                    )));
-                }
-                let problem = if let Some(gap) = gap {
-                    changed(gap)
-                } else if recorded != expected {
-                    changed(format!(
-                        "its closing line says {recorded} rows, the shard holds {expected}"
-                    ))
-                } else if rows != recorded {
-                    changed(format!(
-                        "{rows} rows, its closing line recorded {recorded}: rows were removed"
-                    ))
-                } else if digest.sha256_hex() != sha256 {
-                    changed(format!(
-                        "the SHA-256 of its lines is {}, its closing line recorded {sha256}: a \
-                         row was edited",
-                        digest.sha256_hex()
-                    ))
-                } else {
-                    check_manifest(path).err()
-                };
+                let problem = rows
+                    .closing(&closing, &digest.sha256_hex())
+                    .map_err(malformed)?
+                    .map(|problem| ShardProblem::Changed {
+                        path: path.to_path_buf(),
+                        shard: opening.shard,
+                        problem,
+                    });
+                let problem = problem.or_else(|| check_manifest(path).err());
                 return Ok((opening, header, problem));
             }
             Some(true) => {
-                let found = row_index(&line);
-                let k = next.next();
-                let out_of_order = |k: Option<u64>| {
-                    malformed(format!(
-                        "line {}: expected the row of variant {}{}",
-                        rows + 3,
-                        k.map_or("(none: past the shard's last)".into(), |k| k.to_string()),
-                        found.map_or(String::new(), |f| format!(", found variant {f}"))
-                    ))
-                };
-                match (found, k) {
-                    (Some(f), Some(k)) if f == k => {}
-                    // A later row of the shard where this one belongs: rows went missing (the
-                    // first gap is named; a second mismatch is a file out of order).
-                    (Some(f), Some(k))
-                        if gap.is_none()
-                            && f > k
-                            && f >= s.index()
-                            && (f - s.index()).is_multiple_of(s.count()) =>
-                    {
-                        first_mismatch = Some((rows + 3, k, f));
-                        gap = Some(format!(
-                            "line {} holds variant {f} where variant {k} belongs: rows were \
-                             removed",
-                            rows + 3
-                        ));
-                        while next.peek().is_some_and(|&n| n <= f) {
-                            next.next();
-                        }
-                    }
-                    _ => {
-                        return Err(match first_mismatch {
-                            // The first row out of place is the one to name.
-                            Some((at, k, f)) => malformed(format!(
-                                "line {at}: expected the row of variant {k}, found variant {f} \
-                                 (the rows are out of order)"
-                            )),
-                            None => out_of_order(k),
-                        });
-                    }
-                }
+                rows.row(&line).map_err(malformed)?;
                 let _ = digest.write_all(line.as_bytes());
-                rows += 1;
             }
         }
+    }
+}
+
+/// The walk over a shard file's rows: each must be the shard's next variant; a first gap (a
+/// later variant of the shard where one belongs) is kept as the file's change, a second
+/// mismatch makes the file out of order.
+struct RowCheck {
+    shard: Shard,
+    expected: u64,
+    next: std::iter::Peekable<Box<dyn Iterator<Item = u64>>>,
+    rows: u64,
+    gap: Option<String>,
+    first_mismatch: Option<(u64, u64, u64)>,
+}
+
+impl RowCheck {
+    fn new(opening: &Opening) -> Self {
+        let s = opening.shard;
+        let indices: Box<dyn Iterator<Item = u64>> = Box::new(s.indices(opening.variants));
+        Self {
+            shard: s,
+            expected: s.rows(opening.variants),
+            next: indices.peekable(),
+            rows: 0,
+            gap: None,
+            first_mismatch: None,
+        }
+    }
+
+    /// The file ends before its closing line.
+    fn cut_short(&self, path: &Path) -> ShardProblem {
+        ShardProblem::CutShort {
+            path: path.to_path_buf(),
+            shard: self.shard,
+            rows: self.rows,
+            expected: self.expected,
+        }
+    }
+
+    /// One row (the file's line `rows + 3`); the malformation if it is out of order.
+    fn row(&mut self, line: &str) -> Result<(), String> {
+        let (s, at) = (self.shard, self.rows + 3);
+        let found = row_index(line);
+        let k = self.next.next();
+        match (found, k) {
+            (Some(f), Some(k)) if f == k => {}
+            // A later row of the shard where this one belongs: rows went missing (the first gap
+            // is named; a second mismatch is a file out of order).
+            (Some(f), Some(k))
+                if self.gap.is_none()
+                    && f > k
+                    && f >= s.index()
+                    && (f - s.index()).is_multiple_of(s.count()) =>
+            {
+                self.first_mismatch = Some((at, k, f));
+                self.gap = Some(format!(
+                    "line {at} holds variant {f} where variant {k} belongs: rows were removed"
+                ));
+                while self.next.peek().is_some_and(|&n| n <= f) {
+                    self.next.next();
+                }
+            }
+            // The first row out of place is the one to name.
+            _ => {
+                return Err(match self.first_mismatch {
+                    Some((at, k, f)) => format!(
+                        "line {at}: expected the row of variant {k}, found variant {f} (the rows \
+                         are out of order)"
+                    ),
+                    None => format!(
+                        "line {at}: expected the row of variant {}{}",
+                        k.map_or("(none: past the shard's last)".into(), |k| k.to_string()),
+                        found.map_or(String::new(), |f| format!(", found variant {f}"))
+                    ),
+                });
+            }
+        }
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// The closing line against the rows read and the digest of the lines above it: the
+    /// malformation (`Err`), or how the file was changed since it was written (`Ok(Some)`).
+    fn closing(self, line: &str, sha256_read: &str) -> Result<Option<String>, String> {
+        let (s, rows, expected) = (self.shard, self.rows, self.expected);
+        let Some((shard, recorded, sha256)) = parse_closing(line) else {
+            return Err(format!(
+                "line {}: not a closing line `# end shard={s} rows=R sha256=...`",
+                rows + 3
+            ));
+        };
+        if shard != s {
+            return Err(format!(
+                "the closing line is of shard {shard}, the first line of {s}"
+            ));
+        }
+        Ok(if self.gap.is_some() {
+            self.gap
+        } else if recorded != expected {
+            Some(format!(
+                "its closing line says {recorded} rows, the shard holds {expected}"
+            ))
+        } else if rows != recorded {
+            Some(format!(
+                "{rows} rows, its closing line recorded {recorded}: rows were removed"
+            ))
+        } else if sha256_read != sha256 {
+            Some(format!(
+                "the SHA-256 of its lines is {sha256_read}, its closing line recorded {sha256}: a \
+                 row was edited"
+            ))
+        } else {
+            None
+        })
     }
 }
 
@@ -659,73 +695,94 @@ fn check_manifest(path: &Path) -> Result<(), ShardProblem> {
     Ok(())
 }
 
+/// A shard file that read: where it is, its sweep's stem, its opening and its header.
+struct ReadShard {
+    path: PathBuf,
+    stem: String,
+    opening: Opening,
+    header: String,
+}
+
+/// The shard files in `dir` with their stems, in name order; none is an error.
+fn shard_paths(dir: &Path) -> Result<Vec<(PathBuf, String)>, MergeError> {
+    let io_err = |source| MergeError::Io {
+        path: dir.to_path_buf(),
+        op: "reading the directory",
+        source,
+    };
+    let mut paths: Vec<(PathBuf, String)> = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(io_err)? {
+        let entry = entry.map_err(io_err)?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if let Some(stem) = shard_stem(&name) {
+            paths.push((entry.path(), stem.to_string()));
+        }
+    }
+    paths.sort();
+    if paths.is_empty() {
+        return Err(MergeError::NoShards {
+            dir: dir.to_path_buf(),
+        });
+    }
+    Ok(paths)
+}
+
+/// The value met most often, the first met on a tie; `None` of nothing.
+fn most_common(values: impl Iterator<Item = String>) -> Option<String> {
+    let mut counts: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+    for (i, v) in values.enumerate() {
+        counts.entry(v).or_insert((0, i)).0 += 1;
+    }
+    counts
+        .into_iter()
+        .max_by(|a, b| a.1.0.cmp(&b.1.0).then(b.1.1.cmp(&a.1.1)))
+        .map(|(k, _)| k)
+}
+
 impl ShardSet {
     /// Find and check the shard files in `dir` (every `NAME.shard-I-of-N.csv`): all of one
     /// sweep (the hash most of them carry) and one shard count, no shard twice, none missing,
     /// each whole. Every problem is named at once.
     pub fn scan(dir: &Path) -> Result<Self, MergeError> {
-        let io_err = |op| {
-            move |source| MergeError::Io {
-                path: dir.to_path_buf(),
-                op,
-                source,
-            }
-        };
-        let mut paths: Vec<(PathBuf, String)> = Vec::new();
-        for entry in std::fs::read_dir(dir).map_err(io_err("reading the directory"))? {
-            let entry = entry.map_err(io_err("reading the directory"))?;
-            let name = entry.file_name().to_string_lossy().into_owned();
-            if let Some(stem) = shard_stem(&name) {
-                paths.push((entry.path(), stem.to_string()));
-            }
-        }
-        paths.sort();
-        if paths.is_empty() {
-            return Err(MergeError::NoShards {
-                dir: dir.to_path_buf(),
-            });
-        }
+        let paths = shard_paths(dir)?;
         let mut problems = Vec::new();
-        let mut read: Vec<(PathBuf, String, Opening, String)> = Vec::new();
+        let mut read: Vec<ReadShard> = Vec::new();
         for (path, stem) in paths {
             match check_file(&path) {
                 Err(p) => problems.push(p),
                 Ok((opening, header, cut)) => {
                     problems.extend(cut);
-                    read.push((path, stem, opening, header));
+                    read.push(ReadShard {
+                        path,
+                        stem,
+                        opening,
+                        header,
+                    });
                 }
             }
         }
-        // The sweep and the shard count most files carry (the first in name order on a tie).
-        let most = |key: &dyn Fn(&Opening) -> String| -> Option<String> {
-            let mut counts: BTreeMap<String, (usize, usize)> = BTreeMap::new();
-            for (i, (_, _, o, _)) in read.iter().enumerate() {
-                let e = counts.entry(key(o)).or_insert((0, i));
-                e.0 += 1;
-            }
-            counts
-                .into_iter()
-                .max_by(|a, b| a.1.0.cmp(&b.1.0).then(b.1.1.cmp(&a.1.1)))
-                .map(|(k, _)| k)
-        };
-        let Some(sweep) = most(&|o| o.sweep.clone()) else {
+        // The sweep most files carry (the first in name order on a tie).
+        let Some(sweep) = most_common(read.iter().map(|f| f.opening.sweep.clone())) else {
             return Err(MergeError::Problems { problems });
         };
-        let mine: Vec<_> = read
-            .into_iter()
-            .filter(|(path, _, o, _)| {
-                let ok = o.sweep == sweep;
-                if !ok {
-                    problems.push(ShardProblem::Foreign {
-                        path: path.clone(),
-                        sweep: o.sweep.clone(),
-                        expected: sweep.clone(),
-                    });
-                }
-                ok
-            })
-            .collect();
-        let counts: Vec<u64> = mine.iter().map(|(_, _, o, _)| o.shard.count()).collect();
+        let (mine, foreign): (Vec<_>, Vec<_>) =
+            read.into_iter().partition(|f| f.opening.sweep == sweep);
+        problems.extend(foreign.into_iter().map(|f| ShardProblem::Foreign {
+            path: f.path,
+            sweep: f.opening.sweep,
+            expected: sweep.clone(),
+        }));
+        let set = Self::of_one_count(mine, sweep, &mut problems);
+        if !problems.is_empty() {
+            return Err(MergeError::Problems { problems });
+        }
+        Ok(set)
+    }
+
+    /// The set of the shard count most files of the sweep carry (the smallest on a tie), each
+    /// shard once and none missing; what is not is added to `problems`.
+    fn of_one_count(mine: Vec<ReadShard>, sweep: String, problems: &mut Vec<ShardProblem>) -> Self {
+        let counts: Vec<u64> = mine.iter().map(|f| f.opening.shard.count()).collect();
         let count = counts
             .iter()
             .copied()
@@ -733,33 +790,29 @@ impl ShardSet {
             .unwrap_or(1);
         let mut by_index: BTreeMap<u64, ShardFile> = BTreeMap::new();
         let (mut header, mut variants, mut stem) = (String::new(), 0, String::new());
-        for (path, file_stem, o, h) in mine {
-            if o.shard.count() != count {
+        for f in mine {
+            let shard = f.opening.shard;
+            if shard.count() != count {
                 problems.push(ShardProblem::OtherCount {
-                    path,
-                    shard: o.shard,
+                    path: f.path,
+                    shard,
                     expected: count,
                 });
                 continue;
             }
-            if let Some(first) = by_index.get(&o.shard.index()) {
+            if let Some(first) = by_index.get(&shard.index()) {
                 problems.push(ShardProblem::Duplicate {
-                    shard: o.shard,
+                    shard,
                     first: first.path.clone(),
-                    second: path,
+                    second: f.path,
                 });
                 continue;
             }
             if header.is_empty() {
-                (header, variants, stem) = (h, o.variants, file_stem);
+                (header, variants, stem) = (f.header, f.opening.variants, f.stem);
             }
-            by_index.insert(
-                o.shard.index(),
-                ShardFile {
-                    path,
-                    shard: o.shard,
-                },
-            );
+            let path = f.path;
+            by_index.insert(shard.index(), ShardFile { path, shard });
         }
         let missing: Vec<u64> = (0..count).filter(|i| !by_index.contains_key(i)).collect();
         if !missing.is_empty() {
@@ -768,16 +821,13 @@ impl ShardSet {
                 count,
             });
         }
-        if !problems.is_empty() {
-            return Err(MergeError::Problems { problems });
-        }
-        Ok(Self {
+        Self {
             files: by_index.into_values().collect(),
             header,
             sweep,
             variants,
             stem,
-        })
+        }
     }
 
     /// Every file the merge reads: each shard file and the manifest beside it (whether or not
