@@ -272,20 +272,7 @@ fn planned_files<F>(names: &[String], plan: &[(String, F)]) -> Vec<String> {
 pub(crate) fn run<R: Report<M>, const M: usize>(
     req: Request<<R::Study as Study<M>>::Config>,
 ) -> Result<Outcome<M>> {
-    let mut configs = Vec::new();
-    let mut sources = Vec::new();
-    let mut also_changed = BTreeMap::new();
-    for (mut c, from) in req.configs {
-        for (path, value) in apply(&mut c, req.t_final, req.dt, &req.set)? {
-            println!(
-                "note: scenario `{}`: {path} lowered to {value} s, below --t-final",
-                c.name()
-            );
-            also_changed.insert(format!("{}: {path}", c.name()), value);
-        }
-        configs.push(c);
-        sources.push(from);
-    }
+    let (configs, sources, also_changed) = changed_configs(&req)?;
     let scenarios = configs
         .iter()
         .zip(&sources)
@@ -308,38 +295,16 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
     let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
     let inputs: Vec<&Path> = req.inputs.iter().map(PathBuf::as_path).collect();
     let outputs = RunOutputs::begin_reading(&req.out, crate::MANIFEST, &planned, &inputs)?;
-
     if req.scenario_files {
-        for (c, from) in configs.iter().zip(&sources) {
-            outputs.write(&format!("{}.toml", c.name()), |w| {
-                writeln!(
-                    w,
-                    "# Scenario `{}`, {from}, as it runs (after the command line's changes):\n\
-                     # edit it and rerun with `cargo xtask reproduce --config <this file> ...`.\n",
-                    c.name()
-                )?;
-                w.write_all(c.to_toml().as_bytes())
-            })?;
-        }
+        write_scenario_files(&outputs, &configs, &sources)?;
     }
     // Each run's `sim_wall_s` is measured inside the run; runs go one after the other so the
     // wall times are not inflated by sharing the cores.
     let runs: Vec<ScenarioRun<M>> = scenarios.iter().map(Study::run).collect();
-    let accuracy: Vec<AccuracyCheck> = if req.no_accuracy_check {
+    let accuracy = if req.no_accuracy_check {
         Vec::new()
     } else {
-        configs
-            .par_iter()
-            .zip(&runs)
-            .filter(|(c, _)| matches!(c.simulation().integrator, IntegratorConfig::Rk4 { .. }))
-            .map(|(c, r)| {
-                let mut d = c.clone();
-                d.time_and_simulation_mut().1.integrator = DOPRI5_CHECK;
-                let s = R::Study::new(d)
-                    .with_context(|| format!("the DOPRI5 accuracy check of `{}`", c.name()))?;
-                Ok(AccuracyCheck::of(r, &s.run()))
-            })
-            .collect::<Result<Vec<_>>>()?
+        accuracy_checks::<R::Study, M>(&configs, &runs)?
     };
     let ok = write_traces(&outputs, &runs)?;
     let ratios: BTreeMap<String, f64> = pairs(&names)
@@ -353,19 +318,7 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
         .collect();
     let kappa: Vec<f64> = scenarios.iter().map(Study::kappa_e_m).collect();
     R::print_table(&runs, &kappa, &ratios, &accuracy);
-    let mut overrides = BTreeMap::new();
-    if let Some(t) = req.t_final {
-        overrides.insert("t_final_s".to_string(), t.into());
-    }
-    if let Some(dt) = req.dt {
-        overrides.insert("dt_s".to_string(), dt.into());
-    }
-    for (path, value) in &req.set {
-        overrides.insert(path.clone(), serde_json::to_value(value)?);
-    }
-    for (what, value) in also_changed {
-        overrides.insert(what, value.into());
-    }
+    let overrides = overrides_of(&req, also_changed)?;
     let settle: Vec<f64> = configs.iter().map(|c| c.time().settle_time_s).collect();
     outputs.write("summary.json", |w| {
         R::write_summary(
@@ -397,6 +350,94 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
         ratios,
         accuracy,
     })
+}
+
+/// The request's scenarios with the command line's changes applied, where each came from, and
+/// what the changes lowered beside them (each said in the terminal).
+#[allow(clippy::type_complexity)]
+fn changed_configs<C: StudyConfig>(
+    req: &Request<C>,
+) -> Result<(Vec<C>, Vec<String>, BTreeMap<String, f64>)> {
+    let mut configs = Vec::new();
+    let mut sources = Vec::new();
+    let mut also_changed = BTreeMap::new();
+    for (c, from) in &req.configs {
+        let mut c = c.clone();
+        for (path, value) in apply(&mut c, req.t_final, req.dt, &req.set)? {
+            println!(
+                "note: scenario `{}`: {path} lowered to {value} s, below --t-final",
+                c.name()
+            );
+            also_changed.insert(format!("{}: {path}", c.name()), value);
+        }
+        configs.push(c);
+        sources.push(from.clone());
+    }
+    Ok((configs, sources, also_changed))
+}
+
+/// `<name>.toml` of each scenario as it runs, with where it came from.
+fn write_scenario_files<C: StudyConfig>(
+    outputs: &RunOutputs,
+    configs: &[C],
+    sources: &[String],
+) -> Result<()> {
+    for (c, from) in configs.iter().zip(sources) {
+        outputs.write(&format!("{}.toml", c.name()), |w| {
+            writeln!(
+                w,
+                "# Scenario `{}`, {from}, as it runs (after the command line's changes):\n\
+                 # edit it and rerun with `cargo xtask reproduce --config <this file> ...`.\n",
+                c.name()
+            )?;
+            w.write_all(c.to_toml().as_bytes())
+        })?;
+    }
+    Ok(())
+}
+
+/// The DOPRI5 check of each run that was integrated by RK4, in parallel.
+fn accuracy_checks<S: Study<M>, const M: usize>(
+    configs: &[S::Config],
+    runs: &[ScenarioRun<M>],
+) -> Result<Vec<AccuracyCheck>>
+where
+    S::Config: Sync,
+{
+    configs
+        .par_iter()
+        .zip(runs)
+        .filter(|(c, _)| matches!(c.simulation().integrator, IntegratorConfig::Rk4 { .. }))
+        .map(|(c, r)| {
+            let mut d = c.clone();
+            d.time_and_simulation_mut().1.integrator = DOPRI5_CHECK;
+            let s = S::new(d)
+                .with_context(|| format!("the DOPRI5 accuracy check of `{}`", c.name()))?;
+            Ok(AccuracyCheck::of(r, &s.run()))
+        })
+        .collect()
+}
+
+/// What the command line changed, for the summary: `--t-final`, `--dt`, each `--set` and what
+/// they lowered beside them.
+fn overrides_of<C>(
+    req: &Request<C>,
+    also_changed: BTreeMap<String, f64>,
+) -> Result<BTreeMap<String, serde_json::Value>> {
+    let mut overrides = BTreeMap::new();
+    if let Some(t) = req.t_final {
+        overrides.insert("t_final_s".to_string(), t.into());
+    }
+    if let Some(dt) = req.dt {
+        overrides.insert("dt_s".to_string(), dt.into());
+    }
+    for (path, value) in &req.set {
+        overrides.insert(path.clone(), serde_json::to_value(value)?);
+    }
+    for (what, value) in also_changed {
+        overrides.insert(what, value.into());
+    }
+    Ok(overrides)
 }
 
 /// A channel of a run's trace; a channel the trace does not hold is an error, not an empty line.
