@@ -559,6 +559,57 @@ struct Graph<'a> {
 }
 
 fn graph<'a>(robot: &'a urdf_rs::Robot, options: &ChainOptions) -> Result<Graph<'a>, ChainError> {
+    check_options(options)?;
+    let (link_index, joint_names, parent_joint) = links_and_parents(robot)?;
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&i| parent_joint[i].is_none())
+        .collect();
+    if roots.len() != 1 {
+        return Err(ChainError::Roots {
+            roots: roots.iter().map(|&i| robot.links[i].name.clone()).collect(),
+        });
+    }
+    let root = roots[0];
+    for name in options.locked_joints.keys() {
+        if !joint_names.contains_key(name.as_str()) {
+            return Err(ChainError::Unknown {
+                what: "locked joint",
+                name: name.clone(),
+            });
+        }
+    }
+    let Some(&end) = link_index.get(options.end_link.as_str()) else {
+        return Err(ChainError::Unknown {
+            what: "end link",
+            name: options.end_link.clone(),
+        });
+    };
+    // With one root and one parent per link, walking up ends at the root unless the joints
+    // form a cycle; a cycle leaves no root for its links, so `roots` above caught it unless
+    // the cycle is disconnected from the root, which the step count catches.
+    let mut path = Vec::new();
+    let mut link = end;
+    while let Some(j) = parent_joint[link] {
+        path.push(j);
+        if path.len() > robot.joints.len() {
+            return Err(ChainError::Roots { roots: Vec::new() });
+        }
+        link = link_index[robot.joints[j].parent.link.as_str()];
+    }
+    path.reverse();
+    let (chain_joints, chain_kinds) = movable_joints(robot, options, &path)?;
+    Ok(Graph {
+        link_index,
+        joint_names,
+        root,
+        end,
+        chain_joints,
+        chain_kinds,
+    })
+}
+
+/// The options' numbers: finite, the tool offset within [`MAX_LENGTH_M`].
+fn check_options(options: &ChainOptions) -> Result<(), ChainError> {
     for (k, v) in options.tool_offset_m.iter().enumerate() {
         let field = format!("tool_offset_m[{k}]");
         finite(&field, *v)?;
@@ -579,8 +630,22 @@ fn graph<'a>(robot: &'a urdf_rs::Robot, options: &ChainOptions) -> Result<Graph<
     for (name, v) in &options.locked_joints {
         finite(&format!("locked_joints.{name}"), *v)?;
     }
+    Ok(())
+}
 
-    // The graph: links by name, each link's parent joint.
+/// Links by name, joints by name and each link's parent joint: names unique, every joint
+/// between known links, one parent per link.
+#[allow(clippy::type_complexity)]
+fn links_and_parents(
+    robot: &urdf_rs::Robot,
+) -> Result<
+    (
+        HashMap<&str, usize>,
+        HashMap<&str, usize>,
+        Vec<Option<usize>>,
+    ),
+    ChainError,
+> {
     let mut link_index: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
         if link_index.insert(&l.name, i).is_some() {
@@ -618,54 +683,22 @@ fn graph<'a>(robot: &'a urdf_rs::Robot, options: &ChainOptions) -> Result<Graph<
         }
         parent_joint[child] = Some(j);
     }
-    let roots: Vec<usize> = (0..robot.links.len())
-        .filter(|&i| parent_joint[i].is_none())
-        .collect();
-    if roots.len() != 1 {
-        return Err(ChainError::Roots {
-            roots: roots.iter().map(|&i| robot.links[i].name.clone()).collect(),
-        });
-    }
-    let root = roots[0];
-    for name in options.locked_joints.keys() {
-        if !joint_names.contains_key(name.as_str()) {
-            return Err(ChainError::Unknown {
-                what: "locked joint",
-                name: name.clone(),
-            });
-        }
-    }
-    let Some(&end) = link_index.get(options.end_link.as_str()) else {
-        return Err(ChainError::Unknown {
-            what: "end link",
-            name: options.end_link.clone(),
-        });
-    };
-    // With one root and one parent per link, walking up ends at the root unless the joints
-    // form a cycle; a cycle leaves no root for its links, so `roots` above caught it unless
-    // the cycle is disconnected from the root, which the step count catches.
-    let ancestors = |mut link: usize| -> Result<Vec<usize>, ChainError> {
-        let mut path = Vec::new();
-        while let Some(j) = parent_joint[link] {
-            path.push(j);
-            if path.len() > robot.joints.len() {
-                return Err(ChainError::Roots { roots: Vec::new() });
-            }
-            link = link_index[robot.joints[j].parent.link.as_str()];
-        }
-        path.reverse();
-        Ok(path)
-    };
-    let path = ancestors(end)?;
+    Ok((link_index, joint_names, parent_joint))
+}
 
-    // The chain's movable joints, and the body index every link belongs to.
-    let is_locked = |j: usize| options.locked_joints.contains_key(&robot.joints[j].name);
+/// The movable, unlocked joints on `path` (root to end) and their kinds; a mimic joint among
+/// them is refused.
+fn movable_joints(
+    robot: &urdf_rs::Robot,
+    options: &ChainOptions,
+    path: &[usize],
+) -> Result<(Vec<usize>, Vec<Motion1>), ChainError> {
     let mut chain_joints = Vec::new();
     let mut chain_kinds = Vec::new();
-    for &j in &path {
+    for &j in path {
         let joint = &robot.joints[j];
         if let Some(kind) = movable(joint)?
-            && !is_locked(j)
+            && !options.locked_joints.contains_key(&joint.name)
         {
             if joint.mimic.is_some() {
                 return Err(ChainError::Unsupported {
@@ -677,14 +710,7 @@ fn graph<'a>(robot: &'a urdf_rs::Robot, options: &ChainOptions) -> Result<Graph<
             chain_kinds.push(kind);
         }
     }
-    Ok(Graph {
-        link_index,
-        joint_names,
-        root,
-        end,
-        chain_joints,
-        chain_kinds,
-    })
+    Ok((chain_joints, chain_kinds))
 }
 
 fn build<const N: usize>(
