@@ -141,81 +141,10 @@ pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()>
     let (outputs, name) = crate::begin_single(out)?;
     let started = SystemTime::now();
     if !summary_only {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let mut cmd = Command::new(&cargo);
-        // Only the bench targets (no library test harness printing "running 0 tests"), and
-        // with a filter only the targets that can hold a matching benchmark.
-        cmd.arg("bench");
-        match &filter {
-            None => {
-                cmd.args(["--workspace", "--exclude", "xtask", "--benches"]);
-            }
-            Some(f) => {
-                let targets = bench_targets(&cargo)?;
-                let hits: Vec<&BenchTarget> = targets.iter().filter(|t| t.may_hold(f)).collect();
-                if hits.is_empty() {
-                    let names: Vec<&str> = targets.iter().map(|t| t.name.as_str()).collect();
-                    bail!(
-                        "--filter {f}: no benchmark's name contains it (bench targets: {})",
-                        names.join(", ")
-                    );
-                }
-                println!(
-                    "--filter {f}: building {}",
-                    hits.iter()
-                        .map(|t| format!("{}/{}", t.package, t.name))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                );
-                for t in &hits {
-                    cmd.args(["-p", &t.package]);
-                }
-                for t in &hits {
-                    cmd.args(["--bench", &t.name]);
-                }
-                cmd.args(["--", f]);
-            }
-        }
-        let status = cmd.status().context("running cargo bench")?;
-        if !status.success() {
-            bail!("cargo bench failed: {status}");
-        }
+        cargo_bench(filter.as_deref())?;
     }
     let root = PathBuf::from("target/criterion");
-    let mut found = Vec::new();
-    estimates(&root, &mut found)?;
-    if found.is_empty() {
-        bail!(
-            "no criterion results in {}{}",
-            root.display(),
-            if summary_only {
-                ": run `cargo xtask bench` first"
-            } else {
-                ""
-            }
-        );
-    }
-    if let Some(f) = &filter {
-        found.retain(|e| e.0.contains(f.as_str()));
-        if found.is_empty() {
-            bail!(
-                "no benchmark result whose name contains `{f}` in {}",
-                root.display()
-            );
-        }
-    }
-    let before = found.len();
-    if !summary_only {
-        found.retain(|e| e.4 >= started);
-        if found.is_empty() {
-            bail!(
-                "cargo bench ran, but wrote no result into {}",
-                root.display()
-            );
-        }
-    }
-    let earlier = before - found.len();
-    found.sort_by(|a, b| a.0.cmp(&b.0));
+    let (found, earlier) = results(&root, filter.as_deref(), (!summary_only).then_some(started))?;
     let mut md = String::from("| benchmark | median | 95 % CI |\n|---|---|---|\n");
     for (name, m, lo, hi, _) in &found {
         writeln!(
@@ -237,4 +166,92 @@ pub fn run(summary_only: bool, filter: Option<String>, out: &Path) -> Result<()>
     crate::finish_single(outputs, &name, &md, "xtask bench")?;
     println!("\nwrote {}", out.display());
     Ok(())
+}
+
+/// `cargo bench` of the bench targets (no library test harness printing "running 0 tests"),
+/// and with a filter only of the targets that can hold a matching benchmark.
+fn cargo_bench(filter: Option<&str>) -> Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(&cargo);
+    cmd.arg("bench");
+    match filter {
+        None => {
+            cmd.args(["--workspace", "--exclude", "xtask", "--benches"]);
+        }
+        Some(f) => {
+            let targets = bench_targets(&cargo)?;
+            let hits: Vec<&BenchTarget> = targets.iter().filter(|t| t.may_hold(f)).collect();
+            if hits.is_empty() {
+                let names: Vec<&str> = targets.iter().map(|t| t.name.as_str()).collect();
+                bail!(
+                    "--filter {f}: no benchmark's name contains it (bench targets: {})",
+                    names.join(", ")
+                );
+            }
+            println!(
+                "--filter {f}: building {}",
+                hits.iter()
+                    .map(|t| format!("{}/{}", t.package, t.name))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            for t in &hits {
+                cmd.args(["-p", &t.package]);
+            }
+            for t in &hits {
+                cmd.args(["--bench", &t.name]);
+            }
+            cmd.args(["--", f]);
+        }
+    }
+    let status = cmd.status().context("running cargo bench")?;
+    if !status.success() {
+        bail!("cargo bench failed: {status}");
+    }
+    Ok(())
+}
+
+/// The criterion results below `root` by name (whose name holds `filter`, when given), and
+/// with `since` only those written since then: the results and how many earlier ones were
+/// left out.
+fn results(
+    root: &Path,
+    filter: Option<&str>,
+    since: Option<SystemTime>,
+) -> Result<(Vec<Estimate>, usize)> {
+    let mut found = Vec::new();
+    estimates(root, &mut found)?;
+    if found.is_empty() {
+        bail!(
+            "no criterion results in {}{}",
+            root.display(),
+            if since.is_none() {
+                ": run `cargo xtask bench` first"
+            } else {
+                ""
+            }
+        );
+    }
+    if let Some(f) = filter {
+        found.retain(|e| e.0.contains(f));
+        if found.is_empty() {
+            bail!(
+                "no benchmark result whose name contains `{f}` in {}",
+                root.display()
+            );
+        }
+    }
+    let before = found.len();
+    if let Some(started) = since {
+        found.retain(|e| e.4 >= started);
+        if found.is_empty() {
+            bail!(
+                "cargo bench ran, but wrote no result into {}",
+                root.display()
+            );
+        }
+    }
+    let earlier = before - found.len();
+    found.sort_by(|a, b| a.0.cmp(&b.0));
+    Ok((found, earlier))
 }
