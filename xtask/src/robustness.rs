@@ -190,6 +190,13 @@ fn rate_cases() -> Vec<(&'static str, Edit)> {
 /// The layers beyond the paper (projection, rate limits, energy tank, command limit) against
 /// the faults above.
 fn layer_cases() -> Vec<(&'static str, Edit)> {
+    let mut cases = projection_and_rate_cases();
+    cases.extend(tank_and_command_cases());
+    cases
+}
+
+/// The projection of B_r and the rate limits against the faults above.
+fn projection_and_rate_cases() -> Vec<(&'static str, Edit)> {
     vec![
         (
             "long run t_f = 1000 s, projection B_r ∈ [5, 100]",
@@ -233,6 +240,12 @@ fn layer_cases() -> Vec<(&'static str, Edit)> {
                 limits(c);
             }),
         ),
+    ]
+}
+
+/// The energy tank and the inner loop's command limit against the faults above.
+fn tank_and_command_cases() -> Vec<(&'static str, Edit)> {
+    vec![
         (
             "energy tank ≤ 1 J (with the rate limits)",
             Box::new(|c| tank(c, 1.0)),
@@ -283,12 +296,45 @@ fn layer_cases() -> Vec<(&'static str, Edit)> {
     ]
 }
 
+/// The table's header.
+const TABLE_HEADER: &str = "| case | completed | C (N²·s) | max ‖e1‖ (after 2 s) / κ_e (m) | max ‖τ‖ (N) | min B_r | stiffening energy (J) | min tank (mJ) | error |\n|---|---|---|---|---|---|---|---|---|\n";
+
 /// Run every case in parallel and write the table.
 pub fn run(out: &Path) -> Result<()> {
     // The table, and the tank's level over time in the case named by `TANK_CASE`.
     let (outputs, name) = crate::begin_single(out)?;
     let tank_name = tank_file_name(out);
     outputs.remove_stale(&tank_name)?;
+    let (rows, tank) = planar_rows();
+    let mut md = String::from(TABLE_HEADER);
+    for r in rows {
+        writeln!(md, "{r}")?;
+    }
+    writeln!(
+        md,
+        "\nThe Panda in 3-D (`panda-adaptive.toml`, sampled at 1 kHz, 20 s, every sample \
+         recorded), its drives limited:\n"
+    )?;
+    md.push_str(TABLE_HEADER);
+    for r in arm_rows() {
+        writeln!(md, "{r}")?;
+    }
+    print!("{md}");
+    outputs.write(&name, |w| w.write_all(md.as_bytes()))?;
+    if let Some(csv) = tank {
+        outputs.write(&tank_name, |w| w.write_all(csv.as_bytes()))?;
+        println!(
+            "\nwrote {} (`{TANK_CASE}`)",
+            outputs.path(&tank_name).display()
+        );
+    }
+    outputs.finish("xtask robustness", crate::VERSION)?;
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+/// The planar cases' rows, run in parallel, and the tank's trace of [`TANK_CASE`].
+fn planar_rows() -> (Vec<String>, Option<String>) {
     let cs = cases();
     let bar = crate::progress(cs.len());
     let start = std::time::Instant::now();
@@ -329,17 +375,14 @@ pub fn run(out: &Path) -> Result<()> {
         start.elapsed().as_secs_f64(),
         rayon::current_num_threads()
     );
-    let mut md = String::new();
-    writeln!(
-        md,
-        "| case | completed | C (N²·s) | max ‖e1‖ (after 2 s) / κ_e (m) | max ‖τ‖ (N) | min B_r | stiffening energy (J) | min tank (mJ) | error |"
-    )?;
-    writeln!(md, "|---|---|---|---|---|---|---|---|---|")?;
-    for r in rows {
-        writeln!(md, "{r}")?;
-    }
-    let arm_start = std::time::Instant::now();
-    let arm_rows: Vec<String> = arm_cases()
+    let tank = tank_trace.into_inner().unwrap_or_else(|e| e.into_inner());
+    (rows, tank)
+}
+
+/// The Panda cases' rows, run in parallel.
+fn arm_rows() -> Vec<String> {
+    let start = std::time::Instant::now();
+    let rows: Vec<String> = arm_cases()
         .par_iter()
         .map(|(name, edit)| {
             // The shipped file is parsed by hri-scenarios' tests: cannot fail.
@@ -358,35 +401,10 @@ pub fn run(out: &Path) -> Result<()> {
         .collect();
     println!(
         "{} Panda cases in {:.1} s",
-        arm_rows.len(),
-        arm_start.elapsed().as_secs_f64()
+        rows.len(),
+        start.elapsed().as_secs_f64()
     );
-    writeln!(
-        md,
-        "\nThe Panda in 3-D (`panda-adaptive.toml`, sampled at 1 kHz, 20 s, every sample \
-         recorded), its drives limited:\n"
-    )?;
-    writeln!(
-        md,
-        "| case | completed | C (N²·s) | max ‖e1‖ (after 2 s) / κ_e (m) | max ‖τ‖ (N) | min B_r | stiffening energy (J) | min tank (mJ) | error |"
-    )?;
-    writeln!(md, "|---|---|---|---|---|---|---|---|---|")?;
-    for r in arm_rows {
-        writeln!(md, "{r}")?;
-    }
-    print!("{md}");
-    outputs.write(&name, |w| w.write_all(md.as_bytes()))?;
-    let tank = tank_trace.into_inner().unwrap_or_else(|e| e.into_inner());
-    if let Some(csv) = tank {
-        outputs.write(&tank_name, |w| w.write_all(csv.as_bytes()))?;
-        println!(
-            "\nwrote {} (`{TANK_CASE}`)",
-            outputs.path(&tank_name).display()
-        );
-    }
-    outputs.finish("xtask robustness", crate::VERSION)?;
-    println!("wrote {}", out.display());
-    Ok(())
+    rows
 }
 
 type ArmEdit = Box<dyn Fn(&mut ArmScenarioConfig) + Sync>;
