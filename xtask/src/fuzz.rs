@@ -62,54 +62,11 @@ pub fn run(seconds: u64, only: Option<&str>) -> Result<bool> {
             "cargo fuzz on a nightly toolchain is needed: `rustup toolchain install nightly` and `cargo install cargo-fuzz`"
         ),
     }
-    let root = root();
-    let fuzz_dir = root.join("crates/hri-fuzz/fuzz");
     let mut reports = Vec::new();
     for (target, seeds) in TARGETS {
-        if only.is_some_and(|t| t != *target) {
-            continue;
+        if only.is_none_or(|t| t == *target) {
+            reports.push(fuzz_one(target, seeds, seconds)?);
         }
-        let corpus = fuzz_dir.join("corpus").join(target);
-        let artifacts = fuzz_dir.join("artifacts").join(target);
-        std::fs::create_dir_all(&corpus).with_context(|| corpus.display().to_string())?;
-        std::fs::create_dir_all(&artifacts).with_context(|| artifacts.display().to_string())?;
-        let before: Vec<PathBuf> = list(&artifacts);
-        eprintln!("fuzzing {target} for {seconds} s ...");
-        let mut cmd = Command::new("cargo");
-        cmd.current_dir(&fuzz_dir)
-            .args(["+nightly", "fuzz", "run", "--fuzz-dir", "."])
-            .arg(target)
-            .arg(&corpus);
-        for s in *seeds {
-            cmd.arg(root.join(s));
-        }
-        cmd.arg("--").arg(format!("-max_total_time={seconds}"));
-        let out = cmd.output().context("running cargo fuzz")?;
-        let log = String::from_utf8_lossy(&out.stderr);
-        let runs = log
-            .lines()
-            .rev()
-            .find_map(|l| l.strip_prefix("Done ").and_then(|r| r.split(' ').next()))
-            .and_then(|n| n.parse().ok());
-        let found: Vec<PathBuf> = list(&artifacts)
-            .into_iter()
-            .filter(|p| !before.contains(p))
-            .collect();
-        if !out.status.success() && found.is_empty() {
-            bail!("cargo fuzz run {target} failed without an artifact:\n{log}");
-        }
-        let keep = root.join("crates/hri-fuzz/regressions").join(target);
-        for f in &found {
-            let name = f.file_name().map(|n| n.to_os_string()).unwrap_or_default();
-            std::fs::copy(f, keep.join(&name))
-                .with_context(|| format!("keeping {} in {}", f.display(), keep.display()))?;
-        }
-        reports.push(Report {
-            target,
-            runs,
-            corpus: count_files(&corpus),
-            found,
-        });
     }
     println!("| target | seconds | runs | corpus | inputs that broke the property |");
     println!("|---|---|---|---|---|");
@@ -133,6 +90,54 @@ pub fn run(seconds: u64, only: Option<&str>) -> Result<bool> {
         );
     }
     Ok(clean)
+}
+
+/// Fuzz `target` from its corpus and `seeds` for `seconds`; what it found is kept in
+/// `regressions/`.
+fn fuzz_one(target: &'static str, seeds: &[&str], seconds: u64) -> Result<Report> {
+    let root = root();
+    let fuzz_dir = root.join("crates/hri-fuzz/fuzz");
+    let corpus = fuzz_dir.join("corpus").join(target);
+    let artifacts = fuzz_dir.join("artifacts").join(target);
+    std::fs::create_dir_all(&corpus).with_context(|| corpus.display().to_string())?;
+    std::fs::create_dir_all(&artifacts).with_context(|| artifacts.display().to_string())?;
+    let before: Vec<PathBuf> = list(&artifacts);
+    eprintln!("fuzzing {target} for {seconds} s ...");
+    let mut cmd = Command::new("cargo");
+    cmd.current_dir(&fuzz_dir)
+        .args(["+nightly", "fuzz", "run", "--fuzz-dir", "."])
+        .arg(target)
+        .arg(&corpus);
+    for s in seeds {
+        cmd.arg(root.join(s));
+    }
+    cmd.arg("--").arg(format!("-max_total_time={seconds}"));
+    let out = cmd.output().context("running cargo fuzz")?;
+    let log = String::from_utf8_lossy(&out.stderr);
+    let runs = log
+        .lines()
+        .rev()
+        .find_map(|l| l.strip_prefix("Done ").and_then(|r| r.split(' ').next()))
+        .and_then(|n| n.parse().ok());
+    let found: Vec<PathBuf> = list(&artifacts)
+        .into_iter()
+        .filter(|p| !before.contains(p))
+        .collect();
+    if !out.status.success() && found.is_empty() {
+        bail!("cargo fuzz run {target} failed without an artifact:\n{log}");
+    }
+    let keep = root.join("crates/hri-fuzz/regressions").join(target);
+    for f in &found {
+        let name = f.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+        std::fs::copy(f, keep.join(&name))
+            .with_context(|| format!("keeping {} in {}", f.display(), keep.display()))?;
+    }
+    Ok(Report {
+        target,
+        runs,
+        corpus: count_files(&corpus),
+        found,
+    })
 }
 
 fn list(dir: &Path) -> Vec<PathBuf> {

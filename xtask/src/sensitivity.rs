@@ -18,7 +18,15 @@ type Variant = (
     Box<dyn Fn(&mut ScenarioConfig) + Sync>,
 );
 
+/// Every variant: the scenario's unstated choices, then the numerics'.
 fn variants() -> Vec<Variant> {
+    let mut v = model_variants();
+    v.extend(numerics_variants());
+    v
+}
+
+/// The choices of the model and the controller the paper leaves unstated.
+fn model_variants() -> Vec<Variant> {
     vec![
         ("canonical", "as in docs/reproduction.md", Box::new(|_| {})),
         ("t_f", "20 s", Box::new(|c| c.time.t_final_s = 20.0)),
@@ -70,6 +78,12 @@ fn variants() -> Vec<Variant> {
             "B_r = 60, K_r = 900 (λ2 = 30)",
             Box::new(|c| set_fixed(c, 60.0)),
         ),
+    ]
+}
+
+/// The integrator and the loop's rate.
+fn numerics_variants() -> Vec<Variant> {
+    vec![
         (
             "integrator",
             "RK4 dt = 0.5 ms",
