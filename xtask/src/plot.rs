@@ -198,7 +198,19 @@ where
         }
         .map_err(|e| anyhow!("series: {e}"))?;
     }
-    // The legend: a sample of each line's stroke and its label.
+    draw_legend(&legend_area, panel, k)
+}
+
+/// The legend beside a chart: a sample of each line's stroke and its label.
+fn draw_legend<DB: DrawingBackend>(
+    legend_area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    k: f64,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let px = |v: f64| (v * k).round() as i32;
     let font = ("sans-serif", px(14.0)).into_font().color(&BLACK);
     for (i, s) in panel.series.iter().enumerate() {
         let y = px(48.0 + 22.0 * i as f64);
