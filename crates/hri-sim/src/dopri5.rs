@@ -35,6 +35,14 @@ const E5: f64 = -17253.0 / 339200.0;
 const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
 
+/// The PI step-size control (Hairer, Nørsett & Wanner, II.4): β, the error's exponent
+/// 1/5 − 0.75 β, the bounds of the change per step and the safety factor.
+const BETA: f64 = 0.04;
+const EXPO1: f64 = 0.2 - BETA * 0.75;
+const FAC_MIN: f64 = 0.2;
+const FAC_MAX: f64 = 10.0;
+const SAFE: f64 = 0.9;
+
 /// Tolerances and limits of [`Dopri5`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -214,9 +222,6 @@ impl Dopri5 {
             self.h = self.initial_step(sys, t, y, t1 - t)?;
         }
         let dim = y.len();
-        let beta = 0.04;
-        let expo1 = 0.2 - beta * 0.75;
-        let (fac_min, fac_max, safe) = (0.2, 10.0, 0.9);
         let mut last_fault: Option<SimError<S::Fault>> = None;
         while t < t1 {
             if self.stats.accepted + self.stats.rejected >= self.cfg.max_steps {
@@ -238,33 +243,16 @@ impl Dopri5 {
                 }));
             }
             match self.try_step(sys, t, y, h, dim) {
+                Ok(err) if err <= 1.0 => {
+                    let tn = if landing { t1 } else { t + h };
+                    self.accept(sys, y, h, err, tn, landing)?;
+                    t = tn;
+                    last_fault = None;
+                }
                 Ok(err) => {
-                    if err <= 1.0 {
-                        let tn = if landing { t1 } else { t + h };
-                        // Checked before it replaces `y`: on a fault `y` keeps the last
-                        // accepted state (the contract of `Integrator::advance`).
-                        check_finite(tn, &self.y1[..dim])?;
-                        y.copy_from_slice(&self.y1[..dim]);
-                        // FSAL: the 7th stage is f at the new point.
-                        self.k.swap(0, 6);
-                        self.k1_t = tn;
-                        self.stats.accepted += 1;
-                        let fac11 = err.powf(expo1);
-                        let fac = (fac11 / self.err_old.powf(beta) / safe)
-                            .clamp(1.0 / fac_max, 1.0 / fac_min);
-                        let h_new = h / fac;
-                        // A landing step may be artificially short: do not let it shrink h.
-                        self.h = if landing { h_new.max(self.h) } else { h_new };
-                        self.err_old = err.max(1e-4);
-                        t = tn;
-                        last_fault = None;
-                        sys.after_step(t, y)
-                            .map_err(|fault| SimError::Fault { t, fault })?;
-                    } else {
-                        self.stats.rejected += 1;
-                        let fac11 = err.powf(expo1);
-                        self.h = h / (fac11 / safe).min(1.0 / fac_min);
-                    }
+                    self.stats.rejected += 1;
+                    let fac11 = err.powf(EXPO1);
+                    self.h = h / (fac11 / SAFE).min(1.0 / FAC_MIN);
                 }
                 Err(e) => {
                     // A fault at a trial stage: retry with a quarter of the step.
@@ -278,6 +266,37 @@ impl Dopri5 {
             }
         }
         Ok(())
+    }
+
+    /// Take the trial step of size `h` just made (its error norm `err` ≤ 1) to `tn`: `y` becomes
+    /// its 5th-order solution, the first stage of the next step is its last (FSAL), and the step
+    /// size adapts by the PI rule.
+    fn accept<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        y: &mut [f64],
+        h: f64,
+        err: f64,
+        tn: f64,
+        landing: bool,
+    ) -> Result<(), SimError<S::Fault>> {
+        let dim = y.len();
+        // Checked before it replaces `y`: on a fault `y` keeps the last accepted state (the
+        // contract of `Integrator::advance`).
+        check_finite(tn, &self.y1[..dim])?;
+        y.copy_from_slice(&self.y1[..dim]);
+        // FSAL: the 7th stage is f at the new point.
+        self.k.swap(0, 6);
+        self.k1_t = tn;
+        self.stats.accepted += 1;
+        let fac11 = err.powf(EXPO1);
+        let fac = (fac11 / self.err_old.powf(BETA) / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+        let h_new = h / fac;
+        // A landing step may be artificially short: do not let it shrink h.
+        self.h = if landing { h_new.max(self.h) } else { h_new };
+        self.err_old = err.max(1e-4);
+        sys.after_step(tn, y)
+            .map_err(|fault| SimError::Fault { t: tn, fault })
     }
 
     /// One trial step of size `h`; returns the scaled error norm. The 5th-order solution is left
