@@ -36,42 +36,8 @@ pub fn fit_least_squares(
     targets: &[f64],
     ridge: f64,
 ) -> Result<LeastSquaresFit, RbfError> {
-    let dim = net.dim();
-    let s = net.nodes();
-    let n = targets.len();
-    if inputs.len() != n * dim {
-        return Err(RbfError::Length {
-            what: "inputs",
-            expected: n * dim,
-            got: inputs.len(),
-        });
-    }
-    if !(ridge.is_finite() && ridge >= 0.0) {
-        return Err(RbfError::NotPositive {
-            field: "ridge",
-            value: ridge,
-        });
-    }
-    if ridge == 0.0 && n < s {
-        return Err(RbfError::TooFew {
-            field: "samples",
-            min: s,
-            value: n,
-        });
-    }
-    if n == 0 {
-        return Err(RbfError::TooFew {
-            field: "samples",
-            min: 1,
-            value: 0,
-        });
-    }
-    if let Some(&bad) = inputs.iter().chain(targets).find(|v| !v.is_finite()) {
-        return Err(RbfError::NonFinite {
-            field: "samples",
-            value: bad,
-        });
-    }
+    check_samples(net, inputs, targets, ridge)?;
+    let (dim, s, n) = (net.dim(), net.nodes(), targets.len());
     let extra = if ridge > 0.0 { s } else { 0 };
     let rows = n + extra;
     let mut h = vec![0.0; s];
@@ -113,6 +79,53 @@ pub fn fit_least_squares(
         eps_bar,
         rms,
     })
+}
+
+/// The samples of [`fit_least_squares`]: `n × dim` inputs for `n` targets, all finite, a ridge
+/// ≥ 0, and with no ridge at least as many samples as nodes.
+fn check_samples(
+    net: &RbfNetwork,
+    inputs: &[f64],
+    targets: &[f64],
+    ridge: f64,
+) -> Result<(), RbfError> {
+    let dim = net.dim();
+    let s = net.nodes();
+    let n = targets.len();
+    if inputs.len() != n * dim {
+        return Err(RbfError::Length {
+            what: "inputs",
+            expected: n * dim,
+            got: inputs.len(),
+        });
+    }
+    if !(ridge.is_finite() && ridge >= 0.0) {
+        return Err(RbfError::NotPositive {
+            field: "ridge",
+            value: ridge,
+        });
+    }
+    if ridge == 0.0 && n < s {
+        return Err(RbfError::TooFew {
+            field: "samples",
+            min: s,
+            value: n,
+        });
+    }
+    if n == 0 {
+        return Err(RbfError::TooFew {
+            field: "samples",
+            min: 1,
+            value: 0,
+        });
+    }
+    if let Some(&bad) = inputs.iter().chain(targets).find(|v| !v.is_finite()) {
+        return Err(RbfError::NonFinite {
+            field: "samples",
+            value: bad,
+        });
+    }
+    Ok(())
 }
 
 #[cfg(test)]
