@@ -443,7 +443,6 @@ impl<const N: usize> ImpedanceLoop<N> {
         let (b_hat, k_r, b_r) = match &self.mode {
             Mode::Fixed { b_r, k_r } => (*b_r, *k_r, *b_r),
             Mode::Adaptive { net, slots, .. } => {
-                let w2 = &state[self.weights()];
                 let e1 = x_m - s.x;
                 let e1_dot = x_m_dot - s.x_dot;
                 // All axes at once, so that their network evaluations can overlap.
@@ -453,46 +452,12 @@ impl<const N: usize> ImpedanceLoop<N> {
                     ]
                 });
                 let b_hat = net
-                    .dot_axes(slots, &tables, w2, ws)
+                    .dot_axes(slots, &tables, &state[self.weights()], ws)
                     // Every buffer's size was asserted above: cannot fail.
                     .expect("buffer sizes asserted");
                 let b_hat = SVector::<f64, N>::from(b_hat);
                 check_weights(t, state, b_hat.iter().all(|b| b.is_finite()))?;
-                let mut b_r = b_hat;
-                for j in 0..N {
-                    match self.guard {
-                        HurwitzGuard::Error => {
-                            if !(b_hat[j] > 0.0) {
-                                return Err(OuterFault::HurwitzLost {
-                                    t,
-                                    axis: j,
-                                    b_r: b_hat[j],
-                                });
-                            }
-                        }
-                        HurwitzGuard::Project { .. } => b_r[j] = self.projected(b_hat[j]),
-                    }
-                }
-                // With limits, the impedance in use is the state, and the (projected) estimate
-                // its target.
-                if let Some(i) = self.limits.map(|_| self.b_index()) {
-                    check_layer_state(t, state, i, N + usize::from(self.tank.is_some()))?;
-                    b_r = SVector::<f64, N>::from_column_slice(&state[i..i + N]);
-                }
-                let k_r = b_r.map(|b| b * b * self.inv_4m_r);
-                // A tiny positive B̂_r (activations underflowing for inputs far outside the
-                // centres) can square to K_r = 0, and (33) divides by K_r: treat it as lost.
-                // (`0 < k < ∞` is written as `k > 0 && 1/k > 0`: the direct form gets folded
-                // into an FP-class test that x86-64 lowers to ~25 integer instructions per axis.)
-                for j in 0..N {
-                    if !(k_r[j] > 0.0 && 1.0 / k_r[j] > 0.0) {
-                        return Err(OuterFault::HurwitzLost {
-                            t,
-                            axis: j,
-                            b_r: b_r[j],
-                        });
-                    }
-                }
+                let (k_r, b_r) = self.impedance_of_estimate(t, state, &b_hat)?;
                 (b_hat, k_r, b_r)
             }
         };
@@ -529,6 +494,55 @@ impl<const N: usize> ImpedanceLoop<N> {
                 tank_rate_w: layer.tank_rate_w,
             },
         })
+    }
+
+    /// `(K_r, B_r)` in use from the estimate `B̂_r` of (30): `B̂_r` itself through the Hurwitz
+    /// guard (a fault at `B̂_r ≤ 0`, or its projection), or with rate limits the impedance
+    /// held in the state (the estimate being its target); `K_r = B_r²/(4 M_r)` from `B_r`, the
+    /// critically damped form of (28)-(29).
+    #[inline(always)]
+    fn impedance_of_estimate(
+        &self,
+        t: f64,
+        state: &[f64],
+        b_hat: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, N>, SVector<f64, N>), OuterFault> {
+        let mut b_r = *b_hat;
+        for j in 0..N {
+            match self.guard {
+                HurwitzGuard::Error => {
+                    if !(b_hat[j] > 0.0) {
+                        return Err(OuterFault::HurwitzLost {
+                            t,
+                            axis: j,
+                            b_r: b_hat[j],
+                        });
+                    }
+                }
+                HurwitzGuard::Project { .. } => b_r[j] = self.projected(b_hat[j]),
+            }
+        }
+        // With limits, the impedance in use is the state, and the (projected) estimate its
+        // target.
+        if let Some(i) = self.limits.map(|_| self.b_index()) {
+            check_layer_state(t, state, i, N + usize::from(self.tank.is_some()))?;
+            b_r = SVector::<f64, N>::from_column_slice(&state[i..i + N]);
+        }
+        let k_r = b_r.map(|b| b * b * self.inv_4m_r);
+        // A tiny positive B̂_r (activations underflowing for inputs far outside the centres) can
+        // square to K_r = 0, and (33) divides by K_r: treat it as lost.
+        // (`0 < k < ∞` is written as `k > 0 && 1/k > 0`: the direct form gets folded into an
+        // FP-class test that x86-64 lowers to ~25 integer instructions per axis.)
+        for j in 0..N {
+            if !(k_r[j] > 0.0 && 1.0 / k_r[j] > 0.0) {
+                return Err(OuterFault::HurwitzLost {
+                    t,
+                    axis: j,
+                    b_r: b_r[j],
+                });
+            }
+        }
+        Ok((k_r, b_r))
     }
 
     /// The rates of the layers beyond the paper (zero without them): `dB_r/dt` of the
