@@ -5,6 +5,7 @@
 
 use hri_blf::{ControlLoop, InnerLoop, InnerLoopConfig};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
+use hri_scenarios::Study;
 use hri_sim::{Integrator, OdeSystem, Rk4};
 use nalgebra::Vector2;
 use std::alloc::{GlobalAlloc, Layout, System};

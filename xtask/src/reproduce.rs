@@ -8,6 +8,7 @@ use crate::study::{
 use anyhow::{Context, Result, bail};
 use hri_api::StudyKind;
 use hri_arm::{ArmScenarioConfig, ArmStudyOptions, BundledArm};
+use hri_scenarios::StudyConfig;
 use hri_scenarios::{
     RunSummary, Scenario, ScenarioConfig, ScenarioRun, channel as ch, paper_adaptive_config,
     paper_fixed_config,

@@ -7,6 +7,7 @@ use hri_scenarios::{
     HumanConfig, LoopConfig, Scenario, ScenarioConfig, ScenarioRun, channel, paper_adaptive_config,
     paper_fixed_config,
 };
+use hri_scenarios::{Study, StudyConfig};
 use rayon::prelude::*;
 use std::fmt::Write;
 use std::path::Path;

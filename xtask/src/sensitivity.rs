@@ -4,6 +4,7 @@ use anyhow::Result;
 use hri_blf::InnerInput;
 use hri_impedance::ImpedanceMode;
 use hri_manipulator::{Elbow, MassDistribution};
+use hri_scenarios::Study;
 use hri_scenarios::{
     IntegratorConfig, LoopConfig, Scenario, ScenarioConfig, paper_adaptive_config,
     paper_fixed_config,

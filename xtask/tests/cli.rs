@@ -2,6 +2,7 @@
 //! refused before it writes anything; an interrupted run leaves no truncated file under a final
 //! name; a second run into a directory in use is refused.
 
+use hri_arm::StudyConfig;
 use hri_output::{OutputError, RunOutputs, verify};
 use std::fs;
 use std::path::{Path, PathBuf};

@@ -7,6 +7,7 @@
 //! matrices are row-major.
 
 use crate::error::ApiError;
+use hri_arm::Study;
 use hri_arm::{ArmRobotConfig, ArmScenarioConfig, BundledArm};
 use hri_cascade::nalgebra::{SMatrix, SVector};
 use hri_manipulator::{

@@ -222,6 +222,19 @@ impl Scenario {
         }
     }
 
+    /// A scenario from TOML text whose relative paths (an arm's `robot.urdf`) are taken
+    /// relative to `dir` (the directory of the file the text came from).
+    pub fn from_toml_in(text: &str, dir: &std::path::Path) -> Result<Self, ApiError> {
+        match StudyKind::of(text) {
+            StudyKind::Arm => {
+                let mut c = ArmScenarioConfig::from_toml(text)?;
+                c.resolve_paths(dir);
+                Spatial::validated(c)
+            }
+            StudyKind::Planar => Planar::validated(ScenarioConfig::from_toml(text)?),
+        }
+    }
+
     /// A scenario file (a regular file of at most [`hri_config::MAX_TEXT_FILE_BYTES`]); an
     /// arm's relative `robot.urdf` is taken relative to the file.
     pub fn from_file(path: &std::path::Path) -> Result<Self, ApiError> {

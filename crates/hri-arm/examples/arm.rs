@@ -2,6 +2,7 @@
 //! crates/hri-arm/scenarios/panda-adaptive.toml`.
 
 use hri_arm::ArmScenario;
+use hri_arm::Study;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     for path in std::env::args().skip(1) {

@@ -22,7 +22,7 @@
 //!   integrator) is the shipped Panda study's: the paper's values.
 
 use crate::{
-    ArmRobotConfig, ArmScenario, ArmScenarioConfig, PathConfig, PostureConfig, ScenarioError,
+    ArmRobotConfig, ArmScenario, ArmScenarioConfig, PathConfig, PostureConfig, ScenarioError, Study,
 };
 use hri_manipulator::{ChainData, SerialChain};
 use nalgebra::{SVector, Vector3};

@@ -14,7 +14,7 @@
 //! # Example
 //!
 //! ```
-//! use hri_arm::{ArmScenario, BundledArm};
+//! use hri_arm::{ArmScenario, BundledArm, Study};
 //!
 //! // The shipped Panda study, fixed and adaptive impedance, shortened for a quick look.
 //! let [mut fixed, mut adaptive] = BundledArm::Panda.study();
@@ -36,8 +36,8 @@ use hri_impedance::{ImpedanceConfig, OuterSignals};
 use hri_loop::coupled::Interface;
 use hri_loop::plant::{ArmPlant, Plant};
 use hri_loop::{
-    ClosedLoop, ConfiguredHuman, LoopParts, OverrideError, check_barrier_start, check_name,
-    check_path_rate, check_run, loop_step_s, outer_loop,
+    ClosedLoop, ConfiguredHuman, LoopParts, check_barrier_start, check_name, check_path_rate,
+    check_run, loop_step_s, outer_loop,
 };
 use hri_manipulator::{DriveLimits, PostureTask, RedundantArm, SerialChain};
 use nalgebra::{SVector, Vector3};
@@ -212,22 +212,6 @@ pub struct ArmScenarioConfig {
 }
 
 impl ArmScenarioConfig {
-    /// Parse a TOML arm scenario; errors name the key (and an array of the wrong length with
-    /// its lengths, [`ScenarioError::Shape`]).
-    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        hri_loop::read_config(text)
-    }
-
-    /// Read a scenario file: a relative `robot.urdf` is taken relative to the file's directory
-    /// and made absolute, so that the configuration (and every copy of it written with a run's
-    /// results) names the same file from anywhere.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
-        let path = path.as_ref();
-        let mut c = Self::from_toml(&hri_loop::read_scenario_file(path)?)?;
-        c.resolve_paths(path.parent().unwrap_or(Path::new("")));
-        Ok(c)
-    }
-
     /// A relative `robot.urdf` made absolute against `dir` (the scenario file's directory).
     pub fn resolve_paths(&mut self, dir: &Path) {
         if let Some(u) = &self.robot.urdf
@@ -236,17 +220,6 @@ impl ArmScenarioConfig {
             let joined = dir.join(u);
             self.robot.urdf = Some(std::path::absolute(&joined).unwrap_or(joined));
         }
-    }
-
-    /// This arm scenario with the value at `path` (dotted keys, as in the file) set to
-    /// `value`, as `hri_scenarios::ScenarioConfig::with_value` sets one of a planar scenario ([`hri_loop::with_value_in`]).
-    pub fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
-        hri_loop::with_value_in(self, path, value)
-    }
-
-    /// Serialise to TOML.
-    pub fn to_toml(&self) -> String {
-        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise: {e}"))
     }
 }
 
@@ -737,23 +710,6 @@ fn check_posture<const N: usize>(
 }
 
 impl ArmScenario {
-    /// Parse and validate.
-    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        Self::new(ArmScenarioConfig::from_toml(text)?)
-    }
-
-    /// Validate a configuration. Every error names the field and the value.
-    pub fn new(config: ArmScenarioConfig) -> Result<Self, ScenarioError> {
-        check_name(&config.name)?;
-        check_run(&config.time, &config.simulation)?;
-        let robot = config.robot.load()?;
-        let arm = with_joints!(robot.joint_names().len(), N => {
-            let (chain, weighed) = robot.chains::<N>()?;
-            Arm::from(Box::new(Self::setup(&config, chain, weighed)?))
-        }, return Err(robot.count_error()));
-        Ok(Self { config, arm })
-    }
-
     /// `weighed`: the arm with gravity when `chain` has it compensated (for the drives).
     fn setup<const N: usize>(
         c: &ArmScenarioConfig,
@@ -922,11 +878,6 @@ impl ArmScenario {
         )
     }
 
-    /// The configuration.
-    pub fn config(&self) -> &ArmScenarioConfig {
-        &self.config
-    }
-
     /// The start posture `q(0)` the inverse kinematics found (rad).
     pub fn start_posture(&self) -> Vec<f64> {
         fn q0<const N: usize>(l: &ArmLoop<N>) -> Vec<f64> {
@@ -944,34 +895,9 @@ impl ArmScenario {
         each_arm!(&self.arm, l => names(l))
     }
 
-    /// The barrier's bound `κ_e` (m).
-    pub fn kappa_e_m(&self) -> f64 {
-        self.config.inner.kappa_e_m
-    }
-
     /// The inner loop.
     pub fn inner(&self) -> &InnerLoop<3> {
         each_arm!(&self.arm, l => &l.parts().inner)
-    }
-
-    /// Run to `t_final` (or the first fault; one at the start names the inputs that set the
-    /// first samples).
-    pub fn run(&self) -> ScenarioRun<3> {
-        each_arm!(&self.arm, l => l.run())
-    }
-
-    /// Run from the start and pause at `t_pause_s` ([`ClosedLoop::run_until`]).
-    pub fn run_until(&self, t_pause_s: f64) -> Result<Progress<3>, ScenarioError> {
-        each_arm!(&self.arm, l => l.run_until(t_pause_s))
-    }
-
-    /// Continue a paused run ([`ClosedLoop::resume`]).
-    pub fn resume(
-        &self,
-        ck: Checkpoint<3>,
-        t_pause_s: Option<f64>,
-    ) -> Result<Progress<3>, ScenarioError> {
-        each_arm!(&self.arm, l => l.resume(ck, t_pause_s))
     }
 
     /// The arm's number of joints.
@@ -990,16 +916,24 @@ impl ArmScenario {
 }
 
 impl StudyConfig for ArmScenarioConfig {
+    /// Parse a TOML arm scenario; errors name the key (and an array of the wrong length with
+    /// its lengths, [`ScenarioError::Shape`]).
     fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        ArmScenarioConfig::from_toml(text)
+        hri_loop::read_config(text)
     }
 
-    fn from_file(path: &Path) -> Result<Self, ScenarioError> {
-        ArmScenarioConfig::from_file(path)
+    /// Read a scenario file: a relative `robot.urdf` is taken relative to the file's directory
+    /// and made absolute, so that the configuration (and every copy of it written with a run's
+    /// results) names the same file from anywhere.
+    fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let mut c = Self::from_toml(&hri_loop::read_scenario_file(path)?)?;
+        c.resolve_paths(path.parent().unwrap_or(Path::new("")));
+        Ok(c)
     }
 
     fn to_toml(&self) -> String {
-        ArmScenarioConfig::to_toml(self)
+        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise: {e}"))
     }
 
     fn name(&self) -> &str {
@@ -1041,8 +975,16 @@ impl Study<3> for ArmScenario {
     type Config = ArmScenarioConfig;
     const KIND: &'static str = "arm";
 
+    /// Validate a configuration. Every error names the field and the value.
     fn new(config: ArmScenarioConfig) -> Result<Self, ScenarioError> {
-        ArmScenario::new(config)
+        check_name(&config.name)?;
+        check_run(&config.time, &config.simulation)?;
+        let robot = config.robot.load()?;
+        let arm = with_joints!(robot.joint_names().len(), N => {
+            let (chain, weighed) = robot.chains::<N>()?;
+            Arm::from(Box::new(Self::setup(&config, chain, weighed)?))
+        }, return Err(robot.count_error()));
+        Ok(Self { config, arm })
     }
 
     fn config(&self) -> &ArmScenarioConfig {
@@ -1050,22 +992,26 @@ impl Study<3> for ArmScenario {
     }
 
     fn kappa_e_m(&self) -> f64 {
-        ArmScenario::kappa_e_m(self)
+        self.config.inner.kappa_e_m
     }
 
+    /// Run to `t_final` (or the first fault; one at the start names the inputs that set the
+    /// first samples).
     fn run(&self) -> ScenarioRun<3> {
-        ArmScenario::run(self)
+        each_arm!(&self.arm, l => l.run())
     }
 
+    /// Run from the start and pause at `t_pause_s` ([`hri_loop::ClosedLoop::run_until`]).
     fn run_until(&self, t_pause_s: f64) -> Result<Progress<3>, ScenarioError> {
-        ArmScenario::run_until(self, t_pause_s)
+        each_arm!(&self.arm, l => l.run_until(t_pause_s))
     }
 
+    /// Continue a paused run ([`hri_loop::ClosedLoop::resume`]).
     fn resume(
         &self,
         ck: Checkpoint<3>,
         t_pause_s: Option<f64>,
     ) -> Result<Progress<3>, ScenarioError> {
-        ArmScenario::resume(self, ck, t_pause_s)
+        each_arm!(&self.arm, l => l.resume(ck, t_pause_s))
     }
 }

@@ -7,6 +7,7 @@ use hri_arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML, UR5_ADAPTIVE_
 use hri_scenarios::{
     IntegratorConfig, Scenario, paper_adaptive, paper_adaptive_config, paper_fixed,
 };
+use hri_scenarios::{Study, StudyConfig};
 use hri_sim::OdeSystem;
 use std::hint::black_box;
 use std::time::Duration;

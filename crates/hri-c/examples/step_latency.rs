@@ -8,6 +8,7 @@
 use hri::*;
 use hri_cascade::nalgebra::SVector;
 use hri_cascade::{OuterSignals, Supervised, WatchdogConfig};
+use hri_scenarios::{Study, StudyConfig};
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 use std::time::Instant;

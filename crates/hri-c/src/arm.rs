@@ -84,15 +84,12 @@ pub unsafe extern "C" fn hri_arm_new_from_scenario(
         if out.is_null() {
             return HriStatus::NullPointer;
         }
-        let made = hri_api::ArmScenarioConfig::from_toml(&toml)
-            .map_err(hri_api::ApiError::from)
-            .and_then(|mut c| {
-                // SAFETY: NULL or NUL-terminated (the contract).
-                if let Some(d) = unsafe { text(dir) } {
-                    c.resolve_paths(std::path::Path::new(&d));
-                }
-                Scenario::of_arm(c)?.arm()
-            });
+        // SAFETY: NULL or NUL-terminated (the contract).
+        let made = match unsafe { text(dir) } {
+            Some(d) => Scenario::from_toml_in(&toml, std::path::Path::new(&d)),
+            None => Scenario::from_toml(&toml),
+        }
+        .and_then(|s| s.arm());
         // SAFETY: the contract.
         unsafe { kept(made, out, err, err_len) }
     })

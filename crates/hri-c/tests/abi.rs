@@ -3,6 +3,7 @@
 //! (NULL, wrong lengths, NaN, destroyed handles) each a status, never a crash.
 
 use hri::*;
+use hri_scenarios::{Study, StudyConfig};
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 

@@ -21,6 +21,7 @@ use hri_cascade::{
     InnerLoopConfig, OuterSignals, Period, Supervised, WatchdogConfig,
 };
 use hri_manipulator::{ChainData, SerialChain};
+use hri_scenarios::{Study, StudyConfig};
 use hri_urdf::{ChainOptions, FromUrdf};
 
 /// Scenario text: read, validate, and (when valid and short) never panic building the run.

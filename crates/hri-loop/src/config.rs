@@ -137,8 +137,8 @@ pub enum HumanConfig<const M: usize = 2> {
     },
 }
 
-/// Read any scenario configuration `T` from TOML text as `hri_scenarios::ScenarioConfig::from_toml` reads
-/// a planar one: strictly (an array must have exactly its field's length), an error naming the
+/// Read any scenario configuration `T` from TOML text (each study's
+/// [`crate::StudyConfig::from_toml`]): strictly (an array must have exactly its field's length), an error naming the
 /// key, or the array whose length alone is wrong with its lengths
 /// ([`crate::error::ScenarioError::Shape`]). For scenario kinds of other crates (`hri-arm`'s).
 pub fn read_config<T: serde::de::DeserializeOwned>(

@@ -51,9 +51,11 @@ pub enum OverrideError {
     },
 }
 
-/// Any scenario configuration `config` with the value at `path` set to `value`, as
-/// `hri_scenarios::ScenarioConfig::with_value`] sets one of a planar scenario (for scenario kinds of other
-/// crates, `hri-arm`'s).
+/// Any scenario configuration `config` with the value at `path` (dotted keys, as in a scenario
+/// file) set to `value`: a key missing from its table is added (an optional field); a number
+/// given where the configuration holds an array of numbers sets every element (every axis of a
+/// per-axis gain). The ranges are not checked here but when the study is built, as for a file.
+/// [`crate::StudyConfig::with_value`] of every study.
 pub fn with_value_in<T: serde::Serialize + serde::de::DeserializeOwned>(
     config: &T,
     path: &str,
@@ -64,14 +66,17 @@ pub fn with_value_in<T: serde::Serialize + serde::de::DeserializeOwned>(
     read_back(root, path, &value)
 }
 
-/// The value at `path` of any scenario configuration, as `hri_scenarios::ScenarioConfig::value_at`] finds it.
+/// The value at `path` (dotted keys) of any scenario configuration, as the file would hold it;
+/// `None` for a path it does not have ([`crate::StudyConfig::value_at`]).
 pub fn value_at_in<T: serde::Serialize>(config: &T, path: &str) -> Option<toml::Value> {
     let root = toml::Value::try_from(config).ok()?;
     path.split('.').try_fold(&root, |v, k| v.get(k)).cloned()
 }
 
-/// Any scenario configuration with every `(path, value)` set, as
-/// `hri_scenarios::ScenarioConfig::with_values`] sets them on a planar one.
+/// Any scenario configuration with every `(path, value)` set as [`with_value_in`] sets one, in
+/// order, with one write and one read of the whole configuration instead of one per value;
+/// an error is the first value's that [`with_value_in`] would refuse
+/// ([`crate::StudyConfig::with_values`]).
 pub fn with_values_in<'a, T: serde::Serialize + serde::de::DeserializeOwned + Clone>(
     config: &T,
     values: impl IntoIterator<Item = (&'a str, toml::Value)> + Clone,

@@ -547,8 +547,8 @@ pub trait StudyConfig:
 
     /// Read a scenario file: [`StudyConfig::from_toml`] of its text, with the paths it names
     /// (an arm's URDF file) resolved against the file's directory.
-    fn from_file(path: &std::path::Path) -> Result<Self, ScenarioError> {
-        Self::from_toml(&crate::error::read_scenario_file(path)?)
+    fn from_file(path: impl AsRef<std::path::Path>) -> Result<Self, ScenarioError> {
+        Self::from_toml(&crate::error::read_scenario_file(path.as_ref())?)
     }
 
     /// As a scenario file.
@@ -581,7 +581,8 @@ pub trait StudyConfig:
         crate::overrides::value_at_in(self, path)
     }
 
-    /// The value at `path` set to `value` (`hri_scenarios::ScenarioConfig::with_value`'s rules: [`crate::with_value_in`]).
+    /// The value at `path` set to `value`: a key missing from its table added, a number where
+    /// an array of numbers is held set on every element ([`crate::with_value_in`]'s rules).
     fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, OverrideError> {
         crate::with_value_in(self, path, value)
     }

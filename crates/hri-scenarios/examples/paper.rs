@@ -3,6 +3,9 @@
 //! `cargo run --release -p hri-scenarios --example paper [t_final_s] [fixed|adaptive]`
 //!
 //! The second argument runs one scenario only (e.g. to profile it under callgrind).
+
+use hri_scenarios::Study;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_final: Option<f64> = std::env::args().nth(1).map(|s| s.parse()).transpose()?;
     let only = std::env::args().nth(2);

@@ -8,6 +8,24 @@ use hri_manipulator::{Elbow, TwoLinkConfig};
 use serde::{Deserialize, Serialize};
 
 /// A whole scenario: plant, human, desired motion, controllers, simulation settings.
+///
+/// Read, written and changed by path through [`hri_loop::StudyConfig`]: `with_value` adds a
+/// key missing from its table (an optional field, e.g. `disturbances.force_limit_n`) and sets
+/// every element when a number is given where the configuration holds an array of numbers
+/// (both axes of a per-axis gain, e.g. `outer.mode.eta`); the ranges are checked by
+/// [`crate::Scenario`]'s `new`, as for a file.
+///
+/// ```
+/// use hri_scenarios::{Scenario, Study, StudyConfig, paper_adaptive_config, toml::Value};
+///
+/// let cfg = paper_adaptive_config()
+///     .with_value("outer.mode.eta", Value::Float(0.3))? // both axes
+///     .with_value("time.t_final_s", Value::Float(5.0))?;
+/// assert!(Scenario::new(cfg).is_ok());
+/// let e = paper_adaptive_config().with_value("inner.kapa_e_m", Value::Float(1.0));
+/// assert!(e.unwrap_err().to_string().contains("inner.kapa_e_m"));
+/// # Ok::<(), hri_scenarios::OverrideError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioConfig {
@@ -113,20 +131,4 @@ pub struct DisturbanceConfig {
     /// Force spikes on the measured force: `[period_s, duration_s, magnitude_n]`.
     #[serde(default)]
     pub force_spikes: Option<[f64; 3]>,
-}
-
-impl ScenarioConfig {
-    /// Parse a TOML scenario. Errors name the key for wrong types, missing or unknown fields,
-    /// and the key with the expected and found lengths for an array of the wrong size
-    /// ([`crate::ScenarioError::Shape`]); value checks happen when the scenario is built.
-    pub fn from_toml(text: &str) -> Result<Self, crate::ScenarioError> {
-        hri_loop::read_config(text)
-    }
-}
-
-impl ScenarioConfig {
-    /// Serialise to TOML.
-    pub fn to_toml(&self) -> String {
-        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise: {e}"))
-    }
 }

@@ -13,7 +13,7 @@
 //! # Example
 //!
 //! ```
-//! use hri_scenarios::{Scenario, paper_adaptive_config};
+//! use hri_scenarios::{Scenario, Study, paper_adaptive_config};
 //!
 //! let mut cfg = paper_adaptive_config();
 //! cfg.time.t_final_s = 1.0; // a quick look
@@ -25,7 +25,6 @@
 //! ```
 
 mod config;
-mod overrides;
 pub mod replay;
 mod scenario;
 mod trajectory;

@@ -5,7 +5,7 @@
 //! every peak position of the networks, the human's onset and modulation, the transient and
 //! the steady state, instead of one fixed input.
 
-use crate::{Cascade, CascadeState, Period, RunFailure, Scenario, ScenarioError};
+use crate::{Cascade, CascadeState, Period, RunFailure, Scenario, ScenarioError, Study};
 use hri_impedance::OuterSignals;
 use hri_loop::channel;
 use nalgebra::Vector2;

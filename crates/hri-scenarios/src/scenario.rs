@@ -48,80 +48,6 @@ impl Scenario {
     /// samples) a run may take: 10⁹, hours of computation (the paper's study takes 5 × 10⁴).
     pub const MAX_STEPS: u64 = hri_loop::MAX_STEPS;
 
-    /// Parse and validate a TOML scenario.
-    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        Self::new(ScenarioConfig::from_toml(text)?)
-    }
-
-    /// Validate a configuration. Every error names the field and the value.
-    pub fn new(config: ScenarioConfig) -> Result<Self, ScenarioError> {
-        let c = &config;
-        check_name(&c.name)?;
-        check_run(&c.time, &c.simulation)?;
-        // Plant.
-        let arm = TwoLinkArm::new(c.robot.arm).map_err(ScenarioError::Robot)?;
-        finite2("initial.x_m", c.initial.x_m)?;
-        finite2("initial.x_dot_m_s", c.initial.x_dot_m_s)?;
-        finite2("initial.x_b_m", c.initial.x_b_m)?;
-        finite2("initial.x_b_dot_m_s", c.initial.x_b_dot_m_s)?;
-        let x0 = Vector2::from(c.initial.x_m);
-        let q0 = arm
-            .inverse_kinematics(&x0, c.robot.elbow)
-            .map_err(ScenarioError::Start)?;
-        let qd0 = arm
-            .joint_velocity(&q0, &Vector2::from(c.initial.x_dot_m_s))
-            .map_err(ScenarioError::Start)?;
-        check_desired(&c.desired, &c.simulation)?;
-        // Human.
-        let human = ConfiguredHuman::new(&c.human, c.simulation.loop_kind)?;
-        check_disturbances(&c.disturbances, &c.simulation)?;
-        // Controllers.
-        let inner = InnerLoop::<2>::new(&c.inner).map_err(ScenarioError::Inner)?;
-        let d0 = c.desired.at(0.0);
-        let x_m0 = d0.p + Vector2::from(c.initial.x_b_m);
-        check_barrier_start(&c.inner, (x_m0 - x0).norm(), || {
-            format!(
-                "‖x_m(0) − x(0)‖, with x(0) = `initial.x_m` = {:?} m and x_m(0) = x_d(0) + \
-                 `initial.x_b_m` = {:?} m",
-                c.initial.x_m,
-                [x_m0[0], x_m0[1]],
-            )
-        })?;
-        // The fixed baseline: the network's impedance frozen at t = 0.
-        let outer = outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
-            let xd0 = arm.cartesian_velocity(&q0, &qd0);
-            let f0 = human.force(&HumanSignals {
-                t: 0.0,
-                x: x0,
-                x_dot: xd0,
-                x_ddot: Vector2::zeros(),
-                x_d: d0.p,
-            });
-            Ok(OuterSignals {
-                x: x0,
-                x_dot: xd0,
-                x_d: d0.p,
-                x_d_dot: d0.v,
-                x_d_ddot: d0.a,
-                f_h: f0,
-            })
-        })?;
-        Ok(Self {
-            config,
-            arm,
-            human,
-            inner,
-            outer,
-            q0,
-            qd0,
-        })
-    }
-
-    /// The configuration.
-    pub fn config(&self) -> &ScenarioConfig {
-        &self.config
-    }
-
     /// The plant.
     pub fn arm(&self) -> &TwoLinkArm {
         &self.arm
@@ -211,35 +137,18 @@ impl Scenario {
     pub fn continuous_system(&self) -> (PlanarLoop, Vec<f64>) {
         self.closed_loop().continuous_system()
     }
-
-    /// Run the scenario to `t_final` (or its first fault; one at the start names the inputs
-    /// that set the first samples).
-    pub fn run(&self) -> ScenarioRun {
-        self.closed_loop().run()
-    }
-
-    /// Run from the start and pause at `t_pause_s` ([`ClosedLoop::run_until`]).
-    pub fn run_until(&self, t_pause_s: f64) -> Result<Progress, ScenarioError> {
-        self.closed_loop().run_until(t_pause_s)
-    }
-
-    /// Continue a paused run ([`ClosedLoop::resume`]).
-    pub fn resume(
-        &self,
-        ck: Checkpoint,
-        t_pause_s: Option<f64>,
-    ) -> Result<Progress, ScenarioError> {
-        self.closed_loop().resume(ck, t_pause_s)
-    }
 }
 
 impl hri_loop::StudyConfig for ScenarioConfig {
+    /// Parse a TOML scenario. Errors name the key for wrong types, missing or unknown fields,
+    /// and the key with the expected and found lengths for an array of the wrong size
+    /// ([`ScenarioError::Shape`]); value checks happen when the scenario is built.
     fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        ScenarioConfig::from_toml(text)
+        hri_loop::read_config(text)
     }
 
     fn to_toml(&self) -> String {
-        ScenarioConfig::to_toml(self)
+        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise: {e}"))
     }
 
     fn name(&self) -> &str {
@@ -267,10 +176,6 @@ impl hri_loop::StudyConfig for ScenarioConfig {
     ) -> (&mut hri_loop::TimeConfig, &mut hri_loop::SimulationConfig) {
         (&mut self.time, &mut self.simulation)
     }
-
-    fn with_value(&self, path: &str, value: toml::Value) -> Result<Self, hri_loop::OverrideError> {
-        ScenarioConfig::with_value(self, path, value)
-    }
 }
 
 impl hri_loop::sweep::Sweepable for ScenarioConfig {
@@ -291,8 +196,68 @@ impl Study<2> for Scenario {
     type Config = ScenarioConfig;
     const KIND: &'static str = "planar";
 
+    /// Validate a configuration. Every error names the field and the value.
     fn new(config: ScenarioConfig) -> Result<Self, ScenarioError> {
-        Scenario::new(config)
+        let c = &config;
+        check_name(&c.name)?;
+        check_run(&c.time, &c.simulation)?;
+        // Plant.
+        let arm = TwoLinkArm::new(c.robot.arm).map_err(ScenarioError::Robot)?;
+        finite2("initial.x_m", c.initial.x_m)?;
+        finite2("initial.x_dot_m_s", c.initial.x_dot_m_s)?;
+        finite2("initial.x_b_m", c.initial.x_b_m)?;
+        finite2("initial.x_b_dot_m_s", c.initial.x_b_dot_m_s)?;
+        let x0 = Vector2::from(c.initial.x_m);
+        let q0 = arm
+            .inverse_kinematics(&x0, c.robot.elbow)
+            .map_err(ScenarioError::Start)?;
+        let qd0 = arm
+            .joint_velocity(&q0, &Vector2::from(c.initial.x_dot_m_s))
+            .map_err(ScenarioError::Start)?;
+        check_desired(&c.desired, &c.simulation)?;
+        // Human.
+        let human = ConfiguredHuman::new(&c.human, c.simulation.loop_kind)?;
+        check_disturbances(&c.disturbances, &c.simulation)?;
+        // Controllers.
+        let inner = InnerLoop::<2>::new(&c.inner).map_err(ScenarioError::Inner)?;
+        let d0 = c.desired.at(0.0);
+        let x_m0 = d0.p + Vector2::from(c.initial.x_b_m);
+        check_barrier_start(&c.inner, (x_m0 - x0).norm(), || {
+            format!(
+                "‖x_m(0) − x(0)‖, with x(0) = `initial.x_m` = {:?} m and x_m(0) = x_d(0) + \
+                 `initial.x_b_m` = {:?} m",
+                c.initial.x_m,
+                [x_m0[0], x_m0[1]],
+            )
+        })?;
+        // The fixed baseline: the network's impedance frozen at t = 0.
+        let outer = outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
+            let xd0 = arm.cartesian_velocity(&q0, &qd0);
+            let f0 = human.force(&HumanSignals {
+                t: 0.0,
+                x: x0,
+                x_dot: xd0,
+                x_ddot: Vector2::zeros(),
+                x_d: d0.p,
+            });
+            Ok(OuterSignals {
+                x: x0,
+                x_dot: xd0,
+                x_d: d0.p,
+                x_d_dot: d0.v,
+                x_d_ddot: d0.a,
+                f_h: f0,
+            })
+        })?;
+        Ok(Self {
+            config,
+            arm,
+            human,
+            inner,
+            outer,
+            q0,
+            qd0,
+        })
     }
 
     fn config(&self) -> &ScenarioConfig {
@@ -303,16 +268,20 @@ impl Study<2> for Scenario {
         self.config.inner.kappa_e_m
     }
 
+    /// Run the scenario to `t_final` (or its first fault; one at the start names the inputs
+    /// that set the first samples).
     fn run(&self) -> ScenarioRun {
-        Scenario::run(self)
+        self.closed_loop().run()
     }
 
+    /// Run from the start and pause at `t_pause_s` ([`ClosedLoop::run_until`]).
     fn run_until(&self, t_pause_s: f64) -> Result<Progress, ScenarioError> {
-        Scenario::run_until(self, t_pause_s)
+        self.closed_loop().run_until(t_pause_s)
     }
 
+    /// Continue a paused run ([`ClosedLoop::resume`]).
     fn resume(&self, ck: Checkpoint, t_pause_s: Option<f64>) -> Result<Progress, ScenarioError> {
-        Scenario::resume(self, ck, t_pause_s)
+        self.closed_loop().resume(ck, t_pause_s)
     }
 }
 

@@ -2,7 +2,7 @@
 //! (`PATH=V1,V2,...`: every combination), seeded draws (`PATH=LO:HI[:log]`: uniform,
 //! log-uniform, or whole numbers for a whole-number field) and fixed changes (`PATH=VALUE`) of
 //! any of its values, the paths being the scenario file's dotted keys
-//! ([`hri_scenarios::ScenarioConfig::with_value`]).
+//! ([`hri_scenarios::StudyConfig::with_value`]).
 //!
 //! The command line's `cargo xtask sweep` and the Python package's `Sweep` are front-ends of this
 //! crate, so a sweep described the same way gives the same table from either.

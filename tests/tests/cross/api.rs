@@ -7,6 +7,7 @@ use hri_api::{
     StudyKind, Supervised, toml,
 };
 use hri_cascade::{SafeAction, WatchdogConfig};
+use hri_scenarios::StudyConfig;
 
 #[test]
 fn the_fault_list_has_one_code_and_one_name_per_fault() {

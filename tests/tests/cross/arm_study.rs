@@ -10,6 +10,7 @@ use hri_config::chain;
 use hri_manipulator::{PostureTask, RedundantArm};
 use hri_scenarios::plant::{ArmPlant, Plant};
 use hri_scenarios::{LoopConfig, PAPER_ADAPTIVE_TOML, ScenarioError, toml};
+use hri_scenarios::{Study, StudyConfig};
 use nalgebra::SVector;
 
 fn panda() -> ArmScenarioConfig {

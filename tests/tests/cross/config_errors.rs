@@ -2,6 +2,7 @@
 //! would fault in a run is refused before it, and a fault at a run's start names its inputs.
 
 use hri_scenarios::{PAPER_ADAPTIVE_TOML, Scenario, ScenarioError};
+use hri_scenarios::{Study, StudyConfig};
 
 /// The part of the scenario an error is about: what the tests match on.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -237,8 +238,8 @@ fn noise_in_continuous_mode_is_refused_with_a_reason() {
 mod nothing_silently_wrong {
     use hri_config::chain;
     use hri_scenarios::{
-        IntegratorConfig, LoopConfig, PAPER_ADAPTIVE_TOML, Scenario, ScenarioConfig,
-        TrajectoryConfig, paper_adaptive_config, toml,
+        IntegratorConfig, LoopConfig, PAPER_ADAPTIVE_TOML, Scenario, ScenarioConfig, Study,
+        StudyConfig, TrajectoryConfig, paper_adaptive_config, toml,
     };
 
     fn refused(c: ScenarioConfig) -> String {

@@ -3,6 +3,7 @@
 //! field, or a run that ends — completed or with a named failure — with finite figures of merit
 //! up to its end. Never a panic, an allocation failure or a NaN where a number was promised.
 
+use hri_scenarios::Study;
 use hri_scenarios::{PAPER_ADAPTIVE_TOML, PAPER_FIXED_TOML, Scenario};
 use toml::Value;
 

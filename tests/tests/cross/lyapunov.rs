@@ -15,6 +15,7 @@
 
 use crate::common;
 use common::{bounds, probe};
+use hri_scenarios::Study;
 
 use hri_blf::ControlLaw;
 use hri_manipulator::CartesianModel;

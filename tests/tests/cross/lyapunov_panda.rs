@@ -17,6 +17,7 @@
 
 use crate::common;
 use common::{bounds, probe};
+use hri_arm::{Study, StudyConfig};
 
 use hri_arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML};
 use hri_blf::ControlLaw;

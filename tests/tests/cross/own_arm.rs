@@ -4,6 +4,7 @@ use hri_arm::{
     ArmScenario, ArmScenarioConfig, ArmStudyOptions, BundledArm, DeriveError, ScenarioError,
     study_of,
 };
+use hri_arm::{Study, StudyConfig};
 use hri_tests::{robot, serial_arm_urdf};
 use std::path::{Path, PathBuf};
 

@@ -1,5 +1,6 @@
 //! End-to-end tests of the paper's Section 4 study (issue: reproduction).
 
+use hri_scenarios::Study;
 use hri_scenarios::{
     IntegratorConfig, LoopConfig, Scenario, ScenarioConfig, paper_adaptive_config,
     paper_fixed_config, write_trace_csv,

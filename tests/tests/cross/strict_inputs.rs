@@ -6,6 +6,7 @@ use hri_scenarios::{
     OverrideError, PAPER_ADAPTIVE_TOML, PAPER_FIXED_TOML, Scenario, ScenarioConfig, ScenarioError,
     paper_adaptive_config, toml,
 };
+use hri_scenarios::{Study, StudyConfig};
 
 /// Every array in a configuration, by dotted path, with its length.
 fn arrays(prefix: &str, v: &toml::Value, out: &mut Vec<(String, usize)>) {
