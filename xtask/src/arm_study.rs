@@ -3,7 +3,9 @@
 //! 3-D, the table's columns, the summary's fields.
 
 use crate::plot::{BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after};
-use crate::study::{AccuracyCheck, Report, SummaryParts, col, label, line, pairs, pts, stopped};
+use crate::study::{
+    AccuracyCheck, Figure, Report, SummaryParts, col, label, line, pairs, pts, stopped,
+};
 use anyhow::Result;
 use hri_arm::{ArmScenario, ArmScenarioConfig, BundledArm};
 use hri_scenarios::{RunSummary, ScenarioRun};
@@ -28,36 +30,27 @@ struct Summary {
     scenarios: Vec<ArmScenarioConfig>,
 }
 
-/// The figures of the runs, `(file stem, what)`, known before the runs.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum Figure {
-    Path(usize),
-    Positions(usize),
-    ModelError(usize),
-    Impedance(usize),
-    Comparison { fixed: usize, adaptive: usize },
-}
-
 /// The arm studies' part of the pipeline.
 pub(crate) struct ArmReport;
 
 impl Report<3> for ArmReport {
     type Study = ArmScenario;
-    type Figure = Figure;
 
     fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
         let mut plan = Vec::new();
         for (i, n) in names.iter().enumerate() {
-            plan.push((format!("{n}_path"), Figure::Path(i)));
-            plan.push((format!("{n}_positions"), Figure::Positions(i)));
-            plan.push((format!("{n}_model_error"), Figure::ModelError(i)));
-            plan.push((format!("{n}_impedance"), Figure::Impedance(i)));
+            for f in [
+                Figure::Path(i),
+                Figure::Positions(i),
+                Figure::ModelError(i),
+                Figure::Impedance(i),
+            ] {
+                plan.push((f.stem(n), f));
+            }
         }
         for (stem, fixed, adaptive) in pairs(names) {
-            plan.push((
-                format!("{stem}_force_comparison"),
-                Figure::Comparison { fixed, adaptive },
-            ));
+            let f = Figure::Comparison { fixed, adaptive };
+            plan.push((f.stem(&stem), f));
         }
         plan
     }
@@ -160,6 +153,9 @@ fn panels(
         Figure::ModelError(i) => model_error_panels(&runs[i], kappa[i], settle[i]),
         Figure::Impedance(i) => impedance_panels(&runs[i]),
         Figure::Comparison { fixed, adaptive } => comparison_panels(&runs[adaptive], &runs[fixed]),
+        Figure::Velocities(_) | Figure::Force(_) | Figure::FixedTracking(_) => {
+            anyhow::bail!("the 3-D report draws no `{}` figure", figure.what())
+        }
     }
 }
 

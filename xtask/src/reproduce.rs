@@ -3,7 +3,7 @@
 use crate::arm_study::ArmReport;
 use crate::plot::{BLACK_, BLUE_, GREEN_, ORANGE_, PURPLE_, Panel, RED_, Series, Stroke, after};
 use crate::study::{
-    self, AccuracyCheck, Report, Request, SummaryParts, col, label, line, pts, stopped,
+    self, AccuracyCheck, Figure, Report, Request, SummaryParts, col, label, line, pts, stopped,
 };
 use anyhow::{Context, Result, bail};
 use hri_api::StudyKind;
@@ -386,7 +386,6 @@ struct PlanarReport;
 
 impl Report<2> for PlanarReport {
     type Study = Scenario;
-    type Figure = Figure;
 
     fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
         figure_plan(names)
@@ -610,24 +609,6 @@ fn tracking_panels(r: &ScenarioRun, what: &str) -> Result<Vec<Panel<'static>>> {
         .collect()
 }
 
-/// One figure of the study, by what it draws and from which run (an index into the runs).
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Figure {
-    Positions(usize),
-    Velocities(usize),
-    Path(usize),
-    ModelError(usize),
-    Impedance(usize),
-    Force(usize),
-    /// The fixed case's positions and velocities on one page (the paper's Figure 5).
-    FixedTracking(usize),
-    /// The human's force, adaptive against fixed (the paper's Figure 6).
-    Comparison {
-        adaptive: usize,
-        fixed: usize,
-    },
-}
-
 /// The figures of runs with these names, with their file stems (each written as `.png` and
 /// `.svg`): the paper's figure names for the paper's two runs, `<name>_<what>` for any other.
 /// Known before the runs, so that every output can be checked before the work.
@@ -635,38 +616,27 @@ fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
     let mut plan = Vec::new();
     for (i, name) in names.iter().enumerate() {
         if name == "paper-fixed" {
-            plan.push(("fig5_fixed_tracking".to_string(), Figure::FixedTracking(i)));
+            let f = Figure::FixedTracking(i);
+            plan.push((f.stem("fig5"), f));
             continue;
         }
         let paper = name == "paper-adaptive";
-        let stem = |figure: &str, what: &str| {
-            if paper {
-                figure.to_string()
-            } else {
-                format!("{name}_{what}")
-            }
-        };
-        plan.extend([
-            (stem("fig3a_positions", "positions"), Figure::Positions(i)),
-            (
-                stem("fig3b_velocities", "velocities"),
-                Figure::Velocities(i),
-            ),
-            (stem("fig3c_path", "path"), Figure::Path(i)),
-            (
-                stem("fig3d_model_error", "model_error"),
-                Figure::ModelError(i),
-            ),
-            (stem("fig4a_impedance", "impedance"), Figure::Impedance(i)),
-            (stem("fig4b_force", "force"), Figure::Force(i)),
-        ]);
+        for (number, f) in [
+            ("fig3a", Figure::Positions(i)),
+            ("fig3b", Figure::Velocities(i)),
+            ("fig3c", Figure::Path(i)),
+            ("fig3d", Figure::ModelError(i)),
+            ("fig4a", Figure::Impedance(i)),
+            ("fig4b", Figure::Force(i)),
+        ] {
+            let stem = if paper { f.stem(number) } else { f.stem(name) };
+            plan.push((stem, f));
+        }
     }
     let find = |n: &str| names.iter().position(|m| m == n);
     if let (Some(adaptive), Some(fixed)) = (find("paper-adaptive"), find("paper-fixed")) {
-        plan.push((
-            "fig6_force_comparison".to_string(),
-            Figure::Comparison { adaptive, fixed },
-        ));
+        let f = Figure::Comparison { fixed, adaptive };
+        plan.push((f.stem("fig6"), f));
     }
     plan
 }

@@ -176,17 +176,15 @@ pub(crate) struct SummaryParts<C, const M: usize> {
 pub(crate) trait Report<const M: usize> {
     /// The study.
     type Study: Study<M>;
-    /// One figure, by what it draws and from which runs (indices into the runs).
-    type Figure: Copy + Send + Sync;
 
     /// The figures of runs with these names, with their file stems (each written as `.png` and
     /// `.svg`), known before the runs so that every output is checked before the work.
-    fn figure_plan(names: &[String]) -> Vec<(String, Self::Figure)>;
+    fn figure_plan(names: &[String]) -> Vec<(String, Figure)>;
 
-    /// The panels of one figure; `kappa` and `settle` hold each run's `κ_e` (m) and settle
-    /// time (s).
+    /// The panels of one figure of its plan; `kappa` and `settle` hold each run's `κ_e` (m)
+    /// and settle time (s).
     fn panels(
-        figure: Self::Figure,
+        figure: Figure,
         runs: &[ScenarioRun<M>],
         kappa: &[f64],
         settle: &[f64],
@@ -205,6 +203,51 @@ pub(crate) trait Report<const M: usize> {
         parts: SummaryParts<<Self::Study as Study<M>>::Config, M>,
         w: &mut dyn std::io::Write,
     ) -> std::io::Result<()>;
+}
+
+/// What a figure of a study's report draws and from which runs (indices into the runs): the one
+/// vocabulary of the planar and the 3-D reports. Each report plans the figures it draws; a
+/// figure's file stem is [`Figure::stem`] unless the report names it otherwise (the paper's
+/// figure numbers).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Figure {
+    /// The tool's positions against the reference and the plan, per axis.
+    Positions(usize),
+    /// Its velocities, whole and after the settle time.
+    Velocities(usize),
+    /// The path, against the plan.
+    Path(usize),
+    /// The model-following error e1 = x_m − x, whole and after the settle time.
+    ModelError(usize),
+    /// The impedance B_r, K_r per axis.
+    Impedance(usize),
+    /// The human's force per axis.
+    Force(usize),
+    /// The positions and velocities on one page (the paper's Figure 5, of its fixed case).
+    FixedTracking(usize),
+    /// The human's force, adaptive against fixed.
+    Comparison { fixed: usize, adaptive: usize },
+}
+
+impl Figure {
+    /// What it draws, as its file stem ends.
+    pub(crate) fn what(self) -> &'static str {
+        match self {
+            Figure::Positions(_) => "positions",
+            Figure::Velocities(_) => "velocities",
+            Figure::Path(_) => "path",
+            Figure::ModelError(_) => "model_error",
+            Figure::Impedance(_) => "impedance",
+            Figure::Force(_) => "force",
+            Figure::FixedTracking(_) => "fixed_tracking",
+            Figure::Comparison { .. } => "force_comparison",
+        }
+    }
+
+    /// Its file stem for the run (or the pair) named `of`: `<of>_<what>`.
+    pub(crate) fn stem(self, of: &str) -> String {
+        format!("{of}_{}", self.what())
+    }
 }
 
 /// The command line's changes to one scenario: `--t-final`, `--dt`, then every `--set` in
