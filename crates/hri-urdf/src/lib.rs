@@ -40,6 +40,7 @@
 //! # Ok::<(), hri_urdf::ChainError>(())
 //! ```
 
+mod numbers;
 mod robots;
 mod urdf;
 

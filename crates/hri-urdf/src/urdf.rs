@@ -75,6 +75,30 @@ pub enum ChainError {
     /// Malformed XML, or URDF that `urdf-rs` rejects.
     #[error("malformed URDF")]
     Urdf(#[source] urdf_rs::UrdfError),
+    /// An attribute that holds numbers holds something else, or another count of them.
+    #[error("{owner} `{name}`: <{element} {attribute}=\"{text}\">: {problem}")]
+    Number {
+        /// What holds the element: `link`, `joint`, `material`, ...
+        owner: &'static str,
+        /// Its name.
+        name: String,
+        /// The element (`origin`, `mass`, ...).
+        element: String,
+        /// The attribute (`xyz`, `value`, ...).
+        attribute: &'static str,
+        /// The attribute's text.
+        text: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// The description still holds xacro macros.
+    #[error(
+        "the robot description holds xacro ({what}): expand it first, `xacro robot.urdf.xacro > robot.urdf`"
+    )]
+    Xacro {
+        /// The first xacro construct found.
+        what: String,
+    },
     /// A joint type URDF does not have.
     #[error(
         "joint `{joint}` has the type `{kind}`, which URDF does not have (revolute, continuous, prismatic, fixed, floating, planar, spherical)"
@@ -303,8 +327,10 @@ pub struct Description {
 }
 
 impl Description {
-    /// Parse URDF text (malformed XML and joint types URDF does not have are named errors).
+    /// Parse URDF text (malformed XML, joint types URDF does not have, an attribute whose
+    /// numbers do not read whole and unexpanded xacro are named errors).
     pub fn parse(urdf: &str) -> Result<Self, ChainError> {
+        crate::numbers::check_numbers(urdf)?;
         let robot = urdf_rs::read_from_string(urdf).map_err(|e| diagnose(urdf, e))?;
         Ok(Self { robot })
     }

@@ -300,6 +300,106 @@ fn a_zero_axis_a_bad_origin_and_bad_limits_are_named() {
     );
 }
 
+/// Every number the description gives reads whole, with exactly its count: junk in a list, a
+/// unit after a number or one number too many is refused naming the link or joint, the element,
+/// the attribute and the token, never dropped (the arm would run with other numbers than the
+/// file's, its C bit-identical to the clean arm's).
+#[test]
+fn junk_in_a_number_is_named_never_dropped() {
+    let refused = |arm: Arm| match arm.load() {
+        Err(e @ ChainError::Number { .. }) => e.to_string(),
+        other => panic!("expected a number error, got {other:?}"),
+    };
+    let e = refused(Arm {
+        origin: "0.0 abc 0.0 0.4",
+        ..Arm::default()
+    });
+    assert!(
+        e.contains("joint `j2`")
+            && e.contains("<origin xyz=")
+            && e.contains("`abc` is not a number"),
+        "{e}"
+    );
+    let e = refused(Arm {
+        origin: "0.0 0.3m 0.0",
+        ..Arm::default()
+    });
+    assert!(e.contains("`0.3m` is not a number"), "{e}");
+    let e = refused(Arm {
+        origin: "0 0 0 0.4",
+        ..Arm::default()
+    });
+    assert!(e.contains("expected 3 numbers, found 4"), "{e}");
+    let e = refused(Arm {
+        axis: "1 y 0 0",
+        ..Arm::default()
+    });
+    assert!(e.contains("<axis xyz=") && e.contains("`y`"), "{e}");
+    let e = refused(Arm {
+        l1: GOOD_INERTIAL.replace(r#"<mass value="1.5"/>"#, r#"<mass value="2.6kg"/>"#),
+        ..Arm::default()
+    });
+    assert!(
+        e.contains("link `link1`") && e.contains("<mass value=\"2.6kg\">"),
+        "{e}"
+    );
+    // Variations: an rpy with a word in it, a tensor entry of two numbers, a colour of three
+    // channels in a top-level material, a limit with a unit.
+    let e = refused(Arm {
+        extra: r#"<joint name="j3" type="fixed"><parent link="tip"/><child link="cap"/>
+            <origin xyz="0 0 0" rpy="0 0 deg 0"/></joint><link name="cap"/>"#
+            .into(),
+        ..Arm::default()
+    });
+    assert!(
+        e.contains("joint `j3`") && e.contains("rpy") && e.contains("`deg`"),
+        "{e}"
+    );
+    let e = refused(Arm {
+        l2: inertial("1", ["0.01 0", "0", "0", "0.02", "0", "0.02"]),
+        ..Arm::default()
+    });
+    assert!(
+        e.contains("link `link2`") && e.contains("ixx") && e.contains("found 2"),
+        "{e}"
+    );
+    let e = refused(Arm {
+        extra: r#"<material name="steel"><color rgba="0.5 0.5 0.5"/></material>"#.into(),
+        ..Arm::default()
+    });
+    assert!(
+        e.contains("material `steel`") && e.contains("expected 4 numbers, found 3"),
+        "{e}"
+    );
+    let e = refused(Arm {
+        lower: "-2rad",
+        ..Arm::default()
+    });
+    assert!(e.contains("<limit lower=\"-2rad\">"), "{e}");
+}
+
+/// A description that still holds xacro is named as such, with what to run.
+#[test]
+fn unexpanded_xacro_says_to_run_xacro() {
+    for extra in [
+        r#"<xacro:property xmlns:xacro="http://www.ros.org/wiki/xacro" name="l" value="1"/>"#,
+        r#"<link name="cap"><visual><geometry><box size="${l} 1 1"/></geometry></visual></link>"#,
+    ] {
+        let e = Arm {
+            extra: extra.into(),
+            ..Arm::default()
+        }
+        .load()
+        .unwrap_err();
+        assert!(matches!(e, ChainError::Xacro { .. }), "{e:?}");
+        assert!(
+            e.to_string()
+                .contains("xacro robot.urdf.xacro > robot.urdf"),
+            "{e}"
+        );
+    }
+}
+
 /// An axis is a direction at any scale: `0 1e200 0` and `0 1e-300 0` are the axis `0 1 0`, so the
 /// chain is the same chain (its dynamics bit for bit).
 #[test]
