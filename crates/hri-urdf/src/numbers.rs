@@ -52,7 +52,7 @@ pub(crate) fn check_numbers(urdf: &str) -> Result<(), ChainError> {
             return Err(ChainError::Xacro { what });
         }
         let element = node.tag_name().name();
-        for &(_, attribute, count) in NUMERIC.iter().filter(|(e, _, _)| *e == element) {
+        for &(element, attribute, count) in NUMERIC.iter().filter(|(e, _, _)| *e == element) {
             let Some(text) = node.attribute(attribute) else {
                 continue;
             };
@@ -61,7 +61,7 @@ pub(crate) fn check_numbers(urdf: &str) -> Result<(), ChainError> {
                 return Err(ChainError::Number {
                     owner,
                     name,
-                    element: element.to_owned(),
+                    element,
                     attribute,
                     text: text.to_owned(),
                     problem,

@@ -83,7 +83,7 @@ pub enum ChainError {
         /// Its name.
         name: String,
         /// The element (`origin`, `mass`, ...).
-        element: String,
+        element: &'static str,
         /// The attribute (`xyz`, `value`, ...).
         attribute: &'static str,
         /// The attribute's text.
