@@ -25,6 +25,9 @@ struct Summary {
     runs: Vec<RunSummary<3>>,
     /// `C(adaptive) / C(fixed)` of each pair `<stem>-adaptive` / `<stem>-fixed`, by stem.
     ratio_adaptive_over_fixed: BTreeMap<String, f64>,
+    /// The pairs whose ratio is not given (a run stopped at a fault), with why.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    ratio_withheld: BTreeMap<String, String>,
     accuracy_check: Vec<AccuracyCheck>,
     overrides: BTreeMap<String, serde_json::Value>,
     scenarios: Vec<ArmScenarioConfig>,
@@ -80,6 +83,7 @@ impl Report<3> for ArmReport {
         let summary = Summary {
             runs: p.runs,
             ratio_adaptive_over_fixed: p.ratios,
+            ratio_withheld: p.ratios_withheld,
             accuracy_check: p.accuracy,
             overrides: p.overrides,
             scenarios: p.scenarios,
@@ -131,6 +135,10 @@ fn print_table(
         println!("C adaptive / fixed ({stem}): {ratio:.4}");
     }
     for a in acc {
+        if let Some(line) = a.failure_line() {
+            println!("{line}");
+            continue;
+        }
         println!(
             "accuracy `{}`: RK4 C = {:.6}, DOPRI5 C = {:.6}, relative difference {:.2e}",
             a.scenario, a.cost_c_rk4, a.cost_c_dopri5, a.rel_diff

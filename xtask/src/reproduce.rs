@@ -129,6 +129,9 @@ struct Summary {
     runs: Vec<RunSummary>,
     paper_cost_c: BTreeMap<String, f64>,
     ratio_adaptive_over_fixed: Option<f64>,
+    /// Why the paper pair's ratio is not given (a run stopped at a fault).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ratio_withheld: Option<String>,
     paper_ratio: f64,
     accuracy_check: Vec<AccuracyCheck>,
     /// What the command line changed (and what changed with it), by path.
@@ -420,6 +423,7 @@ impl Report<2> for PlanarReport {
                 ("paper-adaptive".to_string(), PAPER_C_ADAPTIVE),
             ]),
             ratio_adaptive_over_fixed: p.ratios.get("paper").copied(),
+            ratio_withheld: p.ratios_withheld.get("paper").cloned(),
             paper_ratio: PAPER_C_ADAPTIVE / PAPER_C_FIXED,
             accuracy_check: p.accuracy,
             overrides: p.overrides,
@@ -464,6 +468,10 @@ fn print_table(runs: &[ScenarioRun], ratio: Option<f64>, acc: &[AccuracyCheck]) 
         );
     }
     for a in acc {
+        if let Some(line) = a.failure_line() {
+            println!("{line}");
+            continue;
+        }
         println!(
             "accuracy: {} C with RK4 = {:.6}, with DOPRI5 (rtol 1e-8) = {:.6}, relative difference {:.2e}",
             a.scenario, a.cost_c_rk4, a.cost_c_dopri5, a.rel_diff

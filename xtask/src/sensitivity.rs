@@ -108,6 +108,7 @@ fn numerics_variants() -> Vec<Variant> {
                     rtol: 1e-8,
                     atol: 1e-10,
                     h_max_s: None,
+                    max_steps: None,
                 }
             }),
         ),

@@ -21,7 +21,16 @@ pub(crate) const DOPRI5_CHECK: IntegratorConfig = IntegratorConfig::Dopri5 {
     rtol: 1e-8,
     atol: 1e-10,
     h_max_s: None,
+    max_steps: None,
 };
+
+/// The accuracy check's step budget: this many times the RK4 run's steps (at least
+/// [`CHECK_MIN_STEPS`]). DOPRI5 at [`DOPRI5_CHECK`]'s tolerances takes about a quarter of the
+/// paper's RK4 steps; a check that needs ten times as many is stopped and reported, not left
+/// running for minutes.
+pub(crate) const CHECK_STEPS_PER_RK4_STEP: u64 = 10;
+/// The least step budget of the accuracy check.
+pub(crate) const CHECK_MIN_STEPS: u64 = 100_000;
 
 /// C of a run with RK4 against the same scenario with [`DOPRI5_CHECK`].
 #[derive(Debug, Clone, Serialize)]
@@ -29,23 +38,43 @@ pub(crate) struct AccuracyCheck {
     pub(crate) scenario: String,
     pub(crate) cost_c_rk4: f64,
     pub(crate) cost_c_dopri5: f64,
+    /// `|C_rk4 − C_dopri5| / |C_dopri5|`; NaN (`null`) when the DOPRI5 run did not finish.
     pub(crate) rel_diff: f64,
     pub(crate) dopri5_steps: u64,
     pub(crate) dopri5_sim_wall_s: f64,
+    /// Why the DOPRI5 run stopped before its final time, if it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) dopri5_failure: Option<String>,
 }
 
 impl AccuracyCheck {
     /// The check of the RK4 run `rk4` by the DOPRI5 run `dopri5` of the same scenario.
     pub(crate) fn of<const M: usize>(rk4: &ScenarioRun<M>, dopri5: &ScenarioRun<M>) -> Self {
         let (a, b) = (rk4.metrics.cost_c_n2s, dopri5.metrics.cost_c_n2s);
+        let failure = dopri5.failure.as_ref().map(|f| f.message.clone());
         Self {
             scenario: rk4.name.clone(),
             cost_c_rk4: a,
             cost_c_dopri5: b,
-            rel_diff: (a - b).abs() / b.abs().max(f64::MIN_POSITIVE),
+            rel_diff: if failure.is_some() {
+                f64::NAN
+            } else {
+                (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
+            },
             dopri5_steps: dopri5.stats.accepted,
             dopri5_sim_wall_s: dopri5.sim_wall_s,
+            dopri5_failure: failure,
         }
+    }
+
+    /// The line that says the check did not finish, if it did not.
+    pub(crate) fn failure_line(&self) -> Option<String> {
+        self.dopri5_failure.as_ref().map(|f| {
+            format!(
+                "accuracy `{}`: the DOPRI5 check did not finish ({f}): no agreement figure",
+                self.scenario
+            )
+        })
     }
 }
 
@@ -165,6 +194,8 @@ pub(crate) struct Outcome<const M: usize> {
 pub(crate) struct SummaryParts<C, const M: usize> {
     pub(crate) runs: Vec<RunSummary<M>>,
     pub(crate) ratios: BTreeMap<String, f64>,
+    /// The pairs whose ratio is not given, with why (a run of the pair stopped at a fault).
+    pub(crate) ratios_withheld: BTreeMap<String, String>,
     pub(crate) accuracy: Vec<AccuracyCheck>,
     /// What the command line changed (and what changed with it), by path.
     pub(crate) overrides: BTreeMap<String, serde_json::Value>,
@@ -344,23 +375,19 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
     // Each run's `sim_wall_s` is measured inside the run; runs go one after the other so the
     // wall times are not inflated by sharing the cores.
     let runs: Vec<ScenarioRun<M>> = scenarios.iter().map(Study::run).collect();
+    // A stopped run is said (and its trace written) before the accuracy checks run.
+    let ok = write_traces(&outputs, &runs)?;
     let accuracy = if req.no_accuracy_check {
         Vec::new()
     } else {
         accuracy_checks::<R::Study, M>(&configs, &runs)?
     };
-    let ok = write_traces(&outputs, &runs)?;
-    let ratios: BTreeMap<String, f64> = pairs(&names)
-        .into_iter()
-        .map(|(stem, f, a)| {
-            (
-                stem,
-                runs[a].metrics.cost_c_n2s / runs[f].metrics.cost_c_n2s,
-            )
-        })
-        .collect();
+    let (ratios, ratios_withheld) = pair_ratios(&names, &runs);
     let kappa: Vec<f64> = scenarios.iter().map(Study::kappa_e_m).collect();
     R::print_table(&runs, &kappa, &ratios, &accuracy);
+    for (stem, why) in &ratios_withheld {
+        println!("C adaptive / fixed ({stem}): not given, {why}");
+    }
     let overrides = overrides_of(&req, also_changed)?;
     let settle: Vec<f64> = configs.iter().map(|c| c.time().settle_time_s).collect();
     outputs.write("summary.json", |w| {
@@ -368,6 +395,7 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
             SummaryParts {
                 runs: runs.iter().map(RunSummary::from).collect(),
                 ratios: ratios.clone(),
+                ratios_withheld,
                 accuracy: accuracy.clone(),
                 overrides,
                 scenarios: configs,
@@ -393,6 +421,38 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
         ratios,
         accuracy,
     })
+}
+
+/// `C(adaptive) / C(fixed)` of each pair `<stem>-fixed` / `<stem>-adaptive` whose runs both
+/// completed ([`hri_scenarios::cost_ratio`]), and for the others why it is not given.
+fn pair_ratios<const M: usize>(
+    names: &[String],
+    runs: &[ScenarioRun<M>],
+) -> (BTreeMap<String, f64>, BTreeMap<String, String>) {
+    let (mut ratios, mut withheld) = (BTreeMap::new(), BTreeMap::new());
+    for (stem, f, a) in pairs(names) {
+        let (fixed, adaptive) = (&runs[f], &runs[a]);
+        let of = |r: &ScenarioRun<M>| (r.metrics.cost_c_n2s, r.completed());
+        match hri_scenarios::cost_ratio(of(adaptive), of(fixed)) {
+            Some(q) => {
+                ratios.insert(stem, q);
+            }
+            None => {
+                let why: Vec<String> = [fixed, adaptive]
+                    .iter()
+                    .filter(|r| !r.completed())
+                    .map(|r| label(r))
+                    .collect();
+                let why = format!(
+                    "a run stopped before its final time ({}): the C of different spans \
+                     do not compare",
+                    why.join("; ")
+                );
+                withheld.insert(stem, why);
+            }
+        }
+    }
+    (ratios, withheld)
 }
 
 /// The request's scenarios with the command line's changes applied, where each came from, and
@@ -439,7 +499,9 @@ fn write_scenario_files<C: StudyConfig>(
     Ok(())
 }
 
-/// The DOPRI5 check of each run that was integrated by RK4, in parallel.
+/// The DOPRI5 check of each run that was integrated by RK4 and completed (a stopped run has
+/// nothing to compare over its span), in parallel, each within its step budget
+/// ([`CHECK_STEPS_PER_RK4_STEP`]).
 fn accuracy_checks<S: Study<M>, const M: usize>(
     configs: &[S::Config],
     runs: &[ScenarioRun<M>],
@@ -450,10 +512,26 @@ where
     configs
         .par_iter()
         .zip(runs)
-        .filter(|(c, _)| matches!(c.simulation().integrator, IntegratorConfig::Rk4 { .. }))
+        .filter(|(c, r)| {
+            r.completed() && matches!(c.simulation().integrator, IntegratorConfig::Rk4 { .. })
+        })
         .map(|(c, r)| {
             let mut d = c.clone();
-            d.time_and_simulation_mut().1.integrator = DOPRI5_CHECK;
+            let budget = (CHECK_STEPS_PER_RK4_STEP * r.stats.accepted).max(CHECK_MIN_STEPS);
+            d.time_and_simulation_mut().1.integrator = match DOPRI5_CHECK {
+                IntegratorConfig::Dopri5 {
+                    rtol,
+                    atol,
+                    h_max_s,
+                    ..
+                } => IntegratorConfig::Dopri5 {
+                    rtol,
+                    atol,
+                    h_max_s,
+                    max_steps: Some(budget),
+                },
+                other => other,
+            };
             let s = S::new(d)
                 .with_context(|| format!("the DOPRI5 accuracy check of `{}`", c.name()))?;
             Ok(AccuracyCheck::of(r, &s.run()))

@@ -962,6 +962,57 @@ fn merge_and_verify_say_what_is_wrong() {
     fs::remove_dir_all(&dir).ok();
 }
 
+/// A pair whose runs did not both complete gets no ratio: `C` over different spans does not
+/// compare. The table says why, the summary holds `null` and the reason; the stopped run gets no
+/// accuracy check.
+#[test]
+fn a_pair_with_a_stopped_run_gets_no_ratio_and_says_why() {
+    let dir = scratch("withheld");
+    let fixed = dir.join("fixed.toml");
+    fs::write(
+        &fixed,
+        PAPER_FIXED.replacen("ks = [200.0, 200.0]", "ks = [1e9, 1e9]", 1),
+    )
+    .unwrap();
+    let adaptive = dir.join("adaptive.toml");
+    fs::write(
+        &adaptive,
+        include_str!("../../crates/hri-scenarios/scenarios/paper-adaptive.toml"),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let (ok, stdout, err) = run(xtask()
+        .args(["reproduce", "--t-final", "0.2", "--no-plots"])
+        .arg("--config")
+        .arg(&fixed)
+        .arg("--config")
+        .arg(&adaptive)
+        .arg("--out")
+        .arg(&out));
+    assert!(!ok, "a stopped run exits non-zero");
+    assert!(
+        stdout.contains("C adaptive / fixed (paper): not given")
+            && stdout.contains("paper-fixed, STOPPED at t ="),
+        "{stdout}\n{err}"
+    );
+    assert!(!stdout.contains("ratio C_adaptive / C_fixed ="), "{stdout}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["ratio_adaptive_over_fixed"].is_null(), "{summary}");
+    assert!(
+        summary["ratio_withheld"]
+            .as_str()
+            .is_some_and(|w| w.contains("paper-fixed, STOPPED")),
+        "{summary}"
+    );
+    // The stopped run gets no DOPRI5 check (nothing to compare over its span).
+    let checks = summary["accuracy_check"].as_array().unwrap();
+    assert_eq!(checks.len(), 1, "{summary}");
+    assert_eq!(checks[0]["scenario"], "paper-adaptive");
+    assert!(err.contains("run `paper-fixed` stopped at t ="), "{err}");
+    fs::remove_dir_all(&dir).ok();
+}
+
 /// A sweep of an arm scenario in 3-D runs as a planar one does: its table has the three axes'
 /// figures, and its shards merge into the unsharded table byte for byte.
 #[test]

@@ -475,8 +475,13 @@ impl PairResult {
     /// `C_adaptive / C_fixed`, only when both runs reached their final time (a ratio of runs
     /// that stopped at different times compares different spans).
     pub fn ratio(&self) -> Option<f64> {
-        (self.fixed.completed() && self.adaptive.completed())
-            .then(|| self.adaptive.metrics.cost_c_n2s() / self.fixed.metrics.cost_c_n2s())
+        hri_loop::cost_ratio(
+            (
+                self.adaptive.metrics.cost_c_n2s(),
+                self.adaptive.completed(),
+            ),
+            (self.fixed.metrics.cost_c_n2s(), self.fixed.completed()),
+        )
     }
 }
 

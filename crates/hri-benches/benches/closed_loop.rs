@@ -61,6 +61,7 @@ fn bench(c: &mut Criterion) {
         rtol: 1e-6,
         atol: 1e-9,
         h_max_s: None,
+        max_steps: None,
     };
     let ad = Scenario::new(cfg).unwrap();
     let mut cfg = hri_scenarios::paper_fixed_config();
@@ -68,6 +69,7 @@ fn bench(c: &mut Criterion) {
         rtol: 1e-6,
         atol: 1e-9,
         h_max_s: None,
+        max_steps: None,
     };
     let fd = Scenario::new(cfg).unwrap();
     g.bench_function("both_scenarios_dopri5_1e-6_50s", |b| {

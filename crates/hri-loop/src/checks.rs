@@ -340,9 +340,16 @@ fn check_integrator(
             rtol,
             atol,
             h_max_s,
+            max_steps,
         } => {
             positive("simulation.integrator.rtol", rtol)?;
             positive("simulation.integrator.atol", atol)?;
+            if max_steps == Some(0) {
+                return Err(invalid(
+                    "simulation.integrator.max_steps",
+                    "must be at least 1, got 0",
+                ));
+            }
             if let Some(h) = h_max_s {
                 positive("simulation.integrator.h_max_s", h)?;
                 let count = time.t_final_s / h;

@@ -56,6 +56,10 @@ pub enum IntegratorConfig {
         /// Largest step (s).
         #[serde(default)]
         h_max_s: Option<f64>,
+        /// The most steps (accepted and rejected) the run may take before it stops with a
+        /// named failure; none: 10⁸.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_steps: Option<u64>,
     },
 }
 
@@ -67,9 +71,13 @@ impl IntegratorConfig {
                 rtol,
                 atol,
                 h_max_s,
+                max_steps,
             } => {
                 let mut c = Dopri5Config::with_tolerances(rtol, atol);
                 c.h_max_s = h_max_s;
+                if let Some(n) = max_steps {
+                    c.max_steps = n;
+                }
                 Some(c)
             }
         }

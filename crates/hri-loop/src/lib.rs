@@ -49,7 +49,7 @@ pub use output::{
     RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,
 };
 pub use overrides::{OverrideError, value_at_in, with_value_in, with_values_in};
-pub use run::{RunFailure, ScenarioRun};
+pub use run::{RunFailure, ScenarioRun, cost_ratio};
 pub use signals::{Desired, Noise};
 pub use study::{
     Checkpoint, ClosedLoop, LoopParts, Progress, START_STEPS, Study, StudyConfig,

@@ -46,3 +46,10 @@ impl<const M: usize> ScenarioRun<M> {
         self.failure.is_none()
     }
 }
+
+/// `C(adaptive) / C(fixed)` of a pair of runs, each given as its `C` (N²·s) and whether it
+/// completed: only when both reached their final time. A run that stopped at a fault has `C`
+/// over a shorter span, and a ratio of two spans is not the comparison the study makes.
+pub fn cost_ratio(adaptive: (f64, bool), fixed: (f64, bool)) -> Option<f64> {
+    (adaptive.1 && fixed.1).then(|| adaptive.0 / fixed.0)
+}

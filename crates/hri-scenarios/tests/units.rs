@@ -224,9 +224,44 @@ fn a_run_that_would_record_more_rows_than_a_trace_holds_is_refused_up_front() {
         rtol: 1e-6,
         atol: 1e-9,
         h_max_s: None,
+        max_steps: None,
     };
     let e = Scenario::new(c).unwrap_err();
     assert_eq!(field_of(&e), Some("simulation.loop.rate_hz"), "{e:?}");
+}
+
+/// DOPRI5's step budget (`simulation.integrator.max_steps`): a run that needs more stops with
+/// a named failure instead of running on; 0 is refused naming the field.
+#[test]
+fn a_dopri5_run_stops_at_its_step_budget() {
+    let mut c = paper_adaptive_config();
+    c.time.t_final_s = 2.0;
+    c.time.settle_time_s = 1.0;
+    c.simulation.integrator = IntegratorConfig::Dopri5 {
+        rtol: 1e-8,
+        atol: 1e-10,
+        h_max_s: None,
+        max_steps: Some(40),
+    };
+    let r = Scenario::new(c.clone()).unwrap().run();
+    let f = r.failure.expect("stopped at its budget");
+    assert!(f.message.contains("more than 40 steps"), "{}", f.message);
+    assert!(r.stats.accepted + r.stats.rejected <= 40);
+    // The budget is written only when given (files written before it read the same).
+    assert!(c.to_toml().contains("max_steps = 40"));
+    if let IntegratorConfig::Dopri5 { max_steps, .. } = &mut c.simulation.integrator {
+        *max_steps = None;
+    }
+    assert!(!c.to_toml().contains("max_steps"));
+    let c = c
+        .with_value("simulation.integrator.max_steps", toml::Value::Integer(0))
+        .unwrap();
+    let e = Scenario::new(c).unwrap_err();
+    assert_eq!(
+        field_of(&e),
+        Some("simulation.integrator.max_steps"),
+        "{e:?}"
+    );
 }
 
 /// The field a scenario-level error names (a rule across fields, or a value out of range).

@@ -92,6 +92,7 @@ fn continuous_dopri5_resumes_bit_for_bit() {
         rtol: 1e-7,
         atol: 1e-9,
         h_max_s: None,
+        max_steps: None,
     };
     check(c, &[2.5]);
 }

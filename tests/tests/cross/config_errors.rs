@@ -315,6 +315,7 @@ mod nothing_silently_wrong {
             rtol: 1e-6,
             atol: 1e-8,
             h_max_s: None,
+            max_steps: None,
         };
         assert!(Scenario::new(c).is_ok());
     }

@@ -113,6 +113,7 @@ fn config(c: &Case, t_final: f64) -> ScenarioConfig {
         rtol: 1e-9,
         atol: 1e-11,
         h_max_s: Some(2e-3),
+        max_steps: None,
     };
     cfg
 }

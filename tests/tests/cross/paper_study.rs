@@ -60,6 +60,7 @@ fn rk4_and_dopri5_agree_on_c() {
             rtol: 1e-8,
             atol: 1e-10,
             h_max_s: None,
+            max_steps: None,
         };
         let (a, b) = (run(base), run(d));
         let rel = (a.metrics.cost_c_n2s - b.metrics.cost_c_n2s).abs() / b.metrics.cost_c_n2s;
