@@ -87,6 +87,14 @@ pub enum Problem {
         /// The value.
         got: u64,
     },
+    /// A count above the most the library runs (a bound against a run that never ends).
+    #[error("must be at most {most}, got {got}")]
+    TooMany {
+        /// The most.
+        most: u64,
+        /// The value.
+        got: u64,
+    },
     /// A value a run cannot honour in the scenario it belongs to (a rate its step cannot
     /// resolve), with the bound and what sets it.
     #[error("= {value} is beyond {limit} ({reason})")]
@@ -251,6 +259,18 @@ pub fn at_least(field: &str, value: u64, least: u64) -> Result<u64, ValueError> 
             Problem::TooFew { least, got: value },
         ))
     }
+}
+
+/// A whole number in `least..=most` (an iteration count that must end, say).
+pub fn count_within(field: &str, value: u64, least: u64, most: u64) -> Result<u64, ValueError> {
+    at_least(field, value, least)?;
+    if value > most {
+        return Err(ValueError::new(
+            field,
+            Problem::TooMany { most, got: value },
+        ));
+    }
+    Ok(value)
 }
 
 /// A list with at least one entry and none twice.

@@ -215,6 +215,17 @@ fn what_would_fault_in_the_run_is_refused_before_it() {
     c.robot.ik.max_iterations = 0;
     let m = refused(c);
     assert_eq!(m, "`robot.ik.max_iterations` must be at least 1, got 0");
+    // One that would iterate for ever is bounded (and the bound said); the bound itself runs.
+    let mut c = panda();
+    c.robot.ik.max_iterations = i64::MAX as usize;
+    let m = refused(c);
+    assert_eq!(
+        m,
+        "`robot.ik.max_iterations` must be at most 100000, got 9223372036854775807"
+    );
+    let mut c = panda();
+    c.robot.ik.max_iterations = hri_manipulator::MAX_IK_ITERATIONS;
+    assert!(hri_arm::ArmScenario::new(c).is_ok());
     let mut c = panda();
     c.robot.ik.max_step = 0.0;
     let m = refused(c);

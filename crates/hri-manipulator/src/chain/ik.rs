@@ -31,6 +31,10 @@ fn default_ik_step() -> f64 {
     0.2
 }
 
+/// The most iterations [`IkOptions::max_iterations`] may ask for: 10⁵, a fraction of a second
+/// on a 7-joint arm (the default, 500, converges or gives up well before).
+pub const MAX_IK_ITERATIONS: usize = 100_000;
+
 /// Options of the damped-least-squares inverse kinematics ([`SerialChain::inverse_kinematics`]).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -42,7 +46,8 @@ pub struct IkOptions {
     /// Position error at which the solution is accepted (m), `> 0`; 1e-10 m by default.
     #[serde(default = "default_ik_tolerance")]
     pub tolerance_m: f64,
-    /// Iterations before the target is declared unreachable, at least 1; 500 by default.
+    /// Iterations before the target is declared unreachable, in `1..=`[`MAX_IK_ITERATIONS`];
+    /// 500 by default.
     #[serde(default = "default_ik_iterations")]
     pub max_iterations: usize,
     /// Largest joint step per iteration (rad or m, the largest component), `> 0`; 0.2 by
@@ -142,7 +147,12 @@ impl<const N: usize> SerialChain<N> {
         hri_config::positive("damping_m", options.damping_m)?;
         hri_config::positive("tolerance_m", options.tolerance_m)?;
         hri_config::positive("max_step", options.max_step)?;
-        hri_config::at_least("max_iterations", options.max_iterations as u64, 1)?;
+        hri_config::count_within(
+            "max_iterations",
+            options.max_iterations as u64,
+            1,
+            MAX_IK_ITERATIONS as u64,
+        )?;
         for (what, values) in [
             ("target", target.as_slice()),
             ("start posture", start.as_slice()),

@@ -37,7 +37,7 @@ mod rnea;
 
 use data::Identity;
 pub use data::{ChainData, Kinematics};
-pub use ik::{IkError, IkOptions, LimitCrossed};
+pub use ik::{IkError, IkOptions, LimitCrossed, MAX_IK_ITERATIONS};
 pub use model::{
     ChainBody, ChainJoint, ChainParts, JointKind, JointLimits, LinkFrame, SerialChain,
 };
