@@ -489,14 +489,29 @@ fn write_scenario_files<C: StudyConfig>(
         outputs.write(&format!("{}.toml", c.name()), |w| {
             writeln!(
                 w,
-                "# Scenario `{}`, {from}, as it runs (after the command line's changes):\n\
+                "# Scenario `{}`, {}, as it runs (after the command line's changes):\n\
                  # edit it and rerun with `cargo xtask reproduce --config <this file> ...`.\n",
-                c.name()
+                one_line(c.name()),
+                one_line(from)
             )?;
             w.write_all(c.to_toml().as_bytes())
         })?;
     }
     Ok(())
+}
+
+/// `text` for one line of a comment in a written file: its control characters (a newline in a
+/// path) escaped as Rust writes them (`\n`), so that nothing spills out of the comment.
+fn one_line(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// The DOPRI5 check of each run that was integrated by RK4 and completed (a stopped run has

@@ -1087,6 +1087,40 @@ fn costs(summary: &Path) -> Vec<(String, f64)> {
         .collect()
 }
 
+/// A URDF path with a newline in it: the scenario files written beside the results keep it
+/// inside their header comment (escaped), and rerun from `--config`.
+#[test]
+fn a_newline_in_the_urdf_path_stays_in_the_comment() {
+    let base = scratch("newline");
+    let dir = base.join("two\nlines");
+    fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("arm3.urdf");
+    fs::write(&urdf, hri_tests::serial_arm_urdf(3)).unwrap();
+    let out = base.join("out");
+    let quick = ["--t-final", "1", "--no-accuracy-check", "--no-plots"];
+    let (ok, _, stderr) = run(xtask()
+        .args(["reproduce", "--urdf"])
+        .arg(&urdf)
+        .args(["--end-link", "tool", "--name", "nl", "--out"])
+        .arg(&out)
+        .args(quick));
+    assert!(ok, "{stderr}");
+    let text = fs::read_to_string(out.join("nl-fixed.toml")).unwrap();
+    let header: Vec<&str> = text.lines().take_while(|l| !l.is_empty()).collect();
+    assert!(header.iter().all(|l| l.starts_with('#')), "{header:?}");
+    assert!(header[0].contains("two\\nlines"), "{header:?}");
+    let (ok, _, stderr) = run(xtask()
+        .args(["reproduce", "--config"])
+        .arg(out.join("nl-fixed.toml"))
+        .arg("--out")
+        .arg(base.join("again"))
+        .args(quick));
+    assert!(ok, "{stderr}");
+    let (ok, _, stderr) = run(xtask().arg("verify").arg(&out));
+    assert!(ok, "{stderr}");
+    fs::remove_dir_all(&base).ok();
+}
+
 #[test]
 fn your_own_arm_is_studied_in_one_command_and_its_files_rerun_it() {
     let base = scratch("own-arm");
