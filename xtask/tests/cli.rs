@@ -1121,6 +1121,56 @@ fn a_newline_in_the_urdf_path_stays_in_the_comment() {
     fs::remove_dir_all(&base).ok();
 }
 
+/// The scenario files of a derived study record the URDF's SHA-256: rerun on the file edited
+/// since, or swapped for another with `--set robot.urdf=...`, they are refused naming the
+/// field and what to do; the unchanged file reruns.
+#[test]
+fn a_derived_study_refuses_an_edited_or_swapped_urdf() {
+    let base = scratch("provenance");
+    let urdf = base.join("arm3.urdf");
+    fs::write(&urdf, hri_tests::serial_arm_urdf(3)).unwrap();
+    let other = base.join("arm3b.urdf");
+    fs::write(
+        &other,
+        hri_tests::serial_arm_urdf(3).replacen("<robot", "<!-- another arm -->\n<robot", 1),
+    )
+    .unwrap();
+    let out = base.join("out");
+    let quick = ["--t-final", "1", "--no-accuracy-check", "--no-plots"];
+    let (ok, _, stderr) = run(xtask()
+        .args(["reproduce", "--urdf"])
+        .arg(&urdf)
+        .args(["--end-link", "tool", "--name", "pv", "--out"])
+        .arg(&out)
+        .args(quick));
+    assert!(ok, "{stderr}");
+    let written = fs::read_to_string(out.join("pv-fixed.toml")).unwrap();
+    assert!(written.contains("urdf_sha256 = "), "{written}");
+    let rerun = |extra: &[&str], to: &str| {
+        run(xtask()
+            .args(["reproduce", "--config"])
+            .arg(out.join("pv-fixed.toml"))
+            .arg("--out")
+            .arg(base.join(to))
+            .args(quick)
+            .args(extra))
+    };
+    let (ok, _, stderr) = rerun(&[], "same");
+    assert!(ok, "{stderr}");
+    let set = format!("robot.urdf=\"{}\"", other.display());
+    let (ok, _, stderr) = rerun(&["--set", &set], "swapped");
+    assert!(!ok);
+    assert!(
+        stderr.contains("robot.urdf_sha256") && stderr.contains("changed since"),
+        "{stderr}"
+    );
+    fs::write(&urdf, format!("{}\n<!-- edited -->\n", hri_tests::serial_arm_urdf(3))).unwrap();
+    let (ok, _, stderr) = rerun(&[], "edited");
+    assert!(!ok);
+    assert!(stderr.contains("remove robot.urdf_sha256"), "{stderr}");
+    fs::remove_dir_all(&base).ok();
+}
+
 #[test]
 fn your_own_arm_is_studied_in_one_command_and_its_files_rerun_it() {
     let base = scratch("own-arm");

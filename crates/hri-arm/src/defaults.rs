@@ -22,7 +22,8 @@
 //!   integrator) is the shipped Panda study's: the paper's values.
 
 use crate::{
-    ArmRobotConfig, ArmScenario, ArmScenarioConfig, PathConfig, PostureConfig, ScenarioError, Study,
+    ArmRobotConfig, ArmScenario, ArmScenarioConfig, ChainSource, PathConfig, PostureConfig,
+    ScenarioError, Study,
 };
 use hri_manipulator::{ChainData, SerialChain};
 use nalgebra::{SVector, Vector3};
@@ -212,7 +213,11 @@ impl DeriveError {
 /// paper does not give are derived from the arm (the module's rules), both validated.
 pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> {
     let path = std::path::absolute(&options.urdf).unwrap_or_else(|_| options.urdf.clone());
+    // The study is derived for the file's bytes as they are now: recorded, so that a rerun of
+    // its scenario files on an edited (or another) file is refused.
+    let text = hri_urdf::read_text(&path).map_err(|e| ChainSource::File(path.clone()).error(e))?;
     let robot = ArmRobotConfig {
+        urdf_sha256: Some(hri_output::sha256_hex(text.as_bytes())),
         tool_offset_m: (options.tool_offset_m != [0.0; 3]).then_some(options.tool_offset_m),
         locked_joints: (!options.locked_joints.is_empty()).then(|| options.locked_joints.clone()),
         gravity_compensation: options.gravity_compensation,

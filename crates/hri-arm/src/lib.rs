@@ -124,6 +124,12 @@ pub struct ArmRobotConfig {
     /// joint count is read from the file: 3 to [`MAX_JOINTS`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub urdf: Option<PathBuf>,
+    /// The SHA-256 (hex) of the `urdf` file this scenario was made for (a derived study writes
+    /// it): when given, a file whose bytes differ (edited since, or another file) is refused
+    /// instead of running under a path, a start and a barrier derived for another arm. Remove
+    /// it to run the scenario on the file as it is now.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf_sha256: Option<String>,
     /// The link that carries the tool point; the chain's joints are the movable joints from the
     /// root link to it that are not locked. Required with `urdf`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -434,10 +440,35 @@ impl ArmRobotConfig {
             ChainSource::Bundled(BundledArm::Ur5) => {
                 hri_urdf::Description::parse(hri_urdf::UR5_URDF)
             }
-            ChainSource::File(path) => hri_urdf::Description::read(path),
+            ChainSource::File(path) => {
+                let text = hri_urdf::read_text(path).map_err(|e| source.error(e))?;
+                self.check_sha256(path, &text)?;
+                hri_urdf::Description::parse(&text)
+            }
         }
         .map_err(|e| source.error(e))?;
         Ok((description, options, source))
+    }
+
+    /// The file's bytes against `urdf_sha256`, when given.
+    fn check_sha256(&self, path: &Path, text: &str) -> Result<(), ScenarioError> {
+        let Some(recorded) = &self.urdf_sha256 else {
+            return Ok(());
+        };
+        let now = hri_output::sha256_hex(text.as_bytes());
+        if now.eq_ignore_ascii_case(recorded.trim()) {
+            return Ok(());
+        }
+        Err(ScenarioError::Invalid {
+            field: "robot.urdf_sha256".into(),
+            message: format!(
+                "robot.urdf {} has the SHA-256 {now}, the scenario was made for {recorded}: the \
+                 file changed since (or is another file). Derive the study of the file as it is \
+                 (`cargo xtask reproduce --urdf ...`), or remove robot.urdf_sha256 to run this \
+                 scenario on it unchanged",
+                path.display()
+            ),
+        })
     }
 }
 
@@ -520,6 +551,7 @@ impl ArmRobotConfig {
         Self {
             model: None,
             urdf: None,
+            urdf_sha256: None,
             end_link: None,
             tool_offset_m: None,
             locked_joints: None,

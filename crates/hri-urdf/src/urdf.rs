@@ -297,8 +297,9 @@ impl<const N: usize> FromUrdf for SerialChain<N> {
     }
 }
 
-/// The text of a description file ([`ChainError::Read`] naming it when it cannot be read).
-fn read_text(path: &Path) -> Result<String, ChainError> {
+/// The text of a description file: a regular file of at most
+/// [`hri_config::MAX_TEXT_FILE_BYTES`] ([`ChainError::Read`] naming it when it cannot be read).
+pub fn read_text(path: &Path) -> Result<String, ChainError> {
     hri_config::read_text_file(path, hri_config::MAX_TEXT_FILE_BYTES).map_err(|source| {
         ChainError::Read {
             path: path.to_path_buf(),
