@@ -367,7 +367,15 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
         planned.extend(names.iter().map(|n| format!("{n}.toml")));
     }
     let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
-    let inputs: Vec<&Path> = req.inputs.iter().map(PathBuf::as_path).collect();
+    // The files given and those the scenarios name (an arm's URDF), recorded in the manifest.
+    let mut inputs: Vec<PathBuf> = req.inputs.clone();
+    let absolute = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    for p in configs.iter().flat_map(StudyConfig::files_read) {
+        if !inputs.iter().any(|i| absolute(i) == absolute(&p)) {
+            inputs.push(p);
+        }
+    }
+    let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     let outputs = RunOutputs::begin_reading(&req.out, crate::MANIFEST, &planned, &inputs)?;
     if req.scenario_files {
         write_scenario_files(&outputs, &configs, &sources)?;

@@ -1164,7 +1164,20 @@ fn a_derived_study_refuses_an_edited_or_swapped_urdf() {
         stderr.contains("robot.urdf_sha256") && stderr.contains("changed since"),
         "{stderr}"
     );
-    fs::write(&urdf, format!("{}\n<!-- edited -->\n", hri_tests::serial_arm_urdf(3))).unwrap();
+    // The manifest recorded the URDF the run read: verify names it once it is edited.
+    let m = verify(&out, "manifest.json").unwrap();
+    assert_eq!(m.inputs.len(), 1, "{:?}", m.inputs);
+    fs::write(
+        &urdf,
+        format!("{}\n<!-- edited -->\n", hri_tests::serial_arm_urdf(3)),
+    )
+    .unwrap();
+    let (ok, _, stderr) = run(xtask().arg("verify").arg(&out));
+    assert!(!ok);
+    assert!(
+        stderr.contains("arm3.urdf") && stderr.contains("changed after the run"),
+        "{stderr}"
+    );
     let (ok, _, stderr) = rerun(&[], "edited");
     assert!(!ok);
     assert!(stderr.contains("remove robot.urdf_sha256"), "{stderr}");

@@ -968,6 +968,10 @@ impl StudyConfig for ArmScenarioConfig {
         toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise: {e}"))
     }
 
+    fn files_read(&self) -> Vec<PathBuf> {
+        self.robot.urdf.iter().cloned().collect()
+    }
+
     fn name(&self) -> &str {
         &self.name
     }

@@ -554,6 +554,12 @@ pub trait StudyConfig:
     /// As a scenario file.
     fn to_toml(&self) -> String;
 
+    /// The files the configuration names and a run reads (an arm's `robot.urdf`): recorded
+    /// with a run's results as its inputs. None by default.
+    fn files_read(&self) -> Vec<std::path::PathBuf> {
+        Vec::new()
+    }
+
     /// The scenario's name (its files' stem).
     fn name(&self) -> &str;
 

@@ -163,6 +163,21 @@ pub enum OutputError {
         /// The file's.
         found: String,
     },
+    /// A file the run read (its scenario, an arm's URDF) differs from what the run read: the
+    /// results no longer belong to it.
+    #[error(
+        "{}: the run read this file with the SHA-256 {recorded}, it now has {now}: it was \
+         changed after the run, whose results belong to the file as it was",
+        path.display()
+    )]
+    InputChanged {
+        /// The file, as the run named it.
+        path: PathBuf,
+        /// Its SHA-256 when the run began.
+        recorded: String,
+        /// Its SHA-256 now.
+        now: String,
+    },
 }
 
 fn overwrites(output: &Path, input: &Path) -> String {
@@ -190,6 +205,37 @@ pub struct FileRecord {
     pub sha256: String,
 }
 
+/// A file a run read, as it was when the run began.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct InputRecord {
+    /// The file, as the run named it (absolute when it was given so).
+    pub path: String,
+    /// Its size (bytes).
+    pub bytes: u64,
+    /// Its SHA-256, in lower-case hex.
+    pub sha256: String,
+}
+
+/// The largest input whose digest the manifest records (bytes): the inputs are text files
+/// (scenarios, URDF), far below it.
+const MAX_INPUT_BYTES: u64 = 1 << 26;
+
+/// The records of the regular files among `inputs` (a directory or a device is not recorded).
+fn input_records(inputs: &[&Path]) -> Vec<InputRecord> {
+    inputs
+        .iter()
+        .filter(|p| fs::metadata(p).is_ok_and(|m| m.is_file() && m.len() <= MAX_INPUT_BYTES))
+        .filter_map(|p| {
+            let (bytes, sha256) = hash_file(p).ok()?;
+            Some(InputRecord {
+                path: p.display().to_string(),
+                bytes,
+                sha256,
+            })
+        })
+        .collect()
+}
+
 /// The manifest of a finished run: written last, so its presence means every file it lists was
 /// complete under its final name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -211,6 +257,10 @@ pub struct Manifest {
     /// its files are whole, but they hold a partial result. Empty for a run that completed.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub incomplete: Vec<String>,
+    /// The files the run read (its scenario files, an arm's URDF), as they were when it began;
+    /// [`verify`] checks those it finds.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub inputs: Vec<InputRecord>,
 }
 
 /// A writer that hashes (SHA-256) and counts what passes through it to `inner`: the record of
@@ -492,6 +542,8 @@ pub struct RunOutputs {
     files: Mutex<Vec<FileRecord>>,
     /// What did not complete ([`Manifest::incomplete`]).
     incomplete: Mutex<Vec<String>>,
+    /// The files the run reads, as they were when it began ([`Manifest::inputs`]).
+    inputs: Vec<InputRecord>,
     // Held for the lock; released when the value (or the process) goes.
     _lock: File,
 }
@@ -582,6 +634,7 @@ impl RunOutputs {
             claimed: Mutex::new(Vec::new()),
             files: Mutex::new(Vec::new()),
             incomplete: Mutex::new(Vec::new()),
+            inputs: input_records(inputs),
             _lock: lock,
         })
     }
@@ -700,6 +753,7 @@ impl RunOutputs {
                 files
             },
             incomplete: lock(&self.incomplete).clone(),
+            inputs: self.inputs.clone(),
         };
         let path = self.path(&self.manifest);
         write_atomic(&path, |w| {
@@ -741,8 +795,10 @@ fn remove_temporaries(dir: &Path, names: &[&str]) -> Result<(), OutputError> {
 }
 
 /// Read the manifest `dir/manifest` and check every file it lists: present, of the listed size
-/// and SHA-256. Refused: a directory that does not exist, a manifest that lists no file or an
-/// entry that is not a plain name inside the directory. Returns the manifest, whose
+/// and SHA-256, and every input it records that is found here: unchanged since the run
+/// ([`OutputError::InputChanged`]). Refused: a directory that does not exist, a manifest that
+/// lists no file or an entry that is not a plain name inside the directory. Returns the
+/// manifest, whose
 /// [`Manifest::incomplete`] says whether the run's result is whole.
 pub fn verify(dir: &Path, manifest: &str) -> Result<Manifest, OutputError> {
     check_name(manifest)?;
@@ -796,6 +852,20 @@ pub fn verify(dir: &Path, manifest: &str) -> Result<Manifest, OutputError> {
                 what: "SHA-256",
                 expected: f.sha256.clone(),
                 found: sha256,
+            });
+        }
+    }
+    // An input not found here (the results moved to another machine) is not checked.
+    for i in &m.inputs {
+        let p = PathBuf::from(&i.path);
+        if fs::metadata(&p).is_ok_and(|m| m.is_file())
+            && let Ok((_, now)) = hash_file(&p)
+            && now != i.sha256
+        {
+            return Err(OutputError::InputChanged {
+                path: p,
+                recorded: i.sha256.clone(),
+                now,
             });
         }
     }

@@ -288,6 +288,7 @@ fn hand_made(dir: &Path, files: &[(&str, &[u8])]) {
         finished_unix_s: 0.0,
         files: records,
         incomplete: vec![],
+        inputs: vec![],
     };
     fs::write(
         dir.join("manifest.json"),
@@ -369,6 +370,41 @@ fn an_output_that_is_an_input_is_refused_before_anything_is_touched() {
     let e = RunOutputs::begin_reading(&d, "manifest.json", &["shard.csv"], &[input.as_path()])
         .unwrap_err();
     assert!(matches!(e, OutputError::OverwritesInput { .. }), "{e}");
+}
+
+/// The files a run read are recorded with their digests; `verify` names one changed since,
+/// passes one that is unchanged, and does not check one that is gone (results moved away).
+#[test]
+fn the_inputs_are_recorded_and_verify_names_one_changed_since() {
+    let d = scratch("input-records");
+    let input = d.join("scenario.toml");
+    fs::write(&input, b"name = \"a\"\n").unwrap();
+    let out = d.join("out");
+    let run = |dir: &Path| {
+        let o = RunOutputs::begin_reading(
+            dir,
+            "manifest.json",
+            &["t.csv"],
+            &[input.as_path(), d.as_path()],
+        )
+        .unwrap();
+        o.write("t.csv", |w| w.write_all(b"t\n")).unwrap();
+        o.finish("test", "0").unwrap();
+    };
+    run(&out);
+    let m = verify(&out, "manifest.json").unwrap();
+    // The directory among the inputs is not recorded; the file is, with its digest.
+    assert_eq!(m.inputs.len(), 1);
+    assert_eq!(m.inputs[0].sha256, sha256_hex(b"name = \"a\"\n"));
+    fs::write(&input, b"name = \"b\"\n").unwrap();
+    let e = verify(&out, "manifest.json").unwrap_err();
+    assert!(matches!(e, OutputError::InputChanged { .. }), "{e}");
+    assert!(
+        e.to_string().contains("scenario.toml") && e.to_string().contains("changed after the run"),
+        "{e}"
+    );
+    fs::remove_file(&input).unwrap();
+    assert!(verify(&out, "manifest.json").is_ok());
 }
 
 #[test]

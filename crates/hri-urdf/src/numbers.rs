@@ -3,7 +3,21 @@
 //! (`xyz="0.0 abc 0.0 0.4"`, `mass value="2.6kg"`, `axis="1 y 0 0"`) is named instead of
 //! dropped; and a description still holding xacro macros is named as such.
 
-use crate::ChainError;
+/// What [`check_numbers`] found: `urdf.rs` makes it its `ChainError::Number` or `Xacro`.
+#[derive(Debug)]
+pub(crate) enum Unread {
+    /// An attribute that does not read as its count of numbers.
+    Number {
+        owner: &'static str,
+        name: String,
+        element: &'static str,
+        attribute: &'static str,
+        text: String,
+        problem: String,
+    },
+    /// An unexpanded xacro construct.
+    Xacro(String),
+}
 
 /// The attributes that hold numbers: element, attribute, how many numbers.
 const NUMERIC: &[(&str, &str, usize)] = &[
@@ -43,13 +57,13 @@ const NUMERIC: &[(&str, &str, usize)] = &[
 
 /// Check every numeric attribute of `urdf` (when it is well-formed XML: malformed XML is
 /// `urdf-rs`'s to name) and refuse unexpanded xacro.
-pub(crate) fn check_numbers(urdf: &str) -> Result<(), ChainError> {
+pub(crate) fn check_numbers(urdf: &str) -> Result<(), Unread> {
     let Ok(doc) = roxmltree::Document::parse(urdf) else {
         return Ok(());
     };
     for node in doc.descendants().filter(|n| n.is_element()) {
         if let Some(what) = xacro_in(&node) {
-            return Err(ChainError::Xacro { what });
+            return Err(Unread::Xacro(what));
         }
         let element = node.tag_name().name();
         for &(element, attribute, count) in NUMERIC.iter().filter(|(e, _, _)| *e == element) {
@@ -58,7 +72,7 @@ pub(crate) fn check_numbers(urdf: &str) -> Result<(), ChainError> {
             };
             if let Some(problem) = numbers_problem(text, count) {
                 let (owner, name) = owner_of(&node);
-                return Err(ChainError::Number {
+                return Err(Unread::Number {
                     owner,
                     name,
                     element,

@@ -12,6 +12,7 @@
 //! descriptions); a body that moves must have mass; continuous joints have infinite position
 //! limits; limits not given in a URDF ≥ 1.2 file are infinite.
 
+use crate::numbers::Unread;
 use hri_config::{ValueError, finite};
 use hri_manipulator::spatial::{Inertia, Placement, axis_angle};
 use hri_manipulator::{
@@ -331,7 +332,24 @@ impl Description {
     /// Parse URDF text (malformed XML, joint types URDF does not have, an attribute whose
     /// numbers do not read whole and unexpanded xacro are named errors).
     pub fn parse(urdf: &str) -> Result<Self, ChainError> {
-        crate::numbers::check_numbers(urdf)?;
+        crate::numbers::check_numbers(urdf).map_err(|u| match u {
+            Unread::Number {
+                owner,
+                name,
+                element,
+                attribute,
+                text,
+                problem,
+            } => ChainError::Number {
+                owner,
+                name,
+                element,
+                attribute,
+                text,
+                problem,
+            },
+            Unread::Xacro(what) => ChainError::Xacro { what },
+        })?;
         let robot = urdf_rs::read_from_string(urdf).map_err(|e| diagnose(urdf, e))?;
         Ok(Self { robot })
     }
