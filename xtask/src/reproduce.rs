@@ -198,6 +198,7 @@ fn flag_of(option: &str) -> &'static str {
         "locked_joints" => "--locked JOINT=VALUE",
         "end_link" => "--end-link LINK",
         "tool_offset_m" => "--tool-offset X,Y,Z",
+        "name" => "--name NAME",
         _ => "",
     }
 }

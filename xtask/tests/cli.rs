@@ -1255,7 +1255,20 @@ fn what_the_one_command_study_cannot_do_names_the_flag_to_add() {
     let panda =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/hri-urdf/robots/panda/panda.urdf");
     let kinova = hri_tests::robot("kinova.urdf");
+    let long_name = "n".repeat(56);
     let cases: Vec<(Vec<String>, &str)> = vec![
+        // A name with no room for `-adaptive` (55 characters at most).
+        (
+            args(&[
+                "--urdf",
+                panda.to_str().unwrap(),
+                "--end-link",
+                "panda_link8",
+                "--name",
+                &long_name,
+            ]),
+            "--name NAME",
+        ),
         // A branch not locked: the Panda's fingers.
         (
             args(&[

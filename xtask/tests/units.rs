@@ -39,6 +39,11 @@ mod sweep {
                 with(p(2, 1.0), |a| a.set = vec!["inner.ks=-1".into()]),
                 "ks",
             ),
+            // A path given unquoted: the message shows it quoted.
+            (
+                with(p(2, 1.0), |a| a.set = vec!["name=/tmp/x.y".into()]),
+                "--set 'name=\"/tmp/x.y\"'",
+            ),
             (
                 with(p(2, 1.0), |a| a.set = vec!["inner.kappa_e_m=1".into()]),
                 "also varied",

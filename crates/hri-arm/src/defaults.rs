@@ -157,6 +157,19 @@ pub enum DeriveError {
         /// Upper limit.
         upper: f64,
     },
+    /// The study's name leaves no room for its scenarios' suffixes.
+    #[error(
+        "the study's name {name:?} is {len} characters long, more than {most}: its scenarios are `<name>-fixed` and `<name>-adaptive`, names of at most {} characters",
+        hri_loop::MAX_NAME_LEN
+    )]
+    NameTooLong {
+        /// The name asked for.
+        name: String,
+        /// Its length (characters).
+        len: usize,
+        /// The most it may have.
+        most: usize,
+    },
     /// The tool point at the start posture is at the base: no scale for the path.
     #[error(
         "the tool point at the start posture is {distance_m:e} m from the base: give a start posture that reaches out (start_posture_rad)"
@@ -183,7 +196,7 @@ pub enum DeriveError {
 
 impl DeriveError {
     /// The option of [`ArmStudyOptions`] that would change the outcome: `"start_posture_rad"`,
-    /// `"locked_joints"`, `"end_link"` or `"tool_offset_m"`; `None` when the file itself must
+    /// `"locked_joints"`, `"end_link"`, `"tool_offset_m"` or `"name"`; `None` when the file itself must
     /// change.
     pub fn option(&self) -> Option<&'static str> {
         match self {
@@ -204,6 +217,7 @@ impl DeriveError {
                     _ => None,
                 }
             }
+            DeriveError::NameTooLong { .. } => Some("name"),
             DeriveError::Scenario(_) => None,
         }
     }
@@ -212,6 +226,17 @@ impl DeriveError {
 /// The study of the arm `options` describe: a fixed and an adaptive scenario whose values the
 /// paper does not give are derived from the arm (the module's rules), both validated.
 pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> {
+    if let Some(name) = &options.name {
+        let most = hri_loop::MAX_NAME_LEN - "-adaptive".len();
+        let len = name.chars().count();
+        if len > most {
+            return Err(DeriveError::NameTooLong {
+                name: name.clone(),
+                len,
+                most,
+            });
+        }
+    }
     let path = std::path::absolute(&options.urdf).unwrap_or_else(|_| options.urdf.clone());
     // The study is derived for the file's bytes as they are now: recorded, so that a rerun of
     // its scenario files on an edited (or another) file is refused.

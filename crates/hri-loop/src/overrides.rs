@@ -20,12 +20,15 @@ pub enum OverrideError {
         path: String,
     },
     /// A component before the last does not name a table of this configuration.
-    #[error("`{path}`: this scenario has no table `{at}`")]
+    #[error("`{path}`: this scenario has no table `{at}`{}", whole.as_ref().map_or(String::new(), |w| format!(": it is absent (an optional table); set it whole, e.g. `{w}`")))]
     NoTable {
         /// The path as given.
         path: String,
         /// The prefix that is not a table.
         at: String,
+        /// For a table that is absent (not a value in its place), the assignment that sets it
+        /// whole with this value (`robot.locked_joints={J=0}`).
+        whole: Option<String>,
     },
     /// An array was given with another number of elements than the configuration holds.
     #[error("`{path}` = {value}: expected an array of {expected} elements, found {found}")]
@@ -62,8 +65,36 @@ pub fn with_value_in<T: serde::Serialize + serde::de::DeserializeOwned>(
     value: toml::Value,
 ) -> Result<T, OverrideError> {
     let mut root = to_value_of(config, path, &value)?;
-    set_in(&mut root, path, &value)?;
+    set_in(&mut root, path, &value).map_err(|e| hint_only_where_taken(config, e, &value))?;
     read_back(root, path, &value)
+}
+
+/// A [`OverrideError::NoTable`]'s hint (set the table whole) kept only where the
+/// configuration takes the table whole: an absent optional table, not a misspelt key.
+fn hint_only_where_taken<T: serde::Serialize + serde::de::DeserializeOwned>(
+    config: &T,
+    e: OverrideError,
+    value: &toml::Value,
+) -> OverrideError {
+    let OverrideError::NoTable {
+        path,
+        at,
+        whole: Some(w),
+    } = e
+    else {
+        return e;
+    };
+    let table = path[at.len() + 1..]
+        .rsplit('.')
+        .fold(value.clone(), |v, k| {
+            toml::Value::Table(toml::map::Map::from_iter([(k.to_owned(), v)]))
+        });
+    let takes_it = with_value_in(config, &at, table).is_ok();
+    OverrideError::NoTable {
+        path,
+        at,
+        whole: takes_it.then_some(w),
+    }
 }
 
 /// The value at `path` (dotted keys) of any scenario configuration, as the file would hold it;
@@ -87,7 +118,7 @@ pub fn with_values_in<'a, T: serde::Serialize + serde::de::DeserializeOwned + Cl
     };
     let mut root = to_value_of(config, first_path, &first_value)?;
     for (path, value) in iter {
-        set_in(&mut root, path, &value)?;
+        set_in(&mut root, path, &value).map_err(|e| hint_only_where_taken(config, e, &value))?;
     }
     read_back(root, first_path, &first_value).or_else(|_| {
         // Which value was refused: apply them one at a time for its own error.
@@ -126,10 +157,15 @@ fn set_in(root: &mut toml::Value, path: &str, value: &toml::Value) -> Result<(),
     for (i, k) in parents.iter().enumerate() {
         table = match table.get_mut(*k) {
             Some(t @ toml::Value::Table(_)) => t,
-            _ => {
+            found => {
+                let at = keys[..=i].join(".");
+                let whole = found
+                    .is_none()
+                    .then(|| format!("{at}={{{}={value}}}", keys[i + 1..].join(".")));
                 return Err(OverrideError::NoTable {
                     path: path.into(),
-                    at: keys[..=i].join("."),
+                    at,
+                    whole,
                 });
             }
         };

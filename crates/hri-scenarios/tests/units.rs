@@ -492,7 +492,10 @@ fn many_values_at_once_are_the_values_one_after_the_other() {
     let e = c
         .with_values([("inner.nosuch.x", toml::Value::Float(1.0))])
         .unwrap_err();
-    assert!(matches!(e, OverrideError::NoTable { .. }), "{e:?}");
+    assert!(
+        matches!(e, OverrideError::NoTable { whole: None, .. }),
+        "{e:?}"
+    );
 }
 
 #[test]

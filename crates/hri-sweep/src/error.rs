@@ -15,7 +15,9 @@ pub enum SweepError {
         text: String,
     },
     /// A value that is neither TOML nor a bare word.
-    #[error("{option} {path}=`{text}`: not a TOML value")]
+    #[error(
+        "{option} {path}=`{text}`: not a TOML value (a text with characters beyond letters, digits, `-` and `_` is quoted: {option} '{path}=\"{text}\"')"
+    )]
     NotAValue {
         /// The option.
         option: &'static str,

@@ -210,6 +210,27 @@ fn what_would_fault_in_the_run_is_refused_before_it() {
         );
     }
 
+    // A key of an absent optional table: named with the assignment that sets it whole (and a
+    // misspelt table without one).
+    let e = panda()
+        .with_value(
+            "robot.locked_joints.panda_joint1",
+            hri_arm::toml::Value::Float(0.5),
+        )
+        .unwrap_err();
+    assert!(
+        e.to_string()
+            .ends_with("set it whole, e.g. `robot.locked_joints={panda_joint1=0.5}`"),
+        "{e}"
+    );
+    let e = panda()
+        .with_value(
+            "robot.lockd_joints.panda_joint1",
+            hri_arm::toml::Value::Float(0.5),
+        )
+        .unwrap_err();
+    assert!(!e.to_string().contains("set it whole"), "{e}");
+
     // An IK that may not iterate, and one that may not step.
     let mut c = panda();
     c.robot.ik.max_iterations = 0;
