@@ -495,7 +495,9 @@ impl ChainSource {
             | hri_urdf::ChainError::JointCount { .. } => "robot.end_link",
             hri_urdf::ChainError::Unknown { .. }
             | hri_urdf::ChainError::OffChain { .. }
-            | hri_urdf::ChainError::LockedOutOfRange { .. } => "robot.locked_joints",
+            | hri_urdf::ChainError::LockedOutOfRange { .. }
+            | hri_urdf::ChainError::LockedFixed { .. }
+            | hri_urdf::ChainError::MimicRule { .. } => "robot.locked_joints",
             hri_urdf::ChainError::Value(v) if v.field.starts_with("tool_offset_m") => {
                 "robot.tool_offset_m"
             }

@@ -178,12 +178,14 @@ pub enum ChainError {
     },
     /// A joint type a serial chain of 1-DOF joints cannot hold (`floating`, `planar`,
     /// `spherical`), or a `mimic` joint in the chain.
-    #[error("joint `{joint}` is {kind}: not supported in a serial chain (lock it or remove it)")]
+    #[error("joint `{joint}` is {kind}: not supported in a serial chain ({advice})")]
     Unsupported {
         /// The joint.
         joint: String,
         /// What it is.
         kind: String,
+        /// What to do.
+        advice: &'static str,
     },
     /// A movable joint whose axis is zero or not finite.
     #[error("joint `{joint}` has the axis {axis:?}: it must be a finite, non-zero vector")]
@@ -273,6 +275,30 @@ pub enum ChainError {
         lower: f64,
         /// Upper limit.
         upper: f64,
+    },
+    /// A joint asked to be locked that is fixed: it has no position to lock.
+    #[error(
+        "locked joint `{joint}` is fixed in the description: it has no position to lock (drop it from the locked joints)"
+    )]
+    LockedFixed {
+        /// The joint.
+        joint: String,
+    },
+    /// A locked `<mimic>` joint against its rule `q = multiplier · q_leader + offset`.
+    #[error(
+        "locked joint `{joint}` mimics `{leader}` (q = {multiplier} · q_{leader} + {offset}): {problem}"
+    )]
+    MimicRule {
+        /// The mimic joint.
+        joint: String,
+        /// The joint it follows.
+        leader: String,
+        /// The rule's multiplier.
+        multiplier: f64,
+        /// The rule's offset.
+        offset: f64,
+        /// What is wrong, with the values.
+        problem: String,
     },
     /// An option out of range (tool offset, gravity, a locked position), or a part of the chain
     /// that `SerialChain::from_parts` refuses.
@@ -504,6 +530,8 @@ fn movable(joint: &urdf_rs::Joint) -> Result<Option<Motion1>, ChainError> {
     let unsupported = |kind: &str| ChainError::Unsupported {
         joint: joint.name.clone(),
         kind: kind.to_owned(),
+        advice: "a joint of more than one degree of freedom cannot be locked: make it `fixed` in \
+                 the description, or remove it",
     };
     match joint.joint_type {
         T::Fixed => Ok(None),
@@ -749,6 +777,7 @@ fn movable_joints(
                 return Err(ChainError::Unsupported {
                     joint: joint.name.clone(),
                     kind: "a mimic joint".to_owned(),
+                    advice: "lock it with the joint it follows, or remove it",
                 });
             }
             chain_joints.push(j);
@@ -880,19 +909,59 @@ fn check_locked(
 ) -> Result<(), ChainError> {
     for (name, &value) in &options.locked_joints {
         let joint = &robot.joints[g.joint_names[name.as_str()]];
-        if let Some(kind) = movable(joint)? {
-            let l = limits(joint, &kind)?;
-            if value < l.lower || value > l.upper {
-                return Err(ChainError::LockedOutOfRange {
-                    joint: name.clone(),
-                    value,
-                    lower: l.lower,
-                    upper: l.upper,
-                });
-            }
+        let Some(kind) = movable(joint)? else {
+            return Err(ChainError::LockedFixed {
+                joint: name.clone(),
+            });
+        };
+        let l = limits(joint, &kind)?;
+        if value < l.lower || value > l.upper {
+            return Err(ChainError::LockedOutOfRange {
+                joint: name.clone(),
+                value,
+                lower: l.lower,
+                upper: l.upper,
+            });
+        }
+        if let Some(m) = &joint.mimic {
+            check_mimic(name, value, m, options)?;
         }
     }
     Ok(())
+}
+
+/// A locked mimic joint: its leader locked too, at the position the rule gives it.
+fn check_mimic(
+    name: &str,
+    value: f64,
+    m: &urdf_rs::Mimic,
+    options: &ChainOptions,
+) -> Result<(), ChainError> {
+    let (multiplier, offset) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+    let problem = match options.locked_joints.get(&m.joint) {
+        None => format!(
+            "`{}` is not locked, so the rule cannot hold: lock it too (at {})",
+            m.joint,
+            (value - offset) / multiplier
+        ),
+        Some(&leader) => {
+            let expected = multiplier * leader + offset;
+            if (value - expected).abs() <= 1e-9 * expected.abs().max(1.0) {
+                return Ok(());
+            }
+            format!(
+                "locked at {value}, the rule gives {expected} for `{}` at {leader}",
+                m.joint
+            )
+        }
+    };
+    Err(ChainError::MimicRule {
+        joint: name.to_owned(),
+        leader: m.joint.clone(),
+        multiplier,
+        offset,
+        problem,
+    })
 }
 
 /// The chain's bodies: each joint (kind, axis, limits), its placement in the previous body and

@@ -248,9 +248,19 @@ fn joints_the_chain_cannot_hold_are_named() {
         .load()
         .unwrap_err();
         assert!(
-            matches!(&e, ChainError::Unsupported { joint, kind } if joint == "j2" && kind == expected),
+            matches!(&e, ChainError::Unsupported { joint, kind, .. } if joint == "j2" && kind == expected),
             "{e:?}"
         );
+        // Such a joint cannot be locked either, and its message says so.
+        let e = Arm {
+            j2: kind,
+            ..Arm::default()
+        }
+        .urdf();
+        let mut options = ChainOptions::to_link("tip");
+        options.locked_joints.insert("j2".into(), 0.0);
+        let e = SerialChain::<1>::from_urdf_str(&e, &options).unwrap_err();
+        assert!(e.to_string().contains("cannot be locked"), "{e}");
     }
     // A type URDF does not have.
     let e = Arm {
@@ -376,6 +386,45 @@ fn junk_in_a_number_is_named_never_dropped() {
         ..Arm::default()
     });
     assert!(e.contains("<limit lower=\"-2rad\">"), "{e}");
+}
+
+/// Locking what cannot be locked says why: a fixed joint (it has no position), a `<mimic>`
+/// joint against its rule or without the joint it follows; a pair that keeps the rule loads.
+#[test]
+fn locked_joints_keep_the_description_s_rules() {
+    let fingers = format!(
+        r#"<link name="finger1">{GOOD_INERTIAL}</link><link name="finger2">{GOOD_INERTIAL}</link>
+        <joint name="f1" type="revolute"><parent link="link2"/><child link="finger1"/>
+          <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+        <joint name="f2" type="revolute"><parent link="link2"/><child link="finger2"/>
+          <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>
+          <mimic joint="f1" multiplier="-1" offset="0.1"/></joint>"#
+    );
+    let urdf = Arm {
+        extra: fingers,
+        ..Arm::default()
+    }
+    .urdf();
+    let load = |locked: &[(&str, f64)]| {
+        let mut options = ChainOptions::to_link("tip");
+        for (j, v) in locked {
+            options.locked_joints.insert((*j).into(), *v);
+        }
+        SerialChain::<2>::from_urdf_str(&urdf, &options)
+    };
+    assert!(load(&[("f1", 0.5), ("f2", -0.4)]).is_ok());
+    let e = load(&[("f1", 0.5), ("f2", 0.3)]).unwrap_err();
+    assert!(matches!(e, ChainError::MimicRule { .. }), "{e:?}");
+    assert!(e.to_string().contains("the rule gives -0.4"), "{e}");
+    // Its leader free: it must be locked too (the branch's rule or the mimic's names it).
+    let e = load(&[("f2", 0.3)]).unwrap_err();
+    assert!(
+        e.to_string().contains("`f1`") && e.to_string().contains("lock it"),
+        "{e}"
+    );
+    let e = load(&[("f1", 0.5), ("f2", -0.4), ("tool", 0.0)]).unwrap_err();
+    assert!(matches!(e, ChainError::LockedFixed { .. }), "{e:?}");
+    assert!(e.to_string().contains("no position to lock"), "{e}");
 }
 
 /// A description that still holds xacro is named as such, with what to run.
