@@ -353,6 +353,10 @@ pub struct ArmScenario {
     arm: Arm,
 }
 
+/// The most the start may miss `x_d(0) + initial.offset_m` (m): the bound on
+/// `robot.ik.tolerance_m` in a scenario (the IK's own default is 1e-10 m).
+pub const MAX_START_MISS_M: f64 = 1e-6;
+
 fn invalid(field: impl Into<String>, message: impl ToString) -> ScenarioError {
     ScenarioError::Invalid {
         field: field.into(),
@@ -872,6 +876,16 @@ impl ArmScenario {
         offset: Vector3<f64>,
         seed: [f64; N],
     ) -> Result<SVector<f64, N>, ScenarioError> {
+        let tol = c.robot.ik.tolerance_m;
+        if tol > MAX_START_MISS_M {
+            return Err(invalid(
+                "robot.ik.tolerance_m",
+                format!(
+                    "{tol} m lets the start miss x_d(0) + initial.offset_m by as much: at most \
+                     {MAX_START_MISS_M:e} m, so that the run starts where the scenario says"
+                ),
+            ));
+        }
         let target = path.at(0.0).p + offset;
         chain
             .inverse_kinematics(

@@ -231,6 +231,15 @@ fn what_would_fault_in_the_run_is_refused_before_it() {
         .unwrap_err();
     assert!(!e.to_string().contains("set it whole"), "{e}");
 
+    // An IK tolerance that would let the start miss where the scenario puts it.
+    let mut c = panda();
+    c.robot.ik.tolerance_m = 0.01;
+    let m = refused(c);
+    assert!(
+        m.contains("`robot.ik.tolerance_m`") && m.contains("at most 1e-6 m"),
+        "{m}"
+    );
+
     // An IK that may not iterate, and one that may not step.
     let mut c = panda();
     c.robot.ik.max_iterations = 0;
