@@ -170,6 +170,14 @@ pub enum DeriveError {
         /// The most it may have.
         most: usize,
     },
+    /// The arm has no reach: its tool point stays at the base whatever the posture.
+    #[error(
+        "the arm has no reach: its tool point stays within {reach_m:e} m of the base at every posture tried (each joint moved by ±1 from the start): the description's joint origins and the tool offset are all at the base; check the file's <origin xyz>, or give a tool offset (tool_offset_m)"
+    )]
+    NoReach {
+        /// The farthest the tool point came from the base (m).
+        reach_m: f64,
+    },
     /// The tool point at the start posture is at the base: no scale for the path.
     #[error(
         "the tool point at the start posture is {distance_m:e} m from the base: give a start posture that reaches out (start_posture_rad)"
@@ -204,6 +212,7 @@ impl DeriveError {
             | DeriveError::NearLimit { .. }
             | DeriveError::AtBase { .. }
             | DeriveError::Unreachable { .. } => Some("start_posture_rad"),
+            DeriveError::NoReach { .. } => Some("tool_offset_m"),
             DeriveError::JointCount { found, .. } => Some(if *found < crate::MIN_JOINTS {
                 "end_link"
             } else {
@@ -352,6 +361,19 @@ fn derive<const N: usize>(
     let p0 = chain.tool_position(&mut data, &start);
     let scale = p0.norm();
     if !(scale > 1e-3) {
+        // At the base here: at every posture (no reach at all), or at this one only.
+        let reach = (0..N)
+            .flat_map(|i| {
+                [-1.0, 1.0].map(|d| {
+                    let mut q = start;
+                    q[i] += d;
+                    chain.tool_position(&mut data, &q).norm()
+                })
+            })
+            .fold(scale, f64::max);
+        if !(reach > 1e-3) {
+            return Err(DeriveError::NoReach { reach_m: reach });
+        }
         return Err(DeriveError::AtBase { distance_m: scale });
     }
     let horizontal = Vector3::new(p0.x, p0.y, 0.0);

@@ -328,3 +328,36 @@ fn the_posture_gains_reference_is_the_bundled_pandas_least_inertia() {
         "{least}"
     );
 }
+
+/// An arm whose every joint and tool point sit at the base has no reach: said as such, with
+/// the option that gives it one, not as a start posture to change.
+#[test]
+fn an_arm_without_reach_is_named_as_such() {
+    let dir = temp_dir("no-reach");
+    let inertial = r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#;
+    let mut urdf = String::from("<robot name=\"point\">\n<link name=\"base\"/>\n");
+    let mut parent = "base".to_owned();
+    for (i, axis) in ["0 0 1", "0 1 0", "1 0 0"].iter().enumerate() {
+        let link = format!("l{i}");
+        urdf.push_str(&format!(
+            "<link name=\"{link}\">{inertial}</link>\n<joint name=\"j{i}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"{link}\"/><axis xyz=\"{axis}\"/><limit lower=\"-2\" upper=\"2\" effort=\"10\" velocity=\"1\"/></joint>\n"
+        ));
+        parent = link;
+    }
+    urdf.push_str("</robot>\n");
+    let path = dir.join("point.urdf");
+    std::fs::write(&path, urdf).unwrap();
+    let e = study_of(&ArmStudyOptions::new(&path, "l2")).unwrap_err();
+    assert!(matches!(e, hri_arm::DeriveError::NoReach { .. }), "{e:?}");
+    assert_eq!(e.option(), Some("tool_offset_m"));
+    assert!(e.to_string().contains("the arm has no reach"), "{e}");
+    // With a tool offset it reaches out.
+    let mut options = ArmStudyOptions::new(&path, "l2");
+    options.tool_offset_m = [0.3, 0.0, 0.0];
+    let e = study_of(&options).err();
+    assert!(
+        !matches!(e, Some(hri_arm::DeriveError::NoReach { .. })),
+        "{e:?}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
