@@ -778,6 +778,14 @@ fn paper_replay<'py>(py: Python<'py>, t_final_s: f64) -> PyResult<Bound<'py, PyD
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("HriError", py.get_type::<HriError>())?;
+    // A value out of its range is also a `ValueError` (what `except ValueError` code catches):
+    // the second base added to the class made with one (its layout is `Exception`'s, as
+    // `ValueError`'s is, so Python takes the new bases).
+    let value_error = py.get_type::<pyo3::exceptions::PyValueError>();
+    py.get_type::<ConfigError>().setattr(
+        "__bases__",
+        PyTuple::new(py, [py.get_type::<HriError>(), value_error])?,
+    )?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
     m.add("ShapeError", py.get_type::<ShapeError>())?;
     m.add("FaultError", py.get_type::<FaultError>())?;

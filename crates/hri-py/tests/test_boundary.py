@@ -116,3 +116,15 @@ def test_a_ceiling_mount_is_a_scenario_value():
     assert np.max(np.abs(g_floor)) > 1.0
     with pytest.raises(hri.ConfigError, match="robot.gravity_m_s2"):
         floor.with_value("robot.gravity_m_s2", [0.0, float("inf"), 0.0])
+
+
+def test_a_value_out_of_range_is_a_value_error_too():
+    # `except ValueError` code catches the package's refusals of values (and their subclass
+    # ShapeError); the package's own base still catches them all.
+    assert issubclass(hri.ConfigError, ValueError) and issubclass(hri.ShapeError, ValueError)
+    assert issubclass(hri.ConfigError, hri.HriError)
+    assert not issubclass(hri.RunError, ValueError)
+    with pytest.raises(ValueError, match="kappa_e_m"):
+        hri.Scenario.paper("adaptive").with_value("inner.kappa_e_m", float("nan"))
+    with pytest.raises(hri.HriError):
+        hri.Scenario.paper("adaptive").with_value("inner.kappa_e_m", float("nan")).run()

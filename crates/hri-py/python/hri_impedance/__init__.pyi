@@ -25,8 +25,9 @@ HRI_STATUS_FAULT_* are their codes, in this order from 10)."""
 class HriError(Exception):
     """The base of every error of hri_impedance."""
 
-class ConfigError(HriError):
-    """A configuration or input out of its range; the message names the field and the value."""
+class ConfigError(HriError, ValueError):
+    """A configuration or input out of its range; the message names the field and the value.
+    Also a `ValueError`."""
 
 class ShapeError(ConfigError):
     """An array of the wrong length or dtype; the message names the argument."""
