@@ -718,15 +718,7 @@ fn check_posture<const N: usize>(
         return Ok(());
     }
     let (kp, kd) = (config.stiffness_nm_per_rad, config.damping_nms_per_rad);
-    // The fastest root, without overflow for any finite gains: underdamped, √(K_p/m); overdamped,
-    // (a/2)(1 + √(1 − 4(K_p/m)/a²)) with a = K_d/m.
-    let (w2, a) = (kp / m, kd / m);
-    let overdamped = a > 0.0 && (4.0 * w2 / a) / a < 1.0;
-    let fastest = if overdamped {
-        0.5 * a * (1.0 + (1.0 - (4.0 * w2 / a) / a).sqrt())
-    } else {
-        w2.sqrt()
-    };
+    let (fastest, overdamped) = fastest_root(kp / m, kd / m);
     if !(fastest * step <= MAX_POSTURE_MODE_PER_STEP) {
         let (field, value) = if overdamped {
             ("robot.posture.damping_nms_per_rad", kd)
@@ -743,6 +735,66 @@ fn check_posture<const N: usize>(
                 MAX_POSTURE_MODE_PER_STEP / step
             ),
         ));
+    }
+    Ok(())
+}
+
+/// The fastest root of `s² + a s + w2 = 0` (`w2, a ≥ 0`) in magnitude, without overflow for any
+/// finite values: underdamped `√w2`; overdamped `(a/2)(1 + √(1 − 4 w2/a²))`; and whether it
+/// is overdamped.
+fn fastest_root(w2: f64, a: f64) -> (f64, bool) {
+    let overdamped = a > 0.0 && (4.0 * w2 / a) / a < 1.0;
+    let fastest = if overdamped {
+        0.5 * a * (1.0 + (1.0 - (4.0 * w2 / a) / a).sqrt())
+    } else {
+        w2.sqrt()
+    };
+    (fastest, overdamped)
+}
+
+/// The inner loop's task-space modes at the start posture `q0` against the run's step (**beyond
+/// the paper**, the bound of [`MAX_POSTURE_MODE_PER_STEP`]): with the command `−K_s e_s`,
+/// `e_s = ė1 + K1 e1`, on the tool's inertia `Λ = (J M̄⁻¹ Jᵀ)⁻¹`, an axis along `Λ`'s least
+/// eigenvalue `λ` has the roots of `λ s² + K_s s + K_s K1 = 0`. A tool offset that makes `λ`
+/// small (a light wrist far from the tool) makes them fast: refused naming the gains, the mass
+/// and the largest step that integrates them.
+fn check_task_modes<const N: usize>(
+    chain: &SerialChain<N>,
+    inner: &InnerLoopConfig,
+    q0: &SVector<f64, N>,
+    simulation: &hri_loop::SimulationConfig,
+) -> Result<(), ScenarioError> {
+    let Some(step) = loop_step_s(simulation) else {
+        return Ok(());
+    };
+    let m = hri_manipulator::Manipulator::joint_inertia(chain, q0);
+    let j = chain.tool_jacobian(&mut hri_manipulator::ChainData::new(), q0);
+    // A singular start is the start's own error, named where the run meets it.
+    let Ok(os) = hri_manipulator::OperationalSpace::<N, 3>::new(&m, &j) else {
+        return Ok(());
+    };
+    let lambda = os.task_inertia().symmetric_eigenvalues().min();
+    if !(lambda > 0.0) {
+        return Ok(());
+    }
+    for (i, (&ks, &k1)) in inner.ks.iter().zip(&inner.k1).enumerate() {
+        let (fastest, _) = fastest_root(ks * k1 / lambda, ks / lambda);
+        if !(fastest * step <= MAX_POSTURE_MODE_PER_STEP) {
+            return Err(invalid(
+                format!("inner.ks[{i}]"),
+                format!(
+                    "{ks:e} (with inner.k1[{i}] = {k1:e}) gives the inner loop a task-space mode \
+                     of {fastest:.4e} 1/s on this arm (the tool's least effective mass at the \
+                     start is {lambda:.4e} kg), beyond the {:.4e} 1/s that a step of {step} s \
+                     integrates ({MAX_POSTURE_MODE_PER_STEP} per step): lower the gains, move \
+                     the tool point (robot.tool_offset_m), or take a step of at most {:.3e} s \
+                     (--dt, simulation.integrator.dt_s; and the controller's rate in a sampled \
+                     loop)",
+                    MAX_POSTURE_MODE_PER_STEP / step,
+                    MAX_POSTURE_MODE_PER_STEP / fastest
+                ),
+            ));
+        }
     }
     Ok(())
 }
@@ -779,6 +831,7 @@ impl ArmScenario {
         }
         let human = ConfiguredHuman::<3>::new(&c.human, c.simulation.loop_kind)?;
         let inner = InnerLoop::<3>::new(&c.inner).map_err(ScenarioError::Inner)?;
+        check_task_modes(&chain, &c.inner, &q0, &c.simulation)?;
         // e1(0) = x_b(0) − offset.
         check_barrier_start(
             &c.inner,

@@ -304,18 +304,34 @@ fn a_fault_at_the_start_names_the_inputs_behind_it() {
     let mut c = panda();
     c.time.t_final_s = 0.2;
     c.time.settle_time_s = 0.1;
+    // A gain whose task-space mode the step cannot integrate is refused before the run, with
+    // the largest step that would.
     c.inner.ks = vec![1e9; 3];
+    let m = refused(c.clone());
+    assert!(
+        m.contains("`inner.ks[0]`")
+            && m.contains("task-space mode")
+            && m.contains("step of at most"),
+        "{m}"
+    );
+    // One that is integrated but throws the arm at once: a stiff human pulling at the start.
+    c.inner.ks = vec![200.0; 3];
+    let text = toml::to_string(&c).unwrap().replace(
+        "stiffness_offset_n_m = 201.0",
+        "stiffness_offset_n_m = 1e12",
+    );
+    let c: ArmScenarioConfig = hri_arm::StudyConfig::from_toml(&text).unwrap();
     let run = ArmScenario::new(c).unwrap().run();
     let f = run
         .failure
-        .expect("a gain of 1e9 N·s/m throws the arm at once");
+        .expect("a human of 1e12 N/m throws the arm at once");
     assert!(f.t_s <= 0.01, "{}", f.t_s);
     for needle in [
         "at the start of the run",
         "desired.angular_rate_rad_s = 1",
         "initial.offset_m",
         "robot.posture.stiffness_nm_per_rad = 10",
-        "inner.ks = [1000000000.0",
+        "inner.ks = [200.0",
     ] {
         assert!(f.message.contains(needle), "{needle}: {}", f.message);
     }
