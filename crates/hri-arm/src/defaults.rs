@@ -376,6 +376,7 @@ fn derive<const N: usize>(
         }
         return Err(DeriveError::AtBase { distance_m: scale });
     }
+    scale_ik(&mut robot, scale, &mut choices);
     let horizontal = Vector3::new(p0.x, p0.y, 0.0);
     let normal = if horizontal.norm() > 1e-3 * scale {
         horizontal.normalize()
@@ -430,6 +431,34 @@ fn derive<const N: usize>(
 
 /// The start posture: as asked, or each joint's mid-range; refused within [`LIMIT_MARGIN`] of a
 /// limit.
+/// The band of tool distances from the base (m) for which the IK's defaults (damping 0.05 m,
+/// tolerance 1e-10 m) serve, and the distance they were made for: arms of table-top to
+/// industrial size.
+const IK_DEFAULTS_SERVE_M: (f64, f64) = (0.1, 2.5);
+
+/// The IK's defaults scaled to an arm outside [`IK_DEFAULTS_SERVE_M`]: a damping of 0.1 `d` (the
+/// defaults' ratio at half a metre; a fixed 0.05 m stalls a millimetre arm's iteration and is
+/// nothing to a kilometre one) and a tolerance of 1e-10 · max(1, `d`) m (round-off grows with
+/// the lengths), `d` the tool's distance from the base at the start. IK options given by the
+/// user are kept. Said among the choices. Beyond the paper.
+fn scale_ik(robot: &mut ArmRobotConfig, d: f64, choices: &mut Vec<Choice>) {
+    let defaults = hri_manipulator::IkOptions::default();
+    let (lo, hi) = IK_DEFAULTS_SERVE_M;
+    if robot.ik != defaults || (lo..=hi).contains(&d) {
+        return;
+    }
+    robot.ik.damping_m = 0.1 * d;
+    robot.ik.tolerance_m = defaults.tolerance_m * d.max(1.0);
+    choices.push(choice(
+        "robot.ik",
+        (robot.ik.damping_m, robot.ik.tolerance_m),
+        format!(
+            "damping 0.1·d and tolerance 1e-10·max(1, d) m for an arm whose tool is d = {d:.4e} m \
+             from the base, outside the {lo}-{hi} m its defaults serve"
+        ),
+    ));
+}
+
 fn start_posture<const N: usize>(
     chain: &SerialChain<N>,
     options: &ArmStudyOptions,

@@ -6,6 +6,7 @@
 //! `cargo run --release -p hri-scenarios --features probes --example min_timing`
 use hri_blf::{ControlLoop, InnerLoop, InnerLoopConfig};
 use hri_impedance::{ImpedanceConfig, ImpedanceLoop, OuterSignals};
+use hri_scenarios::Study;
 use hri_sim::OdeSystem;
 use nalgebra::Vector2;
 use std::hint::black_box;

@@ -361,3 +361,61 @@ fn an_arm_without_reach_is_named_as_such() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The test arm with every length times `f` (inertias times `f²`).
+fn scaled_arm(joints: usize, f: f64) -> String {
+    let urdf = hri_tests::serial_arm_urdf(joints);
+    let scale_attr = |text: &str, key: &str, by: f64| -> String {
+        let mut out = String::new();
+        let mut rest = text;
+        let pat = format!("{key}=\"");
+        while let Some(i) = rest.find(&pat) {
+            let (head, tail) = rest.split_at(i + pat.len());
+            out.push_str(head);
+            let end = tail.find('"').unwrap();
+            let scaled: Vec<String> = tail[..end]
+                .split_whitespace()
+                .map(|v| (v.parse::<f64>().unwrap() * by).to_string())
+                .collect();
+            out.push_str(&scaled.join(" "));
+            rest = &tail[end..];
+        }
+        out.push_str(rest);
+        out
+    };
+    let mut s = scale_attr(&urdf, "xyz", f);
+    for k in ["ixx", "iyy", "izz"] {
+        s = scale_attr(&s, k, f * f);
+    }
+    // `xyz` of the axes was scaled with the origins: a direction at any scale is the same axis.
+    s
+}
+
+/// A millimetre-sized and a kilometre-sized arm derive their study: the IK's damping and
+/// tolerance follow the arm's size (said among the choices), not the defaults made for arms of
+/// about half a metre.
+#[test]
+fn arms_far_from_a_metre_derive_their_study() {
+    let dir = temp_dir("sizes");
+    for f in [0.005, 1000.0] {
+        let path = dir.join(format!("arm-{f}.urdf"));
+        std::fs::write(&path, scaled_arm(4, f)).unwrap();
+        let d =
+            study_of(&ArmStudyOptions::new(&path, "tool")).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let ik = d.choices.iter().find(|c| c.field == "robot.ik");
+        assert!(
+            ik.is_some_and(|c| c.why.contains("outside the 0.1-2.5 m")),
+            "{f}: {:?}",
+            d.choices
+        );
+        let damping = d.adaptive.robot.ik.damping_m;
+        assert!((damping < 0.05) == (f < 1.0), "{f}: damping {damping} m");
+    }
+    // An arm of ordinary size keeps the defaults.
+    let path = dir.join("arm-1.urdf");
+    std::fs::write(&path, scaled_arm(4, 1.0)).unwrap();
+    let d = study_of(&ArmStudyOptions::new(&path, "tool")).unwrap();
+    assert!(d.choices.iter().all(|c| c.field != "robot.ik"));
+    assert_eq!(d.adaptive.robot.ik, hri_arm::IkOptions::default());
+    std::fs::remove_dir_all(&dir).ok();
+}
