@@ -806,6 +806,19 @@ impl ArmScenario {
         chain: SerialChain<N>,
         weighed: Option<SerialChain<N>>,
     ) -> Result<ArmLoop<N>, ScenarioError> {
+        let given = c.robot.start_posture_rad.len();
+        if given != N {
+            let names: Vec<&str> = chain.joints().iter().map(|j| j.name.as_str()).collect();
+            return Err(invalid(
+                "robot.start_posture_rad",
+                format!(
+                    "{given} entries for a chain of {N} joints ({}): one per joint, root to \
+                     tool; a scenario written for another chain (the description or the locked \
+                     joints changed since) needs its start posture again",
+                    names.join(", ")
+                ),
+            ));
+        }
         let start = hri_config::joints::<N>(
             "start_posture_rad",
             &c.robot.start_posture_rad,

@@ -231,6 +231,17 @@ fn what_would_fault_in_the_run_is_refused_before_it() {
         .unwrap_err();
     assert!(!e.to_string().contains("set it whole"), "{e}");
 
+    // A start posture written for another chain names the chain's joints.
+    let mut c = panda();
+    c.robot.start_posture_rad.pop();
+    let m = refused(c);
+    assert!(
+        m.contains("`robot.start_posture_rad`")
+            && m.contains("6 entries for a chain of 7 joints (panda_joint1, ")
+            && m.contains("changed since"),
+        "{m}"
+    );
+
     // An IK tolerance that would let the start miss where the scenario puts it.
     let mut c = panda();
     c.robot.ik.tolerance_m = 0.01;
