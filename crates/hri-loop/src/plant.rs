@@ -480,10 +480,11 @@ where
         held: &SVector<f64, N>,
     ) -> Result<AccelMap<N, M>, KinematicsError> {
         let (m, h) = self.arm.joint_dynamics_in(&mut self.scratch, &p.q, &p.qd);
-        let ch = m.cholesky().ok_or(KinematicsError::Singular {
-            det_abs: hri_manipulator::determinant_and_inverse(&m).0.abs(),
-            tol: 0.0,
-        })?;
+        let ch = m
+            .cholesky()
+            .ok_or_else(|| KinematicsError::InertiaNotPositive {
+                det: hri_manipulator::determinant_and_inverse(&m).0,
+            })?;
         Ok(AccelMap {
             gain: ch.solve(&p.j.transpose()),
             bias: ch.solve(&(held - h)),
@@ -526,9 +527,8 @@ fn solve_spd<const N: usize>(
 ) -> Result<SVector<f64, N>, KinematicsError> {
     a.cholesky()
         .map(|ch| ch.solve(&b))
-        .ok_or(KinematicsError::Singular {
-            det_abs: hri_manipulator::determinant_and_inverse(&a).0.abs(),
-            tol: 0.0,
+        .ok_or_else(|| KinematicsError::InertiaNotPositive {
+            det: hri_manipulator::determinant_and_inverse(&a).0,
         })
 }
 

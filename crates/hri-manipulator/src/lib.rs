@@ -96,6 +96,23 @@ pub enum KinematicsError {
         /// The threshold in force.
         tol: f64,
     },
+    /// The joint-space inertia `M̄(q)` is not positive definite: no body of the arm has a mass
+    /// and inertia the arithmetic can hold (a zero or denormal mass in the description).
+    #[error(
+        "the joint-space inertia M̄(q) is not positive definite (det = {det:e}): a body's mass or inertia is zero or too small to compute with; check the description's <mass> and <inertia>"
+    )]
+    InertiaNotPositive {
+        /// `det M̄`.
+        det: f64,
+    },
+    /// `J M̄⁻¹ Jᵀ` is singular: the Jacobian lost rank at this posture (a task singularity).
+    #[error(
+        "task singularity: J M̄⁻¹ Jᵀ is singular at this posture (det = {det:e}): the tool cannot move along some direction"
+    )]
+    TaskSingular {
+        /// `det (J M̄⁻¹ Jᵀ)`.
+        det: f64,
+    },
     /// A non-finite joint position or velocity was given.
     #[error("non-finite joint state: component {index} = {value}")]
     NonFinite {

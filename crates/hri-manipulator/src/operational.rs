@@ -75,24 +75,31 @@ pub struct OperationalSpace<const N: usize, const M: usize> {
 }
 
 impl<const N: usize, const M: usize> OperationalSpace<N, M> {
-    /// From `M̄(q)` and `J(q)`. Fails with [`KinematicsError::Singular`] when `M̄` is not
-    /// positive definite or `J M̄⁻¹ Jᵀ` is singular (`J` loses rank: a task singularity), with
-    /// the determinant found.
+    /// From `M̄(q)` and `J(q)`. Fails with [`KinematicsError::InertiaNotPositive`] when `M̄` is
+    /// not positive definite, [`KinematicsError::TaskSingular`] when `J M̄⁻¹ Jᵀ` is singular
+    /// (`J` loses rank: a task singularity), with the determinant found.
     pub fn new(
         inertia: &SMatrix<f64, N, N>,
         jacobian: &SMatrix<f64, M, N>,
     ) -> Result<Self, KinematicsError> {
-        let singular = |m: f64| KinematicsError::Singular {
-            det_abs: m.abs(),
-            tol: 0.0,
-        };
         let Some(ch) = inertia.cholesky() else {
-            return Err(singular(determinant_and_inverse(inertia).0));
+            return Err(KinematicsError::InertiaNotPositive {
+                det: determinant_and_inverse(inertia).0,
+            });
         };
         let minv_jt = ch.solve(&jacobian.transpose());
         let a = jacobian * minv_jt;
+        // An inertia whose factor exists but whose inverse overflows (a denormal mass) is the
+        // inertia's fault, not the Jacobian's.
+        if !a.iter().all(|v| v.is_finite()) {
+            return Err(KinematicsError::InertiaNotPositive {
+                det: determinant_and_inverse(inertia).0,
+            });
+        }
         let Some(ca) = a.cholesky() else {
-            return Err(singular(determinant_and_inverse(&a).0));
+            return Err(KinematicsError::TaskSingular {
+                det: determinant_and_inverse(&a).0,
+            });
         };
         let lambda = ca.inverse();
         Ok(Self {

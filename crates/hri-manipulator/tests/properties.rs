@@ -241,3 +241,29 @@ proptest! {
         prop_assert!((k - k0).abs() < 1e-7 * (1.0 + k0), "K drifted from {k0} to {k}");
     }
 }
+
+/// The operational space of an inertia that is not positive definite, or of a Jacobian that lost
+/// rank, says which: the inertia (a mass too small for the arithmetic), or a task singularity.
+#[test]
+fn a_degenerate_operational_space_names_its_cause() {
+    use hri_manipulator::{KinematicsError, OperationalSpace};
+    use nalgebra::{SMatrix, SVector};
+    let j = SMatrix::<f64, 3, 3>::identity();
+    let denormal = SMatrix::<f64, 3, 3>::from_diagonal(&SVector::from([1.0, 1.0, 1e-320]));
+    let e = OperationalSpace::<3, 3>::new(&denormal, &j).err();
+    let zero = SMatrix::<f64, 3, 3>::from_diagonal(&SVector::from([1.0, 1.0, 0.0]));
+    let e0 = OperationalSpace::<3, 3>::new(&zero, &j).err();
+    for e in [e, e0] {
+        assert!(
+            matches!(e, Some(KinematicsError::InertiaNotPositive { .. })),
+            "{e:?}"
+        );
+        assert!(e.unwrap().to_string().contains("<mass>"));
+    }
+    let rank2 = SMatrix::<f64, 3, 3>::from_diagonal(&SVector::from([1.0, 1.0, 0.0]));
+    let e = OperationalSpace::<3, 3>::new(&SMatrix::identity(), &rank2).err();
+    assert!(
+        matches!(e, Some(KinematicsError::TaskSingular { .. })),
+        "{e:?}"
+    );
+}

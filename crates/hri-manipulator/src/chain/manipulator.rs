@@ -38,9 +38,8 @@ impl<const N: usize> crate::Manipulator<N, 3> for SerialChain<N> {
     ) -> Result<crate::AccelMap<N, 3>, crate::KinematicsError> {
         let m = self.crba(data, q);
         let Some(ch) = m.cholesky() else {
-            return Err(crate::KinematicsError::Singular {
-                det_abs: crate::determinant_and_inverse(&m).0.abs(),
-                tol: 0.0,
+            return Err(crate::KinematicsError::InertiaNotPositive {
+                det: crate::determinant_and_inverse(&m).0,
             });
         };
         Ok(crate::AccelMap {
@@ -160,9 +159,8 @@ impl<const N: usize> crate::Manipulator<N, 3> for SerialChain<N> {
         if qdd.iter().any(|v| !v.is_finite()) {
             // Finite state, non-finite accelerations: M̄ is singular here (or τ is not finite).
             let m = self.crba(data, q);
-            return Err(crate::KinematicsError::Singular {
-                det_abs: crate::determinant_and_inverse(&m).0.abs(),
-                tol: 0.0,
+            return Err(crate::KinematicsError::InertiaNotPositive {
+                det: crate::determinant_and_inverse(&m).0,
             });
         }
         Ok(qdd)
