@@ -45,6 +45,7 @@ mod robots;
 mod urdf;
 
 pub use hri_manipulator::SerialChain;
+pub use numbers::NumberError;
 pub use robots::{
     PANDA_HOME, PANDA_URDF, UR5_HOME, UR5_URDF, panda, panda_options, ur5, ur5_options,
 };

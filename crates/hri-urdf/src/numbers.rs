@@ -3,18 +3,29 @@
 //! (`xyz="0.0 abc 0.0 0.4"`, `mass value="2.6kg"`, `axis="1 y 0 0"`) is named instead of
 //! dropped; and a description still holding xacro macros is named as such.
 
+/// An attribute that holds numbers holding something else, or another count of them.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{owner} `{name}`: <{element} {attribute}=\"{text}\">: {problem}")]
+pub struct NumberError {
+    /// What holds the element: `link`, `joint`, `material`, ...
+    pub owner: &'static str,
+    /// Its name.
+    pub name: String,
+    /// The element (`origin`, `mass`, ...).
+    pub element: &'static str,
+    /// The attribute (`xyz`, `value`, ...).
+    pub attribute: &'static str,
+    /// The attribute's text.
+    pub text: String,
+    /// What is wrong with it.
+    pub problem: String,
+}
+
 /// What [`check_numbers`] found: `urdf.rs` makes it its `ChainError::Number` or `Xacro`.
 #[derive(Debug)]
 pub(crate) enum Unread {
     /// An attribute that does not read as its count of numbers.
-    Number {
-        owner: &'static str,
-        name: String,
-        element: &'static str,
-        attribute: &'static str,
-        text: String,
-        problem: String,
-    },
+    Number(NumberError),
     /// An unexpanded xacro construct.
     Xacro(String),
 }
@@ -72,14 +83,14 @@ pub(crate) fn check_numbers(urdf: &str) -> Result<(), Unread> {
             };
             if let Some(problem) = numbers_problem(text, count) {
                 let (owner, name) = owner_of(&node);
-                return Err(Unread::Number {
+                return Err(Unread::Number(NumberError {
                     owner,
                     name,
                     element,
                     attribute,
                     text: text.to_owned(),
                     problem,
-                });
+                }));
             }
         }
     }

@@ -12,7 +12,7 @@
 //! descriptions); a body that moves must have mass; continuous joints have infinite position
 //! limits; limits not given in a URDF ≥ 1.2 file are infinite.
 
-use crate::numbers::Unread;
+use crate::numbers::{NumberError, Unread};
 use hri_config::{ValueError, finite};
 use hri_manipulator::spatial::{Inertia, Placement, axis_angle};
 use hri_manipulator::{
@@ -77,21 +77,8 @@ pub enum ChainError {
     #[error("malformed URDF")]
     Urdf(#[source] urdf_rs::UrdfError),
     /// An attribute that holds numbers holds something else, or another count of them.
-    #[error("{owner} `{name}`: <{element} {attribute}=\"{text}\">: {problem}")]
-    Number {
-        /// What holds the element: `link`, `joint`, `material`, ...
-        owner: &'static str,
-        /// Its name.
-        name: String,
-        /// The element (`origin`, `mass`, ...).
-        element: &'static str,
-        /// The attribute (`xyz`, `value`, ...).
-        attribute: &'static str,
-        /// The attribute's text.
-        text: String,
-        /// What is wrong with it.
-        problem: String,
-    },
+    #[error(transparent)]
+    Number(NumberError),
     /// The description still holds xacro macros.
     #[error(
         "the robot description holds xacro ({what}): expand it first, `xacro robot.urdf.xacro > robot.urdf`"
@@ -359,21 +346,7 @@ impl Description {
     /// numbers do not read whole and unexpanded xacro are named errors).
     pub fn parse(urdf: &str) -> Result<Self, ChainError> {
         crate::numbers::check_numbers(urdf).map_err(|u| match u {
-            Unread::Number {
-                owner,
-                name,
-                element,
-                attribute,
-                text,
-                problem,
-            } => ChainError::Number {
-                owner,
-                name,
-                element,
-                attribute,
-                text,
-                problem,
-            },
+            Unread::Number(n) => ChainError::Number(n),
             Unread::Xacro(what) => ChainError::Xacro { what },
         })?;
         let robot = urdf_rs::read_from_string(urdf).map_err(|e| diagnose(urdf, e))?;

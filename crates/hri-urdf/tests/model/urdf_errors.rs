@@ -317,7 +317,7 @@ fn a_zero_axis_a_bad_origin_and_bad_limits_are_named() {
 #[test]
 fn junk_in_a_number_is_named_never_dropped() {
     let refused = |arm: Arm| match arm.load() {
-        Err(e @ ChainError::Number { .. }) => e.to_string(),
+        Err(e @ ChainError::Number(_)) => e.to_string(),
         other => panic!("expected a number error, got {other:?}"),
     };
     let e = refused(Arm {
