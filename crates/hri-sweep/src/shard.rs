@@ -558,7 +558,10 @@ fn check_file(path: &Path) -> Result<(Opening, String, Option<ShardProblem>), Sh
 struct RowCheck {
     shard: Shard,
     expected: u64,
-    next: std::iter::Peekable<Box<dyn Iterator<Item = u64>>>,
+    /// The variants of the sweep (the shard's rows are those below it).
+    variants: u64,
+    /// The variant the next row must be, if the shard has one more.
+    next: Option<u64>,
     rows: u64,
     gap: Option<String>,
     first_mismatch: Option<(u64, u64, u64)>,
@@ -567,11 +570,11 @@ struct RowCheck {
 impl RowCheck {
     fn new(opening: &Opening) -> Self {
         let s = opening.shard;
-        let indices: Box<dyn Iterator<Item = u64>> = Box::new(s.indices(opening.variants));
         Self {
             shard: s,
             expected: s.rows(opening.variants),
-            next: indices.peekable(),
+            variants: opening.variants,
+            next: s.indices(opening.variants).next(),
             rows: 0,
             gap: None,
             first_mismatch: None,
@@ -592,7 +595,10 @@ impl RowCheck {
     fn row(&mut self, line: &str) -> Result<(), String> {
         let (s, at) = (self.shard, self.rows + 3);
         let found = row_index(line);
-        let k = self.next.next();
+        let k = self.next;
+        // The variant after `k` in the shard (every `count`-th from its index).
+        let after = |k: u64| k.checked_add(s.count()).filter(|&n| n < self.variants);
+        self.next = k.and_then(after);
         match (found, k) {
             (Some(f), Some(k)) if f == k => {}
             // A later row of the shard where this one belongs: rows went missing (the first gap
@@ -607,9 +613,8 @@ impl RowCheck {
                 self.gap = Some(format!(
                     "line {at} holds variant {f} where variant {k} belongs: rows were removed"
                 ));
-                while self.next.peek().is_some_and(|&n| n <= f) {
-                    self.next.next();
-                }
+                // `f` is of the shard: the next row is the one after it.
+                self.next = after(f);
             }
             // The first row out of place is the one to name.
             _ => {
