@@ -22,8 +22,7 @@
 //!   integrator) is the shipped Panda study's: the paper's values.
 
 use crate::{
-    ArmRobotConfig, ArmScenario, ArmScenarioConfig, ChainSource, PathConfig, PostureConfig,
-    ScenarioError, Study,
+    ArmRobotConfig, ArmScenario, ArmScenarioConfig, PathConfig, PostureConfig, ScenarioError, Study,
 };
 use hri_manipulator::{ChainData, SerialChain};
 use nalgebra::{SVector, Vector3};
@@ -247,11 +246,7 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
         }
     }
     let path = std::path::absolute(&options.urdf).unwrap_or_else(|_| options.urdf.clone());
-    // The study is derived for the file's bytes as they are now: recorded, so that a rerun of
-    // its scenario files on an edited (or another) file is refused.
-    let text = hri_urdf::read_text(&path).map_err(|e| ChainSource::File(path.clone()).error(e))?;
-    let robot = ArmRobotConfig {
-        urdf_sha256: Some(hri_output::sha256_hex(text.as_bytes())),
+    let mut robot = ArmRobotConfig {
         tool_offset_m: (options.tool_offset_m != [0.0; 3]).then_some(options.tool_offset_m),
         locked_joints: (!options.locked_joints.is_empty()).then(|| options.locked_joints.clone()),
         gravity_compensation: options.gravity_compensation,
@@ -259,6 +254,9 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
         ..ArmRobotConfig::urdf(path, options.end_link.clone())
     };
     let loaded = robot.load()?;
+    // The study is derived for the file's bytes as they were read: recorded, so that a rerun
+    // of its scenario files on an edited (or another) file is refused.
+    robot.urdf_sha256 = loaded.urdf_sha256().map(str::to_owned);
     let joints = loaded.joint_names().to_vec();
     let stem = options
         .name

@@ -432,11 +432,22 @@ impl ArmRobotConfig {
         Ok((source, options))
     }
 
-    /// The parsed description and the options of its chain ([`ArmRobotConfig::chain_source`]).
+    /// The parsed description, the options of its chain ([`ArmRobotConfig::chain_source`]) and,
+    /// for a file, the SHA-256 of its bytes (checked against `urdf_sha256` when given).
+    #[allow(clippy::type_complexity)]
     pub fn description(
         &self,
-    ) -> Result<(hri_urdf::Description, hri_urdf::ChainOptions, ChainSource), ScenarioError> {
+    ) -> Result<
+        (
+            hri_urdf::Description,
+            hri_urdf::ChainOptions,
+            ChainSource,
+            Option<String>,
+        ),
+        ScenarioError,
+    > {
         let (source, options) = self.chain_source()?;
+        let mut sha256 = None;
         let description = match &source {
             ChainSource::Bundled(BundledArm::Panda) => {
                 hri_urdf::Description::parse(hri_urdf::PANDA_URDF)
@@ -446,20 +457,21 @@ impl ArmRobotConfig {
             }
             ChainSource::File(path) => {
                 let text = hri_urdf::read_text(path).map_err(|e| source.error(e))?;
-                self.check_sha256(path, &text)?;
+                let now = hri_output::sha256_hex(text.as_bytes());
+                self.check_sha256(path, &now)?;
+                sha256 = Some(now);
                 hri_urdf::Description::parse(&text)
             }
         }
         .map_err(|e| source.error(e))?;
-        Ok((description, options, source))
+        Ok((description, options, source, sha256))
     }
 
-    /// The file's bytes against `urdf_sha256`, when given.
-    fn check_sha256(&self, path: &Path, text: &str) -> Result<(), ScenarioError> {
+    /// The file's digest `now` against `urdf_sha256`, when given.
+    fn check_sha256(&self, path: &Path, now: &str) -> Result<(), ScenarioError> {
         let Some(recorded) = &self.urdf_sha256 else {
             return Ok(());
         };
-        let now = hri_output::sha256_hex(text.as_bytes());
         if now.eq_ignore_ascii_case(recorded.trim()) {
             return Ok(());
         }
@@ -531,6 +543,7 @@ pub struct LoadedRobot {
     source: ChainSource,
     joints: Vec<String>,
     compensated: bool,
+    sha256: Option<String>,
 }
 
 impl ArmRobotConfig {
@@ -572,7 +585,7 @@ impl ArmRobotConfig {
 
     /// Parse the description and find the chain's joints (every error names the field).
     pub fn load(&self) -> Result<LoadedRobot, ScenarioError> {
-        let (description, options, source) = self.description()?;
+        let (description, options, source, sha256) = self.description()?;
         let joints = description
             .chain_joints(&options)
             .map_err(|e| source.error(e))?;
@@ -582,6 +595,7 @@ impl ArmRobotConfig {
             source,
             joints,
             compensated: self.gravity_compensation,
+            sha256,
         })
     }
 
@@ -608,6 +622,11 @@ impl LoadedRobot {
     /// The chain's joints, root to tool.
     pub fn joint_names(&self) -> &[String] {
         &self.joints
+    }
+
+    /// The SHA-256 of the description file's bytes as read (none for a bundled arm).
+    pub fn urdf_sha256(&self) -> Option<&str> {
+        self.sha256.as_deref()
     }
 
     /// The robot's name in its description.
