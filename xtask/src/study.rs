@@ -16,23 +16,25 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// The integrator of the accuracy check: DOPRI5 at tight tolerances.
-pub(crate) const DOPRI5_CHECK: IntegratorConfig = IntegratorConfig::Dopri5 {
-    rtol: 1e-8,
-    atol: 1e-10,
-    h_max_s: None,
-    max_steps: None,
-};
+/// The integrator of the accuracy check: DOPRI5 at tight tolerances, within its step budget.
+fn dopri5_check(max_steps: u64) -> IntegratorConfig {
+    IntegratorConfig::Dopri5 {
+        rtol: 1e-8,
+        atol: 1e-10,
+        h_max_s: None,
+        max_steps: Some(max_steps),
+    }
+}
 
 /// The accuracy check's step budget: this many times the RK4 run's steps (at least
-/// [`CHECK_MIN_STEPS`]). DOPRI5 at [`DOPRI5_CHECK`]'s tolerances takes about a quarter of the
+/// [`CHECK_MIN_STEPS`]). DOPRI5 at [`dopri5_check`]'s tolerances takes about a quarter of the
 /// paper's RK4 steps; a check that needs ten times as many is stopped and reported, not left
 /// running for minutes.
 pub(crate) const CHECK_STEPS_PER_RK4_STEP: u64 = 10;
 /// The least step budget of the accuracy check.
 pub(crate) const CHECK_MIN_STEPS: u64 = 100_000;
 
-/// C of a run with RK4 against the same scenario with [`DOPRI5_CHECK`].
+/// C of a run with RK4 against the same scenario with [`dopri5_check`].
 #[derive(Debug, Clone, Serialize)]
 pub(crate) struct AccuracyCheck {
     pub(crate) scenario: String,
@@ -541,20 +543,7 @@ where
         .map(|(c, r)| {
             let mut d = c.clone();
             let budget = (CHECK_STEPS_PER_RK4_STEP * r.stats.accepted).max(CHECK_MIN_STEPS);
-            d.time_and_simulation_mut().1.integrator = match DOPRI5_CHECK {
-                IntegratorConfig::Dopri5 {
-                    rtol,
-                    atol,
-                    h_max_s,
-                    ..
-                } => IntegratorConfig::Dopri5 {
-                    rtol,
-                    atol,
-                    h_max_s,
-                    max_steps: Some(budget),
-                },
-                other => other,
-            };
+            d.time_and_simulation_mut().1.integrator = dopri5_check(budget);
             let s = S::new(d)
                 .with_context(|| format!("the DOPRI5 accuracy check of `{}`", c.name()))?;
             Ok(AccuracyCheck::of(r, &s.run()))

@@ -239,10 +239,7 @@ impl Scenario {
     /// arm's relative `robot.urdf` is taken relative to the file.
     pub fn from_file(path: &std::path::Path) -> Result<Self, ApiError> {
         let text = hri_loop::read_scenario_file(path)?;
-        match StudyKind::of(&text) {
-            StudyKind::Arm => Spatial::validated(ArmScenarioConfig::from_file(path)?),
-            StudyKind::Planar => Planar::validated(ScenarioConfig::from_toml(&text)?),
-        }
+        Self::from_toml_in(&text, path.parent().unwrap_or(std::path::Path::new("")))
     }
 
     /// A planar configuration, validated.
