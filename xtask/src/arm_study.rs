@@ -107,7 +107,7 @@ fn print_table(
         .unwrap_or(0)
         .max(16);
     println!(
-        "\n{:<w$} {:>9} {:>12} {:>11} {:>8} {:>13} {:>10} {:>9}",
+        "\n{:<w$} {:>9} {:>12} {:>11} {:>8} {:>13} {:>10} {:>11} {:>9}",
         "scenario",
         "completed",
         "C (N²s)",
@@ -115,12 +115,14 @@ fn print_table(
         "κ_e m",
         "settled ‖e1‖",
         "peak ‖τ‖ N",
+        "over limits",
         "wall s"
     );
     for (r, k) in runs.iter().zip(kappa) {
         let m = &r.metrics;
+        let over = r.limit_excursions().len();
         println!(
-            "{:<w$} {:>9} {:>12.2} {:>11.4} {:>8.3} {:>13.5} {:>10.1} {:>9.3}",
+            "{:<w$} {:>9} {:>12.2} {:>11.4} {:>8.3} {:>13.5} {:>10.1} {:>11} {:>9.3}",
             r.name,
             if r.completed() { "yes" } else { "NO" },
             m.cost_c_n2s,
@@ -128,7 +130,26 @@ fn print_table(
             k,
             m.max_e1_settled_m,
             m.peak_tau_n,
+            if over == 0 {
+                "-".to_string()
+            } else {
+                over.to_string()
+            },
             r.sim_wall_s
+        );
+    }
+    let mut over = false;
+    for r in runs {
+        for e in r.limit_excursions() {
+            println!("`{}`: {e}", r.name);
+            over = true;
+        }
+    }
+    if over {
+        println!(
+            "  (the run went on past its description's limits: slow the path \
+             (desired.angular_rate_rad_s), soften the gains, hold the effort with robot.drive, \
+             or set robot.speed_effort_limits = \"stop\" to stop at the first excursion)"
         );
     }
     for (stem, ratio) in ratios {

@@ -54,6 +54,6 @@ pub use hri_arm::{
 pub use hri_cascade::{ImpedanceConfig, InnerLoopConfig, SafeAction, WatchdogFault};
 pub use hri_config::chain;
 pub use hri_loop::sweep::{AnyMetrics, SweepResult};
-pub use hri_loop::{RunFailure, Trace, read_scenario_file, toml};
+pub use hri_loop::{JointPeaks, OverLimit, RunFailure, Trace, read_scenario_file, toml};
 pub use hri_manipulator::{DriveLimitsConfig, PostureConfig};
 pub use hri_sweep::{AnySpec, Shard, Summary, SweepError, SweepInput};

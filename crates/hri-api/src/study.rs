@@ -7,7 +7,7 @@ use crate::controller::ControllerSpec;
 use crate::error::ApiError;
 use hri_arm::{ArmScenario, ArmScenarioConfig, ArmStudyOptions, BundledArm, DerivedStudy};
 use hri_loop::sweep::{AnyMetrics, SweepResult, Sweepable};
-use hri_loop::{Metrics, RunFailure, ScenarioRun, Study, StudyConfig, Trace};
+use hri_loop::{JointPeaks, Metrics, RunFailure, ScenarioRun, Study, StudyConfig, Trace};
 use hri_scenarios::{Scenario as PlanarScenario, ScenarioConfig};
 use hri_sweep::SweepInput;
 use std::sync::Arc;
@@ -392,6 +392,9 @@ pub struct RunRecord {
     pub failure: Option<RunFailure>,
     /// The figures of merit up to its end or its fault.
     pub metrics: AnyMetrics,
+    /// An arm's joints: speed and effort against the description's limits (empty for the
+    /// planar arm, which has none).
+    pub joints: Vec<JointPeaks>,
     /// Wall time of the integration (s).
     pub sim_wall_s: f64,
 }
@@ -413,6 +416,9 @@ pub struct Figures {
     pub completed: bool,
     /// When it stopped at a fault (s), `NaN` when it completed.
     pub failure_t_s: f64,
+    /// The joints' excursions over their description's speed and effort limits (at most one
+    /// per joint and limit; [`RunRecord::limit_excursions`] says them).
+    pub limit_excursions: u32,
 }
 
 impl RunRecord {
@@ -425,8 +431,14 @@ impl RunRecord {
             trace: r.trace,
             failure: r.failure,
             metrics: r.metrics.into(),
+            joints: r.joints,
             sim_wall_s: r.sim_wall_s,
         }
+    }
+
+    /// The joints' excursions over their description's limits, in words (empty when none).
+    pub fn limit_excursions(&self) -> Vec<String> {
+        self.joints.iter().flat_map(|j| j.excursions()).collect()
     }
 
     /// Whether it reached its final time.
@@ -455,6 +467,11 @@ impl RunRecord {
             task_dim,
             completed: self.completed(),
             failure_t_s: self.failure.as_ref().map_or(f64::NAN, |f| f.t_s),
+            limit_excursions: self
+                .joints
+                .iter()
+                .map(|j| j.excursions().len() as u32)
+                .sum(),
         }
     }
 }

@@ -33,6 +33,7 @@
 use hri_blf::{InnerLoop, InnerLoopConfig};
 use hri_cascade::Period;
 use hri_impedance::{ImpedanceConfig, OuterSignals};
+use hri_loop::JointWatch;
 use hri_loop::coupled::Interface;
 use hri_loop::plant::{ArmPlant, Plant};
 use hri_loop::{
@@ -44,6 +45,28 @@ use nalgebra::{SVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// What moves an arm's path or start away from a singular posture, in the file's terms (the
+/// message of a singularity met while running).
+fn singular_advice(desired: &PathConfig) -> String {
+    let path = match desired {
+        PathConfig::Circle { .. } => {
+            "a smaller circle or another centre: desired.radius_m, \
+                                      desired.centre_m"
+        }
+        PathConfig::FigureEight { .. } => {
+            "a smaller figure or another centre: \
+                                           desired.half_width_m, desired.height_m, \
+                                           desired.centre_m"
+        }
+        PathConfig::Fixed { .. } => "another target: desired.position_m",
+    };
+    format!(
+        "the plan leads the arm through a posture where the tool loses a direction of motion; \
+         keep the path away from it ({path}), or start from another posture \
+         (robot.start_posture_rad; --start-posture when the study is derived)"
+    )
+}
 
 /// The bundled arms ([`hri_urdf`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -66,8 +89,9 @@ impl BundledArm {
 }
 
 pub use hri_loop::{
-    Checkpoint, HumanConfig, IntegratorConfig, LoopConfig, Metrics, Progress, ScenarioError,
-    ScenarioRun, SimulationConfig, Study, StudyConfig, TimeConfig,
+    Checkpoint, HumanConfig, IntegratorConfig, JointPeaks, LoopConfig, Metrics, OverLimit,
+    Progress, RunSummary, ScenarioError, ScenarioRun, SimulationConfig, Study, StudyConfig,
+    TimeConfig,
 };
 pub use hri_loop::{Trace, toml};
 /// The types of an arm scenario's fields and of its run, from the crates that define them, so
@@ -170,6 +194,20 @@ pub struct ArmRobotConfig {
     /// the inner loop's weights. None by default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drive: Option<DriveLimitsConfig>,
+    /// What a run does when a joint's speed `|q̇_i|` or its drive's effort `|τ̄_i|` (gravity
+    /// compensation included) goes over the description's `velocity` or `effort` limit
+    /// (**beyond the paper**): `"report"` (the default) runs on and reports each joint's peak
+    /// and the first time it went over (the summary's `joint_limits` and
+    /// `limit_excursions`, the console), `"stop"` stops the run there with a fault naming
+    /// the joint (a robot's safety layer). Checked at every accepted step (continuous loop) or
+    /// sample (sampled loop); a limit of 0 or none is not watched. To hold the effort instead
+    /// of reporting it, give the drives' limits (`robot.drive`).
+    #[serde(default, skip_serializing_if = "is_report")]
+    pub speed_effort_limits: OverLimit,
+}
+
+fn is_report(a: &OverLimit) -> bool {
+    *a == OverLimit::Report
 }
 
 /// The start of an arm scenario (`[initial]`); the arm starts at rest.
@@ -580,6 +618,7 @@ impl ArmRobotConfig {
             posture: None,
             ik: IkOptions::default(),
             drive: None,
+            speed_effort_limits: OverLimit::Report,
         }
     }
 
@@ -845,7 +884,7 @@ impl ArmScenario {
         )
         .map_err(|e| ScenarioError::Value(e.within("robot")))?;
         let posture = Self::posture::<N>(c)?;
-        let drives = Self::drives::<N>(c, weighed)?;
+        let drives = Self::drives::<N>(c)?;
         let path = c
             .desired
             .validate()
@@ -870,13 +909,20 @@ impl ArmScenario {
             (Vector3::from(c.initial.x_b_m) - offset).norm(),
             || "‖initial.x_b_m − initial.offset_m‖".into(),
         )?;
-        let limits = std::array::from_fn(|i| {
-            let l = &chain.joints()[i].limits;
-            (l.lower, l.upper)
-        });
+        let limit = |i: usize| chain.joints()[i].limits;
+        let limits = std::array::from_fn(|i| (limit(i).lower, limit(i).upper));
+        let watch = JointWatch::new(
+            std::array::from_fn(|i| limit(i).velocity),
+            std::array::from_fn(|i| limit(i).effort),
+            c.robot.speed_effort_limits,
+        );
         let names = chain.joints().iter().map(|j| j.name.clone()).collect();
         let arm = RedundantArm::new(chain, posture);
-        let mut plant = ArmPlant::new(arm, human, path, limits).with_joint_names(names);
+        let mut plant = ArmPlant::new(arm, human, path, limits)
+            .with_joint_names(names)
+            .with_compensation(weighed.map(|w| RedundantArm::new(w, None)))
+            .with_joint_watch(watch)
+            .with_singular_advice(singular_advice(&c.desired));
         // The fixed baseline: the network's impedance frozen at the start's signals.
         let outer = outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
             let (m, _) = plant.sense(0.0, &at_rest(&q0)).map_err(|f| {
@@ -891,12 +937,10 @@ impl ArmScenario {
                 f_h: m.f_h,
             })
         })?;
-        if let (Some((drives, weighed)), LoopConfig::Sampled { rate_hz }) =
-            (drives, c.simulation.loop_kind)
-        {
+        if let (Some(drives), LoopConfig::Sampled { rate_hz }) = (drives, c.simulation.loop_kind) {
             // The rate was checked by `check_run`: cannot fail.
             let period = Period::from_rate_hz(rate_hz).expect("validated rate");
-            plant = plant.with_drives(drives, period, weighed);
+            plant = plant.with_drives(drives, period);
         }
         ClosedLoop::new(LoopParts {
             name: c.name.clone(),
@@ -931,13 +975,10 @@ impl ArmScenario {
         }
     }
 
-    /// The drive limits (sampled loop only), with the arm with gravity when the robot
-    /// compensates it through the same drives.
-    #[allow(clippy::type_complexity)]
+    /// The drive limits (sampled loop only).
     fn drives<const N: usize>(
         c: &ArmScenarioConfig,
-        weighed: Option<SerialChain<N>>,
-    ) -> Result<Option<(DriveLimits<N>, Option<ArmModel<N>>)>, ScenarioError> {
+    ) -> Result<Option<DriveLimits<N>>, ScenarioError> {
         let Some(limits) = c.robot.drive_limits::<N>()? else {
             return Ok(None);
         };
@@ -949,7 +990,7 @@ impl ArmScenario {
                  the sample period",
             ));
         }
-        Ok(Some((limits, weighed.map(|w| RedundantArm::new(w, None)))))
+        Ok(Some(limits))
     }
 
     /// The start posture: the IK from `robot.start_posture_rad` to the plan's start plus the

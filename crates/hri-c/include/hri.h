@@ -160,6 +160,12 @@ typedef struct HriFigures {
    When it stopped at a fault (s); NaN when it completed.
    */
   double failure_t_s;
+  /*
+   How many times a joint's speed or effort went over the description's limit (an arm's;
+   at most one per joint and limit; 0 for the planar arm): the excursions are in the
+   summary that `cargo xtask reproduce --config` writes.
+   */
+  uint32_t limit_excursions;
 } HriFigures;
 
 #ifdef __cplusplus

@@ -23,6 +23,10 @@ pub struct HriFigures {
     pub completed: i32,
     /// When it stopped at a fault (s); NaN when it completed.
     pub failure_t_s: f64,
+    /// How many times a joint's speed or effort went over the description's limit (an arm's;
+    /// at most one per joint and limit; 0 for the planar arm): the excursions are in the
+    /// summary that `cargo xtask reproduce --config` writes.
+    pub limit_excursions: u32,
 }
 
 /// Run `scenario` (its final time `t_final_s` when finite and > 0, else the file's).
@@ -41,6 +45,7 @@ fn run(scenario: Scenario, t_final_s: f64) -> Result<HriFigures, hri_api::ApiErr
         task_dim: f.task_dim,
         completed: i32::from(f.completed),
         failure_t_s: f.failure_t_s,
+        limit_excursions: f.limit_excursions,
     })
 }
 

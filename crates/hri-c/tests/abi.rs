@@ -648,6 +648,7 @@ fn a_scenario_file_runs_and_gives_its_figures_of_merit() {
         task_dim: 0,
         completed: 0,
         failure_t_s: 0.0,
+        limit_excursions: 7,
     };
     let mut err = [0 as std::ffi::c_char; 256];
     assert_eq!(
@@ -661,7 +662,7 @@ fn a_scenario_file_runs_and_gives_its_figures_of_merit() {
     assert_eq!(f.cost_c_n2s, run.metrics.cost_c_n2s);
     assert_eq!(f.max_e1_m, run.metrics.max_e1_m);
     assert_eq!(f.final_b_r, run.metrics.final_b_r);
-    assert_eq!((f.task_dim, f.completed), (3, 1));
+    assert_eq!((f.task_dim, f.completed, f.limit_excursions), (3, 1, 0));
     assert!(f.failure_t_s.is_nan());
     // A planar scenario's text, shortened to 0.5 s: two axes, the third B_r NaN.
     let text = CString::new(hri_scenarios::PAPER_ADAPTIVE_TOML).unwrap();
@@ -681,6 +682,45 @@ fn a_scenario_file_runs_and_gives_its_figures_of_merit() {
         message.contains("/dev/null") && message.contains("not a regular file"),
         "{message}"
     );
+}
+
+/// The joints' excursions over the description's limits reach C as their count: the Panda's
+/// file with joint 2's effort limit at 20 N·m (its study needs ~48) has one.
+#[test]
+fn the_excursions_over_the_descriptions_limits_are_counted() {
+    let urdf = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../hri-urdf/robots/panda/panda.urdf"
+    ))
+    .unwrap();
+    let at = urdf.find("<joint name=\"panda_joint2\"").unwrap();
+    let weak = format!(
+        "{}{}",
+        &urdf[..at],
+        urdf[at..].replacen("effort=\"87.0\"", "effort=\"20.0\"", 1)
+    );
+    assert_ne!(weak, urdf);
+    let path = std::env::temp_dir().join(format!("hri-c-weak-{}.urdf", std::process::id()));
+    std::fs::write(&path, weak).unwrap();
+    let text = PANDA.replace(
+        "model = \"panda\"",
+        &format!(
+            "urdf = {:?}\nend_link = \"panda_hand_tcp\"\nlocked_joints = {{ \
+             panda_finger_joint1 = 0.0, panda_finger_joint2 = 0.0 }}",
+            path.display().to_string()
+        ),
+    );
+    assert_ne!(text, PANDA);
+    let text = CString::new(text).unwrap();
+    let mut f = std::mem::MaybeUninit::<HriFigures>::zeroed();
+    let mut err = [0 as std::ffi::c_char; 512];
+    let status =
+        unsafe { hri_run_scenario(text.as_ptr(), 0.5, f.as_mut_ptr(), err.as_mut_ptr(), 512) };
+    let message = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) }.to_string_lossy();
+    assert_eq!(status, HriStatus::Ok, "{message}");
+    let f = unsafe { f.assume_init() };
+    assert_eq!((f.completed, f.limit_excursions), (1, 1));
+    std::fs::remove_file(&path).ok();
 }
 
 /// A wall-mounted arm from its scenario file's text alone: `robot.gravity_m_s2` reaches the

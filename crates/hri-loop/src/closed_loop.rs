@@ -23,6 +23,10 @@ pub enum LoopFault {
     /// A joint crossed its position limit.
     #[error("plant: {0}")]
     JointLimit(JointLimitFault),
+    /// A joint's speed or effort went over its description's limit, in a run told to stop
+    /// there ([`crate::OverLimit::Stop`]).
+    #[error("plant: {0}")]
+    JointRate(crate::joints::JointRateFault),
     /// The plant faulted (singular Jacobian, ...).
     #[error("t = {t} s: plant: {err}")]
     Plant {

@@ -408,11 +408,12 @@ impl<P: Plant<M>, const M: usize> OdeSystem for ContinuousClosedLoop<P, M> {
         self.eval(t, y, dy)
     }
 
-    fn after_step(&mut self, _t: f64, _y: &[f64]) -> Result<(), LoopFault> {
+    fn after_step(&mut self, t: f64, y: &[f64]) -> Result<(), LoopFault> {
         // The contract: the last rhs was at this (t, y), so `last` is the accepted point.
         self.tracker.update(&self.last);
         self.accepted = true;
-        Ok(())
+        let tau = self.last.tau;
+        self.plant.accept(t, &y[self.ranges.plant.clone()], &tau)
     }
 }
 
@@ -639,7 +640,7 @@ impl<P: Plant<M>, const M: usize> SampledSystem for SampledClosedLoop<P, M> {
         self.e_sq_held = [s.e1.norm_squared(), s.e2.norm_squared()];
         self.last = s;
         self.tracker.update(&s);
-        Ok(())
+        self.plant.accept(t, &y[self.ranges.plant.clone()], &s.tau)
     }
 }
 
@@ -700,11 +701,12 @@ pub(crate) fn failure(
 }
 
 /// A run's result from what its loop reports at its end: the metrics from `tracker` (the run
-/// from `t0` on, the quadratures at `quad`), the failure named by `state_name` and `describe`.
+/// from `t0` on, the quadratures at `quad`) and the plant's `joints`, the failure named by
+/// `state_name` and `describe`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn assemble<const M: usize>(
     name: String,
-    (tracker, t0, quad): (&Tracker<M>, f64, usize),
+    (tracker, t0, quad, joints): (&Tracker<M>, f64, usize, Vec<crate::JointPeaks>),
     trace: Trace,
     report: hri_sim::RunReport<LoopFault>,
     sim_wall_s: f64,
@@ -715,6 +717,7 @@ pub(crate) fn assemble<const M: usize>(
     crate::run::ScenarioRun {
         name,
         metrics: tracker.finish(t0, report.t_end, &y, quad),
+        joints,
         trace,
         failure: failure(report.status, state_name, describe),
         stats: report.stats,

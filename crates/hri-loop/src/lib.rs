@@ -22,6 +22,7 @@ mod closed_loop;
 mod config;
 pub mod coupled;
 mod error;
+mod joints;
 mod metrics;
 mod output;
 mod overrides;
@@ -44,6 +45,7 @@ pub use hri_cascade::{Cascade, CascadeFault, CascadeState, Period};
 pub use hri_output;
 /// The trace a run records ([`ScenarioRun::trace`]).
 pub use hri_sim::Trace;
+pub use joints::{JointPeaks, JointRateFault, JointWatch, OverLimit, Quantity};
 pub use metrics::Metrics;
 pub use output::{
     RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,

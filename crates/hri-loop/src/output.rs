@@ -29,6 +29,13 @@ pub struct RunSummary<const M: usize = 2> {
     pub samples: u64,
     /// Trace rows written.
     pub trace_rows: usize,
+    /// Each joint's speed and effort against its description's limits (absent where the
+    /// joints have none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub joint_limits: Vec<crate::JointPeaks>,
+    /// The joints' excursions over those limits, in words (absent when none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub limit_excursions: Vec<String>,
 }
 
 impl<const M: usize> From<&ScenarioRun<M>> for RunSummary<M> {
@@ -43,6 +50,8 @@ impl<const M: usize> From<&ScenarioRun<M>> for RunSummary<M> {
             rhs_evals: r.stats.rhs_evals,
             samples: r.samples,
             trace_rows: r.trace.rows(),
+            joint_limits: r.joints.clone(),
+            limit_excursions: r.limit_excursions(),
         }
     }
 }

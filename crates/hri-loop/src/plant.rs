@@ -6,6 +6,7 @@
 //! controllers know nothing of the robot; the plant knows nothing of the controllers.
 
 use crate::closed_loop::{JointLimitFault, LoopFault};
+use crate::joints::{JointPeaks, JointWatch};
 use crate::signals::Desired;
 use hri_human::{HumanLimb, HumanSignals};
 use hri_manipulator::{AccelMap, DriveLimits, KinematicsError, LimitedTorque, Manipulator};
@@ -84,6 +85,20 @@ pub trait Plant<const M: usize> {
         saved.is_empty()
     }
 
+    /// At an accepted step (continuous loop) or a sample (sampled loop, after
+    /// [`Plant::actuate`]): the plant's state `y` at `t` and the command `tau` acting from
+    /// there. A plant that watches its joints' speed and effort ([`JointWatch`]) takes them
+    /// here, and faults when told to stop at an excursion; nothing by default.
+    fn accept(&mut self, _t: f64, _y: &[f64], _tau: &SVector<f64, M>) -> Result<(), LoopFault> {
+        Ok(())
+    }
+
+    /// The joints' peaks against their description's limits, for the run's report; empty by
+    /// default (and for a plant whose joints have none).
+    fn joint_peaks(&self) -> Vec<JointPeaks> {
+        Vec::new()
+    }
+
     /// The rate of the plant's state under the task command `tau` (N), written to `dy`;
     /// returns the interaction force the human applies there (N) — `f_0 − M_H ẍ` with a limb
     /// mass, else the sensed `f_0`. A plant with drives that hold the command applies what
@@ -122,19 +137,30 @@ pub struct ArmPlant<A: Manipulator<N, M>, H, P, const N: usize, const M: usize> 
     /// The joints' names, for messages (`q[i]` when empty).
     joint_names: Vec<String>,
     /// The drives' limits, when modelled (sampled loops only).
-    drives: Option<Drives<A, N>>,
+    drives: Option<Drives<N>>,
+    /// The arm with gravity, when the plant's arm has its gravity compensated by the robot:
+    /// the compensation `Ḡ(q)` passes through the same drives (their limits, their effort).
+    weighed: Option<A>,
+    /// The joints' speed and effort against their description's limits, when it gives any.
+    watch: Option<JointWatch<N>>,
+    /// The command's joint torques `Jᵀτ + command_bias` of the last rate evaluated, with the
+    /// point and command they are of (for the watch, which takes them at the accepted point
+    /// instead of computing them again).
+    last_command: Option<LastCommand<N, M>>,
+    /// Where the last singular state met was, `(q, x)`, and what the study advises against it,
+    /// for the message of a singularity fault.
+    singular_at: Option<(SVector<f64, N>, SVector<f64, M>)>,
+    singular_advice: String,
     /// The last `(t, x_d(t))` evaluated (`t` NaN: none yet): RK4 evaluates each time twice.
     desired_at: (f64, Desired<M>),
 }
 
 /// The drives of an [`ArmPlant`] (beyond the paper): their limits, the sample period they act
-/// over, the torques they hold, and the arm with gravity when the plant's arm has its gravity
-/// compensated by the robot (the compensation passes through the same drives).
+/// over, and the torques they hold.
 #[derive(Debug, Clone)]
-struct Drives<A, const N: usize> {
+struct Drives<const N: usize> {
     limits: DriveLimits<N>,
     period_s: f64,
-    gravity: Option<A>,
     /// The controller's part of the joint torques held since the last sample (`None` before
     /// the first), and the drives' total torques then (for the rate limit).
     held: Option<(SVector<f64, N>, SVector<f64, N>)>,
@@ -142,10 +168,21 @@ struct Drives<A, const N: usize> {
     last: Option<LimitedTorque<N>>,
 }
 
+/// The command's joint torques at a point, as the last rate evaluation found them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LastCommand<const N: usize, const M: usize> {
+    t: f64,
+    q: SVector<f64, N>,
+    qd: SVector<f64, N>,
+    tau: SVector<f64, M>,
+    torques: SVector<f64, N>,
+}
+
 /// What [`ArmPlant::sense`] computed at one state: the state, the Jacobian, `f_0`.
 #[derive(Debug, Clone, Copy)]
 pub struct ArmPoint<const N: usize, const M: usize> {
     t: f64,
+    x: SVector<f64, M>,
     q: SVector<f64, N>,
     qd: SVector<f64, N>,
     j: SMatrix<f64, M, N>,
@@ -182,6 +219,11 @@ where
             limits,
             joint_names: Vec::new(),
             drives: None,
+            weighed: None,
+            watch: None,
+            last_command: None,
+            singular_at: None,
+            singular_advice: String::new(),
             desired_at: (
                 f64::NAN,
                 Desired {
@@ -270,6 +312,26 @@ where
                 "t = {} s: plant: joint `{}` at {} outside its limits [{}, {}]",
                 f.t, self.joint_names[f.joint], f.value, f.lower, f.upper
             ),
+            (
+                LoopFault::Plant {
+                    t,
+                    err:
+                        err @ (KinematicsError::Singular { .. } | KinematicsError::TaskSingular { .. }),
+                },
+                false,
+            ) => self.singular_message(*t, err),
+            (LoopFault::JointRate(f), false) => {
+                let (what, attribute) = match f.quantity {
+                    crate::Quantity::Speed => ("speed", "velocity"),
+                    crate::Quantity::Effort => ("effort", "effort"),
+                };
+                format!(
+                    "t = {} s: plant: joint `{}`'s {what} {} is over the description's \
+                     {attribute}=\"{}\" (robot.speed_effort_limits = \"stop\"; \"report\" runs on \
+                     and reports every excursion)",
+                    f.t, self.joint_names[f.joint], f.value, f.limit
+                )
+            }
             _ => fault.to_string(),
         }
     }
@@ -297,6 +359,7 @@ where
             let det = square_determinant(&j);
             let tol = self.arm.singularity_tol();
             if !(det.abs() >= tol) {
+                self.singular_at = Some((q, x));
                 return Err(LoopFault::Plant {
                     t,
                     err: KinematicsError::Singular {
@@ -314,7 +377,14 @@ where
                 f_h: f_0,
                 desired: d,
             },
-            ArmPoint { t, q, qd, j, f_0 },
+            ArmPoint {
+                t,
+                x,
+                q,
+                qd,
+                j,
+                f_0,
+            },
         ))
     }
 
@@ -348,8 +418,8 @@ where
         else {
             return SVector::zeros();
         };
-        let gravity = drives
-            .gravity
+        let gravity = self
+            .weighed
             .as_ref()
             .map_or_else(SVector::zeros, |a| a.joint_gravity(&p.q));
         let previous = drives.held.map(|(_, total)| total);
@@ -372,33 +442,83 @@ where
         }
     }
 
-    /// The drives' held torques, `[controller's part; total]` (`2N` values), empty before the
-    /// first sample or without drives. (Which joints the last sample limited is not kept: it
-    /// is reported, never used, and the next sample says it again.)
+    /// What the plant keeps besides its state: the watch's peaks ([`JointWatch::save`],
+    /// when the joints are watched), then the drives' held torques `[controller's part;
+    /// total]` (`2N` values, after the first sample with drives). (Which joints the last sample
+    /// limited is not kept: it is reported, never used, and the next sample says it again.)
     fn save(&self) -> Vec<f64> {
-        match self.drives.as_ref().and_then(|d| d.held) {
-            Some((applied, total)) => [applied.as_slice(), total.as_slice()].concat(),
-            None => Vec::new(),
+        let mut out: Vec<f64> = self.watch.iter().flat_map(|w| w.save()).collect();
+        if let Some((applied, total)) = self.drives.as_ref().and_then(|d| d.held) {
+            out.extend(applied.iter().chain(total.iter()));
         }
+        out
     }
 
     fn restore(&mut self, saved: &[f64]) -> bool {
-        match (self.drives.as_mut(), saved.len()) {
-            (_, 0) => {
-                if let Some(d) = self.drives.as_mut() {
-                    d.held = None;
-                }
-                true
-            }
-            (Some(d), n) if n == 2 * N => {
-                d.held = Some((
-                    SVector::from_column_slice(&saved[..N]),
-                    SVector::from_column_slice(&saved[N..]),
-                ));
-                true
-            }
-            _ => false,
+        let w = self.watch.map_or(0, |_| JointWatch::<N>::SAVED_LEN);
+        if saved.len() < w {
+            return false;
         }
+        let (peaks, held) = saved.split_at(w);
+        let held = match (self.drives.is_some(), held.len()) {
+            (_, 0) => None,
+            (true, n) if n == 2 * N => Some((
+                SVector::from_column_slice(&held[..N]),
+                SVector::from_column_slice(&held[N..]),
+            )),
+            _ => return false,
+        };
+        if let Some(watch) = self.watch.as_mut() {
+            watch.restore(peaks);
+        }
+        if let Some(d) = self.drives.as_mut() {
+            d.held = held;
+        }
+        true
+    }
+
+    /// The joints' speed and the drives' effort: what the drives hold after a sample with
+    /// drives, else the command's joint torques at this state (with `Ḡ(q)` when the robot
+    /// compensates gravity).
+    fn accept(&mut self, t: f64, y: &[f64], tau: &SVector<f64, M>) -> Result<(), LoopFault> {
+        if self.watch.is_none() {
+            return Ok(());
+        }
+        let (q, qd) = Self::joints(y);
+        let effort = match (self.drives.as_ref().and_then(|d| d.held), self.last_command) {
+            (Some((_, total)), _) => Some(total),
+            (None, last) => {
+                // The last rate's, when it was of this point and command (the continuous loop
+                // evaluates the accepted point last); else computed here.
+                let this = |c: &LastCommand<N, M>| {
+                    c.t.to_bits() == t.to_bits() && c.q == q && c.qd == qd && c.tau == *tau
+                };
+                let command = match last {
+                    Some(c) if this(&c) => Some(c.torques),
+                    _ => {
+                        let (_, j) = self.arm.kinematics_in(&mut self.scratch, &q);
+                        self.arm
+                            .command_torques_in(&mut self.scratch, &q, &qd, &j, tau)
+                            .ok()
+                    }
+                };
+                let gravity = self
+                    .weighed
+                    .as_ref()
+                    .map_or_else(SVector::zeros, |a| a.joint_gravity(&q));
+                command.map(|c| c + gravity)
+            }
+        };
+        self.watch.as_mut().map_or(Ok(()), |w| {
+            w.update(t, &qd, effort.as_ref())
+                .map_err(LoopFault::JointRate)
+        })
+    }
+
+    fn joint_peaks(&self) -> Vec<JointPeaks> {
+        self.watch
+            .as_ref()
+            .map_or_else(Vec::new, |w| w.report(&self.joint_names))
     }
 
     #[inline]
@@ -411,6 +531,15 @@ where
         let p = &d.point;
         let t = p.t;
         let m_h = self.human.limb_inertia(t);
+        if let (Some(_), None, Ok(map)) = (&self.watch, &d.held, &d.map) {
+            self.last_command = Some(LastCommand {
+                t,
+                q: p.q,
+                qd: p.qd,
+                tau: *tau,
+                torques: p.j.transpose() * tau + map.command_bias,
+            });
+        }
         // Drives that hold torques apply them in place of the task command.
         let tau = if d.held.is_some() {
             &SVector::zeros()
@@ -418,13 +547,13 @@ where
             tau
         };
         let (qdd, f_h) = if m_h == SMatrix::<f64, M, M>::zeros() {
-            let map = d.map.map_err(|err| LoopFault::Plant { t, err })?;
+            let map = d.map.map_err(|err| self.fault_at(p, err))?;
             (map.accel(tau, &p.f_0), p.f_0)
         } else {
             // Model (3): `f_H = f_0 − M_H ẍ`, solved with the plant.
             let qdd = self
                 .with_limb_mass(p, tau, d.held.as_ref(), &m_h)
-                .map_err(|err| LoopFault::Plant { t, err })?;
+                .map_err(|err| self.fault_at(p, err))?;
             let x_ddot = p.j * qdd
                 + self
                     .arm
@@ -443,6 +572,44 @@ where
     H: HumanLimb<M>,
     P: Plan<M>,
 {
+    /// The plant's fault `err` at point `p`, its place kept for the message.
+    fn fault_at(&mut self, p: &ArmPoint<N, M>, err: KinematicsError) -> LoopFault {
+        self.singular_at = Some((p.q, p.x));
+        LoopFault::Plant { t: p.t, err }
+    }
+
+    /// A singularity in words: where the tool and the joints were, and the study's advice.
+    fn singular_message(&self, t: f64, err: &KinematicsError) -> String {
+        let place = self.singular_at.map_or(String::new(), |(q, x)| {
+            let joints: Vec<String> = q
+                .iter()
+                .zip(&self.joint_names)
+                .map(|(v, n)| format!("{n} = {v:.4}"))
+                .collect();
+            format!(
+                " with the tool at x = [{}] m and the joints at {}",
+                x.iter()
+                    .map(|v| format!("{v:.4}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                joints.join(", ")
+            )
+        });
+        let advice = if self.singular_advice.is_empty() {
+            String::new()
+        } else {
+            format!(": {}", self.singular_advice)
+        };
+        format!("t = {t} s: plant: {err}{place}{advice}")
+    }
+
+    /// What the study advises when the arm meets a singularity (the fields that move the path
+    /// or the start away from it), for the fault's message.
+    pub fn with_singular_advice(mut self, advice: String) -> Self {
+        self.singular_advice = advice;
+        self
+    }
+
     /// `q̈` with the limb mass `M_H` rigidly at the tool: `(M̄ + JᵀM_H J) q̈ = Jᵀ(τ + f_0) −
     /// JᵀM_H J̇q̇ + (I − JᵀJ̄ᵀ)τ₀ − C̄q̇ − Ḡ` (the posture term only on a redundant arm), or with
     /// the drives' `held` torques in place of `Jᵀτ + (I − JᵀJ̄ᵀ)τ₀`.
@@ -488,28 +655,39 @@ where
         Ok(AccelMap {
             gain: ch.solve(&p.j.transpose()),
             bias: ch.solve(&(held - h)),
+            command_bias: SVector::zeros(),
         })
     }
 
     /// The drives' limits on the joint torques (**beyond the paper**; for a sampled loop of
     /// period `period`): at each sample the command becomes joint torques
-    /// `Jᵀτ + (I − JᵀJ̄ᵀ)τ₀`, the drives limit them (with `gravity`'s `Ḡ(q)` added when the
-    /// plant's arm has its gravity compensated by the robot, which the same drives deliver:
-    /// pass the arm with gravity), and hold what they deliver until the next sample.
+    /// `Jᵀτ + (I − JᵀJ̄ᵀ)τ₀`, the drives limit them (with `Ḡ(q)` added when the plant's
+    /// arm has its gravity compensated by the robot, which the same drives deliver:
+    /// [`Self::with_compensation`]), and hold what they deliver until the next sample.
     /// [`Plant::actuate`] reports the task axes the held torques do not deliver.
-    pub fn with_drives(
-        mut self,
-        limits: DriveLimits<N>,
-        period: hri_config::Period,
-        gravity: Option<A>,
-    ) -> Self {
+    pub fn with_drives(mut self, limits: DriveLimits<N>, period: hri_config::Period) -> Self {
         self.drives = Some(Drives {
             limits,
             period_s: period.seconds(),
-            gravity,
             held: None,
             last: None,
         });
+        self
+    }
+
+    /// The arm with gravity, for a plant whose arm has its gravity compensated by the robot:
+    /// the compensation `Ḡ(q)` passes through the same drives, so their limits
+    /// ([`Self::with_drives`]) and the effort watched ([`Self::with_joint_watch`]) include it.
+    pub fn with_compensation(mut self, weighed: Option<A>) -> Self {
+        self.weighed = weighed;
+        self
+    }
+
+    /// Watch the joints' speed and effort against their description's limits (beyond the
+    /// paper): their peaks are reported with the run ([`Plant::joint_peaks`]) and, with
+    /// [`crate::OverLimit::Stop`], the first excursion stops it.
+    pub fn with_joint_watch(mut self, watch: Option<JointWatch<N>>) -> Self {
+        self.watch = watch;
         self
     }
 

@@ -28,6 +28,9 @@ pub struct ScenarioRun<const M: usize = 2> {
     pub trace: Trace,
     /// Figures of merit.
     pub metrics: Metrics<M>,
+    /// Each joint's speed and effort against its description's limits (empty where the
+    /// plant's joints have none, as the planar arm's): see [`crate::JointPeaks::exceeded`].
+    pub joints: Vec<crate::JointPeaks>,
     /// `None` when the run reached `t_final`.
     pub failure: Option<RunFailure>,
     /// Integrator counters.
@@ -44,6 +47,11 @@ impl<const M: usize> ScenarioRun<M> {
     /// Whether the run reached `t_final` without a fault.
     pub fn completed(&self) -> bool {
         self.failure.is_none()
+    }
+
+    /// The joints' excursions over their description's limits, in words (empty when none).
+    pub fn limit_excursions(&self) -> Vec<String> {
+        self.joints.iter().flat_map(|j| j.excursions()).collect()
     }
 }
 

@@ -361,7 +361,7 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
                     let stats = integ.stats();
                     return Progress::Finished(self.finish(
                         trace,
-                        &sys.tracker,
+                        (&sys.tracker, sys.plant.joint_peaks()),
                         Err(SimError::Fault { t: lc.t0_s, fault }),
                         (lc.t0_s, stats, 0, 0.0),
                         y0,
@@ -395,7 +395,7 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
             report,
             next,
             (y, integ, tracker, trace),
-            (None, sys.plant.save()),
+            (None, sys.plant.save(), sys.plant.joint_peaks()),
             0,
             wall,
             (|i| sys.state_name(i), |f| sys.plant.describe(f)),
@@ -460,7 +460,7 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
             report,
             next,
             (y, integ, tracker, trace),
-            (Some(saved), sys.plant.save()),
+            (Some(saved), sys.plant.save(), sys.plant.joint_peaks()),
             samples,
             wall,
             (|i| sys.state_name(i), |f| sys.plant.describe(f)),
@@ -475,7 +475,7 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
         report: hri_sim::RunReport<LoopFault>,
         next: u64,
         (y, integrator, tracker, trace): (Vec<f64>, Integrator, Tracker<M>, Trace),
-        (sampled, plant): (Option<SampledState<M>>, Vec<f64>),
+        (sampled, plant, joints): (Option<SampledState<M>>, Vec<f64>, Vec<crate::JointPeaks>),
         samples: u64,
         wall: f64,
         (state_name, describe): (impl Fn(usize) -> String, impl Fn(&LoopFault) -> String),
@@ -497,7 +497,7 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
         }
         Progress::Finished(self.finish(
             trace,
-            &tracker,
+            (&tracker, joints),
             report.status,
             (report.t_end, report.stats, samples, wall),
             y,
@@ -511,7 +511,7 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
     fn finish(
         &self,
         trace: Trace,
-        tracker: &Tracker<M>,
+        (tracker, joints): (&Tracker<M>, Vec<crate::JointPeaks>),
         status: Result<(), SimError<LoopFault>>,
         (t_end, stats, samples, sim_wall_s): (f64, Stats, u64, f64),
         y: Vec<f64>,
@@ -521,7 +521,7 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
     ) -> ScenarioRun<M> {
         crate::coupled::assemble(
             self.parts.name.clone(),
-            (tracker, run_times(&self.parts.time).t0_s, quad),
+            (tracker, run_times(&self.parts.time).t0_s, quad, joints),
             trace,
             hri_sim::RunReport {
                 t_end,

@@ -60,6 +60,9 @@ pub struct SweepResult {
     pub metrics: Option<AnyMetrics>,
     /// Why the run stopped early, if it did.
     pub failure: Option<RunFailure>,
+    /// The joints' excursions over their description's speed and effort limits, in words
+    /// ([`crate::ScenarioRun::limit_excursions`]; empty when none).
+    pub limit_excursions: Vec<String>,
     /// Wall time of the integration (s).
     pub sim_wall_s: f64,
 }
@@ -99,6 +102,7 @@ where
             invalid: Some(hri_config::chain(&e)),
             metrics: None,
             failure: None,
+            limit_excursions: Vec::new(),
             sim_wall_s: 0.0,
         },
         Ok(s) => {
@@ -108,6 +112,7 @@ where
                 name: run.name.clone(),
                 invalid: None,
                 metrics: Some(run.metrics.into()),
+                limit_excursions: run.limit_excursions(),
                 failure: run.failure,
                 sim_wall_s: run.sim_wall_s,
             }

@@ -151,6 +151,10 @@ pub struct AccelMap<const N: usize, const M: usize = N> {
     pub gain: SMatrix<f64, N, M>,
     /// `b = −M̄⁻¹(C̄ q̇ + Ḡ)` (rad/s²): the acceleration with no force applied.
     pub bias: SVector<f64, N>,
+    /// What the arm adds of its own to the command's `Jᵀτ` (N·m): the posture task's
+    /// null-space torque `(I − JᵀJ̄ᵀ)τ₀` of a redundant arm ([`RedundantArm`]), zero otherwise;
+    /// so that the command's joint torques at this state are `Jᵀτ + command_bias`.
+    pub command_bias: SVector<f64, N>,
 }
 
 impl<const N: usize, const M: usize> AccelMap<N, M> {
@@ -288,6 +292,7 @@ pub trait Manipulator<const N: usize, const M: usize = N> {
         Ok(AccelMap {
             gain: ch.solve(&j.transpose()),
             bias: -ch.solve(&(self.joint_coriolis(q, qd) * qd + self.joint_gravity(q))),
+            command_bias: SVector::zeros(),
         })
     }
 

@@ -259,6 +259,7 @@ impl<A: Manipulator<N, M>, const N: usize, const M: usize> Manipulator<N, M>
         Ok(AccelMap {
             gain: *os.inertia_inverse_jt(),
             bias: os.inertia_solve(&(tau_null - h)),
+            command_bias: tau_null,
         })
     }
 

@@ -328,6 +328,7 @@ impl Manipulator<2> for TwoLinkArm {
         Ok(AccelMap {
             gain: inv * j.transpose(),
             bias: -(inv * Vector2::new(t.cq[0] + t.g[0], t.cq[1] + t.g[1])),
+            command_bias: Vector2::zeros(),
         })
     }
 }

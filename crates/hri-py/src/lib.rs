@@ -604,6 +604,21 @@ impl PyRun {
     fn sim_wall_s(&self) -> f64 {
         self.run.sim_wall_s
     }
+
+    /// An arm's joints against its description's speed and effort limits: one dict per joint
+    /// (`joint`, `speed_limit`, `peak_speed`, `peak_speed_t_s`, `speed_over_from_s`, and the
+    /// same for `effort`; `None` where the description gives no limit or the joint never went
+    /// over); empty for the planar arm.
+    #[getter]
+    fn joint_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        serde_to_py(py, &self.run.joints)
+    }
+
+    /// The joints' excursions over those limits, in words (empty when none).
+    #[getter]
+    fn limit_excursions(&self) -> Vec<String> {
+        self.run.limit_excursions()
+    }
 }
 
 /// The 3-D study of an arm (beyond the paper), both cases on two threads: a bundled arm
@@ -740,7 +755,7 @@ fn study_pair<'py>(
 
 /// Run many scenarios on all cores (rayon; the GIL released): one dict per scenario, in order,
 /// with `index`, `name`, `invalid` (the error of a scenario that did not validate), `metrics`,
-/// `failure` and `sim_wall_s`, the columns of `cargo xtask sweep`.
+/// `failure`, `limit_excursions` and `sim_wall_s`, the columns of `cargo xtask sweep`.
 #[pyfunction]
 fn run_many<'py>(
     py: Python<'py>,

@@ -104,3 +104,36 @@ def test_a_posture_target_outside_the_limits_is_refused_before_the_run():
         s.with_value(
             "robot.posture.posture_rad", [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 3.5]
         ).run()
+
+
+def test_the_joints_speed_and_effort_are_reported_against_the_descriptions_limits(tmp_path):
+    run = short(hri.Scenario.arm("panda", "adaptive"), 0.5).run()
+    joints = run.joint_limits
+    assert [j["joint"] for j in joints] == [f"panda_joint{i}" for i in range(1, 8)]
+    assert joints[0]["speed_limit"] == 2.175 and joints[4]["effort_limit"] == 12.0
+    assert all(0.0 < j["peak_effort"] < j["effort_limit"] for j in joints)
+    assert run.limit_excursions == []
+    # The same arm from its file with joint 2's effort limit at 20 N·m (it needs ~48 N·m,
+    # gravity included): reported, or the run stopped there with "stop".
+    panda = ROOT / "crates" / "hri-urdf" / "robots" / "panda" / "panda.urdf"
+    text = panda.read_text()
+    i = text.index('<joint name="panda_joint2"')
+    j = i + text[i:].index('effort="87.0"')
+    weak = tmp_path / "panda.urdf"
+    weak.write_text(text[:j] + 'effort="20.0"' + text[j + len('effort="87.0"') :])
+    scenario = (SCENARIOS / "panda-adaptive.toml").read_text().replace(
+        'model = "panda"',
+        f'urdf = "{weak}"\nend_link = "panda_hand_tcp"\n'
+        "locked_joints = { panda_finger_joint1 = 0.0, panda_finger_joint2 = 0.0 }",
+    )
+    s = short(hri.Scenario.from_toml(scenario), 0.5)
+    over = s.run()
+    assert over.completed and len(over.limit_excursions) == 1
+    assert "panda_joint2" in over.limit_excursions[0] and "effort" in over.limit_excursions[0]
+    assert over.joint_limits[1]["effort_limit"] == 20.0
+    t0 = over.joint_limits[1]["effort_over_from_s"]
+    stopped = s.with_value("robot.speed_effort_limits", "stop").run()
+    t, message = stopped.failure
+    assert t == t0 and "panda_joint2" in message and 'effort="20"' in message
+    # The planar arm has no such limits.
+    assert short(hri.Scenario.paper("adaptive"), 0.2).run().joint_limits == []

@@ -6,8 +6,8 @@ use hri_scenarios::{Noise, ScenarioConfig, StudyConfig, toml};
 use serde::Serialize;
 
 /// The version of the table's layout, of a shard file's and of the hash's input: a change to
-/// any bumps it (2: a shard's closing line holds the SHA-256 of the lines before it).
-pub const FORMAT: u32 = 2;
+/// any bumps it (3: the `over_limits` column before `error`).
+pub const FORMAT: u32 = 3;
 
 /// The project's version, part of every sweep's hash (another version may compute other figures).
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

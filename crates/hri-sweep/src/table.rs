@@ -88,6 +88,7 @@ impl<C: Sweepable> SweepSpec<C> {
         cols.extend(self.dims().iter().map(|d| d.path().to_string()));
         cols.push("completed".into());
         cols.extend(C::metric_columns());
+        cols.push("over_limits".into());
         cols.push("error".into());
         cols
     }
@@ -220,7 +221,8 @@ impl<C: Sweepable> SweepSpec<C> {
     }
 }
 
-/// A variant's row: `index,name,values...,completed,figures...,error`.
+/// A variant's row: `index,name,values...,completed,figures...,over_limits,error` (the joints'
+/// excursions over their description's limits, and why it did not complete, as text).
 fn row(r: &SweepResult, k: u64, values: &[toml::Value], metrics: usize) -> Row {
     let error = r
         .invalid
@@ -237,16 +239,14 @@ fn row(r: &SweepResult, k: u64, values: &[toml::Value], metrics: usize) -> Row {
         None => vec![f64::NAN.to_string(); metrics],
     };
     let vals: Vec<String> = values.iter().map(cell).collect();
+    let text = |s: &str| s.replace(['\n', '\r'], " ").replace(',', ";");
     let line = format!(
-        "{k},{},{},{completed},{},{}",
+        "{k},{},{},{completed},{},{},{}",
         r.name,
         vals.join(","),
         figures.join(","),
-        error
-            .as_deref()
-            .unwrap_or("")
-            .replace(['\n', '\r'], " ")
-            .replace(',', ";"),
+        text(&r.limit_excursions.join(" | ")),
+        text(error.as_deref().unwrap_or("")),
     );
     Row {
         name: r.name.clone(),

@@ -51,5 +51,5 @@ pub use robots::{
 };
 pub use urdf::{
     ChainError, ChainOptions, Description, FromUrdf, MAX_INERTIA_KG_M2, MAX_LENGTH_M, MAX_MASS_KG,
-    read_text,
+    MIN_MASS_KG, read_text,
 };

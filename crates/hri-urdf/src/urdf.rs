@@ -196,9 +196,12 @@ pub enum ChainError {
         /// The value.
         value: [f64; 3],
     },
-    /// A mass that is not finite and positive, or above [`MAX_MASS_KG`] (a massless frame gives
-    /// mass and tensor all zero).
-    #[error("link `{link}`: mass {value} kg must be finite, positive and at most {MAX_MASS_KG} kg")]
+    /// A mass that is not finite, or outside [`MIN_MASS_KG`]..=[`MAX_MASS_KG`] (a massless frame
+    /// gives mass and tensor all zero).
+    #[error(
+        "link `{link}`: mass {value} kg must be finite, at least {MIN_MASS_KG:e} and at most \
+         {MAX_MASS_KG} kg (a massless frame: mass 0 with an all-zero inertia tensor)"
+    )]
     Mass {
         /// The link.
         link: String,
@@ -422,6 +425,10 @@ fn diagnose(urdf: &str, e: urdf_rs::UrdfError) -> ChainError {
 pub const MAX_LENGTH_M: f64 = 1e3;
 /// The largest mass of one link (kg); see [`MAX_LENGTH_M`].
 pub const MAX_MASS_KG: f64 = 1e6;
+/// The smallest mass of a link that has one (kg), a microgram: the joint-space inertia of
+/// lighter bodies (a subnormal mass above all) is lost to rounding and its inverse overflows,
+/// so that the run would fail with a singular inertia instead of naming the mass.
+pub const MIN_MASS_KG: f64 = 1e-9;
 /// The largest entry of an inertia tensor (kg·m²); see [`MAX_LENGTH_M`].
 pub const MAX_INERTIA_KG_M2: f64 = 1e9;
 
@@ -453,7 +460,7 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Option<Inertia>, ChainError> {
     if m == 0.0 && tensor.iter().all(|&x| x == 0.0) {
         return Ok(None);
     }
-    if !(m > 0.0 && m <= MAX_MASS_KG) {
+    if !(MIN_MASS_KG..=MAX_MASS_KG).contains(&m) {
         return Err(ChainError::Mass {
             link: link.name.clone(),
             value: m,

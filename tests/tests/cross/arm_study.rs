@@ -507,7 +507,10 @@ fn the_drives_report_the_task_force_they_do_not_deliver() {
         torque_rate_nm_per_s: None,
     })
     .unwrap();
-    let mut plant = base.with_drives(limits, hri_config::Period::new(1e-3).unwrap(), None);
+    // Without the compensation through the drives: what they hold is the command's alone.
+    let mut plant = base
+        .with_compensation(None)
+        .with_drives(limits, hri_config::Period::new(1e-3).unwrap());
     let (_, point) = plant.sense(0.0, &y0[..14]).unwrap();
     let d = plant.dynamics(point);
     let small = SVector::<f64, 3>::new(1.0, -2.0, 0.5);

@@ -72,6 +72,8 @@ fn check_study<S: Study<M>, const M: usize>(s: &S, pauses: &[f64]) {
     );
     assert_eq!(whole.stats, split.stats);
     assert_eq!(whole.samples, split.samples);
+    // The joints' peaks against their limits (an arm's) survive the pauses.
+    assert_eq!(whole.joints, split.joints);
 }
 
 fn short() -> ScenarioConfig {

@@ -419,3 +419,126 @@ fn arms_far_from_a_metre_derive_their_study() {
     assert_eq!(d.adaptive.robot.ik, hri_arm::IkOptions::default());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The description's speed and effort limits are watched: a run past them reports every joint
+/// that went over (peak, limit, when), or stops at the first with `"stop"`; limits it keeps
+/// to are reported as kept.
+#[test]
+fn the_descriptions_speed_and_effort_limits_are_reported_or_stop_the_run() {
+    let dir = temp_dir("limits");
+    let clean = serial_arm_urdf(6);
+    let with_limits = |effort: &str, velocity: &str| {
+        let text = clean.replace(
+            "effort=\"100\" velocity=\"2\"",
+            &format!("effort=\"{effort}\" velocity=\"{velocity}\""),
+        );
+        assert_ne!(text, clean);
+        let p = dir.join(format!("arm-{effort}-{velocity}.urdf"));
+        std::fs::write(&p, text).unwrap();
+        let d = study_of(&ArmStudyOptions::new(p, "tool")).unwrap();
+        shortened(d.adaptive, 0.3)
+    };
+    let tight = with_limits("1", "0.01");
+    let r = ArmScenario::new(tight.clone()).unwrap().run();
+    assert!(r.completed(), "{:?}", r.failure);
+    assert_eq!(r.joints.len(), 6);
+    for j in &r.joints {
+        assert_eq!((j.speed_limit, j.effort_limit), (Some(0.01), Some(1.0)));
+        // Flagged exactly when the peak is over, the first time no later than the peak's.
+        assert_eq!(j.speed_over_from_s.is_some(), j.peak_speed > 0.01, "{j:?}");
+        assert_eq!(j.effort_over_from_s.is_some(), j.peak_effort > 1.0, "{j:?}");
+        if let (Some(from), Some(at)) = (j.speed_over_from_s, j.peak_speed_t_s) {
+            assert!(from <= at);
+        }
+    }
+    let words = r.limit_excursions();
+    assert!(
+        words.iter().any(|w| w.contains("joint `joint1`: effort")),
+        "{words:?}"
+    );
+    assert!(words.iter().any(|w| w.contains(": speed")), "{words:?}");
+    let summary = serde_json::to_value(hri_arm::RunSummary::from(&r)).unwrap();
+    assert_eq!(
+        summary["limit_excursions"].as_array().unwrap().len(),
+        words.len()
+    );
+    assert_eq!(summary["joint_limits"].as_array().unwrap().len(), 6);
+
+    // Told to stop: the run stops at the first excursion, named with the attribute.
+    let mut stop = tight.clone();
+    stop.robot.speed_effort_limits = hri_arm::OverLimit::Stop;
+    let s = ArmScenario::new(stop).unwrap().run();
+    let f = s.failure.expect("stopped at the first excursion");
+    let first = r
+        .joints
+        .iter()
+        .flat_map(|j| [j.speed_over_from_s, j.effort_over_from_s])
+        .flatten()
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(f.t_s, first, "{}", f.message);
+    assert!(
+        f.message.contains("velocity=\"0.01\"") || f.message.contains("effort=\"1\""),
+        "{}",
+        f.message
+    );
+    assert!(
+        f.message.contains("robot.speed_effort_limits"),
+        "{}",
+        f.message
+    );
+
+    // Limits the run keeps to: each joint reported, none over; a stopping run completes.
+    let mut roomy = with_limits("1000", "100");
+    roomy.robot.speed_effort_limits = hri_arm::OverLimit::Stop;
+    let r = ArmScenario::new(roomy).unwrap().run();
+    assert!(r.completed(), "{:?}", r.failure);
+    assert!(r.joints.iter().all(|j| !j.exceeded() && j.peak_speed > 0.0));
+    assert!(r.limit_excursions().is_empty());
+}
+
+/// A path that stretches the arm straight (a 3-joint arm whose joints have no limits to stop
+/// it first) stops at the singularity with its place — the tool, each joint — and the fields
+/// that move the path or the start away from it.
+#[test]
+fn a_singularity_met_while_running_is_named_with_its_place_and_the_fields_that_avoid_it() {
+    let dir = temp_dir("singular");
+    let p = dir.join("continuous3.urdf");
+    let text = serial_arm_urdf(3).replace("type=\"revolute\"", "type=\"continuous\"");
+    std::fs::write(&p, text).unwrap();
+    let mut o = ArmStudyOptions::new(&p, "tool");
+    o.start_posture_rad = Some(vec![0.0, 0.5, 1.2]);
+    let mut c = study_of(&o).unwrap().fixed;
+    let hri_arm::PathConfig::Circle {
+        centre_m, radius_m, ..
+    } = c.desired
+    else {
+        panic!("a circle")
+    };
+    // The same start, the circle turned into the radial plane and out of reach.
+    let x = nalgebra::Vector3::from(centre_m) + nalgebra::Vector3::new(0.0, radius_m, 0.0);
+    let out = x.normalize();
+    let r = 0.15;
+    let normal = out.cross(&nalgebra::Vector3::y()).normalize();
+    c.desired = hri_arm::PathConfig::Circle {
+        centre_m: (x + r * out).into(),
+        normal: normal.into(),
+        in_plane_x: Some((-out).into()),
+        radius_m: r,
+        angular_rate_rad_s: 1.0,
+        phase_rad: 0.0,
+    };
+    c.inner.kappa_e_m = 0.5;
+    let run = ArmScenario::new(shortened(c, 4.0)).unwrap().run();
+    let f = run.failure.expect("stretched straight");
+    for part in [
+        "singular Jacobian",
+        "with the tool at x = [",
+        "joint3 = ",
+        "desired.radius_m",
+        "desired.centre_m",
+        "robot.start_posture_rad",
+    ] {
+        assert!(f.message.contains(part), "{part}: {}", f.message);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -45,6 +45,7 @@ impl<const N: usize> crate::Manipulator<N, 3> for SerialChain<N> {
         Ok(crate::AccelMap {
             gain: ch.solve(&j.transpose()),
             bias: -ch.solve(&self.nonlinear_effects(data, q, qd)),
+            command_bias: nalgebra::SVector::zeros(),
         })
     }
 

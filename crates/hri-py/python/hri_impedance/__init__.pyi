@@ -119,6 +119,13 @@ class Run:
     @property
     def sim_wall_s(self) -> float:
         """Wall time of the integration (s)."""
+    @property
+    def joint_limits(self) -> list[dict[str, Any]]:
+        """An arm's joints against its description's speed and effort limits, one dict per
+        joint (peak, limit, when, first time over); empty for the planar arm."""
+    @property
+    def limit_excursions(self) -> list[str]:
+        """The joints' excursions over those limits, in words; empty when none."""
 
 def paper_study() -> dict[str, Any]:
     """Both cases of the paper's study on two threads: {"fixed": metrics, "adaptive": metrics,
@@ -144,7 +151,8 @@ def arm_study(
 
 def run_many(scenarios: Sequence[Scenario]) -> list[dict[str, Any]]:
     """Run many scenarios on all cores (GIL released), planar and arm scenarios alike: per
-    scenario, in order, a dict with index, name, invalid, metrics, failure and sim_wall_s."""
+    scenario, in order, a dict with index, name, invalid, metrics, failure, limit_excursions and
+    sim_wall_s."""
 
 class Sweep:
     """Many variants of a scenario, described as `cargo xtask sweep` describes them, with the

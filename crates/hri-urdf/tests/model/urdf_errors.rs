@@ -568,6 +568,21 @@ fn magnitudes_no_robot_has_are_refused() {
         matches!(&e, ChainError::Mass { link, .. } if link == "link2"),
         "{e:?}"
     );
+    // A subnormal mass (and one below a microgram) is the mass's fault, named with its bound,
+    // not a singular inertia at the first step of a run.
+    for tiny in ["1e-310", "1e-12"] {
+        let e = Arm {
+            l2: inertial(tiny, ["1e-312", "0", "0", "1e-312", "0", "1e-312"]),
+            ..Arm::default()
+        }
+        .load()
+        .unwrap_err();
+        assert!(
+            matches!(&e, ChainError::Mass { link, .. } if link == "link2"),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("at least 1e-9"), "{e}");
+    }
     let e = Arm {
         l2: inertial("1", ["1e10", "0", "0", "1e10", "0", "1e10"]),
         ..Arm::default()
