@@ -95,6 +95,18 @@ pub enum Problem {
         /// The value.
         got: u64,
     },
+    /// A matrix given as a rotation that is not one: `RᵀR` off the identity by `deviation`
+    /// (largest entry of `RᵀR − I`), or `det R ≤ 0` (a reflection).
+    #[error(
+        "must be a rotation (orthonormal, det +1): max |RᵀR − I| = {deviation:e}, det = {det}; \
+         give an orthonormal matrix or a unit quaternion"
+    )]
+    NotARotation {
+        /// The largest entry of `RᵀR − I`.
+        deviation: f64,
+        /// `det R`.
+        det: f64,
+    },
     /// A value a run cannot honour in the scenario it belongs to (a rate its step cannot
     /// resolve), with the bound and what sets it.
     #[error("= {value} is beyond {limit} ({reason})")]

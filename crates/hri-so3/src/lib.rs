@@ -1,0 +1,234 @@
+//! Rotations for the whole pose of a pHRI task (**beyond the paper**, whose task is a planar
+//! position): the exponential and logarithm of SO(3), the Jacobian of the logarithm, rotations
+//! checked from what a user writes (a matrix or a quaternion), and the orientation error with
+//! its rate. No Euler angles: every orientation is a rotation matrix `R ∈ SO(3)`, and every
+//! orientation error a rotation vector `ω = θ n` (`θ ∈ [0, π]` about the unit axis `n`).
+//!
+//! ```text
+//! exp(ω)   = I + (sin θ / θ) [ω]× + ((1 − cos θ) / θ²) [ω]×²                 (Rodrigues)
+//! log(R)   = θ n,  θ = atan2(‖vee(R)‖, (tr R − 1)/2),  vee(R) = sin θ · n
+//! Jlog(R)  = I + ½ [ω]× + (1/θ² − cot(θ/2)/(2θ)) [ω]×²,   ω = log(R)
+//! Jexp(ω)  = I − ((1 − cos θ)/θ²) [ω]× + ((θ − sin θ)/θ³) [ω]×²
+//! ```
+//!
+//! `Jlog` is the derivative of the log under a perturbation on the right (in the rotated
+//! frame): `log(R exp(δ)) = log(R) + Jlog(R) δ + O(δ²)`; `Jexp` is its inverse at `ω`
+//! (`exp(ω + δ) = exp(ω) exp(Jexp(ω) δ + O(δ²))`). Both are Pinocchio's `Jlog3` and `Jexp3`, and
+//! `exp` / `log` its `exp3` / `log3`; the fixtures of `tests/fixtures` hold them to 1e-12.
+//!
+//! nalgebra's `Rotation3::scaled_axis` is not used for the log: it gives the zero vector at
+//! exactly `π` and below ~1e-8 rad (its axis is normalised against a threshold), and loses
+//! digits near `π`; its quaternions serve the conversions.
+//!
+//! The branches: near `θ = 0` the coefficients are their Taylor series (no `0/0`); near `θ = π`
+//! the axis comes from the symmetric part of `R` (where `vee(R)` vanishes with `sin θ`), its sign
+//! from `vee(R)`; at exactly `π`, where both signs give the same rotation, the axis's component
+//! of largest magnitude is made positive.
+
+use hri_config::{Problem, ValueError};
+use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+
+/// Below this angle (rad) the coefficients are their Taylor series: at `θ = 1e-3` the series'
+/// first neglected terms are below 1e-19 and the closed forms' cancellation is still 1e-10.
+const SERIES_BELOW_RAD: f64 = 1e-3;
+
+/// Where `log` takes the axis from the symmetric part: `cos θ` below this (`θ` above ~2.69 rad),
+/// where `sin θ` (the size of `vee(R)`) is small enough to lose digits of the axis.
+const SYMMETRIC_BELOW_COS: f64 = -0.9;
+
+/// The largest `|RᵀR − I|` entry a matrix given as a rotation may have: a matrix written to
+/// seven significant digits passes; what is accepted is then projected onto SO(3).
+pub const ROTATION_TOLERANCE: f64 = 1e-6;
+
+/// `[ω]×`, the cross-product matrix: `[ω]× v = ω × v`.
+#[inline]
+pub fn hat(w: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0)
+}
+
+/// The vector of a matrix's antisymmetric part, `((m₃₂ − m₂₃)/2, (m₁₃ − m₃₁)/2, (m₂₁ − m₁₂)/2)`:
+/// the inverse of [`hat`] on antisymmetric matrices, and `sin θ · n` of a rotation.
+#[inline]
+pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
+    0.5 * Vector3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    )
+}
+
+/// `sin θ / θ` and `(1 − cos θ) / θ²` at `θ` (`θ²` given too), without `0/0` near 0.
+#[inline]
+fn rodrigues_coefficients(theta: f64, theta2: f64) -> (f64, f64) {
+    if theta < SERIES_BELOW_RAD {
+        (
+            1.0 - theta2 / 6.0 * (1.0 - theta2 / 20.0),
+            0.5 - theta2 / 24.0 * (1.0 - theta2 / 30.0),
+        )
+    } else {
+        // (1 − cos θ)/θ² = ½ (sin(θ/2)/(θ/2))²: no cancellation.
+        let h = 0.5 * theta;
+        let s = h.sin() / h;
+        (theta.sin() / theta, 0.5 * s * s)
+    }
+}
+
+/// `exp(ω)`: the rotation by `|ω|` about `ω` (Rodrigues' formula).
+pub fn exp(w: &Vector3<f64>) -> Matrix3<f64> {
+    let theta2 = w.norm_squared();
+    let theta = theta2.sqrt();
+    let (a, b) = rodrigues_coefficients(theta, theta2);
+    let k = hat(w);
+    Matrix3::identity() + k * a + k * k * b
+}
+
+/// The rotation angle `θ ∈ [0, π]` of `R`.
+#[inline]
+pub fn angle(r: &Matrix3<f64>) -> f64 {
+    let c = 0.5 * (r.trace() - 1.0);
+    vee(r).norm().atan2(c)
+}
+
+/// `log(R)`: the rotation vector `θ n` with `θ ∈ [0, π]` (the branches in the module's
+/// documentation). `R` must be a rotation ([`rotation`] checks one from a user).
+pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
+    let v = vee(r);
+    let s = v.norm();
+    let c = 0.5 * (r.trace() - 1.0);
+    let theta = s.atan2(c);
+    if c >= SYMMETRIC_BELOW_COS {
+        // θ / sin θ, by its series near 0.
+        let k = if theta < SERIES_BELOW_RAD {
+            let t2 = theta * theta;
+            1.0 + t2 / 6.0 * (1.0 + 7.0 * t2 / 60.0)
+        } else {
+            theta / s
+        };
+        return v * k;
+    }
+    // Near π: (R + Rᵀ)/2 − cos θ I = (1 − cos θ) n nᵀ; the column of its largest diagonal entry.
+    let sym = 0.5 * (r + r.transpose()) - Matrix3::identity() * c;
+    let k = (0..3)
+        .max_by(|&i, &j| sym[(i, i)].total_cmp(&sym[(j, j)]))
+        .unwrap_or(0);
+    let mut n: Vector3<f64> = sym.column(k).into();
+    n /= n.norm();
+    let d = n.dot(&v);
+    let flip = if d != 0.0 {
+        d < 0.0
+    } else {
+        // Exactly π: either sign is the rotation; the largest component positive.
+        n[n.iamax()] < 0.0
+    };
+    if flip {
+        n = -n;
+    }
+    n * theta
+}
+
+/// `Jlog(R)`: `log(R exp(δ)) = log(R) + Jlog(R) δ + O(δ²)` (Pinocchio's `Jlog3`).
+pub fn jlog(r: &Matrix3<f64>) -> Matrix3<f64> {
+    let w = log(r);
+    let theta2 = w.norm_squared();
+    let theta = theta2.sqrt();
+    let beta = if theta < SERIES_BELOW_RAD {
+        1.0 / 12.0 + theta2 / 720.0
+    } else {
+        // 1/θ² − (1 + cos θ)/(2θ sin θ), with (1 + cos θ)/sin θ = cot(θ/2): finite at π.
+        let h = 0.5 * theta;
+        1.0 / theta2 - h.cos() / (h.sin() * 2.0 * theta)
+    };
+    let k = hat(&w);
+    Matrix3::identity() + k * 0.5 + k * k * beta
+}
+
+/// `Jexp(ω)`: `exp(ω + δ) = exp(ω) exp(Jexp(ω) δ + O(δ²))`, the inverse of [`jlog`] at
+/// `exp(ω)` for `|ω| < π` (Pinocchio's `Jexp3`).
+pub fn jexp(w: &Vector3<f64>) -> Matrix3<f64> {
+    let theta2 = w.norm_squared();
+    let theta = theta2.sqrt();
+    let (_, b) = rodrigues_coefficients(theta, theta2);
+    let c = if theta < SERIES_BELOW_RAD {
+        1.0 / 6.0 - theta2 / 120.0
+    } else {
+        (theta - theta.sin()) / (theta2 * theta)
+    };
+    let k = hat(w);
+    Matrix3::identity() - k * b + k * k * c
+}
+
+/// A rotation from a matrix a user gave (rows, as a file writes them), or the error naming
+/// `field`: every entry finite, `RᵀR` within [`ROTATION_TOLERANCE`] of the identity and
+/// `det R > 0`. What passes is projected onto SO(3) (the nearest rotation), so that rounding
+/// in the file does not reach the dynamics.
+pub fn rotation(field: &str, rows: [[f64; 3]; 3]) -> Result<Matrix3<f64>, ValueError> {
+    for (i, row) in rows.iter().enumerate() {
+        for (j, &x) in row.iter().enumerate() {
+            hri_config::finite(&format!("{field}[{i}][{j}]"), x)?;
+        }
+    }
+    let m = Matrix3::from_fn(|i, j| rows[i][j]);
+    let deviation = (m.transpose() * m - Matrix3::identity()).abs().max();
+    let det = m.determinant();
+    if !(deviation <= ROTATION_TOLERANCE && det > 0.0) {
+        return Err(ValueError::new(
+            field,
+            Problem::NotARotation { deviation, det },
+        ));
+    }
+    Ok(Rotation3::from_matrix(&m).into_inner())
+}
+
+/// A rotation from a quaternion `[w, x, y, z]` a user gave, normalised at any scale, or the
+/// error naming `field` (a component not finite, or all zero). `q` and `−q` give the same
+/// rotation (the double cover).
+pub fn from_quaternion_wxyz(field: &str, q: [f64; 4]) -> Result<Matrix3<f64>, ValueError> {
+    let [w, x, y, z] = hri_config::direction(field, q)?;
+    Ok(UnitQuaternion::new_unchecked(Quaternion::new(w, x, y, z))
+        .to_rotation_matrix()
+        .into_inner())
+}
+
+/// The unit quaternion `[w, x, y, z]` of a rotation, of the two that give it the one with
+/// `w > 0` (with `w = 0`, the one whose first non-zero component is positive): one answer per
+/// rotation.
+pub fn quaternion_wxyz(r: &Matrix3<f64>) -> [f64; 4] {
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r));
+    let c = [q.w, q.i, q.j, q.k];
+    let first = c.iter().copied().find(|&v| v != 0.0).unwrap_or(1.0);
+    if first < 0.0 { c.map(|v| -v) } else { c }
+}
+
+/// The orientation error of a rotation `R` from a desired one `R_d`, `e = log(R_dᵀ R)` (rad):
+/// the rotation vector that turns the desired frame into the actual one, in the desired
+/// frame's axes (equally the actual frame's: the axis is the rotation's own). Zero when the
+/// two agree, `|e| = θ ≤ π`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrientationError {
+    /// `e = log(R_dᵀ R)` (rad).
+    pub e: Vector3<f64>,
+    /// `Jlog(R_dᵀ R) Rᵀ`: maps the angular velocity error (world axes) to `ė`.
+    rate_map: Matrix3<f64>,
+}
+
+impl OrientationError {
+    /// The error of `r` from `r_d` (both rotations).
+    pub fn new(r_d: &Matrix3<f64>, r: &Matrix3<f64>) -> Self {
+        let err = r_d.transpose() * r;
+        Self {
+            e: log(&err),
+            rate_map: jlog(&err) * r.transpose(),
+        }
+    }
+
+    /// `ė = Jlog(R_dᵀR) Rᵀ (ω − ω_d)`, with `ω` and `ω_d` the actual and desired angular
+    /// velocities in world axes (rad/s): from `d/dt (R_dᵀR) = (R_dᵀR) [Rᵀ(ω − ω_d)]×`.
+    pub fn rate(&self, omega: &Vector3<f64>, omega_d: &Vector3<f64>) -> Vector3<f64> {
+        self.rate_map * (omega - omega_d)
+    }
+
+    /// The matrix of [`Self::rate`], `Jlog(R_dᵀR) Rᵀ`.
+    pub fn rate_map(&self) -> &Matrix3<f64> {
+        &self.rate_map
+    }
+}
