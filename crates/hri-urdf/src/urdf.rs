@@ -812,6 +812,7 @@ fn build<const N: usize>(
         bodies,
         frames,
         tool_in_last_body_m: end_at.transform_point(&offset),
+        tool_rotation_in_last_body: end_at.rotation,
         tool_frame: options.end_link.clone(),
         tool_offset_m: offset,
         gravity_m_s2: Vector3::from(options.gravity_m_s2),

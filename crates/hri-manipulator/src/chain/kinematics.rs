@@ -1,8 +1,14 @@
-//! Forward kinematics and the tool point's position, Jacobian and its rate.
+//! Forward kinematics and the tool's pose, Jacobian and its rate: the tool point's (3 rows)
+//! and the whole tool frame's (6 rows, **beyond the paper**, for a pose task).
+//!
+//! The 6-row forms follow Pinocchio's `LOCAL_WORLD_ALIGNED` convention: a twist
+//! `(v, ω) = J₆ q̇` is the velocity of the tool point and the tool frame's angular velocity,
+//! both in world axes, linear rows first; its rate `J̇₆ q̇` is the tool point's classical
+//! acceleration and the frame's angular acceleration at `q̈ = 0` without gravity.
 
 use super::{ChainData, JointKind, Kinematics, SerialChain};
-use crate::spatial::Motion;
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use crate::spatial::{Motion, Placement};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 
 impl<const N: usize> SerialChain<N> {
     /// The joints' placements at `q` in `data` (kept there for the next algorithm at `q`).
@@ -55,6 +61,28 @@ impl<const N: usize> SerialChain<N> {
         self.forward_kinematics(data, q).tool_position()
     }
 
+    /// Each joint's contribution to the tool's twist, `(linear, angular)` per unit rate, in
+    /// world axes, handed to `column` (after the placements at `q` are in `data`).
+    #[inline]
+    fn each_column(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        mut column: impl FnMut(usize, Vector3<f64>, Vector3<f64>),
+    ) {
+        self.fill_local(data, q);
+        self.fill_world(data);
+        let p = data.world[N - 1].transform_point(&self.tool);
+        for i in 0..N {
+            let w = &data.world[i];
+            let z = w.rotation * self.links[i].axis;
+            match self.links[i].kind {
+                JointKind::Revolute => column(i, z.cross(&(p - w.translation)), z),
+                JointKind::Prismatic => column(i, z, Vector3::zeros()),
+            }
+        }
+    }
+
     /// The tool point's Jacobian `J(q) = ∂x/∂q` (3 × N, world frame): column `i` is
     /// `zᵢ × (x − oᵢ)` for a revolute joint and `zᵢ` for a prismatic one.
     pub fn tool_jacobian(
@@ -62,20 +90,37 @@ impl<const N: usize> SerialChain<N> {
         data: &mut ChainData<N>,
         q: &SVector<f64, N>,
     ) -> SMatrix<f64, 3, N> {
+        let mut j = SMatrix::<f64, 3, N>::zeros();
+        self.each_column(data, q, |i, linear, _| j.set_column(i, &linear));
+        j
+    }
+
+    /// The tool frame's Jacobian (6 × N, `LOCAL_WORLD_ALIGNED`): rows 0-2 the tool point's
+    /// [`Self::tool_jacobian`], rows 3-5 the angular velocity's, `zᵢ` for a revolute joint and
+    /// 0 for a prismatic one (**beyond the paper**). Allocation-free.
+    pub fn tool_jacobian6(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+    ) -> SMatrix<f64, 6, N> {
+        let mut j = SMatrix::<f64, 6, N>::zeros();
+        self.each_column(data, q, |i, linear, angular| {
+            j.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
+            j.fixed_view_mut::<3, 1>(3, i).copy_from(&angular);
+        });
+        j
+    }
+
+    /// The tool frame's world placement: the tool point, and the axes of the link frame it was
+    /// given in ([`Self::tool`]).
+    pub fn tool_placement(&self, data: &mut ChainData<N>, q: &SVector<f64, N>) -> Placement {
         self.fill_local(data, q);
         self.fill_world(data);
-        let p = data.world[N - 1].transform_point(&self.tool);
-        let mut j = SMatrix::<f64, 3, N>::zeros();
-        for i in 0..N {
-            let w = &data.world[i];
-            let z = w.rotation * self.links[i].axis;
-            let col = match self.links[i].kind {
-                JointKind::Revolute => z.cross(&(p - w.translation)),
-                JointKind::Prismatic => z,
-            };
-            j.set_column(i, &col);
+        let last = &data.world[N - 1];
+        Placement {
+            rotation: last.rotation * self.tool_rotation,
+            translation: last.transform_point(&self.tool),
         }
-        j
     }
 
     /// Tool position and Jacobian together, sharing the kinematics.
@@ -136,6 +181,32 @@ impl<const N: usize> SerialChain<N> {
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Vector3<f64> {
+        self.tool_bias(data, q, qd).0
+    }
+
+    /// `J̇₆(q, q̇) q̇` (`LOCAL_WORLD_ALIGNED`): the tool point's classical acceleration and the
+    /// tool frame's angular acceleration at `q̈ = 0` without gravity, world axes, linear first
+    /// (**beyond the paper**). Allocation-free.
+    pub fn tool_acceleration_bias6(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Vector6<f64> {
+        let (linear, angular) = self.tool_bias(data, q, qd);
+        Vector6::new(
+            linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+        )
+    }
+
+    /// The tool's linear and angular acceleration at `q̈ = 0`, world axes.
+    #[inline]
+    fn tool_bias(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
         self.fill_local(data, q);
         let mut v = Motion::ZERO;
         let mut a = Motion::ZERO;
@@ -154,6 +225,6 @@ impl<const N: usize> SerialChain<N> {
         let t = &self.tool;
         let v_p = v.linear + v.angular.cross(t);
         let a_p = a.linear + a.angular.cross(t) + v.angular.cross(&v_p);
-        r * a_p
+        (r * a_p, r * a.angular)
     }
 }

@@ -2,7 +2,7 @@
 
 use super::Identity;
 use crate::spatial::{Force, Inertia, Motion, Placement, axis_angle};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// What a joint does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -88,6 +88,9 @@ pub struct ChainParts<const N: usize> {
     pub frames: Vec<LinkFrame>,
     /// The tool point in the last body's frame (m).
     pub tool_in_last_body_m: Vector3<f64>,
+    /// The tool frame's axes in the last body's frame (a rotation): those of the link frame
+    /// the tool point is given in, so that the tool's orientation is that link's.
+    pub tool_rotation_in_last_body: Matrix3<f64>,
     /// The name of the frame the tool point was given in, and the offset given in it (m), as
     /// the user asked (kept for [`SerialChain::tool`]).
     pub tool_frame: String,
@@ -107,6 +110,8 @@ pub struct SerialChain<const N: usize> {
     pub(crate) frames: Vec<LinkFrame>,
     /// Tool point in the last body's frame (m).
     pub(crate) tool: Vector3<f64>,
+    /// The tool frame's axes in the last body's frame.
+    pub(crate) tool_rotation: Matrix3<f64>,
     /// The frame the tool point is given in, and the offset the user asked for.
     pub(crate) tool_frame: String,
     pub(crate) tool_offset: Vector3<f64>,
@@ -140,6 +145,11 @@ impl<const N: usize> SerialChain<N> {
         }
         finite3("gravity_m_s2".into(), &parts.gravity_m_s2)?;
         finite3("tool_in_last_body_m".into(), &parts.tool_in_last_body_m)?;
+        let r = &parts.tool_rotation_in_last_body;
+        let tool_rotation = hri_so3::rotation(
+            "tool_rotation_in_last_body",
+            std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)])),
+        )?;
         let mut bodies = parts.bodies;
         for (i, b) in bodies.iter_mut().enumerate() {
             let at = |f: &str| format!("bodies[{i}].{f}");
@@ -171,6 +181,7 @@ impl<const N: usize> SerialChain<N> {
             joints: bodies.map(|b| b.joint),
             frames: parts.frames,
             tool: parts.tool_in_last_body_m,
+            tool_rotation,
             tool_frame: parts.tool_frame,
             tool_offset: parts.tool_offset_m,
             gravity: parts.gravity_m_s2,

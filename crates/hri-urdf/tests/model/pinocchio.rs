@@ -1,5 +1,6 @@
 //! The serial-chain algorithms against Pinocchio, at 100 random states of each bundled arm:
-//! forward kinematics of every body and link frame, the tool point, its Jacobian and `J̇ q̇`,
+//! forward kinematics of every body and link frame, the tool point, its Jacobian and `J̇ q̇`
+//! (and the whole tool frame's: its rotation, the 6-row Jacobian and `J̇₆ q̇`),
 //! `M`, the nonlinear effects, `G`, RNEA, ABA, the Coriolis matrix and the energies, to 1e-9
 //! relative. The fixtures are committed JSON made by `tests/fixtures/make_pinocchio_fixtures.py`
 //! (which says how to regenerate them); no Python is needed here.
@@ -153,6 +154,31 @@ fn check<const N: usize>(name: &str, urdf: &str) {
             rel_err(
                 &dyn_v(&chain.tool_acceleration_bias(d, &q, &v)),
                 &col(&vector(&s["jdot_qd"])),
+            ),
+            k,
+        );
+        // The whole tool frame (beyond the paper): its axes, the 6-row Jacobian and J̇₆q̇.
+        note(
+            "tool rotation",
+            rel_err(
+                &dyn_m(&chain.tool_placement(d, &q).rotation),
+                &matrix(&s["tool_rotation"]),
+            ),
+            k,
+        );
+        note(
+            "jacobian6",
+            rel_err(
+                &dyn_m(&chain.tool_jacobian6(d, &q)),
+                &matrix(&s["jacobian6"]),
+            ),
+            k,
+        );
+        note(
+            "J̇₆ q̇",
+            rel_err(
+                &dyn_v(&chain.tool_acceleration_bias6(d, &q, &v)),
+                &col(&vector(&s["jdot_qd6"])),
             ),
             k,
         );
