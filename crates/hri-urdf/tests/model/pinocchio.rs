@@ -1,4 +1,5 @@
-//! The serial-chain algorithms against Pinocchio, at 100 random states of each bundled arm:
+//! The serial-chain algorithms against Pinocchio, at 100 random states of each bundled arm and
+//! 30 of each test arm (`tests/robots`):
 //! forward kinematics of every body and link frame, the tool point, its Jacobian and `J̇ q̇`
 //! (and the whole tool frame's: its rotation, the 6-row Jacobian and `J̇₆ q̇`),
 //! `M`, the nonlinear effects, `G`, RNEA, ABA, the Coriolis matrix and the energies, to 1e-9
@@ -85,7 +86,7 @@ fn check<const N: usize>(name: &str, urdf: &str) {
     let ours: Vec<&str> = chain.joints().iter().map(|j| j.name.as_str()).collect();
     assert_eq!(ours, joints);
     let states = f["states"].as_array().unwrap();
-    assert!(states.len() >= 100);
+    assert!(states.len() >= 30);
     let d = &mut ChainData::new();
     let mut worst: Vec<(&str, f64)> = Vec::new();
     let mut note = |what: &'static str, e: f64, k: usize| {
@@ -258,4 +259,18 @@ fn panda_agrees_with_pinocchio() {
 #[test]
 fn ur5_agrees_with_pinocchio() {
     check::<6>("ur5", hri_urdf::UR5_URDF);
+}
+
+/// The test arms the project ships: the UR10 (its tool offset off every axis) and the Kinova
+/// JACO² (three continuous joints, Pinocchio's (cos, sin) pairs, drawn as angles).
+#[test]
+fn the_test_arms_agree_with_pinocchio() {
+    check::<6>(
+        "ur10",
+        include_str!("../../../../tests/robots/ur10_robot.urdf"),
+    );
+    check::<6>(
+        "kinova",
+        include_str!("../../../../tests/robots/kinova.urdf"),
+    );
 }
