@@ -42,8 +42,8 @@ pub use controller::{
 pub use error::{ApiError, finite, sized};
 pub use fault::{Fault, Faulted, action_name};
 pub use study::{
-    Case, Figures, PairResult, REPLAY_SIGNALS, Replay, RunRecord, Scenario, StudyKind, Sweep,
-    derive, paper_pair, paper_replay, run_many, run_pair,
+    Case, Desired, Figures, PairResult, REPLAY_SIGNALS, Replay, RunRecord, Scenario, StudyKind,
+    Sweep, derive, paper_pair, paper_replay, run_many, run_pair,
 };
 
 /// The library's types a front end names (configurations, options, sweeps' inputs).

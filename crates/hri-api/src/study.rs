@@ -72,7 +72,9 @@ impl Case {
 
 /// The configuration of a scenario of study `S` with the study that runs it, so that every
 /// operation is written once for any study.
-struct Of<S: Study<M>, const M: usize>(S::Config);
+/// A scenario's configuration, and its study when it was validated (a sweep's variant is not,
+/// until it runs: an invalid variant is a row with its reason).
+struct Of<S: Study<M>, const M: usize>(S::Config, Option<S>);
 
 /// What the boundary does with a scenario of any study.
 trait AnyScenario: Send + Sync + 'static {
@@ -88,6 +90,19 @@ trait AnyScenario: Send + Sync + 'static {
     fn arm(&self) -> Option<&ArmScenarioConfig>;
     fn controller_parts(&self) -> ControllerParts;
     fn sweep(&self, input: SweepInput<()>) -> Result<Sweep, ApiError>;
+    fn desired_at(&self, t: f64) -> Result<Desired, ApiError>;
+    fn human_force(&self, t: f64, s: [&[f64]; 4]) -> Result<Vec<f64>, ApiError>;
+}
+
+/// The plan at one time, flat (`task_dim` values each): `x_d`, `ẋ_d`, `ẍ_d` (m, m/s, m/s²).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Desired {
+    /// `x_d(t)` (m).
+    pub p: Vec<f64>,
+    /// `ẋ_d(t)` (m/s).
+    pub v: Vec<f64>,
+    /// `ẍ_d(t)` (m/s²).
+    pub a: Vec<f64>,
 }
 
 /// The parts of a scenario's configuration the controllers are made from: `[inner]`,
@@ -130,8 +145,21 @@ where
 {
     /// The scenario of a configuration, validated.
     fn validated(config: S::Config) -> Result<Scenario, ApiError> {
-        S::new(config.clone())?;
-        Ok(Scenario(Arc::new(Self(config))))
+        let study = S::new(config.clone())?;
+        Ok(Scenario(Arc::new(Self(config, Some(study)))))
+    }
+
+    /// The scenario not validated yet (a sweep's variant).
+    fn unchecked(config: S::Config) -> Scenario {
+        Scenario(Arc::new(Self(config, None)))
+    }
+
+    /// `f` of the validated study (validated now if it was not).
+    fn with_study<T>(&self, f: impl FnOnce(&S) -> T) -> Result<T, ApiError> {
+        match &self.1 {
+            Some(s) => Ok(f(s)),
+            None => Ok(f(&S::new(self.0.clone())?)),
+        }
     }
 }
 
@@ -175,7 +203,7 @@ where
     }
 
     fn run(&self) -> Result<RunRecord, ApiError> {
-        Ok(RunRecord::of(S::new(self.0.clone())?.run()))
+        self.with_study(|s| RunRecord::of(s.run()))
     }
 
     fn run_variant(&self, index: usize) -> SweepResult {
@@ -196,6 +224,32 @@ where
 
     fn sweep(&self, input: SweepInput<()>) -> Result<Sweep, ApiError> {
         Swept::<S, M>::build(Some(self.0.clone()), input)
+    }
+
+    fn desired_at(&self, t: f64) -> Result<Desired, ApiError> {
+        let d = self.with_study(|s| s.desired_at(t))?;
+        Ok(Desired {
+            p: d.p.as_slice().to_vec(),
+            v: d.v.as_slice().to_vec(),
+            a: d.a.as_slice().to_vec(),
+        })
+    }
+
+    /// The signals' lengths were checked by [`Scenario::human_force`].
+    fn human_force(
+        &self,
+        t: f64,
+        [x, x_dot, x_ddot, x_d]: [&[f64]; 4],
+    ) -> Result<Vec<f64>, ApiError> {
+        let v = |s: &[f64]| nalgebra::SVector::<f64, M>::from_column_slice(s);
+        let s = hri_loop::HumanSignals {
+            t,
+            x: v(x),
+            x_dot: v(x_dot),
+            x_ddot: v(x_ddot),
+            x_d: v(x_d),
+        };
+        self.with_study(|study| study.human_force(&s).as_slice().to_vec())
     }
 }
 
@@ -365,6 +419,37 @@ impl Scenario {
     /// A sweep of this scenario.
     pub fn sweep(&self, input: SweepInput<()>) -> Result<Sweep, ApiError> {
         self.0.sweep(input)
+    }
+
+    /// The plan `x_d`, `ẋ_d`, `ẍ_d` at time `t` (s) that the scenario's runs follow: what a
+    /// simulator outside the library hands the controllers (`t` finite, else named).
+    pub fn desired_at(&self, t: f64) -> Result<Desired, ApiError> {
+        crate::error::finite("t", &[t])?;
+        self.0.desired_at(t)
+    }
+
+    /// The human's force on the tool (N) as the scenario's runs apply it, at time `t` with the
+    /// tool at `x`, `ẋ`, `ẍ` and the plan at `x_d` (`task_dim` values each, finite): `f_0 −
+    /// M_H ẍ` of (3), `f_0` of (4) with the scenario's gains and release (`ẍ` enters only with
+    /// a limb mass).
+    pub fn human_force(
+        &self,
+        t: f64,
+        x: &[f64],
+        x_dot: &[f64],
+        x_ddot: &[f64],
+        x_d: &[f64],
+    ) -> Result<Vec<f64>, ApiError> {
+        crate::error::finite("t", &[t])?;
+        let n = self.task_dim();
+        let mut signals = [x, x_dot, x_ddot, x_d];
+        for (name, s) in ["x", "x_dot", "x_ddot", "x_d"]
+            .into_iter()
+            .zip(&mut signals)
+        {
+            *s = crate::error::finite(name, crate::error::sized(name, s, n, "one per task axis")?)?;
+        }
+        self.0.human_force(t, signals)
     }
 }
 
@@ -550,12 +635,12 @@ where
 
     fn variant(&self, k: u64) -> Result<Scenario, ApiError> {
         let v = self.0.variant(k).map_err(ApiError::config)?;
-        Ok(Scenario(Arc::new(Of::<S, M>(v.config))))
+        Ok(Of::<S, M>::unchecked(v.config))
     }
 
     fn input(&self) -> (Option<Scenario>, SweepInput<()>) {
         let i = self.0.input();
-        let base = i.base.clone().map(|c| Scenario(Arc::new(Of::<S, M>(c))));
+        let base = i.base.clone().map(Of::<S, M>::unchecked);
         (base, i.clone().with_base(None))
     }
 }

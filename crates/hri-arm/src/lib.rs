@@ -1192,4 +1192,12 @@ impl Study<3> for ArmScenario {
     ) -> Result<Progress<3>, ScenarioError> {
         each_arm!(&self.arm, l => l.resume(ck, t_pause_s))
     }
+
+    fn desired_at(&self, t: f64) -> hri_loop::Desired<3> {
+        each_arm!(&self.arm, l => l.parts().plant.plan().at(t))
+    }
+
+    fn human_force(&self, s: &hri_loop::HumanSignals<3>) -> Vector3<f64> {
+        each_arm!(&self.arm, l => l.parts().plant.human_force(s))
+    }
 }

@@ -41,6 +41,8 @@ pub use config::{
     HumanConfig, IntegratorConfig, LoopConfig, SimulationConfig, TimeConfig, read_config,
 };
 pub use hri_cascade::{Cascade, CascadeFault, CascadeState, Period};
+/// What the human's force is computed from ([`Study::human_force`]).
+pub use hri_human::HumanSignals;
 /// The output discipline ([`hri_output`]): its errors and records appear in this crate's API.
 pub use hri_output;
 /// The trace a run records ([`ScenarioRun::trace`]).

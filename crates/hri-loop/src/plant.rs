@@ -256,6 +256,12 @@ where
         &self.plan
     }
 
+    /// The human's force at the signals `s`: `f_0 − M_H ẍ` of (3) (`f_0` alone without a limb
+    /// mass), what [`Plant::rate`] applies at a state.
+    pub fn human_force(&self, s: &HumanSignals<M>) -> SVector<f64, M> {
+        self.human.force_static(s) - self.human.limb_inertia(s.t) * s.x_ddot
+    }
+
     /// The joint state at the start of a plant state `y = [q, q̇]`.
     fn joints(y: &[f64]) -> (SVector<f64, N>, SVector<f64, N>) {
         (

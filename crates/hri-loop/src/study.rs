@@ -651,4 +651,13 @@ pub trait Study<const M: usize>: Sized + Clone + Send + Sync + 'static {
         ck: Checkpoint<M>,
         t_pause_s: Option<f64>,
     ) -> Result<Progress<M>, ScenarioError>;
+
+    /// The plan `x_d(t)`, `ẋ_d(t)`, `ẍ_d(t)` the scenario's runs follow: what a simulator
+    /// outside the library (MuJoCo, a robot) hands the controllers.
+    fn desired_at(&self, t: f64) -> crate::Desired<M>;
+
+    /// The human's force on the tool at the signals `s` as the scenario's runs apply it:
+    /// `f_H = f_0 − M_H ẍ` of (3) (`f_0` of (4) with the scenario's gains and release;
+    /// `s.x_ddot` enters only with a limb mass).
+    fn human_force(&self, s: &crate::HumanSignals<M>) -> nalgebra::SVector<f64, M>;
 }

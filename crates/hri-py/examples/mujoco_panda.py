@@ -17,6 +17,7 @@ import pathlib
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -58,50 +59,6 @@ def panda_model(keep_damping: bool = False) -> mujoco.MjModel:
     return model
 
 
-class Circle:
-    """The scenario's `[desired]` circle: x_d = c + r (cos θ u + sin θ v), θ = ωt + φ."""
-
-    def __init__(self, s: hri.Scenario):
-        self.c = np.array(s.value("desired.centre_m"))
-        n = np.array(s.value("desired.normal"), dtype=float)
-        n /= np.linalg.norm(n)
-        hint = np.array(s.value("desired.in_plane_x"), dtype=float)
-        u = hint - hint.dot(n) * n
-        self.u = u / np.linalg.norm(u)
-        self.v = np.cross(n, self.u)
-        self.r = s.value("desired.radius_m")
-        self.w = s.value("desired.angular_rate_rad_s")
-        self.phase = s.value("desired.phase_rad") or 0.0
-
-    def at(self, t):
-        th = self.w * t + self.phase
-        c, s = np.cos(th), np.sin(th)
-        r, w = self.r, self.w
-        p = self.c + r * (c * self.u + s * self.v)
-        v = r * w * (-s * self.u + c * self.v)
-        a = -r * w * w * (c * self.u + s * self.v)
-        return p, v, a
-
-
-class PaperHuman:
-    """Eq. (4) on each axis with the paper's gains: f_H = −C_H ẋ − G_H (x − x_d),
-    C_H = K_in (21 − 20 sin ẋ), G_H = K_in (201 − 200 sin ẋ), K_in = 1 − exp(−m²t²)."""
-
-    def __init__(self, s: hri.Scenario):
-        g = s.value("human.gains")
-        self.m = g["ramp_rate_per_s"]
-        self.c0, self.c1 = g["damping_offset_n_s_m"], g["damping_amplitude_n_s_m"]
-        self.g0, self.g1 = g["stiffness_offset_n_m"], g["stiffness_amplitude_n_m"]
-
-    def force(self, t, x, x_dot, x_d):
-        a2 = (self.m * t) ** 2
-        k = 1.0 if a2 > 40.0 else -np.expm1(-a2)
-        sn = np.sin(x_dot)
-        c = k * (self.c0 - self.c1 * sn)
-        g = k * (self.g0 - self.g1 * sn)
-        return -(c * x_dot + g * (x - x_d))
-
-
 def sampled(s: hri.Scenario, t_final: float) -> hri.Scenario:
     """`s` as the project's sampled-data study at 1 kHz over [0, t_final]."""
     s = s.with_value("time.settle_time_s", min(s.value("time.settle_time_s"), t_final / 2))
@@ -109,14 +66,13 @@ def sampled(s: hri.Scenario, t_final: float) -> hri.Scenario:
     return s.with_value("simulation.loop", {"kind": "sampled", "rate_hz": 1000.0})
 
 
-def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: bool = False) -> dict:
+def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: bool = False) -> dict[str, Any]:
     """One case in MuJoCo: C and the largest ‖e1‖. `human_at_stages`: the human's force at each
     of RK4's stages, as the project integrates it (else held over the step from the sample,
     as `qfrc_applied` would hold it); `keep_damping`: the URDF's joint damping left in."""
     model = panda_model(keep_damping)
     data = mujoco.MjData(model)
     arm = hri.Arm.from_scenario(s)  # the chain, its posture task
-    path, human = Circle(s), PaperHuman(s)
     h = model.opt.timestep
     steps = round(s.value("time.t_final_s") / h)
     data.qpos[:] = s.start_posture
@@ -125,8 +81,9 @@ def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: b
     def measure(t, q, qd):
         x = arm.tool_position(q)
         x_dot = arm.jacobian(q) @ qd
-        x_d, x_d_dot, x_d_ddot = path.at(t)
-        return x, x_dot, x_d, x_d_dot, x_d_ddot, human.force(t, x, x_dot, x_d)
+        # The scenario's plan and human, as its own runs have them.
+        x_d, x_d_dot, x_d_ddot = s.desired(t)
+        return x, x_dot, x_d, x_d_dot, x_d_ddot, s.human_force(t, x, x_dot, x_d)
 
     # The controller: a fixed-at-start baseline freezes its impedance at the start's signals.
     start = measure(0.0, data.qpos.copy(), data.qvel.copy())
@@ -141,7 +98,7 @@ def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: b
         j = arm.jacobian(q)
         x, x_dot = arm.tool_position(q), j @ qd
         if human_at_stages:
-            f_h = human.force(d.time, x, x_dot, path.at(d.time)[0])
+            f_h = s.human_force(d.time, x, x_dot, s.desired(d.time)[0])
         else:
             f_h = held["f_h"]
         tau_joint = arm.joint_torques(q, qd, held["tau"])["torque"]

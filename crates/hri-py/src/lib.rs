@@ -289,6 +289,45 @@ impl PyScenario {
         self.scenario.start_posture().map_err(api_err)
     }
 
+    /// The plan at time `t` (s) that the scenario's runs follow, for a simulator outside the
+    /// library: `(x_d, x_d_dot, x_d_ddot)`, float64 arrays of `task_dim` values (m, m/s, m/s²).
+    fn desired<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+    ) -> PyResult<[Bound<'py, PyArray1<f64>>; 3]> {
+        let d = self.scenario.desired_at(t).map_err(api_err)?;
+        Ok([d.p, d.v, d.a].map(|v| PyArray1::from_vec(py, v)))
+    }
+
+    /// The human's force on the tool (N, a float64 array of `task_dim` values) as the
+    /// scenario's runs apply it, at time `t` with the tool at `x`, `x_dot` and the plan at
+    /// `x_d`: eq. (4) with the scenario's gains and release, less `M_H x_ddot` with a limb mass
+    /// (eq. (3); `x_ddot` zero by default).
+    #[pyo3(signature = (t, x, x_dot, x_d, x_ddot = None))]
+    fn human_force<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        x: &Bound<'py, PyAny>,
+        x_dot: &Bound<'py, PyAny>,
+        x_d: &Bound<'py, PyAny>,
+        x_ddot: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let n = self.scenario.task_dim();
+        let [x, x_dot, x_d] =
+            [(x, "x"), (x_dot, "x_dot"), (x_d, "x_d")].map(|(v, name)| convert::floats(v, name, n));
+        let x_ddot = match x_ddot {
+            Some(v) => convert::floats(v, "x_ddot", n)?.to_vec(),
+            None => vec![0.0; n],
+        };
+        let f = self
+            .scenario
+            .human_force(t, &x?, &x_dot?, &x_ddot, &x_d?)
+            .map_err(api_err)?;
+        Ok(PyArray1::from_vec(py, f))
+    }
+
     /// A copy with the value at `path` (dotted, as in the file and `--set`, e.g.
     /// `"inner.kappa_e_m"`) replaced; the copy is validated.
     fn with_value(&self, path: &str, value: &Bound<'_, PyAny>) -> PyResult<Self> {

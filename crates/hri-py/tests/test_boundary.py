@@ -128,3 +128,25 @@ def test_a_value_out_of_range_is_a_value_error_too():
         hri.Scenario.paper("adaptive").with_value("inner.kappa_e_m", float("nan"))
     with pytest.raises(hri.HriError):
         hri.Scenario.paper("adaptive").with_value("inner.kappa_e_m", float("nan")).run()
+
+
+def test_a_simulator_gets_the_scenarios_own_plan_and_human():
+    # What MuJoCo (or a robot) needs to drive the controllers itself: the plan x_d(t) and the
+    # human's force, equal to the scenario's own run at its output times.
+    for s in (hri.Scenario.paper("adaptive"), hri.Scenario.arm("ur5", "adaptive")):
+        s = s.with_values({"time.settle_time_s": 0.5, "time.t_final_s": 1.0})
+        run = s.run()
+        n = s.task_dim
+        tr = run.traces()
+        axes = lambda what, k: np.array([tr[f"{what}{i}"][k] for i in range(1, n + 1)])
+        for k in range(0, len(tr["t"]), 9):
+            t = float(tr["t"][k])
+            x_d, x_d_dot, x_d_ddot = s.desired(t)
+            assert x_d.shape == (n,) and x_d_dot.shape == (n,) and x_d_ddot.shape == (n,)
+            np.testing.assert_allclose(x_d, axes("x_d", k), rtol=0, atol=1e-12)
+            f = s.human_force(t, axes("x", k), axes("x_dot", k), x_d)
+            np.testing.assert_allclose(f, axes("f_h", k), rtol=1e-12, atol=1e-12)
+    with pytest.raises(hri.ShapeError, match="x_dot"):
+        s.human_force(0.0, np.zeros(n), np.zeros(n + 1), np.zeros(n))
+    with pytest.raises(hri.HriError, match="t"):
+        s.desired(float("nan"))

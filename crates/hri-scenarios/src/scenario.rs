@@ -283,6 +283,14 @@ impl Study<2> for Scenario {
     fn resume(&self, ck: Checkpoint, t_pause_s: Option<f64>) -> Result<Progress, ScenarioError> {
         self.closed_loop().resume(ck, t_pause_s)
     }
+
+    fn desired_at(&self, t: f64) -> hri_loop::Desired<2> {
+        hri_loop::plant::Plan::at(&self.config.desired, t)
+    }
+
+    fn human_force(&self, s: &HumanSignals<2>) -> Vector2<f64> {
+        self.plant().human_force(s)
+    }
 }
 
 /// `[desired]`: a path whose positions and first two derivatives are finite, at a rate the

@@ -283,3 +283,64 @@ fn an_unknown_key_in_a_nested_table_is_named_by_its_path() {
     let m = hri_api::chain(&Scenario::from_toml(&arm).unwrap_err());
     assert!(m.contains("`stray`") && m.contains("in `inner`"), "{m}");
 }
+
+/// What a simulator outside the library needs of a scenario — the plan and the human's force —
+/// is what the scenario's own runs use: at every output time of a run, `desired_at` gives the
+/// trace's `x_d` and `human_force` of the trace's `x`, `ẋ`, `x_d` gives its `f_H`.
+#[test]
+fn the_plan_and_the_human_a_simulator_gets_are_the_runs_own() {
+    for (s, n) in [
+        (
+            Scenario::paper(Case::Adaptive)
+                .unwrap()
+                .with_final_time(2.0)
+                .unwrap(),
+            2,
+        ),
+        (
+            Scenario::bundled(hri_api::BundledArm::Panda, Case::Adaptive)
+                .unwrap()
+                .with_final_time(1.0)
+                .unwrap(),
+            3,
+        ),
+    ] {
+        let run = s.run().unwrap();
+        let ch = |name: String| run.trace.column(&name).unwrap();
+        let axes = |what: &str| {
+            (1..=n)
+                .map(|i| ch(format!("{what}{i}")))
+                .collect::<Vec<_>>()
+        };
+        let (t, x, x_dot, x_d, f_h) = (
+            ch("t".into()),
+            axes("x"),
+            axes("x_dot"),
+            axes("x_d"),
+            axes("f_h"),
+        );
+        let mut worst = 0.0_f64;
+        for k in (0..t.len()).step_by(7) {
+            let at = |v: &[Vec<f64>]| v.iter().map(|c| c[k]).collect::<Vec<f64>>();
+            let d = s.desired_at(t[k]).unwrap();
+            for (a, b) in d.p.iter().zip(at(&x_d)) {
+                worst = worst.max((a - b).abs());
+            }
+            let f = s
+                .human_force(t[k], &at(&x), &at(&x_dot), &vec![0.0; n], &at(&x_d))
+                .unwrap();
+            for (a, b) in f.iter().zip(at(&f_h)) {
+                worst = worst.max((a - b).abs() / b.abs().max(1.0));
+            }
+            assert_eq!((d.v.len(), d.a.len()), (n, n));
+        }
+        assert!(worst < 1e-12, "{}: {worst:e}", s.name());
+        // Bad signals are named.
+        let e = s.human_force(0.0, &[0.0; 1], &vec![0.0; n], &vec![0.0; n], &vec![0.0; n]);
+        assert!(e.unwrap_err().to_string().contains("x: 1 values"));
+        let nan = vec![f64::NAN; n];
+        let e = s.human_force(0.0, &vec![0.0; n], &nan, &vec![0.0; n], &vec![0.0; n]);
+        assert!(e.unwrap_err().to_string().contains("x_dot[0] = NaN"));
+        assert!(s.desired_at(f64::INFINITY).is_err());
+    }
+}

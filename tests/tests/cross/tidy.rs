@@ -167,14 +167,15 @@ fn the_dependency_rules_hold() {
     // The tools and the plant stand alone: no workspace crate but the shared validation
     // vocabulary, which depends on none.
     let workspace: Vec<&String> = deps.keys().collect();
-    let alone: [(&str, &[&str]); 7] = [
+    let alone: [(&str, &[&str]); 8] = [
         ("hri-config", &[]),
+        ("hri-so3", &["hri-config"]),
         ("hri-control", &["hri-config"]),
         ("hri-output", &[]),
         ("hri-sim", &[]),
         ("hri-rbf", &["hri-config"]),
-        ("hri-manipulator", &["hri-config"]),
-        ("hri-urdf", &["hri-manipulator", "hri-config"]),
+        ("hri-manipulator", &["hri-config", "hri-so3"]),
+        ("hri-urdf", &["hri-manipulator", "hri-config", "hri-so3"]),
     ];
     for (c, allowed) in alone {
         let inside: Vec<&&String> = workspace

@@ -7,14 +7,36 @@ work; the traces come back as numpy arrays.
 """
 
 import os
-from typing import Any, Mapping, Optional, Sequence, Union
+from typing import Any, Mapping, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
 
-Vector = Union[npt.NDArray[Any], Sequence[float]]
+_Vector = Union[npt.NDArray[Any], Sequence[float]]
+
+__all__ = [
+    "FAULTS",
+    "Arm",
+    "Cascade",
+    "ConfigError",
+    "FaultError",
+    "HriError",
+    "ImpedanceLoop",
+    "InnerLoop",
+    "Run",
+    "RunError",
+    "Scenario",
+    "ShapeError",
+    "Supervised",
+    "Sweep",
+    "__version__",
+    "arm_study",
+    "paper_replay",
+    "paper_study",
+    "run_many",
+]
 """A vector: a real numpy array (float64, float32, integers of at most 53 bits; one axis, a row
 or a column; any strides) or a sequence of numbers."""
 
@@ -39,6 +61,7 @@ class FaultError(HriError):
 class RunError(HriError):
     """A run that could not be done (a file unreadable, a trace channel unknown)."""
 
+@final
 class Scenario:
     """The parameters of one run, validated; immutable (`with_value` returns a copy). Either the
     planar arm of the paper's study or a bundled arm in 3-D (a [robot] table with a `model`)."""
@@ -95,9 +118,25 @@ class Scenario:
     def name(self) -> str: ...
     def to_toml(self) -> str:
         """The whole scenario as TOML text."""
+    def desired(
+        self, t: float
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """The plan (x_d, x_d_dot, x_d_ddot) at t that the scenario's runs follow, task_dim
+        values each, for a simulator outside the library."""
+    def human_force(
+        self,
+        t: float,
+        x: _Vector,
+        x_dot: _Vector,
+        x_d: _Vector,
+        x_ddot: Optional[_Vector] = None,
+    ) -> npt.NDArray[np.float64]:
+        """The human's force on the tool (N) as the scenario's runs apply it: eq. (4) with the
+        scenario's gains and release, less M_H x_ddot with a limb mass (eq. (3))."""
     def run(self) -> "Run":
         """Run it (the GIL is released while Rust integrates the closed loop)."""
 
+@final
 class Run:
     """A run's trace (every channel a float64 array), metrics and failure."""
 
@@ -154,6 +193,7 @@ def run_many(scenarios: Sequence[Scenario]) -> list[dict[str, Any]]:
     scenario, in order, a dict with index, name, invalid, metrics, failure, limit_excursions and
     sim_wall_s."""
 
+@final
 class Sweep:
     """Many variants of a scenario, described as `cargo xtask sweep` describes them, with the
     same table. `base`: the scenario every variant starts from, planar or an arm in 3-D (None:
@@ -163,16 +203,16 @@ class Sweep:
     `seed`; `t_final_s` for every variant. Variant k depends on k and the seed alone.
     Picklable (sent to Dask workers as its arguments)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         base: Optional[Scenario] = None,
-        set: Sequence[str] = (),
-        grid: Sequence[str] = (),
-        vary: Sequence[str] = (),
+        set: Sequence[str] = ...,
+        grid: Sequence[str] = ...,
+        vary: Sequence[str] = ...,
         n: Optional[int] = None,
         seed: int = 1,
         t_final_s: Optional[float] = None,
-    ) -> None: ...
+    ) -> "Sweep": ...
     def __len__(self) -> int: ...
     @property
     def hash(self) -> str:
@@ -200,6 +240,7 @@ def paper_replay(t_final_s: float = 10.0) -> dict[str, npt.NDArray[np.float64]]:
     """The measurements of the paper's adaptive run at 1 kHz (t, and x, x_dot, x_d, x_d_dot,
     x_d_ddot, f_h as (n, 2) arrays), with "tau", the Rust cascade's commands over them."""
 
+@final
 class Cascade:
     """Both loops of the scheme in cascade (Algorithm 1) as a sampled-data controller for a
     2-axis task (the planar arm) or a 3-axis one (an arm's tool point), with its state.
@@ -207,7 +248,7 @@ class Cascade:
 
     @staticmethod
     def from_scenario(
-        scenario: Scenario, period_s: float = 1e-3, start: Optional[Sequence[Vector]] = None
+        scenario: Scenario, period_s: float = 1e-3, start: Optional[Sequence[_Vector]] = None
     ) -> "Cascade":
         """The controller of a scenario, planar or an arm's: its inner-loop (14)/(24), (16) and
         outer-loop (2), (28)-(34) settings (with the layers beyond the paper they configure)
@@ -225,12 +266,12 @@ class Cascade:
     def step(
         self,
         t: float,
-        x: Vector,
-        x_dot: Vector,
-        x_d: Vector,
-        x_d_dot: Vector,
-        x_d_ddot: Vector,
-        f_h: Vector,
+        x: _Vector,
+        x_dot: _Vector,
+        x_d: _Vector,
+        x_d_dot: _Vector,
+        x_d_ddot: _Vector,
+        f_h: _Vector,
     ) -> npt.NDArray[np.float64]:
         """One sample at t (finite, later than the last step's): the command τ (N, task space),
         then the state advanced one period. A real-time fault raises FaultError and leaves the
@@ -242,17 +283,18 @@ class Cascade:
     def reset(self) -> None:
         """Back to the start: the initial state, no sample stepped yet."""
 
+@final
 class InnerLoop:
     """The inner loop on its own (Section 3.2): the law (14) or (24) with the weight law (16),
     for a 2- or 3-axis task, with its weights Ŵ1. Picklable with its state."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         inner_toml: Optional[str] = None,
         scenario: Optional[Scenario] = None,
         period_s: float = 1e-3,
         task_dim: Optional[int] = None,
-    ) -> None:
+    ) -> "InnerLoop":
         """From the TOML of an [inner] table (task_dim axes, 2 by default), or a scenario's
         (its own axes; exactly one of the two)."""
     @property
@@ -260,30 +302,31 @@ class InnerLoop:
     def step(
         self,
         t: float,
-        x: Vector,
-        x_dot: Vector,
-        x_d: Vector,
-        x_m: Vector,
-        x_m_dot: Vector,
-        x_m_ddot: Vector,
-        f_h: Vector,
+        x: _Vector,
+        x_dot: _Vector,
+        x_d: _Vector,
+        x_m: _Vector,
+        x_m_dot: _Vector,
+        x_m_ddot: _Vector,
+        f_h: _Vector,
     ) -> npt.NDArray[np.float64]:
         """The command τ (N), then Ŵ1 advanced by (16) over one period."""
     def state(self) -> dict[str, list[float]]: ...
     def set_state(self, state: dict[str, list[float]]) -> None: ...
 
+@final
 class ImpedanceLoop:
     """The reference model (2) with the impedance adaptation (28)-(34) on its own, for a 2- or
     3-axis task, with its state [x_b, ẋ_b, Ŵ2]."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         outer_toml: Optional[str] = None,
         scenario: Optional[Scenario] = None,
         period_s: float = 1e-3,
         task_dim: Optional[int] = None,
-        start: Optional[Sequence[Vector]] = None,
-    ) -> None:
+        start: Optional[Sequence[_Vector]] = None,
+    ) -> "ImpedanceLoop":
         """From the TOML of an [outer] table, or a scenario's (exactly one of the two); a
         fixed_at_start mode freezes its impedance at start, the six signals at t = 0."""
     @property
@@ -291,31 +334,32 @@ class ImpedanceLoop:
     def step(
         self,
         t: float,
-        x: Vector,
-        x_dot: Vector,
-        x_d: Vector,
-        x_d_dot: Vector,
-        x_d_ddot: Vector,
-        f_h: Vector,
+        x: _Vector,
+        x_dot: _Vector,
+        x_d: _Vector,
+        x_d_dot: _Vector,
+        x_d_ddot: _Vector,
+        f_h: _Vector,
     ) -> dict[str, npt.NDArray[np.float64]]:
         """{"x_m", "x_m_dot", "x_m_ddot", "b_r", "k_r"}, then the state advanced one period."""
     def state(self) -> dict[str, list[float]]: ...
     def set_state(self, state: dict[str, list[float]]) -> None: ...
 
+@final
 class Supervised:
     """The cascade behind its watchdog (beyond the paper), for a robot's loop: step never raises
     on a sample's values and always returns a finite command with the sample's status (a late,
     repeated or non-finite sample, a gap of lost samples, a fault of the loops), the command
     then the safe one (the last command held once, then zero force). Picklable with its state."""
 
-    def __init__(self, cascade: Cascade, max_gap_periods: float = 3.0) -> None:
+    def __new__(cls, cascade: Cascade, max_gap_periods: float = 3.0) -> "Supervised":
         """A cascade (its settings and its state now) behind a watchdog."""
     @staticmethod
     def from_scenario(
         scenario: Scenario,
         period_s: float = 1e-3,
         max_gap_periods: float = 3.0,
-        start: Optional[Sequence[Vector]] = None,
+        start: Optional[Sequence[_Vector]] = None,
     ) -> "Supervised":
         """A scenario's cascade behind a watchdog that calls more than max_gap_periods periods
         between accepted samples a gap."""
@@ -326,12 +370,12 @@ class Supervised:
     def step(
         self,
         t: float,
-        x: Vector,
-        x_dot: Vector,
-        x_d: Vector,
-        x_d_dot: Vector,
-        x_d_ddot: Vector,
-        f_h: Vector,
+        x: _Vector,
+        x_dot: _Vector,
+        x_d: _Vector,
+        x_d_dot: _Vector,
+        x_d_ddot: _Vector,
+        f_h: _Vector,
     ) -> dict[str, Any]:
         """{"tau": the command (finite), "fault": None or a name of FAULTS ("not_later", "gap",
         "non_finite", "barrier_reached", "hurwitz_lost", ...), "message": the fault's text,
@@ -346,6 +390,7 @@ class Supervised:
     def reset(self) -> None:
         """Back to the start: the loops' initial state, a watchdog that has seen no sample."""
 
+@final
 class Arm:
     """An arm's model for another simulator's loop (beyond the paper): a bundled arm, a URDF
     file, or an arm scenario's arm (with its posture task and drive limits). Joint vectors are
@@ -395,33 +440,33 @@ class Arm:
         torque_rate_nm_per_s: Optional[Sequence[float]] = None,
     ) -> None:
         """The drives' limits of joint_torques (None: none)."""
-    def mass_matrix(self, q: Vector) -> npt.NDArray[np.float64]:
+    def mass_matrix(self, q: _Vector) -> npt.NDArray[np.float64]:
         """M(q), N × N (CRBA)."""
-    def nle(self, q: Vector, q_dot: Vector) -> npt.NDArray[np.float64]:
+    def nle(self, q: _Vector, q_dot: _Vector) -> npt.NDArray[np.float64]:
         """C(q, q̇) q̇ + G(q)."""
-    def gravity(self, q: Vector) -> npt.NDArray[np.float64]:
+    def gravity(self, q: _Vector) -> npt.NDArray[np.float64]:
         """G(q)."""
-    def aba(self, q: Vector, q_dot: Vector, tau: Vector) -> npt.NDArray[np.float64]:
+    def aba(self, q: _Vector, q_dot: _Vector, tau: _Vector) -> npt.NDArray[np.float64]:
         """q̈ = M⁻¹(τ − C q̇ − G) by the articulated-body algorithm."""
-    def rnea(self, q: Vector, q_dot: Vector, q_ddot: Vector) -> npt.NDArray[np.float64]:
+    def rnea(self, q: _Vector, q_dot: _Vector, q_ddot: _Vector) -> npt.NDArray[np.float64]:
         """τ = M q̈ + C q̇ + G by recursive Newton-Euler."""
-    def tool_position(self, q: Vector) -> npt.NDArray[np.float64]:
+    def tool_position(self, q: _Vector) -> npt.NDArray[np.float64]:
         """The tool point in the base frame (m)."""
-    def jacobian(self, q: Vector) -> npt.NDArray[np.float64]:
+    def jacobian(self, q: _Vector) -> npt.NDArray[np.float64]:
         """J(q), 3 × N, base frame."""
-    def jacobian_dot_qdot(self, q: Vector, q_dot: Vector) -> npt.NDArray[np.float64]:
+    def jacobian_dot_qdot(self, q: _Vector, q_dot: _Vector) -> npt.NDArray[np.float64]:
         """J̇ q̇ (m/s², without gravity)."""
     def forward_dynamics(
-        self, q: Vector, q_dot: Vector, tau_task: Vector, f_ext: Vector
+        self, q: _Vector, q_dot: _Vector, tau_task: _Vector, f_ext: _Vector
     ) -> npt.NDArray[np.float64]:
         """q̈ of the arm as the project's plant simulates it (the posture task, gravity removed
         when the robot compensates it), with the task force and the external force at the tool."""
     def joint_torques(
         self,
-        q: Vector,
-        q_dot: Vector,
-        tau_task: Vector,
-        previous: Optional[Vector] = None,
+        q: _Vector,
+        q_dot: _Vector,
+        tau_task: _Vector,
+        previous: Optional[_Vector] = None,
         period_s: float = 1e-3,
     ) -> dict[str, Any]:
         """τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀ with the posture task, then the drives' limits when set,

@@ -22,7 +22,7 @@ import math
 import os
 from typing import Any, Optional
 
-from ._native import HriError, Sweep, __version__
+from . import HriError, Sweep, __version__
 
 __all__ = ["run_sweep", "chunks"]
 
