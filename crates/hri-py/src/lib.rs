@@ -291,13 +291,10 @@ impl PyScenario {
 
     /// The plan at time `t` (s) that the scenario's runs follow, for a simulator outside the
     /// library: `(x_d, x_d_dot, x_d_ddot)`, float64 arrays of `task_dim` values (m, m/s, m/s²).
-    fn desired<'py>(
-        &self,
-        py: Python<'py>,
-        t: f64,
-    ) -> PyResult<[Bound<'py, PyArray1<f64>>; 3]> {
+    fn desired<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Three<'py>> {
         let d = self.scenario.desired_at(t).map_err(api_err)?;
-        Ok([d.p, d.v, d.a].map(|v| PyArray1::from_vec(py, v)))
+        let [p, v, a] = [d.p, d.v, d.a].map(|v| PyArray1::from_vec(py, v));
+        Ok((p, v, a))
     }
 
     /// The human's force on the tool (N, a float64 array of `task_dim` values) as the
@@ -574,6 +571,13 @@ impl PySweep {
         String::from_utf8(out).map_err(|e| RunError::new_err(e.to_string()))
     }
 }
+
+/// Three float64 arrays, a tuple in Python (`x_d`, `ẋ_d`, `ẍ_d`).
+type Three<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
 
 /// The result of a run: every trace channel as a float64 array, the metrics, and the failure
 /// if the run stopped early.

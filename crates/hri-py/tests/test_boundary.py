@@ -150,3 +150,9 @@ def test_a_simulator_gets_the_scenarios_own_plan_and_human():
         s.human_force(0.0, np.zeros(n), np.zeros(n + 1), np.zeros(n))
     with pytest.raises(hri.HriError, match="t"):
         s.desired(float("nan"))
+
+
+def test_the_plan_is_a_tuple_of_three_arrays():
+    d = hri.Scenario.paper("fixed").desired(0.25)
+    assert isinstance(d, tuple) and len(d) == 3
+    assert all(isinstance(a, np.ndarray) and a.dtype == np.float64 for a in d)
