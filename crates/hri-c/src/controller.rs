@@ -177,8 +177,11 @@ pub unsafe extern "C" fn hri_controller_task_dim(handle: u64, out: *mut usize) -
 /// (`HRI_STATUS_OK`) or the watchdog's safe one (an `HRI_STATUS_FAULT_*` naming why); a handle
 /// in use by another thread is `HRI_STATUS_BUSY` and nothing is written.
 ///
-/// The loops integrate by the scenario's period (`period_s` of [`hri_controller_new`]): call it
-/// once per period. A sample later than `max_gap_periods` periods is a gap.
+/// The loops integrate over the interval measured since the last accepted sample's `t` (the
+/// period `period_s` of [`hri_controller_new`] for the first sample after creation or a
+/// reset, and for an interval within 1e-9 of it): a loop at another rate, or one that lost a
+/// sample, integrates the time that passed. Pass the robot's own time stamps. An interval
+/// over `max_gap_periods` periods is a gap (`HRI_STATUS_FAULT_GAP`).
 ///
 /// # Safety
 ///

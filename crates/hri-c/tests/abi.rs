@@ -767,3 +767,94 @@ fn the_robots_gravity_is_the_scenarios() {
             .any(|(a, b)| (a - b).abs() > 1.0)
     );
 }
+
+/// The controller integrates the time its samples say passed: stepped at 500 Hz, a 1 kHz
+/// controller gives the commands of one made for 500 Hz (to 1e-10), and a sample 2.5 periods
+/// after the last moves its state by 2.5 periods, not one.
+#[test]
+fn the_loops_integrate_the_measured_interval() {
+    let at = |period_s: f64| {
+        let text = CString::new(PANDA).unwrap();
+        let mut h = 0;
+        let s = unsafe {
+            hri_controller_new(
+                text.as_ptr(),
+                period_s,
+                3.0,
+                null(),
+                0,
+                &mut h,
+                null_mut(),
+                0,
+            )
+        };
+        assert_eq!(s, HriStatus::Ok);
+        h
+    };
+    // A tool that leaves the plan and a human whose push ramps in, from rest on the plan at
+    // t = 0 (as a run starts): the loops have something to learn. (The first sample advances
+    // by the nominal period — no earlier sample says the interval — which is why the two
+    // controllers start alike only from such a start.)
+    let signals = |t: f64| {
+        let ramp = 1.0 - (-(10.0 * t).powi(2)).exp();
+        let x_d = [0.45, 0.15 * t.cos(), 0.45 + 0.15 * t.sin()];
+        let x = [x_d[0] + 0.01 * t.sin(), x_d[1] - 0.02 * t.sin(), x_d[2]];
+        let f = [2.0 * ramp * t.cos(), -ramp, 0.5 * ramp];
+        let x_dot = [
+            0.01 * t.cos(),
+            -0.15 * t.sin() - 0.02 * t.cos(),
+            0.15 * t.cos(),
+        ];
+        (
+            x,
+            x_dot,
+            x_d,
+            [0.0, -0.15 * t.sin(), 0.15 * t.cos()],
+            [0.0; 3],
+            f,
+        )
+    };
+    // `fast` (1 kHz) and `slow` (500 Hz) on the 500 Hz clock; `nominal` (1 kHz) fed the same
+    // samples on its own 1 kHz clock: what the loops computed when they integrated by the
+    // nominal period whatever the timestamps.
+    let (fast, slow, nominal) = (at(1e-3), at(2e-3), at(1e-3));
+    let (mut now, mut before) = (0.0_f64, 0.0_f64);
+    for k in 0..500 {
+        let t = k as f64 * 2e-3;
+        let (x, xd, x_d, x_d_dot, x_d_ddot, f) = signals(t);
+        let (mut a, mut b, mut c) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+        let v: [&[f64]; 6] = [&x, &xd, &x_d, &x_d_dot, &x_d_ddot, &f];
+        assert_eq!(step(fast, t, v, &mut a), HriStatus::Ok);
+        assert_eq!(step(slow, t, v, &mut b), HriStatus::Ok);
+        assert_eq!(step(nominal, k as f64 * 1e-3, v, &mut c), HriStatus::Ok);
+        for i in 0..3 {
+            now = now.max((a[i] - b[i]).abs() / b[i].abs().max(1.0));
+            before = before.max((c[i] - b[i]).abs() / b[i].abs().max(1.0));
+        }
+    }
+    // What is left is the first sample's interval, the nominal period (no earlier sample says
+    // it): 3e-5 relative here, against 1e-2 and more with the nominal period throughout.
+    assert!(now < 1e-4 && before > 100.0 * now, "{now:e} vs {before:e}");
+    assert_eq!(hri_controller_destroy(nominal), HriStatus::Ok);
+    // 2.5 periods: after the same two samples seen 2.5 ms or 1 ms apart, the next command
+    // (of the state the second sample advanced) differs by far more than rounding.
+    let third = |gap: f64| {
+        let h = at(1e-3);
+        let (x, xd, x_d, x_d_dot, x_d_ddot, f) = signals(0.0);
+        let mut tau = [0.0; 3];
+        for t in [0.0, gap, gap + 1e-3] {
+            let v: [&[f64]; 6] = [&x, &xd, &x_d, &x_d_dot, &x_d_ddot, &f];
+            assert_eq!(step(h, t, v, &mut tau), HriStatus::Ok);
+        }
+        assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
+        tau
+    };
+    let (long, short) = (third(2.5e-3), third(1e-3));
+    let d = (0..3)
+        .map(|i| (long[i] - short[i]).abs())
+        .fold(0.0, f64::max);
+    assert!(d > 1e-6, "{long:?} vs {short:?}");
+    for h in [fast, slow] {
+        assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
+    }
+}

@@ -264,6 +264,28 @@ impl<const N: usize> Cascade<N> {
         st: &mut CascadeState,
         actuate: impl FnOnce(&InnerOutput<N>) -> nalgebra::SVector<f64, N>,
     ) -> Result<(OuterOutput<N>, InnerOutput<N>), CascadeFault> {
+        self.step_over(t, self.period, s, st, actuate)
+    }
+
+    /// [`Self::step_with`] with both states advanced over `interval` instead of the configured
+    /// period (**beyond the paper**, whose samples come at a fixed rate): the interval a robot's
+    /// loop measured since its last sample, so that a loop run at another rate than the
+    /// scenario's, or one that lost a sample, integrates the time that passed
+    /// ([`Supervised`] does, bounded by its gap limit). Allocation-free when `actuate` is.
+    ///
+    /// # Panics
+    ///
+    /// On a state made by another cascade of other sizes (a programming error).
+    #[inline]
+    #[track_caller]
+    pub fn step_over(
+        &self,
+        t: f64,
+        interval: Period,
+        s: &OuterSignals<N>,
+        st: &mut CascadeState,
+        actuate: impl FnOnce(&InnerOutput<N>) -> nalgebra::SVector<f64, N>,
+    ) -> Result<(OuterOutput<N>, InnerOutput<N>), CascadeFault> {
         let oe = self
             .outer
             .output(t, &st.outer, s, &mut st.ows)
@@ -276,13 +298,14 @@ impl<const N: usize> Cascade<N> {
         let shortfall = actuate(&ie);
         ie.hold(&shortfall);
         let (oo, io) = (*oe, *ie);
-        oe.advance(&mut st.outer, self.period);
-        ie.advance(&mut st.w1, self.period);
+        oe.advance(&mut st.outer, interval);
+        ie.advance(&mut st.w1, interval);
         Ok((oo, io))
     }
 }
 
 mod watchdog;
 pub use watchdog::{
-    Command, SafeAction, Supervised, SupervisedState, WatchdogConfig, WatchdogFault, WatchdogMemory,
+    Command, NOMINAL_SLACK, SafeAction, Supervised, SupervisedState, WatchdogConfig, WatchdogFault,
+    WatchdogMemory,
 };

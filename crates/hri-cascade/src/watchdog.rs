@@ -16,14 +16,28 @@
 //! The safe command is the last finite command, held for the first faulty sample after a good
 //! one (at most one period), then **zero task force** from the second on: the robot is left to
 //! its own gravity compensation and brakes, which this crate does not know. A good sample ends
-//! the fault and steps the cascade again. Jitter of the sample instants within the gap limit is
-//! not a fault: the cascade advances by its nominal period whatever the interval (Euler over the
-//! configured period, as `Cascade::step`).
+//! the fault and steps the cascade again.
+//!
+//! **The interval.** After a sample's outputs the cascade advances over the interval measured
+//! since the last accepted sample ([`Cascade::step_over`]), not its nominal period — the last
+//! interval standing for the next, which is not known yet, so that the time integrated is the
+//! time that passed, one sample behind: a loop run at 500 Hz on a 1 kHz scenario integrates
+//! 2 ms per sample, and a sample after a lost one integrates both periods.
+//! The interval is bounded by the gap limit (beyond it the sample is a [`WatchdogFault::Gap`]);
+//! the first sample (after [`Supervised::initial_state`] or a restart) advances by the
+//! nominal period, and so does an interval within [`NOMINAL_SLACK`] of it (sample times
+//! computed as `k·T` in floating point), so that a loop on its nominal clock gives the sampled
+//! study's numbers bit for bit.
 
-use crate::{Cascade, CascadeFault, CascadeState, InnerOutput, OuterOutput, OuterSignals};
+use crate::{Cascade, CascadeFault, CascadeState, InnerOutput, OuterOutput, OuterSignals, Period};
 use hri_config::{Problem, ValueError};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
+
+/// The relative difference from the nominal period within which a measured interval is taken as
+/// the period itself (the rounding of `k·T` timestamps is below 1e-12 relative for any run of a
+/// year at 1 kHz; a clock's jitter of a nanosecond at 1 kHz is 1e-6).
+pub const NOMINAL_SLACK: f64 = 1e-9;
 
 fn default_max_gap() -> f64 {
     3.0
@@ -284,7 +298,20 @@ impl<const N: usize> Supervised<N> {
             }
             return self.safe(st, fault);
         }
-        match self.cascade.step(t, s, &mut st.cascade) {
+        let nominal = self.cascade.period();
+        let interval = match st.last_t {
+            Some(last)
+                if ((t - last) - nominal.seconds()).abs() > NOMINAL_SLACK * nominal.seconds() =>
+            {
+                // t > last was checked; a positive finite interval is a period.
+                Period::new(t - last).unwrap_or(nominal)
+            }
+            _ => nominal,
+        };
+        match self
+            .cascade
+            .step_over(t, interval, s, &mut st.cascade, |_| SVector::zeros())
+        {
             Ok((oo, io)) => {
                 if let Some((axis, &value)) =
                     io.tau.iter().enumerate().find(|(_, x)| !x.is_finite())

@@ -216,6 +216,96 @@ fn the_gap_limit_is_validated() {
     }
 }
 
+/// The watchdog around a cascade of period `dt` and its state.
+fn supervised_at(dt: f64) -> (Supervised<2>, SupervisedState<2>) {
+    let cascade = Cascade::<2>::new(
+        ImpedanceLoop::new(&ImpedanceConfig::paper_adaptive()).unwrap(),
+        InnerLoop::new(&InnerLoopConfig::paper()).unwrap(),
+        Period::constant(dt),
+    );
+    let sup = Supervised::new(cascade, &WatchdogConfig::default()).unwrap();
+    let st = sup.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    (sup, st)
+}
+
+/// Run the toy loop at sample times `times` through `sup`; the commands.
+fn commands(sup: &Supervised<2>, st: &mut SupervisedState<2>, times: &[f64]) -> Vec<Vector2<f64>> {
+    let mut toy = Toy::new();
+    let mut out = Vec::new();
+    for (k, &t) in times.iter().enumerate() {
+        let s = toy.signals(t);
+        let c = sup.step(t, &s, st);
+        assert!(c.status.is_ok(), "t = {t}: {:?}", c.status);
+        let next = times.get(k + 1).map_or(DT, |n| n - t);
+        toy.advance(&c.tau, &s.f_h, next);
+        out.push(c.tau);
+    }
+    out
+}
+
+/// The cascade advances over the interval the loop measured: a loop at 500 Hz on a 1 kHz
+/// cascade computes what a 500 Hz cascade computes (to rounding), not a 1 kHz one's numbers
+/// at half the time; a loop on its nominal clock is the plain cascade bit for bit.
+#[test]
+fn the_state_advances_over_the_measured_interval() {
+    let times: Vec<f64> = (0..1000).map(|k| k as f64 * 2.0 * DT).collect();
+    let (fast, mut fast_st) = supervised_at(DT);
+    let (slow, mut slow_st) = supervised_at(2.0 * DT);
+    let a = commands(&fast, &mut fast_st, &times);
+    let b = commands(&slow, &mut slow_st, &times);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).norm() / y.norm().max(1.0))
+        .fold(0.0, f64::max);
+    // The measured intervals carry the rounding of the times (~1e-16 each), the 500 Hz
+    // cascade's are exact: 1e-10 over 1000 samples, against the 3.5 % of C a nominal period
+    // made of it.
+    assert!(worst < 1e-10, "{worst:e}");
+    let ours = |st: &SupervisedState<2>| st.cascade.outer().to_vec();
+    assert!(
+        ours(&fast_st)
+            .iter()
+            .zip(ours(&slow_st))
+            .all(|(x, y)| (x - y).abs() <= 1e-10 * y.abs().max(1.0))
+    );
+
+    // 2.5 periods since the last sample: the state advances over 2.5 periods, not one.
+    let (sup, mut st) = supervised_at(DT);
+    let c = sup.cascade().clone();
+    let zero = |_: &hri_cascade::InnerOutput<2>| Vector2::zeros();
+    let (mut over, mut one) = (
+        c.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap(),
+        c.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap(),
+    );
+    let toy = Toy::new();
+    for (t, interval) in [(0.0, DT), (2.5 * DT, 2.5 * DT)] {
+        let s = toy.signals(t);
+        assert!(sup.step(t, &s, &mut st).status.is_ok());
+        c.step_over(t, Period::constant(interval), &s, &mut over, zero)
+            .unwrap();
+        c.step(t, &s, &mut one).unwrap();
+    }
+    assert_eq!(st.cascade.outer(), over.outer());
+    assert_eq!(st.cascade.w1(), over.w1());
+    assert_ne!(st.cascade.w1(), one.w1());
+
+    // On the nominal clock (times k·T in floating point): the cascade's own steps, bit for bit.
+    let (sup, mut st) = supervised_at(DT);
+    let cascade = sup.cascade().clone();
+    let mut plain = cascade.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    let mut toy = Toy::new();
+    for k in 0..3000 {
+        let t = k as f64 * DT;
+        let s = toy.signals(t);
+        let c = sup.step(t, &s, &mut st);
+        let (_, io) = cascade.step(t, &s, &mut plain).unwrap();
+        assert_eq!(c.tau, io.tau, "sample {k}");
+        toy.advance(&c.tau, &s.f_h, DT);
+    }
+    assert_eq!(st.cascade.outer(), plain.outer());
+}
+
 fn any_f64() -> impl Strategy<Value = f64> {
     prop_oneof![
         any::<u64>().prop_map(f64::from_bits),
