@@ -9,6 +9,8 @@
 //! * `bench` — the criterion benchmarks and a summary of their medians.
 //! * `verify` — a finished run's files checked against its manifest.
 //! * `fuzz` — the libFuzzer targets (nightly, cargo-fuzz) for a time each.
+//! * `install-c` — the C library installed under a prefix (header, static and shared library
+//!   with its SONAME, pkg-config and CMake files).
 //!
 //! Every command writes its files whole or not at all, under a lock, with a manifest written
 //! last ([`hri_output`]; docs/robustness.md, "Outputs that survive interruption").
@@ -20,6 +22,7 @@ pub const MANIFEST: &str = "manifest.json";
 
 mod bench;
 mod fuzz;
+mod install_c;
 mod plot;
 pub mod reproduce;
 mod robustness;
@@ -83,6 +86,14 @@ enum Command {
         #[arg(long)]
         target: Option<String>,
     },
+    /// Build the C library (crates/hri-c) in release and install it under a prefix: include/hri.h,
+    /// lib/libhri.a, lib/libhri.so.X.Y.Z with its SONAME link, lib/pkgconfig/hri.pc and
+    /// lib/cmake/hri (find_package(hri): hri::hri, hri::hri_static).
+    InstallC {
+        /// The prefix (created if absent), e.g. /usr/local or $HOME/.local.
+        #[arg(long)]
+        prefix: PathBuf,
+    },
     /// Check a finished run's files against its manifest (sizes and SHA-256): exit 2 if the run
     /// did not finish or a file changed since, 1 if the files are whole but hold a run that
     /// stopped at a fault (each named), 0 otherwise.
@@ -111,6 +122,7 @@ pub fn main() -> ExitCode {
         Command::Sweep(cmd) => sweep::main(&cmd).map(|()| true),
         Command::Verify { dir, manifest } => verify(&dir, &manifest),
         Command::Fuzz { seconds, target } => fuzz::run(seconds, target.as_deref()),
+        Command::InstallC { prefix } => install_c::run(&prefix).map(|()| true),
     };
     match res {
         Ok(true) => ExitCode::SUCCESS,

@@ -1,3 +1,7 @@
+/* The C ABI of hri-impedance. Valid C99 and C++11 (CI compiles it with -std=c99 and
+   -std=c++11 -pedantic -Werror); link -lhri, and for the static library also -lm -lpthread -ldl
+   (pkg-config --libs hri; CMake: find_package(hri) and hri::hri or hri::hri_static). */
+
 #ifndef HRI_H
 #define HRI_H
 
