@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the serial-chain algorithms on the bundled Panda (7 joints) and UR5
-//! (6 joints), each with a reused scratch: RNEA, CRBA, ABA, the tool Jacobian, `J̇ q̇`, and
-//! forward dynamics by CRBA + Cholesky beside ABA.
+//! (6 joints), each with a reused scratch: RNEA, CRBA, ABA, the tool Jacobian (3 and 6 rows),
+//! `J̇ q̇`, and forward dynamics by CRBA + Cholesky beside ABA.
 use criterion::{Criterion, criterion_group, criterion_main};
 use hri_manipulator::{ChainData, SerialChain};
 use hri_urdf::{PANDA_HOME, UR5_HOME};
@@ -29,6 +29,22 @@ fn arm<const N: usize>(c: &mut Criterion, group: &str, chain: SerialChain<N>, q:
     });
     g.bench_function("jacobian", |b| {
         b.iter(|| chain.tool_jacobian(&mut d, black_box(&q)))
+    });
+    // The whole tool frame (beyond the paper): 6 rows, at the same posture as the others (its
+    // placements kept in the scratch), and at a posture that changes every call (forward
+    // kinematics included, as Pinocchio's computeJointJacobians + getFrameJacobian does).
+    g.bench_function("jacobian6", |b| {
+        b.iter(|| chain.tool_jacobian6(&mut d, black_box(&q)))
+    });
+    let postures: Vec<SVector<f64, N>> = (0..64)
+        .map(|k| q.map(|v| v + 0.01 * (k as f64 + 1.0).sin()))
+        .collect();
+    let mut k = 0;
+    g.bench_function("jacobian6_new_posture", |b| {
+        b.iter(|| {
+            k = (k + 1) % postures.len();
+            chain.tool_jacobian6(&mut d, black_box(&postures[k]))
+        })
     });
     g.bench_function("jdot_qd", |b| {
         b.iter(|| chain.tool_acceleration_bias(&mut d, black_box(&q), black_box(&qd)))
