@@ -12,14 +12,7 @@ use proptest::prelude::*;
 const DT: f64 = 1e-3;
 
 fn supervised() -> (Supervised<2>, SupervisedState<2>) {
-    let cascade = Cascade::<2>::new(
-        ImpedanceLoop::new(&ImpedanceConfig::paper_adaptive()).unwrap(),
-        InnerLoop::new(&InnerLoopConfig::paper()).unwrap(),
-        Period::constant(DT),
-    );
-    let sup = Supervised::new(cascade, &WatchdogConfig::default()).unwrap();
-    let st = sup.initial_state(&[0.0, 0.0], &[0.0, 0.0]).unwrap();
-    (sup, st)
+    supervised_at(DT)
 }
 
 /// The toy plant of the crate's example: a 2 kg point mass pushed by the command and held by
