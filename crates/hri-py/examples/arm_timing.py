@@ -6,6 +6,7 @@ states, float64 arrays in and out.
 """
 
 import time
+from typing import Any, Callable
 
 import numpy as np
 
@@ -20,7 +21,7 @@ qd = [rng.normal(size=7) for _ in range(n)]
 tau = [rng.normal(size=7) for _ in range(n)]
 f = [rng.normal(size=3) for _ in range(n)]
 
-calls = {
+calls: dict[str, Callable[[int], Any]] = {
     "aba(q, q_dot, tau)": lambda i: arm.aba(q[i], qd[i], tau[i]),
     "mass_matrix(q)": lambda i: arm.mass_matrix(q[i]),
     "nle(q, q_dot)": lambda i: arm.nle(q[i], qd[i]),

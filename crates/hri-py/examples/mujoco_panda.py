@@ -78,7 +78,7 @@ def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: b
     data.qpos[:] = s.start_posture
     data.qvel[:] = 0.0
 
-    def measure(t, q, qd):
+    def measure(t: float, q: Any, qd: Any) -> tuple[Any, ...]:
         x = arm.tool_position(q)
         x_dot = arm.jacobian(q) @ qd
         # The scenario's plan and human, as its own runs have them.
@@ -91,7 +91,7 @@ def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: b
     held = {"tau": np.zeros(3), "stage": 0, "cost": 0.0, "f_h": start[5]}
     weights = np.array([1.0, 2.0, 2.0, 1.0]) * h / 6.0  # RK4's, over MuJoCo's four stages
 
-    def passive(m, d):
+    def passive(m: Any, d: Any) -> None:
         # Called at each of RK4's four stages: the human acts continuously at the tool point,
         # the held task command reaches the joints through the map at the stage's state.
         q, qd = d.qpos.copy(), d.qvel.copy()

@@ -9,8 +9,10 @@ the command held, and C = ∫‖f_H‖² dt integrated with the state.
 """
 
 import sys
+from typing import Callable
 
 import numpy as np
+import numpy.typing as npt
 
 import hri_impedance as hri
 
@@ -20,8 +22,10 @@ L1 = L2 = 1.0
 M1 = M2 = 3.0
 G = 9.81
 
+Array = npt.NDArray[np.float64]
 
-def arm(q, qd):
+
+def arm(q: Array, qd: Array) -> tuple[Array, Array, Callable[[Array], Array]]:
     """x, J, and the joint accelerations as a function of the task force u = τ + f_H."""
     s1, c1, s12, c12 = np.sin(q[0]), np.cos(q[0]), np.sin(q[0] + q[1]), np.cos(q[0] + q[1])
     x = np.array([L1 * c1 + L2 * c12, L1 * s1 + L2 * s12])
@@ -35,27 +39,28 @@ def arm(q, qd):
     return x, j, lambda u: np.linalg.solve(m, j.T @ u - cqd - g)
 
 
-def desired(t):
+def desired(t: float) -> tuple[Array, Array, Array]:
     return (np.array([1 + 0.5 * np.cos(t), 1 + 0.5 * np.sin(t)]),
             np.array([-0.5 * np.sin(t), 0.5 * np.cos(t)]),
             np.array([-0.5 * np.cos(t), -0.5 * np.sin(t)]))
 
 
-def human(t, x, xd, x_d):
+def human(t: float, x: Array, xd: Array, x_d: Array) -> Array:
     """Eq. (4) with C_H = K_in (21 − 20 sin ẋ), G_H = K_in (201 − 200 sin ẋ), K_in = 1 − e^{−m²t²}."""
-    k = -np.expm1(-(0.3 * t) ** 2)
+    k = float(-np.expm1(-(0.3 * t) ** 2))
     s = np.sin(xd)
-    return -(k * (21 - 20 * s) * xd + k * (201 - 200 * s) * (x - x_d))
+    f: Array = -(k * (21 - 20 * s) * xd + k * (201 - 200 * s) * (x - x_d))
+    return f
 
 
-def rhs(t, y, tau):
+def rhs(t: float, y: Array, tau: Array) -> Array:
     q, qd = y[0:2], y[2:4]
     x, j, accel = arm(q, qd)
     f_h = human(t, x, j @ qd, desired(t)[0])
     return np.concatenate([qd, accel(tau + f_h), [f_h @ f_h]])
 
 
-def start_posture(x):
+def start_posture(x: Array) -> Array:
     """Inverse kinematics on the elbow-up branch (q2 < 0), the scenario's `robot.elbow`."""
     c2 = (x @ x - L1**2 - L2**2) / (2 * L1 * L2)
     q2 = -np.arccos(c2)
