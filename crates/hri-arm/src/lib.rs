@@ -864,25 +864,7 @@ impl ArmScenario {
         chain: SerialChain<N>,
         weighed: Option<SerialChain<N>>,
     ) -> Result<ArmLoop<N>, ScenarioError> {
-        let given = c.robot.start_posture_rad.len();
-        if given != N {
-            let names: Vec<&str> = chain.joints().iter().map(|j| j.name.as_str()).collect();
-            return Err(invalid(
-                "robot.start_posture_rad",
-                format!(
-                    "{given} entries for a chain of {N} joints ({}): one per joint, root to \
-                     tool; a scenario written for another chain (the description or the locked \
-                     joints changed since) needs its start posture again",
-                    names.join(", ")
-                ),
-            ));
-        }
-        let start = hri_config::joints::<N>(
-            "start_posture_rad",
-            &c.robot.start_posture_rad,
-            hri_config::finite,
-        )
-        .map_err(|e| ScenarioError::Value(e.within("robot")))?;
+        let start = Self::start_seed::<N>(c, &chain)?;
         let posture = Self::posture::<N>(c)?;
         let drives = Self::drives::<N>(c)?;
         let path = c
@@ -909,20 +891,7 @@ impl ArmScenario {
             (Vector3::from(c.initial.x_b_m) - offset).norm(),
             || "‖initial.x_b_m − initial.offset_m‖".into(),
         )?;
-        let limit = |i: usize| chain.joints()[i].limits;
-        let limits = std::array::from_fn(|i| (limit(i).lower, limit(i).upper));
-        let watch = JointWatch::new(
-            std::array::from_fn(|i| limit(i).velocity),
-            std::array::from_fn(|i| limit(i).effort),
-            c.robot.speed_effort_limits,
-        );
-        let names = chain.joints().iter().map(|j| j.name.clone()).collect();
-        let arm = RedundantArm::new(chain, posture);
-        let mut plant = ArmPlant::new(arm, human, path, limits)
-            .with_joint_names(names)
-            .with_compensation(weighed.map(|w| RedundantArm::new(w, None)))
-            .with_joint_watch(watch)
-            .with_singular_advice(singular_advice(&c.desired));
+        let mut plant = Self::plant(c, (chain, weighed), posture, human, path);
         // The fixed baseline: the network's impedance frozen at the start's signals.
         let outer = outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
             let (m, _) = plant.sense(0.0, &at_rest(&q0)).map_err(|f| {
@@ -955,6 +924,59 @@ impl ArmScenario {
             simulation: c.simulation,
             start_drivers: Self::start_drivers(c, &path),
         })
+    }
+
+    /// The start posture's seed `robot.start_posture_rad`: one finite value per joint of the
+    /// chain (a scenario written for another chain is told so).
+    fn start_seed<const N: usize>(
+        c: &ArmScenarioConfig,
+        chain: &SerialChain<N>,
+    ) -> Result<[f64; N], ScenarioError> {
+        let given = c.robot.start_posture_rad.len();
+        if given != N {
+            let names: Vec<&str> = chain.joints().iter().map(|j| j.name.as_str()).collect();
+            return Err(invalid(
+                "robot.start_posture_rad",
+                format!(
+                    "{given} entries for a chain of {N} joints ({}): one per joint, root to \
+                     tool; a scenario written for another chain (the description or the locked \
+                     joints changed since) needs its start posture again",
+                    names.join(", ")
+                ),
+            ));
+        }
+        hri_config::joints::<N>(
+            "start_posture_rad",
+            &c.robot.start_posture_rad,
+            hri_config::finite,
+        )
+        .map_err(|e| ScenarioError::Value(e.within("robot")))
+    }
+
+    /// The plant: the arm with its posture task, the human, the plan, the joints' position
+    /// limits and their speed and effort watch, the compensating robot's arm with gravity
+    /// (`weighed`), and what to say at a singularity (the drives are added by the caller).
+    fn plant<const N: usize>(
+        c: &ArmScenarioConfig,
+        (chain, weighed): (SerialChain<N>, Option<SerialChain<N>>),
+        posture: Option<PostureTask<N>>,
+        human: ConfiguredHuman<3>,
+        path: Path3,
+    ) -> ArmPlantOf<N> {
+        let limit = |i: usize| chain.joints()[i].limits;
+        let limits = std::array::from_fn(|i| (limit(i).lower, limit(i).upper));
+        let watch = JointWatch::new(
+            std::array::from_fn(|i| limit(i).velocity),
+            std::array::from_fn(|i| limit(i).effort),
+            c.robot.speed_effort_limits,
+        );
+        let names = chain.joints().iter().map(|j| j.name.clone()).collect();
+        let arm = RedundantArm::new(chain, posture);
+        ArmPlant::new(arm, human, path, limits)
+            .with_joint_names(names)
+            .with_compensation(weighed.map(|w| RedundantArm::new(w, None)))
+            .with_joint_watch(watch)
+            .with_singular_advice(singular_advice(&c.desired))
     }
 
     /// The posture task, required on an arm with more than 3 joints.
