@@ -449,7 +449,10 @@ impl Scenario {
         {
             *s = crate::error::finite(name, crate::error::sized(name, s, n, "one per task axis")?)?;
         }
-        self.0.human_force(t, signals)
+        let f = self.0.human_force(t, signals)?;
+        // Finite signals far out of any workspace can overflow the limb's spring.
+        crate::error::finite("f_h (the human's force at these signals)", &f)?;
+        Ok(f)
     }
 }
 

@@ -342,5 +342,9 @@ fn the_plan_and_the_human_a_simulator_gets_are_the_runs_own() {
         let e = s.human_force(0.0, &vec![0.0; n], &nan, &vec![0.0; n], &vec![0.0; n]);
         assert!(e.unwrap_err().to_string().contains("x_dot[0] = NaN"));
         assert!(s.desired_at(f64::INFINITY).is_err());
+        // Finite but absurd: the force would overflow, and says so instead of returning inf.
+        let far = vec![1e308; n];
+        let e = s.human_force(10.0, &far, &vec![0.0; n], &vec![0.0; n], &vec![-1e308; n]);
+        assert!(e.unwrap_err().to_string().contains("f_h"), "{}", s.name());
     }
 }
