@@ -97,6 +97,9 @@ enum Function {
     ToolPosition,
     Jacobian,
     JdotQdot,
+    ToolRotation,
+    Jacobian6,
+    JdotQdot6,
     MassMatrix,
     Nle,
     Gravity,
@@ -111,6 +114,9 @@ impl Function {
             Function::ToolPosition => "tool_position",
             Function::Jacobian => "jacobian",
             Function::JdotQdot => "jacobian_dot_qdot",
+            Function::ToolRotation => "tool_rotation",
+            Function::Jacobian6 => "jacobian6",
+            Function::JdotQdot6 => "jacobian6_dot_qdot",
             Function::MassMatrix => "mass_matrix",
             Function::Nle => "nle",
             Function::Gravity => "gravity",
@@ -125,6 +131,9 @@ impl Function {
         match self {
             Function::ToolPosition | Function::JdotQdot => 3,
             Function::Jacobian => 3 * n,
+            Function::ToolRotation => 9,
+            Function::Jacobian6 => 6 * n,
+            Function::JdotQdot6 => 6,
             Function::MassMatrix => n * n,
             _ => n,
         }
@@ -192,6 +201,11 @@ impl<const N: usize> Model for ArmOf<N> {
             Function::Jacobian => row_major(&ch.tool_jacobian(d, &v(0)), out),
             Function::JdotQdot => {
                 out.copy_from_slice(ch.tool_acceleration_bias(d, &v(0), &v(1)).as_slice())
+            }
+            Function::ToolRotation => row_major(&ch.tool_placement(d, &v(0)).rotation, out),
+            Function::Jacobian6 => row_major(&ch.tool_jacobian6(d, &v(0)), out),
+            Function::JdotQdot6 => {
+                out.copy_from_slice(ch.tool_acceleration_bias6(d, &v(0), &v(1)).as_slice())
             }
             Function::MassMatrix => row_major(&ch.crba(d, &v(0)), out),
             Function::Nle => out.copy_from_slice(ch.nonlinear_effects(d, &v(0), &v(1)).as_slice()),
@@ -521,6 +535,29 @@ impl Arm {
         out: &mut [f64],
     ) -> Result<(), ArmError> {
         self.eval(Function::JdotQdot, &[("q", q), ("q_dot", qd)], out)
+    }
+
+    /// The tool frame's rotation `R(q)` (3 × 3, row-major: the end link's axes in the base
+    /// frame) into `out` (beyond the paper, for a pose task).
+    pub fn tool_rotation(&mut self, q: &[f64], out: &mut [f64]) -> Result<(), ArmError> {
+        self.eval(Function::ToolRotation, &[("q", q)], out)
+    }
+
+    /// The tool frame's Jacobian (6 × N, row-major; rows 0-2 the tool point's velocity, 3-5 the
+    /// angular velocity, both in the base frame: Pinocchio's `LOCAL_WORLD_ALIGNED`) into `out`.
+    pub fn jacobian6(&mut self, q: &[f64], out: &mut [f64]) -> Result<(), ArmError> {
+        self.eval(Function::Jacobian6, &[("q", q)], out)
+    }
+
+    /// `J̇₆(q, q̇) q̇`: the tool point's acceleration and the tool frame's angular acceleration
+    /// at `q̈ = 0` without gravity (6 values, base frame).
+    pub fn jacobian6_dot_qdot(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ArmError> {
+        self.eval(Function::JdotQdot6, &[("q", q), ("q_dot", qd)], out)
     }
 
     /// The joint-space inertia `M(q)` (N × N, CRBA, row-major).

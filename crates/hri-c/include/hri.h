@@ -255,6 +255,34 @@ enum HriStatus hri_arm_tool_position(uint64_t handle,
                                      size_t out_len);
 
 /*
+ The tool frame's rotation `R(q)` (3 × 3, row-major: the end link's axes in the base frame)
+ into `out` (9 doubles).
+
+ # Safety
+
+ As [`hri_arm_tool_position`].
+ */
+enum HriStatus hri_arm_tool_rotation(uint64_t handle,
+                                     const double *q,
+                                     size_t n,
+                                     double *out,
+                                     size_t out_len);
+
+/*
+ The tool frame's Jacobian (6 × n, row-major: the tool point's velocity rows, then the
+ angular velocity's, both in the base frame) into `out` (`6n` doubles).
+
+ # Safety
+
+ As [`hri_arm_tool_position`].
+ */
+enum HriStatus hri_arm_jacobian6(uint64_t handle,
+                                 const double *q,
+                                 size_t n,
+                                 double *out,
+                                 size_t out_len);
+
+/*
  The tool point's Jacobian `J(q)` (3 × n, row-major) into `out` (`3n` doubles).
 
  # Safety

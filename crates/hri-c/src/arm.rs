@@ -210,6 +210,50 @@ pub unsafe extern "C" fn hri_arm_tool_position(
     }
 }
 
+/// The tool frame's rotation `R(q)` (3 × 3, row-major: the end link's axes in the base frame)
+/// into `out` (9 doubles).
+///
+/// # Safety
+///
+/// As [`hri_arm_tool_position`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hri_arm_tool_rotation(
+    handle: u64,
+    q: *const f64,
+    n: usize,
+    out: *mut f64,
+    out_len: usize,
+) -> HriStatus {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+            a.tool_rotation(v[0], o)
+        })
+    }
+}
+
+/// The tool frame's Jacobian (6 × n, row-major: the tool point's velocity rows, then the
+/// angular velocity's, both in the base frame) into `out` (`6n` doubles).
+///
+/// # Safety
+///
+/// As [`hri_arm_tool_position`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hri_arm_jacobian6(
+    handle: u64,
+    q: *const f64,
+    n: usize,
+    out: *mut f64,
+    out_len: usize,
+) -> HriStatus {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+            a.jacobian6(v[0], o)
+        })
+    }
+}
+
 /// The tool point's Jacobian `J(q)` (3 × n, row-major) into `out` (`3n` doubles).
 ///
 /// # Safety

@@ -283,6 +283,30 @@ fn the_arm_functions_equal_the_rust_model_and_check_their_inputs() {
     );
     let wj = panda.tool_jacobian(&mut data, &qv);
     assert_eq!(j[7 + 3], wj[(1, 3)]);
+    // The whole tool frame: 6 rows (the first three the point's), and its rotation.
+    let mut j6 = [0.0; 42];
+    assert_eq!(
+        unsafe { hri_arm_jacobian6(a, q.as_ptr(), 7, j6.as_mut_ptr(), 42) },
+        HriStatus::Ok
+    );
+    let w6 = panda.tool_jacobian6(&mut data, &qv);
+    for r in 0..6 {
+        for c in 0..7 {
+            assert_eq!(j6[r * 7 + c], w6[(r, c)]);
+        }
+    }
+    assert_eq!(&j6[..21], &j[..]);
+    let mut rot = [0.0; 9];
+    assert_eq!(
+        unsafe { hri_arm_tool_rotation(a, q.as_ptr(), 7, rot.as_mut_ptr(), 9) },
+        HriStatus::Ok
+    );
+    let wr = panda.tool_placement(&mut data, &qv).rotation;
+    assert!((0..9).all(|k| rot[k] == wr[(k / 3, k % 3)]));
+    assert_eq!(
+        unsafe { hri_arm_jacobian6(a, q.as_ptr(), 7, j6.as_mut_ptr(), 21) },
+        HriStatus::WrongLength
+    );
     let mut qdd = [0.0; 7];
     let tau = [1.0; 7];
     assert_eq!(

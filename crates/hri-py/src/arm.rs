@@ -303,6 +303,41 @@ impl PyArm {
         })
     }
 
+    /// The tool frame's rotation `R(q)` (3 × 3: the end link's axes in the base frame).
+    fn tool_rotation<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let v = self.call(py, &[q], &["q"], 9, |a, v, o| a.tool_rotation(v[0], o))?;
+        Self::square(v, 3)
+    }
+
+    /// The tool frame's Jacobian (6 × N: the tool point's velocity rows, then the angular
+    /// velocity's, both in the base frame; Pinocchio's LOCAL_WORLD_ALIGNED).
+    fn jacobian6<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.arm.joints();
+        let v = self.call(py, &[q], &["q"], 6 * n, |a, v, o| a.jacobian6(v[0], o))?;
+        Self::square(v, 6)
+    }
+
+    /// `J̇₆(q, q̇) q̇`: the tool point's acceleration and the tool frame's angular acceleration
+    /// at `q̈ = 0`, without gravity (6 values, base frame).
+    fn jacobian6_dot_qdot<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.call(py, &[q, q_dot], &["q", "q_dot"], 6, |a, v, o| {
+            a.jacobian6_dot_qdot(v[0], v[1], o)
+        })
+    }
+
     /// The joint accelerations of the arm as the project's plant simulates it, with the task
     /// force `tau_task` and the external force at the tool `f_ext` (N): `M̄⁻¹(Jᵀ(τ + f_ext) +
     /// (I − JᵀJ̄ᵀ)τ₀ − C̄q̇ − Ḡ)`, gravity removed when the robot compensates it.

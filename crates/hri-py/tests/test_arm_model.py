@@ -24,7 +24,7 @@ def close(a, b, rel=1e-9):
     return np.max(np.abs(a - b)) <= rel * max(1.0, np.max(np.abs(b)))
 
 
-@pytest.mark.parametrize("name", ["panda", "ur5"])
+@pytest.mark.parametrize("name", ["panda", "ur5", "ur10", "kinova"])
 def test_the_model_equals_pinocchio_on_the_fixtures(name):
     f = fixture(name)
     arm = hri.Arm.from_urdf(
@@ -47,6 +47,12 @@ def test_the_model_equals_pinocchio_on_the_fixtures(name):
         j = arm.jacobian(q)
         assert j.shape == (3, arm.joints) and close(j, s["jacobian"])
         assert close(arm.jacobian_dot_qdot(q, v), s["jdot_qd"])
+        # The whole tool frame (beyond the paper).
+        r = arm.tool_rotation(q)
+        assert r.shape == (3, 3) and close(r, s["tool_rotation"])
+        j6 = arm.jacobian6(q)
+        assert j6.shape == (6, arm.joints) and close(j6, s["jacobian6"])
+        assert close(arm.jacobian6_dot_qdot(q, v), s["jdot_qd6"])
 
 
 def test_a_task_command_becomes_joint_torques_as_the_plant_applies_it():

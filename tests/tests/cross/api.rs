@@ -348,3 +348,48 @@ fn the_plan_and_the_human_a_simulator_gets_are_the_runs_own() {
         assert!(e.unwrap_err().to_string().contains("f_h"), "{}", s.name());
     }
 }
+
+/// The whole tool frame through the boundary: the 6-row Jacobian's linear rows are the 3-row
+/// one, its angular rows give the rotation's rate (`Ṙ Rᵀ = [ω]×`, by finite differences), the
+/// rotation is one, and `J̇₆q̇` extends `J̇q̇`; wrong lengths are named.
+#[test]
+fn the_arm_gives_the_tool_frames_pose_and_six_row_jacobian() {
+    let mut arm = Arm::bundled("panda").unwrap();
+    let n = arm.joints();
+    let q: Vec<f64> = (0..n).map(|i| 0.3 - 0.15 * i as f64).collect();
+    let qd: Vec<f64> = (0..n).map(|i| 0.2 + 0.05 * i as f64).collect();
+    let (mut j3, mut j6) = (vec![0.0; 3 * n], vec![0.0; 6 * n]);
+    arm.jacobian(&q, &mut j3).unwrap();
+    arm.jacobian6(&q, &mut j6).unwrap();
+    assert_eq!(&j6[..3 * n], &j3[..]);
+    let rot = |arm: &mut Arm, q: &[f64]| {
+        let mut r = [0.0; 9];
+        arm.tool_rotation(q, &mut r).unwrap();
+        nalgebra::Matrix3::from_row_slice(&r)
+    };
+    let r = rot(&mut arm, &q);
+    assert!(
+        (r.transpose() * r - nalgebra::Matrix3::identity())
+            .abs()
+            .max()
+            < 1e-14
+    );
+    let h = 1e-7;
+    let ahead: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + h * b).collect();
+    let behind: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a - h * b).collect();
+    let w = hri_so3::vee(
+        &((rot(&mut arm, &ahead) - rot(&mut arm, &behind)) / (2.0 * h) * r.transpose()),
+    );
+    let omega = nalgebra::DMatrix::from_row_slice(6, n, &j6).rows(3, 3)
+        * nalgebra::DVector::from_column_slice(&qd);
+    assert!(
+        (w - nalgebra::Vector3::new(omega[0], omega[1], omega[2])).norm() < 1e-7,
+        "{w} {omega}"
+    );
+    let (mut b3, mut b6) = ([0.0; 3], [0.0; 6]);
+    arm.jacobian_dot_qdot(&q, &qd, &mut b3).unwrap();
+    arm.jacobian6_dot_qdot(&q, &qd, &mut b6).unwrap();
+    assert_eq!(&b6[..3], &b3[..]);
+    assert!(arm.jacobian6(&q, &mut j3).is_err());
+    assert!(arm.tool_rotation(&q[..3], &mut [0.0; 9]).is_err());
+}

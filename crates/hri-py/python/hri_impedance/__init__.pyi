@@ -456,6 +456,12 @@ class Arm:
         """J(q), 3 × N, base frame."""
     def jacobian_dot_qdot(self, q: _Vector, q_dot: _Vector) -> npt.NDArray[np.float64]:
         """J̇ q̇ (m/s², without gravity)."""
+    def tool_rotation(self, q: _Vector) -> npt.NDArray[np.float64]:
+        """R(q), 3 × 3: the tool frame's (the end link's) axes in the base frame."""
+    def jacobian6(self, q: _Vector) -> npt.NDArray[np.float64]:
+        """The tool frame's Jacobian, 6 × N: linear rows, then angular (LOCAL_WORLD_ALIGNED)."""
+    def jacobian6_dot_qdot(self, q: _Vector, q_dot: _Vector) -> npt.NDArray[np.float64]:
+        """J̇₆ q̇: the tool point's and the frame's angular acceleration at q̈ = 0 (6 values)."""
     def forward_dynamics(
         self, q: _Vector, q_dot: _Vector, tau_task: _Vector, f_ext: _Vector
     ) -> npt.NDArray[np.float64]:
