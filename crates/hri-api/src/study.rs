@@ -526,7 +526,7 @@ impl RunRecord {
 
     /// The joints' excursions over their description's limits, in words (empty when none).
     pub fn limit_excursions(&self) -> Vec<String> {
-        self.joints.iter().flat_map(|j| j.excursions()).collect()
+        hri_loop::limit_excursions(&self.joints)
     }
 
     /// Whether it reached its final time.
@@ -555,11 +555,7 @@ impl RunRecord {
             task_dim,
             completed: self.completed(),
             failure_t_s: self.failure.as_ref().map_or(f64::NAN, |f| f.t_s),
-            limit_excursions: self
-                .joints
-                .iter()
-                .map(|j| j.excursions().len() as u32)
-                .sum(),
+            limit_excursions: self.limit_excursions().len() as u32,
         }
     }
 }

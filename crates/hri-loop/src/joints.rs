@@ -37,7 +37,9 @@ pub enum Quantity {
 }
 
 impl Quantity {
-    fn words(self) -> (&'static str, &'static str) {
+    /// The quantity in words and the description's attribute that limits it
+    /// (`("speed", "velocity")`, `("effort", "effort")`).
+    pub fn words(self) -> (&'static str, &'static str) {
         match self {
             Quantity::Speed => ("speed", "velocity"),
             Quantity::Effort => ("effort", "effort"),
@@ -220,6 +222,12 @@ pub struct JointPeaks {
     pub peak_effort_t_s: Option<f64>,
     /// The first time the effort went over its limit (s); `None` when it never did.
     pub effort_over_from_s: Option<f64>,
+}
+
+/// Every joint's excursions over its description's limits, in words
+/// ([`JointPeaks::excursions`] of each; empty when none): what a run's report says of them.
+pub fn limit_excursions(joints: &[JointPeaks]) -> Vec<String> {
+    joints.iter().flat_map(JointPeaks::excursions).collect()
 }
 
 impl JointPeaks {

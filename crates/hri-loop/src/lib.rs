@@ -47,7 +47,7 @@ pub use hri_human::HumanSignals;
 pub use hri_output;
 /// The trace a run records ([`ScenarioRun::trace`]).
 pub use hri_sim::Trace;
-pub use joints::{JointPeaks, JointRateFault, JointWatch, OverLimit, Quantity};
+pub use joints::{JointPeaks, JointRateFault, JointWatch, OverLimit, Quantity, limit_excursions};
 pub use metrics::Metrics;
 pub use output::{
     RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,

@@ -327,10 +327,7 @@ where
                 false,
             ) => self.singular_message(*t, err),
             (LoopFault::JointRate(f), false) => {
-                let (what, attribute) = match f.quantity {
-                    crate::Quantity::Speed => ("speed", "velocity"),
-                    crate::Quantity::Effort => ("effort", "effort"),
-                };
+                let (what, attribute) = f.quantity.words();
                 format!(
                     "t = {} s: plant: joint `{}`'s {what} {} is over the description's \
                      {attribute}=\"{}\" (robot.speed_effort_limits = \"stop\"; \"report\" runs on \

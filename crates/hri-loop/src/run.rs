@@ -51,7 +51,7 @@ impl<const M: usize> ScenarioRun<M> {
 
     /// The joints' excursions over their description's limits, in words (empty when none).
     pub fn limit_excursions(&self) -> Vec<String> {
-        self.joints.iter().flat_map(|j| j.excursions()).collect()
+        crate::joints::limit_excursions(&self.joints)
     }
 }
 

@@ -128,7 +128,12 @@ pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
 
 /// `Jlog(R)`: `log(R exp(δ)) = log(R) + Jlog(R) δ + O(δ²)` (Pinocchio's `Jlog3`).
 pub fn jlog(r: &Matrix3<f64>) -> Matrix3<f64> {
-    let w = log(r);
+    jlog_at(&log(r))
+}
+
+/// [`jlog`] of the rotation whose log is `w` (so that a caller who has the log computes it
+/// once).
+fn jlog_at(w: &Vector3<f64>) -> Matrix3<f64> {
     let theta2 = w.norm_squared();
     let theta = theta2.sqrt();
     let beta = if theta < SERIES_BELOW_RAD {
@@ -138,7 +143,7 @@ pub fn jlog(r: &Matrix3<f64>) -> Matrix3<f64> {
         let h = 0.5 * theta;
         1.0 / theta2 - h.cos() / (h.sin() * 2.0 * theta)
     };
-    let k = hat(&w);
+    let k = hat(w);
     Matrix3::identity() + k * 0.5 + k * k * beta
 }
 
@@ -214,10 +219,10 @@ pub struct OrientationError {
 impl OrientationError {
     /// The error of `r` from `r_d` (both rotations).
     pub fn new(r_d: &Matrix3<f64>, r: &Matrix3<f64>) -> Self {
-        let err = r_d.transpose() * r;
+        let e = log(&(r_d.transpose() * r));
         Self {
-            e: log(&err),
-            rate_map: jlog(&err) * r.transpose(),
+            e,
+            rate_map: jlog_at(&e) * r.transpose(),
         }
     }
 
