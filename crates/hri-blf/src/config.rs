@@ -1,7 +1,7 @@
 //! Configuration of the inner loop (what a user writes), validated once.
 
 use crate::{ErrorSignals, InnerSignals};
-use hri_config::{ValueError, axes, positive};
+use hri_config::{Problem, ValueError, axes, positive};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -19,6 +19,23 @@ pub enum ConfigError {
         axis: usize,
         /// Value.
         value: f64,
+    },
+    /// A six-axis task (the whole pose) without the orientation's bound.
+    #[error(
+        "`kappa_o_rad`: a six-axis task is the whole pose (position, then orientation) and needs \
+         the orientation's barrier bound, 0 < κ_o < π rad"
+    )]
+    OrientationBoundMissing,
+    /// An orientation bound for a task that has no orientation.
+    #[error(
+        "`kappa_o_rad` = {value}: only a six-axis task (the whole pose) has an orientation; this \
+         task has {axes} axes"
+    )]
+    NoOrientation {
+        /// The bound given (rad).
+        value: f64,
+        /// The task's axes.
+        axes: usize,
     },
     /// The RBF network could not be built from `network` (the cause is the source).
     #[error("`network`")]
@@ -44,7 +61,7 @@ pub enum InnerInput {
     E1,
     /// `e2_j = (x_m − x_d)_j`.
     E2,
-    /// `ė1_j`.
+    /// `ė1_j` (on a pose task's orientation rows the angular velocity error `ω_m − ω`).
     E1Dot,
     /// `ẋ_r,j`.
     XrDot,
@@ -122,7 +139,10 @@ impl hri_rbf::NetworkInput for InnerInput {
 }
 
 /// Configuration of the inner loop, Section 3.2. Per-axis lists hold the diagonals of the gain
-/// matrices.
+/// matrices. A six-axis task is the whole pose (**beyond the paper**): axes 0-2 the tool point's
+/// position, 3-5 its orientation, whose entries are in rotational units (`ks` in N·m·s/rad,
+/// `command_limit_n` in N·m) and whose barrier is `kappa_o_rad` (docs/theory.md, "The whole
+/// pose").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InnerLoopConfig {
@@ -140,6 +160,12 @@ pub struct InnerLoopConfig {
     /// Barrier bound `κ_e` (m) of (24), `> 0`. Not given in the paper; see
     /// `docs/reproduction.md` (canonical value 1.0). Ignored by (14) except for reporting.
     pub kappa_e_m: f64,
+    /// The orientation's barrier bound `κ_o` (rad) on a six-axis (pose) task, `0 < κ_o < π`:
+    /// law (24) bounds the position's `‖e1_p‖ < κ_e` and the orientation's angle
+    /// `‖e1_o‖ < κ_o` apart, so that metres and radians never share a norm. Required on a pose
+    /// task, refused on any other. **Beyond the paper.**
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kappa_o_rad: Option<f64>,
     /// The network.
     pub network: NetworkConfig,
     /// A limit on each axis of the command, `|τ_i| ≤ limit_i` (N), each `> 0`; none by default
@@ -161,6 +187,7 @@ impl InnerLoopConfig {
             gamma: vec![1.0, 1.0],
             sigma: vec![0.02, 0.02],
             kappa_e_m: 1.0,
+            kappa_o_rad: None,
             network: NetworkConfig {
                 nodes: 20,
                 centre_range: [-1.5, 1.5],
@@ -183,12 +210,14 @@ impl InnerLoopConfig {
         let gamma = axis_vector::<N>("gamma", &self.gamma)?;
         let sigma = axis_vector::<N>("sigma", &self.sigma)?;
         positive("kappa_e_m", self.kappa_e_m)?;
+        let kappa_o = self.orientation_bound::<N>()?;
         self.network.validate().map_err(|e| e.within("network"))?;
         let command_limit = match &self.command_limit_n {
             Some(l) => Some(axis_vector::<N>("command_limit_n", l)?),
             None => None,
         };
         Ok(Validated {
+            kappa_o,
             k1,
             ks,
             gamma,
@@ -198,7 +227,40 @@ impl InnerLoopConfig {
     }
 }
 
+impl InnerLoopConfig {
+    /// `κ_o` on a pose task (six axes), `None` on a position task; refused where it does not
+    /// belong or is missing.
+    fn orientation_bound<const N: usize>(&self) -> Result<Option<f64>, ConfigError> {
+        match (N == POSE_AXES, self.kappa_o_rad) {
+            (true, None) => Err(ConfigError::OrientationBoundMissing),
+            (false, Some(value)) => Err(ConfigError::NoOrientation { value, axes: N }),
+            (false, None) => Ok(None),
+            (true, Some(k)) => {
+                positive("kappa_o_rad", k)?;
+                if k >= std::f64::consts::PI {
+                    return Err(ValueError::new(
+                        "kappa_o_rad",
+                        Problem::Implausible {
+                            value: k,
+                            limit: std::f64::consts::PI,
+                            reason: "an orientation error is at most π rad: a bound there \
+                                     constrains nothing"
+                                .into(),
+                        },
+                    )
+                    .into());
+                }
+                Ok(Some(k))
+            }
+        }
+    }
+}
+
+/// The axes of a pose task: the position's three, then the orientation's three.
+pub const POSE_AXES: usize = 6;
+
 pub(crate) struct Validated<const N: usize> {
+    pub kappa_o: Option<f64>,
     pub command_limit: Option<SVector<f64, N>>,
     pub k1: SVector<f64, N>,
     pub ks: SVector<f64, N>,

@@ -60,10 +60,19 @@ pub use hri_config::Period;
 pub use hri_control::{ControlLoop, Evaluation};
 pub use lyapunov::{LyapunovConstants, lemma1_holds};
 
+pub use config::POSE_AXES;
 use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork};
-use nalgebra::SVector;
+use hri_so3::OrientationError;
+use nalgebra::{SVector, Vector3};
 
 /// The measured and reference signals the inner loop needs at one instant.
+///
+/// On a pose task (six axes, [`InnerLoopConfig::kappa_o_rad`]) rows 3-5 are the orientation's
+/// (**beyond the paper**): `x`, `x_d`, `x_m` carry rotation vectors against one frame `R_c` of
+/// the caller's choice (`R = exp(x_o) R_c`; nothing computed depends on `R_c`, and `R_c = R_d`,
+/// so that `x_d,o = 0`, keeps them far from the log's branch at π), `x_dot`, `x_m_dot`,
+/// `x_m_ddot` the angular velocities and accelerations `ω`, `ω_m`, `ω̇_m`, and `f_h` the
+/// human's torque (N·m); all in world axes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InnerSignals<const N: usize> {
     /// Measured end-effector position `x` (m).
@@ -91,8 +100,11 @@ pub struct InnerOutput<const N: usize> {
     pub errors: ErrorSignals<N>,
     /// The network term `Ŵ1ᵀh1` (N), the estimate of `M ẍ_r + C ẋ_r + G` (15).
     pub nn: SVector<f64, N>,
-    /// `κ_e − ‖e1‖` (m) under (24); `+∞` under (14).
+    /// `κ_e − ‖e1‖` (m) under (24) (of the position's rows `e1_p` on a pose task); `+∞` under
+    /// (14).
     pub barrier_margin: f64,
+    /// `κ_o − ‖e1_o‖` (rad) under (24) on a pose task; `+∞` under (14) and on a position task.
+    pub orientation_margin: f64,
     /// Which axes of `tau` the command limit ([`InnerLoopConfig::command_limit_n`]) cut back;
     /// all `false` without a limit.
     pub saturated: [bool; N],
@@ -112,6 +124,19 @@ pub enum InnerFault {
         e1_norm: f64,
         /// The bound `κ_e` (m).
         kappa_e: f64,
+    },
+    /// `‖e1_o‖ ≥ κ_o` under the barrier law (24) on a pose task: the tool's orientation reached
+    /// its bound (**beyond the paper**).
+    #[error(
+        "t = {t} s: orientation barrier reached, ‖e1_o‖ = {angle_rad} rad >= κ_o = {kappa_o_rad} rad"
+    )]
+    OrientationBarrierReached {
+        /// Time (s).
+        t: f64,
+        /// The orientation error's angle `‖e1_o‖ = ‖log(R_m Rᵀ)‖` (rad).
+        angle_rad: f64,
+        /// The bound `κ_o` (rad).
+        kappa_o_rad: f64,
     },
     /// A measured or reference signal is NaN or infinite — or the command `τ` computed from
     /// finite ones overflowed (`signal` is then `"tau"`).
@@ -151,6 +176,8 @@ pub struct InnerLoop<const N: usize> {
     gamma: SVector<f64, N>,
     sigma: SVector<f64, N>,
     kappa_e: f64,
+    /// `κ_o` (rad): `Some` exactly on a pose task.
+    kappa_o: Option<f64>,
     net: RbfNetwork,
     inputs: Vec<InnerInput>,
     /// `inputs` as slots of the per-axis signal table (`config::axis_table`).
@@ -171,6 +198,7 @@ impl<const N: usize> InnerLoop<N> {
             gamma: v.gamma,
             sigma: v.sigma,
             kappa_e: config.kappa_e_m,
+            kappa_o: v.kappa_o,
             net,
             inputs: config.network.inputs.clone(),
             slots,
@@ -214,6 +242,11 @@ impl<const N: usize> InnerLoop<N> {
         self.kappa_e
     }
 
+    /// The orientation's barrier bound `κ_o` (rad) on a pose task, `None` on a position task.
+    pub fn kappa_o(&self) -> Option<f64> {
+        self.kappa_o
+    }
+
     /// The per-axis network (shared layout).
     pub fn network(&self) -> &RbfNetwork {
         &self.net
@@ -239,19 +272,47 @@ impl<const N: usize> InnerLoop<N> {
         AxesWorkspace::new(N, Some(&self.net))
     }
 
-    /// The error signals `e1, ė1, e2, e_s, ẋ_r, ẍ_r` (no network, no checks).
+    /// The error signals `e1, ė1, e2, e_s, ẋ_r, ẍ_r` (no network, no checks). On a pose task the
+    /// orientation's rows are those of `docs/theory.md`, "The whole pose":
+    /// `e1_o = log(R_m Rᵀ)`, `ė1_o = ω_m − ω`, `e2_o = log(R_m R_dᵀ)`, `ẋ_r,o = ω_m + K1 e1_o`,
+    /// `e_s,o = ẋ_r,o − ω`, `ẍ_r,o = ω̇_m + K1 J_l(e1_o)⁻¹(ω_m − R_mRᵀω)`.
     #[inline]
     pub fn errors(&self, s: &InnerSignals<N>) -> ErrorSignals<N> {
         let e1 = s.x_m - s.x;
         let e1_dot = s.x_m_dot - s.x_dot;
         let k1e1 = self.k1.component_mul(&e1);
-        ErrorSignals {
+        let mut e = ErrorSignals {
             e1,
             e1_dot,
             e2: s.x_m - s.x_d,
             es: e1_dot + k1e1,
             xr_dot: s.x_m_dot + k1e1,
             xr_ddot: s.x_m_ddot + self.k1.component_mul(&e1_dot),
+        };
+        if self.kappa_o.is_some() {
+            self.orientation_errors(s, &mut e);
+        }
+        e
+    }
+
+    /// The orientation's rows of [`Self::errors`] on a pose task (rows 3-5).
+    fn orientation_errors(&self, s: &InnerSignals<N>, e: &mut ErrorSignals<N>) {
+        let o = |v: &SVector<f64, N>| Vector3::new(v[3], v[4], v[5]);
+        let r_m = hri_so3::exp(&o(&s.x_m));
+        let err = OrientationError::new(&r_m, &hri_so3::exp(&o(&s.x)));
+        let e2 = hri_so3::log(&(r_m * hri_so3::exp(&o(&s.x_d)).transpose()));
+        let (omega, omega_m) = (o(&s.x_dot), o(&s.x_m_dot));
+        let k1 = o(&self.k1);
+        let e1_dot = omega_m - omega;
+        let k1e1 = k1.component_mul(&err.e);
+        let xr_ddot = o(&s.x_m_ddot) + k1.component_mul(&err.rate(&omega_m, &omega));
+        for (i, j) in (3..6).enumerate() {
+            e.e1[j] = err.e[i];
+            e.e1_dot[j] = e1_dot[i];
+            e.e2[j] = e2[i];
+            e.es[j] = e1_dot[i] + k1e1[i];
+            e.xr_dot[j] = omega_m[i] + k1e1[i];
+            e.xr_ddot[j] = xr_ddot[i];
         }
     }
 
@@ -299,21 +360,13 @@ impl<const N: usize> InnerLoop<N> {
         self.assert_workspace(ws);
         check_signals(t, s)?;
         let err = self.errors(s);
-        let e1_sq = err.e1.norm_squared();
-        let (barrier_term, margin) = match self.law {
-            ControlLaw::Quadratic => (err.e1, f64::INFINITY),
-            ControlLaw::Barrier => {
-                let e1_norm = e1_sq.sqrt();
-                let gap = self.kappa_e * self.kappa_e - e1_sq;
-                if !(e1_norm < self.kappa_e && gap > 0.0) {
-                    return Err(InnerFault::BarrierReached {
-                        t,
-                        e1_norm,
-                        kappa_e: self.kappa_e,
-                    });
-                }
-                (err.e1 / gap, self.kappa_e - e1_norm)
+        let (barrier_term, margin, orientation_margin) = match (self.law, self.kappa_o) {
+            (ControlLaw::Quadratic, _) => (err.e1, f64::INFINITY, f64::INFINITY),
+            (ControlLaw::Barrier, None) => {
+                let (gap, margin) = barrier_gap(t, err.e1.norm_squared(), self.kappa_e)?;
+                (err.e1 / gap, margin, f64::INFINITY)
             }
+            (ControlLaw::Barrier, Some(kappa_o)) => self.pose_barrier(t, &err.e1, kappa_o)?,
         };
         // All axes at once, so that their network evaluations can overlap.
         let tables: [[f64; 8]; N] = std::array::from_fn(|j| config::axis_table(j, s, &err));
@@ -359,10 +412,36 @@ impl<const N: usize> InnerLoop<N> {
                 errors: err,
                 nn,
                 barrier_margin: margin,
+                orientation_margin,
                 saturated,
             },
             held,
         })
+    }
+
+    /// Law (24)'s barrier term on a pose task, one barrier per kind of error: the position's
+    /// rows over `κ_e² − ‖e1_p‖²`, the orientation's over `κ_o² − ‖e1_o‖²`; with both margins.
+    #[inline]
+    fn pose_barrier(
+        &self,
+        t: f64,
+        e1: &SVector<f64, N>,
+        kappa_o: f64,
+    ) -> Result<(SVector<f64, N>, f64, f64), InnerFault> {
+        let p_sq = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2];
+        let o_sq = e1[3] * e1[3] + e1[4] * e1[4] + e1[5] * e1[5];
+        let (p_gap, margin) = barrier_gap(t, p_sq, self.kappa_e)?;
+        let o_angle = o_sq.sqrt();
+        let o_gap = kappa_o * kappa_o - o_sq;
+        if !(o_angle < kappa_o && o_gap > 0.0) {
+            return Err(InnerFault::OrientationBarrierReached {
+                t,
+                angle_rad: o_angle,
+                kappa_o_rad: kappa_o,
+            });
+        }
+        let term = SVector::<f64, N>::from_fn(|j, _| e1[j] / if j < 3 { p_gap } else { o_gap });
+        Ok((term, margin, kappa_o - o_angle))
     }
 
     /// A workspace is this loop's size (made by [`Self::workspace`] of this loop or of one of
@@ -542,7 +621,8 @@ impl<const N: usize> InnerEval<'_, N> {
     }
 }
 
-/// The error signals of Section 3.2 at one instant (units as in [`InnerSignals`]: m, m/s, m/s²).
+/// The error signals of Section 3.2 at one instant (units as in [`InnerSignals`]: m, m/s, m/s²;
+/// rad, rad/s, rad/s² on a pose task's orientation rows, which [`InnerLoop::errors`] defines).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ErrorSignals<const N: usize> {
     /// `e1 = x_m − x`.
@@ -557,6 +637,21 @@ pub struct ErrorSignals<const N: usize> {
     pub xr_dot: SVector<f64, N>,
     /// `ẍ_r = ẍ_m + K1 ė1`.
     pub xr_ddot: SVector<f64, N>,
+}
+
+/// `(κ_e² − ‖e1‖², κ_e − ‖e1‖)` for `‖e1‖² = e1_sq`, or the fault at the barrier.
+#[inline]
+fn barrier_gap(t: f64, e1_sq: f64, kappa_e: f64) -> Result<(f64, f64), InnerFault> {
+    let e1_norm = e1_sq.sqrt();
+    let gap = kappa_e * kappa_e - e1_sq;
+    if !(e1_norm < kappa_e && gap > 0.0) {
+        return Err(InnerFault::BarrierReached {
+            t,
+            e1_norm,
+            kappa_e,
+        });
+    }
+    Ok((gap, kappa_e - e1_norm))
 }
 
 /// The fault for a command `τ` with a non-finite component, if it has one.

@@ -42,10 +42,22 @@ pub fn lemma1_holds(chi: f64) -> bool {
     lhs <= rhs
 }
 
+/// `½ ln(κ²/(κ² − e²))` for `e² = e_sq`, `+∞` at or beyond the bound.
+fn barrier_potential(e_sq: f64, kappa: f64) -> f64 {
+    let chi2 = e_sq / (kappa * kappa);
+    if chi2 >= 1.0 {
+        return f64::INFINITY;
+    }
+    -0.5 * (-chi2).ln_1p()
+}
+
 impl<const N: usize> InnerLoop<N> {
     /// The Lyapunov function of the law in force: (25) for the barrier law,
     /// `V = ½ ln(κ_e²/(κ_e² − e1ᵀe1)) + ½ e_sᵀ M e_s + ½ Σ_j Γ_j⁻¹ ‖W1*_j − Ŵ1_j‖²`, and (17)
-    /// for (14), with `½ e1ᵀe1` as the first term. `+∞` when `‖e1‖ ≥ κ_e` under (24).
+    /// for (14), with `½ e1ᵀe1` as the first term. `+∞` when `‖e1‖ ≥ κ_e` under (24). On a pose
+    /// task the barrier term is one per kind of error, `½ ln(κ_e²/(κ_e² − ‖e1_p‖²)) +
+    /// ½ ln(κ_o²/(κ_o² − ‖e1_o‖²))`, and `M` is the tool's operational-space inertia for the
+    /// twist (docs/theory.md, "The whole pose").
     ///
     /// `w1` and `w_star` are axis-major weight vectors of length [`Self::weight_len`]; `m` is the
     /// true Cartesian inertia at the current configuration.
@@ -57,14 +69,13 @@ impl<const N: usize> InnerLoop<N> {
         es: &SVector<f64, N>,
         m: &SMatrix<f64, N, N>,
     ) -> f64 {
-        let e1_term = match self.law() {
-            ControlLaw::Quadratic => 0.5 * e1.norm_squared(),
-            ControlLaw::Barrier => {
-                let chi2 = e1.norm_squared() / (self.kappa_e() * self.kappa_e());
-                if chi2 >= 1.0 {
-                    return f64::INFINITY;
-                }
-                -0.5 * (-chi2).ln_1p()
+        let e1_term = match (self.law(), self.kappa_o()) {
+            (ControlLaw::Quadratic, _) => 0.5 * e1.norm_squared(),
+            (ControlLaw::Barrier, None) => barrier_potential(e1.norm_squared(), self.kappa_e()),
+            (ControlLaw::Barrier, Some(kappa_o)) => {
+                let (p, o) = (e1.rows(0, 3), e1.rows(3, 3));
+                barrier_potential(p.norm_squared(), self.kappa_e())
+                    + barrier_potential(o.norm_squared(), kappa_o)
             }
         };
         let s = self.network().nodes();

@@ -11,6 +11,10 @@
 //! Jexp(ω)  = I − ((1 − cos θ)/θ²) [ω]× + ((θ − sin θ)/θ³) [ω]×²
 //! ```
 //!
+//! Orientation errors and angular velocities are in world axes (the frame of a
+//! `LOCAL_WORLD_ALIGNED` Jacobian and of the human's torque): [`OrientationError`] is
+//! `log(R_m Rᵀ)`, and [`Displaced`] moves a rotation by a world-axes rotation vector.
+//!
 //! `Jlog` is the derivative of the log under a perturbation on the right (in the rotated
 //! frame): `log(R exp(δ)) = log(R) + Jlog(R) δ + O(δ²)`; `Jexp` is its inverse at `ω`
 //! (`exp(ω + δ) = exp(ω) exp(Jexp(ω) δ + O(δ²))`). Both are Pinocchio's `Jlog3` and `Jexp3`, and
@@ -204,35 +208,150 @@ pub fn quaternion_wxyz(r: &Matrix3<f64>) -> [f64; 4] {
     if first < 0.0 { c.map(|v| -v) } else { c }
 }
 
-/// The orientation error of a rotation `R` from a desired one `R_d`, `e = log(R_dᵀ R)` (rad):
-/// the rotation vector that turns the desired frame into the actual one, in the desired
-/// frame's axes (equally the actual frame's: the axis is the rotation's own). Zero when the
-/// two agree, `|e| = θ ≤ π`.
+/// `J_l(ω)`, the left Jacobian of `exp`: `d/dt exp(ω) = [J_l(ω) ω̇]× exp(ω)`, so that a rotation
+/// `exp(ξ(t)) R_c` turns at `J_l(ξ) ξ̇` (world axes). It is [`jexp`]'s transpose:
+/// `J_l(ω) = I + ((1 − cos θ)/θ²) [ω]× + ((θ − sin θ)/θ³) [ω]×²`.
+pub fn left_jacobian(w: &Vector3<f64>) -> Matrix3<f64> {
+    jexp(w).transpose()
+}
+
+/// `J_l(ω)⁻¹` for `|ω| < π`, [`jlog`]'s transpose at `exp(ω)`:
+/// `I − ½ [ω]× + (1/θ² − cot(θ/2)/(2θ)) [ω]×²`. Its transpose leaves `ω` where it is
+/// (`ωᵀ J_l(ω)⁻¹ = ωᵀ`), the identity behind the pose task's Lyapunov argument.
+pub fn left_jacobian_inverse(w: &Vector3<f64>) -> Matrix3<f64> {
+    jlog_at(w).transpose()
+}
+
+/// Below this angle (rad) the derivatives of `J_l`'s coefficients are their series: there the
+/// closed forms cancel `θ²` (or `θ³`) terms down to `θ⁴` (`θ⁵`), and the series' first
+/// neglected term is below 1e-17 relative.
+const RATE_SERIES_BELOW_RAD: f64 = 0.02;
+
+/// `d/dt J_l(ξ)` along `ξ̇`, so that a rotation `exp(ξ(t)) R_c` has the angular acceleration
+/// `J_l(ξ) ξ̈ + J̇_l ξ̇` (plus what `R_c`'s own motion adds). With `J_l = I + b [ξ]× + c [ξ]×²`
+/// and `θ̇ θ = ξᵀξ̇`: `J̇_l = ḃ [ξ]× + b [ξ̇]× + ċ [ξ]×² + c ([ξ̇]×[ξ]× + [ξ]×[ξ̇]×)`.
+pub fn left_jacobian_rate(xi: &Vector3<f64>, xi_dot: &Vector3<f64>) -> Matrix3<f64> {
+    let theta2 = xi.norm_squared();
+    let theta = theta2.sqrt();
+    let (_, b) = rodrigues_coefficients(theta, theta2);
+    let c = if theta < SERIES_BELOW_RAD {
+        1.0 / 6.0 - theta2 / 120.0
+    } else {
+        (theta - theta.sin()) / (theta2 * theta)
+    };
+    // (db/dθ)/θ and (dc/dθ)/θ, so that ḃ = (db/dθ)/θ · ξᵀξ̇ has no division by θ.
+    let (db, dc) = if theta < RATE_SERIES_BELOW_RAD {
+        (
+            -1.0 / 12.0 + theta2 / 180.0 - theta2 * theta2 / 6720.0,
+            -1.0 / 60.0 + theta2 / 1260.0 - theta2 * theta2 / 60480.0,
+        )
+    } else {
+        let (s, co) = theta.sin_cos();
+        let t4 = theta2 * theta2;
+        (
+            (theta * s - 2.0 * (1.0 - co)) / t4,
+            ((1.0 - co) * theta - 3.0 * (theta - s)) / (t4 * theta),
+        )
+    };
+    let along = xi.dot(xi_dot);
+    let k = hat(xi);
+    let kd = hat(xi_dot);
+    k * (db * along) + kd * b + k * k * (dc * along) + (kd * k + k * kd) * c
+}
+
+/// The motion of a rotation displaced from a moving one, `R_m = exp(ξ) R_d` with `ξ(t)` in world
+/// axes (the rotational part of the reference model's `x_b`): its angular velocity and
+/// acceleration from `ξ`'s and `R_d`'s (world axes, rad/s and rad/s²),
+///
+/// ```text
+/// ω_m = J_l(ξ) ξ̇ + exp(ξ) ω_d
+/// ω̇_m = J_l(ξ) ξ̈ + J̇_l ξ̇ + (J_l(ξ) ξ̇) × (exp(ξ) ω_d) + exp(ξ) ω̇_d
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Displaced {
+    /// `exp(ξ)`, the displacement itself (`R_m R_dᵀ`).
+    pub displacement: Matrix3<f64>,
+    /// `ω_m` (rad/s).
+    pub omega: Vector3<f64>,
+    /// `ω̇_m` (rad/s²).
+    pub omega_dot: Vector3<f64>,
+}
+
+impl Displaced {
+    /// `R_m = exp(ξ) R_d`'s motion from `ξ, ξ̇, ξ̈` and `R_d`'s `ω_d, ω̇_d`.
+    pub fn new(
+        xi: &Vector3<f64>,
+        xi_dot: &Vector3<f64>,
+        xi_ddot: &Vector3<f64>,
+        omega_d: &Vector3<f64>,
+        omega_d_dot: &Vector3<f64>,
+    ) -> Self {
+        let e = exp(xi);
+        let jl = left_jacobian(xi);
+        let own = jl * xi_dot;
+        let carried = e * omega_d;
+        Self {
+            displacement: e,
+            omega: own + carried,
+            omega_dot: jl * xi_ddot
+                + left_jacobian_rate(xi, xi_dot) * xi_dot
+                + own.cross(&carried)
+                + e * omega_d_dot,
+        }
+    }
+}
+
+/// The orientation error of a rotation `R` from a reference `R_m`, `e = log(R_m Rᵀ)` (rad, world
+/// axes): the rotation that carries the actual frame onto the reference, as the position's
+/// `e1 = x_m − x` carries the tool point onto it. Zero when the two agree, `|e| = θ ≤ π`. Its
+/// axis is the rotation's own, so `R_m Rᵀ e = e`: equally in either frame's axes rotated by the
+/// other.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OrientationError {
-    /// `e = log(R_dᵀ R)` (rad).
+    /// `e = log(R_m Rᵀ)` (rad).
     pub e: Vector3<f64>,
-    /// `Jlog(R_dᵀ R) Rᵀ`: maps the angular velocity error (world axes) to `ė`.
+    /// `R_m Rᵀ = exp(e)`.
+    relative: Matrix3<f64>,
+    /// `J_l(e)⁻¹`.
     rate_map: Matrix3<f64>,
 }
 
 impl OrientationError {
-    /// The error of `r` from `r_d` (both rotations).
-    pub fn new(r_d: &Matrix3<f64>, r: &Matrix3<f64>) -> Self {
-        let e = log(&(r_d.transpose() * r));
+    /// The error of `r` from the reference `r_m` (both rotations).
+    pub fn new(r_m: &Matrix3<f64>, r: &Matrix3<f64>) -> Self {
+        Self::of_relative(r_m * r.transpose())
+    }
+
+    /// The error between two rotations given as rotation vectors against one frame `R_c`
+    /// (`R_m = exp(x_m) R_c`, `R = exp(x) R_c`, world axes): `log(exp(x_m) exp(x)ᵀ)`, whatever
+    /// `R_c` is. How a pose task's measurements carry orientations (see the inner loop).
+    pub fn between(x_m: &Vector3<f64>, x: &Vector3<f64>) -> Self {
+        Self::of_relative(exp(x_m) * exp(x).transpose())
+    }
+
+    fn of_relative(relative: Matrix3<f64>) -> Self {
+        let e = log(&relative);
         Self {
             e,
-            rate_map: jlog_at(&e) * r.transpose(),
+            relative,
+            rate_map: left_jacobian_inverse(&e),
         }
     }
 
-    /// `ė = Jlog(R_dᵀR) Rᵀ (ω − ω_d)`, with `ω` and `ω_d` the actual and desired angular
-    /// velocities in world axes (rad/s): from `d/dt (R_dᵀR) = (R_dᵀR) [Rᵀ(ω − ω_d)]×`.
-    pub fn rate(&self, omega: &Vector3<f64>, omega_d: &Vector3<f64>) -> Vector3<f64> {
-        self.rate_map * (omega - omega_d)
+    /// `ė = J_l(e)⁻¹ (ω_m − R_m Rᵀ ω)`, with `ω_m` and `ω` the reference's and the actual
+    /// angular velocities in world axes (rad/s): from `d/dt (R_m Rᵀ) = [ω_m − R_m Rᵀ ω]× R_m Rᵀ`.
+    /// Along it `d/dt ½|e|² = eᵀ(ω_m − ω)`: the error's size changes with the plain angular
+    /// velocity error, as the position's `½|e1|²` does with `ė1`.
+    pub fn rate(&self, omega_m: &Vector3<f64>, omega: &Vector3<f64>) -> Vector3<f64> {
+        self.rate_map * (omega_m - self.relative * omega)
     }
 
-    /// The matrix of [`Self::rate`], `Jlog(R_dᵀR) Rᵀ`.
+    /// `R_m Rᵀ`.
+    pub fn relative(&self) -> &Matrix3<f64> {
+        &self.relative
+    }
+
+    /// `J_l(e)⁻¹`, the matrix that maps the relative rotation's angular velocity to `ė`.
     pub fn rate_map(&self) -> &Matrix3<f64> {
         &self.rate_map
     }

@@ -3,7 +3,10 @@
 //! differences along a motion, the branches at 0 and at exactly π, the quaternions' double
 //! cover, and the refusals of what is not a rotation.
 
-use hri_so3::{OrientationError, exp, from_quaternion_wxyz, jexp, jlog, log, quaternion_wxyz};
+use hri_so3::{
+    Displaced, OrientationError, exp, from_quaternion_wxyz, jexp, jlog, left_jacobian,
+    left_jacobian_inverse, left_jacobian_rate, log, quaternion_wxyz,
+};
 use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
 use std::f64::consts::PI;
@@ -59,23 +62,76 @@ proptest! {
         prop_assert!(err(&p, &Matrix3::identity()) < 1e-12, "{}", p);
     }
 
-    /// `ė = Jlog(R_dᵀR) Rᵀ(ω − ω_d)` along `R(t) = exp(ωt) R₀`, `R_d(t) = exp(ω_d t) R_d₀`.
+    /// `ė = J_l(e)⁻¹(ω_m − R_mRᵀω)` along `R(t) = exp(ωt) R₀`, `R_m(t) = exp(ω_m t) R_m₀`, and
+    /// `d/dt ½|e|² = eᵀ(ω_m − ω)`.
     #[test]
     fn the_orientation_errors_rate_is_its_derivative(
         a in rotation_vector(PI),
         b in rotation_vector(2.5),
         omega in rotation_vector(3.0),
-        omega_d in rotation_vector(3.0),
+        omega_m in rotation_vector(3.0),
     ) {
-        let r_d0 = exp(&a);
-        // The actual rotation at most 2.5 rad from the desired: off the branch at π.
-        let r0 = r_d0 * exp(&b);
-        let at = |t: f64| OrientationError::new(&(exp(&(omega_d * t)) * r_d0), &(exp(&(omega * t)) * r0));
+        let r0 = exp(&a);
+        // The reference at most 2.5 rad from the actual rotation: off the branch at π.
+        let r_m0 = exp(&b) * r0;
+        let at = |t: f64| OrientationError::new(&(exp(&(omega_m * t)) * r_m0), &(exp(&(omega * t)) * r0));
         let h = 1e-6;
         let fd = (at(h).e - at(-h).e) / (2.0 * h);
-        let rate = at(0.0).rate(&omega, &omega_d);
+        let now = at(0.0);
+        let rate = now.rate(&omega_m, &omega);
         prop_assert!((fd - rate).norm() < 1e-6 * (1.0 + rate.norm()), "{} vs {}", fd, rate);
-        prop_assert!((at(0.0).e - b).norm() < 1e-12);
+        prop_assert!((now.e - b).norm() < 1e-12);
+        let size_rate = now.e.dot(&rate);
+        let plain = now.e.dot(&(omega_m - omega));
+        prop_assert!((size_rate - plain).abs() < 1e-12 * (1.0 + plain.abs()), "{} vs {}", size_rate, plain);
+        // The same error from rotation vectors against any common frame.
+        let c = exp(&omega);
+        let between = OrientationError::between(&log(&(r_m0 * c.transpose())), &log(&(r0 * c.transpose())));
+        prop_assume!(log(&(r_m0 * c.transpose())).norm() < PI - 1e-3 && log(&(r0 * c.transpose())).norm() < PI - 1e-3);
+        prop_assert!((between.e - now.e).norm() < 1e-10);
+    }
+
+    /// `d/dt exp(ξ + tξ̇) = [J_l(ξ)ξ̇]× exp(ξ)`, `J_l⁻¹ J_l = I`, and `J̇_l` against finite
+    /// differences of `J_l`, small angles (either side of the series' threshold) included.
+    #[test]
+    fn the_left_jacobian_its_inverse_and_its_rate(
+        xi in prop_oneof![rotation_vector(0.05), rotation_vector(PI - 0.05)],
+        xi_dot in rotation_vector(3.0),
+    ) {
+        let h = 1e-6;
+        let d = (exp(&(xi + xi_dot * h)) - exp(&(xi - xi_dot * h))) / (2.0 * h);
+        let w = hri_so3::vee(&(d * exp(&xi).transpose()));
+        let jl = left_jacobian(&xi);
+        prop_assert!((w - jl * xi_dot).norm() < 1e-8 * (1.0 + w.norm()), "{} vs {}", w, jl * xi_dot);
+        prop_assert!(err(&(left_jacobian_inverse(&xi) * jl), &Matrix3::identity()) < 1e-12);
+        let fd = (left_jacobian(&(xi + xi_dot * h)) - left_jacobian(&(xi - xi_dot * h))) / (2.0 * h);
+        let rate = left_jacobian_rate(&xi, &xi_dot);
+        prop_assert!(err(&fd, &rate) < 1e-8 * (1.0 + rate.norm()), "{} vs {}", fd, rate);
+    }
+
+    /// `R_m(t) = exp(ξ(t)) R_d(t)`: [`Displaced`]'s `ω_m`, `ω̇_m` against finite differences.
+    #[test]
+    fn a_displaced_rotations_motion_is_its_derivative(
+        xi in rotation_vector(2.5),
+        xi_dot in rotation_vector(2.0),
+        xi_ddot in rotation_vector(5.0),
+        r_d0 in rotation_vector(PI),
+        omega_d in rotation_vector(2.0),
+        omega_d_dot in rotation_vector(5.0),
+    ) {
+        let r_m = |t: f64| {
+            let x = xi + xi_dot * t + xi_ddot * (0.5 * t * t);
+            let d = exp(&(omega_d * t + omega_d_dot * (0.5 * t * t))) * exp(&r_d0);
+            exp(&x) * d
+        };
+        let omega_at = |t: f64, h: f64| hri_so3::vee(&((r_m(t + h) - r_m(t - h)) / (2.0 * h) * r_m(t).transpose()));
+        let m = Displaced::new(&xi, &xi_dot, &xi_ddot, &omega_d, &omega_d_dot);
+        let h = 1e-5;
+        let w = omega_at(0.0, 1e-6);
+        prop_assert!((w - m.omega).norm() < 1e-7 * (1.0 + w.norm()), "{} vs {}", w, m.omega);
+        let wd = (omega_at(h, 1e-6) - omega_at(-h, 1e-6)) / (2.0 * h);
+        prop_assert!((wd - m.omega_dot).norm() < 1e-4 * (1.0 + wd.norm()), "{} vs {}", wd, m.omega_dot);
+        prop_assert!(err(&(m.displacement * exp(&r_d0)), &r_m(0.0)) < 1e-14);
     }
 
     #[test]
