@@ -110,14 +110,14 @@ impl Plan {
         let phi_dot = self.tilt * w * Vector3::new(-s, c, 0.0);
         let phi_ddot = -w * w * phi;
         let z = Vector3::zeros();
-        let m = hri_so3::Displaced::new(&phi, &phi_dot, &phi_ddot, &z, &z);
+        let m = hri_so3::Displaced::new(&phi, &phi_dot, &z);
         PlanAt {
             p: 0.1 * Vector3::new(c, s, 0.0),
             v: 0.1 * w * Vector3::new(-s, c, 0.0),
             a: -0.1 * w * w * Vector3::new(c, s, 0.0),
             r: m.displacement,
             omega: m.omega,
-            omega_dot: m.omega_dot,
+            omega_dot: m.omega_dot(&phi_ddot, &z),
         }
     }
 }
@@ -415,13 +415,7 @@ fn the_orientations_error_signals_are_derivatives_of_each_other() {
     );
     let signals = |t: f64| {
         let xi = w0 * t + alpha * (0.5 * t * t);
-        let m = hri_so3::Displaced::new(
-            &xi,
-            &(w0 + alpha * t),
-            &alpha,
-            &Vector3::zeros(),
-            &Vector3::zeros(),
-        );
+        let m = hri_so3::Displaced::new(&xi, &(w0 + alpha * t), &Vector3::zeros());
         let r = m.displacement * r0;
         let d = plan.at(t);
         let z = Vector3::zeros();

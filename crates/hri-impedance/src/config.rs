@@ -32,6 +32,29 @@ pub enum ConfigError {
     /// The cost weights `r1`, `r2` must not both be zero.
     #[error("`r1` and `r2` are both zero: the cost (31) is empty")]
     EmptyCost,
+    /// A six-axis task (the whole pose) without its orientation's reference model.
+    #[error(
+        "`orientation`: a six-axis task is the whole pose (position, then orientation) and needs \
+         the orientation's reference model ([outer.orientation], m_r_kg_m2)"
+    )]
+    OrientationMissing,
+    /// An orientation's reference model for a task that has no orientation.
+    #[error(
+        "`orientation`: only a six-axis task (the whole pose) has an orientation; this task has \
+         {axes} axes"
+    )]
+    NoOrientation {
+        /// The task's axes.
+        axes: usize,
+    },
+    /// An orientation cost weight that the mode needs and is missing, or that it does not use.
+    #[error("`orientation.{field}`: {reason}")]
+    OrientationCost {
+        /// `"r1"` or `"r2"`.
+        field: &'static str,
+        /// Why, in words.
+        reason: &'static str,
+    },
     /// `ImpedanceMode::FixedAtStart` freezes the impedance the network gives at the start, so
     /// it is built with the start: [`crate::ImpedanceLoop::fixed_at_start`].
     #[error(
@@ -209,6 +232,31 @@ pub struct ImpedanceConfig {
     /// (`[outer.passivity]`; needs `limits`); absent, no passivity layer.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub passivity: Option<EnergyTank>,
+    /// Beyond the paper: the orientation's reference model on a six-axis (pose) task, whose
+    /// axes 3-5 are the rotation (docs/theory.md, "The whole pose"). Required on a pose task,
+    /// refused on any other. The per-axis lists (`eta`, `b_r`, `k_r`, `initial_b_r`) then have
+    /// six entries, the last three per unit of `M_r,o`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation: Option<OrientationImpedance>,
+}
+
+/// The orientation's part of a pose task's reference model (2), `M_r,o ξ̈_b + B_r,o ξ̇_b +
+/// K_r,o ξ_b = τ_H` on the rotation vector `ξ_b` of `R_m R_dᵀ` (**beyond the paper**): its
+/// inertia and, in the adaptive modes, the weights of its cost (31), `Ξ_i = ½ r1 τ_H,i² +
+/// ½ r2 ξ_b,i²` (torques in N·m, angles in rad: other units than the position's, so other
+/// weights).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrientationImpedance {
+    /// `M_r,o` (kg·m²), every rotational axis, `> 0`.
+    pub m_r_kg_m2: f64,
+    /// `r1` of the orientation's cost (1/(N·m)²); the adaptive modes need it, the fixed one
+    /// refuses it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r1: Option<f64>,
+    /// `r2` of the orientation's cost (1/rad²); as `r1`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r2: Option<f64>,
 }
 
 /// Beyond the paper: rate limits on the impedance in use (docs/theory.md, "Smooth, bounded and
@@ -274,6 +322,7 @@ impl ImpedanceConfig {
             allow_fast_learning: false,
             limits: None,
             passivity: None,
+            orientation: None,
         }
     }
 
@@ -345,7 +394,46 @@ impl ImpedanceConfig {
                 }
             }
         }
+        self.validate_orientation::<N>()?;
         self.validate_layers::<N>()
+    }
+
+    /// The orientation's model: present exactly on a pose task, with the cost weights its
+    /// mode uses and no others.
+    fn validate_orientation<const N: usize>(&self) -> Result<(), ConfigError> {
+        let o = match (N == POSE_AXES, &self.orientation) {
+            (true, None) => return Err(ConfigError::OrientationMissing),
+            (false, Some(_)) => return Err(ConfigError::NoOrientation { axes: N }),
+            (false, None) => return Ok(()),
+            (true, Some(o)) => o,
+        };
+        positive("orientation.m_r_kg_m2", o.m_r_kg_m2)?;
+        let fixed = matches!(self.mode, ImpedanceMode::Fixed { .. });
+        for (field, v) in [("r1", o.r1), ("r2", o.r2)] {
+            match (fixed, v) {
+                (true, Some(_)) => {
+                    return Err(ConfigError::OrientationCost {
+                        field,
+                        reason: "a fixed impedance has no cost to weigh; remove it",
+                    });
+                }
+                (false, None) => {
+                    return Err(ConfigError::OrientationCost {
+                        field,
+                        reason: "the adaptive modes weigh the human's torque (r1) and the \
+                                 displacement (r2) of the orientation's cost (31); give both",
+                    });
+                }
+                (false, Some(v)) => {
+                    non_negative(&format!("orientation.{field}"), v)?;
+                }
+                (true, None) => {}
+            }
+        }
+        if o.r1 == Some(0.0) && o.r2 == Some(0.0) {
+            return Err(ConfigError::EmptyCost);
+        }
+        Ok(())
     }
 
     fn validate_layers<const N: usize>(&self) -> Result<(), ConfigError> {
@@ -391,6 +479,9 @@ impl ImpedanceConfig {
         Ok(())
     }
 }
+
+/// The axes of a pose task: the position's three, then the orientation's three.
+pub const POSE_AXES: usize = 6;
 
 fn positive_axis<const N: usize>(field: &str, v: &[f64]) -> Result<(), ValueError> {
     axes::<N>(field, v, positive).map(|_| ())

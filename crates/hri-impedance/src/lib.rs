@@ -24,6 +24,13 @@
 //! derivation, `K_r` is held fixed when differentiating with respect to `B_r`
 //! (`∂f_H/∂B_r = ẋ_b` and `∂e2/∂B_r = −ẋ_b/K_r`, both read off (2)).
 //!
+//! On six axes the task is the whole pose (**beyond the paper**; [`ImpedanceConfig::orientation`]):
+//! axes 3-5 carry the model on the rotation vector `ξ_b` of `R_m R_dᵀ` with the orientation's
+//! own `M_r,o` and cost weights, and the signals and outputs carry orientations as
+//! [`hri_so3`] and the inner loop do (rotation vectors against the caller's frame `R_c`,
+//! angular velocities and accelerations): `x_m,o = log(exp(ξ_b) R_d R_cᵀ)`, `ẋ_m,o = ω_m`,
+//! `ẍ_m,o = ω̇_m` ([`hri_so3::Displaced`]). docs/theory.md, "The whole pose".
+//!
 //! State layout (a flat slice the caller owns, so a simulator can integrate it):
 //! `[x_b (N), ẋ_b (N), Ŵ2 (N·s, axis-major)]`; in a fixed-impedance mode there are no weights.
 //!
@@ -54,14 +61,21 @@ mod config;
 
 pub use config::{
     ConfigError, EnergyTank, HurwitzGuard, ImpedanceConfig, ImpedanceLimits, ImpedanceMode,
-    OuterInput, OuterNetworkConfig,
+    OrientationImpedance, OuterInput, OuterNetworkConfig, POSE_AXES,
 };
 
 pub use hri_config::Period;
 /// The step protocol of the workspace's controllers ([`ControlLoop::step`] is the sampled-data step).
 pub use hri_control::{ControlLoop, Evaluation};
 use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork};
-use nalgebra::SVector;
+use hri_so3::{Displaced, OrientationError};
+use nalgebra::{SVector, Vector3};
+
+/// Rows 3-5 of a pose task's vector: the orientation's.
+#[inline]
+fn rows3<const N: usize>(v: &SVector<f64, N>) -> Vector3<f64> {
+    Vector3::new(v[3], v[4], v[5])
+}
 
 /// The signals the outer loop needs at one instant (all measured or planned, none from a model).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,11 +131,12 @@ pub struct OuterOutput<const N: usize> {
     pub x_b_dot: SVector<f64, N>,
     /// `ẍ_b = (f_H − B_r ẋ_b − K_r x_b)/M_r`, eq. (2) (m/s²).
     pub x_b_ddot: SVector<f64, N>,
-    /// Reference trajectory `x_m = x_d + x_b` (m).
+    /// Reference trajectory `x_m = x_d + x_b` (m); on a pose task's rotational rows the
+    /// reference orientation `log(exp(ξ_b) R_d R_cᵀ)` in the signals' chart (rad).
     pub x_m: SVector<f64, N>,
-    /// `ẋ_m` (m/s).
+    /// `ẋ_m` (m/s); `ω_m` on a pose task's rotational rows (rad/s).
     pub x_m_dot: SVector<f64, N>,
-    /// `ẍ_m` (m/s²).
+    /// `ẍ_m` (m/s²); `ω̇_m` on a pose task's rotational rows (rad/s²).
     pub x_m_ddot: SVector<f64, N>,
     /// Beyond the paper (`limits`): `dB_r/dt` of the impedance in use, after the rate limits and
     /// the tank (N·s/m per s); zero without limits.
@@ -182,8 +197,9 @@ enum Mode<const N: usize> {
         inputs: Vec<OuterInput>,
         /// `inputs` as slots of the per-axis table (`OuterInput::slot`).
         slots: InputSelection,
-        r1: f64,
-        r2: f64,
+        /// `r1`, `r2` per axis (the orientation's own on a pose task's rotational axes).
+        r1: SVector<f64, N>,
+        r2: SVector<f64, N>,
         eta: SVector<f64, N>,
         initial_weight: f64,
     },
@@ -196,11 +212,14 @@ enum Mode<const N: usize> {
 /// The validated reference model and outer loop, immutable.
 #[derive(Debug, Clone)]
 pub struct ImpedanceLoop<const N: usize> {
-    m_r: f64,
+    /// `M_r` per axis (the orientation's `M_r,o` on a pose task's rotational axes).
+    m_r: SVector<f64, N>,
     /// `1/M_r` and `1/(4 M_r)`: (2) and `K_r = B_r²/(4 M_r)` without a division on the hot
     /// path (exact for the paper's `M_r = 1`).
-    inv_m_r: f64,
-    inv_4m_r: f64,
+    inv_m_r: SVector<f64, N>,
+    inv_4m_r: SVector<f64, N>,
+    /// Whether the task is the whole pose (axes 3-5 the orientation's).
+    pose: bool,
     mode: Mode<N>,
     guard: HurwitzGuard,
     limits: Option<Limits<N>>,
@@ -212,8 +231,8 @@ pub struct ImpedanceLoop<const N: usize> {
 struct Limits<const N: usize> {
     initial_b: SVector<f64, N>,
     b_rate: f64,
-    /// `2 M_r k_rate` (∞ without a stiffness rate): `|dB_r/dt| ≤ this / B_r`.
-    k_rate_2m: f64,
+    /// `2 M_r k_rate` per axis (∞ without a stiffness rate): `|dB_r/dt| ≤ this / B_r`.
+    k_rate_2m: SVector<f64, N>,
     inv_tau: f64,
 }
 
@@ -249,6 +268,16 @@ impl<const N: usize> ImpedanceLoop<N> {
 
     fn build(config: &ImpedanceConfig) -> Result<Self, ConfigError> {
         config.validate::<N>()?;
+        let rot = config.orientation;
+        // Per axis: the position's value on axes 0-2 (all axes off a pose task), the
+        // orientation's on 3-5.
+        let per_axis = |p: f64, o: Option<f64>| {
+            SVector::<f64, N>::from_fn(|j, _| match o {
+                Some(o) if j >= 3 => o,
+                _ => p,
+            })
+        };
+        let m_r = per_axis(config.m_r_kg, rot.map(|o| o.m_r_kg_m2));
         let mode = match &config.mode {
             ImpedanceMode::Fixed { b_r, k_r } => Mode::Fixed {
                 b_r: SVector::from_column_slice(b_r),
@@ -271,8 +300,8 @@ impl<const N: usize> ImpedanceLoop<N> {
                     net,
                     inputs: network.inputs.clone(),
                     slots,
-                    r1: *r1,
-                    r2: *r2,
+                    r1: per_axis(*r1, rot.and_then(|o| o.r1)),
+                    r2: per_axis(*r2, rot.and_then(|o| o.r2)),
                     eta: SVector::from_column_slice(eta),
                     initial_weight: network.initial_weight,
                 }
@@ -283,13 +312,14 @@ impl<const N: usize> ImpedanceLoop<N> {
             b_rate: l.b_rate_per_s,
             k_rate_2m: l
                 .k_rate_per_s
-                .map_or(f64::INFINITY, |k| 2.0 * config.m_r_kg * k),
+                .map_or(SVector::repeat(f64::INFINITY), |k| m_r.map(|m| 2.0 * m * k)),
             inv_tau: 1.0 / l.tracking_time_s,
         });
         Ok(Self {
-            m_r: config.m_r_kg,
-            inv_m_r: 1.0 / config.m_r_kg,
-            inv_4m_r: 1.0 / (4.0 * config.m_r_kg),
+            m_r,
+            inv_m_r: m_r.map(|m| 1.0 / m),
+            inv_4m_r: m_r.map(|m| 1.0 / (4.0 * m)),
+            pose: rot.is_some(),
             mode,
             guard: config.guard,
             limits,
@@ -311,6 +341,7 @@ impl<const N: usize> ImpedanceLoop<N> {
             m_r: self.m_r,
             inv_m_r: self.inv_m_r,
             inv_4m_r: self.inv_4m_r,
+            pose: self.pose,
             mode: Mode::Fixed {
                 b_r: out.b_r,
                 k_r: out.k_r,
@@ -327,9 +358,14 @@ impl<const N: usize> ImpedanceLoop<N> {
         matches!(self.mode, Mode::Adaptive { .. })
     }
 
-    /// `M_r` (kg), the same on every axis.
-    pub fn m_r(&self) -> f64 {
-        self.m_r
+    /// `M_r` per axis (kg; kg·m² on a pose task's rotational axes).
+    pub fn m_r(&self) -> &SVector<f64, N> {
+        &self.m_r
+    }
+
+    /// Whether the task is the whole pose (six axes, the last three the orientation's).
+    pub fn is_pose(&self) -> bool {
+        self.pose
     }
 
     /// The network of the adaptive mode.
@@ -438,12 +474,25 @@ impl<const N: usize> ImpedanceLoop<N> {
         check_signals(t, s, state)?;
         let x_b = SVector::<f64, N>::from_column_slice(&state[..N]);
         let x_b_dot = SVector::<f64, N>::from_column_slice(&state[N..2 * N]);
-        let x_m = s.x_d + x_b;
-        let x_m_dot = s.x_d_dot + x_b_dot;
+        let mut x_m = s.x_d + x_b;
+        let mut x_m_dot = s.x_d_dot + x_b_dot;
+        // A pose task's reference orientation `R_m = exp(ξ_b) R_d` and its motion (its
+        // acceleration once `ξ̈_b` is known), and the geodesic error from it.
+        let displaced = self.pose.then(|| {
+            let d = Displaced::new(&rows3(&x_b), &rows3(&x_b_dot), &rows3(&s.x_d_dot));
+            let r_m = d.displacement * hri_so3::exp(&rows3(&s.x_d));
+            let e1 = OrientationError::new(&r_m, &hri_so3::exp(&rows3(&s.x))).e;
+            x_m.fixed_rows_mut::<3>(3).copy_from(&hri_so3::log(&r_m));
+            x_m_dot.fixed_rows_mut::<3>(3).copy_from(&d.omega);
+            (d, e1)
+        });
         let (b_hat, k_r, b_r) = match &self.mode {
             Mode::Fixed { b_r, k_r } => (*b_r, *k_r, *b_r),
             Mode::Adaptive { net, slots, .. } => {
-                let e1 = x_m - s.x;
+                let mut e1 = x_m - s.x;
+                if let Some((_, e1_o)) = &displaced {
+                    e1.fixed_rows_mut::<3>(3).copy_from(e1_o);
+                }
                 let e1_dot = x_m_dot - s.x_dot;
                 // All axes at once, so that their network evaluations can overlap.
                 let tables: [[f64; 8]; N] = std::array::from_fn(|j| {
@@ -462,9 +511,13 @@ impl<const N: usize> ImpedanceLoop<N> {
             }
         };
         let layer = self.layer_rates(state, &b_hat, &b_r, &x_b, &x_b_dot);
-        let x_b_ddot =
-            (s.f_h - b_r.component_mul(&x_b_dot) - k_r.component_mul(&x_b)) * self.inv_m_r;
-        let x_m_ddot = s.x_d_ddot + x_b_ddot;
+        let x_b_ddot = (s.f_h - b_r.component_mul(&x_b_dot) - k_r.component_mul(&x_b))
+            .component_mul(&self.inv_m_r);
+        let mut x_m_ddot = s.x_d_ddot + x_b_ddot;
+        if let Some((d, _)) = &displaced {
+            let o = d.omega_dot(&rows3(&x_b_ddot), &rows3(&s.x_d_ddot));
+            x_m_ddot.fixed_rows_mut::<3>(3).copy_from(&o);
+        }
         // Finite signals and state can still overflow the reference model's acceleration (huge
         // but finite values): the reference trajectory must stay finite.
         // (`ẍ_d` is finite, so a finite `ẍ_m` means a finite `ẍ_b`; and `p − p` is 0 exactly
@@ -528,7 +581,7 @@ impl<const N: usize> ImpedanceLoop<N> {
             check_layer_state(t, state, i, N + usize::from(self.tank.is_some()))?;
             b_r = SVector::<f64, N>::from_column_slice(&state[i..i + N]);
         }
-        let k_r = b_r.map(|b| b * b * self.inv_4m_r);
+        let k_r = b_r.zip_map(&self.inv_4m_r, |b, i| b * b * i);
         // A tiny positive B̂_r (activations underflowing for inputs far outside the centres) can
         // square to K_r = 0, and (33) divides by K_r: treat it as lost.
         // (`0 < k < ∞` is written as `k > 0 && 1/k > 0`: the direct form gets folded into an
@@ -565,10 +618,10 @@ impl<const N: usize> ImpedanceLoop<N> {
         let mut p = SVector::<f64, N>::zeros();
         for j in 0..N {
             let target = self.projected(b_hat[j]);
-            let rho = l.b_rate.min(l.k_rate_2m / b_r[j]);
+            let rho = l.b_rate.min(l.k_rate_2m[j] / b_r[j]);
             u[j] = ((target - b_r[j]) * l.inv_tau).clamp(-rho, rho);
             // ½ K̇_r x_b² with K̇_r = B_r Ḃ_r / (2 M_r).
-            p[j] = b_r[j] * u[j] * x_b[j] * x_b[j] * self.inv_4m_r;
+            p[j] = b_r[j] * u[j] * x_b[j] * x_b[j] * self.inv_4m_r[j];
         }
         let (mut tank_j, mut tank_rate_w) = (0.0, 0.0);
         if let Some(tank) = &self.tank {
@@ -628,7 +681,8 @@ impl<const N: usize> ImpedanceLoop<N> {
         let mut g = SVector::<f64, N>::zeros();
         for j in 0..N {
             let gj = eta[j]
-                * (-r1 * f_h[j] * out.x_b_dot[j] + r2 * out.x_b[j] * out.x_b_dot[j] / out.k_r[j]);
+                * (-r1[j] * f_h[j] * out.x_b_dot[j]
+                    + r2[j] * out.x_b[j] * out.x_b_dot[j] / out.k_r[j]);
             // dB̂/dt = g_j ‖h‖², so its sign is the sign of g_j.
             let outward = match self.guard {
                 HurwitzGuard::Project { b_min, b_max } => {

@@ -267,25 +267,25 @@ pub fn left_jacobian_rate(xi: &Vector3<f64>, xi_dot: &Vector3<f64>) -> Matrix3<f
 /// ω_m = J_l(ξ) ξ̇ + exp(ξ) ω_d
 /// ω̇_m = J_l(ξ) ξ̈ + J̇_l ξ̇ + (J_l(ξ) ξ̇) × (exp(ξ) ω_d) + exp(ξ) ω̇_d
 /// ```
+/// [`Displaced::new`] gives `exp(ξ)` and `ω_m` (what needs no `ξ̈`, so that a reference model
+/// can read them before its acceleration is known); [`Displaced::omega_dot`] then `ω̇_m`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Displaced {
     /// `exp(ξ)`, the displacement itself (`R_m R_dᵀ`).
     pub displacement: Matrix3<f64>,
     /// `ω_m` (rad/s).
     pub omega: Vector3<f64>,
-    /// `ω̇_m` (rad/s²).
-    pub omega_dot: Vector3<f64>,
+    xi: Vector3<f64>,
+    xi_dot: Vector3<f64>,
+    jl: Matrix3<f64>,
+    /// `J_l(ξ) ξ̇` and `exp(ξ) ω_d`.
+    own: Vector3<f64>,
+    carried: Vector3<f64>,
 }
 
 impl Displaced {
-    /// `R_m = exp(ξ) R_d`'s motion from `ξ, ξ̇, ξ̈` and `R_d`'s `ω_d, ω̇_d`.
-    pub fn new(
-        xi: &Vector3<f64>,
-        xi_dot: &Vector3<f64>,
-        xi_ddot: &Vector3<f64>,
-        omega_d: &Vector3<f64>,
-        omega_d_dot: &Vector3<f64>,
-    ) -> Self {
+    /// `R_m = exp(ξ) R_d`'s displacement and angular velocity from `ξ, ξ̇` and `R_d`'s `ω_d`.
+    pub fn new(xi: &Vector3<f64>, xi_dot: &Vector3<f64>, omega_d: &Vector3<f64>) -> Self {
         let e = exp(xi);
         let jl = left_jacobian(xi);
         let own = jl * xi_dot;
@@ -293,11 +293,20 @@ impl Displaced {
         Self {
             displacement: e,
             omega: own + carried,
-            omega_dot: jl * xi_ddot
-                + left_jacobian_rate(xi, xi_dot) * xi_dot
-                + own.cross(&carried)
-                + e * omega_d_dot,
+            xi: *xi,
+            xi_dot: *xi_dot,
+            jl,
+            own,
+            carried,
         }
+    }
+
+    /// `ω̇_m` from `ξ̈` and `R_d`'s `ω̇_d` (rad/s²).
+    pub fn omega_dot(&self, xi_ddot: &Vector3<f64>, omega_d_dot: &Vector3<f64>) -> Vector3<f64> {
+        self.jl * xi_ddot
+            + left_jacobian_rate(&self.xi, &self.xi_dot) * self.xi_dot
+            + self.own.cross(&self.carried)
+            + self.displacement * omega_d_dot
     }
 }
 

@@ -125,12 +125,13 @@ proptest! {
             exp(&x) * d
         };
         let omega_at = |t: f64, h: f64| hri_so3::vee(&((r_m(t + h) - r_m(t - h)) / (2.0 * h) * r_m(t).transpose()));
-        let m = Displaced::new(&xi, &xi_dot, &xi_ddot, &omega_d, &omega_d_dot);
+        let m = Displaced::new(&xi, &xi_dot, &omega_d);
+        let omega_dot = m.omega_dot(&xi_ddot, &omega_d_dot);
         let h = 1e-5;
         let w = omega_at(0.0, 1e-6);
         prop_assert!((w - m.omega).norm() < 1e-7 * (1.0 + w.norm()), "{} vs {}", w, m.omega);
         let wd = (omega_at(h, 1e-6) - omega_at(-h, 1e-6)) / (2.0 * h);
-        prop_assert!((wd - m.omega_dot).norm() < 1e-4 * (1.0 + wd.norm()), "{} vs {}", wd, m.omega_dot);
+        prop_assert!((wd - omega_dot).norm() < 1e-4 * (1.0 + wd.norm()), "{} vs {}", wd, omega_dot);
         prop_assert!(err(&(m.displacement * exp(&r_d0)), &r_m(0.0)) < 1e-14);
     }
 
