@@ -37,6 +37,25 @@ pub enum ConfigError {
         /// The task's axes.
         axes: usize,
     },
+    /// An orientation law for a task that has no orientation.
+    #[error(
+        "`orientation_law`: only a six-axis task (the whole pose) has an orientation; this task \
+         has {axes} axes"
+    )]
+    NoOrientationLaw {
+        /// The task's axes.
+        axes: usize,
+    },
+    /// A barrier bound for an orientation held by a fixed impedance, which has no barrier.
+    #[error(
+        "`kappa_o_rad` = {value}: the orientation is held by a fixed impedance \
+         (`orientation_law.law = \"fixed_impedance\"`), which has no barrier; remove it, or use \
+         the scheme"
+    )]
+    FixedImpedanceBound {
+        /// The bound given (rad).
+        value: f64,
+    },
     /// The RBF network could not be built from `network` (the cause is the source).
     #[error("`network`")]
     Network(#[source] hri_rbf::RbfError),
@@ -166,6 +185,10 @@ pub struct InnerLoopConfig {
     /// task, refused on any other. **Beyond the paper.**
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kappa_o_rad: Option<f64>,
+    /// How a pose task's orientation rows are commanded: the scheme (the default) or a fixed
+    /// rotational impedance. Refused on a position task. **Beyond the paper.**
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation_law: Option<OrientationLaw>,
     /// The network.
     pub network: NetworkConfig,
     /// A limit on each axis of the command, `|τ_i| ≤ limit_i` (N), each `> 0`; none by default
@@ -188,6 +211,7 @@ impl InnerLoopConfig {
             sigma: vec![0.02, 0.02],
             kappa_e_m: 1.0,
             kappa_o_rad: None,
+            orientation_law: None,
             network: NetworkConfig {
                 nodes: 20,
                 centre_range: [-1.5, 1.5],
@@ -217,7 +241,7 @@ impl InnerLoopConfig {
             None => None,
         };
         Ok(Validated {
-            kappa_o,
+            pose: kappa_o,
             k1,
             ks,
             gamma,
@@ -228,14 +252,22 @@ impl InnerLoopConfig {
 }
 
 impl InnerLoopConfig {
-    /// `κ_o` on a pose task (six axes), `None` on a position task; refused where it does not
-    /// belong or is missing.
-    fn orientation_bound<const N: usize>(&self) -> Result<Option<f64>, ConfigError> {
-        match (N == POSE_AXES, self.kappa_o_rad) {
-            (true, None) => Err(ConfigError::OrientationBoundMissing),
-            (false, Some(value)) => Err(ConfigError::NoOrientation { value, axes: N }),
-            (false, None) => Ok(None),
-            (true, Some(k)) => {
+    /// A pose task's orientation law (six axes), `None` on a position task; `κ_o` and the law
+    /// refused where they do not belong, `κ_o` required by the scheme and refused by the fixed
+    /// impedance.
+    fn orientation_bound<const N: usize>(&self) -> Result<Option<PoseLaw>, ConfigError> {
+        let law = self
+            .orientation_law
+            .as_ref()
+            .unwrap_or(&OrientationLaw::Scheme);
+        match (N == POSE_AXES, self.kappa_o_rad, law) {
+            (false, Some(value), _) => Err(ConfigError::NoOrientation { value, axes: N }),
+            (false, None, _) if self.orientation_law.is_some() => {
+                Err(ConfigError::NoOrientationLaw { axes: N })
+            }
+            (false, None, _) => Ok(None),
+            (true, None, OrientationLaw::Scheme) => Err(ConfigError::OrientationBoundMissing),
+            (true, Some(k), OrientationLaw::Scheme) => {
                 positive("kappa_o_rad", k)?;
                 if k >= std::f64::consts::PI {
                     return Err(ValueError::new(
@@ -250,17 +282,73 @@ impl InnerLoopConfig {
                     )
                     .into());
                 }
-                Ok(Some(k))
+                Ok(Some(PoseLaw::Scheme { kappa_o: k }))
+            }
+            (true, Some(value), OrientationLaw::FixedImpedance { .. }) => {
+                Err(ConfigError::FixedImpedanceBound { value })
+            }
+            (
+                true,
+                None,
+                OrientationLaw::FixedImpedance {
+                    stiffness_n_m_per_rad,
+                    damping_n_m_s_per_rad,
+                },
+            ) => {
+                let field = |f: &str| format!("orientation_law.{f}");
+                Ok(Some(PoseLaw::Fixed {
+                    k: axes::<3>(
+                        &field("stiffness_n_m_per_rad"),
+                        stiffness_n_m_per_rad,
+                        positive,
+                    )?,
+                    d: axes::<3>(
+                        &field("damping_n_m_s_per_rad"),
+                        damping_n_m_s_per_rad,
+                        positive,
+                    )?,
+                }))
             }
         }
     }
+}
+
+/// How a pose task's orientation rows (3-5) are commanded (**beyond the paper**;
+/// docs/theory.md, "The whole pose").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
+pub enum OrientationLaw {
+    /// The scheme on the orientation too (mode (b)): the law (14)/(24) with the network, the
+    /// barrier `κ_o` ([`InnerLoopConfig::kappa_o_rad`], required) and the measured torque
+    /// cancelled, as on the position's rows.
+    Scheme,
+    /// A fixed rotational impedance, the classical controller (mode (a)):
+    /// `T = K_o e1_o + D_o (ω_m − ω)` per axis, with `e1_o = log(R_m Rᵀ)`; no network (the
+    /// rotational weights do not adapt and their term is not applied), no barrier (`kappa_o_rad`
+    /// refused), the human's torque not cancelled: the person feels `K_o`, `D_o`. With the
+    /// outer loop's `reference = "plan"`, `R_m` is the plan's `R_d`.
+    FixedImpedance {
+        /// `K_o` per rotational axis (N·m/rad), 3 entries, each `> 0`.
+        stiffness_n_m_per_rad: Vec<f64>,
+        /// `D_o` per rotational axis (N·m·s/rad), 3 entries, each `> 0`.
+        damping_n_m_s_per_rad: Vec<f64>,
+    },
+}
+
+/// What the validation of a pose task's orientation gives the loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum PoseLaw {
+    /// The scheme, with the barrier bound `κ_o` (rad).
+    Scheme { kappa_o: f64 },
+    /// The fixed rotational impedance `K_o`, `D_o`.
+    Fixed { k: [f64; 3], d: [f64; 3] },
 }
 
 /// The axes of a pose task: the position's three, then the orientation's three.
 pub const POSE_AXES: usize = 6;
 
 pub(crate) struct Validated<const N: usize> {
-    pub kappa_o: Option<f64>,
+    pub pose: Option<PoseLaw>,
     pub command_limit: Option<SVector<f64, N>>,
     pub k1: SVector<f64, N>,
     pub ks: SVector<f64, N>,

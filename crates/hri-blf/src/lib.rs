@@ -60,7 +60,8 @@ pub use hri_config::Period;
 pub use hri_control::{ControlLoop, Evaluation};
 pub use lyapunov::{LyapunovConstants, lemma1_holds};
 
-pub use config::POSE_AXES;
+use config::PoseLaw;
+pub use config::{OrientationLaw, POSE_AXES};
 use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork};
 use hri_so3::OrientationError;
 use nalgebra::{SVector, Vector3};
@@ -176,8 +177,8 @@ pub struct InnerLoop<const N: usize> {
     gamma: SVector<f64, N>,
     sigma: SVector<f64, N>,
     kappa_e: f64,
-    /// `κ_o` (rad): `Some` exactly on a pose task.
-    kappa_o: Option<f64>,
+    /// The orientation's law: `Some` exactly on a pose task.
+    pose: Option<PoseLaw>,
     net: RbfNetwork,
     inputs: Vec<InnerInput>,
     /// `inputs` as slots of the per-axis signal table (`config::axis_table`).
@@ -198,7 +199,7 @@ impl<const N: usize> InnerLoop<N> {
             gamma: v.gamma,
             sigma: v.sigma,
             kappa_e: config.kappa_e_m,
-            kappa_o: v.kappa_o,
+            pose: v.pose,
             net,
             inputs: config.network.inputs.clone(),
             slots,
@@ -242,9 +243,24 @@ impl<const N: usize> InnerLoop<N> {
         self.kappa_e
     }
 
-    /// The orientation's barrier bound `κ_o` (rad) on a pose task, `None` on a position task.
+    /// The orientation's barrier bound `κ_o` (rad) on a pose task under the scheme, `None` on a
+    /// position task and under a fixed rotational impedance.
     pub fn kappa_o(&self) -> Option<f64> {
-        self.kappa_o
+        match self.pose {
+            Some(PoseLaw::Scheme { kappa_o }) => Some(kappa_o),
+            _ => None,
+        }
+    }
+
+    /// Whether the task is the whole pose (six axes, the last three the orientation's).
+    pub fn is_pose(&self) -> bool {
+        self.pose.is_some()
+    }
+
+    /// Whether axis `j`'s weights adapt: all but a fixed rotational impedance's.
+    #[inline]
+    fn adapts(&self, j: usize) -> bool {
+        !(j >= 3 && matches!(self.pose, Some(PoseLaw::Fixed { .. })))
     }
 
     /// The per-axis network (shared layout).
@@ -289,7 +305,7 @@ impl<const N: usize> InnerLoop<N> {
             xr_dot: s.x_m_dot + k1e1,
             xr_ddot: s.x_m_ddot + self.k1.component_mul(&e1_dot),
         };
-        if self.kappa_o.is_some() {
+        if self.pose.is_some() {
             self.orientation_errors(s, &mut e);
         }
         e
@@ -360,13 +376,18 @@ impl<const N: usize> InnerLoop<N> {
         self.assert_workspace(ws);
         check_signals(t, s)?;
         let err = self.errors(s);
-        let (barrier_term, margin, orientation_margin) = match (self.law, self.kappa_o) {
+        let (barrier_term, margin, orientation_margin) = match (self.law, self.pose) {
             (ControlLaw::Quadratic, _) => (err.e1, f64::INFINITY, f64::INFINITY),
             (ControlLaw::Barrier, None) => {
                 let (gap, margin) = barrier_gap(t, err.e1.norm_squared(), self.kappa_e)?;
                 (err.e1 / gap, margin, f64::INFINITY)
             }
-            (ControlLaw::Barrier, Some(kappa_o)) => self.pose_barrier(t, &err.e1, kappa_o)?,
+            (ControlLaw::Barrier, Some(PoseLaw::Scheme { kappa_o })) => {
+                self.pose_barrier(t, &err.e1, Some(kappa_o))?
+            }
+            (ControlLaw::Barrier, Some(PoseLaw::Fixed { .. })) => {
+                self.pose_barrier(t, &err.e1, None)?
+            }
         };
         // All axes at once, so that their network evaluations can overlap.
         let tables: [[f64; 8]; N] = std::array::from_fn(|j| config::axis_table(j, s, &err));
@@ -375,7 +396,7 @@ impl<const N: usize> InnerLoop<N> {
             .dot_axes(&self.slots, &tables, w1, ws)
             // Every buffer's size was asserted above: cannot fail.
             .expect("buffer sizes asserted");
-        let nn = SVector::<f64, N>::from(nn);
+        let mut nn = SVector::<f64, N>::from(nn);
         // A non-finite weight always makes its axis' output non-finite (inf·h is inf or NaN), so
         // the 2N outputs are checked instead of the N·s weights; the culprit is found only then.
         if !nn.iter().all(|v| v.is_finite()) {
@@ -383,7 +404,14 @@ impl<const N: usize> InnerLoop<N> {
                 return Err(InnerFault::NonFiniteWeight { t, index, value });
             }
         }
-        let tau = -s.f_h + nn + self.ks.component_mul(&err.es) + barrier_term;
+        let mut tau = -s.f_h + nn + self.ks.component_mul(&err.es) + barrier_term;
+        if let Some(PoseLaw::Fixed { k, d }) = &self.pose {
+            // The classical controller on the orientation: T = K_o e1_o + D_o (ω_m − ω).
+            for i in 0..3 {
+                nn[3 + i] = 0.0;
+                tau[3 + i] = k[i] * err.e1[3 + i] + d[i] * err.e1_dot[3 + i];
+            }
+        }
         // Finite signals and weights can still overflow the command (huge but finite values):
         // a robot must never be sent an infinite or NaN force.
         // (`p − p` is 0 exactly for a finite sum p, NaN otherwise: two instructions, where
@@ -395,7 +423,6 @@ impl<const N: usize> InnerLoop<N> {
             non_finite_command(t, &tau)?;
         }
         let mut saturated = [false; N];
-        let mut tau = tau;
         if let Some(limit) = &self.command_limit {
             for j in 0..N {
                 let c = tau[j].clamp(-limit[j], limit[j]);
@@ -420,17 +447,22 @@ impl<const N: usize> InnerLoop<N> {
     }
 
     /// Law (24)'s barrier term on a pose task, one barrier per kind of error: the position's
-    /// rows over `κ_e² − ‖e1_p‖²`, the orientation's over `κ_o² − ‖e1_o‖²`; with both margins.
+    /// rows over `κ_e² − ‖e1_p‖²`, the orientation's over `κ_o² − ‖e1_o‖²` (zero without a
+    /// bound: the fixed rotational impedance commands them); with both margins.
     #[inline]
     fn pose_barrier(
         &self,
         t: f64,
         e1: &SVector<f64, N>,
-        kappa_o: f64,
+        kappa_o: Option<f64>,
     ) -> Result<(SVector<f64, N>, f64, f64), InnerFault> {
         let p_sq = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2];
-        let o_sq = e1[3] * e1[3] + e1[4] * e1[4] + e1[5] * e1[5];
         let (p_gap, margin) = barrier_gap(t, p_sq, self.kappa_e)?;
+        let Some(kappa_o) = kappa_o else {
+            let term = SVector::<f64, N>::from_fn(|j, _| if j < 3 { e1[j] / p_gap } else { 0.0 });
+            return Ok((term, margin, f64::INFINITY));
+        };
+        let o_sq = e1[3] * e1[3] + e1[4] * e1[4] + e1[5] * e1[5];
         let o_angle = o_sq.sqrt();
         let o_gap = kappa_o * kappa_o - o_sq;
         if !(o_angle < kappa_o && o_gap > 0.0) {
@@ -567,7 +599,7 @@ impl<const N: usize> InnerEval<'_, N> {
             for ((r, &hi), &wi) in w1_rate[j * sn..(j + 1) * sn].iter_mut().zip(h).zip(w) {
                 *r = b * hi - cs * wi;
             }
-            if self.winds_up(j) {
+            if self.winds_up(j) || !c.adapts(j) {
                 w1_rate[j * sn..(j + 1) * sn].fill(0.0);
             }
         }
@@ -607,7 +639,7 @@ impl<const N: usize> InnerEval<'_, N> {
         // (1 − dt Γ σ) Ŵ + (dt Γ e_s) h (three flops per weight instead of five).
         let sn = c.net.nodes();
         for j in 0..N {
-            if self.winds_up(j) {
+            if self.winds_up(j) || !c.adapts(j) {
                 continue;
             }
             let g = dt * c.gamma[j];

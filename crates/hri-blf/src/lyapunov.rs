@@ -4,6 +4,7 @@
 //! not know: they are evaluated by tests and studies that have the plant, never by the loop.
 //! The derivation is written out in `docs/theory.md`.
 
+use crate::config::PoseLaw;
 use crate::{ControlLaw, InnerLoop};
 use nalgebra::{SMatrix, SVector};
 
@@ -57,7 +58,9 @@ impl<const N: usize> InnerLoop<N> {
     /// for (14), with `½ e1ᵀe1` as the first term. `+∞` when `‖e1‖ ≥ κ_e` under (24). On a pose
     /// task the barrier term is one per kind of error, `½ ln(κ_e²/(κ_e² − ‖e1_p‖²)) +
     /// ½ ln(κ_o²/(κ_o² − ‖e1_o‖²))`, and `M` is the tool's operational-space inertia for the
-    /// twist (docs/theory.md, "The whole pose").
+    /// twist (docs/theory.md, "The whole pose"). Under a fixed rotational impedance the
+    /// orientation's rows have no term of the scheme's (its `e_s` rows and weights still enter
+    /// as given): the function is the position's.
     ///
     /// `w1` and `w_star` are axis-major weight vectors of length [`Self::weight_len`]; `m` is the
     /// true Cartesian inertia at the current configuration.
@@ -69,11 +72,15 @@ impl<const N: usize> InnerLoop<N> {
         es: &SVector<f64, N>,
         m: &SMatrix<f64, N, N>,
     ) -> f64 {
-        let e1_term = match (self.law(), self.kappa_o()) {
+        let (p, o) = (e1.rows(0, N.min(3)), e1.rows(N.min(3), N - N.min(3)));
+        let e1_term = match (self.law(), self.pose) {
+            (ControlLaw::Quadratic, Some(PoseLaw::Fixed { .. })) => 0.5 * p.norm_squared(),
             (ControlLaw::Quadratic, _) => 0.5 * e1.norm_squared(),
             (ControlLaw::Barrier, None) => barrier_potential(e1.norm_squared(), self.kappa_e()),
-            (ControlLaw::Barrier, Some(kappa_o)) => {
-                let (p, o) = (e1.rows(0, 3), e1.rows(3, 3));
+            (ControlLaw::Barrier, Some(PoseLaw::Fixed { .. })) => {
+                barrier_potential(p.norm_squared(), self.kappa_e())
+            }
+            (ControlLaw::Barrier, Some(PoseLaw::Scheme { kappa_o })) => {
                 barrier_potential(p.norm_squared(), self.kappa_e())
                     + barrier_potential(o.norm_squared(), kappa_o)
             }

@@ -15,7 +15,7 @@
 //!
 //! `PROPTEST_CASES=N` scales the number of cases (default 12).
 
-use hri_blf::{ControlLaw, ControlLoop, InnerLoop, InnerLoopConfig, InnerSignals};
+use hri_blf::{ControlLaw, ControlLoop, InnerLoop, InnerLoopConfig, InnerSignals, OrientationLaw};
 use hri_so3::{exp, hat, log};
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 use proptest::prelude::*;
@@ -155,7 +155,7 @@ struct Eval {
 }
 
 impl Body {
-    fn eval(&self, plan: &Plan, t: f64, y: &[f64]) -> Eval {
+    fn eval(&self, plan: &Plan, t: f64, y: &[f64], human: fn(f64) -> V6) -> Eval {
         let r = rotation(y);
         let d = plan.at(t);
         let (v, omega) = (
@@ -214,6 +214,8 @@ struct Run {
     /// The largest `‖e1_p‖` (m) and `‖e1_o‖` (rad) of the run.
     max_e1: [f64; 2],
     kappa: [f64; 2],
+    /// The orientation's error `e1_o` at the end.
+    last_e1_o: Vector3<f64>,
     /// `(t, V)` at every step.
     v: Vec<(f64, f64)>,
     eps_bar: f64,
@@ -222,6 +224,11 @@ struct Run {
 }
 
 fn run(c: &Case) -> Run {
+    run_with(c, |ke, ko| config(c, ke, ko), human)
+}
+
+/// [`run`] with the controller's configuration made from `(κ_e, κ_o)` and the human's wrench.
+fn run_with(c: &Case, make: impl Fn(f64, f64) -> InnerLoopConfig, human: fn(f64) -> V6) -> Run {
     let body = Body {
         mass: c.mass,
         inertia: Matrix3::from_diagonal(&Vector3::from(c.inertia)),
@@ -233,7 +240,7 @@ fn run(c: &Case) -> Run {
     let q0 = UnitQuaternion::from_matrix(&r0);
     let kappa_e = Vector3::from(c.p0).norm() + c.kappa_e_margin;
     let kappa_o = (Vector3::from(c.r0).norm() + c.kappa_o_margin).min(3.0);
-    let ctrl = InnerLoop::<6>::new(&config(c, kappa_e, kappa_o)).expect("admissible gains");
+    let ctrl = InnerLoop::<6>::new(&make(kappa_e, kappa_o)).expect("admissible gains");
     let mut ws = ctrl.workspace();
     let nw = ctrl.weight_len();
     let mut y = vec![0.0; 13 + nw];
@@ -248,6 +255,7 @@ fn run(c: &Case) -> Run {
     let mut out = Run {
         barrier_held: true,
         max_e1: [0.0; 2],
+        last_e1_o: Vector3::zeros(),
         kappa: [kappa_e, kappa_o],
         v: Vec::new(),
         eps_bar: 0.0,
@@ -256,7 +264,7 @@ fn run(c: &Case) -> Run {
     };
     // The rate of the state, and at stage 0 what the check needs.
     let mut rate = |t: f64, y: &[f64], dy: &mut [f64], record: Option<&mut Run>| -> bool {
-        let e = body.eval(&plan, t, y);
+        let e = body.eval(&plan, t, y, human);
         let mut w_rate = vec![0.0; nw];
         let o = match ctrl.evaluate(t, &y[13..], &e.signals, &mut ws, &mut w_rate) {
             Ok(o) => o,
@@ -284,6 +292,7 @@ fn run(c: &Case) -> Run {
             let e1 = o.errors.e1;
             rec.max_e1[0] = rec.max_e1[0].max(e1.rows(0, 3).norm());
             rec.max_e1[1] = rec.max_e1[1].max(e1.rows(3, 3).norm());
+            rec.last_e1_o = Vector3::new(e1[3], e1[4], e1[5]);
             let es = o.errors.es;
             let f_true = e.lambda * o.errors.xr_ddot + e.mu + 0.5 * e.lambda_dot * es;
             rec.eps_bar = rec.eps_bar.max(f_true.norm());
@@ -548,4 +557,149 @@ fn the_orientation_has_its_own_barrier_and_margin() {
         )
         .unwrap();
     assert_eq!(out.orientation_margin, f64::INFINITY);
+}
+
+fn fixed_law(cfg: &mut InnerLoopConfig, k: [f64; 3], d: [f64; 3]) {
+    cfg.kappa_o_rad = None;
+    cfg.orientation_law = Some(OrientationLaw::FixedImpedance {
+        stiffness_n_m_per_rad: k.to_vec(),
+        damping_n_m_s_per_rad: d.to_vec(),
+    });
+}
+
+#[test]
+fn a_fixed_rotational_impedance_is_refused_a_barrier_and_checked() {
+    use hri_blf::ConfigError;
+    let mut cfg = pose_config(Some(0.5));
+    fixed_law(&mut cfg, [10.0; 3], [1.0; 3]);
+    cfg.kappa_o_rad = Some(0.5);
+    let e = InnerLoop::<6>::new(&cfg).unwrap_err();
+    assert_eq!(e, ConfigError::FixedImpedanceBound { value: 0.5 });
+    assert!(e.to_string().contains("no barrier"), "{e}");
+    cfg.kappa_o_rad = None;
+    cfg.orientation_law = Some(OrientationLaw::FixedImpedance {
+        stiffness_n_m_per_rad: vec![10.0; 2],
+        damping_n_m_s_per_rad: vec![1.0; 3],
+    });
+    let e = InnerLoop::<6>::new(&cfg).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("`orientation_law.stiffness_n_m_per_rad`"),
+        "{e}"
+    );
+    fixed_law(&mut cfg, [10.0, 10.0, -1.0], [1.0; 3]);
+    assert!(InnerLoop::<6>::new(&cfg).is_err());
+    let mut three = InnerLoopConfig::paper();
+    for v in [
+        &mut three.k1,
+        &mut three.ks,
+        &mut three.gamma,
+        &mut three.sigma,
+    ] {
+        *v = vec![v[0]; 3];
+    }
+    three.orientation_law = Some(OrientationLaw::Scheme);
+    let e = InnerLoop::<3>::new(&three).unwrap_err();
+    assert_eq!(e, ConfigError::NoOrientationLaw { axes: 3 });
+}
+
+/// Under the fixed rotational impedance the orientation's rows are `K_o e1_o + D_o (ω_m − ω)`
+/// and nothing else (the human's torque not cancelled, no network term, no adaptation), while
+/// the position's rows are the scheme's as before.
+#[test]
+fn the_fixed_rotational_impedance_commands_the_classical_torque() {
+    let mut cfg = pose_config(None);
+    cfg.network.initial_weight = 0.3;
+    fixed_law(&mut cfg, [12.0, 15.0, 20.0], [1.5, 2.0, 2.5]);
+    let fixed = InnerLoop::<6>::new(&cfg).unwrap();
+    let scheme = InnerLoop::<6>::new(&{
+        let mut c = pose_config(Some(1.0));
+        c.network.initial_weight = 0.3;
+        c
+    })
+    .unwrap();
+    let s = InnerSignals {
+        x: six(
+            &Vector3::new(0.01, 0.02, 0.0),
+            &Vector3::new(0.1, -0.2, 0.05),
+        ),
+        x_dot: six(&Vector3::new(0.1, 0.0, 0.0), &Vector3::new(0.3, 0.1, -0.2)),
+        x_d: V6::zeros(),
+        x_m: six(&Vector3::zeros(), &Vector3::new(0.0, 0.0, 0.02)),
+        x_m_dot: six(&Vector3::zeros(), &Vector3::new(0.05, 0.0, 0.0)),
+        x_m_ddot: V6::zeros(),
+        f_h: six(&Vector3::new(1.0, 2.0, 3.0), &Vector3::new(0.4, 0.5, 0.6)),
+    };
+    let mut ws = fixed.workspace();
+    let w = fixed.initial_weights();
+    let (mut rate, mut rate_s) = (vec![0.0; w.len()], vec![0.0; w.len()]);
+    let out = fixed.evaluate(0.0, &w, &s, &mut ws, &mut rate).unwrap();
+    let mut ws_s = scheme.workspace();
+    let out_s = scheme
+        .evaluate(0.0, &w, &s, &mut ws_s, &mut rate_s)
+        .unwrap();
+    let (k, d) = ([12.0, 15.0, 20.0], [1.5, 2.0, 2.5]);
+    for i in 0..3 {
+        let want = k[i] * out.errors.e1[3 + i] + d[i] * out.errors.e1_dot[3 + i];
+        assert!(
+            (out.tau[3 + i] - want).abs() < 1e-12,
+            "{} vs {want}",
+            out.tau[3 + i]
+        );
+        assert_eq!(out.nn[3 + i], 0.0);
+        assert_eq!(
+            out.tau[i], out_s.tau[i],
+            "the position's rows are the scheme's"
+        );
+    }
+    let nodes = fixed.network().nodes();
+    assert!(rate[3 * nodes..].iter().all(|&r| r == 0.0));
+    assert!(rate[..3 * nodes].iter().any(|&r| r != 0.0));
+    assert_eq!(&rate[..3 * nodes], &rate_s[..3 * nodes]);
+    assert_eq!(out.orientation_margin, f64::INFINITY);
+    assert_eq!(fixed.kappa_o(), None);
+}
+
+/// A constant torque on a body held by the fixed rotational impedance about a constant
+/// orientation settles at `e1_o = −K_o⁻¹ τ_H` per axis: the person feels `K_o`.
+#[test]
+fn a_person_twisting_against_the_fixed_impedance_feels_its_stiffness() {
+    fn twist(_: f64) -> V6 {
+        six(&Vector3::zeros(), &Vector3::new(0.6, -0.4, 0.9))
+    }
+    let c = Case {
+        barrier: true,
+        k1: [5.0; 6],
+        ks: [20.0; 6],
+        gamma: [1.0; 6],
+        sigma: [0.05; 6],
+        mass: 2.0,
+        inertia: [0.05, 0.08, 0.1],
+        p0: [0.0; 3],
+        r0: [0.1, 0.0, -0.1],
+        outward: [0.0, 0.0],
+        kappa_e_margin: 0.05,
+        kappa_o_margin: 0.5,
+        tilt_rad: 0.0,
+    };
+    let k = [12.0, 15.0, 20.0];
+    let r = run_with(
+        &c,
+        |ke, _| {
+            let mut cfg = config(&c, ke, 1.0);
+            fixed_law(&mut cfg, k, [2.0; 3]);
+            cfg
+        },
+        twist,
+    );
+    assert!(r.barrier_held);
+    let tau = twist(0.0);
+    for i in 0..3 {
+        let want = -tau[3 + i] / k[i];
+        assert!(
+            (r.last_e1_o[i] - want).abs() < 1e-3 * want.abs(),
+            "axis {i}: {} vs {want}",
+            r.last_e1_o[i]
+        );
+    }
 }

@@ -47,6 +47,18 @@ pub enum ConfigError {
         /// The task's axes.
         axes: usize,
     },
+    /// A start displaced in orientation under `reference = "plan"`, where the reference is the
+    /// plan itself.
+    #[error(
+        "`x_b0` / `x_b_dot0`[{index}] = {value}: the orientation's reference is the plan \
+         (`reference = \"plan\"`), so its start offset is 0"
+    )]
+    PlanOffset {
+        /// The index in `x_b0` or `x_b_dot0` (3-5).
+        index: usize,
+        /// The value given.
+        value: f64,
+    },
     /// An orientation cost weight that the mode needs and is missing, or that it does not use.
     #[error("`orientation.{field}`: {reason}")]
     OrientationCost {
@@ -237,26 +249,34 @@ pub struct ImpedanceConfig {
     /// refused on any other. The per-axis lists (`eta`, `b_r`, `k_r`, `initial_b_r`) then have
     /// six entries, the last three per unit of `M_r,o`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub orientation: Option<OrientationImpedance>,
+    pub orientation: Option<OrientationReference>,
 }
 
-/// The orientation's part of a pose task's reference model (2), `M_r,o ξ̈_b + B_r,o ξ̇_b +
-/// K_r,o ξ_b = τ_H` on the rotation vector `ξ_b` of `R_m R_dᵀ` (**beyond the paper**): its
-/// inertia and, in the adaptive modes, the weights of its cost (31), `Ξ_i = ½ r1 τ_H,i² +
-/// ½ r2 ξ_b,i²` (torques in N·m, angles in rad: other units than the position's, so other
-/// weights).
+/// Where a pose task's reference orientation comes from (**beyond the paper**).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OrientationImpedance {
-    /// `M_r,o` (kg·m²), every rotational axis, `> 0`.
-    pub m_r_kg_m2: f64,
-    /// `r1` of the orientation's cost (1/(N·m)²); the adaptive modes need it, the fixed one
-    /// refuses it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub r1: Option<f64>,
-    /// `r2` of the orientation's cost (1/rad²); as `r1`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub r2: Option<f64>,
+#[serde(tag = "reference", rename_all = "snake_case", deny_unknown_fields)]
+pub enum OrientationReference {
+    /// The reference model (2) on the rotation (the scheme on all six axes):
+    /// `M_r,o ξ̈_b + B_r,o ξ̇_b + K_r,o ξ_b = τ_H` on the rotation vector `ξ_b` of `R_m R_dᵀ`,
+    /// with the orientation's inertia and, in the adaptive modes, the weights of its cost (31),
+    /// `Ξ_i = ½ r1 τ_H,i² + ½ r2 ξ_b,i²` (torques in N·m, angles in rad: other units than the
+    /// position's, so other weights).
+    Model {
+        /// `M_r,o` (kg·m²), every rotational axis, `> 0`.
+        m_r_kg_m2: f64,
+        /// `r1` of the orientation's cost (1/(N·m)²); the adaptive modes need it, the fixed
+        /// one refuses it.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        r1: Option<f64>,
+        /// `r2` of the orientation's cost (1/rad²); as `r1`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        r2: Option<f64>,
+    },
+    /// The plan itself, `R_m = R_d` (`ξ_b ≡ 0`): for an inner loop that holds the orientation
+    /// with a fixed rotational impedance (`hri_blf::OrientationLaw::FixedImpedance`). The
+    /// rotational entries of the per-axis lists are then not used: the impedance there is not
+    /// adapted and its `B_r`, `K_r` act on nothing.
+    Plan,
 }
 
 /// Beyond the paper: rate limits on the impedance in use (docs/theory.md, "Smooth, bounded and
@@ -401,15 +421,17 @@ impl ImpedanceConfig {
     /// The orientation's model: present exactly on a pose task, with the cost weights its
     /// mode uses and no others.
     fn validate_orientation<const N: usize>(&self) -> Result<(), ConfigError> {
-        let o = match (N == POSE_AXES, &self.orientation) {
+        let (m_r, r1, r2) = match (N == POSE_AXES, &self.orientation) {
             (true, None) => return Err(ConfigError::OrientationMissing),
             (false, Some(_)) => return Err(ConfigError::NoOrientation { axes: N }),
-            (false, None) => return Ok(()),
-            (true, Some(o)) => o,
+            (false, None) | (true, Some(OrientationReference::Plan)) => return Ok(()),
+            (true, Some(OrientationReference::Model { m_r_kg_m2, r1, r2 })) => {
+                (*m_r_kg_m2, *r1, *r2)
+            }
         };
-        positive("orientation.m_r_kg_m2", o.m_r_kg_m2)?;
+        positive("orientation.m_r_kg_m2", m_r)?;
         let fixed = matches!(self.mode, ImpedanceMode::Fixed { .. });
-        for (field, v) in [("r1", o.r1), ("r2", o.r2)] {
+        for (field, v) in [("r1", r1), ("r2", r2)] {
             match (fixed, v) {
                 (true, Some(_)) => {
                     return Err(ConfigError::OrientationCost {
@@ -430,7 +452,7 @@ impl ImpedanceConfig {
                 (true, None) => {}
             }
         }
-        if o.r1 == Some(0.0) && o.r2 == Some(0.0) {
+        if r1 == Some(0.0) && r2 == Some(0.0) {
             return Err(ConfigError::EmptyCost);
         }
         Ok(())

@@ -61,7 +61,7 @@ mod config;
 
 pub use config::{
     ConfigError, EnergyTank, HurwitzGuard, ImpedanceConfig, ImpedanceLimits, ImpedanceMode,
-    OrientationImpedance, OuterInput, OuterNetworkConfig, POSE_AXES,
+    OrientationReference, OuterInput, OuterNetworkConfig, POSE_AXES,
 };
 
 pub use hri_config::Period;
@@ -70,6 +70,13 @@ pub use hri_control::{ControlLoop, Evaluation};
 use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork};
 use hri_so3::{Displaced, OrientationError};
 use nalgebra::{SVector, Vector3};
+
+/// Where a pose task's reference orientation comes from ([`OrientationReference`], validated).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PoseReference {
+    Model,
+    Plan,
+}
 
 /// Rows 3-5 of a pose task's vector: the orientation's.
 #[inline]
@@ -218,8 +225,8 @@ pub struct ImpedanceLoop<const N: usize> {
     /// path (exact for the paper's `M_r = 1`).
     inv_m_r: SVector<f64, N>,
     inv_4m_r: SVector<f64, N>,
-    /// Whether the task is the whole pose (axes 3-5 the orientation's).
-    pose: bool,
+    /// On a pose task (axes 3-5 the orientation's), where its reference comes from.
+    pose: Option<PoseReference>,
     mode: Mode<N>,
     guard: HurwitzGuard,
     limits: Option<Limits<N>>,
@@ -277,7 +284,14 @@ impl<const N: usize> ImpedanceLoop<N> {
                 _ => p,
             })
         };
-        let m_r = per_axis(config.m_r_kg, rot.map(|o| o.m_r_kg_m2));
+        // Under `reference = "plan"` the rotational model is not integrated (`ξ_b ≡ 0`) and its
+        // cost weighs nothing.
+        let (m_r_o, r1_o, r2_o) = match rot {
+            Some(OrientationReference::Model { m_r_kg_m2, r1, r2 }) => (Some(m_r_kg_m2), r1, r2),
+            Some(OrientationReference::Plan) => (Some(1.0), Some(0.0), Some(0.0)),
+            None => (None, None, None),
+        };
+        let m_r = per_axis(config.m_r_kg, m_r_o);
         let mode = match &config.mode {
             ImpedanceMode::Fixed { b_r, k_r } => Mode::Fixed {
                 b_r: SVector::from_column_slice(b_r),
@@ -300,8 +314,8 @@ impl<const N: usize> ImpedanceLoop<N> {
                     net,
                     inputs: network.inputs.clone(),
                     slots,
-                    r1: per_axis(*r1, rot.and_then(|o| o.r1)),
-                    r2: per_axis(*r2, rot.and_then(|o| o.r2)),
+                    r1: per_axis(*r1, r1_o),
+                    r2: per_axis(*r2, r2_o),
                     eta: SVector::from_column_slice(eta),
                     initial_weight: network.initial_weight,
                 }
@@ -319,7 +333,10 @@ impl<const N: usize> ImpedanceLoop<N> {
             m_r,
             inv_m_r: m_r.map(|m| 1.0 / m),
             inv_4m_r: m_r.map(|m| 1.0 / (4.0 * m)),
-            pose: rot.is_some(),
+            pose: rot.map(|o| match o {
+                OrientationReference::Model { .. } => PoseReference::Model,
+                OrientationReference::Plan => PoseReference::Plan,
+            }),
             mode,
             guard: config.guard,
             limits,
@@ -365,7 +382,7 @@ impl<const N: usize> ImpedanceLoop<N> {
 
     /// Whether the task is the whole pose (six axes, the last three the orientation's).
     pub fn is_pose(&self) -> bool {
-        self.pose
+        self.pose.is_some()
     }
 
     /// The network of the adaptive mode.
@@ -433,6 +450,16 @@ impl<const N: usize> ImpedanceLoop<N> {
     pub fn initial_state(&self, x_b0: &[f64], x_b_dot0: &[f64]) -> Result<Vec<f64>, ConfigError> {
         let xb = config::finite_axis::<N>("x_b0_m", x_b0)?;
         let xbd = config::finite_axis::<N>("x_b_dot0_m_s", x_b_dot0)?;
+        if self.pose == Some(PoseReference::Plan) {
+            for (index, &value) in xb.iter().chain(xbd.iter()).enumerate() {
+                if index % N >= 3 && value != 0.0 {
+                    return Err(ConfigError::PlanOffset {
+                        index: index % N,
+                        value,
+                    });
+                }
+            }
+        }
         let mut v = Vec::with_capacity(self.state_len());
         v.extend(xb.iter());
         v.extend(xbd.iter());
@@ -478,7 +505,7 @@ impl<const N: usize> ImpedanceLoop<N> {
         let mut x_m_dot = s.x_d_dot + x_b_dot;
         // A pose task's reference orientation `R_m = exp(ξ_b) R_d` and its motion (its
         // acceleration once `ξ̈_b` is known), and the geodesic error from it.
-        let displaced = self.pose.then(|| {
+        let displaced = self.pose.map(|_| {
             let d = Displaced::new(&rows3(&x_b), &rows3(&x_b_dot), &rows3(&s.x_d_dot));
             let r_m = d.displacement * hri_so3::exp(&rows3(&s.x_d));
             let e1 = OrientationError::new(&r_m, &hri_so3::exp(&rows3(&s.x))).e;
@@ -513,6 +540,11 @@ impl<const N: usize> ImpedanceLoop<N> {
         let layer = self.layer_rates(state, &b_hat, &b_r, &x_b, &x_b_dot);
         let x_b_ddot = (s.f_h - b_r.component_mul(&x_b_dot) - k_r.component_mul(&x_b))
             .component_mul(&self.inv_m_r);
+        let mut x_b_ddot = x_b_ddot;
+        if self.pose == Some(PoseReference::Plan) {
+            // The reference orientation is the plan: ξ_b stays at its zero start.
+            x_b_ddot.fixed_rows_mut::<3>(3).fill(0.0);
+        }
         let mut x_m_ddot = s.x_d_ddot + x_b_ddot;
         if let Some((d, _)) = &displaced {
             let o = d.omega_dot(&rows3(&x_b_ddot), &rows3(&s.x_d_ddot));

@@ -3,7 +3,7 @@
 //! `R_m R_dᵀ`, with `R_m`'s motion by the left Jacobian (docs/theory.md, "The whole pose").
 
 use hri_impedance::{
-    ConfigError, ControlLoop, ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OrientationImpedance,
+    ConfigError, ControlLoop, ImpedanceConfig, ImpedanceLoop, ImpedanceMode, OrientationReference,
     OuterSignals, Period,
 };
 use hri_so3::{exp, log};
@@ -19,7 +19,7 @@ fn rows3(v: &V6) -> Vector3<f64> {
     Vector3::new(v[3], v[4], v[5])
 }
 
-fn fixed(orientation: Option<OrientationImpedance>) -> ImpedanceConfig {
+fn fixed(orientation: Option<OrientationReference>) -> ImpedanceConfig {
     let mut c = ImpedanceConfig::paper_adaptive();
     c.mode = ImpedanceMode::Fixed {
         b_r: vec![20.0, 20.0, 20.0, 8.0, 9.0, 10.0],
@@ -29,7 +29,7 @@ fn fixed(orientation: Option<OrientationImpedance>) -> ImpedanceConfig {
     c
 }
 
-fn adaptive(orientation: Option<OrientationImpedance>) -> ImpedanceConfig {
+fn adaptive(orientation: Option<OrientationReference>) -> ImpedanceConfig {
     let mut c = ImpedanceConfig::paper_adaptive();
     if let ImpedanceMode::Adaptive { eta, .. } = &mut c.mode {
         *eta = vec![0.45; 6];
@@ -38,11 +38,11 @@ fn adaptive(orientation: Option<OrientationImpedance>) -> ImpedanceConfig {
     c
 }
 
-const ROT: OrientationImpedance = OrientationImpedance {
-    m_r_kg_m2: 0.2,
-    r1: None,
-    r2: None,
-};
+const ROT: OrientationReference = model(0.2, None, None);
+
+const fn model(m_r_kg_m2: f64, r1: Option<f64>, r2: Option<f64>) -> OrientationReference {
+    OrientationReference::Model { m_r_kg_m2, r1, r2 }
+}
 
 #[test]
 fn a_pose_task_needs_its_orientations_model_and_only_a_pose_task_has_one() {
@@ -56,33 +56,17 @@ fn a_pose_task_needs_its_orientations_model_and_only_a_pose_task_has_one() {
     three.orientation = Some(ROT);
     let e = ImpedanceLoop::<3>::new(&three).unwrap_err();
     assert_eq!(e, ConfigError::NoOrientation { axes: 3 });
-    let e = ImpedanceLoop::<6>::new(&fixed(Some(OrientationImpedance {
-        m_r_kg_m2: 0.0,
-        ..ROT
-    })))
-    .unwrap_err();
+    let e = ImpedanceLoop::<6>::new(&fixed(Some(model(0.0, None, None)))).unwrap_err();
     assert!(e.to_string().contains("`orientation.m_r_kg_m2`"), "{e}");
-    let e = ImpedanceLoop::<6>::new(&fixed(Some(OrientationImpedance {
-        r1: Some(1.0),
-        ..ROT
-    })))
-    .unwrap_err();
+    let e = ImpedanceLoop::<6>::new(&fixed(Some(model(0.2, Some(1.0), None)))).unwrap_err();
     assert!(
         matches!(e, ConfigError::OrientationCost { field: "r1", .. }),
         "{e}"
     );
-    let e = ImpedanceLoop::<6>::new(&adaptive(Some(OrientationImpedance {
-        r1: Some(1.0),
-        ..ROT
-    })))
-    .unwrap_err();
+    let e = ImpedanceLoop::<6>::new(&adaptive(Some(model(0.2, Some(1.0), None)))).unwrap_err();
     assert!(e.to_string().contains("`orientation.r2`"), "{e}");
-    let e = ImpedanceLoop::<6>::new(&adaptive(Some(OrientationImpedance {
-        r1: Some(-1.0),
-        r2: Some(1.0),
-        ..ROT
-    })))
-    .unwrap_err();
+    let e =
+        ImpedanceLoop::<6>::new(&adaptive(Some(model(0.2, Some(-1.0), Some(1.0))))).unwrap_err();
     assert!(e.to_string().contains("`orientation.r1`"), "{e}");
     assert!(
         ImpedanceLoop::<6>::new(&fixed(Some(ROT)))
@@ -174,11 +158,7 @@ fn the_reference_orientation_moves_as_its_model_says() {
 /// rates of a rotational axis are (33) with them, the position's with the position's.
 #[test]
 fn the_orientation_adapts_with_its_own_cost_weights() {
-    let rot = OrientationImpedance {
-        m_r_kg_m2: 0.2,
-        r1: Some(3.0),
-        r2: Some(0.5),
-    };
+    let rot = model(0.2, Some(3.0), Some(0.5));
     let outer = ImpedanceLoop::<6>::new(&adaptive(Some(rot))).unwrap();
     let mut ws = outer.workspace();
     let state = outer
@@ -207,5 +187,43 @@ fn the_orientation_adapts_with_its_own_cost_weights() {
         // K_r = B_r²/(4 M_r) with the axis' own M_r.
         let m = if j < 3 { 1.0 } else { 0.2 };
         assert!((out.k_r[j] - out.b_r[j] * out.b_r[j] / (4.0 * m)).abs() < 1e-12);
+    }
+}
+
+/// `reference = "plan"`: the reference orientation is the plan, whatever the human's torque,
+/// while the position's model runs as before; a start displaced in orientation is refused.
+#[test]
+fn under_reference_plan_the_reference_orientation_is_the_plan() {
+    let outer = ImpedanceLoop::<6>::new(&adaptive(Some(OrientationReference::Plan))).unwrap();
+    let e = outer
+        .initial_state(&[0.0, 0.0, 0.0, 0.0, 0.1, 0.0], &[0.0; 6])
+        .unwrap_err();
+    assert_eq!(
+        e,
+        ConfigError::PlanOffset {
+            index: 4,
+            value: 0.1
+        }
+    );
+    assert!(e.to_string().contains("reference = \"plan\""), "{e}");
+    let mut state = outer.initial_state(&[0.0; 6], &[0.0; 6]).unwrap();
+    let mut ws = outer.workspace();
+    let period = Period::new(1e-3).unwrap();
+    for i in 0..2000 {
+        let t = i as f64 * 1e-3;
+        let s = signals(t);
+        let out = outer.step(t, &mut state, &s, &mut ws, period).unwrap();
+        let (x_d, x_d_dot, x_d_ddot) = plan(t);
+        assert!((rows3(&out.x_m) - rows3(&x_d)).norm() < 1e-12);
+        assert_eq!(rows3(&out.x_m_dot), rows3(&x_d_dot));
+        assert!((rows3(&out.x_m_ddot) - rows3(&x_d_ddot)).norm() < 1e-12);
+        assert_eq!(rows3(&out.x_b), Vector3::zeros());
+        if i == 1999 {
+            assert!(
+                out.x_b.rows(0, 3).norm() > 1e-4,
+                "the position still yields: {}",
+                out.x_b
+            );
+        }
     }
 }
