@@ -51,7 +51,7 @@ mod two_link;
 
 pub use chain::{
     ChainBody, ChainData, ChainJoint, ChainParts, IkError, IkOptions, JointKind, JointLimits,
-    Kinematics, LimitCrossed, LinkFrame, MAX_IK_ITERATIONS, SerialChain,
+    Kinematics, LimitCrossed, LinkFrame, MAX_IK_ITERATIONS, SerialChain, ToolPose,
 };
 pub use drive::{Delivered, DriveLimits, DriveLimitsConfig, LimitedTorque};
 pub use operational::{OperationalSpace, PostureConfig, PostureTask};

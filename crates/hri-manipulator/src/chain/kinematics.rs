@@ -142,12 +142,42 @@ impl<const N: usize> SerialChain<N> {
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> SMatrix<f64, 3, N> {
+        let mut jd = SMatrix::<f64, 3, N>::zeros();
+        self.each_column_rate(data, q, qd, |i, linear, _| jd.set_column(i, &linear));
+        jd
+    }
+
+    /// The time derivative `J̇₆(q, q̇)` of [`Self::tool_jacobian6`]: the rows of
+    /// [`Self::tool_jacobian_dot`], then `żᵢ = ωᵢ × zᵢ` for a revolute joint and 0 for a
+    /// prismatic one (**beyond the paper**). Allocation-free.
+    pub fn tool_jacobian_dot6(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> SMatrix<f64, 6, N> {
+        let mut jd = SMatrix::<f64, 6, N>::zeros();
+        self.each_column_rate(data, q, qd, |i, linear, angular| {
+            jd.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
+            jd.fixed_view_mut::<3, 1>(3, i).copy_from(&angular);
+        });
+        jd
+    }
+
+    /// Each column `i` of `J̇₆`, linear and angular rows, to `f`.
+    #[inline]
+    fn each_column_rate(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        mut f: impl FnMut(usize, Vector3<f64>, Vector3<f64>),
+    ) {
         let j = self.tool_jacobian(data, q);
         let p = data.world[N - 1].transform_point(&self.tool);
         let pd = j * qd;
         // World angular velocity and the velocity of each joint's origin.
         let mut omega = Vector3::zeros();
-        let mut jd = SMatrix::<f64, 3, N>::zeros();
         let mut prev_origin = Vector3::zeros();
         let mut prev_origin_dot = Vector3::zeros();
         for i in 0..N {
@@ -162,15 +192,13 @@ impl<const N: usize> SerialChain<N> {
                 omega += z * qd[i];
             }
             let z_dot = omega.cross(&z);
-            let col = match self.links[i].kind {
-                JointKind::Revolute => z_dot.cross(&(p - o)) + z.cross(&(pd - o_dot)),
-                JointKind::Prismatic => z_dot,
-            };
-            jd.set_column(i, &col);
+            match self.links[i].kind {
+                JointKind::Revolute => f(i, z_dot.cross(&(p - o)) + z.cross(&(pd - o_dot)), z_dot),
+                JointKind::Prismatic => f(i, z_dot, Vector3::zeros()),
+            }
             prev_origin = o;
             prev_origin_dot = o_dot;
         }
-        jd
     }
 
     /// `J̇(q, q̇) q̇`: the tool point's acceleration at `q̈ = 0` without gravity, by one

@@ -3,6 +3,49 @@
 use super::{ChainData, SerialChain};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
+impl<const N: usize> SerialChain<N> {
+    /// `q̈ = A(τ + f) + b` for a task of `M` rows with Jacobian `j`: `A = M̄⁻¹Jᵀ`,
+    /// `b = −M̄⁻¹(C̄q̇ + Ḡ)` (the tool point's task and the whole pose's share it).
+    pub(super) fn accel_map_rows<const M: usize>(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        j: &SMatrix<f64, M, N>,
+    ) -> Result<crate::AccelMap<N, M>, crate::KinematicsError> {
+        let m = self.crba(data, q);
+        let Some(ch) = m.cholesky() else {
+            return Err(crate::KinematicsError::InertiaNotPositive {
+                det: crate::determinant_and_inverse(&m).0,
+            });
+        };
+        Ok(crate::AccelMap {
+            gain: ch.solve(&j.transpose()),
+            bias: -ch.solve(&self.nonlinear_effects(data, q, qd)),
+            command_bias: nalgebra::SVector::zeros(),
+        })
+    }
+
+    /// `(M̄ + JᵀM_add J) q̈ = Jᵀ(τ + f_0 − M_add J̇q̇) − C̄q̇ − Ḡ` for a task of `M` rows, with `(J,
+    /// J̇q̇)` given.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn added_mass_rows<const M: usize>(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        (j, jd_qd): (&SMatrix<f64, M, N>, &SVector<f64, M>),
+        tau_cartesian: &SVector<f64, M>,
+        f_0: &SVector<f64, M>,
+        m_add: &SMatrix<f64, M, M>,
+    ) -> Result<SVector<f64, N>, crate::KinematicsError> {
+        let jt = j.transpose();
+        let m = self.crba(data, q) + jt * m_add * j;
+        let rhs = jt * (tau_cartesian + f_0 - m_add * jd_qd) - self.nonlinear_effects(data, q, qd);
+        crate::solve_spd(m, rhs)
+    }
+}
+
 /// The chain as the plant of eq. (1) with its 3-D tool point as the task (`M = 3`). Each call
 /// uses a fresh [`ChainData`] on the stack (no allocation); for repeated calls at one state, the
 /// inherent methods with a reused scratch avoid recomputing the kinematics.
@@ -36,17 +79,7 @@ impl<const N: usize> crate::Manipulator<N, 3> for SerialChain<N> {
         qd: &SVector<f64, N>,
         j: &SMatrix<f64, 3, N>,
     ) -> Result<crate::AccelMap<N, 3>, crate::KinematicsError> {
-        let m = self.crba(data, q);
-        let Some(ch) = m.cholesky() else {
-            return Err(crate::KinematicsError::InertiaNotPositive {
-                det: crate::determinant_and_inverse(&m).0,
-            });
-        };
-        Ok(crate::AccelMap {
-            gain: ch.solve(&j.transpose()),
-            bias: -ch.solve(&self.nonlinear_effects(data, q, qd)),
-            command_bias: nalgebra::SVector::zeros(),
-        })
+        self.accel_map_rows(data, q, qd, j)
     }
 
     fn jacobian_dot_times_velocity_in(
@@ -68,11 +101,8 @@ impl<const N: usize> crate::Manipulator<N, 3> for SerialChain<N> {
         m_add: &Matrix3<f64>,
     ) -> Result<SVector<f64, N>, crate::KinematicsError> {
         let j = self.tool_jacobian(data, q);
-        let jt = j.transpose();
         let jd_qd = self.tool_acceleration_bias(data, q, qd);
-        let m = self.crba(data, q) + jt * m_add * j;
-        let rhs = jt * (tau_cartesian + f_0 - m_add * jd_qd) - self.nonlinear_effects(data, q, qd);
-        crate::solve_spd(m, rhs)
+        self.added_mass_rows(data, q, qd, (&j, &jd_qd), tau_cartesian, f_0, m_add)
     }
 
     fn joint_inertia(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {

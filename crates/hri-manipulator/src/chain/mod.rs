@@ -21,8 +21,9 @@
 //!
 //! One file per part, as Pinocchio has them: the model (`model.rs`), the data (`data.rs`), one
 //! file per algorithm (`kinematics.rs`, `rnea.rs`, `crba.rs`, `aba.rs`, `coriolis.rs`,
-//! `energy.rs`), the inverse kinematics (`ik.rs`) and the chain as a
-//! [`Manipulator`](crate::Manipulator) (`manipulator.rs`).
+//! `energy.rs`), the inverse kinematics (`ik.rs`), the chain as a
+//! [`Manipulator`](crate::Manipulator) (`manipulator.rs`) and with the whole tool frame as its
+//! task ([`ToolPose`], `pose.rs`).
 
 mod aba;
 mod coriolis;
@@ -33,6 +34,7 @@ mod ik;
 mod kinematics;
 mod manipulator;
 mod model;
+mod pose;
 mod rnea;
 
 use data::Identity;
@@ -41,3 +43,4 @@ pub use ik::{IkError, IkOptions, LimitCrossed, MAX_IK_ITERATIONS};
 pub use model::{
     ChainBody, ChainJoint, ChainParts, JointKind, JointLimits, LinkFrame, SerialChain,
 };
+pub use pose::ToolPose;

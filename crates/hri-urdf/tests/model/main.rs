@@ -5,4 +5,5 @@
 mod chain;
 mod operational;
 mod pinocchio;
+mod pose;
 mod urdf_errors;
