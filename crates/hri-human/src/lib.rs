@@ -37,7 +37,7 @@
 //! assert!(f[0] > 0.0 && f[1] > 0.0);
 //! ```
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Configuration errors.
@@ -253,6 +253,53 @@ impl<const N: usize, G: LimbGains<N>> HumanLimb<N> for FullLimb<G, N> {
 
     fn limb_inertia(&self, _t: f64) -> SMatrix<f64, N, N> {
         SMatrix::from_diagonal(&self.mass_kg)
+    }
+}
+
+/// The human's wrench on a pose task (**beyond the paper**): the position's limb `P` on axes
+/// 0-2, and the limb model (4) on the orientation with gains of its own `O` (N·m·s/rad,
+/// N·m/rad; time-varying like the paper's translational ones, the sines then of the angular
+/// velocity):
+///
+/// ```text
+/// τ_H = −C_H,o ω − G_H,o log(R R_dᵀ)
+/// ```
+///
+/// with the orientations carried as the pose task's signals carry them (rows 3-5 of `x`, `x_d`
+/// rotation vectors against one frame, of `x_dot` the angular velocity `ω`, world axes): the
+/// person turns the tool back towards the plan's orientation along the shortest rotation. The
+/// limb has no rotational inertia (its mass, with [`FullLimb`] as `P`, acts on the position).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseLimb<P, O> {
+    /// The limb on the position's axes.
+    pub position: P,
+    /// The gains `C_H,o`, `G_H,o` of the orientation's model (4).
+    pub orientation: O,
+}
+
+impl<P: HumanLimb<3>, O: LimbGains<3>> HumanLimb<6> for PoseLimb<P, O> {
+    fn force_static(&self, s: &HumanSignals<6>) -> SVector<f64, 6> {
+        let p = |v: &SVector<f64, 6>| Vector3::new(v[0], v[1], v[2]);
+        let o = |v: &SVector<f64, 6>| Vector3::new(v[3], v[4], v[5]);
+        let f = self.position.force_static(&HumanSignals {
+            t: s.t,
+            x: p(&s.x),
+            x_dot: p(&s.x_dot),
+            x_ddot: p(&s.x_ddot),
+            x_d: p(&s.x_d),
+        });
+        let omega = o(&s.x_dot);
+        let (c, g) = self.orientation.gains(s.t, &omega);
+        let away = hri_so3::log(&(hri_so3::exp(&o(&s.x)) * hri_so3::exp(&o(&s.x_d)).transpose()));
+        let tau = -(c.component_mul(&omega) + g.component_mul(&away));
+        SVector::<f64, 6>::from_fn(|i, _| if i < 3 { f[i] } else { tau[i - 3] })
+    }
+
+    fn limb_inertia(&self, t: f64) -> SMatrix<f64, 6, 6> {
+        let mut m = SMatrix::<f64, 6, 6>::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&self.position.limb_inertia(t));
+        m
     }
 }
 

@@ -16,5 +16,6 @@ mod lyapunov;
 mod lyapunov_panda;
 mod own_arm;
 mod paper_study;
+mod pose_panda;
 mod strict_inputs;
 mod tidy;
