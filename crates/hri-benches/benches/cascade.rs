@@ -71,12 +71,72 @@ fn controller_step(c: &mut Criterion) {
                 .tau
         })
     });
+    pose_steps(c);
     let mut g = c.benchmark_group("controller_step_by_nodes");
     for nodes in [10usize, 20, 50, 100, 200] {
         let l = loops(nodes);
         g.bench_with_input(criterion::BenchmarkId::from_parameter(nodes), &l, run);
     }
     g.finish();
+}
+
+/// The six-axis step of the whole pose (beyond the paper), at the paper's network sizes: the
+/// scheme on all six axes (mode (b), the outer loop adapting the rotational `B_r`), and the
+/// scheme on the position with a fixed rotational impedance about the plan (mode (a)).
+fn pose_steps(c: &mut Criterion) {
+    use hri_blf::OrientationLaw;
+    use hri_impedance::OrientationReference;
+    use nalgebra::{SVector, Vector3};
+    let six = |a: Vector3<f64>, b: Vector3<f64>| {
+        SVector::<f64, 6>::from_fn(|i, _| if i < 3 { a[i] } else { b[i - 3] })
+    };
+    let sig = OuterSignals {
+        x: six(Vector3::new(0.3, 0.1, 0.5), Vector3::new(0.05, -0.02, 0.01)),
+        x_dot: six(Vector3::new(0.1, -0.1, 0.0), Vector3::new(0.2, 0.1, -0.1)),
+        x_d: six(Vector3::new(0.32, 0.1, 0.48), Vector3::zeros()),
+        x_d_dot: six(Vector3::new(0.0, 0.15, 0.0), Vector3::new(0.1, 0.0, 0.05)),
+        x_d_ddot: six(Vector3::new(-0.1, 0.0, 0.0), Vector3::new(0.0, 0.02, 0.0)),
+        f_h: six(Vector3::new(2.0, -1.0, 0.5), Vector3::new(0.3, -0.2, 0.1)),
+    };
+    let loops = |fixed_orientation: bool| {
+        let mut ic = InnerLoopConfig::paper();
+        for v in [&mut ic.k1, &mut ic.ks, &mut ic.gamma, &mut ic.sigma] {
+            *v = vec![v[0]; 6];
+        }
+        let mut oc = ImpedanceConfig::paper_adaptive();
+        if let ImpedanceMode::Adaptive { eta, .. } = &mut oc.mode {
+            *eta = vec![0.45; 6];
+        }
+        if fixed_orientation {
+            ic.orientation_law = Some(OrientationLaw::FixedImpedance {
+                stiffness_n_m_per_rad: vec![30.0; 3],
+                damping_n_m_s_per_rad: vec![3.0; 3],
+            });
+            oc.orientation = Some(OrientationReference::Plan);
+        } else {
+            ic.kappa_o_rad = Some(0.5);
+            oc.orientation = Some(OrientationReference::Model {
+                m_r_kg_m2: 1.0,
+                r1: Some(100.0),
+                r2: Some(500.0),
+            });
+        }
+        hri_cascade::Cascade::new(
+            ImpedanceLoop::<6>::new(&oc).unwrap(),
+            InnerLoop::<6>::new(&ic).unwrap(),
+            hri_cascade::Period::constant(1e-3),
+        )
+    };
+    for (name, fixed) in [
+        ("controller_step_pose_six_axes", false),
+        ("controller_step_pose_fixed_orientation", true),
+    ] {
+        let cascade = loops(fixed);
+        let mut st = cascade.initial_state(&[0.0; 6], &[0.0; 6]).unwrap();
+        c.bench_function(name, |b| {
+            b.iter(|| cascade.step(0.0, black_box(&sig), &mut st).unwrap().1.tau)
+        });
+    }
 }
 
 criterion_group!(benches, controller_step);

@@ -316,7 +316,13 @@ impl<const N: usize> InnerLoop<N> {
         let o = |v: &SVector<f64, N>| Vector3::new(v[3], v[4], v[5]);
         let r_m = hri_so3::exp(&o(&s.x_m));
         let err = OrientationError::new(&r_m, &hri_so3::exp(&o(&s.x)));
-        let e2 = hri_so3::log(&(r_m * hri_so3::exp(&o(&s.x_d)).transpose()));
+        let x_d = o(&s.x_d);
+        let e2 = if x_d == Vector3::zeros() {
+            // In the plan's own chart: log(R_m R_dᵀ) is x_m's rotation vector.
+            hri_so3::log_of_exp(&o(&s.x_m))
+        } else {
+            hri_so3::log(&(r_m * hri_so3::exp(&x_d).transpose()))
+        };
         let (omega, omega_m) = (o(&s.x_dot), o(&s.x_m_dot));
         let k1 = o(&self.k1);
         let e1_dot = omega_m - omega;

@@ -68,7 +68,7 @@ pub use hri_config::Period;
 /// The step protocol of the workspace's controllers ([`ControlLoop::step`] is the sampled-data step).
 pub use hri_control::{ControlLoop, Evaluation};
 use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork};
-use hri_so3::{Displaced, OrientationError};
+use hri_so3::Displaced;
 use nalgebra::{SVector, Vector3};
 
 /// Where a pose task's reference orientation comes from ([`OrientationReference`], validated).
@@ -508,8 +508,15 @@ impl<const N: usize> ImpedanceLoop<N> {
         let displaced = self.pose.map(|_| {
             let d = Displaced::new(&rows3(&x_b), &rows3(&x_b_dot), &rows3(&s.x_d_dot));
             let r_m = d.displacement * hri_so3::exp(&rows3(&s.x_d));
-            let e1 = OrientationError::new(&r_m, &hri_so3::exp(&rows3(&s.x))).e;
-            x_m.fixed_rows_mut::<3>(3).copy_from(&hri_so3::log(&r_m));
+            // e1_o = log(R_m Rᵀ) (its rate is not needed here).
+            let e1 = hri_so3::log(&(r_m * hri_so3::exp(&rows3(&s.x)).transpose()));
+            let x_m_o = if rows3(&s.x_d) == Vector3::zeros() {
+                // In the plan's own chart: R_m R_cᵀ = exp(ξ_b).
+                hri_so3::log_of_exp(&rows3(&x_b))
+            } else {
+                hri_so3::log(&r_m)
+            };
+            x_m.fixed_rows_mut::<3>(3).copy_from(&x_m_o);
             x_m_dot.fixed_rows_mut::<3>(3).copy_from(&d.omega);
             (d, e1)
         });

@@ -50,6 +50,12 @@ pub fn hat(w: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0)
 }
 
+/// `[ω]×² = ωωᵀ − |ω|² I` (`theta2 = |ω|²`), without the matrix product.
+#[inline]
+fn hat_squared(w: &Vector3<f64>, theta2: f64) -> Matrix3<f64> {
+    w * w.transpose() - Matrix3::identity() * theta2
+}
+
 /// The vector of a matrix's antisymmetric part, `((m₃₂ − m₂₃)/2, (m₁₃ − m₃₁)/2, (m₂₁ − m₁₂)/2)`:
 /// the inverse of [`hat`] on antisymmetric matrices, and `sin θ · n` of a rotation.
 #[inline]
@@ -61,29 +67,101 @@ pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
     )
 }
 
-/// `sin θ / θ` and `(1 − cos θ) / θ²` at `θ` (`θ²` given too), without `0/0` near 0.
-#[inline]
-fn rodrigues_coefficients(theta: f64, theta2: f64) -> (f64, f64) {
-    if theta < SERIES_BELOW_RAD {
+/// The scalar coefficients of `exp`, `Jexp` / `J_l` and `J̇_l` at one angle `θ`, from one
+/// `sin_cos(θ/2)` and without `0/0` near 0: `a = sin θ/θ`, `b = (1 − cos θ)/θ²`,
+/// `c = (θ − sin θ)/θ³`, and `(db/dθ)/θ`, `(dc/dθ)/θ` (for [`left_jacobian_rate`]).
+#[derive(Debug, Clone, Copy)]
+struct Coefficients {
+    theta2: f64,
+    a: f64,
+    b: f64,
+    c: f64,
+    /// `sin θ` and `1 − cos θ` (the latter as `2 sin²(θ/2)`: no cancellation).
+    sin: f64,
+    one_minus_cos: f64,
+}
+
+impl Coefficients {
+    #[inline]
+    fn at(theta2: f64) -> Self {
+        let theta = theta2.sqrt();
+        let (sh, ch) = (0.5 * theta).sin_cos();
+        let (sin, one_minus_cos) = (2.0 * sh * ch, 2.0 * sh * sh);
+        if theta < SERIES_BELOW_RAD {
+            return Self {
+                theta2,
+                a: 1.0 - theta2 / 6.0 * (1.0 - theta2 / 20.0),
+                b: 0.5 - theta2 / 24.0 * (1.0 - theta2 / 30.0),
+                c: 1.0 / 6.0 - theta2 / 120.0,
+                sin,
+                one_minus_cos,
+            };
+        }
+        // One division: (1 − cos θ)/θ² = 2 sin²(θ/2)/θ².
+        let inv = 1.0 / theta;
+        let inv2 = inv * inv;
+        Self {
+            theta2,
+            a: sin * inv,
+            b: one_minus_cos * inv2,
+            c: (theta - sin) * inv2 * inv,
+            sin,
+            one_minus_cos,
+        }
+    }
+
+    /// `(db/dθ)/θ` and `(dc/dθ)/θ`, so that `ḃ = (db/dθ)/θ · ξᵀξ̇` has no division by `θ`.
+    #[inline]
+    fn rates(&self) -> (f64, f64) {
+        let t2 = self.theta2;
+        let theta = t2.sqrt();
+        if theta < RATE_SERIES_BELOW_RAD {
+            return (
+                -1.0 / 12.0 + t2 / 180.0 - t2 * t2 / 6720.0,
+                -1.0 / 60.0 + t2 / 1260.0 - t2 * t2 / 60480.0,
+            );
+        }
+        let t4 = t2 * t2;
         (
-            1.0 - theta2 / 6.0 * (1.0 - theta2 / 20.0),
-            0.5 - theta2 / 24.0 * (1.0 - theta2 / 30.0),
+            (theta * self.sin - 2.0 * self.one_minus_cos) / t4,
+            (self.one_minus_cos * theta - 3.0 * (theta - self.sin)) / (t4 * theta),
         )
-    } else {
-        // (1 − cos θ)/θ² = ½ (sin(θ/2)/(θ/2))²: no cancellation.
-        let h = 0.5 * theta;
-        let s = h.sin() / h;
-        (theta.sin() / theta, 0.5 * s * s)
+    }
+
+    /// `I + a [ω]× + b [ω]×²` (`exp`) from `[ω]×` and its square.
+    #[inline]
+    fn exp(&self, k: &Matrix3<f64>, k2: &Matrix3<f64>) -> Matrix3<f64> {
+        Matrix3::identity() + k * self.a + k2 * self.b
+    }
+
+    /// `I + b [ω]× + c [ω]×²` (`J_l`).
+    #[inline]
+    fn left_jacobian(&self, k: &Matrix3<f64>, k2: &Matrix3<f64>) -> Matrix3<f64> {
+        Matrix3::identity() + k * self.b + k2 * self.c
+    }
+
+    /// `J̇_l` along `ξ̇` at `ξ` (`k = [ξ]×`, `kd = [ξ̇]×`).
+    #[inline]
+    fn left_jacobian_rate(
+        &self,
+        (k, k2): (&Matrix3<f64>, &Matrix3<f64>),
+        kd: &Matrix3<f64>,
+        along: f64,
+    ) -> Matrix3<f64> {
+        let (db, dc) = self.rates();
+        k * (db * along) + kd * self.b + k2 * (dc * along) + (kd * k + k * kd) * self.c
     }
 }
 
 /// `exp(ω)`: the rotation by `|ω|` about `ω` (Rodrigues' formula).
 pub fn exp(w: &Vector3<f64>) -> Matrix3<f64> {
     let theta2 = w.norm_squared();
-    let theta = theta2.sqrt();
-    let (a, b) = rodrigues_coefficients(theta, theta2);
-    let k = hat(w);
-    Matrix3::identity() + k * a + k * k * b
+    if theta2 == 0.0 {
+        // What the series gives exactly, without the trigonometry (a plan's chart at its own
+        // orientation is zero at every step).
+        return Matrix3::identity();
+    }
+    Coefficients::at(theta2).exp(&hat(w), &hat_squared(w, theta2))
 }
 
 /// The rotation angle `θ ∈ [0, π]` of `R`.
@@ -91,6 +169,17 @@ pub fn exp(w: &Vector3<f64>) -> Matrix3<f64> {
 pub fn angle(r: &Matrix3<f64>) -> f64 {
     let c = 0.5 * (r.trace() - 1.0);
     vee(r).norm().atan2(c)
+}
+
+/// `log(exp(ω))`, the rotation vector of `ω`'s rotation with its angle in `[0, π]`: `ω` itself
+/// below `π` (no trigonometry), the log of its exponential otherwise.
+#[inline]
+pub fn log_of_exp(w: &Vector3<f64>) -> Vector3<f64> {
+    if w.norm_squared() < std::f64::consts::PI * std::f64::consts::PI {
+        *w
+    } else {
+        log(&exp(w))
+    }
 }
 
 /// `log(R)`: the rotation vector `θ n` with `θ ∈ [0, π]` (the branches in the module's
@@ -144,26 +233,16 @@ fn jlog_at(w: &Vector3<f64>) -> Matrix3<f64> {
         1.0 / 12.0 + theta2 / 720.0
     } else {
         // 1/θ² − (1 + cos θ)/(2θ sin θ), with (1 + cos θ)/sin θ = cot(θ/2): finite at π.
-        let h = 0.5 * theta;
-        1.0 / theta2 - h.cos() / (h.sin() * 2.0 * theta)
+        let (sh, ch) = (0.5 * theta).sin_cos();
+        1.0 / theta2 - ch / (sh * 2.0 * theta)
     };
-    let k = hat(w);
-    Matrix3::identity() + k * 0.5 + k * k * beta
+    Matrix3::identity() + hat(w) * 0.5 + hat_squared(w, theta2) * beta
 }
 
 /// `Jexp(ω)`: `exp(ω + δ) = exp(ω) exp(Jexp(ω) δ + O(δ²))`, the inverse of [`jlog`] at
 /// `exp(ω)` for `|ω| < π` (Pinocchio's `Jexp3`).
 pub fn jexp(w: &Vector3<f64>) -> Matrix3<f64> {
-    let theta2 = w.norm_squared();
-    let theta = theta2.sqrt();
-    let (_, b) = rodrigues_coefficients(theta, theta2);
-    let c = if theta < SERIES_BELOW_RAD {
-        1.0 / 6.0 - theta2 / 120.0
-    } else {
-        (theta - theta.sin()) / (theta2 * theta)
-    };
-    let k = hat(w);
-    Matrix3::identity() - k * b + k * k * c
+    left_jacobian(&-w)
 }
 
 /// A rotation from a matrix a user gave (rows, as a file writes them), or the error naming
@@ -212,7 +291,8 @@ pub fn quaternion_wxyz(r: &Matrix3<f64>) -> [f64; 4] {
 /// `exp(ξ(t)) R_c` turns at `J_l(ξ) ξ̇` (world axes). It is [`jexp`]'s transpose:
 /// `J_l(ω) = I + ((1 − cos θ)/θ²) [ω]× + ((θ − sin θ)/θ³) [ω]×²`.
 pub fn left_jacobian(w: &Vector3<f64>) -> Matrix3<f64> {
-    jexp(w).transpose()
+    let theta2 = w.norm_squared();
+    Coefficients::at(theta2).left_jacobian(&hat(w), &hat_squared(w, theta2))
 }
 
 /// `J_l(ω)⁻¹` for `|ω| < π`, [`jlog`]'s transpose at `exp(ω)`:
@@ -232,31 +312,11 @@ const RATE_SERIES_BELOW_RAD: f64 = 0.02;
 /// and `θ̇ θ = ξᵀξ̇`: `J̇_l = ḃ [ξ]× + b [ξ̇]× + ċ [ξ]×² + c ([ξ̇]×[ξ]× + [ξ]×[ξ̇]×)`.
 pub fn left_jacobian_rate(xi: &Vector3<f64>, xi_dot: &Vector3<f64>) -> Matrix3<f64> {
     let theta2 = xi.norm_squared();
-    let theta = theta2.sqrt();
-    let (_, b) = rodrigues_coefficients(theta, theta2);
-    let c = if theta < SERIES_BELOW_RAD {
-        1.0 / 6.0 - theta2 / 120.0
-    } else {
-        (theta - theta.sin()) / (theta2 * theta)
-    };
-    // (db/dθ)/θ and (dc/dθ)/θ, so that ḃ = (db/dθ)/θ · ξᵀξ̇ has no division by θ.
-    let (db, dc) = if theta < RATE_SERIES_BELOW_RAD {
-        (
-            -1.0 / 12.0 + theta2 / 180.0 - theta2 * theta2 / 6720.0,
-            -1.0 / 60.0 + theta2 / 1260.0 - theta2 * theta2 / 60480.0,
-        )
-    } else {
-        let (s, co) = theta.sin_cos();
-        let t4 = theta2 * theta2;
-        (
-            (theta * s - 2.0 * (1.0 - co)) / t4,
-            ((1.0 - co) * theta - 3.0 * (theta - s)) / (t4 * theta),
-        )
-    };
-    let along = xi.dot(xi_dot);
-    let k = hat(xi);
-    let kd = hat(xi_dot);
-    k * (db * along) + kd * b + k * k * (dc * along) + (kd * k + k * kd) * c
+    Coefficients::at(theta2).left_jacobian_rate(
+        (&hat(xi), &hat_squared(xi, theta2)),
+        &hat(xi_dot),
+        xi.dot(xi_dot),
+    )
 }
 
 /// The motion of a rotation displaced from a moving one, `R_m = exp(ξ) R_d` with `ξ(t)` in world
@@ -269,14 +329,18 @@ pub fn left_jacobian_rate(xi: &Vector3<f64>, xi_dot: &Vector3<f64>) -> Matrix3<f
 /// ```
 /// [`Displaced::new`] gives `exp(ξ)` and `ω_m` (what needs no `ξ̈`, so that a reference model
 /// can read them before its acceleration is known); [`Displaced::omega_dot`] then `ω̇_m`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct Displaced {
     /// `exp(ξ)`, the displacement itself (`R_m R_dᵀ`).
     pub displacement: Matrix3<f64>,
     /// `ω_m` (rad/s).
     pub omega: Vector3<f64>,
-    xi: Vector3<f64>,
+    coefficients: Coefficients,
+    /// `[ξ]×`, its square, `ξ̇` and `ξᵀξ̇`.
+    k: Matrix3<f64>,
+    k2: Matrix3<f64>,
     xi_dot: Vector3<f64>,
+    along: f64,
     jl: Matrix3<f64>,
     /// `J_l(ξ) ξ̇` and `exp(ξ) ω_d`.
     own: Vector3<f64>,
@@ -284,17 +348,25 @@ pub struct Displaced {
 }
 
 impl Displaced {
-    /// `R_m = exp(ξ) R_d`'s displacement and angular velocity from `ξ, ξ̇` and `R_d`'s `ω_d`.
+    /// `R_m = exp(ξ) R_d`'s displacement and angular velocity from `ξ, ξ̇` and `R_d`'s `ω_d`
+    /// (`exp(ξ)` and `J_l(ξ)` from one set of coefficients).
     pub fn new(xi: &Vector3<f64>, xi_dot: &Vector3<f64>, omega_d: &Vector3<f64>) -> Self {
-        let e = exp(xi);
-        let jl = left_jacobian(xi);
+        let theta2 = xi.norm_squared();
+        let coefficients = Coefficients::at(theta2);
+        let k = hat(xi);
+        let k2 = hat_squared(xi, theta2);
+        let e = coefficients.exp(&k, &k2);
+        let jl = coefficients.left_jacobian(&k, &k2);
         let own = jl * xi_dot;
         let carried = e * omega_d;
         Self {
             displacement: e,
             omega: own + carried,
-            xi: *xi,
+            coefficients,
+            k,
+            k2,
             xi_dot: *xi_dot,
+            along: xi.dot(xi_dot),
             jl,
             own,
             carried,
@@ -303,8 +375,13 @@ impl Displaced {
 
     /// `ω̇_m` from `ξ̈` and `R_d`'s `ω̇_d` (rad/s²).
     pub fn omega_dot(&self, xi_ddot: &Vector3<f64>, omega_d_dot: &Vector3<f64>) -> Vector3<f64> {
+        let jl_dot = self.coefficients.left_jacobian_rate(
+            (&self.k, &self.k2),
+            &hat(&self.xi_dot),
+            self.along,
+        );
         self.jl * xi_ddot
-            + left_jacobian_rate(&self.xi, &self.xi_dot) * self.xi_dot
+            + jl_dot * self.xi_dot
             + self.own.cross(&self.carried)
             + self.displacement * omega_d_dot
     }
