@@ -236,3 +236,88 @@ fn the_supervised_step_does_not_allocate_even_on_faults() {
     assert!(sum.is_finite());
     assert_eq!(n, 0, "Supervised::step allocated {n} times");
 }
+
+/// The whole pose (beyond the paper): the six-axis cascade step in both modes, the rotations it
+/// computes, and the arm's pose task (`ToolPose`: kinematics, `J̇₆`, the map of a wrench).
+#[test]
+fn the_pose_task_does_not_allocate() {
+    use hri_blf::OrientationLaw;
+    use hri_impedance::{ImpedanceMode, OrientationReference};
+    use hri_manipulator::{ChainData, Manipulator, ToolPose};
+    use nalgebra::{SVector, Vector3};
+    let six = |a: [f64; 3], b: [f64; 3]| {
+        SVector::<f64, 6>::from_fn(|i, _| if i < 3 { a[i] } else { b[i - 3] })
+    };
+    let sig = OuterSignals {
+        x: six([0.3, 0.1, 0.5], [0.05, -0.02, 0.01]),
+        x_dot: six([0.1, -0.1, 0.0], [0.2, 0.1, -0.1]),
+        x_d: six([0.32, 0.1, 0.48], [0.0, 0.1, 0.0]),
+        x_d_dot: six([0.0, 0.15, 0.0], [0.1, 0.0, 0.05]),
+        x_d_ddot: six([-0.1, 0.0, 0.0], [0.0, 0.02, 0.0]),
+        f_h: six([2.0, -1.0, 0.5], [0.3, -0.2, 0.1]),
+    };
+    for fixed_orientation in [false, true] {
+        let mut ic = InnerLoopConfig::paper();
+        for v in [&mut ic.k1, &mut ic.ks, &mut ic.gamma, &mut ic.sigma] {
+            *v = vec![v[0]; 6];
+        }
+        let mut oc = ImpedanceConfig::paper_adaptive();
+        if let ImpedanceMode::Adaptive { eta, .. } = &mut oc.mode {
+            *eta = vec![0.45; 6];
+        }
+        if fixed_orientation {
+            ic.orientation_law = Some(OrientationLaw::FixedImpedance {
+                stiffness_n_m_per_rad: vec![30.0; 3],
+                damping_n_m_s_per_rad: vec![3.0; 3],
+            });
+            oc.orientation = Some(OrientationReference::Plan);
+        } else {
+            ic.kappa_o_rad = Some(0.5);
+            oc.orientation = Some(OrientationReference::Model {
+                m_r_kg_m2: 1.0,
+                r1: Some(100.0),
+                r2: Some(500.0),
+            });
+        }
+        let cascade = hri_cascade::Cascade::new(
+            ImpedanceLoop::<6>::new(&oc).unwrap(),
+            InnerLoop::<6>::new(&ic).unwrap(),
+            hri_cascade::Period::constant(1e-3),
+        );
+        let mut st = cascade.initial_state(&[0.0; 6], &[0.0; 6]).unwrap();
+        let (n, sum) = allocations(|| {
+            (0..1000)
+                .map(|k| cascade.step(k as f64 * 1e-3, &sig, &mut st).unwrap().1.tau[4])
+                .sum::<f64>()
+        });
+        assert!(sum.is_finite());
+        assert_eq!(
+            n, 0,
+            "the six-axis step allocated {n} times (fixed orientation: {fixed_orientation})"
+        );
+    }
+    let chain = hri_urdf::panda();
+    let q = SVector::<f64, 7>::from(hri_urdf::PANDA_HOME);
+    let qd = SVector::<f64, 7>::from([0.3, -0.2, 0.5, 0.1, -0.4, 0.2, 0.6]);
+    let centre = chain.tool_placement(&mut ChainData::new(), &q).rotation;
+    let pose = ToolPose::new(chain, &centre).unwrap();
+    let mut data = ChainData::new();
+    let (n, sum) = allocations(|| {
+        let mut sum = 0.0;
+        for _ in 0..100 {
+            let d = &mut data;
+            let (x, j) = pose.kinematics_in(d, &q);
+            sum += x[3] + j[(5, 6)];
+            sum += pose.chain().tool_jacobian_dot6(d, &q, &qd)[(4, 2)];
+            sum += pose.jacobian_dot_times_velocity_in(d, &q, &qd)[5];
+            let map = pose.accel_map_in(d, &q, &qd, &j).unwrap();
+            sum += map.accel(&six([1.0; 3], [0.1; 3]), &SVector::zeros())[0];
+            sum +=
+                hri_so3::OrientationError::between(&Vector3::new(0.1, 0.2, 0.3), &Vector3::zeros())
+                    .e[0];
+        }
+        sum
+    });
+    assert!(sum.is_finite());
+    assert_eq!(n, 0, "the pose task's kinematics allocated {n} times");
+}

@@ -109,6 +109,11 @@ pub const PANDA_FIXED_TOML: &str = include_str!("../scenarios/panda-fixed.toml")
 pub const UR5_ADAPTIVE_TOML: &str = include_str!("../scenarios/ur5-adaptive.toml");
 /// The shipped UR5 scenario, fixed impedance (the baseline).
 pub const UR5_FIXED_TOML: &str = include_str!("../scenarios/ur5-fixed.toml");
+/// The shipped pose study of the Panda (beyond the paper): the scheme on the whole pose of the
+/// tool, adaptive impedance on all six axes ([`PoseScenario`]).
+pub const PANDA_POSE_ADAPTIVE_TOML: &str = include_str!("../scenarios/panda-pose-adaptive.toml");
+/// Its fixed-impedance baseline.
+pub const PANDA_POSE_FIXED_TOML: &str = include_str!("../scenarios/panda-pose-fixed.toml");
 
 impl BundledArm {
     /// The shipped study of this arm, `[fixed, adaptive]`.
@@ -253,6 +258,10 @@ pub struct ArmScenarioConfig {
     pub inner: InnerLoopConfig,
     /// The reference model and outer loop (Section 3.3).
     pub outer: ImpedanceConfig,
+    /// The whole pose (**beyond the paper**): with it the scenario is a pose scenario
+    /// ([`PoseScenario`]), `[inner]` and `[outer]` on six axes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pose: Option<PoseConfig>,
 }
 
 impl ArmScenarioConfig {
@@ -370,9 +379,14 @@ macro_rules! arm_from {
 arm_from!(J3 3, J4 4, J5 5, J6 6, J7 7);
 
 mod defaults;
+mod pose;
 pub use defaults::{
     ArmStudyOptions, CIRCLE_POINTS, Choice, DeriveError, DerivedStudy, LIMIT_MARGIN,
     MIN_SINGULAR_FRACTION, PANDA_LEAST_INERTIA_KG_M2, RADIUS_MARGIN, study_of,
+};
+pub use pose::{
+    OrientationPlan, POSE_MIN_JOINTS, PoseConfig, PoseFigures, PoseHuman, PoseLoop, PoseModel,
+    PosePlan, PosePlantOf, PoseScenario, RotationalLimb,
 };
 
 #[derive(Debug, Clone)]
@@ -1179,6 +1193,12 @@ impl Study<3> for ArmScenario {
     fn new(config: ArmScenarioConfig) -> Result<Self, ScenarioError> {
         check_name(&config.name)?;
         check_run(&config.time, &config.simulation)?;
+        if config.pose.is_some() {
+            return Err(invalid(
+                "pose",
+                "a scenario with [pose] controls the whole pose: it is a pose scenario                  (hri_arm::PoseScenario), not the arm study of the tool point",
+            ));
+        }
         let robot = config.robot.load()?;
         let arm = with_joints!(robot.joint_names().len(), N => {
             let (chain, weighed) = robot.chains::<N>()?;

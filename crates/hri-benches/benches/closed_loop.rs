@@ -28,6 +28,17 @@ fn bench(c: &mut Criterion) {
     c.bench_function("closed_loop_rhs_panda", |b| {
         b.iter(|| psys.rhs(black_box(0.3), black_box(&py), &mut pdy).unwrap())
     });
+    // The whole pose of the Panda's tool (beyond the paper): both loops on six axes, the
+    // chain's pose task, the human's torque.
+    let pose = hri_arm::PoseScenario::new(
+        ArmScenarioConfig::from_toml(hri_arm::PANDA_POSE_ADAPTIVE_TOML).unwrap(),
+    )
+    .unwrap();
+    let (mut qsys, qy) = pose.pose_loop::<7>().unwrap().continuous_system();
+    let mut qdy = vec![0.0; qy.len()];
+    c.bench_function("closed_loop_rhs_panda_pose", |b| {
+        b.iter(|| qsys.rhs(black_box(0.3), black_box(&qy), &mut qdy).unwrap())
+    });
     let mut g = c.benchmark_group("arm_study");
     g.sample_size(10).measurement_time(Duration::from_secs(8));
     for (name, text) in [

@@ -17,5 +17,6 @@ mod lyapunov_panda;
 mod own_arm;
 mod paper_study;
 mod pose_panda;
+mod pose_study;
 mod strict_inputs;
 mod tidy;

@@ -1,0 +1,176 @@
+//! The shipped pose study of the Panda (beyond the paper; `hri_arm::PoseScenario`): both
+//! scenarios complete with both errors inside their barriers, the adaptive one moves the
+//! rotational impedance and the fixed one does not; and what a pose scenario refuses, each
+//! error naming its field.
+
+use hri_arm::{
+    ArmScenario, ArmScenarioConfig, OrientationPlan, PANDA_ADAPTIVE_TOML, PANDA_POSE_ADAPTIVE_TOML,
+    PANDA_POSE_FIXED_TOML, PoseFigures, PoseScenario,
+};
+use hri_arm::{Study, StudyConfig};
+
+fn config(text: &str) -> ArmScenarioConfig {
+    ArmScenarioConfig::from_toml(text).unwrap()
+}
+
+fn short(text: &str, t_final_s: f64) -> ArmScenarioConfig {
+    let mut c = config(text);
+    c.time.t_final_s = t_final_s;
+    c
+}
+
+#[test]
+fn the_shipped_pose_study_holds_both_barriers_and_adapts_the_rotation() {
+    let runs: Vec<_> = [PANDA_POSE_FIXED_TOML, PANDA_POSE_ADAPTIVE_TOML]
+        .iter()
+        .map(|t| {
+            let s = PoseScenario::new(short(t, 20.0)).unwrap();
+            assert_eq!(s.joints(), 7);
+            let r = s.run();
+            assert!(r.completed(), "{}: {:?}", s.name(), r.failure);
+            (s, r)
+        })
+        .collect();
+    let mut figures = Vec::new();
+    for (s, r) in &runs {
+        let f = PoseFigures::of(r, s.config().time.settle_time_s);
+        let kappa_o = s.config().inner.kappa_o_rad.unwrap();
+        assert!(
+            f.max_e1_m < s.kappa_e_m() && f.max_e1_o_rad < kappa_o,
+            "{}: {f:?}",
+            s.name()
+        );
+        // The start is 0.1 rad off the plan and the plan rocks by ±15°: the orientation is
+        // really controlled, and tracked once settled.
+        assert!(f.max_e1_o_rad >= 0.099, "{}: {f:?}", s.name());
+        assert!(
+            f.max_e1_o_settled_rad < 0.5 * f.max_e1_o_rad,
+            "{}: {f:?}",
+            s.name()
+        );
+        assert!(f.cost_force_n2s > 0.0 && f.cost_torque_n2m2s > 0.0);
+        eprintln!("{}: {f:?}", s.name());
+        figures.push(f);
+    }
+    let b = |r: &hri_loop::ScenarioRun<6>, i: usize| r.trace.column(&format!("b_r{i}")).unwrap();
+    for i in 4..=6 {
+        let fixed = b(&runs[0].1, i);
+        assert!(
+            fixed.iter().all(|&v| v == fixed[0]),
+            "the fixed B_r{i} moved"
+        );
+    }
+    let moved = (4..=6)
+        .map(|i| {
+            let a = b(&runs[1].1, i);
+            a.iter().fold(0.0f64, |m, &v| m.max((v - a[0]).abs())) / a[0]
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        moved > 0.01,
+        "the adaptive rotational B_r moved by {moved} at most"
+    );
+    eprintln!(
+        "C adaptive/fixed: force {:.4}, torque {:.4}",
+        figures[1].cost_force_n2s / figures[0].cost_force_n2s,
+        figures[1].cost_torque_n2m2s / figures[0].cost_torque_n2m2s
+    );
+}
+
+fn refused(c: ArmScenarioConfig) -> String {
+    match PoseScenario::new(c) {
+        Ok(_) => panic!("accepted"),
+        Err(e) => hri_config::chain(&e),
+    }
+}
+
+#[test]
+fn a_pose_scenario_refuses_what_it_cannot_honour_naming_the_field() {
+    // The arm study refuses [pose], the pose study needs it.
+    let e = ArmScenario::new(config(PANDA_POSE_ADAPTIVE_TOML)).unwrap_err();
+    assert!(hri_config::chain(&e).contains("`pose`"), "{e}");
+    let e = refused(config(PANDA_ADAPTIVE_TOML));
+    assert!(e.contains("`pose`") && e.contains("[pose]"), "{e}");
+    // A start beyond the orientation's barrier.
+    let mut c = config(PANDA_POSE_ADAPTIVE_TOML);
+    c.pose.as_mut().unwrap().start_offset_rad = [0.0, 0.6, 0.0];
+    let e = refused(c);
+    assert!(
+        e.contains("pose.start_offset_rad") && e.contains("kappa_o_rad"),
+        "{e}"
+    );
+    // A rocking of a quarter turn.
+    let mut c = config(PANDA_POSE_ADAPTIVE_TOML);
+    c.pose.as_mut().unwrap().orientation = OrientationPlan::Rock {
+        amplitude_rad: 1.6,
+        axis: [0.0, 1.0, 0.0],
+        rate_rad_s: 1.0,
+    };
+    assert!(refused(c).contains("pose.orientation.amplitude_rad"));
+    let mut c = config(PANDA_POSE_ADAPTIVE_TOML);
+    c.pose.as_mut().unwrap().orientation = OrientationPlan::Rock {
+        amplitude_rad: 0.2,
+        axis: [0.0, 0.0, 0.0],
+        rate_rad_s: 1.0,
+    };
+    assert!(refused(c).contains("pose.orientation.axis"));
+    // The inner loop on three axes in a pose scenario: the orientation's bound is the error.
+    let mut c = config(PANDA_POSE_ADAPTIVE_TOML);
+    for v in [
+        &mut c.inner.k1,
+        &mut c.inner.ks,
+        &mut c.inner.gamma,
+        &mut c.inner.sigma,
+    ] {
+        v.truncate(3);
+    }
+    assert!(refused(c).contains("inner"));
+    // A rotational gain too stiff for the step, named with the largest step that integrates it.
+    let mut c = config(PANDA_POSE_ADAPTIVE_TOML);
+    c.inner.ks[4] = 200.0;
+    let e = refused(c);
+    assert!(e.contains("inner.ks[4]") && e.contains("kg·m²"), "{e}");
+    // The posture task is required on seven joints.
+    let mut c = config(PANDA_POSE_ADAPTIVE_TOML);
+    c.robot.posture = None;
+    assert!(refused(c).contains("robot.posture"));
+    // The person's rotational limb must be passive.
+    let mut c = config(PANDA_POSE_ADAPTIVE_TOML);
+    c.pose
+        .as_mut()
+        .unwrap()
+        .human
+        .stiffness_amplitude_n_m_per_rad = 30.0;
+    assert!(refused(c).contains("pose.human"));
+}
+
+/// The UR5 has six joints: a pose task has no null space left on it, so a posture task is
+/// refused, and without one the pose study runs.
+#[test]
+fn a_six_joint_arm_runs_the_pose_task_without_a_posture_task() {
+    let mut c = short(PANDA_POSE_ADAPTIVE_TOML, 3.0);
+    let ur5 = config(hri_arm::UR5_ADAPTIVE_TOML);
+    c.name = "ur5-pose".into();
+    c.robot = ur5.robot.clone();
+    c.desired = ur5.desired;
+    c.initial = ur5.initial;
+    c.robot.posture = Some(hri_manipulator::PostureConfig {
+        posture_rad: c.robot.start_posture_rad.clone(),
+        stiffness_nm_per_rad: 10.0,
+        damping_nms_per_rad: 2.0,
+    });
+    let e = refused(c.clone());
+    assert!(
+        e.contains("robot.posture") && e.contains("no null space"),
+        "{e}"
+    );
+    c.robot.posture = None;
+    match PoseScenario::new(c) {
+        Ok(s) => {
+            assert_eq!(s.joints(), 6);
+            let r = s.run();
+            assert!(r.completed(), "{:?}", r.failure);
+        }
+        Err(e) => panic!("{}", hri_config::chain(&e)),
+    }
+}
