@@ -174,3 +174,45 @@ fn a_six_joint_arm_runs_the_pose_task_without_a_posture_task() {
         Err(e) => panic!("{}", hri_config::chain(&e)),
     }
 }
+
+/// The pose study's figures do not depend on the integrator: RK4 at 1 ms against DOPRI5 at
+/// rtol 1e-8 (the accuracy check of `reproduce`), over 10 s of the adaptive scenario, for the
+/// force's and the torque's C, the orientation's error and the rotational B_r at the end.
+#[test]
+fn the_pose_studys_figures_are_the_integrators_own_to_1e_4() {
+    let rk4 = short(PANDA_POSE_ADAPTIVE_TOML, 10.0);
+    let mut dopri = rk4.clone();
+    dopri.simulation.integrator = hri_loop::IntegratorConfig::Dopri5 {
+        rtol: 1e-8,
+        atol: 1e-10,
+        h_max_s: None,
+        max_steps: Some(10_000_000),
+    };
+    let figures = |c: ArmScenarioConfig| {
+        let s = PoseScenario::new(c).unwrap();
+        let r = s.run();
+        assert!(r.completed(), "{:?}", r.failure);
+        let b = (4..=6)
+            .map(|i| *r.trace.column(&format!("b_r{i}")).unwrap().last().unwrap())
+            .collect::<Vec<_>>();
+        (PoseFigures::of(&r, 2.0), b)
+    };
+    let ((a, ba), (b, bb)) = (figures(rk4), figures(dopri));
+    let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+    for (name, x, y) in [
+        ("C of the force", a.cost_force_n2s, b.cost_force_n2s),
+        ("C of the torque", a.cost_torque_n2m2s, b.cost_torque_n2m2s),
+        ("max ‖e1_o‖", a.max_e1_o_rad, b.max_e1_o_rad),
+        (
+            "settled ‖e1_o‖",
+            a.max_e1_o_settled_rad,
+            b.max_e1_o_settled_rad,
+        ),
+    ] {
+        eprintln!("{name}: RK4 {x:.6e}, DOPRI5 {y:.6e}, rel {:.2e}", rel(x, y));
+        assert!(rel(x, y) < 1e-4, "{name}: RK4 {x} against DOPRI5 {y}");
+    }
+    for (x, y) in ba.iter().zip(&bb) {
+        assert!(rel(*x, *y) < 1e-6, "the rotational B_r: {x} against {y}");
+    }
+}
