@@ -179,6 +179,13 @@ macro_rules! each_pose_arm {
 }
 
 /// A validated pose scenario, ready to run any number of times: an arm scenario with `[pose]`.
+///
+/// Its runs' figures are [`PoseFigures::of`] the run: the force's and the torque's `C` apart,
+/// the position's and the orientation's errors apart. The run's own
+/// [`ScenarioRun::metrics`](hri_loop::ScenarioRun) are the generic loop's over all six axes,
+/// where the position's and the orientation's units meet (`cost_c_n2s` adds N²·m²·s to N²·s,
+/// `max_e1_m` metres to radians): read the per-axis ones (`final_b_r`, …) from them, the norms
+/// and costs from [`PoseFigures`].
 #[derive(Debug, Clone)]
 pub struct PoseScenario {
     config: ArmScenarioConfig,
