@@ -242,7 +242,7 @@ fn the_supervised_step_does_not_allocate_even_on_faults() {
 #[test]
 fn the_pose_task_does_not_allocate() {
     use hri_blf::OrientationLaw;
-    use hri_impedance::{ImpedanceMode, OrientationReference};
+    use hri_impedance::OrientationReference;
     use hri_manipulator::{ChainData, Manipulator, ToolPose};
     use nalgebra::{SVector, Vector3};
     let six = |a: [f64; 3], b: [f64; 3]| {
@@ -257,27 +257,19 @@ fn the_pose_task_does_not_allocate() {
         f_h: six([2.0, -1.0, 0.5], [0.3, -0.2, 0.1]),
     };
     for fixed_orientation in [false, true] {
-        let mut ic = InnerLoopConfig::paper();
-        for v in [&mut ic.k1, &mut ic.ks, &mut ic.gamma, &mut ic.sigma] {
-            *v = vec![v[0]; 6];
-        }
-        let mut oc = ImpedanceConfig::paper_adaptive();
-        if let ImpedanceMode::Adaptive { eta, .. } = &mut oc.mode {
-            *eta = vec![0.45; 6];
-        }
+        // The shipped pose scenario's loops (mode (b)), or mode (a) from them.
+        let shipped = <hri_arm::ArmScenarioConfig as hri_arm::StudyConfig>::from_toml(
+            hri_arm::PANDA_POSE_ADAPTIVE_TOML,
+        )
+        .unwrap();
+        let (mut ic, mut oc) = (shipped.inner, shipped.outer);
         if fixed_orientation {
+            ic.kappa_o_rad = None;
             ic.orientation_law = Some(OrientationLaw::FixedImpedance {
                 stiffness_n_m_per_rad: vec![30.0; 3],
                 damping_n_m_s_per_rad: vec![3.0; 3],
             });
             oc.orientation = Some(OrientationReference::Plan);
-        } else {
-            ic.kappa_o_rad = Some(0.5);
-            oc.orientation = Some(OrientationReference::Model {
-                m_r_kg_m2: 1.0,
-                r1: Some(100.0),
-                r2: Some(500.0),
-            });
         }
         let cascade = hri_cascade::Cascade::new(
             ImpedanceLoop::<6>::new(&oc).unwrap(),

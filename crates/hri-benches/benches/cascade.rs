@@ -99,27 +99,19 @@ fn pose_steps(c: &mut Criterion) {
         f_h: six(Vector3::new(2.0, -1.0, 0.5), Vector3::new(0.3, -0.2, 0.1)),
     };
     let loops = |fixed_orientation: bool| {
-        let mut ic = InnerLoopConfig::paper();
-        for v in [&mut ic.k1, &mut ic.ks, &mut ic.gamma, &mut ic.sigma] {
-            *v = vec![v[0]; 6];
-        }
-        let mut oc = ImpedanceConfig::paper_adaptive();
-        if let ImpedanceMode::Adaptive { eta, .. } = &mut oc.mode {
-            *eta = vec![0.45; 6];
-        }
+        // The shipped pose scenario's loops (mode (b)), or mode (a) from them.
+        let shipped = <hri_arm::ArmScenarioConfig as hri_arm::StudyConfig>::from_toml(
+            hri_arm::PANDA_POSE_ADAPTIVE_TOML,
+        )
+        .unwrap();
+        let (mut ic, mut oc) = (shipped.inner, shipped.outer);
         if fixed_orientation {
+            ic.kappa_o_rad = None;
             ic.orientation_law = Some(OrientationLaw::FixedImpedance {
                 stiffness_n_m_per_rad: vec![30.0; 3],
                 damping_n_m_s_per_rad: vec![3.0; 3],
             });
             oc.orientation = Some(OrientationReference::Plan);
-        } else {
-            ic.kappa_o_rad = Some(0.5);
-            oc.orientation = Some(OrientationReference::Model {
-                m_r_kg_m2: 1.0,
-                r1: Some(100.0),
-                r2: Some(500.0),
-            });
         }
         hri_cascade::Cascade::new(
             ImpedanceLoop::<6>::new(&oc).unwrap(),
