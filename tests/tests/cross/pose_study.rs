@@ -145,34 +145,49 @@ fn a_pose_scenario_refuses_what_it_cannot_honour_naming_the_field() {
 }
 
 /// The UR5 has six joints: a pose task has no null space left on it, so a posture task is
-/// refused, and without one the pose study runs.
+/// refused; its shipped pose study (none) holds both barriers, fixed and adaptive.
 #[test]
-fn a_six_joint_arm_runs_the_pose_task_without_a_posture_task() {
-    let mut c = short(PANDA_POSE_ADAPTIVE_TOML, 3.0);
-    let ur5 = config(hri_arm::UR5_ADAPTIVE_TOML);
-    c.name = "ur5-pose".into();
-    c.robot = ur5.robot.clone();
-    c.desired = ur5.desired;
-    c.initial = ur5.initial;
+fn the_ur5s_pose_study_runs_without_a_posture_task() {
+    let mut c = config(hri_arm::UR5_POSE_ADAPTIVE_TOML);
     c.robot.posture = Some(hri_manipulator::PostureConfig {
         posture_rad: c.robot.start_posture_rad.clone(),
         stiffness_nm_per_rad: 10.0,
         damping_nms_per_rad: 2.0,
     });
-    let e = refused(c.clone());
+    let e = refused(c);
     assert!(
         e.contains("robot.posture") && e.contains("no null space"),
         "{e}"
     );
-    c.robot.posture = None;
-    match PoseScenario::new(c) {
-        Ok(s) => {
-            assert_eq!(s.joints(), 6);
-            let r = s.run();
-            assert!(r.completed(), "{:?}", r.failure);
-        }
-        Err(e) => panic!("{}", hri_config::chain(&e)),
+    let mut figures = Vec::new();
+    for text in [
+        hri_arm::UR5_POSE_FIXED_TOML,
+        hri_arm::UR5_POSE_ADAPTIVE_TOML,
+    ] {
+        let s = PoseScenario::new(short(text, 20.0)).unwrap();
+        assert_eq!(s.joints(), 6);
+        let r = s.run();
+        assert!(r.completed(), "{}: {:?}", s.name(), r.failure);
+        let f = PoseFigures::of(&r, s.config().time.settle_time_s);
+        let kappa_o = s.config().inner.kappa_o_rad.unwrap();
+        assert!(
+            f.max_e1_m < s.kappa_e_m() && f.max_e1_o_rad < kappa_o,
+            "{}: {f:?}",
+            s.name()
+        );
+        assert!(
+            f.max_e1_o_settled_rad < 0.5 * f.max_e1_o_rad,
+            "{}: {f:?}",
+            s.name()
+        );
+        eprintln!("{}: {f:?}", s.name());
+        figures.push(f);
     }
+    eprintln!(
+        "UR5 C adaptive/fixed: force {:.4}, torque {:.4}",
+        figures[1].cost_force_n2s / figures[0].cost_force_n2s,
+        figures[1].cost_torque_n2m2s / figures[0].cost_torque_n2m2s
+    );
 }
 
 /// The pose study's figures do not depend on the integrator: RK4 at 1 ms against DOPRI5 at
