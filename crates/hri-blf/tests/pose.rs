@@ -302,6 +302,16 @@ fn run_with(c: &Case, make: impl Fn(f64, f64) -> InnerLoopConfig, human: fn(f64)
         }
         true
     };
+    out.barrier_held = rk4(&mut y, |t, y, dy, rec| {
+        rate(t, y, dy, if rec { Some(&mut out) } else { None })
+    });
+    out
+}
+
+/// RK4 at [`DT`] for [`DURATION_S`] on `y` (the body's quaternion renormalised after each
+/// step); `rate(t, y, dy, record)` is asked to record at each step's first stage. `false` when a
+/// rate fails (a barrier reached).
+fn rk4(y: &mut [f64], mut rate: impl FnMut(f64, &[f64], &mut [f64], bool) -> bool) -> bool {
     let n = y.len();
     let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
         vec![0.0; n],
@@ -310,27 +320,23 @@ fn run_with(c: &Case, make: impl Fn(f64, f64) -> InnerLoopConfig, human: fn(f64)
         vec![0.0; n],
         vec![0.0; n],
     );
-    let steps = (DURATION_S / DT).round() as usize;
-    for i in 0..steps {
-        let t = i as f64 * DT;
-        let stage = |tmp: &mut Vec<f64>, k: &[f64], h: f64| {
-            for ((o, a), b) in tmp.iter_mut().zip(&y).zip(k) {
-                *o = a + h * b;
-            }
-        };
-        if !rate(t, &y, &mut k1, Some(&mut out)) {
-            out.barrier_held = false;
-            break;
+    let stage = |tmp: &mut [f64], y: &[f64], k: &[f64], h: f64| {
+        for ((o, a), b) in tmp.iter_mut().zip(y).zip(k) {
+            *o = a + h * b;
         }
-        stage(&mut tmp, &k1, 0.5 * DT);
-        let ok2 = rate(t + 0.5 * DT, &tmp, &mut k2, None);
-        stage(&mut tmp, &k2, 0.5 * DT);
-        let ok3 = rate(t + 0.5 * DT, &tmp, &mut k3, None);
-        stage(&mut tmp, &k3, DT);
-        let ok4 = rate(t + DT, &tmp, &mut k4, None);
-        if !(ok2 && ok3 && ok4) {
-            out.barrier_held = false;
-            break;
+    };
+    for i in 0..(DURATION_S / DT).round() as usize {
+        let t = i as f64 * DT;
+        if !rate(t, y, &mut k1, true) {
+            return false;
+        }
+        stage(&mut tmp, y, &k1, 0.5 * DT);
+        let ok2 = rate(t + 0.5 * DT, &tmp, &mut k2, false);
+        stage(&mut tmp, y, &k2, 0.5 * DT);
+        let ok3 = rate(t + 0.5 * DT, &tmp, &mut k3, false);
+        stage(&mut tmp, y, &k3, DT);
+        if !(ok2 && ok3 && rate(t + DT, &tmp, &mut k4, false)) {
+            return false;
         }
         for j in 0..n {
             y[j] += DT / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
@@ -338,7 +344,7 @@ fn run_with(c: &Case, make: impl Fn(f64, f64) -> InnerLoopConfig, human: fn(f64)
         let q = nalgebra::Quaternion::new(y[6], y[7], y[8], y[9]).normalize();
         y[6..10].copy_from_slice(&[q.w, q.i, q.j, q.k]);
     }
-    out
+    true
 }
 
 proptest! {

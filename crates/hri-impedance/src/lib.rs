@@ -71,6 +71,32 @@ use hri_rbf::{AxesWorkspace, InputSelection, RbfNetwork};
 use hri_so3::Displaced;
 use nalgebra::{SVector, Vector3};
 
+/// A pose task's reference orientation `R_m = exp(ξ_b) R_d` and its angular velocity into the
+/// rotational rows of `x_m`, `ẋ_m` (in the signals' chart), with the geodesic error
+/// `e1_o = log(R_m Rᵀ)` for the network; the motion, for the acceleration once `ξ̈_b` is known.
+#[inline]
+fn pose_reference<const N: usize>(
+    s: &OuterSignals<N>,
+    x_b: &SVector<f64, N>,
+    x_b_dot: &SVector<f64, N>,
+    x_m: &mut SVector<f64, N>,
+    x_m_dot: &mut SVector<f64, N>,
+) -> (Displaced, Vector3<f64>) {
+    let d = Displaced::new(&rows3(x_b), &rows3(x_b_dot), &rows3(&s.x_d_dot));
+    let r_m = d.displacement * hri_so3::exp(&rows3(&s.x_d));
+    // e1_o = log(R_m Rᵀ) (its rate is not needed here).
+    let e1 = hri_so3::log(&(r_m * hri_so3::exp(&rows3(&s.x)).transpose()));
+    let x_m_o = if rows3(&s.x_d) == Vector3::zeros() {
+        // In the plan's own chart: R_m R_cᵀ = exp(ξ_b).
+        hri_so3::log_of_exp(&rows3(x_b))
+    } else {
+        hri_so3::log(&r_m)
+    };
+    x_m.fixed_rows_mut::<3>(3).copy_from(&x_m_o);
+    x_m_dot.fixed_rows_mut::<3>(3).copy_from(&d.omega);
+    (d, e1)
+}
+
 /// Where a pose task's reference orientation comes from ([`OrientationReference`], validated).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum PoseReference {
@@ -503,23 +529,9 @@ impl<const N: usize> ImpedanceLoop<N> {
         let x_b_dot = SVector::<f64, N>::from_column_slice(&state[N..2 * N]);
         let mut x_m = s.x_d + x_b;
         let mut x_m_dot = s.x_d_dot + x_b_dot;
-        // A pose task's reference orientation `R_m = exp(ξ_b) R_d` and its motion (its
-        // acceleration once `ξ̈_b` is known), and the geodesic error from it.
-        let displaced = self.pose.map(|_| {
-            let d = Displaced::new(&rows3(&x_b), &rows3(&x_b_dot), &rows3(&s.x_d_dot));
-            let r_m = d.displacement * hri_so3::exp(&rows3(&s.x_d));
-            // e1_o = log(R_m Rᵀ) (its rate is not needed here).
-            let e1 = hri_so3::log(&(r_m * hri_so3::exp(&rows3(&s.x)).transpose()));
-            let x_m_o = if rows3(&s.x_d) == Vector3::zeros() {
-                // In the plan's own chart: R_m R_cᵀ = exp(ξ_b).
-                hri_so3::log_of_exp(&rows3(&x_b))
-            } else {
-                hri_so3::log(&r_m)
-            };
-            x_m.fixed_rows_mut::<3>(3).copy_from(&x_m_o);
-            x_m_dot.fixed_rows_mut::<3>(3).copy_from(&d.omega);
-            (d, e1)
-        });
+        let displaced = self
+            .pose
+            .map(|_| pose_reference(s, &x_b, &x_b_dot, &mut x_m, &mut x_m_dot));
         let (b_hat, k_r, b_r) = match &self.mode {
             Mode::Fixed { b_r, k_r } => (*b_r, *k_r, *b_r),
             Mode::Adaptive { net, slots, .. } => {
@@ -547,16 +559,7 @@ impl<const N: usize> ImpedanceLoop<N> {
         let layer = self.layer_rates(state, &b_hat, &b_r, &x_b, &x_b_dot);
         let x_b_ddot = (s.f_h - b_r.component_mul(&x_b_dot) - k_r.component_mul(&x_b))
             .component_mul(&self.inv_m_r);
-        let mut x_b_ddot = x_b_ddot;
-        if self.pose == Some(PoseReference::Plan) {
-            // The reference orientation is the plan: ξ_b stays at its zero start.
-            x_b_ddot.fixed_rows_mut::<3>(3).fill(0.0);
-        }
-        let mut x_m_ddot = s.x_d_ddot + x_b_ddot;
-        if let Some((d, _)) = &displaced {
-            let o = d.omega_dot(&rows3(&x_b_ddot), &rows3(&s.x_d_ddot));
-            x_m_ddot.fixed_rows_mut::<3>(3).copy_from(&o);
-        }
+        let (x_b_ddot, x_m_ddot) = self.reference_acceleration(s, x_b_ddot, displaced.as_ref());
         // Finite signals and state can still overflow the reference model's acceleration (huge
         // but finite values): the reference trajectory must stay finite.
         // (`ẍ_d` is finite, so a finite `ẍ_m` means a finite `ẍ_b`; and `p − p` is 0 exactly
@@ -705,6 +708,27 @@ impl<const N: usize> ImpedanceLoop<N> {
         let ev = self.output(t, state, s, ws)?;
         ev.rates(rate);
         Ok(ev.into_output())
+    }
+
+    /// `(ẍ_b, ẍ_m)` from the model's `ẍ_b`: on a pose task `ξ̈_b` held at zero under
+    /// `reference = "plan"`, and the rotational rows of `ẍ_m` the reference's `ω̇_m`.
+    #[inline]
+    fn reference_acceleration(
+        &self,
+        s: &OuterSignals<N>,
+        mut x_b_ddot: SVector<f64, N>,
+        displaced: Option<&(Displaced, Vector3<f64>)>,
+    ) -> (SVector<f64, N>, SVector<f64, N>) {
+        if self.pose == Some(PoseReference::Plan) {
+            // The reference orientation is the plan: ξ_b stays at its zero start.
+            x_b_ddot.fixed_rows_mut::<3>(3).fill(0.0);
+        }
+        let mut x_m_ddot = s.x_d_ddot + x_b_ddot;
+        if let Some((d, _)) = displaced {
+            let o = d.omega_dot(&rows3(&x_b_ddot), &rows3(&s.x_d_ddot));
+            x_m_ddot.fixed_rows_mut::<3>(3).copy_from(&o);
+        }
+        (x_b_ddot, x_m_ddot)
     }
 
     /// The scalar factor of (33) per axis, `dŴ2j/dt = g_j h2,j` with
