@@ -853,19 +853,57 @@ fn check_task_modes<const N: usize>(
     if !(lambda > 0.0) {
         return Ok(());
     }
-    for (i, (&ks, &k1)) in inner.ks.iter().zip(&inner.k1).enumerate() {
-        let (fastest, _) = fastest_root(ks * k1 / lambda, ks / lambda);
+    let axes = inner
+        .ks
+        .iter()
+        .zip(&inner.k1)
+        .enumerate()
+        .map(|(i, (&ks, &k1))| TaskMode {
+            field: format!("inner.ks[{i}]"),
+            with: format!("with inner.k1[{i}] = {k1:e}"),
+            damping: ks,
+            stiffness: ks * k1,
+            inertia: (lambda, "mass", "kg"),
+        });
+    check_modes(step, axes)
+}
+
+/// One task axis's mode for [`check_modes`]: `λ s² + damping s + stiffness = 0`, with the
+/// field that sets it and the least inertia `λ` (its word and unit).
+pub(crate) struct TaskMode {
+    pub(crate) field: String,
+    /// What else sets the mode, in words.
+    pub(crate) with: String,
+    pub(crate) damping: f64,
+    pub(crate) stiffness: f64,
+    pub(crate) inertia: (f64, &'static str, &'static str),
+}
+
+/// Each axis's fastest mode against the step (at most [`MAX_POSTURE_MODE_PER_STEP`] per step),
+/// refused naming the field, the inertia and the largest step that integrates it; an axis
+/// without a positive inertia is the start's own fault, named where the run meets it.
+pub(crate) fn check_modes(
+    step: f64,
+    axes: impl IntoIterator<Item = TaskMode>,
+) -> Result<(), ScenarioError> {
+    for a in axes {
+        let (l, word, unit) = a.inertia;
+        if !(l > 0.0) {
+            continue;
+        }
+        let (fastest, _) = fastest_root(a.stiffness / l, a.damping / l);
         if !(fastest * step <= MAX_POSTURE_MODE_PER_STEP) {
             return Err(invalid(
-                format!("inner.ks[{i}]"),
+                a.field,
                 format!(
-                    "{ks:e} (with inner.k1[{i}] = {k1:e}) gives the inner loop a task-space mode \
-                     of {fastest:.4e} 1/s on this arm (the tool's least effective mass at the \
-                     start is {lambda:.4e} kg), beyond the {:.4e} 1/s that a step of {step} s \
-                     integrates ({MAX_POSTURE_MODE_PER_STEP} per step): lower the gains, move \
-                     the tool point (robot.tool_offset_m), or take a step of at most {:.3e} s \
-                     (--dt, simulation.integrator.dt_s; and the controller's rate in a sampled \
-                     loop)",
+                    "{:e} ({}) gives the inner loop a task-space mode of {fastest:.4e} 1/s on \
+                     this arm (the tool's least effective {word} at the start is {l:.4e} \
+                     {unit}), beyond the {:.4e} 1/s that a step of {step} s integrates \
+                     ({MAX_POSTURE_MODE_PER_STEP} per step): lower the gains, move the tool \
+                     point (robot.tool_offset_m), or take a step of at most {:.3e} s (--dt, \
+                     simulation.integrator.dt_s; and the controller's rate in a sampled loop)",
+                    a.damping,
+                    a.with,
                     MAX_POSTURE_MODE_PER_STEP / step,
                     MAX_POSTURE_MODE_PER_STEP / fastest
                 ),

@@ -17,8 +17,8 @@
 //! The measurements carry the orientation in the chart of `R_b` ([`ToolPose`]): `x_o =
 //! log(R R_bᵀ)`, `x_d,o = φ(t)`.
 
-use crate::{ArmScenario, ArmScenarioConfig, Path3, at_rest, fastest_root, invalid};
-use crate::{MAX_POSTURE_MODE_PER_STEP, check_posture};
+use crate::{ArmScenario, ArmScenarioConfig, Path3, at_rest, invalid};
+use crate::{TaskMode, check_modes, check_posture};
 use hri_human::{PaperGains, PoseLimb};
 use hri_loop::coupled::Interface;
 use hri_loop::plant::{ArmPlant, Plan, Plant};
@@ -447,55 +447,35 @@ fn check_pose_modes<const N: usize>(
             .min()
     };
     let (lp, lo) = (least(0), least(3));
-    let mut axes: Vec<(String, f64, f64, f64, &str)> = (0..6)
-        .map(|i| {
-            let l = if i < 3 { lp } else { lo };
-            let unit = if i < 3 { "kg" } else { "kg·m²" };
-            (
-                format!("inner.ks[{i}]"),
-                inner.ks[i],
-                inner.ks[i] * inner.k1[i],
-                l,
-                unit,
-            )
-        })
-        .collect();
-    if let Some(hri_blf::OrientationLaw::FixedImpedance {
-        stiffness_n_m_per_rad: k,
-        damping_n_m_s_per_rad: d,
-    }) = &inner.orientation_law
-    {
-        for i in 0..3 {
-            axes[3 + i] = (
-                format!("inner.orientation_law.damping_n_m_s_per_rad[{i}]"),
-                d[i],
-                k[i],
-                lo,
-                "kg·m²",
-            );
-        }
-    }
-    for (field, a, w2, l, unit) in axes {
-        if !(l > 0.0) {
-            continue;
-        }
-        let (fastest, _) = fastest_root(w2 / l, a / l);
-        if !(fastest * step <= MAX_POSTURE_MODE_PER_STEP) {
-            return Err(invalid(
-                field,
-                format!(
-                    "{a:e} gives the inner loop a task-space mode of {fastest:.4e} 1/s on this \
-                     arm (the tool's least effective inertia on these axes at the start is \
-                     {l:.4e} {unit}), beyond the {:.4e} 1/s that a step of {step} s integrates \
-                     ({MAX_POSTURE_MODE_PER_STEP} per step): lower the gains or take a step of \
-                     at most {:.3e} s",
-                    MAX_POSTURE_MODE_PER_STEP / step,
-                    MAX_POSTURE_MODE_PER_STEP / fastest
-                ),
-            ));
-        }
-    }
-    Ok(())
+    let scheme = |i: usize| TaskMode {
+        field: format!("inner.ks[{i}]"),
+        with: format!("with inner.k1[{i}] = {:e}", inner.k1[i]),
+        damping: inner.ks[i],
+        stiffness: inner.ks[i] * inner.k1[i],
+        inertia: if i < 3 {
+            (lp, "mass", "kg")
+        } else {
+            (lo, "inertia", "kg·m²")
+        },
+    };
+    let fixed = |i: usize, k: &[f64], d: &[f64]| TaskMode {
+        field: format!("inner.orientation_law.damping_n_m_s_per_rad[{i}]"),
+        with: format!(
+            "with inner.orientation_law.stiffness_n_m_per_rad[{i}] = {:e}",
+            k[i]
+        ),
+        damping: d[i],
+        stiffness: k[i],
+        inertia: (lo, "inertia", "kg·m²"),
+    };
+    let axes = (0..6).map(|i| match &inner.orientation_law {
+        Some(hri_blf::OrientationLaw::FixedImpedance {
+            stiffness_n_m_per_rad: k,
+            damping_n_m_s_per_rad: d,
+        }) if i >= 3 => fixed(i - 3, k, d),
+        _ => scheme(i),
+    });
+    check_modes(step, axes)
 }
 
 impl Study<6> for PoseScenario {
