@@ -241,8 +241,6 @@ fn the_supervised_step_does_not_allocate_even_on_faults() {
 /// computes, and the arm's pose task (`ToolPose`: kinematics, `J̇₆`, the map of a wrench).
 #[test]
 fn the_pose_task_does_not_allocate() {
-    use hri_blf::OrientationLaw;
-    use hri_impedance::OrientationReference;
     use hri_manipulator::{ChainData, Manipulator, ToolPose};
     use nalgebra::{SVector, Vector3};
     let six = |a: [f64; 3], b: [f64; 3]| {
@@ -257,20 +255,15 @@ fn the_pose_task_does_not_allocate() {
         f_h: six([2.0, -1.0, 0.5], [0.3, -0.2, 0.1]),
     };
     for fixed_orientation in [false, true] {
-        // The shipped pose scenario's loops (mode (b)), or mode (a) from them.
-        let shipped = <hri_arm::ArmScenarioConfig as hri_arm::StudyConfig>::from_toml(
-            hri_arm::PANDA_POSE_ADAPTIVE_TOML,
-        )
-        .unwrap();
-        let (mut ic, mut oc) = (shipped.inner, shipped.outer);
-        if fixed_orientation {
-            ic.kappa_o_rad = None;
-            ic.orientation_law = Some(OrientationLaw::FixedImpedance {
-                stiffness_n_m_per_rad: vec![30.0; 3],
-                damping_n_m_s_per_rad: vec![3.0; 3],
-            });
-            oc.orientation = Some(OrientationReference::Plan);
-        }
+        // The shipped pose scenarios' loops: mode (b), or mode (a).
+        let text = if fixed_orientation {
+            hri_arm::PANDA_POSE_FIXED_ORIENTATION_TOML
+        } else {
+            hri_arm::PANDA_POSE_ADAPTIVE_TOML
+        };
+        let shipped =
+            <hri_arm::ArmScenarioConfig as hri_arm::StudyConfig>::from_toml(text).unwrap();
+        let (ic, oc) = (shipped.inner, shipped.outer);
         let cascade = hri_cascade::Cascade::new(
             ImpedanceLoop::<6>::new(&oc).unwrap(),
             InnerLoop::<6>::new(&ic).unwrap(),

@@ -114,6 +114,10 @@ pub const UR5_FIXED_TOML: &str = include_str!("../scenarios/ur5-fixed.toml");
 pub const PANDA_POSE_ADAPTIVE_TOML: &str = include_str!("../scenarios/panda-pose-adaptive.toml");
 /// Its fixed-impedance baseline.
 pub const PANDA_POSE_FIXED_TOML: &str = include_str!("../scenarios/panda-pose-fixed.toml");
+/// Mode (a) of the Panda's pose study: the scheme on the position, a fixed rotational impedance
+/// about the plan.
+pub const PANDA_POSE_FIXED_ORIENTATION_TOML: &str =
+    include_str!("../scenarios/panda-pose-fixed-orientation.toml");
 /// The shipped pose study of the UR5 (six joints, no posture task), adaptive impedance.
 pub const UR5_POSE_ADAPTIVE_TOML: &str = include_str!("../scenarios/ur5-pose-adaptive.toml");
 /// Its fixed-impedance baseline.

@@ -84,8 +84,6 @@ fn controller_step(c: &mut Criterion) {
 /// scheme on all six axes (mode (b), the outer loop adapting the rotational `B_r`), and the
 /// scheme on the position with a fixed rotational impedance about the plan (mode (a)).
 fn pose_steps(c: &mut Criterion) {
-    use hri_blf::OrientationLaw;
-    use hri_impedance::OrientationReference;
     use nalgebra::{SVector, Vector3};
     let six = |a: Vector3<f64>, b: Vector3<f64>| {
         SVector::<f64, 6>::from_fn(|i, _| if i < 3 { a[i] } else { b[i - 3] })
@@ -99,20 +97,15 @@ fn pose_steps(c: &mut Criterion) {
         f_h: six(Vector3::new(2.0, -1.0, 0.5), Vector3::new(0.3, -0.2, 0.1)),
     };
     let loops = |fixed_orientation: bool| {
-        // The shipped pose scenario's loops (mode (b)), or mode (a) from them.
-        let shipped = <hri_arm::ArmScenarioConfig as hri_arm::StudyConfig>::from_toml(
-            hri_arm::PANDA_POSE_ADAPTIVE_TOML,
-        )
-        .unwrap();
-        let (mut ic, mut oc) = (shipped.inner, shipped.outer);
-        if fixed_orientation {
-            ic.kappa_o_rad = None;
-            ic.orientation_law = Some(OrientationLaw::FixedImpedance {
-                stiffness_n_m_per_rad: vec![30.0; 3],
-                damping_n_m_s_per_rad: vec![3.0; 3],
-            });
-            oc.orientation = Some(OrientationReference::Plan);
-        }
+        // The shipped pose scenarios' loops: mode (b), or mode (a).
+        let text = if fixed_orientation {
+            hri_arm::PANDA_POSE_FIXED_ORIENTATION_TOML
+        } else {
+            hri_arm::PANDA_POSE_ADAPTIVE_TOML
+        };
+        let shipped =
+            <hri_arm::ArmScenarioConfig as hri_arm::StudyConfig>::from_toml(text).unwrap();
+        let (ic, oc) = (shipped.inner, shipped.outer);
         hri_cascade::Cascade::new(
             ImpedanceLoop::<6>::new(&oc).unwrap(),
             InnerLoop::<6>::new(&ic).unwrap(),
