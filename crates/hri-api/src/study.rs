@@ -496,10 +496,16 @@ pub struct Figures {
     pub max_e1_m: f64,
     /// `max ‖e1‖` after settling (m).
     pub max_e1_settled_m: f64,
-    /// `B_r` at the end, per axis (`task_dim` used of 3).
-    pub final_b_r: [f64; 3],
-    /// The task's dimension.
+    /// `B_r` at the end, per axis (`task_dim` used of 6; NaN beyond).
+    pub final_b_r: [f64; 6],
+    /// The task's dimension (2 planar, 3 an arm's position, 6 its whole pose).
     pub task_dim: usize,
+    /// A pose run's `∫‖τ_H‖² dt` of the human's torque (N²·m²·s); NaN on a position task.
+    pub cost_torque_n2m2s: f64,
+    /// A pose run's `max ‖e1_o‖` (rad); NaN on a position task.
+    pub max_e1_o_rad: f64,
+    /// A pose run's `max ‖e1_o‖` after settling (rad); NaN on a position task.
+    pub max_e1_o_settled_rad: f64,
     /// Whether the run reached its final time.
     pub completed: bool,
     /// When it stopped at a fault (s), `NaN` when it completed.
@@ -536,23 +542,32 @@ impl RunRecord {
 
     /// The figures of merit, flat.
     pub fn figures(&self) -> Figures {
-        let mut final_b_r = [f64::NAN; 3];
+        let mut final_b_r = [f64::NAN; 6];
         let (c, e1, e1s, task_dim) = match &self.metrics {
             AnyMetrics::Planar(m) => {
                 final_b_r[..2].copy_from_slice(&m.final_b_r);
                 (m.cost_c_n2s, m.max_e1_m, m.max_e1_settled_m, 2)
             }
             AnyMetrics::Spatial(m) => {
-                final_b_r.copy_from_slice(&m.final_b_r);
+                final_b_r[..3].copy_from_slice(&m.final_b_r);
                 (m.cost_c_n2s, m.max_e1_m, m.max_e1_settled_m, 3)
             }
+            AnyMetrics::Pose(m) => {
+                final_b_r.copy_from_slice(&m.final_b_r);
+                (m.cost_c_n2s, m.max_e1_m, m.max_e1_settled_m, 6)
+            }
         };
+        let o = self.metrics.orientation();
+        let of = |f: fn(&hri_loop::OrientationMetrics) -> f64| o.map_or(f64::NAN, f);
         Figures {
             cost_c_n2s: c,
             max_e1_m: e1,
             max_e1_settled_m: e1s,
             final_b_r,
             task_dim,
+            cost_torque_n2m2s: of(|o| o.cost_torque_n2m2s),
+            max_e1_o_rad: of(|o| o.max_e1_rad),
+            max_e1_o_settled_rad: of(|o| o.max_e1_settled_rad),
             completed: self.completed(),
             failure_t_s: self.failure.as_ref().map_or(f64::NAN, |f| f.t_s),
             limit_excursions: self.limit_excursions().len() as u32,

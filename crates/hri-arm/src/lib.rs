@@ -393,8 +393,8 @@ pub use defaults::{
     MIN_SINGULAR_FRACTION, PANDA_LEAST_INERTIA_KG_M2, RADIUS_MARGIN, study_of,
 };
 pub use pose::{
-    OrientationPlan, POSE_MIN_JOINTS, PoseConfig, PoseFigures, PoseHuman, PoseLoop, PoseModel,
-    PosePlan, PosePlantOf, PoseScenario, RotationalLimb,
+    OrientationPlan, POSE_MIN_JOINTS, PoseConfig, PoseHuman, PoseLoop, PoseModel, PosePlan,
+    PosePlantOf, PoseScenario, RotationalLimb,
 };
 
 #[derive(Debug, Clone)]

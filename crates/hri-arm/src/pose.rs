@@ -180,12 +180,10 @@ macro_rules! each_pose_arm {
 
 /// A validated pose scenario, ready to run any number of times: an arm scenario with `[pose]`.
 ///
-/// Its runs' figures are [`PoseFigures::of`] the run: the force's and the torque's `C` apart,
-/// the position's and the orientation's errors apart. The run's own
-/// [`ScenarioRun::metrics`](hri_loop::ScenarioRun) are the generic loop's over all six axes,
-/// where the position's and the orientation's units meet (`cost_c_n2s` adds N²·m²·s to N²·s,
-/// `max_e1_m` metres to radians): read the per-axis ones (`final_b_r`, …) from them, the norms
-/// and costs from [`PoseFigures`].
+/// Its runs' [`Metrics`](hri_loop::Metrics) keep the kinds apart: the scalar figures are the
+/// position's (the force's `C` in N²·s, `‖e1_p‖` in m) and
+/// [`Metrics::orientation`](hri_loop::Metrics::orientation) the orientation's (the torque's
+/// `C` in N²·m²·s, `‖e1_o‖` in rad, the orientation's barrier margin).
 #[derive(Debug, Clone)]
 pub struct PoseScenario {
     config: ArmScenarioConfig,
@@ -549,56 +547,5 @@ impl Study<6> for PoseScenario {
 
     fn human_force(&self, s: &HumanSignals<6>) -> SVector<f64, 6> {
         each_pose_arm!(&self.arm, l => l.parts().plant.human_force(s))
-    }
-}
-
-/// What a pose run adds to its metrics, from its trace: the human's effort on the force and on
-/// the torque apart (their units differ), and the orientation's error.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct PoseFigures {
-    /// `∫‖f_H‖² dt` over the force's three rows (N²·s), by the trapezoid rule at the output
-    /// interval.
-    pub cost_force_n2s: f64,
-    /// `∫‖τ_H‖² dt` over the torque's three rows (N²·m²·s).
-    pub cost_torque_n2m2s: f64,
-    /// The largest `‖e1_p‖` (m) and `‖e1_o‖` (rad).
-    pub max_e1_m: f64,
-    /// See [`Self::max_e1_m`].
-    pub max_e1_o_rad: f64,
-    /// The largest `‖e1_o‖` after the settle time (rad).
-    pub max_e1_o_settled_rad: f64,
-}
-
-impl PoseFigures {
-    /// The figures of a pose run (rows past a fault, not finite, are left out).
-    pub fn of(run: &ScenarioRun<6>, settle_time_s: f64) -> Self {
-        let col = |n: &str| run.trace.column(n).unwrap_or_default();
-        let t = col("t");
-        let rows = |name: &str, r: std::ops::Range<usize>| -> Vec<Vec<f64>> {
-            r.map(|i| col(&format!("{name}{i}"))).collect()
-        };
-        let (f, tau) = (rows("f_h", 1..4), rows("f_h", 4..7));
-        let (ep, eo) = (rows("e1_", 1..4), rows("e1_", 4..7));
-        let norm = |c: &[Vec<f64>], k: usize| c.iter().map(|v| v[k] * v[k]).sum::<f64>().sqrt();
-        let cost = |c: &[Vec<f64>]| {
-            (1..t.len())
-                .map(|k| 0.5 * (norm(c, k).powi(2) + norm(c, k - 1).powi(2)) * (t[k] - t[k - 1]))
-                .filter(|v| v.is_finite())
-                .sum()
-        };
-        let max = |c: &[Vec<f64>], from: f64| {
-            (0..t.len())
-                .filter(|&k| t[k] >= from)
-                .map(|k| norm(c, k))
-                .filter(|v| v.is_finite())
-                .fold(0.0, f64::max)
-        };
-        Self {
-            cost_force_n2s: cost(&f),
-            cost_torque_n2m2s: cost(&tau),
-            max_e1_m: max(&ep, f64::NEG_INFINITY),
-            max_e1_o_rad: max(&eo, f64::NEG_INFINITY),
-            max_e1_o_settled_rad: max(&eo, settle_time_s),
-        }
     }
 }

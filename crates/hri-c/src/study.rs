@@ -16,9 +16,15 @@ pub struct HriFigures {
     /// `max ‖e1‖` after the settle time (m).
     pub max_e1_settled_m: f64,
     /// `B_r` at the end, per axis (the first `task_dim` used; NaN beyond).
-    pub final_b_r: [f64; 3],
-    /// The task's dimension (2 planar, 3 an arm's).
+    pub final_b_r: [f64; 6],
+    /// The task's dimension (2 planar, 3 an arm's position, 6 its whole pose).
     pub task_dim: usize,
+    /// A pose run's `∫‖τ_H‖² dt` of the human's torque (N²·m²·s); NaN on a position task.
+    pub cost_torque_n2m2s: f64,
+    /// A pose run's `max ‖e1_o‖` (rad); NaN on a position task.
+    pub max_e1_o_rad: f64,
+    /// A pose run's `max ‖e1_o‖` after the settle time (rad); NaN on a position task.
+    pub max_e1_o_settled_rad: f64,
     /// 1 if the run reached its final time, 0 if it stopped at a fault.
     pub completed: i32,
     /// When it stopped at a fault (s); NaN when it completed.
@@ -43,6 +49,9 @@ fn run(scenario: Scenario, t_final_s: f64) -> Result<HriFigures, hri_api::ApiErr
         max_e1_settled_m: f.max_e1_settled_m,
         final_b_r: f.final_b_r,
         task_dim: f.task_dim,
+        cost_torque_n2m2s: f.cost_torque_n2m2s,
+        max_e1_o_rad: f.max_e1_o_rad,
+        max_e1_o_settled_rad: f.max_e1_o_settled_rad,
         completed: i32::from(f.completed),
         failure_t_s: f.failure_t_s,
         limit_excursions: f.limit_excursions,

@@ -202,13 +202,20 @@ pub struct Snapshot<const M: usize = 2> {
     pub b_r: SVector<f64, M>,
     /// Stiffness in use.
     pub k_r: SVector<f64, M>,
-    /// `κ_e − ‖e1‖` (m).
+    /// `κ_e − ‖e1‖` (m), of the position rows on the pose task.
     pub barrier_margin: f64,
+    /// `κ_o − ‖e1_o‖` (rad) on the pose task under (24); `+∞` otherwise.
+    #[serde(default = "infinite")]
+    pub orientation_margin: f64,
     /// The axes on which the inner loop's command limit is active.
     #[serde(with = "crate::arrays")]
     pub saturated: [bool; M],
     /// The energy tank's level (J); 0 without `outer.passivity`.
     pub tank_j: f64,
+}
+
+fn infinite() -> f64 {
+    f64::INFINITY
 }
 
 impl<const M: usize> Default for Snapshot<M> {
@@ -233,6 +240,7 @@ impl<const M: usize> Default for Snapshot<M> {
             b_r: z,
             k_r: z,
             barrier_margin: 0.0,
+            orientation_margin: f64::INFINITY,
             saturated: [false; M],
             tank_j: 0.0,
         }

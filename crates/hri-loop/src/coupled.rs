@@ -7,7 +7,7 @@
 //! actuator imperfections ([`Interface`]) are applied at that interface.
 
 use crate::closed_loop::{LoopFault, Snapshot};
-use crate::metrics::Tracker;
+use crate::metrics::{Tracker, is_pose, sq_by_kind};
 use crate::plant::{Measurements, Plant};
 use crate::signals::Noise;
 use hri_blf::{InnerLoop, InnerOutput, InnerWorkspace};
@@ -26,7 +26,9 @@ pub struct StateRanges {
     pub outer: Range<usize>,
     /// The inner loop's `Ŵ1` (continuous; empty when sampled).
     pub w1: Range<usize>,
-    /// The quadratures `[∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]`: `quad..quad + 3`.
+    /// The quadratures `[∫‖f_H‖², ∫‖e1‖², ∫‖e2‖²]`: `quad..quad + 3`; on the pose task
+    /// (`axes = 6`) of the position rows, followed by the orientation's `[∫‖τ_H‖², ∫‖e1_o‖²,
+    /// ∫‖e2_o‖²]` at `quad + 3..quad + 6`.
     pub quad: usize,
     /// The task dimension `M`.
     pub axes: usize,
@@ -64,7 +66,12 @@ impl StateRanges {
 
     /// The state's length.
     pub fn len(&self) -> usize {
-        self.quad + 3
+        self.quad + Self::quadratures(self.axes)
+    }
+
+    /// How many quadratures a task of `axes` axes integrates: three, six on the pose task.
+    pub fn quadratures(axes: usize) -> usize {
+        if is_pose(axes) { 6 } else { 3 }
     }
 
     /// Never empty (the quadratures are always there); for clippy's `len` convention.
@@ -95,6 +102,9 @@ impl StateRanges {
             Some(0) => "cost_c".into(),
             Some(1) => "int_e1_sq".into(),
             Some(2) => "int_e2_sq".into(),
+            Some(3) if is_pose(m) => "cost_torque".into(),
+            Some(4) if is_pose(m) => "int_e1_o_sq".into(),
+            Some(5) if is_pose(m) => "int_e2_o_sq".into(),
             _ => format!("y[{i}]"),
         }
     }
@@ -160,32 +170,36 @@ impl<const M: usize> Interface<M> {
 }
 
 /// The trace's channels for `M` task axes, `(name, unit)` in column order; for `M = 2` the
-/// planar loop's [`crate::CHANNELS`].
+/// planar loop's [`crate::CHANNELS`]. On the pose task (`m = 6`) rows 4 to 6 of each vector
+/// are the orientation's, in its units, and two channels follow the rest: the orientation's
+/// barrier margin and the torque's cost.
 pub fn channels(m: usize) -> Vec<(String, &'static str)> {
     let mut out = vec![("t".to_string(), "s")];
-    let axes = |out: &mut Vec<(String, &'static str)>, name: &str, unit: &'static str| {
-        for i in 1..=m {
-            out.push((format!("{name}{i}"), unit));
-        }
-    };
-    for (name, unit) in [
-        ("x", "m"),
-        ("x_dot", "m/s"),
-        ("x_d", "m"),
-        ("x_d_dot", "m/s"),
-        ("x_m", "m"),
-        ("x_m_dot", "m/s"),
-        ("e1_", "m"),
+    let axes =
+        |out: &mut Vec<(String, &'static str)>, name: &str, [lin, ang]: [&'static str; 2]| {
+            for i in 1..=m {
+                let unit = if is_pose(m) && i > 3 { ang } else { lin };
+                out.push((format!("{name}{i}"), unit));
+            }
+        };
+    for (name, units) in [
+        ("x", ["m", "rad"]),
+        ("x_dot", ["m/s", "rad/s"]),
+        ("x_d", ["m", "rad"]),
+        ("x_d_dot", ["m/s", "rad/s"]),
+        ("x_m", ["m", "rad"]),
+        ("x_m_dot", ["m/s", "rad/s"]),
+        ("e1_", ["m", "rad"]),
     ] {
-        axes(&mut out, name, unit);
+        axes(&mut out, name, units);
     }
     out.push(("e1_norm".into(), "m"));
-    axes(&mut out, "e2_", "m");
-    axes(&mut out, "f_h", "N");
+    axes(&mut out, "e2_", ["m", "rad"]);
+    axes(&mut out, "f_h", ["N", "N*m"]);
     out.push(("f_h_norm".into(), "N"));
-    axes(&mut out, "tau", "N");
-    axes(&mut out, "b_r", "N*s/(m*kg)");
-    axes(&mut out, "k_r", "N/(m*kg)");
+    axes(&mut out, "tau", ["N", "N*m"]);
+    axes(&mut out, "b_r", ["N*s/(m*kg)", "N*m*s/(rad*kg*m^2)"]);
+    axes(&mut out, "k_r", ["N/(m*kg)", "N*m/(rad*kg*m^2)"]);
     for (name, unit) in [
         ("barrier_margin", "m"),
         ("cost_c", "N^2*s"),
@@ -194,8 +208,12 @@ pub fn channels(m: usize) -> Vec<(String, &'static str)> {
     ] {
         out.push((name.into(), unit));
     }
-    axes(&mut out, "saturated", "1");
+    axes(&mut out, "saturated", ["1", "1"]);
     out.push(("tank_j".into(), "J"));
+    if is_pose(m) {
+        out.push(("orientation_margin".into(), "rad"));
+        out.push(("cost_torque".into(), "N^2*m^2*s"));
+    }
     out
 }
 
@@ -225,8 +243,19 @@ fn snapshot<const M: usize>(
         b_r: oo.b_r,
         k_r: oo.k_r,
         barrier_margin: io.barrier_margin,
+        orientation_margin: io.orientation_margin,
         saturated: io.saturated,
         tank_j: oo.tank_j,
+    }
+}
+
+/// The quadratures' rates from `‖f_H‖²`, `‖e1‖²`, `‖e2‖²` by kind, into `dq` (three, or six
+/// on the pose task: [`StateRanges::quad`]).
+#[inline]
+fn quadrature_rates(f: [f64; 2], e1: [f64; 2], e2: [f64; 2], dq: &mut [f64]) {
+    dq[..3].copy_from_slice(&[f[0], e1[0], e2[0]]);
+    if let Some(o) = dq.get_mut(3..6) {
+        o.copy_from_slice(&[f[1], e1[1], e2[1]]);
     }
 }
 
@@ -234,8 +263,17 @@ fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-/// One trace row from a snapshot, the cost and the weights' norms, in [`channels`]' order.
-fn write_row<const M: usize>(s: &Snapshot<M>, cost: f64, w1: f64, w2: f64, row: &mut [f64]) {
+/// One trace row from a snapshot, the quadratures from `quad` on (the costs) and the weights'
+/// norms, in [`channels`]' order. On the pose task `e1_norm`, `f_h_norm` are the position
+/// rows'.
+fn write_row<const M: usize>(s: &Snapshot<M>, quad: &[f64], w1: f64, w2: f64, row: &mut [f64]) {
+    let head = |v: &SVector<f64, M>| {
+        if is_pose(M) {
+            norm(&v.as_slice()[..3])
+        } else {
+            v.norm()
+        }
+    };
     let mut k = 0;
     let mut put = |v: f64| {
         row[k] = v;
@@ -247,21 +285,25 @@ fn write_row<const M: usize>(s: &Snapshot<M>, cost: f64, w1: f64, w2: f64, row: 
     ] {
         v.iter().for_each(|&c| put(c));
     }
-    put(s.e1.norm());
+    put(head(&s.e1));
     s.e2.iter().for_each(|&c| put(c));
     s.f_h.iter().for_each(|&c| put(c));
-    put(s.f_h.norm());
+    put(head(&s.f_h));
     for v in [&s.tau, &s.b_r, &s.k_r] {
         v.iter().for_each(|&c| put(c));
     }
     put(s.barrier_margin);
-    put(cost);
+    put(quad[0]);
     put(w1);
     put(w2);
     s.saturated
         .iter()
         .for_each(|&b| put(f64::from(u8::from(b))));
     put(s.tank_j);
+    if is_pose(M) {
+        put(s.orientation_margin);
+        put(quad[3]);
+    }
 }
 
 /// The outer loop's measured signals: the measurements with the interface's force error.
@@ -388,9 +430,8 @@ impl<P: Plant<M>, const M: usize> ContinuousClosedLoop<P, M> {
         oe.rates(&mut dy[r.outer.clone()]);
         ie.rates(w1, &mut dy[r.w1.clone()]);
         let q = r.quad;
-        dy[q] = f_h.norm_squared();
-        dy[q + 1] = ie.errors.e1.norm_squared();
-        dy[q + 2] = ie.errors.e2.norm_squared();
+        let (e1, e2) = (sq_by_kind(&ie.errors.e1), sq_by_kind(&ie.errors.e2));
+        quadrature_rates(sq_by_kind(&f_h), e1, e2, &mut dy[q..]);
         self.last = snapshot(&meas, f_h, tau, &oe, &ie);
         Ok(())
     }
@@ -436,7 +477,7 @@ impl<P: Plant<M>, const M: usize> Recorder for ContinuousClosedLoop<P, M> {
         self.tracker.at_output(t, y, r.quad, &s);
         let outer = &y[r.outer.clone()];
         let w2 = &outer[(2 * M).min(outer.len())..(2 * M + r.w2_len).min(outer.len())];
-        write_row(&s, y[r.quad], norm(&y[r.w1.clone()]), norm(w2), row);
+        write_row(&s, &y[r.quad..], norm(&y[r.w1.clone()]), norm(w2), row);
     }
 }
 
@@ -447,7 +488,8 @@ pub(crate) struct SampledState<const M: usize = 2> {
     w1: Vec<f64>,
     #[serde(with = "crate::arrays")]
     tau_held: [f64; M],
-    e_sq_held: [f64; 2],
+    /// `‖e1‖², ‖e2‖²` by kind (`[position, orientation]`).
+    e_sq_held: [[f64; 2]; 2],
     noise: Noise,
     last: Snapshot<M>,
 }
@@ -469,7 +511,8 @@ pub struct SampledClosedLoop<P: Plant<M>, const M: usize> {
     iface: Interface<M>,
     ranges: StateRanges,
     tau_held: SVector<f64, M>,
-    e_sq_held: [f64; 2],
+    /// `‖e1‖², ‖e2‖²` of the latest sample by kind (`[position, orientation]`).
+    e_sq_held: [[f64; 2]; 2],
     last: Snapshot<M>,
     pub(crate) tracker: Tracker<M>,
     scratch: Vec<f64>,
@@ -494,7 +537,7 @@ impl<P: Plant<M>, const M: usize> SampledClosedLoop<P, M> {
             scratch: vec![0.0; p],
             ranges,
             tau_held: SVector::zeros(),
-            e_sq_held: [0.0; 2],
+            e_sq_held: [[0.0; 2]; 2],
             last: Snapshot::default(),
             tracker: Tracker::new(settle_time_s),
         }
@@ -625,10 +668,8 @@ impl<P: Plant<M>, const M: usize> OdeSystem for SampledClosedLoop<P, M> {
         let (_, point) = self.plant.sense(t, &y[r.clone()])?;
         let dynamics = self.plant.dynamics(point);
         let f_h = self.plant.rate(&dynamics, &self.tau_held, &mut dy[r])?;
-        let q = self.ranges.quad;
-        dy[q] = f_h.norm_squared();
-        dy[q + 1] = self.e_sq_held[0];
-        dy[q + 2] = self.e_sq_held[1];
+        let [e1, e2] = self.e_sq_held;
+        quadrature_rates(sq_by_kind(&f_h), e1, e2, &mut dy[self.ranges.quad..]);
         Ok(())
     }
 }
@@ -637,7 +678,7 @@ impl<P: Plant<M>, const M: usize> SampledSystem for SampledClosedLoop<P, M> {
     fn sample(&mut self, t: f64, y: &[f64]) -> Result<(), LoopFault> {
         let s = self.observe(t, y, true, true)?;
         self.tau_held = s.tau;
-        self.e_sq_held = [s.e1.norm_squared(), s.e2.norm_squared()];
+        self.e_sq_held = [sq_by_kind(&s.e1), sq_by_kind(&s.e2)];
         self.last = s;
         self.tracker.update(&s);
         self.plant.accept(t, &y[self.ranges.plant.clone()], &s.tau)
@@ -661,7 +702,7 @@ impl<P: Plant<M>, const M: usize> Recorder for SampledClosedLoop<P, M> {
                     ..(2 * M + self.cascade.outer().weight_len()).min(outer.len())];
                 write_row(
                     &s,
-                    y[self.ranges.quad],
+                    &y[self.ranges.quad..],
                     norm(self.state.w1()),
                     norm(w2),
                     row,

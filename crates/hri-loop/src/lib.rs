@@ -48,7 +48,7 @@ pub use hri_output;
 /// The trace a run records ([`ScenarioRun::trace`]).
 pub use hri_sim::Trace;
 pub use joints::{JointPeaks, JointRateFault, JointWatch, OverLimit, Quantity, limit_excursions};
-pub use metrics::Metrics;
+pub use metrics::{Metrics, OrientationMetrics};
 pub use output::{
     RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,
 };

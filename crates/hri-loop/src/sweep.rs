@@ -5,8 +5,8 @@ use crate::{Metrics, RunFailure, Study, StudyConfig};
 use rayon::prelude::*;
 use serde::Serialize;
 
-/// The figures of merit of a run of any study: the planar study's two task axes or an arm's
-/// three, as one type for the sweeps' tables and the Python package. Serialised as the
+/// The figures of merit of a run of any study: the planar study's two task axes, an arm's
+/// three or an arm's whole pose, as one type for the sweeps' tables and the Python package. Serialised as the
 /// [`Metrics`] it holds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
@@ -15,6 +15,8 @@ pub enum AnyMetrics {
     Planar(Metrics<2>),
     /// A run's in 3-D (`M = 3`).
     Spatial(Metrics<3>),
+    /// A pose run's (`M = 6`: position and orientation, their figures apart).
+    Pose(Metrics<6>),
 }
 
 impl AnyMetrics {
@@ -23,14 +25,24 @@ impl AnyMetrics {
         match self {
             AnyMetrics::Planar(m) => m.columns(),
             AnyMetrics::Spatial(m) => m.columns(),
+            AnyMetrics::Pose(m) => m.columns(),
         }
     }
 
-    /// `C` (N²·s).
+    /// `C` (N²·s), of the force (a pose run's torque: [`Self::orientation`]).
     pub fn cost_c_n2s(&self) -> f64 {
         match self {
             AnyMetrics::Planar(m) => m.cost_c_n2s,
             AnyMetrics::Spatial(m) => m.cost_c_n2s,
+            AnyMetrics::Pose(m) => m.cost_c_n2s,
+        }
+    }
+
+    /// A pose run's orientation figures; `None` for a position task.
+    pub fn orientation(&self) -> Option<&crate::OrientationMetrics> {
+        match self {
+            AnyMetrics::Pose(m) => m.orientation.as_ref(),
+            _ => None,
         }
     }
 }
@@ -44,6 +56,12 @@ impl From<Metrics<2>> for AnyMetrics {
 impl From<Metrics<3>> for AnyMetrics {
     fn from(m: Metrics<3>) -> Self {
         AnyMetrics::Spatial(m)
+    }
+}
+
+impl From<Metrics<6>> for AnyMetrics {
+    fn from(m: Metrics<6>) -> Self {
+        AnyMetrics::Pose(m)
     }
 }
 

@@ -5,12 +5,35 @@
 
 use hri_arm::{
     ArmScenario, ArmScenarioConfig, OrientationPlan, PANDA_ADAPTIVE_TOML, PANDA_POSE_ADAPTIVE_TOML,
-    PANDA_POSE_FIXED_TOML, PoseFigures, PoseScenario,
+    PANDA_POSE_FIXED_TOML, PoseScenario,
 };
 use hri_arm::{Study, StudyConfig};
+use hri_loop::{Metrics, OrientationMetrics, ScenarioRun};
 
 fn config(text: &str) -> ArmScenarioConfig {
     ArmScenarioConfig::from_toml(text).unwrap()
+}
+
+/// A pose run's two kinds of figures.
+fn kinds(r: &ScenarioRun<6>) -> (Metrics<6>, OrientationMetrics) {
+    (
+        r.metrics,
+        r.metrics
+            .orientation
+            .expect("a pose run's orientation figures"),
+    )
+}
+
+/// `∫‖v‖² dt` over the trace's rows `rows` of channel `name`, by the trapezoid rule.
+fn trapezoid(r: &ScenarioRun<6>, name: &str, rows: std::ops::Range<usize>) -> f64 {
+    let t = r.trace.column("t").unwrap();
+    let c: Vec<Vec<f64>> = rows
+        .map(|i| r.trace.column(&format!("{name}{i}")).unwrap())
+        .collect();
+    let sq = |k: usize| c.iter().map(|v| v[k] * v[k]).sum::<f64>();
+    (1..t.len())
+        .map(|k| 0.5 * (sq(k) + sq(k - 1)) * (t[k] - t[k - 1]))
+        .sum()
 }
 
 fn short(text: &str, t_final_s: f64) -> ArmScenarioConfig {
@@ -33,24 +56,43 @@ fn the_shipped_pose_study_holds_both_barriers_and_adapts_the_rotation() {
         .collect();
     let mut figures = Vec::new();
     for (s, r) in &runs {
-        let f = PoseFigures::of(r, s.config().time.settle_time_s);
+        let (p, o) = kinds(r);
         let kappa_o = s.config().inner.kappa_o_rad.unwrap();
         assert!(
-            f.max_e1_m < s.kappa_e_m() && f.max_e1_o_rad < kappa_o,
-            "{}: {f:?}",
+            p.max_e1_m < s.kappa_e_m() && o.max_e1_rad < kappa_o,
+            "{}: {p:?}",
+            s.name()
+        );
+        // Each barrier's margin is its own kind's, in its own unit.
+        assert!(
+            (p.min_barrier_margin_m - (s.kappa_e_m() - p.max_e1_m)).abs() < 1e-3
+                && (o.min_barrier_margin_rad - (kappa_o - o.max_e1_rad)).abs() < 1e-3,
+            "{}: {p:?}",
             s.name()
         );
         // The start is 0.1 rad off the plan and the plan rocks by ±15°: the orientation is
         // really controlled, and tracked once settled.
-        assert!(f.max_e1_o_rad >= 0.099, "{}: {f:?}", s.name());
+        assert!(o.max_e1_rad >= 0.099, "{}: {o:?}", s.name());
         assert!(
-            f.max_e1_o_settled_rad < 0.5 * f.max_e1_o_rad,
-            "{}: {f:?}",
+            o.max_e1_settled_rad < 0.5 * o.max_e1_rad,
+            "{}: {o:?}",
             s.name()
         );
-        assert!(f.cost_force_n2s > 0.0 && f.cost_torque_n2m2s > 0.0);
-        eprintln!("{}: {f:?}", s.name());
-        figures.push(f);
+        // The loop's quadratures split the kinds: each C is its own rows' integral (the
+        // trapezoid over the trace's samples as the independent check).
+        for (name, c, rows) in [
+            ("force", p.cost_c_n2s, 1..4),
+            ("torque", o.cost_torque_n2m2s, 4..7),
+        ] {
+            let trap = trapezoid(r, "f_h", rows);
+            assert!(
+                c > 0.0 && (c - trap).abs() < 1e-3 * trap,
+                "{}: C of the {name} {c} against the trace's {trap}",
+                s.name()
+            );
+        }
+        eprintln!("{}: {p:?}", s.name());
+        figures.push((p.cost_c_n2s, o.cost_torque_n2m2s));
     }
     let b = |r: &hri_loop::ScenarioRun<6>, i: usize| r.trace.column(&format!("b_r{i}")).unwrap();
     for i in 4..=6 {
@@ -72,8 +114,8 @@ fn the_shipped_pose_study_holds_both_barriers_and_adapts_the_rotation() {
     );
     eprintln!(
         "C adaptive/fixed: force {:.4}, torque {:.4}",
-        figures[1].cost_force_n2s / figures[0].cost_force_n2s,
-        figures[1].cost_torque_n2m2s / figures[0].cost_torque_n2m2s
+        figures[1].0 / figures[0].0,
+        figures[1].1 / figures[0].1
     );
 }
 
@@ -168,25 +210,25 @@ fn the_ur5s_pose_study_runs_without_a_posture_task() {
         assert_eq!(s.joints(), 6);
         let r = s.run();
         assert!(r.completed(), "{}: {:?}", s.name(), r.failure);
-        let f = PoseFigures::of(&r, s.config().time.settle_time_s);
+        let (p, o) = kinds(&r);
         let kappa_o = s.config().inner.kappa_o_rad.unwrap();
         assert!(
-            f.max_e1_m < s.kappa_e_m() && f.max_e1_o_rad < kappa_o,
-            "{}: {f:?}",
+            p.max_e1_m < s.kappa_e_m() && o.max_e1_rad < kappa_o,
+            "{}: {p:?}",
             s.name()
         );
         assert!(
-            f.max_e1_o_settled_rad < 0.5 * f.max_e1_o_rad,
-            "{}: {f:?}",
+            o.max_e1_settled_rad < 0.5 * o.max_e1_rad,
+            "{}: {o:?}",
             s.name()
         );
-        eprintln!("{}: {f:?}", s.name());
-        figures.push(f);
+        eprintln!("{}: {p:?}", s.name());
+        figures.push((p.cost_c_n2s, o.cost_torque_n2m2s));
     }
     eprintln!(
         "UR5 C adaptive/fixed: force {:.4}, torque {:.4}",
-        figures[1].cost_force_n2s / figures[0].cost_force_n2s,
-        figures[1].cost_torque_n2m2s / figures[0].cost_torque_n2m2s
+        figures[1].0 / figures[0].0,
+        figures[1].1 / figures[0].1
     );
 }
 
@@ -210,18 +252,22 @@ fn the_pose_studys_figures_are_the_integrators_own_to_1e_4() {
         let b = (4..=6)
             .map(|i| *r.trace.column(&format!("b_r{i}")).unwrap().last().unwrap())
             .collect::<Vec<_>>();
-        (PoseFigures::of(&r, 2.0), b)
+        (kinds(&r), b)
     };
-    let ((a, ba), (b, bb)) = (figures(rk4), figures(dopri));
+    let (((ap, ao), ba), ((bp, bo), bb)) = (figures(rk4), figures(dopri));
     let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
     for (name, x, y) in [
-        ("C of the force", a.cost_force_n2s, b.cost_force_n2s),
-        ("C of the torque", a.cost_torque_n2m2s, b.cost_torque_n2m2s),
-        ("max ‖e1_o‖", a.max_e1_o_rad, b.max_e1_o_rad),
+        ("C of the force", ap.cost_c_n2s, bp.cost_c_n2s),
+        (
+            "C of the torque",
+            ao.cost_torque_n2m2s,
+            bo.cost_torque_n2m2s,
+        ),
+        ("max ‖e1_o‖", ao.max_e1_rad, bo.max_e1_rad),
         (
             "settled ‖e1_o‖",
-            a.max_e1_o_settled_rad,
-            b.max_e1_o_settled_rad,
+            ao.max_e1_settled_rad,
+            bo.max_e1_settled_rad,
         ),
     ] {
         eprintln!("{name}: RK4 {x:.6e}, DOPRI5 {y:.6e}, rel {:.2e}", rel(x, y));
