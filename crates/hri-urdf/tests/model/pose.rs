@@ -78,3 +78,54 @@ fn a_centre_that_is_not_a_rotation_is_refused() {
     assert_eq!(e.field, "centre");
     assert!(ToolPose::new(hri_urdf::panda(), &-Matrix3::identity()).is_err());
 }
+
+/// The whole pose's inverse kinematics reaches poses of both arms (a displaced and turned tool
+/// from a posture away from the start) and names what it cannot reach.
+#[test]
+fn the_pose_ik_reaches_poses_of_both_arms_and_names_what_it_cannot() {
+    use hri_manipulator::{IkError, IkOptions};
+    use nalgebra::Vector3;
+    fn reach<const N: usize>(chain: &SerialChain<N>, home: SVector<f64, N>) {
+        let d = &mut ChainData::new();
+        let opts = IkOptions::default();
+        for (dp, dr) in [
+            ([0.05, 0.0, -0.03], [0.0, 0.2, 0.0]),
+            ([0.0, -0.08, 0.04], [0.15, -0.1, 0.25]),
+        ] {
+            let x0 = chain.tool_placement(d, &home);
+            let target = x0.translation + Vector3::from(dp);
+            let rotation = hri_so3::exp(&Vector3::from(dr)) * x0.rotation;
+            let q = chain
+                .pose_inverse_kinematics(d, &target, &rotation, &home, &opts)
+                .unwrap();
+            let got = chain.tool_placement(d, &q);
+            assert!((got.translation - target).norm() < 1e-10);
+            let angle = hri_so3::log(&(rotation * got.rotation.transpose())).norm();
+            assert!(angle < 1e-10, "{angle}");
+            assert!(chain.check_limits(&q).is_ok());
+        }
+        // Far out of reach: named with both residuals.
+        let far = Vector3::new(3.0, 0.0, 0.5);
+        let e = chain
+            .pose_inverse_kinematics(d, &far, &Matrix3::identity(), &home, &opts)
+            .unwrap_err();
+        assert!(
+            matches!(e, IkError::PoseUnreachable { residual_m, .. } if residual_m > 1.0),
+            "{e:?}"
+        );
+        let mut bad = Matrix3::identity();
+        bad[(1, 2)] = f64::NAN;
+        let e = chain
+            .pose_inverse_kinematics(d, &far, &bad, &home, &opts)
+            .unwrap_err();
+        assert!(e.to_string().contains("target rotation"), "{e}");
+    }
+    reach(
+        &hri_urdf::panda(),
+        SVector::from([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]),
+    );
+    reach(
+        &hri_urdf::ur5(),
+        SVector::from([0.0, -1.571, 1.571, -1.571, -1.571, 0.0]),
+    );
+}
