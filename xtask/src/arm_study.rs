@@ -36,26 +36,32 @@ struct Summary {
 /// The arm studies' part of the pipeline.
 pub(crate) struct ArmReport;
 
+/// The figures of the tool point's study of runs with these names (the pose study's position
+/// figures too).
+pub(crate) fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
+    let mut plan = Vec::new();
+    for (i, n) in names.iter().enumerate() {
+        for f in [
+            Figure::Path(i),
+            Figure::Positions(i),
+            Figure::ModelError(i),
+            Figure::Impedance(i),
+        ] {
+            plan.push((f.stem(n), f));
+        }
+    }
+    for (stem, fixed, adaptive) in pairs(names) {
+        let f = Figure::Comparison { fixed, adaptive };
+        plan.push((f.stem(&stem), f));
+    }
+    plan
+}
+
 impl Report<3> for ArmReport {
     type Study = ArmScenario;
 
     fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
-        let mut plan = Vec::new();
-        for (i, n) in names.iter().enumerate() {
-            for f in [
-                Figure::Path(i),
-                Figure::Positions(i),
-                Figure::ModelError(i),
-                Figure::Impedance(i),
-            ] {
-                plan.push((f.stem(n), f));
-            }
-        }
-        for (stem, fixed, adaptive) in pairs(names) {
-            let f = Figure::Comparison { fixed, adaptive };
-            plan.push((f.stem(&stem), f));
-        }
-        plan
+        figure_plan(names)
     }
 
     fn panels(
@@ -167,12 +173,12 @@ fn print_table(
     }
 }
 
-const AXES: [&str; 3] = ["x", "y", "z"];
-const AXIS_COLOURS: [plotters::style::RGBColor; 3] = [BLUE_, RED_, GREEN_];
+pub(crate) const AXES: [&str; 3] = ["x", "y", "z"];
+pub(crate) const AXIS_COLOURS: [plotters::style::RGBColor; 3] = [BLUE_, RED_, GREEN_];
 
-fn panels(
+pub(crate) fn panels<const M: usize>(
     figure: Figure,
-    runs: &[ScenarioRun<3>],
+    runs: &[ScenarioRun<M>],
     kappa: &[f64],
     settle: &[f64],
 ) -> Result<Vec<Panel<'static>>> {
@@ -182,14 +188,19 @@ fn panels(
         Figure::ModelError(i) => model_error_panels(&runs[i], kappa[i], settle[i]),
         Figure::Impedance(i) => impedance_panels(&runs[i]),
         Figure::Comparison { fixed, adaptive } => comparison_panels(&runs[adaptive], &runs[fixed]),
-        Figure::Velocities(_) | Figure::Force(_) | Figure::FixedTracking(_) => {
+        Figure::Velocities(_)
+        | Figure::Force(_)
+        | Figure::FixedTracking(_)
+        | Figure::OrientationError(_)
+        | Figure::RotationalImpedance(_)
+        | Figure::TorqueComparison { .. } => {
             anyhow::bail!("the 3-D report draws no `{}` figure", figure.what())
         }
     }
 }
 
 /// The path's three projections: plan dashed black, tool solid red.
-fn path_panels(r: &ScenarioRun<3>) -> Result<Vec<Panel<'static>>> {
+pub(crate) fn path_panels<const M: usize>(r: &ScenarioRun<M>) -> Result<Vec<Panel<'static>>> {
     [(0, 1), (0, 2), (1, 2)]
         .into_iter()
         .map(|(a, b)| {
@@ -225,7 +236,7 @@ fn path_panels(r: &ScenarioRun<3>) -> Result<Vec<Panel<'static>>> {
 }
 
 /// Each axis's position: the plan, the tool and the reference.
-fn position_panels(r: &ScenarioRun<3>) -> Result<Vec<Panel<'static>>> {
+pub(crate) fn position_panels<const M: usize>(r: &ScenarioRun<M>) -> Result<Vec<Panel<'static>>> {
     let t = col(r, "t")?;
     (1..=3)
         .map(|k| {
@@ -255,7 +266,11 @@ fn position_panels(r: &ScenarioRun<3>) -> Result<Vec<Panel<'static>>> {
 }
 
 /// `‖e1‖` against the barrier, and `e1` per axis, whole and after settling.
-fn model_error_panels(r: &ScenarioRun<3>, kappa: f64, settle: f64) -> Result<Vec<Panel<'static>>> {
+pub(crate) fn model_error_panels<const M: usize>(
+    r: &ScenarioRun<M>,
+    kappa: f64,
+    settle: f64,
+) -> Result<Vec<Panel<'static>>> {
     let t = col(r, "t")?;
     let bound: Vec<(f64, f64)> = t.iter().map(|&s| (s, kappa)).collect();
     let whole = Panel {
@@ -291,7 +306,7 @@ fn model_error_panels(r: &ScenarioRun<3>, kappa: f64, settle: f64) -> Result<Vec
 }
 
 /// The impedance in use per axis: `B_r` and `K_r`.
-fn impedance_panels(r: &ScenarioRun<3>) -> Result<Vec<Panel<'static>>> {
+pub(crate) fn impedance_panels<const M: usize>(r: &ScenarioRun<M>) -> Result<Vec<Panel<'static>>> {
     let t = col(r, "t")?;
     let per_axis = |name: &str, labels: [&'static str; 3]| -> Result<Vec<Series<'static>>> {
         (1..=3)
@@ -323,7 +338,10 @@ fn impedance_panels(r: &ScenarioRun<3>) -> Result<Vec<Panel<'static>>> {
 }
 
 /// The human's force per axis and its norm, adaptive against fixed.
-fn comparison_panels(a: &ScenarioRun<3>, f: &ScenarioRun<3>) -> Result<Vec<Panel<'static>>> {
+pub(crate) fn comparison_panels<const M: usize>(
+    a: &ScenarioRun<M>,
+    f: &ScenarioRun<M>,
+) -> Result<Vec<Panel<'static>>> {
     let (ta, tf) = (col(a, "t")?, col(f, "t")?);
     let mut out: Vec<Panel<'static>> = (1..=3)
         .map(|k| {

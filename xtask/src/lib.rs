@@ -24,6 +24,7 @@ mod bench;
 mod fuzz;
 mod install_c;
 mod plot;
+mod pose_study;
 pub mod reproduce;
 mod robustness;
 mod sensitivity;

@@ -77,6 +77,10 @@ pub struct Args {
     /// in the file by default).
     #[arg(long, value_name = "NAME", requires = "urdf")]
     name: Option<String>,
+    /// With --urdf: derive the pose study instead (the tool's whole pose on six axes, the
+    /// shipped Panda pose study's values; six or seven joints; beyond the paper).
+    #[arg(long, requires = "urdf")]
+    pose: bool,
     /// Compare the figures of merit with the stored expected values; exit non-zero on drift.
     #[arg(long)]
     check: bool,
@@ -107,7 +111,14 @@ enum Study {
     Panda,
     /// The Universal Robots UR5 (6 joints).
     Ur5,
+    /// The Panda's whole pose: the tool's position and orientation (beyond the paper).
+    PandaPose,
+    /// The UR5's whole pose.
+    Ur5Pose,
 }
+
+/// The expected figures of `reproduce --study panda-pose --check`.
+const EXPECTED_POSE_JSON: &str = include_str!("../expected-pose.json");
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Tolerance {
@@ -121,6 +132,9 @@ struct Expected {
     source: String,
     scenarios: BTreeMap<String, BTreeMap<String, Tolerance>>,
     ratio_adaptive_over_fixed: Tolerance,
+    /// A pose study's ratio of the torque's C.
+    #[serde(default)]
+    ratio_torque_adaptive_over_fixed: Option<Tolerance>,
     dopri5_agreement_rel: f64,
 }
 
@@ -243,6 +257,7 @@ fn own_arm(args: &Args, urdf: &Path) -> Result<Vec<(ArmScenarioConfig, String)>>
         options.start_posture_rad = Some(numbers("--start-posture", q)?);
     }
     options.name = args.name.clone();
+    options.pose = args.pose;
     let derived = hri_api::derive(&options).map_err(|e| {
         let hint = e.option().map(flag_of).unwrap_or_default();
         let message = hri_config::chain(&e);
@@ -283,17 +298,18 @@ fn arm_configs(args: &Args) -> Result<Option<Vec<(ArmScenarioConfig, String)>>> 
         if !args.configs.is_empty() {
             bail!("--study runs the shipped pair of scenarios: drop --config (or --study)");
         }
-        let arm = match study {
-            Study::Panda => BundledArm::Panda,
-            Study::Ur5 => BundledArm::Ur5,
-        };
-        return Ok(Some(crate::arm_study::study(arm)));
+        return Ok(Some(match study {
+            Study::Panda => crate::arm_study::study(BundledArm::Panda),
+            Study::Ur5 => crate::arm_study::study(BundledArm::Ur5),
+            Study::PandaPose => crate::pose_study::study(BundledArm::Panda),
+            Study::Ur5Pose => crate::pose_study::study(BundledArm::Ur5),
+        }));
     }
     let mut texts = Vec::new();
     for p in &args.configs {
         let text =
             hri_api::read_scenario_file(p).map_err(|e| anyhow::anyhow!(hri_config::chain(&e)))?;
-        texts.push((p, StudyKind::of(&text) == StudyKind::Arm, text));
+        texts.push((p, StudyKind::of(&text).is_arm(), text));
     }
     let arms = texts.iter().filter(|(_, arm, _)| *arm).count();
     if arms == 0 {
@@ -345,12 +361,7 @@ fn request<C>(args: &Args, configs: Vec<(C, String)>) -> Result<Request<C>> {
 /// Run, print, write; `Ok(false)` when a run failed or the check drifted.
 pub fn run(args: Args) -> Result<bool> {
     if let Some(configs) = arm_configs(&args)? {
-        if args.check {
-            bail!(
-                "--check compares the planar paper study: drop --check (or --study / the arm scenarios)"
-            );
-        }
-        return Ok(study::run::<ArmReport, 3>(request(&args, configs)?)?.ok);
+        return run_arms(&args, configs);
     }
     let paper = args.configs.is_empty();
     if args.check && (!paper || args.t_final.is_some() || args.dt.is_some() || !args.set.is_empty())
@@ -378,8 +389,82 @@ pub fn run(args: Args) -> Result<bool> {
     if args.check {
         ok &= check(
             &outcome.runs,
-            outcome.ratios.get("paper").copied(),
+            [outcome.ratios.get("paper").copied(), None],
             &outcome.accuracy,
+            EXPECTED_JSON,
+        )?;
+    }
+    Ok(ok)
+}
+
+/// Run arm scenarios: the tool point's study, or the whole pose's when every scenario has
+/// `[pose]` (a mix is refused: their tables and figures differ).
+fn run_arms(args: &Args, configs: Vec<(ArmScenarioConfig, String)>) -> Result<bool> {
+    let (poses, points): (Vec<_>, Vec<_>) = configs.iter().partition(|(c, _)| c.pose.is_some());
+    if poses.is_empty() {
+        if args.check {
+            bail!(
+                "--check compares the planar paper study or --study panda-pose: drop --check (or \
+                 --study / the arm scenarios)"
+            );
+        }
+        return Ok(study::run::<ArmReport, 3>(request(args, configs)?)?.ok);
+    }
+    if !points.is_empty() {
+        let list = |v: &[&(ArmScenarioConfig, String)]| {
+            v.iter()
+                .map(|(c, from)| format!("`{}` ({from})", c.name))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        bail!(
+            "the scenarios mix the tool point's study ({}) and the whole pose's ({}): run them \
+             separately",
+            list(&points),
+            list(&poses)
+        );
+    }
+    let canonical = args.study == Some(Study::PandaPose)
+        && args.t_final.is_none()
+        && args.dt.is_none()
+        && args.set.is_empty();
+    if args.check && !canonical {
+        bail!(
+            "--check of a pose study compares the canonical runs of --study panda-pose: drop \
+             --config, --urdf, --t-final, --dt and --set (or --check)"
+        );
+    }
+    if args.check && args.no_accuracy_check {
+        bail!(
+            "--check compares the DOPRI5 agreement too, which --no-accuracy-check skips: drop one"
+        );
+    }
+    let outcome = study::run::<crate::pose_study::PoseReport, 6>(request(args, configs)?)?;
+    let mut ok = outcome.ok;
+    if args.check {
+        let torque = crate::pose_study::torque_ratios(
+            &outcome
+                .runs
+                .iter()
+                .map(|r| r.name.clone())
+                .collect::<Vec<_>>(),
+            |i| {
+                let r = &outcome.runs[i];
+                let o = r
+                    .metrics
+                    .orientation
+                    .map_or(f64::NAN, |o| o.cost_torque_n2m2s);
+                (o, r.completed())
+            },
+        );
+        ok &= check(
+            &outcome.runs,
+            [
+                outcome.ratios.get("panda-pose").copied(),
+                torque.get("panda-pose").copied(),
+            ],
+            &outcome.accuracy,
+            EXPECTED_POSE_JSON,
         )?;
     }
     Ok(ok)
@@ -480,21 +565,32 @@ fn print_table(runs: &[ScenarioRun], ratio: Option<f64>, acc: &[AccuracyCheck]) 
     }
 }
 
-fn metric(m: &hri_scenarios::Metrics, key: &str) -> Option<f64> {
-    let v = serde_json::to_value(m).ok()?;
-    let (name, idx) = match key.split_once('[') {
+/// A figure of `m` by its key in the expected values: a field (`cost_c_n2s`), an element of a
+/// per-axis one (`final_b_r[1]`), or a nested one (`orientation.max_e1_rad`).
+fn metric<const M: usize>(m: &hri_scenarios::Metrics<M>, key: &str) -> Option<f64> {
+    let mut v = serde_json::to_value(m).ok()?;
+    let (path, idx) = match key.split_once('[') {
         Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
         None => (key, None),
     };
-    let f = v.get(name)?;
+    for part in path.split('.') {
+        v = v.get(part)?.clone();
+    }
     match idx {
-        Some(i) => f.get(i)?.as_f64(),
-        None => f.as_f64(),
+        Some(i) => v.get(i)?.as_f64(),
+        None => v.as_f64(),
     }
 }
 
-fn check(runs: &[ScenarioRun], ratio: Option<f64>, acc: &[AccuracyCheck]) -> Result<bool> {
-    let exp: Expected = serde_json::from_str(EXPECTED_JSON).context("xtask/expected.json")?;
+/// The runs' figures, the pair's ratios `[force, torque]` and the DOPRI5 agreement against the
+/// expected values of `expected_json`.
+fn check<const M: usize>(
+    runs: &[ScenarioRun<M>],
+    [ratio, torque_ratio]: [Option<f64>; 2],
+    acc: &[AccuracyCheck],
+    expected_json: &str,
+) -> Result<bool> {
+    let exp: Expected = serde_json::from_str(expected_json).context("the expected values")?;
     let mut ok = true;
     let mut report = |what: String, got: f64, t: &Tolerance| {
         let rel = (got - t.value).abs() / t.value.abs().max(1e-12);
@@ -539,16 +635,22 @@ fn check(runs: &[ScenarioRun], ratio: Option<f64>, acc: &[AccuracyCheck]) -> Res
             &exp.ratio_adaptive_over_fixed,
         );
     }
+    if let (Some(q), Some(t)) = (torque_ratio, &exp.ratio_torque_adaptive_over_fixed) {
+        report("ratio_torque_adaptive_over_fixed".into(), q, t);
+    }
     for a in acc {
-        let pass = a.rel_diff <= exp.dopri5_agreement_rel;
-        println!(
-            "check {:<44} {:>14.2e} limit {:.0e} {}",
-            format!("{}: |C_rk4 − C_dopri5|/C", a.scenario),
-            a.rel_diff,
-            exp.dopri5_agreement_rel,
-            if pass { "ok" } else { "DRIFT" }
-        );
-        ok &= pass;
+        let torque = a.torque.as_ref().map(|t| ("τ", t.rel_diff));
+        for (what, rel) in std::iter::once(("", a.rel_diff)).chain(torque) {
+            let pass = rel <= exp.dopri5_agreement_rel;
+            println!(
+                "check {:<44} {:>14.2e} limit {:.0e} {}",
+                format!("{}: |C{what}_rk4 − C{what}_dopri5|/C{what}", a.scenario),
+                rel,
+                exp.dopri5_agreement_rel,
+                if pass { "ok" } else { "DRIFT" }
+            );
+            ok &= pass;
+        }
     }
     println!("{}", if ok { "check passed" } else { "check FAILED" });
     Ok(ok)
@@ -700,6 +802,11 @@ fn panels(figure: Figure, runs: &[ScenarioRun], settle: &[f64]) -> Result<Vec<Pa
             )?]
         }
         Figure::Comparison { adaptive, fixed } => comparison_panels(&runs[adaptive], &runs[fixed])?,
+        Figure::OrientationError(_)
+        | Figure::RotationalImpedance(_)
+        | Figure::TorqueComparison { .. } => {
+            bail!("the planar report draws no `{}` figure", figure.what())
+        }
     })
 }
 

@@ -47,6 +47,18 @@ pub(crate) struct AccuracyCheck {
     /// Why the DOPRI5 run stopped before its final time, if it did.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(crate) dopri5_failure: Option<String>,
+    /// A pose run's: the torque's C by both integrators.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) torque: Option<TorqueAgreement>,
+}
+
+/// The torque's C of a pose run with RK4 against DOPRI5.
+#[derive(Debug, Clone, Serialize)]
+pub(crate) struct TorqueAgreement {
+    pub(crate) cost_torque_rk4: f64,
+    pub(crate) cost_torque_dopri5: f64,
+    /// `|C_rk4 − C_dopri5| / |C_dopri5|`; NaN when the DOPRI5 run did not finish.
+    pub(crate) rel_diff: f64,
 }
 
 impl AccuracyCheck {
@@ -54,18 +66,31 @@ impl AccuracyCheck {
     pub(crate) fn of<const M: usize>(rk4: &ScenarioRun<M>, dopri5: &ScenarioRun<M>) -> Self {
         let (a, b) = (rk4.metrics.cost_c_n2s, dopri5.metrics.cost_c_n2s);
         let failure = dopri5.failure.as_ref().map(|f| f.message.clone());
+        let rel = |a: f64, b: f64| {
+            if failure.is_some() {
+                f64::NAN
+            } else {
+                (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
+            }
+        };
+        let torque = rk4
+            .metrics
+            .orientation
+            .zip(dopri5.metrics.orientation)
+            .map(|(a, b)| TorqueAgreement {
+                cost_torque_rk4: a.cost_torque_n2m2s,
+                cost_torque_dopri5: b.cost_torque_n2m2s,
+                rel_diff: rel(a.cost_torque_n2m2s, b.cost_torque_n2m2s),
+            });
         Self {
             scenario: rk4.name.clone(),
             cost_c_rk4: a,
             cost_c_dopri5: b,
-            rel_diff: if failure.is_some() {
-                f64::NAN
-            } else {
-                (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
-            },
+            rel_diff: rel(a, b),
             dopri5_steps: dopri5.stats.accepted,
             dopri5_sim_wall_s: dopri5.sim_wall_s,
             dopri5_failure: failure,
+            torque,
         }
     }
 
@@ -260,6 +285,12 @@ pub(crate) enum Figure {
     FixedTracking(usize),
     /// The human's force, adaptive against fixed.
     Comparison { fixed: usize, adaptive: usize },
+    /// A pose run's orientation error `e1_o` against its barrier κ_o, whole and per axis.
+    OrientationError(usize),
+    /// A pose run's rotational impedance `B_r`, `K_r` per axis.
+    RotationalImpedance(usize),
+    /// The human's torque about the tool, adaptive against fixed.
+    TorqueComparison { fixed: usize, adaptive: usize },
 }
 
 impl Figure {
@@ -274,6 +305,9 @@ impl Figure {
             Figure::Force(_) => "force",
             Figure::FixedTracking(_) => "fixed_tracking",
             Figure::Comparison { .. } => "force_comparison",
+            Figure::OrientationError(_) => "orientation_error",
+            Figure::RotationalImpedance(_) => "rotational_impedance",
+            Figure::TorqueComparison { .. } => "torque_comparison",
         }
     }
 

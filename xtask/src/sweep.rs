@@ -185,7 +185,7 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(p) = &args.config {
         let text =
             hri_api::read_scenario_file(p).map_err(|e| anyhow::anyhow!(hri_config::chain(&e)))?;
-        if hri_api::StudyKind::of(&text) == hri_api::StudyKind::Arm {
+        if hri_api::StudyKind::of(&text).is_arm() {
             let base =
                 ArmScenarioConfig::from_file(p).with_context(|| format!("in {}", p.display()))?;
             return run_spec(args, input(args, Some(base))?);

@@ -1402,3 +1402,117 @@ fn a_urdf_arm_scenario_sweeps_and_its_shards_merge() {
     fs::write(&file, c.to_toml()).unwrap();
     sweeps_and_merges(&base, &file, "robot.posture.stiffness_nm_per_rad=0.5:4", 3);
 }
+
+/// The pose study (beyond the paper) through `reproduce`: the shipped Panda pair with its
+/// orientation figures, the torque's C apart in the table and the summary; pose and position
+/// scenarios are not mixed in one run, and `--check` of a pose study takes its canonical runs.
+#[test]
+fn the_pose_study_runs_with_its_orientation_figures_and_both_costs() {
+    let dir = scratch("pose");
+    let out = dir.join("out");
+    let (ok, stdout, stderr) = run(xtask()
+        .args([
+            "reproduce",
+            "--study",
+            "panda-pose",
+            "--t-final",
+            "2",
+            "--out",
+        ])
+        .arg(&out));
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("C adaptive / fixed (panda-pose): force"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("C adaptive / fixed (panda-pose): torque"),
+        "{stdout}"
+    );
+    let files = listing(&out);
+    for f in [
+        "panda-pose-adaptive.csv",
+        "panda-pose-adaptive_orientation_error.png",
+        "panda-pose-fixed_rotational_impedance.svg",
+        "panda-pose_torque_comparison.png",
+        "panda-pose_force_comparison.svg",
+        "panda-pose-adaptive_path.png",
+    ] {
+        assert!(files.contains(&f.to_string()), "{f} missing from {files:?}");
+    }
+    verify(&out, "manifest.json").unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let torque = summary["runs"][0]["metrics"]["orientation"]["cost_torque_n2m2s"]
+        .as_f64()
+        .unwrap();
+    assert!(torque > 0.0, "{summary}");
+    assert!(summary["ratio_torque_adaptive_over_fixed"]["panda-pose"].is_f64());
+    assert!(
+        summary["accuracy_check"][0]["torque"]["rel_diff"]
+            .as_f64()
+            .unwrap()
+            < 1e-4
+    );
+    let trace = fs::read_to_string(out.join("panda-pose-fixed.csv")).unwrap();
+    let header = trace.lines().next().unwrap();
+    assert!(header.contains("orientation_margin") && header.contains("cost_torque"));
+
+    // A pose scenario and a position scenario in one run: refused, both named.
+    let pose = dir.join("pose.toml");
+    fs::write(&pose, hri_arm::PANDA_POSE_ADAPTIVE_TOML).unwrap();
+    let point = dir.join("point.toml");
+    fs::write(&point, PANDA_ADAPTIVE).unwrap();
+    let (ok, _, stderr) = run(xtask()
+        .args(["reproduce", "--no-plots", "--config"])
+        .arg(&pose)
+        .arg("--config")
+        .arg(&point)
+        .arg("--out")
+        .arg(dir.join("mixed")));
+    assert!(!ok);
+    assert!(
+        stderr.contains("mix")
+            && stderr.contains("panda-pose-adaptive")
+            && stderr.contains("panda-adaptive"),
+        "{stderr}"
+    );
+    // --check of a pose study compares the canonical runs only.
+    let (ok, _, stderr) = run(xtask()
+        .args([
+            "reproduce",
+            "--study",
+            "panda-pose",
+            "--check",
+            "--t-final",
+            "2",
+            "--out",
+        ])
+        .arg(dir.join("check")));
+    assert!(
+        !ok && stderr.contains("--check of a pose study"),
+        "{stderr}"
+    );
+    // --pose derives from a URDF only.
+    let (ok, _, stderr) = run(xtask().args(["reproduce", "--pose"]));
+    assert!(!ok && stderr.contains("--urdf"), "{stderr}");
+}
+
+/// A pose scenario sweeps (its new fields vary like any other) and its table carries the
+/// orientation's figures beside the position's.
+#[test]
+fn a_pose_scenario_sweeps_with_the_orientations_figures() {
+    let base = scratch("pose-sweep");
+    let pose = base.join("pose.toml");
+    fs::write(&pose, hri_arm::PANDA_POSE_ADAPTIVE_TOML).unwrap();
+    let table = sweeps_and_merges(&base, &pose, "inner.kappa_o_rad=0.3:0.6", 2);
+    let header = table.lines().next().unwrap();
+    for c in [
+        "final_b_r6",
+        "cost_torque_n2m2s",
+        "max_e1_o_rad",
+        "min_barrier_margin_o_rad",
+    ] {
+        assert!(header.contains(c), "{c} missing: {header}");
+    }
+}

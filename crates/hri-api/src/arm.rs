@@ -7,7 +7,6 @@
 //! matrices are row-major.
 
 use crate::error::ApiError;
-use hri_arm::Study;
 use hri_arm::{ArmRobotConfig, ArmScenarioConfig, BundledArm};
 use hri_cascade::nalgebra::{SMatrix, SVector};
 use hri_manipulator::{
@@ -403,7 +402,7 @@ impl Arm {
 
     /// The arm of an arm scenario, with its start posture (the scenario's inverse kinematics).
     pub fn from_scenario(config: &ArmScenarioConfig) -> Result<Self, ApiError> {
-        let start = hri_arm::ArmScenario::new(config.clone())?.start_posture();
+        let start = config.start_posture()?;
         let mut arm = Self::from_robot(&config.robot)?;
         arm.start = Some(start);
         Ok(arm)

@@ -5,7 +5,9 @@
 use crate::arm::Arm;
 use crate::controller::ControllerSpec;
 use crate::error::ApiError;
-use hri_arm::{ArmScenario, ArmScenarioConfig, ArmStudyOptions, BundledArm, DerivedStudy};
+use hri_arm::{
+    ArmScenario, ArmScenarioConfig, ArmStudyOptions, BundledArm, DerivedStudy, PoseScenario,
+};
 use hri_loop::sweep::{AnyMetrics, SweepResult, Sweepable};
 use hri_loop::{JointPeaks, Metrics, RunFailure, ScenarioRun, Study, StudyConfig, Trace};
 use hri_scenarios::{Scenario as PlanarScenario, ScenarioConfig};
@@ -17,18 +19,36 @@ use std::sync::Arc;
 pub enum StudyKind {
     /// The paper's planar two-link arm (`[robot.arm]`): a 2-axis task.
     Planar,
-    /// An arm in 3-D (`[robot]` names a `model` or a `urdf`): a 3-axis task.
+    /// An arm in 3-D (`[robot]` names a `model` or a `urdf`): a 3-axis task, the tool point.
     Arm,
+    /// An arm in 3-D with `[pose]`: a 6-axis task, the tool's whole pose (beyond the paper).
+    Pose,
 }
 
 impl StudyKind {
     /// The kind of a scenario file's text.
     pub fn of(text: &str) -> Self {
-        if hri_arm::is_arm_scenario(text) {
+        if hri_arm::is_pose_scenario(text) {
+            StudyKind::Pose
+        } else if hri_arm::is_arm_scenario(text) {
             StudyKind::Arm
         } else {
             StudyKind::Planar
         }
+    }
+
+    /// The kind of an arm scenario's configuration.
+    pub fn of_arm(config: &ArmScenarioConfig) -> Self {
+        if config.pose.is_some() {
+            StudyKind::Pose
+        } else {
+            StudyKind::Arm
+        }
+    }
+
+    /// Whether it is an arm's (the tool point or the whole pose).
+    pub fn is_arm(self) -> bool {
+        self != StudyKind::Planar
     }
 
     /// The task's dimension.
@@ -36,6 +56,7 @@ impl StudyKind {
         match self {
             StudyKind::Planar => 2,
             StudyKind::Arm => 3,
+            StudyKind::Pose => 6,
         }
     }
 }
@@ -136,7 +157,14 @@ macro_rules! loops_of {
     )*};
 }
 
-loops_of!(ScenarioConfig, ArmScenarioConfig);
+loops_of!(ScenarioConfig);
+
+impl Loops for ArmScenarioConfig {
+    fn loops(&self) -> ControllerParts {
+        let (x_b0, x_b_dot0) = self.reference_start();
+        (self.inner.clone(), self.outer.clone(), x_b0, x_b_dot0)
+    }
+}
 
 impl<S: Study<M>, const M: usize> Of<S, M>
 where
@@ -177,10 +205,10 @@ where
     }
 
     fn kind(&self) -> StudyKind {
-        if M == 2 {
-            StudyKind::Planar
-        } else {
-            StudyKind::Arm
+        match M {
+            2 => StudyKind::Planar,
+            6 => StudyKind::Pose,
+            _ => StudyKind::Arm,
         }
     }
 
@@ -255,6 +283,16 @@ where
 
 type Planar = Of<PlanarScenario, 2>;
 type Spatial = Of<ArmScenario, 3>;
+type Pose = Of<PoseScenario, 6>;
+
+/// An arm's configuration, validated as its kind's (the tool point, or the whole pose).
+fn arm_validated(config: ArmScenarioConfig) -> Result<Scenario, ApiError> {
+    match StudyKind::of_arm(&config) {
+        StudyKind::Pose => Pose::validated(config),
+        _ => Spatial::validated(config),
+    }
+}
+
 
 /// A scenario: the parameters of one run, read and validated (every error names the field and
 /// the value), of the planar study or an arm's. Immutable: the changes give a changed copy.
@@ -271,8 +309,8 @@ impl Scenario {
     /// A scenario from TOML text (planar or arm, found from the text).
     pub fn from_toml(text: &str) -> Result<Self, ApiError> {
         match StudyKind::of(text) {
-            StudyKind::Arm => Spatial::validated(ArmScenarioConfig::from_toml(text)?),
             StudyKind::Planar => Planar::validated(ScenarioConfig::from_toml(text)?),
+            _ => arm_validated(ArmScenarioConfig::from_toml(text)?),
         }
     }
 
@@ -280,12 +318,12 @@ impl Scenario {
     /// relative to `dir` (the directory of the file the text came from).
     pub fn from_toml_in(text: &str, dir: &std::path::Path) -> Result<Self, ApiError> {
         match StudyKind::of(text) {
-            StudyKind::Arm => {
+            StudyKind::Planar => Planar::validated(ScenarioConfig::from_toml(text)?),
+            _ => {
                 let mut c = ArmScenarioConfig::from_toml(text)?;
                 c.resolve_paths(dir);
-                Spatial::validated(c)
+                arm_validated(c)
             }
-            StudyKind::Planar => Planar::validated(ScenarioConfig::from_toml(text)?),
         }
     }
 
@@ -301,9 +339,9 @@ impl Scenario {
         Planar::validated(config)
     }
 
-    /// An arm's configuration, validated.
+    /// An arm's configuration, validated (a pose scenario's with `[pose]`).
     pub fn of_arm(config: ArmScenarioConfig) -> Result<Self, ApiError> {
-        Spatial::validated(config)
+        arm_validated(config)
     }
 
     /// The paper's study, one case (Section 4).
@@ -316,6 +354,11 @@ impl Scenario {
         Spatial::validated(case.of(arm.study()))
     }
 
+    /// The shipped pose study of a bundled arm, one case (beyond the paper).
+    pub fn bundled_pose(arm: BundledArm, case: Case) -> Result<Self, ApiError> {
+        Pose::validated(case.of(arm.pose_study()))
+    }
+
     /// The scenario's name.
     pub fn name(&self) -> &str {
         self.0.name()
@@ -326,7 +369,7 @@ impl Scenario {
         self.0.kind()
     }
 
-    /// The task's dimension: 2 planar, 3 an arm's.
+    /// The task's dimension: 2 planar, 3 an arm's tool point, 6 its whole pose.
     pub fn task_dim(&self) -> usize {
         self.kind().task_dim()
     }
@@ -410,10 +453,10 @@ impl Scenario {
     /// (rad, root to tool; the arm at rest) — not `robot.start_posture_rad`, the iteration's
     /// seed; `None` for the planar arm.
     pub fn start_posture(&self) -> Result<Option<Vec<f64>>, ApiError> {
-        match self.arm_config() {
-            Some(c) => Ok(Some(ArmScenario::new(c.clone())?.start_posture())),
-            None => Ok(None),
-        }
+        Ok(self
+            .arm_config()
+            .map(ArmScenarioConfig::start_posture)
+            .transpose()?)
     }
 
     /// A sweep of this scenario.

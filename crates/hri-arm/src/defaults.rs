@@ -25,7 +25,7 @@ use crate::{
     ArmRobotConfig, ArmScenario, ArmScenarioConfig, PathConfig, PostureConfig, ScenarioError, Study,
 };
 use hri_manipulator::{ChainData, SerialChain};
-use nalgebra::{SVector, Vector3};
+use nalgebra::{Matrix3, SVector, Vector3};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -65,6 +65,11 @@ pub struct ArmStudyOptions {
     /// The stem of the scenarios' names (`<name>-fixed`, `<name>-adaptive`); the robot's name
     /// in the file when `None`.
     pub name: Option<String>,
+    /// Derive the pose study instead (**beyond the paper**; [`PoseScenario`](crate::PoseScenario)):
+    /// the tool's whole pose on six axes, the shipped Panda pose study's `[pose]`, `[inner]` and
+    /// `[outer]` (the scenarios `<name>-pose-fixed`, `<name>-pose-adaptive`); six or seven
+    /// joints, and on six no posture task (no null space is left for one).
+    pub pose: bool,
 }
 
 impl ArmStudyOptions {
@@ -79,6 +84,7 @@ impl ArmStudyOptions {
             gravity_compensation: true,
             gravity_m_s2: None,
             name: None,
+            pose: false,
         }
     }
 }
@@ -125,6 +131,18 @@ pub enum DeriveError {
         else { "lock the joints the study does not use (locked_joints)" }
     )]
     JointCount {
+        /// The end link.
+        end_link: String,
+        /// The count.
+        found: usize,
+        /// The chain's joints.
+        joints: Vec<String>,
+    },
+    /// A pose study asked of a chain with fewer joints than the whole pose has axes.
+    #[error(
+        "the chain to `{end_link}` has {found} movable joints {joints:?}: the whole pose has six axes, so a pose study needs six joints at least; choose an end link further out (end_link) or unlock joints (locked_joints), or derive the study of the tool point (without --pose)"
+    )]
+    PoseJoints {
         /// The end link.
         end_link: String,
         /// The count.
@@ -226,6 +244,7 @@ impl DeriveError {
                 }
             }
             DeriveError::NameTooLong { .. } => Some("name"),
+            DeriveError::PoseJoints { .. } => Some("end_link"),
             DeriveError::Scenario(_) => None,
         }
     }
@@ -262,8 +281,22 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
         .name
         .clone()
         .unwrap_or_else(|| file_stem(loaded.name()));
+    if options.pose && joints.len() < crate::POSE_MIN_JOINTS {
+        return Err(DeriveError::PoseJoints {
+            end_link: options.end_link.clone(),
+            found: joints.len(),
+            joints,
+        });
+    }
+    // The shipped Panda pair: the paper's gains, networks and times (and its pose study's).
+    let pair = if options.pose {
+        crate::BundledArm::Panda.pose_study()
+    } else {
+        crate::BundledArm::Panda.study()
+    };
+    let pose = pair[0].pose.as_ref();
     let derived = with_joints!(joints.len(), N => {
-        derive::<N>(&loaded.weighed_chain::<N>()?, options, robot, &joints)?
+        derive::<N>(&loaded.weighed_chain::<N>()?, options, robot, &joints, pose)?
     }, {
         return Err(DeriveError::JointCount {
             end_link: options.end_link.clone(),
@@ -271,9 +304,10 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
             joints,
         });
     });
-    let (robot, desired, offset, kappa, mut choices) = derived;
-    // The shipped Panda pair: the paper's gains, networks and times.
-    let pair = crate::BundledArm::Panda.study();
+    let (mut robot, desired, offset, kappa, mut choices) = derived;
+    if options.pose {
+        pose_choices(&joints, &mut robot, &mut choices);
+    }
     let [fixed, adaptive] = pair.map(|mut c| {
         let case = c.name.strip_prefix("panda-").unwrap_or("run").to_owned();
         c.name = format!("{stem}-{case}");
@@ -302,7 +336,11 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
         ),
     );
     for c in [&fixed, &adaptive] {
-        ArmScenario::new(c.clone())?;
+        if options.pose {
+            crate::PoseScenario::new(c.clone())?;
+        } else {
+            ArmScenario::new(c.clone())?;
+        }
     }
     Ok(DerivedStudy {
         fixed,
@@ -310,6 +348,27 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
         joints,
         choices,
     })
+}
+
+/// What a pose study changes of the derived arm: on six joints, no posture task (the whole pose
+/// takes every joint).
+fn pose_choices(joints: &[String], robot: &mut ArmRobotConfig, choices: &mut Vec<Choice>) {
+    if joints.len() == crate::POSE_MIN_JOINTS && robot.posture.take().is_some() {
+        choices.retain(|c| !c.field.starts_with("robot.posture"));
+        choices.push(described(
+            "robot.posture",
+            "none".into(),
+            "six joints and the six axes of the whole pose: no null space is left for a \
+             posture task",
+        ));
+    }
+    choices.push(described(
+        "pose",
+        "the shipped Panda pose study's [pose], [inner] and [outer]".into(),
+        "the tool rocking ±15° about the world's y axis, its start 0.1 rad off the plan, the \
+         human's torque a tenth as stiff as the force's, κ_o = 0.5 rad; the circle's radius \
+         the largest at which the whole pose's IK follows the rocking tool around it",
+    ));
 }
 
 /// A robot's name as a file stem: ASCII letters, digits, `-`, `_`, the rest `-`.
@@ -351,6 +410,7 @@ fn derive<const N: usize>(
     options: &ArmStudyOptions,
     mut robot: ArmRobotConfig,
     joints: &[String],
+    pose: Option<&crate::PoseConfig>,
 ) -> Result<Derived, DeriveError> {
     let mut choices = Vec::new();
     let mut data = ChainData::<N>::new();
@@ -391,8 +451,15 @@ fn derive<const N: usize>(
         phase_rad: 0.0,
     };
     let offset = |r: f64| ((2.0 / 15.0) * r * (u - Vector3::z())).into();
-    let (radius, refused) =
-        largest_radius(chain, &mut data, &robot, &start, &p0, &normal, &u, offset)?;
+    let walk = Walk {
+        robot: &robot,
+        start,
+        centre: p0,
+        normal,
+        u,
+        pose: pose.map(PoseWalk::of),
+    };
+    let (radius, refused) = largest_radius(chain, &mut data, &walk, offset)?;
     choices.push(described(
         "desired",
         format!(
@@ -511,32 +578,76 @@ fn start_posture<const N: usize>(
     Ok(start)
 }
 
+/// The circle the derivation walks: about `centre`, in the plane of `u` and `normal × u`, from
+/// the arm's `start` posture, with `robot`'s IK options; on a pose study the orientation walked
+/// beside it.
+struct Walk<'a, const N: usize> {
+    robot: &'a ArmRobotConfig,
+    start: SVector<f64, N>,
+    centre: Vector3<f64>,
+    normal: Vector3<f64>,
+    u: Vector3<f64>,
+    pose: Option<PoseWalk>,
+}
+
+/// The orientation a pose study's tool follows around the derived circle (at 1 rad/s, so that
+/// the plan's time is the circle's angle): its plan turned from the start's orientation by
+/// `delta` (`pose.start_offset_rad`), rocking by `amplitude` about `axis` at `rate` rad/s
+/// (`pose.orientation`; none for a constant orientation).
+#[derive(Debug, Clone, Copy)]
+struct PoseWalk {
+    delta: Vector3<f64>,
+    rock: Option<(Vector3<f64>, f64, f64)>,
+}
+
+impl PoseWalk {
+    /// Of a pose scenario's `[pose]`.
+    fn of(pose: &crate::PoseConfig) -> Self {
+        let rock = match pose.orientation {
+            crate::OrientationPlan::Constant => None,
+            crate::OrientationPlan::Rock {
+                amplitude_rad,
+                axis,
+                rate_rad_s,
+            } => Some((Vector3::from(axis).normalize(), amplitude_rad, rate_rad_s)),
+        };
+        Self {
+            delta: Vector3::from(pose.start_offset_rad),
+            rock,
+        }
+    }
+
+    /// The plan's rotation at time `t` from the start's orientation `r0`.
+    fn rotation(&self, r0: &Matrix3<f64>, t: f64) -> Matrix3<f64> {
+        let base = hri_so3::exp(&self.delta) * r0;
+        match self.rock {
+            Some((n, a, w)) => hri_so3::exp(&(n * (a * (w * t).sin()))) * base,
+            None => base,
+        }
+    }
+}
+
 /// The largest radius `0.25 · 0.8^k` of the tool's distance from the base that the arm reaches
 /// around the circle ([`reach`]), with the last radius refused and why.
-#[allow(clippy::too_many_arguments)]
 fn largest_radius<const N: usize>(
     chain: &SerialChain<N>,
     data: &mut ChainData<N>,
-    robot: &ArmRobotConfig,
-    start: &SVector<f64, N>,
-    p0: &Vector3<f64>,
-    normal: &Vector3<f64>,
-    u: &Vector3<f64>,
+    walk: &Walk<'_, N>,
     offset: impl Fn(f64) -> [f64; 3],
 ) -> Result<(f64, Option<(f64, String)>), DeriveError> {
-    let scale = p0.norm();
+    let scale = walk.centre.norm();
     let mut r = 0.25 * scale;
     let mut refused: Option<(f64, String)> = None;
     loop {
-        let why = match reach(chain, data, robot, start, p0, normal, u, r, offset(r)) {
+        let why = match reach(chain, data, walk, r, offset(r)) {
             Ok(()) => return Ok((r, refused)),
             Err(why) => why,
         };
         refused = Some((r, why.clone()));
         if 0.8 * r < 0.02 * scale {
             return Err(DeriveError::Unreachable {
-                centre_m: (*p0).into(),
-                start: start.as_slice().to_vec(),
+                centre_m: walk.centre.into(),
+                start: walk.start.as_slice().to_vec(),
                 radius_m: r,
                 why,
             });
@@ -577,33 +688,44 @@ fn posture_task<const N: usize>(
 }
 
 /// `Ok` when the IK, continued from the start, reaches the circle of radius `r` (and
-/// [`RADIUS_MARGIN`] times it) within the limits and away from singularities; else why not.
-#[allow(clippy::too_many_arguments)]
+/// [`RADIUS_MARGIN`] times it) within the limits and away from singularities; else why not. On
+/// a pose study the IK is the whole pose's ([`SerialChain::pose_inverse_kinematics`], the
+/// orientation of [`PoseWalk`]) and the whole frame's Jacobian, its linear rows over `L`, must
+/// keep its least singular value at least [`MIN_SINGULAR_FRACTION`] too.
 fn reach<const N: usize>(
     chain: &SerialChain<N>,
     data: &mut ChainData<N>,
-    robot: &ArmRobotConfig,
-    start: &SVector<f64, N>,
-    centre: &Vector3<f64>,
-    normal: &Vector3<f64>,
-    u: &Vector3<f64>,
+    walk: &Walk<'_, N>,
     r: f64,
     offset: [f64; 3],
 ) -> Result<(), String> {
+    let Walk {
+        robot,
+        centre,
+        normal,
+        u,
+        ..
+    } = walk;
     let v = normal.cross(u);
     let least = MIN_SINGULAR_FRACTION * centre.norm();
     // The start as the scenario places it, then around each circle.
     let first = centre + r * u + Vector3::from(offset);
     let mut q = chain
-        .inverse_kinematics(data, &first, start, &robot.ik)
+        .inverse_kinematics(data, &first, &walk.start, &robot.ik)
         .map_err(|e| format!("the start: {e}"))?;
+    let r0 = chain.tool_placement(data, &q).rotation;
     for scale in [1.0, RADIUS_MARGIN] {
         for k in 0..=CIRCLE_POINTS {
             let th = std::f64::consts::TAU * k as f64 / CIRCLE_POINTS as f64;
             let target = centre + scale * r * (th.cos() * u + th.sin() * v);
-            q = chain
-                .inverse_kinematics(data, &target, &q, &robot.ik)
-                .map_err(|e| e.to_string())?;
+            q = match &walk.pose {
+                None => chain.inverse_kinematics(data, &target, &q, &robot.ik),
+                Some(p) => {
+                    let rotation = p.rotation(&r0, th);
+                    chain.pose_inverse_kinematics(data, &target, &rotation, &q, &robot.ik)
+                }
+            }
+            .map_err(|e| e.to_string())?;
             let j = chain.tool_jacobian(data, &q);
             let sigma = (j * j.transpose())
                 .symmetric_eigenvalues()
@@ -616,6 +738,21 @@ fn reach<const N: usize>(
                      below {least:.4e} (near a singularity)",
                     <[f64; 3]>::from(target)
                 ));
+            }
+            if walk.pose.is_some() {
+                let mut j = chain.tool_jacobian6(data, &q);
+                j.fixed_rows_mut::<3>(0).scale_mut(1.0 / centre.norm());
+                let jjt = (j * j.transpose()).resize(6, 6, 0.0);
+                let sigma = jjt.symmetric_eigenvalues().min().max(0.0).sqrt();
+                if !(sigma >= MIN_SINGULAR_FRACTION) {
+                    return Err(format!(
+                        "the whole frame's Jacobian (its linear rows over {:.4} m) has its least \
+                         singular value {sigma:.4e} at {:?} m, below {MIN_SINGULAR_FRACTION} \
+                         (near a singularity of the pose)",
+                        centre.norm(),
+                        <[f64; 3]>::from(target)
+                    ));
+                }
             }
         }
     }

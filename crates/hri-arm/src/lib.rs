@@ -135,6 +135,18 @@ impl BundledArm {
             .map(|t| ArmScenarioConfig::from_toml(t).expect("the shipped scenario parses"))
     }
 
+    /// The shipped pose study of this arm (beyond the paper; [`PoseScenario`]), `[fixed,
+    /// adaptive]`: the whole pose of the tool along the arm's path, the tool rocking.
+    pub fn pose_study(self) -> [ArmScenarioConfig; 2] {
+        let (fixed, adaptive) = match self {
+            BundledArm::Panda => (PANDA_POSE_FIXED_TOML, PANDA_POSE_ADAPTIVE_TOML),
+            BundledArm::Ur5 => (UR5_POSE_FIXED_TOML, UR5_POSE_ADAPTIVE_TOML),
+        };
+        // The shipped files are parsed and validated by this crate's tests: cannot fail.
+        [fixed, adaptive]
+            .map(|t| ArmScenarioConfig::from_toml(t).expect("the shipped scenario parses"))
+    }
+
     /// Its name in a scenario file (`panda`, `ur5`).
     pub fn name(self) -> &'static str {
         match self {
@@ -273,6 +285,30 @@ pub struct ArmScenarioConfig {
 }
 
 impl ArmScenarioConfig {
+    /// The reference model's start `(x_b(0), ẋ_b(0))`, one value per task axis:
+    /// `initial.x_b_m`, `initial.x_b_dot_m_s` on the position, and on a pose scenario the
+    /// orientation's reference starting on the plan (`ξ_b = 0`, `ξ̇_b = 0`) after them.
+    pub fn reference_start(&self) -> (Vec<f64>, Vec<f64>) {
+        let task = |p: [f64; 3]| {
+            let mut v = p.to_vec();
+            if self.pose.is_some() {
+                v.extend([0.0; 3]);
+            }
+            v
+        };
+        (task(self.initial.x_b_m), task(self.initial.x_b_dot_m_s))
+    }
+
+    /// The start posture `q(0)` of its study (the tool point's, or with `[pose]` the whole
+    /// pose's): where the inverse kinematics places the tool on the plan's start (rad, root to
+    /// tool), validating the scenario.
+    pub fn start_posture(&self) -> Result<Vec<f64>, ScenarioError> {
+        Ok(match self.pose {
+            Some(_) => PoseScenario::new(self.clone())?.start_posture(),
+            None => ArmScenario::new(self.clone())?.start_posture(),
+        })
+    }
+
     /// A relative `robot.urdf` made absolute against `dir` (the scenario file's directory).
     pub fn resolve_paths(&mut self, dir: &Path) {
         if let Some(u) = &self.robot.urdf
@@ -287,7 +323,18 @@ impl ArmScenarioConfig {
 /// Whether a scenario file describes an arm in 3-D (its `[robot]` names a `model` or a `urdf`)
 /// rather than the planar two-link arm (`[robot.arm]`).
 pub fn is_arm_scenario(text: &str) -> bool {
-    toml::from_str::<toml::Table>(text).is_ok_and(|t| {
+    arm_table(text).is_some()
+}
+
+/// Whether the text is an arm scenario with a `[pose]` section: the pose study's
+/// ([`PoseScenario`]; beyond the paper).
+pub fn is_pose_scenario(text: &str) -> bool {
+    arm_table(text).is_some_and(|t| t.contains_key("pose"))
+}
+
+/// The text's table when it is an arm scenario's (`[robot]` names a `model` or a `urdf`).
+fn arm_table(text: &str) -> Option<toml::Table> {
+    toml::from_str::<toml::Table>(text).ok().filter(|t| {
         t.get("robot")
             .and_then(|r| r.as_table())
             .is_some_and(|r| r.contains_key("model") || r.contains_key("urdf"))
@@ -1217,17 +1264,28 @@ impl StudyConfig for ArmScenarioConfig {
     }
 }
 
+/// A sweep of an arm scenario runs its study: the tool point's, or with `[pose]` the whole
+/// pose's ([`PoseScenario`]).
 impl hri_loop::sweep::Sweepable for ArmScenarioConfig {
     fn check(&self) -> Result<(), ScenarioError> {
-        ArmScenario::new(self.clone()).map(|_| ())
+        match self.pose {
+            Some(_) => PoseScenario::new(self.clone()).map(|_| ()),
+            None => ArmScenario::new(self.clone()).map(|_| ()),
+        }
     }
 
     fn run_variant(self, index: usize) -> hri_loop::sweep::SweepResult {
-        hri_loop::sweep::run_one::<ArmScenario, 3>(index, self)
+        match self.pose {
+            Some(_) => hri_loop::sweep::run_one::<PoseScenario, 6>(index, self),
+            None => hri_loop::sweep::run_one::<ArmScenario, 3>(index, self),
+        }
     }
 
-    fn metric_columns() -> Vec<String> {
-        hri_loop::sweep::metric_columns::<3>()
+    fn metric_columns(&self) -> Vec<String> {
+        match self.pose {
+            Some(_) => hri_loop::sweep::metric_columns::<6>(),
+            None => hri_loop::sweep::metric_columns::<3>(),
+        }
     }
 }
 

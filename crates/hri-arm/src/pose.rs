@@ -223,8 +223,10 @@ impl PoseScenario {
         check_pose_modes(&chain, &c.inner, &q0, &c.simulation)?;
         let human = Self::human(c, pose)?;
         let mut plant = Self::plant(c, (chain, weighed), &base, posture, human, plan)?;
-        let x_b0 = Self::six_of(c.initial.x_b_m);
-        let x_b_dot0 = Self::six_of(c.initial.x_b_dot_m_s);
+        let (x_b0, x_b_dot0) = c.reference_start();
+        // A pose scenario's (`c.pose` is set): six values each, so this cannot fail.
+        let six = |v: Vec<f64>| -> [f64; 6] { v.try_into().expect("a pose task's six axes") };
+        let (x_b0, x_b_dot0) = (six(x_b0), six(x_b_dot0));
         let outer = outer_loop(&c.outer, &x_b0, &x_b_dot0, || {
             let (m, _) = plant.sense(0.0, &at_rest(&q0)).map_err(|f| {
                 invalid("robot.start_posture_rad", format!("the start posture: {f}"))
@@ -258,11 +260,6 @@ impl PoseScenario {
             simulation: c.simulation,
             start_drivers,
         })
-    }
-
-    /// `initial.x_b_m` (the position's) with the orientation's reference starting on the plan.
-    fn six_of(p: [f64; 3]) -> [f64; 6] {
-        [p[0], p[1], p[2], 0.0, 0.0, 0.0]
     }
 
     /// The plan, its orientation checked.

@@ -156,6 +156,7 @@ pub trait Sweepable: StudyConfig {
     /// Run as variant `index` of a sweep ([`run_one`] of its study).
     fn run_variant(self, index: usize) -> SweepResult;
 
-    /// The columns of the figures of merit of its study's runs ([`metric_columns`]).
-    fn metric_columns() -> Vec<String>;
+    /// The columns of the figures of merit of its study's runs ([`metric_columns`]): the same
+    /// for every configuration of one study kind.
+    fn metric_columns(&self) -> Vec<String>;
 }

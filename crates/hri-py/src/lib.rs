@@ -268,13 +268,21 @@ impl PyScenario {
         )
     }
 
-    /// Whether this is an arm scenario in 3-D (else the planar arm).
+    /// Whether this is an arm scenario in 3-D (the tool point or the whole pose; else the
+    /// planar arm).
     #[getter]
     fn is_arm(&self) -> bool {
-        self.scenario.kind() == hri_api::StudyKind::Arm
+        self.scenario.kind().is_arm()
     }
 
-    /// The task's dimension: 2 for the planar arm, 3 for an arm in 3-D.
+    /// Whether this is a pose scenario (an arm's with `[pose]`: the tool's whole pose).
+    #[getter]
+    fn is_pose(&self) -> bool {
+        self.scenario.kind() == hri_api::StudyKind::Pose
+    }
+
+    /// The task's dimension: 2 for the planar arm, 3 for an arm's tool point, 6 for its whole
+    /// pose.
     #[getter]
     fn task_dim(&self) -> usize {
         self.scenario.task_dim()

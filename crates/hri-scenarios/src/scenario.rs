@@ -187,7 +187,7 @@ impl hri_loop::sweep::Sweepable for ScenarioConfig {
         hri_loop::sweep::run_one::<Scenario, 2>(index, self)
     }
 
-    fn metric_columns() -> Vec<String> {
+    fn metric_columns(&self) -> Vec<String> {
         hri_loop::sweep::metric_columns::<2>()
     }
 }

@@ -87,7 +87,7 @@ impl<C: Sweepable> SweepSpec<C> {
         let mut cols = vec!["index".to_string(), "name".to_string()];
         cols.extend(self.dims().iter().map(|d| d.path().to_string()));
         cols.push("completed".into());
-        cols.extend(C::metric_columns());
+        cols.extend(self.base().metric_columns());
         cols.push("over_limits".into());
         cols.push("error".into());
         cols
@@ -105,7 +105,7 @@ impl<C: Sweepable> SweepSpec<C> {
         let r = v
             .config
             .run_variant(usize::try_from(k).unwrap_or(usize::MAX));
-        Ok(row(&r, k, &v.values, C::metric_columns().len()))
+        Ok(row(&r, k, &v.values, self.base().metric_columns().len()))
     }
 
     /// The first variant whose configuration is valid, or the error of variant 0 when none is

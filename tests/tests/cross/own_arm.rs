@@ -542,3 +542,51 @@ fn a_singularity_met_while_running_is_named_with_its_place_and_the_fields_that_a
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The pose study of an own arm (`reproduce --urdf ... --pose`, beyond the paper): derived for
+/// six and seven joints, its circle the one the whole pose's IK follows with the tool rocking;
+/// both cases run with both errors inside their barriers; six joints get no posture task; too
+/// few joints, and a start at a singularity of the pose, are named errors with what to change.
+#[test]
+fn the_pose_study_of_an_own_arm_is_derived_and_runs() {
+    use hri_arm::PoseScenario;
+    let mut panda = ArmStudyOptions::new(bundled_file("panda/panda.urdf"), "panda_hand_tcp");
+    panda.locked_joints = hri_urdf::panda_options().locked_joints;
+    panda.pose = true;
+    let mut ur5 = ArmStudyOptions::new(bundled_file("ur5/ur5_robot.urdf"), "tool0");
+    ur5.pose = true;
+    let h = std::f64::consts::FRAC_PI_2;
+    ur5.start_posture_rad = Some(vec![0.0, -h, h, -h, -h, 0.0]);
+    for (o, joints) in [(&panda, 7), (&ur5, 6)] {
+        let d = study_of(o).unwrap_or_else(|e| panic!("{}", hri_config::chain(&e)));
+        assert!(d.fixed.name.ends_with("-pose-fixed"), "{}", d.fixed.name);
+        assert!(d.adaptive.pose.is_some() && d.fixed.pose.is_some());
+        assert_eq!(d.adaptive.robot.posture.is_some(), joints == 7);
+        assert!(d.choices.iter().any(|c| c.field == "pose"));
+        for c in [&d.fixed, &d.adaptive] {
+            let s = PoseScenario::new(shortened(c.clone(), 8.0)).unwrap();
+            assert_eq!(s.joints(), joints);
+            let r = s.run();
+            assert!(r.completed(), "{}: {:?}", c.name, r.failure);
+            let o = r.metrics.orientation.unwrap();
+            assert!(r.metrics.max_e1_m < c.inner.kappa_e_m, "{:?}", r.metrics);
+            assert!(o.max_e1_rad < c.inner.kappa_o_rad.unwrap(), "{o:?}");
+        }
+    }
+    // Five joints are too few for the whole pose: named, with the option to change.
+    let dir = temp_dir("pose-five");
+    let mut five = ArmStudyOptions::new(written_arm(&dir, 5), "tool");
+    five.pose = true;
+    let e = study_of(&five).unwrap_err();
+    assert!(
+        matches!(e, DeriveError::PoseJoints { found: 5, .. }),
+        "{e:?}"
+    );
+    assert_eq!(e.option(), Some("end_link"));
+    // The UR5's mid-range posture (every joint at 0) is a singularity of the wrist: no circle
+    // is reachable with the tool's orientation; the message says to give a start posture.
+    ur5.start_posture_rad = None;
+    let e = study_of(&ur5).unwrap_err();
+    assert!(matches!(e, DeriveError::Unreachable { .. }), "{e:?}");
+    assert_eq!(e.option(), Some("start_posture_rad"));
+}
