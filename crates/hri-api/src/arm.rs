@@ -8,10 +8,10 @@
 
 use crate::error::ApiError;
 use hri_arm::{ArmRobotConfig, ArmScenarioConfig, BundledArm};
-use hri_cascade::nalgebra::{SMatrix, SVector};
+use hri_cascade::nalgebra::{Matrix3, SMatrix, SVector};
 use hri_manipulator::{
     ChainData, DriveLimits, DriveLimitsConfig, Manipulator, PostureConfig, PostureTask,
-    RedundantArm, SerialChain,
+    RedundantArm, SerialChain, ToolPose,
 };
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -167,10 +167,65 @@ struct ArmOf<const N: usize> {
     /// The arm as the plant simulates it (gravity removed when the robot compensates it), with
     /// the null-space posture task.
     plant: RedundantArm<SerialChain<N>, N, 3>,
+    /// The same arm with the whole pose as its task (beyond the paper): the 6 × N Jacobian of
+    /// the tool frame, its null-space posture task where seven joints leave one.
+    pose: RedundantArm<ToolPose<N>, N, 6>,
     plant_data: ChainData<N>,
     drives: Option<DriveLimits<N>>,
     /// Whether the robot adds `Ḡ(q)` through its drives.
     compensated: bool,
+}
+
+/// The state at which [`torques_of`] maps a task force: `q`, `q̇`, the gravity the drives add
+/// (`Ḡ(q)` when the robot compensates it, else 0), the last call's totals and the period.
+type TorquesAt<'a, const N: usize> = (
+    &'a SVector<f64, N>,
+    &'a SVector<f64, N>,
+    &'a SVector<f64, N>,
+    Option<&'a [f64]>,
+    f64,
+);
+
+/// The joint torques of the task force `tau` (M values) through `plant` (the tool point's
+/// task or the whole pose's), then the drives' limits: [`Arm::joint_torques`].
+fn torques_of<P, const N: usize, const M: usize>(
+    plant: &P,
+    d: &mut ChainData<N>,
+    drives: Option<&DriveLimits<N>>,
+    (q, qd, gravity, previous_total, period_s): TorquesAt<'_, N>,
+    tau: &[f64],
+    out: JointTorquesOut<'_>,
+) -> Result<DriveReport, ArmError>
+where
+    P: Manipulator<N, M, Scratch = ChainData<N>>,
+{
+    let singular = |_| ArmError::Singular {
+        what: "joint_torques",
+    };
+    let tau = SVector::<f64, M>::from_column_slice(tau);
+    let (_, j) = plant.kinematics_in(d, q);
+    let command = plant
+        .command_torques_in(d, q, qd, &j, &tau)
+        .map_err(singular)?;
+    let Some(drives) = drives else {
+        out.torque.copy_from_slice(command.as_slice());
+        out.total.copy_from_slice(command.as_slice());
+        out.task_force.copy_from_slice(tau.as_slice());
+        return Ok(DriveReport::default());
+    };
+    let previous = previous_total.map(SVector::<f64, N>::from_column_slice);
+    let delivered = drives.deliver(&command, gravity, previous.as_ref(), period_s);
+    let force = plant
+        .delivered_task_force_in(d, q, qd, &j, &delivered.applied)
+        .map_err(singular)?;
+    out.torque.copy_from_slice(delivered.applied.as_slice());
+    out.total.copy_from_slice(delivered.total.as_slice());
+    out.task_force.copy_from_slice(force.as_slice());
+    Ok(DriveReport {
+        drives: true,
+        at_torque_limit: bits(&delivered.limited.at_torque_limit),
+        at_rate_limit: bits(&delivered.limited.at_rate_limit),
+    })
 }
 
 fn row_major<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>, out: &mut [f64]) {
@@ -242,45 +297,22 @@ impl<const N: usize> Model for ArmOf<N> {
         period_s: f64,
         out: JointTorquesOut<'_>,
     ) -> Result<DriveReport, ArmError> {
-        let singular = |_| ArmError::Singular {
-            what: "joint_torques",
-        };
         let (q, qd) = (
             SVector::<f64, N>::from_column_slice(q),
             SVector::<f64, N>::from_column_slice(qd),
         );
-        let tau = SVector::<f64, 3>::from_column_slice(tau);
-        let d = &mut self.plant_data;
-        let (_, j) = self.plant.kinematics_in(d, &q);
-        let command = self
-            .plant
-            .command_torques_in(d, &q, &qd, &j, &tau)
-            .map_err(singular)?;
-        let Some(drives) = &self.drives else {
-            out.torque.copy_from_slice(command.as_slice());
-            out.total.copy_from_slice(command.as_slice());
-            out.task_force.copy_from_slice(tau.as_slice());
-            return Ok(DriveReport::default());
-        };
-        let gravity = if self.compensated {
+        let gravity = if self.compensated && self.drives.is_some() {
             self.chain.gravity_torque(&mut self.data, &q)
         } else {
             SVector::zeros()
         };
-        let previous = previous_total.map(SVector::<f64, N>::from_column_slice);
-        let delivered = drives.deliver(&command, &gravity, previous.as_ref(), period_s);
-        let force = self
-            .plant
-            .delivered_task_force_in(&mut self.plant_data, &q, &qd, &j, &delivered.applied)
-            .map_err(singular)?;
-        out.torque.copy_from_slice(delivered.applied.as_slice());
-        out.total.copy_from_slice(delivered.total.as_slice());
-        out.task_force.copy_from_slice(force.as_slice());
-        Ok(DriveReport {
-            drives: true,
-            at_torque_limit: bits(&delivered.limited.at_torque_limit),
-            at_rate_limit: bits(&delivered.limited.at_rate_limit),
-        })
+        let d = &mut self.plant_data;
+        let at = (&q, &qd, &gravity, previous_total, period_s);
+        if tau.len() == 6 {
+            torques_of(&self.pose, d, self.drives.as_ref(), at, tau, out)
+        } else {
+            torques_of(&self.plant, d, self.drives.as_ref(), at, tau, out)
+        }
     }
 
     fn set_posture(&mut self, posture: Option<&PostureConfig>) -> Result<(), ApiError> {
@@ -289,6 +321,7 @@ impl<const N: usize> Model for ArmOf<N> {
             .transpose()
             .map_err(|e| ApiError::Value(e.within("robot.posture")))?;
         self.plant = RedundantArm::new(self.plant.arm().clone(), posture);
+        self.pose = RedundantArm::new(self.pose.arm().clone(), posture);
         Ok(())
     }
 
@@ -359,6 +392,10 @@ impl Arm {
             let mut m = ArmOf::<N> {
                 chain: weighed.unwrap_or_else(|| light.clone()),
                 data: ChainData::new(),
+                pose: RedundantArm::new(
+                    ToolPose::new(light.clone(), &Matrix3::identity()).map_err(ApiError::config)?,
+                    None,
+                ),
                 plant: RedundantArm::new(light, None),
                 plant_data: ChainData::new(),
                 drives: None,
@@ -624,12 +661,15 @@ impl Arm {
         )
     }
 
-    /// The joint torques of a task force `tau_task` (3, N, from the controller), as the
-    /// project's plant applies them: `τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀` with the posture task `τ₀` (none:
-    /// 0), then the drives' limits when set. **What the limits bound** is the total torque each
-    /// drive delivers: `τ̄` plus `Ḡ(q)` when the robot compensates gravity through the same
-    /// drives ([`DriveLimits::deliver`], the plant's own rule). `previous_total` is the last
-    /// call's `total`, one period `period_s` before (`None` on the first call: no rate limit).
+    /// The joint torques of a task force `tau_task` (from the controller: 3 values, N, at the
+    /// tool point; or 6, N and N·m, a pose task's wrench on the tool frame, beyond the paper) as
+    /// the project's plant applies them: `τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀` with the task's Jacobian
+    /// (3 × N, or the tool frame's 6 × N) and the posture task `τ₀` (none: 0; none either where
+    /// the task leaves no null space), then the drives' limits when set. **What the limits
+    /// bound** is the total torque each drive delivers: `τ̄` plus `Ḡ(q)` when the robot
+    /// compensates gravity through the same drives ([`DriveLimits::deliver`], the plant's own
+    /// rule). `previous_total` is the last call's `total`, one period `period_s` before (`None`
+    /// on the first call: no rate limit). `out.task_force` has the task's length.
     /// Allocation-free.
     pub fn joint_torques(
         &mut self,
@@ -643,7 +683,8 @@ impl Arm {
         let n = self.joints();
         self.check("q", q, n)?;
         self.check("q_dot", qd, n)?;
-        self.check("tau_task", tau_task, 3)?;
+        let task = if tau_task.len() == 6 && n >= 6 { 6 } else { 3 };
+        self.check("tau_task", tau_task, task)?;
         if let Some(p) = previous_total {
             self.check("previous_total", p, n)?;
         }
@@ -656,7 +697,7 @@ impl Arm {
         for (arg, len, expected) in [
             ("torque", out.torque.len(), n),
             ("total", out.total.len(), n),
-            ("task_force", out.task_force.len(), 3),
+            ("task_force", out.task_force.len(), task),
         ] {
             if len != expected {
                 return Err(ArmError::Shape {

@@ -15,7 +15,7 @@ use hri_cascade::{
 use hri_loop::ScenarioError;
 
 /// The task dimensions the controllers take.
-pub const TASK_DIMS: [usize; 2] = [2, 3];
+pub const TASK_DIMS: [usize; 3] = [2, 3, 6];
 
 /// The measured and planned signals of a sample, in the order every `step` takes them:
 /// `x` (m), `x_dot` (m/s), `x_d` (m), `x_d_dot` (m/s), `x_d_ddot` (m/s²), `f_h` (N).
@@ -36,7 +36,7 @@ pub fn check_task_dim(task_dim: usize) -> Result<usize, ApiError> {
         Ok(task_dim)
     } else {
         Err(ApiError::Choice(format!(
-            "task_dim = {task_dim}: the controllers take 2 axes (the planar arm) or 3 (an arm's tool point)"
+            "task_dim = {task_dim}: the controllers take 2 axes (the planar arm), 3 (an arm's tool point) or 6 (its whole pose: position, then orientation)"
         )))
     }
 }
@@ -82,10 +82,14 @@ pub struct ControllerSpec {
     pub x_b0: Vec<f64>,
     /// `ẋ_b(0)` (m/s), `task_dim` values.
     pub x_b_dot0: Vec<f64>,
-    /// 2 or 3.
+    /// 2, 3 or 6 (the whole pose: position rows, then orientation rows).
     pub task_dim: usize,
     /// The six signals at `t = 0` ([`SIGNALS`], flattened), for a `fixed_at_start` outer loop.
     pub start: Option<Vec<f64>>,
+    /// On the pose task (`task_dim = 6`, beyond the paper): the chart's centre `R_c` whose
+    /// coordinates the orientation rows of `x`, `x_d` are ([`Self::pose_coordinates`]); the
+    /// identity when `None` (`x_o = log(R)`). A pose scenario's spec holds its plan's.
+    pub chart_centre: Option<[[f64; 3]; 3]>,
 }
 
 impl ControllerSpec {
@@ -103,7 +107,51 @@ impl ControllerSpec {
             x_b_dot0: vec![0.0; task_dim],
             task_dim,
             start: None,
+            chart_centre: None,
         })
+    }
+
+    /// With the chart's centre `R_c` of a pose task (9 values, row-major; a rotation, checked,
+    /// and projected onto SO(3)).
+    pub fn with_chart_centre(mut self, centre: &[f64]) -> Result<Self, ApiError> {
+        let c = sized("chart_centre", centre, 9, "a 3 × 3 matrix by rows")?;
+        let rows = std::array::from_fn(|i| std::array::from_fn(|j| c[3 * i + j]));
+        let r = hri_so3::rotation("chart_centre", rows).map_err(ApiError::config)?;
+        self.chart_centre = Some(std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)])));
+        Ok(self)
+    }
+
+    /// The task coordinates `[p; log(R R_cᵀ)]` of a pose task's tool at `position` (m, 3
+    /// values) with the rotation `rotation` (9 values, row-major: the tool's axes in the base
+    /// frame, as libfranka's `O_T_EE`'s upper-left block read by rows), `R_c` the
+    /// [`Self::chart_centre`]: what `x` and `x_d` of a step hold on six axes (their rates are
+    /// `[v; ω]`, the angular velocity in the base frame). `rotation` must be a rotation (within
+    /// [`hri_so3::ROTATION_TOLERANCE`], determinant +1), else refused naming it.
+    pub fn pose_coordinates(
+        &self,
+        position: &[f64],
+        rotation: &[f64],
+    ) -> Result<[f64; 6], ApiError> {
+        if self.task_dim != 6 {
+            return Err(ApiError::invalid(
+                "rotation",
+                format!(
+                    "a task of {} axes has no orientation: pose coordinates are the pose task's \
+                     (six axes)",
+                    self.task_dim
+                ),
+            ));
+        }
+        let p = crate::error::finite("position", sized("position", position, 3, "x, y, z")?)?;
+        let r = sized("rotation", rotation, 9, "a 3 × 3 matrix by rows")?;
+        let rows = std::array::from_fn(|i| std::array::from_fn(|j| r[3 * i + j]));
+        let r = hri_so3::rotation("rotation", rows).map_err(ApiError::config)?;
+        let centre = match self.chart_centre {
+            Some(c) => nalgebra::Matrix3::from_fn(|i, j| c[i][j]),
+            None => nalgebra::Matrix3::identity(),
+        };
+        let o = hri_so3::chart(&r, &centre);
+        Ok([p[0], p[1], p[2], o.x, o.y, o.z])
     }
 
     /// From the TOML of an `[inner]` and an `[outer]` table (without their headers; the
@@ -265,11 +313,12 @@ fn check_finite(part: &'static str, v: &[f64]) -> Result<(), StateError> {
     }
 }
 
-/// A value for a 2-axis task or a 3-axis one.
+/// A value for a 2-axis task, a 3-axis one or the 6-axis pose task.
 #[derive(Debug, Clone)]
-enum ByDim<A, B> {
+enum ByDim<A, B, C> {
     Two(A),
     Three(B),
+    Six(C),
 }
 
 /// `$body` with `$x` the value of whichever task dimension `$e` holds, `$m` its dimension.
@@ -278,17 +327,19 @@ macro_rules! by_dim {
         match $e {
             ByDim::Two($x) => $body,
             ByDim::Three($x) => $body,
+            ByDim::Six($x) => $body,
         }
     };
 }
 
-/// `f::<2>()` or `f::<3>()` by `task_dim`.
+/// `f::<2>()`, `f::<3>()` or `f::<6>()` by `task_dim`, refused when it is none of
+/// [`TASK_DIMS`].
 macro_rules! of_dim {
     ($task_dim:expr, $f:ident($($a:expr),*)) => {
-        if $task_dim == 2 {
-            ByDim::Two($f::<2>($($a),*)?)
-        } else {
-            ByDim::Three($f::<3>($($a),*)?)
+        match check_task_dim($task_dim)? {
+            2 => ByDim::Two($f::<2>($($a),*)?),
+            3 => ByDim::Three($f::<3>($($a),*)?),
+            _ => ByDim::Six($f::<6>($($a),*)?),
         }
     };
 }
@@ -345,7 +396,7 @@ fn cascade_layout(st: &CascadeState) -> StateLayout {
 /// leaves the state as it was.
 #[derive(Debug, Clone)]
 pub struct Cascade {
-    by: ByDim<CascadeOf<2>, CascadeOf<3>>,
+    by: ByDim<CascadeOf<2>, CascadeOf<3>, CascadeOf<6>>,
     spec: ControllerSpec,
     period: Period,
     last_t: Option<f64>,
@@ -374,7 +425,7 @@ impl Cascade {
         self.period
     }
 
-    /// 2 or 3.
+    /// 2, 3 or 6 (the whole pose: position rows, then orientation rows).
     pub fn task_dim(&self) -> usize {
         self.spec.task_dim
     }
@@ -567,7 +618,7 @@ pub enum SampleError {
 /// then zero force).
 #[derive(Debug, Clone)]
 pub struct Supervised {
-    by: ByDim<SupervisedOf<2>, SupervisedOf<3>>,
+    by: ByDim<SupervisedOf<2>, SupervisedOf<3>, SupervisedOf<6>>,
     spec: ControllerSpec,
     period: Period,
     watchdog: WatchdogConfig,
@@ -602,6 +653,7 @@ impl Supervised {
         match (&mut s.by, &cascade.by) {
             (ByDim::Two(s), ByDim::Two(c)) => s.state.cascade = c.state.clone(),
             (ByDim::Three(s), ByDim::Three(c)) => s.state.cascade = c.state.clone(),
+            (ByDim::Six(s), ByDim::Six(c)) => s.state.cascade = c.state.clone(),
             _ => unreachable!("the same spec gives the same dimension"),
         }
         Ok(s)
@@ -622,7 +674,7 @@ impl Supervised {
         self.watchdog.max_gap_periods
     }
 
-    /// 2 or 3.
+    /// 2, 3 or 6 (the whole pose: position rows, then orientation rows).
     pub fn task_dim(&self) -> usize {
         self.spec.task_dim
     }
@@ -749,7 +801,7 @@ impl<const M: usize> InnerOf<M> {
 /// or 3-axis task, with its weights `Ŵ1`, stepped every period by forward Euler.
 #[derive(Debug, Clone)]
 pub struct InnerLoop {
-    by: ByDim<InnerOf<2>, InnerOf<3>>,
+    by: ByDim<InnerOf<2>, InnerOf<3>, InnerOf<6>>,
     spec: ControllerSpec,
     period: Period,
 }
@@ -853,7 +905,7 @@ impl<const M: usize> OuterOf<M> {
 /// a 2- or 3-axis task, with its state `[x_b, ẋ_b, Ŵ2]`, stepped every period by forward Euler.
 #[derive(Debug, Clone)]
 pub struct ImpedanceLoop {
-    by: ByDim<OuterOf<2>, OuterOf<3>>,
+    by: ByDim<OuterOf<2>, OuterOf<3>, OuterOf<6>>,
     spec: ControllerSpec,
     period: Period,
 }

@@ -30,11 +30,14 @@ pub enum Fault {
     HurwitzLost = 18,
     /// A signal or state of the outer loop is not finite.
     OuterNonFinite = 19,
+    /// The pose task's orientation error reached its barrier `κ_o` (24) on the rotation (beyond
+    /// the paper).
+    OrientationBarrierReached = 21,
 }
 
 impl Fault {
-    /// Every fault, in the order of their codes.
-    pub const ALL: [Fault; 10] = [
+    /// Every fault, in the order of their codes (20 is not a fault's: C's `HRI_STATUS_BUSY`).
+    pub const ALL: [Fault; 11] = [
         Fault::NotLater,
         Fault::Gap,
         Fault::NonFinite,
@@ -45,6 +48,7 @@ impl Fault {
         Fault::InnerWeights,
         Fault::HurwitzLost,
         Fault::OuterNonFinite,
+        Fault::OrientationBarrierReached,
     ];
 
     /// The stable code.
@@ -65,6 +69,7 @@ impl Fault {
             Fault::InnerWeights => "inner_weights",
             Fault::HurwitzLost => "hurwitz_lost",
             Fault::OuterNonFinite => "outer_non_finite",
+            Fault::OrientationBarrierReached => "orientation_barrier_reached",
         }
     }
 
@@ -89,6 +94,9 @@ impl Fault {
     pub fn of_cascade(f: &CascadeFault) -> Self {
         match f {
             CascadeFault::Inner(InnerFault::BarrierReached { .. }) => Fault::BarrierReached,
+            CascadeFault::Inner(InnerFault::OrientationBarrierReached { .. }) => {
+                Fault::OrientationBarrierReached
+            }
             CascadeFault::Inner(InnerFault::NonFiniteSignal { .. }) => Fault::InnerNonFinite,
             CascadeFault::Inner(InnerFault::NonFiniteWeight { .. }) => Fault::InnerWeights,
             CascadeFault::Outer(OuterFault::HurwitzLost { .. }) => Fault::HurwitzLost,

@@ -6,7 +6,7 @@
 //! - [`Scenario`]: a scenario of any study, its kind found once from its text
 //!   ([`StudyKind::of`]); its runs ([`RunRecord`], [`Figures`]), changes, sweeps ([`Sweep`]),
 //!   the study pair ([`run_pair`]) and the controller and arm it describes.
-//! - The controllers for a task of 2 or 3 axes ([`Cascade`], [`Supervised`], [`InnerLoop`],
+//! - The controllers for a task of 2, 3 or 6 axes (6: the whole pose) ([`Cascade`], [`Supervised`], [`InnerLoop`],
 //!   [`ImpedanceLoop`]), made from a [`ControllerSpec`]: `step` over slices, allocation-free;
 //!   the state saved into and restored from a flat buffer ([`StateLayout`]).
 //! - The one list of a controller's faults ([`Fault`]: a stable code and name per fault).

@@ -113,6 +113,7 @@ trait AnyScenario: Send + Sync + 'static {
     fn sweep(&self, input: SweepInput<()>) -> Result<Sweep, ApiError>;
     fn desired_at(&self, t: f64) -> Result<Desired, ApiError>;
     fn human_force(&self, t: f64, s: [&[f64]; 4]) -> Result<Vec<f64>, ApiError>;
+    fn chart_centre(&self) -> Option<[[f64; 3]; 3]>;
 }
 
 /// The plan at one time, flat (`task_dim` values each): `x_d`, `ẋ_d`, `ẍ_d` (m, m/s, m/s²).
@@ -263,6 +264,13 @@ where
         })
     }
 
+    /// A validated pose scenario's chart centre ([`PoseScenario::chart_centre`]).
+    fn chart_centre(&self) -> Option<[[f64; 3]; 3]> {
+        let pose = (self.1.as_ref()? as &dyn std::any::Any).downcast_ref::<PoseScenario>()?;
+        let c = pose.chart_centre();
+        Some(std::array::from_fn(|i| std::array::from_fn(|j| c[(i, j)])))
+    }
+
     /// The signals' lengths were checked by [`Scenario::human_force`].
     fn human_force(
         &self,
@@ -292,7 +300,6 @@ fn arm_validated(config: ArmScenarioConfig) -> Result<Scenario, ApiError> {
         _ => Spatial::validated(config),
     }
 }
-
 
 /// A scenario: the parameters of one run, read and validated (every error names the field and
 /// the value), of the planar study or an arm's. Immutable: the changes give a changed copy.
@@ -422,7 +429,8 @@ impl Scenario {
     }
 
     /// What its controller is made from: its `[inner]` and `[outer]` tables, the reference
-    /// model's start (`initial.x_b_m`, `initial.x_b_dot_m_s`), its task dimension.
+    /// model's start (`initial.x_b_m`, `initial.x_b_dot_m_s`), its task dimension and, on a
+    /// pose scenario, its chart's centre.
     pub fn controller_spec(&self) -> ControllerSpec {
         let (inner, outer, x_b0, x_b_dot0) = self.0.controller_parts();
         ControllerSpec {
@@ -432,6 +440,7 @@ impl Scenario {
             x_b_dot0,
             task_dim: self.task_dim(),
             start: None,
+            chart_centre: self.0.chart_centre(),
         }
     }
 

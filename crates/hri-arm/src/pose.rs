@@ -400,6 +400,13 @@ impl PoseScenario {
         each_pose_arm!(&self.arm, l => q0(l))
     }
 
+    /// The chart's centre `R_c`: the orientation rows of the task are `x_o = log(R R_cᵀ)` of the
+    /// tool's rotation `R` ([`hri_so3::chart`]), the plan's `φ(t)` (`R_d = exp(φ) R_c`); a
+    /// controller fed from outside (a robot's `O_T_EE`) takes the rotation in these coordinates.
+    pub fn chart_centre(&self) -> Matrix3<f64> {
+        each_pose_arm!(&self.arm, l => *l.parts().plant.arm().arm().centre())
+    }
+
     /// The arm's number of joints.
     pub fn joints(&self) -> usize {
         fn n<const N: usize>(_: &PoseLoop<N>) -> usize {

@@ -114,6 +114,11 @@ typedef enum HriStatus {
    The handle is in use by another thread's call: nothing was done (no command written).
    */
   HRI_STATUS_BUSY = 20,
+  /*
+   Step: the pose task's orientation error reached its barrier `κ_o` (24 on the rotation;
+   beyond the paper); safe command written.
+   */
+  HRI_STATUS_FAULT_ORIENTATION_BARRIER_REACHED = 21,
 } HriStatus;
 
 /*
@@ -151,11 +156,23 @@ typedef struct HriFigures {
   /*
    `B_r` at the end, per axis (the first `task_dim` used; NaN beyond).
    */
-  double final_b_r[3];
+  double final_b_r[6];
   /*
-   The task's dimension (2 planar, 3 an arm's).
+   The task's dimension (2 planar, 3 an arm's position, 6 its whole pose).
    */
   size_t task_dim;
+  /*
+   A pose run's `∫‖τ_H‖² dt` of the human's torque (N²·m²·s); NaN on a position task.
+   */
+  double cost_torque_n2m2s;
+  /*
+   A pose run's `max ‖e1_o‖` (rad); NaN on a position task.
+   */
+  double max_e1_o_rad;
+  /*
+   A pose run's `max ‖e1_o‖` after the settle time (rad); NaN on a position task.
+   */
+  double max_e1_o_settled_rad;
   /*
    1 if the run reached its final time, 0 if it stopped at a fault.
    */
@@ -466,7 +483,7 @@ enum HriStatus hri_controller_new_from_file(const char *path,
                                             size_t err_len);
 
 /*
- The controller's task dimension (2 or 3) into `out`.
+ The controller's task dimension (2, 3 or 6) into `out`.
 
  # Safety
 
@@ -502,6 +519,25 @@ enum HriStatus hri_controller_step(uint64_t handle,
                                    const double *f_h,
                                    size_t dim,
                                    double *tau_out);
+
+/*
+ The pose task's coordinates of the tool (beyond the paper) into `out` (6 doubles): the
+ position `position` (3 doubles, m) and the rotation `rotation` (9 doubles, row-major: the
+ tool's axes in the base frame, e.g. the upper-left block of libfranka's column-major
+ `O_T_EE` read by rows) as `[p; log(R R_cᵀ)]`, `R_c` the scenario's chart centre: what a
+ six-axis `hri_controller_step` takes as `x` (and `x_d`); `x_dot` is `[v; ω]`, the angular
+ velocity in the base frame. Allocation-free on success. `HRI_STATUS_NON_FINITE` for a
+ non-finite input, `HRI_STATUS_INVALID_VALUE` for a matrix that is not a rotation (within
+ `1e-6` of orthonormal, determinant +1) or a controller that is not a pose task's.
+
+ # Safety
+
+ `position` 3 and `rotation` 9 readable doubles, `out` 6 writable doubles.
+ */
+enum HriStatus hri_controller_pose_coordinates(uint64_t handle,
+                                               const double *position,
+                                               const double *rotation,
+                                               double *out);
 
 /*
  Reset the controller: its clock only (`HRI_RESET_CLOCK`, when the robot's control run

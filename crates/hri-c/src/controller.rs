@@ -1,4 +1,4 @@
-//! The controller through the C ABI: the supervised cascade of a scenario, 2 or 3 axes
+//! The controller through the C ABI: the supervised cascade of a scenario, 2, 3 or 6 axes
 //! ([`hri_api::Supervised`]).
 
 use crate::Source;
@@ -159,7 +159,7 @@ unsafe fn query(
     })
 }
 
-/// The controller's task dimension (2 or 3) into `out`.
+/// The controller's task dimension (2, 3 or 6) into `out`.
 ///
 /// # Safety
 ///
@@ -227,6 +227,47 @@ pub unsafe extern "C" fn hri_controller_step(
                 Ok(()) => HriStatus::Ok,
                 Err(SampleError::Faulted(f)) => HriStatus::of_fault(f.fault),
                 Err(SampleError::Shape { .. }) => HriStatus::WrongLength,
+            }
+        })
+    })
+}
+
+/// The pose task's coordinates of the tool (beyond the paper) into `out` (6 doubles): the
+/// position `position` (3 doubles, m) and the rotation `rotation` (9 doubles, row-major: the
+/// tool's axes in the base frame, e.g. the upper-left block of libfranka's column-major
+/// `O_T_EE` read by rows) as `[p; log(R R_cᵀ)]`, `R_c` the scenario's chart centre: what a
+/// six-axis `hri_controller_step` takes as `x` (and `x_d`); `x_dot` is `[v; ω]`, the angular
+/// velocity in the base frame. Allocation-free on success. `HRI_STATUS_NON_FINITE` for a
+/// non-finite input, `HRI_STATUS_INVALID_VALUE` for a matrix that is not a rotation (within
+/// `1e-6` of orthonormal, determinant +1) or a controller that is not a pose task's.
+///
+/// # Safety
+///
+/// `position` 3 and `rotation` 9 readable doubles, `out` 6 writable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hri_controller_pose_coordinates(
+    handle: u64,
+    position: *const f64,
+    rotation: *const f64,
+    out: *mut f64,
+) -> HriStatus {
+    guarded(|| {
+        CONTROLLERS.with(handle, |c| {
+            // SAFETY: 3 and 9 readable doubles, 6 writable ones (the contract); NULL refused.
+            let (p, r, o) =
+                match unsafe { (input(position, 3), input(rotation, 9), output(out, 6)) } {
+                    (Ok(p), Ok(r), Ok(o)) => (p, r, o),
+                    _ => return HriStatus::NullPointer,
+                };
+            if !p.iter().chain(r).all(|v| v.is_finite()) {
+                return HriStatus::NonFinite;
+            }
+            match c.spec().pose_coordinates(p, r) {
+                Ok(x) => {
+                    o.copy_from_slice(&x);
+                    HriStatus::Ok
+                }
+                Err(_) => HriStatus::InvalidValue,
             }
         })
     })

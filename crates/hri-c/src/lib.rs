@@ -86,6 +86,9 @@ pub enum HriStatus {
     FaultOuterNonFinite = 19,
     /// The handle is in use by another thread's call: nothing was done (no command written).
     Busy = 20,
+    /// Step: the pose task's orientation error reached its barrier `κ_o` (24 on the rotation;
+    /// beyond the paper); safe command written.
+    FaultOrientationBarrierReached = 21,
 }
 
 impl HriStatus {
@@ -102,6 +105,7 @@ impl HriStatus {
             Fault::InnerWeights => HriStatus::FaultInnerWeights,
             Fault::HurwitzLost => HriStatus::FaultHurwitzLost,
             Fault::OuterNonFinite => HriStatus::FaultOuterNonFinite,
+            Fault::OrientationBarrierReached => HriStatus::FaultOrientationBarrierReached,
         }
     }
 }

@@ -668,8 +668,11 @@ fn a_scenario_file_runs_and_gives_its_figures_of_merit() {
         cost_c_n2s: 0.0,
         max_e1_m: 0.0,
         max_e1_settled_m: 0.0,
-        final_b_r: [0.0; 3],
+        final_b_r: [0.0; 6],
         task_dim: 0,
+        cost_torque_n2m2s: 0.0,
+        max_e1_o_rad: 0.0,
+        max_e1_o_settled_rad: 0.0,
         completed: 0,
         failure_t_s: 0.0,
         limit_excursions: 7,
@@ -685,9 +688,37 @@ fn a_scenario_file_runs_and_gives_its_figures_of_merit() {
     let run = hri_arm::ArmScenario::new(c).unwrap().run();
     assert_eq!(f.cost_c_n2s, run.metrics.cost_c_n2s);
     assert_eq!(f.max_e1_m, run.metrics.max_e1_m);
-    assert_eq!(f.final_b_r, run.metrics.final_b_r);
+    assert_eq!(f.final_b_r[..3], run.metrics.final_b_r);
+    assert!(f.final_b_r[3..].iter().all(|b| b.is_nan()));
     assert_eq!((f.task_dim, f.completed, f.limit_excursions), (3, 1, 0));
-    assert!(f.failure_t_s.is_nan());
+    assert!(f.failure_t_s.is_nan() && f.cost_torque_n2m2s.is_nan() && f.max_e1_o_rad.is_nan());
+    // A pose scenario's text: six axes, the torque's C and the orientation's error beside.
+    let mut c = hri_arm::ArmScenarioConfig::from_toml(hri_arm::PANDA_POSE_ADAPTIVE_TOML).unwrap();
+    c.time.t_final_s = 1.0;
+    c.time.settle_time_s = 0.5;
+    let text = CString::new(hri_arm::PANDA_POSE_ADAPTIVE_TOML).unwrap();
+    assert_eq!(
+        unsafe { hri_run_scenario(text.as_ptr(), 1.0, &mut f, err.as_mut_ptr(), err.len()) },
+        HriStatus::Ok
+    );
+    let run = hri_arm::PoseScenario::new(c).unwrap().run();
+    let o = run.metrics.orientation.unwrap();
+    assert_eq!((f.task_dim, f.completed), (6, 1));
+    assert_eq!(f.final_b_r, run.metrics.final_b_r);
+    assert_eq!(
+        (
+            f.cost_c_n2s,
+            f.cost_torque_n2m2s,
+            f.max_e1_o_rad,
+            f.max_e1_o_settled_rad
+        ),
+        (
+            run.metrics.cost_c_n2s,
+            o.cost_torque_n2m2s,
+            o.max_e1_rad,
+            o.max_e1_settled_rad
+        )
+    );
     // A planar scenario's text, shortened to 0.5 s: two axes, the third B_r NaN.
     let text = CString::new(hri_scenarios::PAPER_ADAPTIVE_TOML).unwrap();
     assert_eq!(
@@ -881,4 +912,89 @@ fn the_loops_integrate_the_measured_interval() {
     for h in [fast, slow] {
         assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
     }
+}
+
+/// The pose task through the C ABI (beyond the paper): the controller of the Panda's pose
+/// scenario steps six axes and gives the Rust sampled-data pose run's commands to round-off;
+/// the tool's coordinates from its position and rotation are the run's `x`; what is not a
+/// rotation, and a position task's controller, are refused.
+#[test]
+fn the_pose_controller_gives_the_rust_sampled_pose_runs_commands() {
+    let mut c = hri_arm::ArmScenarioConfig::from_toml(hri_arm::PANDA_POSE_ADAPTIVE_TOML).unwrap();
+    c.time.t_final_s = 1.0;
+    c.time.settle_time_s = 0.5;
+    c.time.output_interval_s = 1e-3;
+    c.simulation.loop_kind = hri_scenarios::LoopConfig::Sampled { rate_hz: 1000.0 };
+    let s = hri_arm::PoseScenario::new(c.clone()).unwrap();
+    let run = s.run();
+    assert!(run.completed(), "{:?}", run.failure);
+    let col = |n: &str| run.trace.column(n).unwrap();
+    let axes = |p: &str| [1, 2, 3, 4, 5, 6].map(|i| col(&format!("{p}{i}")));
+    let (t, x, v, f, tau) = (col("t"), axes("x"), axes("x_dot"), axes("f_h"), axes("tau"));
+    let h = controller(&c.to_toml()).unwrap();
+    let mut dim = 0;
+    assert_eq!(
+        unsafe { hri_controller_task_dim(h, &mut dim) },
+        HriStatus::Ok
+    );
+    assert_eq!(dim, 6);
+    let mut worst = 0.0_f64;
+    for k in 0..t.len() {
+        let at = |a: &[Vec<f64>; 6]| std::array::from_fn::<f64, 6, _>(|i| a[i][k]);
+        let d = s.desired_at(t[k]);
+        let mut out = [0.0; 6];
+        let status = step(
+            h,
+            t[k],
+            [
+                &at(&x),
+                &at(&v),
+                d.p.as_slice(),
+                d.v.as_slice(),
+                d.a.as_slice(),
+                &at(&f),
+            ],
+            &mut out,
+        );
+        assert_eq!(status, HriStatus::Ok, "t = {}", t[k]);
+        for i in 0..6 {
+            worst = worst.max((out[i] - tau[i][k]).abs() / (1.0 + tau[i][k].abs()));
+        }
+    }
+    assert!(worst <= 1e-12, "{worst}");
+    // The tool's pose at the start as the task's coordinates: the run's x at t = 0.
+    let arm = hri_api::Scenario::of_arm(c.clone()).unwrap().arm().unwrap();
+    let q0 = s.start_posture();
+    let (mut p, mut r) = ([0.0; 3], [0.0; 9]);
+    let mut arm = arm;
+    arm.tool_position(&q0, &mut p).unwrap();
+    arm.tool_rotation(&q0, &mut r).unwrap();
+    let mut coords = [0.0; 6];
+    let pose = |p: &[f64], r: &[f64], out: &mut [f64; 6]| unsafe {
+        hri_controller_pose_coordinates(h, p.as_ptr(), r.as_ptr(), out.as_mut_ptr())
+    };
+    assert_eq!(pose(&p, &r, &mut coords), HriStatus::Ok);
+    for i in 0..6 {
+        assert!(
+            (coords[i] - x[i][0]).abs() < 1e-12,
+            "{coords:?} against x(0)"
+        );
+    }
+    let mut bad = r;
+    bad[0] *= 1.1;
+    assert_eq!(pose(&p, &bad, &mut coords), HriStatus::InvalidValue);
+    bad[0] = f64::NAN;
+    assert_eq!(pose(&p, &bad, &mut coords), HriStatus::NonFinite);
+    assert_eq!(
+        unsafe { hri_controller_pose_coordinates(h, p.as_ptr(), null(), coords.as_mut_ptr()) },
+        HriStatus::NullPointer
+    );
+    assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
+    // A position task has no orientation.
+    let h = controller(PANDA).unwrap();
+    assert_eq!(
+        unsafe { hri_controller_pose_coordinates(h, p.as_ptr(), r.as_ptr(), coords.as_mut_ptr()) },
+        HriStatus::InvalidValue
+    );
+    assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
 }

@@ -159,6 +159,7 @@ fn spec_from_parts(
     task_dim: usize,
     x_b: Option<(Vec<f64>, Vec<f64>)>,
     start: Option<Vec<f64>>,
+    chart_centre: Option<Vec<f64>>,
 ) -> PyResult<ControllerSpec> {
     let mut spec =
         ControllerSpec::from_tables(inner_toml, outer_toml, task_dim).map_err(api_err)?;
@@ -169,6 +170,9 @@ fn spec_from_parts(
     }
     if let Some(s) = start {
         spec = spec.with_start(&s).map_err(api_err)?;
+    }
+    if let Some(c) = chart_centre {
+        spec = spec.with_chart_centre(&c).map_err(api_err)?;
     }
     Ok(spec)
 }
@@ -187,8 +191,16 @@ fn reduce<'py>(
 }
 
 /// The spec's parts for `_from_parts`: `(inner_toml, outer_toml, task_dim, x_b0, x_b_dot0,
-/// start)`.
-type SpecParts = (String, String, usize, Vec<f64>, Vec<f64>, Option<Vec<f64>>);
+/// start, chart_centre)` (the chart's centre by rows, a pose task's).
+type SpecParts = (
+    String,
+    String,
+    usize,
+    Vec<f64>,
+    Vec<f64>,
+    Option<Vec<f64>>,
+    Option<Vec<f64>>,
+);
 
 fn spec_parts(s: &ControllerSpec) -> PyResult<SpecParts> {
     Ok((
@@ -198,6 +210,7 @@ fn spec_parts(s: &ControllerSpec) -> PyResult<SpecParts> {
         s.x_b0.clone(),
         s.x_b_dot0.clone(),
         s.start.clone(),
+        s.chart_centre.map(|c| c.concat()),
     ))
 }
 
@@ -237,7 +250,7 @@ impl PyCascade {
         period_s: f64,
         task_dim: usize,
     ) -> PyResult<Self> {
-        let spec = spec_from_parts(Some(inner_toml), Some(outer_toml), task_dim, None, None)?;
+        let spec = spec_from_parts(Some(inner_toml), Some(outer_toml), task_dim, None, None, None)?;
         Ok(Self {
             c: Cascade::new(spec, period_s).map_err(api_err)?,
         })
@@ -255,6 +268,7 @@ impl PyCascade {
         x_b_dot0: Vec<f64>,
         state: &Bound<'_, PyDict>,
         start: Option<Vec<f64>>,
+        chart_centre: Option<Vec<f64>>,
     ) -> PyResult<Self> {
         let spec = spec_from_parts(
             Some(inner_toml),
@@ -262,6 +276,7 @@ impl PyCascade {
             task_dim,
             Some((x_b0, x_b_dot0)),
             start,
+            chart_centre,
         )?;
         let mut c = Self {
             c: Cascade::new(spec, period_s).map_err(api_err)?,
@@ -276,7 +291,7 @@ impl PyCascade {
         self.c.period().seconds()
     }
 
-    /// The task's dimension: 2 or 3.
+    /// The task's dimension: 2, 3 or 6 (the whole pose).
     #[getter]
     fn task_dim(&self) -> usize {
         self.c.task_dim()
@@ -330,7 +345,7 @@ impl PyCascade {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let me = slf.borrow();
         let py = slf.py();
-        let (inner, outer, dim, x_b0, x_b_dot0, start) = spec_parts(me.c.spec())?;
+        let (inner, outer, dim, x_b0, x_b_dot0, start, chart) = spec_parts(me.c.spec())?;
         let parts = (
             inner,
             outer,
@@ -340,6 +355,7 @@ impl PyCascade {
             x_b_dot0,
             me.state(py)?,
             start,
+            chart,
         )
             .into_pyobject(py)?;
         reduce(slf.as_any(), parts)
@@ -363,9 +379,9 @@ fn one_of(
         (Some(t), None) => {
             let d = task_dim.unwrap_or(2);
             if what == "InnerLoop" {
-                spec_from_parts(Some(t), None, d, None, None)?
+                spec_from_parts(Some(t), None, d, None, None, None)?
             } else {
-                spec_from_parts(None, Some(t), d, None, None)?
+                spec_from_parts(None, Some(t), d, None, None, None)?
             }
         }
         (None, Some(s)) => {
@@ -429,7 +445,7 @@ impl PyInnerLoop {
         task_dim: usize,
         state: &Bound<'_, PyDict>,
     ) -> PyResult<Self> {
-        let spec = spec_from_parts(Some(inner_toml), None, task_dim, None, None)?;
+        let spec = spec_from_parts(Some(inner_toml), None, task_dim, None, None, None)?;
         let mut l = Self {
             l: InnerLoop::new(spec, period_s).map_err(api_err)?,
         };
@@ -437,7 +453,7 @@ impl PyInnerLoop {
         Ok(l)
     }
 
-    /// The task's dimension: 2 or 3.
+    /// The task's dimension: 2, 3 or 6 (the whole pose).
     #[getter]
     fn task_dim(&self) -> usize {
         self.l.spec().task_dim
@@ -536,6 +552,7 @@ impl PyImpedanceLoop {
         x_b0: Vec<f64>,
         x_b_dot0: Vec<f64>,
         start: Option<Vec<f64>>,
+        chart_centre: Option<Vec<f64>>,
     ) -> PyResult<Self> {
         let spec = spec_from_parts(
             None,
@@ -543,6 +560,7 @@ impl PyImpedanceLoop {
             task_dim,
             Some((x_b0, x_b_dot0)),
             start,
+            chart_centre,
         )?;
         let mut l = Self {
             l: ImpedanceLoop::new(spec, period_s).map_err(api_err)?,
@@ -551,7 +569,7 @@ impl PyImpedanceLoop {
         Ok(l)
     }
 
-    /// The task's dimension: 2 or 3.
+    /// The task's dimension: 2, 3 or 6 (the whole pose).
     #[getter]
     fn task_dim(&self) -> usize {
         self.l.spec().task_dim
@@ -599,7 +617,7 @@ impl PyImpedanceLoop {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let me = slf.borrow();
         let py = slf.py();
-        let (_, outer, dim, x_b0, x_b_dot0, start) = spec_parts(me.l.spec())?;
+        let (_, outer, dim, x_b0, x_b_dot0, start, chart) = spec_parts(me.l.spec())?;
         let parts = (
             outer,
             me.l.period().seconds(),
@@ -608,6 +626,7 @@ impl PyImpedanceLoop {
             x_b0,
             x_b_dot0,
             start,
+            chart,
         )
             .into_pyobject(py)?;
         reduce(slf.as_any(), parts)
@@ -661,6 +680,7 @@ impl PySupervised {
         state: &Bound<'_, PyDict>,
         max_gap_periods: f64,
         start: Option<Vec<f64>>,
+        chart_centre: Option<Vec<f64>>,
     ) -> PyResult<Self> {
         let spec = spec_from_parts(
             Some(inner_toml),
@@ -668,6 +688,7 @@ impl PySupervised {
             task_dim,
             Some((x_b0, x_b_dot0)),
             start,
+            chart_centre,
         )?;
         let mut s = Self {
             s: Supervised::new(spec, period_s, max_gap_periods).map_err(api_err)?,
@@ -682,7 +703,7 @@ impl PySupervised {
         self.s.period().seconds()
     }
 
-    /// The task's dimension: 2 or 3.
+    /// The task's dimension: 2, 3 or 6 (the whole pose).
     #[getter]
     fn task_dim(&self) -> usize {
         self.s.task_dim()
@@ -758,7 +779,7 @@ impl PySupervised {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let me = slf.borrow();
         let py = slf.py();
-        let (inner, outer, dim, x_b0, x_b_dot0, start) = spec_parts(me.s.spec())?;
+        let (inner, outer, dim, x_b0, x_b_dot0, start, chart) = spec_parts(me.s.spec())?;
         let parts = (
             inner,
             outer,
@@ -769,6 +790,7 @@ impl PySupervised {
             me.state(py)?,
             me.s.max_gap_periods(),
             start,
+            chart,
         )
             .into_pyobject(py)?;
         reduce(slf.as_any(), parts)

@@ -182,6 +182,13 @@ pub fn log_of_exp(w: &Vector3<f64>) -> Vector3<f64> {
     }
 }
 
+/// The coordinates `log(R R_cᵀ)` of the rotation `R` in the chart centred at `R_c` (world axes:
+/// `R = exp(x) R_c`), the orientation rows of a pose task (**beyond the paper**;
+/// docs/theory.md, "The whole pose"). Both must be rotations.
+pub fn chart(r: &Matrix3<f64>, centre: &Matrix3<f64>) -> Vector3<f64> {
+    log(&(r * centre.transpose()))
+}
+
 /// `log(R)`: the rotation vector `θ n` with `θ ∈ [0, π]` (the branches in the module's
 /// documentation). `R` must be a rotation ([`rotation`] checks one from a user).
 pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {

@@ -11,8 +11,10 @@ use hri_scenarios::StudyConfig;
 
 #[test]
 fn the_fault_list_has_one_code_and_one_name_per_fault() {
+    // The codes run from 10 and skip 20 (C's HRI_STATUS_BUSY, not a fault).
     for (i, f) in Fault::ALL.iter().enumerate() {
-        assert_eq!(f.code(), 10 + i as u32);
+        let code = 10 + i as u32;
+        assert_eq!(f.code(), if code >= 20 { code + 1 } else { code });
         assert_eq!(Fault::from_name(f.name()), Some(*f));
     }
     let names: std::collections::BTreeSet<_> = Fault::ALL.iter().map(|f| f.name()).collect();
@@ -138,9 +140,67 @@ fn the_kind_of_every_shipped_scenario_is_found_from_its_text() {
         assert_eq!(StudyKind::of(t), StudyKind::Arm);
         assert_eq!(Scenario::from_toml(t).unwrap().task_dim(), 3);
     }
+    for t in [
+        hri_arm::PANDA_POSE_ADAPTIVE_TOML,
+        hri_arm::PANDA_POSE_FIXED_ORIENTATION_TOML,
+        hri_arm::UR5_POSE_ADAPTIVE_TOML,
+    ] {
+        assert_eq!(StudyKind::of(t), StudyKind::Pose);
+        let s = Scenario::from_toml(t).unwrap();
+        assert_eq!(s.task_dim(), 6);
+        // Its controller is the pose task's, in the plan's chart.
+        let spec = s.controller_spec();
+        assert_eq!((spec.task_dim, spec.x_b0.len()), (6, 6));
+        assert!(spec.chart_centre.is_some());
+        let c = Supervised::new(spec, 1e-3, 3.0).unwrap();
+        assert_eq!(c.task_dim(), 6);
+    }
     let p = hri_scenarios::PAPER_FIXED_TOML;
     assert_eq!(StudyKind::of(p), StudyKind::Planar);
     assert_eq!(Scenario::from_toml(p).unwrap().task_dim(), 2);
+}
+
+/// A pose task's coordinates of a tool's position and rotation: `[p; log(R R_cᵀ)]` in the
+/// scenario's chart (its plan's start orientation), so the start's are the run's `x(0)`; a
+/// matrix that is not a rotation, a quaternion-less zero matrix, and a position task's
+/// controller are refused, naming the argument.
+#[test]
+fn a_tools_rotation_becomes_the_pose_tasks_coordinates() {
+    let s = Scenario::from_toml(hri_arm::PANDA_POSE_ADAPTIVE_TOML)
+        .unwrap()
+        .with_final_time(0.01)
+        .unwrap();
+    let run = s.run().unwrap();
+    let x0: Vec<f64> = (1..=6)
+        .map(|i| run.trace.column(&format!("x{i}")).unwrap()[0])
+        .collect();
+    let mut arm = s.arm().unwrap();
+    let q0 = s.start_posture().unwrap().unwrap();
+    let (mut p, mut r) = ([0.0; 3], [0.0; 9]);
+    arm.tool_position(&q0, &mut p).unwrap();
+    arm.tool_rotation(&q0, &mut r).unwrap();
+    let spec = s.controller_spec();
+    let x = spec.pose_coordinates(&p, &r).unwrap();
+    for i in 0..6 {
+        assert!((x[i] - x0[i]).abs() < 1e-12, "{x:?} against {x0:?}");
+    }
+    // The start is 0.1 rad off the plan: the orientation's coordinates are −start_offset_rad.
+    assert!((x[4] + 0.1).abs() < 1e-9 && x[3].abs() < 1e-9, "{x:?}");
+    for (bad, what) in [
+        ([0.0; 9], "rotation"),
+        ([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0], "rotation"),
+    ] {
+        let e = spec.pose_coordinates(&p, &bad).unwrap_err();
+        assert!(hri_config::chain(&e).contains(what), "{e}");
+    }
+    let e = spec.pose_coordinates(&p, &r[..8]).unwrap_err();
+    assert!(e.to_string().contains("rotation"), "{e}");
+    let e = Scenario::paper(Case::Adaptive)
+        .unwrap()
+        .controller_spec()
+        .pose_coordinates(&p, &r)
+        .unwrap_err();
+    assert!(hri_config::chain(&e).contains("no orientation"), "{e}");
 }
 
 #[test]
@@ -392,4 +452,64 @@ fn the_arm_gives_the_tool_frames_pose_and_six_row_jacobian() {
     assert_eq!(&b6[..3], &b3[..]);
     assert!(arm.jacobian6(&q, &mut j3).is_err());
     assert!(arm.tool_rotation(&q[..3], &mut [0.0; 9]).is_err());
+}
+
+/// A pose task's wrench to joint torques through the boundary's arm (beyond the paper): on the
+/// UR5 (no null space) exactly `J₆ᵀw`; on the Panda the posture task's torque beside it, which
+/// the operational space does not see (`J̄₆ᵀτ̄ = w`); the wrong output size is a shape error
+/// naming the argument.
+#[test]
+fn a_pose_tasks_wrench_maps_to_joint_torques_by_the_plants_rule() {
+    use nalgebra::{DMatrix, DVector};
+    let w = [3.0, -2.0, 1.5, 0.4, -0.3, 0.2];
+    for (text, n) in [
+        (hri_arm::UR5_POSE_ADAPTIVE_TOML, 6),
+        (hri_arm::PANDA_POSE_ADAPTIVE_TOML, 7),
+    ] {
+        let s = Scenario::from_toml(text).unwrap();
+        assert_eq!(s.kind(), StudyKind::Pose);
+        assert_eq!(s.task_dim(), 6);
+        let mut arm = s.arm().unwrap();
+        let q = s.start_posture().unwrap().unwrap();
+        let qd = vec![0.1; n];
+        let (mut torque, mut total, mut force) = (vec![0.0; n], vec![0.0; n], [0.0; 6]);
+        let out = JointTorquesOut {
+            torque: &mut torque,
+            total: &mut total,
+            task_force: &mut force,
+        };
+        arm.joint_torques(&q, &qd, &w, None, 1e-3, out).unwrap();
+        let mut j = vec![0.0; 6 * n];
+        arm.jacobian6(&q, &mut j).unwrap();
+        let j = DMatrix::from_row_slice(6, n, &j);
+        let tau = DVector::from_column_slice(&torque);
+        let jt_w = j.transpose() * DVector::from_column_slice(&w);
+        if n == 6 {
+            assert!((&tau - &jt_w).amax() < 1e-12, "{tau} against {jt_w}");
+        } else {
+            let mut m = vec![0.0; n * n];
+            arm.mass_matrix(&q, &mut m).unwrap();
+            let m_inv = DMatrix::from_row_slice(n, n, &m).try_inverse().unwrap();
+            let lambda = (&j * &m_inv * j.transpose()).try_inverse().unwrap();
+            let delivered = lambda * &j * &m_inv * &tau;
+            let w = DVector::from_column_slice(&w);
+            assert!((&delivered - &w).amax() < 1e-9, "{delivered} against {w}");
+            assert!(
+                (&tau - &jt_w).amax() > 1e-6,
+                "the posture task's torque is there"
+            );
+        }
+    }
+    // A wrench with a tool point's task force buffer: the output's size named.
+    let mut arm = Arm::bundled("panda").unwrap();
+    let (mut torque, mut total, mut force) = ([0.0; 7], [0.0; 7], [0.0; 3]);
+    let out = JointTorquesOut {
+        torque: &mut torque,
+        total: &mut total,
+        task_force: &mut force,
+    };
+    let e = arm
+        .joint_torques(&[0.0; 7], &[0.0; 7], &w, None, 1e-3, out)
+        .unwrap_err();
+    assert!(e.to_string().contains("task_force"), "{e}");
 }

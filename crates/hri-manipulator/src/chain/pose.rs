@@ -60,7 +60,7 @@ impl<const N: usize> ToolPose<N> {
 
     /// The chart coordinates of the rotation `r`: `log(R R_cᵀ)`.
     pub fn chart(&self, r: &Matrix3<f64>) -> Vector3<f64> {
-        hri_so3::log(&(r * self.centre.transpose()))
+        hri_so3::chart(r, &self.centre)
     }
 
     fn pose(&self, data: &mut ChainData<N>, q: &SVector<f64, N>) -> Vector6<f64> {

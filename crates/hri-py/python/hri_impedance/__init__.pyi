@@ -258,7 +258,7 @@ class Cascade:
         inner_toml: str, outer_toml: str, period_s: float = 1e-3, task_dim: int = 2
     ) -> "Cascade":
         """From the TOML of an [inner] and an [outer] table (without their headers), for
-        task_dim axes (2 or 3)."""
+        task_dim axes (2, 3 or 6)."""
     @property
     def period_s(self) -> float: ...
     @property
