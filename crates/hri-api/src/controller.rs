@@ -111,13 +111,14 @@ impl ControllerSpec {
         })
     }
 
-    /// With the chart's centre `R_c` of a pose task (9 values, row-major; a rotation, checked,
-    /// and projected onto SO(3)).
+    /// With the chart's centre `R_c` of a pose task (9 values, row-major): a rotation, checked
+    /// as [`hri_so3::rotation`] checks one, and kept as given (a spec's own centre, saved and
+    /// restored, gives the same coordinates bit for bit).
     pub fn with_chart_centre(mut self, centre: &[f64]) -> Result<Self, ApiError> {
         let c = sized("chart_centre", centre, 9, "a 3 × 3 matrix by rows")?;
-        let rows = std::array::from_fn(|i| std::array::from_fn(|j| c[3 * i + j]));
-        let r = hri_so3::rotation("chart_centre", rows).map_err(ApiError::config)?;
-        self.chart_centre = Some(std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)])));
+        let rows: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| c[3 * i + j]));
+        hri_so3::rotation("chart_centre", rows).map_err(ApiError::config)?;
+        self.chart_centre = Some(rows);
         Ok(self)
     }
 

@@ -444,6 +444,17 @@ impl Scenario {
         }
     }
 
+    /// A pose scenario's task coordinates `[p; log(R R_cᵀ)]` of a tool at `position` with the
+    /// rotation `rotation` (9 values, row-major), in its plan's chart
+    /// ([`ControllerSpec::pose_coordinates`]); refused for a position task.
+    pub fn pose_coordinates(
+        &self,
+        position: &[f64],
+        rotation: &[f64],
+    ) -> Result<[f64; 6], ApiError> {
+        self.controller_spec().pose_coordinates(position, rotation)
+    }
+
     /// The arm of an arm scenario (with its posture task, drives and start posture).
     pub fn arm(&self) -> Result<Arm, ApiError> {
         match self.arm_config() {

@@ -409,6 +409,27 @@ enum HriStatus hri_arm_joint_torques(uint64_t handle,
                                      size_t out_len);
 
 /*
+ [`hri_arm_joint_torques`] of a pose task's wrench `wrench` (6 doubles: the force, N, and
+ the torque about the tool, N·m, base frame; beyond the paper) through the tool frame's
+ 6 × n Jacobian: `τ̄ = J₆ᵀw + (I − J₆ᵀJ̄₆ᵀ)τ₀`, the posture task only where seven joints
+ leave a null space; an arm of fewer than six joints gives `HRI_STATUS_WRONG_LENGTH`.
+
+ # Safety
+
+ As [`hri_arm_joint_torques`], with `wrench` 6 doubles.
+ */
+enum HriStatus hri_arm_pose_joint_torques(uint64_t handle,
+                                          const double *q,
+                                          const double *q_dot,
+                                          size_t n,
+                                          const double *wrench,
+                                          const double *previous_total,
+                                          double period_s,
+                                          double *torque_out,
+                                          double *total_out,
+                                          size_t out_len);
+
+/*
  The joint accelerations of the arm as the project's plant simulates it, for a closed loop
  written in C: `q̈ = M̄⁻¹(Jᵀ(τ + f_ext) + (I − JᵀJ̄ᵀ)τ₀ − C̄q̇ − Ḡ)` with the task force
  `tau_task` (3, N), the external force at the tool `f_ext` (3, N; the human's), the posture

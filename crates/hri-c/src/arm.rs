@@ -162,7 +162,7 @@ pub unsafe extern "C" fn hri_arm_joints(handle: u64, out: *mut usize) -> HriStat
 unsafe fn with_args(
     handle: u64,
     n: usize,
-    inputs: &[(*const f64, bool)],
+    inputs: &[(*const f64, Option<usize>)],
     out: *mut f64,
     out_len: usize,
     f: impl FnOnce(&mut Arm, [&[f64]; 4], &mut [f64]) -> Result<(), ArmError>,
@@ -174,8 +174,9 @@ unsafe fn with_args(
             }
             let mut args: [&[f64]; 4] = [&[]; 4];
             for (k, &(p, task)) in inputs.iter().enumerate() {
-                // SAFETY: `n` (a joint vector) or 3 (a task vector) doubles (the contract).
-                match unsafe { input(p, if task { 3 } else { n }) } {
+                // SAFETY: `n` (a joint vector) or the task's length (3, or a pose task's 6)
+                // doubles (the contract).
+                match unsafe { input(p, task.unwrap_or(n)) } {
                     Ok(s) => args[k] = s,
                     Err(s) => return s,
                 }
@@ -204,7 +205,7 @@ pub unsafe extern "C" fn hri_arm_tool_position(
 ) -> HriStatus {
     // SAFETY: forwarded contract.
     unsafe {
-        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+        with_args(handle, n, &[(q, None)], out, out_len, |a, v, o| {
             a.tool_position(v[0], o)
         })
     }
@@ -226,7 +227,7 @@ pub unsafe extern "C" fn hri_arm_tool_rotation(
 ) -> HriStatus {
     // SAFETY: forwarded contract.
     unsafe {
-        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+        with_args(handle, n, &[(q, None)], out, out_len, |a, v, o| {
             a.tool_rotation(v[0], o)
         })
     }
@@ -248,7 +249,7 @@ pub unsafe extern "C" fn hri_arm_jacobian6(
 ) -> HriStatus {
     // SAFETY: forwarded contract.
     unsafe {
-        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+        with_args(handle, n, &[(q, None)], out, out_len, |a, v, o| {
             a.jacobian6(v[0], o)
         })
     }
@@ -269,7 +270,7 @@ pub unsafe extern "C" fn hri_arm_jacobian(
 ) -> HriStatus {
     // SAFETY: forwarded contract.
     unsafe {
-        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+        with_args(handle, n, &[(q, None)], out, out_len, |a, v, o| {
             a.jacobian(v[0], o)
         })
     }
@@ -289,7 +290,7 @@ pub unsafe extern "C" fn hri_arm_jdot_qdot(
     out: *mut f64,
     out_len: usize,
 ) -> HriStatus {
-    let ins = [(q, false), (q_dot, false)];
+    let ins = [(q, None), (q_dot, None)];
     // SAFETY: forwarded contract.
     unsafe {
         with_args(handle, n, &ins, out, out_len, |a, v, o| {
@@ -313,7 +314,7 @@ pub unsafe extern "C" fn hri_arm_mass_matrix(
 ) -> HriStatus {
     // SAFETY: forwarded contract.
     unsafe {
-        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+        with_args(handle, n, &[(q, None)], out, out_len, |a, v, o| {
             a.mass_matrix(v[0], o)
         })
     }
@@ -333,7 +334,7 @@ pub unsafe extern "C" fn hri_arm_nle(
     out: *mut f64,
     out_len: usize,
 ) -> HriStatus {
-    let ins = [(q, false), (q_dot, false)];
+    let ins = [(q, None), (q_dot, None)];
     // SAFETY: forwarded contract.
     unsafe {
         with_args(handle, n, &ins, out, out_len, |a, v, o| {
@@ -357,7 +358,7 @@ pub unsafe extern "C" fn hri_arm_gravity(
 ) -> HriStatus {
     // SAFETY: forwarded contract.
     unsafe {
-        with_args(handle, n, &[(q, false)], out, out_len, |a, v, o| {
+        with_args(handle, n, &[(q, None)], out, out_len, |a, v, o| {
             a.gravity(v[0], o)
         })
     }
@@ -379,7 +380,7 @@ pub unsafe extern "C" fn hri_arm_aba(
     out: *mut f64,
     out_len: usize,
 ) -> HriStatus {
-    let ins = [(q, false), (q_dot, false), (tau, false)];
+    let ins = [(q, None), (q_dot, None), (tau, None)];
     // SAFETY: forwarded contract.
     unsafe {
         with_args(handle, n, &ins, out, out_len, |a, v, o| {
@@ -416,14 +417,63 @@ pub unsafe extern "C" fn hri_arm_joint_torques(
     total_out: *mut f64,
     out_len: usize,
 ) -> HriStatus {
-    let ins = [(q, false), (q_dot, false), (tau_task, true)];
+    let ins = [(q, None), (q_dot, None), (tau_task, Some(3))];
+    let outs = (previous_total, period_s, torque_out, total_out, out_len);
+    // SAFETY: forwarded contract.
+    unsafe { joint_torques(handle, n, ins, outs) }
+}
+
+/// [`hri_arm_joint_torques`] of a pose task's wrench `wrench` (6 doubles: the force, N, and
+/// the torque about the tool, N·m, base frame; beyond the paper) through the tool frame's
+/// 6 × n Jacobian: `τ̄ = J₆ᵀw + (I − J₆ᵀJ̄₆ᵀ)τ₀`, the posture task only where seven joints
+/// leave a null space; an arm of fewer than six joints gives `HRI_STATUS_WRONG_LENGTH`.
+///
+/// # Safety
+///
+/// As [`hri_arm_joint_torques`], with `wrench` 6 doubles.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn hri_arm_pose_joint_torques(
+    handle: u64,
+    q: *const f64,
+    q_dot: *const f64,
+    n: usize,
+    wrench: *const f64,
+    previous_total: *const f64,
+    period_s: f64,
+    torque_out: *mut f64,
+    total_out: *mut f64,
+    out_len: usize,
+) -> HriStatus {
+    let ins = [(q, None), (q_dot, None), (wrench, Some(6))];
+    let outs = (previous_total, period_s, torque_out, total_out, out_len);
+    // SAFETY: forwarded contract.
+    unsafe { joint_torques(handle, n, ins, outs) }
+}
+
+/// What [`joint_torques`] writes, and from what: `previous_total`, `period_s`, `torque_out`,
+/// `total_out`, `out_len`.
+type TorqueOuts = (*const f64, f64, *mut f64, *mut f64, usize);
+
+/// The joint torques of the task force at `ins[2]` (its length the task's).
+///
+/// # Safety
+///
+/// As [`hri_arm_joint_torques`].
+unsafe fn joint_torques(
+    handle: u64,
+    n: usize,
+    ins: [(*const f64, Option<usize>); 3],
+    (previous_total, period_s, torque_out, total_out, out_len): TorqueOuts,
+) -> HriStatus {
+    let task = ins[2].1.unwrap_or(3);
     // SAFETY: forwarded contract.
     unsafe {
         with_args(handle, n, &ins, torque_out, out_len, |a, v, torque| {
             let previous =
                 (!previous_total.is_null()).then(|| std::slice::from_raw_parts(previous_total, n));
             let mut total = [0.0; hri_api::MAX_JOINTS];
-            let mut force = [0.0; 3];
+            let mut force = [0.0; 6];
             let total: &mut [f64] = if total_out.is_null() {
                 &mut total[..out_len.min(hri_api::MAX_JOINTS)]
             } else {
@@ -432,7 +482,7 @@ pub unsafe extern "C" fn hri_arm_joint_torques(
             let out = JointTorquesOut {
                 torque,
                 total,
-                task_force: &mut force,
+                task_force: &mut force[..task],
             };
             a.joint_torques(v[0], v[1], v[2], previous, period_s, out)
                 .map(|_| ())
@@ -460,7 +510,12 @@ pub unsafe extern "C" fn hri_arm_forward_dynamics(
     out: *mut f64,
     out_len: usize,
 ) -> HriStatus {
-    let ins = [(q, false), (q_dot, false), (tau_task, true), (f_ext, true)];
+    let ins = [
+        (q, None),
+        (q_dot, None),
+        (tau_task, Some(3)),
+        (f_ext, Some(3)),
+    ];
     // SAFETY: forwarded contract.
     unsafe {
         with_args(handle, n, &ins, out, out_len, |a, v, o| {

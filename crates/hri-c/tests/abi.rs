@@ -980,6 +980,47 @@ fn the_pose_controller_gives_the_rust_sampled_pose_runs_commands() {
             "{coords:?} against x(0)"
         );
     }
+    // The wrench of the first sample to joint torques: the Rust arm's, bit for bit.
+    let text = CString::new(c.to_toml()).unwrap();
+    let (mut handle, mut err) = (0, [0 as std::ffi::c_char; 256]);
+    assert_eq!(
+        unsafe {
+            hri_arm_new_from_scenario(
+                text.as_ptr(),
+                null(),
+                &mut handle,
+                err.as_mut_ptr(),
+                err.len(),
+            )
+        },
+        HriStatus::Ok
+    );
+    let w: [f64; 6] = std::array::from_fn(|i| tau[i][0]);
+    let (mut ours, mut theirs, mut total, mut force) = ([0.0; 7], [0.0; 7], [0.0; 7], [0.0; 6]);
+    let qd = [0.05; 7];
+    let status = unsafe {
+        hri_arm_pose_joint_torques(
+            handle,
+            q0.as_ptr(),
+            qd.as_ptr(),
+            7,
+            w.as_ptr(),
+            null(),
+            1e-3,
+            ours.as_mut_ptr(),
+            null_mut(),
+            7,
+        )
+    };
+    assert_eq!(status, HriStatus::Ok);
+    let out = hri_api::JointTorquesOut {
+        torque: &mut theirs,
+        total: &mut total,
+        task_force: &mut force,
+    };
+    arm.joint_torques(&q0, &qd, &w, None, 1e-3, out).unwrap();
+    assert_eq!(ours, theirs);
+    assert_eq!(hri_arm_destroy(handle), HriStatus::Ok);
     let mut bad = r;
     bad[0] *= 1.1;
     assert_eq!(pose(&p, &bad, &mut coords), HriStatus::InvalidValue);

@@ -1,11 +1,13 @@
 """The paper's scheme on the Franka Panda inside MuJoCo: MuJoCo integrates the arm, the
-project's Rust controller (the cascade of Algorithm 1, 3 axes) is stepped at 1 kHz from
-Python, its task-space command reaches the joints through `hri_impedance.Arm`'s map (with the
-scenario's null-space posture task), and the human of eq. (4) pushes at the tool point. The
-cost C = ∫‖f_H‖² dt of each case is printed beside the project's own sampled-data Panda run of
-the same scenario.
+project's Rust controller (the cascade of Algorithm 1) is stepped at 1 kHz from Python, its
+task-space command reaches the joints through `hri_impedance.Arm`'s map (with the scenario's
+null-space posture task), and the human of eq. (4) pushes at the tool point. The cost
+C = ∫‖f_H‖² dt of each case is printed beside the project's own sampled-data Panda run of the
+same scenario. With `--pose` the task is the tool's whole pose (six axes, beyond the paper):
+the controller gets the tool's rotation in its scenario's chart (`Scenario.pose_coordinates`),
+the human also twists the tool, and the torque's C is printed beside the force's.
 
-    python crates/hri-py/examples/mujoco_panda.py [T_FINAL_S]
+    python crates/hri-py/examples/mujoco_panda.py [T_FINAL_S] [--pose]
 
 The MuJoCo model is the bundled Panda URDF with its <visual> and <collision> elements
 stripped (nothing is downloaded), its finger joints fixed at 0 (the project locks them), no
@@ -66,10 +68,23 @@ def sampled(s: hri.Scenario, t_final: float) -> hri.Scenario:
     return s.with_value("simulation.loop", {"kind": "sampled", "rate_hz": 1000.0})
 
 
+def task_state(s: hri.Scenario, arm: hri.Arm, q: Any, qd: Any) -> tuple[Any, Any, Any]:
+    """The tool's task coordinates, their rate and the task's Jacobian at `(q, q̇)`: the tool
+    point's, or on a pose scenario the whole pose's (`[p; log(R R_cᵀ)]`, `[v; ω]`, 6 × 7)."""
+    if s.task_dim == 6:
+        j = arm.jacobian6(q)
+        x = s.pose_coordinates(arm.tool_position(q), arm.tool_rotation(q))
+    else:
+        j = arm.jacobian(q)
+        x = arm.tool_position(q)
+    return x, j @ qd, j
+
+
 def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: bool = False) -> dict[str, Any]:
-    """One case in MuJoCo: C and the largest ‖e1‖. `human_at_stages`: the human's force at each
-    of RK4's stages, as the project integrates it (else held over the step from the sample,
-    as `qfrc_applied` would hold it); `keep_damping`: the URDF's joint damping left in."""
+    """One case in MuJoCo: C (and a pose task's C of the torque) and the largest ‖e1‖ of the
+    position. `human_at_stages`: the human's force at each of RK4's stages, as the project
+    integrates it (else held over the step from the sample, as `qfrc_applied` would hold it);
+    `keep_damping`: the URDF's joint damping left in."""
     model = panda_model(keep_damping)
     data = mujoco.MjData(model)
     arm = hri.Arm.from_scenario(s)  # the chain, its posture task
@@ -79,8 +94,7 @@ def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: b
     data.qvel[:] = 0.0
 
     def measure(t: float, q: Any, qd: Any) -> tuple[Any, ...]:
-        x = arm.tool_position(q)
-        x_dot = arm.jacobian(q) @ qd
+        x, x_dot, _ = task_state(s, arm, q, qd)
         # The scenario's plan and human, as its own runs have them.
         x_d, x_d_dot, x_d_ddot = s.desired(t)
         return x, x_dot, x_d, x_d_dot, x_d_ddot, s.human_force(t, x, x_dot, x_d)
@@ -88,22 +102,23 @@ def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: b
     # The controller: a fixed-at-start baseline freezes its impedance at the start's signals.
     start = measure(0.0, data.qpos.copy(), data.qvel.copy())
     cascade = hri.Cascade.from_scenario(s, period_s=h, start=start)
-    held = {"tau": np.zeros(3), "stage": 0, "cost": 0.0, "f_h": start[5]}
+    held = {"tau": np.zeros(s.task_dim), "stage": 0, "cost": 0.0, "torque": 0.0, "f_h": start[5]}
     weights = np.array([1.0, 2.0, 2.0, 1.0]) * h / 6.0  # RK4's, over MuJoCo's four stages
 
     def passive(m: Any, d: Any) -> None:
-        # Called at each of RK4's four stages: the human acts continuously at the tool point,
-        # the held task command reaches the joints through the map at the stage's state.
+        # Called at each of RK4's four stages: the human acts continuously at the tool, the
+        # held task command reaches the joints through the map at the stage's state.
         q, qd = d.qpos.copy(), d.qvel.copy()
-        j = arm.jacobian(q)
-        x, x_dot = arm.tool_position(q), j @ qd
+        x, x_dot, j = task_state(s, arm, q, qd)
         if human_at_stages:
             f_h = s.human_force(d.time, x, x_dot, s.desired(d.time)[0])
         else:
             f_h = held["f_h"]
         tau_joint = arm.joint_torques(q, qd, held["tau"])["torque"]
         d.qfrc_passive[:] += tau_joint + j.T @ f_h
-        held["cost"] += weights[held["stage"] % 4] * float(f_h @ f_h)
+        w = weights[held["stage"] % 4]
+        held["cost"] += w * float(f_h[:3] @ f_h[:3])
+        held["torque"] += w * float(f_h[3:] @ f_h[3:])
         held["stage"] += 1
 
     mujoco.set_mjcb_passive(passive)
@@ -114,19 +129,23 @@ def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: b
             sig = measure(t, data.qpos.copy(), data.qvel.copy())
             # e1 = x_m − x with x_m = x_d + x_b, the reference model's state before the step.
             x_b = np.array(cascade.state()["outer"][:3])
-            worst_e1 = max(worst_e1, float(np.linalg.norm(sig[2] + x_b - sig[0])))
+            worst_e1 = max(worst_e1, float(np.linalg.norm(sig[2][:3] + x_b - sig[0][:3])))
             held["tau"], held["f_h"] = cascade.step(t, *sig), sig[5]
             mujoco.mj_step(model, data)
         outer = cascade.state()["outer"]
     finally:
         mujoco.set_mjcb_passive(None)
     assert held["stage"] == 4 * steps, held["stage"]
-    return {"cost_c_n2s": held["cost"], "max_e1_m": worst_e1, "outer": outer}
+    out = {"cost_c_n2s": held["cost"], "max_e1_m": worst_e1, "outer": outer}
+    if s.task_dim == 6:
+        out["cost_torque_n2m2s"] = held["torque"]
+    return out
 
 
-def main(t_final: float) -> None:
+def main(t_final: float, pose: bool) -> None:
     for case in ("fixed", "adaptive"):
-        s = sampled(hri.Scenario.arm("panda", case), t_final)
+        study = hri.Scenario.arm_pose if pose else hri.Scenario.arm
+        s = sampled(study("panda", case), t_final)
         ours = s.run()
         assert ours.completed, ours.failure
         mj = run_in_mujoco(s)
@@ -136,7 +155,14 @@ def main(t_final: float) -> None:
             f"relative difference {abs(c_mj - c_ours) / c_ours:.2e}; max ‖e1‖ {mj['max_e1_m']:.4f} m "
             f"(project {ours.metrics['max_e1_m']:.4f} m, κ_e {s.value('inner.kappa_e_m')} m)"
         )
+        if pose:
+            t_ours, t_mj = ours.metrics["orientation"]["cost_torque_n2m2s"], mj["cost_torque_n2m2s"]
+            print(
+                f"{'':9s} C of the torque MuJoCo = {t_mj:.9f} N²m²s, project = {t_ours:.9f} "
+                f"N²m²s, relative difference {abs(t_mj - t_ours) / t_ours:.2e}"
+            )
 
 
 if __name__ == "__main__":
-    main(float(sys.argv[1]) if len(sys.argv) > 1 else 20.0)
+    args = [a for a in sys.argv[1:] if a != "--pose"]
+    main(float(args[0]) if args else 20.0, "--pose" in sys.argv[1:])

@@ -356,8 +356,10 @@ impl PyArm {
         })
     }
 
-    /// The joint torques of a task force `tau_task` (N, from the controller), as the project's
-    /// plant applies it: `τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀` with the posture task `τ₀` (none: 0), then the
+    /// The joint torques of a task force `tau_task` (N, from the controller: 3 values at the
+    /// tool point, or a pose task's 6, force and torque, through the tool frame's 6 × N
+    /// Jacobian), as the project's plant applies it: `τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀` with the posture
+    /// task `τ₀` (none: 0; none where the task leaves no null space), then the
     /// drives' limits when set. The limits bound the **total** each drive delivers: `τ̄` plus
     /// `G(q)` when the robot compensates gravity through the same drives. `previous` is the
     /// last call's `"total"` one period `period_s` before (`None`: no rate limit). Returns
@@ -382,7 +384,8 @@ impl PyArm {
             floats(tau_task, "tau_task", 3)?,
         );
         let previous = previous.map(|p| floats(p, "previous", n)).transpose()?;
-        let (mut torque, mut total, mut force) = (vec![0.0; n], vec![0.0; n], [0.0; 3]);
+        // The task force as long as the task (the library checks `tau_task` first).
+        let (mut torque, mut total, mut force) = (vec![0.0; n], vec![0.0; n], vec![0.0; tau.len()]);
         let out = JointTorquesOut {
             torque: &mut torque,
             total: &mut total,

@@ -152,6 +152,19 @@ fn spec_of(scenario: &PyScenario, start: Option<&Bound<'_, PyAny>>) -> PyResult<
     }
 }
 
+/// The pose coordinates of `spec`'s task ([`ControllerSpec::pose_coordinates`]) from Python.
+fn pose_coordinates_of<'py>(
+    py: Python<'py>,
+    spec: &ControllerSpec,
+    position: &Bound<'py, PyAny>,
+    rotation: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p = floats(position, "position", 3)?;
+    let r = crate::convert::matrix(rotation, "rotation", 9)?;
+    let x = spec.pose_coordinates(&p, &r).map_err(api_err)?;
+    Ok(PyArray1::from_slice(py, &x))
+}
+
 /// The spec pickled as its parts.
 fn spec_from_parts(
     inner_toml: Option<&str>,
@@ -250,7 +263,14 @@ impl PyCascade {
         period_s: f64,
         task_dim: usize,
     ) -> PyResult<Self> {
-        let spec = spec_from_parts(Some(inner_toml), Some(outer_toml), task_dim, None, None, None)?;
+        let spec = spec_from_parts(
+            Some(inner_toml),
+            Some(outer_toml),
+            task_dim,
+            None,
+            None,
+            None,
+        )?;
         Ok(Self {
             c: Cascade::new(spec, period_s).map_err(api_err)?,
         })
@@ -297,6 +317,19 @@ impl PyCascade {
         self.c.task_dim()
     }
 
+    /// A pose task's coordinates `[p; log(R R_cᵀ)]` of the tool at `position` (m) with the
+    /// rotation `rotation` (3 × 3, or 9 values by rows), in its scenario's chart: what `step`
+    /// takes as `x` (and `x_d`) on six axes; `x_dot` is `[v; ω]`. Refused for a position task
+    /// and for a matrix that is not a rotation.
+    fn pose_coordinates<'py>(
+        &self,
+        py: Python<'py>,
+        position: &Bound<'py, PyAny>,
+        rotation: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        pose_coordinates_of(py, self.c.spec(), position, rotation)
+    }
+
     /// One sample at time `t` (s, finite and later than the last step's) with the measured `x`
     /// (m), `x_dot` (m/s), the plan `x_d` (m), `x_d_dot` (m/s), `x_d_ddot` (m/s²) and the
     /// measured force `f_h` (N), each a real array or a sequence of `task_dim`: returns the
@@ -316,7 +349,7 @@ impl PyCascade {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let d = self.c.task_dim();
         let v = Signals::read([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h], hri_api::SIGNALS, d)?;
-        let mut tau = [0.0; 3];
+        let mut tau = [0.0; 6];
         let tau = &mut tau[..d];
         self.c.step(t, v.slices(), tau).map_err(step_err)?;
         Ok(PyArray1::from_slice(py, tau))
@@ -481,7 +514,7 @@ impl PyInnerLoop {
             hri_api::INNER_SIGNALS,
             d,
         )?;
-        let mut tau = [0.0; 3];
+        let mut tau = [0.0; 6];
         let tau = &mut tau[..d];
         self.l.step(t, v.slices(), tau).map_err(step_err)?;
         Ok(PyArray1::from_slice(py, tau))
@@ -592,7 +625,7 @@ impl PyImpedanceLoop {
     ) -> PyResult<Bound<'py, PyDict>> {
         let d = self.l.spec().task_dim;
         let v = Signals::read([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h], hri_api::SIGNALS, d)?;
-        let mut out = [0.0; 15];
+        let mut out = [0.0; 30];
         let out = &mut out[..5 * d];
         self.l.step(t, v.slices(), out).map_err(step_err)?;
         let dict = PyDict::new(py);
@@ -709,6 +742,16 @@ impl PySupervised {
         self.s.task_dim()
     }
 
+    /// [`Cascade.pose_coordinates`]: the pose task's `x` of a tool's position and rotation.
+    fn pose_coordinates<'py>(
+        &self,
+        py: Python<'py>,
+        position: &Bound<'py, PyAny>,
+        rotation: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        pose_coordinates_of(py, self.s.spec(), position, rotation)
+    }
+
     /// One sample, as `Cascade.step`: `{"tau": the command (finite, always), "fault": None or
     /// the fault's name (`hri_impedance.FAULTS`: "not_later", "gap", "non_finite",
     /// "barrier_reached", "hurwitz_lost", ...), "message": the fault's text naming the time and
@@ -728,7 +771,7 @@ impl PySupervised {
     ) -> PyResult<Bound<'py, PyDict>> {
         let d = self.s.task_dim();
         let v = Signals::read([x, x_dot, x_d, x_d_dot, x_d_ddot, f_h], hri_api::SIGNALS, d)?;
-        let mut tau = [0.0; 3];
+        let mut tau = [0.0; 6];
         let tau = &mut tau[..d];
         let status = self.s.step(t, v.slices(), tau);
         let d = PyDict::new(py);

@@ -128,6 +128,19 @@ fn from_array(py: Python<'_>, a: &Bound<'_, PyUntypedArray>, name: &str) -> PyRe
     Ok(Floats::of(&values))
 }
 
+/// A matrix argument's values by rows: a real 2-D numpy array (any shape: the boundary checks
+/// the count), else a vector of `expected` values as [`floats`] takes it.
+pub(crate) fn matrix(v: &Bound<'_, PyAny>, name: &str, expected: usize) -> PyResult<Vec<f64>> {
+    if let Ok(a) = v.cast::<PyUntypedArray>()
+        && a.ndim() == 2
+    {
+        let np = v.py().import("numpy")?;
+        let flat = np.call_method1("ravel", (v,))?;
+        return Ok(floats(&flat, name, expected)?.to_vec());
+    }
+    Ok(floats(v, name, expected)?.to_vec())
+}
+
 /// [`floats`] into `out` without moving a [`Floats`] (a step's signals: few values, every
 /// sample): the number of values. More than 8 is refused as the wrong length it is.
 #[inline]

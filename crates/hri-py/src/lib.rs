@@ -268,6 +268,33 @@ impl PyScenario {
         )
     }
 
+    /// The shipped pose study of a bundled arm (beyond the paper), `"panda"` or `"ur5"`, case
+    /// `"adaptive"` or `"fixed"`: the tool's whole pose, six axes (position, then orientation).
+    #[staticmethod]
+    fn arm_pose(arm: &str, case: &str) -> PyResult<Self> {
+        py_scenario(
+            hri_api::bundled_arm(arm)
+                .and_then(|a| Ok((a, Case::parse(case)?)))
+                .and_then(|(a, c)| Scenario::bundled_pose(a, c)),
+        )
+    }
+
+    /// A pose scenario's task coordinates of a tool at `position` (3 values, m) with the
+    /// rotation `rotation` (a 3 × 3 array, or 9 values by rows: the tool's axes in the base
+    /// frame): `[p; log(R R_cᵀ)]` in the plan's chart, what its controller takes as `x` (its
+    /// rate is `[v; ω]`, `Arm.jacobian6(q) @ q_dot`). A matrix that is not a rotation is refused.
+    fn pose_coordinates<'py>(
+        &self,
+        py: Python<'py>,
+        position: &Bound<'py, PyAny>,
+        rotation: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let p = convert::floats(position, "position", 3)?;
+        let r = convert::matrix(rotation, "rotation", 9)?;
+        let x = self.scenario.pose_coordinates(&p, &r).map_err(api_err)?;
+        Ok(PyArray1::from_slice(py, &x))
+    }
+
     /// Whether this is an arm scenario in 3-D (the tool point or the whole pose; else the
     /// planar arm).
     #[getter]

@@ -1,6 +1,7 @@
 """The scheme in another physics engine: the Rust controller stepped at 1 kHz from Python in a
-MuJoCo Panda (examples/mujoco_panda.py), against the project's own sampled-data Panda study,
-and MuJoCo's model of the stripped Panda URDF held against hri_impedance.Arm."""
+MuJoCo Panda (examples/mujoco_panda.py), against the project's own sampled-data Panda study
+(the tool point's, and the whole pose's), and MuJoCo's model of the stripped Panda URDF held
+against hri_impedance.Arm."""
 
 import pathlib
 import sys
@@ -59,6 +60,21 @@ def test_the_panda_study_in_mujoco_agrees_with_the_projects_sampled_run():
     assert costs["adaptive"] < costs["fixed"]  # the adaptation lowers C in MuJoCo too
 
 
+def test_the_pose_study_in_mujoco_agrees_with_the_projects_sampled_run():
+    # The whole pose (beyond the paper): the tool's rotation in the scenario's chart, the
+    # human's torque about the tool, the wrench through J6; both C to 1e-9.
+    for case in ("fixed", "adaptive"):
+        s = mp.sampled(hri.Scenario.arm_pose("panda", case), 10.0)
+        ours = s.run()
+        assert ours.completed
+        mj = mp.run_in_mujoco(s)
+        c, torque = ours.metrics["cost_c_n2s"], ours.metrics["orientation"]["cost_torque_n2m2s"]
+        # Measured 1.4e-12 (force) and 7.5e-13 (torque) over 2 s.
+        assert abs(mj["cost_c_n2s"] - c) <= 1e-9 * c, (case, mj["cost_c_n2s"], c)
+        assert abs(mj["cost_torque_n2m2s"] - torque) <= 1e-9 * torque, (case, mj, torque)
+        assert mj["max_e1_m"] < s.value("inner.kappa_e_m")
+
+
 def test_what_the_agreement_rests_on():
     s = mp.sampled(hri.Scenario.arm("panda", "adaptive"), 2.0)
     c = s.run().metrics["cost_c_n2s"]
@@ -79,3 +95,8 @@ def test_the_example_runs():
         capture_output=True, text=True, check=True,
     ).stdout
     assert out.count("relative difference") == 2, out
+    out = subprocess.run(
+        [sys.executable, str(pathlib.Path(mp.__file__)), "0.5", "--pose"],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    assert out.count("C of the torque") == 2, out

@@ -42,7 +42,7 @@ or a column; any strides) or a sequence of numbers."""
 
 FAULTS: list[str]
 """The names of a supervised controller's faults, the library's one list (C's
-HRI_STATUS_FAULT_* are their codes, in this order from 10)."""
+HRI_STATUS_FAULT_* are their codes, in this order from 10, 20 skipped: C's HRI_STATUS_BUSY)."""
 
 class HriError(Exception):
     """The base of every error of hri_impedance."""
@@ -96,12 +96,26 @@ class Scenario:
     def arm(arm: str, case: str) -> "Scenario":
         """The shipped 3-D study of a bundled arm, "panda" or "ur5", case "adaptive" or "fixed"
         (beyond the paper)."""
+    @staticmethod
+    def arm_pose(arm: str, case: str) -> "Scenario":
+        """The shipped pose study of a bundled arm (beyond the paper), "panda" or "ur5", case
+        "adaptive" or "fixed": the tool's whole pose, six axes (position, then orientation)."""
+    def pose_coordinates(self, position: _Vector, rotation: Any) -> npt.NDArray[np.float64]:
+        """A pose scenario's task coordinates [p; log(R R_c^T)] of a tool at `position` (m)
+        with the rotation `rotation` (3 x 3, or 9 values by rows), in its plan's chart: what its
+        controller takes as x (its rate is [v; ω], Arm.jacobian6(q) @ q_dot). A matrix that is
+        not a rotation is refused."""
     @property
     def is_arm(self) -> bool:
-        """Whether this is an arm scenario in 3-D (else the planar arm)."""
+        """Whether this is an arm scenario in 3-D (the tool point or the whole pose; else the
+        planar arm)."""
+    @property
+    def is_pose(self) -> bool:
+        """Whether this is a pose scenario (an arm's with [pose]: the tool's whole pose)."""
     @property
     def task_dim(self) -> int:
-        """The task's dimension: 2 for the planar arm, 3 for an arm in 3-D."""
+        """The task's dimension: 2 for the planar arm, 3 for an arm's tool point, 6 for its
+        whole pose."""
     def with_value(self, path: str, value: Any) -> "Scenario":
         """A validated copy with the value at a dotted path replaced (the paths of the file and
         of `cargo xtask reproduce --set`, e.g. "inner.kappa_e_m")."""
@@ -243,8 +257,8 @@ def paper_replay(t_final_s: float = 10.0) -> dict[str, npt.NDArray[np.float64]]:
 @final
 class Cascade:
     """Both loops of the scheme in cascade (Algorithm 1) as a sampled-data controller for a
-    2-axis task (the planar arm) or a 3-axis one (an arm's tool point), with its state.
-    Picklable with its state."""
+    2-axis task (the planar arm), a 3-axis one (an arm's tool point) or the 6-axis pose task
+    (its whole pose, beyond the paper), with its state. Picklable with its state."""
 
     @staticmethod
     def from_scenario(
@@ -263,6 +277,11 @@ class Cascade:
     def period_s(self) -> float: ...
     @property
     def task_dim(self) -> int: ...
+    def pose_coordinates(self, position: _Vector, rotation: Any) -> npt.NDArray[np.float64]:
+        """A pose task's coordinates [p; log(R R_c^T)] of the tool at `position` (m) with the
+        rotation `rotation` (3 x 3, or 9 by rows), in its scenario's chart: what step takes as
+        x (and x_d) on six axes; x_dot is [v; ω]. Refused for a position task and for a matrix
+        that is not a rotation."""
     def step(
         self,
         t: float,
@@ -367,6 +386,8 @@ class Supervised:
     def period_s(self) -> float: ...
     @property
     def task_dim(self) -> int: ...
+    def pose_coordinates(self, position: _Vector, rotation: Any) -> npt.NDArray[np.float64]:
+        """Cascade.pose_coordinates: the pose task's x of a tool's position and rotation."""
     def step(
         self,
         t: float,
@@ -475,7 +496,9 @@ class Arm:
         previous: Optional[_Vector] = None,
         period_s: float = 1e-3,
     ) -> dict[str, Any]:
-        """τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀ with the posture task, then the drives' limits when set,
+        """τ̄ = Jᵀτ + (I − JᵀJ̄ᵀ)τ₀ with the posture task (tau_task: 3 values at the tool point,
+        or a pose task's 6, force and torque, through the tool frame's 6 × N Jacobian), then
+        the drives' limits when set,
         which bound the total with G(q) when the robot compensates gravity; previous is the last
         call's "total": {"torque" (gravity not included), "total", "limited"} and with drives
         "at_torque_limit", "at_rate_limit", "task_force"."""
