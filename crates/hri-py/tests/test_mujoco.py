@@ -69,7 +69,7 @@ def test_the_pose_study_in_mujoco_agrees_with_the_projects_sampled_run():
         assert ours.completed
         mj = mp.run_in_mujoco(s)
         c, torque = ours.metrics["cost_c_n2s"], ours.metrics["orientation"]["cost_torque_n2m2s"]
-        # Measured 1.4e-12 (force) and 7.5e-13 (torque) over 2 s.
+        # Measured 9.8e-12 / 9.9e-12 (force) and 3.5e-12 (torque) over 10 s.
         assert abs(mj["cost_c_n2s"] - c) <= 1e-9 * c, (case, mj["cost_c_n2s"], c)
         assert abs(mj["cost_torque_n2m2s"] - torque) <= 1e-9 * torque, (case, mj, torque)
         assert mj["max_e1_m"] < s.value("inner.kappa_e_m")
