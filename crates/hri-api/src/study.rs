@@ -659,6 +659,16 @@ impl PairResult {
             (self.fixed.metrics.cost_c_n2s(), self.fixed.completed()),
         )
     }
+
+    /// A pose study's `C_adaptive / C_fixed` of the torque, under the same rule as
+    /// [`Self::ratio`]; `None` for a position task.
+    pub fn torque_ratio(&self) -> Option<f64> {
+        let torque = |r: &RunRecord| {
+            let o = r.metrics.orientation()?;
+            Some((o.cost_torque_n2m2s, r.completed()))
+        };
+        hri_loop::cost_ratio(torque(&self.adaptive)?, torque(&self.fixed)?)
+    }
 }
 
 /// Run a study's pair `[fixed, adaptive]` on two threads.

@@ -192,6 +192,8 @@ struct DeriveArgs {
     start_posture_rad: Option<Vec<f64>>,
     gravity_compensation: bool,
     name: Option<String>,
+    /// The pose study (the tool's whole pose; beyond the paper).
+    pose: bool,
 }
 
 /// The derived study; a refusal names the keyword argument to change.
@@ -202,6 +204,7 @@ fn derive(a: DeriveArgs) -> PyResult<hri_api::DerivedStudy> {
     o.start_posture_rad = a.start_posture_rad;
     o.gravity_compensation = a.gravity_compensation;
     o.name = a.name;
+    o.pose = a.pose;
     hri_api::derive(&o).map_err(api_err)
 }
 
@@ -224,9 +227,10 @@ impl PyScenario {
     /// file as `cargo xtask reproduce --urdf` derives it (start posture, path, posture task,
     /// κ_e from the arm; the rest the shipped Panda study's). `locked_joints` maps joint names
     /// to positions, `tool_offset_m` is `[x, y, z]` in the end link's frame, `start_posture_rad`
-    /// one value per joint (each joint's mid-range by default).
+    /// one value per joint (each joint's mid-range by default); `pose=True` derives the pose
+    /// study (the tool's whole pose, six or seven joints; beyond the paper) as `--pose` does.
     #[staticmethod]
-    #[pyo3(signature = (urdf, end_link, case = "adaptive", *, locked_joints = None, tool_offset_m = None, start_posture_rad = None, gravity_compensation = true, name = None))]
+    #[pyo3(signature = (urdf, end_link, case = "adaptive", *, locked_joints = None, tool_offset_m = None, start_posture_rad = None, gravity_compensation = true, name = None, pose = false))]
     #[allow(clippy::too_many_arguments)]
     fn from_urdf(
         urdf: std::path::PathBuf,
@@ -237,6 +241,7 @@ impl PyScenario {
         start_posture_rad: Option<Vec<f64>>,
         gravity_compensation: bool,
         name: Option<String>,
+        pose: bool,
     ) -> PyResult<Self> {
         let case = Case::parse(case).map_err(api_err)?;
         let d = derive(DeriveArgs {
@@ -247,6 +252,7 @@ impl PyScenario {
             start_posture_rad,
             gravity_compensation,
             name,
+            pose,
         })?;
         py_scenario(Scenario::of_arm(case.of([d.fixed, d.adaptive])))
     }
@@ -704,9 +710,10 @@ impl PyRun {
 /// file (`urdf=`, `end_link=`, as `cargo xtask reproduce --urdf`):
 /// `{"fixed": metrics, "adaptive": metrics, "ratio": C_adaptive / C_fixed}`, and for a URDF
 /// also `"scenarios"` (the two `Scenario`s), `"joints"` and `"choices"` (each derived value:
-/// `{"field", "value", "why"}`).
+/// `{"field", "value", "why"}`). `pose=True`: the pose study (the tool's whole pose, beyond
+/// the paper: `--study panda-pose`, `--urdf … --pose`), with `"ratio_torque"` beside.
 #[pyfunction]
-#[pyo3(signature = (arm = None, *, urdf = None, end_link = None, locked_joints = None, tool_offset_m = None, start_posture_rad = None, gravity_compensation = true, name = None, t_final_s = None))]
+#[pyo3(signature = (arm = None, *, urdf = None, end_link = None, locked_joints = None, tool_offset_m = None, start_posture_rad = None, gravity_compensation = true, name = None, t_final_s = None, pose = false))]
 #[allow(clippy::too_many_arguments)]
 fn arm_study<'py>(
     py: Python<'py>,
@@ -719,6 +726,7 @@ fn arm_study<'py>(
     gravity_compensation: bool,
     name: Option<String>,
     t_final_s: Option<f64>,
+    pose: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let shorten = |s: Result<Scenario, ApiError>| -> PyResult<Scenario> {
         let s = s.map_err(api_err)?;
@@ -740,9 +748,14 @@ fn arm_study<'py>(
                 )));
             }
             let a = hri_api::bundled_arm(arm).map_err(api_err)?;
+            let of = if pose {
+                Scenario::bundled_pose
+            } else {
+                Scenario::bundled
+            };
             let pair = [
-                shorten(Scenario::bundled(a, Case::Fixed))?,
-                shorten(Scenario::bundled(a, Case::Adaptive))?,
+                shorten(of(a, Case::Fixed))?,
+                shorten(of(a, Case::Adaptive))?,
             ];
             study_pair(py, &pair)
         }
@@ -761,6 +774,7 @@ fn arm_study<'py>(
                 start_posture_rad,
                 gravity_compensation,
                 name,
+                pose,
             })?;
             let pair = [
                 shorten(Scenario::of_arm(d.fixed))?,
@@ -828,6 +842,9 @@ fn study_pair<'py>(
     d.set_item("fixed", serde_to_py(py, &r.fixed.metrics)?)?;
     d.set_item("adaptive", serde_to_py(py, &r.adaptive.metrics)?)?;
     d.set_item("ratio", r.ratio())?;
+    if let Some(q) = r.torque_ratio() {
+        d.set_item("ratio_torque", q)?;
+    }
     Ok(d)
 }
 

@@ -91,3 +91,18 @@ def test_the_orientations_barrier_is_its_own_fault():
     out = c.step(0.0, x, np.zeros(6), xd, xdd, xddd, np.zeros(6))
     assert out["fault"] == "orientation_barrier_reached", out
     assert np.all(np.isfinite(out["tau"]))
+
+
+def test_the_pose_study_pair_and_an_own_arms_pose_study():
+    r = hri.arm_study("panda", pose=True, t_final_s=2.0)
+    assert 0 < r["ratio"] and 0 < r["ratio_torque"]
+    assert "ratio_torque" not in hri.arm_study("panda", t_final_s=0.5)
+    import pathlib
+
+    ur5 = pathlib.Path(__file__).resolve().parents[3] / "crates/hri-urdf/robots/ur5/ur5_robot.urdf"
+    h = np.pi / 2
+    s = hri.Scenario.from_urdf(ur5, "tool0", pose=True, start_posture_rad=[0, -h, h, -h, -h, 0])
+    assert s.is_pose and s.value("robot.posture") is None
+    # The mid-range start (every joint at 0) is a wrist singularity: refused, naming the keyword.
+    with pytest.raises(hri.ConfigError, match="start_posture_rad"):
+        hri.Scenario.from_urdf(ur5, "tool0", pose=True)

@@ -84,11 +84,12 @@ class Scenario:
         start_posture_rad: Optional[Sequence[float]] = None,
         gravity_compensation: bool = True,
         name: Optional[str] = None,
+        pose: bool = False,
     ) -> "Scenario":
         """One case ("adaptive" or "fixed") of the study of your own arm, derived from its URDF
         file as `cargo xtask reproduce --urdf` derives it (start posture, path, posture task and
-        kappa_e from the arm; the rest the shipped Panda study's). A refusal names the keyword
-        to change."""
+        kappa_e from the arm; the rest the shipped Panda study's); pose=True: its pose study
+        (`--pose`, six or seven joints). A refusal names the keyword to change."""
     @staticmethod
     def paper(case: str) -> "Scenario":
         """The paper's Section 4 study: case "adaptive" or "fixed" impedance."""
@@ -195,12 +196,14 @@ def arm_study(
     gravity_compensation: bool = True,
     name: Optional[str] = None,
     t_final_s: Optional[float] = None,
+    pose: bool = False,
 ) -> dict[str, Any]:
     """The 3-D study of an arm (beyond the paper), both cases on two threads: "panda" or "ur5"
     (the numbers of `cargo xtask reproduce --study ARM`), or your own from urdf= and end_link=
     (as `cargo xtask reproduce --urdf`): {"fixed": metrics, "adaptive": metrics, "ratio":
     C_adaptive / C_fixed}, and for a URDF also "scenarios" ({"fixed", "adaptive"}: Scenario),
-    "joints" and "choices" (each derived value as {"field", "value", "why"})."""
+    "joints" and "choices" (each derived value as {"field", "value", "why"}). pose=True: the
+    pose study (`--study panda-pose`, `--urdf ... --pose`), with "ratio_torque" beside."""
 
 def run_many(scenarios: Sequence[Scenario]) -> list[dict[str, Any]]:
     """Run many scenarios on all cores (GIL released), planar and arm scenarios alike: per
