@@ -306,3 +306,33 @@ fn the_pose_task_does_not_allocate() {
     assert!(sum.is_finite());
     assert_eq!(n, 0, "the pose task's kinematics allocated {n} times");
 }
+
+#[test]
+fn the_wrench_sensors_pipeline_does_not_allocate_even_on_a_fault() {
+    use hri_sensing::{BiasConfig, WrenchPipeline, WrenchSensorConfig};
+    let p = WrenchPipeline::new(&WrenchSensorConfig {
+        rate_hz: 1000.0,
+        bias: BiasConfig::ZeroAt { t_s: 0.0 },
+        tool_mass_kg: 0.8,
+        tool_com_m: [0.0, 0.0, 0.05],
+        tool_point_m: [0.0, 0.0, 0.1],
+        gravity_m_s2: [0.0, 0.0, -9.81],
+        cutoff_hz: Some(20.0),
+        dead_band_n: 0.5,
+        dead_band_n_m: 0.05,
+    })
+    .unwrap();
+    let mut st = p.initial_state();
+    let r = hri_so3::exp(&nalgebra::Vector3::new(0.1, 0.2, -0.3));
+    let (n, ok) = allocations(|| {
+        let mut ok = true;
+        for k in 0..100 {
+            let reading = [1.0, 2.0, 3.0 + k as f64 * 0.01, 0.1, 0.2, 0.3];
+            ok &= p.step(&mut st, k as f64 * 1e-3, &reading, &r).is_ok();
+        }
+        ok &= p.step(&mut st, 0.2, &[f64::NAN; 6], &r).is_err();
+        ok
+    });
+    assert!(ok);
+    assert_eq!(n, 0, "the pipeline's step allocated");
+}

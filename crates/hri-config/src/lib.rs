@@ -28,6 +28,16 @@ pub enum Problem {
         /// The value.
         value: f64,
     },
+    /// It must be finite and below a bound.
+    #[error("must be finite and < {bound} ({why}), got {value}")]
+    NotBelow {
+        /// The bound.
+        bound: f64,
+        /// What the bound is.
+        why: &'static str,
+        /// The value.
+        value: f64,
+    },
     /// It must be finite and `≥ 0`.
     #[error("must be finite and >= 0, got {0}")]
     Negative(f64),
