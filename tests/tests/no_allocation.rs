@@ -336,3 +336,39 @@ fn the_wrench_sensors_pipeline_does_not_allocate_even_on_a_fault() {
     assert!(ok);
     assert_eq!(n, 0, "the pipeline's step allocated");
 }
+
+#[test]
+fn the_momentum_observer_does_not_allocate() {
+    use hri_sensing::{MomentumObserver, ObserverConfig, ObserverState};
+    let panda = hri_urdf::panda();
+    let obs = MomentumObserver::new(
+        panda,
+        &ObserverConfig {
+            gain_per_s: 50.0,
+            pinv_damping_m: 0.01,
+            singular_below: 1e-3,
+        },
+    )
+    .unwrap();
+    let (d, mut st) = (
+        &mut hri_manipulator::ChainData::new(),
+        ObserverState::default(),
+    );
+    let q = nalgebra::SVector::<f64, 7>::from([0.0, -0.78, 0.0, -2.36, 0.0, 1.57, 0.78]);
+    let (qd, tau) = (
+        nalgebra::SVector::repeat(0.1),
+        nalgebra::SVector::repeat(1.0),
+    );
+    let (n, ok) = allocations(|| {
+        let mut ok = true;
+        for k in 0..50 {
+            let r = obs.step(d, &mut st, k as f64 * 1e-3, (&q, &qd, &tau));
+            ok &= r.is_ok();
+            let r = r.unwrap_or_default();
+            ok &= !obs.tool_wrench(d, &q, &r).singular && !obs.tool_force(d, &q, &r).singular;
+        }
+        ok
+    });
+    assert!(ok);
+    assert_eq!(n, 0, "the observer allocated");
+}

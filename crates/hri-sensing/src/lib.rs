@@ -26,9 +26,18 @@
 //! The output is the human's wrench on the robot at the tool point, base frame: the force (N)
 //! and the torque about the tool point (N·m), what a pose task's `f_h` holds (a position task
 //! takes the force).
+//!
+//! Without a wrist sensor, [`MomentumObserver`] estimates the external joint torques from the
+//! joints' torques, positions and velocities alone (the generalised-momentum observer, with
+//! its discrete rule in [`MomentumObserver::step`]), and the wrench at the tool they stand for
+//! by a damped pseudo-inverse of `Jᵀ`, zero and flagged near a singularity.
 
+mod observer;
 mod pipeline;
 
+pub use observer::{
+    MomentumObserver, ObserverConfig, ObserverFault, ObserverState, WrenchEstimate,
+};
 pub use pipeline::{
     BiasConfig, PipelineState, SensorFault, SensorOutput, WrenchPipeline, WrenchSensorConfig,
 };
