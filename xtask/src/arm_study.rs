@@ -105,13 +105,7 @@ fn print_table(
     ratios: &BTreeMap<String, f64>,
     acc: &[AccuracyCheck],
 ) {
-    // The name column as wide as the longest name (a derived study's names are the robot's).
-    let w = runs
-        .iter()
-        .map(|r| r.name.chars().count())
-        .max()
-        .unwrap_or(0)
-        .max(16);
+    let w = name_width(runs);
     println!(
         "\n{:<w$} {:>9} {:>12} {:>11} {:>8} {:>13} {:>10} {:>11} {:>9}",
         "scenario",
@@ -144,6 +138,24 @@ fn print_table(
             r.sim_wall_s
         );
     }
+    print_excursions(runs);
+    for (stem, ratio) in ratios {
+        println!("C adaptive / fixed ({stem}): {ratio:.4}");
+    }
+    print_accuracy(acc);
+}
+
+/// The name column as wide as the longest name (a derived study's names are the robot's).
+pub(crate) fn name_width<const M: usize>(runs: &[ScenarioRun<M>]) -> usize {
+    runs.iter()
+        .map(|r| r.name.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(16)
+}
+
+/// Each run's excursions over its description's limits, and what to do about them.
+pub(crate) fn print_excursions<const M: usize>(runs: &[ScenarioRun<M>]) {
     let mut over = false;
     for r in runs {
         for e in r.limit_excursions() {
@@ -158,9 +170,10 @@ fn print_table(
              or set robot.speed_effort_limits = \"stop\" to stop at the first excursion)"
         );
     }
-    for (stem, ratio) in ratios {
-        println!("C adaptive / fixed ({stem}): {ratio:.4}");
-    }
+}
+
+/// Each DOPRI5 check's line: the force's C by both integrators, and a pose run's torque's.
+pub(crate) fn print_accuracy(acc: &[AccuracyCheck]) {
     for a in acc {
         if let Some(line) = a.failure_line() {
             println!("{line}");
@@ -170,6 +183,12 @@ fn print_table(
             "accuracy `{}`: RK4 C = {:.6}, DOPRI5 C = {:.6}, relative difference {:.2e}",
             a.scenario, a.cost_c_rk4, a.cost_c_dopri5, a.rel_diff
         );
+        if let Some(t) = &a.torque {
+            println!(
+                "accuracy `{}`: RK4 C of the torque = {:.6}, DOPRI5 = {:.6}, relative difference {:.2e}",
+                a.scenario, t.cost_torque_rk4, t.cost_torque_dopri5, t.rel_diff
+            );
+        }
     }
 }
 

@@ -129,12 +129,7 @@ fn print_table(
     ratios: &BTreeMap<String, f64>,
     acc: &[AccuracyCheck],
 ) {
-    let w = runs
-        .iter()
-        .map(|r| r.name.chars().count())
-        .max()
-        .unwrap_or(0)
-        .max(16);
+    let w = arm_study::name_width(runs);
     println!(
         "\n{:<w$} {:>9} {:>10} {:>12} {:>10} {:>7} {:>12} {:>12} {:>13} {:>8}",
         "scenario",
@@ -164,11 +159,7 @@ fn print_table(
             r.sim_wall_s
         );
     }
-    for r in runs {
-        for e in r.limit_excursions() {
-            println!("`{}`: {e}", r.name);
-        }
-    }
+    arm_study::print_excursions(runs);
     let names: Vec<String> = runs.iter().map(|r| r.name.clone()).collect();
     let torque = torque_ratios(&names, |i| {
         (
@@ -182,19 +173,7 @@ fn print_table(
     for (stem, ratio) in &torque {
         println!("C adaptive / fixed ({stem}): torque {ratio:.4}");
     }
-    for a in acc {
-        if let Some(line) = a.failure_line() {
-            println!("{line}");
-            continue;
-        }
-        let t = a.torque.as_ref();
-        println!(
-            "accuracy `{}`: RK4 against DOPRI5, relative difference of C: force {:.2e}, torque {:.2e}",
-            a.scenario,
-            a.rel_diff,
-            t.map_or(f64::NAN, |t| t.rel_diff)
-        );
-    }
+    arm_study::print_accuracy(acc);
 }
 
 /// `‖e1_o‖` against the barrier κ_o (as the controller held it: `‖e1_o‖` plus its margin; none
