@@ -23,6 +23,7 @@ pub const MANIFEST: &str = "manifest.json";
 mod bench;
 mod fuzz;
 mod install_c;
+mod pinocchio;
 mod plot;
 mod pose_study;
 pub mod reproduce;
@@ -72,6 +73,16 @@ enum Command {
         /// Summary file.
         #[arg(long, default_value = "target/criterion/summary.md")]
         out: PathBuf,
+        /// Instead: the chain's RNEA, CRBA, ABA and tool Jacobian beside Pinocchio's C++ on the
+        /// Panda, in one run (needs `pip install pin cmeel-eigen==3.4.1`; says so otherwise).
+        #[arg(long)]
+        against_pinocchio: bool,
+        /// With --against-pinocchio: random states per run.
+        #[arg(long, default_value_t = 200_000, requires = "against_pinocchio")]
+        states: usize,
+        /// With --against-pinocchio: rounds of both sides in turn.
+        #[arg(long, default_value_t = 2, requires = "against_pinocchio")]
+        rounds: usize,
     },
     /// Many variants of a scenario in parallel (rayon), with a progress bar: a grid
     /// (`--grid`), seeded draws (`--vary`) and fixed changes (`--set`) of any of its values.
@@ -116,9 +127,16 @@ pub fn main() -> ExitCode {
         Command::Sensitivity { out } => sensitivity::run(&out).map(|()| true),
         Command::Robustness { out } => robustness::run(&out).map(|()| true),
         Command::Bench {
+            against_pinocchio: true,
+            states,
+            rounds,
+            ..
+        } => pinocchio::run(states, 5, rounds).map(|()| true),
+        Command::Bench {
             summary_only,
             filter,
             out,
+            ..
         } => bench::run(summary_only, filter, &out).map(|()| true),
         Command::Sweep(cmd) => sweep::main(&cmd).map(|()| true),
         Command::Verify { dir, manifest } => verify(&dir, &manifest),

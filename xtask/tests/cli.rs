@@ -1516,3 +1516,18 @@ fn a_pose_scenario_sweeps_with_the_orientations_figures() {
         assert!(header.contains(c), "{c} missing: {header}");
     }
 }
+
+/// `bench --against-pinocchio` without Pinocchio's wheel says how to install it and measures
+/// nothing, successfully (CI has no `pin`).
+#[test]
+fn the_pinocchio_comparison_without_pin_says_how_to_get_it() {
+    let (ok, stdout, stderr) = run(xtask()
+        .args(["bench", "--against-pinocchio"])
+        .env("PYTHON", "/nonexistent/python3"));
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("pip install pin cmeel-eigen==3.4.1")
+            && stdout.contains("Nothing was measured"),
+        "{stdout}"
+    );
+}
