@@ -302,14 +302,25 @@ impl Inertia {
         let r = &x.rotation;
         let p = &x.translation;
         let rh = r * self.first_moment;
-        let sp = skew(p);
-        let srh = skew(&rh);
+        // `R Ī Rᵀ − ([Rh]×[p]× + [p]×[Rh]×) − m [p]×[p]×`, with `[a]×[b]× = b aᵀ − (a·b) I`:
+        // `R Ī Rᵀ − (p (Rh)ᵀ + Rh pᵀ) − m p pᵀ + (2 Rh·p + m p·p) I`, symmetric, the upper
+        // triangle computed and mirrored.
+        let t = r * self.rotational;
+        let d = 2.0 * rh.dot(p) + self.mass * p.dot(p);
+        let mut rot = Matrix3::zeros();
+        for i in 0..3 {
+            for j in i..3 {
+                let rir = t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
+                let v = rir - (p[i] * rh[j] + rh[i] * p[j]) - self.mass * p[i] * p[j];
+                rot[(i, j)] = v;
+                rot[(j, i)] = v;
+            }
+            rot[(i, i)] += d;
+        }
         Inertia {
             mass: self.mass,
             first_moment: rh + p * self.mass,
-            rotational: r * self.rotational * r.transpose()
-                - (srh * sp + sp * srh)
-                - sp * sp * self.mass,
+            rotational: rot,
         }
     }
 

@@ -267,6 +267,21 @@ impl<const N: usize> SerialChain<N> {
         let l = &self.links[i];
         let p = &l.parent_placement;
         match l.kind {
+            // About the joint frame's own z (the usual URDF axis, every joint of the Panda and
+            // the UR arms): `R_p R_z(q)` by its columns, without the general rotation product.
+            JointKind::Revolute if l.axis == Vector3::z() => {
+                let (s, c) = qi.sin_cos();
+                let r = &p.rotation;
+                let (c0, c1) = (r.column(0), r.column(1));
+                Placement {
+                    rotation: Matrix3::from_columns(&[
+                        c0 * c + c1 * s,
+                        c1 * c - c0 * s,
+                        r.column(2).into_owned(),
+                    ]),
+                    translation: p.translation,
+                }
+            }
             JointKind::Revolute => Placement {
                 rotation: p.rotation * axis_angle(&l.axis, qi),
                 translation: p.translation,
