@@ -12,25 +12,53 @@ use hri_scenarios::{RunSummary, ScenarioRun};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
-/// The shipped study of an arm, `[fixed, adaptive]`, with its source for messages.
-pub fn study(arm: BundledArm) -> Vec<(ArmScenarioConfig, String)> {
-    arm.study()
-        .into_iter()
-        .map(|c| (c, format!("the {} study", arm.name())))
+/// The shipped study of an arm, `[fixed, adaptive]`, with its source for messages; `pose`:
+/// its pose study.
+pub fn study(arm: BundledArm, pose: bool) -> Vec<(ArmScenarioConfig, String)> {
+    let (pair, what) = if pose {
+        (arm.pose_study(), "pose study")
+    } else {
+        (arm.study(), "study")
+    };
+    pair.into_iter()
+        .map(|c| (c, format!("the {} {what}", arm.name())))
         .collect()
 }
 
+/// An arm study's `summary.json` (the tool point's, `M = 3`, or the whole pose's, `M = 6`).
 #[derive(Serialize)]
-struct Summary {
-    runs: Vec<RunSummary<3>>,
-    /// `C(adaptive) / C(fixed)` of each pair `<stem>-adaptive` / `<stem>-fixed`, by stem.
-    ratio_adaptive_over_fixed: BTreeMap<String, f64>,
+pub(crate) struct Summary<const M: usize> {
+    pub(crate) runs: Vec<RunSummary<M>>,
+    /// `C(adaptive) / C(fixed)` of each pair `<stem>-adaptive` / `<stem>-fixed`, by stem (the
+    /// force's on a pose study).
+    pub(crate) ratio_adaptive_over_fixed: BTreeMap<String, f64>,
+    /// A pose study's ratio of the torque's C, by stem.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) ratio_torque_adaptive_over_fixed: Option<BTreeMap<String, f64>>,
     /// The pairs whose ratio is not given (a run stopped at a fault), with why.
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
-    ratio_withheld: BTreeMap<String, String>,
-    accuracy_check: Vec<AccuracyCheck>,
-    overrides: BTreeMap<String, serde_json::Value>,
-    scenarios: Vec<ArmScenarioConfig>,
+    pub(crate) ratio_withheld: BTreeMap<String, String>,
+    pub(crate) accuracy_check: Vec<AccuracyCheck>,
+    pub(crate) overrides: BTreeMap<String, serde_json::Value>,
+    pub(crate) scenarios: Vec<ArmScenarioConfig>,
+}
+
+impl<const M: usize> Summary<M> {
+    /// Of the pipeline's parts, with a pose study's torque ratios.
+    pub(crate) fn of(
+        p: SummaryParts<ArmScenarioConfig, M>,
+        torque: Option<BTreeMap<String, f64>>,
+    ) -> Self {
+        Self {
+            runs: p.runs,
+            ratio_adaptive_over_fixed: p.ratios,
+            ratio_torque_adaptive_over_fixed: torque,
+            ratio_withheld: p.ratios_withheld,
+            accuracy_check: p.accuracy,
+            overrides: p.overrides,
+            scenarios: p.scenarios,
+        }
+    }
 }
 
 /// The arm studies' part of the pipeline.
@@ -86,15 +114,7 @@ impl Report<3> for ArmReport {
         p: SummaryParts<ArmScenarioConfig, 3>,
         w: &mut dyn std::io::Write,
     ) -> std::io::Result<()> {
-        let summary = Summary {
-            runs: p.runs,
-            ratio_adaptive_over_fixed: p.ratios,
-            ratio_withheld: p.ratios_withheld,
-            accuracy_check: p.accuracy,
-            overrides: p.overrides,
-            scenarios: p.scenarios,
-        };
-        serde_json::to_writer_pretty(&mut *w, &summary)?;
+        serde_json::to_writer_pretty(&mut *w, &Summary::of(p, None))?;
         writeln!(w)
     }
 }

@@ -10,33 +10,9 @@ use crate::study::{
     AccuracyCheck, Figure, Report, SummaryParts, col, label, line, pairs, pts, stopped,
 };
 use anyhow::Result;
-use hri_arm::{ArmScenarioConfig, BundledArm, PoseScenario};
-use hri_scenarios::{RunSummary, ScenarioRun};
-use serde::Serialize;
+use hri_arm::{ArmScenarioConfig, PoseScenario};
+use hri_scenarios::ScenarioRun;
 use std::collections::BTreeMap;
-
-/// The shipped pose study of an arm, `[fixed, adaptive]`, with its source for messages.
-pub fn study(arm: BundledArm) -> Vec<(ArmScenarioConfig, String)> {
-    arm.pose_study()
-        .into_iter()
-        .map(|c| (c, format!("the {} pose study", arm.name())))
-        .collect()
-}
-
-#[derive(Serialize)]
-struct Summary {
-    runs: Vec<RunSummary<6>>,
-    /// `C(adaptive) / C(fixed)` of the force of each pair, by stem.
-    ratio_adaptive_over_fixed: BTreeMap<String, f64>,
-    /// The same of the torque's C.
-    ratio_torque_adaptive_over_fixed: BTreeMap<String, f64>,
-    /// The pairs whose ratios are not given (a run stopped at a fault), with why.
-    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
-    ratio_withheld: BTreeMap<String, String>,
-    accuracy_check: Vec<AccuracyCheck>,
-    overrides: BTreeMap<String, serde_json::Value>,
-    scenarios: Vec<ArmScenarioConfig>,
-}
 
 /// `C(adaptive) / C(fixed)` of the torque of each pair whose runs both completed.
 pub(crate) fn torque_ratios(
@@ -109,16 +85,7 @@ impl Report<6> for PoseReport {
             let r = &p.runs[i];
             (orientation(&r.metrics).cost_torque_n2m2s, r.completed)
         });
-        let summary = Summary {
-            runs: p.runs,
-            ratio_adaptive_over_fixed: p.ratios,
-            ratio_torque_adaptive_over_fixed: torque,
-            ratio_withheld: p.ratios_withheld,
-            accuracy_check: p.accuracy,
-            overrides: p.overrides,
-            scenarios: p.scenarios,
-        };
-        serde_json::to_writer_pretty(&mut *w, &summary)?;
+        serde_json::to_writer_pretty(&mut *w, &arm_study::Summary::of(p, Some(torque)))?;
         writeln!(w)
     }
 }

@@ -299,10 +299,10 @@ fn arm_configs(args: &Args) -> Result<Option<Vec<(ArmScenarioConfig, String)>>> 
             bail!("--study runs the shipped pair of scenarios: drop --config (or --study)");
         }
         return Ok(Some(match study {
-            Study::Panda => crate::arm_study::study(BundledArm::Panda),
-            Study::Ur5 => crate::arm_study::study(BundledArm::Ur5),
-            Study::PandaPose => crate::pose_study::study(BundledArm::Panda),
-            Study::Ur5Pose => crate::pose_study::study(BundledArm::Ur5),
+            Study::Panda => crate::arm_study::study(BundledArm::Panda, false),
+            Study::Ur5 => crate::arm_study::study(BundledArm::Ur5, false),
+            Study::PandaPose => crate::arm_study::study(BundledArm::Panda, true),
+            Study::Ur5Pose => crate::arm_study::study(BundledArm::Ur5, true),
         }));
     }
     let mut texts = Vec::new();
