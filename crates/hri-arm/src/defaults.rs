@@ -21,9 +21,7 @@
 //! - **Everything else** (the human's gains, the two loops' gains and networks, times, the
 //!   integrator) is the shipped Panda study's: the paper's values.
 
-use crate::{
-    ArmRobotConfig, ArmScenario, ArmScenarioConfig, PathConfig, PostureConfig, ScenarioError, Study,
-};
+use crate::{ArmRobotConfig, ArmScenarioConfig, PathConfig, PostureConfig, ScenarioError};
 use hri_manipulator::{ChainData, SerialChain};
 use nalgebra::{Matrix3, SVector, Vector3};
 use std::collections::BTreeMap;
@@ -253,17 +251,7 @@ impl DeriveError {
 /// The study of the arm `options` describe: a fixed and an adaptive scenario whose values the
 /// paper does not give are derived from the arm (the module's rules), both validated.
 pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> {
-    if let Some(name) = &options.name {
-        let most = hri_loop::MAX_NAME_LEN - "-adaptive".len();
-        let len = name.chars().count();
-        if len > most {
-            return Err(DeriveError::NameTooLong {
-                name: name.clone(),
-                len,
-                most,
-            });
-        }
-    }
+    check_name_room(options)?;
     let path = std::path::absolute(&options.urdf).unwrap_or_else(|_| options.urdf.clone());
     let mut robot = ArmRobotConfig {
         tool_offset_m: (options.tool_offset_m != [0.0; 3]).then_some(options.tool_offset_m),
@@ -323,24 +311,10 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
         c.inner.kappa_e_m = kappa;
         c
     });
-    choices.insert(
-        0,
-        described(
-            "name",
-            format!("{:?} / {:?}", fixed.name, adaptive.name),
-            if options.name.is_some() {
-                "as asked".into()
-            } else {
-                format!("the robot's name in the file, {:?}", loaded.name())
-            },
-        ),
-    );
+    choices.insert(0, name_choice(options, loaded.name(), [&fixed, &adaptive]));
+    // Each validated by its study (the tool point's, or with [pose] the whole pose's).
     for c in [&fixed, &adaptive] {
-        if options.pose {
-            crate::PoseScenario::new(c.clone())?;
-        } else {
-            ArmScenario::new(c.clone())?;
-        }
+        hri_loop::sweep::Sweepable::check(c)?;
     }
     Ok(DerivedStudy {
         fixed,
@@ -348,6 +322,62 @@ pub fn study_of(options: &ArmStudyOptions) -> Result<DerivedStudy, DeriveError> 
         joints,
         choices,
     })
+}
+
+/// The choice of the circle `walk` reached at `radius`, with the last radius refused and why.
+fn circle_choice<const N: usize>(
+    walk: &Walk<'_, N>,
+    radius: f64,
+    refused: Option<(f64, String)>,
+) -> Choice {
+    described(
+        "desired",
+        format!(
+            "circle, centre {:?} m, normal {:?}, in_plane_x {:?}, radius {radius:.4} m, 1 rad/s",
+            <[f64; 3]>::from(walk.centre),
+            <[f64; 3]>::from(walk.normal),
+            <[f64; 3]>::from(walk.u)
+        ),
+        format!(
+            "about the tool point at the start, in the vertical plane facing the base; the \
+             largest radius 0.25·0.8^k of its distance {:.4} m from the base that the IK \
+             reaches around the circle (and at {RADIUS_MARGIN}× it) within the limits, away from \
+             singularities{}",
+            walk.centre.norm(),
+            refused.map_or(String::new(), |(r, why)| format!(
+                " ({r:.4} m refused: {why})"
+            ))
+        ),
+    )
+}
+
+/// The choice of the scenarios' names: as asked, or the robot's in the file.
+fn name_choice(options: &ArmStudyOptions, robot: &str, pair: [&ArmScenarioConfig; 2]) -> Choice {
+    described(
+        "name",
+        format!("{:?} / {:?}", pair[0].name, pair[1].name),
+        if options.name.is_some() {
+            "as asked".into()
+        } else {
+            format!("the robot's name in the file, {robot:?}")
+        },
+    )
+}
+
+/// A name asked for leaves room for its scenarios' suffixes.
+fn check_name_room(options: &ArmStudyOptions) -> Result<(), DeriveError> {
+    if let Some(name) = &options.name {
+        let most = hri_loop::MAX_NAME_LEN - "-adaptive".len();
+        let len = name.chars().count();
+        if len > most {
+            return Err(DeriveError::NameTooLong {
+                name: name.clone(),
+                len,
+                most,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// What a pose study changes of the derived arm: on six joints, no posture task (the whole pose
@@ -460,24 +490,7 @@ fn derive<const N: usize>(
         pose: pose.map(PoseWalk::of),
     };
     let (radius, refused) = largest_radius(chain, &mut data, &walk, offset)?;
-    choices.push(described(
-        "desired",
-        format!(
-            "circle, centre {:?} m, normal {:?}, in_plane_x {:?}, radius {radius:.4} m, 1 rad/s",
-            <[f64; 3]>::from(p0),
-            <[f64; 3]>::from(normal),
-            <[f64; 3]>::from(u)
-        ),
-        format!(
-            "about the tool point at the start, in the vertical plane facing the base; the \
-             largest radius 0.25·0.8^k of its distance {scale:.4} m from the base that the IK \
-             reaches around the circle (and at {RADIUS_MARGIN}× it) within the limits, away from \
-             singularities{}",
-            refused.map_or(String::new(), |(r, why)| format!(
-                " ({r:.4} m refused: {why})"
-            ))
-        ),
-    ));
+    choices.push(circle_choice(&walk, radius, refused));
     let kappa = 4.0 / 3.0 * radius;
     choices.push(choice(
         "initial.offset_m",

@@ -779,13 +779,7 @@ fn arm_study<'py>(
                 shorten(Scenario::of_arm(d.adaptive))?,
             ];
             let out = study_pair(py, &pair)?;
-            let scenarios = PyDict::new(py);
-            let [fixed, adaptive] = pair;
-            scenarios.set_item("fixed", Py::new(py, PyScenario { scenario: fixed })?)?;
-            scenarios.set_item("adaptive", Py::new(py, PyScenario { scenario: adaptive })?)?;
-            out.set_item("scenarios", scenarios)?;
-            out.set_item("joints", d.joints)?;
-            out.set_item("choices", choices(py, &d.choices)?)?;
+            with_derivation(py, &out, pair, d.joints, &d.choices)?;
             Ok(out)
         }
         (Some(_), Some(_)) => Err(ConfigError::new_err("give arm or urdf=, not both")),
@@ -793,6 +787,24 @@ fn arm_study<'py>(
             "name the arm: arm_study(\"panda\" | \"ur5\") or arm_study(urdf=PATH, end_link=LINK)",
         )),
     }
+}
+
+/// A derived study's result with its `"scenarios"` (the two `Scenario`s), `"joints"` and
+/// `"choices"`.
+fn with_derivation<'py>(
+    py: Python<'py>,
+    out: &Bound<'py, PyDict>,
+    [fixed, adaptive]: [Scenario; 2],
+    joints: Vec<String>,
+    derived: &[hri_api::Choice],
+) -> PyResult<()> {
+    let scenarios = PyDict::new(py);
+    scenarios.set_item("fixed", Py::new(py, PyScenario { scenario: fixed })?)?;
+    scenarios.set_item("adaptive", Py::new(py, PyScenario { scenario: adaptive })?)?;
+    out.set_item("scenarios", scenarios)?;
+    out.set_item("joints", joints)?;
+    out.set_item("choices", choices(py, derived)?)?;
+    Ok(())
 }
 
 /// The derivation's choices as `[{"field", "value", "why"}, ...]`.
