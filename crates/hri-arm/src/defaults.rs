@@ -487,7 +487,7 @@ fn derive<const N: usize>(
         centre: p0,
         normal,
         u,
-        pose: pose.map(PoseWalk::of),
+        pose: pose.map(PoseWalk::of).transpose()?,
     };
     let (radius, refused) = largest_radius(chain, &mut data, &walk, offset)?;
     choices.push(circle_choice(&walk, radius, refused));
@@ -604,39 +604,26 @@ struct Walk<'a, const N: usize> {
 }
 
 /// The orientation a pose study's tool follows around the derived circle (at 1 rad/s, so that
-/// the plan's time is the circle's angle): its plan turned from the start's orientation by
-/// `delta` (`pose.start_offset_rad`), rocking by `amplitude` about `axis` at `rate` rad/s
-/// (`pose.orientation`; none for a constant orientation).
+/// the plan's time is the circle's angle): its plan's `φ(t)` (`pose.orientation`, as the pose
+/// study has it) about the start's orientation turned by `delta` (`pose.start_offset_rad`).
 #[derive(Debug, Clone, Copy)]
 struct PoseWalk {
     delta: Vector3<f64>,
-    rock: Option<(Vector3<f64>, f64, f64)>,
+    plan: crate::pose::PlanOrientation,
 }
 
 impl PoseWalk {
-    /// Of a pose scenario's `[pose]`.
-    fn of(pose: &crate::PoseConfig) -> Self {
-        let rock = match pose.orientation {
-            crate::OrientationPlan::Constant => None,
-            crate::OrientationPlan::Rock {
-                amplitude_rad,
-                axis,
-                rate_rad_s,
-            } => Some((Vector3::from(axis).normalize(), amplitude_rad, rate_rad_s)),
-        };
-        Self {
+    /// Of a pose scenario's `[pose]`, checked.
+    fn of(pose: &crate::PoseConfig) -> Result<Self, ScenarioError> {
+        Ok(Self {
             delta: Vector3::from(pose.start_offset_rad),
-            rock,
-        }
+            plan: crate::pose::PlanOrientation::of(pose)?,
+        })
     }
 
     /// The plan's rotation at time `t` from the start's orientation `r0`.
     fn rotation(&self, r0: &Matrix3<f64>, t: f64) -> Matrix3<f64> {
-        let base = hri_so3::exp(&self.delta) * r0;
-        match self.rock {
-            Some((n, a, w)) => hri_so3::exp(&(n * (a * (w * t).sin()))) * base,
-            None => base,
-        }
+        hri_so3::exp(&self.plan.phi(t)[0]) * (hri_so3::exp(&self.delta) * r0)
     }
 }
 

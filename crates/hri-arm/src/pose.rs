@@ -106,14 +106,50 @@ impl RotationalLimb {
 #[derive(Debug, Clone)]
 pub struct PosePlan {
     path: Path3,
+    orientation: PlanOrientation,
+}
+
+/// The orientation part of a pose plan, checked: `φ(t)` in the chart of the base orientation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PlanOrientation {
     orientation: OrientationPlan,
     /// `n` of [`OrientationPlan::Rock`], normalised.
     axis: Vector3<f64>,
 }
 
-impl PosePlan {
+impl PlanOrientation {
+    /// `pose.orientation`, checked (every error names its field).
+    pub(crate) fn of(pose: &PoseConfig) -> Result<Self, ScenarioError> {
+        let axis = match pose.orientation {
+            OrientationPlan::Constant => Vector3::zeros(),
+            OrientationPlan::Rock {
+                amplitude_rad,
+                axis,
+                rate_rad_s,
+            } => {
+                let f = |n: &str| format!("pose.orientation.{n}");
+                hri_config::non_negative(&f("amplitude_rad"), amplitude_rad)?;
+                if amplitude_rad >= std::f64::consts::FRAC_PI_2 {
+                    return Err(invalid(
+                        f("amplitude_rad"),
+                        format!(
+                            "{amplitude_rad} rad: a rocking of a quarter turn or more each way \
+                             is not a tilt of the tool (at most π/2 rad)"
+                        ),
+                    ));
+                }
+                hri_config::positive(&f("rate_rad_s"), rate_rad_s)?;
+                Vector3::from(hri_config::direction(&f("axis"), axis)?)
+            }
+        };
+        Ok(Self {
+            orientation: pose.orientation,
+            axis,
+        })
+    }
+
     /// `φ, φ̇, φ̈` at `t`.
-    fn phi(&self, t: f64) -> [Vector3<f64>; 3] {
+    pub(crate) fn phi(&self, t: f64) -> [Vector3<f64>; 3] {
         match self.orientation {
             OrientationPlan::Constant => [Vector3::zeros(); 3],
             OrientationPlan::Rock {
@@ -139,7 +175,7 @@ fn six(a: &Vector3<f64>, b: &Vector3<f64>) -> SVector<f64, 6> {
 impl Plan<6> for PosePlan {
     fn at(&self, t: f64) -> Desired<6> {
         let p = self.path.at(t);
-        let [phi, phi_dot, phi_ddot] = self.phi(t);
+        let [phi, phi_dot, phi_ddot] = self.orientation.phi(t);
         // The chart's centre does not move: R_d's motion is φ's through the left Jacobian.
         let d = Displaced::new(&phi, &phi_dot, &Vector3::zeros());
         Desired {
@@ -264,32 +300,9 @@ impl PoseScenario {
 
     /// The plan, its orientation checked.
     fn plan(pose: &PoseConfig, path: Path3) -> Result<PosePlan, ScenarioError> {
-        let axis = match pose.orientation {
-            OrientationPlan::Constant => Vector3::zeros(),
-            OrientationPlan::Rock {
-                amplitude_rad,
-                axis,
-                rate_rad_s,
-            } => {
-                let f = |n: &str| format!("pose.orientation.{n}");
-                hri_config::non_negative(&f("amplitude_rad"), amplitude_rad)?;
-                if amplitude_rad >= std::f64::consts::FRAC_PI_2 {
-                    return Err(invalid(
-                        f("amplitude_rad"),
-                        format!(
-                            "{amplitude_rad} rad: a rocking of a quarter turn or more each way \
-                             is not a tilt of the tool (at most π/2 rad)"
-                        ),
-                    ));
-                }
-                hri_config::positive(&f("rate_rad_s"), rate_rad_s)?;
-                Vector3::from(hri_config::direction(&f("axis"), axis)?)
-            }
-        };
         Ok(PosePlan {
             path,
-            orientation: pose.orientation,
-            axis,
+            orientation: PlanOrientation::of(pose)?,
         })
     }
 
