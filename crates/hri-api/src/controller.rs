@@ -30,6 +30,36 @@ pub const INNER_SIGNALS: [&str; 7] = ["x", "x_dot", "x_d", "x_m", "x_m_dot", "x_
 /// `M_r`).
 pub const OUTER_OUTPUTS: [&str; 5] = ["x_m", "x_m_dot", "x_m_ddot", "b_r", "k_r"];
 
+/// A pose task's coordinates `[p; log(R R_cᵀ)]` of a tool at `position` with the rotation
+/// `rotation` (row-major) in the chart centred at `centre` (the identity when `None`):
+/// [`ControllerSpec::pose_coordinates`], refused for a task of `task_dim ≠ 6` axes.
+pub(crate) fn pose_coordinates(
+    task_dim: usize,
+    centre: Option<&[[f64; 3]; 3]>,
+    position: &[f64],
+    rotation: &[f64],
+) -> Result<[f64; 6], ApiError> {
+    if task_dim != 6 {
+        return Err(ApiError::invalid(
+            "rotation",
+            format!(
+                "a task of {task_dim} axes has no orientation: pose coordinates are the pose \
+                 task's (six axes)"
+            ),
+        ));
+    }
+    let p = crate::error::finite("position", sized("position", position, 3, "x, y, z")?)?;
+    let r = sized("rotation", rotation, 9, "a 3 × 3 matrix by rows")?;
+    let rows = std::array::from_fn(|i| std::array::from_fn(|j| r[3 * i + j]));
+    let r = hri_so3::rotation("rotation", rows).map_err(ApiError::config)?;
+    let centre = match centre {
+        Some(c) => nalgebra::Matrix3::from_fn(|i, j| c[i][j]),
+        None => nalgebra::Matrix3::identity(),
+    };
+    let o = hri_so3::chart(&r, &centre);
+    Ok([p[0], p[1], p[2], o.x, o.y, o.z])
+}
+
 /// `task_dim` if the controllers take it.
 pub fn check_task_dim(task_dim: usize) -> Result<usize, ApiError> {
     if TASK_DIMS.contains(&task_dim) {
@@ -133,26 +163,12 @@ impl ControllerSpec {
         position: &[f64],
         rotation: &[f64],
     ) -> Result<[f64; 6], ApiError> {
-        if self.task_dim != 6 {
-            return Err(ApiError::invalid(
-                "rotation",
-                format!(
-                    "a task of {} axes has no orientation: pose coordinates are the pose task's \
-                     (six axes)",
-                    self.task_dim
-                ),
-            ));
-        }
-        let p = crate::error::finite("position", sized("position", position, 3, "x, y, z")?)?;
-        let r = sized("rotation", rotation, 9, "a 3 × 3 matrix by rows")?;
-        let rows = std::array::from_fn(|i| std::array::from_fn(|j| r[3 * i + j]));
-        let r = hri_so3::rotation("rotation", rows).map_err(ApiError::config)?;
-        let centre = match self.chart_centre {
-            Some(c) => nalgebra::Matrix3::from_fn(|i, j| c[i][j]),
-            None => nalgebra::Matrix3::identity(),
-        };
-        let o = hri_so3::chart(&r, &centre);
-        Ok([p[0], p[1], p[2], o.x, o.y, o.z])
+        pose_coordinates(
+            self.task_dim,
+            self.chart_centre.as_ref(),
+            position,
+            rotation,
+        )
     }
 
     /// From the TOML of an `[inner]` and an `[outer]` table (without their headers; the

@@ -452,7 +452,8 @@ impl Scenario {
         position: &[f64],
         rotation: &[f64],
     ) -> Result<[f64; 6], ApiError> {
-        self.controller_spec().pose_coordinates(position, rotation)
+        let centre = self.0.chart_centre();
+        crate::controller::pose_coordinates(self.task_dim(), centre.as_ref(), position, rotation)
     }
 
     /// The arm of an arm scenario (with its posture task, drives and start posture).

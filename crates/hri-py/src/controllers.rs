@@ -153,7 +153,7 @@ fn spec_of(scenario: &PyScenario, start: Option<&Bound<'_, PyAny>>) -> PyResult<
 }
 
 /// The pose coordinates of `spec`'s task ([`ControllerSpec::pose_coordinates`]) from Python.
-pub(crate) fn pose_coordinates_of<'py>(
+fn pose_coordinates_of<'py>(
     py: Python<'py>,
     spec: &ControllerSpec,
     position: &Bound<'py, PyAny>,

@@ -295,8 +295,10 @@ impl PyScenario {
         position: &Bound<'py, PyAny>,
         rotation: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let spec = self.scenario.controller_spec();
-        controllers::pose_coordinates_of(py, &spec, position, rotation)
+        let p = convert::floats(position, "position", 3)?;
+        let r = convert::matrix(rotation, "rotation", 9)?;
+        let x = self.scenario.pose_coordinates(&p, &r).map_err(api_err)?;
+        Ok(PyArray1::from_slice(py, &x))
     }
 
     /// Whether this is an arm scenario in 3-D (the tool point or the whole pose; else the
