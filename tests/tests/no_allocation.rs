@@ -339,17 +339,18 @@ fn the_wrench_sensors_pipeline_does_not_allocate_even_on_a_fault() {
 
 #[test]
 fn the_momentum_observer_does_not_allocate() {
-    use hri_sensing::{MomentumObserver, ObserverConfig, ObserverState};
+    use hri_sensing::{MomentumObserver, MomentumRule, ObserverConfig, ObserverState};
     let panda = hri_urdf::panda();
-    let obs = MomentumObserver::new(
-        panda,
-        &ObserverConfig {
-            gain_per_s: 50.0,
-            pinv_damping_m: 0.01,
-            singular_below: 1e-3,
-        },
-    )
-    .unwrap();
+    let config = ObserverConfig {
+        gain_per_s: 50.0,
+        pinv_damping_m: 0.01,
+        singular_below: 1e-3,
+        torque_quadrature: hri_sensing::TorqueQuadrature::Held,
+    };
+    let obs = MomentumObserver::new(panda.clone(), &config).unwrap();
+    // The rule on any arm's model (a closed loop's plant), with the task's own Jacobian.
+    let rule = MomentumRule::new(&config).unwrap();
+    let mut st2 = ObserverState::default();
     let (d, mut st) = (
         &mut hri_manipulator::ChainData::new(),
         ObserverState::default(),
@@ -366,6 +367,9 @@ fn the_momentum_observer_does_not_allocate() {
             ok &= r.is_ok();
             let r = r.unwrap_or_default();
             ok &= !obs.tool_wrench(d, &q, &r).singular && !obs.tool_force(d, &q, &r).singular;
+            let r2 = rule.step_arm::<_, 7, 3>(&panda, &mut st2, k as f64 * 1e-3, (&q, &qd, &tau));
+            let j = panda.tool_jacobian(d, &q);
+            ok &= !rule.wrench(&j, &r2.unwrap_or_default()).singular;
         }
         ok
     });

@@ -23,6 +23,7 @@ pub const MANIFEST: &str = "manifest.json";
 mod bench;
 mod fuzz;
 mod install_c;
+mod measured_force;
 mod pinocchio;
 mod plot;
 mod pose_study;

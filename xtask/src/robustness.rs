@@ -320,6 +320,21 @@ pub fn run(out: &Path) -> Result<()> {
     for r in arm_rows() {
         writeln!(md, "{r}")?;
     }
+    let (planar, arm) = crate::measured_force::tables();
+    writeln!(
+        md,
+        "\nThe measured force (`[sensing]`): the paper's pair sampled at 1 kHz, the controller \
+         given what a wrist sensor or the momentum observer measures; C of the true force:\n"
+    )?;
+    md.push_str(crate::measured_force::HEADER);
+    for r in planar {
+        writeln!(md, "{r}")?;
+    }
+    writeln!(md, "\nThe same on the Panda (20 s, 1 kHz):\n")?;
+    md.push_str(crate::measured_force::HEADER);
+    for r in arm {
+        writeln!(md, "{r}")?;
+    }
     print!("{md}");
     outputs.write(&name, |w| w.write_all(md.as_bytes()))?;
     if let Some(csv) = tank {

@@ -282,6 +282,13 @@ pub struct ArmScenarioConfig {
     /// ([`PoseScenario`]), `[inner]` and `[outer]` on six axes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pose: Option<PoseConfig>,
+    /// What the controller is given of the human's force (beyond the paper): the exact force
+    /// by default.
+    #[serde(
+        default,
+        skip_serializing_if = "hri_loop::sensing::SensingConfig::is_exact"
+    )]
+    pub sensing: hri_loop::sensing::SensingConfig,
 }
 
 impl ArmScenarioConfig {
@@ -964,6 +971,18 @@ pub(crate) fn check_modes(
     Ok(())
 }
 
+/// The scenario's `[sensing]` on the chain (a task of `M` axes): the tool's weight under the
+/// real gravity, the chain's own when the robot does not compensate it, else the weighed
+/// arm's.
+pub(crate) fn sensing_of<const N: usize, const M: usize>(
+    c: &ArmScenarioConfig,
+    chain: &SerialChain<N>,
+    weighed: Option<&SerialChain<N>>,
+) -> Result<Option<hri_loop::sensing::Sensing<N, M>>, ScenarioError> {
+    let gravity = weighed.unwrap_or(chain).gravity();
+    hri_loop::sensing::Sensing::new(&c.sensing, &c.simulation, gravity, true)
+}
+
 impl ArmScenario {
     /// `weighed`: the arm with gravity when `chain` has it compensated (for the drives).
     fn setup<const N: usize>(
@@ -998,7 +1017,10 @@ impl ArmScenario {
             (Vector3::from(c.initial.x_b_m) - offset).norm(),
             || "‖initial.x_b_m − initial.offset_m‖".into(),
         )?;
-        let mut plant = Self::plant(c, (chain, weighed), posture, human, path);
+        let sensing = sensing_of::<N, 3>(c, &chain, weighed.as_ref())?;
+        let mut plant = Self::plant(c, (chain, weighed), posture, human, path)
+            .with_sensing(sensing)
+            .with_friction(c.sensing.friction());
         // The fixed baseline: the network's impedance frozen at the start's signals.
         let outer = outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
             let (m, _) = plant.sense(0.0, &at_rest(&q0)).map_err(|f| {
@@ -1283,8 +1305,8 @@ impl hri_loop::sweep::Sweepable for ArmScenarioConfig {
 
     fn metric_columns(&self) -> Vec<String> {
         match self.pose {
-            Some(_) => hri_loop::sweep::metric_columns::<6>(),
-            None => hri_loop::sweep::metric_columns::<3>(),
+            Some(_) => hri_loop::sweep::metric_columns_sensed::<6>(&self.sensing),
+            None => hri_loop::sweep::metric_columns_sensed::<3>(&self.sensing),
         }
     }
 }

@@ -258,7 +258,10 @@ impl PoseScenario {
         let inner = hri_blf::InnerLoop::<6>::new(&c.inner).map_err(ScenarioError::Inner)?;
         check_pose_modes(&chain, &c.inner, &q0, &c.simulation)?;
         let human = Self::human(c, pose)?;
-        let mut plant = Self::plant(c, (chain, weighed), &base, posture, human, plan)?;
+        let sensing = crate::sensing_of::<N, 6>(c, &chain, weighed.as_ref())?;
+        let mut plant = Self::plant(c, (chain, weighed), &base, posture, human, plan)?
+            .with_sensing(sensing)
+            .with_friction(c.sensing.friction());
         let (x_b0, x_b_dot0) = c.reference_start();
         // A pose scenario's (`c.pose` is set): six values each, so this cannot fail.
         let six = |v: Vec<f64>| -> [f64; 6] { v.try_into().expect("a pose task's six axes") };

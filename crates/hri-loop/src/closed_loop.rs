@@ -27,6 +27,9 @@ pub enum LoopFault {
     /// there ([`crate::OverLimit::Stop`]).
     #[error("plant: {0}")]
     JointRate(crate::joints::JointRateFault),
+    /// The sensing model refused a sample (`[sensing]`: a non-finite reading, ...).
+    #[error("plant: {0}")]
+    Sensing(crate::sensing::SensingFault),
     /// The plant faulted (singular Jacobian, ...).
     #[error("t = {t} s: plant: {err}")]
     Plant {

@@ -618,8 +618,11 @@ impl<P: Plant<M>, const M: usize> SampledClosedLoop<P, M> {
         let f_true = self
             .plant
             .rate(&dynamics, &self.tau_held, &mut self.scratch)?;
+        let f_sensed = self
+            .plant
+            .sensed_force(&dynamics, &f_true, &self.tau_held, advance)?;
         let mut seen = meas;
-        let mut f_seen = f_true + self.iface.force_offset(t);
+        let mut f_seen = f_sensed + self.iface.force_offset(t);
         if noisy {
             let [sx, sv, sf] = self.iface.noise_sd;
             seen.x += self.iface.gaussian(sx);
@@ -741,13 +744,29 @@ pub(crate) fn failure(
     })
 }
 
+/// What a run reports of its plant: the joints' peaks, the sensing model's figures.
+#[derive(Debug, Clone)]
+pub(crate) struct PlantReport {
+    joints: Vec<crate::JointPeaks>,
+    sensing: Option<crate::sensing::SensingMetrics>,
+}
+
+impl PlantReport {
+    pub(crate) fn of<const M: usize>(plant: &impl Plant<M>) -> Self {
+        Self {
+            joints: plant.joint_peaks(),
+            sensing: plant.sensing_metrics(),
+        }
+    }
+}
+
 /// A run's result from what its loop reports at its end: the metrics from `tracker` (the run
 /// from `t0` on, the quadratures at `quad`) and the plant's `joints`, the failure named by
 /// `state_name` and `describe`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn assemble<const M: usize>(
     name: String,
-    (tracker, t0, quad, joints): (&Tracker<M>, f64, usize, Vec<crate::JointPeaks>),
+    (tracker, t0, quad, report_of_plant): (&Tracker<M>, f64, usize, PlantReport),
     trace: Trace,
     report: hri_sim::RunReport<LoopFault>,
     sim_wall_s: f64,
@@ -755,10 +774,12 @@ pub(crate) fn assemble<const M: usize>(
     state_name: impl Fn(usize) -> String,
     describe: impl Fn(&LoopFault) -> String,
 ) -> crate::run::ScenarioRun<M> {
+    let mut metrics = tracker.finish(t0, report.t_end, &y, quad);
+    metrics.sensing = report_of_plant.sensing;
     crate::run::ScenarioRun {
         name,
-        metrics: tracker.finish(t0, report.t_end, &y, quad),
-        joints,
+        metrics,
+        joints: report_of_plant.joints,
         trace,
         failure: failure(report.status, state_name, describe),
         stats: report.stats,

@@ -28,6 +28,7 @@ mod output;
 mod overrides;
 pub mod plant;
 mod run;
+pub mod sensing;
 mod signals;
 mod study;
 pub mod sweep;

@@ -65,6 +65,11 @@ pub struct Metrics<const M: usize = 2> {
     /// position task.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orientation: Option<OrientationMetrics>,
+    /// The force estimate's figures when the controller is not given the exact force
+    /// (`[sensing]`, beyond the paper; `C` above is always of the true force); `None` (absent
+    /// in JSON) with the exact force.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensing: Option<crate::sensing::SensingMetrics>,
 }
 
 /// The orientation's figures of merit of a pose run (beyond the paper): the torque about the
@@ -182,6 +187,7 @@ impl<const M: usize> Metrics<M> {
             t_end_s: nan,
             settle_from_s: nan,
             orientation: is_pose(M).then(OrientationMetrics::undefined),
+            sensing: None,
         }
     }
 
@@ -220,6 +226,9 @@ impl<const M: usize> Metrics<M> {
         scalar("settle_from_s", self.settle_from_s);
         if let Some(o) = &self.orientation {
             out.extend(o.columns().map(|(n, v)| (n.to_string(), v)));
+        }
+        if let Some(s) = &self.sensing {
+            out.extend(s.columns());
         }
         out
     }
@@ -483,6 +492,7 @@ impl<const M: usize> Tracker<M> {
             t_end_s: t_end,
             settle_from_s: self.settle_from.unwrap_or(t_end),
             orientation,
+            sensing: None,
         }
     }
 }

@@ -7,6 +7,7 @@
 
 use crate::closed_loop::{JointLimitFault, LoopFault};
 use crate::joints::{JointPeaks, JointWatch};
+use crate::sensing::{JointFriction, SampleTruth, Sensing, SensingMetrics};
 use crate::signals::Desired;
 use hri_human::{HumanLimb, HumanSignals};
 use hri_manipulator::{AccelMap, DriveLimits, KinematicsError, LimitedTorque, Manipulator};
@@ -99,6 +100,25 @@ pub trait Plant<const M: usize> {
         Vec::new()
     }
 
+    /// The human's force as the controller is given it at a sample (`[sensing]`, beyond the
+    /// paper), from the true force `f_true` at the state of `dynamics` with the command `tau`
+    /// held there: with `commit` the sensing model's state advances (a controller sample),
+    /// without it is only read. The true force by default (`exact`).
+    fn sensed_force(
+        &mut self,
+        _dynamics: &Self::Dynamics,
+        f_true: &SVector<f64, M>,
+        _tau: &SVector<f64, M>,
+        _commit: bool,
+    ) -> Result<SVector<f64, M>, LoopFault> {
+        Ok(*f_true)
+    }
+
+    /// The sensing model's figures over the run so far; `None` for the exact force.
+    fn sensing_metrics(&self) -> Option<SensingMetrics> {
+        None
+    }
+
     /// The rate of the plant's state under the task command `tau` (N), written to `dy`;
     /// returns the interaction force the human applies there (N) — `f_0 − M_H ẍ` with a limb
     /// mass, else the sensed `f_0`. A plant with drives that hold the command applies what
@@ -153,6 +173,10 @@ pub struct ArmPlant<A: Manipulator<N, M>, H, P, const N: usize, const M: usize> 
     singular_advice: String,
     /// The last `(t, x_d(t))` evaluated (`t` NaN: none yet): RK4 evaluates each time twice.
     desired_at: (f64, Desired<M>),
+    /// What the controller is given of the human's force, when not the exact force.
+    sensing: Option<Sensing<N, M>>,
+    /// A joint friction the arm's model lacks (`[sensing]`'s observer study), when modelled.
+    friction: Option<JointFriction>,
 }
 
 /// The drives of an [`ArmPlant`] (beyond the paper): their limits, the sample period they act
@@ -232,7 +256,22 @@ where
                     a: nan,
                 },
             ),
+            sensing: None,
+            friction: None,
         }
+    }
+
+    /// What the controller is given of the human's force (`None`: the exact force).
+    pub fn with_sensing(mut self, sensing: Option<Sensing<N, M>>) -> Self {
+        self.sensing = sensing;
+        self
+    }
+
+    /// A joint friction `τ_f(q̇)` opposing the motion that the arm's model lacks (beyond the
+    /// paper): `M̄ q̈ + C̄ q̇ + Ḡ + τ_f = τ̄ + Jᵀ f_H`.
+    pub fn with_friction(mut self, friction: Option<JointFriction>) -> Self {
+        self.friction = friction;
+        self
     }
 
     /// The joints' names, for the messages of the plant's faults and states.
@@ -393,20 +432,18 @@ where
 
     #[inline]
     fn dynamics(&mut self, point: ArmPoint<N, M>) -> ArmDynamics<N, M> {
-        if let Some((held, _)) = self.drives.as_ref().and_then(|d| d.held) {
-            return ArmDynamics {
-                map: self.held_map(&point, &held),
-                point,
-                held: Some(held),
-            };
-        }
-        ArmDynamics {
-            map: self
+        let held = self.drives.as_ref().and_then(|d| d.held).map(|(h, _)| h);
+        let map = match &held {
+            Some(h) => self.held_map(&point, h),
+            None => self
                 .arm
                 .accel_map_in(&mut self.scratch, &point.q, &point.qd, &point.j),
-            point,
-            held: None,
-        }
+        };
+        let map = match self.friction {
+            Some(f) => map.and_then(|m| self.with_friction_map(&point, m, &f)),
+            None => map,
+        };
+        ArmDynamics { map, point, held }
     }
 
     fn actuate(&mut self, d: &ArmDynamics<N, M>, tau: &SVector<f64, M>) -> SVector<f64, M> {
@@ -451,6 +488,9 @@ where
     /// limited is not kept: it is reported, never used, and the next sample says it again.)
     fn save(&self) -> Vec<f64> {
         let mut out: Vec<f64> = self.watch.iter().flat_map(|w| w.save()).collect();
+        if let Some(s) = &self.sensing {
+            s.save(&mut out);
+        }
         if let Some((applied, total)) = self.drives.as_ref().and_then(|d| d.held) {
             out.extend(applied.iter().chain(total.iter()));
         }
@@ -462,7 +502,16 @@ where
         if saved.len() < w {
             return false;
         }
-        let (peaks, held) = saved.split_at(w);
+        let (peaks, rest) = saved.split_at(w);
+        let mut sensing = self.sensing.clone();
+        let used = match sensing.as_mut() {
+            Some(s) => match s.restore(rest) {
+                Some(n) => n,
+                None => return false,
+            },
+            None => 0,
+        };
+        let held = &rest[used..];
         let held = match (self.drives.is_some(), held.len()) {
             (_, 0) => None,
             (true, n) if n == 2 * N => Some((
@@ -474,6 +523,7 @@ where
         if let Some(watch) = self.watch.as_mut() {
             watch.restore(peaks);
         }
+        self.sensing = sensing;
         if let Some(d) = self.drives.as_mut() {
             d.held = held;
         }
@@ -516,6 +566,47 @@ where
             w.update(t, &qd, effort.as_ref())
                 .map_err(LoopFault::JointRate)
         })
+    }
+
+    /// The sensing model's estimate at the point of `d`: the joints' torques those the drives
+    /// hold, else the held command's at this state (its posture task included).
+    fn sensed_force(
+        &mut self,
+        d: &ArmDynamics<N, M>,
+        f_true: &SVector<f64, M>,
+        tau: &SVector<f64, M>,
+        commit: bool,
+    ) -> Result<SVector<f64, M>, LoopFault> {
+        if self.sensing.is_none() {
+            return Ok(*f_true);
+        }
+        let p = &d.point;
+        let tau_joint = match d.held {
+            Some(h) => h,
+            None => self
+                .arm
+                .command_torques_in(&mut self.scratch, &p.q, &p.qd, &p.j, tau)
+                .map_err(|err| self.fault_at(p, err))?,
+        };
+        let truth = SampleTruth {
+            t: p.t,
+            f_true: *f_true,
+            q: &p.q,
+            qd: &p.qd,
+            j: &p.j,
+            rotation: self.arm.tool_rotation_in(&mut self.scratch, &p.q),
+            tau_joint,
+        };
+        match self.sensing.as_mut() {
+            Some(s) => s
+                .sense(&self.arm, &truth, commit)
+                .map_err(LoopFault::Sensing),
+            None => Ok(*f_true),
+        }
+    }
+
+    fn sensing_metrics(&self) -> Option<SensingMetrics> {
+        self.sensing.as_ref().map(Sensing::metrics)
     }
 
     fn joint_peaks(&self) -> Vec<JointPeaks> {
@@ -623,23 +714,42 @@ where
         held: Option<&SVector<f64, N>>,
         m_h: &SMatrix<f64, M, M>,
     ) -> Result<SVector<f64, N>, KinematicsError> {
+        let jt = p.j.transpose();
+        let friction = self.friction.map(|f| f.torque(&p.qd));
         let Some(held) = held else {
-            return self.arm.forward_dynamics_with_added_mass_in(
+            let qdd = self.arm.forward_dynamics_with_added_mass_in(
                 &mut self.scratch,
                 &p.q,
                 &p.qd,
                 tau,
                 &p.f_0,
                 m_h,
-            );
+            )?;
+            let Some(f) = friction else {
+                return Ok(qdd);
+            };
+            let (m, _) = self.arm.joint_dynamics_in(&mut self.scratch, &p.q, &p.qd);
+            return Ok(qdd - solve_spd(m + jt * m_h * p.j, f)?);
         };
         let (m, h) = self.arm.joint_dynamics_in(&mut self.scratch, &p.q, &p.qd);
-        let jt = p.j.transpose();
         let jdqd = self
             .arm
             .jacobian_dot_times_velocity_in(&mut self.scratch, &p.q, &p.qd);
-        let rhs = held + jt * p.f_0 - jt * (m_h * jdqd) - h;
+        let rhs =
+            held + jt * p.f_0 - jt * (m_h * jdqd) - h - friction.unwrap_or_else(SVector::zeros);
         solve_spd(m + jt * m_h * p.j, rhs)
+    }
+
+    /// The map with the friction's `−M̄⁻¹τ_f(q̇)` in its bias.
+    fn with_friction_map(
+        &mut self,
+        p: &ArmPoint<N, M>,
+        mut map: AccelMap<N, M>,
+        friction: &JointFriction,
+    ) -> Result<AccelMap<N, M>, KinematicsError> {
+        let (m, _) = self.arm.joint_dynamics_in(&mut self.scratch, &p.q, &p.qd);
+        map.bias -= solve_spd(m, friction.torque(&p.qd))?;
+        Ok(map)
     }
 
     /// `q̈ = A f + b` with the drives' `held` joint torques in `b`: `A = M̄⁻¹Jᵀ`,

@@ -40,6 +40,16 @@ impl Noise {
         Self::new(h.next_u64())
     }
 
+    /// The generator's state, to keep it in a checkpoint's flat values ([`Self::from_state`]).
+    pub fn state(&self) -> u64 {
+        self.state
+    }
+
+    /// The generator at a state [`Self::state`] gave.
+    pub fn from_state(state: u64) -> Self {
+        Self { state }
+    }
+
     fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.state;

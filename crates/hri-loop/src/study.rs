@@ -361,7 +361,7 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
                     let stats = integ.stats();
                     return Progress::Finished(self.finish(
                         trace,
-                        (&sys.tracker, sys.plant.joint_peaks()),
+                        (&sys.tracker, crate::coupled::PlantReport::of(&sys.plant)),
                         Err(SimError::Fault { t: lc.t0_s, fault }),
                         (lc.t0_s, stats, 0, 0.0),
                         y0,
@@ -395,7 +395,11 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
             report,
             next,
             (y, integ, tracker, trace),
-            (None, sys.plant.save(), sys.plant.joint_peaks()),
+            (
+                None,
+                sys.plant.save(),
+                crate::coupled::PlantReport::of(&sys.plant),
+            ),
             0,
             wall,
             (|i| sys.state_name(i), |f| sys.plant.describe(f)),
@@ -460,7 +464,11 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
             report,
             next,
             (y, integ, tracker, trace),
-            (Some(saved), sys.plant.save(), sys.plant.joint_peaks()),
+            (
+                Some(saved),
+                sys.plant.save(),
+                crate::coupled::PlantReport::of(&sys.plant),
+            ),
             samples,
             wall,
             (|i| sys.state_name(i), |f| sys.plant.describe(f)),
@@ -475,7 +483,11 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
         report: hri_sim::RunReport<LoopFault>,
         next: u64,
         (y, integrator, tracker, trace): (Vec<f64>, Integrator, Tracker<M>, Trace),
-        (sampled, plant, joints): (Option<SampledState<M>>, Vec<f64>, Vec<crate::JointPeaks>),
+        (sampled, plant, joints): (
+            Option<SampledState<M>>,
+            Vec<f64>,
+            crate::coupled::PlantReport,
+        ),
         samples: u64,
         wall: f64,
         (state_name, describe): (impl Fn(usize) -> String, impl Fn(&LoopFault) -> String),
@@ -511,7 +523,7 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
     fn finish(
         &self,
         trace: Trace,
-        (tracker, joints): (&Tracker<M>, Vec<crate::JointPeaks>),
+        (tracker, joints): (&Tracker<M>, crate::coupled::PlantReport),
         status: Result<(), SimError<LoopFault>>,
         (t_end, stats, samples, sim_wall_s): (f64, Stats, u64, f64),
         y: Vec<f64>,

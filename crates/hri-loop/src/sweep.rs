@@ -147,6 +147,18 @@ pub fn metric_columns<const M: usize>() -> Vec<String> {
         .collect()
 }
 
+/// [`metric_columns`] of a study whose controller is given the force `sensing` says: the
+/// estimate's figures after the rest when it is not the exact force.
+pub fn metric_columns_sensed<const M: usize>(
+    sensing: &crate::sensing::SensingConfig,
+) -> Vec<String> {
+    let mut m = Metrics::<M>::undefined();
+    if !sensing.is_exact() {
+        m.sensing = Some(crate::sensing::SensingMetrics::undefined(sensing.kind(), M));
+    }
+    m.columns().into_iter().map(|(n, _)| n).collect()
+}
+
 /// A configuration a sweep can vary: the link from it to the study that checks and runs it,
 /// so that a sweep of any study needs only its configuration's type.
 pub trait Sweepable: StudyConfig {

@@ -229,6 +229,17 @@ pub trait Manipulator<const N: usize, const M: usize = N> {
         (self.forward_kinematics(q), self.jacobian(q))
     }
 
+    /// The tool frame's axes in the base frame at `q` (a rotation), where the arm knows them:
+    /// what a wrist sensor's reading is rotated by (**beyond the paper**). `None` by default;
+    /// the planar arm gives the turn about its plane's normal, a serial chain its tool frame's.
+    fn tool_rotation_in(
+        &self,
+        _scratch: &mut Self::Scratch,
+        _q: &SVector<f64, N>,
+    ) -> Option<nalgebra::Matrix3<f64>> {
+        None
+    }
+
     /// Threshold on `|det J|` below which a square Jacobian is singular
     /// ([`CartesianModel::jacobian_inverse`]).
     fn singularity_tol(&self) -> f64 {

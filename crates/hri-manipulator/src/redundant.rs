@@ -157,6 +157,14 @@ impl<A: Manipulator<N, M>, const N: usize, const M: usize> Manipulator<N, M>
         self.arm.singularity_tol()
     }
 
+    fn tool_rotation_in(
+        &self,
+        scratch: &mut A::Scratch,
+        q: &SVector<f64, N>,
+    ) -> Option<nalgebra::Matrix3<f64>> {
+        self.arm.tool_rotation_in(scratch, q)
+    }
+
     fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
         self.arm.kinetic_energy(q, qd)
     }

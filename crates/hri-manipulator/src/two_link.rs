@@ -269,6 +269,16 @@ impl Manipulator<2> for TwoLinkArm {
         self.config.singularity_tol_m2
     }
 
+    /// The forearm's turn `q1 + q2` about the plane's normal (`z`, out of the `x`-`y` plane).
+    fn tool_rotation_in(
+        &self,
+        _scratch: &mut (),
+        q: &Vector2<f64>,
+    ) -> Option<nalgebra::Matrix3<f64>> {
+        let (s, c) = (q[0] + q[1]).sin_cos();
+        Some(nalgebra::Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0))
+    }
+
     fn kinematics(&self, q: &Vector2<f64>) -> (Vector2<f64>, Matrix2<f64>) {
         let (s1, c1) = q[0].sin_cos();
         let (s12, c12) = (q[0] + q[1]).sin_cos();

@@ -3,6 +3,7 @@
 
 use hri_blf::InnerLoopConfig;
 use hri_impedance::ImpedanceConfig;
+use hri_loop::sensing::SensingConfig;
 use hri_loop::{HumanConfig, SimulationConfig, TimeConfig};
 use hri_manipulator::{Elbow, TwoLinkConfig};
 use serde::{Deserialize, Serialize};
@@ -53,6 +54,10 @@ pub struct ScenarioConfig {
     /// Sensor and actuator imperfections (none by default).
     #[serde(default)]
     pub disturbances: DisturbanceConfig,
+    /// What the controller is given of the human's force (beyond the paper): the exact force
+    /// by default.
+    #[serde(default, skip_serializing_if = "SensingConfig::is_exact")]
+    pub sensing: SensingConfig,
 }
 
 /// The robot: the planar two-link arm of Section 4, and the elbow branch used to place it.

@@ -7,6 +7,7 @@ use hri_human::{HumanLimb, HumanSignals};
 use hri_impedance::{ImpedanceLoop, OuterSignals};
 use hri_loop::coupled::{ContinuousClosedLoop, Interface};
 use hri_loop::plant::ArmPlant;
+use hri_loop::sensing::Sensing;
 use hri_loop::{
     Checkpoint, ClosedLoop, ConfiguredHuman, LoopConfig, LoopParts, Noise, Progress, ScenarioError,
     ScenarioRun, Study, check_barrier_start, check_name, check_path_rate, check_run, outer_loop,
@@ -30,6 +31,7 @@ pub struct Scenario {
     outer: ImpedanceLoop<2>,
     q0: Vector2<f64>,
     qd0: Vector2<f64>,
+    sensing: Option<Sensing<2, 2>>,
 }
 
 fn invalid(field: impl Into<String>, message: impl ToString) -> ScenarioError {
@@ -81,6 +83,8 @@ impl Scenario {
             self.config.desired,
             [(f64::NEG_INFINITY, f64::INFINITY); 2],
         )
+        .with_sensing(self.sensing.clone())
+        .with_friction(self.config.sensing.friction())
     }
 
     /// The sensor and actuator imperfections of `[disturbances]`.
@@ -188,7 +192,7 @@ impl hri_loop::sweep::Sweepable for ScenarioConfig {
     }
 
     fn metric_columns(&self) -> Vec<String> {
-        hri_loop::sweep::metric_columns::<2>()
+        hri_loop::sweep::metric_columns_sensed::<2>(&self.sensing)
     }
 }
 
@@ -218,6 +222,10 @@ impl Study<2> for Scenario {
         // Human.
         let human = ConfiguredHuman::new(&c.human, c.simulation.loop_kind)?;
         check_disturbances(&c.disturbances, &c.simulation)?;
+        // In the plane `x`-`y`, gravity along `−y`.
+        let gravity = nalgebra::Vector3::new(0.0, -c.robot.arm.gravity_m_s2, 0.0);
+        let rotation = arm.tool_rotation_in(&mut (), &q0).is_some();
+        let sensing = Sensing::new(&c.sensing, &c.simulation, gravity, rotation)?;
         // Controllers.
         let inner = InnerLoop::<2>::new(&c.inner).map_err(ScenarioError::Inner)?;
         let d0 = c.desired.at(0.0);
@@ -257,6 +265,7 @@ impl Study<2> for Scenario {
             outer,
             q0,
             qd0,
+            sensing,
         })
     }
 

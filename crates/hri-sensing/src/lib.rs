@@ -36,7 +36,8 @@ mod observer;
 mod pipeline;
 
 pub use observer::{
-    MomentumObserver, ObserverConfig, ObserverFault, ObserverState, WrenchEstimate,
+    MomentumObserver, MomentumRule, ObserverConfig, ObserverFault, ObserverState, TorqueQuadrature,
+    WrenchEstimate,
 };
 pub use pipeline::{
     BiasConfig, PipelineState, SensorFault, SensorOutput, WrenchPipeline, WrenchSensorConfig,

@@ -3,7 +3,7 @@
 //! it stands for.
 
 use hri_config::ValueError;
-use hri_manipulator::{ChainData, SerialChain};
+use hri_manipulator::{ChainData, Manipulator, SerialChain};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -20,6 +20,24 @@ pub struct ObserverConfig {
     /// linear rows over the same unit for the whole frame's) below which no wrench is given
     /// (zero, flagged), `≥ 0`.
     pub singular_below: f64,
+    /// How the torques `τ` read at the samples are integrated between them; `trapezoid` by
+    /// default.
+    #[serde(default)]
+    pub torque_quadrature: TorqueQuadrature,
+}
+
+/// How the observer integrates the torques read at its samples over the interval between two.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TorqueQuadrature {
+    /// `τ` varies continuously between samples (a torque sensor's reading of a smooth torque):
+    /// the trapezoid of its two readings.
+    #[default]
+    Trapezoid,
+    /// Each reading is the torque held since the sample before (a sampled controller's
+    /// command, held by the drives): the reading at the interval's end, whole. The model's
+    /// terms `C̄ᵀq̇ − Ḡ` still by the trapezoid.
+    Held,
 }
 
 /// The observer's state between samples (serde).
@@ -29,9 +47,26 @@ pub struct ObserverState<const N: usize> {
     /// `r`, the external joint torques' estimate (N·m or N).
     #[serde(with = "vector")]
     pub r: SVector<f64, N>,
-    /// The last sample's `t`, `p = M q̇` and `β = τ + C̄ᵀq̇ − G`; `None` before the first.
+    /// The last sample's `t`, `p = M q̇` and what the rule carries to the next sample (`β = τ +
+    /// C̄ᵀq̇ − G` by the trapezoid, `C̄ᵀq̇ − G` with held torques); `None` before the first.
     #[serde(with = "last")]
     last: Option<(f64, SVector<f64, N>, SVector<f64, N>)>,
+}
+
+impl<const N: usize> ObserverState<N> {
+    /// The last sample's `(t, p, β)`, `None` before the first: with [`Self::from_parts`], what
+    /// a caller that keeps the state in its own form (a checkpoint's flat values) needs.
+    pub fn last(&self) -> Option<(f64, SVector<f64, N>, SVector<f64, N>)> {
+        self.last
+    }
+
+    /// The state of `r` and the last sample `(t, p, β)`.
+    pub fn from_parts(
+        r: SVector<f64, N>,
+        last: Option<(f64, SVector<f64, N>, SVector<f64, N>)>,
+    ) -> Self {
+        Self { r, last }
+    }
 }
 
 impl<const N: usize> Default for ObserverState<N> {
@@ -78,29 +113,124 @@ pub struct WrenchEstimate<const M: usize> {
     pub singular: bool,
 }
 
-/// The observer: immutable, stepped with its state and the chain's scratch.
+/// The observer's discrete rule and its wrench, for any model of the arm: the chain's own
+/// algorithms ([`MomentumObserver`]) or any [`Manipulator`]'s joint-space model (a closed
+/// loop's plant). Immutable, its configuration checked once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MomentumRule {
+    config: ObserverConfig,
+}
+
+impl MomentumRule {
+    /// The rule of `config`, every field checked (the error names it).
+    pub fn new(config: &ObserverConfig) -> Result<Self, ValueError> {
+        hri_config::positive("gain_per_s", config.gain_per_s)?;
+        hri_config::non_negative("pinv_damping_m", config.pinv_damping_m)?;
+        hri_config::non_negative("singular_below", config.singular_below)?;
+        Ok(Self { config: *config })
+    }
+
+    /// Its parameters.
+    pub fn config(&self) -> &ObserverConfig {
+        &self.config
+    }
+
+    /// One sample of [`MomentumObserver::step`]'s rule with the model of `arm`: `p = M̄(q) q̇`,
+    /// `β = τ + C̄(q, q̇)ᵀq̇ − Ḡ(q)` from its joint-space model (`C̄` in Christoffel form, as
+    /// [`Manipulator::joint_coriolis`] gives it). Allocation-free; the state is left as it was
+    /// on a fault.
+    pub fn step_arm<A: Manipulator<N, M>, const N: usize, const M: usize>(
+        &self,
+        arm: &A,
+        state: &mut ObserverState<N>,
+        t: f64,
+        (q, q_dot, tau): (&SVector<f64, N>, &SVector<f64, N>, &SVector<f64, N>),
+    ) -> Result<SVector<f64, N>, ObserverFault> {
+        check(t, &[("q", q), ("q_dot", q_dot), ("tau", tau)])?;
+        let p = arm.joint_inertia(q) * q_dot;
+        let gamma = arm.joint_coriolis(q, q_dot).transpose() * q_dot - arm.joint_gravity(q);
+        self.advance(state, t, p, (tau, gamma))
+    }
+
+    /// The rule at a sample with its momentum `p`, the torques read `τ` and the model's terms
+    /// `γ = C̄ᵀq̇ − Ḡ` (the signals checked). The state carries `β = τ + γ` (trapezoid) or `γ`
+    /// (held torques) to the next sample.
+    fn advance<const N: usize>(
+        &self,
+        state: &mut ObserverState<N>,
+        t: f64,
+        p: SVector<f64, N>,
+        (tau, gamma): (&SVector<f64, N>, SVector<f64, N>),
+    ) -> Result<SVector<f64, N>, ObserverFault> {
+        if let Some((last, _, _)) = state.last
+            && !(t > last)
+        {
+            return Err(ObserverFault::NotLater { t, last });
+        }
+        let carry = match self.config.torque_quadrature {
+            TorqueQuadrature::Trapezoid => tau + gamma,
+            TorqueQuadrature::Held => gamma,
+        };
+        if let Some((last, p_prev, carry_prev)) = state.last {
+            let dt = t - last;
+            let known = match self.config.torque_quadrature {
+                TorqueQuadrature::Trapezoid => (carry + carry_prev) * 0.5,
+                TorqueQuadrature::Held => tau + (gamma + carry_prev) * 0.5,
+            };
+            let dm = (p - p_prev) - known * dt;
+            let keep = (-self.config.gain_per_s * dt).exp();
+            state.r = state.r * keep + dm * ((1.0 - keep) / dt);
+        }
+        state.last = Some((t, p, carry));
+        Ok(state.r)
+    }
+
+    /// The wrench the torques `r` stand for through a task Jacobian `j` (`M × N`):
+    /// `(J Jᵀ + λ² I)⁻¹ J r`, zero and flagged when `J`'s least singular value is below the
+    /// bound (or `J` has more rows than columns).
+    pub fn wrench<const M: usize, const N: usize>(
+        &self,
+        j: &SMatrix<f64, M, N>,
+        r: &SVector<f64, N>,
+    ) -> WrenchEstimate<M> {
+        let jjt = j * j.transpose();
+        let least = least_eigenvalue(jjt);
+        let sigma = least.max(0.0).sqrt();
+        let lambda2 = self.config.pinv_damping_m * self.config.pinv_damping_m;
+        let a = jjt + SMatrix::<f64, M, M>::identity() * lambda2;
+        match a.cholesky() {
+            Some(ch) if sigma >= self.config.singular_below && N >= M => WrenchEstimate {
+                wrench: ch.solve(&(j * r)),
+                singular: false,
+            },
+            _ => WrenchEstimate {
+                wrench: SVector::zeros(),
+                singular: true,
+            },
+        }
+    }
+}
+
+/// The observer of a serial chain: immutable, stepped with its state and the chain's scratch.
 #[derive(Debug, Clone)]
 pub struct MomentumObserver<const N: usize> {
     chain: SerialChain<N>,
-    config: ObserverConfig,
+    rule: MomentumRule,
 }
 
 impl<const N: usize> MomentumObserver<N> {
     /// The observer of `chain` (the model whose dynamics the robot follows, gravity
     /// included as the robot's torques `τ` see it), every field of `config` checked.
     pub fn new(chain: SerialChain<N>, config: &ObserverConfig) -> Result<Self, ValueError> {
-        hri_config::positive("gain_per_s", config.gain_per_s)?;
-        hri_config::non_negative("pinv_damping_m", config.pinv_damping_m)?;
-        hri_config::non_negative("singular_below", config.singular_below)?;
         Ok(Self {
             chain,
-            config: *config,
+            rule: MomentumRule::new(config)?,
         })
     }
 
     /// Its parameters.
     pub fn config(&self) -> &ObserverConfig {
-        &self.config
+        self.rule.config()
     }
 
     /// One sample at time `t` (s) with the joints at `q`, `q_dot` and the torques `tau` the
@@ -122,23 +252,11 @@ impl<const N: usize> MomentumObserver<N> {
         (q, q_dot, tau): (&SVector<f64, N>, &SVector<f64, N>, &SVector<f64, N>),
     ) -> Result<SVector<f64, N>, ObserverFault> {
         check(t, &[("q", q), ("q_dot", q_dot), ("tau", tau)])?;
-        if let Some((last, _, _)) = state.last
-            && !(t > last)
-        {
-            return Err(ObserverFault::NotLater { t, last });
-        }
         let ch = &self.chain;
         let p = ch.crba(data, q) * q_dot;
-        let beta = tau + ch.coriolis_matrix(data, q, q_dot).transpose() * q_dot
-            - ch.gravity_torque(data, q);
-        if let Some((last, p_prev, beta_prev)) = state.last {
-            let dt = t - last;
-            let dm = (p - p_prev) - (beta + beta_prev) * (0.5 * dt);
-            let keep = (-self.config.gain_per_s * dt).exp();
-            state.r = state.r * keep + dm * ((1.0 - keep) / dt);
-        }
-        state.last = Some((t, p, beta));
-        Ok(state.r)
+        let gamma =
+            ch.coriolis_matrix(data, q, q_dot).transpose() * q_dot - ch.gravity_torque(data, q);
+        self.rule.advance(state, t, p, (tau, gamma))
     }
 
     /// The force at the tool point the torques `r` stand for, `(J Jᵀ + λ² I)⁻¹ J r` with the
@@ -149,9 +267,7 @@ impl<const N: usize> MomentumObserver<N> {
         q: &SVector<f64, N>,
         r: &SVector<f64, N>,
     ) -> WrenchEstimate<3> {
-        let j = self.chain.tool_jacobian(data, q);
-        let least = (j * j.transpose()).symmetric_eigenvalues().min();
-        self.through(&j, least, r)
+        self.rule.wrench(&self.chain.tool_jacobian(data, q), r)
     }
 
     /// The wrench on the tool frame (force, then torque about the tool point, base frame) the
@@ -162,32 +278,50 @@ impl<const N: usize> MomentumObserver<N> {
         q: &SVector<f64, N>,
         r: &SVector<f64, N>,
     ) -> WrenchEstimate<6> {
-        let j = self.chain.tool_jacobian6(data, q);
-        let least = (j * j.transpose()).symmetric_eigenvalues().min();
-        self.through(&j, least, r)
+        self.rule.wrench(&self.chain.tool_jacobian6(data, q), r)
     }
+}
 
-    /// `(J Jᵀ + λ² I)⁻¹ J r`, unless `J Jᵀ`'s least eigenvalue `least` puts the least singular
-    /// value below the bound.
-    fn through<const M: usize>(
-        &self,
-        j: &SMatrix<f64, M, N>,
-        least: f64,
-        r: &SVector<f64, N>,
-    ) -> WrenchEstimate<M> {
-        let sigma = least.max(0.0).sqrt();
-        let lambda2 = self.config.pinv_damping_m * self.config.pinv_damping_m;
-        let a = j * j.transpose() + SMatrix::<f64, M, M>::identity() * lambda2;
-        match a.cholesky() {
-            Some(ch) if sigma >= self.config.singular_below && N >= M => WrenchEstimate {
-                wrench: ch.solve(&(j * r)),
-                singular: false,
-            },
-            _ => WrenchEstimate {
-                wrench: SVector::zeros(),
-                singular: true,
-            },
+/// The least eigenvalue of a symmetric `M × M` matrix by cyclic Jacobi rotations (nalgebra's
+/// symmetric eigensolver needs bounds on `M` that a task of any dimension cannot carry);
+/// allocation-free, to rounding after a few sweeps for the task sizes here (`M ≤ 6`).
+fn least_eigenvalue<const M: usize>(mut a: SMatrix<f64, M, M>) -> f64 {
+    for _ in 0..32 {
+        let off: f64 = (0..M)
+            .flat_map(|i| (0..M).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| a[(i, j)] * a[(i, j)])
+            .sum();
+        let scale: f64 = (0..M).map(|i| a[(i, i)] * a[(i, i)]).sum();
+        if off <= f64::EPSILON * f64::EPSILON * scale.max(f64::MIN_POSITIVE) {
+            break;
         }
+        for p in 0..M {
+            for q in p + 1..M {
+                if a[(p, q)] != 0.0 {
+                    rotate(&mut a, p, q);
+                }
+            }
+        }
+    }
+    (0..M).map(|i| a[(i, i)]).fold(f64::INFINITY, f64::min)
+}
+
+/// One Jacobi rotation zeroing `a[(p, q)]` (`a ← Gᵀ a G`).
+fn rotate<const M: usize>(a: &mut SMatrix<f64, M, M>, p: usize, q: usize) {
+    let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * a[(p, q)]);
+    let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+    let t = if theta == 0.0 { 1.0 } else { t };
+    let c = 1.0 / (t * t + 1.0).sqrt();
+    let s = t * c;
+    for k in 0..M {
+        let (akp, akq) = (a[(k, p)], a[(k, q)]);
+        a[(k, p)] = c * akp - s * akq;
+        a[(k, q)] = s * akp + c * akq;
+    }
+    for k in 0..M {
+        let (apk, aqk) = (a[(p, k)], a[(q, k)]);
+        a[(p, k)] = c * apk - s * aqk;
+        a[(q, k)] = s * apk + c * aqk;
     }
 }
 
@@ -277,5 +411,26 @@ mod last {
             SVector::from_column_slice(&v[1..=N]),
             SVector::from_column_slice(&v[1 + N..]),
         )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::least_eigenvalue;
+    use nalgebra::{Matrix3, Matrix6, SMatrix};
+
+    #[test]
+    fn least_eigenvalue_is_nalgebras() {
+        let b = SMatrix::<f64, 6, 7>::from_fn(|i, j| ((i * 7 + j) as f64 * 0.37).sin());
+        let a: Matrix6<f64> = b * b.transpose();
+        let want = a.symmetric_eigenvalues().min();
+        assert!(
+            (least_eigenvalue(a) - want).abs() < 1e-12 * a.norm(),
+            "{want}"
+        );
+        let d = Matrix3::from_diagonal(&nalgebra::Vector3::new(3.0, 1e-9, 2.0));
+        assert!((least_eigenvalue(d) - 1e-9).abs() < 1e-20);
+        let planar = nalgebra::Matrix2::new(2.0, 1.0, 1.0, 2.0);
+        assert!((least_eigenvalue(planar) - 1.0).abs() < 1e-14);
     }
 }

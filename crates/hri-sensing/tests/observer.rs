@@ -24,6 +24,7 @@ fn config(gain: f64) -> ObserverConfig {
         gain_per_s: gain,
         pinv_damping_m: 0.0,
         singular_below: 1e-3,
+        torque_quadrature: Default::default(),
     }
 }
 

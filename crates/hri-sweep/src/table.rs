@@ -230,10 +230,14 @@ fn row(r: &SweepResult, k: u64, values: &[toml::Value], metrics: usize) -> Row {
         .or_else(|| r.failure.as_ref().map(|f| f.message.clone()));
     let completed = r.invalid.is_none() && r.failure.is_none();
     let figures: Vec<String> = match &r.metrics {
+        // The sensing figures come last: a variant whose `[sensing]` is not the base's has
+        // them undefined (NaN), or dropped where the base has none.
         Some(m) => m
             .columns()
             .into_iter()
             .map(|(_, v)| v.to_string())
+            .chain(std::iter::repeat(f64::NAN.to_string()))
+            .take(metrics)
             .collect(),
         // An invalid variant's figures are undefined (NaN), as an unfinished metric is.
         None => vec![f64::NAN.to_string(); metrics],

@@ -18,5 +18,6 @@ mod own_arm;
 mod paper_study;
 mod pose_panda;
 mod pose_study;
+mod sensing;
 mod strict_inputs;
 mod tidy;

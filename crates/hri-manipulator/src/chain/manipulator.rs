@@ -161,6 +161,15 @@ impl<const N: usize> crate::Manipulator<N, 3> for SerialChain<N> {
         self.singularity_tol
     }
 
+    /// The tool frame's axes ([`SerialChain::tool_placement`]).
+    fn tool_rotation_in(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+    ) -> Option<Matrix3<f64>> {
+        Some(self.tool_placement(data, q).rotation)
+    }
+
     fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
         SerialChain::kinetic_energy(self, &mut ChainData::new(), q, qd)
     }

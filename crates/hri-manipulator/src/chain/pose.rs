@@ -184,6 +184,15 @@ impl<const N: usize> Manipulator<N, 6> for ToolPose<N> {
         Manipulator::<N, 3>::singularity_tol(&self.chain)
     }
 
+    /// The tool frame's axes ([`SerialChain::tool_placement`]).
+    fn tool_rotation_in(
+        &self,
+        data: &mut ChainData<N>,
+        q: &SVector<f64, N>,
+    ) -> Option<Matrix3<f64>> {
+        Some(self.chain.tool_placement(data, q).rotation)
+    }
+
     fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
         Manipulator::<N, 3>::kinetic_energy(&self.chain, q, qd)
     }

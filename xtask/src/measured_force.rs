@@ -1,0 +1,279 @@
+//! `cargo xtask robustness`'s rows of the measured force (`[sensing]`, beyond the paper): the
+//! paper's pair (fixed and adaptive) and the Panda's, each with the controller given the force
+//! a wrist sensor or the momentum observer measures instead of the exact one.
+
+use hri_arm::{ArmScenario, ArmScenarioConfig, PANDA_ADAPTIVE_TOML, PANDA_FIXED_TOML};
+use hri_scenarios::sensing::{
+    BiasConfig, JointFriction, JointTorqueModel, SensingConfig, WrenchSensorModel,
+};
+use hri_scenarios::{LoopConfig, Scenario, ScenarioRun, paper_adaptive_config, paper_fixed_config};
+use hri_scenarios::{Study, StudyConfig};
+use rayon::prelude::*;
+
+/// The table's header.
+pub(crate) const HEADER: &str = "| case | completed | C adaptive (N²·s) | C / C exact | C adaptive / C fixed | estimate's RMS error (N) | lag (ms) | max ‖e1‖ after 2 s (m) | barrier held | error |\n|---|---|---|---|---|---|---|---|---|---|\n";
+
+/// A sensor zeroed at the start (the human's force is zero there), otherwise ideal.
+fn sensor() -> WrenchSensorModel {
+    WrenchSensorModel {
+        bias_n_nm: [0.0; 6],
+        bias_drift_n_nm_per_s: [0.0; 6],
+        noise_sd_n: 0.0,
+        noise_sd_n_m: 0.0,
+        seed: 7,
+        tool_mass_kg: 0.0,
+        tool_com_m: [0.0; 3],
+        tool_point_m: [0.0; 3],
+        bias: BiasConfig::ZeroAt { t_s: 0.0 },
+        believed_tool_mass_kg: None,
+        believed_tool_com_m: None,
+        cutoff_hz: None,
+        dead_band_n: 0.0,
+        dead_band_n_m: 0.0,
+    }
+}
+
+/// The observer at gain `k` (1/s), noise-free, on a plant without friction.
+fn observer(k: f64) -> JointTorqueModel {
+    JointTorqueModel {
+        gain_per_s: k,
+        pinv_damping_m: 0.0,
+        singular_below: 0.0,
+        torque_noise_sd_n_m: 0.0,
+        seed: 7,
+        friction: None,
+    }
+}
+
+fn wrench(edit: impl Fn(&mut WrenchSensorModel)) -> SensingConfig {
+    let mut s = sensor();
+    edit(&mut s);
+    SensingConfig::WrenchSensor(s)
+}
+
+fn torques(k: f64, edit: impl Fn(&mut JointTorqueModel)) -> SensingConfig {
+    let mut o = observer(k);
+    edit(&mut o);
+    SensingConfig::JointTorques(o)
+}
+
+fn friction(viscous: f64, coulomb: f64) -> Option<JointFriction> {
+    Some(JointFriction {
+        viscous_n_m_s_per_rad: viscous,
+        coulomb_n_m: coulomb,
+        smoothing_rad_s: 0.01,
+    })
+}
+
+/// A 1 kg tool, its centre of mass 5 cm out along the sensor's axis.
+fn tool(s: &mut WrenchSensorModel, believed: Option<f64>) {
+    s.tool_mass_kg = 1.0;
+    s.tool_com_m = [0.0, 0.0, 0.05];
+    s.believed_tool_mass_kg = believed;
+}
+
+/// The planar cases: the first is the exact force, the reference of the rest.
+pub(crate) fn planar_cases() -> Vec<(&'static str, SensingConfig)> {
+    vec![
+        ("exact force (1 kHz)", SensingConfig::Exact),
+        ("wrist sensor, zeroed at t = 0, ideal", wrench(|_| {})),
+        (
+            "wrist sensor, noise σ = 0.5 N",
+            wrench(|s| s.noise_sd_n = 0.5),
+        ),
+        (
+            "wrist sensor, noise σ = 2 N",
+            wrench(|s| s.noise_sd_n = 2.0),
+        ),
+        (
+            "wrist sensor, noise σ = 2 N, low-pass 20 Hz",
+            wrench(|s| {
+                s.noise_sd_n = 2.0;
+                s.cutoff_hz = Some(20.0);
+            }),
+        ),
+        (
+            "wrist sensor, low-pass 5 Hz",
+            wrench(|s| s.cutoff_hz = Some(5.0)),
+        ),
+        ("wrist sensor, 1 kg tool known", wrench(|s| tool(s, None))),
+        (
+            "wrist sensor, 1 kg tool believed 0.8 kg (−20 %)",
+            wrench(|s| tool(s, Some(0.8))),
+        ),
+        (
+            "wrist sensor, 1 kg tool believed 1.2 kg (+20 %)",
+            wrench(|s| tool(s, Some(1.2))),
+        ),
+        (
+            "wrist sensor, bias drift 0.05 N/s per axis",
+            wrench(|s| s.bias_drift_n_nm_per_s = [0.05, 0.05, 0.05, 0.0, 0.0, 0.0]),
+        ),
+        (
+            "wrist sensor, noise σ = 0.5 N, dead-band 1 N",
+            wrench(|s| {
+                s.noise_sd_n = 0.5;
+                s.dead_band_n = 1.0;
+            }),
+        ),
+        ("joint torques, K_O = 10/s", torques(10.0, |_| {})),
+        ("joint torques, K_O = 50/s", torques(50.0, |_| {})),
+        ("joint torques, K_O = 200/s", torques(200.0, |_| {})),
+        (
+            "joint torques, K_O = 50/s, torque noise σ = 0.1 N·m",
+            torques(50.0, |o| o.torque_noise_sd_n_m = 0.1),
+        ),
+        (
+            "joint torques, K_O = 50/s, torque noise σ = 1 N·m",
+            torques(50.0, |o| o.torque_noise_sd_n_m = 1.0),
+        ),
+        (
+            "joint torques, K_O = 50/s, friction 0.5 N·m·s/rad + 0.5 N·m",
+            torques(50.0, |o| o.friction = friction(0.5, 0.5)),
+        ),
+        (
+            "joint torques, K_O = 50/s, friction 2 N·m·s/rad + 2 N·m",
+            torques(50.0, |o| o.friction = friction(2.0, 2.0)),
+        ),
+    ]
+}
+
+/// The Panda's cases (20 s).
+pub(crate) fn arm_cases() -> Vec<(&'static str, SensingConfig)> {
+    vec![
+        ("Panda, exact force (1 kHz)", SensingConfig::Exact),
+        (
+            "Panda, wrist sensor, 0.7 kg tool known, noise σ = 0.5 N, low-pass 20 Hz",
+            wrench(|s| {
+                s.tool_mass_kg = 0.7;
+                s.tool_com_m = [0.0, 0.0, 0.06];
+                s.noise_sd_n = 0.5;
+                s.cutoff_hz = Some(20.0);
+            }),
+        ),
+        (
+            "Panda, wrist sensor, 0.7 kg tool believed 0.84 kg (+20 %)",
+            wrench(|s| {
+                s.tool_mass_kg = 0.7;
+                s.tool_com_m = [0.0, 0.0, 0.06];
+                s.believed_tool_mass_kg = Some(0.84);
+            }),
+        ),
+        ("Panda, joint torques, K_O = 50/s", torques(50.0, |_| {})),
+        (
+            "Panda, joint torques, K_O = 50/s, torque noise σ = 0.1 N·m",
+            torques(50.0, |o| o.torque_noise_sd_n_m = 0.1),
+        ),
+        (
+            "Panda, joint torques, K_O = 50/s, friction 0.2 N·m·s/rad + 0.2 N·m",
+            torques(50.0, |o| o.friction = friction(0.2, 0.2)),
+        ),
+    ]
+}
+
+/// A case's pair of runs (fixed, adaptive).
+type Pair<const M: usize> = (ScenarioRun<M>, ScenarioRun<M>);
+
+/// The planar pair sampled at 1 kHz with `sensing`.
+fn planar_pair(sensing: &SensingConfig) -> Result<Pair<2>, String> {
+    let run = |mut c: hri_scenarios::ScenarioConfig| {
+        c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+        c.sensing = *sensing;
+        Scenario::new(c).map(|s| s.run()).map_err(|e| e.to_string())
+    };
+    Ok((run(paper_fixed_config())?, run(paper_adaptive_config())?))
+}
+
+/// The Panda's pair sampled at 1 kHz over 20 s with `sensing`.
+fn arm_pair(sensing: &SensingConfig) -> Result<Pair<3>, String> {
+    let run = |text: &str| {
+        let mut c = ArmScenarioConfig::from_toml(text).map_err(|e| e.to_string())?;
+        c.time.t_final_s = 20.0;
+        c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
+        c.sensing = *sensing;
+        ArmScenario::new(c)
+            .map(|s| s.run())
+            .map_err(|e| e.to_string())
+    };
+    Ok((run(PANDA_FIXED_TOML)?, run(PANDA_ADAPTIVE_TOML)?))
+}
+
+/// The rows of `cases`, run in parallel by `pair`, each against the first (the exact force).
+pub(crate) fn rows<const M: usize>(
+    cases: &[(&'static str, SensingConfig)],
+    pair: fn(&SensingConfig) -> Result<Pair<M>, String>,
+    kappa_e_m: f64,
+) -> Vec<String> {
+    let pairs: Vec<_> = cases.par_iter().map(|(_, s)| pair(s)).collect();
+    let exact = pairs
+        .first()
+        .and_then(|p| p.as_ref().ok())
+        .map(|(_, a)| a.metrics.cost_c_n2s);
+    cases
+        .iter()
+        .zip(&pairs)
+        .map(|((name, _), p)| match p {
+            Err(e) => format!("| {name} | invalid | — | — | — | — | — | — | — | {e} |"),
+            Ok(p) => row(name, p, exact, kappa_e_m),
+        })
+        .collect()
+}
+
+/// One row: the adaptive case's completion, C (of the true force) against the exact force's
+/// and the fixed case's, the estimate's figures, the settled error, the barrier.
+fn row<const M: usize>(
+    name: &str,
+    (fixed, adaptive): &Pair<M>,
+    exact: Option<f64>,
+    kappa: f64,
+) -> String {
+    let m = &adaptive.metrics;
+    let both = fixed.completed() && adaptive.completed();
+    let est = m.sensing;
+    let held = m.min_barrier_margin_m > 0.0 && adaptive.completed();
+    let fault = [fixed, adaptive]
+        .iter()
+        .find_map(|r| {
+            r.failure
+                .as_ref()
+                .map(|f| format!("{}: {}", r.name, f.message))
+        })
+        .unwrap_or_else(|| "—".into());
+    format!(
+        "| {name} | {} | {:.1} | {} | {} | {} | {} | {:.4} | {} (κ_e = {kappa} m) | {fault} |",
+        if both { "yes" } else { "**no**" },
+        m.cost_c_n2s,
+        exact.map_or("—".into(), |e| format!("{:.3}", m.cost_c_n2s / e)),
+        if both {
+            format!("{:.3}", m.cost_c_n2s / fixed.metrics.cost_c_n2s)
+        } else {
+            "—".into()
+        },
+        est.map_or("0 (exact)".into(), |s| format!("{:.3}", s.rms_error_n)),
+        est.map_or("—".into(), |s| format!("{:.1}", 1e3 * s.lag_s)),
+        m.max_e1_settled_m,
+        if held { "yes" } else { "**no**" },
+    )
+}
+
+/// Both tables' rows: the planar pair's and the Panda's.
+pub(crate) fn tables() -> (Vec<String>, Vec<String>) {
+    let start = std::time::Instant::now();
+    let planar = rows(
+        &planar_cases(),
+        planar_pair,
+        paper_adaptive_config().inner.kappa_e_m,
+    );
+    // The shipped file is parsed by hri-arm's tests: cannot fail.
+    let kappa = ArmScenarioConfig::from_toml(PANDA_ADAPTIVE_TOML)
+        .expect("the shipped Panda scenario parses")
+        .inner
+        .kappa_e_m;
+    let arm = rows(&arm_cases(), arm_pair, kappa);
+    println!(
+        "{} measured-force cases (fixed and adaptive each) in {:.1} s",
+        planar.len() + arm.len(),
+        start.elapsed().as_secs_f64()
+    );
+    (planar, arm)
+}
