@@ -41,7 +41,6 @@ fn observer(k: f64) -> JointTorqueModel {
         singular_below: 0.0,
         torque_noise_sd_n_m: 0.0,
         seed: 7,
-        friction: None,
     }
 }
 
@@ -72,9 +71,41 @@ fn tool(s: &mut WrenchSensorModel, believed: Option<f64>) {
     s.believed_tool_mass_kg = believed;
 }
 
-/// The planar cases: the first is the exact force, the reference of the rest.
-pub(crate) fn planar_cases() -> Vec<(&'static str, SensingConfig)> {
-    vec![
+/// One row's scenario: what the controller is given, and the plant's unmodelled friction (its
+/// reference is the exact force on the same plant).
+pub(crate) struct Case {
+    name: &'static str,
+    sensing: SensingConfig,
+    friction: Option<JointFriction>,
+}
+
+fn cases(list: Vec<(&'static str, SensingConfig)>) -> Vec<Case> {
+    list.into_iter()
+        .map(|(name, sensing)| Case {
+            name,
+            sensing,
+            friction: None,
+        })
+        .collect()
+}
+
+/// The exact force and the observer on a plant with friction `(b, f_c)`.
+fn with_friction(cs: &mut Vec<Case>, names: [&'static str; 2], (b, f_c): (f64, f64)) {
+    for (name, sensing) in [
+        (names[0], SensingConfig::Exact),
+        (names[1], torques(50.0, |_| {})),
+    ] {
+        cs.push(Case {
+            name,
+            sensing,
+            friction: friction(b, f_c),
+        });
+    }
+}
+
+/// The planar cases: the first is the exact force, the reference of the rest on its plant.
+pub(crate) fn planar_cases() -> Vec<Case> {
+    let mut cs = cases(vec![
         ("exact force (1 kHz)", SensingConfig::Exact),
         ("wrist sensor, zeroed at t = 0, ideal", wrench(|_| {})),
         (
@@ -127,20 +158,29 @@ pub(crate) fn planar_cases() -> Vec<(&'static str, SensingConfig)> {
             "joint torques, K_O = 50/s, torque noise σ = 1 N·m",
             torques(50.0, |o| o.torque_noise_sd_n_m = 1.0),
         ),
-        (
-            "joint torques, K_O = 50/s, friction 0.5 N·m·s/rad + 0.5 N·m",
-            torques(50.0, |o| o.friction = friction(0.5, 0.5)),
-        ),
-        (
-            "joint torques, K_O = 50/s, friction 2 N·m·s/rad + 2 N·m",
-            torques(50.0, |o| o.friction = friction(2.0, 2.0)),
-        ),
-    ]
+    ]);
+    with_friction(
+        &mut cs,
+        [
+            "exact force, joint friction 0.5 N·m·s/rad + 0.5 N·m",
+            "joint torques, K_O = 50/s, the same friction",
+        ],
+        (0.5, 0.5),
+    );
+    with_friction(
+        &mut cs,
+        [
+            "exact force, joint friction 2 N·m·s/rad + 2 N·m",
+            "joint torques, K_O = 50/s, the same friction",
+        ],
+        (2.0, 2.0),
+    );
+    cs
 }
 
 /// The Panda's cases (20 s).
-pub(crate) fn arm_cases() -> Vec<(&'static str, SensingConfig)> {
-    vec![
+pub(crate) fn arm_cases() -> Vec<Case> {
+    let mut cs = cases(vec![
         ("Panda, exact force (1 kHz)", SensingConfig::Exact),
         (
             "Panda, wrist sensor, 0.7 kg tool known, noise σ = 0.5 N, low-pass 20 Hz",
@@ -164,33 +204,40 @@ pub(crate) fn arm_cases() -> Vec<(&'static str, SensingConfig)> {
             "Panda, joint torques, K_O = 50/s, torque noise σ = 0.1 N·m",
             torques(50.0, |o| o.torque_noise_sd_n_m = 0.1),
         ),
-        (
-            "Panda, joint torques, K_O = 50/s, friction 0.2 N·m·s/rad + 0.2 N·m",
-            torques(50.0, |o| o.friction = friction(0.2, 0.2)),
-        ),
-    ]
+    ]);
+    with_friction(
+        &mut cs,
+        [
+            "Panda, exact force, joint friction 0.2 N·m·s/rad + 0.2 N·m",
+            "Panda, joint torques, K_O = 50/s, the same friction",
+        ],
+        (0.2, 0.2),
+    );
+    cs
 }
 
 /// A case's pair of runs (fixed, adaptive).
 type Pair<const M: usize> = (ScenarioRun<M>, ScenarioRun<M>);
 
-/// The planar pair sampled at 1 kHz with `sensing`.
-fn planar_pair(sensing: &SensingConfig) -> Result<Pair<2>, String> {
+/// The planar pair of a case, sampled at 1 kHz.
+fn planar_pair(case: &Case) -> Result<Pair<2>, String> {
     let run = |mut c: hri_scenarios::ScenarioConfig| {
         c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
-        c.sensing = *sensing;
+        c.sensing = case.sensing;
+        c.robot.joint_friction = case.friction;
         Scenario::new(c).map(|s| s.run()).map_err(|e| e.to_string())
     };
     Ok((run(paper_fixed_config())?, run(paper_adaptive_config())?))
 }
 
-/// The Panda's pair sampled at 1 kHz over 20 s with `sensing`.
-fn arm_pair(sensing: &SensingConfig) -> Result<Pair<3>, String> {
+/// The Panda's pair of a case, sampled at 1 kHz over 20 s.
+fn arm_pair(case: &Case) -> Result<Pair<3>, String> {
     let run = |text: &str| {
         let mut c = ArmScenarioConfig::from_toml(text).map_err(|e| e.to_string())?;
         c.time.t_final_s = 20.0;
         c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 1000.0 };
-        c.sensing = *sensing;
+        c.sensing = case.sensing;
+        c.robot.joint_friction = case.friction;
         ArmScenario::new(c)
             .map(|s| s.run())
             .map_err(|e| e.to_string())
@@ -198,23 +245,28 @@ fn arm_pair(sensing: &SensingConfig) -> Result<Pair<3>, String> {
     Ok((run(PANDA_FIXED_TOML)?, run(PANDA_ADAPTIVE_TOML)?))
 }
 
-/// The rows of `cases`, run in parallel by `pair`, each against the first (the exact force).
+/// The rows of `cases`, run in parallel by `pair`, each against the exact force's run on the
+/// same plant (the case with the same friction and the exact force).
 pub(crate) fn rows<const M: usize>(
-    cases: &[(&'static str, SensingConfig)],
-    pair: fn(&SensingConfig) -> Result<Pair<M>, String>,
+    cases: &[Case],
+    pair: fn(&Case) -> Result<Pair<M>, String>,
     kappa_e_m: f64,
 ) -> Vec<String> {
-    let pairs: Vec<_> = cases.par_iter().map(|(_, s)| pair(s)).collect();
-    let exact = pairs
-        .first()
-        .and_then(|p| p.as_ref().ok())
-        .map(|(_, a)| a.metrics.cost_c_n2s);
+    let pairs: Vec<_> = cases.par_iter().map(pair).collect();
+    let exact = |friction: &Option<JointFriction>| {
+        cases
+            .iter()
+            .zip(&pairs)
+            .find(|(c, _)| c.sensing.is_exact() && c.friction == *friction)
+            .and_then(|(_, p)| p.as_ref().ok())
+            .map(|(_, a)| a.metrics.cost_c_n2s)
+    };
     cases
         .iter()
         .zip(&pairs)
-        .map(|((name, _), p)| match p {
-            Err(e) => format!("| {name} | invalid | — | — | — | — | — | — | — | {e} |"),
-            Ok(p) => row(name, p, exact, kappa_e_m),
+        .map(|(c, p)| match p {
+            Err(e) => format!("| {} | invalid | — | — | — | — | — | — | — | {e} |", c.name),
+            Ok(p) => row(c.name, p, exact(&c.friction), kappa_e_m),
         })
         .collect()
 }

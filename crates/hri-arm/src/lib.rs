@@ -229,6 +229,11 @@ pub struct ArmRobotConfig {
     /// of reporting it, give the drives' limits (`robot.drive`).
     #[serde(default, skip_serializing_if = "is_report")]
     pub speed_effort_limits: OverLimit,
+    /// A friction on every joint that the arm's model (and so the controller and a momentum
+    /// observer, `[sensing] kind = "joint_torques"`) does not know (**beyond the paper**); none
+    /// by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_friction: Option<hri_loop::sensing::JointFriction>,
 }
 
 fn is_report(a: &OverLimit) -> bool {
@@ -695,6 +700,7 @@ impl ArmRobotConfig {
             ik: IkOptions::default(),
             drive: None,
             speed_effort_limits: OverLimit::Report,
+            joint_friction: None,
         }
     }
 
@@ -979,6 +985,10 @@ pub(crate) fn sensing_of<const N: usize, const M: usize>(
     chain: &SerialChain<N>,
     weighed: Option<&SerialChain<N>>,
 ) -> Result<Option<hri_loop::sensing::Sensing<N, M>>, ScenarioError> {
+    if let Some(f) = &c.robot.joint_friction {
+        f.check()
+            .map_err(|e| ScenarioError::Value(e.within("robot.joint_friction")))?;
+    }
     let gravity = weighed.unwrap_or(chain).gravity();
     hri_loop::sensing::Sensing::new(&c.sensing, &c.simulation, gravity, true)
 }
@@ -1020,7 +1030,7 @@ impl ArmScenario {
         let sensing = sensing_of::<N, 3>(c, &chain, weighed.as_ref())?;
         let mut plant = Self::plant(c, (chain, weighed), posture, human, path)
             .with_sensing(sensing)
-            .with_friction(c.sensing.friction());
+            .with_friction(c.robot.joint_friction);
         // The fixed baseline: the network's impedance frozen at the start's signals.
         let outer = outer_loop(&c.outer, &c.initial.x_b_m, &c.initial.x_b_dot_m_s, || {
             let (m, _) = plant.sense(0.0, &at_rest(&q0)).map_err(|f| {

@@ -261,7 +261,7 @@ impl PoseScenario {
         let sensing = crate::sensing_of::<N, 6>(c, &chain, weighed.as_ref())?;
         let mut plant = Self::plant(c, (chain, weighed), &base, posture, human, plan)?
             .with_sensing(sensing)
-            .with_friction(c.sensing.friction());
+            .with_friction(c.robot.joint_friction);
         let (x_b0, x_b_dot0) = c.reference_start();
         // A pose scenario's (`c.pose` is set): six values each, so this cannot fail.
         let six = |v: Vec<f64>| -> [f64; 6] { v.try_into().expect("a pose task's six axes") };

@@ -12,8 +12,8 @@
 //!   positions, velocities and torques (the torques the drives apply at the sample, before its
 //!   new command, with seeded noise; integrated as held over the interval, which they are:
 //!   [`hri_sensing::TorqueQuadrature::Held`]) and the force is its estimate through the task's damped
-//!   pseudo-inverse; an unmodelled joint friction may act in the plant, which the observer
-//!   takes for an external torque.
+//!   pseudo-inverse. A joint friction the model lacks (`robot.joint_friction`, on the
+//!   plant's side) is what the observer then takes for an external torque.
 //!
 //! The plant always applies the true force, and the cost `C` is of it (what the human feels);
 //! the controller and the outer loop get the estimate. Sampled loops only: a sensor has sample
@@ -48,14 +48,6 @@ pub enum SensingConfig {
 }
 
 impl SensingConfig {
-    /// The plant's unmodelled joint friction, when the section gives one.
-    pub fn friction(&self) -> Option<JointFriction> {
-        match self {
-            Self::JointTorques(o) => o.friction,
-            _ => None,
-        }
-    }
-
     /// Whether the controller gets the exact force (what a scenario file without `[sensing]`
     /// says).
     pub fn is_exact(&self) -> bool {
@@ -124,8 +116,7 @@ pub struct WrenchSensorModel {
     pub dead_band_n_m: f64,
 }
 
-/// The momentum observer from the joints' torques, and what the plant does that its model
-/// does not know.
+/// The momentum observer from the joints' torques.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointTorqueModel {
@@ -144,9 +135,6 @@ pub struct JointTorqueModel {
     /// The noise generator's seed.
     #[serde(default)]
     pub seed: u64,
-    /// A joint friction in the plant that the observer's model lacks; none by default.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub friction: Option<JointFriction>,
 }
 
 /// An unmodelled friction on every joint (the same on each): `τ_f = b q̇ + f_c tanh(q̇ / ε)`,
@@ -173,7 +161,8 @@ impl JointFriction {
         })
     }
 
-    fn check(&self) -> Result<(), ValueError> {
+    /// Every field in its range (the error names it).
+    pub fn check(&self) -> Result<(), ValueError> {
         non_negative("viscous_n_m_s_per_rad", self.viscous_n_m_s_per_rad)?;
         non_negative("coulomb_n_m", self.coulomb_n_m)?;
         positive("smoothing_rad_s", self.smoothing_rad_s)?;
@@ -493,9 +482,6 @@ fn torque_model<const N: usize>(o: &JointTorqueModel) -> Result<Model<N>, crate:
     })
     .map_err(value)?;
     non_negative("torque_noise_sd_n_m", o.torque_noise_sd_n_m).map_err(value)?;
-    if let Some(f) = &o.friction {
-        f.check().map_err(|e| value(e.within("friction")))?;
-    }
     Ok(Model::Torques {
         rule,
         state: ObserverState::default(),

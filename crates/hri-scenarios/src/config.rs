@@ -69,6 +69,11 @@ pub struct RobotConfig {
     /// Inverse-kinematics branch for the initial configuration.
     #[serde(default)]
     pub elbow: Elbow,
+    /// A friction on both joints that the arm's model (and so the controller and a momentum
+    /// observer, `[sensing] kind = "joint_torques"`) does not know (beyond the paper); none by
+    /// default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_friction: Option<hri_loop::sensing::JointFriction>,
 }
 
 /// Initial conditions.

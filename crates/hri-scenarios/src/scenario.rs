@@ -84,7 +84,7 @@ impl Scenario {
             [(f64::NEG_INFINITY, f64::INFINITY); 2],
         )
         .with_sensing(self.sensing.clone())
-        .with_friction(self.config.sensing.friction())
+        .with_friction(self.config.robot.joint_friction)
     }
 
     /// The sensor and actuator imperfections of `[disturbances]`.
@@ -226,6 +226,10 @@ impl Study<2> for Scenario {
         let gravity = nalgebra::Vector3::new(0.0, -c.robot.arm.gravity_m_s2, 0.0);
         let rotation = arm.tool_rotation_in(&mut (), &q0).is_some();
         let sensing = Sensing::new(&c.sensing, &c.simulation, gravity, rotation)?;
+        if let Some(f) = &c.robot.joint_friction {
+            f.check()
+                .map_err(|e| ScenarioError::Value(e.within("robot.joint_friction")))?;
+        }
         // Controllers.
         let inner = InnerLoop::<2>::new(&c.inner).map_err(ScenarioError::Inner)?;
         let d0 = c.desired.at(0.0);

@@ -43,7 +43,6 @@ fn observer(gain_per_s: f64) -> JointTorqueModel {
         singular_below: 0.0,
         torque_noise_sd_n_m: 0.0,
         seed: 0,
-        friction: None,
     }
 }
 
@@ -137,13 +136,13 @@ fn unmodelled_friction_is_seen_as_an_external_force() {
         sampled(4.0),
         SensingConfig::JointTorques(observer(100.0)),
     ));
-    let mut o = observer(100.0);
-    o.friction = Some(JointFriction {
+    let mut c = with(sampled(4.0), SensingConfig::JointTorques(observer(100.0)));
+    c.robot.joint_friction = Some(JointFriction {
         viscous_n_m_s_per_rad: 2.0,
         coulomb_n_m: 1.0,
         smoothing_rad_s: 0.05,
     });
-    let rough = run(with(sampled(4.0), SensingConfig::JointTorques(o)));
+    let rough = run(c);
     let (a, b) = (
         clean.metrics.sensing.unwrap(),
         rough.metrics.sensing.unwrap(),
@@ -219,16 +218,13 @@ fn bad_sensing_values_are_refused_with_their_field() {
         bad_o(|o| o.torque_noise_sd_n_m = -1.0),
         "sensing.torque_noise_sd_n_m"
     );
-    assert_eq!(
-        bad_o(|o| {
-            o.friction = Some(JointFriction {
-                viscous_n_m_s_per_rad: 0.0,
-                coulomb_n_m: 1.0,
-                smoothing_rad_s: 0.0,
-            })
-        }),
-        "sensing.friction.smoothing_rad_s"
-    );
+    let mut c = sampled(1.0);
+    c.robot.joint_friction = Some(JointFriction {
+        viscous_n_m_s_per_rad: 0.0,
+        coulomb_n_m: 1.0,
+        smoothing_rad_s: 0.0,
+    });
+    assert_eq!(error_field(c), "robot.joint_friction.smoothing_rad_s");
     // A continuous loop has no sample instants.
     let c = with(
         paper_adaptive_config(),
