@@ -39,6 +39,9 @@ pub(crate) struct Summary<const M: usize> {
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub(crate) ratio_withheld: BTreeMap<String, String>,
     pub(crate) accuracy_check: Vec<AccuracyCheck>,
+    /// Each measured-force run beside its exact-force run (absent without `[sensing]`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub(crate) sensing_check: Vec<crate::measured_force::SensingCheck>,
     pub(crate) overrides: BTreeMap<String, serde_json::Value>,
     pub(crate) scenarios: Vec<ArmScenarioConfig>,
 }
@@ -55,6 +58,7 @@ impl<const M: usize> Summary<M> {
             ratio_torque_adaptive_over_fixed: torque,
             ratio_withheld: p.ratios_withheld,
             accuracy_check: p.accuracy,
+            sensing_check: p.sensing,
             overrides: p.overrides,
             scenarios: p.scenarios,
         }

@@ -329,3 +329,76 @@ pub(crate) fn tables() -> (Vec<String>, Vec<String>) {
     );
     (planar, arm)
 }
+
+/// A run whose controller was given a measured force (`[sensing]`), beside the same scenario
+/// with the exact force: what measuring the force cost the human.
+#[derive(Debug, Clone, serde::Serialize)]
+pub(crate) struct SensingCheck {
+    pub(crate) scenario: String,
+    pub(crate) kind: hri_scenarios::sensing::SensingKind,
+    /// `C` of the true force with the measured force given to the controller (N²·s).
+    pub(crate) cost_c_n2s: f64,
+    /// `C` of the same scenario with the exact force (N²·s).
+    pub(crate) cost_c_exact_n2s: f64,
+    /// Their ratio, when both runs completed.
+    pub(crate) ratio_over_exact: Option<f64>,
+    /// The estimate's figures over the measured run.
+    pub(crate) estimate: Option<hri_scenarios::sensing::SensingMetrics>,
+}
+
+/// The exact-force run of each scenario whose `[sensing]` is not the exact force, in parallel.
+pub(crate) fn checks<S: Study<M>, const M: usize>(
+    configs: &[S::Config],
+    runs: &[ScenarioRun<M>],
+) -> anyhow::Result<Vec<SensingCheck>> {
+    use anyhow::Context;
+    configs
+        .par_iter()
+        .zip(runs)
+        .filter(|(c, _)| !c.sensing().is_exact())
+        .map(|(c, r)| {
+            let mut exact = c.clone();
+            *exact.sensing_mut() = SensingConfig::Exact;
+            let e = S::new(exact)
+                .with_context(|| format!("the exact-force run of `{}`", c.name()))?
+                .run();
+            Ok(SensingCheck {
+                scenario: c.name().to_string(),
+                kind: c.sensing().kind(),
+                cost_c_n2s: r.metrics.cost_c_n2s,
+                cost_c_exact_n2s: e.metrics.cost_c_n2s,
+                ratio_over_exact: hri_scenarios::cost_ratio(
+                    (r.metrics.cost_c_n2s, r.completed()),
+                    (e.metrics.cost_c_n2s, e.completed()),
+                ),
+                estimate: r.metrics.sensing,
+            })
+        })
+        .collect()
+}
+
+/// The checks in words, after the table.
+pub(crate) fn print(checks: &[SensingCheck]) {
+    for c in checks {
+        let ratio = c
+            .ratio_over_exact
+            .map_or("not given: a run stopped early".into(), |q| {
+                format!("{q:.4}")
+            });
+        let est = c.estimate.map_or(String::new(), |s| {
+            format!(
+                "; the estimate's RMS error {:.3} N (the force's RMS {:.3} N), lag {:.1} ms",
+                s.rms_error_n,
+                s.rms_force_n,
+                1e3 * s.lag_s
+            )
+        });
+        println!(
+            "measured force ({}, {}): C = {:.4} N²·s, with the exact force {:.4} N²·s, ratio {ratio}{est}",
+            c.scenario,
+            c.kind.name(),
+            c.cost_c_n2s,
+            c.cost_c_exact_n2s
+        );
+    }
+}

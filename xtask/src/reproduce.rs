@@ -148,6 +148,9 @@ struct Summary {
     ratio_withheld: Option<String>,
     paper_ratio: f64,
     accuracy_check: Vec<AccuracyCheck>,
+    /// Each measured-force run beside its exact-force run (absent without `[sensing]`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    sensing_check: Vec<crate::measured_force::SensingCheck>,
     /// What the command line changed (and what changed with it), by path.
     overrides: BTreeMap<String, serde_json::Value>,
     /// Every scenario exactly as it ran, after every change.
@@ -512,6 +515,7 @@ impl Report<2> for PlanarReport {
             ratio_withheld: p.ratios_withheld.get("paper").cloned(),
             paper_ratio: PAPER_C_ADAPTIVE / PAPER_C_FIXED,
             accuracy_check: p.accuracy,
+            sensing_check: p.sensing,
             overrides: p.overrides,
             scenarios: p.scenarios,
         };

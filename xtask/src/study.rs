@@ -224,6 +224,8 @@ pub(crate) struct SummaryParts<C, const M: usize> {
     /// The pairs whose ratio is not given, with why (a run of the pair stopped at a fault).
     pub(crate) ratios_withheld: BTreeMap<String, String>,
     pub(crate) accuracy: Vec<AccuracyCheck>,
+    /// Each measured-force run beside its exact-force run (none without `[sensing]`).
+    pub(crate) sensing: Vec<crate::measured_force::SensingCheck>,
     /// What the command line changed (and what changed with it), by path.
     pub(crate) overrides: BTreeMap<String, serde_json::Value>,
     /// Every scenario exactly as it ran, after every change.
@@ -426,9 +428,11 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
     } else {
         accuracy_checks::<R::Study, M>(&configs, &runs)?
     };
+    let sensing = crate::measured_force::checks::<R::Study, M>(&configs, &runs)?;
     let (ratios, ratios_withheld) = pair_ratios(&names, &runs);
     let kappa: Vec<f64> = scenarios.iter().map(Study::kappa_e_m).collect();
     R::print_table(&runs, &kappa, &ratios, &accuracy);
+    crate::measured_force::print(&sensing);
     for (stem, why) in &ratios_withheld {
         println!("C adaptive / fixed ({stem}): not given, {why}");
     }
@@ -441,6 +445,7 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
                 ratios: ratios.clone(),
                 ratios_withheld,
                 accuracy: accuracy.clone(),
+                sensing,
                 overrides,
                 scenarios: configs,
             },

@@ -1531,3 +1531,46 @@ fn the_pinocchio_comparison_without_pin_says_how_to_get_it() {
         "{stdout}"
     );
 }
+
+/// A scenario with `[sensing]` runs beside its exact-force twin: both C and their ratio in the
+/// terminal and in `summary.json`, with the estimate's figures.
+#[test]
+fn a_measured_force_run_is_reported_beside_the_exact_force() {
+    let dir = scratch("sensing");
+    let text = PAPER_FIXED.replacen(
+        "loop = { kind = \"continuous\" }",
+        "loop = { kind = \"sampled\", rate_hz = 1000.0 }",
+        1,
+    ) + "\n[sensing]\nkind = \"wrench_sensor\"\nnoise_sd_n = 0.5\nbias = { kind = \"zero_at\", t_s = 0.0 }\n";
+    assert!(
+        text.contains("kind = \"sampled\""),
+        "fixture's loop line changed"
+    );
+    let file = dir.join("measured.toml");
+    fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let (ok, stdout, stderr) = run(xtask()
+        .args(["reproduce", "--t-final", "2", "--no-plots", "--config"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out));
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("measured force (paper-fixed, wrench_sensor)"),
+        "{stdout}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let check = &summary["sensing_check"][0];
+    let ratio = check["ratio_over_exact"].as_f64().unwrap();
+    let (c, exact) = (
+        check["cost_c_n2s"].as_f64().unwrap(),
+        check["cost_c_exact_n2s"].as_f64().unwrap(),
+    );
+    assert!((ratio - c / exact).abs() < 1e-12 && ratio != 1.0, "{check}");
+    assert!(check["estimate"]["rms_error_n"].as_f64().unwrap() > 0.1);
+    assert_eq!(
+        summary["runs"][0]["metrics"]["sensing"]["kind"],
+        "wrench_sensor"
+    );
+}

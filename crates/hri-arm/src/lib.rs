@@ -1294,6 +1294,14 @@ impl StudyConfig for ArmScenarioConfig {
     fn time_and_simulation_mut(&mut self) -> (&mut TimeConfig, &mut SimulationConfig) {
         (&mut self.time, &mut self.simulation)
     }
+
+    fn sensing(&self) -> &hri_loop::sensing::SensingConfig {
+        &self.sensing
+    }
+
+    fn sensing_mut(&mut self) -> &mut hri_loop::sensing::SensingConfig {
+        &mut self.sensing
+    }
 }
 
 /// A sweep of an arm scenario runs its study: the tool point's, or with `[pose]` the whole

@@ -182,6 +182,17 @@ pub enum SensingKind {
     JointTorques,
 }
 
+impl SensingKind {
+    /// The kind as the file names it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Exact => "exact",
+            Self::WrenchSensor => "wrench_sensor",
+            Self::JointTorques => "joint_torques",
+        }
+    }
+}
+
 /// A sample the sensing model cannot use (real-time: `Copy`).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum SensingFault {
@@ -331,7 +342,7 @@ impl<const N: usize, const M: usize> Sensing<N, M> {
                 format!(
                     "\"{}\" needs simulation.loop.kind = \"sampled\": a sensor and an observer \
                      read at sample instants, which a continuous loop has not",
-                    serde_kind(config)
+                    config.kind().name()
                 ),
             ));
         };
@@ -402,15 +413,6 @@ impl<const N: usize, const M: usize> Sensing<N, M> {
             Model::Torques { .. } => SensingKind::JointTorques,
         };
         self.tracker.metrics(kind)
-    }
-}
-
-/// The kind's name in the file.
-fn serde_kind(c: &SensingConfig) -> &'static str {
-    match c.kind() {
-        SensingKind::Exact => "exact",
-        SensingKind::WrenchSensor => "wrench_sensor",
-        SensingKind::JointTorques => "joint_torques",
     }
 }
 

@@ -584,6 +584,12 @@ pub trait StudyConfig:
     /// Its times and its simulation, to change (`--t-final`, `--dt`, the accuracy check).
     fn time_and_simulation_mut(&mut self) -> (&mut TimeConfig, &mut SimulationConfig);
 
+    /// What the controller is given of the human's force (`[sensing]`).
+    fn sensing(&self) -> &crate::sensing::SensingConfig;
+
+    /// The same, to change (the exact-force run a measured-force run is compared with).
+    fn sensing_mut(&mut self) -> &mut crate::sensing::SensingConfig;
+
     /// Rename (its files' stem).
     fn set_name(&mut self, name: String);
 

@@ -180,6 +180,14 @@ impl hri_loop::StudyConfig for ScenarioConfig {
     ) -> (&mut hri_loop::TimeConfig, &mut hri_loop::SimulationConfig) {
         (&mut self.time, &mut self.simulation)
     }
+
+    fn sensing(&self) -> &hri_loop::sensing::SensingConfig {
+        &self.sensing
+    }
+
+    fn sensing_mut(&mut self) -> &mut hri_loop::sensing::SensingConfig {
+        &mut self.sensing
+    }
 }
 
 impl hri_loop::sweep::Sweepable for ScenarioConfig {
