@@ -618,43 +618,14 @@ fn parabola(v: &[f64], i: usize) -> f64 {
     }
 }
 
-/// Flat values for a checkpoint ([`crate::plant::Plant::save`]): an option as a flag and its
-/// values, a generator's 64 bits as two exact halves.
-struct Flat<'a>(&'a [f64]);
-
-impl Flat<'_> {
-    fn take(&mut self, n: usize) -> Option<&[f64]> {
-        (self.0.len() >= n).then(|| {
-            let (a, b) = self.0.split_at(n);
-            self.0 = b;
-            a
-        })
-    }
-
-    fn one(&mut self) -> Option<f64> {
-        self.take(1).map(|v| v[0])
-    }
-
-    fn option<const K: usize>(&mut self) -> Option<Option<[f64; K]>> {
-        let flag = self.one()?;
-        let v = self.take(K)?;
-        Some((flag == 1.0).then(|| std::array::from_fn(|i| v[i])))
-    }
-
-    fn noise(&mut self) -> Option<Noise> {
-        let (hi, lo) = (self.one()?, self.one()?);
-        Some(Noise::from_state(((hi as u64) << 32) | lo as u64))
-    }
-}
-
-fn put_option<const K: usize>(out: &mut Vec<f64>, v: Option<[f64; K]>) {
-    out.push(f64::from(u8::from(v.is_some())));
-    out.extend(v.unwrap_or([0.0; K]));
-}
-
+/// A generator's 64 bits as two exact halves (a checkpoint's values are `f64`).
 fn put_noise(out: &mut Vec<f64>, n: &Noise) {
     let s = n.state();
     out.extend([(s >> 32) as f64, (s & 0xFFFF_FFFF) as f64]);
+}
+
+fn take_noise(v: &[f64]) -> Noise {
+    Noise::from_state(((v[0] as u64) << 32) | v[1] as u64)
 }
 
 impl<const N: usize, const M: usize> Sensing<N, M> {
@@ -662,20 +633,13 @@ impl<const N: usize, const M: usize> Sensing<N, M> {
     pub fn save(&self, out: &mut Vec<f64>) {
         match &self.model {
             Model::Wrench { state, noise, .. } => {
-                put_option(out, state.bias);
-                put_option(out, state.filtered);
+                out.extend(state.to_values());
                 put_noise(out, noise);
             }
             Model::Torques { state, noise, .. } => {
-                out.extend(state.r.iter());
-                out.push(f64::from(u8::from(state.last().is_some())));
-                match state.last() {
-                    Some((t, p, b)) => {
-                        out.push(t);
-                        out.extend(p.iter().chain(b.iter()));
-                    }
-                    None => out.extend(std::iter::repeat_n(0.0, 2 * N + 1)),
-                }
+                let at = out.len();
+                out.resize(at + ObserverState::<N>::VALUES, 0.0);
+                state.to_values(&mut out[at..]);
                 put_noise(out, noise);
             }
         }
@@ -695,43 +659,33 @@ impl<const N: usize, const M: usize> Sensing<N, M> {
     /// took; `None` (and nothing changed) when they are not this model's.
     pub fn restore(&mut self, v: &[f64]) -> Option<usize> {
         let mut next = self.clone();
-        let mut f = Flat(v);
-        match &mut next.model {
+        let model = match &mut next.model {
             Model::Wrench { state, noise, .. } => {
-                state.bias = f.option::<6>()?;
-                state.filtered = f.option::<6>()?;
-                *noise = f.noise()?;
+                let n = PipelineState::VALUES;
+                *state = PipelineState::from_values("sensing", v.get(..n)?).ok()?;
+                *noise = take_noise(v.get(n..n + 2)?);
+                n + 2
             }
             Model::Torques { state, noise, .. } => {
-                let r = SVector::from_column_slice(f.take(N)?);
-                let flag = f.one()?;
-                let l = f.take(2 * N + 1)?;
-                let last = (flag == 1.0).then(|| {
-                    (
-                        l[0],
-                        SVector::from_column_slice(&l[1..=N]),
-                        SVector::from_column_slice(&l[N + 1..]),
-                    )
-                });
-                *state = ObserverState::from_parts(r, last);
-                *noise = f.noise()?;
+                let n = ObserverState::<N>::VALUES;
+                *state = ObserverState::from_values("sensing", v.get(..n)?).ok()?;
+                *noise = take_noise(v.get(n..n + 2)?);
+                n + 2
             }
-        }
+        };
         let tr = &mut next.tracker;
-        let head = f.take(5)?;
-        (tr.head, tr.samples, tr.singular) = (head[0] as usize, head[1] as u64, head[2] as u64);
-        (tr.torque_sq, tr.force_sq) = (head[3], head[4]);
         let w = tr.ring.len();
-        let ring = f.take(3 * w)?;
+        let rest = v.get(model..model + 5 + 5 * w)?;
+        (tr.head, tr.samples, tr.singular) = (rest[0] as usize, rest[1] as u64, rest[2] as u64);
+        (tr.torque_sq, tr.force_sq) = (rest[3], rest[4]);
+        let (ring, sq) = rest[5..].split_at(3 * w);
         for (k, v) in tr.ring.iter_mut().enumerate() {
             *v = Vector3::from_column_slice(&ring[3 * k..3 * k + 3]);
         }
-        let sq = f.take(2 * w)?;
         for (k, a) in tr.sq.iter_mut().enumerate() {
             *a = (sq[2 * k], sq[2 * k + 1] as u64);
         }
-        let used = v.len() - f.0.len();
         *self = next;
-        Some(used)
+        Some(model + 5 + 5 * w)
     }
 }

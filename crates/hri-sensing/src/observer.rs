@@ -54,18 +54,48 @@ pub struct ObserverState<const N: usize> {
 }
 
 impl<const N: usize> ObserverState<N> {
-    /// The last sample's `(t, p, β)`, `None` before the first: with [`Self::from_parts`], what
-    /// a caller that keeps the state in its own form (a checkpoint's flat values) needs.
-    pub fn last(&self) -> Option<(f64, SVector<f64, N>, SVector<f64, N>)> {
-        self.last
+    /// How many values [`Self::to_values`] writes: `3N + 2`.
+    pub const VALUES: usize = 3 * N + 2;
+
+    /// The state as flat values, for a caller that keeps it outside Rust (a checkpoint, a C or
+    /// Python caller): `[r (N), l, t, p (N), carry (N)]`, `l` 1 once a sample was taken (the
+    /// rest 0 before).
+    pub fn to_values(&self, out: &mut [f64]) {
+        out[..N].copy_from_slice(self.r.as_slice());
+        out[N] = f64::from(u8::from(self.last.is_some()));
+        let (t, p, c) = self
+            .last
+            .unwrap_or((0.0, SVector::zeros(), SVector::zeros()));
+        out[N + 1] = t;
+        out[N + 2..2 * N + 2].copy_from_slice(p.as_slice());
+        out[2 * N + 2..3 * N + 2].copy_from_slice(c.as_slice());
     }
 
-    /// The state of `r` and the last sample `(t, p, β)`.
-    pub fn from_parts(
-        r: SVector<f64, N>,
-        last: Option<(f64, SVector<f64, N>, SVector<f64, N>)>,
-    ) -> Self {
-        Self { r, last }
+    /// The state [`Self::to_values`] wrote; `field` names the argument in the error.
+    pub fn from_values(field: &str, v: &[f64]) -> Result<Self, ValueError> {
+        hri_config::length(field, v.len(), Self::VALUES)?;
+        hri_config::each(field, v, hri_config::finite)?;
+        let last = match v[N] {
+            0.0 => None,
+            1.0 => Some((
+                v[N + 1],
+                SVector::from_column_slice(&v[N + 2..2 * N + 2]),
+                SVector::from_column_slice(&v[2 * N + 2..]),
+            )),
+            other => {
+                return Err(ValueError::new(
+                    format!("{field}[{N}]"),
+                    hri_config::Problem::Beyond {
+                        limit: 1.0,
+                        value: other,
+                    },
+                ));
+            }
+        };
+        Ok(Self {
+            r: SVector::from_column_slice(&v[..N]),
+            last,
+        })
     }
 }
 

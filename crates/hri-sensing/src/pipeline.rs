@@ -86,6 +86,48 @@ pub struct PipelineState {
     pub filtered: Option<[f64; 6]>,
 }
 
+impl PipelineState {
+    /// How many values [`Self::to_values`] gives.
+    pub const VALUES: usize = 14;
+
+    /// The state as flat values, for a caller that keeps it outside Rust (a checkpoint, a C or
+    /// Python caller): `[b, bias (6), f, filtered (6)]`, `b` and `f` 1 where the option is set
+    /// (its values 0 where not).
+    pub fn to_values(&self) -> [f64; Self::VALUES] {
+        let mut out = [0.0; Self::VALUES];
+        for (k, v) in [self.bias, self.filtered].iter().enumerate() {
+            out[7 * k] = f64::from(u8::from(v.is_some()));
+            out[7 * k + 1..7 * k + 7].copy_from_slice(&v.unwrap_or([0.0; 6]));
+        }
+        out
+    }
+
+    /// The state [`Self::to_values`] gave; `field` names the argument in the error (a length
+    /// other than 14, a flag other than 0 or 1, a value not finite).
+    pub fn from_values(field: &str, v: &[f64]) -> Result<Self, ValueError> {
+        hri_config::length(field, v.len(), Self::VALUES)?;
+        hri_config::each(field, v, hri_config::finite)?;
+        let part = |k: usize| -> Result<Option<[f64; 6]>, ValueError> {
+            let values: [f64; 6] = std::array::from_fn(|i| v[7 * k + 1 + i]);
+            match v[7 * k] {
+                0.0 => Ok(None),
+                1.0 => Ok(Some(values)),
+                other => Err(ValueError::new(
+                    format!("{field}[{}]", 7 * k),
+                    Problem::Beyond {
+                        limit: 1.0,
+                        value: other,
+                    },
+                )),
+            }
+        };
+        Ok(Self {
+            bias: part(0)?,
+            filtered: part(1)?,
+        })
+    }
+}
+
 /// One sample's output.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorOutput {

@@ -193,4 +193,13 @@ fn bad_input_is_refused_or_faulted_naming_it_and_the_state_round_trips() {
     let back: ObserverState<7> = serde_json::from_str(&text).unwrap();
     assert!((back.r - st.r).amax() < 1e-15, "{back:?}");
     assert!(serde_json::from_str::<ObserverState<6>>(&text).is_err());
+    // As flat values (a C or Python caller's), exactly, and refused with the argument named.
+    let mut flat = [0.0; ObserverState::<7>::VALUES];
+    st.to_values(&mut flat);
+    assert_eq!(ObserverState::<7>::from_values("state", &flat).unwrap(), st);
+    let e = ObserverState::<7>::from_values("state", &flat[1..]).unwrap_err();
+    assert_eq!(e.field, "state", "{e}");
+    flat[7] = 0.5;
+    let e = ObserverState::<7>::from_values("state", &flat).unwrap_err();
+    assert_eq!(e.field, "state[7]", "{e}");
 }

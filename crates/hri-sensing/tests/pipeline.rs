@@ -93,6 +93,13 @@ fn a_zeroed_sensor_reads_zero_and_then_the_human() {
     // The state saves and restores.
     let text = serde_json_like(&st);
     assert!(text.contains("bias"));
+    let flat = st.to_values();
+    assert_eq!(PipelineState::from_values("state", &flat).unwrap(), st);
+    let mut bad = flat;
+    bad[7] = 2.0;
+    let e = PipelineState::from_values("state", &bad).unwrap_err();
+    assert_eq!(e.field, "state[7]", "{e}");
+    assert!(PipelineState::from_values("state", &flat[..13]).is_err());
 }
 
 fn serde_json_like(st: &PipelineState) -> String {
