@@ -12,6 +12,9 @@
 //! - The one list of a controller's faults ([`Fault`]: a stable code and name per fault).
 //! - An arm's model of 3 to 7 joints ([`Arm`]) with the plant's own map from a task command to
 //!   joint torques through the drives ([`Arm::joint_torques`]).
+//! - The human's force as a robot measures it: a wrist sensor's pipeline ([`ForceSensor`]) and
+//!   the momentum observer of an [`Arm`] ([`ForceObserver`]), `step` over slices, their state
+//!   as flat values.
 //! - One error ([`ApiError`]) whose variants are the kinds a front end tells apart.
 //!
 //! ```
@@ -31,6 +34,7 @@ mod arm;
 mod controller;
 mod error;
 mod fault;
+mod sensing;
 mod study;
 
 pub use arm::{Arm, ArmError, DriveReport, JointTorquesOut, bundled_arm};
@@ -41,6 +45,10 @@ pub use controller::{
 };
 pub use error::{ApiError, finite, sized};
 pub use fault::{Fault, Faulted, action_name};
+pub use sensing::{
+    BiasConfig, ForceObserver, ForceSensor, ObserverConfig, SensingError, TorqueQuadrature,
+    WrenchSensorConfig,
+};
 pub use study::{
     Case, Desired, Figures, PairResult, REPLAY_SIGNALS, Replay, RunRecord, Scenario, StudyKind,
     Sweep, derive, paper_pair, paper_replay, run_many, run_pair,

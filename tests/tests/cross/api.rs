@@ -513,3 +513,84 @@ fn a_pose_tasks_wrench_maps_to_joint_torques_by_the_plants_rule() {
         .unwrap_err();
     assert!(e.to_string().contains("task_force"), "{e}");
 }
+
+/// The boundary's wrist sensor: the tool's weight removed at any orientation, the bias zeroed,
+/// a matrix that is no rotation refused with its deviation, the state as flat values.
+#[test]
+fn the_boundary_s_force_sensor_removes_the_tool_and_keeps_its_state() {
+    use hri_api::{ForceSensor, SensingError};
+    let mut s = ForceSensor::from_toml(
+        "rate_hz = 1000.0\nbias = { kind = \"zero_at\", t_s = 0.0 }\ntool_mass_kg = 0.8\n\
+         tool_com_m = [0.0, 0.01, 0.05]\n",
+    )
+    .unwrap();
+    let r0 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    // At rest the sensor reads the tool's weight and an unknown offset: zeroed, zero.
+    let mut weight = [0.0; 6];
+    let g = nalgebra::Vector3::new(0.0, 0.0, -9.81 * 0.8);
+    let tau = nalgebra::Vector3::new(0.0, 0.01, 0.05).cross(&g);
+    weight[..3].copy_from_slice(g.as_slice());
+    weight[3..].copy_from_slice(tau.as_slice());
+    let offset = [0.3, -0.2, 0.1, 0.01, 0.0, 0.02];
+    let reading: Vec<f64> = weight.iter().zip(offset).map(|(w, o)| w + o).collect();
+    let mut out = [0.0; 6];
+    assert!(s.step(0.0, &reading, &r0, &mut out).unwrap());
+    assert!(out.iter().all(|v| v.abs() < 1e-12), "{out:?}");
+    let saved = s.state();
+    // Not a rotation: refused, the state untouched.
+    let skew = [1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    let e = s.step(0.001, &reading, &skew, &mut out).unwrap_err();
+    assert!(matches!(e, SensingError::NotARotation { .. }), "{e:?}");
+    assert_eq!(s.state(), saved);
+    let e = s.step(0.001, &reading[..5], &r0, &mut out).unwrap_err();
+    assert!(e.to_string().contains("reading"), "{e}");
+    s.reset();
+    s.set_state(&saved).unwrap();
+    assert_eq!(s.state(), saved);
+    assert!(s.set_state(&saved[..3]).is_err());
+    assert!(ForceSensor::from_toml("rate_hz = 1000.0\nbias = { kind = \"zero_at\", t_s = 0.0 }\ntool_mass_kg = 0.0\ntool_com_m = [0.0, 0.0, 0.0]\ncutoff_hz = 700.0\n").is_err());
+}
+
+/// The boundary's momentum observer of a bundled arm: a constant external torque at rest is
+/// seen as the first-order lag, its wrench through the tool's Jacobian, bad lengths refused.
+#[test]
+fn the_boundary_s_observer_sees_an_external_torque_at_rest() {
+    use hri_api::{ForceObserver, ObserverConfig, TorqueQuadrature};
+    let mut arm = Arm::bundled("panda").unwrap();
+    let config = ObserverConfig {
+        gain_per_s: 50.0,
+        pinv_damping_m: 0.0,
+        singular_below: 1e-3,
+        torque_quadrature: TorqueQuadrature::Held,
+    };
+    let mut o = ForceObserver::new(&arm, &config).unwrap();
+    let q = [0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8];
+    let mut g = [0.0; 7];
+    arm.gravity(&q, &mut g).unwrap();
+    let ext = [1.0, -0.5, 0.4, 0.3, -0.2, 0.1, 0.05];
+    let tau: Vec<f64> = g.iter().zip(ext).map(|(g, e)| g - e).collect();
+    let (zero, mut r) = ([0.0; 7], [0.0; 7]);
+    for k in 0..=200 {
+        o.step(k as f64 * 1e-3, &q, &zero, &tau, &mut r).unwrap();
+    }
+    let lag = 1.0 - (-50.0f64 * 0.2).exp();
+    for (ri, e) in r.iter().zip(ext) {
+        assert!((ri - e * lag).abs() < 1e-9, "{r:?}");
+    }
+    let mut w = [0.0; 6];
+    assert!(!o.wrench(&q, &r, &mut w).unwrap());
+    assert!(w.iter().all(|v| v.is_finite()));
+    let mut st = vec![0.0; o.state_len()];
+    o.state(&mut st).unwrap();
+    assert_eq!(st.len(), 23);
+    o.reset();
+    o.set_state(&st).unwrap();
+    let e = o.step(0.3, &q[..6], &zero, &tau, &mut r).unwrap_err();
+    assert!(e.to_string().contains("q: 6 values, expected 7"), "{e}");
+    let bad = ObserverConfig {
+        gain_per_s: 0.0,
+        ..config
+    };
+    let e = ForceObserver::new(&arm, &bad).unwrap_err();
+    assert!(e.to_string().contains("gain_per_s"), "{e}");
+}
