@@ -30,7 +30,7 @@ fn arm_err(e: ArmError) -> PyErr {
 /// Pickled as its `[robot]` table.
 #[pyclass(module = "hri_impedance", name = "Arm")]
 pub(crate) struct PyArm {
-    arm: Arm,
+    pub(crate) arm: Arm,
 }
 
 /// The arguments of a function, each checked against its length by the boundary.

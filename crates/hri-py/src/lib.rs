@@ -12,6 +12,7 @@
 mod arm;
 mod controllers;
 mod convert;
+mod sensing;
 
 use arm::PyArm;
 use controllers::{PyCascade, PyImpedanceLoop, PyInnerLoop, PySupervised};
@@ -72,7 +73,7 @@ pub(crate) fn api_err(e: ApiError) -> PyErr {
 }
 
 /// A Python value as the TOML value `--set` would give.
-fn to_toml(v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+pub(crate) fn to_toml(v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     if v.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(v.extract()?));
     }
@@ -920,6 +921,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyImpedanceLoop>()?;
     m.add_class::<PySupervised>()?;
     m.add_class::<PyArm>()?;
+    m.add_class::<sensing::PySensor>()?;
+    m.add_class::<sensing::PyObserver>()?;
     m.add_class::<PySweep>()?;
     m.add_function(wrap_pyfunction!(paper_study, m)?)?;
     m.add_function(wrap_pyfunction!(arm_study, m)?)?;

@@ -22,9 +22,11 @@ __all__ = [
     "Cascade",
     "ConfigError",
     "FaultError",
+    "ForceSensor",
     "HriError",
     "ImpedanceLoop",
     "InnerLoop",
+    "MomentumObserver",
     "Run",
     "RunError",
     "Scenario",
@@ -413,6 +415,56 @@ class Supervised:
         fault count; the loops keep what they learned."""
     def reset(self) -> None:
         """Back to the start: the loops' initial state, a watchdog that has seen no sample."""
+
+@final
+class ForceSensor:
+    """A wrist force/torque sensor's pipeline (beyond the paper): the bias given or zeroed at a
+    moment, the tool's weight removed, the torque moved to the tool point, both rotated to the
+    base frame, a first-order low-pass and a dead-band. Keywords are the fields of
+    `hri_sensing::WrenchSensorConfig` (`rate_hz`, `bias`, `tool_mass_kg`, `tool_com_m`,
+    `tool_point_m`, `gravity_m_s2`, `cutoff_hz`, `dead_band_n`, `dead_band_n_m`)."""
+
+    def __new__(cls, **config: Any) -> ForceSensor: ...
+    def step(
+        self, t: float, reading: _Vector, rotation: _Vector
+    ) -> tuple[npt.NDArray[np.float64], bool]:
+        """`(wrench, zeroed)`: the human's wrench at the tool point, base frame (6), from the
+        raw reading (6, sensor frame) with the sensor at `rotation` (3 × 3)."""
+    def state(self) -> npt.NDArray[np.float64]:
+        """The state as 14 values."""
+    def set_state(self, state: _Vector) -> None:
+        """Restore what `state()` gave."""
+    def reset(self) -> None:
+        """Back to the state before the first sample."""
+    @staticmethod
+    def _from_parts(text: str, state: Sequence[float]) -> ForceSensor: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class MomentumObserver:
+    """The generalised-momentum observer of an `Arm` (beyond the paper): `r` follows the
+    external joint torques as a first-order lag of gain `gain_per_s`; `tau` are the joints'
+    total torques as a robot's torque sensors read them (gravity included). Keywords:
+    `pinv_damping_m`, `singular_below`, `torque_quadrature` (`"trapezoid"` or `"held"`)."""
+
+    def __new__(cls, arm: Arm, gain_per_s: float, **config: Any) -> MomentumObserver: ...
+    def step(
+        self, t: float, q: _Vector, q_dot: _Vector, tau: _Vector
+    ) -> npt.NDArray[np.float64]:
+        """The external joint torques' estimate `r` (one per joint)."""
+    def wrench(
+        self, q: _Vector, r: _Vector, six: bool = False
+    ) -> tuple[npt.NDArray[np.float64], bool]:
+        """`(force, singular)`: the force at the tool point (3), or with `six` the wrench (6)."""
+    def state(self) -> npt.NDArray[np.float64]:
+        """The state as `3 N + 2` values."""
+    def set_state(self, state: _Vector) -> None:
+        """Restore what `state()` gave."""
+    def reset(self) -> None:
+        """Back to the state before the first sample."""
+    @staticmethod
+    def _from_parts(arm: Arm, text: str, state: Sequence[float]) -> MomentumObserver: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
 class Arm:
