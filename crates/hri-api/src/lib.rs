@@ -46,8 +46,8 @@ pub use controller::{
 pub use error::{ApiError, finite, sized};
 pub use fault::{Fault, Faulted, action_name};
 pub use sensing::{
-    BiasConfig, ForceObserver, ForceSensor, ObserverConfig, SensingError, TorqueQuadrature,
-    WrenchSensorConfig,
+    BiasConfig, ForceObserver, ForceSensor, ObserverConfig, ObserverFault, SensingError,
+    SensorFault, TorqueQuadrature, WrenchSensorConfig,
 };
 pub use study::{
     Case, Desired, Figures, PairResult, REPLAY_SIGNALS, Replay, RunRecord, Scenario, StudyKind,
@@ -60,7 +60,7 @@ pub use hri_arm::{
     MAX_JOINTS, MIN_JOINTS,
 };
 pub use hri_cascade::{ImpedanceConfig, InnerLoopConfig, SafeAction, WatchdogFault};
-pub use hri_config::chain;
+pub use hri_config::{Problem, ValueError, chain};
 pub use hri_loop::sweep::{AnyMetrics, SweepResult};
 pub use hri_loop::{JointPeaks, OverLimit, RunFailure, Trace, read_scenario_file, toml};
 pub use hri_manipulator::{DriveLimitsConfig, PostureConfig};

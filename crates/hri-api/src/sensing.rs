@@ -6,12 +6,12 @@
 use crate::arm::{Arm, ArmError};
 use crate::error::ApiError;
 use hri_manipulator::{ChainData, SerialChain};
-use hri_sensing::{
-    MomentumObserver, ObserverFault, ObserverState, PipelineState, SensorFault, WrenchPipeline,
-};
+use hri_sensing::{MomentumObserver, ObserverState, PipelineState, WrenchPipeline};
 use nalgebra::{Matrix3, SVector};
 
-pub use hri_sensing::{BiasConfig, ObserverConfig, TorqueQuadrature, WrenchSensorConfig};
+pub use hri_sensing::{
+    BiasConfig, ObserverConfig, ObserverFault, SensorFault, TorqueQuadrature, WrenchSensorConfig,
+};
 
 /// Why a sensing step refused a sample (real-time: `Copy`, allocation-free).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]

@@ -603,6 +603,154 @@ enum HriStatus hri_controller_restore(uint64_t handle, const double *buf, size_t
 enum HriStatus hri_controller_destroy(uint64_t handle);
 
 /*
+ A wrist force/torque sensor's pipeline from a TOML table of `hri_sensing::WrenchSensorConfig`'s
+ fields (`rate_hz`, `bias = { kind = "zero_at", t_s }` or `{ kind = "given", wrench_n_nm }`,
+ `tool_mass_kg`, `tool_com_m`, `tool_point_m`, `gravity_m_s2`, `cutoff_hz`, `dead_band_n`,
+ `dead_band_n_m`); its handle into `out`.
+
+ # Safety
+
+ `config_toml` NUL-terminated, `out` a writable `uint64_t`, `err` NULL or `err_len` bytes.
+ */
+enum HriStatus hri_sensor_new(const char *config_toml, uint64_t *out, char *err, size_t err_len);
+
+/*
+ One sample at `t` (s): the raw `reading` (6 doubles: force N, torque N·m, sensor frame) with
+ the sensor at `rotation` (9 doubles, row-major: its axes in the base frame) into `wrench_out`
+ (6: the human's force and torque at the tool point, base frame); `zeroed` (NULL or an `int`)
+ is 1 once the bias is known (before a `zero_at` moment the wrench is zero).
+ `HRI_STATUS_NON_FINITE` for a reading that is not finite, `HRI_STATUS_INVALID_VALUE` for a
+ matrix that is not a rotation; the state is left as it was.
+
+ # Safety
+
+ `reading` 6 doubles, `rotation` 9, `wrench_out` 6 writable, `zeroed` NULL or writable.
+ */
+enum HriStatus hri_sensor_step(uint64_t handle,
+                               double t,
+                               const double *reading,
+                               const double *rotation,
+                               double *wrench_out,
+                               int *zeroed);
+
+/*
+ The sensor's state into `out` (`n` must be 14: `[b, bias (6), f, filtered (6)]`).
+
+ # Safety
+
+ `out`: `n` writable doubles.
+ */
+enum HriStatus hri_sensor_state(uint64_t handle, double *out, size_t n);
+
+/*
+ Restore what [`hri_sensor_state`] wrote (`n` = 14).
+
+ # Safety
+
+ `values`: `n` doubles.
+ */
+enum HriStatus hri_sensor_set_state(uint64_t handle, const double *values, size_t n);
+
+/*
+ Back to the state before the first sample.
+ */
+enum HriStatus hri_sensor_reset(uint64_t handle);
+
+/*
+ Destroy a sensor.
+ */
+enum HriStatus hri_sensor_destroy(uint64_t handle);
+
+/*
+ The momentum observer of the arm `arm` (its description with gravity: `tau` are the
+ joints' total torques as a robot's torque sensors read them, a Panda's `tau_J`) from a TOML
+ table of `gain_per_s` (`K_O`, 1/s), `pinv_damping_m`, `singular_below` and
+ `torque_quadrature` (`"trapezoid"`, the default, or `"held"`); its handle into `out`.
+
+ # Safety
+
+ `config_toml` NUL-terminated, `out` a writable `uint64_t`, `err` NULL or `err_len` bytes.
+ */
+enum HriStatus hri_observer_new(uint64_t arm,
+                                const char *config_toml,
+                                uint64_t *out,
+                                char *err,
+                                size_t err_len);
+
+/*
+ One sample at `t` (s) with the joints at `q`, `q_dot` and their torques `tau` (`n` doubles
+ each, the arm's joints): the external joint torques' estimate `r` into `r_out` (`n`).
+ `HRI_STATUS_INVALID_VALUE` for a time not after the last sample's; the state is left as it
+ was on any refusal.
+
+ # Safety
+
+ `q`, `q_dot`, `tau`: `n` doubles; `r_out`: `n` writable.
+ */
+enum HriStatus hri_observer_step(uint64_t handle,
+                                 double t,
+                                 const double *q,
+                                 const double *q_dot,
+                                 const double *tau,
+                                 size_t n,
+                                 double *r_out);
+
+/*
+ The force (`out_len` 3: at the tool point) or the wrench (`out_len` 6: force, then torque
+ about the tool point, base frame) the torques `r` stand for at `q` (`n` doubles each) into
+ `out`; `singular` (NULL or an `int`) is 1, and the force zero, where the Jacobian is too
+ near a singularity.
+
+ # Safety
+
+ `q`, `r`: `n` doubles; `out`: `out_len` writable; `singular` NULL or writable.
+ */
+enum HriStatus hri_observer_wrench(uint64_t handle,
+                                   const double *q,
+                                   const double *r,
+                                   size_t n,
+                                   double *out,
+                                   size_t out_len,
+                                   int *singular);
+
+/*
+ The observer's state's length (`3 n + 2`) into `out`.
+
+ # Safety
+
+ `out` a writable `size_t`.
+ */
+enum HriStatus hri_observer_state_len(uint64_t handle, size_t *out);
+
+/*
+ The observer's state into `out` (`n` = [`hri_observer_state_len`]).
+
+ # Safety
+
+ `out`: `n` writable doubles.
+ */
+enum HriStatus hri_observer_state(uint64_t handle, double *out, size_t n);
+
+/*
+ Restore what [`hri_observer_state`] wrote.
+
+ # Safety
+
+ `values`: `n` doubles.
+ */
+enum HriStatus hri_observer_set_state(uint64_t handle, const double *values, size_t n);
+
+/*
+ Back to the state before the first sample.
+ */
+enum HriStatus hri_observer_reset(uint64_t handle);
+
+/*
+ Destroy an observer.
+ */
+enum HriStatus hri_observer_destroy(uint64_t handle);
+
+/*
  Run the scenario file at `path` (planar or an arm's, as `cargo xtask reproduce --config`
  runs it; a relative `robot.urdf` relative to the file) to its final time, or to
  `t_final_s` when that is finite and > 0 (the settle time halved if it is not below), and

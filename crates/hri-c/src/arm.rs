@@ -8,7 +8,7 @@ use crate::{HriStatus, guarded, input, keep, output, text};
 use hri_api::{Arm, ArmError, JointTorquesOut, Scenario};
 use std::ffi::c_char;
 
-static ARMS: Table<Arm> = Table::new(ARM_TAG);
+pub(crate) static ARMS: Table<Arm> = Table::new(ARM_TAG);
 
 /// The status of an arm function's refusal.
 fn status(e: ArmError) -> HriStatus {

@@ -25,11 +25,13 @@
 
 mod arm;
 mod controller;
+mod sensing;
 mod study;
 mod table;
 
 pub use arm::*;
 pub use controller::*;
+pub use sensing::*;
 pub use study::*;
 
 use hri_api::{Fault, StateError};

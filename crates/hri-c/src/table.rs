@@ -24,6 +24,10 @@ const TAGS: u64 = 0xffff << 48;
 pub(crate) const CONTROLLER_TAG: u64 = 0xc7 << 48;
 /// The arms' table.
 pub(crate) const ARM_TAG: u64 = 0xa7 << 48;
+/// The tag of a wrist sensor's pipeline's handle.
+pub(crate) const SENSOR_TAG: u64 = 0x5e << 48;
+/// The tag of a momentum observer's handle.
+pub(crate) const OBSERVER_TAG: u64 = 0x0b << 48;
 
 /// The use of a slot's object by one call; the slot is free again when it drops.
 struct InUse<'a>(&'a AtomicBool);

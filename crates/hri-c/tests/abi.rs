@@ -1039,3 +1039,207 @@ fn the_pose_controller_gives_the_rust_sampled_pose_runs_commands() {
     );
     assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
 }
+
+/// The wrist sensor's pipeline and the momentum observer through the C ABI: the Rust
+/// boundary's results, each refusal a status, the state through flat doubles.
+#[test]
+fn the_sensor_and_the_observer_give_the_boundary_s_results() {
+    let config = CString::new(
+        "rate_hz = 1000.0\nbias = { kind = \"zero_at\", t_s = 0.0 }\ntool_mass_kg = 0.5\ntool_com_m = [0.0, 0.0, 0.04]\n",
+    )
+    .unwrap();
+    let (mut s, mut err) = (0u64, [0 as std::ffi::c_char; 256]);
+    assert_eq!(
+        unsafe { hri_sensor_new(config.as_ptr(), &mut s, err.as_mut_ptr(), err.len()) },
+        HriStatus::Ok
+    );
+    let eye = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    let resting = [0.1, 0.2, -0.5 * 9.81 + 0.3, 0.0, 0.0, 0.0];
+    let (mut w, mut zeroed) = ([0.0; 6], 0);
+    let st = unsafe {
+        hri_sensor_step(
+            s,
+            0.0,
+            resting.as_ptr(),
+            eye.as_ptr(),
+            w.as_mut_ptr(),
+            &mut zeroed,
+        )
+    };
+    assert_eq!((st, zeroed), (HriStatus::Ok, 1));
+    assert!(w.iter().all(|v| v.abs() < 1e-12), "{w:?}");
+    let mut nan = resting;
+    nan[2] = f64::NAN;
+    let st = unsafe {
+        hri_sensor_step(
+            s,
+            0.001,
+            nan.as_ptr(),
+            eye.as_ptr(),
+            w.as_mut_ptr(),
+            null_mut(),
+        )
+    };
+    assert_eq!(st, HriStatus::NonFinite);
+    let skew = [1.0, 0.2, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    let st = unsafe {
+        hri_sensor_step(
+            s,
+            0.001,
+            resting.as_ptr(),
+            skew.as_ptr(),
+            w.as_mut_ptr(),
+            null_mut(),
+        )
+    };
+    assert_eq!(st, HriStatus::InvalidValue);
+    let mut state = [0.0; 14];
+    assert_eq!(
+        unsafe { hri_sensor_state(s, state.as_mut_ptr(), 14) },
+        HriStatus::Ok
+    );
+    assert_eq!(
+        unsafe { hri_sensor_state(s, state.as_mut_ptr(), 13) },
+        HriStatus::WrongLength
+    );
+    assert_eq!(
+        unsafe { hri_sensor_set_state(s, state.as_ptr(), 14) },
+        HriStatus::Ok
+    );
+    assert_eq!(
+        unsafe { hri_sensor_set_state(s, state.as_ptr(), 10) },
+        HriStatus::WrongLength
+    );
+    assert_eq!(hri_sensor_destroy(s), HriStatus::Ok);
+    assert_eq!(
+        unsafe {
+            hri_sensor_step(
+                s,
+                0.002,
+                resting.as_ptr(),
+                eye.as_ptr(),
+                w.as_mut_ptr(),
+                null_mut(),
+            )
+        },
+        HriStatus::BadHandle
+    );
+    let bad = CString::new("rate_hz = 0.0\nbias = { kind = \"zero_at\", t_s = 0.0 }\ntool_mass_kg = 0.0\ntool_com_m = [0.0, 0.0, 0.0]\n").unwrap();
+    assert_eq!(
+        unsafe { hri_sensor_new(bad.as_ptr(), &mut s, err.as_mut_ptr(), err.len()) },
+        HriStatus::Config
+    );
+    let msg = unsafe { std::ffi::CStr::from_ptr(err.as_ptr()) }
+        .to_string_lossy()
+        .into_owned();
+    assert!(msg.contains("rate_hz"), "{msg}");
+
+    // The observer of a bundled Panda against the boundary's.
+    let name = CString::new("panda").unwrap();
+    let mut arm = 0;
+    assert_eq!(
+        unsafe { hri_arm_new_bundled(name.as_ptr(), &mut arm, null_mut(), 0) },
+        HriStatus::Ok
+    );
+    let oc = CString::new("gain_per_s = 40.0\ntorque_quadrature = \"held\"\n").unwrap();
+    let mut o = 0;
+    assert_eq!(
+        unsafe { hri_observer_new(arm, oc.as_ptr(), &mut o, err.as_mut_ptr(), err.len()) },
+        HriStatus::Ok
+    );
+    let mut rust = hri_api::ForceObserver::new(
+        &hri_api::Arm::bundled("panda").unwrap(),
+        &hri_api::toml::from_str("gain_per_s = 40.0\ntorque_quadrature = \"held\"\n").unwrap(),
+    )
+    .unwrap();
+    let q = [0.1, -0.4, 0.2, -2.1, 0.1, 1.7, 0.6];
+    let (mut r, mut want) = ([0.0; 7], [0.0; 7]);
+    for k in 0..50 {
+        let t = k as f64 * 1e-3;
+        let qd = [0.01 * k as f64; 7];
+        let tau = [0.5, -1.0, 0.2, 3.0, 0.1, 0.3, -0.1];
+        let st = unsafe {
+            hri_observer_step(
+                o,
+                t,
+                q.as_ptr(),
+                qd.as_ptr(),
+                tau.as_ptr(),
+                7,
+                r.as_mut_ptr(),
+            )
+        };
+        assert_eq!(st, HriStatus::Ok);
+        rust.step(t, &q, &qd, &tau, &mut want).unwrap();
+        assert_eq!(r, want);
+    }
+    let (mut f, mut singular) = ([0.0; 3], 1);
+    let st = unsafe {
+        hri_observer_wrench(
+            o,
+            q.as_ptr(),
+            r.as_ptr(),
+            7,
+            f.as_mut_ptr(),
+            3,
+            &mut singular,
+        )
+    };
+    assert_eq!((st, singular), (HriStatus::Ok, 0));
+    let st =
+        unsafe { hri_observer_wrench(o, q.as_ptr(), r.as_ptr(), 7, f.as_mut_ptr(), 2, null_mut()) };
+    assert_eq!(st, HriStatus::WrongLength);
+    let st = unsafe {
+        hri_observer_step(
+            o,
+            0.0,
+            q.as_ptr(),
+            q.as_ptr(),
+            q.as_ptr(),
+            7,
+            r.as_mut_ptr(),
+        )
+    };
+    assert_eq!(st, HriStatus::InvalidValue, "a time not after the last");
+    let st = unsafe {
+        hri_observer_step(
+            o,
+            1.0,
+            q.as_ptr(),
+            q.as_ptr(),
+            q.as_ptr(),
+            6,
+            r.as_mut_ptr(),
+        )
+    };
+    assert_eq!(st, HriStatus::WrongLength);
+    let mut len = 0;
+    assert_eq!(
+        unsafe { hri_observer_state_len(o, &mut len) },
+        HriStatus::Ok
+    );
+    assert_eq!(len, 23);
+    let mut state = vec![0.0; len];
+    assert_eq!(
+        unsafe { hri_observer_state(o, state.as_mut_ptr(), len) },
+        HriStatus::Ok
+    );
+    assert_eq!(hri_observer_reset(o), HriStatus::Ok);
+    assert_eq!(
+        unsafe { hri_observer_set_state(o, state.as_ptr(), len) },
+        HriStatus::Ok
+    );
+    state[7] = f64::NAN;
+    assert_eq!(
+        unsafe { hri_observer_set_state(o, state.as_ptr(), len) },
+        HriStatus::NonFinite
+    );
+    let zero = CString::new("gain_per_s = 0.0\n").unwrap();
+    let mut o2 = 0;
+    assert_eq!(
+        unsafe { hri_observer_new(arm, zero.as_ptr(), &mut o2, err.as_mut_ptr(), err.len()) },
+        HriStatus::Config
+    );
+    assert_eq!(hri_observer_destroy(o), HriStatus::Ok);
+    assert_eq!(hri_arm_destroy(arm), HriStatus::Ok);
+}

@@ -146,12 +146,7 @@ impl PyObserver {
         gain_per_s: f64,
         config: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let defaults = [
-            ("gain_per_s", toml::Value::Float(gain_per_s)),
-            ("pinv_damping_m", toml::Value::Float(0.0)),
-            ("singular_below", toml::Value::Float(0.0)),
-        ];
-        let text = table(config, &defaults)?;
+        let text = table(config, &[("gain_per_s", toml::Value::Float(gain_per_s))])?;
         Self::from_text(arm, text)
     }
 

@@ -14,11 +14,14 @@ pub struct ObserverConfig {
     /// The observer's gain `K_O` (1/s, the same on every joint), `> 0`: `r` follows the
     /// external torque as a first-order lag of time constant `1/K_O`.
     pub gain_per_s: f64,
-    /// The damping `λ` of the wrench's pseudo-inverse `(J Jᵀ + λ² I)⁻¹ J` (m), `≥ 0`.
+    /// The damping `λ` of the wrench's pseudo-inverse `(J Jᵀ + λ² I)⁻¹ J` (m), `≥ 0`; 0 by
+    /// default.
+    #[serde(default)]
     pub pinv_damping_m: f64,
     /// The least singular value of the task's Jacobian (m/rad for the tool point's rows, its
     /// linear rows over the same unit for the whole frame's) below which no wrench is given
-    /// (zero, flagged), `≥ 0`.
+    /// (zero, flagged), `≥ 0`; 0 by default.
+    #[serde(default)]
     pub singular_below: f64,
     /// How the torques `τ` read at the samples are integrated between them; `trapezoid` by
     /// default.

@@ -193,6 +193,26 @@ int main(int argc, char **argv) {
   EXPECT(hri_controller_destroy(c) == HRI_STATUS_BAD_HANDLE);
   EXPECT(hri_controller_step(0, 2.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_BAD_HANDLE);
   EXPECT(hri_controller_step(0xdeadbeefu, 2.0, x, zero, xd, zero, zero, f, 3, tau) == HRI_STATUS_BAD_HANDLE);
+  /* The wrist sensor and the observer: NULL, wrong lengths, a controller's handle. */
+  uint64_t sensor = 0, observer = 0;
+  EXPECT(hri_sensor_new(NULL, &sensor, err, sizeof err) == HRI_STATUS_NULL_POINTER);
+  EXPECT(hri_sensor_new("rate_hz = 1000.0\nbias = { kind = \"given\", wrench_n_nm = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] }\ntool_mass_kg = 0.0\ntool_com_m = [0.0, 0.0, 0.0]\n",
+                        &sensor, err, sizeof err) == HRI_STATUS_OK);
+  double reading[6] = {0}, eye[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, wrench[6];
+  EXPECT(hri_sensor_step(sensor, 0.0, NULL, eye, wrench, NULL) == HRI_STATUS_NULL_POINTER);
+  EXPECT(hri_sensor_step(sensor, 0.0, reading, eye, wrench, NULL) == HRI_STATUS_OK);
+  EXPECT(hri_sensor_step(a, 0.0, reading, eye, wrench, NULL) == HRI_STATUS_BAD_HANDLE);
+  EXPECT(hri_observer_new(a, "gain_per_s = 50.0\n", &observer, err, sizeof err) == HRI_STATUS_OK);
+  double ext[7];
+  EXPECT(hri_observer_step(observer, 0.0, q, zero, q, 6, ext) == HRI_STATUS_WRONG_LENGTH);
+  EXPECT(hri_observer_step(observer, 0.0, q, NULL, q, 7, ext) == HRI_STATUS_NULL_POINTER);
+  EXPECT(hri_observer_step(sensor, 0.0, q, q, q, 7, ext) == HRI_STATUS_BAD_HANDLE);
+  EXPECT(hri_observer_new(a, "gain_per_s = -1.0\n", &bad, err, sizeof err) == HRI_STATUS_CONFIG);
+  EXPECT(strstr(err, "gain_per_s") != NULL);
+  EXPECT(hri_sensor_destroy(sensor) == HRI_STATUS_OK);
+  EXPECT(hri_observer_destroy(observer) == HRI_STATUS_OK);
+  EXPECT(hri_observer_destroy(observer) == HRI_STATUS_BAD_HANDLE);
+
   EXPECT(hri_arm_destroy(a) == HRI_STATUS_OK);
   EXPECT(hri_arm_gravity(a, q, 7, h, 7) == HRI_STATUS_BAD_HANDLE);
 
