@@ -9,8 +9,14 @@
 // hri_controller_pose_coordinates, its rate is [v; ω] = J6 dq, the human's torque about the
 // tool comes with the force from O_F_ext_hat_K, and the command is a wrench mapped through J6.
 //
-//   franka_torque ROBOT_IP SCENARIO.toml      (e.g. crates/hri-arm/scenarios/panda-adaptive.toml
-//                                             or crates/hri-arm/scenarios/panda-pose-adaptive.toml)
+// The human's force comes from libfranka's own estimate O_F_ext_hat_K by default; with a third
+// argument `observer` it is the library's momentum observer's instead (beyond the paper: fed
+// with the joints' measured torques tau_J, q and dq at every sample, K_O = 50/s, the force
+// through the tool's damped pseudo-inverse and zero where the Jacobian is near singular).
+//
+//   franka_torque ROBOT_IP SCENARIO.toml [observer]
+//       (e.g. crates/hri-arm/scenarios/panda-adaptive.toml
+//        or crates/hri-arm/scenarios/panda-pose-adaptive.toml)
 //
 // Build (with libfranka installed):
 //   g++ -std=c++17 -Icrates/hri-c/include franka_torque.cpp -lfranka
@@ -67,8 +73,9 @@ std::string read_file(const char* path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s ROBOT_IP SCENARIO.toml\n", argv[0]);
+  const bool observed = argc == 4 && std::string(argv[3]) == "observer";
+  if (argc != 3 && !observed) {
+    std::fprintf(stderr, "usage: %s ROBOT_IP SCENARIO.toml [observer]\n", argv[0]);
     return 2;
   }
   const std::string scenario = read_file(argv[2]);
@@ -79,6 +86,13 @@ int main(int argc, char** argv) {
   if (hri_controller_new(scenario.c_str(), 1e-3, 3.0, nullptr, 0, &controller, err, sizeof err) !=
           HRI_STATUS_OK ||
       hri_arm_new_from_scenario(scenario.c_str(), nullptr, &arm, err, sizeof err) != HRI_STATUS_OK) {
+    std::fprintf(stderr, "%s\n", err);
+    return 1;
+  }
+  // The observer of the arm's description with gravity: tau_J is the joints' total torque.
+  uint64_t observer = 0;
+  if (observed && hri_observer_new(arm, "gain_per_s = 50.0\nsingular_below = 0.01\n", &observer,
+                                   err, sizeof err) != HRI_STATUS_OK) {
     std::fprintf(stderr, "%s\n", err);
     return 1;
   }
@@ -104,6 +118,18 @@ int main(int argc, char** argv) {
       // libfranka: forces and torques applied by the environment on the robot are negative;
       // f_H is the human's wrench on the robot (its force, then on six axes its torque).
       for (size_t r = 0; r < dim; r++) f_h[r] = -s.O_F_ext_hat_K[r];
+      if (observed) {
+        // The external joint torques from the momentum they leave unexplained, then the
+        // wrench (six axes) or the force (three) they stand for; none on a refused sample.
+        std::array<double, kJoints> r_ext{};
+        int singular = 0;
+        if (hri_observer_step(observer, t, s.q.data(), s.dq.data(), s.tau_J.data(), kJoints,
+                              r_ext.data()) != HRI_STATUS_OK ||
+            hri_observer_wrench(observer, s.q.data(), r_ext.data(), kJoints, f_h.data(),
+                                dim == 6 ? 6 : 3, &singular) != HRI_STATUS_OK) {
+          f_h = {};
+        }
+      }
       std::array<double, kJoints> torque{};
       if (measure(arm, controller, dim, s, x, x_dot)) {
         // Always a finite command: the cascade's, or the watchdog's safe one (the status says
@@ -131,6 +157,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", e.what());
   }
   hri_controller_destroy(controller);
+  if (observed) hri_observer_destroy(observer);
   hri_arm_destroy(arm);
   return 0;
 }
