@@ -7,7 +7,11 @@ same scenario. With `--pose` the task is the tool's whole pose (six axes, beyond
 the controller gets the tool's rotation in its scenario's chart (`Scenario.pose_coordinates`),
 the human also twists the tool, and the torque's C is printed beside the force's.
 
-    python crates/hri-py/examples/mujoco_panda.py [T_FINAL_S] [--pose]
+With `--observer` the controller is given the human's force as the momentum observer
+estimates it from MuJoCo's joints and the joints' torques (beyond the paper), beside the
+project's run of the same scenario with `[sensing] kind = "joint_torques"`.
+
+    python crates/hri-py/examples/mujoco_panda.py [T_FINAL_S] [--pose | --observer]
 
 The MuJoCo model is the bundled Panda URDF with its <visual> and <collision> elements
 stripped (nothing is downloaded), its finger joints fixed at 0 (the project locks them), no
@@ -80,11 +84,20 @@ def task_state(s: hri.Scenario, arm: hri.Arm, q: Any, qd: Any) -> tuple[Any, Any
     return x, j @ qd, j
 
 
-def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: bool = False) -> dict[str, Any]:
+def run_in_mujoco(
+    s: hri.Scenario,
+    human_at_stages: bool = True,
+    keep_damping: bool = False,
+    observer_gain_per_s: float | None = None,
+) -> dict[str, Any]:
     """One case in MuJoCo: C (and a pose task's C of the torque) and the largest ‖e1‖ of the
     position. `human_at_stages`: the human's force at each of RK4's stages, as the project
     integrates it (else held over the step from the sample, as `qfrc_applied` would hold it);
-    `keep_damping`: the URDF's joint damping left in."""
+    `keep_damping`: the URDF's joint damping left in. `observer_gain_per_s`: the controller
+    given the momentum observer's estimate of the human's force (beyond the paper; from
+    MuJoCo's joints and the joints' total torques a torque sensor would read, the drives' held
+    command and the robot's gravity compensation) instead of the force MuJoCo applies, whose
+    RMS error against that force is returned as `rms_error_n`."""
     model = panda_model(keep_damping)
     data = mujoco.MjData(model)
     arm = hri.Arm.from_scenario(s)  # the chain, its posture task
@@ -103,6 +116,11 @@ def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: b
     start = measure(0.0, data.qpos.copy(), data.qvel.copy())
     cascade = hri.Cascade.from_scenario(s, period_s=h, start=start)
     held = {"tau": np.zeros(s.task_dim), "stage": 0, "cost": 0.0, "torque": 0.0, "f_h": start[5]}
+    observer = None
+    if observer_gain_per_s is not None:
+        # Each reading is the torque the drives held since the sample before.
+        observer = hri.MomentumObserver(arm, observer_gain_per_s, torque_quadrature="held")
+    error_sq = 0.0
     weights = np.array([1.0, 2.0, 2.0, 1.0]) * h / 6.0  # RK4's, over MuJoCo's four stages
 
     def passive(m: Any, d: Any) -> None:
@@ -126,20 +144,51 @@ def run_in_mujoco(s: hri.Scenario, human_at_stages: bool = True, keep_damping: b
         worst_e1 = 0.0
         for k in range(steps):
             t = k * h
-            sig = measure(t, data.qpos.copy(), data.qvel.copy())
+            q, qd = data.qpos.copy(), data.qvel.copy()
+            sig = measure(t, q, qd)
             # e1 = x_m − x with x_m = x_d + x_b, the reference model's state before the step.
             x_b = np.array(cascade.state()["outer"][:3])
             worst_e1 = max(worst_e1, float(np.linalg.norm(sig[2][:3] + x_b - sig[0][:3])))
-            held["tau"], held["f_h"] = cascade.step(t, *sig), sig[5]
+            seen = sig
+            if observer is not None:
+                # The drives hold the command over the step, the robot's compensation follows
+                # G(q(t)): of the reading τ_J = command + G(q), the held rule takes the command
+                # whole and G by the trapezoid (its mean over the step), as the project does.
+                g = arm.gravity(q)
+                g_mean = 0.5 * (g + held.get("g", g))
+                held["g"] = g
+                tau_j = arm.joint_torques(q, qd, held["tau"])["torque"] + g_mean
+                f_hat, _ = observer.wrench(q, observer.step(t, q, qd, tau_j), six=s.task_dim == 6)
+                error_sq += float((f_hat[:3] - sig[5][:3]) @ (f_hat[:3] - sig[5][:3]))
+                seen = (*sig[:5], f_hat)
+            held["tau"], held["f_h"] = cascade.step(t, *seen), sig[5]
             mujoco.mj_step(model, data)
         outer = cascade.state()["outer"]
     finally:
         mujoco.set_mjcb_passive(None)
     assert held["stage"] == 4 * steps, held["stage"]
     out = {"cost_c_n2s": held["cost"], "max_e1_m": worst_e1, "outer": outer}
+    if observer is not None:
+        out["rms_error_n"] = (error_sq / steps) ** 0.5
     if s.task_dim == 6:
         out["cost_torque_n2m2s"] = held["torque"]
     return out
+
+
+def observed(t_final: float) -> None:
+    """The adaptive Panda with the human's force from the momentum observer, in MuJoCo and in
+    the project's sampled run with `[sensing] kind = "joint_torques"`."""
+    s = sampled(hri.Scenario.arm("panda", "adaptive"), t_final)
+    s = s.with_value("sensing", {"kind": "joint_torques", "gain_per_s": 50.0})
+    ours = s.run()
+    assert ours.completed, ours.failure
+    mj = run_in_mujoco(s, observer_gain_per_s=50.0)
+    c_ours, c_mj = ours.metrics["cost_c_n2s"], mj["cost_c_n2s"]
+    print(
+        f"observed  C MuJoCo = {c_mj:.9f} N²s, project = {c_ours:.9f} N²s, relative difference "
+        f"{abs(c_mj - c_ours) / c_ours:.2e}; the estimate's RMS error {mj['rms_error_n']:.4f} N "
+        f"(project {ours.metrics['sensing']['rms_error_n']:.4f} N)"
+    )
 
 
 def main(t_final: float, pose: bool) -> None:
@@ -164,5 +213,9 @@ def main(t_final: float, pose: bool) -> None:
 
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--pose"]
-    main(float(args[0]) if args else 20.0, "--pose" in sys.argv[1:])
+    args = [a for a in sys.argv[1:] if a not in ("--pose", "--observer")]
+    t_final = float(args[0]) if args else 20.0
+    if "--observer" in sys.argv[1:]:
+        observed(t_final)
+    else:
+        main(t_final, "--pose" in sys.argv[1:])

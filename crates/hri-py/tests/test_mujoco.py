@@ -75,6 +75,24 @@ def test_the_pose_study_in_mujoco_agrees_with_the_projects_sampled_run():
         assert mj["max_e1_m"] < s.value("inner.kappa_e_m")
 
 
+def test_the_observer_in_mujoco_gives_the_projects_measured_force_run():
+    # The controller given the momentum observer's estimate (beyond the paper) from MuJoCo's
+    # joints and the torques a torque sensor would read, against the project's sampled run
+    # with `[sensing] kind = "joint_torques"`: the same C, the same estimate.
+    s = mp.sampled(hri.Scenario.arm("panda", "adaptive"), 5.0)
+    s = s.with_value("sensing", {"kind": "joint_torques", "gain_per_s": 50.0})
+    ours = s.run()
+    assert ours.completed
+    mj = mp.run_in_mujoco(s, observer_gain_per_s=50.0)
+    c = ours.metrics["cost_c_n2s"]
+    # Measured 3.6e-12 over 5 s.
+    assert abs(mj["cost_c_n2s"] - c) <= 1e-9 * c, (mj["cost_c_n2s"], c)
+    est = ours.metrics["sensing"]["rms_error_n"]
+    assert abs(mj["rms_error_n"] - est) <= 1e-6 * est, (mj["rms_error_n"], est)
+    # And the estimate is not the truth: the observer's lag shows.
+    assert est > 1e-3
+
+
 def test_what_the_agreement_rests_on():
     s = mp.sampled(hri.Scenario.arm("panda", "adaptive"), 2.0)
     c = s.run().metrics["cost_c_n2s"]
