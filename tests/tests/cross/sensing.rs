@@ -327,3 +327,15 @@ mod arms {
         assert!(o.rms_error_n < 0.1 * o.rms_force_n, "{o:?}");
     }
 }
+
+#[test]
+fn a_centre_of_mass_of_the_wrong_length_is_refused_naming_it() {
+    let mut c = sampled(1.0);
+    c.sensing = SensingConfig::WrenchSensor(sensor());
+    let text = c
+        .to_toml()
+        .replace("tool_com_m = [0.0, 0.0, 0.0]", "tool_com_m = [0.0, 0.0]");
+    assert!(text.contains("tool_com_m = [0.0, 0.0]\n"), "{text}");
+    let e = ScenarioConfig::from_toml(&text).unwrap_err().to_string();
+    assert!(e.contains("sensing.tool_com_m") && e.contains('3'), "{e}");
+}
