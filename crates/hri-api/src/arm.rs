@@ -155,10 +155,6 @@ trait Model: Send + Sync {
     ) -> Result<DriveReport, ArmError>;
     fn set_posture(&mut self, posture: Option<&PostureConfig>) -> Result<(), ApiError>;
     fn set_drives(&mut self, drives: Option<&DriveLimitsConfig>) -> Result<(), ApiError>;
-    fn observer(
-        &self,
-        config: &hri_sensing::ObserverConfig,
-    ) -> Result<Box<dyn crate::sensing::AnyObserver>, ApiError>;
     fn clone_box(&self) -> Box<dyn Model>;
 }
 
@@ -337,13 +333,6 @@ impl<const N: usize> Model for ArmOf<N> {
         Ok(())
     }
 
-    fn observer(
-        &self,
-        config: &hri_sensing::ObserverConfig,
-    ) -> Result<Box<dyn crate::sensing::AnyObserver>, ApiError> {
-        crate::sensing::observer_of(self.chain.clone(), config)
-    }
-
     fn clone_box(&self) -> Box<dyn Model> {
         Box::new(self.clone())
     }
@@ -460,15 +449,6 @@ impl Arm {
     pub fn with_start_posture(mut self, start: Option<Vec<f64>>) -> Self {
         self.start = start;
         self
-    }
-
-    /// The momentum observer of its description (with gravity), for
-    /// [`crate::ForceObserver::new`].
-    pub(crate) fn observer(
-        &self,
-        config: &hri_sensing::ObserverConfig,
-    ) -> Result<Box<dyn crate::sensing::AnyObserver>, ApiError> {
-        self.model.observer(config)
     }
 
     /// The `[robot]` table it was made from.

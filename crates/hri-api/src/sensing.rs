@@ -150,7 +150,7 @@ struct ObserverOf<const N: usize> {
 }
 
 /// What the boundary holds of an observer of any joint count.
-pub(crate) trait AnyObserver: Send + Sync {
+trait AnyObserver: Send + Sync {
     fn step(&mut self, t: f64, signals: [&[f64]; 3], r_out: &mut [f64])
     -> Result<(), SensingError>;
     fn wrench(&mut self, q: &[f64], r: &[f64], out: &mut [f64]) -> Result<bool, SensingError>;
@@ -160,8 +160,8 @@ pub(crate) trait AnyObserver: Send + Sync {
     fn clone_box(&self) -> Box<dyn AnyObserver>;
 }
 
-/// The observer of `chain` (the model with gravity the robot's torques see), for [`Arm`].
-pub(crate) fn observer_of<const N: usize>(
+/// The observer of `chain` (the model with gravity the robot's torques see).
+fn observer_of<const N: usize>(
     chain: SerialChain<N>,
     config: &ObserverConfig,
 ) -> Result<Box<dyn AnyObserver>, ApiError> {
@@ -265,8 +265,14 @@ impl std::fmt::Debug for ForceObserver {
 impl ForceObserver {
     /// The observer of `arm`, every field of `config` checked (the error names it).
     pub fn new(arm: &Arm, config: &ObserverConfig) -> Result<Self, ApiError> {
+        // The arm's description again, at its joint count: its chain with gravity.
+        let loaded = arm.robot().load()?;
+        let model = hri_arm::with_joints!(loaded.joint_names().len(), N => {
+            let (light, weighed) = loaded.chains::<N>()?;
+            observer_of::<N>(weighed.unwrap_or(light), config)?
+        }, return Err(loaded.count_error().into()));
         Ok(Self {
-            model: arm.observer(config)?,
+            model,
             joints: arm.joints(),
             config: *config,
         })
