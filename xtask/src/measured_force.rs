@@ -13,34 +13,20 @@ use rayon::prelude::*;
 /// The table's header.
 pub(crate) const HEADER: &str = "| case | completed | C adaptive (N²·s) | C / C exact | C adaptive / C fixed | estimate's RMS error (N) | lag (ms) | max ‖e1‖ after 2 s (m) | barrier held | error |\n|---|---|---|---|---|---|---|---|---|---|\n";
 
-/// A sensor zeroed at the start (the human's force is zero there), otherwise ideal.
+/// A sensor zeroed at the start (the human's force is zero there), otherwise ideal; its noise
+/// seeded.
 fn sensor() -> WrenchSensorModel {
     WrenchSensorModel {
-        bias_n_nm: [0.0; 6],
-        bias_drift_n_nm_per_s: [0.0; 6],
-        noise_sd_n: 0.0,
-        noise_sd_n_m: 0.0,
         seed: 7,
-        tool_mass_kg: 0.0,
-        tool_com_m: [0.0; 3],
-        tool_point_m: [0.0; 3],
-        bias: BiasConfig::ZeroAt { t_s: 0.0 },
-        believed_tool_mass_kg: None,
-        believed_tool_com_m: None,
-        cutoff_hz: None,
-        dead_band_n: 0.0,
-        dead_band_n_m: 0.0,
+        ..WrenchSensorModel::ideal(BiasConfig::ZeroAt { t_s: 0.0 })
     }
 }
 
-/// The observer at gain `k` (1/s), noise-free, on a plant without friction.
+/// The observer at gain `k` (1/s), noise-free (its noise seeded), on a plant without friction.
 fn observer(k: f64) -> JointTorqueModel {
     JointTorqueModel {
-        gain_per_s: k,
-        pinv_damping_m: 0.0,
-        singular_below: 0.0,
-        torque_noise_sd_n_m: 0.0,
         seed: 7,
+        ..JointTorqueModel::with_gain(k)
     }
 }
 

@@ -116,6 +116,43 @@ pub struct WrenchSensorModel {
     pub dead_band_n_m: f64,
 }
 
+impl WrenchSensorModel {
+    /// An ideal sensor (no bias, drift, noise or tool; no filter or dead-band) whose pipeline
+    /// knows its bias as `bias` says: the start of a study that changes one thing.
+    pub fn ideal(bias: BiasConfig) -> Self {
+        Self {
+            bias_n_nm: [0.0; 6],
+            bias_drift_n_nm_per_s: [0.0; 6],
+            noise_sd_n: 0.0,
+            noise_sd_n_m: 0.0,
+            seed: 0,
+            tool_mass_kg: 0.0,
+            tool_com_m: [0.0; 3],
+            tool_point_m: [0.0; 3],
+            bias,
+            believed_tool_mass_kg: None,
+            believed_tool_com_m: None,
+            cutoff_hz: None,
+            dead_band_n: 0.0,
+            dead_band_n_m: 0.0,
+        }
+    }
+}
+
+impl JointTorqueModel {
+    /// The observer of gain `gain_per_s` (1/s), undamped, with no singularity bound and
+    /// noise-free torques.
+    pub fn with_gain(gain_per_s: f64) -> Self {
+        Self {
+            gain_per_s,
+            pinv_damping_m: 0.0,
+            singular_below: 0.0,
+            torque_noise_sd_n_m: 0.0,
+            seed: 0,
+        }
+    }
+}
+
 /// The momentum observer from the joints' torques.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -18,32 +18,11 @@ fn sampled(t_final_s: f64) -> ScenarioConfig {
 }
 
 fn sensor() -> WrenchSensorModel {
-    WrenchSensorModel {
-        bias_n_nm: [0.0; 6],
-        bias_drift_n_nm_per_s: [0.0; 6],
-        noise_sd_n: 0.0,
-        noise_sd_n_m: 0.0,
-        seed: 0,
-        tool_mass_kg: 0.0,
-        tool_com_m: [0.0; 3],
-        tool_point_m: [0.0; 3],
-        bias: BiasConfig::ZeroAt { t_s: 0.0 },
-        believed_tool_mass_kg: None,
-        believed_tool_com_m: None,
-        cutoff_hz: None,
-        dead_band_n: 0.0,
-        dead_band_n_m: 0.0,
-    }
+    WrenchSensorModel::ideal(BiasConfig::ZeroAt { t_s: 0.0 })
 }
 
 fn observer(gain_per_s: f64) -> JointTorqueModel {
-    JointTorqueModel {
-        gain_per_s,
-        pinv_damping_m: 0.0,
-        singular_below: 0.0,
-        torque_noise_sd_n_m: 0.0,
-        seed: 0,
-    }
+    JointTorqueModel::with_gain(gain_per_s)
 }
 
 fn run(c: ScenarioConfig) -> ScenarioRun<2> {
