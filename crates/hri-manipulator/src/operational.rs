@@ -60,6 +60,64 @@ impl<const N: usize> PostureTask<N> {
     }
 }
 
+/// `q̈ = A (τ + f) + b` of an arm with the null-space torque of the posture torque `τ₀`
+/// (`m` = `M̄`, `h` = `C̄q̇ + Ḡ`, `j` = `J` at one state), without forming `Λ` or `J̄`: with
+/// `u = M̄⁻¹τ₀` and `w = (J M̄⁻¹ Jᵀ)⁻¹ J u` (one solve with the factor of `J M̄⁻¹ Jᵀ`), the
+/// null-space torque is `(I − Jᵀ J̄ᵀ)τ₀ = τ₀ − Jᵀ w`, so `A = M̄⁻¹Jᵀ`, `b = u − M̄⁻¹Jᵀ w −
+/// M̄⁻¹h`, and `command_bias = τ₀ − Jᵀ w` — the map [`OperationalSpace`] gives, to rounding,
+/// at a fraction of its cost (the closed loop builds it at every evaluation). The faults are
+/// [`OperationalSpace::new`]'s.
+pub(crate) fn null_space_map<const N: usize, const M: usize>(
+    m: &SMatrix<f64, N, N>,
+    h: &SVector<f64, N>,
+    j: &SMatrix<f64, M, N>,
+    tau0: &SVector<f64, N>,
+) -> Result<crate::AccelMap<N, M>, KinematicsError> {
+    let (ch, minv_jt, ca) = factors(m, j)?;
+    let u = ch.solve(tau0);
+    let w = ca.solve(&(j * u));
+    Ok(crate::AccelMap {
+        bias: u - minv_jt * w - ch.solve(h),
+        gain: minv_jt,
+        command_bias: tau0 - j.transpose() * w,
+    })
+}
+
+/// The factors of `M̄` and `J M̄⁻¹ Jᵀ` with `M̄⁻¹Jᵀ`, or [`OperationalSpace::new`]'s faults.
+#[allow(clippy::type_complexity)]
+fn factors<const N: usize, const M: usize>(
+    inertia: &SMatrix<f64, N, N>,
+    jacobian: &SMatrix<f64, M, N>,
+) -> Result<
+    (
+        nalgebra::Cholesky<f64, nalgebra::Const<N>>,
+        SMatrix<f64, N, M>,
+        nalgebra::Cholesky<f64, nalgebra::Const<M>>,
+    ),
+    KinematicsError,
+> {
+    let Some(ch) = inertia.cholesky() else {
+        return Err(KinematicsError::InertiaNotPositive {
+            det: determinant_and_inverse(inertia).0,
+        });
+    };
+    let minv_jt = ch.solve(&jacobian.transpose());
+    let a = jacobian * minv_jt;
+    // An inertia whose factor exists but whose inverse overflows (a denormal mass) is the
+    // inertia's fault, not the Jacobian's.
+    if !a.iter().all(|v| v.is_finite()) {
+        return Err(KinematicsError::InertiaNotPositive {
+            det: determinant_and_inverse(inertia).0,
+        });
+    }
+    let Some(ca) = a.cholesky() else {
+        return Err(KinematicsError::TaskSingular {
+            det: determinant_and_inverse(&a).0,
+        });
+    };
+    Ok((ch, minv_jt, ca))
+}
+
 /// The operational-space quantities of one state: `J`, `Λ` and `J̄`.
 #[derive(Debug, Clone, Copy)]
 pub struct OperationalSpace<const N: usize, const M: usize> {
@@ -82,25 +140,7 @@ impl<const N: usize, const M: usize> OperationalSpace<N, M> {
         inertia: &SMatrix<f64, N, N>,
         jacobian: &SMatrix<f64, M, N>,
     ) -> Result<Self, KinematicsError> {
-        let Some(ch) = inertia.cholesky() else {
-            return Err(KinematicsError::InertiaNotPositive {
-                det: determinant_and_inverse(inertia).0,
-            });
-        };
-        let minv_jt = ch.solve(&jacobian.transpose());
-        let a = jacobian * minv_jt;
-        // An inertia whose factor exists but whose inverse overflows (a denormal mass) is the
-        // inertia's fault, not the Jacobian's.
-        if !a.iter().all(|v| v.is_finite()) {
-            return Err(KinematicsError::InertiaNotPositive {
-                det: determinant_and_inverse(inertia).0,
-            });
-        }
-        let Some(ca) = a.cholesky() else {
-            return Err(KinematicsError::TaskSingular {
-                det: determinant_and_inverse(&a).0,
-            });
-        };
+        let (ch, minv_jt, ca) = factors(inertia, jacobian)?;
         let lambda = ca.inverse();
         Ok(Self {
             jacobian: *jacobian,

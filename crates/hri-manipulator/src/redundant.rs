@@ -263,12 +263,8 @@ impl<A: Manipulator<N, M>, const N: usize, const M: usize> Manipulator<N, M>
         let Some(posture) = &self.posture else {
             return self.arm.accel_map_in(scratch, q, qd, j);
         };
-        let (_, h, os, tau_null) = self.null_space(scratch, posture, q, qd, j)?;
-        Ok(AccelMap {
-            gain: *os.inertia_inverse_jt(),
-            bias: os.inertia_solve(&(tau_null - h)),
-            command_bias: tau_null,
-        })
+        let (m, h) = self.arm.joint_dynamics_in(scratch, q, qd);
+        crate::operational::null_space_map(&m, &h, j, &posture.torque(q, qd))
     }
 
     /// `(M̄ + JᵀM_add J) q̈ = Jᵀ(τ + f_0) − JᵀM_add J̇q̇ + (I − JᵀJ̄ᵀ)τ₀ − C̄q̇ − Ḡ`.

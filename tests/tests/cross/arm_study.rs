@@ -532,3 +532,47 @@ fn the_drives_report_the_task_force_they_do_not_deliver() {
     );
     assert!(short.norm() > 1.0);
 }
+
+/// The redundant arm's forward-dynamics map (built without `Λ`) is the operational space's:
+/// `A = M̄⁻¹Jᵀ`, `b = M̄⁻¹((I − JᵀJ̄ᵀ)τ₀ − h)`, `command_bias = (I − JᵀJ̄ᵀ)τ₀`, to rounding,
+/// on the Panda's tool point and whole pose over random states.
+#[test]
+fn the_null_space_map_is_the_operational_spaces() {
+    use hri_manipulator::{
+        ChainData, Manipulator, OperationalSpace, PostureConfig, PostureTask, RedundantArm,
+        ToolPose,
+    };
+    let chain = hri_urdf::panda();
+    let posture = PostureTask::<7>::new(&PostureConfig {
+        posture_rad: vec![0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8],
+        stiffness_nm_per_rad: 20.0,
+        damping_nms_per_rad: 3.0,
+    })
+    .unwrap();
+    fn check<A: Manipulator<7, M, Scratch = ChainData<7>>, const M: usize>(
+        arm: &RedundantArm<A, 7, M>,
+        posture: &PostureTask<7>,
+    ) {
+        let d = &mut ChainData::new();
+        for k in 0..20 {
+            let q = SVector::<f64, 7>::from_fn(|i, _| ((k * 7 + i) as f64 * 0.61).sin() * 1.2);
+            let qd = SVector::<f64, 7>::from_fn(|i, _| ((k * 5 + i) as f64 * 0.37).cos());
+            let (_, j) = arm.kinematics_in(d, &q);
+            let map = arm.accel_map_in(d, &q, &qd, &j).unwrap();
+            let (m, h) = arm.joint_dynamics_in(d, &q, &qd);
+            let os = OperationalSpace::new(&m, &j).unwrap();
+            let null = os.joint_torque(&SVector::zeros(), &posture.torque(&q, &qd));
+            let bias = os.inertia_solve(&(null - h));
+            let rel = |d: f64, scale: f64| d / scale.max(1.0);
+            assert!(rel((map.bias - bias).amax(), bias.amax()) < 1e-12, "{k}");
+            assert!(
+                rel((map.command_bias - null).amax(), null.amax()) < 1e-12,
+                "{k}"
+            );
+            assert_eq!(map.gain, *os.inertia_inverse_jt());
+        }
+    }
+    check(&RedundantArm::new(chain.clone(), Some(posture)), &posture);
+    let pose = ToolPose::new(chain, &nalgebra::Matrix3::identity()).unwrap();
+    check(&RedundantArm::new(pose, Some(posture)), &posture);
+}
