@@ -1,5 +1,5 @@
 //! `cargo xtask bench --against-pinocchio`: the chain's algorithms beside Pinocchio's C++ on the
-//! Panda, in one run. Builds `crates/hri-benches/pinocchio/bench.cpp` against the `pin` wheel's
+//! Panda, the UR5 and the UR5's first three joints, in one run. Builds `crates/hri-benches/pinocchio/bench.cpp` against the `pin` wheel's
 //! headers (once, into `target/pinocchio-bench`), builds the project's
 //! `examples/chain_timing.rs`, runs the two in turn for a number of rounds (the same
 //! distribution of random states, min ns per call), and prints each algorithm's ratio. Without
@@ -98,7 +98,53 @@ fn build_pinocchio(root: &Path, py: &str, out: &Path) -> Result<PathBuf> {
     Ok(bench)
 }
 
-/// Run the comparison: `states` random states, `runs` runs each, `rounds` rounds of both.
+/// The arms compared: the name in the table, `chain_timing`'s name, the URDF (under
+/// `crates/hri-urdf/robots`), the tip link (the joints from the root to it kept, the others
+/// locked at 0 on both sides) and the tool frame whose Jacobian is timed.
+const ARMS: [(&str, &str, &str, &str); 3] = [
+    (
+        "Panda (7 joints, to panda_hand_tcp)",
+        "panda",
+        "panda/panda.urdf",
+        "panda_hand_tcp",
+    ),
+    (
+        "UR5 (6 joints, to tool0)",
+        "ur5",
+        "ur5/ur5_robot.urdf",
+        "tool0",
+    ),
+    (
+        "the UR5's first three joints (to forearm_link)",
+        "ur5-3",
+        "ur5/ur5_robot.urdf",
+        "forearm_link",
+    ),
+];
+
+/// Each arm's model as Pinocchio loads it, `out/model-<arm>.txt` (the Panda's is build.sh's).
+fn export_models(root: &Path, py: &str, out: &Path) -> Result<Vec<PathBuf>> {
+    let script = root.join("crates/hri-benches/pinocchio/export_model.py");
+    ARMS.iter()
+        .map(|(_, arm, urdf, tip)| {
+            let model = out.join(format!("model-{arm}.txt"));
+            let urdf = root.join("crates/hri-urdf/robots").join(urdf);
+            output(
+                Command::new(py)
+                    .arg(&script)
+                    .arg(&urdf)
+                    // The tip, and the tool frame whose Jacobian is timed: the same link.
+                    .args([tip, tip])
+                    .arg(&model),
+                "export_model.py",
+            )?;
+            Ok(model)
+        })
+        .collect()
+}
+
+/// Run the comparison on every arm: `states` random states, `runs` runs each, `rounds` rounds
+/// of both sides in turn.
 pub fn run(states: usize, runs: usize, rounds: usize) -> Result<()> {
     let Some(py) = python_with_pin() else {
         return Ok(());
@@ -106,6 +152,7 @@ pub fn run(states: usize, runs: usize, rounds: usize) -> Result<()> {
     let root = std::env::current_dir()?;
     let out = root.join("target/pinocchio-bench");
     let bench = build_pinocchio(&root, &py, &out)?;
+    let models = export_models(&root, &py, &out)?;
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     output(
         Command::new(&cargo).args([
@@ -120,31 +167,51 @@ pub fn run(states: usize, runs: usize, rounds: usize) -> Result<()> {
     )?;
     let ours = root.join("target/release/examples/chain_timing");
     let (n, r) = (states.to_string(), runs.to_string());
-    let (mut pin, mut us) = (BTreeMap::new(), BTreeMap::new());
-    for round in 1..=rounds {
-        println!("round {round} of {rounds} ({states} states, {runs} runs each side)");
-        let model = out.join("model.txt");
-        parse(
-            &output(
-                Command::new(&bench).arg(&model).args([&n, &r]),
-                "Pinocchio's bench",
-            )?,
-            &mut pin,
-        );
-        parse(
-            &output(Command::new(&ours).args([&n, &r]), "chain_timing")?,
-            &mut us,
-        );
+    for ((title, arm, ..), model) in ARMS.iter().zip(&models) {
+        let (mut pin, mut us) = (BTreeMap::new(), BTreeMap::new());
+        for round in 1..=rounds {
+            println!("{title}: round {round} of {rounds} ({states} states, {runs} runs each side)");
+            let theirs = Command::new(&bench)
+                .arg(model)
+                .args([&n, &r])
+                .output_of("Pinocchio's bench")?;
+            parse(&theirs, &mut pin);
+            let mine = Command::new(&ours)
+                .args([n.as_str(), r.as_str(), arm])
+                .output_of("chain_timing")?;
+            parse(&mine, &mut us);
+        }
+        table(title, rounds, &pin, &us)?;
     }
+    Ok(())
+}
+
+/// [`output`] as a method.
+trait OutputOf {
+    fn output_of(&mut self, what: &str) -> Result<String>;
+}
+
+impl OutputOf for Command {
+    fn output_of(&mut self, what: &str) -> Result<String> {
+        output(self, what)
+    }
+}
+
+/// One arm's table: each algorithm's min ns per call on both sides and their ratio.
+fn table(
+    title: &str,
+    rounds: usize,
+    pin: &BTreeMap<String, f64>,
+    us: &BTreeMap<String, f64>,
+) -> Result<()> {
     println!(
-        "\nPanda (7 joints), min ns per call over {rounds} rounds, {}:",
+        "\n{title}, min ns per call over {rounds} rounds, {}:",
         chrono_free_date()
     );
     println!("| algorithm | Pinocchio 4.1 (native) | this project | ratio |");
     println!("|---|---|---|---|");
     for a in ALGORITHMS {
-        let (p, o) = (pin.get(a).copied(), us.get(a).copied());
-        match (p, o) {
+        match (pin.get(a).copied(), us.get(a).copied()) {
             (Some(p), Some(o)) => println!(
                 "| {a} (Pinocchio: {}) | {p:.0} | {o:.0} | {:.2}× |",
                 pinocchio_name(a),
@@ -153,6 +220,7 @@ pub fn run(states: usize, runs: usize, rounds: usize) -> Result<()> {
             _ => bail!("no figure of `{a}` from one of the sides"),
         }
     }
+    println!();
     Ok(())
 }
 

@@ -1,13 +1,17 @@
 //! The project's chain algorithms timed the way `pinocchio/bench.cpp` times Pinocchio's: `N`
-//! random states of the bundled Panda (q uniform within the joint limits, v and a in [-1, 1],
+//! random states of a bundled arm (q uniform within the joint limits, v and a in [-1, 1],
 //! tau in [-10, 10]), the whole set `RUNS` times, ns per call of each run, the minimum the
 //! figure; printed as `name min median`. `cargo xtask bench --against-pinocchio` runs it beside
 //! Pinocchio in turn (a comparison tool; the speed goals themselves are criterion's,
 //! `benches/chain.rs`).
 //!
-//!     cargo run --release -p hri-benches --example chain_timing -- N RUNS
+//! The arm: the Panda (7 joints, to `panda_hand_tcp`), the UR5 (6, to `tool0`) or the UR5's
+//! first three joints (to `forearm_link`), so that a result is not one arm's.
+//!
+//!     cargo run --release -p hri-benches --example chain_timing -- N RUNS [panda | ur5 | ur5-3]
 
 use hri_manipulator::{ChainData, SerialChain};
+use hri_urdf::FromUrdf;
 use nalgebra::SVector;
 use std::hint::black_box;
 use std::time::Instant;
@@ -66,16 +70,9 @@ fn time<const N: usize>(
     black_box(sink);
 }
 
-fn main() {
-    let arg = |i: usize, default: usize| {
-        std::env::args()
-            .nth(i)
-            .map_or(Ok(default), |a| a.parse::<usize>())
-            .unwrap_or_else(|e| panic!("argument {i}: {e} (usage: chain_timing N RUNS)"))
-    };
-    let (n, runs) = (arg(1, 200_000).max(1), arg(2, 5).max(1));
-    let chain = hri_urdf::panda();
-    let s = states(&chain, n);
+/// Every algorithm on `chain` over `n` states, `runs` runs each.
+fn run<const N: usize>(chain: &SerialChain<N>, n: usize, runs: usize) {
+    let s = states(chain, n);
     let mut d = ChainData::new();
     time("rnea", &s, runs, |[q, v, a, _]| {
         chain.rnea(&mut d, q, v, a)[0]
@@ -88,3 +85,34 @@ fn main() {
         chain.tool_jacobian6(&mut d, q)[(0, 0)]
     });
 }
+
+fn main() {
+    let usage = "usage: chain_timing N RUNS [panda | ur5 | ur5-3]";
+    let arg = |i: usize, default: usize| {
+        std::env::args()
+            .nth(i)
+            .map_or(Ok(default), |a| a.parse::<usize>())
+            .unwrap_or_else(|e| panic!("argument {i}: {e} ({usage})"))
+    };
+    let (n, runs) = (arg(1, 200_000).max(1), arg(2, 5).max(1));
+    match std::env::args().nth(3).as_deref().unwrap_or("panda") {
+        "panda" => run(&hri_urdf::panda(), n, runs),
+        "ur5" => run(&hri_urdf::ur5(), n, runs),
+        // The UR5 to its forearm: shoulder pan, shoulder lift and elbow, the other joints cut off.
+        "ur5-3" => run(&ur5_three(), n, runs),
+        other => panic!("arm {other:?}: {usage}"),
+    }
+}
+
+/// The UR5's first three joints, to the forearm link's origin (the wrist's joints locked at 0).
+fn ur5_three() -> SerialChain<3> {
+    let mut options = hri_urdf::ChainOptions::to_link(UR5_THREE_TIP);
+    options.locked_joints = ["wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
+        .map(|j| (j.to_owned(), 0.0))
+        .into();
+    // The bundled file and a link on it: cannot fail.
+    SerialChain::from_urdf_str(hri_urdf::UR5_URDF, &options).expect("the UR5 to its forearm")
+}
+
+/// Where the three-joint arm ends (Pinocchio's side keeps the same joints: export_model.py).
+const UR5_THREE_TIP: &str = "forearm_link";
