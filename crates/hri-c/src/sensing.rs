@@ -35,6 +35,39 @@ fn state_status(e: &ApiError) -> HriStatus {
     }
 }
 
+/// Restore the state of `handle`'s object in `table` from `n` doubles at `values` with `set`.
+///
+/// # Safety
+///
+/// `values`: `n` doubles.
+unsafe fn restore_in<T>(
+    table: &Table<T>,
+    handle: u64,
+    values: *const f64,
+    n: usize,
+    set: impl FnOnce(&mut T, &[f64]) -> Result<(), ApiError>,
+) -> HriStatus {
+    guarded(|| {
+        table.with(handle, |x| {
+            // SAFETY: `n` doubles (the contract).
+            match unsafe { input(values, n) } {
+                Ok(v) => set(x, v).map_or_else(|e| state_status(&e), |()| HriStatus::Ok),
+                Err(st) => st,
+            }
+        })
+    })
+}
+
+/// `reset` on `handle`'s object in `table`.
+fn reset_in<T>(table: &Table<T>, handle: u64, reset: impl FnOnce(&mut T)) -> HriStatus {
+    guarded(|| {
+        table.with(handle, |x| {
+            reset(x);
+            HriStatus::Ok
+        })
+    })
+}
+
 /// A wrist force/torque sensor's pipeline from a TOML table of `hri_sensing::WrenchSensorConfig`'s
 /// fields (`rate_hz`, `bias = { kind = "zero_at", t_s }` or `{ kind = "given", wrench_n_nm }`,
 /// `tool_mass_kg`, `tool_com_m`, `tool_point_m`, `gravity_m_s2`, `cutoff_hz`, `dead_band_n`,
@@ -140,28 +173,14 @@ pub unsafe extern "C" fn hri_sensor_set_state(
     values: *const f64,
     n: usize,
 ) -> HriStatus {
-    guarded(|| {
-        SENSORS.with(handle, |s| {
-            // SAFETY: `n` doubles (the contract).
-            match unsafe { input(values, n) } {
-                Ok(v) => s
-                    .set_state(v)
-                    .map_or_else(|e| state_status(&e), |()| HriStatus::Ok),
-                Err(st) => st,
-            }
-        })
-    })
+    // SAFETY: forwarded contract.
+    unsafe { restore_in(&SENSORS, handle, values, n, |x, v| x.set_state(v)) }
 }
 
 /// Back to the state before the first sample.
 #[unsafe(no_mangle)]
 pub extern "C" fn hri_sensor_reset(handle: u64) -> HriStatus {
-    guarded(|| {
-        SENSORS.with(handle, |s| {
-            s.reset();
-            HriStatus::Ok
-        })
-    })
+    reset_in(&SENSORS, handle, |x| x.reset())
 }
 
 /// Destroy a sensor.
@@ -340,28 +359,14 @@ pub unsafe extern "C" fn hri_observer_set_state(
     values: *const f64,
     n: usize,
 ) -> HriStatus {
-    guarded(|| {
-        OBSERVERS.with(handle, |o| {
-            // SAFETY: `n` doubles (the contract).
-            match unsafe { input(values, n) } {
-                Ok(v) => o
-                    .set_state(v)
-                    .map_or_else(|e| state_status(&e), |()| HriStatus::Ok),
-                Err(st) => st,
-            }
-        })
-    })
+    // SAFETY: forwarded contract.
+    unsafe { restore_in(&OBSERVERS, handle, values, n, |x, v| x.set_state(v)) }
 }
 
 /// Back to the state before the first sample.
 #[unsafe(no_mangle)]
 pub extern "C" fn hri_observer_reset(handle: u64) -> HriStatus {
-    guarded(|| {
-        OBSERVERS.with(handle, |o| {
-            o.reset();
-            HriStatus::Ok
-        })
-    })
+    reset_in(&OBSERVERS, handle, |x| x.reset())
 }
 
 /// Destroy an observer.
