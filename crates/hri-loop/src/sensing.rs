@@ -252,8 +252,9 @@ pub struct SensingMetrics {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rms_error_n_m: Option<f64>,
     /// The estimate's lag behind the true force (s): the shift `d ∈ [0, 0.5 s]` of the true
-    /// force that brings it closest to the estimate in RMS (to a fraction of a sample by a
-    /// parabola through the best three).
+    /// force that brings it closest to the estimate in RMS, over at most [`MAX_LAGS`] shifts a
+    /// whole number of samples apart (one sample up to 2 kHz), refined by a parabola through the
+    /// best three.
     pub lag_s: f64,
     /// RMS of `‖f_H‖` over the same samples (N), the scale of the error.
     pub rms_force_n: f64,
@@ -298,6 +299,10 @@ impl SensingMetrics {
 
 /// The longest lag [`SensingMetrics::lag_s`] looks for (s).
 pub const LAG_WINDOW_S: f64 = 0.5;
+
+/// The most lags the search compares per sample: at controller rates above 2 kHz the lags are
+/// spaced by more than one sample (the parabola still refines within a spacing).
+pub const MAX_LAGS: usize = 1000;
 
 /// What the plant knows at a sample, for its sensing model.
 #[derive(Debug, Clone, Copy)]
@@ -575,8 +580,11 @@ struct EstimateTracker<const M: usize> {
     /// The last `window` true forces' rows (position rows), newest at `head`.
     ring: Vec<Vector3<f64>>,
     head: usize,
-    /// `Σ ‖f̂_k − f_{k−d}‖²` and its count per lag `d`.
+    /// `Σ ‖f̂_k − f_{k−d}‖²` and its count per lag `d = i · stride`.
     sq: Vec<(f64, u64)>,
+    /// The lags' spacing (samples): the window in at most [`MAX_LAGS`] lags, so that a fast
+    /// controller's run costs no more per sample.
+    stride: usize,
     torque_sq: f64,
     force_sq: f64,
     singular: u64,
@@ -590,11 +598,13 @@ fn force_rows<const M: usize>(f: &SVector<f64, M>) -> Vector3<f64> {
 
 impl<const M: usize> EstimateTracker<M> {
     fn new(window: usize, period_s: f64) -> Self {
+        let stride = window.div_ceil(MAX_LAGS).max(1);
         Self {
             period_s,
             ring: vec![Vector3::zeros(); window],
             head: 0,
-            sq: vec![(0.0, 0); window],
+            sq: vec![(0.0, 0); window.div_ceil(stride)],
+            stride,
             torque_sq: 0.0,
             force_sq: 0.0,
             singular: 0,
@@ -608,7 +618,11 @@ impl<const M: usize> EstimateTracker<M> {
         self.ring[self.head] = force_rows(truth);
         let e = force_rows(est);
         let seen = (self.samples as usize + 1).min(w);
-        for (d, acc) in self.sq.iter_mut().enumerate().take(seen) {
+        for (i, acc) in self.sq.iter_mut().enumerate() {
+            let d = i * self.stride;
+            if d >= seen {
+                break;
+            }
             let past = self.ring[(self.head + w - d) % w];
             acc.0 += (e - past).norm_squared();
             acc.1 += 1;
@@ -632,7 +646,7 @@ impl<const M: usize> EstimateTracker<M> {
             kind,
             rms_error_n: mean(self.sq[0]).sqrt(),
             rms_error_n_m: (M == 6).then(|| (self.torque_sq / n).sqrt()),
-            lag_s: (best as f64 + parabola(&means, best)) * self.period_s,
+            lag_s: (best as f64 + parabola(&means, best)) * (self.stride as f64 * self.period_s),
             rms_force_n: (self.force_sq / n).sqrt(),
             singular_samples: self.singular,
             samples: self.samples,
@@ -711,8 +725,8 @@ impl<const N: usize, const M: usize> Sensing<N, M> {
             }
         };
         let tr = &mut next.tracker;
-        let w = tr.ring.len();
-        let rest = v.get(model..model + 5 + 5 * w)?;
+        let (w, lags) = (tr.ring.len(), tr.sq.len());
+        let rest = v.get(model..model + 5 + 3 * w + 2 * lags)?;
         (tr.head, tr.samples, tr.singular) = (rest[0] as usize, rest[1] as u64, rest[2] as u64);
         (tr.torque_sq, tr.force_sq) = (rest[3], rest[4]);
         let (ring, sq) = rest[5..].split_at(3 * w);
@@ -723,6 +737,6 @@ impl<const N: usize, const M: usize> Sensing<N, M> {
             *a = (sq[2 * k], sq[2 * k + 1] as u64);
         }
         *self = next;
-        Some(model + 5 + 5 * w)
+        Some(model + 5 + 3 * w + 2 * lags)
     }
 }

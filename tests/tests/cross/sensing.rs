@@ -164,6 +164,31 @@ fn a_run_with_sensing_resumes_bit_for_bit() {
     }
 }
 
+/// At 5 kHz the lag search spaces its shifts (1000 over 0.5 s, every third sample): the same lag,
+/// the same cost per sample, and a resumed run is the whole run's.
+#[test]
+fn a_fast_controller_s_lag_is_found_on_spaced_shifts() {
+    let mut c = with(sampled(2.0), SensingConfig::JointTorques(observer(100.0)));
+    c.simulation.loop_kind = LoopConfig::Sampled { rate_hz: 5000.0 };
+    c.simulation.integrator = hri_scenarios::IntegratorConfig::Rk4 { dt_s: 2e-4 };
+    let study = Scenario::new(c).unwrap();
+    let whole = study.run();
+    assert!(whole.completed(), "{:?}", whole.failure);
+    let m = whole.metrics.sensing.unwrap();
+    assert_eq!(m.samples, 10_000);
+    assert!((m.lag_s - 0.01).abs() < 0.003, "{m:?}");
+    let hri_scenarios::Progress::Paused(ck) = study.run_until(0.7).unwrap() else {
+        panic!("paused")
+    };
+    let hri_scenarios::Progress::Finished(split) = study.resume(ck, None).unwrap() else {
+        panic!("finished")
+    };
+    assert_eq!(
+        serde_json::to_string(&whole.metrics).unwrap(),
+        serde_json::to_string(&split.metrics).unwrap()
+    );
+}
+
 fn error_field(c: ScenarioConfig) -> String {
     match Scenario::new(c).unwrap_err() {
         ScenarioError::Invalid { field, .. } => field,
