@@ -569,7 +569,8 @@ where
     }
 
     /// The sensing model's estimate at the point of `d`: the joints' torques those the drives
-    /// hold, else the held command's at this state (its posture task included).
+    /// hold, else the held command's at this state, `Jᵀτ + command_bias` (its posture task
+    /// included) from the map `d` already holds.
     fn sensed_force(
         &mut self,
         d: &ArmDynamics<N, M>,
@@ -581,12 +582,10 @@ where
             return Ok(*f_true);
         }
         let p = &d.point;
-        let tau_joint = match d.held {
-            Some(h) => h,
-            None => self
-                .arm
-                .command_torques_in(&mut self.scratch, &p.q, &p.qd, &p.j, tau)
-                .map_err(|err| self.fault_at(p, err))?,
+        let tau_joint = match (d.held, &d.map) {
+            (Some(h), _) => h,
+            (None, Ok(map)) => p.j.transpose() * tau + map.command_bias,
+            (None, Err(err)) => return Err(self.fault_at(p, *err)),
         };
         let truth = SampleTruth {
             t: p.t,
@@ -597,12 +596,10 @@ where
             rotation: self.arm.tool_rotation_in(&mut self.scratch, &p.q),
             tau_joint,
         };
-        match self.sensing.as_mut() {
-            Some(s) => s
-                .sense(&self.arm, &truth, commit)
-                .map_err(LoopFault::Sensing),
-            None => Ok(*f_true),
-        }
+        self.sensing.as_mut().map_or(Ok(*f_true), |s| {
+            s.sense(&self.arm, &truth, commit)
+                .map_err(LoopFault::Sensing)
+        })
     }
 
     fn sensing_metrics(&self) -> Option<SensingMetrics> {

@@ -537,14 +537,12 @@ fn torque_model<const N: usize>(o: &JointTorqueModel) -> Result<Model<N>, crate:
 /// The task's rows as a wrench `[f; τ]`: the planar task's two force rows, the point's three,
 /// the pose's six.
 fn to_wrench<const M: usize>(f: &SVector<f64, M>) -> Vector6<f64> {
-    let mut w = Vector6::zeros();
-    w.rows_mut(0, M.min(6)).copy_from(&f.rows(0, M.min(6)));
-    w
+    Vector6::from_fn(|i, _| if i < M { f[i] } else { 0.0 })
 }
 
-/// The task's rows of a wrench.
+/// The task's rows of a wrench (a task has at most six).
 fn from_wrench<const M: usize>(w: &Vector6<f64>) -> SVector<f64, M> {
-    SVector::from_fn(|i, _| if i < 6 { w[i] } else { 0.0 })
+    SVector::from_fn(|i, _| w[i])
 }
 
 /// The sensor's raw reading (sensor frame, at its origin) of the human's wrench `w` (base
