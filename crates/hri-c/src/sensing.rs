@@ -35,6 +35,18 @@ fn state_status(e: &ApiError) -> HriStatus {
     }
 }
 
+/// `flag` as 0 or 1 into `p`, unless it is NULL (an output the caller may leave out).
+///
+/// # Safety
+///
+/// `p` NULL or a writable `int`.
+unsafe fn set_flag(p: *mut c_int, flag: bool) {
+    if !p.is_null() {
+        // SAFETY: writable (the contract).
+        unsafe { *p = c_int::from(flag) };
+    }
+}
+
 /// Restore the state of `handle`'s object in `table` from `n` doubles at `values` with `set`.
 ///
 /// # Safety
@@ -126,10 +138,8 @@ pub unsafe extern "C" fn hri_sensor_step(
                 };
             match s.step(t, r, rot, out) {
                 Ok(z) => {
-                    if !zeroed.is_null() {
-                        // SAFETY: writable (the contract).
-                        unsafe { *zeroed = c_int::from(z) };
-                    }
+                    // SAFETY: NULL or writable (the contract).
+                    unsafe { set_flag(zeroed, z) };
                     HriStatus::Ok
                 }
                 Err(e) => status(e),
@@ -299,10 +309,8 @@ pub unsafe extern "C" fn hri_observer_wrench(
             };
             match o.wrench(q, r, out) {
                 Ok(s) => {
-                    if !singular.is_null() {
-                        // SAFETY: writable (the contract).
-                        unsafe { *singular = c_int::from(s) };
-                    }
+                    // SAFETY: NULL or writable (the contract).
+                    unsafe { set_flag(singular, s) };
                     HriStatus::Ok
                 }
                 Err(e) => status(e),
