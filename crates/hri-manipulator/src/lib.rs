@@ -47,6 +47,7 @@ mod drive;
 mod operational;
 mod redundant;
 pub mod spatial;
+mod trig;
 mod two_link;
 
 pub use chain::{

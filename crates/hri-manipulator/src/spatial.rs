@@ -297,7 +297,7 @@ impl Inertia {
     }
 
     /// This inertia, given in a child frame, expressed about the parent frame of `x`.
-    #[inline]
+    #[inline(always)]
     pub fn act(&self, x: &Placement) -> Inertia {
         let r = &x.rotation;
         let p = &x.translation;
@@ -377,6 +377,12 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
 #[inline]
 pub fn axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
     let (s, c) = angle.sin_cos();
+    rotation_about(axis, s, c)
+}
+
+/// The rotation about the unit `axis` by the angle whose sine and cosine are `s` and `c`.
+#[inline]
+pub(crate) fn rotation_about(axis: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
     let t = 1.0 - c;
     let (x, y, z) = (axis.x, axis.y, axis.z);
     Matrix3::new(

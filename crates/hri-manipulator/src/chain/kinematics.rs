@@ -21,8 +21,13 @@ impl<const N: usize> SerialChain<N> {
         {
             return;
         }
+        // Every sine and cosine first: independent, so they overlap.
+        let mut sc = [(0.0, 1.0); N];
+        for (sc, qi) in sc.iter_mut().zip(q.iter()) {
+            *sc = crate::trig::sin_cos(*qi);
+        }
         for i in 0..N {
-            data.local[i] = self.local_placement(i, q[i]);
+            data.local[i] = self.local_placement(i, q[i], sc[i]);
         }
         data.placed = Some((self.identity.0, bits, false));
     }

@@ -1,7 +1,7 @@
 //! The model: a chain's joints, bodies, frames and tool, immutable once built.
 
 use super::Identity;
-use crate::spatial::{Force, Inertia, Motion, Placement, axis_angle};
+use crate::spatial::{Force, Inertia, Motion, Placement, rotation_about};
 use nalgebra::{Matrix3, Vector3};
 
 /// What a joint does.
@@ -261,16 +261,16 @@ impl<const N: usize> SerialChain<N> {
         }
     }
 
-    /// Joint `i`'s placement in its parent body at position `qi`.
+    /// Joint `i`'s placement in its parent body at position `qi`, given `(sin qi, cos qi)`
+    /// (computed for every joint at once by [`Self::fill_local`]; unused by a prismatic joint).
     #[inline]
-    pub(super) fn local_placement(&self, i: usize, qi: f64) -> Placement {
+    pub(super) fn local_placement(&self, i: usize, qi: f64, (s, c): (f64, f64)) -> Placement {
         let l = &self.links[i];
         let p = &l.parent_placement;
         match l.kind {
             // About the joint frame's own z (the usual URDF axis, every joint of the Panda and
             // the UR arms): `R_p R_z(q)` by its columns, without the general rotation product.
             JointKind::Revolute if l.axis == Vector3::z() => {
-                let (s, c) = qi.sin_cos();
                 let r = &p.rotation;
                 let (c0, c1) = (r.column(0), r.column(1));
                 Placement {
@@ -283,7 +283,7 @@ impl<const N: usize> SerialChain<N> {
                 }
             }
             JointKind::Revolute => Placement {
-                rotation: p.rotation * axis_angle(&l.axis, qi),
+                rotation: p.rotation * rotation_about(&l.axis, s, c),
                 translation: p.translation,
             },
             JointKind::Prismatic => Placement {
