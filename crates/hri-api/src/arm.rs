@@ -97,6 +97,7 @@ enum Function {
     Jacobian,
     JdotQdot,
     ToolRotation,
+    BodyPositions,
     Jacobian6,
     JdotQdot6,
     MassMatrix,
@@ -114,6 +115,7 @@ impl Function {
             Function::Jacobian => "jacobian",
             Function::JdotQdot => "jacobian_dot_qdot",
             Function::ToolRotation => "tool_rotation",
+            Function::BodyPositions => "body_positions",
             Function::Jacobian6 => "jacobian6",
             Function::JdotQdot6 => "jacobian6_dot_qdot",
             Function::MassMatrix => "mass_matrix",
@@ -129,7 +131,7 @@ impl Function {
     fn out_len(self, n: usize) -> usize {
         match self {
             Function::ToolPosition | Function::JdotQdot => 3,
-            Function::Jacobian => 3 * n,
+            Function::Jacobian | Function::BodyPositions => 3 * n,
             Function::ToolRotation => 9,
             Function::Jacobian6 => 6 * n,
             Function::JdotQdot6 => 6,
@@ -257,6 +259,12 @@ impl<const N: usize> Model for ArmOf<N> {
                 out.copy_from_slice(ch.tool_acceleration_bias(d, &v(0), &v(1)).as_slice())
             }
             Function::ToolRotation => row_major(&ch.tool_placement(d, &v(0)).rotation, out),
+            Function::BodyPositions => {
+                let k = ch.forward_kinematics(d, &v(0));
+                for (i, o) in out.chunks_exact_mut(3).enumerate() {
+                    o.copy_from_slice(k.body(i).translation.as_slice());
+                }
+            }
             Function::Jacobian6 => row_major(&ch.tool_jacobian6(d, &v(0)), out),
             Function::JdotQdot6 => {
                 out.copy_from_slice(ch.tool_acceleration_bias6(d, &v(0), &v(1)).as_slice())
@@ -577,6 +585,13 @@ impl Arm {
     /// frame) into `out` (beyond the paper, for a pose task).
     pub fn tool_rotation(&mut self, q: &[f64], out: &mut [f64]) -> Result<(), ArmError> {
         self.eval(Function::ToolRotation, &[("q", q)], out)
+    }
+
+    /// The origin of every body's frame in the base frame (N × 3, row-major: joint `i`'s
+    /// frame, which moves with it, in row `i`) into `out`: with the base's origin and the
+    /// tool point, the arm's skeleton, which a replay draws.
+    pub fn body_positions(&mut self, q: &[f64], out: &mut [f64]) -> Result<(), ArmError> {
+        self.eval(Function::BodyPositions, &[("q", q)], out)
     }
 
     /// The tool frame's Jacobian (6 × N, row-major; rows 0-2 the tool point's velocity, 3-5 the

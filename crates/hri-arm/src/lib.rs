@@ -46,6 +46,14 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// The unit of each joint's position in a trace: `m` for a prismatic joint, `rad` otherwise.
+pub(crate) fn joint_units<const N: usize>(chain: &SerialChain<N>) -> [&'static str; N] {
+    std::array::from_fn(|i| match chain.joints()[i].kind {
+        hri_manipulator::JointKind::Prismatic => "m",
+        hri_manipulator::JointKind::Revolute => "rad",
+    })
+}
+
 /// What moves an arm's path or start away from a singular posture, in the file's terms (the
 /// message of a singularity met while running).
 fn singular_advice(desired: &PathConfig) -> String {
@@ -1110,9 +1118,11 @@ impl ArmScenario {
             c.robot.speed_effort_limits,
         );
         let names = chain.joints().iter().map(|j| j.name.clone()).collect();
+        let units = joint_units(&chain);
         let arm = RedundantArm::new(chain, posture);
         ArmPlant::new(arm, human, path, limits)
             .with_joint_names(names)
+            .with_joint_units(units)
             .with_compensation(weighed.map(|w| RedundantArm::new(w, None)))
             .with_joint_watch(watch)
             .with_singular_advice(singular_advice(&c.desired))

@@ -395,6 +395,7 @@ impl PoseScenario {
             c.robot.speed_effort_limits,
         );
         let names = chain.joints().iter().map(|j| j.name.clone()).collect();
+        let units = crate::joint_units(&chain);
         let pose = |ch| ToolPose::new(ch, base).map_err(|e| invalid("pose", e));
         let arm = RedundantArm::new(pose(chain)?, posture);
         let weighed = match weighed {
@@ -403,6 +404,7 @@ impl PoseScenario {
         };
         Ok(ArmPlant::new(arm, human, plan, limits)
             .with_joint_names(names)
+            .with_joint_units(units)
             .with_compensation(weighed)
             .with_joint_watch(watch)
             .with_singular_advice(crate::singular_advice(&c.desired)))

@@ -130,7 +130,9 @@ pub mod channel {
     pub const TANK_J: &str = "tank_j";
 }
 
-/// The channels every scenario records, `(name, unit)`, in the trace's column order.
+/// The channels every planar scenario's loop records, `(name, unit)`, in the trace's column
+/// order; the plant's own follow them ([`crate::Plant::trace_channels`]: an arm's joint
+/// positions `q1 … qN`).
 pub const CHANNELS: &[(&str, &str)] = &[
     (channel::T, "s"),
     (channel::X1, "m"),

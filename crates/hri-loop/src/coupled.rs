@@ -266,7 +266,14 @@ fn norm(v: &[f64]) -> f64 {
 /// One trace row from a snapshot, the quadratures from `quad` on (the costs) and the weights'
 /// norms, in [`channels`]' order. On the pose task `e1_norm`, `f_h_norm` are the position
 /// rows'.
-fn write_row<const M: usize>(s: &Snapshot<M>, quad: &[f64], w1: f64, w2: f64, row: &mut [f64]) {
+/// Returns how many values it wrote (the plant's channels follow).
+fn write_row<const M: usize>(
+    s: &Snapshot<M>,
+    quad: &[f64],
+    w1: f64,
+    w2: f64,
+    row: &mut [f64],
+) -> usize {
     let head = |v: &SVector<f64, M>| {
         if is_pose(M) {
             norm(&v.as_slice()[..3])
@@ -304,6 +311,7 @@ fn write_row<const M: usize>(s: &Snapshot<M>, quad: &[f64], w1: f64, w2: f64, ro
         put(s.orientation_margin);
         put(quad[3]);
     }
+    k
 }
 
 /// The outer loop's measured signals: the measurements with the interface's force error.
@@ -477,7 +485,8 @@ impl<P: Plant<M>, const M: usize> Recorder for ContinuousClosedLoop<P, M> {
         self.tracker.at_output(t, y, r.quad, &s);
         let outer = &y[r.outer.clone()];
         let w2 = &outer[(2 * M).min(outer.len())..(2 * M + r.w2_len).min(outer.len())];
-        write_row(&s, &y[r.quad..], norm(&y[r.w1.clone()]), norm(w2), row);
+        let k = write_row(&s, &y[r.quad..], norm(&y[r.w1.clone()]), norm(w2), row);
+        self.plant.trace_values(&y[r.plant.clone()], &mut row[k..]);
     }
 }
 
@@ -703,13 +712,15 @@ impl<P: Plant<M>, const M: usize> Recorder for SampledClosedLoop<P, M> {
                 let outer = self.state.outer();
                 let w2 = &outer[(2 * M).min(outer.len())
                     ..(2 * M + self.cascade.outer().weight_len()).min(outer.len())];
-                write_row(
+                let k = write_row(
                     &s,
                     &y[self.ranges.quad..],
                     norm(self.state.w1()),
                     norm(w2),
                     row,
                 );
+                self.plant
+                    .trace_values(&y[self.ranges.plant.clone()], &mut row[k..]);
             }
             Err(_) => {
                 row.fill(f64::NAN);
@@ -719,8 +730,14 @@ impl<P: Plant<M>, const M: usize> Recorder for SampledClosedLoop<P, M> {
     }
 }
 
-pub(crate) fn trace_for(m: usize, rows: usize) -> hri_sim::Trace {
-    let ch = channels(m);
+/// The trace of a loop on `m` axes: [`channels`], then the plant's own.
+pub(crate) fn trace_for(
+    m: usize,
+    plant: Vec<(String, &'static str)>,
+    rows: usize,
+) -> hri_sim::Trace {
+    let mut ch = channels(m);
+    ch.extend(plant);
     let refs: Vec<(&str, &str)> = ch.iter().map(|(n, u)| (n.as_str(), *u)).collect();
     hri_sim::Trace::new(&refs, rows)
 }

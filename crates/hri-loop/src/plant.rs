@@ -119,6 +119,17 @@ pub trait Plant<const M: usize> {
         None
     }
 
+    /// The plant's own channels of the trace, `(name, unit)`, after the loop's: what a
+    /// reader needs of the plant's state beside the task-space signals (an arm's joint
+    /// positions, to draw it); none by default.
+    fn trace_channels(&self) -> Vec<(String, &'static str)> {
+        Vec::new()
+    }
+
+    /// The values of [`Plant::trace_channels`] at the plant's state `y`, into `out` (as long
+    /// as the channels).
+    fn trace_values(&self, _y: &[f64], _out: &mut [f64]) {}
+
     /// The rate of the plant's state under the task command `tau` (N), written to `dy`;
     /// returns the interaction force the human applies there (N) — `f_0 − M_H ẍ` with a limb
     /// mass, else the sensed `f_0`. A plant with drives that hold the command applies what
@@ -156,6 +167,8 @@ pub struct ArmPlant<A: Manipulator<N, M>, H, P, const N: usize, const M: usize> 
     limited: bool,
     /// The joints' names, for messages (`q[i]` when empty).
     joint_names: Vec<String>,
+    /// The unit of each joint's position in the trace (`rad` unless told).
+    joint_units: [&'static str; N],
     /// The drives' limits, when modelled (sampled loops only).
     drives: Option<Drives<N>>,
     /// The arm with gravity, when the plant's arm has its gravity compensated by the robot:
@@ -242,6 +255,7 @@ where
             limited: limits.iter().any(|(l, u)| l.is_finite() || u.is_finite()),
             limits,
             joint_names: Vec::new(),
+            joint_units: ["rad"; N],
             drives: None,
             weighed: None,
             watch: None,
@@ -277,6 +291,13 @@ where
     /// The joints' names, for the messages of the plant's faults and states.
     pub fn with_joint_names(mut self, names: Vec<String>) -> Self {
         self.joint_names = names;
+        self
+    }
+
+    /// The unit of each joint's position in the trace's `q1 … qN` (`"m"` for a prismatic
+    /// joint; `"rad"` for every joint unless told).
+    pub fn with_joint_units(mut self, units: [&'static str; N]) -> Self {
+        self.joint_units = units;
         self
     }
 
@@ -341,6 +362,18 @@ where
 
     fn state_len(&self) -> usize {
         2 * N
+    }
+
+    /// The joint positions `q1 … qN` (beyond the paper: the arm's posture, which a replay
+    /// draws and the task-space channels do not give on a redundant arm).
+    fn trace_channels(&self) -> Vec<(String, &'static str)> {
+        (0..N)
+            .map(|i| (format!("q{}", i + 1), self.joint_units[i]))
+            .collect()
+    }
+
+    fn trace_values(&self, y: &[f64], out: &mut [f64]) {
+        out[..N].copy_from_slice(&y[..N]);
     }
 
     fn state_name(&self, i: usize) -> String {

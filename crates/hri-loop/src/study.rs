@@ -354,7 +354,7 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
             }
             None => {
                 let integ = integrator_for(&self.parts.simulation.integrator, y0.len());
-                let trace = trace_for(M, lc.output_rows());
+                let trace = trace_for(M, sys.plant.trace_channels(), lc.output_rows());
                 // Metrics include the initial point.
                 let mut dy = vec![0.0; y0.len()];
                 if let Err(fault) = hri_sim::OdeSystem::rhs(&mut sys, lc.t0_s, &y0, &mut dy) {
@@ -440,7 +440,8 @@ impl<P: Plant<M> + Clone, const M: usize> ClosedLoop<P, M> {
             }
             None => {
                 let integ = integrator_for(&self.parts.simulation.integrator, y0.len());
-                (y0, integ, trace_for(M, lc.output_rows()), 0, 0.0, 0)
+                let trace = trace_for(M, sys.plant.trace_channels(), lc.output_rows());
+                (y0, integ, trace, 0, 0.0, 0)
             }
         };
         let to = pause.map(|tp| ((tp - lc.t0_s) / period - 1e-9).ceil().max(0.0) as u64);

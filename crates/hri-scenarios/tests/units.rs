@@ -63,6 +63,28 @@ fn the_channels_of_two_axes_are_the_planar_ones() {
     }
 }
 
+/// The trace ends with the plant's channels: the arm's joint positions, the state's `q`.
+#[test]
+fn the_trace_ends_with_the_joint_positions() {
+    let s = paper_fixed();
+    let (q, _) = s.initial_joint_state();
+    let mut c = paper_fixed_config();
+    c.time.t_final_s = 0.05;
+    c.time.settle_time_s = 0.01;
+    let run = Scenario::new(c).unwrap().run();
+    let names = run.trace.names();
+    assert_eq!(names.len(), CHANNELS.len() + 2);
+    assert_eq!(&names[CHANNELS.len()..], ["q1", "q2"]);
+    assert_eq!(&run.trace.units()[CHANNELS.len()..], ["rad", "rad"]);
+    let row = run.trace.row(0);
+    assert_eq!(row[CHANNELS.len()..], [q[0], q[1]]);
+    let last = run.trace.row(run.trace.rows() - 1);
+    assert!(
+        last[CHANNELS.len()] != q[0],
+        "the posture moves along the path"
+    );
+}
+
 #[test]
 fn initial_state_places_the_arm_at_x0() {
     let s = paper_fixed();
@@ -172,19 +194,21 @@ fn record_after_a_step_reuses_its_evaluation_bit_for_bit() {
         let mut rk4 = Rk4::new(y.len(), 1e-3).unwrap();
         rk4.advance(&mut sys, 0.0, &mut y, 0.05).unwrap();
         // Right after the step at t = 0.05: the step's last evaluation is reused.
-        let mut reused = vec![0.0; CHANNELS.len()];
+        // The loop's channels, then the plant's: the arm's joint positions `q1`, `q2`.
+        let width = CHANNELS.len() + 2;
+        let mut reused = vec![0.0; width];
         sys.record(0.05, &y, &mut reused);
         // After an evaluation elsewhere the same point is evaluated afresh.
         let mut dy = vec![0.0; y.len()];
         sys.rhs(0.01, &y, &mut dy).unwrap();
-        let mut fresh = vec![0.0; CHANNELS.len()];
+        let mut fresh = vec![0.0; width];
         sys.record(0.05, &y, &mut fresh);
         assert_eq!(reused[0], 0.05);
         for (k, (a, b)) in reused.iter().zip(&fresh).enumerate() {
-            assert_eq!(a.to_bits(), b.to_bits(), "{}: {a} vs {b}", CHANNELS[k].0);
+            assert_eq!(a.to_bits(), b.to_bits(), "channel {k}: {a} vs {b}");
         }
         // A record at another time never reuses the step's evaluation.
-        let mut other = vec![0.0; CHANNELS.len()];
+        let mut other = vec![0.0; width];
         rk4.advance(&mut sys, 0.05, &mut y, 0.06).unwrap();
         sys.record(0.061, &y, &mut other);
         assert_eq!(other[0], 0.061);
