@@ -1,0 +1,366 @@
+// The replay's viewer: inflates the inlined three.js, decodes the scene, draws the arm, its
+// paths, the barrier and the human's push in 3-D, the force, B_r and C in a 2-D panel, and
+// keeps both at one time. `window.replay` tells a test where it is.
+const replay = (window.replay = { ready: false, errors: [] });
+const status = document.getElementById("status");
+
+function fail(e) {
+  replay.errors.push(String(e));
+  status.textContent = "cannot show this replay: " + e;
+  console.error(e);
+}
+
+function bytesOf(b64) {
+  const s = atob(b64.trim());
+  const out = new Uint8Array(s.length);
+  for (let i = 0; i < s.length; i++) out[i] = s.charCodeAt(i);
+  return out;
+}
+
+async function inflate(b64) {
+  const stream = new Blob([bytesOf(b64)]).stream().pipeThrough(new DecompressionStream("deflate-raw"));
+  return new Response(stream).arrayBuffer();
+}
+
+async function moduleUrl(id, rewrite) {
+  const text = new TextDecoder().decode(await inflate(document.getElementById(id).textContent));
+  return URL.createObjectURL(new Blob([rewrite(text)], { type: "text/javascript" }));
+}
+
+// three.module.js imports './three.core.js', OrbitControls 'three': both pointed at the blobs.
+async function loadThree() {
+  const core = await moduleUrl("three-core", (t) => t);
+  const main = await moduleUrl("three-module", (t) => t.replaceAll("'./three.core.js'", JSON.stringify(core)));
+  const orbit = await moduleUrl("three-orbit", (t) => t.replace(/from\s*'three'/, "from " + JSON.stringify(main)));
+  const THREE = await import(main);
+  const { OrbitControls } = await import(orbit);
+  return { THREE, OrbitControls };
+}
+
+// A case's channels: 16-bit steps per channel, summed and scaled back.
+async function decode(c) {
+  const bytes = new DataView(await inflate(c.data));
+  const n = c.frames;
+  const ch = {};
+  c.channels.forEach((m, k) => {
+    const a = new Float64Array(n);
+    let q = 0;
+    for (let i = 0; i < n; i++) {
+      q = (q + bytes.getUint16(2 * (k * n + i), true)) & 0xffff;
+      a[i] = m.offset + m.scale * q;
+    }
+    ch[m.name] = a;
+  });
+  return ch;
+}
+
+const COLORS = { primary: 0x1f5fbf, ghost: 0xc0392b, desired: 0x222222, reference: 0x1e8449, force: 0xc2185b, torque: 0x7b1fa2 };
+const css = (c) => "#" + c.toString(16).padStart(6, "0");
+
+function vec(THREE, ch, name, i) {
+  return new THREE.Vector3(ch[name + "0"][i], ch[name + "1"][i], ch[name + "2"][i]);
+}
+
+function line(THREE, ch, name, n, color, opacity, dashed) {
+  const pts = [];
+  for (let i = 0; i < n; i++) pts.push(vec(THREE, ch, name, i));
+  const g = new THREE.BufferGeometry().setFromPoints(pts);
+  const m = dashed
+    ? new THREE.LineDashedMaterial({ color, dashSize: 0.01, gapSize: 0.008, transparent: true, opacity })
+    : new THREE.LineBasicMaterial({ color, transparent: true, opacity });
+  const l = new THREE.Line(g, m);
+  if (dashed) l.computeLineDistances();
+  return l;
+}
+
+// The arm of one case: a cylinder per segment of the skeleton, a sphere per point.
+function arm(THREE, c, ch, radius) {
+  const group = new THREE.Group();
+  const ghost = c.role === "ghost";
+  const mat = new THREE.MeshStandardMaterial({
+    color: ghost ? COLORS.ghost : COLORS.primary, transparent: ghost, opacity: ghost ? 0.35 : 1, depthWrite: !ghost,
+  });
+  const cyl = new THREE.CylinderGeometry(radius, radius, 1, 20);
+  const ball = new THREE.SphereGeometry(radius * 1.3, 20, 14);
+  const links = [], joints = [];
+  for (let p = 0; p < c.points; p++) {
+    const j = new THREE.Mesh(ball, mat);
+    group.add(j);
+    joints.push(j);
+    if (p > 0) {
+      const l = new THREE.Mesh(cyl, mat);
+      group.add(l);
+      links.push(l);
+    }
+  }
+  const up = new THREE.Vector3(0, 1, 0);
+  group.userData.place = (i) => {
+    let prev = null;
+    for (let p = 0; p < c.points; p++) {
+      const v = vec(THREE, ch, "s" + p + "_", i);
+      joints[p].position.copy(v);
+      if (prev) {
+        const d = v.clone().sub(prev), len = d.length(), l = links[p - 1];
+        l.visible = len > 1e-6;
+        if (l.visible) {
+          l.position.copy(prev).addScaledVector(d, 0.5);
+          l.quaternion.setFromUnitVectors(up, d.divideScalar(len));
+          l.scale.set(1, len, 1);
+        }
+      }
+      prev = v;
+    }
+  };
+  return group;
+}
+
+function arrow(THREE, color) {
+  const a = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, color);
+  a.userData.set = (origin, v, scale) => {
+    const len = v.length() * scale;
+    a.visible = len > 1e-9;
+    if (!a.visible) return;
+    a.position.copy(origin);
+    a.setDirection(v.clone().normalize());
+    a.setLength(len, Math.min(0.3 * len, 0.04), Math.min(0.15 * len, 0.02));
+  };
+  return a;
+}
+
+function toolAxes(THREE, size) {
+  const g = new THREE.Group();
+  [0xd32f2f, 0x388e3c, 0x1976d2].forEach((color, k) => {
+    const dir = new THREE.Vector3(k === 0 ? 1 : 0, k === 1 ? 1 : 0, k === 2 ? 1 : 0);
+    g.add(new THREE.ArrowHelper(dir, new THREE.Vector3(), size, color, 0.25 * size, 0.12 * size));
+  });
+  return g;
+}
+
+function frameAt(t, times) {
+  let lo = 0, hi = times.length - 1;
+  if (t <= times[0]) return 0;
+  if (t >= times[hi]) return hi;
+  while (hi - lo > 1) {
+    const mid = (lo + hi) >> 1;
+    if (times[mid] <= t) lo = mid; else hi = mid;
+  }
+  return lo;
+}
+
+function extent(arrays) {
+  let lo = Infinity, hi = -Infinity;
+  for (const a of arrays) for (const v of a) { if (v < lo) lo = v; if (v > hi) hi = v; }
+  if (!(hi > lo)) { hi = lo + 1; lo -= 1; }
+  return [lo, hi];
+}
+
+// The 2-D panel: ‖f_H‖, B_r per axis and C over time for every case, a cursor at `t`.
+function drawPanel(canvas, scene, data, t, tMax) {
+  const dpr = window.devicePixelRatio || 1;
+  const w = canvas.clientWidth, h = canvas.clientHeight;
+  if (canvas.width !== Math.round(w * dpr)) { canvas.width = Math.round(w * dpr); canvas.height = Math.round(h * dpr); }
+  const g = canvas.getContext("2d");
+  g.setTransform(dpr, 0, 0, dpr, 0, 0);
+  g.clearRect(0, 0, w, h);
+  const rows = [
+    { title: "‖f_H‖ (N), position rows", series: data.map((d, k) => [{ v: d.fnorm, c: k }]) },
+    { title: "B_r per axis (" + (scene.cases[0].b_r[0] ? scene.cases[0].b_r[0].unit : "") + ")", series: data.map((d, k) => d.br.map((v, a) => ({ v, c: k, a }))) },
+    { title: "C = ∫‖f_H‖² dt (N²·s)", series: data.map((d, k) => [{ v: d.ch.c, c: k }]) },
+  ];
+  const left = 54, right = 10, rowH = h / rows.length;
+  rows.forEach((row, r) => {
+    const top = r * rowH + 18, bottom = (r + 1) * rowH - 22, pw = w - left - right;
+    const all = row.series.flat();
+    const [lo, hi] = extent(all.map((s) => s.v));
+    g.fillStyle = "#222"; g.font = "12px system-ui"; g.fillText(row.title, left, top - 5);
+    g.strokeStyle = "#bbb"; g.strokeRect(left, top, pw, bottom - top);
+    g.fillStyle = "#555"; g.font = "11px system-ui";
+    g.fillText(hi.toPrecision(3), 4, top + 9); g.fillText(lo.toPrecision(3), 4, bottom);
+    g.fillText("0 s", left, bottom + 13); g.fillText(tMax.toFixed(1) + " s", left + pw - 34, bottom + 13);
+    const X = (tt) => left + (pw * tt) / tMax, Y = (v) => bottom - ((v - lo) / (hi - lo)) * (bottom - top);
+    for (const s of all) {
+      const d = data[s.c];
+      g.strokeStyle = css(scene.cases[s.c].role === "ghost" ? COLORS.ghost : COLORS.primary);
+      g.globalAlpha = s.a === undefined ? 1 : 1 - 0.25 * s.a;
+      g.setLineDash(s.a ? [4 * s.a, 2] : []);
+      g.beginPath();
+      for (let i = 0; i < d.t.length; i++) { const x = X(d.t[i]), y = Y(s.v[i]); i ? g.lineTo(x, y) : g.moveTo(x, y); }
+      g.stroke();
+    }
+    g.globalAlpha = 1; g.setLineDash([]);
+    data.forEach((d, k) => {
+      const stop = scene.cases[k].stopped;
+      if (stop) { g.strokeStyle = "#b00020"; g.beginPath(); g.moveTo(X(stop.t_s), top); g.lineTo(X(stop.t_s), bottom); g.stroke(); }
+    });
+    g.strokeStyle = "#000"; g.lineWidth = 1.5;
+    g.beginPath(); g.moveTo(X(t), top); g.lineTo(X(t), bottom); g.stroke();
+    g.lineWidth = 1;
+  });
+  replay.cursorX = left + ((w - left - right) * t) / tMax;
+}
+
+function header(scene) {
+  status.textContent = "";
+  const values = document.createElement("div");
+  values.className = "values";
+  values.textContent = scene.header.map(([k, v]) => k + " " + v).join(" · ");
+  status.appendChild(values);
+  for (const c of scene.cases) {
+    const d = document.createElement("div");
+    if (c.stopped) {
+      d.className = "stopped";
+      d.textContent = c.name + ": STOPPED at t = " + c.stopped.t_s + " s: " + c.stopped.message;
+    } else {
+      d.className = "completed";
+      d.textContent = c.name + ": completed";
+    }
+    status.appendChild(d);
+  }
+}
+
+function legend(scene, forceScale) {
+  const el = document.getElementById("legend");
+  const item = (color, text) => `<span class="swatch" style="background:${css(color)}"></span>${text}`;
+  const cases = scene.cases.map((c) => item(c.role === "ghost" ? COLORS.ghost : COLORS.primary, c.name + (c.role === "ghost" ? " (ghost)" : ""))).join("");
+  const n = Math.pow(10, Math.round(Math.log10(0.1 / forceScale)));
+  el.innerHTML = cases + item(COLORS.desired, "desired path x_d") + item(COLORS.reference, "reference x_m" + (scene.kappa_e_m ? ", barrier κ_e = " + scene.kappa_e_m + " m" : "")) +
+    item(COLORS.force, "human force f_H: " + n + " N ↦ " + (n * forceScale).toPrecision(2) + " m") +
+    (scene.cases.some((c) => c.torque) ? item(COLORS.torque, "human torque (same scale, N·m)") : "") + " · positions in m, world axes (x red, y green, z blue)";
+}
+
+async function main() {
+  const scene = JSON.parse(document.getElementById("scene").textContent);
+  const { THREE, OrbitControls } = await loadThree();
+  header(scene);
+  const data = [];
+  for (const c of scene.cases) {
+    const ch = await decode(c);
+    const fnorm = ch.t.map((_, i) => Math.hypot(ch.f0[i], ch.f1[i], ch.f2[i]));
+    data.push({ ch, t: ch.t, fnorm, br: c.b_r.map((b) => ch[b.channel]) });
+  }
+  const tMax = Math.max(...data.map((d) => d.t[d.t.length - 1]));
+  const view = document.getElementById("view");
+  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(window.devicePixelRatio || 1);
+  view.appendChild(renderer.domElement);
+  const world = new THREE.Scene();
+  world.background = new THREE.Color(0xf4f6f8);
+  world.add(new THREE.HemisphereLight(0xffffff, 0x8899aa, 2.0));
+  const sun = new THREE.DirectionalLight(0xffffff, 1.5);
+  sun.position.set(2, -3, 4);
+  world.add(sun);
+  // The reach: the skeleton's length at the start, which sizes the links, arrows and grid.
+  const c0 = scene.cases[0], d0 = data[0].ch;
+  let reach = 0;
+  for (let p = 1; p < c0.points; p++) reach += vec(THREE, d0, "s" + p + "_", 0).distanceTo(vec(THREE, d0, "s" + (p - 1) + "_", 0));
+  reach = reach || 1;
+  const radius = Math.max(0.012 * reach, 0.004);
+  const grid = new THREE.GridHelper(2 * reach, 20, 0xbbbbbb, 0xdddddd);
+  grid.rotation.x = Math.PI / 2; // into the x-y plane: the floor in 3-D, the arm's plane when planar
+  world.add(grid);
+  world.add(new THREE.AxesHelper(0.2 * reach));
+  const fMax = Math.max(1e-9, ...data.map((d) => Math.max(...d.fnorm)));
+  const forceScale = (0.3 * reach) / fMax;
+  const parts = scene.cases.map((c, k) => {
+    const ch = data[k].ch, n = c.frames, ghost = c.role === "ghost";
+    const g = new THREE.Group();
+    const a = arm(THREE, c, ch, ghost ? radius * 0.9 : radius);
+    g.add(a);
+    g.add(line(THREE, ch, "x", n, ghost ? COLORS.ghost : COLORS.primary, ghost ? 0.6 : 1, false));
+    if (!ghost) {
+      g.add(line(THREE, ch, "xd", n, COLORS.desired, 0.9, true));
+      g.add(line(THREE, ch, "xr", n, COLORS.reference, 0.9, false));
+      if (scene.kappa_e_m) {
+        const pts = [];
+        const stride = Math.max(1, Math.floor(n / 400));
+        for (let i = 0; i < n; i += stride) pts.push(vec(THREE, ch, "xr", i));
+        if (pts.length > 1) {
+          const tube = new THREE.TubeGeometry(new THREE.CatmullRomCurve3(pts), 4 * pts.length, scene.kappa_e_m, 16, false);
+          g.add(new THREE.Mesh(tube, new THREE.MeshBasicMaterial({ color: COLORS.reference, transparent: true, opacity: 0.12, depthWrite: false })));
+        }
+      }
+    }
+    const force = arrow(THREE, COLORS.force), torque = arrow(THREE, COLORS.torque);
+    g.add(force); g.add(torque);
+    const axes = c.rotation ? toolAxes(THREE, 0.12 * reach) : null;
+    if (axes) g.add(axes);
+    const fault = new THREE.Mesh(new THREE.SphereGeometry(radius * 2.5, 16, 12), new THREE.MeshBasicMaterial({ color: 0xb00020, transparent: true, opacity: 0.7 }));
+    fault.visible = false;
+    g.add(fault);
+    world.add(g);
+    return { c, ch, arm: a, force, torque, axes, fault };
+  });
+  const camera = new THREE.PerspectiveCamera(40, 1, 0.01 * reach, 50 * reach);
+  const target = vec(THREE, d0, "xd", 0);
+  if (scene.planar) { camera.up.set(0, 1, 0); camera.position.set(target.x, target.y, target.z + 2.5 * reach); }
+  else { camera.up.set(0, 0, 1); camera.position.set(target.x + 1.6 * reach, target.y - 1.9 * reach, target.z + 1.1 * reach); }
+  const controls = new OrbitControls(camera, renderer.domElement);
+  controls.target.copy(target);
+  controls.update();
+  legend(scene, forceScale);
+
+  const slider = document.getElementById("slider"), timeLabel = document.getElementById("time");
+  const panel = document.getElementById("panel");
+  const steps = Math.max(...scene.cases.map((c) => c.frames)) - 1;
+  slider.max = String(steps);
+  let t = 0, playing = false, last = null;
+  function show(tt) {
+    t = Math.min(Math.max(tt, 0), tMax);
+    for (const p of parts) {
+      const times = p.ch.t, i = frameAt(t, times);
+      p.arm.userData.place(i);
+      const tool = vec(THREE, p.ch, "x", i);
+      p.force.userData.set(tool, vec(THREE, p.ch, "f", i), forceScale);
+      if (p.c.torque) p.torque.userData.set(tool, vec(THREE, p.ch, "tq", i), forceScale);
+      else p.torque.visible = false;
+      if (p.axes) {
+        const R = (k) => p.ch["R" + k][i];
+        const m = new THREE.Matrix4().set(R(0), R(1), R(2), 0, R(3), R(4), R(5), 0, R(6), R(7), R(8), 0, 0, 0, 0, 1);
+        p.axes.position.copy(tool);
+        p.axes.quaternion.setFromRotationMatrix(m);
+      }
+      p.fault.visible = !!p.c.stopped && t >= p.c.stopped.t_s - 1e-12;
+      p.fault.position.copy(tool);
+    }
+    timeLabel.textContent = "t = " + t.toFixed(2) + " s / " + tMax.toFixed(1) + " s";
+    slider.value = String(Math.round((t / tMax) * steps));
+    drawPanel(panel, scene, data, t, tMax);
+    replay.time = t;
+  }
+  function resize() {
+    const w = view.clientWidth, h = view.clientHeight;
+    renderer.setSize(w, h);
+    camera.aspect = w / Math.max(h, 1);
+    camera.updateProjectionMatrix();
+    drawPanel(panel, scene, data, t, tMax);
+  }
+  function frame(now) {
+    if (playing) {
+      if (last !== null) {
+        const next = t + ((now - last) / 1000) * Number(document.getElementById("speed").value);
+        show(next >= tMax ? tMax : next);
+        if (next >= tMax) setPlaying(false);
+      }
+      last = now;
+    }
+    renderer.render(world, camera);
+    requestAnimationFrame(frame);
+  }
+  const play = document.getElementById("play");
+  function setPlaying(on) { playing = on; last = null; play.textContent = on ? "pause" : "play"; }
+  play.addEventListener("click", () => { if (!playing && t >= tMax) show(0); setPlaying(!playing); });
+  slider.addEventListener("input", () => show((Number(slider.value) / steps) * tMax));
+  controls.addEventListener("change", () => renderer.render(world, camera));
+  window.addEventListener("resize", resize);
+  resize();
+  show(0);
+  renderer.render(world, camera);
+  requestAnimationFrame(frame);
+  Object.assign(replay, {
+    ready: true, tMax, frames: steps + 1,
+    setTime: (tt) => { show(tt); renderer.render(world, camera); return replay.cursorX; },
+  });
+  document.body.dataset.ready = "1";
+}
+
+main().catch(fail);
