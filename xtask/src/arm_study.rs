@@ -92,6 +92,12 @@ pub(crate) fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
 impl Report<3> for ArmReport {
     type Study = ArmScenario;
 
+    fn replay_scenario(
+        c: &hri_arm::ArmScenarioConfig,
+    ) -> Result<hri_api::Scenario, hri_api::ApiError> {
+        hri_api::Scenario::of_arm(c.clone())
+    }
+
     fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
         figure_plan(names)
     }

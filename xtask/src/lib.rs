@@ -21,12 +21,15 @@ mod arm_study;
 pub const MANIFEST: &str = "manifest.json";
 
 mod bench;
+mod browser;
 mod fuzz;
 mod install_c;
 mod measured_force;
 mod pinocchio;
 mod plot;
+
 mod pose_study;
+mod replay;
 pub mod reproduce;
 mod robustness;
 mod sensitivity;

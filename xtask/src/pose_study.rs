@@ -37,6 +37,12 @@ pub(crate) struct PoseReport;
 impl Report<6> for PoseReport {
     type Study = PoseScenario;
 
+    fn replay_scenario(
+        c: &hri_arm::ArmScenarioConfig,
+    ) -> Result<hri_api::Scenario, hri_api::ApiError> {
+        hri_api::Scenario::of_arm(c.clone())
+    }
+
     fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
         let mut plan = arm_study::figure_plan(names);
         for (i, n) in names.iter().enumerate() {

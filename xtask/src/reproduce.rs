@@ -102,6 +102,14 @@ pub struct Args {
     /// Skip the figures.
     #[arg(long)]
     no_plots: bool,
+    /// Skip replay.html, the run watched in 3-D in a browser.
+    #[arg(long)]
+    no_replay: bool,
+    /// Open replay.html in headless Chromium at two instants, check that it loads without an
+    /// error, draws, moves and marks every stopped run, and save the two screenshots beside
+    /// the results (Chromium from $CHROMIUM or the PATH).
+    #[arg(long, conflicts_with = "no_replay")]
+    replay_screenshots: bool,
 }
 
 /// The shipped 3-D studies.
@@ -358,6 +366,8 @@ fn request<C>(args: &Args, configs: Vec<(C, String)>) -> Result<Request<C>> {
         set: parse_sets(&args.set)?,
         no_accuracy_check: args.no_accuracy_check,
         no_plots: args.no_plots,
+        no_replay: args.no_replay,
+        replay_screenshots: args.replay_screenshots,
     })
 }
 
@@ -478,6 +488,10 @@ struct PlanarReport;
 
 impl Report<2> for PlanarReport {
     type Study = Scenario;
+
+    fn replay_scenario(c: &ScenarioConfig) -> Result<hri_api::Scenario, hri_api::ApiError> {
+        hri_api::Scenario::planar(c.clone())
+    }
 
     fn figure_plan(names: &[String]) -> Vec<(String, Figure)> {
         figure_plan(names)

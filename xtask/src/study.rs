@@ -205,6 +205,10 @@ pub(crate) struct Request<C> {
     pub(crate) no_accuracy_check: bool,
     /// Skip the figures.
     pub(crate) no_plots: bool,
+    /// Skip `replay.html`.
+    pub(crate) no_replay: bool,
+    /// Open the replay in headless Chromium, check it and save two screenshots.
+    pub(crate) replay_screenshots: bool,
 }
 
 /// What the pipeline gives back for checks after it (the planar study's `--check`).
@@ -257,6 +261,11 @@ pub(crate) trait Report<const M: usize> {
         ratios: &BTreeMap<String, f64>,
         accuracy: &[AccuracyCheck],
     );
+
+    /// The boundary's scenario of one config, which the replay draws from.
+    fn replay_scenario(
+        config: &<Self::Study as Study<M>>::Config,
+    ) -> Result<hri_api::Scenario, hri_api::ApiError>;
 
     /// `summary.json`'s text.
     fn write_summary(
@@ -404,6 +413,20 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
     if req.scenario_files {
         planned.extend(names.iter().map(|n| format!("{n}.toml")));
     }
+    let replays = if req.no_replay {
+        None
+    } else {
+        planned.push(crate::replay::FILE.to_string());
+        if req.replay_screenshots {
+            planned.extend(crate::browser::files(longest_final_time(&configs)));
+        }
+        Some(
+            configs
+                .iter()
+                .map(R::replay_scenario)
+                .collect::<Result<Vec<_>, _>>()?,
+        )
+    };
     let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
     // The files given and those the scenarios name (an arm's URDF), recorded in the manifest.
     let mut inputs: Vec<PathBuf> = req.inputs.clone();
@@ -438,6 +461,7 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
     }
     let overrides = overrides_of(&req, also_changed)?;
     let settle: Vec<f64> = configs.iter().map(|c| c.time().settle_time_s).collect();
+    let t_final = longest_final_time(&configs);
     outputs.write("summary.json", |w| {
         R::write_summary(
             SummaryParts {
@@ -452,6 +476,17 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
             w,
         )
     })?;
+    if let Some(scenarios) = &replays {
+        let html = crate::replay::write(&outputs, scenarios, &runs)?;
+        if req.replay_screenshots {
+            let stopped: Vec<String> = runs
+                .iter()
+                .filter(|r| r.failure.is_some())
+                .map(|r| r.name.clone())
+                .collect();
+            crate::browser::check(&outputs, &html, t_final, &stopped)?;
+        }
+    }
     plan.par_iter()
         .map(|(stem, figure)| {
             plot::figure(&outputs, stem, &R::panels(*figure, &runs, &kappa, &settle)?)
@@ -470,6 +505,14 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
         ratios,
         accuracy,
     })
+}
+
+/// The longest final time of the scenarios (s).
+fn longest_final_time<C: StudyConfig>(configs: &[C]) -> f64 {
+    configs
+        .iter()
+        .map(|c| c.time().t_final_s)
+        .fold(0.0, f64::max)
 }
 
 /// `C(adaptive) / C(fixed)` of each pair `<stem>-fixed` / `<stem>-adaptive` whose runs both

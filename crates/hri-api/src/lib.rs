@@ -34,6 +34,7 @@ mod arm;
 mod controller;
 mod error;
 mod fault;
+pub mod replay;
 mod sensing;
 mod study;
 

@@ -202,6 +202,13 @@ impl TwoLinkArm {
         Ok(Vector2::new(q1, q2))
     }
 
+    /// The elbow, the second joint's position `L1 (cos q1, sin q1)` (m): with the base and
+    /// the tip, the arm's skeleton, which a replay draws.
+    pub fn elbow_position(&self, q: &Vector2<f64>) -> Vector2<f64> {
+        let (s1, c1) = q[0].sin_cos();
+        Vector2::new(self.l1 * c1, self.l1 * s1)
+    }
+
     /// `det J = L1 L2 sin q2` (m²).
     pub fn jacobian_determinant(&self, q: &Vector2<f64>) -> f64 {
         self.l1 * self.l2 * q[1].sin()

@@ -61,7 +61,7 @@ pub(crate) fn page(title: &str, scene: &str) -> Result<String, ReplayError> {
          <meta name=\"generator\" content=\"hri-replay (three.js {THREE_VERSION})\">\n\
          <title>{title} — replay</title>\n<style>\n{VIEWER_CSS}</style>\n</head>\n<body>\n\
          <header id=\"header\"><h1>{title}</h1><div id=\"status\">loading…</div></header>\n\
-         <main><div id=\"view\"></div><canvas id=\"panel\"></canvas></main>\n\
+         <main><div id=\"view\"></div><div id=\"panel-box\"><canvas id=\"panel\"></canvas></div></main>\n\
          <footer id=\"controls\">\
          <button id=\"play\" type=\"button\">play</button>\
          <input id=\"slider\" type=\"range\" min=\"0\" max=\"0\" value=\"0\" step=\"1\">\

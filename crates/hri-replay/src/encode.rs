@@ -194,7 +194,9 @@ fn pack(values: &[f64], kept: &[usize], out: &mut Vec<u8>) -> (f64, f64) {
     let mut previous = 0u16;
     for &i in kept {
         let q = if scale > 0.0 {
-            ((values[i] - lo) / scale).round().clamp(0.0, f64::from(u16::MAX)) as u16
+            ((values[i] - lo) / scale)
+                .round()
+                .clamp(0.0, f64::from(u16::MAX)) as u16
         } else {
             0
         };
@@ -216,7 +218,11 @@ pub(crate) fn base64(bytes: &[u8]) -> String {
     const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut s = String::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         for k in 0..4 {
             if k <= chunk.len() {

@@ -9,7 +9,10 @@ fn circle(name: &str, n: usize) -> Case {
         name: name.into(),
         role: None,
         stopped: None,
-        skeleton_m: t.iter().map(|&t| vec![[0.0; 3], [0.0, 0.0, 0.3], p(t)]).collect(),
+        skeleton_m: t
+            .iter()
+            .map(|&t| vec![[0.0; 3], [0.0, 0.0, 0.3], p(t)])
+            .collect(),
         tool_rotation: None,
         x_m: t.iter().map(|&t| p(t)).collect(),
         x_d_m: t.iter().map(|&t| p(t)).collect(),
@@ -66,7 +69,10 @@ fn unbase64(s: &str) -> Vec<u8> {
         .collect();
     let mut out = Vec::new();
     for c in v.chunks(4) {
-        let n = c.iter().enumerate().fold(0u32, |n, (k, &x)| n | (x << (18 - 6 * k)));
+        let n = c
+            .iter()
+            .enumerate()
+            .fold(0u32, |n, (k, &x)| n | (x << (18 - 6 * k)));
         out.extend(n.to_be_bytes()[1..c.len()].iter());
     }
     out
@@ -174,7 +180,10 @@ fn bad_input_is_refused_with_the_signal_and_nothing_is_written() {
         .write_html(&mut out)
         .unwrap_err();
     assert!(e.to_string().contains("`force_n`"), "{e}");
-    assert!(e.to_string().contains("49") && e.to_string().contains("50"), "{e}");
+    assert!(
+        e.to_string().contains("49") && e.to_string().contains("50"),
+        "{e}"
+    );
     assert!(out.is_empty());
     let e = Replay::new("x", false, vec![]).to_html().unwrap_err();
     assert!(matches!(e, ReplayError::Empty(_)), "{e}");
@@ -185,7 +194,10 @@ fn bad_input_is_refused_with_the_signal_and_nothing_is_written() {
     let mut r = Replay::new("x", false, vec![circle("a", 10)]);
     r.kappa_e_m = Some(-0.1);
     let e = r.to_html().unwrap_err();
-    assert!(e.to_string().contains("kappa_e_m") && e.to_string().contains("-0.1"), "{e}");
+    assert!(
+        e.to_string().contains("kappa_e_m") && e.to_string().contains("-0.1"),
+        "{e}"
+    );
     let mut c = circle("ragged", 10);
     c.skeleton_m[3].pop();
     let e = Replay::new("x", false, vec![c]).to_html().unwrap_err();
@@ -204,7 +216,13 @@ fn the_page_is_whole_offline_and_its_text_cannot_close_a_script() {
     let scene = scene.split("</script>").next().unwrap();
     assert!(scene.contains("<\\/script>") && !scene.contains("</script"));
     // Nothing is fetched: no URL to load a script, a style or an image from.
-    for needle in ["src=\"http", "href=\"http", "import(\"http", "from \"http", "@import"] {
+    for needle in [
+        "src=\"http",
+        "href=\"http",
+        "import(\"http",
+        "from \"http",
+        "@import",
+    ] {
         assert!(!html.contains(needle), "{needle}");
     }
     assert!(html.contains("The MIT License"));

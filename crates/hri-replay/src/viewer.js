@@ -3,9 +3,14 @@
 // keeps both at one time. `window.replay` tells a test where it is.
 const replay = (window.replay = { ready: false, errors: [] });
 const status = document.getElementById("status");
+// Every error and console error is counted on the page (`data-errors`), for a headless check.
+const consoleError = console.error.bind(console);
+console.error = (...args) => { replay.errors.push(args.map(String).join(" ")); document.body.dataset.errors = String(replay.errors.length); consoleError(...args); };
+window.addEventListener("error", (e) => console.error("uncaught: " + e.message));
+window.addEventListener("unhandledrejection", (e) => console.error("unhandled: " + e.reason));
+document.body.dataset.errors = "0";
 
 function fail(e) {
-  replay.errors.push(String(e));
   status.textContent = "cannot show this replay: " + e;
   console.error(e);
 }
@@ -158,7 +163,7 @@ function extent(arrays) {
 function drawPanel(canvas, scene, data, t, tMax) {
   const dpr = window.devicePixelRatio || 1;
   const w = canvas.clientWidth, h = canvas.clientHeight;
-  if (canvas.width !== Math.round(w * dpr)) { canvas.width = Math.round(w * dpr); canvas.height = Math.round(h * dpr); }
+  if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) { canvas.width = Math.round(w * dpr); canvas.height = Math.round(h * dpr); }
   const g = canvas.getContext("2d");
   g.setTransform(dpr, 0, 0, dpr, 0, 0);
   g.clearRect(0, 0, w, h);
@@ -175,7 +180,8 @@ function drawPanel(canvas, scene, data, t, tMax) {
     g.fillStyle = "#222"; g.font = "12px system-ui"; g.fillText(row.title, left, top - 5);
     g.strokeStyle = "#bbb"; g.strokeRect(left, top, pw, bottom - top);
     g.fillStyle = "#555"; g.font = "11px system-ui";
-    g.fillText(hi.toPrecision(3), 4, top + 9); g.fillText(lo.toPrecision(3), 4, bottom);
+    const fmt = (v) => (Math.abs(v) < 1e-3 * Math.max(Math.abs(lo), Math.abs(hi)) ? "0" : String(Number(v.toPrecision(3))));
+    g.fillText(fmt(hi), 4, top + 9); g.fillText(fmt(lo), 4, bottom);
     g.fillText("0 s", left, bottom + 13); g.fillText(tMax.toFixed(1) + " s", left + pw - 34, bottom + 13);
     const X = (tt) => left + (pw * tt) / tMax, Y = (v) => bottom - ((v - lo) / (hi - lo)) * (bottom - top);
     for (const s of all) {
@@ -209,7 +215,7 @@ function header(scene) {
     const d = document.createElement("div");
     if (c.stopped) {
       d.className = "stopped";
-      d.textContent = c.name + ": STOPPED at t = " + c.stopped.t_s + " s: " + c.stopped.message;
+      d.textContent = c.name + ": STOPPED at t = " + c.stopped.t_s + " s: " + c.stopped.message.replace(/^t = [^:]*: /, "");
     } else {
       d.className = "completed";
       d.textContent = c.name + ": completed";
@@ -270,15 +276,20 @@ async function main() {
     if (!ghost) {
       g.add(line(THREE, ch, "xd", n, COLORS.desired, 0.9, true));
       g.add(line(THREE, ch, "xr", n, COLORS.reference, 0.9, false));
-      if (scene.kappa_e_m) {
-        const pts = [];
-        const stride = Math.max(1, Math.floor(n / 400));
-        for (let i = 0; i < n; i += stride) pts.push(vec(THREE, ch, "xr", i));
-        if (pts.length > 1) {
-          const tube = new THREE.TubeGeometry(new THREE.CatmullRomCurve3(pts), 4 * pts.length, scene.kappa_e_m, 16, false);
-          g.add(new THREE.Mesh(tube, new THREE.MeshBasicMaterial({ color: COLORS.reference, transparent: true, opacity: 0.12, depthWrite: false })));
-        }
+    }
+    // The barrier: the ball ‖x − x_m‖ < κ_e around the reference (a circle on a planar task).
+    let barrier = null;
+    if (!ghost && scene.kappa_e_m) {
+      const k = scene.kappa_e_m;
+      if (scene.planar) {
+        const ring = [];
+        for (let a = 0; a <= 128; a++) ring.push(new THREE.Vector3(k * Math.cos((a * Math.PI) / 64), k * Math.sin((a * Math.PI) / 64), 0));
+        barrier = new THREE.Line(new THREE.BufferGeometry().setFromPoints(ring), new THREE.LineBasicMaterial({ color: COLORS.reference, transparent: true, opacity: 0.8 }));
+      } else {
+        barrier = new THREE.Mesh(new THREE.SphereGeometry(k, 32, 20), new THREE.MeshBasicMaterial({ color: COLORS.reference, transparent: true, opacity: 0.08, depthWrite: false }));
+        barrier.add(new THREE.LineSegments(new THREE.WireframeGeometry(new THREE.SphereGeometry(k, 12, 8)), new THREE.LineBasicMaterial({ color: COLORS.reference, transparent: true, opacity: 0.15 })));
       }
+      g.add(barrier);
     }
     const force = arrow(THREE, COLORS.force), torque = arrow(THREE, COLORS.torque);
     g.add(force); g.add(torque);
@@ -288,12 +299,12 @@ async function main() {
     fault.visible = false;
     g.add(fault);
     world.add(g);
-    return { c, ch, arm: a, force, torque, axes, fault };
+    return { c, ch, arm: a, force, torque, axes, fault, barrier };
   });
   const camera = new THREE.PerspectiveCamera(40, 1, 0.01 * reach, 50 * reach);
   const target = vec(THREE, d0, "xd", 0);
   if (scene.planar) { camera.up.set(0, 1, 0); camera.position.set(target.x, target.y, target.z + 2.5 * reach); }
-  else { camera.up.set(0, 0, 1); camera.position.set(target.x + 1.6 * reach, target.y - 1.9 * reach, target.z + 1.1 * reach); }
+  else { camera.up.set(0, 0, 1); camera.position.set(target.x + 1.2 * reach, target.y - 1.4 * reach, target.z + 0.8 * reach); }
   const controls = new OrbitControls(camera, renderer.domElement);
   controls.target.copy(target);
   controls.update();
@@ -319,6 +330,7 @@ async function main() {
         p.axes.position.copy(tool);
         p.axes.quaternion.setFromRotationMatrix(m);
       }
+      if (p.barrier) p.barrier.position.copy(vec(THREE, p.ch, "xr", i));
       p.fault.visible = !!p.c.stopped && t >= p.c.stopped.t_s - 1e-12;
       p.fault.position.copy(tool);
     }
@@ -360,6 +372,13 @@ async function main() {
     ready: true, tMax, frames: steps + 1,
     setTime: (tt) => { show(tt); renderer.render(world, camera); return replay.cursorX; },
   });
+  // `#t=<s>` in the address opens the replay at that time (a link to an instant, a headless
+  // screenshot of it).
+  const at = /[#&]t=([0-9.eE+-]+)/.exec(location.hash);
+  if (at) replay.setTime(Number(at[1]));
+  document.body.dataset.time = String(replay.time);
+  document.body.dataset.cursorX = String(replay.cursorX);
+  document.body.dataset.stopped = scene.cases.filter((c) => c.stopped).map((c) => c.name + "@" + c.stopped.t_s).join(";");
   document.body.dataset.ready = "1";
 }
 

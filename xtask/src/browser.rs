@@ -1,0 +1,201 @@
+//! `--replay-screenshots`: a replay opened in a real browser (headless Chromium) at two
+//! instants. Each view must load without an error, draw more than its background, differ
+//! between the two instants, move the 2-D panel's cursor, and mark every run that stopped at a
+//! fault; the two screenshots are written beside the results (and listed in the manifest).
+
+use anyhow::{Context, Result, bail, ensure};
+use hri_output::RunOutputs;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The instants, as fractions of the longest final time.
+const AT: [f64; 2] = [0.25, 0.6];
+/// The window (px).
+const SIZE: (u32, u32) = (1280, 800);
+/// The page's background in the 3-D view (`#f4f6f8`).
+const BACKGROUND: [u8; 3] = [0xf4, 0xf6, 0xf8];
+/// A pixel differs when a channel differs by more than this.
+const TOLERANCE: u8 = 24;
+
+/// The screenshots' file names at final time `t_final_s`, planned before the runs.
+pub(crate) fn files(t_final_s: f64) -> Vec<String> {
+    instants(t_final_s)
+        .iter()
+        .map(|t| format!("replay_t{t}s.png"))
+        .collect()
+}
+
+fn instants(t_final_s: f64) -> [f64; 2] {
+    AT.map(|f| (f * t_final_s * 10.0).round() / 10.0)
+}
+
+/// The browser: `$CHROMIUM`, else `chromium` or `chromium-browser` on the `PATH`.
+fn chromium() -> Result<PathBuf> {
+    if let Some(p) = std::env::var_os("CHROMIUM") {
+        return Ok(PathBuf::from(p));
+    }
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    for dir in std::env::split_paths(&path) {
+        for name in ["chromium", "chromium-browser"] {
+            if dir.join(name).is_file() {
+                return Ok(dir.join(name));
+            }
+        }
+    }
+    bail!(
+        "--replay-screenshots needs Chromium: none on the PATH and $CHROMIUM unset \
+         (Debian: apt-get install chromium)"
+    )
+}
+
+/// Headless, offline, a fresh profile each time: a screenshot (`--screenshot=...`) or the DOM
+/// after the page's scripts ran (`--dump-dom`).
+fn browse(browser: &Path, url: &str, mode: &str, profile: &Path) -> Result<Vec<u8>> {
+    std::fs::remove_dir_all(profile).ok();
+    let out = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--use-angle=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--virtual-time-budget=20000",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--window-size={},{}", SIZE.0, SIZE.1))
+        .arg(mode)
+        .arg(url)
+        .output()
+        .with_context(|| format!("starting {}", browser.display()))?;
+    ensure!(
+        out.status.success(),
+        "{} {mode} {url}: {}",
+        browser.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Ok(out.stdout)
+}
+
+/// The `data-*` attributes of the page's `<body>`.
+fn body_data(dom: &str) -> BTreeMap<String, String> {
+    let body = dom
+        .split("<body")
+        .nth(1)
+        .and_then(|b| b.split('>').next())
+        .unwrap_or("");
+    body.split(" data-")
+        .skip(1)
+        .filter_map(|a| {
+            let (k, v) = a.split_once("=\"")?;
+            Some((k.to_string(), v.split('"').next()?.replace("&amp;", "&")))
+        })
+        .collect()
+}
+
+/// The 3-D view's pixels (the left 60 % between header and controls).
+fn view(png: &[u8]) -> Result<image::RgbImage> {
+    let img = image::load_from_memory(png)
+        .context("the screenshot is no PNG")?
+        .to_rgb8();
+    let (w, h) = img.dimensions();
+    Ok(image::imageops::crop_imm(&img, 0, h / 8, w * 6 / 10, h * 3 / 4).to_image())
+}
+
+fn differs(a: &image::Rgb<u8>, b: [u8; 3]) -> bool {
+    a.0.iter().zip(b).any(|(x, y)| x.abs_diff(y) > TOLERANCE)
+}
+
+/// Open `html` at two instants of `t_final_s`, check what each shows, write the screenshots
+/// into `outputs`. `stopped` names the runs that stopped at a fault.
+pub(crate) fn check(
+    outputs: &RunOutputs,
+    html: &Path,
+    t_final_s: f64,
+    stopped: &[String],
+) -> Result<()> {
+    let browser = chromium()?;
+    let profile = std::env::temp_dir().join(format!("hri-replay-chromium-{}", std::process::id()));
+    let html = std::path::absolute(html)?;
+    let mut views = Vec::new();
+    let mut cursors = Vec::new();
+    for (t, file) in instants(t_final_s).iter().zip(files(t_final_s)) {
+        let url = format!("file://{}#t={t}", html.display());
+        let dom =
+            String::from_utf8_lossy(&browse(&browser, &url, "--dump-dom", &profile)?).into_owned();
+        let data = body_data(&dom);
+        let get = |k: &str| data.get(k).map_or("", String::as_str);
+        ensure!(
+            get("ready") == "1",
+            "replay at t = {t} s did not finish loading: {data:?}"
+        );
+        ensure!(
+            get("errors") == "0",
+            "replay at t = {t} s: console errors: {data:?}"
+        );
+        for name in stopped {
+            ensure!(
+                get("stopped")
+                    .split(';')
+                    .any(|s| s.starts_with(&format!("{name}@"))),
+                "replay: run `{name}` stopped at a fault, the page does not mark it: {data:?}"
+            );
+        }
+        cursors.push(get("cursor-x").parse::<f64>().unwrap_or(f64::NAN));
+        let shot = profile.with_extension("png");
+        browse(
+            &browser,
+            &url,
+            &format!("--screenshot={}", shot.display()),
+            &profile,
+        )?;
+        let png = std::fs::read(&shot).with_context(|| format!("reading {}", shot.display()))?;
+        std::fs::remove_file(&shot).ok();
+        let v = view(&png)?;
+        let drawn = v.pixels().filter(|p| differs(p, BACKGROUND)).count() as f64
+            / f64::from(v.width() * v.height());
+        ensure!(
+            drawn > 0.01,
+            "replay at t = {t} s: the 3-D view is blank ({drawn:.4} drawn)"
+        );
+        outputs.write(&file, |w| w.write_all(&png))?;
+        views.push((v, drawn));
+    }
+    std::fs::remove_dir_all(&profile).ok();
+    let (a, b) = (&views[0].0, &views[1].0);
+    let changed = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| differs(p, q.0))
+        .count() as f64
+        / f64::from(a.width() * a.height());
+    ensure!(
+        changed > 1e-3,
+        "replay: the view is the same at both instants ({changed:.5})"
+    );
+    ensure!(
+        cursors[1] > cursors[0],
+        "replay: the panel's cursor did not follow the time ({cursors:?})"
+    );
+    println!(
+        "replay in {}: loads without error at both instants, draws {:.1} % / {:.1} % of its \
+         view, {:.1} % changes between them, the panel's cursor at {:.0} → {:.0} px{}",
+        browser.display(),
+        100.0 * views[0].1,
+        100.0 * views[1].1,
+        100.0 * changed,
+        cursors[0],
+        cursors[1],
+        if stopped.is_empty() {
+            String::new()
+        } else {
+            format!(", {} stop(s) marked", stopped.len())
+        }
+    );
+    Ok(())
+}
