@@ -224,11 +224,16 @@ fn the_step_asked_for_is_the_step_used_and_recorded() {
     let names: Vec<&str> = m.files.iter().map(|f| f.name.as_str()).collect();
     assert_eq!(
         names,
-        ["paper-adaptive.csv", "paper-fixed.csv", "summary.json"]
+        [
+            "paper-adaptive.csv",
+            "paper-fixed.csv",
+            "replay.html",
+            "summary.json"
+        ]
     );
     // `cargo xtask verify` agrees, and finds a file changed after the run.
     let (ok, stdout, err) = run(xtask().arg("verify").arg(&out));
-    assert!(ok && stdout.contains("3 files"), "{stdout} {err}");
+    assert!(ok && stdout.contains("4 files"), "{stdout} {err}");
     fs::write(out.join("paper-fixed.csv"), "t [s]\n0\n").unwrap();
     let (ok, _, err) = run(xtask().arg("verify").arg(&out));
     assert!(
@@ -306,7 +311,7 @@ fn of_two_concurrent_runs_into_one_directory_the_second_is_refused() {
     );
     assert!(first.wait().unwrap().success(), "the first run failed");
     let m = verify(&out, "manifest.json").unwrap();
-    assert_eq!(m.files.len(), 3);
+    assert_eq!(m.files.len(), 4);
 }
 
 #[test]
@@ -378,7 +383,7 @@ fn an_interrupted_run_leaves_no_truncated_file_under_a_final_name() {
         .lines()
         .count();
     assert_eq!(rows, 102, "header + 101 rows of a 1 s run at 0.01 s");
-    assert_eq!(m.files.len(), 3);
+    assert_eq!(m.files.len(), 4);
 }
 
 #[test]
@@ -600,6 +605,7 @@ fn the_panda_study_runs_with_its_table_traces_and_figures() {
             ".manifest.json.lock",
             "manifest.json",
             "mine.csv",
+            "replay.html",
             "summary.json"
         ]
     );
@@ -1573,4 +1579,140 @@ fn a_measured_force_run_is_reported_beside_the_exact_force() {
         summary["runs"][0]["metrics"]["sensing"]["kind"],
         "wrench_sensor"
     );
+}
+
+/// Every study run writes `replay.html`, one self-contained file listed in the manifest, with
+/// each run in it; `--no-replay` writes none; a run stopped at a fault is in it, marked.
+#[test]
+fn a_study_writes_its_replay_and_no_replay_skips_it() {
+    let dir = scratch("replay");
+    let out = dir.join("with");
+    let (ok, stdout, err) = quick_run(&out);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("replay: "), "{stdout}");
+    let m = verify(&out, "manifest.json").unwrap();
+    assert!(m.files.iter().any(|f| f.name == "replay.html"));
+    let html = fs::read_to_string(out.join("replay.html")).unwrap();
+    assert!(html.starts_with("<!doctype html>") && html.ends_with("</html>\n"));
+    let scene = html.split("id=\"scene\">").nth(1).unwrap();
+    let scene: serde_json::Value = serde_json::from_str(
+        &scene
+            .split("</script>")
+            .next()
+            .unwrap()
+            .replace("<\\/", "</"),
+    )
+    .unwrap();
+    assert_eq!(scene["title"], "paper");
+    assert_eq!(scene["planar"], true);
+    let cases = scene["cases"].as_array().unwrap();
+    let names: Vec<&str> = cases.iter().map(|c| c["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["paper-fixed", "paper-adaptive"]);
+    assert_eq!(cases[0]["role"], "ghost");
+    assert_eq!(cases[1]["role"], "primary");
+    assert_eq!(cases[1]["frames"], 101);
+    // Base, elbow, tip.
+    assert_eq!(cases[1]["points"], 3);
+    assert!(cases.iter().all(|c| c["stopped"].is_null()));
+
+    let out = dir.join("without");
+    let (ok, _, err) = run(xtask()
+        .args([
+            "reproduce",
+            "--t-final",
+            "0.2",
+            "--no-plots",
+            "--no-accuracy-check",
+        ])
+        .arg("--no-replay")
+        .arg("--out")
+        .arg(&out));
+    assert!(ok, "{err}");
+    assert!(!listing(&out).contains(&"replay.html".to_string()));
+
+    // A run that stops at its start is still replayed, up to its fault and marked there.
+    let cfg = dir.join("stiff.toml");
+    fs::write(
+        &cfg,
+        PAPER_FIXED
+            .replacen("ks = [200.0, 200.0]", "ks = [1e9, 1e9]", 1)
+            .replacen("name = \"paper-fixed\"", "name = \"stiff\"", 1),
+    )
+    .unwrap();
+    let out = dir.join("stopped");
+    let (ok, _, _) = run(xtask()
+        .args([
+            "reproduce",
+            "--t-final",
+            "0.2",
+            "--no-plots",
+            "--no-accuracy-check",
+        ])
+        .arg("--config")
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out));
+    assert!(!ok);
+    let html = fs::read_to_string(out.join("replay.html")).unwrap();
+    assert!(
+        html.contains("\"stopped\":{\"message\":"),
+        "no stop in the replay"
+    );
+    fs::remove_dir_all(&dir).ok();
+}
+
+/// In a real browser (where Chromium is installed; `.ci/run` installs it): the replay of the
+/// planar study and of a Panda run that stops at a joint limit load without an error, draw,
+/// change between two instants, move the panel's cursor and mark the stops; the screenshots
+/// are listed in the manifest.
+#[test]
+fn the_replay_shows_in_a_real_browser() {
+    let has_chromium = std::env::var_os("CHROMIUM").is_some()
+        || std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())
+            .any(|d| d.join("chromium").is_file() || d.join("chromium-browser").is_file());
+    if !has_chromium {
+        eprintln!("no Chromium here: the browser check is .ci/run's (it installs one)");
+        return;
+    }
+    let dir = scratch("browser");
+    for (name, args) in [
+        ("planar", vec!["--t-final", "4"]),
+        (
+            "stopped",
+            vec![
+                "--study",
+                "panda",
+                "--set",
+                "desired.radius_m=0.8",
+                "--t-final",
+                "5",
+            ],
+        ),
+    ] {
+        let out = dir.join(name);
+        let (_, stdout, err) = run(xtask()
+            .arg("reproduce")
+            .args(&args)
+            .args(["--no-plots", "--no-accuracy-check", "--replay-screenshots"])
+            .arg("--out")
+            .arg(&out));
+        assert!(
+            stdout.contains("loads without error at both instants"),
+            "{name}: {stdout}\n{err}"
+        );
+        if name == "stopped" {
+            assert!(stdout.contains("2 stop(s) marked"), "{stdout}");
+        }
+        let m = verify(&out, "manifest.json").unwrap();
+        let files: Vec<&str> = m.files.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(
+            files
+                .iter()
+                .filter(|f| f.starts_with("replay_t") && f.ends_with(".png"))
+                .count(),
+            2,
+            "{name}: {files:?}"
+        );
+    }
+    fs::remove_dir_all(&dir).ok();
 }

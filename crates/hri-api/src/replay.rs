@@ -165,8 +165,7 @@ type Skeleton = (Vec<Vec<[f64; 3]>>, Option<Vec<[f64; 9]>>);
 /// positions are not finite (the row of a fault) is NaN, which ends the replay's case there.
 fn skeleton(s: &Scenario, tr: &Trace) -> Result<Skeleton, ApiError> {
     if let Some(c) = s.planar_config() {
-        let arm =
-            hri_manipulator::TwoLinkArm::new(c.robot.arm).map_err(ApiError::config)?;
+        let arm = hri_manipulator::TwoLinkArm::new(c.robot.arm).map_err(ApiError::config)?;
         let (q1, q2, x) = (col(tr, "q1")?, col(tr, "q2")?, points(tr, "x", 1, true)?);
         let sk = (0..tr.rows())
             .map(|i| {
