@@ -124,6 +124,7 @@ pub(crate) fn check(
     let html = std::path::absolute(html)?;
     let mut views = Vec::new();
     let mut cursors = Vec::new();
+    let mut load_ms = Vec::new();
     for (t, file) in instants(t_final_s).iter().zip(files(t_final_s)) {
         let url = format!("file://{}#t={t}", html.display());
         let dom =
@@ -147,6 +148,7 @@ pub(crate) fn check(
             );
         }
         cursors.push(get("cursor-x").parse::<f64>().unwrap_or(f64::NAN));
+        load_ms.push(get("load-ms").to_string());
         let shot = profile.with_extension("png");
         browse(
             &browser,
@@ -184,13 +186,15 @@ pub(crate) fn check(
     );
     println!(
         "replay in {}: loads without error at both instants, draws {:.1} % / {:.1} % of its \
-         view, {:.1} % changes between them, the panel's cursor at {:.0} → {:.0} px{}",
+         view, {:.1} % changes between them, the panel's cursor at {:.0} → {:.0} px, ready \
+         {} ms after navigation{}",
         browser.display(),
         100.0 * views[0].1,
         100.0 * views[1].1,
         100.0 * changed,
         cursors[0],
         cursors[1],
+        load_ms.join(" / "),
         if stopped.is_empty() {
             String::new()
         } else {

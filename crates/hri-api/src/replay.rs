@@ -121,8 +121,8 @@ fn case(r: &ReplayRun<'_>, role: Role) -> Result<Case, ApiError> {
     let planar = s.kind() == StudyKind::Planar;
     let pose = s.kind() == StudyKind::Pose;
     let (skeleton_m, tool_rotation) = skeleton(s, tr)?;
-    let b_r = (1..=s.task_dim().min(3))
-        .map(|i| {
+    let b_r = |axes: std::ops::RangeInclusive<usize>| {
+        axes.map(|i| {
             let name = format!("b_r{i}");
             let unit = tr
                 .index(&name)
@@ -133,7 +133,8 @@ fn case(r: &ReplayRun<'_>, role: Role) -> Result<Case, ApiError> {
                 values: col(tr, &name)?,
             })
         })
-        .collect::<Result<Vec<_>, ApiError>>()?;
+        .collect::<Result<Vec<_>, ApiError>>()
+    };
     Ok(Case {
         name: s.name().to_string(),
         role: Some(role),
@@ -153,7 +154,8 @@ fn case(r: &ReplayRun<'_>, role: Role) -> Result<Case, ApiError> {
         } else {
             None
         },
-        b_r,
+        b_r: b_r(1..=s.task_dim().min(3))?,
+        b_r_rotational: if pose { b_r(4..=6)? } else { Vec::new() },
         cost_n2s: col(tr, "cost_c")?,
     })
 }

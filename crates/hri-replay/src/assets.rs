@@ -27,8 +27,9 @@ const VIEWER_JS: &str = include_str!("viewer.js");
 const VIEWER_CSS: &str = include_str!("viewer.css");
 const LICENSE: &str = include_str!("../assets/three-0.188.0/LICENSE");
 
-/// The renderer's `<script>` elements, deflated and in base64 (computed once: about 2 MB of
-/// source).
+/// The renderer's `<script>` elements, deflated and in base64 (computed once per process:
+/// about 2.2 MB of source, at deflate's level 3, 30 ms and 0.5 MB, where level 6 would take
+/// 90 ms for 0.43 MB).
 fn renderer() -> Result<&'static str, ReplayError> {
     static BLOCK: OnceLock<String> = OnceLock::new();
     if let Some(b) = BLOCK.get() {
@@ -38,7 +39,7 @@ fn renderer() -> Result<&'static str, ReplayError> {
     for (id, source) in THREE {
         block.push_str(&format!(
             "<script type=\"application/octet-stream\" id=\"{id}\">{}</script>\n",
-            base64(&deflate(source.as_bytes())?)
+            base64(&deflate(source.as_bytes(), 3)?)
         ));
     }
     Ok(BLOCK.get_or_init(|| block))

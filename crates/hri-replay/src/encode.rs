@@ -60,12 +60,13 @@ fn case(c: &Case, max_frames: usize) -> Result<Value, ReplayError> {
         let (offset, scale) = pack(values, &kept, &mut packed);
         layout.push(json!({ "name": name, "offset": offset, "scale": scale }));
     }
-    let b_r: Vec<Value> = c
-        .b_r
-        .iter()
-        .enumerate()
-        .map(|(k, s)| json!({ "label": s.label, "unit": s.unit, "channel": format!("br{k}") }))
-        .collect();
+    let layout_of = |series: &[crate::Series], prefix: &str| -> Vec<Value> {
+        series
+            .iter()
+            .enumerate()
+            .map(|(k, s)| json!({ "label": s.label, "unit": s.unit, "channel": format!("{prefix}{k}") }))
+            .collect()
+    };
     Ok(json!({
         "name": c.name,
         "role": c.role.unwrap_or(Role::Primary),
@@ -74,9 +75,10 @@ fn case(c: &Case, max_frames: usize) -> Result<Value, ReplayError> {
         "points": points,
         "rotation": c.tool_rotation.is_some(),
         "torque": c.torque_nm.is_some(),
-        "b_r": b_r,
+        "b_r": layout_of(&c.b_r, "br"),
+        "b_r_rotational": layout_of(&c.b_r_rotational, "bo"),
         "channels": layout,
-        "data": base64(&deflate(&packed)?),
+        "data": base64(&deflate(&packed, 6)?),
     }))
 }
 
@@ -127,9 +129,11 @@ fn channels(c: &Case, points: usize) -> Result<Channels, ReplayError> {
         len("tool_rotation", r.len())?;
         out.extend((0..9).map(|k| (format!("R{k}"), r.iter().map(|m| m[k]).collect())));
     }
-    for (k, s) in c.b_r.iter().enumerate() {
-        len(&s.label, s.values.len())?;
-        out.push((format!("br{k}"), s.values.clone()));
+    for (prefix, series) in [("br", &c.b_r), ("bo", &c.b_r_rotational)] {
+        for (k, s) in series.iter().enumerate() {
+            len(&s.label, s.values.len())?;
+            out.push((format!("{prefix}{k}"), s.values.clone()));
+        }
     }
     len("cost_n2s", c.cost_n2s.len())?;
     out.push(("c".into(), c.cost_n2s.clone()));
@@ -206,9 +210,9 @@ fn pack(values: &[f64], kept: &[usize], out: &mut Vec<u8>) -> (f64, f64) {
     (lo, scale)
 }
 
-/// Raw deflate (what the browser's `DecompressionStream("deflate-raw")` inflates).
-pub(crate) fn deflate(bytes: &[u8]) -> Result<Vec<u8>, ReplayError> {
-    let mut e = flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::new(6));
+/// Raw deflate at `level` (what the browser's `DecompressionStream("deflate-raw")` inflates).
+pub(crate) fn deflate(bytes: &[u8], level: u32) -> Result<Vec<u8>, ReplayError> {
+    let mut e = flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::new(level));
     e.write_all(bytes)?;
     Ok(e.finish()?)
 }

@@ -111,6 +111,8 @@ pub struct Case {
     pub torque_nm: Option<Vec<[f64; 3]>>,
     /// `B_r` per axis, with each axis's label and unit (the panel's lines).
     pub b_r: Vec<Series>,
+    /// The rotational `B_r` per axis on a pose task (a panel row of its own: other units).
+    pub b_r_rotational: Vec<Series>,
     /// The running cost `C = ∫‖f_H‖² dt` (N²·s).
     pub cost_n2s: Vec<f64>,
 }

@@ -24,6 +24,7 @@ fn circle(name: &str, n: usize) -> Case {
             unit: "N*s/(m*kg)".into(),
             values: t.iter().map(|&t| 10.0 - t).collect(),
         }],
+        b_r_rotational: Vec::new(),
         cost_n2s: t.iter().map(|&t| 2.0 * t).collect(),
         t_s: t,
     }

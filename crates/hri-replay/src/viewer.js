@@ -172,6 +172,8 @@ function drawPanel(canvas, scene, data, t, tMax) {
     { title: "B_r per axis (" + (scene.cases[0].b_r[0] ? scene.cases[0].b_r[0].unit : "") + ")", series: data.map((d, k) => d.br.map((v, a) => ({ v, c: k, a }))) },
     { title: "C = ∫‖f_H‖² dt (N²·s)", series: data.map((d, k) => [{ v: d.ch.c, c: k }]) },
   ];
+  const rot = scene.cases.find((c) => c.b_r_rotational.length);
+  if (rot) rows.splice(2, 0, { title: "rotational B_r per axis (" + rot.b_r_rotational[0].unit + ")", series: data.map((d, k) => d.bo.map((v, a) => ({ v, c: k, a }))) });
   const left = 54, right = 10, rowH = h / rows.length;
   rows.forEach((row, r) => {
     const top = r * rowH + 18, bottom = (r + 1) * rowH - 22, pw = w - left - right;
@@ -242,7 +244,7 @@ async function main() {
   for (const c of scene.cases) {
     const ch = await decode(c);
     const fnorm = ch.t.map((_, i) => Math.hypot(ch.f0[i], ch.f1[i], ch.f2[i]));
-    data.push({ ch, t: ch.t, fnorm, br: c.b_r.map((b) => ch[b.channel]) });
+    data.push({ ch, t: ch.t, fnorm, br: c.b_r.map((b) => ch[b.channel]), bo: c.b_r_rotational.map((b) => ch[b.channel]) });
   }
   const tMax = Math.max(...data.map((d) => d.t[d.t.length - 1]));
   const view = document.getElementById("view");
@@ -379,6 +381,7 @@ async function main() {
   document.body.dataset.time = String(replay.time);
   document.body.dataset.cursorX = String(replay.cursorX);
   document.body.dataset.stopped = scene.cases.filter((c) => c.stopped).map((c) => c.name + "@" + c.stopped.t_s).join(";");
+  document.body.dataset.loadMs = String(Math.round(performance.now()));
   document.body.dataset.ready = "1";
 }
 
