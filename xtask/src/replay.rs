@@ -20,18 +20,12 @@ pub(crate) fn write<const M: usize>(
 ) -> Result<std::path::PathBuf> {
     let start = Instant::now();
     let names: Vec<String> = runs.iter().map(|r| r.name.clone()).collect();
-    let title = match crate::study::pairs(&names).as_slice() {
-        [(stem, ..)] if names.len() == 2 => stem.clone(),
-        _ => names.join(", "),
-    };
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let title = hri_api::replay::title_of(&names);
     let cases: Vec<ReplayRun<'_>> = scenarios
         .iter()
         .zip(runs)
-        .map(|(scenario, r)| ReplayRun {
-            scenario,
-            trace: &r.trace,
-            failure: r.failure.as_ref(),
-        })
+        .map(|(scenario, r)| ReplayRun::new(scenario, &r.trace, r.failure.as_ref()))
         .collect();
     let html = replay_of(&title, &cases)
         .and_then(|r| r.to_html().map_err(hri_api::ApiError::config))

@@ -9,16 +9,151 @@ use crate::error::ApiError;
 use crate::study::{Scenario, StudyKind};
 use hri_loop::{RunFailure, Trace};
 pub use hri_replay::{Case, Replay, ReplayError, Role, Series, Stop};
+use std::path::{Path, PathBuf};
 
 /// One run to replay: its scenario, its trace and where it stopped, if it did.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct ReplayRun<'a> {
     /// The scenario as it ran.
     pub scenario: &'a Scenario,
     /// Its trace (the loop's channels, then the joint positions `q1 … qN`).
     pub trace: &'a Trace,
-    /// Its fault, when it stopped at one.
-    pub failure: Option<&'a RunFailure>,
+    /// Where it stopped at a fault, when it did.
+    pub stop: Option<Stop>,
+}
+
+impl<'a> ReplayRun<'a> {
+    /// A run of `scenario` with its `trace` and its `failure`, if any.
+    pub fn new(scenario: &'a Scenario, trace: &'a Trace, failure: Option<&RunFailure>) -> Self {
+        Self {
+            scenario,
+            trace,
+            stop: failure.map(|f| Stop {
+                t_s: f.t_s,
+                message: f.message.clone(),
+            }),
+        }
+    }
+}
+
+/// A replay's title from its runs' names: the stem of a study's pair (`panda` of
+/// `panda-fixed` and `panda-adaptive`), else the names.
+pub fn title_of(names: &[&str]) -> String {
+    if let [a, b] = names {
+        for (x, y) in [(a, b), (b, a)] {
+            if let (Some(s), Some(t)) = (x.strip_suffix("-fixed"), y.strip_suffix("-adaptive")) {
+                if s == t {
+                    return s.to_string();
+                }
+            }
+        }
+    }
+    names.join(", ")
+}
+
+/// Write `replay` to `path` whole or not at all (a temporary beside it, renamed over it).
+pub fn write_replay(replay: &Replay, path: &Path) -> Result<(), ApiError> {
+    let html = replay.to_html().map_err(ApiError::config)?;
+    let name = path
+        .file_name()
+        .map_or("replay.html".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let io = |e: std::io::Error| ApiError::Run(format!("writing {}: {e}", path.display()));
+    std::fs::write(&tmp, html).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io(e)
+    })
+}
+
+/// The replay of a run folder as `cargo xtask reproduce` writes one: `summary.json`'s
+/// scenarios (each exactly as it ran) and runs (where each stopped), each run's trace
+/// `<name>.csv` or `<name>.incomplete.csv`. An error names the missing or unreadable file.
+pub fn replay_dir(dir: &Path) -> Result<Replay, ApiError> {
+    let summary_path = dir.join("summary.json");
+    let text = read(&summary_path)?;
+    let summary: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| ApiError::Run(format!("{}: {e}", summary_path.display())))?;
+    let configs = summary["scenarios"].as_array().ok_or_else(|| {
+        ApiError::Run(format!("{}: no `scenarios` array", summary_path.display()))
+    })?;
+    let mut scenarios = Vec::with_capacity(configs.len());
+    let mut traces = Vec::with_capacity(configs.len());
+    let mut stops = Vec::with_capacity(configs.len());
+    for (k, config) in configs.iter().enumerate() {
+        let toml_text = toml::to_string(&without_nulls(config.clone()))
+            .map_err(|e| ApiError::Run(format!("{}: scenario {k}: {e}", summary_path.display())))?;
+        let scenario = Scenario::from_toml_in(&toml_text, dir)?;
+        let file = trace_file(dir, scenario.name())?;
+        traces.push(
+            hri_loop::read_trace(read(&file)?.as_bytes())
+                .map_err(|e| ApiError::Run(format!("{}: {e}", file.display())))?,
+        );
+        stops.push(stop_in(&summary, scenario.name()));
+        scenarios.push(scenario);
+    }
+    let runs: Vec<ReplayRun<'_>> = scenarios
+        .iter()
+        .zip(&traces)
+        .zip(stops)
+        .map(|((scenario, trace), stop)| ReplayRun {
+            scenario,
+            trace,
+            stop,
+        })
+        .collect();
+    let names: Vec<&str> = scenarios.iter().map(Scenario::name).collect();
+    replay_of(&title_of(&names), &runs)
+}
+
+fn read(path: &Path) -> Result<String, ApiError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| ApiError::Run(format!("cannot read {}: {e}", path.display())))
+}
+
+/// The trace of run `name` in `dir`: whole, else partial; an error names both.
+fn trace_file(dir: &Path, name: &str) -> Result<PathBuf, ApiError> {
+    let [whole, partial] = hri_loop::trace_file_names(name).map(|f| dir.join(f));
+    [&whole, &partial]
+        .into_iter()
+        .find(|p| p.is_file())
+        .cloned()
+        .ok_or_else(|| {
+            ApiError::Run(format!(
+                "run `{name}` has no trace in {}: neither {} nor {} exists",
+                dir.display(),
+                whole.display(),
+                partial.display()
+            ))
+        })
+}
+
+/// Where `summary.json` says run `name` stopped.
+fn stop_in(summary: &serde_json::Value, name: &str) -> Option<Stop> {
+    let run = summary["runs"]
+        .as_array()?
+        .iter()
+        .find(|r| r["name"] == name)?;
+    let f = &run["failure"];
+    Some(Stop {
+        t_s: f["t_s"].as_f64()?,
+        message: f["message"].as_str()?.to_string(),
+    })
+}
+
+/// JSON without its nulls (an absent option), which TOML has no word for.
+fn without_nulls(v: serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    match v {
+        Value::Object(m) => Value::Object(
+            m.into_iter()
+                .filter(|(_, v)| !v.is_null())
+                .map(|(k, v)| (k, without_nulls(v)))
+                .collect(),
+        ),
+        Value::Array(a) => Value::Array(a.into_iter().map(without_nulls).collect()),
+        other => other,
+    }
 }
 
 /// The replay of `runs`, titled `title`: the header gives the first scenario's arm, inner law
@@ -138,10 +273,7 @@ fn case(r: &ReplayRun<'_>, role: Role) -> Result<Case, ApiError> {
     Ok(Case {
         name: s.name().to_string(),
         role: Some(role),
-        stopped: r.failure.map(|f| Stop {
-            t_s: f.t_s,
-            message: f.message.clone(),
-        }),
+        stopped: r.stop.clone(),
         t_s: col(tr, "t")?,
         skeleton_m,
         tool_rotation,

@@ -51,7 +51,8 @@ pub use hri_sim::Trace;
 pub use joints::{JointPeaks, JointRateFault, JointWatch, OverLimit, Quantity, limit_excursions};
 pub use metrics::{Metrics, OrientationMetrics};
 pub use output::{
-    RunSummary, trace_file_name, trace_file_names, write_csv, write_trace, write_trace_csv,
+    RunSummary, TraceReadError, read_trace, trace_file_name, trace_file_names, write_csv,
+    write_trace, write_trace_csv,
 };
 pub use overrides::{OverrideError, value_at_in, with_value_in, with_values_in};
 pub use run::{RunFailure, ScenarioRun, cost_ratio};

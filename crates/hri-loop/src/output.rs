@@ -73,6 +73,94 @@ pub fn write_trace(trace: &Trace, w: &mut dyn Write) -> io::Result<()> {
     w.flush()
 }
 
+/// Why a trace could not be read back.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TraceReadError {
+    /// The CSV could not be read.
+    #[error("trace: {0}")]
+    Csv(#[from] csv::Error),
+    /// A header cell is not `name [unit]`.
+    #[error("trace: header column {column} is `{cell}`, not `name [unit]`")]
+    Header {
+        /// The column (from 0).
+        column: usize,
+        /// What it holds.
+        cell: String,
+    },
+    /// A cell is not a number.
+    #[error("trace: row {row}, column `{channel}`: `{cell}` is not a number")]
+    Value {
+        /// The data row (from 1).
+        row: usize,
+        /// The column's channel.
+        channel: String,
+        /// What it holds.
+        cell: String,
+    },
+    /// A row has another number of cells than the header.
+    #[error("trace: row {row} has {got} values, the header {expected}")]
+    Width {
+        /// The data row (from 1).
+        row: usize,
+        /// Its cells.
+        got: usize,
+        /// The header's.
+        expected: usize,
+    },
+}
+
+/// A trace as [`write_trace`] wrote it (`name [unit]` headers, one row per output), read back
+/// with every value bit for bit.
+pub fn read_trace(r: impl io::Read) -> Result<Trace, TraceReadError> {
+    let mut csv = csv::Reader::from_reader(r);
+    let channels = csv
+        .headers()?
+        .iter()
+        .enumerate()
+        .map(|(column, cell)| {
+            cell.strip_suffix(']')
+                .and_then(|c| c.split_once(" ["))
+                .map(|(n, u)| (n.to_string(), u.to_string()))
+                .ok_or_else(|| TraceReadError::Header {
+                    column,
+                    cell: cell.to_string(),
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut values = Vec::new();
+    let mut rows = 0;
+    for (k, record) in csv.records().enumerate() {
+        let record = record?;
+        if record.len() != channels.len() {
+            return Err(TraceReadError::Width {
+                row: k + 1,
+                got: record.len(),
+                expected: channels.len(),
+            });
+        }
+        for (cell, (channel, _)) in record.iter().zip(&channels) {
+            values.push(cell.parse::<f64>().map_err(|_| TraceReadError::Value {
+                row: k + 1,
+                channel: channel.clone(),
+                cell: cell.to_string(),
+            })?);
+        }
+        rows += 1;
+    }
+    let refs: Vec<(&str, &str)> = channels
+        .iter()
+        .map(|(n, u)| (n.as_str(), u.as_str()))
+        .collect();
+    let mut trace = Trace::new(&refs, rows);
+    for row in values.chunks_exact(channels.len().max(1)) {
+        if let Some(slot) = trace.next_row() {
+            slot.copy_from_slice(row);
+        }
+    }
+    Ok(trace)
+}
+
 /// Write a trace as a CSV file ([`write_trace`]) atomically: `path` holds the whole trace or
 /// what it held before, never a part ([`hri_output::write_atomic`]).
 pub fn write_trace_csv(trace: &Trace, path: &Path) -> Result<FileRecord, OutputError> {

@@ -18,6 +18,7 @@ mod own_arm;
 mod paper_study;
 mod pose_panda;
 mod pose_study;
+mod replay;
 mod sensing;
 mod strict_inputs;
 mod tidy;
