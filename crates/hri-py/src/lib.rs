@@ -12,6 +12,7 @@
 mod arm;
 mod controllers;
 mod convert;
+mod replay;
 mod sensing;
 
 use arm::PyArm;
@@ -410,8 +411,8 @@ impl PyScenario {
     /// Run it (the GIL is released while Rust runs).
     fn run(&self, py: Python<'_>) -> PyResult<PyRun> {
         let scenario = self.scenario.clone();
-        let run = py.detach(move || scenario.run()).map_err(api_err)?;
-        Ok(PyRun { run })
+        let run = py.detach(|| scenario.run()).map_err(api_err)?;
+        Ok(PyRun { run, scenario })
     }
 
     fn __repr__(&self) -> String {
@@ -624,8 +625,10 @@ type Three<'py> = (
 /// The result of a run: every trace channel as a float64 array, the metrics, and the failure
 /// if the run stopped early.
 #[pyclass(module = "hri_impedance", name = "Run", frozen)]
-struct PyRun {
-    run: RunRecord,
+pub(crate) struct PyRun {
+    pub(crate) run: RunRecord,
+    /// The scenario it is a run of (for its replay).
+    pub(crate) scenario: Scenario,
 }
 
 #[pymethods]
@@ -924,6 +927,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sensing::PySensor>()?;
     m.add_class::<sensing::PyObserver>()?;
     m.add_class::<PySweep>()?;
+    m.add_class::<replay::PyReplay>()?;
+    m.add_function(wrap_pyfunction!(replay::replay, m)?)?;
     m.add_function(wrap_pyfunction!(paper_study, m)?)?;
     m.add_function(wrap_pyfunction!(arm_study, m)?)?;
     m.add_function(wrap_pyfunction!(run_many, m)?)?;

@@ -4,7 +4,8 @@ The scheme of "Neural Impedance Adaption for Assistive Human-Robot Interaction":
 loop's barrier-Lyapunov law (24) with the weight law (16), the reference model (2) and the
 outer loop's impedance adaptation (28)-(34), in cascade (Algorithm 1). The Rust crates do the
 work (the native module `hri_impedance._native`); the traces come back as numpy arrays.
-`hri_impedance.dask` runs a `Sweep` on a Dask cluster.
+`hri_impedance.dask` runs a `Sweep` on a Dask cluster; `replay` writes a run as one HTML file
+to watch offline (and shows it inline in Jupyter).
 """
 
 from ._native import (
@@ -18,6 +19,7 @@ from ._native import (
     ImpedanceLoop,
     InnerLoop,
     MomentumObserver,
+    Replay,
     Run,
     RunError,
     Scenario,
@@ -28,6 +30,7 @@ from ._native import (
     arm_study,
     paper_replay,
     paper_study,
+    replay,
     run_many,
 )
 
@@ -42,6 +45,7 @@ __all__ = [
     "ImpedanceLoop",
     "InnerLoop",
     "MomentumObserver",
+    "Replay",
     "Run",
     "RunError",
     "Scenario",
@@ -52,5 +56,6 @@ __all__ = [
     "arm_study",
     "paper_replay",
     "paper_study",
+    "replay",
     "run_many",
 ]

@@ -27,6 +27,7 @@ __all__ = [
     "ImpedanceLoop",
     "InnerLoop",
     "MomentumObserver",
+    "Replay",
     "Run",
     "RunError",
     "Scenario",
@@ -37,6 +38,7 @@ __all__ = [
     "arm_study",
     "paper_replay",
     "paper_study",
+    "replay",
     "run_many",
 ]
 """A vector: a real numpy array (float64, float32, integers of at most 53 bits; one axis, a row
@@ -182,6 +184,32 @@ class Run:
     @property
     def limit_excursions(self) -> list[str]:
         """The joints' excursions over those limits, in words; empty when none."""
+
+@final
+class Replay:
+    """A run watched offline: one self-contained HTML file (three.js inlined), the arm moving
+    with the human's push, the barrier and B_r as it adapts; Jupyter shows it inline."""
+
+    @property
+    def html(self) -> str:
+        """The whole file's text."""
+    @property
+    def title(self) -> str:
+        """The study's pair stem, or the runs' names."""
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write it to path whole or not at all."""
+    def _repr_html_(self) -> str:
+        """Jupyter's inline view (the file in a frame)."""
+
+def replay(
+    runs: Run | Sequence[Run] | str | os.PathLike[str],
+    path: Optional[str | os.PathLike[str]] = None,
+    *,
+    title: Optional[str] = None,
+) -> Replay:
+    """The replay of a Run, of a list of Runs (a study's pair: the adaptive run solid, the fixed
+    one as a ghost), or of a run folder `cargo xtask reproduce` wrote; with path, also written
+    there whole or not at all. RunError naming a missing summary.json or trace."""
 
 def paper_study() -> dict[str, Any]:
     """Both cases of the paper's study on two threads: {"fixed": metrics, "adaptive": metrics,
