@@ -167,8 +167,9 @@ fn the_dependency_rules_hold() {
     // The tools and the plant stand alone: no workspace crate but the shared validation
     // vocabulary, which depends on none.
     let workspace: Vec<&String> = deps.keys().collect();
-    let alone: [(&str, &[&str]); 8] = [
+    let alone: [(&str, &[&str]); 9] = [
         ("hri-config", &[]),
+        ("hri-replay", &[]),
         ("hri-so3", &["hri-config"]),
         ("hri-control", &["hri-config"]),
         ("hri-output", &[]),
