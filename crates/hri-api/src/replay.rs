@@ -36,6 +36,59 @@ impl<'a> ReplayRun<'a> {
     }
 }
 
+/// A trace from named columns, for a run driven outside the library (a MuJoCo loop): every
+/// column as long as the first, the units those the scenario's own runs record (`""` for a
+/// channel they do not). What the replay draws needs `t`, `x*`, `x_d*`, `x_m*`, `f_h*`,
+/// `b_r*`, `cost_c` and the joint positions `q1 … qN` (an error names the first missing).
+pub fn trace_from_columns(
+    scenario: &Scenario,
+    columns: &[(String, Vec<f64>)],
+) -> Result<Trace, ApiError> {
+    let rows = columns.first().map_or(0, |(_, v)| v.len());
+    if let Some((name, v)) = columns.iter().find(|(_, v)| v.len() != rows) {
+        return Err(ApiError::Shape {
+            name: name.clone(),
+            len: v.len(),
+            expected: rows,
+            what: "one value per row, as the first column",
+        });
+    }
+    let units = hri_loop::coupled::channels(scenario.task_dim());
+    let unit_of = |name: &str| {
+        units
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or("", |(_, u)| *u)
+    };
+    let joint_unit = |name: &str| {
+        let joint = name.strip_prefix('q')?.parse::<usize>().ok()?;
+        (joint > 0).then_some("rad")
+    };
+    let channels: Vec<(&str, &str)> = columns
+        .iter()
+        .map(|(n, _)| {
+            let u = unit_of(n);
+            (
+                n.as_str(),
+                if u.is_empty() {
+                    joint_unit(n).unwrap_or("")
+                } else {
+                    u
+                },
+            )
+        })
+        .collect();
+    let mut trace = Trace::new(&channels, rows);
+    for i in 0..rows {
+        if let Some(row) = trace.next_row() {
+            row.iter_mut()
+                .zip(columns)
+                .for_each(|(v, (_, c))| *v = c[i]);
+        }
+    }
+    Ok(trace)
+}
+
 /// A replay's title from its runs' names: the stem of a study's pair (`panda` of
 /// `panda-fixed` and `panda-adaptive`), else the names.
 pub fn title_of(names: &[&str]) -> String {

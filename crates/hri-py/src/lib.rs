@@ -175,7 +175,7 @@ fn serde_to_py<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bou
 /// table with a `model` or a `urdf`). Immutable: `with_value` returns a changed copy.
 #[pyclass(module = "hri_impedance", name = "Scenario", frozen)]
 #[derive(Clone)]
-struct PyScenario {
+pub(crate) struct PyScenario {
     pub(crate) scenario: Scenario,
 }
 

@@ -1,11 +1,61 @@
 //! `hri_impedance.replay`: a run watched offline, one self-contained HTML file (beyond the
 //! paper; `hri_api::replay`, the file `cargo xtask reproduce` writes as `replay.html`).
 
-use crate::{PyRun, api_err};
-use hri_api::replay::{Replay, ReplayRun, replay_dir, replay_of, title_of, write_replay};
+use crate::{PyRun, PyScenario, api_err};
+use hri_api::replay::{
+    Replay, ReplayRun, Stop, replay_dir, replay_of, title_of, trace_from_columns, write_replay,
+};
+use hri_api::{Scenario, Trace};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use std::collections::BTreeMap;
 use std::path::PathBuf;
+
+/// What `replay` was given of one run: its scenario, its trace, where it stopped.
+struct Given {
+    scenario: Scenario,
+    trace: Trace,
+    stop: Option<Stop>,
+}
+
+const WHAT: &str = "replay(runs): give a Run, a (Scenario, {channel: array}[, (t_s, message)]) \
+                    of a run driven elsewhere, a list of them, or a run folder (str or path)";
+
+/// A run driven outside the library: its scenario, its columns, its stop.
+type Driven<'py> = (
+    PyRef<'py, PyScenario>,
+    BTreeMap<String, Vec<f64>>,
+    Option<(f64, String)>,
+);
+
+/// One run: a `Run`, or a scenario with the traces of a run driven outside the library.
+fn given(item: &Bound<'_, PyAny>) -> PyResult<Given> {
+    if let Ok(run) = item.extract::<PyRef<'_, PyRun>>() {
+        return Ok(Given {
+            scenario: run.scenario.clone(),
+            trace: run.run.trace.clone(),
+            stop: run.run.failure.as_ref().map(|f| Stop {
+                t_s: f.t_s,
+                message: f.message.clone(),
+            }),
+        });
+    }
+    let (scenario, columns, stop): Driven<'_> = if let Ok((s, c)) = item.extract() {
+        (s, c, None)
+    } else {
+        let (s, c, f) = item.extract().map_err(|_| PyTypeError::new_err(WHAT))?;
+        (s, c, Some(f))
+    };
+    // `t` first: the other columns are held to its length.
+    let mut columns: Vec<(String, Vec<f64>)> = columns.into_iter().collect();
+    columns.sort_by_key(|(n, _)| n != "t");
+    let trace = trace_from_columns(&scenario.scenario, &columns).map_err(api_err)?;
+    Ok(Given {
+        scenario: scenario.scenario.clone(),
+        trace,
+        stop: stop.map(|(t_s, message)| Stop { t_s, message }),
+    })
+}
 
 /// A replay: its HTML (`html`), `save(path)`, and shown inline by Jupyter.
 #[pyclass(module = "hri_impedance", name = "Replay", frozen)]
@@ -56,8 +106,9 @@ impl PyReplay {
     }
 }
 
-/// The replay of `runs`: a `Run`, a list of them (a study's pair: the adaptive run solid, the
-/// fixed one as a ghost), or a run folder that `cargo xtask reproduce` wrote (its
+/// The replay of `runs`: a `Run`, a run driven outside the library as `(Scenario, {channel:
+/// array})` (and its stop `(t_s, message)`), a list of them (a study's pair: the adaptive run
+/// solid, the fixed one as a ghost), or a run folder that `cargo xtask reproduce` wrote (its
 /// `summary.json` and traces). With `path`, also written there whole or not at all.
 #[pyfunction]
 #[pyo3(signature = (runs, path = None, *, title = None))]
@@ -70,20 +121,28 @@ pub(crate) fn replay(
     let mut replay = if let Ok(dir) = runs.extract::<PathBuf>() {
         py.detach(|| replay_dir(&dir)).map_err(api_err)?
     } else {
-        let list: Vec<PyRef<'_, PyRun>> = if let Ok(one) = runs.extract::<PyRef<'_, PyRun>>() {
-            vec![one]
+        let items: Vec<Bound<'_, PyAny>> = if runs.extract::<PyRef<'_, PyRun>>().is_ok()
+            || runs
+                .extract::<(PyRef<'_, PyScenario>, Bound<'_, PyAny>)>()
+                .is_ok()
+            || runs
+                .extract::<(PyRef<'_, PyScenario>, Bound<'_, PyAny>, Bound<'_, PyAny>)>()
+                .is_ok()
+        {
+            vec![runs.clone()]
         } else {
-            runs.extract().map_err(|_| {
-                PyTypeError::new_err(
-                    "replay(runs): give a Run, a list of Runs or a run folder (str or path)",
-                )
-            })?
+            runs.extract().map_err(|_| PyTypeError::new_err(WHAT))?
         };
-        let cases: Vec<ReplayRun<'_>> = list
+        let given = items.iter().map(given).collect::<PyResult<Vec<_>>>()?;
+        let cases: Vec<ReplayRun<'_>> = given
             .iter()
-            .map(|r| ReplayRun::new(&r.scenario, &r.run.trace, r.run.failure.as_ref()))
+            .map(|g| ReplayRun {
+                scenario: &g.scenario,
+                trace: &g.trace,
+                stop: g.stop.clone(),
+            })
             .collect();
-        let names: Vec<&str> = list.iter().map(|r| r.run.name.as_str()).collect();
+        let names: Vec<&str> = given.iter().map(|g| g.scenario.name()).collect();
         replay_of(&title_of(&names), &cases).map_err(api_err)?
     };
     if let Some(t) = title {

@@ -4,6 +4,7 @@ import json
 import pathlib
 import subprocess
 
+import numpy as np
 import pytest
 
 import hri_impedance as hri
@@ -67,7 +68,24 @@ def test_a_run_folder_replays_and_a_missing_one_is_named(tmp_path):
 
 
 def test_anything_else_is_refused_by_type():
-    with pytest.raises(TypeError, match="a Run, a list of Runs or a run folder"):
-        hri.replay(42)
+    for bad in (42, [42], [("not a scenario", {})]):
+        with pytest.raises(TypeError, match=r"give a Run, a \(Scenario"):
+            hri.replay(bad)
     with pytest.raises(hri.ConfigError, match="at least one run"):
         hri.replay([])
+
+
+def test_a_run_driven_elsewhere_replays_from_its_traces():
+    s = short(hri.Scenario.arm("panda", "adaptive"), 0.5)
+    run = s.run()
+    # What a MuJoCo loop would hand over: its own arrays by channel name.
+    traces = {k: v.copy() for k, v in run.traces().items()}
+    assert scene_of(hri.replay((s, traces)).html) == scene_of(hri.replay(run).html)
+    stopped = scene_of(hri.replay((s, traces, (0.25, "stopped by hand"))).html)
+    assert stopped["cases"][0]["stopped"] == {"t_s": 0.25, "message": "stopped by hand"}
+    del traces["q3"]
+    with pytest.raises(hri.HriError, match="q3"):
+        hri.replay((s, traces))
+    traces["q3"] = np.zeros(3)
+    with pytest.raises(hri.ShapeError, match="q3"):
+        hri.replay((s, traces))

@@ -201,15 +201,23 @@ class Replay:
     def _repr_html_(self) -> str:
         """Jupyter's inline view (the file in a frame)."""
 
+_Driven = Union[
+    tuple[Scenario, Mapping[str, npt.ArrayLike]],
+    tuple[Scenario, Mapping[str, npt.ArrayLike], tuple[float, str]],
+]
+
 def replay(
-    runs: Run | Sequence[Run] | str | os.PathLike[str],
+    runs: Run | _Driven | Sequence[Run | _Driven] | str | os.PathLike[str],
     path: Optional[str | os.PathLike[str]] = None,
     *,
     title: Optional[str] = None,
 ) -> Replay:
-    """The replay of a Run, of a list of Runs (a study's pair: the adaptive run solid, the fixed
-    one as a ghost), or of a run folder `cargo xtask reproduce` wrote; with path, also written
-    there whole or not at all. RunError naming a missing summary.json or trace."""
+    """The replay of a Run, of a run driven outside the library (a MuJoCo loop) as (Scenario,
+    {channel: array}[, (t_s, message) of its stop]) with the channels a Run has (t, x1.., x_d1..,
+    x_m1.., f_h1.., b_r1.., cost_c, q1..qN), of a list of them (a study's pair: the adaptive run
+    solid, the fixed one as a ghost), or of a run folder `cargo xtask reproduce` wrote; with
+    path, also written there whole or not at all. RunError naming a missing summary.json,
+    trace or channel."""
 
 def paper_study() -> dict[str, Any]:
     """Both cases of the paper's study on two threads: {"fixed": metrics, "adaptive": metrics,
