@@ -50,6 +50,20 @@ fn quick_run(out: &Path) -> (bool, String, String) {
         .arg(out))
 }
 
+/// The paper's fixed case so stiff (`ks = 1e9`) that it stops at its start, as
+/// `<dir>/stiff.toml`, named `stiff`.
+fn stiff_scenario(dir: &Path) -> PathBuf {
+    let cfg = dir.join("stiff.toml");
+    fs::write(
+        &cfg,
+        PAPER_FIXED
+            .replacen("ks = [200.0, 200.0]", "ks = [1e9, 1e9]", 1)
+            .replacen("name = \"paper-fixed\"", "name = \"stiff\"", 1),
+    )
+    .unwrap();
+    cfg
+}
+
 /// The names in `dir` (none if it does not exist).
 fn listing(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = fs::read_dir(dir)
@@ -928,14 +942,7 @@ fn merge_and_verify_say_what_is_wrong() {
     assert!(ok, "{err}");
 
     // A run that stops at its start: its files are whole, verify says the run is not.
-    let cfg = dir.join("stiff.toml");
-    fs::write(
-        &cfg,
-        PAPER_FIXED
-            .replacen("ks = [200.0, 200.0]", "ks = [1e9, 1e9]", 1)
-            .replacen("name = \"paper-fixed\"", "name = \"stiff\"", 1),
-    )
-    .unwrap();
+    let cfg = stiff_scenario(&dir);
     let out = dir.join("stopped");
     let (ok, _, err) = run(xtask()
         .args([
@@ -1631,14 +1638,7 @@ fn a_study_writes_its_replay_and_no_replay_skips_it() {
     assert!(!listing(&out).contains(&"replay.html".to_string()));
 
     // A run that stops at its start is still replayed, up to its fault and marked there.
-    let cfg = dir.join("stiff.toml");
-    fs::write(
-        &cfg,
-        PAPER_FIXED
-            .replacen("ks = [200.0, 200.0]", "ks = [1e9, 1e9]", 1)
-            .replacen("name = \"paper-fixed\"", "name = \"stiff\"", 1),
-    )
-    .unwrap();
+    let cfg = stiff_scenario(&dir);
     let out = dir.join("stopped");
     let (ok, _, _) = run(xtask()
         .args([

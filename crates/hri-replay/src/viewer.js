@@ -236,153 +236,191 @@ function legend(scene, forceScale) {
     (scene.cases.some((c) => c.torque) ? item(COLORS.torque, "human torque (same scale, N·m)") : "") + " · positions in m, world axes (x red, y green, z blue)";
 }
 
-async function main() {
-  const scene = JSON.parse(document.getElementById("scene").textContent);
-  const { THREE, OrbitControls } = await loadThree();
-  header(scene);
+// Every case's channels, with the force's norm and the B_r lines the panel draws.
+async function decodeAll(scene) {
   const data = [];
   for (const c of scene.cases) {
     const ch = await decode(c);
     const fnorm = ch.t.map((_, i) => Math.hypot(ch.f0[i], ch.f1[i], ch.f2[i]));
     data.push({ ch, t: ch.t, fnorm, br: c.b_r.map((b) => ch[b.channel]), bo: c.b_r_rotational.map((b) => ch[b.channel]) });
   }
-  const tMax = Math.max(...data.map((d) => d.t[d.t.length - 1]));
-  const view = document.getElementById("view");
-  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-  renderer.setPixelRatio(window.devicePixelRatio || 1);
-  view.appendChild(renderer.domElement);
+  return data;
+}
+
+// The barrier: the ball ‖x − x_m‖ < κ_e around the reference (a circle on a planar task).
+function barrierOf(THREE, scene) {
+  const k = scene.kappa_e_m;
+  if (scene.planar) {
+    const ring = [];
+    for (let a = 0; a <= 128; a++) ring.push(new THREE.Vector3(k * Math.cos((a * Math.PI) / 64), k * Math.sin((a * Math.PI) / 64), 0));
+    return new THREE.Line(new THREE.BufferGeometry().setFromPoints(ring), new THREE.LineBasicMaterial({ color: COLORS.reference, transparent: true, opacity: 0.8 }));
+  }
+  const ball = new THREE.Mesh(new THREE.SphereGeometry(k, 32, 20), new THREE.MeshBasicMaterial({ color: COLORS.reference, transparent: true, opacity: 0.08, depthWrite: false }));
+  ball.add(new THREE.LineSegments(new THREE.WireframeGeometry(new THREE.SphereGeometry(k, 12, 8)), new THREE.LineBasicMaterial({ color: COLORS.reference, transparent: true, opacity: 0.15 })));
+  return ball;
+}
+
+// One case's objects: its arm, paths, barrier, arrows, tool frame and fault mark.
+function caseParts(THREE, scene, c, ch, size) {
+  const n = c.frames, ghost = c.role === "ghost";
+  const g = new THREE.Group();
+  const a = arm(THREE, c, ch, ghost ? size.radius * 0.9 : size.radius);
+  g.add(a);
+  g.add(line(THREE, ch, "x", n, ghost ? COLORS.ghost : COLORS.primary, ghost ? 0.6 : 1, false));
+  if (!ghost) {
+    g.add(line(THREE, ch, "xd", n, COLORS.desired, 0.9, true));
+    g.add(line(THREE, ch, "xr", n, COLORS.reference, 0.9, false));
+  }
+  const barrier = !ghost && scene.kappa_e_m ? barrierOf(THREE, scene) : null;
+  if (barrier) g.add(barrier);
+  const force = arrow(THREE, COLORS.force), torque = arrow(THREE, COLORS.torque);
+  g.add(force); g.add(torque);
+  const axes = c.rotation ? toolAxes(THREE, 0.12 * size.reach) : null;
+  if (axes) g.add(axes);
+  const fault = new THREE.Mesh(new THREE.SphereGeometry(size.radius * 2.5, 16, 12), new THREE.MeshBasicMaterial({ color: 0xb00020, transparent: true, opacity: 0.7 }));
+  fault.visible = false;
+  g.add(fault);
+  return { group: g, c, ch, arm: a, force, torque, axes, fault, barrier };
+}
+
+// The world: lights, floor grid, axes, every case; sized by the arm's reach (the skeleton's
+// length at the start), the force arrows by the run's largest force.
+function buildWorld(THREE, scene, data) {
   const world = new THREE.Scene();
   world.background = new THREE.Color(0xf4f6f8);
   world.add(new THREE.HemisphereLight(0xffffff, 0x8899aa, 2.0));
   const sun = new THREE.DirectionalLight(0xffffff, 1.5);
   sun.position.set(2, -3, 4);
   world.add(sun);
-  // The reach: the skeleton's length at the start, which sizes the links, arrows and grid.
   const c0 = scene.cases[0], d0 = data[0].ch;
   let reach = 0;
   for (let p = 1; p < c0.points; p++) reach += vec(THREE, d0, "s" + p + "_", 0).distanceTo(vec(THREE, d0, "s" + (p - 1) + "_", 0));
   reach = reach || 1;
-  const radius = Math.max(0.012 * reach, 0.004);
+  const size = { reach, radius: Math.max(0.012 * reach, 0.004) };
   const grid = new THREE.GridHelper(2 * reach, 20, 0xbbbbbb, 0xdddddd);
   grid.rotation.x = Math.PI / 2; // into the x-y plane: the floor in 3-D, the arm's plane when planar
   world.add(grid);
   world.add(new THREE.AxesHelper(0.2 * reach));
   const fMax = Math.max(1e-9, ...data.map((d) => Math.max(...d.fnorm)));
-  const forceScale = (0.3 * reach) / fMax;
-  const parts = scene.cases.map((c, k) => {
-    const ch = data[k].ch, n = c.frames, ghost = c.role === "ghost";
-    const g = new THREE.Group();
-    const a = arm(THREE, c, ch, ghost ? radius * 0.9 : radius);
-    g.add(a);
-    g.add(line(THREE, ch, "x", n, ghost ? COLORS.ghost : COLORS.primary, ghost ? 0.6 : 1, false));
-    if (!ghost) {
-      g.add(line(THREE, ch, "xd", n, COLORS.desired, 0.9, true));
-      g.add(line(THREE, ch, "xr", n, COLORS.reference, 0.9, false));
+  const parts = scene.cases.map((c, k) => caseParts(THREE, scene, c, data[k].ch, size));
+  parts.forEach((p) => world.add(p.group));
+  return { world, parts, forceScale: (0.3 * reach) / fMax };
+}
+
+// Every case at time t: the arm, its arrows, its tool frame, its barrier and fault mark.
+function place(THREE, parts, t, forceScale) {
+  for (const p of parts) {
+    const i = frameAt(t, p.ch.t);
+    p.arm.userData.place(i);
+    const tool = vec(THREE, p.ch, "x", i);
+    p.force.userData.set(tool, vec(THREE, p.ch, "f", i), forceScale);
+    if (p.c.torque) p.torque.userData.set(tool, vec(THREE, p.ch, "tq", i), forceScale);
+    else p.torque.visible = false;
+    if (p.axes) {
+      const R = (k) => p.ch["R" + k][i];
+      const m = new THREE.Matrix4().set(R(0), R(1), R(2), 0, R(3), R(4), R(5), 0, R(6), R(7), R(8), 0, 0, 0, 0, 1);
+      p.axes.position.copy(tool);
+      p.axes.quaternion.setFromRotationMatrix(m);
     }
-    // The barrier: the ball ‖x − x_m‖ < κ_e around the reference (a circle on a planar task).
-    let barrier = null;
-    if (!ghost && scene.kappa_e_m) {
-      const k = scene.kappa_e_m;
-      if (scene.planar) {
-        const ring = [];
-        for (let a = 0; a <= 128; a++) ring.push(new THREE.Vector3(k * Math.cos((a * Math.PI) / 64), k * Math.sin((a * Math.PI) / 64), 0));
-        barrier = new THREE.Line(new THREE.BufferGeometry().setFromPoints(ring), new THREE.LineBasicMaterial({ color: COLORS.reference, transparent: true, opacity: 0.8 }));
-      } else {
-        barrier = new THREE.Mesh(new THREE.SphereGeometry(k, 32, 20), new THREE.MeshBasicMaterial({ color: COLORS.reference, transparent: true, opacity: 0.08, depthWrite: false }));
-        barrier.add(new THREE.LineSegments(new THREE.WireframeGeometry(new THREE.SphereGeometry(k, 12, 8)), new THREE.LineBasicMaterial({ color: COLORS.reference, transparent: true, opacity: 0.15 })));
-      }
-      g.add(barrier);
+    if (p.barrier) p.barrier.position.copy(vec(THREE, p.ch, "xr", i));
+    p.fault.visible = !!p.c.stopped && t >= p.c.stopped.t_s - 1e-12;
+    p.fault.position.copy(tool);
+  }
+}
+
+// The camera frames every path and the arm's start: their bounding box's centre, from a
+// distance that holds the box (from above on a planar task).
+function camera3(THREE, scene, data) {
+  const box = new THREE.Box3();
+  scene.cases.forEach((c, k) => {
+    const ch = data[k].ch;
+    for (let i = 0; i < c.frames; i += Math.max(1, Math.floor(c.frames / 500))) {
+      for (const name of ["x", "xd"]) box.expandByPoint(vec(THREE, ch, name, i));
     }
-    const force = arrow(THREE, COLORS.force), torque = arrow(THREE, COLORS.torque);
-    g.add(force); g.add(torque);
-    const axes = c.rotation ? toolAxes(THREE, 0.12 * reach) : null;
-    if (axes) g.add(axes);
-    const fault = new THREE.Mesh(new THREE.SphereGeometry(radius * 2.5, 16, 12), new THREE.MeshBasicMaterial({ color: 0xb00020, transparent: true, opacity: 0.7 }));
-    fault.visible = false;
-    g.add(fault);
-    world.add(g);
-    return { c, ch, arm: a, force, torque, axes, fault, barrier };
+    for (let p = 0; p < c.points; p++) box.expandByPoint(vec(THREE, ch, "s" + p + "_", 0));
   });
-  const camera = new THREE.PerspectiveCamera(40, 1, 0.01 * reach, 50 * reach);
-  const target = vec(THREE, d0, "xd", 0);
-  if (scene.planar) { camera.up.set(0, 1, 0); camera.position.set(target.x, target.y, target.z + 2.5 * reach); }
-  else { camera.up.set(0, 0, 1); camera.position.set(target.x + 1.2 * reach, target.y - 1.4 * reach, target.z + 0.8 * reach); }
+  const target = box.getCenter(new THREE.Vector3());
+  const r = Math.max(box.getSize(new THREE.Vector3()).length() / 2, 1e-3);
+  const camera = new THREE.PerspectiveCamera(40, 1, 0.01 * r, 100 * r);
+  const dir = scene.planar ? new THREE.Vector3(0, 0, 1) : new THREE.Vector3(1.2, -1.4, 0.8).normalize();
+  camera.up.set(0, scene.planar ? 1 : 0, scene.planar ? 0 : 1);
+  camera.position.copy(target).addScaledVector(dir, 2.6 * r);
+  return { camera, target };
+}
+
+// What a headless check reads of the page, on its <body>.
+function report(scene) {
+  document.body.dataset.time = String(replay.time);
+  document.body.dataset.cursorX = String(replay.cursorX);
+  document.body.dataset.stopped = scene.cases.filter((c) => c.stopped).map((c) => c.name + "@" + c.stopped.t_s).join(";");
+  document.body.dataset.loadMs = String(Math.round(performance.now()));
+  document.body.dataset.ready = "1";
+}
+
+async function main() {
+  const scene = JSON.parse(document.getElementById("scene").textContent);
+  const { THREE, OrbitControls } = await loadThree();
+  header(scene);
+  const data = await decodeAll(scene);
+  const tMax = Math.max(...data.map((d) => d.t[d.t.length - 1]));
+  const view = document.getElementById("view"), panel = document.getElementById("panel");
+  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(window.devicePixelRatio || 1);
+  view.appendChild(renderer.domElement);
+  const { world, parts, forceScale } = buildWorld(THREE, scene, data);
+  const { camera, target } = camera3(THREE, scene, data);
   const controls = new OrbitControls(camera, renderer.domElement);
   controls.target.copy(target);
   controls.update();
   legend(scene, forceScale);
+  const render = () => renderer.render(world, camera);
 
   const slider = document.getElementById("slider"), timeLabel = document.getElementById("time");
-  const panel = document.getElementById("panel");
+  const play = document.getElementById("play"), speed = document.getElementById("speed");
   const steps = Math.max(...scene.cases.map((c) => c.frames)) - 1;
   slider.max = String(steps);
   let t = 0, playing = false, last = null;
   function show(tt) {
     t = Math.min(Math.max(tt, 0), tMax);
-    for (const p of parts) {
-      const times = p.ch.t, i = frameAt(t, times);
-      p.arm.userData.place(i);
-      const tool = vec(THREE, p.ch, "x", i);
-      p.force.userData.set(tool, vec(THREE, p.ch, "f", i), forceScale);
-      if (p.c.torque) p.torque.userData.set(tool, vec(THREE, p.ch, "tq", i), forceScale);
-      else p.torque.visible = false;
-      if (p.axes) {
-        const R = (k) => p.ch["R" + k][i];
-        const m = new THREE.Matrix4().set(R(0), R(1), R(2), 0, R(3), R(4), R(5), 0, R(6), R(7), R(8), 0, 0, 0, 0, 1);
-        p.axes.position.copy(tool);
-        p.axes.quaternion.setFromRotationMatrix(m);
-      }
-      if (p.barrier) p.barrier.position.copy(vec(THREE, p.ch, "xr", i));
-      p.fault.visible = !!p.c.stopped && t >= p.c.stopped.t_s - 1e-12;
-      p.fault.position.copy(tool);
-    }
+    place(THREE, parts, t, forceScale);
     timeLabel.textContent = "t = " + t.toFixed(2) + " s / " + tMax.toFixed(1) + " s";
     slider.value = String(Math.round((t / tMax) * steps));
     drawPanel(panel, scene, data, t, tMax);
     replay.time = t;
   }
   function resize() {
-    const w = view.clientWidth, h = view.clientHeight;
-    renderer.setSize(w, h);
-    camera.aspect = w / Math.max(h, 1);
+    renderer.setSize(view.clientWidth, view.clientHeight);
+    camera.aspect = view.clientWidth / Math.max(view.clientHeight, 1);
     camera.updateProjectionMatrix();
     drawPanel(panel, scene, data, t, tMax);
   }
+  function setPlaying(on) { playing = on; last = null; play.textContent = on ? "pause" : "play"; }
   function frame(now) {
     if (playing) {
       if (last !== null) {
-        const next = t + ((now - last) / 1000) * Number(document.getElementById("speed").value);
-        show(next >= tMax ? tMax : next);
+        const next = t + ((now - last) / 1000) * Number(speed.value);
+        show(next);
         if (next >= tMax) setPlaying(false);
       }
       last = now;
     }
-    renderer.render(world, camera);
+    render();
     requestAnimationFrame(frame);
   }
-  const play = document.getElementById("play");
-  function setPlaying(on) { playing = on; last = null; play.textContent = on ? "pause" : "play"; }
   play.addEventListener("click", () => { if (!playing && t >= tMax) show(0); setPlaying(!playing); });
   slider.addEventListener("input", () => show((Number(slider.value) / steps) * tMax));
-  controls.addEventListener("change", () => renderer.render(world, camera));
+  controls.addEventListener("change", render);
   window.addEventListener("resize", resize);
   resize();
   show(0);
-  renderer.render(world, camera);
+  render();
   requestAnimationFrame(frame);
-  Object.assign(replay, {
-    ready: true, tMax, frames: steps + 1,
-    setTime: (tt) => { show(tt); renderer.render(world, camera); return replay.cursorX; },
-  });
+  Object.assign(replay, { ready: true, tMax, frames: steps + 1, setTime: (tt) => { show(tt); render(); return replay.cursorX; } });
   // `#t=<s>` in the address opens the replay at that time (a link to an instant, a headless
   // screenshot of it).
   const at = /[#&]t=([0-9.eE+-]+)/.exec(location.hash);
   if (at) replay.setTime(Number(at[1]));
-  document.body.dataset.time = String(replay.time);
-  document.body.dataset.cursorX = String(replay.cursorX);
-  document.body.dataset.stopped = scene.cases.filter((c) => c.stopped).map((c) => c.name + "@" + c.stopped.t_s).join(";");
-  document.body.dataset.loadMs = String(Math.round(performance.now()));
-  document.body.dataset.ready = "1";
+  report(scene);
 }
 
 main().catch(fail);
