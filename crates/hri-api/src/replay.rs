@@ -38,8 +38,9 @@ impl<'a> ReplayRun<'a> {
 
 /// A trace from named columns, for a run driven outside the library (a MuJoCo loop): every
 /// column as long as the first, the units those the scenario's own runs record (`""` for a
-/// channel they do not). What the replay draws needs `t`, `x*`, `x_d*`, `x_m*`, `f_h*`,
-/// `b_r*`, `cost_c` and the joint positions `q1 … qN` (an error names the first missing).
+/// channel they do not). What the replay draws needs `t`, `x*`, `x_d*`, `x_m*`, `f_h*` and the
+/// joint positions `q1 … qN` (an error names the first missing); `b_r*` when there is one
+/// (else the panel has no `B_r`), `cost_c` (else `C` from `f_h` by the trapezoid rule).
 pub fn trace_from_columns(
     scenario: &Scenario,
     columns: &[(String, Vec<f64>)],
@@ -339,10 +340,33 @@ fn case(r: &ReplayRun<'_>, role: Role) -> Result<Case, ApiError> {
         } else {
             None
         },
-        b_r: b_r(1..=s.task_dim().min(3))?,
-        b_r_rotational: if pose { b_r(4..=6)? } else { Vec::new() },
-        cost_n2s: col(tr, "cost_c")?,
+        b_r: if tr.index("b_r1").is_some() {
+            b_r(1..=s.task_dim().min(3))?
+        } else {
+            Vec::new()
+        },
+        b_r_rotational: if pose && tr.index("b_r4").is_some() {
+            b_r(4..=6)?
+        } else {
+            Vec::new()
+        },
+        cost_n2s: match tr.column("cost_c") {
+            Some(c) => c,
+            None => cost_of(tr, planar)?,
+        },
     })
+}
+
+/// `C = ∫‖f_H‖² dt` of the force's position rows by the trapezoid rule over the trace's rows,
+/// for a trace that does not carry it (a run driven outside the library).
+fn cost_of(tr: &Trace, planar: bool) -> Result<Vec<f64>, ApiError> {
+    let (t, f) = (col(tr, "t")?, points(tr, "f_h", 1, planar)?);
+    let sq = |p: &[f64; 3]| p.iter().map(|v| v * v).sum::<f64>();
+    let mut c = vec![0.0; t.len()];
+    for i in 1..t.len() {
+        c[i] = c[i - 1] + 0.5 * (t[i] - t[i - 1]) * (sq(&f[i]) + sq(&f[i - 1]));
+    }
+    Ok(c)
 }
 
 type Skeleton = (Vec<Vec<[f64; 3]>>, Option<Vec<[f64; 9]>>);

@@ -89,3 +89,15 @@ def test_a_run_driven_elsewhere_replays_from_its_traces():
     traces["q3"] = np.zeros(3)
     with pytest.raises(hri.ShapeError, match="q3"):
         hri.replay((s, traces))
+
+
+def test_a_run_driven_elsewhere_needs_no_b_r_or_c():
+    s = short(hri.Scenario.arm("panda", "adaptive"), 0.5)
+    run = s.run()
+    traces = {k: v for k, v in run.traces().items() if not k.startswith(("b_r", "cost_c"))}
+    case = scene_of(hri.replay((s, traces)).html)["cases"][0]
+    assert case["b_r"] == []
+    # C from the force by the trapezoid rule: the run's own C (RK4's quadrature) within 1 %.
+    c = [ch for ch in case["channels"] if ch["name"] == "c"][0]
+    c_end = c["offset"] + c["scale"] * 65535
+    assert c_end == pytest.approx(run.metrics["cost_c_n2s"], rel=1e-2)

@@ -169,11 +169,13 @@ function drawPanel(canvas, scene, data, t, tMax) {
   g.clearRect(0, 0, w, h);
   const rows = [
     { title: "‖f_H‖ (N), position rows", series: data.map((d, k) => [{ v: d.fnorm, c: k }]) },
-    { title: "B_r per axis (" + (scene.cases[0].b_r[0] ? scene.cases[0].b_r[0].unit : "") + ")", series: data.map((d, k) => d.br.map((v, a) => ({ v, c: k, a }))) },
+    { title: "B_r per axis (" + (scene.cases.find((c) => c.b_r.length) || { b_r: [{ unit: "" }] }).b_r[0].unit + ")", series: data.map((d, k) => d.br.map((v, a) => ({ v, c: k, a }))) },
     { title: "C = ∫‖f_H‖² dt (N²·s)", series: data.map((d, k) => [{ v: d.ch.c, c: k }]) },
   ];
+  // A run driven outside the library may carry no B_r: no row for it then.
+  if (!scene.cases.some((c) => c.b_r.length)) rows.splice(1, 1);
   const rot = scene.cases.find((c) => c.b_r_rotational.length);
-  if (rot) rows.splice(2, 0, { title: "rotational B_r per axis (" + rot.b_r_rotational[0].unit + ")", series: data.map((d, k) => d.bo.map((v, a) => ({ v, c: k, a }))) });
+  if (rot) rows.splice(rows.length - 1, 0, { title: "rotational B_r per axis (" + rot.b_r_rotational[0].unit + ")", series: data.map((d, k) => d.bo.map((v, a) => ({ v, c: k, a }))) });
   const left = 54, right = 10, rowH = h / rows.length;
   rows.forEach((row, r) => {
     const top = r * rowH + 18, bottom = (r + 1) * rowH - 22, pw = w - left - right;
