@@ -89,6 +89,7 @@ def run_in_mujoco(
     human_at_stages: bool = True,
     keep_damping: bool = False,
     observer_gain_per_s: float | None = None,
+    record: bool = False,
 ) -> dict[str, Any]:
     """One case in MuJoCo: C (and a pose task's C of the torque) and the largest ‖e1‖ of the
     position. `human_at_stages`: the human's force at each of RK4's stages, as the project
@@ -97,7 +98,9 @@ def run_in_mujoco(
     given the momentum observer's estimate of the human's force (beyond the paper; from
     MuJoCo's joints and the joints' total torques a torque sensor would read, the drives' held
     command and the robot's gravity compensation) instead of the force MuJoCo applies, whose
-    RMS error against that force is returned as `rms_error_n`."""
+    RMS error against that force is returned as `rms_error_n`. `record`: also the run's traces
+    at the scenario's output interval, as `traces` ({channel: array}: t, x, x_d, x_m, f_h, q),
+    for `hri.replay((s, traces))`."""
     model = panda_model(keep_damping)
     data = mujoco.MjData(model)
     arm = hri.Arm.from_scenario(s)  # the chain, its posture task
@@ -122,6 +125,8 @@ def run_in_mujoco(
         observer = hri.MomentumObserver(arm, observer_gain_per_s, torque_quadrature="held")
     error_sq = 0.0
     weights = np.array([1.0, 2.0, 2.0, 1.0]) * h / 6.0  # RK4's, over MuJoCo's four stages
+    every = max(1, round(s.value("time.output_interval_s") / h))
+    rows: list[list[float]] = []
 
     def passive(m: Any, d: Any) -> None:
         # Called at each of RK4's four stages: the human acts continuously at the tool, the
@@ -149,6 +154,8 @@ def run_in_mujoco(
             # e1 = x_m − x with x_m = x_d + x_b, the reference model's state before the step.
             x_b = np.array(cascade.state()["outer"][:3])
             worst_e1 = max(worst_e1, float(np.linalg.norm(sig[2][:3] + x_b - sig[0][:3])))
+            if record and k % every == 0:
+                rows.append([t, *sig[0][:3], *sig[2][:3], *(sig[2][:3] + x_b), *sig[5], *q])
             seen = sig
             if observer is not None:
                 # The drives hold the command over the step, the robot's compensation follows
@@ -164,6 +171,12 @@ def run_in_mujoco(
             held["tau"], held["f_h"] = cascade.step(t, *seen), sig[5]
             mujoco.mj_step(model, data)
         outer = cascade.state()["outer"]
+        if record:
+            # The last row at the final time, as the project's trace ends.
+            q = data.qpos.copy()
+            sig = measure(steps * h, q, data.qvel.copy())
+            x_m = sig[2][:3] + np.array(outer[:3])
+            rows.append([steps * h, *sig[0][:3], *sig[2][:3], *x_m, *sig[5], *q])
     finally:
         mujoco.set_mjcb_passive(None)
     assert held["stage"] == 4 * steps, held["stage"]
@@ -172,6 +185,11 @@ def run_in_mujoco(
         out["rms_error_n"] = (error_sq / steps) ** 0.5
     if s.task_dim == 6:
         out["cost_torque_n2m2s"] = held["torque"]
+    if record:
+        names = ["t", "x1", "x2", "x3", "x_d1", "x_d2", "x_d3", "x_m1", "x_m2", "x_m3"]
+        names += [f"f_h{i + 1}" for i in range(s.task_dim)] + [f"q{i + 1}" for i in range(7)]
+        table = np.array(rows)
+        out["traces"] = {n: table[:, k].copy() for k, n in enumerate(names)}
     return out
 
 
@@ -191,13 +209,18 @@ def observed(t_final: float) -> None:
     )
 
 
-def main(t_final: float, pose: bool) -> None:
+def main(t_final: float, pose: bool, replay: str | None = None) -> None:
+    """Both cases in MuJoCo against the project; with `replay`, the MuJoCo runs written there as
+    one replay (fixed as the ghost, adaptive solid)."""
+    driven = []
     for case in ("fixed", "adaptive"):
         study = hri.Scenario.arm_pose if pose else hri.Scenario.arm
         s = sampled(study("panda", case), t_final)
         ours = s.run()
         assert ours.completed, ours.failure
-        mj = run_in_mujoco(s)
+        mj = run_in_mujoco(s, record=replay is not None)
+        if replay is not None:
+            driven.append((s, mj["traces"]))
         c_ours, c_mj = ours.metrics["cost_c_n2s"], mj["cost_c_n2s"]
         print(
             f"{case:9s} C MuJoCo = {c_mj:.9f} N²s, project = {c_ours:.9f} N²s, "
@@ -210,12 +233,21 @@ def main(t_final: float, pose: bool) -> None:
                 f"{'':9s} C of the torque MuJoCo = {t_mj:.9f} N²m²s, project = {t_ours:.9f} "
                 f"N²m²s, relative difference {abs(t_mj - t_ours) / t_ours:.2e}"
             )
+    if replay is not None:
+        r = hri.replay(driven, replay, title="MuJoCo: " + ("panda-pose" if pose else "panda"))
+        print(f"replay of the MuJoCo runs: {replay} ({len(r.html) / 1e6:.2f} MB)")
 
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a not in ("--pose", "--observer")]
+    argv = sys.argv[1:]
+    replay_to = None
+    if "--replay" in argv:
+        k = argv.index("--replay")
+        replay_to = argv[k + 1]
+        argv = argv[:k] + argv[k + 2 :]
+    args = [a for a in argv if a not in ("--pose", "--observer")]
     t_final = float(args[0]) if args else 20.0
-    if "--observer" in sys.argv[1:]:
+    if "--observer" in argv:
         observed(t_final)
     else:
-        main(t_final, "--pose" in sys.argv[1:])
+        main(t_final, "--pose" in argv, replay_to)

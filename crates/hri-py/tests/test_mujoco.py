@@ -118,3 +118,32 @@ def test_the_example_runs():
         capture_output=True, text=True, check=True,
     ).stdout
     assert out.count("C of the torque") == 2, out
+
+
+def test_a_run_driven_in_mujoco_replays_as_the_projects_own(tmp_path):
+    """The MuJoCo run's traces, handed to `replay`, draw what the project's own run of the
+    scenario draws: the same arm, path and force (the runs agree to 1e-9)."""
+    import json
+
+    s = mp.sampled(hri.Scenario.arm("panda", "adaptive"), 0.5)
+    mj = mp.run_in_mujoco(s, record=True)
+    ours = s.run()
+
+    def case(html):
+        text = html.split('id="scene">', 1)[1].split("</script>", 1)[0]
+        return json.loads(text.replace("<\\/", "</"))["cases"][0]
+
+    a = case(hri.replay((s, mj["traces"])).html)
+    b = case(hri.replay(ours).html)
+    assert a["frames"] == b["frames"] == 51 and a["points"] == b["points"] == 9
+    # The quantised ranges of the skeleton, the tool's path and the force agree.
+    for ch_a, ch_b in zip(a["channels"], b["channels"]):
+        if ch_a["name"].startswith(("s", "x", "f")):
+            assert ch_a["name"] == ch_b["name"]
+            assert ch_a["offset"] == pytest.approx(ch_b["offset"], abs=1e-6), ch_a["name"]
+    out = tmp_path / "mujoco.html"
+    subprocess_out = __import__("subprocess").run(
+        [sys.executable, str(pathlib.Path(mp.__file__)), "0.3", "--replay", str(out)],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    assert "replay of the MuJoCo runs" in subprocess_out and out.stat().st_size > 100_000
