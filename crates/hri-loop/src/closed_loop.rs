@@ -131,7 +131,7 @@ pub mod channel {
 }
 
 /// The channels every planar scenario's loop records, `(name, unit)`, in the trace's column
-/// order; the plant's own follow them ([`crate::Plant::trace_channels`]: an arm's joint
+/// order; the plant's own follow them ([`crate::plant::Plant::trace_channels`]: an arm's joint
 /// positions `q1 … qN`).
 pub const CHANNELS: &[(&str, &str)] = &[
     (channel::T, "s"),
