@@ -419,9 +419,13 @@ async function main() {
   requestAnimationFrame(frame);
   Object.assign(replay, { ready: true, tMax, frames: steps + 1, setTime: (tt) => { show(tt); render(); return replay.cursorX; } });
   // `#t=<s>` in the address opens the replay at that time (a link to an instant, a headless
-  // screenshot of it).
+  // screenshot of it), by moving the slider there as a hand would.
   const at = /[#&]t=([0-9.eE+-]+)/.exec(location.hash);
-  if (at) replay.setTime(Number(at[1]));
+  if (at) {
+    slider.value = String(Math.round((Math.min(Math.max(Number(at[1]), 0), tMax) / tMax) * steps));
+    slider.dispatchEvent(new Event("input"));
+    render();
+  }
   report(scene);
 }
 
