@@ -111,6 +111,63 @@ fn differs(a: &image::Rgb<u8>, b: [u8; 3]) -> bool {
     a.0.iter().zip(b).any(|(x, y)| x.abs_diff(y) > TOLERANCE)
 }
 
+/// What the page showed at one instant: its screenshot, its 3-D view and the share of it
+/// drawn, the panel's cursor (px) and when it was ready (ms).
+struct Look {
+    png: Vec<u8>,
+    view: image::RgbImage,
+    drawn: f64,
+    cursor: f64,
+    ready_ms: String,
+}
+
+/// Open `url` (an instant of the replay): its DOM after the scripts (loaded, no error, every
+/// stop in `stopped` marked), then its screenshot (a view drawn beyond its background).
+fn look(browser: &Path, url: &str, profile: &Path, t: f64, stopped: &[String]) -> Result<Look> {
+    let dom = String::from_utf8_lossy(&browse(browser, url, "--dump-dom", profile)?).into_owned();
+    let data = body_data(&dom);
+    let get = |k: &str| data.get(k).map_or("", String::as_str);
+    ensure!(
+        get("ready") == "1",
+        "replay at t = {t} s did not finish loading: {data:?}"
+    );
+    ensure!(
+        get("errors") == "0",
+        "replay at t = {t} s: console errors: {data:?}"
+    );
+    for name in stopped {
+        ensure!(
+            get("stopped")
+                .split(';')
+                .any(|s| s.starts_with(&format!("{name}@"))),
+            "replay: run `{name}` stopped at a fault, the page does not mark it: {data:?}"
+        );
+    }
+    let shot = profile.with_extension("png");
+    browse(
+        browser,
+        url,
+        &format!("--screenshot={}", shot.display()),
+        profile,
+    )?;
+    let png = std::fs::read(&shot).with_context(|| format!("reading {}", shot.display()))?;
+    std::fs::remove_file(&shot).ok();
+    let view = view(&png)?;
+    let drawn = view.pixels().filter(|p| differs(p, BACKGROUND)).count() as f64
+        / f64::from(view.width() * view.height());
+    ensure!(
+        drawn > 0.01,
+        "replay at t = {t} s: the 3-D view is blank ({drawn:.4} drawn)"
+    );
+    Ok(Look {
+        png,
+        view,
+        drawn,
+        cursor: get("cursor-x").parse::<f64>().unwrap_or(f64::NAN),
+        ready_ms: get("load-ms").to_string(),
+    })
+}
+
 /// Open `html` at two instants of `t_final_s`, check what each shows, write the screenshots
 /// into `outputs`. `stopped` names the runs that stopped at a fault.
 pub(crate) fn check(
@@ -122,79 +179,44 @@ pub(crate) fn check(
     let browser = chromium()?;
     let profile = std::env::temp_dir().join(format!("hri-replay-chromium-{}", std::process::id()));
     let html = std::path::absolute(html)?;
-    let mut views = Vec::new();
-    let mut cursors = Vec::new();
-    let mut load_ms = Vec::new();
+    let mut looks = Vec::new();
     for (t, file) in instants(t_final_s).iter().zip(files(t_final_s)) {
         let url = format!("file://{}#t={t}", html.display());
-        let dom =
-            String::from_utf8_lossy(&browse(&browser, &url, "--dump-dom", &profile)?).into_owned();
-        let data = body_data(&dom);
-        let get = |k: &str| data.get(k).map_or("", String::as_str);
-        ensure!(
-            get("ready") == "1",
-            "replay at t = {t} s did not finish loading: {data:?}"
-        );
-        ensure!(
-            get("errors") == "0",
-            "replay at t = {t} s: console errors: {data:?}"
-        );
-        for name in stopped {
-            ensure!(
-                get("stopped")
-                    .split(';')
-                    .any(|s| s.starts_with(&format!("{name}@"))),
-                "replay: run `{name}` stopped at a fault, the page does not mark it: {data:?}"
-            );
-        }
-        cursors.push(get("cursor-x").parse::<f64>().unwrap_or(f64::NAN));
-        load_ms.push(get("load-ms").to_string());
-        let shot = profile.with_extension("png");
-        browse(
-            &browser,
-            &url,
-            &format!("--screenshot={}", shot.display()),
-            &profile,
-        )?;
-        let png = std::fs::read(&shot).with_context(|| format!("reading {}", shot.display()))?;
-        std::fs::remove_file(&shot).ok();
-        let v = view(&png)?;
-        let drawn = v.pixels().filter(|p| differs(p, BACKGROUND)).count() as f64
-            / f64::from(v.width() * v.height());
-        ensure!(
-            drawn > 0.01,
-            "replay at t = {t} s: the 3-D view is blank ({drawn:.4} drawn)"
-        );
-        outputs.write(&file, |w| w.write_all(&png))?;
-        views.push((v, drawn));
+        let l = look(&browser, &url, &profile, *t, stopped)?;
+        outputs.write(&file, |w| w.write_all(&l.png))?;
+        looks.push(l);
     }
     std::fs::remove_dir_all(&profile).ok();
-    let (a, b) = (&views[0].0, &views[1].0);
+    let (a, b) = (&looks[0], &looks[1]);
     let changed = a
+        .view
         .pixels()
-        .zip(b.pixels())
+        .zip(b.view.pixels())
         .filter(|(p, q)| differs(p, q.0))
         .count() as f64
-        / f64::from(a.width() * a.height());
+        / f64::from(a.view.width() * a.view.height());
     ensure!(
         changed > 1e-3,
         "replay: the view is the same at both instants ({changed:.5})"
     );
     ensure!(
-        cursors[1] > cursors[0],
-        "replay: the panel's cursor did not follow the time ({cursors:?})"
+        b.cursor > a.cursor,
+        "replay: the panel's cursor did not follow the time ({} → {})",
+        a.cursor,
+        b.cursor
     );
     println!(
         "replay in {}: loads without error at both instants, draws {:.1} % / {:.1} % of its \
          view, {:.1} % changes between them, the panel's cursor at {:.0} → {:.0} px, ready \
-         {} ms after navigation{}",
+         {} / {} ms after navigation{}",
         browser.display(),
-        100.0 * views[0].1,
-        100.0 * views[1].1,
+        100.0 * a.drawn,
+        100.0 * b.drawn,
         100.0 * changed,
-        cursors[0],
-        cursors[1],
-        load_ms.join(" / "),
+        a.cursor,
+        b.cursor,
+        a.ready_ms,
+        b.ready_ms,
         if stopped.is_empty() {
             String::new()
         } else {

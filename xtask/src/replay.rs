@@ -10,10 +10,49 @@ use std::time::Instant;
 /// The file's name in the output folder.
 pub(crate) const FILE: &str = "replay.html";
 
+/// The replay's files added to `planned` (with the screenshots when asked), and each config's
+/// scenario as the boundary has it, checked before the runs.
+pub(crate) fn plan<R: crate::study::Report<M>, const M: usize>(
+    configs: &[<R::Study as hri_arm::Study<M>>::Config],
+    screenshots: bool,
+    planned: &mut Vec<String>,
+) -> Result<Vec<hri_api::Scenario>> {
+    planned.push(FILE.to_string());
+    if screenshots {
+        planned.extend(crate::browser::files(crate::study::longest_final_time(
+            configs,
+        )));
+    }
+    Ok(configs
+        .iter()
+        .map(R::replay_scenario)
+        .collect::<Result<Vec<_>, _>>()?)
+}
+
+/// Write the replay; with `screenshots_at` (the longest final time), open it in a browser,
+/// check it and save its screenshots.
+pub(crate) fn finish<const M: usize>(
+    outputs: &RunOutputs,
+    scenarios: &[hri_api::Scenario],
+    runs: &[ScenarioRun<M>],
+    screenshots_at: Option<f64>,
+) -> Result<()> {
+    let html = write(outputs, scenarios, runs)?;
+    if let Some(t_final) = screenshots_at {
+        let stopped: Vec<String> = runs
+            .iter()
+            .filter(|r| r.failure.is_some())
+            .map(|r| r.name.clone())
+            .collect();
+        crate::browser::check(outputs, &html, t_final, &stopped)?;
+    }
+    Ok(())
+}
+
 /// Write the replay of `runs` (each of the scenario `scenarios[i]`) into `outputs`, whole or
 /// not at all, titled by the study's pair stem (or the runs' names); says its size and the time
 /// it took; returns its path.
-pub(crate) fn write<const M: usize>(
+fn write<const M: usize>(
     outputs: &RunOutputs,
     scenarios: &[hri_api::Scenario],
     runs: &[ScenarioRun<M>],

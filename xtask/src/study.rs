@@ -413,20 +413,9 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
     if req.scenario_files {
         planned.extend(names.iter().map(|n| format!("{n}.toml")));
     }
-    let replays = if req.no_replay {
-        None
-    } else {
-        planned.push(crate::replay::FILE.to_string());
-        if req.replay_screenshots {
-            planned.extend(crate::browser::files(longest_final_time(&configs)));
-        }
-        Some(
-            configs
-                .iter()
-                .map(R::replay_scenario)
-                .collect::<Result<Vec<_>, _>>()?,
-        )
-    };
+    let replays = (!req.no_replay)
+        .then(|| crate::replay::plan::<R, M>(&configs, req.replay_screenshots, &mut planned))
+        .transpose()?;
     let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
     // The files given and those the scenarios name (an arm's URDF), recorded in the manifest.
     let mut inputs: Vec<PathBuf> = req.inputs.clone();
@@ -477,15 +466,12 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
         )
     })?;
     if let Some(scenarios) = &replays {
-        let html = crate::replay::write(&outputs, scenarios, &runs)?;
-        if req.replay_screenshots {
-            let stopped: Vec<String> = runs
-                .iter()
-                .filter(|r| r.failure.is_some())
-                .map(|r| r.name.clone())
-                .collect();
-            crate::browser::check(&outputs, &html, t_final, &stopped)?;
-        }
+        crate::replay::finish(
+            &outputs,
+            scenarios,
+            &runs,
+            req.replay_screenshots.then_some(t_final),
+        )?;
     }
     plan.par_iter()
         .map(|(stem, figure)| {
@@ -508,7 +494,7 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
 }
 
 /// The longest final time of the scenarios (s).
-fn longest_final_time<C: StudyConfig>(configs: &[C]) -> f64 {
+pub(crate) fn longest_final_time<C: StudyConfig>(configs: &[C]) -> f64 {
     configs
         .iter()
         .map(|c| c.time().t_final_s)
