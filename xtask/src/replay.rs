@@ -10,23 +10,13 @@ use std::time::Instant;
 /// The file's name in the output folder.
 pub(crate) const FILE: &str = "replay.html";
 
-/// The replay's files added to `planned` (with the screenshots when asked), and each config's
-/// scenario as the boundary has it, checked before the runs.
-pub(crate) fn plan<R: crate::study::Report<M>, const M: usize>(
-    configs: &[<R::Study as hri_arm::Study<M>>::Config],
-    screenshots: bool,
-    planned: &mut Vec<String>,
-) -> Result<Vec<hri_api::Scenario>> {
+/// The replay's files added to `planned`: the replay, and with `screenshots_at` (the longest
+/// final time) its screenshots.
+pub(crate) fn plan(screenshots_at: Option<f64>, planned: &mut Vec<String>) {
     planned.push(FILE.to_string());
-    if screenshots {
-        planned.extend(crate::browser::files(crate::study::longest_final_time(
-            configs,
-        )));
+    if let Some(t_final) = screenshots_at {
+        planned.extend(crate::browser::files(t_final));
     }
-    Ok(configs
-        .iter()
-        .map(R::replay_scenario)
-        .collect::<Result<Vec<_>, _>>()?)
 }
 
 /// Write the replay; with `screenshots_at` (the longest final time), open it in a browser,

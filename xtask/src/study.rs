@@ -413,9 +413,19 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
     if req.scenario_files {
         planned.extend(names.iter().map(|n| format!("{n}.toml")));
     }
-    let replays = (!req.no_replay)
-        .then(|| crate::replay::plan::<R, M>(&configs, req.replay_screenshots, &mut planned))
-        .transpose()?;
+    let t_final = longest_final_time(&configs);
+    let shots_at = req.replay_screenshots.then_some(t_final);
+    let replays = if req.no_replay {
+        None
+    } else {
+        crate::replay::plan(shots_at, &mut planned);
+        Some(
+            configs
+                .iter()
+                .map(R::replay_scenario)
+                .collect::<Result<Vec<_>, _>>()?,
+        )
+    };
     let planned: Vec<&str> = planned.iter().map(String::as_str).collect();
     // The files given and those the scenarios name (an arm's URDF), recorded in the manifest.
     let mut inputs: Vec<PathBuf> = req.inputs.clone();
@@ -450,7 +460,6 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
     }
     let overrides = overrides_of(&req, also_changed)?;
     let settle: Vec<f64> = configs.iter().map(|c| c.time().settle_time_s).collect();
-    let t_final = longest_final_time(&configs);
     outputs.write("summary.json", |w| {
         R::write_summary(
             SummaryParts {
@@ -494,7 +503,7 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
 }
 
 /// The longest final time of the scenarios (s).
-pub(crate) fn longest_final_time<C: StudyConfig>(configs: &[C]) -> f64 {
+fn longest_final_time<C: StudyConfig>(configs: &[C]) -> f64 {
     configs
         .iter()
         .map(|c| c.time().t_final_s)
