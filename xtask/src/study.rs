@@ -350,15 +350,8 @@ pub(crate) fn apply<C: StudyConfig>(
 
 /// The pairs `<stem>-fixed` / `<stem>-adaptive` among the names, as `(stem, fixed, adaptive)`.
 pub(crate) fn pairs(names: &[String]) -> Vec<(String, usize, usize)> {
-    names
-        .iter()
-        .enumerate()
-        .filter_map(|(a, n)| {
-            let stem = n.strip_suffix("-adaptive")?;
-            let f = names.iter().position(|m| *m == format!("{stem}-fixed"))?;
-            Some((stem.to_string(), f, a))
-        })
-        .collect()
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    hri_api::study_pairs(&names)
 }
 
 /// Two scenarios of one run must not share a name: their files would overwrite each other

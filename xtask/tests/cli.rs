@@ -64,6 +64,20 @@ fn stiff_scenario(dir: &Path) -> PathBuf {
     cfg
 }
 
+/// `reproduce` of 0.2 s with neither figures nor the accuracy check (the output and the
+/// scenarios still to give).
+fn short_reproduce() -> Command {
+    let mut c = xtask();
+    c.args([
+        "reproduce",
+        "--t-final",
+        "0.2",
+        "--no-plots",
+        "--no-accuracy-check",
+    ]);
+    c
+}
+
 /// The names in `dir` (none if it does not exist).
 fn listing(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = fs::read_dir(dir)
@@ -1623,31 +1637,14 @@ fn a_study_writes_its_replay_and_no_replay_skips_it() {
     assert!(cases.iter().all(|c| c["stopped"].is_null()));
 
     let out = dir.join("without");
-    let (ok, _, err) = run(xtask()
-        .args([
-            "reproduce",
-            "--t-final",
-            "0.2",
-            "--no-plots",
-            "--no-accuracy-check",
-        ])
-        .arg("--no-replay")
-        .arg("--out")
-        .arg(&out));
+    let (ok, _, err) = run(short_reproduce().arg("--no-replay").arg("--out").arg(&out));
     assert!(ok, "{err}");
     assert!(!listing(&out).contains(&"replay.html".to_string()));
 
     // A run that stops at its start is still replayed, up to its fault and marked there.
     let cfg = stiff_scenario(&dir);
     let out = dir.join("stopped");
-    let (ok, _, _) = run(xtask()
-        .args([
-            "reproduce",
-            "--t-final",
-            "0.2",
-            "--no-plots",
-            "--no-accuracy-check",
-        ])
+    let (ok, _, _) = run(short_reproduce()
         .arg("--config")
         .arg(&cfg)
         .arg("--out")

@@ -52,7 +52,7 @@ pub use sensing::{
 };
 pub use study::{
     Case, Desired, Figures, PairResult, REPLAY_SIGNALS, Replay, RunRecord, Scenario, StudyKind,
-    Sweep, derive, paper_pair, paper_replay, run_many, run_pair,
+    Sweep, derive, paper_pair, paper_replay, run_many, run_pair, study_pairs,
 };
 
 /// The library's types a front end names (configurations, options, sweeps' inputs).

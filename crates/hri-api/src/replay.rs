@@ -34,10 +34,19 @@ impl<'a> ReplayRun<'a> {
             }),
         }
     }
+
+    /// A run driven outside the library, stopped at `stop` (`(t_s, message)`) if it did.
+    pub fn driven(scenario: &'a Scenario, trace: &'a Trace, stop: Option<(f64, String)>) -> Self {
+        Self {
+            scenario,
+            trace,
+            stop: stop.map(|(t_s, message)| Stop { t_s, message }),
+        }
+    }
 }
 
 /// A trace from named columns, for a run driven outside the library (a MuJoCo loop): every
-/// column as long as the first, the units those the scenario's own runs record (`""` for a
+/// column as long as `t`, the units those the scenario's own runs record (`""` for a
 /// channel they do not). What the replay draws needs `t`, `x*`, `x_d*`, `x_m*`, `f_h*` and the
 /// joint positions `q1 … qN` (an error names the first missing); `b_r*` when there is one
 /// (else the panel has no `B_r`), `cost_c` (else `C` from `f_h` by the trapezoid rule).
@@ -45,13 +54,17 @@ pub fn trace_from_columns(
     scenario: &Scenario,
     columns: &[(String, Vec<f64>)],
 ) -> Result<Trace, ApiError> {
-    let rows = columns.first().map_or(0, |(_, v)| v.len());
+    let rows = columns
+        .iter()
+        .find(|(n, _)| n == "t")
+        .map(|(_, v)| v.len())
+        .ok_or_else(|| ApiError::invalid("traces", "a run's traces need the time `t`"))?;
     if let Some((name, v)) = columns.iter().find(|(_, v)| v.len() != rows) {
         return Err(ApiError::Shape {
             name: name.clone(),
             len: v.len(),
             expected: rows,
-            what: "one value per row, as the first column",
+            what: "one value per row, as `t`",
         });
     }
     let units = hri_loop::coupled::channels(scenario.task_dim());
@@ -93,31 +106,17 @@ pub fn trace_from_columns(
 /// A replay's title from its runs' names: the stem of a study's pair (`panda` of
 /// `panda-fixed` and `panda-adaptive`), else the names.
 pub fn title_of(names: &[&str]) -> String {
-    if let [a, b] = names {
-        for (x, y) in [(a, b), (b, a)] {
-            if let (Some(s), Some(t)) = (x.strip_suffix("-fixed"), y.strip_suffix("-adaptive")) {
-                if s == t {
-                    return s.to_string();
-                }
-            }
-        }
+    match crate::study::study_pairs(names).as_slice() {
+        [(stem, ..)] if names.len() == 2 => stem.clone(),
+        _ => names.join(", "),
     }
-    names.join(", ")
 }
 
-/// Write `replay` to `path` whole or not at all (a temporary beside it, renamed over it).
-pub fn write_replay(replay: &Replay, path: &Path) -> Result<(), ApiError> {
-    let html = replay.to_html().map_err(ApiError::config)?;
-    let name = path
-        .file_name()
-        .map_or("replay.html".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    let io = |e: std::io::Error| ApiError::Run(format!("writing {}: {e}", path.display()));
-    std::fs::write(&tmp, html).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
+/// Write a replay's `html` (`Replay::to_html`) to `path` whole or not at all.
+pub fn write_html(html: &str, path: &Path) -> Result<(), ApiError> {
+    hri_output::write_atomic(path, |w| w.write_all(html.as_bytes()))
+        .map(|_| ())
+        .map_err(|e| ApiError::Run(format!("writing {}: {e}", path.display())))
 }
 
 /// The replay of a run folder as `cargo xtask reproduce` writes one: `summary.json`'s
@@ -400,7 +399,9 @@ fn skeleton(s: &Scenario, tr: &Trace) -> Result<Skeleton, ApiError> {
         qi.iter_mut().zip(&q).for_each(|(v, c)| *v = c[i]);
         if qi.iter().any(|v| !v.is_finite()) {
             sk.push(vec![[f64::NAN; 3]; n + 2]);
-            rotations.push([f64::NAN; 9]);
+            if pose {
+                rotations.push([f64::NAN; 9]);
+            }
             continue;
         }
         arm.body_positions(&qi, &mut bodies)

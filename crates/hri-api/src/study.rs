@@ -533,6 +533,20 @@ pub fn derive(options: &ArmStudyOptions) -> Result<DerivedStudy, ApiError> {
     Ok(hri_arm::study_of(options)?)
 }
 
+/// The pairs a study's runs form by their names, `<stem>-fixed` and `<stem>-adaptive`:
+/// `(stem, index of the fixed run, index of the adaptive run)`, in the adaptive runs' order.
+pub fn study_pairs(names: &[&str]) -> Vec<(String, usize, usize)> {
+    names
+        .iter()
+        .enumerate()
+        .filter_map(|(a, n)| {
+            let stem = n.strip_suffix("-adaptive")?;
+            let f = names.iter().position(|m| *m == format!("{stem}-fixed"))?;
+            Some((stem.to_string(), f, a))
+        })
+        .collect()
+}
+
 /// The result of a run of any study.
 #[derive(Debug, Clone)]
 pub struct RunRecord {

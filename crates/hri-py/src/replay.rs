@@ -2,20 +2,27 @@
 //! paper; `hri_api::replay`, the file `cargo xtask reproduce` writes as `replay.html`).
 
 use crate::{PyRun, PyScenario, api_err};
-use hri_api::replay::{
-    Replay, ReplayRun, Stop, replay_dir, replay_of, title_of, trace_from_columns, write_replay,
-};
-use hri_api::{Scenario, Trace};
+use hri_api::Trace;
+use hri_api::replay::{ReplayRun, replay_dir, replay_of, title_of, trace_from_columns, write_html};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-/// What `replay` was given of one run: its scenario, its trace, where it stopped.
-struct Given {
-    scenario: Scenario,
-    trace: Trace,
-    stop: Option<Stop>,
+/// What `replay` was given of one run: a `Run`, or a run driven outside the library (its
+/// scenario, the trace of its columns, its stop).
+enum Given<'py> {
+    Run(PyRef<'py, PyRun>),
+    Driven(PyRef<'py, PyScenario>, Trace, Option<(f64, String)>),
+}
+
+impl Given<'_> {
+    fn as_run(&self) -> ReplayRun<'_> {
+        match self {
+            Given::Run(r) => ReplayRun::new(&r.scenario, &r.run.trace, r.run.failure.as_ref()),
+            Given::Driven(s, trace, stop) => ReplayRun::driven(&s.scenario, trace, stop.clone()),
+        }
+    }
 }
 
 const WHAT: &str = "replay(runs): give a Run, a (Scenario, {channel: array}[, (t_s, message)]) \
@@ -29,38 +36,26 @@ type Driven<'py> = (
 );
 
 /// One run: a `Run`, or a scenario with the traces of a run driven outside the library.
-fn given(item: &Bound<'_, PyAny>) -> PyResult<Given> {
-    if let Ok(run) = item.extract::<PyRef<'_, PyRun>>() {
-        return Ok(Given {
-            scenario: run.scenario.clone(),
-            trace: run.run.trace.clone(),
-            stop: run.run.failure.as_ref().map(|f| Stop {
-                t_s: f.t_s,
-                message: f.message.clone(),
-            }),
-        });
+fn given<'py>(item: &Bound<'py, PyAny>) -> PyResult<Given<'py>> {
+    if let Ok(run) = item.extract::<PyRef<'py, PyRun>>() {
+        return Ok(Given::Run(run));
     }
-    let (scenario, columns, stop): Driven<'_> = if let Ok((s, c)) = item.extract() {
+    let (scenario, columns, stop): Driven<'py> = if let Ok((s, c)) = item.extract() {
         (s, c, None)
     } else {
         let (s, c, f) = item.extract().map_err(|_| PyTypeError::new_err(WHAT))?;
         (s, c, Some(f))
     };
-    // `t` first: the other columns are held to its length.
-    let mut columns: Vec<(String, Vec<f64>)> = columns.into_iter().collect();
-    columns.sort_by_key(|(n, _)| n != "t");
+    let columns: Vec<(String, Vec<f64>)> = columns.into_iter().collect();
     let trace = trace_from_columns(&scenario.scenario, &columns).map_err(api_err)?;
-    Ok(Given {
-        scenario: scenario.scenario.clone(),
-        trace,
-        stop: stop.map(|(t_s, message)| Stop { t_s, message }),
-    })
+    Ok(Given::Driven(scenario, trace, stop))
 }
 
 /// A replay: its HTML (`html`), `save(path)`, and shown inline by Jupyter.
 #[pyclass(module = "hri_impedance", name = "Replay", frozen)]
 pub(crate) struct PyReplay {
-    replay: Replay,
+    title: String,
+    cases: usize,
     html: String,
 }
 
@@ -75,12 +70,12 @@ impl PyReplay {
     /// The title (the study's pair stem, or the runs' names).
     #[getter]
     fn title(&self) -> &str {
-        &self.replay.title
+        &self.title
     }
 
     /// Write it to `path` whole or not at all.
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        write_replay(&self.replay, &path).map_err(api_err)
+        write_html(&self.html, &path).map_err(api_err)
     }
 
     /// Jupyter's inline view: the file in a frame of its own.
@@ -89,18 +84,15 @@ impl PyReplay {
         format!(
             "<iframe srcdoc=\"{escaped}\" style=\"width: 100%; height: 720px; border: 1px solid \
              #ddd\" title=\"{}\"></iframe>",
-            self.replay
-                .title
-                .replace('&', "&amp;")
-                .replace('"', "&quot;")
+            self.title.replace('&', "&amp;").replace('"', "&quot;")
         )
     }
 
     fn __repr__(&self) -> String {
         format!(
             "Replay(title={:?}, cases={}, bytes={})",
-            self.replay.title,
-            self.replay.cases.len(),
+            self.title,
+            self.cases,
             self.html.len()
         )
     }
@@ -134,15 +126,8 @@ pub(crate) fn replay(
             runs.extract().map_err(|_| PyTypeError::new_err(WHAT))?
         };
         let given = items.iter().map(given).collect::<PyResult<Vec<_>>>()?;
-        let cases: Vec<ReplayRun<'_>> = given
-            .iter()
-            .map(|g| ReplayRun {
-                scenario: &g.scenario,
-                trace: &g.trace,
-                stop: g.stop.clone(),
-            })
-            .collect();
-        let names: Vec<&str> = given.iter().map(|g| g.scenario.name()).collect();
+        let cases: Vec<ReplayRun<'_>> = given.iter().map(Given::as_run).collect();
+        let names: Vec<&str> = cases.iter().map(|c| c.scenario.name()).collect();
         replay_of(&title_of(&names), &cases).map_err(api_err)?
     };
     if let Some(t) = title {
@@ -151,7 +136,11 @@ pub(crate) fn replay(
     let html = replay
         .to_html()
         .map_err(|e| api_err(hri_api::ApiError::config(e)))?;
-    let out = PyReplay { replay, html };
+    let out = PyReplay {
+        title: replay.title,
+        cases: replay.cases.len(),
+        html,
+    };
     if let Some(p) = path {
         out.save(p)?;
     }
