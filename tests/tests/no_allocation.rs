@@ -376,3 +376,31 @@ fn the_momentum_observer_does_not_allocate() {
     assert!(ok);
     assert_eq!(n, 0, "the observer allocated");
 }
+
+#[test]
+fn the_boundarys_controllers_step_and_report_what_they_adapted_without_allocating() {
+    use hri_api::{Cascade, Case, Scenario, Supervised};
+    let spec = Scenario::paper(Case::Adaptive).unwrap().controller_spec();
+    let mut c = Cascade::new(spec.clone(), 1e-3).unwrap();
+    let mut s = Supervised::new(spec, 1e-3, 3.0).unwrap();
+    let (x, z, x_d, f) = ([1.1, 0.6], [0.0; 2], [1.5, 1.0], [1.0, -0.5]);
+    let v = [&x[..], &z, &x_d, &z, &z, &f];
+    let (n, sum) = allocations(|| {
+        let (mut tau, mut sum) = ([0.0; 2], 0.0);
+        for k in 0..500 {
+            let t = k as f64 * 1e-3;
+            // Every 50th sample of the supervised one is late: its safe command, no output.
+            let ts = if k % 50 == 49 { t - 2e-3 } else { t };
+            if c.step(t, v, &mut tau).is_ok() {
+                sum += c
+                    .adapted()
+                    .map_or(f64::NAN, |a| a.b_r[0] + a.k_r[1] + a.x_m[0]);
+            }
+            let _ = s.step(ts, v, &mut tau);
+            sum += s.adapted().map_or(0.0, |a| a.b_r[1]);
+        }
+        sum
+    });
+    assert!(sum.is_finite());
+    assert_eq!(n, 0, "the boundary's step and adapted allocated {n} times");
+}

@@ -239,7 +239,11 @@ impl ControllerSpec {
         let state = cascade
             .initial_state(&self.x_b0, &self.x_b_dot0)
             .map_err(|e| ApiError::config(ScenarioError::OuterStart(e)))?;
-        Ok(CascadeOf { cascade, state })
+        Ok(CascadeOf {
+            cascade,
+            state,
+            last: None,
+        })
     }
 }
 
@@ -361,22 +365,71 @@ macro_rules! of_dim {
     };
 }
 
+/// What the outer loop gave at a controller's last sample (beyond the paper's interface: a
+/// driver records it beside its own signals, e.g. for a replay), borrowed from the controller.
+/// Each slice has the task's dimension.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Adapted<'a> {
+    /// The time of the sample (s).
+    pub t_s: f64,
+    /// The reference trajectory `x_m = x_d + x_b` (m), eq. (2); on a pose task's rotational
+    /// rows the reference orientation in the signals' chart (rad).
+    pub x_m: &'a [f64],
+    /// The damping `B_r` in use, per task axis (N·s/m per kg of `M_r`; N·m·s/rad per kg·m²
+    /// on rotational rows): `B̂_r = Ŵ2ᵀh2` of eq. (30) after any limits, `B_r = 2λ2` of (29).
+    pub b_r: &'a [f64],
+    /// The stiffness `K_r = B_r²/(4 M_r)` (or the fixed one), per task axis (N/m per kg;
+    /// N·m/rad per kg·m² on rotational rows), `K_r = λ2²` of (29).
+    pub k_r: &'a [f64],
+}
+
+/// The outer loop's output of a sample, kept by value (no allocation).
+#[derive(Debug, Clone, Copy)]
+struct LastOuter<const M: usize> {
+    t: f64,
+    x_m: SVector<f64, M>,
+    b_r: SVector<f64, M>,
+    k_r: SVector<f64, M>,
+}
+
+impl<const M: usize> LastOuter<M> {
+    fn of(t: f64, o: &hri_cascade::OuterOutput<M>) -> Self {
+        Self {
+            t,
+            x_m: o.x_m,
+            b_r: o.b_r,
+            k_r: o.k_r,
+        }
+    }
+
+    fn view(&self) -> Adapted<'_> {
+        Adapted {
+            t_s: self.t,
+            x_m: self.x_m.as_slice(),
+            b_r: self.b_r.as_slice(),
+            k_r: self.k_r.as_slice(),
+        }
+    }
+}
+
 /// The cascade of one task dimension and its state.
 #[derive(Debug, Clone)]
 struct CascadeOf<const M: usize> {
     cascade: hri_cascade::Cascade<M>,
     state: CascadeState,
+    last: Option<LastOuter<M>>,
 }
 
 impl<const M: usize> CascadeOf<M> {
     #[inline]
     fn step(&mut self, t: f64, v: [&[f64]; 6], tau: &mut [f64]) -> Result<(), StepError> {
         let s = outer_signals::<M>(v);
-        let (_, io) = self
+        let (oo, io) = self
             .cascade
             .step(t, &s, &mut self.state)
             .map_err(|fault| StepError::Fault { t, fault })?;
         tau.copy_from_slice(io.tau.as_slice());
+        self.last = Some(LastOuter::of(t, &oo));
         Ok(())
     }
 }
@@ -452,6 +505,7 @@ impl Cascade {
     #[inline]
     pub fn step(&mut self, t: f64, v: [&[f64]; 6], tau: &mut [f64]) -> Result<(), StepError> {
         let d = self.spec.task_dim;
+        by_dim!(&mut self.by, c => c.last = None);
         if let Some(e) = wrong_length(&SIGNALS, &v, d).or(wrong_length(&["tau"], &[tau], d)) {
             return Err(e);
         }
@@ -464,6 +518,13 @@ impl Cascade {
         by_dim!(&mut self.by, c => c.step(t, v, tau))?;
         self.last_t = Some(t);
         Ok(())
+    }
+
+    /// What the outer loop gave at the last sample: `x_m`, `B_r`, `K_r` ([`Adapted`]);
+    /// `None` before the first sample, after a refused or faulted one, a [`Self::restore`] or
+    /// a [`Self::reset`]. Allocation-free.
+    pub fn adapted(&self) -> Option<Adapted<'_>> {
+        by_dim!(&self.by, c => c.last.as_ref().map(LastOuter::view))
     }
 
     /// The state's parts.
@@ -490,6 +551,7 @@ impl Cascade {
         by_dim!(&mut self.by, c => {
             check_cascade(&c.state, from)?;
             restore_cascade(&mut c.state, from);
+            c.last = None;
         });
         self.last_t = None;
         Ok(())
@@ -526,6 +588,7 @@ fn check_len(expected: usize, got: usize) -> Result<(), StateError> {
 struct SupervisedOf<const M: usize> {
     supervised: hri_cascade::Supervised<M>,
     state: SupervisedState<M>,
+    last: Option<LastOuter<M>>,
 }
 
 fn supervised_of<const M: usize>(
@@ -533,7 +596,7 @@ fn supervised_of<const M: usize>(
     period: Period,
     watchdog: &WatchdogConfig,
 ) -> Result<SupervisedOf<M>, ApiError> {
-    let CascadeOf { cascade, state } = spec.cascade::<M>(period)?;
+    let CascadeOf { cascade, state, .. } = spec.cascade::<M>(period)?;
     let supervised = hri_cascade::Supervised::new(cascade, watchdog)
         .map_err(|e| ApiError::Value(e.within("watchdog")))?;
     let mut st = supervised
@@ -543,6 +606,7 @@ fn supervised_of<const M: usize>(
     Ok(SupervisedOf {
         supervised,
         state: st,
+        last: None,
     })
 }
 
@@ -554,7 +618,10 @@ impl<const M: usize> SupervisedOf<M> {
             .step(t, &outer_signals::<M>(v), &mut self.state);
         tau.copy_from_slice(c.tau.as_slice());
         match c.status {
-            Ok(_) => Ok(()),
+            Ok((oo, _)) => {
+                self.last = Some(LastOuter::of(t, &oo));
+                Ok(())
+            }
             Err((detail, action)) => Err(Faulted {
                 fault: Fault::of_watchdog(&detail),
                 action,
@@ -601,6 +668,7 @@ impl<const M: usize> SupervisedOf<M> {
             Some(SVector::from_column_slice(tau))
         };
         restore_cascade(&mut self.state.cascade, from);
+        self.last = None;
         self.state.set_memory(WatchdogMemory {
             last_t,
             last_tau,
@@ -702,6 +770,7 @@ impl Supervised {
     #[inline]
     pub fn step(&mut self, t: f64, v: [&[f64]; 6], tau: &mut [f64]) -> Result<(), SampleError> {
         let d = self.spec.task_dim;
+        by_dim!(&mut self.by, s => s.last = None);
         if let Some(StepError::Shape {
             signal,
             len,
@@ -715,6 +784,13 @@ impl Supervised {
             });
         }
         by_dim!(&mut self.by, s => s.step(t, v, tau)).map_err(SampleError::Faulted)
+    }
+
+    /// What the outer loop gave at the last sample ([`Adapted`]); `None` before the first
+    /// sample, after one that faulted (its command is the safe one, not the loops'), a
+    /// [`Self::restore`] or a [`Self::reset`]. Allocation-free.
+    pub fn adapted(&self) -> Option<Adapted<'_>> {
+        by_dim!(&self.by, s => s.last.as_ref().map(LastOuter::view))
     }
 
     /// The state's parts ([`StateLayout`]).

@@ -40,9 +40,9 @@ mod study;
 
 pub use arm::{Arm, ArmError, DriveReport, JointTorquesOut, bundled_arm};
 pub use controller::{
-    Cascade, ControllerSpec, INNER_SIGNALS, ImpedanceLoop, InnerLoop, OUTER_OUTPUTS, SIGNALS,
-    SampleError, StateError, StateLayout, StepError, Supervised, TASK_DIMS, check_task_dim,
-    outer_signals,
+    Adapted, Cascade, ControllerSpec, INNER_SIGNALS, ImpedanceLoop, InnerLoop, OUTER_OUTPUTS,
+    SIGNALS, SampleError, StateError, StateLayout, StepError, Supervised, TASK_DIMS,
+    check_task_dim, outer_signals,
 };
 pub use error::{ApiError, finite, sized};
 pub use fault::{Fault, Faulted, action_name};

@@ -119,6 +119,11 @@ typedef enum HriStatus {
    beyond the paper); safe command written.
    */
   HRI_STATUS_FAULT_ORIENTATION_BARRIER_REACHED = 21,
+  /*
+   Not a fault: the controller has no sample whose loops' output it could give (none
+   stepped yet, the last one faulted, or it was reset or restored); nothing was written.
+   */
+  HRI_STATUS_NO_SAMPLE = 22,
 } HriStatus;
 
 /*
@@ -559,6 +564,26 @@ enum HriStatus hri_controller_pose_coordinates(uint64_t handle,
                                                const double *position,
                                                const double *rotation,
                                                double *out);
+
+/*
+ What the outer loop gave at the last sample (beyond the paper's interface, for a driver
+ that records it): its time (s) into `t_s`, and, `dim` doubles each (the task's axes), the
+ reference trajectory `x_m` (m; on a pose task's rotational rows the reference orientation
+ in the scenario's chart, rad), the damping `B_r` and the stiffness `K_r` in use (per kg of
+ `M_r`; per kg·m² on rotational rows). Any of `x_m`, `b_r`, `k_r` may be NULL (not written).
+ `HRI_STATUS_NO_SAMPLE`, nothing written, before the first sample, after one that faulted (its
+ command was the watchdog's), a reset or a restore. Allocation-free, no lock.
+
+ # Safety
+
+ `t_s` a writable double; each of `x_m`, `b_r`, `k_r` NULL or `dim` writable doubles.
+ */
+enum HriStatus hri_controller_adapted(uint64_t handle,
+                                      double *t_s,
+                                      double *x_m,
+                                      double *b_r,
+                                      double *k_r,
+                                      size_t dim);
 
 /*
  Reset the controller: its clock only (`HRI_RESET_CLOCK`, when the robot's control run

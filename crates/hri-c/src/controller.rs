@@ -273,6 +273,53 @@ pub unsafe extern "C" fn hri_controller_pose_coordinates(
     })
 }
 
+/// What the outer loop gave at the last sample (beyond the paper's interface, for a driver
+/// that records it): its time (s) into `t_s`, and, `dim` doubles each (the task's axes), the
+/// reference trajectory `x_m` (m; on a pose task's rotational rows the reference orientation
+/// in the scenario's chart, rad), the damping `B_r` and the stiffness `K_r` in use (per kg of
+/// `M_r`; per kg·m² on rotational rows). Any of `x_m`, `b_r`, `k_r` may be NULL (not written).
+/// `HRI_STATUS_NO_SAMPLE`, nothing written, before the first sample, after one that faulted (its
+/// command was the watchdog's), a reset or a restore. Allocation-free, no lock.
+///
+/// # Safety
+///
+/// `t_s` a writable double; each of `x_m`, `b_r`, `k_r` NULL or `dim` writable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hri_controller_adapted(
+    handle: u64,
+    t_s: *mut f64,
+    x_m: *mut f64,
+    b_r: *mut f64,
+    k_r: *mut f64,
+    dim: usize,
+) -> HriStatus {
+    guarded(|| {
+        CONTROLLERS.with(handle, |c| {
+            if t_s.is_null() {
+                return HriStatus::NullPointer;
+            }
+            if dim != c.task_dim() {
+                return HriStatus::WrongLength;
+            }
+            let Some(a) = c.adapted() else {
+                return HriStatus::NoSample;
+            };
+            for (p, v) in [(x_m, a.x_m), (b_r, a.b_r), (k_r, a.k_r)] {
+                if !p.is_null() {
+                    // SAFETY: `dim` writable doubles at a non-NULL pointer (the contract).
+                    match unsafe { output(p, dim) } {
+                        Ok(o) => o.copy_from_slice(v),
+                        Err(s) => return s,
+                    }
+                }
+            }
+            // SAFETY: a writable double (the contract), not NULL (checked).
+            unsafe { *t_s = a.t_s };
+            HriStatus::Ok
+        })
+    })
+}
+
 /// Reset the controller: its clock only (`HRI_RESET_CLOCK`, when the robot's control run
 /// restarts its time at 0), or everything (`HRI_RESET_ALL`). Allocation-free for `Clock`.
 #[unsafe(no_mangle)]

@@ -91,6 +91,9 @@ pub enum HriStatus {
     /// Step: the pose task's orientation error reached its barrier `κ_o` (24 on the rotation;
     /// beyond the paper); safe command written.
     FaultOrientationBarrierReached = 21,
+    /// Not a fault: the controller has no sample whose loops' output it could give (none
+    /// stepped yet, the last one faulted, or it was reset or restored); nothing was written.
+    NoSample = 22,
 }
 
 impl HriStatus {

@@ -87,7 +87,17 @@ fn the_controller_gives_the_rust_sampled_panda_runs_commands() {
         HriStatus::Ok
     );
     assert_eq!(dim, 3);
+    let (b_r, k_r, x_m) = (axes("b_r"), axes("k_r"), axes("x_m"));
+    let mut got = [[0.0; 3]; 3];
+    let mut t_s = 0.0;
+    let adapted = |t_s: &mut f64, got: &mut [[f64; 3]; 3], dim| unsafe {
+        let [x, b, k] = got;
+        hri_controller_adapted(h, t_s, x.as_mut_ptr(), b.as_mut_ptr(), k.as_mut_ptr(), dim)
+    };
+    // No sample yet: nothing to give.
+    assert_eq!(adapted(&mut t_s, &mut got, 3), HriStatus::NoSample);
     let mut worst = 0.0_f64;
+    let mut worst_adapted = 0.0_f64;
     for k in 0..t.len() {
         let at = |a: &[Vec<f64>; 3]| [a[0][k], a[1][k], a[2][k]];
         let (xdk, xddk) = (at(&xd), at(&xdd));
@@ -103,8 +113,34 @@ fn the_controller_gives_the_rust_sampled_panda_runs_commands() {
         for i in 0..3 {
             worst = worst.max((out[i] - tau[i][k]).abs());
         }
+        // The outer loop's output at the sample: the run's own x_m, B_r and K_r.
+        assert_eq!(adapted(&mut t_s, &mut got, 3), HriStatus::Ok);
+        assert_eq!(t_s, t[k]);
+        for i in 0..3 {
+            for (g, want) in got.iter().zip([&x_m, &b_r, &k_r]) {
+                worst_adapted = worst_adapted.max((g[i] - want[i][k]).abs());
+            }
+        }
     }
     assert!(worst <= 1e-12, "{worst}");
+    assert!(worst_adapted <= 1e-12, "{worst_adapted}");
+    // NULL outputs are skipped, a NULL time and a wrong length refused.
+    assert_eq!(
+        unsafe { hri_controller_adapted(h, &mut t_s, null_mut(), null_mut(), null_mut(), 3) },
+        HriStatus::Ok
+    );
+    assert_eq!(
+        unsafe { hri_controller_adapted(h, null_mut(), null_mut(), null_mut(), null_mut(), 3) },
+        HriStatus::NullPointer
+    );
+    assert_eq!(adapted(&mut t_s, &mut got, 2), HriStatus::WrongLength);
+    // A faulted sample (not later) leaves nothing to give.
+    let z = [0.0; 3];
+    assert_eq!(
+        step(h, 0.0, [&z, &z, &z, &z, &z, &z], &mut [0.0; 3]),
+        HriStatus::FaultNotLater
+    );
+    assert_eq!(adapted(&mut t_s, &mut got, 3), HriStatus::NoSample);
     assert_eq!(hri_controller_destroy(h), HriStatus::Ok);
 }
 

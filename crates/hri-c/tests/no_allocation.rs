@@ -80,6 +80,16 @@ fn step_and_the_arm_functions_allocate_nothing() {
                 tau.as_mut_ptr(),
             );
             assert_eq!(s, HriStatus::Ok);
+            let (mut t_s, mut b_r) = (0.0, [0.0; 3]);
+            let s = hri_controller_adapted(
+                c,
+                &mut t_s,
+                std::ptr::null_mut(),
+                b_r.as_mut_ptr(),
+                std::ptr::null_mut(),
+                3,
+            );
+            assert_eq!((s, t_s), (HriStatus::Ok, t));
             hri_arm_joint_torques(
                 a,
                 q.as_ptr(),

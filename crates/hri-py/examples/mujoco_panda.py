@@ -99,8 +99,8 @@ def run_in_mujoco(
     MuJoCo's joints and the joints' total torques a torque sensor would read, the drives' held
     command and the robot's gravity compensation) instead of the force MuJoCo applies, whose
     RMS error against that force is returned as `rms_error_n`. `record`: also the run's traces
-    at the scenario's output interval, as `traces` ({channel: array}: t, x, x_d, x_m, f_h, q),
-    for `hri.replay((s, traces))`."""
+    at the scenario's output interval, as `traces` ({channel: array}: t, x, x_d, x_m, f_h, B_r
+    from `Cascade.adapted`, q), for `hri.replay((s, traces))`."""
     model = panda_model(keep_damping)
     data = mujoco.MjData(model)
     arm = hri.Arm.from_scenario(s)  # the chain, its posture task
@@ -123,6 +123,13 @@ def run_in_mujoco(
     if observer_gain_per_s is not None:
         # Each reading is the torque the drives held since the sample before.
         observer = hri.MomentumObserver(arm, observer_gain_per_s, torque_quadrature="held")
+    if record and observer is not None:
+        raise ValueError("record a run with the force MuJoCo applies (no observer)")
+
+    def row(t: float, sig: tuple[Any, ...], adapted: Any, q: Any) -> list[float]:
+        # The sample's signals, and what the outer loop gave at it: x_m and B_r.
+        return [t, *sig[0][:3], *sig[2][:3], *adapted["x_m"][:3], *sig[5], *adapted["b_r"], *q]
+
     error_sq = 0.0
     weights = np.array([1.0, 2.0, 2.0, 1.0]) * h / 6.0  # RK4's, over MuJoCo's four stages
     every = max(1, round(s.value("time.output_interval_s") / h))
@@ -154,8 +161,6 @@ def run_in_mujoco(
             # e1 = x_m − x with x_m = x_d + x_b, the reference model's state before the step.
             x_b = np.array(cascade.state()["outer"][:3])
             worst_e1 = max(worst_e1, float(np.linalg.norm(sig[2][:3] + x_b - sig[0][:3])))
-            if record and k % every == 0:
-                rows.append([t, *sig[0][:3], *sig[2][:3], *(sig[2][:3] + x_b), *sig[5], *q])
             seen = sig
             if observer is not None:
                 # The drives hold the command over the step, the robot's compensation follows
@@ -169,14 +174,17 @@ def run_in_mujoco(
                 error_sq += float((f_hat[:3] - sig[5][:3]) @ (f_hat[:3] - sig[5][:3]))
                 seen = (*sig[:5], f_hat)
             held["tau"], held["f_h"] = cascade.step(t, *seen), sig[5]
+            if record and k % every == 0:
+                rows.append(row(t, sig, cascade.adapted(), q))
             mujoco.mj_step(model, data)
         outer = cascade.state()["outer"]
         if record:
-            # The last row at the final time, as the project's trace ends.
+            # The last row at the final time, as the project's trace ends: the loops' output
+            # at the final state (a sample whose command nothing applies).
             q = data.qpos.copy()
             sig = measure(steps * h, q, data.qvel.copy())
-            x_m = sig[2][:3] + np.array(outer[:3])
-            rows.append([steps * h, *sig[0][:3], *sig[2][:3], *x_m, *sig[5], *q])
+            cascade.step(steps * h, *sig)
+            rows.append(row(steps * h, sig, cascade.adapted(), q))
     finally:
         mujoco.set_mjcb_passive(None)
     assert held["stage"] == 4 * steps, held["stage"]
@@ -187,7 +195,8 @@ def run_in_mujoco(
         out["cost_torque_n2m2s"] = held["torque"]
     if record:
         names = ["t", "x1", "x2", "x3", "x_d1", "x_d2", "x_d3", "x_m1", "x_m2", "x_m3"]
-        names += [f"f_h{i + 1}" for i in range(s.task_dim)] + [f"q{i + 1}" for i in range(7)]
+        names += [f"f_h{i + 1}" for i in range(s.task_dim)] + [f"b_r{i + 1}" for i in range(s.task_dim)]
+        names += [f"q{i + 1}" for i in range(7)]
         table = np.array(rows)
         out["traces"] = {n: table[:, k].copy() for k, n in enumerate(names)}
     return out

@@ -229,6 +229,20 @@ fn spec_parts(s: &ControllerSpec) -> PyResult<SpecParts> {
 
 /// The paper's two loops in cascade (Algorithm 1) as a sampled-data controller for a 2- or
 /// 3-axis task, with its state: `step` gives the command and advances the state by one period.
+/// What the outer loop gave at the last sample, as a dict of arrays (`None` before any).
+fn adapted_dict<'py>(
+    py: Python<'py>,
+    a: Option<hri_api::Adapted<'_>>,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let Some(a) = a else { return Ok(None) };
+    let d = PyDict::new(py);
+    d.set_item("t_s", a.t_s)?;
+    d.set_item("x_m", PyArray1::from_slice(py, a.x_m))?;
+    d.set_item("b_r", PyArray1::from_slice(py, a.b_r))?;
+    d.set_item("k_r", PyArray1::from_slice(py, a.k_r))?;
+    Ok(Some(d))
+}
+
 #[pyclass(module = "hri_impedance", name = "Cascade")]
 pub(crate) struct PyCascade {
     pub(crate) c: Cascade,
@@ -353,6 +367,14 @@ impl PyCascade {
         let tau = &mut tau[..d];
         self.c.step(t, v.slices(), tau).map_err(step_err)?;
         Ok(PyArray1::from_slice(py, tau))
+    }
+
+    /// What the outer loop gave at the last sample: `{"t_s", "x_m", "b_r", "k_r"}` (the
+    /// reference, the damping `B_r` and stiffness `K_r` in use, per kg of `M_r`, each an array
+    /// of `task_dim`), or `None` before the first sample, after a faulted one, `set_state` or
+    /// `reset`: what a loop driven in Python records beside its signals.
+    fn adapted<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        adapted_dict(py, self.c.adapted())
     }
 
     /// The state: `{"outer": [x_b, ẋ_b, Ŵ2...], "w1": [Ŵ1...]}` (lists of floats).
@@ -790,6 +812,12 @@ impl PySupervised {
             Err(e) => return Err(ShapeError::new_err(e.to_string())),
         }
         Ok(d)
+    }
+
+    /// As `Cascade.adapted`: `None` also after a sample that faulted (its command is the
+    /// watchdog's, not the loops').
+    fn adapted<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        adapted_dict(py, self.s.adapted())
     }
 
     /// The cascade's state and the watchdog's memory: `{"outer", "w1", "last_t",

@@ -40,6 +40,31 @@ def test_the_3_axis_cascade_from_python_is_the_rust_panda_runs_controller():
     assert worst <= 1e-12, worst
 
 
+def test_what_the_outer_loop_adapted_is_the_runs_own_b_r_at_every_sample():
+    s = sampled_panda(0.5)
+    run = s.run()
+    t, x, v, xd, xdd, xddd, f, _ = samples(s)
+    axes = lambda p: np.stack([run.trace(f"{p}{i}") for i in (1, 2, 3)], axis=1)
+    b_r, k_r, x_m = axes("b_r"), axes("k_r"), axes("x_m")
+    for c in (hri.Cascade.from_scenario(s), hri.Supervised.from_scenario(s)):
+        assert c.adapted() is None
+        for k in range(len(t)):
+            c.step(t[k], x[k], v[k], xd[k], xdd[k], xddd[k], f[k])
+            a = c.adapted()
+            assert a["t_s"] == t[k]
+            for got, want in ((a["b_r"], b_r[k]), (a["k_r"], k_r[k]), (a["x_m"], x_m[k])):
+                assert np.max(np.abs(got - want)) <= 1e-12
+        # B_r adapted during the run, and a reset forgets the last sample.
+        assert np.ptp(b_r[:, 0]) > 0
+        c.reset()
+        assert c.adapted() is None
+    # A faulted sample of the supervised controller gives no outer output.
+    w = hri.Supervised.from_scenario(s)
+    w.step(1.0, x[0], v[0], xd[0], xdd[0], xddd[0], f[0])
+    assert w.step(0.5, x[0], v[0], xd[0], xdd[0], xddd[0], f[0])["fault"] == "not_later"
+    assert w.adapted() is None
+
+
 def test_the_3_axis_loops_on_their_own_equal_the_cascade_and_pickle_with_their_state():
     s = sampled_panda(0.5)
     t, x, v, xd, xdd, xddd, f, _ = samples(s)

@@ -136,11 +136,13 @@ def test_a_run_driven_in_mujoco_replays_as_the_projects_own(tmp_path):
     a = case(hri.replay((s, mj["traces"])).html)
     b = case(hri.replay(ours).html)
     assert a["frames"] == b["frames"] == 51 and a["points"] == b["points"] == 9
-    # The quantised ranges of the skeleton, the tool's path and the force agree.
+    # The quantised ranges of the skeleton, the tool's path, the force and B_r agree.
+    assert [c["label"] for c in a["b_r"]] == [c["label"] for c in b["b_r"]] == ["B_r,1", "B_r,2", "B_r,3"]
     for ch_a, ch_b in zip(a["channels"], b["channels"]):
-        if ch_a["name"].startswith(("s", "x", "f")):
+        if ch_a["name"].startswith(("s", "x", "f", "br")):
             assert ch_a["name"] == ch_b["name"]
             assert ch_a["offset"] == pytest.approx(ch_b["offset"], abs=1e-6), ch_a["name"]
+            assert ch_a["scale"] == pytest.approx(ch_b["scale"], abs=1e-10), ch_a["name"]
     out = tmp_path / "mujoco.html"
     subprocess_out = __import__("subprocess").run(
         [sys.executable, str(pathlib.Path(mp.__file__)), "0.3", "--replay", str(out)],

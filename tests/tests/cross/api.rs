@@ -36,8 +36,9 @@ fn the_boundarys_controllers_give_the_librarys_commands_bit_for_bit() {
         hri_cascade::Supervised::new(cascade.clone(), &WatchdogConfig::default()).unwrap();
     let mut lib_st = lib_sup.initial_state(&[0.0; 2], &[0.0; 2]).unwrap();
     let (mut tau, mut tau_s) = ([0.0; 2], [0.0; 2]);
+    assert!(api.adapted().is_none() && sup.adapted().is_none());
     for (t, s) in &samples {
-        let (_, io) = cascade.step(*t, s, &mut st).unwrap();
+        let (oo, io) = cascade.step(*t, s, &mut st).unwrap();
         let v = slices(s);
         let v = std::array::from_fn(|k| v[k].as_slice());
         api.step(*t, v, &mut tau).unwrap();
@@ -45,6 +46,13 @@ fn the_boundarys_controllers_give_the_librarys_commands_bit_for_bit() {
         let c = lib_sup.step(*t, s, &mut lib_st);
         assert_eq!(&tau[..], io.tau.as_slice());
         assert_eq!(&tau_s[..], c.tau.as_slice());
+        // What the outer loop gave at this sample, as the library's output has it.
+        for a in [api.adapted().unwrap(), sup.adapted().unwrap()] {
+            assert_eq!(a.t_s, *t);
+            assert_eq!(a.x_m, oo.x_m.as_slice());
+            assert_eq!(a.b_r, oo.b_r.as_slice());
+            assert_eq!(a.k_r, oo.k_r.as_slice());
+        }
     }
     // The state saved flat is the library's.
     let mut flat = vec![0.0; api.state_len()];
@@ -80,15 +88,20 @@ fn a_cascade_refuses_times_that_do_not_advance_and_its_state_round_trips() {
             expected: 2
         })
     ));
+    // A refused sample leaves no outer output behind it.
+    assert!(c.adapted().is_none());
     let mut saved = vec![0.0; c.state_len()];
     c.save(&mut saved).unwrap();
     c.step(1e-3, v, &mut tau).unwrap();
+    assert_eq!(c.adapted().map(|a| a.t_s), Some(1e-3));
     c.restore(&saved).unwrap();
+    assert!(c.adapted().is_none());
     // The restored state (and a forgotten clock) give the same command again.
     let mut again = [0.0; 2];
     c.step(1e-3, v, &mut again).unwrap();
     assert_eq!(tau, again);
     c.reset();
+    assert!(c.adapted().is_none());
     c.step(0.0, v, &mut tau).unwrap();
     assert_eq!(tau, first);
     saved[0] = f64::NAN;
@@ -107,7 +120,10 @@ fn a_supervised_controller_names_its_faults_and_restarts_its_clock() {
     let v = [&x[..], &z, &x, &z, &z, &z];
     let mut tau = [0.0; 3];
     c.step(1e6, v, &mut tau).unwrap();
+    assert_eq!(c.adapted().map(|a| a.b_r.len()), Some(3));
     let late = c.step(0.0, v, &mut tau).unwrap_err();
+    // The safe command is not the loops': no outer output for it.
+    assert!(c.adapted().is_none());
     let hri_api::SampleError::Faulted(f) = late else {
         panic!("{late:?}")
     };

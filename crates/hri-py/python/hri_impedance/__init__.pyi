@@ -336,6 +336,10 @@ class Cascade:
         """One sample at t (finite, later than the last step's): the command τ (N, task space),
         then the state advanced one period. A real-time fault raises FaultError and leaves the
         state as it was; a bad t raises ConfigError."""
+    def adapted(self) -> Optional[dict[str, Any]]:
+        """What the outer loop gave at the last sample: {"t_s": float, "x_m", "b_r", "k_r":
+        arrays of task_dim} (the reference, B_r and K_r in use, per kg of M_r), or None before
+        the first sample, after a faulted one, set_state or reset."""
     def state(self) -> dict[str, list[float]]:
         """{"outer": [x_b, ẋ_b, Ŵ2 ...], "w1": [Ŵ1 ...]}."""
     def set_state(self, state: dict[str, list[float]]) -> None:
@@ -443,6 +447,8 @@ class Supervised:
         "non_finite", "barrier_reached", "hurwitz_lost", ...), "message": the fault's text,
         "action": None | "hold_last" | "zero_force"}. Only a wrong array shape raises
         (ShapeError)."""
+    def adapted(self) -> Optional[dict[str, Any]]:
+        """Cascade.adapted; None also after a sample that faulted (the watchdog's command)."""
     def state(self) -> dict[str, Any]:
         """{"outer", "w1", "last_t", "faulty_since_good", "last_tau"}."""
     def set_state(self, state: dict[str, Any]) -> None: ...
