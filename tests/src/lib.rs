@@ -66,3 +66,54 @@ pub fn serial_arm_urdf(joints: usize) -> String {
     ));
     s
 }
+
+/// [`serial_arm_urdf`] with visual primitives, as a description drawn in a viewer has them: a
+/// box on the base (0.25 × 0.25 × 0.3 m, inline grey), each link a cylinder of radius 0.04 m
+/// from its joint to the next (the robot-level material `steel`, or an inline orange on every
+/// other link), a sphere of 0.03 m at the tool and, on the tool, a mesh (which is not drawn).
+pub fn serial_arm_urdf_with_visuals(joints: usize) -> String {
+    let visual = |origin: &str, geometry: &str, material: &str| {
+        format!(
+            "    <visual>\n      <origin xyz=\"{origin}\" rpy=\"0 0 0\"/>\n      \
+             <geometry>{geometry}</geometry>\n      {material}\n    </visual>\n"
+        )
+    };
+    let mut s = serial_arm_urdf(joints).replacen(
+        "  <link name=\"base\"/>\n",
+        &format!(
+            "  <material name=\"steel\"><color rgba=\"0.6 0.62 0.66 1\"/></material>\n  \
+             <link name=\"base\">\n{}  </link>\n",
+            visual(
+                "0 0 0.15",
+                "<box size=\"0.25 0.25 0.3\"/>",
+                "<material name=\"grey\"><color rgba=\"0.3 0.3 0.3 1\"/></material>"
+            )
+        ),
+        1,
+    );
+    for i in 0..joints {
+        let length = [0.1, 0.4, 0.35].get(i).copied().unwrap_or(0.1);
+        let material = if i % 2 == 0 {
+            "<material name=\"steel\"/>"
+        } else {
+            "<material name=\"orange\"><color rgba=\"0.9 0.45 0.1 1\"/></material>"
+        };
+        let link = format!("  <link name=\"link{}\">\n", i + 1);
+        let v = visual(
+            &format!("0 0 {}", 0.5 * length),
+            &format!("<cylinder radius=\"0.04\" length=\"{length}\"/>"),
+            material,
+        );
+        s = s.replacen(&link, &format!("{link}{v}"), 1);
+    }
+    let tool = format!(
+        "  <link name=\"tool\">\n{}{}  </link>\n",
+        visual(
+            "0 0 0",
+            "<sphere radius=\"0.03\"/>",
+            "<material name=\"steel\"/>"
+        ),
+        visual("0 0 0", "<mesh filename=\"package://tool.stl\"/>", "")
+    );
+    s.replacen("  <link name=\"tool\"/>\n", &tool, 1)
+}

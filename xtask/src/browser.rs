@@ -119,6 +119,7 @@ struct Look {
     drawn: f64,
     cursor: f64,
     ready_ms: String,
+    solids: String,
 }
 
 /// Open `url` (an instant of the replay): its DOM after the scripts (loaded, no error, every
@@ -165,6 +166,7 @@ fn look(browser: &Path, url: &str, profile: &Path, t: f64, stopped: &[String]) -
         drawn,
         cursor: get("cursor-x").parse::<f64>().unwrap_or(f64::NAN),
         ready_ms: get("load-ms").to_string(),
+        solids: get("solids").to_string(),
     })
 }
 
@@ -207,14 +209,15 @@ pub(crate) fn check(
     );
     println!(
         "replay in {}: loads without error at both instants, draws {:.1} % / {:.1} % of its \
-         view, {:.1} % changes between them, the panel's cursor at {:.0} → {:.0} px, ready \
-         {} / {} ms after navigation{}",
+         view, {:.1} % changes between them, the panel's cursor at {:.0} → {:.0} px, {} solids \
+         of the description, ready {} / {} ms after navigation{}",
         browser.display(),
         100.0 * a.drawn,
         100.0 * b.drawn,
         100.0 * changed,
         a.cursor,
         b.cursor,
+        a.solids,
         a.ready_ms,
         b.ready_ms,
         if stopped.is_empty() {

@@ -1672,8 +1672,16 @@ fn the_replay_shows_in_a_real_browser() {
         return;
     }
     let dir = scratch("browser");
+    let urdf = dir.join("arm4.urdf");
+    fs::create_dir_all(&dir).unwrap();
+    fs::write(&urdf, hri_tests::serial_arm_urdf_with_visuals(4)).unwrap();
+    let urdf = urdf.display().to_string();
     for (name, args) in [
         ("planar", vec!["--t-final", "4"]),
+        (
+            "primitives",
+            vec!["--urdf", &urdf, "--end-link", "tool", "--t-final", "2"],
+        ),
         (
             "stopped",
             vec![
@@ -1700,6 +1708,13 @@ fn the_replay_shows_in_a_real_browser() {
         if name == "stopped" {
             assert!(stdout.contains("2 stop(s) marked"), "{stdout}");
         }
+        // The description's box, four cylinders and a sphere on the adaptive run's arm, the
+        // same but the base's box on the fixed run's ghost.
+        let solids = if name == "primitives" { 11 } else { 0 };
+        assert!(
+            stdout.contains(&format!(", {solids} solids of the description")),
+            "{name}: {stdout}"
+        );
         let m = verify(&out, "manifest.json").unwrap();
         let files: Vec<&str> = m.files.iter().map(|f| f.name.as_str()).collect();
         assert_eq!(

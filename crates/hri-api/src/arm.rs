@@ -98,6 +98,7 @@ enum Function {
     JdotQdot,
     ToolRotation,
     BodyPositions,
+    BodyRotations,
     Jacobian6,
     JdotQdot6,
     MassMatrix,
@@ -116,6 +117,7 @@ impl Function {
             Function::JdotQdot => "jacobian_dot_qdot",
             Function::ToolRotation => "tool_rotation",
             Function::BodyPositions => "body_positions",
+            Function::BodyRotations => "body_rotations",
             Function::Jacobian6 => "jacobian6",
             Function::JdotQdot6 => "jacobian6_dot_qdot",
             Function::MassMatrix => "mass_matrix",
@@ -132,6 +134,7 @@ impl Function {
         match self {
             Function::ToolPosition | Function::JdotQdot => 3,
             Function::Jacobian | Function::BodyPositions => 3 * n,
+            Function::BodyRotations => 9 * n,
             Function::ToolRotation => 9,
             Function::Jacobian6 => 6 * n,
             Function::JdotQdot6 => 6,
@@ -263,6 +266,12 @@ impl<const N: usize> Model for ArmOf<N> {
                 let k = ch.forward_kinematics(d, &v(0));
                 for (i, o) in out.chunks_exact_mut(3).enumerate() {
                     o.copy_from_slice(k.body(i).translation.as_slice());
+                }
+            }
+            Function::BodyRotations => {
+                let k = ch.forward_kinematics(d, &v(0));
+                for (i, o) in out.chunks_exact_mut(9).enumerate() {
+                    row_major(&k.body(i).rotation, o);
                 }
             }
             Function::Jacobian6 => row_major(&ch.tool_jacobian6(d, &v(0)), out),
@@ -592,6 +601,13 @@ impl Arm {
     /// tool point, the arm's skeleton, which a replay draws.
     pub fn body_positions(&mut self, q: &[f64], out: &mut [f64]) -> Result<(), ArmError> {
         self.eval(Function::BodyPositions, &[("q", q)], out)
+    }
+
+    /// The rotation of every body's frame in the base frame (N × 9: body `i`'s 3 × 3 matrix by
+    /// rows in row `i`) into `out`: with [`Self::body_positions`], each body's placement, which
+    /// a replay turns the description's visual shapes by.
+    pub fn body_rotations(&mut self, q: &[f64], out: &mut [f64]) -> Result<(), ArmError> {
+        self.eval(Function::BodyRotations, &[("q", q)], out)
     }
 
     /// The tool frame's Jacobian (6 × N, row-major; rows 0-2 the tool point's velocity, 3-5 the

@@ -8,7 +8,7 @@
 use crate::error::ApiError;
 use crate::study::{Scenario, StudyKind};
 use hri_loop::{RunFailure, Trace};
-pub use hri_replay::{Case, Replay, ReplayError, Role, Series, Stop};
+pub use hri_replay::{Case, Replay, ReplayError, Role, Series, Shape, Solid, Stop};
 use std::path::{Path, PathBuf};
 
 /// One run to replay: its scenario, its trace and where it stopped, if it did.
@@ -231,6 +231,17 @@ pub fn replay_of(title: &str, runs: &[ReplayRun<'_>]) -> Result<Replay, ApiError
     let s = first.scenario;
     let mut replay = Replay::new(title, s.kind() == StudyKind::Planar, cases);
     replay.header = header(s);
+    if let Some(c) = s.arm_config() {
+        let v = c.robot.load()?.visuals()?;
+        let meshes = match v.meshes.len() {
+            0 => String::new(),
+            n => format!("; the meshes of {n} links not drawn"),
+        };
+        replay.header.push((
+            "visuals".to_string(),
+            format!("{} primitives of the description{meshes}", v.shapes.len()),
+        ));
+    }
     let barrier = s
         .value_at("inner.law")
         .and_then(|v| v.as_str().map(str::to_owned));
@@ -308,7 +319,9 @@ fn case(r: &ReplayRun<'_>, role: Role) -> Result<Case, ApiError> {
     let (s, tr) = (r.scenario, r.trace);
     let planar = s.kind() == StudyKind::Planar;
     let pose = s.kind() == StudyKind::Pose;
-    let (skeleton_m, tool_rotation) = skeleton(s, tr)?;
+    let solids = solids_of(s)?;
+    let turned = solids.iter().any(|x| x.frame > 0);
+    let (skeleton_m, tool_rotation, body_rotations) = skeleton(s, tr, turned)?;
     let b_r = |axes: std::ops::RangeInclusive<usize>| {
         axes.map(|i| {
             let name = format!("b_r{i}");
@@ -353,7 +366,49 @@ fn case(r: &ReplayRun<'_>, role: Role) -> Result<Case, ApiError> {
             Some(c) => c,
             None => cost_of(tr, planar)?,
         },
+        solids,
+        body_rotations,
     })
+}
+
+/// The visual primitives of an arm scenario's robot description (none for the planar arm,
+/// whose model has no description), each on the frame of the body it moves with.
+fn solids_of(s: &Scenario) -> Result<Vec<Solid>, ApiError> {
+    let Some(c) = s.arm_config() else {
+        return Ok(Vec::new());
+    };
+    let visuals = c.robot.load()?.visuals()?;
+    Ok(visuals
+        .shapes
+        .iter()
+        .map(|v| {
+            let p = &v.placement;
+            Solid {
+                frame: v.body.map_or(0, |b| b + 1),
+                translation_m: [p.translation.x, p.translation.y, p.translation.z],
+                rotation: quaternion(&p.rotation),
+                shape: match v.shape {
+                    hri_urdf::Primitive::Box { size_m } => Shape::Box { size_m },
+                    hri_urdf::Primitive::Cylinder { radius_m, length_m } => {
+                        Shape::Cylinder { radius_m, length_m }
+                    }
+                    hri_urdf::Primitive::Capsule { radius_m, length_m } => {
+                        Shape::Capsule { radius_m, length_m }
+                    }
+                    hri_urdf::Primitive::Sphere { radius_m } => Shape::Sphere { radius_m },
+                },
+                rgba: v.rgba,
+            }
+        })
+        .collect())
+}
+
+/// A rotation matrix as the unit quaternion `[w, x, y, z]`.
+fn quaternion(r: &nalgebra::Matrix3<f64>) -> [f64; 4] {
+    let q = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(*r),
+    );
+    [q.w, q.i, q.j, q.k]
 }
 
 /// `C = ∫‖f_H‖² dt` of the force's position rows by the trapezoid rule over the trace's rows,
@@ -368,12 +423,17 @@ fn cost_of(tr: &Trace, planar: bool) -> Result<Vec<f64>, ApiError> {
     Ok(c)
 }
 
-type Skeleton = (Vec<Vec<[f64; 3]>>, Option<Vec<[f64; 9]>>);
+type Skeleton = (
+    Vec<Vec<[f64; 3]>>,
+    Option<Vec<[f64; 9]>>,
+    Option<Vec<Vec<[f64; 4]>>>,
+);
 
 /// The arm's skeleton at every row (the base, each joint's frame, the tool point) from the
-/// trace's joint positions, and the tool frame's rotation on a pose task. A row whose joint
-/// positions are not finite (the row of a fault) is NaN, which ends the replay's case there.
-fn skeleton(s: &Scenario, tr: &Trace) -> Result<Skeleton, ApiError> {
+/// trace's joint positions, the tool frame's rotation on a pose task and, when `turned`, every
+/// body's rotation. A row whose joint positions are not finite (the row of a fault) is NaN,
+/// which ends the replay's case there.
+fn skeleton(s: &Scenario, tr: &Trace, turned: bool) -> Result<Skeleton, ApiError> {
     if let Some(c) = s.planar_config() {
         let arm = hri_manipulator::TwoLinkArm::new(c.robot.arm).map_err(ApiError::config)?;
         let (q1, q2, x) = (col(tr, "q1")?, col(tr, "q2")?, points(tr, "x", 1, true)?);
@@ -383,7 +443,7 @@ fn skeleton(s: &Scenario, tr: &Trace) -> Result<Skeleton, ApiError> {
                 vec![[0.0; 3], [e[0], e[1], 0.0], x[i]]
             })
             .collect();
-        return Ok((sk, None));
+        return Ok((sk, None, None));
     }
     let mut arm = s.arm()?;
     let n = arm.joints();
@@ -393,8 +453,10 @@ fn skeleton(s: &Scenario, tr: &Trace) -> Result<Skeleton, ApiError> {
     let pose = s.kind() == StudyKind::Pose;
     let (mut bodies, mut tool, mut rot, mut qi) =
         (vec![0.0; 3 * n], [0.0; 3], [0.0; 9], vec![0.0; n]);
+    let mut body_rot = vec![0.0; 9 * n];
     let mut sk = Vec::with_capacity(tr.rows());
     let mut rotations = Vec::with_capacity(if pose { tr.rows() } else { 0 });
+    let mut turns = Vec::with_capacity(if turned { tr.rows() } else { 0 });
     for i in 0..tr.rows() {
         qi.iter_mut().zip(&q).for_each(|(v, c)| *v = c[i]);
         if qi.iter().any(|v| !v.is_finite()) {
@@ -402,7 +464,20 @@ fn skeleton(s: &Scenario, tr: &Trace) -> Result<Skeleton, ApiError> {
             if pose {
                 rotations.push([f64::NAN; 9]);
             }
+            if turned {
+                turns.push(vec![[f64::NAN; 4]; n]);
+            }
             continue;
+        }
+        if turned {
+            arm.body_rotations(&qi, &mut body_rot)
+                .map_err(ApiError::config)?;
+            turns.push(
+                body_rot
+                    .chunks_exact(9)
+                    .map(|m| quaternion(&nalgebra::Matrix3::from_row_slice(m)))
+                    .collect(),
+            );
         }
         arm.body_positions(&qi, &mut bodies)
             .map_err(ApiError::config)?;
@@ -417,5 +492,5 @@ fn skeleton(s: &Scenario, tr: &Trace) -> Result<Skeleton, ApiError> {
             rotations.push(rot);
         }
     }
-    Ok((sk, pose.then_some(rotations)))
+    Ok((sk, pose.then_some(rotations), turned.then_some(turns)))
 }

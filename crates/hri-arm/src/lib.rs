@@ -768,6 +768,15 @@ impl LoadedRobot {
         &self.options.end_link
     }
 
+    /// The description's visual primitives along the chain, each in the frame of the body it
+    /// moves with, for a viewer (the links with meshes named, not read). A bad size or colour
+    /// names the link (`robot.urdf`).
+    pub fn visuals(&self) -> Result<hri_urdf::Visuals, ScenarioError> {
+        self.description
+            .visuals(&self.options)
+            .map_err(|e| self.source.error(e))
+    }
+
     /// The named error of a joint count outside [`MIN_JOINTS`]..=[`MAX_JOINTS`].
     pub fn count_error(&self) -> ScenarioError {
         let n = self.joints.len();

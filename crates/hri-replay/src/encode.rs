@@ -44,7 +44,9 @@ fn invalid(field: &'static str, value: f64, why: &'static str) -> ReplayError {
 /// One case's JSON: its layout and its packed frames.
 fn case(c: &Case, max_frames: usize) -> Result<Value, ReplayError> {
     let points = c.skeleton_m.first().map_or(0, Vec::len);
-    let channels = channels(c, points)?;
+    let rotated = check_solids(c, points)?;
+    let mut channels = channels(c, points)?;
+    channels.extend(rotation_channels(c, &rotated));
     let finite = finite_frames(&channels);
     if finite == 0 {
         return Err(ReplayError::Empty(format!(
@@ -77,6 +79,8 @@ fn case(c: &Case, max_frames: usize) -> Result<Value, ReplayError> {
         "torque": c.torque_nm.is_some(),
         "b_r": layout_of(&c.b_r, "br"),
         "b_r_rotational": layout_of(&c.b_r_rotational, "bo"),
+        "solids": c.solids,
+        "rotated": rotated,
         "channels": layout,
         "data": base64(&deflate(&packed, 6)?),
     }))
@@ -138,6 +142,102 @@ fn channels(c: &Case, points: usize) -> Result<Channels, ReplayError> {
     len("cost_n2s", c.cost_n2s.len())?;
     out.push(("c".into(), c.cost_n2s.clone()));
     Ok(out)
+}
+
+/// The solids checked (frames that exist, finite positive sizes, colours in [0, 1], unit
+/// rotations); the bodies whose rotation they need, in order.
+fn check_solids(c: &Case, points: usize) -> Result<Vec<usize>, ReplayError> {
+    let bodies = points.saturating_sub(2);
+    let mut rotated = Vec::new();
+    for s in &c.solids {
+        if s.frame > bodies {
+            return Err(invalid(
+                "solids.frame",
+                s.frame as f64,
+                "0 (the base) or a body's 1 … N of the skeleton",
+            ));
+        }
+        let sizes: &[f64] = match &s.shape {
+            crate::Shape::Box { size_m } => size_m,
+            crate::Shape::Cylinder { radius_m, length_m }
+            | crate::Shape::Capsule { radius_m, length_m } => &[*radius_m, *length_m],
+            crate::Shape::Sphere { radius_m } => &[*radius_m],
+        };
+        if let Some(&v) = sizes.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+            return Err(invalid("solids.shape", v, "a finite length > 0 (m)"));
+        }
+        if let Some(&v) = s.translation_m.iter().find(|v| !v.is_finite()) {
+            return Err(invalid("solids.translation_m", v, "finite (m)"));
+        }
+        let norm = s.rotation.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !((norm - 1.0).abs() <= 1e-6) {
+            return Err(invalid(
+                "solids.rotation",
+                norm,
+                "a unit quaternion (its norm)",
+            ));
+        }
+        if let Some(&v) = s.rgba.iter().flatten().find(|v| !(0.0..=1.0).contains(*v)) {
+            return Err(invalid("solids.rgba", v, "each component in [0, 1]"));
+        }
+        if s.frame > 0 && !rotated.contains(&(s.frame - 1)) {
+            rotated.push(s.frame - 1);
+        }
+    }
+    rotated.sort_unstable();
+    if rotated.is_empty() {
+        return Ok(rotated);
+    }
+    let Some(r) = &c.body_rotations else {
+        return Err(ReplayError::Empty(format!(
+            "case `{}` has solids on bodies but no body rotations",
+            c.name
+        )));
+    };
+    if r.len() != c.t_s.len() {
+        return Err(ReplayError::Length {
+            case: c.name.clone(),
+            signal: "body_rotations".into(),
+            got: r.len(),
+            expected: c.t_s.len(),
+        });
+    }
+    if let Some((i, f)) = r.iter().enumerate().find(|(_, f)| f.len() != bodies) {
+        return Err(ReplayError::Length {
+            case: c.name.clone(),
+            signal: format!("body_rotations[{i}] (bodies)"),
+            got: f.len(),
+            expected: bodies,
+        });
+    }
+    Ok(rotated)
+}
+
+/// The rotations of the `rotated` bodies as channels `r<b>_0 … r<b>_3`, each quaternion's
+/// sign chosen to follow the one before (`q` and `−q` are one rotation; a continuous sign
+/// keeps the steps small).
+fn rotation_channels(c: &Case, rotated: &[usize]) -> Channels {
+    let Some(frames) = &c.body_rotations else {
+        return Vec::new();
+    };
+    let mut out = Vec::with_capacity(4 * rotated.len());
+    for &b in rotated {
+        let mut prev = [1.0, 0.0, 0.0, 0.0];
+        let q: Vec<[f64; 4]> = frames
+            .iter()
+            .map(|f| {
+                let q = f[b];
+                let dot: f64 = q.iter().zip(&prev).map(|(a, b)| a * b).sum();
+                let q = if dot < 0.0 { q.map(|v| -v) } else { q };
+                if q.iter().all(|v| v.is_finite()) {
+                    prev = q;
+                }
+                q
+            })
+            .collect();
+        out.extend((0..4).map(|k| (format!("r{b}_{k}"), q.iter().map(|v| v[k]).collect())));
+    }
+    out
 }
 
 fn xyz(

@@ -3,7 +3,8 @@
 //! force, the adapted damping `B_r` and the running cost `C`.
 //!
 //! What it shows, per case of a study (the adaptive run solid, the fixed one as a ghost): the
-//! arm's skeleton (capsules between the base, the joints' frames and the tool point), the tool
+//! arm's skeleton (capsules between the base, the joints' frames and the tool point) and the
+//! robot description's visual primitives on its bodies ([`Solid`]), the tool
 //! frame's axes on a pose task, the desired path `x_d`, the reference trajectory `x_m` with the
 //! barrier `κ_e` as a translucent tube around it, the tool's path `x`, the human's force (and
 //! torque) as arrows at the tool; a time slider, play/pause and speed, camera orbit, pan and
@@ -115,6 +116,59 @@ pub struct Case {
     pub b_r_rotational: Vec<Series>,
     /// The running cost `C = ∫‖f_H‖² dt` (N²·s).
     pub cost_n2s: Vec<f64>,
+    /// The arm's visual primitives (the robot description's boxes, cylinders, capsules and
+    /// spheres), each on a frame of the skeleton.
+    pub solids: Vec<Solid>,
+    /// Each body's rotation per frame, a unit quaternion `[w, x, y, z]` in the world (body `b`
+    /// is the frame at the skeleton's point `b + 1`); needed when a solid is on a body.
+    pub body_rotations: Option<Vec<Vec<[f64; 4]>>>,
+}
+
+/// A visual primitive's shape (m), URDF's conventions: a box centred on its frame with its
+/// edges along the frame's axes, a cylinder and a capsule centred on it along its `z`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Shape {
+    /// A box with these edge lengths.
+    Box {
+        /// Edge lengths along `x`, `y`, `z` (m).
+        size_m: [f64; 3],
+    },
+    /// A cylinder along `z`.
+    Cylinder {
+        /// Radius (m).
+        radius_m: f64,
+        /// Length (m).
+        length_m: f64,
+    },
+    /// A capsule along `z`: a cylinder of `length_m` capped by half-spheres.
+    Capsule {
+        /// Radius (m).
+        radius_m: f64,
+        /// The cylinder's length (m).
+        length_m: f64,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius (m).
+        radius_m: f64,
+    },
+}
+
+/// A solid drawn with the arm: a shape placed in a frame of the skeleton.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Solid {
+    /// The frame it is fixed in: 0 the base (the world), `b + 1` body `b` (at the skeleton's
+    /// point `b + 1`, turned by [`Case::body_rotations`]).
+    pub frame: usize,
+    /// Its origin in that frame (m).
+    pub translation_m: [f64; 3],
+    /// Its rotation in that frame, a unit quaternion `[w, x, y, z]`.
+    pub rotation: [f64; 4],
+    /// Its shape.
+    pub shape: Shape,
+    /// Its colour (red, green, blue, alpha in [0, 1]); the arm's own when `None`.
+    pub rgba: Option<[f64; 4]>,
 }
 
 /// A named signal of the 2-D panel.

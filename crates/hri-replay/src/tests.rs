@@ -26,8 +26,47 @@ fn circle(name: &str, n: usize) -> Case {
         }],
         b_r_rotational: Vec::new(),
         cost_n2s: t.iter().map(|&t| 2.0 * t).collect(),
+        solids: Vec::new(),
+        body_rotations: None,
         t_s: t,
     }
+}
+
+/// `circle` with a box on the base and a cylinder on its one body, which turns about `z` by
+/// `t` rad.
+fn with_solids(mut c: Case) -> Case {
+    let half = |a: f64| [(a / 2.0).cos(), 0.0, 0.0, (a / 2.0).sin()];
+    c.solids = vec![
+        Solid {
+            frame: 0,
+            translation_m: [0.0, 0.0, 0.05],
+            rotation: [1.0, 0.0, 0.0, 0.0],
+            shape: Shape::Box {
+                size_m: [0.2, 0.2, 0.1],
+            },
+            rgba: Some([0.2, 0.2, 0.2, 1.0]),
+        },
+        Solid {
+            frame: 1,
+            translation_m: [0.0, 0.0, 0.15],
+            rotation: half(0.3),
+            shape: Shape::Cylinder {
+                radius_m: 0.04,
+                length_m: 0.3,
+            },
+            rgba: None,
+        },
+    ];
+    // Given with `w ≥ 0` (as from a matrix), the quaternion jumps to its negative at every
+    // half turn; the packed one follows its last instead.
+    let canonical = |q: [f64; 4]| if q[0] < 0.0 { q.map(|v| -v) } else { q };
+    c.body_rotations = Some(
+        c.t_s
+            .iter()
+            .map(|&t| vec![canonical(half(t * 10.0))])
+            .collect(),
+    );
+    c
 }
 
 /// The scene's JSON, parsed.
@@ -230,4 +269,80 @@ fn the_page_is_whole_offline_and_its_text_cannot_close_a_script() {
     for id in ["three-core", "three-module", "three-orbit", "scene"] {
         assert!(html.contains(&format!("id=\"{id}\"")), "{id}");
     }
+}
+
+#[test]
+fn solids_are_laid_out_and_their_bodys_rotation_comes_back_continuous() {
+    let c = with_solids(circle("a", 300));
+    let r = Replay::new("solids", false, vec![c.clone()]);
+    let v = scene_of(&r);
+    let case = &v["cases"][0];
+    assert_eq!(case["solids"].as_array().unwrap().len(), 2);
+    assert_eq!(case["solids"][1]["shape"]["kind"], "cylinder");
+    assert_eq!(case["solids"][0]["rgba"][0], 0.2);
+    assert_eq!(case["rotated"], serde_json::json!([0]));
+    // Each decoded quaternion is the body's rotation (±q) within the quantum, and the signs
+    // chosen follow each other (no jump of the steps across the half turn).
+    let q: Vec<Vec<f64>> = (0..4).map(|k| decoded(case, &format!("r0_{k}"))).collect();
+    let rotations = c.body_rotations.as_ref().unwrap();
+    for (i, f) in rotations.iter().enumerate() {
+        let dot: f64 = (0..4).map(|k| q[k][i] * f[0][k]).sum();
+        assert!((dot.abs() - 1.0).abs() < 1e-4, "frame {i}: {dot}");
+        if i > 0 {
+            let step: f64 = (0..4).map(|k| (q[k][i] - q[k][i - 1]).powi(2)).sum();
+            assert!(step.sqrt() < 0.1, "frame {i}: a jump of {step}");
+        }
+    }
+    // 3 s turn the body by 30 rad: the given quaternion jumped (|Δ| ≈ 2) along the way.
+    assert!(
+        rotations
+            .windows(2)
+            .any(|w| (w[1][0][3] - w[0][0][3]).abs() > 1.5)
+    );
+}
+
+#[test]
+fn bad_solids_are_refused_with_the_field() {
+    let bad = |edit: &dyn Fn(&mut Case)| {
+        let mut c = with_solids(circle("a", 10));
+        edit(&mut c);
+        let r = Replay::new("bad", false, vec![c]);
+        let mut out = Vec::new();
+        let e = r.write_html(&mut out).unwrap_err();
+        assert!(out.is_empty());
+        e.to_string()
+    };
+    assert!(bad(&|c| c.solids[1].frame = 2).contains("solids.frame"));
+    assert!(
+        bad(&|c| c.solids[0].shape = Shape::Sphere { radius_m: -1.0 }).contains("solids.shape")
+    );
+    assert!(bad(&|c| c.solids[1].rotation = [2.0, 0.0, 0.0, 0.0]).contains("solids.rotation"));
+    assert!(bad(&|c| c.solids[0].rgba = Some([1.5, 0.0, 0.0, 1.0])).contains("solids.rgba"));
+    assert!(bad(&|c| c.solids[0].translation_m[2] = f64::NAN).contains("solids.translation_m"));
+    assert!(bad(&|c| c.body_rotations = None).contains("no body rotations"));
+    assert!(
+        bad(&|c| {
+            c.body_rotations.as_mut().unwrap().pop();
+        })
+        .contains("body_rotations")
+    );
+    // A solid on the base alone needs no rotations.
+    let mut c = with_solids(circle("a", 10));
+    c.solids.truncate(1);
+    c.body_rotations = None;
+    Replay::new("base", false, vec![c]).to_html().unwrap();
+}
+
+#[test]
+fn a_body_rotation_that_turns_nan_ends_the_case_there() {
+    let mut c = with_solids(circle("a", 50));
+    c.body_rotations.as_mut().unwrap()[30][0][2] = f64::NAN;
+    let v = scene_of(&Replay::new("nan", false, vec![c]));
+    assert_eq!(v["cases"][0]["frames"], 30);
+    assert!(
+        v["cases"][0]["stopped"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("r0_2")
+    );
 }

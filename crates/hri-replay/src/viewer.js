@@ -119,6 +119,52 @@ function arm(THREE, c, ch, radius) {
   return group;
 }
 
+// The description's primitives (URDF's axes: cylinders and capsules along z), each in a group
+// per frame that the frame's placement moves: the base's once, a body's at every frame. A
+// ghost draws its bodies' only.
+function solids(THREE, c, ch) {
+  const group = new THREE.Group();
+  const ghost = c.role === "ghost";
+  const frames = new Map();
+  const frameOf = (f) => {
+    if (!frames.has(f)) { const g = new THREE.Group(); group.add(g); frames.set(f, g); }
+    return frames.get(f);
+  };
+  const geometry = (s) => {
+    switch (s.kind) {
+      case "box": return new THREE.BoxGeometry(s.size_m[0], s.size_m[1], s.size_m[2]);
+      case "cylinder": return new THREE.CylinderGeometry(s.radius_m, s.radius_m, s.length_m, 24).rotateX(Math.PI / 2);
+      case "capsule": return new THREE.CapsuleGeometry(s.radius_m, s.length_m, 8, 24).rotateX(Math.PI / 2);
+      default: return new THREE.SphereGeometry(s.radius_m, 24, 16);
+    }
+  };
+  let count = 0;
+  for (const s of c.solids) {
+    // The base does not move: a ghost's would cover the solid case's own.
+    if (ghost && s.frame === 0) continue;
+    count++;
+    const rgba = s.rgba || [0.62, 0.66, 0.72, 1];
+    const alpha = ghost ? 0.25 : rgba[3];
+    const mat = new THREE.MeshStandardMaterial({
+      color: ghost ? COLORS.ghost : new THREE.Color(rgba[0], rgba[1], rgba[2]), transparent: alpha < 1, opacity: alpha, depthWrite: alpha >= 1,
+    });
+    const m = new THREE.Mesh(geometry(s.shape), mat);
+    m.position.set(...s.translation_m);
+    m.quaternion.set(s.rotation[1], s.rotation[2], s.rotation[3], s.rotation[0]);
+    frameOf(s.frame).add(m);
+  }
+  group.userData.count = count;
+  group.userData.place = (i) => {
+    for (const [f, g] of frames) {
+      if (f === 0) continue;
+      g.position.copy(vec(THREE, ch, "s" + f + "_", i));
+      const q = (k) => ch["r" + (f - 1) + "_" + k][i];
+      g.quaternion.set(q(1), q(2), q(3), q(0)).normalize();
+    }
+  };
+  return group;
+}
+
 function arrow(THREE, color) {
   const a = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, color);
   a.userData.set = (origin, v, scale) => {
@@ -268,6 +314,8 @@ function caseParts(THREE, scene, c, ch, size) {
   const g = new THREE.Group();
   const a = arm(THREE, c, ch, ghost ? size.radius * 0.9 : size.radius);
   g.add(a);
+  const bodies = solids(THREE, c, ch);
+  g.add(bodies);
   g.add(line(THREE, ch, "x", n, ghost ? COLORS.ghost : COLORS.primary, ghost ? 0.6 : 1, false));
   if (!ghost) {
     g.add(line(THREE, ch, "xd", n, COLORS.desired, 0.9, true));
@@ -282,7 +330,7 @@ function caseParts(THREE, scene, c, ch, size) {
   const fault = new THREE.Mesh(new THREE.SphereGeometry(size.radius * 2.5, 16, 12), new THREE.MeshBasicMaterial({ color: 0xb00020, transparent: true, opacity: 0.7 }));
   fault.visible = false;
   g.add(fault);
-  return { group: g, c, ch, arm: a, force, torque, axes, fault, barrier };
+  return { group: g, c, ch, arm: a, bodies, force, torque, axes, fault, barrier };
 }
 
 // The world: lights, floor grid, axes, every case; sized by the arm's reach (the skeleton's
@@ -314,6 +362,7 @@ function place(THREE, parts, t, forceScale) {
   for (const p of parts) {
     const i = frameAt(t, p.ch.t);
     p.arm.userData.place(i);
+    p.bodies.userData.place(i);
     const tool = vec(THREE, p.ch, "x", i);
     p.force.userData.set(tool, vec(THREE, p.ch, "f", i), forceScale);
     if (p.c.torque) p.torque.userData.set(tool, vec(THREE, p.ch, "tq", i), forceScale);
@@ -351,8 +400,9 @@ function camera3(THREE, scene, data) {
 }
 
 // What a headless check reads of the page, on its <body>.
-function report(scene) {
+function report(scene, parts) {
   document.body.dataset.time = String(replay.time);
+  document.body.dataset.solids = String(parts.reduce((n, p) => n + p.bodies.userData.count, 0));
   document.body.dataset.cursorX = String(replay.cursorX);
   document.body.dataset.stopped = scene.cases.filter((c) => c.stopped).map((c) => c.name + "@" + c.stopped.t_s).join(";");
   document.body.dataset.loadMs = String(Math.round(performance.now()));
@@ -426,7 +476,7 @@ async function main() {
     slider.dispatchEvent(new Event("input"));
     render();
   }
-  report(scene);
+  report(scene, parts);
 }
 
 main().catch(fail);

@@ -3,6 +3,9 @@
 //! bad model a named [`ChainError`]) and two bundled arms with their real inertial parameters,
 //! the Franka Emika Panda ([`panda`]) and the Universal Robots UR5 ([`ur5`]).
 //!
+//! Beside the chain, what the description says its links look like: the visual primitives
+//! along the chain ([`Description::visuals`]), for a viewer.
+//!
 //! The plant's dynamics live in `hri-manipulator`; this crate is the description format (and
 //! its XML parser, `urdf-rs`), apart so that a build that needs only the planar arm does not
 //! compile it.
@@ -43,6 +46,7 @@
 mod numbers;
 mod robots;
 mod urdf;
+mod visual;
 
 pub use hri_manipulator::SerialChain;
 pub use numbers::NumberError;
@@ -53,3 +57,4 @@ pub use urdf::{
     ChainError, ChainOptions, Description, FromUrdf, MAX_INERTIA_KG_M2, MAX_LENGTH_M, MAX_MASS_KG,
     MIN_MASS_KG, read_text,
 };
+pub use visual::{Primitive, VisualShape, Visuals};

@@ -290,6 +290,19 @@ pub enum ChainError {
         /// What is wrong, with the values.
         problem: String,
     },
+    /// A visual shape's size that is not a finite length in (0, [`MAX_LENGTH_M`]], or a colour
+    /// component outside [0, 1].
+    #[error("link `{link}`: visual {field} = {value} {problem}")]
+    Visual {
+        /// The link.
+        link: String,
+        /// The attribute (`box size`, `cylinder radius`, `material rgba`, ...).
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        problem: &'static str,
+    },
     /// An option out of range (tool offset, gravity, a locked position), or a part of the chain
     /// that `SerialChain::from_parts` refuses.
     #[error(transparent)]
@@ -341,7 +354,7 @@ pub fn read_text(path: &Path) -> Result<String, ChainError> {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Description {
-    robot: urdf_rs::Robot,
+    pub(crate) robot: urdf_rs::Robot,
 }
 
 impl Description {
@@ -432,7 +445,11 @@ pub const MIN_MASS_KG: f64 = 1e-9;
 /// The largest entry of an inertia tensor (kg·m²); see [`MAX_LENGTH_M`].
 pub const MAX_INERTIA_KG_M2: f64 = 1e9;
 
-fn origin(owner: &'static str, name: &str, pose: &urdf_rs::Pose) -> Result<Placement, ChainError> {
+pub(crate) fn origin(
+    owner: &'static str,
+    name: &str,
+    pose: &urdf_rs::Pose,
+) -> Result<Placement, ChainError> {
     for (field, v) in [("xyz", *pose.xyz), ("rpy", *pose.rpy)] {
         let bound = if field == "xyz" {
             MAX_LENGTH_M
@@ -602,7 +619,7 @@ fn rigid_joint(
 
 /// The description's graph and the chain's movable joints, checked (everything of the chain
 /// that does not depend on its joint count).
-struct Graph<'a> {
+pub(crate) struct Graph<'a> {
     link_index: HashMap<&'a str, usize>,
     joint_names: HashMap<&'a str, usize>,
     root: usize,
@@ -611,7 +628,10 @@ struct Graph<'a> {
     chain_kinds: Vec<Motion1>,
 }
 
-fn graph<'a>(robot: &'a urdf_rs::Robot, options: &ChainOptions) -> Result<Graph<'a>, ChainError> {
+pub(crate) fn graph<'a>(
+    robot: &'a urdf_rs::Robot,
+    options: &ChainOptions,
+) -> Result<Graph<'a>, ChainError> {
     check_options(options)?;
     let (link_index, joint_names, parent_joint) = links_and_parents(robot)?;
     let roots: Vec<usize> = (0..robot.links.len())
@@ -784,7 +804,7 @@ fn build<const N: usize>(
                 .collect(),
         });
     }
-    let (place, chain_parent) = placements::<N>(robot, &g, options)?;
+    let (place, chain_parent) = placements(robot, &g, options)?;
     check_locked(robot, &g, options)?;
     // Bodies: inertias folded in, frames kept.
     let mut inertia = [Inertia::ZERO; N];
@@ -821,15 +841,15 @@ fn build<const N: usize>(
 
 /// Where a link is: the body it is fixed to (`None`: the world) and its placement in that
 /// body's frame; `None` before it is reached.
-type Placed = Option<(Option<usize>, Placement)>;
+pub(crate) type Placed = Option<(Option<usize>, Placement)>;
 
 /// Every link's body and placement in that body's frame, by walking from the root; and each
 /// chain joint's parent body with the joint's placement in it.
-fn placements<const N: usize>(
+pub(crate) fn placements(
     robot: &urdf_rs::Robot,
     g: &Graph<'_>,
     options: &ChainOptions,
-) -> Result<(Vec<Placed>, [Placed; N]), ChainError> {
+) -> Result<(Vec<Placed>, Vec<Placed>), ChainError> {
     let body_of_joint: HashMap<usize, usize> = g
         .chain_joints
         .iter()
@@ -838,7 +858,7 @@ fn placements<const N: usize>(
         .collect();
     let mut place: Vec<Placed> = vec![None; robot.links.len()];
     place[g.root] = Some((None, Placement::IDENTITY));
-    let mut chain_parent: [Placed; N] = [None; N];
+    let mut chain_parent: Vec<Placed> = vec![None; g.chain_joints.len()];
     let mut order: Vec<usize> = vec![g.root];
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
     for (j, joint) in robot.joints.iter().enumerate() {
@@ -952,7 +972,7 @@ fn chain_bodies<const N: usize>(
     g: &Graph<'_>,
     options: &ChainOptions,
     inertia: &[Inertia; N],
-    chain_parent: &[Placed; N],
+    chain_parent: &[Placed],
 ) -> Result<[ChainBody; N], ChainError> {
     let mut bodies = Vec::with_capacity(N);
     for (b, (&j, m)) in g.chain_joints.iter().zip(&g.chain_kinds).enumerate() {

@@ -142,3 +142,65 @@ fn a_run_folder_replays_as_the_runs_in_memory_and_a_missing_trace_is_named() {
     let e = replay_dir(&dir).unwrap_err().to_string();
     assert!(e.contains("summary.json"), "{e}");
 }
+
+#[test]
+fn an_own_arms_visual_primitives_ride_on_its_bodies() {
+    use hri_api::replay::Shape;
+    let dir = std::env::temp_dir().join(format!("hri-replay-solids-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("arm4.urdf");
+    std::fs::write(&urdf, hri_tests::serial_arm_urdf_with_visuals(4)).unwrap();
+    let d = hri_arm::study_of(&hri_arm::ArmStudyOptions::new(urdf, "tool")).unwrap();
+    let mut c = d.adaptive.clone();
+    c.time.t_final_s = 0.3;
+    c.time.settle_time_s = 0.15;
+    let s = Scenario::from_toml_in(&hri_arm::StudyConfig::to_toml(&c), &dir).unwrap();
+    let run = s.run().unwrap();
+    let r = replay_of("own arm", &[ReplayRun::new(&s, &run.trace, None)]).unwrap();
+    let case = &r.cases[0];
+    // The base's box, a cylinder per link and the tool's sphere; the tool's mesh is named.
+    let frames: Vec<usize> = case.solids.iter().map(|x| x.frame).collect();
+    assert_eq!(frames, [0, 1, 2, 3, 4, 4]);
+    assert!(matches!(case.solids[0].shape, Shape::Box { .. }));
+    assert!(matches!(case.solids[5].shape, Shape::Sphere { radius_m } if radius_m == 0.03));
+    assert_eq!(case.solids[2].rgba, Some([0.9, 0.45, 0.1, 1.0]));
+    assert_eq!(
+        case.solids[1].rgba,
+        Some([0.6, 0.62, 0.66, 1.0]),
+        "steel, by name"
+    );
+    let visuals = r.header.iter().find(|(k, _)| k == "visuals").unwrap();
+    assert!(
+        visuals.1.contains("6 primitives") && visuals.1.contains("1 links"),
+        "{visuals:?}"
+    );
+    // The sphere, on the last body 0.05 m along its z, sits at the tool point at every row:
+    // the body's rotation and position carry it there.
+    let rot = case.body_rotations.as_ref().unwrap();
+    let t = case.solids[5].translation_m;
+    for i in 0..case.t_s.len() {
+        let [w, x, y, z] = rot[i][3];
+        let (v, u) = (t, [x, y, z]);
+        // v' = v + 2w (u × v) + 2 u × (u × v)
+        let cross = |a: [f64; 3], b: [f64; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let uv = cross(u, v);
+        let uuv = cross(u, uv);
+        let p: Vec<f64> = (0..3)
+            .map(|k| case.skeleton_m[i][4][k] + v[k] + 2.0 * (w * uv[k] + uuv[k]))
+            .collect();
+        let d: f64 = (0..3)
+            .map(|k| (p[k] - case.x_m[i][k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(d < 1e-9, "row {i}: the tool's sphere is {d} m from x");
+    }
+    let html = r.to_html().unwrap();
+    assert!(html.contains("\"kind\":\"cylinder\""));
+    std::fs::remove_dir_all(&dir).ok();
+}

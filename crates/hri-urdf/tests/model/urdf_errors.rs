@@ -601,3 +601,97 @@ fn magnitudes_no_robot_has_are_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn visual_primitives_are_placed_on_their_bodies_and_bad_ones_are_named() {
+    use hri_urdf::{Description, Primitive};
+    let visual = |geometry: &str, material: &str| {
+        format!(
+            r#"<visual><origin xyz="0.25 0 0" rpy="0 1.5707963267948966 0"/><geometry>{geometry}</geometry>{material}</visual>"#
+        )
+    };
+    let arm = |geometry: &str, material: &str| Arm {
+        l2: format!("{GOOD_INERTIAL}{}", visual(geometry, material)),
+        extra: r#"<material name="blue"><color rgba="0 0 1 0.5"/></material>"#.into(),
+        ..Arm::default()
+    };
+    let options = ChainOptions::to_link("tip");
+    let good = arm(
+        r#"<cylinder radius="0.05" length="0.5"/>"#,
+        r#"<material name="blue"/>"#,
+    );
+    let v = Description::parse(&good.urdf())
+        .unwrap()
+        .visuals(&options)
+        .unwrap();
+    assert_eq!(v.shapes.len(), 1);
+    assert!(v.meshes.is_empty());
+    let s = &v.shapes[0];
+    assert_eq!((s.link.as_str(), s.body), ("link2", Some(1)));
+    assert_eq!(
+        s.shape,
+        Primitive::Cylinder {
+            radius_m: 0.05,
+            length_m: 0.5
+        }
+    );
+    // The robot-level material's colour, the visual's origin in the body's frame.
+    assert_eq!(s.rgba, Some([0.0, 0.0, 1.0, 0.5]));
+    assert!((s.placement.translation.x - 0.25).abs() < 1e-15);
+    assert!(
+        (s.placement.rotation[(0, 2)] - 1.0).abs() < 1e-12,
+        "its z along the body's x"
+    );
+    // A visual on a link fixed to a body is on that body, through the fixed joint.
+    let tip = Arm {
+        extra: r#"<link name="cap"><visual><geometry><sphere radius="0.1"/></geometry></visual></link>
+          <joint name="cap_joint" type="fixed"><parent link="tip"/><child link="cap"/><origin xyz="0 0 0.2"/></joint>"#
+            .into(),
+        ..Arm::default()
+    };
+    let v = Description::parse(&tip.urdf())
+        .unwrap()
+        .visuals(&options)
+        .unwrap();
+    assert_eq!(v.shapes[0].body, Some(1));
+    let t = v.shapes[0].placement.translation;
+    assert!(
+        (t - nalgebra::Vector3::new(0.5, 0.0, 0.2)).norm() < 1e-15,
+        "{t}"
+    );
+    assert_eq!(v.shapes[0].rgba, None);
+    // A mesh is named, not read.
+    let mesh = arm(r#"<mesh filename="package://a.stl"/>"#, "");
+    let v = Description::parse(&mesh.urdf())
+        .unwrap()
+        .visuals(&options)
+        .unwrap();
+    assert!(v.shapes.is_empty());
+    assert_eq!(v.meshes, ["link2"]);
+    for (geometry, material, field) in [
+        (r#"<box size="0.1 0 0.1"/>"#, "", "box size y"),
+        (r#"<sphere radius="-1"/>"#, "", "sphere radius"),
+        (
+            r#"<cylinder radius="0.1" length="1e9"/>"#,
+            "",
+            "cylinder length",
+        ),
+        (
+            r#"<sphere radius="0.1"/>"#,
+            r#"<material name="x"><color rgba="0 0 2 1"/></material>"#,
+            "material rgba",
+        ),
+    ] {
+        let e = Description::parse(&arm(geometry, material).urdf())
+            .unwrap()
+            .visuals(&options)
+            .unwrap_err();
+        let m = message(&e);
+        assert!(
+            matches!(&e, ChainError::Visual { link, .. } if link == "link2") && m.contains(field),
+            "{m}"
+        );
+    }
+    // The dynamics never read the visuals.
+    assert!(arm(r#"<sphere radius="-1"/>"#, "").load().is_ok());
+}
