@@ -170,7 +170,30 @@ pub fn urdf(data: &[u8]) {
                 counted::<3>(&d, &options, joints.len());
                 counted::<5>(&d, &options, joints.len());
             }
+            visuals(&d, &options);
         }
+    }
+}
+
+/// The visual primitives along a chain: every one found has a finite placement, positive
+/// finite sizes and a colour in [0, 1].
+fn visuals(d: &hri_urdf::Description, options: &ChainOptions) {
+    let Ok(v) = d.visuals(options) else { return };
+    for s in &v.shapes {
+        let p = &s.placement;
+        assert!(
+            p.translation.iter().chain(p.rotation.iter()).all(|x| x.is_finite()),
+            "a visual of `{}` has a non-finite placement",
+            s.link
+        );
+        let sizes: Vec<f64> = match s.shape {
+            hri_urdf::Primitive::Box { size_m } => size_m.to_vec(),
+            hri_urdf::Primitive::Cylinder { radius_m, length_m }
+            | hri_urdf::Primitive::Capsule { radius_m, length_m } => vec![radius_m, length_m],
+            hri_urdf::Primitive::Sphere { radius_m } => vec![radius_m],
+        };
+        assert!(sizes.iter().all(|x| x.is_finite() && *x > 0.0), "{s:?}");
+        assert!(s.rgba.iter().flatten().all(|c| (0.0..=1.0).contains(c)), "{s:?}");
     }
 }
 
