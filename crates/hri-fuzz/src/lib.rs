@@ -182,7 +182,10 @@ fn visuals(d: &hri_urdf::Description, options: &ChainOptions) {
     for s in &v.shapes {
         let p = &s.placement;
         assert!(
-            p.translation.iter().chain(p.rotation.iter()).all(|x| x.is_finite()),
+            p.translation
+                .iter()
+                .chain(p.rotation.iter())
+                .all(|x| x.is_finite()),
             "a visual of `{}` has a non-finite placement",
             s.link
         );
@@ -193,7 +196,10 @@ fn visuals(d: &hri_urdf::Description, options: &ChainOptions) {
             hri_urdf::Primitive::Sphere { radius_m } => vec![radius_m],
         };
         assert!(sizes.iter().all(|x| x.is_finite() && *x > 0.0), "{s:?}");
-        assert!(s.rgba.iter().flatten().all(|c| (0.0..=1.0).contains(c)), "{s:?}");
+        assert!(
+            s.rgba.iter().flatten().all(|c| (0.0..=1.0).contains(c)),
+            "{s:?}"
+        );
     }
 }
 
