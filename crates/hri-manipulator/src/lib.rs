@@ -44,6 +44,7 @@
 
 mod chain;
 mod drive;
+mod factor;
 mod operational;
 mod redundant;
 pub mod spatial;

@@ -12,6 +12,7 @@
 //! in the task space and know nothing of the robot, see the same task dynamics (1) as on a
 //! square arm, while the posture task keeps the redundant joints from drifting.
 
+use crate::factor::Factor;
 use crate::{KinematicsError, determinant_and_inverse};
 use hri_config::{ValueError, finite, joints, non_negative};
 use nalgebra::{SMatrix, SVector};
@@ -88,20 +89,13 @@ pub(crate) fn null_space_map<const N: usize, const M: usize>(
 fn factors<const N: usize, const M: usize>(
     inertia: &SMatrix<f64, N, N>,
     jacobian: &SMatrix<f64, M, N>,
-) -> Result<
-    (
-        nalgebra::Cholesky<f64, nalgebra::Const<N>>,
-        SMatrix<f64, N, M>,
-        nalgebra::Cholesky<f64, nalgebra::Const<M>>,
-    ),
-    KinematicsError,
-> {
-    let Some(ch) = inertia.cholesky() else {
+) -> Result<(Factor<N>, SMatrix<f64, N, M>, Factor<M>), KinematicsError> {
+    let Some(ch) = Factor::new(inertia) else {
         return Err(KinematicsError::InertiaNotPositive {
             det: determinant_and_inverse(inertia).0,
         });
     };
-    let minv_jt = ch.solve(&jacobian.transpose());
+    let minv_jt = ch.solve_matrix(&jacobian.transpose());
     let a = jacobian * minv_jt;
     // An inertia whose factor exists but whose inverse overflows (a denormal mass) is the
     // inertia's fault, not the Jacobian's.
@@ -110,7 +104,7 @@ fn factors<const N: usize, const M: usize>(
             det: determinant_and_inverse(inertia).0,
         });
     }
-    let Some(ca) = a.cholesky() else {
+    let Some(ca) = Factor::new(&a) else {
         return Err(KinematicsError::TaskSingular {
             det: determinant_and_inverse(&a).0,
         });
@@ -123,7 +117,7 @@ fn factors<const N: usize, const M: usize>(
 pub struct OperationalSpace<const N: usize, const M: usize> {
     jacobian: SMatrix<f64, M, N>,
     /// The Cholesky factor of `M̄`.
-    inertia: nalgebra::Cholesky<f64, nalgebra::Const<N>>,
+    inertia: Factor<N>,
     /// `M̄⁻¹ Jᵀ`.
     minv_jt: SMatrix<f64, N, M>,
     /// `Λ = (J M̄⁻¹ Jᵀ)⁻¹`, the task-space inertia (kg).

@@ -14,13 +14,13 @@ impl<const N: usize> SerialChain<N> {
         j: &SMatrix<f64, M, N>,
     ) -> Result<crate::AccelMap<N, M>, crate::KinematicsError> {
         let m = self.crba(data, q);
-        let Some(ch) = m.cholesky() else {
+        let Some(ch) = crate::factor::Factor::new(&m) else {
             return Err(crate::KinematicsError::InertiaNotPositive {
                 det: crate::determinant_and_inverse(&m).0,
             });
         };
         Ok(crate::AccelMap {
-            gain: ch.solve(&j.transpose()),
+            gain: ch.solve_matrix(&j.transpose()),
             bias: -ch.solve(&self.nonlinear_effects(data, q, qd)),
             command_bias: nalgebra::SVector::zeros(),
         })
