@@ -216,6 +216,8 @@ pub fn replay_of(title: &str, runs: &[ReplayRun<'_>]) -> Result<Replay, ApiError
         .first()
         .ok_or_else(|| ApiError::invalid("runs", "a replay needs at least one run"))?;
     let any_adaptive = runs.iter().any(|r| is_adaptive(r.scenario));
+    // The description read once for the runs of one robot (a study's pair).
+    let first_visuals = visuals_of(first.scenario)?;
     let cases = runs
         .iter()
         .enumerate()
@@ -225,14 +227,24 @@ pub fn replay_of(title: &str, runs: &[ReplayRun<'_>]) -> Result<Replay, ApiError
             } else {
                 k == 0
             };
-            case(r, if primary { Role::Primary } else { Role::Ghost })
+            let same = r.scenario.arm_config().map(|c| &c.robot)
+                == first.scenario.arm_config().map(|c| &c.robot);
+            let visuals = if same {
+                first_visuals.clone()
+            } else {
+                visuals_of(r.scenario)?
+            };
+            case(
+                r,
+                &visuals,
+                if primary { Role::Primary } else { Role::Ghost },
+            )
         })
         .collect::<Result<Vec<_>, _>>()?;
     let s = first.scenario;
     let mut replay = Replay::new(title, s.kind() == StudyKind::Planar, cases);
     replay.header = header(s);
-    if let Some(c) = s.arm_config() {
-        let v = c.robot.load()?.visuals()?;
+    if let Some(v) = &first_visuals {
         let meshes = match v.meshes.len() {
             0 => String::new(),
             n => format!("; the meshes of {n} links not drawn"),
@@ -315,11 +327,15 @@ fn points(
         .collect())
 }
 
-fn case(r: &ReplayRun<'_>, role: Role) -> Result<Case, ApiError> {
+fn case(
+    r: &ReplayRun<'_>,
+    visuals: &Option<hri_urdf::Visuals>,
+    role: Role,
+) -> Result<Case, ApiError> {
     let (s, tr) = (r.scenario, r.trace);
     let planar = s.kind() == StudyKind::Planar;
     let pose = s.kind() == StudyKind::Pose;
-    let solids = solids_of(s)?;
+    let solids = visuals.as_ref().map_or_else(Vec::new, solids_of);
     let turned = solids.iter().any(|x| x.frame > 0);
     let (skeleton_m, tool_rotation, body_rotations) = skeleton(s, tr, turned)?;
     let b_r = |axes: std::ops::RangeInclusive<usize>| {
@@ -371,14 +387,18 @@ fn case(r: &ReplayRun<'_>, role: Role) -> Result<Case, ApiError> {
     })
 }
 
-/// The visual primitives of an arm scenario's robot description (none for the planar arm,
-/// whose model has no description), each on the frame of the body it moves with.
-fn solids_of(s: &Scenario) -> Result<Vec<Solid>, ApiError> {
-    let Some(c) = s.arm_config() else {
-        return Ok(Vec::new());
-    };
-    let visuals = c.robot.load()?.visuals()?;
-    Ok(visuals
+/// The visual primitives of an arm scenario's robot description; none for the planar arm,
+/// whose model has no description.
+fn visuals_of(s: &Scenario) -> Result<Option<hri_urdf::Visuals>, ApiError> {
+    match s.arm_config() {
+        Some(c) => Ok(Some(c.robot.load()?.visuals()?)),
+        None => Ok(None),
+    }
+}
+
+/// The description's primitives as solids, each on the frame of the body it moves with.
+fn solids_of(visuals: &hri_urdf::Visuals) -> Vec<Solid> {
+    visuals
         .shapes
         .iter()
         .map(|v| {
@@ -400,7 +420,7 @@ fn solids_of(s: &Scenario) -> Result<Vec<Solid>, ApiError> {
                 rgba: v.rgba,
             }
         })
-        .collect())
+        .collect()
 }
 
 /// A rotation matrix as the unit quaternion `[w, x, y, z]`.
