@@ -465,7 +465,14 @@ fn skeleton(s: &Scenario, tr: &Trace, turned: bool) -> Result<Skeleton, ApiError
             .collect();
         return Ok((sk, None, None));
     }
-    let mut arm = s.arm()?;
+    // The chain alone (the scenario's arm would also solve for its start posture).
+    let Some(config) = s.arm_config() else {
+        return Err(ApiError::invalid(
+            "robot",
+            "a replay's arm needs an arm scenario",
+        ));
+    };
+    let mut arm = crate::Arm::from_robot(&config.robot)?;
     let n = arm.joints();
     let q = (1..=n)
         .map(|j| col(tr, &format!("q{j}")))
