@@ -468,12 +468,7 @@ pub(crate) fn run<R: Report<M>, const M: usize>(
         )
     })?;
     if let Some(scenarios) = &replays {
-        crate::replay::finish(
-            &outputs,
-            scenarios,
-            &runs,
-            req.replay_screenshots.then_some(t_final),
-        )?;
+        crate::replay::finish(&outputs, scenarios, &runs, shots_at)?;
     }
     plan.par_iter()
         .map(|(stem, figure)| {

@@ -216,35 +216,27 @@ pub fn replay_of(title: &str, runs: &[ReplayRun<'_>]) -> Result<Replay, ApiError
         .first()
         .ok_or_else(|| ApiError::invalid("runs", "a replay needs at least one run"))?;
     let any_adaptive = runs.iter().any(|r| is_adaptive(r.scenario));
-    // The description read once for the runs of one robot (a study's pair).
-    let first_visuals = visuals_of(first.scenario)?;
+    let visuals = runs
+        .iter()
+        .map(|r| visuals_of(r.scenario))
+        .collect::<Result<Vec<_>, _>>()?;
     let cases = runs
         .iter()
+        .zip(&visuals)
         .enumerate()
-        .map(|(k, r)| {
+        .map(|(k, (r, v))| {
             let primary = if any_adaptive {
                 is_adaptive(r.scenario)
             } else {
                 k == 0
             };
-            let same = r.scenario.arm_config().map(|c| &c.robot)
-                == first.scenario.arm_config().map(|c| &c.robot);
-            let visuals = if same {
-                first_visuals.clone()
-            } else {
-                visuals_of(r.scenario)?
-            };
-            case(
-                r,
-                &visuals,
-                if primary { Role::Primary } else { Role::Ghost },
-            )
+            case(r, v, if primary { Role::Primary } else { Role::Ghost })
         })
         .collect::<Result<Vec<_>, _>>()?;
     let s = first.scenario;
     let mut replay = Replay::new(title, s.kind() == StudyKind::Planar, cases);
     replay.header = header(s);
-    if let Some(v) = &first_visuals {
+    if let Some(v) = &visuals[0] {
         let meshes = match v.meshes.len() {
             0 => String::new(),
             n => format!("; the meshes of {n} links not drawn"),
@@ -406,7 +398,7 @@ fn solids_of(visuals: &hri_urdf::Visuals) -> Vec<Solid> {
             Solid {
                 frame: v.body.map_or(0, |b| b + 1),
                 translation_m: [p.translation.x, p.translation.y, p.translation.z],
-                rotation: quaternion(&p.rotation),
+                rotation: hri_so3::quaternion_wxyz(&p.rotation),
                 shape: match v.shape {
                     hri_urdf::Primitive::Box { size_m } => Shape::Box { size_m },
                     hri_urdf::Primitive::Cylinder { radius_m, length_m } => {
@@ -421,14 +413,6 @@ fn solids_of(visuals: &hri_urdf::Visuals) -> Vec<Solid> {
             }
         })
         .collect()
-}
-
-/// A rotation matrix as the unit quaternion `[w, x, y, z]`.
-fn quaternion(r: &nalgebra::Matrix3<f64>) -> [f64; 4] {
-    let q = nalgebra::UnitQuaternion::from_rotation_matrix(
-        &nalgebra::Rotation3::from_matrix_unchecked(*r),
-    );
-    [q.w, q.i, q.j, q.k]
 }
 
 /// `C = ∫‖f_H‖² dt` of the force's position rows by the trapezoid rule over the trace's rows,
@@ -502,7 +486,7 @@ fn skeleton(s: &Scenario, tr: &Trace, turned: bool) -> Result<Skeleton, ApiError
             turns.push(
                 body_rot
                     .chunks_exact(9)
-                    .map(|m| quaternion(&nalgebra::Matrix3::from_row_slice(m)))
+                    .map(|m| hri_so3::quaternion_wxyz(&nalgebra::Matrix3::from_row_slice(m)))
                     .collect(),
             );
         }

@@ -45,22 +45,7 @@ impl<const N: usize> Factor<N> {
     /// `A⁻¹ b`.
     #[inline]
     pub(crate) fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
-        let mut y = [0.0; N];
-        for i in 0..N {
-            let mut s = b[i];
-            for k in 0..i {
-                s -= self.l[i][k] * y[k];
-            }
-            y[i] = s * self.inv_diag[i];
-        }
-        for i in (0..N).rev() {
-            let mut s = y[i];
-            for k in i + 1..N {
-                s -= self.l[k][i] * y[k];
-            }
-            y[i] = s * self.inv_diag[i];
-        }
-        SVector::from(y)
+        self.solve_matrix(b)
     }
 
     /// `A⁻¹ B` for `M` right-hand sides, row by row of all of them.

@@ -301,7 +301,7 @@ pub enum ChainError {
         /// Its value.
         value: f64,
         /// What it must be.
-        problem: &'static str,
+        problem: String,
     },
     /// An option out of range (tool offset, gravity, a locked position), or a part of the chain
     /// that `SerialChain::from_parts` refuses.

@@ -110,7 +110,7 @@ fn primitive(link: &str, g: &urdf_rs::Geometry) -> Result<Option<Primitive>, Cha
                 link: link.to_owned(),
                 field,
                 value,
-                problem: "must be a length > 0 and ≤ 1000 m",
+                problem: format!("must be a length > 0 and ≤ {MAX_LENGTH_M} m"),
             })
         }
     };
@@ -160,7 +160,7 @@ fn colour(
             link: link.to_owned(),
             field: "material rgba",
             value,
-            problem: "each component must lie in [0, 1]",
+            problem: "each component must lie in [0, 1]".into(),
         });
     }
     Ok(rgba)
