@@ -367,6 +367,133 @@ impl std::ops::AddAssign for Inertia {
     }
 }
 
+/// An articulated-body inertia (Featherstone, §7.2) by its 3 × 3 blocks, `[[A, B], [Bᵀ, C]]`
+/// with `A` and `C` symmetric, acting on a motion `(ω, v)` as `n = A ω + B v`,
+/// `f = Bᵀ ω + C v`. The symmetric blocks are computed by their upper triangles and mirrored.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Articulated {
+    pub(crate) a: Matrix3<f64>,
+    pub(crate) b: Matrix3<f64>,
+    pub(crate) c: Matrix3<f64>,
+}
+
+impl Articulated {
+    pub(crate) const ZERO: Self = Self {
+        a: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        b: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        c: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    };
+
+    /// A rigid body's inertia: `A = Ī`, `B = [h]×`, `C = m 1`.
+    #[inline]
+    pub(crate) fn rigid(i: &Inertia) -> Self {
+        Self {
+            a: i.rotational,
+            b: skew(&i.first_moment),
+            c: Matrix3::from_diagonal_element(i.mass),
+        }
+    }
+
+    /// `I m`.
+    #[inline]
+    pub(crate) fn mul_motion(&self, m: &Motion) -> Force {
+        Force {
+            angular: self.a * m.angular + self.b * m.linear,
+            linear: self.b.tr_mul(&m.angular) + self.c * m.linear,
+        }
+    }
+
+    /// `I − u uᵀ k`, `u` read as the 6-vector `(n, f)`.
+    #[inline]
+    pub(crate) fn sub_outer(&self, u: &Force, k: f64) -> Self {
+        let (n, f) = (&u.angular, &u.linear);
+        let (nk, fk) = (n * k, f * k);
+        let mut out = *self;
+        for i in 0..3 {
+            for j in i..3 {
+                out.a[(i, j)] -= nk[i] * n[j];
+                out.a[(j, i)] = out.a[(i, j)];
+                out.c[(i, j)] -= fk[i] * f[j];
+                out.c[(j, i)] = out.c[(i, j)];
+            }
+            for j in 0..3 {
+                out.b[(i, j)] -= nk[i] * f[j];
+            }
+        }
+        out
+    }
+
+    /// `X* I X⁻¹`: this inertia, given in the child frame of `x`, in its parent frame. With
+    /// `A', B', C'` the blocks rotated by `R` and `T = [t]×`:
+    /// `B'' = B' + T C'`, `A'' = A' − B'' T − (B' T)ᵀ`, `C'' = C'`.
+    #[inline]
+    pub(crate) fn act(&self, x: &Placement) -> Self {
+        let r = &x.rotation;
+        let t = &x.translation;
+        let a = congruence_symmetric(r, &self.a);
+        let c = congruence_symmetric(r, &self.c);
+        let b = r * self.b * r.transpose();
+        // `T M` by columns (`t × m_j`), `M T` by rows (`m_i × t`).
+        let tc = Matrix3::from_columns(&[
+            t.cross(&c.column(0)),
+            t.cross(&c.column(1)),
+            t.cross(&c.column(2)),
+        ]);
+        let b2 = b + tc;
+        let row_cross = |m: &Matrix3<f64>, i: usize| {
+            let r = Vector3::new(m[(i, 0)], m[(i, 1)], m[(i, 2)]);
+            r.cross(t)
+        };
+        let b2t = [row_cross(&b2, 0), row_cross(&b2, 1), row_cross(&b2, 2)];
+        let bt = [row_cross(&b, 0), row_cross(&b, 1), row_cross(&b, 2)];
+        let mut a2 = a;
+        for i in 0..3 {
+            for j in i..3 {
+                a2[(i, j)] -= b2t[i][j] + bt[j][i];
+                a2[(j, i)] = a2[(i, j)];
+            }
+        }
+        Self { a: a2, b: b2, c }
+    }
+
+    /// The 6×6 matrix in `(ω, v)` → `(n, f)` order.
+    #[cfg(test)]
+    pub(crate) fn matrix(&self) -> Matrix6<f64> {
+        let mut m = Matrix6::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.a);
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&self.b);
+        m.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&self.b.transpose());
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.c);
+        m
+    }
+}
+
+impl std::ops::AddAssign for Articulated {
+    #[inline]
+    fn add_assign(&mut self, o: Articulated) {
+        self.a += o.a;
+        self.b += o.b;
+        self.c += o.c;
+    }
+}
+
+/// `R S Rᵀ` for a symmetric `S`: `R S` in full, then the upper triangle of the product with
+/// `Rᵀ`, mirrored.
+#[inline(always)]
+fn congruence_symmetric(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
+    let rs = r * s;
+    let mut out = Matrix3::zeros();
+    for i in 0..3 {
+        for j in i..3 {
+            let v = rs[(i, 0)] * r[(j, 0)] + rs[(i, 1)] * r[(j, 1)] + rs[(i, 2)] * r[(j, 2)];
+            out[(i, j)] = v;
+            out[(j, i)] = v;
+        }
+    }
+    out
+}
+
 /// `[a]×`, the matrix of `a × ·`.
 #[inline]
 pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
@@ -470,6 +597,36 @@ mod tests {
             linear: Vector3::new(1.0, 0.2, -0.5),
         };
         assert!((i.mul_motion(&m).to_vector() - i.matrix() * m.to_vector()).norm() < 1e-14);
+    }
+
+    #[test]
+    fn articulated_blocks_agree_with_the_6x6_algebra() {
+        let i = Inertia::from_com(
+            2.5,
+            Vector3::new(0.1, -0.05, 0.2),
+            Matrix3::new(0.3, 0.01, -0.02, 0.01, 0.25, 0.03, -0.02, 0.03, 0.2),
+        );
+        let u = Force {
+            angular: Vector3::new(0.2, -0.1, 0.05),
+            linear: Vector3::new(-0.3, 0.4, 0.1),
+        };
+        // An articulated inertia that is not a rigid body's: a rigid one less a rank-one term.
+        let ia = Articulated::rigid(&i).sub_outer(&u, 0.7);
+        let expected = i.matrix() - u.to_vector() * u.to_vector().transpose() * 0.7;
+        assert!((ia.matrix() - expected).norm() < 1e-15);
+        assert_eq!(Articulated::rigid(&i).matrix(), i.matrix());
+        let x = placement();
+        let xi = x
+            .motion_matrix()
+            .try_inverse()
+            .expect("a rigid motion map is invertible");
+        let moved = xi.transpose() * ia.matrix() * xi;
+        assert!((ia.act(&x).matrix() - moved).norm() < 1e-13);
+        let m = Motion {
+            angular: Vector3::new(0.1, -0.7, 0.3),
+            linear: Vector3::new(1.0, 0.2, -0.5),
+        };
+        assert!((ia.mul_motion(&m).to_vector() - ia.matrix() * m.to_vector()).norm() < 1e-14);
     }
 
     #[test]

@@ -1,8 +1,8 @@
 //! The articulated body algorithm: forward dynamics.
 
-use super::{ChainData, SerialChain};
-use crate::spatial::{Force, Motion, Placement, skew};
-use nalgebra::{Matrix6, SVector};
+use super::{ChainData, JointKind, SerialChain};
+use crate::spatial::{Articulated, Force, Motion};
+use nalgebra::{SVector, Vector3};
 
 impl<const N: usize> SerialChain<N> {
     /// Forward dynamics by the articulated body algorithm (Featherstone, Table 7.1): the
@@ -30,28 +30,40 @@ impl<const N: usize> SerialChain<N> {
             let v = data.local[i].inv_act_motion(&vp).add_scaled(&s, qd[i]);
             data.c[i] = v.cross_motion(&vj);
             let inertia = &self.links[i].inertia;
-            data.articulated[i] = inertia.matrix();
+            data.articulated[i] = Articulated::rigid(inertia);
             data.f[i] = v.cross_force(&inertia.mul_motion(&v));
             data.v[i] = v;
         }
         // Pass 2: articulated inertias and biases, tip to base.
         for i in (0..N).rev() {
-            let s = self.subspace(i).to_vector();
             let ia = data.articulated[i];
-            let u_vec = ia * s;
-            let d = s.dot(&u_vec);
+            let u_vec = if self.links[i].kind == JointKind::Revolute
+                && self.links[i].axis == Vector3::z()
+            {
+                // `I S` for `S = (z, 0)`: A's third column and Bᵀ's.
+                Force {
+                    angular: ia.a.column(2).into_owned(),
+                    linear: ia.b.row(2).transpose(),
+                }
+            } else {
+                ia.mul_motion(&self.subspace(i))
+            };
+            let d = self.project(i, &u_vec);
             let u = tau[i] - self.project(i, &data.f[i]);
             data.u_vec[i] = u_vec;
             data.d[i] = d;
             data.u[i] = u;
             if i > 0 {
                 let inv_d = 1.0 / d;
-                let ia_a = ia - u_vec * u_vec.transpose() * inv_d;
-                let pa = data.f[i].to_vector() + ia_a * data.c[i].to_vector() + u_vec * (u * inv_d);
+                let ia_a = ia.sub_outer(&u_vec, inv_d);
+                let uk = u * inv_d;
+                let mut pa = data.f[i] + ia_a.mul_motion(&data.c[i]);
+                pa.angular += u_vec.angular * uk;
+                pa.linear += u_vec.linear * uk;
                 let x = &data.local[i];
-                let parent = transform_articulated(&ia_a, x);
+                let parent = ia_a.act(x);
                 data.articulated[i - 1] += parent;
-                let pf = x.act_force(&Force::from_vector(&pa));
+                let pf = x.act_force(&pa);
                 data.f[i - 1] += pf;
             }
         }
@@ -60,34 +72,13 @@ impl<const N: usize> SerialChain<N> {
         let mut qdd = SVector::<f64, N>::zeros();
         for i in 0..N {
             let ap = if i == 0 { a0 } else { data.a[i - 1] };
-            let a_prime = data.local[i].inv_act_motion(&ap).to_vector() + data.c[i].to_vector();
+            let a_prime = data.local[i]
+                .inv_act_motion(&ap)
+                .add_scaled(&data.c[i], 1.0);
             let qi = (data.u[i] - data.u_vec[i].dot(&a_prime)) / data.d[i];
             qdd[i] = qi;
-            let s = self.subspace(i).to_vector();
-            data.a[i] = Motion::from_vector(&(a_prime + s * qi));
+            data.a[i] = a_prime.add_scaled(&self.subspace(i), qi);
         }
         qdd
     }
-}
-
-/// `X* I X⁻¹` for the placement `x` of a child frame: a 6×6 articulated inertia given in the
-/// child frame, expressed in the parent frame, by 3×3 blocks (`I = [[A, B], [Bᵀ, C]]`).
-#[inline]
-fn transform_articulated(ia: &Matrix6<f64>, x: &Placement) -> Matrix6<f64> {
-    let r = &x.rotation;
-    let rt = r.transpose();
-    let a = r * ia.fixed_view::<3, 3>(0, 0) * rt;
-    let b = r * ia.fixed_view::<3, 3>(0, 3) * rt;
-    let c = r * ia.fixed_view::<3, 3>(3, 3) * rt;
-    let t = skew(&x.translation);
-    // [[1, T], [0, 1]] [[A, B], [Bᵀ, C]] [[1, 0], [Tᵀ, 1]] with Tᵀ = −T.
-    let tc = t * c;
-    let b2 = b + tc;
-    let a2 = a + t * b.transpose() - b * t - tc * t;
-    let mut out = Matrix6::zeros();
-    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&a2);
-    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&b2);
-    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&b2.transpose());
-    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&c);
-    out
 }

@@ -1,8 +1,8 @@
 //! The data: a caller's scratch for the algorithms, and the placements of one state.
 
 use super::SerialChain;
-use crate::spatial::{Force, Inertia, Motion, Placement};
-use nalgebra::{Matrix6, Vector3, Vector6};
+use crate::spatial::{Articulated, Force, Inertia, Motion, Placement};
+use nalgebra::Vector3;
 
 /// A chain's identity for the placements a [`ChainData`] keeps: a number drawn once per chain
 /// built (a clone has its parameters and so its number). Not part of a chain's value: two
@@ -41,8 +41,8 @@ pub struct ChainData<const N: usize> {
     pub(super) c: [Motion; N],
     pub(super) f: [Force; N],
     pub(super) composite: [Inertia; N],
-    pub(super) articulated: [Matrix6<f64>; N],
-    pub(super) u_vec: [Vector6<f64>; N],
+    pub(super) articulated: [Articulated; N],
+    pub(super) u_vec: [Force; N],
     pub(super) d: [f64; N],
     pub(super) u: [f64; N],
 }
@@ -59,8 +59,8 @@ impl<const N: usize> ChainData<N> {
             c: [Motion::ZERO; N],
             f: [Force::ZERO; N],
             composite: [Inertia::ZERO; N],
-            articulated: [Matrix6::zeros(); N],
-            u_vec: [Vector6::zeros(); N],
+            articulated: [Articulated::ZERO; N],
+            u_vec: [Force::ZERO; N],
             d: [0.0; N],
             u: [0.0; N],
         }

@@ -15,9 +15,11 @@ impl<const N: usize> SerialChain<N> {
     #[inline]
     pub(super) fn fill_local(&self, data: &mut ChainData<N>, q: &SVector<f64, N>) {
         let bits: [u64; N] = std::array::from_fn(|i| q[i].to_bits());
+        // The bits compared by an OR of XORs: an array `==` of this size is a `memcmp` call.
+        let same = |b: &[u64; N]| b.iter().zip(&bits).fold(0, |acc, (x, y)| acc | (x ^ y)) == 0;
         if data
             .placed
-            .is_some_and(|(id, b, _)| id == self.identity.0 && b == bits)
+            .is_some_and(|(id, b, _)| id == self.identity.0 && same(&b))
         {
             return;
         }

@@ -145,6 +145,55 @@ proptest! {
     }
 }
 
+/// A chain of every joint form the algorithms branch on: a revolute joint about its frame's z,
+/// a prismatic one along a skew axis, a revolute one about a skew axis, and tilted origins.
+fn mixed_joint_urdf() -> String {
+    let joint = |n: usize, kind: &str, parent: &str, xyz: &str, rpy: &str, axis: &str| {
+        format!(
+            "<joint name=\"j{n}\" type=\"{kind}\"><parent link=\"{parent}\"/>\
+             <child link=\"l{n}\"/><origin xyz=\"{xyz}\" rpy=\"{rpy}\"/>\
+             <axis xyz=\"{axis}\"/><limit lower=\"-2\" upper=\"2\" effort=\"50\" \
+             velocity=\"2\"/></joint><link name=\"l{n}\"><inertial>\
+             <origin xyz=\"0.02 -0.03 0.1\" rpy=\"0.2 -0.1 0.3\"/><mass value=\"{m}\"/>\
+             <inertia ixx=\"0.03\" ixy=\"0.002\" ixz=\"-0.001\" iyy=\"0.025\" iyz=\"0.003\" \
+             izz=\"0.02\"/></inertial></link>",
+            m = 3.0 - 0.5 * n as f64
+        )
+    };
+    format!(
+        "<robot name=\"mixed\"><link name=\"base\"/>{}{}{}{}\
+         <joint name=\"t\" type=\"fixed\"><parent link=\"l4\"/><child link=\"tip\"/>\
+         <origin xyz=\"0 0 0.1\" rpy=\"0 0 0\"/></joint><link name=\"tip\"/></robot>",
+        joint(1, "revolute", "base", "0 0 0.2", "0 0 0", "0 0 1"),
+        joint(
+            2,
+            "prismatic",
+            "l1",
+            "0.1 0 0.3",
+            "0.3 0 0.2",
+            "0.3 0.5 0.8"
+        ),
+        joint(3, "revolute", "l2", "0 0.1 0.25", "-0.4 0.1 0", "1 1 0"),
+        joint(4, "revolute", "l3", "0.05 0 0.2", "1.5708 0 0", "0 0 1"),
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn mixed_joint_identities(
+        q in prop::array::uniform4(-1.5..1.5f64),
+        qd in prop::array::uniform4(-2.0..2.0f64),
+        qdd in prop::array::uniform4(-5.0..5.0f64),
+    ) {
+        let chain =
+            SerialChain::<4>::from_urdf_str(&mixed_joint_urdf(), &ChainOptions::to_link("tip"))
+                .unwrap();
+        check_identities(&chain, q.into(), qd.into(), qdd.into());
+    }
+}
+
 #[test]
 fn bundled_arms_load_with_their_joints_and_limits() {
     let panda = hri_urdf::panda();
