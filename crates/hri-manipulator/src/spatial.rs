@@ -367,6 +367,63 @@ impl std::ops::AddAssign for Inertia {
     }
 }
 
+/// A rigid body's inertia by its mass, centre of mass `c` and rotational inertia `I_c` about
+/// `c`, in the body's frame: the form [`Self::act`] moves to another frame with fewer products
+/// than [`Inertia::act`] (`c` moved as a point, `I_c` rotated, the parallel-axis term added
+/// once, in the new frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CentredInertia {
+    mass: f64,
+    com: Vector3<f64>,
+    rotational: Matrix3<f64>,
+}
+
+impl CentredInertia {
+    /// From an inertia about a frame's origin, of positive mass: `c = h / m`,
+    /// `I_c = Ī + m [c]×²` with `[c]×² = c cᵀ − (c·c) 1`.
+    pub(crate) fn new(i: &Inertia) -> Self {
+        let com = i.first_moment / i.mass;
+        let mut rotational = i.rotational + com * com.transpose() * i.mass;
+        let cc = com.dot(&com) * i.mass;
+        for k in 0..3 {
+            rotational[(k, k)] -= cc;
+        }
+        Self {
+            mass: i.mass,
+            com,
+            rotational,
+        }
+    }
+
+    /// The inertia about the parent frame of `x`, the body given in its child frame:
+    /// `c' = R c + t`, `h' = m c'`, `Ī' = R I_c Rᵀ + m ((c'·c') 1 − c' c'ᵀ)`, symmetric, the
+    /// upper triangle computed and mirrored. Equal to [`Inertia::act`] of the origin form up
+    /// to round-off.
+    #[inline(always)]
+    pub(crate) fn act(&self, x: &Placement) -> Inertia {
+        let r = &x.rotation;
+        let c = r * self.com + x.translation;
+        let h = c * self.mass;
+        let t = r * self.rotational;
+        let d = h.dot(&c);
+        let mut rot = Matrix3::zeros();
+        for i in 0..3 {
+            for j in i..3 {
+                let rir = t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
+                let v = rir - h[i] * c[j];
+                rot[(i, j)] = v;
+                rot[(j, i)] = v;
+            }
+            rot[(i, i)] += d;
+        }
+        Inertia {
+            mass: self.mass,
+            first_moment: h,
+            rotational: rot,
+        }
+    }
+}
+
 /// An articulated-body inertia (Featherstone, §7.2) by its 3 × 3 blocks, `[[A, B], [Bᵀ, C]]`
 /// with `A` and `C` symmetric, acting on a motion `(ω, v)` as `n = A ω + B v`,
 /// `f = Bᵀ ω + C v`. The symmetric blocks are computed by their upper triangles and mirrored.
@@ -597,6 +654,21 @@ mod tests {
             linear: Vector3::new(1.0, 0.2, -0.5),
         };
         assert!((i.mul_motion(&m).to_vector() - i.matrix() * m.to_vector()).norm() < 1e-14);
+    }
+
+    #[test]
+    fn the_centred_form_moves_as_the_origin_form() {
+        let i = Inertia::from_com(
+            2.5,
+            Vector3::new(0.1, -0.05, 0.2),
+            Matrix3::new(0.3, 0.01, -0.02, 0.01, 0.25, 0.03, -0.02, 0.03, 0.2),
+        );
+        let x = placement();
+        let (a, b) = (i.act(&x), CentredInertia::new(&i).act(&x));
+        assert_eq!(a.mass, b.mass);
+        assert!((a.first_moment - b.first_moment).norm() < 1e-15);
+        assert!((a.rotational - b.rotational).norm() < 1e-14);
+        assert_eq!(b.rotational, b.rotational.transpose());
     }
 
     #[test]

@@ -28,7 +28,7 @@ impl<const N: usize> SerialChain<N> {
                     linear: z,
                 },
             };
-            data.composite[i] = self.links[i].inertia.act(w);
+            data.composite[i] = self.links[i].at_com.act(w);
         }
         for i in (1..N).rev() {
             let child = data.composite[i];

@@ -1,7 +1,7 @@
 //! The model: a chain's joints, bodies, frames and tool, immutable once built.
 
 use super::Identity;
-use crate::spatial::{Force, Inertia, Motion, Placement, rotation_about};
+use crate::spatial::{CentredInertia, Force, Inertia, Motion, Placement, rotation_about};
 use nalgebra::{Matrix3, Vector3};
 
 /// What a joint does.
@@ -62,6 +62,8 @@ pub(crate) struct Link {
     pub(crate) parent_placement: Placement,
     /// The body's inertia about its frame (everything rigidly attached is folded in).
     pub(crate) inertia: Inertia,
+    /// The same inertia about its centre of mass, for the transforms to the world.
+    pub(crate) at_com: CentredInertia,
 }
 
 /// One body of a chain as a description gives it: the joint that moves it, that joint's frame
@@ -174,6 +176,7 @@ impl<const N: usize> SerialChain<N> {
             axis: b.joint.axis,
             parent_placement: b.parent_placement,
             inertia: b.inertia,
+            at_com: CentredInertia::new(&b.inertia),
         });
         Ok(SerialChain {
             name: parts.name,
