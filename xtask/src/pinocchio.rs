@@ -1,8 +1,8 @@
 //! `cargo xtask bench --against-pinocchio`: the chain's algorithms beside Pinocchio's C++ on the
 //! Panda, the UR5 and the UR5's first three joints, in one run. Builds `crates/hri-benches/pinocchio/bench.cpp` against the `pin` wheel's
 //! headers (once, into `target/pinocchio-bench`), builds the project's
-//! `examples/chain_timing.rs`, runs the two in turn for a number of rounds (the same
-//! distribution of random states, min ns per call), and prints each algorithm's ratio. Without
+//! `examples/chain_timing.rs`, runs the two in turn for a number of rounds, both pinned to one
+//! processor (the same distribution of random states, min ns per call), and prints each algorithm's ratio. Without
 //! `pin` it says how to install it and stops, successfully.
 
 use anyhow::{Context, Result, bail};
@@ -143,6 +143,34 @@ fn export_models(root: &Path, py: &str, out: &Path) -> Result<Vec<PathBuf>> {
         .collect()
 }
 
+/// A command for `program` pinned with `taskset` to one processor, the same for both sides (a
+/// machine's cores need not be equally loaded, and a ratio of runs on two of them would measure
+/// that too); unpinned, with a note, where `taskset` is missing or refuses.
+fn pinned(program: &Path, pin: bool) -> Command {
+    if pin {
+        let mut c = Command::new("taskset");
+        c.args(["-c", PINNED_CPU]).arg(program);
+        c
+    } else {
+        Command::new(program)
+    }
+}
+
+/// The processor both sides run on.
+const PINNED_CPU: &str = "0";
+
+/// Whether `taskset -c PINNED_CPU` runs a program here.
+fn can_pin() -> bool {
+    let ok = Command::new("taskset")
+        .args(["-c", PINNED_CPU, "true"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok {
+        println!("taskset is not available: both sides run unpinned");
+    }
+    ok
+}
+
 /// Run the comparison on every arm: `states` random states, `runs` runs each, `rounds` rounds
 /// of both sides in turn.
 pub fn run(states: usize, runs: usize, rounds: usize) -> Result<()> {
@@ -167,16 +195,17 @@ pub fn run(states: usize, runs: usize, rounds: usize) -> Result<()> {
     )?;
     let ours = root.join("target/release/examples/chain_timing");
     let (n, r) = (states.to_string(), runs.to_string());
+    let pin_cpu = can_pin();
     for ((title, arm, ..), model) in ARMS.iter().zip(&models) {
         let (mut pin, mut us) = (BTreeMap::new(), BTreeMap::new());
         for round in 1..=rounds {
             println!("{title}: round {round} of {rounds} ({states} states, {runs} runs each side)");
-            let theirs = Command::new(&bench)
+            let theirs = pinned(&bench, pin_cpu)
                 .arg(model)
                 .args([&n, &r])
                 .output_of("Pinocchio's bench")?;
             parse(&theirs, &mut pin);
-            let mine = Command::new(&ours)
+            let mine = pinned(&ours, pin_cpu)
                 .args([n.as_str(), r.as_str(), arm])
                 .output_of("chain_timing")?;
             parse(&mine, &mut us);

@@ -8,7 +8,9 @@
 //! The arm: the Panda (7 joints, to `panda_hand_tcp`), the UR5 (6, to `tool0`) or the UR5's
 //! first three joints (to `forearm_link`), so that a result is not one arm's.
 //!
-//!     cargo run --release -p hri-benches --example chain_timing -- N RUNS [panda | ur5 | ur5-3]
+//! A fourth argument times that algorithm alone (for a profiler):
+//!
+//!     cargo run --release -p hri-benches --example chain_timing -- N RUNS [panda | ur5 | ur5-3] [ALGORITHM]
 
 use hri_manipulator::{ChainData, SerialChain};
 use hri_urdf::FromUrdf;
@@ -52,6 +54,9 @@ fn time<const N: usize>(
     runs: usize,
     mut f: impl FnMut(&State<N>) -> f64,
 ) {
+    if std::env::args().nth(4).is_some_and(|only| only != name) {
+        return;
+    }
     let mut sink = 0.0;
     for x in s.iter().take(20_000) {
         sink += f(x);
@@ -77,6 +82,9 @@ fn run<const N: usize>(chain: &SerialChain<N>, n: usize, runs: usize) {
     time("rnea", &s, runs, |[q, v, a, _]| {
         chain.rnea(&mut d, q, v, a)[0]
     });
+    time("fk", &s, runs, |[q, ..]| {
+        chain.forward_kinematics(&mut d, q).body(N - 1).translation[0]
+    });
     time("crba", &s, runs, |[q, ..]| chain.crba(&mut d, q)[(0, 0)]);
     time("aba", &s, runs, |[q, v, _, t]| {
         chain.aba(&mut d, q, v, t)[0]
@@ -87,7 +95,8 @@ fn run<const N: usize>(chain: &SerialChain<N>, n: usize, runs: usize) {
 }
 
 fn main() {
-    let usage = "usage: chain_timing N RUNS [panda | ur5 | ur5-3]";
+    let usage =
+        "usage: chain_timing N RUNS [panda | ur5 | ur5-3] [rnea | fk | crba | aba | jacobian6]";
     let arg = |i: usize, default: usize| {
         std::env::args()
             .nth(i)

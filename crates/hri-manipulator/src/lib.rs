@@ -48,7 +48,6 @@ mod factor;
 mod operational;
 mod redundant;
 pub mod spatial;
-mod trig;
 mod two_link;
 
 pub use chain::{

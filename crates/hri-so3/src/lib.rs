@@ -29,6 +29,10 @@
 //! from `vee(R)`; at exactly `π`, where both signs give the same rotation, the axis's component
 //! of largest magnitude is made positive.
 
+mod trig;
+
+pub use trig::sin_cos;
+
 use hri_config::{Problem, ValueError};
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 
@@ -85,7 +89,7 @@ impl Coefficients {
     #[inline]
     fn at(theta2: f64) -> Self {
         let theta = theta2.sqrt();
-        let (sh, ch) = (0.5 * theta).sin_cos();
+        let (sh, ch) = sin_cos(0.5 * theta);
         let (sin, one_minus_cos) = (2.0 * sh * ch, 2.0 * sh * sh);
         if theta < SERIES_BELOW_RAD {
             return Self {
@@ -240,7 +244,7 @@ fn jlog_at(w: &Vector3<f64>) -> Matrix3<f64> {
         1.0 / 12.0 + theta2 / 720.0
     } else {
         // 1/θ² − (1 + cos θ)/(2θ sin θ), with (1 + cos θ)/sin θ = cot(θ/2): finite at π.
-        let (sh, ch) = (0.5 * theta).sin_cos();
+        let (sh, ch) = sin_cos(0.5 * theta);
         1.0 / theta2 - ch / (sh * 2.0 * theta)
     };
     Matrix3::identity() + hat(w) * 0.5 + hat_squared(w, theta2) * beta

@@ -26,7 +26,7 @@ impl<const N: usize> SerialChain<N> {
         // Every sine and cosine first: independent, so they overlap.
         let mut sc = [(0.0, 1.0); N];
         for (sc, qi) in sc.iter_mut().zip(q.iter()) {
-            *sc = crate::trig::sin_cos(*qi);
+            *sc = hri_so3::sin_cos(*qi);
         }
         for i in 0..N {
             data.local[i] = self.local_placement(i, q[i], sc[i]);

@@ -1,15 +1,16 @@
-//! `sin` and `cos` of a joint angle together, without branches on the angle (**beyond the
-//! paper**: a numerical detail of the chain's placements).
+//! `sin` and `cos` of an angle together, without branches on the angle (**beyond the paper**:
+//! a numerical detail of the rotations).
 //!
-//! A chain's algorithms start with one `sin_cos` per joint, and a library's `sincos` chooses
-//! its quadrant by branches that a changing angle mispredicts. Here the angle is reduced by
-//! `π/2` (Cody–Waite, `π/2` in three parts so that `k·P₁` and `k·P₂` are exact for
-//! `|k| < 2²⁰`), both functions are their Taylor series on `|r| ≤ π/4` (through `r¹⁷` and
-//! `r¹⁶`: the first term left out is below 10⁻¹⁷ relative), and the quadrant swaps and
-//! negates them by selects. Angles beyond ±10⁵ rad, infinities and NaN go to the standard
-//! library (a branch that a chain's angles always take the same way). Within 2 ulp of
-//! `f64::sin_cos` (the test below holds it over a million angles); unlike it, `sin(−0)` is
-//! `+0`, which no placement can tell apart.
+//! Every rotation by an angle starts with its sine and cosine: a chain's joints (one per joint
+//! per state) and [`crate::exp`]'s half angle. A library's `sincos` chooses its quadrant by
+//! branches that a changing angle mispredicts (and glibc's saves and restores the rounding
+//! mode). Here the angle is reduced by `π/2` (Cody–Waite, `π/2` in three parts so that `k·P₁`
+//! and `k·P₂` are exact for `|k| < 2²⁰`), both functions are their Taylor series on
+//! `|r| ≤ π/4` (through `r¹⁷` and `r¹⁸`: the first term left out is below 10⁻¹⁷ relative),
+//! summed by Estrin's scheme, and the quadrant swaps and negates them on their bits. Angles
+//! beyond ±10⁵ rad, infinities and NaN go to the standard library (a branch that a chain's
+//! angles always take the same way). Within 2 ulp of `f64::sin_cos` (the test below holds it
+//! over a million angles); unlike it, `sin(−0)` is `+0`, which no rotation can tell apart.
 
 /// `π/2`'s leading 33 bits.
 const PIO2_1: f64 = 1.570_796_326_734_125_6;
@@ -34,8 +35,8 @@ const SIN: [f64; 8] = [
     -1.0 / 1_307_674_368_000.0,
     1.0 / 355_687_428_096_000.0,
 ];
-/// `(−1)ⁿ/(2n)!` for `n = 2..=8`: `cos r = 1 − r²/2 + Σ Cₙ r²ⁿ`.
-const COS: [f64; 7] = [
+/// `(−1)ⁿ/(2n)!` for `n = 2..=9`: `cos r = 1 − r²/2 + Σ Cₙ r²ⁿ`.
+const COS: [f64; 8] = [
     1.0 / 24.0,
     -1.0 / 720.0,
     1.0 / 40_320.0,
@@ -43,11 +44,23 @@ const COS: [f64; 7] = [
     1.0 / 479_001_600.0,
     -1.0 / 87_178_291_200.0,
     1.0 / 20_922_789_888_000.0,
+    -1.0 / 6_402_373_705_728_000.0,
 ];
 
-/// `(sin x, cos x)`.
+/// `Σₖ cₖ zᵏ` by Estrin's scheme: pairs of terms, then pairs of pairs, so that three products
+/// stand between `z` and the sum where Horner's rule chains seven.
+#[inline(always)]
+fn estrin(c: &[f64; 8], z: f64) -> f64 {
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let low = (c[0] + c[1] * z) + (c[2] + c[3] * z) * z2;
+    let high = (c[4] + c[5] * z) + (c[6] + c[7] * z) * z2;
+    low + high * z4
+}
+
+/// `(sin x, cos x)`, within 2 ulp of [`f64::sin_cos`] (the module's documentation).
 #[inline]
-pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+pub fn sin_cos(x: f64) -> (f64, f64) {
     if !(x.abs() <= REDUCED_UP_TO) {
         return x.sin_cos();
     }
@@ -58,20 +71,18 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     let quadrant = shifted.to_bits() & 3;
     let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
     let r2 = r * r;
-    let mut ps = SIN[7];
-    for c in SIN[..7].iter().rev() {
-        ps = ps * r2 + c;
-    }
-    let s = r + r * r2 * ps;
-    let mut pc = COS[6];
-    for c in COS[..6].iter().rev() {
-        pc = pc * r2 + c;
-    }
-    let c = (1.0 - 0.5 * r2) + r2 * r2 * pc;
-    let (sin, cos) = if quadrant & 1 == 0 { (s, c) } else { (c, s) };
-    let sin_sign = if quadrant & 2 == 0 { 1.0 } else { -1.0 };
-    let cos_sign = if (quadrant + 1) & 2 == 0 { 1.0 } else { -1.0 };
-    (sin * sin_sign, cos * cos_sign)
+    let s = r + r * r2 * estrin(&SIN, r2);
+    let c = (1.0 - 0.5 * r2) + r2 * r2 * estrin(&COS, r2);
+    // The quadrant's swap and signs on the bits: an odd quadrant swaps the two, quadrants 2
+    // and 3 negate the sine, 1 and 2 the cosine (a sign flip, exact).
+    let swap = (quadrant & 1).wrapping_neg();
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let sin = (sb & !swap) | (cb & swap);
+    let cos = (cb & !swap) | (sb & swap);
+    (
+        f64::from_bits(sin ^ ((quadrant & 2) << 62)),
+        f64::from_bits(cos ^ (((quadrant + 1) & 2) << 62)),
+    )
 }
 
 #[cfg(test)]
