@@ -404,13 +404,11 @@ impl CentredInertia {
         let r = &x.rotation;
         let c = r * self.com + x.translation;
         let h = c * self.mass;
-        let t = r * self.rotational;
         let d = h.dot(&c);
-        let mut rot = Matrix3::zeros();
+        let mut rot = congruence_symmetric(r, &self.rotational);
         for i in 0..3 {
             for j in i..3 {
-                let rir = t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
-                let v = rir - h[i] * c[j];
+                let v = rot[(i, j)] - h[i] * c[j];
                 rot[(i, j)] = v;
                 rot[(j, i)] = v;
             }

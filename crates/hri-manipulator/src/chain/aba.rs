@@ -1,8 +1,8 @@
 //! The articulated body algorithm: forward dynamics.
 
-use super::{ChainData, JointKind, SerialChain};
+use super::{ChainData, SerialChain};
 use crate::spatial::{Articulated, Force, Motion};
-use nalgebra::{SVector, Vector3};
+use nalgebra::SVector;
 
 impl<const N: usize> SerialChain<N> {
     /// Forward dynamics by the articulated body algorithm (Featherstone, Table 7.1): the
@@ -37,9 +37,7 @@ impl<const N: usize> SerialChain<N> {
         // Pass 2: articulated inertias and biases, tip to base.
         for i in (0..N).rev() {
             let ia = data.articulated[i];
-            let u_vec = if self.links[i].kind == JointKind::Revolute
-                && self.links[i].axis == Vector3::z()
-            {
+            let u_vec = if self.links[i].turns_about_own_z() {
                 // `I S` for `S = (z, 0)`: A's third column and Bᵀ's.
                 Force {
                     angular: ia.a.column(2).into_owned(),

@@ -66,6 +66,15 @@ pub(crate) struct Link {
     pub(crate) at_com: CentredInertia,
 }
 
+impl Link {
+    /// A revolute joint about its frame's own z (the usual URDF axis, every joint of the Panda
+    /// and the UR arms): the algorithms take columns where a general axis needs products.
+    #[inline]
+    pub(crate) fn turns_about_own_z(&self) -> bool {
+        self.kind == JointKind::Revolute && self.axis == Vector3::z()
+    }
+}
+
 /// One body of a chain as a description gives it: the joint that moves it, that joint's frame
 /// at zero position in the previous body's frame (the world's for the first), and the body's
 /// inertia about its frame, with everything rigidly attached folded in.
@@ -271,9 +280,8 @@ impl<const N: usize> SerialChain<N> {
         let l = &self.links[i];
         let p = &l.parent_placement;
         match l.kind {
-            // About the joint frame's own z (the usual URDF axis, every joint of the Panda and
-            // the UR arms): `R_p R_z(q)` by its columns, without the general rotation product.
-            JointKind::Revolute if l.axis == Vector3::z() => {
+            // `R_p R_z(q)` by its columns, without the general rotation product.
+            JointKind::Revolute if l.turns_about_own_z() => {
                 let r = &p.rotation;
                 let (c0, c1) = (r.column(0), r.column(1));
                 Placement {
