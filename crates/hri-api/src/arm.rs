@@ -403,7 +403,15 @@ impl Arm {
     /// The arm of a `[robot]` table: its chain, posture task, drive limits and gravity
     /// compensation (the start posture is a scenario's: [`Arm::from_scenario`]).
     pub fn from_robot(robot: &ArmRobotConfig) -> Result<Self, ApiError> {
-        let loaded = robot.load()?;
+        Self::from_loaded(robot, &robot.load()?)
+    }
+
+    /// [`Arm::from_robot`] of a description already loaded from `robot`
+    /// ([`ArmRobotConfig::load`]), for a caller that reads more of it.
+    pub fn from_loaded(
+        robot: &ArmRobotConfig,
+        loaded: &hri_arm::LoadedRobot,
+    ) -> Result<Self, ApiError> {
         let model: Box<dyn Model> = hri_arm::with_joints!(loaded.joint_names().len(), N => {
             let (light, weighed) = loaded.chains::<N>()?;
             let mut m = ArmOf::<N> {

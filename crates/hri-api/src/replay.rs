@@ -216,27 +216,31 @@ pub fn replay_of(title: &str, runs: &[ReplayRun<'_>]) -> Result<Replay, ApiError
         .first()
         .ok_or_else(|| ApiError::invalid("runs", "a replay needs at least one run"))?;
     let any_adaptive = runs.iter().any(|r| is_adaptive(r.scenario));
-    let visuals = runs
+    let robots = runs
         .iter()
-        .map(|r| visuals_of(r.scenario))
+        .map(|r| robot_of(r.scenario))
         .collect::<Result<Vec<_>, _>>()?;
     let cases = runs
         .iter()
-        .zip(&visuals)
+        .zip(&robots)
         .enumerate()
-        .map(|(k, (r, v))| {
+        .map(|(k, (r, robot))| {
             let primary = if any_adaptive {
                 is_adaptive(r.scenario)
             } else {
                 k == 0
             };
-            case(r, v, if primary { Role::Primary } else { Role::Ghost })
+            case(
+                r,
+                robot.as_ref(),
+                if primary { Role::Primary } else { Role::Ghost },
+            )
         })
         .collect::<Result<Vec<_>, _>>()?;
     let s = first.scenario;
     let mut replay = Replay::new(title, s.kind() == StudyKind::Planar, cases);
     replay.header = header(s);
-    if let Some(v) = &visuals[0] {
+    if let Some((_, v)) = &robots[0] {
         let meshes = match v.meshes.len() {
             0 => String::new(),
             n => format!("; the meshes of {n} links not drawn"),
@@ -319,17 +323,14 @@ fn points(
         .collect())
 }
 
-fn case(
-    r: &ReplayRun<'_>,
-    visuals: &Option<hri_urdf::Visuals>,
-    role: Role,
-) -> Result<Case, ApiError> {
+fn case(r: &ReplayRun<'_>, robot: Option<&Described>, role: Role) -> Result<Case, ApiError> {
     let (s, tr) = (r.scenario, r.trace);
     let planar = s.kind() == StudyKind::Planar;
     let pose = s.kind() == StudyKind::Pose;
-    let solids = visuals.as_ref().map_or_else(Vec::new, solids_of);
+    let solids = robot.map_or_else(Vec::new, |(_, v)| solids_of(v));
     let turned = solids.iter().any(|x| x.frame > 0);
-    let (skeleton_m, tool_rotation, body_rotations) = skeleton(s, tr, turned)?;
+    let loaded = robot.map(|(l, _)| l);
+    let (skeleton_m, tool_rotation, body_rotations) = skeleton(s, tr, loaded, turned)?;
     let b_r = |axes: std::ops::RangeInclusive<usize>| {
         axes.map(|i| {
             let name = format!("b_r{i}");
@@ -379,11 +380,17 @@ fn case(
     })
 }
 
-/// The visual primitives of an arm scenario's robot description; none for the planar arm,
-/// whose model has no description.
-fn visuals_of(s: &Scenario) -> Result<Option<hri_urdf::Visuals>, ApiError> {
+/// An arm scenario's robot description, loaded once, with its visual primitives.
+type Described = (hri_arm::LoadedRobot, hri_urdf::Visuals);
+
+/// The description of an arm scenario's robot; none for the planar arm, whose model has none.
+fn robot_of(s: &Scenario) -> Result<Option<Described>, ApiError> {
     match s.arm_config() {
-        Some(c) => Ok(Some(c.robot.load()?.visuals()?)),
+        Some(c) => {
+            let loaded = c.robot.load()?;
+            let visuals = loaded.visuals()?;
+            Ok(Some((loaded, visuals)))
+        }
         None => Ok(None),
     }
 }
@@ -435,9 +442,14 @@ type Skeleton = (
 
 /// The arm's skeleton at every row (the base, each joint's frame, the tool point) from the
 /// trace's joint positions, the tool frame's rotation on a pose task and, when `turned`, every
-/// body's rotation. A row whose joint positions are not finite (the row of a fault) is NaN,
-/// which ends the replay's case there.
-fn skeleton(s: &Scenario, tr: &Trace, turned: bool) -> Result<Skeleton, ApiError> {
+/// body's rotation; an arm scenario's chain from its `loaded` description. A row whose joint
+/// positions are not finite (the row of a fault) is NaN, which ends the replay's case there.
+fn skeleton(
+    s: &Scenario,
+    tr: &Trace,
+    loaded: Option<&hri_arm::LoadedRobot>,
+    turned: bool,
+) -> Result<Skeleton, ApiError> {
     if let Some(c) = s.planar_config() {
         let arm = hri_manipulator::TwoLinkArm::new(c.robot.arm).map_err(ApiError::config)?;
         let (q1, q2, x) = (col(tr, "q1")?, col(tr, "q2")?, points(tr, "x", 1, true)?);
@@ -450,13 +462,13 @@ fn skeleton(s: &Scenario, tr: &Trace, turned: bool) -> Result<Skeleton, ApiError
         return Ok((sk, None, None));
     }
     // The chain alone (the scenario's arm would also solve for its start posture).
-    let Some(config) = s.arm_config() else {
+    let (Some(config), Some(loaded)) = (s.arm_config(), loaded) else {
         return Err(ApiError::invalid(
             "robot",
             "a replay's arm needs an arm scenario",
         ));
     };
-    let mut arm = crate::Arm::from_robot(&config.robot)?;
+    let mut arm = crate::Arm::from_loaded(&config.robot, loaded)?;
     let n = arm.joints();
     let q = (1..=n)
         .map(|j| col(tr, &format!("q{j}")))
